@@ -1,0 +1,31 @@
+# hhc: `make demo` and `make test` do all set-up themselves (via `make install`).
+PY ?= python3.11
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: install demo test lint bench clean
+
+install: $(STAMP)
+
+$(STAMP): pyproject.toml
+	@test -x $(BIN)/python || $(PY) -m venv $(VENV) || python3 -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	@touch $(STAMP)
+
+demo: install
+	$(BIN)/hhc demo --out out
+
+test: install
+	MPLBACKEND=Agg $(BIN)/python -m pytest -q
+
+lint: install
+	$(BIN)/ruff check hhc models controllers tests benchmarks examples
+	$(BIN)/ruff format --check hhc models controllers tests benchmarks examples
+
+bench: install
+	MPLBACKEND=Agg $(BIN)/python benchmarks/run.py
+
+clean:
+	rm -rf $(VENV) out build *.egg-info

@@ -1,0 +1,1 @@
+"""hhc.controllers: control laws."""

@@ -1,0 +1,1 @@
+"""hhc: higher-harmonic control toolbox."""

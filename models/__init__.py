@@ -1,0 +1,1 @@
+"""hhc.models: rotor physics."""
