@@ -1,0 +1,231 @@
+"""Finite-element blade model, thesis Section 2.3 (Eqs. 2.3-2.13).
+
+Each element carries torsion theta (linear shape functions) and flap bending w (Hermite
+cubics); nodal degrees of freedom are ordered node by node as ``[theta_i, w_i, w'_i]``.
+Properties are linear within an element (element boundaries include every table station),
+the centrifugal tension T(r) = int_r^1 m s ds is the exact cubic that follows from the
+linear mass, and every element integral is evaluated with 5-point Gauss-Legendre quadrature,
+which is exact for the polynomial integrands (degree <= 9; the highest here is 7, m L_w L_w^T
+and T L_w' L_w'^T).
+
+Everything is nondimensional (lengths / R, time * Omega, energies / (I_b Omega^2)); see
+:class:`hhc.models.properties.NondimensionalBlade`.
+
+Sign of the flap-torsion inertial coupling: the kinetic energy of Eq. 2.4,
+1/2 int m (w_dot - x_cg theta_dot)^2, gives the cross term **-m x_cg** L_theta L_w^T (a cg aft of
+the pitch axis moves down when the section pitches nose up), consistent with the shear force of
+Eq. 2.59 and the structural integral m*_a of App. A.2.  Eqs. 2.11/2.13 and the thesis's element
+routine print +m x_cg; we follow the energy (documented decision, see README).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ModelError, RotorInputError
+from .properties import NondimensionalBlade
+
+DOF_PER_NODE = 3  # theta, w, w'
+_GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(5)
+GAUSS_X = 0.5 * (_GAUSS_X + 1.0)  # on [0, 1]
+GAUSS_W = 0.5 * _GAUSS_W
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """Element nodes r/R (hinge to tip) and nondimensional properties at the nodes."""
+
+    nodes: np.ndarray
+    mass: np.ndarray
+    inertia: np.ndarray
+    EI: np.ndarray
+    GJ: np.ndarray
+    xcg: np.ndarray
+    tension: np.ndarray  # T at the nodes (exact)
+
+    @property
+    def n_elements(self) -> int:
+        return self.nodes.size - 1
+
+
+def make_mesh(blade: NondimensionalBlade, n_elements: int = 40) -> Mesh:
+    """Nodes: every table station, with each interval subdivided so that the blade has at
+    least ``n_elements`` elements of roughly equal length."""
+    if not isinstance(n_elements, int | np.integer) or n_elements < 2:
+        raise RotorInputError(f"n_elements = {n_elements!r} must be an integer >= 2")
+    r = blade.r
+    span = r[-1] - r[0]
+    counts = np.maximum(1, np.ceil(np.diff(r) / span * n_elements - 1e-9).astype(int))
+    pieces = [
+        np.linspace(a, b, c, endpoint=False) for a, b, c in zip(r[:-1], r[1:], counts, strict=True)
+    ]
+    nodes = np.concatenate([*pieces, r[-1:]])
+
+    def at(v: np.ndarray) -> np.ndarray:
+        return np.interp(nodes, r, v)
+
+    mass = at(blade.mass)
+    return Mesh(
+        nodes=nodes,
+        mass=mass,
+        inertia=at(blade.inertia),
+        EI=at(blade.EI),
+        GJ=at(blade.GJ),
+        xcg=at(blade.xcg),
+        tension=centrifugal_tension(nodes, mass, nodes),
+    )
+
+
+def centrifugal_tension(nodes: np.ndarray, mass: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """T(r) = int_r^1 m(s) s ds (nondimensional, Omega = 1) for mass linear between nodes;
+    exact (the integrand is a quadratic within each element)."""
+    r = np.asarray(r, dtype=float)
+    a, b = nodes[:-1], nodes[1:]
+    slope = (mass[1:] - mass[:-1]) / (b - a)
+    c0 = mass[:-1] - slope * a  # m(s) = c0 + slope s on the element
+
+    def prim(s, i):  # antiderivative of (c0 + slope s) s
+        return c0[i] * s**2 / 2.0 + slope[i] * s**3 / 3.0
+
+    idx = np.arange(a.size)
+    full = prim(b, idx) - prim(a, idx)
+    outboard = np.concatenate([np.cumsum(full[::-1])[::-1][1:], [0.0]])  # int from b_i to tip
+    e = np.clip(np.searchsorted(nodes, r, side="right") - 1, 0, a.size - 1)
+    return outboard[e] + prim(b[e], e) - prim(r, e)
+
+
+def shape_functions(xt: np.ndarray, h: np.ndarray):
+    """Thesis Eq. 2.7 shape functions at local coordinates ``xt`` = x/h for element lengths h.
+
+    Returns (N_theta, dN_theta, N_w, dN_w, ddN_w), each of shape (E, G, 6) in the local
+    DOF order [theta_a, w_a, w'_a, theta_b, w_b, w'_b] (derivatives with respect to r).
+    """
+    xt = np.asarray(xt)[None, :]
+    h = np.asarray(h)[:, None]
+    one = np.ones_like(xt * h)
+    zero = np.zeros_like(one)
+    Nt = np.stack([1 - xt + zero, zero, zero, xt + zero, zero, zero], axis=-1)
+    dNt = np.stack([-one / h, zero, zero, one / h, zero, zero], axis=-1)
+    Nw = np.stack(
+        [
+            zero,
+            1 - 3 * xt**2 + 2 * xt**3 + zero,
+            h * (xt - 2 * xt**2 + xt**3),
+            zero,
+            3 * xt**2 - 2 * xt**3 + zero,
+            h * (-(xt**2) + xt**3),
+        ],
+        axis=-1,
+    )
+    dNw = np.stack(
+        [
+            zero,
+            (-6 * xt + 6 * xt**2) / h,
+            1 - 4 * xt + 3 * xt**2 + zero,
+            zero,
+            (6 * xt - 6 * xt**2) / h,
+            -2 * xt + 3 * xt**2 + zero,
+        ],
+        axis=-1,
+    )
+    ddNw = np.stack(
+        [
+            zero,
+            (-6 + 12 * xt) / h**2,
+            (-4 + 6 * xt) / h,
+            zero,
+            (6 - 12 * xt) / h**2,
+            (-2 + 6 * xt) / h,
+        ],
+        axis=-1,
+    )
+    return Nt, dNt, Nw, dNw, ddNw
+
+
+def element_matrices(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
+    """Element stiffness and mass matrices K_i, M_i (thesis Eqs. 2.12, 2.13), shape (E, 6, 6).
+
+    K_i = int GJ L_theta' L_theta'^T + EI L_w'' L_w''^T + T L_w' L_w'^T
+    M_i = int (I_cg + m x_cg^2) L_theta L_theta^T - m x_cg (L_theta L_w^T + L_w L_theta^T)
+              + m L_w L_w^T
+    """
+    a, b = mesh.nodes[:-1], mesh.nodes[1:]
+    h = b - a
+    xt = GAUSS_X
+    r = a[:, None] + h[:, None] * xt[None, :]
+
+    def lin(v):  # property linear on each element, at the Gauss points
+        return v[:-1, None] + (v[1:] - v[:-1])[:, None] * xt[None, :]
+
+    m, inertia, EI, GJ, x = (lin(v) for v in (mesh.mass, mesh.inertia, mesh.EI, mesh.GJ, mesh.xcg))
+    T = centrifugal_tension(mesh.nodes, mesh.mass, r.ravel()).reshape(r.shape)
+    Nt, dNt, Nw, dNw, ddNw = shape_functions(xt, h)
+    wq = (GAUSS_W[None, :] * h[:, None])  # (E, G)
+
+    def quad(coef, P, Q):
+        return np.einsum("eg,egi,egj->eij", wq * coef, P, Q)
+
+    K = quad(GJ, dNt, dNt) + quad(EI, ddNw, ddNw) + quad(T, dNw, dNw)
+    cross = quad(m * x, Nt, Nw)
+    M = quad(inertia + m * x**2, Nt, Nt) - cross - np.swapaxes(cross, 1, 2) + quad(m, Nw, Nw)
+    return K, M
+
+
+def assemble(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
+    """Global K_w, M_w of size 3(N_e + 1) (thesis Fig. 2-4: overlapping 3x3 node blocks)."""
+    Ke, Me = element_matrices(mesh)
+    n = DOF_PER_NODE * (mesh.n_elements + 1)
+    idx = DOF_PER_NODE * np.arange(mesh.n_elements)[:, None] + np.arange(6)[None, :]
+    rows = np.broadcast_to(idx[:, :, None], Ke.shape).ravel()
+    cols = np.broadcast_to(idx[:, None, :], Ke.shape).ravel()
+    K = np.zeros(n * n)
+    M = np.zeros(n * n)
+    flat = rows * n + cols
+    np.add.at(K, flat, Ke.ravel())
+    np.add.at(M, flat, Me.ravel())
+    return K.reshape(n, n), M.reshape(n, n)
+
+
+@dataclass(frozen=True)
+class BladeFE:
+    """The constrained finite-element blade: K, M on the free DOFs and the map back."""
+
+    mesh: Mesh
+    K: np.ndarray
+    M: np.ndarray
+    free: np.ndarray  # indices of the free DOFs in the full 3(N_e+1) vector
+    n_full: int
+    root_clamped: bool
+    M_full: np.ndarray  # unconstrained mass matrix (q0 moves the root theta too)
+
+
+def constrained_blade(blade: NondimensionalBlade, n_elements: int = 40) -> BladeFE:
+    """Assemble and apply the root conditions (thesis Sec. 2.3 and App. D):
+
+    * w = 0 at the hinge (the flap hinge carries no moment, so w' stays free);
+    * root torsion restrained by the pitch link: a spring k_theta acting on
+      cos(delta3) theta_1 + sin(delta3) w'_1 (the pitch-link stretch, pitch-flap coupling
+      delta3), or theta_1 = 0 for a rigid link.  The thesis listing adds the spring at the
+      reduced indices [3 5], which after deleting w_1 are theta and w' of the *second* node;
+      the pitch link acts at the root, so we apply it to the root node's theta_1 and w'_1
+      (documented decision).
+    """
+    mesh = make_mesh(blade, n_elements)
+    K, M = assemble(mesh)
+    M_full = M.copy()
+    n = K.shape[0]
+    clamped = not np.isfinite(blade.k_theta)
+    if not clamped:
+        d = np.array([np.cos(blade.delta3), np.sin(blade.delta3)])
+        K[np.ix_([0, 2], [0, 2])] += blade.k_theta * np.outer(d, d)
+    removed = [1] + ([0] if clamped else [])
+    free = np.setdiff1d(np.arange(n), removed)
+    Kf = K[np.ix_(free, free)]
+    Mf = M[np.ix_(free, free)]
+    if not np.all(np.isfinite(Kf)) or not np.all(np.isfinite(Mf)):
+        raise ModelError("finite-element matrices contain non-finite entries")
+    return BladeFE(
+        mesh=mesh, K=Kf, M=Mf, free=free, n_full=n, root_clamped=clamped, M_full=M_full
+    )

@@ -1,0 +1,71 @@
+"""Fast frequency responses of G(s) = C (sI - A)^-1 (B0 + s B1 + s^2 B2) + D0 + s D1 + s^2 D2.
+
+The polynomial input matrices let the root-pitch *angle* input of thesis Eq. 3.1
+(G_theta = s^2 G_theta_ddot) be evaluated exactly without the double integrator at s = 0.
+
+Method: one eigendecomposition A = V diag(l) V^-1, then every frequency costs an elementwise
+product (a batched modal sum).  When V is ill-conditioned (defective or nearly defective A,
+cond(V) above ``max_condition``) the response is computed by batched direct solves instead.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _poly(mats, s):
+    """sum_k s^k mats[k] for a batch of s: returns (F, ...) arrays."""
+    out = None
+    for k, m in enumerate(mats):
+        if m is None:
+            continue
+        term = (s**k)[:, None, None] * m[None, :, :]
+        out = term if out is None else out + term
+    return out
+
+
+def frequency_response(
+    A: np.ndarray,
+    Bs,
+    C: np.ndarray,
+    Ds,
+    s: np.ndarray,
+    *,
+    max_condition: float = 1e8,
+    method: str = "auto",
+) -> np.ndarray:
+    """Complex response (len(s), p, m) at Laplace points ``s`` (here s = j omega/Omega).
+
+    ``Bs`` = (B0, B1, B2) and ``Ds`` = (D0, D1, D2); entries may be ``None`` for zero.
+    ``method``: ``"auto"`` (modal sum with a conditioning check), ``"modal"`` or ``"solve"``.
+    """
+    s = np.atleast_1d(np.asarray(s, dtype=complex))
+    Bs = [None if b is None else np.asarray(b, dtype=float) for b in Bs]
+    Ds = [None if d is None else np.asarray(d, dtype=float) for d in Ds]
+    n = A.shape[0]
+    p = C.shape[0]
+    m = next(b.shape[1] for b in Bs if b is not None)
+    D = _poly(Ds, s)
+    if D is None:
+        D = np.zeros((s.size, p, m), dtype=complex)
+    if n == 0:
+        return D
+    if method in ("auto", "modal"):
+        lam, V = np.linalg.eig(A)
+        cond = np.linalg.cond(V)
+        if method == "modal" or cond < max_condition:
+            Ct = C @ V  # (p, n)
+            Bt = [None if b is None else np.linalg.solve(V, b) for b in Bs]  # (n, m)
+            Bsum = _poly(Bt, s)  # (F, n, m)
+            R = 1.0 / (s[:, None] - lam[None, :])  # (F, n)
+            return np.einsum("pi,fi,fim->fpm", Ct, R, Bsum, optimize=True) + D
+    # direct batched solves
+    Bsum = _poly(Bs, s)
+    eye = np.eye(n)
+    out = np.empty((s.size, p, m), dtype=complex)
+    chunk = max(1, 4_000_000 // (n * n))
+    for i in range(0, s.size, chunk):
+        ss = s[i : i + chunk]
+        X = np.linalg.solve(ss[:, None, None] * eye[None] - A[None], Bsum[i : i + chunk])
+        out[i : i + chunk] = np.einsum("pn,fnm->fpm", C, X) + D[i : i + chunk]
+    return out

@@ -1,0 +1,162 @@
+"""Flight condition, trim inflow and Pitt-Peters dynamic inflow (thesis Sec. 2.5, App. C).
+
+Axes and signs follow the thesis: x aft, y starboard, z up; C_M is the pitch moment
+(positive nose up, produced by lift over the front of the disk), C_L the roll moment
+(positive when the advancing side lifts); lambda is positive down through the disk.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import RotorInputError
+
+
+@dataclass(frozen=True)
+class FlightCondition:
+    """Advance ratio, disk angle and blade loading.
+
+    Parameters
+    ----------
+    mu : float
+        Advance ratio V cos(alpha_d) / (Omega R), >= 0 (thesis Eq. 2.22).
+    alpha_d_deg : float or None
+        Disk angle to the free stream [deg] (90 = axial flight, 0 = edgewise).  ``None``
+        chooses axial (hover) for mu = 0 and edgewise for mu > 0.
+    ct_sigma : float or None
+        Blade loading C_T / sigma; ``None`` takes the rotor file's value.
+    climb_ratio : float
+        Axial climb velocity ratio V / (Omega R) >= 0 (axial flight only).
+    """
+
+    mu: float = 0.0
+    alpha_d_deg: float | None = None
+    ct_sigma: float | None = None
+    climb_ratio: float = 0.0
+
+    def __post_init__(self) -> None:
+        def bad(name, v, rng):
+            raise RotorInputError(f"flight {name} = {v!r} outside the allowed range {rng}")
+
+        if not isinstance(self.mu, int | float) or not math.isfinite(self.mu) or self.mu < 0:
+            bad("mu", self.mu, "mu >= 0")
+        if self.mu > 1.0:
+            bad("mu", self.mu, "0 <= mu <= 1")
+        if self.alpha_d_deg is not None:
+            a = self.alpha_d_deg
+            if not isinstance(a, int | float) or not math.isfinite(a) or not -90.0 < a <= 90.0:
+                bad("alpha_d_deg", a, "(-90, 90] deg")
+            if a == 90.0 and self.mu > 0:
+                raise RotorInputError(
+                    "flight alpha_d_deg = 90 (axial flight) needs mu = 0; give climb_ratio for "
+                    "axial speed, or a disk angle below 90 deg for forward flight"
+                )
+        if self.ct_sigma is not None and (
+            not isinstance(self.ct_sigma, int | float)
+            or not math.isfinite(self.ct_sigma)
+            or not 0 < self.ct_sigma <= 0.3
+        ):
+            bad("ct_sigma", self.ct_sigma, "(0, 0.3]")
+        c = self.climb_ratio
+        if not isinstance(c, int | float) or not math.isfinite(c) or c < 0:
+            bad("climb_ratio", c, ">= 0")
+        if c > 0 and self.alpha_deg != 90.0:
+            raise RotorInputError("flight climb_ratio > 0 applies to axial flight (alpha_d = 90)")
+
+    @property
+    def alpha_deg(self) -> float:
+        """The disk angle used [deg]."""
+        if self.alpha_d_deg is not None:
+            return float(self.alpha_d_deg)
+        return 90.0 if self.mu == 0 else 0.0
+
+    @property
+    def axial(self) -> bool:
+        return self.alpha_deg == 90.0
+
+
+@dataclass(frozen=True)
+class InflowState:
+    """Trim inflow ratios (App. C) and the Pitt-Peters mass-flow parameter v_P (Eq. C.5)."""
+
+    mu: float
+    alpha_deg: float
+    ct: float
+    lambda_f: float
+    lambda_i: float
+    v_p: float
+
+    @property
+    def lam(self) -> float:
+        return self.lambda_f + self.lambda_i
+
+    def as_dict(self) -> dict:
+        return {
+            "mu": self.mu,
+            "alpha_d_deg": self.alpha_deg,
+            "ct": self.ct,
+            "lambda_f": self.lambda_f,
+            "lambda_i": self.lambda_i,
+            "lambda": self.lam,
+            "v_p": self.v_p,
+        }
+
+
+def trim_inflow(flight: FlightCondition, ct: float) -> InflowState:
+    """Momentum-theory inflow: axial flight Eq. C.6 (hover C.7), forward flight C.8-C.10
+    iterated (here by Newton's method on lambda, started from Eq. C.10)."""
+    if not ct > 0:
+        raise RotorInputError(f"thrust coefficient C_T = {ct} must be positive")
+    mu = float(flight.mu)
+    alpha = math.radians(flight.alpha_deg)
+    if flight.axial:
+        # Eq. C.6 is the *total* inflow lambda = vc/2 + sqrt((vc/2)^2 + CT/2) of momentum theory
+        # (Johnson, Helicopter Theory, Sec. 2.4); the induced part is lambda - vc.
+        vc = float(flight.climb_ratio)
+        lam_f = vc
+        lam_i = -vc / 2 + math.sqrt((vc / 2) ** 2 + ct / 2)
+    else:
+        lam_f = mu * math.tan(alpha)
+        lam = lam_f + ct / (2 * math.sqrt(mu**2 + ct / 2))  # Eq. C.10
+        for _ in range(50):
+            root = math.sqrt(mu**2 + lam**2)
+            f = lam - lam_f - ct / (2 * root)
+            df = 1 + ct * lam / (2 * root**3)
+            step = f / df
+            lam -= step
+            if abs(step) < 1e-14:
+                break
+        else:  # pragma: no cover - Newton converges in a handful of steps for CT > 0
+            raise RotorInputError("forward-flight inflow iteration did not converge")
+        lam_i = lam - lam_f
+    lam = lam_f + lam_i
+    v_p = (mu**2 + lam * (lam + lam_i)) / math.sqrt(mu**2 + lam**2)
+    return InflowState(mu, flight.alpha_deg, ct, lam_f, lam_i, v_p)
+
+
+def pitt_peters_matrices(state: InflowState) -> tuple[np.ndarray, np.ndarray]:
+    """(M_lambda, L_lambda) of App. C (Eqs. C.3, C.4) in the thesis's axes and load order
+    [C_T, C_M, C_L] / [lambda_0, lambda_c, lambda_s].
+
+    The off-diagonal entries are taken as printed (both +15 pi/64 sqrt((1-sin a)/(1+sin a)));
+    with the thesis's negative M_22 this is the sign pair that keeps the inflow dynamics
+    stable in edgewise flight (checked in tests/test_inflow.py), and it makes uniform thrust
+    raise the inflow aft (lambda_c > 0), as Glauert's and Coleman's wake models do.
+    """
+    s = math.sin(math.radians(state.alpha_deg))
+    x = 15 * math.pi / 64 * math.sqrt(max(0.0, (1 - s) / (1 + s)))
+    L = (
+        np.array(
+            [
+                [0.5, x, 0.0],
+                [x, -4 * s / (1 + s), 0.0],
+                [0.0, 0.0, 4 / (1 + s)],
+            ]
+        )
+        / state.v_p
+    )
+    M = np.diag([128 / (75 * math.pi), -16 / (45 * math.pi), 16 / (45 * math.pi)])
+    return M, L

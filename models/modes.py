@@ -1,0 +1,196 @@
+"""Rotating in-vacuo blade modes, the rigid-pitch mode q0 and the modal reduction
+(thesis Eqs. 2.2, 2.14-2.20).
+
+The generalized eigenproblem K q = omega^2 M q (Eq. 2.2) of the constrained finite-element
+blade is solved with ``scipy.linalg.eigh`` for the lowest ``n_modes``.  Frequencies are per rev
+(the model is nondimensional in time).  Each mode is scaled so that its dominant motion peaks
+at +1: tip-positive flap deflection w/R for flap modes, tip-positive twist (rad) for torsion
+modes; the generalized masses M_LL are then diagonal but not unity.
+
+Classification uses kinetic-energy fractions: a mode whose flap kinetic energy exceeds its
+torsion kinetic energy is a flap mode, ``rigid-flap`` when its deflection has no node outboard
+of the hinge, ``flap`` otherwise; the others are ``torsion``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from .errors import ModelError, RotorInputError
+from .fem import DOF_PER_NODE, BladeFE, constrained_blade
+from .properties import NondimensionalBlade
+
+KINDS = ("rigid-flap", "flap", "torsion")
+
+
+@dataclass(frozen=True)
+class BladeModes:
+    """Blade modes and the reduced structural matrices of thesis Eq. 2.19.
+
+    Attributes
+    ----------
+    frequencies : (n_modes,) rotating natural frequencies omega_k / Omega [per rev]
+    kinds : mode kinds, one of ``KINDS``
+    shapes : (3 (N_e + 1), n_modes) nodal vectors [theta_i, w_i, w'_i] per node (w in units of R)
+    q0 : (3 (N_e + 1),) rigid-pitch mode (theta = 1 rad everywhere, w = w' = 0)
+    M_LL, K_LL : (n_modes, n_modes) modal mass and stiffness (K_LL = diag(omega^2) M_LL)
+    M_L0 : (n_modes,) inertial coupling of the modes with q0 (Eq. 2.20)
+    M_00 : rigid-pitch inertia q0^T M q0
+    flap_energy_fraction : (n_modes,) share of the modal kinetic energy in flap motion
+    nodes_r : node positions r/R of each mode's dominant motion (outboard of the hinge)
+    """
+
+    fe: BladeFE
+    frequencies: np.ndarray
+    kinds: tuple[str, ...]
+    shapes: np.ndarray
+    q0: np.ndarray
+    M_LL: np.ndarray
+    K_LL: np.ndarray
+    M_L0: np.ndarray
+    M_00: float
+    flap_energy_fraction: np.ndarray
+    nodes_r: tuple[np.ndarray, ...]
+
+    @property
+    def n_modes(self) -> int:
+        return self.frequencies.size
+
+    @property
+    def stations(self) -> np.ndarray:
+        return self.fe.mesh.nodes
+
+    def nodal(self, which: str) -> np.ndarray:
+        """Nodal values (N_e + 1, n_modes) of ``'theta'``, ``'w'`` or ``'slope'``."""
+        k = {"theta": 0, "w": 1, "slope": 2}[which]
+        return self.shapes[k::DOF_PER_NODE, :]
+
+    def evaluate(self, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Mode shapes at stations ``r`` (r/R in [e, 1]): (w, w', theta), each (len(r), n_modes).
+
+        Exact within the finite-element discretization (Hermite cubic w, linear theta).
+        """
+        nodes = self.stations
+        r = np.asarray(r, dtype=float)
+        e = np.clip(np.searchsorted(nodes, r, side="right") - 1, 0, nodes.size - 2)
+        h = nodes[e + 1] - nodes[e]
+        x = (r - nodes[e]) / h
+        th, w, s = self.nodal("theta"), self.nodal("w"), self.nodal("slope")
+        h1 = (1 - 3 * x**2 + 2 * x**3)[:, None]
+        h2 = (h * (x - 2 * x**2 + x**3))[:, None]
+        h3 = (3 * x**2 - 2 * x**3)[:, None]
+        h4 = (h * (-(x**2) + x**3))[:, None]
+        d1 = ((-6 * x + 6 * x**2) / h)[:, None]
+        d2 = (1 - 4 * x + 3 * x**2)[:, None]
+        d3 = ((6 * x - 6 * x**2) / h)[:, None]
+        d4 = (-2 * x + 3 * x**2)[:, None]
+        wa, wb, sa, sb = w[e], w[e + 1], s[e], s[e + 1]
+        w_r = h1 * wa + h2 * sa + h3 * wb + h4 * sb
+        dw_r = d1 * wa + d2 * sa + d3 * wb + d4 * sb
+        th_r = (1 - x)[:, None] * th[e] + x[:, None] * th[e + 1]
+        return w_r, dw_r, th_r
+
+    def table(self) -> list[dict]:
+        """JSON-friendly rows: index, frequency per rev, kind, node positions."""
+        return [
+            {
+                "index": i + 1,
+                "frequency_per_rev": float(self.frequencies[i]),
+                "kind": self.kinds[i],
+                "nodes_r": [float(v) for v in self.nodes_r[i]],
+                "flap_energy_fraction": float(self.flap_energy_fraction[i]),
+            }
+            for i in range(self.n_modes)
+        ]
+
+
+def _zero_crossings(r: np.ndarray, y: np.ndarray, start: float) -> np.ndarray:
+    """Sign changes of y(r) for r > start (linear interpolation), ignoring round-off noise."""
+    tol = 1e-8 * np.max(np.abs(y))
+    yy = np.where(np.abs(y) < tol, 0.0, y)
+    keep = r > start + 1e-12
+    r, yy = r[keep], yy[keep]
+    nz = yy != 0.0
+    r, yy = r[nz], yy[nz]
+    idx = np.nonzero(np.sign(yy[:-1]) != np.sign(yy[1:]))[0]
+    return r[idx] - yy[idx] * (r[idx + 1] - r[idx]) / (yy[idx + 1] - yy[idx])
+
+
+def blade_modes(blade: NondimensionalBlade, n_modes: int = 9, n_elements: int = 40) -> BladeModes:
+    """Solve Eq. 2.2, normalize and classify the lowest ``n_modes`` modes, build q0 and the
+    reduced matrices M_LL, K_LL, M_L0 (Eq. 2.19; K_L0 = K_00 = 0, see Sec. 2.3)."""
+    if not isinstance(n_modes, int | np.integer) or n_modes < 1:
+        raise RotorInputError(f"n_modes = {n_modes!r} must be a positive integer")
+    fe = constrained_blade(blade, n_elements)
+    nfree = fe.K.shape[0]
+    if n_modes > nfree:
+        raise RotorInputError(
+            f"n_modes = {n_modes} exceeds the {nfree} finite-element degrees of freedom; "
+            "reduce n_modes or refine the mesh"
+        )
+    try:
+        lam, vec = scipy.linalg.eigh(fe.K, fe.M, subset_by_index=[0, n_modes - 1])
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        raise ModelError(f"blade eigenproblem failed ({exc}); check mass and inertia tables") from exc
+    if np.any(lam <= 0):
+        raise ModelError(
+            f"blade eigenproblem gave a non-positive eigenvalue {lam.min():.3g}; the blade is "
+            "not restrained (check the pitch link and hinge conditions)"
+        )
+    full = np.zeros((fe.n_full, n_modes))
+    full[fe.free, :] = vec
+    th = full[0::DOF_PER_NODE]
+    w = full[1::DOF_PER_NODE]
+    # energy split of the mass-normalized modes
+    Mf = fe.M
+    theta_mask = np.isin(fe.free % DOF_PER_NODE, [0])
+    flap_mask = ~theta_mask
+    Mtt = Mf[np.ix_(theta_mask, theta_mask)]
+    Mww = Mf[np.ix_(flap_mask, flap_mask)]
+    vt, vw = vec[theta_mask], vec[flap_mask]
+    e_t = np.einsum("im,ij,jm->m", vt, Mtt, vt)
+    e_w = np.einsum("im,ij,jm->m", vw, Mww, vw)
+    flap_frac = e_w / (e_t + e_w)
+    nodes = fe.mesh.nodes
+    hinge = nodes[0]
+    kinds, node_list, scale = [], [], np.ones(n_modes)
+    for k in range(n_modes):
+        is_flap = flap_frac[k] >= 0.5
+        y = w[:, k] if is_flap else th[:, k]
+        peak = y[np.argmax(np.abs(y))]
+        tip_sign = np.sign(y[-1]) if abs(y[-1]) > 1e-8 * abs(peak) else np.sign(peak)
+        scale[k] = tip_sign / abs(peak)
+        crossings = _zero_crossings(nodes, y, hinge)
+        node_list.append(crossings)
+        if is_flap:
+            kinds.append("rigid-flap" if crossings.size == 0 else "flap")
+        else:
+            kinds.append("torsion")
+    shapes = full * scale[None, :]
+    q0 = np.zeros(fe.n_full)
+    q0[0::DOF_PER_NODE] = 1.0
+    # reduced matrices on the full DOF vector (constrained DOFs are zero in every mode, but
+    # q0 moves the root theta, so its coupling needs the unconstrained mass matrix)
+    Mfull = fe.M_full
+    M_LL = shapes.T @ Mfull @ shapes
+    M_LL = 0.5 * (M_LL + M_LL.T)
+    freq = np.sqrt(lam)
+    K_LL = np.diag(np.diag(M_LL) * lam)
+    M_L0 = shapes.T @ Mfull @ q0
+    M_00 = float(q0 @ Mfull @ q0)
+    return BladeModes(
+        fe=fe,
+        frequencies=freq,
+        kinds=tuple(kinds),
+        shapes=shapes,
+        q0=q0,
+        M_LL=M_LL,
+        K_LL=K_LL,
+        M_L0=M_L0,
+        M_00=M_00,
+        flap_energy_fraction=flap_frac,
+        nodes_r=tuple(node_list),
+    )

@@ -1,0 +1,472 @@
+"""Rotor and blade descriptions: the TOML rotor file, its validation and its nondimensional form.
+
+A rotor file has four parts (see ``models/data/ch47-model.toml`` for a commented example):
+
+``units``
+    ``"ft-slug-s"`` (lengths ft, mass slug, force lbf) or ``"m-kg-s"`` (m, kg, N).
+``[rotor]``
+    The scalars of thesis Table 3.1: ``blades``, ``radius``, ``rotor_speed_rpm``,
+    ``air_density``, ``chord`` (c/R), ``hinge_offset`` (e/R), ``root_cutout`` (r_c/R),
+    ``tip_loss`` (B), ``lift_slope`` (a, 1/rad), ``ct_sigma`` (nominal blade loading),
+    ``pitch_link_stiffness`` (``"rigid"`` or torque per radian, force*length/rad) and
+    ``delta3_deg``.
+``[tables]``
+    Spanwise tables ``[[r/R, value], ...]``, stations strictly increasing from the hinge
+    (r/R = e) to the tip (r/R = 1), properties linear between stations:
+    ``mass`` (mass/length), ``torsional_inertia`` (sectional polar inertia about the cg,
+    mass*length^2/length), ``EI`` and ``GJ`` (force*length^2), ``cg_offset`` (length, positive
+    aft of the pitch axis, which is the quarter chord, thesis Sec. 2.1).
+``[[servoflap]]``
+    One table per flap: ``inner`` and ``outer`` edge (r/R), ``chord_fraction``, ``lift``
+    (n-bar = c_l_eta / a) and ``moment`` (p-bar = c_m_eta / a).
+
+Every problem raises :class:`RotorInputError` naming the file, the field and the allowed range.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from .errors import RotorInputError
+
+UNIT_SYSTEMS = {"ft-slug-s", "m-kg-s"}
+TABLE_NAMES = ("mass", "torsional_inertia", "EI", "GJ", "cg_offset")
+_POSITIVE_TABLES = ("mass", "torsional_inertia", "EI", "GJ")
+_ROTOR_KEYS = {
+    "name",
+    "blades",
+    "radius",
+    "rotor_speed_rpm",
+    "air_density",
+    "chord",
+    "hinge_offset",
+    "root_cutout",
+    "tip_loss",
+    "lift_slope",
+    "ct_sigma",
+    "pitch_link_stiffness",
+    "delta3_deg",
+}
+_FLAP_KEYS = {"inner", "outer", "chord_fraction", "lift", "moment"}
+_TOP_KEYS = {"units", "rotor", "tables", "servoflap", "description"}
+BUILTIN_ROTORS = {"h34": "h34.toml", "ch47-model": "ch47-model.toml"}
+
+
+@dataclass(frozen=True)
+class Servoflap:
+    """A trailing-edge servoflap on every blade.
+
+    Parameters
+    ----------
+    inner, outer : float
+        Spanwise edges r/R (inner < outer).
+    chord_fraction : float
+        Flap chord / blade chord (informational; the aerodynamics enter through lift/moment).
+    lift : float
+        n-bar = c_l_eta / a, the flap lift effectiveness normalized by the lift slope.
+    moment : float
+        p-bar = c_m_eta / a about the quarter chord, negative: a trailing-edge-down flap
+        pitches the section nose down (thesis Eq. 2.32).
+    """
+
+    inner: float
+    outer: float
+    lift: float
+    moment: float
+    chord_fraction: float = 0.2
+
+    def __post_init__(self) -> None:
+        for name in ("inner", "outer", "chord_fraction", "lift", "moment"):
+            v = getattr(self, name)
+            if not isinstance(v, int | float) or not math.isfinite(v):
+                raise RotorInputError(f"servoflap {name} must be a finite number; got {v!r}")
+        if not self.outer > self.inner:
+            raise RotorInputError(
+                f"servoflap span {self.inner}-{self.outer}: outer edge must lie outboard of the "
+                "inner edge"
+            )
+        if not 0.0 < self.chord_fraction < 1.0:
+            raise RotorInputError(
+                f"servoflap chord_fraction {self.chord_fraction} must lie in (0, 1)"
+            )
+
+    @property
+    def span(self) -> tuple[float, float]:
+        return (self.inner, self.outer)
+
+
+@dataclass(frozen=True)
+class SpanTable:
+    """A spanwise property table: stations r/R and values, linear in between."""
+
+    name: str
+    stations: np.ndarray
+    values: np.ndarray
+
+    def __call__(self, r: np.ndarray) -> np.ndarray:
+        return np.interp(r, self.stations, self.values)
+
+
+def _fail(source: str, msg: str) -> RotorInputError:
+    prefix = f"{source}: " if source else ""
+    return RotorInputError(prefix + msg)
+
+
+@dataclass(frozen=True)
+class RotorProperties:
+    """A validated rotor: scalars (thesis Table 3.1), spanwise tables and servoflaps.
+
+    Dimensional quantities are in the file's unit system (``units``); the model uses the
+    nondimensional form given by :meth:`nondimensional`.
+    """
+
+    name: str
+    units: str
+    blades: int
+    radius: float
+    rotor_speed_rpm: float
+    air_density: float
+    chord: float
+    hinge_offset: float
+    root_cutout: float
+    tip_loss: float
+    lift_slope: float
+    ct_sigma: float
+    pitch_link_stiffness: float | str
+    delta3_deg: float
+    tables: dict[str, SpanTable]
+    servoflaps: tuple[Servoflap, ...]
+    source: str = ""
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        src = self.source
+        if self.units not in UNIT_SYSTEMS:
+            raise _fail(
+                src, f"units {self.units!r} unknown; allowed: {', '.join(sorted(UNIT_SYSTEMS))}"
+            )
+        if not isinstance(self.blades, int) or isinstance(self.blades, bool) or self.blades < 3:
+            raise _fail(
+                src,
+                f"rotor.blades = {self.blades!r}: needs an integer >= 3 (the constant-coefficient "
+                "MBC model keeps collective and first cyclic only)",
+            )
+        positive = {
+            "radius": self.radius,
+            "rotor_speed_rpm": self.rotor_speed_rpm,
+            "air_density": self.air_density,
+            "lift_slope": self.lift_slope,
+            "ct_sigma": self.ct_sigma,
+        }
+        for key, v in positive.items():
+            if not isinstance(v, int | float) or not math.isfinite(v) or v <= 0:
+                raise _fail(src, f"rotor.{key} = {v!r} must be a positive finite number")
+        ratios = {
+            "chord": (self.chord, 0.0, 0.5),
+            "hinge_offset": (self.hinge_offset, 0.0, 0.3),
+            "root_cutout": (self.root_cutout, 0.0, 0.9),
+            "tip_loss": (self.tip_loss, 0.5, 1.0),
+        }
+        for key, (v, lo, hi) in ratios.items():
+            if not isinstance(v, int | float) or not math.isfinite(v):
+                raise _fail(src, f"rotor.{key} = {v!r} must be a finite number")
+            lo_ok = v >= lo if key == "hinge_offset" else v > lo
+            if not (lo_ok and v <= hi):
+                raise _fail(src, f"rotor.{key} = {v} outside the allowed range ({lo}, {hi}] (r/R)")
+        if self.root_cutout < self.hinge_offset:
+            raise _fail(
+                src,
+                f"rotor.root_cutout = {self.root_cutout} lies inboard of the hinge "
+                f"(hinge_offset = {self.hinge_offset}); it must be >= the hinge offset",
+            )
+        if self.tip_loss <= self.root_cutout:
+            raise _fail(src, "rotor.tip_loss must lie outboard of rotor.root_cutout")
+        k = self.pitch_link_stiffness
+        if isinstance(k, str):
+            if k != "rigid":
+                raise _fail(
+                    src,
+                    f"rotor.pitch_link_stiffness = {k!r}: give 'rigid' or a positive number "
+                    "(torque per radian)",
+                )
+        elif not isinstance(k, int | float) or not math.isfinite(k) or k <= 0:
+            raise _fail(
+                src,
+                f"rotor.pitch_link_stiffness = {k!r} must be 'rigid' or positive: a free root "
+                "(zero stiffness) duplicates the rigid-pitch mode q0, which the model carries "
+                "separately (thesis Sec. 2.3)",
+            )
+        if not isinstance(self.delta3_deg, int | float) or not -60.0 <= self.delta3_deg <= 60.0:
+            raise _fail(src, f"rotor.delta3_deg = {self.delta3_deg!r} must lie in [-60, 60] deg")
+        if self.delta3_deg != 0.0 and k == "rigid":
+            raise _fail(
+                src,
+                "rotor.delta3_deg != 0 needs a finite pitch_link_stiffness (the pitch-flap "
+                "coupling acts through the pitch-link spring)",
+            )
+        self._validate_tables()
+        self._validate_flaps()
+
+    # -- validation helpers --------------------------------------------------------------
+    def _validate_tables(self) -> None:
+        src = self.source
+        missing = [t for t in TABLE_NAMES if t not in self.tables]
+        if missing:
+            raise _fail(src, f"tables: missing {', '.join(missing)} (needed: {TABLE_NAMES})")
+        e = self.hinge_offset
+        for name in TABLE_NAMES:
+            tab = self.tables[name]
+            r, v = tab.stations, tab.values
+            if r.ndim != 1 or r.size < 2 or v.shape != r.shape:
+                raise _fail(src, f"tables.{name}: needs at least two [r/R, value] rows")
+            if not (np.all(np.isfinite(r)) and np.all(np.isfinite(v))):
+                raise _fail(src, f"tables.{name}: contains NaN or infinite values")
+            if np.any(np.diff(r) <= 0):
+                i = int(np.argmax(np.diff(r) <= 0))
+                raise _fail(
+                    src,
+                    f"tables.{name}: stations must be strictly increasing; r/R = {r[i + 1]} "
+                    f"follows {r[i]}",
+                )
+            if abs(r[0] - e) > 1e-9 or abs(r[-1] - 1.0) > 1e-9:
+                raise _fail(
+                    src,
+                    f"tables.{name}: stations must run from the hinge r/R = {e} to the tip "
+                    f"r/R = 1 (inside [e, 1]); got {r[0]} to {r[-1]}",
+                )
+            if name in _POSITIVE_TABLES and np.any(v <= 0):
+                i = int(np.argmax(v <= 0))
+                raise _fail(
+                    src,
+                    f"tables.{name}: value {v[i]} at r/R = {r[i]} must be positive",
+                )
+
+    def _validate_flaps(self) -> None:
+        src = self.source
+        flaps = sorted(self.servoflaps, key=lambda f: f.inner)
+        for f in flaps:
+            if f.inner < self.root_cutout - 1e-12 or f.outer > 1.0 + 1e-12:
+                raise _fail(
+                    src,
+                    f"servoflap span {f.inner}-{f.outer} lies outside the aerodynamic span "
+                    f"r/R = {self.root_cutout}-1.0; move it inside",
+                )
+        for a, b in zip(flaps, flaps[1:], strict=False):
+            if b.inner < a.outer - 1e-12:
+                raise _fail(
+                    src,
+                    f"servoflaps {a.inner}-{a.outer} and {b.inner}-{b.outer} overlap; "
+                    "flaps must not overlap",
+                )
+
+    # -- derived quantities ---------------------------------------------------------------
+    @property
+    def solidity(self) -> float:
+        """sigma = N c / (pi R)."""
+        return self.blades * self.chord / math.pi
+
+    @property
+    def omega(self) -> float:
+        """Rotor speed Omega [rad/s]."""
+        return self.rotor_speed_rpm * 2.0 * math.pi / 60.0
+
+    @property
+    def blade_inertia(self) -> float:
+        """Characteristic inertia I_b = int_e^R m r^2 dr (thesis notation list, App. A.2),
+        exact for the piecewise-linear mass table, in the file's units."""
+        tab = self.tables["mass"]
+        r = tab.stations * self.radius
+        m = tab.values
+        r0, r1, m0, m1 = r[:-1], r[1:], m[:-1], m[1:]
+        h = r1 - r0
+        slope = (m1 - m0) / h
+        # int (m0 + slope (x - r0)) x^2 dx over [r0, r1]
+        a = m0 - slope * r0
+        integral = a * (r1**3 - r0**3) / 3.0 + slope * (r1**4 - r0**4) / 4.0
+        return float(np.sum(integral))
+
+    @property
+    def lock_number(self) -> float:
+        """gamma = rho a c R^4 / I_b (thesis notation list)."""
+        c = self.chord * self.radius
+        return self.air_density * self.lift_slope * c * self.radius**4 / self.blade_inertia
+
+    def with_servoflaps(self, spans) -> RotorProperties:
+        """A copy with the servoflaps replaced by ``spans`` = [(inner, outer), ...], keeping the
+        first flap's chord fraction and coefficients."""
+        if not self.servoflaps:
+            raise RotorInputError(f"{self.name}: has no servoflap to copy coefficients from")
+        proto = self.servoflaps[0]
+        flaps = tuple(
+            dataclasses.replace(proto, inner=float(a), outer=float(b)) for a, b in spans
+        )
+        return dataclasses.replace(self, servoflaps=flaps)
+
+    def replace(self, **changes) -> RotorProperties:
+        """A validated copy with some fields changed."""
+        return dataclasses.replace(self, **changes)
+
+    def summary(self) -> dict:
+        """Scalars a report echoes (JSON-friendly)."""
+        return {
+            "name": self.name,
+            "blades": self.blades,
+            "radius": self.radius,
+            "units": self.units,
+            "rotor_speed_rpm": self.rotor_speed_rpm,
+            "solidity": self.solidity,
+            "chord": self.chord,
+            "hinge_offset": self.hinge_offset,
+            "lift_slope": self.lift_slope,
+            "root_cutout": self.root_cutout,
+            "tip_loss": self.tip_loss,
+            "ct_sigma": self.ct_sigma,
+            "lock_number": self.lock_number,
+            "pitch_link_stiffness": self.pitch_link_stiffness,
+            "servoflaps": [
+                {"inner": f.inner, "outer": f.outer, "lift": f.lift, "moment": f.moment}
+                for f in self.servoflaps
+            ],
+        }
+
+
+@dataclass(frozen=True)
+class NondimensionalBlade:
+    """The blade in the thesis's nondimensional form (normalized by R, Omega, I_b).
+
+    Tables are on a common station vector ``r`` (r/R, from the hinge to the tip):
+    ``mass`` = m R^3 / I_b, ``inertia`` = I_cg R / I_b, ``EI`` = EI / (I_b R Omega^2),
+    ``GJ`` = GJ / (I_b R Omega^2), ``xcg`` = x_cg / R; ``k_theta`` = k / (I_b Omega^2)
+    (``inf`` for a rigid pitch link).
+    """
+
+    r: np.ndarray
+    mass: np.ndarray
+    inertia: np.ndarray
+    EI: np.ndarray
+    GJ: np.ndarray
+    xcg: np.ndarray
+    k_theta: float
+    delta3: float
+    hinge: float
+    stations: np.ndarray = field(repr=False, default=None)
+
+
+def nondimensional(props: RotorProperties) -> NondimensionalBlade:
+    """The nondimensional blade on the union of all table stations (thesis App. D units)."""
+    r = np.unique(np.concatenate([props.tables[t].stations for t in TABLE_NAMES]))
+    R = props.radius
+    Ib = props.blade_inertia
+    Om = props.omega
+    t = props.tables
+    k = props.pitch_link_stiffness
+    k_nd = math.inf if k == "rigid" else float(k) / (Ib * Om**2)
+    return NondimensionalBlade(
+        r=r,
+        mass=t["mass"](r) * R**3 / Ib,
+        inertia=t["torsional_inertia"](r) * R / Ib,
+        EI=t["EI"](r) / (Ib * R * Om**2),
+        GJ=t["GJ"](r) / (Ib * R * Om**2),
+        xcg=t["cg_offset"](r) / R,
+        k_theta=k_nd,
+        delta3=math.radians(props.delta3_deg),
+        hinge=props.hinge_offset,
+        stations=r,
+    )
+
+
+# -- TOML reading ----------------------------------------------------------------------------
+def _table(source: str, name: str, rows) -> SpanTable:
+    try:
+        arr = np.asarray(rows, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise _fail(source, f"tables.{name}: rows must be [r/R, value] number pairs") from exc
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise _fail(source, f"tables.{name}: rows must be [r/R, value] pairs; got shape {arr.shape}")
+    return SpanTable(name, arr[:, 0].copy(), arr[:, 1].copy())
+
+
+def rotor_from_dict(data: dict, source: str = "") -> RotorProperties:
+    """Build and validate a :class:`RotorProperties` from parsed TOML data."""
+    unknown = set(data) - _TOP_KEYS
+    if unknown:
+        raise _fail(source, f"unknown key(s) {sorted(unknown)}; allowed: {sorted(_TOP_KEYS)}")
+    for section in ("units", "rotor", "tables"):
+        if section not in data:
+            raise _fail(source, f"missing section or key '{section}'")
+    rotor = data["rotor"]
+    unknown = set(rotor) - _ROTOR_KEYS
+    if unknown:
+        raise _fail(source, f"[rotor]: unknown key(s) {sorted(unknown)}; allowed: {sorted(_ROTOR_KEYS)}")
+    required = _ROTOR_KEYS - {"name", "pitch_link_stiffness", "delta3_deg"}
+    missing = sorted(required - set(rotor))
+    if missing:
+        raise _fail(source, f"[rotor]: missing key(s) {missing}")
+    tables = data["tables"]
+    unknown = set(tables) - set(TABLE_NAMES)
+    if unknown:
+        raise _fail(source, f"[tables]: unknown table(s) {sorted(unknown)}; allowed: {TABLE_NAMES}")
+    flaps = []
+    for i, f in enumerate(data.get("servoflap", [])):
+        unknown = set(f) - _FLAP_KEYS
+        if unknown:
+            raise _fail(source, f"[[servoflap]] #{i + 1}: unknown key(s) {sorted(unknown)}")
+        need = sorted({"inner", "outer", "lift", "moment"} - set(f))
+        if need:
+            raise _fail(
+                source,
+                f"[[servoflap]] #{i + 1}: missing key(s) {need} (edges r/R, n-bar, p-bar)",
+            )
+        try:
+            flaps.append(Servoflap(**f))
+        except RotorInputError as exc:
+            raise _fail(source, str(exc)) from exc
+    return RotorProperties(
+        name=str(rotor.get("name", Path(source).stem if source else "rotor")),
+        units=data["units"],
+        blades=rotor["blades"],
+        radius=rotor["radius"],
+        rotor_speed_rpm=rotor["rotor_speed_rpm"],
+        air_density=rotor["air_density"],
+        chord=rotor["chord"],
+        hinge_offset=rotor["hinge_offset"],
+        root_cutout=rotor["root_cutout"],
+        tip_loss=rotor["tip_loss"],
+        lift_slope=rotor["lift_slope"],
+        ct_sigma=rotor["ct_sigma"],
+        pitch_link_stiffness=rotor.get("pitch_link_stiffness", "rigid"),
+        delta3_deg=rotor.get("delta3_deg", 0.0),
+        tables={name: _table(source, name, rows) for name, rows in tables.items()},
+        servoflaps=tuple(flaps),
+        source=source,
+        description=str(data.get("description", "")),
+    )
+
+
+def load_rotor(name_or_path: str | Path) -> RotorProperties:
+    """Load a built-in rotor by name (``h34``, ``ch47-model``) or a rotor TOML file by path."""
+    key = str(name_or_path)
+    if key in BUILTIN_ROTORS:
+        text = resources.files("hhc.models").joinpath("data", BUILTIN_ROTORS[key]).read_text()
+        source = f"built-in rotor '{key}'"
+    else:
+        path = Path(key)
+        if not path.is_file():
+            raise RotorInputError(
+                f"unknown rotor {key!r}: not a built-in ({', '.join(BUILTIN_ROTORS)}) "
+                "and no such file"
+            )
+        text = path.read_text()
+        source = str(path)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise RotorInputError(f"{source}: not valid TOML: {exc}") from exc
+    return rotor_from_dict(data, source)

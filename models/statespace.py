@@ -1,0 +1,388 @@
+"""The LTI state-space rotor of thesis Sec. 2.7 (Eqs. 2.76-2.89).
+
+State (Eq. 2.79): x = [a_L (3 n_m), a_L_dot (3 n_m), lambda (3), a_0 (3), a_0_dot (3)], each
+MBC block ordered [collective, cosine, sine]; a_0 is the rigid-pitch (root pitch) amplitude
+theta_r in rad.  Input: u = [a_0_ddot (3), eta (3 per servoflap)], root-pitch acceleration in
+rad per rev^2 (time is psi = Omega t) and servoflap angle in rad (positive trailing edge down).
+Output: y = [C_T, C_M, C_L, C_T/sigma] (Eqs. 2.69-2.75, total = aerodynamic + inertial).
+
+Users normally want angle inputs in degrees: :meth:`RotorModel.frequency_response` and
+:meth:`RotorModel.angle_form` give the root-pitch angle input exactly as Eq. 3.1 does
+(G_theta = s^2 G_theta_ddot), without the double integrator.
+
+Model structure (blade modes, integrals) depends only on the rotor; :func:`rotor_structure`
+computes it once and :func:`build_model` reuses it for every flight condition and flap set.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import mbc
+from .errors import ModelError, RotorInputError, check_array
+from .freqresp import frequency_response as _freqresp
+from .inflow import FlightCondition, InflowState, pitt_peters_matrices, trim_inflow
+from .integrals import (
+    AeroIntegrals,
+    FlapIntegrals,
+    StructuralIntegrals,
+    aero_integrals,
+    flap_integrals,
+    structural_integrals,
+)
+from .modes import BladeModes, blade_modes
+from .properties import NondimensionalBlade, RotorProperties, load_rotor, nondimensional
+
+MBC = ("0", "c", "s")
+OUTPUTS = ("CT", "CM", "CL", "CT_sigma")
+INFLOW_OPTIONS = ("dynamic", "quasi-static", "off")
+DEG = math.pi / 180.0
+
+
+@dataclass(frozen=True)
+class RotorStructure:
+    """Flight-independent part of the model: nondimensional blade, modes and integrals."""
+
+    props: RotorProperties
+    blade: NondimensionalBlade
+    modes: BladeModes
+    aero: AeroIntegrals
+    structural: StructuralIntegrals
+    lock: float
+    sigma_a: float
+
+    @property
+    def n_modes(self) -> int:
+        return self.modes.n_modes
+
+    def flap(self, span: tuple[float, float], lift: float, moment: float) -> FlapIntegrals:
+        p = self.props
+        return flap_integrals(
+            self.modes,
+            span,
+            tip_loss=p.tip_loss,
+            lock=self.lock,
+            sigma_a=self.sigma_a,
+            chord=p.chord,
+            lift=lift,
+            moment=moment,
+        )
+
+
+def rotor_structure(
+    rotor: RotorProperties | str, *, n_modes: int = 9, n_elements: int = 40
+) -> RotorStructure:
+    """Blade modes (Sec. 2.3) and the rotor integrals (App. A.1-A.2) of a rotor."""
+    props = load_rotor(rotor) if isinstance(rotor, str) else rotor
+    blade = nondimensional(props)
+    modes = blade_modes(blade, n_modes=n_modes, n_elements=n_elements)
+    lock = props.lock_number
+    sigma_a = props.solidity * props.lift_slope
+    aero = aero_integrals(
+        modes,
+        root_cutout=props.root_cutout,
+        tip_loss=props.tip_loss,
+        lock=lock,
+        sigma_a=sigma_a,
+        chord=props.chord,
+    )
+    structural = structural_integrals(
+        modes,
+        mass_table=(blade.r, blade.mass),
+        xcg_table=(blade.r, blade.xcg),
+        lock=lock,
+        sigma_a=sigma_a,
+    )
+    return RotorStructure(props, blade, modes, aero, structural, lock, sigma_a)
+
+
+@dataclass(frozen=True)
+class RotorModel:
+    """The closed-inflow-loop LTI rotor (Eqs. 2.88-2.89) and its named signals.
+
+    ``A, B, C, D`` are in the thesis's units (radians; root-pitch *acceleration* input).
+    """
+
+    structure: RotorStructure
+    flight: FlightCondition
+    inflow: InflowState
+    flaps: tuple[tuple[float, float], ...]
+    inflow_model: str
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    state_names: tuple[str, ...]
+    input_names: tuple[str, ...]
+    output_names: tuple[str, ...] = OUTPUTS
+    parts: dict = field(default_factory=dict, repr=False)
+
+    # -- signal bookkeeping -----------------------------------------------------------------
+    @property
+    def sigma(self) -> float:
+        return self.structure.props.solidity
+
+    @property
+    def n_flaps(self) -> int:
+        return len(self.flaps)
+
+    @property
+    def angle_input_names(self) -> tuple[str, ...]:
+        """Angle inputs [deg] of :meth:`frequency_response`: theta_0, theta_c, theta_s, eta_..."""
+        return ("theta_0", "theta_c", "theta_s") + self.input_names[3:]
+
+    def _input_index(self, name: str) -> int:
+        names = self.angle_input_names
+        if name not in names:
+            raise RotorInputError(f"unknown input {name!r}; available: {', '.join(names)}")
+        return names.index(name)
+
+    def _output_index(self, name: str) -> int:
+        if name not in self.output_names:
+            raise RotorInputError(
+                f"unknown output {name!r}; available: {', '.join(self.output_names)}"
+            )
+        return self.output_names.index(name)
+
+    # -- angle-input form -------------------------------------------------------------------
+    def angle_form(self):
+        """(A_rr, (B0, B1, B2), C_r, (D0, D1, D2)) with inputs [theta (3), eta (3 per flap)] in
+        rad: G(s) = C_r (sI - A_rr)^-1 (B0 + s B1 + s^2 B2) + D0 + s D1 + s^2 D2, the exact
+        root-pitch *angle* response s^2 G_theta_ddot of Eq. 3.1 (a_0 = theta_r is an input)."""
+        nr = self.A.shape[0] - 6
+        r = slice(0, nr)
+        a0 = slice(nr, nr + 3)
+        a0d = slice(nr + 3, nr + 6)
+        A, B, C, D = self.A, self.B, self.C, self.D
+        n_eta = B.shape[1] - 3
+        zeros_b = np.zeros((nr, n_eta))
+        zeros_d = np.zeros((C.shape[0], n_eta))
+        B0 = np.hstack([A[r, a0], B[r, 3:]])
+        B1 = np.hstack([A[r, a0d], zeros_b])
+        B2 = np.hstack([B[r, :3], zeros_b])
+        D0 = np.hstack([C[:, a0], D[:, 3:]])
+        D1 = np.hstack([C[:, a0d], zeros_d])
+        D2 = np.hstack([D[:, :3], zeros_d])
+        return A[r, r], (B0, B1, B2), C[:, r], (D0, D1, D2)
+
+    def frequency_response(
+        self, omega_per_rev, *, per_degree: bool = True, method: str = "auto"
+    ) -> np.ndarray:
+        """Complex response (len(omega), 4, n_inputs) of [C_T, C_M, C_L, C_T/sigma] to the angle
+        inputs ``angle_input_names`` at normalized frequencies omega/Omega, per degree (or per
+        radian with ``per_degree=False``)."""
+        w = check_array(omega_per_rev, "omega_per_rev", error=RotorInputError)
+        if np.any(w < 0):
+            raise RotorInputError("omega_per_rev must be >= 0 (normalized frequency omega/Omega)")
+        A, Bs, C, Ds = self.angle_form()
+        G = _freqresp(A, Bs, C, Ds, 1j * np.atleast_1d(w), method=method)
+        return G * DEG if per_degree else G
+
+    def transfer(self, output: str, input: str, omega_per_rev) -> np.ndarray:
+        """One channel of :meth:`frequency_response`, e.g. ``transfer('CT_sigma', 'eta_0', w)``."""
+        G = self.frequency_response(omega_per_rev)
+        return G[:, self._output_index(output), self._input_index(input)]
+
+    def G_theta(self, omega_per_rev) -> np.ndarray:
+        """Thesis G_theta_r0(j omega) = (C_T/sigma)/theta_r0 per degree (Eq. 3.1)."""
+        return self.transfer("CT_sigma", "theta_0", omega_per_rev)
+
+    def G_eta(self, omega_per_rev, flap: int = 1) -> np.ndarray:
+        """Thesis G_eta0(j omega) = (C_T/sigma)/eta_0 per degree, for servoflap ``flap``."""
+        if not 1 <= flap <= self.n_flaps:
+            raise RotorInputError(f"flap = {flap} outside 1..{self.n_flaps}")
+        return self.transfer("CT_sigma", self.angle_input_names[3 * flap], omega_per_rev)
+
+    def eigenvalues(self) -> np.ndarray:
+        """Eigenvalues of the closed-inflow-loop A in the fixed frame [per rev], excluding the
+        root-pitch double integrator."""
+        A, *_ = self.angle_form()
+        return np.linalg.eigvals(A)
+
+    # -- python-control objects ---------------------------------------------------------------
+    def state_space(self):
+        """The thesis-form ``control.StateSpace`` (inputs: root-pitch acceleration, rad/rev^2,
+        and servoflap angles, rad; time in rotor revolutions x 2 pi, i.e. psi)."""
+        import control
+
+        return control.ss(
+            self.A,
+            self.B,
+            self.C,
+            self.D,
+            inputs=list(self.input_names),
+            outputs=list(self.output_names),
+            states=list(self.state_names),
+            name="rotor",
+        )
+
+    def summary(self) -> dict:
+        return {
+            "rotor": self.structure.props.summary(),
+            "flight": self.inflow.as_dict(),
+            "flaps": [list(f) for f in self.flaps],
+            "n_states": int(self.A.shape[0]),
+            "inflow_model": self.inflow_model,
+        }
+
+
+def _state_names(nm: int, inflow: bool) -> tuple[str, ...]:
+    names = [f"a{k + 1}_{b}" for b in MBC for k in range(nm)]
+    names += [f"a{k + 1}_{b}_dot" for b in MBC for k in range(nm)]
+    if inflow:
+        names += [f"lambda_{b}" for b in MBC]
+    names += [f"theta_{b}" for b in MBC] + [f"theta_{b}_dot" for b in MBC]
+    return tuple(names)
+
+
+def _input_names(n_flaps: int) -> tuple[str, ...]:
+    names = [f"theta_ddot_{b}" for b in MBC]
+    for k in range(n_flaps):
+        tag = "eta" if n_flaps == 1 else f"eta{k + 1}"
+        names += [f"{tag}_{b}" for b in MBC]
+    return tuple(names)
+
+
+def build_model(
+    rotor: RotorProperties | RotorStructure | str,
+    flight: FlightCondition | None = None,
+    *,
+    flaps=None,
+    inflow: str = "dynamic",
+    n_modes: int = 9,
+    n_elements: int = 40,
+) -> RotorModel:
+    """Assemble the LTI rotor model (thesis Eqs. 2.76-2.89).
+
+    Parameters
+    ----------
+    rotor : rotor name, :class:`RotorProperties` or a precomputed :class:`RotorStructure`
+        (reuse the structure across flight conditions and flap spans: it holds the modes).
+    flight : :class:`FlightCondition` (default hover).
+    flaps : list of (inner, outer) r/R spans overriding the rotor file's servoflaps (the file's
+        first flap supplies n-bar and p-bar); ``None`` keeps the file's flaps.
+    inflow : ``"dynamic"`` (Pitt-Peters, Eq. 2.57), ``"quasi-static"`` (lambda = L y_aero,
+        the inflow time constants set to zero) or ``"off"`` (no inflow perturbation; the
+        thesis's ``inflag = 0``).
+    """
+    flight = FlightCondition() if flight is None else flight
+    if not isinstance(flight, FlightCondition):
+        raise RotorInputError("flight must be a FlightCondition")
+    if inflow not in INFLOW_OPTIONS:
+        raise RotorInputError(f"inflow = {inflow!r}; allowed: {', '.join(INFLOW_OPTIONS)}")
+    st = rotor if isinstance(rotor, RotorStructure) else rotor_structure(
+        rotor, n_modes=n_modes, n_elements=n_elements
+    )
+    props = st.props
+    if flaps is None:
+        flap_defs = [(f.span, f.lift, f.moment) for f in props.servoflaps]
+    else:
+        spans = [tuple(map(float, f)) for f in flaps]
+        flap_props = props.with_servoflaps(spans)  # validates spans (inside span, no overlap)
+        flap_defs = [(f.span, f.lift, f.moment) for f in flap_props.servoflaps]
+    if not flap_defs:
+        raise RotorInputError(f"{props.name}: the model needs at least one servoflap")
+    ct_sigma = props.ct_sigma if flight.ct_sigma is None else flight.ct_sigma
+    state = trim_inflow(flight, props.solidity * ct_sigma)
+    mu, e = flight.mu, props.hinge_offset
+    nm = st.n_modes
+
+    # Eq. 2.21 structural terms (A.3)
+    D_dd, D_d, D_a = mbc.delta_matrices(st.modes.M_LL, st.modes.K_LL)
+    P_dd, P_d, P_a = mbc.psi_matrices(st.modes.M_L0)
+    # Eq. 2.54 aerodynamic forcing (A.4)
+    Lm = mbc.lift_matrices(st.aero, mu)
+    Mm = mbc.moment_matrices(st.aero, mu)
+    flap_int = [st.flap(span, lift, moment) for span, lift, moment in flap_defs]
+    L_eta = np.hstack([sum(mbc.flap_force_matrices(fi, mu)) for fi in flap_int])
+    # Eqs. 2.74-2.75 hub loads (A.5, A.6)
+    G = mbc.gamma_matrices(st.aero, mu, e)
+    G_eta = np.hstack([mbc.gamma_eta(fi, mu, e) for fi in flap_int])
+    Ph = mbc.phi_matrices(st.structural, e)
+
+    # Eq. 2.81: second block row, premultiplied by Delta_a_ddot^-1 (block diagonal M_LL)
+    Dinv = np.linalg.inv(D_dd)
+    a21 = Dinv @ (Lm["L_a"] + Mm["M_a"] - D_a)
+    a22 = Dinv @ (Lm["L_a_dot"] + Mm["M_a_dot"] - D_d)
+    a23 = Dinv @ Lm["L_lambda"]
+    a24 = Dinv @ (Lm["L_theta_r"] + Mm["M_theta_r"] - P_a)
+    a25 = Dinv @ (Mm["M_theta_r_dot"] - P_d)
+    b_th = -Dinv @ P_dd
+    b_eta = Dinv @ L_eta
+    n = 3 * nm
+    n_eta = b_eta.shape[1]
+    nx = 2 * n + 9
+    A = np.zeros((nx, nx))
+    B = np.zeros((nx, 3 + n_eta))
+    ia, iad, il, i0, i0d = (
+        slice(0, n),
+        slice(n, 2 * n),
+        slice(2 * n, 2 * n + 3),
+        slice(2 * n + 3, 2 * n + 6),
+        slice(2 * n + 6, 2 * n + 9),
+    )
+    A[ia, iad] = np.eye(n)
+    A[iad, ia], A[iad, iad], A[iad, il], A[iad, i0], A[iad, i0d] = a21, a22, a23, a24, a25
+    A[i0, i0d] = np.eye(3)
+    B[iad, :3], B[iad, 3:] = b_th, b_eta
+    B[i0d, :3] = np.eye(3)
+    # Eqs. 2.84-2.85 aerodynamic loads driving the inflow; Eqs. 2.86-2.87 total loads
+    C_aero = np.zeros((3, nx))
+    C_aero[:, ia], C_aero[:, iad] = G["Gamma_a"], G["Gamma_a_dot"]
+    C_aero[:, il], C_aero[:, i0] = G["Gamma_lambda"], G["Gamma_theta_r"]
+    D_aero = np.hstack([np.zeros((3, 3)), G_eta])
+    Pdd = Ph["Phi_a_ddot"]
+    C = np.zeros((3, nx))
+    C[:, ia] = G["Gamma_a"] + Ph["Phi_a"] + Pdd @ a21
+    C[:, iad] = G["Gamma_a_dot"] + Ph["Phi_a_dot"] + Pdd @ a22
+    C[:, il] = G["Gamma_lambda"] + Pdd @ a23
+    C[:, i0] = G["Gamma_theta_r"] + Ph["Phi_theta_r"] + Pdd @ a24
+    C[:, i0d] = Ph["Phi_theta_r_dot"] + Pdd @ a25
+    D = np.hstack([Ph["Phi_theta_r_ddot"] + Pdd @ b_th, G_eta + Pdd @ b_eta])
+
+    # Eqs. 2.57, 2.83, 2.88: close the inflow loop
+    M_in, L_in = pitt_peters_matrices(state)
+    keep = np.ones(nx, dtype=bool)
+    if inflow == "dynamic":
+        Minv = np.linalg.inv(M_in)
+        A[il, il] = -Minv @ np.linalg.inv(L_in)
+        A[il, :] += Minv @ C_aero
+        B[il, :] += Minv @ D_aero
+    elif inflow == "quasi-static":
+        # lambda = L (C_aero x + D_aero u) solved algebraically, substituted everywhere
+        Gl = C_aero[:, il]
+        S = np.linalg.solve(np.eye(3) - L_in @ Gl, L_in)
+        Cx = C_aero.copy()
+        Cx[:, il] = 0.0
+        lam_x, lam_u = S @ Cx, S @ D_aero
+        A += A[:, il] @ lam_x
+        B += A[:, il] @ lam_u
+        C_new = C + C[:, il] @ lam_x
+        D = D + C[:, il] @ lam_u
+        C = C_new
+        keep[il] = False
+    else:
+        keep[il] = False
+    A, B, C = A[np.ix_(keep, keep)], B[keep], C[:, keep]
+    C = np.vstack([C, C[0:1] / props.solidity])
+    D = np.vstack([D, D[0:1] / props.solidity])
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(C))):
+        raise ModelError("state-space matrices contain non-finite entries")
+    names = _state_names(nm, inflow == "dynamic")
+    return RotorModel(
+        structure=st,
+        flight=flight,
+        inflow=state,
+        flaps=tuple(span for span, _, _ in flap_defs),
+        inflow_model=inflow,
+        A=A,
+        B=B,
+        C=C,
+        D=D,
+        state_names=names,
+        input_names=_input_names(len(flap_defs)),
+        parts={"C_aero": C_aero[:, keep], "D_aero": D_aero},
+    )
