@@ -5,6 +5,10 @@ MBC block ordered [collective, cosine, sine]; a_0 is the rigid-pitch (root pitch
 theta_r in rad.  Input: u = [a_0_ddot (3), eta (3 per servoflap)], root-pitch acceleration in
 rad per rev^2 (time is psi = Omega t) and servoflap angle in rad (positive trailing edge down).
 Output: y = [C_T, C_M, C_L, C_T/sigma] (Eqs. 2.69-2.75, total = aerodynamic + inertial).
+A disturbance input is kept beside the model (``parts['B_alpha'], parts['D_alpha']``): a
+uniform angle-of-attack perturbation alpha_0, alpha_c, alpha_s [rad] over the aerodynamic span,
+which loads the blade like a rigid pitch angle without its inertia (an airload disturbance that
+reaches the hub through the rotor's own response).
 
 Users normally want angle inputs in degrees: :meth:`RotorModel.frequency_response` and
 :meth:`RotorModel.angle_form` give the root-pitch angle input exactly as Eq. 3.1 does
@@ -311,12 +315,14 @@ def build_model(
     a24 = Dinv @ (Lm["L_theta_r"] + Mm["M_theta_r"] - P_a)
     a25 = Dinv @ (Mm["M_theta_r_dot"] - P_d)
     b_th = -Dinv @ P_dd
-    b_eta = Dinv @ L_eta
+    # the servoflaps, then a uniform angle-of-attack perturbation alpha (3 MBC components,
+    # rad) used as the airload disturbance input: lift like a rigid pitch angle, no inertia
+    b_eta = np.hstack([Dinv @ L_eta, Dinv @ Lm["L_theta_r"]])
     n = 3 * nm
-    n_eta = b_eta.shape[1]
+    n_eta = b_eta.shape[1] - 3
     nx = 2 * n + 9
     A = np.zeros((nx, nx))
-    B = np.zeros((nx, 3 + n_eta))
+    B = np.zeros((nx, 3 + n_eta + 3))
     ia, iad, il, i0, i0d = (
         slice(0, n),
         slice(n, 2 * n),
@@ -333,6 +339,7 @@ def build_model(
     C_aero = np.zeros((3, nx))
     C_aero[:, ia], C_aero[:, iad] = G["Gamma_a"], G["Gamma_a_dot"]
     C_aero[:, il], C_aero[:, i0] = G["Gamma_lambda"], G["Gamma_theta_r"]
+    G_eta = np.hstack([G_eta, G["Gamma_theta_r"]])
     D_aero = np.hstack([np.zeros((3, 3)), G_eta])
     Pdd = Ph["Phi_a_ddot"]
     C = np.zeros((3, nx))
@@ -369,6 +376,8 @@ def build_model(
     A, B, C = A[np.ix_(keep, keep)], B[keep], C[:, keep]
     C = np.vstack([C, C[0:1] / props.solidity])
     D = np.vstack([D, D[0:1] / props.solidity])
+    B, B_alpha = B[:, :-3], B[:, -3:]
+    D, D_alpha = D[:, :-3], D[:, -3:]
     if not (np.all(np.isfinite(A)) and np.all(np.isfinite(C))):
         raise ModelError("state-space matrices contain non-finite entries")
     names = _state_names(nm, inflow == "dynamic")
@@ -384,5 +393,5 @@ def build_model(
         D=D,
         state_names=names,
         input_names=_input_names(len(flap_defs)),
-        parts={"C_aero": C_aero[:, keep], "D_aero": D_aero},
+        parts={"C_aero": C_aero[:, keep], "D_aero": D_aero, "B_alpha": B_alpha, "D_alpha": D_alpha},
     )

@@ -1,0 +1,1075 @@
+"""Classical T-matrix higher-harmonic control (HHC).
+
+The rotor is represented by its quasi-static N/rev harmonic response ``z = z0 + T u`` (see
+``docs/conventions.md``: ``z = [CT_Nc, CT_Ns, CM_Nc, CM_Ns, CL_Nc, CL_Ns]`` (2p,), ``u`` the
+interleaved cos/sin harmonics of the chosen inputs in degrees (2m,), ``T`` real (2p x 2m)).
+
+At every update the controller minimises the local quadratic cost
+
+    J(du) = z' Wz z + u' Wu u + du' Wdu du,   z = z_meas + T du,   u = u_curr + du,
+
+whose minimiser is (Johnson 1982; Patt et al. 2005)
+
+    du* = -(T' Wz T + Wu + Wdu)^-1 (T' Wz z_meas + Wu u_curr) = -(K z_meas + Ku u_curr),
+
+and applies the relaxed update ``u_{k+1} = u_k + alpha du*``. On a plant with true matrix
+``T_true`` and a controller model ``T_hat`` this is the affine iteration
+``u_{k+1} = Phi u_k - alpha K z0`` with ``Phi = I - alpha (K T_true + Ku)``; it converges iff the
+spectral radius of ``Phi`` is below one.
+
+Sign convention: the gains returned by :func:`optimal_gain` are those *without* the minus sign,
+``du* = -(K z_meas + Ku u_curr)``.
+
+Phase errors: :func:`rotate_phase` multiplies every 2x2 harmonic block of ``T`` by the rotation
+that corresponds to multiplying the complex frequency response by ``exp(j phi)``. With
+``Wu = Wdu = 0``, any ``Wz`` and any full-column-rank ``T``, the rotated model gives
+``K T = R(-phi)`` exactly, so ``rho = |1 - alpha exp(j phi)|`` and the loop converges iff
+``cos(phi) > alpha / 2`` (``|phi| < 60 deg`` for ``alpha = 1``).
+
+References
+----------
+Johnson, W., "Self-Tuning Regulators for Multicyclic Control of Helicopter Vibration",
+NASA TP-1996, 1982.
+Patt, D., Liu, L., Chandrasekar, J., Bernstein, D. S., Friedmann, P. P., "Higher-Harmonic-Control
+Algorithm for Helicopter Vibration Reduction Revisited", J. Guidance, Control, and Dynamics
+28(5), 2005.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+import scipy.linalg as sla
+from numpy.typing import ArrayLike, NDArray
+
+from .identification import ProbingSignal
+
+FloatArray = NDArray[np.float64]
+
+__all__ = [
+    "Allocator",
+    "HHCParameterError",
+    "HHCWeights",
+    "Identifier",
+    "TMatrixHHC",
+    "fixed_point",
+    "hessian",
+    "local_cost",
+    "max_phase_error_deg",
+    "optimal_gain",
+    "optimal_increment",
+    "phase_margins_deg",
+    "rotate_phase",
+    "spectral_radius_vs_phase",
+    "t_matrix_from_complex",
+    "update_map",
+]
+
+_SYM_RTOL = 1e-10
+_EIG_RTOL = 1e-12
+
+
+class HHCParameterError(ValueError):
+    """Invalid HHC parameter; the message names the parameter and its allowed range."""
+
+
+# ----------------------------------------------------------------------------------------------
+# validation helpers
+# ----------------------------------------------------------------------------------------------
+def _eig_ok(eig: FloatArray, definite: bool) -> bool:
+    lam_min = float(eig[0])
+    tol = _EIG_RTOL * float(np.max(np.abs(eig)))
+    if definite:
+        return lam_min > tol and lam_min > 0.0
+    return lam_min >= -tol
+
+
+def _as_weight(name: str, value: ArrayLike, *, definite: bool) -> FloatArray:
+    """Validate a weight given as scalar, 1-D diagonal or symmetric matrix (returned read-only)."""
+    kind = "positive definite" if definite else "positive semidefinite"
+    if np.iscomplexobj(value):
+        raise HHCParameterError(f"{name} must be real symmetric {kind}; got a complex value")
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise HHCParameterError(
+            f"{name} must be a real scalar, 1-D diagonal or square symmetric {kind} matrix; "
+            f"got {value!r}"
+        ) from exc
+    if arr.ndim > 2:
+        raise HHCParameterError(
+            f"{name} must be a scalar, 1-D diagonal or 2-D matrix; got ndim {arr.ndim}"
+        )
+    if arr.size == 0:
+        raise HHCParameterError(f"{name} must not be empty")
+    if not np.all(np.isfinite(arr)):
+        raise HHCParameterError(f"{name} must be finite symmetric {kind}; got NaN or inf")
+    if arr.ndim == 0:
+        v = float(arr)
+        if (definite and v <= 0.0) or (not definite and v < 0.0):
+            raise HHCParameterError(f"{name} must be symmetric {kind}; smallest eigenvalue {v:.6g}")
+        arr.setflags(write=False)
+        return arr
+    if arr.ndim == 1:
+        mat = np.diag(arr)
+    else:
+        if arr.shape[0] != arr.shape[1]:
+            raise HHCParameterError(f"{name} must be a square matrix; got shape {arr.shape}")
+        scale = max(float(np.max(np.abs(arr))), np.finfo(float).tiny)
+        asym = float(np.max(np.abs(arr - arr.T)))
+        if asym > _SYM_RTOL * scale:
+            raise HHCParameterError(
+                f"{name} must be symmetric {kind}; max |{name} - {name}'| = {asym:.3g}"
+            )
+        mat = 0.5 * (arr + arr.T)
+    eig = np.linalg.eigvalsh(mat)
+    if not _eig_ok(eig, definite):
+        raise HHCParameterError(
+            f"{name} must be symmetric {kind}; smallest eigenvalue {float(eig[0]):.6g}"
+        )
+    mat.setflags(write=False)
+    return mat
+
+
+def _as_T(T: ArrayLike, name: str = "T") -> FloatArray:
+    """Validate a real (2p, 2m) T-matrix with even, non-zero dimensions and finite entries."""
+    if np.iscomplexobj(T):
+        raise HHCParameterError(
+            f"{name} must be real (2p, 2m); got a complex array (use t_matrix_from_complex)"
+        )
+    try:
+        arr = np.array(T, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise HHCParameterError(f"{name} must be a real 2-D array of shape (2p, 2m)") from exc
+    if arr.ndim != 2 or arr.shape[0] == 0 or arr.shape[1] == 0:
+        raise HHCParameterError(
+            f"{name} must be a 2-D array of shape (2p, 2m); got shape {arr.shape}"
+        )
+    if arr.shape[0] % 2 or arr.shape[1] % 2:
+        raise HHCParameterError(
+            f"{name} must have even dimensions (2p, 2m) (cos/sin pairs); got shape {arr.shape}"
+        )
+    if not np.all(np.isfinite(arr)):
+        bad = [tuple(int(i) for i in ij) for ij in np.argwhere(~np.isfinite(arr))[:3]]
+        raise HHCParameterError(f"{name} must be finite; got NaN or inf at entries {bad}")
+    return arr
+
+
+def _as_vector(name: str, value: ArrayLike, n: int) -> FloatArray:
+    if np.iscomplexobj(value):
+        raise HHCParameterError(f"{name} must be a real vector of shape ({n},); got complex")
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise HHCParameterError(f"{name} must be a real vector of shape ({n},)") from exc
+    if arr.shape != (n,):
+        raise HHCParameterError(f"{name} must have shape ({n},); got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise HHCParameterError(f"{name} must be finite; got NaN or inf")
+    return arr
+
+
+def _check_alpha(alpha: object) -> float:
+    if isinstance(alpha, bool) or not isinstance(alpha, numbers.Real):
+        raise HHCParameterError(f"alpha must be a real number in (0, 1]; got {alpha!r}")
+    a = float(alpha)
+    if not (0.0 < a <= 1.0):  # also rejects NaN
+        raise HHCParameterError(f"alpha must be in (0, 1]; got {alpha!r}")
+    return a
+
+
+def _check_int(name: str, value: object, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise HHCParameterError(f"{name} must be an integer >= {minimum}; got {value!r}")
+    if int(value) < minimum:
+        raise HHCParameterError(f"{name} must be an integer >= {minimum}; got {value}")
+    return int(value)
+
+
+def _check_weights(weights: object) -> HHCWeights:
+    if weights is None:
+        return HHCWeights()
+    if not isinstance(weights, HHCWeights):
+        raise HHCParameterError(f"weights must be an HHCWeights instance; got {type(weights)!r}")
+    return weights
+
+
+def _spectral_radius(A: FloatArray) -> float:
+    return float(np.max(np.abs(np.linalg.eigvals(A))))
+
+
+# ----------------------------------------------------------------------------------------------
+# weights
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class HHCWeights:
+    """Weights of the HHC cost ``J = z' Wz z + u' Wu u + du' Wdu du``.
+
+    Each weight may be a scalar (times identity), a 1-D diagonal or a full symmetric matrix; the
+    size is fixed only when combined with a T-matrix (:meth:`matrices`, :meth:`hessian`). After
+    construction the fields hold read-only arrays (0-d for scalars, 2-D otherwise).
+
+    Parameters
+    ----------
+    Wz : float or array_like
+        Output weight (2p x 2p), symmetric positive definite.
+    Wu : float or array_like
+        Control-amplitude weight (2m x 2m), symmetric positive semidefinite.
+    Wdu : float or array_like
+        Control-rate weight (2m x 2m), symmetric positive semidefinite.
+
+    Raises
+    ------
+    HHCParameterError
+        If a weight is not symmetric, not (semi)definite, non-finite or badly shaped.
+
+    Notes
+    -----
+    The Hessian ``T' Wz T + Wu + Wdu`` must also be positive definite; this is checked by
+    :meth:`hessian` (and hence by every function that combines the weights with a T-matrix).
+    """
+
+    Wz: ArrayLike = 1.0
+    Wu: ArrayLike = 0.0
+    Wdu: ArrayLike = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "Wz", _as_weight("Wz", self.Wz, definite=True))
+        object.__setattr__(self, "Wu", _as_weight("Wu", self.Wu, definite=False))
+        object.__setattr__(self, "Wdu", _as_weight("Wdu", self.Wdu, definite=False))
+
+    @staticmethod
+    def _expand(name: str, W: FloatArray, n: int, label: str) -> FloatArray:
+        if W.ndim == 0:
+            return float(W) * np.eye(n)
+        if W.shape != (n, n):
+            raise HHCParameterError(
+                f"{name} must be ({label} x {label}) = ({n}, {n}) to match T; got shape {W.shape}"
+            )
+        return np.array(W)
+
+    def matrices(self, n_outputs: int, n_inputs: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Return full ``(Wz, Wu, Wdu)`` for ``n_outputs = 2p`` and ``n_inputs = 2m``.
+
+        Parameters
+        ----------
+        n_outputs, n_inputs : int
+            Lengths of z and u.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``Wz`` (n_outputs, n_outputs), ``Wu`` and ``Wdu`` (n_inputs, n_inputs), writable copies.
+        """
+        n_outputs = _check_int("n_outputs", n_outputs, 1)
+        n_inputs = _check_int("n_inputs", n_inputs, 1)
+        return (
+            self._expand("Wz", self.Wz, n_outputs, "2p"),  # type: ignore[arg-type]
+            self._expand("Wu", self.Wu, n_inputs, "2m"),  # type: ignore[arg-type]
+            self._expand("Wdu", self.Wdu, n_inputs, "2m"),  # type: ignore[arg-type]
+        )
+
+    def hessian(self, T: ArrayLike) -> FloatArray:
+        """Return ``T' Wz T + Wu + Wdu`` after checking that it is positive definite.
+
+        Parameters
+        ----------
+        T : array_like, shape (2p, 2m)
+            T-matrix.
+
+        Returns
+        -------
+        numpy.ndarray
+            Symmetric positive definite Hessian (2m, 2m).
+
+        Raises
+        ------
+        HHCParameterError
+            If T is invalid, the weight sizes do not match, or the Hessian is not positive
+            definite (T column-rank deficient and ``Wu + Wdu`` singular on its null space).
+        """
+        T = _as_T(T)
+        Wz, Wu, Wdu = self.matrices(*T.shape)
+        H = T.T @ Wz @ T + Wu + Wdu
+        H = 0.5 * (H + H.T)
+        eig = np.linalg.eigvalsh(H)
+        if not _eig_ok(eig, definite=True):
+            raise HHCParameterError(
+                "Hessian T'WzT + Wu + Wdu must be positive definite (T full column rank or "
+                f"Wu + Wdu > 0 on its null space); smallest eigenvalue {float(eig[0]):.6g}"
+            )
+        return H
+
+
+def hessian(T: ArrayLike, weights: HHCWeights | None = None) -> FloatArray:
+    """Return the validated Hessian ``T' Wz T + Wu + Wdu`` (see :meth:`HHCWeights.hessian`)."""
+    return _check_weights(weights).hessian(T)
+
+
+# ----------------------------------------------------------------------------------------------
+# algebra
+# ----------------------------------------------------------------------------------------------
+def t_matrix_from_complex(G: ArrayLike) -> FloatArray:
+    """Build the real T-matrix from complex N/rev frequency responses.
+
+    Parameters
+    ----------
+    G : array_like, complex, shape (p, m)
+        ``G[i, j] = g_r + j g_i``, response of output i to input j at N/rev.
+
+    Returns
+    -------
+    numpy.ndarray
+        Real (2p, 2m) matrix with 2x2 blocks ``[[g_r, g_i], [-g_i, g_r]]`` (conventions.md).
+    """
+    Gc = np.atleast_2d(np.asarray(G, dtype=complex))
+    if Gc.ndim != 2 or Gc.size == 0:
+        raise HHCParameterError(f"G must be a non-empty complex (p, m) array; got shape {Gc.shape}")
+    if not np.all(np.isfinite(Gc)):
+        raise HHCParameterError("G must be finite; got NaN or inf")
+    p, m = Gc.shape
+    T = np.empty((2 * p, 2 * m))
+    T[0::2, 0::2] = Gc.real
+    T[0::2, 1::2] = Gc.imag
+    T[1::2, 0::2] = -Gc.imag
+    T[1::2, 1::2] = Gc.real
+    return T
+
+
+def rotate_phase(T: ArrayLike, phi_deg: float) -> FloatArray:
+    """Rotate every 2x2 harmonic block of T by ``phi_deg`` (complex G times ``exp(j phi)``).
+
+    Each block ``B_ij`` becomes ``B_ij @ [[cos phi, sin phi], [-sin phi, cos phi]]``, i.e.
+    ``T @ kron(I_m, R(phi))``. For blocks with the complex structure of conventions.md this is
+    exactly ``G_ij exp(j phi)``; for general real blocks it is a phase shift of the inputs.
+
+    Parameters
+    ----------
+    T : array_like, shape (2p, 2m)
+        T-matrix.
+    phi_deg : float
+        Rotation angle in degrees.
+
+    Returns
+    -------
+    numpy.ndarray
+        Rotated T-matrix.
+    """
+    T = _as_T(T)
+    phi = math.radians(float(phi_deg))
+    c, s = math.cos(phi), math.sin(phi)
+    R = np.kron(np.eye(T.shape[1] // 2), np.array([[c, s], [-s, c]]))
+    return T @ R
+
+
+def optimal_gain(T: ArrayLike, weights: HHCWeights | None = None) -> tuple[FloatArray, FloatArray]:
+    """HHC gains ``K = H^-1 T' Wz`` and ``Ku = H^-1 Wu`` with ``H = T' Wz T + Wu + Wdu``.
+
+    Parameters
+    ----------
+    T : array_like, shape (2p, 2m)
+        (Model) T-matrix.
+    weights : HHCWeights, optional
+        Cost weights; ``HHCWeights()`` (``Wz = I``, ``Wu = Wdu = 0``) if omitted.
+
+    Returns
+    -------
+    K : numpy.ndarray, shape (2m, 2p)
+    Ku : numpy.ndarray, shape (2m, 2m)
+        Such that the optimal increment is ``du* = -(K z_meas + Ku u_curr)``.
+    """
+    weights = _check_weights(weights)
+    T = _as_T(T)
+    H = weights.hessian(T)
+    Wz, Wu, _ = weights.matrices(*T.shape)
+    chol = sla.cho_factor(H)
+    K = sla.cho_solve(chol, T.T @ Wz)
+    Ku = sla.cho_solve(chol, Wu)
+    return K, Ku
+
+
+def optimal_increment(
+    T: ArrayLike, weights: HHCWeights | None, z_meas: ArrayLike, u_curr: ArrayLike
+) -> FloatArray:
+    """Minimiser ``du*`` of the local HHC cost.
+
+    ``J(du) = z' Wz z + u' Wu u + du' Wdu du`` with ``z = z_meas + T du``, ``u = u_curr + du``.
+
+    Parameters
+    ----------
+    T : array_like, shape (2p, 2m)
+        (Model) T-matrix.
+    weights : HHCWeights or None
+        Cost weights (None: ``HHCWeights()``).
+    z_meas : array_like, shape (2p,)
+        Measured harmonic vector at the current command.
+    u_curr : array_like, shape (2m,)
+        Current command (degrees).
+
+    Returns
+    -------
+    numpy.ndarray, shape (2m,)
+        ``du* = -(T' Wz T + Wu + Wdu)^-1 (T' Wz z_meas + Wu u_curr)``.
+    """
+    T = _as_T(T)
+    z = _as_vector("z_meas", z_meas, T.shape[0])
+    u = _as_vector("u_curr", u_curr, T.shape[1])
+    K, Ku = optimal_gain(T, weights)
+    return -(K @ z + Ku @ u)
+
+
+def local_cost(
+    T: ArrayLike,
+    weights: HHCWeights | None,
+    z_meas: ArrayLike,
+    u_curr: ArrayLike,
+    du: ArrayLike,
+) -> float:
+    """Evaluate ``J(du)`` of the local model (see :func:`optimal_increment`)."""
+    weights = _check_weights(weights)
+    T = _as_T(T)
+    z_m = _as_vector("z_meas", z_meas, T.shape[0])
+    u_c = _as_vector("u_curr", u_curr, T.shape[1])
+    d = _as_vector("du", du, T.shape[1])
+    Wz, Wu, Wdu = weights.matrices(*T.shape)
+    z = z_m + T @ d
+    u = u_c + d
+    return float(z @ Wz @ z + u @ Wu @ u + d @ Wdu @ d)
+
+
+def update_map(
+    T_true: ArrayLike,
+    T_hat: ArrayLike,
+    weights: HHCWeights | None = None,
+    alpha: float = 1.0,
+) -> tuple[FloatArray, float]:
+    """Linear part of the closed-loop HHC iteration on the quasi-static plant.
+
+    With ``z_k = z0 + T_true u_k`` and ``u_{k+1} = u_k + alpha du*(T_hat)``:
+    ``u_{k+1} = Phi u_k - alpha K z0`` with ``Phi = I - alpha (K T_true + Ku)``.
+
+    Parameters
+    ----------
+    T_true : array_like, shape (2p, 2m)
+        Plant T-matrix.
+    T_hat : array_like, shape (2p, 2m)
+        Controller model used for the gain.
+    weights : HHCWeights, optional
+        Cost weights.
+    alpha : float
+        Relaxation factor in (0, 1].
+
+    Returns
+    -------
+    Phi : numpy.ndarray, shape (2m, 2m)
+        Iteration matrix.
+    rho : float
+        Its spectral radius; the iteration converges iff ``rho < 1`` and the error
+        ``||u_k - u_inf||`` asymptotically contracts by ``rho`` per update.
+    """
+    alpha = _check_alpha(alpha)
+    Tt = _as_T(T_true, "T_true")
+    Th = _as_T(T_hat, "T_hat")
+    if Tt.shape != Th.shape:
+        raise HHCParameterError(
+            f"T_hat must have the shape of T_true {Tt.shape}; got shape {Th.shape}"
+        )
+    K, Ku = optimal_gain(Th, weights)
+    Phi = np.eye(Tt.shape[1]) - alpha * (K @ Tt + Ku)
+    return Phi, _spectral_radius(Phi)
+
+
+def fixed_point(
+    T_true: ArrayLike,
+    T_hat: ArrayLike,
+    weights: HHCWeights | None,
+    z0: ArrayLike,
+) -> FloatArray:
+    """Converged command ``u_inf`` of the HHC iteration (independent of alpha).
+
+    Solves ``(K T_true + Ku) u = -K z0``. With ``T_hat = T_true`` this is the minimiser of
+    ``z' Wz z + u' Wu u``; with a model error and ``Wu != 0`` it is biased.
+
+    Parameters
+    ----------
+    T_true, T_hat : array_like, shape (2p, 2m)
+        Plant and controller T-matrices.
+    weights : HHCWeights or None
+        Cost weights.
+    z0 : array_like, shape (2p,)
+        Uncontrolled harmonic response.
+
+    Returns
+    -------
+    numpy.ndarray, shape (2m,)
+    """
+    Tt = _as_T(T_true, "T_true")
+    Th = _as_T(T_hat, "T_hat")
+    if Tt.shape != Th.shape:
+        raise HHCParameterError(
+            f"T_hat must have the shape of T_true {Tt.shape}; got shape {Th.shape}"
+        )
+    z = _as_vector("z0", z0, Tt.shape[0])
+    K, Ku = optimal_gain(Th, weights)
+    A = K @ Tt + Ku
+    try:
+        return np.linalg.solve(A, -K @ z)
+    except np.linalg.LinAlgError as exc:
+        raise HHCParameterError(
+            "T_hat/T_true give no unique fixed point: K T_true + Ku is singular"
+        ) from exc
+
+
+def spectral_radius_vs_phase(
+    T_true: ArrayLike,
+    weights: HHCWeights | None,
+    alpha: float,
+    phi_deg: ArrayLike,
+    T_hat: ArrayLike | None = None,
+) -> FloatArray:
+    """Spectral radius of the update map for ``rotate_phase(T_hat, phi)``, vectorised over phi.
+
+    Parameters
+    ----------
+    T_true : array_like, shape (2p, 2m)
+        Plant T-matrix.
+    weights : HHCWeights or None
+        Cost weights.
+    alpha : float
+        Relaxation factor in (0, 1].
+    phi_deg : array_like
+        Phase rotation(s) of the model in degrees.
+    T_hat : array_like, optional
+        Unrotated controller model (default ``T_true``).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``rho(phi)``, same shape as ``phi_deg``.
+    """
+    Th = _as_T(T_true if T_hat is None else T_hat, "T_hat")
+    phis = np.asarray(phi_deg, dtype=float)
+    out = np.array(
+        [update_map(T_true, rotate_phase(Th, float(p)), weights, alpha)[1] for p in phis.ravel()]
+    )
+    return out.reshape(phis.shape)
+
+
+def phase_margins_deg(
+    T_true: ArrayLike,
+    weights: HHCWeights | None = None,
+    alpha: float = 1.0,
+    T_hat: ArrayLike | None = None,
+    *,
+    resolution_deg: float = 0.5,
+    tol_deg: float = 1e-9,
+) -> tuple[float, float]:
+    """Phase-error margins of the HHC loop in the negative and positive direction.
+
+    For each direction ``s = -1, +1`` returns the largest ``phi >= 0`` such that
+    ``rho(s phi') < 1`` for all ``0 <= phi' < phi`` (model ``rotate_phase(T_hat, s phi')``).
+    The first crossing is located by a scan with step ``resolution_deg`` and refined by
+    bisection to ``tol_deg``.
+
+    Parameters
+    ----------
+    T_true : array_like, shape (2p, 2m)
+        Plant T-matrix.
+    weights : HHCWeights, optional
+        Cost weights.
+    alpha : float
+        Relaxation factor in (0, 1].
+    T_hat : array_like, optional
+        Unrotated controller model (default ``T_true``).
+    resolution_deg : float
+        Scan step in degrees, in (0, 180].
+    tol_deg : float
+        Bisection tolerance in degrees, > 0.
+
+    Returns
+    -------
+    (float, float)
+        Margins (magnitudes, degrees) for negative and positive rotations; 0 if the unrotated
+        loop is already unstable, 180 if it stays stable for every rotation.
+    """
+    alpha = _check_alpha(alpha)
+    weights = _check_weights(weights)
+    Tt = _as_T(T_true, "T_true")
+    Th = Tt if T_hat is None else _as_T(T_hat, "T_hat")
+    res = float(resolution_deg)
+    if not 0.0 < res <= 180.0:
+        raise HHCParameterError(f"resolution_deg must be in (0, 180]; got {resolution_deg!r}")
+    tol = float(tol_deg)
+    if not tol > 0.0:
+        raise HHCParameterError(f"tol_deg must be > 0; got {tol_deg!r}")
+
+    def rho(phi: float) -> float:
+        return update_map(Tt, rotate_phase(Th, phi), weights, alpha)[1]
+
+    if rho(0.0) >= 1.0:
+        return 0.0, 0.0
+    grid = np.append(np.arange(res, 180.0, res), 180.0)
+    margins = []
+    for sign in (-1.0, 1.0):
+        lo, hi = 0.0, None
+        for phi in grid:
+            if rho(sign * phi) >= 1.0:
+                hi = float(phi)
+                break
+            lo = float(phi)
+        if hi is None:
+            margins.append(180.0)
+            continue
+        while hi - lo > tol:
+            mid = 0.5 * (lo + hi)
+            if rho(sign * mid) < 1.0:
+                lo = mid
+            else:
+                hi = mid
+        margins.append(0.5 * (lo + hi))
+    return margins[0], margins[1]
+
+
+def max_phase_error_deg(
+    T_true: ArrayLike,
+    weights: HHCWeights | None = None,
+    alpha: float = 1.0,
+    T_hat: ArrayLike | None = None,
+    *,
+    resolution_deg: float = 0.5,
+    tol_deg: float = 1e-9,
+) -> float:
+    """Largest uniform phase error of the model tolerated by the HHC loop (degrees).
+
+    The model ``rotate_phase(T_hat, phi)`` (default ``T_hat = T_true``) gives ``rho(phi) < 1``
+    for all ``|phi| <`` the returned value; it is the smaller of :func:`phase_margins_deg`.
+    For ``Wu = Wdu = 0`` and full-column-rank T the exact answer is ``arccos(alpha / 2)``
+    (60 deg at ``alpha = 1``).
+
+    Parameters
+    ----------
+    T_true, weights, alpha, T_hat, resolution_deg, tol_deg
+        See :func:`phase_margins_deg`.
+
+    Returns
+    -------
+    float
+        Margin in degrees in [0, 180].
+    """
+    neg, pos = phase_margins_deg(
+        T_true, weights, alpha, T_hat, resolution_deg=resolution_deg, tol_deg=tol_deg
+    )
+    return min(neg, pos)
+
+
+# ----------------------------------------------------------------------------------------------
+# controller
+# ----------------------------------------------------------------------------------------------
+class Identifier(Protocol):
+    """What :class:`TMatrixHHC` needs from an online T identifier."""
+
+    n_outputs: int
+    n_inputs: int
+
+    @property
+    def T(self) -> FloatArray: ...
+
+    def update(self, u: ArrayLike, z: ArrayLike) -> Any: ...
+
+    def reset(self, initial_T: ArrayLike | None = None) -> None: ...
+
+
+class Allocator(Protocol):
+    """What :class:`TMatrixHHC` needs from a (constrained) allocator."""
+
+    def solve(
+        self, z_meas: FloatArray, u_curr: FloatArray, T: FloatArray
+    ) -> tuple[FloatArray, str]: ...
+
+
+class TMatrixHHC:
+    """Discrete T-matrix HHC with optional online identification and external allocation.
+
+    Parameters
+    ----------
+    T : array_like, shape (2p, 2m), optional
+        Fixed controller model. With ``identifier`` it is the initial guess (the identifier is
+        reset to it).
+    weights : HHCWeights, optional
+        Cost weights (default ``Wz = I``, ``Wu = Wdu = 0``).
+    alpha : float
+        Relaxation factor in (0, 1].
+    update_every : int
+        Minimum number of revolutions between two updates, >= 1.
+    settle_revs : int
+        Revolutions discarded after every command change before a measurement is used, >= 0.
+    identifier : Identifier, optional
+        Online identifier (e.g. :class:`~hhc.controllers.identification.RLSIdentifier`). It is
+        fed every used pair ``(u applied, z)`` before the gain is computed from its current T.
+    allocator : Allocator, optional
+        Object with ``solve(z_meas, u_curr, T) -> (du, status)``; when given, ``du`` comes from
+        it (it owns the input limits). A status other than ``"optimal"`` (or a malformed du)
+        holds the last command and appends an event.
+    probing : float or ProbingSignal, optional
+        Excitation (degrees) added to the command while identifying; a float is the amplitude
+        of a seeded ``ProbingSignal(mode="random", seed=0)``. Requires ``identifier``.
+    u0 : array_like, shape (2m,), optional
+        Initial command (default zeros).
+    average : bool
+        If True, the measurement used at an update is the mean of all settled revolutions since
+        the last command change; otherwise the last revolution's measurement.
+
+    Attributes
+    ----------
+    n_inputs, n_outputs : int
+        2m and 2p.
+    events : list of dict
+        ``{'rev', 'kind', 'detail'}`` records (allocator status, held commands, bad data).
+    history : list of dict
+        One record per update attempt: ``rev``, ``u`` (command returned), ``u_prev`` (command
+        under which ``z`` was measured), ``z``, ``du``, ``J`` (measured ``z'Wz z + u'Wu u``),
+        ``rho_est`` (predicted spectral radius of the controller vs its own model), ``status``,
+        ``T_hat``.
+
+    Notes
+    -----
+    Timing: the command returned by ``update(rev, z)`` applies from revolution ``rev + 1``. A
+    measurement at ``rev`` is used iff at least ``settle_revs`` revolutions of the current
+    command have already elapsed (``rev - rev_change >= settle_revs``, where ``rev_change`` is
+    the first revolution of that command; the initial command starts at revolution 0) and at
+    least ``update_every`` revolutions have passed since the previous update attempt. The
+    update period is therefore ``max(update_every, settle_revs + 1)`` revolutions.
+
+    Update with probing p_k: the estimated optimum ``u_applied + du*`` is relaxed from the
+    unprobed command, ``u_cmd <- u_cmd + alpha (u_applied + du* - u_cmd)`` and the next command
+    is ``u_cmd + p_{k+1}``. Without probing this is ``u <- u + alpha du*``.
+    """
+
+    def __init__(
+        self,
+        T: ArrayLike | None = None,
+        *,
+        weights: HHCWeights | None = None,
+        alpha: float = 1.0,
+        update_every: int = 1,
+        settle_revs: int = 0,
+        identifier: Identifier | None = None,
+        allocator: Allocator | None = None,
+        probing: float | ProbingSignal | None = None,
+        u0: ArrayLike | None = None,
+        average: bool = False,
+    ) -> None:
+        if T is None and identifier is None:
+            raise HHCParameterError("T or identifier must be given (both None)")
+        self._weights = _check_weights(weights)
+        self._alpha = _check_alpha(alpha)
+        self._update_every = _check_int("update_every", update_every, 1)
+        self._settle_revs = _check_int("settle_revs", settle_revs, 0)
+        self._average = bool(average)
+
+        self._T0: FloatArray | None = None if T is None else _as_T(T)
+        if identifier is not None:
+            for attr in ("n_outputs", "n_inputs", "T", "update", "reset"):
+                if not hasattr(identifier, attr):
+                    raise HHCParameterError(f"identifier must provide '{attr}'")
+            shape = (int(identifier.n_outputs), int(identifier.n_inputs))
+            if self._T0 is not None and self._T0.shape != shape:
+                raise HHCParameterError(
+                    f"identifier shape {shape} must match T shape {self._T0.shape}"
+                )
+            if shape[0] % 2 or shape[1] % 2:
+                raise HHCParameterError(
+                    f"identifier sizes must be even (2p, 2m) (cos/sin pairs); got {shape}"
+                )
+        else:
+            assert self._T0 is not None
+            shape = self._T0.shape
+        self._identifier = identifier
+        self.n_outputs: int = shape[0]
+        self.n_inputs: int = shape[1]
+
+        # weight sizes are checked always, the Hessian whenever a model is known up front
+        self._weights.matrices(self.n_outputs, self.n_inputs)
+        self._Wz, self._Wu, _ = self._weights.matrices(self.n_outputs, self.n_inputs)
+        self._gain: tuple[FloatArray, FloatArray] | None = None
+        if self._T0 is not None:
+            self._weights.hessian(self._T0)
+
+        if allocator is not None and not callable(getattr(allocator, "solve", None)):
+            raise HHCParameterError("allocator must provide solve(z_meas, u_curr, T)")
+        self._allocator = allocator
+
+        if probing is not None and identifier is None:
+            raise HHCParameterError(
+                "probing requires identifier= (probing is only used when identifying)"
+            )
+        if probing is None or isinstance(probing, ProbingSignal):
+            self._probe = probing
+        else:
+            if isinstance(probing, bool) or not isinstance(probing, numbers.Real):
+                raise HHCParameterError(
+                    "probing must be an amplitude >= 0 (degrees) or a ProbingSignal; "
+                    f"got {probing!r}"
+                )
+            if not (float(probing) >= 0.0 and math.isfinite(float(probing))):
+                raise HHCParameterError(
+                    f"probing amplitude must be finite and >= 0; got {probing!r}"
+                )
+            self._probe = ProbingSignal(self.n_inputs, float(probing), mode="random", seed=0)
+        if self._probe is not None and self._probe.n_inputs != self.n_inputs:
+            raise HHCParameterError(
+                f"probing n_inputs must be {self.n_inputs}; got {self._probe.n_inputs}"
+            )
+
+        self._u0 = np.zeros(self.n_inputs) if u0 is None else _as_vector("u0", u0, self.n_inputs)
+        self.events: list[dict[str, Any]] = []
+        self.history: list[dict[str, Any]] = []
+        self.reset()
+
+    # -- read-only parameters ------------------------------------------------------------------
+    @property
+    def weights(self) -> HHCWeights:
+        """Cost weights."""
+        return self._weights
+
+    @property
+    def alpha(self) -> float:
+        """Relaxation factor."""
+        return self._alpha
+
+    @property
+    def update_every(self) -> int:
+        """Minimum revolutions between updates."""
+        return self._update_every
+
+    @property
+    def settle_revs(self) -> int:
+        """Revolutions discarded after a command change."""
+        return self._settle_revs
+
+    @property
+    def identifier(self) -> Identifier | None:
+        """The online identifier (or None)."""
+        return self._identifier
+
+    @property
+    def T_hat(self) -> FloatArray:
+        """Current controller model (a copy)."""
+        return self._T_hat.copy()
+
+    @property
+    def u(self) -> FloatArray:
+        """Command currently applied (including probing), a copy."""
+        return self._u_applied.copy()
+
+    @property
+    def u_cmd(self) -> FloatArray:
+        """Current HHC command without the probing excitation, a copy."""
+        return self._u_cmd.copy()
+
+    # -- interface -------------------------------------------------------------------------------
+    def _probe_sample(self, k: int) -> FloatArray:
+        if self._probe is None:
+            return np.zeros(self.n_inputs)
+        return self._probe.sample(k)
+
+    def reset(self) -> None:
+        """Return to the initial state (command ``u0``, initial model, empty logs)."""
+        if self._identifier is not None:
+            if self._T0 is not None:
+                self._identifier.reset(initial_T=self._T0)
+            else:
+                self._identifier.reset()
+            self._T_hat = np.array(self._identifier.T, dtype=float)
+        else:
+            assert self._T0 is not None
+            self._T_hat = self._T0.copy()
+        self._gain = None
+        self._k_probe = 0
+        self._u_cmd = self._u0.copy()
+        self._u_applied = self._u_cmd + self._probe_sample(0)
+        self._rev_change = 0
+        self._rev_last_update: int | None = None
+        self._rev_last_seen: int | None = None
+        self._buffer: list[FloatArray] = []
+        self.events = []
+        self.history = []
+
+    def initial_command(self) -> FloatArray:
+        """Command to apply from revolution 0, shape ``(n_inputs,)``."""
+        return self._u_applied.copy()
+
+    def _current_gain(self) -> tuple[FloatArray, FloatArray]:
+        if self._gain is None:
+            self._gain = optimal_gain(self._T_hat, self._weights)
+        return self._gain
+
+    def predicted_spectral_radius(self, T_true: ArrayLike | None = None) -> float:
+        """Predicted per-update contraction of the unconstrained loop.
+
+        Parameters
+        ----------
+        T_true : array_like, shape (2p, 2m), optional
+            Plant T-matrix; the controller's own model if omitted.
+
+        Returns
+        -------
+        float
+            Spectral radius of ``I - alpha (K T_true + Ku)`` for the current model.
+
+        Raises
+        ------
+        HHCParameterError
+            If the current model gives a non-positive-definite Hessian or T_true is invalid.
+        """
+        Tt = self._T_hat if T_true is None else _as_T(T_true, "T_true")
+        if Tt.shape != self._T_hat.shape:
+            raise HHCParameterError(
+                f"T_true must have shape {self._T_hat.shape}; got shape {Tt.shape}"
+            )
+        K, Ku = self._current_gain()
+        return _spectral_radius(np.eye(self.n_inputs) - self._alpha * (K @ Tt + Ku))
+
+    def _event(self, rev: int, kind: str, detail: str) -> None:
+        self.events.append({"rev": rev, "kind": kind, "detail": detail})
+
+    def update(self, rev: int, z: ArrayLike) -> FloatArray:
+        """Process the measurement of revolution ``rev``; return the command for ``rev + 1``.
+
+        Parameters
+        ----------
+        rev : int
+            0-based revolution index (strictly increasing between resets).
+        z : array_like, shape (n_outputs,)
+            Measured N/rev harmonic vector of that revolution.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_inputs,)
+            Command to apply from the next revolution on (the held command when it is not time
+            to update).
+        """
+        rev = _check_int("rev", rev, 0)
+        if self._rev_last_seen is not None and rev <= self._rev_last_seen:
+            raise HHCParameterError(
+                f"rev must increase between calls (> {self._rev_last_seen}); got {rev}"
+            )
+        self._rev_last_seen = rev
+        if np.iscomplexobj(z):
+            raise HHCParameterError(f"z must be a real vector of shape ({self.n_outputs},)")
+        z_arr = np.array(z, dtype=float)
+        if z_arr.shape != (self.n_outputs,):
+            raise HHCParameterError(
+                f"z must have shape ({self.n_outputs},); got shape {z_arr.shape}"
+            )
+        if not np.all(np.isfinite(z_arr)):
+            self._event(rev, "bad_measurement", "non-finite z ignored; command held")
+            return self._u_applied.copy()
+
+        if rev - self._rev_change < self._settle_revs:
+            return self._u_applied.copy()
+        if self._average:
+            self._buffer.append(z_arr)
+        if self._rev_last_update is not None and rev - self._rev_last_update < self._update_every:
+            return self._u_applied.copy()
+        self._rev_last_update = rev
+        z_used = np.mean(self._buffer, axis=0) if self._average else z_arr
+        return self._do_update(rev, z_used)
+
+    def _record(
+        self, rev: int, u_prev: FloatArray, z: FloatArray, du: FloatArray | None, status: str
+    ) -> None:
+        try:
+            rho = self.predicted_spectral_radius()
+        except HHCParameterError:
+            rho = float("nan")
+        self.history.append(
+            {
+                "rev": rev,
+                "u": self._u_applied.copy(),
+                "u_prev": u_prev,
+                "z": z.copy(),
+                "du": None if du is None else du.copy(),
+                "J": float(z @ self._Wz @ z + u_prev @ self._Wu @ u_prev),
+                "rho_est": rho,
+                "status": status,
+                "T_hat": self._T_hat.copy(),
+            }
+        )
+
+    def _hold(
+        self,
+        rev: int,
+        u_prev: FloatArray,
+        z: FloatArray,
+        kind: str,
+        detail: str,
+        status: str,
+        du: FloatArray | None = None,
+    ) -> FloatArray:
+        self._event(rev, kind, detail)
+        self._record(rev, u_prev, z, du, status)
+        return self._u_applied.copy()
+
+    def _do_update(self, rev: int, z: FloatArray) -> FloatArray:
+        u_prev = self._u_applied.copy()
+        if self._identifier is not None:
+            self._identifier.update(u_prev.copy(), z.copy())
+            T_new = np.array(self._identifier.T, dtype=float)
+            if T_new.shape != self._T_hat.shape or not np.all(np.isfinite(T_new)):
+                return self._hold(
+                    rev,
+                    u_prev,
+                    z,
+                    "identifier_invalid",
+                    "identifier returned a non-finite or misshaped T; command held",
+                    "identifier_invalid",
+                )
+            self._T_hat = T_new
+            self._gain = None
+
+        if self._allocator is not None:
+            du_raw, status = self._allocator.solve(z.copy(), u_prev.copy(), self._T_hat.copy())
+            status = str(status)
+            if status != "optimal":
+                return self._hold(
+                    rev,
+                    u_prev,
+                    z,
+                    "allocator_status",
+                    f"allocator status '{status}'; command held",
+                    status,
+                )
+            du = np.array(du_raw, dtype=float)
+            if du.shape != (self.n_inputs,) or not np.all(np.isfinite(du)):
+                return self._hold(
+                    rev,
+                    u_prev,
+                    z,
+                    "allocator_invalid",
+                    f"allocator returned du of shape {du.shape} or non-finite; command held",
+                    "allocator_invalid",
+                )
+        else:
+            try:
+                K, Ku = self._current_gain()
+            except HHCParameterError as exc:
+                return self._hold(
+                    rev, u_prev, z, "gain_unavailable", f"{exc}; command held", "gain_unavailable"
+                )
+            du = -(K @ z + Ku @ u_prev)
+            status = "optimal"
+
+        self._u_cmd = self._u_cmd + self._alpha * (u_prev + du - self._u_cmd)
+        self._k_probe += 1
+        u_new = self._u_cmd + self._probe_sample(self._k_probe)
+        if not np.array_equal(u_new, self._u_applied):
+            self._rev_change = rev + 1
+            self._buffer = []
+        self._u_applied = u_new
+        self._record(rev, u_prev, z, du, status)
+        return self._u_applied.copy()

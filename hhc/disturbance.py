@@ -1,0 +1,114 @@
+"""Disturbances and measurement noise for simulations.
+
+* :class:`HubDisturbance`: output-additive N/rev hub loads in CT, CM, CL, amplitudes in g units
+  (see :mod:`hhc.plant`: CT in units of C_T0, CM and CL in units of e C_T0), with optional slow
+  drift (amplitude growth and phase rotation per revolution) and a step change at a given
+  revolution (as when the flight condition changes).
+* :class:`AirloadDisturbance`: an N/rev uniform angle-of-attack perturbation over the
+  aerodynamic span (fixed-frame alpha_0, alpha_c, alpha_s in degrees; (N-1), N, (N+1)/rev in the
+  blade frame) that reaches the hub through the rotor's own dynamics.
+* :class:`Noise`: white measurement noise on the sampled hub loads, in g units, seeded.
+
+Each disturbance produces, per revolution, its (cos, sin) coefficients: constant within a
+revolution, so the simulation integrates the sinusoid *exactly* over each step (the
+disturbance generator is part of the discretization, not a zero- or first-order hold).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hhc.models import RotorInputError
+
+
+class DisturbanceError(RotorInputError):
+    """Invalid disturbance or noise parameters."""
+
+
+def _three(name: str, v) -> tuple[float, float, float]:
+    try:
+        t = tuple(float(x) for x in v)
+    except TypeError as exc:
+        raise DisturbanceError(f"{name} must be three numbers (CT, CM, CL or 0, c, s)") from exc
+    if len(t) != 3 or not all(math.isfinite(x) for x in t):
+        raise DisturbanceError(f"{name} must be three finite numbers; got {v!r}")
+    return t
+
+
+@dataclass(frozen=True)
+class _Harmonic3:
+    amplitude: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    phase_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    growth_per_rev: float = 0.0
+    phase_rate_deg_per_rev: float = 0.0
+    step_rev: int | None = None
+    step_scale: float = 1.0
+    step_phase_deg: float = 0.0
+
+    def _validate(self, label: str) -> None:
+        object.__setattr__(self, "amplitude", _three(f"{label} amplitude", self.amplitude))
+        object.__setattr__(self, "phase_deg", _three(f"{label} phase_deg", self.phase_deg))
+        if any(a < 0 for a in self.amplitude):
+            raise DisturbanceError(f"{label} amplitudes must be >= 0 (use the phase for sign)")
+        for name in ("growth_per_rev", "phase_rate_deg_per_rev", "step_scale", "step_phase_deg"):
+            v = getattr(self, name)
+            if not isinstance(v, int | float) or not math.isfinite(v):
+                raise DisturbanceError(f"{label} {name} = {v!r} must be a finite number")
+        if self.growth_per_rev <= -1.0:
+            raise DisturbanceError(f"{label} growth_per_rev must be > -1")
+        if self.step_scale < 0:
+            raise DisturbanceError(f"{label} step_scale must be >= 0")
+        if self.step_rev is not None and (not isinstance(self.step_rev, int) or self.step_rev < 0):
+            raise DisturbanceError(f"{label} step_rev must be a non-negative integer")
+
+    def coefficients(self, revolutions: int) -> np.ndarray:
+        """(revolutions, 6): interleaved [x1_c, x1_s, x2_c, x2_s, x3_c, x3_s] per revolution,
+        x = A cos(N psi + phase) = A cos(phase) cos(N psi) - A sin(phase) sin(N psi)."""
+        r = np.arange(revolutions)
+        amp = np.asarray(self.amplitude)[None, :] * (1.0 + self.growth_per_rev) ** r[:, None]
+        ph = np.radians(np.asarray(self.phase_deg))[None, :] + np.radians(
+            self.phase_rate_deg_per_rev
+        ) * r[:, None]
+        if self.step_rev is not None:
+            after = r >= self.step_rev
+            amp = np.where(after[:, None], amp * self.step_scale, amp)
+            ph = np.where(after[:, None], ph + math.radians(self.step_phase_deg), ph)
+        out = np.empty((revolutions, 6))
+        out[:, 0::2] = amp * np.cos(ph)
+        out[:, 1::2] = -amp * np.sin(ph)
+        return out
+
+
+@dataclass(frozen=True)
+class HubDisturbance(_Harmonic3):
+    """Output-additive N/rev hub loads: amplitude (CT, CM, CL) in g units, phases in deg."""
+
+    def __post_init__(self) -> None:
+        self._validate("hub disturbance")
+
+
+@dataclass(frozen=True)
+class AirloadDisturbance(_Harmonic3):
+    """N/rev uniform angle-of-attack airload: amplitude (alpha_0, alpha_c, alpha_s) in deg."""
+
+    def __post_init__(self) -> None:
+        self._validate("airload disturbance")
+
+
+@dataclass(frozen=True)
+class Noise:
+    """White measurement noise on the sampled CT, CM, CL, standard deviation in g units."""
+
+    std_g: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        std = _three("noise std_g", self.std_g)
+        if any(s < 0 for s in std):
+            raise DisturbanceError("noise std_g must be >= 0")
+        object.__setattr__(self, "std_g", std)
+        if not isinstance(self.seed, int):
+            raise DisturbanceError("noise seed must be an integer")

@@ -1,0 +1,318 @@
+"""The control-design plant: the LTI rotor with actuator dynamics and named signals.
+
+Time is nondimensional, psi = Omega t [rad] (one revolution = 2 pi), so frequencies are per
+rev; :meth:`Plant.state_space_seconds` gives the same system in seconds.
+
+Inputs (commands, degrees): ``theta_0, theta_c, theta_s`` (swashplate, root pitch) and
+``eta_0, eta_c, eta_s`` per servoflap (``eta1_0, ...`` with several flaps), fixed-frame MBC
+components.  Outputs: hub loads ``CT, CM, CL`` (coefficients, thesis Eqs. 2.69-2.73).
+
+Actuators are second-order servos in series with the rotor, y_a'' = w^2 (u - y_a) - 2 zeta w y_a'
+(w in rad per rad of azimuth = per rev).  The swashplate servo's acceleration is the thesis
+model's root-pitch acceleration input (Eq. 2.79), so the angle command drives the rotor
+exactly.  Defaults: servoflap actuator 10/rev, zeta = 0.7 (the bandwidth Hall and Prechtl's
+piezoelectric bender could reach with proper inertial scaling, thesis Ch. 1); swashplate servo
+8/rev, zeta = 0.7 (a conventional hydraulic HHC servo must pass N Omega with little lag;
+~2.7 N/rev for N = 3).  Limits default to +-3 deg root pitch (Shaw et al. 1989 HHC tests) and
++-5 deg servoflap (thesis Ch. 1), imposed in the blade frame.
+
+Units of the harmonic vector ("g units"): the N/rev hub-load harmonics are divided by a 1 g
+reference, C_T0 = sigma (C_T/sigma) for thrust and e C_T0 (the nominal thrust acting at the
+hinge offset) for the hub moments, so that 0.1 in CT means 0.1 g of vibratory thrust.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hhc.harmonics import tmatrix_from_response
+from hhc.models import FlightCondition, RotorInputError, RotorModel, build_model
+from hhc.models.freqresp import frequency_response as _freqresp
+
+DEG = math.pi / 180.0
+ACTUATOR_CHOICES = ("swashplate", "servoflap", "both")
+OUTPUTS = ("CT", "CM", "CL")
+MBC = ("0", "c", "s")
+
+
+class PlantError(RotorInputError):
+    """Invalid plant or actuator parameters."""
+
+
+@dataclass(frozen=True)
+class Actuator:
+    """A second-order actuator in each fixed-frame MBC channel.
+
+    Parameters
+    ----------
+    bandwidth_per_rev : natural frequency w_a / Omega (> 0)
+    damping : damping ratio zeta (> 0)
+    limit_deg : blade-frame deflection limit +-limit [deg] (> 0)
+    trim_deg : steady (trim) part (x_0, x_c, x_s) [deg] added to the blade deflection when the
+        limit is checked (the plant itself is a perturbation model).
+    """
+
+    bandwidth_per_rev: float
+    damping: float = 0.7
+    limit_deg: float = 5.0
+    trim_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        for name, lo in (("bandwidth_per_rev", 0.0), ("damping", 0.0), ("limit_deg", 0.0)):
+            v = getattr(self, name)
+            if not isinstance(v, int | float) or not math.isfinite(v) or v <= lo:
+                raise PlantError(f"actuator {name} = {v!r} must be a positive finite number")
+        if len(self.trim_deg) != 3 or not all(math.isfinite(float(t)) for t in self.trim_deg):
+            raise PlantError("actuator trim_deg must be three finite numbers (x_0, x_c, x_s)")
+
+
+SWASHPLATE_DEFAULT = Actuator(bandwidth_per_rev=8.0, damping=0.7, limit_deg=3.0)
+SERVOFLAP_DEFAULT = Actuator(bandwidth_per_rev=10.0, damping=0.7, limit_deg=5.0)
+
+
+@dataclass(frozen=True)
+class ActuatorGroupInfo:
+    """Where an actuator's three MBC inputs sit in the plant input vector."""
+
+    name: str  # 'swashplate' or 'servoflap', 'servoflap2', ...
+    inputs: tuple[str, str, str]
+    index: tuple[int, int, int]
+    actuator: Actuator
+
+
+@dataclass(frozen=True)
+class Plant:
+    """Rotor + actuators as an LTI system in psi-time.
+
+    Use :func:`make_plant` to build one.  State x = [rotor states without root pitch,
+    (theta, theta_dot) if the swashplate is used, (eta, eta_dot) per flap if used];
+    ``A, B, C, D`` have commands in degrees and the hub loads [CT, CM, CL] as outputs.
+    ``C_pos`` gives the actuator positions in degrees (same order as the inputs).
+    ``B_alpha, D_alpha`` map the airload disturbance (uniform angle of attack, deg) in.
+    """
+
+    model: RotorModel
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    C_pos: np.ndarray
+    B_alpha: np.ndarray
+    D_alpha: np.ndarray
+    input_names: tuple[str, ...]
+    groups: tuple[ActuatorGroupInfo, ...]
+    state_names: tuple[str, ...]
+    output_names: tuple[str, ...] = OUTPUTS
+    info: dict = field(default_factory=dict, repr=False)
+
+    # -- basic properties -------------------------------------------------------------------
+    @property
+    def n_blades(self) -> int:
+        return self.model.structure.props.blades
+
+    @property
+    def harmonic(self) -> int:
+        """The blade-passage harmonic N (N/rev)."""
+        return self.n_blades
+
+    @property
+    def sigma(self) -> float:
+        return self.model.sigma
+
+    @property
+    def omega(self) -> float:
+        """Rotor speed [rad/s] for conversion to seconds."""
+        return self.model.structure.props.omega
+
+    @property
+    def ct0(self) -> float:
+        """Nominal thrust coefficient C_T0 = sigma (C_T/sigma)."""
+        p = self.model.structure.props
+        cts = p.ct_sigma if self.model.flight.ct_sigma is None else self.model.flight.ct_sigma
+        return self.sigma * cts
+
+    @property
+    def g_reference(self) -> np.ndarray:
+        """1 g reference of [CT, CM, CL]: [C_T0, e C_T0, e C_T0] (module docstring)."""
+        e = self.model.structure.props.hinge_offset
+        return np.array([self.ct0, e * self.ct0, e * self.ct0])
+
+    @property
+    def n_inputs(self) -> int:
+        return len(self.input_names)
+
+    @property
+    def n_states(self) -> int:
+        return self.A.shape[0]
+
+    def group(self, name: str) -> ActuatorGroupInfo:
+        for g in self.groups:
+            if g.name == name:
+                return g
+        raise PlantError(f"no actuator {name!r}; plant has {[g.name for g in self.groups]}")
+
+    # -- frequency domain --------------------------------------------------------------------
+    def frequency_response(self, omega_per_rev, *, g_units: bool = False) -> np.ndarray:
+        """(F, 3, m) complex response of [CT, CM, CL] to the degree commands at omega/Omega
+        (actuator dynamics included); divided by :attr:`g_reference` with ``g_units``."""
+        w = np.atleast_1d(np.asarray(omega_per_rev, dtype=float))
+        if np.any(~np.isfinite(w)) or np.any(w < 0):
+            raise PlantError("omega_per_rev must be finite and >= 0")
+        G = _freqresp(self.A, (self.B, None, None), self.C, (self.D, None, None), 1j * w)
+        if g_units:
+            G = G / self.g_reference[None, :, None]
+        return G
+
+    def tmatrix(self, harmonic: int | None = None, *, g_units: bool = True) -> np.ndarray:
+        """Real T-matrix (2p, 2m) with z = z0 + T u between N/rev input harmonics [deg] and
+        hub-load harmonics (g units by default), from the frequency response at N/rev."""
+        n = self.harmonic if harmonic is None else harmonic
+        if not isinstance(n, int | np.integer) or n < 1:
+            raise PlantError(f"harmonic = {n!r} must be a positive integer")
+        G = self.frequency_response([float(n)], g_units=g_units)[0]
+        return tmatrix_from_response(G)
+
+    def state_space(self):
+        """``control.StateSpace`` in psi-time with named signals."""
+        import control
+
+        return control.ss(
+            self.A,
+            self.B,
+            self.C,
+            self.D,
+            inputs=list(self.input_names),
+            outputs=list(self.output_names),
+            states=list(self.state_names),
+            name="plant",
+        )
+
+    def state_space_seconds(self):
+        """The same system with time in seconds (d/dt = Omega d/dpsi)."""
+        import control
+
+        Om = self.omega
+        return control.ss(
+            self.A * Om,
+            self.B * Om,
+            self.C,
+            self.D,
+            inputs=list(self.input_names),
+            outputs=list(self.output_names),
+            states=list(self.state_names),
+            name="plant_seconds",
+        )
+
+    def is_stable(self) -> bool:
+        return bool(np.max(np.linalg.eigvals(self.A).real) < 0)
+
+
+def make_plant(
+    rotor_or_model,
+    flight: FlightCondition | None = None,
+    *,
+    actuators: str = "both",
+    swashplate: Actuator = SWASHPLATE_DEFAULT,
+    servoflap: Actuator = SERVOFLAP_DEFAULT,
+    flaps=None,
+    inflow: str = "dynamic",
+) -> Plant:
+    """Build a :class:`Plant` from a rotor (name, properties, structure) or a ready model.
+
+    ``actuators``: ``"swashplate"`` (root pitch only), ``"servoflap"`` (flaps only) or
+    ``"both"``.  The rotor model must be stable (it is reported otherwise).
+    """
+    if actuators not in ACTUATOR_CHOICES:
+        raise PlantError(f"actuators = {actuators!r}; allowed: {', '.join(ACTUATOR_CHOICES)}")
+    for a in (swashplate, servoflap):
+        if not isinstance(a, Actuator):
+            raise PlantError("swashplate and servoflap must be Actuator instances")
+    if isinstance(rotor_or_model, RotorModel):
+        model = rotor_or_model
+    else:
+        model = build_model(rotor_or_model, flight, flaps=flaps, inflow=inflow)
+    A_rr, (B0, B1, B2), C_r, (D0, D1, D2) = model.angle_form()
+    nr = A_rr.shape[0]
+    C_r, D0, D1, D2 = C_r[:3], D0[:3], D1[:3], D2[:3]  # CT, CM, CL
+    n_flaps = model.n_flaps
+    use_swash = actuators in ("swashplate", "both")
+    use_flap = actuators in ("servoflap", "both")
+    blocks_state = [("rotor", nr)]
+    names_in: list[str] = []
+    groups: list[ActuatorGroupInfo] = []
+    # angle-form input columns of the rotor: [theta (3), eta (3 per flap)]
+    chans = []
+    if use_swash:
+        chans.append(("swashplate", ("theta_0", "theta_c", "theta_s"), slice(0, 3), swashplate))
+    if use_flap:
+        for k in range(n_flaps):
+            tag = "eta" if n_flaps == 1 else f"eta{k + 1}"
+            gname = "servoflap" if n_flaps == 1 else f"servoflap{k + 1}"
+            chans.append(
+                (gname, tuple(f"{tag}_{b}" for b in MBC), slice(3 + 3 * k, 6 + 3 * k), servoflap)
+            )
+    n_act = 6 * len(chans)
+    nx = nr + n_act
+    m = 3 * len(chans)
+    A = np.zeros((nx, nx))
+    B = np.zeros((nx, m))
+    C = np.zeros((3, nx))
+    D = np.zeros((3, m))
+    C_pos = np.zeros((m, nx))
+    A[:nr, :nr] = A_rr
+    C[:, :nr] = C_r
+    state_names = list(model.state_names[:nr])
+    for i, (gname, ins, cols, act) in enumerate(chans):
+        w, z = act.bandwidth_per_rev, act.damping
+        p0 = nr + 6 * i  # position states (rad)
+        v0 = p0 + 3  # rate states
+        pos, vel = slice(p0, p0 + 3), slice(v0, v0 + 3)
+        ui = slice(3 * i, 3 * i + 3)
+        I3 = np.eye(3)
+        # actuator: pos' = vel; vel' = w^2 (DEG u - pos) - 2 z w vel
+        A[pos, vel] = I3
+        A[vel, pos] = -(w**2) * I3
+        A[vel, vel] = -2 * z * w * I3
+        B[vel, ui] = w**2 * DEG * I3
+        acc_pos, acc_vel, acc_u = -(w**2) * I3, -2 * z * w * I3, w**2 * DEG * I3
+        # rotor driven by position, rate and acceleration of the actuator (angle form)
+        A[:nr, pos] += B0[:, cols]
+        A[:nr, vel] += B1[:, cols]
+        A[:nr, pos] += B2[:, cols] @ acc_pos
+        A[:nr, vel] += B2[:, cols] @ acc_vel
+        B[:nr, ui] += B2[:, cols] @ acc_u
+        C[:, pos] += D0[:, cols] + D2[:, cols] @ acc_pos
+        C[:, vel] += D1[:, cols] + D2[:, cols] @ acc_vel
+        D[:, ui] += D2[:, cols] @ acc_u
+        C_pos[ui, pos] = I3 / DEG
+        names_in += list(ins)
+        groups.append(ActuatorGroupInfo(gname, ins, tuple(range(3 * i, 3 * i + 3)), act))
+        state_names += [f"{n}_pos" for n in ins] + [f"{n}_rate" for n in ins]
+    B_alpha = np.zeros((nx, 3))
+    B_alpha[:nr] = model.parts["B_alpha"][:nr] * DEG
+    D_alpha = model.parts["D_alpha"][:3] * DEG
+    blocks_state.append(("actuators", n_act))
+    plant = Plant(
+        model=model,
+        A=A,
+        B=B,
+        C=C,
+        D=D,
+        C_pos=C_pos,
+        B_alpha=B_alpha,
+        D_alpha=D_alpha,
+        input_names=tuple(names_in),
+        groups=tuple(groups),
+        state_names=tuple(state_names),
+        info={"actuators": actuators, "blocks": blocks_state},
+    )
+    if not plant.is_stable():
+        lam = np.linalg.eigvals(A)
+        raise PlantError(
+            f"the plant is unstable (largest real eigenvalue {lam.real.max():.4g} per rev); "
+            "check the rotor file and flight condition"
+        )
+    return plant
