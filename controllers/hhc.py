@@ -889,6 +889,8 @@ class TMatrixHHC:
             assert self._T0 is not None
             self._T_hat = self._T0.copy()
         self._gain = None
+        self._rho_gain = None
+        self._rho_self = float("nan")
         self._k_probe = 0
         self._u_cmd = self._u0.copy()
         self._u_applied = self._u_cmd + self._probe_sample(0)
@@ -983,10 +985,14 @@ class TMatrixHHC:
     def _record(
         self, rev: int, u_prev: FloatArray, z: FloatArray, du: FloatArray | None, status: str
     ) -> None:
-        try:
-            rho = self.predicted_spectral_radius()
-        except HHCParameterError:
-            rho = float("nan")
+        # the self-predicted radius changes only when the model (hence the gain) changes
+        if self._rho_gain is not self._gain or self._gain is None:
+            try:
+                self._rho_self = self.predicted_spectral_radius()
+            except HHCParameterError:
+                self._rho_self = float("nan")
+            self._rho_gain = self._gain
+        rho = self._rho_self
         self.history.append(
             {
                 "rev": rev,

@@ -303,13 +303,15 @@ class SimulationResult:
 
 
 def _blade_deflection(pos: np.ndarray, psi: np.ndarray, n_blades: int, trim) -> np.ndarray:
-    """(N_blades, S) blade deflection from fixed-frame MBC positions (S, 3) plus trim."""
-    q = np.arange(n_blades)[:, None]
-    psi_q = psi[None, :] + 2 * math.pi * q / n_blades
-    x0 = pos[None, :, 0] + trim[0]
-    xc = pos[None, :, 1] + trim[1]
-    xs = pos[None, :, 2] + trim[2]
-    return x0 + xc * np.cos(psi_q) + xs * np.sin(psi_q)
+    """(N_blades, S) blade deflection from fixed-frame MBC positions (S, 3) plus trim:
+    delta_q = x_0 + x_c cos psi_q + x_s sin psi_q, psi_q = psi + 2 pi q / N."""
+    x = pos + np.asarray(trim, dtype=float)[None, :]
+    c, s = np.cos(psi), np.sin(psi)
+    a = 2 * math.pi * np.arange(n_blades) / n_blades
+    ca, sa = np.cos(a)[:, None], np.sin(a)[:, None]
+    # cos(psi + a) = c ca - s sa ; sin(psi + a) = s ca + c sa
+    xc_c, xs_s, xc_s, xs_c = x[:, 1] * c, x[:, 2] * s, x[:, 1] * s, x[:, 2] * c
+    return x[None, :, 0] + ca * (xc_c + xs_s) + sa * (xs_c - xc_s)
 
 
 def simulate(
@@ -374,12 +376,13 @@ def simulate(
     Wv = _weights(vibration_weights, 2 * p)
     scale = np.repeat(1.0 / gref, 2)
 
-    # open-loop steady-state baseline per revolution
-    I_minus = np.eye(n) - dp.Phi_rev
-    x_ss = np.linalg.solve(I_minus, dp.L_air @ air.T).T  # (R, n)
-    Y_ss = np.einsum("kpn,rn->rkp", dp.O, x_ss) + np.einsum("kpa,ra->rkp", dp.H_air, air)
-    Y_ss += hub_samples
-    base_h = (Y_ss.reshape(R, K * p) @ dp.analyzer.T) * scale[None, :]
+    # open-loop steady-state baseline per revolution, straight in harmonics (2p x n maps)
+    An = dp.analyzer
+    Zx = (An @ dp.O.reshape(K * p, -1)) * scale[:, None]
+    Za = (An @ dp.H_air.reshape(K * p, -1)) * scale[:, None]
+    z_hub = (hub_samples.reshape(R, K * p) @ An.T) * scale[None, :]
+    x_ss = np.linalg.solve(np.eye(n) - dp.Phi_rev, dp.L_air @ air.T).T  # (R, n)
+    base_h = x_ss @ Zx.T + air @ Za.T + z_hub
     baseline = np.sqrt(np.einsum("ri,ij,rj->r", base_h, Wv, base_h))
 
     x = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float).reshape(n)
@@ -488,16 +491,26 @@ def _run_harmonic(dp, controller, x, R, air, hub_samples, noise_samples, scale):
         Y[:] = X @ O2.T + air @ Ha2.T + extra
         P[:] = X @ Op2.T + air @ Hpa2.T
         return Y.reshape(R, K, p), P.reshape(R, K, m), U
+    # per revolution only the N/rev harmonics the controller needs (2p x n maps); the sample
+    # histories are formed in one batch afterwards from the recorded start states
+    Zx = (An @ O2) * scale[:, None]
+    Zu = (An @ Hu2) * scale[:, None]
+    Za = (An @ Ha2) * scale[:, None]
+    z_extra = (extra @ An.T) * scale[None, :]
+    z_air = air @ Za.T + z_extra
+    Phi_rev, L_u, L_air = dp.Phi_rev, dp.L_u, dp.L_air
+    x_air = air @ L_air.T
+    update = controller.update
     for r in range(R):
         U[r] = u
-        yr = O2 @ x + Hu2 @ u + Ha2 @ air[r] + extra[r]
-        Y[r] = yr
-        P[r] = Op2 @ x + Hpu2 @ u + Hpa2 @ air[r]
-        x = dp.Phi_rev @ x + dp.L_u @ u + dp.L_air @ air[r]
-        z = (An @ yr) * scale
-        u = np.asarray(controller.update(r, z), dtype=float)
+        X[r] = x
+        z = Zx @ x + Zu @ u + z_air[r]
+        x = Phi_rev @ x + L_u @ u + x_air[r]
+        u = np.asarray(update(r, z), dtype=float)
         if u.shape != (2 * m,) or not np.all(np.isfinite(u)):
             raise SimulationError(f"controller returned an invalid command at revolution {r}")
+    Y[:] = X @ O2.T + U @ Hu2.T + air @ Ha2.T + extra
+    P[:] = X @ Op2.T + U @ Hpu2.T + air @ Hpa2.T
     return Y.reshape(R, K, p), P.reshape(R, K, m), U
 
 

@@ -1,0 +1,62 @@
+"""Plant benchmarks (issue: plant): lifted per-revolution simulation vs control.forced_response,
+and the T-matrix.  Run by `make bench`; timings are machine-dependent, not asserted in tests."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+
+def _best(fn, repeat=5):
+    ts = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t)
+    return min(ts), float(np.median(ts))
+
+
+def run() -> dict:
+    import control
+
+    from hhc.controllers.hhc import HHCWeights, TMatrixHHC
+    from hhc.disturbance import HubDisturbance
+    from hhc.models import FlightCondition
+    from hhc.plant import make_plant
+    from hhc.simulate import discretize, simulate
+
+    plant = make_plant("ch47-model", FlightCondition(0.2), actuators="both")
+    dp = discretize(plant, 64)
+    T = dp.tmatrix()
+    dist = HubDisturbance(amplitude=(0.05, 0.02, 0.02))
+
+    def closed_loop():
+        ctl = TMatrixHHC(T, weights=HHCWeights(1.0, 1e-3, 0.0), alpha=0.5)
+        simulate(dp, ctl, revolutions=500, disturbance=dist)
+
+    sysd = control.ss(dp.Phi, dp.Gamma, plant.C, plant.D, dp.dt)
+    t = dp.dt * np.arange(500 * 64)
+    U = np.random.default_rng(0).normal(size=(plant.n_inputs, t.size))
+
+    def forced():
+        control.forced_response(sysd, T=t, U=U)
+
+    sim_best, sim_med = _best(closed_loop, 5)
+    fr_best, fr_med = _best(forced, 3)
+    tm_best, tm_med = _best(lambda: plant.tmatrix(), 50)
+    disc_best, _ = _best(lambda: discretize(plant, 64), 5)
+    return {
+        "closed_loop_500rev_s": sim_best,
+        "forced_response_500rev_s": fr_best,
+        "ratio_sim_over_forced": sim_best / fr_best,
+        "ratio_target": 0.1,
+        "tmatrix_ms": tm_best * 1e3,
+        "tmatrix_target_ms": 5.0,
+        "discretize_64_ms": disc_best * 1e3,
+    }
+
+
+if __name__ == "__main__":
+    for k, v in run().items():
+        print(f"{k:>28s}: {v:.4g}")
