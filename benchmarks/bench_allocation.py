@@ -1,0 +1,84 @@
+"""Timing of FlapLimitedAllocator updates: cvxpy Parameter path vs compiled Clarabel path.
+
+A closed-loop-like sequence of 200 re-solves (z_meas = z_dist(k) + T u_k, u_{k+1} = u_k + du_k,
+slowly rotating disturbance large enough that the blade limits are active) for two actuators
+(root pitch + one servoflap, T of shape (6, 12)), N_b = N = 3.  Reports the median wall time per
+update of each path (ms); targets: <= 2 ms (Parameter path), <= 0.5 ms (compiled path).
+
+Run: ``python benchmarks/bench_allocation.py``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from hhc.controllers.allocation import ActuatorGroup, FlapLimitedAllocator
+
+N_UPDATES = 200
+
+
+def _scenario(constraint: str, n_inputs: int, seed: int = 7):
+    rng = np.random.default_rng(seed)
+    T = rng.normal(size=(6, n_inputs))
+    groups = [ActuatorGroup.for_actuator("servoflap1", 0, 2.0, rate_limit_deg=1.0)]
+    if n_inputs == 12:
+        groups = [
+            ActuatorGroup.for_actuator("root_pitch", 0, 0.5, trim_deg=(0.0, 0.1, -0.1)),
+            ActuatorGroup.for_actuator("servoflap1", 1, 2.0, rate_limit_deg=1.0),
+        ]
+    alloc = FlapLimitedAllocator(
+        (6, n_inputs), groups, (1.0, 1e-3, 1e-2), 3, 3, constraint=constraint
+    )
+    z0 = 4.0 * rng.normal(size=6)
+    rot = np.kron(np.eye(3), [[np.cos(0.05), -np.sin(0.05)], [np.sin(0.05), np.cos(0.05)]])
+    zs = [z0]
+    for _ in range(N_UPDATES - 1):
+        zs.append(rot @ zs[-1] + 0.1 * rng.normal(size=6))
+    return alloc, T, zs
+
+
+def _time_path(alloc, T, zs, solve) -> tuple[float, int, int]:
+    u = np.zeros(alloc.n_inputs)
+    times, n_active, n_fail = [], 0, 0
+    for zd in zs:
+        z = zd + T @ u
+        t0 = time.perf_counter()
+        du, status = solve(z, u, T)
+        times.append(time.perf_counter() - t0)
+        if status != "optimal":
+            n_fail += 1
+        du_free = alloc.unconstrained_optimum(z, u, T)
+        n_active += bool(np.linalg.norm(du - du_free) > 1e-6)
+        u = u + du
+    return 1e3 * float(np.median(times)), n_active, n_fail
+
+
+def run() -> dict:
+    """Median time per update (ms) of both paths, for the 'sampled' and 'cone' forms."""
+    out: dict = {"n_updates": N_UPDATES}
+    for n_inputs in (12, 6):
+        for constraint in ("sampled", "cone"):
+            alloc, T, zs = _scenario(constraint, n_inputs)
+            key = f"{constraint}_{6}x{n_inputs}"
+            for path, fn in (
+                ("parametric", alloc.solve_parametric),
+                ("compiled", alloc.solve_compiled),
+            ):
+                fn(zs[0], np.zeros(n_inputs), T)  # warm-up (first cvxpy solve canonicalises)
+                ms, n_active, n_fail = _time_path(alloc, T, zs, fn)
+                out[f"{key}_{path}_ms"] = ms
+                out[f"{key}_{path}_active"] = n_active
+                out[f"{key}_{path}_failed"] = n_fail
+            out[f"{key}_n_azimuth"] = alloc.n_azimuth
+            out[f"{key}_rows"] = int(alloc._A_idx[2][0]) if alloc.compiled else None
+    # headline figures: the default configuration (sampled, two actuators)
+    out["parametric_ms"] = out["sampled_6x12_parametric_ms"]
+    out["compiled_ms"] = out["sampled_6x12_compiled_ms"]
+    return out
+
+
+if __name__ == "__main__":
+    res = run()
+    for k, v in res.items():
+        print(f"{k:40s} {v:.3f}" if isinstance(v, float) else f"{k:40s} {v}")

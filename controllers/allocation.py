@@ -1,0 +1,775 @@
+"""Flap-limited convex allocation of HHC inputs (one QP/SOCP per HHC update).
+
+At each HHC update the allocator chooses the input increment ``du`` minimising
+
+    J(du) = ||Wz^{1/2} (z_meas + T du)||^2 + (u + du)' Wu (u + du) + du' Wdu du,   u = u_curr,
+
+subject to, for every actuator group g, every blade and every azimuth,
+
+    |delta_g(psi)| <= limit_g,     delta_g = H(psi) (u + du)_g + trim_g(psi)        (position)
+    |H(psi) du_g|  <= rate_g                                                    (optional rate)
+
+with ``H = hhc.harmonics.blade_deflection_matrix`` (conventions in ``docs/conventions.md``:
+``(u)_g = [x0_Nc, x0_Ns, xc_Nc, xc_Ns, xs_Nc, xs_Ns]`` for the group's actuator).
+
+Two convex forms of the semi-infinite constraint are provided:
+
+``constraint="sampled"`` (default)
+    Linear constraints at ``n_azimuth`` equispaced azimuths (for every blade; rows that coincide
+    because the blades see the same signal are dropped), with the limit divided by
+    ``c = sampling_error_factor(N + 1, n_azimuth)``.  ``delta`` is a trigonometric polynomial of
+    degree ``N + 1`` (trim 0 and 1/rev, fixed-frame N/rev -> (N-1), N, (N+1)/rev in the blade), and
+    for such a polynomial the Bernstein-Szego inequality gives
+    ``max_psi |delta| <= sec((N+1) pi / n_azimuth) * max_k |delta(psi_k)|``, so enforcing
+    ``|delta(psi_k)| <= limit / c`` guarantees the continuous-azimuth limit.  The default
+    ``n_azimuth = 12 (N + 1)`` (48 for N = 3, 60 for N = 4) makes the bound the same for every N:
+    ``c = sec(pi / 12) = sec(15 deg) = 1.0353``, i.e. the sampled limit is 3.41 % below the true
+    one (on random T this costs 2-5 % of authority, ``max_feasible_scale``, against the exact
+    continuous constraint; 32 samples for N = 3 would cost ~8 %).
+    ``tighten=False`` imposes the samples only (an *outer* approximation: the continuous peak
+    may then exceed the limit by up to the factor ``c``).
+
+``constraint="cone"``
+    The conservative sum-of-amplitudes bound ``max|trim| + A_{N-1} + A_N + A_{N+1} <= limit``,
+    where each amplitude is the 2-norm of a 2x6 linear map of ``(u + du)_g`` (second-order cones;
+    ``max|trim| = |trim_0| + hypot(trim_c, trim_s)``).  It is exact only when the three blade
+    harmonics peak at the same azimuth and never violates the limit.  The maps are the rows of
+    ``hhc.harmonics.rotating_frame_matrix`` (amplitudes are the same for every blade).  It is
+    4-5x faster than 'sampled' (3 small cones instead of 2 n_azimuth rows per group) but
+    costs much more authority (8-40 % below the exact constraint on random T).
+
+Note on ordering: the cone set is contained in the *exact* feasible set, which is contained in
+the un-tightened sampled set, so ``J_cone >= J_exact >= J_sampled(tighten=False)``.  The tightened
+sampled set is also inside the exact set, and neither of cone / tightened-sampled contains the
+other (a pure N/rev command is exact in the cone form but tightened by ``c`` when sampled).
+
+Implementation: the cvxpy problem is built once (DPP, asserted) with ``cp.Parameter`` for the
+data that change per update: ``u_curr`` and the *normalised* ``z_w = Wz^{1/2} z / sqrt(kappa)``,
+``T_w = Wz^{1/2} T / sqrt(kappa)``, ``g = Wu u / kappa``, ``1/kappa``, where ``kappa`` is the mean
+eigenvalue of the Hessian ``T' Wz T + Wu + Wdu``.  The normalisation makes the solver's
+objective O(1) whatever the units (with raw CT ~ 1e-4 Clarabel's absolute tolerances would
+otherwise stop at a wrong point and still report 'optimal'); it does not change the minimiser.
+Two solve paths give the same answer to solver tolerance:
+
+* ``solve_parametric``: ``prob.solve(solver=cp.CLARABEL)`` (cvxpy re-applies the parameters);
+* ``solve_compiled``: the problem is canonicalised once (``prob.get_problem_data(cp.CLARABEL)``);
+  the map from the parameter values to Clarabel's data ``(P, q, A, b)`` is affine, and is
+  evaluated once, column by column, through ``ParamConeProg.apply_parameters`` into a dense
+  matrix on a fixed sparsity pattern; each update is then one matrix-vector product and a direct
+  ``clarabel.DefaultSolver`` call (data updated in place when Clarabel allows it).
+
+``solve`` uses the compiled path unless ``compiled=False``; the constructor checks, on random
+data, that the compiled map reproduces ``apply_parameters`` and falls back to the parametric path
+otherwise (``self.compiled`` tells which is in use).
+
+Status handling: the returned status is cvxpy's status string ('optimal', 'optimal_inaccurate',
+'infeasible', 'infeasible_inaccurate', 'unbounded', 'user_limit', 'solver_error', plus
+'nonfinite_input' for NaN/inf arguments).  Only 'optimal' returns the solution; every other
+status returns ``du = 0`` so that the caller holds the last command and flags an event.
+'optimal_inaccurate' (Clarabel 'AlmostSolved') is deliberately *rejected*: with the
+normalisation above it was not seen in 800 random solves (T scaled over 1e-5..10, trims up to
+the limit, rate limits); it signals near-infeasibility or ill-conditioning, where an inaccurate
+iterate may violate the limit that the allocator exists to guarantee, while holding for one
+update costs little.  Caveat for the caller: a command that is already outside a limit (e.g.
+the limit was lowered) together with a rate limit too small to return in one step is
+infeasible at every update, so holding would repeat forever; the events flag it.
+
+Relaxation (``TMatrixHHC(alpha < 1)`` applies ``u + alpha du``): the limits are convex and both
+``u`` and ``u + du`` satisfy them, so every relaxed command does too (and ``|H alpha du| <=
+rate``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import clarabel
+import cvxpy as cp
+import numpy as np
+import scipy.sparse as sp
+
+from hhc.harmonics import (
+    blade_deflection_matrix,
+    blade_trim_deflection,
+    peak_blade_deflection,
+    rotating_frame_matrix,
+    sampling_error_factor,
+)
+
+__all__ = [
+    "ActuatorGroup",
+    "FlapLimitedAllocator",
+    "CONSTRAINT_KINDS",
+    "DEFAULT_SAMPLES_PER_DEGREE",
+]
+
+CONSTRAINT_KINDS = ("sampled", "cone")
+#: default n_azimuth = DEFAULT_SAMPLES_PER_DEGREE * (N + 1): sampling factor sec(15 deg)
+DEFAULT_SAMPLES_PER_DEGREE = 12
+_N_GROUP_INPUTS = 6
+
+# Clarabel status -> cvxpy status string (same map as cvxpy's Clarabel interface).
+_CLARABEL_STATUS = {
+    "Solved": "optimal",
+    "AlmostSolved": "optimal_inaccurate",
+    "PrimalInfeasible": "infeasible",
+    "AlmostPrimalInfeasible": "infeasible_inaccurate",
+    "DualInfeasible": "unbounded",
+    "AlmostDualInfeasible": "unbounded_inaccurate",
+    "MaxIterations": "user_limit",
+    "MaxTime": "user_limit",
+    "NumericalError": "solver_error",
+    "InsufficientProgress": "solver_error",
+    "Unsolved": "solver_error",
+}
+
+
+def _finite_positive(value, what: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{what} must be a real number, got {value!r}") from exc
+    if not (math.isfinite(v) and v > 0.0):
+        raise ValueError(f"{what} must be finite and > 0, got {value!r}")
+    return v
+
+
+@dataclass(frozen=True)
+class ActuatorGroup:
+    """One actuator (root pitch or one servoflap) and its blade-frame limits.
+
+    Parameters
+    ----------
+    name : str
+        e.g. ``'root_pitch'``, ``'servoflap1'``.
+    indices : slice or sequence of 6 ints
+        Positions in ``u`` of ``[x0_Nc, x0_Ns, xc_Nc, xc_Ns, xs_Nc, xs_Ns]`` for this actuator
+        (e.g. ``slice(0, 6)`` for the first actuator).  Stored as a tuple of ints.
+    limit_deg : float > 0
+        Bound on the blade deflection ``|delta_q(psi)|`` (deg), trim included.
+    rate_limit_deg : float > 0 or None
+        Bound on the change of the blade deflection per HHC update, ``|H(psi) du_g|`` (deg).
+    trim_deg : (trim_0, trim_c, trim_s)
+        Steady (0/rev fixed-frame) part of the actuator command (deg).  A trim whose peak
+        ``|trim_0| + hypot(trim_c, trim_s)`` reaches the limit is accepted here; the allocator
+        then reports 'infeasible'.
+    """
+
+    name: str
+    indices: tuple[int, ...] | slice
+    limit_deg: float
+    rate_limit_deg: float | None = None
+    trim_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"ActuatorGroup name must be a non-empty str, got {self.name!r}")
+        idx = self.indices
+        if isinstance(idx, slice):
+            if idx.stop is None or (idx.start is not None and idx.start < 0) or idx.stop < 0:
+                raise ValueError(
+                    f"ActuatorGroup {self.name!r}: slice indices need explicit, non-negative "
+                    f"bounds, got {idx!r}"
+                )
+            idx = tuple(range(idx.start or 0, idx.stop, idx.step or 1))
+        else:
+            try:
+                arr = np.asarray(idx)
+            except Exception as exc:  # pragma: no cover - defensive
+                raise ValueError(f"ActuatorGroup {self.name!r}: bad indices {idx!r}") from exc
+            if arr.ndim != 1 or not (np.issubdtype(arr.dtype, np.integer) or arr.size == 0):
+                raise ValueError(
+                    f"ActuatorGroup {self.name!r}: indices must be a 1-D sequence of ints, "
+                    f"got {self.indices!r}"
+                )
+            idx = tuple(int(i) for i in arr)
+        if len(idx) != _N_GROUP_INPUTS:
+            raise ValueError(
+                f"ActuatorGroup {self.name!r}: needs exactly 6 indices "
+                f"(x0_Nc, x0_Ns, xc_Nc, xc_Ns, xs_Nc, xs_Ns), got {len(idx)}"
+            )
+        if min(idx) < 0 or len(set(idx)) != len(idx):
+            raise ValueError(
+                f"ActuatorGroup {self.name!r}: indices must be distinct and >= 0, got {idx}"
+            )
+        object.__setattr__(self, "indices", idx)
+        object.__setattr__(
+            self, "limit_deg", _finite_positive(self.limit_deg, f"{self.name} limit_deg")
+        )
+        if self.rate_limit_deg is not None:
+            object.__setattr__(
+                self,
+                "rate_limit_deg",
+                _finite_positive(self.rate_limit_deg, f"{self.name} rate_limit_deg"),
+            )
+        trim = np.asarray(self.trim_deg, dtype=float)
+        if trim.shape != (3,) or not np.all(np.isfinite(trim)):
+            raise ValueError(
+                f"ActuatorGroup {self.name!r}: trim_deg must be 3 finite numbers "
+                f"(trim_0, trim_c, trim_s), got {self.trim_deg!r}"
+            )
+        object.__setattr__(self, "trim_deg", tuple(float(t) for t in trim))
+
+    @classmethod
+    def for_actuator(cls, name: str, position: int, limit_deg: float, **kwargs) -> ActuatorGroup:
+        """Group for the ``position``-th actuator (0-based) in ``u``: ``slice(6p, 6p + 6)``."""
+        if not isinstance(position, int | np.integer) or position < 0:
+            raise ValueError(f"position must be an int >= 0, got {position!r}")
+        return cls(name, slice(6 * position, 6 * position + 6), limit_deg, **kwargs)
+
+    @property
+    def trim_peak_deg(self) -> float:
+        """``max_psi |trim(psi)| = |trim_0| + hypot(trim_c, trim_s)`` (same for every blade)."""
+        t0, tc, ts = self.trim_deg
+        return abs(t0) + math.hypot(tc, ts)
+
+
+def _weight_factor(w, n: int, what: str) -> np.ndarray | None:
+    """Return R with R'R = W (W scalar, diagonal vector or symmetric PSD matrix); None if W = 0."""
+    arr = np.asarray(w, dtype=float)
+    if arr.ndim == 0:
+        arr = float(arr) * np.eye(n)
+    elif arr.ndim == 1:
+        if arr.shape != (n,):
+            raise ValueError(f"{what}: diagonal weight must have length {n}, got {arr.shape}")
+        arr = np.diag(arr)
+    if arr.shape != (n, n):
+        raise ValueError(f"{what}: weight matrix must be {n}x{n}, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{what}: weight must be finite")
+    scale = max(float(np.max(np.abs(arr))), 1e-300)
+    if not np.allclose(arr, arr.T, rtol=0.0, atol=1e-10 * scale):
+        raise ValueError(f"{what}: weight matrix must be symmetric")
+    lam, vec = np.linalg.eigh(0.5 * (arr + arr.T))
+    if lam.min() < -1e-10 * scale:
+        raise ValueError(f"{what}: weight matrix must be positive semidefinite")
+    if np.max(np.abs(arr)) == 0.0:
+        return None
+    lam = np.clip(lam, 0.0, None)
+    keep = lam > 1e-14 * lam.max()
+    return np.sqrt(lam[keep])[:, None] * vec[:, keep].T
+
+
+def _azimuths(n: int) -> np.ndarray:
+    return 2.0 * np.pi * np.arange(n) / n
+
+
+class FlapLimitedAllocator:
+    """Blade-deflection-limited HHC allocation (see module docstring).
+
+    Parameters
+    ----------
+    shape : (n_outputs, n_inputs)
+        Shape of T (z = z0 + T u); e.g. (6, 6) for one actuator, (6, 12) for two.
+    groups : sequence of ActuatorGroup
+        Disjoint groups with indices < n_inputs.  Inputs in no group are unconstrained.
+    weights : (Wz, Wu, Wdu), a mapping with those keys, or an object with those attributes
+        (e.g. ``HHCWeights``).  Each a scalar (times I), a diagonal vector or a symmetric PSD
+        matrix; J = z' Wz z + u' Wu u + du' Wdu du as in ``controllers/hhc.py``.
+    n_blades, n_harmonic : int
+        Number of blades N_b and the HHC harmonic N (usually N = N_b).
+    constraint : 'sampled' or 'cone'
+    n_azimuth : int, optional
+        Samples per revolution (per blade) for the 'sampled' form, > 2 (N + 1); default
+        ``12 (N + 1)`` (sampling factor sec(15 deg) = 1.0353).
+    tighten : bool
+        Divide the sampled limits by ``sampling_error_factor`` (guaranteed continuous limit).
+    compiled : bool
+        ``solve`` uses ``solve_compiled`` (default) or ``solve_parametric``.
+    solver_options : mapping
+        Clarabel settings (e.g. ``{'max_iter': 50}``) used identically by both paths.
+    """
+
+    def __init__(
+        self,
+        shape,
+        groups: Sequence[ActuatorGroup],
+        weights,
+        n_blades: int,
+        n_harmonic: int,
+        *,
+        constraint: str = "sampled",
+        n_azimuth: int | None = None,
+        tighten: bool = True,
+        compiled: bool = True,
+        solver_options: Mapping | None = None,
+    ):
+        # ---- validation -------------------------------------------------------------------
+        try:
+            ny, nu = (int(v) for v in shape)
+            ok = all(float(a) == int(a) for a in shape)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"shape must be (n_outputs, n_inputs), got {shape!r}") from exc
+        if not ok or ny <= 0 or nu <= 0:
+            raise ValueError(f"shape must be two positive ints, got {shape!r}")
+        self.n_outputs, self.n_inputs = ny, nu
+        for v, what, lo in ((n_blades, "n_blades", 3), (n_harmonic, "n_harmonic", 1)):
+            if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < lo:
+                raise ValueError(f"{what} must be an int >= {lo}, got {v!r}")
+        self.n_blades, self.n_harmonic = int(n_blades), int(n_harmonic)
+        if constraint not in CONSTRAINT_KINDS:
+            raise ValueError(
+                f"unknown constraint kind {constraint!r}; expected one of {CONSTRAINT_KINDS}"
+            )
+        self.constraint = constraint
+        self.degree = self.n_harmonic + 1
+        if n_azimuth is None:
+            n_azimuth = DEFAULT_SAMPLES_PER_DEGREE * self.degree
+        if (
+            isinstance(n_azimuth, bool)
+            or not isinstance(n_azimuth, int | np.integer)
+            or n_azimuth <= 2 * self.degree
+        ):
+            raise ValueError(
+                f"n_azimuth must be an int > 2 (N + 1) = {2 * self.degree}, got {n_azimuth!r}"
+            )
+        self.n_azimuth = int(n_azimuth)
+        groups = tuple(groups)
+        if not groups:
+            raise ValueError("at least one ActuatorGroup is required")
+        used: set[int] = set()
+        for g in groups:
+            if not isinstance(g, ActuatorGroup):
+                raise ValueError(f"groups must be ActuatorGroup instances, got {type(g).__name__}")
+            if max(g.indices) >= nu:
+                raise ValueError(
+                    f"group {g.name!r}: indices {g.indices} out of range for n_inputs = {nu}"
+                )
+            if used.intersection(g.indices):
+                raise ValueError(f"group {g.name!r} overlaps another group")
+            used.update(g.indices)
+        if len({g.name for g in groups}) != len(groups):
+            raise ValueError("group names must be unique")
+        self.groups = groups
+        if isinstance(weights, Mapping):
+            missing = {"Wz", "Wu", "Wdu"} - set(weights)
+            if missing:
+                raise ValueError(f"weights mapping lacks {sorted(missing)}")
+            wz, wu, wdu = weights["Wz"], weights["Wu"], weights["Wdu"]
+        elif all(hasattr(weights, k) for k in ("Wz", "Wu", "Wdu")):  # e.g. hhc's HHCWeights
+            wz, wu, wdu = weights.Wz, weights.Wu, weights.Wdu
+        else:
+            try:
+                wz, wu, wdu = weights
+            except (TypeError, ValueError) as exc:
+                raise ValueError("weights must be (Wz, Wu, Wdu) or a mapping") from exc
+        self._Rz = _weight_factor(wz, ny, "Wz")
+        self._Ru = _weight_factor(wu, nu, "Wu")
+        self._Rdu = _weight_factor(wdu, nu, "Wdu")
+        self.Wz = np.zeros((ny, ny)) if self._Rz is None else self._Rz.T @ self._Rz
+        self.Wu = np.zeros((nu, nu)) if self._Ru is None else self._Ru.T @ self._Ru
+        self.Wdu = np.zeros((nu, nu)) if self._Rdu is None else self._Rdu.T @ self._Rdu
+        self.tighten = bool(tighten)
+        self.solver_options = dict(solver_options or {})
+        self.solver_options.pop("verbose", None)
+        self._settings = self._make_settings()  # validates solver_options
+
+        # ---- blade-frame constraint data -------------------------------------------------
+        self.sampling_factor = (
+            float(sampling_error_factor(self.degree, self.n_azimuth)) if self.tighten else 1.0
+        )
+        self._rows = self._sample_rows()  # (A_s (m, 6), trim-free) per blade / azimuth
+        self._amp_maps = self._amplitude_maps()  # [(2, 6)] for (N-1), N, (N+1)/rev
+
+        # ---- cvxpy problem (built once) --------------------------------------------------
+        self._W2 = 0.5 * (self.Wu + self.Wdu + (self.Wu + self.Wdu).T)
+        rz = 0 if self._Rz is None else self._Rz.shape[0]
+        self._pz = cp.Parameter(rz, name="z_w") if rz else None
+        self._pT = cp.Parameter((rz, nu), name="T_w") if rz else None
+        self._pu = cp.Parameter(nu, name="u_curr")
+        self._pg = cp.Parameter(nu, name="g") if self._Ru is not None else None
+        self._pk = cp.Parameter(nonneg=True, name="inv_kappa") if np.any(self._W2) else None
+        self._params = [
+            p for p in (self._pz, self._pT, self._pu, self._pg, self._pk) if p is not None
+        ]
+        self._du = cp.Variable(nu, name="du")
+        self.problem = self._build_problem()
+        if not self.problem.is_dpp():  # pragma: no cover - construction guarantees DPP
+            raise RuntimeError("allocation problem is not DPP")
+        self.last_status: str | None = None
+        self._last: tuple | None = None  # (du, z, u, T) of the last accepted solution
+
+        self._compiled_ready = False
+        self.compiled = False
+        if compiled:
+            self._compile()  # raises only on programming errors; mismatch -> fallback
+            self.compiled = self._compiled_ready
+
+    # ------------------------------------------------------------------------------------
+    # constraint data
+    # ------------------------------------------------------------------------------------
+    def _sample_rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """Rows ``(a, c)`` with ``delta = a @ v + c @ trim`` at every blade / sampled azimuth.
+
+        Each blade is sampled at ``n_azimuth`` equispaced values of its own azimuth; blades that
+        see the same history (all of them when ``N % N_b == 0``) give identical rows, which are
+        dropped.
+        """
+        psi = _azimuths(self.n_azimuth)
+        c = np.column_stack(
+            [blade_trim_deflection(*e, psi) for e in np.eye(3)]
+        )  # trim(psi) = c @ (trim_0, trim_c, trim_s), the same for every blade
+        rows = [
+            np.asarray(
+                blade_deflection_matrix(self.n_blades, self.n_harmonic, psi, blade=q), dtype=float
+            )
+            for q in range(self.n_blades)
+        ]
+        a = np.vstack(rows)
+        c = np.vstack([c] * self.n_blades)
+        _, first = np.unique(np.hstack([a, c]), axis=0, return_index=True)
+        first = np.sort(first)
+        return a[first], c[first]
+
+    @staticmethod
+    def _amplitude_maps() -> list[np.ndarray]:
+        """2x6 maps to the blade (N-1), N, (N+1)/rev (cos, sin) parts (``rotating_frame_matrix``).
+
+        The amplitudes are the same for every blade (a blade phase only rotates each pair).
+        """
+        r = np.asarray(rotating_frame_matrix(), dtype=float)
+        return [r[0:2], r[2:4], r[4:6]]
+
+    def _selector(self, g: ActuatorGroup) -> np.ndarray:
+        s = np.zeros((_N_GROUP_INPUTS, self.n_inputs))
+        s[np.arange(_N_GROUP_INPUTS), list(g.indices)] = 1.0
+        return s
+
+    def _limit_constraints(self, v_total, v_delta, g: ActuatorGroup, with_rate: bool) -> list:
+        """Constraints for one group on the total command and (optionally) its increment."""
+        sel = self._selector(g)
+        cons = []
+        if self.constraint == "sampled":
+            a, c = self._rows
+            lim = g.limit_deg / self.sampling_factor
+            trim = c @ np.asarray(g.trim_deg)
+            e = (a @ sel) @ v_total + trim
+            cons += [e <= lim, -e <= lim]
+            if with_rate and g.rate_limit_deg is not None:
+                r = g.rate_limit_deg / self.sampling_factor
+                ed = (a @ sel) @ v_delta
+                cons += [ed <= r, -ed <= r]
+        else:
+            amps = [cp.norm(cm @ sel @ v_total, 2) for cm in self._amp_maps]
+            cons.append(cp.sum(cp.hstack(amps)) <= g.limit_deg - g.trim_peak_deg)
+            if with_rate and g.rate_limit_deg is not None:
+                damps = [cp.norm(cm @ sel @ v_delta, 2) for cm in self._amp_maps]
+                cons.append(cp.sum(cp.hstack(damps)) <= g.rate_limit_deg)
+        return cons
+
+    def _build_problem(self) -> cp.Problem:
+        """The allocation problem on normalised data (see ``_parameter_values``).
+
+        ``J / kappa = ||z_w + T_w du||^2 + (1/kappa) du' (Wu + Wdu) du + 2 g' du + const`` with
+        ``z_w = Rz z / sqrt(kappa)``, ``T_w = Rz T / sqrt(kappa)``, ``g = Wu u / kappa`` and
+        ``kappa`` the mean eigenvalue of the Hessian ``T' Wz T + Wu + Wdu``: the solver always
+        sees an O(1) objective whatever the units of z (e.g. CT ~ 1e-4), which its absolute
+        tolerances require.  The constant ``u' Wu u / kappa`` is dropped.
+        """
+        du, u = self._du, self._pu
+        terms = []
+        if self._pz is not None:
+            terms.append(cp.sum_squares(self._pz + self._pT @ du))
+        if self._pk is not None:
+            terms.append(self._pk * cp.quad_form(du, cp.psd_wrap(self._W2)))
+        if self._pg is not None:
+            terms.append(2.0 * (self._pg @ du))
+        obj = cp.Minimize(cp.sum(cp.hstack(terms))) if terms else cp.Minimize(0)
+        cons = []
+        for g in self.groups:
+            cons += self._limit_constraints(u + du, du, g, with_rate=True)
+        return cp.Problem(obj, cons)
+
+    def _kappa(self, T: np.ndarray) -> float:
+        hz = 0.0 if self._Rz is None else float(np.sum((self._Rz @ T) ** 2))
+        k = (hz + float(np.trace(self._W2))) / self.n_inputs
+        return k if (math.isfinite(k) and k > 0.0) else 1.0
+
+    def _parameter_values(self, z, u, T) -> list[np.ndarray]:
+        """Values of ``self._params`` (same order) for the data (z_meas, u_curr, T)."""
+        kappa = self._kappa(T)
+        vals = []
+        for p in self._params:
+            if p is self._pz:
+                vals.append(self._Rz @ z / math.sqrt(kappa))
+            elif p is self._pT:
+                vals.append(self._Rz @ T / math.sqrt(kappa))
+            elif p is self._pu:
+                vals.append(u)
+            elif p is self._pg:
+                vals.append(self.Wu @ u / kappa)
+            else:  # self._pk
+                vals.append(np.asarray(1.0 / kappa))
+        return vals
+
+    # ------------------------------------------------------------------------------------
+    # compiled path
+    # ------------------------------------------------------------------------------------
+    def _theta(self, z, u, T) -> np.ndarray:
+        return np.concatenate([np.ravel(v, order="F") for v in self._parameter_values(z, u, T)])
+
+    def _apply(self, theta: np.ndarray):
+        vals, i = {}, 0
+        for p in self._params:
+            n = int(p.size)
+            vals[p.id] = theta[i : i + n].reshape(p.shape, order="F")
+            i += n
+        P, q, d, A, b = self._pp.apply_parameters(vals, quad_obj=True, keep_zeros=True)
+        Pd = np.triu(P.toarray()) if P is not None else np.zeros((self._nx, self._nx))
+        return Pd, np.asarray(q, float), -A.toarray(), np.asarray(b, float), float(d)
+
+    def _compile(self) -> None:
+        data, _chain, _inv = self.problem.get_problem_data(cp.CLARABEL)
+        pp = data[cp.settings.PARAM_PROB]
+        self._pp = pp
+        if self._du.id not in pp.var_id_to_col or any(
+            p.id not in pp.param_id_to_col for p in self._params
+        ):  # pragma: no cover - cvxpy internals changed
+            return
+        self._nx = int(pp.x.size)
+        self._du_off = int(pp.var_id_to_col[self._du.id])
+        from cvxpy.reductions.solvers.conic_solvers.clarabel_conif import (
+            dims_to_solver_cones,
+        )
+
+        self._cones = dims_to_solver_cones(data["dims"])
+        n_theta = sum(int(p.size) for p in self._params)
+        base = self._apply(np.zeros(n_theta))
+        cols = [self._apply(e) for e in np.eye(n_theta)]
+        # fixed sparsity pattern: union over the probes
+        pattern_P = np.abs(base[0]) > 0
+        pattern_A = np.abs(base[2]) > 0
+        for c in cols:
+            pattern_P |= np.abs(c[0]) > 0
+            pattern_A |= np.abs(c[2]) > 0
+        P_csc = sp.csc_matrix(pattern_P.astype(float))
+        A_csc = sp.csc_matrix(pattern_A.astype(float))
+        self._P_idx = (P_csc.indices.copy(), P_csc.indptr.copy(), P_csc.shape)
+        self._A_idx = (A_csc.indices.copy(), A_csc.indptr.copy(), A_csc.shape)
+        rP, cP = self._csc_positions(P_csc)
+        rA, cA = self._csc_positions(A_csc)
+
+        def flat(item):
+            Pd, q, Ad, b, d = item
+            return np.concatenate([Pd[rP, cP], q, Ad[rA, cA], b, [d]])
+
+        f0 = flat(base)
+        self._mapM = np.column_stack([flat(c) - f0 for c in cols])
+        self._map0 = f0
+        self._nP, self._nq, self._nA = len(rP), self._nx, len(rA)
+        self._nb = len(f0) - 1 - self._nP - self._nq - self._nA
+        # verify the affine map on random data (guards against non-affine/pattern surprises)
+        theta = np.random.default_rng(12345).normal(size=n_theta)
+        if not np.allclose(f0 + self._mapM @ theta, flat(self._apply(theta)), atol=1e-9):
+            return  # pragma: no cover - fall back to the parametric path
+        # only the entries that depend on the parameters are recomputed (and sent to Clarabel)
+        self._vals = f0[:-1].copy()
+        self._var = np.flatnonzero(np.any(self._mapM[:-1] != 0.0, axis=1))
+        self._var_base, self._var_map = f0[self._var], self._mapM[self._var]
+        lo, hi = self._nP + self._nq, self._nP + self._nq + self._nA
+        self._A_var = np.flatnonzero(np.any(self._mapM[lo:hi] != 0.0, axis=1)).astype(np.int64)
+        self._solver = None
+        self._compiled_ready = True
+
+    @staticmethod
+    def _csc_positions(m: sp.csc_matrix) -> tuple[np.ndarray, np.ndarray]:
+        cols = np.repeat(np.arange(m.shape[1]), np.diff(m.indptr))
+        return m.indices.copy(), cols
+
+    def _make_settings(self):
+        st = clarabel.DefaultSettings()
+        st.verbose = False
+        for k, v in self.solver_options.items():
+            if not hasattr(st, k):
+                raise ValueError(f"unknown Clarabel setting {k!r}")
+            setattr(st, k, v)
+        return st
+
+    def _compiled_data(self, theta):
+        """Clarabel data (P values, q, A values, b) on the fixed pattern, for ``theta``."""
+        f = self._vals
+        f[self._var] = self._var_base + self._var_map @ theta
+        i1 = self._nP
+        i2 = i1 + self._nq
+        i3 = i2 + self._nA
+        return f[:i1], f[i1:i2], f[i2:i3], f[i3:]
+
+    # ------------------------------------------------------------------------------------
+    # public API
+    # ------------------------------------------------------------------------------------
+    def _check_args(self, z_meas, u_curr, T):
+        z = np.asarray(z_meas, dtype=float)
+        u = np.asarray(u_curr, dtype=float)
+        t = np.asarray(T, dtype=float)
+        if z.shape != (self.n_outputs,):
+            raise ValueError(f"z_meas must have shape ({self.n_outputs},), got {z.shape}")
+        if u.shape != (self.n_inputs,):
+            raise ValueError(f"u_curr must have shape ({self.n_inputs},), got {u.shape}")
+        if t.shape != (self.n_outputs, self.n_inputs):
+            raise ValueError(
+                f"T must have shape ({self.n_outputs}, {self.n_inputs}), got {t.shape}"
+            )
+        finite = bool(np.all(np.isfinite(z)) and np.all(np.isfinite(u)) and np.all(np.isfinite(t)))
+        return z, u, t, finite
+
+    def _finish(self, du, status, data):
+        """Record and return ``(du, status)``; du = 0 unless status is 'optimal'."""
+        if status == "optimal" and (du is None or not np.all(np.isfinite(du))):
+            status = "solver_error"  # pragma: no cover - defensive
+        self.last_status = status
+        if status != "optimal":
+            self._last = None
+            return np.zeros(self.n_inputs), status
+        du = np.array(du, dtype=float)
+        self._last = (du.copy(), *data)
+        return du, status
+
+    @property
+    def last_objective(self) -> float | None:
+        """J of the last accepted solution (None after a hold)."""
+        return None if self._last is None else self.objective(*self._last)
+
+    def solve(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
+        """Allocate one HHC update: ``(du, status)``; ``du = 0`` unless status == 'optimal'."""
+        if self.compiled:
+            return self.solve_compiled(z_meas, u_curr, T)
+        return self.solve_parametric(z_meas, u_curr, T)
+
+    def solve_parametric(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
+        """Solve through the cvxpy Parameter path (``prob.solve(solver=cp.CLARABEL)``)."""
+        z, u, t, finite = self._check_args(z_meas, u_curr, T)
+        if not finite:
+            return self._finish(None, "nonfinite_input", None)
+        for p, v in zip(self._params, self._parameter_values(z, u, t), strict=True):
+            p.value = v
+        try:
+            # warm_start only lets cvxpy re-use its cached Clarabel object (data update in
+            # place); Clarabel itself is not warm-started, so the answer is unchanged
+            self.problem.solve(solver=cp.CLARABEL, warm_start=True, **self.solver_options)
+        except cp.error.SolverError:
+            return self._finish(None, "solver_error", None)
+        return self._finish(self._du.value, str(self.problem.status), (z, u, t))
+
+    def solve_compiled(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
+        """Solve with the once-canonicalised data and a direct ``clarabel.DefaultSolver`` call."""
+        if not self._compiled_ready:
+            self._compile()
+            if not self._compiled_ready:  # pragma: no cover
+                raise RuntimeError("compiled path unavailable; use solve_parametric")
+        z, u, t, finite = self._check_args(z_meas, u_curr, T)
+        if not finite:
+            return self._finish(None, "nonfinite_input", None)
+        Pv, q, Av, b = self._compiled_data(self._theta(z, u, t))
+        try:
+            solver = self._solver
+            if solver is not None:  # in-place data update (A: only its parameter entries)
+                solver.update(P=Pv, q=q, A=(self._A_var, Av[self._A_var]), b=b)
+            else:
+                P = sp.csc_matrix((Pv, self._P_idx[0], self._P_idx[1]), shape=self._P_idx[2])
+                A = sp.csc_matrix((Av, self._A_idx[0], self._A_idx[1]), shape=self._A_idx[2])
+                solver = clarabel.DefaultSolver(P, q, A, b, self._cones, self._settings)
+                if solver.is_data_update_allowed():
+                    self._solver = solver
+            res = solver.solve()
+        except Exception:  # clarabel raises plain Exceptions on bad data
+            self._solver = None
+            return self._finish(None, "solver_error", None)
+        status = _CLARABEL_STATUS.get(str(res.status), "solver_error")
+        if status != "optimal":
+            return self._finish(None, status, None)
+        x = np.asarray(res.x, dtype=float)
+        du = x[self._du_off : self._du_off + self.n_inputs]
+        return self._finish(du, status, (z, u, t))
+
+    def objective(self, du, z_meas, u_curr, T) -> float:
+        """J(du) for the given data (the cost minimised by ``solve``)."""
+        z, u, t, _ = self._check_args(z_meas, u_curr, T)
+        du = np.asarray(du, dtype=float)
+        r = z + t @ du
+        v = u + du
+        return float(r @ self.Wz @ r + v @ self.Wu @ v + du @ self.Wdu @ du)
+
+    def unconstrained_optimum(self, z_meas, u_curr, T) -> np.ndarray:
+        """Closed-form minimiser of J without limits (minimum-norm if J is not strictly convex):
+
+        ``(T' Wz T + Wu + Wdu) du = -(T' Wz z + Wu u)``.
+        """
+        z, u, t, _ = self._check_args(z_meas, u_curr, T)
+        hess = t.T @ self.Wz @ t + self.Wu + self.Wdu
+        rhs = -(t.T @ self.Wz @ z + self.Wu @ u)
+        return np.linalg.lstsq(hess, rhs, rcond=None)[0]
+
+    def blade_peaks(self, u) -> dict[str, float]:
+        """Continuous-azimuth peak ``max_{q, psi} |delta_q(psi)|`` of each group for command ``u``.
+
+        Uses ``hhc.harmonics.peak_blade_deflection`` (trim included); compare with ``limit_deg``.
+        """
+        u = np.asarray(u, dtype=float)
+        if u.shape != (self.n_inputs,):
+            raise ValueError(f"u must have shape ({self.n_inputs},), got {u.shape}")
+        return {
+            g.name: float(
+                peak_blade_deflection(
+                    u[list(g.indices)], self.n_blades, self.n_harmonic, trim=g.trim_deg
+                )
+            )
+            for g in self.groups
+        }
+
+    def max_feasible_scale(
+        self, z_dist, T, target_reduction: float = 0.9, *, return_command: bool = False
+    ):
+        """Authority: largest s such that s * z_dist can be reduced by ``target_reduction``.
+
+        Solves the single SOCP (homogeneous in (u, s), so no bisection is needed)
+
+            max s   s.t.  ||Wz^{1/2} (s z_dist + T u)|| <= (1 - r) s ||Wz^{1/2} z_dist||,
+                          u within every group's position limit (same constraint form),
+                          s >= 0,      (r = target_reduction)
+
+        with u the total (steady) HHC command; rate limits do not apply to a steady state.
+        Returns ``s`` (``inf`` if unbounded, ``0.0`` if no s > 0 is possible, including a trim
+        beyond its limit), or ``(s, u)`` with ``return_command=True``.  This is an analysis tool
+        (no command is issued), so an 'optimal_inaccurate' solve is accepted here.
+        """
+        z = np.asarray(z_dist, dtype=float)
+        t = np.asarray(T, dtype=float)
+        if z.shape != (self.n_outputs,) or t.shape != (self.n_outputs, self.n_inputs):
+            raise ValueError(
+                f"z_dist must have shape ({self.n_outputs},) and T "
+                f"({self.n_outputs}, {self.n_inputs}); got {z.shape}, {t.shape}"
+            )
+        if not (np.all(np.isfinite(z)) and np.all(np.isfinite(t))):
+            raise ValueError("z_dist and T must be finite")
+        r = float(target_reduction)
+        if not (0.0 < r <= 1.0):
+            raise ValueError(f"target_reduction must be in (0, 1], got {target_reduction!r}")
+        if self._Rz is None:
+            raise ValueError("max_feasible_scale needs a nonzero Wz")
+        base = float(np.linalg.norm(self._Rz @ z))
+        if base == 0.0:
+            raise ValueError("z_dist has zero weighted norm ||Wz^{1/2} z_dist||")
+        u = cp.Variable(self.n_inputs)
+        s = cp.Variable(nonneg=True)
+        # both sides divided by ``base``: O(1) data whatever the units of z
+        zn, tn = self._Rz @ z / base, self._Rz @ t / base
+        cons = [cp.norm(zn * s + tn @ u, 2) <= (1.0 - r) * s]
+        for g in self.groups:
+            cons += self._limit_constraints(u, None, g, with_rate=False)
+        prob = cp.Problem(cp.Maximize(s), cons)
+        try:
+            prob.solve(solver=cp.CLARABEL, **self.solver_options)
+        except cp.error.SolverError as exc:
+            raise RuntimeError("max_feasible_scale: solver failed") from exc
+        status = str(prob.status)
+        if status in ("unbounded", "unbounded_inaccurate"):
+            val, cmd = math.inf, None
+        elif status in ("infeasible", "infeasible_inaccurate"):
+            val, cmd = 0.0, None
+        elif status in ("optimal", "optimal_inaccurate"):
+            val, cmd = max(float(s.value), 0.0), np.asarray(u.value, dtype=float)
+        else:
+            raise RuntimeError(f"max_feasible_scale: solver status {status!r}")
+        return (val, cmd) if return_command else val

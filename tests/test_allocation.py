@@ -1,0 +1,458 @@
+"""Tests of hhc.controllers.allocation (flap-limited convex HHC allocation)."""
+
+from __future__ import annotations
+
+import dataclasses
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from hhc.controllers.allocation import ActuatorGroup, FlapLimitedAllocator
+from scipy.optimize import minimize, nnls
+
+from hhc.harmonics import blade_deflection_matrix, peak_blade_deflection, sampling_error_factor
+
+TOL = 1e-7  # solver feasibility tolerance (deg) for limits of O(1) deg
+WEIGHTS = (1.0, 1e-3, 1e-2)
+
+
+def _groups(n_inputs, limits=(0.5, 2.0), rates=(None, None), trims=None):
+    names = ("root_pitch", "servoflap1")
+    trims = trims or ((0.0, 0.0, 0.0),) * 2
+    return [
+        ActuatorGroup.for_actuator(
+            names[k], k, limits[k], rate_limit_deg=rates[k], trim_deg=trims[k]
+        )
+        for k in range(n_inputs // 6)
+    ]
+
+
+def _alloc(n_inputs=12, n_blades=3, n_harmonic=3, groups=None, weights=WEIGHTS, **kw):
+    groups = groups if groups is not None else _groups(n_inputs)
+    return FlapLimitedAllocator((6, n_inputs), groups, weights, n_blades, n_harmonic, **kw)
+
+
+def _peaks(alloc, u):
+    return {
+        g.name: float(
+            peak_blade_deflection(
+                u[list(g.indices)], alloc.n_blades, alloc.n_harmonic, trim=g.trim_deg
+            )
+        )
+        for g in alloc.groups
+    }
+
+
+def _assert_within_limits(alloc, u):
+    peaks = _peaks(alloc, u)
+    for g in alloc.groups:
+        assert peaks[g.name] <= g.limit_deg + TOL, (g.name, peaks[g.name], g.limit_deg)
+    return peaks
+
+
+@pytest.fixture(scope="module")
+def rng_data():
+    rng = np.random.default_rng(20240611)
+    return {n: rng.normal(size=(6, n)) for n in (6, 12)}, rng
+
+
+@pytest.fixture(scope="module")
+def alloc12():
+    return {kind: _alloc(12, constraint=kind) for kind in ("sampled", "cone")}
+
+
+# ---------------------------------------------------------------------------------------------
+# construction
+# ---------------------------------------------------------------------------------------------
+
+
+def test_problem_is_dpp_and_compiled(alloc12):
+    for alloc in alloc12.values():
+        assert alloc.problem.is_dpp()
+        assert alloc.compiled
+    a = alloc12["sampled"]
+    assert a.n_azimuth == 48  # 12 (N + 1)
+    assert a.sampling_factor == pytest.approx(1.0 / np.cos(np.pi / 12))
+    assert a.sampling_factor == pytest.approx(sampling_error_factor(4, 48))
+
+
+def test_actuator_group_normalisation():
+    g = ActuatorGroup("servoflap1", slice(6, 12), 3, rate_limit_deg=1, trim_deg=[1, 0.5, 0])
+    assert g.indices == (6, 7, 8, 9, 10, 11)
+    assert g.limit_deg == 3.0 and g.rate_limit_deg == 1.0 and g.trim_deg == (1.0, 0.5, 0.0)
+    assert g.trim_peak_deg == pytest.approx(1.5)
+    assert ActuatorGroup("a", [5, 4, 3, 2, 1, 0], 1.0).indices == (5, 4, 3, 2, 1, 0)
+    assert ActuatorGroup.for_actuator("x", 1, 1.0).indices == tuple(range(6, 12))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        g.limit_deg = 4.0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"limit_deg": 0.0}, "limit_deg must be finite and > 0"),
+        ({"limit_deg": -1.0}, "limit_deg must be finite and > 0"),
+        ({"limit_deg": float("nan")}, "limit_deg must be finite and > 0"),
+        ({"limit_deg": "a"}, "limit_deg must be a real number"),
+        ({"rate_limit_deg": 0.0}, "rate_limit_deg must be finite and > 0"),
+        ({"rate_limit_deg": -0.1}, "rate_limit_deg must be finite and > 0"),
+        ({"indices": slice(0, 5)}, "exactly 6 indices"),
+        ({"indices": slice(0, None)}, "explicit, non-negative"),
+        ({"indices": (0, 1, 2, 3, 4, 4)}, "distinct"),
+        ({"indices": (0, 1, 2, 3, 4, 5.5)}, "1-D sequence of ints"),
+        ({"trim_deg": (0.0, 1.0)}, "trim_deg must be 3 finite"),
+        ({"name": ""}, "non-empty str"),
+    ],
+)
+def test_actuator_group_bad_parameters(kwargs, match):
+    args = {"name": "servoflap1", "indices": slice(0, 6), "limit_deg": 1.0} | kwargs
+    with pytest.raises(ValueError, match=match):
+        ActuatorGroup(**args)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"constraint": "box"}, "unknown constraint kind 'box'"),
+        ({"shape": (6,)}, "shape must be"),
+        ({"shape": (6, 0)}, "shape must be two positive ints"),
+        ({"shape": (6, 5)}, "out of range for n_inputs = 5"),
+        ({"n_blades": 2}, "n_blades must be an int >= 3"),
+        ({"n_harmonic": 0}, "n_harmonic must be an int >= 1"),
+        ({"n_azimuth": 8}, r"n_azimuth must be an int > 2 \(N \+ 1\) = 8"),
+        ({"weights": (np.eye(5), 0.0, 0.0)}, "Wz: weight matrix must be 6x6"),
+        ({"weights": (1.0, -np.eye(6), 0.0)}, "Wu: weight matrix must be positive semidefinite"),
+        ({"weights": (1.0, 0.0, np.triu(np.ones((6, 6))))}, "Wdu: weight matrix must be symm"),
+        ({"weights": (1.0, 0.0)}, r"weights must be \(Wz, Wu, Wdu\)"),
+        ({"weights": {"Wz": 1.0}}, "weights mapping lacks"),
+        ({"groups": []}, "at least one ActuatorGroup"),
+        (
+            {
+                "shape": (6, 12),
+                "groups": [ActuatorGroup("a", slice(0, 6), 1), ActuatorGroup("b", range(3, 9), 1)],
+            },
+            "overlaps",
+        ),
+        ({"groups": [object()]}, "ActuatorGroup instances"),
+        ({"solver_options": {"no_such_setting": 1}}, "unknown Clarabel setting"),
+    ],
+)
+def test_allocator_bad_parameters(kwargs, match):
+    args = {
+        "shape": (6, 6),
+        "groups": [ActuatorGroup("servoflap1", slice(0, 6), 1.0)],
+        "weights": WEIGHTS,
+        "n_blades": 3,
+        "n_harmonic": 3,
+    } | kwargs
+    with pytest.raises(ValueError, match=match):
+        FlapLimitedAllocator(**args)
+
+
+def test_weights_forms_are_equivalent(rng_data):
+    """(Wz, Wu, Wdu) tuple, mapping, attribute object (like HHCWeights) and full matrices."""
+    T = rng_data[0][12]
+    z, u = 3.0 * np.ones(6), np.zeros(12)
+    ref = _alloc(12).solve(z, u, T)[0]
+    forms = [
+        {"Wz": 1.0, "Wu": 1e-3, "Wdu": 1e-2},
+        SimpleNamespace(Wz=np.eye(6), Wu=np.full(12, 1e-3), Wdu=1e-2 * np.eye(12)),
+    ]
+    for w in forms:
+        np.testing.assert_allclose(_alloc(12, weights=w).solve(z, u, T)[0], ref, atol=1e-7)
+
+
+def test_solve_bad_shapes(alloc12, rng_data):
+    T = rng_data[0][12]
+    a = alloc12["sampled"]
+    with pytest.raises(ValueError, match=r"z_meas must have shape \(6,\)"):
+        a.solve(np.zeros(5), np.zeros(12), T)
+    with pytest.raises(ValueError, match=r"u_curr must have shape \(12,\)"):
+        a.solve_parametric(np.zeros(6), np.zeros(6), T)
+    with pytest.raises(ValueError, match=r"T must have shape \(6, 12\)"):
+        a.solve_compiled(np.zeros(6), np.zeros(12), T[:, :6])
+    with pytest.raises(ValueError, match="target_reduction must be in"):
+        a.max_feasible_scale(np.ones(6), T, target_reduction=1.5)
+    with pytest.raises(ValueError, match="zero weighted norm"):
+        a.max_feasible_scale(np.zeros(6), T)
+
+
+def test_nonfinite_input_holds(alloc12, rng_data):
+    T = rng_data[0][12]
+    for path in ("solve_parametric", "solve_compiled"):
+        du, status = getattr(alloc12["sampled"], path)(np.full(6, np.nan), np.zeros(12), T)
+        assert status == "nonfinite_input" and np.all(du == 0.0)
+
+
+# ---------------------------------------------------------------------------------------------
+# feasibility and optimality
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kind", ["sampled", "cone"])
+@pytest.mark.parametrize(
+    ("n_inputs", "n_blades", "n_harmonic"), [(6, 3, 3), (12, 3, 3), (12, 4, 4), (6, 4, 3)]
+)
+def test_solution_feasible_on_dense_grid(kind, n_inputs, n_blades, n_harmonic):
+    rng = np.random.default_rng(100 * n_inputs + 10 * n_blades + n_harmonic)
+    T = rng.normal(size=(6, n_inputs))
+    groups = _groups(n_inputs, trims=((0.1, -0.2, 0.05), (0.3, 0.0, 0.4)))
+    alloc = _alloc(n_inputs, n_blades, n_harmonic, groups=groups, constraint=kind)
+    u = np.zeros(n_inputs)
+    for k in range(5):
+        z = 5.0 * rng.normal(size=6) + T @ u
+        du, status = alloc.solve(z, u, T)
+        assert status == "optimal"
+        peaks = _assert_within_limits(alloc, u + du)
+        if k == 0:  # the limits must actually bind (large disturbance)
+            free = u + alloc.unconstrained_optimum(z, u, T)
+            assert any(_peaks(alloc, free)[g.name] > g.limit_deg for g in alloc.groups)
+            assert max(peaks[g.name] / g.limit_deg for g in alloc.groups) > 0.7
+        u = u + du
+    # guarantee of the sampled form: continuous peak within [limit / c, limit] when active
+    if kind == "sampled":
+        c = alloc.sampling_factor
+        assert any(peaks[g.name] >= g.limit_deg / c - 1e-6 for g in alloc.groups)
+    # blade_peaks reports the same continuous peaks
+    assert alloc.blade_peaks(u) == pytest.approx(_peaks(alloc, u), abs=1e-12)
+
+
+def _sampled_constraints(n_blades, n_harmonic, n_azimuth, limit, trim):
+    psi = 2 * np.pi * np.arange(n_azimuth) / n_azimuth
+    rows = np.vstack(
+        [blade_deflection_matrix(n_blades, n_harmonic, psi, blade=q) for q in range(n_blades)]
+    )
+    tr = np.tile(trim[0] + trim[1] * np.cos(psi) + trim[2] * np.sin(psi), n_blades)
+    lim = limit / sampling_error_factor(n_harmonic + 1, n_azimuth)
+    return rows, tr, lim
+
+
+def test_matches_slsqp_on_small_problem():
+    """One servoflap group: allocator optimum == SLSQP optimum with the same sampled rows."""
+    rng = np.random.default_rng(7)
+    T = rng.normal(size=(6, 6))
+    trim = (0.2, 0.1, -0.1)
+    group = ActuatorGroup("servoflap1", slice(0, 6), 1.5, trim_deg=trim)
+    alloc = _alloc(6, groups=[group])
+    u0 = 0.1 * rng.normal(size=6)
+    z = 4.0 * rng.normal(size=6)
+    du, status = alloc.solve(z, u0, T)
+    assert status == "optimal"
+
+    rows, tr, lim = _sampled_constraints(3, 3, alloc.n_azimuth, 1.5, trim)
+    cons = [
+        {"type": "ineq", "fun": lambda d: lim - (rows @ (u0 + d) + tr), "jac": lambda d: -rows},
+        {"type": "ineq", "fun": lambda d: lim + (rows @ (u0 + d) + tr), "jac": lambda d: rows},
+    ]
+
+    def f(d):
+        return alloc.objective(d, z, u0, T)
+
+    def grad(d):
+        return 2 * (T.T @ (z + T @ d) + alloc.Wu @ (u0 + d) + alloc.Wdu @ d)
+
+    ref = minimize(f, np.zeros(6), jac=grad, constraints=cons, method="SLSQP",
+                   options={"ftol": 1e-12, "maxiter": 500})  # fmt: skip
+    assert np.all(rows @ (u0 + ref.x) + tr <= lim + 1e-8)
+    assert np.all(rows @ (u0 + ref.x) + tr >= -lim - 1e-8)
+    assert f(du) <= ref.fun + 1e-8
+    assert f(du) == pytest.approx(ref.fun, rel=1e-6)
+    np.testing.assert_allclose(du, ref.x, atol=1e-3)
+    # KKT: grad J + sum_i lambda_i grad g_i = 0 with lambda >= 0 over the active rows
+    val = rows @ (u0 + du) + tr
+    assert np.abs(val).max() == pytest.approx(lim, abs=1e-7)  # the limit binds
+    active = np.abs(val) >= lim - 1e-6
+    G = np.sign(val[active])[:, None] * rows[active]
+    lam, res = nnls(G.T, -grad(du))
+    assert res <= 1e-6 * np.linalg.norm(grad(du))
+    assert np.linalg.norm(grad(du)) > 1.0  # a genuinely constrained optimum
+
+
+def test_matches_brute_force_grid_two_inputs():
+    """Reduced 2-input problem (T acts on x0_Nc, x0_Ns only): polygon-constrained LS."""
+    rng = np.random.default_rng(11)
+    T = np.zeros((6, 6))
+    T[:, :2] = rng.normal(size=(6, 2))
+    alloc = _alloc(6, groups=[ActuatorGroup("servoflap1", slice(0, 6), 1.0)], weights=(1, 0, 0.05))
+    z = -T[:, :2] @ np.array([3.0, -2.0])  # unconstrained optimum far outside the limit
+    du, status = alloc.solve(z, np.zeros(6), T)
+    assert status == "optimal"
+    np.testing.assert_allclose(du[2:], 0.0, atol=1e-9)
+    # brute force over the 2-D feasible polygon: coarse grid, then a fine grid around the best
+    rows, _, lim = _sampled_constraints(3, 3, alloc.n_azimuth, 1.0, (0, 0, 0))
+    centre, half = np.zeros(2), 1.0
+    for _ in range(3):
+        g = np.linspace(-half, half, 201)
+        pts = centre + np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
+        pts = pts[np.all(np.abs(pts @ rows[:, :2].T) <= lim, axis=1)]
+        res = z[None, :] + pts @ T[:, :2].T
+        vals = np.sum(res**2, axis=1) + 0.05 * np.sum(pts**2, axis=1)
+        centre, half = pts[np.argmin(vals)], 10 * (g[1] - g[0])
+    assert alloc.objective(du, z, np.zeros(6), T) <= vals.min() + 1e-9
+    np.testing.assert_allclose(du[:2], centre, atol=1e-4)
+
+
+@pytest.mark.parametrize("kind", ["sampled", "cone"])
+def test_returns_unconstrained_optimum_when_within_limits(kind, rng_data):
+    T = rng_data[0][12]
+    alloc = _alloc(12, groups=_groups(12, limits=(50.0, 50.0), rates=(20.0, 20.0)), constraint=kind)
+    rng = np.random.default_rng(3)
+    u = 0.2 * rng.normal(size=12)
+    z = rng.normal(size=6)
+    free = alloc.unconstrained_optimum(z, u, T)
+    assert max(_peaks(alloc, u + free).values()) < 50.0 / alloc.sampling_factor
+    for path in ("solve_parametric", "solve_compiled"):
+        du, status = getattr(alloc, path)(z, u, T)
+        assert status == "optimal"
+        np.testing.assert_allclose(du, free, atol=1e-6)
+
+
+def test_unconstrained_optimum_closed_form(alloc12, rng_data):
+    T = rng_data[0][12]
+    a = alloc12["sampled"]
+    z, u = np.arange(6.0), np.linspace(-1, 1, 12)
+    du = a.unconstrained_optimum(z, u, T)
+    grad = T.T @ a.Wz @ (z + T @ du) + a.Wu @ (u + du) + a.Wdu @ du
+    np.testing.assert_allclose(grad, 0.0, atol=1e-10)
+
+
+@pytest.mark.parametrize("kind", ["sampled", "cone"])
+def test_compiled_equals_parametric_over_20_resolves(kind, rng_data):
+    T = rng_data[0][12]
+    groups = _groups(12, rates=(0.3, 0.8), trims=((0.0, 0.1, 0.0), (0.5, -0.2, 0.2)))
+    alloc = _alloc(12, groups=groups, constraint=kind)
+    rng = np.random.default_rng(5)
+    zd = 3.0 * rng.normal(size=6)
+    u = np.zeros(12)
+    for _ in range(20):
+        zd = zd + 0.5 * rng.normal(size=6)
+        z = zd + T @ u
+        d1, s1 = alloc.solve_parametric(z, u, T)
+        d2, s2 = alloc.solve_compiled(z, u, T)
+        assert s1 == s2 == "optimal"
+        np.testing.assert_allclose(d2, d1, atol=1e-6)
+        u = u + d1
+    assert alloc.solve(z, u, T)[1] == "optimal"  # default path is the compiled one
+
+
+def test_scale_invariance_raw_coefficient_units(rng_data):
+    """z, T in CT-like units (1e-5) with correspondingly scaled Wu, Wdu give the same du."""
+    T = rng_data[0][12]
+    rng = np.random.default_rng(9)
+    z, u = 3.0 * rng.normal(size=6), 0.1 * rng.normal(size=12)
+    ref, s_ref = _alloc(12).solve(z, u, T)
+    sc = 1e-5
+    alloc = _alloc(12, weights=(1.0, 1e-3 * sc**2, 1e-2 * sc**2))
+    for path in ("solve_parametric", "solve_compiled"):
+        du, status = getattr(alloc, path)(sc * z, u, sc * T)
+        assert status == s_ref == "optimal"
+        np.testing.assert_allclose(du, ref, atol=1e-6)
+
+
+def test_cone_feasible_and_not_less_conservative_than_samples(rng_data):
+    """J_cone >= J_exact >= J_sampled(untightened); the cone form is always feasible."""
+    T = rng_data[0][12]
+    cone = _alloc(12, constraint="cone")
+    outer = _alloc(12, tighten=False)
+    rng = np.random.default_rng(13)
+    for _ in range(10):
+        z, u = 4.0 * rng.normal(size=6), np.zeros(12)
+        dc, sc = cone.solve(z, u, T)
+        ds, ss = outer.solve(z, u, T)
+        assert sc == ss == "optimal"
+        _assert_within_limits(cone, u + dc)
+        assert cone.objective(dc, z, u, T) >= outer.objective(ds, z, u, T) - 1e-7
+
+
+def test_cone_vs_tightened_sampled_not_ordered():
+    """Documented: a pure N/rev command is exact in the cone form but tightened when sampled."""
+    T = np.zeros((6, 6))
+    T[:2, :2] = np.eye(2)
+    group = [ActuatorGroup("servoflap1", slice(0, 6), 1.0)]
+    z = np.array([-3.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    cone = _alloc(6, groups=group, constraint="cone", weights=(1.0, 0.0, 0.0))
+    samp = _alloc(6, groups=group, weights=(1.0, 0.0, 0.0))
+    dc, _ = cone.solve(z, np.zeros(6), T)
+    ds, _ = samp.solve(z, np.zeros(6), T)
+    assert dc[0] == pytest.approx(1.0, abs=1e-7)  # exactly at the limit
+    assert cone.objective(dc, z, np.zeros(6), T) < samp.objective(ds, z, np.zeros(6), T)
+
+
+@pytest.mark.parametrize("kind", ["sampled", "cone"])
+def test_rate_limits_hold(kind, rng_data):
+    T = rng_data[0][12]
+    rates = (0.1, 0.25)
+    alloc = _alloc(12, groups=_groups(12, rates=rates), constraint=kind)
+    rng = np.random.default_rng(17)
+    u = np.zeros(12)
+    active = False
+    for _ in range(8):
+        z = 5.0 * rng.normal(size=6) + T @ u
+        du, status = alloc.solve(z, u, T)
+        assert status == "optimal"
+        for g, r in zip(alloc.groups, rates, strict=True):
+            step = float(peak_blade_deflection(du[list(g.indices)], 3, 3))
+            assert step <= r + TOL
+            active |= step > 0.9 * r
+        _assert_within_limits(alloc, u + du)
+        u = u + du
+    assert active
+
+
+@pytest.mark.parametrize("kind", ["sampled", "cone"])
+def test_infeasible_trim_holds(kind, rng_data):
+    """A collective trim beyond the limit: the mean deflection cannot be cancelled by HHC."""
+    T = rng_data[0][12]
+    bad = _groups(12, trims=((0.0, 0.0, 0.0), (2.2, 0.1, 0.0)))  # servoflap limit 2.0
+    alloc = _alloc(12, groups=bad, constraint=kind)
+    z = np.ones(6)
+    for path in ("solve_parametric", "solve_compiled"):
+        du, status = getattr(alloc, path)(z, np.zeros(12), T)
+        assert status != "optimal" and status.startswith("infeasible")
+        assert np.all(du == 0.0)
+        assert alloc.last_status == status and alloc.last_objective is None
+    assert alloc.max_feasible_scale(z, T) == 0.0
+
+
+@pytest.mark.parametrize("kind", ["sampled", "cone"])
+def test_rate_limit_conflicts_with_position_limit(kind, rng_data):
+    """u_curr beyond the limit, rate too small to return in one step: hold, then recover."""
+    T = rng_data[0][12]
+    alloc = _alloc(12, groups=_groups(12, rates=(0.05, 0.05)), constraint=kind)
+    u = np.zeros(12)
+    u[6] = 2.5  # servoflap x0_Nc amplitude 2.5 > limit 2.0
+    for path in ("solve_parametric", "solve_compiled"):
+        du, status = getattr(alloc, path)(np.ones(6), u, T)
+        assert status != "optimal" and np.all(du == 0.0)
+    # the re-used compiled solver works again on feasible data
+    z = 3.0 * np.ones(6)
+    d2, s2 = alloc.solve_compiled(z, np.zeros(12), T)
+    d1, s1 = alloc.solve_parametric(z, np.zeros(12), T)
+    assert s1 == s2 == "optimal" and np.any(d2 != 0.0)
+    np.testing.assert_allclose(d2, d1, atol=1e-6)
+
+
+# ---------------------------------------------------------------------------------------------
+# authority
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kind", ["sampled", "cone"])
+def test_max_feasible_scale(kind, rng_data):
+    T = rng_data[0][12]
+    alloc = _alloc(12, constraint=kind)
+    ls = _alloc(12, constraint=kind, weights=(1.0, 0.0, 0.0))  # min residual allocator
+    zd = np.random.default_rng(19).normal(size=6)
+    s, u = alloc.max_feasible_scale(zd, T, target_reduction=0.9, return_command=True)
+    assert 0.0 < s < np.inf
+    # at s: the returned command is feasible and reduces the vibration by 90 %
+    _assert_within_limits(alloc, u)
+    base = np.linalg.norm(zd)
+    assert np.linalg.norm(s * zd + T @ u) <= 0.1 * s * base * (1 + 1e-6)
+    # slightly above s the best feasible residual misses the target
+    z_hi = 1.02 * s * zd
+    du, status = ls.solve(z_hi, np.zeros(12), T)
+    assert status == "optimal"
+    assert np.linalg.norm(z_hi + T @ du) > 0.1 * 1.02 * s * base
+    # homogeneity: the authority of a scaled disturbance scales inversely
+    assert alloc.max_feasible_scale(3.0 * zd, T) == pytest.approx(s / 3.0, rel=1e-6)
