@@ -54,11 +54,17 @@ def frequency_response(
         lam, V = np.linalg.eig(A)
         cond = np.linalg.cond(V)
         if method == "modal" or cond < max_condition:
+            # residue form: G(s) = sum_k s^k sum_i R_k,i / (s - l_i) + D(s), one matmul per k
             Ct = C @ V  # (p, n)
-            Bt = [None if b is None else np.linalg.solve(V, b) for b in Bs]  # (n, m)
-            Bsum = _poly(Bt, s)  # (F, n, m)
-            R = 1.0 / (s[:, None] - lam[None, :])  # (F, n)
-            return np.einsum("pi,fi,fim->fpm", Ct, R, Bsum, optimize=True) + D
+            Rinv = 1.0 / (s[:, None] - lam[None, :])  # (F, n)
+            G = D.astype(complex)
+            for k, b in enumerate(Bs):
+                if b is None:
+                    continue
+                Bt = np.linalg.solve(V, b)  # (n, m)
+                res = (Ct.T[:, :, None] * Bt[:, None, :]).reshape(n, p * m)
+                G = G + (s**k)[:, None, None] * (Rinv @ res).reshape(s.size, p, m)
+            return G
     # direct batched solves
     Bsum = _poly(Bs, s)
     eye = np.eye(n)

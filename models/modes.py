@@ -119,27 +119,40 @@ def _zero_crossings(r: np.ndarray, y: np.ndarray, start: float) -> np.ndarray:
     return r[idx] - yy[idx] * (r[idx + 1] - r[idx]) / (yy[idx + 1] - yy[idx])
 
 
-def blade_modes(blade: NondimensionalBlade, n_modes: int = 9, n_elements: int = 40) -> BladeModes:
+def blade_modes(
+    blade: NondimensionalBlade, n_modes: int = 9, n_elements: int = 40, *, rotating: bool = True
+) -> BladeModes:
     """Solve Eq. 2.2, normalize and classify the lowest ``n_modes`` modes, build q0 and the
-    reduced matrices M_LL, K_LL, M_L0 (Eq. 2.19; K_L0 = K_00 = 0, see Sec. 2.3)."""
+    reduced matrices M_LL, K_LL, M_L0 (Eq. 2.19; K_L0 = K_00 = 0, see Sec. 2.3).
+
+    ``rotating=False`` gives the non-rotating blade (no centrifugal tension); its hinged rigid
+    flap mode then has zero frequency, which is rejected (ModelError) like any unrestrained
+    blade."""
     if not isinstance(n_modes, int | np.integer) or n_modes < 1:
         raise RotorInputError(f"n_modes = {n_modes!r} must be a positive integer")
-    fe = constrained_blade(blade, n_elements)
+    fe = constrained_blade(blade, n_elements, rotating=rotating)
     nfree = fe.K.shape[0]
     if n_modes > nfree:
         raise RotorInputError(
             f"n_modes = {n_modes} exceeds the {nfree} finite-element degrees of freedom; "
             "reduce n_modes or refine the mesh"
         )
+    # Solved inverted, M q = (1/omega^2) K q for the largest 1/omega^2: a nearly rigid blade
+    # (the thesis's H-34 has EI ~ 1e6 times the real one) makes K very stiff and the slope
+    # DOFs give M tiny eigenvalues, so reducing K q = omega^2 M q through the Cholesky factor
+    # of M loses the low modes (the rigid flap moved by ~1 %); through K's factor the lowest
+    # modes are the best-conditioned, largest eigenvalues.
     try:
-        lam, vec = scipy.linalg.eigh(fe.K, fe.M, subset_by_index=[0, n_modes - 1])
+        mu, vec = scipy.linalg.eigh(fe.M, fe.K, subset_by_index=[nfree - n_modes, nfree - 1])
     except (np.linalg.LinAlgError, ValueError) as exc:
-        raise ModelError(f"blade eigenproblem failed ({exc}); check mass and inertia tables") from exc
-    if np.any(lam <= 0):
         raise ModelError(
-            f"blade eigenproblem gave a non-positive eigenvalue {lam.min():.3g}; the blade is "
-            "not restrained (check the pitch link and hinge conditions)"
-        )
+            f"blade eigenproblem failed ({exc}); the stiffness matrix must be positive definite "
+            "(check the stiffness tables and the pitch-link condition)"
+        ) from exc
+    if np.any(mu <= 0):
+        raise ModelError("blade eigenproblem gave a non-positive eigenvalue; check the tables")
+    order = np.argsort(mu)[::-1]
+    lam, vec = 1.0 / mu[order], vec[:, order]
     full = np.zeros((fe.n_full, n_modes))
     full[fe.free, :] = vec
     th = full[0::DOF_PER_NODE]

@@ -185,6 +185,19 @@ class RotorModel:
         G = _freqresp(A, Bs, C, Ds, 1j * np.atleast_1d(w), method=method)
         return G * DEG if per_degree else G
 
+    def thesis_frequency_response(self, omega_per_rev) -> np.ndarray:
+        """Response (F, 4, n_inputs) of the thesis-form system (A, B, C, D): root-pitch
+        *acceleration* [rad/rev^2] and servoflap [rad] inputs, computed through the angle form
+        (G_theta_ddot = G_theta / s^2, Eq. 3.1), which avoids the defective double integrator
+        of the root-pitch states.  Equals ``control.frequency_response(self.state_space())``."""
+        w = check_array(omega_per_rev, "omega_per_rev", error=RotorInputError)
+        if np.any(w <= 0):
+            raise RotorInputError("omega_per_rev must be > 0 (the acceleration input has a "
+                                  "double integrator at omega = 0)")
+        G = self.frequency_response(w, per_degree=False)
+        G[:, :, :3] /= ((1j * w) ** 2)[:, None, None]
+        return G
+
     def transfer(self, output: str, input: str, omega_per_rev) -> np.ndarray:
         """One channel of :meth:`frequency_response`, e.g. ``transfer('CT_sigma', 'eta_0', w)``."""
         G = self.frequency_response(omega_per_rev)

@@ -1,0 +1,460 @@
+"""Thrust control authority of root pitch and servoflap (thesis Sec. 3.1, Eq. 3.1).
+
+The thesis quotes control authority as the blade-loading response (C_T/sigma) per degree of
+collective input, G_theta_r0(j omega) = (C_T/sigma)/theta_r0 and G_eta0(j omega) =
+(C_T/sigma)/eta_0, evaluated at the frequency of interest omega = H Omega (H = N blades for
+N/rev vibration control; H = 0 is the static response).  The nominal C_T/sigma (0.1) is about
+1 g of thrust, so the input amplitude giving Delta C_T/sigma = 0.1 x nominal is the input
+needed for "0.1 g" of vibratory thrust: deg = 0.1 (C_T/sigma) / |G|.
+
+Frames and units: fixed-frame (MBC) collective inputs in degrees (theta_0 positive nose up,
+eta_0 positive trailing edge down); frequencies per rev (omega/Omega); phases in degrees in
+(-180, 180], the phase of the thrust response relative to the input.
+
+Everything here returns data; :mod:`hhc.plots` draws it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .models import (
+    FlightCondition,
+    RotorInputError,
+    RotorProperties,
+    RotorStructure,
+    build_model,
+    rotor_structure,
+)
+from .models.errors import check_array
+
+__all__ = [
+    "INPUTS",
+    "AuthorityResult",
+    "BodeData",
+    "authority",
+    "authority_sweep",
+    "bode_data",
+    "span_label",
+]
+
+#: Bode inputs: user-facing name -> (angle input of the model, description)
+INPUTS = {
+    "root-pitch": ("theta_0", "collective root pitch"),
+    "servoflap": ("eta_0", "collective servoflap"),
+}
+#: Fraction of the nominal thrust that defines the "0.1 g" authority requirement.
+G_FRACTION = 0.1
+#: Default Bode frequency grid [per rev].
+DEFAULT_OMEGA = (-1.0, 1.3, 400)  # np.logspace arguments
+
+
+def _r_label(r: float) -> str:
+    s = f"{r:g}"
+    return s if any(c in s for c in ".en") else s + ".0"
+
+
+def span_label(span: tuple[float, float]) -> str:
+    """``'0.6-0.8'`` (``'0.8-1.0'``) for a flap span (r/R)."""
+    return f"{_r_label(span[0])}-{_r_label(span[1])}"
+
+
+def _wrap_phase_deg(g: complex) -> float:
+    """Phase of ``g`` in degrees, in (-180, 180] (a round-off-negative imaginary part of a
+    real negative response gives +180, not -180)."""
+    phase = math.degrees(math.atan2(g.imag, g.real))
+    if phase <= -180.0 + 1e-9:
+        phase += 360.0
+    return phase
+
+
+def _as_structure(rotor) -> RotorStructure:
+    if isinstance(rotor, RotorStructure):
+        return rotor
+    if isinstance(rotor, RotorProperties | str):
+        return rotor_structure(rotor)
+    raise RotorInputError(
+        f"rotor must be a rotor name, a rotor file path, RotorProperties or a RotorStructure; "
+        f"got {type(rotor).__name__}"
+    )
+
+
+def _check_harmonic(harmonic, blades: int) -> float:
+    if harmonic is None:
+        return float(blades)
+    if isinstance(harmonic, bool) or not isinstance(harmonic, int | float | np.integer):
+        raise RotorInputError(f"harmonic must be a number (per rev); got {harmonic!r}")
+    h = float(harmonic)
+    if not math.isfinite(h) or h < 0:
+        raise RotorInputError(
+            f"harmonic = {harmonic!r} must be >= 0 (frequency omega/Omega; 0 is the static "
+            f"response, {blades} the N/rev of this rotor)"
+        )
+    return h
+
+
+def _check_span(span) -> tuple[float, float] | None:
+    if span is None:
+        return None
+    try:
+        r1, r2 = (float(v) for v in span)
+    except (TypeError, ValueError) as exc:
+        raise RotorInputError(
+            f"flap span must be a pair (r1, r2) of r/R values; got {span!r}"
+        ) from exc
+    return (r1, r2)
+
+
+def _check_mus(mus) -> list[float]:
+    arr = check_array(np.atleast_1d(np.asarray(mus, dtype=object)), "mus", (None,))
+    if arr.size == 0:
+        raise RotorInputError("give at least one advance ratio mu")
+    return [float(m) for m in arr]
+
+
+def _number(x: float) -> float | None:
+    """JSON-friendly number: infinities (a zero response) become None."""
+    if not math.isfinite(x):
+        return None
+    return x
+
+
+@dataclass(frozen=True)
+class AuthorityResult:
+    """Root-pitch and servoflap thrust authority at one frequency and flight condition.
+
+    Attributes
+    ----------
+    root_pitch, servoflap : complex
+        G_theta_r0(j H) and G_eta0(j H): (C_T/sigma) per degree of collective root pitch and of
+        collective servoflap (fixed frame, thesis Eq. 3.1).
+    harmonic : float
+        H, the frequency omega/Omega [per rev] of the evaluation.
+    flap_span : (float, float)
+        Servoflap span (r1/R, r2/R) used.
+    ct_sigma : float
+        Nominal blade loading C_T/sigma defining the 0.1 g requirement.
+    rotor : dict
+        ``RotorProperties.summary()`` of the rotor (the file's properties).
+    flight : dict
+        ``InflowState.as_dict()``: mu, alpha_d_deg, ct and the trim inflow ratios.
+    """
+
+    root_pitch: complex
+    servoflap: complex
+    harmonic: float
+    flap_span: tuple[float, float]
+    ct_sigma: float
+    rotor: dict
+    flight: dict
+
+    def __post_init__(self) -> None:
+        for name in ("root_pitch", "servoflap"):
+            v = complex(getattr(self, name))
+            if not (math.isfinite(v.real) and math.isfinite(v.imag)):
+                raise RotorInputError(f"authority {name} response is not finite: {v!r}")
+            object.__setattr__(self, name, v)
+        if not (math.isfinite(self.harmonic) and self.harmonic >= 0):
+            raise RotorInputError(f"authority harmonic = {self.harmonic!r} must be >= 0")
+        if not self.ct_sigma > 0:
+            raise RotorInputError(f"authority ct_sigma = {self.ct_sigma!r} must be positive")
+        object.__setattr__(self, "flap_span", tuple(float(v) for v in self.flap_span))
+
+    # -- derived quantities ------------------------------------------------------------------
+    @property
+    def mu(self) -> float:
+        return float(self.flight["mu"])
+
+    @property
+    def alpha_d_deg(self) -> float:
+        return float(self.flight["alpha_d_deg"])
+
+    @property
+    def root_pitch_per_deg(self) -> float:
+        """|G_theta_r0| [(C_T/sigma) per deg]."""
+        return abs(self.root_pitch)
+
+    @property
+    def servoflap_per_deg(self) -> float:
+        """|G_eta0| [(C_T/sigma) per deg]."""
+        return abs(self.servoflap)
+
+    @property
+    def root_pitch_phase_deg(self) -> float:
+        return _wrap_phase_deg(self.root_pitch)
+
+    @property
+    def servoflap_phase_deg(self) -> float:
+        return _wrap_phase_deg(self.servoflap)
+
+    def deg_for(self, g_fraction: float = G_FRACTION) -> tuple[float, float]:
+        """(root pitch, servoflap) amplitudes [deg] giving Delta C_T/sigma = g_fraction x the
+        nominal C_T/sigma (``inf`` for a zero response)."""
+        target = g_fraction * self.ct_sigma
+        return tuple(
+            target / abs(g) if abs(g) > 0 else math.inf for g in (self.root_pitch, self.servoflap)
+        )
+
+    @property
+    def root_pitch_deg_for_0p1g(self) -> float:
+        return self.deg_for()[0]
+
+    @property
+    def servoflap_deg_for_0p1g(self) -> float:
+        return self.deg_for()[1]
+
+    @property
+    def label(self) -> str:
+        return f"mu = {self.mu:g}, flap {span_label(self.flap_span)}"
+
+    def as_dict(self) -> dict:
+        """JSON-friendly dict (an infinite 0.1 g amplitude becomes ``None``)."""
+        h = self.harmonic
+        return {
+            "root_pitch_per_deg": self.root_pitch_per_deg,
+            "servoflap_per_deg": self.servoflap_per_deg,
+            "root_pitch_phase_deg": self.root_pitch_phase_deg,
+            "servoflap_phase_deg": self.servoflap_phase_deg,
+            "root_pitch_deg_for_0p1g": _number(self.root_pitch_deg_for_0p1g),
+            "servoflap_deg_for_0p1g": _number(self.servoflap_deg_for_0p1g),
+            "harmonic": int(h) if h.is_integer() else h,
+            "flap_span": list(self.flap_span),
+            "rotor": dict(self.rotor),
+            "flight": dict(self.flight),
+        }
+
+
+def _authority_case(
+    st: RotorStructure,
+    mu: float,
+    alpha_deg: float | None,
+    span: tuple[float, float] | None,
+    h: float,
+    rotor_summary: dict,
+) -> AuthorityResult:
+    flight = FlightCondition(mu=mu, alpha_d_deg=alpha_deg)
+    model = build_model(st, flight, flaps=None if span is None else [span])
+    # one frequency point: a direct solve is ~10x cheaper than the modal decomposition
+    G = model.frequency_response(np.array([h]), method="solve")[0]
+    out = model.output_names.index("CT_sigma")
+    names = model.angle_input_names
+    return AuthorityResult(
+        root_pitch=complex(G[out, names.index("theta_0")]),
+        servoflap=complex(G[out, 3]),  # first servoflap's collective (eta_0 or eta1_0)
+        harmonic=h,
+        flap_span=model.flaps[0],
+        ct_sigma=st.props.ct_sigma,
+        rotor=rotor_summary,
+        flight=model.inflow.as_dict(),
+    )
+
+
+def authority(
+    structure_or_rotor: RotorStructure | RotorProperties | str,
+    mu: float,
+    *,
+    alpha_deg: float | None = None,
+    flap_span: tuple[float, float] | None = None,
+    harmonic: float | None = None,
+) -> AuthorityResult:
+    """Root-pitch and servoflap thrust authority at omega = H Omega.
+
+    Parameters
+    ----------
+    structure_or_rotor : rotor name (``'ch47-model'``, ``'h34'``), rotor TOML path,
+        :class:`RotorProperties` or a precomputed :class:`RotorStructure` (reuse it across
+        calls: it holds the blade modes).
+    mu : advance ratio (>= 0).
+    alpha_deg : disk angle [deg]; ``None`` is axial for mu = 0 and edgewise otherwise.
+    flap_span : servoflap (r1/R, r2/R); ``None`` keeps the rotor file's (first) flap.
+    harmonic : H, the frequency omega/Omega [per rev]; ``None`` is N (blades), 0 is static.
+
+    Returns
+    -------
+    AuthorityResult
+
+    Raises
+    ------
+    RotorInputError
+        For a negative mu or harmonic, a flap span outside the blade, an unknown rotor.
+    """
+    st = _as_structure(structure_or_rotor)
+    h = _check_harmonic(harmonic, st.props.blades)
+    return _authority_case(st, mu, alpha_deg, _check_span(flap_span), h, st.props.summary())
+
+
+def authority_sweep(
+    rotor: RotorStructure | RotorProperties | str,
+    mus: Sequence[float],
+    flap_spans: Sequence[tuple[float, float]] | None,
+    *,
+    alpha_deg: float | None = None,
+    harmonic: float | None = None,
+) -> list[AuthorityResult]:
+    """:func:`authority` over every (mu, flap span) pair, mu-major order.
+
+    The blade modes and rotor integrals are computed once; each case assembles its LTI model
+    (~1 ms) and evaluates the single frequency point H.  ``flap_spans=None`` uses the rotor
+    file's flap.
+    """
+    st = _as_structure(rotor)
+    h = _check_harmonic(harmonic, st.props.blades)
+    mus = _check_mus(mus)
+    spans = [None] if flap_spans is None else [_check_span(s) for s in flap_spans]
+    if not spans:
+        raise RotorInputError("authority sweep needs at least one flap span (or None)")
+    summary = st.props.summary()
+    return [_authority_case(st, mu, alpha_deg, span, h, summary) for mu in mus for span in spans]
+
+
+@dataclass(frozen=True)
+class BodeData:
+    """Frequency responses of C_T/sigma to one collective input, several cases.
+
+    Attributes
+    ----------
+    omega_per_rev : (F,) frequencies omega/Omega
+    response : (n_cases, F) complex (C_T/sigma) per degree of the input
+    labels : case labels (``'mu = 0.2'``, ``'flap 0.6-0.8'`` or both)
+    mus, flap_spans : the flight condition and flap span of each case
+    input : ``'root-pitch'`` or ``'servoflap'``; ``input_name`` the model's angle input
+    rotor : ``RotorProperties.summary()``; ``blades`` N (the N/rev marker)
+    """
+
+    omega_per_rev: np.ndarray
+    response: np.ndarray
+    labels: tuple[str, ...]
+    mus: tuple[float, ...]
+    flap_spans: tuple[tuple[float, float], ...]
+    input: str
+    input_name: str
+    rotor: dict
+    output: str = "CT_sigma"
+
+    def __post_init__(self) -> None:
+        w = check_array(self.omega_per_rev, "omega_per_rev", (None,))
+        n = len(self.labels)
+        G = check_array(self.response, "response", (n, w.size), dtype=complex)
+        if len(self.mus) != n or len(self.flap_spans) != n:
+            raise RotorInputError(
+                f"BodeData: labels, mus and flap_spans need one entry per case ({n})"
+            )
+        if self.input not in INPUTS:
+            raise RotorInputError(f"input = {self.input!r}; allowed: {', '.join(INPUTS)}")
+        object.__setattr__(self, "omega_per_rev", w)
+        object.__setattr__(self, "response", G)
+
+    @property
+    def n_cases(self) -> int:
+        return len(self.labels)
+
+    @property
+    def blades(self) -> int:
+        return int(self.rotor["blades"])
+
+    @property
+    def rotor_name(self) -> str:
+        return str(self.rotor["name"])
+
+    @property
+    def magnitude(self) -> np.ndarray:
+        """|G| (n_cases, F) [(C_T/sigma) per deg]."""
+        return np.abs(self.response)
+
+    @property
+    def phase_deg(self) -> np.ndarray:
+        """Phase (n_cases, F) [deg], unwrapped along frequency from the lowest point, which
+        lies in (-180, 180]."""
+        ph = np.unwrap(np.angle(self.response), axis=1)
+        first = np.array([_wrap_phase_deg(g) for g in self.response[:, 0]])
+        ph = np.degrees(ph)
+        return ph + (first - ph[:, 0])[:, None]
+
+    def as_dict(self) -> dict:
+        mag, ph = self.magnitude, self.phase_deg
+        return {
+            "rotor": dict(self.rotor),
+            "input": self.input,
+            "input_name": self.input_name,
+            "output": self.output,
+            "omega_per_rev": self.omega_per_rev.tolist(),
+            "cases": [
+                {
+                    "label": self.labels[i],
+                    "mu": self.mus[i],
+                    "flap_span": list(self.flap_spans[i]),
+                    "magnitude_per_deg": mag[i].tolist(),
+                    "phase_deg": ph[i].tolist(),
+                }
+                for i in range(self.n_cases)
+            ],
+        }
+
+
+def bode_data(
+    rotor: RotorStructure | RotorProperties | str,
+    *,
+    input: str = "root-pitch",
+    mus: Sequence[float] = (0.0,),
+    flap_spans: Sequence[tuple[float, float]] | None = None,
+    alpha_deg: float | None = None,
+    omega: np.ndarray | None = None,
+) -> BodeData:
+    """(C_T/sigma) per degree of collective root pitch or servoflap over frequency.
+
+    Parameters
+    ----------
+    rotor : rotor name, path, :class:`RotorProperties` or :class:`RotorStructure`.
+    input : ``'root-pitch'`` (theta_0) or ``'servoflap'`` (eta_0 of the first flap).
+    mus : advance ratios; one case per (mu, flap span) pair.
+    flap_spans : servoflap spans (r1/R, r2/R); ``None`` keeps the rotor file's flap.
+    alpha_deg : disk angle [deg] (``None``: axial in hover, edgewise in forward flight).
+    omega : frequencies omega/Omega [per rev]; default ``np.logspace(-1, 1.3, 400)``.
+
+    Cases are labelled by what varies: ``'mu = 0.2'``, ``'flap 0.6-0.8'`` or
+    ``'mu = 0.2, flap 0.6-0.8'``.
+    """
+    if input not in INPUTS:
+        raise RotorInputError(f"input = {input!r}; allowed: {', '.join(INPUTS)}")
+    st = _as_structure(rotor)
+    w = np.logspace(*DEFAULT_OMEGA) if omega is None else omega
+    w = check_array(w, "omega", (None,))
+    if w.size == 0 or np.any(w < 0):
+        raise RotorInputError("omega must be a non-empty vector of frequencies omega/Omega >= 0")
+    mus = _check_mus(mus)
+    spans = [None] if flap_spans is None else [_check_span(s) for s in flap_spans]
+    if not spans:
+        raise RotorInputError("bode_data needs at least one flap span (or None)")
+    col = 0 if input == "root-pitch" else 3
+    rows, labels, case_mu, case_span = [], [], [], []
+    for mu in mus:
+        for span in spans:
+            model = build_model(
+                st,
+                FlightCondition(mu=mu, alpha_d_deg=alpha_deg),
+                flaps=None if span is None else [span],
+            )
+            out = model.output_names.index("CT_sigma")
+            rows.append(model.frequency_response(w)[:, out, col])
+            parts = []
+            if len(mus) > 1 or len(spans) == 1:
+                parts.append(f"mu = {mu:g}")
+            if len(spans) > 1:
+                parts.append(f"flap {span_label(model.flaps[0])}")
+            labels.append(", ".join(parts))
+            case_mu.append(mu)
+            case_span.append(model.flaps[0])
+    return BodeData(
+        omega_per_rev=w,
+        response=np.array(rows),
+        labels=tuple(labels),
+        mus=tuple(case_mu),
+        flap_spans=tuple(case_span),
+        input=input,
+        input_name=INPUTS[input][0],
+        rotor=st.props.summary(),
+    )
