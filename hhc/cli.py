@@ -345,10 +345,13 @@ def cmd_demo(args) -> int:
 
 
 #: (name, add-subparser function, command function); the order is the help order.
+from . import cli_run  # noqa: E402  (argparse-only at import time)
+
 COMMANDS = (
     ("modes", _add_modes, cmd_modes),
     ("authority", _add_authority, cmd_authority),
     ("bode", _add_bode, cmd_bode),
+    ("run", cli_run.add_parser, cli_run.cmd_run),
     ("demo", _add_demo, cmd_demo),
 )
 
