@@ -18,7 +18,8 @@ demo: install
 	$(BIN)/hhc demo --out out
 
 test: install
-	MPLBACKEND=Agg $(BIN)/python -m pytest -q
+	@# small dense matrices: threaded BLAS only oversubscribes the 2 CI cores
+	MPLBACKEND=Agg OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q
 
 lint: install
 	$(BIN)/ruff check hhc models controllers tests benchmarks examples

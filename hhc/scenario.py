@@ -720,6 +720,7 @@ def _parse_lqg(sec: _Section) -> dict:
     for key, kw in (
         ("q_state", {"lo": 0.0}),
         ("disturbance_damping", {"lo": 0.0, "hi": 0.1}),
+        ("washout_per_rev", {"lo": 0.0}),
     ):
         v = sec.number(key, None, **kw)
         if v is not None:

@@ -44,15 +44,17 @@ class Mesh:
     GJ: np.ndarray
     xcg: np.ndarray
     tension: np.ndarray  # T at the nodes (exact)
+    rotating: bool = True  # False: no centrifugal tension (non-rotating blade, T = 0)
 
     @property
     def n_elements(self) -> int:
         return self.nodes.size - 1
 
 
-def make_mesh(blade: NondimensionalBlade, n_elements: int = 40) -> Mesh:
+def make_mesh(blade: NondimensionalBlade, n_elements: int = 40, *, rotating: bool = True) -> Mesh:
     """Nodes: every table station, with each interval subdivided so that the blade has at
-    least ``n_elements`` elements of roughly equal length."""
+    least ``n_elements`` elements of roughly equal length.  ``rotating=False`` gives the
+    non-rotating blade (centrifugal tension T = 0), used by the cantilever checks of the tests."""
     if not isinstance(n_elements, int | np.integer) or n_elements < 2:
         raise RotorInputError(f"n_elements = {n_elements!r} must be an integer >= 2")
     r = blade.r
@@ -74,7 +76,8 @@ def make_mesh(blade: NondimensionalBlade, n_elements: int = 40) -> Mesh:
         EI=at(blade.EI),
         GJ=at(blade.GJ),
         xcg=at(blade.xcg),
-        tension=centrifugal_tension(nodes, mass, nodes),
+        tension=centrifugal_tension(nodes, mass, nodes) if rotating else np.zeros_like(nodes),
+        rotating=bool(rotating),
     )
 
 
@@ -161,6 +164,8 @@ def element_matrices(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
 
     m, inertia, EI, GJ, x = (lin(v) for v in (mesh.mass, mesh.inertia, mesh.EI, mesh.GJ, mesh.xcg))
     T = centrifugal_tension(mesh.nodes, mesh.mass, r.ravel()).reshape(r.shape)
+    if not mesh.rotating:  # non-rotating blade: no centrifugal stiffening
+        T = np.zeros_like(T)
     Nt, dNt, Nw, dNw, ddNw = shape_functions(xt, h)
     wq = (GAUSS_W[None, :] * h[:, None])  # (E, G)
 
@@ -201,7 +206,9 @@ class BladeFE:
     M_full: np.ndarray  # unconstrained mass matrix (q0 moves the root theta too)
 
 
-def constrained_blade(blade: NondimensionalBlade, n_elements: int = 40) -> BladeFE:
+def constrained_blade(
+    blade: NondimensionalBlade, n_elements: int = 40, *, rotating: bool = True
+) -> BladeFE:
     """Assemble and apply the root conditions (thesis Sec. 2.3 and App. D):
 
     * w = 0 at the hinge (the flap hinge carries no moment, so w' stays free);
@@ -211,8 +218,10 @@ def constrained_blade(blade: NondimensionalBlade, n_elements: int = 40) -> Blade
       reduced indices [3 5], which after deleting w_1 are theta and w' of the *second* node;
       the pitch link acts at the root, so we apply it to the root node's theta_1 and w'_1
       (documented decision).
+
+    ``rotating=False`` drops the centrifugal tension (non-rotating blade).
     """
-    mesh = make_mesh(blade, n_elements)
+    mesh = make_mesh(blade, n_elements, rotating=rotating)
     K, M = assemble(mesh)
     M_full = M.copy()
     n = K.shape[0]

@@ -24,7 +24,8 @@ class FlightCondition:
     mu : float
         Advance ratio V cos(alpha_d) / (Omega R), >= 0 (thesis Eq. 2.22).
     alpha_d_deg : float or None
-        Disk angle to the free stream [deg] (90 = axial flight, 0 = edgewise).  ``None``
+        Disk angle to the free stream [deg] (90 = axial flight, 0 = edgewise), in
+        [-20, 90] (below, the printed Pitt-Peters inflow is unstable).  ``None``
         chooses axial (hover) for mu = 0 and edgewise for mu > 0.
     ct_sigma : float or None
         Blade loading C_T / sigma; ``None`` takes the rotor file's value.
@@ -47,8 +48,11 @@ class FlightCondition:
             bad("mu", self.mu, "0 <= mu <= 1")
         if self.alpha_d_deg is not None:
             a = self.alpha_d_deg
-            if not isinstance(a, int | float) or not math.isfinite(a) or not -90.0 < a <= 90.0:
-                bad("alpha_d_deg", a, "(-90, 90] deg")
+            if not isinstance(a, int | float) or not math.isfinite(a) or not -20.0 <= a <= 90.0:
+                # below about -20 deg (strong upflow through the disk, towards the windmill
+                # and vortex-ring states where momentum inflow is invalid) the Pitt-Peters
+                # model in the disk angle yields unstable inflow dynamics
+                bad("alpha_d_deg", a, "[-20, 90] deg (momentum/Pitt-Peters inflow validity)")
             if a == 90.0 and self.mu > 0:
                 raise RotorInputError(
                     "flight alpha_d_deg = 90 (axial flight) needs mu = 0; give climb_ratio for "

@@ -119,15 +119,33 @@ def _zero_crossings(r: np.ndarray, y: np.ndarray, start: float) -> np.ndarray:
     return r[idx] - yy[idx] * (r[idx + 1] - r[idx]) / (yy[idx + 1] - yy[idx])
 
 
+def _interpolate(nodes: np.ndarray, full: np.ndarray, r: np.ndarray):
+    """Hermite-cubic w and linear theta of nodal vectors ``full`` at stations r."""
+    e = np.clip(np.searchsorted(nodes, r, side="right") - 1, 0, nodes.size - 2)
+    h = nodes[e + 1] - nodes[e]
+    x = ((r - nodes[e]) / h)[:, None]
+    hh = h[:, None]
+    th, w, s = full[0::DOF_PER_NODE], full[1::DOF_PER_NODE], full[2::DOF_PER_NODE]
+    w_r = (
+        (1 - 3 * x**2 + 2 * x**3) * w[e]
+        + hh * (x - 2 * x**2 + x**3) * s[e]
+        + (3 * x**2 - 2 * x**3) * w[e + 1]
+        + hh * (-(x**2) + x**3) * s[e + 1]
+    )
+    th_r = (1 - x) * th[e] + x * th[e + 1]
+    return w_r, th_r
+
+
 def blade_modes(
     blade: NondimensionalBlade, n_modes: int = 9, n_elements: int = 40, *, rotating: bool = True
 ) -> BladeModes:
     """Solve Eq. 2.2, normalize and classify the lowest ``n_modes`` modes, build q0 and the
     reduced matrices M_LL, K_LL, M_L0 (Eq. 2.19; K_L0 = K_00 = 0, see Sec. 2.3).
 
-    ``rotating=False`` gives the non-rotating blade (no centrifugal tension); its hinged rigid
-    flap mode then has zero frequency, which is rejected (ModelError) like any unrestrained
-    blade."""
+    ``rotating=False`` gives the non-rotating blade (no centrifugal tension).  Its hinged rigid
+    flap mode then has zero frequency and K is singular: depending on round-off the solve either
+    fails (ModelError) or returns a spurious near-zero frequency, so non-rotating modes are only
+    meaningful with a restrained root (tests/test_fem.py builds a clamped root itself)."""
     if not isinstance(n_modes, int | np.integer) or n_modes < 1:
         raise RotorInputError(f"n_modes = {n_modes!r} must be a positive integer")
     fe = constrained_blade(blade, n_elements, rotating=rotating)
@@ -170,13 +188,16 @@ def blade_modes(
     nodes = fe.mesh.nodes
     hinge = nodes[0]
     kinds, node_list, scale = [], [], np.ones(n_modes)
+    fine = np.linspace(nodes[0], nodes[-1], 16 * (nodes.size - 1) + 1)
+    fine_w, fine_t = _interpolate(nodes, full, fine)
     for k in range(n_modes):
         is_flap = flap_frac[k] >= 0.5
         y = w[:, k] if is_flap else th[:, k]
         peak = y[np.argmax(np.abs(y))]
         tip_sign = np.sign(y[-1]) if abs(y[-1]) > 1e-8 * abs(peak) else np.sign(peak)
         scale[k] = tip_sign / abs(peak)
-        crossings = _zero_crossings(nodes, y, hinge)
+        # node positions from the element polynomials on a fine grid (Hermite cubic w)
+        crossings = _zero_crossings(fine, (fine_w if is_flap else fine_t)[:, k], hinge)
         node_list.append(crossings)
         if is_flap:
             kinds.append("rigid-flap" if crossings.size == 0 else "flap")

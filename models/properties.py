@@ -177,9 +177,12 @@ class RotorProperties:
         for key, (v, lo, hi) in ratios.items():
             if not isinstance(v, int | float) or not math.isfinite(v):
                 raise _fail(src, f"rotor.{key} = {v!r} must be a finite number")
-            lo_ok = v >= lo if key == "hinge_offset" else v > lo
+            lo_ok = v >= lo if key in ("hinge_offset", "root_cutout") else v > lo
             if not (lo_ok and v <= hi):
-                raise _fail(src, f"rotor.{key} = {v} outside the allowed range ({lo}, {hi}] (r/R)")
+                bracket = "[" if key in ("hinge_offset", "root_cutout") else "("
+                raise _fail(
+                    src, f"rotor.{key} = {v} outside the allowed range {bracket}{lo}, {hi}] (r/R)"
+                )
         if self.root_cutout < self.hinge_offset:
             raise _fail(
                 src,

@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hhc.models import FlightCondition, build_model, rotor_structure
 
 from hhc.disturbance import AirloadDisturbance, HubDisturbance
 from hhc.harmonics import tmatrix_from_response
-from hhc.models import FlightCondition, build_model, rotor_structure
 from hhc.plant import Actuator, PlantError, make_plant
 from hhc.simulate import OpenLoopInput, discretize, simulate
 
@@ -107,14 +107,17 @@ def test_airload_disturbance_is_integrated_exactly(plant):
     """The airload sinusoid is integrated exactly: the steady N/rev hub response does not depend
     on the step count and equals the continuous frequency response of its input matrix."""
     dist = AirloadDisturbance(amplitude=(0.5, 0.2, 0.1), phase_deg=(0.0, 30.0, 60.0))
-    h = [simulate(discretize(plant, k), None, revolutions=40, disturbance=dist).harmonics[-1]
-         for k in (32, 256)]
+    h = [
+        simulate(discretize(plant, k), None, revolutions=40, disturbance=dist).harmonics[-1]
+        for k in (32, 256)
+    ]
     assert np.allclose(h[0], h[1], rtol=0, atol=1e-12)
     # continuous reference: G_alpha(jN) applied to the disturbance's complex amplitudes
     from hhc.models.freqresp import frequency_response
 
-    G = frequency_response(plant.A, (plant.B_alpha, None, None), plant.C,
-                           (plant.D_alpha, None, None), np.array([3j]))[0]
+    G = frequency_response(
+        plant.A, (plant.B_alpha, None, None), plant.C, (plant.D_alpha, None, None), np.array([3j])
+    )[0]
     G = G / plant.g_reference[:, None]
     c = dist.coefficients(1)[0]
     a = c[0::2] - 1j * c[1::2]

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hhc.models import FlightCondition
 
 from hhc.disturbance import DisturbanceError, HubDisturbance, Noise
 from hhc.harmonics import mbc_to_blades, peak_blade_deflection
-from hhc.models import FlightCondition
 from hhc.plant import Actuator, make_plant
 from hhc.simulate import OpenLoopInput, SimulationError, discretize, simulate
 
@@ -99,9 +99,15 @@ def test_baseline_tracks_drifting_disturbance(dplant):
 
 def test_noise_is_seeded(dplant):
     d = HubDisturbance(amplitude=(0.05, 0.0, 0.0))
-    a = simulate(dplant, None, revolutions=5, disturbance=d, noise=Noise((0.01, 0.01, 0.01), seed=4))
-    b = simulate(dplant, None, revolutions=5, disturbance=d, noise=Noise((0.01, 0.01, 0.01), seed=4))
-    c = simulate(dplant, None, revolutions=5, disturbance=d, noise=Noise((0.01, 0.01, 0.01), seed=5))
+    a = simulate(
+        dplant, None, revolutions=5, disturbance=d, noise=Noise((0.01, 0.01, 0.01), seed=4)
+    )
+    b = simulate(
+        dplant, None, revolutions=5, disturbance=d, noise=Noise((0.01, 0.01, 0.01), seed=4)
+    )
+    c = simulate(
+        dplant, None, revolutions=5, disturbance=d, noise=Noise((0.01, 0.01, 0.01), seed=5)
+    )
     assert np.array_equal(a.outputs, b.outputs)
     assert not np.array_equal(a.outputs, c.outputs)
 

@@ -1,0 +1,810 @@
+"""The linear time-periodic (LTP) rotor behind the thesis's LTI model, and the LTI error.
+
+The thesis (Sec. 2.2, App. B) turns the rotating-frame blade equations into constant-coefficient
+multi-blade-coordinate (MBC) equations by keeping only collective and first-cyclic coordinates
+and *dropping* the N/rev periodic coefficients (Eq. B.19).  Here nothing is dropped: every blade
+q = 0..N-1, at azimuth psi_q = psi + 2 pi q / N (docs/conventions.md), carries its own modal
+amplitudes a_q(psi), the coefficients keep their full azimuthal variation, and the fixed-frame
+Pitt-Peters inflow is driven by the hub loads summed over the individual blades.  The steady
+periodic response to an N/rev fixed-frame input is found by harmonic balance (Hill's method), and
+its N/rev output harmonics give the periodic system's T-matrix, to be compared with the LTI
+T-matrix of :meth:`RotorModel.frequency_response`.
+
+Per-blade equations (time psi = Omega t, ()' = d/dpsi; u_T = r + mu sin psi_q)
+----------------------------------------------------------------------------
+Eq. 2.20 with K_L0 = 0, in the rotating frame of blade q::
+
+    M_LL a_q'' + K_LL a_q = Q_L(psi_q) - M_L0 theta_q''
+
+with the modal forces of Eqs. 2.44-2.53 (App. A.1 integrals, superscript = power of r)::
+
+    Q_L = [A^2 + 2 mu s A^1 + mu^2 s^2 A^0] a_q                       (2.45, elastic twist)
+        + [mu c B^1 + 1/2 mu^2 sin(2 psi_q) B^0] a_q                  (2.47, mu w' cos psi)
+        + [C^1 + mu s C^0] a_q'  +  [M^1 + mu s M^0] a_q'             (2.48, 2.52)
+        + [S^2 + 2 mu s S^1 + mu^2 s^2 S^0] theta_q                   (2.44, root pitch)
+        + [N^1 + mu s N^0] theta_q'                                   (2.53, pitch damping)
+        + sum_f [E_f^2 + ...  +  L_f^2 + ...] eta_fq                  (2.49, 2.51, servoflaps)
+        - [D^1 + mu s D^0] lambda_0
+        - [D^2 + mu s D^1] (lambda_c c + lambda_s s)                  (2.46, inflow)
+
+where s = sin psi_q, c = cos psi_q.  Each bracket is the r-expansion of u_T^n times an azimuthal
+factor: u_T^2 for the lift of a pitch angle, u_T for a u_P term (u_P = lambda + mu w' cos psi +
+w', Eq. 2.27) and for the quasi-steady pitch damping (:func:`_ut_coefficient`).
+
+Blade root shear (Eqs. 2.59-2.68, units rho A (Omega R)^2)::
+
+    S_q = 1/(2N) { [F^2 + 2 mu s F^1 + mu^2 s^2 F^0] theta_q                    (2.61)
+                 + [G^2 + ...] a_q + [mu c H^1 + 1/2 mu^2 sin 2psi_q H^0] a_q   (2.62, 2.64)
+                 + [J^1 + mu s J^0] a_q'                                         (2.65)
+                 + sum_f [K_f^2 + ...] eta_fq                                    (2.66)
+                 - [F^1 + mu s F^0] lambda_0 - [F^2 + mu s F^1](lambda_c c + lambda_s s) } (2.63)
+        + 1/N { m*_theta_r theta_q'' + m*_a a_q'' }                              (2.67, 2.68)
+
+the braces being the aerodynamic part S_q,aero.  Hub loads (Eqs. 2.69-2.73)::
+
+    C_T = sum_q S_q,   C_M = -e sum_q S_q cos psi_q,   C_L = +e sum_q S_q sin psi_q,
+
+and the fixed-frame inflow (Eq. 2.57 / C.2), driven by the same sums of S_q,aero only::
+
+    M_lambda lambda' + L_lambda^-1 lambda = [C_T, C_M, C_L]_aero.
+
+Inputs: fixed-frame theta_0, theta_c, theta_s (root pitch) and eta_0, eta_c, eta_s per
+servoflap, mapped to each blade by theta_q = theta_0 + theta_c cos psi_q + theta_s sin psi_q
+(likewise eta_fq).  For a harmonic input the blade angle, rate and acceleration are exact trig
+polynomials, so the root-pitch acceleration needs no double integrator.
+
+Harmonic balance
+----------------
+Every coefficient above is a trig polynomial in psi of degree <= 3.  With x = [a_0 .. a_{N-1},
+lambda] expanded as x(psi) = sum_{|k| <= K} X_k e^{i k psi}, the system
+sum_d P_d(psi) x^(d) = sum_d Q_d(psi) w^(d) (w = blade input angles) becomes the banded linear
+system sum_{d,j} P_d[j] (i (k-j))^d X_{k-j} = RHS_k (Galerkin truncation at |k| <= K), solved by
+sparse LU.  The blade response falls off fast with harmonic order (every step costs a factor
+~mu and the blade impedance grows like k^2): K = N + 7 already reproduces the converged T to
+~1e-11 at mu = 0.4 for both built-in rotors; :func:`periodic_tmatrix` by default raises K
+until two successive T-matrices agree to ``tol``.
+
+Restricting the same harmonic-balance system to the MBC ansatz (blade harmonics h-1, h, h+1,
+inflow harmonic h, complex input e^{i h psi} only) reproduces the thesis's constant-coefficient
+MBC model exactly (:func:`mbc_truncated_response`): that is precisely the procedure of App. B
+(substitute x_0 + x_c cos + x_s sin, apply the summation operators, drop the periodic terms), so
+the comparison checks every A.3-A.6 matrix, including its mu^2 entries, through an independent
+route.  :func:`floquet_tmatrix` computes the same periodic T-matrix by time integration of the
+blade-by-blade equations (monodromy-matrix periodic steady state, DOP853) as a check on the
+harmonic-balance machinery itself.
+
+T-matrix conventions (docs/conventions.md): rows [CT_hc, CT_hs, CM_hc, CM_hs, CL_hc, CL_hs],
+columns [x1_hc, x1_hs, x2_hc, x2_hs, ...] for inputs theta_0, theta_c, theta_s, eta_0, eta_c,
+eta_s (eta{k}_... for several flaps); coefficient units per degree.  The LTI T-matrix has
+blocks [[g_r, g_i], [-g_i, g_r]]; the periodic one need not: chains of the N/rev periodic
+couplings reach 2N/rev and map the input at +h onto -h, so a periodic 2x2 block is a direct
+part plus an "image" part, y = g u + g_img conj(u) with phasors u = u_c - i u_s,
+y = y_c - i y_s (:func:`split_block`).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+from math import comb
+
+import numpy as np
+import scipy.integrate
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .errors import RotorInputError
+from .inflow import FlightCondition, pitt_peters_matrices, trim_inflow
+from .properties import RotorProperties
+from .statespace import INFLOW_OPTIONS, RotorStructure, build_model, rotor_structure
+
+DEG = math.pi / 180.0
+
+# ---------------------------------------------------------------------------------------------
+# trig polynomials: {harmonic j: coefficient} meaning f(psi) = sum_j f_j exp(i j psi)
+# ---------------------------------------------------------------------------------------------
+TrigPoly = dict
+
+ONE: TrigPoly = {0: 1.0 + 0j}
+
+
+def _tp_mul(p: TrigPoly, q: TrigPoly) -> TrigPoly:
+    out: TrigPoly = {}
+    for i, a in p.items():
+        for j, b in q.items():
+            out[i + j] = out.get(i + j, 0.0) + a * b
+    return out
+
+
+def _tp_scale(p: TrigPoly, c) -> TrigPoly:
+    return {j: c * v for j, v in p.items()}
+
+
+def _cos(phi: float) -> TrigPoly:
+    """cos(psi + phi)."""
+    return {1: 0.5 * np.exp(1j * phi), -1: 0.5 * np.exp(-1j * phi)}
+
+
+def _sin(phi: float) -> TrigPoly:
+    """sin(psi + phi)."""
+    return {1: np.exp(1j * phi) / 2j, -1: -np.exp(-1j * phi) / 2j}
+
+
+def _tp_pow(p: TrigPoly, n: int) -> TrigPoly:
+    out = ONE
+    for _ in range(n):
+        out = _tp_mul(out, p)
+    return out
+
+
+def tp_eval(p: TrigPoly, psi) -> np.ndarray:
+    """Value of a (scalar or matrix-valued) trig polynomial at ``psi`` (real part)."""
+    psi = np.asarray(psi, dtype=float)
+    out = 0.0
+    for j, c in p.items():
+        out = out + np.multiply.outer(np.exp(1j * j * psi), np.asarray(c))
+    return np.real(out)
+
+
+def _ut_coefficient(X, n: int, mu: float, phi: float, *, shift: int = 0, factor=ONE) -> TrigPoly:
+    """The coefficient of int r^shift u_T^n (...) factor(psi_q) dr for blade azimuth psi_q =
+    psi + phi, u_T = r + mu sin psi_q, in terms of the App. A.1 integrals X^k:
+
+        sum_{k=0}^{n} binom(n, k) X^{k + shift} (mu sin psi_q)^{n - k} factor(psi_q).
+
+    n = 2, shift = 0 gives the pitch pattern X^2 + 2 mu sin X^1 + mu^2 sin^2 X^0 of Eqs. 2.44,
+    2.45, 2.49, 2.51, 2.61, 2.62, 2.66; n = 1 the rate pattern X^1 + mu sin X^0 of Eqs. 2.48,
+    2.52, 2.53, 2.65; factor = mu cos psi_q the slope pattern of Eqs. 2.47, 2.64; shift = 1 with
+    factor cos/sin psi_q the inflow gradient terms of Eqs. 2.46, 2.63.  ``X`` is indexed by k
+    first; its blocks may be matrices (m, n), columns or scalars.
+    """
+    musin = _tp_scale(_sin(phi), mu)
+    out: TrigPoly = {}
+    for k in range(n + 1):
+        blk = np.asarray(X[k + shift], dtype=complex) * comb(n, k)
+        for j, c in _tp_mul(_tp_pow(musin, n - k), factor).items():
+            out[j] = out.get(j, 0.0) + c * blk
+    return out
+
+
+def _col(x) -> np.ndarray:
+    """(3, n) integral -> (3, n, 1) column blocks (a modal force per unit scalar input)."""
+    x = np.asarray(x, dtype=float)
+    return x.reshape(3, -1, 1)
+
+
+def _row(x) -> np.ndarray:
+    """(3, n) or (3,) integral -> (3, 1, n) row blocks (a scalar load per unit modal motion)."""
+    x = np.asarray(x, dtype=float)
+    return x.reshape(3, 1, -1)
+
+
+# ---------------------------------------------------------------------------------------------
+# the blade-by-blade periodic system
+# ---------------------------------------------------------------------------------------------
+class _PolyMatrix:
+    """A matrix-valued trig polynomial, assembled block by block: {j: (rows, cols) complex}."""
+
+    def __init__(self, rows: int, cols: int):
+        self.shape = (rows, cols)
+        self.terms: dict[int, np.ndarray] = {}
+
+    def add(self, rows, cols, poly: TrigPoly, scale=1.0) -> None:
+        for j, c in poly.items():
+            if j not in self.terms:
+                self.terms[j] = np.zeros(self.shape, dtype=complex)
+            self.terms[j][rows, cols] += scale * np.asarray(c)
+
+    def add_weighted(self, rows, other: _PolyMatrix, src_rows, weight: TrigPoly, scale=1.0):
+        """self[rows, :] += scale * weight(psi) * other[src_rows, :]."""
+        for j, c in other.terms.items():
+            for jw, w in weight.items():
+                self.add(rows, slice(None), {j + jw: c[src_rows]}, scale * w)
+
+    def __call__(self, psi: float) -> np.ndarray:
+        out = np.zeros(self.shape)
+        for j, c in self.terms.items():
+            out += np.real(np.exp(1j * j * psi) * c)
+        return out
+
+
+@dataclass
+class PeriodicRotor:
+    """The per-blade LTP rotor: sum_d P[d](psi) x^(d) = sum_d Q[d](psi) w^(d),
+    y = sum_d O[d](psi) x^(d) + sum_d V[d](psi) w^(d), w = Mw(psi) u.
+
+    x = [a_0 (n_m), ..., a_{N-1} (n_m), lambda_0, lambda_c, lambda_s] (modal amplitudes of each
+    blade in its own frame, fixed-frame inflow); w = [theta_q (N), eta_1q (N), ...] blade angles
+    [rad]; u = fixed-frame inputs [theta_0, theta_c, theta_s, eta_0, eta_c, eta_s, ...] [rad];
+    y = [C_T, C_M, C_L] (total hub loads).  ``P, Q, O, V`` are lists over the derivative order
+    d = 0, 1, 2 of :class:`_PolyMatrix`.
+    """
+
+    n_blades: int
+    n_modes: int
+    n_flaps: int
+    mu: float
+    P: list
+    Q: list
+    O: list
+    V: list
+    Mw: _PolyMatrix
+    input_names: tuple[str, ...]
+    inflow_model: str
+
+    @property
+    def n_x(self) -> int:
+        return self.n_blades * self.n_modes + 3
+
+    @property
+    def n_w(self) -> int:
+        return self.n_blades * (1 + self.n_flaps)
+
+    @property
+    def n_u(self) -> int:
+        return 3 * (1 + self.n_flaps)
+
+    def blade_slice(self, q: int) -> slice:
+        return slice(q * self.n_modes, (q + 1) * self.n_modes)
+
+    @property
+    def inflow_slice(self) -> slice:
+        n = self.n_blades * self.n_modes
+        return slice(n, n + 3)
+
+
+def _flap_integrals(st: RotorStructure, flaps):
+    props = st.props
+    if flaps is None:
+        defs = [(f.span, f.lift, f.moment) for f in props.servoflaps]
+    else:
+        spans = [tuple(map(float, f)) for f in flaps]
+        fp = props.with_servoflaps(spans)
+        defs = [(f.span, f.lift, f.moment) for f in fp.servoflaps]
+    if not defs:
+        raise RotorInputError(f"{props.name}: the model needs at least one servoflap")
+    return [st.flap(span, lift, moment) for span, lift, moment in defs], tuple(d[0] for d in defs)
+
+
+def _structure(rotor) -> RotorStructure:
+    if isinstance(rotor, RotorStructure):
+        return rotor
+    if isinstance(rotor, str | RotorProperties):
+        return rotor_structure(rotor)
+    raise RotorInputError("rotor must be a rotor name, RotorProperties or RotorStructure")
+
+
+def _flight(flight) -> FlightCondition:
+    if flight is None:
+        return FlightCondition()
+    if isinstance(flight, FlightCondition):
+        return flight
+    if isinstance(flight, int | float):
+        return FlightCondition(float(flight))
+    raise RotorInputError("flight must be a FlightCondition or an advance ratio mu")
+
+
+def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -> PeriodicRotor:
+    """Assemble the blade-by-blade periodic equations (module docstring; Eqs. 2.20, 2.44-2.53,
+    2.57, 2.59-2.73) for a rotor (name, properties or :class:`RotorStructure`) and flight
+    condition (:class:`FlightCondition` or mu).  ``flaps`` and ``inflow`` as in
+    :func:`build_model`."""
+    st = _structure(rotor)
+    flight = _flight(flight)
+    if inflow not in INFLOW_OPTIONS:
+        raise RotorInputError(f"inflow = {inflow!r}; allowed: {', '.join(INFLOW_OPTIONS)}")
+    props = st.props
+    flap_int, spans = _flap_integrals(st, flaps)
+    nf = len(flap_int)
+    ct_sigma = props.ct_sigma if flight.ct_sigma is None else flight.ct_sigma
+    state = trim_inflow(flight, props.solidity * ct_sigma)
+    mu, e, N = float(flight.mu), props.hinge_offset, props.blades
+    nm = st.n_modes
+    ai, si, modes = st.aero, st.structural, st.modes
+    nx, nw, nu = N * nm + 3, N * (1 + nf), 3 * (1 + nf)
+    il = slice(N * nm, N * nm + 3)
+
+    P = [_PolyMatrix(nx, nx) for _ in range(3)]
+    Q = [_PolyMatrix(nx, nw) for _ in range(3)]
+    Sx = [_PolyMatrix(N, nx) for _ in range(3)]  # aerodynamic root shear S_q,aero (row q)
+    Sw = [_PolyMatrix(N, nw) for _ in range(3)]
+    Ix = [_PolyMatrix(N, nx) for _ in range(3)]  # inertial root shear
+    Iw = [_PolyMatrix(N, nw) for _ in range(3)]
+    Mw = _PolyMatrix(nw, nu)
+    D_col, S_col, N_col = _col(ai.D), _col(ai.S), _col(ai.N)
+    F_row, G_row, H_row, J_row = _row(ai.F), _row(ai.G), _row(ai.H), _row(ai.J)
+    half_n = 1.0 / (2 * N)
+
+    for q in range(N):
+        phi = 2 * math.pi * q / N
+        aq = slice(q * nm, (q + 1) * nm)
+        th = slice(q, q + 1)
+        cq, sq = _cos(phi), _sin(phi)
+        mucos = _tp_scale(cq, mu)
+        ut = functools.partial(_ut_coefficient, mu=mu, phi=phi)
+
+        # Eq. 2.20 (K_L0 = 0), motion-dependent forces on the left:
+        #   M_LL a'' + K_LL a - Q_L(a, a', lambda) = Q_L(theta, theta', eta) - M_L0 theta''
+        P[2].add(aq, aq, {0: modes.M_LL})
+        P[0].add(aq, aq, {0: modes.K_LL})
+        P[0].add(aq, aq, ut(ai.A, 2), -1.0)  # Eq. 2.45
+        P[0].add(aq, aq, ut(ai.B, 1, factor=mucos), -1.0)  # Eq. 2.47
+        P[1].add(aq, aq, ut(ai.C, 1), -1.0)  # Eq. 2.48
+        P[1].add(aq, aq, ut(ai.M, 1), -1.0)  # Eq. 2.52
+        # Eq. 2.46: L_lambda = -[D^1 + mu s D^0] l0 - [D^2 + mu s D^1](lc c + ls s), on the LHS
+        P[0].add(aq, slice(il.start, il.start + 1), ut(D_col, 1))
+        P[0].add(aq, slice(il.start + 1, il.start + 2), ut(D_col, 1, shift=1, factor=cq))
+        P[0].add(aq, slice(il.start + 2, il.start + 3), ut(D_col, 1, shift=1, factor=sq))
+        Q[0].add(aq, th, ut(S_col, 2))  # Eq. 2.44
+        Q[1].add(aq, th, ut(N_col, 1))  # Eq. 2.53
+        Q[2].add(aq, th, {0: -modes.M_L0.reshape(nm, 1)})  # Eq. 2.20, -M_L0 theta''
+        for f, fi in enumerate(flap_int):
+            eq = slice(N * (f + 1) + q, N * (f + 1) + q + 1)
+            Q[0].add(aq, eq, ut(_col(fi.E), 2))  # Eq. 2.49
+            Q[0].add(aq, eq, ut(_col(fi.L), 2))  # Eq. 2.51
+
+        # root shear of blade q, Eqs. 2.61-2.68
+        r = slice(q, q + 1)
+        Sw[0].add(r, th, ut(F_row, 2), half_n)  # Eq. 2.61
+        Sx[0].add(r, aq, ut(G_row, 2), half_n)  # Eq. 2.62
+        Sx[0].add(r, slice(il.start, il.start + 1), ut(F_row, 1), -half_n)  # Eq. 2.63
+        Sx[0].add(r, slice(il.start + 1, il.start + 2), ut(F_row, 1, shift=1, factor=cq), -half_n)
+        Sx[0].add(r, slice(il.start + 2, il.start + 3), ut(F_row, 1, shift=1, factor=sq), -half_n)
+        Sx[0].add(r, aq, ut(H_row, 1, factor=mucos), half_n)  # Eq. 2.64
+        Sx[1].add(r, aq, ut(J_row, 1), half_n)  # Eq. 2.65
+        for f, fi in enumerate(flap_int):
+            eq = slice(N * (f + 1) + q, N * (f + 1) + q + 1)
+            Sw[0].add(r, eq, ut(_row(fi.K), 2), half_n)  # Eq. 2.66
+        Iw[2].add(r, th, {0: np.array([[si.m_theta_r]])}, 1.0 / N)  # Eq. 2.67
+        Ix[2].add(r, aq, {0: si.m_a.reshape(1, nm)}, 1.0 / N)  # Eq. 2.68
+
+        # blade angles from the fixed-frame inputs: theta_q = theta_0 + theta_c c + theta_s s
+        for f in range(1 + nf):
+            wq = slice(N * f + q, N * f + q + 1)
+            Mw.add(wq, slice(3 * f, 3 * f + 1), ONE)
+            Mw.add(wq, slice(3 * f + 1, 3 * f + 2), cq)
+            Mw.add(wq, slice(3 * f + 2, 3 * f + 3), sq)
+
+    # hub loads, Eqs. 2.69-2.73: C_T = sum S_q, C_M = -e sum S_q cos psi_q, C_L = e sum S_q sin
+    def hub(shear: _PolyMatrix) -> _PolyMatrix:
+        out = _PolyMatrix(3, shear.shape[1])
+        for q in range(N):
+            phi = 2 * math.pi * q / N
+            out.add_weighted(slice(0, 1), shear, slice(q, q + 1), ONE)
+            out.add_weighted(slice(1, 2), shear, slice(q, q + 1), _cos(phi), -e)
+            out.add_weighted(slice(2, 3), shear, slice(q, q + 1), _sin(phi), e)
+        return out
+
+    Ox_aero = [hub(s) for s in Sx]
+    Ow_aero = [hub(s) for s in Sw]
+    O = [hub(s) for s in Sx]
+    V = [hub(s) for s in Sw]
+    for d in range(3):
+        for j, c in hub(Ix[d]).terms.items():
+            O[d].add(slice(None), slice(None), {j: c})
+        for j, c in hub(Iw[d]).terms.items():
+            V[d].add(slice(None), slice(None), {j: c})
+
+    # Eq. 2.57 / C.2: M lambda' + L^-1 lambda - y_aero(x) = y_aero(w)
+    M_in, L_in = pitt_peters_matrices(state)
+    if inflow == "off":
+        P[0].add(il, il, {0: np.eye(3)})
+    else:
+        if inflow == "dynamic":
+            P[1].add(il, il, {0: M_in})
+        P[0].add(il, il, {0: np.linalg.inv(L_in)})
+        for d in range(3):
+            for j, c in Ox_aero[d].terms.items():
+                P[d].add(il, slice(None), {j: c}, -1.0)
+            for j, c in Ow_aero[d].terms.items():
+                Q[d].add(il, slice(None), {j: c})
+
+    names = ["theta_0", "theta_c", "theta_s"]
+    for k in range(nf):
+        tag = "eta" if nf == 1 else f"eta{k + 1}"
+        names += [f"{tag}_0", f"{tag}_c", f"{tag}_s"]
+    return PeriodicRotor(
+        n_blades=N,
+        n_modes=nm,
+        n_flaps=nf,
+        mu=mu,
+        P=P,
+        Q=Q,
+        O=O,
+        V=V,
+        Mw=Mw,
+        input_names=tuple(names),
+        inflow_model=inflow,
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# harmonic balance (Hill's method)
+# ---------------------------------------------------------------------------------------------
+def _hb_operator(polys, ks: np.ndarray) -> sp.csr_matrix:
+    """Sparse harmonic-space operator of sum_d polys[d](psi) x^(d): block (k, k - j) is
+    polys[d][j] (i (k - j))^d, harmonics ``ks`` (consecutive), blocks ordered harmonic-major."""
+    nh = ks.size
+    total = None
+    for d, poly in enumerate(polys):
+        if poly is None:
+            continue
+        dk = (1j * ks) ** d
+        for j, c in poly.terms.items():
+            if not np.any(c) or abs(j) >= nh:
+                continue
+            vals = dk[max(0, -j) : nh - max(0, j)]
+            shift = sp.diags(vals, -j, shape=(nh, nh), format="csr")
+            term = sp.kron(shift, sp.csr_matrix(c), format="csr")
+            total = term if total is None else total + term
+    return total
+
+
+@dataclass(frozen=True)
+class HarmonicSolution:
+    """Steady periodic response by harmonic balance.
+
+    ``X`` (n_harmonics_total, n_x, n_rhs) and ``Y`` (n_harmonics_total, 3, n_rhs) hold the
+    complex coefficients of exp(i k psi) for k in ``ks`` of the state and of [C_T, C_M, C_L]."""
+
+    ks: np.ndarray
+    X: np.ndarray
+    Y: np.ndarray
+
+    def coefficient(self, k: int) -> np.ndarray:
+        return self.Y[int(np.nonzero(self.ks == k)[0][0])]
+
+
+def harmonic_balance(system: PeriodicRotor, U: np.ndarray, n_harmonics: int, *, mask=None):
+    """Solve the periodic system for fixed-frame inputs with harmonic coefficients ``U``
+    (2K+1, n_u, n_rhs), k = -K..K, K = ``n_harmonics``.  ``mask`` (2K+1, n_x) bool optionally
+    restricts unknowns *and* equations to a subset (a Galerkin sub-space)."""
+    K = int(n_harmonics)
+    ks = np.arange(-K, K + 1)
+    nh, nx, nu = ks.size, system.n_x, system.n_u
+    H = _hb_operator(system.P, ks).tocsc()
+    Gin = _hb_operator(system.Q, ks) @ _hb_operator([system.Mw], ks)
+    Ux = U.reshape(nh * nu, -1)
+    rhs = Gin @ Ux
+    if mask is None:
+        X = spla.splu(H).solve(np.asarray(rhs))
+    else:
+        keep = np.asarray(mask, dtype=bool).reshape(-1)
+        X = np.zeros((nh * nx, Ux.shape[1]), dtype=complex)
+        X[keep] = spla.splu(H[keep][:, keep].tocsc()).solve(np.asarray(rhs[keep]))
+    Y = (
+        _hb_operator(system.O, ks) @ X
+        + (_hb_operator(system.V, ks) @ _hb_operator([system.Mw], ks)) @ Ux
+    )
+    return HarmonicSolution(ks, X.reshape(nh, nx, -1), np.asarray(Y).reshape(nh, 3, -1))
+
+
+def _real_inputs(n_u: int, h: int, K: int) -> np.ndarray:
+    """Harmonic coefficients of the 2 n_u real unit inputs cos(h psi), sin(h psi) per input."""
+    U = np.zeros((2 * K + 1, n_u, 2 * n_u), dtype=complex)
+    for i in range(n_u):
+        U[K + h, i, 2 * i] += 0.5
+        U[K - h, i, 2 * i] += 0.5
+        U[K + h, i, 2 * i + 1] += 0.5 / 1j
+        U[K - h, i, 2 * i + 1] -= 0.5 / 1j
+    return U
+
+
+def _tmatrix_from_solution(sol: HarmonicSolution, h: int) -> np.ndarray:
+    """Rows [y_hc, y_hs] per output from y = 2 Re(Y_h e^{i h psi})."""
+    Yh = sol.coefficient(h)  # (3, 2 n_u)
+    T = np.empty((6, Yh.shape[1]))
+    T[0::2] = 2 * Yh.real
+    T[1::2] = -2 * Yh.imag
+    return T
+
+
+def _default_harmonic(system: PeriodicRotor, harmonic) -> int:
+    h = system.n_blades if harmonic is None else harmonic
+    if not isinstance(h, int | np.integer) or h < 1:
+        raise RotorInputError(f"harmonic = {harmonic!r} must be a positive integer (per rev)")
+    return int(h)
+
+
+def periodic_tmatrix(
+    rotor_or_structure,
+    flight=None,
+    *,
+    harmonic: int | None = None,
+    flaps=None,
+    n_harmonics: int | None = None,
+    inflow: str = "dynamic",
+    tol: float = 1e-11,
+    return_info: bool = False,
+):
+    """T-matrix (6, 6 (1 + n_flaps)) of the linear time-periodic rotor at the fixed-frame
+    ``harmonic`` (default N/rev), coefficient units per degree of input.
+
+    Rows [CT_hc, CT_hs, CM_hc, CM_hs, CL_hc, CL_hs]; columns [theta_0_hc, theta_0_hs, theta_c_hc,
+    ..., eta_s_hs] (docs/conventions.md).  ``n_harmonics`` = K fixes the harmonic-balance
+    truncation |k| <= K; by default K starts at harmonic + 12 and grows by 8 until two
+    successive T-matrices agree to ``tol`` relative (Frobenius).  ``return_info`` also returns
+    {'n_harmonics', 'convergence'} (last relative change, NaN for a fixed K).  A prebuilt
+    :class:`PeriodicRotor` may be passed instead of the rotor (``flight``, ``flaps`` and
+    ``inflow`` are then those it was built with).
+    """
+    system = (
+        rotor_or_structure
+        if isinstance(rotor_or_structure, PeriodicRotor)
+        else periodic_rotor(rotor_or_structure, flight, flaps=flaps, inflow=inflow)
+    )
+    h = _default_harmonic(system, harmonic)
+
+    def solve(K):
+        if K < h + 3:
+            raise RotorInputError(f"n_harmonics = {K} must be at least harmonic + 3 = {h + 3}")
+        sol = harmonic_balance(system, _real_inputs(system.n_u, h, K), K)
+        return _tmatrix_from_solution(sol, h) * DEG
+
+    if n_harmonics is not None:
+        T, K, change = solve(int(n_harmonics)), int(n_harmonics), float("nan")
+    else:
+        K = h + 12
+        T = solve(K)
+        for _ in range(12):
+            K += 8
+            T_new = solve(K)
+            change = float(np.linalg.norm(T_new - T) / np.linalg.norm(T_new))
+            T = T_new
+            if change < tol:
+                break
+        else:  # pragma: no cover - the truncation converges geometrically
+            raise RotorInputError(f"harmonic balance did not converge (last change {change:.2e})")
+    if return_info:
+        return T, {"n_harmonics": K, "convergence": change}
+    return T
+
+
+def mbc_truncated_response(
+    rotor_or_system, flight=None, *, harmonic=None, flaps=None, inflow: str = "dynamic"
+) -> np.ndarray:
+    """Complex (3, n_u) response per degree of [C_T, C_M, C_L] at ``harmonic`` of the
+    blade-by-blade equations restricted to the thesis's MBC ansatz: every blade's modal
+    amplitudes only at harmonics h-1, h, h+1 (a_q = x_0 + x_c cos psi_q + x_s sin psi_q with
+    x ~ e^{i h psi}), the inflow only at h, complex input e^{i h psi}, equations projected on the
+    same harmonics (= summation operators plus dropping the periodic coefficients, App. B).
+    It equals the LTI model's frequency response if mbc.py's matrices are the MBC of the
+    rotating-frame equations."""
+    system = (
+        rotor_or_system
+        if isinstance(rotor_or_system, PeriodicRotor)
+        else periodic_rotor(rotor_or_system, flight, flaps=flaps, inflow=inflow)
+    )
+    h = _default_harmonic(system, harmonic)
+    K = h + 4
+    ks = np.arange(-K, K + 1)
+    mask = np.zeros((ks.size, system.n_x), dtype=bool)
+    nb = system.n_blades * system.n_modes
+    for k in (h - 1, h, h + 1):
+        mask[K + k, :nb] = True
+    mask[K + h, nb:] = True
+    U = np.zeros((ks.size, system.n_u, system.n_u), dtype=complex)
+    U[K + h] = np.eye(system.n_u)
+    sol = harmonic_balance(system, U, K, mask=mask)
+    return sol.coefficient(h) * DEG
+
+
+# ---------------------------------------------------------------------------------------------
+# time-domain cross-check: periodic steady state from the monodromy matrix
+# ---------------------------------------------------------------------------------------------
+def floquet_tmatrix(
+    system: PeriodicRotor,
+    harmonic=None,
+    *,
+    rtol: float = 1e-11,
+    atol: float = 1e-13,
+    n_fourier: int = 128,
+    return_multipliers: bool = False,
+):
+    """The periodic T-matrix (per degree) by time integration of the blade-by-blade equations,
+    an independent check of the harmonic-balance machinery.
+
+    First-order form z = [a (N n_m), a' (N n_m), lambda (3)]: a'' from the blade rows (M_LL
+    nonsingular), lambda' from the inflow rows (dynamic inflow; neither row block holds the
+    other's highest derivative).  The periodic steady state for each unit input cos(h psi),
+    sin(h psi) is z(0) = (I - Phi)^-1 z_p(2 pi), Phi the monodromy matrix and z_p the response
+    from rest, integrated together over one revolution with DOP853 at tight tolerances; the
+    output harmonics are trapezoidal Fourier sums of y(psi) over one more revolution from z(0)
+    (spectrally accurate for the smooth periodic steady state).  ``return_multipliers`` also
+    returns the Floquet multipliers eig(Phi): the steady state exists and attracts only if all
+    lie inside the unit circle (they are exp(2 pi s) of the LTI eigenvalues s in hover)."""
+    if system.inflow_model != "dynamic":
+        raise RotorInputError("floquet_tmatrix supports the dynamic inflow model only")
+    h = _default_harmonic(system, harmonic)
+    nb, nu = system.n_blades * system.n_modes, system.n_u
+    nz = 2 * nb + 3
+    P, Q, O, V, Mw = system.P, system.Q, system.O, system.V, system.Mw
+    M2inv = np.linalg.inv(P[2](0.0)[:nb, :nb])
+    M1inv = np.linalg.inv(P[1](0.0)[nb:, nb:])
+    ncols = 2 * nu
+
+    def inputs(psi):
+        """Blade angles w^(d)(psi), d = 0, 1, 2, for the 2 n_u unit inputs (columns)."""
+        c, s = np.cos(h * psi), np.sin(h * psi)
+        u = np.zeros((3, nu, ncols))
+        for i in range(nu):
+            u[:, i, 2 * i] = (c, -h * s, -(h**2) * c)
+            u[:, i, 2 * i + 1] = (s, h * c, -(h**2) * s)
+        M = [_poly_derivative(Mw, d, psi) for d in range(3)]
+        return (M[0] @ u[0], M[1] @ u[0] + M[0] @ u[1], M[2] @ u[0] + 2 * M[1] @ u[1] + M[0] @ u[2])
+
+    def derivatives(psi, Z, forced):
+        """(a'', lambda', x, x', x'') for state columns Z (nz, m); ``forced`` adds the inputs."""
+        a, ad, lm = Z[:nb], Z[nb : 2 * nb], Z[2 * nb :]
+        x = np.vstack([a, lm])
+        xd = np.vstack([ad, np.zeros_like(lm)])
+        rhs = -P[0](psi) @ x - P[1](psi) @ xd
+        w = inputs(psi) if forced else None
+        if forced:
+            rhs += sum(Q[d](psi) @ w[d] for d in range(3))
+        add = M2inv @ rhs[:nb]
+        lmd = M1inv @ rhs[nb:]
+        return add, lmd, (x, np.vstack([ad, lmd]), np.vstack([add, np.zeros_like(lm)])), w
+
+    m_hom = nz
+
+    def f(psi, zz):
+        Z = zz.reshape(nz, -1)
+        out = np.empty_like(Z)
+        out[:nb] = Z[nb : 2 * nb]
+        hom = derivatives(psi, Z[:, :m_hom], False)
+        par = derivatives(psi, Z[:, m_hom:], True)
+        out[nb : 2 * nb, :m_hom], out[2 * nb :, :m_hom] = hom[0], hom[1]
+        out[nb : 2 * nb, m_hom:], out[2 * nb :, m_hom:] = par[0], par[1]
+        return out.ravel()
+
+    Z0 = np.hstack([np.eye(nz), np.zeros((nz, ncols))])
+    sol = scipy.integrate.solve_ivp(
+        f, (0.0, 2 * np.pi), Z0.ravel(), method="DOP853", rtol=rtol, atol=atol
+    )
+    ZT = sol.y[:, -1].reshape(nz, -1)
+    z0 = np.linalg.solve(np.eye(nz) - ZT[:, :nz], ZT[:, nz:])  # periodic initial states
+
+    def g(psi, zz):
+        Z = zz.reshape(nz, ncols)
+        add, lmd, _, _ = derivatives(psi, Z, True)
+        return np.vstack([Z[nb : 2 * nb], add, lmd]).ravel()
+
+    psis = 2 * np.pi * np.arange(n_fourier) / n_fourier
+    sol2 = scipy.integrate.solve_ivp(
+        g, (0.0, 2 * np.pi), z0.ravel(), method="DOP853", rtol=rtol, atol=atol, t_eval=psis
+    )
+    Y = np.empty((n_fourier, 3, ncols))
+    for n, psi in enumerate(psis):
+        _, _, x, w = derivatives(psi, sol2.y[:, n].reshape(nz, ncols), True)
+        Y[n] = sum(O[d](psi) @ x[d] + V[d](psi) @ w[d] for d in range(3))
+    T = np.empty((6, ncols))
+    T[0::2] = 2 * np.einsum("n,npm->pm", np.cos(h * psis), Y) / n_fourier
+    T[1::2] = 2 * np.einsum("n,npm->pm", np.sin(h * psis), Y) / n_fourier
+    if return_multipliers:
+        return T * DEG, np.linalg.eigvals(ZT[:, :nz])
+    return T * DEG
+
+
+def _poly_derivative(pm: _PolyMatrix, d: int, psi: float) -> np.ndarray:
+    """d-th psi-derivative of a :class:`_PolyMatrix` at ``psi``."""
+    out = np.zeros(pm.shape)
+    for j, c in pm.terms.items():
+        out += np.real((1j * j) ** d * np.exp(1j * j * psi) * c)
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# comparison with the LTI model
+# ---------------------------------------------------------------------------------------------
+def lti_tmatrix(
+    rotor_or_structure, flight=None, *, harmonic=None, flaps=None, inflow: str = "dynamic"
+) -> np.ndarray:
+    """The LTI model's T-matrix (6, 6 (1 + n_flaps)) at ``harmonic`` (default N/rev): rows C_T,
+    C_M, C_L of :meth:`RotorModel.frequency_response` per degree, blocks
+    [[g_r, g_i], [-g_i, g_r]]."""
+    st = _structure(rotor_or_structure)
+    model = build_model(st, _flight(flight), flaps=flaps, inflow=inflow)
+    h = st.props.blades if harmonic is None else int(harmonic)
+    G = model.frequency_response([h])[0, :3, :]
+    return tmatrix_from_complex(G)
+
+
+def tmatrix_from_complex(G: np.ndarray) -> np.ndarray:
+    """Real T-matrix from a complex (p, m) response: blocks [[g_r, g_i], [-g_i, g_r]]."""
+    g = np.asarray(G, dtype=complex)
+    p, m = g.shape
+    t = np.empty((p, 2, m, 2))
+    t[:, 0, :, 0] = g.real
+    t[:, 0, :, 1] = g.imag
+    t[:, 1, :, 0] = -g.imag
+    t[:, 1, :, 1] = g.real
+    return t.reshape(2 * p, 2 * m)
+
+
+def split_block(B: np.ndarray) -> tuple[complex, complex]:
+    """(g, g_img) of a real 2x2 harmonic block: y = g u + g_img conj(u) with phasors
+    u = u_c - i u_s, y = y_c - i y_s.  An LTI block [[g_r, g_i], [-g_i, g_r]] has g_img = 0."""
+    (a, b), (c, d) = np.asarray(B, dtype=float)
+    return 0.5 * ((a + d) + 1j * (b - c)), 0.5 * ((a - d) - 1j * (b + c))
+
+
+def _phase_sweep_error(Bp: np.ndarray, g_lti: complex, n: int = 721) -> tuple[float, float]:
+    """Worst magnitude error [%] and phase error [deg] of the periodic block ``Bp`` against the
+    LTI gain ``g_lti`` over all input phases: the gain seen by u = e^{i phi} is
+    g + g_img e^{-2 i phi}."""
+    g, gi = split_block(Bp)
+    phi = np.linspace(0.0, np.pi, n)
+    ge = g + gi * np.exp(-2j * phi)
+    mag = 100.0 * (np.abs(ge) - abs(g_lti)) / abs(g_lti)
+    ph = np.degrees(np.angle(ge / g_lti))
+    return float(mag[np.argmax(np.abs(mag))]), float(ph[np.argmax(np.abs(ph))])
+
+
+def lti_error(
+    rotor,
+    mus,
+    *,
+    flaps=None,
+    harmonic=None,
+    inflow: str = "dynamic",
+    ct_sigma: float | None = None,
+    n_harmonics: int | None = None,
+) -> list[dict]:
+    """LTI (constant-coefficient MBC) error against the periodic rotor for each advance ratio.
+
+    For each mu (edgewise flight, hover axial at mu = 0): ``rel_frobenius`` =
+    ||T_periodic - T_LTI||_F / ||T_LTI||_F over the C_T, C_M, C_L rows and all inputs (per
+    degree), and for the C_T row with root-pitch collective (``theta_0``) and servoflap
+    collective (``eta_0``, the first flap): the largest magnitude difference [%] and phase
+    difference [deg] of the N/rev thrust gain over all input phases (the cosine and sine columns
+    included), the relative difference of the direct gain g and the image-gain ratio
+    |g_img| / |g_LTI| (see :func:`split_block`).
+
+    The Frobenius measure is dominated by the large C_T entries; small channels can be far
+    worse, so each row also carries ``row_rel`` {C_T, C_M, C_L} (relative Frobenius error of
+    that output row) and ``worst_channel`` / ``worst_channel_rel``: the output/input pair with
+    the largest relative error of its 2x2 block, ||B_p - B_LTI||_F / ||B_LTI||_F (channels that
+    vanish in the LTI model are skipped)."""
+    st = _structure(rotor)
+    out = []
+    for mu in mus:
+        fl = FlightCondition(float(mu), ct_sigma=ct_sigma)
+        system = periodic_rotor(st, fl, flaps=flaps, inflow=inflow)
+        h = _default_harmonic(system, harmonic)
+        Tp, info = periodic_tmatrix(system, harmonic=h, n_harmonics=n_harmonics, return_info=True)
+        Tl = lti_tmatrix(st, fl, harmonic=h, flaps=flaps, inflow=inflow)
+        row = {
+            "mu": float(mu),
+            "rel_frobenius": float(np.linalg.norm(Tp - Tl) / np.linalg.norm(Tl)),
+            "n_harmonics": info["n_harmonics"],
+            "row_rel": {
+                out_name: float(
+                    np.linalg.norm(Tp[2 * i : 2 * i + 2] - Tl[2 * i : 2 * i + 2])
+                    / np.linalg.norm(Tl[2 * i : 2 * i + 2])
+                )
+                for i, out_name in enumerate(("CT", "CM", "CL"))
+            },
+        }
+        worst = (0.0, "")
+        for i, out_name in enumerate(("CT", "CM", "CL")):
+            for j, in_name in enumerate(system.input_names):
+                blk = (slice(2 * i, 2 * i + 2), slice(2 * j, 2 * j + 2))
+                ref = np.linalg.norm(Tl[blk])
+                if ref <= 1e-8 * np.linalg.norm(Tl[2 * i : 2 * i + 2]):
+                    continue  # zero in the LTI model by symmetry, e.g. hover C_T/theta_c
+                r = float(np.linalg.norm(Tp[blk] - Tl[blk]) / ref)
+                worst = max(worst, (r, f"{out_name}/{in_name}"))
+        row["worst_channel"], row["worst_channel_rel"] = worst[1], worst[0]
+        for name, col in (("theta0", 0), ("eta0", 3)):
+            Bp = Tp[0:2, 2 * col : 2 * col + 2]
+            gl = split_block(Tl[0:2, 2 * col : 2 * col + 2])[0]
+            g, gi = split_block(Bp)
+            mag, ph = _phase_sweep_error(Bp, gl)
+            row[f"ct_{name}_mag_pct"] = mag
+            row[f"ct_{name}_phase_deg"] = ph
+            row[f"ct_{name}_direct_rel"] = float(abs(g - gl) / abs(gl))
+            row[f"ct_{name}_image_ratio"] = float(abs(gi) / abs(gl))
+        out.append(row)
+    return out

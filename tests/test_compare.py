@@ -1,0 +1,372 @@
+"""Closed-loop comparison: vibration reduction, limits, authority, JSON, table, plots, CLI."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+import numpy as np
+import pytest
+import scipy.signal
+from hhc.models import FlightCondition, build_model, rotor_structure
+
+from hhc.cli_compare import add_parser
+from hhc.compare import (
+    ACTUATORS,
+    CONTROLLERS,
+    DEFAULT_DISTURBANCE,
+    ClippedHHCAllocator,
+    CompareError,
+    actuator_groups,
+    compare,
+    default_weights,
+    position_map,
+    table,
+)
+from hhc.disturbance import HubDisturbance
+from hhc.harmonics import peak_blade_deflection
+from hhc.plant import make_plant
+from hhc.simulate import discretize
+
+REVS = 40  # HHC converges in < 10 revolutions; 40 leave a clean final window
+
+
+@pytest.fixture(scope="module")
+def structure():
+    return rotor_structure("ch47-model")
+
+
+@pytest.fixture(scope="module")
+def default_result(structure):
+    """All actuator sets x controllers on the default disturbance (model CH-47, mu = 0.2)."""
+    return compare(structure, 0.2, revolutions=REVS)
+
+
+@pytest.fixture(scope="module")
+def servoflap_dp(structure):
+    plant = make_plant(build_model(structure, FlightCondition(0.2)), actuators="servoflap")
+    return discretize(plant, 64)
+
+
+def _steady_peaks(run, dp_P):
+    """Continuous-azimuth peak of the final command's steady position harmonics per group."""
+    pl = run.simulation.plant
+    v = dp_P @ run.simulation.u_history[-1]
+    out = {}
+    for g in pl.groups:
+        idx = [2 * i + k for i in g.index for k in (0, 1)]
+        out[g.name] = float(peak_blade_deflection(v[idx], pl.n_blades, pl.harmonic))
+    return out
+
+
+# -- physics: vibration reduction and limits -------------------------------------------------
+def test_hhc_servoflap_reaches_shaw_level(default_result):
+    """Shaw, Albion, Hanker and Teal (1989), model CH-47 wind-tunnel HHC: about 90 % reduction
+    of the 3/rev hub loads.  The T-matrix HHC with the servoflap, on a disturbance it can
+    cancel within +-5 deg, reduces the N/rev vibration index by >= 90 % without exceeding the
+    limit in any revolution."""
+    run = default_result.run("servoflap", "hhc")
+    assert run.vibration_reduction_percent >= 90.0
+    assert run.limit_violations == {"servoflap": 0}
+    assert run.peak_deflection_deg["servoflap"] <= 5.0
+    assert run.converged_rev is not None and run.converged_rev <= 15
+
+
+def test_default_disturbance_within_every_limit(default_result):
+    """The default disturbance is cancellable by each actuator set: every HHC variant and the
+    LQG reach >= 99 % with no violation, and the servoflap's steady command uses 60-80 % of
+    its +-5 deg (the documented 3.56 deg)."""
+    for run in default_result.runs:
+        assert run.vibration_reduction_percent >= 99.0, (run.actuator, run.controller)
+        assert run.total_violations == 0, (run.actuator, run.controller)
+    steady = default_result.run("servoflap", "allocation").steady_peak_deg["servoflap"]
+    assert 3.0 <= steady <= 4.0
+    assert default_result.run("both", "allocation").limit_deg == {
+        "swashplate": 3.0,
+        "servoflap": 5.0,
+    }
+
+
+def test_allocation_respects_limit_on_too_large_disturbance(structure, servoflap_dp):
+    """Twice the default disturbance is 1.23x the servoflap's authority.  The convex allocation
+    stays within +-5 deg on every blade at every simulated azimuth and in its steady command
+    harmonics (continuous azimuth), uses the limit, and reduces the vibration at least as much
+    as the naively clipped fixed-gain HHC; the unconstrained LQG violates the limit."""
+    big = HubDisturbance(amplitude=tuple(2 * a for a in DEFAULT_DISTURBANCE.amplitude))
+    res = compare(structure, 0.2, disturbance=big, actuators=("servoflap",), revolutions=REVS)
+    alloc, clip, lqg = (res.run("servoflap", c) for c in ("allocation", "hhc", "lqg"))
+    lim = 5.0
+    d = alloc.simulation.blade_deflection["servoflap"]  # (blades, samples)
+    assert d.shape == (3, REVS * 64)
+    assert np.max(np.abs(d)) <= lim * (1 + 1e-9)
+    assert alloc.limit_violations == {"servoflap": 0}
+    P = position_map(servoflap_dp)
+    steady = _steady_peaks(alloc, P)["servoflap"]
+    assert steady <= lim * (1 + 1e-9)
+    assert steady >= 0.95 * lim  # the limit is active: the whole authority is used
+    # as far as the limit allows: below the 90 % that 1.23x the authority cannot reach, and
+    # at least what the clipped HHC gets (which keeps the unconstrained direction)
+    assert 50.0 < alloc.vibration_reduction_percent < 90.0
+    assert alloc.vibration_reduction_percent >= clip.vibration_reduction_percent - 0.5
+    # the clipped HHC either violates or does clearly worse (measured: 70 % vs 77 %)
+    assert clip.limit_violations["servoflap"] > 0 or (
+        clip.vibration_reduction_percent < alloc.vibration_reduction_percent - 1.0
+    )
+    assert clip.clipped_updates > 0
+    assert lqg.limit_violations["servoflap"] > 0
+
+
+def test_allocation_fixed_point_is_the_constrained_optimum(structure, servoflap_dp):
+    """In steady state the allocation loop sits at the one-shot constrained optimum: the final
+    vibration equals ||z0 + T u*|| with u* the allocator's solution from u = 0 for the steady
+    disturbance z0 (exact T, so the loop's fixed point is the QP minimiser)."""
+    from hhc.compare import PositionLimitedAllocator
+
+    big = HubDisturbance(amplitude=tuple(2 * a for a in DEFAULT_DISTURBANCE.amplitude))
+    res = compare(
+        structure,
+        0.2,
+        disturbance=big,
+        actuators=("servoflap",),
+        controllers=("allocation",),
+        revolutions=REVS,
+        authority=False,
+    )
+    dp = servoflap_dp
+    T = dp.tmatrix()
+    alloc = PositionLimitedAllocator(
+        position_map(dp), actuator_groups(dp.plant), default_weights(T), 3, 3
+    )
+    z0 = big.coefficients(1)[0]
+    du, status = alloc.solve(z0, np.zeros(6), T)
+    assert status == "optimal"
+    expected = float(np.linalg.norm(z0 + T @ du))
+    final = res.runs[0].final_vibration_g
+    assert final == pytest.approx(expected, rel=1e-4)
+
+
+def test_clipper_scales_to_the_limit(servoflap_dp):
+    """ClippedHHCAllocator: an over-limit command is scaled (same direction) so that its steady
+    position peak equals the limit; a command within the limit is untouched."""
+    dp = servoflap_dp
+    P = position_map(dp)
+    clip = ClippedHHCAllocator(P, actuator_groups(dp.plant), default_weights(dp.tmatrix()), 3, 3)
+    u = np.array([4.0, -1.0, 2.0, 3.0, -2.5, 1.5])
+    c = clip.clip(u)
+    assert clip.blade_peaks(c)["servoflap"] == pytest.approx(5.0, rel=1e-9)
+    assert c / np.linalg.norm(c) == pytest.approx(u / np.linalg.norm(u), abs=1e-12)
+    small = 0.1 * u
+    assert np.array_equal(clip.clip(small), small)
+
+
+def test_position_map_matches_zoh_actuator():
+    """P's 2x2 blocks are the ZOH-discretized 10/rev, zeta 0.7 servo at z = exp(j N h)
+    (scipy.signal.cont2discrete, independent of the lifted maps), in the block form
+    [[g_r, g_i], [-g_i, g_r]] of docs/conventions.md; no coupling between channels."""
+    rotor = rotor_structure("ch47-model")
+    dp = discretize(make_plant(build_model(rotor, FlightCondition(0.2)), actuators="servoflap"))
+    P = position_map(dp)
+    w, z = 10.0, 0.7
+    h = dp.dt
+    num, den, _ = scipy.signal.cont2discrete(([w**2], [1.0, 2 * z * w, w**2]), h, method="zoh")
+    zz = np.exp(1j * 3 * h)
+    g = np.polyval(np.ravel(num), zz) / np.polyval(den, zz)
+    block = np.array([[g.real, g.imag], [-g.imag, g.real]])
+    for i in range(3):
+        assert P[2 * i : 2 * i + 2, 2 * i : 2 * i + 2] == pytest.approx(block, abs=1e-9)
+    off = P.copy()
+    for i in range(3):
+        off[2 * i : 2 * i + 2, 2 * i : 2 * i + 2] = 0.0
+    assert np.max(np.abs(off)) < 1e-12
+
+
+# -- authority --------------------------------------------------------------------------------
+def test_authority_positive_and_superadditive(default_result):
+    """Every actuator set has positive authority, and the combined set has at least the sum of
+    the two alone: if u1 (pitch) reduces s1 z and u2 (flap) reduces s2 z by 90 %, then
+    (u1, u2), within both limits, leaves a residual <= 0.1 (s1 + s2) |z| for (s1 + s2) z
+    (triangle inequality), so the convex optimum for 'both' is >= s1 + s2.  (Measured at
+    mu = 0.2: pitch 0.111 g at +-3 deg, flap 0.081 g at +-5 deg, both 0.245 g.)"""
+    a = default_result.authority_g
+    assert set(a) == set(ACTUATORS)
+    assert all(v > 0 for v in a.values())
+    assert a["both"] >= (a["swashplate"] + a["servoflap"]) * (1 - 1e-6)
+    # g of CT = scale x the disturbance's CT amplitude
+    s = default_result.authority_scale
+    assert a["servoflap"] == pytest.approx(s["servoflap"] * DEFAULT_DISTURBANCE.amplitude[0])
+
+
+@pytest.mark.parametrize("factor, reachable", [(0.9, True), (1.2, False)], ids=["0.9x", "1.2x"])
+def test_authority_consistent_with_closed_loop(structure, default_result, factor, reachable):
+    """A disturbance of 0.9x the servoflap's authority is reduced >= 90 % within the limits by
+    the allocation loop; 1.2x is not (still within the limits)."""
+    s = default_result.authority_scale["servoflap"] * factor
+    d = HubDisturbance(amplitude=tuple(s * a for a in DEFAULT_DISTURBANCE.amplitude))
+    res = compare(
+        structure,
+        0.2,
+        disturbance=d,
+        actuators=("servoflap",),
+        controllers=("allocation",),
+        revolutions=REVS,
+        authority=False,
+    )
+    run = res.runs[0]
+    assert run.limit_violations == {"servoflap": 0}
+    assert (run.vibration_reduction_percent >= 90.0) is reachable
+
+
+# -- results, table, JSON --------------------------------------------------------------------
+def test_runs_cover_actuators_x_controllers(default_result):
+    assert [(r.actuator, r.controller) for r in default_result.runs] == [
+        (a, c) for a in ACTUATORS for c in CONTROLLERS
+    ]
+    hhc = default_result.run("servoflap", "hhc")
+    assert hhc.predicted_spectral_radius is not None and hhc.predicted_spectral_radius < 1
+    assert default_result.run("servoflap", "lqg").predicted_spectral_radius is None
+    with pytest.raises(CompareError, match="no run"):
+        default_result.run("servoflap", "pid")
+
+
+def test_json_keys(default_result):
+    d = json.loads(json.dumps(default_result.as_dict(), allow_nan=False))
+    assert {"runs", "authority_g", "disturbance", "rotor", "flight"} <= set(d)
+    keys = {
+        "actuator",
+        "controller",
+        "vibration_reduction_percent",
+        "peak_deflection_deg",
+        "limit_deg",
+        "limit_violations",
+        "converged_rev",
+        "baseline_vibration_g",
+        "final_vibration_g",
+        "predicted_spectral_radius",
+    }
+    assert len(d["runs"]) == 9
+    for run in d["runs"]:
+        assert keys <= set(run)
+    assert d["disturbance"]["amplitude_g"] == {"CT": 0.05, "CM": 0.02, "CL": 0.02}
+    assert d["flight"]["mu"] == 0.2
+    assert d["rotor"]["name"] == "model CH-47"
+    assert set(d["authority_g"]) == set(ACTUATORS)
+
+
+def test_table_lists_every_run(default_result):
+    text = table(default_result)
+    assert "reduction %" in text and "violations" in text and "authority" in text
+    lines = text.splitlines()
+    for a in ACTUATORS:
+        for c in CONTROLLERS:
+            assert any(ln.split()[:2] == [a, c] for ln in lines), (a, c)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"controllers": ("pid",)}, "controller 'pid' unknown"),
+        ({"actuators": ("rotor",)}, "actuator 'rotor' unknown"),
+        ({"revolutions": 3}, "revolutions"),
+        ({"servoflap_limit_deg": -1.0}, "servoflap_limit_deg"),
+        ({"disturbance": HubDisturbance((0.0, 0.0, 0.0))}, "disturbance is zero"),
+        ({"disturbance": (0.1, 0.0, 0.0)}, "HubDisturbance"),
+    ],
+    ids=["controller", "actuator", "revolutions", "limit", "zero-disturbance", "type"],
+)
+def test_compare_errors(structure, kwargs, match):
+    with pytest.raises(CompareError, match=match):
+        compare(structure, 0.2, **kwargs)
+
+
+# -- plots -----------------------------------------------------------------------------------
+def test_plot_handles(default_result, tmp_path):
+    from hhc.compare_plots import deflection_plot, harmonics_plot, vibration_plot, write_plots
+
+    v = vibration_plot(default_result)
+    assert len(v.axes) == 3 and len(v.lines) == 9 and len(v.reference_lines) == 3
+    assert "servoflap/allocation" in v.labels
+    d = deflection_plot(default_result)
+    assert len(d.axes) == 4  # pitch, flap, both: pitch and flap
+    assert len(d.lines) == 12 and len(d.reference_lines) == 8
+    assert {ln.get_ydata()[0] for ln in d.reference_lines} == {3.0, -3.0, 5.0, -5.0}
+    h = harmonics_plot(default_result)
+    assert len(h.axes) == 3 and len(h.bars) == 12
+    assert all(len(b) == 6 for b in h.bars)
+    paths = write_plots(default_result, tmp_path / "plots")
+    assert sorted(paths) == ["deflection", "harmonics", "vibration"]
+    assert all(p.stat().st_size > 0 for p in paths.values())
+
+
+# -- CLI -------------------------------------------------------------------------------------
+def _parser():
+    p = argparse.ArgumentParser(prog="hhc")
+    add_parser(p.add_subparsers(dest="command", required=True))
+    return p
+
+
+def _run(argv):
+    args = _parser().parse_args(argv)
+    return args.func(args)
+
+
+def test_cli_compare_json(capsys):
+    code = _run(
+        [
+            "compare",
+            "--actuators",
+            "servoflap",
+            "--controllers",
+            "hhc",
+            "allocation",
+            "--revolutions",
+            "20",
+            "--disturbance",
+            "0.04",
+            "0.01",
+            "0.01",
+            "--phase-deg",
+            "30",
+            "--json",
+        ]
+    )
+    assert code == 0
+    d = json.loads(capsys.readouterr().out)
+    assert [r["controller"] for r in d["runs"]] == ["hhc", "allocation"]
+    assert d["disturbance"]["amplitude_g"]["CT"] == 0.04
+    assert d["disturbance"]["phase_deg"] == {"CT": 30.0, "CM": 30.0, "CL": 30.0}
+    assert d["runs"][0]["vibration_reduction_percent"] > 90
+
+
+@pytest.mark.parametrize(
+    "argv, match",
+    [
+        (["compare", "--mu", "-1"], "mu"),
+        (["compare", "--controllers", "pid"], "controller 'pid' unknown"),
+        (["compare", "--phase-deg", "1", "2"], "--phase-deg"),
+        (["compare", "--disturbance", "-0.1", "0", "0"], "amplitudes must be >= 0"),
+        (["compare", "--revolutions", "3"], "revolutions"),
+    ],
+    ids=["mu", "controller", "phase", "amplitude", "revolutions"],
+)
+def test_cli_compare_user_errors(capsys, argv, match):
+    assert _run(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("hhc: error:") and match in err
+
+
+def test_cli_demo_writes_outputs(monkeypatch, default_result, tmp_path, capsys):
+    """``demo`` prints the table and writes the three plots and compare.json (the comparison
+    itself is the module fixture, so the test checks the command's outputs)."""
+    import hhc.compare
+
+    monkeypatch.setattr(hhc.compare, "compare", lambda *a, **k: default_result)
+    assert _run(["demo", "--out", str(tmp_path / "out")]) == 0
+    out = capsys.readouterr().out
+    assert "servoflap" in out and "authority" in out
+    files = sorted(p.name for p in (tmp_path / "out").iterdir())
+    assert files == ["compare.json", "deflection.png", "harmonics.png", "vibration.png"]
+    d = json.loads((tmp_path / "out" / "compare.json").read_text())
+    assert len(d["runs"]) == 9 and all(
+        math.isfinite(r["vibration_reduction_percent"]) for r in d["runs"]
+    )
