@@ -13,6 +13,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+
 from hhc.controllers.allocation import ActuatorGroup, FlapLimitedAllocator
 
 N_UPDATES = 200

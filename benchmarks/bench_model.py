@@ -51,10 +51,9 @@ def _cli_command() -> list[str]:
 
 def run() -> dict:
     import control
-    from hhc.models import FlightCondition, build_model, rotor_structure
-    from hhc.models.freqresp import frequency_response
 
     from hhc.authority import authority_sweep
+    from hhc.models import FlightCondition, build_model, rotor_structure
 
     out: dict = {}
 

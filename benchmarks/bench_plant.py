@@ -33,7 +33,15 @@ def run() -> dict:
 
     def closed_loop():
         ctl = TMatrixHHC(T, weights=HHCWeights(1.0, 1e-3, 0.0), alpha=0.5)
-        simulate(dp, ctl, revolutions=500, disturbance=dist)
+        return simulate(dp, ctl, revolutions=500, disturbance=dist)
+
+    def closed_loop_with_histories():
+        # the per-sample histories (outputs, positions, blade deflections, limit events) are
+        # formed lazily on first access; this times the run plus all of them
+        res = closed_loop()
+        res.events  # noqa: B018 - forces outputs, positions, blade deflections, peaks
+        res.outputs  # noqa: B018
+        res.commands  # noqa: B018
 
     sysd = control.ss(dp.Phi, dp.Gamma, plant.C, plant.D, dp.dt)
     t = dp.dt * np.arange(500 * 64)
@@ -43,11 +51,13 @@ def run() -> dict:
         control.forced_response(sysd, T=t, U=U)
 
     sim_best, sim_med = _best(closed_loop, 5)
+    hist_best, _ = _best(closed_loop_with_histories, 5)
     fr_best, fr_med = _best(forced, 3)
     tm_best, tm_med = _best(lambda: plant.tmatrix(), 50)
     disc_best, _ = _best(lambda: discretize(plant, 64), 5)
     return {
         "closed_loop_500rev_s": sim_best,
+        "closed_loop_500rev_with_histories_s": hist_best,
         "forced_response_500rev_s": fr_best,
         "ratio_sim_over_forced": sim_best / fr_best,
         "ratio_target": 0.1,

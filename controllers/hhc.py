@@ -955,7 +955,8 @@ class TMatrixHHC:
             Command to apply from the next revolution on (the held command when it is not time
             to update).
         """
-        rev = _check_int("rev", rev, 0)
+        if type(rev) is not int or rev < 0:  # fast path for the simulator's plain ints
+            rev = _check_int("rev", rev, 0)
         if self._rev_last_seen is not None and rev <= self._rev_last_seen:
             raise HHCParameterError(
                 f"rev must increase between calls (> {self._rev_last_seen}); got {rev}"
@@ -968,7 +969,7 @@ class TMatrixHHC:
             raise HHCParameterError(
                 f"z must have shape ({self.n_outputs},); got shape {z_arr.shape}"
             )
-        if not np.all(np.isfinite(z_arr)):
+        if not np.isfinite(z_arr).all():
             self._event(rev, "bad_measurement", "non-finite z ignored; command held")
             return self._u_applied.copy()
 
@@ -1003,7 +1004,8 @@ class TMatrixHHC:
                 "J": float(z @ self._Wz @ z + u_prev @ self._Wu @ u_prev),
                 "rho_est": rho,
                 "status": status,
-                "T_hat": self._T_hat.copy(),
+                # T_hat is replaced, never modified in place, so the reference is a snapshot
+                "T_hat": self._T_hat,
             }
         )
 
@@ -1073,7 +1075,7 @@ class TMatrixHHC:
         self._u_cmd = self._u_cmd + self._alpha * (u_prev + du - self._u_cmd)
         self._k_probe += 1
         u_new = self._u_cmd + self._probe_sample(self._k_probe)
-        if not np.array_equal(u_new, self._u_applied):
+        if (u_new != self._u_applied).any():
             self._rev_change = rev + 1
             self._buffer = []
         self._u_applied = u_new

@@ -98,8 +98,9 @@ import control
 import numpy as np
 import scipy.linalg as sla
 import scipy.optimize as so
-from hhc.models.freqresp import frequency_response as _freqresp
 from numpy.typing import ArrayLike, NDArray
+
+from hhc.models.freqresp import frequency_response as _freqresp
 
 FloatArray = NDArray[np.float64]
 

@@ -314,7 +314,7 @@ def cmd_bode(args) -> int:
 # -- demo ----------------------------------------------------------------------------------
 def _add_demo(sub) -> None:
     p = sub.add_parser(
-        "demo",
+        "model-tour",
         help="model tour on the model CH-47: modes, authority table, Bode plots",
         description=f"Blade modes and the {DEMO_ROTOR} authority table at 3/rev for "
         "mu = 0, 0.2, 0.4 x flap spans 0.4-0.6, 0.6-0.8, 0.8-1.0; writes bode_root_pitch.png, "
@@ -345,14 +345,14 @@ def cmd_demo(args) -> int:
 
 
 #: (name, add-subparser function, command function); the order is the help order.
-from . import cli_run  # noqa: E402  (argparse-only at import time)
+from . import cli_compare, cli_run  # noqa: E402  (argparse-only at import time)
 
 COMMANDS = (
     ("modes", _add_modes, cmd_modes),
     ("authority", _add_authority, cmd_authority),
     ("bode", _add_bode, cmd_bode),
     ("run", cli_run.add_parser, cli_run.cmd_run),
-    ("demo", _add_demo, cmd_demo),
+    ("model-tour", _add_demo, cmd_demo),
 )
 
 
@@ -360,12 +360,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog=PROG,
         description="Higher-harmonic control toolbox: servoflap rotor model, authority, Bode "
-        "plots. Run 'hhc COMMAND --help' for a command's options.",
+        "plots, closed-loop scenarios, actuator comparison and sweeps. Run "
+        "'hhc COMMAND --help' for a command's options.",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, add, run in COMMANDS:
         add(sub)
         sub.choices[name].set_defaults(func=run)
+    cli_compare.add_parser(sub)  # compare, demo (the main job) and sweep
     return parser
 
 

@@ -69,9 +69,10 @@ class _Harmonic3:
         x = A cos(N psi + phase) = A cos(phase) cos(N psi) - A sin(phase) sin(N psi)."""
         r = np.arange(revolutions)
         amp = np.asarray(self.amplitude)[None, :] * (1.0 + self.growth_per_rev) ** r[:, None]
-        ph = np.radians(np.asarray(self.phase_deg))[None, :] + np.radians(
-            self.phase_rate_deg_per_rev
-        ) * r[:, None]
+        ph = (
+            np.radians(np.asarray(self.phase_deg))[None, :]
+            + np.radians(self.phase_rate_deg_per_rev) * r[:, None]
+        )
         if self.step_rev is not None:
             after = r >= self.step_rev
             amp = np.where(after[:, None], amp * self.step_scale, amp)

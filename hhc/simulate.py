@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import scipy.linalg
@@ -98,6 +99,7 @@ class DiscretePlant:
     Hpos_u: np.ndarray  # (K, m, 2m)
     Hpos_air: np.ndarray
     analyzer: np.ndarray  # (2p, K p): samples (K, p) flattened -> harmonic vector (raw units)
+    actuator_states: np.ndarray  # indices of the actuator states (positions depend on these only)
 
     @property
     def dt(self) -> float:
@@ -184,6 +186,11 @@ def discretize(plant: Plant, steps_per_rev: int = 64) -> DiscretePlant:
         Px = Phi @ Px
         Pu = Phi @ Pu + Gamma @ S[j]
         Pa = Phi @ Pa + G_air[j]
+    # the actuators are not driven by the rotor: positions depend on the actuator states only,
+    # and the rotor columns of the position maps hold only round-off, removed here
+    nr = dict(plant.info.get("blocks", [])).get("rotor", 0)
+    act = np.arange(nr, n)
+    O_pos[:, :, :nr] = 0.0
     analyzer = np.zeros((2 * p, K, p))
     for i in range(p):
         analyzer[2 * i, :, i] = 2.0 / K * cosN
@@ -206,6 +213,7 @@ def discretize(plant: Plant, steps_per_rev: int = 64) -> DiscretePlant:
         Hpos_u=Hpos_u,
         Hpos_air=Hpos_air,
         analyzer=analyzer.reshape(2 * p, K * p),
+        actuator_states=act,
     )
 
 
@@ -213,27 +221,87 @@ def discretize(plant: Plant, steps_per_rev: int = 64) -> DiscretePlant:
 class SimulationResult:
     """Time histories and per-revolution summaries of a simulation.
 
-    Time: ``psi`` [rad] (``revs`` = psi / 2 pi, ``seconds`` via the rotor speed).  Arrays are
-    per sample unless named per revolution.
+    Time: ``psi`` [rad] (``revs`` = psi / 2 pi, ``seconds`` via the rotor speed).  The
+    per-revolution results are computed during the run; the per-sample histories
+    (``outputs``, ``commands``, ``positions``, ``blade_deflection``) and what derives from them
+    (``peak_deflection``, limit ``events``) are formed from the recorded revolution start
+    states on first access, in one vectorized pass.
     """
 
     plant: Plant
     steps_per_rev: int
-    psi: np.ndarray  # (S,)
-    outputs: np.ndarray  # (S, 3) measured CT, CM, CL (coefficients, incl. disturbance, noise)
-    commands: np.ndarray  # (S, m) held actuator commands [deg]
-    positions: np.ndarray  # (S, m) actuator positions [deg] (fixed-frame MBC components)
-    blade_deflection: dict  # actuator group -> (N_blades, S) blade-frame deflection [deg]
     harmonics: np.ndarray  # (R, 2p) measured N/rev harmonics per revolution, g units
     baseline_harmonics: np.ndarray  # (R, 2p) open-loop steady-state harmonics, g units
     u_history: np.ndarray  # (R, 2m) command harmonic vector applied in each revolution
     vibration: np.ndarray  # (R,) vibration index per revolution [g]
     baseline: np.ndarray  # (R,) open-loop steady-state vibration index [g]
-    peak_deflection: dict  # actuator group -> (R,) peak blade deflection per revolution [deg]
     limits: dict  # actuator group -> limit [deg]
-    events: list = field(default_factory=list)
+    controller_events: tuple = ()
     harmonic_names: tuple[str, ...] = ()
     vibration_weights: np.ndarray | None = None
+    _histories: object = field(default=None, repr=False, compare=False)
+
+    @cached_property
+    def _samples(self) -> dict:
+        return self._histories()
+
+    @property
+    def psi(self) -> np.ndarray:
+        """(S,) azimuth of every sample [rad]."""
+        return 2 * math.pi / self.steps_per_rev * np.arange(self.revolutions * self.steps_per_rev)
+
+    @property
+    def outputs(self) -> np.ndarray:
+        """(S, 3) measured CT, CM, CL (coefficients, including disturbance and noise)."""
+        return self._samples["outputs"]
+
+    @property
+    def commands(self) -> np.ndarray:
+        """(S, m) held actuator commands [deg]."""
+        return self._samples["commands"]
+
+    @property
+    def positions(self) -> np.ndarray:
+        """(S, m) actuator positions [deg] (fixed-frame MBC components)."""
+        return self._samples["positions"]
+
+    @cached_property
+    def blade_deflection(self) -> dict:
+        """Actuator group -> (N_blades, S) blade-frame deflection [deg] (trim included)."""
+        K = self.steps_per_rev
+        psi_rev = 2 * math.pi / K * np.arange(K)
+        pos = self.positions
+        return {
+            g.name: _blade_deflection(
+                pos[:, list(g.index)], psi_rev, self.plant.n_blades, g.actuator.trim_deg
+            )
+            for g in self.plant.groups
+        }
+
+    @cached_property
+    def peak_deflection(self) -> dict:
+        """Actuator group -> (R,) peak blade deflection over blades and samples [deg]."""
+        R, K, nb = self.revolutions, self.steps_per_rev, self.plant.n_blades
+        return {
+            name: np.max(np.abs(d).reshape(nb, R, K), axis=(0, 2))
+            for name, d in self.blade_deflection.items()
+        }
+
+    @cached_property
+    def events(self) -> list:
+        """Controller events and one 'limit' event per revolution and actuator over its limit."""
+        events = list(self.controller_events)
+        for name, pk in self.peak_deflection.items():
+            lim = self.limits[name]
+            for r in np.nonzero(pk > lim * (1 + 1e-9))[0]:
+                events.append(
+                    {
+                        "rev": int(r),
+                        "kind": "limit",
+                        "detail": f"{name} blade deflection {pk[r]:.3f} deg exceeds +-{lim} deg",
+                    }
+                )
+        return events
 
     @property
     def revolutions(self) -> int:
@@ -302,16 +370,19 @@ class SimulationResult:
         }
 
 
-def _blade_deflection(pos: np.ndarray, psi: np.ndarray, n_blades: int, trim) -> np.ndarray:
+def _blade_deflection(pos: np.ndarray, psi_rev: np.ndarray, n_blades: int, trim) -> np.ndarray:
     """(N_blades, S) blade deflection from fixed-frame MBC positions (S, 3) plus trim:
-    delta_q = x_0 + x_c cos psi_q + x_s sin psi_q, psi_q = psi + 2 pi q / N."""
-    x = pos + np.asarray(trim, dtype=float)[None, :]
-    c, s = np.cos(psi), np.sin(psi)
+    delta_q = x_0 + x_c cos psi_q + x_s sin psi_q, psi_q = psi + 2 pi q / N, where the samples
+    repeat the azimuths ``psi_rev`` of one revolution."""
+    t0, tc, ts = (float(v) for v in trim)
+    x0, xc, xs = pos[:, 0] + t0, pos[:, 1] + tc, pos[:, 2] + ts
+    reps = pos.shape[0] // psi_rev.size
+    c, s = np.tile(np.cos(psi_rev), reps), np.tile(np.sin(psi_rev), reps)
     a = 2 * math.pi * np.arange(n_blades) / n_blades
-    ca, sa = np.cos(a)[:, None], np.sin(a)[:, None]
-    # cos(psi + a) = c ca - s sa ; sin(psi + a) = s ca + c sa
-    xc_c, xs_s, xc_s, xs_c = x[:, 1] * c, x[:, 2] * s, x[:, 1] * s, x[:, 2] * c
-    return x[None, :, 0] + ca * (xc_c + xs_s) + sa * (xs_c - xc_s)
+    # cos(psi + a) = c cos a - s sin a ; sin(psi + a) = s cos a + c sin a
+    a1 = xc * c + xs * s
+    a2 = xs * c - xc * s
+    return x0[None, :] + np.cos(a)[:, None] * a1[None, :] + np.sin(a)[:, None] * a2[None, :]
 
 
 def simulate(
@@ -355,19 +426,28 @@ def simulate(
     elif disturbance is None:
         disturbance = Disturbance()
     elif not isinstance(disturbance, Disturbance):
-        raise SimulationError("disturbance must be a Disturbance, HubDisturbance or AirloadDisturbance")
+        raise SimulationError(
+            "disturbance must be a Disturbance, HubDisturbance or AirloadDisturbance"
+        )
     gref = pl.g_reference
     hub = (
         disturbance.hub.coefficients(R) * np.repeat(gref, 2)[None, :]
         if disturbance.hub is not None
         else np.zeros((R, 6))
     )
-    air = disturbance.airload.coefficients(R) if disturbance.airload is not None else np.zeros((R, 6))
+    air = (
+        disturbance.airload.coefficients(R) if disturbance.airload is not None else np.zeros((R, 6))
+    )
     psi_rev = dp.dt * np.arange(K)
     N = pl.harmonic
     cosN, sinN = np.cos(N * psi_rev), np.sin(N * psi_rev)
     # hub disturbance samples (R, K, p)
-    hub_samples = hub[:, None, 0::2] * cosN[None, :, None] + hub[:, None, 1::2] * sinN[None, :, None]
+    if np.any(hub):
+        hub_samples = (
+            hub[:, None, 0::2] * cosN[None, :, None] + hub[:, None, 1::2] * sinN[None, :, None]
+        )
+    else:
+        hub_samples = np.zeros((R, K, p))
     if noise is not None and any(s > 0 for s in noise.std_g):
         rng = np.random.default_rng(noise.seed)
         noise_samples = rng.standard_normal((R, K, p)) * (np.asarray(noise.std_g) * gref)
@@ -381,7 +461,9 @@ def simulate(
     Zx = (An @ dp.O.reshape(K * p, -1)) * scale[:, None]
     Za = (An @ dp.H_air.reshape(K * p, -1)) * scale[:, None]
     z_hub = (hub_samples.reshape(R, K * p) @ An.T) * scale[None, :]
-    x_ss = np.linalg.solve(np.eye(n) - dp.Phi_rev, dp.L_air @ air.T).T  # (R, n)
+    # (the disturbance is usually constant or changes at a few revolutions: solve per distinct row)
+    rows, inverse = np.unique(air, axis=0, return_inverse=True)
+    x_ss = np.linalg.solve(np.eye(n) - dp.Phi_rev, dp.L_air @ rows.T).T[inverse.ravel()]
     base_h = x_ss @ Zx.T + air @ Za.T + z_hub
     baseline = np.sqrt(np.einsum("ri,ij,rj->r", base_h, Wv, base_h))
 
@@ -390,54 +472,37 @@ def simulate(
     if controller is not None:
         controller.reset()
     if kind in ("none", "harmonic"):
-        Y, P, U = _run_harmonic(dp, controller, x, R, air, hub_samples, noise_samples, scale)
-        H = np.repeat(U[:, None, :], K, axis=1)  # held harmonic command per sample
-        commands = np.einsum("kmj,rkj->rkm", dp.S, H)
+        harm, U, histories = _run_harmonic(
+            dp, controller, x, R, air, hub_samples, noise_samples, scale
+        )
     elif kind == "sampled":
         Y, P, commands = _run_sampled(dp, controller, x, R, air, hub_samples, noise_samples, gref)
-        U = (commands.reshape(R, K * m) @ _analyzer(K, m, N).T)
+        U = commands.reshape(R, K * m) @ _analyzer(K, m, N).T
+        harm = (Y.reshape(R, K * p) @ dp.analyzer.T) * scale[None, :]
+        samples = {
+            "outputs": Y.reshape(R * K, p),
+            "commands": commands.reshape(R * K, m),
+            "positions": P.reshape(R * K, m),
+        }
+
+        def histories():
+            return samples
     else:
         raise SimulationError(f"controller kind {kind!r} unknown; expected 'harmonic' or 'sampled'")
-    harm = (Y.reshape(R, K * p) @ dp.analyzer.T) * scale[None, :]
     vib = np.sqrt(np.einsum("ri,ij,rj->r", harm, Wv, harm))
-    psi = dp.dt * np.arange(R * K)
-    positions = P.reshape(R * K, m)
-    blade, peaks, limits = {}, {}, {}
-    events = list(getattr(controller, "events", []) or [])
-    for g in pl.groups:
-        cols = list(g.index)
-        d = _blade_deflection(positions[:, cols], psi, pl.n_blades, g.actuator.trim_deg)
-        blade[g.name] = d
-        pk = np.max(np.abs(d).reshape(pl.n_blades, R, K), axis=(0, 2))
-        peaks[g.name] = pk
-        limits[g.name] = g.actuator.limit_deg
-        for r in np.nonzero(pk > g.actuator.limit_deg * (1 + 1e-9))[0]:
-            events.append(
-                {
-                    "rev": int(r),
-                    "kind": "limit",
-                    "detail": f"{g.name} blade deflection {pk[r]:.3f} deg exceeds "
-                    f"+-{g.actuator.limit_deg} deg",
-                }
-            )
     return SimulationResult(
         plant=pl,
         steps_per_rev=K,
-        psi=psi,
-        outputs=Y.reshape(R * K, p),
-        commands=commands.reshape(R * K, m),
-        positions=positions,
-        blade_deflection=blade,
         harmonics=harm,
         baseline_harmonics=base_h,
         u_history=U,
         vibration=vib,
         baseline=baseline,
-        peak_deflection=peaks,
-        limits=limits,
-        events=events,
+        limits={g.name: g.actuator.limit_deg for g in pl.groups},
+        controller_events=tuple(getattr(controller, "events", []) or []),
         harmonic_names=tuple(harmonic_vector_names(list(pl.output_names), N)),
         vibration_weights=Wv,
+        _histories=histories,
     )
 
 
@@ -464,54 +529,80 @@ def _analyzer(K: int, m: int, N: int) -> np.ndarray:
 
 
 def _run_harmonic(dp, controller, x, R, air, hub_samples, noise_samples, scale):
+    """Lifted simulation, one revolution per step; returns (harmonics (R, 2p), U (R, 2m), a
+    function forming the sample histories)."""
     K = dp.steps_per_rev
     m = dp.plant.n_inputs
     p = 3
+    n = x.size
     u = np.zeros(2 * m) if controller is None else np.asarray(controller.initial_command(), float)
     if u.shape != (2 * m,):
         raise SimulationError(f"controller command has shape {u.shape}; expected ({2 * m},)")
     O2 = dp.O.reshape(K * p, -1)
     Hu2 = dp.H_u.reshape(K * p, -1)
     Ha2 = dp.H_air.reshape(K * p, -1)
-    Op2 = dp.O_pos.reshape(K * m, -1)
-    Hpu2 = dp.Hpos_u.reshape(K * m, -1)
-    Hpa2 = dp.Hpos_air.reshape(K * m, -1)
     An = dp.analyzer
-    Y = np.empty((R, K * p))
-    P = np.empty((R, K * m))
-    U = np.empty((R, 2 * m))
-    X = np.empty((R, x.size))
     extra = (hub_samples + noise_samples).reshape(R, K * p)
-    if controller is None:
-        # no feedback: every revolution's start state by recursion, outputs in one batch
-        for r in range(R):
-            X[r] = x
-            x = dp.Phi_rev @ x + dp.L_air @ air[r]
-        U[:] = 0.0
-        Y[:] = X @ O2.T + air @ Ha2.T + extra
-        P[:] = X @ Op2.T + air @ Hpa2.T
-        return Y.reshape(R, K, p), P.reshape(R, K, m), U
-    # per revolution only the N/rev harmonics the controller needs (2p x n maps); the sample
-    # histories are formed in one batch afterwards from the recorded start states
+    # per revolution only the N/rev harmonics (2p x n maps) and the next start state
     Zx = (An @ O2) * scale[:, None]
     Zu = (An @ Hu2) * scale[:, None]
     Za = (An @ Ha2) * scale[:, None]
-    z_extra = (extra @ An.T) * scale[None, :]
-    z_air = air @ Za.T + z_extra
-    Phi_rev, L_u, L_air = dp.Phi_rev, dp.L_u, dp.L_air
-    x_air = air @ L_air.T
-    update = controller.update
-    for r in range(R):
-        U[r] = u
-        X[r] = x
-        z = Zx @ x + Zu @ u + z_air[r]
-        x = Phi_rev @ x + L_u @ u + x_air[r]
-        u = np.asarray(update(r, z), dtype=float)
-        if u.shape != (2 * m,) or not np.all(np.isfinite(u)):
-            raise SimulationError(f"controller returned an invalid command at revolution {r}")
-    Y[:] = X @ O2.T + U @ Hu2.T + air @ Ha2.T + extra
-    P[:] = X @ Op2.T + U @ Hpu2.T + air @ Hpa2.T
-    return Y.reshape(R, K, p), P.reshape(R, K, m), U
+    z_air = air @ Za.T + (extra @ An.T) * scale[None, :]
+    x_air = air @ dp.L_air.T
+    X = np.empty((R, n))
+    U = np.zeros((R, 2 * m))
+    if controller is None:
+        Phi_rev = dp.Phi_rev
+        for r in range(R):
+            X[r] = x
+            x = Phi_rev @ x + x_air[r]
+        harm = X @ Zx.T + z_air
+    else:
+        harm = np.empty((R, 2 * p))
+        # one matrix-vector product each on the stacked [x; u] of the revolution
+        Z_xu = np.hstack([Zx, Zu])
+        F_xu = np.hstack([dp.Phi_rev, dp.L_u])
+        xu = np.empty(n + 2 * m)
+        update = controller.update
+        for r in range(R):
+            U[r] = u
+            X[r] = x
+            xu[:n], xu[n:] = x, u
+            z = Z_xu @ xu + z_air[r]
+            harm[r] = z
+            x = F_xu @ xu + x_air[r]
+            u = np.asarray(update(r, z), dtype=float)
+            if u.shape != (2 * m,):
+                raise SimulationError(
+                    f"controller returned a command of shape {u.shape} at revolution {r}; "
+                    f"expected ({2 * m},)"
+                )
+        bad = ~np.isfinite(U).all(axis=1)
+        if bad.any():
+            raise SimulationError(
+                f"controller returned a non-finite command at revolution {int(np.argmax(bad)) - 1}"
+            )
+
+    def histories() -> dict:
+        act = dp.actuator_states
+        Op2 = dp.O_pos.reshape(K * m, -1)[:, act]
+        Y = X @ O2.T + U @ Hu2.T + air @ Ha2.T + extra
+        P = X[:, act] @ Op2.T + U @ dp.Hpos_u.reshape(K * m, -1).T
+        P += air @ dp.Hpos_air.reshape(K * m, -1).T
+        psi_rev = dp.dt * np.arange(K)
+        N = dp.plant.harmonic
+        # held command at sample k: u_c cos(N psi_k) + u_s sin(N psi_k) per input
+        cmd = (
+            U[:, None, 0::2] * np.cos(N * psi_rev)[None, :, None]
+            + U[:, None, 1::2] * np.sin(N * psi_rev)[None, :, None]
+        )
+        return {
+            "outputs": Y.reshape(R * K, p),
+            "commands": cmd.reshape(R * K, m),
+            "positions": P.reshape(R * K, m),
+        }
+
+    return harm, U, histories
 
 
 def _run_sampled(dp, controller, x, R, air, hub_samples, noise_samples, gref):

@@ -167,7 +167,7 @@ def element_matrices(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
     if not mesh.rotating:  # non-rotating blade: no centrifugal stiffening
         T = np.zeros_like(T)
     Nt, dNt, Nw, dNw, ddNw = shape_functions(xt, h)
-    wq = (GAUSS_W[None, :] * h[:, None])  # (E, G)
+    wq = GAUSS_W[None, :] * h[:, None]  # (E, G)
 
     def quad(coef, P, Q):
         return np.einsum("eg,egi,egj->eij", wq * coef, P, Q)
@@ -235,6 +235,4 @@ def constrained_blade(
     Mf = M[np.ix_(free, free)]
     if not np.all(np.isfinite(Kf)) or not np.all(np.isfinite(Mf)):
         raise ModelError("finite-element matrices contain non-finite entries")
-    return BladeFE(
-        mesh=mesh, K=Kf, M=Mf, free=free, n_full=n, root_clamped=clamped, M_full=M_full
-    )
+    return BladeFE(mesh=mesh, K=Kf, M=Mf, free=free, n_full=n, root_clamped=clamped, M_full=M_full)

@@ -71,7 +71,13 @@ class StructuralIntegrals:
 
 
 def aero_integrals(
-    modes: BladeModes, *, root_cutout: float, tip_loss: float, lock: float, sigma_a: float, chord: float
+    modes: BladeModes,
+    *,
+    root_cutout: float,
+    tip_loss: float,
+    lock: float,
+    sigma_a: float,
+    chord: float,
 ) -> AeroIntegrals:
     """App. A.1 integrals over the aerodynamic span [r_c, B]."""
     r, w = span_quadrature(modes.stations, root_cutout, tip_loss)

@@ -307,9 +307,7 @@ class RotorProperties:
         if not self.servoflaps:
             raise RotorInputError(f"{self.name}: has no servoflap to copy coefficients from")
         proto = self.servoflaps[0]
-        flaps = tuple(
-            dataclasses.replace(proto, inner=float(a), outer=float(b)) for a, b in spans
-        )
+        flaps = tuple(dataclasses.replace(proto, inner=float(a), outer=float(b)) for a, b in spans)
         return dataclasses.replace(self, servoflaps=flaps)
 
     def replace(self, **changes) -> RotorProperties:
@@ -392,7 +390,9 @@ def _table(source: str, name: str, rows) -> SpanTable:
     except (TypeError, ValueError) as exc:
         raise _fail(source, f"tables.{name}: rows must be [r/R, value] number pairs") from exc
     if arr.ndim != 2 or arr.shape[1] != 2:
-        raise _fail(source, f"tables.{name}: rows must be [r/R, value] pairs; got shape {arr.shape}")
+        raise _fail(
+            source, f"tables.{name}: rows must be [r/R, value] pairs; got shape {arr.shape}"
+        )
     return SpanTable(name, arr[:, 0].copy(), arr[:, 1].copy())
 
 
@@ -407,7 +407,9 @@ def rotor_from_dict(data: dict, source: str = "") -> RotorProperties:
     rotor = data["rotor"]
     unknown = set(rotor) - _ROTOR_KEYS
     if unknown:
-        raise _fail(source, f"[rotor]: unknown key(s) {sorted(unknown)}; allowed: {sorted(_ROTOR_KEYS)}")
+        raise _fail(
+            source, f"[rotor]: unknown key(s) {sorted(unknown)}; allowed: {sorted(_ROTOR_KEYS)}"
+        )
     required = _ROTOR_KEYS - {"name", "pitch_link_stiffness", "delta3_deg"}
     missing = sorted(required - set(rotor))
     if missing:

@@ -192,8 +192,10 @@ class RotorModel:
         of the root-pitch states.  Equals ``control.frequency_response(self.state_space())``."""
         w = check_array(omega_per_rev, "omega_per_rev", error=RotorInputError)
         if np.any(w <= 0):
-            raise RotorInputError("omega_per_rev must be > 0 (the acceleration input has a "
-                                  "double integrator at omega = 0)")
+            raise RotorInputError(
+                "omega_per_rev must be > 0 (the acceleration input has a "
+                "double integrator at omega = 0)"
+            )
         G = self.frequency_response(w, per_degree=False)
         G[:, :, :3] /= ((1j * w) ** 2)[:, None, None]
         return G
@@ -290,8 +292,10 @@ def build_model(
         raise RotorInputError("flight must be a FlightCondition")
     if inflow not in INFLOW_OPTIONS:
         raise RotorInputError(f"inflow = {inflow!r}; allowed: {', '.join(INFLOW_OPTIONS)}")
-    st = rotor if isinstance(rotor, RotorStructure) else rotor_structure(
-        rotor, n_modes=n_modes, n_elements=n_elements
+    st = (
+        rotor
+        if isinstance(rotor, RotorStructure)
+        else rotor_structure(rotor, n_modes=n_modes, n_elements=n_elements)
     )
     props = st.props
     if flaps is None:

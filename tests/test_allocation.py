@@ -7,9 +7,9 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from hhc.controllers.allocation import ActuatorGroup, FlapLimitedAllocator
 from scipy.optimize import minimize, nnls
 
+from hhc.controllers.allocation import ActuatorGroup, FlapLimitedAllocator
 from hhc.harmonics import blade_deflection_matrix, peak_blade_deflection, sampling_error_factor
 
 TOL = 1e-7  # solver feasibility tolerance (deg) for limits of O(1) deg

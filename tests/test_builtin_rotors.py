@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 import pytest
+
 from hhc.models import BUILTIN_ROTORS, FlightCondition, build_model, load_rotor, rotor_structure
 
 TARGETS = {

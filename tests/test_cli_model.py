@@ -13,6 +13,9 @@ import sys
 
 import numpy as np
 import pytest
+
+from hhc.authority import AuthorityResult, authority, authority_sweep, bode_data, span_label
+from hhc.cli import main
 from hhc.models import (
     BUILTIN_ROTORS,
     FlightCondition,
@@ -23,9 +26,6 @@ from hhc.models import (
     nondimensional,
     rotor_structure,
 )
-
-from hhc.authority import AuthorityResult, authority, authority_sweep, bode_data, span_label
-from hhc.cli import main
 from hhc.plots import bode_plot, mode_shape_plot
 
 ROTOR = "ch47-model"
@@ -222,7 +222,21 @@ def test_mode_shape_plot_handle(ch47):
 
 
 # -- CLI -----------------------------------------------------------------------------------
-@pytest.mark.parametrize("cmd", [[], ["modes"], ["authority"], ["bode"], ["demo"]], ids=str)
+@pytest.mark.parametrize(
+    "cmd",
+    [
+        [],
+        ["modes"],
+        ["authority"],
+        ["bode"],
+        ["run"],
+        ["model-tour"],
+        ["compare"],
+        ["demo"],
+        ["sweep"],
+    ],
+    ids=str,
+)
 def test_help_exits_zero(capsys, cmd):
     code, out, _ = run(capsys, *cmd, "--help")
     assert code == 0
@@ -358,7 +372,7 @@ def test_bode_flap_spans_text(capsys, tmp_path):
 
 
 def test_demo_writes_outputs(capsys, tmp_path):
-    code, out, err = run(capsys, "demo", "--out", str(tmp_path))
+    code, out, err = run(capsys, "model-tour", "--out", str(tmp_path))
     assert code == 0
     for name in ("bode_root_pitch.png", "bode_servoflap.png", "modes.png"):
         assert (tmp_path / name).stat().st_size > 0

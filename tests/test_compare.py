@@ -9,7 +9,6 @@ import math
 import numpy as np
 import pytest
 import scipy.signal
-from hhc.models import FlightCondition, build_model, rotor_structure
 
 from hhc.cli_compare import add_parser
 from hhc.compare import (
@@ -26,6 +25,7 @@ from hhc.compare import (
 )
 from hhc.disturbance import HubDisturbance
 from hhc.harmonics import peak_blade_deflection
+from hhc.models import FlightCondition, build_model, rotor_structure
 from hhc.plant import make_plant
 from hhc.simulate import discretize
 

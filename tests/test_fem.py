@@ -27,6 +27,7 @@ import sys
 import numpy as np
 import pytest
 import scipy.linalg as sla
+
 from hhc.models import NondimensionalBlade, fem
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))

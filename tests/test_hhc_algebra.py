@@ -12,6 +12,9 @@ import re
 import numpy as np
 import pytest
 import scipy.optimize as so
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
 from hhc.controllers.hhc import (
     HHCParameterError,
     HHCWeights,
@@ -33,8 +36,6 @@ from hhc.controllers.identification import (
     ProbingSignal,
     RLSIdentifier,
 )
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 
 # ----------------------------------------------------------------------------------------------

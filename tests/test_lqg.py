@@ -12,6 +12,7 @@ import math
 import numpy as np
 import pytest
 import scipy.integrate as si
+
 from hhc.controllers.lqg import (
     LQGController,
     LQGDesign,
@@ -19,9 +20,8 @@ from hhc.controllers.lqg import (
     LQGParameterError,
     zoh_discretize,
 )
-from hhc.models import FlightCondition
-
 from hhc.disturbance import HubDisturbance
+from hhc.models import FlightCondition
 from hhc.plant import make_plant
 from hhc.simulate import discretize, simulate
 

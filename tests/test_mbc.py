@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from hhc.models import mbc, rotor_structure
 from hhc.models.integrals import AeroIntegrals, FlapIntegrals, StructuralIntegrals
 

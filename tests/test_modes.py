@@ -19,6 +19,7 @@ import sys
 
 import numpy as np
 import pytest
+
 from hhc.models import NondimensionalBlade, blade_modes
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))

@@ -21,6 +21,7 @@ import math
 
 import numpy as np
 import pytest
+
 from hhc.models import FlightCondition, build_model, mbc, rotor_structure
 from hhc.models.errors import RotorInputError
 from hhc.models.periodic import (

@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hhc.models import FlightCondition, build_model, rotor_structure
 
 from hhc.disturbance import AirloadDisturbance, HubDisturbance
 from hhc.harmonics import tmatrix_from_response
+from hhc.models import FlightCondition, build_model, rotor_structure
 from hhc.plant import Actuator, PlantError, make_plant
 from hhc.simulate import OpenLoopInput, discretize, simulate
 

@@ -18,6 +18,7 @@ import tomllib
 from importlib import resources
 
 import pytest
+
 from hhc.models import FlightCondition, RotorInputError, build_model, load_rotor, rotor_from_dict
 
 

@@ -18,6 +18,7 @@ import math
 import control
 import numpy as np
 import pytest
+
 from hhc.models import (
     FlightCondition,
     build_model,

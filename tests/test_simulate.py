@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hhc.models import FlightCondition
 
 from hhc.disturbance import DisturbanceError, HubDisturbance, Noise
 from hhc.harmonics import mbc_to_blades, peak_blade_deflection
+from hhc.models import FlightCondition
 from hhc.plant import Actuator, make_plant
 from hhc.simulate import OpenLoopInput, SimulationError, discretize, simulate
 
