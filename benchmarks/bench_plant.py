@@ -24,7 +24,7 @@ def run() -> dict:
     from hhc.disturbance import HubDisturbance
     from hhc.models import FlightCondition
     from hhc.plant import make_plant
-    from hhc.simulate import discretize, simulate
+    from hhc.simulation import discretize, simulate
 
     plant = make_plant("ch47-model", FlightCondition(0.2), actuators="both")
     dp = discretize(plant, 64)

@@ -290,7 +290,7 @@ class LQGController:
 
     Attributes
     ----------
-    kind : ``"sampled"`` (the :func:`hhc.simulate.simulate` interface).
+    kind : ``"sampled"`` (the :func:`hhc.simulation.simulate` interface).
     events : list of ``{"rev", "kind", "detail"}`` dicts (discrete-loop instability).
     design : the validated :class:`LQGDesign`.
     Ak, Bk, Ck, Dk : continuous controller from y [g] to u [deg] (state ``[x_hat, d_hat, w]``,

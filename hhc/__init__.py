@@ -1,7 +1,7 @@
 """hhc: a control-design toolbox for helicopter higher-harmonic vibration reduction.
 
 Layers (data flows one way): :mod:`hhc.models` (the thesis's LTI servoflap rotor) ->
-:mod:`hhc.plant` (actuators, named signals, T-matrices) -> :mod:`hhc.simulate` (exact
+:mod:`hhc.plant` (actuators, named signals, T-matrices) -> :mod:`hhc.simulation` (exact
 discretization, per-revolution lifting, disturbances) -> :mod:`hhc.controllers` (T-matrix HHC,
 identification, LQG, convex flap-limited allocation) -> scenarios, CLI and plots.
 
@@ -28,11 +28,17 @@ _EXPORTS = {
     "HubDisturbance": "hhc.disturbance",
     "AirloadDisturbance": "hhc.disturbance",
     "Noise": "hhc.disturbance",
-    "Disturbance": "hhc.simulate",
-    "OpenLoopInput": "hhc.simulate",
-    "discretize": "hhc.simulate",
-    "simulate": "hhc.simulate",
-    "SimulationResult": "hhc.simulate",
+    "Disturbance": "hhc.simulation",
+    "OpenLoopInput": "hhc.simulation",
+    "discretize": "hhc.simulation",
+    "simulate": "hhc.simulation",
+    "SimulationResult": "hhc.simulation",
+    "identify_tmatrix": "hhc.simulation",
+    # scenarios, comparison and sweeps
+    "load_scenario": "hhc.scenario",
+    "run_scenario": "hhc.scenario",
+    "compare": "hhc.comparison",
+    "sweep": "hhc.sweeps",
     # harmonics
     "harmonic_analyzer": "hhc.harmonics",
     "tmatrix_from_response": "hhc.harmonics",

@@ -212,6 +212,51 @@ def cmd_modes(args) -> int:
     return 0
 
 
+# -- lti-error -----------------------------------------------------------------------------
+def _add_lti_error(sub) -> None:
+    p = sub.add_parser(
+        "lti-error",
+        help="error of the constant-coefficient (LTI) model against the periodic rotor",
+        description="Compares the N/rev T-matrix of the thesis's LTI model with that of the "
+        "blade-by-blade linear time-periodic rotor it approximates (harmonic balance), for "
+        "each advance ratio: relative T difference, per output row, the worst channel, and "
+        "the C_T magnitude/phase errors for collective root pitch and servoflap.",
+    )
+    _add_rotor(p)
+    p.add_argument(
+        "--mu",
+        type=float,
+        nargs="+",
+        default=[0.0, 0.1, 0.2, 0.3, 0.4],
+        help="advance ratios (default 0 0.1 0.2 0.3 0.4)",
+    )
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+
+
+def cmd_lti_error(args) -> int:
+    from .models.periodic import lti_error
+
+    rows = lti_error(args.rotor, args.mu)
+    if args.json:
+        _emit_json({"rotor": args.rotor, "cases": rows})
+        return 0
+    head = (
+        f"{'mu':>5} {'rel T diff':>10} {'CT row':>8} {'CM row':>8} {'CL row':>8}  "
+        f"{'CT/th0 %':>8} {'deg':>6}  {'CT/eta0 %':>9} {'deg':>6}  worst channel"
+    )
+    print(f"LTI (constant-coefficient MBC) vs periodic rotor, {args.rotor}, N/rev")
+    print(head)
+    for r in rows:
+        rr = r["row_rel"]
+        print(
+            f"{r['mu']:5.2f} {r['rel_frobenius']:10.2e} {rr['CT']:8.2e} {rr['CM']:8.2e} "
+            f"{rr['CL']:8.2e}  {r['ct_theta0_mag_pct']:8.3f} {r['ct_theta0_phase_deg']:6.2f}  "
+            f"{r['ct_eta0_mag_pct']:9.3f} {r['ct_eta0_phase_deg']:6.2f}  "
+            f"{r['worst_channel']} {100 * r['worst_channel_rel']:.1f} %"
+        )
+    return 0
+
+
 # -- authority -----------------------------------------------------------------------------
 def _add_authority(sub) -> None:
     p = sub.add_parser(
@@ -351,6 +396,7 @@ COMMANDS = (
     ("modes", _add_modes, cmd_modes),
     ("authority", _add_authority, cmd_authority),
     ("bode", _add_bode, cmd_bode),
+    ("lti-error", _add_lti_error, cmd_lti_error),
     ("run", cli_run.add_parser, cli_run.cmd_run),
     ("model-tour", _add_demo, cmd_demo),
 )

@@ -169,7 +169,7 @@ def _add_compare(sub) -> None:
 
 
 def _disturbance(args):
-    from hhc.compare import DEFAULT_DISTURBANCE
+    from hhc.comparison import DEFAULT_DISTURBANCE
     from hhc.disturbance import HubDisturbance
 
     amp = DEFAULT_DISTURBANCE.amplitude if args.disturbance is None else tuple(args.disturbance)
@@ -188,7 +188,7 @@ def _disturbance(args):
 
 
 def _run_compare(args, *, json_out: bool, plot_dir):
-    from hhc.compare import ACTUATORS, CONTROLLERS, DEFAULT_REVOLUTIONS, compare, table
+    from hhc.comparison import ACTUATORS, CONTROLLERS, DEFAULT_REVOLUTIONS, compare, table
 
     result = compare(
         args.rotor,
@@ -338,7 +338,7 @@ def _add_sweep(sub) -> None:
 @_guard
 def cmd_sweep(args) -> int:
     """``hhc sweep``: run the grid, print the table; optional JSON, CSV and plot files."""
-    from hhc.sweep import sweep
+    from hhc.sweeps import sweep
 
     grid: dict[str, list] = {}
     for entry in args.param:

@@ -1,4 +1,4 @@
-"""Plots of :func:`hhc.compare.compare` and :func:`hhc.sweep.sweep` results.
+"""Plots of :func:`hhc.comparison.compare` and :func:`hhc.sweeps.sweep` results.
 
 Every function takes a result and returns a frozen handle (figure, axes, lines); figures are
 built on :class:`matplotlib.figure.Figure` (no pyplot), so they work headless.  Save them with
@@ -153,7 +153,7 @@ def deflection_plot(
     for ax, (act, g, runs) in zip(axes, panels, strict=False):
         sim0 = runs[0].simulation
         if not 0 <= blade < sim0.plant.n_blades:
-            from hhc.compare import CompareError
+            from hhc.comparison import CompareError
 
             raise CompareError(f"blade = {blade} must be in 0..{sim0.plant.n_blades - 1}")
         revs = sim0.revs
@@ -252,7 +252,7 @@ def sweep_plot(
     """``y`` against the swept parameter ``x`` (default: the first grid parameter), one line
     per combination of the other swept parameters; categorical x (e.g. flap spans) is placed
     at equal spacing."""
-    from hhc.sweep import SweepError
+    from hhc.sweeps import SweepError
 
     rows = result.rows
     grid_names = list(result.grid)

@@ -461,7 +461,7 @@ def _parse_open_loop(sec: _Section) -> dict:
 
 def _build_open_loop(ctx: _Context, opts: dict):
     from hhc.harmonics import harmonic_vector_names
-    from hhc.simulate import OpenLoopInput
+    from hhc.simulation import OpenLoopInput
 
     names = harmonic_vector_names(list(ctx.plant.input_names), ctx.plant.harmonic)
     u = opts["u_deg"]
@@ -1007,14 +1007,14 @@ def build(scenario: Scenario):
     Returns
     -------
     plant : :class:`hhc.plant.Plant`
-    discrete_plant : :class:`hhc.simulate.DiscretePlant` at ``steps_per_rev``
+    discrete_plant : :class:`hhc.simulation.DiscretePlant` at ``steps_per_rev``
     controller : the controller of ``[controller]`` (``None`` for ``"none"``)
-    disturbance : :class:`hhc.simulate.Disturbance`
+    disturbance : :class:`hhc.simulation.Disturbance`
     noise : :class:`hhc.disturbance.Noise` or ``None``
     """
     from hhc.models import load_rotor
     from hhc.plant import make_plant
-    from hhc.simulate import Disturbance, discretize
+    from hhc.simulation import Disturbance, discretize
 
     if not isinstance(scenario, Scenario):
         raise ScenarioError(f"build needs a Scenario, got {type(scenario).__name__}")
@@ -1058,7 +1058,7 @@ class RunResult:
     """
 
     scenario: Scenario
-    simulation: Any  # hhc.simulate.SimulationResult
+    simulation: Any  # hhc.simulation.SimulationResult
     summary: dict
     controller: Any = field(default=None, compare=False, repr=False)
     elapsed_s: float = 0.0
@@ -1110,7 +1110,7 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
         ``closed_loop_spectral_radius`` (per sample, the discrete loop with the exact ZOH
         plant; ``None`` otherwise).
     """
-    from hhc.simulate import simulate
+    from hhc.simulation import simulate
 
     def note(msg: str) -> None:
         if progress is not None:

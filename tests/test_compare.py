@@ -11,7 +11,7 @@ import pytest
 import scipy.signal
 
 from hhc.cli_compare import add_parser
-from hhc.compare import (
+from hhc.comparison import (
     ACTUATORS,
     CONTROLLERS,
     DEFAULT_DISTURBANCE,
@@ -27,7 +27,7 @@ from hhc.disturbance import HubDisturbance
 from hhc.harmonics import peak_blade_deflection
 from hhc.models import FlightCondition, build_model, rotor_structure
 from hhc.plant import make_plant
-from hhc.simulate import discretize
+from hhc.simulation import discretize
 
 REVS = 40  # HHC converges in < 10 revolutions; 40 leave a clean final window
 
@@ -121,7 +121,7 @@ def test_allocation_fixed_point_is_the_constrained_optimum(structure, servoflap_
     """In steady state the allocation loop sits at the one-shot constrained optimum: the final
     vibration equals ||z0 + T u*|| with u* the allocator's solution from u = 0 for the steady
     disturbance z0 (exact T, so the loop's fixed point is the QP minimiser)."""
-    from hhc.compare import PositionLimitedAllocator
+    from hhc.comparison import PositionLimitedAllocator
 
     big = HubDisturbance(amplitude=tuple(2 * a for a in DEFAULT_DISTURBANCE.amplitude))
     res = compare(
@@ -358,9 +358,9 @@ def test_cli_compare_user_errors(capsys, argv, match):
 def test_cli_demo_writes_outputs(monkeypatch, default_result, tmp_path, capsys):
     """``demo`` prints the table and writes the three plots and compare.json (the comparison
     itself is the module fixture, so the test checks the command's outputs)."""
-    import hhc.compare
+    import hhc.comparison
 
-    monkeypatch.setattr(hhc.compare, "compare", lambda *a, **k: default_result)
+    monkeypatch.setattr(hhc.comparison, "compare", lambda *a, **k: default_result)
     assert _run(["demo", "--out", str(tmp_path / "out")]) == 0
     out = capsys.readouterr().out
     assert "servoflap" in out and "authority" in out

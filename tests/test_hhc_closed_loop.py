@@ -20,7 +20,7 @@ from hhc.controllers.hhc import HHCWeights, TMatrixHHC, max_phase_error_deg, rot
 from hhc.disturbance import HubDisturbance
 from hhc.models import FlightCondition
 from hhc.plant import make_plant
-from hhc.simulate import discretize, simulate
+from hhc.simulation import discretize, simulate
 
 ALPHA = 0.5
 WEIGHTS = HHCWeights(1.0, 0.0, 0.0)

@@ -23,7 +23,7 @@ from hhc.controllers.lqg import (
 from hhc.disturbance import HubDisturbance
 from hhc.models import FlightCondition
 from hhc.plant import make_plant
-from hhc.simulate import discretize, simulate
+from hhc.simulation import discretize, simulate
 
 K_STEPS = 64
 ACTUATORS = ("servoflap", "swashplate")

@@ -14,7 +14,7 @@ from hhc.disturbance import AirloadDisturbance, HubDisturbance
 from hhc.harmonics import tmatrix_from_response
 from hhc.models import FlightCondition, build_model, rotor_structure
 from hhc.plant import Actuator, PlantError, make_plant
-from hhc.simulate import OpenLoopInput, discretize, simulate
+from hhc.simulation import OpenLoopInput, discretize, simulate
 
 
 @pytest.fixture(scope="module")
@@ -177,3 +177,13 @@ def test_bad_actuator(kwargs, match):
 def test_bad_actuator_choice(model):
     with pytest.raises(PlantError, match="actuators"):
         make_plant(model, actuators="tail-rotor")
+
+
+def test_identify_tmatrix_api(plant):
+    """The public identification helper reproduces the sampled-data T (1e-9)."""
+    from hhc.simulation import identify_tmatrix
+
+    p = make_plant(plant.model, actuators="servoflap")
+    dp = discretize(p, 64)
+    T_id = identify_tmatrix(dp, revolutions=60, amplitude_deg=0.5)
+    assert np.max(np.abs(T_id - dp.tmatrix())) <= 1e-9 * np.max(np.abs(T_id))

@@ -9,7 +9,7 @@ from hhc.disturbance import DisturbanceError, HubDisturbance, Noise
 from hhc.harmonics import mbc_to_blades, peak_blade_deflection
 from hhc.models import FlightCondition
 from hhc.plant import Actuator, make_plant
-from hhc.simulate import OpenLoopInput, SimulationError, discretize, simulate
+from hhc.simulation import OpenLoopInput, SimulationError, discretize, simulate
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,7 @@ import sys
 import pytest
 
 from hhc.cli_compare import add_parser
-from hhc.sweep import SweepError, cases, parse_value, sweep
+from hhc.sweeps import SweepError, cases, parse_value, sweep
 
 #: 4 quick cases (fixed-gain HHC, 20 revolutions, no authority SOCP)
 BASE = {"controller": "hhc", "revolutions": 20, "authority": False}

@@ -631,3 +631,27 @@ def _run_sampled(dp, controller, x, R, air, hub_samples, noise_samples, gref):
             x = Phi @ x + Gam @ v + dp.G_air[j] @ air[r]
             xi = Ak @ xi + Bk @ (y * inv_g)
     return Y, P, V
+
+
+def identify_tmatrix(
+    plant: Plant | DiscretePlant,
+    *,
+    steps_per_rev: int = 64,
+    revolutions: int = 40,
+    amplitude_deg: float = 1.0,
+) -> np.ndarray:
+    """The N/rev T-matrix identified from simulated steady states: one open-loop run per
+    input harmonic (``amplitude_deg`` in that channel alone), measured after ``revolutions``
+    (g units).  For checking :meth:`DiscretePlant.tmatrix` / :meth:`Plant.tmatrix`."""
+    if not (isinstance(amplitude_deg, int | float) and amplitude_deg > 0):
+        raise SimulationError("amplitude_deg must be a positive number")
+    dp = plant if isinstance(plant, DiscretePlant) else discretize(plant, steps_per_rev)
+    n = 2 * dp.plant.n_inputs
+    base = simulate(dp, None, revolutions=revolutions).harmonics[-1]
+    T = np.empty((6, n))
+    for j in range(n):
+        u = np.zeros(n)
+        u[j] = amplitude_deg
+        T[:, j] = simulate(dp, OpenLoopInput(u), revolutions=revolutions).harmonics[-1] - base
+        T[:, j] /= amplitude_deg
+    return T

@@ -328,7 +328,7 @@ class RunRecord:
     clipped_updates : updates the naive clipper scaled (``hhc``), else ``None``
     events : controller and limit events counted over the run
     elapsed_s : wall time of building the controller and simulating [s]
-    simulation : the :class:`~hhc.simulate.SimulationResult` (not in :meth:`as_dict`)
+    simulation : the :class:`~hhc.simulation.SimulationResult` (not in :meth:`as_dict`)
     """
 
     actuator: str
@@ -578,7 +578,7 @@ def compare(
     """
     from hhc.models import build_model
     from hhc.plant import SERVOFLAP_DEFAULT, SWASHPLATE_DEFAULT, make_plant
-    from hhc.simulate import discretize, simulate
+    from hhc.simulation import discretize, simulate
 
     t_start = time.perf_counter()
     note = progress if progress is not None else (lambda _msg: None)

@@ -1,7 +1,7 @@
 """Parameter sweeps of the closed-loop comparison, serial, on local processes or on dask.
 
 A sweep is the cartesian product of a ``grid`` (parameter name -> list of values) on top of a
-``base`` (fixed parameters); every case is one closed loop of :func:`hhc.compare.compare`
+``base`` (fixed parameters); every case is one closed loop of :func:`hhc.comparison.compare`
 (one actuator set, one controller) and gives one flat row.  :func:`run_case` is a pure,
 top-level (picklable) function of the case's parameters, so the same cases run identically
 in this process, on a :class:`concurrent.futures.ProcessPoolExecutor` or on a
@@ -13,8 +13,8 @@ Parameters (:data:`PARAMETERS`; any of them may be in ``base`` or ``grid``)
 file's; ``"0.6-0.8"`` or ``(0.6, 0.8)``), ``actuator`` (``servoflap``), ``controller``
 (``allocation``), ``revolutions`` (60), ``steps_per_rev`` (64), ``servoflap_limit_deg`` (5),
 ``root_pitch_limit_deg`` (3); HHC: ``alpha`` (1), ``wz``, ``wu``, ``wdu`` (scalar weights; all
-unset: :func:`hhc.compare.default_weights`); LQG: ``q_vib``, ``r_u`` (its defaults);
-disturbance (the default of :mod:`hhc.compare` unless given): amplitudes ``ct_g``,
+unset: :func:`hhc.comparison.default_weights`); LQG: ``q_vib``, ``r_u`` (its defaults);
+disturbance (the default of :mod:`hhc.comparison` unless given): amplitudes ``ct_g``,
 ``cm_g``, ``cl_g`` [g], phases ``ct_phase_deg``, ``cm_phase_deg``, ``cl_phase_deg`` [deg],
 ``phase_deg`` (added to all three phases) and ``scale`` (multiplies the three amplitudes);
 ``authority`` (true: also compute the actuator set's authority).
@@ -112,7 +112,7 @@ def _span(v) -> str:
 
 
 def _actuator(v) -> str:
-    from hhc.compare import ACTUATORS
+    from hhc.comparison import ACTUATORS
 
     if v not in ACTUATORS:
         raise ValueError(f"one of {', '.join(ACTUATORS)}")
@@ -120,7 +120,7 @@ def _actuator(v) -> str:
 
 
 def _controller(v) -> str:
-    from hhc.compare import CONTROLLERS
+    from hhc.comparison import CONTROLLERS
 
     if v not in CONTROLLERS:
         raise ValueError(f"one of {', '.join(CONTROLLERS)}")
@@ -211,7 +211,7 @@ def cases(base: Mapping | None, grid: Mapping[str, Iterable]) -> tuple[list[dict
 
 
 def _disturbance(p: Mapping):
-    from hhc.compare import DEFAULT_DISTURBANCE
+    from hhc.comparison import DEFAULT_DISTURBANCE
     from hhc.disturbance import HubDisturbance
 
     d = DEFAULT_DISTURBANCE
@@ -283,7 +283,7 @@ def run_case(params: Mapping, columns: tuple[str, ...] | None = None) -> dict:
     (a ``ValueError`` of the toolbox, e.g. an unstabilizable LQG design) gives a row with
     ``error`` set and ``None`` results instead of stopping the sweep.
     """
-    from hhc.compare import compare
+    from hhc.comparison import compare
 
     p = dict(params)
     echo = list(p) if columns is None else list(columns)
