@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 demo: install
-	$(BIN)/hhc demo --out out
+	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MPLBACKEND=Agg $(BIN)/hhc demo --out out
 
 test: install
 	@# small dense matrices: threaded BLAS only oversubscribes the 2 CI cores
@@ -26,7 +26,7 @@ lint: install
 	$(BIN)/ruff format --check hhc models controllers tests benchmarks examples
 
 bench: install
-	MPLBACKEND=Agg $(BIN)/python benchmarks/run.py
+	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MPLBACKEND=Agg $(BIN)/python benchmarks/run.py
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

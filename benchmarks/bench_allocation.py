@@ -19,14 +19,17 @@ from hhc.controllers.allocation import ActuatorGroup, FlapLimitedAllocator
 N_UPDATES = 200
 
 
-def _scenario(constraint: str, n_inputs: int, seed: int = 7):
+def _scenario(constraint: str, n_inputs: int, seed: int = 7, rate: bool = True):
+    """Random T, limits active on every update; ``rate`` adds a blade-frame rate limit on the
+    servoflap (it doubles that group's constraint rows)."""
     rng = np.random.default_rng(seed)
     T = rng.normal(size=(6, n_inputs))
-    groups = [ActuatorGroup.for_actuator("servoflap1", 0, 2.0, rate_limit_deg=1.0)]
+    r = 1.0 if rate else None
+    groups = [ActuatorGroup.for_actuator("servoflap1", 0, 2.0, rate_limit_deg=r)]
     if n_inputs == 12:
         groups = [
             ActuatorGroup.for_actuator("root_pitch", 0, 0.5, trim_deg=(0.0, 0.1, -0.1)),
-            ActuatorGroup.for_actuator("servoflap1", 1, 2.0, rate_limit_deg=1.0),
+            ActuatorGroup.for_actuator("servoflap1", 1, 2.0, rate_limit_deg=r),
         ]
     alloc = FlapLimitedAllocator(
         (6, n_inputs), groups, (1.0, 1e-3, 1e-2), 3, 3, constraint=constraint
@@ -58,24 +61,25 @@ def _time_path(alloc, T, zs, solve) -> tuple[float, int, int]:
 def run() -> dict:
     """Median time per update (ms) of both paths, for the 'sampled' and 'cone' forms."""
     out: dict = {"n_updates": N_UPDATES}
-    for n_inputs in (12, 6):
-        for constraint in ("sampled", "cone"):
-            alloc, T, zs = _scenario(constraint, n_inputs)
-            key = f"{constraint}_{6}x{n_inputs}"
-            for path, fn in (
-                ("parametric", alloc.solve_parametric),
-                ("compiled", alloc.solve_compiled),
-            ):
-                fn(zs[0], np.zeros(n_inputs), T)  # warm-up (first cvxpy solve canonicalises)
-                ms, n_active, n_fail = _time_path(alloc, T, zs, fn)
-                out[f"{key}_{path}_ms"] = ms
-                out[f"{key}_{path}_active"] = n_active
-                out[f"{key}_{path}_failed"] = n_fail
-            out[f"{key}_n_azimuth"] = alloc.n_azimuth
-            out[f"{key}_rows"] = int(alloc._A_idx[2][0]) if alloc.compiled else None
-    # headline figures: the default configuration (sampled, two actuators)
-    out["parametric_ms"] = out["sampled_6x12_parametric_ms"]
-    out["compiled_ms"] = out["sampled_6x12_compiled_ms"]
+    cases = [(n, c, rate) for n in (6, 12) for c in ("sampled", "cone") for rate in (False, True)]
+    for n_inputs, constraint, rate in cases:
+        alloc, T, zs = _scenario(constraint, n_inputs, rate=rate)
+        key = f"{constraint}_6x{n_inputs}" + ("_rate" if rate else "")
+        for path, fn in (
+            ("parametric", alloc.solve_parametric),
+            ("compiled", alloc.solve_compiled),
+        ):
+            fn(zs[0], np.zeros(n_inputs), T)  # warm-up (first cvxpy solve canonicalises)
+            ms, n_active, n_fail = _time_path(alloc, T, zs, fn)
+            out[f"{key}_{path}_ms"] = ms
+            out[f"{key}_{path}_active"] = n_active
+            out[f"{key}_{path}_failed"] = n_fail
+        out[f"{key}_n_azimuth"] = alloc.n_azimuth
+        out[f"{key}_rows"] = int(alloc._A_idx[2][0]) if alloc.compiled else None
+    # headline figures: the default configuration of the HHC allocation (one servoflap,
+    # sampled exact-enough limits, position limits); the others are listed above
+    out["parametric_ms"] = out["sampled_6x6_parametric_ms"]
+    out["compiled_ms"] = out["sampled_6x6_compiled_ms"]
     return out
 
 
