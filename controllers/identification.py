@@ -245,6 +245,19 @@ class _LinearHarmonicIdentifier:
         """Number of regressor entries: ``1 + n_inputs`` (global) or ``n_inputs`` (difference)."""
         return self.n_inputs + (1 if self.model == "global" else 0)
 
+    def reset(
+        self, initial_T: ArrayLike | None = None, initial_z0: ArrayLike | None = None
+    ) -> None:
+        """Forget all data; optionally replace the initial guesses.
+
+        Parameters
+        ----------
+        initial_T, initial_z0 : array_like, optional
+            New initial guesses (kept for later resets); the previous ones if omitted.
+        """
+        self._reset_common(initial_T, initial_z0)
+        self._P = self._P0.copy()
+
     def _reset_common(self, initial_T: ArrayLike | None, initial_z0: ArrayLike | None) -> None:
         if initial_T is not None:
             self._initial_T = _check_array("initial_T", initial_T, (self.n_outputs, self.n_inputs))
@@ -353,19 +366,6 @@ class RLSIdentifier(_LinearHarmonicIdentifier):
         self._P = self._P0.copy()
         self.reset()
 
-    def reset(
-        self, initial_T: ArrayLike | None = None, initial_z0: ArrayLike | None = None
-    ) -> None:
-        """Forget all data; optionally replace the initial guesses.
-
-        Parameters
-        ----------
-        initial_T, initial_z0 : array_like, optional
-            New initial guesses (kept for later resets); the previous ones if omitted.
-        """
-        self._reset_common(initial_T, initial_z0)
-        self._P = self._P0.copy()
-
     @property
     def covariance(self) -> FloatArray:
         """Current (scaled) covariance ``P`` of the regression, shape (n_reg, n_reg)."""
@@ -453,19 +453,6 @@ class KalmanTIdentifier(_LinearHarmonicIdentifier):
     def n_states(self) -> int:
         """Number of estimated entries, ``n_outputs * n_regressors``."""
         return self.n_outputs * self.n_regressors
-
-    def reset(
-        self, initial_T: ArrayLike | None = None, initial_z0: ArrayLike | None = None
-    ) -> None:
-        """Forget all data; optionally replace the initial guesses.
-
-        Parameters
-        ----------
-        initial_T, initial_z0 : array_like, optional
-            New initial guesses (kept for later resets); the previous ones if omitted.
-        """
-        self._reset_common(initial_T, initial_z0)
-        self._P = self._P0.copy()
 
     @property
     def covariance(self) -> FloatArray:
