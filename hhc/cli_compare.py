@@ -131,7 +131,7 @@ def _add_compare(sub) -> None:
         nargs="+",
         default=None,
         metavar="NAME",
-        help="subset of: hhc allocation lqg (default all)",
+        help="subset of: hhc hhc-rls allocation lqg (default all)",
     )
     p.add_argument(
         "--actuators",

@@ -85,7 +85,7 @@ __all__ = [
 ]
 
 #: Controllers compared by default (order of the table).
-CONTROLLERS = ("hhc", "allocation", "lqg")
+CONTROLLERS = ("hhc", "hhc-rls", "allocation", "lqg")
 #: Actuator sets compared by default.
 ACTUATORS = ACTUATOR_CHOICES
 #: Reduction that defines the authority (90 %).
@@ -525,10 +525,29 @@ def _build_controller(name, dp, T, P, weights, alpha, lqg_options):
             raise CompareError(f"controller 'lqg' needs hhc.controllers.lqg: {exc}") from exc
         return LQGController(pl, **dict(lqg_options or {})), None
     groups = actuator_groups(pl)
-    if name == "hhc":
+    if name in ("hhc", "hhc-rls"):
         limiter = ClippedHHCAllocator(P, groups, weights, pl.n_blades, pl.harmonic)
     else:
         limiter = PositionLimitedAllocator(P, groups, weights, pl.n_blades, pl.harmonic)
+    if name == "hhc-rls":
+        # identified online: recursive least squares on the difference model dz = T du with
+        # forgetting, started from the model's T, small probing for excitation, and one
+        # revolution's wait so the identified pairs are settled
+        from hhc.controllers.identification import RLSIdentifier
+
+        ident = RLSIdentifier(
+            T.shape[0], T.shape[1], forgetting=0.98, initial_T=T, model="difference", p0=10.0
+        )
+        ctl = TMatrixHHC(
+            T,
+            weights=weights,
+            alpha=alpha,
+            allocator=limiter,
+            identifier=ident,
+            probing=0.02,
+            settle_revs=1,
+        )
+        return ctl, limiter
     return TMatrixHHC(T, weights=weights, alpha=alpha, allocator=limiter), limiter
 
 
@@ -560,7 +579,9 @@ def compare(
     mu : advance ratio (edgewise flight unless ``alpha_d_deg`` is given).
     disturbance : N/rev hub disturbance, amplitudes (CT, CM, CL) in g; default
         :data:`DEFAULT_DISTURBANCE` (module docstring).
-    controllers : any of ``'hhc'`` (fixed gain, naively clipped), ``'allocation'`` (convex
+    controllers : any of ``'hhc'`` (fixed gain, naively clipped), ``'hhc-rls'`` (identified
+        online by recursive least squares from the model's T, clipped likewise),
+        ``'allocation'`` (convex
         flap-limited allocation), ``'lqg'``.
     actuators : any of ``'swashplate'``, ``'servoflap'``, ``'both'``.
     revolutions, steps_per_rev : simulation length and samples per revolution.

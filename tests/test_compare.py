@@ -74,11 +74,14 @@ def test_hhc_servoflap_reaches_shaw_level(default_result):
 
 
 def test_default_disturbance_within_every_limit(default_result):
-    """The default disturbance is cancellable by each actuator set: every HHC variant and the
-    LQG reach >= 99 % with no violation, and the servoflap's steady command uses 60-80 % of
-    its +-5 deg (the documented 3.56 deg)."""
+    """The default disturbance is cancellable by each actuator set: every fixed-model HHC
+    variant and the LQG reach >= 99 % with no violation, the online-identified HHC >= 90 %
+    (its persistent 0.02 deg probing input costs ~0.02 deg x ~0.03 g/deg x sqrt(6) ~ 1.5e-3 g of
+    the 0.057 g baseline, plus identification transients), and the servoflap's steady command
+    uses 60-80 % of its +-5 deg (the documented 3.56 deg)."""
     for run in default_result.runs:
-        assert run.vibration_reduction_percent >= 99.0, (run.actuator, run.controller)
+        floor = 90.0 if run.controller == "hhc-rls" else 99.0
+        assert run.vibration_reduction_percent >= floor, (run.actuator, run.controller)
         assert run.total_violations == 0, (run.actuator, run.controller)
     steady = default_result.run("servoflap", "allocation").steady_peak_deg["servoflap"]
     assert 3.0 <= steady <= 4.0
@@ -244,7 +247,7 @@ def test_json_keys(default_result):
         "final_vibration_g",
         "predicted_spectral_radius",
     }
-    assert len(d["runs"]) == 9
+    assert len(d["runs"]) == 3 * len(CONTROLLERS)
     for run in d["runs"]:
         assert keys <= set(run)
     assert d["disturbance"]["amplitude_g"] == {"CT": 0.05, "CM": 0.02, "CL": 0.02}
@@ -284,14 +287,15 @@ def test_plot_handles(default_result, tmp_path):
     from hhc.compare_plots import deflection_plot, harmonics_plot, vibration_plot, write_plots
 
     v = vibration_plot(default_result)
-    assert len(v.axes) == 3 and len(v.lines) == 9 and len(v.reference_lines) == 3
+    assert len(v.axes) == 3 and len(v.lines) == 3 * len(CONTROLLERS)
+    assert len(v.reference_lines) == 3
     assert "servoflap/allocation" in v.labels
     d = deflection_plot(default_result)
     assert len(d.axes) == 4  # pitch, flap, both: pitch and flap
-    assert len(d.lines) == 12 and len(d.reference_lines) == 8
+    assert len(d.lines) == 4 * len(CONTROLLERS) and len(d.reference_lines) == 8
     assert {ln.get_ydata()[0] for ln in d.reference_lines} == {3.0, -3.0, 5.0, -5.0}
     h = harmonics_plot(default_result)
-    assert len(h.axes) == 3 and len(h.bars) == 12
+    assert len(h.axes) == 3 and len(h.bars) == 3 * (1 + len(CONTROLLERS))  # baseline + each
     assert all(len(b) == 6 for b in h.bars)
     paths = write_plots(default_result, tmp_path / "plots")
     assert sorted(paths) == ["deflection", "harmonics", "vibration"]
@@ -367,6 +371,6 @@ def test_cli_demo_writes_outputs(monkeypatch, default_result, tmp_path, capsys):
     files = sorted(p.name for p in (tmp_path / "out").iterdir())
     assert files == ["compare.json", "deflection.png", "harmonics.png", "vibration.png"]
     d = json.loads((tmp_path / "out" / "compare.json").read_text())
-    assert len(d["runs"]) == 9 and all(
+    assert len(d["runs"]) == 3 * len(CONTROLLERS) and all(
         math.isfinite(r["vibration_reduction_percent"]) for r in d["runs"]
     )
