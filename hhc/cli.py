@@ -220,7 +220,9 @@ def _add_lti_error(sub) -> None:
         description="Compares the N/rev T-matrix of the thesis's LTI model with that of the "
         "blade-by-blade linear time-periodic rotor it approximates (harmonic balance), for "
         "each advance ratio: relative T difference, per output row, the worst channel, and "
-        "the C_T magnitude/phase errors for collective root pitch and servoflap.",
+        "the C_T magnitude/phase errors for collective root pitch and servoflap, and the "
+        "convergence (spectral radius) of an HHC designed on the LTI model when it runs on "
+        "the periodic rotor.",
     )
     _add_rotor(p)
     p.add_argument(
@@ -233,16 +235,47 @@ def _add_lti_error(sub) -> None:
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
 
 
+def _lti_hhc_radius(structure, mu: float) -> dict:
+    """Spectral radius of a fixed-gain HHC designed on the LTI T (alpha = 1, Wz = I in g units,
+    Wu = 0) applied to the periodic rotor, per actuator: < 1 means an LTI-based HHC still
+    converges on the time-periodic rotor (the quasi-static update map, Johnson 1982)."""
+    import numpy as np
+
+    from .controllers.hhc import HHCWeights, update_map
+    from .harmonics import tmatrix_from_response
+    from .models import FlightCondition, build_model
+    from .models.periodic import periodic_tmatrix
+
+    flight = FlightCondition(float(mu))
+    model = build_model(structure, flight)
+    n = structure.props.blades
+    T_lti = tmatrix_from_response(model.frequency_response([float(n)])[0][:3])
+    T_per = periodic_tmatrix(structure, flight)
+    e = structure.props.hinge_offset
+    g = np.repeat([1.0, e, e], 2)  # common row scaling of the g units (C_T0 cancels)
+    T_lti, T_per = T_lti / g[:, None], T_per / g[:, None]
+    out = {}
+    for name, cols in (("swashplate", slice(0, 6)), ("servoflap", slice(6, 12))):
+        _, rho = update_map(T_per[:, cols], T_lti[:, cols], HHCWeights(1.0, 0.0, 0.0), 1.0)
+        out[name] = float(rho)
+    return out
+
+
 def cmd_lti_error(args) -> int:
+    from .models import rotor_structure
     from .models.periodic import lti_error
 
-    rows = lti_error(args.rotor, args.mu)
+    st = rotor_structure(args.rotor)
+    rows = lti_error(st, args.mu)
+    for r in rows:
+        r["hhc_spectral_radius"] = _lti_hhc_radius(st, r["mu"])
     if args.json:
         _emit_json({"rotor": args.rotor, "cases": rows})
         return 0
     head = (
         f"{'mu':>5} {'rel T diff':>10} {'CT row':>8} {'CM row':>8} {'CL row':>8}  "
-        f"{'CT/th0 %':>8} {'deg':>6}  {'CT/eta0 %':>9} {'deg':>6}  worst channel"
+        f"{'CT/th0 %':>8} {'deg':>6}  {'CT/eta0 %':>9} {'deg':>6}  {'rho sw':>6} {'rho fl':>6}"
+        "  worst channel"
     )
     print(f"LTI (constant-coefficient MBC) vs periodic rotor, {args.rotor}, N/rev")
     print(head)
@@ -252,8 +285,14 @@ def cmd_lti_error(args) -> int:
             f"{r['mu']:5.2f} {r['rel_frobenius']:10.2e} {rr['CT']:8.2e} {rr['CM']:8.2e} "
             f"{rr['CL']:8.2e}  {r['ct_theta0_mag_pct']:8.3f} {r['ct_theta0_phase_deg']:6.2f}  "
             f"{r['ct_eta0_mag_pct']:9.3f} {r['ct_eta0_phase_deg']:6.2f}  "
+            f"{r['hhc_spectral_radius']['swashplate']:6.3f} "
+            f"{r['hhc_spectral_radius']['servoflap']:6.3f}  "
             f"{r['worst_channel']} {100 * r['worst_channel_rel']:.1f} %"
         )
+    print(
+        "rho: spectral radius of a fixed-gain HHC (alpha = 1) designed on the LTI T and run on "
+        "the periodic rotor, swashplate / servoflap (< 1: converges)"
+    )
     return 0
 
 
