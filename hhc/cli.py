@@ -121,12 +121,13 @@ def modes_table(modes, summary: dict) -> str:
     lines = [
         _fmt_rotor(summary),
         f"rotating in-vacuo blade modes ({modes.n_modes} modes, {n_el} finite elements)",
-        f"{'#':>3}  {'freq [/rev]':>11}  {'kind':<10}  nodes r/R",
+        f"{'#':>3}  {'freq [/rev]':>11}  {'kind':<10}  {'mode':<10}  nodes r/R",
     ]
     for row in modes.table():
         nodes = ", ".join(f"{r:.3f}" for r in row["nodes_r"]) or "-"
         lines.append(
-            f"{row['index']:>3}  {row['frequency_per_rev']:>11.4f}  {row['kind']:<10}  {nodes}"
+            f"{row['index']:>3}  {row['frequency_per_rev']:>11.4f}  {row['kind']:<10}  "
+            f"{row['label']:<10}  {nodes}"
         )
     return "\n".join(lines)
 

@@ -93,13 +93,25 @@ class BladeModes:
         th_r = (1 - x)[:, None] * th[e] + x[:, None] * th[e + 1]
         return w_r, dw_r, th_r
 
+    @property
+    def labels(self) -> tuple[str, ...]:
+        """'rigid flap', 'flap 1' (first elastic flap), ..., 'torsion 1', ... per mode."""
+        count: dict[str, int] = {}
+        out = []
+        for k in self.kinds:
+            count[k] = count.get(k, 0) + 1
+            out.append("rigid flap" if k == "rigid-flap" else f"{k} {count[k]}")
+        return tuple(out)
+
     def table(self) -> list[dict]:
-        """JSON-friendly rows: index, frequency per rev, kind, node positions."""
+        """JSON-friendly rows: index, frequency per rev, kind, label, node positions."""
+        labels = self.labels
         return [
             {
                 "index": i + 1,
                 "frequency_per_rev": float(self.frequencies[i]),
                 "kind": self.kinds[i],
+                "label": labels[i],
                 "nodes_r": [float(v) for v in self.nodes_r[i]],
                 "flap_energy_fraction": float(self.flap_energy_fraction[i]),
             }
