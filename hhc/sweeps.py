@@ -62,7 +62,10 @@ class SweepError(RotorInputError):
 def _float(v) -> float:
     if isinstance(v, bool):
         raise ValueError("a number, not a boolean")
-    x = float(v)
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        raise ValueError("a number") from None
     if not math.isfinite(x):
         raise ValueError("a finite number")
     return x
@@ -71,11 +74,13 @@ def _float(v) -> float:
 def _int(v) -> int:
     if isinstance(v, bool):
         raise ValueError("an integer, not a boolean")
-    if isinstance(v, str):
-        v = float(v)
-    if float(v) != int(v):
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        raise ValueError("an integer") from None
+    if not math.isfinite(x) or x != int(x):
         raise ValueError("an integer")
-    return int(v)
+    return int(x)
 
 
 def _bool(v) -> bool:
@@ -134,7 +139,7 @@ PARAMETERS: dict[str, tuple[Callable[[Any], Any], str]] = {
     "alpha_d_deg": (_float, "disk angle [deg]"),
     "flap_span": (_span, "servoflap span r1-r2 (r/R)"),
     "actuator": (_actuator, "swashplate | servoflap | both"),
-    "controller": (_controller, "hhc | allocation | lqg"),
+    "controller": (_controller, "hhc | hhc-rls | allocation | lqg"),
     "revolutions": (_int, "simulated revolutions"),
     "steps_per_rev": (_int, "samples per revolution"),
     "servoflap_limit_deg": (_float, "servoflap limit [deg]"),
