@@ -100,6 +100,11 @@ class DiscretePlant:
     Hpos_air: np.ndarray
     analyzer: np.ndarray  # (2p, K p): samples (K, p) flattened -> harmonic vector (raw units)
     actuator_states: np.ndarray  # indices of the actuator states (positions depend on these only)
+    # N/rev output harmonics of a revolution (raw coefficient units) from its start state, its
+    # command harmonics and its airload coefficients: analyzer composed with O, H_u, H_air
+    Z_x: np.ndarray  # (2p, n)
+    Z_u: np.ndarray  # (2p, 2m)
+    Z_air: np.ndarray  # (2p, 6)
 
     @property
     def dt(self) -> float:
@@ -214,6 +219,9 @@ def discretize(plant: Plant, steps_per_rev: int = 64) -> DiscretePlant:
         Hpos_air=Hpos_air,
         analyzer=analyzer.reshape(2 * p, K * p),
         actuator_states=act,
+        Z_x=analyzer.reshape(2 * p, K * p) @ O.reshape(K * p, n),
+        Z_u=analyzer.reshape(2 * p, K * p) @ H_u.reshape(K * p, 2 * m),
+        Z_air=analyzer.reshape(2 * p, K * p) @ H_air.reshape(K * p, 2 * q),
     )
 
 
@@ -457,10 +465,9 @@ def simulate(
     scale = np.repeat(1.0 / gref, 2)
 
     # open-loop steady-state baseline per revolution, straight in harmonics (2p x n maps)
-    An = dp.analyzer
-    Zx = (An @ dp.O.reshape(K * p, -1)) * scale[:, None]
-    Za = (An @ dp.H_air.reshape(K * p, -1)) * scale[:, None]
-    z_hub = (hub_samples.reshape(R, K * p) @ An.T) * scale[None, :]
+    Zx = dp.Z_x * scale[:, None]
+    Za = dp.Z_air * scale[:, None]
+    z_hub = (hub_samples.reshape(R, K * p) @ dp.analyzer.T) * scale[None, :]
     # (the disturbance is usually constant or changes at a few revolutions: solve per distinct row)
     rows, inverse = np.unique(air, axis=0, return_inverse=True)
     x_ss = np.linalg.solve(np.eye(n) - dp.Phi_rev, dp.L_air @ rows.T).T[inverse.ravel()]
@@ -541,13 +548,11 @@ def _run_harmonic(dp, controller, x, R, air, hub_samples, noise_samples, scale):
     O2 = dp.O.reshape(K * p, -1)
     Hu2 = dp.H_u.reshape(K * p, -1)
     Ha2 = dp.H_air.reshape(K * p, -1)
-    An = dp.analyzer
     extra = (hub_samples + noise_samples).reshape(R, K * p)
     # per revolution only the N/rev harmonics (2p x n maps) and the next start state
-    Zx = (An @ O2) * scale[:, None]
-    Zu = (An @ Hu2) * scale[:, None]
-    Za = (An @ Ha2) * scale[:, None]
-    z_air = air @ Za.T + (extra @ An.T) * scale[None, :]
+    Zx = dp.Z_x * scale[:, None]
+    Zu = dp.Z_u * scale[:, None]
+    z_air = (air @ dp.Z_air.T + extra @ dp.analyzer.T) * scale[None, :]
     x_air = air @ dp.L_air.T
     X = np.empty((R, n))
     U = np.zeros((R, 2 * m))
