@@ -211,7 +211,8 @@ class LQGDesign:
         (p,) [g^2/rad], > 0.
     measurement_noise : intensity of the white measurement noise (p,) [g^2 rad], > 0.
     input_noise : intensity of fictitious white noise at the plant input (m,) [deg^2 rad],
-        >= 0 (0: the Kalman gain on the plant states vanishes, see the module docstring).
+        >= 0; default 100 (the estimator then corrects the plant states from the innovations;
+        0: the Kalman gain on the plant states vanishes, see the module docstring).
     disturbance_damping : damping ratio z of the disturbance model and internal model,
         0 <= z <= 0.1.  z = 0 rejects N/rev exactly; z > 0 gives finite rejection
         (|S(jN)| > 0, see :meth:`LQGController.report`) and more tolerance of frequency drift.
@@ -229,7 +230,7 @@ class LQGDesign:
     q_state: float = 0.0
     process_noise: ArrayLike = 1.0
     measurement_noise: ArrayLike = 1.0
-    input_noise: ArrayLike = 0.0
+    input_noise: ArrayLike = 100.0
     disturbance_damping: float = 0.0
     washout_per_rev: float = 0.3
     harmonic: int | None = None
@@ -318,7 +319,7 @@ class LQGController:
         q_state: float = 0.0,
         process_noise: ArrayLike = 1.0,
         measurement_noise: ArrayLike = 1.0,
-        input_noise: ArrayLike = 0.0,
+        input_noise: ArrayLike = 100.0,
         disturbance_damping: float = 0.0,
         washout_per_rev: float = 0.3,
         harmonic: int | None = None,

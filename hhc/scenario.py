@@ -80,8 +80,9 @@ sections are rejected, naming the key, the section and the file.
         ``process_noise``, ``measurement_noise`` (> 0), ``input_noise`` (>= 0), each a scalar or
         a list per channel; ``q_state`` (>= 0), ``disturbance_damping`` ([0, 0.1]),
         ``harmonic`` (>= 1), ``on_unstable = "raise"`` | ``"event"``.  Absent keys take the
-        controller's defaults (q_vib 1, r_u 0.01, noises 1, 1, 0, q_state 0, damping 0,
-        harmonic N).  Needs at least as many inputs as outputs (3): any ``use``.
+        controller's defaults (q_vib 1, r_u 0.01, noises 1, 1, 100 (process, measurement,
+        input), q_state 0, damping 0, washout_per_rev 0.3, harmonic N).  Needs at least as
+        many inputs as outputs (3): any ``use``.
 ``[simulation]`` (*required* section)
     ``revolutions`` (*required*, >= 1), ``steps_per_rev = 64`` (> 2 (N + 1)), ``seed = 0``
     (>= 0; seeds the noise unless ``[noise] seed`` is given and the probing signal).

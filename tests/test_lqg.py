@@ -281,10 +281,12 @@ def test_washout_leaves_trim_untouched(setup):
 
 
 def test_input_noise_activates_plant_state_correction(servoflap_plant, servoflap_ctrl):
-    base = servoflap_ctrl
     n = servoflap_plant.n_states
-    # documented: without input noise the plant-state gain vanishes (open-loop model copy)
-    assert np.max(np.abs(base.L[:n])) < 1e-10 * np.max(np.abs(base.L))
+    # documented: without input noise the plant-state gain vanishes (open-loop model copy);
+    # the default (100 deg^2 rad) makes the estimator correct the plant states
+    bare = LQGController(servoflap_plant, input_noise=0.0)
+    assert np.max(np.abs(bare.L[:n])) < 1e-10 * np.max(np.abs(bare.L))
+    assert np.max(np.abs(servoflap_ctrl.L[:n])) > 1e-6 * np.max(np.abs(servoflap_ctrl.L))
     ltr = LQGController(servoflap_plant, input_noise=1e4)
     assert np.max(np.abs(ltr.L[:n])) > 0.0
     assert ltr.closed_loop_poles.real.max() < 0
