@@ -54,6 +54,7 @@ Everything here returns data; :mod:`hhc.compare_plots` draws it.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -514,6 +515,15 @@ def _authority_g(scale: float, disturbance: HubDisturbance) -> float:
     return scale * (ct if ct > 0 else float(np.linalg.norm(disturbance.amplitude)))
 
 
+PROBE_DEG = 0.02  # probing amplitude of the identified HHC ('hhc-rls')
+
+
+def _probe_margin(P, indices) -> float:
+    """Worst-case steady blade deflection [deg] of the +-PROBE_DEG probing input."""
+    gain = 1.0 if P is None else float(np.linalg.norm(np.asarray(P)[np.ix_(indices, indices)], 2))
+    return 3.0 * math.sqrt(2.0) * PROBE_DEG * gain
+
+
 def _build_controller(name, dp, T, P, weights, alpha, lqg_options):
     from hhc.controllers.hhc import TMatrixHHC
 
@@ -525,6 +535,14 @@ def _build_controller(name, dp, T, P, weights, alpha, lqg_options):
             raise CompareError(f"controller 'lqg' needs hhc.controllers.lqg: {exc}") from exc
         return LQGController(pl, **dict(lqg_options or {})), None
     groups = actuator_groups(pl)
+    if name == "hhc-rls":
+        # the probing input rides on top of the clipped command: reserve its worst-case blade
+        # deflection, |x_0| + |x_c| + |x_s| <= 3 sqrt(2) a (each harmonic pair of amplitude
+        # <= sqrt(2) a) times the largest gain of the actuator at N/rev
+        groups = [
+            dataclasses.replace(g, limit_deg=g.limit_deg - _probe_margin(P, g.indices))
+            for g in groups
+        ]
     if name in ("hhc", "hhc-rls"):
         limiter = ClippedHHCAllocator(P, groups, weights, pl.n_blades, pl.harmonic)
     else:
@@ -544,7 +562,7 @@ def _build_controller(name, dp, T, P, weights, alpha, lqg_options):
             alpha=alpha,
             allocator=limiter,
             identifier=ident,
-            probing=0.02,
+            probing=PROBE_DEG,
             settle_revs=1,
         )
         return ctl, limiter
