@@ -9,25 +9,15 @@ from __future__ import annotations
 
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
+from _timing import best_and_median
 
 ROTOR = "ch47-model"
 MUS = (0.0, 0.2, 0.4)
 SPANS = ((0.4, 0.6), (0.6, 0.8), (0.8, 1.0))
 N_POINTS = 1000
-
-
-def _times(fn, repeat: int) -> tuple[float, float]:
-    fn()  # warm-up (imports, caches)
-    ts = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t)
-    return min(ts), float(np.median(ts))
 
 
 def _entry(best, median, target, *, unit="s", note="", lower_is_better=True) -> dict:
@@ -62,16 +52,16 @@ def run() -> dict:
         st = rotor_structure(ROTOR, n_modes=9, n_elements=40)
         return build_model(st, FlightCondition(0.2))
 
-    best, med = _times(build, 30)
+    best, med = best_and_median(build, 30)
     out["build_from_scratch"] = _entry(best, med, 10e-3, note="rotor_structure + build_model")
     st = rotor_structure(ROTOR)
-    best, med = _times(lambda: rotor_structure(ROTOR), 30)
+    best, med = best_and_median(lambda: rotor_structure(ROTOR), 30)
     out["rotor_structure"] = _entry(best, med, np.inf, note="modes + integrals (once per rotor)")
-    best, med = _times(lambda: build_model(st, FlightCondition(0.2)), 100)
+    best, med = best_and_median(lambda: build_model(st, FlightCondition(0.2)), 100)
     out["build_model"] = _entry(best, med, np.inf, note="per flight condition / flap set")
 
     # 2. the 9-case authority sweep (structure computed once inside)
-    best, med = _times(lambda: authority_sweep(ROTOR, MUS, SPANS), 20)
+    best, med = best_and_median(lambda: authority_sweep(ROTOR, MUS, SPANS), 20)
     out["authority_sweep_9"] = _entry(best, med, 0.1, note="3 mu x 3 flap spans, from scratch")
 
     # 3. 1000-point frequency response of all channels vs control.frequency_response on the
@@ -93,8 +83,8 @@ def run() -> dict:
         def theirs(sys_=sys_):
             return control.frequency_response(sys_, w)
 
-        ours_t = _times(ours, 20)
-        ctl_t = _times(theirs, 5)
+        ours_t = best_and_median(ours, 20)
+        ctl_t = best_and_median(theirs, 5)
         G_ctl = np.moveaxis(np.asarray(theirs().frdata), -1, 0)
         err = float(np.max(np.abs(ours() - G_ctl)) / np.max(np.abs(G_ctl)))
         n = sys_.nstates
@@ -114,7 +104,7 @@ def run() -> dict:
     def cli_help():
         subprocess.run(cmd, check=True, capture_output=True)
 
-    best, med = _times(cli_help, 7)
+    best, med = best_and_median(cli_help, 7)
     out["hhc_help_wall"] = _entry(best, med, 0.5, note=" ".join(Path(c).name for c in cmd))
     return out
 

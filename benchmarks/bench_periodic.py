@@ -8,22 +8,10 @@ pitch and servoflap collective, worst over input phase).
 
 from __future__ import annotations
 
-import time
-
-import numpy as np
+from _timing import best_and_median
 
 ROTORS = ("ch47-model", "h34")
 MUS = (0.0, 0.1, 0.2, 0.3, 0.4)
-
-
-def _times(fn, repeat: int) -> tuple[float, float]:
-    fn()
-    ts = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t)
-    return min(ts), float(np.median(ts))
 
 
 def run() -> dict:
@@ -34,10 +22,10 @@ def run() -> dict:
     for name in ROTORS:
         st = rotor_structure(name)
         fl = FlightCondition(0.3)
-        best, med = _times(lambda st=st, fl=fl: periodic_rotor(st, fl), 5)
+        best, med = best_and_median(lambda st=st, fl=fl: periodic_rotor(st, fl), 5)
         out["timing"][f"{name} assemble"] = {"best": best, "median": med}
         system = periodic_rotor(st, fl)
-        best, med = _times(lambda s=system: periodic_tmatrix(s), 5)
+        best, med = best_and_median(lambda s=system: periodic_tmatrix(s), 5)
         out["timing"][f"{name} periodic_tmatrix (auto K)"] = {"best": best, "median": med}
         out["lti_error"][name] = lti_error(st, MUS)
     return out

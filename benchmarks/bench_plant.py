@@ -3,18 +3,8 @@ and the T-matrix.  Run by `make bench`; timings are machine-dependent, not asser
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
-
-
-def _best(fn, repeat=5):
-    ts = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t)
-    return min(ts), float(np.median(ts))
+from _timing import best_and_median
 
 
 def run() -> dict:
@@ -50,11 +40,11 @@ def run() -> dict:
     def forced():
         control.forced_response(sysd, T=t, U=U)
 
-    sim_best, sim_med = _best(closed_loop, 5)
-    hist_best, _ = _best(closed_loop_with_histories, 5)
-    fr_best, fr_med = _best(forced, 3)
-    tm_best, tm_med = _best(lambda: plant.tmatrix(), 50)
-    disc_best, _ = _best(lambda: discretize(plant, 64), 5)
+    sim_best, sim_med = best_and_median(closed_loop, 5)
+    hist_best, _ = best_and_median(closed_loop_with_histories, 5)
+    fr_best, fr_med = best_and_median(forced, 3)
+    tm_best, tm_med = best_and_median(lambda: plant.tmatrix(), 50)
+    disc_best, _ = best_and_median(lambda: discretize(plant, 64), 5)
     return {
         "closed_loop_500rev_s": sim_best,
         "closed_loop_500rev_with_histories_s": hist_best,

@@ -14,6 +14,7 @@ import traceback
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))  # the bench modules share benchmarks/_timing.py
 
 
 def _load(path: Path):
