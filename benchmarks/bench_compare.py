@@ -1,4 +1,4 @@
-"""Timing of :func:`hhc.comparison.compare` on its defaults (target: <= 15 s wall time).
+"""Timing of :func:`hhc.studies.comparison.compare` on its defaults (target: <= 15 s wall time).
 
 The defaults are the toolbox's main job (``hhc demo``): model CH-47, mu = 0.2, the default
 3/rev hub disturbance, 3 actuator sets x 3 controllers, 60 revolutions x 64 steps, plus one
@@ -23,7 +23,7 @@ TARGET_S = 15.0
 def run() -> dict:
     """Wall time of ``compare()`` on defaults: first call (with imports) and a repeat."""
     t0 = time.perf_counter()
-    from hhc.comparison import compare
+    from hhc.studies.comparison import compare
 
     first = compare()
     t_first = time.perf_counter() - t0

@@ -42,7 +42,7 @@ def _cli_command() -> list[str]:
 def run() -> dict:
     import control
 
-    from hhc.authority import authority_sweep
+    from hhc.analysis.thrust import thrust_authority_sweep as authority_sweep
     from hhc.models import FlightCondition, build_model, rotor_structure
 
     out: dict = {}
@@ -69,7 +69,7 @@ def run() -> dict:
     #    (a) the thesis-form model (63 states, 4 outputs x 6 inputs: root-pitch acceleration and
     #        servoflap), ours through the angle form (no defective double integrator);
     #    (b) the plant with both actuators (69 states, 3 x 6, actuator dynamics included).
-    from hhc.plant import make_plant
+    from hhc.core.plant import make_plant
 
     model = build_model(st, FlightCondition(0.2))
     plant = make_plant(model, actuators="both")

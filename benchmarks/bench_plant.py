@@ -11,10 +11,11 @@ def run() -> dict:
     import control
 
     from hhc.controllers.hhc import HHCWeights, TMatrixHHC
-    from hhc.disturbance import HubDisturbance
+    from hhc.core.discrete import discretize
+    from hhc.core.disturbance import HubDisturbance
+    from hhc.core.plant import make_plant
+    from hhc.core.simulation import simulate
     from hhc.models import FlightCondition
-    from hhc.plant import make_plant
-    from hhc.simulation import discretize, simulate
 
     plant = make_plant("ch47-model", FlightCondition(0.2), actuators="both")
     dp = discretize(plant, 64)

@@ -9,7 +9,7 @@ subject to, for every actuator group g, every blade and every azimuth,
     |delta_g(psi)| <= limit_g,     delta_g = H(psi) (u + du)_g + trim_g(psi)        (position)
     |H(psi) du_g|  <= rate_g                                                    (optional rate)
 
-with ``H = hhc.harmonics.blade_deflection_matrix`` (conventions in ``docs/conventions.md``:
+with ``H = hhc.core.bladeframe.blade_deflection_matrix`` (conventions in ``docs/conventions.md``:
 ``(u)_g = [x0_Nc, x0_Ns, xc_Nc, xc_Ns, xs_Nc, xs_Ns]`` for the group's actuator).
 
 Two convex forms of the semi-infinite constraint are provided:
@@ -34,7 +34,7 @@ Two convex forms of the semi-infinite constraint are provided:
     where each amplitude is the 2-norm of a 2x6 linear map of ``(u + du)_g`` (second-order cones;
     ``max|trim| = |trim_0| + hypot(trim_c, trim_s)``).  It is exact only when the three blade
     harmonics peak at the same azimuth and never violates the limit.  The maps are the rows of
-    ``hhc.harmonics.rotating_frame_matrix`` (amplitudes are the same for every blade).  It is
+    ``hhc.core.bladeframe.rotating_frame_matrix`` (amplitudes are the same for every blade).  It is
     4-5x faster than 'sampled' (3 small cones instead of 2 n_azimuth rows per group) but
     costs much more authority (8-40 % below the exact constraint on random T).
 
@@ -90,13 +90,17 @@ import cvxpy as cp
 import numpy as np
 import scipy.sparse as sp
 
-from hhc.harmonics import (
+from hhc._validation import check_weight
+from hhc.core.bladeframe import (
     blade_deflection_matrix,
     blade_trim_deflection,
     peak_blade_deflection,
     rotating_frame_matrix,
-    sampling_error_factor,
 )
+from hhc.core.harmonics import sampling_error_factor
+from hhc.errors import InputError, RunError
+
+from .base import Allocator
 
 __all__ = [
     "ActuatorGroup",
@@ -130,9 +134,9 @@ def _finite_positive(value, what: str) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{what} must be a real number, got {value!r}") from exc
+        raise InputError(f"{what} must be a real number, got {value!r}") from exc
     if not (math.isfinite(v) and v > 0.0):
-        raise ValueError(f"{what} must be finite and > 0, got {value!r}")
+        raise InputError(f"{what} must be finite and > 0, got {value!r}")
     return v
 
 
@@ -165,11 +169,11 @@ class ActuatorGroup:
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:
-            raise ValueError(f"ActuatorGroup name must be a non-empty str, got {self.name!r}")
+            raise InputError(f"ActuatorGroup name must be a non-empty str, got {self.name!r}")
         idx = self.indices
         if isinstance(idx, slice):
             if idx.stop is None or (idx.start is not None and idx.start < 0) or idx.stop < 0:
-                raise ValueError(
+                raise InputError(
                     f"ActuatorGroup {self.name!r}: slice indices need explicit, non-negative "
                     f"bounds, got {idx!r}"
                 )
@@ -178,20 +182,20 @@ class ActuatorGroup:
             try:
                 arr = np.asarray(idx)
             except Exception as exc:  # pragma: no cover - defensive
-                raise ValueError(f"ActuatorGroup {self.name!r}: bad indices {idx!r}") from exc
+                raise InputError(f"ActuatorGroup {self.name!r}: bad indices {idx!r}") from exc
             if arr.ndim != 1 or not (np.issubdtype(arr.dtype, np.integer) or arr.size == 0):
-                raise ValueError(
+                raise InputError(
                     f"ActuatorGroup {self.name!r}: indices must be a 1-D sequence of ints, "
                     f"got {self.indices!r}"
                 )
             idx = tuple(int(i) for i in arr)
         if len(idx) != _N_GROUP_INPUTS:
-            raise ValueError(
+            raise InputError(
                 f"ActuatorGroup {self.name!r}: needs exactly 6 indices "
                 f"(x0_Nc, x0_Ns, xc_Nc, xc_Ns, xs_Nc, xs_Ns), got {len(idx)}"
             )
         if min(idx) < 0 or len(set(idx)) != len(idx):
-            raise ValueError(
+            raise InputError(
                 f"ActuatorGroup {self.name!r}: indices must be distinct and >= 0, got {idx}"
             )
         object.__setattr__(self, "indices", idx)
@@ -206,7 +210,7 @@ class ActuatorGroup:
             )
         trim = np.asarray(self.trim_deg, dtype=float)
         if trim.shape != (3,) or not np.all(np.isfinite(trim)):
-            raise ValueError(
+            raise InputError(
                 f"ActuatorGroup {self.name!r}: trim_deg must be 3 finite numbers "
                 f"(trim_0, trim_c, trim_s), got {self.trim_deg!r}"
             )
@@ -216,7 +220,7 @@ class ActuatorGroup:
     def for_actuator(cls, name: str, position: int, limit_deg: float, **kwargs) -> ActuatorGroup:
         """Group for the ``position``-th actuator (0-based) in ``u``: ``slice(6p, 6p + 6)``."""
         if not isinstance(position, int | np.integer) or position < 0:
-            raise ValueError(f"position must be an int >= 0, got {position!r}")
+            raise InputError(f"position must be an int >= 0, got {position!r}")
         return cls(name, slice(6 * position, 6 * position + 6), limit_deg, **kwargs)
 
     @property
@@ -228,25 +232,10 @@ class ActuatorGroup:
 
 def _weight_factor(w, n: int, what: str) -> np.ndarray | None:
     """Return R with R'R = W (W scalar, diagonal vector or symmetric PSD matrix); None if W = 0."""
-    arr = np.asarray(w, dtype=float)
-    if arr.ndim == 0:
-        arr = float(arr) * np.eye(n)
-    elif arr.ndim == 1:
-        if arr.shape != (n,):
-            raise ValueError(f"{what}: diagonal weight must have length {n}, got {arr.shape}")
-        arr = np.diag(arr)
-    if arr.shape != (n, n):
-        raise ValueError(f"{what}: weight matrix must be {n}x{n}, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{what}: weight must be finite")
-    scale = max(float(np.max(np.abs(arr))), 1e-300)
-    if not np.allclose(arr, arr.T, rtol=0.0, atol=1e-10 * scale):
-        raise ValueError(f"{what}: weight matrix must be symmetric")
-    lam, vec = np.linalg.eigh(0.5 * (arr + arr.T))
-    if lam.min() < -1e-10 * scale:
-        raise ValueError(f"{what}: weight matrix must be positive semidefinite")
+    arr = np.array(check_weight(what, w, n, definite=False))
     if np.max(np.abs(arr)) == 0.0:
         return None
+    lam, vec = np.linalg.eigh(arr)
     lam = np.clip(lam, 0.0, None)
     keep = lam > 1e-14 * lam.max()
     return np.sqrt(lam[keep])[:, None] * vec[:, keep].T
@@ -256,7 +245,7 @@ def _azimuths(n: int) -> np.ndarray:
     return 2.0 * np.pi * np.arange(n) / n
 
 
-class FlapLimitedAllocator:
+class FlapLimitedAllocator(Allocator):
     """Blade-deflection-limited HHC allocation (see module docstring).
 
     Parameters
@@ -301,16 +290,16 @@ class FlapLimitedAllocator:
             ny, nu = (int(v) for v in shape)
             ok = all(float(a) == int(a) for a in shape)
         except (TypeError, ValueError) as exc:
-            raise ValueError(f"shape must be (n_outputs, n_inputs), got {shape!r}") from exc
+            raise InputError(f"shape must be (n_outputs, n_inputs), got {shape!r}") from exc
         if not ok or ny <= 0 or nu <= 0:
-            raise ValueError(f"shape must be two positive ints, got {shape!r}")
+            raise InputError(f"shape must be two positive ints, got {shape!r}")
         self.n_outputs, self.n_inputs = ny, nu
         for v, what, lo in ((n_blades, "n_blades", 3), (n_harmonic, "n_harmonic", 1)):
             if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < lo:
-                raise ValueError(f"{what} must be an int >= {lo}, got {v!r}")
+                raise InputError(f"{what} must be an int >= {lo}, got {v!r}")
         self.n_blades, self.n_harmonic = int(n_blades), int(n_harmonic)
         if constraint not in CONSTRAINT_KINDS:
-            raise ValueError(
+            raise InputError(
                 f"unknown constraint kind {constraint!r}; expected one of {CONSTRAINT_KINDS}"
             )
         self.constraint = constraint
@@ -322,31 +311,31 @@ class FlapLimitedAllocator:
             or not isinstance(n_azimuth, int | np.integer)
             or n_azimuth <= 2 * self.degree
         ):
-            raise ValueError(
+            raise InputError(
                 f"n_azimuth must be an int > 2 (N + 1) = {2 * self.degree}, got {n_azimuth!r}"
             )
         self.n_azimuth = int(n_azimuth)
         groups = tuple(groups)
         if not groups:
-            raise ValueError("at least one ActuatorGroup is required")
+            raise InputError("at least one ActuatorGroup is required")
         used: set[int] = set()
         for g in groups:
             if not isinstance(g, ActuatorGroup):
-                raise ValueError(f"groups must be ActuatorGroup instances, got {type(g).__name__}")
+                raise InputError(f"groups must be ActuatorGroup instances, got {type(g).__name__}")
             if max(g.indices) >= nu:
-                raise ValueError(
+                raise InputError(
                     f"group {g.name!r}: indices {g.indices} out of range for n_inputs = {nu}"
                 )
             if used.intersection(g.indices):
-                raise ValueError(f"group {g.name!r} overlaps another group")
+                raise InputError(f"group {g.name!r} overlaps another group")
             used.update(g.indices)
         if len({g.name for g in groups}) != len(groups):
-            raise ValueError("group names must be unique")
+            raise InputError("group names must be unique")
         self.groups = groups
         if isinstance(weights, Mapping):
             missing = {"Wz", "Wu", "Wdu"} - set(weights)
             if missing:
-                raise ValueError(f"weights mapping lacks {sorted(missing)}")
+                raise InputError(f"weights mapping lacks {sorted(missing)}")
             wz, wu, wdu = weights["Wz"], weights["Wu"], weights["Wdu"]
         elif all(hasattr(weights, k) for k in ("Wz", "Wu", "Wdu")):  # e.g. hhc's HHCWeights
             wz, wu, wdu = weights.Wz, weights.Wu, weights.Wdu
@@ -354,7 +343,7 @@ class FlapLimitedAllocator:
             try:
                 wz, wu, wdu = weights
             except (TypeError, ValueError) as exc:
-                raise ValueError("weights must be (Wz, Wu, Wdu) or a mapping") from exc
+                raise InputError("weights must be (Wz, Wu, Wdu) or a mapping") from exc
         self._Rz = _weight_factor(wz, ny, "Wz")
         self._Ru = _weight_factor(wu, nu, "Wu")
         self._Rdu = _weight_factor(wdu, nu, "Wdu")
@@ -387,7 +376,7 @@ class FlapLimitedAllocator:
         self._du = cp.Variable(nu, name="du")
         self.problem = self._build_problem()
         if not self.problem.is_dpp():  # pragma: no cover - construction guarantees DPP
-            raise RuntimeError("allocation problem is not DPP")
+            raise RunError("allocation problem is not DPP")
         self.last_status: str | None = None
         self._last: tuple | None = None  # (du, z, u, T) of the last accepted solution
 
@@ -583,7 +572,7 @@ class FlapLimitedAllocator:
         st.verbose = False
         for k, v in self.solver_options.items():
             if not hasattr(st, k):
-                raise ValueError(f"unknown Clarabel setting {k!r}")
+                raise InputError(f"unknown Clarabel setting {k!r}")
             setattr(st, k, v)
         return st
 
@@ -604,11 +593,11 @@ class FlapLimitedAllocator:
         u = np.asarray(u_curr, dtype=float)
         t = np.asarray(T, dtype=float)
         if z.shape != (self.n_outputs,):
-            raise ValueError(f"z_meas must have shape ({self.n_outputs},), got {z.shape}")
+            raise InputError(f"z_meas must have shape ({self.n_outputs},), got {z.shape}")
         if u.shape != (self.n_inputs,):
-            raise ValueError(f"u_curr must have shape ({self.n_inputs},), got {u.shape}")
+            raise InputError(f"u_curr must have shape ({self.n_inputs},), got {u.shape}")
         if t.shape != (self.n_outputs, self.n_inputs):
-            raise ValueError(
+            raise InputError(
                 f"T must have shape ({self.n_outputs}, {self.n_inputs}), got {t.shape}"
             )
         finite = bool(np.all(np.isfinite(z)) and np.all(np.isfinite(u)) and np.all(np.isfinite(t)))
@@ -657,7 +646,7 @@ class FlapLimitedAllocator:
         if not self._compiled_ready:
             self._compile()
             if not self._compiled_ready:  # pragma: no cover
-                raise RuntimeError("compiled path unavailable; use solve_parametric")
+                raise RunError("compiled path unavailable; use solve_parametric")
         z, u, t, finite = self._check_args(z_meas, u_curr, T)
         if not finite:
             return self._finish(None, "nonfinite_input", None)
@@ -704,11 +693,12 @@ class FlapLimitedAllocator:
     def blade_peaks(self, u) -> dict[str, float]:
         """Continuous-azimuth peak ``max_{q, psi} |delta_q(psi)|`` of each group for command ``u``.
 
-        Uses ``hhc.harmonics.peak_blade_deflection`` (trim included); compare with ``limit_deg``.
+        Uses :func:`hhc.core.bladeframe.peak_blade_deflection` (trim included); compare with
+        ``limit_deg``.
         """
         u = np.asarray(u, dtype=float)
         if u.shape != (self.n_inputs,):
-            raise ValueError(f"u must have shape ({self.n_inputs},), got {u.shape}")
+            raise InputError(f"u must have shape ({self.n_inputs},), got {u.shape}")
         return {
             g.name: float(
                 peak_blade_deflection(
@@ -737,20 +727,20 @@ class FlapLimitedAllocator:
         z = np.asarray(z_dist, dtype=float)
         t = np.asarray(T, dtype=float)
         if z.shape != (self.n_outputs,) or t.shape != (self.n_outputs, self.n_inputs):
-            raise ValueError(
+            raise InputError(
                 f"z_dist must have shape ({self.n_outputs},) and T "
                 f"({self.n_outputs}, {self.n_inputs}); got {z.shape}, {t.shape}"
             )
         if not (np.all(np.isfinite(z)) and np.all(np.isfinite(t))):
-            raise ValueError("z_dist and T must be finite")
+            raise InputError("z_dist and T must be finite")
         r = float(target_reduction)
         if not (0.0 < r <= 1.0):
-            raise ValueError(f"target_reduction must be in (0, 1], got {target_reduction!r}")
+            raise InputError(f"target_reduction must be in (0, 1], got {target_reduction!r}")
         if self._Rz is None:
-            raise ValueError("max_feasible_scale needs a nonzero Wz")
+            raise InputError("max_feasible_scale needs a nonzero Wz")
         base = float(np.linalg.norm(self._Rz @ z))
         if base == 0.0:
-            raise ValueError("z_dist has zero weighted norm ||Wz^{1/2} z_dist||")
+            raise InputError("z_dist has zero weighted norm ||Wz^{1/2} z_dist||")
         u = cp.Variable(self.n_inputs)
         s = cp.Variable(nonneg=True)
         # both sides divided by ``base``: O(1) data whatever the units of z
@@ -762,7 +752,7 @@ class FlapLimitedAllocator:
         try:
             prob.solve(solver=cp.CLARABEL, **self.solver_options)
         except cp.error.SolverError as exc:
-            raise RuntimeError("max_feasible_scale: solver failed") from exc
+            raise RunError("max_feasible_scale: solver failed") from exc
         status = str(prob.status)
         if status in ("unbounded", "unbounded_inaccurate"):
             val, cmd = math.inf, None
@@ -771,5 +761,5 @@ class FlapLimitedAllocator:
         elif status in ("optimal", "optimal_inaccurate"):
             val, cmd = max(float(s.value), 0.0), np.asarray(u.value, dtype=float)
         else:
-            raise RuntimeError(f"max_feasible_scale: solver status {status!r}")
+            raise RunError(f"max_feasible_scale: solver status {status!r}")
         return (val, cmd) if return_command else val

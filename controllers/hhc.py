@@ -40,21 +40,22 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 import scipy.linalg as sla
 from numpy.typing import ArrayLike, NDArray
 
+from hhc._validation import check_int, check_weight
+from hhc.errors import InputError
+
+from .base import Allocator, HarmonicController, Identifier
 from .identification import ProbingSignal
 
 FloatArray = NDArray[np.float64]
 
 __all__ = [
-    "Allocator",
-    "HHCParameterError",
     "HHCWeights",
-    "Identifier",
     "TMatrixHHC",
     "fixed_point",
     "hessian",
@@ -65,136 +66,71 @@ __all__ = [
     "phase_margins_deg",
     "rotate_phase",
     "spectral_radius_vs_phase",
-    "t_matrix_from_complex",
     "update_map",
 ]
 
-_SYM_RTOL = 1e-10
+#: relative tolerance of the Hessian's positive-definiteness test
 _EIG_RTOL = 1e-12
-
-
-class HHCParameterError(ValueError):
-    """Invalid HHC parameter; the message names the parameter and its allowed range."""
 
 
 # ----------------------------------------------------------------------------------------------
 # validation helpers
 # ----------------------------------------------------------------------------------------------
-def _eig_ok(eig: FloatArray, definite: bool) -> bool:
-    lam_min = float(eig[0])
-    tol = _EIG_RTOL * float(np.max(np.abs(eig)))
-    if definite:
-        return lam_min > tol and lam_min > 0.0
-    return lam_min >= -tol
-
-
 def _as_weight(name: str, value: ArrayLike, *, definite: bool) -> FloatArray:
-    """Validate a weight given as scalar, 1-D diagonal or symmetric matrix (returned read-only)."""
-    kind = "positive definite" if definite else "positive semidefinite"
-    if np.iscomplexobj(value):
-        raise HHCParameterError(f"{name} must be real symmetric {kind}; got a complex value")
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise HHCParameterError(
-            f"{name} must be a real scalar, 1-D diagonal or square symmetric {kind} matrix; "
-            f"got {value!r}"
-        ) from exc
-    if arr.ndim > 2:
-        raise HHCParameterError(
-            f"{name} must be a scalar, 1-D diagonal or 2-D matrix; got ndim {arr.ndim}"
-        )
-    if arr.size == 0:
-        raise HHCParameterError(f"{name} must not be empty")
-    if not np.all(np.isfinite(arr)):
-        raise HHCParameterError(f"{name} must be finite symmetric {kind}; got NaN or inf")
-    if arr.ndim == 0:
-        v = float(arr)
-        if (definite and v <= 0.0) or (not definite and v < 0.0):
-            raise HHCParameterError(f"{name} must be symmetric {kind}; smallest eigenvalue {v:.6g}")
-        arr.setflags(write=False)
-        return arr
-    if arr.ndim == 1:
-        mat = np.diag(arr)
-    else:
-        if arr.shape[0] != arr.shape[1]:
-            raise HHCParameterError(f"{name} must be a square matrix; got shape {arr.shape}")
-        scale = max(float(np.max(np.abs(arr))), np.finfo(float).tiny)
-        asym = float(np.max(np.abs(arr - arr.T)))
-        if asym > _SYM_RTOL * scale:
-            raise HHCParameterError(
-                f"{name} must be symmetric {kind}; max |{name} - {name}'| = {asym:.3g}"
-            )
-        mat = 0.5 * (arr + arr.T)
-    eig = np.linalg.eigvalsh(mat)
-    if not _eig_ok(eig, definite):
-        raise HHCParameterError(
-            f"{name} must be symmetric {kind}; smallest eigenvalue {float(eig[0]):.6g}"
-        )
-    mat.setflags(write=False)
-    return mat
+    """A weight as a read-only 0-d array (scalar) or symmetric matrix (see check_weight)."""
+    return check_weight(name, value, definite=definite)
 
 
 def _as_T(T: ArrayLike, name: str = "T") -> FloatArray:
     """Validate a real (2p, 2m) T-matrix with even, non-zero dimensions and finite entries."""
     if np.iscomplexobj(T):
-        raise HHCParameterError(
+        raise InputError(
             f"{name} must be real (2p, 2m); got a complex array (use t_matrix_from_complex)"
         )
     try:
         arr = np.array(T, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise HHCParameterError(f"{name} must be a real 2-D array of shape (2p, 2m)") from exc
+        raise InputError(f"{name} must be a real 2-D array of shape (2p, 2m)") from exc
     if arr.ndim != 2 or arr.shape[0] == 0 or arr.shape[1] == 0:
-        raise HHCParameterError(
-            f"{name} must be a 2-D array of shape (2p, 2m); got shape {arr.shape}"
-        )
+        raise InputError(f"{name} must be a 2-D array of shape (2p, 2m); got shape {arr.shape}")
     if arr.shape[0] % 2 or arr.shape[1] % 2:
-        raise HHCParameterError(
+        raise InputError(
             f"{name} must have even dimensions (2p, 2m) (cos/sin pairs); got shape {arr.shape}"
         )
     if not np.all(np.isfinite(arr)):
         bad = [tuple(int(i) for i in ij) for ij in np.argwhere(~np.isfinite(arr))[:3]]
-        raise HHCParameterError(f"{name} must be finite; got NaN or inf at entries {bad}")
+        raise InputError(f"{name} must be finite; got NaN or inf at entries {bad}")
     return arr
 
 
 def _as_vector(name: str, value: ArrayLike, n: int) -> FloatArray:
     if np.iscomplexobj(value):
-        raise HHCParameterError(f"{name} must be a real vector of shape ({n},); got complex")
+        raise InputError(f"{name} must be a real vector of shape ({n},); got complex")
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise HHCParameterError(f"{name} must be a real vector of shape ({n},)") from exc
+        raise InputError(f"{name} must be a real vector of shape ({n},)") from exc
     if arr.shape != (n,):
-        raise HHCParameterError(f"{name} must have shape ({n},); got shape {arr.shape}")
+        raise InputError(f"{name} must have shape ({n},); got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise HHCParameterError(f"{name} must be finite; got NaN or inf")
+        raise InputError(f"{name} must be finite; got NaN or inf")
     return arr
 
 
 def _check_alpha(alpha: object) -> float:
     if isinstance(alpha, bool) or not isinstance(alpha, numbers.Real):
-        raise HHCParameterError(f"alpha must be a real number in (0, 1]; got {alpha!r}")
+        raise InputError(f"alpha must be a real number in (0, 1]; got {alpha!r}")
     a = float(alpha)
     if not (0.0 < a <= 1.0):  # also rejects NaN
-        raise HHCParameterError(f"alpha must be in (0, 1]; got {alpha!r}")
+        raise InputError(f"alpha must be in (0, 1]; got {alpha!r}")
     return a
-
-
-def _check_int(name: str, value: object, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise HHCParameterError(f"{name} must be an integer >= {minimum}; got {value!r}")
-    if int(value) < minimum:
-        raise HHCParameterError(f"{name} must be an integer >= {minimum}; got {value}")
-    return int(value)
 
 
 def _check_weights(weights: object) -> HHCWeights:
     if weights is None:
         return HHCWeights()
     if not isinstance(weights, HHCWeights):
-        raise HHCParameterError(f"weights must be an HHCWeights instance; got {type(weights)!r}")
+        raise InputError(f"weights must be an HHCWeights instance; got {type(weights)!r}")
     return weights
 
 
@@ -224,7 +160,7 @@ class HHCWeights:
 
     Raises
     ------
-    HHCParameterError
+    InputError
         If a weight is not symmetric, not (semi)definite, non-finite or badly shaped.
 
     Notes
@@ -247,7 +183,7 @@ class HHCWeights:
         if W.ndim == 0:
             return float(W) * np.eye(n)
         if W.shape != (n, n):
-            raise HHCParameterError(
+            raise InputError(
                 f"{name} must be ({label} x {label}) = ({n}, {n}) to match T; got shape {W.shape}"
             )
         return np.array(W)
@@ -265,8 +201,8 @@ class HHCWeights:
         tuple of numpy.ndarray
             ``Wz`` (n_outputs, n_outputs), ``Wu`` and ``Wdu`` (n_inputs, n_inputs), writable copies.
         """
-        n_outputs = _check_int("n_outputs", n_outputs, 1)
-        n_inputs = _check_int("n_inputs", n_inputs, 1)
+        n_outputs = check_int("n_outputs", n_outputs, 1)
+        n_inputs = check_int("n_inputs", n_inputs, 1)
         return (
             self._expand("Wz", self.Wz, n_outputs, "2p"),  # type: ignore[arg-type]
             self._expand("Wu", self.Wu, n_inputs, "2m"),  # type: ignore[arg-type]
@@ -288,7 +224,7 @@ class HHCWeights:
 
         Raises
         ------
-        HHCParameterError
+        InputError
             If T is invalid, the weight sizes do not match, or the Hessian is not positive
             definite (T column-rank deficient and ``Wu + Wdu`` singular on its null space).
         """
@@ -297,8 +233,8 @@ class HHCWeights:
         H = T.T @ Wz @ T + Wu + Wdu
         H = 0.5 * (H + H.T)
         eig = np.linalg.eigvalsh(H)
-        if not _eig_ok(eig, definite=True):
-            raise HHCParameterError(
+        if not (eig[0] > _EIG_RTOL * float(np.max(np.abs(eig))) and eig[0] > 0.0):
+            raise InputError(
                 "Hessian T'WzT + Wu + Wdu must be positive definite (T full column rank or "
                 f"Wu + Wdu > 0 on its null space); smallest eigenvalue {float(eig[0]):.6g}"
             )
@@ -313,33 +249,6 @@ def hessian(T: ArrayLike, weights: HHCWeights | None = None) -> FloatArray:
 # ----------------------------------------------------------------------------------------------
 # algebra
 # ----------------------------------------------------------------------------------------------
-def t_matrix_from_complex(G: ArrayLike) -> FloatArray:
-    """Build the real T-matrix from complex N/rev frequency responses.
-
-    Parameters
-    ----------
-    G : array_like, complex, shape (p, m)
-        ``G[i, j] = g_r + j g_i``, response of output i to input j at N/rev.
-
-    Returns
-    -------
-    numpy.ndarray
-        Real (2p, 2m) matrix with 2x2 blocks ``[[g_r, g_i], [-g_i, g_r]]`` (conventions.md).
-    """
-    Gc = np.atleast_2d(np.asarray(G, dtype=complex))
-    if Gc.ndim != 2 or Gc.size == 0:
-        raise HHCParameterError(f"G must be a non-empty complex (p, m) array; got shape {Gc.shape}")
-    if not np.all(np.isfinite(Gc)):
-        raise HHCParameterError("G must be finite; got NaN or inf")
-    p, m = Gc.shape
-    T = np.empty((2 * p, 2 * m))
-    T[0::2, 0::2] = Gc.real
-    T[0::2, 1::2] = Gc.imag
-    T[1::2, 0::2] = -Gc.imag
-    T[1::2, 1::2] = Gc.real
-    return T
-
-
 def rotate_phase(T: ArrayLike, phi_deg: float) -> FloatArray:
     """Rotate every 2x2 harmonic block of T by ``phi_deg`` (complex G times ``exp(j phi)``).
 
@@ -475,9 +384,7 @@ def update_map(
     Tt = _as_T(T_true, "T_true")
     Th = _as_T(T_hat, "T_hat")
     if Tt.shape != Th.shape:
-        raise HHCParameterError(
-            f"T_hat must have the shape of T_true {Tt.shape}; got shape {Th.shape}"
-        )
+        raise InputError(f"T_hat must have the shape of T_true {Tt.shape}; got shape {Th.shape}")
     K, Ku = optimal_gain(Th, weights)
     Phi = np.eye(Tt.shape[1]) - alpha * (K @ Tt + Ku)
     return Phi, _spectral_radius(Phi)
@@ -510,16 +417,14 @@ def fixed_point(
     Tt = _as_T(T_true, "T_true")
     Th = _as_T(T_hat, "T_hat")
     if Tt.shape != Th.shape:
-        raise HHCParameterError(
-            f"T_hat must have the shape of T_true {Tt.shape}; got shape {Th.shape}"
-        )
+        raise InputError(f"T_hat must have the shape of T_true {Tt.shape}; got shape {Th.shape}")
     z = _as_vector("z0", z0, Tt.shape[0])
     K, Ku = optimal_gain(Th, weights)
     A = K @ Tt + Ku
     try:
         return np.linalg.solve(A, -K @ z)
     except np.linalg.LinAlgError as exc:
-        raise HHCParameterError(
+        raise InputError(
             "T_hat/T_true give no unique fixed point: K T_true + Ku is singular"
         ) from exc
 
@@ -602,10 +507,10 @@ def phase_margins_deg(
     Th = Tt if T_hat is None else _as_T(T_hat, "T_hat")
     res = float(resolution_deg)
     if not 0.0 < res <= 180.0:
-        raise HHCParameterError(f"resolution_deg must be in (0, 180]; got {resolution_deg!r}")
+        raise InputError(f"resolution_deg must be in (0, 180]; got {resolution_deg!r}")
     tol = float(tol_deg)
     if not tol > 0.0:
-        raise HHCParameterError(f"tol_deg must be > 0; got {tol_deg!r}")
+        raise InputError(f"tol_deg must be > 0; got {tol_deg!r}")
 
     def rho(phi: float) -> float:
         return update_map(Tt, rotate_phase(Th, phi), weights, alpha)[1]
@@ -669,29 +574,7 @@ def max_phase_error_deg(
 # ----------------------------------------------------------------------------------------------
 # controller
 # ----------------------------------------------------------------------------------------------
-class Identifier(Protocol):
-    """What :class:`TMatrixHHC` needs from an online T identifier."""
-
-    n_outputs: int
-    n_inputs: int
-
-    @property
-    def T(self) -> FloatArray: ...
-
-    def update(self, u: ArrayLike, z: ArrayLike) -> Any: ...
-
-    def reset(self, initial_T: ArrayLike | None = None) -> None: ...
-
-
-class Allocator(Protocol):
-    """What :class:`TMatrixHHC` needs from a (constrained) allocator."""
-
-    def solve(
-        self, z_meas: FloatArray, u_curr: FloatArray, T: FloatArray
-    ) -> tuple[FloatArray, str]: ...
-
-
-class TMatrixHHC:
+class TMatrixHHC(HarmonicController):
     """Discrete T-matrix HHC with optional online identification and external allocation.
 
     Parameters
@@ -764,25 +647,23 @@ class TMatrixHHC:
         average: bool = False,
     ) -> None:
         if T is None and identifier is None:
-            raise HHCParameterError("T or identifier must be given (both None)")
+            raise InputError("T or identifier must be given (both None)")
         self._weights = _check_weights(weights)
         self._alpha = _check_alpha(alpha)
-        self._update_every = _check_int("update_every", update_every, 1)
-        self._settle_revs = _check_int("settle_revs", settle_revs, 0)
+        self._update_every = check_int("update_every", update_every, 1)
+        self._settle_revs = check_int("settle_revs", settle_revs, 0)
         self._average = bool(average)
 
         self._T0: FloatArray | None = None if T is None else _as_T(T)
         if identifier is not None:
             for attr in ("n_outputs", "n_inputs", "T", "update", "reset"):
                 if not hasattr(identifier, attr):
-                    raise HHCParameterError(f"identifier must provide '{attr}'")
+                    raise InputError(f"identifier must provide '{attr}'")
             shape = (int(identifier.n_outputs), int(identifier.n_inputs))
             if self._T0 is not None and self._T0.shape != shape:
-                raise HHCParameterError(
-                    f"identifier shape {shape} must match T shape {self._T0.shape}"
-                )
+                raise InputError(f"identifier shape {shape} must match T shape {self._T0.shape}")
             if shape[0] % 2 or shape[1] % 2:
-                raise HHCParameterError(
+                raise InputError(
                     f"identifier sizes must be even (2p, 2m) (cos/sin pairs); got {shape}"
                 )
         else:
@@ -800,28 +681,24 @@ class TMatrixHHC:
             self._weights.hessian(self._T0)
 
         if allocator is not None and not callable(getattr(allocator, "solve", None)):
-            raise HHCParameterError("allocator must provide solve(z_meas, u_curr, T)")
+            raise InputError("allocator must provide solve(z_meas, u_curr, T)")
         self._allocator = allocator
 
         if probing is not None and identifier is None:
-            raise HHCParameterError(
-                "probing requires identifier= (probing is only used when identifying)"
-            )
+            raise InputError("probing requires identifier= (probing is only used when identifying)")
         if probing is None or isinstance(probing, ProbingSignal):
             self._probe = probing
         else:
             if isinstance(probing, bool) or not isinstance(probing, numbers.Real):
-                raise HHCParameterError(
+                raise InputError(
                     "probing must be an amplitude >= 0 (degrees) or a ProbingSignal; "
                     f"got {probing!r}"
                 )
             if not (float(probing) >= 0.0 and math.isfinite(float(probing))):
-                raise HHCParameterError(
-                    f"probing amplitude must be finite and >= 0; got {probing!r}"
-                )
+                raise InputError(f"probing amplitude must be finite and >= 0; got {probing!r}")
             self._probe = ProbingSignal(self.n_inputs, float(probing), mode="random", seed=0)
         if self._probe is not None and self._probe.n_inputs != self.n_inputs:
-            raise HHCParameterError(
+            raise InputError(
                 f"probing n_inputs must be {self.n_inputs}; got {self._probe.n_inputs}"
             )
 
@@ -855,6 +732,11 @@ class TMatrixHHC:
     def identifier(self) -> Identifier | None:
         """The online identifier (or None)."""
         return self._identifier
+
+    @property
+    def allocator(self) -> Allocator | None:
+        """The allocator that chooses the increment (or None: the fixed-gain law)."""
+        return self._allocator
 
     @property
     def T_hat(self) -> FloatArray:
@@ -925,14 +807,12 @@ class TMatrixHHC:
 
         Raises
         ------
-        HHCParameterError
+        InputError
             If the current model gives a non-positive-definite Hessian or T_true is invalid.
         """
         Tt = self._T_hat if T_true is None else _as_T(T_true, "T_true")
         if Tt.shape != self._T_hat.shape:
-            raise HHCParameterError(
-                f"T_true must have shape {self._T_hat.shape}; got shape {Tt.shape}"
-            )
+            raise InputError(f"T_true must have shape {self._T_hat.shape}; got shape {Tt.shape}")
         K, Ku = self._current_gain()
         return _spectral_radius(np.eye(self.n_inputs) - self._alpha * (K @ Tt + Ku))
 
@@ -956,19 +836,17 @@ class TMatrixHHC:
             to update).
         """
         if type(rev) is not int or rev < 0:  # fast path for the simulator's plain ints
-            rev = _check_int("rev", rev, 0)
+            rev = check_int("rev", rev, 0)
         if self._rev_last_seen is not None and rev <= self._rev_last_seen:
-            raise HHCParameterError(
+            raise InputError(
                 f"rev must increase between calls (> {self._rev_last_seen}); got {rev}"
             )
         self._rev_last_seen = rev
         if np.iscomplexobj(z):
-            raise HHCParameterError(f"z must be a real vector of shape ({self.n_outputs},)")
+            raise InputError(f"z must be a real vector of shape ({self.n_outputs},)")
         z_arr = np.array(z, dtype=float)
         if z_arr.shape != (self.n_outputs,):
-            raise HHCParameterError(
-                f"z must have shape ({self.n_outputs},); got shape {z_arr.shape}"
-            )
+            raise InputError(f"z must have shape ({self.n_outputs},); got shape {z_arr.shape}")
         if not np.isfinite(z_arr).all():
             self._event(rev, "bad_measurement", "non-finite z ignored; command held")
             return self._u_applied.copy()
@@ -990,7 +868,7 @@ class TMatrixHHC:
         if self._rho_gain is not self._gain or self._gain is None:
             try:
                 self._rho_self = self.predicted_spectral_radius()
-            except HHCParameterError:
+            except InputError:
                 self._rho_self = float("nan")
             self._rho_gain = self._gain
         rho = self._rho_self
@@ -1065,7 +943,7 @@ class TMatrixHHC:
         else:
             try:
                 K, Ku = self._current_gain()
-            except HHCParameterError as exc:
+            except InputError as exc:
                 return self._hold(
                     rev, u_prev, z, "gain_unavailable", f"{exc}; command held", "gain_unavailable"
                 )

@@ -21,122 +21,53 @@ NASA TP-1996, 1982.
 
 from __future__ import annotations
 
-import numbers
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from hhc._validation import check_int, check_real, check_weight
+from hhc.errors import InputError
+
+from .base import Identifier
+
 FloatArray = NDArray[np.float64]
 ModelKind = Literal["global", "difference"]
 
 __all__ = [
-    "IdentificationParameterError",
     "KalmanTIdentifier",
     "ProbingSignal",
     "RLSIdentifier",
 ]
 
-_EIG_RTOL = 1e-12
-_SYM_RTOL = 1e-10
-
-
-class IdentificationParameterError(ValueError):
-    """Invalid identifier / probing parameter; the message names it and its allowed range."""
-
 
 # ----------------------------------------------------------------------------------------------
 # validation helpers
 # ----------------------------------------------------------------------------------------------
-def _check_int(name: str, value: object, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise IdentificationParameterError(f"{name} must be an integer >= {minimum}; got {value!r}")
-    if int(value) < minimum:
-        raise IdentificationParameterError(f"{name} must be an integer >= {minimum}; got {value}")
-    return int(value)
-
-
-def _check_real(name: str, value: object) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise IdentificationParameterError(f"{name} must be a finite real number; got {value!r}")
-    out = float(value)
-    if not np.isfinite(out):
-        raise IdentificationParameterError(f"{name} must be a finite real number; got {value!r}")
-    return out
-
-
 def _check_model(model: object) -> ModelKind:
     if model not in ("global", "difference"):
-        raise IdentificationParameterError(
-            f"model must be one of 'global', 'difference'; got {model!r}"
-        )
+        raise InputError(f"model must be one of 'global', 'difference'; got {model!r}")
     return model  # type: ignore[return-value]
 
 
 def _check_array(name: str, value: ArrayLike, shape: tuple[int, ...]) -> FloatArray:
     if np.iscomplexobj(value):
-        raise IdentificationParameterError(f"{name} must be real; got a complex array")
+        raise InputError(f"{name} must be real; got a complex array")
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise IdentificationParameterError(
-            f"{name} must be a real array of shape {shape}; got {value!r}"
-        ) from exc
+        raise InputError(f"{name} must be a real array of shape {shape}; got {value!r}") from exc
     if arr.shape != shape:
-        raise IdentificationParameterError(f"{name} must have shape {shape}; got shape {arr.shape}")
+        raise InputError(f"{name} must have shape {shape}; got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise IdentificationParameterError(f"{name} must be finite; got NaN or inf entries")
+        raise InputError(f"{name} must be finite; got NaN or inf entries")
     return arr
 
 
 def _as_spd(name: str, value: ArrayLike, n: int, *, definite: bool) -> FloatArray:
-    """Expand a scalar / 1-D diagonal / square matrix to a symmetric (semi)definite (n, n)."""
-    kind = "positive definite" if definite else "positive semidefinite"
-    if np.iscomplexobj(value):
-        raise IdentificationParameterError(f"{name} must be real symmetric {kind}; got complex")
-    try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise IdentificationParameterError(
-            f"{name} must be a scalar, 1-D diagonal of length {n} or ({n}, {n}) matrix; "
-            f"got {value!r}"
-        ) from exc
-    if not np.all(np.isfinite(arr)):
-        raise IdentificationParameterError(f"{name} must be finite symmetric {kind}")
-    if arr.ndim == 0:
-        mat = float(arr) * np.eye(n)
-    elif arr.ndim == 1:
-        if arr.shape != (n,):
-            raise IdentificationParameterError(
-                f"{name} as a 1-D diagonal must have length {n}; got length {arr.shape[0]}"
-            )
-        mat = np.diag(arr)
-    elif arr.ndim == 2:
-        if arr.shape != (n, n):
-            raise IdentificationParameterError(
-                f"{name} must have shape ({n}, {n}); got shape {arr.shape}"
-            )
-        scale = float(np.max(np.abs(arr))) if arr.size else 0.0
-        asym = float(np.max(np.abs(arr - arr.T))) if arr.size else 0.0
-        if asym > _SYM_RTOL * max(scale, np.finfo(float).tiny):
-            raise IdentificationParameterError(
-                f"{name} must be symmetric {kind}; max |{name} - {name}'| = {asym:.3g}"
-            )
-        mat = 0.5 * (arr + arr.T)
-    else:
-        raise IdentificationParameterError(
-            f"{name} must be a scalar, 1-D diagonal or 2-D matrix; got ndim {arr.ndim}"
-        )
-    eig = np.linalg.eigvalsh(mat)
-    lam_min = float(eig[0])
-    tol = _EIG_RTOL * float(np.max(np.abs(eig)))
-    ok = (lam_min > tol and lam_min > 0.0) if definite else lam_min >= -tol
-    if not ok:
-        raise IdentificationParameterError(
-            f"{name} must be symmetric {kind}; smallest eigenvalue {lam_min:.6g}"
-        )
-    return mat
+    """A scalar / 1-D diagonal / square matrix as a writable symmetric (semi)definite (n, n)."""
+    return np.array(check_weight(name, value, n, definite=definite))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -168,16 +99,14 @@ class ProbingSignal:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "n_inputs", _check_int("n_inputs", self.n_inputs, 1))
-        amp = _check_real("amplitude", self.amplitude)
+        object.__setattr__(self, "n_inputs", check_int("n_inputs", self.n_inputs, 1))
+        amp = check_real("amplitude", self.amplitude)
         if amp < 0.0:
-            raise IdentificationParameterError(f"amplitude must be >= 0 (degrees); got {amp}")
+            raise InputError(f"amplitude must be >= 0 (degrees); got {amp}")
         object.__setattr__(self, "amplitude", amp)
         if self.mode not in ("random", "rotate"):
-            raise IdentificationParameterError(
-                f"mode must be one of 'random', 'rotate'; got {self.mode!r}"
-            )
-        object.__setattr__(self, "seed", _check_int("seed", self.seed, 0))
+            raise InputError(f"mode must be one of 'random', 'rotate'; got {self.mode!r}")
+        object.__setattr__(self, "seed", check_int("seed", self.seed, 0))
 
     def sample(self, k: int) -> FloatArray:
         """Return the k-th probing vector (shape ``(n_inputs,)``, degrees).
@@ -192,7 +121,7 @@ class ProbingSignal:
         numpy.ndarray
             Excitation to add to the command.
         """
-        k = _check_int("k", k, 0)
+        k = check_int("k", k, 0)
         out = np.zeros(self.n_inputs)
         if self.amplitude == 0.0:
             return out
@@ -209,7 +138,7 @@ class ProbingSignal:
 # ----------------------------------------------------------------------------------------------
 # identifiers
 # ----------------------------------------------------------------------------------------------
-class _LinearHarmonicIdentifier:
+class _LinearHarmonicIdentifier(Identifier):
     """Bookkeeping shared by the identifiers (shapes, model kind, difference memory)."""
 
     def __init__(
@@ -220,8 +149,8 @@ class _LinearHarmonicIdentifier:
         initial_z0: ArrayLike | None,
         model: ModelKind,
     ) -> None:
-        self.n_outputs: int = _check_int("n_outputs", n_outputs, 1)
-        self.n_inputs: int = _check_int("n_inputs", n_inputs, 1)
+        self.n_outputs: int = check_int("n_outputs", n_outputs, 1)
+        self.n_inputs: int = check_int("n_inputs", n_inputs, 1)
         self.model: ModelKind = _check_model(model)
         shape_T = (self.n_outputs, self.n_inputs)
         self._initial_T = (
@@ -353,15 +282,15 @@ class RLSIdentifier(_LinearHarmonicIdentifier):
         max_trace: float | None = None,
     ) -> None:
         super().__init__(n_outputs, n_inputs, initial_T, initial_z0, model)
-        lam = _check_real("forgetting", forgetting)
+        lam = check_real("forgetting", forgetting)
         if not 0.0 < lam <= 1.0:
-            raise IdentificationParameterError(f"forgetting must be in (0, 1]; got {lam}")
+            raise InputError(f"forgetting must be in (0, 1]; got {lam}")
         self.forgetting: float = lam
         self._P0 = _as_spd("p0", p0, self.n_regressors, definite=True)
         if max_trace is not None:
-            max_trace = _check_real("max_trace", max_trace)
+            max_trace = check_real("max_trace", max_trace)
             if max_trace <= 0.0:
-                raise IdentificationParameterError(f"max_trace must be > 0; got {max_trace}")
+                raise InputError(f"max_trace must be > 0; got {max_trace}")
         self.max_trace: float | None = max_trace
         self._P = self._P0.copy()
         self.reset()

@@ -1,6 +1,6 @@
 """Sampled-data LQG higher-harmonic control with an N/rev internal model.
 
-The design is continuous-time, on the plant of :func:`hhc.plant.make_plant` in psi-time
+The design is continuous-time, on the plant of :func:`hhc.core.plant.make_plant` in psi-time
 (psi = Omega t, frequencies per rev) with the outputs in g units (``C`` and ``D`` divided by
 ``plant.g_reference``), commands in degrees.  The controller is then discretized exactly for
 the sampled simulation (:meth:`LQGController.discrete`).
@@ -70,7 +70,7 @@ internal model has poles exactly at exp(+-j N h), so sampled N/rev disturbances 
 exactly too.  The two holds (the staircase of output samples driving the controller and the
 held command, h/2 of lag each) cost about N h rad of phase at N/rev (17 deg at N = 3 and 64
 steps/rev), so the discrete closed loop with the exact ZOH plant (``Phi = expm(A h)``) is
-checked for every step size: an unstable discrete loop raises :class:`LQGDesignError`
+checked for every step size: an unstable discrete loop raises :class:`DesignError`
 (``on_unstable="raise"``) or is recorded as an event with its spectral radius
 (``on_unstable="event"``).
 
@@ -94,22 +94,23 @@ import numbers
 from dataclasses import dataclass
 from typing import Any
 
-import control
 import numpy as np
 import scipy.linalg as sla
 import scipy.optimize as so
 from numpy.typing import ArrayLike, NDArray
 
+from hhc import defaults
+from hhc.core.discrete import zoh
+from hhc.errors import DesignError, InputError
 from hhc.models.freqresp import frequency_response as _freqresp
+
+from .base import SampledController
 
 FloatArray = NDArray[np.float64]
 
 __all__ = [
     "LQGController",
     "LQGDesign",
-    "LQGDesignError",
-    "LQGParameterError",
-    "zoh_discretize",
 ]
 
 #: allowed range of the disturbance / internal-model damping ratio
@@ -119,14 +120,6 @@ _RANK_RTOL = 1e-9
 ON_UNSTABLE = ("raise", "event")
 
 
-class LQGParameterError(ValueError):
-    """Invalid LQG parameter; the message names the parameter and its allowed range."""
-
-
-class LQGDesignError(LQGParameterError):
-    """The LQG design is impossible (unstabilizable) or its closed loop is unstable."""
-
-
 # ----------------------------------------------------------------------------------------------
 # validation helpers
 # ----------------------------------------------------------------------------------------------
@@ -134,23 +127,21 @@ def _weight(name: str, value: object, *, positive: bool) -> FloatArray:
     """A scalar or 1-D array of finite weights, all > 0 (``positive``) or >= 0; read-only."""
     rng = "> 0" if positive else ">= 0"
     if isinstance(value, bool) or np.iscomplexobj(value):
-        raise LQGParameterError(
-            f"{name} must be a real number or 1-D list, each {rng}; got {value!r}"
-        )
+        raise InputError(f"{name} must be a real number or 1-D list, each {rng}; got {value!r}")
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise LQGParameterError(
+        raise InputError(
             f"{name} must be a real number or 1-D list, each {rng}; got {value!r}"
         ) from exc
     if arr.ndim > 1 or arr.size == 0:
-        raise LQGParameterError(
+        raise InputError(
             f"{name} must be a scalar or a non-empty 1-D list, each {rng}; got shape {arr.shape}"
         )
     if not np.all(np.isfinite(arr)):
-        raise LQGParameterError(f"{name} must be finite and {rng}; got {value!r}")
+        raise InputError(f"{name} must be finite and {rng}; got {value!r}")
     if (positive and np.any(arr <= 0.0)) or (not positive and np.any(arr < 0.0)):
-        raise LQGParameterError(f"{name} must be {rng} (each entry); got {value!r}")
+        raise InputError(f"{name} must be {rng} (each entry); got {value!r}")
     arr.setflags(write=False)
     return arr
 
@@ -159,7 +150,7 @@ def _expand(name: str, w: FloatArray, n: int, label: str) -> FloatArray:
     if w.ndim == 0:
         return np.full(n, float(w))
     if w.shape != (n,):
-        raise LQGParameterError(
+        raise InputError(
             f"{name} must be a scalar or have {n} entries (one per {label}); got {w.size}"
         )
     return np.array(w)
@@ -167,23 +158,11 @@ def _expand(name: str, w: FloatArray, n: int, label: str) -> FloatArray:
 
 def _check_dt(dt: object) -> float:
     if isinstance(dt, bool) or not isinstance(dt, numbers.Real):
-        raise LQGParameterError(f"dt_psi must be a real number > 0 (rad of azimuth); got {dt!r}")
+        raise InputError(f"dt_psi must be a real number > 0 (rad of azimuth); got {dt!r}")
     h = float(dt)
     if not (math.isfinite(h) and h > 0.0):
-        raise LQGParameterError(f"dt_psi must be finite and > 0 (rad of azimuth); got {dt!r}")
+        raise InputError(f"dt_psi must be finite and > 0 (rad of azimuth); got {dt!r}")
     return h
-
-
-def zoh_discretize(A: ArrayLike, B: ArrayLike, h: float) -> tuple[FloatArray, FloatArray]:
-    """Exact zero-order-hold discretization ``(Phi, Gamma)`` of ``x' = A x + B v`` over ``h``
-    from one augmented matrix exponential ``expm([[A, B], [0, 0]] h)``."""
-    A = np.asarray(A, dtype=float)
-    B = np.asarray(B, dtype=float)
-    n, m = B.shape
-    M = np.zeros((n + m, n + m))
-    M[:n, :n], M[:n, n:] = A, B
-    E = sla.expm(M * h)
-    return E[:n, :n], E[:n, n:]
 
 
 def _oscillator(N: int, zeta: float) -> FloatArray:
@@ -225,15 +204,15 @@ class LQGDesign:
         integer >= 1.
     """
 
-    q_vib: ArrayLike = 1.0
-    r_u: ArrayLike = 0.01
-    q_state: float = 0.0
-    process_noise: ArrayLike = 1.0
-    measurement_noise: ArrayLike = 1.0
-    input_noise: ArrayLike = 100.0
-    disturbance_damping: float = 0.0
-    washout_per_rev: float = 0.3
-    harmonic: int | None = None
+    q_vib: ArrayLike = defaults.LQG_DESIGN["q_vib"]
+    r_u: ArrayLike = defaults.LQG_DESIGN["r_u"]
+    q_state: float = defaults.LQG_DESIGN["q_state"]
+    process_noise: ArrayLike = defaults.LQG_DESIGN["process_noise"]
+    measurement_noise: ArrayLike = defaults.LQG_DESIGN["measurement_noise"]
+    input_noise: ArrayLike = defaults.LQG_DESIGN["input_noise"]
+    disturbance_damping: float = defaults.LQG_DESIGN["disturbance_damping"]
+    washout_per_rev: float = defaults.LQG_DESIGN["washout_per_rev"]
+    harmonic: int | None = defaults.LQG_DESIGN["harmonic"]
 
     def __post_init__(self) -> None:
         for name, positive in (
@@ -246,44 +225,46 @@ class LQGDesign:
             object.__setattr__(self, name, _weight(name, getattr(self, name), positive=positive))
         qs = _weight("q_state", self.q_state, positive=False)
         if qs.ndim != 0:
-            raise LQGParameterError(f"q_state must be a scalar >= 0; got {self.q_state!r}")
+            raise InputError(f"q_state must be a scalar >= 0; got {self.q_state!r}")
         object.__setattr__(self, "q_state", float(qs))
         z = self.disturbance_damping
         if isinstance(z, bool) or not isinstance(z, numbers.Real) or not math.isfinite(float(z)):
-            raise LQGParameterError(
+            raise InputError(
                 f"disturbance_damping must be a real number in [0, {MAX_DISTURBANCE_DAMPING}]; "
                 f"got {z!r}"
             )
         if not (0.0 <= float(z) <= MAX_DISTURBANCE_DAMPING):
-            raise LQGParameterError(
+            raise InputError(
                 f"disturbance_damping must be in [0, {MAX_DISTURBANCE_DAMPING}] (a lightly "
                 f"damped N/rev model); got {z!r}"
             )
         object.__setattr__(self, "disturbance_damping", float(z))
         a = self.washout_per_rev
         if isinstance(a, bool) or not isinstance(a, numbers.Real) or not math.isfinite(float(a)):
-            raise LQGParameterError(
-                f"washout_per_rev must be a real number >= 0 (0: off); got {a!r}"
-            )
+            raise InputError(f"washout_per_rev must be a real number >= 0 (0: off); got {a!r}")
         if float(a) < 0.0:
-            raise LQGParameterError(f"washout_per_rev must be >= 0 (0: off); got {a!r}")
+            raise InputError(f"washout_per_rev must be >= 0 (0: off); got {a!r}")
         object.__setattr__(self, "washout_per_rev", float(a))
         n = self.harmonic
         if n is not None:
             if isinstance(n, bool) or not isinstance(n, numbers.Integral) or int(n) < 1:
-                raise LQGParameterError(f"harmonic must be None or an integer >= 1; got {n!r}")
+                raise InputError(f"harmonic must be None or an integer >= 1; got {n!r}")
             object.__setattr__(self, "harmonic", int(n))
+
+
+#: the default design (its fields are the defaults of :class:`LQGController` and the registry)
+_DEFAULT = LQGDesign()
 
 
 # ----------------------------------------------------------------------------------------------
 # the controller
 # ----------------------------------------------------------------------------------------------
-class LQGController:
+class LQGController(SampledController):
     """Continuous N/rev LQG designed on ``plant``, simulated as a sampled controller.
 
     Parameters
     ----------
-    plant : :class:`hhc.plant.Plant` (``A, B, C, D, g_reference, harmonic``; psi-time).
+    plant : :class:`hhc.core.plant.Plant` (``A, B, C, D, g_reference, harmonic``; psi-time).
     q_vib, r_u, q_state, process_noise, measurement_noise, input_noise, disturbance_damping,
     washout_per_rev, harmonic : see :class:`LQGDesign`.
     on_unstable : ``"raise"`` (default) or ``"event"``: what :meth:`discrete` does when the
@@ -291,7 +272,7 @@ class LQGController:
 
     Attributes
     ----------
-    kind : ``"sampled"`` (the :func:`hhc.simulation.simulate` interface).
+    kind : ``"sampled"`` (the :func:`hhc.core.simulation.simulate` interface).
     events : list of ``{"rev", "kind", "detail"}`` dicts (discrete-loop instability).
     design : the validated :class:`LQGDesign`.
     Ak, Bk, Ck, Dk : continuous controller from y [g] to u [deg] (state ``[x_hat, d_hat, w]``,
@@ -301,9 +282,9 @@ class LQGController:
 
     Raises
     ------
-    LQGParameterError
+    InputError
         Invalid weights / noise intensities (names the parameter and range).
-    LQGDesignError
+    DesignError
         Unstabilizable design (fewer inputs than outputs, or a transmission zero of the plant
         at the internal-model frequency), or Riccati solver failure.
     """
@@ -314,15 +295,15 @@ class LQGController:
         self,
         plant,
         *,
-        q_vib: ArrayLike = 1.0,
-        r_u: ArrayLike = 0.01,
-        q_state: float = 0.0,
-        process_noise: ArrayLike = 1.0,
-        measurement_noise: ArrayLike = 1.0,
-        input_noise: ArrayLike = 100.0,
-        disturbance_damping: float = 0.0,
-        washout_per_rev: float = 0.3,
-        harmonic: int | None = None,
+        q_vib: ArrayLike = _DEFAULT.q_vib,
+        r_u: ArrayLike = _DEFAULT.r_u,
+        q_state: float = _DEFAULT.q_state,
+        process_noise: ArrayLike = _DEFAULT.process_noise,
+        measurement_noise: ArrayLike = _DEFAULT.measurement_noise,
+        input_noise: ArrayLike = _DEFAULT.input_noise,
+        disturbance_damping: float = _DEFAULT.disturbance_damping,
+        washout_per_rev: float = _DEFAULT.washout_per_rev,
+        harmonic: int | None = _DEFAULT.harmonic,
         on_unstable: str = "raise",
     ) -> None:
         design = LQGDesign(
@@ -342,7 +323,7 @@ class LQGController:
     def from_design(cls, plant, design: LQGDesign, *, on_unstable: str = "raise") -> LQGController:
         """Build the controller from a ready :class:`LQGDesign`."""
         if not isinstance(design, LQGDesign):
-            raise LQGParameterError(f"design must be an LQGDesign; got {type(design)!r}")
+            raise InputError(f"design must be an LQGDesign; got {type(design)!r}")
         self = cls.__new__(cls)
         self._init(plant, design, on_unstable)
         return self
@@ -350,21 +331,19 @@ class LQGController:
     # -- design --------------------------------------------------------------------------------
     def _init(self, plant, design: LQGDesign, on_unstable: str) -> None:
         if on_unstable not in ON_UNSTABLE:
-            raise LQGParameterError(
-                f"on_unstable = {on_unstable!r}; allowed: {', '.join(ON_UNSTABLE)}"
-            )
+            raise InputError(f"on_unstable = {on_unstable!r}; allowed: {', '.join(ON_UNSTABLE)}")
         for attr in ("A", "B", "C", "D", "g_reference", "harmonic"):
             if not hasattr(plant, attr):
-                raise LQGParameterError(f"plant must provide '{attr}' (an hhc.plant.Plant)")
+                raise InputError(f"plant must provide '{attr}' (an hhc.core.plant.Plant)")
         A = np.asarray(plant.A, dtype=float)
         B = np.asarray(plant.B, dtype=float)
         gref = np.asarray(plant.g_reference, dtype=float)
         n, m = B.shape
         p = gref.size
         if A.shape != (n, n) or np.shape(plant.C) != (p, n) or np.shape(plant.D) != (p, m):
-            raise LQGParameterError("plant A, B, C, D and g_reference have inconsistent shapes")
+            raise InputError("plant A, B, C, D and g_reference have inconsistent shapes")
         if not (np.all(np.isfinite(gref)) and np.all(gref > 0)):
-            raise LQGParameterError("plant g_reference must be finite and > 0")
+            raise InputError("plant g_reference must be finite and > 0")
         self.plant = plant
         self.design = design
         self.on_unstable = on_unstable
@@ -388,7 +367,7 @@ class LQGController:
 
         a = design.washout_per_rev
         if a > 0.5 * N:
-            raise LQGParameterError(
+            raise InputError(
                 f"washout_per_rev must be 0 (off) or in (0, N/2] = (0, {0.5 * N:g}] so that the "
                 f"washout passes N/rev; got {a!r}"
             )
@@ -419,9 +398,11 @@ class LQGController:
         )
         R = np.diag(r_u)
         try:
+            import control
+
             K, _, lqr_poles = control.lqr(Aa, Ba, Q, R)
         except Exception as exc:  # slycot/scipy raise various types
-            raise LQGDesignError(f"LQR design failed (q_vib, r_u, q_state): {exc}") from exc
+            raise DesignError(f"LQR design failed (q_vib, r_u, q_state): {exc}") from exc
         K = np.asarray(K, dtype=float)
         Kx, Kw = K[:, :nd], K[:, nd:]
 
@@ -435,10 +416,12 @@ class LQGController:
         QN = G @ G.T
         QN = 0.5 * (QN + QN.T)  # control.lqe checks the symmetry of G QN G'
         RN = np.diag(rn)
+        import control
+
         try:
             L, _, kf_poles = control.lqe(Ae, np.eye(nd + 2 * p), Ce, QN, RN)
         except Exception as exc:
-            raise LQGDesignError(
+            raise DesignError(
                 f"Kalman design failed (process_noise, measurement_noise, input_noise): {exc}"
             ) from exc
         L = np.asarray(L, dtype=float)
@@ -463,7 +446,7 @@ class LQGController:
         self.closed_loop_poles = np.linalg.eigvals(self._closed_loop()[0])
         mre = float(np.max(self.closed_loop_poles.real))
         if not mre < 0.0:
-            raise LQGDesignError(
+            raise DesignError(
                 f"the continuous closed loop is unstable (max real part {mre:.4g} per rad); "
                 "check q_vib, r_u and the noise intensities"
             )
@@ -474,14 +457,14 @@ class LQGController:
         the washout only scales P(lam) by lam / (lam + a) != 0)."""
         n, m, p = self.n_plant, self.n_inputs, self.n_outputs
         if m < p:
-            raise LQGDesignError(
+            raise DesignError(
                 f"unstabilizable design: {m} plant inputs cannot reject N/rev in {p} outputs "
                 f"(the internal model needs inputs >= outputs)"
             )
         P = self.Cg @ np.linalg.solve(lam * np.eye(n) - self.A, self.B) + self.Dg
         sv = np.linalg.svd(P, compute_uv=False)
         if sv[0] == 0.0 or sv[-1] <= _RANK_RTOL * sv[0]:
-            raise LQGDesignError(
+            raise DesignError(
                 f"unstabilizable design: the plant has (nearly) a transmission zero at the "
                 f"internal-model frequency {abs(lam.imag):g}/rev (harmonic); singular values of "
                 f"P(jN) {np.array2string(sv, precision=3)}"
@@ -502,6 +485,8 @@ class LQGController:
         """The continuous controller as a ``control.StateSpace`` (y [g] -> u [deg], psi-time)."""
         outs = list(getattr(self.plant, "output_names", [f"y{i}" for i in range(self.n_outputs)]))
         ins = list(getattr(self.plant, "input_names", [f"u{i}" for i in range(self.n_inputs)]))
+        import control
+
         return control.ss(self.Ak, self.Bk, self.Ck, self.Dk, inputs=outs, outputs=ins, name="lqg")
 
     # -- sampled-controller interface ------------------------------------------------------------
@@ -514,14 +499,14 @@ class LQGController:
         rad: xi+ = Ad xi + Bd y_k, u_k = Ck xi_k + Dk y_k (y in g units, u in degrees).
 
         The discrete closed loop with the ZOH plant (Phi = expm(A dt)) is checked; if its
-        spectral radius is >= 1 this raises :class:`LQGDesignError` (``on_unstable="raise"``) or
+        spectral radius is >= 1 this raises :class:`DesignError` (``on_unstable="raise"``) or
         appends a ``"discrete_unstable"`` event (``"event"``).  The result of the check is kept
         in :attr:`discrete_checks` [dt].
         """
         h = _check_dt(dt_psi)
         if h not in self._discrete_cache:
-            Ad, Bd = zoh_discretize(self.Ak, self.Bk, h)
-            Phi, Gam = zoh_discretize(self.A, self.B, h)
+            Ad, Bd = zoh(self.Ak, self.Bk, h)
+            Phi, Gam = zoh(self.A, self.B, h)
             Acl = _interconnect(Phi, Gam, self.Cg, self.Dg, Ad, Bd, self.Ck, self.Dk)[0]
             rho = float(np.max(np.abs(np.linalg.eigvals(Acl))))
             self._discrete_cache[h] = (Ad, Bd, self.Ck.copy(), self.Dk.copy())
@@ -540,7 +525,7 @@ class LQGController:
                 "raise r_u or the sampling rate)"
             )
             if self.on_unstable == "raise":
-                raise LQGDesignError(msg)
+                raise DesignError(msg)
             self.events.append({"rev": 0, "kind": "discrete_unstable", "detail": msg})
         return tuple(np.array(M) for M in self._discrete_cache[h])  # type: ignore[return-value]
 
@@ -592,7 +577,7 @@ class LQGController:
         ``disk_margin``, ``sensitivity_at_harmonic`` (at z = exp(j N dt)).
         """
         if isinstance(n_freq, bool) or not isinstance(n_freq, numbers.Integral) or n_freq < 200:
-            raise LQGParameterError(f"n_freq must be an integer >= 200; got {n_freq!r}")
+            raise InputError(f"n_freq must be an integer >= 200; got {n_freq!r}")
         N = self.harmonic
         w = _frequency_grid(N, int(n_freq), upper=100.0)
         P = self.plant_response(w)
@@ -660,7 +645,7 @@ class LQGController:
         nyq = math.pi / h
         w = _frequency_grid(N, n_freq, upper=0.999 * nyq)
         z = np.exp(1j * w * h)
-        Phi, Gam = zoh_discretize(self.A, self.B, h)
+        Phi, Gam = zoh(self.A, self.B, h)
         P = _response(Phi, Gam, self.Cg, self.Dg, z)
         Kd = _response(Ad, Bd, Ck, Dk, z)
         Acl, Bcl, Ccl, Dcl = _interconnect(Phi, Gam, self.Cg, self.Dg, Ad, Bd, Ck, Dk)
@@ -715,6 +700,8 @@ def _frequency_grid(N: int, n: int, *, upper: float) -> FloatArray:
 def _margins_split(li, w, N):
     """control.stability_margins (returnall) on the two sides of the internal-model pole at N
     (its spline interpolation of the frequency data must not straddle the pole)."""
+    import control
+
     parts = []
     for sel in (w < N, w > N):
         if np.count_nonzero(sel) < 4:

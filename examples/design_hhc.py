@@ -19,7 +19,7 @@ import numpy as np
 import hhc
 from hhc.controllers.hhc import HHCWeights, TMatrixHHC, max_phase_error_deg
 from hhc.models import FlightCondition, build_model, rotor_structure
-from hhc.simplots import time_history_plot
+from hhc.plotting.simulation import time_history_plot
 
 
 def main(outdir: str = "out") -> None:
@@ -38,13 +38,13 @@ def main(outdir: str = "out") -> None:
     res = hhc.simulate(dp, ctl, revolutions=60, disturbance=dist)
     s = res.summary()
     print(
-        f"vibration {s['baseline_vibration']:.4f} g -> {s['final_vibration']:.2e} g "
+        f"vibration {s['baseline_vibration_g']:.4f} g -> {s['final_vibration_g']:.2e} g "
         f"({s['vibration_reduction_percent']:.1f} %), converged by revolution "
         f"{s['converged_rev']}"
     )
     print(
-        f"peak flap {s['peak_actuator_deg']['servoflap']:.2f} deg "
-        f"(limit {s['actuator_limit_deg']['servoflap']} deg), "
+        f"peak flap {s['peak_deflection_deg']['servoflap']:.2f} deg "
+        f"(limit {s['limit_deg']['servoflap']} deg), "
         f"violations {s['limit_violations']['servoflap']}"
     )
     print("final command harmonics [deg]:", np.round(res.u_history[-1], 3))

@@ -1,9 +1,22 @@
 """hhc: a control-design toolbox for helicopter higher-harmonic vibration reduction.
 
-Layers (data flows one way): :mod:`hhc.models` (the thesis's LTI servoflap rotor) ->
-:mod:`hhc.plant` (actuators, named signals, T-matrices) -> :mod:`hhc.simulation` (exact
-discretization, per-revolution lifting, disturbances) -> :mod:`hhc.controllers` (T-matrix HHC,
-identification, LQG, convex flap-limited allocation) -> scenarios, CLI and plots.
+Layers (data flows one way; a lower layer never imports a higher one):
+
+1. :mod:`hhc.models` -- the thesis's LTI servoflap rotor (blade properties, finite elements,
+   modes, rotor integrals, MBC, inflow, state space) and the periodic rotor it approximates;
+2. :mod:`hhc.core` -- the plant (actuators, named signals, g units, T-matrices), exact
+   discretization, disturbances and the closed-loop simulation, with the N/rev harmonic and
+   blade-frame tools;
+3. :mod:`hhc.controllers` -- the controller interfaces and registry, T-matrix HHC (fixed,
+   clipped, identified online), convex flap-limited allocation, LQG;
+4. :mod:`hhc.analysis` -- thrust authority, Bode data, disturbance capacity, LTI error;
+5. :mod:`hhc.studies` -- scenarios (one description of a closed loop), runs, comparisons and
+   sweeps;
+6. :mod:`hhc.cli` and :mod:`hhc.plotting` -- the command line and the figures.
+
+Below every layer: :mod:`hhc.errors` (the exception hierarchy), :mod:`hhc.conventions`
+(units, signal names, the T-matrix block), :mod:`hhc.defaults` (every default value) and
+:mod:`hhc.options` (declarative options).
 
 The public names below are imported on first use, so ``import hhc`` (and ``hhc --help``) stays
 fast; python-control and cvxpy are only loaded by the functions that need them.
@@ -12,40 +25,55 @@ fast; python-control and cvxpy are only loaded by the functions that need them.
 from __future__ import annotations
 
 import importlib
+import importlib.abc
+import importlib.util
+import sys
+from pathlib import Path
 
 _EXPORTS = {
+    # errors
+    "HHCError": "hhc.errors",
+    "InputError": "hhc.errors",
+    "ModelError": "hhc.errors",
+    "RotorInputError": "hhc.errors",
+    "RunError": "hhc.errors",
+    "ScenarioError": "hhc.errors",
     # models
     "FlightCondition": "hhc.models",
     "RotorProperties": "hhc.models",
-    "RotorInputError": "hhc.models",
     "load_rotor": "hhc.models",
     "rotor_structure": "hhc.models",
     "build_model": "hhc.models",
-    # plant and simulation
-    "Actuator": "hhc.plant",
-    "Plant": "hhc.plant",
-    "make_plant": "hhc.plant",
-    "HubDisturbance": "hhc.disturbance",
-    "AirloadDisturbance": "hhc.disturbance",
-    "Noise": "hhc.disturbance",
-    "Disturbance": "hhc.simulation",
-    "OpenLoopInput": "hhc.simulation",
-    "discretize": "hhc.simulation",
-    "simulate": "hhc.simulation",
-    "SimulationResult": "hhc.simulation",
-    "identify_tmatrix": "hhc.simulation",
-    # scenarios, comparison and sweeps
-    "load_scenario": "hhc.scenario",
-    "run_scenario": "hhc.scenario",
-    "compare": "hhc.comparison",
-    "sweep": "hhc.sweeps",
-    # harmonics
-    "harmonic_analyzer": "hhc.harmonics",
-    "tmatrix_from_response": "hhc.harmonics",
-    "peak_blade_deflection": "hhc.harmonics",
-    # authority
-    "authority": "hhc.authority",
-    "authority_sweep": "hhc.authority",
+    # core
+    "Actuator": "hhc.core.plant",
+    "Plant": "hhc.core.plant",
+    "make_plant": "hhc.core.plant",
+    "HubDisturbance": "hhc.core.disturbance",
+    "AirloadDisturbance": "hhc.core.disturbance",
+    "Noise": "hhc.core.disturbance",
+    "Disturbance": "hhc.core.simulation",
+    "discretize": "hhc.core.discrete",
+    "simulate": "hhc.core.simulation",
+    "SimulationResult": "hhc.core.simulation",
+    "harmonic_analyzer": "hhc.core.harmonics",
+    "tmatrix_from_response": "hhc.conventions",
+    "peak_blade_deflection": "hhc.core.bladeframe",
+    # controllers
+    "OpenLoopInput": "hhc.controllers.base",
+    "build_controller": "hhc.controllers.registry",
+    # analysis
+    "thrust_authority": "hhc.analysis.thrust",
+    "thrust_authority_sweep": "hhc.analysis.thrust",
+    "disturbance_capacity": "hhc.analysis.capacity",
+    "identify_tmatrix": "hhc.analysis.identify",
+    # studies
+    "Scenario": "hhc.studies.scenario",
+    "default_study": "hhc.studies.scenario",
+    "load_scenario": "hhc.studies.scenario",
+    "scenario_from_dict": "hhc.studies.scenario",
+    "run_scenario": "hhc.studies.run",
+    "compare": "hhc.studies.comparison",
+    "sweep": "hhc.studies.sweeps",
 }
 
 __all__ = sorted(_EXPORTS)
@@ -61,3 +89,33 @@ def __getattr__(name: str):
 
 def __dir__():
     return sorted(list(globals()) + __all__)
+
+
+class _SourceTreeFinder(importlib.abc.MetaPathFinder):
+    """Finds ``hhc.models`` and ``hhc.controllers`` in the repository's ``models/`` and
+    ``controllers/`` folders (pyproject's ``package-dir`` map) when this package is imported
+    from the source tree rather than from an installation, e.g. ``python -m pytest`` run from
+    the repository root, where ``./hhc`` shadows the installed package."""
+
+    def __init__(self, root: Path) -> None:
+        self.root = root
+
+    def find_spec(self, fullname, path=None, target=None):
+        if fullname not in ("hhc.models", "hhc.controllers"):
+            return None
+        folder = self.root / fullname.split(".", 1)[1]
+        return importlib.util.spec_from_file_location(
+            fullname, folder / "__init__.py", submodule_search_locations=[str(folder)]
+        )
+
+
+def _source_tree_root() -> Path | None:
+    root = Path(__file__).resolve().parent.parent
+    ok = (root / "pyproject.toml").is_file() and (root / "models" / "__init__.py").is_file()
+    return root if ok and not (Path(__file__).parent / "models").exists() else None
+
+
+if (_root := _source_tree_root()) is not None and importlib.util.find_spec(
+    "hhc.models"
+) is None:  # pragma: no cover - exercised by the non-editable-install test
+    sys.meta_path.append(_SourceTreeFinder(_root))

@@ -5,7 +5,8 @@ Data flow: blade properties (:mod:`.properties`) -> finite elements (:mod:`.fem`
 (:mod:`.inflow`) -> LTI state space (:mod:`.statespace`).
 """
 
-from .errors import ModelError, RotorInputError
+from hhc.errors import ModelError, RotorInputError
+
 from .inflow import FlightCondition, InflowState, pitt_peters_matrices, trim_inflow
 from .modes import BladeModes, blade_modes
 from .properties import (

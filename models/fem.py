@@ -24,7 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ModelError, RotorInputError
+from hhc.errors import ModelError, RotorInputError
+
 from .properties import NondimensionalBlade
 
 DOF_PER_NODE = 3  # theta, w, w'

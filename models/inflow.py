@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import RotorInputError
+from hhc.errors import RotorInputError
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from .errors import ModelError, RotorInputError
+from hhc.errors import ModelError, RotorInputError
+
 from .fem import DOF_PER_NODE, BladeFE, constrained_blade
 from .properties import NondimensionalBlade
 

@@ -94,12 +94,12 @@ import scipy.integrate
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .errors import RotorInputError
+from hhc.conventions import DEG, tmatrix_from_response
+from hhc.errors import RotorInputError
+
 from .inflow import FlightCondition, pitt_peters_matrices, trim_inflow
 from .properties import RotorProperties
 from .statespace import INFLOW_OPTIONS, RotorStructure, build_model, rotor_structure
-
-DEG = math.pi / 180.0
 
 # ---------------------------------------------------------------------------------------------
 # trig polynomials: {harmonic j: coefficient} meaning f(psi) = sum_j f_j exp(i j psi)
@@ -708,19 +708,7 @@ def lti_tmatrix(
     model = build_model(st, _flight(flight), flaps=flaps, inflow=inflow)
     h = st.props.blades if harmonic is None else int(harmonic)
     G = model.frequency_response([h])[0, :3, :]
-    return tmatrix_from_complex(G)
-
-
-def tmatrix_from_complex(G: np.ndarray) -> np.ndarray:
-    """Real T-matrix from a complex (p, m) response: blocks [[g_r, g_i], [-g_i, g_r]]."""
-    g = np.asarray(G, dtype=complex)
-    p, m = g.shape
-    t = np.empty((p, 2, m, 2))
-    t[:, 0, :, 0] = g.real
-    t[:, 0, :, 1] = g.imag
-    t[:, 1, :, 0] = -g.imag
-    t[:, 1, :, 1] = g.real
-    return t.reshape(2 * p, 2 * m)
+    return tmatrix_from_response(G)
 
 
 def split_block(B: np.ndarray) -> tuple[complex, complex]:

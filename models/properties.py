@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import RotorInputError
+from hhc.errors import RotorInputError
 
 UNIT_SYSTEMS = {"ft-slug-s", "m-kg-s"}
 TABLE_NAMES = ("mass", "torsional_inertia", "EI", "GJ", "cg_offset")

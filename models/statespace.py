@@ -20,13 +20,15 @@ computes it once and :func:`build_model` reuses it for every flight condition an
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from hhc._validation import check_array
+from hhc.conventions import DEG, HUB_OUTPUTS, MBC
+from hhc.errors import ModelError, RotorInputError
+
 from . import mbc
-from .errors import ModelError, RotorInputError, check_array
 from .freqresp import frequency_response as _freqresp
 from .inflow import FlightCondition, InflowState, pitt_peters_matrices, trim_inflow
 from .integrals import (
@@ -40,10 +42,8 @@ from .integrals import (
 from .modes import BladeModes, blade_modes
 from .properties import NondimensionalBlade, RotorProperties, load_rotor, nondimensional
 
-MBC = ("0", "c", "s")
-OUTPUTS = ("CT", "CM", "CL", "CT_sigma")
+OUTPUTS = (*HUB_OUTPUTS, "CT_sigma")
 INFLOW_OPTIONS = ("dynamic", "quasi-static", "off")
-DEG = math.pi / 180.0
 
 
 @dataclass(frozen=True)

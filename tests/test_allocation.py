@@ -10,7 +10,8 @@ import pytest
 from scipy.optimize import minimize, nnls
 
 from hhc.controllers.allocation import ActuatorGroup, FlapLimitedAllocator
-from hhc.harmonics import blade_deflection_matrix, peak_blade_deflection, sampling_error_factor
+from hhc.core.bladeframe import blade_deflection_matrix, peak_blade_deflection
+from hhc.core.harmonics import sampling_error_factor
 
 TOL = 1e-7  # solver feasibility tolerance (deg) for limits of O(1) deg
 WEIGHTS = (1.0, 1e-3, 1e-2)
@@ -120,9 +121,9 @@ def test_actuator_group_bad_parameters(kwargs, match):
         ({"n_blades": 2}, "n_blades must be an int >= 3"),
         ({"n_harmonic": 0}, "n_harmonic must be an int >= 1"),
         ({"n_azimuth": 8}, r"n_azimuth must be an int > 2 \(N \+ 1\) = 8"),
-        ({"weights": (np.eye(5), 0.0, 0.0)}, "Wz: weight matrix must be 6x6"),
-        ({"weights": (1.0, -np.eye(6), 0.0)}, "Wu: weight matrix must be positive semidefinite"),
-        ({"weights": (1.0, 0.0, np.triu(np.ones((6, 6))))}, "Wdu: weight matrix must be symm"),
+        ({"weights": (np.eye(5), 0.0, 0.0)}, r"Wz must have shape \(6, 6\)"),
+        ({"weights": (1.0, -np.eye(6), 0.0)}, "Wu must be symmetric positive semidefinite"),
+        ({"weights": (1.0, 0.0, np.triu(np.ones((6, 6))))}, "Wdu must be symmetric"),
         ({"weights": (1.0, 0.0)}, r"weights must be \(Wz, Wu, Wdu\)"),
         ({"weights": {"Wz": 1.0}}, "weights mapping lacks"),
         ({"groups": []}, "at least one ActuatorGroup"),

@@ -1,4 +1,4 @@
-"""Tests for hhc.authority, hhc.plots and the model commands of the ``hhc`` CLI.
+"""Tests for hhc.analysis.thrust, hhc.plotting.model and the model commands of the ``hhc`` CLI.
 
 Physics checks first (authority against the model and against blade-element momentum theory,
 aileron reversal), then the API, the plots (handles, not pixels) and the CLI run in-process.
@@ -14,7 +14,10 @@ import sys
 import numpy as np
 import pytest
 
-from hhc.authority import AuthorityResult, authority, authority_sweep, bode_data, span_label
+from hhc.analysis.thrust import ThrustAuthority as AuthorityResult
+from hhc.analysis.thrust import bode_data, span_label
+from hhc.analysis.thrust import thrust_authority as authority
+from hhc.analysis.thrust import thrust_authority_sweep as authority_sweep
 from hhc.cli import main
 from hhc.models import (
     BUILTIN_ROTORS,
@@ -26,7 +29,7 @@ from hhc.models import (
     nondimensional,
     rotor_structure,
 )
-from hhc.plots import bode_plot, mode_shape_plot
+from hhc.plotting.model import bode_plot, mode_shape_plot
 
 ROTOR = "ch47-model"
 MUS = (0.0, 0.2, 0.4)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 
@@ -10,26 +9,42 @@ import numpy as np
 import pytest
 import scipy.signal
 
-from hhc.cli_compare import add_parser
-from hhc.comparison import (
-    ACTUATORS,
-    CONTROLLERS,
-    DEFAULT_DISTURBANCE,
+from hhc import defaults
+from hhc.cli import main
+from hhc.controllers.limiters import (
     ClippedHHCAllocator,
-    CompareError,
+    PositionLimitedAllocator,
     actuator_groups,
-    compare,
     default_weights,
-    position_map,
-    table,
 )
-from hhc.disturbance import HubDisturbance
-from hhc.harmonics import peak_blade_deflection
+from hhc.core.bladeframe import peak_blade_deflection
+from hhc.core.discrete import discretize
+from hhc.core.disturbance import HubDisturbance
+from hhc.core.plant import make_plant
+from hhc.errors import ScenarioError
 from hhc.models import FlightCondition, build_model, rotor_structure
-from hhc.plant import make_plant
-from hhc.simulation import discretize
+from hhc.studies.comparison import ACTUATORS, compare, table
+from hhc.studies.comparison import COMPARE_CONTROLLERS as CONTROLLERS
+from hhc.studies.scenario import default_study
+
+DEFAULT_DISTURBANCE = HubDisturbance(
+    amplitude=defaults.HUB_DISTURBANCE_G, phase_deg=defaults.HUB_DISTURBANCE_PHASE_DEG
+)
 
 REVS = 40  # HHC converges in < 10 revolutions; 40 leave a clean final window
+
+
+def position_map(dp):
+    return dp.position_map()
+
+
+def _study(disturbance: HubDisturbance | None = None, **values):
+    """The default study (model CH-47, mu = 0.2) over REVS revolutions, with scenario keys."""
+    v = {"simulation.revolutions": REVS} | values
+    if disturbance is not None:
+        v["disturbance.hub.amplitude_g"] = list(disturbance.amplitude)
+        v["disturbance.hub.phase_deg"] = list(disturbance.phase_deg)
+    return default_study().with_values(v)
 
 
 @pytest.fixture(scope="module")
@@ -38,9 +53,9 @@ def structure():
 
 
 @pytest.fixture(scope="module")
-def default_result(structure):
+def default_result():
     """All actuator sets x controllers on the default disturbance (model CH-47, mu = 0.2)."""
-    return compare(structure, 0.2, revolutions=REVS)
+    return compare(_study())
 
 
 @pytest.fixture(scope="module")
@@ -66,7 +81,7 @@ def test_hhc_servoflap_reaches_shaw_level(default_result):
     of the 3/rev hub loads.  The T-matrix HHC with the servoflap, on a disturbance it can
     cancel within +-5 deg, reduces the N/rev vibration index by >= 90 % without exceeding the
     limit in any revolution."""
-    run = default_result.run("servoflap", "hhc")
+    run = default_result.run("servoflap", "hhc-clipped")
     assert run.vibration_reduction_percent >= 90.0
     assert run.limit_violations == {"servoflap": 0}
     assert run.peak_deflection_deg["servoflap"] <= 5.0
@@ -97,8 +112,8 @@ def test_allocation_respects_limit_on_too_large_disturbance(structure, servoflap
     harmonics (continuous azimuth), uses the limit, and reduces the vibration at least as much
     as the naively clipped fixed-gain HHC; the unconstrained LQG violates the limit."""
     big = HubDisturbance(amplitude=tuple(2 * a for a in DEFAULT_DISTURBANCE.amplitude))
-    res = compare(structure, 0.2, disturbance=big, actuators=("servoflap",), revolutions=REVS)
-    alloc, clip, lqg = (res.run("servoflap", c) for c in ("allocation", "hhc", "lqg"))
+    res = compare(_study(big), actuators=("servoflap",))
+    alloc, clip, lqg = (res.run("servoflap", c) for c in ("allocation", "hhc-clipped", "lqg"))
     lim = 5.0
     d = alloc.simulation.blade_deflection["servoflap"]  # (blades, samples)
     assert d.shape == (3, REVS * 64)
@@ -124,17 +139,9 @@ def test_allocation_fixed_point_is_the_constrained_optimum(structure, servoflap_
     """In steady state the allocation loop sits at the one-shot constrained optimum: the final
     vibration equals ||z0 + T u*|| with u* the allocator's solution from u = 0 for the steady
     disturbance z0 (exact T, so the loop's fixed point is the QP minimiser)."""
-    from hhc.comparison import PositionLimitedAllocator
-
     big = HubDisturbance(amplitude=tuple(2 * a for a in DEFAULT_DISTURBANCE.amplitude))
     res = compare(
-        structure,
-        0.2,
-        disturbance=big,
-        actuators=("servoflap",),
-        controllers=("allocation",),
-        revolutions=REVS,
-        authority=False,
+        _study(big), actuators=("servoflap",), controllers=("allocation",), capacity=False
     )
     dp = servoflap_dp
     T = dp.tmatrix()
@@ -191,12 +198,12 @@ def test_authority_positive_and_superadditive(default_result):
     (u1, u2), within both limits, leaves a residual <= 0.1 (s1 + s2) |z| for (s1 + s2) z
     (triangle inequality), so the convex optimum for 'both' is >= s1 + s2.  (Measured at
     mu = 0.2: pitch 0.111 g at +-3 deg, flap 0.081 g at +-5 deg, both 0.245 g.)"""
-    a = default_result.authority_g
+    a = default_result.capacity_g
     assert set(a) == set(ACTUATORS)
     assert all(v > 0 for v in a.values())
     assert a["both"] >= (a["swashplate"] + a["servoflap"]) * (1 - 1e-6)
     # g of CT = scale x the disturbance's CT amplitude
-    s = default_result.authority_scale
+    s = default_result.capacity_scale
     assert a["servoflap"] == pytest.approx(s["servoflap"] * DEFAULT_DISTURBANCE.amplitude[0])
 
 
@@ -204,17 +211,9 @@ def test_authority_positive_and_superadditive(default_result):
 def test_authority_consistent_with_closed_loop(structure, default_result, factor, reachable):
     """A disturbance of 0.9x the servoflap's authority is reduced >= 90 % within the limits by
     the allocation loop; 1.2x is not (still within the limits)."""
-    s = default_result.authority_scale["servoflap"] * factor
+    s = default_result.capacity_scale["servoflap"] * factor
     d = HubDisturbance(amplitude=tuple(s * a for a in DEFAULT_DISTURBANCE.amplitude))
-    res = compare(
-        structure,
-        0.2,
-        disturbance=d,
-        actuators=("servoflap",),
-        controllers=("allocation",),
-        revolutions=REVS,
-        authority=False,
-    )
+    res = compare(_study(d), actuators=("servoflap",), controllers=("allocation",), capacity=False)
     run = res.runs[0]
     assert run.limit_violations == {"servoflap": 0}
     assert (run.vibration_reduction_percent >= 90.0) is reachable
@@ -222,24 +221,25 @@ def test_authority_consistent_with_closed_loop(structure, default_result, factor
 
 # -- results, table, JSON --------------------------------------------------------------------
 def test_runs_cover_actuators_x_controllers(default_result):
-    assert [(r.actuator, r.controller) for r in default_result.runs] == [
+    assert [(r.actuators, r.controller) for r in default_result.runs] == [
         (a, c) for a in ACTUATORS for c in CONTROLLERS
     ]
-    hhc = default_result.run("servoflap", "hhc")
+    hhc = default_result.run("servoflap", "hhc-clipped")
     assert hhc.predicted_spectral_radius is not None and hhc.predicted_spectral_radius < 1
     assert default_result.run("servoflap", "lqg").predicted_spectral_radius is None
-    with pytest.raises(CompareError, match="no run"):
+    with pytest.raises(ScenarioError, match="no run"):
         default_result.run("servoflap", "pid")
 
 
 def test_json_keys(default_result):
     d = json.loads(json.dumps(default_result.as_dict(), allow_nan=False))
-    assert {"runs", "authority_g", "disturbance", "rotor", "flight"} <= set(d)
+    assert {"runs", "capacity_g", "disturbance", "rotor", "flight"} <= set(d)
     keys = {
-        "actuator",
+        "actuators",
         "controller",
         "vibration_reduction_percent",
         "peak_deflection_deg",
+        "steady_peak_deg",
         "limit_deg",
         "limit_violations",
         "converged_rev",
@@ -253,12 +253,12 @@ def test_json_keys(default_result):
     assert d["disturbance"]["amplitude_g"] == {"CT": 0.05, "CM": 0.02, "CL": 0.02}
     assert d["flight"]["mu"] == 0.2
     assert d["rotor"]["name"] == "model CH-47"
-    assert set(d["authority_g"]) == set(ACTUATORS)
+    assert set(d["capacity_g"]) == set(ACTUATORS)
 
 
 def test_table_lists_every_run(default_result):
     text = table(default_result)
-    assert "reduction %" in text and "violations" in text and "authority" in text
+    assert "reduction %" in text and "violations" in text and "capacity" in text
     lines = text.splitlines()
     for a in ACTUATORS:
         for c in CONTROLLERS:
@@ -266,25 +266,25 @@ def test_table_lists_every_run(default_result):
 
 
 @pytest.mark.parametrize(
-    "kwargs, match",
+    "kwargs, values, match",
     [
-        ({"controllers": ("pid",)}, "controller 'pid' unknown"),
-        ({"actuators": ("rotor",)}, "actuator 'rotor' unknown"),
-        ({"revolutions": 3}, "revolutions"),
-        ({"servoflap_limit_deg": -1.0}, "servoflap_limit_deg"),
-        ({"disturbance": HubDisturbance((0.0, 0.0, 0.0))}, "disturbance is zero"),
-        ({"disturbance": (0.1, 0.0, 0.0)}, "HubDisturbance"),
+        ({"controllers": ("pid",)}, {}, "controller 'pid' unknown"),
+        ({"actuators": ("rotor",)}, {}, "actuator 'rotor' unknown"),
+        ({}, {"simulation.revolutions": 3}, "revolutions"),
+        ({}, {"actuators.servoflap.limit_deg": -1.0}, "limit_deg"),
+        ({}, {"disturbance.hub.amplitude_g": [0.0, 0.0, 0.0]}, "non-zero hub disturbance"),
+        ({}, {"disturbance.hub": None}, "non-zero hub disturbance"),
     ],
-    ids=["controller", "actuator", "revolutions", "limit", "zero-disturbance", "type"],
+    ids=["controller", "actuator", "revolutions", "limit", "zero-disturbance", "none"],
 )
-def test_compare_errors(structure, kwargs, match):
-    with pytest.raises(CompareError, match=match):
-        compare(structure, 0.2, **kwargs)
+def test_compare_errors(kwargs, values, match):
+    with pytest.raises(ScenarioError, match=match):
+        compare(default_study().with_values(values), **kwargs)
 
 
 # -- plots -----------------------------------------------------------------------------------
 def test_plot_handles(default_result, tmp_path):
-    from hhc.compare_plots import deflection_plot, harmonics_plot, vibration_plot, write_plots
+    from hhc.plotting.study import deflection_plot, harmonics_plot, vibration_plot, write_plots
 
     v = vibration_plot(default_result)
     assert len(v.axes) == 3 and len(v.lines) == 3 * len(CONTROLLERS)
@@ -303,15 +303,8 @@ def test_plot_handles(default_result, tmp_path):
 
 
 # -- CLI -------------------------------------------------------------------------------------
-def _parser():
-    p = argparse.ArgumentParser(prog="hhc")
-    add_parser(p.add_subparsers(dest="command", required=True))
-    return p
-
-
 def _run(argv):
-    args = _parser().parse_args(argv)
-    return args.func(args)
+    return main(argv)
 
 
 def test_cli_compare_json(capsys):
@@ -321,7 +314,7 @@ def test_cli_compare_json(capsys):
             "--actuators",
             "servoflap",
             "--controllers",
-            "hhc",
+            "hhc-clipped",
             "allocation",
             "--revolutions",
             "20",
@@ -336,7 +329,7 @@ def test_cli_compare_json(capsys):
     )
     assert code == 0
     d = json.loads(capsys.readouterr().out)
-    assert [r["controller"] for r in d["runs"]] == ["hhc", "allocation"]
+    assert [r["controller"] for r in d["runs"]] == ["hhc-clipped", "allocation"]
     assert d["disturbance"]["amplitude_g"]["CT"] == 0.04
     assert d["disturbance"]["phase_deg"] == {"CT": 30.0, "CM": 30.0, "CL": 30.0}
     assert d["runs"][0]["vibration_reduction_percent"] > 90
@@ -348,7 +341,7 @@ def test_cli_compare_json(capsys):
         (["compare", "--mu", "-1"], "mu"),
         (["compare", "--controllers", "pid"], "controller 'pid' unknown"),
         (["compare", "--phase-deg", "1", "2"], "--phase-deg"),
-        (["compare", "--disturbance", "-0.1", "0", "0"], "amplitudes must be >= 0"),
+        (["compare", "--disturbance", "-0.1", "0", "0"], "amplitude_g = -0.1 is outside"),
         (["compare", "--revolutions", "3"], "revolutions"),
     ],
     ids=["mu", "controller", "phase", "amplitude", "revolutions"],
@@ -362,14 +355,19 @@ def test_cli_compare_user_errors(capsys, argv, match):
 def test_cli_demo_writes_outputs(monkeypatch, default_result, tmp_path, capsys):
     """``demo`` prints the table and writes the three plots and compare.json (the comparison
     itself is the module fixture, so the test checks the command's outputs)."""
-    import hhc.comparison
+    import hhc.studies.comparison
 
-    monkeypatch.setattr(hhc.comparison, "compare", lambda *a, **k: default_result)
+    monkeypatch.setattr(hhc.studies.comparison, "compare", lambda *a, **k: default_result)
     assert _run(["demo", "--out", str(tmp_path / "out")]) == 0
     out = capsys.readouterr().out
-    assert "servoflap" in out and "authority" in out
+    assert "servoflap" in out and "capacity" in out
     files = sorted(p.name for p in (tmp_path / "out").iterdir())
-    assert files == ["compare.json", "deflection.png", "harmonics.png", "vibration.png"]
+    assert files == [
+        "compare.json",
+        "compare_deflection.png",
+        "compare_harmonics.png",
+        "compare_vibration.png",
+    ]
     d = json.loads((tmp_path / "out" / "compare.json").read_text())
     assert len(d["runs"]) == 3 * len(CONTROLLERS) and all(
         math.isfinite(r["vibration_reduction_percent"]) for r in d["runs"]

@@ -1,4 +1,5 @@
-"""Tests for hhc.harmonics: harmonic analysis, MBC transforms and blade-frame maps."""
+"""Harmonic analysis, MBC transforms and blade-frame maps (hhc.core.harmonics,
+hhc.core.bladeframe, hhc.conventions)."""
 
 from __future__ import annotations
 
@@ -9,24 +10,25 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hhc.harmonics import (
-    HarmonicsError,
+from hhc.conventions import harmonic_vector_names, tmatrix_from_response
+from hhc.core.bladeframe import (
     blade_deflection_histories,
     blade_deflection_matrix,
     blade_trim_deflection,
     blades_to_mbc,
-    harmonic_analyzer,
-    harmonic_vector_names,
     mbc_to_blades,
     peak_blade_deflection,
-    per_revolution_harmonics,
     rotating_frame_components,
     rotating_frame_matrix,
+)
+from hhc.core.harmonics import (
+    harmonic_analyzer,
+    per_revolution_harmonics,
     sampling_error_factor,
     sliding_harmonics,
-    tmatrix_from_response,
     trig_poly_peak,
 )
+from hhc.errors import InputError as HarmonicsError
 
 TWO_PI = 2.0 * np.pi
 

@@ -16,7 +16,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hhc.controllers.hhc import (
-    HHCParameterError,
     HHCWeights,
     TMatrixHHC,
     fixed_point,
@@ -27,15 +26,15 @@ from hhc.controllers.hhc import (
     phase_margins_deg,
     rotate_phase,
     spectral_radius_vs_phase,
-    t_matrix_from_complex,
     update_map,
 )
 from hhc.controllers.identification import (
-    IdentificationParameterError,
     KalmanTIdentifier,
     ProbingSignal,
     RLSIdentifier,
 )
+from hhc.conventions import tmatrix_from_response
+from hhc.errors import InputError
 
 
 # ----------------------------------------------------------------------------------------------
@@ -211,10 +210,10 @@ def test_phase_rotation_analytic_single_block():
     and rho = |1 - e^{-j phi}| = 2 |sin(phi/2)| < 1  <=>  |phi| < 60 deg.
     """
     g = 0.8 * np.exp(1j * 0.4)
-    T = t_matrix_from_complex([[g]])
+    T = tmatrix_from_response([[g]])
     np.testing.assert_allclose(T, [[g.real, g.imag], [-g.imag, g.real]])
     np.testing.assert_allclose(
-        rotate_phase(T, 25.0), t_matrix_from_complex([[g * np.exp(1j * math.radians(25.0))]])
+        rotate_phase(T, 25.0), tmatrix_from_response([[g * np.exp(1j * math.radians(25.0))]])
     )
     phis = np.linspace(-170, 170, 35)
     np.testing.assert_allclose(
@@ -419,9 +418,9 @@ T_OK = np.eye(4)
 
 @pytest.mark.parametrize("alpha", [0.0, -0.1, 1.5, float("nan"), "1", True])
 def test_bad_alpha(alpha):
-    with pytest.raises(HHCParameterError, match=re.escape("alpha must be")):
+    with pytest.raises(InputError, match=re.escape("alpha must be")):
         TMatrixHHC(T_OK, alpha=alpha)
-    with pytest.raises(HHCParameterError, match="alpha must be"):
+    with pytest.raises(InputError, match="alpha must be"):
         update_map(T_OK, T_OK, None, alpha)
 
 
@@ -444,23 +443,23 @@ def test_bad_alpha(alpha):
     ],
 )
 def test_bad_weights(kwargs, match):
-    with pytest.raises(HHCParameterError, match=re.escape(match)):
+    with pytest.raises(InputError, match=re.escape(match)):
         HHCWeights(**kwargs)
 
 
 def test_bad_weights_combined_with_T():
-    with pytest.raises(HHCParameterError, match=re.escape("Wz must be (2p x 2p) = (4, 4)")):
+    with pytest.raises(InputError, match=re.escape("Wz must be (2p x 2p) = (4, 4)")):
         optimal_gain(T_OK, HHCWeights(np.eye(6)))
-    with pytest.raises(HHCParameterError, match=re.escape("Wu must be (2m x 2m) = (4, 4)")):
+    with pytest.raises(InputError, match=re.escape("Wu must be (2m x 2m) = (4, 4)")):
         TMatrixHHC(T_OK, weights=HHCWeights(1.0, np.eye(2)))
     T_def = np.zeros((4, 4))
     T_def[:, :2] = np.eye(4)[:, :2]  # rank 2
-    with pytest.raises(HHCParameterError, match="Hessian T'WzT \\+ Wu \\+ Wdu must be positive"):
+    with pytest.raises(InputError, match="Hessian T'WzT \\+ Wu \\+ Wdu must be positive"):
         TMatrixHHC(T_def)
-    with pytest.raises(HHCParameterError, match="Hessian"):
+    with pytest.raises(InputError, match="Hessian"):
         optimal_increment(T_def, HHCWeights(1.0, 0.0, 0.0), np.zeros(4), np.zeros(4))
     TMatrixHHC(T_def, weights=HHCWeights(1.0, 0.0, 0.1))  # Wdu > 0 regularises
-    with pytest.raises(HHCParameterError, match="weights must be an HHCWeights"):
+    with pytest.raises(InputError, match="weights must be an HHCWeights"):
         optimal_gain(T_OK, {"Wz": 1.0})
 
 
@@ -475,9 +474,9 @@ def test_bad_weights_combined_with_T():
     ],
 )
 def test_bad_T(T, match):
-    with pytest.raises(HHCParameterError, match=re.escape(match)):
+    with pytest.raises(InputError, match=re.escape(match)):
         TMatrixHHC(T)
-    with pytest.raises(HHCParameterError, match=re.escape(match)):
+    with pytest.raises(InputError, match=re.escape(match)):
         optimal_gain(T)
 
 
@@ -496,32 +495,32 @@ def test_bad_T(T, match):
     ],
 )
 def test_bad_controller_parameters(kwargs, match):
-    with pytest.raises(HHCParameterError, match=re.escape(match)):
+    with pytest.raises(InputError, match=re.escape(match)):
         TMatrixHHC(T_OK, **kwargs)
 
 
 def test_bad_controller_combinations_and_calls():
-    with pytest.raises(HHCParameterError, match="T or identifier must be given"):
+    with pytest.raises(InputError, match="T or identifier must be given"):
         TMatrixHHC()
-    with pytest.raises(HHCParameterError, match=re.escape("identifier shape (6, 4) must match")):
+    with pytest.raises(InputError, match=re.escape("identifier shape (6, 4) must match")):
         TMatrixHHC(T_OK, identifier=RLSIdentifier(6, 4))
-    with pytest.raises(HHCParameterError, match="probing amplitude must be finite and >= 0"):
+    with pytest.raises(InputError, match="probing amplitude must be finite and >= 0"):
         TMatrixHHC(identifier=RLSIdentifier(4, 4), probing=-0.1)
-    with pytest.raises(HHCParameterError, match=re.escape("probing n_inputs must be 4")):
+    with pytest.raises(InputError, match=re.escape("probing n_inputs must be 4")):
         TMatrixHHC(identifier=RLSIdentifier(4, 4), probing=ProbingSignal(2, 0.1))
-    with pytest.raises(HHCParameterError, match=re.escape("T_hat must have the shape of T_true")):
+    with pytest.raises(InputError, match=re.escape("T_hat must have the shape of T_true")):
         update_map(T_OK, np.eye(2))
     ctrl = TMatrixHHC(T_OK)
-    with pytest.raises(HHCParameterError, match=re.escape("z must have shape (4,)")):
+    with pytest.raises(InputError, match=re.escape("z must have shape (4,)")):
         ctrl.update(0, np.zeros(6))
-    with pytest.raises(HHCParameterError, match="rev must be an integer >= 0"):
+    with pytest.raises(InputError, match="rev must be an integer >= 0"):
         ctrl.update(-1, np.zeros(4))
     ctrl.update(3, np.zeros(4))
-    with pytest.raises(HHCParameterError, match="rev must increase"):
+    with pytest.raises(InputError, match="rev must increase"):
         ctrl.update(3, np.zeros(4))
-    with pytest.raises(HHCParameterError, match=re.escape("T_true must have shape (4, 4)")):
+    with pytest.raises(InputError, match=re.escape("T_true must have shape (4, 4)")):
         ctrl.predicted_spectral_radius(np.eye(2))
-    with pytest.raises(HHCParameterError, match="resolution_deg must be in"):
+    with pytest.raises(InputError, match="resolution_deg must be in"):
         max_phase_error_deg(T_OK, resolution_deg=0.0)
 
 
@@ -562,15 +561,15 @@ def test_identifier_without_model_holds_until_gain_available():
     ],
 )
 def test_bad_identifier_parameters(factory, match):
-    with pytest.raises(IdentificationParameterError, match=re.escape(match)):
+    with pytest.raises(InputError, match=re.escape(match)):
         factory()
 
 
 def test_bad_identifier_data():
     ident = RLSIdentifier(6, 4)
-    with pytest.raises(IdentificationParameterError, match=re.escape("u must have shape (4,)")):
+    with pytest.raises(InputError, match=re.escape("u must have shape (4,)")):
         ident.update(np.zeros(6), np.zeros(6))
-    with pytest.raises(IdentificationParameterError, match="z must be finite"):
+    with pytest.raises(InputError, match="z must be finite"):
         ident.update(np.zeros(4), np.full(6, np.nan))
-    assert issubclass(IdentificationParameterError, ValueError)
-    assert issubclass(HHCParameterError, ValueError)
+    assert issubclass(InputError, ValueError)
+    assert issubclass(InputError, ValueError)

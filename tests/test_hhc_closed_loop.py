@@ -17,10 +17,11 @@ import numpy as np
 import pytest
 
 from hhc.controllers.hhc import HHCWeights, TMatrixHHC, max_phase_error_deg, rotate_phase
-from hhc.disturbance import HubDisturbance
+from hhc.core.discrete import discretize
+from hhc.core.disturbance import HubDisturbance
+from hhc.core.plant import make_plant
+from hhc.core.simulation import simulate
 from hhc.models import FlightCondition
-from hhc.plant import make_plant
-from hhc.simulation import discretize, simulate
 
 ALPHA = 0.5
 WEIGHTS = HHCWeights(1.0, 0.0, 0.0)

@@ -16,14 +16,13 @@ import scipy.integrate as si
 from hhc.controllers.lqg import (
     LQGController,
     LQGDesign,
-    LQGDesignError,
-    LQGParameterError,
-    zoh_discretize,
 )
-from hhc.disturbance import HubDisturbance
+from hhc.core.discrete import discretize, zoh
+from hhc.core.disturbance import HubDisturbance
+from hhc.core.plant import make_plant
+from hhc.core.simulation import simulate
+from hhc.errors import DesignError, InputError
 from hhc.models import FlightCondition
-from hhc.plant import make_plant
-from hhc.simulation import discretize, simulate
 
 K_STEPS = 64
 ACTUATORS = ("servoflap", "swashplate")
@@ -202,7 +201,7 @@ def test_zoh_discretize_small_system():
     A = np.array([[0.0, 1.0], [-4.0, -0.4]])
     B = np.array([[0.0], [1.0]])
     h = 0.3
-    Phi, Gam = zoh_discretize(A, B, h)
+    Phi, Gam = zoh(A, B, h)
     sol = si.solve_ivp(lambda t, x: A @ x + B[:, 0], (0.0, h), [0.0, 0.0], rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(Gam[:, 0], sol.y[:, -1], atol=1e-10)
     np.testing.assert_allclose(
@@ -217,7 +216,7 @@ def test_discrete_instability_is_reported(servoflap_plant, servoflap_ctrl):
     loop: raised by default, recorded as an event on request."""
     h = 2 * math.pi / 8
     ctrl = servoflap_ctrl
-    with pytest.raises(LQGDesignError, match="spectral radius"):
+    with pytest.raises(DesignError, match="spectral radius"):
         ctrl.discrete(h)
     assert ctrl.discrete_checks[h]["spectral_radius"] > 1.0
     ctrl_ev = LQGController(servoflap_plant, on_unstable="event")
@@ -246,7 +245,7 @@ def test_aggressive_design_unstable_when_sampled_shows_in_simulation(servoflap_p
     rho = ctrl.discrete_checks[dp.dt]["spectral_radius"]
     assert rho > 1.0 and f"{rho:.6g}" in ev[0]["detail"]
     ctrl_raise = LQGController.from_design(servoflap_plant, ctrl.design)
-    with pytest.raises(LQGDesignError, match="discrete closed loop unstable"):
+    with pytest.raises(DesignError, match="discrete closed loop unstable"):
         simulate(dp, ctrl_raise, revolutions=3)
 
 
@@ -276,7 +275,7 @@ def test_washout_leaves_trim_untouched(setup):
     assert rw["disk_margin"]["alpha"] == pytest.approx(rep["disk_margin"]["alpha"], rel=0.1)
     res = simulate(dp, ctrl, revolutions=60, disturbance=DISTURBANCE)
     assert res.final_vibration() < 1e-6 * res.baseline_vibration()
-    with pytest.raises(LQGParameterError, match=r"washout_per_rev must be 0 \(off\) or in"):
+    with pytest.raises(InputError, match=r"washout_per_rev must be 0 \(off\) or in"):
         LQGController(plant, washout_per_rev=2.0)
 
 
@@ -339,7 +338,7 @@ def test_per_channel_weights_and_from_design(servoflap_plant):
     ],
 )
 def test_bad_parameters_raise(servoflap_plant, kwargs, match):
-    with pytest.raises(LQGParameterError, match=match) as info:
+    with pytest.raises(InputError, match=match) as info:
         LQGController(servoflap_plant, **kwargs)
     assert isinstance(info.value, ValueError)
 
@@ -347,22 +346,22 @@ def test_bad_parameters_raise(servoflap_plant, kwargs, match):
 def test_bad_dt_raises(servoflap_ctrl):
     ctrl = servoflap_ctrl
     for dt in (0.0, -0.1, float("nan"), "0.1"):
-        with pytest.raises(LQGParameterError, match="dt_psi must be"):
+        with pytest.raises(InputError, match="dt_psi must be"):
             ctrl.discrete(dt)
-    with pytest.raises(LQGParameterError, match="n_freq must be an integer >= 200"):
+    with pytest.raises(InputError, match="n_freq must be an integer >= 200"):
         ctrl.report(n_freq=10)
 
 
 def test_unstabilizable_designs_are_reported(servoflap_plant):
     p = servoflap_plant
     two_inputs = dataclasses.replace(p, B=p.B[:, :2], D=p.D[:, :2], input_names=p.input_names[:2])
-    with pytest.raises(LQGDesignError, match="unstabilizable design: 2 plant inputs"):
+    with pytest.raises(DesignError, match="unstabilizable design: 2 plant inputs"):
         LQGController(two_inputs)
     B = p.B.copy()
     B[:, 2] = B[:, 1]  # two identical command channels: P(jN) has rank 2
     D = p.D.copy()
     D[:, 2] = D[:, 1]
     rank_deficient = dataclasses.replace(p, B=B, D=D)
-    with pytest.raises(LQGDesignError, match="transmission zero at the internal-model"):
+    with pytest.raises(DesignError, match="transmission zero at the internal-model"):
         LQGController(rank_deficient)
-    assert issubclass(LQGDesignError, ValueError)
+    assert issubclass(DesignError, ValueError)

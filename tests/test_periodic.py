@@ -22,8 +22,9 @@ import math
 import numpy as np
 import pytest
 
+from hhc.conventions import tmatrix_from_response
+from hhc.errors import RotorInputError
 from hhc.models import FlightCondition, build_model, mbc, rotor_structure
-from hhc.models.errors import RotorInputError
 from hhc.models.periodic import (
     _real_inputs,
     _ut_coefficient,
@@ -35,7 +36,6 @@ from hhc.models.periodic import (
     periodic_rotor,
     periodic_tmatrix,
     split_block,
-    tmatrix_from_complex,
     tp_eval,
 )
 
@@ -283,6 +283,6 @@ def test_api_and_errors(structures):
     with pytest.raises(RotorInputError):
         periodic_tmatrix(structures["ch47-model"], 0.1, inflow="wake")
     g = np.array([[1 + 2j, -0.5j]])
-    Tg = tmatrix_from_complex(g)
+    Tg = tmatrix_from_response(g)
     np.testing.assert_allclose(Tg[:, :2], [[1, 2], [-2, 1]])
     assert split_block(Tg[:, :2]) == pytest.approx((1 + 2j, 0))

@@ -10,11 +10,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hhc.disturbance import AirloadDisturbance, HubDisturbance
-from hhc.harmonics import tmatrix_from_response
+from hhc.controllers.base import OpenLoopInput
+from hhc.conventions import tmatrix_from_response
+from hhc.core.discrete import discretize
+from hhc.core.disturbance import AirloadDisturbance, HubDisturbance
+from hhc.core.plant import Actuator, make_plant
+from hhc.core.simulation import simulate
+from hhc.errors import InputError
 from hhc.models import FlightCondition, build_model, rotor_structure
-from hhc.plant import Actuator, PlantError, make_plant
-from hhc.simulation import OpenLoopInput, discretize, simulate
 
 
 @pytest.fixture(scope="module")
@@ -163,25 +166,29 @@ def test_state_space_has_named_signals(plant):
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"bandwidth_per_rev": -1.0}, "bandwidth_per_rev"),
-        ({"bandwidth_per_rev": 10.0, "damping": 0.0}, "damping"),
-        ({"bandwidth_per_rev": 10.0, "limit_deg": 0.0}, "limit_deg"),
-        ({"bandwidth_per_rev": float("nan")}, "bandwidth_per_rev"),
+        ({"bandwidth_per_rev": -1.0, "damping": 0.7, "limit_deg": 5.0}, "bandwidth_per_rev"),
+        ({"bandwidth_per_rev": 10.0, "damping": 0.0, "limit_deg": 5.0}, "damping"),
+        ({"bandwidth_per_rev": 10.0, "damping": 0.7, "limit_deg": 0.0}, "limit_deg"),
+        (
+            {"bandwidth_per_rev": float("nan"), "damping": 0.7, "limit_deg": 5.0},
+            "bandwidth_per_rev",
+        ),
+        ({"bandwidth_per_rev": True, "damping": 0.7, "limit_deg": 5.0}, "bandwidth_per_rev"),
     ],
 )
 def test_bad_actuator(kwargs, match):
-    with pytest.raises(PlantError, match=match):
+    with pytest.raises(InputError, match=match):
         Actuator(**kwargs)
 
 
 def test_bad_actuator_choice(model):
-    with pytest.raises(PlantError, match="actuators"):
+    with pytest.raises(InputError, match="actuators"):
         make_plant(model, actuators="tail-rotor")
 
 
 def test_identify_tmatrix_api(plant):
     """The public identification helper reproduces the sampled-data T (1e-9)."""
-    from hhc.simulation import identify_tmatrix
+    from hhc.analysis.identify import identify_tmatrix
 
     p = make_plant(plant.model, actuators="servoflap")
     dp = discretize(p, 64)

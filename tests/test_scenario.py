@@ -22,17 +22,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hhc.cli_run import add_parser, cmd_run, format_summary
-from hhc.scenario import (
-    CONTROLLERS,
-    RunResult,
-    Scenario,
-    ScenarioError,
-    build,
-    load_scenario,
-    run_scenario,
-    scenario_from_dict,
-)
+from hhc.cli import build_parser, main
+from hhc.controllers.registry import CONTROLLERS
+from hhc.errors import ScenarioError
+from hhc.studies.run import RunResult, run_scenario
+from hhc.studies.run import summary_text as format_summary
+from hhc.studies.scenario import Scenario, build, load_scenario, scenario_from_dict
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = sorted((ROOT / "examples").glob("*.toml"))
@@ -44,11 +39,11 @@ EXPECTED_EXAMPLES = {
     "open_loop",
 }
 SUMMARY_KEYS = {
-    "baseline_vibration",
-    "final_vibration",
+    "baseline_vibration_g",
+    "final_vibration_g",
     "vibration_reduction_percent",
-    "peak_actuator_deg",
-    "actuator_limit_deg",
+    "peak_deflection_deg",
+    "limit_deg",
     "limit_violations",
     "revolutions",
     "controller",
@@ -104,7 +99,7 @@ def test_open_loop_inverse_cancels_disturbance():
     d["controller"] = {"name": "open-loop", "u_deg": u.tolist()}
     res = run_scenario(scenario_from_dict(d, "cancel"))
     assert res.summary["vibration_reduction_percent"] > 99.9
-    assert res.summary["final_vibration"] < 1e-3 * res.summary["baseline_vibration"]
+    assert res.summary["final_vibration_g"] < 1e-3 * res.summary["baseline_vibration_g"]
     assert res.summary["controller"] == "open-loop"
 
 
@@ -113,7 +108,7 @@ def test_fixed_gain_hhc_reduces_ct_disturbance_mu02():
     s = res.summary
     assert s["vibration_reduction_percent"] > 90.0
     assert s["limit_violations"] == {"servoflap": 0}
-    assert s["peak_actuator_deg"]["servoflap"] <= s["actuator_limit_deg"]["servoflap"]
+    assert s["peak_deflection_deg"]["servoflap"] <= s["limit_deg"]["servoflap"]
     # the model is exact (T of the discretized plant): rho = 1 - alpha
     assert s["predicted_spectral_radius"] == pytest.approx(0.5, abs=1e-9)
     assert s["converged_rev"] is not None and s["converged_rev"] < 20
@@ -237,7 +232,7 @@ def test_defaults_and_relative_rotor_path(tmp_path):
     assert sc.flight.mu == 0.0 and sc.servoflap.limit_deg == 5.0
     assert sc.swashplate.limit_deg == 3.0
     res = run_scenario(sc)
-    assert res.summary["baseline_vibration"] == 0.0
+    assert res.summary["baseline_vibration_g"] == 0.0
     assert res.summary["predicted_spectral_radius"] is None
 
 
@@ -251,11 +246,13 @@ def test_scenario_is_frozen_and_revolutions_override_validated():
 
 
 def test_both_actuators_need_an_input_weight():
-    d = _base(name="hhc")
+    """With both actuators T is wide (2m = 12 > 2p = 6): the default (automatic) Wu picks
+    among the inputs; an explicit Wu = Wdu = 0 leaves T'Wz T singular and is refused."""
+    d = _base(name="hhc", wu=0.0)
     d["actuators"]["use"] = "both"
     with pytest.raises(ScenarioError, match=r"2m = 12.*2p = 6.*set wu or wdu > 0"):
         build(scenario_from_dict(d, "both"))
-    d["controller"]["wu"] = 1e-4
+    del d["controller"]["wu"]
     s = run_scenario(scenario_from_dict(d, "both")).summary
     assert s["vibration_reduction_percent"] > 90.0
 
@@ -264,8 +261,8 @@ def test_both_actuators_and_named_open_loop_input():
     d = _base(name="open-loop", u_deg={"theta_0_3c": 0.2, "eta_0_3s": -0.5})
     d["actuators"] = {"use": "both", "swashplate": {"limit_deg": 2.0}}
     res = run_scenario(scenario_from_dict(d, "both"))
-    assert set(res.summary["peak_actuator_deg"]) == {"swashplate", "servoflap"}
-    assert res.summary["actuator_limit_deg"] == {"swashplate": 2.0, "servoflap": 5.0}
+    assert set(res.summary["peak_deflection_deg"]) == {"swashplate", "servoflap"}
+    assert res.summary["limit_deg"] == {"swashplate": 2.0, "servoflap": 5.0}
     u = res.simulation.u_history[-1]
     assert u[0] == 0.2 and u[7] == -0.5 and np.count_nonzero(u) == 2
 
@@ -410,17 +407,8 @@ def test_scenario_from_dict_rejects_unknown_key_naming_source():
 # ----------------------------------------------------------------------------------------------
 # hhc run
 # ----------------------------------------------------------------------------------------------
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="hhc")
-    sub = parser.add_subparsers(dest="command", required=True)
-    add_parser(sub)
-    return parser
-
-
 def _cli(argv, capsys):
-    args = _parser().parse_args(argv)
-    assert args.func is cmd_run
-    code = cmd_run(args)
+    code = main(argv)
     out, err = capsys.readouterr()
     return code, out, err
 
@@ -454,7 +442,7 @@ def test_cmd_run_text_json_and_plots(tmp_path, capsys):
     assert code == 0
     data = json.loads(out)
     assert SUMMARY_KEYS <= set(data) and data["revolutions"] == 5
-    for name in ("time_history.png", "harmonics.png"):
+    for name in ("run_time_history.png", "run_harmonics.png"):
         assert (tmp_path / "figs" / name).stat().st_size > 1000
 
 
@@ -465,7 +453,7 @@ def test_cmd_run_plot_dir_is_a_file(tmp_path, capsys):
 
 
 def test_run_parser_has_help_everywhere():
-    parser = _parser()
+    parser = build_parser()
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     assert any(ch.dest == "run" and ch.help for ch in sub._choices_actions)
     run = sub.choices["run"]
@@ -490,7 +478,7 @@ def hhc_result() -> RunResult:
 def test_time_history_plot_handle(hhc_result):
     from matplotlib.figure import Figure
 
-    from hhc.simplots import time_history_plot
+    from hhc.plotting.simulation import time_history_plot
 
     h = time_history_plot(hhc_result)
     assert isinstance(h.figure, Figure)
@@ -507,7 +495,7 @@ def test_time_history_plot_handle(hhc_result):
 
 
 def test_time_history_plot_both_actuators():
-    from hhc.simplots import time_history_plot
+    from hhc.plotting.simulation import time_history_plot
 
     d = _base(name="hhc", wu=1e-4)
     d["actuators"]["use"] = "both"
@@ -517,7 +505,7 @@ def test_time_history_plot_both_actuators():
 
 
 def test_harmonic_bar_plot_handle(hhc_result):
-    from hhc.simplots import harmonic_bar_plot
+    from hhc.plotting.simulation import harmonic_bar_plot
 
     h = harmonic_bar_plot(hhc_result)
     assert h.names == ("CT_3c", "CT_3s", "CM_3c", "CM_3s", "CL_3c", "CL_3s")
@@ -529,18 +517,18 @@ def test_harmonic_bar_plot_handle(hhc_result):
 
 
 def test_plots_reject_other_objects():
-    from hhc.simplots import time_history_plot
+    from hhc.plotting.simulation import time_history_plot
 
     with pytest.raises(TypeError, match="RunResult or SimulationResult"):
         time_history_plot({"a": 1})
 
 
 def test_controller_spec_validates_and_completes_options():
-    from hhc.scenario import ControllerSpec
+    from hhc.studies.scenario import ControllerSpec
 
     spec = ControllerSpec("hhc", {"alpha": 0.5, "wz": [1, 2, 3, 4, 5, 6]})
     opts = spec.as_dict
-    assert opts["alpha"] == 0.5 and opts["update_every"] == 1 and opts["wu"] == 0.0
+    assert opts["alpha"] == 0.5 and opts["update_every"] == 1 and opts["wu"] is None
     assert opts["wz"] == (1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
     assert ControllerSpec("hhc", spec.options) == spec  # idempotent, hashable
     hash(spec)

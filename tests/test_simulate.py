@@ -5,11 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hhc.disturbance import DisturbanceError, HubDisturbance, Noise
-from hhc.harmonics import mbc_to_blades, peak_blade_deflection
+from hhc.controllers.base import OpenLoopInput
+from hhc.core.bladeframe import mbc_to_blades, peak_blade_deflection
+from hhc.core.discrete import discretize
+from hhc.core.disturbance import HubDisturbance, Noise
+from hhc.core.plant import Actuator, make_plant
+from hhc.core.simulation import simulate
+from hhc.errors import InputError
 from hhc.models import FlightCondition
-from hhc.plant import Actuator, make_plant
-from hhc.simulation import OpenLoopInput, SimulationError, discretize, simulate
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +28,7 @@ def dplant():
 
 def test_blade_deflection_is_mbc_of_positions(dplant):
     """Blade q deflection = x0 + xc cos psi_q + xs sin psi_q of the actuator positions
-    (checked against hhc.harmonics.mbc_to_blades, written independently)."""
+    (checked against hhc.core.bladeframe.mbc_to_blades, written independently)."""
     u = np.array([0.5, -0.2, 0.3, 0.1, -0.4, 0.25])
     res = simulate(dplant, OpenLoopInput(u), revolutions=30)
     pos = res.positions
@@ -58,16 +61,16 @@ def test_limit_events(dplant):
     assert any(e["kind"] == "limit" for e in res.events)
     s = res.summary()
     for key in (
-        "baseline_vibration",
-        "final_vibration",
+        "baseline_vibration_g",
+        "final_vibration_g",
         "vibration_reduction_percent",
-        "peak_actuator_deg",
-        "actuator_limit_deg",
+        "peak_deflection_deg",
+        "limit_deg",
         "limit_violations",
         "revolutions",
     ):
         assert key in s
-    assert s["actuator_limit_deg"] == {"servoflap": 2.0}
+    assert s["limit_deg"] == {"servoflap": 2.0}
 
 
 def test_drift_and_step_disturbance_coefficients():
@@ -117,13 +120,13 @@ def test_noise_is_seeded(dplant):
     [({"revolutions": 0}, "revolutions"), ({"revolutions": -3}, "revolutions")],
 )
 def test_bad_simulation_arguments(dplant, kwargs, match):
-    with pytest.raises(SimulationError, match=match):
+    with pytest.raises(InputError, match=match):
         simulate(dplant, None, **kwargs)
 
 
 def test_bad_steps_per_rev():
     p = make_plant("ch47-model", actuators="servoflap")
-    with pytest.raises(SimulationError, match="steps_per_rev"):
+    with pytest.raises(InputError, match="steps_per_rev"):
         discretize(p, 6)
 
 
@@ -137,5 +140,5 @@ def test_bad_steps_per_rev():
     ],
 )
 def test_bad_disturbance(kwargs, match):
-    with pytest.raises(DisturbanceError, match=match):
+    with pytest.raises(InputError, match=match):
         HubDisturbance(**kwargs)

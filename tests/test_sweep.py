@@ -2,18 +2,20 @@
 
 from __future__ import annotations
 
-import argparse
 import csv
 import json
 import sys
 
 import pytest
 
-from hhc.cli_compare import add_parser
-from hhc.sweeps import SweepError, cases, parse_value, sweep
+from hhc.cli import main
+from hhc.errors import RunError
+from hhc.errors import ScenarioError as SweepError
+from hhc.studies.scenario import default_study
+from hhc.studies.sweeps import cases, parse_value, sweep
 
-#: 4 quick cases (fixed-gain HHC, 20 revolutions, no authority SOCP)
-BASE = {"controller": "hhc", "revolutions": 20, "authority": False}
+#: 4 quick cases (fixed-gain HHC, 20 revolutions, no capacity SOCP)
+BASE = default_study().with_values({"controller.name": "hhc", "simulation.revolutions": 20})
 GRID = {"mu": [0.1, 0.2], "flap_span": ["0.6-0.8", "0.8-1.0"]}
 
 
@@ -34,7 +36,7 @@ def test_serial_rows(serial):
     assert [r["case"] for r in rows] == [0, 1, 2, 3]
     for r in rows:
         assert r["error"] is None
-        assert r["actuator"] == "servoflap" and r["controller"] == "hhc"
+        assert r["actuators"] == "servoflap" and r["controller"] == "hhc"
         assert 0.0 < r["vibration_reduction_percent"] <= 100.0
         assert r["limit_servoflap_deg"] == 5.0
     # different flap spans are different rotors
@@ -88,7 +90,7 @@ def test_progress_on_stderr(capsys):
 
 
 def test_sweep_plot_handle(serial):
-    from hhc.compare_plots import sweep_plot
+    from hhc.plotting.study import sweep_plot
 
     h = sweep_plot(serial, x="mu")
     assert len(h.lines) == 2  # one per flap span
@@ -99,47 +101,58 @@ def test_sweep_plot_handle(serial):
         sweep_plot(serial, x="mu", y="nope")
 
 
-def test_failing_case_gives_an_error_row():
-    res = sweep(BASE, {"mu": [0.2, 1.5]}, workers=1, progress=False)
+def test_invalid_value_is_refused_before_running():
+    with pytest.raises(SweepError, match=r"\[flight\] mu: mu = 1.5 is outside"):
+        sweep(BASE, {"mu": [0.2, 1.5]}, workers=1, progress=False)
+
+
+def test_failing_case_gives_an_error_row_with_keep_going():
+    """An LQG with q_vib = 1e6 is stable in continuous time but its sampled loop is not
+    (tests/test_lqg.py): that case fails at build time.  With keep_going its row carries the
+    error and the other rows stay; without, the sweep raises."""
+    base = BASE.with_values({"controller.name": "lqg", "actuators.use": "swashplate"})
+    grid = {"controller.q_vib": [1.0, 1e6]}
+    res = sweep(base, grid, workers=1, progress=False, keep_going=True)
     ok, bad = res.rows
-    assert ok["error"] is None
-    assert bad["vibration_reduction_percent"] is None and "mu" in bad["error"]
-    assert "error" in res.table()
+    assert ok["error"] is None and ok["vibration_reduction_percent"] > 90
+    assert bad["vibration_reduction_percent"] is None and "unstable" in bad["error"]
+    assert "error" in res.table() and res.failures == [bad]
+    with pytest.raises(RunError, match="sweep case 1 failed"):
+        sweep(base, grid, workers=1, progress=False)
 
 
 @pytest.mark.parametrize(
     "base, grid, match",
     [
-        ({}, {"speed": [1]}, "unknown sweep parameter 'speed'"),
-        ({}, {"mu": ["fast"]}, "parameter mu = 'fast'"),
-        ({}, {"flap_span": ["0.8-0.6"]}, "flap_span"),
+        ({}, {"speed": [1]}, "unknown section or key 'speed'"),
+        ({}, {"mu": ["fast"]}, "mu: 'fast' is not a number"),
+        ({}, {"flap_span": ["0.8-0.6"]}, "flaps"),
         ({}, {"mu": []}, "empty"),
         ({}, {"mu": [0.1, 0.1]}, "duplicate"),
         ({}, {}, "at least one swept parameter"),
-        ({"controller": "pid"}, {"mu": [0.2]}, "controller"),
+        ({"controller.name": "pid"}, {"mu": [0.2]}, "controller"),
     ],
     ids=["unknown", "value", "span", "empty", "duplicate", "no-grid", "controller"],
 )
 def test_sweep_errors(base, grid, match):
     with pytest.raises(SweepError, match=match):
-        cases(base, grid)
+        cases(default_study().with_values(base) if base else BASE, grid)
 
 
 def test_parse_value_accepts_cli_strings():
     assert parse_value("mu", "0.2") == 0.2
     assert parse_value("revolutions", "40") == 40
-    assert parse_value("flap_span", (0.8, 1.0)) == "0.8-1.0"
-    assert parse_value("authority", "false") is False
+    assert parse_value("flap_span", (0.8, 1.0)) == [[0.8, 1.0]]
+    assert parse_value("flap_span", "0.8-1.0") == [[0.8, 1.0]]
+    assert parse_value("controller.average", "false") is False
+    assert parse_value("controller", "hhc") == "hhc"
     with pytest.raises(SweepError, match="workers|positive"):
         sweep(BASE, {"mu": [0.2]}, workers=0, progress=False)
 
 
 # -- CLI -------------------------------------------------------------------------------------
 def _run(argv):
-    p = argparse.ArgumentParser(prog="hhc")
-    add_parser(p.add_subparsers(dest="command", required=True))
-    args = p.parse_args(argv)
-    return args.func(args)
+    return main(argv)
 
 
 def test_cli_sweep_files(tmp_path, capsys):
@@ -175,7 +188,7 @@ def test_cli_sweep_files(tmp_path, capsys):
 @pytest.mark.parametrize(
     "argv, match",
     [
-        (["sweep", "--param", "speed", "1"], "unknown sweep parameter"),
+        (["sweep", "--param", "speed", "1"], "unknown section or key 'speed'"),
         (["sweep", "--param", "mu"], "needs at least one value"),
         (["sweep", "--param", "mu", "0.1", "--mu", "0.2"], "both swept"),
         (["sweep", "--param", "mu", "0.1", "--plot", "x.nope"], "cannot write"),

@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import MultipleLocator
 
-from .authority import INPUTS, BodeData
+from hhc.analysis.thrust import INPUTS, BodeData
 
 __all__ = ["BodePlotHandle", "ModeShapePlotHandle", "bode_plot", "mode_shape_plot"]
 

@@ -1,7 +1,7 @@
 """Disturbances and measurement noise for simulations.
 
 * :class:`HubDisturbance`: output-additive N/rev hub loads in CT, CM, CL, amplitudes in g units
-  (see :mod:`hhc.plant`: CT in units of C_T0, CM and CL in units of e C_T0), with optional slow
+  (see :mod:`hhc.core.plant`: CT in units of C_T0, CM and CL in units of e C_T0), with optional slow
   drift (amplitude growth and phase rotation per revolution) and a step change at a given
   revolution (as when the flight condition changes).
 * :class:`AirloadDisturbance`: an N/rev uniform angle-of-attack perturbation over the
@@ -21,21 +21,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hhc.models import RotorInputError
+from hhc._validation import is_number
+from hhc.errors import InputError
 
-
-class DisturbanceError(RotorInputError):
-    """Invalid disturbance or noise parameters."""
+__all__ = ["AirloadDisturbance", "HubDisturbance", "Noise"]
 
 
 def _three(name: str, v) -> tuple[float, float, float]:
     try:
-        t = tuple(float(x) for x in v)
+        items = list(v)
     except TypeError as exc:
-        raise DisturbanceError(f"{name} must be three numbers (CT, CM, CL or 0, c, s)") from exc
-    if len(t) != 3 or not all(math.isfinite(x) for x in t):
-        raise DisturbanceError(f"{name} must be three finite numbers; got {v!r}")
-    return t
+        raise InputError(
+            f"{name} must be three numbers (CT, CM, CL or 0, c, s); got {v!r}"
+        ) from exc
+    if len(items) != 3 or not all(is_number(x) and math.isfinite(x) for x in items):
+        raise InputError(f"{name} must be three finite numbers; got {v!r}")
+    return tuple(float(x) for x in items)
 
 
 @dataclass(frozen=True)
@@ -52,17 +53,21 @@ class _Harmonic3:
         object.__setattr__(self, "amplitude", _three(f"{label} amplitude", self.amplitude))
         object.__setattr__(self, "phase_deg", _three(f"{label} phase_deg", self.phase_deg))
         if any(a < 0 for a in self.amplitude):
-            raise DisturbanceError(f"{label} amplitudes must be >= 0 (use the phase for sign)")
+            raise InputError(f"{label} amplitudes must be >= 0 (use the phase for sign)")
         for name in ("growth_per_rev", "phase_rate_deg_per_rev", "step_scale", "step_phase_deg"):
             v = getattr(self, name)
-            if not isinstance(v, int | float) or not math.isfinite(v):
-                raise DisturbanceError(f"{label} {name} = {v!r} must be a finite number")
+            if not is_number(v) or not math.isfinite(v):
+                raise InputError(f"{label} {name} = {v!r} must be a finite number")
         if self.growth_per_rev <= -1.0:
-            raise DisturbanceError(f"{label} growth_per_rev must be > -1")
+            raise InputError(f"{label} growth_per_rev must be > -1")
         if self.step_scale < 0:
-            raise DisturbanceError(f"{label} step_scale must be >= 0")
-        if self.step_rev is not None and (not isinstance(self.step_rev, int) or self.step_rev < 0):
-            raise DisturbanceError(f"{label} step_rev must be a non-negative integer")
+            raise InputError(f"{label} step_scale must be >= 0")
+        if self.step_rev is not None and (
+            isinstance(self.step_rev, bool)
+            or not isinstance(self.step_rev, int)
+            or self.step_rev < 0
+        ):
+            raise InputError(f"{label} step_rev must be a non-negative integer")
 
     def coefficients(self, revolutions: int) -> np.ndarray:
         """(revolutions, 6): interleaved [x1_c, x1_s, x2_c, x2_s, x3_c, x3_s] per revolution,
@@ -109,7 +114,7 @@ class Noise:
     def __post_init__(self) -> None:
         std = _three("noise std_g", self.std_g)
         if any(s < 0 for s in std):
-            raise DisturbanceError("noise std_g must be >= 0")
+            raise InputError("noise std_g must be >= 0")
         object.__setattr__(self, "std_g", std)
-        if not isinstance(self.seed, int):
-            raise DisturbanceError("noise seed must be an integer")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int):
+            raise InputError("noise seed must be an integer")

@@ -1,4 +1,4 @@
-"""Plots of :func:`hhc.comparison.compare` and :func:`hhc.sweeps.sweep` results.
+"""Plots of :func:`hhc.compare` and :func:`hhc.sweep` results.
 
 Every function takes a result and returns a frozen handle (figure, axes, lines); figures are
 built on :class:`matplotlib.figure.Figure` (no pyplot), so they work headless.  Save them with
@@ -27,9 +27,9 @@ __all__ = [
     "write_plots",
 ]
 
-_COLORS = {"hhc": "C0", "allocation": "C2", "lqg": "C3"}
+_COLORS = {"hhc": "C0", "hhc-clipped": "C0", "hhc-rls": "C1", "allocation": "C2", "lqg": "C3"}
 #: dashed allocation lines: they coincide with the clipped HHC's while no limit is reached
-_STYLES = {"hhc": "-", "allocation": "--", "lqg": "-"}
+_STYLES = {"hhc": "-", "hhc-clipped": "-", "hhc-rls": "-.", "allocation": "--", "lqg": "-"}
 _GROUP_LABEL = {"swashplate": "root pitch", "servoflap": "servoflap"}
 
 
@@ -87,7 +87,7 @@ class SweepPlotHandle:
 def _runs_by_actuator(result):
     out: dict[str, list] = {}
     for r in result.runs:
-        out.setdefault(r.actuator, []).append(r)
+        out.setdefault(r.actuators, []).append(r)
     return out
 
 
@@ -153,9 +153,9 @@ def deflection_plot(
     for ax, (act, g, runs) in zip(axes, panels, strict=False):
         sim0 = runs[0].simulation
         if not 0 <= blade < sim0.plant.n_blades:
-            from hhc.comparison import CompareError
+            from hhc.errors import InputError
 
-            raise CompareError(f"blade = {blade} must be in 0..{sim0.plant.n_blades - 1}")
+            raise InputError(f"blade = {blade} must be in 0..{sim0.plant.n_blades - 1}")
         revs = sim0.revs
         sel = slice(None)
         if revolutions is not None:
@@ -229,8 +229,8 @@ def harmonics_plot(result) -> BarPlotHandle:
 
 
 def write_plots(result, outdir, *, dpi: int = 120) -> dict[str, Path]:
-    """Write ``vibration.png``, ``deflection.png`` and ``harmonics.png`` of a comparison to
-    ``outdir`` (created); returns name -> path."""
+    """Write ``compare_vibration.png``, ``compare_deflection.png`` and ``compare_harmonics.png``
+    of a comparison to ``outdir`` (created); returns name -> path."""
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
     paths = {}
@@ -240,7 +240,7 @@ def write_plots(result, outdir, *, dpi: int = 120) -> dict[str, Path]:
         ("harmonics", harmonics_plot),
     ):
         h = fn(result)
-        path = out / f"{name}.png"
+        path = out / f"compare_{name}.png"
         h.figure.savefig(path, dpi=dpi)
         paths[name] = path
     return paths
@@ -252,7 +252,7 @@ def sweep_plot(
     """``y`` against the swept parameter ``x`` (default: the first grid parameter), one line
     per combination of the other swept parameters; categorical x (e.g. flap spans) is placed
     at equal spacing."""
-    from hhc.sweeps import SweepError
+    from hhc.errors import ScenarioError as SweepError
 
     rows = result.rows
     grid_names = list(result.grid)

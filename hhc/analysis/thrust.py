@@ -1,4 +1,4 @@
-"""Thrust control authority of root pitch and servoflap (thesis Sec. 3.1, Eq. 3.1).
+"""Thrust authority of root pitch and servoflap (thesis Sec. 3.1, Eq. 3.1) and Bode data.
 
 The thesis quotes control authority as the blade-loading response (C_T/sigma) per degree of
 collective input, G_theta_r0(j omega) = (C_T/sigma)/theta_r0 and G_eta0(j omega) =
@@ -11,7 +11,10 @@ Frames and units: fixed-frame (MBC) collective inputs in degrees (theta_0 positi
 eta_0 positive trailing edge down); frequencies per rev (omega/Omega); phases in degrees in
 (-180, 180], the phase of the thrust response relative to the input.
 
-Everything here returns data; :mod:`hhc.plots` draws it.
+Everything here returns data; :mod:`hhc.plotting.model` draws it.  This *thrust authority*
+(per degree of input) is distinct from the *disturbance capacity* of
+:mod:`hhc.analysis.capacity` (the largest disturbance an actuator set reduces within its
+limits).
 """
 
 from __future__ import annotations
@@ -22,24 +25,27 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .models import (
+from hhc._validation import check_array
+from hhc.errors import RotorInputError
+from hhc.models import (
     FlightCondition,
-    RotorInputError,
     RotorProperties,
     RotorStructure,
     build_model,
     rotor_structure,
 )
-from .models.errors import check_array
 
 __all__ = [
     "INPUTS",
-    "AuthorityResult",
     "BodeData",
-    "authority",
-    "authority_sweep",
+    "ThrustAuthority",
+    "authority_table",
+    "rotor_line",
     "bode_data",
+    "bode_summary",
     "span_label",
+    "thrust_authority",
+    "thrust_authority_sweep",
 ]
 
 #: Bode inputs: user-facing name -> (angle input of the model, description)
@@ -124,7 +130,7 @@ def _number(x: float) -> float | None:
 
 
 @dataclass(frozen=True)
-class AuthorityResult:
+class ThrustAuthority:
     """Root-pitch and servoflap thrust authority at one frequency and flight condition.
 
     Attributes
@@ -235,14 +241,14 @@ def _authority_case(
     span: tuple[float, float] | None,
     h: float,
     rotor_summary: dict,
-) -> AuthorityResult:
+) -> ThrustAuthority:
     flight = FlightCondition(mu=mu, alpha_d_deg=alpha_deg)
     model = build_model(st, flight, flaps=None if span is None else [span])
     # one frequency point: a direct solve is ~10x cheaper than the modal decomposition
     G = model.frequency_response(np.array([h]), method="solve")[0]
     out = model.output_names.index("CT_sigma")
     names = model.angle_input_names
-    return AuthorityResult(
+    return ThrustAuthority(
         root_pitch=complex(G[out, names.index("theta_0")]),
         servoflap=complex(G[out, 3]),  # first servoflap's collective (eta_0 or eta1_0)
         harmonic=h,
@@ -253,14 +259,14 @@ def _authority_case(
     )
 
 
-def authority(
+def thrust_authority(
     structure_or_rotor: RotorStructure | RotorProperties | str,
     mu: float,
     *,
     alpha_deg: float | None = None,
     flap_span: tuple[float, float] | None = None,
     harmonic: float | None = None,
-) -> AuthorityResult:
+) -> ThrustAuthority:
     """Root-pitch and servoflap thrust authority at omega = H Omega.
 
     Parameters
@@ -275,7 +281,7 @@ def authority(
 
     Returns
     -------
-    AuthorityResult
+    ThrustAuthority
 
     Raises
     ------
@@ -287,15 +293,15 @@ def authority(
     return _authority_case(st, mu, alpha_deg, _check_span(flap_span), h, st.props.summary())
 
 
-def authority_sweep(
+def thrust_authority_sweep(
     rotor: RotorStructure | RotorProperties | str,
     mus: Sequence[float],
     flap_spans: Sequence[tuple[float, float]] | None,
     *,
     alpha_deg: float | None = None,
     harmonic: float | None = None,
-) -> list[AuthorityResult]:
-    """:func:`authority` over every (mu, flap span) pair, mu-major order.
+) -> list[ThrustAuthority]:
+    """:func:`thrust_authority` over every (mu, flap span) pair, mu-major order.
 
     The blade modes and rotor integrals are computed once; each case assembles its LTI model
     (~1 ms) and evaluates the single frequency point H.  ``flap_spans=None`` uses the rotor
@@ -458,3 +464,81 @@ def bode_data(
         input_name=INPUTS[input][0],
         rotor=st.props.summary(),
     )
+
+
+def rotor_line(summary: dict) -> str:
+    """One line naming a rotor: blades, solidity, lift slope, Lock number, loading.
+
+    Parameters
+    ----------
+    summary : dict
+        ``RotorProperties.summary()``.
+
+    Returns
+    -------
+    str
+    """
+    return (
+        f"{summary['name']}: N = {summary['blades']}, sigma = {summary['solidity']:.4f}, "
+        f"a = {summary['lift_slope']:g}/rad, gamma = {summary['lock_number']:.2f}, "
+        f"C_T/sigma = {summary['ct_sigma']:g}"
+    )
+
+
+def authority_table(results: Sequence[ThrustAuthority]) -> str:
+    """Readable table of thrust authorities (``hhc authority``, ``hhc model-tour``).
+
+    Parameters
+    ----------
+    results : sequence of ThrustAuthority
+        Cases of one rotor and harmonic.
+
+    Returns
+    -------
+    str
+    """
+    first = results[0]
+    h = first.harmonic
+    head = [
+        rotor_line(first.rotor),
+        f"C_T/sigma per degree of collective input at omega = {h:g} Omega"
+        + (" (static)" if h == 0 else f" ({h:g}/rev)")
+        + f"; 0.1 g = Delta C_T/sigma {0.1 * first.ct_sigma:g}",
+        f"{'mu':>5} {'alpha_d':>7} {'flap':>8} | {'|G_theta|':>10} {'phase':>7} | "
+        f"{'|G_eta|':>10} {'phase':>7} | {'theta_0 0.1g':>12} {'eta_0 0.1g':>12}",
+        f"{'':>5} {'[deg]':>7} {'r/R':>8} | {'[1/deg]':>10} {'[deg]':>7} | "
+        f"{'[1/deg]':>10} {'[deg]':>7} | {'[deg]':>12} {'[deg]':>12}",
+    ]
+    rows = [
+        f"{r.mu:>5.2f} {r.alpha_d_deg:>7.1f} {span_label(r.flap_span):>8} | "
+        f"{r.root_pitch_per_deg:>10.6f} {r.root_pitch_phase_deg:>7.1f} | "
+        f"{r.servoflap_per_deg:>10.6f} {r.servoflap_phase_deg:>7.1f} | "
+        f"{r.root_pitch_deg_for_0p1g:>12.3f} {r.servoflap_deg_for_0p1g:>12.3f}"
+        for r in results
+    ]
+    return "\n".join(head + rows)
+
+
+def bode_summary(data: BodeData) -> str:
+    """Per-case low-frequency magnitude and peak of a :class:`BodeData` (text).
+
+    Parameters
+    ----------
+    data : BodeData
+        Frequency responses.
+
+    Returns
+    -------
+    str
+    """
+    w, mag = data.omega_per_rev, data.magnitude
+    lines = [
+        rotor_line(data.rotor),
+        f"(C_T/sigma)/{data.input_name} per degree, omega/Omega = {w[0]:.3g}..{w[-1]:.3g} "
+        f"({w.size} points)",
+        f"{'case':<28} {'|G| at w_min':>12} {'peak |G|':>10} {'at w/Omega':>10}",
+    ]
+    for i, label in enumerate(data.labels):
+        k = int(np.argmax(mag[i]))
+        lines.append(f"{label:<28} {mag[i, 0]:>12.6f} {mag[i, k]:>10.6f} {w[k]:>10.3f}")
+    return "\n".join(lines)

@@ -28,18 +28,25 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hhc.harmonics import tmatrix_from_response
-from hhc.models import FlightCondition, RotorInputError, RotorModel, build_model
+from hhc import defaults
+from hhc._validation import check_array, is_number
+from hhc.conventions import DEG, HUB_OUTPUTS, MBC, tmatrix_from_response
+from hhc.errors import InputError, ModelError
+from hhc.models import FlightCondition, RotorModel, build_model
 from hhc.models.freqresp import frequency_response as _freqresp
 
-DEG = math.pi / 180.0
+__all__ = [
+    "ACTUATOR_CHOICES",
+    "SERVOFLAP_DEFAULT",
+    "SWASHPLATE_DEFAULT",
+    "Actuator",
+    "ActuatorGroupInfo",
+    "Plant",
+    "make_plant",
+]
+
+#: actuator sets a plant can use
 ACTUATOR_CHOICES = ("swashplate", "servoflap", "both")
-OUTPUTS = ("CT", "CM", "CL")
-MBC = ("0", "c", "s")
-
-
-class PlantError(RotorInputError):
-    """Invalid plant or actuator parameters."""
 
 
 @dataclass(frozen=True)
@@ -56,21 +63,31 @@ class Actuator:
     """
 
     bandwidth_per_rev: float
-    damping: float = 0.7
-    limit_deg: float = 5.0
+    damping: float
+    limit_deg: float
     trim_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
-        for name, lo in (("bandwidth_per_rev", 0.0), ("damping", 0.0), ("limit_deg", 0.0)):
+        for name in ("bandwidth_per_rev", "damping", "limit_deg"):
             v = getattr(self, name)
-            if not isinstance(v, int | float) or not math.isfinite(v) or v <= lo:
-                raise PlantError(f"actuator {name} = {v!r} must be a positive finite number")
-        if len(self.trim_deg) != 3 or not all(math.isfinite(float(t)) for t in self.trim_deg):
-            raise PlantError("actuator trim_deg must be three finite numbers (x_0, x_c, x_s)")
+            if not is_number(v) or not math.isfinite(v) or v <= 0.0:
+                raise InputError(f"actuator {name} = {v!r} must be a positive finite number")
+        trim = check_array(self.trim_deg, "actuator trim_deg (x_0, x_c, x_s)", (3,))
+        object.__setattr__(self, "trim_deg", tuple(float(t) for t in trim))
 
 
-SWASHPLATE_DEFAULT = Actuator(bandwidth_per_rev=8.0, damping=0.7, limit_deg=3.0)
-SERVOFLAP_DEFAULT = Actuator(bandwidth_per_rev=10.0, damping=0.7, limit_deg=5.0)
+#: default swashplate servo (:mod:`hhc.defaults`)
+SWASHPLATE_DEFAULT = Actuator(
+    bandwidth_per_rev=defaults.SWASHPLATE_BANDWIDTH_PER_REV,
+    damping=defaults.SWASHPLATE_DAMPING,
+    limit_deg=defaults.SWASHPLATE_LIMIT_DEG,
+)
+#: default servoflap actuator (:mod:`hhc.defaults`)
+SERVOFLAP_DEFAULT = Actuator(
+    bandwidth_per_rev=defaults.SERVOFLAP_BANDWIDTH_PER_REV,
+    damping=defaults.SERVOFLAP_DAMPING,
+    limit_deg=defaults.SERVOFLAP_LIMIT_DEG,
+)
 
 
 @dataclass(frozen=True)
@@ -105,7 +122,7 @@ class Plant:
     input_names: tuple[str, ...]
     groups: tuple[ActuatorGroupInfo, ...]
     state_names: tuple[str, ...]
-    output_names: tuple[str, ...] = OUTPUTS
+    output_names: tuple[str, ...] = HUB_OUTPUTS
     info: dict = field(default_factory=dict, repr=False)
 
     # -- basic properties -------------------------------------------------------------------
@@ -152,7 +169,7 @@ class Plant:
         for g in self.groups:
             if g.name == name:
                 return g
-        raise PlantError(f"no actuator {name!r}; plant has {[g.name for g in self.groups]}")
+        raise InputError(f"no actuator {name!r}; plant has {[g.name for g in self.groups]}")
 
     # -- frequency domain --------------------------------------------------------------------
     def frequency_response(self, omega_per_rev, *, g_units: bool = False) -> np.ndarray:
@@ -160,7 +177,7 @@ class Plant:
         (actuator dynamics included); divided by :attr:`g_reference` with ``g_units``."""
         w = np.atleast_1d(np.asarray(omega_per_rev, dtype=float))
         if np.any(~np.isfinite(w)) or np.any(w < 0):
-            raise PlantError("omega_per_rev must be finite and >= 0")
+            raise InputError("omega_per_rev must be finite and >= 0")
         G = _freqresp(self.A, (self.B, None, None), self.C, (self.D, None, None), 1j * w)
         if g_units:
             G = G / self.g_reference[None, :, None]
@@ -171,7 +188,7 @@ class Plant:
         hub-load harmonics (g units by default), from the frequency response at N/rev."""
         n = self.harmonic if harmonic is None else harmonic
         if not isinstance(n, int | np.integer) or n < 1:
-            raise PlantError(f"harmonic = {n!r} must be a positive integer")
+            raise InputError(f"harmonic = {n!r} must be a positive integer")
         G = self.frequency_response([float(n)], g_units=g_units)[0]
         return tmatrix_from_response(G)
 
@@ -226,10 +243,10 @@ def make_plant(
     ``"both"``.  The rotor model must be stable (it is reported otherwise).
     """
     if actuators not in ACTUATOR_CHOICES:
-        raise PlantError(f"actuators = {actuators!r}; allowed: {', '.join(ACTUATOR_CHOICES)}")
+        raise InputError(f"actuators = {actuators!r}; allowed: {', '.join(ACTUATOR_CHOICES)}")
     for a in (swashplate, servoflap):
         if not isinstance(a, Actuator):
-            raise PlantError("swashplate and servoflap must be Actuator instances")
+            raise InputError("swashplate and servoflap must be Actuator instances")
     if isinstance(rotor_or_model, RotorModel):
         model = rotor_or_model
     else:
@@ -311,7 +328,7 @@ def make_plant(
     )
     if not plant.is_stable():
         lam = np.linalg.eigvals(A)
-        raise PlantError(
+        raise ModelError(
             f"the plant is unstable (largest real eigenvalue {lam.real.max():.4g} per rev); "
             "check the rotor file and flight condition"
         )

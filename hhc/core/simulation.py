@@ -1,29 +1,20 @@
-"""Time-domain simulation of a plant with injected N/rev hub disturbances.
+"""Time-domain simulation of a plant with injected N/rev disturbances and measurement noise.
 
-Discretization (exact, psi-time, K = ``steps_per_rev`` steps of h = 2 pi / K per revolution):
+The plant is discretized exactly (:func:`hhc.core.discrete.discretize`: zero-order-held
+commands, exactly integrated airload sinusoid, sampled hub loads).  Controllers that act once
+per revolution (``controller.kind == "harmonic"``, the default) are simulated a whole
+revolution per step with the lifted maps of :class:`~hhc.core.discrete.DiscretePlant`;
+controllers with ``kind == "sampled"`` (an LQG) are simulated step by step.
 
-* plant: x+ = Phi x + Gamma v with Phi = expm(A h) and Gamma = int_0^h expm(A s) ds B from one
-  augmented matrix exponential; commands v are held constant over a step (**zero-order hold**,
-  what a digital controller outputs);
-* disturbances: the airload sinusoid is integrated exactly over each step (Van Loan's augmented
-  exponential with the N/rev generator, complex form), so a 3/rev disturbance at 64 steps/rev
-  carries none of the ~15 % amplitude/phase error of a ZOH or FOH approximation; hub-load
-  disturbances add to the sampled outputs at the sample instants.
+Controller interface (abstract classes in :mod:`hhc.controllers.base`):
 
-Controllers that act once per revolution (``controller.kind == "harmonic"``, the default) are
-simulated a whole revolution per step (lifting): precomputed maps from the state at the start
-of a revolution and that revolution's commands / disturbance coefficients to the next state,
-to the K output samples, to the actuator positions and to the N/rev harmonics.  Controllers
-with ``kind == "sampled"`` (an LQG) are simulated step by step.
-
-Controller interface (implemented in :mod:`hhc.controllers`):
-
-``kind`` (``"harmonic"`` or ``"sampled"``), ``reset()``, and for harmonic controllers
-``initial_command() -> u`` and ``update(rev, z) -> u``: called at the end of revolution ``rev``
-with its measured N/rev harmonic vector z (g units, [CT_Nc, CT_Ns, CM_Nc, ...]); ``u`` is the
-interleaved N/rev command harmonic vector in degrees [x1_Nc, x1_Ns, ...] over the plant inputs,
-applied from the next revolution on.  Sampled controllers provide ``discrete(dt_psi)`` returning
-(Ak, Bk, Ck, Dk) from the sampled outputs in g units to the commands in degrees.
+``kind`` (``"harmonic"`` or ``"sampled"``), ``reset()``, ``events`` (a list of
+``{"rev", "kind", "detail"}``), and for harmonic controllers ``initial_command() -> u`` and
+``update(rev, z) -> u``: called at the end of revolution ``rev`` with its measured N/rev
+harmonic vector z (g units, [CT_Nc, CT_Ns, CM_Nc, ...]); ``u`` is the interleaved N/rev command
+harmonic vector in degrees [x1_Nc, x1_Ns, ...] over the plant inputs, applied from the next
+revolution on.  Sampled controllers provide ``discrete(dt_psi)`` returning (Ak, Bk, Ck, Dk)
+from the sampled outputs in g units to the commands in degrees.
 
 The vibration index is the Euclidean norm of the N/rev hub-load harmonic vector in g units,
 sqrt(z^T W z) with W = I by default (``vibration_weights``).
@@ -36,193 +27,68 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
-import scipy.linalg
 
-from hhc.disturbance import AirloadDisturbance, HubDisturbance, Noise
-from hhc.harmonics import harmonic_vector_names, tmatrix_from_response
-from hhc.models import RotorInputError
-from hhc.plant import Plant
+from hhc import defaults
+from hhc._validation import check_weight
+from hhc.conventions import harmonic_vector_names
+from hhc.core.bladeframe import mbc_to_blades
+from hhc.core.discrete import DiscretePlant, discretize
+from hhc.core.disturbance import AirloadDisturbance, HubDisturbance, Noise
+from hhc.core.harmonics import analyzer_matrix
+from hhc.core.plant import Plant
+from hhc.errors import InputError, RunError
 
+__all__ = ["Disturbance", "SimulationResult", "simulate"]
 
-class SimulationError(RotorInputError):
-    """Invalid simulation arguments."""
+#: methods a controller must provide, by kind (hhc.controllers.base)
+_INTERFACE = {
+    "harmonic": ("reset", "initial_command", "update"),
+    "sampled": ("reset", "discrete"),
+}
 
 
 @dataclass(frozen=True)
 class Disturbance:
-    """The disturbances of one simulation (either may be ``None``)."""
+    """The disturbances of one simulation (either may be ``None``).
+
+    Parameters
+    ----------
+    hub : HubDisturbance, optional
+        Output-additive N/rev hub loads (g units).
+    airload : AirloadDisturbance, optional
+        N/rev uniform angle-of-attack airload (deg).
+    """
 
     hub: HubDisturbance | None = None
     airload: AirloadDisturbance | None = None
 
-
-class OpenLoopInput:
-    """A fixed N/rev harmonic command (degrees, interleaved cos/sin over the plant inputs)."""
-
-    kind = "harmonic"
-
-    def __init__(self, u) -> None:
-        self.u = np.asarray(u, dtype=float).copy()
-        if not np.all(np.isfinite(self.u)):
-            raise SimulationError("open-loop input contains NaN or infinite values")
-        self.events: list[dict] = []
-
-    def reset(self) -> None:
-        self.events = []
-
-    def initial_command(self) -> np.ndarray:
-        return self.u.copy()
-
-    def update(self, rev: int, z: np.ndarray) -> np.ndarray:
-        return self.u.copy()
+    def __post_init__(self) -> None:
+        if self.hub is not None and not isinstance(self.hub, HubDisturbance):
+            raise InputError(f"Disturbance hub must be a HubDisturbance; got {self.hub!r}")
+        if self.airload is not None and not isinstance(self.airload, AirloadDisturbance):
+            raise InputError(
+                f"Disturbance airload must be an AirloadDisturbance; got {self.airload!r}"
+            )
 
 
-@dataclass(frozen=True)
-class DiscretePlant:
-    """Exact one-step and one-revolution maps of a plant at K steps per revolution."""
-
-    plant: Plant
-    steps_per_rev: int
-    Phi: np.ndarray
-    Gamma: np.ndarray
-    G_air: np.ndarray  # (K, n, 6): airload coefficient [a0_c, a0_s, ...] -> state, step j
-    D_air: np.ndarray  # (K, p, 6): airload coefficient -> output at sample j
-    S: np.ndarray  # (K, m, 2m): command harmonic vector -> held command at step j
-    # lifted maps over one revolution (x at its start, samples j = 0..K-1)
-    Phi_rev: np.ndarray
-    L_u: np.ndarray
-    L_air: np.ndarray
-    O: np.ndarray  # (K, p, n)
-    H_u: np.ndarray  # (K, p, 2m)
-    H_air: np.ndarray  # (K, p, 6)
-    O_pos: np.ndarray  # (K, m, n) actuator positions [deg]
-    Hpos_u: np.ndarray  # (K, m, 2m)
-    Hpos_air: np.ndarray
-    analyzer: np.ndarray  # (2p, K p): samples (K, p) flattened -> harmonic vector (raw units)
-    actuator_states: np.ndarray  # indices of the actuator states (positions depend on these only)
-    # N/rev output harmonics of a revolution (raw coefficient units) from its start state, its
-    # command harmonics and its airload coefficients: analyzer composed with O, H_u, H_air
-    Z_x: np.ndarray  # (2p, n)
-    Z_u: np.ndarray  # (2p, 2m)
-    Z_air: np.ndarray  # (2p, 6)
-
-    @property
-    def dt(self) -> float:
-        return 2.0 * math.pi / self.steps_per_rev
-
-    def frequency_response(self, omega_per_rev, *, g_units: bool = False) -> np.ndarray:
-        """(F, p, m) exact sampled-data response C (zI - Phi)^-1 Gamma + D, z = e^{j omega h}:
-        the steady-state response of the samples to a sampled, zero-order-held sinusoid."""
-        w = np.atleast_1d(np.asarray(omega_per_rev, dtype=float))
-        z = np.exp(1j * w * self.dt)
-        n = self.Phi.shape[0]
-        pl = self.plant
-        X = np.linalg.solve(z[:, None, None] * np.eye(n)[None] - self.Phi[None], self.Gamma[None])
-        G = np.einsum("pn,fnm->fpm", pl.C, X) + pl.D[None]
-        return G / pl.g_reference[None, :, None] if g_units else G
-
-    def tmatrix(self, harmonic: int | None = None, *, g_units: bool = True) -> np.ndarray:
-        """The T-matrix the sampled simulation realizes exactly (ZOH commands, sampled
-        outputs); it tends to :meth:`Plant.tmatrix` as steps_per_rev grows (the hold's
-        half-step lag is N pi / K rad)."""
-        n = self.plant.harmonic if harmonic is None else harmonic
-        G = self.frequency_response([float(n)], g_units=g_units)[0]
-        return tmatrix_from_response(G)
-
-
-def _zoh(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
-    n, m = B.shape
-    M = np.zeros((n + m, n + m))
-    M[:n, :n], M[:n, n:] = A, B
-    E = scipy.linalg.expm(M * h)
-    return E[:n, :n], E[:n, n:]
-
-
-def discretize(plant: Plant, steps_per_rev: int = 64) -> DiscretePlant:
-    """Exact discretization and the per-revolution lifted maps (see module docstring)."""
-    N = plant.harmonic
-    if not isinstance(steps_per_rev, int | np.integer) or steps_per_rev <= 2 * (N + 1):
-        raise SimulationError(
-            f"steps_per_rev = {steps_per_rev!r} must be an integer > {2 * (N + 1)} "
-            f"(to resolve the {N + 1}/rev blade-frame content)"
+def _controller_kind(controller) -> str:
+    """The controller's kind, after checking that it provides the interface of that kind."""
+    if controller is None:
+        return "none"
+    kind = getattr(controller, "kind", "harmonic")
+    if kind not in _INTERFACE:
+        raise InputError(
+            f"controller kind {kind!r} unknown; expected 'harmonic' or 'sampled' "
+            "(see hhc.controllers.base)"
         )
-    K = int(steps_per_rev)
-    h = 2 * math.pi / K
-    A, B, C, D = plant.A, plant.B, plant.C, plant.D
-    n, m = B.shape
-    p = C.shape[0]
-    Phi, Gamma = _zoh(A, B, h)
-    # exact sinusoid integration: W = int_0^h e^{A(h-s)} B_alpha e^{jNs} ds (Van Loan)
-    q = plant.B_alpha.shape[1]
-    M = np.zeros((n + q, n + q), dtype=complex)
-    M[:n, :n], M[:n, n:] = A, plant.B_alpha
-    M[n:, n:] = 1j * N * np.eye(q)
-    W = scipy.linalg.expm(M * h)[:n, n:]
-    psi = h * np.arange(K)
-    rot = np.exp(1j * N * psi)  # e^{jN psi_j}
-    cosN, sinN = np.cos(N * psi), np.sin(N * psi)
-    # a cos + b sin = Re{(a - j b) e^{jN psi}}  ->  contribution Re{W e} a + Im{W e} b
-    Wj = W[None, :, :] * rot[:, None, None]
-    G_air = np.empty((K, n, 2 * q))
-    G_air[:, :, 0::2], G_air[:, :, 1::2] = Wj.real, Wj.imag
-    D_air = np.empty((K, p, 2 * q))
-    D_air[:, :, 0::2] = plant.D_alpha[None] * cosN[:, None, None]
-    D_air[:, :, 1::2] = plant.D_alpha[None] * sinN[:, None, None]
-    S = np.zeros((K, m, 2 * m))
-    idx = np.arange(m)
-    S[:, idx, 2 * idx] = cosN[:, None]
-    S[:, idx, 2 * idx + 1] = sinN[:, None]
-    # lifting over one revolution
-    O = np.empty((K, p, n))
-    O_pos = np.empty((K, m, n))
-    H_u = np.empty((K, p, 2 * m))
-    H_air = np.empty((K, p, 2 * q))
-    Hpos_u = np.empty((K, m, 2 * m))
-    Hpos_air = np.empty((K, m, 2 * q))
-    Px = np.eye(n)  # state at sample j as a map of x_start
-    Pu = np.zeros((n, 2 * m))
-    Pa = np.zeros((n, 2 * q))
-    Cp = plant.C_pos
-    for j in range(K):
-        O[j], O_pos[j] = C @ Px, Cp @ Px
-        H_u[j] = C @ Pu + D @ S[j]
-        H_air[j] = C @ Pa + D_air[j]
-        Hpos_u[j], Hpos_air[j] = Cp @ Pu, Cp @ Pa
-        Px = Phi @ Px
-        Pu = Phi @ Pu + Gamma @ S[j]
-        Pa = Phi @ Pa + G_air[j]
-    # the actuators are not driven by the rotor: positions depend on the actuator states only,
-    # and the rotor columns of the position maps hold only round-off, removed here
-    nr = dict(plant.info.get("blocks", [])).get("rotor", 0)
-    act = np.arange(nr, n)
-    O_pos[:, :, :nr] = 0.0
-    analyzer = np.zeros((2 * p, K, p))
-    for i in range(p):
-        analyzer[2 * i, :, i] = 2.0 / K * cosN
-        analyzer[2 * i + 1, :, i] = 2.0 / K * sinN
-    return DiscretePlant(
-        plant=plant,
-        steps_per_rev=K,
-        Phi=Phi,
-        Gamma=Gamma,
-        G_air=G_air,
-        D_air=D_air,
-        S=S,
-        Phi_rev=Px,
-        L_u=Pu,
-        L_air=Pa,
-        O=O,
-        H_u=H_u,
-        H_air=H_air,
-        O_pos=O_pos,
-        Hpos_u=Hpos_u,
-        Hpos_air=Hpos_air,
-        analyzer=analyzer.reshape(2 * p, K * p),
-        actuator_states=act,
-        Z_x=analyzer.reshape(2 * p, K * p) @ O.reshape(K * p, n),
-        Z_u=analyzer.reshape(2 * p, K * p) @ H_u.reshape(K * p, 2 * m),
-        Z_air=analyzer.reshape(2 * p, K * p) @ H_air.reshape(K * p, 2 * q),
-    )
+    missing = [m for m in _INTERFACE[kind] if not callable(getattr(controller, m, None))]
+    if missing:
+        raise InputError(
+            f"{type(controller).__name__} is not a {kind} controller: it lacks "
+            f"{', '.join(m + '()' for m in missing)} (derive it from "
+            f"hhc.controllers.base.{kind.capitalize()}Controller)"
+        )
+    return kind
 
 
 @dataclass(frozen=True)
@@ -276,15 +142,12 @@ class SimulationResult:
     @cached_property
     def blade_deflection(self) -> dict:
         """Actuator group -> (N_blades, S) blade-frame deflection [deg] (trim included)."""
-        K = self.steps_per_rev
-        psi_rev = 2 * math.pi / K * np.arange(K)
         pos = self.positions
-        return {
-            g.name: _blade_deflection(
-                pos[:, list(g.index)], psi_rev, self.plant.n_blades, g.actuator.trim_deg
-            )
-            for g in self.plant.groups
-        }
+        out = {}
+        for g in self.plant.groups:
+            x = pos[:, list(g.index)] + np.asarray(g.actuator.trim_deg)[None, :]
+            out[g.name] = mbc_to_blades(x[:, 0], x[:, 1], x[:, 2], self.psi, self.plant.n_blades)
+        return out
 
     @cached_property
     def peak_deflection(self) -> dict:
@@ -363,13 +226,16 @@ class SimulationResult:
         }
 
     def summary(self) -> dict:
+        """JSON-ready summary: vibration index [g] (baseline, final), reduction [%], peak
+        blade deflection and limit per actuator group [deg], revolutions over a limit, the
+        revolution of convergence, revolutions, steps per revolution and the event count."""
         peak = {g: float(np.max(v)) for g, v in self.peak_deflection.items()}
         return {
-            "baseline_vibration": self.baseline_vibration(),
-            "final_vibration": self.final_vibration(),
+            "baseline_vibration_g": self.baseline_vibration(),
+            "final_vibration_g": self.final_vibration(),
             "vibration_reduction_percent": self.reduction_percent(),
-            "peak_actuator_deg": peak,
-            "actuator_limit_deg": dict(self.limits),
+            "peak_deflection_deg": peak,
+            "limit_deg": dict(self.limits),
             "limit_violations": self.limit_violations(),
             "converged_rev": self.converged_rev(),
             "revolutions": self.revolutions,
@@ -378,27 +244,12 @@ class SimulationResult:
         }
 
 
-def _blade_deflection(pos: np.ndarray, psi_rev: np.ndarray, n_blades: int, trim) -> np.ndarray:
-    """(N_blades, S) blade deflection from fixed-frame MBC positions (S, 3) plus trim:
-    delta_q = x_0 + x_c cos psi_q + x_s sin psi_q, psi_q = psi + 2 pi q / N, where the samples
-    repeat the azimuths ``psi_rev`` of one revolution."""
-    t0, tc, ts = (float(v) for v in trim)
-    x0, xc, xs = pos[:, 0] + t0, pos[:, 1] + tc, pos[:, 2] + ts
-    reps = pos.shape[0] // psi_rev.size
-    c, s = np.tile(np.cos(psi_rev), reps), np.tile(np.sin(psi_rev), reps)
-    a = 2 * math.pi * np.arange(n_blades) / n_blades
-    # cos(psi + a) = c cos a - s sin a ; sin(psi + a) = s cos a + c sin a
-    a1 = xc * c + xs * s
-    a2 = xs * c - xc * s
-    return x0[None, :] + np.cos(a)[:, None] * a1[None, :] + np.sin(a)[:, None] * a2[None, :]
-
-
 def simulate(
     plant: Plant | DiscretePlant,
     controller=None,
     *,
     revolutions: int,
-    steps_per_rev: int = 64,
+    steps_per_rev: int = defaults.STEPS_PER_REV,
     disturbance: Disturbance | HubDisturbance | AirloadDisturbance | None = None,
     noise: Noise | None = None,
     vibration_weights=None,
@@ -408,7 +259,7 @@ def simulate(
 
     Parameters
     ----------
-    plant : a :class:`~hhc.plant.Plant` or a :class:`DiscretePlant` from :func:`discretize`
+    plant : a :class:`~hhc.core.plant.Plant` or a :class:`DiscretePlant` from :func:`discretize`
         (reuse it across runs to skip the discretization).
     controller : harmonic or sampled controller (module docstring), or ``None``.
     revolutions : number of rotor revolutions (>= 1).
@@ -419,7 +270,7 @@ def simulate(
     x0 : initial state (default zero).
     """
     if not isinstance(revolutions, int | np.integer) or revolutions < 1:
-        raise SimulationError(f"revolutions = {revolutions!r} must be a positive integer")
+        raise InputError(f"revolutions = {revolutions!r} must be a positive integer")
     dp = plant if isinstance(plant, DiscretePlant) else discretize(plant, steps_per_rev)
     pl = dp.plant
     K = dp.steps_per_rev
@@ -434,9 +285,7 @@ def simulate(
     elif disturbance is None:
         disturbance = Disturbance()
     elif not isinstance(disturbance, Disturbance):
-        raise SimulationError(
-            "disturbance must be a Disturbance, HubDisturbance or AirloadDisturbance"
-        )
+        raise InputError("disturbance must be a Disturbance, HubDisturbance or AirloadDisturbance")
     gref = pl.g_reference
     hub = (
         disturbance.hub.coefficients(R) * np.repeat(gref, 2)[None, :]
@@ -461,7 +310,11 @@ def simulate(
         noise_samples = rng.standard_normal((R, K, p)) * (np.asarray(noise.std_g) * gref)
     else:
         noise_samples = np.zeros((R, K, p))
-    Wv = _weights(vibration_weights, 2 * p)
+    Wv = (
+        np.eye(2 * p)
+        if vibration_weights is None
+        else np.array(check_weight("vibration_weights", vibration_weights, 2 * p, definite=False))
+    )
     scale = np.repeat(1.0 / gref, 2)
 
     # open-loop steady-state baseline per revolution, straight in harmonics (2p x n maps)
@@ -475,7 +328,7 @@ def simulate(
     baseline = np.sqrt(np.einsum("ri,ij,rj->r", base_h, Wv, base_h))
 
     x = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float).reshape(n)
-    kind = getattr(controller, "kind", "harmonic") if controller is not None else "none"
+    kind = _controller_kind(controller)
     if controller is not None:
         controller.reset()
     if kind in ("none", "harmonic"):
@@ -484,7 +337,7 @@ def simulate(
         )
     elif kind == "sampled":
         Y, P, commands = _run_sampled(dp, controller, x, R, air, hub_samples, noise_samples, gref)
-        U = commands.reshape(R, K * m) @ _analyzer(K, m, N).T
+        U = commands.reshape(R, K * m) @ analyzer_matrix(m, N, K).T
         harm = (Y.reshape(R, K * p) @ dp.analyzer.T) * scale[None, :]
         samples = {
             "outputs": Y.reshape(R * K, p),
@@ -494,8 +347,7 @@ def simulate(
 
         def histories():
             return samples
-    else:
-        raise SimulationError(f"controller kind {kind!r} unknown; expected 'harmonic' or 'sampled'")
+
     vib = np.sqrt(np.einsum("ri,ij,rj->r", harm, Wv, harm))
     return SimulationResult(
         plant=pl,
@@ -513,28 +365,6 @@ def simulate(
     )
 
 
-def _weights(w, size: int) -> np.ndarray:
-    if w is None:
-        return np.eye(size)
-    w = np.asarray(w, dtype=float)
-    if w.ndim == 1 and w.shape == (size,):
-        w = np.diag(w)
-    if w.shape != (size, size) or not np.all(np.isfinite(w)):
-        raise SimulationError(f"vibration_weights must be ({size},) or ({size}, {size}), finite")
-    if not np.allclose(w, w.T) or np.min(np.linalg.eigvalsh(w)) < -1e-12:
-        raise SimulationError("vibration_weights must be symmetric positive semidefinite")
-    return w
-
-
-def _analyzer(K: int, m: int, N: int) -> np.ndarray:
-    psi = 2 * math.pi * np.arange(K) / K
-    a = np.zeros((2 * m, K, m))
-    for i in range(m):
-        a[2 * i, :, i] = 2.0 / K * np.cos(N * psi)
-        a[2 * i + 1, :, i] = 2.0 / K * np.sin(N * psi)
-    return a.reshape(2 * m, K * m)
-
-
 def _run_harmonic(dp, controller, x, R, air, hub_samples, noise_samples, scale):
     """Lifted simulation, one revolution per step; returns (harmonics (R, 2p), U (R, 2m), a
     function forming the sample histories)."""
@@ -544,7 +374,7 @@ def _run_harmonic(dp, controller, x, R, air, hub_samples, noise_samples, scale):
     n = x.size
     u = np.zeros(2 * m) if controller is None else np.asarray(controller.initial_command(), float)
     if u.shape != (2 * m,):
-        raise SimulationError(f"controller command has shape {u.shape}; expected ({2 * m},)")
+        raise InputError(f"controller command has shape {u.shape}; expected ({2 * m},)")
     O2 = dp.O.reshape(K * p, -1)
     Hu2 = dp.H_u.reshape(K * p, -1)
     Ha2 = dp.H_air.reshape(K * p, -1)
@@ -578,13 +408,13 @@ def _run_harmonic(dp, controller, x, R, air, hub_samples, noise_samples, scale):
             x = F_xu @ xu + x_air[r]
             u = np.asarray(update(r, z), dtype=float)
             if u.shape != (2 * m,):
-                raise SimulationError(
+                raise InputError(
                     f"controller returned a command of shape {u.shape} at revolution {r}; "
                     f"expected ({2 * m},)"
                 )
         bad = ~np.isfinite(U).all(axis=1)
         if bad.any():
-            raise SimulationError(
+            raise RunError(
                 f"controller returned a non-finite command at revolution {int(np.argmax(bad)) - 1}"
             )
 
@@ -618,7 +448,7 @@ def _run_sampled(dp, controller, x, R, air, hub_samples, noise_samples, gref):
     Ak, Bk, Ck, Dk = (np.asarray(M, dtype=float) for M in controller.discrete(dp.dt))
     nk = Ak.shape[0]
     if Bk.shape != (nk, p) or Ck.shape != (m, nk) or Dk.shape != (m, p):
-        raise SimulationError("sampled controller matrices have incompatible shapes")
+        raise InputError("sampled controller matrices have incompatible shapes")
     # y = y_free + D v and v = Ck xi + Dk y / g: solve the algebraic loop once, if there is one
     G_loop = np.linalg.inv(np.eye(p) - pl.D @ Dk / gref[None, :]) if np.any(Dk) else np.eye(p)
     xi = np.zeros(nk)
@@ -636,27 +466,3 @@ def _run_sampled(dp, controller, x, R, air, hub_samples, noise_samples, gref):
             x = Phi @ x + Gam @ v + dp.G_air[j] @ air[r]
             xi = Ak @ xi + Bk @ (y * inv_g)
     return Y, P, V
-
-
-def identify_tmatrix(
-    plant: Plant | DiscretePlant,
-    *,
-    steps_per_rev: int = 64,
-    revolutions: int = 40,
-    amplitude_deg: float = 1.0,
-) -> np.ndarray:
-    """The N/rev T-matrix identified from simulated steady states: one open-loop run per
-    input harmonic (``amplitude_deg`` in that channel alone), measured after ``revolutions``
-    (g units).  For checking :meth:`DiscretePlant.tmatrix` / :meth:`Plant.tmatrix`."""
-    if not (isinstance(amplitude_deg, int | float) and amplitude_deg > 0):
-        raise SimulationError("amplitude_deg must be a positive number")
-    dp = plant if isinstance(plant, DiscretePlant) else discretize(plant, steps_per_rev)
-    n = 2 * dp.plant.n_inputs
-    base = simulate(dp, None, revolutions=revolutions).harmonics[-1]
-    T = np.empty((6, n))
-    for j in range(n):
-        u = np.zeros(n)
-        u[j] = amplitude_deg
-        T[:, j] = simulate(dp, OpenLoopInput(u), revolutions=revolutions).harmonics[-1] - base
-        T[:, j] /= amplitude_deg
-    return T

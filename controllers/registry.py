@@ -1,0 +1,643 @@
+"""The controller registry: one name, one controller, everywhere.
+
+Each :class:`ControllerEntry` declares its options (:class:`hhc.options.Option`: kind, range,
+default, unit, doc) and a builder that turns validated options and a :class:`BuildContext`
+(the plant the controller is designed on, its discretization and T-matrix) into the
+controller.  Scenario files (``[controller] name = ...``), :func:`hhc.compare`,
+:func:`hhc.sweep`, ``hhc demo`` and the command line all build controllers through
+:func:`build_controller`, so a name means the same controller in each of them.
+
+Registered controllers
+----------------------
+``none``          no control (the open-loop baseline)
+``open-loop``     a fixed N/rev command ``u_deg``
+``hhc``           fixed-gain T-matrix HHC, no limit handling
+``hhc-clipped``   fixed-gain T-matrix HHC whose command is scaled down, actuator group by group,
+                  until its steady blade deflection fits the limit
+``hhc-rls``       T-matrix HHC identified online by recursive least squares, with probing and
+                  (by default) the clipping of ``hhc-clipped`` minus the probe's margin
+``hhc-kalman``    the same with a Kalman-filter identifier (Johnson 1982)
+``allocation``    T-matrix HHC whose update is the convex flap-limited allocation
+``lqg``           sampled-data LQG with an N/rev internal model
+
+The T-matrix HHC variants share the options of :data:`HHC_OPTIONS`; the model T is the
+discretized design plant's (``discretize(plant, K).tmatrix()``, what the sampled-data loop
+realizes), optionally rotated by ``model_phase_deg`` and scaled by ``model_gain`` to study model
+error.  Heavy dependencies (cvxpy, python-control) are imported by the builders that need them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from hhc import defaults
+from hhc.errors import DesignError, InputError, ScenarioError
+from hhc.options import REQUIRED, Option, Table, format_value, thaw
+
+__all__ = [
+    "CONTROLLERS",
+    "HHC_OPTIONS",
+    "BuildContext",
+    "ControllerEntry",
+    "build_controller",
+    "controller_names",
+    "parse_options",
+]
+
+
+@dataclass(frozen=True)
+class BuildContext:
+    """What a builder designs on.
+
+    Parameters
+    ----------
+    plant : hhc.core.plant.Plant
+        The design plant (actuators, limits, groups).
+    discrete : hhc.core.discrete.DiscretePlant
+        Its discretization at the simulation's steps per revolution.
+    T : numpy.ndarray
+        Its sampled-data N/rev T-matrix, g per degree (the controllers' model).
+    seed : int
+        Seed for random signals (probing).
+    source : str
+        File or label for messages.
+    name : str
+        The controller's registry name, for messages.
+    """
+
+    plant: Any
+    discrete: Any
+    T: np.ndarray
+    seed: int = 0
+    source: str = "<scenario>"
+    name: str = ""
+
+    def error(self, message: str) -> ScenarioError:
+        """An error naming the source and the controller."""
+        return ScenarioError(f"{self.source}: [controller] name = {self.name!r}: {message}")
+
+    def position_map(self) -> np.ndarray:
+        """The design plant's steady N/rev actuator-position map (2m, 2m)."""
+        return self.discrete.position_map()
+
+
+@dataclass(frozen=True)
+class ControllerEntry:
+    """One registered controller.
+
+    Parameters
+    ----------
+    name : str
+        Registry name.
+    description : str
+        One line.
+    options : tuple of Option
+        Declared options (``[controller]`` keys besides ``name``).
+    build : callable
+        ``build(context, options) -> controller`` (``None`` for no control).
+    hhc_family : bool
+        A T-matrix HHC (reports a loop spectral radius).
+    respects_limits : bool
+        Claims to keep the actuators within their limits (checked by the contract test).
+    module : str, optional
+        Module the builder imports (for a clear error when it cannot be imported).
+    """
+
+    name: str
+    description: str
+    options: tuple[Option, ...]
+    build: Callable[[BuildContext, dict], Any]
+    hhc_family: bool = False
+    respects_limits: bool = False
+    module: str | None = None
+
+    def option(self, key: str) -> Option:
+        """The declared option ``key``."""
+        for o in self.options:
+            if o.key == key:
+                return o
+        raise ScenarioError(f"controller {self.name!r} has no option {key!r}")
+
+    @property
+    def defaults(self) -> dict[str, Any]:
+        """Defaults of the options (``None`` for absent/automatic ones)."""
+        return {o.key: o.default for o in self.options if o.default is not REQUIRED}
+
+
+# ----------------------------------------------------------------------------------------------
+# options
+# ----------------------------------------------------------------------------------------------
+def _hhc_options(**defaults) -> tuple[Option, ...]:
+    """The options every T-matrix HHC variant has, with per-variant defaults."""
+    d = {
+        "alpha": 1.0,
+        "update_every": 1,
+        "settle_revs": 0,
+        "average": False,
+    } | defaults
+    return (
+        Option(
+            "alpha", "float", d["alpha"], "relaxation: u <- u + alpha du* at each update",
+            lo=0.0, hi=1.0, lo_open=True,
+        ),
+        Option(
+            "update_every", "int", d["update_every"], "minimum revolutions between updates",
+            unit="rev", lo=1,
+        ),
+        Option(
+            "settle_revs", "int", d["settle_revs"],
+            "revolutions discarded after each command change (the rotor settles)",
+            unit="rev", lo=0,
+        ),
+        Option(
+            "average", "bool", d["average"],
+            "measure the mean of the settled revolutions since the last change",
+        ),
+        Option(
+            "wz", "float_or_floats", 1.0, "output weight Wz (scalar or 2p diagonal)",
+            unit="1/g^2", lo=0.0, lo_open=True,
+        ),
+        Option(
+            "wu", "float_or_floats", None, "control weight Wu (scalar or 2m diagonal)",
+            unit="1/deg^2", lo=0.0,
+            default_doc="auto: 0 when T has full column rank, else 1e-4 x mean eig(T'T)",
+        ),
+        Option(
+            "wdu", "float_or_floats", 0.0, "control-rate weight Wdu (scalar or 2m diagonal)",
+            unit="1/deg^2", lo=0.0,
+        ),
+        Option(
+            "model_phase_deg", "float", 0.0,
+            "rotate every 2x2 block of the controller's model T by this phase (model error)",
+            unit="deg", lo=-180.0, hi=180.0,
+        ),
+        Option(
+            "model_gain", "float", 1.0,
+            "scale the controller's model T by this factor (model error)", lo=0.0, lo_open=True,
+        ),
+    )  # fmt: skip
+
+
+HHC_OPTIONS = _hhc_options()
+
+
+def _identified_options(**defaults) -> tuple[Option, ...]:
+    d = {"probing_deg": 0.0, "clip": True} | defaults
+    return (
+        Option(
+            "probing_deg", "float", d["probing_deg"],
+            "probing amplitude added to every command entry", unit="deg", lo=0.0,
+        ),
+        Option(
+            "probing_mode", "str", "random", "probing sequence", choices=("random", "rotate"),
+        ),
+        Option(
+            "initial_T", "str", "model",
+            "initial estimate: the model T, or s I (no phase knowledge)",
+            choices=("model", "identity-scaled"),
+        ),
+        Option(
+            "initial_T_scale", "float", None, "s of initial_T = 'identity-scaled'",
+            unit="g/deg", nonzero=True,
+            default_doc="the RMS singular value of the model T",
+        ),
+        Option(
+            "clip", "bool", d["clip"],
+            "scale the command to the blade limits (reserving the probe's margin)",
+        ),
+    )  # fmt: skip
+
+
+def _u_deg(v, fail):
+    if isinstance(v, dict):
+        for k, x in v.items():
+            if not isinstance(x, int | float) or isinstance(x, bool) or not math.isfinite(x):
+                raise fail(f"entry {k} = {format_value(x)} is not a finite number")
+        return tuple(sorted((str(k), float(x)) for k, x in v.items()))
+    ok = (
+        isinstance(v, list | tuple)
+        and v
+        and all(
+            isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x) for x in v
+        )
+    )
+    if not ok:
+        raise fail(f"u_deg = {format_value(v)} must be a list of numbers or a table of them")
+    return tuple(float(x) for x in v)
+
+
+def _lqg_options() -> tuple[Option, ...]:
+    d = defaults.LQG_DESIGN
+
+    def weight(key, doc, unit, positive=True):
+        return Option(key, "float_or_floats", d[key], doc, unit=unit, lo=0.0, lo_open=positive)
+
+    return (
+        weight("q_vib", "weight of the N/rev filter states, per output", ""),
+        weight("r_u", "command weight, per input", "1/deg^2"),
+        weight("process_noise", "disturbance-oscillator noise intensity, per output", "g^2/rad"),
+        weight("measurement_noise", "measurement noise intensity, per output", "g^2 rad"),
+        weight("input_noise", "fictitious input noise intensity, per input", "deg^2 rad", False),
+        Option("q_state", "float", d["q_state"], "weight of the plant states", lo=0.0),
+        Option("disturbance_damping", "float", d["disturbance_damping"],
+               "damping ratio of the N/rev disturbance and internal models", lo=0.0, hi=0.1),
+        Option("washout_per_rev", "float", d["washout_per_rev"],
+               "DC washout corner (0: none)", unit="per rev", lo=0.0),
+        Option("harmonic", "int", d["harmonic"], "internal-model harmonic", unit="per rev",
+               lo=1, default_doc="the plant's N"),
+        Option("on_unstable", "str", "raise",
+               "an unstable sampled closed loop raises, or is recorded as an event",
+               choices=("raise", "event")),
+    )  # fmt: skip
+
+
+# ----------------------------------------------------------------------------------------------
+# builders
+# ----------------------------------------------------------------------------------------------
+def _build_none(ctx: BuildContext, opts: dict):
+    return None
+
+
+def _build_open_loop(ctx: BuildContext, opts: dict):
+    from hhc.controllers.base import OpenLoopInput
+    from hhc.conventions import harmonic_vector_names
+
+    names = harmonic_vector_names(list(ctx.plant.input_names), ctx.plant.harmonic)
+    u = opts["u_deg"]
+    if u and isinstance(u[0], tuple):  # a table of named harmonics
+        table = dict(u)
+        unknown = [k for k in table if k not in names]
+        if unknown:
+            raise ctx.error(f"u_deg has unknown input harmonic '{unknown[0]}'; allowed: {names}")
+        vec = np.array([table.get(n, 0.0) for n in names])
+    else:
+        vec = np.asarray(u, dtype=float)
+        if vec.shape != (len(names),):
+            raise ctx.error(
+                f"u_deg has {vec.size} values; this plant has 2m = {len(names)} harmonic inputs "
+                f"({', '.join(names)})"
+            )
+    return OpenLoopInput(vec)
+
+
+def _weights(ctx: BuildContext, opts: dict):
+    from hhc.controllers.hhc import HHCWeights
+    from hhc.controllers.limiters import WU_REGULARIZATION
+
+    def value(v):
+        return np.asarray(v, dtype=float) if isinstance(v, tuple) else float(v)
+
+    n_out, n_in = ctx.T.shape
+    wz, wdu = value(opts["wz"]), value(opts["wdu"])
+    if opts["wu"] is None:  # auto: Tikhonov only where T'T is singular (more inputs than outputs)
+        ev = np.linalg.eigvalsh(ctx.T.T @ ctx.T)
+        wu = 0.0 if ev[0] > 1e-8 * ev[-1] else WU_REGULARIZATION * float(np.mean(ev))
+    else:
+        wu = value(opts["wu"])
+    if n_in > n_out and not (np.any(wu) or np.any(wdu)):
+        raise ctx.error(
+            f"this plant has more harmonic inputs (2m = {n_in}) than outputs (2p = {n_out}), so "
+            "T'Wz T is singular; set wu or wdu > 0 (e.g. wu = 1e-4) to choose among the inputs"
+        )
+    try:
+        weights = HHCWeights(Wz=wz, Wu=wu, Wdu=wdu)
+        weights.matrices(n_out, n_in)
+    except ValueError as exc:
+        raise ctx.error(
+            f"weights wz/wu/wdu: {exc} (wz has 2p = {n_out}, wu and wdu 2m = {n_in})"
+        ) from exc
+    return weights
+
+
+def _model_T(ctx: BuildContext, opts: dict) -> np.ndarray:
+    from hhc.controllers.hhc import rotate_phase
+
+    T = ctx.T if not opts["model_phase_deg"] else rotate_phase(ctx.T, opts["model_phase_deg"])
+    return opts["model_gain"] * T
+
+
+def _hhc_kwargs(ctx: BuildContext, opts: dict) -> dict:
+    return {
+        "weights": _weights(ctx, opts),
+        "alpha": opts["alpha"],
+        "update_every": opts["update_every"],
+        "settle_revs": opts["settle_revs"],
+        "average": opts["average"],
+    }
+
+
+def _groups(ctx: BuildContext, *, rate_limit_deg=None, probe_deg: float = 0.0, P=None):
+    import dataclasses
+
+    from hhc.controllers.limiters import actuator_groups, probe_margin
+
+    groups = actuator_groups(ctx.plant, rate_limit_deg=rate_limit_deg)
+    if probe_deg > 0:
+        groups = [
+            dataclasses.replace(g, limit_deg=g.limit_deg - probe_margin(P, g.indices, probe_deg))
+            for g in groups
+        ]
+    return groups
+
+
+def _clipper(ctx: BuildContext, weights, probe_deg: float = 0.0):
+    from hhc.controllers.limiters import ClippedHHCAllocator
+
+    P = ctx.position_map()
+    groups = _groups(ctx, probe_deg=probe_deg, P=P)
+    return ClippedHHCAllocator(P, groups, weights, ctx.plant.n_blades, ctx.plant.harmonic)
+
+
+def _build_hhc(ctx: BuildContext, opts: dict):
+    from hhc.controllers.hhc import TMatrixHHC
+
+    return TMatrixHHC(_model_T(ctx, opts), **_hhc_kwargs(ctx, opts))
+
+
+def _build_hhc_clipped(ctx: BuildContext, opts: dict):
+    from hhc.controllers.hhc import TMatrixHHC
+
+    kw = _hhc_kwargs(ctx, opts)
+    return TMatrixHHC(_model_T(ctx, opts), allocator=_clipper(ctx, kw["weights"]), **kw)
+
+
+def _initial_T(ctx: BuildContext, opts: dict) -> np.ndarray:
+    T = _model_T(ctx, opts)
+    if opts["initial_T"] == "model":
+        return T
+    scale = opts["initial_T_scale"]
+    if scale is None:
+        scale = float(np.sqrt(np.mean(np.linalg.svd(ctx.T, compute_uv=False) ** 2)))
+    return scale * np.eye(*T.shape)
+
+
+def _probing(ctx: BuildContext, opts: dict):
+    from hhc.controllers.identification import ProbingSignal
+
+    if opts["probing_deg"] <= 0:
+        return None
+    return ProbingSignal(
+        ctx.T.shape[1], opts["probing_deg"], mode=opts["probing_mode"], seed=ctx.seed
+    )
+
+
+def _identified(ctx: BuildContext, opts: dict, identifier):
+    from hhc.controllers.hhc import TMatrixHHC
+
+    kw = _hhc_kwargs(ctx, opts)
+    allocator = _clipper(ctx, kw["weights"], opts["probing_deg"]) if opts["clip"] else None
+    return TMatrixHHC(
+        _initial_T(ctx, opts),
+        identifier=identifier,
+        probing=_probing(ctx, opts),
+        allocator=allocator,
+        **kw,
+    )
+
+
+def _build_rls(ctx: BuildContext, opts: dict):
+    from hhc.controllers.identification import RLSIdentifier
+
+    T0 = _initial_T(ctx, opts)
+    ident = RLSIdentifier(
+        *T0.shape,
+        forgetting=opts["forgetting"],
+        initial_T=T0,
+        p0=opts["p0"],
+        model=opts["model"],
+        max_trace=opts["max_trace"],
+    )
+    return _identified(ctx, opts, ident)
+
+
+def _build_kalman(ctx: BuildContext, opts: dict):
+    from hhc.controllers.identification import KalmanTIdentifier
+
+    T0 = _initial_T(ctx, opts)
+    ident = KalmanTIdentifier(
+        *T0.shape, Q=opts["q"], R=opts["r"], P0=opts["p0"], initial_T=T0, model=opts["model"]
+    )
+    return _identified(ctx, opts, ident)
+
+
+def _build_allocation(ctx: BuildContext, opts: dict):
+    from hhc.controllers.hhc import TMatrixHHC
+    from hhc.controllers.limiters import PositionLimitedAllocator
+
+    kw = _hhc_kwargs(ctx, opts)
+    P = ctx.position_map() if opts["limit_on"] == "position" else np.eye(ctx.T.shape[1])
+    extra = {"n_azimuth": opts["n_azimuth"]} if opts["n_azimuth"] is not None else {}
+    allocator = PositionLimitedAllocator(
+        P,
+        _groups(ctx, rate_limit_deg=opts["rate_limit_deg"]),
+        kw["weights"],
+        ctx.plant.n_blades,
+        ctx.plant.harmonic,
+        n_outputs=ctx.T.shape[0],
+        constraint=opts["constraint"],
+        **extra,
+    )
+    return TMatrixHHC(_model_T(ctx, opts), allocator=allocator, **kw)
+
+
+def _build_lqg(ctx: BuildContext, opts: dict):
+    from hhc.controllers.lqg import LQGController
+
+    kw = {k: (list(v) if isinstance(v, tuple) else v) for k, v in opts.items() if v is not None}
+    controller = LQGController(ctx.plant, **kw)
+    controller.discrete(ctx.discrete.dt)  # the sampled-loop check, reported at build time
+    return controller
+
+
+# ----------------------------------------------------------------------------------------------
+# the registry
+# ----------------------------------------------------------------------------------------------
+_RLS_OPTIONS = (
+    *_hhc_options(settle_revs=1),
+    Option("forgetting", "float", 0.98, "RLS forgetting factor", lo=0.0, hi=1.0, lo_open=True),
+    Option("p0", "float", 10.0, "initial covariance (confidence in the initial T)", lo=0.0,
+           lo_open=True),
+    Option("model", "str", "difference", "regression: dz = T du, or z = z0 + T u",
+           choices=("difference", "global")),
+    Option("max_trace", "float", None, "bound on the covariance trace (anti wind-up)", lo=0.0,
+           lo_open=True, default_doc="no bound"),
+    *_identified_options(probing_deg=0.02),
+)  # fmt: skip
+
+_KALMAN_OPTIONS = (
+    *HHC_OPTIONS,
+    Option("q", "float", 1e-6, "random-walk process noise of the T entries", lo=0.0),
+    Option("r", "float", 1e-4, "measurement noise variance", unit="g^2", lo=0.0, lo_open=True),
+    Option("p0", "float", 1.0, "initial covariance of the T entries", lo=0.0, lo_open=True),
+    Option("model", "str", "difference", "regression: dz = T du, or z = z0 + T u",
+           choices=("difference", "global")),
+    *_identified_options(),
+)  # fmt: skip
+
+_ALLOCATION_OPTIONS = (
+    *HHC_OPTIONS,
+    Option("constraint", "str", "sampled",
+           "blade limits at azimuth samples (tightened to guarantee the peak) or as cones",
+           choices=("sampled", "cone")),
+    Option("limit_on", "str", "position",
+           "limit the actuator positions (their N/rev gain and lag) or the commands",
+           choices=("position", "command")),
+    Option("rate_limit_deg", "float", None, "bound on the blade deflection change per update",
+           unit="deg", lo=0.0, lo_open=True, default_doc="no rate limit"),
+    Option("n_azimuth", "int", None, "azimuth samples per revolution of the sampled form",
+           lo=1, default_doc="12 (N + 1)"),
+)  # fmt: skip
+
+#: name -> entry; a new controller is one entry.
+CONTROLLERS: dict[str, ControllerEntry] = {
+    e.name: e
+    for e in (
+        ControllerEntry("none", "no control (open-loop baseline)", (), _build_none),
+        ControllerEntry(
+            "open-loop",
+            "fixed N/rev command u_deg",
+            (
+                Option(
+                    "u_deg",
+                    "raw",
+                    REQUIRED,
+                    "the 2m command harmonics in the order of docs/conventions.md "
+                    "(eta_0_3c, eta_0_3s, ...), or a table of named ones (missing: 0)",
+                    unit="deg",
+                    check=_u_deg,
+                ),
+            ),
+            _build_open_loop,
+        ),  # fmt: skip
+        ControllerEntry(
+            "hhc",
+            "fixed-gain T-matrix HHC, no limit handling",
+            HHC_OPTIONS,
+            _build_hhc,
+            hhc_family=True,
+            module="hhc.controllers.hhc",
+        ),
+        ControllerEntry(
+            "hhc-clipped",
+            "fixed-gain T-matrix HHC, command scaled to the blade limits",
+            HHC_OPTIONS,
+            _build_hhc_clipped,
+            hhc_family=True,
+            respects_limits=True,
+            module="hhc.controllers.hhc",
+        ),
+        ControllerEntry(
+            "hhc-rls",
+            "T-matrix HHC identified online by recursive least squares, clipped",
+            _RLS_OPTIONS,
+            _build_rls,
+            hhc_family=True,
+            respects_limits=True,
+            module="hhc.controllers.identification",
+        ),
+        ControllerEntry(
+            "hhc-kalman",
+            "T-matrix HHC identified online by a Kalman filter, clipped",
+            _KALMAN_OPTIONS,
+            _build_kalman,
+            hhc_family=True,
+            respects_limits=True,
+            module="hhc.controllers.identification",
+        ),
+        ControllerEntry(
+            "allocation",
+            "T-matrix HHC with flap-limited convex allocation",
+            _ALLOCATION_OPTIONS,
+            _build_allocation,
+            hhc_family=True,
+            respects_limits=True,
+            module="hhc.controllers.allocation",
+        ),
+        ControllerEntry(
+            "lqg",
+            "sampled-data LQG with an N/rev internal model",
+            _lqg_options(),
+            _build_lqg,
+            module="hhc.controllers.lqg",
+        ),
+    )
+}
+
+
+def controller_names() -> tuple[str, ...]:
+    """The registered names, in registry order."""
+    return tuple(CONTROLLERS)
+
+
+def _entry(name, source: str = "<controller>") -> ControllerEntry:
+    if not isinstance(name, str) or name not in CONTROLLERS:
+        raise ScenarioError(
+            f"{source}: [controller] name: unknown controller {format_value(name)}; "
+            f"allowed: {', '.join(CONTROLLERS)}"
+        )
+    return CONTROLLERS[name]
+
+
+def parse_options(name: str, table: Table) -> dict[str, Any]:
+    """Read a controller's options from a ``[controller]`` table (declaring them as allowed).
+
+    Parameters
+    ----------
+    name : str
+        Registry name.
+    table : hhc.options.Table
+        The table (its ``name`` key is read by the caller).
+
+    Returns
+    -------
+    dict
+        Every declared option, defaults filled in (``None`` for absent/automatic ones).
+    """
+    return table.read_all(_entry(name, table.source).options)
+
+
+def build_controller(name: str, options: Mapping[str, Any] | None, context: BuildContext) -> Any:
+    """Build the registered controller ``name`` with ``options`` on ``context``.
+
+    Parameters
+    ----------
+    name : str
+        Registry name.
+    options : mapping, optional
+        Option values (validated here against the entry's declaration; absent ones take the
+        defaults).
+    context : BuildContext
+        The design plant.
+
+    Returns
+    -------
+    object
+        The controller (``None`` for ``"none"``).
+    """
+    entry = _entry(name, context.source)
+    given = {k: thaw(v) for k, v in dict(options or {}).items() if v is not None}
+    table = Table(given, "controller", context.source)
+    opts = table.read_all(entry.options)
+    table.finish()
+    ctx = context if context.name == name else _with_name(context, name)
+    try:
+        return entry.build(ctx, opts)
+    except ImportError as exc:
+        raise ctx.error(f"needs {entry.module}, which cannot be imported: {exc}") from exc
+    except ScenarioError:
+        raise
+    except DesignError as exc:
+        raise DesignError(f"{context.source}: [controller] name = {name!r}: {exc}") from exc
+    except InputError as exc:
+        raise ctx.error(str(exc)) from exc
+
+
+def _with_name(ctx: BuildContext, name: str) -> BuildContext:
+    import dataclasses
+
+    return dataclasses.replace(ctx, name=name)

@@ -1,0 +1,181 @@
+"""Helpers shared by the command modules, and the one exception -> exit-code map.
+
+Only the standard library is imported here, so that ``hhc --help`` stays fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import json
+import sys
+
+__all__ = [
+    "EXIT_CODES",
+    "PROG",
+    "Parser",
+    "add_flight",
+    "add_rotor",
+    "command",
+    "emit_json",
+    "exit_code",
+    "figure_path",
+    "note",
+    "save_figure",
+]
+
+PROG = "hhc"
+
+#: exception class name (in hhc.errors) -> exit code; the first match in order wins.
+#: 2: bad input (a value, a file, an option); 1: a model or run that fails; 0 otherwise.
+EXIT_CODES = (
+    ("InputError", 2),
+    ("ModelError", 1),
+    ("RunError", 1),
+)
+
+
+class Parser(argparse.ArgumentParser):
+    """ArgumentParser whose errors read ``hhc: error: ...`` (exit code 2) for every command."""
+
+    def error(self, message: str):
+        self.print_usage(sys.stderr)
+        self.exit(2, f"{PROG}: error: {message}\n")
+
+
+def note(message: str) -> None:
+    """A note or progress message, on stderr."""
+    print(message, file=sys.stderr)
+
+
+def emit_json(data) -> None:
+    """Print ``data`` as JSON on stdout (no NaN)."""
+    print(json.dumps(data, indent=2, allow_nan=False))
+
+
+def exit_code(exc: BaseException) -> int | None:
+    """The exit code of an exception (:data:`EXIT_CODES`), ``None`` for an unexpected one.
+
+    Parameters
+    ----------
+    exc : BaseException
+        The exception.
+
+    Returns
+    -------
+    int or None
+    """
+    from hhc import errors
+
+    for name, code in EXIT_CODES:
+        if isinstance(exc, getattr(errors, name)):
+            return code
+    if isinstance(exc, OSError):
+        return 2
+    return None
+
+
+def _os_message(exc: OSError) -> str:
+    if exc.filename is not None and exc.strerror:
+        return f"{exc.strerror}: {exc.filename}"
+    return str(exc)
+
+
+def command(fn):
+    """Run a command function; the toolbox's errors print ``hhc: error: ...`` and return
+    their exit code (:data:`EXIT_CODES`); anything else is a bug and propagates."""
+
+    @functools.wraps(fn)
+    def run(args) -> int:
+        try:
+            return fn(args)
+        except BrokenPipeError:
+            _quiet_pipe()
+            return 0
+        except Exception as exc:
+            code = exit_code(exc)
+            if code is None:
+                raise
+            msg = _os_message(exc) if isinstance(exc, OSError) else str(exc)
+            prefix = "model could not be built: " if type(exc).__name__ == "ModelError" else ""
+            print(f"{PROG}: error: {prefix}{msg}", file=sys.stderr)
+            return code
+
+    return run
+
+
+def _quiet_pipe() -> None:
+    """A closed stdout (``hhc ... | head``) ends quietly: stop Python's flush at exit."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+
+
+def add_rotor(p: argparse.ArgumentParser, *, required: bool = True, default=None) -> None:
+    """``--rotor NAME|FILE``."""
+    p.add_argument(
+        "--rotor",
+        required=required,
+        default=default,
+        metavar="NAME|FILE",
+        help="built-in rotor (ch47-model, h34) or a rotor TOML file"
+        + ("" if default is None else f" (default {default})"),
+    )
+
+
+def add_flight(p: argparse.ArgumentParser, *, mu_required: bool) -> None:
+    """``--mu``, ``--alpha-deg`` and ``--flap-span``."""
+    p.add_argument(
+        "--mu",
+        type=float,
+        nargs="+",
+        required=mu_required,
+        default=None if mu_required else [0.0],
+        metavar="MU",
+        help="advance ratio(s) mu >= 0" + ("" if mu_required else " (default 0: hover)"),
+    )
+    p.add_argument(
+        "--alpha-deg",
+        type=float,
+        default=None,
+        metavar="A",
+        help="disk angle [deg] (default: 90 = axial in hover, 0 = edgewise for mu > 0)",
+    )
+    p.add_argument(
+        "--flap-span",
+        type=float,
+        nargs=2,
+        action="append",
+        metavar=("R1", "R2"),
+        help="servoflap span r1/R r2/R (repeatable; default: the rotor file's flap)",
+    )
+
+
+def figure_path(name: str):
+    """Validate a figure path (an extension matplotlib can write) and create its folder."""
+    from pathlib import Path
+
+    from matplotlib.figure import Figure
+
+    from hhc.errors import InputError
+
+    path = Path(name)
+    formats = Figure().canvas.get_supported_filetypes()
+    ext = path.suffix.lstrip(".").lower()
+    if ext not in formats:
+        raise InputError(
+            f"cannot write {name!r}: give a figure file ending in one of "
+            f"{', '.join('.' + f for f in sorted(formats))}"
+        )
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def save_figure(handle, path, *, dpi: int = 120) -> None:
+    """Save a plot handle's figure and note the file on stderr."""
+    handle.figure.savefig(path, dpi=dpi)
+    note(f"wrote {path}")

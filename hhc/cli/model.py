@@ -1,0 +1,253 @@
+"""The model commands: ``modes``, ``authority``, ``bode``, ``lti-error`` and ``model-tour``."""
+
+from __future__ import annotations
+
+from hhc.cli._common import (
+    add_flight,
+    add_rotor,
+    command,
+    emit_json,
+    figure_path,
+    note,
+    save_figure,
+)
+
+__all__ = ["register"]
+
+TOUR_ROTOR = "ch47-model"
+TOUR_MUS = (0.0, 0.2, 0.4)
+TOUR_SPANS = ((0.4, 0.6), (0.6, 0.8), (0.8, 1.0))
+
+
+# -- modes ---------------------------------------------------------------------------------
+def _add_modes(sub) -> None:
+    from hhc import defaults
+
+    p = sub.add_parser(
+        "modes",
+        help="rotating in-vacuo blade modes",
+        description="Rotating in-vacuo blade modes: frequency per rev, kind (rigid-flap, "
+        "flap, torsion) and node positions r/R.",
+    )
+    add_rotor(p)
+    p.add_argument(
+        "--n-modes",
+        type=int,
+        default=defaults.N_MODES,
+        help=f"number of modes ({defaults.N_MODES})",
+    )
+    p.add_argument(
+        "--elements",
+        type=int,
+        default=defaults.N_ELEMENTS,
+        help=f"finite elements along the blade (at least; default {defaults.N_ELEMENTS})",
+    )
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument("--plot", metavar="FILE.png", help="write a mode-shape plot")
+    p.set_defaults(func=cmd_modes)
+
+
+@command
+def cmd_modes(args) -> int:
+    """``hhc modes``."""
+    from hhc.analysis.modes import modes_table
+    from hhc.models import blade_modes, load_rotor, nondimensional
+
+    path = figure_path(args.plot) if args.plot else None
+    props = load_rotor(args.rotor)
+    modes = blade_modes(nondimensional(props), n_modes=args.n_modes, n_elements=args.elements)
+    if args.json:
+        emit_json({"rotor": props.summary(), "modes": modes.table()})
+    else:
+        print(modes_table(modes, props.summary()))
+    if path is not None:
+        from hhc.plotting.model import mode_shape_plot
+
+        save_figure(mode_shape_plot(modes, props.name), path)
+    return 0
+
+
+# -- lti-error -----------------------------------------------------------------------------
+def _add_lti_error(sub) -> None:
+    p = sub.add_parser(
+        "lti-error",
+        help="error of the constant-coefficient (LTI) model against the periodic rotor",
+        description="Compares the N/rev T-matrix of the thesis's LTI model with that of the "
+        "blade-by-blade linear time-periodic rotor it approximates (harmonic balance), for "
+        "each advance ratio: relative T difference, per output row, the worst channel, and "
+        "the C_T magnitude/phase errors for collective root pitch and servoflap, and the "
+        "convergence (spectral radius) of an HHC designed on the LTI model when it runs on "
+        "the periodic rotor.",
+    )
+    add_rotor(p)
+    p.add_argument(
+        "--mu",
+        type=float,
+        nargs="+",
+        default=[0.0, 0.1, 0.2, 0.3, 0.4],
+        help="advance ratios (default 0 0.1 0.2 0.3 0.4)",
+    )
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.set_defaults(func=cmd_lti_error)
+
+
+@command
+def cmd_lti_error(args) -> int:
+    """``hhc lti-error``."""
+    from hhc.analysis.lti_error import lti_error_report, lti_error_table
+
+    rows = lti_error_report(args.rotor, args.mu)
+    if args.json:
+        emit_json({"rotor": args.rotor, "cases": rows})
+    else:
+        print(lti_error_table(rows, args.rotor))
+    return 0
+
+
+# -- authority -----------------------------------------------------------------------------
+def _add_authority(sub) -> None:
+    p = sub.add_parser(
+        "authority",
+        help="thrust authority of root pitch and servoflap at N/rev",
+        description="Thrust authority: (C_T/sigma) per degree of collective root pitch and "
+        "servoflap at omega = H Omega (magnitude, phase) and the degrees needed for 0.1 g "
+        "(Delta C_T/sigma = 0.1 x nominal). With --sweep: every (mu, flap span) pair.",
+    )
+    add_rotor(p)
+    add_flight(p, mu_required=True)
+    p.add_argument(
+        "--harmonic",
+        type=float,
+        default=None,
+        metavar="H",
+        help="frequency omega/Omega [per rev] (default: N blades; 0 = static)",
+    )
+    p.add_argument("--sweep", action="store_true", help="tabulate all mu x flap-span cases")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.set_defaults(func=cmd_authority)
+
+
+@command
+def cmd_authority(args) -> int:
+    """``hhc authority``."""
+    from hhc.analysis.thrust import authority_table, thrust_authority, thrust_authority_sweep
+    from hhc.errors import InputError
+    from hhc.models import rotor_structure
+
+    spans = args.flap_span
+    if not args.sweep and (len(args.mu) > 1 or (spans is not None and len(spans) > 1)):
+        raise InputError("several --mu values or --flap-span options need --sweep")
+    st = rotor_structure(args.rotor)
+    if args.sweep:
+        results = thrust_authority_sweep(
+            st, args.mu, spans, alpha_deg=args.alpha_deg, harmonic=args.harmonic
+        )
+        if args.json:
+            emit_json({"rotor": st.props.summary(), "cases": [r.as_dict() for r in results]})
+        else:
+            print(authority_table(results))
+        return 0
+    result = thrust_authority(
+        st,
+        args.mu[0],
+        alpha_deg=args.alpha_deg,
+        flap_span=None if spans is None else spans[0],
+        harmonic=args.harmonic,
+    )
+    if args.json:
+        emit_json(result.as_dict())
+    else:
+        print(authority_table([result]))
+    return 0
+
+
+# -- bode ----------------------------------------------------------------------------------
+def _add_bode(sub) -> None:
+    p = sub.add_parser(
+        "bode",
+        help="Bode plot of C_T/sigma per degree of root pitch or servoflap",
+        description="Frequency response (C_T/sigma) per degree of collective root pitch or "
+        "servoflap, one curve per (mu, flap span) case, omega/Omega = 0.1..20.",
+    )
+    add_rotor(p)
+    p.add_argument(
+        "--input",
+        choices=("root-pitch", "servoflap"),
+        default="root-pitch",
+        help="collective input (default root-pitch)",
+    )
+    add_flight(p, mu_required=False)
+    p.add_argument("-o", "--output", metavar="FILE.png", help="write the Bode plot")
+    p.add_argument("--json", action="store_true", help="print the response data as JSON")
+    p.set_defaults(func=cmd_bode)
+
+
+@command
+def cmd_bode(args) -> int:
+    """``hhc bode``."""
+    from hhc.analysis.thrust import bode_data, bode_summary
+    from hhc.errors import InputError
+
+    if not args.output and not args.json:
+        raise InputError("nothing to do: give -o FILE.png to write the plot and/or --json")
+    path = figure_path(args.output) if args.output else None
+    data = bode_data(
+        args.rotor,
+        input=args.input,
+        mus=args.mu,
+        flap_spans=args.flap_span,
+        alpha_deg=args.alpha_deg,
+    )
+    if path is not None:
+        from hhc.plotting.model import bode_plot
+
+        save_figure(bode_plot(data), path)
+    if args.json:
+        out = data.as_dict()
+        out["plot"] = None if path is None else str(path)
+        emit_json(out)
+    else:
+        print(bode_summary(data))
+    return 0
+
+
+# -- model tour ----------------------------------------------------------------------------
+def _add_model_tour(sub) -> None:
+    p = sub.add_parser(
+        "model-tour",
+        help="model tour on the model CH-47: modes, authority table, Bode plots",
+        description=f"Blade modes and the {TOUR_ROTOR} thrust-authority table at 3/rev for "
+        "mu = 0, 0.2, 0.4 x flap spans 0.4-0.6, 0.6-0.8, 0.8-1.0; writes bode_root_pitch.png, "
+        "bode_servoflap.png and modes.png.",
+    )
+    p.add_argument("--out", default="out", metavar="DIR", help="output directory (default out/)")
+    p.set_defaults(func=cmd_model_tour)
+
+
+@command
+def cmd_model_tour(args) -> int:
+    """``hhc model-tour``."""
+    from pathlib import Path
+
+    from hhc.analysis.modes import modes_table
+    from hhc.analysis.thrust import authority_table, bode_data, thrust_authority_sweep
+    from hhc.models import rotor_structure
+    from hhc.plotting.model import bode_plot, mode_shape_plot
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    note(f"{TOUR_ROTOR}: blade modes and rotor integrals ...")
+    st = rotor_structure(TOUR_ROTOR)
+    print(modes_table(st.modes, st.props.summary()))
+    print()
+    print(authority_table(thrust_authority_sweep(st, TOUR_MUS, TOUR_SPANS)))
+    for name, inp in (("bode_root_pitch.png", "root-pitch"), ("bode_servoflap.png", "servoflap")):
+        save_figure(bode_plot(bode_data(st, input=inp, mus=TOUR_MUS)), out / name)
+    save_figure(mode_shape_plot(st.modes, st.props.name), out / "modes.png")
+    return 0
+
+
+def register(sub) -> None:
+    """Add the model commands to an argparse subparsers object."""
+    for add in (_add_modes, _add_authority, _add_bode, _add_lti_error, _add_model_tour):
+        add(sub)

@@ -1,0 +1,78 @@
+"""The ``hhc run SCENARIO.toml`` command: simulate a scenario file and summarise it."""
+
+from __future__ import annotations
+
+from hhc.cli._common import command, emit_json, note
+
+__all__ = ["register"]
+
+TIME_HISTORY_PNG = "run_time_history.png"
+HARMONICS_PNG = "run_harmonics.png"
+
+
+def _add_run(sub) -> None:
+    p = sub.add_parser(
+        "run",
+        help="simulate a scenario file (rotor, disturbance, controller) and summarise it",
+        description="Simulate the closed loop described by a scenario TOML file (the format: "
+        "docs/scenario-format.md; 'hhc compare --save-scenarios DIR' writes examples) and print "
+        "the baseline and final vibration index, the reduction, the peak actuator deflections "
+        "against their limits and the convergence.",
+    )
+    p.add_argument("scenario", metavar="SCENARIO.toml", help="the scenario file to run")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument(
+        "--plot",
+        metavar="DIR",
+        help=f"write {TIME_HISTORY_PNG} and {HARMONICS_PNG} into DIR (created if needed)",
+    )
+    p.add_argument(
+        "--revolutions",
+        type=int,
+        metavar="N",
+        help="simulate N revolutions instead of the file's [simulation] revolutions",
+    )
+    p.set_defaults(func=cmd_run)
+
+
+@command
+def cmd_run(args) -> int:
+    """``hhc run``: exit code 0 ok, 2 bad input, 1 a run that fails."""
+    from pathlib import Path
+
+    from hhc.errors import InputError
+    from hhc.studies.run import run_scenario, summary_text
+    from hhc.studies.scenario import load_scenario
+
+    if args.revolutions is not None and args.revolutions < 1:
+        raise InputError(f"--revolutions {args.revolutions}: must be an integer >= 1")
+    plot_dir = None
+    if args.plot:
+        plot_dir = Path(args.plot)
+        if plot_dir.exists() and not plot_dir.is_dir():
+            raise InputError(f"--plot {args.plot}: exists and is not a directory")
+    scenario = load_scenario(args.scenario)
+    if args.revolutions is not None:
+        scenario = scenario.with_revolutions(args.revolutions)
+    result = run_scenario(scenario, progress=note)
+    if args.json:
+        emit_json(result.summary)
+    else:
+        print(summary_text(result.summary))
+    if plot_dir is not None:
+        from hhc.plotting.simulation import harmonic_bar_plot, time_history_plot
+
+        plot_dir.mkdir(parents=True, exist_ok=True)
+        for name, plot in (
+            (TIME_HISTORY_PNG, time_history_plot),
+            (HARMONICS_PNG, harmonic_bar_plot),
+        ):
+            path = plot_dir / name
+            plot(result).figure.savefig(path, dpi=120)
+            note(f"wrote {path}")
+    return 0
+
+
+def register(sub) -> None:
+    """Add ``run`` to an argparse subparsers object."""
+    _add_run(sub)

@@ -1,0 +1,367 @@
+"""The study commands: ``compare``, ``demo`` (the main job) and ``sweep``.
+
+Every option maps to a scenario key of the default study (:func:`hhc.default_study`), so the
+defaults shown here are the schema's and the values go through the same validation as a
+scenario file.
+"""
+
+from __future__ import annotations
+
+from hhc import defaults
+from hhc.cli._common import command, emit_json, figure_path, note
+
+__all__ = ["register"]
+
+DEMO_OUT = "out"
+
+
+def _add_base_options(p) -> None:
+    """Options that set keys of the base scenario (compare and sweep)."""
+    p.add_argument(
+        "--scenario",
+        default=None,
+        metavar="FILE",
+        help="base scenario file (default: the default study, below)",
+    )
+    p.add_argument(
+        "--rotor",
+        default=None,
+        metavar="NAME|FILE",
+        help=f"rotor.name: built-in rotor or rotor TOML file (default {defaults.STUDY_ROTOR})",
+    )
+    p.add_argument(
+        "--mu",
+        type=float,
+        default=None,
+        help=f"flight.mu: advance ratio (default {defaults.STUDY_MU})",
+    )
+    p.add_argument(
+        "--revolutions",
+        type=int,
+        default=None,
+        metavar="N",
+        help=f"simulation.revolutions (default {defaults.STUDY_REVOLUTIONS})",
+    )
+
+
+def _add_compare(sub) -> None:
+    from_ = ", ".join(f"{a:g}" for a in defaults.HUB_DISTURBANCE_G)
+    p = sub.add_parser(
+        "compare",
+        help="closed-loop comparison: actuators x controllers on one N/rev disturbance",
+        description="Close the loop on the same N/rev hub disturbance with every actuator set "
+        "(swashplate, servoflap, both) and controller (hhc-clipped: fixed-gain T-matrix HHC "
+        "clipped to the limits; hhc-rls: identified online; allocation: convex flap-limited "
+        "allocation; lqg) and tabulate vibration reduction, peak blade deflection vs limit, "
+        "convergence and limit violations, plus each actuator set's disturbance capacity "
+        "(largest disturbance of this shape reduced by 90 % within the limits).  Each run is "
+        "a scenario of the controller registry (--save-scenarios writes them).",
+    )
+    _add_base_options(p)
+    p.add_argument(
+        "--disturbance",
+        type=float,
+        nargs=3,
+        metavar=("CT", "CM", "CL"),
+        default=None,
+        help=f"disturbance.hub.amplitude_g: N/rev hub amplitudes in g (default {from_})",
+    )
+    p.add_argument(
+        "--phase-deg",
+        type=float,
+        nargs="+",
+        default=None,
+        metavar="DEG",
+        help="disturbance.hub.phase_deg: one phase for all three or CT CM CL (default 0)",
+    )
+    p.add_argument(
+        "--controllers",
+        nargs="+",
+        default=None,
+        metavar="NAME",
+        help="registered controllers (default hhc-clipped hhc-rls allocation lqg)",
+    )
+    p.add_argument(
+        "--actuators",
+        nargs="+",
+        default=None,
+        metavar="NAME",
+        help="subset of: swashplate servoflap both (default all)",
+    )
+    p.add_argument(
+        "--flap-span",
+        type=float,
+        nargs=2,
+        default=None,
+        metavar=("R1", "R2"),
+        help="rotor.flaps: servoflap span r1/R r2/R (default: the rotor file's)",
+    )
+    p.add_argument(
+        "--servoflap-limit",
+        type=float,
+        default=None,
+        metavar="DEG",
+        help="actuators.servoflap.limit_deg: blade-frame limit +-deg "
+        f"(default {defaults.SERVOFLAP_LIMIT_DEG:g})",
+    )
+    p.add_argument(
+        "--root-pitch-limit",
+        type=float,
+        default=None,
+        metavar="DEG",
+        help="actuators.swashplate.limit_deg: blade-frame limit +-deg "
+        f"(default {defaults.SWASHPLATE_LIMIT_DEG:g})",
+    )
+    p.add_argument(
+        "--alpha",
+        type=float,
+        default=None,
+        help="controller.alpha: HHC relaxation factor (default: each controller's)",
+    )
+    p.add_argument("--json", action="store_true", help="print JSON instead of the table")
+    p.add_argument("--plot", metavar="DIR", help="write vibration, deflection and harmonics plots")
+    p.add_argument(
+        "--save-scenarios",
+        metavar="DIR",
+        default=None,
+        help="write every run as a scenario file that 'hhc run' reproduces",
+    )
+    p.set_defaults(func=cmd_compare)
+
+
+def _base_scenario(args, extra: dict | None = None):
+    """The base scenario: --scenario (or the default study) with the options' keys set."""
+    from hhc.errors import InputError
+    from hhc.studies.scenario import default_study, load_scenario
+
+    base = default_study() if args.scenario is None else load_scenario(args.scenario)
+    values = {}
+    for attr, key in (
+        ("rotor", "rotor.name"),
+        ("mu", "flight.mu"),
+        ("revolutions", "simulation.revolutions"),
+    ):
+        v = getattr(args, attr, None)
+        if v is not None:
+            values[key] = v
+    if getattr(args, "disturbance", None) is not None:
+        values["disturbance.hub.amplitude_g"] = list(args.disturbance)
+    ph = getattr(args, "phase_deg", None)
+    if ph is not None:
+        if len(ph) not in (1, 3):
+            raise InputError(
+                f"--phase-deg takes one phase (all components) or three (CT CM CL); got {len(ph)}"
+            )
+        values["disturbance.hub.phase_deg"] = ph[0] if len(ph) == 1 else list(ph)
+    if getattr(args, "flap_span", None) is not None:
+        values["rotor.flaps"] = [list(args.flap_span)]
+    for attr, key in (
+        ("servoflap_limit", "actuators.servoflap.limit_deg"),
+        ("root_pitch_limit", "actuators.swashplate.limit_deg"),
+        ("alpha", "controller.alpha"),
+    ):
+        v = getattr(args, attr, None)
+        if v is not None:
+            values[key] = v
+    values |= extra or {}
+    return base.with_values(values, source="command line") if values else base
+
+
+def _run_compare(args, *, json_out: bool, plot_dir):
+    from hhc.studies.comparison import ACTUATORS, COMPARE_CONTROLLERS, compare, table
+
+    result = compare(
+        _base_scenario(args),
+        controllers=tuple(getattr(args, "controllers", None) or COMPARE_CONTROLLERS),
+        actuators=tuple(getattr(args, "actuators", None) or ACTUATORS),
+        progress=note,
+    )
+    if plot_dir is not None:
+        from hhc.plotting.study import write_plots
+
+        for path in write_plots(result, plot_dir).values():
+            note(f"wrote {path}")
+    save = getattr(args, "save_scenarios", None)
+    if save:
+        paths = result.save_scenarios(save)
+        note(f"wrote {len(paths)} scenario files to {save}")
+    if json_out:
+        emit_json(result.as_dict())
+    else:
+        print(table(result))
+    return result
+
+
+@command
+def cmd_compare(args) -> int:
+    """``hhc compare``: print the comparison table (or JSON); optional plots and scenarios."""
+    _run_compare(args, json_out=args.json, plot_dir=args.plot)
+    return 0
+
+
+# -- demo ----------------------------------------------------------------------------------
+def _add_demo(sub) -> None:
+    p = sub.add_parser(
+        "demo",
+        help="the main job: compare actuators x controllers on the default study",
+        description="Closed-loop comparison on the default study (model CH-47, mu = "
+        f"{defaults.STUDY_MU:g}, 3/rev hub disturbance "
+        + ", ".join(f"{a:g}" for a in defaults.HUB_DISTURBANCE_G)
+        + " g CT, CM, CL): prints the table and writes compare_vibration.png, "
+        "compare_deflection.png, compare_harmonics.png and compare.json to the output folder.",
+    )
+    p.add_argument(
+        "--out", default=DEMO_OUT, metavar="DIR", help=f"output directory (default {DEMO_OUT}/)"
+    )
+    p.set_defaults(func=cmd_demo)
+
+
+@command
+def cmd_demo(args) -> int:
+    """``hhc demo``: the comparison on defaults, table on stdout, plots and JSON in ``--out``."""
+    import argparse
+    import json
+    from pathlib import Path
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    result = _run_compare(argparse.Namespace(scenario=None), json_out=False, plot_dir=out)
+    path = out / "compare.json"
+    path.write_text(json.dumps(result.as_dict(), indent=2, allow_nan=False) + "\n")
+    note(f"wrote {path}")
+    return 0
+
+
+# -- sweep ---------------------------------------------------------------------------------
+def _add_sweep(sub) -> None:
+    p = sub.add_parser(
+        "sweep",
+        help="parameter sweep of the closed loop (local processes or dask)",
+        description="Run one closed loop per combination of the --param values (cartesian "
+        "product) on the base scenario and tabulate the results.  Parameters are scenario keys "
+        "(flight.mu, controller.alpha, actuators.servoflap.limit_deg, ...) or their short names "
+        "(mu, flap_span (r1-r2), actuators, controller, alpha, settle_revs, revolutions, "
+        "servoflap_limit_deg, root_pitch_limit_deg, rotor, ...); values are TOML literals.",
+    )
+    p.add_argument(
+        "--param",
+        nargs="+",
+        action="append",
+        required=True,
+        metavar=("NAME", "VALUE"),
+        help="a swept key and its values, e.g. --param mu 0 0.1 0.2 (repeatable)",
+    )
+    _add_base_options(p)
+    p.add_argument(
+        "--controller",
+        default=None,
+        metavar="NAME",
+        help="controller.name if not swept (default: the base scenario's)",
+    )
+    p.add_argument(
+        "--actuators",
+        default=None,
+        choices=("swashplate", "servoflap", "both"),
+        help="actuators.use if not swept (default: the base scenario's)",
+    )
+    p.add_argument(
+        "--capacity", action="store_true", help="also compute each case's disturbance capacity"
+    )
+    p.add_argument(
+        "--keep-going",
+        action="store_true",
+        help="keep the other cases when one fails (the exit code is still 1)",
+    )
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="local processes (default: CPU count; 1 = serial)",
+    )
+    p.add_argument(
+        "--dask",
+        default=None,
+        metavar="ADDRESS",
+        help="run the cases on the dask scheduler at ADDRESS (needs hhc[dask])",
+    )
+    p.add_argument("--json", default=None, metavar="FILE", help="write the rows as JSON")
+    p.add_argument("--csv", default=None, metavar="FILE", help="write the rows as CSV")
+    p.add_argument(
+        "--plot", default=None, metavar="FILE", help="plot y against the first swept parameter"
+    )
+    p.add_argument(
+        "--x", default=None, metavar="NAME", help="plot x column (default first --param)"
+    )
+    p.add_argument(
+        "--y",
+        default="vibration_reduction_percent",
+        metavar="NAME",
+        help="plot y column (default vibration_reduction_percent)",
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    p.set_defaults(func=cmd_sweep)
+
+
+@command
+def cmd_sweep(args) -> int:
+    """``hhc sweep``: run the grid, print the table; optional JSON, CSV and plot files."""
+    from hhc.errors import InputError
+    from hhc.studies.sweeps import ALIASES, sweep
+
+    grid: dict[str, list] = {}
+    for entry in args.param:
+        name, *values = entry
+        if not values:
+            raise InputError(f"--param {name} needs at least one value")
+        if name in grid:
+            raise InputError(f"--param {name} given twice; list all its values once")
+        grid[name] = values
+    swept = {ALIASES.get(k, k) for k in grid}
+    extra = {}
+    for attr, key in (("controller", "controller.name"), ("actuators", "actuators.use")):
+        v = getattr(args, attr)
+        if v is not None:
+            if key in swept:
+                raise InputError(f"{key} is both swept (--param) and fixed (--{attr})")
+            extra[key] = v
+    for attr, key in (
+        ("rotor", "rotor.name"),
+        ("mu", "flight.mu"),
+        ("revolutions", "simulation.revolutions"),
+    ):
+        if getattr(args, attr) is not None and key in swept:
+            raise InputError(f"{key} is both swept (--param) and fixed (--{attr})")
+    plot_path = figure_path(args.plot) if args.plot else None
+    result = sweep(
+        _base_scenario(args, extra),
+        grid,
+        capacity=args.capacity,
+        workers=args.workers,
+        dask_address=args.dask,
+        progress=not args.no_progress,
+        keep_going=args.keep_going,
+    )
+    print(result.table())
+    if args.json:
+        note(f"wrote {result.to_json(args.json)}")
+    if args.csv:
+        note(f"wrote {result.to_csv(args.csv)}")
+    if plot_path is not None:
+        from hhc.plotting.study import sweep_plot
+
+        h = sweep_plot(result, x=args.x, y=args.y)
+        h.figure.savefig(plot_path, dpi=120)
+        note(f"wrote {plot_path}")
+    if result.failures:
+        from hhc.errors import RunError
+
+        raise RunError(f"{len(result.failures)} of {len(result.rows)} sweep cases failed")
+    return 0
+
+
+def register(sub) -> None:
+    """Add ``compare``, ``demo`` and ``sweep`` to an argparse subparsers object."""
+    _add_compare(sub)
+    _add_demo(sub)
+    _add_sweep(sub)

@@ -1,0 +1,93 @@
+"""Argument checks of the harmonic and blade-frame functions (private to :mod:`hhc.core`).
+
+Every invalid argument raises :class:`hhc.errors.InputError` (a ``ValueError``) naming it.
+"""
+
+from __future__ import annotations
+
+import math
+from numbers import Integral, Real
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from hhc.errors import InputError
+
+__all__: list[str] = []
+
+FloatArray = NDArray[np.float64]
+
+TWO_PI = 2.0 * np.pi
+
+
+def _int_arg(name: str, value: object, minimum: int) -> int:
+    """Return ``value`` as ``int``, requiring an integer ``>= minimum``."""
+    if isinstance(value, bool) or not isinstance(value, Integral):
+        raise InputError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    value = int(value)
+    if value < minimum:
+        raise InputError(f"{name} must be an integer >= {minimum}, got {value}")
+    return value
+
+
+def _n_blades_arg(n_blades: object) -> int:
+    if isinstance(n_blades, bool) or not isinstance(n_blades, Integral) or int(n_blades) < 3:
+        raise InputError(
+            f"n_blades must be an integer >= 3 (MBC with x_0, x_c, x_s only is invertible "
+            f"for N >= 3), got {n_blades!r}"
+        )
+    return int(n_blades)
+
+
+def _harmonic_arg(n_harmonic: object, steps_per_rev: int) -> int:
+    """Validate ``0 <= n_harmonic < steps_per_rev / 2``."""
+    n = _int_arg("n_harmonic", n_harmonic, 0)
+    if 2 * n >= steps_per_rev:
+        raise InputError(
+            f"steps_per_rev={steps_per_rev} is too small for n_harmonic={n}: need "
+            f"0 <= n_harmonic < steps_per_rev/2, i.e. steps_per_rev >= {2 * n + 1}"
+        )
+    return n
+
+
+def _real_array(name: str, value: ArrayLike) -> FloatArray:
+    """Convert to a finite float64 array or raise :class:`InputError`."""
+    if np.iscomplexobj(value):
+        raise InputError(f"{name} must be real-valued, got a complex array")
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name} must be a real numeric array: {exc}") from None
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} must be finite (no NaN or inf)")
+    return arr
+
+
+def _real_scalar(name: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
+        raise InputError(f"{name} must be a finite real number, got {value!r}")
+    return float(value)
+
+
+def _vector_arg(name: str, value: ArrayLike, length: int, layout: str) -> FloatArray:
+    """Finite array whose last axis has ``length`` entries (leading axes are batch axes)."""
+    arr = _real_array(name, value)
+    if arr.ndim == 0 or arr.shape[-1] != length:
+        raise InputError(
+            f"{name} must have shape (..., {length}) ordered {layout}, got shape {arr.shape}"
+        )
+    return arr
+
+
+def _u6_arg(u6: ArrayLike) -> FloatArray:
+    return _vector_arg("u6", u6, 6, "[x0_Nc, x0_Ns, xc_Nc, xc_Ns, xs_Nc, xs_Ns]")
+
+
+def _trim_arg(trim: ArrayLike) -> FloatArray:
+    return _vector_arg("trim", trim, 3, "(x0, xc, xs)")
+
+
+def _interleave(c: FloatArray, s: FloatArray) -> FloatArray:
+    """Stack ``(..., n)`` cos and sin arrays to ``(..., 2n)`` ordered ``[c1, s1, c2, s2, ...]``."""
+    both = np.stack([c, s], axis=-1)
+    return both.reshape(both.shape[:-2] + (2 * both.shape[-2],))

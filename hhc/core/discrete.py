@@ -1,0 +1,212 @@
+"""Exact discretization of a plant and its per-revolution lifted maps.
+
+Discretization (exact, psi-time, K = ``steps_per_rev`` steps of h = 2 pi / K per revolution):
+
+* plant: x+ = Phi x + Gamma v with Phi = expm(A h) and Gamma = int_0^h expm(A s) ds B from one
+  augmented matrix exponential (:func:`zoh`); commands v are held constant over a step
+  (**zero-order hold**, what a digital controller outputs);
+* disturbances: the airload sinusoid is integrated exactly over each step (Van Loan's augmented
+  exponential with the N/rev generator, complex form), so an N/rev disturbance carries none of
+  the amplitude/phase error of a ZOH or FOH approximation; hub-load disturbances add to the
+  sampled outputs at the sample instants.
+
+The lifted maps take the state at the start of a revolution and that revolution's command
+harmonics / disturbance coefficients to the next start state, to the K output samples, to the
+actuator positions and to the N/rev harmonics of the outputs; :func:`hhc.core.simulation.simulate`
+advances a harmonic controller's loop one revolution per step with them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from hhc import defaults
+from hhc.conventions import tmatrix_from_response
+from hhc.core.harmonics import analyzer_matrix
+from hhc.core.plant import Plant
+from hhc.errors import InputError
+
+__all__ = ["DiscretePlant", "discretize", "zoh"]
+
+
+@dataclass(frozen=True)
+class DiscretePlant:
+    """Exact one-step and one-revolution maps of a plant at K steps per revolution."""
+
+    plant: Plant
+    steps_per_rev: int
+    Phi: np.ndarray
+    Gamma: np.ndarray
+    G_air: np.ndarray  # (K, n, 6): airload coefficient [a0_c, a0_s, ...] -> state, step j
+    D_air: np.ndarray  # (K, p, 6): airload coefficient -> output at sample j
+    S: np.ndarray  # (K, m, 2m): command harmonic vector -> held command at step j
+    # lifted maps over one revolution (x at its start, samples j = 0..K-1)
+    Phi_rev: np.ndarray
+    L_u: np.ndarray
+    L_air: np.ndarray
+    O: np.ndarray  # (K, p, n)
+    H_u: np.ndarray  # (K, p, 2m)
+    H_air: np.ndarray  # (K, p, 6)
+    O_pos: np.ndarray  # (K, m, n) actuator positions [deg]
+    Hpos_u: np.ndarray  # (K, m, 2m)
+    Hpos_air: np.ndarray
+    analyzer: np.ndarray  # (2p, K p): samples (K, p) flattened -> harmonic vector (raw units)
+    actuator_states: np.ndarray  # indices of the actuator states (positions depend on these only)
+    # N/rev output harmonics of a revolution (raw coefficient units) from its start state, its
+    # command harmonics and its airload coefficients: analyzer composed with O, H_u, H_air
+    Z_x: np.ndarray  # (2p, n)
+    Z_u: np.ndarray  # (2p, 2m)
+    Z_air: np.ndarray  # (2p, 6)
+
+    @property
+    def dt(self) -> float:
+        return 2.0 * math.pi / self.steps_per_rev
+
+    def frequency_response(self, omega_per_rev, *, g_units: bool = False) -> np.ndarray:
+        """(F, p, m) exact sampled-data response C (zI - Phi)^-1 Gamma + D, z = e^{j omega h}:
+        the steady-state response of the samples to a sampled, zero-order-held sinusoid."""
+        w = np.atleast_1d(np.asarray(omega_per_rev, dtype=float))
+        z = np.exp(1j * w * self.dt)
+        n = self.Phi.shape[0]
+        pl = self.plant
+        X = np.linalg.solve(z[:, None, None] * np.eye(n)[None] - self.Phi[None], self.Gamma[None])
+        G = np.einsum("pn,fnm->fpm", pl.C, X) + pl.D[None]
+        return G / pl.g_reference[None, :, None] if g_units else G
+
+    def tmatrix(self, harmonic: int | None = None, *, g_units: bool = True) -> np.ndarray:
+        """The T-matrix the sampled simulation realizes exactly (ZOH commands, sampled
+        outputs); it tends to :meth:`Plant.tmatrix` as steps_per_rev grows (the hold's
+        half-step lag is N pi / K rad)."""
+        n = self.plant.harmonic if harmonic is None else harmonic
+        G = self.frequency_response([float(n)], g_units=g_units)[0]
+        return tmatrix_from_response(G)
+
+    def position_map(self) -> np.ndarray:
+        """Steady-state N/rev actuator-position harmonics per N/rev command harmonic, (2m, 2m).
+
+        ``v = P u``: a zero-order-held N/rev command (interleaved harmonic vector ``u``, deg)
+        makes the sampled actuator positions settle to N/rev sinusoids with harmonic vector
+        ``v`` (deg), exactly at the samples: ``P`` is the T-matrix block form of
+        ``C_pos (zI - Phi)^-1 Gamma`` at ``z = exp(j N h)``, one gain-and-lag block per MBC
+        channel (actuator dynamics and the hold's lag).
+        """
+        pl = self.plant
+        zN = np.exp(1j * pl.harmonic * self.dt)
+        n = self.Phi.shape[0]
+        G = pl.C_pos @ np.linalg.solve(zN * np.eye(n) - self.Phi, self.Gamma)
+        return tmatrix_from_response(G)
+
+
+def zoh(A, B, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact zero-order-hold discretization of x' = A x + B v over a step h.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        System matrix (per unit of the time variable, here psi).
+    B : array_like, shape (n, m)
+        Input matrix.
+    h : float
+        Step (rad of azimuth for psi-time systems).
+
+    Returns
+    -------
+    Phi, Gamma : numpy.ndarray
+        ``expm(A h)`` and ``int_0^h expm(A s) ds B``, from one augmented exponential
+        ``expm([[A, B], [0, 0]] h)``.
+    """
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float)
+    n, m = B.shape
+    M = np.zeros((n + m, n + m))
+    M[:n, :n], M[:n, n:] = A, B
+    E = scipy.linalg.expm(M * h)
+    return E[:n, :n], E[:n, n:]
+
+
+def discretize(plant: Plant, steps_per_rev: int = defaults.STEPS_PER_REV) -> DiscretePlant:
+    """Exact discretization and the per-revolution lifted maps (see module docstring)."""
+    N = plant.harmonic
+    if not isinstance(steps_per_rev, int | np.integer) or steps_per_rev <= 2 * (N + 1):
+        raise InputError(
+            f"steps_per_rev = {steps_per_rev!r} must be an integer > {2 * (N + 1)} "
+            f"(to resolve the {N + 1}/rev blade-frame content)"
+        )
+    K = int(steps_per_rev)
+    h = 2 * math.pi / K
+    A, B, C, D = plant.A, plant.B, plant.C, plant.D
+    n, m = B.shape
+    p = C.shape[0]
+    Phi, Gamma = zoh(A, B, h)
+    # exact sinusoid integration: W = int_0^h e^{A(h-s)} B_alpha e^{jNs} ds (Van Loan)
+    q = plant.B_alpha.shape[1]
+    M = np.zeros((n + q, n + q), dtype=complex)
+    M[:n, :n], M[:n, n:] = A, plant.B_alpha
+    M[n:, n:] = 1j * N * np.eye(q)
+    W = scipy.linalg.expm(M * h)[:n, n:]
+    psi = h * np.arange(K)
+    rot = np.exp(1j * N * psi)  # e^{jN psi_j}
+    cosN, sinN = np.cos(N * psi), np.sin(N * psi)
+    # a cos + b sin = Re{(a - j b) e^{jN psi}}  ->  contribution Re{W e} a + Im{W e} b
+    Wj = W[None, :, :] * rot[:, None, None]
+    G_air = np.empty((K, n, 2 * q))
+    G_air[:, :, 0::2], G_air[:, :, 1::2] = Wj.real, Wj.imag
+    D_air = np.empty((K, p, 2 * q))
+    D_air[:, :, 0::2] = plant.D_alpha[None] * cosN[:, None, None]
+    D_air[:, :, 1::2] = plant.D_alpha[None] * sinN[:, None, None]
+    S = np.zeros((K, m, 2 * m))
+    idx = np.arange(m)
+    S[:, idx, 2 * idx] = cosN[:, None]
+    S[:, idx, 2 * idx + 1] = sinN[:, None]
+    # lifting over one revolution
+    O = np.empty((K, p, n))
+    O_pos = np.empty((K, m, n))
+    H_u = np.empty((K, p, 2 * m))
+    H_air = np.empty((K, p, 2 * q))
+    Hpos_u = np.empty((K, m, 2 * m))
+    Hpos_air = np.empty((K, m, 2 * q))
+    Px = np.eye(n)  # state at sample j as a map of x_start
+    Pu = np.zeros((n, 2 * m))
+    Pa = np.zeros((n, 2 * q))
+    Cp = plant.C_pos
+    for j in range(K):
+        O[j], O_pos[j] = C @ Px, Cp @ Px
+        H_u[j] = C @ Pu + D @ S[j]
+        H_air[j] = C @ Pa + D_air[j]
+        Hpos_u[j], Hpos_air[j] = Cp @ Pu, Cp @ Pa
+        Px = Phi @ Px
+        Pu = Phi @ Pu + Gamma @ S[j]
+        Pa = Phi @ Pa + G_air[j]
+    # the actuators are not driven by the rotor: positions depend on the actuator states only,
+    # and the rotor columns of the position maps hold only round-off, removed here
+    nr = dict(plant.info.get("blocks", [])).get("rotor", 0)
+    act = np.arange(nr, n)
+    O_pos[:, :, :nr] = 0.0
+    analyzer = analyzer_matrix(p, N, K)
+    return DiscretePlant(
+        plant=plant,
+        steps_per_rev=K,
+        Phi=Phi,
+        Gamma=Gamma,
+        G_air=G_air,
+        D_air=D_air,
+        S=S,
+        Phi_rev=Px,
+        L_u=Pu,
+        L_air=Pa,
+        O=O,
+        H_u=H_u,
+        H_air=H_air,
+        O_pos=O_pos,
+        Hpos_u=Hpos_u,
+        Hpos_air=Hpos_air,
+        analyzer=analyzer,
+        actuator_states=act,
+        Z_x=analyzer @ O.reshape(K * p, n),
+        Z_u=analyzer @ H_u.reshape(K * p, 2 * m),
+        Z_air=analyzer @ H_air.reshape(K * p, 2 * q),
+    )

@@ -1,0 +1,73 @@
+"""The toolbox's default values, each in one place.
+
+The scenario option schema (:mod:`hhc.studies.schema`), the plant (:mod:`hhc.core.plant`), the
+comparison and the command line all take their defaults from here, so they cannot drift.
+
+Sources of the numbers: the swashplate servo (8/rev, damping 0.7, +-3 deg root pitch, Shaw et
+al. 1989 HHC tests) and the servoflap actuator (10/rev, damping 0.7, +-5 deg, thesis Ch. 1) are
+described in :mod:`hhc.core.plant`; the default study disturbance in
+:mod:`hhc.studies.comparison`.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "CAPACITY_REDUCTION",
+    "HUB_DISTURBANCE_G",
+    "HUB_DISTURBANCE_PHASE_DEG",
+    "LQG_DESIGN",
+    "N_ELEMENTS",
+    "N_MODES",
+    "SERVOFLAP_BANDWIDTH_PER_REV",
+    "SERVOFLAP_DAMPING",
+    "SERVOFLAP_LIMIT_DEG",
+    "STEPS_PER_REV",
+    "STUDY_MU",
+    "STUDY_REVOLUTIONS",
+    "STUDY_ROTOR",
+    "SWASHPLATE_BANDWIDTH_PER_REV",
+    "SWASHPLATE_DAMPING",
+    "SWASHPLATE_LIMIT_DEG",
+]
+
+#: samples per revolution of the sampled-data loop (zero-order-held commands, sampled loads)
+STEPS_PER_REV = 64
+
+#: blade modes kept by the modal reduction, and finite elements along the blade (at least)
+N_MODES = 9
+N_ELEMENTS = 40
+
+#: swashplate (root-pitch) servo: natural frequency [per rev], damping ratio, blade limit [deg]
+SWASHPLATE_BANDWIDTH_PER_REV = 8.0
+SWASHPLATE_DAMPING = 0.7
+SWASHPLATE_LIMIT_DEG = 3.0
+
+#: servoflap actuator: natural frequency [per rev], damping ratio, blade limit [deg]
+SERVOFLAP_BANDWIDTH_PER_REV = 10.0
+SERVOFLAP_DAMPING = 0.7
+SERVOFLAP_LIMIT_DEG = 5.0
+
+#: the default study (``hhc compare``, ``hhc demo``, ``hhc sweep``): rotor, advance ratio,
+#: revolutions, and the N/rev hub disturbance (CT, CM, CL) in g units with its phases [deg]
+STUDY_ROTOR = "ch47-model"
+STUDY_MU = 0.2
+STUDY_REVOLUTIONS = 60
+HUB_DISTURBANCE_G = (0.05, 0.02, 0.02)
+HUB_DISTURBANCE_PHASE_DEG = (0.0, 0.0, 0.0)
+
+#: reduction that defines the disturbance capacity (largest disturbance reduced this much)
+CAPACITY_REDUCTION = 0.9
+
+#: the LQG design (:class:`hhc.controllers.lqg.LQGDesign`): weights [g, deg], noise intensities,
+#: internal-model damping, DC washout corner [per rev], internal-model harmonic (None: N)
+LQG_DESIGN = {
+    "q_vib": 1.0,
+    "r_u": 0.01,
+    "q_state": 0.0,
+    "process_noise": 1.0,
+    "measurement_noise": 1.0,
+    "input_noise": 100.0,
+    "disturbance_damping": 0.0,
+    "washout_per_rev": 0.3,
+    "harmonic": None,
+}

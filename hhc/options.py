@@ -1,0 +1,382 @@
+"""Declarative options: one description per key, from which validation and documentation come.
+
+An :class:`Option` states a key's type, allowed range or choices, default, unit and a one-line
+doc.  The scenario schema (:mod:`hhc.studies.schema`) and the controller registry
+(:mod:`hhc.controllers.registry`) are tables of options; :class:`Table` reads a TOML table
+against them, so that every error names the file, the section and the key and the allowed
+values, and unknown keys are rejected with the list of allowed ones; :func:`options_markdown`
+formats them for the generated reference (``docs/scenario-format.md``).
+
+Value kinds (``Option.kind``):
+
+``"float"``   a finite number (not a bool) within ``[lo, hi]`` (open ends with ``lo_open`` /
+              ``hi_open``)
+``"int"``     an integer within ``[lo, hi]``
+``"bool"``    ``true`` or ``false``
+``"str"``     a string, one of ``choices`` when given
+``"floats"``  a non-empty list of numbers (``length`` of them when given), each >= ``lo``
+``"float_or_floats"``  a number or such a list (a weight: scalar or per-channel diagonal)
+``"three"``   a number (used for all three) or a list of three numbers
+``"spans"``   a list of ``[r1, r2]`` pairs with ``0 <= r1 < r2 <= 1`` (r/R)
+``"raw"``     any TOML value, checked by ``check`` (for example a list or a table of numbers)
+
+A default of :data:`REQUIRED` makes the key required; ``None`` means "absent", and
+``default_doc`` then says in words what absence means.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from hhc._validation import is_number
+from hhc.errors import ScenarioError
+
+__all__ = [
+    "KINDS",
+    "REQUIRED",
+    "Option",
+    "Table",
+    "format_value",
+    "freeze",
+    "options_markdown",
+    "range_text",
+    "thaw",
+]
+
+
+class _Required:
+    def __repr__(self) -> str:
+        return "REQUIRED"
+
+
+#: default of a required key
+REQUIRED: Any = _Required()
+#: the value kinds an option can have (module docstring)
+KINDS = ("float", "int", "bool", "str", "floats", "float_or_floats", "three", "spans", "raw")
+#: top level of a file, as a section name in messages
+TOP = "top level"
+
+
+def freeze(v):
+    """Lists -> tuples and tables -> sorted (key, value) tuples: an immutable, hashable value.
+
+    Parameters
+    ----------
+    v : object
+        A TOML value.
+
+    Returns
+    -------
+    object
+    """
+    if isinstance(v, list | tuple):
+        return tuple(freeze(x) for x in v)
+    if isinstance(v, dict):
+        return tuple(sorted((k, freeze(x)) for k, x in v.items()))
+    return v
+
+
+def _is_pairs(v) -> bool:
+    return bool(v) and all(
+        isinstance(x, tuple) and len(x) == 2 and isinstance(x[0], str) for x in v
+    )
+
+
+def thaw(v):
+    """The inverse of :func:`freeze`: (key, value) tuples -> dicts, other tuples -> lists.
+
+    Parameters
+    ----------
+    v : object
+        A frozen value.
+
+    Returns
+    -------
+    object
+    """
+    if isinstance(v, tuple):
+        return {k: thaw(x) for k, x in v} if _is_pairs(v) else [thaw(x) for x in v]
+    return v
+
+
+def format_value(v) -> str:
+    """A value as it reads in a TOML file (strings quoted, booleans lower case)."""
+    if isinstance(v, str):
+        return repr(v)
+    if isinstance(v, bool):
+        return str(v).lower()
+    if isinstance(v, tuple | list):
+        return "[" + ", ".join(format_value(x) for x in v) + "]"
+    return str(v)
+
+
+def range_text(lo, hi, lo_open=False, hi_open=False, *, integer: bool = False) -> str:
+    """``[0, 1]``, ``> 0``, ``<= 5`` or "any finite number" for a range."""
+    what = "integer" if integer else "number"
+    if lo is not None and hi is not None:
+        text = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+    elif lo is not None:
+        text = f"{'>' if lo_open else '>='} {lo:g}"
+    elif hi is not None:
+        text = f"{'<' if hi_open else '<='} {hi:g}"
+    else:
+        return f"any finite {what}"
+    return f"integer {text}" if integer else text
+
+
+@dataclass(frozen=True)
+class Option:
+    """One key of a table: kind, allowed values, default, unit and doc.
+
+    Parameters
+    ----------
+    key : str
+        TOML key.
+    kind : str
+        One of :data:`KINDS` (module docstring).
+    default : object
+        Default value; :data:`REQUIRED` for a required key, ``None`` for "absent".
+    doc : str
+        One-line description (units and frame included).
+    unit : str
+        Unit of the value (``"deg"``, ``"per rev"``, ``"g"``, ...), ``""`` if none.
+    lo, hi : float, optional
+        Range of a number (each entry of a list).
+    lo_open, hi_open : bool
+        Exclude the bound.
+    choices : tuple of str, optional
+        Allowed strings.
+    length : int, optional
+        Required list length.
+    default_doc : str, optional
+        What the default means when it is computed or absent (documentation).
+    check : callable, optional
+        ``check(value, fail) -> value`` for ``"raw"`` options; ``fail(message)`` returns the
+        error to raise.
+    nonzero : bool
+        Reject 0 (a number that divides or scales).
+    """
+
+    key: str
+    kind: str
+    default: Any = None
+    doc: str = ""
+    unit: str = ""
+    lo: float | None = None
+    hi: float | None = None
+    lo_open: bool = False
+    hi_open: bool = False
+    choices: tuple[str, ...] | None = None
+    length: int | None = None
+    default_doc: str | None = None
+    check: Callable[[Any, Callable[[str], ScenarioError]], Any] | None = None
+    nonzero: bool = False
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ValueError(f"option {self.key}: kind {self.kind!r} not one of {KINDS}")
+
+    @property
+    def required(self) -> bool:
+        return self.default is REQUIRED
+
+    def allowed_text(self) -> str:
+        """The allowed values in words (for messages and the reference)."""
+        k = self.kind
+        if k == "float":
+            return range_text(self.lo, self.hi, self.lo_open, self.hi_open)
+        if k == "int":
+            return range_text(self.lo, self.hi, integer=True)
+        if k == "bool":
+            return "true or false"
+        if k == "str":
+            return ", ".join(repr(c) for c in self.choices) if self.choices else "a string"
+        each = "" if self.lo is None else f", each {range_text(self.lo, None, self.lo_open)}"
+        if k == "floats":
+            n = f"{self.length} " if self.length else ""
+            return f"a list of {n}numbers{each}"
+        if k == "float_or_floats":
+            return f"a number or a list of numbers{each}"
+        if k == "three":
+            return f"a number or a list of 3 numbers{each}"
+        if k == "spans":
+            return "a list of [r1, r2] spans, 0 <= r1 < r2 <= 1 (r/R)"
+        return "see the description"
+
+    def default_text(self) -> str:
+        """The default in words (for the reference)."""
+        if self.required:
+            return "required"
+        if self.default_doc is not None:
+            return self.default_doc
+        if self.default is None:
+            return "none"
+        return format_value(self.default)
+
+
+class Table:
+    """A TOML table being read against options.
+
+    Every read declares an allowed key; :meth:`finish` rejects the rest.  Errors are
+    :class:`~hhc.errors.ScenarioError` naming the source, the section and the key.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed table.
+    name : str
+        Section name for messages (``"controller"``, ``"actuators.servoflap"``).
+    source : str
+        File name or label for messages.
+    """
+
+    def __init__(self, data, name: str, source: str) -> None:
+        self.name, self.source = name, source
+        if not isinstance(data, dict):
+            raise ScenarioError(
+                f"{source}: [{name}] must be a table (section), got {format_value(data)}"
+            )
+        self.data = data
+        self.allowed: list[str] = []
+
+    def error(self, key: str, message: str) -> ScenarioError:
+        """The error for ``key`` of this table."""
+        return ScenarioError(f"{self.source}: [{self.name}] {key}: {message}")
+
+    def _get(self, key: str, default):
+        if key not in self.allowed:
+            self.allowed.append(key)
+        if key in self.data:
+            return self.data[key], True
+        if default is REQUIRED:
+            raise ScenarioError(f"{self.source}: [{self.name}] missing required key '{key}'")
+        return default, False
+
+    def has(self, key: str) -> bool:
+        """Whether the table gives ``key`` (declares it as allowed)."""
+        if key not in self.allowed:
+            self.allowed.append(key)
+        return key in self.data
+
+    # -- typed reads ---------------------------------------------------------------------------
+    def _number(self, key, v, opt: Option, what: str = "") -> float:
+        rng = range_text(opt.lo, opt.hi, opt.lo_open, opt.hi_open)
+        if not is_number(v) or not math.isfinite(v):
+            raise self.error(key, f"{what}{format_value(v)} is not a number; allowed: {rng}")
+        lo, hi = opt.lo, opt.hi
+        bad = (lo is not None and (v <= lo if opt.lo_open else v < lo)) or (
+            hi is not None and (v >= hi if opt.hi_open else v > hi)
+        )
+        if bad:
+            raise self.error(
+                key, f"{what}{key} = {format_value(v)} is outside the allowed range {rng}"
+            )
+        if opt.nonzero and v == 0:
+            raise self.error(key, f"{what}{key} must be non-zero")
+        return float(v)
+
+    def _numbers(self, key, v, opt: Option, *, scalar_ok: bool, length: int | None):
+        shape = f"a list of {length} numbers" if length else "a list of numbers"
+        shape = f"a number or {shape}" if scalar_ok else shape
+        if scalar_ok and is_number(v):
+            return self._number(key, v, opt)
+        if not isinstance(v, list | tuple) or not v or (length is not None and len(v) != length):
+            raise self.error(key, f"{key} = {format_value(v)} must be {shape}")
+        return tuple(self._number(key, x, opt, what=f"entry {i}: ") for i, x in enumerate(v))
+
+    def read(self, opt: Option):
+        """The validated value of ``opt`` (its default when absent)."""
+        v, given = self._get(opt.key, opt.default)
+        if not given:
+            if opt.kind == "three" and is_number(v):
+                return (float(v),) * 3
+            return v
+        key, k = opt.key, opt.kind
+        if k == "float":
+            return self._number(key, v, opt)
+        if k == "int":
+            rng = range_text(opt.lo, opt.hi, integer=True)
+            if not isinstance(v, int) or isinstance(v, bool):
+                raise self.error(key, f"{format_value(v)} is not an integer; allowed: {rng}")
+            if (opt.lo is not None and v < opt.lo) or (opt.hi is not None and v > opt.hi):
+                raise self.error(key, f"{key} = {v} is outside the allowed range: {rng}")
+            return v
+        if k == "bool":
+            if not isinstance(v, bool):
+                raise self.error(key, f"{key} = {format_value(v)} must be true or false")
+            return v
+        if k == "str":
+            if not isinstance(v, str) or (opt.choices is not None and v not in opt.choices):
+                raise self.error(
+                    key, f"{key} = {format_value(v)} is not allowed; allowed: {opt.allowed_text()}"
+                )
+            return v
+        if k == "floats":
+            return self._numbers(key, v, opt, scalar_ok=False, length=opt.length)
+        if k == "float_or_floats":
+            return self._numbers(key, v, opt, scalar_ok=True, length=None)
+        if k == "three":
+            out = self._numbers(key, v, opt, scalar_ok=True, length=3)
+            return (out, out, out) if isinstance(out, float) else out
+        if k == "spans":
+            return self._spans(key, v)
+        return opt.check(v, lambda msg: self.error(key, msg)) if opt.check else v
+
+    def _spans(self, key, v):
+        ok = (
+            isinstance(v, list | tuple)
+            and v
+            and all(
+                isinstance(f, list | tuple) and len(f) == 2 and all(is_number(x) for x in f)
+                for f in v
+            )
+        )
+        if not ok:
+            raise self.error(
+                key, f"{key} = {format_value(v)} must be a list of [r1, r2] spans (r/R)"
+            )
+        for r1, r2 in v:
+            if not (math.isfinite(r1) and math.isfinite(r2) and 0.0 <= r1 < r2 <= 1.0):
+                raise self.error(
+                    key,
+                    f"span [{r1}, {r2}] is outside the allowed range 0 <= r1 < r2 <= 1 (r/R)",
+                )
+        return tuple((float(a), float(b)) for a, b in v)
+
+    def read_all(self, options: Iterable[Option]) -> dict[str, Any]:
+        """``{key: value}`` of every option (defaults filled in; ``None`` for absent ones)."""
+        return {opt.key: self.read(opt) for opt in options}
+
+    def table(self, key: str) -> Table | None:
+        """The sub-table ``key`` (``None`` when absent), declared as allowed."""
+        if key not in self.allowed:
+            self.allowed.append(key)
+        if key not in self.data:
+            return None
+        name = key if self.name == TOP else f"{self.name}.{key}"
+        return Table(self.data[key], name, self.source)
+
+    def finish(self) -> None:
+        """Reject every key that no read declared, naming it and the allowed keys."""
+        unknown = [k for k in self.data if k not in self.allowed]
+        if unknown:
+            allowed = ", ".join(self.allowed) or "(none)"
+            raise ScenarioError(
+                f"{self.source}: unknown key '{unknown[0]}' in [{self.name}]; "
+                f"allowed keys: {allowed}"
+            )
+
+
+def options_markdown(options: Sequence[Option]) -> str:
+    """A markdown table of options: key, type/allowed values, default, unit, description."""
+    lines = [
+        "| key | allowed | default | unit | description |",
+        "|---|---|---|---|---|",
+    ]
+    for o in options:
+        cells = [f"`{o.key}`", o.allowed_text(), o.default_text(), o.unit or "", o.doc]
+        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return "\n".join(lines)

@@ -1,0 +1,295 @@
+"""Running a scenario: :func:`run_scenario` builds it, simulates it and summarises the result.
+
+The summary (:attr:`RunResult.summary`, plain JSON types) is the one result format of every
+closed loop the toolbox runs: ``hhc run`` prints it, :func:`hhc.compare` and :func:`hhc.sweep`
+collect it per case.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hhc.errors import InputError, ScenarioError
+from hhc.models import BUILTIN_ROTORS
+
+from .scenario import Scenario, build
+
+__all__ = ["RunResult", "jsonable", "run_scenario", "summary_text"]
+
+
+def jsonable(v):
+    """Plain JSON types: numpy scalars -> Python, non-finite floats -> ``None``.
+
+    Parameters
+    ----------
+    v : object
+        Nested dicts, lists, tuples and numbers.
+
+    Returns
+    -------
+    object
+    """
+    if isinstance(v, dict):
+        return {str(k): jsonable(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [jsonable(x) for x in v]
+    if isinstance(v, bool | np.bool_):
+        return bool(v)
+    if isinstance(v, int | np.integer):
+        return int(v)
+    if isinstance(v, float | np.floating):
+        x = float(v)
+        return x if math.isfinite(x) else None
+    return v
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """A scenario, its simulation and the JSON-ready summary (see :func:`run_scenario`).
+
+    Attributes
+    ----------
+    scenario : Scenario
+        What was run.
+    simulation : hhc.core.simulation.SimulationResult
+        Time histories and per-revolution results.
+    summary : dict
+        The summary (:func:`run_scenario`).
+    controller_object : object
+        The controller after the run (its ``history`` and ``events``).
+    elapsed_s : float
+        Wall time of build and simulation [s].
+    """
+
+    scenario: Scenario
+    simulation: Any
+    summary: dict
+    controller_object: Any = field(default=None, compare=False, repr=False)
+    elapsed_s: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.scenario, Scenario):
+            raise ScenarioError("RunResult scenario must be a Scenario")
+        if not isinstance(self.summary, dict):
+            raise ScenarioError("RunResult summary must be a dict")
+
+    # views of the summary, by name
+    @property
+    def actuators(self) -> str:
+        """The actuator set (``[actuators] use``)."""
+        return self.scenario.actuators
+
+    @property
+    def controller(self) -> str:
+        """The controller's registry name."""
+        return self.scenario.controller.name
+
+    @property
+    def vibration_reduction_percent(self) -> float:
+        return self.summary["vibration_reduction_percent"]
+
+    @property
+    def baseline_vibration_g(self) -> float:
+        return self.summary["baseline_vibration_g"]
+
+    @property
+    def final_vibration_g(self) -> float:
+        return self.summary["final_vibration_g"]
+
+    @property
+    def peak_deflection_deg(self) -> dict:
+        return self.summary["peak_deflection_deg"]
+
+    @property
+    def steady_peak_deg(self) -> dict:
+        return self.summary["steady_peak_deg"]
+
+    @property
+    def limit_deg(self) -> dict:
+        return self.summary["limit_deg"]
+
+    @property
+    def limit_violations(self) -> dict:
+        return self.summary["limit_violations"]
+
+    @property
+    def total_violations(self) -> int:
+        """Revolutions over a limit, summed over the actuator groups."""
+        return int(sum(self.limit_violations.values()))
+
+    @property
+    def converged_rev(self) -> int | None:
+        return self.summary["converged_rev"]
+
+    @property
+    def predicted_spectral_radius(self) -> float | None:
+        return self.summary["predicted_spectral_radius"]
+
+    @property
+    def clipped_updates(self) -> int | None:
+        return self.summary["clipped_updates"]
+
+
+def _spectral_radius(controller, T) -> float | None:
+    f = getattr(controller, "predicted_spectral_radius", None)
+    if f is None:
+        return None
+    try:
+        x = float(f(T))
+    except InputError:
+        return None
+    return x if math.isfinite(x) else None
+
+
+def _steady_peaks(sim, P) -> dict:
+    """Continuous-azimuth peak of the final command's steady position harmonics per group."""
+    from hhc.core.bladeframe import peak_blade_deflection
+
+    pl = sim.plant
+    v = P @ sim.u_history[-1]
+    out = {}
+    for g in pl.groups:
+        idx = [2 * i + k for i in g.index for k in (0, 1)]
+        out[g.name] = float(
+            peak_blade_deflection(v[idx], pl.n_blades, pl.harmonic, trim=g.actuator.trim_deg)
+        )
+    return out
+
+
+def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = None) -> RunResult:
+    """Build and simulate a scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A validated scenario.
+    progress : callable, optional
+        Called with a short message at each stage (e.g. print to stderr).
+
+    Returns
+    -------
+    RunResult
+        ``summary`` holds (JSON types): ``scenario``, ``title``, ``rotor``, ``mu``,
+        ``actuators``, ``controller``, ``harmonic``, ``baseline_vibration_g`` and
+        ``final_vibration_g`` (vibration index, mean over the last 10 % of the run),
+        ``vibration_reduction_percent``, ``peak_deflection_deg``, ``steady_peak_deg`` (the
+        final command's steady blade peak, continuous azimuth) and ``limit_deg`` per actuator
+        group [deg, blade frame], ``limit_violations`` (revolutions over the limit, per group),
+        ``converged_rev`` (or ``None``), ``revolutions``, ``steps_per_rev``, ``events`` (count),
+        for T-matrix HHC variants ``initial_spectral_radius`` / ``predicted_spectral_radius``
+        (the controller's model before / after the run against the plant's T; ``None``
+        otherwise) and ``clipped_updates`` (updates the clipper scaled), and for the LQG
+        ``closed_loop_spectral_radius`` (per sample, the discrete loop with the exact ZOH plant).
+    """
+    from hhc.controllers.limiters import ClippedHHCAllocator
+    from hhc.controllers.registry import CONTROLLERS
+    from hhc.core.simulation import simulate
+
+    def note(msg: str) -> None:
+        if progress is not None:
+            progress(msg)
+
+    if not isinstance(scenario, Scenario):
+        raise ScenarioError(f"run_scenario needs a Scenario, got {type(scenario).__name__}")
+    t0 = time.perf_counter()
+    note(f"building {scenario.label}: rotor {Path(scenario.rotor).stem}, {scenario.actuators}")
+    plant, dp, controller, disturbance, noise = build(scenario)
+    T_true = dp.tmatrix()
+    family = CONTROLLERS[scenario.controller.name].hhc_family
+    rho0 = _spectral_radius(controller, T_true) if family else None
+    note(
+        f"simulating {scenario.revolutions} revolutions x {dp.steps_per_rev} steps "
+        f"(controller {scenario.controller.name})"
+    )
+    try:
+        sim = simulate(
+            dp,
+            controller,
+            revolutions=scenario.revolutions,
+            disturbance=disturbance,
+            noise=noise,
+        )
+    except InputError as exc:
+        raise ScenarioError(f"{scenario.source}: simulation failed: {exc}") from exc
+    rho = _spectral_radius(controller, T_true) if family else None
+    checks = getattr(controller, "discrete_checks", None) or {}
+    rho_cl = checks.get(dp.dt, {}).get("spectral_radius") if isinstance(checks, dict) else None
+    limiter = getattr(controller, "allocator", None)
+    clipped = limiter.clip_count if isinstance(limiter, ClippedHHCAllocator) else None
+    summary = {
+        "scenario": scenario.source,
+        "title": scenario.title,
+        "rotor": scenario.rotor if scenario.rotor in BUILTIN_ROTORS else Path(scenario.rotor).stem,
+        "mu": scenario.flight.mu,
+        "actuators": scenario.actuators,
+        "controller": scenario.controller.name,
+        "harmonic": plant.harmonic,
+        **sim.summary(),
+        "steady_peak_deg": _steady_peaks(sim, dp.position_map()),
+        "initial_spectral_radius": rho0,
+        "predicted_spectral_radius": rho,
+        "closed_loop_spectral_radius": rho_cl,
+        "clipped_updates": clipped,
+    }
+    elapsed = time.perf_counter() - t0
+    note(f"done in {elapsed:.2f} s")
+    return RunResult(
+        scenario, sim, jsonable(summary), controller_object=controller, elapsed_s=elapsed
+    )
+
+
+def _fmt(x, spec: str = ".4g") -> str:
+    return "-" if x is None else format(x, spec)
+
+
+def summary_text(summary: dict) -> str:
+    """The readable summary of a run (printed by ``hhc run``).
+
+    Parameters
+    ----------
+    summary : dict
+        :attr:`RunResult.summary`.
+
+    Returns
+    -------
+    str
+    """
+    s = summary
+    lines = [
+        f"scenario   {s['scenario']}" + (f"  ({s['title']})" if s.get("title") else ""),
+        f"plant      {s['rotor']}, mu = {s['mu']:g}, {s['actuators']}, {s['harmonic']}/rev; "
+        f"controller {s['controller']}",
+        f"run        {s['revolutions']} revolutions x {s['steps_per_rev']} steps",
+        f"vibration  baseline {_fmt(s['baseline_vibration_g'])} g -> final "
+        f"{_fmt(s['final_vibration_g'])} g "
+        f"(reduction {_fmt(s['vibration_reduction_percent'], '.2f')} %)",
+    ]
+    conv = s.get("converged_rev")
+    lines.append(
+        "converged  "
+        + ("no reduction" if conv is None else f"at revolution {conv} (95 % of the reduction)")
+    )
+    rho0, rho = s.get("initial_spectral_radius"), s.get("predicted_spectral_radius")
+    if rho is not None or rho0 is not None:
+        lines.append(
+            f"rho        predicted spectral radius {_fmt(rho, '.3f')} "
+            f"(initial model {_fmt(rho0, '.3f')}; < 1 converges)"
+        )
+    rho_cl = s.get("closed_loop_spectral_radius")
+    if rho_cl is not None:
+        lines.append(f"rho        sampled closed loop, per step {rho_cl:.4f} (< 1 stable)")
+    lines.append(f"{'actuator':<12} {'peak [deg]':>10} {'limit [deg]':>11} {'violations':>10}")
+    for g, peak in s["peak_deflection_deg"].items():
+        lim = s["limit_deg"][g]
+        n = s["limit_violations"][g]
+        flag = "  EXCEEDED" if n else ""
+        lines.append(f"{g:<12} {peak:>10.3f} {lim:>11.3f} {n:>10d}{flag}")
+    lines.append(f"events     {s['events']}")
+    return "\n".join(lines)

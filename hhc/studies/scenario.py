@@ -1,0 +1,678 @@
+"""Scenarios: one description of a closed loop, read from a file, written back, varied.
+
+A scenario names the rotor, the flight condition, the actuators, the disturbance and noise, the
+controller and the simulation.  :func:`load_scenario` reads a TOML file (the format:
+``docs/scenario-format.md``, generated from :mod:`hhc.studies.schema`), :func:`scenario_from_dict`
+validates a dict, :meth:`Scenario.to_dict` / :meth:`Scenario.save` write one back (so that
+``hhc run`` reproduces it exactly) and :meth:`Scenario.with_values` varies dotted keys through
+the same validation, which is how :func:`hhc.compare` and :func:`hhc.sweep` build their grids.
+:func:`build` turns a scenario into the plant, its discretization and the controller (through
+the controller registry).
+
+Every error is a :class:`~hhc.errors.ScenarioError` (a ``ValueError``) whose message names the
+file, the section and key, and the allowed values.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, NamedTuple
+
+from hhc import defaults
+from hhc._toml import dumps as toml_dumps
+from hhc.controllers.registry import CONTROLLERS, parse_options
+from hhc.core.disturbance import AirloadDisturbance, HubDisturbance, Noise
+from hhc.core.plant import SERVOFLAP_DEFAULT, SWASHPLATE_DEFAULT, Actuator
+from hhc.errors import InputError, ScenarioError
+from hhc.models import BUILTIN_ROTORS, FlightCondition
+from hhc.options import TOP, Table, format_value
+from hhc.options import freeze as _freeze
+from hhc.options import thaw as _thaw
+
+from . import schema
+
+__all__ = [
+    "Built",
+    "ControllerSpec",
+    "Scenario",
+    "build",
+    "default_study",
+    "load_scenario",
+    "scenario_from_dict",
+]
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """A controller choice: a registry name and its options.
+
+    Parameters
+    ----------
+    name : str
+        A name of :data:`hhc.controllers.registry.CONTROLLERS`.
+    options : mapping or (key, value) pairs
+        Validated by the registry entry, completed with its defaults and stored frozen (lists as
+        tuples, tables as sorted pairs).
+    """
+
+    name: str = "none"
+    options: Any = ()
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or self.name not in CONTROLLERS:
+            raise ScenarioError(
+                f"[controller] name: unknown controller {format_value(self.name)}; "
+                f"allowed: {', '.join(CONTROLLERS)}"
+            )
+        given = self.options if isinstance(self.options, Mapping) else _thaw(tuple(self.options))
+        if not isinstance(given, Mapping):
+            given = dict(given)
+        table = Table(
+            {k: _thaw(_freeze(v)) for k, v in given.items() if v is not None},
+            "controller",
+            "<spec>",
+        )
+        opts = parse_options(self.name, table)
+        table.finish()
+        object.__setattr__(self, "options", _freeze(opts))
+
+    def option(self, key: str, default=None):
+        """The value of option ``key``."""
+        return dict(self.options).get(key, default)
+
+    @property
+    def as_dict(self) -> dict:
+        """The options as a dict (frozen values)."""
+        return dict(self.options)
+
+    def given(self) -> dict:
+        """The options that differ from the entry's defaults (TOML-ready values)."""
+        defaults_ = CONTROLLERS[self.name].defaults
+        return {k: _thaw(v) for k, v in self.options if v is not None and v != defaults_.get(k)}
+
+
+# ----------------------------------------------------------------------------------------------
+# the scenario
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario (``docs/scenario-format.md`` for the keys and defaults).
+
+    ``rotor`` is a built-in rotor name or an absolute rotor file path; ``source`` is the
+    scenario file (or a label) that error messages name.  Build one with
+    :func:`load_scenario`, :func:`scenario_from_dict`, :func:`default_study` or
+    :meth:`with_values`.
+    """
+
+    rotor: str
+    revolutions: int
+    source: str = "<scenario>"
+    title: str = ""
+    description: str = ""
+    flaps: tuple[tuple[float, float], ...] | None = None
+    inflow: str = "dynamic"
+    flight: FlightCondition = field(default_factory=FlightCondition)
+    actuators: str = "servoflap"
+    swashplate: Actuator = SWASHPLATE_DEFAULT
+    servoflap: Actuator = SERVOFLAP_DEFAULT
+    hub: HubDisturbance | None = None
+    airload: AirloadDisturbance | None = None
+    noise: Noise | None = None
+    controller: ControllerSpec = field(default_factory=ControllerSpec)
+    steps_per_rev: int = defaults.STEPS_PER_REV
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        src = self.source
+
+        def bad(section, key, msg):
+            raise ScenarioError(f"{src}: [{section}] {key}: {msg}")
+
+        if not isinstance(self.rotor, str) or not self.rotor:
+            bad("rotor", "name", "must be a non-empty string")
+        for key, lo in (("revolutions", 1), ("steps_per_rev", 1), ("seed", 0)):
+            v = getattr(self, key)
+            if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+                bad(
+                    "simulation",
+                    key,
+                    f"{key} = {v!r} is outside the allowed range: integer >= {lo}",
+                )
+        if self.actuators not in schema.ACTUATOR_CHOICES:
+            bad(
+                "actuators",
+                "use",
+                f"{self.actuators!r}; allowed: {', '.join(schema.ACTUATOR_CHOICES)}",
+            )
+        if self.inflow not in schema.INFLOW_CHOICES:
+            bad("rotor", "inflow", f"{self.inflow!r}; allowed: {', '.join(schema.INFLOW_CHOICES)}")
+        checks = (
+            ("flight", self.flight, FlightCondition),
+            ("actuators.swashplate", self.swashplate, Actuator),
+            ("actuators.servoflap", self.servoflap, Actuator),
+            ("controller", self.controller, ControllerSpec),
+        )
+        for section, value, cls in checks:
+            if not isinstance(value, cls):
+                bad(section, "value", f"must be a {cls.__name__}")
+        for section, value, cls in (
+            ("disturbance.hub", self.hub, HubDisturbance),
+            ("disturbance.airload", self.airload, AirloadDisturbance),
+            ("noise", self.noise, Noise),
+        ):
+            if value is not None and not isinstance(value, cls):
+                bad(section, "value", f"must be a {cls.__name__} or None")
+        if self.flaps is not None:
+            object.__setattr__(self, "flaps", tuple(tuple(map(float, f)) for f in self.flaps))
+
+    @property
+    def label(self) -> str:
+        """The title, or the file's stem."""
+        return self.title or Path(self.source).stem
+
+    # -- writing and varying -------------------------------------------------------------------
+    def to_dict(self, *, complete: bool = False) -> dict:
+        """The scenario as TOML tables (what :func:`scenario_from_dict` reads back).
+
+        Parameters
+        ----------
+        complete : bool
+            Write every key, defaults included (a file that reproduces the run even if a later
+            version changes a default); otherwise only what differs from the defaults.
+
+        Returns
+        -------
+        dict
+        """
+
+        def put(table: dict, options, values: Mapping):
+            for opt in options:
+                v = values.get(opt.key)
+                if v is None:
+                    continue
+                if complete or v != opt.default:
+                    table[opt.key] = _thaw(_freeze(v))
+            return table
+
+        fl = self.flight
+        out: dict[str, Any] = put(
+            {}, schema.TOP_OPTIONS, {"title": self.title, "description": self.description}
+        )
+        out["rotor"] = put(
+            {"name": self.rotor},
+            schema.ROTOR_OPTIONS[1:],
+            {"flaps": self.flaps, "inflow": self.inflow},
+        )
+        flight = put(
+            {},
+            schema.FLIGHT_OPTIONS,
+            {"mu": fl.mu, "alpha_d_deg": fl.alpha_d_deg, "ct_sigma": fl.ct_sigma},
+        )
+        if flight:
+            out["flight"] = flight
+        act = put({}, schema.ACTUATOR_OPTIONS, {"use": self.actuators})
+        for name, a, opts in (
+            ("swashplate", self.swashplate, schema.SWASHPLATE_OPTIONS),
+            ("servoflap", self.servoflap, schema.SERVOFLAP_OPTIONS),
+        ):
+            t = put({}, opts, dataclasses.asdict(a))
+            if t:
+                act[name] = t
+        if act:
+            out["actuators"] = act
+        dist = {}
+        for name, d, key, opts in (
+            ("hub", self.hub, "amplitude_g", schema.HUB_OPTIONS),
+            ("airload", self.airload, "amplitude_deg", schema.AIRLOAD_OPTIONS),
+        ):
+            if d is not None:
+                values = dataclasses.asdict(d)
+                values[key] = values.pop("amplitude")
+                ph = values["phase_deg"]
+                values["phase_deg"] = ph[0] if len(set(ph)) == 1 else ph
+                dist[name] = put({key: list(values[key])}, opts[1:], values)
+        if dist:
+            out["disturbance"] = dist
+        if self.noise is not None:
+            std = self.noise.std_g
+            noise = {"std_g": std[0] if len(set(std)) == 1 else list(std)}
+            if complete or self.noise.seed != self.seed:
+                noise["seed"] = self.noise.seed
+            out["noise"] = noise
+        ctl = dict(self.controller.as_dict) if complete else self.controller.given()
+        if self.controller.name != "none" or complete:
+            out["controller"] = {"name": self.controller.name} | {
+                k: _thaw(v) for k, v in ctl.items() if v is not None
+            }
+        out["simulation"] = put(
+            {"revolutions": self.revolutions},
+            schema.SIMULATION_OPTIONS[1:],
+            {"steps_per_rev": self.steps_per_rev, "seed": self.seed},
+        )
+        return out
+
+    def to_toml(self, *, complete: bool = True) -> str:
+        """The scenario as a TOML file (every key by default, see :meth:`to_dict`).
+
+        Parameters
+        ----------
+        complete : bool
+            Write every key, defaults included.
+
+        Returns
+        -------
+        str
+        """
+        return toml_dumps(self.to_dict(complete=complete))
+
+    def save(self, path: str | Path, *, complete: bool = True) -> Path:
+        """Write :meth:`to_toml` to ``path``; ``hhc run path`` reproduces this scenario.
+
+        Parameters
+        ----------
+        path : str or Path
+            Destination file.
+        complete : bool
+            Write every key, defaults included.
+
+        Returns
+        -------
+        Path
+        """
+        p = Path(path)
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(self.to_toml(complete=complete))
+        return p
+
+    def with_values(self, values: Mapping[str, Any], *, source: str | None = None) -> Scenario:
+        """A copy with dotted keys changed, validated like a file.
+
+        Keys name a section and key (``"flight.mu"``, ``"controller.alpha"``,
+        ``"actuators.servoflap.limit_deg"``, ``"disturbance.hub.amplitude_g"``) or a top-level
+        key (``"title"``).  A value of ``None`` removes the key (its default applies).  Changing
+        ``controller.name`` drops the options the new controller does not declare.
+
+        Parameters
+        ----------
+        values : mapping
+            Dotted key -> TOML value.
+        source : str, optional
+            Label for messages (default: this scenario's source).
+
+        Returns
+        -------
+        Scenario
+        """
+        d = self.to_dict()
+        old_name = self.controller.name
+        for key, value in values.items():
+            if not isinstance(key, str) or not key:
+                raise ScenarioError(f"{self.source}: scenario keys are dotted strings; got {key!r}")
+            parts = key.split(".")
+            node = d
+            for p in parts[:-1]:
+                node = node.setdefault(p, {})
+                if not isinstance(node, dict):
+                    raise ScenarioError(f"{self.source}: {key}: {p!r} is not a table")
+            if value is None:
+                node.pop(parts[-1], None)
+            else:
+                node[parts[-1]] = _thaw(_freeze(value))
+        ctl = d.get("controller")
+        if ctl is not None and ctl.get("name", "none") != old_name:
+            name = ctl.get("name", "none")
+            if isinstance(name, str) and name in CONTROLLERS:
+                declared = {o.key for o in CONTROLLERS[name].options}
+                explicit = {k.split(".", 1)[1] for k in values if k.startswith("controller.")}
+                d["controller"] = {
+                    k: v for k, v in ctl.items() if k == "name" or k in declared or k in explicit
+                }
+        return scenario_from_dict(d, self.source if source is None else source)
+
+    def with_revolutions(self, revolutions: int) -> Scenario:
+        """A copy simulating ``revolutions`` revolutions (validated).
+
+        Parameters
+        ----------
+        revolutions : int
+            Revolutions (>= 1).
+
+        Returns
+        -------
+        Scenario
+        """
+        return self.with_values({"simulation.revolutions": revolutions})
+
+
+# ----------------------------------------------------------------------------------------------
+# reading
+# ----------------------------------------------------------------------------------------------
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario TOML file (rotor paths are relative to it).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+
+    Returns
+    -------
+    Scenario
+    """
+    p = Path(path)
+    source = str(path)
+    try:
+        text = p.read_text()
+    except FileNotFoundError as exc:
+        raise ScenarioError(f"{source}: no such scenario file") from exc
+    except OSError as exc:
+        raise ScenarioError(f"{source}: cannot read the scenario file: {exc.strerror}") from exc
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{source}: not valid TOML: {exc}") from exc
+    return scenario_from_dict(data, source, base_dir=p.resolve().parent)
+
+
+def _resolve_rotor(name: str, sec: Table, base_dir: Path) -> str:
+    if name in BUILTIN_ROTORS:
+        return name
+    path = Path(name)
+    if not path.is_absolute():
+        path = base_dir / path
+    if not path.is_file():
+        raise sec.error(
+            "name",
+            f"unknown rotor {name!r}: not a built-in ({', '.join(BUILTIN_ROTORS)}) and no rotor "
+            f"file {path} (paths are relative to the scenario file)",
+        )
+    return str(path.resolve())
+
+
+def _wrap(section: str, source: str, make):
+    """Construct a model object, turning its input error into a ScenarioError naming the file."""
+    try:
+        return make()
+    except ScenarioError:
+        raise
+    except InputError as exc:
+        raise ScenarioError(f"{source}: [{section}] {exc}") from exc
+
+
+def _read_section(sec: Table | None, options) -> dict:
+    if sec is None:
+        return {o.key: o.default for o in options}
+    values = sec.read_all(options)
+    return values
+
+
+def _actuator(sec: Table | None, options) -> Actuator:
+    values = _read_section(sec, options)
+    if sec is not None:
+        sec.finish()
+    name = sec.name if sec is not None else "actuators"
+    source = sec.source if sec is not None else ""
+    return _wrap(name, source, lambda: Actuator(**values))
+
+
+def _harmonic(sec: Table, options, amp_key: str, cls):
+    values = sec.read_all(options)
+    sec.finish()
+    values["amplitude"] = values.pop(amp_key)
+    return _wrap(sec.name, sec.source, lambda: cls(**values))
+
+
+def scenario_from_dict(
+    data: Mapping, source: str = "<scenario>", *, base_dir: str | Path | None = None
+) -> Scenario:
+    """Validate a scenario given as a dict (the parsed TOML).
+
+    Parameters
+    ----------
+    data : mapping
+        The scenario tables (``docs/scenario-format.md``).
+    source : str
+        The file name or label that error messages name.
+    base_dir : str or Path, optional
+        Directory against which a relative rotor path is resolved (default: the directory of
+        ``source`` if it is a file, else the working directory).
+
+    Returns
+    -------
+    Scenario
+    """
+    if base_dir is None:
+        sp = Path(source)
+        base_dir = sp.resolve().parent if sp.is_file() else Path.cwd()
+    base_dir = Path(base_dir)
+    if not isinstance(data, Mapping):
+        raise ScenarioError(
+            f"{source}: a scenario is a table of sections; got {format_value(data)}"
+        )
+    top = Table(dict(data), TOP, source)
+    head = top.read_all(schema.TOP_OPTIONS)
+    sections = {name: top.table(name) for name in schema.SECTIONS}
+    unknown = [k for k in top.data if k not in top.allowed]
+    if unknown:
+        raise ScenarioError(
+            f"{source}: unknown section or key '{unknown[0]}' at the top level; allowed: "
+            f"title, description, {', '.join(f'[{s}]' for s in schema.SECTIONS)}"
+        )
+    for name, (_, _, required, _) in schema.SECTIONS.items():
+        if required and sections[name] is None:
+            raise ScenarioError(f"{source}: missing required section [{name}]")
+
+    rs = sections["rotor"]
+    rotor_v = rs.read_all(schema.ROTOR_OPTIONS)
+    rotor = _resolve_rotor(rotor_v["name"], rs, base_dir)
+    rs.finish()
+
+    flight = FlightCondition()
+    fs = sections["flight"]
+    if fs is not None:
+        fv = fs.read_all(schema.FLIGHT_OPTIONS)
+        fs.finish()
+        flight = _wrap("flight", source, lambda: FlightCondition(**fv))
+
+    use, swash, flap = "servoflap", SWASHPLATE_DEFAULT, SERVOFLAP_DEFAULT
+    acs = sections["actuators"]
+    if acs is not None:
+        use = acs.read_all(schema.ACTUATOR_OPTIONS)["use"]
+        swash = _actuator(acs.table("swashplate"), schema.SWASHPLATE_OPTIONS)
+        flap = _actuator(acs.table("servoflap"), schema.SERVOFLAP_OPTIONS)
+        acs.finish()
+
+    hub = airload = None
+    ds = sections["disturbance"]
+    if ds is not None:
+        hs, als = ds.table("hub"), ds.table("airload")
+        ds.finish()
+        if hs is not None:
+            hub = _harmonic(hs, schema.HUB_OPTIONS, "amplitude_g", HubDisturbance)
+        if als is not None:
+            airload = _harmonic(als, schema.AIRLOAD_OPTIONS, "amplitude_deg", AirloadDisturbance)
+
+    ss = sections["simulation"]
+    sim = ss.read_all(schema.SIMULATION_OPTIONS)
+    ss.finish()
+
+    noise = None
+    ns = sections["noise"]
+    if ns is not None:
+        nv = ns.read_all(schema.NOISE_OPTIONS)
+        ns.finish()
+        seed = sim["seed"] if nv["seed"] is None else nv["seed"]
+        noise = _wrap("noise", source, lambda: Noise(std_g=nv["std_g"], seed=seed))
+
+    spec = ControllerSpec()
+    cs = sections["controller"]
+    if cs is not None:
+        name = cs.read(schema.SECTIONS["controller"][0][0])
+        if name not in CONTROLLERS:
+            raise cs.error(
+                "name",
+                f"unknown controller {format_value(name)}; allowed: {', '.join(CONTROLLERS)}",
+            )
+        opts = parse_options(name, cs)
+        cs.finish()
+        spec = ControllerSpec(name, opts)
+
+    return Scenario(
+        rotor=rotor,
+        revolutions=sim["revolutions"],
+        source=source,
+        title=head["title"],
+        description=head["description"],
+        flaps=rotor_v["flaps"],
+        inflow=rotor_v["inflow"],
+        flight=flight,
+        actuators=use,
+        swashplate=swash,
+        servoflap=flap,
+        hub=hub,
+        airload=airload,
+        noise=noise,
+        controller=spec,
+        steps_per_rev=sim["steps_per_rev"],
+        seed=sim["seed"],
+    )
+
+
+def default_study() -> Scenario:
+    """The default study of ``hhc compare``, ``hhc demo`` and ``hhc sweep`` (:mod:`hhc.defaults`).
+
+    The model CH-47 at the study advance ratio, servoflap, the default N/rev hub disturbance,
+    the clipped fixed-gain HHC, the study's revolutions.
+
+    Returns
+    -------
+    Scenario
+    """
+    return scenario_from_dict(
+        {
+            "title": "default study",
+            "rotor": {"name": defaults.STUDY_ROTOR},
+            "flight": {"mu": defaults.STUDY_MU},
+            "actuators": {"use": "servoflap"},
+            "disturbance": {
+                "hub": {
+                    "amplitude_g": list(defaults.HUB_DISTURBANCE_G),
+                    "phase_deg": list(defaults.HUB_DISTURBANCE_PHASE_DEG),
+                }
+            },
+            "controller": {"name": "hhc-clipped"},
+            "simulation": {"revolutions": defaults.STUDY_REVOLUTIONS},
+        },
+        "default study",
+    )
+
+
+# ----------------------------------------------------------------------------------------------
+# building
+# ----------------------------------------------------------------------------------------------
+class Built(NamedTuple):
+    """What :func:`build` returns: the simulation objects of a scenario."""
+
+    plant: Any
+    discrete: Any
+    controller: Any
+    disturbance: Any
+    noise: Any
+
+
+def _rotor_key(rotor: str):
+    if rotor in BUILTIN_ROTORS:
+        return (rotor, None)
+    st = Path(rotor).stat()
+    return (rotor, (st.st_mtime_ns, st.st_size))
+
+
+@functools.lru_cache(maxsize=16)
+def _structure(rotor_key):
+    from hhc.models import load_rotor, rotor_structure
+
+    return rotor_structure(load_rotor(rotor_key[0]))
+
+
+@functools.lru_cache(maxsize=64)
+def _discrete_plant(rotor_key, flight, flaps, inflow, actuators, swashplate, servoflap, steps):
+    """The plant and its discretization, shared by the scenarios that agree on them."""
+    from hhc.core.discrete import discretize
+    from hhc.core.plant import make_plant
+
+    plant = make_plant(
+        _structure(rotor_key),
+        flight,
+        actuators=actuators,
+        swashplate=swashplate,
+        servoflap=servoflap,
+        flaps=None if flaps is None else [list(f) for f in flaps],
+        inflow=inflow,
+    )
+    return plant, discretize(plant, steps)
+
+
+def plant_of(scenario: Scenario):
+    """The (cached) plant and discretized plant of a scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+
+    Returns
+    -------
+    plant, discrete : hhc.core.plant.Plant, hhc.core.discrete.DiscretePlant
+    """
+    src = scenario.source
+    key = _wrap("rotor", src, lambda: _rotor_key(scenario.rotor))
+    try:
+        return _discrete_plant(
+            key,
+            scenario.flight,
+            scenario.flaps,
+            scenario.inflow,
+            scenario.actuators,
+            scenario.swashplate,
+            scenario.servoflap,
+            scenario.steps_per_rev,
+        )
+    except InputError as exc:
+        raise ScenarioError(
+            f"{src}: cannot build the plant from [rotor], [flight], [actuators] and "
+            f"[simulation]: {exc}"
+        ) from exc
+
+
+def build(scenario: Scenario) -> Built:
+    """Build the simulation objects of a scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+
+    Returns
+    -------
+    Built
+        ``(plant, discrete, controller, disturbance, noise)``: the plant, its discretization at
+        ``steps_per_rev``, the controller of ``[controller]`` (``None`` for ``"none"``), the
+        :class:`~hhc.core.simulation.Disturbance` and the noise (or ``None``).
+    """
+    from hhc.controllers.registry import BuildContext, build_controller
+    from hhc.core.simulation import Disturbance
+
+    if not isinstance(scenario, Scenario):
+        raise ScenarioError(f"build needs a Scenario, got {type(scenario).__name__}")
+    plant, dp = plant_of(scenario)
+    ctx = BuildContext(
+        plant, dp, dp.tmatrix(), scenario.seed, scenario.source, scenario.controller.name
+    )
+    controller = build_controller(scenario.controller.name, scenario.controller.as_dict, ctx)
+    disturbance = Disturbance(hub=scenario.hub, airload=scenario.airload)
+    return Built(plant, dp, controller, disturbance, scenario.noise)

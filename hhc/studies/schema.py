@@ -1,0 +1,233 @@
+"""The scenario option schema: every key of a scenario file, declared once.
+
+Each section is a tuple of :class:`hhc.options.Option` (kind, range, default, unit, doc).
+:mod:`hhc.studies.scenario` validates files with it, the command line takes its defaults from
+it (and from :mod:`hhc.defaults`, which it quotes), and :func:`reference_markdown` generates
+the format reference ``docs/scenario-format.md`` (a test checks that the file is current;
+regenerate it with ``python -m hhc.studies.schema > docs/scenario-format.md``).  The
+``[controller]`` keys come from the controller registry (:mod:`hhc.controllers.registry`).
+"""
+
+from __future__ import annotations
+
+import sys
+
+from hhc import defaults
+from hhc.options import REQUIRED, Option, options_markdown
+
+__all__ = [
+    "ACTUATOR_OPTIONS",
+    "AIRLOAD_OPTIONS",
+    "FLIGHT_OPTIONS",
+    "HUB_OPTIONS",
+    "NOISE_OPTIONS",
+    "ROTOR_OPTIONS",
+    "SECTIONS",
+    "SIMULATION_OPTIONS",
+    "TOP_OPTIONS",
+    "reference_markdown",
+]
+
+INFLOW_CHOICES = ("dynamic", "quasi-static", "off")
+ACTUATOR_CHOICES = ("swashplate", "servoflap", "both")
+
+TOP_OPTIONS = (
+    Option("title", "str", "", "a one-line title (plots and tables)"),
+    Option("description", "str", "", "free text"),
+)
+
+ROTOR_OPTIONS = (
+    Option(
+        "name", "str", REQUIRED,
+        "a built-in rotor (ch47-model, h34) or the path of a rotor TOML file, relative to the "
+        "scenario file",
+    ),
+    Option(
+        "flaps", "spans", None, "servoflap spans [[r1, r2], ...] replacing the rotor file's",
+        unit="r/R", default_doc="the rotor file's flaps",
+    ),
+    Option(
+        "inflow", "str", "dynamic",
+        "inflow model: Pitt-Peters dynamic inflow, quasi-static, or none",
+        choices=INFLOW_CHOICES,
+    ),
+)  # fmt: skip
+
+FLIGHT_OPTIONS = (
+    Option("mu", "float", 0.0, "advance ratio", lo=0.0, hi=1.0),
+    Option(
+        "alpha_d_deg", "float", None,
+        "disk angle to the free stream (90 = axial flight, 0 = edgewise)", unit="deg",
+        lo=-20.0, hi=90.0, default_doc="90 in hover (mu = 0), 0 for mu > 0",
+    ),
+    Option(
+        "ct_sigma", "float", None, "blade loading C_T/sigma", lo=0.0, hi=0.3, lo_open=True,
+        default_doc="the rotor file's",
+    ),
+)  # fmt: skip
+
+ACTUATOR_OPTIONS = (
+    Option(
+        "use",
+        "str",
+        "servoflap",
+        "the actuator set the controller commands",
+        choices=ACTUATOR_CHOICES,
+    ),
+)
+
+
+def actuator_options(bandwidth: float, damping: float, limit: float) -> tuple[Option, ...]:
+    """The keys of ``[actuators.swashplate]`` / ``[actuators.servoflap]`` with their defaults."""
+    return (
+        Option(
+            "bandwidth_per_rev", "float", bandwidth, "natural frequency of the second-order servo",
+            unit="per rev", lo=0.0, lo_open=True,
+        ),
+        Option("damping", "float", damping, "damping ratio of the servo", lo=0.0, lo_open=True),
+        Option(
+            "limit_deg", "float", limit, "blade-frame deflection limit +-limit (trim included)",
+            unit="deg", lo=0.0, lo_open=True,
+        ),
+        Option(
+            "trim_deg", "floats", (0.0, 0.0, 0.0),
+            "steady part (x_0, x_c, x_s) added to the blade deflection when limits are checked",
+            unit="deg", length=3,
+        ),
+    )  # fmt: skip
+
+
+SWASHPLATE_OPTIONS = actuator_options(
+    defaults.SWASHPLATE_BANDWIDTH_PER_REV,
+    defaults.SWASHPLATE_DAMPING,
+    defaults.SWASHPLATE_LIMIT_DEG,
+)
+SERVOFLAP_OPTIONS = actuator_options(
+    defaults.SERVOFLAP_BANDWIDTH_PER_REV, defaults.SERVOFLAP_DAMPING, defaults.SERVOFLAP_LIMIT_DEG
+)
+
+
+def _harmonic_options(amp_key: str, amp_doc: str, unit: str) -> tuple[Option, ...]:
+    return (
+        Option(amp_key, "floats", REQUIRED, amp_doc, unit=unit, length=3, lo=0.0),
+        Option("phase_deg", "three", 0.0, "phases (one for all three or three)", unit="deg"),
+        Option(
+            "growth_per_rev", "float", 0.0, "relative amplitude growth per revolution",
+            lo=-1.0, lo_open=True,
+        ),
+        Option("phase_rate_deg_per_rev", "float", 0.0, "phase drift", unit="deg/rev"),
+        Option(
+            "step_rev", "int", None, "revolution of a step change", unit="rev", lo=0,
+            default_doc="no step",
+        ),
+        Option("step_scale", "float", 1.0, "amplitude factor of the step", lo=0.0),
+        Option("step_phase_deg", "float", 0.0, "phase change of the step", unit="deg"),
+    )  # fmt: skip
+
+
+HUB_OPTIONS = _harmonic_options(
+    "amplitude_g", "N/rev hub-load amplitudes (CT, CM, CL): CT in C_T0, CM and CL in e C_T0", "g"
+)
+AIRLOAD_OPTIONS = _harmonic_options(
+    "amplitude_deg", "N/rev uniform angle-of-attack amplitudes (alpha_0, alpha_c, alpha_s)", "deg"
+)
+
+NOISE_OPTIONS = (
+    Option(
+        "std_g", "three", 0.0, "white measurement noise std of CT, CM, CL (one or three)",
+        unit="g", lo=0.0,
+    ),
+    Option("seed", "int", None, "noise seed", lo=0, default_doc="[simulation] seed"),
+)  # fmt: skip
+
+SIMULATION_OPTIONS = (
+    Option("revolutions", "int", REQUIRED, "simulated revolutions", unit="rev", lo=1),
+    Option(
+        "steps_per_rev", "int", defaults.STEPS_PER_REV,
+        "samples per revolution (zero-order-held commands); > 2 (N + 1)", lo=1,
+    ),
+    Option("seed", "int", 0, "seed of the noise and the probing signal", lo=0),
+)  # fmt: skip
+
+#: section -> (options, sub-tables {name: options}, required, description)
+SECTIONS: dict[str, tuple[tuple[Option, ...], dict[str, tuple[Option, ...]], bool, str]] = {
+    "rotor": (ROTOR_OPTIONS, {}, True, "the rotor model"),
+    "flight": (FLIGHT_OPTIONS, {}, False, "the flight condition"),
+    "actuators": (
+        ACTUATOR_OPTIONS,
+        {"swashplate": SWASHPLATE_OPTIONS, "servoflap": SERVOFLAP_OPTIONS},
+        False,
+        "the actuators and their blade-frame limits (a table of an unused actuator is "
+        "validated and ignored)",
+    ),
+    "disturbance": (
+        (),
+        {"hub": HUB_OPTIONS, "airload": AIRLOAD_OPTIONS},
+        False,
+        "N/rev disturbances (default none): output-additive hub loads and/or a uniform "
+        "angle-of-attack airload that reaches the hub through the rotor",
+    ),
+    "noise": (
+        NOISE_OPTIONS,
+        {},
+        False,
+        "measurement noise on the sampled hub loads (default none)",
+    ),
+    "controller": (
+        (Option("name", "str", "none", "a registered controller (below)"),),
+        {},
+        False,
+        "the controller; its other keys depend on the name",
+    ),
+    "simulation": (SIMULATION_OPTIONS, {}, True, "the simulation"),
+}
+
+
+def reference_markdown() -> str:
+    """The scenario-format reference (the content of ``docs/scenario-format.md``)."""
+    from hhc.controllers.registry import CONTROLLERS
+
+    out = [
+        "# Scenario file format",
+        "",
+        "<!-- generated by `python -m hhc.studies.schema`; do not edit by hand -->",
+        "",
+        "A scenario is a TOML file describing one closed loop: rotor, flight condition, "
+        "actuators, disturbance, noise, controller and simulation. `hhc run FILE` simulates "
+        "it; `hhc compare` and `hhc sweep` are grids of scenarios (`hhc compare "
+        "--save-scenarios DIR` writes them). Every key is optional unless marked required. "
+        "Unknown keys and sections are rejected, naming the key, the section and the file. "
+        "Angles are degrees, frequencies per rev, hub loads in g units (CT in C_T0 = sigma "
+        "C_T/sigma, CM and CL in e C_T0).",
+        "",
+        "## Top level",
+        "",
+        options_markdown(TOP_OPTIONS),
+    ]
+    for name, (opts, subs, required, doc) in SECTIONS.items():
+        out += [
+            "",
+            f"## [{name}]{' (required)' if required else ''}",
+            "",
+            doc[0].upper() + doc[1:] + ".",
+        ]
+        if opts:
+            out += ["", options_markdown(opts)]
+        for sub, sub_opts in subs.items():
+            out += ["", f"### [{name}.{sub}]", "", options_markdown(sub_opts)]
+    out += ["", "## Controllers", ""]
+    for entry in CONTROLLERS.values():
+        out += ["", f"### `{entry.name}`", "", entry.description + "."]
+        if entry.options:
+            out += ["", options_markdown(entry.options)]
+    return "\n".join(out) + "\n"
+
+
+def main() -> int:
+    """Print the reference (``python -m hhc.studies.schema > docs/scenario-format.md``)."""
+    sys.stdout.write(reference_markdown())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,542 @@
+"""Parameter sweeps: a grid over scenario fields, run serially, on local processes or on dask.
+
+A sweep is the cartesian product of a ``grid`` (scenario key -> list of values) applied to a
+base scenario (default :func:`hhc.studies.scenario.default_study`) with
+:meth:`~hhc.studies.scenario.Scenario.with_values`, so every value is validated by the scenario
+schema before anything runs.  Keys are dotted scenario keys (``flight.mu``,
+``controller.alpha``, ``actuators.servoflap.limit_deg``, ``disturbance.hub.amplitude_g``) or the
+short names of :data:`ALIASES` (``mu``, ``flap_span``, ``actuators``, ``controller``, ...).
+Values from the command line are read as TOML literals (``0.2``, ``[0.6, 0.8]``, ``true``),
+anything else as a string; ``flap_span`` also takes ``"r1-r2"``.
+
+Every case is one :func:`hhc.studies.run.run_scenario` and gives one flat row; :func:`run_case`
+is a pure top-level (picklable) function, so the same cases run identically in this process, on
+a :class:`concurrent.futures.ProcessPoolExecutor` or on a ``dask.distributed`` cluster.
+
+Row columns: ``case`` (index), the swept keys (as given; flap spans as ``"r1-r2"`` labels),
+``actuators``, ``controller``, ``vibration_reduction_percent``, ``baseline_vibration_g``,
+``final_vibration_g``, ``converged_rev``, ``limit_violations`` (revolutions over a limit, all
+groups), ``peak_<group>_deg``, ``steady_peak_<group>_deg``, ``limit_<group>_deg``,
+``predicted_spectral_radius``, ``capacity_g`` (with ``capacity=True``) and ``error`` (``None``,
+or the message of a case that failed to run, e.g. an LQG design that is impossible).
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+import os
+import sys
+import time
+import tomllib
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from hhc.errors import HHCError, RunError, ScenarioError
+
+from .scenario import Scenario, default_study
+
+__all__ = [
+    "ALIASES",
+    "SweepResult",
+    "cases",
+    "parse_value",
+    "run_case",
+    "sweep",
+]
+
+#: short names of scenario keys
+ALIASES = {
+    "rotor": "rotor.name",
+    "flap_span": "rotor.flaps",
+    "inflow": "rotor.inflow",
+    "mu": "flight.mu",
+    "alpha_d_deg": "flight.alpha_d_deg",
+    "ct_sigma": "flight.ct_sigma",
+    "actuators": "actuators.use",
+    "actuator": "actuators.use",
+    "servoflap_limit_deg": "actuators.servoflap.limit_deg",
+    "root_pitch_limit_deg": "actuators.swashplate.limit_deg",
+    "controller": "controller.name",
+    "alpha": "controller.alpha",
+    "settle_revs": "controller.settle_revs",
+    "update_every": "controller.update_every",
+    "wz": "controller.wz",
+    "wu": "controller.wu",
+    "wdu": "controller.wdu",
+    "q_vib": "controller.q_vib",
+    "r_u": "controller.r_u",
+    "revolutions": "simulation.revolutions",
+    "steps_per_rev": "simulation.steps_per_rev",
+}
+
+
+def _span_label(span) -> str:
+    from hhc.analysis.thrust import span_label
+
+    return span_label(span)
+
+
+def parse_value(name: str, value):
+    """A sweep value as the scenario expects it (command-line strings read as TOML literals).
+
+    Parameters
+    ----------
+    name : str
+        The swept key or alias.
+    value : object
+        The value (a string from the command line, or a Python value).
+
+    Returns
+    -------
+    object
+        The value to set (a flap span becomes ``[[r1, r2]]``).
+    """
+    key = ALIASES.get(name, name)
+    if isinstance(value, str):
+        try:
+            value = tomllib.loads(f"v = {value}")["v"]
+        except tomllib.TOMLDecodeError:
+            pass  # a plain string (a rotor or controller name, a span label)
+    if key == "rotor.flaps":
+        if isinstance(value, str):
+            parts = value.replace(":", "-").split("-")
+            try:
+                r1, r2 = (float(p) for p in parts)
+            except ValueError:
+                raise ScenarioError(
+                    f"sweep {name} = {value!r}: give a span r1-r2 such as 0.6-0.8"
+                ) from None
+            value = [[r1, r2]]
+        elif (
+            isinstance(value, list | tuple)
+            and len(value) == 2
+            and all(isinstance(x, int | float) for x in value)
+        ):
+            value = [list(value)]
+    return value
+
+
+def _echo(name: str, value):
+    """The row cell of a swept value (flap spans as labels)."""
+    if ALIASES.get(name, name) == "rotor.flaps" and isinstance(value, list) and len(value) == 1:
+        return _span_label(tuple(value[0]))
+    if isinstance(value, list):
+        return json.dumps(value)
+    return value
+
+
+def cases(
+    base: Scenario | None, grid: Mapping[str, Iterable]
+) -> tuple[list[tuple[Scenario, dict]], dict]:
+    """The cartesian product of ``grid`` over ``base``, every case validated.
+
+    Parameters
+    ----------
+    base : Scenario, optional
+        Base scenario (default :func:`default_study`).
+    grid : mapping
+        Swept key -> list of values (first key varies slowest).
+
+    Returns
+    -------
+    cases : list of (Scenario, dict)
+        Each case's scenario and its row cells of the swept keys.
+    grid : dict
+        The validated grid (key -> values).
+    """
+    base = default_study() if base is None else base
+    if not isinstance(base, Scenario):
+        raise ScenarioError(f"sweep needs a Scenario as base; got {type(base).__name__}")
+    if not isinstance(grid, Mapping) or not grid:
+        raise ScenarioError("give at least one swept parameter, e.g. grid={'mu': [0.0, 0.2]}")
+    g: dict[str, list] = {}
+    for k, vals in grid.items():
+        if not isinstance(k, str) or not k:
+            raise ScenarioError(f"sweep keys are scenario keys (strings); got {k!r}")
+        if isinstance(vals, str) or not isinstance(vals, Iterable):
+            raise ScenarioError(f"grid[{k!r}] must be a list of values; got {vals!r}")
+        vals = [parse_value(k, v) for v in vals]
+        if not vals:
+            raise ScenarioError(f"grid[{k!r}] is empty; give at least one value")
+        if len(set(map(repr, vals))) != len(vals):
+            raise ScenarioError(f"grid[{k!r}] has duplicate values {vals}")
+        g[k] = vals
+    out = []
+    for i, combo in enumerate(itertools.product(*g.values())):
+        values = {ALIASES.get(k, k): v for k, v in zip(g, combo, strict=True)}
+        label = ", ".join(f"{k} = {_echo(k, v)}" for k, v in zip(g, combo, strict=True))
+        try:
+            sc = base.with_values(values, source=f"sweep case {i} ({label})")
+        except ScenarioError as exc:
+            raise ScenarioError(f"sweep: {exc}") from exc
+        out.append((sc, {k: _echo(k, v) for k, v in zip(g, combo, strict=True)}))
+    return out, g
+
+
+def _metrics(summary: dict) -> dict:
+    row: dict[str, Any] = {
+        "vibration_reduction_percent": summary["vibration_reduction_percent"],
+        "baseline_vibration_g": summary["baseline_vibration_g"],
+        "final_vibration_g": summary["final_vibration_g"],
+        "converged_rev": summary["converged_rev"],
+        "limit_violations": int(sum(summary["limit_violations"].values())),
+    }
+    for g, lim in summary["limit_deg"].items():
+        row[f"peak_{g}_deg"] = summary["peak_deflection_deg"][g]
+        row[f"steady_peak_{g}_deg"] = summary["steady_peak_deg"][g]
+        row[f"limit_{g}_deg"] = lim
+    row["predicted_spectral_radius"] = summary["predicted_spectral_radius"]
+    return row
+
+
+_METRICS_KEYS = (
+    "vibration_reduction_percent",
+    "baseline_vibration_g",
+    "final_vibration_g",
+    "converged_rev",
+    "limit_violations",
+    "predicted_spectral_radius",
+)
+
+
+def run_case(scenario: Scenario, cells: Mapping, case: int, capacity: bool = False) -> dict:
+    """Run one sweep case and return its flat row.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The case.
+    cells : mapping
+        Its row cells of the swept keys.
+    case : int
+        Its index.
+    capacity : bool
+        Also compute the disturbance capacity of its actuator set (``capacity_g``).
+
+    Returns
+    -------
+    dict
+        The row; a case that fails to run (an :class:`~hhc.errors.HHCError`, e.g. an
+        impossible LQG design) has ``error`` set and ``None`` results.
+    """
+    from .run import jsonable, run_scenario
+    from .scenario import plant_of
+
+    row: dict[str, Any] = {"case": case, **dict(cells)}
+    row["actuators"], row["controller"] = scenario.actuators, scenario.controller.name
+    try:
+        res = run_scenario(scenario)
+        row.update(_metrics(res.summary))
+        if capacity:
+            from hhc.analysis.capacity import disturbance_capacity
+
+            if scenario.hub is None:
+                raise ScenarioError(f"{scenario.source}: capacity needs a hub disturbance")
+            row["capacity_g"] = disturbance_capacity(plant_of(scenario)[1], scenario.hub).g
+    except HHCError as exc:
+        row.update(dict.fromkeys(_METRICS_KEYS))
+        row["error"] = f"{type(exc).__name__}: {exc}"
+        return jsonable(row)
+    row["error"] = None
+    return jsonable(row)
+
+
+# ----------------------------------------------------------------------------------------------
+# result
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SweepResult:
+    """Rows of a sweep (one per case, in case order) and how they were computed.
+
+    ``base`` and ``grid`` are the validated parameters; ``backend`` is ``'serial'``,
+    ``'processes'`` or ``'dask'``; ``elapsed_s`` the wall time.
+    """
+
+    base: dict
+    grid: dict
+    rows: tuple[dict, ...]
+    backend: str
+    workers: int | None
+    elapsed_s: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "rows", tuple(self.rows))
+        if self.backend not in ("serial", "processes", "dask"):
+            raise ScenarioError(f"backend {self.backend!r} unknown")
+
+    @property
+    def failures(self) -> list[dict]:
+        """The rows of the cases that failed (``error`` set)."""
+        return [r for r in self.rows if r.get("error")]
+
+    @property
+    def columns(self) -> list[str]:
+        """All columns, in first-seen order (rows of different actuators differ)."""
+        cols: dict[str, None] = {}
+        for r in self.rows:
+            cols.update(dict.fromkeys(r))
+        return list(cols)
+
+    def column(self, name: str) -> list:
+        if name not in self.columns:
+            raise ScenarioError(f"no column {name!r}; columns: {', '.join(self.columns)}")
+        return [r.get(name) for r in self.rows]
+
+    def as_dict(self) -> dict:
+        return {
+            "base": self.base,
+            "grid": self.grid,
+            "columns": self.columns,
+            "rows": [dict(r) for r in self.rows],
+            "backend": self.backend,
+            "workers": self.workers,
+            "elapsed_s": self.elapsed_s,
+        }
+
+    def to_json(self, path) -> Path:
+        """Write :meth:`as_dict` as JSON; returns the path."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(self.as_dict(), indent=2, allow_nan=False) + "\n")
+        return path
+
+    def to_csv(self, path) -> Path:
+        """Write the rows as CSV (one column per :attr:`columns`, empty for missing/None)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        cols = self.columns
+        with path.open("w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=cols, restval="")
+            w.writeheader()
+            for r in self.rows:
+                w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in cols})
+        return path
+
+    def table(self) -> str:
+        """Readable table of the swept parameters and the main results."""
+        names = [g for g in self.grid if g not in ("actuators", "controller")]
+        head = [
+            *names,
+            "actuators",
+            "controller",
+            "reduction %",
+            "peak/limit [deg]",
+            "conv",
+            "viol",
+        ]
+        if any(r.get("capacity_g") is not None for r in self.rows):
+            head.append("capacity [g]")
+        lines = []
+        for r in self.rows:
+            peaks = []
+            for c in r:
+                if c.startswith("peak_") and c.endswith("_deg") and r[c] is not None:
+                    g = c[5:-4]
+                    peaks.append(f"{r[c]:.2f}/{r.get(f'limit_{g}_deg'):g}")
+            red = r.get("vibration_reduction_percent")
+            cells = [str(r.get(n)) for n in names] + [
+                r["actuators"],
+                r["controller"],
+                "error" if red is None else f"{red:.1f}",
+                ", ".join(peaks) or "-",
+                "-" if r.get("converged_rev") is None else str(r["converged_rev"]),
+                "-" if r.get("limit_violations") is None else str(r["limit_violations"]),
+            ]
+            if len(head) > len(cells):
+                a = r.get("capacity_g")
+                cells.append("-" if a is None else f"{a:.4f}")
+            lines.append(cells)
+        widths = [max(len(h), *(len(c[i]) for c in lines)) for i, h in enumerate(head)]
+        out = ["  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True))]
+        out += [
+            "  ".join(c.ljust(w) for c, w in zip(cells, widths, strict=True)) for cells in lines
+        ]
+        errors = [r for r in self.rows if r.get("error")]
+        out += [f"case {r['case']}: {r['error']}" for r in errors]
+        return "\n".join(out)
+
+
+# ----------------------------------------------------------------------------------------------
+# execution
+# ----------------------------------------------------------------------------------------------
+class _Progress:
+    """A text progress bar on stderr (``\\r``-updated on a terminal, one line per case
+    otherwise)."""
+
+    def __init__(self, total: int, enabled: bool, label: str, stream=None) -> None:
+        self.total, self.enabled, self.label = total, enabled, label
+        self.stream = sys.stderr if stream is None else stream
+        self.done = 0
+        self.t0 = time.perf_counter()
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        if enabled:
+            self._draw()
+
+    def _draw(self) -> None:
+        width = 30
+        n = int(round(width * self.done / max(self.total, 1)))
+        bar = "#" * n + "." * (width - n)
+        msg = (
+            f"hhc sweep [{bar}] {self.done}/{self.total} cases ({self.label}) "
+            f"{time.perf_counter() - self.t0:.1f} s"
+        )
+        end = "" if self.tty and self.done < self.total else "\n"
+        self.stream.write(("\r" if self.tty else "") + msg + end)
+        self.stream.flush()
+
+    def step(self) -> None:
+        self.done += 1
+        if self.enabled:
+            self._draw()
+
+
+def _check_workers(workers) -> int:
+    if workers is None:
+        return max(1, os.cpu_count() or 1)
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ScenarioError(f"workers = {workers!r} must be a positive integer")
+    return workers
+
+
+def _tasks(case_list, capacity):
+    return [(sc, cells, i, capacity) for i, (sc, cells) in enumerate(case_list)]
+
+
+def _run_task(task) -> dict:
+    return run_case(*task)
+
+
+def _run_processes(tasks, workers, bar) -> list[dict]:
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
+    rows: list[dict | None] = [None] * len(tasks)
+    # the platform's default start method (fork on Linux: no re-import per worker; spawn on
+    # macOS and Windows, where a script must guard its entry point).  The workers keep the
+    # caller's BLAS threading, so that their rows are bit-identical to a serial run (another
+    # thread count changes the last bits of some LAPACK results).
+    try:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futs = {pool.submit(_run_task, t): i for i, t in enumerate(tasks)}
+            for f in as_completed(futs):
+                rows[futs[f]] = f.result()
+                bar.step()
+    except BrokenProcessPool as exc:
+        raise RunError(
+            "a worker process died; if you call sweep() from a script, guard it with "
+            "'if __name__ == \"__main__\":' (or pass workers=1 to run serially)"
+        ) from exc
+    return rows  # type: ignore[return-value]
+
+
+def _dask_client(address: str):
+    try:
+        from dask.distributed import Client
+    except ImportError as exc:
+        raise ScenarioError(
+            "dask is not installed: install hhc[dask] (pip install 'hhc[dask]') to use "
+            "--dask / dask_address"
+        ) from exc
+    try:
+        return Client(address, timeout=10)
+    except OSError as exc:
+        raise RunError(f"cannot connect to the dask scheduler at {address!r}: {exc}") from exc
+
+
+def _run_dask(tasks, address, bar) -> list[dict]:
+    client = _dask_client(address)
+    try:
+        from dask.distributed import as_completed
+
+        futs = client.map(_run_task, tasks, pure=False)
+        index = {f.key: i for i, f in enumerate(futs)}
+        rows: list[dict | None] = [None] * len(tasks)
+        for f in as_completed(futs):
+            rows[index[f.key]] = f.result()
+            bar.step()
+    finally:
+        client.close()
+    return rows  # type: ignore[return-value]
+
+
+def sweep(
+    base: Scenario | None,
+    grid: Mapping[str, Iterable],
+    *,
+    capacity: bool = False,
+    workers: int | None = None,
+    dask_address: str | None = None,
+    progress: bool = True,
+    keep_going: bool = False,
+) -> SweepResult:
+    """Run every case of ``grid`` over ``base`` and collect one row per case.
+
+    Parameters
+    ----------
+    base : Scenario, optional
+        Base scenario (default :func:`default_study`).
+    grid : mapping
+        Swept key (dotted scenario key or :data:`ALIASES` name) -> list of values (cartesian
+        product, first key slowest).
+    capacity : bool
+        Also compute each case's disturbance capacity (one SOCP per case).
+    workers : int, optional
+        Processes on this machine (default ``os.cpu_count()``); ``1`` runs the cases serially
+        in this process.  Ignored with ``dask_address``.
+    dask_address : str, optional
+        Run the cases on the ``dask.distributed`` scheduler at this address
+        (``pip install 'hhc[dask]'``).
+    progress : bool
+        Draw a text progress bar on stderr.
+    keep_going : bool
+        Keep the rows of the other cases when a case fails (its row carries the error);
+        otherwise the first failure raises :class:`~hhc.errors.RunError`.
+
+    Returns
+    -------
+    SweepResult
+    """
+    t0 = time.perf_counter()
+    base_sc = default_study() if base is None else base
+    case_list, g = cases(base_sc, grid)
+    tasks = _tasks(case_list, capacity)
+    if dask_address is not None:
+        if not isinstance(dask_address, str) or not dask_address:
+            raise ScenarioError(f"dask_address must be a scheduler address; got {dask_address!r}")
+        bar = _Progress(len(tasks), progress, f"dask {dask_address}")
+        rows = _run_dask(tasks, dask_address, bar)
+        backend, nw = "dask", None
+    else:
+        nw = min(_check_workers(workers), len(tasks))
+        if nw == 1:
+            bar = _Progress(len(tasks), progress, "serial")
+            rows = []
+            for t in tasks:
+                rows.append(_run_task(t))
+                bar.step()
+                if rows[-1]["error"] and not keep_going:
+                    break
+            backend = "serial"
+        else:
+            bar = _Progress(len(tasks), progress, f"{nw} processes")
+            rows = _run_processes(tasks, nw, bar)
+            backend = "processes"
+    failed = [r for r in rows if r.get("error")]
+    if failed and not keep_going:
+        r = failed[0]
+        raise RunError(
+            f"sweep case {r['case']} failed: {r['error']} (keep_going=True / --keep-going keeps "
+            "the other rows)"
+        )
+    return SweepResult(
+        base=base_sc.to_dict(),
+        grid={k: [_echo(k, v) for v in vals] for k, vals in g.items()},
+        rows=tuple(rows),
+        backend=backend,
+        workers=nw,
+        elapsed_s=time.perf_counter() - t0,
+    )
