@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test lint bench clean
+.PHONY: install demo test lint bench clean schema-doc
 
 install: $(STAMP)
 
@@ -27,6 +27,9 @@ lint: install
 
 bench: install
 	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MPLBACKEND=Agg $(BIN)/python benchmarks/run.py
+
+schema-doc: install
+	$(BIN)/python -c "import sys; from hhc.studies.schema import reference_markdown; sys.stdout.write(reference_markdown())" > docs/scenario-format.md
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

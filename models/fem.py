@@ -28,6 +28,18 @@ from hhc.errors import ModelError, RotorInputError
 
 from .properties import NondimensionalBlade
 
+__all__ = [
+    "DOF_PER_NODE",
+    "BladeFE",
+    "Mesh",
+    "assemble",
+    "centrifugal_tension",
+    "constrained_blade",
+    "element_matrices",
+    "make_mesh",
+    "shape_functions",
+]
+
 DOF_PER_NODE = 3  # theta, w, w'
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(5)
 GAUSS_X = 0.5 * (_GAUSS_X + 1.0)  # on [0, 1]

@@ -12,6 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = [
+    "frequency_response",
+]
+
 
 def _poly(mats, s):
     """sum_k s^k mats[k] for a batch of s: returns (F, ...) arrays."""

@@ -14,6 +14,13 @@ import numpy as np
 
 from hhc.errors import RotorInputError
 
+__all__ = [
+    "FlightCondition",
+    "InflowState",
+    "pitt_peters_matrices",
+    "trim_inflow",
+]
+
 
 @dataclass(frozen=True)
 class FlightCondition:

@@ -21,6 +21,16 @@ import numpy as np
 from .fem import GAUSS_W, GAUSS_X
 from .modes import BladeModes
 
+__all__ = [
+    "AeroIntegrals",
+    "FlapIntegrals",
+    "StructuralIntegrals",
+    "aero_integrals",
+    "flap_integrals",
+    "span_quadrature",
+    "structural_integrals",
+]
+
 POWERS = np.arange(3)
 
 

@@ -19,6 +19,21 @@ import numpy as np
 
 from .integrals import AeroIntegrals, FlapIntegrals, StructuralIntegrals
 
+__all__ = [
+    "delta_matrices",
+    "flap_force_matrices",
+    "gamma_eta",
+    "gamma_matrices",
+    "hub_pitch_pattern",
+    "lift_matrices",
+    "moment_matrices",
+    "phi_matrices",
+    "pitch_pattern",
+    "psi_matrices",
+    "rate_pattern",
+    "slope_pattern",
+]
+
 
 def _as2d(x) -> np.ndarray:
     x = np.asarray(x, dtype=float)

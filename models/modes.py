@@ -24,6 +24,12 @@ from hhc.errors import ModelError, RotorInputError
 from .fem import DOF_PER_NODE, BladeFE, constrained_blade
 from .properties import NondimensionalBlade
 
+__all__ = [
+    "KINDS",
+    "BladeModes",
+    "blade_modes",
+]
+
 KINDS = ("rigid-flap", "flap", "torsion")
 
 

@@ -101,6 +101,20 @@ from .inflow import FlightCondition, pitt_peters_matrices, trim_inflow
 from .properties import RotorProperties
 from .statespace import INFLOW_OPTIONS, RotorStructure, build_model, rotor_structure
 
+__all__ = [
+    "HarmonicSolution",
+    "PeriodicRotor",
+    "floquet_tmatrix",
+    "harmonic_balance",
+    "lti_error",
+    "lti_tmatrix",
+    "mbc_truncated_response",
+    "periodic_rotor",
+    "periodic_tmatrix",
+    "split_block",
+    "tp_eval",
+]
+
 # ---------------------------------------------------------------------------------------------
 # trig polynomials: {harmonic j: coefficient} meaning f(psi) = sum_j f_j exp(i j psi)
 # ---------------------------------------------------------------------------------------------

@@ -36,6 +36,19 @@ import numpy as np
 
 from hhc.errors import RotorInputError
 
+__all__ = [
+    "BUILTIN_ROTORS",
+    "TABLE_NAMES",
+    "UNIT_SYSTEMS",
+    "NondimensionalBlade",
+    "RotorProperties",
+    "Servoflap",
+    "SpanTable",
+    "load_rotor",
+    "nondimensional",
+    "rotor_from_dict",
+]
+
 UNIT_SYSTEMS = {"ft-slug-s", "m-kg-s"}
 TABLE_NAMES = ("mass", "torsional_inertia", "EI", "GJ", "cg_offset")
 _POSITIVE_TABLES = ("mass", "torsional_inertia", "EI", "GJ")

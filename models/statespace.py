@@ -42,6 +42,15 @@ from .integrals import (
 from .modes import BladeModes, blade_modes
 from .properties import NondimensionalBlade, RotorProperties, load_rotor, nondimensional
 
+__all__ = [
+    "INFLOW_OPTIONS",
+    "OUTPUTS",
+    "RotorModel",
+    "RotorStructure",
+    "build_model",
+    "rotor_structure",
+]
+
 OUTPUTS = (*HUB_OUTPUTS, "CT_sigma")
 INFLOW_OPTIONS = ("dynamic", "quasi-static", "off")
 

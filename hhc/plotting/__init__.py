@@ -6,3 +6,5 @@ its axes and lines (python-control's ``bode_plot`` style); figures are built on
 plots, mode shapes), :mod:`.simulation` (time histories, harmonic bars of one run) and
 :mod:`.study` (comparisons and sweeps).  Nothing else in the toolbox imports matplotlib.
 """
+
+__all__: list[str] = []
