@@ -5,12 +5,12 @@ Every invalid argument raises :class:`hhc.errors.InputError` (a ``ValueError``) 
 
 from __future__ import annotations
 
-import math
-from numbers import Integral, Real
+from numbers import Integral
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from hhc._validation import check_int
 from hhc.errors import InputError
 
 __all__: list[str] = []
@@ -18,16 +18,6 @@ __all__: list[str] = []
 FloatArray = NDArray[np.float64]
 
 TWO_PI = 2.0 * np.pi
-
-
-def _int_arg(name: str, value: object, minimum: int) -> int:
-    """Return ``value`` as ``int``, requiring an integer ``>= minimum``."""
-    if isinstance(value, bool) or not isinstance(value, Integral):
-        raise InputError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    value = int(value)
-    if value < minimum:
-        raise InputError(f"{name} must be an integer >= {minimum}, got {value}")
-    return value
 
 
 def _n_blades_arg(n_blades: object) -> int:
@@ -41,7 +31,7 @@ def _n_blades_arg(n_blades: object) -> int:
 
 def _harmonic_arg(n_harmonic: object, steps_per_rev: int) -> int:
     """Validate ``0 <= n_harmonic < steps_per_rev / 2``."""
-    n = _int_arg("n_harmonic", n_harmonic, 0)
+    n = check_int("n_harmonic", n_harmonic, 0)
     if 2 * n >= steps_per_rev:
         raise InputError(
             f"steps_per_rev={steps_per_rev} is too small for n_harmonic={n}: need "
@@ -61,12 +51,6 @@ def _real_array(name: str, value: ArrayLike) -> FloatArray:
     if not np.all(np.isfinite(arr)):
         raise InputError(f"{name} must be finite (no NaN or inf)")
     return arr
-
-
-def _real_scalar(name: str, value: object) -> float:
-    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
-        raise InputError(f"{name} must be a finite real number, got {value!r}")
-    return float(value)
 
 
 def _vector_arg(name: str, value: ArrayLike, length: int, layout: str) -> FloatArray:

@@ -32,10 +32,10 @@ from numbers import Integral
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from hhc._validation import check_int
 from hhc.core._args import (
     TWO_PI,
     FloatArray,
-    _int_arg,
     _interleave,
     _n_blades_arg,
     _real_array,
@@ -220,7 +220,7 @@ def blade_deflection_matrix(
         finite.
     """
     nb = _n_blades_arg(n_blades)
-    n = _int_arg("n_harmonic", n_harmonic, 1)
+    n = check_int("n_harmonic", n_harmonic, 1)
     q = _blade_arg(blade, nb)
     phi = _real_array("psi", psi)
     theta = n * phi - _blade_phase(nb, n, q)
@@ -306,7 +306,7 @@ def blade_deflection_histories(
         broadcastable), ``n_blades < 3``, ``n_harmonic < 1`` or non-finite input.
     """
     nb = _n_blades_arg(n_blades)
-    n = _int_arg("n_harmonic", n_harmonic, 1)
+    n = check_int("n_harmonic", n_harmonic, 1)
     u = _u6_arg(u6)
     t = _trim_arg(trim)
     ps = _real_array("psi", psi)
@@ -388,7 +388,7 @@ def rotating_frame_components(
         If ``u6`` has the wrong shape or is not finite, ``n_harmonic < 1``, or ``blade != 0``
         without a valid ``n_blades``.
     """
-    n = _int_arg("n_harmonic", n_harmonic, 1)
+    n = check_int("n_harmonic", n_harmonic, 1)
     u = _u6_arg(u6)
     if blade != 0 or n_blades is not None:
         if n_blades is None:
@@ -463,7 +463,7 @@ def peak_blade_deflection(
         ``n_samples <= 2 (N + 1)``.
     """
     nb = _n_blades_arg(n_blades)
-    n = _int_arg("n_harmonic", n_harmonic, 1)
+    n = check_int("n_harmonic", n_harmonic, 1)
     u = _u6_arg(u6)
     t = _trim_arg(trim)
     try:

@@ -23,14 +23,13 @@ from numbers import Integral
 import numpy as np
 from numpy.typing import ArrayLike
 
+from hhc._validation import check_int, check_real
 from hhc.core._args import (
     TWO_PI,
     FloatArray,
     _harmonic_arg,
-    _int_arg,
     _interleave,
     _real_array,
-    _real_scalar,
 )
 from hhc.errors import InputError
 
@@ -104,9 +103,9 @@ def harmonic_analyzer(
         If ``steps_per_rev`` is too small for ``n_harmonic``, ``axis`` is out of range, the
         sample count along ``axis`` is not ``steps_per_rev``, or samples are not finite.
     """
-    steps = _int_arg("steps_per_rev", steps_per_rev, 1)
+    steps = check_int("steps_per_rev", steps_per_rev, 1)
     n = _harmonic_arg(n_harmonic, steps)
-    phase0 = _real_scalar("psi0", psi0)
+    phase0 = check_real("psi0", psi0)
     y = _real_array("samples", samples)
     if y.ndim == 0:
         raise InputError("samples must have at least one dimension, got a scalar")
@@ -145,9 +144,9 @@ def analyzer_matrix(n_signals: int, n_harmonic: int, steps_per_rev: int) -> Floa
     -------
     numpy.ndarray, shape (2 n_signals, K n_signals)
     """
-    steps = _int_arg("steps_per_rev", steps_per_rev, 1)
+    steps = check_int("steps_per_rev", steps_per_rev, 1)
     n = _harmonic_arg(n_harmonic, steps)
-    ns = _int_arg("n_signals", n_signals, 1)
+    ns = check_int("n_signals", n_signals, 1)
     wc, ws = _projection_weights(n, steps, 0.0)
     a = np.zeros((2 * ns, steps, ns))
     idx = np.arange(ns)
@@ -199,9 +198,9 @@ def per_revolution_harmonics(
         If ``y`` is not 2-D, its length is not a positive multiple of ``steps_per_rev``, it is
         not finite, or ``steps_per_rev`` is too small for ``n_harmonic``.
     """
-    steps = _int_arg("steps_per_rev", steps_per_rev, 1)
+    steps = check_int("steps_per_rev", steps_per_rev, 1)
     n = _harmonic_arg(n_harmonic, steps)
-    phase0 = _real_scalar("psi0", psi0)
+    phase0 = check_real("psi0", psi0)
     arr = _two_d_record(y, steps)
     n_rows, n_signals = arr.shape
     if n_rows % steps:
@@ -267,9 +266,9 @@ def sliding_harmonics(
         If ``y`` is not 2-D, shorter than one revolution or not finite, or ``steps_per_rev`` is
         too small for ``n_harmonic``.
     """
-    steps = _int_arg("steps_per_rev", steps_per_rev, 1)
+    steps = check_int("steps_per_rev", steps_per_rev, 1)
     n = _harmonic_arg(n_harmonic, steps)
-    phase0 = _real_scalar("psi0", psi0)
+    phase0 = check_real("psi0", psi0)
     arr = _two_d_record(y, steps)
     n_rows, n_signals = arr.shape
     psi = phase0 + TWO_PI * np.arange(n_rows) / steps
@@ -323,8 +322,8 @@ def sampling_error_factor(degree: int, n_samples: int) -> float:
     InputError
         If ``degree < 0`` or ``n_samples <= 2 * degree``.
     """
-    d = _int_arg("degree", degree, 0)
-    k = _int_arg("n_samples", n_samples, 1)
+    d = check_int("degree", degree, 0)
+    k = check_int("n_samples", n_samples, 1)
     if k <= 2 * d:
         raise InputError(
             f"n_samples must exceed 2*degree = {2 * d} for the bound to exist, got {k}"

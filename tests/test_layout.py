@@ -1,0 +1,196 @@
+"""The layout shows the data flow: one job per module, layers that import downward only, one
+exceptions module, exports that never share a name with a submodule, and an import that works
+from the source tree without an editable install."""
+
+from __future__ import annotations
+
+import ast
+import importlib
+import pkgutil
+import subprocess
+import sys
+import sysconfig
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+#: source folder -> installed package
+FOLDERS = {"hhc": "hhc", "models": "hhc.models", "controllers": "hhc.controllers"}
+#: layer of each package: a module may import only from its own layer or lower ones
+LAYERS = {
+    "hhc.models": 1,
+    "hhc.core": 2,
+    "hhc.controllers": 3,
+    "hhc.analysis": 4,
+    "hhc.studies": 5,
+    "hhc.plotting": 6,
+    "hhc.cli": 7,
+}
+#: modules below every layer
+FOUNDATION = {
+    "hhc",
+    "hhc.errors",
+    "hhc.conventions",
+    "hhc.defaults",
+    "hhc.options",
+    "hhc._validation",
+    "hhc._toml",
+}
+
+
+def _sources():
+    for folder, pkg in FOLDERS.items():
+        for path in sorted((ROOT / folder).rglob("*.py")):
+            rel = path.relative_to(ROOT / folder).with_suffix("")
+            parts = [p for p in rel.parts if p != "__init__"]
+            name = ".".join([pkg, *parts])
+            if folder == "hhc" and parts and parts[0] in ("models", "controllers"):
+                continue
+            yield name, path
+
+
+SOURCES = dict(_sources())
+
+
+def _layer(module: str) -> int | None:
+    for pkg, layer in LAYERS.items():
+        if module == pkg or module.startswith(pkg + "."):
+            return layer
+    return None
+
+
+def _imports(path: Path, module: str) -> set[str]:
+    """Absolute names of the hhc modules a source file imports (relative imports resolved)."""
+    tree = ast.parse(path.read_text())
+    package = module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names if a.name.startswith("hhc")}
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.rsplit(".", node.level - 1)[0] if node.level > 1 else package
+                name = f"{base}.{node.module}" if node.module else base
+            else:
+                name = node.module or ""
+            if name.startswith("hhc"):
+                out.add(name)
+    return out
+
+
+@pytest.mark.parametrize("module", sorted(SOURCES), ids=str)
+def test_layers_import_downward(module):
+    """A module imports only from its layer, lower layers and the foundation modules
+    (models know nothing of the plant, controllers nothing of studies, ...)."""
+    own = _layer(module)
+    if own is None:
+        assert module in FOUNDATION, f"{module} belongs to no layer"
+        own = 0
+    for name in _imports(SOURCES[module], module):
+        if name in FOUNDATION:
+            continue
+        layer = _layer(name)
+        assert layer is not None, f"{module} imports {name}, which belongs to no layer"
+        assert layer <= own, f"{module} (layer {own}) imports {name} (layer {layer})"
+
+
+@pytest.mark.parametrize("module", sorted(SOURCES), ids=str)
+def test_every_module_declares_all(module):
+    tree = ast.parse(SOURCES[module].read_text())
+    names = {
+        t.id
+        for n in tree.body
+        if isinstance(n, ast.Assign | ast.AnnAssign)
+        for t in (n.targets if isinstance(n, ast.Assign) else [n.target])
+        if isinstance(t, ast.Name)
+    }
+    assert "__all__" in names, f"{module} has no __all__"
+
+
+def test_exceptions_live_in_one_module():
+    """Every exception class of the toolbox is defined in hhc/errors.py."""
+    found = []
+    for module, path in SOURCES.items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ClassDef) and any(
+                isinstance(b, ast.Name) and (b.id.endswith("Error") or b.id == "Exception")
+                for b in node.bases
+            ):
+                found.append(f"{module}.{node.name}")
+    assert found and all(f.startswith("hhc.errors.") for f in found), found
+
+
+def test_errors_are_builtins_too():
+    from hhc import errors
+
+    assert issubclass(errors.InputError, ValueError)
+    assert issubclass(errors.ModelError, RuntimeError)
+    assert issubclass(errors.RunError, RuntimeError)
+    for name in errors.__all__:
+        assert issubclass(getattr(errors, name), errors.HHCError)
+
+
+def test_only_plotting_imports_matplotlib():
+    """Computation returns data, plotting takes data: only hhc.plotting (and the command line,
+    which writes the figures) imports matplotlib."""
+    for module, path in SOURCES.items():
+        if module.startswith(("hhc.plotting", "hhc.cli")):
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = (
+                [a.name for a in node.names]
+                if isinstance(node, ast.Import)
+                else [node.module or ""]
+                if isinstance(node, ast.ImportFrom)
+                else []
+            )
+            assert not any(n.startswith("matplotlib") for n in names), module
+
+
+def _packages():
+    names = ["hhc", "hhc.models", "hhc.controllers"]
+    for pkg in ("hhc", "hhc.models", "hhc.controllers"):
+        mod = importlib.import_module(pkg)
+        for info in pkgutil.walk_packages(mod.__path__, pkg + "."):
+            if info.ispkg:
+                names.append(info.name)
+    return sorted(set(names))
+
+
+@pytest.mark.parametrize("package", _packages(), ids=str)
+def test_exports_never_share_a_submodule_name(package):
+    """``hhc.compare`` is a function and stays one whatever was imported before: no package
+    exports a name that is also one of its submodules."""
+    mod = importlib.import_module(package)
+    subs = {info.name for info in pkgutil.iter_modules(mod.__path__)}
+    clash = sorted(set(getattr(mod, "__all__", [])) & subs)
+    assert not clash, f"{package} exports {clash}, which are also submodules"
+
+
+def test_top_level_exports_resolve_after_submodule_imports():
+    code = (
+        "import hhc.plotting.study, hhc.analysis.thrust, hhc.studies.comparison, hhc\n"
+        "assert callable(hhc.compare) and callable(hhc.thrust_authority)\n"
+        "assert callable(hhc.sweep) and callable(hhc.simulate)\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+
+
+def test_source_tree_import_without_an_editable_install():
+    """``python -m pytest`` from the repository root puts ./hhc first on the path; without
+    the editable finder (a non-editable install, or none) ``hhc.models`` and
+    ``hhc.controllers`` must still resolve to ./models and ./controllers.  ``-S`` skips the
+    site .pth files (the editable finder); the site-packages folder is added back by hand."""
+    site = sysconfig.get_paths()["purelib"]
+    code = (
+        f"import sys; sys.path[:0] = [{str(ROOT)!r}, {site!r}]\n"
+        "import hhc.models, hhc.controllers.registry, hhc.studies\n"
+        "print(hhc.models.__file__)\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-S", "-c", code], capture_output=True, text=True, cwd=ROOT
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert Path(proc.stdout.strip()) == ROOT / "models" / "__init__.py"

@@ -1,0 +1,100 @@
+"""The controller registry: one conformance suite for every registered controller (as cvxpy runs
+every solver through the same reference problems), and one name = one controller everywhere.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hhc import defaults
+from hhc.controllers.base import HarmonicController, SampledController
+from hhc.controllers.registry import CONTROLLERS, BuildContext, build_controller
+from hhc.errors import ScenarioError
+from hhc.studies.comparison import compare
+from hhc.studies.run import run_scenario
+from hhc.studies.scenario import default_study, load_scenario, plant_of
+
+NAMES = sorted(CONTROLLERS)
+#: the minimum options a controller needs (everything else from its declared defaults)
+REQUIRED = {"open-loop": {"u_deg": [0.1, 0.0, 0.0, 0.0, 0.0, 0.0]}}
+
+
+def _scenario(name: str, *, scale: float = 1.0, revolutions: int = 12):
+    """The default study (model CH-47, mu = 0.2, servoflap) with controller ``name`` and its
+    defaults; the LQG needs as many inputs as outputs, which every actuator set has."""
+    amp = [scale * a for a in defaults.HUB_DISTURBANCE_G]
+    values = {
+        "controller.name": name,
+        "simulation.revolutions": revolutions,
+        "disturbance.hub.amplitude_g": amp,
+    }
+    values |= {f"controller.{k}": v for k, v in REQUIRED.get(name, {}).items()}
+    return default_study().with_values(values)
+
+
+@pytest.mark.parametrize("name", NAMES, ids=NAMES)
+def test_builds_from_defaults_and_runs(name):
+    """Every entry builds from its declared defaults, runs a short closed loop on the model
+    CH-47, is an instance of the interface of its kind and reports events as records."""
+    entry = CONTROLLERS[name]
+    sc = _scenario(name)
+    res = run_scenario(sc)
+    ctl = res.controller_object
+    if name == "none":
+        assert ctl is None
+    else:
+        assert isinstance(ctl, HarmonicController | SampledController)
+        assert isinstance(ctl.events, list)
+        for ev in ctl.events:
+            assert {"rev", "kind", "detail"} <= set(ev)
+    s = res.summary
+    assert s["controller"] == name and s["revolutions"] == 12
+    assert (s["predicted_spectral_radius"] is not None) == entry.hhc_family
+    assert np.isfinite(s["final_vibration_g"])
+    if name not in ("none", "open-loop"):
+        assert s["vibration_reduction_percent"] > 50.0, name
+
+
+@pytest.mark.parametrize(
+    "name", [n for n in NAMES if CONTROLLERS[n].respects_limits], ids=str
+)
+def test_respects_the_limits_it_claims(name):
+    """A controller that claims to respect the actuator limits keeps every blade within them
+    on a disturbance beyond the servoflap's capacity (2x the default, ~1.2x its capacity):
+    no revolution over the limit, and the steady command at most at the limit."""
+    res = run_scenario(_scenario(name, scale=2.0, revolutions=40))
+    s = res.summary
+    assert s["limit_violations"] == {"servoflap": 0}
+    assert s["steady_peak_deg"]["servoflap"] <= defaults.SERVOFLAP_LIMIT_DEG * (1 + 1e-9)
+
+
+def test_every_option_is_documented_with_an_allowed_range():
+    for entry in CONTROLLERS.values():
+        assert entry.description
+        for opt in entry.options:
+            assert opt.doc, (entry.name, opt.key)
+            assert opt.allowed_text(), (entry.name, opt.key)
+
+
+def test_unknown_option_and_name_are_refused():
+    plant, dp = plant_of(default_study())
+    ctx = BuildContext(plant, dp, dp.tmatrix(), 0, "test")
+    with pytest.raises(ScenarioError, match=r"unknown key 'alpah' in \[controller\]"):
+        build_controller("hhc", {"alpah": 0.5}, ctx)
+    with pytest.raises(ScenarioError, match="unknown controller 'pid'"):
+        build_controller("pid", {}, ctx)
+
+
+def test_one_name_is_one_controller(tmp_path):
+    """What ``compare`` runs under a name is what a scenario file with that name runs: the
+    saved scenarios reproduce every compare run exactly through ``hhc run``'s path."""
+    base = default_study().with_values({"simulation.revolutions": 12})
+    res = compare(base, actuators=("servoflap",), capacity=False)
+    paths = res.save_scenarios(tmp_path)
+    assert len(paths) == len(res.runs)
+    for run, path in zip(res.runs, paths, strict=True):
+        again = run_scenario(load_scenario(path))
+        assert again.scenario.controller == run.scenario.controller
+        np.testing.assert_array_equal(again.simulation.harmonics, run.simulation.harmonics)
+        np.testing.assert_array_equal(again.simulation.u_history, run.simulation.u_history)
