@@ -56,9 +56,7 @@ def test_builds_from_defaults_and_runs(name):
         assert s["vibration_reduction_percent"] > 50.0, name
 
 
-@pytest.mark.parametrize(
-    "name", [n for n in NAMES if CONTROLLERS[n].respects_limits], ids=str
-)
+@pytest.mark.parametrize("name", [n for n in NAMES if CONTROLLERS[n].respects_limits], ids=str)
 def test_respects_the_limits_it_claims(name):
     """A controller that claims to respect the actuator limits keeps every blade within them
     on a disturbance beyond the servoflap's capacity (2x the default, ~1.2x its capacity):
