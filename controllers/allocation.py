@@ -52,15 +52,15 @@ otherwise stop at a wrong point and still report 'optimal'); it does not change 
 Two solve paths give the same answer to solver tolerance:
 
 * ``solve_parametric``: ``prob.solve(solver=cp.CLARABEL)`` (cvxpy re-applies the parameters);
-* ``solve_compiled``: the problem is canonicalised once (``prob.get_problem_data(cp.CLARABEL)``);
-  the map from the parameter values to Clarabel's data ``(P, q, A, b)`` is affine, and is
-  evaluated once, column by column, through ``ParamConeProg.apply_parameters`` into a dense
-  matrix on a fixed sparsity pattern; each update is then one matrix-vector product and a direct
-  ``clarabel.DefaultSolver`` call (data updated in place when Clarabel allows it).
+* ``solve_compiled``: Clarabel's data ``(P, q, A, b)`` are built from the problem's structure
+  directly (:meth:`FlapLimitedAllocator._compile`: a QP in ``du`` with the blade rows as linear
+  constraints, plus amplitude bounds and second-order cones for the cone form); ``A`` is
+  constant, so each update forms ``P`` (when ``T`` changes), ``q`` and ``b`` with a few small
+  matrix products and calls ``clarabel.DefaultSolver`` (its data updated in place where Clarabel
+  allows it, rebuilt otherwise).  Building costs microseconds, not a cvxpy canonicalization per
+  parameter entry; the tests check that both paths give the same solution on random data.
 
-``solve`` uses the compiled path unless ``compiled=False``; the constructor checks, on random
-data, that the compiled map reproduces ``apply_parameters`` and falls back to the parametric path
-otherwise (``self.compiled`` tells which is in use).
+``solve`` uses the compiled path unless ``compiled=False`` (``self.compiled`` tells which).
 
 Status handling: the returned status is cvxpy's status string ('optimal', 'optimal_inaccurate',
 'infeasible', 'infeasible_inaccurate', 'unbounded', 'user_limit', 'solver_error', plus
@@ -81,12 +81,12 @@ rate``).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import clarabel
-import cvxpy as cp
 import numpy as np
 import scipy.sparse as sp
 
@@ -113,6 +113,8 @@ CONSTRAINT_KINDS = ("sampled", "cone")
 #: default n_azimuth = DEFAULT_SAMPLES_PER_DEGREE * (N + 1): sampling factor sec(15 deg)
 DEFAULT_SAMPLES_PER_DEGREE = 12
 _N_GROUP_INPUTS = 6
+#: Clarabel >= 0.10 updates a solver's data in place; older versions are rebuilt per solve
+_CAN_UPDATE = all(hasattr(clarabel.DefaultSolver, m) for m in ("update", "is_data_update_allowed"))
 
 # Clarabel status -> cvxpy status string (same map as cvxpy's Clarabel interface).
 _CLARABEL_STATUS = {
@@ -181,7 +183,7 @@ class ActuatorGroup:
         else:
             try:
                 arr = np.asarray(idx)
-            except Exception as exc:  # pragma: no cover - defensive
+            except (TypeError, ValueError) as exc:  # ragged or non-numeric sequences
                 raise InputError(f"ActuatorGroup {self.name!r}: bad indices {idx!r}") from exc
             if arr.ndim != 1 or not (np.issubdtype(arr.dtype, np.integer) or arr.size == 0):
                 raise InputError(
@@ -362,29 +364,15 @@ class FlapLimitedAllocator(Allocator):
         self._rows = self._sample_rows()  # (A_s (m, 6), trim-free) per blade / azimuth
         self._amp_maps = self._amplitude_maps()  # [(2, 6)] for (N-1), N, (N+1)/rev
 
-        # ---- cvxpy problem (built once) --------------------------------------------------
         self._W2 = 0.5 * (self.Wu + self.Wdu + (self.Wu + self.Wdu).T)
-        rz = 0 if self._Rz is None else self._Rz.shape[0]
-        self._pz = cp.Parameter(rz, name="z_w") if rz else None
-        self._pT = cp.Parameter((rz, nu), name="T_w") if rz else None
-        self._pu = cp.Parameter(nu, name="u_curr")
-        self._pg = cp.Parameter(nu, name="g") if self._Ru is not None else None
-        self._pk = cp.Parameter(nonneg=True, name="inv_kappa") if np.any(self._W2) else None
-        self._params = [
-            p for p in (self._pz, self._pT, self._pu, self._pg, self._pk) if p is not None
-        ]
-        self._du = cp.Variable(nu, name="du")
-        self.problem = self._build_problem()
-        if not self.problem.is_dpp():  # pragma: no cover - construction guarantees DPP
-            raise RunError("allocation problem is not DPP")
         self.last_status: str | None = None
         self._last: tuple | None = None  # (du, z, u, T) of the last accepted solution
 
         self._compiled_ready = False
         self.compiled = False
         if compiled:
-            self._compile()  # raises only on programming errors; mismatch -> fallback
-            self.compiled = self._compiled_ready
+            self._compile()
+            self.compiled = True
 
     # ------------------------------------------------------------------------------------
     # constraint data
@@ -428,6 +416,8 @@ class FlapLimitedAllocator(Allocator):
 
     def _limit_constraints(self, v_total, v_delta, g: ActuatorGroup, with_rate: bool) -> list:
         """Constraints for one group on the total command and (optionally) its increment."""
+        import cvxpy as cp
+
         sel = self._selector(g)
         cons = []
         if self.constraint == "sampled":
@@ -448,7 +438,30 @@ class FlapLimitedAllocator(Allocator):
                 cons.append(cp.sum(cp.hstack(damps)) <= g.rate_limit_deg)
         return cons
 
-    def _build_problem(self) -> cp.Problem:
+    @functools.cached_property
+    def problem(self):
+        """The cvxpy specification of the allocation (built on first use, DPP, with
+        ``cp.Parameter`` for the data that change per update); the parametric solve path and
+        the tests use it, the compiled path does not need cvxpy."""
+        import cvxpy as cp
+
+        nu = self.n_inputs
+        rz = 0 if self._Rz is None else self._Rz.shape[0]
+        self._pz = cp.Parameter(rz, name="z_w") if rz else None
+        self._pT = cp.Parameter((rz, nu), name="T_w") if rz else None
+        self._pu = cp.Parameter(nu, name="u_curr")
+        self._pg = cp.Parameter(nu, name="g") if self._Ru is not None else None
+        self._pk = cp.Parameter(nonneg=True, name="inv_kappa") if np.any(self._W2) else None
+        self._params = [
+            p for p in (self._pz, self._pT, self._pu, self._pg, self._pk) if p is not None
+        ]
+        self._du = cp.Variable(nu, name="du")
+        problem = self._build_problem()
+        if not problem.is_dpp():  # pragma: no cover - construction guarantees DPP
+            raise RunError("allocation problem is not DPP")
+        return problem
+
+    def _build_problem(self):
         """The allocation problem on normalised data (see ``_parameter_values``).
 
         ``J / kappa = ||z_w + T_w du||^2 + (1/kappa) du' (Wu + Wdu) du + 2 g' du + const`` with
@@ -457,6 +470,8 @@ class FlapLimitedAllocator(Allocator):
         sees an O(1) objective whatever the units of z (e.g. CT ~ 1e-4), which its absolute
         tolerances require.  The constant ``u' Wu u / kappa`` is dropped.
         """
+        import cvxpy as cp
+
         du, u = self._du, self._pu
         terms = []
         if self._pz is not None:
@@ -494,78 +509,118 @@ class FlapLimitedAllocator(Allocator):
         return vals
 
     # ------------------------------------------------------------------------------------
-    # compiled path
+    # compiled path: Clarabel's data built from the problem's structure
     # ------------------------------------------------------------------------------------
-    def _theta(self, z, u, T) -> np.ndarray:
-        return np.concatenate([np.ravel(v, order="F") for v in self._parameter_values(z, u, T)])
-
-    def _apply(self, theta: np.ndarray):
-        vals, i = {}, 0
-        for p in self._params:
-            n = int(p.size)
-            vals[p.id] = theta[i : i + n].reshape(p.shape, order="F")
-            i += n
-        P, q, d, A, b = self._pp.apply_parameters(vals, quad_obj=True, keep_zeros=True)
-        Pd = np.triu(P.toarray()) if P is not None else np.zeros((self._nx, self._nx))
-        return Pd, np.asarray(q, float), -A.toarray(), np.asarray(b, float), float(d)
-
     def _compile(self) -> None:
-        data, _chain, _inv = self.problem.get_problem_data(cp.CLARABEL)
-        pp = data[cp.settings.PARAM_PROB]
-        self._pp = pp
-        if self._du.id not in pp.var_id_to_col or any(
-            p.id not in pp.param_id_to_col for p in self._params
-        ):  # pragma: no cover - cvxpy internals changed
-            return
-        self._nx = int(pp.x.size)
-        self._du_off = int(pp.var_id_to_col[self._du.id])
-        from cvxpy.reductions.solvers.conic_solvers.clarabel_conif import (
-            dims_to_solver_cones,
+        """Build the constant parts of Clarabel's problem directly from the structure.
+
+        Variables ``x = [du, t]`` (``t``: the amplitude bounds of the cone form, three per
+        group and per position/rate constraint).  Objective ``1/2 x' P x + q' x`` with
+        ``P = 2 (T_w' T_w + W2 / kappa)`` and ``q = 2 (T_w' z_w + g)`` (the normalised cost of
+        :meth:`_build_problem`).  Constraints ``A x + s = b``, ``s`` in the cones:
+
+        * sampled: ``+-M (u + du) + trim <= lim`` (``M`` the blade rows of the group) is
+          ``A = [M; -M]``, ``b = lim -+ (M u + trim)``, nonnegative cone; a rate limit adds
+          ``+-M du <= r``;
+        * cone: ``sum_k t_k <= L`` (nonnegative) and ``(t_k, C_k (u + du))`` in SOC(3), i.e.
+          rows ``[0, -e_k]`` with ``b = 0`` and ``[-C_k, 0]`` with ``b = C_k u``.
+
+        ``A`` is constant; ``P`` changes with ``T``, ``q`` with ``z, u, T`` and ``b`` with
+        ``u`` only.  The cvxpy problem stays the specification: the tests compare both paths
+        on random data.
+        """
+        n = self.n_inputs
+        n_t = 0
+        nonneg_rows, nonneg_b0, nonneg_bu = [], [], []  # b = b0 + Bu @ u
+        soc = []  # (A rows (3, n_x), b0 (3,), Bu (3, n)) per cone
+        specs = []
+        for g in self.groups:
+            sel = self._selector(g)
+            if self.constraint == "sampled":
+                a, c = self._rows
+                M = a @ sel
+                lim = g.limit_deg / self.sampling_factor
+                trim = c @ np.asarray(g.trim_deg)
+                specs.append(("lin", M, lim - trim, -M))
+                specs.append(("lin", -M, lim + trim, M))
+                if g.rate_limit_deg is not None:
+                    r = g.rate_limit_deg / self.sampling_factor
+                    specs.append(("lin", M, np.full(M.shape[0], r), np.zeros_like(M)))
+                    specs.append(("lin", -M, np.full(M.shape[0], r), np.zeros_like(M)))
+            else:
+                for bound, on_total in (
+                    (g.limit_deg - g.trim_peak_deg, True),
+                    (g.rate_limit_deg, False),
+                ):
+                    if bound is None:
+                        continue
+                    specs.append(("cone", [cm @ sel for cm in self._amp_maps], bound, on_total))
+                    n_t += 3
+        n_x = n + n_t
+        t0 = n
+        for spec in specs:
+            if spec[0] == "lin":
+                _, M, b0, Bu = spec
+                rows = np.zeros((M.shape[0], n_x))
+                rows[:, :n] = M
+                nonneg_rows.append(rows)
+                nonneg_b0.append(np.broadcast_to(b0, (M.shape[0],)).astype(float))
+                nonneg_bu.append(Bu)
+            else:
+                _, maps, bound, on_total = spec
+                row = np.zeros((1, n_x))
+                row[0, t0 : t0 + 3] = 1.0
+                nonneg_rows.append(row)
+                nonneg_b0.append(np.array([float(bound)]))
+                nonneg_bu.append(np.zeros((1, n)))
+                for k, Ck in enumerate(maps):
+                    rows = np.zeros((3, n_x))
+                    rows[0, t0 + k] = -1.0
+                    rows[1:, :n] = -Ck
+                    bu = np.zeros((3, n))
+                    if on_total:
+                        bu[1:] = Ck
+                    soc.append((rows, np.zeros(3), bu))
+                t0 += 3
+        A_rows = [*nonneg_rows, *(r for r, _, _ in soc)]
+        self._A = sp.csc_matrix(np.vstack(A_rows)) if A_rows else sp.csc_matrix((0, n_x))
+        self._b0 = np.concatenate([*nonneg_b0, *(b for _, b, _ in soc)]) if A_rows else np.zeros(0)
+        self._Bu = (
+            np.vstack([*nonneg_bu, *(bu for _, _, bu in soc)]) if A_rows else np.zeros((0, n))
         )
-
-        self._cones = dims_to_solver_cones(data["dims"])
-        n_theta = sum(int(p.size) for p in self._params)
-        base = self._apply(np.zeros(n_theta))
-        cols = [self._apply(e) for e in np.eye(n_theta)]
-        # fixed sparsity pattern: union over the probes
-        pattern_P = np.abs(base[0]) > 0
-        pattern_A = np.abs(base[2]) > 0
-        for c in cols:
-            pattern_P |= np.abs(c[0]) > 0
-            pattern_A |= np.abs(c[2]) > 0
-        P_csc = sp.csc_matrix(pattern_P.astype(float))
-        A_csc = sp.csc_matrix(pattern_A.astype(float))
-        self._P_idx = (P_csc.indices.copy(), P_csc.indptr.copy(), P_csc.shape)
-        self._A_idx = (A_csc.indices.copy(), A_csc.indptr.copy(), A_csc.shape)
-        rP, cP = self._csc_positions(P_csc)
-        rA, cA = self._csc_positions(A_csc)
-
-        def flat(item):
-            Pd, q, Ad, b, d = item
-            return np.concatenate([Pd[rP, cP], q, Ad[rA, cA], b, [d]])
-
-        f0 = flat(base)
-        self._mapM = np.column_stack([flat(c) - f0 for c in cols])
-        self._map0 = f0
-        self._nP, self._nq, self._nA = len(rP), self._nx, len(rA)
-        self._nb = len(f0) - 1 - self._nP - self._nq - self._nA
-        # verify the affine map on random data (guards against non-affine/pattern surprises)
-        theta = np.random.default_rng(12345).normal(size=n_theta)
-        if not np.allclose(f0 + self._mapM @ theta, flat(self._apply(theta)), atol=1e-9):
-            return  # pragma: no cover - fall back to the parametric path
-        # only the entries that depend on the parameters are recomputed (and sent to Clarabel)
-        self._vals = f0[:-1].copy()
-        self._var = np.flatnonzero(np.any(self._mapM[:-1] != 0.0, axis=1))
-        self._var_base, self._var_map = f0[self._var], self._mapM[self._var]
-        lo, hi = self._nP + self._nq, self._nP + self._nq + self._nA
-        self._A_var = np.flatnonzero(np.any(self._mapM[lo:hi] != 0.0, axis=1)).astype(np.int64)
+        n_nonneg = sum(r.shape[0] for r in nonneg_rows)
+        self._cones = ([clarabel.NonnegativeConeT(n_nonneg)] if n_nonneg else []) + [
+            clarabel.SecondOrderConeT(3) for _ in soc
+        ]
+        self._nx = n_x
+        # P on a fixed upper-triangular pattern: the du block (dense), nothing on t
+        iu, ju = np.triu_indices(n)
+        self._P_pattern = sp.csc_matrix(
+            (np.ones(iu.size), (iu, ju)), shape=(n_x, n_x)
+        ).sorted_indices()
+        self._P_rows, self._P_cols = self._P_pattern.nonzero()
+        order = np.lexsort((self._P_rows, self._P_cols))  # csc data order: by column, then row
+        self._P_rows, self._P_cols = self._P_rows[order], self._P_cols[order]
         self._solver = None
+        self._solver_P = None
         self._compiled_ready = True
 
-    @staticmethod
-    def _csc_positions(m: sp.csc_matrix) -> tuple[np.ndarray, np.ndarray]:
-        cols = np.repeat(np.arange(m.shape[1]), np.diff(m.indptr))
-        return m.indices.copy(), cols
+    def _compiled_data(self, z, u, T):
+        """Clarabel's (P values on the pattern, q, b) for the data (z_meas, u_curr, T)."""
+        n = self.n_inputs
+        kappa = self._kappa(T)
+        H = self._W2 / kappa
+        q = np.zeros(self._nx)
+        if self._Rz is not None:
+            Tw = self._Rz @ T / math.sqrt(kappa)
+            zw = self._Rz @ z / math.sqrt(kappa)
+            H = H + Tw.T @ Tw
+            q[:n] = 2.0 * (Tw.T @ zw)
+        if self._Ru is not None:
+            q[:n] += 2.0 * (self.Wu @ u) / kappa
+        Pv = 2.0 * H[self._P_rows, self._P_cols]
+        b = self._b0 + self._Bu @ u
+        return Pv, q, b
 
     def _make_settings(self):
         st = clarabel.DefaultSettings()
@@ -575,15 +630,6 @@ class FlapLimitedAllocator(Allocator):
                 raise InputError(f"unknown Clarabel setting {k!r}")
             setattr(st, k, v)
         return st
-
-    def _compiled_data(self, theta):
-        """Clarabel data (P values, q, A values, b) on the fixed pattern, for ``theta``."""
-        f = self._vals
-        f[self._var] = self._var_base + self._var_map @ theta
-        i1 = self._nP
-        i2 = i1 + self._nq
-        i3 = i2 + self._nA
-        return f[:i1], f[i1:i2], f[i2:i3], f[i3:]
 
     # ------------------------------------------------------------------------------------
     # public API
@@ -628,49 +674,69 @@ class FlapLimitedAllocator(Allocator):
 
     def solve_parametric(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
         """Solve through the cvxpy Parameter path (``prob.solve(solver=cp.CLARABEL)``)."""
+        import cvxpy as cp
+
         z, u, t, finite = self._check_args(z_meas, u_curr, T)
         if not finite:
             return self._finish(None, "nonfinite_input", None)
+        problem = self.problem
         for p, v in zip(self._params, self._parameter_values(z, u, t), strict=True):
             p.value = v
         try:
             # warm_start only lets cvxpy re-use its cached Clarabel object (data update in
             # place); Clarabel itself is not warm-started, so the answer is unchanged
-            self.problem.solve(solver=cp.CLARABEL, warm_start=True, **self.solver_options)
+            problem.solve(solver=cp.CLARABEL, warm_start=True, **self.solver_options)
         except cp.error.SolverError:
             return self._finish(None, "solver_error", None)
-        return self._finish(self._du.value, str(self.problem.status), (z, u, t))
+        return self._finish(self._du.value, str(problem.status), (z, u, t))
 
     def solve_compiled(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
-        """Solve with the once-canonicalised data and a direct ``clarabel.DefaultSolver`` call."""
+        """Solve with Clarabel's data built from the structure and a direct solver call.
+
+        Parameters
+        ----------
+        z_meas : array_like, shape (2p,)
+            Measured harmonic vector.
+        u_curr : array_like, shape (2m,)
+            Current command [deg].
+        T : array_like, shape (2p, 2m)
+            The model T-matrix.
+
+        Returns
+        -------
+        du : numpy.ndarray
+            Increment [deg] (zeros unless the status is ``"optimal"``).
+        status : str
+        """
         if not self._compiled_ready:
             self._compile()
-            if not self._compiled_ready:  # pragma: no cover
-                raise RunError("compiled path unavailable; use solve_parametric")
         z, u, t, finite = self._check_args(z_meas, u_curr, T)
         if not finite:
             return self._finish(None, "nonfinite_input", None)
-        Pv, q, Av, b = self._compiled_data(self._theta(z, u, t))
-        try:
-            solver = self._solver
-            if solver is not None:  # in-place data update (A: only its parameter entries)
-                solver.update(P=Pv, q=q, A=(self._A_var, Av[self._A_var]), b=b)
+        Pv, q, b = self._compiled_data(z, u, t)
+        # Clarabel reports numerical trouble through its status; an exception here is bad data
+        # (a programming error in the structure above), which must not pass for a solver status
+        solver = self._solver
+        if solver is not None and _CAN_UPDATE:
+            # the sparsity is fixed: update in place (P only when it changed)
+            if self._solver_P is not None and np.array_equal(Pv, self._solver_P):
+                solver.update(q=q, b=b)
             else:
-                P = sp.csc_matrix((Pv, self._P_idx[0], self._P_idx[1]), shape=self._P_idx[2])
-                A = sp.csc_matrix((Av, self._A_idx[0], self._A_idx[1]), shape=self._A_idx[2])
-                solver = clarabel.DefaultSolver(P, q, A, b, self._cones, self._settings)
-                if solver.is_data_update_allowed():
-                    self._solver = solver
-            res = solver.solve()
-        except Exception:  # clarabel raises plain Exceptions on bad data
-            self._solver = None
-            return self._finish(None, "solver_error", None)
+                solver.update(P=Pv, q=q, b=b)
+        else:
+            P = sp.csc_matrix(
+                (Pv, self._P_pattern.indices, self._P_pattern.indptr),
+                shape=self._P_pattern.shape,
+            )
+            solver = clarabel.DefaultSolver(P, q, self._A, b, self._cones, self._settings)
+            self._solver = solver if _CAN_UPDATE and solver.is_data_update_allowed() else None
+        self._solver_P = Pv
+        res = solver.solve()
         status = _CLARABEL_STATUS.get(str(res.status), "solver_error")
         if status != "optimal":
             return self._finish(None, status, None)
         x = np.asarray(res.x, dtype=float)
-        du = x[self._du_off : self._du_off + self.n_inputs]
-        return self._finish(du, status, (z, u, t))
+        return self._finish(x[: self.n_inputs], status, (z, u, t))
 
     def objective(self, du, z_meas, u_curr, T) -> float:
         """J(du) for the given data (the cost minimised by ``solve``)."""
@@ -741,6 +807,8 @@ class FlapLimitedAllocator(Allocator):
         base = float(np.linalg.norm(self._Rz @ z))
         if base == 0.0:
             raise InputError("z_dist has zero weighted norm ||Wz^{1/2} z_dist||")
+        import cvxpy as cp
+
         u = cp.Variable(self.n_inputs)
         s = cp.Variable(nonneg=True)
         # both sides divided by ``base``: O(1) data whatever the units of z

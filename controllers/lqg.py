@@ -118,6 +118,10 @@ MAX_DISTURBANCE_DAMPING = 0.1
 #: relative rank tolerance of the stabilizability test sigma_min(P) / sigma_max(P)
 _RANK_RTOL = 1e-9
 ON_UNSTABLE = ("raise", "event")
+#: what python-control's lqr/lqe raise when a Riccati equation has no stabilizing solution:
+#: ControlArgument (a TypeError) and ControlDimension (a ValueError), scipy's LinAlgError and
+#: ValueError from the Riccati solvers
+_RICCATI_ERRORS = (ValueError, TypeError, np.linalg.LinAlgError)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -397,11 +401,11 @@ class LQGController(SampledController):
             np.diag(np.repeat(q_vib, 2)),
         )
         R = np.diag(r_u)
-        try:
-            import control
+        import control
 
+        try:
             K, _, lqr_poles = control.lqr(Aa, Ba, Q, R)
-        except Exception as exc:  # slycot/scipy raise various types
+        except _RICCATI_ERRORS as exc:
             raise DesignError(f"LQR design failed (q_vib, r_u, q_state): {exc}") from exc
         K = np.asarray(K, dtype=float)
         Kx, Kw = K[:, :nd], K[:, nd:]
@@ -416,11 +420,9 @@ class LQGController(SampledController):
         QN = G @ G.T
         QN = 0.5 * (QN + QN.T)  # control.lqe checks the symmetry of G QN G'
         RN = np.diag(rn)
-        import control
-
         try:
             L, _, kf_poles = control.lqe(Ae, np.eye(nd + 2 * p), Ce, QN, RN)
-        except Exception as exc:
+        except _RICCATI_ERRORS as exc:
             raise DesignError(
                 f"Kalman design failed (process_noise, measurement_noise, input_noise): {exc}"
             ) from exc

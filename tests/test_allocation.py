@@ -317,11 +317,22 @@ def test_unconstrained_optimum_closed_form(alloc12, rng_data):
     np.testing.assert_allclose(grad, 0.0, atol=1e-10)
 
 
+#: interior-point tolerances for comparing the two solve paths (Clarabel settings)
+TIGHT = {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-9, "tol_feas": 1e-9, "max_iter": 400}
+
+
 @pytest.mark.parametrize("kind", ["sampled", "cone"])
 def test_compiled_equals_parametric_over_20_resolves(kind, rng_data):
+    """The structure-built Clarabel problem (compiled path) and cvxpy's canonicalization of
+    the specification (parametric path) reach the same optimum on random data: the same
+    objective to 1e-8 relative and the same feasible increment.  Both are interior-point
+    solutions, accurate to the solver tolerance in the objective; the increment itself is
+    determined only as well as the cost's curvature allows (Wu = 1e-3, Wdu = 1e-2 on the
+    null space of the wide T), hence the looser bound on du (1e-5 in the cone form, whose
+    conic solutions are less accurate than the QP's)."""
     T = rng_data[0][12]
     groups = _groups(12, rates=(0.3, 0.8), trims=((0.0, 0.1, 0.0), (0.5, -0.2, 0.2)))
-    alloc = _alloc(12, groups=groups, constraint=kind)
+    alloc = _alloc(12, groups=groups, constraint=kind, solver_options=TIGHT)
     rng = np.random.default_rng(5)
     zd = 3.0 * rng.normal(size=6)
     u = np.zeros(12)
@@ -331,7 +342,12 @@ def test_compiled_equals_parametric_over_20_resolves(kind, rng_data):
         d1, s1 = alloc.solve_parametric(z, u, T)
         d2, s2 = alloc.solve_compiled(z, u, T)
         assert s1 == s2 == "optimal"
-        np.testing.assert_allclose(d2, d1, atol=1e-6)
+        J1, J2 = alloc.objective(d1, z, u, T), alloc.objective(d2, z, u, T)
+        assert abs(J2 - J1) <= 1e-8 * abs(J1)
+        np.testing.assert_allclose(d2, d1, atol=1e-7 if kind == "sampled" else 1e-5)
+        for g, peak in alloc.blade_peaks(u + d2).items():
+            limit = next(gr.limit_deg for gr in groups if gr.name == g)
+            assert peak <= limit * (1 + 1e-9)
         u = u + d1
     assert alloc.solve(z, u, T)[1] == "optimal"  # default path is the compiled one
 
@@ -430,7 +446,8 @@ def test_rate_limit_conflicts_with_position_limit(kind, rng_data):
     d2, s2 = alloc.solve_compiled(z, np.zeros(12), T)
     d1, s1 = alloc.solve_parametric(z, np.zeros(12), T)
     assert s1 == s2 == "optimal" and np.any(d2 != 0.0)
-    np.testing.assert_allclose(d2, d1, atol=1e-6)
+    J1, J2 = (alloc.objective(d, z, np.zeros(12), T) for d in (d1, d2))
+    assert abs(J2 - J1) <= 1e-6 * abs(J1)  # default (looser) solver tolerances
 
 
 # ---------------------------------------------------------------------------------------------
