@@ -852,6 +852,11 @@ class TMatrixHHC:
         return self._settle_revs
 
     @property
+    def average(self) -> bool:
+        """Whether an update uses the mean of the settled revolutions since the last change."""
+        return self._average
+
+    @property
     def identifier(self) -> Identifier | None:
         """The online identifier (or None)."""
         return self._identifier
@@ -935,6 +940,26 @@ class TMatrixHHC:
             )
         K, Ku = self._current_gain()
         return _spectral_radius(np.eye(self.n_inputs) - self._alpha * (K @ Tt + Ku))
+
+    def quasi_static_spectral_radius(self, T_true: ArrayLike | None = None) -> float:
+        """Quasi-static per-update contraction ``rho(I - alpha (K T_true + Ku))``.
+
+        The loop as if the rotor settled completely between updates; the exact sampled-data
+        value (rotor and actuator dynamics, settle, averaging) is
+        :func:`hhc.loop_analysis.loop_spectral_radius`. Same parameters and result as
+        :meth:`predicted_spectral_radius` today.
+
+        Parameters
+        ----------
+        T_true : array_like, shape (2p, 2m), optional
+            Plant T-matrix (g units per degree); the controller's own model if omitted.
+
+        Returns
+        -------
+        float
+            Spectral radius of ``I - alpha (K T_true + Ku)`` for the current model.
+        """
+        return self.predicted_spectral_radius(T_true)
 
     def _event(self, rev: int, kind: str, detail: str) -> None:
         self.events.append({"rev": rev, "kind": kind, "detail": detail})

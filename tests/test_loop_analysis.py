@@ -1,0 +1,297 @@
+"""Exact per-update map of the lifted sampled-data HHC loop against the simulated loop.
+
+References
+----------
+* The simulation itself (:func:`hhc.simulation.simulate` with the controllers of
+  :mod:`hhc.controllers` and :mod:`hhc.comparison`): the observed per-update decay of the
+  command increments must equal the reported radius.  It is measured without the model by a
+  Hankel dynamic-mode decomposition of the increments ``du_k = u_{k+1} - u_k`` (two delays,
+  SVD rank truncation), whose largest eigenvalue modulus is the decay rate of the slowest
+  modes of the simulated sequence; with two delays it resolves the 12 slowest modes, which
+  separates the dominant one from the rest even when the rotor does not settle.
+* Issue 9 (independent check of the controllers): 0.717 is the per-update contraction of
+  the loop ``hhc compare`` builds (servoflap, mu = 0.2, model CH-47, update every revolution,
+  no settling, alpha = 1).
+* Johnson, NASA TP-1996 (1982), quasi-static relaxed update with ``Wu = 0`` and a square T:
+  a model ``g T e^{j phi}`` gives ``rho = |1 - alpha e^{-j phi} / g|``, hence the phase
+  margin ``arccos(alpha / 2)`` and the gain range ``g > alpha / 2``; the exact loop must tend
+  to it when the rotor settles fully between updates.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from hhc.comparison import (
+    ClippedHHCAllocator,
+    PositionLimitedAllocator,
+    actuator_groups,
+    position_map,
+)
+from hhc.controllers.hhc import HHCParameterError, TMatrixHHC, rotate_phase
+from hhc.controllers.identification import RLSIdentifier
+from hhc.disturbance import HubDisturbance
+from hhc.loop_analysis import (
+    HHCDesign,
+    ModelUncertainty,
+    convergence_margins,
+    design_update_map,
+    lift_plant,
+    loop_spectral_radius,
+    loop_update_map,
+    model_error,
+    model_gains,
+    radius_map,
+    steady_tmatrix,
+    worst_case_radius,
+)
+from hhc.models import FlightCondition
+from hhc.plant import make_plant
+from hhc.simulation import discretize, simulate
+
+# small enough that neither the clipper nor the allocation's limits become active
+DIST = HubDisturbance(amplitude=(0.02, 0.01, 0.01), phase_deg=(10.0, 40.0, 70.0))
+
+
+@pytest.fixture(scope="module")
+def plants():
+    return {
+        act: discretize(make_plant("ch47-model", FlightCondition(0.2), actuators=act), 64)
+        for act in ("servoflap", "swashplate")
+    }
+
+
+def observed_decay(ctl: TMatrixHHC, floor: float = 1e-9, rtol: float = 1e-10) -> float:
+    """Per-update decay rate of the simulated command increments (module docstring)."""
+    U = np.array([h["u"] for h in ctl.history])
+    dU = np.diff(U, axis=0)
+    size = np.linalg.norm(dU, axis=1)
+    last = int(np.nonzero(size > floor * size.max())[0][-1])  # above the round-off floor
+    V = dU[3 : last + 1]
+    H = np.hstack([V[:-1], V[1:]]).T  # two delays: (4m, N)
+    X, Y = H[:, :-1], H[:, 1:]
+    Us, s, Vt = np.linalg.svd(X, full_matrices=False)
+    r = int(np.sum(s > rtol * s[0]))
+    F = Us[:, :r].T @ Y @ Vt[:r].T / s[:r]
+    return float(np.max(np.abs(np.linalg.eigvals(F))))
+
+
+def _controller(kind: str, dp, design: HHCDesign, T_hat):
+    pl = dp.plant
+    w = design.weights(T_hat)
+    if kind == "fixed":
+        return design.controller(T_hat)
+    if kind == "clipped":
+        lim = ClippedHHCAllocator(position_map(dp), actuator_groups(pl), w, pl.n_blades, 3)
+        return design.controller(T_hat, allocator=lim)
+    if kind == "allocation":
+        lim = PositionLimitedAllocator(position_map(dp), actuator_groups(pl), w, pl.n_blades, 3)
+        return design.controller(T_hat, allocator=lim)
+    # identified, estimate frozen: RLS without forgetting and a vanishing covariance
+    ident = RLSIdentifier(6, 6, forgetting=1.0, initial_T=T_hat, model="difference", p0=1e-300)
+    return design.controller(T_hat, identifier=ident)
+
+
+def test_steady_map_is_the_sampled_tmatrix(plants):
+    """The lifted loop's steady state is the T-matrix of the sampled-data frequency response
+    (an independent computation: C (zI - Phi)^-1 Gamma + D at z = exp(j N h))."""
+    for dp in plants.values():
+        T = dp.tmatrix()
+        assert np.allclose(steady_tmatrix(dp), T, rtol=0, atol=1e-12 * np.abs(T).max())
+        for timing in [(0, 1, False), (2, 1, False), (1, 3, True)]:
+            lp = lift_plant(dp, settle_revs=timing[0], update_every=timing[1], average=timing[2])
+            assert np.allclose(lp.steady_tmatrix(), T, rtol=0, atol=1e-11 * np.abs(T).max())
+
+
+def test_issue_case_0717(plants):
+    """Servoflap, mu = 0.2, update every revolution, settle 0, alpha 1, exact model: the
+    exact radius is the 0.717 of the issue and the simulation decays at that rate; the
+    quasi-static value is ~1e-15."""
+    dp = plants["servoflap"]
+    T = dp.tmatrix()
+    ctl = TMatrixHHC(T)
+    rho = loop_spectral_radius(dp, ctl)
+    assert rho == pytest.approx(0.717, abs=5e-4)
+    assert ctl.quasi_static_spectral_radius(T) < 1e-12
+    simulate(dp, ctl, revolutions=80, disturbance=DIST)
+    assert observed_decay(ctl) == pytest.approx(rho, abs=1e-3)
+    # the dominant mode is well separated: even the plain decay of |du| shows it
+    size = np.linalg.norm(np.diff([h["u"] for h in ctl.history], axis=0), axis=1)
+    assert (size[40] / size[20]) ** (1 / 20) == pytest.approx(rho, abs=1e-3)
+
+
+CASES = [
+    # settle, update_every, average, alpha, model phase [deg], model gain
+    (0, 1, False, 1.0, 40.0, 0.9),  # the issue's diverging case (true radius 1.13)
+    (0, 1, False, 0.5, -40.0, 0.9),
+    (1, 1, False, 0.7, 40.0, 1.1),
+    (0, 2, True, 0.6, 30.0, 1.0),
+    (1, 3, True, 0.8, -50.0, 1.2),
+    (0, 3, False, 0.4, 20.0, 0.8),
+]
+
+
+@pytest.mark.parametrize("act", ["servoflap", "swashplate"])
+@pytest.mark.parametrize("case", CASES, ids=lambda c: "s{}-u{}-{}-a{}-p{:g}-g{:g}".format(*c))
+def test_observed_decay_equals_exact_radius(plants, act, case):
+    s, ue, avg, alpha, phi, g = case
+    dp = plants[act]
+    design = HHCDesign(alpha=alpha, settle_revs=s, update_every=ue, average=avg)
+    ctl = design.controller(model_error(dp.tmatrix(), phi, g))
+    rho = loop_spectral_radius(dp, ctl)
+    simulate(dp, ctl, revolutions=min(120 * design.period, 400), disturbance=DIST)
+    assert observed_decay(ctl) == pytest.approx(rho, abs=1e-3)
+
+
+@pytest.mark.parametrize("kind", ["clipped", "allocation", "frozen-rls"])
+@pytest.mark.parametrize(
+    "case", [(0, 1, False, 1.0, 0.0, 1.0), (1, 3, True, 0.8, -50.0, 1.2)], ids=["issue", "avg"]
+)
+def test_every_hhc_variant_follows_the_map(plants, kind, case):
+    """Clipped HHC below its limits, allocation without active limits and an identified HHC
+    with a frozen estimate decay at the fixed-gain loop's exact radius."""
+    s, ue, avg, alpha, phi, g = case
+    dp = plants["servoflap"]
+    design = HHCDesign(alpha=alpha, settle_revs=s, update_every=ue, average=avg)
+    T_hat = model_error(dp.tmatrix(), phi, g)
+    ctl = _controller(kind, dp, design, T_hat)
+    rho = loop_spectral_radius(dp, ctl)
+    assert rho == pytest.approx(design_update_map(dp, design, T_hat).radius, rel=1e-12)
+    simulate(dp, ctl, revolutions=min(120 * design.period, 400), disturbance=DIST)
+    # the allocator's solutions carry Clarabel's tolerance: stop the fit above it
+    floor, rtol = (1e-6, 1e-7) if kind == "allocation" else (1e-9, 1e-10)
+    assert observed_decay(ctl, floor, rtol) == pytest.approx(rho, abs=1e-3)
+
+
+def test_quasi_static_recovered_when_the_rotor_settles(plants):
+    """With a long settle the exact radius tends to the quasi-static one, which is Johnson's
+    |1 - alpha e^{-j phi}| for Wu = 0 and a square T; the gap shrinks with the settle time
+    like the rotor's own decay rho(Phi_rev)^(settle + 1)."""
+    dp = plants["servoflap"]
+    T = dp.tmatrix()
+    alpha, phi = 0.5, 30.0
+    analytic = abs(1 - alpha * np.exp(-1j * math.radians(phi)))
+    decay = float(np.max(np.abs(np.linalg.eigvals(dp.Phi_rev))))
+    gaps = []
+    for settle in (0, 1, 2, 4, 8):
+        ctl = TMatrixHHC(rotate_phase(T, phi), alpha=alpha, settle_revs=settle)
+        assert ctl.quasi_static_spectral_radius(T) == pytest.approx(analytic, rel=1e-9)
+        gaps.append(abs(loop_spectral_radius(dp, ctl) - analytic))
+    assert gaps[-1] < 1e-6
+    assert all(b < a for a, b in zip(gaps, gaps[1:], strict=False))
+    assert gaps[3] < 10 * decay**5
+
+
+def test_map_structure_and_revolutions(plants):
+    """Block sizes, the per-revolution radius and the asymptotic revolution count."""
+    dp = plants["servoflap"]
+    design = HHCDesign(alpha=0.7, settle_revs=1)
+    um = design_update_map(dp, design, dp.tmatrix())
+    n = dp.Phi_rev.shape[0]
+    assert um.matrix.shape == (n + 6, n + 6)
+    assert um.period == 2
+    assert um.per_revolution_radius == pytest.approx(um.radius**0.5)
+    assert um.revolutions_to(10.0) == pytest.approx(2 * math.log(10) / -math.log(um.radius))
+    # exact model, Wu = 0, square T: the converged loop cancels any hub disturbance
+    assert np.abs(um.steady_residual()).max() < 1e-9
+
+
+def test_fast_map_matches_exact(plants):
+    """The reduced lifted plant of the radius map agrees with the full map."""
+    for dp in plants.values():
+        design = HHCDesign(alpha=0.6)
+        kw = {"phase_deg": np.linspace(-80, 80, 9), "gain": np.linspace(0.6, 1.4, 5)}
+        fast = radius_map(dp, design, **kw)
+        exact = radius_map(dp, design, exact=True, **kw)
+        assert fast.reduced_order < dp.Phi_rev.shape[0]
+        assert np.abs(fast.radius - exact.radius).max() < 1e-5
+
+
+def test_margins_quasi_static_limit(plants):
+    """Long settle, Wu = 0: phase margin arccos(alpha/2), gain range (alpha/2, inf)."""
+    dp = plants["swashplate"]
+    alpha = 0.6
+    m = convergence_margins(dp, HHCDesign(alpha=alpha, settle_revs=8), dp.tmatrix())
+    assert m.phase_deg == pytest.approx(2 * [math.degrees(math.acos(alpha / 2))], abs=1e-4)
+    assert m.gain[0] == pytest.approx(alpha / 2, rel=1e-5)
+    assert m.gain[1] == math.inf
+
+
+def test_margins_bracket_the_boundary(plants):
+    """Just inside each margin the exact loop converges, just outside it diverges."""
+    dp = plants["servoflap"]
+    T = dp.tmatrix()
+    design = HHCDesign(alpha=1.0)
+    m = convergence_margins(dp, design, T)
+    for sign, margin in zip((-1, 1), m.phase_deg, strict=True):
+        inside = design_update_map(dp, design, model_error(T, sign * (margin - 0.01))).radius
+        outside = design_update_map(dp, design, model_error(T, sign * (margin + 0.01))).radius
+        assert inside < 1.0 < outside
+    lo = m.gain[0]
+    assert design_update_map(dp, design, model_error(T, 0, lo * 1.001)).radius < 1.0
+    assert design_update_map(dp, design, model_error(T, 0, lo * 0.999)).radius > 1.0
+
+
+def test_worst_case_box_quasi_static(plants):
+    """Quasi-static limit: the worst case of |1 - alpha e^{-j phi}/g| over the box."""
+    dp = plants["servoflap"]
+    alpha = 0.7
+    unc = ModelUncertainty(40.0, (0.9, 1.1))
+    wc = worst_case_radius(dp, HHCDesign(alpha=alpha, settle_revs=8), unc, dp.tmatrix())
+    phi = np.radians(np.linspace(-40, 40, 161))[:, None]
+    g = np.linspace(0.9, 1.1, 81)[None, :]
+    analytic = float(np.max(np.abs(1 - alpha * np.exp(-1j * phi) / g)))
+    assert wc.radius == pytest.approx(analytic, abs=1e-6)
+    assert abs(wc.phase_deg) == pytest.approx(40.0)
+
+
+def test_norm_bounded_bounds_bracket_samples(plants):
+    """Every sampled real additive error lies between nothing and the upper bound; the
+    optimized lower bound is attained by its model and beats random sampling."""
+    dp = plants["servoflap"]
+    T = dp.tmatrix()
+    design = HHCDesign(alpha=0.5)
+    delta = 0.1
+    wc = worst_case_radius(dp, design, ModelUncertainty(0.0, (1.0, 1.0), delta), T, bound=True)
+    assert np.linalg.norm(wc.dT, 2) == pytest.approx(delta * np.linalg.norm(T, 2), rel=1e-9)
+    attained = design_update_map(dp, design, T + wc.dT).radius
+    assert attained == pytest.approx(wc.radius, rel=1e-12)
+    rng = np.random.default_rng(1)
+    samples = []
+    for _ in range(40):
+        E = rng.standard_normal(T.shape)
+        E *= delta * np.linalg.norm(T, 2) / np.linalg.norm(E, 2) * rng.uniform(0.5, 1.0)
+        samples.append(design_update_map(dp, design, T + E).radius)
+    assert max(samples) <= wc.radius + 1e-12
+    assert wc.radius <= wc.upper_bound
+
+
+def test_errors(plants):
+    dp = plants["servoflap"]
+    with pytest.raises(HHCParameterError, match="Phi_rev"):
+        lift_plant(object())
+    with pytest.raises(HHCParameterError, match="settle_revs"):
+        lift_plant(dp, settle_revs=-1)
+    with pytest.raises(HHCParameterError, match="update_every"):
+        HHCDesign(update_every=0)
+    with pytest.raises(HHCParameterError, match="alpha"):
+        HHCDesign(alpha=1.5)
+    with pytest.raises(HHCParameterError, match="average"):
+        HHCDesign(average="yes")
+    with pytest.raises(HHCParameterError, match="T_hat"):
+        design_update_map(dp, HHCDesign(), np.eye(4))
+    with pytest.raises(HHCParameterError, match="gain"):
+        ModelUncertainty(40.0, (1.1, 0.9))
+    with pytest.raises(HHCParameterError, match="phase_deg"):
+        ModelUncertainty(200.0)
+    with pytest.raises(HHCParameterError, match="delta"):
+        ModelUncertainty(delta=-0.1)
+    with pytest.raises(HHCParameterError, match="wide T"):
+        model_gains(HHCDesign(), np.ones((1, 6, 12)))
+    with pytest.raises(HHCParameterError, match="gain"):
+        radius_map(dp, HHCDesign(), gain=[0.0, 1.0])
+    with pytest.raises(HHCParameterError, match="TMatrixHHC"):
+        loop_update_map(dp, object())
