@@ -106,6 +106,7 @@ __all__ = [
     "loop_update_map",
     "model_error",
     "model_gains",
+    "observed_radius",
     "radius_map",
     "steady_tmatrix",
     "worst_case_radius",
@@ -543,8 +544,8 @@ class UpdateMap:
         return self.radius < 1.0
 
     def revolutions_to(self, factor: float) -> float:
-        """Asymptotic revolutions for the error to shrink by ``factor`` (e.g. 10), ``inf`` if
-        the loop does not converge.
+        """Asymptotic revolutions for the error to shrink by ``factor`` (e.g. 10), at least one
+        update period; ``inf`` if the loop does not converge.
 
         Parameters
         ----------
@@ -554,15 +555,15 @@ class UpdateMap:
         Returns
         -------
         float
-            ``period * ln(factor) / -ln(radius)`` revolutions.
+            ``max(period, period * ln(factor) / -ln(radius))`` revolutions.
         """
         f = _real("factor", factor, 1.0, math.inf, lo_open=True)
         r = self.radius
         if r >= 1.0:
             return math.inf
         if r == 0.0:
-            return 0.0
-        return self.period * math.log(f) / -math.log(r)
+            return float(self.period)
+        return max(float(self.period), self.period * math.log(f) / -math.log(r))
 
     def steady_residual(self) -> FloatArray:
         """(2p, 2p) map from an N/rev hub disturbance (g) to the converged measurement.
@@ -618,8 +619,17 @@ def loop_update_map(plant: Any, controller: TMatrixHHC) -> UpdateMap:
     -------
     UpdateMap
     """
-    design = HHCDesign.of(controller)
-    return design_update_map(plant, design, controller.T_hat)
+    if not isinstance(controller, TMatrixHHC):
+        raise HHCParameterError(f"controller must be a TMatrixHHC; got {type(controller).__name__}")
+    lp = lift_plant(
+        plant,
+        settle_revs=controller.settle_revs,
+        update_every=controller.update_every,
+        average=controller.average,
+    )
+    T = _matrix("controller.T_hat", controller.T_hat, (lp.n_outputs, lp.n_inputs))
+    K, Ku = optimal_gain(T, controller.weights)
+    return UpdateMap(lp, K, Ku, controller.alpha)
 
 
 def loop_spectral_radius(plant: Any, controller: TMatrixHHC) -> float:
@@ -636,6 +646,61 @@ def loop_spectral_radius(plant: Any, controller: TMatrixHHC) -> float:
         The asymptotic contraction of the loop's error per update (< 1: converges).
     """
     return loop_update_map(plant, controller).radius
+
+
+def observed_radius(
+    commands: ArrayLike, *, skip: int = 3, floor: float = 1e-9, rtol: float = 1e-10
+) -> float:
+    """Per-update decay rate of a simulated HHC loop, measured from its commands alone.
+
+    The increments ``du_k = u_{k+1} - u_k`` of a linear loop are sums of its modes; their
+    sequence is fitted by a linear recurrence with two delays (Hankel dynamic-mode
+    decomposition: the least-squares one-step map of the stacked ``[du_k; du_{k+1}]``, on
+    their singular subspace above ``rtol``), which resolves the ``4m`` slowest modes, and the
+    largest eigenvalue modulus of that map is returned.  Only increments above ``floor``
+    times the largest are used (round-off, or a solver's tolerance, sets the floor).
+
+    Parameters
+    ----------
+    commands : array_like, shape (K, 2m)
+        Command after each update (e.g. ``[h["u"] for h in controller.history]``), K >= 8.
+    skip : int
+        Leading increments dropped (the start-up transient), >= 0.
+    floor : float
+        Relative size below which increments are ignored, in (0, 1).
+    rtol : float
+        Relative singular-value cut of the fit, in (0, 1).
+
+    Returns
+    -------
+    float
+        Decay per update (> 1: growth).
+    """
+    U = np.asarray(commands, dtype=float)
+    if U.ndim != 2 or U.shape[0] < 8 or not np.all(np.isfinite(U)):
+        raise HHCParameterError(
+            f"commands must be a finite (K, 2m) array with K >= 8; got shape {U.shape}"
+        )
+    skip = _int("skip", skip, 0)
+    floor = _real("floor", floor, 0.0, 1.0, lo_open=True)
+    rtol = _real("rtol", rtol, 0.0, 1.0, lo_open=True)
+    dU = np.diff(U, axis=0)
+    size = np.linalg.norm(dU, axis=1)
+    if not np.any(size > 0):
+        return 0.0
+    last = int(np.nonzero(size > floor * size.max())[0][-1])
+    V = dU[skip : last + 1]
+    if V.shape[0] < 4:
+        raise HHCParameterError(
+            f"too few increments above the floor to fit ({V.shape[0]}); run more updates "
+            "or lower floor"
+        )
+    H = np.hstack([V[:-1], V[1:]]).T
+    X, Y = H[:, :-1], H[:, 1:]
+    Us, sv, Vt = np.linalg.svd(X, full_matrices=False)
+    r = int(np.sum(sv > rtol * sv[0]))
+    F = Us[:, :r].T @ Y @ Vt[:r].T / sv[:r]
+    return float(np.max(np.abs(np.linalg.eigvals(F))))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -764,7 +829,7 @@ class _RadiusEvaluator:
     move by O(error_bound); radii found below ``1.05 r0`` are recomputed on the full map.
     """
 
-    def __init__(self, lp: LiftedLoopPlant, tol: float = 1e-4) -> None:
+    def __init__(self, lp: LiftedLoopPlant, tol: float = 1e-3) -> None:
         self.lifted = lp
         self.tol = float(tol)
         n = lp.n_states
@@ -1032,7 +1097,7 @@ def radius_map(
     phase_deg: ArrayLike | None = None,
     gain: ArrayLike | None = None,
     exact: bool = False,
-    tol: float = 1e-4,
+    tol: float = 1e-3,
 ) -> RadiusMap:
     """The exact loop radius over the phase-error x gain-error plane of the model.
 
@@ -1173,6 +1238,16 @@ class WorstCase:
     def per_revolution(self) -> float:
         """``radius ** (1 / period)``."""
         return self.radius ** (1.0 / self.period)
+
+    def revolutions_to(self, factor: float) -> float:
+        """Asymptotic revolutions for the error to shrink by ``factor`` (> 1) at the worst
+        model found, at least one update period; ``inf`` if that model diverges."""
+        f = _real("factor", factor, 1.0, math.inf, lo_open=True)
+        if self.radius >= 1.0:
+            return math.inf
+        if self.radius == 0.0:
+            return float(self.period)
+        return max(float(self.period), self.period * math.log(f) / -math.log(self.radius))
 
     @property
     def converges(self) -> bool | None:

@@ -44,6 +44,7 @@ from hhc.loop_analysis import (
     loop_update_map,
     model_error,
     model_gains,
+    observed_radius,
     radius_map,
     steady_tmatrix,
     worst_case_radius,
@@ -65,18 +66,29 @@ def plants():
 
 
 def observed_decay(ctl: TMatrixHHC, floor: float = 1e-9, rtol: float = 1e-10) -> float:
-    """Per-update decay rate of the simulated command increments (module docstring)."""
-    U = np.array([h["u"] for h in ctl.history])
-    dU = np.diff(U, axis=0)
-    size = np.linalg.norm(dU, axis=1)
-    last = int(np.nonzero(size > floor * size.max())[0][-1])  # above the round-off floor
-    V = dU[3 : last + 1]
-    H = np.hstack([V[:-1], V[1:]]).T  # two delays: (4m, N)
-    X, Y = H[:, :-1], H[:, 1:]
-    Us, s, Vt = np.linalg.svd(X, full_matrices=False)
-    r = int(np.sum(s > rtol * s[0]))
-    F = Us[:, :r].T @ Y @ Vt[:r].T / s[:r]
-    return float(np.max(np.abs(np.linalg.eigvals(F))))
+    """Per-update decay of the simulated command increments (module docstring)."""
+    return observed_radius([h["u"] for h in ctl.history], floor=floor, rtol=rtol)
+
+
+def test_observed_radius_recovers_known_modes():
+    """The estimator on a synthetic sum of modes: a dominant pair 0.7 e^{+-1.2j}, a real
+    0.69 and a faster pair 0.3 e^{+-2j}, mixed into 6 channels."""
+    rng = np.random.default_rng(0)
+    k = np.arange(80)[:, None]
+    modes = np.hstack(
+        [
+            (0.7**k) * np.cos(1.2 * k),
+            (0.7**k) * np.sin(1.2 * k),
+            0.69**k,
+            (0.3**k) * np.cos(2 * k),
+            (0.3**k) * np.sin(2 * k),
+        ]
+    )
+    du = modes @ rng.standard_normal((5, 6))
+    u = np.vstack([np.zeros(6), np.cumsum(du, axis=0)])
+    assert observed_radius(u) == pytest.approx(0.7, abs=1e-6)
+    with pytest.raises(HHCParameterError, match="commands"):
+        observed_radius(np.zeros((3, 6)))
 
 
 def _controller(kind: str, dp, design: HHCDesign, T_hat):
@@ -295,3 +307,26 @@ def test_errors(plants):
         radius_map(dp, HHCDesign(), gain=[0.0, 1.0])
     with pytest.raises(HHCParameterError, match="TMatrixHHC"):
         loop_update_map(dp, object())
+
+
+def test_radius_map_plot_handle(plants, tmp_path):
+    from hhc.loop_plots import radius_map_plot
+
+    dp = plants["servoflap"]
+    rmap = radius_map(
+        dp, HHCDesign(alpha=1.0), phase_deg=np.linspace(-90, 90, 13), gain=[0.6, 1.0, 1.4]
+    )
+    unc = ModelUncertainty(40.0, (0.9, 1.1))
+    h = radius_map_plot(rmap, uncertainty=unc, title="servoflap")
+    assert h.mesh.get_array().size == 13 * 3
+    assert list(h.boundary.levels) == [1.0]  # the map spans converging and diverging loops
+    assert h.uncertainty_box.get_width() == pytest.approx(80.0)
+    assert h.axes.get_xlabel() == "model phase error [deg]"
+    labels = [t.get_text() for t in h.axes.get_legend().get_texts()]
+    assert "exact model" in labels and any("declared set" in t for t in labels)
+    assert "stability boundary (radius 1)" in labels
+    h.figure.savefig(tmp_path / "map.png")
+    h2 = radius_map_plot(rmap, per_revolution=True)
+    assert h2.uncertainty_box is None
+    with pytest.raises(TypeError, match="RadiusMap"):
+        radius_map_plot(object())

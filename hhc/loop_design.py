@@ -1,0 +1,497 @@
+"""Robust HHC design: relaxation, settle time and control weighting against T-matrix error.
+
+:func:`robust_design` picks the design (:class:`~hhc.loop_analysis.HHCDesign`: ``alpha``,
+``settle_revs``, ``update_every``, ``average``, relative ``wu``) that minimises the worst-case
+*per-revolution* contraction ``rho^(1/D)`` of the exact lifted loop
+(:mod:`hhc.loop_analysis`) over a declared :class:`~hhc.loop_analysis.ModelUncertainty`, for
+one plant or jointly for several (flight conditions, rotors, actuator sets: the worst over all
+of them).  The per-revolution radius is the right objective because waiting longer always
+lowers the per-update radius; what counts is how many revolutions the loop needs.
+
+Search (exhaustive over a finite :class:`DesignSpace`, then local in alpha)
+-------------------------------------------------------------------------
+* Timings that give the same loop are evaluated once: without averaging only the period
+  ``D = max(update_every, settle_revs + 1)`` matters (represented as ``settle_revs = D - 1,
+  update_every = 1``); with averaging the pair (settle, D).
+* For every plant and ``wu`` the gains of every sampled model of the phase x gain box
+  (``n_phase x n_gain`` incl. corners) are formed once; for every timing and ``alpha`` the
+  radii of all those loops come from one batched eigenvalue solve on the reduced lifted plant
+  (:func:`hhc.loop_analysis.radius_map`'s evaluator).
+* A ``wu`` is admissible only if the converged loop leaves at most ``residual_max`` of any
+  hub disturbance for every sampled model (the 2-norm of
+  :meth:`~hhc.loop_analysis.UpdateMap.steady_residual`, independent of alpha and timing):
+  control weighting buys phase robustness by biasing the fixed point, and this bounds the
+  bias.  With ``wu = 0`` and a square T the converged loop cancels the disturbance whatever
+  the model error.
+* The best ``alpha`` of each (timing, ``wu``) on the grid is refined by a bounded scalar
+  search within one grid step.
+* Candidates within ``tie_tolerance`` of the best worst case are taken as equally fast and
+  the simplest of them wins: the smallest ``wu`` (least bias), then the shortest period, then
+  no averaging.
+* The winner is re-evaluated with :func:`hhc.loop_analysis.worst_case_radius` on every plant
+  (finer box grid, local refinement on the full map, and the additive-error ascent when
+  ``delta > 0``); those values are the ones reported (lower bounds attained by explicit
+  models, module docstring of :mod:`hhc.loop_analysis`).  When ``delta > 0`` the best
+  ``n_verify`` candidates of the box search are re-evaluated this way and the best is kept.
+
+The exact-model optimum (the same search with the model error set to zero) is returned as
+the reference for what robustness costs in convergence speed.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hhc.controllers.hhc import HHCParameterError
+from hhc.loop_analysis import (
+    HHCDesign,
+    ModelUncertainty,
+    WorstCase,
+    _lift_for,
+    _model_stack,
+    _RadiusEvaluator,
+    model_gains,
+    steady_tmatrix,
+    worst_case_radius,
+)
+
+FloatArray = NDArray[np.float64]
+
+__all__ = [
+    "ROBUST_DEFAULTS",
+    "WIDE_T_WU",
+    "DesignSpace",
+    "RobustDesign",
+    "robust_default_design",
+    "robust_design",
+]
+
+#: Robust defaults of the fixed-gain HHC and the allocation controller: the rounded optimum of
+#: :func:`robust_design` jointly over the model CH-47 and the H-34 at mu = 0, 0.1, 0.2 and
+#: 0.3, every actuator set, and model errors of +-40 deg uniform phase and x0.9-1.1 gain
+#: (``benchmarks/verify_robust_defaults.py --search`` repeats the search and verifies the
+#: defaults in compare-like closed loops).  Update every revolution without waiting, half
+#: the step to the estimated optimum, no control weighting (see :func:`robust_default_design`
+#: for a wide T).
+ROBUST_DEFAULTS = HHCDesign(alpha=0.5, settle_revs=0, update_every=1, average=False, wu=0.0)
+#: Relative Tikhonov weight used when T has more inputs than it can resolve (the ``both``
+#: actuator set): the same rule as :func:`hhc.comparison.default_weights`.
+WIDE_T_WU = 1e-4
+
+
+def _tuple(name: str, values: Any, kind: type, check) -> tuple:
+    try:
+        vals = tuple(values)
+    except TypeError as exc:
+        raise HHCParameterError(f"{name} must be a non-empty sequence") from exc
+    if not vals:
+        raise HHCParameterError(f"{name} must be a non-empty sequence")
+    out = []
+    for v in vals:
+        if kind is bool:
+            if not isinstance(v, bool | np.bool_):
+                raise HHCParameterError(f"{name} entries must be True or False; got {v!r}")
+            out.append(bool(v))
+            continue
+        if isinstance(v, bool) or not isinstance(v, int | float | np.integer | np.floating):
+            raise HHCParameterError(f"{name} entries must be numbers; got {v!r}")
+        v = kind(v)
+        if not check(v):
+            raise HHCParameterError(f"{name} entry {v!r} is out of range")
+        out.append(v)
+    return tuple(dict.fromkeys(out))
+
+
+@dataclass(frozen=True)
+class DesignSpace:
+    """The candidate designs :func:`robust_design` searches.
+
+    Parameters
+    ----------
+    settle_revs : sequence of int
+        Settle revolutions (>= 0).
+    update_every : sequence of int
+        Minimum revolutions between updates (>= 1).
+    average : sequence of bool
+        Averaging of the settled revolutions.
+    wu : sequence of float
+        Relative control weights (>= 0, times ``trace(T' Wz T) / 2m`` of the model).
+    alpha : sequence of float
+        Grid of relaxation factors in (0, 1].
+    refine_alpha : bool
+        Refine the best alpha of each (timing, wu) within one grid step.
+    """
+
+    settle_revs: Sequence[int] = (0, 1, 2, 3)
+    update_every: Sequence[int] = (1, 2, 3)
+    average: Sequence[bool] = (False, True)
+    wu: Sequence[float] = (0.0, 1e-4, 1e-3, 1e-2, 3e-2, 1e-1)
+    alpha: Sequence[float] = tuple(round(0.1 + 0.05 * i, 2) for i in range(19))
+    refine_alpha: bool = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "settle_revs", _tuple("settle_revs", self.settle_revs, int, lambda v: v >= 0)
+        )
+        object.__setattr__(
+            self, "update_every", _tuple("update_every", self.update_every, int, lambda v: v >= 1)
+        )
+        object.__setattr__(self, "average", _tuple("average", self.average, bool, None))
+        object.__setattr__(
+            self, "wu", _tuple("wu", self.wu, float, lambda v: math.isfinite(v) and v >= 0)
+        )
+        object.__setattr__(
+            self, "alpha", _tuple("alpha", sorted(self.alpha), float, lambda v: 0 < v <= 1)
+        )
+        if not isinstance(self.refine_alpha, bool):
+            raise HHCParameterError(
+                f"refine_alpha must be True or False; got {self.refine_alpha!r}"
+            )
+
+    def timings(self) -> list[tuple[int, int, bool]]:
+        """The distinct loops of the space as canonical ``(settle_revs, update_every,
+        average)``, shortest period first."""
+        seen: dict[tuple, tuple[int, int, bool]] = {}
+        for s in self.settle_revs:
+            for ue in self.update_every:
+                for avg in self.average:
+                    D = max(ue, s + 1)
+                    if avg and D > s + 1:
+                        key, canon = (D, s, True), (s, D, True)
+                    else:
+                        key, canon = (D, D - 1, False), (D - 1, 1, False)
+                    seen.setdefault(key, canon)
+        return sorted(seen.values(), key=lambda c: (max(c[1], c[0] + 1), c[2], c[0]))
+
+
+@dataclass(frozen=True, eq=False)
+class RobustDesign:
+    """Result of :func:`robust_design`.
+
+    Attributes
+    ----------
+    design : the chosen design
+    uncertainty : the declared model-error set
+    worst : one :class:`~hhc.loop_analysis.WorstCase` per plant for ``design`` (verified)
+    nominal_radius : per plant, the radius per update of ``design`` with the exact model
+    exact_optimum : the design minimising the worst (over plants) per-revolution radius with
+        the exact model, searched over the same space
+    exact_optimum_nominal : per plant, its radius per update with the exact model
+    exact_optimum_worst : per plant, its worst case over ``uncertainty`` (verified)
+    candidates : one row per (timing, wu) searched: timing, wu, best alpha, worst
+        per-revolution radius of the box search, worst steady residual, admissible
+    evaluations : number of loops whose radius the search computed
+    """
+
+    design: HHCDesign
+    uncertainty: ModelUncertainty
+    worst: tuple[WorstCase, ...]
+    nominal_radius: tuple[float, ...]
+    exact_optimum: HHCDesign
+    exact_optimum_nominal: tuple[float, ...]
+    exact_optimum_worst: tuple[WorstCase, ...]
+    candidates: tuple[dict[str, Any], ...]
+    evaluations: int
+
+    @property
+    def worst_per_revolution(self) -> float:
+        """Largest per-revolution radius of ``design`` over the plants and the set."""
+        return max(w.per_revolution for w in self.worst)
+
+    @staticmethod
+    def _revs(radius: float, period: int, factor: float) -> float:
+        if radius >= 1.0:
+            return math.inf
+        if radius <= 0.0:
+            return float(period)
+        return max(float(period), period * math.log(factor) / -math.log(radius))
+
+    def speed(self, factor: float = 10.0) -> dict[str, float]:
+        """Asymptotic revolutions (at least one update period) to shrink the error by
+        ``factor`` (worst plant): the robust
+        design with the exact model and at its worst model error, and the exact-model
+        optimum with the exact model and at its worst model error (``inf``: diverges)."""
+        D, Do = self.design.period, self.exact_optimum.period
+        return {
+            "robust_nominal": max(self._revs(r, D, factor) for r in self.nominal_radius),
+            "robust_worst": max(w.revolutions_to(factor) for w in self.worst),
+            "optimum_nominal": max(self._revs(r, Do, factor) for r in self.exact_optimum_nominal),
+            "optimum_worst": max(w.revolutions_to(factor) for w in self.exact_optimum_worst),
+        }
+
+    def as_dict(self) -> dict[str, Any]:
+        def num(x: float) -> float | None:
+            return x if math.isfinite(x) else None
+
+        return {
+            "design": self.design.as_dict(),
+            "uncertainty": {
+                "phase_deg": self.uncertainty.phase_deg,
+                "gain": list(self.uncertainty.gain),
+                "delta": self.uncertainty.delta,
+            },
+            "worst": [w.as_dict() for w in self.worst],
+            "nominal_radius": list(self.nominal_radius),
+            "exact_optimum": self.exact_optimum.as_dict(),
+            "exact_optimum_nominal": list(self.exact_optimum_nominal),
+            "exact_optimum_worst": [w.as_dict() for w in self.exact_optimum_worst],
+            "revolutions_per_decade": {k: num(v) for k, v in self.speed(10.0).items()},
+            "candidates": list(self.candidates),
+            "evaluations": self.evaluations,
+        }
+
+
+def robust_default_design(T: Any, design: HHCDesign | None = None) -> HHCDesign:
+    """:data:`ROBUST_DEFAULTS` (or ``design``) for the model ``T``: with ``wu = WIDE_T_WU``
+    when ``T' T`` is singular (a wide T, e.g. swashplate and servoflap together), where the
+    cost needs a control weight to pick among the inputs.
+
+    Parameters
+    ----------
+    T : array_like, shape (2p, 2m)
+        Controller model (g units per degree).
+    design : HHCDesign, optional
+        The design to adapt (default :data:`ROBUST_DEFAULTS`).
+
+    Returns
+    -------
+    HHCDesign
+    """
+    d = ROBUST_DEFAULTS if design is None else design
+    Tm = np.asarray(T, dtype=float)
+    if Tm.ndim != 2:
+        raise HHCParameterError(f"T must be a (2p, 2m) array; got shape {Tm.shape}")
+    ev = np.linalg.eigvalsh(Tm.T @ Tm)
+    wide = Tm.shape[1] > Tm.shape[0] or ev[0] <= 1e-8 * ev[-1]
+    if wide and not (np.any(d.wu) or np.any(d.wdu)):
+        return d.replace(wu=WIDE_T_WU)
+    return d
+
+
+class _Case:
+    """One plant of the search: its model, lifted plants (per timing) and sampled gains."""
+
+    def __init__(self, plant: Any, T: FloatArray) -> None:
+        self.plant = plant
+        self.T = T
+        self._evaluators: dict[tuple[int, int, bool], _RadiusEvaluator] = {}
+
+    def evaluator(self, timing: tuple[int, int, bool]) -> _RadiusEvaluator:
+        if timing not in self._evaluators:
+            d = HHCDesign(settle_revs=timing[0], update_every=timing[1], average=timing[2])
+            self._evaluators[timing] = _RadiusEvaluator(_lift_for(self.plant, d))
+        return self._evaluators[timing]
+
+
+def _gains_and_residual(
+    case: _Case, wu: float, phis: FloatArray, gs: FloatArray
+) -> tuple[FloatArray, FloatArray, float] | None:
+    design = HHCDesign(wu=wu)
+    models = _model_stack(case.T, phis, gs)
+    try:
+        K, Ku = model_gains(design, models)
+    except HHCParameterError:
+        return None  # e.g. a wide T without control weighting
+    Ts = steady_tmatrix(case.plant)
+    F = K @ Ts + Ku
+    R = np.eye(Ts.shape[0]) - Ts @ np.linalg.solve(F, K)
+    residual = float(np.max(np.linalg.norm(R, 2, axis=(1, 2))))
+    return K, Ku, residual
+
+
+def _search(
+    cases: list[_Case],
+    uncertainty: ModelUncertainty,
+    space: DesignSpace,
+    residual_max: float,
+    n_phase: int,
+    n_gain: int,
+) -> tuple[list[dict[str, Any]], int]:
+    from scipy.optimize import minimize_scalar
+
+    phis, gs = uncertainty.box(n_phase, n_gain)
+    rows: list[dict[str, Any]] = []
+    count = 0
+    for wu in space.wu:
+        data = [_gains_and_residual(c, wu, phis, gs) for c in cases]
+        residual = math.inf if any(d is None for d in data) else max(d[2] for d in data)
+        admissible = residual <= residual_max
+        for timing in space.timings():
+            D = max(timing[1], timing[0] + 1)
+            row = {
+                "settle_revs": timing[0],
+                "update_every": timing[1],
+                "average": timing[2],
+                "period_revs": D,
+                "wu": wu,
+                "residual": residual if math.isfinite(residual) else None,
+                "admissible": admissible,
+                "alpha": None,
+                "worst_per_revolution": None,
+            }
+            rows.append(row)
+            if not admissible:
+                continue
+            evs = [c.evaluator(timing) for c in cases]
+
+            def worst(alpha: float, evs=evs, data=data) -> float:
+                return max(
+                    float(np.max(ev.radii(d[0], d[1], alpha)))
+                    for ev, d in zip(evs, data, strict=True)
+                )
+
+            grid = np.array(space.alpha)
+            vals = np.array([worst(a) for a in grid])
+            count += grid.size * phis.size * len(cases)
+            i = int(np.argmin(vals))
+            a_best, v_best = float(grid[i]), float(vals[i])
+            if space.refine_alpha and grid.size > 1:
+                lo = float(grid[i - 1]) if i > 0 else max(grid[0] - (grid[1] - grid[0]), 1e-3)
+                hi = float(grid[i + 1]) if i + 1 < grid.size else 1.0
+                if hi > lo:
+                    res = minimize_scalar(
+                        worst, bounds=(lo, hi), method="bounded", options={"xatol": 1e-3}
+                    )
+                    count += int(res.nfev) * phis.size * len(cases)
+                    if res.fun < v_best:
+                        a_best, v_best = float(res.x), float(res.fun)
+            row["alpha"] = a_best
+            row["worst_per_revolution"] = v_best ** (1.0 / D)
+    return rows, count
+
+
+def _design_of(row: dict[str, Any]) -> HHCDesign:
+    return HHCDesign(
+        alpha=min(1.0, float(row["alpha"])),
+        settle_revs=row["settle_revs"],
+        update_every=row["update_every"],
+        average=row["average"],
+        wu=row["wu"],
+    )
+
+
+def _ranked(rows: list[dict[str, Any]], tie: float) -> list[dict[str, Any]]:
+    """Admissible rows, best first: those within ``tie`` of the best worst-case
+    per-revolution radius come first, simplest first (smaller wu, shorter period, no
+    averaging), then the rest by their worst case."""
+    ok = [r for r in rows if r["admissible"] and r["worst_per_revolution"] is not None]
+    if not ok:
+        raise HHCParameterError(
+            "no admissible design: every wu leaves more than residual_max of the disturbance "
+            "(or makes the Hessian singular); add smaller wu values or raise residual_max"
+        )
+    best = min(r["worst_per_revolution"] for r in ok)
+    return sorted(
+        ok,
+        key=lambda r: (
+            r["worst_per_revolution"] > best + tie,
+            r["wu"] if r["worst_per_revolution"] <= best + tie else 0.0,
+            r["period_revs"] if r["worst_per_revolution"] <= best + tie else 0,
+            r["average"],
+            r["worst_per_revolution"],
+        ),
+    )
+
+
+def robust_design(
+    plants: Any,
+    uncertainty: ModelUncertainty | None = None,
+    *,
+    models: Sequence[Any] | None = None,
+    space: DesignSpace | None = None,
+    residual_max: float = 0.05,
+    n_phase: int = 5,
+    n_gain: int = 3,
+    n_verify: int = 3,
+    tie_tolerance: float = 0.01,
+) -> RobustDesign:
+    """The design minimising the worst-case per-revolution radius of the exact loop.
+
+    Parameters
+    ----------
+    plants : DiscretePlant or sequence of them (any plant with lifted maps)
+        The design must hold on all of them jointly.
+    uncertainty : ModelUncertainty, optional
+        Declared model-error set (default +-40 deg, x0.9-1.1, no additive error).
+    models : sequence of array_like (2p, 2m), optional
+        The nominal model of each plant the errors apply to (g units per degree); default
+        each plant's steady T-matrix.
+    space : DesignSpace, optional
+        Candidates (default :class:`DesignSpace()`).
+    residual_max : float
+        Largest admissible fraction of any hub disturbance left by the converged loop, for
+        every sampled model error (in (0, 1)).
+    n_phase, n_gain : int
+        Box samples per axis during the search (corners included).
+    n_verify : int
+        Candidates re-evaluated with the additive error when ``uncertainty.delta > 0``.
+    tie_tolerance : float
+        Candidates whose worst-case per-revolution radius is within this of the best count as
+        equally fast; among them the simplest wins (smaller ``wu``, i.e. less bias of the
+        converged loop, then the shorter period, then no averaging), in [0, 0.1].
+
+    Returns
+    -------
+    RobustDesign
+    """
+    plist = list(plants) if isinstance(plants, list | tuple) else [plants]
+    if not plist:
+        raise HHCParameterError("plants must contain at least one plant")
+    unc = ModelUncertainty() if uncertainty is None else uncertainty
+    if not isinstance(unc, ModelUncertainty):
+        raise HHCParameterError(f"uncertainty must be a ModelUncertainty; got {type(unc)!r}")
+    space = DesignSpace() if space is None else space
+    if not isinstance(space, DesignSpace):
+        raise HHCParameterError(f"space must be a DesignSpace; got {type(space).__name__}")
+    if isinstance(residual_max, bool) or not 0.0 < float(residual_max) < 1.0:
+        raise HHCParameterError(f"residual_max must be in (0, 1); got {residual_max!r}")
+    if isinstance(tie_tolerance, bool) or not 0.0 <= float(tie_tolerance) <= 0.1:
+        raise HHCParameterError(f"tie_tolerance must be in [0, 0.1]; got {tie_tolerance!r}")
+    tie = float(tie_tolerance)
+    if models is None:
+        Ts = [steady_tmatrix(p) for p in plist]
+    else:
+        Ts = [np.asarray(T, dtype=float) for T in models]
+        if len(Ts) != len(plist):
+            raise HHCParameterError(
+                f"models must give one T per plant ({len(plist)}); got {len(Ts)}"
+            )
+    cases = [_Case(p, T) for p, T in zip(plist, Ts, strict=True)]
+
+    rows, count = _search(cases, unc, space, float(residual_max), n_phase, n_gain)
+    ranked = _ranked(rows, tie)
+    top = ranked[: max(1, int(n_verify))] if unc.delta > 0 else ranked[:1]
+    best = None
+    for row in top:
+        d = _design_of(row)
+        wcs = tuple(worst_case_radius(c.plant, d, unc, c.T) for c in cases)
+        count += sum(w.evaluations for w in wcs)
+        score = max(w.per_revolution for w in wcs)
+        if best is None or score < best[0] - 1e-9:
+            best = (score, d, wcs)
+    assert best is not None
+    _, design, worst = best
+
+    point = ModelUncertainty(0.0, (1.0, 1.0), 0.0)
+    rows0, c0 = _search(cases, point, space, float(residual_max), 1, 1)
+    count += c0
+    optimum = _design_of(_ranked(rows0, tie)[0])
+    opt_worst = tuple(worst_case_radius(c.plant, optimum, unc, c.T) for c in cases)
+    count += sum(w.evaluations for w in opt_worst)
+    return RobustDesign(
+        design=design,
+        uncertainty=unc,
+        worst=worst,
+        nominal_radius=tuple(w.nominal_radius for w in worst),
+        exact_optimum=optimum,
+        exact_optimum_nominal=tuple(w.nominal_radius for w in opt_worst),
+        exact_optimum_worst=opt_worst,
+        candidates=tuple(rows),
+        evaluations=count,
+    )
