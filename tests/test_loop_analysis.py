@@ -330,3 +330,24 @@ def test_radius_map_plot_handle(plants, tmp_path):
     assert h2.uncertainty_box is None
     with pytest.raises(TypeError, match="RadiusMap"):
         radius_map_plot(object())
+
+
+def test_any_plant_with_lifted_maps(plants):
+    """Only Phi_rev, L_u, Z_x, Z_u and plant.g_reference are used (a periodic rotor lifted
+    over a revolution will expose the same)."""
+    from types import SimpleNamespace
+
+    dp = plants["swashplate"]
+    lifted_only = SimpleNamespace(
+        Phi_rev=dp.Phi_rev,
+        L_u=dp.L_u,
+        Z_x=dp.Z_x,
+        Z_u=dp.Z_u,
+        plant=SimpleNamespace(g_reference=dp.plant.g_reference),
+    )
+    design = HHCDesign(alpha=0.5, settle_revs=1)
+    T_hat = model_error(dp.tmatrix(), 30.0, 0.9)
+    assert design_update_map(lifted_only, design, T_hat).radius == pytest.approx(
+        design_update_map(dp, design, T_hat).radius, rel=1e-14
+    )
+    assert np.allclose(steady_tmatrix(lifted_only), dp.tmatrix(), atol=1e-12)

@@ -180,3 +180,17 @@ def test_design_space_errors(plants):
         robust_design(plants["servoflap"], residual_max=1.5)
     with pytest.raises(HHCParameterError, match="one T per plant"):
         robust_design([plants["servoflap"]], models=[])
+
+
+def test_search_with_additive_error(plants):
+    """With delta > 0 the verified worst case includes an additive error of the declared
+    norm, and is no better than the box alone."""
+    dp = plants["servoflap"]
+    space = DesignSpace(settle_revs=(0,), update_every=(1,), average=(False,), wu=(0.0,),
+                        alpha=(0.4, 0.5, 0.6))  # fmt: skip
+    box = ModelUncertainty(20.0, (0.9, 1.1))
+    both = ModelUncertainty(20.0, (0.9, 1.1), 0.05)
+    rd = robust_design(dp, both, space=space, n_verify=1)
+    w = rd.worst[0]
+    assert np.linalg.norm(w.dT, 2) == pytest.approx(0.05 * np.linalg.norm(dp.tmatrix(), 2))
+    assert w.radius >= worst_case_radius(dp, rd.design, box).radius
