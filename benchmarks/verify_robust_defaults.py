@@ -17,7 +17,7 @@ every revolution) and :data:`hhc.loop_design.ROBUST_DEFAULTS` are run.
 
 Usage::
 
-    .venv/bin/python benchmarks/verify_robust_defaults.py            # full grid (~2 min)
+    .venv/bin/python benchmarks/verify_robust_defaults.py            # full grid (~3 min)
     .venv/bin/python benchmarks/verify_robust_defaults.py --quick    # model CH-47, mu = 0.2
     .venv/bin/python benchmarks/verify_robust_defaults.py --search   # also the design search
     .venv/bin/python benchmarks/verify_robust_defaults.py --maps     # robustness-map figures
