@@ -16,17 +16,18 @@ from _timing import best_and_median
 
 
 def run() -> dict:
-    from hhc.comparison import DEFAULT_DISTURBANCE
-    from hhc.loop_analysis import (
+    from hhc.analysis.loop import (
         HHCDesign,
         loop_spectral_radius,
         model_error,
         radius_map,
     )
-    from hhc.loop_design import robust_design
+    from hhc.analysis.loop_design import robust_design
+    from hhc.core.discrete import discretize
+    from hhc.core.plant import make_plant
+    from hhc.core.simulation import simulate
     from hhc.models import FlightCondition
-    from hhc.plant import make_plant
-    from hhc.simulation import discretize, simulate
+    from hhc.studies.comparison import DEFAULT_DISTURBANCE
 
     dp = discretize(make_plant("ch47-model", FlightCondition(0.2), actuators="servoflap"), 64)
     T = dp.tmatrix()

@@ -6,14 +6,15 @@ clipper and the convex allocation (the ``hhc`` and ``allocation`` controllers of
 :func:`hhc.compare`: ``ClippedHHCAllocator`` / ``PositionLimitedAllocator`` on the
 steady-state position map), designed on a model ``g x T`` rotated by ``phi`` for the nominal
 model and the corners of +-40 deg x [0.9, 1.1], it simulates 60 revolutions of the default
-disturbance scaled into the actuators' authority (:func:`hhc.comparison.authority_scale`, the
-convex allocation's 90 % limit): at ``min(1, 0.9 x authority)`` (the default disturbance, or
+disturbance scaled into the actuators' authority
+(:func:`hhc.analysis.capacity.disturbance_capacity`, the convex allocation's 90 % limit): at
+``min(1, 0.9 x authority)`` (the default disturbance, or
 near the limit where the default exceeds it) and at ``0.5 x authority``, and reports the
 vibration reduction, the limit violations and the revolution from which the reduction stays
->= 90 %, next to the exact loop radius (``hhc.loop_analysis.loop_spectral_radius``), the
+>= 90 %, next to the exact loop radius (``hhc.analysis.loop.loop_spectral_radius``), the
 quasi-static radius and the decay observed in an unlimited run
-(:func:`hhc.loop_analysis.observed_radius`).  Both the current defaults (alpha 1, update
-every revolution) and :data:`hhc.loop_design.ROBUST_DEFAULTS` are run.
+(:func:`hhc.analysis.loop.observed_radius`).  Both the current defaults (alpha 1, update
+every revolution) and :data:`hhc.analysis.loop_design.ROBUST_DEFAULTS` are run.
 
 Usage::
 
@@ -47,14 +48,18 @@ CONTROLLERS = ("hhc", "allocation")
 
 
 def _designs():
-    from hhc.loop_analysis import HHCDesign
-    from hhc.loop_design import ROBUST_DEFAULTS
+    from hhc.analysis.loop import HHCDesign
+    from hhc.analysis.loop_design import ROBUST_DEFAULTS
 
     return {"current": HHCDesign(alpha=1.0), "robust": ROBUST_DEFAULTS}
 
 
 def _controller(kind, dp, design, T_hat, P):
-    from hhc.comparison import ClippedHHCAllocator, PositionLimitedAllocator, actuator_groups
+    from hhc.controllers.limiters import (
+        ClippedHHCAllocator,
+        PositionLimitedAllocator,
+        actuator_groups,
+    )
 
     pl = dp.plant
     w = design.weights(T_hat)
@@ -75,11 +80,11 @@ def _rev90(res) -> int | None:
 
 
 def run_case(dp, design, phase, gain, scale, P, T):
-    from hhc.comparison import DEFAULT_DISTURBANCE
-    from hhc.disturbance import HubDisturbance
-    from hhc.loop_analysis import loop_spectral_radius, model_error, observed_radius
-    from hhc.loop_design import robust_default_design
-    from hhc.simulation import simulate
+    from hhc.analysis.loop import loop_spectral_radius, model_error, observed_radius
+    from hhc.analysis.loop_design import robust_default_design
+    from hhc.core.disturbance import HubDisturbance
+    from hhc.core.simulation import simulate
+    from hhc.studies.comparison import DEFAULT_DISTURBANCE
 
     T_hat = model_error(T, phase, gain)
     d = robust_default_design(T_hat, design)
@@ -108,10 +113,11 @@ def run_case(dp, design, phase, gain, scale, P, T):
 
 
 def verify(rotors=ROTORS, mus=MUS, actuators=ACTUATORS, progress=print) -> list[dict]:
-    from hhc.comparison import DEFAULT_DISTURBANCE, authority_scale, position_map
+    from hhc.analysis.capacity import disturbance_capacity
+    from hhc.core.discrete import discretize
+    from hhc.core.plant import make_plant
     from hhc.models import FlightCondition, build_model, rotor_structure
-    from hhc.plant import make_plant
-    from hhc.simulation import discretize
+    from hhc.studies.comparison import DEFAULT_DISTURBANCE
 
     rows = []
     designs = _designs()
@@ -121,8 +127,8 @@ def verify(rotors=ROTORS, mus=MUS, actuators=ACTUATORS, progress=print) -> list[
             model = build_model(st, FlightCondition(mu))
             for act in actuators:
                 dp = discretize(make_plant(model, actuators=act), 64)
-                T, P = dp.tmatrix(), position_map(dp)
-                auth = authority_scale(dp, DEFAULT_DISTURBANCE, P)
+                T, P = dp.tmatrix(), dp.position_map()
+                auth = disturbance_capacity(dp, DEFAULT_DISTURBANCE, P=P).scale
                 for scale in (min(1.0, 0.9 * auth), 0.5 * auth):
                     for name, design in designs.items():
                         for phase, gain in ERRORS:
@@ -184,10 +190,10 @@ def failures(rows) -> tuple[list[dict], list[dict]]:
 
 def search(progress=print) -> dict:
     """The joint robust-design search the defaults come from (one per actuator set)."""
-    from hhc.loop_design import robust_design
+    from hhc.analysis.loop_design import robust_design
+    from hhc.core.discrete import discretize
+    from hhc.core.plant import make_plant
     from hhc.models import FlightCondition, build_model, rotor_structure
-    from hhc.plant import make_plant
-    from hhc.simulation import discretize
 
     out = {}
     for act in ACTUATORS:
@@ -217,15 +223,15 @@ def maps(progress=print) -> dict:
     mu = 0.2, current and robust defaults: margins, worst case over the declared set (and
     with a 10 % norm-bounded additive error: attained lower and small-gain upper bound), the
     converging share of the default 41 x 41 map and a coarse table of it."""
-    from hhc.loop_analysis import (
+    from hhc.analysis.loop import (
         ModelUncertainty,
         convergence_margins,
         radius_map,
         worst_case_radius,
     )
+    from hhc.core.discrete import discretize
+    from hhc.core.plant import make_plant
     from hhc.models import FlightCondition
-    from hhc.plant import make_plant
-    from hhc.simulation import discretize
 
     out = {}
     phases = [-60.0, -40.0, -20.0, 0.0, 20.0, 40.0, 60.0]

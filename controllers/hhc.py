@@ -797,13 +797,19 @@ class TMatrixHHC(HarmonicController):
             self._gain = optimal_gain(self._T_hat, self._weights)
         return self._gain
 
-    def predicted_spectral_radius(self, T_true: ArrayLike | None = None) -> float:
-        """Predicted per-update contraction of the unconstrained loop.
+    def quasi_static_spectral_radius(self, T_true: ArrayLike | None = None) -> float:
+        """Quasi-static per-update contraction ``rho(I - alpha (K T_true + Ku))``.
+
+        The loop as if the rotor settled completely between updates (Johnson 1982).  The exact
+        sampled-data value, rotor and actuator dynamics, settle time and averaging included, is
+        :func:`hhc.analysis.loop.loop_spectral_radius` (what ``hhc run``, ``compare`` and
+        ``sweep`` report as ``predicted_spectral_radius``); the two agree when the rotor
+        settles fully between updates.
 
         Parameters
         ----------
         T_true : array_like, shape (2p, 2m), optional
-            Plant T-matrix; the controller's own model if omitted.
+            Plant T-matrix (g units per degree); the controller's own model if omitted.
 
         Returns
         -------
@@ -820,26 +826,6 @@ class TMatrixHHC(HarmonicController):
             raise InputError(f"T_true must have shape {self._T_hat.shape}; got shape {Tt.shape}")
         K, Ku = self._current_gain()
         return _spectral_radius(np.eye(self.n_inputs) - self._alpha * (K @ Tt + Ku))
-
-    def quasi_static_spectral_radius(self, T_true: ArrayLike | None = None) -> float:
-        """Quasi-static per-update contraction ``rho(I - alpha (K T_true + Ku))``.
-
-        The loop as if the rotor settled completely between updates; the exact sampled-data
-        value (rotor and actuator dynamics, settle, averaging) is
-        :func:`hhc.loop_analysis.loop_spectral_radius`. Same parameters and result as
-        :meth:`predicted_spectral_radius` today.
-
-        Parameters
-        ----------
-        T_true : array_like, shape (2p, 2m), optional
-            Plant T-matrix (g units per degree); the controller's own model if omitted.
-
-        Returns
-        -------
-        float
-            Spectral radius of ``I - alpha (K T_true + Ku)`` for the current model.
-        """
-        return self.predicted_spectral_radius(T_true)
 
     def _event(self, rev: int, kind: str, detail: str) -> None:
         self.events.append({"rev": rev, "kind": kind, "detail": detail})
@@ -892,7 +878,7 @@ class TMatrixHHC(HarmonicController):
         # the self-predicted radius changes only when the model (hence the gain) changes
         if self._rho_gain is not self._gain or self._gain is None:
             try:
-                self._rho_self = self.predicted_spectral_radius()
+                self._rho_self = self.quasi_static_spectral_radius()
             except InputError:
                 self._rho_self = float("nan")
             self._rho_gain = self._gain

@@ -20,7 +20,11 @@ Registered controllers
 ``allocation``    T-matrix HHC whose update is the convex flap-limited allocation
 ``lqg``           sampled-data LQG with an N/rev internal model
 
-The T-matrix HHC variants share the options of :data:`HHC_OPTIONS`; the model T is the
+The T-matrix HHC variants share the options of :data:`HHC_OPTIONS`.  Their default timing and
+relaxation (update every revolution, no settling, alpha = 0.5, no control weight on a square T)
+is the robust design of :mod:`hhc.analysis.loop_design`: the exact sampled-data loop converges
+for every uniform phase error of the model within +-40 deg and gain error within x0.9-1.1 on
+both built-in rotors at mu = 0 to 0.3 (alpha = 1 diverges at +40 deg, x0.9).  The model T is the
 discretized design plant's (``discretize(plant, K).tmatrix()``, what the sampled-data loop
 realizes), optionally rotated by ``model_phase_deg`` and scaled by ``model_gain`` to study model
 error.  Heavy dependencies (cvxpy, python-control) are imported by the builders that need them.
@@ -135,7 +139,7 @@ class ControllerEntry:
 def _hhc_options(**defaults) -> tuple[Option, ...]:
     """The options every T-matrix HHC variant has, with per-variant defaults."""
     d = {
-        "alpha": 1.0,
+        "alpha": 0.5,
         "update_every": 1,
         "settle_revs": 0,
         "average": False,

@@ -31,7 +31,7 @@ def main(outdir: str = "out") -> None:
 
     weights = HHCWeights(Wz=1.0, Wu=1e-6, Wdu=0.0)  # T is ~0.03 g/deg: Wu << T^T T
     ctl = TMatrixHHC(T, weights=weights, alpha=0.7, update_every=2, settle_revs=1)
-    print(f"predicted spectral radius {ctl.predicted_spectral_radius(T):.3f}")
+    print(f"predicted spectral radius {ctl.quasi_static_spectral_radius(T):.3f}")
     print(f"tolerated model phase error +-{max_phase_error_deg(T, weights, alpha=0.7):.1f} deg")
 
     dist = hhc.HubDisturbance(amplitude=(0.05, 0.02, 0.02), phase_deg=(0.0, 30.0, 60.0))

@@ -153,7 +153,7 @@ def test_exact_model_cancels_in_one_update():
     K, Ku = optimal_gain(T)
     np.testing.assert_allclose(K, np.linalg.inv(T), rtol=1e-9, atol=1e-12)
     np.testing.assert_array_equal(Ku, 0.0)
-    assert ctrl.predicted_spectral_radius() < 1e-12
+    assert ctrl.quasi_static_spectral_radius() < 1e-12
 
 
 def test_predicted_rho_equals_observed_contraction():
@@ -166,7 +166,7 @@ def test_predicted_rho_equals_observed_contraction():
     rho_theory = abs(1 - alpha * np.exp(1j * math.radians(phi)))
     Phi, rho = update_map(T, T_hat, w, alpha)
     assert rho == pytest.approx(rho_theory, abs=1e-12)
-    assert ctrl.predicted_spectral_radius(T) == pytest.approx(rho, abs=1e-12)
+    assert ctrl.quasi_static_spectral_radius(T) == pytest.approx(rho, abs=1e-12)
 
     us, _ = run_quasi_static(ctrl, T, z0, 25)
     u_inf = fixed_point(T, T_hat, w, z0)
@@ -197,7 +197,7 @@ def test_update_map_reproduces_iteration_general_case():
     k0, k1 = 40, 110
     observed = (np.linalg.norm(e[k1]) / np.linalg.norm(e[k0])) ** (1.0 / (k1 - k0))
     assert observed == pytest.approx(rho, rel=2e-2)
-    assert ctrl.history[-1]["rho_est"] == pytest.approx(ctrl.predicted_spectral_radius())
+    assert ctrl.history[-1]["rho_est"] == pytest.approx(ctrl.quasi_static_spectral_radius())
 
 
 # ----------------------------------------------------------------------------------------------
@@ -325,7 +325,7 @@ def test_online_identified_hhc_converges_from_wrong_guess(kind):
     u_opt = fixed_point(T, T, None, z0)
     assert np.linalg.norm(ctrl.u_cmd - u_opt) < 1e-2 * np.linalg.norm(u_opt)
     assert _rel(ctrl.T_hat, T) < 2e-2
-    assert ctrl.predicted_spectral_radius(T) < 0.1
+    assert ctrl.quasi_static_spectral_radius(T) < 0.1
 
     fixed = TMatrixHHC(T_guess, alpha=1.0)
     _, zs = run_quasi_static(fixed, T, z0, 60)
@@ -519,7 +519,7 @@ def test_bad_controller_combinations_and_calls():
     with pytest.raises(InputError, match="rev must increase"):
         ctrl.update(3, np.zeros(4))
     with pytest.raises(InputError, match=re.escape("T_true must have shape (4, 4)")):
-        ctrl.predicted_spectral_radius(np.eye(2))
+        ctrl.quasi_static_spectral_radius(np.eye(2))
     with pytest.raises(InputError, match="resolution_deg must be in"):
         max_phase_error_deg(T_OK, resolution_deg=0.0)
 

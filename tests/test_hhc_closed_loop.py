@@ -39,7 +39,7 @@ def _run(dp, phi_deg, updates=10):
     ctl = TMatrixHHC(
         rotate_phase(T, phi_deg), weights=WEIGHTS, alpha=ALPHA, update_every=5, settle_revs=4
     )
-    predicted = ctl.predicted_spectral_radius(T)
+    predicted = ctl.quasi_static_spectral_radius(T)
     res = simulate(dp, ctl, revolutions=5 * updates + 5, disturbance=DIST)
     revs = np.array([h["rev"] for h in ctl.history])
     v = res.vibration[revs]

@@ -2,7 +2,7 @@
 
 References
 ----------
-* The simulation itself (:func:`hhc.simulation.simulate` with the controllers of
+* The simulation itself (:func:`hhc.core.simulation.simulate` with the controllers of
   :mod:`hhc.controllers` and :mod:`hhc.comparison`): the observed per-update decay of the
   command increments must equal the reported radius.  It is measured without the model by a
   Hankel dynamic-mode decomposition of the increments ``du_k = u_{k+1} - u_k`` (two delays,
@@ -25,16 +25,7 @@ import math
 import numpy as np
 import pytest
 
-from hhc.comparison import (
-    ClippedHHCAllocator,
-    PositionLimitedAllocator,
-    actuator_groups,
-    position_map,
-)
-from hhc.controllers.hhc import HHCParameterError, TMatrixHHC, rotate_phase
-from hhc.controllers.identification import RLSIdentifier
-from hhc.disturbance import HubDisturbance
-from hhc.loop_analysis import (
+from hhc.analysis.loop import (
     HHCDesign,
     ModelUncertainty,
     convergence_margins,
@@ -49,9 +40,15 @@ from hhc.loop_analysis import (
     steady_tmatrix,
     worst_case_radius,
 )
+from hhc.controllers.hhc import TMatrixHHC, rotate_phase
+from hhc.controllers.identification import RLSIdentifier
+from hhc.controllers.limiters import ClippedHHCAllocator, PositionLimitedAllocator, actuator_groups
+from hhc.core.discrete import discretize
+from hhc.core.disturbance import HubDisturbance
+from hhc.core.plant import make_plant
+from hhc.core.simulation import simulate
+from hhc.errors import InputError
 from hhc.models import FlightCondition
-from hhc.plant import make_plant
-from hhc.simulation import discretize, simulate
 
 # small enough that neither the clipper nor the allocation's limits become active
 DIST = HubDisturbance(amplitude=(0.02, 0.01, 0.01), phase_deg=(10.0, 40.0, 70.0))
@@ -87,7 +84,7 @@ def test_observed_radius_recovers_known_modes():
     du = modes @ rng.standard_normal((5, 6))
     u = np.vstack([np.zeros(6), np.cumsum(du, axis=0)])
     assert observed_radius(u) == pytest.approx(0.7, abs=1e-6)
-    with pytest.raises(HHCParameterError, match="commands"):
+    with pytest.raises(InputError, match="commands"):
         observed_radius(np.zeros((3, 6)))
 
 
@@ -97,10 +94,10 @@ def _controller(kind: str, dp, design: HHCDesign, T_hat):
     if kind == "fixed":
         return design.controller(T_hat)
     if kind == "clipped":
-        lim = ClippedHHCAllocator(position_map(dp), actuator_groups(pl), w, pl.n_blades, 3)
+        lim = ClippedHHCAllocator(dp.position_map(), actuator_groups(pl), w, pl.n_blades, 3)
         return design.controller(T_hat, allocator=lim)
     if kind == "allocation":
-        lim = PositionLimitedAllocator(position_map(dp), actuator_groups(pl), w, pl.n_blades, 3)
+        lim = PositionLimitedAllocator(dp.position_map(), actuator_groups(pl), w, pl.n_blades, 3)
         return design.controller(T_hat, allocator=lim)
     # identified, estimate frozen: RLS without forgetting and a vanishing covariance
     ident = RLSIdentifier(6, 6, forgetting=1.0, initial_T=T_hat, model="difference", p0=1e-300)
@@ -283,34 +280,34 @@ def test_norm_bounded_bounds_bracket_samples(plants):
 
 def test_errors(plants):
     dp = plants["servoflap"]
-    with pytest.raises(HHCParameterError, match="Phi_rev"):
+    with pytest.raises(InputError, match="Phi_rev"):
         lift_plant(object())
-    with pytest.raises(HHCParameterError, match="settle_revs"):
+    with pytest.raises(InputError, match="settle_revs"):
         lift_plant(dp, settle_revs=-1)
-    with pytest.raises(HHCParameterError, match="update_every"):
+    with pytest.raises(InputError, match="update_every"):
         HHCDesign(update_every=0)
-    with pytest.raises(HHCParameterError, match="alpha"):
+    with pytest.raises(InputError, match="alpha"):
         HHCDesign(alpha=1.5)
-    with pytest.raises(HHCParameterError, match="average"):
+    with pytest.raises(InputError, match="average"):
         HHCDesign(average="yes")
-    with pytest.raises(HHCParameterError, match="T_hat"):
+    with pytest.raises(InputError, match="T_hat"):
         design_update_map(dp, HHCDesign(), np.eye(4))
-    with pytest.raises(HHCParameterError, match="gain"):
+    with pytest.raises(InputError, match="gain"):
         ModelUncertainty(40.0, (1.1, 0.9))
-    with pytest.raises(HHCParameterError, match="phase_deg"):
+    with pytest.raises(InputError, match="phase_deg"):
         ModelUncertainty(200.0)
-    with pytest.raises(HHCParameterError, match="delta"):
+    with pytest.raises(InputError, match="delta"):
         ModelUncertainty(delta=-0.1)
-    with pytest.raises(HHCParameterError, match="wide T"):
+    with pytest.raises(InputError, match="wide T"):
         model_gains(HHCDesign(), np.ones((1, 6, 12)))
-    with pytest.raises(HHCParameterError, match="gain"):
+    with pytest.raises(InputError, match="gain"):
         radius_map(dp, HHCDesign(), gain=[0.0, 1.0])
-    with pytest.raises(HHCParameterError, match="TMatrixHHC"):
+    with pytest.raises(InputError, match="TMatrixHHC"):
         loop_update_map(dp, object())
 
 
 def test_radius_map_plot_handle(plants, tmp_path):
-    from hhc.loop_plots import radius_map_plot
+    from hhc.plotting.loop import radius_map_plot
 
     dp = plants["servoflap"]
     rmap = radius_map(

@@ -20,31 +20,27 @@ import math
 import numpy as np
 import pytest
 
-from hhc.comparison import (
-    DEFAULT_DISTURBANCE,
-    ClippedHHCAllocator,
-    PositionLimitedAllocator,
-    actuator_groups,
-    position_map,
-)
-from hhc.controllers.hhc import HHCParameterError
-from hhc.loop_analysis import (
+from hhc.analysis.loop import (
     HHCDesign,
     ModelUncertainty,
     loop_spectral_radius,
     model_error,
     worst_case_radius,
 )
-from hhc.loop_design import (
+from hhc.analysis.loop_design import (
     ROBUST_DEFAULTS,
     WIDE_T_WU,
     DesignSpace,
     robust_default_design,
     robust_design,
 )
+from hhc.controllers.limiters import ClippedHHCAllocator, PositionLimitedAllocator, actuator_groups
+from hhc.core.discrete import discretize
+from hhc.core.plant import make_plant
+from hhc.core.simulation import simulate
+from hhc.errors import InputError
 from hhc.models import FlightCondition
-from hhc.plant import make_plant
-from hhc.simulation import discretize, simulate
+from hhc.studies.comparison import DEFAULT_DISTURBANCE
 
 UNC = ModelUncertainty(40.0, (0.9, 1.1))
 
@@ -116,7 +112,7 @@ def test_residual_bound_rejects_heavy_weighting(plants):
     assert rows[0.0]["residual"] < 1e-9  # Wu = 0, square T: cancels whatever the model
     only_heavy = DesignSpace(settle_revs=(0,), update_every=(1,), average=(False,),
                              wu=(1.0,), alpha=(0.5,))  # fmt: skip
-    with pytest.raises(HHCParameterError, match="no admissible design"):
+    with pytest.raises(InputError, match="no admissible design"):
         robust_design(dp, UNC, space=only_heavy)
 
 
@@ -145,7 +141,7 @@ def test_robust_defaults_on_the_issue_cases(plants, act, corner):
         assert loop_spectral_radius(dp, HHCDesign(alpha=1.0).controller(T_hat)) > 1.1
     d = robust_default_design(T_hat)
     assert loop_spectral_radius(dp, d.controller(T_hat)) < 0.81
-    pl, P = dp.plant, position_map(dp)
+    pl, P = dp.plant, dp.position_map()
     w = d.weights(T_hat)
     for limiter in (
         ClippedHHCAllocator(P, actuator_groups(pl), w, pl.n_blades, pl.harmonic),
@@ -170,15 +166,15 @@ def test_defaults_worst_case_on_the_declared_set(plants):
 
 
 def test_design_space_errors(plants):
-    with pytest.raises(HHCParameterError, match="alpha"):
+    with pytest.raises(InputError, match="alpha"):
         DesignSpace(alpha=(0.0, 0.5))
-    with pytest.raises(HHCParameterError, match="settle_revs"):
+    with pytest.raises(InputError, match="settle_revs"):
         DesignSpace(settle_revs=())
-    with pytest.raises(HHCParameterError, match="average"):
+    with pytest.raises(InputError, match="average"):
         DesignSpace(average=(0,))
-    with pytest.raises(HHCParameterError, match="residual_max"):
+    with pytest.raises(InputError, match="residual_max"):
         robust_design(plants["servoflap"], residual_max=1.5)
-    with pytest.raises(HHCParameterError, match="one T per plant"):
+    with pytest.raises(InputError, match="one T per plant"):
         robust_design([plants["servoflap"]], models=[])
 
 

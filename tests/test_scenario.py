@@ -109,8 +109,10 @@ def test_fixed_gain_hhc_reduces_ct_disturbance_mu02():
     assert s["vibration_reduction_percent"] > 90.0
     assert s["limit_violations"] == {"servoflap": 0}
     assert s["peak_deflection_deg"]["servoflap"] <= s["limit_deg"]["servoflap"]
-    # the model is exact (T of the discretized plant): rho = 1 - alpha
-    assert s["predicted_spectral_radius"] == pytest.approx(0.5, abs=1e-9)
+    # the model is exact (T of the discretized plant): quasi-static rho = 1 - alpha; the exact
+    # loop (one update per revolution, the rotor not settled) converges too
+    assert s["quasi_static_spectral_radius"] == pytest.approx(0.5, abs=1e-9)
+    assert 0.0 < s["predicted_spectral_radius"] < 1.0
     assert s["converged_rev"] is not None and s["converged_rev"] < 20
 
 
@@ -124,7 +126,8 @@ def test_model_phase_error_sets_spectral_radius():
     d["simulation"]["revolutions"] = 40
     res = run_scenario(scenario_from_dict(d, "phase"))
     expected = abs(1 - alpha * np.exp(1j * math.radians(phi)))
-    assert res.summary["predicted_spectral_radius"] == pytest.approx(expected, rel=1e-9)
+    assert res.summary["quasi_static_spectral_radius"] == pytest.approx(expected, rel=1e-9)
+    assert res.summary["predicted_spectral_radius"] < 1.0  # the exact loop converges too
     assert res.summary["vibration_reduction_percent"] > 90.0
 
 

@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from hhc import defaults
+from hhc.core.disturbance import HubDisturbance
 from hhc.core.plant import ACTUATOR_CHOICES
 from hhc.errors import ScenarioError
 
@@ -38,6 +39,7 @@ from .scenario import Scenario, default_study, plant_of
 __all__ = [
     "ACTUATORS",
     "COMPARE_CONTROLLERS",
+    "DEFAULT_DISTURBANCE",
     "ComparisonResult",
     "compare",
     "table",
@@ -47,6 +49,10 @@ __all__ = [
 COMPARE_CONTROLLERS = ("hhc-clipped", "hhc-rls", "allocation", "lqg")
 #: Actuator sets compared by default.
 ACTUATORS = ACTUATOR_CHOICES
+#: The default study's hub disturbance (:mod:`hhc.defaults`; module docstring).
+DEFAULT_DISTURBANCE = HubDisturbance(
+    amplitude=defaults.HUB_DISTURBANCE_G, phase_deg=defaults.HUB_DISTURBANCE_PHASE_DEG
+)
 #: Shortest run that can judge convergence.
 MIN_REVOLUTIONS = 10
 
@@ -329,18 +335,22 @@ def table(result: ComparisonResult) -> str:
         + ", ".join(f"{g} +-{v:g} deg" for g, v in result.limits_deg.items()),
         "",
         f"{'actuators':<11} {'controller':<12} {'reduction %':>11}  "
-        f"{'peak/limit [deg]':<24} {'converged [rev]':>15} {'violations':>10}",
+        f"{'peak/limit [deg]':<24} {'converged [rev]':>15} {'violations':>10} {'rho':>6}",
     ]
     rows = []
     for r in result.runs:
         conv = "-" if r.converged_rev is None else str(r.converged_rev)
+        rho = "-" if r.predicted_spectral_radius is None else f"{r.predicted_spectral_radius:.3f}"
         rows.append(
             f"{r.actuators:<11} {r.controller:<12} {r.vibration_reduction_percent:>11.1f}  "
-            f"{_peak_text(r):<24} {conv:>15} {r.total_violations:>10d}"
+            f"{_peak_text(r):<24} {conv:>15} {r.total_violations:>10d} {rho:>6}"
         )
-    tail = []
+    tail = [
+        "rho: exact per-update spectral radius of the sampled-data HHC loop on the simulated "
+        "plant (< 1 converges)"
+    ]
     if result.capacity:
-        tail = [
+        tail += [
             "",
             f"disturbance capacity (largest disturbance of this shape reduced by "
             f"{100 * defaults.CAPACITY_REDUCTION:.0f} % within the limits, CT amplitude):",

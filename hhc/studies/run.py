@@ -137,8 +137,23 @@ class RunResult:
         return self.summary["clipped_updates"]
 
 
-def _spectral_radius(controller, T) -> float | None:
-    f = getattr(controller, "predicted_spectral_radius", None)
+def _loop_radius(controller, dp) -> float | None:
+    """The exact per-update radius of a T-matrix HHC's loop on the simulated plant ``dp``
+    (:func:`hhc.analysis.loop.loop_spectral_radius`), ``None`` for other controllers."""
+    from hhc.analysis.loop import loop_spectral_radius
+    from hhc.controllers.hhc import TMatrixHHC
+
+    if not isinstance(controller, TMatrixHHC):
+        return None
+    try:
+        x = float(loop_spectral_radius(dp, controller))
+    except InputError:
+        return None
+    return x if math.isfinite(x) else None
+
+
+def _quasi_static_radius(controller, T) -> float | None:
+    f = getattr(controller, "quasi_static_spectral_radius", None)
     if f is None:
         return None
     try:
@@ -184,8 +199,11 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
         group [deg, blade frame], ``limit_violations`` (revolutions over the limit, per group),
         ``converged_rev`` (or ``None``), ``revolutions``, ``steps_per_rev``, ``events`` (count),
         for T-matrix HHC variants ``initial_spectral_radius`` / ``predicted_spectral_radius``
-        (the controller's model before / after the run against the plant's T; ``None``
-        otherwise) and ``clipped_updates`` (updates the clipper scaled), and for the LQG
+        (the exact per-update radius of the sampled-data loop on the simulated plant,
+        :func:`hhc.analysis.loop.loop_spectral_radius`, with the controller's model before /
+        after the run; ``None`` otherwise), ``quasi_static_spectral_radius`` (the
+        quasi-static value rho(I - alpha (K T + Ku)) after the run) and ``clipped_updates``
+        (updates the clipper scaled), and for the LQG
         ``closed_loop_spectral_radius`` (per sample, the discrete loop with the exact ZOH plant).
     """
     from hhc.controllers.limiters import ClippedHHCAllocator
@@ -203,7 +221,7 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
     plant, dp, controller, disturbance, noise = build(scenario)
     T_true = dp.tmatrix()
     family = CONTROLLERS[scenario.controller.name].hhc_family
-    rho0 = _spectral_radius(controller, T_true) if family else None
+    rho0 = _loop_radius(controller, dp) if family else None
     note(
         f"simulating {scenario.revolutions} revolutions x {dp.steps_per_rev} steps "
         f"(controller {scenario.controller.name})"
@@ -218,7 +236,8 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
         )
     except InputError as exc:
         raise ScenarioError(f"{scenario.source}: simulation failed: {exc}") from exc
-    rho = _spectral_radius(controller, T_true) if family else None
+    rho = _loop_radius(controller, dp) if family else None
+    rho_qs = _quasi_static_radius(controller, T_true) if family else None
     checks = getattr(controller, "discrete_checks", None) or {}
     rho_cl = checks.get(dp.dt, {}).get("spectral_radius") if isinstance(checks, dict) else None
     limiter = getattr(controller, "allocator", None)
@@ -235,6 +254,7 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
         "steady_peak_deg": _steady_peaks(sim, dp.position_map()),
         "initial_spectral_radius": rho0,
         "predicted_spectral_radius": rho,
+        "quasi_static_spectral_radius": rho_qs,
         "closed_loop_spectral_radius": rho_cl,
         "clipped_updates": clipped,
     }
@@ -279,8 +299,9 @@ def summary_text(summary: dict) -> str:
     rho0, rho = s.get("initial_spectral_radius"), s.get("predicted_spectral_radius")
     if rho is not None or rho0 is not None:
         lines.append(
-            f"rho        predicted spectral radius {_fmt(rho, '.3f')} "
-            f"(initial model {_fmt(rho0, '.3f')}; < 1 converges)"
+            f"rho        exact loop spectral radius per update {_fmt(rho, '.3f')} "
+            f"(initial model {_fmt(rho0, '.3f')}; quasi-static "
+            f"{_fmt(s.get('quasi_static_spectral_radius'), '.3g')}; < 1 converges)"
         )
     rho_cl = s.get("closed_loop_spectral_radius")
     if rho_cl is not None:

@@ -1,6 +1,6 @@
 """Plot of the loop analysis: the exact loop radius over the model-error plane.
 
-The function takes a :class:`~hhc.loop_analysis.RadiusMap` and returns a handle; the figure is
+The function takes a :class:`~hhc.analysis.loop.RadiusMap` and returns a handle; the figure is
 a :class:`matplotlib.figure.Figure` (no pyplot state), saved with ``handle.figure.savefig``.
 """
 
@@ -17,7 +17,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
 
-from hhc.loop_analysis import ModelUncertainty, RadiusMap
+from hhc.analysis.loop import ModelUncertainty, RadiusMap
 
 __all__ = ["RadiusMapPlotHandle", "radius_map_plot"]
 
@@ -59,7 +59,7 @@ def radius_map_plot(
     Parameters
     ----------
     rmap : RadiusMap
-        From :func:`hhc.loop_analysis.radius_map`.
+        From :func:`hhc.analysis.loop.radius_map`.
     per_revolution : bool
         Show ``radius ** (1 / period)`` (contraction per revolution) instead of per update.
     uncertainty : ModelUncertainty, optional

@@ -6,16 +6,16 @@ between two updates.  This module analyses the loop the simulation actually runs
 
 Lifted loop
 -----------
-The discretized plant (:func:`hhc.simulation.discretize`) gives the per-revolution maps of the
+The discretized plant (:func:`hhc.core.discrete.discretize`) gives the per-revolution maps of the
 state ``x_r`` at the start of revolution ``r`` under the N/rev command harmonics ``u_r`` held
 over that revolution::
 
     x_{r+1} = Phi_rev x_r + L_u u_r (+ disturbance),    z_r = G^-1 (Z_x x_r + Z_u u_r) (+ ...)
 
 with ``z_r`` the measured N/rev hub-load harmonics in g units (``G`` = ``plant.g_reference``
-per cos/sin pair, as in :func:`hhc.simulation.simulate`).  :class:`~hhc.controllers.hhc.TMatrixHHC`
-holds each command for ``D = max(update_every, settle_revs + 1)`` revolutions (its update()
-timing notes), and at the end of the last one uses the measurement of that revolution, or with
+per cos/sin pair, as in :func:`hhc.core.simulation.simulate`).
+:class:`~hhc.controllers.hhc.TMatrixHHC` holds each command for
+``D = max(update_every, settle_revs + 1)`` revolutions (its update() timing notes), and at the end of the last one uses the measurement of that revolution, or with
 ``average`` the mean over the settled revolutions ``j = settle_revs .. D - 1`` of the interval
 (``j = 0`` is the first revolution of the command).  With ``xi_k`` the state at the start of
 the interval of command ``u_k`` and ``S_j = sum_{i<j} Phi_rev^i``::
@@ -30,9 +30,10 @@ so the per-update map of ``[xi; u]`` is ``M = [[A, B], [-alpha K Cx, I - alpha (
 ``rho(M)`` per update, ``rho(M)^(1/D)`` per revolution.  ``K, Ku`` are the gains of
 :func:`~hhc.controllers.hhc.optimal_gain` on the controller's model ``T_hat`` (any model error).
 The map is the same for every HHC-family controller in its linear region: fixed gain; the
-clipped HHC of :class:`hhc.comparison.ClippedHHCAllocator` while nothing clips; an identified
-HHC with its estimate frozen (probing is an exogenous input and does not change ``M``); and the
-convex allocation (:class:`hhc.comparison.PositionLimitedAllocator`) while no limit is active
+clipped HHC of :class:`hhc.controllers.limiters.ClippedHHCAllocator` while nothing clips;
+an identified HHC with its estimate frozen (probing is an exogenous input and does not change
+``M``); and the convex allocation (:class:`hhc.controllers.limiters.PositionLimitedAllocator`)
+while no limit is active
 (its unconstrained minimiser is the fixed-gain increment with the same weights, in any
 coordinates).  When the rotor settles fully, ``Cx -> 0`` and ``Cu ->`` the sampled T-matrix, and
 ``M`` becomes block triangular with the quasi-static ``I - alpha (K T + Ku)`` as its input block.
@@ -87,7 +88,8 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import ArrayLike, NDArray
 
-from hhc.controllers.hhc import HHCParameterError, HHCWeights, TMatrixHHC, optimal_gain
+from hhc.controllers.hhc import HHCWeights, TMatrixHHC, optimal_gain
+from hhc.errors import InputError
 
 FloatArray = NDArray[np.float64]
 
@@ -118,35 +120,35 @@ __all__ = [
 # ----------------------------------------------------------------------------------------------
 def _int(name: str, value: object, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise HHCParameterError(f"{name} must be an integer >= {minimum}; got {value!r}")
+        raise InputError(f"{name} must be an integer >= {minimum}; got {value!r}")
     if int(value) < minimum:
-        raise HHCParameterError(f"{name} must be an integer >= {minimum}; got {value}")
+        raise InputError(f"{name} must be an integer >= {minimum}; got {value}")
     return int(value)
 
 
 def _real(name: str, value: object, lo: float, hi: float, *, lo_open: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise HHCParameterError(f"{name} must be a real number in [{lo}, {hi}]; got {value!r}")
+        raise InputError(f"{name} must be a real number in [{lo}, {hi}]; got {value!r}")
     v = float(value)
     bad = not math.isfinite(v) or v > hi or (v <= lo if lo_open else v < lo)
     if bad:
         bracket = "(" if lo_open else "["
-        raise HHCParameterError(f"{name} must be in {bracket}{lo}, {hi}]; got {value!r}")
+        raise InputError(f"{name} must be in {bracket}{lo}, {hi}]; got {value!r}")
     return v
 
 
 def _bool(name: str, value: object) -> bool:
     if not isinstance(value, bool | np.bool_):
-        raise HHCParameterError(f"{name} must be True or False; got {value!r}")
+        raise InputError(f"{name} must be True or False; got {value!r}")
     return bool(value)
 
 
 def _matrix(name: str, value: ArrayLike, shape: tuple[int, int]) -> FloatArray:
     arr = np.asarray(value, dtype=float)
     if arr.shape != shape:
-        raise HHCParameterError(f"{name} must have shape {shape}; got shape {arr.shape}")
+        raise InputError(f"{name} must have shape {shape}; got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise HHCParameterError(f"{name} must be finite; got NaN or inf")
+        raise InputError(f"{name} must be finite; got NaN or inf")
     return arr
 
 
@@ -166,23 +168,23 @@ def _plant_maps(plant: Any) -> tuple[FloatArray, FloatArray, FloatArray, FloatAr
         Zu = np.asarray(plant.Z_u, dtype=float)
         gref = np.asarray(plant.plant.g_reference, dtype=float)
     except AttributeError as exc:
-        raise HHCParameterError(
+        raise InputError(
             "plant must expose the per-revolution lifted maps Phi_rev, L_u, Z_x, Z_u and "
-            f"plant.g_reference (a DiscretePlant from hhc.simulation.discretize); {exc}"
+            f"plant.g_reference (a DiscretePlant from hhc.core.discrete.discretize); {exc}"
         ) from exc
     n = Phi.shape[0] if Phi.ndim == 2 else -1
     if Phi.shape != (n, n) or n < 1:
-        raise HHCParameterError(f"plant.Phi_rev must be square; got shape {Phi.shape}")
+        raise InputError(f"plant.Phi_rev must be square; got shape {Phi.shape}")
     if Lu.ndim != 2 or Lu.shape[0] != n or Lu.shape[1] % 2:
-        raise HHCParameterError(f"plant.L_u must have shape ({n}, 2m); got shape {Lu.shape}")
+        raise InputError(f"plant.L_u must have shape ({n}, 2m); got shape {Lu.shape}")
     p2 = 2 * gref.size
     if Zx.shape != (p2, n) or Zu.shape != (p2, Lu.shape[1]):
-        raise HHCParameterError(
+        raise InputError(
             f"plant.Z_x and plant.Z_u must have shapes ({p2}, {n}) and ({p2}, {Lu.shape[1]}); "
             f"got {Zx.shape} and {Zu.shape}"
         )
     if not (np.all(np.isfinite(gref)) and np.all(gref > 0)):
-        raise HHCParameterError("plant.g_reference must be finite and positive")
+        raise InputError("plant.g_reference must be finite and positive")
     scale = np.repeat(1.0 / gref, 2)[:, None]
     return Phi, Lu, Zx * scale, Zu * scale
 
@@ -306,7 +308,7 @@ def lift_plant(
 def steady_tmatrix(plant: Any) -> FloatArray:
     """The T-matrix (g units per degree) realized by a plant with lifted maps, in steady state.
 
-    ``G^-1 (Z_x (I - Phi_rev)^-1 L_u + Z_u)``; for a :class:`~hhc.simulation.DiscretePlant` this
+    ``G^-1 (Z_x (I - Phi_rev)^-1 L_u + Z_u)``; for a :class:`~hhc.core.discrete.DiscretePlant` this
     is ``dp.tmatrix()`` (tested), for a periodic rotor it is its exact N/rev map.
 
     Parameters
@@ -343,15 +345,16 @@ class HHCDesign:
     wu, wdu : float or array_like
         Control-amplitude and control-rate weights.  With ``relative=True`` (default) they are
         multiples of ``kappa = trace(T_hat' Wz T_hat) / 2m`` of the model they are applied to
-        (the scale-free rule of :func:`hhc.comparison.default_weights`, whose ``1e-4`` for a
-        wide T is ``wu = 1e-4``), so a gain error of the model scales the gains exactly;
+        (the scale-free rule of :func:`hhc.controllers.limiters.default_weights`, whose
+        ``1e-4`` for a wide T is ``wu = 1e-4``), so a gain error of the model scales the gains
+        exactly;
         with ``relative=False`` they are absolute.
     relative : bool
         See ``wu``.
 
     Raises
     ------
-    HHCParameterError
+    InputError
         If a field is out of range (the message names it).
     """
 
@@ -380,9 +383,7 @@ class HHCDesign:
     def of(cls, controller: TMatrixHHC) -> HHCDesign:
         """The design of an existing controller (its weights taken as absolute)."""
         if not isinstance(controller, TMatrixHHC):
-            raise HHCParameterError(
-                f"controller must be a TMatrixHHC; got {type(controller).__name__}"
-            )
+            raise InputError(f"controller must be a TMatrixHHC; got {type(controller).__name__}")
         w = controller.weights
         return cls(
             alpha=controller.alpha,
@@ -594,7 +595,7 @@ def design_update_map(plant: Any, design: HHCDesign, T_hat: ArrayLike) -> Update
     UpdateMap
     """
     if not isinstance(design, HHCDesign):
-        raise HHCParameterError(f"design must be an HHCDesign; got {type(design).__name__}")
+        raise InputError(f"design must be an HHCDesign; got {type(design).__name__}")
     lp = _lift_for(plant, design)
     T = _matrix("T_hat", T_hat, (lp.n_outputs, lp.n_inputs))
     K, Ku = optimal_gain(T, design.weights(T))
@@ -607,8 +608,8 @@ def loop_update_map(plant: Any, controller: TMatrixHHC) -> UpdateMap:
     Uses the controller's current model ``T_hat`` (an identifier's estimate is taken as
     frozen), weights, ``alpha``, ``settle_revs``, ``update_every`` and ``average``.  With an
     allocator (clipping or convex allocation) the map holds while no limit is active, provided
-    the allocator minimises the controller's cost (as in :func:`hhc.comparison.compare` and the
-    scenario controllers).
+    the allocator minimises the controller's cost (as in :func:`hhc.studies.comparison.compare`
+    and the scenario controllers).
 
     Parameters
     ----------
@@ -620,7 +621,7 @@ def loop_update_map(plant: Any, controller: TMatrixHHC) -> UpdateMap:
     UpdateMap
     """
     if not isinstance(controller, TMatrixHHC):
-        raise HHCParameterError(f"controller must be a TMatrixHHC; got {type(controller).__name__}")
+        raise InputError(f"controller must be a TMatrixHHC; got {type(controller).__name__}")
     lp = lift_plant(
         plant,
         settle_revs=controller.settle_revs,
@@ -678,7 +679,7 @@ def observed_radius(
     """
     U = np.asarray(commands, dtype=float)
     if U.ndim != 2 or U.shape[0] < 8 or not np.all(np.isfinite(U)):
-        raise HHCParameterError(
+        raise InputError(
             f"commands must be a finite (K, 2m) array with K >= 8; got shape {U.shape}"
         )
     skip = _int("skip", skip, 0)
@@ -691,7 +692,7 @@ def observed_radius(
     last = int(np.nonzero(size > floor * size.max())[0][-1])
     V = dU[skip : last + 1]
     if V.shape[0] < 4:
-        raise HHCParameterError(
+        raise InputError(
             f"too few increments above the floor to fit ({V.shape[0]}); run more updates "
             "or lower floor"
         )
@@ -734,7 +735,7 @@ def model_error(
     """
     T = np.asarray(T, dtype=float)
     if T.ndim != 2 or T.shape[0] % 2 or T.shape[1] % 2:
-        raise HHCParameterError(f"T must be a (2p, 2m) array; got shape {T.shape}")
+        raise InputError(f"T must be a (2p, 2m) array; got shape {T.shape}")
     g = _real("gain", gain, 0.0, math.inf, lo_open=True)
     phi = _real("phase_deg", phase_deg, -360.0, 360.0)
     out = _model_stack(T, np.array([phi]), np.array([g]))[0]
@@ -768,22 +769,22 @@ def model_gains(design: HHCDesign, models: ArrayLike) -> tuple[FloatArray, Float
 
     Raises
     ------
-    HHCParameterError
+    InputError
         If a Hessian ``T' Wz T + Wu + Wdu`` is not positive definite (e.g. a wide T with
         ``wu = wdu = 0``).
     """
     Ts = np.asarray(models, dtype=float)
     if Ts.ndim != 3:
-        raise HHCParameterError(f"models must have shape (N, 2p, 2m); got shape {Ts.shape}")
+        raise InputError(f"models must have shape (N, 2p, 2m); got shape {Ts.shape}")
     N, p2, m2 = Ts.shape
     Wz = design.wz if design.wz.ndim == 2 else float(design.wz) * np.eye(p2)
     if Wz.shape != (p2, p2):
-        raise HHCParameterError(f"wz must be ({p2}, {p2}) to match the models; got {Wz.shape}")
+        raise InputError(f"wz must be ({p2}, {p2}) to match the models; got {Wz.shape}")
 
     def full(w: FloatArray) -> FloatArray:
         W = w if w.ndim == 2 else float(w) * np.eye(m2)
         if W.shape != (m2, m2):
-            raise HHCParameterError(f"wu/wdu must be ({m2}, {m2}) to match the models")
+            raise InputError(f"wu/wdu must be ({m2}, {m2}) to match the models")
         return W
 
     Wu, Wdu = full(design.wu), full(design.wdu)
@@ -801,7 +802,7 @@ def model_gains(design: HHCDesign, models: ArrayLike) -> tuple[FloatArray, Float
     bad = ev[:, 0] <= 1e-12 * np.max(np.abs(ev), axis=1)
     if np.any(bad):
         i = int(np.argmax(bad))
-        raise HHCParameterError(
+        raise InputError(
             "Hessian T'WzT + Wu + Wdu must be positive definite for every model; model "
             f"{i} gives smallest eigenvalue {ev[i, 0]:.3g} (set wu > 0 for a wide T)"
         )
@@ -976,7 +977,7 @@ def convergence_margins(
     ConvergenceMargins
     """
     if not isinstance(design, HHCDesign):
-        raise HHCParameterError(f"design must be an HHCDesign; got {type(design).__name__}")
+        raise InputError(f"design must be an HHCDesign; got {type(design).__name__}")
     step = _real("phase_step_deg", phase_step_deg, 0.0, 30.0, lo_open=True)
     glim = _real("gain_limit", gain_limit, 1.0, 1e6, lo_open=True)
     tol = _real("tol", tol, 0.0, 1.0, lo_open=True)
@@ -1083,9 +1084,9 @@ class RadiusMap:
 def _grid(name: str, values: ArrayLike | None, default: FloatArray, positive: bool) -> FloatArray:
     arr = default if values is None else np.atleast_1d(np.asarray(values, dtype=float))
     if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
-        raise HHCParameterError(f"{name} must be a non-empty 1-D array of finite numbers")
+        raise InputError(f"{name} must be a non-empty 1-D array of finite numbers")
     if positive and np.any(arr <= 0):
-        raise HHCParameterError(f"{name} must be > 0 (gain factors); got min {arr.min():g}")
+        raise InputError(f"{name} must be > 0 (gain factors); got min {arr.min():g}")
     return arr
 
 
@@ -1121,7 +1122,7 @@ def radius_map(
     RadiusMap
     """
     if not isinstance(design, HHCDesign):
-        raise HHCParameterError(f"design must be an HHCDesign; got {type(design).__name__}")
+        raise InputError(f"design must be an HHCDesign; got {type(design).__name__}")
     tol = _real("tol", tol, 0.0, 1e-2, lo_open=True)
     phis = _grid("phase_deg", phase_deg, np.linspace(-90.0, 90.0, 41), positive=False)
     gs = _grid("gain", gain, np.linspace(0.5, 1.5, 41), positive=True)
@@ -1168,13 +1169,11 @@ class ModelUncertainty:
         try:
             g1, g2 = (float(g) for g in self.gain)
         except (TypeError, ValueError) as exc:
-            raise HHCParameterError(
+            raise InputError(
                 f"gain must be a pair (g1, g2) with 0 < g1 <= g2; got {self.gain!r}"
             ) from exc
         if not (0.0 < g1 <= g2 < math.inf):
-            raise HHCParameterError(
-                f"gain must be a pair (g1, g2) with 0 < g1 <= g2; got {self.gain!r}"
-            )
+            raise InputError(f"gain must be a pair (g1, g2) with 0 < g1 <= g2; got {self.gain!r}")
         object.__setattr__(self, "gain", (g1, g2))
         object.__setattr__(self, "delta", _real("delta", self.delta, 0.0, 0.999999))
 
@@ -1410,9 +1409,9 @@ def worst_case_radius(
     from scipy.optimize import minimize
 
     if not isinstance(design, HHCDesign):
-        raise HHCParameterError(f"design must be an HHCDesign; got {type(design).__name__}")
+        raise InputError(f"design must be an HHCDesign; got {type(design).__name__}")
     if not isinstance(uncertainty, ModelUncertainty):
-        raise HHCParameterError(
+        raise InputError(
             f"uncertainty must be a ModelUncertainty; got {type(uncertainty).__name__}"
         )
     n_starts = _int("n_starts", n_starts, 1)

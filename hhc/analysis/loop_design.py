@@ -1,9 +1,9 @@
 """Robust HHC design: relaxation, settle time and control weighting against T-matrix error.
 
-:func:`robust_design` picks the design (:class:`~hhc.loop_analysis.HHCDesign`: ``alpha``,
+:func:`robust_design` picks the design (:class:`~hhc.analysis.loop.HHCDesign`: ``alpha``,
 ``settle_revs``, ``update_every``, ``average``, relative ``wu``) that minimises the worst-case
 *per-revolution* contraction ``rho^(1/D)`` of the exact lifted loop
-(:mod:`hhc.loop_analysis`) over a declared :class:`~hhc.loop_analysis.ModelUncertainty`, for
+(:mod:`hhc.analysis.loop`) over a declared :class:`~hhc.analysis.loop.ModelUncertainty`, for
 one plant or jointly for several (flight conditions, rotors, actuator sets: the worst over all
 of them).  The per-revolution radius is the right objective because waiting longer always
 lowers the per-update radius; what counts is how many revolutions the loop needs.
@@ -16,10 +16,10 @@ Search (exhaustive over a finite :class:`DesignSpace`, then local in alpha)
 * For every plant and ``wu`` the gains of every sampled model of the phase x gain box
   (``n_phase x n_gain`` incl. corners) are formed once; for every timing and ``alpha`` the
   radii of all those loops come from one batched eigenvalue solve on the reduced lifted plant
-  (:func:`hhc.loop_analysis.radius_map`'s evaluator).
+  (:func:`hhc.analysis.loop.radius_map`'s evaluator).
 * A ``wu`` is admissible only if the converged loop leaves at most ``residual_max`` of any
   hub disturbance for every sampled model (the 2-norm of
-  :meth:`~hhc.loop_analysis.UpdateMap.steady_residual`, independent of alpha and timing):
+  :meth:`~hhc.analysis.loop.UpdateMap.steady_residual`, independent of alpha and timing):
   control weighting buys phase robustness by biasing the fixed point, and this bounds the
   bias.  With ``wu = 0`` and a square T the converged loop cancels the disturbance whatever
   the model error.
@@ -28,10 +28,10 @@ Search (exhaustive over a finite :class:`DesignSpace`, then local in alpha)
 * Candidates within ``tie_tolerance`` of the best worst case are taken as equally fast and
   the simplest of them wins: the smallest ``wu`` (least bias), then the shortest period, then
   no averaging.
-* The winner is re-evaluated with :func:`hhc.loop_analysis.worst_case_radius` on every plant
+* The winner is re-evaluated with :func:`hhc.analysis.loop.worst_case_radius` on every plant
   (finer box grid, local refinement on the full map, and the additive-error ascent when
   ``delta > 0``); those values are the ones reported (lower bounds attained by explicit
-  models, module docstring of :mod:`hhc.loop_analysis`).  When ``delta > 0`` the best
+  models, module docstring of :mod:`hhc.analysis.loop`).  When ``delta > 0`` the best
   ``n_verify`` candidates of the box search are re-evaluated this way and the best is kept.
 
 The exact-model optimum (the same search with the model error set to zero) is returned as
@@ -48,8 +48,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hhc.controllers.hhc import HHCParameterError
-from hhc.loop_analysis import (
+from hhc.analysis.loop import (
     HHCDesign,
     ModelUncertainty,
     WorstCase,
@@ -60,6 +59,7 @@ from hhc.loop_analysis import (
     steady_tmatrix,
     worst_case_radius,
 )
+from hhc.errors import InputError
 
 FloatArray = NDArray[np.float64]
 
@@ -81,7 +81,7 @@ __all__ = [
 #: for a wide T).
 ROBUST_DEFAULTS = HHCDesign(alpha=0.5, settle_revs=0, update_every=1, average=False, wu=0.0)
 #: Relative Tikhonov weight used when T has more inputs than it can resolve (the ``both``
-#: actuator set): the same rule as :func:`hhc.comparison.default_weights`.
+#: actuator set): the same rule as :func:`hhc.controllers.limiters.default_weights`.
 WIDE_T_WU = 1e-4
 
 
@@ -89,21 +89,21 @@ def _tuple(name: str, values: Any, kind: type, check) -> tuple:
     try:
         vals = tuple(values)
     except TypeError as exc:
-        raise HHCParameterError(f"{name} must be a non-empty sequence") from exc
+        raise InputError(f"{name} must be a non-empty sequence") from exc
     if not vals:
-        raise HHCParameterError(f"{name} must be a non-empty sequence")
+        raise InputError(f"{name} must be a non-empty sequence")
     out = []
     for v in vals:
         if kind is bool:
             if not isinstance(v, bool | np.bool_):
-                raise HHCParameterError(f"{name} entries must be True or False; got {v!r}")
+                raise InputError(f"{name} entries must be True or False; got {v!r}")
             out.append(bool(v))
             continue
         if isinstance(v, bool) or not isinstance(v, int | float | np.integer | np.floating):
-            raise HHCParameterError(f"{name} entries must be numbers; got {v!r}")
+            raise InputError(f"{name} entries must be numbers; got {v!r}")
         v = kind(v)
         if not check(v):
-            raise HHCParameterError(f"{name} entry {v!r} is out of range")
+            raise InputError(f"{name} entry {v!r} is out of range")
         out.append(v)
     return tuple(dict.fromkeys(out))
 
@@ -150,9 +150,7 @@ class DesignSpace:
             self, "alpha", _tuple("alpha", sorted(self.alpha), float, lambda v: 0 < v <= 1)
         )
         if not isinstance(self.refine_alpha, bool):
-            raise HHCParameterError(
-                f"refine_alpha must be True or False; got {self.refine_alpha!r}"
-            )
+            raise InputError(f"refine_alpha must be True or False; got {self.refine_alpha!r}")
 
     def timings(self) -> list[tuple[int, int, bool]]:
         """The distinct loops of the space as canonical ``(settle_revs, update_every,
@@ -178,7 +176,7 @@ class RobustDesign:
     ----------
     design : the chosen design
     uncertainty : the declared model-error set
-    worst : one :class:`~hhc.loop_analysis.WorstCase` per plant for ``design`` (verified)
+    worst : one :class:`~hhc.analysis.loop.WorstCase` per plant for ``design`` (verified)
     nominal_radius : per plant, the radius per update of ``design`` with the exact model
     exact_optimum : the design minimising the worst (over plants) per-revolution radius with
         the exact model, searched over the same space
@@ -266,7 +264,7 @@ def robust_default_design(T: Any, design: HHCDesign | None = None) -> HHCDesign:
     d = ROBUST_DEFAULTS if design is None else design
     Tm = np.asarray(T, dtype=float)
     if Tm.ndim != 2:
-        raise HHCParameterError(f"T must be a (2p, 2m) array; got shape {Tm.shape}")
+        raise InputError(f"T must be a (2p, 2m) array; got shape {Tm.shape}")
     ev = np.linalg.eigvalsh(Tm.T @ Tm)
     wide = Tm.shape[1] > Tm.shape[0] or ev[0] <= 1e-8 * ev[-1]
     if wide and not (np.any(d.wu) or np.any(d.wdu)):
@@ -296,7 +294,7 @@ def _gains_and_residual(
     models = _model_stack(case.T, phis, gs)
     try:
         K, Ku = model_gains(design, models)
-    except HHCParameterError:
+    except InputError:
         return None  # e.g. a wide T without control weighting
     Ts = steady_tmatrix(case.plant)
     F = K @ Ts + Ku
@@ -382,7 +380,7 @@ def _ranked(rows: list[dict[str, Any]], tie: float) -> list[dict[str, Any]]:
     averaging), then the rest by their worst case."""
     ok = [r for r in rows if r["admissible"] and r["worst_per_revolution"] is not None]
     if not ok:
-        raise HHCParameterError(
+        raise InputError(
             "no admissible design: every wu leaves more than residual_max of the disturbance "
             "(or makes the Hessian singular); add smaller wu values or raise residual_max"
         )
@@ -442,26 +440,24 @@ def robust_design(
     """
     plist = list(plants) if isinstance(plants, list | tuple) else [plants]
     if not plist:
-        raise HHCParameterError("plants must contain at least one plant")
+        raise InputError("plants must contain at least one plant")
     unc = ModelUncertainty() if uncertainty is None else uncertainty
     if not isinstance(unc, ModelUncertainty):
-        raise HHCParameterError(f"uncertainty must be a ModelUncertainty; got {type(unc)!r}")
+        raise InputError(f"uncertainty must be a ModelUncertainty; got {type(unc)!r}")
     space = DesignSpace() if space is None else space
     if not isinstance(space, DesignSpace):
-        raise HHCParameterError(f"space must be a DesignSpace; got {type(space).__name__}")
+        raise InputError(f"space must be a DesignSpace; got {type(space).__name__}")
     if isinstance(residual_max, bool) or not 0.0 < float(residual_max) < 1.0:
-        raise HHCParameterError(f"residual_max must be in (0, 1); got {residual_max!r}")
+        raise InputError(f"residual_max must be in (0, 1); got {residual_max!r}")
     if isinstance(tie_tolerance, bool) or not 0.0 <= float(tie_tolerance) <= 0.1:
-        raise HHCParameterError(f"tie_tolerance must be in [0, 0.1]; got {tie_tolerance!r}")
+        raise InputError(f"tie_tolerance must be in [0, 0.1]; got {tie_tolerance!r}")
     tie = float(tie_tolerance)
     if models is None:
         Ts = [steady_tmatrix(p) for p in plist]
     else:
         Ts = [np.asarray(T, dtype=float) for T in models]
         if len(Ts) != len(plist):
-            raise HHCParameterError(
-                f"models must give one T per plant ({len(plist)}); got {len(Ts)}"
-            )
+            raise InputError(f"models must give one T per plant ({len(plist)}); got {len(Ts)}")
     cases = [_Case(p, T) for p, T in zip(plist, Ts, strict=True)]
 
     rows, count = _search(cases, unc, space, float(residual_max), n_phase, n_gain)
