@@ -16,8 +16,9 @@ with ``z_r`` the measured N/rev hub-load harmonics in g units (``G`` = ``plant.g
 per cos/sin pair, as in :func:`hhc.core.simulation.simulate`).
 :class:`~hhc.controllers.hhc.TMatrixHHC` holds each command for
 ``D = max(update_every, settle_revs + 1)`` revolutions (its update() timing notes), and at
-the end of the last one uses the measurement of that revolution, or with ``average`` the mean over the settled revolutions ``j = settle_revs .. D - 1`` of the interval
-(``j = 0`` is the first revolution of the command).  With ``xi_k`` the state at the start of
+the end of the last one uses the measurement of that revolution, or with ``average`` the mean
+over the settled revolutions ``j = settle_revs .. D - 1`` of the interval (``j = 0`` is the
+first revolution of the command).  With ``xi_k`` the state at the start of
 the interval of command ``u_k`` and ``S_j = sum_{i<j} Phi_rev^i``::
 
     xi_{k+1} = A xi_k + B u_k,        A = Phi_rev^D,  B = S_D L_u
