@@ -48,7 +48,31 @@ GAUSS_W = 0.5 * _GAUSS_W
 
 @dataclass(frozen=True)
 class Mesh:
-    """Element nodes r/R (hinge to tip) and nondimensional properties at the nodes."""
+    """Element nodes r/R (hinge to tip) and nondimensional properties at the nodes.
+
+    Properties are in the units of :class:`~hhc.models.properties.NondimensionalBlade`
+    (normalized by R, Omega, I_b) and linear within each element.
+
+    Parameters
+    ----------
+    nodes : numpy.ndarray, shape (E + 1,)
+        Node stations r/R, increasing from the hinge to the tip; every table station is a node.
+    mass : numpy.ndarray, shape (E + 1,)
+        Mass per length m R^3 / I_b at the nodes.
+    inertia : numpy.ndarray, shape (E + 1,)
+        Sectional polar inertia about the cg, I_cg R / I_b.
+    EI : numpy.ndarray, shape (E + 1,)
+        Flap bending stiffness EI / (I_b R Omega^2).
+    GJ : numpy.ndarray, shape (E + 1,)
+        Torsional stiffness GJ / (I_b R Omega^2).
+    xcg : numpy.ndarray, shape (E + 1,)
+        Chordwise cg offset x_cg / R, positive aft of the pitch axis.
+    tension : numpy.ndarray, shape (E + 1,)
+        Centrifugal tension T(r) = int_r^1 m s ds at the nodes (exact, nondimensional with
+        Omega = 1); zeros for a non-rotating blade.
+    rotating : bool, optional
+        False: no centrifugal tension (non-rotating blade, T = 0).
+    """
 
     nodes: np.ndarray
     mass: np.ndarray
@@ -65,9 +89,31 @@ class Mesh:
 
 
 def make_mesh(blade: NondimensionalBlade, n_elements: int = 40, *, rotating: bool = True) -> Mesh:
-    """Nodes: every table station, with each interval subdivided so that the blade has at
-    least ``n_elements`` elements of roughly equal length.  ``rotating=False`` gives the
-    non-rotating blade (centrifugal tension T = 0), used by the cantilever checks of the tests."""
+    """The finite-element mesh of a blade: nodes and nodal properties.
+
+    Nodes: every table station, with each interval subdivided so that the blade has at
+    least ``n_elements`` elements of roughly equal length.
+
+    Parameters
+    ----------
+    blade : NondimensionalBlade
+        The blade in nondimensional form (:func:`hhc.models.properties.nondimensional`).
+    n_elements : int, optional
+        Minimum number of elements, >= 2 (more when the table stations require it).
+    rotating : bool, optional
+        False gives the non-rotating blade (centrifugal tension T = 0), used by the cantilever
+        checks of the tests.
+
+    Returns
+    -------
+    Mesh
+        Nodes r/R and the blade properties interpolated linearly to them.
+
+    Raises
+    ------
+    RotorInputError
+        If ``n_elements`` is not an integer >= 2.
+    """
     if not isinstance(n_elements, int | np.integer) or n_elements < 2:
         raise RotorInputError(f"n_elements = {n_elements!r} must be an integer >= 2")
     r = blade.r
@@ -95,8 +141,24 @@ def make_mesh(blade: NondimensionalBlade, n_elements: int = 40, *, rotating: boo
 
 
 def centrifugal_tension(nodes: np.ndarray, mass: np.ndarray, r: np.ndarray) -> np.ndarray:
-    """T(r) = int_r^1 m(s) s ds (nondimensional, Omega = 1) for mass linear between nodes;
-    exact (the integrand is a quadratic within each element)."""
+    """Centrifugal tension T(r) = int_r^1 m(s) s ds (nondimensional, Omega = 1).
+
+    Exact for mass linear between nodes (the integrand is a quadratic within each element).
+
+    Parameters
+    ----------
+    nodes : numpy.ndarray, shape (E + 1,)
+        Node stations r/R, increasing, the last one the tip.
+    mass : numpy.ndarray, shape (E + 1,)
+        Mass per length at the nodes (m R^3 / I_b), linear in between.
+    r : array_like
+        Stations r/R at which to evaluate T, within ``[nodes[0], nodes[-1]]``.
+
+    Returns
+    -------
+    numpy.ndarray
+        T at ``r`` (shape of ``r``), in units of I_b Omega^2 / R.
+    """
     r = np.asarray(r, dtype=float)
     a, b = nodes[:-1], nodes[1:]
     slope = (mass[1:] - mass[:-1]) / (b - a)
@@ -115,8 +177,20 @@ def centrifugal_tension(nodes: np.ndarray, mass: np.ndarray, r: np.ndarray) -> n
 def shape_functions(xt: np.ndarray, h: np.ndarray):
     """Thesis Eq. 2.7 shape functions at local coordinates ``xt`` = x/h for element lengths h.
 
-    Returns (N_theta, dN_theta, N_w, dN_w, ddN_w), each of shape (E, G, 6) in the local
-    DOF order [theta_a, w_a, w'_a, theta_b, w_b, w'_b] (derivatives with respect to r).
+    Torsion theta uses linear shape functions, flap bending w Hermite cubics.
+
+    Parameters
+    ----------
+    xt : array_like, shape (G,)
+        Local coordinates x/h in [0, 1] along an element (e.g. the Gauss points).
+    h : array_like, shape (E,)
+        Element lengths (r/R).
+
+    Returns
+    -------
+    N_theta, dN_theta, N_w, dN_w, ddN_w : numpy.ndarray, shape (E, G, 6)
+        Shape functions and their derivatives with respect to r, in the local DOF order
+        [theta_a, w_a, w'_a, theta_b, w_b, w'_b].
     """
     xt = np.asarray(xt)[None, :]
     h = np.asarray(h)[:, None]
@@ -166,6 +240,17 @@ def element_matrices(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
     K_i = int GJ L_theta' L_theta'^T + EI L_w'' L_w''^T + T L_w' L_w'^T
     M_i = int (I_cg + m x_cg^2) L_theta L_theta^T - m x_cg (L_theta L_w^T + L_w L_theta^T)
               + m L_w L_w^T
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The blade mesh (nondimensional properties at the nodes).
+
+    Returns
+    -------
+    K, M : numpy.ndarray, shape (E, 6, 6)
+        Element stiffness and mass matrices in the local DOF order
+        [theta_a, w_a, w'_a, theta_b, w_b, w'_b] (nondimensional).
     """
     a, b = mesh.nodes[:-1], mesh.nodes[1:]
     h = b - a
@@ -192,7 +277,19 @@ def element_matrices(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
 
 
 def assemble(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
-    """Global K_w, M_w of size 3(N_e + 1) (thesis Fig. 2-4: overlapping 3x3 node blocks)."""
+    """Global K_w, M_w of size 3(N_e + 1) (thesis Fig. 2-4: overlapping 3x3 node blocks).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The blade mesh with N_e elements.
+
+    Returns
+    -------
+    K, M : numpy.ndarray, shape (3 (N_e + 1), 3 (N_e + 1))
+        Unconstrained global stiffness and mass matrices, DOFs node by node
+        ``[theta_i, w_i, w'_i]``.
+    """
     Ke, Me = element_matrices(mesh)
     n = DOF_PER_NODE * (mesh.n_elements + 1)
     idx = DOF_PER_NODE * np.arange(mesh.n_elements)[:, None] + np.arange(6)[None, :]
@@ -208,7 +305,25 @@ def assemble(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass(frozen=True)
 class BladeFE:
-    """The constrained finite-element blade: K, M on the free DOFs and the map back."""
+    """The constrained finite-element blade: K, M on the free DOFs and the map back.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The mesh the matrices were assembled on.
+    K : numpy.ndarray, shape (n_free, n_free)
+        Stiffness matrix on the free DOFs (including the pitch-link spring).
+    M : numpy.ndarray, shape (n_free, n_free)
+        Mass matrix on the free DOFs.
+    free : numpy.ndarray of int, shape (n_free,)
+        Indices of the free DOFs in the full 3(N_e+1) vector.
+    n_full : int
+        Size 3(N_e + 1) of the unconstrained DOF vector.
+    root_clamped : bool
+        True for a rigid pitch link (root torsion theta_1 removed).
+    M_full : numpy.ndarray, shape (n_full, n_full)
+        Unconstrained mass matrix (q0 moves the root theta too).
+    """
 
     mesh: Mesh
     K: np.ndarray
@@ -222,7 +337,7 @@ class BladeFE:
 def constrained_blade(
     blade: NondimensionalBlade, n_elements: int = 40, *, rotating: bool = True
 ) -> BladeFE:
-    """Assemble and apply the root conditions (thesis Sec. 2.3 and App. D):
+    """Assemble the blade and apply the root conditions (thesis Sec. 2.3 and App. D).
 
     * w = 0 at the hinge (the flap hinge carries no moment, so w' stays free);
     * root torsion restrained by the pitch link: a spring k_theta acting on
@@ -232,7 +347,26 @@ def constrained_blade(
       the pitch link acts at the root, so we apply it to the root node's theta_1 and w'_1
       (documented decision).
 
-    ``rotating=False`` drops the centrifugal tension (non-rotating blade).
+    Parameters
+    ----------
+    blade : NondimensionalBlade
+        The blade in nondimensional form.
+    n_elements : int, optional
+        Minimum number of finite elements (see :func:`make_mesh`).
+    rotating : bool, optional
+        False drops the centrifugal tension (non-rotating blade).
+
+    Returns
+    -------
+    BladeFE
+        The constrained matrices, the mesh and the free-DOF map.
+
+    Raises
+    ------
+    RotorInputError
+        If ``n_elements`` is invalid.
+    ModelError
+        If the assembled matrices contain non-finite entries.
     """
     mesh = make_mesh(blade, n_elements, rotating=rotating)
     K, M = assemble(mesh)

@@ -40,8 +40,30 @@ def frequency_response(
 ) -> np.ndarray:
     """Complex response (len(s), p, m) at Laplace points ``s`` (here s = j omega/Omega).
 
-    ``Bs`` = (B0, B1, B2) and ``Ds`` = (D0, D1, D2); entries may be ``None`` for zero.
-    ``method``: ``"auto"`` (modal sum with a conditioning check), ``"modal"`` or ``"solve"``.
+    G(s) = C (sI - A)^-1 (B0 + s B1 + s^2 B2) + D0 + s D1 + s^2 D2.
+
+    Parameters
+    ----------
+    A : numpy.ndarray, shape (n, n)
+        State matrix (psi time: rates per rev).
+    Bs : sequence of array_like or None
+        ``(B0, B1, B2)``, each (n, m) or ``None`` for zero (at least one given).
+    C : numpy.ndarray, shape (p, n)
+        Output matrix.
+    Ds : sequence of array_like or None
+        ``(D0, D1, D2)``, each (p, m) or ``None`` for zero.
+    s : array_like, complex
+        Laplace points, normalized by Omega (s = j omega/Omega for a frequency response).
+    max_condition : float, optional
+        With ``method="auto"``, the largest condition number of the eigenvector matrix V for
+        which the modal sum is used; above it, direct solves.
+    method : str, optional
+        ``"auto"`` (modal sum with a conditioning check), ``"modal"`` (always the modal sum)
+        or ``"solve"`` (batched direct solves).
+
+    Returns
+    -------
+    numpy.ndarray, complex, shape (len(s), p, m)
     """
     s = np.atleast_1d(np.asarray(s, dtype=complex))
     Bs = [None if b is None else np.asarray(b, dtype=float) for b in Bs]

@@ -91,7 +91,26 @@ class FlightCondition:
 
 @dataclass(frozen=True)
 class InflowState:
-    """Trim inflow ratios (App. C) and the Pitt-Peters mass-flow parameter v_P (Eq. C.5)."""
+    """Trim inflow ratios (App. C) and the Pitt-Peters mass-flow parameter v_P (Eq. C.5).
+
+    Inflow ratios are positive down through the disk, in units of Omega R.
+
+    Parameters
+    ----------
+    mu : float
+        Advance ratio.
+    alpha_deg : float
+        Disk angle used [deg] (:attr:`FlightCondition.alpha_deg`).
+    ct : float
+        Thrust coefficient C_T (not C_T/sigma).
+    lambda_f : float
+        Free-stream part of the inflow: mu tan(alpha_d) in forward flight, the climb ratio in
+        axial flight.
+    lambda_i : float
+        Induced inflow (momentum theory).
+    v_p : float
+        Mass-flow parameter (mu^2 + lambda (lambda + lambda_i)) / sqrt(mu^2 + lambda^2).
+    """
 
     mu: float
     alpha_deg: float
@@ -117,8 +136,27 @@ class InflowState:
 
 
 def trim_inflow(flight: FlightCondition, ct: float) -> InflowState:
-    """Momentum-theory inflow: axial flight Eq. C.6 (hover C.7), forward flight C.8-C.10
-    iterated (here by Newton's method on lambda, started from Eq. C.10)."""
+    """Momentum-theory trim inflow of a flight condition.
+
+    Axial flight Eq. C.6 (hover C.7), forward flight C.8-C.10 iterated (here by Newton's
+    method on lambda, started from Eq. C.10).
+
+    Parameters
+    ----------
+    flight : FlightCondition
+        Advance ratio, disk angle and climb ratio (its ``ct_sigma`` is not used here).
+    ct : float
+        Thrust coefficient C_T = sigma (C_T/sigma), > 0.
+
+    Returns
+    -------
+    InflowState
+
+    Raises
+    ------
+    RotorInputError
+        If ``ct <= 0`` (or the forward-flight iteration does not converge).
+    """
     if not ct > 0:
         raise RotorInputError(f"thrust coefficient C_T = {ct} must be positive")
     mu = float(flight.mu)
@@ -156,6 +194,17 @@ def pitt_peters_matrices(state: InflowState) -> tuple[np.ndarray, np.ndarray]:
     with the thesis's negative M_22 this is the sign pair that keeps the inflow dynamics
     stable in edgewise flight (checked in tests/test_inflow.py), and it makes uniform thrust
     raise the inflow aft (lambda_c > 0), as Glauert's and Coleman's wake models do.
+
+    Parameters
+    ----------
+    state : InflowState
+        Trim inflow; its disk angle and mass-flow parameter v_P set the matrices.
+
+    Returns
+    -------
+    M, L : numpy.ndarray, shape (3, 3)
+        Apparent-mass matrix M_lambda and gain matrix L_lambda (already divided by v_P) of
+        ``M_lambda lambda' + L_lambda^-1 lambda = [C_T, C_M, C_L]_aero`` (psi time).
     """
     s = math.sin(math.radians(state.alpha_deg))
     x = 15 * math.pi / 64 * math.sqrt(max(0.0, (1 - s) / (1 + s)))

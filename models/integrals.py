@@ -35,7 +35,23 @@ POWERS = np.arange(3)
 
 
 def span_quadrature(nodes: np.ndarray, a: float, b: float) -> tuple[np.ndarray, np.ndarray]:
-    """Gauss points and weights integrating exactly, element by element, over [a, b]."""
+    """Gauss points and weights integrating exactly, element by element, over [a, b].
+
+    5-point Gauss-Legendre on each element's part of [a, b]: exact for integrands that are
+    polynomials of degree <= 9 within each element.
+
+    Parameters
+    ----------
+    nodes : numpy.ndarray, shape (E + 1,)
+        Element nodes r/R, increasing.
+    a, b : float
+        Integration limits r/R (clipped to the mesh).
+
+    Returns
+    -------
+    r, w : numpy.ndarray, shape (P,)
+        Quadrature points r/R and weights, ``int_a^b f dr ~ sum(w * f(r))``.
+    """
     lo = np.maximum(nodes[:-1], a)
     hi = np.minimum(nodes[1:], b)
     keep = hi > lo
@@ -48,7 +64,39 @@ def span_quadrature(nodes: np.ndarray, a: float, b: float) -> tuple[np.ndarray, 
 
 @dataclass(frozen=True)
 class AeroIntegrals:
-    """A^k_mn ... S^k_m of App. A.1 over [r_c, B] for one blade (flap-independent part)."""
+    """A^k_mn ... S^k_m of App. A.1 over [r_c, B] for one blade (flap-independent part).
+
+    Index ``k`` = 0, 1, 2 is the power of r in the integrand, ``m`` the mode whose generalized
+    force is taken, ``n`` the mode whose motion produces it; ``nm`` modes.  phi^w is the flap
+    shape (units of R), phi^w' its slope, phi^theta the twist (rad), phi^theta_r = 1 the
+    rigid-pitch mode; gamma is the Lock number, sigma a solidity times lift slope and cbar
+    = c/R.
+
+    Parameters
+    ----------
+    A : numpy.ndarray, shape (3, nm, nm)
+        gamma/2 int r^k phi_n^theta phi_m^w.
+    B : numpy.ndarray, shape (3, nm, nm)
+        -gamma/2 int r^k phi_n^w' phi_m^w.
+    C : numpy.ndarray, shape (3, nm, nm)
+        -gamma/2 int r^k phi_n^w phi_m^w.
+    D : numpy.ndarray, shape (3, nm)
+        gamma/2 int r^k phi_m^w.
+    F : numpy.ndarray, shape (3,)
+        sigma a int r^k phi^theta_r (phi^theta_r = 1).
+    G : numpy.ndarray, shape (3, nm)
+        sigma a int r^k phi_m^theta.
+    H : numpy.ndarray, shape (3, nm)
+        -sigma a int r^k phi_m^w'.
+    J : numpy.ndarray, shape (3, nm)
+        -sigma a int r^k phi_m^w.
+    M : numpy.ndarray, shape (3, nm, nm)
+        -gamma cbar^2/16 int r^k phi_n^theta phi_m^theta.
+    N : numpy.ndarray, shape (3, nm)
+        -gamma cbar^2/16 int r^k phi^theta_r phi_m^theta.
+    S : numpy.ndarray, shape (3, nm)
+        gamma/2 int r^k phi^theta_r phi_m^w (= D, as phi^theta_r = 1).
+    """
 
     A: np.ndarray  # (3, nm, nm)  gamma/2 int r^k phi_n^theta phi_m^w
     B: np.ndarray  # (3, nm, nm) -gamma/2 int r^k phi_n^w' phi_m^w
@@ -65,7 +113,21 @@ class AeroIntegrals:
 
 @dataclass(frozen=True)
 class FlapIntegrals:
-    """E^k_m, K^k, L^k_m of App. A.1 for one servoflap."""
+    """E^k_m, K^k, L^k_m of App. A.1 for one servoflap.
+
+    Integrals over the flap span clipped at the tip-loss station B; index ``k`` is the power
+    of r, ``m`` the mode; nbar and pbar are the flap lift and moment coefficients
+    (:class:`~hhc.models.properties.Servoflap`).
+
+    Parameters
+    ----------
+    E : numpy.ndarray, shape (3, nm)
+        gamma/2 nbar int_flap r^k phi_m^w.
+    K : numpy.ndarray, shape (3,)
+        sigma a nbar int_flap r^k.
+    L : numpy.ndarray, shape (3, nm)
+        gamma/2 pbar cbar int_flap r^k phi_m^theta.
+    """
 
     E: np.ndarray  # (3, nm)  gamma/2 nbar int_flap r^k phi_m^w
     K: np.ndarray  # (3,)     sigma a nbar int_flap r^k
@@ -74,7 +136,15 @@ class FlapIntegrals:
 
 @dataclass(frozen=True)
 class StructuralIntegrals:
-    """m*_a (per mode) and m*_theta_r of App. A.2 (nondimensional, sigma a / gamma factor in)."""
+    """m*_a (per mode) and m*_theta_r of App. A.2 (nondimensional, sigma a / gamma factor in).
+
+    Parameters
+    ----------
+    m_a : numpy.ndarray, shape (nm,)
+        sigma a/gamma int_e^1 (m x_cg phi^theta - m phi^w) dr.
+    m_theta_r : float
+        sigma a/gamma int_e^1 m x_cg phi^theta_r dr.
+    """
 
     m_a: np.ndarray  # (nm,)  sigma a/gamma int_e^1 (m x_cg phi^theta - m phi^w) dr
     m_theta_r: float  #       sigma a/gamma int_e^1 m x_cg phi^theta_r dr
@@ -89,7 +159,27 @@ def aero_integrals(
     sigma_a: float,
     chord: float,
 ) -> AeroIntegrals:
-    """App. A.1 integrals over the aerodynamic span [r_c, B]."""
+    """App. A.1 integrals over the aerodynamic span [r_c, B].
+
+    Parameters
+    ----------
+    modes : BladeModes
+        The blade modes (shapes on the finite-element mesh).
+    root_cutout : float
+        Root cutout r_c/R, the inboard end of the aerodynamic span.
+    tip_loss : float
+        Tip-loss station B (r/R), the outboard end.
+    lock : float
+        Lock number gamma = rho a c R^4 / I_b.
+    sigma_a : float
+        Solidity times lift-curve slope, sigma a (1/rad).
+    chord : float
+        Blade chord cbar = c/R.
+
+    Returns
+    -------
+    AeroIntegrals
+    """
     r, w = span_quadrature(modes.stations, root_cutout, tip_loss)
     W, S, T = modes.evaluate(r)
     wk = w[None, :] * r[None, :] ** POWERS[:, None]  # (3, P)
@@ -124,7 +214,31 @@ def flap_integrals(
     lift: float,
     moment: float,
 ) -> FlapIntegrals:
-    """App. A.1 servoflap integrals over [r_1, min(r_2, B)]."""
+    """App. A.1 servoflap integrals over [r_1, min(r_2, B)].
+
+    Parameters
+    ----------
+    modes : BladeModes
+        The blade modes.
+    span : (float, float)
+        Flap edges (r_1, r_2) as r/R.
+    tip_loss : float
+        Tip-loss station B (r/R); the flap span is clipped at B.
+    lock : float
+        Lock number gamma.
+    sigma_a : float
+        Solidity times lift-curve slope, sigma a (1/rad).
+    chord : float
+        Blade chord cbar = c/R.
+    lift : float
+        Flap lift effectiveness nbar = c_l_eta / a.
+    moment : float
+        Flap moment effectiveness pbar = c_m_eta / a (about the quarter chord).
+
+    Returns
+    -------
+    FlapIntegrals
+    """
     r1, r2 = span
     r, w = span_quadrature(modes.stations, r1, min(r2, tip_loss))
     W, _, T = modes.evaluate(r)
@@ -141,8 +255,23 @@ def structural_integrals(
 ) -> StructuralIntegrals:
     """App. A.2: m*_a(m) and m*_theta_r over the blade [e, 1].
 
-    ``mass_table`` and ``xcg_table`` are (stations, values) of the nondimensional mass
-    m R^3 / I_b and cg offset x_cg / R (linear between stations, which are element nodes).
+    Parameters
+    ----------
+    modes : BladeModes
+        The blade modes.
+    mass_table : (numpy.ndarray, numpy.ndarray)
+        (stations r/R, values) of the nondimensional mass m R^3 / I_b, linear between
+        stations, which are element nodes.
+    xcg_table : (numpy.ndarray, numpy.ndarray)
+        (stations r/R, values) of the cg offset x_cg / R (positive aft), likewise.
+    lock : float
+        Lock number gamma.
+    sigma_a : float
+        Solidity times lift-curve slope, sigma a (1/rad).
+
+    Returns
+    -------
+    StructuralIntegrals
     """
     nodes = modes.stations
     r, w = span_quadrature(nodes, nodes[0], nodes[-1])

@@ -39,6 +39,8 @@ class BladeModes:
 
     Attributes
     ----------
+    fe : BladeFE
+        The constrained finite-element blade the modes were solved on.
     frequencies : (n_modes,) rotating natural frequencies omega_k / Omega [per rev]
     kinds : mode kinds, one of ``KINDS``
     shapes : (3 (N_e + 1), n_modes) nodal vectors [theta_i, w_i, w'_i] per node (w in units of R)
@@ -71,7 +73,18 @@ class BladeModes:
         return self.fe.mesh.nodes
 
     def nodal(self, which: str) -> np.ndarray:
-        """Nodal values (N_e + 1, n_modes) of ``'theta'``, ``'w'`` or ``'slope'``."""
+        """Nodal values (N_e + 1, n_modes) of ``'theta'``, ``'w'`` or ``'slope'``.
+
+        Parameters
+        ----------
+        which : {'theta', 'w', 'slope'}
+            Torsion theta (rad), flap deflection w (units of R) or flap slope w' = dw/dr.
+
+        Returns
+        -------
+        numpy.ndarray, shape (N_e + 1, n_modes)
+            The chosen nodal DOF of every mode at the mesh nodes (:attr:`stations`).
+        """
         k = {"theta": 0, "w": 1, "slope": 2}[which]
         return self.shapes[k::DOF_PER_NODE, :]
 
@@ -79,6 +92,16 @@ class BladeModes:
         """Mode shapes at stations ``r`` (r/R in [e, 1]): (w, w', theta), each (len(r), n_modes).
 
         Exact within the finite-element discretization (Hermite cubic w, linear theta).
+
+        Parameters
+        ----------
+        r : array_like, shape (n,)
+            Stations r/R in [e, 1].
+
+        Returns
+        -------
+        w, dw, theta : numpy.ndarray, shape (n, n_modes)
+            Flap deflection w/R, slope w' = dw/dr and torsion theta (rad) of every mode.
         """
         nodes = self.stations
         r = np.asarray(r, dtype=float)
@@ -158,13 +181,39 @@ def _interpolate(nodes: np.ndarray, full: np.ndarray, r: np.ndarray):
 def blade_modes(
     blade: NondimensionalBlade, n_modes: int = 9, n_elements: int = 40, *, rotating: bool = True
 ) -> BladeModes:
-    """Solve Eq. 2.2, normalize and classify the lowest ``n_modes`` modes, build q0 and the
+    """Blade modes, the rigid-pitch mode q0 and the reduced matrices of Eq. 2.19.
+
+    Solves Eq. 2.2, normalizes and classifies the lowest ``n_modes`` modes, builds q0 and the
     reduced matrices M_LL, K_LL, M_L0 (Eq. 2.19; K_L0 = K_00 = 0, see Sec. 2.3).
 
-    ``rotating=False`` gives the non-rotating blade (no centrifugal tension).  Its hinged rigid
-    flap mode then has zero frequency and K is singular: depending on round-off the solve either
-    fails (ModelError) or returns a spurious near-zero frequency, so non-rotating modes are only
-    meaningful with a restrained root (tests/test_fem.py builds a clamped root itself)."""
+    Parameters
+    ----------
+    blade : NondimensionalBlade
+        The blade in nondimensional form.
+    n_modes : int, optional
+        Number of modes kept (the lowest), >= 1 and at most the free finite-element DOFs.
+    n_elements : int, optional
+        Minimum number of finite elements (see :func:`hhc.models.fem.make_mesh`).
+    rotating : bool, optional
+        ``rotating=False`` gives the non-rotating blade (no centrifugal tension).  Its hinged
+        rigid flap mode then has zero frequency and K is singular: depending on round-off the
+        solve either fails (ModelError) or returns a spurious near-zero frequency, so
+        non-rotating modes are only meaningful with a restrained root (tests/test_fem.py builds
+        a clamped root itself).
+
+    Returns
+    -------
+    BladeModes
+        Frequencies per rev, kinds, shapes (dominant motion +1 at its peak, tip-positive) and
+        the modal matrices.
+
+    Raises
+    ------
+    RotorInputError
+        If ``n_modes`` is not a positive integer or exceeds the finite-element DOFs.
+    ModelError
+        If the eigenproblem fails or gives a non-positive eigenvalue.
+    """
     if not isinstance(n_modes, int | np.integer) or n_modes < 1:
         raise RotorInputError(f"n_modes = {n_modes!r} must be a positive integer")
     fe = constrained_blade(blade, n_elements, rotating=rotating)

@@ -60,9 +60,8 @@ lambda] expanded as x(psi) = sum_{|k| <= K} X_k e^{i k psi}, the system
 sum_d P_d(psi) x^(d) = sum_d Q_d(psi) w^(d) (w = blade input angles) becomes the banded linear
 system sum_{d,j} P_d[j] (i (k-j))^d X_{k-j} = RHS_k (Galerkin truncation at |k| <= K), solved by
 sparse LU.  The blade response falls off fast with harmonic order (every step costs a factor
-~mu and the blade impedance grows like k^2): K = N + 7 already reproduces the converged T to
-~1e-11 at mu = 0.4 for both built-in rotors; :func:`periodic_tmatrix` by default raises K
-until two successive T-matrices agree to ``tol``.
+~mu and the blade impedance grows like k^2), so a modest K suffices; :func:`periodic_tmatrix`
+by default raises K until two successive T-matrices agree to ``tol``.
 
 Restricting the same harmonic-balance system to the MBC ansatz (blade harmonics h-1, h, h+1,
 inflow harmonic h, complex input e^{i h psi} only) reproduces the thesis's constant-coefficient
@@ -153,7 +152,21 @@ def _tp_pow(p: TrigPoly, n: int) -> TrigPoly:
 
 
 def tp_eval(p: TrigPoly, psi) -> np.ndarray:
-    """Value of a (scalar or matrix-valued) trig polynomial at ``psi`` (real part)."""
+    """Value of a (scalar or matrix-valued) trig polynomial at ``psi`` (real part).
+
+    Parameters
+    ----------
+    p : dict of int to complex or array_like
+        Trig polynomial ``{j: f_j}`` meaning f(psi) = sum_j f_j exp(i j psi); the
+        coefficients may be scalars or equally shaped arrays.
+    psi : float or array_like
+        Azimuth(s) psi = Omega t (rad).
+
+    Returns
+    -------
+    numpy.ndarray
+        Re f(psi), shape ``psi.shape + coefficient shape``.
+    """
     psi = np.asarray(psi, dtype=float)
     out = 0.0
     for j, c in p.items():
@@ -232,7 +245,34 @@ class PeriodicRotor:
     blade in its own frame, fixed-frame inflow); w = [theta_q (N), eta_1q (N), ...] blade angles
     [rad]; u = fixed-frame inputs [theta_0, theta_c, theta_s, eta_0, eta_c, eta_s, ...] [rad];
     y = [C_T, C_M, C_L] (total hub loads).  ``P, Q, O, V`` are lists over the derivative order
-    d = 0, 1, 2 of :class:`_PolyMatrix`.
+    d = 0, 1, 2 of :class:`_PolyMatrix` (matrix-valued trig polynomials in psi = Omega t,
+    ()^(d) = d^d/dpsi^d).
+
+    Parameters
+    ----------
+    n_blades : int
+        Number of blades N.
+    n_modes : int
+        Blade modes per blade n_m.
+    n_flaps : int
+        Number of servoflaps.
+    mu : float
+        Advance ratio.
+    P : list of _PolyMatrix
+        State coefficients P[d], each (n_x, n_x).
+    Q : list of _PolyMatrix
+        Blade-angle input coefficients Q[d], each (n_x, n_w).
+    O : list of _PolyMatrix
+        Hub-load output coefficients of the state O[d], each (3, n_x).
+    V : list of _PolyMatrix
+        Hub-load output coefficients of the blade angles V[d], each (3, n_w).
+    Mw : _PolyMatrix
+        Map (n_w, n_u) from the fixed-frame inputs to the blade angles,
+        theta_q = theta_0 + theta_c cos psi_q + theta_s sin psi_q (likewise eta).
+    input_names : tuple of str
+        Fixed-frame input names ``theta_0, theta_c, theta_s, eta_0, ...``.
+    inflow_model : str
+        ``"dynamic"``, ``"quasi-static"`` or ``"off"``.
     """
 
     n_blades: int
@@ -260,6 +300,17 @@ class PeriodicRotor:
         return 3 * (1 + self.n_flaps)
 
     def blade_slice(self, q: int) -> slice:
+        """Slice of blade ``q``'s modal amplitudes in the state x.
+
+        Parameters
+        ----------
+        q : int
+            Blade index 0..N-1 (blade q at psi_q = psi + 2 pi q / N).
+
+        Returns
+        -------
+        slice
+        """
         return slice(q * self.n_modes, (q + 1) * self.n_modes)
 
     @property
@@ -300,10 +351,30 @@ def _flight(flight) -> FlightCondition:
 
 
 def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -> PeriodicRotor:
-    """Assemble the blade-by-blade periodic equations (module docstring; Eqs. 2.20, 2.44-2.53,
-    2.57, 2.59-2.73) for a rotor (name, properties or :class:`RotorStructure`) and flight
-    condition (:class:`FlightCondition` or mu).  ``flaps`` and ``inflow`` as in
-    :func:`build_model`."""
+    """Assemble the blade-by-blade periodic equations of a rotor at a flight condition.
+
+    The equations of the module docstring (Eqs. 2.20, 2.44-2.53, 2.57, 2.59-2.73).
+
+    Parameters
+    ----------
+    rotor : str, RotorProperties or RotorStructure
+        Rotor name or file path, properties, or a precomputed structure.
+    flight : FlightCondition or float, optional
+        Flight condition, or an advance ratio mu (default hover).
+    flaps : list of (float, float), optional
+        Servoflap spans r/R overriding the rotor file's, as in :func:`build_model`.
+    inflow : str, optional
+        ``"dynamic"``, ``"quasi-static"`` or ``"off"``, as in :func:`build_model`.
+
+    Returns
+    -------
+    PeriodicRotor
+
+    Raises
+    ------
+    RotorInputError
+        If an argument is invalid or the rotor has no servoflap.
+    """
     st = _structure(rotor)
     flight = _flight(flight)
     if inflow not in INFLOW_OPTIONS:
@@ -459,21 +530,57 @@ def _hb_operator(polys, ks: np.ndarray) -> sp.csr_matrix:
 class HarmonicSolution:
     """Steady periodic response by harmonic balance.
 
-    ``X`` (n_harmonics_total, n_x, n_rhs) and ``Y`` (n_harmonics_total, 3, n_rhs) hold the
-    complex coefficients of exp(i k psi) for k in ``ks`` of the state and of [C_T, C_M, C_L]."""
+    Parameters
+    ----------
+    ks : numpy.ndarray of int, shape (n_harmonics_total,)
+        Harmonics k = -K..K.
+    X : numpy.ndarray, complex, shape (n_harmonics_total, n_x, n_rhs)
+        Complex coefficients of exp(i k psi) of the state, one column per right-hand side.
+    Y : numpy.ndarray, complex, shape (n_harmonics_total, 3, n_rhs)
+        Complex coefficients of exp(i k psi) of [C_T, C_M, C_L].
+    """
 
     ks: np.ndarray
     X: np.ndarray
     Y: np.ndarray
 
     def coefficient(self, k: int) -> np.ndarray:
+        """Complex coefficient of exp(i k psi) of the hub loads.
+
+        Parameters
+        ----------
+        k : int
+            Harmonic, one of :attr:`ks`.
+
+        Returns
+        -------
+        numpy.ndarray, complex, shape (3, n_rhs)
+            [C_T, C_M, C_L] coefficients (y = sum_k Y_k exp(i k psi)).
+        """
         return self.Y[int(np.nonzero(self.ks == k)[0][0])]
 
 
 def harmonic_balance(system: PeriodicRotor, U: np.ndarray, n_harmonics: int, *, mask=None):
-    """Solve the periodic system for fixed-frame inputs with harmonic coefficients ``U``
-    (2K+1, n_u, n_rhs), k = -K..K, K = ``n_harmonics``.  ``mask`` (2K+1, n_x) bool optionally
-    restricts unknowns *and* equations to a subset (a Galerkin sub-space)."""
+    """Solve the periodic system for fixed-frame inputs given by their harmonic coefficients.
+
+    Galerkin truncation at |k| <= K, solved by sparse LU.
+
+    Parameters
+    ----------
+    system : PeriodicRotor
+        The blade-by-blade periodic rotor.
+    U : numpy.ndarray, complex, shape (2K+1, n_u, n_rhs)
+        Coefficients of exp(i k psi), k = -K..K, of the fixed-frame inputs (rad), one column
+        per right-hand side.
+    n_harmonics : int
+        Truncation K.
+    mask : array_like of bool, shape (2K+1, n_x), optional
+        Restricts unknowns *and* equations to a subset (a Galerkin sub-space).
+
+    Returns
+    -------
+    HarmonicSolution
+    """
     K = int(n_harmonics)
     ks = np.arange(-K, K + 1)
     nh, nx, nu = ks.size, system.n_x, system.n_u
@@ -536,12 +643,42 @@ def periodic_tmatrix(
     ``harmonic`` (default N/rev), coefficient units per degree of input.
 
     Rows [CT_hc, CT_hs, CM_hc, CM_hs, CL_hc, CL_hs]; columns [theta_0_hc, theta_0_hs, theta_c_hc,
-    ..., eta_s_hs] (docs/conventions.md).  ``n_harmonics`` = K fixes the harmonic-balance
-    truncation |k| <= K; by default K starts at harmonic + 12 and grows by 8 until two
-    successive T-matrices agree to ``tol`` relative (Frobenius).  ``return_info`` also returns
-    {'n_harmonics', 'convergence'} (last relative change, NaN for a fixed K).  A prebuilt
-    :class:`PeriodicRotor` may be passed instead of the rotor (``flight``, ``flaps`` and
-    ``inflow`` are then those it was built with).
+    ..., eta_s_hs] (docs/conventions.md).
+
+    Parameters
+    ----------
+    rotor_or_structure : str, RotorProperties, RotorStructure or PeriodicRotor
+        The rotor, or a prebuilt :class:`PeriodicRotor` (``flight``, ``flaps`` and ``inflow``
+        are then those it was built with).
+    flight : FlightCondition or float, optional
+        Flight condition or advance ratio mu (default hover).
+    harmonic : int, optional
+        Fixed-frame harmonic h (per rev), >= 1; default the blade count N.
+    flaps : list of (float, float), optional
+        Servoflap spans r/R overriding the rotor file's.
+    n_harmonics : int, optional
+        K, fixing the harmonic-balance truncation |k| <= K (>= harmonic + 3); by default K
+        starts at harmonic + 12 and grows by 8 until two successive T-matrices agree to
+        ``tol``.
+    inflow : str, optional
+        ``"dynamic"``, ``"quasi-static"`` or ``"off"``.
+    tol : float, optional
+        Relative (Frobenius) convergence tolerance of the automatic truncation.
+    return_info : bool, optional
+        Also return ``{'n_harmonics', 'convergence'}`` (last relative change, NaN for a
+        fixed K).
+
+    Returns
+    -------
+    T : numpy.ndarray, shape (6, 6 (1 + n_flaps))
+        Hub-load coefficients per degree of input.
+    info : dict
+        Only with ``return_info=True``.
+
+    Raises
+    ------
+    RotorInputError
+        If an argument is invalid or the truncation does not converge.
     """
     system = (
         rotor_or_structure
@@ -559,6 +696,8 @@ def periodic_tmatrix(
     if n_harmonics is not None:
         T, K, change = solve(int(n_harmonics)), int(n_harmonics), float("nan")
     else:
+        # measured when the default was chosen: K = N + 7 already reproduces the converged T
+        # to ~1e-11 at mu = 0.4 for both built-in rotors
         K = h + 12
         T = solve(K)
         for _ in range(12):
@@ -579,12 +718,33 @@ def mbc_truncated_response(
     rotor_or_system, flight=None, *, harmonic=None, flaps=None, inflow: str = "dynamic"
 ) -> np.ndarray:
     """Complex (3, n_u) response per degree of [C_T, C_M, C_L] at ``harmonic`` of the
-    blade-by-blade equations restricted to the thesis's MBC ansatz: every blade's modal
-    amplitudes only at harmonics h-1, h, h+1 (a_q = x_0 + x_c cos psi_q + x_s sin psi_q with
-    x ~ e^{i h psi}), the inflow only at h, complex input e^{i h psi}, equations projected on the
-    same harmonics (= summation operators plus dropping the periodic coefficients, App. B).
-    It equals the LTI model's frequency response if mbc.py's matrices are the MBC of the
-    rotating-frame equations."""
+    blade-by-blade equations restricted to the thesis's MBC ansatz.
+
+    Every blade's modal amplitudes only at harmonics h-1, h, h+1 (a_q = x_0 + x_c cos psi_q +
+    x_s sin psi_q with x ~ e^{i h psi}), the inflow only at h, complex input e^{i h psi},
+    equations projected on the same harmonics (= summation operators plus dropping the periodic
+    coefficients, App. B).  It equals the LTI model's frequency response if mbc.py's matrices
+    are the MBC of the rotating-frame equations.
+
+    Parameters
+    ----------
+    rotor_or_system : str, RotorProperties, RotorStructure or PeriodicRotor
+        The rotor, or a prebuilt :class:`PeriodicRotor` (``flight``, ``flaps`` and ``inflow``
+        are then ignored).
+    flight : FlightCondition or float, optional
+        Flight condition or advance ratio mu (default hover).
+    harmonic : int, optional
+        Fixed-frame harmonic h (per rev), >= 1; default the blade count N.
+    flaps : list of (float, float), optional
+        Servoflap spans r/R overriding the rotor file's.
+    inflow : str, optional
+        ``"dynamic"``, ``"quasi-static"`` or ``"off"``.
+
+    Returns
+    -------
+    numpy.ndarray, complex, shape (3, n_u)
+        [C_T, C_M, C_L] per degree of each fixed-frame input (complex input e^{i h psi}).
+    """
     system = (
         rotor_or_system
         if isinstance(rotor_or_system, PeriodicRotor)
@@ -627,7 +787,33 @@ def floquet_tmatrix(
     output harmonics are trapezoidal Fourier sums of y(psi) over one more revolution from z(0)
     (spectrally accurate for the smooth periodic steady state).  ``return_multipliers`` also
     returns the Floquet multipliers eig(Phi): the steady state exists and attracts only if all
-    lie inside the unit circle (they are exp(2 pi s) of the LTI eigenvalues s in hover)."""
+    lie inside the unit circle (they are exp(2 pi s) of the LTI eigenvalues s in hover).
+
+    Parameters
+    ----------
+    system : PeriodicRotor
+        The periodic rotor, built with ``inflow="dynamic"``.
+    harmonic : int, optional
+        Fixed-frame harmonic h (per rev), >= 1; default the blade count N.
+    rtol, atol : float, optional
+        Relative and absolute tolerances of the DOP853 integration.
+    n_fourier : int, optional
+        Samples per revolution of the trapezoidal Fourier sums.
+    return_multipliers : bool, optional
+        Also return the Floquet multipliers eig(Phi).
+
+    Returns
+    -------
+    T : numpy.ndarray, shape (6, 6 (1 + n_flaps))
+        Periodic T-matrix per degree of input (rows and columns as :func:`periodic_tmatrix`).
+    multipliers : numpy.ndarray, complex
+        Only with ``return_multipliers=True``.
+
+    Raises
+    ------
+    RotorInputError
+        If the system does not use the dynamic inflow model or ``harmonic`` is invalid.
+    """
     if system.inflow_model != "dynamic":
         raise RotorInputError("floquet_tmatrix supports the dynamic inflow model only")
     h = _default_harmonic(system, harmonic)
@@ -717,7 +903,26 @@ def lti_tmatrix(
 ) -> np.ndarray:
     """The LTI model's T-matrix (6, 6 (1 + n_flaps)) at ``harmonic`` (default N/rev): rows C_T,
     C_M, C_L of :meth:`RotorModel.frequency_response` per degree, blocks
-    [[g_r, g_i], [-g_i, g_r]]."""
+    [[g_r, g_i], [-g_i, g_r]].
+
+    Parameters
+    ----------
+    rotor_or_structure : str, RotorProperties or RotorStructure
+        The rotor.
+    flight : FlightCondition or float, optional
+        Flight condition or advance ratio mu (default hover).
+    harmonic : int, optional
+        Fixed-frame harmonic (per rev); default the blade count N.
+    flaps : list of (float, float), optional
+        Servoflap spans r/R overriding the rotor file's.
+    inflow : str, optional
+        ``"dynamic"``, ``"quasi-static"`` or ``"off"``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (6, 6 (1 + n_flaps))
+        Hub-load coefficients per degree of input.
+    """
     st = _structure(rotor_or_structure)
     model = build_model(st, _flight(flight), flaps=flaps, inflow=inflow)
     h = st.props.blades if harmonic is None else int(harmonic)
@@ -727,7 +932,18 @@ def lti_tmatrix(
 
 def split_block(B: np.ndarray) -> tuple[complex, complex]:
     """(g, g_img) of a real 2x2 harmonic block: y = g u + g_img conj(u) with phasors
-    u = u_c - i u_s, y = y_c - i y_s.  An LTI block [[g_r, g_i], [-g_i, g_r]] has g_img = 0."""
+    u = u_c - i u_s, y = y_c - i y_s.  An LTI block [[g_r, g_i], [-g_i, g_r]] has g_img = 0.
+
+    Parameters
+    ----------
+    B : array_like, shape (2, 2)
+        Real block mapping (u_c, u_s) to (y_c, y_s).
+
+    Returns
+    -------
+    g, g_img : complex
+        Direct and image gains.
+    """
     (a, b), (c, d) = np.asarray(B, dtype=float)
     return 0.5 * ((a + d) + 1j * (b - c)), 0.5 * ((a - d) - 1j * (b + c))
 
@@ -768,7 +984,34 @@ def lti_error(
     worse, so each row also carries ``row_rel`` {C_T, C_M, C_L} (relative Frobenius error of
     that output row) and ``worst_channel`` / ``worst_channel_rel``: the output/input pair with
     the largest relative error of its 2x2 block, ||B_p - B_LTI||_F / ||B_LTI||_F (channels that
-    vanish in the LTI model are skipped)."""
+    vanish in the LTI model are skipped).
+
+    Parameters
+    ----------
+    rotor : str, RotorProperties or RotorStructure
+        The rotor.
+    mus : iterable of float
+        Advance ratios.
+    flaps : list of (float, float), optional
+        Servoflap spans r/R overriding the rotor file's.
+    harmonic : int, optional
+        Fixed-frame harmonic (per rev); default the blade count N.
+    inflow : str, optional
+        ``"dynamic"``, ``"quasi-static"`` or ``"off"``.
+    ct_sigma : float, optional
+        Blade loading C_T/sigma; ``None`` takes the rotor file's value.
+    n_harmonics : int, optional
+        Fixed harmonic-balance truncation K (default: automatic, see
+        :func:`periodic_tmatrix`).
+
+    Returns
+    -------
+    list of dict
+        One row per advance ratio: ``mu``, ``rel_frobenius``, ``n_harmonics``, ``row_rel``,
+        ``worst_channel``, ``worst_channel_rel`` and, for ``theta0`` and ``eta0``,
+        ``ct_<name>_mag_pct``, ``ct_<name>_phase_deg``, ``ct_<name>_direct_rel`` and
+        ``ct_<name>_image_ratio``.
+    """
     st = _structure(rotor)
     out = []
     for mu in mus:

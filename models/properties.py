@@ -117,7 +117,22 @@ class Servoflap:
 
 @dataclass(frozen=True)
 class SpanTable:
-    """A spanwise property table: stations r/R and values, linear in between."""
+    """A spanwise property table: stations r/R and values, linear in between.
+
+    Calling the table, ``table(r)``, interpolates linearly (``numpy.interp``; constant beyond
+    the end stations).
+
+    Parameters
+    ----------
+    name : str
+        Table name, one of :data:`TABLE_NAMES` (``mass``, ``torsional_inertia``, ``EI``,
+        ``GJ``, ``cg_offset``).
+    stations : numpy.ndarray, shape (n,)
+        Spanwise stations r/R, strictly increasing from the hinge (r/R = e) to the tip (1).
+    values : numpy.ndarray, shape (n,)
+        Property values at the stations, in the rotor file's unit system (see the module
+        docstring for each table's dimension).
+    """
 
     name: str
     stations: np.ndarray
@@ -138,6 +153,56 @@ class RotorProperties:
 
     Dimensional quantities are in the file's unit system (``units``); the model uses the
     nondimensional form given by :meth:`nondimensional`.
+
+    Parameters
+    ----------
+    name : str
+        Rotor name (the file's ``rotor.name``, else the file stem).
+    units : str
+        Unit system, one of :data:`UNIT_SYSTEMS`: ``"ft-slug-s"`` or ``"m-kg-s"``.
+    blades : int
+        Number of blades N >= 3 (the constant-coefficient MBC model keeps collective and first
+        cyclic only).
+    radius : float
+        Rotor radius R (ft or m), > 0.
+    rotor_speed_rpm : float
+        Rotor speed Omega in rev/min, > 0.
+    air_density : float
+        Air density rho (slug/ft^3 or kg/m^3), > 0.
+    chord : float
+        Blade chord c/R, in (0, 0.5].
+    hinge_offset : float
+        Flap hinge offset e/R, in [0, 0.3].
+    root_cutout : float
+        Root cutout r_c/R (inboard end of the aerodynamic span), in [e, 0.9].
+    tip_loss : float
+        Tip-loss station B (r/R; no lift outboard of it), in (0.5, 1], outboard of the root
+        cutout.
+    lift_slope : float
+        Section lift-curve slope a (1/rad), > 0.
+    ct_sigma : float
+        Nominal blade loading C_T/sigma, > 0 (sets the 1 g reference C_T0 = sigma C_T/sigma).
+    pitch_link_stiffness : float or str
+        ``"rigid"`` or the pitch-link torsional stiffness k (torque per radian,
+        force*length/rad), > 0.
+    delta3_deg : float
+        Pitch-flap coupling angle delta_3 (degrees), in [-60, 60]; non-zero needs a finite
+        ``pitch_link_stiffness``.
+    tables : dict of str to SpanTable
+        The spanwise tables of :data:`TABLE_NAMES`, stations r/R from e to 1, values in the
+        file's units.
+    servoflaps : tuple of Servoflap
+        The blade's servoflaps, inside the aerodynamic span and not overlapping (may be empty).
+    source : str, optional
+        Where the rotor came from (file path or built-in name); prefixes error messages.
+    description : str, optional
+        Free text from the file's ``description``.
+
+    Raises
+    ------
+    RotorInputError
+        If any field is missing, out of range or inconsistent (the message names the file and
+        the field).
     """
 
     name: str
@@ -315,8 +380,26 @@ class RotorProperties:
         return self.air_density * self.lift_slope * c * self.radius**4 / self.blade_inertia
 
     def with_servoflaps(self, spans) -> RotorProperties:
-        """A copy with the servoflaps replaced by ``spans`` = [(inner, outer), ...], keeping the
-        first flap's chord fraction and coefficients."""
+        """A copy with the servoflaps replaced by flaps over ``spans``.
+
+        Each new flap keeps the first existing flap's chord fraction and lift and moment
+        coefficients.
+
+        Parameters
+        ----------
+        spans : iterable of (float, float)
+            ``[(inner, outer), ...]`` spanwise edges r/R of the new flaps.
+
+        Returns
+        -------
+        RotorProperties
+            The validated copy.
+
+        Raises
+        ------
+        RotorInputError
+            If the rotor has no servoflap to copy coefficients from, or a span is invalid.
+        """
         if not self.servoflaps:
             raise RotorInputError(f"{self.name}: has no servoflap to copy coefficients from")
         proto = self.servoflaps[0]
@@ -324,7 +407,18 @@ class RotorProperties:
         return dataclasses.replace(self, servoflaps=flaps)
 
     def replace(self, **changes) -> RotorProperties:
-        """A validated copy with some fields changed."""
+        """A validated copy with some fields changed.
+
+        Parameters
+        ----------
+        **changes
+            New field values by name (as for :func:`dataclasses.replace`).
+
+        Returns
+        -------
+        RotorProperties
+            The copy, validated like a new rotor.
+        """
         return dataclasses.replace(self, **changes)
 
     def summary(self) -> dict:
@@ -355,10 +449,30 @@ class RotorProperties:
 class NondimensionalBlade:
     """The blade in the thesis's nondimensional form (normalized by R, Omega, I_b).
 
-    Tables are on a common station vector ``r`` (r/R, from the hinge to the tip):
-    ``mass`` = m R^3 / I_b, ``inertia`` = I_cg R / I_b, ``EI`` = EI / (I_b R Omega^2),
-    ``GJ`` = GJ / (I_b R Omega^2), ``xcg`` = x_cg / R; ``k_theta`` = k / (I_b Omega^2)
-    (``inf`` for a rigid pitch link).
+    Tables are on a common station vector ``r`` (r/R, from the hinge to the tip).
+
+    Parameters
+    ----------
+    r : numpy.ndarray, shape (n,)
+        Stations r/R (the union of all table stations), from the hinge to the tip.
+    mass : numpy.ndarray, shape (n,)
+        Mass per length, m R^3 / I_b.
+    inertia : numpy.ndarray, shape (n,)
+        Sectional polar inertia about the cg, I_cg R / I_b.
+    EI : numpy.ndarray, shape (n,)
+        Flap bending stiffness, EI / (I_b R Omega^2).
+    GJ : numpy.ndarray, shape (n,)
+        Torsional stiffness, GJ / (I_b R Omega^2).
+    xcg : numpy.ndarray, shape (n,)
+        Chordwise cg offset x_cg / R, positive aft of the pitch axis (quarter chord).
+    k_theta : float
+        Pitch-link stiffness k / (I_b Omega^2) (``inf`` for a rigid pitch link).
+    delta3 : float
+        Pitch-flap coupling angle delta_3 (rad).
+    hinge : float
+        Hinge offset e/R.
+    stations : numpy.ndarray, shape (n,)
+        The table stations r/R (the same vector as ``r``).
     """
 
     r: np.ndarray
@@ -374,7 +488,18 @@ class NondimensionalBlade:
 
 
 def nondimensional(props: RotorProperties) -> NondimensionalBlade:
-    """The nondimensional blade on the union of all table stations (thesis App. D units)."""
+    """The nondimensional blade on the union of all table stations (thesis App. D units).
+
+    Parameters
+    ----------
+    props : RotorProperties
+        The dimensional rotor.
+
+    Returns
+    -------
+    NondimensionalBlade
+        Tables normalized by R, Omega and I_b; ``delta3`` converted from degrees to rad.
+    """
     r = np.unique(np.concatenate([props.tables[t].stations for t in TABLE_NAMES]))
     R = props.radius
     Ib = props.blade_inertia
@@ -410,7 +535,25 @@ def _table(source: str, name: str, rows) -> SpanTable:
 
 
 def rotor_from_dict(data: dict, source: str = "") -> RotorProperties:
-    """Build and validate a :class:`RotorProperties` from parsed TOML data."""
+    """Build and validate a :class:`RotorProperties` from parsed TOML data.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed rotor file: ``units``, ``rotor``, ``tables`` and optionally ``servoflap``
+        (a list of tables) and ``description`` (the format of the module docstring).
+    source : str, optional
+        File path or name used in error messages (and, without ``rotor.name``, for the name).
+
+    Returns
+    -------
+    RotorProperties
+
+    Raises
+    ------
+    RotorInputError
+        If a section or key is missing or unknown, or a value is invalid.
+    """
     unknown = set(data) - _TOP_KEYS
     if unknown:
         raise _fail(source, f"unknown key(s) {sorted(unknown)}; allowed: {sorted(_TOP_KEYS)}")
@@ -469,7 +612,23 @@ def rotor_from_dict(data: dict, source: str = "") -> RotorProperties:
 
 
 def load_rotor(name_or_path: str | Path) -> RotorProperties:
-    """Load a built-in rotor by name (``h34``, ``ch47-model``) or a rotor TOML file by path."""
+    """Load a built-in rotor by name (``h34``, ``ch47-model``) or a rotor TOML file by path.
+
+    Parameters
+    ----------
+    name_or_path : str or pathlib.Path
+        A key of :data:`BUILTIN_ROTORS` or the path of a rotor TOML file.
+
+    Returns
+    -------
+    RotorProperties
+
+    Raises
+    ------
+    RotorInputError
+        If the name is neither a built-in rotor nor an existing file, the file is not valid
+        TOML, or its contents are invalid.
+    """
     key = str(name_or_path)
     if key in BUILTIN_ROTORS:
         text = resources.files("hhc.models").joinpath("data", BUILTIN_ROTORS[key]).read_text()

@@ -57,7 +57,25 @@ INFLOW_OPTIONS = ("dynamic", "quasi-static", "off")
 
 @dataclass(frozen=True)
 class RotorStructure:
-    """Flight-independent part of the model: nondimensional blade, modes and integrals."""
+    """Flight-independent part of the model: nondimensional blade, modes and integrals.
+
+    Parameters
+    ----------
+    props : RotorProperties
+        The dimensional rotor description.
+    blade : NondimensionalBlade
+        The blade in nondimensional form.
+    modes : BladeModes
+        Rotating blade modes and modal matrices.
+    aero : AeroIntegrals
+        App. A.1 aerodynamic integrals over [r_c, B].
+    structural : StructuralIntegrals
+        App. A.2 structural integrals.
+    lock : float
+        Lock number gamma = rho a c R^4 / I_b.
+    sigma_a : float
+        Solidity times lift-curve slope, sigma a (1/rad).
+    """
 
     props: RotorProperties
     blade: NondimensionalBlade
@@ -72,6 +90,21 @@ class RotorStructure:
         return self.modes.n_modes
 
     def flap(self, span: tuple[float, float], lift: float, moment: float) -> FlapIntegrals:
+        """App. A.1 integrals of a servoflap on this rotor (:func:`flap_integrals`).
+
+        Parameters
+        ----------
+        span : (float, float)
+            Flap edges (inner, outer) as r/R; clipped at the tip-loss station.
+        lift : float
+            Flap lift effectiveness nbar = c_l_eta / a.
+        moment : float
+            Flap moment effectiveness pbar = c_m_eta / a.
+
+        Returns
+        -------
+        FlapIntegrals
+        """
         p = self.props
         return flap_integrals(
             self.modes,
@@ -88,7 +121,22 @@ class RotorStructure:
 def rotor_structure(
     rotor: RotorProperties | str, *, n_modes: int = 9, n_elements: int = 40
 ) -> RotorStructure:
-    """Blade modes (Sec. 2.3) and the rotor integrals (App. A.1-A.2) of a rotor."""
+    """Blade modes (Sec. 2.3) and the rotor integrals (App. A.1-A.2) of a rotor.
+
+    Parameters
+    ----------
+    rotor : RotorProperties or str
+        The rotor, or a built-in rotor name / rotor file path (:func:`load_rotor`).
+    n_modes : int, optional
+        Number of blade modes kept.
+    n_elements : int, optional
+        Minimum number of finite elements of the blade.
+
+    Returns
+    -------
+    RotorStructure
+        Reusable for every flight condition and flap set (:func:`build_model`).
+    """
     props = load_rotor(rotor) if isinstance(rotor, str) else rotor
     blade = nondimensional(props)
     modes = blade_modes(blade, n_modes=n_modes, n_elements=n_elements)
@@ -116,7 +164,41 @@ def rotor_structure(
 class RotorModel:
     """The closed-inflow-loop LTI rotor (Eqs. 2.88-2.89) and its named signals.
 
-    ``A, B, C, D`` are in the thesis's units (radians; root-pitch *acceleration* input).
+    ``A, B, C, D`` are in the thesis's units (radians; root-pitch *acceleration* input), in
+    psi time (psi = Omega t), fixed-frame MBC states (see the module docstring).
+
+    Parameters
+    ----------
+    structure : RotorStructure
+        The flight-independent part (modes, integrals).
+    flight : FlightCondition
+        The flight condition the model was built for.
+    inflow : InflowState
+        Trim inflow at that condition.
+    flaps : tuple of (float, float)
+        Servoflap spans (inner, outer) r/R, in input order.
+    inflow_model : str
+        ``"dynamic"``, ``"quasi-static"`` or ``"off"`` (:data:`INFLOW_OPTIONS`).
+    A : numpy.ndarray, shape (n_x, n_x)
+        State matrix (per rev).
+    B : numpy.ndarray, shape (n_x, 3 + 3 n_flaps)
+        Input matrix for [theta_ddot_0, theta_ddot_c, theta_ddot_s] (rad per rev^2) and the
+        servoflap angles (rad).
+    C : numpy.ndarray, shape (4, n_x)
+        Output matrix of [C_T, C_M, C_L, C_T/sigma].
+    D : numpy.ndarray, shape (4, 3 + 3 n_flaps)
+        Feedthrough matrix.
+    state_names : tuple of str
+        One name per state (``a1_0``, ..., ``lambda_0``, ..., ``theta_0``, ``theta_0_dot``, ...).
+    input_names : tuple of str
+        ``theta_ddot_0, theta_ddot_c, theta_ddot_s`` then ``eta_0, eta_c, eta_s`` per flap
+        (``eta1_0, ...`` with several flaps).
+    output_names : tuple of str, optional
+        :data:`OUTPUTS`, ``("CT", "CM", "CL", "CT_sigma")``.
+    parts : dict, optional
+        Pieces kept beside the model: ``"C_aero"``, ``"D_aero"`` (aerodynamic hub loads
+        driving the inflow) and ``"B_alpha"``, ``"D_alpha"`` (the uniform angle-of-attack
+        disturbance input alpha_0, alpha_c, alpha_s, rad).
     """
 
     structure: RotorStructure
@@ -184,9 +266,31 @@ class RotorModel:
     def frequency_response(
         self, omega_per_rev, *, per_degree: bool = True, method: str = "auto"
     ) -> np.ndarray:
-        """Complex response (len(omega), 4, n_inputs) of [C_T, C_M, C_L, C_T/sigma] to the angle
-        inputs ``angle_input_names`` at normalized frequencies omega/Omega, per degree (or per
-        radian with ``per_degree=False``)."""
+        """Complex response of [C_T, C_M, C_L, C_T/sigma] to the angle inputs.
+
+        The inputs are :attr:`angle_input_names` (root pitch theta_0, theta_c, theta_s and the
+        servoflap angles, fixed-frame MBC); the root-pitch angle response is exact (Eq. 3.1).
+
+        Parameters
+        ----------
+        omega_per_rev : array_like
+            Normalized frequencies omega/Omega (per rev), >= 0.
+        per_degree : bool, optional
+            True: response per degree of input; False: per radian.
+        method : str, optional
+            Evaluation method of :func:`hhc.models.freqresp.frequency_response`
+            (``"auto"``, ``"modal"`` or ``"solve"``).
+
+        Returns
+        -------
+        numpy.ndarray, complex, shape (len(omega), 4, n_inputs)
+            Hub-load coefficients per degree (or radian) of input.
+
+        Raises
+        ------
+        RotorInputError
+            If a frequency is negative or not finite.
+        """
         w = check_array(omega_per_rev, "omega_per_rev", error=RotorInputError)
         if np.any(w < 0):
             raise RotorInputError("omega_per_rev must be >= 0 (normalized frequency omega/Omega)")
@@ -195,10 +299,27 @@ class RotorModel:
         return G * DEG if per_degree else G
 
     def thesis_frequency_response(self, omega_per_rev) -> np.ndarray:
-        """Response (F, 4, n_inputs) of the thesis-form system (A, B, C, D): root-pitch
-        *acceleration* [rad/rev^2] and servoflap [rad] inputs, computed through the angle form
-        (G_theta_ddot = G_theta / s^2, Eq. 3.1), which avoids the defective double integrator
-        of the root-pitch states.  Equals ``control.frequency_response(self.state_space())``."""
+        """Response (F, 4, n_inputs) of the thesis-form system (A, B, C, D).
+
+        Inputs are root-pitch *acceleration* [rad/rev^2] and servoflap [rad]; computed through
+        the angle form (G_theta_ddot = G_theta / s^2, Eq. 3.1), which avoids the defective
+        double integrator of the root-pitch states.  Equals
+        ``control.frequency_response(self.state_space())``.
+
+        Parameters
+        ----------
+        omega_per_rev : array_like, shape (F,)
+            Normalized frequencies omega/Omega (per rev), > 0.
+
+        Returns
+        -------
+        numpy.ndarray, complex, shape (F, 4, n_inputs)
+
+        Raises
+        ------
+        RotorInputError
+            If a frequency is not positive (double integrator at omega = 0).
+        """
         w = check_array(omega_per_rev, "omega_per_rev", error=RotorInputError)
         if np.any(w <= 0):
             raise RotorInputError(
@@ -210,16 +331,65 @@ class RotorModel:
         return G
 
     def transfer(self, output: str, input: str, omega_per_rev) -> np.ndarray:
-        """One channel of :meth:`frequency_response`, e.g. ``transfer('CT_sigma', 'eta_0', w)``."""
+        """One channel of :meth:`frequency_response`, e.g. ``transfer('CT_sigma', 'eta_0', w)``.
+
+        Parameters
+        ----------
+        output : str
+            Output name, one of :attr:`output_names`.
+        input : str
+            Angle input name, one of :attr:`angle_input_names`.
+        omega_per_rev : array_like
+            Normalized frequencies omega/Omega (per rev), >= 0.
+
+        Returns
+        -------
+        numpy.ndarray, complex, shape (len(omega),)
+            Response per degree of input.
+
+        Raises
+        ------
+        RotorInputError
+            If the output or input name is unknown.
+        """
         G = self.frequency_response(omega_per_rev)
         return G[:, self._output_index(output), self._input_index(input)]
 
     def G_theta(self, omega_per_rev) -> np.ndarray:
-        """Thesis G_theta_r0(j omega) = (C_T/sigma)/theta_r0 per degree (Eq. 3.1)."""
+        """Thesis G_theta_r0(j omega) = (C_T/sigma)/theta_r0 per degree (Eq. 3.1).
+
+        Parameters
+        ----------
+        omega_per_rev : array_like
+            Normalized frequencies omega/Omega (per rev), >= 0.
+
+        Returns
+        -------
+        numpy.ndarray, complex
+            (C_T/sigma) per degree of collective root pitch theta_0.
+        """
         return self.transfer("CT_sigma", "theta_0", omega_per_rev)
 
     def G_eta(self, omega_per_rev, flap: int = 1) -> np.ndarray:
-        """Thesis G_eta0(j omega) = (C_T/sigma)/eta_0 per degree, for servoflap ``flap``."""
+        """Thesis G_eta0(j omega) = (C_T/sigma)/eta_0 per degree, for servoflap ``flap``.
+
+        Parameters
+        ----------
+        omega_per_rev : array_like
+            Normalized frequencies omega/Omega (per rev), >= 0.
+        flap : int, optional
+            Servoflap number, 1..n_flaps (model input order).
+
+        Returns
+        -------
+        numpy.ndarray, complex
+            (C_T/sigma) per degree of collective servoflap angle.
+
+        Raises
+        ------
+        RotorInputError
+            If ``flap`` is outside 1..n_flaps.
+        """
         if not 1 <= flap <= self.n_flaps:
             raise RotorInputError(f"flap = {flap} outside 1..{self.n_flaps}")
         return self.transfer("CT_sigma", self.angle_input_names[3 * flap], omega_per_rev)
@@ -287,14 +457,35 @@ def build_model(
 
     Parameters
     ----------
-    rotor : rotor name, :class:`RotorProperties` or a precomputed :class:`RotorStructure`
-        (reuse the structure across flight conditions and flap spans: it holds the modes).
-    flight : :class:`FlightCondition` (default hover).
-    flaps : list of (inner, outer) r/R spans overriding the rotor file's servoflaps (the file's
-        first flap supplies n-bar and p-bar); ``None`` keeps the file's flaps.
-    inflow : ``"dynamic"`` (Pitt-Peters, Eq. 2.57), ``"quasi-static"`` (lambda = L y_aero,
-        the inflow time constants set to zero) or ``"off"`` (no inflow perturbation; the
-        thesis's ``inflag = 0``).
+    rotor : str, RotorProperties or RotorStructure
+        Rotor name or file path, a :class:`RotorProperties` or a precomputed
+        :class:`RotorStructure` (reuse the structure across flight conditions and flap spans:
+        it holds the modes).
+    flight : FlightCondition, optional
+        Flight condition (default hover).
+    flaps : list of (float, float), optional
+        (inner, outer) r/R spans overriding the rotor file's servoflaps (the file's first flap
+        supplies n-bar and p-bar); ``None`` keeps the file's flaps.
+    inflow : str, optional
+        ``"dynamic"`` (Pitt-Peters, Eq. 2.57), ``"quasi-static"`` (lambda = L y_aero, the
+        inflow time constants set to zero) or ``"off"`` (no inflow perturbation; the thesis's
+        ``inflag = 0``).
+    n_modes : int, optional
+        Number of blade modes (ignored when ``rotor`` is a :class:`RotorStructure`).
+    n_elements : int, optional
+        Minimum number of finite elements (ignored when ``rotor`` is a
+        :class:`RotorStructure`).
+
+    Returns
+    -------
+    RotorModel
+
+    Raises
+    ------
+    RotorInputError
+        If an argument is invalid or the rotor has no servoflap.
+    ModelError
+        If the state-space matrices are not finite.
     """
     flight = FlightCondition() if flight is None else flight
     if not isinstance(flight, FlightCondition):
