@@ -24,8 +24,7 @@ Two convex forms of the semi-infinite constraint are provided:
     ``|delta(psi_k)| <= limit / c`` guarantees the continuous-azimuth limit.  The default
     ``n_azimuth = 12 (N + 1)`` (48 for N = 3, 60 for N = 4) makes the bound the same for every N:
     ``c = sec(pi / 12) = sec(15 deg) = 1.0353``, i.e. the sampled limit is 3.41 % below the true
-    one (on random T this costs 2-5 % of authority, ``max_feasible_scale``, against the exact
-    continuous constraint; 32 samples for N = 3 would cost ~8 %).
+    one.
     ``tighten=False`` imposes the samples only (an *outer* approximation: the continuous peak
     may then exceed the limit by up to the factor ``c``).
 
@@ -35,8 +34,8 @@ Two convex forms of the semi-infinite constraint are provided:
     ``max|trim| = |trim_0| + hypot(trim_c, trim_s)``).  It is exact only when the three blade
     harmonics peak at the same azimuth and never violates the limit.  The maps are the rows of
     ``hhc.core.bladeframe.rotating_frame_matrix`` (amplitudes are the same for every blade).  It is
-    4-5x faster than 'sampled' (3 small cones instead of 2 n_azimuth rows per group) but
-    costs much more authority (8-40 % below the exact constraint on random T).
+    faster than 'sampled' (3 small cones instead of 2 n_azimuth rows per group) but costs much
+    more authority.
 
 Note on ordering: the cone set is contained in the *exact* feasible set, which is contained in
 the un-tightened sampled set, so ``J_cone >= J_exact >= J_sampled(tighten=False)``.  The tightened
@@ -66,13 +65,12 @@ Status handling: the returned status is cvxpy's status string ('optimal', 'optim
 'infeasible', 'infeasible_inaccurate', 'unbounded', 'user_limit', 'solver_error', plus
 'nonfinite_input' for NaN/inf arguments).  Only 'optimal' returns the solution; every other
 status returns ``du = 0`` so that the caller holds the last command and flags an event.
-'optimal_inaccurate' (Clarabel 'AlmostSolved') is deliberately *rejected*: with the
-normalisation above it was not seen in 800 random solves (T scaled over 1e-5..10, trims up to
-the limit, rate limits); it signals near-infeasibility or ill-conditioning, where an inaccurate
-iterate may violate the limit that the allocator exists to guarantee, while holding for one
-update costs little.  Caveat for the caller: a command that is already outside a limit (e.g.
-the limit was lowered) together with a rate limit too small to return in one step is
-infeasible at every update, so holding would repeat forever; the events flag it.
+'optimal_inaccurate' (Clarabel 'AlmostSolved') is deliberately *rejected*: it signals
+near-infeasibility or ill-conditioning, where an inaccurate iterate may violate the limit that
+the allocator exists to guarantee, while holding for one update costs little.  Caveat for the
+caller: a command that is already outside a limit (e.g. the limit was lowered) together with a
+rate limit too small to return in one step is infeasible at every update, so holding would
+repeat forever; the events flag it.
 
 Relaxation (``TMatrixHHC(alpha < 1)`` applies ``u + alpha du``): the limits are convex and both
 ``u`` and ``u + du`` satisfy them, so every relaxed command does too (and ``|H alpha du| <=
@@ -109,6 +107,9 @@ __all__ = [
     "DEFAULT_SAMPLES_PER_DEGREE",
 ]
 
+# Measured authority cost (max_feasible_scale on random T, against the exact continuous
+# constraint): 'sampled' with the default n_azimuth 2-5 % (32 samples for N = 3: ~8 %); 'cone'
+# 8-40 %, while solving 4-5x faster than 'sampled'.
 CONSTRAINT_KINDS = ("sampled", "cone")
 #: default n_azimuth = DEFAULT_SAMPLES_PER_DEGREE * (N + 1): sampling factor sec(15 deg)
 DEFAULT_SAMPLES_PER_DEGREE = 12
@@ -605,6 +606,9 @@ class FlapLimitedAllocator(Allocator):
 
     def _finish(self, du, status, data):
         """Record and return ``(du, status)``; du = 0 unless status is 'optimal'."""
+        # 'optimal_inaccurate' is held like any other non-optimal status; with the
+        # normalisation of _parameter_values it was not seen in 800 random solves (T scaled
+        # over 1e-5..10, trims up to the limit, rate limits).
         if status == "optimal" and (du is None or not np.all(np.isfinite(du))):
             status = "solver_error"  # pragma: no cover - defensive
         self.last_status = status
@@ -621,13 +625,51 @@ class FlapLimitedAllocator(Allocator):
         return None if self._last is None else self.objective(*self._last)
 
     def solve(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
-        """Allocate one HHC update: ``(du, status)``; ``du = 0`` unless status == 'optimal'."""
+        """Allocate one HHC update: ``(du, status)``; ``du = 0`` unless status == 'optimal'.
+
+        Uses :meth:`solve_compiled` when :attr:`compiled`, else :meth:`solve_parametric`.
+
+        Parameters
+        ----------
+        z_meas : array_like, shape (n_outputs,)
+            Measured N/rev harmonic vector at the current command (units of the rows of T;
+            g units in the toolbox's loops).
+        u_curr : array_like, shape (n_inputs,)
+            Current command harmonic vector (degrees).
+        T : array_like, shape (n_outputs, n_inputs)
+            Model T-matrix, per degree.
+
+        Returns
+        -------
+        du : numpy.ndarray, shape (n_inputs,)
+            Increment (degrees); zeros unless ``status == 'optimal'``.
+        status : str
+            cvxpy status string, or ``'nonfinite_input'`` (module docstring).
+        """
         if self.compiled:
             return self.solve_compiled(z_meas, u_curr, T)
         return self.solve_parametric(z_meas, u_curr, T)
 
     def solve_parametric(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
-        """Solve through the cvxpy Parameter path (``prob.solve(solver=cp.CLARABEL)``)."""
+        """Solve through the cvxpy Parameter path (``prob.solve(solver=cp.CLARABEL)``).
+
+        Parameters
+        ----------
+        z_meas : array_like, shape (n_outputs,)
+            Measured N/rev harmonic vector at the current command (units of the rows of T;
+            g units in the toolbox's loops).
+        u_curr : array_like, shape (n_inputs,)
+            Current command harmonic vector (degrees).
+        T : array_like, shape (n_outputs, n_inputs)
+            Model T-matrix, per degree.
+
+        Returns
+        -------
+        du : numpy.ndarray, shape (n_inputs,)
+            Increment (degrees); zeros unless ``status == 'optimal'``.
+        status : str
+            cvxpy status string, or ``'nonfinite_input'`` (module docstring).
+        """
         z, u, t, finite = self._check_args(z_meas, u_curr, T)
         if not finite:
             return self._finish(None, "nonfinite_input", None)
@@ -642,7 +684,30 @@ class FlapLimitedAllocator(Allocator):
         return self._finish(self._du.value, str(self.problem.status), (z, u, t))
 
     def solve_compiled(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
-        """Solve with the once-canonicalised data and a direct ``clarabel.DefaultSolver`` call."""
+        """Solve with the once-canonicalised data and a direct ``clarabel.DefaultSolver`` call.
+
+        Parameters
+        ----------
+        z_meas : array_like, shape (n_outputs,)
+            Measured N/rev harmonic vector at the current command (units of the rows of T;
+            g units in the toolbox's loops).
+        u_curr : array_like, shape (n_inputs,)
+            Current command harmonic vector (degrees).
+        T : array_like, shape (n_outputs, n_inputs)
+            Model T-matrix, per degree.
+
+        Returns
+        -------
+        du : numpy.ndarray, shape (n_inputs,)
+            Increment (degrees); zeros unless ``status == 'optimal'``.
+        status : str
+            cvxpy status string, or ``'nonfinite_input'`` (module docstring).
+
+        Raises
+        ------
+        RunError
+            If the compiled path cannot be built.
+        """
         if not self._compiled_ready:
             self._compile()
             if not self._compiled_ready:  # pragma: no cover
@@ -673,7 +738,26 @@ class FlapLimitedAllocator(Allocator):
         return self._finish(du, status, (z, u, t))
 
     def objective(self, du, z_meas, u_curr, T) -> float:
-        """J(du) for the given data (the cost minimised by ``solve``)."""
+        """J(du) for the given data (the cost minimised by ``solve``).
+
+        ``J = z' Wz z + u' Wu u + du' Wdu du`` with ``z = z_meas + T du``, ``u = u_curr + du``.
+
+        Parameters
+        ----------
+        du : array_like, shape (n_inputs,)
+            Increment (degrees).
+        z_meas : array_like, shape (n_outputs,)
+            Measured N/rev harmonic vector at the current command (units of the rows of T;
+            g units in the toolbox's loops).
+        u_curr : array_like, shape (n_inputs,)
+            Current command harmonic vector (degrees).
+        T : array_like, shape (n_outputs, n_inputs)
+            Model T-matrix, per degree.
+
+        Returns
+        -------
+        float
+        """
         z, u, t, _ = self._check_args(z_meas, u_curr, T)
         du = np.asarray(du, dtype=float)
         r = z + t @ du
@@ -684,6 +768,21 @@ class FlapLimitedAllocator(Allocator):
         """Closed-form minimiser of J without limits (minimum-norm if J is not strictly convex):
 
         ``(T' Wz T + Wu + Wdu) du = -(T' Wz z + Wu u)``.
+
+        Parameters
+        ----------
+        z_meas : array_like, shape (n_outputs,)
+            Measured N/rev harmonic vector at the current command (units of the rows of T;
+            g units in the toolbox's loops).
+        u_curr : array_like, shape (n_inputs,)
+            Current command harmonic vector (degrees).
+        T : array_like, shape (n_outputs, n_inputs)
+            Model T-matrix, per degree.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_inputs,)
+            Increment du (degrees).
         """
         z, u, t, _ = self._check_args(z_meas, u_curr, T)
         hess = t.T @ self.Wz @ t + self.Wu + self.Wdu
@@ -695,6 +794,16 @@ class FlapLimitedAllocator(Allocator):
 
         Uses :func:`hhc.core.bladeframe.peak_blade_deflection` (trim included); compare with
         ``limit_deg``.
+
+        Parameters
+        ----------
+        u : array_like, shape (n_inputs,)
+            Total command harmonic vector (degrees).
+
+        Returns
+        -------
+        dict of str to float
+            Group name -> peak blade deflection (degrees).
         """
         u = np.asarray(u, dtype=float)
         if u.shape != (self.n_inputs,):
@@ -720,9 +829,36 @@ class FlapLimitedAllocator(Allocator):
                           s >= 0,      (r = target_reduction)
 
         with u the total (steady) HHC command; rate limits do not apply to a steady state.
-        Returns ``s`` (``inf`` if unbounded, ``0.0`` if no s > 0 is possible, including a trim
-        beyond its limit), or ``(s, u)`` with ``return_command=True``.  This is an analysis tool
-        (no command is issued), so an 'optimal_inaccurate' solve is accepted here.
+        This is an analysis tool (no command is issued), so an 'optimal_inaccurate' solve is
+        accepted here.
+
+        Parameters
+        ----------
+        z_dist : array_like, shape (n_outputs,)
+            Shape of the disturbance harmonic vector (units of the rows of T); scaled by s.
+        T : array_like, shape (n_outputs, n_inputs)
+            T-matrix, per degree.
+        target_reduction : float, optional
+            Required reduction r in (0, 1] of the weighted norm (0.9: 90 %).
+        return_command : bool, optional
+            Also return the steady command that achieves it.
+
+        Returns
+        -------
+        s : float
+            The scale (``inf`` if unbounded, ``0.0`` if no s > 0 is possible, including a trim
+            beyond its limit).
+        u : numpy.ndarray or None
+            Only with ``return_command=True``: the total command (degrees), ``None`` when
+            ``s`` is ``inf`` or 0 by infeasibility.
+
+        Raises
+        ------
+        InputError
+            If the shapes are wrong, the data not finite, ``target_reduction`` outside (0, 1],
+            ``Wz = 0`` or ``z_dist`` has zero weighted norm.
+        RunError
+            If the solver fails or returns an unexpected status.
         """
         z = np.asarray(z_dist, dtype=float)
         t = np.asarray(T, dtype=float)

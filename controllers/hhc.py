@@ -242,7 +242,25 @@ class HHCWeights:
 
 
 def hessian(T: ArrayLike, weights: HHCWeights | None = None) -> FloatArray:
-    """Return the validated Hessian ``T' Wz T + Wu + Wdu`` (see :meth:`HHCWeights.hessian`)."""
+    """Return the validated Hessian ``T' Wz T + Wu + Wdu`` (see :meth:`HHCWeights.hessian`).
+
+    Parameters
+    ----------
+    T : array_like, shape (2p, 2m)
+        T-matrix.
+    weights : HHCWeights, optional
+        Cost weights; ``HHCWeights()`` (``Wz = I``, ``Wu = Wdu = 0``) if omitted.
+
+    Returns
+    -------
+    numpy.ndarray, shape (2m, 2m)
+        Symmetric positive definite Hessian.
+
+    Raises
+    ------
+    InputError
+        If T or the weights are invalid or the Hessian is not positive definite.
+    """
     return _check_weights(weights).hessian(T)
 
 
@@ -338,7 +356,27 @@ def local_cost(
     u_curr: ArrayLike,
     du: ArrayLike,
 ) -> float:
-    """Evaluate ``J(du)`` of the local model (see :func:`optimal_increment`)."""
+    """Evaluate ``J(du)`` of the local model (see :func:`optimal_increment`).
+
+    ``J(du) = z' Wz z + u' Wu u + du' Wdu du`` with ``z = z_meas + T du``, ``u = u_curr + du``.
+
+    Parameters
+    ----------
+    T : array_like, shape (2p, 2m)
+        (Model) T-matrix.
+    weights : HHCWeights or None
+        Cost weights (None: ``HHCWeights()``).
+    z_meas : array_like, shape (2p,)
+        Measured harmonic vector at the current command.
+    u_curr : array_like, shape (2m,)
+        Current command (degrees).
+    du : array_like, shape (2m,)
+        Increment (degrees).
+
+    Returns
+    -------
+    float
+    """
     weights = _check_weights(weights)
     T = _as_T(T)
     z_m = _as_vector("z_meas", z_meas, T.shape[0])
@@ -557,8 +595,18 @@ def max_phase_error_deg(
 
     Parameters
     ----------
-    T_true, weights, alpha, T_hat, resolution_deg, tol_deg
-        See :func:`phase_margins_deg`.
+    T_true : array_like, shape (2p, 2m)
+        Plant T-matrix.
+    weights : HHCWeights, optional
+        Cost weights.
+    alpha : float
+        Relaxation factor in (0, 1].
+    T_hat : array_like, optional
+        Unrotated controller model (default ``T_true``).
+    resolution_deg : float
+        Scan step in degrees, in (0, 180] (see :func:`phase_margins_deg`).
+    tol_deg : float
+        Bisection tolerance in degrees, > 0.
 
     Returns
     -------

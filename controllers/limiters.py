@@ -42,8 +42,23 @@ WU_REGULARIZATION = 1e-4
 
 
 def actuator_groups(plant, *, rate_limit_deg: float | None = None) -> list:
-    """One :class:`~hhc.controllers.allocation.ActuatorGroup` per plant actuator group (its
-    blade-frame limit and trim; indices into the interleaved harmonic vector)."""
+    """One :class:`~hhc.controllers.allocation.ActuatorGroup` per plant actuator group.
+
+    Each carries the group's blade-frame limit and trim; its indices point into the
+    interleaved N/rev command harmonic vector ``[x1_Nc, x1_Ns, ...]``.
+
+    Parameters
+    ----------
+    plant : Plant
+        The plant whose :attr:`~hhc.core.plant.Plant.groups` are converted.
+    rate_limit_deg : float, optional
+        Bound on the blade-deflection change per HHC update (degrees), the same for every
+        group; ``None``: no rate limit.
+
+    Returns
+    -------
+    list of ActuatorGroup
+    """
     from hhc.controllers.allocation import ActuatorGroup
 
     return [
@@ -59,9 +74,21 @@ def actuator_groups(plant, *, rate_limit_deg: float | None = None) -> list:
 
 
 def default_weights(T: np.ndarray):
-    """``HHCWeights()`` (Wz = I, no control weighting) for a T of full column rank; for a wide
+    """Default HHC weights for a T-matrix.
+
+    ``HHCWeights()`` (Wz = I, no control weighting) for a T of full column rank; for a wide
     T (``both``: 12 inputs, 6 outputs) a Tikhonov ``Wu = 1e-4 x mean eig(T'T)``, which picks the
-    (nearly) minimum-norm cancelling command and leaves < 0.01 % of the vibration."""
+    (nearly) minimum-norm cancelling command and leaves < 0.01 % of the vibration.
+
+    Parameters
+    ----------
+    T : numpy.ndarray, shape (2p, 2m)
+        T-matrix (g units per degree).
+
+    Returns
+    -------
+    HHCWeights
+    """
     from hhc.controllers.hhc import HHCWeights
 
     ev = np.linalg.eigvalsh(T.T @ T)
@@ -84,7 +111,7 @@ class PositionLimitedAllocator(Allocator):
 
     Parameters
     ----------
-    P : (2m, 2m) position map (:func:`position_map`)
+    P : (2m, 2m) position map (:meth:`hhc.core.discrete.DiscretePlant.position_map`)
     groups : actuator groups (:func:`actuator_groups`)
     weights : HHC weights (``HHCWeights``) in command coordinates
     n_blades, n_harmonic : rotor blades and HHC harmonic
@@ -124,23 +151,67 @@ class PositionLimitedAllocator(Allocator):
         return self.inner.last_status
 
     def solve(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
+        """Allocate one HHC update in position coordinates and map it back to commands.
+
+        Parameters
+        ----------
+        z_meas : array_like, shape (2p,)
+            Measured N/rev hub-load harmonic vector (g units).
+        u_curr : array_like, shape (2m,)
+            Current command harmonic vector (degrees).
+        T : array_like, shape (2p, 2m)
+            Model T-matrix in command coordinates (g per degree).
+
+        Returns
+        -------
+        du : numpy.ndarray, shape (2m,)
+            Command increment ``P^-1 dv`` (degrees); zeros unless ``status == 'optimal'``.
+        status : str
+            The inner allocator's status.
+        """
         u = np.asarray(u_curr, dtype=float)
         dv, status = self.inner.solve(z_meas, self.P @ u, np.asarray(T, float) @ self.P_inv)
         return self.P_inv @ dv, status
 
     def max_feasible_scale(self, z_dist, T, target_reduction: float = 0.9):
-        """Authority scale (see ``FlapLimitedAllocator.max_feasible_scale``) of the positions."""
+        """Authority scale (see ``FlapLimitedAllocator.max_feasible_scale``) of the positions.
+
+        Parameters
+        ----------
+        z_dist : array_like, shape (2p,)
+            Shape of the disturbance harmonic vector (g units), scaled by s.
+        T : array_like, shape (2p, 2m)
+            T-matrix in command coordinates (g per degree).
+        target_reduction : float, optional
+            Required reduction in (0, 1] (0.9: 90 %).
+
+        Returns
+        -------
+        float
+            The largest scale s with the steady positions within every limit.
+        """
         return self.inner.max_feasible_scale(
             z_dist, np.asarray(T, float) @ self.P_inv, target_reduction
         )
 
     def blade_peaks(self, u) -> dict[str, float]:
-        """Steady-state peak blade deflection per group for the command ``u`` (positions)."""
+        """Steady-state peak blade deflection per group for the command ``u`` (positions).
+
+        Parameters
+        ----------
+        u : array_like, shape (2m,)
+            Command harmonic vector (degrees); the positions are ``P u``.
+
+        Returns
+        -------
+        dict of str to float
+            Group name -> peak blade deflection (degrees, trim included).
+        """
         return self.inner.blade_peaks(self.P @ np.asarray(u, dtype=float))
 
 
 class ClippedHHCAllocator(Allocator):
-    """Naive limiting of the fixed-gain T-matrix HHC (the ``hhc`` controller of :func:`compare`).
+    """Naive limiting of the fixed-gain T-matrix HHC (the ``hhc-clipped`` controller).
 
     ``solve(z, u, T)`` computes the unconstrained HHC optimum ``u + du*`` with
     ``du* = -(T' Wz T + Wu + Wdu)^-1 (T' Wz z + Wu u)`` (the fixed-gain law of
@@ -151,7 +222,19 @@ class ClippedHHCAllocator(Allocator):
     counts the updates that clipped.  Unlike the convex allocation the scaled command keeps the
     *direction* of the unconstrained optimum, which is not the best command within the limit.
 
-    Parameters are those of :class:`PositionLimitedAllocator` (``P=None``: identity).
+    Parameters
+    ----------
+    P : array_like, shape (2m, 2m), or None
+        Position map (:meth:`hhc.core.discrete.DiscretePlant.position_map`); ``None``: the
+        identity (limits on the commands).
+    groups : sequence of ActuatorGroup
+        Actuator groups (:func:`actuator_groups`), indices into the command harmonic vector.
+    weights : HHCWeights
+        HHC cost weights in command coordinates.
+    n_blades : int
+        Number of blades.
+    n_harmonic : int
+        HHC harmonic N (per rev).
     """
 
     def __init__(self, P, groups, weights, n_blades: int, n_harmonic: int) -> None:
@@ -174,7 +257,20 @@ class ClippedHHCAllocator(Allocator):
         return self._gain
 
     def clip(self, u) -> np.ndarray:
-        """The command ``u`` with every over-limit group scaled down to its limit."""
+        """The command ``u`` with every over-limit group scaled down to its limit.
+
+        Increments :attr:`clip_count` when a group was scaled.
+
+        Parameters
+        ----------
+        u : array_like, shape (2m,)
+            Command harmonic vector (degrees).
+
+        Returns
+        -------
+        numpy.ndarray, shape (2m,)
+            The clipped command (``u`` itself if nothing exceeded its limit).
+        """
         u = np.asarray(u, dtype=float)
         v = u.copy() if self.P is None else self.P @ u
         clipped = False
@@ -195,6 +291,24 @@ class ClippedHHCAllocator(Allocator):
         return v if self.P_inv is None else self.P_inv @ v
 
     def solve(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
+        """The unconstrained HHC increment, clipped group by group to the limits.
+
+        Parameters
+        ----------
+        z_meas : array_like, shape (2p,)
+            Measured N/rev hub-load harmonic vector (g units).
+        u_curr : array_like, shape (2m,)
+            Current command harmonic vector (degrees).
+        T : array_like, shape (2p, 2m)
+            Model T-matrix (g per degree).
+
+        Returns
+        -------
+        du : numpy.ndarray, shape (2m,)
+            ``clip(u + du*) - u`` (degrees).
+        status : str
+            Always ``'optimal'``.
+        """
         T = np.asarray(T, dtype=float)
         u = np.asarray(u_curr, dtype=float)
         K, Ku = self._gains(T)
@@ -203,6 +317,18 @@ class ClippedHHCAllocator(Allocator):
         return self.clip(target) - u, "optimal"
 
     def blade_peaks(self, u) -> dict[str, float]:
+        """Steady-state peak blade deflection per group for the command ``u``.
+
+        Parameters
+        ----------
+        u : array_like, shape (2m,)
+            Command harmonic vector (degrees); the positions are ``P u``.
+
+        Returns
+        -------
+        dict of str to float
+            Group name -> peak blade deflection (degrees, trim included).
+        """
         v = np.asarray(u, dtype=float)
         v = v if self.P is None else self.P @ v
         return {

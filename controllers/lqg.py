@@ -45,12 +45,11 @@ content of ``y`` from being attributed to ``x``) and typically widens the input 
 
 *Static gain / trim.*  The filter state w_s responds to a steady output (its DC gain is
 -1/N), so the plain design has a static gain and also changes the quasi-steady hub loads
-(on the CH-47 model at mu = 0.2 with the default weights the singular values of S(0) are
-about 0.94-1.01 with the servoflaps but 0.37-0.68 with the swashplate: the HHC loop would
-fight the trim).  ``washout_per_rev = a > 0`` designs the whole LQG on the washed-out plant
-H(s) P(s), H = s/(s + a) I (the washout states are appended to the plant, so the LQR and the
-Kalman filter account for them), and implements K(s) = K_hp(s) H(s): the loop K P = K_hp (H P)
-is exactly the designed one, K(0) = 0 (S(0) = I) and the N/rev internal model is unchanged.
+(S(0) != I: the HHC loop would fight the trim).  ``washout_per_rev = a > 0`` designs the whole
+LQG on the washed-out plant H(s) P(s), H = s/(s + a) I (the washout states are appended to the
+plant, so the LQR and the Kalman filter account for them), and implements K(s) = K_hp(s) H(s):
+the loop K P = K_hp (H P) is exactly the designed one, K(0) = 0 (S(0) = I) and the N/rev
+internal model is unchanged.
 :meth:`LQGController.report` gives S(0).
 
 Controller realization (input y [g], output u [deg]); state ``xi = [x_hat, d_hat, w]``
@@ -264,11 +263,29 @@ class LQGController(SampledController):
 
     Parameters
     ----------
-    plant : :class:`hhc.core.plant.Plant` (``A, B, C, D, g_reference, harmonic``; psi-time).
-    q_vib, r_u, q_state, process_noise, measurement_noise, input_noise, disturbance_damping,
-    washout_per_rev, harmonic : see :class:`LQGDesign`.
-    on_unstable : ``"raise"`` (default) or ``"event"``: what :meth:`discrete` does when the
-        discrete closed loop with the exact ZOH plant is unstable (spectral radius >= 1).
+    plant : hhc.core.plant.Plant
+        The design plant (``A, B, C, D, g_reference, harmonic``; psi-time).
+    q_vib : float or array_like, shape (p,)
+        Weight of the N/rev filter states of each output channel, > 0 (:class:`LQGDesign`).
+    r_u : float or array_like, shape (m,)
+        Command weight per input [1/deg^2], > 0.
+    q_state : float
+        Weight of the plant states x' x, >= 0.
+    process_noise : float or array_like, shape (p,)
+        Intensity of the white noise driving each disturbance-oscillator state [g^2/rad], > 0.
+    measurement_noise : float or array_like, shape (p,)
+        Intensity of the white measurement noise [g^2 rad], > 0.
+    input_noise : float or array_like, shape (m,)
+        Intensity of fictitious white noise at the plant input [deg^2 rad], >= 0.
+    disturbance_damping : float
+        Damping ratio of the disturbance model and internal model, in [0, 0.1].
+    washout_per_rev : float
+        Corner a [per rev] of the DC washout s/(s + a); 0: no washout; else 0 < a <= N/2.
+    harmonic : int or None
+        Harmonic of the internal model (None: the plant's blade-passage harmonic N).
+    on_unstable : str
+        ``"raise"`` (default) or ``"event"``: what :meth:`discrete` does when the discrete
+        closed loop with the exact ZOH plant is unstable (spectral radius >= 1).
 
     Attributes
     ----------
@@ -321,7 +338,21 @@ class LQGController(SampledController):
 
     @classmethod
     def from_design(cls, plant, design: LQGDesign, *, on_unstable: str = "raise") -> LQGController:
-        """Build the controller from a ready :class:`LQGDesign`."""
+        """Build the controller from a ready :class:`LQGDesign`.
+
+        Parameters
+        ----------
+        plant : hhc.core.plant.Plant
+            The design plant (psi-time).
+        design : LQGDesign
+            Weights and noise intensities.
+        on_unstable : str, optional
+            ``"raise"`` or ``"event"`` (see :class:`LQGController`).
+
+        Returns
+        -------
+        LQGController
+        """
         if not isinstance(design, LQGDesign):
             raise InputError(f"design must be an LQGDesign; got {type(design)!r}")
         self = cls.__new__(cls)
@@ -372,6 +403,9 @@ class LQGController(SampledController):
                 f"washout passes N/rev; got {a!r}"
             )
         self.washout_per_rev = a
+        # why the washout: without it, on the CH-47 model at mu = 0.2 with the default weights,
+        # the singular values of S(0) were measured at about 0.94-1.01 with the servoflaps but
+        # 0.37-0.68 with the swashplate (the loop fights the trim).
         # design plant: the plant itself, or the washed-out plant H(s) P(s), H = s/(s + a) I,
         # with the washout states v' = -a v + y appended (y_hp = y - a v)
         if a > 0:
@@ -502,6 +536,23 @@ class LQGController(SampledController):
         spectral radius is >= 1 this raises :class:`DesignError` (``on_unstable="raise"``) or
         appends a ``"discrete_unstable"`` event (``"event"``).  The result of the check is kept
         in :attr:`discrete_checks` [dt].
+
+        Parameters
+        ----------
+        dt_psi : float
+            Sample interval (rad of azimuth, psi = Omega t), > 0; ``2 pi / steps_per_rev``.
+
+        Returns
+        -------
+        Ad, Bd, Ck, Dk : numpy.ndarray
+            Discrete controller from the sampled hub loads (g units) to the commands (degrees).
+
+        Raises
+        ------
+        InputError
+            If ``dt_psi`` is not a finite positive number.
+        DesignError
+            If the discrete closed loop is unstable and ``on_unstable == "raise"``.
         """
         h = _check_dt(dt_psi)
         if h not in self._discrete_cache:
@@ -531,17 +582,48 @@ class LQGController(SampledController):
 
     # -- frequency responses ---------------------------------------------------------------------
     def plant_response(self, omega_per_rev: ArrayLike) -> NDArray[np.complex128]:
-        """(F, p, m) plant response in g units per degree at omega/Omega."""
+        """(F, p, m) plant response in g units per degree at omega/Omega.
+
+        Parameters
+        ----------
+        omega_per_rev : array_like, shape (F,)
+            Normalized frequencies omega/Omega (per rev).
+
+        Returns
+        -------
+        numpy.ndarray, complex, shape (F, p, m)
+        """
         return _response(self.A, self.B, self.Cg, self.Dg, 1j * np.atleast_1d(omega_per_rev))
 
     def controller_response(self, omega_per_rev: ArrayLike) -> NDArray[np.complex128]:
-        """(F, m, p) controller response [deg/g] (infinite at the internal-model poles)."""
+        """(F, m, p) controller response [deg/g] (infinite at the internal-model poles).
+
+        Parameters
+        ----------
+        omega_per_rev : array_like, shape (F,)
+            Normalized frequencies omega/Omega (per rev).
+
+        Returns
+        -------
+        numpy.ndarray, complex, shape (F, m, p)
+        """
         s = 1j * np.atleast_1d(np.asarray(omega_per_rev, dtype=float))
         return _response(self.Ak, self.Bk, self.Ck, self.Dk, s)
 
     def sensitivity(self, omega_per_rev: ArrayLike) -> NDArray[np.complex128]:
         """(F, p, p) output sensitivity S = (I - P K)^-1 (output disturbance -> output), from
-        the closed-loop realization (exact also at the internal-model frequency)."""
+        the closed-loop realization (exact also at the internal-model frequency).
+
+        Parameters
+        ----------
+        omega_per_rev : array_like, shape (F,)
+            Normalized frequencies omega/Omega (per rev).
+
+        Returns
+        -------
+        numpy.ndarray, complex, shape (F, p, p)
+            Dimensionless (outputs in g on both sides).
+        """
         s = 1j * np.atleast_1d(np.asarray(omega_per_rev, dtype=float))
         return _response(*self._closed_loop(), s)
 

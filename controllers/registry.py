@@ -78,7 +78,18 @@ class BuildContext:
     name: str = ""
 
     def error(self, message: str) -> ScenarioError:
-        """An error naming the source and the controller."""
+        """An error naming the source and the controller.
+
+        Parameters
+        ----------
+        message : str
+            What is wrong and what to do.
+
+        Returns
+        -------
+        ScenarioError
+            ``"<source>: [controller] name = '<name>': <message>"``, for the caller to raise.
+        """
         return ScenarioError(f"{self.source}: [controller] name = {self.name!r}: {message}")
 
     def position_map(self) -> np.ndarray:
@@ -117,7 +128,22 @@ class ControllerEntry:
     module: str | None = None
 
     def option(self, key: str) -> Option:
-        """The declared option ``key``."""
+        """The declared option ``key``.
+
+        Parameters
+        ----------
+        key : str
+            Option key (a ``[controller]`` key).
+
+        Returns
+        -------
+        Option
+
+        Raises
+        ------
+        ScenarioError
+            If the controller has no such option.
+        """
         for o in self.options:
             if o.key == key:
                 return o

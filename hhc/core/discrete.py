@@ -35,7 +35,62 @@ __all__ = ["DiscretePlant", "discretize", "zoh"]
 
 @dataclass(frozen=True)
 class DiscretePlant:
-    """Exact one-step and one-revolution maps of a plant at K steps per revolution."""
+    """Exact one-step and one-revolution maps of a plant at K steps per revolution.
+
+    Build it with :func:`discretize`.  Step ``j`` runs from ``psi_j = j h`` to ``(j + 1) h``,
+    ``h = 2 pi / K``; n states, m commands (degrees), p = 3 hub loads [CT, CM, CL] in
+    coefficient ("raw") units unless stated.  A command harmonic vector is the interleaved
+    N/rev ``[x1_Nc, x1_Ns, ...]`` (2m,) in degrees; an airload coefficient vector is
+    ``[a0_c, a0_s, ac_c, ac_s, as_c, as_s]`` (6,) of the angle-of-attack disturbance alpha_0,
+    alpha_c, alpha_s in degrees.
+
+    Parameters
+    ----------
+    plant : Plant
+        The continuous plant.
+    steps_per_rev : int
+        K, samples (and held command steps) per revolution.
+    Phi : numpy.ndarray, shape (n, n)
+        One-step state transition ``expm(A h)``.
+    Gamma : numpy.ndarray, shape (n, m)
+        One-step zero-order-hold input matrix.
+    G_air : numpy.ndarray, shape (K, n, 6)
+        Airload coefficient vector -> state increment over step j (exact sinusoid).
+    D_air : numpy.ndarray, shape (K, p, 6)
+        Airload coefficient vector -> output at sample j.
+    S : numpy.ndarray, shape (K, m, 2m)
+        Command harmonic vector -> held command at step j.
+    Phi_rev : numpy.ndarray, shape (n, n)
+        Start state of a revolution -> start state of the next.
+    L_u : numpy.ndarray, shape (n, 2m)
+        The revolution's command harmonics -> next start state.
+    L_air : numpy.ndarray, shape (n, 6)
+        The revolution's airload coefficients -> next start state.
+    O : numpy.ndarray, shape (K, p, n)
+        Start state -> output sample j.
+    H_u : numpy.ndarray, shape (K, p, 2m)
+        Command harmonics -> output sample j.
+    H_air : numpy.ndarray, shape (K, p, 6)
+        Airload coefficients -> output sample j.
+    O_pos : numpy.ndarray, shape (K, m, n)
+        Start state -> actuator positions [deg] at sample j (rotor columns zero).
+    Hpos_u : numpy.ndarray, shape (K, m, 2m)
+        Command harmonics -> actuator positions [deg] at sample j.
+    Hpos_air : numpy.ndarray, shape (K, m, 6)
+        Airload coefficients -> actuator positions at sample j (zero up to round-off: the
+        actuators are not driven by the rotor).
+    analyzer : numpy.ndarray, shape (2p, K p)
+        One revolution of samples (K, p), flattened -> N/rev harmonic vector (raw units).
+    actuator_states : numpy.ndarray of int
+        Indices of the actuator states (the positions depend on these only).
+    Z_x : numpy.ndarray, shape (2p, n)
+        Start state -> the revolution's N/rev output harmonics (``analyzer`` composed with
+        ``O``; raw coefficient units).
+    Z_u : numpy.ndarray, shape (2p, 2m)
+        Command harmonics -> N/rev output harmonics (raw units).
+    Z_air : numpy.ndarray, shape (2p, 6)
+        Airload coefficients -> N/rev output harmonics (raw units).
+    """
 
     plant: Plant
     steps_per_rev: int
@@ -68,7 +123,21 @@ class DiscretePlant:
 
     def frequency_response(self, omega_per_rev, *, g_units: bool = False) -> np.ndarray:
         """(F, p, m) exact sampled-data response C (zI - Phi)^-1 Gamma + D, z = e^{j omega h}:
-        the steady-state response of the samples to a sampled, zero-order-held sinusoid."""
+        the steady-state response of the samples to a sampled, zero-order-held sinusoid.
+
+        Parameters
+        ----------
+        omega_per_rev : array_like, shape (F,)
+            Normalized frequencies omega/Omega (per rev).
+        g_units : bool, optional
+            Divide the hub loads by :attr:`Plant.g_reference` (CT / C_T0, CM and CL /
+            (e C_T0)).
+
+        Returns
+        -------
+        numpy.ndarray, complex, shape (F, p, m)
+            Hub loads (coefficients, or g) per degree of command.
+        """
         w = np.atleast_1d(np.asarray(omega_per_rev, dtype=float))
         z = np.exp(1j * w * self.dt)
         n = self.Phi.shape[0]
@@ -80,7 +149,21 @@ class DiscretePlant:
     def tmatrix(self, harmonic: int | None = None, *, g_units: bool = True) -> np.ndarray:
         """The T-matrix the sampled simulation realizes exactly (ZOH commands, sampled
         outputs); it tends to :meth:`Plant.tmatrix` as steps_per_rev grows (the hold's
-        half-step lag is N pi / K rad)."""
+        half-step lag is N pi / K rad).
+
+        Parameters
+        ----------
+        harmonic : int, optional
+            Fixed-frame harmonic N (per rev); default the plant's blade-passage harmonic.
+        g_units : bool, optional
+            Hub loads in g units (CT / C_T0, CM and CL / (e C_T0)) rather than coefficients.
+
+        Returns
+        -------
+        numpy.ndarray, shape (6, 2m)
+            Rows ``[CT_Nc, CT_Ns, CM_Nc, ...]``, columns the interleaved command harmonics, per
+            degree.
+        """
         n = self.plant.harmonic if harmonic is None else harmonic
         G = self.frequency_response([float(n)], g_units=g_units)[0]
         return tmatrix_from_response(G)
@@ -129,7 +212,25 @@ def zoh(A, B, h: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def discretize(plant: Plant, steps_per_rev: int = defaults.STEPS_PER_REV) -> DiscretePlant:
-    """Exact discretization and the per-revolution lifted maps (see module docstring)."""
+    """Exact discretization and the per-revolution lifted maps (see module docstring).
+
+    Parameters
+    ----------
+    plant : Plant
+        The continuous plant (psi time).
+    steps_per_rev : int, optional
+        Samples per revolution K > 2 (N + 1), so that the (N+1)/rev blade-frame content is
+        resolved; the step is h = 2 pi / K rad of azimuth.
+
+    Returns
+    -------
+    DiscretePlant
+
+    Raises
+    ------
+    InputError
+        If ``steps_per_rev`` is not an integer > 2 (N + 1).
+    """
     N = plant.harmonic
     if not isinstance(steps_per_rev, int | np.integer) or steps_per_rev <= 2 * (N + 1):
         raise InputError(

@@ -90,7 +90,35 @@ class _Harmonic3:
 
 @dataclass(frozen=True)
 class HubDisturbance(_Harmonic3):
-    """Output-additive N/rev hub loads: amplitude (CT, CM, CL) in g units, phases in deg."""
+    """Output-additive N/rev hub loads: amplitude (CT, CM, CL) in g units, phases in deg.
+
+    Added to the sampled hub loads; g units are CT / C_T0 and CM, CL / (e C_T0) (see
+    :attr:`hhc.core.plant.Plant.g_reference`).
+
+    Parameters
+    ----------
+    amplitude : (float, float, float), optional
+        N/rev amplitudes A_i >= 0 of CT, CM, CL in g units (use the phase for sign).
+    phase_deg : (float, float, float), optional
+        Phases phi_i (degrees) of ``x_i = A_i cos(N psi + phi_i)``, psi = Omega t.
+    growth_per_rev : float, optional
+        Amplitude growth per revolution g > -1: at revolution r the amplitudes are
+        ``A (1 + g)^r`` (slow drift).
+    phase_rate_deg_per_rev : float, optional
+        Phase drift (degrees per revolution) added to every phase: ``phi + rate r``.
+    step_rev : int, optional
+        Revolution (0-based) from which the step change applies (``None``: no step).
+    step_scale : float, optional
+        Factor >= 0 on the amplitudes from ``step_rev`` on.
+    step_phase_deg : float, optional
+        Phase (degrees) added to every phase from ``step_rev`` on.
+
+    Raises
+    ------
+    InputError
+        If a value is not finite, an amplitude or ``step_scale`` is negative,
+        ``growth_per_rev <= -1`` or ``step_rev`` is not a non-negative integer.
+    """
 
     def __post_init__(self) -> None:
         self._validate("hub disturbance")
@@ -98,7 +126,36 @@ class HubDisturbance(_Harmonic3):
 
 @dataclass(frozen=True)
 class AirloadDisturbance(_Harmonic3):
-    """N/rev uniform angle-of-attack airload: amplitude (alpha_0, alpha_c, alpha_s) in deg."""
+    """N/rev uniform angle-of-attack airload: amplitude (alpha_0, alpha_c, alpha_s) in deg.
+
+    Fixed-frame MBC components of an angle-of-attack perturbation over the aerodynamic span
+    ((N-1), N, (N+1)/rev in the blade frame); it reaches the hub through the rotor dynamics.
+
+    Parameters
+    ----------
+    amplitude : (float, float, float), optional
+        N/rev amplitudes A_i >= 0 of alpha_0, alpha_c, alpha_s in degrees (use the phase for
+        sign).
+    phase_deg : (float, float, float), optional
+        Phases phi_i (degrees) of ``x_i = A_i cos(N psi + phi_i)``, psi = Omega t.
+    growth_per_rev : float, optional
+        Amplitude growth per revolution g > -1: at revolution r the amplitudes are
+        ``A (1 + g)^r`` (slow drift).
+    phase_rate_deg_per_rev : float, optional
+        Phase drift (degrees per revolution) added to every phase: ``phi + rate r``.
+    step_rev : int, optional
+        Revolution (0-based) from which the step change applies (``None``: no step).
+    step_scale : float, optional
+        Factor >= 0 on the amplitudes from ``step_rev`` on.
+    step_phase_deg : float, optional
+        Phase (degrees) added to every phase from ``step_rev`` on.
+
+    Raises
+    ------
+    InputError
+        If a value is not finite, an amplitude or ``step_scale`` is negative,
+        ``growth_per_rev <= -1`` or ``step_rev`` is not a non-negative integer.
+    """
 
     def __post_init__(self) -> None:
         self._validate("airload disturbance")
@@ -106,7 +163,21 @@ class AirloadDisturbance(_Harmonic3):
 
 @dataclass(frozen=True)
 class Noise:
-    """White measurement noise on the sampled CT, CM, CL, standard deviation in g units."""
+    """White measurement noise on the sampled CT, CM, CL, standard deviation in g units.
+
+    Parameters
+    ----------
+    std_g : (float, float, float), optional
+        Standard deviations >= 0 of the CT, CM, CL samples in g units (CT / C_T0, CM and
+        CL / (e C_T0)).
+    seed : int, optional
+        Seed of the random generator (``numpy.random.default_rng``).
+
+    Raises
+    ------
+    InputError
+        If a deviation is negative or not finite, or the seed is not an integer.
+    """
 
     std_g: tuple[float, float, float] = (0.0, 0.0, 0.0)
     seed: int = 0

@@ -92,7 +92,21 @@ SERVOFLAP_DEFAULT = Actuator(
 
 @dataclass(frozen=True)
 class ActuatorGroupInfo:
-    """Where an actuator's three MBC inputs sit in the plant input vector."""
+    """Where an actuator's three MBC inputs sit in the plant input vector.
+
+    Parameters
+    ----------
+    name : str
+        Group name: ``'swashplate'``, or ``'servoflap'`` (``'servoflap1'``, ``'servoflap2'``,
+        ... with several flaps).
+    inputs : tuple of str
+        The group's three fixed-frame MBC input names, e.g.
+        ``('theta_0', 'theta_c', 'theta_s')`` or ``('eta_0', 'eta_c', 'eta_s')``.
+    index : tuple of int
+        Their positions in :attr:`Plant.input_names`.
+    actuator : Actuator
+        The group's actuator (bandwidth, damping, blade-frame limit, trim).
+    """
 
     name: str  # 'swashplate' or 'servoflap', 'servoflap2', ...
     inputs: tuple[str, str, str]
@@ -109,6 +123,36 @@ class Plant:
     ``A, B, C, D`` have commands in degrees and the hub loads [CT, CM, CL] as outputs.
     ``C_pos`` gives the actuator positions in degrees (same order as the inputs).
     ``B_alpha, D_alpha`` map the airload disturbance (uniform angle of attack, deg) in.
+
+    Parameters
+    ----------
+    model : RotorModel
+        The LTI rotor the plant was built from.
+    A : numpy.ndarray, shape (n_x, n_x)
+        State matrix (psi time, per rev); actuator states in rad and rad per rev.
+    B : numpy.ndarray, shape (n_x, m)
+        Input matrix of the fixed-frame MBC commands in degrees.
+    C : numpy.ndarray, shape (3, n_x)
+        Output matrix of the hub-load coefficients [CT, CM, CL] (not in g units; divide by
+        :attr:`g_reference`).
+    D : numpy.ndarray, shape (3, m)
+        Feedthrough of the commands to the hub loads.
+    C_pos : numpy.ndarray, shape (m, n_x)
+        Actuator positions in degrees, in input order.
+    B_alpha : numpy.ndarray, shape (n_x, 3)
+        Input matrix of the airload disturbance alpha_0, alpha_c, alpha_s (degrees).
+    D_alpha : numpy.ndarray, shape (3, 3)
+        Its feedthrough to [CT, CM, CL].
+    input_names : tuple of str
+        Command names, group by group (``theta_0, theta_c, theta_s, eta_0, ...``).
+    groups : tuple of ActuatorGroupInfo
+        The actuator groups, in input order.
+    state_names : tuple of str
+        One name per state (rotor states, then ``<input>_pos`` and ``<input>_rate`` per group).
+    output_names : tuple of str, optional
+        ``("CT", "CM", "CL")``.
+    info : dict, optional
+        ``{"actuators": actuator set, "blocks": [(block name, n_states), ...]}``.
     """
 
     model: RotorModel
@@ -166,6 +210,22 @@ class Plant:
         return self.A.shape[0]
 
     def group(self, name: str) -> ActuatorGroupInfo:
+        """The actuator group called ``name``.
+
+        Parameters
+        ----------
+        name : str
+            Group name, e.g. ``'swashplate'`` or ``'servoflap'``.
+
+        Returns
+        -------
+        ActuatorGroupInfo
+
+        Raises
+        ------
+        InputError
+            If the plant has no such group.
+        """
         for g in self.groups:
             if g.name == name:
                 return g
@@ -173,8 +233,27 @@ class Plant:
 
     # -- frequency domain --------------------------------------------------------------------
     def frequency_response(self, omega_per_rev, *, g_units: bool = False) -> np.ndarray:
-        """(F, 3, m) complex response of [CT, CM, CL] to the degree commands at omega/Omega
-        (actuator dynamics included); divided by :attr:`g_reference` with ``g_units``."""
+        """(F, 3, m) complex response of [CT, CM, CL] to the degree commands at omega/Omega.
+
+        Actuator dynamics are included.
+
+        Parameters
+        ----------
+        omega_per_rev : array_like, shape (F,)
+            Normalized frequencies omega/Omega (per rev), finite and >= 0.
+        g_units : bool, optional
+            Divide the hub loads by :attr:`g_reference` (CT / C_T0, CM and CL / (e C_T0)).
+
+        Returns
+        -------
+        numpy.ndarray, complex, shape (F, 3, m)
+            Hub-load coefficients (or g) per degree of command.
+
+        Raises
+        ------
+        InputError
+            If a frequency is negative or not finite.
+        """
         w = np.atleast_1d(np.asarray(omega_per_rev, dtype=float))
         if np.any(~np.isfinite(w)) or np.any(w < 0):
             raise InputError("omega_per_rev must be finite and >= 0")
@@ -185,7 +264,29 @@ class Plant:
 
     def tmatrix(self, harmonic: int | None = None, *, g_units: bool = True) -> np.ndarray:
         """Real T-matrix (2p, 2m) with z = z0 + T u between N/rev input harmonics [deg] and
-        hub-load harmonics (g units by default), from the frequency response at N/rev."""
+        hub-load harmonics (g units by default), from the frequency response at N/rev.
+
+        This is the continuous-time plant's steady state; the sampled-data loop realizes
+        :meth:`hhc.core.discrete.DiscretePlant.tmatrix`.
+
+        Parameters
+        ----------
+        harmonic : int, optional
+            Fixed-frame harmonic N (per rev), >= 1; default the blade-passage harmonic.
+        g_units : bool, optional
+            Hub loads in g units (CT / C_T0, CM and CL / (e C_T0)) rather than coefficients.
+
+        Returns
+        -------
+        numpy.ndarray, shape (6, 2 m)
+            Rows ``[CT_Nc, CT_Ns, CM_Nc, CM_Ns, CL_Nc, CL_Ns]``, columns the interleaved
+            (cos, sin) harmonics of the inputs, per degree.
+
+        Raises
+        ------
+        InputError
+            If ``harmonic`` is not a positive integer.
+        """
         n = self.harmonic if harmonic is None else harmonic
         if not isinstance(n, int | np.integer) or n < 1:
             raise InputError(f"harmonic = {n!r} must be a positive integer")
@@ -239,8 +340,34 @@ def make_plant(
 ) -> Plant:
     """Build a :class:`Plant` from a rotor (name, properties, structure) or a ready model.
 
-    ``actuators``: ``"swashplate"`` (root pitch only), ``"servoflap"`` (flaps only) or
-    ``"both"``.  The rotor model must be stable (it is reported otherwise).
+    Parameters
+    ----------
+    rotor_or_model : str, RotorProperties, RotorStructure or RotorModel
+        The rotor (built with :func:`hhc.models.build_model`), or a ready model (then
+        ``flight``, ``flaps`` and ``inflow`` are ignored).
+    flight : FlightCondition, optional
+        Flight condition (default hover).
+    actuators : str, optional
+        ``"swashplate"`` (root pitch only), ``"servoflap"`` (flaps only) or ``"both"``.
+    swashplate : Actuator, optional
+        The swashplate servo in each of theta_0, theta_c, theta_s.
+    servoflap : Actuator, optional
+        The servoflap actuator in each flap's eta_0, eta_c, eta_s (the same for every flap).
+    flaps : list of (float, float), optional
+        Servoflap spans r/R overriding the rotor file's.
+    inflow : str, optional
+        ``"dynamic"``, ``"quasi-static"`` or ``"off"`` (:func:`hhc.models.build_model`).
+
+    Returns
+    -------
+    Plant
+
+    Raises
+    ------
+    InputError
+        If ``actuators`` is unknown or an actuator is not an :class:`Actuator`.
+    ModelError
+        If the plant is unstable (the rotor model must be stable).
     """
     if actuators not in ACTUATOR_CHOICES:
         raise InputError(f"actuators = {actuators!r}; allowed: {', '.join(ACTUATOR_CHOICES)}")

@@ -100,6 +100,34 @@ class SimulationResult:
     (``outputs``, ``commands``, ``positions``, ``blade_deflection``) and what derives from them
     (``peak_deflection``, limit ``events``) are formed from the recorded revolution start
     states on first access, in one vectorized pass.
+
+    R revolutions, p = 3 hub loads, m commands; harmonic vectors interleave (cos, sin) at the
+    blade-passage harmonic N (``[CT_Nc, CT_Ns, CM_Nc, ...]``).
+
+    Parameters
+    ----------
+    plant : Plant
+        The simulated plant.
+    steps_per_rev : int
+        Samples per revolution K.
+    harmonics : numpy.ndarray, shape (R, 2p)
+        Measured N/rev hub-load harmonics per revolution, g units.
+    baseline_harmonics : numpy.ndarray, shape (R, 2p)
+        Open-loop steady-state harmonics for each revolution's disturbance, g units.
+    u_history : numpy.ndarray, shape (R, 2m)
+        N/rev command harmonic vector applied in each revolution [deg].
+    vibration : numpy.ndarray, shape (R,)
+        Vibration index per revolution, sqrt(z' W z) [g].
+    baseline : numpy.ndarray, shape (R,)
+        Open-loop steady-state vibration index [g].
+    limits : dict of str to float
+        Actuator group -> blade-frame deflection limit [deg].
+    controller_events : tuple of dict, optional
+        The controller's ``{"rev", "kind", "detail"}`` records.
+    harmonic_names : tuple of str, optional
+        Names of the harmonic vector entries (``CT_3c``, ``CT_3s``, ...).
+    vibration_weights : numpy.ndarray, shape (2p, 2p), optional
+        Weights W of the vibration index.
     """
 
     plant: Plant
@@ -187,13 +215,34 @@ class SimulationResult:
         return self.psi / self.plant.omega
 
     def final_vibration(self, window: int | None = None) -> float:
-        """Mean vibration index over the last ``window`` revolutions (default 10 % of the run,
-        at least one)."""
+        """Mean vibration index over the last ``window`` revolutions.
+
+        Parameters
+        ----------
+        window : int, optional
+            Revolutions averaged (clipped to 1..R); default 10 % of the run, at least one.
+
+        Returns
+        -------
+        float
+            Vibration index [g].
+        """
         w = self._window(window)
         return float(np.mean(self.vibration[-w:]))
 
     def baseline_vibration(self, window: int | None = None) -> float:
-        """Open-loop steady-state vibration index for the disturbance of the same final window."""
+        """Open-loop steady-state vibration index for the disturbance of the same final window.
+
+        Parameters
+        ----------
+        window : int, optional
+            Revolutions averaged, as in :meth:`final_vibration`.
+
+        Returns
+        -------
+        float
+            Mean baseline vibration index [g].
+        """
         w = self._window(window)
         return float(np.mean(self.baseline[-w:]))
 
@@ -202,6 +251,18 @@ class SimulationResult:
         return max(1, R // 10) if window is None else max(1, min(R, int(window)))
 
     def reduction_percent(self, window: int | None = None) -> float:
+        """Vibration reduction against the open-loop baseline over the final window.
+
+        Parameters
+        ----------
+        window : int, optional
+            Revolutions averaged, as in :meth:`final_vibration`.
+
+        Returns
+        -------
+        float
+            ``100 (1 - final / baseline)`` [%]; 0 if the baseline is zero.
+        """
         b = self.baseline_vibration(window)
         if b <= 0:
             return 0.0
@@ -209,8 +270,20 @@ class SimulationResult:
 
     def converged_rev(self, fraction: float = 0.95) -> int | None:
         """First revolution from which the vibration index stays within (1 - fraction) of the
-        achieved reduction of its final value: VI_r <= final + (1 - fraction)(baseline - final)
-        for every later revolution.  ``None`` if nothing was reduced."""
+        achieved reduction of its final value.
+
+        That is, VI_r <= final + (1 - fraction)(baseline - final) for every later revolution.
+
+        Parameters
+        ----------
+        fraction : float, optional
+            Share of the achieved reduction that must have been reached.
+
+        Returns
+        -------
+        int or None
+            0-based revolution; ``None`` if nothing was reduced.
+        """
         final, base = self.final_vibration(), self.baseline_vibration()
         if base <= final:
             return None
@@ -219,7 +292,18 @@ class SimulationResult:
         return 0 if above.size == 0 else int(above[-1] + 1)
 
     def limit_violations(self, tol: float = 1e-9) -> dict:
-        """Number of revolutions in which each actuator exceeded its blade-frame limit."""
+        """Number of revolutions in which each actuator exceeded its blade-frame limit.
+
+        Parameters
+        ----------
+        tol : float, optional
+            Relative tolerance: a peak counts when it exceeds ``limit (1 + tol)``.
+
+        Returns
+        -------
+        dict of str to int
+            Actuator group -> revolutions over its limit.
+        """
         return {
             g: int(np.sum(self.peak_deflection[g] > self.limits[g] * (1 + tol)))
             for g in self.peak_deflection
