@@ -219,7 +219,23 @@ class ActuatorGroup:
 
     @classmethod
     def for_actuator(cls, name: str, position: int, limit_deg: float, **kwargs) -> ActuatorGroup:
-        """Group for the ``position``-th actuator (0-based) in ``u``: ``slice(6p, 6p + 6)``."""
+        """Group for the ``position``-th actuator (0-based) in ``u``: ``slice(6p, 6p + 6)``.
+
+        Parameters
+        ----------
+        name : str
+            Group name.
+        position : int
+            0-based actuator position p in ``u`` (its six entries are ``6p .. 6p + 5``).
+        limit_deg : float
+            Blade-deflection limit (degrees), > 0.
+        **kwargs
+            ``rate_limit_deg`` and ``trim_deg`` (see :class:`ActuatorGroup`).
+
+        Returns
+        -------
+        ActuatorGroup
+        """
         if not isinstance(position, int | np.integer) or position < 0:
             raise InputError(f"position must be an int >= 0, got {position!r}")
         return cls(name, slice(6 * position, 6 * position + 6), limit_deg, **kwargs)

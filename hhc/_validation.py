@@ -30,7 +30,18 @@ _EIG_RTOL = 1e-12
 
 
 def is_number(value) -> bool:
-    """True for a real number that is not a bool (``True`` is not 1 here)."""
+    """True for a real number that is not a bool (``True`` is not 1 here).
+
+    Parameters
+    ----------
+    value : object
+        Any value.
+
+    Returns
+    -------
+    bool
+        True for a :class:`numbers.Real` that is neither a ``bool`` nor a ``numpy.bool_``.
+    """
     return isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_)
 
 

@@ -103,7 +103,17 @@ def thaw(v):
 
 
 def format_value(v) -> str:
-    """A value as it reads in a TOML file (strings quoted, booleans lower case)."""
+    """A value as it reads in a TOML file (strings quoted, booleans lower case).
+
+    Parameters
+    ----------
+    v : object
+        A value (string, bool, number, or a list / tuple of them).
+
+    Returns
+    -------
+    str
+    """
     if isinstance(v, str):
         return repr(v)
     if isinstance(v, bool):
@@ -114,7 +124,21 @@ def format_value(v) -> str:
 
 
 def range_text(lo, hi, lo_open=False, hi_open=False, *, integer: bool = False) -> str:
-    """``[0, 1]``, ``> 0``, ``<= 5`` or "any finite number" for a range."""
+    """``[0, 1]``, ``> 0``, ``<= 5`` or "any finite number" for a range.
+
+    Parameters
+    ----------
+    lo, hi : float or None
+        Lower and upper bound (``None``: unbounded).
+    lo_open, hi_open : bool, optional
+        Exclude the bound (``(`` / ``>`` instead of ``[`` / ``>=``).
+    integer : bool, optional
+        The range of an integer (prefixed ``integer``).
+
+    Returns
+    -------
+    str
+    """
     what = "integer" if integer else "number"
     if lo is not None and hi is not None:
         text = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
@@ -243,7 +267,20 @@ class Table:
         self.allowed: list[str] = []
 
     def error(self, key: str, message: str) -> ScenarioError:
-        """The error for ``key`` of this table."""
+        """The error for ``key`` of this table.
+
+        Parameters
+        ----------
+        key : str
+            The key at fault.
+        message : str
+            What is wrong and what is allowed.
+
+        Returns
+        -------
+        ScenarioError
+            ``"<source>: [<section>] <key>: <message>"``, for the caller to raise.
+        """
         return ScenarioError(f"{self.source}: [{self.name}] {key}: {message}")
 
     def _get(self, key: str, default):
@@ -256,7 +293,17 @@ class Table:
         return default, False
 
     def has(self, key: str) -> bool:
-        """Whether the table gives ``key`` (declares it as allowed)."""
+        """Whether the table gives ``key`` (declares it as allowed).
+
+        Parameters
+        ----------
+        key : str
+            The key.
+
+        Returns
+        -------
+        bool
+        """
         if key not in self.allowed:
             self.allowed.append(key)
         return key in self.data
@@ -288,7 +335,26 @@ class Table:
         return tuple(self._number(key, x, opt, what=f"entry {i}: ") for i, x in enumerate(v))
 
     def read(self, opt: Option):
-        """The validated value of ``opt`` (its default when absent)."""
+        """The validated value of ``opt`` (its default when absent).
+
+        Declares ``opt.key`` as allowed.
+
+        Parameters
+        ----------
+        opt : Option
+            The option to read.
+
+        Returns
+        -------
+        object
+            The value (numbers as float, lists as tuples; a ``"three"`` default number
+            repeated three times).
+
+        Raises
+        ------
+        ScenarioError
+            If the key is required and missing, or its value is not allowed.
+        """
         v, given = self._get(opt.key, opt.default)
         if not given:
             if opt.kind == "three" and is_number(v):
@@ -347,11 +413,37 @@ class Table:
         return tuple((float(a), float(b)) for a, b in v)
 
     def read_all(self, options: Iterable[Option]) -> dict[str, Any]:
-        """``{key: value}`` of every option (defaults filled in; ``None`` for absent ones)."""
+        """``{key: value}`` of every option (defaults filled in; ``None`` for absent ones).
+
+        Parameters
+        ----------
+        options : iterable of Option
+            The options to read (see :meth:`read`).
+
+        Returns
+        -------
+        dict of str to object
+        """
         return {opt.key: self.read(opt) for opt in options}
 
     def table(self, key: str) -> Table | None:
-        """The sub-table ``key`` (``None`` when absent), declared as allowed."""
+        """The sub-table ``key`` (``None`` when absent), declared as allowed.
+
+        Parameters
+        ----------
+        key : str
+            Key of the sub-table.
+
+        Returns
+        -------
+        Table or None
+            The sub-table, named ``<section>.<key>`` in messages.
+
+        Raises
+        ------
+        ScenarioError
+            If the value of ``key`` is not a table.
+        """
         if key not in self.allowed:
             self.allowed.append(key)
         if key not in self.data:
@@ -371,7 +463,18 @@ class Table:
 
 
 def options_markdown(options: Sequence[Option]) -> str:
-    """A markdown table of options: key, type/allowed values, default, unit, description."""
+    """A markdown table of options: key, type/allowed values, default, unit, description.
+
+    Parameters
+    ----------
+    options : sequence of Option
+        The options, in table order.
+
+    Returns
+    -------
+    str
+        The table, one row per option (``|`` in cells escaped).
+    """
     lines = [
         "| key | allowed | default | unit | description |",
         "|---|---|---|---|---|",

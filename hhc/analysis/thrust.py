@@ -65,7 +65,18 @@ def _r_label(r: float) -> str:
 
 
 def span_label(span: tuple[float, float]) -> str:
-    """``'0.6-0.8'`` (``'0.8-1.0'``) for a flap span (r/R)."""
+    """``'0.6-0.8'`` (``'0.8-1.0'``) for a flap span (r/R).
+
+    Parameters
+    ----------
+    span : (float, float)
+        Flap edges (r1/R, r2/R).
+
+    Returns
+    -------
+    str
+        The edges formatted with ``:g``, a whole number getting ``.0``.
+    """
     return f"{_r_label(span[0])}-{_r_label(span[1])}"
 
 
@@ -199,7 +210,18 @@ class ThrustAuthority:
 
     def deg_for(self, g_fraction: float = G_FRACTION) -> tuple[float, float]:
         """(root pitch, servoflap) amplitudes [deg] giving Delta C_T/sigma = g_fraction x the
-        nominal C_T/sigma (``inf`` for a zero response)."""
+        nominal C_T/sigma (``inf`` for a zero response).
+
+        Parameters
+        ----------
+        g_fraction : float, optional
+            Required vibratory thrust as a fraction of the nominal thrust (0.1: "0.1 g").
+
+        Returns
+        -------
+        (float, float)
+            Collective root-pitch and servoflap amplitudes (degrees, fixed frame).
+        """
         target = g_fraction * self.ct_sigma
         return tuple(
             target / abs(g) if abs(g) > 0 else math.inf for g in (self.root_pitch, self.servoflap)
@@ -304,8 +326,31 @@ def thrust_authority_sweep(
     """:func:`thrust_authority` over every (mu, flap span) pair, mu-major order.
 
     The blade modes and rotor integrals are computed once; each case assembles its LTI model
-    (~1 ms) and evaluates the single frequency point H.  ``flap_spans=None`` uses the rotor
-    file's flap.
+    (~1 ms) and evaluates the single frequency point H.
+
+    Parameters
+    ----------
+    rotor : str, RotorProperties or RotorStructure
+        Rotor name, rotor TOML path, properties or a precomputed structure.
+    mus : sequence of float
+        Advance ratios (>= 0), at least one.
+    flap_spans : sequence of (float, float) or None
+        Servoflap spans (r1/R, r2/R); ``None`` uses the rotor file's flap.
+    alpha_deg : float, optional
+        Disk angle [deg]; ``None`` is axial for mu = 0 and edgewise otherwise.
+    harmonic : float, optional
+        H, the frequency omega/Omega [per rev]; ``None`` is N (blades), 0 is static.
+
+    Returns
+    -------
+    list of ThrustAuthority
+        ``len(mus) x len(flap_spans)`` cases, mu-major.
+
+    Raises
+    ------
+    RotorInputError
+        For no advance ratio or flap span, a negative mu or harmonic, a flap span outside the
+        blade, an unknown rotor.
     """
     st = _as_structure(rotor)
     h = _check_harmonic(harmonic, st.props.blades)
@@ -327,8 +372,10 @@ class BodeData:
     response : (n_cases, F) complex (C_T/sigma) per degree of the input
     labels : case labels (``'mu = 0.2'``, ``'flap 0.6-0.8'`` or both)
     mus, flap_spans : the flight condition and flap span of each case
-    input : ``'root-pitch'`` or ``'servoflap'``; ``input_name`` the model's angle input
+    input : ``'root-pitch'`` or ``'servoflap'``
+    input_name : the model's angle input (``'theta_0'`` or ``'eta_0'``)
     rotor : ``RotorProperties.summary()``; ``blades`` N (the N/rev marker)
+    output : the model output (``'CT_sigma'``, C_T/sigma)
     """
 
     omega_per_rev: np.ndarray

@@ -39,17 +39,36 @@ class Parser(argparse.ArgumentParser):
     """ArgumentParser whose errors read ``hhc: error: ...`` (exit code 2) for every command."""
 
     def error(self, message: str):
+        """Print the usage and ``hhc: error: <message>`` on stderr and exit with code 2.
+
+        Parameters
+        ----------
+        message : str
+            The argparse error message.
+        """
         self.print_usage(sys.stderr)
         self.exit(2, f"{PROG}: error: {message}\n")
 
 
 def note(message: str) -> None:
-    """A note or progress message, on stderr."""
+    """A note or progress message, on stderr.
+
+    Parameters
+    ----------
+    message : str
+        The text (one line is printed per call).
+    """
     print(message, file=sys.stderr)
 
 
 def emit_json(data) -> None:
-    """Print ``data`` as JSON on stdout (no NaN)."""
+    """Print ``data`` as JSON on stdout (no NaN).
+
+    Parameters
+    ----------
+    data : object
+        JSON-serializable data (plain types); NaN or infinity raises ``ValueError``.
+    """
     print(json.dumps(data, indent=2, allow_nan=False))
 
 
@@ -82,8 +101,22 @@ def _os_message(exc: OSError) -> str:
 
 
 def command(fn):
-    """Run a command function; the toolbox's errors print ``hhc: error: ...`` and return
-    their exit code (:data:`EXIT_CODES`); anything else is a bug and propagates."""
+    """Wrap a command function so that the toolbox's errors become exit codes.
+
+    The toolbox's errors print ``hhc: error: ...`` and return their exit code
+    (:data:`EXIT_CODES`); a closed stdout returns 0 quietly; anything else is a bug and
+    propagates.
+
+    Parameters
+    ----------
+    fn : callable
+        ``fn(args) -> int``: the command, given the parsed :class:`argparse.Namespace`.
+
+    Returns
+    -------
+    callable
+        ``run(args) -> int``, the wrapped command.
+    """
 
     @functools.wraps(fn)
     def run(args) -> int:
@@ -116,7 +149,17 @@ def _quiet_pipe() -> None:
 
 
 def add_rotor(p: argparse.ArgumentParser, *, required: bool = True, default=None) -> None:
-    """``--rotor NAME|FILE``."""
+    """``--rotor NAME|FILE``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The command's parser.
+    required : bool, optional
+        Whether ``--rotor`` must be given.
+    default : str, optional
+        Rotor used when the option is absent (shown in the help).
+    """
     p.add_argument(
         "--rotor",
         required=required,
@@ -128,7 +171,18 @@ def add_rotor(p: argparse.ArgumentParser, *, required: bool = True, default=None
 
 
 def add_flight(p: argparse.ArgumentParser, *, mu_required: bool) -> None:
-    """``--mu``, ``--alpha-deg`` and ``--flap-span``."""
+    """``--mu``, ``--alpha-deg`` and ``--flap-span``.
+
+    ``--mu`` takes one or more advance ratios, ``--alpha-deg`` the disk angle in degrees and
+    ``--flap-span`` (repeatable) a servoflap span r1/R r2/R.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The command's parser.
+    mu_required : bool
+        Whether ``--mu`` must be given (otherwise it defaults to ``[0.0]``, hover).
+    """
     p.add_argument(
         "--mu",
         type=float,
@@ -156,7 +210,22 @@ def add_flight(p: argparse.ArgumentParser, *, mu_required: bool) -> None:
 
 
 def figure_path(name: str):
-    """Validate a figure path (an extension matplotlib can write) and create its folder."""
+    """Validate a figure path (an extension matplotlib can write) and create its folder.
+
+    Parameters
+    ----------
+    name : str
+        Figure file path, e.g. ``out/bode.png``.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    InputError
+        If matplotlib cannot write the file's extension.
+    """
     from pathlib import Path
 
     from matplotlib.figure import Figure
@@ -176,6 +245,16 @@ def figure_path(name: str):
 
 
 def save_figure(handle, path, *, dpi: int = 120) -> None:
-    """Save a plot handle's figure and note the file on stderr."""
+    """Save a plot handle's figure and note the file on stderr.
+
+    Parameters
+    ----------
+    handle : object
+        A plot handle with a ``figure`` (:mod:`hhc.plotting`).
+    path : str or pathlib.Path
+        Output file (see :func:`figure_path`).
+    dpi : int, optional
+        Resolution in dots per inch.
+    """
     handle.figure.savefig(path, dpi=dpi)
     note(f"wrote {path}")

@@ -248,6 +248,12 @@ def cmd_model_tour(args) -> int:
 
 
 def register(sub) -> None:
-    """Add the model commands to an argparse subparsers object."""
+    """Add the model commands to an argparse subparsers object.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers object of the ``hhc`` parser (``add_subparsers()``).
+    """
     for add in (_add_modes, _add_authority, _add_bode, _add_lti_error, _add_model_tour):
         add(sub)

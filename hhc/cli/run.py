@@ -74,5 +74,11 @@ def cmd_run(args) -> int:
 
 
 def register(sub) -> None:
-    """Add ``run`` to an argparse subparsers object."""
+    """Add ``run`` to an argparse subparsers object.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers object of the ``hhc`` parser (``add_subparsers()``).
+    """
     _add_run(sub)

@@ -361,7 +361,13 @@ def cmd_sweep(args) -> int:
 
 
 def register(sub) -> None:
-    """Add ``compare``, ``demo`` and ``sweep`` to an argparse subparsers object."""
+    """Add ``compare``, ``demo`` and ``sweep`` to an argparse subparsers object.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers object of the ``hhc`` parser (``add_subparsers()``).
+    """
     _add_compare(sub)
     _add_demo(sub)
     _add_sweep(sub)

@@ -115,7 +115,8 @@ class SimulationResult:
     baseline_harmonics : numpy.ndarray, shape (R, 2p)
         Open-loop steady-state harmonics for each revolution's disturbance, g units.
     u_history : numpy.ndarray, shape (R, 2m)
-        N/rev command harmonic vector applied in each revolution [deg].
+        N/rev command harmonic vector applied in each revolution [deg] (for a sampled
+        controller, the N/rev harmonics of its held commands over the revolution).
     vibration : numpy.ndarray, shape (R,)
         Vibration index per revolution, sqrt(z' W z) [g].
     baseline : numpy.ndarray, shape (R,)

@@ -50,6 +50,17 @@ def bode_plot(data: BodeData, *, title: str | None = None) -> BodePlotHandle:
 
     Magnitude on a log scale (top) and phase in degrees (bottom) against omega/Omega on a log
     axis; the cases of ``data`` overlaid with a legend; a dotted vertical line at N/rev.
+
+    Parameters
+    ----------
+    data : BodeData
+        Frequency responses (:func:`hhc.analysis.thrust.bode_data`).
+    title : str, optional
+        Figure title (default: the rotor and the input).
+
+    Returns
+    -------
+    BodePlotHandle
     """
     fig = Figure(figsize=(7.0, 6.0), layout="constrained")
     ax_mag, ax_ph = fig.subplots(2, 1, sharex=True)
@@ -120,8 +131,21 @@ class ModeShapePlotHandle:
 def mode_shape_plot(modes, rotor_name: str = "", *, points: int = 201) -> ModeShapePlotHandle:
     """Flap deflection w/R and elastic twist theta of each rotating in-vacuo mode vs r/R.
 
-    ``modes`` is a :class:`hhc.models.BladeModes`.  Modes are normalized as the model does
-    (dominant motion peaks at +1); node positions are marked on the dominant motion's axes.
+    Modes are normalized as the model does (dominant motion peaks at +1); node positions are
+    marked on the dominant motion's axes.
+
+    Parameters
+    ----------
+    modes : hhc.models.BladeModes
+        The blade modes.
+    rotor_name : str, optional
+        Rotor name for the title.
+    points : int, optional
+        Number of equispaced stations r/R from the hinge to the tip.
+
+    Returns
+    -------
+    ModeShapePlotHandle
     """
     r = np.linspace(modes.stations[0], modes.stations[-1], points)
     w, _, theta = modes.evaluate(r)

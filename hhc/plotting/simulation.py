@@ -73,6 +73,23 @@ def time_history_plot(result, *, title: str | None = None) -> TimeHistoryHandle:
     spans more than a decade).  Middle: the measured CT, CM, CL in g units (divided by the
     plant's 1 g reference, so N/rev vibration and noise read in g).  Below: for each actuator
     group the blade-frame deflection of blade 1 (q = 0, trim included) [deg] with the +-limit.
+
+    Parameters
+    ----------
+    result : RunResult or SimulationResult
+        A run (:func:`hhc.studies.run.run_scenario`) or a simulation
+        (:func:`hhc.core.simulation.simulate`).
+    title : str, optional
+        Figure title (default: the scenario's label, or ``'simulation'``).
+
+    Returns
+    -------
+    TimeHistoryHandle
+
+    Raises
+    ------
+    TypeError
+        If ``result`` is neither a run nor a simulation result.
     """
     sim = _simulation(result)
     pl = sim.plant
@@ -146,6 +163,24 @@ def harmonic_bar_plot(
     Both are means over the last ``window`` revolutions (default: 10 % of the run, as
     :meth:`SimulationResult.final_vibration`); the baseline is the open-loop steady state for
     the disturbance of the same revolutions.
+
+    Parameters
+    ----------
+    result : RunResult or SimulationResult
+        A run or a simulation.
+    window : int, optional
+        Revolutions averaged (clipped to 1..R; default 10 % of the run, at least one).
+    title : str, optional
+        Figure title (default: the scenario's label, or ``'simulation'``, and the window).
+
+    Returns
+    -------
+    HarmonicBarHandle
+
+    Raises
+    ------
+    TypeError
+        If ``result`` is neither a run nor a simulation result.
     """
     sim = _simulation(result)
     R = sim.revolutions

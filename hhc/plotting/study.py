@@ -60,7 +60,16 @@ class CompareAxesHandle:
 @dataclass(frozen=True)
 class BarPlotHandle:
     """Handle of :func:`harmonics_plot`: one Axes per actuator set, one bar container per
-    series (``'<actuator>/baseline'`` and ``'<actuator>/<controller>'``)."""
+    series (``'<actuator>/baseline'`` and ``'<actuator>/<controller>'``).
+
+    Attributes
+    ----------
+    figure : the matplotlib Figure
+    axes : one Axes per actuator set
+    titles : the panel titles (same order)
+    bars : one bar container per series, panel by panel
+    labels : the series labels, in the order of ``bars``
+    """
 
     figure: Figure
     axes: tuple[Axes, ...]
@@ -71,7 +80,16 @@ class BarPlotHandle:
 
 @dataclass(frozen=True)
 class SweepPlotHandle:
-    """Handle of :func:`sweep_plot`: one line per group of the other swept parameters."""
+    """Handle of :func:`sweep_plot`: one line per group of the other swept parameters.
+
+    Attributes
+    ----------
+    figure : the matplotlib Figure
+    axes : the one Axes
+    lines : one line per combination of the other swept parameters
+    x : the column on the horizontal axis
+    y : the column on the vertical axis
+    """
 
     figure: Figure
     axes: Axes
@@ -93,7 +111,19 @@ def _runs_by_actuator(result):
 
 def vibration_plot(result, *, log: bool = True) -> CompareAxesHandle:
     """N/rev vibration index per revolution [g] of every run, one axes per actuator set, with
-    the open-loop baseline (dashed)."""
+    the open-loop baseline (dashed).
+
+    Parameters
+    ----------
+    result : ComparisonResult
+        A comparison (:func:`hhc.compare`).
+    log : bool, optional
+        Logarithmic vibration axis (values floored at 1e-12).
+
+    Returns
+    -------
+    CompareAxesHandle
+    """
     groups = _runs_by_actuator(result)
     fig = Figure(figsize=(4.2 * len(groups), 3.6), layout="constrained")
     axes = np.atleast_1d(fig.subplots(1, len(groups), sharey=True, squeeze=False)[0])
@@ -135,8 +165,24 @@ def deflection_plot(
     """Blade ``blade`` (0 = blade 1) actuator deflection [deg] against revolutions for every
     run, one axes per actuator set and actuator group, with the +-limit lines.
 
-    ``revolutions``: ``(first, last)`` revolutions to show; the default, the first 8, shows
-    the loop transient (where a limit is most at risk) at a readable scale; ``None``: all.
+    Parameters
+    ----------
+    result : ComparisonResult
+        A comparison (:func:`hhc.compare`).
+    blade : int, optional
+        Blade index q, 0 .. N-1 (0 = blade 1, at psi_q = psi).
+    revolutions : (float, float) or None, optional
+        ``(first, last)`` revolutions to show; the default, the first 8, shows the loop
+        transient (where a limit is most at risk) at a readable scale; ``None``: all.
+
+    Returns
+    -------
+    CompareAxesHandle
+
+    Raises
+    ------
+    InputError
+        If ``blade`` is out of range.
     """
     panels = []
     for act, runs in _runs_by_actuator(result).items():
@@ -194,7 +240,17 @@ def deflection_plot(
 
 def harmonics_plot(result) -> BarPlotHandle:
     """N/rev hub-load harmonics [g] of the open loop (baseline) and of each controller's last
-    revolution, grouped bars per harmonic, one axes per actuator set."""
+    revolution, grouped bars per harmonic, one axes per actuator set.
+
+    Parameters
+    ----------
+    result : ComparisonResult
+        A comparison (:func:`hhc.compare`).
+
+    Returns
+    -------
+    BarPlotHandle
+    """
     groups = _runs_by_actuator(result)
     fig = Figure(figsize=(4.6 * len(groups), 3.6), layout="constrained")
     axes = np.atleast_1d(fig.subplots(1, len(groups), sharey=True, squeeze=False)[0])
@@ -230,7 +286,22 @@ def harmonics_plot(result) -> BarPlotHandle:
 
 def write_plots(result, outdir, *, dpi: int = 120) -> dict[str, Path]:
     """Write ``compare_vibration.png``, ``compare_deflection.png`` and ``compare_harmonics.png``
-    of a comparison to ``outdir`` (created); returns name -> path."""
+    of a comparison to ``outdir`` (created).
+
+    Parameters
+    ----------
+    result : ComparisonResult
+        A comparison (:func:`hhc.compare`).
+    outdir : str or pathlib.Path
+        Output folder (created with its parents).
+    dpi : int, optional
+        Resolution in dots per inch.
+
+    Returns
+    -------
+    dict of str to pathlib.Path
+        ``'vibration'``, ``'deflection'``, ``'harmonics'`` -> file written.
+    """
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
     paths = {}
@@ -251,7 +322,26 @@ def sweep_plot(
 ) -> SweepPlotHandle:
     """``y`` against the swept parameter ``x`` (default: the first grid parameter), one line
     per combination of the other swept parameters; categorical x (e.g. flap spans) is placed
-    at equal spacing."""
+    at equal spacing.
+
+    Parameters
+    ----------
+    result : SweepResult
+        A sweep (:func:`hhc.sweep`).
+    x : str, optional
+        Row column on the horizontal axis (default: the first grid parameter).
+    y : str, optional
+        Row column on the vertical axis (``None`` values are not drawn).
+
+    Returns
+    -------
+    SweepPlotHandle
+
+    Raises
+    ------
+    ScenarioError
+        If the sweep has no rows or no such column.
+    """
     from hhc.errors import ScenarioError as SweepError
 
     rows = result.rows

@@ -82,7 +82,20 @@ class ControllerSpec:
         object.__setattr__(self, "options", _freeze(opts))
 
     def option(self, key: str, default=None):
-        """The value of option ``key``."""
+        """The value of option ``key``.
+
+        Parameters
+        ----------
+        key : str
+            Option key of the controller (``docs/scenario-format.md``).
+        default : object, optional
+            Returned when the controller has no such option.
+
+        Returns
+        -------
+        object
+            The validated (frozen) value; ``None`` for an absent optional one.
+        """
         return dict(self.options).get(key, default)
 
     @property
@@ -107,6 +120,50 @@ class Scenario:
     scenario file (or a label) that error messages name.  Build one with
     :func:`load_scenario`, :func:`scenario_from_dict`, :func:`default_study` or
     :meth:`with_values`.
+
+    Parameters
+    ----------
+    rotor : str
+        Built-in rotor name (``ch47-model``, ``h34``) or an absolute rotor file path
+        (``[rotor] name``).
+    revolutions : int
+        Simulated revolutions, >= 1.
+    source : str, optional
+        The scenario file (or a label), named by error messages.
+    title : str, optional
+        One-line title (plots and tables).
+    description : str, optional
+        Free text.
+    flaps : tuple of (float, float), optional
+        Servoflap spans r/R replacing the rotor file's (``None``: the file's flaps).
+    inflow : str, optional
+        Inflow model: ``"dynamic"`` (Pitt-Peters), ``"quasi-static"`` or ``"off"``.
+    flight : FlightCondition, optional
+        Advance ratio, disk angle (degrees) and blade loading (default hover).
+    actuators : str, optional
+        The actuator set the controller commands: ``"swashplate"``, ``"servoflap"`` or
+        ``"both"``.
+    swashplate : Actuator, optional
+        Swashplate servo (bandwidth per rev, damping, blade-frame limit and trim in degrees).
+    servoflap : Actuator, optional
+        Servoflap actuator, likewise.
+    hub : HubDisturbance, optional
+        Output-additive N/rev hub loads (g units; ``None``: none).
+    airload : AirloadDisturbance, optional
+        N/rev uniform angle-of-attack airload (degrees; ``None``: none).
+    noise : Noise, optional
+        Measurement noise on the sampled hub loads (g units; ``None``: none).
+    controller : ControllerSpec, optional
+        The controller: registry name and options (default ``none``).
+    steps_per_rev : int, optional
+        Samples per revolution (zero-order-held commands), > 2 (N + 1) when simulated.
+    seed : int, optional
+        Seed of the noise and the probing signal, >= 0.
+
+    Raises
+    ------
+    ScenarioError
+        If a field has the wrong type or is out of range (naming the section and key).
     """
 
     rotor: str

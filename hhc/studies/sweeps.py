@@ -252,8 +252,25 @@ def run_case(scenario: Scenario, cells: Mapping, case: int, capacity: bool = Fal
 class SweepResult:
     """Rows of a sweep (one per case, in case order) and how they were computed.
 
-    ``base`` and ``grid`` are the validated parameters; ``backend`` is ``'serial'``,
-    ``'processes'`` or ``'dask'``; ``elapsed_s`` the wall time.
+    Parameters
+    ----------
+    base : dict
+        The base scenario as TOML tables (:meth:`Scenario.to_dict`).
+    grid : dict
+        The validated grid: swept key -> list of values (flap spans as ``"r1-r2"`` labels).
+    rows : tuple of dict
+        One flat row per case (columns in the module docstring).
+    backend : str
+        ``'serial'``, ``'processes'`` or ``'dask'``.
+    workers : int or None
+        Processes used (``None`` on dask).
+    elapsed_s : float
+        Wall time of the sweep [s].
+
+    Raises
+    ------
+    ScenarioError
+        If ``backend`` is unknown.
     """
 
     base: dict
@@ -282,6 +299,22 @@ class SweepResult:
         return list(cols)
 
     def column(self, name: str) -> list:
+        """One column over all rows (``None`` where a row lacks it).
+
+        Parameters
+        ----------
+        name : str
+            Column name, one of :attr:`columns`.
+
+        Returns
+        -------
+        list
+
+        Raises
+        ------
+        ScenarioError
+            If no row has the column.
+        """
         if name not in self.columns:
             raise ScenarioError(f"no column {name!r}; columns: {', '.join(self.columns)}")
         return [r.get(name) for r in self.rows]
@@ -298,14 +331,34 @@ class SweepResult:
         }
 
     def to_json(self, path) -> Path:
-        """Write :meth:`as_dict` as JSON; returns the path."""
+        """Write :meth:`as_dict` as JSON; returns the path.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            Output file (its folder is created).
+
+        Returns
+        -------
+        pathlib.Path
+        """
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(json.dumps(self.as_dict(), indent=2, allow_nan=False) + "\n")
         return path
 
     def to_csv(self, path) -> Path:
-        """Write the rows as CSV (one column per :attr:`columns`, empty for missing/None)."""
+        """Write the rows as CSV (one column per :attr:`columns`, empty for missing/None).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            Output file (its folder is created).
+
+        Returns
+        -------
+        pathlib.Path
+        """
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         cols = self.columns
