@@ -382,7 +382,17 @@ class HHCDesign:
 
     @classmethod
     def of(cls, controller: TMatrixHHC) -> HHCDesign:
-        """The design of an existing controller (its weights taken as absolute)."""
+        """The design of an existing controller (its weights taken as absolute).
+
+        Parameters
+        ----------
+        controller : TMatrixHHC
+            The controller.
+
+        Returns
+        -------
+        HHCDesign
+        """
         if not isinstance(controller, TMatrixHHC):
             raise InputError(f"controller must be a TMatrixHHC; got {type(controller).__name__}")
         w = controller.weights
@@ -447,7 +457,18 @@ class HHCDesign:
         )
 
     def replace(self, **changes: Any) -> HHCDesign:
-        """A copy with some fields changed (validated)."""
+        """A copy with some fields changed (validated).
+
+        Parameters
+        ----------
+        **changes
+            Field values (``alpha``, ``settle_revs``, ``update_every``, ``average``, ``wz``,
+            ``wu``, ``wdu``, ``relative``).
+
+        Returns
+        -------
+        HHCDesign
+        """
         fields = {
             k: getattr(self, k)
             for k in ("alpha", "settle_revs", "update_every", "average", "wz", "wu", "wdu")
@@ -1214,14 +1235,22 @@ class WorstCase:
 
     Attributes
     ----------
-    radius : largest radius per update attained by a model of the set (a lower bound of the
-        supremum; exact for the model returned)
-    phase_deg, gain, dT : that model, ``g rotate_phase(T, phi) + dT``
-    period : revolutions per update
-    upper_bound : guaranteed-above radius from the scaled small-gain test on the enclosing
-        norm ball (``None`` unless requested; ``inf`` if the test fails even for a radius 2)
-    nominal_radius : radius with the exact model
-    evaluations : number of loops whose radius was computed
+    radius : float
+        Largest radius per update attained by a model of the set (a lower bound of the
+        supremum; exact for the model returned).
+    phase_deg, gain, dT : float, float, numpy.ndarray
+        That model, ``g rotate_phase(T, phi) + dT`` (phase in degrees, dT in g per degree).
+    period : int
+        Revolutions per update.
+    nominal_radius : float
+        Radius with the exact model.
+    upper_bound : float or None
+        Guaranteed-above radius from the scaled small-gain test on the enclosing norm ball
+        (``None`` unless requested; ``inf`` if the test fails even for a radius 2).
+    evaluations : int
+        Number of loops whose radius was computed.
+    notes : tuple of str
+        What the search did and where its results are bounds rather than exact values.
     """
 
     radius: float
@@ -1240,8 +1269,18 @@ class WorstCase:
         return self.radius ** (1.0 / self.period)
 
     def revolutions_to(self, factor: float) -> float:
-        """Asymptotic revolutions for the error to shrink by ``factor`` (> 1) at the worst
-        model found, at least one update period; ``inf`` if that model diverges."""
+        """Asymptotic revolutions for the error to shrink by ``factor`` at the worst model found.
+
+        Parameters
+        ----------
+        factor : float
+            Reduction factor > 1.
+
+        Returns
+        -------
+        float
+            At least one update period; ``inf`` if that model diverges.
+        """
         f = _real("factor", factor, 1.0, math.inf, lo_open=True)
         if self.radius >= 1.0:
             return math.inf

@@ -211,10 +211,21 @@ class RobustDesign:
         return max(float(period), period * math.log(factor) / -math.log(radius))
 
     def speed(self, factor: float = 10.0) -> dict[str, float]:
-        """Asymptotic revolutions (at least one update period) to shrink the error by
-        ``factor`` (worst plant): the robust
-        design with the exact model and at its worst model error, and the exact-model
-        optimum with the exact model and at its worst model error (``inf``: diverges)."""
+        """Asymptotic revolutions to shrink the error by ``factor``, over the worst plant.
+
+        Parameters
+        ----------
+        factor : float
+            Reduction factor > 1.
+
+        Returns
+        -------
+        dict
+            ``robust_nominal`` and ``robust_worst`` (the robust design with the exact model and
+            at its worst model error), ``optimum_nominal`` and ``optimum_worst`` (the
+            exact-model optimum likewise); at least one update period each, ``inf`` where the
+            loop diverges.
+        """
         D, Do = self.design.period, self.exact_optimum.period
         return {
             "robust_nominal": max(self._revs(r, D, factor) for r in self.nominal_radius),
