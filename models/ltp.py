@@ -1,0 +1,938 @@
+"""The periodic rotor in first-order state-space form, its Floquet multipliers and blade outputs.
+
+:mod:`hhc.models.periodic` writes the blade-by-blade linear time-periodic (LTP) rotor in the
+second-order form sum_d P_d(psi) x^(d) = sum_d Q_d(psi) w^(d) and solves it by harmonic
+balance.  Closed-loop simulation needs the first-order form instead (this module)::
+
+    z' = A(psi) z + B0(psi) u + B1(psi) u' + B2(psi) u'' + B_alpha(psi) alpha
+    y  = C(psi) z + D0(psi) u + D1(psi) u' + D2(psi) u'' + D_alpha(psi) alpha
+
+State z = [a_0 .. a_{N-1}, a_0' .. a_{N-1}', lambda]: modal amplitudes of every blade in its
+own frame (n_m each, blade q at psi_q = psi + 2 pi q / N), their psi-rates, and the fixed-frame
+inflow lambda_0, lambda_c, lambda_s (dynamic inflow only; quasi-static inflow is eliminated
+algebraically, ``inflow = "off"`` sets it to zero).  Inputs: the fixed-frame blade-angle inputs
+u = [theta_0, theta_c, theta_s, eta_0, eta_c, eta_s, ...] [rad] as angle, rate and acceleration
+(so that second-order actuators drive them exactly, as in :mod:`hhc.plant`), and the airload
+disturbance alpha = [alpha_0, alpha_c, alpha_s] [rad], a uniform angle-of-attack perturbation
+over the aerodynamic span that loads each blade like a rigid pitch angle without its inertia
+and pitch damping (the same input as the LTI model's ``B_alpha``).  Outputs y = [C_T, C_M, C_L]
+(total hub loads, thesis Eqs. 2.69-2.73).
+
+Derivation from the second-order form, with w = Mw(psi) u the blade angles::
+
+    w' = Mw' u + Mw u',   w'' = Mw'' u + 2 Mw' u' + Mw u''
+    blade rows:   M_LL a'' = -P1_aa a' - P0_aa a - P0_al lambda + sum_d Q_d,a w^(d)   (2.20)
+    inflow rows:  M_lambda lambda' = -P1_la a' - P0_la a - P0_ll lambda + Q_0,l w    (2.57)
+    output:       y = O0 x + O1 x' + O2 x'' + sum_d V_d w^(d)  (a'' substituted)      (2.58)
+
+(subscripts: a blade rows/columns, l inflow).  The quasi-static inflow solves the inflow rows
+with M_lambda = 0 for lambda at every azimuth.
+
+Floquet analysis (:func:`floquet_multipliers`): the period map Phi(2 pi, 0) of z' = A(psi) z.
+The fixed-frame system has period 2 pi / N: shifting psi by 2 pi / N moves every blade to the
+azimuth of the next one, A(psi + 2 pi / N) = Pi A(psi) Pi^T with the blade permutation Pi, so
+Phi(2 pi, 0) = (Pi^T Phi(2 pi / N, 0))^N and only 1/N of a revolution is integrated.  The
+multipliers are the eigenvalues of Phi(2 pi, 0); the exponents s = log(rho) / (2 pi) [per rev]
+(real part unique, imaginary part modulo 1/rev).  In hover they are exp(2 pi s) of the LTI
+eigenvalues s plus, for N > 3, the multipliers of the reactionless (differential) blade modes
+that the MBC model drops.
+
+Transition maps (:func:`transition_maps`): the maps of x' = A(psi) x + E(psi) v over the steps
+of an azimuth grid to a stated tolerance, v constant over each step (columns of E may carry any
+known azimuthal dependence, so a sinusoidal disturbance is integrated exactly).  Sixth-order
+Magnus sub-steps advance the augmented system [[A, E], [0, 0]]; since a step's map is a smooth
+periodic function of its start azimuth, it is computed at a few equispaced start azimuths only
+(1/N of them with the blade symmetry) and interpolated elsewhere by its Fourier series.  A
+Fourier-tail test and a Richardson estimate check both approximations (see the function).
+
+Blade-frame outputs (:func:`blade_outputs`): the elastic twist at the tip, theta_e(1) =
+sum_m phi_m^theta(1) a_q,m, and the section lift coefficient at a station r,
+c_l = a (theta_q + theta_e(r) + alpha_q - u_P / u_T) + a nbar eta_q (Eqs. 2.29, 2.35-2.36,
+u_T = r + mu sin psi_q, u_P = lambda_0 + r (lambda_c cos psi_q + lambda_s sin psi_q)
++ mu w'(r) cos psi_q + w'_psi(r)), of every blade against azimuth, as perturbations about trim:
+the quantities of the thesis's Figures 3-11 and 3-12.  :func:`blade_response` evaluates them
+for the periodic steady state under a given N/rev input, from the harmonic-balance states.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from .errors import ModelError, RotorInputError
+from .inflow import FlightCondition
+from .periodic import (
+    PeriodicRotor,
+    _flight,
+    _PolyMatrix,
+    _structure,
+    harmonic_balance,
+    periodic_rotor,
+)
+from .statespace import RotorStructure
+
+__all__ = [
+    "BladeOutputs",
+    "FloquetResult",
+    "LTPMatrices",
+    "LTPRotor",
+    "TransitionMaps",
+    "blade_outputs",
+    "blade_response",
+    "floquet_multipliers",
+    "ltp_rotor",
+    "period_map",
+    "transition_maps",
+]
+
+DEG = math.pi / 180.0
+
+
+# ---------------------------------------------------------------------------------------------
+# batched evaluation of the trig-polynomial matrices of hhc.models.periodic
+# ---------------------------------------------------------------------------------------------
+def _stack(pm: _PolyMatrix) -> tuple[np.ndarray, np.ndarray]:
+    """(harmonics j, coefficients (n_j, rows, cols) complex) of a polynomial matrix."""
+    js = np.array(sorted(pm.terms), dtype=int)
+    if js.size == 0:
+        return np.zeros(1, dtype=int), np.zeros((1, *pm.shape), dtype=complex)
+    return js, np.array([pm.terms[j] for j in js])
+
+
+def _evaluate(pm: _PolyMatrix, psi: np.ndarray, d: int = 0) -> np.ndarray:
+    """d-th psi-derivative of a polynomial matrix at the azimuths ``psi``: (T, rows, cols)."""
+    js, coef = _stack(pm)
+    phase = np.exp(1j * np.outer(psi, js)) * (1j * js[None, :]) ** d
+    out = phase @ coef.reshape(js.size, -1)
+    return out.real.reshape(psi.size, *pm.shape)
+
+
+@dataclass(frozen=True)
+class LTPMatrices:
+    """The first-order periodic rotor evaluated at the azimuths ``psi`` (T,) [rad].
+
+    ``A`` (T, n_z, n_z); ``B`` = (B0, B1, B2), each (T, n_z, n_u), for the input angles,
+    rates and accelerations [rad, rad/rad, rad/rad^2]; ``B_alpha`` (T, n_z, 3) for the airload
+    [rad]; ``C`` (T, 3, n_z); ``D`` = (D0, D1, D2), each (T, 3, n_u); ``D_alpha`` (T, 3, 3).
+    Outputs [C_T, C_M, C_L] (coefficients); time psi (rates per rad of azimuth).  The inflow
+    [lambda_0, lambda_c, lambda_s] is ``L_z z + sum_d L_u[d] u^(d) + L_alpha alpha`` (the
+    inflow states themselves for dynamic inflow, the algebraic solution otherwise)."""
+
+    psi: np.ndarray
+    A: np.ndarray
+    B: tuple[np.ndarray, np.ndarray, np.ndarray]
+    B_alpha: np.ndarray
+    C: np.ndarray
+    D: tuple[np.ndarray, np.ndarray, np.ndarray]
+    D_alpha: np.ndarray
+    L_z: np.ndarray
+    L_u: tuple[np.ndarray, np.ndarray, np.ndarray]
+    L_alpha: np.ndarray
+
+
+@dataclass(frozen=True)
+class LTPRotor:
+    """The blade-by-blade periodic rotor in first-order form (module docstring).
+
+    Build it with :func:`ltp_rotor`.  ``system`` is the second-order
+    :class:`~hhc.models.periodic.PeriodicRotor` it is derived from; ``structure`` and
+    ``flight`` the rotor and flight condition.
+    """
+
+    system: PeriodicRotor
+    structure: RotorStructure
+    flight: FlightCondition
+    flaps: tuple[tuple[float, float], ...]
+    flap_lift: tuple[float, ...]
+    M_inv: np.ndarray  # (N n_m, N n_m) inverse blade mass matrix (block diagonal M_LL^-1)
+    M_lambda_inv: np.ndarray | None  # (3, 3) inverse apparent inflow mass, dynamic inflow only
+
+    # -- sizes and names -------------------------------------------------------------------
+    @property
+    def n_blades(self) -> int:
+        return self.system.n_blades
+
+    @property
+    def n_modes(self) -> int:
+        return self.system.n_modes
+
+    @property
+    def n_flaps(self) -> int:
+        return self.system.n_flaps
+
+    @property
+    def mu(self) -> float:
+        return self.system.mu
+
+    @property
+    def inflow_model(self) -> str:
+        return self.system.inflow_model
+
+    @property
+    def has_inflow_states(self) -> bool:
+        return self.M_lambda_inv is not None
+
+    @property
+    def n_states(self) -> int:
+        return 2 * self.n_blades * self.n_modes + (3 if self.has_inflow_states else 0)
+
+    @property
+    def n_inputs(self) -> int:
+        return self.system.n_u
+
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        return self.system.input_names
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        N, nm = self.n_blades, self.n_modes
+        names = [f"a{k + 1}_b{q}" for q in range(N) for k in range(nm)]
+        names += [f"a{k + 1}_b{q}_dot" for q in range(N) for k in range(nm)]
+        if self.has_inflow_states:
+            names += ["lambda_0", "lambda_c", "lambda_s"]
+        return tuple(names)
+
+    def blade_permutation(self) -> np.ndarray:
+        """Index array ``perm`` of the state permutation Pi with A(psi + 2 pi / N) =
+        Pi A(psi) Pi^T, i.e. (Pi z)[i] = z[perm[i]]: blade q takes the place of blade q + 1,
+        the inflow states stay."""
+        N, nm = self.n_blades, self.n_modes
+        nb = N * nm
+        blade = np.arange(nb).reshape(N, nm)
+        # after a shift by 2 pi / N, blade q stands where blade q + 1 stood: slot q of the
+        # shifted system holds blade q + 1
+        src = np.roll(blade, -1, axis=0).ravel()
+        perm = np.concatenate([src, nb + src, np.arange(2 * nb, self.n_states)])
+        return perm
+
+    # -- the matrices ------------------------------------------------------------------------
+    def matrices(self, psi) -> LTPMatrices:
+        """The first-order matrices at the azimuths ``psi`` [rad] (scalar or 1-D)."""
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        if psi.ndim != 1 or not np.all(np.isfinite(psi)):
+            raise RotorInputError("psi must be a finite scalar or 1-D array of azimuths [rad]")
+        s = self.system
+        T = psi.size
+        N, nm = self.n_blades, self.n_modes
+        nb = N * nm
+        nu = s.n_u
+        il = slice(nb, nb + 3)  # inflow rows/columns of the second-order form
+        P0, P1 = _evaluate(s.P[0], psi), _evaluate(s.P[1], psi)
+        Q = [_evaluate(s.Q[d], psi) for d in range(3)]
+        O = [_evaluate(s.O[d], psi) for d in range(3)]
+        V = [_evaluate(s.V[d], psi) for d in range(3)]
+        Mw = [_evaluate(s.Mw, psi, d) for d in range(3)]
+        _check_structure(P1, O, nb)
+        # forcing in terms of u, u', u'': F0 = Q0 Mw + Q1 Mw' + Q2 Mw'', F1 = Q1 Mw + 2 Q2 Mw',
+        # F2 = Q2 Mw; the same for the output feedthrough with V
+        F = _chain(Q, Mw)
+        G = _chain(V, Mw)
+        # airload: the d = 0 part of the root-pitch columns (lift, no inertia, no damping)
+        th_rows = slice(0, N)
+        Fa = Q[0][:, :, th_rows] @ Mw[0][:, th_rows, 0:3]
+        Ga = V[0][:, :, th_rows] @ Mw[0][:, th_rows, 0:3]
+
+        ia = slice(0, nb)
+        # blade accelerations a'' = Ka z + Ku_d u^(d) + Kal alpha (before the inflow is set)
+        Ma = self.M_inv
+        if self.has_inflow_states:
+            nz = 2 * nb + 3
+            A = np.zeros((T, nz, nz))
+            A[:, :nb, nb : 2 * nb] = np.eye(nb)
+            A[:, nb : 2 * nb, :nb] = -Ma @ P0[:, ia, ia]
+            A[:, nb : 2 * nb, nb : 2 * nb] = -Ma @ P1[:, ia, ia]
+            A[:, nb : 2 * nb, 2 * nb :] = -Ma @ P0[:, ia, il]
+            Ml = self.M_lambda_inv
+            A[:, 2 * nb :, :nb] = -Ml @ P0[:, il, ia]
+            A[:, 2 * nb :, nb : 2 * nb] = -Ml @ P1[:, il, ia]
+            A[:, 2 * nb :, 2 * nb :] = -Ml @ P0[:, il, il]
+            B = []
+            for d in range(3):
+                b = np.zeros((T, nz, nu))
+                b[:, nb : 2 * nb] = Ma @ F[d][:, ia]
+                b[:, 2 * nb :] = Ml @ F[d][:, il]
+                B.append(b)
+            Bal = np.zeros((T, nz, 3))
+            Bal[:, nb : 2 * nb] = Ma @ Fa[:, ia]
+            Bal[:, 2 * nb :] = Ml @ Fa[:, il]
+            # output: x = [a, lambda], x' = [a', lambda'], x'' = [a'', .]
+            C = np.zeros((T, 3, nz))
+            C[:, :, :nb] = O[0][:, :, ia]
+            C[:, :, nb : 2 * nb] = O[1][:, :, ia]
+            C[:, :, 2 * nb :] = O[0][:, :, il]
+            C += O[2][:, :, ia] @ A[:, nb : 2 * nb]
+            D = tuple(G[d] + O[2][:, :, ia] @ B[d][:, nb : 2 * nb] for d in range(3))
+            Dal = Ga + O[2][:, :, ia] @ Bal[:, nb : 2 * nb]
+            Lz = np.zeros((T, 3, nz))
+            Lz[:, :, 2 * nb :] = np.eye(3)
+            Lu = tuple(np.zeros((T, 3, nu)) for _ in range(3))
+            Lal = np.zeros((T, 3, 3))
+        else:
+            # algebraic inflow: P0_ll lambda = F_l(u) + Fa_l alpha - P0_la a - P1_la a'
+            nz = 2 * nb
+            Pll = P0[:, il, il]
+            lam_a = -np.linalg.solve(Pll, P0[:, il, ia])
+            lam_ad = -np.linalg.solve(Pll, P1[:, il, ia])
+            lam_u = [np.linalg.solve(Pll, F[d][:, il]) for d in range(3)]
+            lam_al = np.linalg.solve(Pll, Fa[:, il])
+            Pal = P0[:, ia, il]
+            A = np.zeros((T, nz, nz))
+            A[:, :nb, nb:] = np.eye(nb)
+            A[:, nb:, :nb] = -Ma @ (P0[:, ia, ia] + Pal @ lam_a)
+            A[:, nb:, nb:] = -Ma @ (P1[:, ia, ia] + Pal @ lam_ad)
+            B = []
+            for d in range(3):
+                b = np.zeros((T, nz, nu))
+                b[:, nb:] = Ma @ (F[d][:, ia] - Pal @ lam_u[d])
+                B.append(b)
+            Bal = np.zeros((T, nz, 3))
+            Bal[:, nb:] = Ma @ (Fa[:, ia] - Pal @ lam_al)
+            Ol = O[0][:, :, il]
+            C = np.zeros((T, 3, nz))
+            C[:, :, :nb] = O[0][:, :, ia] + Ol @ lam_a
+            C[:, :, nb:] = O[1][:, :, ia] + Ol @ lam_ad
+            C += O[2][:, :, ia] @ A[:, nb:]
+            D = tuple(G[d] + Ol @ lam_u[d] + O[2][:, :, ia] @ B[d][:, nb:] for d in range(3))
+            Dal = Ga + Ol @ lam_al + O[2][:, :, ia] @ Bal[:, nb:]
+            Lz = np.concatenate([lam_a, lam_ad], axis=2)
+            Lu, Lal = tuple(lam_u), lam_al
+        return LTPMatrices(psi, A, tuple(B), Bal, C, D, Dal, Lz, Lu, Lal)
+
+
+def _chain(X: list[np.ndarray], Mw: list[np.ndarray]) -> list[np.ndarray]:
+    """Coefficients of u, u', u'' in sum_d X_d w^(d) with w = Mw u (Leibniz rule)."""
+    return [
+        X[0] @ Mw[0] + X[1] @ Mw[1] + X[2] @ Mw[2],
+        X[1] @ Mw[0] + 2.0 * X[2] @ Mw[1],
+        X[2] @ Mw[0],
+    ]
+
+
+def _check_structure(P1: np.ndarray, O: list[np.ndarray], nb: int) -> None:
+    """The first-order form assumes what Eqs. 2.20, 2.57 and 2.59-2.68 give: no inflow rate in
+    the blade rows and no inflow rate or acceleration in the hub loads."""
+    scale = max(np.abs(P1).max(), 1.0)
+    if np.abs(P1[:, :nb, nb:]).max() > 1e-14 * scale:
+        raise ModelError("blade equations depend on the inflow rate; first-order form invalid")
+    if np.abs(O[1][:, :, nb:]).max() > 0 or np.abs(O[2][:, :, nb:]).max() > 0:
+        raise ModelError("hub loads depend on inflow derivatives; first-order form invalid")
+
+
+def ltp_rotor(
+    rotor, flight=None, *, flaps=None, inflow: str = "dynamic", system: PeriodicRotor | None = None
+) -> LTPRotor:
+    """The first-order periodic rotor.
+
+    Parameters
+    ----------
+    rotor : str, RotorProperties or RotorStructure
+        Rotor (a name of a built-in rotor, its properties, or a precomputed structure, which
+        holds the blade modes and is best reused across flight conditions).
+    flight : FlightCondition or float, optional
+        Flight condition or advance ratio mu (default hover).
+    flaps : list of (inner, outer) r/R spans, optional
+        Servoflap spans overriding the rotor file's, as in :func:`~hhc.models.build_model`.
+    inflow : {"dynamic", "quasi-static", "off"}
+        Inflow model (Pitt-Peters dynamic inflow, its quasi-static limit, or none).
+    system : PeriodicRotor, optional
+        A prebuilt second-order system of the same rotor, flight, flaps and inflow.
+
+    Returns
+    -------
+    LTPRotor
+    """
+    st = _structure(rotor)
+    fl = _flight(flight)
+    sysm = periodic_rotor(st, fl, flaps=flaps, inflow=inflow) if system is None else system
+    props = st.props
+    if flaps is None:
+        fdefs = [(f.span, f.lift) for f in props.servoflaps]
+    else:
+        fp = props.with_servoflaps([tuple(map(float, f)) for f in flaps])
+        fdefs = [(f.span, f.lift) for f in fp.servoflaps]
+    nb = sysm.n_blades * sysm.n_modes
+    M = sysm.P[2].terms[0][:nb, :nb].real
+    M_inv = np.linalg.inv(M)
+    M_lambda_inv = None
+    if sysm.inflow_model == "dynamic":
+        M_lambda_inv = np.linalg.inv(sysm.P[1].terms[0][nb:, nb:].real)
+    return LTPRotor(
+        system=sysm,
+        structure=st,
+        flight=fl,
+        flaps=tuple(tuple(s) for s, _ in fdefs),
+        flap_lift=tuple(float(lift) for _, lift in fdefs),
+        M_inv=M_inv,
+        M_lambda_inv=M_lambda_inv,
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# transition maps of x' = A(psi) x + E(psi) v over the steps of an azimuth grid
+# ---------------------------------------------------------------------------------------------
+_GAUSS3 = 0.5 + np.array([-1.0, 0.0, 1.0]) * math.sqrt(15.0) / 10.0
+_THETA = 0.16  # first sub-step guess: |lambda|_max h_sub <= _THETA (sixth-order Magnus)
+_RICHARDSON = 2.0**7 - 2.0  # one 6th-order step of 2 h vs two of h: difference = 126 err(h)
+
+
+@dataclass(frozen=True)
+class TransitionMaps:
+    """Exact-to-``tol`` step maps of x' = A(psi) x + E(psi) v, v constant over each step.
+
+    ``Phi`` (K, n, n) and ``Gamma`` (K, n, q): x(psi_{j+1}) = Phi[j] x(psi_j) + Gamma[j] v_j,
+    psi_j = 2 pi j / K.  ``substeps`` sixth-order Magnus sub-steps per step, ``n_samples``
+    start azimuths at which the sub-step map was computed (its Fourier series in the start
+    azimuth interpolates the rest), ``error_estimate`` the Richardson estimate of the largest
+    relative per-step error, ``fourier_tail`` the relative size of the highest harmonics kept
+    of the sub-step and step maps (both must be below the requested tolerance)."""
+
+    Phi: np.ndarray
+    Gamma: np.ndarray
+    substeps: int
+    n_samples: int
+    error_estimate: float
+    fourier_tail: float
+
+
+def _commutator(X: np.ndarray, Y: np.ndarray, n: int) -> np.ndarray:
+    """Top block rows of [X, Y] for augmented generators [[X_A, X_E], [0, 0]] given by their
+    top rows (..., n, n + q): [X, Y]_top = X_A Y_top - Y_A X_top."""
+    return X[..., :n] @ Y - Y[..., :n] @ X
+
+
+def _magnus6_maps(M: np.ndarray, hs: float, n: int) -> np.ndarray:
+    """Sub-step maps (S, n, n + q) (top rows of the augmented exponential) from the generator
+    top rows ``M`` (S, 3, n, n + q) at the three Gauss-Legendre nodes of each sub-step.
+
+    Sixth-order Magnus integrator with three Gauss-Legendre nodes (Blanes, Casas and Ros,
+    BIT 40, 2000; Blanes, Casas, Oteo and Ros, Phys. Rep. 470, 2009): with A_i = hs M(t0 + c_i hs),
+    a1 = A_2, a2 = sqrt(15)/3 (A_3 - A_1), a3 = 10/3 (A_3 - 2 A_2 + A_1), C1 = [a1, a2],
+    C2 = -[a1, 2 a3 + C1] / 60, Omega = a1 + a3/12 + [-20 a1 - a3 + C1, a2 + C2] / 240."""
+    A1, A2, A3 = (hs * M[:, i] for i in range(3))
+    a1 = A2
+    a2 = (math.sqrt(15.0) / 3.0) * (A3 - A1)
+    a3 = (10.0 / 3.0) * (A3 - 2.0 * A2 + A1)
+    C1 = _commutator(a1, a2, n)
+    C2 = -_commutator(a1, 2.0 * a3 + C1, n) / 60.0
+    Om = a1 + a3 / 12.0 + _commutator(-20.0 * a1 - a3 + C1, a2 + C2, n) / 240.0
+    return _augmented_expm(Om, n)
+
+
+def _augmented_expm(Om: np.ndarray, n: int) -> np.ndarray:
+    """Top rows of expm([[Om_A, Om_E], [0, 0]]) for a batch (S, n, n + q).  The input columns
+    are scaled to the 1-norm of Om_A first (a similarity transform, undone afterwards), which
+    keeps large input gains from forcing needless squarings."""
+    S, _, nq = Om.shape
+    q = nq - n
+    na = np.abs(Om[:, :, :n]).sum(axis=1).max(axis=1)  # (S,) 1-norm of Om_A
+    ne = np.abs(Om[:, :, n:]).sum(axis=1)  # (S, q) column 1-norms of Om_E
+    d = np.maximum(ne / np.maximum(na, 1e-300)[:, None], 1.0)
+    full = np.zeros((S, nq, nq))
+    full[:, :n, :n] = Om[:, :, :n]
+    full[:, :n, n:] = Om[:, :, n:] / d[:, None, :]
+    E = scipy.linalg.expm(full)[:, :n]
+    if q:
+        E[:, :, n:] *= d[:, None, :]
+    return E
+
+
+def _permute_map(F: np.ndarray, perm: np.ndarray, k: int, n: int) -> np.ndarray:
+    """Pi^k F Pi^-k on the state columns and Pi^k on the rows of maps F (..., n, n + q), with
+    (Pi z)[i] = z[perm[i]] (the input columns are only permuted by row)."""
+    idx = np.arange(n)
+    for _ in range(k):
+        idx = idx[perm]
+    cols = np.concatenate([idx, np.arange(n, F.shape[-1])])
+    return F[..., idx, :][..., cols]
+
+
+def _fourier_coefficients(samples: np.ndarray) -> np.ndarray:
+    """Real trig coefficients [c_0, a_1, b_1, ..., a_P, b_P] (2P + 1, ...) of equispaced
+    samples (M, ...) over one period, f(t) = c_0 + sum_p a_p cos(p t) + b_p sin(p t), with
+    P = (M - 1) // 2 (an even M's Nyquist term is dropped): the DFT as one matrix product."""
+    M = samples.shape[0]
+    P = (M - 1) // 2
+    W = _trig_basis(2.0 * math.pi * np.arange(M) / M, P).T * (2.0 / M)
+    W[0] *= 0.5
+    return (W @ samples.reshape(M, -1)).reshape(2 * P + 1, *samples.shape[1:])
+
+
+def _trig_basis(t: np.ndarray, P: int) -> np.ndarray:
+    """(T, 2P + 1) basis [1, cos t, sin t, ..., cos Pt, sin Pt]."""
+    p = np.arange(1, P + 1)
+    out = np.empty((t.size, 2 * P + 1))
+    out[:, 0] = 1.0
+    out[:, 1::2] = np.cos(np.outer(t, p))
+    out[:, 2::2] = np.sin(np.outer(t, p))
+    return out
+
+
+def transition_maps(
+    generator,
+    n_states: int,
+    steps_per_rev: int,
+    *,
+    permutation: np.ndarray | None = None,
+    symmetry: int = 1,
+    tol: float = 1e-10,
+    substeps: int | None = None,
+    n_samples: int | None = None,
+    spectral_radius: float | None = None,
+) -> TransitionMaps:
+    """Step maps of the periodic system x' = A(psi) x + E(psi) v over K = ``steps_per_rev``
+    steps of h = 2 pi / K per revolution, v held constant over each step.
+
+    Parameters
+    ----------
+    generator : callable
+        ``generator(psi)`` with ``psi`` (T,) [rad] returns (T, n, n + q): [A(psi) | E(psi)],
+        2 pi-periodic and smooth in psi.  The columns of E may carry any known azimuthal
+        dependence (e.g. ``B(psi) cos(N psi)`` for a sinusoidal disturbance of unit
+        amplitude), so sinusoids are integrated exactly, not held.
+    n_states : int
+        n.
+    steps_per_rev : int
+        K >= 1.
+    permutation, symmetry : optional
+        A state permutation Pi (index array, (Pi z)[i] = z[perm[i]]) and the order N with
+        A(psi + 2 pi / N) = Pi A(psi) Pi^T, E(psi + 2 pi / N) = Pi E(psi) (the blade
+        symmetry of a rotor): only 1/N of the samples below is then integrated.
+    tol : float
+        Relative accuracy of every step map (Frobenius, [Phi_j] and [Gamma_j] separately).
+    substeps, n_samples : int, optional
+        Override the sub-step count per step and the number of Fourier samples (the
+        accuracy checks then only report, they do not refine).
+    spectral_radius : float, optional
+        max |eig A| [per rev] if known (sets the default sub-step).
+
+    Returns
+    -------
+    TransitionMaps
+
+    Notes
+    -----
+    Each step is split into ``substeps`` sub-steps of h_s (first guess h_s |lambda|_max =
+    0.16), each advanced by a sixth-order Magnus integrator (one exponential of the augmented
+    generator [[A, E], [0, 0]], which holds the sub-step's transition and input maps).  The
+    sub-step map f(t) = Phi(t + h_s, t) and the step map F(t) = Phi(t + h, t) are smooth
+    2 pi-periodic functions of their start azimuth t whose Fourier series converge
+    geometrically (A and E have harmonics of a few per rev, and every further harmonic costs
+    a factor of order |dA| h), so both are needed only at ``n_samples`` equispaced start
+    azimuths: f is integrated there and interpolated at the intermediate sub-step starts, F
+    is the product of its sub-step maps there, and the K step maps follow from the Fourier
+    series of F.  Both approximations are checked: the highest harmonics kept must be below
+    ``tol`` relative to the mean (else the samples are doubled), and a Richardson estimate
+    (one Magnus step of 2 h_s against two of h_s at every sample) must put the per-step error
+    below ``tol`` (else the sub-steps are doubled).
+    """
+    K = int(steps_per_rev)
+    if K < 1:
+        raise RotorInputError(f"steps_per_rev = {steps_per_rev!r} must be a positive integer")
+    if not (isinstance(tol, int | float) and 0 < tol < 1):
+        raise RotorInputError(f"tol = {tol!r} must be in (0, 1)")
+    n = int(n_states)
+    Nsym = int(symmetry) if permutation is not None else 1
+    h = 2.0 * math.pi / K
+    if spectral_radius is None:
+        spectral_radius = _mean_spectral_radius(generator, n)
+    m = substeps if substeps is not None else max(1, math.ceil(h * spectral_radius / _THETA))
+    M = Nsym * math.ceil((n_samples if n_samples is not None else 27) / Nsym)
+    for _ in range(10):
+        coef_f, f, tail_f, est = _substep_series(generator, n, h / m, M, permutation, Nsym)
+        est *= m
+        if tail_f > 0.1 * tol and n_samples is None:
+            M *= 2
+            continue
+        if est > tol and substeps is None:
+            # sixth order: the per-step error falls like m^-6
+            m = max(m + 1, math.ceil(m * (est / (0.5 * tol)) ** (1.0 / 6.0)))
+            continue
+        # the step map F at the sample start azimuths, from the sub-step series
+        hs = h / m
+        t0 = 2.0 * math.pi * np.arange(M // Nsym) / M
+        P = (coef_f.shape[0] - 1) // 2
+        F = f
+        for i in range(1, m):
+            F = _compose(_series(coef_f, t0 + i * hs, P, f.shape[1:]), F, n)
+        coef_F, tail_F = _symmetric_fourier(F, permutation, Nsym, n)
+        if tail_F > 0.1 * tol and n_samples is None:
+            M *= 2
+            continue
+        break
+    else:
+        raise ModelError(
+            f"transition maps did not reach tol = {tol:g} (error estimate {est:.2e}, Fourier "
+            f"tail {max(tail_f, tail_F):.2e} with {m} sub-steps and {M} samples); raise tol"
+        )
+    P = (coef_F.shape[0] - 1) // 2
+    F = _series(coef_F, h * np.arange(K), P, coef_F.shape[1:])
+    return TransitionMaps(F[:, :, :n], F[:, :, n:], m, M, float(est), float(max(tail_f, tail_F)))
+
+
+def _mean_spectral_radius(generator, n: int) -> float:
+    """max |eig| of the azimuthal mean of A (16 samples; A has harmonics of a few per rev)."""
+    psi = 2.0 * math.pi * np.arange(16) / 16
+    return float(np.abs(np.linalg.eigvals(generator(psi)[:, :, :n].mean(0))).max())
+
+
+def _series(coef: np.ndarray, t: np.ndarray, P: int, shape) -> np.ndarray:
+    """Fourier series with coefficients ``coef`` (2P + 1, *shape) at the azimuths t."""
+    return (_trig_basis(t, P) @ coef.reshape(2 * P + 1, -1)).reshape(t.size, *shape)
+
+
+def _symmetric_fourier(f, perm, Nsym, n):
+    """Fourier coefficients from the samples of the first 1/Nsym of the period, extended by
+    the blade symmetry (sample i + k Mc is Pi^k f_i Pi^-k), and the relative size of the top
+    quarter of the harmonics."""
+    if Nsym > 1:
+        f = np.concatenate([f] + [_permute_map(f, perm, k, n) for k in range(1, Nsym)], axis=0)
+    coef = _fourier_coefficients(f)
+    P = (coef.shape[0] - 1) // 2
+    top = max(1, P // 4)
+    tail = float(np.linalg.norm(coef[-2 * top :]) / np.linalg.norm(coef[0]))
+    return coef, tail
+
+
+def _compose(Fa, Fb, n):
+    """The map of ``Fa`` after ``Fb`` (both (..., n, n + q) top rows of augmented maps)."""
+    out = Fa[..., :n] @ Fb
+    out[..., n:] += Fa[..., n:]
+    return out
+
+
+def _substep_series(generator, n, hs, M, perm, Nsym):
+    """Sub-step maps at the first M / Nsym of M equispaced start azimuths (sixth-order
+    Magnus), the Fourier coefficients of the sub-step map, their relative tail, and the
+    Richardson estimate of one sub-step's relative error (one Magnus step of 2 hs against two
+    of hs, worst sample; Phi and the input block separately)."""
+    Mc = M // Nsym
+    t0 = 2.0 * math.pi * np.arange(Mc) / M
+    nodes = np.concatenate(
+        [(t0[:, None] + hs * _GAUSS3[None, :]).ravel(), (t0[:, None] + 2 * hs * _GAUSS3).ravel()]
+    )
+    G = generator(nodes)
+    nq = G.shape[-1]
+    G = G.reshape(2 * Mc, 3, n, nq)
+    f = _magnus6_maps(G[:Mc], hs, n)
+    f2 = _magnus6_maps(G[Mc:], 2.0 * hs, n)
+    coef, tail = _symmetric_fourier(f, perm, Nsym, n)
+    P = (coef.shape[0] - 1) // 2
+    two = _compose(_series(coef, t0 + hs, P, f.shape[1:]), f, n)
+    diff = f2 - two
+    est = float(
+        (
+            np.linalg.norm(diff[:, :, :n], axis=(1, 2)) / np.linalg.norm(two[:, :, :n], axis=(1, 2))
+        ).max()
+    )
+    if nq > n:
+        den = np.maximum(np.linalg.norm(two[:, :, n:], axis=(1, 2)), 1e-300)
+        est = max(est, float((np.linalg.norm(diff[:, :, n:], axis=(1, 2)) / den).max()))
+    return coef, f, tail, est / _RICHARDSON
+
+
+# ---------------------------------------------------------------------------------------------
+# Floquet analysis of the rotor
+# ---------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class FloquetResult:
+    """Floquet multipliers of the periodic rotor over one revolution.
+
+    ``multipliers`` (n_z,) eigenvalues of the period map Phi(2 pi, 0), sorted by decreasing
+    modulus; ``exponents`` s = log(rho) / (2 pi) [per rev] (real part unique: the decay rate;
+    imaginary part, the frequency, only modulo 1/rev, here in (-1/2, 1/2]);
+    ``least_damped_exponent`` max Re s (< 0: the periodic rotor is stable);
+    ``spectral_radius`` max |rho|; ``period_map`` Phi(2 pi, 0); ``mu`` the advance ratio;
+    ``substeps`` and ``error_estimate`` describe the integration (:func:`period_map`)."""
+
+    mu: float
+    multipliers: np.ndarray
+    exponents: np.ndarray
+    least_damped_exponent: float
+    spectral_radius: float
+    period_map: np.ndarray
+    substeps: int
+    error_estimate: float
+
+    def as_dict(self) -> dict:
+        """JSON-friendly summary (multipliers as [re, im] pairs)."""
+        return {
+            "mu": self.mu,
+            "spectral_radius": self.spectral_radius,
+            "least_damped_exponent_per_rev": self.least_damped_exponent,
+            "multipliers": [[float(z.real), float(z.imag)] for z in self.multipliers],
+        }
+
+
+def period_map(rotor: LTPRotor, *, tol: float = 1e-10) -> tuple[np.ndarray, dict]:
+    """The period map Phi(2 pi, 0) of z' = A(psi) z (module docstring).
+
+    Parameters
+    ----------
+    rotor : LTPRotor
+    tol : float
+        Relative accuracy of the map over 2 pi / N (Richardson estimate, Frobenius).
+
+    Returns
+    -------
+    Phi : (n_z, n_z) numpy.ndarray
+    info : dict
+        ``substeps`` over 2 pi / N, ``error_estimate``, ``fourier_tail``.
+    """
+    n, N = rotor.n_states, rotor.n_blades
+    perm = rotor.blade_permutation()
+
+    def gen(psi):
+        return rotor.matrices(psi).A
+
+    Tb = 2.0 * math.pi / N
+    m = max(1, math.ceil(Tb * _mean_spectral_radius(gen, n) / _THETA))
+    M = N * math.ceil(27 / N)
+    for _ in range(10):
+        coef, f0, tail, est = _substep_series(gen, n, Tb / m, M, perm, N)
+        if tail > 0.1 * tol:
+            M *= 2
+        elif est * m > tol:
+            m = max(m + 1, math.ceil(m * (est * m / (0.5 * tol)) ** (1.0 / 6.0)))
+        else:
+            break
+    else:
+        raise ModelError(f"period map did not reach tol = {tol:g}; raise tol")
+    hs = Tb / m
+    P = (coef.shape[0] - 1) // 2
+    f = _series(coef, hs * np.arange(m), P, (n, n))
+    Phi_b = np.eye(n)
+    for i in range(m):
+        Phi_b = f[i] @ Phi_b
+    W = Phi_b[np.argsort(perm)]  # Pi^T Phi_b
+    Phi = np.linalg.matrix_power(W, N)
+    return Phi, {
+        "substeps": m,
+        "error_estimate": est * m,
+        "fourier_tail": tail,
+        "fixed_frame_map": W,
+    }
+
+
+def floquet_multipliers(
+    rotor, flight=None, *, flaps=None, inflow: str = "dynamic", tol: float = 1e-10
+) -> FloquetResult:
+    """Floquet multipliers and exponents of the blade-by-blade periodic rotor.
+
+    Parameters
+    ----------
+    rotor : str, RotorProperties, RotorStructure or LTPRotor
+        The rotor (an :class:`LTPRotor` carries its flight condition, flaps and inflow).
+    flight : FlightCondition or float, optional
+        Flight condition or advance ratio (default hover).
+    flaps, inflow :
+        As in :func:`ltp_rotor`.
+    tol : float
+        Accuracy of the period map (:func:`period_map`).
+
+    Returns
+    -------
+    FloquetResult
+        Multipliers over one revolution (the N-th powers of the eigenvalues of the
+        fixed-frame map over 2 pi / N, Pi^T Phi(2 pi / N, 0)).
+    """
+    R = (
+        rotor
+        if isinstance(rotor, LTPRotor)
+        else ltp_rotor(rotor, flight, flaps=flaps, inflow=inflow)
+    )
+    Phi, info = period_map(R, tol=tol)
+    rho = np.linalg.eigvals(info["fixed_frame_map"]) ** R.n_blades
+    rho = rho[np.argsort(-np.abs(rho), kind="stable")]
+    s = np.log(rho.astype(complex)) / (2.0 * math.pi)
+    s = s.real + 1j * (((s.imag + 0.5) % 1.0) - 0.5)
+    return FloquetResult(
+        mu=R.mu,
+        multipliers=rho,
+        exponents=s,
+        least_damped_exponent=float(s.real.max()),
+        spectral_radius=float(np.abs(rho).max()),
+        period_map=Phi,
+        substeps=int(info["substeps"]),
+        error_estimate=float(info["error_estimate"]),
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# blade-frame outputs
+# ---------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class BladeOutputs:
+    """Blade-frame quantities of every blade against the fixed-frame azimuth ``psi`` (T,)
+    [rad] (blade q is at psi_q = psi + 2 pi q / N), perturbations about trim.
+
+    ``twist_tip_deg`` (N, T): elastic twist at the tip theta_e(1) [deg];
+    ``pitch_tip_deg`` (N, T): root pitch plus elastic twist at the tip [deg];
+    ``lift_coefficient`` (N, T): section lift coefficient c_l at r/R = ``station``;
+    ``hub`` (T, 3) or None: C_T, C_M, C_L of the same response."""
+
+    psi: np.ndarray
+    twist_tip_deg: np.ndarray
+    pitch_tip_deg: np.ndarray
+    lift_coefficient: np.ndarray
+    station: float
+    hub: np.ndarray | None = None
+
+    def as_dict(self) -> dict:
+        """JSON-friendly arrays (azimuth in degrees)."""
+        out = {
+            "psi_deg": np.degrees(self.psi).tolist(),
+            "station_r": self.station,
+            "twist_tip_deg": self.twist_tip_deg.tolist(),
+            "pitch_tip_deg": self.pitch_tip_deg.tolist(),
+            "lift_coefficient": self.lift_coefficient.tolist(),
+        }
+        if self.hub is not None:
+            out["hub"] = {k: self.hub[:, i].tolist() for i, k in enumerate(("CT", "CM", "CL"))}
+        return out
+
+
+def blade_outputs(
+    rotor: LTPRotor,
+    psi,
+    a,
+    a_dot,
+    lam,
+    u,
+    *,
+    alpha=None,
+    station: float = 1.0,
+    hub=None,
+) -> BladeOutputs:
+    """Elastic tip twist and section lift coefficient of every blade from the states.
+
+    Parameters
+    ----------
+    rotor : LTPRotor
+    psi : (T,) array
+        Fixed-frame azimuth [rad].
+    a, a_dot : (T, N n_m) arrays
+        Modal amplitudes of every blade and their psi-rates (blade-major, as in the state).
+    lam : (T, 3) array or None
+        Inflow perturbation [lambda_0, lambda_c, lambda_s] (None: zero).
+    u : (T, n_u) array
+        Fixed-frame blade-angle inputs [theta_0, theta_c, theta_s, eta_0, ...] [rad].
+    alpha : (T, 3) array, optional
+        Airload angle of attack [alpha_0, alpha_c, alpha_s] [rad].
+    station : float
+        Radial station r/R of the lift coefficient, in [root cutout, 1] (default the tip;
+        the tip-loss model removes the load outboard of B, not the section's c_l = a alpha).
+    hub : (T, 3) array, optional
+        Hub loads to attach to the result.
+
+    Returns
+    -------
+    BladeOutputs
+    """
+    props = rotor.structure.props
+    r = float(station)
+    if not (math.isfinite(r) and props.root_cutout <= r <= 1.0):
+        raise RotorInputError(
+            f"station = {station!r} must be in [root cutout {props.root_cutout}, 1] (r/R)"
+        )
+    psi = np.atleast_1d(np.asarray(psi, dtype=float))
+    T, N, nm = psi.size, rotor.n_blades, rotor.n_modes
+    a = np.asarray(a, dtype=float).reshape(T, N, nm)
+    ad = np.asarray(a_dot, dtype=float).reshape(T, N, nm)
+    lam = np.zeros((T, 3)) if lam is None else np.asarray(lam, dtype=float).reshape(T, 3)
+    u = np.asarray(u, dtype=float).reshape(T, rotor.n_inputs)
+    alpha = np.zeros((T, 3)) if alpha is None else np.asarray(alpha, dtype=float).reshape(T, 3)
+    modes = rotor.structure.modes
+    w_r, dw_r, th_r = (x[0] for x in modes.evaluate(np.array([r])))
+    th_tip = modes.evaluate(np.array([1.0]))[2][0]
+    phase = psi[:, None] + 2.0 * math.pi * np.arange(N)[None, :] / N  # (T, N) psi_q
+    c, s = np.cos(phase), np.sin(phase)
+
+    def blade_angle(x3):  # (T, 3) fixed-frame MBC -> (T, N) per blade
+        return x3[:, 0:1] + x3[:, 1:2] * c + x3[:, 2:3] * s
+
+    theta = blade_angle(u[:, 0:3])
+    twist_tip = a @ th_tip
+    twist_r = a @ th_r
+    slope_r = a @ dw_r
+    wdot_r = ad @ w_r
+    mu = rotor.mu
+    u_T = r + mu * s
+    u_P = lam[:, 0:1] + r * (lam[:, 1:2] * c + lam[:, 2:3] * s) + mu * slope_r * c + wdot_r
+    cl = props.lift_slope * (theta + twist_r + blade_angle(alpha) - u_P / u_T)
+    for k, (span, nbar) in enumerate(zip(rotor.flaps, rotor.flap_lift, strict=True)):
+        if span[0] <= r <= span[1]:
+            eta = blade_angle(u[:, 3 + 3 * k : 6 + 3 * k])
+            cl = cl + props.lift_slope * nbar * eta
+    return BladeOutputs(
+        psi=psi,
+        twist_tip_deg=np.degrees(twist_tip).T,
+        pitch_tip_deg=np.degrees(theta + twist_tip).T,
+        lift_coefficient=cl.T,
+        station=r,
+        hub=None if hub is None else np.asarray(hub, dtype=float).reshape(T, 3),
+    )
+
+
+def blade_response(
+    rotor: LTPRotor,
+    u_harmonics,
+    *,
+    harmonic: int | None = None,
+    n_points: int = 360,
+    station: float = 1.0,
+    n_harmonics: int | None = None,
+) -> BladeOutputs:
+    """Periodic steady-state blade outputs (:func:`blade_outputs`) and hub loads under a
+    sinusoidal fixed-frame input, by harmonic balance of the periodic rotor.
+
+    Parameters
+    ----------
+    rotor : LTPRotor
+    u_harmonics : (2 n_u,) array
+        Input harmonic vector [deg], interleaved [theta_0_hc, theta_0_hs, theta_c_hc, ...,
+        eta_s_hs] over :attr:`LTPRotor.input_names`: x(psi) = x_hc cos(h psi) + x_hs sin(h psi)
+        (the angles the blades see, i.e. after any actuator).
+    harmonic : int, optional
+        h [per rev] (default N).
+    n_points : int
+        Azimuth samples over one revolution.
+    station : float
+        r/R of the section lift coefficient.
+    n_harmonics : int, optional
+        Harmonic-balance truncation (default h + 24, converged far below round-off).
+
+    Returns
+    -------
+    BladeOutputs
+    """
+    nu = rotor.n_inputs
+    uh = np.asarray(u_harmonics, dtype=float).reshape(-1)
+    if uh.shape != (2 * nu,) or not np.all(np.isfinite(uh)):
+        raise RotorInputError(
+            f"u_harmonics must be {2 * nu} finite numbers (cos, sin per input "
+            f"{', '.join(rotor.input_names)}) [deg]; got shape {uh.shape}"
+        )
+    h = rotor.n_blades if harmonic is None else harmonic
+    if not isinstance(h, int | np.integer) or h < 1:
+        raise RotorInputError(f"harmonic = {harmonic!r} must be a positive integer (per rev)")
+    if not isinstance(n_points, int | np.integer) or n_points < 4:
+        raise RotorInputError(f"n_points = {n_points!r} must be an integer >= 4")
+    K = int(h) + 24 if n_harmonics is None else int(n_harmonics)
+    U = np.zeros((2 * K + 1, nu, 1), dtype=complex)
+    ph = (uh[0::2] - 1j * uh[1::2]) * DEG  # x = Re(ph e^{i h psi})
+    U[K + h, :, 0] = 0.5 * ph
+    U[K - h, :, 0] = 0.5 * ph.conj()
+    sol = harmonic_balance(rotor.system, U, K)
+    psi = 2.0 * math.pi * np.arange(n_points) / n_points
+    E = np.exp(1j * np.outer(psi, sol.ks))  # (T, nk)
+    X = sol.X[:, :, 0]
+    x = (E @ X).real
+    xd = (E @ (1j * sol.ks[:, None] * X)).real
+    nb = rotor.n_blades * rotor.n_modes
+    u = (E @ U[:, :, 0]).real
+    y = (E @ sol.Y[:, :, 0]).real
+    return blade_outputs(rotor, psi, x[:, :nb], xd[:, :nb], x[:, nb:], u, station=station, hub=y)
