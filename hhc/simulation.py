@@ -110,6 +110,12 @@ class DiscretePlant:
     def dt(self) -> float:
         return 2.0 * math.pi / self.steps_per_rev
 
+    def step_matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(Phi, Gamma, C, D) of every step j = 0..K-1, (K, ...) arrays: the same matrices at
+        every step here (read-only views); a periodic plant has its own per step."""
+        K, pl = self.steps_per_rev, self.plant
+        return tuple(np.broadcast_to(M, (K, *M.shape)) for M in (self.Phi, self.Gamma, pl.C, pl.D))
+
     def frequency_response(self, omega_per_rev, *, g_units: bool = False) -> np.ndarray:
         """(F, p, m) exact sampled-data response C (zI - Phi)^-1 Gamma + D, z = e^{j omega h}:
         the steady-state response of the samples to a sampled, zero-order-held sinusoid."""
@@ -619,21 +625,26 @@ def _run_sampled(dp, controller, x, R, air, hub_samples, noise_samples, gref):
     nk = Ak.shape[0]
     if Bk.shape != (nk, p) or Ck.shape != (m, nk) or Dk.shape != (m, p):
         raise SimulationError("sampled controller matrices have incompatible shapes")
+    # per-step plant matrices (the same at every step for an LTI plant, periodic otherwise)
+    Phi, Gam, C, D = dp.step_matrices()
+    Cp = pl.C_pos
     # y = y_free + D v and v = Ck xi + Dk y / g: solve the algebraic loop once, if there is one
-    G_loop = np.linalg.inv(np.eye(p) - pl.D @ Dk / gref[None, :]) if np.any(Dk) else np.eye(p)
+    if np.any(Dk):
+        G_loop = np.linalg.inv(np.eye(p)[None] - D @ (Dk / gref[None, :])[None])
+    else:
+        G_loop = np.broadcast_to(np.eye(p), (K, p, p))
     xi = np.zeros(nk)
     Y = np.empty((R, K, p))
     P = np.empty((R, K, m))
     V = np.empty((R, K, m))
-    Phi, Gam, C, D, Cp = dp.Phi, dp.Gamma, pl.C, pl.D, pl.C_pos
     inv_g = 1.0 / gref
     for r in range(R):
         for j in range(K):
-            y_free = C @ x + dp.D_air[j] @ air[r] + hub_samples[r, j] + noise_samples[r, j]
-            y = G_loop @ (y_free + D @ (Ck @ xi))
+            y_free = C[j] @ x + dp.D_air[j] @ air[r] + hub_samples[r, j] + noise_samples[r, j]
+            y = G_loop[j] @ (y_free + D[j] @ (Ck @ xi))
             v = Ck @ xi + Dk @ (y * inv_g)
             Y[r, j], V[r, j], P[r, j] = y, v, Cp @ x
-            x = Phi @ x + Gam @ v + dp.G_air[j] @ air[r]
+            x = Phi[j] @ x + Gam[j] @ v + dp.G_air[j] @ air[r]
             xi = Ak @ xi + Bk @ (y * inv_g)
     return Y, P, V
 
