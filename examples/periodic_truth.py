@@ -1,0 +1,143 @@
+"""The periodic rotor as the truth plant: an HHC designed on the LTI model, run on the rotor.
+
+Run:  .venv/bin/python examples/periodic_truth.py
+
+For the model CH-47 at mu = 0.1, 0.2, 0.3 and the H-34 at mu = 0.2, 0.4, per actuator
+(swashplate, servoflap), on the sampled loop (64 steps/rev, zero-order hold, g units):
+
+* ``dT``: ||T_periodic - T_LTI||_F / ||T_LTI||_F of the N/rev T-matrices, and the worst 2x2
+  block (output/input channel) relative error;
+* ``rho_qs``: spectral radius of the fixed-gain HHC (alpha = 1, Wz = I, Wu = 0) designed on the
+  LTI T, on the periodic T (quasi-static update map, :func:`hhc.controllers.hhc.update_map`);
+* ``rho(s)``: the exact lifted loop's per-update radius with the controller waiting ``s``
+  settling revolutions before each update (:func:`hhc.periodic_plant.lifted_hhc_radius`), and
+  ``obs(s)``: the per-update rate of the vibration index observed in simulation (60 updates
+  against a 3/rev hub disturbance of 0.05 g CT, 0.02 g CM and CL);
+* the final vibration reduction [%] with s = 0.
+
+Then the H-34 servoflap at mu = 0.4 (rho_qs > 1) with the candidate fixes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hhc.controllers.hhc import HHCWeights, TMatrixHHC, optimal_gain, update_map
+from hhc.controllers.identification import RLSIdentifier
+from hhc.disturbance import HubDisturbance
+from hhc.models import FlightCondition, rotor_structure
+from hhc.periodic_plant import discretize_periodic, lifted_hhc_radius, make_periodic_plant
+from hhc.simulation import discretize, simulate
+
+CASES = (("ch47-model", 0.1), ("ch47-model", 0.2), ("ch47-model", 0.3), ("h34", 0.2), ("h34", 0.4))
+ACTUATORS = ("swashplate", "servoflap")
+WEIGHTS = HHCWeights(1.0, 0.0, 0.0)
+DIST = HubDisturbance(amplitude=(0.05, 0.02, 0.02))
+UPDATES = 60
+OUTPUTS, INPUTS = ("CT", "CM", "CL"), ("x0", "xc", "xs")
+
+
+def per_update_rate(ctl, res) -> float:
+    """Asymptotic per-update growth of the vibration index (log-linear fit over the second half
+    of the updates that are above round-off)."""
+    revs = np.array([h["rev"] for h in ctl.history])
+    v = res.vibration[revs]
+    keep = np.nonzero(v > 1e-9 * v.max())[0]
+    keep = keep[keep.size // 2 :]
+    if keep.size < 3:
+        return float("nan")
+    return float(np.exp(np.polyfit(keep, np.log(v[keep]), 1)[0]))
+
+
+def run_hhc(dp, T_hat, *, alpha=1.0, settle=0, identifier=None, probing=None):
+    ctl = TMatrixHHC(
+        T_hat,
+        weights=WEIGHTS,
+        alpha=alpha,
+        settle_revs=settle,
+        identifier=identifier,
+        probing=probing,
+    )
+    res = simulate(dp, ctl, revolutions=UPDATES * (settle + 1), disturbance=DIST)
+    return ctl, res
+
+
+def worst_block(Tp, Tl) -> tuple[str, float]:
+    worst = (0.0, "")
+    for i in range(3):
+        for j in range(3):
+            b = (slice(2 * i, 2 * i + 2), slice(2 * j, 2 * j + 2))
+            ref = np.linalg.norm(Tl[b])
+            if ref > 1e-8 * np.linalg.norm(Tl[2 * i : 2 * i + 2]):
+                worst = max(worst, (float(np.linalg.norm(Tp[b] - Tl[b]) / ref), ""))
+                if worst[0] == np.linalg.norm(Tp[b] - Tl[b]) / ref:
+                    worst = (worst[0], f"{OUTPUTS[i]}/{INPUTS[j]}")
+    return worst[1], worst[0]
+
+
+def main() -> None:
+    head = (
+        f"{'rotor':<11}{'mu':>4} {'actuator':<10} {'dT':>7} {'worst block':>15} {'rho_qs':>7} "
+        f"{'rho(0)':>7} {'obs(0)':>7} {'rho(2)':>7} {'obs(2)':>7} {'red.%':>7}"
+    )
+    print(head)
+    plants = {}
+    for name, mu in CASES:
+        st = rotor_structure(name)
+        for act in ACTUATORS:
+            pp = make_periodic_plant(st, FlightCondition(mu), actuators=act)
+            dp, dl = discretize_periodic(pp, 64), discretize(pp.lti, 64)
+            plants[(name, mu, act)] = (dp, dl)
+            Tp, Tl = dp.tmatrix(), dl.tmatrix()
+            chan, wb = worst_block(Tp, Tl)
+            K, Ku = optimal_gain(Tl, WEIGHTS)
+            _, rho_qs = update_map(Tp, Tl, WEIGHTS, 1.0)
+            dT = np.linalg.norm(Tp - Tl) / np.linalg.norm(Tl)
+            row = f"{name:<11}{mu:>4.1f} {act:<10} {dT:7.4f}"
+            row += f" {chan:>8} {wb:6.3f} {rho_qs:7.4f}"
+            reduction = None
+            for settle in (0, 2):
+                rho = lifted_hhc_radius(dp, K, Ku, 1.0, settle_revs=settle)
+                ctl, res = run_hhc(dp, Tl, settle=settle)
+                row += f" {rho:7.4f} {per_update_rate(ctl, res):7.4f}"
+                if settle == 0:
+                    reduction = res.reduction_percent()
+            print(row + f" {reduction:7.2f}")
+
+    print("\nH-34, mu = 0.4, servoflap: fixes (per-update radius, observed rate, final reduction)")
+    dp, dl = plants[("h34", 0.4, "servoflap")]
+    Tp, Tl = dp.tmatrix(), dl.tmatrix()
+    print(f"{'controller':<46} {'rho_qs':>7} {'rho':>7} {'obs':>7} {'red.%':>8}")
+    for label, T_hat, alpha, settle in (
+        ("LTI T, alpha 1, update every rev", Tl, 1.0, 0),
+        ("LTI T, alpha 1, settle 2 revs", Tl, 1.0, 2),
+        ("LTI T, alpha 0.5, settle 2 revs", Tl, 0.5, 2),
+        ("LTI T, alpha 0.5, update every rev", Tl, 0.5, 0),
+        ("periodic T, alpha 1, settle 2 revs", Tp, 1.0, 2),
+        ("periodic T, alpha 1, update every rev", Tp, 1.0, 0),
+    ):
+        K, Ku = optimal_gain(T_hat, WEIGHTS)
+        _, rho_qs = update_map(Tp, T_hat, WEIGHTS, alpha)
+        rho = lifted_hhc_radius(dp, K, Ku, alpha, settle_revs=settle)
+        ctl, res = run_hhc(dp, T_hat, alpha=alpha, settle=settle)
+        print(
+            f"{label:<46} {rho_qs:7.4f} {rho:7.4f} {per_update_rate(ctl, res):7.4f} "
+            f"{res.reduction_percent():8.2f}"
+        )
+    ident = RLSIdentifier(6, 6, forgetting=0.98, initial_T=Tl, model="difference", p0=10.0)
+    ctl, res = run_hhc(dp, Tl, settle=2, identifier=ident, probing=0.02)
+    T_id = ctl.T_hat
+    _, rho_id = update_map(Tp, T_id, WEIGHTS, 1.0)
+    print(
+        f"{'LTI T + RLS identification, 0.02 deg probing':<46} {'':>7} {'':>7} "
+        f"{per_update_rate(ctl, res):7.4f} {res.reduction_percent():8.2f}"
+    )
+    print(
+        f"  identified T: ||T_id - T_periodic|| / ||T_periodic|| = "
+        f"{np.linalg.norm(T_id - Tp) / np.linalg.norm(Tp):.2e}, quasi-static radius of its "
+        f"gain on the periodic T {rho_id:.4f}"
+    )
+
+
+if __name__ == "__main__":
+    main()
