@@ -63,15 +63,16 @@ def run_hhc(dp, T_hat, *, alpha=1.0, settle=0, identifier=None, probing=None):
 
 
 def worst_block(Tp, Tl) -> tuple[str, float]:
+    """Output/input channel with the largest relative error of its 2x2 block (channels that
+    vanish in the LTI model skipped)."""
     worst = (0.0, "")
     for i in range(3):
         for j in range(3):
             b = (slice(2 * i, 2 * i + 2), slice(2 * j, 2 * j + 2))
             ref = np.linalg.norm(Tl[b])
             if ref > 1e-8 * np.linalg.norm(Tl[2 * i : 2 * i + 2]):
-                worst = max(worst, (float(np.linalg.norm(Tp[b] - Tl[b]) / ref), ""))
-                if worst[0] == np.linalg.norm(Tp[b] - Tl[b]) / ref:
-                    worst = (worst[0], f"{OUTPUTS[i]}/{INPUTS[j]}")
+                err = float(np.linalg.norm(Tp[b] - Tl[b]) / ref)
+                worst = max(worst, (err, f"{OUTPUTS[i]}/{INPUTS[j]}"))
     return worst[1], worst[0]
 
 

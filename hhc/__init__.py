@@ -34,6 +34,9 @@ _EXPORTS = {
     "simulate": "hhc.simulation",
     "SimulationResult": "hhc.simulation",
     "identify_tmatrix": "hhc.simulation",
+    # the periodic (blade-by-blade) truth plant
+    "make_periodic_plant": "hhc.periodic_plant",
+    "discretize_periodic": "hhc.periodic_plant",
     # scenarios, comparison and sweeps
     "load_scenario": "hhc.scenario",
     "run_scenario": "hhc.scenario",

@@ -157,7 +157,18 @@ class PeriodicPlant:
 
     # -- the periodic matrices -----------------------------------------------------------------
     def matrices(self, psi) -> PlantMatrices:
-        """The plant matrices at the azimuths ``psi`` [rad] (scalar or 1-D array)."""
+        """The plant matrices at given azimuths.
+
+        Parameters
+        ----------
+        psi : float or 1-D array
+            Fixed-frame azimuths [rad].
+
+        Returns
+        -------
+        PlantMatrices
+            Commands and airload in degrees, hub-load coefficients out.
+        """
         R = self.rotor.matrices(psi)
         T = R.psi.size
         nz, n, m = self.n_rotor_states, self.n_states, self.n_inputs
@@ -191,14 +202,21 @@ class PeriodicPlant:
         return PlantMatrices(R.psi, A, B, Ba, C, D, R.D_alpha * DEG)
 
     def permutation(self) -> np.ndarray:
-        """Blade permutation of the state (rotor part; actuators are fixed-frame), see
-        :meth:`hhc.models.ltp.LTPRotor.blade_permutation`."""
+        """Blade permutation of the plant state, (n,) indices (the rotor part of
+        :meth:`hhc.models.ltp.LTPRotor.blade_permutation`; the actuator states, fixed-frame,
+        stay)."""
         p = self.rotor.blade_permutation()
         return np.concatenate([p, np.arange(self.n_rotor_states, self.n_states)])
 
     def actuator_tmatrix(self) -> np.ndarray:
-        """(2m, 2m) steady-state N/rev position harmonics [deg] per command harmonic [deg] of
-        the continuous actuators, g(jN) = w^2 / (w^2 - N^2 + 2 j zeta w N) per channel."""
+        """Steady-state N/rev response of the continuous actuators.
+
+        Returns
+        -------
+        numpy.ndarray, shape (2m, 2m)
+            Position harmonics [deg] per command harmonic [deg], one block
+            [[g_r, g_i], [-g_i, g_r]] per channel with g = w^2 / (w^2 - N^2 + 2 j zeta w N).
+        """
         N = self.harmonic
         g = np.empty(self.n_inputs, dtype=complex)
         for grp in self.groups:
@@ -208,11 +226,24 @@ class PeriodicPlant:
         return tmatrix_from_response(np.diag(g))
 
     def tmatrix(self, harmonic: int | None = None, *, g_units: bool = True) -> np.ndarray:
-        """Continuous-time N/rev T-matrix (2p, 2m) of the periodic plant: the periodic rotor's
-        harmonic-balance T (:func:`hhc.models.periodic.periodic_tmatrix`) behind the
-        actuators' N/rev response (the actuators are time-invariant, so an N/rev command
-        gives an exactly N/rev blade-angle input); g units by default.  Its blocks need not
-        have the rotation form of an LTI T (module docstring of :mod:`hhc.models.periodic`).
+        """Continuous-time N/rev T-matrix of the periodic plant.
+
+        The periodic rotor's harmonic-balance T (:func:`hhc.models.periodic.periodic_tmatrix`)
+        behind the actuators' N/rev response: the actuators are time-invariant, so an N/rev
+        command gives an exactly N/rev blade-angle input.  Its 2x2 blocks need not have the
+        rotation form of an LTI T (module docstring of :mod:`hhc.models.periodic`).
+
+        Parameters
+        ----------
+        harmonic : int, optional
+            Must be N (the default).
+        g_units : bool
+            Hub loads divided by the 1 g reference (default), else coefficients.
+
+        Returns
+        -------
+        numpy.ndarray, shape (2p, 2m)
+            z = z0 + T u with u the command harmonics [deg] (docs/conventions.md).
         """
         n = self.harmonic if harmonic is None else harmonic
         if n != self.harmonic:
@@ -367,11 +398,25 @@ class PeriodicDiscretePlant(DiscretePlant):
     def tmatrix(
         self, harmonic: int | None = None, *, g_units: bool = True, hold: str = "zoh"
     ) -> np.ndarray:
-        """Steady-state N/rev T-matrix (2p, 2m) the sampled loop realizes: z = z0 + T u with u
-        the N/rev command harmonics [deg] held by the zero-order hold (``hold="zoh"``, what
-        :func:`hhc.simulation.simulate` applies) or applied as continuous sinusoids
-        (``hold="exact"``, needs ``exact_commands=True`` in :func:`discretize_periodic`), and
-        z the N/rev harmonics of the output samples (g units by default)."""
+        """Steady-state N/rev T-matrix the sampled loop realizes.
+
+        Parameters
+        ----------
+        harmonic : int, optional
+            Must be N (the default): the lifted maps are N/rev.
+        g_units : bool
+            Hub loads divided by the 1 g reference (default), else coefficients.
+        hold : {"zoh", "exact"}
+            Commands held by the zero-order hold (what :func:`hhc.simulation.simulate`
+            applies) or continuous sinusoids (needs ``exact_commands=True`` in
+            :func:`discretize_periodic`).
+
+        Returns
+        -------
+        numpy.ndarray, shape (2p, 2m)
+            z = z0 + T u from the N/rev command harmonics u [deg] to the N/rev harmonics z of
+            the output samples, (I - Phi_rev)^-1 through the lifted maps.
+        """
         n = self.plant.harmonic if harmonic is None else harmonic
         if n != self.plant.harmonic:
             raise SimulationError(f"harmonic = {harmonic!r}: the lifted maps are N/rev only")
@@ -659,9 +704,25 @@ def output_harmonics(result: SimulationResult, harmonics=None, *, g_units: bool 
 def steady_blade_outputs(
     dp: PeriodicDiscretePlant, u=None, airload=None, *, station: float = 1.0
 ) -> BladeOutputs:
-    """Blade-frame tip twist and section lift coefficient at the samples of one revolution
-    in the periodic steady state of the sampled loop (held N/rev command harmonics ``u`` [deg],
-    airload coefficients [deg]), from the states (:func:`hhc.models.ltp.blade_outputs`)."""
+    """Blade-frame tip twist and section lift coefficient in the periodic steady state.
+
+    Parameters
+    ----------
+    dp : PeriodicDiscretePlant
+        Held commands, or continuous ones after :meth:`~PeriodicDiscretePlant.continuous_commands`.
+    u : (2m,) array, optional
+        N/rev command harmonic vector [deg].
+    airload : (6,) array, optional
+        Airload coefficients [alpha_0_c, alpha_0_s, ...] [deg].
+    station : float
+        r/R of the section lift coefficient.
+
+    Returns
+    -------
+    BladeOutputs
+        At the K samples of one revolution, every blade, from the states
+        (:func:`hhc.models.ltp.blade_outputs`), with the hub loads.
+    """
     if not isinstance(dp, PeriodicDiscretePlant):
         raise SimulationError("steady_blade_outputs needs a PeriodicDiscretePlant")
     pl = dp.plant

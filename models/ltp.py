@@ -197,9 +197,15 @@ class LTPRotor:
         return tuple(names)
 
     def blade_permutation(self) -> np.ndarray:
-        """Index array ``perm`` of the state permutation Pi with A(psi + 2 pi / N) =
-        Pi A(psi) Pi^T, i.e. (Pi z)[i] = z[perm[i]]: blade q takes the place of blade q + 1,
-        the inflow states stay."""
+        """The blade symmetry of the state.
+
+        Returns
+        -------
+        numpy.ndarray of int, shape (n_z,)
+            ``perm`` with (Pi z)[i] = z[perm[i]] and A(psi + 2 pi / N) = Pi A(psi) Pi^T,
+            B(psi + 2 pi / N) = Pi B(psi), C(psi + 2 pi / N) = C(psi) Pi^T: after a shift by
+            one blade spacing, slot q holds blade q + 1; the inflow states stay.
+        """
         N, nm = self.n_blades, self.n_modes
         nb = N * nm
         blade = np.arange(nb).reshape(N, nm)
@@ -211,7 +217,17 @@ class LTPRotor:
 
     # -- the matrices ------------------------------------------------------------------------
     def matrices(self, psi) -> LTPMatrices:
-        """The first-order matrices at the azimuths ``psi`` [rad] (scalar or 1-D)."""
+        """The first-order matrices at given azimuths.
+
+        Parameters
+        ----------
+        psi : float or 1-D array
+            Fixed-frame azimuths [rad].
+
+        Returns
+        -------
+        LTPMatrices
+        """
         psi = np.atleast_1d(np.asarray(psi, dtype=float))
         if psi.ndim != 1 or not np.all(np.isfinite(psi)):
             raise RotorInputError("psi must be a finite scalar or 1-D array of azimuths [rad]")

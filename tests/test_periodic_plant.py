@@ -208,6 +208,33 @@ def test_simulated_steady_state_equals_periodic_tmatrix(forward, name):
     assert rel(T_zoh, T_ref) > 1e-2
 
 
+@pytest.mark.parametrize(
+    "mu, inflow, flaps",
+    [
+        (0.0, "quasi-static", None),
+        (0.0, "off", None),
+        (0.3, "quasi-static", None),
+        (0.3, "dynamic", [(0.45, 0.6), (0.7, 0.85)]),
+    ],
+    ids=["hover-qs", "hover-off", "0.3-qs", "0.3-two-flaps"],
+)
+def test_inflow_models_and_flap_sets(structures, mu, inflow, flaps):
+    """The algebraic inflow branches and several servoflaps: the continuous-command T equals
+    harmonic balance behind the actuators (1e-8), and in hover the held-command T equals the
+    LTI plant's sampled T."""
+    pp = make_periodic_plant(
+        structures["ch47-model"], FlightCondition(mu), inflow=inflow, flaps=flaps
+    )
+    assert pp.rotor.has_inflow_states == (inflow == "dynamic")
+    dp = discretize_periodic(pp, K_STEPS, exact_commands=True)
+    T_hb = periodic_tmatrix(pp.rotor.system)
+    cols = np.concatenate([np.r_[2 * c.start : 2 * c.stop] for c, _ in pp.info["channels"]])
+    T_ref = T_hb[:, cols] @ pp.actuator_tmatrix() / np.repeat(pp.g_reference, 2)[:, None]
+    assert rel(dp.tmatrix(hold="exact"), T_ref) < 1e-8
+    if mu == 0.0:
+        assert rel(dp.tmatrix(), discretize(pp.lti, K_STEPS).tmatrix()) < 1e-9
+
+
 def test_other_harmonics_of_the_periodic_plant(forward, structures):
     """An N/rev command gives 0 and 2N/rev hub loads on the periodic rotor (the N/rev
     coefficients mix harmonics N apart) and none in hover, where the blade-by-blade rotor is
