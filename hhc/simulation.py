@@ -145,7 +145,15 @@ def _zoh(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray
 
 
 def discretize(plant: Plant, steps_per_rev: int = 64) -> DiscretePlant:
-    """Exact discretization and the per-revolution lifted maps (see module docstring)."""
+    """Exact discretization and the per-revolution lifted maps (see module docstring); a
+    periodic plant (:mod:`hhc.periodic_plant`) is discretized by its own
+    :func:`~hhc.periodic_plant.discretize_periodic` at the default tolerance."""
+    if not isinstance(plant, Plant):
+        from hhc.periodic_plant import PeriodicPlant, discretize_periodic
+
+        if isinstance(plant, PeriodicPlant):
+            return discretize_periodic(plant, steps_per_rev)
+        raise SimulationError(f"plant must be a Plant or a PeriodicPlant; got {type(plant)!r}")
     N = plant.harmonic
     if not isinstance(steps_per_rev, int | np.integer) or steps_per_rev <= 2 * (N + 1):
         raise SimulationError(

@@ -540,6 +540,14 @@ def test_plant_interface(forward):
     assert dp.maps_info["error_estimate"] <= dp.maps_info["tol"]
     fr = floquet_multipliers(pp.rotor)
     assert set(fr.as_dict()) >= {"mu", "spectral_radius", "least_damped_exponent_per_rev"}
+    # simulate / discretize accept the continuous periodic plant and discretize it themselves
+    u = np.zeros(2 * m)
+    u[4] = 1.0
+    a = simulate(pp, OpenLoopInput(u), revolutions=3, steps_per_rev=K_STEPS)
+    b = simulate(dp, OpenLoopInput(u), revolutions=3)
+    assert np.abs(a.outputs - b.outputs).max() < 1e-12 * np.abs(b.outputs).max()
+    with pytest.raises(SimulationError, match="Plant or a PeriodicPlant"):
+        discretize(object(), K_STEPS)
 
 
 def test_errors(forward):
