@@ -5,12 +5,18 @@
 * 500 revolutions of the periodic closed loop with a fixed-gain HHC against the same loop on
   the LTI plant: target <= 3.
 
+Also printed (the accuracy figures quoted with the timings): the continuous-command N/rev T of
+the sampled periodic plant against harmonic balance (:func:`hhc.models.periodic.
+periodic_tmatrix` behind the actuators), the hover sampled T against the LTI plant's, and the
+least-damped Floquet exponent per advance ratio.
+
 Run by `make bench` (benchmarks/run.py) or directly.  Timings are machine-dependent and never
 asserted in tests.
 """
 
 from __future__ import annotations
 
+import numpy as np
 from _timing import best_and_median
 
 MU = 0.3
@@ -21,6 +27,8 @@ def run() -> dict:
     from hhc.controllers.hhc import HHCWeights, TMatrixHHC
     from hhc.disturbance import HubDisturbance
     from hhc.models import FlightCondition, rotor_structure
+    from hhc.models.ltp import floquet_multipliers
+    from hhc.models.periodic import periodic_tmatrix
     from hhc.periodic_plant import discretize_periodic, make_periodic_plant
     from hhc.simulation import discretize, simulate
 
@@ -38,6 +46,22 @@ def run() -> dict:
 
     per_best, per_med = best_and_median(lambda: closed_loop(dp), 5)
     cl_best, cl_med = best_and_median(lambda: closed_loop(dl), 5)
+    accuracy = {}
+    for name, mu in (("ch47-model", 0.0), ("ch47-model", 0.3), ("h34", 0.0), ("h34", 0.4)):
+        q = make_periodic_plant(name, FlightCondition(mu))
+        d = discretize_periodic(q, STEPS, exact_commands=True)
+        cols = np.concatenate([np.r_[2 * c.start : 2 * c.stop] for c, _ in q.info["channels"]])
+        g = np.repeat(q.g_reference, 2)[:, None]
+        T_ref = periodic_tmatrix(q.rotor.system)[:, cols] @ q.actuator_tmatrix() / g
+        row = {"exact_T_vs_harmonic_balance": _rel(d.tmatrix(hold="exact"), T_ref)}
+        if mu == 0.0:
+            row["zoh_T_vs_lti_plant"] = _rel(d.tmatrix(), discretize(q.lti, STEPS).tmatrix())
+        accuracy[f"{name} mu={mu}"] = row
+    floquet = {
+        f"{name} mu={mu}": floquet_multipliers(name, FlightCondition(mu)).least_damped_exponent
+        for name, mus in (("ch47-model", (0.0, 0.1, 0.2, 0.3)), ("h34", (0.0, 0.2, 0.4)))
+        for mu in mus
+    }
     return {
         "periodic_maps_ms": build_best * 1e3,
         "lti_discretize_ms": lti_best * 1e3,
@@ -56,7 +80,13 @@ def run() -> dict:
             "periodic_closed_loop": per_med,
             "lti_closed_loop": cl_med,
         },
+        "accuracy": accuracy,
+        "least_damped_floquet_exponent_per_rev": floquet,
     }
+
+
+def _rel(a, b) -> float:
+    return float(np.linalg.norm(a - b) / np.linalg.norm(b))
 
 
 if __name__ == "__main__":

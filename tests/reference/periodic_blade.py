@@ -243,3 +243,36 @@ class PeriodicRotorReference:
         alpha_d = alpha3[0] + alpha3[1] * c + alpha3[2] * s
         alpha = theta + a @ TH + alpha_d - uP / uT
         return a @ th_tip, self.lift_slope * alpha + cl_flap
+
+
+def _compare(name: str = "ch47-model", mu: float = 0.3, n_modes: int = 9, revolutions: int = 1):
+    """Largest relative differences (per output) between this reference and the sampled
+    periodic plant over ``revolutions`` from rest, under the commands and airload of
+    tests/test_periodic_plant.py (printed when the module is run as a script)."""
+    from hhc.disturbance import AirloadDisturbance
+    from hhc.models import FlightCondition, rotor_structure
+    from hhc.periodic_plant import discretize_periodic, make_periodic_plant
+    from hhc.simulation import OpenLoopInput, simulate
+
+    st = rotor_structure(name, n_modes=n_modes)
+    fl = FlightCondition(mu)
+    pp = make_periodic_plant(st, fl)
+    dp = discretize_periodic(pp, 64)
+    u = np.zeros(2 * pp.n_inputs)
+    u[0], u[3], u[6], u[11] = 0.5, -0.3, 1.0, 0.7
+    air = AirloadDisturbance(amplitude=(0.2, 0.1, 0.05), phase_deg=(0.0, 40.0, -70.0))
+    res = simulate(dp, OpenLoopInput(u), revolutions=revolutions, disturbance=air)
+    channels = [
+        ("pitch" if g.name == "swashplate" else "flap", None if g.name == "swashplate" else 0)
+        + (g.actuator.bandwidth_per_rev, g.actuator.damping)
+        for g in pp.groups
+    ]
+    ref = PeriodicRotorReference(st, fl, channels)
+    Y, _ = ref.simulate(res.commands, air.coefficients(1)[0], 64)
+    return np.abs(res.outputs - Y).max(axis=0) / np.abs(Y).max(axis=0)
+
+
+if __name__ == "__main__":  # .venv/bin/python tests/reference/periodic_blade.py
+    for args in (("ch47-model", 0.3, 9, 2), ("h34", 0.4, 5, 1)):
+        err = _compare(*args)
+        print(f"{args}: max |plant - reference| / max |reference| for CT, CM, CL: {err}")
