@@ -53,6 +53,8 @@ _EXPORTS = {
     "Noise": "hhc.core.disturbance",
     "Disturbance": "hhc.core.simulation",
     "discretize": "hhc.core.discrete",
+    "make_periodic_plant": "hhc.core.periodic",
+    "discretize_periodic": "hhc.core.periodic",
     "simulate": "hhc.core.simulation",
     "SimulationResult": "hhc.core.simulation",
     "harmonic_analyzer": "hhc.core.harmonics",

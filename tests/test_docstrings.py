@@ -102,7 +102,17 @@ def _public_items():
                 items.append((f"{mod_name}.{name}", obj, obj.__doc__))
             elif inspect.isclass(obj):
                 if dataclasses.is_dataclass(obj):
-                    fields = [f.name for f in dataclasses.fields(obj) if not f.name.startswith("_")]
+                    inherited = {
+                        f.name
+                        for base in obj.__mro__[1:]
+                        if dataclasses.is_dataclass(base)
+                        for f in dataclasses.fields(base)
+                    }  # documented by the base class
+                    fields = [
+                        f.name
+                        for f in dataclasses.fields(obj)
+                        if not f.name.startswith("_") and f.name not in inherited
+                    ]
                     items.append((f"{mod_name}.{name}", fields, obj.__doc__))
                 elif "__init__" in vars(obj):
                     items.append((f"{mod_name}.{name}", obj.__init__, obj.__doc__))

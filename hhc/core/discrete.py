@@ -117,6 +117,18 @@ class DiscretePlant:
     Z_u: np.ndarray  # (2p, 2m)
     Z_air: np.ndarray  # (2p, 6)
 
+    def step_matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The per-step matrices ``(Phi, Gamma, C, D)`` of steps ``j = 0..K-1``.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            Each of shape ``(K, ...)``: the same matrices at every step for an LTI plant
+            (read-only broadcast views); a periodic plant has its own per step.
+        """
+        K, pl = self.steps_per_rev, self.plant
+        return tuple(np.broadcast_to(M, (K, *M.shape)) for M in (self.Phi, self.Gamma, pl.C, pl.D))
+
     @property
     def dt(self) -> float:
         return 2.0 * math.pi / self.steps_per_rev
@@ -216,8 +228,9 @@ def discretize(plant: Plant, steps_per_rev: int = defaults.STEPS_PER_REV) -> Dis
 
     Parameters
     ----------
-    plant : Plant
-        The continuous plant (psi time).
+    plant : Plant or hhc.core.periodic.PeriodicPlant
+        The continuous plant (psi time); a periodic plant is discretized by
+        :func:`hhc.core.periodic.discretize_periodic` at its default tolerance.
     steps_per_rev : int, optional
         Samples per revolution K > 2 (N + 1), so that the (N+1)/rev blade-frame content is
         resolved; the step is h = 2 pi / K rad of azimuth.
@@ -231,6 +244,12 @@ def discretize(plant: Plant, steps_per_rev: int = defaults.STEPS_PER_REV) -> Dis
     InputError
         If ``steps_per_rev`` is not an integer > 2 (N + 1).
     """
+    if not isinstance(plant, Plant):
+        from hhc.core.periodic import PeriodicPlant, discretize_periodic
+
+        if isinstance(plant, PeriodicPlant):
+            return discretize_periodic(plant, steps_per_rev)
+        raise InputError(f"plant must be a Plant or a PeriodicPlant; got {type(plant).__name__}")
     N = plant.harmonic
     if not isinstance(steps_per_rev, int | np.integer) or steps_per_rev <= 2 * (N + 1):
         raise InputError(
