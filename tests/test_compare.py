@@ -138,10 +138,14 @@ def test_allocation_respects_limit_on_too_large_disturbance(structure, servoflap
 def test_allocation_fixed_point_is_the_constrained_optimum(structure, servoflap_dp):
     """In steady state the allocation loop sits at the one-shot constrained optimum: the final
     vibration equals ||z0 + T u*|| with u* the allocator's solution from u = 0 for the steady
-    disturbance z0 (exact T, so the loop's fixed point is the QP minimiser)."""
+    disturbance z0 (exact T: the LTI plant the allocator is designed on is simulated, so the
+    loop's fixed point is the QP minimiser)."""
     big = HubDisturbance(amplitude=tuple(2 * a for a in DEFAULT_DISTURBANCE.amplitude))
     res = compare(
-        _study(big), actuators=("servoflap",), controllers=("allocation",), capacity=False
+        _study(big, **{"plant.model": "lti"}),
+        actuators=("servoflap",),
+        controllers=("allocation",),
+        capacity=False,
     )
     dp = servoflap_dp
     T = dp.tmatrix()

@@ -70,10 +70,13 @@ def _controller_of(path: Path) -> str:
 
 
 def _base(**controller) -> dict:
-    """ch47-model, mu = 0.2, servoflap, 0.05 g CT hub disturbance."""
+    """ch47-model, mu = 0.2, servoflap, 0.05 g CT hub disturbance, on the LTI plant the
+    controllers are designed on (the loop algebra of these tests assumes the exact model;
+    tests/test_truth.py runs the periodic rotor)."""
     d = {
         "rotor": {"name": "ch47-model"},
         "flight": {"mu": 0.2},
+        "plant": {"model": "lti"},
         "actuators": {"use": "servoflap"},
         "disturbance": {"hub": {"amplitude_g": [0.05, 0.0, 0.0]}},
         "simulation": {"revolutions": 30},
@@ -297,7 +300,7 @@ BAD = {
         GOOD.replace("limit_deg = 5.0", "limit_deg = 5.0\nlimit = 4"),
         r"unknown key 'limit' in \[actuators.servoflap\]",
     ),
-    "unknown-section": (GOOD + "\n[plant]\nx = 1\n", r"unknown section or key 'plant'"),
+    "unknown-section": (GOOD + "\n[planet]\nx = 1\n", r"unknown section or key 'planet'"),
     "missing-rotor": (
         GOOD.replace('[rotor]\nname = "ch47-model"', ""),
         r"missing required section \[rotor\]",

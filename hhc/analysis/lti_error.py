@@ -4,7 +4,9 @@
 (MBC) model and of the blade-by-blade linear time-periodic rotor; :func:`lti_error_report` adds,
 per actuator, the spectral radius of a fixed-gain HHC designed on the LTI T and run on the
 periodic rotor (the quasi-static update map, Johnson 1982): below one, an HHC designed on the
-LTI model still converges on the rotor.
+LTI model still converges on the rotor; and the periodic rotor's Floquet multipliers
+(:func:`hhc.models.ltp.floquet_multipliers`) with its least-damped exponent, against the LTI
+model's least-damped eigenvalue.
 """
 
 from __future__ import annotations
@@ -68,14 +70,27 @@ def lti_error_report(rotor, mus: Sequence[float]) -> list[dict]:
     Returns
     -------
     list of dict
+        Per advance ratio: the comparison of :func:`hhc.models.periodic.lti_error`,
+        ``hhc_spectral_radius`` (per actuator), ``floquet`` (the periodic rotor's Floquet
+        multipliers over one revolution, their spectral radius and the least-damped exponent
+        [per rev]) and ``lti_least_damped_eigenvalue_per_rev`` (the LTI model's largest real
+        part of its eigenvalues, per rev, comparable with the exponent).
     """
-    from hhc.models import RotorStructure, rotor_structure
+    from hhc.models import FlightCondition, RotorStructure, build_model, rotor_structure
+    from hhc.models.ltp import floquet_multipliers
     from hhc.models.periodic import lti_error
 
     st = rotor if isinstance(rotor, RotorStructure) else rotor_structure(rotor)
     rows = lti_error(st, mus)
     for r in rows:
         r["hhc_spectral_radius"] = lti_hhc_spectral_radius(st, r["mu"])
+        flight = FlightCondition(float(r["mu"]))
+        fl = floquet_multipliers(st, flight)
+        r["floquet"] = fl.as_dict()
+        # eigenvalues in nondimensional time psi = Omega t, i.e. per rev like the exponents
+        r["lti_least_damped_eigenvalue_per_rev"] = float(
+            np.max(build_model(st, flight).eigenvalues().real)
+        )
     return rows
 
 
@@ -96,7 +111,7 @@ def lti_error_table(rows: Sequence[dict], rotor_name: str) -> str:
     head = (
         f"{'mu':>5} {'rel T diff':>10} {'CT row':>8} {'CM row':>8} {'CL row':>8}  "
         f"{'CT/th0 %':>8} {'deg':>6}  {'CT/eta0 %':>9} {'deg':>6}  {'rho sw':>6} {'rho fl':>6}"
-        "  worst channel"
+        f"  {'Floquet':>8} {'s_max':>7} {'LTI':>7}  worst channel"
     )
     lines = [f"LTI (constant-coefficient MBC) vs periodic rotor, {rotor_name}, N/rev", head]
     for r in rows:
@@ -107,10 +122,15 @@ def lti_error_table(rows: Sequence[dict], rotor_name: str) -> str:
             f"{r['ct_eta0_mag_pct']:9.3f} {r['ct_eta0_phase_deg']:6.2f}  "
             f"{r['hhc_spectral_radius']['swashplate']:6.3f} "
             f"{r['hhc_spectral_radius']['servoflap']:6.3f}  "
+            f"{r['floquet']['spectral_radius']:8.4f} "
+            f"{r['floquet']['least_damped_exponent_per_rev']:7.4f} "
+            f"{r['lti_least_damped_eigenvalue_per_rev']:7.4f}  "
             f"{r['worst_channel']} {100 * r['worst_channel_rel']:.1f} %"
         )
     lines.append(
         "rho: spectral radius of a fixed-gain HHC (alpha = 1) designed on the LTI T and run on "
-        "the periodic rotor, swashplate / servoflap (< 1: converges)"
+        "the periodic rotor, swashplate / servoflap (< 1: converges); Floquet: the periodic "
+        "rotor's largest multiplier modulus per revolution, s_max its least-damped exponent "
+        "[1/rev], LTI the LTI model's least-damped eigenvalue real part [1/rev]"
     )
     return "\n".join(lines)

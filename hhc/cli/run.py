@@ -8,6 +8,7 @@ __all__ = ["register"]
 
 TIME_HISTORY_PNG = "run_time_history.png"
 HARMONICS_PNG = "run_harmonics.png"
+BLADE_PNG = "run_blade_outputs.png"
 
 
 def _add_run(sub) -> None:
@@ -24,7 +25,8 @@ def _add_run(sub) -> None:
     p.add_argument(
         "--plot",
         metavar="DIR",
-        help=f"write {TIME_HISTORY_PNG} and {HARMONICS_PNG} into DIR (created if needed)",
+        help=f"write {TIME_HISTORY_PNG} and {HARMONICS_PNG} (and {BLADE_PNG} on the periodic "
+        "plant) into DIR (created if needed)",
     )
     p.add_argument(
         "--revolutions",
@@ -32,6 +34,9 @@ def _add_run(sub) -> None:
         metavar="N",
         help="simulate N revolutions instead of the file's [simulation] revolutions",
     )
+    from hhc.cli.study import add_plant_options
+
+    add_plant_options(p)
     p.set_defaults(func=cmd_run)
 
 
@@ -51,22 +56,31 @@ def cmd_run(args) -> int:
         plot_dir = Path(args.plot)
         if plot_dir.exists() and not plot_dir.is_dir():
             raise InputError(f"--plot {args.plot}: exists and is not a directory")
+    from hhc.cli.study import plant_values
+
     scenario = load_scenario(args.scenario)
+    values = plant_values(args)
     if args.revolutions is not None:
-        scenario = scenario.with_revolutions(args.revolutions)
+        values["simulation.revolutions"] = args.revolutions
+    if values:
+        scenario = scenario.with_values(values)
     result = run_scenario(scenario, progress=note)
     if args.json:
         emit_json(result.summary)
     else:
         print(summary_text(result.summary))
     if plot_dir is not None:
-        from hhc.plotting.simulation import harmonic_bar_plot, time_history_plot
+        from hhc.plotting.simulation import (
+            blade_output_plot,
+            harmonic_bar_plot,
+            time_history_plot,
+        )
 
         plot_dir.mkdir(parents=True, exist_ok=True)
-        for name, plot in (
-            (TIME_HISTORY_PNG, time_history_plot),
-            (HARMONICS_PNG, harmonic_bar_plot),
-        ):
+        plots = [(TIME_HISTORY_PNG, time_history_plot), (HARMONICS_PNG, harmonic_bar_plot)]
+        if "blade_outputs" in result.summary:
+            plots.append((BLADE_PNG, blade_output_plot))
+        for name, plot in plots:
             path = plot_dir / name
             plot(result).figure.savefig(path, dpi=120)
             note(f"wrote {path}")

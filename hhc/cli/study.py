@@ -10,7 +10,7 @@ from __future__ import annotations
 from hhc import defaults
 from hhc.cli._common import command, emit_json, figure_path, note
 
-__all__ = ["register"]
+__all__ = ["add_plant_options", "plant_values", "register"]
 
 DEMO_OUT = "out"
 
@@ -42,6 +42,58 @@ def _add_base_options(p) -> None:
         metavar="N",
         help=f"simulation.revolutions (default {defaults.STUDY_REVOLUTIONS})",
     )
+    add_plant_options(p)
+    p.add_argument(
+        "--noise",
+        type=float,
+        default=None,
+        metavar="STD",
+        help="noise.std_g: white measurement noise on the sampled hub loads [g] (default none)",
+    )
+
+
+def add_plant_options(p) -> None:
+    """Add ``--plant`` and ``--design-model`` (``[plant] model`` and ``design_model``).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The sub-command parser to extend.
+    """
+    p.add_argument(
+        "--plant",
+        default=None,
+        choices=("auto", "lti", "periodic"),
+        help="plant.model: the rotor simulated, the periodic (blade-by-blade) truth or the LTI "
+        "model (default auto: periodic for mu > 0, lti in hover)",
+    )
+    p.add_argument(
+        "--design-model",
+        default=None,
+        choices=("lti", "periodic"),
+        help="plant.design_model: the model the controllers are designed on (default lti)",
+    )
+
+
+def plant_values(args) -> dict:
+    """The scenario keys set by ``--plant`` / ``--design-model``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed command line; absent options leave the scenario's values.
+
+    Returns
+    -------
+    dict
+        Dotted scenario keys (``plant.model``, ``plant.design_model``) to values.
+    """
+    values = {}
+    if getattr(args, "plant", None) is not None:
+        values["plant.model"] = args.plant
+    if getattr(args, "design_model", None) is not None:
+        values["plant.design_model"] = args.design_model
+    return values
 
 
 def _add_compare(sub) -> None:
@@ -163,6 +215,9 @@ def _base_scenario(args, extra: dict | None = None):
         v = getattr(args, attr, None)
         if v is not None:
             values[key] = v
+    if getattr(args, "noise", None) is not None:
+        values["noise.std_g"] = args.noise
+    values |= plant_values(args)
     values |= extra or {}
     return base.with_values(values, source="command line") if values else base
 
@@ -213,6 +268,7 @@ def _add_demo(sub) -> None:
     p.add_argument(
         "--out", default=DEMO_OUT, metavar="DIR", help=f"output directory (default {DEMO_OUT}/)"
     )
+    add_plant_options(p)
     p.set_defaults(func=cmd_demo)
 
 
@@ -225,7 +281,8 @@ def cmd_demo(args) -> int:
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    result = _run_compare(argparse.Namespace(scenario=None), json_out=False, plot_dir=out)
+    base = argparse.Namespace(scenario=None, plant=args.plant, design_model=args.design_model)
+    result = _run_compare(base, json_out=False, plot_dir=out)
     path = out / "compare.json"
     path.write_text(json.dumps(result.as_dict(), indent=2, allow_nan=False) + "\n")
     note(f"wrote {path}")

@@ -16,7 +16,14 @@ from matplotlib.container import BarContainer
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-__all__ = ["HarmonicBarHandle", "TimeHistoryHandle", "harmonic_bar_plot", "time_history_plot"]
+__all__ = [
+    "BladeOutputHandle",
+    "HarmonicBarHandle",
+    "TimeHistoryHandle",
+    "blade_output_plot",
+    "harmonic_bar_plot",
+    "time_history_plot",
+]
 
 
 def _simulation(result):
@@ -201,3 +208,79 @@ def harmonic_bar_plot(
     ax.grid(True, axis="y", linewidth=0.3, alpha=0.6)
     ax.set_title(title or f"{_title(result, 'simulation')}: last {w} rev")
     return HarmonicBarHandle(fig, ax, (b0, b1), names, base, final)
+
+
+@dataclass(frozen=True)
+class BladeOutputHandle:
+    """Handle of :func:`blade_output_plot`.
+
+    Attributes
+    ----------
+    figure : matplotlib.figure.Figure
+        The figure.
+    axes : tuple of Axes
+        (tip twist, tip section lift coefficient).
+    twist_lines, lift_lines : tuple of Line2D
+        One line per blade.
+    """
+
+    figure: Figure
+    axes: tuple[Axes, Axes]
+    twist_lines: tuple[Line2D, ...]
+    lift_lines: tuple[Line2D, ...]
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        """Blade labels of the twist lines."""
+        return tuple(line.get_label() for line in self.twist_lines)
+
+
+def blade_output_plot(outputs, *, title: str | None = None) -> BladeOutputHandle:
+    """Elastic tip twist and tip section lift coefficient of every blade against azimuth.
+
+    The quantities the thesis compares with a comprehensive code (its Figures 3-11 and 3-12),
+    here from the periodic rotor's steady response to an N/rev command.
+
+    Parameters
+    ----------
+    outputs : hhc.models.ltp.BladeOutputs, dict or RunResult
+        The blade outputs, their ``as_dict()`` form, or a run on the periodic plant (its
+        summary's ``blade_outputs``).
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    BladeOutputHandle
+    """
+    if hasattr(outputs, "summary") and isinstance(outputs.summary, dict):
+        if "blade_outputs" not in outputs.summary:
+            raise TypeError("the run has no blade outputs (they come from the periodic plant)")
+        outputs = outputs.summary["blade_outputs"]
+    if isinstance(outputs, dict):
+        psi_deg = np.asarray(outputs["psi_deg"], dtype=float)
+        twist = np.asarray(outputs["twist_tip_deg"], dtype=float)
+        lift = np.asarray(outputs["lift_coefficient"], dtype=float)
+        station = float(outputs["station_r"])
+    elif hasattr(outputs, "twist_tip_deg"):
+        psi_deg = np.degrees(outputs.psi)
+        twist, lift = outputs.twist_tip_deg, outputs.lift_coefficient
+        station = float(outputs.station)
+    else:
+        raise TypeError(f"expected BladeOutputs, a dict or a RunResult; got {type(outputs)!r}")
+    fig = Figure(figsize=(7.0, 5.2), layout="constrained")
+    ax_t, ax_l = fig.subplots(2, 1, sharex=True)
+    tw, lf = [], []
+    for q in range(twist.shape[0]):
+        (a,) = ax_t.plot(psi_deg, twist[q], label=f"blade {q + 1}")
+        (b,) = ax_l.plot(psi_deg, lift[q], label=f"blade {q + 1}")
+        tw.append(a)
+        lf.append(b)
+    ax_t.set_ylabel("elastic twist at the tip [deg]")
+    ax_l.set_ylabel(f"section c_l at r/R = {station:g}")
+    ax_l.set_xlabel("azimuth psi [deg] (blade 1)")
+    for ax in (ax_t, ax_l):
+        ax.grid(True, linewidth=0.3, alpha=0.6)
+    ax_t.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.suptitle(title or "blade-frame response (periodic rotor, steady state)", fontsize=10)
+    return BladeOutputHandle(fig, (ax_t, ax_l), tuple(tw), tuple(lf))

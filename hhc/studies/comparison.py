@@ -193,6 +193,8 @@ class ComparisonResult:
                 "rotor": self.rotor,
                 "flight": {"mu": fl.mu, "alpha_d_deg": fl.alpha_d_deg, "ct_sigma": fl.ct_sigma},
                 "limits_deg": self.limits_deg,
+                "plant": self.base.simulated_model,
+                "design_model": self.base.design_model,
                 "revolutions": self.base.revolutions,
                 "steps_per_rev": self.base.steps_per_rev,
                 "base_scenario": self.base.to_dict(),
@@ -331,7 +333,9 @@ def table(result: ComparisonResult) -> str:
     head = [
         f"{result.rotor['name']}, mu = {result.base.flight.mu:g}: {result.harmonic}/rev hub "
         f"disturbance {amp}; open-loop vibration index {base:.4f} g",
-        f"{result.base.revolutions} revolutions x {result.base.steps_per_rev} steps; limits: "
+        f"{result.base.revolutions} revolutions x {result.base.steps_per_rev} steps on the "
+        f"{result.base.simulated_model} plant (controllers designed on the "
+        f"{result.base.design_model} model); limits: "
         + ", ".join(f"{g} +-{v:g} deg" for g, v in result.limits_deg.items()),
         "",
         f"{'actuators':<11} {'controller':<12} {'reduction %':>11}  "

@@ -204,7 +204,10 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
         after the run; ``None`` otherwise), ``quasi_static_spectral_radius`` (the
         quasi-static value rho(I - alpha (K T + Ku)) after the run) and ``clipped_updates``
         (updates the clipper scaled), and for the LQG
-        ``closed_loop_spectral_radius`` (per sample, the discrete loop with the exact ZOH plant).
+        ``closed_loop_spectral_radius`` (per sample, the discrete loop with the exact ZOH plant);
+        on the periodic plant also ``blade_outputs``: the steady tip twist, tip pitch and tip
+        section lift coefficient of every blade against azimuth for the final command
+        (:func:`hhc.core.periodic.steady_blade_outputs`).
     """
     from hhc.controllers.limiters import ClippedHHCAllocator
     from hhc.controllers.registry import CONTROLLERS
@@ -249,6 +252,8 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
         "mu": scenario.flight.mu,
         "actuators": scenario.actuators,
         "controller": scenario.controller.name,
+        "plant": scenario.simulated_model,
+        "design_model": scenario.design_model,
         "harmonic": plant.harmonic,
         **sim.summary(),
         "steady_peak_deg": _steady_peaks(sim, dp.position_map()),
@@ -258,6 +263,10 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
         "closed_loop_spectral_radius": rho_cl,
         "clipped_updates": clipped,
     }
+    if scenario.simulated_model == "periodic":
+        from hhc.core.periodic import steady_blade_outputs
+
+        summary["blade_outputs"] = steady_blade_outputs(dp, sim.u_history[-1]).as_dict()
     elapsed = time.perf_counter() - t0
     note(f"done in {elapsed:.2f} s")
     return RunResult(
@@ -284,8 +293,9 @@ def summary_text(summary: dict) -> str:
     s = summary
     lines = [
         f"scenario   {s['scenario']}" + (f"  ({s['title']})" if s.get("title") else ""),
-        f"plant      {s['rotor']}, mu = {s['mu']:g}, {s['actuators']}, {s['harmonic']}/rev; "
-        f"controller {s['controller']}",
+        f"plant      {s['rotor']}, mu = {s['mu']:g}, {s['actuators']}, {s['harmonic']}/rev, "
+        f"{s.get('plant', 'lti')} rotor; controller {s['controller']} (designed on "
+        f"{s.get('design_model', 'lti')})",
         f"run        {s['revolutions']} revolutions x {s['steps_per_rev']} steps",
         f"vibration  baseline {_fmt(s['baseline_vibration_g'])} g -> final "
         f"{_fmt(s['final_vibration_g'])} g "

@@ -42,6 +42,8 @@ __all__ = [
     "Scenario",
     "build",
     "default_study",
+    "design_of",
+    "plant_of",
     "load_scenario",
     "scenario_from_dict",
 ]
@@ -140,6 +142,12 @@ class Scenario:
         Inflow model: ``"dynamic"`` (Pitt-Peters), ``"quasi-static"`` or ``"off"``.
     flight : FlightCondition, optional
         Advance ratio, disk angle (degrees) and blade loading (default hover).
+    plant_model : str, optional
+        ``[plant] model``: ``"auto"`` (the periodic rotor for mu > 0, the LTI model in hover),
+        ``"lti"`` or ``"periodic"``; :attr:`simulated_model` resolves it.
+    design_model : str, optional
+        ``[plant] design_model``: the model the controllers are designed on, ``"lti"`` or
+        ``"periodic"``.
     actuators : str, optional
         The actuator set the controller commands: ``"swashplate"``, ``"servoflap"`` or
         ``"both"``.
@@ -174,6 +182,8 @@ class Scenario:
     flaps: tuple[tuple[float, float], ...] | None = None
     inflow: str = "dynamic"
     flight: FlightCondition = field(default_factory=FlightCondition)
+    plant_model: str = "auto"
+    design_model: str = "lti"
     actuators: str = "servoflap"
     swashplate: Actuator = SWASHPLATE_DEFAULT
     servoflap: Actuator = SERVOFLAP_DEFAULT
@@ -206,6 +216,23 @@ class Scenario:
                 "use",
                 f"{self.actuators!r}; allowed: {', '.join(schema.ACTUATOR_CHOICES)}",
             )
+        if self.plant_model not in schema.PLANT_MODELS:
+            bad(
+                "plant", "model", f"{self.plant_model!r}; allowed: {', '.join(schema.PLANT_MODELS)}"
+            )
+        if self.design_model not in schema.DESIGN_MODELS:
+            bad(
+                "plant",
+                "design_model",
+                f"{self.design_model!r}; allowed: {', '.join(schema.DESIGN_MODELS)}",
+            )
+        if self.design_model == "periodic" and self.controller.name == "lqg":
+            bad(
+                "plant",
+                "design_model",
+                "'periodic' applies to the T-matrix controllers; the LQG is designed on the LTI "
+                "model (set design_model = 'lti')",
+            )
         if self.inflow not in schema.INFLOW_CHOICES:
             bad("rotor", "inflow", f"{self.inflow!r}; allowed: {', '.join(schema.INFLOW_CHOICES)}")
         checks = (
@@ -231,6 +258,14 @@ class Scenario:
     def label(self) -> str:
         """The title, or the file's stem."""
         return self.title or Path(self.source).stem
+
+    @property
+    def simulated_model(self) -> str:
+        """The plant simulated, ``"lti"`` or ``"periodic"`` (``[plant] model``; ``"auto"`` is
+        the periodic rotor in forward flight and the LTI model in hover, where they agree)."""
+        if self.plant_model == "auto":
+            return "periodic" if self.flight.mu > 0 else "lti"
+        return self.plant_model
 
     # -- writing and varying -------------------------------------------------------------------
     def to_dict(self, *, complete: bool = False) -> dict:
@@ -272,6 +307,13 @@ class Scenario:
         )
         if flight:
             out["flight"] = flight
+        plant = put(
+            {},
+            schema.PLANT_OPTIONS,
+            {"model": self.plant_model, "design_model": self.design_model},
+        )
+        if plant:
+            out["plant"] = plant
         act = put({}, schema.ACTUATOR_OPTIONS, {"use": self.actuators})
         for name, a, opts in (
             ("swashplate", self.swashplate, schema.SWASHPLATE_OPTIONS),
@@ -536,6 +578,13 @@ def scenario_from_dict(
         fs.finish()
         flight = _wrap("flight", source, lambda: FlightCondition(**fv))
 
+    plant_model, design_model = "auto", "lti"
+    ps = sections["plant"]
+    if ps is not None:
+        pv = ps.read_all(schema.PLANT_OPTIONS)
+        ps.finish()
+        plant_model, design_model = pv["model"], pv["design_model"]
+
     use, swash, flap = "servoflap", SWASHPLATE_DEFAULT, SERVOFLAP_DEFAULT
     acs = sections["actuators"]
     if acs is not None:
@@ -588,6 +637,8 @@ def scenario_from_dict(
         flaps=rotor_v["flaps"],
         inflow=rotor_v["inflow"],
         flight=flight,
+        plant_model=plant_model,
+        design_model=design_model,
         actuators=use,
         swashplate=swash,
         servoflap=flap,
@@ -657,12 +708,17 @@ def _structure(rotor_key):
 
 
 @functools.lru_cache(maxsize=64)
-def _discrete_plant(rotor_key, flight, flaps, inflow, actuators, swashplate, servoflap, steps):
-    """The plant and its discretization, shared by the scenarios that agree on them."""
+def _discrete_plant(
+    rotor_key, flight, flaps, inflow, actuators, swashplate, servoflap, steps, model
+):
+    """The plant (LTI or periodic) and its discretization, shared by the scenarios that agree
+    on them (a sweep or a comparison builds each once)."""
     from hhc.core.discrete import discretize
+    from hhc.core.periodic import discretize_periodic, make_periodic_plant
     from hhc.core.plant import make_plant
 
-    plant = make_plant(
+    make = make_periodic_plant if model == "periodic" else make_plant
+    plant = make(
         _structure(rotor_key),
         flight,
         actuators=actuators,
@@ -671,21 +727,12 @@ def _discrete_plant(rotor_key, flight, flaps, inflow, actuators, swashplate, ser
         flaps=None if flaps is None else [list(f) for f in flaps],
         inflow=inflow,
     )
+    if model == "periodic":
+        return plant, discretize_periodic(plant, steps)
     return plant, discretize(plant, steps)
 
 
-def plant_of(scenario: Scenario):
-    """The (cached) plant and discretized plant of a scenario.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The scenario.
-
-    Returns
-    -------
-    plant, discrete : hhc.core.plant.Plant, hhc.core.discrete.DiscretePlant
-    """
+def _plant(scenario: Scenario, model: str):
     src = scenario.source
     key = _wrap("rotor", src, lambda: _rotor_key(scenario.rotor))
     try:
@@ -698,12 +745,50 @@ def plant_of(scenario: Scenario):
             scenario.swashplate,
             scenario.servoflap,
             scenario.steps_per_rev,
+            model,
         )
     except InputError as exc:
         raise ScenarioError(
-            f"{src}: cannot build the plant from [rotor], [flight], [actuators] and "
+            f"{src}: cannot build the plant from [rotor], [flight], [plant], [actuators] and "
             f"[simulation]: {exc}"
         ) from exc
+
+
+def plant_of(scenario: Scenario):
+    """The (cached) simulated plant and its discretization (``[plant] model``).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+
+    Returns
+    -------
+    plant, discrete : hhc.core.plant.Plant or hhc.core.periodic.PeriodicPlant, DiscretePlant
+    """
+    return _plant(scenario, scenario.simulated_model)
+
+
+def design_of(scenario: Scenario):
+    """The (cached) plant the controllers are designed on (``[plant] design_model``).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+
+    Returns
+    -------
+    plant : hhc.core.plant.Plant
+        The LTI plant (actuators, limits, signal names; the LQG's design model).
+    discrete : hhc.core.discrete.DiscretePlant
+        The discretized design model, whose T-matrix and position map the T-matrix
+        controllers use (the periodic plant's with ``design_model = "periodic"``).
+    """
+    lti, dl = _plant(scenario, "lti")
+    if scenario.design_model == "periodic":
+        return lti, _plant(scenario, "periodic")[1]
+    return lti, dl
 
 
 def build(scenario: Scenario) -> Built:
@@ -717,8 +802,9 @@ def build(scenario: Scenario) -> Built:
     Returns
     -------
     Built
-        ``(plant, discrete, controller, disturbance, noise)``: the plant, its discretization at
-        ``steps_per_rev``, the controller of ``[controller]`` (``None`` for ``"none"``), the
+        ``(plant, discrete, controller, disturbance, noise)``: the simulated plant
+        (``[plant] model``), its discretization at ``steps_per_rev``, the controller (designed
+        on ``[plant] design_model``) of ``[controller]`` (``None`` for ``"none"``), the
         :class:`~hhc.core.simulation.Disturbance` and the noise (or ``None``).
     """
     from hhc.controllers.registry import BuildContext, build_controller
@@ -727,8 +813,9 @@ def build(scenario: Scenario) -> Built:
     if not isinstance(scenario, Scenario):
         raise ScenarioError(f"build needs a Scenario, got {type(scenario).__name__}")
     plant, dp = plant_of(scenario)
+    design, dd = design_of(scenario)
     ctx = BuildContext(
-        plant, dp, dp.tmatrix(), scenario.seed, scenario.source, scenario.controller.name
+        design, dd, dd.tmatrix(), scenario.seed, scenario.source, scenario.controller.name
     )
     controller = build_controller(scenario.controller.name, scenario.controller.as_dict, ctx)
     disturbance = Disturbance(hub=scenario.hub, airload=scenario.airload)

@@ -17,6 +17,7 @@ __all__ = [
     "ACTUATOR_OPTIONS",
     "AIRLOAD_OPTIONS",
     "FLIGHT_OPTIONS",
+    "PLANT_OPTIONS",
     "HUB_OPTIONS",
     "NOISE_OPTIONS",
     "ROTOR_OPTIONS",
@@ -27,6 +28,8 @@ __all__ = [
 ]
 
 INFLOW_CHOICES = ("dynamic", "quasi-static", "off")
+PLANT_MODELS = ("auto", "lti", "periodic")
+DESIGN_MODELS = ("lti", "periodic")
 ACTUATOR_CHOICES = ("swashplate", "servoflap", "both")
 
 TOP_OPTIONS = (
@@ -63,6 +66,26 @@ FLIGHT_OPTIONS = (
         default_doc="the rotor file's",
     ),
 )  # fmt: skip
+
+PLANT_OPTIONS = (
+    Option(
+        "model",
+        "str",
+        "auto",
+        "the plant simulated: the blade-by-blade periodic rotor (the truth) or the thesis's LTI "
+        "(constant-coefficient MBC) model",
+        choices=PLANT_MODELS,
+        default_doc="'auto': periodic for mu > 0, lti in hover (identical there)",
+    ),
+    Option(
+        "design_model",
+        "str",
+        "lti",
+        "the model the controllers are designed on (T-matrix and position map; the LQG is "
+        "always designed on the LTI model)",
+        choices=DESIGN_MODELS,
+    ),
+)
 
 ACTUATOR_OPTIONS = (
     Option(
@@ -151,6 +174,12 @@ SIMULATION_OPTIONS = (
 SECTIONS: dict[str, tuple[tuple[Option, ...], dict[str, tuple[Option, ...]], bool, str]] = {
     "rotor": (ROTOR_OPTIONS, {}, True, "the rotor model"),
     "flight": (FLIGHT_OPTIONS, {}, False, "the flight condition"),
+    "plant": (
+        PLANT_OPTIONS,
+        {},
+        False,
+        "which rotor model is simulated and which the controllers are designed on",
+    ),
     "actuators": (
         ACTUATOR_OPTIONS,
         {"swashplate": SWASHPLATE_OPTIONS, "servoflap": SERVOFLAP_OPTIONS},

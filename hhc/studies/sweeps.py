@@ -17,8 +17,10 @@ Row columns: ``case`` (index), the swept keys (as given; flap spans as ``"r1-r2"
 ``actuators``, ``controller``, ``vibration_reduction_percent``, ``baseline_vibration_g``,
 ``final_vibration_g``, ``converged_rev``, ``limit_violations`` (revolutions over a limit, all
 groups), ``peak_<group>_deg``, ``steady_peak_<group>_deg``, ``limit_<group>_deg``,
-``predicted_spectral_radius``, ``capacity_g`` (with ``capacity=True``) and ``error`` (``None``,
-or the message of a case that failed to run, e.g. an LQG design that is impossible).
+``predicted_spectral_radius`` (the exact loop's, on the simulated plant), ``plant`` and
+``design_model`` (the models simulated and designed on), ``capacity_g`` (with
+``capacity=True``) and ``error`` (``None``, or the message of a case that failed to run, e.g.
+an LQG design that is impossible).
 """
 
 from __future__ import annotations
@@ -190,6 +192,7 @@ def _metrics(summary: dict) -> dict:
         row[f"steady_peak_{g}_deg"] = summary["steady_peak_deg"][g]
         row[f"limit_{g}_deg"] = lim
     row["predicted_spectral_radius"] = summary["predicted_spectral_radius"]
+    row["plant"], row["design_model"] = summary["plant"], summary["design_model"]
     return row
 
 
