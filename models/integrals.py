@@ -7,9 +7,23 @@ r in the integrand (k = 0, 1, 2); arrays are indexed [k, m] or [k, m, n] with m 
 generalized force is taken and n the mode whose motion produces it (thesis A.1).
 
 Aerodynamic span: root cutout r_c to the tip-loss station B.  Servoflap integrals (E, K, L) run
-over the flap span clipped at B: the tip-loss model sets all loading outboard of B to zero, and
-we apply it to the flap's lift and moment too (the thesis listing does the same; documented
-decision).
+over the flap span clipped at B (documented decision, revisited for issue 8):
+
+* B is an equivalent-span model of the tip loss: the real loading falls smoothly to zero at the
+  free tip (Prandtl's factor F(r) multiplies the circulation), and int_rc^1 F f dr is replaced
+  by int_rc^B f dr.  A flap's lift is circulation like any other lift (its trailed vorticity
+  leaves the same tip), so the same equivalent span applies to it.  Clipping does *not* remove
+  a tip flap's lift: a 0.8-1.0 R flap keeps (B^3 - 0.8^3) / (1 - 0.8^3), 82 % at B = 0.97,
+  of its u_T^2-weighted lift, as the blade's own lift does.
+* The flap's pitching moment about the quarter chord (p-bar) does not depend on the induced
+  angle in lifting-line theory, which argues for keeping it to the tip; lifting-surface theory
+  makes all chordwise loading vanish at the tip edge within about a chord (c/R = 0.089 on the
+  model CH-47, longer than 1 - B).  The two bracket the truth.
+* The thesis listing clips lift and moment at B, and its hover authorities (the calibration
+  targets of models/data/ch47-model.calibration.toml) were computed that way; a model that
+  treats the tip differently would bias the calibrated blade to compensate.  The quasi-steady
+  pitch-damping moments (M, N) are clipped at B too.  Not clipping the lift would contradict
+  the equivalent-span meaning of B.
 """
 
 from __future__ import annotations

@@ -1,0 +1,2223 @@
+"""Calibration of a rotor's uncertain blade properties to measured data.
+
+Blade property tables are often proprietary or uncertain, while mode frequencies, a node
+position, the Lock number and a few measured transfer-function points are known.  This module
+fits declared properties of a start blade to such targets by bounded least squares on
+log-ratios, from several starts, with a weak prior toward the start blade, and reports how well
+the data determine the result: the residual of every target, the singular values of the
+Jacobian (which parameter combinations the data fix), the parameter correlations and, on
+request, an ensemble of fits that meet the targets equally well, with the spread they give for
+declared prediction points.
+
+Entry points: :func:`load_calibration` (config file -> :class:`CalibrationConfig`),
+:func:`calibrate` (-> :class:`CalibrationResult` with ``as_dict()``, ``text()`` and
+``write_rotor(path)``) and :func:`main` (``python -m hhc.models.calibrate CONFIG.toml
+[--json] [-o rotor.toml] [--ensemble K]``).
+
+Config file (TOML)
+------------------
+``[calibration]``
+    ``start``: the start blade, a built-in rotor name or a rotor file path (relative to the
+    config file); or give the start blade inline as a ``[start]`` table with the rotor-file
+    sections (``units``, ``[start.rotor]``, ``[start.tables]``, ``[[start.servoflap]]``).
+    Optional: ``name`` (of the calibrated rotor), ``notes`` (copied into the written rotor
+    file's header), ``starts`` (local fits, default 3), ``screen`` (quasi-random screening
+    points that choose the extra starts, default 16), ``seed`` (0), ``prior`` (weight of the
+    regularization toward the start, per box width of a parameter, default 0.1),
+    ``max_evaluations`` (budget of one calibration, default 500), ``member_evaluations``
+    (budget of one ensemble member, default 150), ``n_modes`` (9), ``n_elements`` (40).
+``[[parameter]]``
+    ``name``, ``kind``, ``bounds = [lower, upper]`` and optionally ``start`` (default: the
+    start blade's value).  Kinds (values at table stations with a <= r/R <= b change; the
+    stations a and b are inserted into the table, which stays linear between stations):
+
+    * ``scale``: factor on table ``table`` over ``span = [a, b]``, or at one ``station``
+      (log-scaled);
+    * ``knot``: the value of table ``table`` at ``station`` in file units (log-scaled for
+      the positive tables);
+    * ``radius_of_gyration``: k / c over ``span`` (default the whole blade); sets the
+      torsional inertia (about the cg) to m (k c)^2 at the stations (log-scaled);
+    * ``cg_offset``: x_cg / c over ``span`` (positive aft of the pitch axis);
+    * ``tip_loss``: B (r/R); the only aerodynamic parameter (the blade modes are reused
+      when only B changes);
+    * ``pitch_link_stiffness``: torque per radian in the file's units (log-scaled).
+``[hold]`` (optional)
+    ``table`` (``"GJ"`` or ``"EI"``), ``mode`` (a mode label such as ``"torsion 1"``) and
+    ``frequency`` (per rev): after the parameters are applied, the whole table is rescaled
+    (secant iteration on the eigenvalue) so that the mode stays at that frequency; scale
+    parameters over part of the span may shape that table (the hold sets its level).
+``[[target]]``
+    ``kind`` and ``tolerance``, optional ``name`` and ``weight`` (default 1).  Kinds:
+
+    * ``frequency``: ``mode`` (label, e.g. ``"flap 1"``), ``value`` per rev, relative
+      tolerance (met when within a factor 1 + tolerance);
+    * ``node``: ``mode``, ``node`` (1-based, default 1), ``value`` r/R, absolute tolerance;
+    * ``lock_number``: ``value``, relative tolerance;
+    * ``response``: ``input`` (``theta_0``, ``theta_c``, ``theta_s``, ``eta_0``, ``eta_c``,
+      ``eta_s``), ``output`` (``CT``, ``CM``, ``CL``, ``CT_sigma``), ``frequency`` per rev,
+      ``mu`` (default 0), ``alpha_d_deg`` (default axial in hover, edgewise in forward
+      flight), ``flap_span`` (default the rotor's flap), ``magnitude`` per degree with its
+      relative ``tolerance``, and/or ``phase_deg`` with ``phase_tolerance_deg``.
+``[[prediction]]``
+    ``name``, ``input``, ``output``, ``frequency``, ``mu``, ``alpha_d_deg``, ``flap_span``
+    as for a response target, without values: reported for the fit and across the ensemble,
+    never fitted.
+
+Residuals and report
+--------------------
+Every target contributes ``weight * e / s``: e the log-ratio model/target (the difference for
+nodes, the wrapped difference for phases) and s its tolerance as a log-ratio, so a residual of
+magnitude <= 1 meets the target.  Parameters are mapped to box coordinates z in [0, 1] (in
+log space for the log-scaled kinds), and the prior adds ``prior * (z - z_start)``.  The
+Jacobian J of the target residuals in box coordinates is reported by its singular values
+sigma and right singular vectors: moving along a vector by a fraction dz of the box changes
+the targets by sigma dz tolerances, so a combination is *determined* when sigma >=
+1 / :data:`DETERMINED_FRACTION`.  The linearized covariance (J^T J + prior^2)^-1 gives each
+parameter's standard deviation in box widths and the correlations; a parameter whose standard
+deviation exceeds :data:`DETERMINED_FRACTION` of its box is *set by the prior*, not by the data.
+
+Errors: a bad config raises :class:`RotorInputError` naming the file, section, key and the
+allowed values; a fit that does not meet its targets raises :class:`CalibrationError` (a
+:class:`ModelError`) carrying the result, and no rotor file is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import datetime
+import hashlib
+import json
+import math
+import sys
+import time
+import tomllib
+from collections import OrderedDict
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import scipy.optimize
+
+from .errors import ModelError, RotorInputError
+from .inflow import FlightCondition
+from .integrals import aero_integrals, structural_integrals
+from .modes import BladeModes, blade_modes
+from .properties import (
+    BUILTIN_ROTORS,
+    TABLE_NAMES,
+    NondimensionalBlade,
+    RotorProperties,
+    SpanTable,
+    load_rotor,
+    nondimensional,
+    rotor_from_dict,
+)
+from .statespace import OUTPUTS, RotorStructure, build_model
+
+__all__ = [
+    "DETERMINED_FRACTION",
+    "PARAMETER_KINDS",
+    "TARGET_KINDS",
+    "CalibrationConfig",
+    "CalibrationError",
+    "CalibrationResult",
+    "Hold",
+    "Parameter",
+    "Prediction",
+    "Target",
+    "TargetResult",
+    "assemble_structure",
+    "calibrate",
+    "calibration_from_dict",
+    "evaluate_targets",
+    "load_calibration",
+    "main",
+    "rotor_at",
+    "rotor_toml",
+]
+
+#: A combination (parameter) counts as determined by the data when the targets, at their
+#: tolerances, pin it to within this fraction of its plausible box.
+DETERMINED_FRACTION = 0.25
+#: Residual (in tolerances) given to a target the blade cannot produce at some parameter point
+#: during the fit (a mode label or node that has disappeared).
+PENALTY = 50.0
+#: Forward-difference step of the Jacobian, in box widths.
+FD_STEP = 1e-3
+#: Relative accuracy of the held mode frequency.
+HOLD_RTOL = 1e-7
+
+#: Parameter kinds: keys beyond the common ones, units of start/bounds, log-scaled, structural.
+PARAMETER_KINDS: dict[str, dict] = {
+    "scale": {
+        "keys": {"table", "span", "station"},
+        "required": {"table"},
+        "units": "factor on the start blade's values",
+        "short": "x start",
+        "log": True,
+    },
+    "knot": {
+        "keys": {"table", "station"},
+        "required": {"table", "station"},
+        "units": "table value in the rotor file's units",
+        "short": "file units",
+        "log": None,  # log for the positive tables
+    },
+    "radius_of_gyration": {
+        "keys": {"span"},
+        "required": set(),
+        "units": "k / chord (torsional inertia about the cg = m (k c)^2)",
+        "short": "k/c",
+        "log": True,
+    },
+    "cg_offset": {
+        "keys": {"span"},
+        "required": {"span"},
+        "units": "x_cg / chord, positive aft of the pitch axis",
+        "short": "x_cg/c, +aft",
+        "log": False,
+    },
+    "tip_loss": {
+        "keys": set(),
+        "required": set(),
+        "units": "B, r/R",
+        "short": "r/R",
+        "log": False,
+    },
+    "pitch_link_stiffness": {
+        "keys": set(),
+        "required": set(),
+        "units": "torque per radian in the rotor file's units",
+        "short": "torque/rad",
+        "log": True,
+    },
+}
+_PARAM_COMMON = {"name", "kind", "start", "bounds"}
+
+#: Target kinds and their keys (beyond ``name``, ``kind``, ``weight``).
+TARGET_KINDS: dict[str, dict] = {
+    "frequency": {"keys": {"mode", "value", "tolerance"}, "required": {"mode", "value"}},
+    "node": {"keys": {"mode", "node", "value", "tolerance"}, "required": {"mode", "value"}},
+    "lock_number": {"keys": {"value", "tolerance"}, "required": {"value"}},
+    "response": {
+        "keys": {
+            "input",
+            "output",
+            "frequency",
+            "mu",
+            "alpha_d_deg",
+            "flap_span",
+            "magnitude",
+            "tolerance",
+            "phase_deg",
+            "phase_tolerance_deg",
+        },
+        "required": {"input", "frequency"},
+    },
+}
+_TARGET_COMMON = {"name", "kind", "weight"}
+_PREDICTION_KEYS = {"name", "input", "output", "frequency", "mu", "alpha_d_deg", "flap_span"}
+_CAL_KEYS = {
+    "start",
+    "name",
+    "notes",
+    "starts",
+    "screen",
+    "seed",
+    "prior",
+    "max_evaluations",
+    "member_evaluations",
+    "n_modes",
+    "n_elements",
+}
+_TOP_KEYS = {"calibration", "start", "hold", "parameter", "target", "prediction"}
+_HOLD_KEYS = {"table", "mode", "frequency"}
+_ANGLE_INPUTS = ("theta_0", "theta_c", "theta_s", "eta_0", "eta_c", "eta_s")
+
+
+class CalibrationError(ModelError):
+    """The fit did not meet its targets; ``result`` holds the best fit and its report."""
+
+    def __init__(self, message: str, result: CalibrationResult | None = None):
+        super().__init__(message)
+        self.result = result
+
+
+# -- config objects ---------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Parameter:
+    """One fitted blade property.
+
+    Parameters
+    ----------
+    name : str
+        Label, unique in the config.
+    kind : str
+        One of :data:`PARAMETER_KINDS`.
+    start, lower, upper : float
+        Start value and plausible bounds, in the kind's units (see :data:`PARAMETER_KINDS`).
+    table : str or None
+        Property table (``scale``, ``knot``).
+    span : (float, float) or None
+        r/R range (``scale``, ``radius_of_gyration``, ``cg_offset``).
+    station : float or None
+        r/R station (``knot``).
+    log : bool
+        Fitted in log space (positive quantities).
+    """
+
+    name: str
+    kind: str
+    start: float
+    lower: float
+    upper: float
+    table: str | None = None
+    span: tuple[float, float] | None = None
+    station: float | None = None
+    log: bool = False
+
+    @property
+    def structural(self) -> bool:
+        """True when the parameter changes the blade modes (all but ``tip_loss``)."""
+        return self.kind != "tip_loss"
+
+    @property
+    def units(self) -> str:
+        return PARAMETER_KINDS[self.kind]["units"]
+
+    def to_box(self, value: float) -> float:
+        """Box coordinate z in [0, 1] of a physical value."""
+        t = np.log if self.log else (lambda v: v)
+        return float((t(value) - t(self.lower)) / (t(self.upper) - t(self.lower)))
+
+    def from_box(self, z: float) -> float:
+        """Physical value of a box coordinate."""
+        if self.log:
+            lo, hi = math.log(self.lower), math.log(self.upper)
+            return float(math.exp(lo + z * (hi - lo)))
+        return float(self.lower + z * (self.upper - self.lower))
+
+    def describe(self) -> str:
+        where = ""
+        if self.table:
+            where += f" {self.table}"
+        if self.span:
+            where += f" r/R {self.span[0]:g}-{self.span[1]:g}"
+        if self.station is not None:
+            where += f" at r/R {self.station:g}"
+        return f"{self.kind}{where}"
+
+
+@dataclass(frozen=True)
+class Target:
+    """One calibration target (see the module docstring for the kinds).
+
+    ``value`` is the frequency [per rev], node r/R, Lock number or response magnitude [per
+    deg]; ``tolerance`` is relative (ratio within 1 + tolerance) except for nodes (absolute,
+    r/R); ``phase_deg``/``phase_tolerance_deg`` [deg] are optional for responses.
+    """
+
+    name: str
+    kind: str
+    value: float | None
+    tolerance: float | None
+    weight: float = 1.0
+    mode: str | None = None
+    node: int = 1
+    input: str | None = None
+    output: str = "CT_sigma"
+    frequency: float | None = None
+    mu: float = 0.0
+    alpha_d_deg: float | None = None
+    flap_span: tuple[float, float] | None = None
+    phase_deg: float | None = None
+    phase_tolerance_deg: float | None = None
+
+    @property
+    def n_residuals(self) -> int:
+        if self.kind == "response":
+            return int(self.value is not None) + int(self.phase_deg is not None)
+        return 1
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """A response reported for the fit and the ensemble, never fitted (keys as a response
+    target without values)."""
+
+    name: str
+    input: str
+    output: str = "CT_sigma"
+    frequency: float = 0.0
+    mu: float = 0.0
+    alpha_d_deg: float | None = None
+    flap_span: tuple[float, float] | None = None
+
+
+@dataclass(frozen=True)
+class Hold:
+    """Rescale ``table`` (GJ or EI) so that ``mode`` stays at ``frequency`` [per rev]."""
+
+    table: str
+    mode: str
+    frequency: float
+
+
+@dataclass(frozen=True)
+class CalibrationConfig:
+    """A validated calibration: start blade, parameters, hold, targets, predictions, options.
+
+    Build it with :func:`load_calibration` or :func:`calibration_from_dict`.
+    """
+
+    source: str
+    start: RotorProperties
+    name: str
+    parameters: tuple[Parameter, ...]
+    targets: tuple[Target, ...]
+    predictions: tuple[Prediction, ...] = ()
+    hold: Hold | None = None
+    notes: str = ""
+    starts: int = 3
+    screen: int = 16
+    seed: int = 0
+    prior: float = 0.1
+    max_evaluations: int = 500
+    member_evaluations: int = 150
+    n_modes: int = 9
+    n_elements: int = 40
+    text: str = ""
+
+    @property
+    def sha256(self) -> str:
+        """SHA-256 of the config file's text (empty string when built from a dict)."""
+        return hashlib.sha256(self.text.encode()).hexdigest() if self.text else ""
+
+    @property
+    def file_name(self) -> str:
+        return Path(self.source).name if self.source else "<dict>"
+
+
+# -- config parsing ---------------------------------------------------------------------------
+def _err(source: str, where: str, msg: str) -> RotorInputError:
+    prefix = f"{source}: " if source else ""
+    return RotorInputError(f"{prefix}{where}: {msg}")
+
+
+def _number(source, where, key, v, *, positive=False, lo=None, hi=None, integer=False):
+    ok = isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+    if integer:
+        ok = ok and isinstance(v, int)
+    if ok and positive:
+        ok = v > 0
+    if ok and lo is not None:
+        ok = v >= lo
+    if ok and hi is not None:
+        ok = v <= hi
+    if not ok:
+        rng = []
+        if positive:
+            rng.append("> 0")
+        if lo is not None:
+            rng.append(f">= {lo}")
+        if hi is not None:
+            rng.append(f"<= {hi}")
+        kind = "an integer" if integer else "a finite number"
+        extra = f" ({', '.join(rng)})" if rng else ""
+        raise _err(source, where, f"{key} = {v!r} must be {kind}{extra}")
+    return int(v) if integer else float(v)
+
+
+def _check_keys(source, where, entry, allowed, required=()):
+    if not isinstance(entry, dict):
+        raise _err(source, where, f"must be a table of keys; got {entry!r}")
+    unknown = sorted(set(entry) - set(allowed))
+    if unknown:
+        raise _err(source, where, f"unknown key(s) {unknown}; allowed: {sorted(allowed)}")
+    missing = sorted(set(required) - set(entry))
+    if missing:
+        raise _err(source, where, f"missing key(s) {missing}")
+
+
+def _span(source, where, v, e) -> tuple[float, float]:
+    try:
+        a, b = (float(x) for x in v)
+    except (TypeError, ValueError) as exc:
+        raise _err(source, where, f"span = {v!r} must be a pair [a, b] of r/R") from exc
+    if not (e - 1e-12 <= a < b <= 1.0 + 1e-12):
+        raise _err(source, where, f"span = {[a, b]} must satisfy {e} (hinge) <= a < b <= 1 (tip)")
+    return (a, b)
+
+
+def _mode_label(source, where, v) -> str:
+    if not isinstance(v, str) or not (
+        v == "rigid flap"
+        or (
+            v.split()[0] in ("flap", "torsion")
+            and len(v.split()) == 2
+            and v.split()[1].isdigit()
+            and int(v.split()[1]) >= 1
+        )
+    ):
+        raise _err(
+            source,
+            where,
+            f"mode = {v!r}: give a mode label 'rigid flap', 'flap K' or 'torsion K' (K >= 1, "
+            "the ordinal among modes of that kind, as `hhc modes` prints)",
+        )
+    return v
+
+
+def _start_rotor(data: dict, base: Path, source: str) -> RotorProperties:
+    cal = data.get("calibration", {})
+    inline = data.get("start")
+    ref = cal.get("start")
+    if (inline is None) == (ref is None):
+        raise _err(
+            source,
+            "[calibration]",
+            "give the start blade either as start = 'rotor name or file' or as an inline "
+            "[start] table (units, [start.rotor], [start.tables], [[start.servoflap]]), "
+            "not both or neither",
+        )
+    if inline is not None:
+        return rotor_from_dict(inline, f"{source} [start]")
+    if not isinstance(ref, str):
+        raise _err(source, "[calibration]", f"start = {ref!r} must be a string")
+    if ref in BUILTIN_ROTORS:
+        return load_rotor(ref)
+    path = Path(ref)
+    if not path.is_absolute():
+        path = base / path
+    if not path.is_file():
+        raise _err(
+            source,
+            "[calibration]",
+            f"start = {ref!r}: not a built-in rotor ({', '.join(BUILTIN_ROTORS)}) and no "
+            "such file (paths are relative to the config file)",
+        )
+    return load_rotor(path)
+
+
+def _parse_parameter(source, i, entry, start: RotorProperties) -> dict:
+    where = f"[[parameter]] #{i + 1}"
+    if isinstance(entry, dict) and isinstance(entry.get("name"), str):
+        where += f" ('{entry['name']}')"
+    if not isinstance(entry, dict) or "kind" not in entry:
+        raise _err(source, where, f"needs kind, one of {sorted(PARAMETER_KINDS)}")
+    kind = entry["kind"]
+    if kind not in PARAMETER_KINDS:
+        raise _err(
+            source,
+            where,
+            f"kind = {kind!r} unknown; allowed: {', '.join(sorted(PARAMETER_KINDS))}",
+        )
+    spec = PARAMETER_KINDS[kind]
+    _check_keys(
+        source, where, entry, _PARAM_COMMON | spec["keys"], {"name", "bounds"} | spec["required"]
+    )
+    name = entry["name"]
+    if not isinstance(name, str) or not name:
+        raise _err(source, where, f"name = {name!r} must be a non-empty string")
+    b = entry["bounds"]
+    if not (isinstance(b, list) and len(b) == 2):
+        raise _err(source, where, f"bounds = {b!r} must be [lower, upper]")
+    lower = _number(source, where, "bounds[0]", b[0])
+    upper = _number(source, where, "bounds[1]", b[1])
+    if not lower < upper:
+        raise _err(source, where, f"bounds = {b}: lower must be below upper")
+    out = {"name": name, "kind": kind, "lower": lower, "upper": upper}
+    e = start.hinge_offset
+    if "table" in spec["keys"]:
+        table = entry["table"]
+        if table not in TABLE_NAMES:
+            raise _err(
+                source, where, f"table = {table!r} unknown; allowed: {', '.join(TABLE_NAMES)}"
+            )
+        out["table"] = table
+    if kind == "scale" and ("span" in entry) == ("station" in entry):
+        raise _err(source, where, "a scale needs either span = [a, b] or station = r/R")
+    if "station" in entry:
+        out["station"] = _number(source, where, "station", entry["station"], lo=e, hi=1.0)
+    elif "span" in spec["keys"]:
+        out["span"] = _span(source, where, entry.get("span", [e, 1.0]), e)
+    log = spec["log"]
+    if log is None:
+        log = out["table"] != "cg_offset"
+    out["log"] = log
+    if log and lower <= 0:
+        raise _err(source, where, f"bounds = {b}: a {kind} ({spec['units']}) must be positive")
+    if kind == "tip_loss" and not (start.root_cutout < lower and upper <= 1.0):
+        raise _err(
+            source,
+            where,
+            f"bounds = {b}: B must lie in (root cutout {start.root_cutout}, 1]",
+        )
+    if "start" in entry:
+        out["start"] = _number(source, where, "start", entry["start"])
+    else:
+        out["start"] = _default_start(source, where, out, start)
+    if not lower <= out["start"] <= upper:
+        raise _err(
+            source,
+            where,
+            f"start = {out['start']:g} lies outside bounds [{lower:g}, {upper:g}]; widen the "
+            "bounds or give a start inside them",
+        )
+    return out
+
+
+def _default_start(source, where, p: dict, start: RotorProperties) -> float:
+    kind = p["kind"]
+    c = start.chord * start.radius
+    if kind == "scale":
+        return 1.0
+    if kind == "knot":
+        return float(start.tables[p["table"]](p["station"]))
+    if kind == "tip_loss":
+        return float(start.tip_loss)
+    if kind == "pitch_link_stiffness":
+        k = start.pitch_link_stiffness
+        if k == "rigid":
+            raise _err(
+                source,
+                where,
+                "the start blade has a rigid pitch link; give start = a finite stiffness",
+            )
+        return float(k)
+    a, b = p["span"]
+    if kind == "radius_of_gyration":
+        r = np.unique(np.concatenate([start.tables["torsional_inertia"].stations, [a, b]]))
+        r = r[(r >= a - 1e-12) & (r <= b + 1e-12)]
+        vals = np.sqrt(start.tables["torsional_inertia"](r) / start.tables["mass"](r)) / c
+    else:  # cg_offset
+        r = np.unique(np.concatenate([start.tables["cg_offset"].stations, [a, b]]))
+        r = r[(r >= a - 1e-12) & (r <= b + 1e-12)]
+        vals = start.tables["cg_offset"](r) / c
+    if np.ptp(vals) > 1e-3 * max(1.0, float(np.max(np.abs(vals)))):
+        raise _err(
+            source,
+            where,
+            f"the start blade's {kind} varies over r/R {a:g}-{b:g} "
+            f"({np.min(vals):.4g} to {np.max(vals):.4g}); give start explicitly",
+        )
+    return float(np.mean(vals))
+
+
+def _flap_span(source, where, v):
+    if v is None:
+        return None
+    try:
+        a, b = (float(x) for x in v)
+    except (TypeError, ValueError) as exc:
+        raise _err(source, where, f"flap_span = {v!r} must be a pair [r1, r2] of r/R") from exc
+    return (a, b)
+
+
+def _parse_response_keys(source, where, entry) -> dict:
+    inp = entry["input"]
+    if inp not in _ANGLE_INPUTS:
+        raise _err(source, where, f"input = {inp!r} unknown; allowed: {', '.join(_ANGLE_INPUTS)}")
+    out = entry.get("output", "CT_sigma")
+    if out not in OUTPUTS:
+        raise _err(source, where, f"output = {out!r} unknown; allowed: {', '.join(OUTPUTS)}")
+    freq = _number(source, where, "frequency", entry["frequency"], lo=0.0)
+    mu = _number(source, where, "mu", entry.get("mu", 0.0), lo=0.0, hi=1.0)
+    alpha = entry.get("alpha_d_deg")
+    if alpha is not None:
+        alpha = _number(source, where, "alpha_d_deg", alpha, lo=-20.0, hi=90.0)
+    try:
+        FlightCondition(mu=mu, alpha_d_deg=alpha)
+    except RotorInputError as exc:
+        raise _err(source, where, str(exc)) from exc
+    span = _flap_span(source, where, entry.get("flap_span"))
+    if span is not None and inp.startswith("theta"):
+        raise _err(source, where, "flap_span applies to servoflap inputs (eta_*) only")
+    return {
+        "input": inp,
+        "output": out,
+        "frequency": freq,
+        "mu": mu,
+        "alpha_d_deg": alpha,
+        "flap_span": span,
+    }
+
+
+def _response_label(d: dict) -> str:
+    span = d.get("flap_span")
+    where = f", flap {span[0]:g}-{span[1]:g}" if span else ""
+    return f"{d['output']}/{d['input']} at {d['frequency']:g}/rev, mu {d['mu']:g}{where}"
+
+
+def _parse_target(source, i, entry) -> Target:
+    where = f"[[target]] #{i + 1}"
+    if isinstance(entry, dict) and isinstance(entry.get("name"), str):
+        where += f" ('{entry['name']}')"
+    if not isinstance(entry, dict) or "kind" not in entry:
+        raise _err(source, where, f"needs kind, one of {sorted(TARGET_KINDS)}")
+    kind = entry["kind"]
+    if kind not in TARGET_KINDS:
+        raise _err(
+            source, where, f"kind = {kind!r} unknown; allowed: {', '.join(sorted(TARGET_KINDS))}"
+        )
+    spec = TARGET_KINDS[kind]
+    _check_keys(source, where, entry, _TARGET_COMMON | spec["keys"], spec["required"])
+    weight = _number(source, where, "weight", entry.get("weight", 1.0), positive=True)
+    kw: dict = {"kind": kind, "weight": weight}
+    if kind in ("frequency", "node"):
+        kw["mode"] = _mode_label(source, where, entry["mode"])
+    if kind == "response":
+        kw.update(_parse_response_keys(source, where, entry))
+        has_mag = "magnitude" in entry
+        has_phase = "phase_deg" in entry
+        if not (has_mag or has_phase):
+            raise _err(source, where, "a response target needs magnitude and/or phase_deg")
+        if has_mag:
+            kw["value"] = _number(source, where, "magnitude", entry["magnitude"], positive=True)
+            if "tolerance" not in entry:
+                raise _err(source, where, "magnitude needs a relative tolerance (e.g. 0.10)")
+            kw["tolerance"] = _number(source, where, "tolerance", entry["tolerance"], positive=True)
+        else:
+            kw["value"] = None
+            kw["tolerance"] = None
+            if "tolerance" in entry:
+                raise _err(source, where, "tolerance applies to magnitude; use phase_tolerance_deg")
+        if has_phase:
+            kw["phase_deg"] = _number(
+                source, where, "phase_deg", entry["phase_deg"], lo=-360.0, hi=360.0
+            )
+            if "phase_tolerance_deg" not in entry:
+                raise _err(source, where, "phase_deg needs phase_tolerance_deg")
+            kw["phase_tolerance_deg"] = _number(
+                source,
+                where,
+                "phase_tolerance_deg",
+                entry["phase_tolerance_deg"],
+                positive=True,
+                hi=180.0,
+            )
+        elif "phase_tolerance_deg" in entry:
+            raise _err(source, where, "phase_tolerance_deg needs phase_deg")
+        default = _response_label(kw)
+    else:
+        if "tolerance" not in entry:
+            raise _err(source, where, "needs a tolerance")
+        kw["tolerance"] = _number(source, where, "tolerance", entry["tolerance"], positive=True)
+        if kind == "frequency":
+            kw["value"] = _number(source, where, "value", entry["value"], positive=True)
+            default = f"{kw['mode']} frequency"
+        elif kind == "node":
+            kw["node"] = _number(source, where, "node", entry.get("node", 1), lo=1, integer=True)
+            kw["value"] = _number(source, where, "value", entry["value"], lo=0.0, hi=1.0)
+            default = f"{kw['mode']} node {kw['node']}"
+        else:
+            kw["value"] = _number(source, where, "value", entry["value"], positive=True)
+            default = "Lock number"
+    name = entry.get("name", default)
+    if not isinstance(name, str) or not name:
+        raise _err(source, where, f"name = {name!r} must be a non-empty string")
+    return Target(name=name, **kw)
+
+
+def _parse_prediction(source, i, entry) -> Prediction:
+    where = f"[[prediction]] #{i + 1}"
+    _check_keys(source, where, entry, _PREDICTION_KEYS, {"input", "frequency"})
+    kw = _parse_response_keys(source, where, entry)
+    name = entry.get("name", _response_label(kw))
+    if not isinstance(name, str) or not name:
+        raise _err(source, where, f"name = {name!r} must be a non-empty string")
+    return Prediction(name=name, **kw)
+
+
+def calibration_from_dict(
+    data: dict, source: str = "", base_dir: str | Path = "."
+) -> CalibrationConfig:
+    """Build and validate a :class:`CalibrationConfig` from parsed TOML data.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed config (sections as in the module docstring).
+    source : str
+        Name used in error messages (the file name).
+    base_dir : str or Path
+        Directory that a relative ``[calibration] start`` path is taken from.
+
+    Returns
+    -------
+    CalibrationConfig
+
+    Raises
+    ------
+    RotorInputError
+        Naming the section, key and allowed values of any problem.
+    """
+    if not isinstance(data, dict):
+        raise _err(source, "config", "must be a TOML table")
+    unknown = sorted(set(data) - _TOP_KEYS)
+    if unknown:
+        raise _err(source, "config", f"unknown section(s) {unknown}; allowed: {sorted(_TOP_KEYS)}")
+    if "calibration" not in data:
+        raise _err(source, "config", "missing section [calibration]")
+    cal = data["calibration"]
+    _check_keys(source, "[calibration]", cal, _CAL_KEYS)
+    start = _start_rotor(data, Path(base_dir), source)
+    opts: dict = {}
+    ints = {
+        "starts": (1, 50),
+        "screen": (0, 4096),
+        "seed": (0, None),
+        "max_evaluations": (10, None),
+        "member_evaluations": (10, None),
+        "n_modes": (2, 60),
+        "n_elements": (4, 400),
+    }
+    for key, (lo, hi) in ints.items():
+        if key in cal:
+            opts[key] = _number(source, "[calibration]", key, cal[key], lo=lo, hi=hi, integer=True)
+    if "prior" in cal:
+        opts["prior"] = _number(source, "[calibration]", "prior", cal["prior"], lo=0.0)
+    for key in ("name", "notes"):
+        if key in cal and not isinstance(cal[key], str):
+            raise _err(source, "[calibration]", f"{key} = {cal[key]!r} must be a string")
+    raw_params = data.get("parameter", [])
+    if not isinstance(raw_params, list) or not raw_params:
+        raise _err(source, "[[parameter]]", "declare at least one parameter")
+    params = [Parameter(**_parse_parameter(source, i, e, start)) for i, e in enumerate(raw_params)]
+    _check_parameter_set(source, params)
+    raw_targets = data.get("target", [])
+    if not isinstance(raw_targets, list) or not raw_targets:
+        raise _err(source, "[[target]]", "declare at least one target")
+    targets = [_parse_target(source, i, e) for i, e in enumerate(raw_targets)]
+    names = [t.name for t in targets]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise _err(source, "[[target]]", f"duplicate target name(s) {dup}; give each a name")
+    raw_pred = data.get("prediction", [])
+    if not isinstance(raw_pred, list):
+        raise _err(source, "[[prediction]]", "must be an array of tables")
+    predictions = [_parse_prediction(source, i, e) for i, e in enumerate(raw_pred)]
+    hold = None
+    if "hold" in data:
+        h = data["hold"]
+        _check_keys(source, "[hold]", h, _HOLD_KEYS, _HOLD_KEYS)
+        if h["table"] not in ("GJ", "EI"):
+            raise _err(source, "[hold]", f"table = {h['table']!r}; allowed: EI, GJ")
+        hold = Hold(
+            table=h["table"],
+            mode=_mode_label(source, "[hold]", h["mode"]),
+            frequency=_number(source, "[hold]", "frequency", h["frequency"], positive=True),
+        )
+        e = start.hinge_offset
+        clash = [
+            p.name
+            for p in params
+            if p.table == hold.table
+            and (
+                p.kind == "knot"
+                or (p.span is not None and p.span[0] <= e + 1e-9 and p.span[1] >= 1 - 1e-9)
+            )
+        ]
+        if clash:
+            raise _err(
+                source,
+                "[hold]",
+                f"table {hold.table} is rescaled as a whole to hold {hold.mode}; parameter(s) "
+                f"{clash} set its level too (a knot, or a scale over the whole blade): drop "
+                "them or the hold (scales over part of the span, which shape the table, are "
+                "allowed)",
+            )
+    return CalibrationConfig(
+        source=source,
+        start=start,
+        name=cal.get("name", start.name),
+        parameters=tuple(params),
+        targets=tuple(targets),
+        predictions=tuple(predictions),
+        hold=hold,
+        notes=cal.get("notes", ""),
+        **opts,
+    )
+
+
+def _check_parameter_set(source: str, params: list[Parameter]) -> None:
+    names = [p.name for p in params]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise _err(source, "[[parameter]]", f"duplicate parameter name(s) {dup}")
+    for kind in ("tip_loss", "pitch_link_stiffness"):
+        if sum(p.kind == kind for p in params) > 1:
+            raise _err(source, "[[parameter]]", f"{kind} may be declared once")
+    # regions of each table that the parameters write: they must not overlap
+    regions: dict[str, list[tuple[float, float, str]]] = {}
+    for p in params:
+        table = {"radius_of_gyration": "torsional_inertia", "cg_offset": "cg_offset"}.get(
+            p.kind, p.table
+        )
+        if table is None:
+            continue
+        a, b = p.span if p.span else (p.station, p.station)
+        for a2, b2, other in regions.get(table, []):
+            if a <= b2 + 1e-12 and a2 <= b + 1e-12:
+                raise _err(
+                    source,
+                    f"[[parameter]] '{p.name}'",
+                    f"changes table {table} at r/R {max(a, a2):g}-{min(b, b2):g}, as "
+                    f"'{other}' does; give disjoint spans (a table stays linear between them)",
+                )
+        regions.setdefault(table, []).append((a, b, p.name))
+
+
+def load_calibration(path: str | Path) -> CalibrationConfig:
+    """Read and validate a calibration config file (TOML; format in the module docstring).
+
+    Parameters
+    ----------
+    path : str or Path
+        The config file; a relative ``start`` rotor path is taken from its directory.
+
+    Returns
+    -------
+    CalibrationConfig
+
+    Raises
+    ------
+    RotorInputError
+        Missing file, invalid TOML, or any invalid entry (named with its section and key).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise RotorInputError(f"calibration config {str(path)!r}: no such file")
+    text = path.read_text()
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise RotorInputError(f"{path}: not valid TOML: {exc}") from exc
+    cfg = calibration_from_dict(data, str(path), path.parent)
+    return dataclasses.replace(cfg, text=text)
+
+
+# -- the problem: parameters -> rotor -> residuals ----------------------------------------------
+def _insert_stations(tab: SpanTable, extra) -> SpanTable:
+    r = np.unique(np.concatenate([tab.stations, np.asarray(extra, dtype=float)]))
+    # merge stations closer than 1e-9 (the file's own stations win)
+    keep = np.concatenate([[True], np.diff(r) > 1e-9])
+    r = r[keep]
+    return SpanTable(tab.name, r, tab(r))
+
+
+def assemble_structure(
+    props: RotorProperties, blade: NondimensionalBlade, modes: BladeModes
+) -> RotorStructure:
+    """A :class:`RotorStructure` from precomputed blade modes (the integrals as
+    :func:`hhc.models.rotor_structure` computes them), so that a change of aerodynamic
+    properties only (tip loss) reuses the modes."""
+    lock = props.lock_number
+    sigma_a = props.solidity * props.lift_slope
+    aero = aero_integrals(
+        modes,
+        root_cutout=props.root_cutout,
+        tip_loss=props.tip_loss,
+        lock=lock,
+        sigma_a=sigma_a,
+        chord=props.chord,
+    )
+    structural = structural_integrals(
+        modes,
+        mass_table=(blade.r, blade.mass),
+        xcg_table=(blade.r, blade.xcg),
+        lock=lock,
+        sigma_a=sigma_a,
+    )
+    return RotorStructure(props, blade, modes, aero, structural, lock, sigma_a)
+
+
+def _mode_index(modes: BladeModes, label: str) -> int | None:
+    labels = modes.labels
+    return labels.index(label) if label in labels else None
+
+
+class _Budget(Exception):
+    """Raised inside the least-squares callbacks when the evaluation budget is spent."""
+
+
+@dataclass
+class _Eval:
+    z: np.ndarray
+    props: RotorProperties
+    structure: RotorStructure | None
+    values: list  # per target: model value(s) or None
+    data: np.ndarray  # weighted target residuals
+    raw: np.ndarray  # unweighted target residuals
+    predictions: list  # complex per prediction
+    hold_scale: float
+
+
+class _Problem:
+    """Parameters -> rotor -> model -> residuals, with the caches and counters."""
+
+    def __init__(self, cfg: CalibrationConfig, fixed: RotorProperties | None = None):
+        if fixed is not None:  # the targets of a given rotor: no parameters, no hold
+            cfg = dataclasses.replace(cfg, parameters=(), hold=None, start=fixed)
+        self.cfg = cfg
+        self.params = cfg.parameters
+        self.n = len(self.params)
+        self.evaluations = 0
+        self.blade_solves = 0
+        self.structures_reused = 0
+        self.failures = 0
+        self.last_failure = ""
+        self.budget = math.inf
+        self._cache: OrderedDict = OrderedDict()
+        self._struct_cache: OrderedDict = OrderedDict()
+        self._hold_scale = 1.0
+        self.structural_mask = np.array([p.structural for p in self.params], dtype=bool)
+        self._prepare_start()
+        self._plan()
+        self.z_start = np.array([p.to_box(p.start) for p in self.params])
+        self.best: tuple[float, np.ndarray] | None = None
+
+    # -- set-up -------------------------------------------------------------------------------
+    def _prepare_start(self) -> None:
+        p0 = self.cfg.start
+        tables = dict(p0.tables)
+        extra: dict[str, list[float]] = {t: [] for t in TABLE_NAMES}
+        for p in self.params:
+            if p.kind in ("scale", "knot"):
+                extra[p.table] += list(p.span) if p.span else [p.station]
+            elif p.kind == "radius_of_gyration":
+                extra["mass"] += list(p.span)
+            elif p.kind == "cg_offset":
+                extra["cg_offset"] += list(p.span)
+        tables["mass"] = _insert_stations(tables["mass"], extra["mass"])
+        # the radius of gyration sets I_cg = m (k c)^2 at every mass station of its span
+        ms = tables["mass"].stations
+        for p in self.params:
+            if p.kind == "radius_of_gyration":
+                a, b = p.span
+                extra["torsional_inertia"] += list(ms[(ms >= a - 1e-9) & (ms <= b + 1e-9)])
+        for t in TABLE_NAMES:
+            if extra[t] and t != "mass":
+                tables[t] = _insert_stations(tables[t], extra[t])
+        self.base = p0.replace(tables=tables)
+        self.stations = {t: tables[t].stations for t in TABLE_NAMES}
+        self.base_values = {t: tables[t].values.copy() for t in TABLE_NAMES}
+        self.chord_len = p0.chord * p0.radius
+        self.masks = []
+        for p in self.params:
+            if p.station is not None:
+                r = self.stations[p.table]
+                self.masks.append(np.abs(r - p.station) < 1e-9)
+            elif p.span is not None:
+                table = {"radius_of_gyration": "torsional_inertia", "cg_offset": "cg_offset"}.get(
+                    p.kind, p.table
+                )
+                r = self.stations[table]
+                a, b = p.span
+                self.masks.append((r >= a - 1e-9) & (r <= b + 1e-9))
+            else:
+                self.masks.append(None)
+
+    def _plan(self) -> None:
+        """Group the response targets and predictions into as few models as possible: one per
+        flight condition and set of non-overlapping flap spans, each evaluated at its
+        frequencies in one call."""
+        items = [("t", i, t) for i, t in enumerate(self.cfg.targets) if t.kind == "response"]
+        items += [("p", i, p) for i, p in enumerate(self.cfg.predictions)]
+        default_spans = tuple(f.span for f in self.base.servoflaps)
+        groups: dict = {}
+        for _, _, it in items:
+            key = (it.mu, it.alpha_d_deg)
+            groups.setdefault(key, [])
+            if it.flap_span is not None and it.flap_span not in groups[key]:
+                groups[key].append(it.flap_span)
+        self.models: list[dict] = []
+        self.lookup: dict = {}
+        for key, spans in groups.items():
+            packs: list[list] = []
+            for span in sorted(spans):
+                for pack in packs:
+                    if all(span[0] >= s[1] - 1e-12 or span[1] <= s[0] + 1e-12 for s in pack):
+                        pack.append(span)
+                        break
+                else:
+                    packs.append([span])
+            if not packs:
+                packs = [[]]
+            for pack in packs:
+                self.models.append(
+                    {"flight": key, "spans": tuple(pack) or None, "freqs": [], "items": []}
+                )
+        for tag, i, it in items:
+            key = (it.mu, it.alpha_d_deg)
+            cands = [
+                k
+                for k, m in enumerate(self.models)
+                if m["flight"] == key
+                and (it.flap_span is None or (m["spans"] and it.flap_span in m["spans"]))
+            ]
+            k = cands[0]
+            m = self.models[k]
+            if it.frequency not in m["freqs"]:
+                m["freqs"].append(it.frequency)
+            spans = m["spans"] if m["spans"] is not None else default_spans
+            name = it.input
+            if it.input.startswith("eta"):
+                if not spans:
+                    raise _err(
+                        self.cfg.source,
+                        f"'{it.name}'",
+                        f"input {it.input} needs a servoflap: the start blade has none; give "
+                        "flap_span",
+                    )
+                if it.flap_span is not None:
+                    j = spans.index(it.flap_span)
+                    tag_eta = "eta" if len(spans) == 1 else f"eta{j + 1}"
+                    name = f"{tag_eta}_{it.input[-1]}"
+                elif len(spans) > 1:
+                    name = f"eta1_{it.input[-1]}"
+            m["items"].append((tag, i, name))
+            self.lookup[(tag, i)] = (k, name)
+        # validate every model's flap set on the start blade (inside the span, no overlap)
+        for m in self.models:
+            try:
+                if m["spans"]:
+                    self.base.with_servoflaps(m["spans"])
+                elif not self.base.servoflaps:
+                    raise RotorInputError(f"{self.base.name}: the model needs a servoflap")
+            except RotorInputError as exc:
+                raise _err(self.cfg.source, "[[target]]/[[prediction]]", str(exc)) from exc
+            m["freqs"] = np.array(sorted(m["freqs"]))
+
+    # -- parameters -> rotor --------------------------------------------------------------------
+    def physical(self, z: np.ndarray) -> np.ndarray:
+        return np.array([p.from_box(float(v)) for p, v in zip(self.params, z, strict=True)])
+
+    def rotor(self, z: np.ndarray) -> RotorProperties:
+        """The rotor at box point z, before the hold."""
+        x = self.physical(z)
+        vals = {t: v.copy() for t, v in self.base_values.items()}
+        scalars: dict = {}
+        for p, v, mask in zip(self.params, x, self.masks, strict=True):
+            if p.kind == "scale":
+                vals[p.table][mask] *= v
+            elif p.kind == "knot":
+                vals[p.table][mask] = v
+        for p, v, mask in zip(self.params, x, self.masks, strict=True):
+            if p.kind == "radius_of_gyration":
+                r = self.stations["torsional_inertia"][mask]
+                m = np.interp(r, self.stations["mass"], vals["mass"])
+                vals["torsional_inertia"][mask] = m * (v * self.chord_len) ** 2
+            elif p.kind == "cg_offset":
+                vals["cg_offset"][mask] = v * self.chord_len
+            elif p.kind == "tip_loss":
+                scalars["tip_loss"] = v
+            elif p.kind == "pitch_link_stiffness":
+                scalars["pitch_link_stiffness"] = v
+        tables = {t: SpanTable(t, self.stations[t], vals[t]) for t in TABLE_NAMES}
+        return self.base.replace(tables=tables, **scalars)
+
+    def _with_hold(self, props: RotorProperties, scale: float) -> RotorProperties:
+        h = self.cfg.hold
+        if h is None:
+            return props
+        tables = dict(props.tables)
+        tab = props.tables[h.table]
+        tables[h.table] = SpanTable(h.table, tab.stations, tab.values * scale)
+        return props.replace(tables=tables)
+
+    def _solve(self, props: RotorProperties):
+        self.blade_solves += 1
+        blade = nondimensional(props)
+        modes = blade_modes(blade, n_modes=self.cfg.n_modes, n_elements=self.cfg.n_elements)
+        return blade, modes
+
+    def _structure_for(self, props: RotorProperties):
+        """(structure, hold scale) with the hold applied (secant iteration on the held
+        mode's squared frequency, warm-started from the last evaluation)."""
+        h = self.cfg.hold
+        if h is None:
+            blade, modes = self._solve(props)
+            return assemble_structure(props, blade, modes), 1.0
+        target2 = h.frequency**2
+        s = self._hold_scale
+        slope = None
+        prev = None
+        for _ in range(30):
+            held = self._with_hold(props, s)
+            blade, modes = self._solve(held)
+            k = _mode_index(modes, h.mode)
+            if k is None:
+                raise ModelError(
+                    f"{self.cfg.source}: [hold]: mode '{h.mode}' not found among the "
+                    f"{self.cfg.n_modes} lowest modes ({', '.join(modes.labels)}); raise "
+                    "n_modes or hold another mode"
+                )
+            w2 = float(modes.frequencies[k] ** 2)
+            if abs(math.sqrt(w2 / target2) - 1.0) < HOLD_RTOL:
+                self._hold_scale = s
+                return assemble_structure(held, blade, modes), s
+            if prev is not None and prev[0] != s:
+                slope = (w2 - prev[1]) / (s - prev[0])
+            if slope is None or not slope > 0:
+                slope = w2 / s  # frequency^2 proportional to the stiffness scale
+            prev = (s, w2)
+            s_new = s + (target2 - w2) / slope
+            s = s_new if s_new > 0 else 0.5 * s
+        raise ModelError(
+            f"{self.cfg.source}: [hold]: could not hold '{h.mode}' at {h.frequency:g}/rev by "
+            f"scaling {h.table} (last {math.sqrt(w2):.5g}/rev at scale {s:.4g}); the other "
+            "parameters may set the frequency (e.g. a soft pitch link): widen their bounds or "
+            "drop the hold"
+        )
+
+    # -- residuals ------------------------------------------------------------------------------
+    def evaluate(self, z: np.ndarray, *, count: bool = True) -> _Eval:
+        z = np.clip(np.asarray(z, dtype=float), 0.0, 1.0)
+        key = z.tobytes()
+        if key in self._cache:
+            self._cache.move_to_end(key)
+            return self._cache[key]
+        if count:
+            if self.evaluations >= self.budget:
+                raise _Budget
+            self.evaluations += 1
+        props = self.rotor(z)
+        skey = z[self.structural_mask].tobytes()
+        if skey in self._struct_cache:
+            self.structures_reused += 1
+            blade, modes, scale = self._struct_cache[skey]
+            if modes is None:  # a blade that could not be built (scale holds the reason)
+                st = None
+            else:
+                st = assemble_structure(self._with_hold(props, scale), blade, modes)
+        else:
+            try:
+                st, scale = self._structure_for(props)
+            except ModelError as exc:
+                st, scale = None, str(exc)
+            self._struct_cache[skey] = (st.blade, st.modes, scale) if st else (None, None, scale)
+            if len(self._struct_cache) > 8:
+                self._struct_cache.popitem(last=False)
+        ev = self._residuals(z, st, scale) if st is not None else self._failed(z, props, scale)
+        self._cache[key] = ev
+        if len(self._cache) > 64:
+            self._cache.popitem(last=False)
+        cost = self.cost(ev)
+        if self.best is None or cost < self.best[0]:
+            self.best = (cost, z.copy())
+        return ev
+
+    def responses(self, st: RotorStructure) -> dict:
+        out = {}
+        for m in self.models:
+            flight = FlightCondition(mu=m["flight"][0], alpha_d_deg=m["flight"][1])
+            model = build_model(st, flight, flaps=m["spans"])
+            G = model.frequency_response(m["freqs"], method="solve")
+            names = model.angle_input_names
+            for tag, i, name in m["items"]:
+                it = self.cfg.targets[i] if tag == "t" else self.cfg.predictions[i]
+                f = int(np.searchsorted(m["freqs"], it.frequency))
+                out[(tag, i)] = complex(G[f, OUTPUTS.index(it.output), names.index(name)])
+        return out
+
+    def _residuals(self, z, st: RotorStructure, scale: float) -> _Eval:
+        resp = self.responses(st) if self.models else {}
+        md = st.modes
+        values, raw, weights = [], [], []
+        for i, t in enumerate(self.cfg.targets):
+            if t.kind == "lock_number":
+                v = st.props.lock_number
+                values.append(v)
+                raw.append(math.log(v / t.value) / math.log1p(t.tolerance))
+            elif t.kind in ("frequency", "node"):
+                k = _mode_index(md, t.mode)
+                if k is None:
+                    values.append(None)
+                    raw.append(PENALTY)
+                elif t.kind == "frequency":
+                    v = float(md.frequencies[k])
+                    values.append(v)
+                    raw.append(math.log(v / t.value) / math.log1p(t.tolerance))
+                else:
+                    nodes = md.nodes_r[k]
+                    if nodes.size < t.node:
+                        values.append(None)
+                        raw.append(PENALTY)
+                    else:
+                        v = float(nodes[t.node - 1])
+                        values.append(v)
+                        raw.append((v - t.value) / t.tolerance)
+            else:
+                g = resp[("t", i)]
+                values.append(g)
+                if t.value is not None:
+                    mag = abs(g)
+                    raw.append(
+                        math.log(mag / t.value) / math.log1p(t.tolerance) if mag > 0 else -PENALTY
+                    )
+                if t.phase_deg is not None:
+                    d = _wrap(math.degrees(math.atan2(g.imag, g.real)) - t.phase_deg)
+                    raw.append(d / t.phase_tolerance_deg)
+            weights += [t.weight] * t.n_residuals
+        raw = np.array(raw)
+        preds = [resp[("p", i)] for i in range(len(self.cfg.predictions))]
+        return _Eval(
+            z=z.copy(),
+            props=st.props,
+            structure=st,
+            values=values,
+            data=raw * np.array(weights),
+            raw=raw,
+            predictions=preds,
+            hold_scale=scale,
+        )
+
+    def _failed(self, z, props: RotorProperties, reason: str) -> _Eval:
+        """A point where the blade cannot be built (e.g. the hold fails): every target gets
+        the penalty residual, so the fit steps back."""
+        self.failures += 1
+        self.last_failure = reason
+        m = sum(t.n_residuals for t in self.cfg.targets)
+        raw = np.full(m, PENALTY)
+        return _Eval(
+            z=z.copy(),
+            props=props,
+            structure=None,
+            values=[None] * len(self.cfg.targets),
+            data=raw.copy(),
+            raw=raw,
+            predictions=[complex(math.nan, math.nan)] * len(self.cfg.predictions),
+            hold_scale=math.nan,
+        )
+
+    def prior_residual(self, z, center) -> np.ndarray:
+        return self.cfg.prior * (np.asarray(z) - center)
+
+    def cost(self, ev: _Eval, center=None) -> float:
+        c = self.z_start if center is None else center
+        return 0.5 * float(ev.data @ ev.data + np.sum(self.prior_residual(ev.z, c) ** 2))
+
+    def jacobian(self, z: np.ndarray) -> np.ndarray:
+        """Forward-difference Jacobian of the weighted target residuals in box units.
+
+        A step that leaves the box, or crosses a change of the mode classification (a mode
+        label moving to another mode where two modes veer, or a blade that cannot be built),
+        is taken backward instead; when both sides cross, the column is zero (that parameter
+        is locally not differentiable).  Aerodynamic columns come first, while the base
+        structure is cached."""
+        base = self.evaluate(z)
+        J = np.zeros((base.data.size, self.n))
+        order = sorted(range(self.n), key=lambda j: self.params[j].structural)
+        for j in order:
+            first = FD_STEP if z[j] + FD_STEP <= 1.0 else -FD_STEP
+            for h in (first, -first):
+                if not 0.0 <= z[j] + h <= 1.0:
+                    continue
+                zz = z.copy()
+                zz[j] += h
+                ev = self.evaluate(zz)
+                if _same_branch(base, ev):
+                    J[:, j] = (ev.data - base.data) / h
+                    break
+        return J
+
+
+def _same_branch(a: _Eval, b: _Eval) -> bool:
+    """Two evaluations on the same branch: both built, the same mode kinds in the same order
+    (so every mode label names the same mode) and every target produced by both."""
+    if a.structure is None or b.structure is None:
+        return False
+    if a.structure.modes.kinds != b.structure.modes.kinds:
+        return False
+    return all((x is None) == (y is None) for x, y in zip(a.values, b.values, strict=True))
+
+
+def _wrap(deg: float) -> float:
+    """Angle in (-180, 180] degrees."""
+    d = (deg + 180.0) % 360.0 - 180.0
+    return 180.0 if d == -180.0 else d
+
+
+def _phase(g: complex) -> float:
+    return _wrap(math.degrees(math.atan2(g.imag, g.real)))
+
+
+# -- the fit ------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class _Fit:
+    z0: np.ndarray
+    z: np.ndarray
+    cost: float
+    met: bool
+    evaluations: int
+    status: str
+
+
+def _local_fit(prob: _Problem, z0: np.ndarray, center: np.ndarray, budget: int) -> _Fit:
+    """Bounded trust-region least squares (scipy TRF) from z0, prior toward ``center``,
+    within ``budget`` evaluations."""
+    used0 = prob.evaluations
+    prob.budget = prob.evaluations + budget
+    prob.best = None
+    best_local: list = [math.inf, z0.copy()]
+
+    def fun(z):
+        ev = prob.evaluate(z)
+        c = prob.cost(ev, center)
+        if c < best_local[0]:
+            best_local[0], best_local[1] = c, np.clip(z, 0, 1).copy()
+        return np.concatenate([ev.data, prob.prior_residual(ev.z, center)])
+
+    def jac(z):
+        J = prob.jacobian(np.clip(z, 0, 1))
+        return np.vstack([J, prob.cfg.prior * np.eye(prob.n)])
+
+    status = "converged"
+    try:
+        sol = scipy.optimize.least_squares(
+            fun,
+            np.clip(z0, 0, 1),
+            jac=jac,
+            bounds=(0.0, 1.0),
+            method="trf",
+            x_scale=1.0,
+            ftol=1e-5,
+            xtol=1e-5,
+            gtol=1e-8,
+            max_nfev=10 * budget,
+        )
+        z = np.clip(sol.x, 0, 1)
+        if sol.status == 0:
+            status = "iteration limit"
+    except _Budget:
+        z = best_local[1]
+        status = "budget spent"
+    finally:
+        prob.budget = math.inf
+    ev = prob.evaluate(z, count=False) if z.tobytes() in prob._cache else prob.evaluate(z)
+    met = bool(np.all(np.abs(ev.raw) <= 1.0))
+    return _Fit(z0.copy(), z, prob.cost(ev, center), met, prob.evaluations - used0, status)
+
+
+def _screen_points(n: int, count: int, seed: int, stream: int) -> np.ndarray:
+    if count <= 0:
+        return np.empty((0, n))
+    from scipy.stats import qmc  # imported here: scipy.stats costs ~0.5 s at import
+
+    sob = qmc.Sobol(d=n, scramble=True, seed=np.random.default_rng([seed, stream]))
+    m = int(math.ceil(math.log2(max(count, 2))))
+    return sob.random_base2(m)[:count]
+
+
+# -- results ------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class TargetResult:
+    """A target against the fitted model: ``model`` value(s), normalized ``residual`` (per
+    residual entry, 1 = at the tolerance) and ``met``."""
+
+    target: Target
+    model: float | complex | None
+    residual: tuple[float, ...]
+    met: bool
+
+    def as_dict(self) -> dict:
+        t = self.target
+        d = {"name": t.name, "kind": t.kind, "met": self.met, "residual": list(self.residual)}
+        if t.kind == "response":
+            g = self.model
+            d.update(
+                {
+                    "input": t.input,
+                    "output": t.output,
+                    "frequency": t.frequency,
+                    "mu": t.mu,
+                    "flap_span": list(t.flap_span) if t.flap_span else None,
+                    "target_magnitude": t.value,
+                    "tolerance": t.tolerance,
+                    "target_phase_deg": t.phase_deg,
+                    "phase_tolerance_deg": t.phase_tolerance_deg,
+                    "model_magnitude": abs(g),
+                    "model_phase_deg": _phase(g),
+                }
+            )
+        else:
+            d.update({"target": t.value, "tolerance": t.tolerance, "model": self.model})
+            if t.mode:
+                d["mode"] = t.mode
+        return d
+
+
+@dataclass(frozen=True)
+class CalibrationResult:
+    """The calibrated rotor and its report.
+
+    Attributes
+    ----------
+    config : CalibrationConfig
+    rotor : RotorProperties
+        The calibrated rotor (hold applied).
+    values : (n,) ndarray
+        Fitted parameter values (units of :data:`PARAMETER_KINDS`); ``z`` their box
+        coordinates.
+    targets : tuple of TargetResult
+    predictions : list of complex
+        Response of each declared prediction point (per degree).
+    singular_values : (n,) ndarray
+        Of the target Jacobian in box units (tolerances per box width), descending.
+    combinations : (n, n) ndarray
+        Right singular vectors, one per row, matching ``singular_values``.
+    std_box : (n,) ndarray
+        Linearized standard deviation of each parameter in box widths (targets at their
+        tolerances, prior included).
+    correlations : (n, n) ndarray
+    fits : tuple
+        The local fits (start box point, end point, cost, met, evaluations, status).
+    ensemble : dict or None
+        ``members`` (accepted fits: values, predictions), ``rejected`` count, and the
+        spread (min, max, std) of every prediction point over the fit and the members.
+    evaluations : dict
+        Counts (model evaluations, blade eigen-solves, structures reused) and seconds.
+    """
+
+    config: CalibrationConfig
+    rotor: RotorProperties
+    z: np.ndarray
+    values: np.ndarray
+    targets: tuple[TargetResult, ...]
+    predictions: tuple[complex, ...]
+    singular_values: np.ndarray
+    combinations: np.ndarray
+    std_box: np.ndarray
+    correlations: np.ndarray
+    fits: tuple[_Fit, ...]
+    ensemble: dict | None
+    evaluations: dict
+    hold_scale: float
+    date: str
+
+    @property
+    def met(self) -> bool:
+        """Every target within its tolerance."""
+        return all(t.met for t in self.targets)
+
+    @property
+    def determined(self) -> np.ndarray:
+        """Per parameter: True when the data (not the prior) set it (std below
+        :data:`DETERMINED_FRACTION` of its box)."""
+        return self.std_box <= DETERMINED_FRACTION
+
+    @property
+    def undetermined_combinations(self) -> list[dict]:
+        """Combinations the targets do not fix: singular value below
+        1 / :data:`DETERMINED_FRACTION` (unit-norm coefficients on the box coordinates)."""
+        out = []
+        names = [p.name for p in self.config.parameters]
+        for s, v in zip(self.singular_values, self.combinations, strict=True):
+            if s < 1.0 / DETERMINED_FRACTION:
+                out.append({"singular_value": float(s), "combination": _combo(names, v)})
+        return out
+
+    def as_dict(self) -> dict:
+        """JSON-ready report."""
+        cfg = self.config
+        names = [p.name for p in cfg.parameters]
+        params = []
+        for k, p in enumerate(cfg.parameters):
+            params.append(
+                {
+                    "name": p.name,
+                    "kind": p.kind,
+                    "where": p.describe(),
+                    "units": p.units,
+                    "start": p.start,
+                    "value": float(self.values[k]),
+                    "bounds": [p.lower, p.upper],
+                    "at_bound": bool(self.z[k] < 1e-3 or self.z[k] > 1 - 1e-3),
+                    "std_box": _finite(self.std_box[k]),
+                    "determined": bool(self.determined[k]),
+                }
+            )
+        preds = []
+        for k, pr in enumerate(cfg.predictions):
+            g = self.predictions[k]
+            d = {
+                "name": pr.name,
+                "input": pr.input,
+                "output": pr.output,
+                "frequency": pr.frequency,
+                "mu": pr.mu,
+                "flap_span": list(pr.flap_span) if pr.flap_span else None,
+                "magnitude": abs(g),
+                "phase_deg": _phase(g),
+            }
+            if self.ensemble:
+                d["ensemble"] = self.ensemble["spread"][k]
+            preds.append(d)
+        ens = None
+        if self.ensemble is not None:
+            ens = {
+                "requested": self.ensemble["requested"],
+                "accepted": len(self.ensemble["members"]),
+                "rejected": self.ensemble["rejected"],
+                "members": [
+                    {"values": dict(zip(names, m["values"], strict=True))}
+                    for m in self.ensemble["members"]
+                ],
+                "parameter_range": self.ensemble["parameter_range"],
+            }
+        return {
+            "config": cfg.file_name,
+            "config_sha256": cfg.sha256,
+            "date": self.date,
+            "rotor": self.rotor.summary(),
+            "met": self.met,
+            "hold": (
+                None
+                if cfg.hold is None
+                else {**dataclasses.asdict(cfg.hold), "scale": self.hold_scale}
+            ),
+            "parameters": params,
+            "targets": [t.as_dict() for t in self.targets],
+            "identifiability": {
+                "singular_values": [float(s) for s in self.singular_values],
+                "combinations": [_combo(names, v) for v in self.combinations],
+                "determined_threshold": 1.0 / DETERMINED_FRACTION,
+                "undetermined": self.undetermined_combinations,
+                "correlations": [[_finite(c) for c in row] for row in self.correlations],
+            },
+            "predictions": preds,
+            "ensemble": ens,
+            "fits": [
+                {
+                    "start": [float(v) for v in f.z0],
+                    "cost": f.cost,
+                    "met": f.met,
+                    "evaluations": f.evaluations,
+                    "status": f.status,
+                }
+                for f in self.fits
+            ],
+            "evaluations": dict(self.evaluations),
+        }
+
+    def text(self) -> str:
+        """Readable report."""
+        cfg = self.config
+        lines = [
+            f"calibration {cfg.file_name} -> {self.rotor.name}: "
+            + ("all targets met" if self.met else "TARGETS NOT MET"),
+            "",
+            "parameters (box = plausible bounds; std in box widths, targets at their tolerances)",
+            f"  {'name':<16} {'kind / where':<34} {'start':>10} {'value':>10}  "
+            f"{'bounds':<21} {'std':>6}  set by",
+        ]
+        for k, p in enumerate(cfg.parameters):
+            flag = "data" if self.determined[k] else "PRIOR (undetermined)"
+            if self.z[k] < 1e-3 or self.z[k] > 1 - 1e-3:
+                flag += ", at bound"
+            bounds = f"[{p.lower:.4g}, {p.upper:.4g}]"
+            lines.append(
+                f"  {p.name:<16} {p.describe():<34} {p.start:>10.4g} {self.values[k]:>10.4g}  "
+                f"{bounds:<21} {self.std_box[k]:>6.3f}  {flag}"
+            )
+        if cfg.hold is not None:
+            lines.append(
+                f"  hold: {cfg.hold.table} x {self.hold_scale:.5g} keeps {cfg.hold.mode} at "
+                f"{cfg.hold.frequency:g}/rev"
+            )
+        lines += ["", "targets (residual 1 = at the tolerance)"]
+        for tr in self.targets:
+            t = tr.target
+            res = ", ".join(f"{r:+.2f}" for r in tr.residual)
+            if t.kind == "response":
+                g = tr.model
+                parts = []
+                if t.value is not None:
+                    parts.append(f"|G| {abs(g):.4g} vs {t.value:.4g} (x{1 + t.tolerance:g})")
+                if t.phase_deg is not None:
+                    parts.append(
+                        f"phase {_phase(g):.1f} vs {t.phase_deg:g} +-{t.phase_tolerance_deg:g} deg"
+                    )
+                desc = "; ".join(parts)
+            elif tr.model is None:
+                desc = "not produced by the fitted blade"
+            elif t.kind == "node":
+                desc = f"{tr.model:.4f} vs {t.value:g} (+-{t.tolerance:g})"
+            else:
+                desc = f"{tr.model:.4f} vs {t.value:g} (x{1 + t.tolerance:g})"
+            mark = "ok " if tr.met else "NOT"
+            lines.append(f"  {mark} {t.name:<44} {desc}  [{res}]")
+        names = [p.name for p in cfg.parameters]
+        lines += [
+            "",
+            "identifiability: singular values of the target Jacobian (tolerances per box width;"
+            f" determined when >= {1 / DETERMINED_FRACTION:g})",
+        ]
+        for s, v in zip(self.singular_values, self.combinations, strict=True):
+            combo = " ".join(f"{c:+.2f} {n}" for n, c in _combo(names, v).items())
+            tag = "determined" if s >= 1 / DETERMINED_FRACTION else "UNDETERMINED"
+            lines.append(f"  {s:10.3g}  {tag:<12}  {combo}")
+        strong = []
+        n = len(names)
+        for i in range(n):
+            for j in range(i + 1, n):
+                c = self.correlations[i, j]
+                if abs(c) >= 0.7:
+                    strong.append(f"{names[i]}~{names[j]} {c:+.2f}")
+        lines.append("  strong correlations (|r| >= 0.7): " + (", ".join(strong) or "none"))
+        if cfg.predictions:
+            lines += ["", "predictions (not fitted)"]
+            for k, pr in enumerate(cfg.predictions):
+                g = self.predictions[k]
+                row = f"  {pr.name:<44} |G| {abs(g):.4g}  phase {_phase(g):7.1f}"
+                if self.ensemble and self.ensemble["members"]:
+                    sp = self.ensemble["spread"][k]
+                    row += (
+                        f"   ensemble |G| {sp['magnitude_min']:.4g}-{sp['magnitude_max']:.4g}"
+                        f", phase {sp['phase_min_deg']:.1f} to {sp['phase_max_deg']:.1f}"
+                    )
+                lines.append(row)
+        if self.ensemble is not None:
+            e = self.ensemble
+            lines += [
+                "",
+                f"ensemble: {len(e['members'])} of {e['requested']} fits from random prior "
+                f"centres meet every target ({e['rejected']} rejected)",
+            ]
+            for name, rng in e["parameter_range"].items():
+                lines.append(f"  {name:<16} {rng[0]:.4g} to {rng[1]:.4g}")
+        ev = self.evaluations
+        lines += [
+            "",
+            f"cost: {ev['evaluations']} model evaluations ({ev['blade_solves']} blade eigen-"
+            f"solves, {ev['structures_reused']} structures reused), {ev['seconds']:.1f} s; "
+            f"ensemble {ev.get('ensemble_evaluations', 0)} more",
+        ]
+        return "\n".join(lines)
+
+    def write_rotor(self, path: str | Path) -> Path:
+        """Write the calibrated rotor as a rotor TOML file (loadable by
+        :func:`hhc.models.load_rotor`) whose header records the config, its SHA-256, the
+        date, the parameters with their plausible bounds and the targets met.
+
+        Parameters
+        ----------
+        path : str or Path
+            Output file.
+
+        Returns
+        -------
+        Path
+            The written file.
+
+        Raises
+        ------
+        CalibrationError
+            When the fit does not meet its targets (no file is written).
+        """
+        if not self.met:
+            raise CalibrationError(
+                f"{self.config.source}: refusing to write {path}: targets not met", self
+            )
+        text = rotor_toml(self)
+        check = rotor_from_dict(tomllib.loads(text), str(path))
+        _verify_written(self, check)
+        path = Path(path)
+        path.write_text(text)
+        return path
+
+
+def _combo(names, v) -> dict:
+    v = np.asarray(v, dtype=float)
+    k = int(np.argmax(np.abs(v)))
+    v = v if v[k] >= 0 else -v
+    order = np.argsort(-np.abs(v))
+    return {names[i]: round(float(v[i]), 3) for i in order if abs(v[i]) >= 0.05}
+
+
+def _finite(x) -> float | None:
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+# -- writing the rotor file ----------------------------------------------------------------------
+_UNITS = {
+    "ft-slug-s": {
+        "mass": "slug/ft",
+        "torsional_inertia": "slug ft^2/ft, about the section cg",
+        "EI": "lbf ft^2",
+        "GJ": "lbf ft^2",
+        "cg_offset": "ft aft of the pitch axis",
+        "length": "ft",
+        "stiffness": "ft lbf/rad",
+    },
+    "m-kg-s": {
+        "mass": "kg/m",
+        "torsional_inertia": "kg m^2/m, about the section cg",
+        "EI": "N m^2",
+        "GJ": "N m^2",
+        "cg_offset": "m aft of the pitch axis",
+        "length": "m",
+        "stiffness": "N m/rad",
+    },
+}
+
+
+def _fmt(v: float) -> str:
+    s = f"{v:.7g}"
+    if "e" not in s and "." not in s:
+        s += ".0"
+    return s
+
+
+def _toml_str(s: str) -> str:
+    return json.dumps(s)
+
+
+def rotor_toml(result: CalibrationResult) -> str:
+    """The rotor-file text of a calibration result (header comments + TOML body)."""
+    cfg, p = result.config, result.rotor
+    u = _UNITS[p.units]
+    out = [
+        f"# {cfg.name}: calibrated by hhc.models.calibrate on {result.date}.",
+        f"# Config: {cfg.file_name} (sha256 {cfg.sha256 or 'n/a'}).",
+        f"# Reproduce: python -m hhc.models.calibrate {cfg.file_name} -o <this file>",
+        "#",
+    ]
+    for line in cfg.notes.strip().splitlines():
+        out.append(f"# {line}".rstrip())
+    if cfg.notes.strip():
+        out.append("#")
+    out.append("# Fitted parameters: value [plausible bounds] units (start; std in box widths):")
+    for k, par in enumerate(cfg.parameters):
+        out.append(f"#   {par.name} ({par.describe()})")
+        out.append(
+            f"#       = {result.values[k]:.5g} [{par.lower:g}, {par.upper:g}] "
+            f"{PARAMETER_KINDS[par.kind]['short']} (start {par.start:.4g}; "
+            f"std {result.std_box[k]:.2g})"
+        )
+    if cfg.hold is not None:
+        out.append(
+            f"#   {cfg.hold.table}: start table x {result.hold_scale:.5g} (holds {cfg.hold.mode} "
+            f"at {cfg.hold.frequency:g}/rev)"
+        )
+    out.append("# Targets met (model vs target, tolerance):")
+    for tr in result.targets:
+        t = tr.target
+        if t.kind == "response":
+            g = tr.model
+            parts = []
+            if t.value is not None:
+                parts.append(f"|G| {abs(g):.4g} vs {t.value:.4g} (x{1 + t.tolerance:g})")
+            if t.phase_deg is not None:
+                parts.append(
+                    f"phase {_phase(g):.1f} vs {t.phase_deg:g} +-{t.phase_tolerance_deg:g} deg"
+                )
+            desc = "; ".join(parts)
+        elif t.kind == "node":
+            desc = f"{tr.model:.4f} vs {t.value:g} (+-{t.tolerance:g})"
+        else:
+            desc = f"{tr.model:.4f} vs {t.value:g} (x{1 + t.tolerance:g})"
+        out.append(f"#   {t.name}: {desc}")
+    names = [par.name for par in cfg.parameters]
+    out.append(
+        "# Identifiability (singular values of the target Jacobian, tolerances per box width; "
+        f"determined when >= {1 / DETERMINED_FRACTION:g}):"
+    )
+    for sv, v in zip(result.singular_values, result.combinations, strict=True):
+        tag = "determined" if sv >= 1 / DETERMINED_FRACTION else "NOT determined"
+        combo = _combo(names, v)
+        lead = ", ".join(f"{c:+.2f} {n}" for n, c in list(combo.items())[:4])
+        out.append(f"#   {sv:9.3g} {tag}: {lead}")
+    desc = (
+        f"{cfg.name}, calibrated from {cfg.file_name} on {result.date}; "
+        f"{len(result.targets)} targets met"
+    )
+    out += [f'units = "{p.units}"', f"description = {_toml_str(desc)}", "", "[rotor]"]
+    k_link = p.pitch_link_stiffness
+    scal = [
+        ("name", _toml_str(p.name)),
+        ("blades", str(p.blades)),
+        ("radius", _fmt(p.radius) + f"  # {u['length']}"),
+        ("rotor_speed_rpm", _fmt(p.rotor_speed_rpm)),
+        ("air_density", _fmt(p.air_density)),
+        ("chord", _fmt(p.chord) + "  # c/R"),
+        ("hinge_offset", _fmt(p.hinge_offset) + "  # e/R"),
+        ("root_cutout", _fmt(p.root_cutout) + "  # r_c/R"),
+        ("tip_loss", _fmt(p.tip_loss) + "  # B"),
+        ("lift_slope", _fmt(p.lift_slope) + "  # a, per rad"),
+        ("ct_sigma", _fmt(p.ct_sigma)),
+        (
+            "pitch_link_stiffness",
+            '"rigid"' if k_link == "rigid" else _fmt(float(k_link)) + f"  # {u['stiffness']}",
+        ),
+        ("delta3_deg", _fmt(p.delta3_deg)),
+    ]
+    out += [f"{k} = {v}" for k, v in scal]
+    out += ["", "[tables]", "# [r/R, value]; linear between stations"]
+    for t in TABLE_NAMES:
+        tab = p.tables[t]
+        rows = [f"[{_fmt(r)}, {_fmt(v)}]" for r, v in zip(tab.stations, tab.values, strict=True)]
+        out.append(f"{t} = [  # {u[t]}")
+        for i in range(0, len(rows), 3):
+            out.append("  " + ", ".join(rows[i : i + 3]) + ",")
+        out.append("]")
+    for f in p.servoflaps:
+        out += [
+            "",
+            "[[servoflap]]",
+            f"inner = {_fmt(f.inner)}",
+            f"outer = {_fmt(f.outer)}",
+            f"chord_fraction = {_fmt(f.chord_fraction)}",
+            f"lift = {_fmt(f.lift)}  # n-bar = c_l_eta / a",
+            f"moment = {_fmt(f.moment)}  # p-bar = c_m_eta / a",
+        ]
+    return "\n".join(out) + "\n"
+
+
+def _verify_written(result: CalibrationResult, props: RotorProperties) -> None:
+    """The written (rounded) rotor must still meet every target."""
+    missed = [tr.target.name for tr in evaluate_targets(result.config, props) if not tr.met]
+    if missed:
+        raise CalibrationError(
+            f"{result.config.source}: the rounded rotor file misses target(s) {missed}; "
+            "tighten the fit (the targets sit on their tolerances)",
+            result,
+        )
+
+
+def rotor_at(config: CalibrationConfig, values: Sequence[float] | dict) -> RotorProperties:
+    """The config's start blade with the parameters set to ``values`` (and the hold applied).
+
+    Parameters
+    ----------
+    config : CalibrationConfig
+    values : sequence of float (one per parameter, config order) or dict name -> value
+        In the units of :data:`PARAMETER_KINDS`; missing names keep their start values.
+
+    Returns
+    -------
+    RotorProperties
+
+    Raises
+    ------
+    RotorInputError
+        An unknown parameter name, a wrong count, or a value outside the parameter's bounds.
+    """
+    params = config.parameters
+    if isinstance(values, dict):
+        unknown = sorted(set(values) - {p.name for p in params})
+        if unknown:
+            raise RotorInputError(
+                f"unknown parameter(s) {unknown}; allowed: {[p.name for p in params]}"
+            )
+        x = [float(values.get(p.name, p.start)) for p in params]
+    else:
+        x = [float(v) for v in values]
+        if len(x) != len(params):
+            raise RotorInputError(f"give {len(params)} parameter values; got {len(x)}")
+    for p, v in zip(params, x, strict=True):
+        if not p.lower <= v <= p.upper:
+            raise RotorInputError(
+                f"parameter {p.name} = {v:g} outside its bounds [{p.lower:g}, {p.upper:g}]"
+            )
+    prob = _Problem(config)
+    z = np.array([p.to_box(v) for p, v in zip(params, x, strict=True)])
+    ev = prob.evaluate(z)
+    if ev.structure is None:
+        raise ModelError(f"{config.source}: {prob.last_failure}")
+    return ev.props
+
+
+def evaluate_targets(config: CalibrationConfig, rotor: RotorProperties) -> list[TargetResult]:
+    """The config's targets evaluated on a given rotor (no fit): one :class:`TargetResult`
+    each.  Used to check a shipped rotor file against its config.
+
+    Parameters
+    ----------
+    config : CalibrationConfig
+    rotor : RotorProperties
+
+    Returns
+    -------
+    list of TargetResult
+    """
+    ev = _Problem(config, fixed=rotor).evaluate(np.zeros(0))
+    return _target_results(config, ev)
+
+
+def _target_results(cfg: CalibrationConfig, ev: _Eval) -> list[TargetResult]:
+    out, k = [], 0
+    for t, v in zip(cfg.targets, ev.values, strict=True):
+        r = tuple(float(x) for x in ev.raw[k : k + t.n_residuals])
+        k += t.n_residuals
+        out.append(TargetResult(t, v, r, bool(v is not None and all(abs(x) <= 1 for x in r))))
+    return out
+
+
+# -- the entry point ------------------------------------------------------------------------------
+def calibrate(
+    config: CalibrationConfig | str | Path,
+    *,
+    ensemble: int = 0,
+    progress: Callable[[str], None] | None = None,
+    strict: bool = True,
+) -> CalibrationResult:
+    """Fit the config's parameters to its targets and report how well they are determined.
+
+    Procedure: the start blade and ``screen`` quasi-random (Sobol) points of the parameter box
+    are evaluated; local bounded least-squares fits (scipy TRF, forward-difference Jacobian)
+    run from the start and from the best ``starts - 1`` screened points, each with the prior
+    toward the start blade; the fit of lowest cost is kept.  The whole calibration stays within
+    ``max_evaluations`` model evaluations (each: the blade structure, or its reuse when only
+    the tip loss changed, plus every model and response the targets need).
+
+    Parameters
+    ----------
+    config : CalibrationConfig, or a config file path
+    ensemble : int
+        K > 0 adds K fits, each started at and regularized toward its own random point of the
+        box (randomized prior); those meeting every target form the ensemble whose spread
+        is reported for the prediction points.
+    progress : callable(str) or None
+        Receives one line per stage (screening, each fit, the ensemble).
+    strict : bool
+        Raise :class:`CalibrationError` when the best fit misses a target (default); with
+        False the result is returned with ``met = False``.
+
+    Returns
+    -------
+    CalibrationResult
+
+    Raises
+    ------
+    RotorInputError
+        A bad config (see :func:`load_calibration`).
+    CalibrationError
+        The best fit misses a target (``strict``); ``.result`` holds its report.
+    """
+    cfg = load_calibration(config) if isinstance(config, str | Path) else config
+    if not isinstance(ensemble, int) or isinstance(ensemble, bool) or ensemble < 0:
+        raise RotorInputError(f"ensemble = {ensemble!r} must be an integer >= 0")
+    say = progress or (lambda _msg: None)
+    t0 = time.perf_counter()
+    prob = _Problem(cfg)
+    start_ev = prob.evaluate(prob.z_start)
+    _check_start(prob, start_ev)
+    say(
+        f"start blade: cost {prob.cost(start_ev):.4g}, "
+        f"{int(np.sum(np.abs(start_ev.raw) <= 1))}/{start_ev.raw.size} residuals within tolerance"
+    )
+    n = prob.n
+    report_cost = n + 1
+    screen = _screen_points(n, min(cfg.screen, max(0, cfg.max_evaluations // 4)), cfg.seed, 1)
+    scored = []
+    for z in screen:
+        try:
+            ev = prob.evaluate(z)
+        except ModelError:
+            continue
+        scored.append((0.5 * float(ev.data @ ev.data), z))
+    scored.sort(key=lambda s: s[0])
+    starts = [prob.z_start] + [z for _, z in scored[: cfg.starts - 1]]
+    say(f"screened {len(screen)} points; {len(starts)} local fits")
+    fits = []
+    for k, z0 in enumerate(starts):
+        remaining = cfg.max_evaluations - prob.evaluations - report_cost
+        budget = remaining // (len(starts) - k)
+        if budget < n + 2:
+            break
+        fit = _local_fit(prob, z0, prob.z_start, budget)
+        fits.append(fit)
+        say(
+            f"fit {k + 1}/{len(starts)}: cost {fit.cost:.4g}, "
+            f"{'targets met' if fit.met else 'targets not met'}, {fit.evaluations} "
+            f"evaluations ({fit.status})"
+        )
+    if not fits:
+        raise CalibrationError(
+            f"{cfg.source}: [calibration] max_evaluations = {cfg.max_evaluations} leaves no "
+            f"budget for a fit of {n} parameters; raise it"
+        )
+    best = min(fits, key=lambda f: (not f.met, f.cost))
+    ev = prob.evaluate(best.z)
+    J = prob.jacobian(best.z)
+    counts = {
+        "evaluations": prob.evaluations,
+        "blade_solves": prob.blade_solves,
+        "structures_reused": prob.structures_reused,
+        "failed_points": prob.failures,
+        "seconds": time.perf_counter() - t0,
+        "budget": cfg.max_evaluations,
+    }
+    ens = None
+    if ensemble:
+        ens = _ensemble(prob, ensemble, say)
+        counts["ensemble_evaluations"] = prob.evaluations - counts["evaluations"]
+        counts["ensemble_seconds"] = time.perf_counter() - t0 - counts["seconds"]
+    result = _result(cfg, prob, best, ev, J, fits, ens, counts)
+    if strict and not result.met:
+        bad = [
+            f"'{tr.target.name}' (residual {max(abs(r) for r in tr.residual):.2f})"
+            for tr in result.targets
+            if not tr.met
+        ]
+        raise CalibrationError(
+            f"{cfg.source}: the calibration did not converge to its targets: {', '.join(bad)} "
+            "outside tolerance (residual 1 = at the tolerance) after "
+            f"{prob.evaluations} evaluations; add or free parameters, widen their bounds, "
+            "relax the tolerances or raise [calibration] max_evaluations",
+            result,
+        )
+    return result
+
+
+def _check_start(prob: _Problem, ev: _Eval) -> None:
+    """The start blade must be buildable and produce every target (a mode label, node or
+    input it lacks is a config error)."""
+    cfg = prob.cfg
+    if ev.structure is None:
+        raise ModelError(f"{cfg.source}: the start blade cannot be built: {prob.last_failure}")
+    labels = ev.structure.modes.labels
+    for i, (t, v) in enumerate(zip(cfg.targets, ev.values, strict=True)):
+        if v is not None:
+            continue
+        where = f"[[target]] #{i + 1} ('{t.name}')"
+        if t.mode not in labels:
+            msg = (
+                f"the start blade has no mode '{t.mode}' among its {cfg.n_modes} lowest "
+                f"({', '.join(labels)}); raise [calibration] n_modes or pick one of those"
+            )
+        else:
+            n = ev.structure.modes.nodes_r[labels.index(t.mode)].size
+            msg = f"mode '{t.mode}' of the start blade has {n} node(s); node = {t.node} is not one"
+        raise _err(cfg.source, where, msg)
+
+
+def _ensemble(prob: _Problem, k: int, say) -> dict:
+    cfg = prob.cfg
+    centers = _screen_points(prob.n, k, cfg.seed, 2)
+    members, rejected = [], 0
+    for i, c in enumerate(centers):
+        fit = _local_fit(prob, c, c, cfg.member_evaluations)
+        if fit.met:
+            ev = prob.evaluate(fit.z)
+            members.append(
+                {"z": fit.z, "values": prob.physical(fit.z).tolist(), "predictions": ev.predictions}
+            )
+        else:
+            rejected += 1
+        say(f"ensemble member {i + 1}/{k}: {'accepted' if fit.met else 'rejected'}")
+    return {"requested": k, "members": members, "rejected": rejected}
+
+
+def _result(cfg, prob, best, ev, J, fits, ens, counts) -> CalibrationResult:
+    n = prob.n
+    U, s, Vt = np.linalg.svd(J, full_matrices=False) if J.size else (None, np.zeros(0), None)
+    if Vt is None or Vt.shape[0] < n:
+        # fewer residuals than parameters: pad with null directions
+        full_V = np.linalg.svd(np.vstack([J, np.zeros((n, n))]))[2]
+        s = np.concatenate([s, np.zeros(n - s.size)])
+        Vt = full_V
+    # a zero prior leaves exact null directions singular: a tiny floor keeps them finite
+    # (and flagged: their std is then ~1e6 box widths)
+    H = J.T @ J + max(cfg.prior**2, 1e-12) * np.eye(n)
+    C = np.linalg.inv(H)
+    std = np.sqrt(np.diag(C))
+    corr = C / np.outer(std, std)
+    preds = tuple(ev.predictions)
+    if ens is not None:
+        all_preds = [preds] + [tuple(m["predictions"]) for m in ens["members"]]
+        spread = []
+        for k in range(len(cfg.predictions)):
+            mags = np.array([abs(p[k]) for p in all_preds])
+            ph = np.array([_phase(p[k]) for p in all_preds])
+            ref = ph[0]
+            ph = ref + np.array([_wrap(v - ref) for v in ph])  # unwrap around the fit
+            spread.append(
+                {
+                    "magnitude_min": float(mags.min()),
+                    "magnitude_max": float(mags.max()),
+                    "magnitude_std": float(mags.std()),
+                    "phase_min_deg": float(ph.min()),
+                    "phase_max_deg": float(ph.max()),
+                    "phase_std_deg": float(ph.std()),
+                    "n": int(mags.size),
+                }
+            )
+        vals = np.array([prob.physical(best.z)] + [m["values"] for m in ens["members"]])
+        ens = dict(ens)
+        ens["spread"] = spread
+        ens["parameter_range"] = {
+            p.name: [float(vals[:, j].min()), float(vals[:, j].max())]
+            for j, p in enumerate(cfg.parameters)
+        }
+    return CalibrationResult(
+        config=cfg,
+        rotor=ev.props.replace(name=cfg.name),
+        z=best.z.copy(),
+        values=prob.physical(best.z),
+        targets=tuple(_target_results(cfg, ev)),
+        predictions=preds,
+        singular_values=s,
+        combinations=Vt,
+        std_box=std,
+        correlations=corr,
+        fits=tuple(fits),
+        ensemble=ens,
+        evaluations=counts,
+        hold_scale=ev.hold_scale,
+        date=datetime.date.today().isoformat(),
+    )
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m hhc.models.calibrate CONFIG.toml [--json] [-o rotor.toml] [--ensemble K]``.
+
+    Prints the report (or JSON) to stdout and progress to stderr; exit code 0 on success, 2 for
+    a bad config, 1 when the fit misses its targets (the report is still printed; no file is
+    written).
+    """
+    parser = argparse.ArgumentParser(
+        prog="hhc calibrate", description="Calibrate a rotor's blade properties to targets."
+    )
+    parser.add_argument("config", help="calibration config (TOML)")
+    parser.add_argument("--json", action="store_true", help="print the report as JSON")
+    parser.add_argument("-o", "--output", metavar="ROTOR.toml", help="write the calibrated rotor")
+    parser.add_argument(
+        "--ensemble", type=int, default=0, metavar="K", help="add K fits from random starts"
+    )
+    args = parser.parse_args(list(argv) if argv is not None else None)
+
+    def note(msg: str) -> None:
+        print(msg, file=sys.stderr, flush=True)
+
+    try:
+        result = calibrate(args.config, ensemble=args.ensemble, progress=note)
+    except CalibrationError as exc:
+        if exc.result is not None:
+            print(json.dumps(exc.result.as_dict(), indent=2) if args.json else exc.result.text())
+        print(f"hhc calibrate: error: {exc}", file=sys.stderr)
+        return 1
+    except RotorInputError as exc:
+        print(f"hhc calibrate: error: {exc}", file=sys.stderr)
+        return 2
+    except ModelError as exc:
+        print(f"hhc calibrate: error: {exc}", file=sys.stderr)
+        return 1
+    print(json.dumps(result.as_dict(), indent=2, allow_nan=False) if args.json else result.text())
+    if args.output:
+        try:
+            path = result.write_rotor(args.output)
+        except CalibrationError as exc:
+            print(f"hhc calibrate: error: {exc}", file=sys.stderr)
+            return 1
+        note(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
