@@ -67,7 +67,7 @@ def piecewise_integral(tab, f, a, b):
 
 def test_lock_number_and_solidity(rotor):
     """gamma = rho a c R^4 / I_b with I_b = int_e^R m r^2 dr (App. A.2, the model's definition),
-    within 0.5 % of Table 3.1 (measured 10.1002 and 8.1102); sigma = N c / (pi R) within 0.5 %
+    within 0.5 % of Table 3.1 (measured 10.1000 and 8.1102); sigma = N c / (pi R) within 0.5 %
     (measured 0.08489, 0.06215); the model's own properties agree with the recomputation (1e-12)."""
     name, p, _ = rotor
     t = TARGETS[name]
@@ -95,8 +95,8 @@ def test_first_torsion_frequency(rotor):
 
 def test_elastic_flap_frequencies_and_node(rotor):
     """Model CH-47: the first three elastic flap modes at 2.4, 4.7, 7.9/rev within 3 % (measured
-    2.4387, 4.6955, 7.8871) and the node of the first elastic mode within 0.03 of 0.75 R
-    (measured 0.730).  H-34 ('rigid flapping', EI x 1e6): no elastic flap mode among the nine
+    2.4381, 4.7333, 7.8225) and the node of the first elastic mode within 0.03 of 0.75 R
+    (measured 0.736).  H-34 ('rigid flapping', EI x 1e6): no elastic flap mode among the nine
     lowest modes (they are the rigid flap and torsion), i.e. the first elastic flap lies above
     the ninth torsion mode (~105/rev)."""
     name, _, st = rotor
@@ -136,7 +136,7 @@ def test_h34_rigid_flap_equals_rigid_blade_value():
 def test_stable(rotor, mu, inflow):
     """All eigenvalues of the closed-inflow-loop model (root-pitch double integrator excluded) in
     the open left half plane, hover and edgewise flight mu = 0.2, 0.4 (measured max real part
-    -0.33 CH-47, -0.38 H-34, dynamic inflow).  Margin 1e-3 so that a marginal mode (e.g. an
+    -0.31 CH-47, -0.38 H-34, dynamic inflow).  Margin 1e-3 so that a marginal mode (e.g. an
     undamped torsion mode) fails."""
     _, _, st = rotor
     ev = build_model(st, FlightCondition(mu=mu), inflow=inflow).eigenvalues()

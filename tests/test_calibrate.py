@@ -24,6 +24,7 @@ import copy
 import dataclasses
 import json
 import math
+import tomllib
 from importlib import resources
 from pathlib import Path
 
@@ -616,3 +617,68 @@ def test_main_cli_in_process(tmp_path, capsys):
     cfg.write_text('[calibration]\nstart = "h34"\n')
     assert main([str(cfg)]) == 2
     assert "hhc calibrate: error:" in capsys.readouterr().err
+
+
+# -- the shipped model CH-47 -------------------------------------------------------------------
+THESIS_HOVER_3P = {  # (C_T/sigma) per degree at 3/rev, hover (thesis Sec. 3, model-targets.md)
+    "theta_0": 2.18e-3,
+    (0.4, 0.6): 2.05e-3,
+    (0.6, 0.8): 3.36e-3,
+    (0.8, 1.0): 1.70e-3,
+}
+
+
+@pytest.fixture(scope="module")
+def ch47():
+    return rotor_structure("ch47-model")
+
+
+def test_shipped_ch47_reproduces_thesis_hover_authority(ch47):
+    """Issue 8 acceptance: each of the four hover 3/rev authorities within x1.10 of the thesis;
+    the 0.6-0.8 R flap above root pitch and 'much more effective' than the 0.8-1.0 R flap
+    (thesis conclusion: ratio above 1.5; the thesis's own ratio is 1.98)."""
+    spans = [(0.4, 0.6), (0.6, 0.8), (0.8, 1.0)]
+    m = build_model(ch47, FlightCondition(0.0), flaps=spans)
+    g = m.frequency_response(np.array([3.0]))[0, 3]
+    got = {"theta_0": abs(g[0]), **{s: abs(g[3 + 3 * k]) for k, s in enumerate(spans)}}
+    for key, want in THESIS_HOVER_3P.items():
+        assert 1 / 1.10 <= got[key] / want <= 1.10, (key, got[key], want)
+    assert got[(0.6, 0.8)] > got["theta_0"]
+    assert got[(0.6, 0.8)] / got[(0.8, 1.0)] > 1.5
+
+
+def test_shipped_ch47_servoflap_reversal(ch47):
+    """Aileron reversal of the 0.6-0.8 R flap (thesis: thrust about 180 deg from the flap input
+    above the lowest frequencies): statically C_T/eta_0 < 0 (nose-down twist), and at 3/rev
+    within 30 deg of 180 deg."""
+    m = build_model(ch47, FlightCondition(0.0), flaps=[(0.6, 0.8)])
+    g0, g3 = m.G_eta([0.0, 3.0])
+    assert g0.real < 0
+    assert abs(abs(math.degrees(np.angle(g3))) - 180.0) < 30.0
+
+
+def test_shipped_ch47_properties_inside_documented_bounds():
+    """The bounds the calibration config documents: radius of gyration 0.15-0.35 c at every
+    station, cg within +-0.05 c of the pitch axis, B in 0.95-0.99; the Lock number 10.10 and
+    the solidity 0.0849 of thesis Table 3.1 (0.05 %, 0.5 %)."""
+    p = load_rotor("ch47-model")
+    c = p.chord * p.radius
+    i_cg = p.tables["torsional_inertia"]
+    k = np.sqrt(i_cg.values / p.tables["mass"](i_cg.stations)) / c
+    assert np.all((k >= 0.15 - 1e-9) & (k <= 0.35 + 1e-9)), k
+    assert np.all(np.abs(p.tables["cg_offset"].values) <= 0.05 * c * (1 + 1e-9))
+    assert 0.95 <= p.tip_loss <= 0.99
+    assert p.lock_number == pytest.approx(10.10, rel=5e-4)
+    assert p.solidity == pytest.approx(0.0849, rel=5e-3)
+
+
+def test_shipped_ch47_meets_its_config_and_records_it():
+    """The shipped rotor meets every target of the shipped config, and its header records that
+    config's SHA-256 (the file was produced from the config checked in beside it)."""
+    cfg = load_calibration(CONFIG)
+    shipped = load_rotor("ch47-model")
+    results = evaluate_targets(cfg, shipped)
+    assert [t.target.name for t in results if not t.met] == []
+    text = resources.files("hhc.models").joinpath("data", "ch47-model.toml").read_text()
+    assert f"sha256 {cfg.sha256}" in text
+    assert tomllib.loads(text)["rotor"]["name"] == "model CH-47"

@@ -84,21 +84,25 @@ def test_static_hover_root_pitch_matches_blade_element_momentum(ch47):
     C_T = (sigma a / 2) [theta (B^3 - r_c^3)/3 - lambda (B^2 - r_c^2)/2] and
     lambda = sqrt(C_T / 2) (d lambda = d C_T / (4 lambda)) give
     d(C_T/sigma)/d theta = (a/6)(B^3 - r_c^3) / (1 + sigma a (B^2 - r_c^2) / (16 lambda)).
-    With the rigid pitch link and the cg on the pitch axis, the static elastic twist adds
-    nothing, so the model should agree to round-off (measured: 1e-10); rtol 1e-6.
+    With the rigid pitch link the exact static solution has no elastic twist (the stiffness
+    has no flap-torsion term and the lift acts at the pitch axis).  The calibrated blade's cg
+    lies off the pitch axis, which couples its in-vacuo modes through the mass matrix, so the
+    static response in the model's 9 modes carries a spurious twist (modal truncation, which
+    vanishes as modes are added: test_rotor_physics.test_hover_dc_thrust_equals_bemt);
+    measured 1.4e-4; rtol 1e-3.
     """
     p = ch47.props
     sa, B, rc = p.solidity * p.lift_slope, p.tip_loss, p.root_cutout
     lam = math.sqrt(p.solidity * p.ct_sigma / 2)
     dct_dtheta = (sa / 6) * (B**3 - rc**3) / (1 + sa * (B**2 - rc**2) / (16 * lam))
     expected = dct_dtheta / p.solidity * math.pi / 180
-    assert authority(ch47, 0.0, harmonic=0).root_pitch_per_deg == pytest.approx(expected, rel=1e-6)
+    assert authority(ch47, 0.0, harmonic=0).root_pitch_per_deg == pytest.approx(expected, rel=1e-3)
 
 
 def test_servoflap_aileron_reversal_ch47_hover(ch47):
     """Model CH-47 (torsion 4.5/rev): a trailing-edge-down flap twists the blade nose down and
     lowers thrust.  Static: exactly 180 deg.  At 3/rev (below the first torsion frequency)
-    the reversal persists; measured -156.7 deg, assert |phase| > 90 deg (Re G < 0)."""
+    the reversal persists; measured -159.9 deg, assert |phase| > 90 deg (Re G < 0)."""
     static = authority(ch47, 0.0, harmonic=0)
     assert static.servoflap_phase_deg == pytest.approx(180.0, abs=1e-6)
     at_3 = authority(ch47, 0.0)

@@ -78,13 +78,14 @@ def test_default_disturbance_within_every_limit(default_result):
     variant and the LQG reach >= 99 % with no violation, the online-identified HHC >= 90 %
     (its persistent 0.02 deg probing input costs ~0.02 deg x ~0.03 g/deg x sqrt(6) ~ 1.5e-3 g of
     the 0.057 g baseline, plus identification transients), and the servoflap's steady command
-    uses 60-80 % of its +-5 deg (the documented 3.56 deg)."""
+    is the exact cancelling command -T^-1 z0 of the discretized plant, 2.13 deg peak (43 % of its
+    +-5 deg; computed from T, the same calculation gives the earlier blade's documented 3.56)."""
     for run in default_result.runs:
         floor = 90.0 if run.controller == "hhc-rls" else 99.0
         assert run.vibration_reduction_percent >= floor, (run.actuator, run.controller)
         assert run.total_violations == 0, (run.actuator, run.controller)
     steady = default_result.run("servoflap", "allocation").steady_peak_deg["servoflap"]
-    assert 3.0 <= steady <= 4.0
+    assert 1.8 <= steady <= 2.4
     assert default_result.run("both", "allocation").limit_deg == {
         "swashplate": 3.0,
         "servoflap": 5.0,
@@ -92,11 +93,12 @@ def test_default_disturbance_within_every_limit(default_result):
 
 
 def test_allocation_respects_limit_on_too_large_disturbance(structure, servoflap_dp):
-    """Twice the default disturbance is 1.23x the servoflap's authority.  The convex allocation
-    stays within +-5 deg on every blade at every simulated azimuth and in its steady command
-    harmonics (continuous azimuth), uses the limit, and reduces the vibration at least as much
-    as the naively clipped fixed-gain HHC; the unconstrained LQG violates the limit."""
-    big = HubDisturbance(amplitude=tuple(2 * a for a in DEFAULT_DISTURBANCE.amplitude))
+    """3.3 x the default disturbance is 1.23x the servoflap's authority (authority_scale of the
+    default shape 2.68 on the calibrated blade; 2 x was 1.23x on the earlier one).  The convex
+    allocation stays within +-5 deg on every blade at every simulated azimuth and in its steady
+    command harmonics (continuous azimuth), uses the limit, and reduces the vibration at least as
+    much as the naively clipped fixed-gain HHC; the unconstrained LQG violates the limit."""
+    big = HubDisturbance(amplitude=tuple(3.3 * a for a in DEFAULT_DISTURBANCE.amplitude))
     res = compare(structure, 0.2, disturbance=big, actuators=("servoflap",), revolutions=REVS)
     alloc, clip, lqg = (res.run("servoflap", c) for c in ("allocation", "hhc", "lqg"))
     lim = 5.0
@@ -112,7 +114,7 @@ def test_allocation_respects_limit_on_too_large_disturbance(structure, servoflap
     # at least what the clipped HHC gets (which keeps the unconstrained direction)
     assert 50.0 < alloc.vibration_reduction_percent < 90.0
     assert alloc.vibration_reduction_percent >= clip.vibration_reduction_percent - 0.5
-    # the clipped HHC either violates or does clearly worse (measured: 70 % vs 77 %)
+    # the clipped HHC either violates or does clearly worse (measured: 71 % vs 75 %)
     assert clip.limit_violations["servoflap"] > 0 or (
         clip.vibration_reduction_percent < alloc.vibration_reduction_percent - 1.0
     )
@@ -126,7 +128,7 @@ def test_allocation_fixed_point_is_the_constrained_optimum(structure, servoflap_
     disturbance z0 (exact T, so the loop's fixed point is the QP minimiser)."""
     from hhc.comparison import PositionLimitedAllocator
 
-    big = HubDisturbance(amplitude=tuple(2 * a for a in DEFAULT_DISTURBANCE.amplitude))
+    big = HubDisturbance(amplitude=tuple(3.3 * a for a in DEFAULT_DISTURBANCE.amplitude))
     res = compare(
         structure,
         0.2,
@@ -190,7 +192,7 @@ def test_authority_positive_and_superadditive(default_result):
     the two alone: if u1 (pitch) reduces s1 z and u2 (flap) reduces s2 z by 90 %, then
     (u1, u2), within both limits, leaves a residual <= 0.1 (s1 + s2) |z| for (s1 + s2) z
     (triangle inequality), so the convex optimum for 'both' is >= s1 + s2.  (Measured at
-    mu = 0.2: pitch 0.111 g at +-3 deg, flap 0.081 g at +-5 deg, both 0.245 g.)"""
+    mu = 0.2: pitch 0.071 g at +-3 deg, flap 0.134 g at +-5 deg, both 0.242 g.)"""
     a = default_result.authority_g
     assert set(a) == set(ACTUATORS)
     assert all(v > 0 for v in a.values())

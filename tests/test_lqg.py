@@ -83,11 +83,14 @@ def test_continuous_closed_loop_stable(setup):
 def test_discrete_closed_loop_stable(setup):
     plant, dp, ctrl, rep = setup
     Ad, Bd, Ck, Dk = ctrl.discrete(dp.dt)
-    # closed loop with the simulation's own ZOH plant (independent of zoh_discretize)
+    # closed loop with the simulation's own ZOH plant (independent of zoh_discretize); the
+    # sampled output y_k = C x_k + D u_k keeps the plant's feedthrough D: the pitch actuator's
+    # acceleration follows its command directly, and with the cg off the pitch axis (the
+    # calibrated model CH-47) pitch acceleration loads the hub inertially (m*_theta_r != 0)
     gi = 1.0 / plant.g_reference
-    C = plant.C * gi[:, None]
-    assert np.allclose(Dk, 0.0) and np.allclose(plant.D, 0.0, atol=1e-12)
-    Acl = np.block([[dp.Phi, dp.Gamma @ Ck], [Bd @ C, Ad]])
+    C, D = plant.C * gi[:, None], plant.D * gi[:, None]
+    assert np.allclose(Dk, 0.0)
+    Acl = np.block([[dp.Phi, dp.Gamma @ Ck], [Bd @ C, Ad + Bd @ D @ Ck]])
     rho = np.max(np.abs(np.linalg.eigvals(Acl)))
     assert rho < 0.999
     chk = ctrl.discrete_checks[dp.dt]

@@ -143,7 +143,7 @@ CASES = [
     (
         "stations-not-increasing",
         _swap_rows("mass", 1, 2),
-        r"tables\.mass: stations must be strictly increasing; r/R = 0\.25 follows 0\.5",
+        r"tables\.mass: stations must be strictly increasing; r/R = 0\.2 follows 0\.25",
     ),
     (
         "station-repeated",
@@ -184,7 +184,7 @@ CASES = [
     (
         "negative-mass",
         _table_value("mass", 2, 1, -0.01),
-        r"tables\.mass: value -0\.01 at r/R = 0\.5 must be positive",
+        r"tables\.mass: value -0\.01 at r/R = 0\.25 must be positive",
     ),
     ("zero-mass", _table_value("mass", 0, 1, 0.0), r"tables\.mass: value 0\.0 at r/R = 0\.042"),
     ("zero-EI", _table_value("EI", 3, 1, 0.0), r"tables\.EI: value 0\.0 .* must be positive"),

@@ -170,16 +170,22 @@ def bemt_dc_slope(props):
 )
 def test_hover_dc_thrust_equals_bemt(rotor):
     """Hover DC thrust to collective equals blade-element momentum theory (see bemt_dc_slope) to
-    1e-9 relative, with dynamic and quasi-static inflow, and (sigma a/2) I_2 with inflow off.
+    1e-9 relative (1e-3 with the cg off the pitch axis, below), with dynamic and quasi-static
+    inflow, and (sigma a/2) I_2 with inflow off.
 
-    Why the elastic blades (built-ins, x_cg = 0) obey the rigid formula at DC: in hover the flap
-    deflection changes the angle of attack only through w_dot (zero at DC) and mu w' cos psi
-    (zero in hover); with x_cg = 0 the modes are either pure flap or pure torsion, and the only
-    steady torsional loads are the servoflap moment and the rate-dependent pitch damping, so a
-    collective input produces no steady elastic twist; inertial hub loads vanish at DC.  Measured
-    ~1e-14 for all three.  (This test exposed the eigen-solver round-off of the flap-stiff H-34:
-    with eigh(K, M) its rigid flap mode carried 8.5e-5 rad of spurious twist and the DC thrust was
-    off by 4e-5; fixed by the reversed-pencil solve in modes.py.)"""
+    Why the elastic blades obey the rigid formula at DC: in hover the flap deflection changes
+    the angle of attack only through w_dot (zero at DC) and mu w' cos psi (zero in hover); the
+    stiffness has no flap-torsion term and the only steady torsional loads are the servoflap
+    moment and the rate-dependent pitch damping, so a collective input produces no steady
+    elastic twist; inertial hub loads vanish at DC.  With x_cg = 0 (H-34, the test rotor) the
+    modes are pure flap or pure torsion and the model is exact (measured ~1e-14).  The
+    calibrated model CH-47 has its cg off the pitch axis: its modes couple flap and torsion
+    through the mass matrix, and the static solution projected on 9 of them carries a spurious
+    twist (modal truncation) that vanishes as modes are added: 1e-3 at 9 modes (measured
+    1.4e-4), and below a tenth of that at 40 modes (measured 6e-6).  (This test exposed the
+    eigen-solver round-off of the flap-stiff H-34: with eigh(K, M) its rigid flap mode carried
+    8.5e-5 rad of spurious twist and the DC thrust was off by 4e-5; fixed by the reversed-pencil
+    solve in modes.py.)"""
     props = (
         test_rotor(e=0.04, rc=0.2, B=0.97, EI=50.0, GJ=50.0)
         if rotor == "stiff-test-rotor"
@@ -187,10 +193,17 @@ def test_hover_dc_thrust_equals_bemt(rotor):
     )
     st = rotor_structure(props, n_modes=9, n_elements=40)  # the model's default mesh
     slope, slope_off = bemt_dc_slope(props)
+    coupled = bool(np.any(props.tables["cg_offset"].values != 0.0))
+    tol = 1e-3 if coupled else 1e-9
     for inflow, ref in (("dynamic", slope), ("quasi-static", slope), ("off", slope_off)):
         G = build_model(st, inflow=inflow).frequency_response([0.0], per_degree=False)[0]
-        assert abs(G[0, 0] / ref - 1) < 1e-9, (inflow, G[0, 0] / ref - 1)
-        assert abs(G[3, 0] * props.solidity / ref - 1) < 1e-9  # C_T/sigma output
+        assert abs(G[0, 0] / ref - 1) < tol, (inflow, G[0, 0] / ref - 1)
+        assert abs(G[3, 0] * props.solidity / ref - 1) < tol  # C_T/sigma output
+    if coupled:  # the truncation error falls as modes are added
+        err9 = abs(build_model(st).frequency_response([0.0], per_degree=False)[0][0, 0] / slope - 1)
+        st40 = rotor_structure(props, n_modes=40, n_elements=40)
+        G40 = build_model(st40).frequency_response([0.0], per_degree=False)[0]
+        assert abs(G40[0, 0] / slope - 1) < 0.1 * err9
 
 
 # -- (c) inflow ---------------------------------------------------------------------------------
@@ -360,7 +373,7 @@ def test_split_flap_equals_single_flap(ch47, mu):
 # -- (f) aileron reversal -----------------------------------------------------------------------
 def test_ch47_servoflap_thrust_near_180_degrees_at_3_per_rev(ch47):
     """Model CH-47, hover: G_eta0(3j) = (C_T/sigma)/eta_0 is roughly 180 deg out of phase with the
-    (positive, trailing-edge-down) flap.  Measured: -156.7 deg, |G| = 2.37e-3 per deg; asserted
+    (positive, trailing-edge-down) flap.  Measured: -159.9 deg, |G| = 3.25e-3 per deg; asserted
     within 30 deg of 180.  (Caveat from the measurements: a torsionally stiff copy, GJ x 1000, is
     also at ~180 deg at 3/rev, because above the rigid-flap frequency the hub thrust is
     inertia-dominated; the DC sign test below isolates the torsional reversal.)"""
@@ -371,8 +384,8 @@ def test_ch47_servoflap_thrust_near_180_degrees_at_3_per_rev(ch47):
 
 def test_aileron_reversal_is_torsional():
     """At DC (no inertia, no flap damping): the soft-torsion model CH-47 (torsion 4.5/rev) is in
-    reversal, C_T/eta_0 < 0 (measured -5.36e-4 per deg), because the flap's nose-down moment
-    (p-bar < 0) twists the blade; the same rotor with GJ x 1000 is not (measured +1.94e-3), nor is
+    reversal, C_T/eta_0 < 0 (measured -2.33e-3 per deg), because the flap's nose-down moment
+    (p-bar < 0) twists the blade; the same rotor with GJ x 1000 is not (measured +1.93e-3), nor is
     the torsionally stiff H-34 (7.65/rev; measured +1.20e-4; the thesis: 'in hover at DC the H-34
     blade is too stiff torsionally for reversal')."""
     p = load_rotor("ch47-model")

@@ -134,11 +134,13 @@ def test_model_phase_error_sets_spectral_radius():
 
 
 def test_allocation_respects_limit_when_authority_is_short():
-    """A disturbance beyond the flap's authority: unconstrained HHC exceeds +-5 deg, the
-    allocation controller stays within it (the limit is imposed on the actuator positions)."""
+    """A disturbance beyond the flap's authority (1.10x: the convex authority scale of this
+    shape is 1.28 at 0.1 g CT on the calibrated blade, so 0.14 g): unconstrained HHC exceeds
+    +-5 deg, the allocation controller stays within it (the limit is imposed on the actuator
+    positions)."""
     _require_controller("allocation")
     d = _base()
-    d["disturbance"]["hub"] = {"amplitude_g": [0.1, 0.05, 0.05], "phase_deg": [0, 45, 90]}
+    d["disturbance"]["hub"] = {"amplitude_g": [0.14, 0.07, 0.07], "phase_deg": [0, 45, 90]}
     d["simulation"]["revolutions"] = 25
     hhc = run_scenario(scenario_from_dict(dict(d, controller={"name": "hhc"}), "hhc"))
     assert hhc.summary["limit_violations"]["servoflap"] > 0
