@@ -14,54 +14,9 @@ Entry points: :func:`load_calibration` (config file -> :class:`CalibrationConfig
 ``write_rotor(path)``) and :func:`main` (``python -m hhc.models.calibrate CONFIG.toml
 [--json] [-o rotor.toml] [--ensemble K]``).
 
-Config file (TOML)
-------------------
-``[calibration]``
-    ``start``: the start blade, a built-in rotor name or a rotor file path (relative to the
-    config file); or give the start blade inline as a ``[start]`` table with the rotor-file
-    sections (``units``, ``[start.rotor]``, ``[start.tables]``, ``[[start.servoflap]]``).
-    Optional: ``name`` (of the calibrated rotor), ``notes`` (copied into the written rotor
-    file's header), ``starts`` (local fits, default 3), ``screen`` (quasi-random screening
-    points that choose the extra starts, default 16), ``seed`` (0), ``prior`` (weight of the
-    regularization toward the start, per box width of a parameter, default 0.1),
-    ``max_evaluations`` (budget of one calibration, default 500), ``member_evaluations``
-    (budget of one ensemble member, default 150), ``n_modes`` (9), ``n_elements`` (40).
-``[[parameter]]``
-    ``name``, ``kind``, ``bounds = [lower, upper]`` and optionally ``start`` (default: the
-    start blade's value).  Kinds (values at table stations with a <= r/R <= b change; the
-    stations a and b are inserted into the table, which stays linear between stations):
-
-    * ``scale``: factor on table ``table`` over ``span = [a, b]``, or at one ``station``
-      (log-scaled);
-    * ``knot``: the value of table ``table`` at ``station`` in file units (log-scaled for
-      the positive tables);
-    * ``radius_of_gyration``: k / c over ``span`` (default the whole blade); sets the
-      torsional inertia (about the cg) to m (k c)^2 at the stations (log-scaled);
-    * ``cg_offset``: x_cg / c over ``span`` (positive aft of the pitch axis);
-    * ``tip_loss``: B (r/R); the only aerodynamic parameter (the blade modes are reused
-      when only B changes);
-    * ``pitch_link_stiffness``: torque per radian in the file's units (log-scaled).
-``[hold]`` (optional)
-    ``table`` (``"GJ"`` or ``"EI"``), ``mode`` (a mode label such as ``"torsion 1"``) and
-    ``frequency`` (per rev): after the parameters are applied, the whole table is rescaled
-    (secant iteration on the eigenvalue) so that the mode stays at that frequency; scale
-    parameters over part of the span may shape that table (the hold sets its level).
-``[[target]]``
-    ``kind`` and ``tolerance``, optional ``name`` and ``weight`` (default 1).  Kinds:
-
-    * ``frequency``: ``mode`` (label, e.g. ``"flap 1"``), ``value`` per rev, relative
-      tolerance (met when within a factor 1 + tolerance);
-    * ``node``: ``mode``, ``node`` (1-based, default 1), ``value`` r/R, absolute tolerance;
-    * ``lock_number``: ``value``, relative tolerance;
-    * ``response``: ``input`` (``theta_0``, ``theta_c``, ``theta_s``, ``eta_0``, ``eta_c``,
-      ``eta_s``), ``output`` (``CT``, ``CM``, ``CL``, ``CT_sigma``), ``frequency`` per rev,
-      ``mu`` (default 0), ``alpha_d_deg`` (default axial in hover, edgewise in forward
-      flight), ``flap_span`` (default the rotor's flap), ``magnitude`` per degree with its
-      relative ``tolerance``, and/or ``phase_deg`` with ``phase_tolerance_deg``.
-``[[prediction]]``
-    ``name``, ``input``, ``output``, ``frequency``, ``mu``, ``alpha_d_deg``, ``flap_span``
-    as for a response target, without values: reported for the fit and across the ensemble,
-    never fitted.
+The config file format (TOML: the start blade, ``[[parameter]]``, ``[hold]``, ``[[target]]``,
+``[[prediction]]``) is documented in :mod:`hhc.models.calibration_config`, which parses and
+validates it.
 
 Residuals and report
 --------------------
@@ -86,7 +41,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import datetime
-import hashlib
 import json
 import math
 import sys
@@ -100,17 +54,27 @@ from pathlib import Path
 import numpy as np
 import scipy.optimize
 
+from .calibration_config import (  # re-exported: the config API is part of this one
+    PARAMETER_KINDS,
+    TARGET_KINDS,
+    CalibrationConfig,
+    Hold,
+    Parameter,
+    Prediction,
+    Target,
+    _err,
+    calibration_from_dict,
+    load_calibration,
+)
 from .errors import ModelError, RotorInputError
 from .inflow import FlightCondition
 from .integrals import aero_integrals, structural_integrals
 from .modes import BladeModes, blade_modes
 from .properties import (
-    BUILTIN_ROTORS,
     TABLE_NAMES,
     NondimensionalBlade,
     RotorProperties,
     SpanTable,
-    load_rotor,
     nondimensional,
     rotor_from_dict,
 )
@@ -118,6 +82,7 @@ from .statespace import OUTPUTS, RotorStructure, build_model
 
 __all__ = [
     "DETERMINED_FRACTION",
+    "ENSEMBLE_BAND",
     "PARAMETER_KINDS",
     "TARGET_KINDS",
     "CalibrationConfig",
@@ -144,97 +109,13 @@ DETERMINED_FRACTION = 0.25
 #: Residual (in tolerances) given to a target the blade cannot produce at some parameter point
 #: during the fit (a mode label or node that has disappeared).
 PENALTY = 50.0
+#: Ensemble members meet every target within this fraction of its tolerance (residuals inside
+#: the band count zero), so they sample the blades that meet the targets, not one best fit.
+ENSEMBLE_BAND = 0.8
 #: Forward-difference step of the Jacobian, in box widths.
 FD_STEP = 1e-3
 #: Relative accuracy of the held mode frequency.
 HOLD_RTOL = 1e-7
-
-#: Parameter kinds: keys beyond the common ones, units of start/bounds, log-scaled, structural.
-PARAMETER_KINDS: dict[str, dict] = {
-    "scale": {
-        "keys": {"table", "span", "station"},
-        "required": {"table"},
-        "units": "factor on the start blade's values",
-        "short": "x start",
-        "log": True,
-    },
-    "knot": {
-        "keys": {"table", "station"},
-        "required": {"table", "station"},
-        "units": "table value in the rotor file's units",
-        "short": "file units",
-        "log": None,  # log for the positive tables
-    },
-    "radius_of_gyration": {
-        "keys": {"span"},
-        "required": set(),
-        "units": "k / chord (torsional inertia about the cg = m (k c)^2)",
-        "short": "k/c",
-        "log": True,
-    },
-    "cg_offset": {
-        "keys": {"span"},
-        "required": {"span"},
-        "units": "x_cg / chord, positive aft of the pitch axis",
-        "short": "x_cg/c, +aft",
-        "log": False,
-    },
-    "tip_loss": {
-        "keys": set(),
-        "required": set(),
-        "units": "B, r/R",
-        "short": "r/R",
-        "log": False,
-    },
-    "pitch_link_stiffness": {
-        "keys": set(),
-        "required": set(),
-        "units": "torque per radian in the rotor file's units",
-        "short": "torque/rad",
-        "log": True,
-    },
-}
-_PARAM_COMMON = {"name", "kind", "start", "bounds"}
-
-#: Target kinds and their keys (beyond ``name``, ``kind``, ``weight``).
-TARGET_KINDS: dict[str, dict] = {
-    "frequency": {"keys": {"mode", "value", "tolerance"}, "required": {"mode", "value"}},
-    "node": {"keys": {"mode", "node", "value", "tolerance"}, "required": {"mode", "value"}},
-    "lock_number": {"keys": {"value", "tolerance"}, "required": {"value"}},
-    "response": {
-        "keys": {
-            "input",
-            "output",
-            "frequency",
-            "mu",
-            "alpha_d_deg",
-            "flap_span",
-            "magnitude",
-            "tolerance",
-            "phase_deg",
-            "phase_tolerance_deg",
-        },
-        "required": {"input", "frequency"},
-    },
-}
-_TARGET_COMMON = {"name", "kind", "weight"}
-_PREDICTION_KEYS = {"name", "input", "output", "frequency", "mu", "alpha_d_deg", "flap_span"}
-_CAL_KEYS = {
-    "start",
-    "name",
-    "notes",
-    "starts",
-    "screen",
-    "seed",
-    "prior",
-    "max_evaluations",
-    "member_evaluations",
-    "n_modes",
-    "n_elements",
-}
-_TOP_KEYS = {"calibration", "start", "hold", "parameter", "target", "prediction"}
-_HOLD_KEYS = {"table", "mode", "frequency"}
-_ANGLE_INPUTS = ("theta_0", "theta_c", "theta_s", "eta_0", "eta_c", "eta_s")
 
 
 class CalibrationError(ModelError):
@@ -243,660 +124,6 @@ class CalibrationError(ModelError):
     def __init__(self, message: str, result: CalibrationResult | None = None):
         super().__init__(message)
         self.result = result
-
-
-# -- config objects ---------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Parameter:
-    """One fitted blade property.
-
-    Parameters
-    ----------
-    name : str
-        Label, unique in the config.
-    kind : str
-        One of :data:`PARAMETER_KINDS`.
-    start, lower, upper : float
-        Start value and plausible bounds, in the kind's units (see :data:`PARAMETER_KINDS`).
-    table : str or None
-        Property table (``scale``, ``knot``).
-    span : (float, float) or None
-        r/R range (``scale``, ``radius_of_gyration``, ``cg_offset``).
-    station : float or None
-        r/R station (``knot``).
-    log : bool
-        Fitted in log space (positive quantities).
-    """
-
-    name: str
-    kind: str
-    start: float
-    lower: float
-    upper: float
-    table: str | None = None
-    span: tuple[float, float] | None = None
-    station: float | None = None
-    log: bool = False
-
-    @property
-    def structural(self) -> bool:
-        """True when the parameter changes the blade modes (all but ``tip_loss``)."""
-        return self.kind != "tip_loss"
-
-    @property
-    def units(self) -> str:
-        return PARAMETER_KINDS[self.kind]["units"]
-
-    def to_box(self, value: float) -> float:
-        """Box coordinate z in [0, 1] of a physical value."""
-        t = np.log if self.log else (lambda v: v)
-        return float((t(value) - t(self.lower)) / (t(self.upper) - t(self.lower)))
-
-    def from_box(self, z: float) -> float:
-        """Physical value of a box coordinate."""
-        if self.log:
-            lo, hi = math.log(self.lower), math.log(self.upper)
-            return float(math.exp(lo + z * (hi - lo)))
-        return float(self.lower + z * (self.upper - self.lower))
-
-    def describe(self) -> str:
-        where = ""
-        if self.table:
-            where += f" {self.table}"
-        if self.span:
-            where += f" r/R {self.span[0]:g}-{self.span[1]:g}"
-        if self.station is not None:
-            where += f" at r/R {self.station:g}"
-        return f"{self.kind}{where}"
-
-
-@dataclass(frozen=True)
-class Target:
-    """One calibration target (see the module docstring for the kinds).
-
-    ``value`` is the frequency [per rev], node r/R, Lock number or response magnitude [per
-    deg]; ``tolerance`` is relative (ratio within 1 + tolerance) except for nodes (absolute,
-    r/R); ``phase_deg``/``phase_tolerance_deg`` [deg] are optional for responses.
-    """
-
-    name: str
-    kind: str
-    value: float | None
-    tolerance: float | None
-    weight: float = 1.0
-    mode: str | None = None
-    node: int = 1
-    input: str | None = None
-    output: str = "CT_sigma"
-    frequency: float | None = None
-    mu: float = 0.0
-    alpha_d_deg: float | None = None
-    flap_span: tuple[float, float] | None = None
-    phase_deg: float | None = None
-    phase_tolerance_deg: float | None = None
-
-    @property
-    def n_residuals(self) -> int:
-        if self.kind == "response":
-            return int(self.value is not None) + int(self.phase_deg is not None)
-        return 1
-
-
-@dataclass(frozen=True)
-class Prediction:
-    """A response reported for the fit and the ensemble, never fitted (keys as a response
-    target without values)."""
-
-    name: str
-    input: str
-    output: str = "CT_sigma"
-    frequency: float = 0.0
-    mu: float = 0.0
-    alpha_d_deg: float | None = None
-    flap_span: tuple[float, float] | None = None
-
-
-@dataclass(frozen=True)
-class Hold:
-    """Rescale ``table`` (GJ or EI) so that ``mode`` stays at ``frequency`` [per rev]."""
-
-    table: str
-    mode: str
-    frequency: float
-
-
-@dataclass(frozen=True)
-class CalibrationConfig:
-    """A validated calibration: start blade, parameters, hold, targets, predictions, options.
-
-    Build it with :func:`load_calibration` or :func:`calibration_from_dict`.
-    """
-
-    source: str
-    start: RotorProperties
-    name: str
-    parameters: tuple[Parameter, ...]
-    targets: tuple[Target, ...]
-    predictions: tuple[Prediction, ...] = ()
-    hold: Hold | None = None
-    notes: str = ""
-    starts: int = 3
-    screen: int = 16
-    seed: int = 0
-    prior: float = 0.1
-    max_evaluations: int = 500
-    member_evaluations: int = 150
-    n_modes: int = 9
-    n_elements: int = 40
-    text: str = ""
-
-    @property
-    def sha256(self) -> str:
-        """SHA-256 of the config file's text (empty string when built from a dict)."""
-        return hashlib.sha256(self.text.encode()).hexdigest() if self.text else ""
-
-    @property
-    def file_name(self) -> str:
-        return Path(self.source).name if self.source else "<dict>"
-
-
-# -- config parsing ---------------------------------------------------------------------------
-def _err(source: str, where: str, msg: str) -> RotorInputError:
-    prefix = f"{source}: " if source else ""
-    return RotorInputError(f"{prefix}{where}: {msg}")
-
-
-def _number(source, where, key, v, *, positive=False, lo=None, hi=None, integer=False):
-    ok = isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-    if integer:
-        ok = ok and isinstance(v, int)
-    if ok and positive:
-        ok = v > 0
-    if ok and lo is not None:
-        ok = v >= lo
-    if ok and hi is not None:
-        ok = v <= hi
-    if not ok:
-        rng = []
-        if positive:
-            rng.append("> 0")
-        if lo is not None:
-            rng.append(f">= {lo}")
-        if hi is not None:
-            rng.append(f"<= {hi}")
-        kind = "an integer" if integer else "a finite number"
-        extra = f" ({', '.join(rng)})" if rng else ""
-        raise _err(source, where, f"{key} = {v!r} must be {kind}{extra}")
-    return int(v) if integer else float(v)
-
-
-def _check_keys(source, where, entry, allowed, required=()):
-    if not isinstance(entry, dict):
-        raise _err(source, where, f"must be a table of keys; got {entry!r}")
-    unknown = sorted(set(entry) - set(allowed))
-    if unknown:
-        raise _err(source, where, f"unknown key(s) {unknown}; allowed: {sorted(allowed)}")
-    missing = sorted(set(required) - set(entry))
-    if missing:
-        raise _err(source, where, f"missing key(s) {missing}")
-
-
-def _span(source, where, v, e) -> tuple[float, float]:
-    try:
-        a, b = (float(x) for x in v)
-    except (TypeError, ValueError) as exc:
-        raise _err(source, where, f"span = {v!r} must be a pair [a, b] of r/R") from exc
-    if not (e - 1e-12 <= a < b <= 1.0 + 1e-12):
-        raise _err(source, where, f"span = {[a, b]} must satisfy {e} (hinge) <= a < b <= 1 (tip)")
-    return (a, b)
-
-
-def _mode_label(source, where, v) -> str:
-    if not isinstance(v, str) or not (
-        v == "rigid flap"
-        or (
-            v.split()[0] in ("flap", "torsion")
-            and len(v.split()) == 2
-            and v.split()[1].isdigit()
-            and int(v.split()[1]) >= 1
-        )
-    ):
-        raise _err(
-            source,
-            where,
-            f"mode = {v!r}: give a mode label 'rigid flap', 'flap K' or 'torsion K' (K >= 1, "
-            "the ordinal among modes of that kind, as `hhc modes` prints)",
-        )
-    return v
-
-
-def _start_rotor(data: dict, base: Path, source: str) -> RotorProperties:
-    cal = data.get("calibration", {})
-    inline = data.get("start")
-    ref = cal.get("start")
-    if (inline is None) == (ref is None):
-        raise _err(
-            source,
-            "[calibration]",
-            "give the start blade either as start = 'rotor name or file' or as an inline "
-            "[start] table (units, [start.rotor], [start.tables], [[start.servoflap]]), "
-            "not both or neither",
-        )
-    if inline is not None:
-        return rotor_from_dict(inline, f"{source} [start]")
-    if not isinstance(ref, str):
-        raise _err(source, "[calibration]", f"start = {ref!r} must be a string")
-    if ref in BUILTIN_ROTORS:
-        return load_rotor(ref)
-    path = Path(ref)
-    if not path.is_absolute():
-        path = base / path
-    if not path.is_file():
-        raise _err(
-            source,
-            "[calibration]",
-            f"start = {ref!r}: not a built-in rotor ({', '.join(BUILTIN_ROTORS)}) and no "
-            "such file (paths are relative to the config file)",
-        )
-    return load_rotor(path)
-
-
-def _parse_parameter(source, i, entry, start: RotorProperties) -> dict:
-    where = f"[[parameter]] #{i + 1}"
-    if isinstance(entry, dict) and isinstance(entry.get("name"), str):
-        where += f" ('{entry['name']}')"
-    if not isinstance(entry, dict) or "kind" not in entry:
-        raise _err(source, where, f"needs kind, one of {sorted(PARAMETER_KINDS)}")
-    kind = entry["kind"]
-    if kind not in PARAMETER_KINDS:
-        raise _err(
-            source,
-            where,
-            f"kind = {kind!r} unknown; allowed: {', '.join(sorted(PARAMETER_KINDS))}",
-        )
-    spec = PARAMETER_KINDS[kind]
-    _check_keys(
-        source, where, entry, _PARAM_COMMON | spec["keys"], {"name", "bounds"} | spec["required"]
-    )
-    name = entry["name"]
-    if not isinstance(name, str) or not name:
-        raise _err(source, where, f"name = {name!r} must be a non-empty string")
-    b = entry["bounds"]
-    if not (isinstance(b, list) and len(b) == 2):
-        raise _err(source, where, f"bounds = {b!r} must be [lower, upper]")
-    lower = _number(source, where, "bounds[0]", b[0])
-    upper = _number(source, where, "bounds[1]", b[1])
-    if not lower < upper:
-        raise _err(source, where, f"bounds = {b}: lower must be below upper")
-    out = {"name": name, "kind": kind, "lower": lower, "upper": upper}
-    e = start.hinge_offset
-    if "table" in spec["keys"]:
-        table = entry["table"]
-        if table not in TABLE_NAMES:
-            raise _err(
-                source, where, f"table = {table!r} unknown; allowed: {', '.join(TABLE_NAMES)}"
-            )
-        out["table"] = table
-    if kind == "scale" and ("span" in entry) == ("station" in entry):
-        raise _err(source, where, "a scale needs either span = [a, b] or station = r/R")
-    if "station" in entry:
-        out["station"] = _number(source, where, "station", entry["station"], lo=e, hi=1.0)
-    elif "span" in spec["keys"]:
-        out["span"] = _span(source, where, entry.get("span", [e, 1.0]), e)
-    log = spec["log"]
-    if log is None:
-        log = out["table"] != "cg_offset"
-    out["log"] = log
-    if log and lower <= 0:
-        raise _err(source, where, f"bounds = {b}: a {kind} ({spec['units']}) must be positive")
-    if kind == "tip_loss" and not (start.root_cutout < lower and upper <= 1.0):
-        raise _err(
-            source,
-            where,
-            f"bounds = {b}: B must lie in (root cutout {start.root_cutout}, 1]",
-        )
-    if "start" in entry:
-        out["start"] = _number(source, where, "start", entry["start"])
-    else:
-        out["start"] = _default_start(source, where, out, start)
-    if not lower <= out["start"] <= upper:
-        raise _err(
-            source,
-            where,
-            f"start = {out['start']:g} lies outside bounds [{lower:g}, {upper:g}]; widen the "
-            "bounds or give a start inside them",
-        )
-    return out
-
-
-def _default_start(source, where, p: dict, start: RotorProperties) -> float:
-    kind = p["kind"]
-    c = start.chord * start.radius
-    if kind == "scale":
-        return 1.0
-    if kind == "knot":
-        return float(start.tables[p["table"]](p["station"]))
-    if kind == "tip_loss":
-        return float(start.tip_loss)
-    if kind == "pitch_link_stiffness":
-        k = start.pitch_link_stiffness
-        if k == "rigid":
-            raise _err(
-                source,
-                where,
-                "the start blade has a rigid pitch link; give start = a finite stiffness",
-            )
-        return float(k)
-    a, b = p["span"]
-    if kind == "radius_of_gyration":
-        r = np.unique(np.concatenate([start.tables["torsional_inertia"].stations, [a, b]]))
-        r = r[(r >= a - 1e-12) & (r <= b + 1e-12)]
-        vals = np.sqrt(start.tables["torsional_inertia"](r) / start.tables["mass"](r)) / c
-    else:  # cg_offset
-        r = np.unique(np.concatenate([start.tables["cg_offset"].stations, [a, b]]))
-        r = r[(r >= a - 1e-12) & (r <= b + 1e-12)]
-        vals = start.tables["cg_offset"](r) / c
-    if np.ptp(vals) > 1e-3 * max(1.0, float(np.max(np.abs(vals)))):
-        raise _err(
-            source,
-            where,
-            f"the start blade's {kind} varies over r/R {a:g}-{b:g} "
-            f"({np.min(vals):.4g} to {np.max(vals):.4g}); give start explicitly",
-        )
-    return float(np.mean(vals))
-
-
-def _flap_span(source, where, v):
-    if v is None:
-        return None
-    try:
-        a, b = (float(x) for x in v)
-    except (TypeError, ValueError) as exc:
-        raise _err(source, where, f"flap_span = {v!r} must be a pair [r1, r2] of r/R") from exc
-    return (a, b)
-
-
-def _parse_response_keys(source, where, entry) -> dict:
-    inp = entry["input"]
-    if inp not in _ANGLE_INPUTS:
-        raise _err(source, where, f"input = {inp!r} unknown; allowed: {', '.join(_ANGLE_INPUTS)}")
-    out = entry.get("output", "CT_sigma")
-    if out not in OUTPUTS:
-        raise _err(source, where, f"output = {out!r} unknown; allowed: {', '.join(OUTPUTS)}")
-    freq = _number(source, where, "frequency", entry["frequency"], lo=0.0)
-    mu = _number(source, where, "mu", entry.get("mu", 0.0), lo=0.0, hi=1.0)
-    alpha = entry.get("alpha_d_deg")
-    if alpha is not None:
-        alpha = _number(source, where, "alpha_d_deg", alpha, lo=-20.0, hi=90.0)
-    try:
-        FlightCondition(mu=mu, alpha_d_deg=alpha)
-    except RotorInputError as exc:
-        raise _err(source, where, str(exc)) from exc
-    span = _flap_span(source, where, entry.get("flap_span"))
-    if span is not None and inp.startswith("theta"):
-        raise _err(source, where, "flap_span applies to servoflap inputs (eta_*) only")
-    return {
-        "input": inp,
-        "output": out,
-        "frequency": freq,
-        "mu": mu,
-        "alpha_d_deg": alpha,
-        "flap_span": span,
-    }
-
-
-def _response_label(d: dict) -> str:
-    span = d.get("flap_span")
-    where = f", flap {span[0]:g}-{span[1]:g}" if span else ""
-    return f"{d['output']}/{d['input']} at {d['frequency']:g}/rev, mu {d['mu']:g}{where}"
-
-
-def _parse_target(source, i, entry) -> Target:
-    where = f"[[target]] #{i + 1}"
-    if isinstance(entry, dict) and isinstance(entry.get("name"), str):
-        where += f" ('{entry['name']}')"
-    if not isinstance(entry, dict) or "kind" not in entry:
-        raise _err(source, where, f"needs kind, one of {sorted(TARGET_KINDS)}")
-    kind = entry["kind"]
-    if kind not in TARGET_KINDS:
-        raise _err(
-            source, where, f"kind = {kind!r} unknown; allowed: {', '.join(sorted(TARGET_KINDS))}"
-        )
-    spec = TARGET_KINDS[kind]
-    _check_keys(source, where, entry, _TARGET_COMMON | spec["keys"], spec["required"])
-    weight = _number(source, where, "weight", entry.get("weight", 1.0), positive=True)
-    kw: dict = {"kind": kind, "weight": weight}
-    if kind in ("frequency", "node"):
-        kw["mode"] = _mode_label(source, where, entry["mode"])
-    if kind == "response":
-        kw.update(_parse_response_keys(source, where, entry))
-        has_mag = "magnitude" in entry
-        has_phase = "phase_deg" in entry
-        if not (has_mag or has_phase):
-            raise _err(source, where, "a response target needs magnitude and/or phase_deg")
-        if has_mag:
-            kw["value"] = _number(source, where, "magnitude", entry["magnitude"], positive=True)
-            if "tolerance" not in entry:
-                raise _err(source, where, "magnitude needs a relative tolerance (e.g. 0.10)")
-            kw["tolerance"] = _number(source, where, "tolerance", entry["tolerance"], positive=True)
-        else:
-            kw["value"] = None
-            kw["tolerance"] = None
-            if "tolerance" in entry:
-                raise _err(source, where, "tolerance applies to magnitude; use phase_tolerance_deg")
-        if has_phase:
-            kw["phase_deg"] = _number(
-                source, where, "phase_deg", entry["phase_deg"], lo=-360.0, hi=360.0
-            )
-            if "phase_tolerance_deg" not in entry:
-                raise _err(source, where, "phase_deg needs phase_tolerance_deg")
-            kw["phase_tolerance_deg"] = _number(
-                source,
-                where,
-                "phase_tolerance_deg",
-                entry["phase_tolerance_deg"],
-                positive=True,
-                hi=180.0,
-            )
-        elif "phase_tolerance_deg" in entry:
-            raise _err(source, where, "phase_tolerance_deg needs phase_deg")
-        default = _response_label(kw)
-    else:
-        if "tolerance" not in entry:
-            raise _err(source, where, "needs a tolerance")
-        kw["tolerance"] = _number(source, where, "tolerance", entry["tolerance"], positive=True)
-        if kind == "frequency":
-            kw["value"] = _number(source, where, "value", entry["value"], positive=True)
-            default = f"{kw['mode']} frequency"
-        elif kind == "node":
-            kw["node"] = _number(source, where, "node", entry.get("node", 1), lo=1, integer=True)
-            kw["value"] = _number(source, where, "value", entry["value"], lo=0.0, hi=1.0)
-            default = f"{kw['mode']} node {kw['node']}"
-        else:
-            kw["value"] = _number(source, where, "value", entry["value"], positive=True)
-            default = "Lock number"
-    name = entry.get("name", default)
-    if not isinstance(name, str) or not name:
-        raise _err(source, where, f"name = {name!r} must be a non-empty string")
-    return Target(name=name, **kw)
-
-
-def _parse_prediction(source, i, entry) -> Prediction:
-    where = f"[[prediction]] #{i + 1}"
-    _check_keys(source, where, entry, _PREDICTION_KEYS, {"input", "frequency"})
-    kw = _parse_response_keys(source, where, entry)
-    name = entry.get("name", _response_label(kw))
-    if not isinstance(name, str) or not name:
-        raise _err(source, where, f"name = {name!r} must be a non-empty string")
-    return Prediction(name=name, **kw)
-
-
-def calibration_from_dict(
-    data: dict, source: str = "", base_dir: str | Path = "."
-) -> CalibrationConfig:
-    """Build and validate a :class:`CalibrationConfig` from parsed TOML data.
-
-    Parameters
-    ----------
-    data : dict
-        The parsed config (sections as in the module docstring).
-    source : str
-        Name used in error messages (the file name).
-    base_dir : str or Path
-        Directory that a relative ``[calibration] start`` path is taken from.
-
-    Returns
-    -------
-    CalibrationConfig
-
-    Raises
-    ------
-    RotorInputError
-        Naming the section, key and allowed values of any problem.
-    """
-    if not isinstance(data, dict):
-        raise _err(source, "config", "must be a TOML table")
-    unknown = sorted(set(data) - _TOP_KEYS)
-    if unknown:
-        raise _err(source, "config", f"unknown section(s) {unknown}; allowed: {sorted(_TOP_KEYS)}")
-    if "calibration" not in data:
-        raise _err(source, "config", "missing section [calibration]")
-    cal = data["calibration"]
-    _check_keys(source, "[calibration]", cal, _CAL_KEYS)
-    start = _start_rotor(data, Path(base_dir), source)
-    opts: dict = {}
-    ints = {
-        "starts": (1, 50),
-        "screen": (0, 4096),
-        "seed": (0, None),
-        "max_evaluations": (10, None),
-        "member_evaluations": (10, None),
-        "n_modes": (2, 60),
-        "n_elements": (4, 400),
-    }
-    for key, (lo, hi) in ints.items():
-        if key in cal:
-            opts[key] = _number(source, "[calibration]", key, cal[key], lo=lo, hi=hi, integer=True)
-    if "prior" in cal:
-        opts["prior"] = _number(source, "[calibration]", "prior", cal["prior"], lo=0.0)
-    for key in ("name", "notes"):
-        if key in cal and not isinstance(cal[key], str):
-            raise _err(source, "[calibration]", f"{key} = {cal[key]!r} must be a string")
-    raw_params = data.get("parameter", [])
-    if not isinstance(raw_params, list) or not raw_params:
-        raise _err(source, "[[parameter]]", "declare at least one parameter")
-    params = [Parameter(**_parse_parameter(source, i, e, start)) for i, e in enumerate(raw_params)]
-    _check_parameter_set(source, params)
-    raw_targets = data.get("target", [])
-    if not isinstance(raw_targets, list) or not raw_targets:
-        raise _err(source, "[[target]]", "declare at least one target")
-    targets = [_parse_target(source, i, e) for i, e in enumerate(raw_targets)]
-    names = [t.name for t in targets]
-    dup = sorted({n for n in names if names.count(n) > 1})
-    if dup:
-        raise _err(source, "[[target]]", f"duplicate target name(s) {dup}; give each a name")
-    raw_pred = data.get("prediction", [])
-    if not isinstance(raw_pred, list):
-        raise _err(source, "[[prediction]]", "must be an array of tables")
-    predictions = [_parse_prediction(source, i, e) for i, e in enumerate(raw_pred)]
-    hold = None
-    if "hold" in data:
-        h = data["hold"]
-        _check_keys(source, "[hold]", h, _HOLD_KEYS, _HOLD_KEYS)
-        if h["table"] not in ("GJ", "EI"):
-            raise _err(source, "[hold]", f"table = {h['table']!r}; allowed: EI, GJ")
-        hold = Hold(
-            table=h["table"],
-            mode=_mode_label(source, "[hold]", h["mode"]),
-            frequency=_number(source, "[hold]", "frequency", h["frequency"], positive=True),
-        )
-        e = start.hinge_offset
-        clash = [
-            p.name
-            for p in params
-            if p.table == hold.table
-            and (
-                p.kind == "knot"
-                or (p.span is not None and p.span[0] <= e + 1e-9 and p.span[1] >= 1 - 1e-9)
-            )
-        ]
-        if clash:
-            raise _err(
-                source,
-                "[hold]",
-                f"table {hold.table} is rescaled as a whole to hold {hold.mode}; parameter(s) "
-                f"{clash} set its level too (a knot, or a scale over the whole blade): drop "
-                "them or the hold (scales over part of the span, which shape the table, are "
-                "allowed)",
-            )
-    return CalibrationConfig(
-        source=source,
-        start=start,
-        name=cal.get("name", start.name),
-        parameters=tuple(params),
-        targets=tuple(targets),
-        predictions=tuple(predictions),
-        hold=hold,
-        notes=cal.get("notes", ""),
-        **opts,
-    )
-
-
-def _check_parameter_set(source: str, params: list[Parameter]) -> None:
-    names = [p.name for p in params]
-    dup = sorted({n for n in names if names.count(n) > 1})
-    if dup:
-        raise _err(source, "[[parameter]]", f"duplicate parameter name(s) {dup}")
-    for kind in ("tip_loss", "pitch_link_stiffness"):
-        if sum(p.kind == kind for p in params) > 1:
-            raise _err(source, "[[parameter]]", f"{kind} may be declared once")
-    # regions of each table that the parameters write: they must not overlap
-    regions: dict[str, list[tuple[float, float, str]]] = {}
-    for p in params:
-        table = {"radius_of_gyration": "torsional_inertia", "cg_offset": "cg_offset"}.get(
-            p.kind, p.table
-        )
-        if table is None:
-            continue
-        a, b = p.span if p.span else (p.station, p.station)
-        for a2, b2, other in regions.get(table, []):
-            if a <= b2 + 1e-12 and a2 <= b + 1e-12:
-                raise _err(
-                    source,
-                    f"[[parameter]] '{p.name}'",
-                    f"changes table {table} at r/R {max(a, a2):g}-{min(b, b2):g}, as "
-                    f"'{other}' does; give disjoint spans (a table stays linear between them)",
-                )
-        regions.setdefault(table, []).append((a, b, p.name))
-
-
-def load_calibration(path: str | Path) -> CalibrationConfig:
-    """Read and validate a calibration config file (TOML; format in the module docstring).
-
-    Parameters
-    ----------
-    path : str or Path
-        The config file; a relative ``start`` rotor path is taken from its directory.
-
-    Returns
-    -------
-    CalibrationConfig
-
-    Raises
-    ------
-    RotorInputError
-        Missing file, invalid TOML, or any invalid entry (named with its section and key).
-    """
-    path = Path(path)
-    if not path.is_file():
-        raise RotorInputError(f"calibration config {str(path)!r}: no such file")
-    text = path.read_text()
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise RotorInputError(f"{path}: not valid TOML: {exc}") from exc
-    cfg = calibration_from_dict(data, str(path), path.parent)
-    return dataclasses.replace(cfg, text=text)
 
 
 # -- the problem: parameters -> rotor -> residuals ----------------------------------------------
@@ -911,9 +138,24 @@ def _insert_stations(tab: SpanTable, extra) -> SpanTable:
 def assemble_structure(
     props: RotorProperties, blade: NondimensionalBlade, modes: BladeModes
 ) -> RotorStructure:
-    """A :class:`RotorStructure` from precomputed blade modes (the integrals as
-    :func:`hhc.models.rotor_structure` computes them), so that a change of aerodynamic
-    properties only (tip loss) reuses the modes."""
+    """A :class:`RotorStructure` from precomputed blade modes, with the integrals computed as
+    :func:`hhc.models.rotor_structure` does, so that a change of aerodynamic properties only
+    (the tip loss) reuses the modes.
+
+    Parameters
+    ----------
+    props : RotorProperties
+        The rotor (its tip loss, root cutout, chord, Lock number and solidity set the
+        integrals).
+    blade : NondimensionalBlade
+        ``nondimensional(props)`` of the rotor the modes were computed for.
+    modes : BladeModes
+        Blade modes of that nondimensional blade (unchanged by B).
+
+    Returns
+    -------
+    RotorStructure
+    """
     lock = props.lock_number
     sigma_a = props.solidity * props.lift_slope
     aero = aero_integrals(
@@ -951,7 +193,7 @@ class _Eval:
     values: list  # per target: model value(s) or None
     data: np.ndarray  # weighted target residuals
     raw: np.ndarray  # unweighted target residuals
-    predictions: list  # complex per prediction
+    predictions: list | None  # complex per prediction, filled on demand
     hold_scale: float
 
 
@@ -973,6 +215,7 @@ class _Problem:
         self._cache: OrderedDict = OrderedDict()
         self._struct_cache: OrderedDict = OrderedDict()
         self._hold_scale = 1.0
+        self._hold_elasticity = 1.0
         self.structural_mask = np.array([p.structural for p in self.params], dtype=bool)
         self._prepare_start()
         self._plan()
@@ -1021,20 +264,38 @@ class _Problem:
                 self.masks.append(None)
 
     def _plan(self) -> None:
-        """Group the response targets and predictions into as few models as possible: one per
-        flight condition and set of non-overlapping flap spans, each evaluated at its
-        frequencies in one call."""
-        items = [("t", i, t) for i, t in enumerate(self.cfg.targets) if t.kind == "response"]
-        items += [("p", i, p) for i, p in enumerate(self.cfg.predictions)]
+        """Group the response targets, and separately the predictions (evaluated only for the
+        fit and the ensemble members, not at every evaluation), into as few models as
+        possible: one per flight condition and set of non-overlapping flap spans, each
+        evaluated at its frequencies in one call."""
+        targets = [("t", i, t) for i, t in enumerate(self.cfg.targets) if t.kind == "response"]
+        preds = [("p", i, p) for i, p in enumerate(self.cfg.predictions)]
+        self.models = self._pack(targets)
+        self.pred_models = self._pack(preds)
+
+    def _pack(self, items) -> list[dict]:
         default_spans = tuple(f.span for f in self.base.servoflaps)
+        spans_of = {}
+        for tag, i, it in items:
+            span = it.flap_span
+            if span is None and it.input.startswith("eta"):
+                if not default_spans:
+                    raise _err(
+                        self.cfg.source,
+                        f"'{it.name}'",
+                        f"input {it.input} needs a servoflap: the start blade has none; give "
+                        "flap_span",
+                    )
+                span = default_spans[0]  # the rotor's (first) flap
+            spans_of[(tag, i)] = span
         groups: dict = {}
-        for _, _, it in items:
+        for tag, i, it in items:
             key = (it.mu, it.alpha_d_deg)
+            span = spans_of[(tag, i)]
             groups.setdefault(key, [])
-            if it.flap_span is not None and it.flap_span not in groups[key]:
-                groups[key].append(it.flap_span)
-        self.models: list[dict] = []
-        self.lookup: dict = {}
+            if span is not None and span not in groups[key]:
+                groups[key].append(span)
+        models: list[dict] = []
         for key, spans in groups.items():
             packs: list[list] = []
             for span in sorted(spans):
@@ -1044,52 +305,31 @@ class _Problem:
                         break
                 else:
                     packs.append([span])
-            if not packs:
-                packs = [[]]
-            for pack in packs:
-                self.models.append(
-                    {"flight": key, "spans": tuple(pack) or None, "freqs": [], "items": []}
-                )
+            for pack in packs or [list(default_spans[:1])]:
+                models.append({"flight": key, "spans": tuple(pack), "freqs": [], "items": []})
         for tag, i, it in items:
             key = (it.mu, it.alpha_d_deg)
-            cands = [
-                k
-                for k, m in enumerate(self.models)
-                if m["flight"] == key
-                and (it.flap_span is None or (m["spans"] and it.flap_span in m["spans"]))
-            ]
-            k = cands[0]
-            m = self.models[k]
+            span = spans_of[(tag, i)]
+            m = next(
+                m for m in models if m["flight"] == key and (span is None or span in m["spans"])
+            )
             if it.frequency not in m["freqs"]:
                 m["freqs"].append(it.frequency)
-            spans = m["spans"] if m["spans"] is not None else default_spans
             name = it.input
-            if it.input.startswith("eta"):
-                if not spans:
-                    raise _err(
-                        self.cfg.source,
-                        f"'{it.name}'",
-                        f"input {it.input} needs a servoflap: the start blade has none; give "
-                        "flap_span",
-                    )
-                if it.flap_span is not None:
-                    j = spans.index(it.flap_span)
-                    tag_eta = "eta" if len(spans) == 1 else f"eta{j + 1}"
-                    name = f"{tag_eta}_{it.input[-1]}"
-                elif len(spans) > 1:
-                    name = f"eta1_{it.input[-1]}"
+            if span is not None:
+                tag_eta = "eta" if len(m["spans"]) == 1 else f"eta{m['spans'].index(span) + 1}"
+                name = f"{tag_eta}_{it.input[-1]}"
             m["items"].append((tag, i, name))
-            self.lookup[(tag, i)] = (k, name)
         # validate every model's flap set on the start blade (inside the span, no overlap)
-        for m in self.models:
+        for m in models:
             try:
-                if m["spans"]:
-                    self.base.with_servoflaps(m["spans"])
-                elif not self.base.servoflaps:
+                if not m["spans"]:
                     raise RotorInputError(f"{self.base.name}: the model needs a servoflap")
+                self.base.with_servoflaps(m["spans"])
             except RotorInputError as exc:
                 raise _err(self.cfg.source, "[[target]]/[[prediction]]", str(exc)) from exc
             m["freqs"] = np.array(sorted(m["freqs"]))
+        return models
 
     # -- parameters -> rotor --------------------------------------------------------------------
     def physical(self, z: np.ndarray) -> np.ndarray:
@@ -1143,7 +383,6 @@ class _Problem:
             return assemble_structure(props, blade, modes), 1.0
         target2 = h.frequency**2
         s = self._hold_scale
-        slope = None
         prev = None
         for _ in range(30):
             held = self._with_hold(props, s)
@@ -1159,13 +398,14 @@ class _Problem:
             if abs(math.sqrt(w2 / target2) - 1.0) < HOLD_RTOL:
                 self._hold_scale = s
                 return assemble_structure(held, blade, modes), s
-            if prev is not None and prev[0] != s:
-                slope = (w2 - prev[1]) / (s - prev[0])
-            if slope is None or not slope > 0:
-                slope = w2 / s  # frequency^2 proportional to the stiffness scale
+            if prev is not None and prev[0] != s and prev[1] != w2:
+                # secant on log(w^2) against log(s); its slope (the elasticity, 1 when the
+                # frequency^2 is proportional to the stiffness) warm-starts the next evaluation
+                e = math.log(w2 / prev[1]) / math.log(s / prev[0])
+                if e > 0:
+                    self._hold_elasticity = e
             prev = (s, w2)
-            s_new = s + (target2 - w2) / slope
-            s = s_new if s_new > 0 else 0.5 * s
+            s *= (target2 / w2) ** (1.0 / self._hold_elasticity)
         raise ModelError(
             f"{self.cfg.source}: [hold]: could not hold '{h.mode}' at {h.frequency:g}/rev by "
             f"scaling {h.table} (last {math.sqrt(w2):.5g}/rev at scale {s:.4g}); the other "
@@ -1210,9 +450,9 @@ class _Problem:
             self.best = (cost, z.copy())
         return ev
 
-    def responses(self, st: RotorStructure) -> dict:
+    def responses(self, st: RotorStructure, models: list[dict]) -> dict:
         out = {}
-        for m in self.models:
+        for m in models:
             flight = FlightCondition(mu=m["flight"][0], alpha_d_deg=m["flight"][1])
             model = build_model(st, flight, flaps=m["spans"])
             G = model.frequency_response(m["freqs"], method="solve")
@@ -1224,7 +464,7 @@ class _Problem:
         return out
 
     def _residuals(self, z, st: RotorStructure, scale: float) -> _Eval:
-        resp = self.responses(st) if self.models else {}
+        resp = self.responses(st, self.models)
         md = st.modes
         values, raw, weights = [], [], []
         for i, t in enumerate(self.cfg.targets):
@@ -1263,7 +503,6 @@ class _Problem:
                     raw.append(d / t.phase_tolerance_deg)
             weights += [t.weight] * t.n_residuals
         raw = np.array(raw)
-        preds = [resp[("p", i)] for i in range(len(self.cfg.predictions))]
         return _Eval(
             z=z.copy(),
             props=st.props,
@@ -1271,7 +510,7 @@ class _Problem:
             values=values,
             data=raw * np.array(weights),
             raw=raw,
-            predictions=preds,
+            predictions=None,
             hold_scale=scale,
         )
 
@@ -1292,6 +531,15 @@ class _Problem:
             predictions=[complex(math.nan, math.nan)] * len(self.cfg.predictions),
             hold_scale=math.nan,
         )
+
+    def predictions(self, ev: _Eval) -> list[complex]:
+        """The prediction points' responses at an evaluated point (computed once, on demand)."""
+        if ev.predictions is None and ev.structure is None:
+            ev.predictions = [complex(math.nan, math.nan)] * len(self.cfg.predictions)
+        if ev.predictions is None:
+            resp = self.responses(ev.structure, self.pred_models)
+            ev.predictions = [resp[("p", i)] for i in range(len(self.cfg.predictions))]
+        return ev.predictions
 
     def prior_residual(self, z, center) -> np.ndarray:
         return self.cfg.prior * (np.asarray(z) - center)
@@ -1356,23 +604,39 @@ class _Fit:
     status: str
 
 
-def _local_fit(prob: _Problem, z0: np.ndarray, center: np.ndarray, budget: int) -> _Fit:
+def _local_fit(
+    prob: _Problem, z0: np.ndarray, center: np.ndarray, budget: int, *, band: float = 0.0
+) -> _Fit:
     """Bounded trust-region least squares (scipy TRF) from z0, prior toward ``center``,
-    within ``budget`` evaluations."""
+    within ``budget`` evaluations.  ``band`` > 0 turns the targets into a feasibility
+    condition: a residual inside +-band (in tolerances) counts zero, beyond it only the excess
+    counts, so the fit ends at the blade nearest ``center`` that meets the targets with that
+    margin (the ensemble members)."""
     used0 = prob.evaluations
     prob.budget = prob.evaluations + budget
     prob.best = None
     best_local: list = [math.inf, z0.copy()]
+    weights = np.array([t.weight for t in prob.cfg.targets for _ in range(t.n_residuals)])
+
+    def data(ev):
+        if band <= 0.0:
+            return ev.data
+        r = ev.raw
+        return np.sign(r) * np.maximum(0.0, np.abs(r) - band) * weights
 
     def fun(z):
         ev = prob.evaluate(z)
-        c = prob.cost(ev, center)
+        res = np.concatenate([data(ev), prob.prior_residual(ev.z, center)])
+        c = 0.5 * float(res @ res)
         if c < best_local[0]:
             best_local[0], best_local[1] = c, np.clip(z, 0, 1).copy()
-        return np.concatenate([ev.data, prob.prior_residual(ev.z, center)])
+        return res
 
     def jac(z):
-        J = prob.jacobian(np.clip(z, 0, 1))
+        z = np.clip(z, 0, 1)
+        J = prob.jacobian(z)
+        if band > 0.0:
+            J = J * (np.abs(prob.evaluate(z).raw) > band)[:, None]
         return np.vstack([J, prob.cfg.prior * np.eye(prob.n)])
 
     status = "converged"
@@ -1399,7 +663,8 @@ def _local_fit(prob: _Problem, z0: np.ndarray, center: np.ndarray, budget: int) 
         prob.budget = math.inf
     ev = prob.evaluate(z, count=False) if z.tobytes() in prob._cache else prob.evaluate(z)
     met = bool(np.all(np.abs(ev.raw) <= 1.0))
-    return _Fit(z0.copy(), z, prob.cost(ev, center), met, prob.evaluations - used0, status)
+    res = np.concatenate([data(ev), prob.prior_residual(ev.z, center)])
+    return _Fit(z0.copy(), z, 0.5 * float(res @ res), met, prob.evaluations - used0, status)
 
 
 def _screen_points(n: int, count: int, seed: int, stream: int) -> np.ndarray:
@@ -1439,8 +704,8 @@ class TargetResult:
                     "tolerance": t.tolerance,
                     "target_phase_deg": t.phase_deg,
                     "phase_tolerance_deg": t.phase_tolerance_deg,
-                    "model_magnitude": abs(g),
-                    "model_phase_deg": _phase(g),
+                    "model_magnitude": None if g is None else _finite(abs(g)),
+                    "model_phase_deg": None if g is None else _finite(_phase(g)),
                 }
             )
         else:
@@ -1550,8 +815,8 @@ class CalibrationResult:
                 "frequency": pr.frequency,
                 "mu": pr.mu,
                 "flap_span": list(pr.flap_span) if pr.flap_span else None,
-                "magnitude": abs(g),
-                "phase_deg": _phase(g),
+                "magnitude": _finite(abs(g)),
+                "phase_deg": _finite(_phase(g)),
             }
             if self.ensemble:
                 d["ensemble"] = self.ensemble["spread"][k]
@@ -1632,7 +897,9 @@ class CalibrationResult:
         for tr in self.targets:
             t = tr.target
             res = ", ".join(f"{r:+.2f}" for r in tr.residual)
-            if t.kind == "response":
+            if tr.model is None:
+                desc = "not produced by the fitted blade"
+            elif t.kind == "response":
                 g = tr.model
                 parts = []
                 if t.value is not None:
@@ -1642,8 +909,6 @@ class CalibrationResult:
                         f"phase {_phase(g):.1f} vs {t.phase_deg:g} +-{t.phase_tolerance_deg:g} deg"
                     )
                 desc = "; ".join(parts)
-            elif tr.model is None:
-                desc = "not produced by the fitted blade"
             elif t.kind == "node":
                 desc = f"{tr.model:.4f} vs {t.value:g} (+-{t.tolerance:g})"
             else:
@@ -1778,7 +1043,19 @@ def _toml_str(s: str) -> str:
 
 
 def rotor_toml(result: CalibrationResult) -> str:
-    """The rotor-file text of a calibration result (header comments + TOML body)."""
+    """The rotor-file text of a calibration result.
+
+    Parameters
+    ----------
+    result : CalibrationResult
+
+    Returns
+    -------
+    str
+        Header comments (config name and SHA-256, date, the config's notes, the fitted
+        parameters with their bounds, the targets met, the identifiability) and the TOML body
+        of a rotor file (file units, 7 significant digits).
+    """
     cfg, p = result.config, result.rotor
     u = _UNITS[p.units]
     out = [
@@ -1980,8 +1257,10 @@ def calibrate(
     config : CalibrationConfig, or a config file path
     ensemble : int
         K > 0 adds K fits, each started at and regularized toward its own random point of the
-        box (randomized prior); those meeting every target form the ensemble whose spread
-        is reported for the prediction points.
+        box (a randomized prior), with the targets as a feasibility condition (every residual
+        within :data:`ENSEMBLE_BAND` of its tolerance counts zero): each member is the blade
+        nearest its random point that meets the targets.  Those meeting every target form the
+        ensemble whose spread is reported for the prediction points.
     progress : callable(str) or None
         Receives one line per stage (screening, each fit, the ensemble).
     strict : bool
@@ -2102,11 +1381,15 @@ def _ensemble(prob: _Problem, k: int, say) -> dict:
     centers = _screen_points(prob.n, k, cfg.seed, 2)
     members, rejected = [], 0
     for i, c in enumerate(centers):
-        fit = _local_fit(prob, c, c, cfg.member_evaluations)
+        fit = _local_fit(prob, c, c, cfg.member_evaluations, band=ENSEMBLE_BAND)
         if fit.met:
             ev = prob.evaluate(fit.z)
             members.append(
-                {"z": fit.z, "values": prob.physical(fit.z).tolist(), "predictions": ev.predictions}
+                {
+                    "z": fit.z,
+                    "values": prob.physical(fit.z).tolist(),
+                    "predictions": prob.predictions(ev),
+                }
             )
         else:
             rejected += 1
@@ -2128,7 +1411,7 @@ def _result(cfg, prob, best, ev, J, fits, ens, counts) -> CalibrationResult:
     C = np.linalg.inv(H)
     std = np.sqrt(np.diag(C))
     corr = C / np.outer(std, std)
-    preds = tuple(ev.predictions)
+    preds = tuple(prob.predictions(ev))
     if ens is not None:
         all_preds = [preds] + [tuple(m["predictions"]) for m in ens["members"]]
         spread = []
@@ -2177,9 +1460,17 @@ def _result(cfg, prob, best, ev, J, fits, ens, counts) -> CalibrationResult:
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m hhc.models.calibrate CONFIG.toml [--json] [-o rotor.toml] [--ensemble K]``.
 
-    Prints the report (or JSON) to stdout and progress to stderr; exit code 0 on success, 2 for
-    a bad config, 1 when the fit misses its targets (the report is still printed; no file is
-    written).
+    Parameters
+    ----------
+    argv : sequence of str or None
+        Command-line arguments (``sys.argv[1:]`` when None).
+
+    Returns
+    -------
+    int
+        Exit code: 0 on success, 2 for a bad config, 1 when the fit misses its targets (the
+        report is still printed; no file is written) or the model cannot be built.  The report
+        (or JSON) goes to stdout, progress to stderr.
     """
     parser = argparse.ArgumentParser(
         prog="hhc calibrate", description="Calibrate a rotor's blade properties to targets."

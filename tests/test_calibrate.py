@@ -237,6 +237,39 @@ def test_rotor_at_applies_each_parameter_kind():
         rotor_at(cfg, {"rg": 0.4})
 
 
+def test_targets_share_models_without_mixing_flaps():
+    """Responses are packed into as few models as possible (one per flight condition and set of
+    non-overlapping flap spans); each target still reads its own input and output: the rotor's
+    own flap (no flap_span), adjacent and overlapping spans, root pitch, a cyclic input on the
+    pitch moment, forward flight, all equal the directly computed responses to 1e-9."""
+    st = structure(START_PROPS)
+
+    def direct(mu, span, inp, out, w):
+        m = build_model(st, FlightCondition(mu), flaps=[span])
+        g = m.frequency_response([w], method="solve")[0]
+        return complex(g[m.output_names.index(out), m.angle_input_names.index(inp)])
+
+    cases = [
+        (0.0, None, "eta_0", "CT_sigma", 3.0),
+        (0.0, (0.8, 1.0), "eta_0", "CT_sigma", 3.0),
+        (0.0, (0.7, 0.9), "eta_c", "CM", 2.0),
+        (0.0, None, "theta_0", "CT", 3.0),
+        (0.3, (0.4, 0.6), "eta_s", "CT_sigma", 3.0),
+    ]
+    targets = []
+    for k, (mu, span, inp, out, w) in enumerate(cases):
+        g = direct(mu, span or (0.6, 0.8), inp, out, w)
+        t = {"kind": "response", "name": f"t{k}", "input": inp, "output": out, "frequency": w,
+             "mu": mu, "magnitude": abs(g), "tolerance": 1e-9,
+             "phase_deg": math.degrees(np.angle(g)), "phase_tolerance_deg": 1e-7}  # fmt: skip
+        if span:
+            t["flap_span"] = list(span)
+        targets.append(t)
+    cfg = calibration_from_dict(config([dict(RG)], targets), "pack")
+    results = evaluate_targets(cfg, START_PROPS)
+    assert [r.target.name for r in results if not r.met] == []
+
+
 # -- recovery ---------------------------------------------------------------------------------
 def test_recovers_inertia_cg_and_tip_loss_with_torsion_held():
     """True blade: radius of gyration 0.21 c, outboard cg 0.02 c forward of the pitch axis,
@@ -356,8 +389,9 @@ def test_frequencies_alone_cannot_determine_mass_and_stiffness(scaled_blade):
 
 def test_lock_number_determines_mass_and_stiffness(scaled_blade):
     """Adding the true Lock number (1e-4) to the two frequencies fixes both scales: 1.3 to
-    1e-3, every parameter set by the data, and the ensemble's hover prediction collapses
-    (spread below 1e-3)."""
+    1e-3, every parameter set by the data, and the ensemble's hover prediction collapses to
+    what the tolerances leave (members meet the frequencies within 0.8e-3 and the Lock number
+    within 0.8e-4; spread below 1 %, against more than 5 % along the null direction above)."""
     _, true = scaled_blade
     st_true = structure(true)
     targets = [
@@ -371,7 +405,7 @@ def test_lock_number_determines_mass_and_stiffness(scaled_blade):
     np.testing.assert_allclose(res.values, [1.3, 1.3], rtol=1e-3)
     assert all(res.determined)
     spread = res.ensemble["spread"][0]
-    assert spread["magnitude_max"] / spread["magnitude_min"] - 1 < 1e-3
+    assert spread["magnitude_max"] / spread["magnitude_min"] - 1 < 1e-2
 
 
 def test_recovers_pitch_link_stiffness_from_torsion_frequency():
@@ -422,6 +456,7 @@ def test_unmet_fit_raises_and_writes_nothing(tmp_path):
     assert isinstance(info.value, ModelError) and info.value.result is not None
     res = calibrate(cfg, strict=False)
     assert not res.met and "NOT" in res.text()
+    json.dumps(res.as_dict(), allow_nan=False)
     out = tmp_path / "never.toml"
     with pytest.raises(CalibrationError, match="refusing to write"):
         res.write_rotor(out)
