@@ -1060,7 +1060,8 @@ def rotor_toml(result: CalibrationResult) -> str:
     u = _UNITS[p.units]
     out = [
         f"# {cfg.name}: calibrated by hhc.models.calibrate on {result.date}.",
-        f"# Config: {cfg.file_name} (sha256 {cfg.sha256 or 'n/a'}).",
+        f"# Config: {cfg.file_name}",
+        f"#   sha256 {cfg.sha256 or 'n/a'}",
         f"# Reproduce: python -m hhc.models.calibrate {cfg.file_name} -o <this file>",
         "#",
     ]
@@ -1100,14 +1101,14 @@ def rotor_toml(result: CalibrationResult) -> str:
             desc = f"{tr.model:.4f} vs {t.value:g} (x{1 + t.tolerance:g})"
         out.append(f"#   {t.name}: {desc}")
     names = [par.name for par in cfg.parameters]
-    out.append(
-        "# Identifiability (singular values of the target Jacobian, tolerances per box width; "
-        f"determined when >= {1 / DETERMINED_FRACTION:g}):"
-    )
+    out += [
+        "# Identifiability: singular values of the target Jacobian (tolerances per box width;",
+        f"# determined when >= {1 / DETERMINED_FRACTION:g}) and their leading combinations:",
+    ]
     for sv, v in zip(result.singular_values, result.combinations, strict=True):
         tag = "determined" if sv >= 1 / DETERMINED_FRACTION else "NOT determined"
         combo = _combo(names, v)
-        lead = ", ".join(f"{c:+.2f} {n}" for n, c in list(combo.items())[:4])
+        lead = ", ".join(f"{c:+.2f} {n}" for n, c in list(combo.items())[:3])
         out.append(f"#   {sv:9.3g} {tag}: {lead}")
     desc = (
         f"{cfg.name}, calibrated from {cfg.file_name} on {result.date}; "
