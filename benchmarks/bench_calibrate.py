@@ -55,8 +55,9 @@ def _calibration_entry(result, seconds: float) -> dict:
 
 def run() -> dict:
     from hhc.models import FlightCondition, build_model, rotor_structure
-    from hhc.models.calibrate import assemble_structure, calibrate, load_calibration, rotor_at
+    from hhc.models.calibrate import calibrate, load_calibration, rotor_at
     from hhc.models.properties import nondimensional
+    from hhc.models.statespace import structure_from_modes
 
     out: dict = {"calibrations": {}, "evaluation_parts": {}}
     cfg = load_calibration(CONFIG)
@@ -84,7 +85,7 @@ def run() -> dict:
 
     def reuse():
         p = props.replace(tip_loss=0.97)
-        return assemble_structure(p, nondimensional(p), st.modes)
+        return structure_from_modes(p, nondimensional(p), st.modes)
 
     def responses():
         model = build_model(st, FlightCondition(0.0), flaps=list(SPANS))

@@ -68,17 +68,15 @@ from .calibration_config import (  # re-exported: the config API is part of this
 )
 from .errors import ModelError, RotorInputError
 from .inflow import FlightCondition
-from .integrals import aero_integrals, structural_integrals
 from .modes import BladeModes, blade_modes
 from .properties import (
     TABLE_NAMES,
-    NondimensionalBlade,
     RotorProperties,
     SpanTable,
     nondimensional,
     rotor_from_dict,
 )
-from .statespace import OUTPUTS, RotorStructure, build_model
+from .statespace import OUTPUTS, RotorStructure, build_model, structure_from_modes
 
 __all__ = [
     "DETERMINED_FRACTION",
@@ -93,7 +91,6 @@ __all__ = [
     "Prediction",
     "Target",
     "TargetResult",
-    "assemble_structure",
     "calibrate",
     "calibration_from_dict",
     "evaluate_targets",
@@ -133,47 +130,6 @@ def _insert_stations(tab: SpanTable, extra) -> SpanTable:
     keep = np.concatenate([[True], np.diff(r) > 1e-9])
     r = r[keep]
     return SpanTable(tab.name, r, tab(r))
-
-
-def assemble_structure(
-    props: RotorProperties, blade: NondimensionalBlade, modes: BladeModes
-) -> RotorStructure:
-    """A :class:`RotorStructure` from precomputed blade modes, with the integrals computed as
-    :func:`hhc.models.rotor_structure` does, so that a change of aerodynamic properties only
-    (the tip loss) reuses the modes.
-
-    Parameters
-    ----------
-    props : RotorProperties
-        The rotor (its tip loss, root cutout, chord, Lock number and solidity set the
-        integrals).
-    blade : NondimensionalBlade
-        ``nondimensional(props)`` of the rotor the modes were computed for.
-    modes : BladeModes
-        Blade modes of that nondimensional blade (unchanged by B).
-
-    Returns
-    -------
-    RotorStructure
-    """
-    lock = props.lock_number
-    sigma_a = props.solidity * props.lift_slope
-    aero = aero_integrals(
-        modes,
-        root_cutout=props.root_cutout,
-        tip_loss=props.tip_loss,
-        lock=lock,
-        sigma_a=sigma_a,
-        chord=props.chord,
-    )
-    structural = structural_integrals(
-        modes,
-        mass_table=(blade.r, blade.mass),
-        xcg_table=(blade.r, blade.xcg),
-        lock=lock,
-        sigma_a=sigma_a,
-    )
-    return RotorStructure(props, blade, modes, aero, structural, lock, sigma_a)
 
 
 def _mode_index(modes: BladeModes, label: str) -> int | None:
@@ -220,7 +176,6 @@ class _Problem:
         self._prepare_start()
         self._plan()
         self.z_start = np.array([p.to_box(p.start) for p in self.params])
-        self.best: tuple[float, np.ndarray] | None = None
 
     # -- set-up -------------------------------------------------------------------------------
     def _prepare_start(self) -> None:
@@ -380,7 +335,7 @@ class _Problem:
         h = self.cfg.hold
         if h is None:
             blade, modes = self._solve(props)
-            return assemble_structure(props, blade, modes), 1.0
+            return structure_from_modes(props, blade, modes), 1.0
         target2 = h.frequency**2
         s = self._hold_scale
         prev = None
@@ -397,7 +352,7 @@ class _Problem:
             w2 = float(modes.frequencies[k] ** 2)
             if abs(math.sqrt(w2 / target2) - 1.0) < HOLD_RTOL:
                 self._hold_scale = s
-                return assemble_structure(held, blade, modes), s
+                return structure_from_modes(held, blade, modes), s
             if prev is not None and prev[0] != s and prev[1] != w2:
                 # secant on log(w^2) against log(s); its slope (the elasticity, 1 when the
                 # frequency^2 is proportional to the stiffness) warm-starts the next evaluation
@@ -414,16 +369,17 @@ class _Problem:
         )
 
     # -- residuals ------------------------------------------------------------------------------
-    def evaluate(self, z: np.ndarray, *, count: bool = True) -> _Eval:
+    def evaluate(self, z: np.ndarray) -> _Eval:
+        """Residuals at box point z: one model evaluation (counted against the budget), or the
+        cached result of an earlier one at the same point."""
         z = np.clip(np.asarray(z, dtype=float), 0.0, 1.0)
         key = z.tobytes()
         if key in self._cache:
             self._cache.move_to_end(key)
             return self._cache[key]
-        if count:
-            if self.evaluations >= self.budget:
-                raise _Budget
-            self.evaluations += 1
+        if self.evaluations >= self.budget:
+            raise _Budget
+        self.evaluations += 1
         props = self.rotor(z)
         skey = z[self.structural_mask].tobytes()
         if skey in self._struct_cache:
@@ -432,7 +388,7 @@ class _Problem:
             if modes is None:  # a blade that could not be built (scale holds the reason)
                 st = None
             else:
-                st = assemble_structure(self._with_hold(props, scale), blade, modes)
+                st = structure_from_modes(self._with_hold(props, scale), blade, modes)
         else:
             try:
                 st, scale = self._structure_for(props)
@@ -445,9 +401,6 @@ class _Problem:
         self._cache[key] = ev
         if len(self._cache) > 64:
             self._cache.popitem(last=False)
-        cost = self.cost(ev)
-        if self.best is None or cost < self.best[0]:
-            self.best = (cost, z.copy())
         return ev
 
     def responses(self, st: RotorStructure, models: list[dict]) -> dict:
@@ -614,7 +567,6 @@ def _local_fit(
     margin (the ensemble members)."""
     used0 = prob.evaluations
     prob.budget = prob.evaluations + budget
-    prob.best = None
     best_local: list = [math.inf, z0.copy()]
     weights = np.array([t.weight for t in prob.cfg.targets for _ in range(t.n_residuals)])
 
@@ -661,7 +613,7 @@ def _local_fit(
         status = "budget spent"
     finally:
         prob.budget = math.inf
-    ev = prob.evaluate(z, count=False) if z.tobytes() in prob._cache else prob.evaluate(z)
+    ev = prob.evaluate(z)
     met = bool(np.all(np.abs(ev.raw) <= 1.0))
     res = np.concatenate([data(ev), prob.prior_residual(ev.z, center)])
     return _Fit(z0.copy(), z, 0.5 * float(res @ res), met, prob.evaluations - used0, status)
@@ -687,6 +639,24 @@ class TargetResult:
     model: float | complex | None
     residual: tuple[float, ...]
     met: bool
+
+    def describe(self) -> str:
+        """'model vs target (tolerance)', e.g. ``|G| 0.00218 vs 0.00218 (x1.1)``."""
+        t, v = self.target, self.model
+        if v is None:
+            return "not produced by the fitted blade"
+        if t.kind == "response":
+            parts = []
+            if t.value is not None:
+                parts.append(f"|G| {abs(v):.4g} vs {t.value:.4g} (x{1 + t.tolerance:g})")
+            if t.phase_deg is not None:
+                parts.append(
+                    f"phase {_phase(v):.1f} vs {t.phase_deg:g} +-{t.phase_tolerance_deg:g} deg"
+                )
+            return "; ".join(parts)
+        if t.kind == "node":
+            return f"{v:.4f} vs {t.value:g} (+-{t.tolerance:g})"
+        return f"{v:.4f} vs {t.value:g} (x{1 + t.tolerance:g})"
 
     def as_dict(self) -> dict:
         t = self.target
@@ -897,24 +867,8 @@ class CalibrationResult:
         for tr in self.targets:
             t = tr.target
             res = ", ".join(f"{r:+.2f}" for r in tr.residual)
-            if tr.model is None:
-                desc = "not produced by the fitted blade"
-            elif t.kind == "response":
-                g = tr.model
-                parts = []
-                if t.value is not None:
-                    parts.append(f"|G| {abs(g):.4g} vs {t.value:.4g} (x{1 + t.tolerance:g})")
-                if t.phase_deg is not None:
-                    parts.append(
-                        f"phase {_phase(g):.1f} vs {t.phase_deg:g} +-{t.phase_tolerance_deg:g} deg"
-                    )
-                desc = "; ".join(parts)
-            elif t.kind == "node":
-                desc = f"{tr.model:.4f} vs {t.value:g} (+-{t.tolerance:g})"
-            else:
-                desc = f"{tr.model:.4f} vs {t.value:g} (x{1 + t.tolerance:g})"
             mark = "ok " if tr.met else "NOT"
-            lines.append(f"  {mark} {t.name:<44} {desc}  [{res}]")
+            lines.append(f"  {mark} {t.name:<44} {tr.describe()}  [{res}]")
         names = [p.name for p in cfg.parameters]
         lines += [
             "",
@@ -1084,22 +1038,7 @@ def rotor_toml(result: CalibrationResult) -> str:
         )
     out.append("# Targets met (model vs target, tolerance):")
     for tr in result.targets:
-        t = tr.target
-        if t.kind == "response":
-            g = tr.model
-            parts = []
-            if t.value is not None:
-                parts.append(f"|G| {abs(g):.4g} vs {t.value:.4g} (x{1 + t.tolerance:g})")
-            if t.phase_deg is not None:
-                parts.append(
-                    f"phase {_phase(g):.1f} vs {t.phase_deg:g} +-{t.phase_tolerance_deg:g} deg"
-                )
-            desc = "; ".join(parts)
-        elif t.kind == "node":
-            desc = f"{tr.model:.4f} vs {t.value:g} (+-{t.tolerance:g})"
-        else:
-            desc = f"{tr.model:.4f} vs {t.value:g} (x{1 + t.tolerance:g})"
-        out.append(f"#   {t.name}: {desc}")
+        out.append(f"#   {tr.target.name}: {tr.describe()}")
     names = [par.name for par in cfg.parameters]
     out += [
         "# Identifiability: singular values of the target Jacobian (tolerances per box width;",

@@ -83,6 +83,31 @@ def rotor_structure(
     props = load_rotor(rotor) if isinstance(rotor, str) else rotor
     blade = nondimensional(props)
     modes = blade_modes(blade, n_modes=n_modes, n_elements=n_elements)
+    return structure_from_modes(props, blade, modes)
+
+
+def structure_from_modes(
+    props: RotorProperties, blade: NondimensionalBlade, modes: BladeModes
+) -> RotorStructure:
+    """The rotor integrals (App. A.1-A.2) on precomputed blade modes.
+
+    Lets a caller that changes only aerodynamic properties (the tip loss B, the root cutout)
+    reuse the modes, which depend on the nondimensional blade alone.
+
+    Parameters
+    ----------
+    props : RotorProperties
+        The rotor; its tip loss, root cutout, chord, Lock number and solidity set the
+        integrals.
+    blade : NondimensionalBlade
+        ``nondimensional(props)``.
+    modes : BladeModes
+        Modes of that nondimensional blade (the caller guarantees they belong to it).
+
+    Returns
+    -------
+    RotorStructure
+    """
     lock = props.lock_number
     sigma_a = props.solidity * props.lift_slope
     aero = aero_integrals(

@@ -1,4 +1,4 @@
-"""The built-in rotors against the thesis targets (/work/shared/reference/model-targets.md, thesis
+"""The built-in rotors against the thesis targets (../shared/reference/model-targets.md, thesis
 Table 3.1 and Sec. 3 text), and their stability.
 
 Targets are the thesis's numbers, not the model's: model CH-47 elastic flap 2.4, 4.7, 7.9/rev and

@@ -43,7 +43,6 @@ from hhc.models import (
 )
 from hhc.models.calibrate import (
     CalibrationError,
-    assemble_structure,
     calibrate,
     calibration_from_dict,
     evaluate_targets,
@@ -52,6 +51,7 @@ from hhc.models.calibrate import (
     rotor_at,
 )
 from hhc.models.properties import SpanTable, nondimensional
+from hhc.models.statespace import structure_from_modes
 
 N_MODES, N_EL = 5, 16
 CONFIG = Path(__file__).resolve().parents[1] / "models" / "data" / "ch47-model.calibration.toml"
@@ -161,12 +161,13 @@ def held_gj(props, label="torsion 1", freq=4.5):
 
 
 # -- building blocks -------------------------------------------------------------------------------
-def test_assemble_structure_equals_rotor_structure():
-    """The structure assembled from precomputed modes (reused when only the tip loss changes) is
-    the one rotor_structure builds: identical responses (1e-12)."""
+def test_modes_reused_across_tip_loss_equal_a_fresh_structure():
+    """The calibration reuses the blade modes when only the tip loss changes: the modes of the
+    start blade (B = 0.97) with the integrals of B = 0.955 give the responses of a fresh
+    rotor_structure at B = 0.955 (1e-12): the modes depend on the nondimensional blade only."""
     p = START_PROPS.replace(tip_loss=0.955)
     ref = structure(p)
-    st = assemble_structure(p, nondimensional(p), ref.modes)
+    st = structure_from_modes(p, nondimensional(p), structure(START_PROPS).modes)
     for span in ((0.6, 0.8), (0.8, 1.0)):
         for mu in (0.0, 0.3):
             a = build_model(ref, FlightCondition(mu), flaps=[span]).frequency_response([0.5, 3.0])
