@@ -845,8 +845,10 @@ class CalibrationResult:
             f"calibration {cfg.file_name} -> {self.rotor.name}: "
             + ("all targets met" if self.met else "TARGETS NOT MET"),
             "",
-            "parameters (box = plausible bounds; std in box widths, targets at their tolerances)",
-            f"  {'name':<16} {'kind / where':<34} {'start':>10} {'value':>10}  "
+            "parameters (box = plausible bounds; std in box widths, targets at their tolerances;",
+            "set by data: the targets pin it within a quarter of its box; set by PRIOR: other",
+            "parameters can compensate, the prior toward the start holds it)",
+            f"  {'name':<20} {'kind / where':<34} {'start':>10} {'value':>10}  "
             f"{'bounds':<21} {'std':>6}  set by",
         ]
         for k, p in enumerate(cfg.parameters):
@@ -855,7 +857,7 @@ class CalibrationResult:
                 flag += ", at bound"
             bounds = f"[{p.lower:.4g}, {p.upper:.4g}]"
             lines.append(
-                f"  {p.name:<16} {p.describe():<34} {p.start:>10.4g} {self.values[k]:>10.4g}  "
+                f"  {p.name:<20} {p.describe():<34} {p.start:>10.4g} {self.values[k]:>10.4g}  "
                 f"{bounds:<21} {self.std_box[k]:>6.3f}  {flag}"
             )
         if cfg.hold is not None:
