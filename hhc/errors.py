@@ -21,6 +21,7 @@ This module imports nothing: every layer (models, core, controllers, studies, CL
 from __future__ import annotations
 
 __all__ = [
+    "CalibrationError",
     "DesignError",
     "HHCError",
     "InputError",
@@ -62,6 +63,22 @@ class ResourceLimitError(InputError):
 class ModelError(HHCError, RuntimeError):
     """The model could not be built from valid input (for example a singular mass matrix or an
     unstable plant)."""
+
+
+class CalibrationError(ModelError):
+    """A rotor calibration did not meet its targets (:mod:`hhc.models.calibrate`).
+
+    Parameters
+    ----------
+    message : str
+        What was missed.
+    result : hhc.models.calibrate.CalibrationResult, optional
+        The best fit and its report.
+    """
+
+    def __init__(self, message: str, result=None):
+        super().__init__(message)
+        self.result = result
 
 
 class RunError(HHCError, RuntimeError):

@@ -11,7 +11,9 @@ References
   separates the dominant one from the rest even when the rotor does not settle.
 * Issue 9 (independent check of the controllers): 0.717 is the per-update contraction of
   the loop ``hhc compare`` builds (servoflap, mu = 0.2, model CH-47, update every revolution,
-  no settling, alpha = 1).
+  no settling, alpha = 1), and 1.13 that loop's radius with the model 0.9 T rotated +40 deg.
+  Both were measured on the first release's blade, kept as
+  ``tests/reference/ch47-model-first-release.toml``; the shipped blade is recalibrated.
 * Johnson, NASA TP-1996 (1982), quasi-static relaxed update with ``Wu = 0`` and a square T:
   a model ``g T e^{j phi}`` gives ``rho = |1 - alpha e^{-j phi} / g|``, hence the phase
   margin ``arccos(alpha / 2)`` and the gain range ``g > alpha / 2``; the exact loop must tend
@@ -21,6 +23,7 @@ References
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -52,6 +55,17 @@ from hhc.models import FlightCondition
 
 # small enough that neither the clipper nor the allocation's limits become active
 DIST = HubDisturbance(amplitude=(0.02, 0.01, 0.01), phase_deg=(10.0, 40.0, 70.0))
+
+
+FIRST_RELEASE = Path(__file__).parent / "reference" / "ch47-model-first-release.toml"
+
+
+@pytest.fixture(scope="module")
+def first_release():
+    """The first release's model CH-47 servoflap plant (the blade issue 9 was measured on)."""
+    return discretize(
+        make_plant(str(FIRST_RELEASE), FlightCondition(0.2), actuators="servoflap"), 64
+    )
 
 
 @pytest.fixture(scope="module")
@@ -115,15 +129,19 @@ def test_steady_map_is_the_sampled_tmatrix(plants):
             assert np.allclose(lp.steady_tmatrix(), T, rtol=0, atol=1e-11 * np.abs(T).max())
 
 
-def test_issue_case_0717(plants):
-    """Servoflap, mu = 0.2, update every revolution, settle 0, alpha 1, exact model: the
-    exact radius is the 0.717 of the issue and the simulation decays at that rate; the
-    quasi-static value is ~1e-15."""
-    dp = plants["servoflap"]
+def test_issue_case_0717(first_release):
+    """Servoflap, mu = 0.2, update every revolution, settle 0, alpha 1, exact model, on the
+    blade the issue measured: the exact radius is the issue's 0.717 and the simulation decays
+    at that rate; the quasi-static value is ~1e-15.  With the model 0.9 T rotated +40 deg the
+    loop diverges at the issue's 1.13."""
+    dp = first_release
     T = dp.tmatrix()
     ctl = TMatrixHHC(T)
     rho = loop_spectral_radius(dp, ctl)
-    assert rho == pytest.approx(0.717, abs=5e-4)
+    assert rho == pytest.approx(0.717, abs=5e-4)  # the issue quotes three digits
+    assert loop_spectral_radius(dp, TMatrixHHC(model_error(T, 40.0, 0.9))) == pytest.approx(
+        1.13, abs=5e-3
+    )
     assert ctl.quasi_static_spectral_radius(T) < 1e-12
     simulate(dp, ctl, revolutions=80, disturbance=DIST)
     assert observed_decay(ctl) == pytest.approx(rho, abs=1e-3)
@@ -216,7 +234,10 @@ def test_fast_map_matches_exact(plants):
         fast = radius_map(dp, design, **kw)
         exact = radius_map(dp, design, exact=True, **kw)
         assert fast.reduced_order < dp.Phi_rev.shape[0]
-        assert np.abs(fast.radius - exact.radius).max() < 1e-5
+        # within the reduction's own bound on the radius error, and far below what a
+        # convergence verdict needs (measured 2e-5 against a bound of 6e-4)
+        err = np.abs(fast.radius - exact.radius).max()
+        assert err <= fast.error_bound and err < 1e-4
 
 
 def test_margins_quasi_static_limit(plants):

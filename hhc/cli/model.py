@@ -1,4 +1,5 @@
-"""The model commands: ``modes``, ``authority``, ``bode``, ``lti-error`` and ``model-tour``."""
+"""The model commands: ``modes``, ``authority``, ``bode``, ``lti-error``, ``calibrate`` and
+``model-tour``."""
 
 from __future__ import annotations
 
@@ -101,6 +102,61 @@ def cmd_lti_error(args) -> int:
         emit_json({"rotor": args.rotor, "cases": rows})
     else:
         print(lti_error_table(rows, args.rotor))
+    return 0
+
+
+# -- calibrate -----------------------------------------------------------------------------
+def _add_calibrate(sub) -> None:
+    p = sub.add_parser(
+        "calibrate",
+        help="fit a rotor's blade properties to frequency, Lock-number and response targets",
+        description="Calibrates a rotor's blade property tables to the targets of a calibration "
+        "config (TOML; models/data/ch47-model.calibration.toml is the shipped model CH-47's): "
+        "bounded least squares on log-ratios from several starts, with a report of the "
+        "residuals, which parameter combinations the targets determine, correlations and, "
+        "with --ensemble, the spread of the config's forward-flight predictions over blades "
+        "that all meet the targets.  Exit 1 (report still printed, no file written) when the "
+        "fit misses a target.",
+    )
+    p.add_argument("config", metavar="CONFIG.toml", help="calibration config")
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.add_argument("-o", "--output", metavar="ROTOR.toml", help="write the calibrated rotor file")
+    p.add_argument(
+        "--ensemble",
+        type=int,
+        default=0,
+        metavar="K",
+        help="also fit K blades from random prior centres that meet the targets (default 0)",
+    )
+    p.set_defaults(func=cmd_calibrate)
+
+
+@command
+def cmd_calibrate(args) -> int:
+    """``hhc calibrate``."""
+    from hhc.errors import CalibrationError, InputError
+    from hhc.models.calibrate import calibrate
+
+    if args.ensemble < 0:
+        raise InputError(f"--ensemble must be >= 0; got {args.ensemble}")
+    if args.output and not args.output.endswith(".toml"):
+        raise InputError(f"--output {args.output}: a rotor file ends in .toml")
+
+    def show(result) -> None:
+        if args.json:
+            emit_json(result.as_dict())
+        else:
+            print(result.text())
+
+    try:
+        result = calibrate(args.config, ensemble=args.ensemble, progress=note)
+    except CalibrationError as exc:
+        if exc.result is not None:
+            show(exc.result)
+        raise
+    show(result)
+    if args.output:
+        note(f"wrote {result.write_rotor(args.output)}")
     return 0
 
 
@@ -255,5 +311,12 @@ def register(sub) -> None:
     sub : argparse._SubParsersAction
         The subparsers object of the ``hhc`` parser (``add_subparsers()``).
     """
-    for add in (_add_modes, _add_authority, _add_bode, _add_lti_error, _add_model_tour):
+    for add in (
+        _add_modes,
+        _add_authority,
+        _add_bode,
+        _add_lti_error,
+        _add_calibrate,
+        _add_model_tour,
+    ):
         add(sub)
