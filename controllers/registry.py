@@ -121,6 +121,9 @@ class ControllerEntry:
         Claims to keep the actuators within their limits (checked by the contract test).
     module : str, optional
         Module the builder imports (for a clear error when it cannot be imported).
+    imports : tuple of str, optional
+        Other modules the builder imports on first use (e.g. python-control): a sweep's worker
+        imports them once, before its first case.
     """
 
     name: str
@@ -130,6 +133,7 @@ class ControllerEntry:
     hhc_family: bool = False
     respects_limits: bool = False
     module: str | None = None
+    imports: tuple[str, ...] = ()
 
     def option(self, key: str) -> Option:
         """The declared option ``key``.
@@ -594,6 +598,7 @@ CONTROLLERS: dict[str, ControllerEntry] = {
             _lqg_options(),
             _build_lqg,
             module="hhc.controllers.lqg",
+            imports=("control",),
         ),
     )
 }

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 __all__ = [
     "CAPACITY_REDUCTION",
+    "DASK_TIMEOUT_S",
     "HUB_DISTURBANCE_G",
     "HUB_DISTURBANCE_PHASE_DEG",
     "LQG_DESIGN",
@@ -57,6 +58,9 @@ HUB_DISTURBANCE_PHASE_DEG = (0.0, 0.0, 0.0)
 
 #: reduction that defines the disturbance capacity (largest disturbance reduced this much)
 CAPACITY_REDUCTION = 0.9
+
+#: a dask sweep waits this long [s] for its scheduler, and for a live worker whenever it has none
+DASK_TIMEOUT_S = 60.0
 
 #: the LQG design (:class:`hhc.controllers.lqg.LQGDesign`): weights [g, deg], noise intensities,
 #: internal-model damping, DC washout corner [per rev], internal-model harmonic (None: N)

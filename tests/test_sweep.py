@@ -9,7 +9,7 @@ import sys
 import pytest
 
 from hhc.cli import main
-from hhc.errors import RunError
+from hhc.errors import InputError, RunError
 from hhc.errors import ScenarioError as SweepError
 from hhc.studies.scenario import default_study
 from hhc.studies.sweeps import cases, parse_value, sweep
@@ -199,3 +199,208 @@ def test_cli_sweep_user_errors(capsys, argv, match):
     assert _run(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith("hhc: error:") and match in err
+
+
+def test_cli_sweep_exit_code_when_a_case_fails(capsys):
+    """A failing case makes ``hhc sweep`` exit 1; --keep-going still prints every row first."""
+    argv = ["sweep", "--param", "controller.q_vib", "1", "1e6", "--controller", "lqg"]
+    argv += ["--actuators", "swashplate", "--revolutions", "20", "--workers", "1"]
+    argv += ["--no-progress"]
+    assert _run([*argv, "--keep-going"]) == 1
+    out = capsys.readouterr()
+    table = out.out.splitlines()
+    assert len([ln for ln in table if ln.startswith(("1 ", "1000000.0 "))]) == 2
+    assert "case 1: " in out.out and "unstable" in out.out
+    assert "hhc: error: 1 of 2 sweep cases failed" in out.err
+    assert _run(argv) == 1
+    out = capsys.readouterr()
+    assert out.out == "" and "hhc: error: sweep case 1 failed" in out.err
+
+
+# -- local workers -----------------------------------------------------------------------------
+def test_local_workers_are_kept_between_sweeps():
+    """Workers start once (prepared: imports, rotor structures) and serve the next sweep with
+    the same worker count; shutdown_workers() ends them."""
+    import multiprocessing
+
+    from hhc.studies.sweeps import shutdown_workers
+
+    shutdown_workers()
+    grid = {"mu": [0.1, 0.2, 0.3]}
+    first = sweep(BASE, grid, workers=2, progress=False)
+    pids = {p.pid for p in multiprocessing.active_children()}
+    assert len(pids) == 2
+    again = sweep(BASE, grid, workers=2, progress=False)
+    assert {p.pid for p in multiprocessing.active_children()} == pids
+    assert again.rows == first.rows
+    shutdown_workers()
+    assert not pids & {p.pid for p in multiprocessing.active_children()}
+
+
+def test_cases_sharing_a_plant_run_together():
+    """Cases that differ only in controller options share their plant: one chunk (one worker,
+    one build) per plant, split only to keep every worker busy."""
+    from hhc.studies.sweeps import _chunks
+
+    case_list, _ = cases(BASE, {"mu": [0.1, 0.2], "alpha": [0.3, 0.5, 0.7]})
+    chunks = _chunks(case_list, False, 2)
+    assert sorted(len(c) for c in chunks) == [3, 3]
+    for c in chunks:
+        assert len({t[0].flight.mu for t in c}) == 1
+    assert sorted(t[2] for c in chunks for t in c) == list(range(6))
+    assert len(_chunks(case_list, False, 4)) == 4  # 4 workers: chunks of at most 2
+
+
+# -- dask ----------------------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    "address, match",
+    [
+        ("localhost", "no port"),
+        ("tcp://localhost", "no port"),
+        ("localhost:99999", "outside the allowed range 1-65535"),
+        ("localhost:0", "outside the allowed range 1-65535"),
+        ("localhost:http", "port 'http'"),
+        ("ftp://localhost:8786", "unknown scheme 'ftp'"),
+        ("bad host:8786", "not a host name"),
+        ("", "give host:port or scheme://host:port"),
+        (8786, "give host:port or scheme://host:port"),
+    ],
+    ids=["no-port", "scheme-no-port", "port-high", "port-zero", "port-name", "scheme", "host",
+         "empty", "not-str"],
+)  # fmt: skip
+def test_dask_address_is_checked_before_connecting(address, match):
+    with pytest.raises(InputError, match=match):
+        sweep(BASE, {"mu": [0.2]}, dask_address=address, progress=False)
+
+
+@pytest.mark.parametrize("timeout", [0, -1.0, float("nan"), float("inf"), "10", True])
+def test_dask_timeout_is_checked(timeout):
+    with pytest.raises(InputError, match="dask_timeout"):
+        sweep(BASE, {"mu": [0.2]}, dask_address="tcp://127.0.0.1:1", dask_timeout=timeout)
+
+
+@pytest.mark.parametrize(
+    "argv, match",
+    [
+        (["--dask", "localhost"], "dask address 'localhost': no port"),
+        (["--dask-timeout", "5"], "--dask-timeout applies to a dask sweep"),
+        (["--dask", "localhost:8786", "--dask-timeout", "0"], "--dask-timeout"),
+    ],
+    ids=["no-port", "timeout-alone", "timeout-zero"],
+)
+def test_cli_dask_user_errors(capsys, argv, match):
+    assert _run(["sweep", "--param", "mu", "0.2", *argv]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("hhc: error:") and match in err and len(err.splitlines()) == 1
+
+
+def test_dask_without_workers_times_out():
+    """A scheduler with no worker: the sweep fails after dask_timeout instead of waiting."""
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=0, processes=False, dashboard_address=None) as cluster:
+        with pytest.raises(RunError, match=r"no live dask worker .* for 0.5 s \(2 sweep cases"):
+            sweep(
+                BASE,
+                {"mu": [0.1, 0.2]},
+                dask_address=cluster.scheduler_address,
+                dask_timeout=0.5,
+                progress=False,
+            )
+
+
+def _sweep_in_thread(**kwargs):
+    import threading
+
+    box: dict = {}
+
+    def target():
+        try:
+            box["result"] = sweep(**kwargs)
+        except Exception as exc:  # handed to the test
+            box["error"] = exc
+
+    thread = threading.Thread(target=target, daemon=True)
+    thread.start()
+    return thread, box
+
+
+def _wait_for(predicate, seconds: float = 120.0) -> bool:
+    import time
+
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(0.01)
+    return False
+
+
+#: 6 slower cases (60 revolutions), so that a worker can be stopped while it runs one
+SLOW = BASE.with_values({"simulation.revolutions": 60})
+SLOW_GRID = {"mu": [0.1, 0.2, 0.3], "flap_span": ["0.6-0.8", "0.8-1.0"]}
+
+
+def _processing(scheduler) -> list:
+    return [ts for ts in list(scheduler.tasks.values()) if ts.state == "processing"]
+
+
+def test_dask_worker_lost_mid_sweep_is_retried():
+    """Killing a worker process while it runs a case: the scheduler reruns that case on a
+    live worker and the sweep completes with the rows of a serial run."""
+    import os
+    import signal
+
+    distributed = pytest.importorskip("dask.distributed")
+    reference = sweep(SLOW, SLOW_GRID, workers=1, progress=False)
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        with distributed.Client(cluster, set_as_default=False) as client:
+            pids = client.run(os.getpid)  # worker address -> pid
+            thread, box = _sweep_in_thread(
+                base=SLOW, grid=SLOW_GRID, dask_address=cluster.scheduler_address,
+                progress=False,
+            )  # fmt: skip
+            sched = cluster.scheduler
+            assert _wait_for(lambda: bool(_processing(sched)) or not thread.is_alive())
+            running = _processing(sched)
+            assert running, "the sweep ended before a case was seen running"
+            os.kill(pids[running[0].processing_on.address], signal.SIGKILL)
+            assert _wait_for(lambda: any(ts.suspicious for ts in list(sched.tasks.values())))
+            thread.join(300)
+    assert "error" not in box, box.get("error")
+    assert box["result"].rows == reference.rows
+
+
+def test_dask_all_workers_lost_mid_sweep_times_out():
+    """When the last worker leaves mid-sweep, the sweep fails after dask_timeout."""
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        thread, box = _sweep_in_thread(
+            base=SLOW, grid=SLOW_GRID, dask_address=cluster.scheduler_address,
+            dask_timeout=1.0, progress=False,
+        )  # fmt: skip
+        assert _wait_for(lambda: bool(_processing(cluster.scheduler)) or not thread.is_alive())
+        cluster.scale(0)
+        thread.join(300)
+    assert not thread.is_alive()
+    assert isinstance(box.get("error"), RunError), box
+    assert "no live dask worker" in str(box["error"])
+
+
+def test_dask_workers_are_prepared_once():
+    """A worker plugin prepares each worker before its first case; the same preparation is
+    registered once however many sweeps use it."""
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
+        for _ in range(2):
+            sweep(BASE, {"mu": [0.2]}, dask_address=cluster.scheduler_address, progress=False)
+        plugins = [p for p in cluster.scheduler.worker_plugins if p.startswith("hhc-sweep")]
+        with distributed.Client(cluster, set_as_default=False) as client:
+            on_workers = client.run(lambda dask_worker: sorted(dask_worker.plugins))
+    assert len(plugins) == 1
+    assert all(plugins[0] in names for names in on_workers.values())

@@ -340,7 +340,16 @@ def _add_sweep(sub) -> None:
         "--dask",
         default=None,
         metavar="ADDRESS",
-        help="run the cases on the dask scheduler at ADDRESS (needs hhc[dask])",
+        help="run the cases on the dask scheduler at ADDRESS, host:port or scheme://host:port "
+        "(needs hhc[dask])",
+    )
+    p.add_argument(
+        "--dask-timeout",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="with --dask: how long to wait for the scheduler and, whenever no worker is alive, "
+        f"for one to appear before failing (default {defaults.DASK_TIMEOUT_S:g})",
     )
     p.add_argument("--json", default=None, metavar="FILE", help="write the rows as JSON")
     p.add_argument("--csv", default=None, metavar="FILE", help="write the rows as CSV")
@@ -390,6 +399,11 @@ def cmd_sweep(args) -> int:
         if getattr(args, attr) is not None and key in swept:
             raise InputError(f"{key} is both swept (--param) and fixed (--{attr})")
     plot_path = figure_path(args.plot) if args.plot else None
+    dask = {}
+    if args.dask_timeout is not None:
+        if args.dask is None:
+            raise InputError("--dask-timeout applies to a dask sweep; give --dask ADDRESS too")
+        dask["dask_timeout"] = args.dask_timeout
     result = sweep(
         _base_scenario(args, extra),
         grid,
@@ -398,6 +412,7 @@ def cmd_sweep(args) -> int:
         dask_address=args.dask,
         progress=not args.no_progress,
         keep_going=args.keep_going,
+        **dask,
     )
     print(result.table())
     if args.json:

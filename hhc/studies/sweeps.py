@@ -11,7 +11,17 @@ anything else as a string; ``flap_span`` also takes ``"r1-r2"``.
 
 Every case is one :func:`hhc.studies.run.run_scenario` and gives one flat row; :func:`run_case`
 is a pure top-level (picklable) function, so the same cases run identically in this process, on
-a :class:`concurrent.futures.ProcessPoolExecutor` or on a ``dask.distributed`` cluster.
+local worker processes or on a ``dask.distributed`` cluster.  What the cases share is built
+once: cases with the same rotor, flight condition, flaps, inflow, actuators and steps per
+revolution go to one worker as one chunk, so it builds their rotor structure and discretized
+plants once (:func:`hhc.studies.scenario.plant_of` caches them); a worker is prepared once,
+before its first case (the modules the cases' controllers import, e.g. python-control for the
+LQG, and the rotor structures).  Local workers are forked from this process after it has
+prepared itself (Linux), and kept for the next sweep with the same number of workers
+(:func:`shutdown_workers` releases them); on dask a worker plugin prepares every worker, also
+one that joins or is restarted later.  A dask address is checked before connecting; a cluster
+without a live worker fails the sweep after ``dask_timeout`` seconds instead of waiting
+forever, while a worker lost mid-sweep only has its cases rerun elsewhere.
 
 Row columns: ``case`` (index), the swept keys (as given; flap spans as ``"r1-r2"`` labels),
 ``actuators``, ``controller``, ``vibration_reduction_percent``, ``baseline_vibration_g``,
@@ -28,7 +38,9 @@ from __future__ import annotations
 import csv
 import itertools
 import json
+import math
 import os
+import re
 import sys
 import time
 import tomllib
@@ -37,16 +49,19 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from hhc.errors import HHCError, RunError, ScenarioError
+from hhc import defaults
+from hhc.errors import HHCError, InputError, RunError, ScenarioError
 
 from .scenario import Scenario, default_study
 
 __all__ = [
     "ALIASES",
+    "DASK_SCHEMES",
     "SweepResult",
     "cases",
     "parse_value",
     "run_case",
+    "shutdown_workers",
     "sweep",
 ]
 
@@ -419,6 +434,18 @@ class SweepResult:
 # ----------------------------------------------------------------------------------------------
 # execution
 # ----------------------------------------------------------------------------------------------
+#: modules every case imports (a worker imports them once, before its first case)
+_CASE_MODULES = (
+    "hhc.studies.run",
+    "hhc.core.simulation",
+    "hhc.core.periodic",
+    "hhc.core.bladeframe",
+    "hhc.analysis.loop",
+    "hhc.controllers.registry",
+    "hhc.controllers.limiters",
+)
+
+
 class _Progress:
     """A text progress bar on stderr (``\\r``-updated on a terminal, one line per case
     otherwise)."""
@@ -458,65 +485,225 @@ def _check_workers(workers) -> int:
     return workers
 
 
-def _tasks(case_list, capacity):
-    return [(sc, cells, i, capacity) for i, (sc, cells) in enumerate(case_list)]
+def _check_timeout(timeout) -> float:
+    ok = isinstance(timeout, int | float) and not isinstance(timeout, bool)
+    if not ok or not math.isfinite(timeout) or timeout <= 0:
+        raise InputError(
+            f"dask_timeout (--dask-timeout) = {timeout!r} must be a number of seconds > 0 "
+            f"(default {defaults.DASK_TIMEOUT_S:g})"
+        )
+    return float(timeout)
 
 
-def _run_task(task) -> dict:
-    return run_case(*task)
+#: schemes of a dask scheduler address (``inproc://`` is an in-process scheduler's)
+DASK_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx", "inproc")
+_HOST = re.compile(r"^(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9]([A-Za-z0-9.-]*[A-Za-z0-9])?)$")
 
 
-def _run_processes(tasks, workers, bar) -> list[dict]:
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+def _dask_address(address) -> str:
+    """The scheduler address checked (``host:port`` or ``scheme://host:port``), with its scheme.
+
+    Checked before anything connects, so that a typo is a one-line input error rather than a
+    connection attempt that times out.
+    """
+    forms = (
+        "give host:port or scheme://host:port (scheme "
+        f"{', '.join(DASK_SCHEMES[:-1])}; port 1-65535), e.g. tcp://127.0.0.1:8786"
+    )
+    if not isinstance(address, str) or not address.strip():
+        raise InputError(f"dask address (--dask / dask_address) {address!r}: {forms}")
+    addr = address.strip()
+    scheme, sep, rest = addr.partition("://")
+    if not sep:
+        scheme, rest = "tcp", addr
+    if scheme not in DASK_SCHEMES:
+        raise InputError(
+            f"dask address {address!r}: unknown scheme {scheme!r}; allowed: "
+            f"{', '.join(DASK_SCHEMES)}"
+        )
+    if scheme == "inproc":  # inproc://<ip>/<pid>/<n>, as a LocalCluster(processes=False) gives
+        if not rest:
+            raise InputError(f"dask address {address!r}: an inproc address names the scheduler")
+        return addr
+    host, colon, port = rest.rpartition(":")
+    if not colon or not host:
+        raise InputError(f"dask address {address!r}: no port; {forms}")
+    if not _HOST.match(host):
+        raise InputError(f"dask address {address!r}: {host!r} is not a host name or IP; {forms}")
+    if not port.isdigit() or not 1 <= int(port) <= 65535:
+        raise InputError(
+            f"dask address {address!r}: port {port!r} is outside the allowed range 1-65535"
+        )
+    return f"{scheme}://{host}:{int(port)}"
+
+
+@dataclass(frozen=True)
+class _WarmUp:
+    """What a worker prepares once, before its first case: the modules the cases import
+    (the controllers' builders and their heavy dependencies, e.g. python-control for the LQG)
+    and the rotor structures (blade modes and integrals)."""
+
+    modules: tuple[str, ...]
+    rotors: tuple
+
+
+def _warm_spec(case_list, capacity: bool) -> _WarmUp:
+    from hhc.controllers.registry import CONTROLLERS
+
+    from .scenario import _rotor_key
+
+    modules = list(_CASE_MODULES)
+    rotors = []
+    for sc, _ in case_list:
+        entry = CONTROLLERS[sc.controller.name]
+        for m in (entry.module, *entry.imports):
+            if m and m not in modules:
+                modules.append(m)
+        try:
+            key = _rotor_key(sc.rotor)
+        except OSError:
+            continue  # a rotor file gone since validation: its cases report it
+        if key not in rotors:
+            rotors.append(key)
+    if capacity:
+        modules.append("hhc.analysis.capacity")
+    return _WarmUp(tuple(modules), tuple(rotors))
+
+
+def _warm_up(spec: _WarmUp) -> None:
+    """Import the modules and build the rotor structures of ``spec`` (once per process).
+
+    A worker calls it before its first case; a failure here (a missing optional dependency,
+    a bad rotor file) is left for the case that needs it to report.
+    """
+    import importlib
+
+    from .scenario import _structure
+
+    for m in spec.modules:
+        try:
+            importlib.import_module(m)
+        except ImportError:
+            pass
+    for key in spec.rotors:
+        try:
+            _structure(key)
+        except HHCError:
+            pass
+
+
+def _share_key(scenario: Scenario) -> tuple:
+    """Cases with equal keys share the rotor structure and the discretized plants, so one
+    worker runs them one after the other and builds those once."""
+    sc = scenario
+    return (
+        sc.rotor,
+        sc.flight,
+        sc.flaps,
+        sc.inflow,
+        sc.actuators,
+        sc.swashplate,
+        sc.servoflap,
+        sc.steps_per_rev,
+        sc.simulated_model,
+        sc.design_model,
+    )
+
+
+def _chunks(case_list, capacity: bool, parts: int) -> list[list[tuple]]:
+    """The tasks ``(scenario, cells, case, capacity)`` grouped by :func:`_share_key`, each
+    group split into chunks of at most ``ceil(cases / parts)`` (so that ``parts`` workers stay
+    busy), longest chunks first."""
+    groups: dict[tuple, list[tuple]] = {}
+    for i, (sc, cells) in enumerate(case_list):
+        groups.setdefault(_share_key(sc), []).append((sc, cells, i, capacity))
+    size = max(1, math.ceil(len(case_list) / max(parts, 1)))
+    out = [g[k : k + size] for g in groups.values() for k in range(0, len(g), size)]
+    return sorted(out, key=len, reverse=True)
+
+
+def _run_chunk(chunk) -> list[dict]:
+    """Run a chunk of tasks ``(scenario, cells, case, capacity)`` (the arguments of
+    :func:`run_case`) in order and return their rows: what a worker executes."""
+    return [run_case(*task) for task in chunk]
+
+
+# -- local processes -------------------------------------------------------------------------
+_POOL: list = []  # [(executor, workers)]: the pool kept between sweeps (at most one)
+
+
+def shutdown_workers() -> None:
+    """Stop the local worker processes that sweeps keep between calls.
+
+    A sweep with ``workers > 1`` starts its processes once (each imports the modules and builds
+    the rotor structures the cases need) and keeps them for the next sweep with the same number
+    of workers; this releases them (they also end with the interpreter).
+    """
+    while _POOL:
+        pool, _ = _POOL.pop()
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _local_pool(workers: int, spec: _WarmUp):
+    """The kept pool of ``workers`` processes, or a new one whose workers are prepared once.
+
+    With the ``fork`` start method (Linux) the workers start from this process after it has
+    imported and built what ``spec`` lists, so they inherit it instead of each paying the
+    imports (~1.4 s for cvxpy and python-control); with ``spawn`` each worker prepares itself
+    once in its initializer.
+    """
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    if _POOL and _POOL[0][1] == workers:
+        return _POOL[0][0]
+    shutdown_workers()
+    if multiprocessing.get_start_method(allow_none=False) == "fork":
+        _warm_up(spec)
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_warm_up, initargs=(spec,))
+    _POOL.append((pool, workers))
+    return pool
+
+
+def _run_processes(chunks, workers: int, spec: _WarmUp, bar) -> list[dict]:
+    from concurrent.futures import as_completed
     from concurrent.futures.process import BrokenProcessPool
 
-    rows: list[dict | None] = [None] * len(tasks)
-    # the platform's default start method (fork on Linux: no re-import per worker; spawn on
-    # macOS and Windows, where a script must guard its entry point).  The workers keep the
-    # caller's BLAS threading, so that their rows are bit-identical to a serial run (another
-    # thread count changes the last bits of some LAPACK results).
+    # the platform's default start method (fork on Linux; spawn on macOS and Windows, where a
+    # script must guard its entry point).  The workers keep the caller's BLAS threading, so that
+    # their rows are bit-identical to a serial run (another thread count changes the last bits
+    # of some LAPACK results).
+    pool = _local_pool(workers, spec)
+    rows: list[dict] = []
+    futs = []
     try:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            futs = {pool.submit(_run_task, t): i for i, t in enumerate(tasks)}
-            for f in as_completed(futs):
-                rows[futs[f]] = f.result()
+        futs = [pool.submit(_run_chunk, c) for c in chunks]
+        for f in as_completed(futs):
+            for row in f.result():
+                rows.append(row)
                 bar.step()
     except BrokenProcessPool as exc:
+        _POOL.clear()
         raise RunError(
             "a worker process died; if you call sweep() from a script, guard it with "
             "'if __name__ == \"__main__\":' (or pass workers=1 to run serially)"
         ) from exc
-    return rows  # type: ignore[return-value]
+    except BaseException:
+        for f in futs:
+            f.cancel()
+        raise
+    return rows
 
 
-def _dask_client(address: str):
-    try:
-        from dask.distributed import Client
-    except ImportError as exc:
-        raise ScenarioError(
-            "dask is not installed: install hhc[dask] (pip install 'hhc[dask]') to use "
-            "--dask / dask_address"
-        ) from exc
-    try:
-        return Client(address, timeout=10)
-    except OSError as exc:
-        raise RunError(f"cannot connect to the dask scheduler at {address!r}: {exc}") from exc
-
-
-def _run_dask(tasks, address, bar) -> list[dict]:
-    client = _dask_client(address)
-    try:
-        from dask.distributed import as_completed
-
-        futs = client.map(_run_task, tasks, pure=False)
-        index = {f.key: i for i, f in enumerate(futs)}
-        rows: list[dict | None] = [None] * len(tasks)
-        for f in as_completed(futs):
-            rows[index[f.key]] = f.result()
+def _run_serial(chunks, keep_going: bool, bar) -> list[dict]:
+    rows = []
+    for chunk in chunks:
+        for task in chunk:
+            rows.append(run_case(*task))
             bar.step()
-    finally:
-        client.close()
-    return rows  # type: ignore[return-value]
+            if rows[-1]["error"] and not keep_going:
+                return rows
+    return rows
 
 
 def sweep(
@@ -526,10 +713,17 @@ def sweep(
     capacity: bool = False,
     workers: int | None = None,
     dask_address: str | None = None,
+    dask_timeout: float = defaults.DASK_TIMEOUT_S,
     progress: bool = True,
     keep_going: bool = False,
 ) -> SweepResult:
     """Run every case of ``grid`` over ``base`` and collect one row per case.
+
+    Cases that share a rotor, flight condition, flaps, inflow, actuators and steps per
+    revolution share one rotor structure and one discretized plant: they run one after the
+    other on one worker, which builds them once.  Local worker processes are prepared once
+    (imports, rotor structures) and kept for the next sweep (:func:`shutdown_workers`); dask
+    workers are prepared once each by a worker plugin.
 
     Parameters
     ----------
@@ -544,8 +738,13 @@ def sweep(
         Processes on this machine (default ``os.cpu_count()``); ``1`` runs the cases serially
         in this process.  Ignored with ``dask_address``.
     dask_address : str, optional
-        Run the cases on the ``dask.distributed`` scheduler at this address
-        (``pip install 'hhc[dask]'``).
+        Run the cases on the ``dask.distributed`` scheduler at this address, ``host:port`` or
+        ``scheme://host:port`` (``pip install 'hhc[dask]'``); checked before connecting.
+    dask_timeout : float
+        Seconds to wait for the dask scheduler to answer and, whenever the cluster has no live
+        worker, for one to (re)appear before the sweep fails with
+        :class:`~hhc.errors.RunError` (default :data:`hhc.defaults.DASK_TIMEOUT_S`, 60 s).
+        A worker lost while others live is not an error: dask reruns its cases elsewhere.
     progress : bool
         Draw a text progress bar on stderr.
     keep_going : bool
@@ -555,32 +754,49 @@ def sweep(
     Returns
     -------
     SweepResult
+
+    Raises
+    ------
+    ScenarioError
+        If the grid or a case is invalid (before anything runs).
+    InputError
+        If ``dask_address`` or ``dask_timeout`` is malformed.
+    RunError
+        If a case fails (without ``keep_going``), a worker process dies, or the dask scheduler
+        cannot be reached or has no live worker for ``dask_timeout`` seconds.
     """
     t0 = time.perf_counter()
     base_sc = default_study() if base is None else base
     case_list, g = cases(base_sc, grid)
-    tasks = _tasks(case_list, capacity)
     if dask_address is not None:
-        if not isinstance(dask_address, str) or not dask_address:
-            raise ScenarioError(f"dask_address must be a scheduler address; got {dask_address!r}")
-        bar = _Progress(len(tasks), progress, f"dask {dask_address}")
-        rows = _run_dask(tasks, dask_address, bar)
+        address = _dask_address(dask_address)
+        timeout = _check_timeout(dask_timeout)
+        try:
+            import dask.distributed  # noqa: F401
+
+            from . import _dask
+        except ImportError as exc:
+            raise ScenarioError(
+                "dask is not installed: install hhc[dask] (pip install 'hhc[dask]') to use "
+                "--dask / dask_address"
+            ) from exc
+        bar = _Progress(len(case_list), progress, f"dask {address}")
+        rows = _dask.run_sweep(
+            case_list, capacity, address, timeout, _warm_spec(case_list, capacity), bar
+        )
         backend, nw = "dask", None
     else:
-        nw = min(_check_workers(workers), len(tasks))
+        nw = min(_check_workers(workers), len(case_list))
         if nw == 1:
-            bar = _Progress(len(tasks), progress, "serial")
-            rows = []
-            for t in tasks:
-                rows.append(_run_task(t))
-                bar.step()
-                if rows[-1]["error"] and not keep_going:
-                    break
+            bar = _Progress(len(case_list), progress, "serial")
+            rows = _run_serial(_chunks(case_list, capacity, 1), keep_going, bar)
             backend = "serial"
         else:
-            bar = _Progress(len(tasks), progress, f"{nw} processes")
-            rows = _run_processes(tasks, nw, bar)
+            bar = _Progress(len(case_list), progress, f"{nw} processes")
+            chunks = _chunks(case_list, capacity, 2 * nw)
+            rows = _run_processes(chunks, nw, _warm_spec(case_list, capacity), bar)
             backend = "processes"
+    rows.sort(key=lambda r: r["case"])
     failed = [r for r in rows if r.get("error")]
     if failed and not keep_going:
         r = failed[0]
