@@ -61,6 +61,17 @@ Two solve paths give the same answer to solver tolerance:
 
 ``solve`` uses the compiled path unless ``compiled=False`` (``self.compiled`` tells which).
 
+Exact shortcut of the compiled path (sampled form): the problem is a strictly convex QP, so a
+point that satisfies its KKT conditions is *the* optimum.  Before calling Clarabel the compiled
+path tries the equality-constrained optimum on the last solution's active rows (and the
+unconstrained optimum): ``P x + q + A_W' lam = 0, A_W x = b_W`` solved directly, accepted only
+if ``lam >= 0`` and ``A x <= b`` hold on every row (to 1e-9 of the data's scale).  In a closed
+loop the active set rarely changes between updates (the limits are inactive, or the same
+blade azimuths bind), so most updates cost one small linear solve instead of an interior-point
+solve, with the exact optimum instead of Clarabel's 1e-8-accurate one.  Any other case (a
+changed active set, degenerate rows, a P that is not positive definite, the cone form) goes to
+Clarabel.  :attr:`FlapLimitedAllocator.solve_counts` counts both.
+
 Status handling: the returned status is cvxpy's status string ('optimal', 'optimal_inaccurate',
 'infeasible', 'infeasible_inaccurate', 'unbounded', 'user_limit', 'solver_error', plus
 'nonfinite_input' for NaN/inf arguments).  Only 'optimal' returns the solution; every other
@@ -288,6 +299,12 @@ class FlapLimitedAllocator(Allocator):
         ``solve`` uses ``solve_compiled`` (default) or ``solve_parametric``.
     solver_options : mapping
         Clarabel settings (e.g. ``{'max_iter': 50}``) used identically by both paths.
+
+    Attributes
+    ----------
+    solve_counts : dict
+        Compiled-path solves answered by the exact active-set shortcut (``"active_set"``) and
+        by Clarabel (``"clarabel"``); see the module docstring.
     """
 
     def __init__(
@@ -384,6 +401,8 @@ class FlapLimitedAllocator(Allocator):
         self._W2 = 0.5 * (self.Wu + self.Wdu + (self.Wu + self.Wdu).T)
         self.last_status: str | None = None
         self._last: tuple | None = None  # (du, z, u, T) of the last accepted solution
+        #: compiled-path solves by the exact active-set shortcut and by Clarabel
+        self.solve_counts = {"active_set": 0, "clarabel": 0}
 
         self._compiled_ready = False
         self.compiled = False
@@ -620,6 +639,10 @@ class FlapLimitedAllocator(Allocator):
         self._P_rows, self._P_cols = self._P_rows[order], self._P_cols[order]
         self._solver = None
         self._solver_P = None
+        # the exact shortcut (module docstring): a QP in du only (no cone variables)
+        self._A_dense = self._A.toarray() if n_t == 0 and not soc else None
+        self._active: np.ndarray | None = None  # active rows of the last Clarabel solution
+        self._P_factor: tuple | None = None  # (P values, Cholesky factor of P) for the shortcut
         self._compiled_ready = True
 
     def _compiled_data(self, z, u, T):
@@ -774,6 +797,11 @@ class FlapLimitedAllocator(Allocator):
         if not finite:
             return self._finish(None, "nonfinite_input", None)
         Pv, q, b = self._compiled_data(z, u, t)
+        x = self._active_set_solution(Pv, q, b)
+        if x is not None:
+            self.solve_counts["active_set"] += 1
+            return self._finish(x, "optimal", (z, u, t))
+        self.solve_counts["clarabel"] += 1
         # Clarabel reports numerical trouble through its status; an exception here is bad data
         # (a programming error in the structure above), which must not pass for a solver status
         solver = self._solver
@@ -794,9 +822,67 @@ class FlapLimitedAllocator(Allocator):
         res = solver.solve()
         status = _CLARABEL_STATUS.get(str(res.status), "solver_error")
         if status != "optimal":
+            self._active = None
             return self._finish(None, status, None)
         x = np.asarray(res.x, dtype=float)
+        if self._A_dense is not None:  # strictly complementary: the binding rows have z > s
+            self._active = np.flatnonzero(np.asarray(res.z) > np.asarray(res.s))
         return self._finish(x[: self.n_inputs], status, (z, u, t))
+
+    def _active_set_solution(self, Pv, q, b) -> np.ndarray | None:
+        """The optimum if the last active rows (or none) satisfy the KKT conditions, else None.
+
+        Minimises ``1/2 x' P x + q' x`` with the rows ``W`` held at ``A_W x = b_W``:
+        ``x = x0 - P^-1 A_W' lam`` with ``x0 = -P^-1 q`` and ``(A_W P^-1 A_W') lam = A_W x0 -
+        b_W``; accepted when ``lam >= 0`` and every row holds (``A x <= b``), which makes it
+        the unique optimum of the strictly convex QP.
+        """
+        A = self._A_dense
+        if A is None:
+            return None
+        if self._P_factor is None or not np.array_equal(self._P_factor[0], Pv):
+            n = self.n_inputs
+            P = np.zeros((n, n))
+            P[self._P_rows, self._P_cols] = Pv
+            P = P + np.triu(P, 1).T
+            try:
+                L = np.linalg.cholesky(P)
+            except np.linalg.LinAlgError:
+                L = None
+            if L is not None and np.diag(L).min() ** 2 < 1e-12 * np.diag(P).max():
+                L = None  # positive definite in name only: leave it to the solver
+            self._P_factor = (Pv.copy(), L)
+        L = self._P_factor[1]
+        if L is None:
+            return None
+
+        def p_solve(rhs):
+            return np.linalg.solve(L.T, np.linalg.solve(L, rhs))
+
+        x0 = -p_solve(q)
+        scale_b = 1e-9 * max(1.0, float(np.abs(b).max(initial=0.0)))
+        candidates = []
+        if self._active is not None and self._active.size:
+            candidates.append(self._active)
+        candidates.append(np.zeros(0, dtype=int))
+        for W in candidates:
+            if W.size == 0:
+                x = x0
+            else:
+                if W.size > A.shape[1]:
+                    continue  # more active rows than unknowns: degenerate
+                AW = A[W]
+                Y = p_solve(AW.T)
+                S = AW @ Y
+                if np.linalg.cond(S) > 1e10:
+                    continue
+                lam = np.linalg.solve(S, AW @ x0 - b[W])
+                if lam.min() < -1e-9 * max(1.0, float(np.abs(lam).max())):
+                    continue
+                x = x0 - Y @ lam
+            if np.all(A @ x - b <= scale_b):
+                return x
+        return None
 
     def objective(self, du, z_meas, u_curr, T) -> float:
         """J(du) for the given data (the cost minimised by ``solve``).

@@ -352,6 +352,78 @@ def test_compiled_equals_parametric_over_20_resolves(kind, rng_data):
     assert alloc.solve(z, u, T)[1] == "optimal"  # default path is the compiled one
 
 
+def _sampled_rows(alloc):
+    """Blade rows (a, c) of the sampled form, rebuilt from the public blade-frame matrices:
+    delta = a v + c trim at every blade and azimuth sample."""
+    from hhc.core.bladeframe import blade_trim_deflection
+
+    psi = 2.0 * np.pi * np.arange(alloc.n_azimuth) / alloc.n_azimuth
+    rows = [
+        np.asarray(blade_deflection_matrix(alloc.n_blades, alloc.n_harmonic, psi, blade=q))
+        for q in range(alloc.n_blades)
+    ]
+    c = np.column_stack([blade_trim_deflection(*e, psi) for e in np.eye(3)])
+    return np.vstack(rows), np.vstack([c] * alloc.n_blades)
+
+
+def test_active_set_shortcut_is_the_optimum(rng_data):
+    """The compiled path's exact shortcut (the last active rows, checked by the KKT
+    conditions) answers many updates of a slowly varying loop where limits bind (8-9 sampled
+    rows of 12 unknowns here), with the optimum of the specification: the increment of the
+    parametric path to 1e-7 and an objective no worse than its interior-point one, every
+    sampled row satisfied.  When the binding rows change it falls back to Clarabel (whose
+    increments agree with the parametric path's only as well as this nearly degenerate
+    problem determines them: compared by the objective here, by du in the test above)."""
+    T = rng_data[0][12]
+    groups = _groups(12, rates=(None, 0.8), trims=((0.0, 0.1, 0.0), (0.5, -0.2, 0.2)))
+    alloc = _alloc(12, groups=groups, solver_options=TIGHT)
+    reference = _alloc(12, groups=groups, compiled=False, solver_options=TIGHT)
+    rng = np.random.default_rng(11)
+    rot = np.kron(np.eye(3), [[np.cos(0.02), -np.sin(0.02)], [np.sin(0.02), np.cos(0.02)]])
+    zd = 3.0 * rng.normal(size=6)
+    u = np.zeros(12)
+    binding_shortcuts = 0
+    a, c = _sampled_rows(alloc)
+    for _ in range(60):
+        zd = rot @ zd
+        z = zd + T @ u
+        before = alloc.solve_counts["active_set"]
+        du, status = alloc.solve(z, u, T)
+        ref, ref_status = reference.solve(z, u, T)
+        assert status == ref_status == "optimal"
+        J, J_ref = alloc.objective(du, z, u, T), reference.objective(ref, z, u, T)
+        assert abs(J - J_ref) <= 1e-8 * abs(J_ref)
+        if alloc.solve_counts["active_set"] > before:
+            np.testing.assert_allclose(du, ref, atol=1e-7)
+            assert J <= J_ref * (1 + 1e-10)
+            if np.abs(du - alloc.unconstrained_optimum(z, u, T)).max() > 1e-6:
+                binding_shortcuts += 1
+        for g in groups:  # every sampled row of the position and the rate limit holds
+            idx = list(g.indices)
+            pos = a @ (u + du)[idx] + c @ np.asarray(g.trim_deg)
+            assert np.abs(pos).max() <= g.limit_deg / alloc.sampling_factor * (1 + 1e-9)
+            if g.rate_limit_deg is not None:
+                rate = np.abs(a @ du[idx]).max()
+                assert rate <= g.rate_limit_deg / alloc.sampling_factor * (1 + 1e-9)
+        u = u + du
+    counts = alloc.solve_counts
+    assert counts["active_set"] + counts["clarabel"] == 60
+    assert counts["clarabel"] >= 2
+    assert binding_shortcuts >= 20
+
+
+def test_active_set_shortcut_only_for_a_strictly_convex_qp(rng_data):
+    """The cone form and a cost without curvature in some input go to Clarabel every time."""
+    T = rng_data[0][12]
+    z, u = 3.0 * rng_data[1].normal(size=6), np.zeros(12)
+    cone = _alloc(12, constraint="cone")
+    cone.solve(z, u, T)
+    flat = _alloc(12, weights=(1.0, 0.0, 0.0))  # T' T of rank 6 < 12: P singular
+    du, status = flat.solve(z, u, T)
+    assert status == "optimal"
+    assert cone.solve_counts == flat.solve_counts == {"active_set": 0, "clarabel": 1}
+
+
 def test_scale_invariance_raw_coefficient_units(rng_data):
     """z, T in CT-like units (1e-5) with correspondingly scaled Wu, Wdu give the same du."""
     T = rng_data[0][12]
