@@ -708,28 +708,43 @@ def _structure(rotor_key):
 
 
 @functools.lru_cache(maxsize=64)
+def _rotor_model(rotor_key, flight, flaps, inflow):
+    """The LTI rotor model, shared by the plants of every actuator set."""
+    from hhc.models import build_model
+
+    flaps = None if flaps is None else [list(f) for f in flaps]
+    return build_model(_structure(rotor_key), flight, flaps=flaps, inflow=inflow)
+
+
+@functools.lru_cache(maxsize=64)
 def _discrete_plant(
     rotor_key, flight, flaps, inflow, actuators, swashplate, servoflap, steps, model
 ):
     """The plant (LTI or periodic) and its discretization, shared by the scenarios that agree
-    on them (a sweep or a comparison builds each once)."""
+    on them (a sweep or a comparison builds each once).
+
+    Every actuator set of one rotor and flight condition shares the rotor model; a periodic
+    plant with one actuator set is cut out of the discretization with both
+    (:func:`hhc.core.subsets.actuator_subset`, exact to its tolerance), so the periodic rotor
+    is integrated once for all actuator sets and the maps do not depend on which set was asked
+    for first."""
     from hhc.core.discrete import discretize
     from hhc.core.periodic import discretize_periodic, make_periodic_plant
     from hhc.core.plant import make_plant
 
+    rotor = _rotor_model(rotor_key, flight, flaps, inflow)
     make = make_periodic_plant if model == "periodic" else make_plant
-    plant = make(
-        _structure(rotor_key),
-        flight,
-        actuators=actuators,
-        swashplate=swashplate,
-        servoflap=servoflap,
-        flaps=None if flaps is None else [list(f) for f in flaps],
-        inflow=inflow,
-    )
-    if model == "periodic":
+    plant = make(rotor, actuators=actuators, swashplate=swashplate, servoflap=servoflap)
+    if model != "periodic":
+        return plant, discretize(plant, steps)
+    if actuators == "both":
         return plant, discretize_periodic(plant, steps)
-    return plant, discretize(plant, steps)
+    from hhc.core.subsets import actuator_subset
+
+    _, full = _discrete_plant(
+        rotor_key, flight, flaps, inflow, "both", swashplate, servoflap, steps, model
+    )
+    return plant, actuator_subset(full, plant)
 
 
 def _plant(scenario: Scenario, model: str):

@@ -1,0 +1,120 @@
+"""An actuator subset of a discretized periodic plant, cut out of the plant with all actuators.
+
+The actuators are in series with the rotor and driven only by their own commands: the state
+equations of a group's actuator have no rotor or other-actuator terms, and no other group's
+command enters them.  Ordered as [rotor, kept actuators, dropped actuators], every matrix of the
+plant with all actuators (A(psi), its exponentials, the per-step maps, their products over a
+revolution) is block upper triangular, and its [rotor, kept] block is the same matrix of the
+plant with the kept actuators only.  So the exact discretization of a plant with fewer actuators
+is the corresponding rows and columns of the discretization with all of them (to the
+discretization's tolerance), which is what :func:`actuator_subset` returns: a sweep or a
+comparison over actuator sets integrates the periodic rotor once per rotor and flight
+condition instead of once per actuator set (:func:`hhc.studies.scenario.plant_of`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from hhc.core.periodic import PeriodicDiscretePlant, PeriodicPlant
+from hhc.errors import InputError
+
+__all__ = ["actuator_subset"]
+
+
+def actuator_subset(dp: PeriodicDiscretePlant, plant: PeriodicPlant) -> PeriodicDiscretePlant:
+    """The discretization of ``plant`` cut out of ``dp``, whose plant has all its actuators.
+
+    Parameters
+    ----------
+    dp : hhc.core.periodic.PeriodicDiscretePlant
+        Discretization of a periodic plant with every actuator group of ``plant`` (and others).
+    plant : hhc.core.periodic.PeriodicPlant
+        The same rotor and flight condition with some of those groups (same actuator settings),
+        e.g. ``make_periodic_plant(model, actuators="servoflap")``.
+
+    Returns
+    -------
+    hhc.core.periodic.PeriodicDiscretePlant
+        The maps of ``plant``: those of ``dp`` on its rotor and kept actuator states and its
+        kept commands (module docstring); the same as ``discretize_periodic(plant, K)`` to the
+        tolerance of ``dp``.
+
+    Raises
+    ------
+    InputError
+        If ``plant`` is not a subset of ``dp.plant`` (another rotor, another actuator, or a
+        group ``dp.plant`` does not have).
+    """
+    if not isinstance(dp, PeriodicDiscretePlant) or not isinstance(plant, PeriodicPlant):
+        raise InputError("actuator_subset needs a PeriodicDiscretePlant and a PeriodicPlant")
+    full = dp.plant
+    nz = full.n_rotor_states
+    same_rotor = (
+        plant.n_rotor_states == nz
+        and plant.state_names[:nz] == full.state_names[:nz]
+        and plant.model.flight == full.model.flight
+        and plant.model.inflow_model == full.model.inflow_model
+        and np.array_equal(plant.model.A, full.model.A)
+        and np.array_equal(plant.model.B, full.model.B)
+    )
+    if not same_rotor:
+        raise InputError(
+            "actuator_subset: the plant's rotor, flight condition or flaps are not those of the "
+            "discretized plant; discretize it (discretize_periodic)"
+        )
+    index = {g.name: (i, g) for i, g in enumerate(full.groups)}
+    states, inputs = list(range(nz)), []
+    for g in plant.groups:
+        if g.name not in index or index[g.name][1].actuator != g.actuator:
+            raise InputError(
+                f"actuator_subset: actuator group {g.name!r} (with its settings) is not one of "
+                f"the discretized plant's: {', '.join(index)}"
+            )
+        i, fg = index[g.name]
+        states += range(nz + 6 * i, nz + 6 * i + 6)
+        inputs += fg.index
+    I, J = np.array(states), np.array(inputs)
+    if tuple(full.state_names[k] for k in I) != plant.state_names:
+        raise InputError("actuator_subset: the plant's states are not a subset of the plant's")
+    J2 = np.column_stack([2 * J, 2 * J + 1]).ravel()  # command harmonics (cos, sin) per input
+
+    def rows_cols(a, rows, cols):  # (..., r, c) -> (..., rows, cols)
+        return None if a is None else a[..., rows, :][..., cols]
+
+    Phi_rev = rows_cols(dp.Phi_rev, I, I)
+    info = dict(dp.maps_info)
+    info["floquet_spectral_radius"] = float(np.abs(np.linalg.eigvals(Phi_rev)).max())
+    info["cut_from"] = full.info.get("actuators")
+    n_cmd = dp.L_cmd is not None
+    return dataclasses.replace(
+        dp,
+        plant=plant,
+        Phi=rows_cols(dp.Phi, I, I),
+        Gamma=rows_cols(dp.Gamma, I, J),
+        G_air=dp.G_air[:, I],
+        S=rows_cols(dp.S, J, J2),
+        Phi_rev=Phi_rev,
+        L_u=rows_cols(dp.L_u, I, J2),
+        L_air=dp.L_air[I],
+        O=dp.O[..., I],
+        H_u=dp.H_u[..., J2],
+        O_pos=rows_cols(dp.O_pos, J, I),
+        Hpos_u=rows_cols(dp.Hpos_u, J, J2),
+        Hpos_air=dp.Hpos_air[:, J],
+        actuator_states=np.arange(nz, I.size),
+        Z_x=dp.Z_x[:, I],
+        Z_u=dp.Z_u[:, J2],
+        Phi_j=rows_cols(dp.Phi_j, I, I),
+        Gamma_j=rows_cols(dp.Gamma_j, I, J),
+        C_j=dp.C_j[..., I],
+        D_j=dp.D_j[..., J],
+        G_cmd=rows_cols(dp.G_cmd, I, J2) if n_cmd else None,
+        L_cmd=rows_cols(dp.L_cmd, I, J2) if n_cmd else None,
+        Z_cmd=dp.Z_cmd[:, J2] if n_cmd else None,
+        H_cmd=dp.H_cmd[..., J2] if n_cmd else None,
+        Hpos_cmd=rows_cols(dp.Hpos_cmd, J, J2) if n_cmd else None,
+        maps_info=info,
+    )
