@@ -1,10 +1,12 @@
-"""An actuator subset cut out of the discretized periodic plant with both actuators
-(hhc.core.subsets) equals the subset's own discretization, and is what scenarios simulate.
+"""An actuator subset cut out of the plant and the discretization with both actuators
+(hhc.core.subsets) equals the subset's own plant and discretization, and is what scenarios
+simulate.
 
-The reference is the independent computation: ``discretize_periodic`` of the plant built with
-the subset's actuators only, at the same tolerance (1e-10 per step map).  The cut must agree
-with it to that tolerance in every map and in the N/rev T-matrix, for each subset, including
-the maps of continuous sinusoidal commands.
+The reference is the independent computation: ``make_plant`` / ``make_periodic_plant`` with the
+subset's actuators only, and ``discretize`` / ``discretize_periodic`` of it (the periodic one at
+its tolerance, 1e-10 per step map).  The cut must agree with it to that tolerance in every map
+and in the N/rev T-matrix, for each subset and both plant kinds, including the maps of
+continuous sinusoidal commands.
 """
 
 from __future__ import annotations
@@ -15,11 +17,12 @@ import numpy as np
 import pytest
 
 from hhc.controllers.base import OpenLoopInput
+from hhc.core.discrete import DiscretePlant, discretize
 from hhc.core.disturbance import HubDisturbance
 from hhc.core.periodic import PeriodicDiscretePlant, discretize_periodic, make_periodic_plant
-from hhc.core.plant import SERVOFLAP_DEFAULT, Actuator
+from hhc.core.plant import SERVOFLAP_DEFAULT, Actuator, make_plant
 from hhc.core.simulation import Disturbance, simulate
-from hhc.core.subsets import actuator_subset
+from hhc.core.subsets import actuator_subset, subset_plant
 from hhc.errors import InputError
 from hhc.models import FlightCondition, build_model, rotor_structure
 from hhc.studies.scenario import default_study, plant_of
@@ -37,22 +40,75 @@ def both(model):
     return discretize_periodic(make_periodic_plant(model, actuators="both"), K, exact_commands=True)
 
 
-@pytest.mark.parametrize("actuators", ["servoflap", "swashplate"])
-def test_cut_equals_the_subset_discretization(model, both, actuators):
-    plant = make_periodic_plant(model, actuators=actuators)
-    direct = discretize_periodic(plant, K, exact_commands=True)
-    cut = actuator_subset(both, plant)
-    assert cut.plant is plant and cut.steps_per_rev == K
+def _assert_same_maps(direct, cut, kind, n_fields):
     compared = 0
-    for f in dataclasses.fields(PeriodicDiscretePlant):
+    for f in dataclasses.fields(kind):
         a, b = getattr(direct, f.name), getattr(cut, f.name)
         if not isinstance(a, np.ndarray):
             continue
         assert a.shape == b.shape, f.name
-        scale = max(float(np.abs(a).max()), 1e-300)
+        scale = max(float(np.abs(a).max()), 1e-6)  # Hpos_air is round-off (~1e-16) only
         assert np.abs(a - b).max() <= 1e-9 * scale, f.name
         compared += 1
-    assert compared >= 25
+    assert compared == n_fields
+
+
+def _assert_same_plant(direct, sub):
+    for name in ("A", "B", "C", "D", "C_pos", "B_alpha", "D_alpha"):
+        np.testing.assert_array_equal(getattr(sub, name), getattr(direct, name), err_msg=name)
+    assert sub.input_names == direct.input_names and sub.state_names == direct.state_names
+    assert sub.groups == direct.groups and sub.info == direct.info
+
+
+@pytest.mark.parametrize("actuators", ["servoflap", "swashplate", "both"])
+def test_lti_subset_plant_and_cut(model, actuators):
+    """The LTI plant with fewer actuators is make_plant's, entry for entry; its cut
+    discretization is discretize's to round-off."""
+    full = make_plant(model, actuators="both")
+    direct = make_plant(model, actuators=actuators)
+    sub = subset_plant(full, actuators)
+    _assert_same_plant(direct, sub)
+    cut = actuator_subset(discretize(full, K), sub)
+    _assert_same_maps(discretize(direct, K), cut, DiscretePlant, 19)
+    np.testing.assert_allclose(cut.tmatrix(), discretize(direct, K).tmatrix(), rtol=1e-12)
+
+
+@pytest.mark.parametrize("actuators", ["servoflap", "swashplate"])
+def test_periodic_subset_plant(model, actuators):
+    """The periodic plant with fewer actuators around the same rotor object is
+    make_periodic_plant's: the same matrices at any azimuth, signals and groups."""
+    full = make_periodic_plant(model, actuators="both")
+    direct = make_periodic_plant(model, actuators=actuators)
+    sub = subset_plant(full, actuators)
+    assert sub.rotor is full.rotor
+    _assert_same_plant(direct.lti, sub.lti)
+    np.testing.assert_array_equal(sub.C_pos, direct.C_pos)
+    assert sub.state_names == direct.state_names and sub.info == direct.info
+    psi = np.array([0.0, 0.7, 2.9])
+    a, b = direct.matrices(psi), sub.matrices(psi)
+    for f in ("A", "B", "B_alpha", "C", "D", "D_alpha"):
+        np.testing.assert_array_equal(getattr(b, f), getattr(a, f), err_msg=f)
+
+
+def test_subset_plant_errors(model):
+    swash = make_plant(model, actuators="swashplate")
+    with pytest.raises(InputError, match="no servoflap to keep"):
+        subset_plant(swash, "servoflap")
+    with pytest.raises(InputError, match="allowed: swashplate, servoflap, both"):
+        subset_plant(swash, "flap")
+    with pytest.raises(InputError, match="needs a Plant or a PeriodicPlant"):
+        subset_plant(None, "servoflap")
+
+
+@pytest.mark.parametrize("actuators", ["servoflap", "swashplate"])
+def test_cut_equals_the_subset_discretization(model, both, actuators):
+    plant = subset_plant(both.plant, actuators)
+    direct = discretize_periodic(
+        make_periodic_plant(model, actuators=actuators), K, exact_commands=True
+    )
+    cut = actuator_subset(both, plant)
+    assert cut.plant is plant and cut.steps_per_rev == K
+    _assert_same_maps(direct, cut, PeriodicDiscretePlant, 28)
     for hold in ("zoh", "exact"):
         T, Tc = direct.tmatrix(hold=hold), cut.tmatrix(hold=hold)
         assert np.abs(T - Tc).max() <= 1e-9 * np.abs(T).max()
@@ -87,8 +143,10 @@ def test_cut_refuses_a_plant_that_is_not_a_subset(model, both):
         other_rotor = build_model(rotor_structure("ch47-model"), flight, flaps=flaps)
         with pytest.raises(InputError, match="rotor, flight condition or flaps"):
             actuator_subset(both, make_periodic_plant(other_rotor, actuators="servoflap"))
-    with pytest.raises(InputError, match="needs a PeriodicDiscretePlant"):
+    with pytest.raises(InputError, match="needs a DiscretePlant and a Plant"):
         actuator_subset(None, make_periodic_plant(model, actuators="servoflap"))
+    with pytest.raises(InputError, match="needs a DiscretePlant and a Plant"):
+        actuator_subset(both, make_plant(model, actuators="servoflap"))
 
 
 def test_scenarios_share_one_periodic_discretization():
@@ -102,5 +160,6 @@ def test_scenarios_share_one_periodic_discretization():
     assert plants["both"].maps_info.get("cut_from") is None
     for a in ("servoflap", "swashplate"):
         assert plants[a].maps_info["cut_from"] == "both"
+        assert plants[a].plant.rotor is plants["both"].plant.rotor
         assert plants[a].plant.info["actuators"] == a
     assert plants["servoflap"].plant.groups[0].actuator == SERVOFLAP_DEFAULT

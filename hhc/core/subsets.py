@@ -1,4 +1,4 @@
-"""An actuator subset of a discretized periodic plant, cut out of the plant with all actuators.
+"""An actuator subset of a plant and of its discretization, cut out of those with all actuators.
 
 The actuators are in series with the rotor and driven only by their own commands: the state
 equations of a group's actuator have no rotor or other-actuator terms, and no other group's
@@ -7,8 +7,10 @@ plant with all actuators (A(psi), its exponentials, the per-step maps, their pro
 revolution) is block upper triangular, and its [rotor, kept] block is the same matrix of the
 plant with the kept actuators only.  So the exact discretization of a plant with fewer actuators
 is the corresponding rows and columns of the discretization with all of them (to the
-discretization's tolerance), which is what :func:`actuator_subset` returns: a sweep or a
-comparison over actuator sets integrates the periodic rotor once per rotor and flight
+discretization's tolerance, here round-off), which is what :func:`actuator_subset` returns for
+the LTI and the periodic plant, and :func:`subset_plant` is the continuous plant with fewer
+actuators built from the one with all (the periodic rotor is reused, not rebuilt).  A sweep or
+a comparison over actuator sets so integrates the periodic rotor once per rotor and flight
 condition instead of once per actuator set (:func:`hhc.studies.scenario.plant_of`).
 """
 
@@ -18,29 +20,103 @@ import dataclasses
 
 import numpy as np
 
+from hhc.conventions import DEG
+from hhc.core.discrete import DiscretePlant
 from hhc.core.periodic import PeriodicDiscretePlant, PeriodicPlant
+from hhc.core.plant import ACTUATOR_CHOICES, Plant, make_plant
 from hhc.errors import InputError
 
-__all__ = ["actuator_subset"]
+__all__ = ["actuator_subset", "subset_plant"]
 
 
-def actuator_subset(dp: PeriodicDiscretePlant, plant: PeriodicPlant) -> PeriodicDiscretePlant:
+def _n_rotor(plant) -> int:
+    if isinstance(plant, PeriodicPlant):
+        return plant.n_rotor_states
+    return dict(plant.info.get("blocks", [])).get("rotor", 0)
+
+
+def subset_plant(plant, actuators: str):
+    """The plant with the actuator set ``actuators``, built from ``plant`` with more actuators.
+
+    Parameters
+    ----------
+    plant : hhc.core.plant.Plant or hhc.core.periodic.PeriodicPlant
+        A plant whose actuator groups include those of ``actuators`` (usually ``"both"``).
+    actuators : {"swashplate", "servoflap", "both"}
+        The actuator set to keep.
+
+    Returns
+    -------
+    Plant or PeriodicPlant
+        The same as ``make_plant(plant.model, actuators=actuators, ...)`` (or
+        ``make_periodic_plant``) with the actuator settings of ``plant``, its periodic rotor
+        shared rather than rebuilt.
+
+    Raises
+    ------
+    InputError
+        If ``actuators`` is unknown or asks for a group ``plant`` does not have.
+    """
+    if actuators not in ACTUATOR_CHOICES:
+        raise InputError(f"actuators = {actuators!r}; allowed: {', '.join(ACTUATOR_CHOICES)}")
+    if not isinstance(plant, Plant | PeriodicPlant):
+        raise InputError("subset_plant needs a Plant or a PeriodicPlant")
+    settings = {}
+    for g in plant.groups:
+        settings["swashplate" if g.name == "swashplate" else "servoflap"] = g.actuator
+    missing = [
+        a for a in ("swashplate", "servoflap") if actuators in (a, "both") and a not in settings
+    ]
+    if missing:
+        raise InputError(f"subset_plant: the plant has no {missing[0]} to keep")
+    lti = plant.lti if isinstance(plant, PeriodicPlant) else plant
+    sub = make_plant(lti.model, actuators=actuators, **settings)
+    if isinstance(plant, Plant):
+        return sub
+    # the periodic plant around the same rotor (as make_periodic_plant builds it)
+    nz = plant.n_rotor_states
+    kept = {g.name for g in sub.groups}
+    channels = tuple(
+        c for c, g in zip(plant.info["channels"], plant.groups, strict=True) if g.name in kept
+    )
+    names = list(plant.state_names[:nz])
+    for g in sub.groups:
+        names += [f"{x}_pos" for x in g.inputs] + [f"{x}_rate" for x in g.inputs]
+    n, m = len(names), sub.n_inputs
+    C_pos = np.zeros((m, n))
+    for i in range(len(channels)):
+        C_pos[3 * i : 3 * i + 3, nz + 6 * i : nz + 6 * i + 3] = np.eye(3) / DEG
+    return PeriodicPlant(
+        rotor=plant.rotor,
+        lti=sub,
+        C_pos=C_pos,
+        state_names=tuple(names),
+        info={
+            **plant.info,
+            "actuators": actuators,
+            "blocks": [("rotor", nz), ("actuators", n - nz)],
+            "channels": channels,
+        },
+    )
+
+
+def actuator_subset(dp: DiscretePlant, plant) -> DiscretePlant:
     """The discretization of ``plant`` cut out of ``dp``, whose plant has all its actuators.
 
     Parameters
     ----------
-    dp : hhc.core.periodic.PeriodicDiscretePlant
-        Discretization of a periodic plant with every actuator group of ``plant`` (and others).
-    plant : hhc.core.periodic.PeriodicPlant
+    dp : hhc.core.discrete.DiscretePlant or hhc.core.periodic.PeriodicDiscretePlant
+        Discretization of a plant with every actuator group of ``plant`` (and others).
+    plant : hhc.core.plant.Plant or hhc.core.periodic.PeriodicPlant
         The same rotor and flight condition with some of those groups (same actuator settings),
-        e.g. ``make_periodic_plant(model, actuators="servoflap")``.
+        e.g. :func:`subset_plant` of ``dp.plant``, of the same kind as ``dp.plant``.
 
     Returns
     -------
-    hhc.core.periodic.PeriodicDiscretePlant
+    DiscretePlant or PeriodicDiscretePlant
         The maps of ``plant``: those of ``dp`` on its rotor and kept actuator states and its
-        kept commands (module docstring); the same as ``discretize_periodic(plant, K)`` to the
-        tolerance of ``dp``.
+        kept commands (module docstring); the same as ``discretize(plant, K)`` (or
+        ``discretize_periodic``) to the tolerance of ``dp``.
 
     Raises
     ------
@@ -48,12 +124,17 @@ def actuator_subset(dp: PeriodicDiscretePlant, plant: PeriodicPlant) -> Periodic
         If ``plant`` is not a subset of ``dp.plant`` (another rotor, another actuator, or a
         group ``dp.plant`` does not have).
     """
-    if not isinstance(dp, PeriodicDiscretePlant) or not isinstance(plant, PeriodicPlant):
-        raise InputError("actuator_subset needs a PeriodicDiscretePlant and a PeriodicPlant")
+    periodic = isinstance(dp, PeriodicDiscretePlant)
+    kinds = (PeriodicPlant,) if periodic else (Plant,)
+    if not isinstance(dp, DiscretePlant) or not isinstance(plant, kinds):
+        raise InputError(
+            "actuator_subset needs a DiscretePlant and a Plant (or a PeriodicDiscretePlant and "
+            "a PeriodicPlant)"
+        )
     full = dp.plant
-    nz = full.n_rotor_states
+    nz = _n_rotor(full)
     same_rotor = (
-        plant.n_rotor_states == nz
+        _n_rotor(plant) == nz
         and plant.state_names[:nz] == full.state_names[:nz]
         and plant.model.flight == full.model.flight
         and plant.model.inflow_model == full.model.inflow_model
@@ -85,36 +166,39 @@ def actuator_subset(dp: PeriodicDiscretePlant, plant: PeriodicPlant) -> Periodic
         return None if a is None else a[..., rows, :][..., cols]
 
     Phi_rev = rows_cols(dp.Phi_rev, I, I)
-    info = dict(dp.maps_info)
-    info["floquet_spectral_radius"] = float(np.abs(np.linalg.eigvals(Phi_rev)).max())
-    info["cut_from"] = full.info.get("actuators")
-    n_cmd = dp.L_cmd is not None
-    return dataclasses.replace(
-        dp,
-        plant=plant,
-        Phi=rows_cols(dp.Phi, I, I),
-        Gamma=rows_cols(dp.Gamma, I, J),
-        G_air=dp.G_air[:, I],
-        S=rows_cols(dp.S, J, J2),
-        Phi_rev=Phi_rev,
-        L_u=rows_cols(dp.L_u, I, J2),
-        L_air=dp.L_air[I],
-        O=dp.O[..., I],
-        H_u=dp.H_u[..., J2],
-        O_pos=rows_cols(dp.O_pos, J, I),
-        Hpos_u=rows_cols(dp.Hpos_u, J, J2),
-        Hpos_air=dp.Hpos_air[:, J],
-        actuator_states=np.arange(nz, I.size),
-        Z_x=dp.Z_x[:, I],
-        Z_u=dp.Z_u[:, J2],
-        Phi_j=rows_cols(dp.Phi_j, I, I),
-        Gamma_j=rows_cols(dp.Gamma_j, I, J),
-        C_j=dp.C_j[..., I],
-        D_j=dp.D_j[..., J],
-        G_cmd=rows_cols(dp.G_cmd, I, J2) if n_cmd else None,
-        L_cmd=rows_cols(dp.L_cmd, I, J2) if n_cmd else None,
-        Z_cmd=dp.Z_cmd[:, J2] if n_cmd else None,
-        H_cmd=dp.H_cmd[..., J2] if n_cmd else None,
-        Hpos_cmd=rows_cols(dp.Hpos_cmd, J, J2) if n_cmd else None,
-        maps_info=info,
-    )
+    cut = {
+        "plant": plant,
+        "Phi": rows_cols(dp.Phi, I, I),
+        "Gamma": rows_cols(dp.Gamma, I, J),
+        "G_air": dp.G_air[:, I],
+        "S": rows_cols(dp.S, J, J2),
+        "Phi_rev": Phi_rev,
+        "L_u": rows_cols(dp.L_u, I, J2),
+        "L_air": dp.L_air[I],
+        "O": dp.O[..., I],
+        "H_u": dp.H_u[..., J2],
+        "O_pos": rows_cols(dp.O_pos, J, I),
+        "Hpos_u": rows_cols(dp.Hpos_u, J, J2),
+        "Hpos_air": dp.Hpos_air[:, J],
+        "actuator_states": np.arange(nz, I.size),
+        "Z_x": dp.Z_x[:, I],
+        "Z_u": dp.Z_u[:, J2],
+    }
+    if periodic:
+        info = dict(dp.maps_info)
+        info["floquet_spectral_radius"] = float(np.abs(np.linalg.eigvals(Phi_rev)).max())
+        info["cut_from"] = full.info.get("actuators")
+        cmd = dp.L_cmd is not None
+        cut |= {
+            "Phi_j": rows_cols(dp.Phi_j, I, I),
+            "Gamma_j": rows_cols(dp.Gamma_j, I, J),
+            "C_j": dp.C_j[..., I],
+            "D_j": dp.D_j[..., J],
+            "G_cmd": rows_cols(dp.G_cmd, I, J2) if cmd else None,
+            "L_cmd": rows_cols(dp.L_cmd, I, J2) if cmd else None,
+            "Z_cmd": dp.Z_cmd[:, J2] if cmd else None,
+            "H_cmd": dp.H_cmd[..., J2] if cmd else None,
+            "Hpos_cmd": rows_cols(dp.Hpos_cmd, J, J2) if cmd else None,
+            "maps_info": info,
+        }
+    return dataclasses.replace(dp, **cut)

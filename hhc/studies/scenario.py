@@ -723,28 +723,31 @@ def _discrete_plant(
     """The plant (LTI or periodic) and its discretization, shared by the scenarios that agree
     on them (a sweep or a comparison builds each once).
 
-    Every actuator set of one rotor and flight condition shares the rotor model; a periodic
-    plant with one actuator set is cut out of the discretization with both
-    (:func:`hhc.core.subsets.actuator_subset`, exact to its tolerance), so the periodic rotor
-    is integrated once for all actuator sets and the maps do not depend on which set was asked
-    for first."""
+    Every actuator set of one rotor and flight condition shares the rotor model, and a plant
+    with one actuator set and its discretization are cut out of those with both
+    (:mod:`hhc.core.subsets`; the cut equals the set's own discretization to round-off): the
+    periodic rotor is integrated once for all actuator sets, and the maps do not depend on
+    which set was asked for first."""
     from hhc.core.discrete import discretize
     from hhc.core.periodic import discretize_periodic, make_periodic_plant
     from hhc.core.plant import make_plant
 
-    rotor = _rotor_model(rotor_key, flight, flaps, inflow)
-    make = make_periodic_plant if model == "periodic" else make_plant
-    plant = make(rotor, actuators=actuators, swashplate=swashplate, servoflap=servoflap)
-    if model != "periodic":
-        return plant, discretize(plant, steps)
-    if actuators == "both":
-        return plant, discretize_periodic(plant, steps)
-    from hhc.core.subsets import actuator_subset
+    if actuators != "both":
+        from hhc.core.subsets import actuator_subset, subset_plant
 
-    _, full = _discrete_plant(
-        rotor_key, flight, flaps, inflow, "both", swashplate, servoflap, steps, model
-    )
-    return plant, actuator_subset(full, plant)
+        full, full_dp = _discrete_plant(
+            rotor_key, flight, flaps, inflow, "both", swashplate, servoflap, steps, model
+        )
+        plant = subset_plant(full, actuators)
+        return plant, actuator_subset(full_dp, plant)
+    rotor = _rotor_model(rotor_key, flight, flaps, inflow)
+    if model == "periodic":
+        plant = make_periodic_plant(
+            rotor, actuators="both", swashplate=swashplate, servoflap=servoflap
+        )
+        return plant, discretize_periodic(plant, steps)
+    plant = make_plant(rotor, actuators="both", swashplate=swashplate, servoflap=servoflap)
+    return plant, discretize(plant, steps)
 
 
 def _plant(scenario: Scenario, model: str):
