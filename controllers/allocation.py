@@ -845,36 +845,39 @@ class FlapLimitedAllocator(Allocator):
             P = np.zeros((n, n))
             P[self._P_rows, self._P_cols] = Pv
             P = P + np.triu(P, 1).T
+            P_inv = None
             try:
                 L = np.linalg.cholesky(P)
+                if np.diag(L).min() ** 2 >= 1e-10 * np.diag(P).max():
+                    L_inv = np.linalg.inv(L)
+                    P_inv = L_inv.T @ L_inv
+                # else positive definite in name only: leave it to the solver
             except np.linalg.LinAlgError:
-                L = None
-            if L is not None and np.diag(L).min() ** 2 < 1e-12 * np.diag(P).max():
-                L = None  # positive definite in name only: leave it to the solver
-            self._P_factor = (Pv.copy(), L)
-        L = self._P_factor[1]
-        if L is None:
+                pass
+            self._P_factor = (Pv.copy(), P_inv)
+        P_inv = self._P_factor[1]
+        if P_inv is None:
             return None
-
-        def p_solve(rhs):
-            return np.linalg.solve(L.T, np.linalg.solve(L, rhs))
-
-        x0 = -p_solve(q)
+        x0 = -(P_inv @ q)
         scale_b = 1e-9 * max(1.0, float(np.abs(b).max(initial=0.0)))
         candidates = []
         if self._active is not None and self._active.size:
             candidates.append(self._active)
-        candidates.append(np.zeros(0, dtype=int))
+        candidates.append(None)
         for W in candidates:
-            if W.size == 0:
+            if W is None:
                 x = x0
             else:
                 if W.size > A.shape[1]:
                     continue  # more active rows than unknowns: degenerate
                 AW = A[W]
-                Y = p_solve(AW.T)
+                Y = P_inv @ AW.T
                 S = AW @ Y
-                if np.linalg.cond(S) > 1e10:
+                try:  # S = A_W P^-1 A_W' is positive definite iff the rows are independent
+                    Ls = np.linalg.cholesky(S)
+                except np.linalg.LinAlgError:
+                    continue
+                if np.diag(Ls).min() ** 2 < 1e-10 * np.diag(S).max():
                     continue
                 lam = np.linalg.solve(S, AW @ x0 - b[W])
                 if lam.min() < -1e-9 * max(1.0, float(np.abs(lam).max())):

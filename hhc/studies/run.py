@@ -178,7 +178,12 @@ def _steady_peaks(sim, P) -> dict:
     return out
 
 
-def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = None) -> RunResult:
+def run_scenario(
+    scenario: Scenario,
+    progress: Callable[[str], None] | None = None,
+    *,
+    details: bool = True,
+) -> RunResult:
     """Build and simulate a scenario.
 
     Parameters
@@ -187,6 +192,10 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
         A validated scenario.
     progress : callable, optional
         Called with a short message at each stage (e.g. print to stderr).
+    details : bool, optional
+        Also compute the summary entries a sweep row does not report (default): with
+        ``False``, ``initial_spectral_radius`` and ``quasi_static_spectral_radius`` are
+        ``None`` and ``blade_outputs`` is absent.
 
     Returns
     -------
@@ -222,9 +231,8 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
     t0 = time.perf_counter()
     note(f"building {scenario.label}: rotor {Path(scenario.rotor).stem}, {scenario.actuators}")
     plant, dp, controller, disturbance, noise = build(scenario)
-    T_true = dp.tmatrix()
     family = CONTROLLERS[scenario.controller.name].hhc_family
-    rho0 = _loop_radius(controller, dp) if family else None
+    rho0 = _loop_radius(controller, dp) if family and details else None
     note(
         f"simulating {scenario.revolutions} revolutions x {dp.steps_per_rev} steps "
         f"(controller {scenario.controller.name})"
@@ -240,7 +248,7 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
     except InputError as exc:
         raise ScenarioError(f"{scenario.source}: simulation failed: {exc}") from exc
     rho = _loop_radius(controller, dp) if family else None
-    rho_qs = _quasi_static_radius(controller, T_true) if family else None
+    rho_qs = _quasi_static_radius(controller, dp.tmatrix()) if family and details else None
     checks = getattr(controller, "discrete_checks", None) or {}
     rho_cl = checks.get(dp.dt, {}).get("spectral_radius") if isinstance(checks, dict) else None
     limiter = getattr(controller, "allocator", None)
@@ -263,7 +271,7 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
         "closed_loop_spectral_radius": rho_cl,
         "clipped_updates": clipped,
     }
-    if scenario.simulated_model == "periodic":
+    if scenario.simulated_model == "periodic" and details:
         from hhc.core.periodic import steady_blade_outputs
 
         summary["blade_outputs"] = steady_blade_outputs(dp, sim.u_history[-1]).as_dict()

@@ -247,7 +247,7 @@ def run_case(scenario: Scenario, cells: Mapping, case: int, capacity: bool = Fal
     row: dict[str, Any] = {"case": case, **dict(cells)}
     row["actuators"], row["controller"] = scenario.actuators, scenario.controller.name
     try:
-        res = run_scenario(scenario)
+        res = run_scenario(scenario, details=False)
         row.update(_metrics(res.summary))
         if capacity:
             from hhc.analysis.capacity import disturbance_capacity
