@@ -238,17 +238,19 @@ def test_local_workers_are_kept_between_sweeps():
 
 
 def test_cases_sharing_a_plant_run_together():
-    """Cases that differ only in controller options share their plant: one chunk (one worker,
-    one build) per plant, split only to keep every worker busy."""
+    """Cases that differ only in controller options or actuator set share their plant (an
+    actuator set is cut out of the plant with both): one chunk (one worker, one build) per
+    plant, split only to keep every worker busy."""
     from hhc.studies.sweeps import _chunks
 
-    case_list, _ = cases(BASE, {"mu": [0.1, 0.2], "alpha": [0.3, 0.5, 0.7]})
+    grid = {"mu": [0.1, 0.2], "actuators": ["servoflap", "both"], "alpha": [0.3, 0.5, 0.7]}
+    case_list, _ = cases(BASE, grid)
     chunks = _chunks(case_list, False, 2)
-    assert sorted(len(c) for c in chunks) == [3, 3]
+    assert sorted(len(c) for c in chunks) == [6, 6]
     for c in chunks:
         assert len({t[0].flight.mu for t in c}) == 1
-    assert sorted(t[2] for c in chunks for t in c) == list(range(6))
-    assert len(_chunks(case_list, False, 4)) == 4  # 4 workers: chunks of at most 2
+    assert sorted(t[2] for c in chunks for t in c) == list(range(12))
+    assert len(_chunks(case_list, False, 4)) == 4  # 4 workers: chunks of at most 3
 
 
 # -- dask ----------------------------------------------------------------------------------------

@@ -12,16 +12,17 @@ anything else as a string; ``flap_span`` also takes ``"r1-r2"``.
 Every case is one :func:`hhc.studies.run.run_scenario` and gives one flat row; :func:`run_case`
 is a pure top-level (picklable) function, so the same cases run identically in this process, on
 local worker processes or on a ``dask.distributed`` cluster.  What the cases share is built
-once: cases with the same rotor, flight condition, flaps, inflow, actuators and steps per
-revolution go to one worker as one chunk, so it builds their rotor structure and discretized
-plants once (:func:`hhc.studies.scenario.plant_of` caches them); a worker is prepared once,
-before its first case (the modules the cases' controllers import, e.g. python-control for the
-LQG, and the rotor structures).  Local workers are forked from this process after it has
-prepared itself (Linux), and kept for the next sweep with the same number of workers
-(:func:`shutdown_workers` releases them); on dask a worker plugin prepares every worker, also
-one that joins or is restarted later.  A dask address is checked before connecting; a cluster
-without a live worker fails the sweep after ``dask_timeout`` seconds instead of waiting
-forever, while a worker lost mid-sweep only has its cases rerun elsewhere.
+once: cases with the same rotor, flight condition, flaps, inflow, actuator settings and steps
+per revolution go to one worker as one chunk, so it builds their rotor structure and
+discretized plants once (:func:`hhc.studies.scenario.plant_of` caches them, and cuts every
+actuator set out of the plant with both).  A worker is prepared once, before its first case
+(the modules the cases' controllers import, e.g. python-control for the LQG, and the rotor
+structures).  Local workers are forked from this process after it has prepared itself
+(Linux), and kept for the next sweep with the same number of workers (:func:`shutdown_workers`
+releases them); on dask a worker plugin prepares every worker, also one that joins or is
+restarted later.  A dask address is checked before connecting; a cluster without a live worker
+fails the sweep after ``dask_timeout`` seconds instead of waiting forever, while a worker lost
+mid-sweep only has its cases rerun elsewhere.
 
 Row columns: ``case`` (index), the swept keys (as given; flap spans as ``"r1-r2"`` labels),
 ``actuators``, ``controller``, ``vibration_reduction_percent``, ``baseline_vibration_g``,
@@ -593,15 +594,15 @@ def _warm_up(spec: _WarmUp) -> None:
 
 
 def _share_key(scenario: Scenario) -> tuple:
-    """Cases with equal keys share the rotor structure and the discretized plants, so one
-    worker runs them one after the other and builds those once."""
+    """Cases with equal keys share the rotor structure and the discretized plants (every
+    actuator set is cut out of the plant with both), so one worker runs them one after the
+    other and builds those once."""
     sc = scenario
     return (
         sc.rotor,
         sc.flight,
         sc.flaps,
         sc.inflow,
-        sc.actuators,
         sc.swashplate,
         sc.servoflap,
         sc.steps_per_rev,
@@ -719,11 +720,11 @@ def sweep(
 ) -> SweepResult:
     """Run every case of ``grid`` over ``base`` and collect one row per case.
 
-    Cases that share a rotor, flight condition, flaps, inflow, actuators and steps per
-    revolution share one rotor structure and one discretized plant: they run one after the
-    other on one worker, which builds them once.  Local worker processes are prepared once
-    (imports, rotor structures) and kept for the next sweep (:func:`shutdown_workers`); dask
-    workers are prepared once each by a worker plugin.
+    Cases that share a rotor, flight condition, flaps, inflow, actuator settings and steps per
+    revolution share one rotor structure and one discretized plant (whatever their actuator
+    set): they run one after the other on one worker, which builds them once.  Local worker
+    processes are prepared once (imports, rotor structures) and kept for the next sweep
+    (:func:`shutdown_workers`); dask workers are prepared once each by a worker plugin.
 
     Parameters
     ----------
