@@ -1,0 +1,231 @@
+"""Sweep benchmark: the marginal cost of a case, the speed-up of local workers, the scaling.
+
+The sweep of issue 13: mu (0, 0.1, 0.2, 0.3, 0.4) x flap span (10 spans of 0.2 R, inboard
+edges 0.35-0.80) x actuators (servoflap, both) = 100 cases of the default study with the
+flap-limited allocation, 60 revolutions x 64 steps (forward flight on the periodic rotor,
+hover on the LTI model, the defaults).  Timed in the same run against the baseline, one
+open-loop ``control.forced_response`` of the default study's LTI plant (model CH-47, mu = 0.2,
+servoflap) over 500 revolutions x 64 steps.
+
+* **marginal serial cost per case** = (T(100 cases) - T(1 case)) / 99 in one process whose
+  imports and rotor structure are done (what every further case costs); target <= 0.2 x the
+  baseline.  Every timed sweep uses its own blade loading (C_T/sigma = 0.1 + k 1e-6), so no
+  plant is reused from an earlier repetition; within a sweep the cases share what they share.
+* **speed-up with 2 local workers** at 12 and 100 cases: serial time / time with
+  ``workers=2``, both in a prepared process, the workers kept from an earlier sweep (the
+  issue's "workers initialized once and reused"; targets >= 1.4 x and >= 1.7 x), and with the
+  workers started for the timed sweep (forked from the prepared process).
+* **scaling curve**: wall time and time per case for 1-400 cases with 1 and 2 workers (200
+  and 400 cases add servoflap limits of 4-7 deg: cases that share their plant).
+* the same 100 cases on the LTI plant (``plant.model = "lti"``) for comparison.
+
+Speed-ups need two idle cores: run with nothing else on the machine (``uptime`` before and
+after is printed).
+
+Run: ``python benchmarks/bench_sweep.py`` (about 3 minutes).
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import time
+
+import numpy as np
+from _timing import best_and_median
+
+MUS = [0.0, 0.1, 0.2, 0.3, 0.4]
+SPANS = [f"{r:.2f}-{r + 0.2:.2f}" for r in np.arange(0.35, 0.801, 0.05)]
+ACTUATORS = ["servoflap", "both"]
+LIMITS = [4.0, 5.0, 6.0, 7.0]
+CURVE = (1, 12, 25, 50, 100, 200, 400)
+TARGETS = {"marginal": 0.2, "speedup_12": 1.4, "speedup_100": 1.7}
+_counter = itertools.count(1)
+
+
+def _grid(n: int) -> dict:
+    """The n-case grid (first key slowest)."""
+    two = ["0.60-0.80", "0.80-1.00"]
+    grids = {
+        1: {"mu": [0.2], "flap_span": two[:1], "actuators": ["servoflap"]},
+        12: {"mu": [0.1, 0.2, 0.3], "flap_span": two, "actuators": ACTUATORS},
+        25: {"mu": MUS, "flap_span": SPANS[:5], "actuators": ["servoflap"]},
+        50: {"mu": MUS, "flap_span": SPANS[:5], "actuators": ACTUATORS},
+        100: {"mu": MUS, "flap_span": SPANS, "actuators": ACTUATORS},
+    }
+    if n in (200, 400):
+        return grids[100] | {"servoflap_limit_deg": LIMITS[: n // 100]}
+    return grids[n]
+
+
+def _base(model: str = "auto"):
+    """The default study with the allocation, on a blade loading no earlier sweep used."""
+    from hhc.studies.scenario import default_study
+
+    ct = 0.1 + 1e-6 * next(_counter)
+    return default_study().with_values(
+        {"controller.name": "allocation", "flight.ct_sigma": ct, "plant.model": model}
+    )
+
+
+def _sweep_time(n: int, workers: int, model: str = "auto") -> float:
+    from hhc.studies.sweeps import sweep
+
+    base = _base(model)
+    t = time.perf_counter()
+    res = sweep(base, _grid(n), workers=workers, progress=False)
+    dt = time.perf_counter() - t
+    assert len(res.rows) == n and not res.failures
+    return dt
+
+
+def _best(fn, repeat: int) -> float:
+    return min(fn() for _ in range(repeat))
+
+
+def baseline_forced_response() -> tuple[float, float]:
+    """Best and median [s] of one open-loop forced response, 500 rev x 64 steps."""
+    import control
+
+    from hhc.core.plant import make_plant
+    from hhc.models import FlightCondition, rotor_structure
+
+    plant = make_plant(
+        rotor_structure("ch47-model"), FlightCondition(mu=0.2), actuators="servoflap"
+    )
+    sys_ = plant.state_space()
+    t = np.arange(500 * 64 + 1) * 2 * np.pi / 64
+    u = np.sin(3 * t)[None, :].repeat(sys_.ninputs, axis=0)
+    return best_and_median(lambda: control.forced_response(sys_, t, u), 5)
+
+
+def _figure(name, value, baseline, target, *, unit, note="", higher_is_better=False):
+    ratio = value / baseline if baseline else None
+    ok = None if target is None else (ratio >= target if higher_is_better else ratio <= target)
+    return {
+        "name": name,
+        "value": value,
+        "baseline": baseline,
+        "ratio": ratio,
+        "target": target,
+        "unit": unit,
+        "pass": ok,
+        "note": note,
+    }
+
+
+def run() -> dict:
+    """Every figure of the module docstring (times in seconds)."""
+    from hhc.studies.sweeps import shutdown_workers
+
+    load_before = os.getloadavg()
+    base_best, base_median = baseline_forced_response()
+    _sweep_time(1, 1)  # imports, rotor structure
+    t1 = _best(lambda: _sweep_time(1, 1), 5)
+    serial = {12: _best(lambda: _sweep_time(12, 1), 3), 100: _best(lambda: _sweep_time(100, 1), 3)}
+    marginal = (serial[100] - t1) / 99
+    lti1 = _best(lambda: _sweep_time(1, 1, "lti"), 3)
+    lti100 = _best(lambda: _sweep_time(100, 1, "lti"), 2)
+    marginal_lti = (lti100 - lti1) / 99
+    shutdown_workers()
+    _sweep_time(12, 2)  # starts the kept workers
+    kept = {n: _best(lambda n=n: _sweep_time(n, 2), 3) for n in (12, 100)}
+
+    def fresh(n):
+        shutdown_workers()
+        return _sweep_time(n, 2)
+
+    started = {n: _best(lambda n=n: fresh(n), 3) for n in (12, 100)}
+    curve = []
+    for n in CURVE:
+        ts = {1: t1 if n == 1 else serial.get(n), 2: None}
+        if ts[1] is None:
+            ts[1] = _best(lambda n=n: _sweep_time(n, 1), 1 if n > 100 else 2)
+        ts[2] = kept.get(n) or _best(lambda n=n: _sweep_time(n, 2), 1 if n > 100 else 2)
+        curve.append({"cases": n, "serial_s": ts[1], "two_workers_s": ts[2]})
+    shutdown_workers()
+    figures = [
+        _figure(
+            "sweep marginal serial cost per case / forced_response 500 rev",
+            marginal,
+            base_best,
+            TARGETS["marginal"],
+            unit="s",
+            note="100-case sweep, allocation, 60 rev, default plants (periodic for mu > 0)",
+        ),
+        _figure(
+            "sweep marginal serial cost per case (LTI plant) / forced_response",
+            marginal_lti,
+            base_best,
+            None,
+            unit="s",
+            note="the same 100 cases with plant.model = lti",
+        ),
+    ]
+    for n in (12, 100):
+        figures.append(
+            _figure(
+                f"sweep speed-up, 2 kept workers, {n} cases",
+                serial[n],
+                kept[n],
+                TARGETS[f"speedup_{n}"],
+                unit="s",
+                note="value: serial time; baseline: time with 2 workers (kept from a prior sweep)",
+                higher_is_better=True,
+            )
+        )
+        figures.append(
+            _figure(
+                f"sweep speed-up, 2 workers started for the sweep, {n} cases",
+                serial[n],
+                started[n],
+                None,
+                unit="s",
+                note="value: serial time; baseline: time with 2 workers forked for this sweep",
+                higher_is_better=True,
+            )
+        )
+    return {
+        "figures": figures,
+        "baseline_forced_response_s": {"best": base_best, "median": base_median},
+        "one_case_s": t1,
+        "scaling": curve,
+        "load_average_before_after": [list(load_before), list(os.getloadavg())],
+        "cpu_count": os.cpu_count(),
+    }
+
+
+def format_table(results: dict) -> str:
+    lines = [
+        f"baseline: control.forced_response, 500 rev x 64 steps: "
+        f"{1e3 * results['baseline_forced_response_s']['best']:.1f} ms best, "
+        f"{1e3 * results['baseline_forced_response_s']['median']:.1f} ms median",
+        f"{'figure':<66} {'value':>10} {'baseline':>10} {'ratio':>7} {'target':>7}",
+    ]
+    for f in results["figures"]:
+        tgt = (
+            "-"
+            if f["target"] is None
+            else f"{'>=' if 'speed-up' in f['name'] else '<='}{f['target']:g}"
+        )
+        verdict = "" if f["pass"] is None else ("PASS" if f["pass"] else "FAIL")
+        lines.append(
+            f"{f['name']:<66} {f['value']:>10.4f} {f['baseline']:>10.4f} {f['ratio']:>7.3f} "
+            f"{tgt:>7} {verdict}"
+        )
+    lines.append("scaling (wall s; ms per case; speed-up)")
+    head = ("cases", "1 worker", "2 workers", "ms/case 1", "ms/case 2", "speed-up")
+    lines.append(" ".join(f"{h:>10}" for h in head))
+    for c in results["scaling"]:
+        n, a, b = c["cases"], c["serial_s"], c["two_workers_s"]
+        cells = (f"{n}", f"{a:.3f}", f"{b:.3f}", f"{1e3 * a / n:.1f}", f"{1e3 * b / n:.1f}")
+        lines.append(" ".join(f"{c:>10}" for c in (*cells, f"{a / b:.2f}")))
+    la = results["load_average_before_after"]
+    lines.append(
+        f"load average before {la[0][0]:.2f}, after {la[1][0]:.2f} ({results['cpu_count']} CPUs)"
+    )
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    print(format_table(run()))
