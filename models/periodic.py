@@ -89,7 +89,6 @@ from dataclasses import dataclass
 from math import comb
 
 import numpy as np
-import scipy.integrate
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -814,6 +813,8 @@ def floquet_tmatrix(
     RotorInputError
         If the system does not use the dynamic inflow model or ``harmonic`` is invalid.
     """
+    import scipy.integrate  # only here: it costs ~0.1 s at import
+
     if system.inflow_model != "dynamic":
         raise RotorInputError("floquet_tmatrix supports the dynamic inflow model only")
     h = _default_harmonic(system, harmonic)

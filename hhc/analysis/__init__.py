@@ -5,28 +5,38 @@ and Bode data), :mod:`.capacity` (the largest disturbance an actuator set reduce
 limits), :mod:`.lti_error` (the LTI model against the periodic rotor), :mod:`.identify` (the
 T-matrix identified from simulation) and :mod:`.modes` (text views of the blade modes).
 LQG margins are :meth:`hhc.controllers.lqg.LQGController.report`.
+
+The names below are imported on first use, so that importing one submodule (as every command
+of the command line does) does not import the others and their dependencies.
 """
 
-from hhc.analysis.capacity import Capacity, disturbance_capacity
-from hhc.analysis.identify import identify_tmatrix
-from hhc.analysis.lti_error import lti_error_report, lti_hhc_spectral_radius
-from hhc.analysis.thrust import (
-    BodeData,
-    ThrustAuthority,
-    bode_data,
-    thrust_authority,
-    thrust_authority_sweep,
-)
+from __future__ import annotations
 
-__all__ = [
-    "BodeData",
-    "Capacity",
-    "ThrustAuthority",
-    "bode_data",
-    "disturbance_capacity",
-    "identify_tmatrix",
-    "lti_error_report",
-    "lti_hhc_spectral_radius",
-    "thrust_authority",
-    "thrust_authority_sweep",
-]
+import importlib
+
+_EXPORTS = {
+    "BodeData": "hhc.analysis.thrust",
+    "Capacity": "hhc.analysis.capacity",
+    "ThrustAuthority": "hhc.analysis.thrust",
+    "bode_data": "hhc.analysis.thrust",
+    "disturbance_capacity": "hhc.analysis.capacity",
+    "identify_tmatrix": "hhc.analysis.identify",
+    "lti_error_report": "hhc.analysis.lti_error",
+    "lti_hhc_spectral_radius": "hhc.analysis.lti_error",
+    "thrust_authority": "hhc.analysis.thrust",
+    "thrust_authority_sweep": "hhc.analysis.thrust",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(_EXPORTS[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(list(globals()) + __all__)

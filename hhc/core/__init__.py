@@ -8,30 +8,44 @@ signals, peaks of trigonometric polynomials) and :mod:`.bladeframe` (multi-blade
 the blade-frame map of fixed-frame inputs) are the signal tools the others and the controllers
 share.  Nothing here imports a controller: a controller is anything with the interface of
 :mod:`hhc.controllers.base`.
+
+The names below are imported on first use, so that importing one submodule (as every command
+of the command line does) does not import the others and their dependencies.
 """
 
-from hhc.core.bladeframe import mbc_to_blades, peak_blade_deflection
-from hhc.core.discrete import DiscretePlant, discretize, zoh
-from hhc.core.disturbance import AirloadDisturbance, HubDisturbance, Noise
-from hhc.core.harmonics import analyzer_matrix, harmonic_analyzer
-from hhc.core.plant import Actuator, Plant, make_plant
-from hhc.core.simulation import Disturbance, SimulationResult, simulate
+from __future__ import annotations
 
-__all__ = [
-    "Actuator",
-    "AirloadDisturbance",
-    "DiscretePlant",
-    "Disturbance",
-    "HubDisturbance",
-    "Noise",
-    "Plant",
-    "SimulationResult",
-    "analyzer_matrix",
-    "discretize",
-    "harmonic_analyzer",
-    "make_plant",
-    "mbc_to_blades",
-    "peak_blade_deflection",
-    "simulate",
-    "zoh",
-]
+import importlib
+
+_EXPORTS = {
+    "Actuator": "hhc.core.plant",
+    "AirloadDisturbance": "hhc.core.disturbance",
+    "DiscretePlant": "hhc.core.discrete",
+    "Disturbance": "hhc.core.simulation",
+    "HubDisturbance": "hhc.core.disturbance",
+    "Noise": "hhc.core.disturbance",
+    "Plant": "hhc.core.plant",
+    "SimulationResult": "hhc.core.simulation",
+    "analyzer_matrix": "hhc.core.harmonics",
+    "discretize": "hhc.core.discrete",
+    "harmonic_analyzer": "hhc.core.harmonics",
+    "make_plant": "hhc.core.plant",
+    "mbc_to_blades": "hhc.core.bladeframe",
+    "peak_blade_deflection": "hhc.core.bladeframe",
+    "simulate": "hhc.core.simulation",
+    "zoh": "hhc.core.discrete",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(_EXPORTS[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(list(globals()) + __all__)

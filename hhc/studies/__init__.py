@@ -2,34 +2,43 @@
 
 :mod:`.schema` declares every scenario key (type, range, default, unit, doc); :mod:`.scenario`
 reads, validates, writes and varies scenarios and builds their simulation objects;
-:mod:`.run` simulates one and summarises it; :mod:`.compare` is a grid of scenarios over
-actuator sets x controllers; :mod:`.sweep` a grid over scenario fields, serial, on local
+:mod:`.run` simulates one and summarises it; :mod:`.comparison` is a grid of scenarios over
+actuator sets x controllers; :mod:`.sweeps` a grid over scenario fields, serial, on local
 processes or on dask.
+
+The names below are imported on first use, so that importing one submodule (as every command
+of the command line does) does not import the others and their dependencies.
 """
 
-from hhc.studies.comparison import ComparisonResult, compare
-from hhc.studies.run import RunResult, run_scenario
-from hhc.studies.scenario import (
-    ControllerSpec,
-    Scenario,
-    build,
-    default_study,
-    load_scenario,
-    scenario_from_dict,
-)
-from hhc.studies.sweeps import SweepResult, sweep
+from __future__ import annotations
 
-__all__ = [
-    "ComparisonResult",
-    "ControllerSpec",
-    "RunResult",
-    "Scenario",
-    "SweepResult",
-    "build",
-    "compare",
-    "default_study",
-    "load_scenario",
-    "run_scenario",
-    "scenario_from_dict",
-    "sweep",
-]
+import importlib
+
+_EXPORTS = {
+    "ComparisonResult": "hhc.studies.comparison",
+    "ControllerSpec": "hhc.studies.scenario",
+    "RunResult": "hhc.studies.run",
+    "Scenario": "hhc.studies.scenario",
+    "SweepResult": "hhc.studies.sweeps",
+    "build": "hhc.studies.scenario",
+    "compare": "hhc.studies.comparison",
+    "default_study": "hhc.studies.scenario",
+    "load_scenario": "hhc.studies.scenario",
+    "run_scenario": "hhc.studies.run",
+    "scenario_from_dict": "hhc.studies.scenario",
+    "sweep": "hhc.studies.sweeps",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(_EXPORTS[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(list(globals()) + __all__)
