@@ -968,7 +968,13 @@ class FlapLimitedAllocator(Allocator):
         }
 
     def max_feasible_scale(
-        self, z_dist, T, target_reduction: float = 0.9, *, return_command: bool = False
+        self,
+        z_dist,
+        T,
+        target_reduction: float = 0.9,
+        *,
+        return_command: bool = False,
+        method: str = "clarabel",
     ):
         """Authority: largest s such that s * z_dist can be reduced by ``target_reduction``.
 
@@ -992,6 +998,10 @@ class FlapLimitedAllocator(Allocator):
             Required reduction r in (0, 1] of the weighted norm (0.9: 90 %).
         return_command : bool, optional
             Also return the steady command that achieves it.
+        method : {"clarabel", "cvxpy"}, optional
+            ``"clarabel"``: the SOCP's data built from the structure and handed to Clarabel
+            directly (no cvxpy import); ``"cvxpy"``: the same problem stated in cvxpy (the
+            specification the tests compare it with).
 
         Returns
         -------
@@ -1027,12 +1037,77 @@ class FlapLimitedAllocator(Allocator):
         base = float(np.linalg.norm(self._Rz @ z))
         if base == 0.0:
             raise InputError("z_dist has zero weighted norm ||Wz^{1/2} z_dist||")
+        if method not in ("clarabel", "cvxpy"):
+            raise InputError(f"method = {method!r}; allowed: 'clarabel', 'cvxpy'")
+        # both sides divided by ``base``: O(1) data whatever the units of z
+        zn, tn = self._Rz @ z / base, self._Rz @ t / base
+        if method == "clarabel":
+            status, s_val, u_val = self._scale_clarabel(zn, tn, r)
+        else:
+            status, s_val, u_val = self._scale_cvxpy(zn, tn, r)
+        if status in ("unbounded", "unbounded_inaccurate"):
+            val, cmd = math.inf, None
+        elif status in ("infeasible", "infeasible_inaccurate"):
+            val, cmd = 0.0, None
+        elif status in ("optimal", "optimal_inaccurate"):
+            val, cmd = max(float(s_val), 0.0), np.asarray(u_val, dtype=float)
+        else:
+            raise RunError(f"max_feasible_scale: solver status {status!r}")
+        return (val, cmd) if return_command else val
+
+    def _scale_clarabel(self, zn, tn, r):
+        """max_feasible_scale's SOCP in Clarabel's form: x = [u, s, t] (t: the amplitude
+        bounds of the cone form), minimise -s subject to -s <= 0, the limits of every group on
+        u (rows as in :meth:`_compile`, without rates), and ((1 - r) s, zn s + tn u) in the
+        second-order cone."""
+        n = self.n_inputs
+        n_t = 0 if self.constraint == "sampled" else 3 * len(self.groups)
+        nx = n + 1 + n_t
+        lin_A, lin_b, soc = [np.zeros((1, nx))], [np.zeros(1)], []
+        lin_A[0][0, n] = -1.0  # s >= 0
+        for k, g in enumerate(self.groups):
+            sel = self._selector(g)
+            if self.constraint == "sampled":
+                a, c = self._rows
+                M = np.zeros((a.shape[0], nx))
+                M[:, :n] = a @ sel
+                lim = g.limit_deg / self.sampling_factor
+                trim = c @ np.asarray(g.trim_deg)
+                lin_A += [M, -M]
+                lin_b += [lim - trim, lim + trim]
+            else:
+                t0 = n + 1 + 3 * k
+                row = np.zeros((1, nx))
+                row[0, t0 : t0 + 3] = 1.0
+                lin_A.append(row)
+                lin_b.append(np.array([g.limit_deg - g.trim_peak_deg]))
+                for j, cm in enumerate(self._amp_maps):
+                    rows = np.zeros((3, nx))
+                    rows[0, t0 + j] = -1.0
+                    rows[1:, :n] = -(cm @ sel)
+                    soc.append(rows)
+        res = np.zeros((1 + tn.shape[0], nx))
+        res[0, n] = -(1.0 - r)
+        res[1:, :n], res[1:, n] = -tn, -zn
+        soc.append(res)
+        A = sp.csc_matrix(np.vstack([*lin_A, *soc]))
+        b = np.concatenate([*lin_b, np.zeros(sum(x.shape[0] for x in soc))])
+        cones = [clarabel.NonnegativeConeT(sum(x.shape[0] for x in lin_A))]
+        cones += [clarabel.SecondOrderConeT(x.shape[0]) for x in soc]
+        q = np.zeros(nx)
+        q[n] = -1.0
+        solver = clarabel.DefaultSolver(sp.csc_matrix((nx, nx)), q, A, b, cones, self._settings)
+        out = solver.solve()
+        status = _CLARABEL_STATUS.get(str(out.status), "solver_error")
+        x = np.asarray(out.x, dtype=float)
+        return status, x[n], x[:n]
+
+    def _scale_cvxpy(self, zn, tn, r):
+        """max_feasible_scale's SOCP stated in cvxpy (the specification)."""
         import cvxpy as cp
 
         u = cp.Variable(self.n_inputs)
         s = cp.Variable(nonneg=True)
-        # both sides divided by ``base``: O(1) data whatever the units of z
-        zn, tn = self._Rz @ z / base, self._Rz @ t / base
         cons = [cp.norm(zn * s + tn @ u, 2) <= (1.0 - r) * s]
         for g in self.groups:
             cons += self._limit_constraints(u, None, g, with_rate=False)
@@ -1041,13 +1116,4 @@ class FlapLimitedAllocator(Allocator):
             prob.solve(solver=cp.CLARABEL, **self.solver_options)
         except cp.error.SolverError as exc:
             raise RunError("max_feasible_scale: solver failed") from exc
-        status = str(prob.status)
-        if status in ("unbounded", "unbounded_inaccurate"):
-            val, cmd = math.inf, None
-        elif status in ("infeasible", "infeasible_inaccurate"):
-            val, cmd = 0.0, None
-        elif status in ("optimal", "optimal_inaccurate"):
-            val, cmd = max(float(s.value), 0.0), np.asarray(u.value, dtype=float)
-        else:
-            raise RunError(f"max_feasible_scale: solver status {status!r}")
-        return (val, cmd) if return_command else val
+        return str(prob.status), s.value, u.value

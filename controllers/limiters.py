@@ -173,7 +173,9 @@ class PositionLimitedAllocator(Allocator):
         dv, status = self.inner.solve(z_meas, self.P @ u, np.asarray(T, float) @ self.P_inv)
         return self.P_inv @ dv, status
 
-    def max_feasible_scale(self, z_dist, T, target_reduction: float = 0.9):
+    def max_feasible_scale(
+        self, z_dist, T, target_reduction: float = 0.9, *, method: str = "clarabel"
+    ):
         """Authority scale (see ``FlapLimitedAllocator.max_feasible_scale``) of the positions.
 
         Parameters
@@ -184,6 +186,8 @@ class PositionLimitedAllocator(Allocator):
             T-matrix in command coordinates (g per degree).
         target_reduction : float, optional
             Required reduction in (0, 1] (0.9: 90 %).
+        method : {"clarabel", "cvxpy"}, optional
+            Clarabel directly (default) or the cvxpy statement of the same SOCP.
 
         Returns
         -------
@@ -191,7 +195,7 @@ class PositionLimitedAllocator(Allocator):
             The largest scale s with the steady positions within every limit.
         """
         return self.inner.max_feasible_scale(
-            z_dist, np.asarray(T, float) @ self.P_inv, target_reduction
+            z_dist, np.asarray(T, float) @ self.P_inv, target_reduction, method=method
         )
 
     def blade_peaks(self, u) -> dict[str, float]:

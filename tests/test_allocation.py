@@ -12,6 +12,7 @@ from scipy.optimize import minimize, nnls
 from hhc.controllers.allocation import ActuatorGroup, FlapLimitedAllocator
 from hhc.core.bladeframe import blade_deflection_matrix, peak_blade_deflection
 from hhc.core.harmonics import sampling_error_factor
+from hhc.errors import InputError
 
 TOL = 1e-7  # solver feasibility tolerance (deg) for limits of O(1) deg
 WEIGHTS = (1.0, 1e-3, 1e-2)
@@ -546,3 +547,24 @@ def test_max_feasible_scale(kind, rng_data):
     assert np.linalg.norm(z_hi + T @ du) > 0.1 * 1.02 * s * base
     # homogeneity: the authority of a scaled disturbance scales inversely
     assert alloc.max_feasible_scale(3.0 * zd, T) == pytest.approx(s / 3.0, rel=1e-6)
+    # the SOCP built for Clarabel directly is the cvxpy statement's
+    s_cp, u_cp = alloc.max_feasible_scale(zd, T, return_command=True, method="cvxpy")
+    assert s == pytest.approx(s_cp, rel=1e-6)
+    _assert_within_limits(alloc, u_cp)
+
+
+def test_max_feasible_scale_methods_agree_with_trims(rng_data):
+    """With trims (sampled rows and cone bounds shift) both statements give the same scale,
+    and a trim beyond the limit gives 0 in both; an unknown method is refused."""
+    T = rng_data[0][12]
+    zd = np.random.default_rng(23).normal(size=6)
+    trims = ((0.1, 0.2, -0.1), (0.5, -0.2, 0.3))
+    for kind in ("sampled", "cone"):
+        alloc = _alloc(12, groups=_groups(12, trims=trims), constraint=kind)
+        s1 = alloc.max_feasible_scale(zd, T, target_reduction=0.8)
+        s2 = alloc.max_feasible_scale(zd, T, target_reduction=0.8, method="cvxpy")
+        assert 0.0 < s1 == pytest.approx(s2, rel=1e-6)
+        bad = _alloc(12, groups=_groups(12, trims=((0, 0, 0), (2.2, 0.1, 0.0))), constraint=kind)
+        assert bad.max_feasible_scale(zd, T) == bad.max_feasible_scale(zd, T, method="cvxpy") == 0
+    with pytest.raises(InputError, match="method = 'scs'"):
+        alloc.max_feasible_scale(zd, T, method="scs")
