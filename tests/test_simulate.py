@@ -142,3 +142,42 @@ def test_bad_steps_per_rev():
 def test_bad_disturbance(kwargs, match):
     with pytest.raises(InputError, match=match):
         HubDisturbance(**kwargs)
+
+
+@pytest.mark.parametrize("periodic", [False, True], ids=["lti", "periodic"])
+def test_sampled_loop_equals_the_per_step_reference(periodic):
+    """The sampled-controller loop (per-step closed-loop maps formed once) against the plain
+    per-step recursion of tests/reference/sampled_loop.py, with a controller that has a
+    feedthrough (an algebraic loop through the plant's D), airload, hub load and noise."""
+    import sys
+    from pathlib import Path
+
+    from hhc.core.periodic import discretize_periodic, make_periodic_plant
+    from hhc.core.simulation import _run_sampled
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from reference.sampled_loop import sampled_loop
+
+    flight = FlightCondition(0.2)
+    if periodic:
+        dp = discretize_periodic(make_periodic_plant("ch47-model", flight, actuators="both"), 16)
+    else:
+        dp = discretize(make_plant("ch47-model", flight, actuators="both"), 16)
+    rng = np.random.default_rng(3)
+    n, m, nk, R, K = dp.plant.n_states, dp.plant.n_inputs, 5, 4, 16
+    Ak = 0.5 * np.linalg.qr(rng.normal(size=(nk, nk)))[0]
+    Bk, Ck = rng.normal(size=(nk, 3)), 0.3 * rng.normal(size=(m, nk))
+    Dk = 0.2 * rng.normal(size=(m, 3))
+
+    class Controller:
+        def discrete(self, dt):
+            return Ak, Bk, Ck, Dk
+
+    gref = dp.plant.g_reference
+    x0 = 1e-3 * rng.normal(size=n)
+    air = rng.normal(size=(R, 6))
+    hub, noise = (1e-3 * rng.normal(size=(R, K, 3)) for _ in range(2))
+    got = _run_sampled(dp, Controller(), x0, R, air, hub, noise, gref)
+    ref = sampled_loop(dp, Ak, Bk, Ck, Dk, x0, air, hub, noise, gref)
+    for name, a, b in zip(("outputs", "positions", "commands"), got, ref, strict=True):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-11 * np.abs(b).max(), err_msg=name)

@@ -526,6 +526,15 @@ def _run_harmonic(dp, controller, x, R, air, hub_samples, noise_samples, scale):
 
 
 def _run_sampled(dp, controller, x, R, air, hub_samples, noise_samples, gref):
+    """A sampled controller's loop, step by step: outputs, positions and commands (R, K, .).
+
+    The loop is linear, so its per-step maps are formed once for the K steps of a revolution
+    (the plant's and the controller's, the algebraic loop through both feedthroughs solved):
+    with the loop state z = [x, xi] and the sample's exogenous output e (airload feedthrough,
+    hub load, noise), ``y = Cy_j z + Dy_j e``, ``v = Cv_j z + Dv_j e`` and
+    ``z+ = M_j z + N_j e + [G_air_j a; 0]``.  Only ``z+ = M_j z + b`` runs per step; the outputs
+    and commands follow from the stored states for all steps at once.
+    """
     K = dp.steps_per_rev
     pl = dp.plant
     m = pl.n_inputs
@@ -536,23 +545,35 @@ def _run_sampled(dp, controller, x, R, air, hub_samples, noise_samples, gref):
         raise InputError("sampled controller matrices have incompatible shapes")
     # per-step plant matrices (the same at every step for an LTI plant, periodic otherwise)
     Phi, Gam, C, D = dp.step_matrices()
-    Cp = pl.C_pos
-    # y = y_free + D v and v = Ck xi + Dk y / g: solve the algebraic loop once, if there is one
-    if np.any(Dk):
-        G_loop = np.linalg.inv(np.eye(p)[None] - D @ (Dk / gref[None, :])[None])
-    else:
-        G_loop = np.broadcast_to(np.eye(p), (K, p, p))
-    xi = np.zeros(nk)
-    Y = np.empty((R, K, p))
-    P = np.empty((R, K, m))
-    V = np.empty((R, K, m))
+    n = Phi.shape[-1]
     inv_g = 1.0 / gref
+    DkG, BkG = Dk * inv_g[None, :], Bk * inv_g[None, :]  # the controller reads y in g units
+    # y = G (C x + D Ck xi + e) with G = (I - D Dk / g)^-1, and v = Ck xi + Dk y / g
+    if np.any(Dk):
+        G = np.linalg.inv(np.eye(p)[None] - D @ DkG[None])
+    else:
+        G = np.broadcast_to(np.eye(p), (K, p, p))
+    Cy = np.concatenate([G @ C, G @ D @ Ck[None]], axis=2)  # (K, p, n + nk)
+    Cv = DkG[None] @ Cy
+    Cv[:, :, n:] += Ck
+    Dv = DkG[None] @ G
+    M = np.zeros((K, n + nk, n + nk))
+    M[:, :n, :n] = Phi
+    M[:, n:, n:] = Ak
+    M[:, :n] += Gam @ Cv
+    M[:, n:] += BkG[None] @ Cy
+    N_e = np.concatenate([Gam @ Dv, BkG[None] @ G], axis=1)  # (K, n + nk, p)
+    E = np.einsum("jpa,ra->rjp", dp.D_air, air) + hub_samples + noise_samples  # (R, K, p)
+    Bz = np.einsum("jzp,rjp->rjz", N_e, E)
+    Bz[:, :, :n] += np.einsum("jna,ra->rjn", dp.G_air, air)
+    Z = np.empty((R, K, n + nk))
+    z = np.concatenate([x, np.zeros(nk)])
     for r in range(R):
+        Zr, Br = Z[r], Bz[r]
         for j in range(K):
-            y_free = C[j] @ x + dp.D_air[j] @ air[r] + hub_samples[r, j] + noise_samples[r, j]
-            y = G_loop[j] @ (y_free + D[j] @ (Ck @ xi))
-            v = Ck @ xi + Dk @ (y * inv_g)
-            Y[r, j], V[r, j], P[r, j] = y, v, Cp @ x
-            x = Phi[j] @ x + Gam[j] @ v + dp.G_air[j] @ air[r]
-            xi = Ak @ xi + Bk @ (y * inv_g)
+            Zr[j] = z
+            z = M[j] @ z + Br[j]
+    Y = np.einsum("jpz,rjz->rjp", Cy, Z) + np.einsum("jpq,rjq->rjp", G, E)
+    V = np.einsum("jmz,rjz->rjm", Cv, Z) + np.einsum("jmq,rjq->rjm", Dv, E)
+    P = Z[:, :, :n] @ pl.C_pos.T
     return Y, P, V
