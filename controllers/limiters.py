@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from hhc.core.bladeframe import peak_blade_deflection
+from hhc.core.bladeframe import peak_blade_deflection, rotating_frame_matrix
 from hhc.errors import InputError
 
 from .base import Allocator
@@ -39,6 +39,9 @@ __all__ = [
 
 #: Relative Tikhonov weight of :func:`default_weights` for a wide (rank-deficient) T.
 WU_REGULARIZATION = 1e-4
+
+#: u6 -> the (N-1), N, (N+1)/rev cos/sin parts of a blade's deflection (amplitudes per blade)
+_ROTATING = rotating_frame_matrix()
 
 
 def actuator_groups(plant, *, rate_limit_deg: float | None = None) -> list:
@@ -279,6 +282,12 @@ class ClippedHHCAllocator(Allocator):
         v = u.copy() if self.P is None else self.P @ u
         clipped = False
         for g, idx in _group_slices(self.groups):
+            # the peak is at most the trim's plus the three blade harmonics' amplitudes: below
+            # the limit that bound settles it without the peak search
+            c = _ROTATING @ v[idx]
+            bound = g.trim_peak_deg + float(np.hypot(c[0::2], c[1::2]).sum())
+            if bound <= g.limit_deg:
+                continue
             peak = float(
                 peak_blade_deflection(v[idx], self.n_blades, self.n_harmonic, trim=g.trim_deg)
             )

@@ -177,6 +177,30 @@ def test_clipper_scales_to_the_limit(servoflap_dp):
     assert np.array_equal(clip.clip(small), small)
 
 
+def test_clipper_decides_by_the_exact_peak(servoflap_dp):
+    """The clipper's quick amplitude bound only skips commands that are within the limit: over
+    random commands around the limit, a command is untouched exactly when its exact steady
+    peak (trim included) is within the limit, and scaled to the limit otherwise."""
+    dp = servoflap_dp
+    P = position_map(dp)
+    groups = actuator_groups(dp.plant)
+    clip = ClippedHHCAllocator(P, groups, default_weights(dp.tmatrix()), 3, 3)
+    rng = np.random.default_rng(8)
+    kept = scaled = 0
+    for _ in range(200):
+        u = rng.normal(size=6)
+        u *= rng.uniform(0.5, 1.5) * 5.0 / clip.blade_peaks(u)["servoflap"]
+        peak = clip.blade_peaks(u)["servoflap"]
+        c = clip.clip(u)
+        if peak <= 5.0:
+            assert np.array_equal(c, u)
+            kept += 1
+        else:
+            assert clip.blade_peaks(c)["servoflap"] == pytest.approx(5.0, rel=1e-9)
+            scaled += 1
+    assert kept > 20 and scaled > 20
+
+
 def test_position_map_matches_zoh_actuator():
     """P's 2x2 blocks are the ZOH-discretized 10/rev, zeta 0.7 servo at z = exp(j N h)
     (scipy.signal.cont2discrete, independent of the lifted maps), in the block form
