@@ -333,6 +333,18 @@ def test_plot_handles(default_result, tmp_path):
     assert all(p.stat().st_size > 0 for p in paths.values())
 
 
+def test_plots_drawn_by_forked_workers_are_the_same(default_result, tmp_path):
+    """write_plots(workers=2) draws the figures in processes forked from this one: the same
+    files, byte for byte, as drawn here."""
+    from hhc.plotting.study import write_plots
+
+    here = write_plots(default_result, tmp_path / "here")
+    forked = write_plots(default_result, tmp_path / "forked", workers=2)
+    assert sorted(forked) == sorted(here)
+    for name, path in here.items():
+        assert forked[name].read_bytes() == path.read_bytes(), name
+
+
 # -- CLI -------------------------------------------------------------------------------------
 def _run(argv):
     return main(argv)

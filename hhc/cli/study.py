@@ -222,6 +222,14 @@ def _base_scenario(args, extra: dict | None = None):
     return base.with_values(values, source="command line") if values else base
 
 
+def _cpu_count() -> int:
+    import os
+
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return max(1, os.cpu_count() or 1)
+
+
 def _run_compare(args, *, json_out: bool, plot_dir):
     from hhc.studies.comparison import ACTUATORS, COMPARE_CONTROLLERS, compare, table
 
@@ -234,7 +242,9 @@ def _run_compare(args, *, json_out: bool, plot_dir):
     if plot_dir is not None:
         from hhc.plotting.study import write_plots
 
-        for path in write_plots(result, plot_dir).values():
+        # the figures are drawn at the same time on the machine's cores (they take as long
+        # as the comparison otherwise)
+        for path in write_plots(result, plot_dir, workers=_cpu_count()).values():
             note(f"wrote {path}")
     save = getattr(args, "save_scenarios", None)
     if save:

@@ -284,7 +284,17 @@ def harmonics_plot(result) -> BarPlotHandle:
     return BarPlotHandle(fig, tuple(axes), tuple(titles), tuple(bars), tuple(labels))
 
 
-def write_plots(result, outdir, *, dpi: int = 120) -> dict[str, Path]:
+#: the figures of a parallel :func:`write_plots`, read by its forked workers (not pickled:
+#: a comparison holds its controllers, whose solver objects do not pickle)
+_JOBS: list = []
+
+
+def _write_job(i: int) -> None:
+    fn, result, path, dpi = _JOBS[i]
+    fn(result).figure.savefig(path, dpi=dpi)
+
+
+def write_plots(result, outdir, *, dpi: int = 120, workers: int = 1) -> dict[str, Path]:
     """Write ``compare_vibration.png``, ``compare_deflection.png`` and ``compare_harmonics.png``
     of a comparison to ``outdir`` (created).
 
@@ -296,24 +306,42 @@ def write_plots(result, outdir, *, dpi: int = 120) -> dict[str, Path]:
         Output folder (created with its parents).
     dpi : int, optional
         Resolution in dots per inch.
+    workers : int, optional
+        Processes that draw the figures at the same time (on Linux: forked from this one, so
+        the figures are the same as drawn here; elsewhere, and with 1, they are drawn one after
+        the other here).
 
     Returns
     -------
     dict of str to pathlib.Path
         ``'vibration'``, ``'deflection'``, ``'harmonics'`` -> file written.
     """
+    import multiprocessing
+    import sys
+
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
-    paths = {}
-    for name, fn in (
-        ("vibration", vibration_plot),
+    plots = (  # the slowest to draw first: parallel workers then finish together
         ("deflection", deflection_plot),
+        ("vibration", vibration_plot),
         ("harmonics", harmonics_plot),
-    ):
-        h = fn(result)
-        path = out / f"compare_{name}.png"
-        h.figure.savefig(path, dpi=dpi)
-        paths[name] = path
+    )
+    paths = {name: out / f"compare_{name}.png" for name, _ in plots}
+    jobs = [(fn, result, paths[name], dpi) for name, fn in plots]
+    n = min(int(workers), len(jobs))
+    if n > 1 and sys.platform.startswith("linux"):  # fork is safe there with Agg
+        from concurrent.futures import ProcessPoolExecutor
+
+        _JOBS[:] = jobs
+        try:
+            ctx = multiprocessing.get_context("fork")
+            with ProcessPoolExecutor(max_workers=n, mp_context=ctx) as pool:
+                list(pool.map(_write_job, range(len(jobs))))
+        finally:
+            _JOBS.clear()
+    else:
+        for fn, res, path, d in jobs:
+            fn(res).figure.savefig(path, dpi=d)
     return paths
 
 
