@@ -659,9 +659,19 @@ def _local_pool(workers: int, spec: _WarmUp):
     if _POOL and _POOL[0][1] == workers:
         return _POOL[0][0]
     shutdown_workers()
-    if multiprocessing.get_start_method(allow_none=False) == "fork":
-        _warm_up(spec)
     pool = ProcessPoolExecutor(max_workers=workers, initializer=_warm_up, initargs=(spec,))
+    if multiprocessing.get_start_method(allow_none=False) == "fork":
+        import gc
+
+        _warm_up(spec)
+        # fork now (the first task starts every worker), with this process's objects frozen:
+        # the workers' garbage collections then skip them instead of touching (and so
+        # copying) every inherited page
+        gc.freeze()
+        try:
+            pool.submit(int).result()
+        finally:
+            gc.unfreeze()
     _POOL.append((pool, workers))
     return pool
 
