@@ -14,7 +14,8 @@ servoflap) over 500 revolutions x 64 steps.
 * **speed-up with 2 local workers** at 12 and 100 cases: serial time / time with
   ``workers=2``, both in a prepared process, the workers kept from an earlier sweep (the
   issue's "workers initialized once and reused"; targets >= 1.4 x and >= 1.7 x), and with the
-  workers started for the timed sweep (forked from the prepared process).
+  workers started for the timed sweep (forked from the prepared process).  Best of 7 (12
+  cases) or 3 (100 cases) runs of each.
 * **scaling curve**: wall time and time per case for 1-400 cases with 1 and 2 workers (200
   and 400 cases add servoflap limits of 4-7 deg: cases that share their plant).
 * the same 100 cases on the LTI plant (``plant.model = "lti"``) for comparison.
@@ -122,26 +123,26 @@ def run() -> dict:
     base_best, base_median = baseline_forced_response()
     _sweep_time(1, 1)  # imports, rotor structure
     t1 = _best(lambda: _sweep_time(1, 1), 5)
-    serial = {12: _best(lambda: _sweep_time(12, 1), 3), 100: _best(lambda: _sweep_time(100, 1), 3)}
+    serial = {12: _best(lambda: _sweep_time(12, 1), 7), 100: _best(lambda: _sweep_time(100, 1), 3)}
     marginal = (serial[100] - t1) / 99
     lti1 = _best(lambda: _sweep_time(1, 1, "lti"), 3)
     lti100 = _best(lambda: _sweep_time(100, 1, "lti"), 2)
     marginal_lti = (lti100 - lti1) / 99
     shutdown_workers()
     _sweep_time(12, 2)  # starts the kept workers
-    kept = {n: _best(lambda n=n: _sweep_time(n, 2), 3) for n in (12, 100)}
+    kept = {n: _best(lambda n=n: _sweep_time(n, 2), 7 if n < 100 else 3) for n in (12, 100)}
 
     def fresh(n):
         shutdown_workers()
         return _sweep_time(n, 2)
 
-    started = {n: _best(lambda n=n: fresh(n), 3) for n in (12, 100)}
+    started = {n: _best(lambda n=n: fresh(n), 7 if n < 100 else 3) for n in (12, 100)}
     curve = []
     for n in CURVE:
         ts = {1: t1 if n == 1 else serial.get(n), 2: None}
         if ts[1] is None:
-            ts[1] = _best(lambda n=n: _sweep_time(n, 1), 1 if n > 100 else 2)
-        ts[2] = kept.get(n) or _best(lambda n=n: _sweep_time(n, 2), 1 if n > 100 else 2)
+            ts[1] = _best(lambda n=n: _sweep_time(n, 1), 1 if n > 100 else 3)
+        ts[2] = kept.get(n) or _best(lambda n=n: _sweep_time(n, 2), 1 if n > 100 else 3)
         curve.append({"cases": n, "serial_s": ts[1], "two_workers_s": ts[2]})
     shutdown_workers()
     figures = [
