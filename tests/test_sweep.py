@@ -14,6 +14,16 @@ from hhc.errors import ScenarioError as SweepError
 from hhc.studies.scenario import default_study
 from hhc.studies.sweeps import cases, parse_value, sweep
 
+
+@pytest.fixture(autouse=True)
+def _release_workers():
+    """Every test starts without the local workers and dask connections of the one before."""
+    from hhc.studies.sweeps import shutdown_workers
+
+    yield
+    shutdown_workers()
+
+
 #: 4 quick cases (fixed-gain HHC, 20 revolutions, no capacity SOCP)
 BASE = default_study().with_values({"controller.name": "hhc", "simulation.revolutions": 20})
 GRID = {"mu": [0.1, 0.2], "flap_span": ["0.6-0.8", "0.8-1.0"]}
@@ -406,3 +416,30 @@ def test_dask_workers_are_prepared_once():
             on_workers = client.run(lambda dask_worker: sorted(dask_worker.plugins))
     assert len(plugins) == 1
     assert all(plugins[0] in names for names in on_workers.values())
+
+
+@pytest.mark.parametrize(
+    "env, expected",
+    [
+        ({"MALLOC_TRIM_THRESHOLD_": "65536"}, "True"),
+        ({"MALLOC_TRIM_THRESHOLD_": "65536", "MALLOC_MMAP_THRESHOLD_": "131072"}, "False"),
+        ({}, "False"),
+    ],
+    ids=["dask-nanny", "user-threshold", "plain"],
+)
+def test_dask_workers_get_the_heap_back_only_under_the_nanny_default(env, expected):
+    """Under dask's MALLOC_TRIM_THRESHOLD_ the worker plugin raises glibc's mmap threshold
+    (fixed at 128 KiB once any threshold is set) to its dynamic maximum; an mmap threshold the
+    environment chose, or a plain process, is left alone."""
+    import os
+    import subprocess
+
+    pytest.importorskip("dask.distributed")
+    if not sys.platform.startswith("linux"):
+        pytest.skip("glibc only")
+    base = {k: v for k, v in os.environ.items() if not k.startswith("MALLOC_")}
+    code = "from hhc.studies._dask import heap_for_arrays; print(heap_for_arrays())"
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=base | env, capture_output=True, text=True, check=True
+    )
+    assert out.stdout.strip() == expected

@@ -3,14 +3,19 @@
 The cases go out in the chunks of :func:`hhc.studies.sweeps._chunks` (cases that share a plant
 run on one worker), after a worker plugin has prepared every worker once (imports, rotor
 structures; workers that join later, or that a nanny restarts, prepare themselves on start).
-A worker lost mid-sweep is not an error: the scheduler reruns its chunks on the others (up to
+The plugin also undoes a slowdown of dask's nanny defaults (:func:`heap_for_arrays`).  A
+worker lost mid-sweep is not an error: the scheduler reruns its chunks on the others (up to
 its ``allowed-failures``).  A cluster without a live worker is: after ``timeout`` seconds with
-none the sweep stops with a :class:`~hhc.errors.RunError` instead of waiting forever.
+none the sweep stops with a :class:`~hhc.errors.RunError` instead of waiting forever.  The
+connection to a scheduler is kept for the next sweep (:func:`close_clients`, or
+:func:`hhc.studies.sweeps.shutdown_workers`, closes it).
 """
 
 from __future__ import annotations
 
+import ctypes
 import hashlib
+import os
 import time
 
 from dask.distributed import Client, KilledWorker, WorkerPlugin, as_completed
@@ -19,11 +24,21 @@ from hhc.errors import RunError
 
 from .sweeps import _chunks, _run_chunk, _warm_up
 
-__all__ = ["WarmUpPlugin", "run_sweep"]
+__all__ = ["WarmUpPlugin", "close_clients", "heap_for_arrays", "run_sweep"]
 
 #: seconds between looks for finished chunks, and between checks for live workers
-POLL_S = 0.05
+POLL_S = 0.005
 CHECK_S = 0.5
+
+#: scheduler address -> the client kept for the next sweep (connecting costs ~0.1 s)
+_CLIENTS: dict[str, Client] = {}
+
+
+def close_clients() -> None:
+    """Close the scheduler connections that sweeps keep between calls."""
+    while _CLIENTS:
+        _, client = _CLIENTS.popitem()
+        client.close()
 
 
 class WarmUpPlugin(WorkerPlugin):
@@ -51,17 +66,53 @@ class WarmUpPlugin(WorkerPlugin):
         worker : distributed.Worker
             The worker (unused: the preparation is per process).
         """
+        heap_for_arrays()
         _warm_up(self.spec)
 
 
-def _connect(address: str, timeout: float) -> Client:
+#: glibc's mallopt parameter of the mmap threshold, and the largest value its dynamic rule uses
+_M_MMAP_THRESHOLD, _MMAP_THRESHOLD_MAX = -3, 32 * 2**20
+
+
+def heap_for_arrays() -> bool:
+    """Let glibc serve allocations below 32 MiB from the heap again in a dask worker.
+
+    Dask's nanny starts workers with ``MALLOC_TRIM_THRESHOLD_=65536``; setting any malloc
+    threshold switches off glibc's dynamic mmap threshold, which stays at 128 KiB, so every
+    larger array (the plants' maps are several MiB) is freshly mapped and paged in: a sweep
+    case runs ~35 % slower than in a plain process.  Setting the mmap threshold to the value
+    the dynamic rule reaches (32 MiB) restores the plain process's speed; the trim threshold
+    is left as dask set it.  Nothing changes where the environment chose an mmap threshold,
+    where none was fixed, or off glibc.
+
+    Returns
+    -------
+    bool
+        Whether the threshold was set.
+    """
+    if "MALLOC_TRIM_THRESHOLD_" not in os.environ or "MALLOC_MMAP_THRESHOLD_" in os.environ:
+        return False
     try:
-        return Client(address, timeout=timeout, set_as_default=False)
+        libc = ctypes.CDLL("libc.so.6")
+        return bool(libc.mallopt(_M_MMAP_THRESHOLD, _MMAP_THRESHOLD_MAX))
+    except (OSError, AttributeError):
+        return False
+
+
+def _connect(address: str, timeout: float) -> Client:
+    client = _CLIENTS.get(address)
+    if client is not None and client.status == "running":
+        return client
+    _CLIENTS.pop(address, None)
+    try:
+        client = Client(address, timeout=timeout, set_as_default=False)
     except (OSError, TimeoutError) as exc:
         raise RunError(
             f"cannot connect to the dask scheduler at {address!r} within {timeout:g} s: {exc}; "
             "check the address (dask scheduler prints it) or give a longer --dask-timeout"
         ) from exc
+    _CLIENTS[address] = client
+    return client
 
 
 def _n_workers(client: Client) -> int:
@@ -150,7 +201,8 @@ def run_sweep(case_list, capacity: bool, address: str, timeout: float, spec, bar
                 cases_left = sum(size[f.key] for f in futures if not f.done())
                 raise _no_workers(address, timeout, cases_left)
         return rows
-    finally:
+    except BaseException:  # a failed sweep leaves neither work nor a connection behind
         if futures:
             client.cancel(futures)
-        client.close()
+        close_clients()
+        raise

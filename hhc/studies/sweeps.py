@@ -634,15 +634,20 @@ _POOL: list = []  # [(executor, workers)]: the pool kept between sweeps (at most
 
 
 def shutdown_workers() -> None:
-    """Stop the local worker processes that sweeps keep between calls.
+    """Stop the local worker processes, and close the dask connections, that sweeps keep.
 
     A sweep with ``workers > 1`` starts its processes once (each imports the modules and builds
     the rotor structures the cases need) and keeps them for the next sweep with the same number
-    of workers; this releases them (they also end with the interpreter).
+    of workers, and a dask sweep keeps its connection to the scheduler; this releases both
+    (they also end with the interpreter).  Dask workers are the cluster's, not the sweep's:
+    they stay.
     """
     while _POOL:
         pool, _ = _POOL.pop()
         pool.shutdown(wait=True, cancel_futures=True)
+    dask_runner = sys.modules.get(f"{__package__}._dask")
+    if dask_runner is not None:
+        dask_runner.close_clients()
 
 
 def _local_pool(workers: int, spec: _WarmUp):
