@@ -19,6 +19,8 @@ servoflap) over 500 revolutions x 64 steps.
 * **scaling curve**: wall time and time per case for 1-400 cases with 1 and 2 workers (200
   and 400 cases add servoflap limits of 4-7 deg: cases that share their plant).
 * the same 100 cases on the LTI plant (``plant.model = "lti"``) for comparison.
+* the speed-ups at 12 and 100 cases on a local dask cluster of 2 worker processes, prepared
+  once by a first sweep (with dask installed).
 
 Speed-ups need two idle cores: run with nothing else on the machine (``uptime`` before and
 after is printed).
@@ -84,6 +86,33 @@ def _best(fn, repeat: int) -> float:
     return min(fn() for _ in range(repeat))
 
 
+def _dask_times() -> dict:
+    """Best wall time [s] of the 12- and 100-case sweeps on a local dask cluster of 2 worker
+    processes (1 thread each), prepared by a first sweep; {} without dask."""
+    try:
+        from dask.distributed import LocalCluster
+    except ImportError:
+        return {}
+    from hhc.studies.sweeps import shutdown_workers, sweep
+
+    def timed(n, address):
+        base = _base()
+        t = time.perf_counter()
+        res = sweep(base, _grid(n), dask_address=address, progress=False)
+        dt = time.perf_counter() - t
+        assert len(res.rows) == n and not res.failures
+        return dt
+
+    with LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        address = cluster.scheduler_address
+        timed(1, address)  # connects, prepares the workers
+        out = {n: _best(lambda n=n: timed(n, address), 7 if n < 100 else 3) for n in (12, 100)}
+        shutdown_workers()
+    return out
+
+
 def baseline_forced_response() -> tuple[float, float]:
     """Best and median [s] of one open-loop forced response, 500 rev x 64 steps."""
     import control
@@ -145,6 +174,7 @@ def run() -> dict:
         ts[2] = kept.get(n) or _best(lambda n=n: _sweep_time(n, 2), 1 if n > 100 else 3)
         curve.append({"cases": n, "serial_s": ts[1], "two_workers_s": ts[2]})
     shutdown_workers()
+    on_dask = _dask_times()
     figures = [
         _figure(
             "sweep marginal serial cost per case / forced_response 500 rev",
@@ -183,6 +213,18 @@ def run() -> dict:
                 None,
                 unit="s",
                 note="value: serial time; baseline: time with 2 workers forked for this sweep",
+                higher_is_better=True,
+            )
+        )
+    for n, t in on_dask.items():
+        figures.append(
+            _figure(
+                f"sweep speed-up, dask LocalCluster 2 workers, {n} cases",
+                serial[n],
+                t,
+                TARGETS[f"speedup_{n}"],
+                unit="s",
+                note="value: serial time; baseline: time on 2 dask worker processes (prepared)",
                 higher_is_better=True,
             )
         )
