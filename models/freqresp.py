@@ -13,8 +13,14 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = [
+    "DIRECT_POINTS",
     "frequency_response",
 ]
+
+#: With ``method="auto"``, up to this many frequencies are solved directly: one complex solve
+#: of the model's size costs about 1/20 of the eigendecomposition and condition estimate the
+#: modal sum needs (the T-matrix at one harmonic is one solve).
+DIRECT_POINTS = 8
 
 
 def _poly(mats, s):
@@ -58,8 +64,9 @@ def frequency_response(
         With ``method="auto"``, the largest condition number of the eigenvector matrix V for
         which the modal sum is used; above it, direct solves.
     method : str, optional
-        ``"auto"`` (modal sum with a conditioning check), ``"modal"`` (always the modal sum)
-        or ``"solve"`` (batched direct solves).
+        ``"auto"`` (direct solves for up to :data:`DIRECT_POINTS` points, else the modal sum
+        with a conditioning check), ``"modal"`` (always the modal sum) or ``"solve"``
+        (batched direct solves).
 
     Returns
     -------
@@ -76,6 +83,8 @@ def frequency_response(
         D = np.zeros((s.size, p, m), dtype=complex)
     if n == 0:
         return D
+    if method == "auto" and s.size <= DIRECT_POINTS:
+        method = "solve"  # a few points: direct solves beat one eigendecomposition
     if method in ("auto", "modal"):
         lam, V = np.linalg.eig(A)
         cond = np.linalg.cond(V)
@@ -91,8 +100,16 @@ def frequency_response(
                 res = (Ct.T[:, :, None] * Bt[:, None, :]).reshape(n, p * m)
                 G = G + (s**k)[:, None, None] * (Rinv @ res).reshape(s.size, p, m)
             return G
-    # direct batched solves
+    # direct solves: one point at a time for a few points (no batched copies of A)
     Bsum = _poly(Bs, s)
+    if s.size <= DIRECT_POINTS:
+        out = np.empty((s.size, p, m), dtype=complex)
+        diag = np.arange(n) * (n + 1)
+        for i, si in enumerate(s):
+            M = -A.astype(complex)
+            M.flat[diag] += si
+            out[i] = C @ np.linalg.solve(M, Bsum[i]) + D[i]
+        return out
     eye = np.eye(n)
     out = np.empty((s.size, p, m), dtype=complex)
     chunk = max(1, 4_000_000 // (n * n))

@@ -279,13 +279,16 @@ def ch47():
 
 
 @pytest.mark.parametrize("mu", [0.0, 0.3])
-def test_modal_equals_direct_solve(ch47, mu):
-    """method='modal' (eigen-decomposition) equals method='solve' (batched linear solves) to 1e-10
-    relative per output (measured 7e-14)."""
+@pytest.mark.parametrize("w", [W[5:6], W, np.linspace(0.0, 7.0, 41)], ids=["1", "8", "41"])
+def test_modal_equals_direct_solve(ch47, mu, w):
+    """method='modal' (eigen-decomposition) equals method='solve' (linear solves: one point at a
+    time up to DIRECT_POINTS, batched beyond) and 'auto' to 1e-10 relative per output (measured
+    7e-14)."""
     m = build_model(ch47, FlightCondition(mu=mu))
-    Gm = m.frequency_response(W, method="modal")
-    Gs = m.frequency_response(W, method="solve")
+    Gm = m.frequency_response(w, method="modal")
+    Gs = m.frequency_response(w, method="solve")
     assert per_channel_error(Gm, Gs) < 1e-10
+    assert per_channel_error(Gm, m.frequency_response(w)) < 1e-10
 
 
 @pytest.mark.parametrize("mu", [0.0, 0.3])

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 import scipy.linalg
@@ -91,6 +92,9 @@ class DiscretePlant:
     Z_air : numpy.ndarray, shape (2p, 6)
         Airload coefficients -> N/rev output harmonics (raw units).
     """
+
+    #: the step maps are the same at every step (a periodic plant's are not)
+    time_invariant: ClassVar[bool] = True
 
     plant: Plant
     steps_per_rev: int

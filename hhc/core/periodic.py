@@ -30,6 +30,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
@@ -388,6 +389,8 @@ class PeriodicDiscretePlant(DiscretePlant):
     maps_info : dict
         Sub-steps, Fourier samples, error estimate and tolerance of the maps.
     """
+
+    time_invariant: ClassVar[bool] = False
 
     Phi_j: np.ndarray = None
     Gamma_j: np.ndarray = None

@@ -4,7 +4,8 @@ The plant is discretized exactly (:func:`hhc.core.discrete.discretize`: zero-ord
 commands, exactly integrated airload sinusoid, sampled hub loads).  Controllers that act once
 per revolution (``controller.kind == "harmonic"``, the default) are simulated a whole
 revolution per step with the lifted maps of :class:`~hhc.core.discrete.DiscretePlant`;
-controllers with ``kind == "sampled"`` (an LQG) are simulated step by step.
+controllers with ``kind == "sampled"`` (an LQG) are LTI, so their loop closed at every sample
+is lifted per revolution too (:func:`_run_sampled`).
 
 Controller interface (abstract classes in :mod:`hhc.controllers.base`):
 
@@ -361,7 +362,6 @@ def simulate(
     K = dp.steps_per_rev
     R = int(revolutions)
     n = pl.n_states
-    m = pl.n_inputs
     p = 3
     if isinstance(disturbance, HubDisturbance):
         disturbance = Disturbance(hub=disturbance)
@@ -421,17 +421,9 @@ def simulate(
             dp, controller, x, R, air, hub_samples, noise_samples, scale
         )
     elif kind == "sampled":
-        Y, P, commands = _run_sampled(dp, controller, x, R, air, hub_samples, noise_samples, gref)
-        U = commands.reshape(R, K * m) @ analyzer_matrix(m, N, K).T
-        harm = (Y.reshape(R, K * p) @ dp.analyzer.T) * scale[None, :]
-        samples = {
-            "outputs": Y.reshape(R * K, p),
-            "commands": commands.reshape(R * K, m),
-            "positions": P.reshape(R * K, m),
-        }
-
-        def histories():
-            return samples
+        noisy = noise_samples if np.any(noise_samples) else None
+        harm, U, histories = _run_sampled(dp, controller, x, R, air, hub, noisy, gref)
+        harm = harm * scale[None, :]
 
     vib = np.sqrt(np.einsum("ri,ij,rj->r", harm, Wv, harm))
     return SimulationResult(
@@ -525,34 +517,150 @@ def _run_harmonic(dp, controller, x, R, air, hub_samples, noise_samples, scale):
     return harm, U, histories
 
 
-def _run_sampled(dp, controller, x, R, air, hub_samples, noise_samples, gref):
+def _run_sampled(dp, controller, x0, R, air, hub, noise_samples, gref):
+    """Sampled (LTI) controller on the sampled plant, lifted per revolution.
+
+    The controller is LTI, so the loop closed at every sample is a linear system in
+    s = [x; xi] (plant and controller states) whose step maps repeat every revolution (the
+    same at every step for an LTI plant, periodic for the periodic plant).  Its exogenous
+    inputs per revolution are the airload and hub-disturbance harmonic coefficients
+    e = [air (6); hub (6)] (entering through per-step matrices) and the sampled noise.  One
+    revolution maps ``s_{r+1} = Psi s_r + G_e e_r + G_w w_r``; every sample of the revolution
+    is ``out_j = O_j s_r + T_j e_r (+ noise terms)``, with out = [y; v; positions].  The
+    per-revolution harmonics are formed from reduced maps during the run; the sample
+    histories on first access.  Returns (harmonics (R, 2p) in coefficients, U (R, 2m) command
+    harmonics, histories function).
+    """
     K = dp.steps_per_rev
     pl = dp.plant
-    m = pl.n_inputs
-    p = 3
+    m, n, p = pl.n_inputs, x0.size, 3
+    N = pl.harmonic
     Ak, Bk, Ck, Dk = (np.asarray(M, dtype=float) for M in controller.discrete(dp.dt))
     nk = Ak.shape[0]
-    if Bk.shape != (nk, p) or Ck.shape != (m, nk) or Dk.shape != (m, p):
-        raise InputError("sampled controller matrices have incompatible shapes")
-    # per-step plant matrices (the same at every step for an LTI plant, periodic otherwise)
+    if Ak.shape != (nk, nk) or Bk.shape != (nk, p) or Ck.shape != (m, nk) or Dk.shape != (m, p):
+        raise InputError(
+            f"sampled controller matrices have incompatible shapes: Ak {Ak.shape}, Bk "
+            f"{Bk.shape}, Ck {Ck.shape}, Dk {Dk.shape}; expected ({nk}, {nk}), ({nk}, {p}), "
+            f"({m}, {nk}), ({m}, {p})"
+        )
     Phi, Gam, C, D = dp.step_matrices()
-    Cp = pl.C_pos
-    # y = y_free + D v and v = Ck xi + Dk y / g: solve the algebraic loop once, if there is one
-    if np.any(Dk):
-        G_loop = np.linalg.inv(np.eye(p)[None] - D @ (Dk / gref[None, :])[None])
+    lti = getattr(dp, "time_invariant", True)
+    ns, q = n + nk, p + 2 * m
+    Kd = Dk / gref[None, :]  # g-unit input of the controller
+    Kb = Bk / gref[None, :]
+    psi = dp.dt * np.arange(K)
+    Bh = np.zeros((K, p, 6))  # hub harmonic coefficients -> sample j
+    Bh[:, np.arange(p), 2 * np.arange(p)] = np.cos(N * psi)[:, None]
+    Bh[:, np.arange(p), 2 * np.arange(p) + 1] = np.sin(N * psi)[:, None]
+    Ckz = np.hstack([np.zeros((m, n)), Ck])
+    Cpos = np.hstack([pl.C_pos, np.zeros((m, nk))])
+    E = np.concatenate([dp.D_air, Bh], axis=2)  # (K, p, 12): exogenous -> free output
+
+    def loop(j):
+        """Step-j closed loop: (Acl, Bw, Cout, Dw, G) with G the algebraic-loop gain."""
+        G = np.linalg.inv(np.eye(p) - D[j] @ Kd) if np.any(Dk) else np.eye(p)
+        Cy = G @ np.hstack([C[j], D[j] @ Ck])
+        Cv = Ckz + Kd @ Cy
+        Acl = np.zeros((ns, ns))
+        Acl[:n, :n] = Phi[j]
+        Acl[n:, n:] = Ak
+        Acl[:n] += Gam[j] @ Cv
+        Acl[n:] += Kb @ Cy
+        Bw = np.vstack([Gam[j] @ Kd @ G, Kb @ G])
+        Cout = np.vstack([Cy, Cv, Cpos])
+        Dw = np.vstack([G, Kd @ G, np.zeros((m, p))])
+        return Acl, Bw, Cout, Dw, G
+
+    def exogenous(j, G):
+        """Step-j exogenous maps (Be, De) of e = [air; hub]."""
+        Dye = G @ E[j]
+        Dve = Kd @ Dye
+        Be = np.vstack([Gam[j] @ Dve, Kb @ Dye])
+        Be[:n, :6] += dp.G_air[j]
+        return Be, np.vstack([Dye, Dve, np.zeros((m, 12))])
+
+    with_noise = noise_samples is not None
+    O = np.empty((K, q, ns))  # sample j of a revolution from the revolution's start state
+    Te = np.empty((K, q, 12))  # ... from its exogenous harmonics
+    Xe = np.zeros((ns, 12))
+    if lti:
+        Acl, Bw, Cout, Dw, G = loop(0)
+        Orow = Cout
+        for j in range(K):  # row recursion O_j = Cout Acl^j: q x ns products only
+            Be, De = exogenous(j, G)
+            O[j] = Orow
+            Te[j] = Cout @ Xe + De
+            Xe = Acl @ Xe + Be
+            Orow = Orow @ Acl
+        Psi = np.linalg.matrix_power(Acl, K)
+        if with_noise:
+            # Markov parameters H_d: sample j from the noise at sample j - d
+            H = np.empty((K, q, p))
+            H[0] = Dw
+            H[1:] = O[: K - 1] @ Bw
+            Gam_w = np.empty((K, ns, p))  # end-of-revolution state from the noise at sample i
+            g = Bw
+            for i in range(K - 1, -1, -1):
+                Gam_w[i] = g
+                g = Acl @ g
+            Tw = np.zeros((K, q, K, p))
+            for d in range(K):
+                idx = np.arange(d, K)
+                Tw[idx, :, idx - d, :] = H[d]
     else:
-        G_loop = np.broadcast_to(np.eye(p), (K, p, p))
-    xi = np.zeros(nk)
-    Y = np.empty((R, K, p))
-    P = np.empty((R, K, m))
-    V = np.empty((R, K, m))
-    inv_g = 1.0 / gref
+        Ps = np.eye(ns)
+        if with_noise:
+            Xw = np.zeros((ns, K * p))
+            Tw = np.zeros((K, q, K, p))
+        for j in range(K):  # products of the per-step maps over the revolution
+            Acl, Bw, Cout, Dw, G = loop(j)
+            Be, De = exogenous(j, G)
+            O[j] = Cout @ Ps
+            Te[j] = Cout @ Xe + De
+            Xe = Acl @ Xe + Be
+            Ps = Acl @ Ps
+            if with_noise:
+                Tw[j] = (Cout @ Xw).reshape(q, K, p)
+                Tw[j, :, j, :] += Dw
+                Xw = Acl @ Xw
+                Xw[:, j * p : (j + 1) * p] += Bw
+        Psi = Ps
+        if with_noise:
+            Gam_w = Xw.reshape(ns, K, p).transpose(1, 0, 2)
+    e = np.hstack([air, hub])  # (R, 12)
+    F = e @ Xe.T
+    if with_noise:
+        Wn = noise_samples.reshape(R, K * p)
+        F += Wn @ Gam_w.transpose(1, 0, 2).reshape(ns, K * p).T
+    S = np.empty((R, ns))
+    s_r = np.concatenate([x0, np.zeros(nk)])
     for r in range(R):
-        for j in range(K):
-            y_free = C[j] @ x + dp.D_air[j] @ air[r] + hub_samples[r, j] + noise_samples[r, j]
-            y = G_loop[j] @ (y_free + D[j] @ (Ck @ xi))
-            v = Ck @ xi + Dk @ (y * inv_g)
-            Y[r, j], V[r, j], P[r, j] = y, v, Cp @ x
-            x = Phi[j] @ x + Gam[j] @ v + dp.G_air[j] @ air[r]
-            xi = Ak @ xi + Bk @ (y * inv_g)
-    return Y, P, V
+        S[r] = s_r
+        s_r = Psi @ s_r + F[r]
+    if not np.isfinite(S).all():
+        raise RunError(
+            f"the sampled closed loop diverged (non-finite state at revolution "
+            f"{int(np.argmax(~np.isfinite(S).all(axis=1)))})"
+        )
+    # harmonics per revolution through reduced maps: analyzer x (state, exogenous, noise) maps
+    Ay = dp.analyzer  # (2p, K p)
+    Au = analyzer_matrix(m, N, K)  # (2m, K m)
+    Oy, Ov = O[:, :p].reshape(K * p, ns), O[:, p : p + m].reshape(K * m, ns)
+    Tey, Tev = Te[:, :p].reshape(K * p, 12), Te[:, p : p + m].reshape(K * m, 12)
+    harm = S @ (Ay @ Oy).T + e @ (Ay @ Tey).T
+    U = S @ (Au @ Ov).T + e @ (Au @ Tev).T
+    if with_noise:
+        harm += Wn @ (Ay @ Tw[:, :p].reshape(K * p, K * p)).T
+        U += Wn @ (Au @ Tw[:, p : p + m].reshape(K * m, K * p)).T
+
+    def histories() -> dict:
+        out = (S @ O.reshape(K * q, ns).T + e @ Te.reshape(K * q, 12).T).reshape(R, K, q)
+        if with_noise:
+            out += (Wn @ Tw.reshape(K * q, K * p).T).reshape(R, K, q)
+        return {
+            "outputs": out[:, :, :p].reshape(R * K, p),
+            "commands": out[:, :, p : p + m].reshape(R * K, m),
+            "positions": out[:, :, p + m :].reshape(R * K, m),
+        }
+
+    return harm, U, histories
