@@ -1,7 +1,8 @@
 """The ``hhc`` command line.
 
 One module per command group: :mod:`.model` (``modes``, ``authority``, ``bode``, ``lti-error``,
-``model-tour``), :mod:`.run` (``run``) and :mod:`.study` (``compare``, ``demo``, ``sweep``);
+``calibrate``, ``model-tour``), :mod:`.run` (``run``), :mod:`.study` (``compare``, ``demo``,
+``sweep``) and :mod:`.loop` (``margins``);
 each has ``register(subparsers)``.  :mod:`._common` holds the shared helpers and the one map
 from exceptions to exit codes (:data:`EXIT_CODES`): 2 for bad input, 1 for a model or run that
 fails, 0 otherwise.  Results go to stdout, progress and notes to stderr.
@@ -14,13 +15,13 @@ from __future__ import annotations
 
 import sys
 
-from hhc.cli import model, run, study
+from hhc.cli import loop, model, run, study
 from hhc.cli._common import EXIT_CODES, PROG, Parser
 
 __all__ = ["EXIT_CODES", "build_parser", "main"]
 
 #: the command groups, in help order
-GROUPS = (model, run, study)
+GROUPS = (model, run, study, loop)
 
 
 def build_parser() -> Parser:

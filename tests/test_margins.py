@@ -1,0 +1,85 @@
+"""``hhc margins``: the scenario's HHC loop against model error, checked two ways.
+
+* the loop radius of the controller as built is the ``predicted_spectral_radius`` that
+  ``run_scenario`` reports for the same scenario;
+* at the reported phase margin (gain 1) and at the ends of the reported gain range (phase 0)
+  the exact loop radius, computed independently from the model error and the update map, is 1;
+* the worst case over the declared set is at least the radius at each corner of the set (it is
+  a lower bound of the supremum found by search, so it cannot be below a sampled model).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from hhc.analysis.loop import (
+    HHCDesign,
+    ModelUncertainty,
+    design_update_map,
+    model_error,
+    steady_tmatrix,
+)
+from hhc.cli import main
+from hhc.errors import ScenarioError
+from hhc.studies.margins import margins
+from hhc.studies.run import run_scenario
+from hhc.studies.scenario import build, default_study, plant_of
+
+UNC = ModelUncertainty(40.0, (0.9, 1.1))
+
+
+@pytest.fixture(scope="module")
+def study():
+    return default_study().with_values({"simulation.revolutions": 20})
+
+
+@pytest.fixture(scope="module")
+def result(study):
+    return margins(study, actuators=("servoflap",), uncertainty=UNC)
+
+
+def test_loop_radius_is_the_run_prediction(study, result):
+    (r,) = result.results
+    run = run_scenario(study)
+    assert r.loop_radius == pytest.approx(run.summary["predicted_spectral_radius"], rel=1e-9)
+
+
+def test_margins_are_where_the_radius_reaches_one(study, result):
+    (r,) = result.results
+    _, dp = plant_of(study)
+    design = HHCDesign.of(build(study).controller)
+    T = steady_tmatrix(dp)
+
+    def radius(phase, gain):
+        return design_update_map(dp, design, model_error(T, phase, gain)).radius
+
+    neg, pos = r.margins.phase_deg
+    # bisection tolerance 1e-6 deg: the radius changes by ~1e-2 per degree there
+    assert radius(pos, 1.0) == pytest.approx(1.0, abs=1e-4)
+    assert radius(-neg, 1.0) == pytest.approx(1.0, abs=1e-4)
+    lo, hi = r.margins.gain
+    assert radius(0.0, lo) == pytest.approx(1.0, abs=1e-4)
+    assert math.isinf(hi) or radius(0.0, hi) == pytest.approx(1.0, abs=1e-4)
+    corners = [radius(p, g) for p in (-40.0, 40.0) for g in (0.9, 1.1)]
+    assert r.worst.radius >= max(corners) - 1e-9
+
+
+def test_cli_json_plot_and_errors(tmp_path, capsys):
+    code = main(
+        ["margins", "--actuators", "swashplate", "--json", "--plot", str(tmp_path), "--phase", "30"]
+    )
+    assert code == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["uncertainty"]["phase_deg"] == 30.0
+    (row,) = out["results"]
+    assert row["actuators"] == "swashplate"
+    assert len(row["radius_map"]["radius"]) == 41
+    assert (tmp_path / "margins_swashplate.png").stat().st_size > 0
+    assert main(["margins", "--controller", "lqg"]) == 2
+    assert "HHC loop" in capsys.readouterr().err
+    assert main(["margins", "--gain", "1.1", "0.9"]) == 2
+    with pytest.raises(ScenarioError, match="HHC loop"):
+        margins(default_study().with_values({"controller.name": "none"}))
