@@ -13,6 +13,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from _timing import best_and_median, figure
 
 from hhc.controllers.allocation import ActuatorGroup, FlapLimitedAllocator
 
@@ -75,12 +76,64 @@ def run() -> dict:
             out[f"{key}_{path}_active"] = n_active
             out[f"{key}_{path}_failed"] = n_fail
         out[f"{key}_n_azimuth"] = alloc.n_azimuth
-        out[f"{key}_rows"] = int(alloc._A_idx[2][0]) if alloc.compiled else None
+        out[f"{key}_rows"] = (
+            int(alloc._A.shape[0]) if getattr(alloc, "_compiled_ready", False) else None
+        )
     # headline figures: the default configuration of the HHC allocation (one servoflap,
     # sampled exact-enough limits, position limits); the others are listed above
     out["parametric_ms"] = out["sampled_6x6_parametric_ms"]
     out["compiled_ms"] = out["sampled_6x6_compiled_ms"]
+    out.update(_setup())
     return out
+
+
+def _setup() -> dict:
+    """Allocator construction for the model CH-47 (mu = 0.2, servoflap, 48 azimuth samples)
+    against one compiled update of the same allocator, per actuator group."""
+    from hhc.core.discrete import discretize
+    from hhc.core.plant import make_plant
+    from hhc.models import FlightCondition
+
+    dp = discretize(make_plant("ch47-model", FlightCondition(0.2), actuators="servoflap"), 64)
+    T = dp.tmatrix()
+    groups = [ActuatorGroup.for_actuator("servoflap", 0, 5.0)]
+
+    def build():
+        return FlapLimitedAllocator(T.shape, groups, (1.0, 1e-4, 0.0), 3, 3, n_azimuth=48)
+
+    build_best, _ = best_and_median(build, 20)
+    alloc = build()
+    rng = np.random.default_rng(3)
+    z = 0.3 * rng.normal(size=6)
+    u = np.zeros(6)
+    upd_best, _ = best_and_median(lambda: alloc.solve_compiled(z, u, T), 50)
+    return {
+        "setup_ms_per_group": build_best * 1e3 / len(groups),
+        "setup_update_ms": upd_best * 1e3,
+        "setup_azimuth_samples": alloc.n_azimuth,
+    }
+
+
+def figures(r: dict) -> list[dict]:
+    """The headline figures (ratios to baselines timed in the same run)."""
+    return [
+        figure(
+            "allocator set-up per actuator group (model CH-47, 48 azimuths)",
+            r["setup_ms_per_group"] * 1e-3,
+            "s",
+            baseline=r["setup_update_ms"] * 1e-3,
+            baseline_label="one compiled allocation update",
+            target=30.0,
+        ),
+        figure(
+            "allocation update, compiled Clarabel path",
+            r["compiled_ms"] * 1e-3,
+            "s",
+            baseline=r["parametric_ms"] * 1e-3,
+            baseline_label="the same update through cvxpy Parameters",
+            note="200 re-solves with active blade limits",
+        ),
+    ]
 
 
 if __name__ == "__main__":

@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from _timing import best_and_median
+from _timing import best_and_median, figure
 
 CONFIG = Path(__file__).resolve().parents[1] / "models" / "data" / "ch47-model.calibration.toml"
 BUDGET = 500
@@ -120,6 +120,23 @@ def format_table(results: dict) -> str:
             f"{name:<24} {e['best'] * 1e3:>7.2f}ms {e['median'] * 1e3:>7.2f}ms  {e['note']}"
         )
     return "\n".join(lines)
+
+
+def figures(r: dict) -> list[dict]:
+    """The headline figures: model evaluations against the 500-evaluation budget."""
+    out = []
+    for name, label in (("shipped", "9 parameters"), ("six_parameters", "6 parameters")):
+        e = r["calibrations"][name]
+        out.append(
+            figure(
+                f"calibration of the model CH-47, {label}, {e['residuals']} residuals",
+                e["evaluations"],
+                "model evaluations",
+                target=BUDGET,
+                note=f"{e['seconds']:.1f} s; targets {'met' if e['met'] else 'NOT met'}",
+            )
+        )
+    return out
 
 
 if __name__ == "__main__":

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import time
 
+from _timing import figure
+
 TARGET_S = 15.0
 
 
@@ -42,6 +44,18 @@ def run() -> dict:
         "runs": len(first.runs),
         "repeat_stage_totals_s": stages,
     }
+
+
+def figures(r: dict) -> list[dict]:
+    """The headline figure: one comparison on defaults, imports already paid."""
+    return [
+        figure(
+            f"compare() on defaults ({r['runs']} closed loops + capacities), repeat call",
+            r["repeat_call_s"],
+            "s",
+            note=f"first call with imports {r['first_call_s']:.2f} s",
+        )
+    ]
 
 
 def format_table(results: dict) -> str:

@@ -12,7 +12,7 @@ the number of loops the analysis evaluates.
 from __future__ import annotations
 
 import numpy as np
-from _timing import best_and_median
+from _timing import best_and_median, figure
 
 
 def run() -> dict:
@@ -77,6 +77,37 @@ def run() -> dict:
         "loop_radius_median_ms": rho_med * 1e3,
         "map_median_s": map_med,
     }
+
+
+def figures(r: dict) -> list[dict]:
+    """The headline figures (ratios to simulating the same loops in the same run)."""
+    per_loop = r["simulate_60rev_ms"] * 1e-3
+    return [
+        figure(
+            "exact loop radius of one HHC design",
+            r["loop_radius_ms"] * 1e-3,
+            "s",
+            baseline=per_loop,
+            baseline_label="simulating that loop for 60 revolutions",
+            target=0.5,
+        ),
+        figure(
+            "41 x 41 robustness map (phase x gain error)",
+            r["map_41x41_s"],
+            "s",
+            baseline=r["simulate_1681_loops_s (scaled)"],
+            baseline_label="simulating its 1,681 loops",
+            target=0.1,
+        ),
+        figure(
+            "robust design search",
+            r["search_s"],
+            "s",
+            baseline=r["simulate_every_candidate_s (scaled)"],
+            baseline_label="simulating every candidate it evaluates",
+            target=0.1,
+        ),
+    ]
 
 
 if __name__ == "__main__":

@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from _timing import best_and_median
+from _timing import best_and_median, figure
 
 ROTOR = "ch47-model"
 MUS = (0.0, 0.2, 0.4)
@@ -106,7 +106,58 @@ def run() -> dict:
 
     best, med = best_and_median(cli_help, 7)
     out["hhc_help_wall"] = _entry(best, med, 0.5, note=" ".join(Path(c).name for c in cmd))
+
+    # baselines for the ratios of figures(): a dense eigendecomposition of the model's state
+    # matrix, and the interpreter importing numpy and scipy
+    A = model.A
+    best, med = best_and_median(lambda: np.linalg.eig(A), 30)
+    out["eig_state_matrix"] = _entry(
+        best, med, np.inf, note=f"numpy.linalg.eig, {A.shape[0]} states"
+    )
+    py = [sys.executable, "-c", "import numpy, scipy, scipy.linalg"]
+    best, med = best_and_median(lambda: subprocess.run(py, check=True, capture_output=True), 7)
+    out["python_import_numpy_scipy"] = _entry(
+        best, med, np.inf, note="python -c 'import numpy, scipy'"
+    )
     return out
+
+
+def figures(r: dict) -> list[dict]:
+    """The headline figures (ratios to baselines timed in the same run)."""
+    b = {k: v["best"] for k, v in r.items()}
+    return [
+        figure(
+            "LTI model from the rotor file (modes, integrals, state space)",
+            b["build_from_scratch"],
+            "s",
+            baseline=b["eig_state_matrix"],
+            baseline_label="one eigendecomposition of its state matrix",
+        ),
+        figure(
+            "thrust authority, 3 mu x 3 flap spans",
+            b["authority_sweep_9"],
+            "s",
+            baseline=9 * b["build_from_scratch"],
+            baseline_label="9 models built from scratch",
+            target=1.0,
+        ),
+        figure(
+            "frequency response, 1000 points, all channels (plant, 69 states)",
+            b["freqresp_ours_plant"],
+            "s",
+            baseline=b["freqresp_control_plant"],
+            baseline_label="control.frequency_response, same system and points",
+            target=1 / 20,
+        ),
+        figure(
+            "hhc --help (whole process)",
+            b["hhc_help_wall"],
+            "s",
+            baseline=b["python_import_numpy_scipy"],
+            baseline_label="python -c 'import numpy, scipy'",
+            target=1.5,
+        ),
+    ]
 
 
 def format_table(results: dict) -> str:

@@ -17,7 +17,7 @@ asserted in tests.
 from __future__ import annotations
 
 import numpy as np
-from _timing import best_and_median
+from _timing import best_and_median, figure
 
 MU = 0.3
 STEPS = 64
@@ -83,7 +83,57 @@ def run() -> dict:
         },
         "accuracy": accuracy,
         "least_damped_floquet_exponent_per_rev": floquet,
+        **_compare_times(),
     }
+
+
+def _compare_times() -> dict:
+    """compare() on the default study with the periodic truth against the LTI plant (both
+    after a first call, so that imports and the rotor structure are paid before timing)."""
+    from hhc.studies import scenario as sc
+    from hhc.studies.comparison import compare
+    from hhc.studies.scenario import default_study
+
+    out = {}
+    for model in ("lti", "periodic"):
+        s = default_study().with_values({"plant.model": model})
+
+        def once(s=s):
+            sc._discrete_plant.cache_clear()  # each call builds its plant, as a command does
+            compare(s)
+
+        out[f"compare_{model}_s"] = best_and_median(once, 3)[0]
+    return out
+
+
+def figures(r: dict) -> list[dict]:
+    """The headline figures (ratios to baselines timed in the same run)."""
+    return [
+        figure(
+            "periodic plant: per-step maps (model CH-47, mu 0.3, 64 steps)",
+            r["periodic_maps_ms"] * 1e-3,
+            "s",
+            baseline=r["lti_discretize_ms"] * 1e-3,
+            baseline_label="discretizing the LTI plant",
+            target=20.0,
+        ),
+        figure(
+            "periodic closed loop, 500 rev, HHC",
+            r["periodic_closed_loop_500rev_s"],
+            "s",
+            baseline=r["lti_closed_loop_500rev_s"],
+            baseline_label="the same loop on the LTI plant",
+            target=3.0,
+        ),
+        figure(
+            "compare() with the periodic truth (plant.model periodic)",
+            r["compare_periodic_s"],
+            "s",
+            baseline=r["compare_lti_s"],
+            baseline_label="compare() on the LTI plant",
+            target=1.5,
+        ),
+    ]
 
 
 def _rel(a, b) -> float:

@@ -1,16 +1,19 @@
-"""Plant benchmarks (issue: plant): lifted per-revolution simulation vs control.forced_response,
-and the T-matrix.  Run by `make bench`; timings are machine-dependent, not asserted in tests."""
+"""Plant benchmarks: the lifted per-revolution closed loop against control.forced_response; the
+sampled LQG loop (lifted too) against the harmonic HHC loop; the T-matrix at one frequency
+against one complex solve of the same size.  Run by `make bench`; timings are machine-dependent,
+never asserted in tests."""
 
 from __future__ import annotations
 
 import numpy as np
-from _timing import best_and_median
+from _timing import best_and_median, figure
 
 
 def run() -> dict:
     import control
 
     from hhc.controllers.hhc import HHCWeights, TMatrixHHC
+    from hhc.controllers.lqg import LQGController, LQGDesign
     from hhc.core.discrete import discretize
     from hhc.core.disturbance import HubDisturbance
     from hhc.core.plant import make_plant
@@ -46,6 +49,13 @@ def run() -> dict:
     fr_best, fr_med = best_and_median(forced, 3)
     tm_best, tm_med = best_and_median(lambda: plant.tmatrix(), 50)
     disc_best, _ = best_and_median(lambda: discretize(plant, 64), 5)
+    # one complex solve (j N I - A) X = B of the plant's size: the floor of a T-matrix
+    M = 3j * np.eye(plant.n_states) - plant.A
+    Bc = plant.B.astype(complex)
+    solve_best, _ = best_and_median(lambda: np.linalg.solve(M, Bc), 50)
+    # the LQG's sampled loop against the HHC loop, both 500 revolutions on the same plant
+    lqg = LQGController.from_design(plant, LQGDesign())
+    lqg_best, _ = best_and_median(lambda: simulate(dp, lqg, revolutions=500, disturbance=dist), 5)
     return {
         "closed_loop_500rev_s": sim_best,
         "closed_loop_500rev_with_histories_s": hist_best,
@@ -55,9 +65,43 @@ def run() -> dict:
         "tmatrix_ms": tm_best * 1e3,
         "tmatrix_target_ms": 5.0,
         "discretize_64_ms": disc_best * 1e3,
+        "one_complex_solve_ms": solve_best * 1e3,
+        "lqg_500rev_s": lqg_best,
+        "ratio_tmatrix_over_solve": tm_best / solve_best,
+        "ratio_lqg_over_hhc": lqg_best / sim_best,
     }
+
+
+def figures(r: dict) -> list[dict]:
+    """The headline figures (ratios to baselines timed in the same run)."""
+    return [
+        figure(
+            "closed loop, 500 rev x 64 steps, HHC",
+            r["closed_loop_500rev_s"],
+            "s",
+            baseline=r["forced_response_500rev_s"],
+            baseline_label="control.forced_response, same plant and samples",
+            target=0.1,
+        ),
+        figure(
+            "closed loop, 500 rev, LQG (sampled, lifted)",
+            r["lqg_500rev_s"],
+            "s",
+            baseline=r["closed_loop_500rev_s"],
+            baseline_label="the HHC loop above",
+            target=2.0,
+        ),
+        figure(
+            "T-matrix at N/rev (plant.tmatrix)",
+            r["tmatrix_ms"] * 1e-3,
+            "s",
+            baseline=r["one_complex_solve_ms"] * 1e-3,
+            baseline_label="one complex solve of the plant's size",
+            target=3.0,
+        ),
+    ]
 
 
 if __name__ == "__main__":
     for k, v in run().items():
-        print(f"{k:>28s}: {v:.4g}")
+        print(f"{k:>34s}: {v:.4g}")
