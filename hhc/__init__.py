@@ -30,6 +30,9 @@ import importlib.util
 import sys
 from pathlib import Path
 
+#: the package version (also the distribution's: pyproject reads it from here)
+__version__ = "0.1.0"
+
 _EXPORTS = {
     # errors
     "HHCError": "hhc.errors",

@@ -26,6 +26,7 @@ LAYERS = {
     "hhc.studies": 5,
     "hhc.plotting": 6,
     "hhc.cli": 7,
+    "hhc.__main__": 7,
 }
 #: modules below every layer
 FOUNDATION = {
@@ -36,6 +37,7 @@ FOUNDATION = {
     "hhc.options",
     "hhc._validation",
     "hhc._toml",
+    "hhc._files",
 }
 
 

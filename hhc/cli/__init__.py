@@ -1,10 +1,11 @@
 """The ``hhc`` command line.
 
 One module per command group: :mod:`.model` (``modes``, ``authority``, ``bode``, ``lti-error``,
-``model-tour``), :mod:`.run` (``run``) and :mod:`.study` (``compare``, ``demo``, ``sweep``);
-each has ``register(subparsers)``.  :mod:`._common` holds the shared helpers and the one map
-from exceptions to exit codes (:data:`EXIT_CODES`): 2 for bad input, 1 for a model or run that
-fails, 0 otherwise.  Results go to stdout, progress and notes to stderr.
+``model-tour``), :mod:`.run` (``run``), :mod:`.study` (``compare``, ``demo``, ``sweep``) and
+:mod:`.init` (``init``); each has ``register(subparsers)``.  ``hhc --version`` prints the
+version; ``python -m hhc`` is the same command line.  :mod:`._common` holds the shared
+helpers and the one map from exceptions to exit codes (:data:`EXIT_CODES`): 2 for bad input,
+1 for a model or run that fails, 0 otherwise.  Results go to stdout, progress and notes to stderr.
 
 Startup is kept fast (``hhc --help`` must not pay for numpy, scipy or matplotlib): only the
 standard library is imported here; each command imports what it needs.
@@ -14,13 +15,14 @@ from __future__ import annotations
 
 import sys
 
-from hhc.cli import model, run, study
+from hhc import __version__
+from hhc.cli import init, model, run, study
 from hhc.cli._common import EXIT_CODES, PROG, Parser
 
 __all__ = ["EXIT_CODES", "build_parser", "main"]
 
 #: the command groups, in help order
-GROUPS = (model, run, study)
+GROUPS = (model, run, study, init)
 
 
 def build_parser() -> Parser:
@@ -31,6 +33,7 @@ def build_parser() -> Parser:
         "Bode plots, closed-loop scenarios, actuator comparison and sweeps. Run "
         "'hhc COMMAND --help' for a command's options.",
     )
+    parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for group in GROUPS:
         group.register(sub)

@@ -15,10 +15,12 @@ def _add_run(sub) -> None:
     p = sub.add_parser(
         "run",
         help="simulate a scenario file (rotor, disturbance, controller) and summarise it",
-        description="Simulate the closed loop described by a scenario TOML file (the format: "
-        "docs/scenario-format.md; 'hhc compare --save-scenarios DIR' writes examples) and print "
+        description="Simulate the closed loop described by a scenario TOML file and print "
         "the baseline and final vibration index, the reduction, the peak actuator deflections "
-        "against their limits and the convergence.",
+        "against their limits and the convergence.  Start from a template: 'hhc init scenario "
+        "FILE' writes every key of the format with its description, 'hhc init scenario FILE "
+        "--from NAME' one of the examples ('hhc init scenario --list'); 'hhc compare "
+        "--save-scenarios DIR' writes the scenarios of a comparison.",
     )
     p.add_argument("scenario", metavar="SCENARIO.toml", help="the scenario file to run")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")

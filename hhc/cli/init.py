@@ -1,0 +1,96 @@
+"""The ``hhc init rotor|scenario|calibration FILE`` command: write a commented template.
+
+The templates come from the built-in files and the option schema
+(:mod:`hhc.studies.templates`), so that an installed user has the rotor files, the scenario
+format and the examples without the repository.
+"""
+
+from __future__ import annotations
+
+from hhc.cli._common import command, note
+
+__all__ = ["register"]
+
+KINDS = ("rotor", "scenario", "calibration")
+
+
+def _add_init(sub) -> None:
+    p = sub.add_parser(
+        "init",
+        help="write a commented template: a rotor, scenario or calibration file",
+        description="Write a commented template to FILE: 'rotor' a built-in rotor file "
+        "(--from ch47-model or h34), 'scenario' a scenario with every key of the format "
+        "described and set to the default study (or, with --from NAME, one of the example "
+        "scenarios: --list shows them), 'calibration' the built-in calibration of the model "
+        "CH-47 (input of 'hhc calibrate').  Run a scenario with 'hhc run FILE'.",
+    )
+    p.add_argument("kind", choices=KINDS, help="what to write")
+    p.add_argument("file", metavar="FILE", nargs="?", help="the file to write")
+    p.add_argument(
+        "--from",
+        dest="source",
+        default=None,
+        metavar="NAME",
+        help="rotor: a built-in rotor (default ch47-model); scenario: an example scenario "
+        "(default: the schema template); calibration: ch47-model",
+    )
+    p.add_argument("--list", action="store_true", help="list the names --from accepts and exit")
+    p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
+    p.set_defaults(func=cmd_init)
+
+
+def _names(kind: str) -> list[str]:
+    from hhc.models import BUILTIN_ROTORS
+    from hhc.studies.templates import CALIBRATIONS, example_names
+
+    if kind == "rotor":
+        return list(BUILTIN_ROTORS)
+    if kind == "calibration":
+        return list(CALIBRATIONS)
+    return example_names()
+
+
+def _text(kind: str, source: str | None) -> str:
+    from hhc.studies import templates
+
+    if kind == "rotor":
+        return templates.rotor_template(source or "ch47-model")
+    if kind == "calibration":
+        return templates.calibration_template(source or "ch47-model")
+    if source is None:
+        return templates.scenario_template()
+    return templates.example_scenario(source)
+
+
+@command
+def cmd_init(args) -> int:
+    """``hhc init``: exit code 0 ok, 2 bad input (unknown name, existing file)."""
+    from pathlib import Path
+
+    from hhc._files import write_file
+    from hhc.errors import InputError
+
+    if args.list:
+        print("\n".join(_names(args.kind)))
+        return 0
+    if args.file is None:
+        raise InputError(f"hhc init {args.kind}: give the FILE to write")
+    path = Path(args.file)
+    if path.exists() and not args.force:
+        raise InputError(f"{path} exists; give --force to overwrite it")
+    if path.is_dir():
+        raise InputError(f"{path} is a directory; give a file name")
+    write_file(path, _text(args.kind, args.source))
+    note(f"wrote {path}")
+    return 0
+
+
+def register(sub) -> None:
+    """Add ``init`` to an argparse subparsers object.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers object of the ``hhc`` parser (``add_subparsers()``).
+    """
+    _add_init(sub)

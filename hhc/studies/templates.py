@@ -1,0 +1,232 @@
+"""Commented templates of the toolbox's input files, generated so that they cannot drift.
+
+* :func:`scenario_template`: a scenario with every section and key of the option schema
+  (:mod:`hhc.studies.schema` and the controller registry), each preceded by its description,
+  unit, allowed values and default, set to the values of the default study; it runs as written
+  (``hhc init scenario s.toml && hhc run s.toml``).  Tables the study does not use (an airload
+  disturbance, noise) are written commented out.
+* :func:`rotor_template` and :func:`calibration_template`: the built-in rotor and calibration
+  files (commented by their authors), with a header naming where they came from.
+* :func:`example_names` / :func:`example_scenario`: the example scenarios shipped with the
+  package (the repository's ``examples/*.toml``).
+
+``hhc init rotor|scenario|calibration FILE`` writes them.
+"""
+
+from __future__ import annotations
+
+import textwrap
+from importlib import resources
+from pathlib import Path
+
+from hhc import __version__
+from hhc._toml import _key, _value
+from hhc.controllers.registry import CONTROLLERS
+from hhc.errors import InputError
+from hhc.models import BUILTIN_ROTORS
+from hhc.options import Option, thaw
+
+from . import schema
+from .scenario import default_study
+
+__all__ = [
+    "CALIBRATIONS",
+    "calibration_template",
+    "example_names",
+    "example_scenario",
+    "rotor_template",
+    "scenario_template",
+]
+
+#: built-in calibration configurations (rotor name -> file in hhc.models' data)
+CALIBRATIONS = {"ch47-model": "ch47-model.calibration.toml"}
+_WIDTH = 100
+
+
+def _comment(text: str, prefix: str = "# ") -> list[str]:
+    return textwrap.wrap(
+        text, _WIDTH, initial_indent=prefix, subsequent_indent=prefix, break_on_hyphens=False
+    )
+
+
+def _describe(opt: Option) -> str:
+    unit = f" [{opt.unit}]" if opt.unit else ""
+    default = "required" if opt.required else f"default {opt.default_text()}"
+    return f"{opt.key}: {opt.doc}{unit}; {opt.allowed_text()}; {default}"
+
+
+def _keys(options, values: dict, *, active: bool) -> list[str]:
+    """Comment and assignment lines of ``options`` (an absent value: the comment only)."""
+    out = []
+    for opt in options:
+        out += _comment(_describe(opt))
+        v = values.get(opt.key)
+        if v is None and not active:  # a commented-out table shows every key it can have
+            if opt.required and opt.kind == "floats" and opt.length:
+                v = [0.0] * opt.length
+            elif not opt.required and opt.default is not None:
+                v = thaw(opt.default) if isinstance(opt.default, tuple) else opt.default
+        if v is not None:
+            line = f"{_key(opt.key)} = {_value(v)}"
+            out.append(line if active else f"# {line}")
+    return out
+
+
+def _section(path: str, doc: str | None, options, values, *, active: bool) -> list[str]:
+    out = [""]
+    if doc:
+        out += _comment(doc[0].upper() + doc[1:] + ".")
+    out.append(f"[{path}]" if active else f"# [{path}]")
+    return out + _keys(options, values, active=active)
+
+
+def scenario_template() -> str:
+    """A scenario with every key of the schema, commented, set to the default study.
+
+    Returns
+    -------
+    str
+        TOML text; :func:`hhc.studies.scenario.load_scenario` reads it back to the default
+        study (title aside).
+    """
+    sc = default_study().with_values(
+        {"title": "my study", "description": "written by hhc init scenario"}
+    )
+    d = sc.to_dict(complete=True)
+    lines = [
+        f"# An hhc scenario (written by `hhc init scenario`, hhc {__version__}): one closed loop.",
+        "# Every key of the format is listed with its description, unit, allowed values and",
+        "# default; the values are the default study's (model CH-47, mu = 0.2, servoflap, 3/rev",
+        "# hub disturbance, clipped HHC).  Edit what you need and run it with `hhc run FILE`.",
+        "# Commented-out tables are optional; keys that are absent take their default.",
+        "",
+    ]
+    lines += _keys(schema.TOP_OPTIONS, d, active=True)
+    for name, (opts, subs, _required, doc) in schema.SECTIONS.items():
+        values = d.get(name, {})
+        if name == "controller":
+            lines += _controller(values)
+            continue
+        present = name in d
+        if opts or not subs:
+            lines += _section(name, doc, opts, values, active=present)
+        else:
+            lines += [""] + _comment(doc[0].upper() + doc[1:] + ".")
+        for sub, sub_opts in subs.items():
+            sub_values = values.get(sub, {})
+            lines += _section(f"{name}.{sub}", None, sub_opts, sub_values, active=sub in values)
+    return "\n".join(lines) + "\n"
+
+
+def _controller(values: dict) -> list[str]:
+    name = values["name"]
+    entry = CONTROLLERS[name]
+    doc = (
+        "the controller: name is a registered controller (" + ", ".join(CONTROLLERS) + ") or a "
+        "user controller 'package.module:Class'; its other keys depend on the name (those of "
+        f"'{name}', {entry.description}, below; docs/scenario-format.md lists them all)"
+    )
+    lines = ["", *_comment(doc[0].upper() + doc[1:] + "."), "[controller]"]
+    lines += _keys(schema.SECTIONS["controller"][0], values, active=True)
+    return lines + _keys(entry.options, values, active=True)
+
+
+def _data_text(name: str) -> str:
+    return resources.files("hhc.models").joinpath("data", name).read_text(encoding="utf-8")
+
+
+def rotor_template(name: str = "ch47-model") -> str:
+    """The built-in rotor file ``name`` (commented), to copy and edit.
+
+    Parameters
+    ----------
+    name : str, optional
+        A built-in rotor (``ch47-model``, ``h34``).
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    InputError
+        If ``name`` is not a built-in rotor.
+    """
+    if name not in BUILTIN_ROTORS:
+        raise InputError(f"rotor {name!r} is not built in; choose from {', '.join(BUILTIN_ROTORS)}")
+    head = (
+        f"# Written by `hhc init rotor` (hhc {__version__}) from the built-in rotor {name!r}: "
+        "the format is\n# docs/conventions.md and the README's 'Rotor files'; load it with "
+        '[rotor] name = "<this file>".\n#\n'
+    )
+    return head + _data_text(BUILTIN_ROTORS[name])
+
+
+def calibration_template(name: str = "ch47-model") -> str:
+    """The built-in calibration configuration of rotor ``name`` (``hhc calibrate`` input).
+
+    Parameters
+    ----------
+    name : str, optional
+        A rotor with a built-in calibration (:data:`CALIBRATIONS`).
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    InputError
+        If there is no built-in calibration of ``name``.
+    """
+    if name not in CALIBRATIONS:
+        raise InputError(
+            f"no built-in calibration of {name!r}; choose from {', '.join(CALIBRATIONS)}"
+        )
+    head = (
+        f"# Written by `hhc init calibration` (hhc {__version__}) from the built-in "
+        f"calibration of {name!r};\n# run it with `hhc calibrate <this file> -o rotor.toml`.\n#\n"
+    )
+    return head + _data_text(CALIBRATIONS[name])
+
+
+def _examples_dir() -> Path:
+    """The shipped example folder (``hhc.examples`` installed; ``examples/`` in the source)."""
+    try:
+        return Path(str(resources.files("hhc.examples")))
+    except (ModuleNotFoundError, TypeError):
+        return Path(__file__).resolve().parents[2] / "examples"
+
+
+def example_names() -> list[str]:
+    """The example scenarios shipped with the package (file stems), sorted.
+
+    Returns
+    -------
+    list of str
+    """
+    return sorted(p.stem for p in _examples_dir().glob("*.toml"))
+
+
+def example_scenario(name: str) -> str:
+    """The text of the shipped example scenario ``name``.
+
+    Parameters
+    ----------
+    name : str
+        One of :func:`example_names` (with or without ``.toml``).
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    InputError
+        If there is no such example.
+    """
+    stem = name[:-5] if name.endswith(".toml") else name
+    names = example_names()
+    if stem not in names:
+        raise InputError(f"no example scenario {name!r}; choose from {', '.join(names)}")
+    return (_examples_dir() / f"{stem}.toml").read_text(encoding="utf-8")
