@@ -525,6 +525,45 @@ class LQGController(SampledController):
 
         return control.ss(self.Ak, self.Bk, self.Ck, self.Dk, inputs=outs, outputs=ins, name="lqg")
 
+    def compensator(self, dt_psi: float | None = None, *, time: str = "psi"):
+        """The compensator as a python-control system with named signals.
+
+        Inputs the hub loads (``CT, CM, CL``) in g units, outputs the commands (the plant's
+        input names) in degrees: it closes with ``plant.state_space(units="g")`` (continuous)
+        or ``discretize(plant, K).state_space()`` (sampled) without scaling.
+
+        Parameters
+        ----------
+        dt_psi : float, optional
+            Sample interval [rad of azimuth]: the discrete controller the simulation runs
+            (:meth:`discrete`, ``dt`` = one sample); ``None``: the continuous design.
+        time : str, optional
+            ``"psi"`` (psi-time, per rev) or ``"s"`` (seconds, using the plant's rotor speed).
+
+        Returns
+        -------
+        control.StateSpace
+
+        Raises
+        ------
+        InputError
+            If ``time`` is unknown or ``dt_psi`` invalid.
+        DesignError
+            If the sampled closed loop is unstable and ``on_unstable == "raise"``.
+        """
+        import control
+
+        if time not in ("psi", "s"):
+            raise InputError(f"time = {time!r}; allowed: 'psi', 's'")
+        rate = float(self.plant.omega) if time == "s" else 1.0
+        outs = list(getattr(self.plant, "output_names", [f"y{i}" for i in range(self.n_outputs)]))
+        ins = list(getattr(self.plant, "input_names", [f"u{i}" for i in range(self.n_inputs)]))
+        if dt_psi is None:
+            A, B, C, D, dt, name = self.Ak * rate, self.Bk * rate, self.Ck, self.Dk, 0, "lqg"
+        else:
+            (A, B, C, D), dt, name = self.discrete(dt_psi), dt_psi / rate, "lqg_sampled"
+        return control.ss(A, B, C, D, dt=dt, inputs=outs, outputs=ins, name=name)
+
     # -- sampled-controller interface ------------------------------------------------------------
     def reset(self) -> None:
         """Clear the event log (the controller state starts at zero in every simulation)."""

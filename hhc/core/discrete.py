@@ -25,9 +25,9 @@ import numpy as np
 import scipy.linalg
 
 from hhc import defaults
-from hhc.conventions import tmatrix_from_response
+from hhc.conventions import harmonic_vector_names, tmatrix_from_response
 from hhc.core.harmonics import analyzer_matrix
-from hhc.core.plant import Plant
+from hhc.core.plant import Plant, _output_scale, _time_rate
 from hhc.errors import InputError
 
 __all__ = ["DiscretePlant", "discretize", "zoh"]
@@ -179,6 +179,93 @@ class DiscretePlant:
         n = self.plant.harmonic if harmonic is None else harmonic
         G = self.frequency_response([float(n)], g_units=g_units)[0]
         return tmatrix_from_response(G)
+
+    def state_space(self, *, units: str = "g", time: str = "psi", name: str = "plant"):
+        """The exact zero-order-hold plant as a discrete ``control.StateSpace``.
+
+        ``x+ = Phi x + Gamma v``, ``y = C x + D v`` with the held commands ``v`` [deg] as inputs
+        (:attr:`Plant.input_names`) and the sampled hub loads as outputs (``CT, CM, CL``):
+        closed in python-control with a controller of the same sample time it reproduces
+        :func:`hhc.core.simulation.simulate` sample by sample.
+
+        Parameters
+        ----------
+        units : str, optional
+            ``"g"`` (default, what the controllers measure) or ``"coefficient"``.
+        time : str, optional
+            Sample time ``dt`` in ``"psi"`` (2 pi / K rad of azimuth) or ``"s"`` (seconds).
+        name : str, optional
+            The system's name.
+
+        Returns
+        -------
+        control.StateSpace
+            Discrete, ``dt`` = one sample.
+
+        Raises
+        ------
+        InputError
+            For a periodic plant (not LTI at the sample rate: use :meth:`harmonic_state_space`)
+            or an unknown ``units`` / ``time``.
+        """
+        import control
+
+        pl = self.plant
+        if not isinstance(pl, Plant):
+            raise InputError(
+                "a periodic plant is not time-invariant at the sample rate; use "
+                "harmonic_state_space() (one revolution per sample) instead"
+            )
+        scale = _output_scale(pl, units)
+        return control.ss(
+            self.Phi,
+            self.Gamma,
+            pl.C * scale[:, None],
+            pl.D * scale[:, None],
+            dt=self.dt / _time_rate(pl, time),
+            inputs=list(pl.input_names),
+            outputs=list(pl.output_names),
+            states=list(pl.state_names),
+            name=name,
+        )
+
+    def harmonic_state_space(self, *, time: str = "psi", name: str = "plant_harmonics"):
+        """The plant seen by a harmonic controller: one sample per revolution, exactly.
+
+        ``x_{r+1} = Phi_rev x_r + L_u u_r``, ``z_r = G^-1 (Z_x x_r + Z_u u_r)``: the state at
+        the start of revolution ``r`` under the N/rev command harmonics ``u_r`` held over it
+        (inputs ``theta_0_Nc, theta_0_Ns, ...`` [deg]) to the revolution's measured N/rev
+        hub-load harmonics (outputs ``CT_Nc, CT_Ns, ...`` in g units), as
+        :func:`hhc.core.simulation.simulate` advances a harmonic controller.  Exact for the LTI
+        and the periodic plant alike.
+
+        Parameters
+        ----------
+        time : str, optional
+            Sample time ``dt`` in ``"psi"`` (2 pi per revolution) or ``"s"`` (seconds).
+        name : str, optional
+            The system's name.
+
+        Returns
+        -------
+        control.StateSpace
+            Discrete, ``dt`` = one revolution.
+        """
+        import control
+
+        pl = self.plant
+        scale = np.repeat(_output_scale(pl, "g"), 2)
+        N = pl.harmonic
+        return control.ss(
+            self.Phi_rev,
+            self.L_u,
+            self.Z_x * scale[:, None],
+            self.Z_u * scale[:, None],
+            dt=2.0 * math.pi / _time_rate(pl, time),
+            inputs=harmonic_vector_names(list(pl.input_names), N),
+            outputs=harmonic_vector_names(list(pl.output_names), N),
+            name=name,
+        )
 
     def position_map(self) -> np.ndarray:
         """Steady-state N/rev actuator-position harmonics per N/rev command harmonic, (2m, 2m).

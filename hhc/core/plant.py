@@ -1,7 +1,8 @@
 """The control-design plant: the LTI rotor with actuator dynamics and named signals.
 
 Time is nondimensional, psi = Omega t [rad] (one revolution = 2 pi), so frequencies are per
-rev; :meth:`Plant.state_space_seconds` gives the same system in seconds.
+rev; :meth:`Plant.state_space` gives the system to python-control, in psi-time or seconds and
+with the hub loads as coefficients or in g units (``units="g", time="s"``).
 
 Inputs (commands, degrees): ``theta_0, theta_c, theta_s`` (swashplate, root pitch) and
 ``eta_0, eta_c, eta_s`` per servoflap (``eta1_0, ...`` with several flaps), fixed-frame MBC
@@ -293,39 +294,75 @@ class Plant:
         G = self.frequency_response([float(n)], g_units=g_units)[0]
         return tmatrix_from_response(G)
 
-    def state_space(self):
-        """``control.StateSpace`` in psi-time with named signals."""
+    def state_space(self, *, units: str = "coefficient", time: str = "psi", name: str = "plant"):
+        """The plant as a ``control.StateSpace`` with named signals.
+
+        Inputs are the commands in degrees (:attr:`input_names`), outputs the hub loads
+        ``CT, CM, CL`` (:attr:`output_names`), states :attr:`state_names`.
+
+        Parameters
+        ----------
+        units : str, optional
+            ``"coefficient"`` (default): the hub-load coefficients; ``"g"``: divided by
+            :attr:`g_reference` (CT / C_T0, CM and CL / (e C_T0)), the units every controller
+            of the toolbox measures, so that a python-control loop with them closes without
+            scaling.
+        time : str, optional
+            ``"psi"`` (default): nondimensional time psi = Omega t, frequencies per rev;
+            ``"s"``: seconds (d/dt = Omega d/dpsi), frequencies in rad/s.
+        name : str, optional
+            The system's name.
+
+        Returns
+        -------
+        control.StateSpace
+
+        Raises
+        ------
+        InputError
+            If ``units`` or ``time`` is not one of the allowed values.
+        """
         import control
 
+        scale, rate = _output_scale(self, units), _time_rate(self, time)
         return control.ss(
-            self.A,
-            self.B,
-            self.C,
-            self.D,
+            self.A * rate,
+            self.B * rate,
+            self.C * scale[:, None],
+            self.D * scale[:, None],
             inputs=list(self.input_names),
             outputs=list(self.output_names),
             states=list(self.state_names),
-            name="plant",
+            name=name,
         )
 
     def state_space_seconds(self):
-        """The same system with time in seconds (d/dt = Omega d/dpsi)."""
-        import control
-
-        Om = self.omega
-        return control.ss(
-            self.A * Om,
-            self.B * Om,
-            self.C,
-            self.D,
-            inputs=list(self.input_names),
-            outputs=list(self.output_names),
-            states=list(self.state_names),
-            name="plant_seconds",
-        )
+        """The same system with time in seconds (d/dt = Omega d/dpsi), coefficient outputs:
+        ``state_space(time="s")``."""
+        return self.state_space(time="s", name="plant_seconds")
 
     def is_stable(self) -> bool:
         return bool(np.max(np.linalg.eigvals(self.A).real) < 0)
+
+
+#: output units and time variables of the python-control systems
+UNITS = ("coefficient", "g")
+TIMES = ("psi", "s")
+
+
+def _output_scale(plant, units: str) -> np.ndarray:
+    """Per-output factor of the hub loads in ``units`` (1, or 1 / g_reference)."""
+    if units not in UNITS:
+        raise InputError(f"units = {units!r}; allowed: {', '.join(map(repr, UNITS))}")
+    gref = np.asarray(plant.g_reference, dtype=float)
+    return 1.0 / gref if units == "g" else np.ones_like(gref)
+
+
+def _time_rate(plant, time: str) -> float:
+    """d/d(time) per d/dpsi: 1 in psi-time, Omega [rad/s] in seconds."""
+    if time not in TIMES:
+        raise InputError(f"time = {time!r}; allowed: {', '.join(map(repr, TIMES))}")
+    return float(plant.omega) if time == "s" else 1.0
 
 
 def make_plant(
