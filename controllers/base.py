@@ -18,6 +18,17 @@ derives from one of them; a class that lacks a method cannot be instantiated (Py
 missing method), and :func:`~hhc.core.simulation.simulate` checks the interface of duck-typed
 objects too.
 
+User controllers in scenario files
+----------------------------------
+A subclass runs from a scenario file or the command line when the scenario names it,
+``[controller] name = "package.module:Class"`` (:mod:`hhc.controllers.registry`).  It declares
+the ``[controller]`` keys it accepts in the class attribute :attr:`~HarmonicController.options`
+(a tuple of :class:`hhc.options.Option`: kind, range, default, unit, doc), which the scenario
+reader validates (unknown keys and values out of range are errors naming the file and key),
+and builds itself in :meth:`~HarmonicController.from_context` from the design plant (a
+:class:`hhc.controllers.registry.BuildContext`: plant, its discretization, the sampled-data
+T-matrix, the seed) and the validated options.  ``examples/user_controller.py`` is one.
+
 :class:`Identifier` (an online T-matrix estimate) and :class:`Allocator` (a constrained HHC
 increment) are the parts :class:`hhc.controllers.hhc.TMatrixHHC` is built from.
 """
@@ -31,6 +42,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hhc._validation import check_array
+from hhc.options import Option
 
 __all__ = [
     "Allocator",
@@ -56,6 +68,29 @@ class HarmonicController(abc.ABC):
 
     kind: ClassVar[str] = "harmonic"
     events: list[dict[str, Any]]
+    #: the ``[controller]`` keys a scenario may set for this class (module docstring)
+    options: ClassVar[tuple[Option, ...]] = ()
+
+    @classmethod
+    def from_context(cls, context: Any, options: dict[str, Any]) -> HarmonicController:
+        """Build the controller for a scenario (``[controller] name = "module:Class"``).
+
+        The default is ``cls(**options)``; override it to design on the plant.
+
+        Parameters
+        ----------
+        context : hhc.controllers.registry.BuildContext
+            The design plant: ``plant``, ``discrete`` (its discretization at the simulation's
+            steps per revolution), ``T`` (its sampled-data N/rev T-matrix, g per degree),
+            ``seed`` and ``source``; ``context.error(message)`` makes the error to raise.
+        options : dict
+            The validated :attr:`options` (every key, defaults filled in).
+
+        Returns
+        -------
+        HarmonicController
+        """
+        return cls(**options)
 
     @abc.abstractmethod
     def reset(self) -> None:
@@ -96,6 +131,29 @@ class SampledController(abc.ABC):
 
     kind: ClassVar[str] = "sampled"
     events: list[dict[str, Any]]
+    #: the ``[controller]`` keys a scenario may set for this class (module docstring)
+    options: ClassVar[tuple[Option, ...]] = ()
+
+    @classmethod
+    def from_context(cls, context: Any, options: dict[str, Any]) -> SampledController:
+        """Build the controller for a scenario (``[controller] name = "module:Class"``).
+
+        The default is ``cls(**options)``; override it to design on the plant.
+
+        Parameters
+        ----------
+        context : hhc.controllers.registry.BuildContext
+            The design plant: ``plant``, ``discrete`` (its discretization at the simulation's
+            steps per revolution), ``T`` (its sampled-data N/rev T-matrix, g per degree),
+            ``seed`` and ``source``; ``context.error(message)`` makes the error to raise.
+        options : dict
+            The validated :attr:`options` (every key, defaults filled in).
+
+        Returns
+        -------
+        SampledController
+        """
+        return cls(**options)
 
     @abc.abstractmethod
     def reset(self) -> None:

@@ -20,6 +20,17 @@ Registered controllers
 ``allocation``    T-matrix HHC whose update is the convex flap-limited allocation
 ``lqg``           sampled-data LQG with an N/rev internal model
 
+User controllers
+----------------
+A scenario can also name its own controller class, ``[controller] name =
+"package.module:Class"``: a subclass of :class:`hhc.controllers.base.HarmonicController` or
+:class:`~hhc.controllers.base.SampledController` that declares its options in the class
+attribute ``options`` (a tuple of :class:`hhc.options.Option`) and builds itself in the class
+method ``from_context(context, options)`` (default ``cls(**options)``).  :func:`entry` imports
+the module on first use (from the Python path, or a ``module.py`` / package beside the
+scenario file) and makes a :class:`ControllerEntry` of the class, so its options are validated,
+documented and defaulted like a built-in's and every study runs it by that name.
+
 The T-matrix HHC variants share the options of :data:`HHC_OPTIONS`.  Their default timing and
 relaxation (update every revolution, no settling, alpha = 0.5, no control weight on a square T)
 is the robust design of :mod:`hhc.analysis.loop_design`: the exact sampled-data loop converges
@@ -50,6 +61,8 @@ __all__ = [
     "ControllerEntry",
     "build_controller",
     "controller_names",
+    "entry",
+    "is_user_controller",
     "parse_options",
 ]
 
@@ -604,13 +617,131 @@ def controller_names() -> tuple[str, ...]:
     return tuple(CONTROLLERS)
 
 
-def _entry(name, source: str = "<controller>") -> ControllerEntry:
+def is_user_controller(name: object) -> bool:
+    """Whether ``name`` has the form of a user controller, ``"package.module:Class"``.
+
+    Parameters
+    ----------
+    name : object
+        A ``[controller] name``.
+
+    Returns
+    -------
+    bool
+    """
+    return isinstance(name, str) and ":" in name
+
+
+#: user controllers resolved so far: name -> entry
+_USER: dict[str, ControllerEntry] = {}
+
+
+def _import_module(module: str, base_dir):
+    import importlib
+    import sys
+    from pathlib import Path
+
+    try:
+        return importlib.import_module(module)
+    except ModuleNotFoundError as exc:
+        top = module.split(".")[0]
+        if exc.name != top or base_dir is None:
+            raise
+        d = Path(base_dir)
+        if not ((d / f"{top}.py").is_file() or (d / top / "__init__.py").is_file()):
+            raise
+        sys.path.insert(0, str(d))
+        try:
+            return importlib.import_module(module)
+        finally:
+            sys.path.remove(str(d))
+
+
+def _user_entry(name: str, source: str, base_dir) -> ControllerEntry:
+    import re
+
+    from hhc.controllers.base import HarmonicController, SampledController
+
+    def fail(msg: str) -> ScenarioError:
+        return ScenarioError(f"{source}: [controller] name = {name!r}: {msg}")
+
+    module, _, cls_name = name.partition(":")
+    dotted = r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)*"
+    if not re.fullmatch(dotted, module) or not re.fullmatch(r"[A-Za-z_]\w*", cls_name):
+        raise fail("a user controller is named 'package.module:Class' (Python identifiers)")
+    try:
+        mod = _import_module(module, base_dir)
+    except ImportError as exc:
+        raise fail(
+            f"cannot import module {module!r} ({exc}); put it on the Python path (PYTHONPATH) "
+            "or beside the scenario file"
+        ) from exc
+    cls = getattr(mod, cls_name, None)
+    if cls is None:
+        raise fail(f"module {module!r} has no class {cls_name!r}")
+    bases = (HarmonicController, SampledController)
+    if not (isinstance(cls, type) and issubclass(cls, bases)):
+        raise fail(
+            f"{cls_name} must be a subclass of hhc.controllers.base.HarmonicController or "
+            "SampledController"
+        )
+    options = getattr(cls, "options", ())
+    if not isinstance(options, tuple | list) or not all(isinstance(o, Option) for o in options):
+        raise fail(f"{cls_name}.options must be a tuple of hhc.options.Option")
+    keys = [o.key for o in options]
+    if "name" in keys or len(set(keys)) != len(keys):
+        raise fail(f"{cls_name}.options must have distinct keys other than 'name'; got {keys}")
+    doc = (cls.__doc__ or "").strip().splitlines()
+    description = doc[0].rstrip(".") if doc else f"user controller {name}"
+
+    def build(ctx: BuildContext, opts: dict):
+        controller = cls.from_context(ctx, opts)
+        if not isinstance(controller, bases):
+            raise ctx.error(
+                f"{cls_name}.from_context returned a {type(controller).__name__}, not a "
+                "HarmonicController or SampledController"
+            )
+        return controller
+
+    return ControllerEntry(name, description, tuple(options), build, module=module)
+
+
+def entry(name, source: str = "<controller>", *, base_dir=None) -> ControllerEntry:
+    """The registry entry of a built-in name or a user controller ``"package.module:Class"``.
+
+    Parameters
+    ----------
+    name : str
+        A name of :data:`CONTROLLERS` or ``"package.module:Class"`` (module docstring).
+    source : str, optional
+        File or label for messages.
+    base_dir : str or pathlib.Path, optional
+        Folder (the scenario file's) searched for a user controller's module when it is not
+        on the Python path.
+
+    Returns
+    -------
+    ControllerEntry
+
+    Raises
+    ------
+    ScenarioError
+        If the name is unknown, or a user controller's module or class cannot be found or is
+        not a controller.
+    """
+    if is_user_controller(name):
+        if name not in _USER:
+            _USER[name] = _user_entry(name, source, base_dir)
+        return _USER[name]
     if not isinstance(name, str) or name not in CONTROLLERS:
         raise ScenarioError(
             f"{source}: [controller] name: unknown controller {format_value(name)}; "
-            f"allowed: {', '.join(CONTROLLERS)}"
+            f"allowed: {', '.join(CONTROLLERS)} or a user controller 'package.module:Class'"
         )
     return CONTROLLERS[name]
+
+
+_entry = entry
 
 
 def parse_options(name: str, table: Table) -> dict[str, Any]:
@@ -628,7 +759,7 @@ def parse_options(name: str, table: Table) -> dict[str, Any]:
     dict
         Every declared option, defaults filled in (``None`` for absent/automatic ones).
     """
-    return table.read_all(_entry(name, table.source).options)
+    return table.read_all(entry(name, table.source).options)
 
 
 def build_controller(name: str, options: Mapping[str, Any] | None, context: BuildContext) -> Any:
@@ -649,16 +780,16 @@ def build_controller(name: str, options: Mapping[str, Any] | None, context: Buil
     object
         The controller (``None`` for ``"none"``).
     """
-    entry = _entry(name, context.source)
+    entry_ = entry(name, context.source)
     given = {k: thaw(v) for k, v in dict(options or {}).items() if v is not None}
     table = Table(given, "controller", context.source)
-    opts = table.read_all(entry.options)
+    opts = table.read_all(entry_.options)
     table.finish()
     ctx = context if context.name == name else _with_name(context, name)
     try:
-        return entry.build(ctx, opts)
+        return entry_.build(ctx, opts)
     except ImportError as exc:
-        raise ctx.error(f"needs {entry.module}, which cannot be imported: {exc}") from exc
+        raise ctx.error(f"needs {entry_.module}, which cannot be imported: {exc}") from exc
     except ScenarioError:
         raise
     except DesignError as exc:

@@ -105,6 +105,12 @@ def test_example_scenarios_are_shipped(tmp_path, capsys):
         path = tmp_path / f"{name}.toml"
         assert main(["init", "scenario", str(path), "--from", name]) == 0
         assert path.read_text() == (ROOT / "examples" / f"{name}.toml").read_text()
+    # an example of a user controller comes with its module, and runs where it was written
+    written = tmp_path / "user_controller.py"
+    assert written.read_text() == (ROOT / "examples" / "user_controller.py").read_text()
+    assert load_scenario(tmp_path / "user_controller.toml").controller.name.endswith(
+        ":LeakyHarmonicIntegrator"
+    )
 
 
 def test_init_refuses_to_overwrite_and_unknown_names(tmp_path, capsys):

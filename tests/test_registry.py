@@ -4,18 +4,24 @@ every solver through the same reference problems), and one name = one controller
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from hhc import defaults
 from hhc.controllers.base import HarmonicController, SampledController
-from hhc.controllers.registry import CONTROLLERS, BuildContext, build_controller
+from hhc.controllers.registry import CONTROLLERS, BuildContext, build_controller, entry
 from hhc.errors import ScenarioError
 from hhc.studies.comparison import compare
 from hhc.studies.run import run_scenario
 from hhc.studies.scenario import default_study, load_scenario, plant_of
 
-NAMES = sorted(CONTROLLERS)
+#: the example user controllers (examples/*.py), run through the same suite by name
+USER = ("user_controller:LeakyHarmonicIntegrator", "pycontrol_design:ResonantController")
+for _name in USER:  # import them from the examples folder, as a scenario file there would
+    entry(_name, base_dir=Path(__file__).resolve().parents[1] / "examples")
+NAMES = sorted(CONTROLLERS) + list(USER)
 #: the minimum options a controller needs (everything else from its declared defaults)
 REQUIRED = {"open-loop": {"u_deg": [0.1, 0.0, 0.0, 0.0, 0.0, 0.0]}}
 
@@ -37,7 +43,7 @@ def _scenario(name: str, *, scale: float = 1.0, revolutions: int = 12):
 def test_builds_from_defaults_and_runs(name):
     """Every entry builds from its declared defaults, runs a short closed loop on the model
     CH-47, is an instance of the interface of its kind and reports events as records."""
-    entry = CONTROLLERS[name]
+    entry_ = entry(name)
     sc = _scenario(name)
     res = run_scenario(sc)
     ctl = res.controller_object
@@ -50,13 +56,13 @@ def test_builds_from_defaults_and_runs(name):
             assert {"rev", "kind", "detail"} <= set(ev)
     s = res.summary
     assert s["controller"] == name and s["revolutions"] == 12
-    assert (s["predicted_spectral_radius"] is not None) == entry.hhc_family
+    assert (s["predicted_spectral_radius"] is not None) == entry_.hhc_family
     assert np.isfinite(s["final_vibration_g"])
     if name not in ("none", "open-loop"):
         assert s["vibration_reduction_percent"] > 50.0, name
 
 
-@pytest.mark.parametrize("name", [n for n in NAMES if CONTROLLERS[n].respects_limits], ids=str)
+@pytest.mark.parametrize("name", [n for n in NAMES if entry(n).respects_limits], ids=str)
 def test_respects_the_limits_it_claims(name):
     """A controller that claims to respect the actuator limits keeps every blade within them
     on a disturbance beyond the servoflap's capacity (2x the default, ~1.2x its capacity):
@@ -68,11 +74,11 @@ def test_respects_the_limits_it_claims(name):
 
 
 def test_every_option_is_documented_with_an_allowed_range():
-    for entry in CONTROLLERS.values():
-        assert entry.description
-        for opt in entry.options:
-            assert opt.doc, (entry.name, opt.key)
-            assert opt.allowed_text(), (entry.name, opt.key)
+    for e in map(entry, NAMES):
+        assert e.description
+        for opt in e.options:
+            assert opt.doc, (e.name, opt.key)
+            assert opt.allowed_text(), (e.name, opt.key)
 
 
 def test_unknown_option_and_name_are_refused():

@@ -55,6 +55,8 @@ SUMMARY_KEYS = {
 
 def _require_controller(name: str) -> None:
     """Skip (with the reason) when the module a controller needs is not importable yet."""
+    if ":" in name:  # a user controller beside the example: loading the scenario imports it
+        return
     module = CONTROLLERS[name].module
     if module is None:
         return

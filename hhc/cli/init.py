@@ -21,7 +21,8 @@ def _add_init(sub) -> None:
         description="Write a commented template to FILE: 'rotor' a built-in rotor file "
         "(--from ch47-model or h34), 'scenario' a scenario with every key of the format "
         "described and set to the default study (or, with --from NAME, one of the example "
-        "scenarios: --list shows them), 'calibration' the built-in calibration of the model "
+        "scenarios: --list shows them; the module of an example's user controller is written "
+        "beside it), 'calibration' the built-in calibration of the model "
         "CH-47 (input of 'hhc calibrate').  Run a scenario with 'hhc run FILE'.",
     )
     p.add_argument("kind", choices=KINDS, help="what to write")
@@ -82,6 +83,16 @@ def cmd_init(args) -> int:
         raise InputError(f"{path} is a directory; give a file name")
     write_file(path, _text(args.kind, args.source))
     note(f"wrote {path}")
+    if args.kind == "scenario" and args.source is not None:
+        from hhc.studies.templates import example_modules
+
+        for name, text in example_modules(args.source).items():  # its user controller
+            module = path.parent / name
+            if module.exists() and not args.force:
+                note(f"kept {module} (exists; --force overwrites it)")
+                continue
+            write_file(module, text)
+            note(f"wrote {module}")
     return 0
 
 

@@ -210,7 +210,7 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
         (:func:`hhc.core.periodic.steady_blade_outputs`).
     """
     from hhc.controllers.limiters import ClippedHHCAllocator
-    from hhc.controllers.registry import CONTROLLERS
+    from hhc.controllers.registry import entry
     from hhc.core.simulation import simulate
 
     def note(msg: str) -> None:
@@ -223,7 +223,7 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
     note(f"building {scenario.label}: rotor {Path(scenario.rotor).stem}, {scenario.actuators}")
     plant, dp, controller, disturbance, noise = build(scenario)
     T_true = dp.tmatrix()
-    family = CONTROLLERS[scenario.controller.name].hhc_family
+    family = entry(scenario.controller.name).hhc_family
     rho0 = _loop_radius(controller, dp) if family else None
     note(
         f"simulating {scenario.revolutions} revolutions x {dp.steps_per_rev} steps "

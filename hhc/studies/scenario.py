@@ -25,7 +25,8 @@ from typing import Any, NamedTuple
 
 from hhc import defaults
 from hhc._toml import dumps as toml_dumps
-from hhc.controllers.registry import CONTROLLERS, parse_options
+from hhc.controllers.registry import entry as controller_entry
+from hhc.controllers.registry import parse_options
 from hhc.core.disturbance import AirloadDisturbance, HubDisturbance, Noise
 from hhc.core.plant import SERVOFLAP_DEFAULT, SWASHPLATE_DEFAULT, Actuator
 from hhc.errors import InputError, ScenarioError
@@ -56,7 +57,8 @@ class ControllerSpec:
     Parameters
     ----------
     name : str
-        A name of :data:`hhc.controllers.registry.CONTROLLERS`.
+        A name of :data:`hhc.controllers.registry.CONTROLLERS`, or a user controller
+        ``"package.module:Class"`` (:func:`hhc.controllers.registry.entry`).
     options : mapping or (key, value) pairs
         Validated by the registry entry, completed with its defaults and stored frozen (lists as
         tuples, tables as sorted pairs).
@@ -66,11 +68,7 @@ class ControllerSpec:
     options: Any = ()
 
     def __post_init__(self) -> None:
-        if not isinstance(self.name, str) or self.name not in CONTROLLERS:
-            raise ScenarioError(
-                f"[controller] name: unknown controller {format_value(self.name)}; "
-                f"allowed: {', '.join(CONTROLLERS)}"
-            )
+        controller_entry(self.name, "<spec>")  # an unknown name raises, naming the allowed
         given = self.options if isinstance(self.options, Mapping) else _thaw(tuple(self.options))
         if not isinstance(given, Mapping):
             given = dict(given)
@@ -107,7 +105,7 @@ class ControllerSpec:
 
     def given(self) -> dict:
         """The options that differ from the entry's defaults (TOML-ready values)."""
-        defaults_ = CONTROLLERS[self.name].defaults
+        defaults_ = controller_entry(self.name).defaults
         return {k: _thaw(v) for k, v in self.options if v is not None and v != defaults_.get(k)}
 
 
@@ -425,8 +423,11 @@ class Scenario:
         ctl = d.get("controller")
         if ctl is not None and ctl.get("name", "none") != old_name:
             name = ctl.get("name", "none")
-            if isinstance(name, str) and name in CONTROLLERS:
-                declared = {o.key for o in CONTROLLERS[name].options}
+            try:
+                declared = {o.key for o in controller_entry(name, self.source).options}
+            except ScenarioError:
+                declared = None  # an unknown name: scenario_from_dict reports it
+            if declared is not None:
                 explicit = {k.split(".", 1)[1] for k in values if k.startswith("controller.")}
                 d["controller"] = {
                     k: v for k, v in ctl.items() if k == "name" or k in declared or k in explicit
@@ -619,11 +620,7 @@ def scenario_from_dict(
     cs = sections["controller"]
     if cs is not None:
         name = cs.read(schema.SECTIONS["controller"][0][0])
-        if name not in CONTROLLERS:
-            raise cs.error(
-                "name",
-                f"unknown controller {format_value(name)}; allowed: {', '.join(CONTROLLERS)}",
-            )
+        controller_entry(name, source, base_dir=base_dir)  # imports a user controller's module
         opts = parse_options(name, cs)
         cs.finish()
         spec = ControllerSpec(name, opts)

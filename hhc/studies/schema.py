@@ -247,4 +247,15 @@ def reference_markdown() -> str:
         out += ["", f"### `{entry.name}`", "", entry.description + "."]
         if entry.options:
             out += ["", options_markdown(entry.options)]
+    out += [
+        "",
+        "### User controllers: `package.module:Class`",
+        "",
+        "A subclass of `hhc.controllers.base.HarmonicController` or `SampledController`, "
+        "imported on first use from the Python path or from a `module.py` (or package) beside "
+        "the scenario file. Its keys are the class's `options` (a tuple of "
+        "`hhc.options.Option`), validated like a built-in controller's; it builds itself in "
+        "`from_context(context, options)`. `examples/user_controller.py` and "
+        "`examples/pycontrol_design.py` are two.",
+    ]
     return "\n".join(out) + "\n"

@@ -32,6 +32,7 @@ from .scenario import default_study
 __all__ = [
     "CALIBRATIONS",
     "calibration_template",
+    "example_modules",
     "example_names",
     "example_scenario",
     "rotor_template",
@@ -230,3 +231,28 @@ def example_scenario(name: str) -> str:
     if stem not in names:
         raise InputError(f"no example scenario {name!r}; choose from {', '.join(names)}")
     return (_examples_dir() / f"{stem}.toml").read_text(encoding="utf-8")
+
+
+def example_modules(name: str) -> dict[str, str]:
+    """The Python modules shipped beside example ``name`` that its scenario names (a user
+    controller ``module:Class``): file name -> text.
+
+    Parameters
+    ----------
+    name : str
+        One of :func:`example_names`.
+
+    Returns
+    -------
+    dict of str to str
+        Empty for an example of a built-in controller.
+    """
+    import tomllib
+
+    data = tomllib.loads(example_scenario(name))
+    controller = data.get("controller", {}).get("name", "")
+    if ":" not in controller:
+        return {}
+    module = controller.split(":")[0].split(".")[0]
+    path = _examples_dir() / f"{module}.py"
+    return {path.name: path.read_text(encoding="utf-8")} if path.is_file() else {}

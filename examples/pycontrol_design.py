@@ -1,0 +1,115 @@
+"""Design a vibration controller in python-control and run it in a scenario.
+
+The design uses python-control only: the plant comes out of hhc as a ``control.StateSpace`` in
+the controllers' units (hub loads in g, commands in degrees, psi-time) with named signals, the
+controller is a resonant (internal-model) compensator at N/rev phase-compensated by the plant's
+inverse at N/rev, the classical LTI form of HHC (Hall and Wereley 1993),
+
+    C(s) = -k [Re(P(jN)^-1) s - Im(P(jN)^-1) N] / (s^2 + N^2),
+
+whose loop gain near N/rev is that of an integrator of gain k/2 on the N/rev harmonics, and the
+closed loop is checked and simulated in python-control.  ``ResonantController`` wraps the same
+design as an hhc controller (a :class:`hhc.controllers.compensators.StateSpaceController` that
+designs itself on the scenario's plant), so ``pycontrol_resonant.toml`` runs it:
+
+    hhc run examples/pycontrol_resonant.toml
+    python examples/pycontrol_design.py
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import control
+import numpy as np
+
+from hhc.controllers.compensators import StateSpaceController
+from hhc.options import Option
+
+__all__ = ["ResonantController", "resonant_design"]
+
+
+def resonant_design(plant, gain: float):
+    """The resonant compensator for ``plant`` (a python-control system in g, psi-time).
+
+    Parameters
+    ----------
+    plant : hhc.core.plant.Plant
+        The design plant.
+    gain : float
+        k: the N/rev harmonics converge like exp(-k psi / 2).
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``CT, CM, CL`` [g], outputs the plant's commands [deg], psi-time.
+    """
+    P = plant.state_space(units="g")  # psi-time, hub loads in g: the controllers' units
+    N = plant.harmonic
+    M = np.linalg.pinv(P(1j * N))  # (m, p) inverse of the N/rev response
+    p = P.noutputs
+    # one resonator per hub load: x1' = x2, x2' = -N^2 x1 + y; s/(s^2+N^2) y = x2
+    res = control.ss([[0.0, 1.0], [-(N**2), 0.0]], [[0.0], [1.0]], np.eye(2), 0.0)
+    R = control.append(*([res] * p))  # outputs [x1, x2] per hub load
+    Cx2 = -gain * M.real  # on s/(s^2 + N^2) y
+    Cx1 = gain * N * M.imag  # on N/(s^2 + N^2) y = N x1
+    Cout = np.zeros((M.shape[0], 2 * p))
+    Cout[:, 0::2], Cout[:, 1::2] = Cx1, Cx2
+    return control.ss(
+        R.A, R.B, Cout @ R.C, 0.0,
+        inputs=P.output_labels, outputs=P.input_labels, name="resonant",
+    )  # fmt: skip
+
+
+class ResonantController(StateSpaceController):
+    """Resonant N/rev compensator designed in python-control on the scenario's plant.
+
+    Parameters
+    ----------
+    system : control.StateSpace
+        The compensator (:func:`resonant_design`).
+    """
+
+    options = (
+        Option("gain", "float", 0.3, "resonant gain k (harmonics converge like exp(-k psi/2))",
+               unit="per rad", lo=0.0, hi=1.0, lo_open=True),
+    )  # fmt: skip
+
+    @classmethod
+    def from_context(cls, context, options):
+        """Design on the scenario's plant.
+
+        Parameters
+        ----------
+        context : hhc.controllers.registry.BuildContext
+            The design plant (``context.plant``).
+        options : dict
+            ``gain``.
+
+        Returns
+        -------
+        ResonantController
+        """
+        controller = cls(resonant_design(context.plant, options["gain"]), name="resonant")
+        controller.check_signals(context.plant)
+        return controller
+
+
+def main() -> None:
+    import hhc
+
+    scenario = hhc.load_scenario(Path(__file__).with_name("pycontrol_resonant.toml"))
+    plant, dp = hhc.studies.scenario.plant_of(scenario)
+    # design and check in python-control: the sampled loop with the exact ZOH plant
+    C = resonant_design(plant, scenario.controller.option("gain"))
+    Cd = control.sample_system(C, dp.dt, method="zoh")
+    loop = control.feedback(dp.state_space(), Cd, sign=+1)  # u = C y: C carries the sign
+    print(f"sampled closed-loop spectral radius {np.max(np.abs(loop.poles())):.5f} (< 1)")
+    # ... and run it in the scenario (the same design, made by ResonantController)
+    result = hhc.run_scenario(scenario)
+    base, final = result.baseline_vibration_g, result.final_vibration_g
+    print(f"vibration {base:.4f} g -> {final:.2e} g")
+
+
+if __name__ == "__main__":
+    main()
