@@ -77,6 +77,7 @@ _EXPORTS = {
     "load_scenario": "hhc.studies.scenario",
     "scenario_from_dict": "hhc.studies.scenario",
     "run_scenario": "hhc.studies.run",
+    "load_result": "hhc.studies.run",
     "compare": "hhc.studies.comparison",
     "sweep": "hhc.studies.sweeps",
 }

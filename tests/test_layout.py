@@ -38,6 +38,7 @@ FOUNDATION = {
     "hhc._validation",
     "hhc._toml",
     "hhc._files",
+    "hhc._archive",
 }
 
 

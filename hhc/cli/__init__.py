@@ -1,9 +1,9 @@
 """The ``hhc`` command line.
 
 One module per command group: :mod:`.model` (``modes``, ``authority``, ``bode``, ``lti-error``,
-``model-tour``), :mod:`.run` (``run``), :mod:`.study` (``compare``, ``demo``, ``sweep``) and
-:mod:`.init` (``init``); each has ``register(subparsers)``.  ``hhc --version`` prints the
-version; ``python -m hhc`` is the same command line.  :mod:`._common` holds the shared
+``model-tour``), :mod:`.run` (``run``), :mod:`.study` (``compare``, ``demo``, ``sweep``),
+:mod:`.plot` (``plot``) and :mod:`.init` (``init``); each has ``register(subparsers)``.
+``hhc --version`` prints the version; ``python -m hhc`` is the same command line.  :mod:`._common` holds the shared
 helpers and the one map from exceptions to exit codes (:data:`EXIT_CODES`): 2 for bad input,
 1 for a model or run that fails, 0 otherwise.  Results go to stdout, progress and notes to stderr.
 
@@ -16,13 +16,13 @@ from __future__ import annotations
 import sys
 
 from hhc import __version__
-from hhc.cli import init, model, run, study
+from hhc.cli import init, model, plot, run, study
 from hhc.cli._common import EXIT_CODES, PROG, Parser
 
 __all__ = ["EXIT_CODES", "build_parser", "main"]
 
 #: the command groups, in help order
-GROUPS = (model, run, study, init)
+GROUPS = (model, run, study, plot, init)
 
 
 def build_parser() -> Parser:

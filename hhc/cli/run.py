@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from hhc.cli._common import command, emit_json, note
 
-__all__ = ["register"]
+__all__ = ["register", "write_run_plots"]
 
 TIME_HISTORY_PNG = "run_time_history.png"
 HARMONICS_PNG = "run_harmonics.png"
@@ -31,6 +31,12 @@ def _add_run(sub) -> None:
         "plant) into DIR (created if needed)",
     )
     p.add_argument(
+        "--save",
+        metavar="FILE",
+        help="save the run (scenario, summary, time histories) to FILE.npz or FILE.json; "
+        "'hhc plot FILE' redraws its figures, hhc.load_result(FILE) reads it back",
+    )
+    p.add_argument(
         "--revolutions",
         type=int,
         metavar="N",
@@ -53,6 +59,8 @@ def cmd_run(args) -> int:
 
     if args.revolutions is not None and args.revolutions < 1:
         raise InputError(f"--revolutions {args.revolutions}: must be an integer >= 1")
+    if args.save and Path(args.save).suffix.lower() not in (".npz", ".json"):
+        raise InputError(f"--save {args.save}: give a .npz or .json file")
     plot_dir = None
     if args.plot:
         plot_dir = Path(args.plot)
@@ -71,22 +79,44 @@ def cmd_run(args) -> int:
         emit_json(result.summary)
     else:
         print(summary_text(result.summary))
+    if args.save:
+        note(f"wrote {result.save(args.save)}")
     if plot_dir is not None:
-        from hhc.plotting.simulation import (
-            blade_output_plot,
-            harmonic_bar_plot,
-            time_history_plot,
-        )
-
-        plot_dir.mkdir(parents=True, exist_ok=True)
-        plots = [(TIME_HISTORY_PNG, time_history_plot), (HARMONICS_PNG, harmonic_bar_plot)]
-        if "blade_outputs" in result.summary:
-            plots.append((BLADE_PNG, blade_output_plot))
-        for name, plot in plots:
-            path = plot_dir / name
-            plot(result).figure.savefig(path, dpi=120)
-            note(f"wrote {path}")
+        write_run_plots(result, plot_dir)
     return 0
+
+
+def write_run_plots(result, plot_dir) -> list:
+    """Write the figures of a run (``hhc run --plot``, ``hhc plot``) into ``plot_dir``.
+
+    Parameters
+    ----------
+    result : hhc.studies.run.RunResult or hhc.core.simulation.SimulationResult
+        The run (a simulation has no blade outputs).
+    plot_dir : str or pathlib.Path
+        Output folder (created).
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    from pathlib import Path
+
+    from hhc.plotting.simulation import blade_output_plot, harmonic_bar_plot, time_history_plot
+
+    plot_dir = Path(plot_dir)
+    plot_dir.mkdir(parents=True, exist_ok=True)
+    plots = [(TIME_HISTORY_PNG, time_history_plot), (HARMONICS_PNG, harmonic_bar_plot)]
+    summary = getattr(result, "summary", None)
+    if isinstance(summary, dict) and "blade_outputs" in summary:
+        plots.append((BLADE_PNG, blade_output_plot))
+    paths = []
+    for name, plot in plots:
+        path = plot_dir / name
+        plot(result).figure.savefig(path, dpi=120)
+        note(f"wrote {path}")
+        paths.append(path)
+    return paths
 
 
 def register(sub) -> None:

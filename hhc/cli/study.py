@@ -178,6 +178,13 @@ def _add_compare(sub) -> None:
         default=None,
         help="write every run as a scenario file that 'hhc run' reproduces",
     )
+    p.add_argument(
+        "--save",
+        metavar="FILE",
+        default=None,
+        help="save the comparison with every run's time histories to FILE.npz or FILE.json "
+        "('hhc plot FILE' redraws the figures)",
+    )
     p.set_defaults(func=cmd_compare)
 
 
@@ -240,6 +247,8 @@ def _run_compare(args, *, json_out: bool, plot_dir):
     if save:
         paths = result.save_scenarios(save)
         note(f"wrote {len(paths)} scenario files to {save}")
+    if getattr(args, "save", None):
+        note(f"wrote {result.save(args.save)}")
     if json_out:
         emit_json(result.as_dict())
     else:

@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
+from pathlib import Path
 
 import numpy as np
 
@@ -35,10 +36,10 @@ from hhc.core.bladeframe import mbc_to_blades
 from hhc.core.discrete import DiscretePlant, discretize
 from hhc.core.disturbance import AirloadDisturbance, HubDisturbance, Noise
 from hhc.core.harmonics import analyzer_matrix
-from hhc.core.plant import Plant
+from hhc.core.plant import Actuator, ActuatorGroupInfo, Plant
 from hhc.errors import InputError, RunError
 
-__all__ = ["Disturbance", "SimulationResult", "simulate"]
+__all__ = ["Disturbance", "PlantSignals", "SimulationResult", "rotor_summary", "simulate"]
 
 #: methods a controller must provide, by kind (hhc.controllers.base)
 _INTERFACE = {
@@ -69,6 +70,161 @@ class Disturbance:
             raise InputError(
                 f"Disturbance airload must be an AirloadDisturbance; got {self.airload!r}"
             )
+
+
+def rotor_summary(plant) -> dict:
+    """The rotor's summary (``RotorProperties.summary()`` and the flap spans) of a plant.
+
+    Parameters
+    ----------
+    plant : Plant, PeriodicPlant or PlantSignals
+        The plant (a :class:`PlantSignals` keeps the summary).
+
+    Returns
+    -------
+    dict
+    """
+    if isinstance(plant, PlantSignals):
+        return dict(plant.rotor)
+    model = plant.model
+    return model.structure.props.summary() | {"flaps": [list(f) for f in model.flaps]}
+
+
+@dataclass(frozen=True)
+class PlantSignals:
+    """What a result keeps of its plant: signal names, actuator groups, blade count, harmonic,
+    rotor speed, 1 g reference and the rotor's summary (a saved result has no matrices).
+
+    It answers what the result objects and the plots ask a plant (``input_names``,
+    ``output_names``, ``groups``, ``n_blades``, ``harmonic``, ``omega``, ``g_reference``,
+    ``n_inputs``), so a loaded result behaves like the simulated one.
+
+    Parameters
+    ----------
+    input_names : tuple of str
+        Command names, group by group.
+    output_names : tuple of str
+        Hub-load names (``CT, CM, CL``).
+    groups : tuple of ActuatorGroupInfo
+        The actuator groups (names, input positions, actuators with limits and trims).
+    n_blades : int
+        Blade count.
+    harmonic : int
+        The blade-passage harmonic N.
+    omega : float
+        Rotor speed [rad/s].
+    g_reference : tuple of float
+        1 g reference of the hub loads ``[C_T0, e C_T0, e C_T0]``.
+    rotor : dict
+        :func:`rotor_summary`.
+    """
+
+    input_names: tuple[str, ...]
+    output_names: tuple[str, ...]
+    groups: tuple[ActuatorGroupInfo, ...]
+    n_blades: int
+    harmonic: int
+    omega: float
+    g_reference: np.ndarray
+    rotor: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        gref = np.array(self.g_reference, dtype=float).reshape(-1)
+        if gref.size != len(self.output_names) or not np.all(gref > 0):
+            raise InputError("PlantSignals g_reference must be one positive value per output")
+        gref.setflags(write=False)
+        object.__setattr__(self, "g_reference", gref)
+
+    @property
+    def n_inputs(self) -> int:
+        return len(self.input_names)
+
+    @classmethod
+    def of(cls, plant) -> PlantSignals:
+        """The signals of a plant (an LTI or periodic plant, or a PlantSignals).
+
+        Parameters
+        ----------
+        plant : Plant, PeriodicPlant or PlantSignals
+            The plant.
+
+        Returns
+        -------
+        PlantSignals
+        """
+        if isinstance(plant, PlantSignals):
+            return plant
+        return cls(
+            tuple(plant.input_names),
+            tuple(plant.output_names),
+            tuple(plant.groups),
+            int(plant.n_blades),
+            int(plant.harmonic),
+            float(plant.omega),
+            np.asarray(plant.g_reference, dtype=float),
+            rotor_summary(plant),
+        )
+
+    def to_dict(self) -> dict:
+        """JSON-ready content (:meth:`from_dict` reads it back)."""
+        import dataclasses
+
+        return {
+            "input_names": list(self.input_names),
+            "output_names": list(self.output_names),
+            "groups": [
+                {
+                    "name": g.name,
+                    "inputs": list(g.inputs),
+                    "index": list(g.index),
+                    "actuator": dataclasses.asdict(g.actuator),
+                }
+                for g in self.groups
+            ],
+            "n_blades": self.n_blades,
+            "harmonic": self.harmonic,
+            "omega": self.omega,
+            "g_reference": [float(x) for x in self.g_reference],
+            "rotor": self.rotor,
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> PlantSignals:
+        """The inverse of :meth:`to_dict`.
+
+        Parameters
+        ----------
+        d : dict
+            :meth:`to_dict`'s content.
+
+        Returns
+        -------
+        PlantSignals
+        """
+        groups = tuple(
+            ActuatorGroupInfo(
+                g["name"],
+                tuple(g["inputs"]),
+                tuple(int(i) for i in g["index"]),
+                Actuator(
+                    **{
+                        k: (tuple(v) if isinstance(v, list) else v)
+                        for k, v in g["actuator"].items()
+                    }
+                ),
+            )  # fmt: skip
+            for g in d["groups"]
+        )
+        return cls(
+            tuple(d["input_names"]),
+            tuple(d["output_names"]),
+            groups,
+            int(d["n_blades"]),
+            int(d["harmonic"]),
+            float(d["omega"]),
+            np.asarray(d["g_reference"], dtype=float),
+            dict(d.get("rotor", {})),
+        )
 
 
 def _controller_kind(controller) -> str:
@@ -310,6 +466,190 @@ class SimulationResult:
             for g in self.peak_deflection
         }
 
+    # -- named columns, tables and files ---------------------------------------------------------
+    def sample_columns(self) -> dict[str, np.ndarray]:
+        """Every per-sample history as a named column (S samples).
+
+        ``psi`` [rad], ``rev`` (psi / 2 pi), ``time_s`` [s]; the hub loads under the plant's
+        output names (``CT, CM, CL``, coefficients as :attr:`outputs`) and in g units
+        (``CT_g, CM_g, CL_g``); the held commands under the input names (``theta_0``,
+        ``eta_c``, ... [deg]); the actuator positions ``<input>_pos`` [deg]; the blade-frame
+        deflections ``<group>_blade<q>`` [deg] (trim included).
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+        """
+        pl = self.plant
+        cols: dict[str, np.ndarray] = {"psi": self.psi, "rev": self.revs, "time_s": self.seconds}
+        y = self.outputs
+        gref = np.asarray(pl.g_reference, dtype=float)
+        for i, name in enumerate(pl.output_names):
+            cols[name] = y[:, i]
+        for i, name in enumerate(pl.output_names):
+            cols[f"{name}_g"] = y[:, i] / gref[i]
+        for i, name in enumerate(pl.input_names):
+            cols[name] = self.commands[:, i]
+        for i, name in enumerate(pl.input_names):
+            cols[f"{name}_pos"] = self.positions[:, i]
+        for g, d in self.blade_deflection.items():
+            for q in range(d.shape[0]):
+                cols[f"{g}_blade{q + 1}"] = d[q]
+        return cols
+
+    def revolution_columns(self) -> dict[str, np.ndarray]:
+        """Every per-revolution result as a named column (R revolutions).
+
+        ``rev``; ``vibration_g`` and ``baseline_g`` (vibration index); the measured N/rev
+        harmonics (``CT_3c, CT_3s, ...`` [g]) and their open-loop baseline
+        (``baseline_CT_3c, ...``); the command harmonics (``eta_0_3c, ...`` [deg]); the peak
+        blade deflection per actuator group (``peak_<group>_deg``).
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+        """
+        pl = self.plant
+        cols: dict[str, np.ndarray] = {"rev": np.arange(self.revolutions)}
+        cols["vibration_g"], cols["baseline_g"] = self.vibration, self.baseline
+        for i, name in enumerate(self.harmonic_names):
+            cols[name] = self.harmonics[:, i]
+        for i, name in enumerate(self.harmonic_names):
+            cols[f"baseline_{name}"] = self.baseline_harmonics[:, i]
+        for i, name in enumerate(harmonic_vector_names(list(pl.input_names), pl.harmonic)):
+            cols[name] = self.u_history[:, i]
+        for g, pk in self.peak_deflection.items():
+            cols[f"peak_{g}_deg"] = pk
+        return cols
+
+    def to_pandas(self, per: str = "sample"):
+        """The named columns as a ``pandas.DataFrame`` (needs pandas: ``pip install hhc[pandas]``).
+
+        Parameters
+        ----------
+        per : str, optional
+            ``"sample"``: :meth:`sample_columns`, indexed by ``time_s``; ``"revolution"``:
+            :meth:`revolution_columns`, indexed by ``rev``.
+
+        Returns
+        -------
+        pandas.DataFrame
+
+        Raises
+        ------
+        InputError
+            If ``per`` is not ``"sample"`` or ``"revolution"``.
+        ImportError
+            If pandas is not installed.
+        """
+        if per not in ("sample", "revolution"):
+            raise InputError(f"per = {per!r}; allowed: 'sample', 'revolution'")
+        pd = _pandas()
+        if per == "sample":
+            return pd.DataFrame(self.sample_columns()).set_index("time_s")
+        return pd.DataFrame(self.revolution_columns()).set_index("rev")
+
+    def _tree(self) -> dict:
+        return {
+            "plant": PlantSignals.of(self.plant).to_dict(),
+            "steps_per_rev": self.steps_per_rev,
+            "harmonics": self.harmonics,
+            "baseline_harmonics": self.baseline_harmonics,
+            "u_history": self.u_history,
+            "vibration": self.vibration,
+            "baseline": self.baseline,
+            "limits": dict(self.limits),
+            "controller_events": [dict(e) for e in self.controller_events],
+            "harmonic_names": list(self.harmonic_names),
+            "vibration_weights": self.vibration_weights,
+            "samples": {
+                "outputs": self.outputs,
+                "commands": self.commands,
+                "positions": self.positions,
+            },
+        }
+
+    def to_dict(self) -> dict:
+        """Everything the result holds, as plain JSON types (what :meth:`save` writes and
+        :meth:`from_dict` reads back): the plant's signals, the per-revolution results, the
+        per-sample histories (``samples``: outputs, commands, positions), the events.
+
+        Returns
+        -------
+        dict
+        """
+        from hhc._archive import plain
+
+        return plain(self._tree())
+
+    @classmethod
+    def from_dict(cls, d: dict) -> SimulationResult:
+        """A result from :meth:`to_dict`'s content (lists or arrays).
+
+        Parameters
+        ----------
+        d : dict
+            The content.
+
+        Returns
+        -------
+        SimulationResult
+            Its ``plant`` is a :class:`PlantSignals` (names, groups, limits; no matrices).
+        """
+
+        def arr(x):
+            return np.asarray(x, dtype=float)
+
+        samples = {k: arr(v) for k, v in d["samples"].items()}
+        w = d.get("vibration_weights")
+        return cls(
+            plant=PlantSignals.from_dict(d["plant"]),
+            steps_per_rev=int(d["steps_per_rev"]),
+            harmonics=arr(d["harmonics"]),
+            baseline_harmonics=arr(d["baseline_harmonics"]),
+            u_history=arr(d["u_history"]),
+            vibration=arr(d["vibration"]),
+            baseline=arr(d["baseline"]),
+            limits={k: float(v) for k, v in d["limits"].items()},
+            controller_events=tuple(d.get("controller_events", ())),
+            harmonic_names=tuple(d.get("harmonic_names", ())),
+            vibration_weights=None if w is None else arr(w),
+            _histories=lambda: samples,
+        )
+
+    def save(self, path) -> Path:
+        """Write the result to ``path``: ``.npz`` (arrays bit-exact) or ``.json``.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            Destination (suffix ``.npz`` or ``.json``).
+
+        Returns
+        -------
+        pathlib.Path
+        """
+        from hhc._archive import write_result
+
+        return write_result(path, type(self).__name__, self._tree())
+
+    @classmethod
+    def load(cls, path) -> SimulationResult:
+        """Read a result written by :meth:`save`.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            A ``.npz`` or ``.json`` file.
+
+        Returns
+        -------
+        SimulationResult
+        """
+        from hhc._archive import read_result
+
+        return cls.from_dict(read_result(path, (cls.__name__,))[1])
+
     def summary(self) -> dict:
         """JSON-ready summary: vibration index [g] (baseline, final), reduction [%], peak
         blade deflection and limit per actuator group [deg], revolutions over a limit, the
@@ -327,6 +667,17 @@ class SimulationResult:
             "steps_per_rev": self.steps_per_rev,
             "events": len(self.events),
         }
+
+
+def _pandas():
+    """pandas, imported on first use (an optional dependency, like python-control's)."""
+    try:
+        import pandas
+    except ImportError as exc:
+        raise ImportError(
+            "to_pandas() needs pandas, an optional dependency: pip install 'hhc[pandas]'"
+        ) from exc
+    return pandas
 
 
 def simulate(

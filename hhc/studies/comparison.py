@@ -22,6 +22,7 @@ Everything here returns data; :mod:`hhc.plotting.study` draws it.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -34,7 +35,16 @@ from hhc.core.plant import ACTUATOR_CHOICES
 from hhc.errors import ScenarioError
 
 from .run import RunResult, jsonable, run_scenario
+
+
 from .scenario import Scenario, default_study, plant_of
+
+
+def _plain_tree(tree):
+    """A result tree as plain JSON types (arrays as lists)."""
+    from hhc._archive import plain
+
+    return plain(tree)
 
 __all__ = [
     "ACTUATORS",
@@ -125,8 +135,9 @@ class ComparisonResult:
     @property
     def rotor(self) -> dict:
         """The rotor's summary (``RotorProperties.summary()`` and the flap spans)."""
-        model = self.runs[0].simulation.plant.model
-        return model.structure.props.summary() | {"flaps": [list(f) for f in model.flaps]}
+        from hhc.core.simulation import rotor_summary
+
+        return rotor_summary(self.runs[0].simulation.plant)
 
     def run(self, actuators: str, controller: str) -> RunResult:
         """The run of one actuator set and controller.
@@ -168,6 +179,116 @@ class ComparisonResult:
         """
         d = Path(directory)
         return [sc.save(d / f"{sc.actuators}_{sc.controller.name}.toml") for sc in self.scenarios()]
+
+    def columns(self) -> dict[str, list]:
+        """One row per run as named columns: ``actuators``, ``controller`` and every scalar
+        of the run's summary (per-group values as ``<key>_<group>``).
+
+        Returns
+        -------
+        dict of str to list
+        """
+        rows = []
+        for r in self.runs:
+            row: dict[str, Any] = {"actuators": r.actuators, "controller": r.controller}
+            for k, v in r.summary.items():
+                if isinstance(v, dict) and k != "blade_outputs":
+                    row.update({f"{k}_{g}": x for g, x in v.items()})
+                elif not isinstance(v, dict | list):
+                    row.setdefault(k, v)
+            rows.append(row)
+        names = list(dict.fromkeys(k for row in rows for k in row))
+        return {k: [row.get(k) for row in rows] for k in names}
+
+    def to_pandas(self):
+        """:meth:`columns` as a ``pandas.DataFrame``, one row per run (needs pandas).
+
+        Returns
+        -------
+        pandas.DataFrame
+        """
+        from hhc.core.simulation import _pandas
+
+        return _pandas().DataFrame(self.columns())
+
+    def _tree(self) -> dict:
+        return {
+            "base": self.base.to_dict(complete=True),
+            "base_source": self.base.source,
+            "runs": [r._tree() for r in self.runs],
+            "capacity": {a: dataclasses.asdict(c) for a, c in self.capacity.items()},
+            "timings_s": dict(self.timings_s),
+            "elapsed_s": self.elapsed_s,
+        }
+
+    def to_dict(self) -> dict:
+        """Everything :meth:`save` writes (plain JSON types): the base scenario, every run
+        (:meth:`RunResult.to_dict`), the capacities and timings.  :meth:`as_dict` is the
+        summary ``hhc compare --json`` prints.
+
+        Returns
+        -------
+        dict
+        """
+        return _plain_tree(self._tree())
+
+    @classmethod
+    def from_dict(cls, d: dict) -> ComparisonResult:
+        """A comparison from :meth:`to_dict`'s content.
+
+        Parameters
+        ----------
+        d : dict
+            The content.
+
+        Returns
+        -------
+        ComparisonResult
+        """
+        from hhc.analysis.capacity import Capacity
+
+        from .scenario import scenario_from_dict
+
+        return cls(
+            base=scenario_from_dict(d["base"], str(d.get("base_source", "<saved comparison>"))),
+            runs=tuple(RunResult.from_dict(r) for r in d["runs"]),
+            capacity={a: Capacity(**c) for a, c in d.get("capacity", {}).items()},
+            timings_s=dict(d.get("timings_s", {})),
+            elapsed_s=float(d.get("elapsed_s", 0.0)),
+        )
+
+    def save(self, path) -> Path:
+        """Write the comparison, every run's time histories included (``.npz`` or ``.json``).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            Destination (suffix ``.npz`` or ``.json``).
+
+        Returns
+        -------
+        pathlib.Path
+        """
+        from hhc._archive import write_result
+
+        return write_result(path, type(self).__name__, self._tree())
+
+    @classmethod
+    def load(cls, path) -> ComparisonResult:
+        """Read a comparison written by :meth:`save`.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            A ``.npz`` or ``.json`` file.
+
+        Returns
+        -------
+        ComparisonResult
+        """
+        from hhc._archive import read_result
+
+        return cls.from_dict(read_result(path, (cls.__name__,))[1])
 
     def as_dict(self) -> dict:
         """JSON-ready summary (non-finite numbers become ``None``)."""

@@ -21,7 +21,7 @@ from hhc.models import BUILTIN_ROTORS
 
 from .scenario import Scenario, build
 
-__all__ = ["RunResult", "jsonable", "run_scenario", "summary_text"]
+__all__ = ["RunResult", "jsonable", "load_result", "run_scenario", "summary_text"]
 
 
 def jsonable(v):
@@ -135,6 +135,111 @@ class RunResult:
     @property
     def clipped_updates(self) -> int | None:
         return self.summary["clipped_updates"]
+
+    # -- tables and files --------------------------------------------------------------------
+    def to_pandas(self, per: str = "sample"):
+        """The simulation's named columns as a DataFrame
+        (:meth:`hhc.core.simulation.SimulationResult.to_pandas`; needs pandas).
+
+        Parameters
+        ----------
+        per : str, optional
+            ``"sample"`` or ``"revolution"``.
+
+        Returns
+        -------
+        pandas.DataFrame
+        """
+        return self.simulation.to_pandas(per)
+
+    def _tree(self) -> dict:
+        return {
+            "scenario": self.scenario.to_dict(complete=True),
+            "source": self.scenario.source,
+            "summary": self.summary,
+            "elapsed_s": self.elapsed_s,
+            "simulation": self.simulation._tree(),
+        }
+
+    def to_dict(self) -> dict:
+        """Everything :meth:`save` writes, as plain JSON types: the scenario (every key), the
+        summary and the simulation (:meth:`SimulationResult.to_dict`).
+
+        Returns
+        -------
+        dict
+        """
+        from hhc._archive import plain
+
+        return plain(self._tree())
+
+    @classmethod
+    def from_dict(cls, d: dict) -> RunResult:
+        """A run from :meth:`to_dict`'s content (the controller object is not kept).
+
+        Parameters
+        ----------
+        d : dict
+            The content.
+
+        Returns
+        -------
+        RunResult
+
+        Raises
+        ------
+        ScenarioError
+            If the saved scenario no longer validates (a rotor file or user controller module
+            that has moved).
+        """
+        from hhc.core.simulation import SimulationResult
+
+        from .scenario import scenario_from_dict
+
+        try:
+            scenario = scenario_from_dict(d["scenario"], str(d.get("source", "<saved run>")))
+        except ScenarioError as exc:
+            raise ScenarioError(f"the saved run's scenario cannot be rebuilt: {exc}") from exc
+        return cls(
+            scenario,
+            SimulationResult.from_dict(d["simulation"]),
+            dict(d["summary"]),
+            elapsed_s=float(d.get("elapsed_s", 0.0)),
+        )
+
+    def save(self, path) -> Path:
+        """Write the run to ``path`` (``.npz`` or ``.json``); :meth:`load` reads it back and
+        ``hhc plot`` redraws its figures.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            Destination (suffix ``.npz`` or ``.json``).
+
+        Returns
+        -------
+        pathlib.Path
+        """
+        from hhc._archive import write_result
+
+        return write_result(path, type(self).__name__, self._tree())
+
+    @classmethod
+    def load(cls, path) -> RunResult:
+        """Read a run written by :meth:`save`.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            A ``.npz`` or ``.json`` file.
+
+        Returns
+        -------
+        RunResult
+        """
+        from hhc._archive import read_result
+
+        return cls.from_dict(read_result(path, (cls.__name__,))[1])
 
 
 def _loop_radius(controller, dp) -> float | None:
@@ -272,6 +377,40 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
     return RunResult(
         scenario, sim, jsonable(summary), controller_object=controller, elapsed_s=elapsed
     )
+
+
+def load_result(path):
+    """Read any saved result: a simulation, a run, a comparison or a sweep.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A file written by a result's ``save`` (``.npz`` or ``.json``), or the JSON of
+        ``hhc sweep --json``.
+
+    Returns
+    -------
+    SimulationResult, RunResult, ComparisonResult or SweepResult
+    """
+    import json
+
+    from hhc._archive import read_result
+    from hhc.core.simulation import SimulationResult
+
+    from .comparison import ComparisonResult
+    from .sweeps import SweepResult
+
+    classes = {c.__name__: c for c in (SimulationResult, RunResult, ComparisonResult, SweepResult)}
+    p = Path(path)
+    if p.suffix.lower() == ".json":  # `hhc sweep --json` rows, written without a header
+        try:
+            doc = json.loads(p.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            doc = None
+        if isinstance(doc, dict) and "rows" in doc and "format" not in doc:
+            return SweepResult.from_dict(doc)
+    kind, tree = read_result(p, tuple(classes))
+    return classes[kind].from_dict(tree)
 
 
 def _fmt(x, spec: str = ".4g") -> str:

@@ -322,7 +322,79 @@ class SweepResult:
             raise ScenarioError(f"no column {name!r}; columns: {', '.join(self.columns)}")
         return [r.get(name) for r in self.rows]
 
+    def to_pandas(self):
+        """The rows as a ``pandas.DataFrame`` with :attr:`columns` (needs pandas).
+
+        Returns
+        -------
+        pandas.DataFrame
+        """
+        from hhc.core.simulation import _pandas
+
+        return _pandas().DataFrame(list(self.rows), columns=self.columns)
+
+    def to_dict(self) -> dict:
+        """Everything :meth:`save` writes (:meth:`as_dict`)."""
+        return self.as_dict()
+
+    @classmethod
+    def from_dict(cls, d: Mapping) -> SweepResult:
+        """A sweep from :meth:`to_dict` (or the JSON of ``hhc sweep --json``).
+
+        Parameters
+        ----------
+        d : mapping
+            The content.
+
+        Returns
+        -------
+        SweepResult
+        """
+        return cls(
+            base=dict(d["base"]),
+            grid=dict(d["grid"]),
+            rows=tuple(dict(r) for r in d["rows"]),
+            backend=d.get("backend", "serial"),
+            workers=d.get("workers"),
+            elapsed_s=float(d.get("elapsed_s", 0.0)),
+        )
+
+    def save(self, path) -> Path:
+        """Write the sweep (``.npz`` or ``.json``); :meth:`load` reads it back.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            Destination (suffix ``.npz`` or ``.json``).
+
+        Returns
+        -------
+        pathlib.Path
+        """
+        from hhc._archive import write_result
+
+        return write_result(path, type(self).__name__, self.as_dict())
+
+    @classmethod
+    def load(cls, path) -> SweepResult:
+        """Read a sweep written by :meth:`save`.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            A ``.npz`` or ``.json`` file.
+
+        Returns
+        -------
+        SweepResult
+        """
+        from hhc._archive import read_result
+
+        return cls.from_dict(read_result(path, (cls.__name__,))[1])
+
     def as_dict(self) -> dict:
+        """The sweep as plain JSON types: base scenario, grid, columns, rows, backend, workers
+        and wall time (:meth:`to_json` writes it)."""
         return {
             "base": self.base,
             "grid": self.grid,

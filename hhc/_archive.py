@@ -1,0 +1,166 @@
+"""Saved results: one format for ``.npz`` and ``.json`` files, read back exactly.
+
+A result's content is a tree of dicts, lists, strings, numbers and numpy arrays
+(``to_dict``/``from_dict`` of the result classes).  ``.npz`` files keep the arrays as numpy
+arrays (bit-exact) and the rest as JSON in the entry ``__meta__``; ``.json`` files write the
+arrays as nested lists (floats with ``repr``, exact too; NaN and infinity as ``null``).  Both
+start with a header naming the format, its version, the result's kind and the toolbox version,
+so that :func:`read_result` can refuse a file that is not a saved result of the kind asked for.
+Reading never unpickles (``allow_pickle=False``).
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from hhc._files import write_file
+from hhc.errors import InputError
+
+__all__ = ["FORMAT", "VERSION", "plain", "read_result", "write_result"]
+
+FORMAT = "hhc-result"
+VERSION = 1
+SUFFIXES = (".npz", ".json")
+_REF = "__array__"
+
+
+def plain(v):
+    """The tree with arrays as nested lists and numpy scalars as Python numbers (JSON-ready;
+    non-finite floats become ``None``).
+
+    Parameters
+    ----------
+    v : object
+        A result tree.
+
+    Returns
+    -------
+    object
+    """
+    if isinstance(v, dict):
+        return {str(k): plain(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [plain(x) for x in v]
+    if isinstance(v, np.ndarray):
+        return plain(v.tolist())
+    if isinstance(v, bool | np.bool_):
+        return bool(v)
+    if isinstance(v, int | np.integer):
+        return int(v)
+    if isinstance(v, float | np.floating):
+        x = float(v)
+        return x if math.isfinite(x) else None
+    return v
+
+
+def _split(v, arrays: dict, path: str):
+    if isinstance(v, dict):
+        return {str(k): _split(x, arrays, f"{path}/{k}") for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [_split(x, arrays, f"{path}/{i}") for i, x in enumerate(v)]
+    if isinstance(v, np.ndarray):
+        key = f"a{len(arrays)}"
+        arrays[key] = v
+        return {_REF: key}
+    return plain(v)
+
+
+def _join(v, arrays):
+    if isinstance(v, dict):
+        if set(v) == {_REF}:
+            return arrays[v[_REF]]
+        return {k: _join(x, arrays) for k, x in v.items()}
+    if isinstance(v, list):
+        return [_join(x, arrays) for x in v]
+    return v
+
+
+def _suffix(path: Path) -> str:
+    suffix = path.suffix.lower()
+    if suffix not in SUFFIXES:
+        raise InputError(f"{path}: save results to a .npz or .json file (got {suffix or 'none'})")
+    return suffix
+
+
+def write_result(path, kind: str, tree: dict) -> Path:
+    """Write a result tree to ``path`` (``.npz`` or ``.json``, by its suffix).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        Destination file.
+    kind : str
+        The result's class name (checked on reading).
+    tree : dict
+        The content (``to_dict`` of the result, arrays as numpy arrays).
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    from hhc import __version__
+
+    p = Path(path)
+    head = {"format": FORMAT, "version": VERSION, "kind": kind, "hhc_version": __version__}
+    if _suffix(p) == ".json":
+        text = json.dumps({**head, "data": plain(tree)}, indent=1, allow_nan=False)
+        return write_file(p, text + "\n")
+    arrays: dict[str, np.ndarray] = {}
+    meta = json.dumps({**head, "data": _split(tree, arrays, "")}, allow_nan=False)
+    buf = io.BytesIO()
+    np.savez_compressed(buf, __meta__=np.array(meta), **arrays)
+    return write_file(p, buf.getvalue())
+
+
+def read_result(path, kinds: tuple[str, ...] | None = None) -> tuple[str, dict]:
+    """Read a file written by :func:`write_result`.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file (``.npz`` or ``.json``).
+    kinds : tuple of str, optional
+        The kinds accepted (default any).
+
+    Returns
+    -------
+    kind : str
+    tree : dict
+        The content, arrays as numpy arrays (``.npz``) or nested lists (``.json``).
+
+    Raises
+    ------
+    InputError
+        If the file is missing, unreadable, not a saved result, of a newer format version or
+        of another kind.
+    """
+    p = Path(path)
+    suffix = _suffix(p)
+    try:
+        if suffix == ".json":
+            doc = json.loads(p.read_text(encoding="utf-8"))
+            arrays = {}
+        else:
+            with np.load(p, allow_pickle=False) as z:
+                arrays = {k: z[k] for k in z.files}
+            doc = json.loads(str(arrays.pop("__meta__")))
+    except FileNotFoundError:
+        raise InputError(f"{p}: no such file") from None
+    except (OSError, ValueError, KeyError) as exc:
+        raise InputError(f"{p}: not a saved hhc result ({exc})") from None
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+        raise InputError(f"{p}: not a saved hhc result (no '{FORMAT}' header)")
+    if not isinstance(doc.get("version"), int) or doc["version"] > VERSION:
+        raise InputError(
+            f"{p}: saved with result format version {doc.get('version')!r}; this hhc reads "
+            f"version <= {VERSION} (upgrade hhc)"
+        )
+    kind = doc.get("kind")
+    if kinds is not None and kind not in kinds:
+        raise InputError(f"{p}: holds a {kind}, not a {' or '.join(kinds)}")
+    return kind, _join(doc.get("data", {}), arrays)

@@ -1,0 +1,73 @@
+"""The ``hhc plot FILE`` command: redraw the figures of a saved result without rerunning it."""
+
+from __future__ import annotations
+
+from hhc.cli._common import command, note
+
+__all__ = ["register"]
+
+
+def _add_plot(sub) -> None:
+    p = sub.add_parser(
+        "plot",
+        help="redraw the figures of a saved run, comparison or sweep",
+        description="Read a result saved by 'hhc run --save', 'hhc compare --save', 'hhc sweep "
+        "--json' or a result's save() (.npz or .json) and write its figures, as the command "
+        "that made it would have: a run's time history and harmonics (and blade outputs on "
+        "the periodic plant), a comparison's vibration, deflection and harmonics, a sweep's "
+        "y against x.",
+    )
+    p.add_argument("file", metavar="FILE", help="the saved result (.npz or .json)")
+    p.add_argument(
+        "--out", default=None, metavar="DIR", help="output folder (default: beside FILE)"
+    )
+    p.add_argument("--x", default=None, metavar="NAME", help="sweep: x column (default first)")
+    p.add_argument(
+        "--y",
+        default="vibration_reduction_percent",
+        metavar="NAME",
+        help="sweep: y column (default vibration_reduction_percent)",
+    )
+    p.set_defaults(func=cmd_plot)
+
+
+@command
+def cmd_plot(args) -> int:
+    """``hhc plot``: exit code 0 ok, 2 for a file that is not a saved result."""
+    from pathlib import Path
+
+    from hhc.studies.comparison import ComparisonResult
+    from hhc.studies.run import load_result
+    from hhc.studies.sweeps import SweepResult
+
+    path = Path(args.file)
+    result = load_result(path)
+    out = Path(args.out) if args.out else path.parent
+    if isinstance(result, ComparisonResult):
+        from hhc.plotting.study import write_plots
+
+        for p in write_plots(result, out).values():
+            note(f"wrote {p}")
+    elif isinstance(result, SweepResult):
+        from hhc.plotting.study import sweep_plot
+
+        out.mkdir(parents=True, exist_ok=True)
+        target = out / f"{path.stem}.png"
+        sweep_plot(result, x=args.x, y=args.y).figure.savefig(target, dpi=120)
+        note(f"wrote {target}")
+    else:
+        from hhc.cli.run import write_run_plots
+
+        write_run_plots(result, out)
+    return 0
+
+
+def register(sub) -> None:
+    """Add ``plot`` to an argparse subparsers object.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers object of the ``hhc`` parser (``add_subparsers()``).
+    """
+    _add_plot(sub)
