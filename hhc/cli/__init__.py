@@ -3,9 +3,10 @@
 One module per command group: :mod:`.model` (``modes``, ``authority``, ``bode``, ``lti-error``,
 ``model-tour``), :mod:`.run` (``run``), :mod:`.study` (``compare``, ``demo``, ``sweep``),
 :mod:`.plot` (``plot``) and :mod:`.init` (``init``); each has ``register(subparsers)``.
-``hhc --version`` prints the version; ``python -m hhc`` is the same command line.  :mod:`._common` holds the shared
-helpers and the one map from exceptions to exit codes (:data:`EXIT_CODES`): 2 for bad input,
-1 for a model or run that fails, 0 otherwise.  Results go to stdout, progress and notes to stderr.
+``hhc --version`` prints the version; ``python -m hhc`` is the same command line.
+:mod:`._common` holds the shared helpers and the one map from exceptions to exit codes
+(:data:`EXIT_CODES`): 2 for bad input, 1 for a model or run that fails, 0 otherwise.  Results
+go to stdout, progress and notes to stderr.
 
 Startup is kept fast (``hhc --help`` must not pay for numpy, scipy or matplotlib): only the
 standard library is imported here; each command imports what it needs.
