@@ -35,8 +35,6 @@ from hhc.core.plant import ACTUATOR_CHOICES
 from hhc.errors import ScenarioError
 
 from .run import RunResult, jsonable, run_scenario
-
-
 from .scenario import Scenario, default_study, plant_of
 
 
