@@ -44,6 +44,7 @@ def _plain_tree(tree):
 
     return plain(tree)
 
+
 __all__ = [
     "ACTUATORS",
     "COMPARE_CONTROLLERS",
