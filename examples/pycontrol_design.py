@@ -97,9 +97,10 @@ class ResonantController(StateSpaceController):
 
 def main() -> None:
     import hhc
+    from hhc.studies.scenario import plant_of
 
     scenario = hhc.load_scenario(Path(__file__).with_name("pycontrol_resonant.toml"))
-    plant, dp = hhc.studies.scenario.plant_of(scenario)
+    plant, dp = plant_of(scenario)
     # design and check in python-control: the sampled loop with the exact ZOH plant
     C = resonant_design(plant, scenario.controller.option("gain"))
     Cd = control.sample_system(C, dp.dt, method="zoh")

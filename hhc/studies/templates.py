@@ -191,12 +191,17 @@ def calibration_template(name: str = "ch47-model") -> str:
     return head + _data_text(CALIBRATIONS[name])
 
 
-def _examples_dir() -> Path:
-    """The shipped example folder (``hhc.examples`` installed; ``examples/`` in the source)."""
+def _examples_dir():
+    """The shipped example folder as a traversable (``hhc.examples``, a namespace package of
+    data installed; the repository's ``examples/`` in the source tree)."""
     try:
-        return Path(str(resources.files("hhc.examples")))
+        return resources.files("hhc.examples")
     except (ModuleNotFoundError, TypeError):
         return Path(__file__).resolve().parents[2] / "examples"
+
+
+def _example_files(suffix: str) -> dict:
+    return {f.name: f for f in _examples_dir().iterdir() if f.name.endswith(suffix)}
 
 
 def example_names() -> list[str]:
@@ -206,7 +211,7 @@ def example_names() -> list[str]:
     -------
     list of str
     """
-    return sorted(p.stem for p in _examples_dir().glob("*.toml"))
+    return sorted(name[:-5] for name in _example_files(".toml"))
 
 
 def example_scenario(name: str) -> str:
@@ -230,7 +235,7 @@ def example_scenario(name: str) -> str:
     names = example_names()
     if stem not in names:
         raise InputError(f"no example scenario {name!r}; choose from {', '.join(names)}")
-    return (_examples_dir() / f"{stem}.toml").read_text(encoding="utf-8")
+    return _example_files(".toml")[f"{stem}.toml"].read_text(encoding="utf-8")
 
 
 def example_modules(name: str) -> dict[str, str]:
@@ -253,6 +258,6 @@ def example_modules(name: str) -> dict[str, str]:
     controller = data.get("controller", {}).get("name", "")
     if ":" not in controller:
         return {}
-    module = controller.split(":")[0].split(".")[0]
-    path = _examples_dir() / f"{module}.py"
-    return {path.name: path.read_text(encoding="utf-8")} if path.is_file() else {}
+    name = controller.split(":")[0].split(".")[0] + ".py"
+    module = _example_files(".py").get(name)
+    return {} if module is None else {name: module.read_text(encoding="utf-8")}
