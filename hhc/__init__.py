@@ -30,6 +30,9 @@ import importlib.util
 import sys
 from pathlib import Path
 
+#: the package version (also the distribution's: pyproject reads it from here)
+__version__ = "0.1.0"
+
 _EXPORTS = {
     # errors
     "HHCError": "hhc.errors",
@@ -74,6 +77,7 @@ _EXPORTS = {
     "load_scenario": "hhc.studies.scenario",
     "scenario_from_dict": "hhc.studies.scenario",
     "run_scenario": "hhc.studies.run",
+    "load_result": "hhc.studies.run",
     "compare": "hhc.studies.comparison",
     "sweep": "hhc.studies.sweeps",
 }

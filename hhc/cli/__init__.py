@@ -2,9 +2,10 @@
 
 One module per command group: :mod:`.model` (``modes``, ``authority``, ``bode``, ``lti-error``,
 ``calibrate``, ``model-tour``), :mod:`.run` (``run``), :mod:`.study` (``compare``, ``demo``,
-``sweep``) and :mod:`.loop` (``margins``);
-each has ``register(subparsers)``.  :mod:`._common` holds the shared helpers and the one map
-from exceptions to exit codes (:data:`EXIT_CODES`): 2 for bad input, 1 for a model or run that
+``sweep``), :mod:`.loop` (``margins``), :mod:`.plot` (``plot``) and :mod:`.init` (``init``);
+each has ``register(subparsers)``.  ``hhc --version`` prints the version; ``python -m hhc`` is
+the same command line.  :mod:`._common` holds the shared helpers and the one map from
+exceptions to exit codes (:data:`EXIT_CODES`): 2 for bad input, 1 for a model or run that
 fails, 0 otherwise.  Results go to stdout, progress and notes to stderr.
 
 Startup is kept fast (``hhc --help`` must not pay for numpy, scipy or matplotlib): only the
@@ -15,13 +16,14 @@ from __future__ import annotations
 
 import sys
 
-from hhc.cli import loop, model, run, study
+from hhc import __version__
+from hhc.cli import init, loop, model, plot, run, study
 from hhc.cli._common import EXIT_CODES, PROG, Parser
 
 __all__ = ["EXIT_CODES", "build_parser", "main"]
 
 #: the command groups, in help order
-GROUPS = (model, run, study, loop)
+GROUPS = (model, run, study, loop, plot, init)
 
 
 def build_parser() -> Parser:
@@ -32,6 +34,7 @@ def build_parser() -> Parser:
         "Bode plots, closed-loop scenarios, actuator comparison and sweeps. Run "
         "'hhc COMMAND --help' for a command's options.",
     )
+    parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for group in GROUPS:
         group.register(sub)
