@@ -49,7 +49,7 @@ def test_steady_peak_matches_harmonic_peak(dplant):
     s = 2.0 / K * (np.sin(3 * psi) @ pos)
     u6 = np.ravel(np.column_stack([c, s]))
     exact = peak_blade_deflection(u6, 3, 3)
-    sampled = res.peak_deflection["servoflap"][-1]
+    sampled = res.sampled_peak_deflection["servoflap"][-1]
     assert sampled <= exact * (1 + 1e-9)
     assert sampled >= exact * np.cos(4 * np.pi / K)  # Bernstein-Szego sampling bound
 

@@ -35,6 +35,7 @@ from hhc.core.bladeframe import mbc_to_blades
 from hhc.core.discrete import DiscretePlant, discretize
 from hhc.core.disturbance import AirloadDisturbance, HubDisturbance, Noise
 from hhc.core.harmonics import analyzer_matrix
+from hhc.core.intersample import DEFAULT_POINTS_PER_STEP, REFINE_FACTOR, IntersampleMaps
 from hhc.core.plant import Plant
 from hhc.errors import InputError, RunError
 
@@ -101,6 +102,13 @@ class SimulationResult:
     (``peak_deflection``, limit ``events``) are formed from the recorded revolution start
     states on first access, in one vectorized pass.
 
+    Between samples the actuators move on: their positions at any instant are an exact
+    function of their state at the last sample and the held command
+    (:mod:`hhc.core.intersample`).  :meth:`continuous_blade_deflection` evaluates them at
+    ``points_per_step`` exact instants of every step, and :attr:`peak_deflection`, the limit
+    ``events`` and :meth:`limit_violations` use that continuous peak (16 instants per step);
+    :attr:`sampled_peak_deflection` is the peak over the samples alone.
+
     R revolutions, p = 3 hub loads, m commands; harmonic vectors interleave (cos, sin) at the
     blade-passage harmonic N (``[CT_Nc, CT_Ns, CM_Nc, ...]``).
 
@@ -143,6 +151,7 @@ class SimulationResult:
     harmonic_names: tuple[str, ...] = ()
     vibration_weights: np.ndarray | None = None
     _histories: object = field(default=None, repr=False, compare=False)
+    _intersample: object = field(default=None, repr=False, compare=False)
 
     @cached_property
     def _samples(self) -> dict:
@@ -179,13 +188,163 @@ class SimulationResult:
         return out
 
     @cached_property
-    def peak_deflection(self) -> dict:
+    def sampled_peak_deflection(self) -> dict:
         """Actuator group -> (R,) peak blade deflection over blades and samples [deg]."""
         R, K, nb = self.revolutions, self.steps_per_rev, self.plant.n_blades
         return {
             name: np.max(np.abs(d).reshape(nb, R, K), axis=(0, 2))
             for name, d in self.blade_deflection.items()
         }
+
+    @cached_property
+    def peak_deflection(self) -> dict:
+        """Actuator group -> (R,) peak blade deflection over blades and continuous time [deg].
+
+        :meth:`continuous_peaks` at its defaults: the maximum over 16 exact instants per step
+        (the samples included), refined at 256 instants per step around each revolution's
+        maximum.
+        """
+        return self.continuous_peaks()
+
+    def continuous_peaks(
+        self, points_per_step: int = DEFAULT_POINTS_PER_STEP, *, refine: int = REFINE_FACTOR
+    ) -> dict:
+        """Peak blade deflection per revolution at every instant, from the exact positions.
+
+        The positions at ``t_j + i h / M`` (M = ``points_per_step``) are exact
+        (:mod:`hhc.core.intersample`); the steps around each revolution's and group's largest
+        value are then evaluated at ``refine`` times as many instants.  The result is the peak
+        over those instants, so it never falls below the sampled peak (the samples are
+        instants of the grid) nor exceeds the true continuous peak; it falls short of it by at
+        most ``(h / M)^2 / 8 max|delta''|`` (the linear-interpolation error between two
+        instants), and by ``(h / (M refine))^2 / 8 max|delta''|`` when the peak lies in the
+        refined steps: below 1e-6 deg at K = 64, M = 16, refine = 16 (5 deg N/rev flap commands).
+
+        Parameters
+        ----------
+        points_per_step : int, optional
+            Exact instants per control step (>= 1; 1: the samples only).
+        refine : int, optional
+            Refinement factor around the maximum (>= 1; 1: none).
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            Actuator group -> (R,) peak over blades and instants [deg], trim included.
+
+        Raises
+        ------
+        InputError
+            If ``points_per_step`` or ``refine`` is not a positive integer.
+        """
+        for name, v in (("points_per_step", points_per_step), ("refine", refine)):
+            if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
+                raise InputError(f"{name} = {v!r} must be an integer >= 1")
+        R, M = self.revolutions, int(points_per_step)
+        groups = self.plant.groups
+        peak = {g.name: np.empty(R) for g in groups}
+        where = {g.name: np.empty(R, dtype=int) for g in groups}  # step of the maximum
+        for r0, r1, psi, pos in self._fine_chunks(M):
+            for g in groups:
+                a = np.abs(self._deflection(g, pos, psi)).max(axis=0)  # (revs, K M)
+                i = np.argmax(a, axis=1)
+                peak[g.name][r0:r1] = a[np.arange(r1 - r0), i]
+                where[g.name][r0:r1] = i // M
+        if refine > 1:
+            for g in groups:
+                peak[g.name] = np.maximum(
+                    peak[g.name], self._refined_peak(g, where[g.name], M * int(refine))
+                )
+        sampled = self.sampled_peak_deflection
+        return {k: np.maximum(v, sampled[k]) for k, v in peak.items()}
+
+    def _refined_peak(self, g, step: np.ndarray, points: int) -> np.ndarray:
+        """(R,) peak of group ``g`` over ``points`` instants in each revolution's steps
+        ``step - 1 .. step + 1`` (within the revolution)."""
+        R, K, nb = self.revolutions, self.steps_per_rev, self.plant.n_blades
+        maps = self._intersample(points)
+        js = np.clip(step[:, None] + np.arange(-1, 2)[None, :], 0, K - 1)  # (R, 3)
+        flat = (np.arange(R)[:, None] * K + js).ravel()
+        w = self._samples.get("quadrature")
+        pos = maps.positions(
+            self._samples["actuator_states"][flat],
+            self.commands[flat],
+            None if w is None else w[flat],
+        ).reshape(R, 3 * points, -1)
+        # cos / sin of every blade's azimuth from a table over the revolution's instants
+        k = (js[:, :, None] * points + np.arange(points)[None, None, :]).reshape(R, 3 * points)
+        psi_q = (np.arange(K * points) / (K * points) + np.arange(nb)[:, None] / nb) * (2 * math.pi)
+        c, s = np.cos(psi_q)[:, k], np.sin(psi_q)[:, k]  # (nb, R, 3 points)
+        i0, ic, is_ = g.index
+        t0, tc, ts = g.actuator.trim_deg
+        d = (pos[None, :, :, i0] + t0) + (pos[None, :, :, ic] + tc) * c
+        d += (pos[None, :, :, is_] + ts) * s
+        return np.abs(d).max(axis=(0, 2))
+
+    def continuous_blade_deflection(
+        self, points_per_step: int = DEFAULT_POINTS_PER_STEP
+    ) -> tuple[np.ndarray, dict]:
+        """Blade deflections at ``points_per_step`` exact instants of every step.
+
+        Parameters
+        ----------
+        points_per_step : int, optional
+            Instants per control step (>= 1).
+
+        Returns
+        -------
+        psi : numpy.ndarray, shape (S M,)
+            Azimuth of every instant [rad] (S samples, M = ``points_per_step``).
+        deflection : dict of str to numpy.ndarray
+            Actuator group -> (N_blades, S M) blade deflection [deg] (trim included).
+
+        Raises
+        ------
+        InputError
+            If ``points_per_step`` is not a positive integer.
+        """
+        v = points_per_step
+        if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
+            raise InputError(f"points_per_step = {v!r} must be an integer >= 1")
+        M = int(points_per_step)
+        S = self.revolutions * self.steps_per_rev
+        psi = (np.arange(S * M) / M) * (2 * math.pi / self.steps_per_rev)
+        parts = {g.name: [] for g in self.plant.groups}
+        for _, _, psi_rev, pos in self._fine_chunks(M):
+            for g in self.plant.groups:
+                d = self._deflection(g, pos, psi_rev)
+                parts[g.name].append(d.reshape(d.shape[0], -1))
+        return psi, {k: np.concatenate(v, axis=1) for k, v in parts.items()}
+
+    def _deflection(self, g, pos, psi) -> np.ndarray:
+        """(N_blades, revs, L) deflection of group ``g`` from positions (revs, L, m) at the
+        in-revolution azimuths ``psi`` (L,) [rad] (``x_0 + x_c cos psi_q + x_s sin psi_q``)."""
+        i0, ic, is_ = g.index
+        t0, tc, ts = g.actuator.trim_deg
+        nb = self.plant.n_blades
+        psi_q = np.asarray(psi)[None, :] + (2 * math.pi / nb) * np.arange(nb)[:, None]
+        c, s = np.cos(psi_q)[:, None, :], np.sin(psi_q)[:, None, :]
+        d = (pos[None, :, :, i0] + t0) + (pos[None, :, :, ic] + tc) * c
+        d += (pos[None, :, :, is_] + ts) * s
+        return d
+
+    def _fine_chunks(self, points: int, max_instants: int = 1 << 16):
+        """Yield ``(r0, r1, psi, positions)`` for revolutions r0..r1-1: in-revolution azimuths
+        (K M,) and positions (r1 - r0, K M, m) at M = ``points`` exact instants per step."""
+        if self._intersample is None:
+            raise RunError("this result has no actuator states to evaluate between samples")
+        maps = self._intersample(int(points))
+        R, K, M = self.revolutions, self.steps_per_rev, maps.points
+        psi = (np.arange(K * M) / M) * (2 * math.pi / K)
+        xa = self._samples["actuator_states"]
+        v = self.commands
+        w = self._samples.get("quadrature")
+        chunk = max(1, max_instants // (K * M))
+        for r0 in range(0, R, chunk):
+            r1 = min(R, r0 + chunk)
+            sl = slice(r0 * K, r1 * K)
+            pos = maps.positions(xa[sl], v[sl], None if w is None else w[sl])
+            yield r0, r1, psi, pos.reshape(r1 - r0, K * M, -1)
 
     @cached_property
     def events(self) -> list:
@@ -293,7 +452,8 @@ class SimulationResult:
         return 0 if above.size == 0 else int(above[-1] + 1)
 
     def limit_violations(self, tol: float = 1e-9) -> dict:
-        """Number of revolutions in which each actuator exceeded its blade-frame limit.
+        """Number of revolutions in which each actuator exceeded its blade-frame limit at some
+        instant (the continuous :attr:`peak_deflection`, not only the samples).
 
         Parameters
         ----------
@@ -312,14 +472,18 @@ class SimulationResult:
 
     def summary(self) -> dict:
         """JSON-ready summary: vibration index [g] (baseline, final), reduction [%], peak
-        blade deflection and limit per actuator group [deg], revolutions over a limit, the
-        revolution of convergence, revolutions, steps per revolution and the event count."""
+        blade deflection per actuator group [deg] at every instant (``peak_deflection_deg``,
+        :attr:`peak_deflection`) and at the samples only (``sampled_peak_deflection_deg``),
+        limit per group [deg], revolutions over a limit (at some instant), the revolution of
+        convergence, revolutions, steps per revolution and the event count."""
         peak = {g: float(np.max(v)) for g, v in self.peak_deflection.items()}
+        sampled = {g: float(np.max(v)) for g, v in self.sampled_peak_deflection.items()}
         return {
             "baseline_vibration_g": self.baseline_vibration(),
             "final_vibration_g": self.final_vibration(),
             "vibration_reduction_percent": self.reduction_percent(),
             "peak_deflection_deg": peak,
+            "sampled_peak_deflection_deg": sampled,
             "limit_deg": dict(self.limits),
             "limit_violations": self.limit_violations(),
             "converged_rev": self.converged_rev(),
@@ -421,13 +585,15 @@ def simulate(
             dp, controller, x, R, air, hub_samples, noise_samples, scale
         )
     elif kind == "sampled":
-        Y, P, commands = _run_sampled(dp, controller, x, R, air, hub_samples, noise_samples, gref)
+        Y, Xa, commands = _run_sampled(dp, controller, x, R, air, hub_samples, noise_samples, gref)
         U = commands.reshape(R, K * m) @ analyzer_matrix(m, N, K).T
         harm = (Y.reshape(R, K * p) @ dp.analyzer.T) * scale[None, :]
+        Ca = pl.C_pos[:, dp.actuator_states]
         samples = {
             "outputs": Y.reshape(R * K, p),
             "commands": commands.reshape(R * K, m),
-            "positions": P.reshape(R * K, m),
+            "positions": Xa.reshape(R * K, -1) @ Ca.T,
+            "actuator_states": Xa.reshape(R * K, -1),
         }
 
         def histories():
@@ -447,7 +613,20 @@ def simulate(
         harmonic_names=tuple(harmonic_vector_names(list(pl.output_names), N)),
         vibration_weights=Wv,
         _histories=histories,
+        _intersample=_intersample_factory(dp),
     )
+
+
+def _intersample_factory(dp):
+    """``points -> IntersampleMaps.of(dp, points)``, each built once (on first use)."""
+    built: dict = {}
+
+    def maps(points: int) -> IntersampleMaps:
+        if points not in built:
+            built[points] = IntersampleMaps.of(dp, points)
+        return built[points]
+
+    return maps
 
 
 def _run_harmonic(dp, controller, x, R, air, hub_samples, noise_samples, scale):
@@ -516,10 +695,17 @@ def _run_harmonic(dp, controller, x, R, air, hub_samples, noise_samples, scale):
             U[:, None, 0::2] * np.cos(N * psi_rev)[None, :, None]
             + U[:, None, 1::2] * np.sin(N * psi_rev)[None, :, None]
         )
+        # the actuator states at every sample (positions and rates), for the positions between
+        # samples; exact recursion of the actuator block from each revolution's start state
+        steps = IntersampleMaps.of(dp, 1)
+        w = steps.quadrature(U, K)
+        xa = steps.sample_states(X[:, act], cmd, w)
         return {
             "outputs": Y.reshape(R * K, p),
             "commands": cmd.reshape(R * K, m),
             "positions": P.reshape(R * K, m),
+            "actuator_states": xa.reshape(R * K, -1),
+            "quadrature": None if w is None else w.reshape(R * K, m),
         }
 
     return harm, U, histories
@@ -536,15 +722,15 @@ def _run_sampled(dp, controller, x, R, air, hub_samples, noise_samples, gref):
         raise InputError("sampled controller matrices have incompatible shapes")
     # per-step plant matrices (the same at every step for an LTI plant, periodic otherwise)
     Phi, Gam, C, D = dp.step_matrices()
-    Cp = pl.C_pos
     # y = y_free + D v and v = Ck xi + Dk y / g: solve the algebraic loop once, if there is one
     if np.any(Dk):
         G_loop = np.linalg.inv(np.eye(p)[None] - D @ (Dk / gref[None, :])[None])
     else:
         G_loop = np.broadcast_to(np.eye(p), (K, p, p))
     xi = np.zeros(nk)
+    act = dp.actuator_states
     Y = np.empty((R, K, p))
-    P = np.empty((R, K, m))
+    Xa = np.empty((R, K, act.size))
     V = np.empty((R, K, m))
     inv_g = 1.0 / gref
     for r in range(R):
@@ -552,7 +738,7 @@ def _run_sampled(dp, controller, x, R, air, hub_samples, noise_samples, gref):
             y_free = C[j] @ x + dp.D_air[j] @ air[r] + hub_samples[r, j] + noise_samples[r, j]
             y = G_loop[j] @ (y_free + D[j] @ (Ck @ xi))
             v = Ck @ xi + Dk @ (y * inv_g)
-            Y[r, j], V[r, j], P[r, j] = y, v, Cp @ x
+            Y[r, j], V[r, j], Xa[r, j] = y, v, x[act]
             x = Phi[j] @ x + Gam[j] @ v + dp.G_air[j] @ air[r]
             xi = Ak @ xi + Bk @ (y * inv_g)
-    return Y, P, V
+    return Y, Xa, V

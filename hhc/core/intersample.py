@@ -1,0 +1,311 @@
+"""The actuator positions between samples: the exact intra-step response of the servos.
+
+The actuators of :mod:`hhc.core.plant` are second-order servos, one per fixed-frame MBC
+channel, driven by zero-order-held commands; nothing drives them but their commands (the rotor
+does not feed back into them).  Their state between two samples is therefore an exact function
+of their state at the sample and of the held command (psi-time, ``0 <= tau < h``):
+
+    x_a(t_j + tau) = E(tau) x_a(t_j) + G(tau) v_j,
+    E(tau) = expm(A_a tau),   G(tau) = int_0^tau expm(A_a s) ds B_a
+
+(one augmented matrix exponential, :func:`intersample_maps`).  A plant whose N/rev commands are
+applied as continuous sinusoids instead of held samples
+(:meth:`hhc.core.periodic.PeriodicDiscretePlant.continuous_commands`) adds the quadrature term
+``G_q(tau) w_j`` of the sinusoid, with ``w_j = -x_Nc sin N psi_j + x_Ns cos N psi_j``.
+
+:class:`IntersampleMaps` holds these maps at ``points`` equispaced instants of every step and
+turns the actuator states and commands at the samples into the positions at those instants;
+:func:`hhc.core.simulation.simulate` uses it for the continuous blade deflection and its peak
+(:attr:`hhc.core.simulation.SimulationResult.peak_deflection`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from hhc.errors import InputError
+
+__all__ = [
+    "DEFAULT_POINTS_PER_STEP",
+    "REFINE_FACTOR",
+    "ActuatorBlock",
+    "IntersampleMaps",
+    "actuator_block",
+    "intersample_maps",
+]
+
+#: exact sub-sample instants per control step of the continuous blade deflection
+DEFAULT_POINTS_PER_STEP = 16
+#: denser instants (this factor) in the steps around each revolution's peak
+REFINE_FACTOR = 16
+
+
+@dataclass(frozen=True)
+class ActuatorBlock:
+    """The actuators of a plant as their own LTI system (psi time).
+
+    Parameters
+    ----------
+    A : numpy.ndarray, shape (na, na)
+        Actuator state matrix (positions in rad, rates in rad per rad of azimuth).
+    B : numpy.ndarray, shape (na, m)
+        Input matrix of the commands [deg].
+    C : numpy.ndarray, shape (m, na)
+        Actuator positions [deg], in input order.
+    states : numpy.ndarray of int, shape (na,)
+        Where the actuator states sit in the plant state.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    states: np.ndarray
+
+
+def actuator_block(plant, states) -> ActuatorBlock:
+    """The actuator block of a plant (:class:`~hhc.core.plant.Plant` or a periodic plant).
+
+    Parameters
+    ----------
+    plant : Plant or hhc.core.periodic.PeriodicPlant
+        The plant.
+    states : array_like of int
+        Indices of the actuator states in the plant state
+        (:attr:`hhc.core.discrete.DiscretePlant.actuator_states`).
+
+    Returns
+    -------
+    ActuatorBlock
+
+    Raises
+    ------
+    InputError
+        If the actuator states are driven by other states (then the positions between samples
+        would depend on the rotor, which no plant of this toolbox does).
+    """
+    if hasattr(plant, "A"):
+        A, B = np.asarray(plant.A), np.asarray(plant.B)
+    else:  # a periodic plant: the actuator block is the same at every azimuth
+        M = plant.matrices(np.zeros(1))
+        A, B = M.A[0], M.B[0]
+    act = np.asarray(states, dtype=int)
+    rest = np.setdiff1d(np.arange(A.shape[0]), act)
+    if rest.size and np.any(A[np.ix_(act, rest)]):
+        raise InputError("the actuator states are driven by the rotor states; no exact hold map")
+    return ActuatorBlock(
+        A=A[np.ix_(act, act)].copy(),
+        B=B[act].copy(),
+        C=np.asarray(plant.C_pos)[:, act].copy(),
+        states=act,
+    )
+
+
+def intersample_maps(
+    A, B, h: float, points: int, *, omega: float = 0.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Exact maps from a sample to ``points`` equispaced instants ``tau_i = i h / points``.
+
+    For x' = A x + B u(t_j + s) with ``u(t_j + s) = v cos(omega s) + w sin(omega s)`` (a held
+    command for ``omega = 0``): ``x(t_j + tau_i) = E_i x(t_j) + G_i v + Gq_i w``, from the
+    exponential of ``[[A, B, 0], [0, 0, omega I], [0, -omega I, 0]] tau`` (Van Loan).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        System matrix (per unit of psi).
+    B : array_like, shape (n, m)
+        Input matrix.
+    h : float
+        Step [rad of azimuth], > 0.
+    points : int
+        Instants per step, >= 1 (``tau_0 = 0`` is the sample itself).
+    omega : float, optional
+        Frequency of the input within the step (rad per rad); 0: zero-order hold.
+
+    Returns
+    -------
+    E, G, Gq : numpy.ndarray
+        Shapes (points + 1, n, n), (points + 1, n, m), (points + 1, n, m) at ``tau_0 = 0`` ..
+        ``tau_points = h`` (the whole step); ``Gq`` is zero for a hold.
+
+    Raises
+    ------
+    InputError
+        If ``h`` is not positive or ``points`` not a positive integer.
+    """
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float)
+    if not (isinstance(points, int | np.integer) and not isinstance(points, bool) and points >= 1):
+        raise InputError(f"points = {points!r} must be an integer >= 1 (instants per step)")
+    if not (math.isfinite(h) and h > 0):
+        raise InputError(f"step h = {h!r} must be finite and > 0")
+    n, m = B.shape
+    M = np.zeros((n + 2 * m, n + 2 * m))
+    M[:n, :n], M[:n, n : n + m] = A, B
+    M[n : n + m, n + m :] = omega * np.eye(m)
+    M[n + m :, n : n + m] = -omega * np.eye(m)
+    # exact recursion: F(tau_{i+1}) = F(d) F(tau_i) with F the augmented transition matrix;
+    # entry ``points`` is the whole step (tau = h)
+    Fd = scipy.linalg.expm(M * (h / points))
+    F = np.empty((points + 1, n + 2 * m, n + 2 * m))
+    F[0] = np.eye(n + 2 * m)
+    for i in range(1, points + 1):
+        F[i] = Fd @ F[i - 1]
+    return F[:, :n, :n].copy(), F[:, :n, n : n + m].copy(), F[:, :n, n + m :].copy()
+
+
+@dataclass(frozen=True)
+class IntersampleMaps:
+    """Actuator states at the samples and positions [deg] at exact instants between them.
+
+    Build it with :meth:`of`.  :meth:`sample_states` runs the actuators over whole revolutions
+    from their state at the start and the commands; :meth:`positions` gives the positions at
+    ``t_j + i h / points``, ``i = 0..points-1``, from the states and commands at the samples.
+
+    Parameters
+    ----------
+    block : ActuatorBlock
+        The actuators.
+    step : float
+        Control step h [rad].
+    points : int
+        Instants per step.
+    CE : numpy.ndarray, shape (points, m, na)
+        ``C E(tau_i)``.
+    CG : numpy.ndarray, shape (points, m, m)
+        ``C G(tau_i)``.
+    CGq : numpy.ndarray, shape (points, m, m), or None
+        ``C Gq(tau_i)`` for continuous sinusoidal commands; ``None`` for held commands.
+    Phi, Gamma : numpy.ndarray
+        One step of the actuators, (na, na) and (na, m).
+    Gamma_q : numpy.ndarray, shape (na, m), or None
+        The quadrature command's part of one step (continuous commands only).
+    harmonic : int
+        The commands' harmonic N (per rev).
+    """
+
+    block: ActuatorBlock
+    step: float
+    points: int
+    CE: np.ndarray
+    CG: np.ndarray
+    CGq: np.ndarray | None
+    Phi: np.ndarray
+    Gamma: np.ndarray
+    Gamma_q: np.ndarray | None
+    harmonic: int
+
+    @classmethod
+    def of(cls, dp, points: int = DEFAULT_POINTS_PER_STEP) -> IntersampleMaps:
+        """The maps of a discretized plant.
+
+        Parameters
+        ----------
+        dp : hhc.core.discrete.DiscretePlant
+            The plant (held commands, or continuous ones for a periodic plant's
+            :meth:`~hhc.core.periodic.PeriodicDiscretePlant.continuous_commands`).
+        points : int, optional
+            Instants per step (>= 1).
+
+        Returns
+        -------
+        IntersampleMaps
+        """
+        block = actuator_block(dp.plant, dp.actuator_states)
+        N = dp.plant.harmonic
+        continuous = getattr(dp, "commands", "zoh") != "zoh"
+        E, G, Gq = intersample_maps(
+            block.A, block.B, dp.dt, points, omega=float(N) if continuous else 0.0
+        )
+        C = block.C
+        return cls(
+            block=block,
+            step=dp.dt,
+            points=int(points),
+            CE=np.einsum("mn,ink->imk", C, E[:-1]),
+            CG=np.einsum("mn,ink->imk", C, G[:-1]),
+            CGq=np.einsum("mn,ink->imk", C, Gq[:-1]) if continuous else None,
+            Phi=E[-1],
+            Gamma=G[-1],
+            Gamma_q=Gq[-1] if continuous else None,
+            harmonic=N,
+        )
+
+    def quadrature(self, U, K: int) -> np.ndarray | None:
+        """Quadrature commands ``w_j = -x_Nc sin N psi_j + x_Ns cos N psi_j`` (continuous
+        commands only; ``None`` for held ones).
+
+        Parameters
+        ----------
+        U : array_like, shape (R, 2m)
+            Command harmonic vectors per revolution [deg].
+        K : int
+            Steps per revolution.
+
+        Returns
+        -------
+        numpy.ndarray, shape (R, K, m), or None
+        """
+        if self.CGq is None:
+            return None
+        U = np.asarray(U, dtype=float)
+        psi = self.step * np.arange(K)
+        c, s = np.cos(self.harmonic * psi), np.sin(self.harmonic * psi)
+        return -U[:, None, 0::2] * s[None, :, None] + U[:, None, 1::2] * c[None, :, None]
+
+    def sample_states(self, xa0, v, w=None) -> np.ndarray:
+        """Actuator states at every sample of R revolutions (exact recursion).
+
+        Parameters
+        ----------
+        xa0 : array_like, shape (R, na)
+            Actuator states at the start of each revolution.
+        v : array_like, shape (R, K, m)
+            Held commands of each step [deg].
+        w : array_like, shape (R, K, m), optional
+            Quadrature commands (continuous commands only).
+
+        Returns
+        -------
+        numpy.ndarray, shape (R, K, na)
+        """
+        v = np.asarray(v, dtype=float)
+        R, K, _ = v.shape
+        xa = np.empty((R, K, self.Phi.shape[0]))
+        x = np.asarray(xa0, dtype=float)
+        PhiT, GamT = self.Phi.T, self.Gamma.T
+        for j in range(K):
+            xa[:, j] = x
+            x = x @ PhiT + v[:, j] @ GamT
+            if self.Gamma_q is not None and w is not None:
+                x = x + w[:, j] @ self.Gamma_q.T
+        return xa
+
+    def positions(self, xa, v, w=None) -> np.ndarray:
+        """Positions [deg] at the sub-sample instants.
+
+        Parameters
+        ----------
+        xa : array_like, shape (..., na)
+            Actuator states at the samples.
+        v : array_like, shape (..., m)
+            Commands held over the steps that start there [deg] (for continuous commands: their
+            value at the sample).
+        w : array_like, shape (..., m), optional
+            Quadrature commands (continuous commands only).
+
+        Returns
+        -------
+        numpy.ndarray, shape (..., points, m)
+            Position at ``t_j + i h / points``.
+        """
+        xa, v = np.asarray(xa, dtype=float), np.asarray(v, dtype=float)
+        P, m = self.points, self.CG.shape[1]
+        out = xa @ self.CE.reshape(P * m, -1).T + v @ self.CG.reshape(P * m, m).T
+        if self.CGq is not None and w is not None:
+            out += np.asarray(w, dtype=float) @ self.CGq.reshape(P * m, m).T
+        return out.reshape(*xa.shape[:-1], P, m)

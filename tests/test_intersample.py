@@ -1,0 +1,177 @@
+"""Actuator positions between samples: the exact hold maps and the continuous blade peak."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import scipy.integrate
+
+from hhc import defaults
+from hhc.controllers.base import OpenLoopInput
+from hhc.core.discrete import discretize
+from hhc.core.intersample import IntersampleMaps, intersample_maps
+from hhc.core.plant import SERVOFLAP_DEFAULT, make_plant
+from hhc.core.simulation import simulate
+from hhc.errors import InputError
+from hhc.models import FlightCondition
+from hhc.studies.run import run_scenario
+from hhc.studies.scenario import default_study
+
+W, ZETA = SERVOFLAP_DEFAULT.bandwidth_per_rev, SERVOFLAP_DEFAULT.damping
+
+
+@pytest.fixture(scope="module")
+def dplant():
+    plant = make_plant("ch47-model", FlightCondition(0.2), actuators="servoflap")
+    return discretize(plant, 64)
+
+
+@pytest.fixture(scope="module")
+def clipped_x2():
+    """The clipped HHC on twice the default disturbance (beyond the servoflap's capacity):
+    updates every revolution, saturated from revolution ~10 on."""
+    amp = [2.0 * a for a in defaults.HUB_DISTURBANCE_G]
+    sc = default_study().with_values(
+        {
+            "controller.name": "hhc-clipped",
+            "simulation.revolutions": 16,
+            "disturbance.hub.amplitude_g": amp,
+        }
+    )
+    return run_scenario(sc).simulation
+
+
+def _servo_closed_form(y0, r0, u, tau):
+    """Position and rate of y'' = w^2 (u - y) - 2 zeta w y' from (y0, r0) after tau, held u
+    (the underdamped oscillator's textbook solution; independent of the plant's matrices)."""
+    a, wd = ZETA * W, W * math.sqrt(1.0 - ZETA**2)
+    e = y0 - u
+    ex, c, s = np.exp(-a * tau), np.cos(wd * tau), np.sin(wd * tau)
+    y = u + ex * (e * c + (r0 + a * e) / wd * s)
+    r = ex * (r0 * c - (W**2 * e + a * r0) / wd * s)
+    return y, r
+
+
+def _independent_deflection(commands, K, n_blades, points):
+    """Blade deflection and its second derivative bound at ``points`` instants per step, from
+    the held commands (deg) by the closed form, starting at rest."""
+    S, m = commands.shape
+    h = 2 * math.pi / K
+    tau = h * np.arange(points) / points
+    y, r = np.zeros(m), np.zeros(m)
+    Y = np.empty((S, points, m))
+    Rt = np.empty((S, points, m))
+    for j in range(S):
+        u = commands[j]
+        Y[j], Rt[j] = _servo_closed_form(y[None], r[None], u[None], tau[:, None])
+        y, r = _servo_closed_form(y, r, u, h)
+    Acc = W**2 * (commands[:, None, :] - Y) - 2 * ZETA * W * Rt
+    psi = (np.arange(S)[:, None] + tau[None, :] / h) * h
+    d, d2 = [], []
+    for q in range(n_blades):
+        p = psi + 2 * math.pi * q / n_blades
+        c, s = np.cos(p), np.sin(p)
+        x0, xc, xs = Y[..., 0], Y[..., 1], Y[..., 2]
+        d.append(x0 + xc * c + xs * s)
+        d2.append(
+            Acc[..., 0]
+            + (Acc[..., 1] - xc) * c
+            + (Acc[..., 2] - xs) * s
+            - 2 * Rt[..., 1] * s
+            + 2 * Rt[..., 2] * c
+        )
+    return np.array(d), np.max(np.abs(d2))
+
+
+def test_hold_maps_match_an_ode_solver():
+    """The exact maps E(tau), G(tau), Gq(tau) of one servo channel, with a held and with a
+    continuous N/rev command, reproduce scipy's solve_ivp (rtol 1e-11) at every instant."""
+    A = np.array([[0.0, 1.0], [-(W**2), -2 * ZETA * W]])
+    B = np.array([[0.0], [W**2]])
+    h, pts = 2 * math.pi / 64, 8
+    x0, v, w = np.array([0.3, -2.0]), 1.5, -0.7
+    for omega in (0.0, 3.0):
+        E, G, Gq = intersample_maps(A, B, h, pts, omega=omega)
+        taus = h * np.arange(pts + 1) / pts
+        sol = scipy.integrate.solve_ivp(
+            lambda t, x, om=omega: A @ x + B[:, 0] * (v * np.cos(om * t) + w * np.sin(om * t)),
+            (0.0, h),
+            x0,
+            t_eval=taus,
+            rtol=1e-11,
+            atol=1e-13,
+        )
+        ours = E @ x0 + G[:, :, 0] * v + Gq[:, :, 0] * w
+        np.testing.assert_allclose(ours, sol.y.T, rtol=0, atol=1e-10)
+    with pytest.raises(InputError, match="points"):
+        intersample_maps(A, B, h, 0)
+
+
+def test_continuous_peak_matches_independent_servo_solution(clipped_x2):
+    """The reported continuous peak of every revolution equals the peak of the blade deflection
+    computed independently (the damped servo's closed-form step response over every held
+    command, at 256 instants per step).  Where the maximum lies, our refinement evaluates the
+    same 256 instants per step, so the two agree to round-off (1e-10 deg); without refinement
+    the 16-instant grid falls short by up to (h / 16)^2 / 8 max|delta''| (the linear
+    interpolation error between instants, with max|delta''| from the closed form)."""
+    sim = clipped_x2
+    K, R = sim.steps_per_rev, sim.revolutions
+    d, d2max = _independent_deflection(sim.commands, K, sim.plant.n_blades, 256)
+    indep = np.abs(d).reshape(sim.plant.n_blades, R, -1).max(axis=(0, 2))
+    np.testing.assert_allclose(sim.peak_deflection["servoflap"], indep, rtol=0, atol=1e-10)
+    coarse = sim.continuous_peaks(16, refine=1)["servoflap"]
+    bound = (2 * math.pi / K / 16) ** 2 / 8 * d2max
+    assert np.all(coarse <= indep + 1e-10)
+    assert np.all(coarse >= indep - bound)
+    assert np.max(indep - coarse) > 1e-6  # the refinement matters in the transients
+
+
+def test_sampled_peak_is_below_the_continuous_peak(clipped_x2):
+    """The samples are instants of the continuous deflection: per revolution the sampled peak
+    is at most the continuous one, and strictly below it once the flap works (the hold's
+    ripple and the transients peak between samples); the summary reports both."""
+    sim = clipped_x2
+    cont = sim.peak_deflection["servoflap"]
+    samp = sim.sampled_peak_deflection["servoflap"]
+    assert np.all(samp <= cont)
+    assert np.all(cont[1:] > samp[1:] + 1e-4)
+    s = sim.summary()
+    assert s["peak_deflection_deg"]["servoflap"] == pytest.approx(float(cont.max()), rel=1e-15)
+    assert s["sampled_peak_deflection_deg"]["servoflap"] == pytest.approx(float(samp.max()))
+    # the deflection at one instant per step is the sampled one
+    psi, fine = sim.continuous_blade_deflection(1)
+    np.testing.assert_allclose(psi, sim.psi, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(fine["servoflap"], sim.blade_deflection["servoflap"], atol=1e-12)
+
+
+def test_limit_violations_count_the_peak_between_samples(dplant):
+    """A steady N/rev command whose sampled peak is within a limit that its continuous peak
+    exceeds is a violation in every settled revolution (limit between the two peaks)."""
+    u = np.array([2.0, 1.0, -1.0, 0.5, 0.8, -0.3])
+    res = simulate(dplant, OpenLoopInput(u), revolutions=6)
+    cont, samp = res.peak_deflection["servoflap"][-1], res.sampled_peak_deflection["servoflap"][-1]
+    assert cont > samp
+    lim = 0.5 * (cont + samp)
+    plant = make_plant(
+        dplant.plant.model,
+        actuators="servoflap",
+        servoflap=type(SERVOFLAP_DEFAULT)(W, ZETA, lim),
+    )
+    res = simulate(discretize(plant, 64), OpenLoopInput(u), revolutions=6)
+    assert res.limit_violations()["servoflap"] >= 5
+    assert np.sum(res.sampled_peak_deflection["servoflap"] > lim) == 0
+    assert any(e["kind"] == "limit" for e in res.events)
+
+
+def test_intersample_maps_of_a_plant(dplant):
+    """The maps read the plant's actuator block: at 1 instant per step the positions are the
+    sampled ones, and one step of the block is the plant's own (exact) discretization."""
+    maps = IntersampleMaps.of(dplant, 4)
+    act = dplant.actuator_states
+    np.testing.assert_allclose(maps.Phi, dplant.Phi[np.ix_(act, act)], atol=1e-13)
+    np.testing.assert_allclose(maps.Gamma, dplant.Gamma[act], atol=1e-13)
+    assert maps.quadrature(np.zeros((2, 6)), 64) is None
+    with pytest.raises(InputError, match="points_per_step"):
+        simulate(dplant, None, revolutions=1).continuous_peaks(0)
