@@ -37,6 +37,19 @@ Two convex forms of the semi-infinite constraint are provided:
     faster than 'sampled' (3 small cones instead of 2 n_azimuth rows per group) but costs much
     more authority.
 
+Hold ripple (``ActuatorGroup.ripple = eps > 0``)
+    Both forms bound the steady N/rev *position harmonics* ``v``, the positions at the samples.
+    Between samples the held command's staircase keeps the servo moving: in steady state the
+    deflection at ``t = t_j + tau`` is exactly ``trim + Re{omega(tau) Z_v(t)}``
+    (:class:`hhc.core.intersample.HoldEnvelope`), with ``Z_v`` the complex blade signal of
+    ``v`` (``Re Z_v`` the ideal N/rev deflection) and
+    ``|Z_v(t)| <= A_{N-1} + A_N + A_{N+1}`` (the blade amplitudes of the cone form).  So
+    ``max_t |delta(t)| <= max_psi |trim + Re Z_v| + eps (A_{N-1} + A_N + A_{N+1})``: the sampled
+    rows become ``|delta(psi_k)| + (eps / c) sum A <= limit / c`` (three amplitude cones per
+    group), the cone form's bound ``(limit - max|trim|) / (1 + eps)``.  The default 10/rev
+    servoflap at 64 steps per revolution has ``eps = 0.00285``; the transient after an update
+    is the business of :class:`hhc.controllers.limiters.TransitionGovernor`.
+
 Note on ordering: the cone set is contained in the *exact* feasible set, which is contained in
 the un-tightened sampled set, so ``J_cone >= J_exact >= J_sampled(tighten=False)``.  The tightened
 sampled set is also inside the exact set, and neither of cone / tightened-sampled contains the
@@ -162,6 +175,12 @@ class ActuatorGroup:
         Steady (0/rev fixed-frame) part of the actuator command (deg).  A trim whose peak
         ``|trim_0| + hypot(trim_c, trim_s)`` reaches the limit is accepted here; the allocator
         then reports 'infeasible'.
+    ripple : float, optional
+        The hold ripple factor eps of the group's actuator, in [0, 1)
+        (:attr:`hhc.core.intersample.HoldEnvelope.ripple`): between samples the steady blade
+        deflection exceeds that of the position harmonics by at most eps times the sum of
+        their blade amplitudes, so the limit is imposed on ``peak + eps x amplitudes``
+        (module docstring).  0: the position harmonics only.
     """
 
     name: str
@@ -169,6 +188,7 @@ class ActuatorGroup:
     limit_deg: float
     rate_limit_deg: float | None = None
     trim_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    ripple: float = 0.0
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:
@@ -218,6 +238,15 @@ class ActuatorGroup:
                 f"(trim_0, trim_c, trim_s), got {self.trim_deg!r}"
             )
         object.__setattr__(self, "trim_deg", tuple(float(t) for t in trim))
+        try:
+            rip = float(self.ripple)
+        except (TypeError, ValueError) as exc:
+            raise InputError(f"ActuatorGroup {self.name!r}: ripple must be a number") from exc
+        if not (0.0 <= rip < 1.0):
+            raise InputError(
+                f"ActuatorGroup {self.name!r}: ripple = {self.ripple!r} must be in [0, 1)"
+            )
+        object.__setattr__(self, "ripple", rip)
 
     @classmethod
     def for_actuator(cls, name: str, position: int, limit_deg: float, **kwargs) -> ActuatorGroup:
@@ -232,7 +261,7 @@ class ActuatorGroup:
         limit_deg : float
             Blade-deflection limit (degrees), > 0.
         **kwargs
-            ``rate_limit_deg`` and ``trim_deg`` (see :class:`ActuatorGroup`).
+            ``rate_limit_deg``, ``trim_deg`` and ``ripple`` (see :class:`ActuatorGroup`).
 
         Returns
         -------
@@ -262,6 +291,12 @@ def _weight_factor(w, n: int, what: str) -> np.ndarray | None:
 
 def _azimuths(n: int) -> np.ndarray:
     return 2.0 * np.pi * np.arange(n) / n
+
+
+def _cone_bound(g: ActuatorGroup) -> float:
+    """Bound on the sum of blade amplitudes A of the cone form: ``trim peak + (1 + eps) A``
+    bounds the continuous deflection (the peak <= trim peak + A, the ripple <= eps A)."""
+    return (g.limit_deg - g.trim_peak_deg) / (1.0 + g.ripple)
 
 
 class FlapLimitedAllocator(Allocator):
@@ -442,14 +477,19 @@ class FlapLimitedAllocator(Allocator):
             lim = g.limit_deg / self.sampling_factor
             trim = c @ np.asarray(g.trim_deg)
             e = (a @ sel) @ v_total + trim
-            cons += [e <= lim, -e <= lim]
+            if g.ripple > 0.0:  # the hold ripple: eps x the blade amplitudes, off the limit
+                amps = cp.sum(cp.hstack([cp.norm(cm @ sel @ v_total, 2) for cm in self._amp_maps]))
+                rip = (g.ripple / self.sampling_factor) * amps
+                cons += [e + rip <= lim, -e + rip <= lim]
+            else:
+                cons += [e <= lim, -e <= lim]
             if with_rate and g.rate_limit_deg is not None:
                 r = g.rate_limit_deg / self.sampling_factor
                 ed = (a @ sel) @ v_delta
                 cons += [ed <= r, -ed <= r]
         else:
             amps = [cp.norm(cm @ sel @ v_total, 2) for cm in self._amp_maps]
-            cons.append(cp.sum(cp.hstack(amps)) <= g.limit_deg - g.trim_peak_deg)
+            cons.append(cp.sum(cp.hstack(amps)) <= _cone_bound(g))
             if with_rate and g.rate_limit_deg is not None:
                 damps = [cp.norm(cm @ sel @ v_delta, 2) for cm in self._amp_maps]
                 cons.append(cp.sum(cp.hstack(damps)) <= g.rate_limit_deg)
@@ -538,7 +578,8 @@ class FlapLimitedAllocator(Allocator):
 
         * sampled: ``+-M (u + du) + trim <= lim`` (``M`` the blade rows of the group) is
           ``A = [M; -M]``, ``b = lim -+ (M u + trim)``, nonnegative cone; a rate limit adds
-          ``+-M du <= r``;
+          ``+-M du <= r``; with a hold ripple eps the rows carry ``+ (eps / c) sum_k t_k`` on
+          three amplitude bounds ``(t_k, C_k (u + du))`` in SOC(3) (as in the cone form);
         * cone: ``sum_k t_k <= L`` (nonnegative) and ``(t_k, C_k (u + du))`` in SOC(3), i.e.
           rows ``[0, -e_k]`` with ``b = 0`` and ``[-C_k, 0]`` with ``b = C_k u``.
 
@@ -550,7 +591,7 @@ class FlapLimitedAllocator(Allocator):
         n_t = 0
         nonneg_rows, nonneg_b0, nonneg_bu = [], [], []  # b = b0 + Bu @ u
         soc = []  # (A rows (3, n_x), b0 (3,), Bu (3, n)) per cone
-        specs = []
+        specs = []  # ("lin", M, b0, Bu, t0 or None, t coefficient) / ("cone", maps, bound, total)
         for g in self.groups:
             sel = self._selector(g)
             if self.constraint == "sampled":
@@ -558,47 +599,56 @@ class FlapLimitedAllocator(Allocator):
                 M = a @ sel
                 lim = g.limit_deg / self.sampling_factor
                 trim = c @ np.asarray(g.trim_deg)
-                specs.append(("lin", M, lim - trim, -M))
-                specs.append(("lin", -M, lim + trim, M))
+                t_rip = None
+                if g.ripple > 0.0:  # amplitude bounds t_k >= |C_k (u + du)|, sum off the limit
+                    t_rip = n_t
+                    specs.append(("cone", [cm @ sel for cm in self._amp_maps], None, True, t_rip))
+                    n_t += 3
+                k = g.ripple / self.sampling_factor
+                specs.append(("lin", M, lim - trim, -M, t_rip, k))
+                specs.append(("lin", -M, lim + trim, M, t_rip, k))
                 if g.rate_limit_deg is not None:
                     r = g.rate_limit_deg / self.sampling_factor
-                    specs.append(("lin", M, np.full(M.shape[0], r), np.zeros_like(M)))
-                    specs.append(("lin", -M, np.full(M.shape[0], r), np.zeros_like(M)))
+                    specs.append(("lin", M, np.full(M.shape[0], r), np.zeros_like(M), None, 0))
+                    specs.append(("lin", -M, np.full(M.shape[0], r), np.zeros_like(M), None, 0))
             else:
                 for bound, on_total in (
-                    (g.limit_deg - g.trim_peak_deg, True),
+                    (_cone_bound(g), True),
                     (g.rate_limit_deg, False),
                 ):
                     if bound is None:
                         continue
-                    specs.append(("cone", [cm @ sel for cm in self._amp_maps], bound, on_total))
+                    maps = [cm @ sel for cm in self._amp_maps]
+                    specs.append(("cone", maps, bound, on_total, n_t))
                     n_t += 3
         n_x = n + n_t
-        t0 = n
         for spec in specs:
             if spec[0] == "lin":
-                _, M, b0, Bu = spec
+                _, M, b0, Bu, t_rip, k = spec
                 rows = np.zeros((M.shape[0], n_x))
                 rows[:, :n] = M
+                if t_rip is not None:
+                    rows[:, n + t_rip : n + t_rip + 3] = k
                 nonneg_rows.append(rows)
                 nonneg_b0.append(np.broadcast_to(b0, (M.shape[0],)).astype(float))
                 nonneg_bu.append(Bu)
             else:
-                _, maps, bound, on_total = spec
-                row = np.zeros((1, n_x))
-                row[0, t0 : t0 + 3] = 1.0
-                nonneg_rows.append(row)
-                nonneg_b0.append(np.array([float(bound)]))
-                nonneg_bu.append(np.zeros((1, n)))
-                for k, Ck in enumerate(maps):
+                _, maps, bound, on_total, t_i = spec
+                t0 = n + t_i
+                if bound is not None:  # sum_k t_k <= bound
+                    row = np.zeros((1, n_x))
+                    row[0, t0 : t0 + 3] = 1.0
+                    nonneg_rows.append(row)
+                    nonneg_b0.append(np.array([float(bound)]))
+                    nonneg_bu.append(np.zeros((1, n)))
+                for kk, Ck in enumerate(maps):
                     rows = np.zeros((3, n_x))
-                    rows[0, t0 + k] = -1.0
+                    rows[0, t0 + kk] = -1.0
                     rows[1:, :n] = -Ck
                     bu = np.zeros((3, n))
                     if on_total:
                         bu[1:] = Ck
                     soc.append((rows, np.zeros(3), bu))
-                t0 += 3
         A_rows = [*nonneg_rows, *(r for r, _, _ in soc)]
         self._A = sp.csc_matrix(np.vstack(A_rows)) if A_rows else sp.csc_matrix((0, n_x))
         self._b0 = np.concatenate([*nonneg_b0, *(b for _, b, _ in soc)]) if A_rows else np.zeros(0)

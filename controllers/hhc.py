@@ -653,6 +653,11 @@ class TMatrixHHC(HarmonicController):
     average : bool
         If True, the measurement used at an update is the mean of all settled revolutions since
         the last command change; otherwise the last revolution's measurement.
+    transition : object, optional
+        A governor with ``fraction(u_old, u_new) -> lam`` (per command entry, in [0, 1], e.g.
+        :class:`~hhc.controllers.limiters.TransitionGovernor`): every update's step is
+        shortened to ``u_old + lam (u_new - u_old)``, probing included, so that the transient
+        stays within the actuator limits.
 
     Attributes
     ----------
@@ -677,7 +682,10 @@ class TMatrixHHC(HarmonicController):
 
     Update with probing p_k: the estimated optimum ``u_applied + du*`` is relaxed from the
     unprobed command, ``u_cmd <- u_cmd + alpha (u_applied + du* - u_cmd)`` and the next command
-    is ``u_cmd + p_{k+1}``. Without probing this is ``u <- u + alpha du*``.
+    is ``u_cmd + p_{k+1}``. Without probing this is ``u <- u + alpha du*``.  A ``transition``
+    governor then shortens both parts by its fraction ``lam``: the command to
+    ``u_cmd + lam (u_cmd' - u_cmd)`` and the applied probe to ``p + lam (p_{k+1} - p)`` (a
+    convex combination of probes, so within the probe's amplitude).
     """
 
     def __init__(
@@ -693,6 +701,7 @@ class TMatrixHHC(HarmonicController):
         probing: float | ProbingSignal | None = None,
         u0: ArrayLike | None = None,
         average: bool = False,
+        transition: Any = None,
     ) -> None:
         if T is None and identifier is None:
             raise InputError("T or identifier must be given (both None)")
@@ -731,6 +740,9 @@ class TMatrixHHC(HarmonicController):
         if allocator is not None and not callable(getattr(allocator, "solve", None)):
             raise InputError("allocator must provide solve(z_meas, u_curr, T)")
         self._allocator = allocator
+        if transition is not None and not callable(getattr(transition, "fraction", None)):
+            raise InputError("transition must provide fraction(u_old, u_new)")
+        self._transition = transition
 
         if probing is not None and identifier is None:
             raise InputError("probing requires identifier= (probing is only used when identifying)")
@@ -790,6 +802,11 @@ class TMatrixHHC(HarmonicController):
     def allocator(self) -> Allocator | None:
         """The allocator that chooses the increment (or None: the fixed-gain law)."""
         return self._allocator
+
+    @property
+    def transition(self) -> Any:
+        """The transition governor that shortens the steps (or None)."""
+        return self._transition
 
     @property
     def T_hat(self) -> FloatArray:
@@ -1009,9 +1026,16 @@ class TMatrixHHC(HarmonicController):
             du = -(K @ z + Ku @ u_prev)
             status = "optimal"
 
-        self._u_cmd = self._u_cmd + self._alpha * (u_prev + du - self._u_cmd)
+        u_cmd = self._u_cmd + self._alpha * (u_prev + du - self._u_cmd)
         self._k_probe += 1
-        u_new = self._u_cmd + self._probe_sample(self._k_probe)
+        u_new = u_cmd + self._probe_sample(self._k_probe)
+        if self._transition is not None:
+            lam = np.asarray(self._transition.fraction(u_prev.copy(), u_new.copy()), float)
+            if lam.shape != u_new.shape or not np.all((lam >= 0) & (lam <= 1)):
+                raise InputError(f"transition fraction must be {u_new.shape} in [0, 1]")
+            u_new = u_prev + lam * (u_new - u_prev)
+            u_cmd = self._u_cmd + lam * (u_cmd - self._u_cmd)
+        self._u_cmd = u_cmd
         if (u_new != self._u_applied).any():
             self._rev_change = rev + 1
             self._buffer = []

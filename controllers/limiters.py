@@ -1,4 +1,5 @@
-"""Actuator limits inside the HHC update: the position frame, naive clipping, probe margins.
+"""Actuator limits inside the HHC update: the position frame, naive clipping, probe margins, and
+the transition governor that keeps every blade within its limit at every instant.
 
 The blade-frame limits apply to the actuator *positions*, which lag the commands (a 10/rev
 servo and the half-step hold lag ~33 deg at 3/rev).  Both HHC limiters therefore work on the
@@ -14,6 +15,12 @@ exact at the samples):
 Without the map the allocator would bound the commands while the blades see a phase-rotated
 mixture of them, which can exceed the limit in steady state.  :func:`probe_margin` is the
 share of a limit an identified HHC reserves for its probing input.
+
+Both limiters bound steady states.  With the groups' hold ripple (:func:`actuator_groups` with
+``steps_per_rev``) the steady bound covers the positions between samples too; the transient
+after each update (servo overshoot, the step from the old to the new command) is bounded and
+limited by :class:`TransitionGovernor`, which shortens the step of
+:class:`~hhc.controllers.hhc.TMatrixHHC` when it must.
 """
 
 from __future__ import annotations
@@ -23,7 +30,12 @@ from typing import Any
 
 import numpy as np
 
-from hhc.core.bladeframe import peak_blade_deflection
+from hhc.core.bladeframe import (
+    blade_deflection_histories,
+    peak_blade_deflection,
+    rotating_frame_matrix,
+)
+from hhc.core.intersample import HoldEnvelope, hold_envelope
 from hhc.errors import InputError
 
 from .base import Allocator
@@ -32,7 +44,10 @@ __all__ = [
     "WU_REGULARIZATION",
     "ClippedHHCAllocator",
     "PositionLimitedAllocator",
+    "TransitionGovernor",
     "actuator_groups",
+    "amplitude_sum",
+    "group_envelopes",
     "default_weights",
     "probe_margin",
 ]
@@ -41,7 +56,9 @@ __all__ = [
 WU_REGULARIZATION = 1e-4
 
 
-def actuator_groups(plant, *, rate_limit_deg: float | None = None) -> list:
+def actuator_groups(
+    plant, *, rate_limit_deg: float | None = None, steps_per_rev: int | None = None
+) -> list:
     """One :class:`~hhc.controllers.allocation.ActuatorGroup` per plant actuator group.
 
     Each carries the group's blade-frame limit and trim; its indices point into the
@@ -54,6 +71,10 @@ def actuator_groups(plant, *, rate_limit_deg: float | None = None) -> list:
     rate_limit_deg : float, optional
         Bound on the blade-deflection change per HHC update (degrees), the same for every
         group; ``None``: no rate limit.
+    steps_per_rev : int, optional
+        Held command steps per revolution: each group then carries its actuator's hold ripple
+        (:func:`hhc.core.intersample.hold_envelope`), so that the limits hold between samples;
+        ``None``: the position harmonics only (ripple 0).
 
     Returns
     -------
@@ -61,6 +82,7 @@ def actuator_groups(plant, *, rate_limit_deg: float | None = None) -> list:
     """
     from hhc.controllers.allocation import ActuatorGroup
 
+    envelopes = group_envelopes(plant, steps_per_rev) if steps_per_rev is not None else {}
     return [
         ActuatorGroup(
             g.name,
@@ -68,9 +90,53 @@ def actuator_groups(plant, *, rate_limit_deg: float | None = None) -> list:
             g.actuator.limit_deg,
             rate_limit_deg=rate_limit_deg,
             trim_deg=tuple(g.actuator.trim_deg),
+            ripple=envelopes[g.name].ripple if envelopes else 0.0,
         )
         for g in plant.groups
     ]
+
+
+def group_envelopes(plant, steps_per_rev: int) -> dict[str, HoldEnvelope]:
+    """The hold envelope of every actuator group's servo (:func:`hold_envelope`).
+
+    Parameters
+    ----------
+    plant : Plant
+        The plant (its groups' actuators and the harmonic N).
+    steps_per_rev : int
+        Held command steps per revolution K.
+
+    Returns
+    -------
+    dict of str to HoldEnvelope
+        Group name -> envelope.
+    """
+    return {
+        g.name: hold_envelope(
+            g.actuator.bandwidth_per_rev, g.actuator.damping, plant.harmonic, steps_per_rev
+        )
+        for g in plant.groups
+    }
+
+
+def amplitude_sum(v6) -> np.ndarray:
+    """Sum of the blade (N-1), N and (N+1)/rev amplitudes of one actuator's N/rev harmonics.
+
+    ``A_{N-1} + A_N + A_{N+1}`` (the same for every blade); it bounds the modulus of the
+    complex blade signal, hence the hold ripple and the transients (:class:`TransitionGovernor`).
+
+    Parameters
+    ----------
+    v6 : array_like, shape (..., 6)
+        ``[x0_Nc, x0_Ns, xc_Nc, xc_Ns, xs_Nc, xs_Ns]`` (degrees).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``v6.shape[:-1]`` [deg].
+    """
+    cs = np.asarray(v6, dtype=float) @ rotating_frame_matrix().T
+    return np.hypot(cs[..., 0::2], cs[..., 1::2]).sum(axis=-1)
 
 
 def default_weights(T: np.ndarray):
@@ -217,8 +283,9 @@ class ClippedHHCAllocator(Allocator):
     ``du* = -(T' Wz T + Wu + Wdu)^-1 (T' Wz z + Wu u)`` (the fixed-gain law of
     :class:`~hhc.controllers.hhc.TMatrixHHC`); then, for each actuator group whose steady peak
     blade deflection (positions ``P u``, :func:`hhc.core.bladeframe.peak_blade_deflection`, trim
-    included) exceeds its limit, scales that group's harmonics down until the peak equals the
-    limit (the trim is not scaled).  It returns ``(clipped - u, 'optimal')``; ``clip_count``
+    included, plus the hold ripple ``eps x`` :func:`amplitude_sum` of a group with a ripple)
+    exceeds its limit, scales that group's harmonics down until it equals the limit (the trim
+    is not scaled).  It returns ``(clipped - u, 'optimal')``; ``clip_count``
     counts the updates that clipped.  Unlike the convex allocation the scaled command keeps the
     *direction* of the unconstrained optimum, which is not the best command within the limit.
 
@@ -275,14 +342,16 @@ class ClippedHHCAllocator(Allocator):
         v = u.copy() if self.P is None else self.P @ u
         clipped = False
         for g, idx in _group_slices(self.groups):
+            rip = g.ripple * float(amplitude_sum(v[idx]))
             peak = float(
                 peak_blade_deflection(v[idx], self.n_blades, self.n_harmonic, trim=g.trim_deg)
             )
-            if peak > g.limit_deg:
+            if peak + rip > g.limit_deg:
                 free = g.limit_deg - g.trim_peak_deg
-                dyn = float(peak_blade_deflection(v[idx], self.n_blades, self.n_harmonic))
+                dyn = float(peak_blade_deflection(v[idx], self.n_blades, self.n_harmonic)) + rip
                 s = max(0.0, free) / dyn if dyn > 0 else 0.0
-                # the peak of trim + s * dynamic is <= trim peak + s * dynamic peak = limit
+                # the peak of trim + s * dynamic, plus the ripple eps * s * amplitudes, is
+                # <= trim peak + s * (dynamic peak + eps * amplitudes) = limit
                 v[idx] = s * v[idx]
                 clipped = True
         if not clipped:
@@ -337,6 +406,240 @@ class ClippedHHCAllocator(Allocator):
             )
             for g, idx in _group_slices(self.groups)
         }
+
+
+class TransitionGovernor:
+    """Shortens an HHC step so that every blade stays within its limit at every instant.
+
+    :class:`~hhc.controllers.hhc.TMatrixHHC` (``transition=``) calls :meth:`fraction` with the
+    applied command ``u_old`` and the candidate ``u_new`` of an update (relaxation and probing
+    included) and applies ``u_old + lam (u_new - u_old)`` group by group, ``lam`` the largest
+    step fraction in [0, 1] for which the bound below stays within the limit.
+
+    The argument (one actuator group; positions ``v = P u``; time ``t`` from the update, at a
+    revolution start; ``tau = t mod h``).  The servos are settled at ``v_old`` (updates are a
+    revolution or more apart; what earlier updates leave is bounded by ``r`` below).  By
+    linearity and because every MBC channel has the same servo, the blade deflection is
+    *exactly* ``delta(t) = trim + Re{omega(tau) [Z_old(t) + s(t) Z_d(t)]}``, with ``Z_v`` the
+    complex blade signal of ``v`` (``Re Z_v + trim = p_v`` the ideal N/rev deflection,
+    ``|Z_v| <= S(v)`` the sum of blade amplitudes, :func:`amplitude_sum`), ``d = v_new - v_old``
+    and ``omega``, ``s`` the servo's hold ripple and switching envelope
+    (:class:`hhc.core.intersample.HoldEnvelope`).  With ``sigma = clip(Re s, 0, 1)``:
+
+        Z_old + s Z_d = (1 - sigma) Z_old + sigma Z_new + (s - sigma) Z_d,
+
+    so, since ``trim + Re{omega Z_v} = p_v + Re{(omega - 1) Z_v}`` and ``|omega - 1| <= eps``,
+
+        |delta(t)| <= (1 - sigma) B_old(t) + sigma F_new + (1 + eps) e(t) S(d) + r,
+
+    where ``F_v = max_t |p_v| + eps S(v)`` bounds the steady continuous peak,
+    ``B_old(t) = max_blades |p_old(t)| + eps S(v_old) <= F_old`` and ``e = |s - sigma|``.  On
+    each interval ``I_i`` of the envelope's window a row ``(a, c)`` gives
+    ``|delta| <= (1 - a) b_i + a F_new + c (1 + eps) S(d) + r`` with
+    ``b_i = min(F_old, sup_{I_i} B_old)``, evaluated at 9 instants of ``I_i`` plus the
+    interpolation error ``spacing^2 / 8 x D^2 max|p_old|`` (Bernstein: ``|p''| <= D^2 max|p|``
+    for the trigonometric polynomial ``p`` of degree ``D = N + 1``); after the window
+    ``|delta| <= F_new + (1 + eps) tail S(d) + r``.  Earlier updates, each a revolution or more
+    old with a step ``S <= 2 sqrt(6) (limit + max|trim|)`` (Parseval), leave
+    ``r <= (1 + eps) 2 sqrt(6) (limit + max|trim|) remnant``.
+
+    For the shortened step ``lam d``: ``S = lam S(d)`` and, ``F`` being convex,
+    ``F(v_old + lam d) <= (1 - lam) F_old + lam F_new``; every bound is then affine in ``lam``
+    and ``lam`` is the largest value keeping all of them within ``limit`` (closed form).  The
+    steady limiters (ripple included) keep ``F_old <= limit - r``, so ``lam = 0`` (no step) is
+    always admissible and, with ``lam``, the step ``u_old -> u_old + lam (u_new - u_old)``
+    keeps ``|delta(t)| <= limit`` at every instant until the next update.  Exact: the
+    decomposition; bounds: ``|Z| <= S``, the ripple ``eps``, the envelope's interval bounds,
+    ``b_i`` and the convexity in ``lam``.  It costs no steady authority: the bounds tighten in
+    proportion to the step ``S(d)``, which vanishes as the loop converges.
+
+    Parameters
+    ----------
+    P : array_like, shape (2m, 2m), or None
+        Position map (:meth:`hhc.core.discrete.DiscretePlant.position_map`); ``None``: the
+        identity.
+    groups : sequence of ActuatorGroup
+        The actuator groups with their full limits, trims and hold ripples
+        (:func:`actuator_groups` with ``steps_per_rev``).
+    n_blades : int
+        Number of blades.
+    n_harmonic : int
+        HHC harmonic N (per rev).
+    envelopes : mapping of str to HoldEnvelope
+        Each group's servo envelope at the simulation's steps per revolution
+        (:func:`group_envelopes`).
+
+    Attributes
+    ----------
+    limited_count : int
+        Updates whose step was shortened.
+    """
+
+    _POINTS = 9  # instants per interval for the old command's deflection
+
+    def __init__(self, P, groups, n_blades: int, n_harmonic: int, envelopes) -> None:
+        self.P = None if P is None else np.asarray(P, dtype=float)
+        self.groups = tuple(groups)
+        self.n_blades, self.n_harmonic = int(n_blades), int(n_harmonic)
+        missing = [g.name for g in self.groups if g.name not in envelopes]
+        if missing:
+            raise InputError(f"TransitionGovernor: no hold envelope for group(s) {missing}")
+        self.envelopes = {g.name: envelopes[g.name] for g in self.groups}
+        for g in self.groups:
+            env = self.envelopes[g.name]
+            if not math.isfinite(env.remnant) or not math.isfinite(env.tail):
+                raise InputError(
+                    f"TransitionGovernor: the {g.name} servo does not settle within the "
+                    "envelope's horizon; no transition bound"
+                )
+            if abs(env.ripple - g.ripple) > 1e-12:
+                raise InputError(
+                    f"TransitionGovernor: group {g.name} ripple {g.ripple} differs from its "
+                    f"envelope's {env.ripple}; build both at the same steps per revolution"
+                )
+        self.limited_count = 0
+        self.last_fraction: dict[str, float] = {}
+        # per group: the old command's deflection at 9 instants of every interval, as a linear
+        # map of its harmonics and trim, (nb, I, 9, 6) and (nb, I, 9, 3)
+        self._maps = {}
+        k = self._POINTS
+        for g in self.groups:
+            edges = self.envelopes[g.name].edges
+            t = edges[:-1, None] + np.diff(edges)[:, None] * np.arange(k)[None] / (k - 1)
+            H = blade_deflection_histories(np.eye(6), self.n_blades, self.n_harmonic, t)
+            Tm = blade_deflection_histories(
+                np.zeros((3, 6)), self.n_blades, self.n_harmonic, t, trim=np.eye(3)
+            )
+            spacing = float(np.max(np.diff(edges))) / (k - 1)
+            self._maps[g.name] = (np.moveaxis(H, 0, -1), np.moveaxis(Tm, 0, -1), spacing)
+        self._next: tuple | None = None  # (applied command, {group: bound of its F})
+
+    def remnant_deg(self, g) -> float:
+        """The bound r [deg] of what updates a revolution or more old leave (class docstring).
+
+        Parameters
+        ----------
+        g : ActuatorGroup
+            One of :attr:`groups`.
+
+        Returns
+        -------
+        float
+        """
+        env = self.envelopes[g.name]
+        return (1 + g.ripple) * 2 * math.sqrt(6) * (g.limit_deg + g.trim_peak_deg) * env.remnant
+
+    def _terms(self, g, v_old, v_new, F_old=None):
+        """(F_old, F_new, S(d), b (I,)) of one group (class docstring); ``F_old`` when a bound
+        is known (the convexity bound of the last applied step)."""
+        nb, N, eps = self.n_blades, self.n_harmonic, g.ripple
+        amps = amplitude_sum(np.stack([v_old, v_new, v_new - v_old]))
+        trim = g.trim_deg
+        if F_old is None:
+            peaks = peak_blade_deflection(np.stack([v_old, v_new]), nb, N, trim=trim)
+            F_old = float(peaks[0] + eps * amps[0])
+            p_new = float(peaks[1])
+        else:
+            p_new = float(peak_blade_deflection(v_new, nb, N, trim=trim))
+        F_new = p_new + eps * float(amps[1])
+        H, Tm, spacing = self._maps[g.name]
+        d = H @ v_old + Tm @ np.asarray(trim)  # (nb, I, 9)
+        p_max = float(np.abs(d).max())
+        # interpolation error between instants (Bernstein: |p''| <= D^2 max|p|), with
+        # max|p| <= grid max / (1 - spacing^2 D^2 / 8)
+        kappa = spacing**2 / 8 * (N + 1) ** 2
+        pad = kappa * min(F_old, p_max / (1.0 - kappa)) if kappa < 1 else math.inf
+        b = np.minimum(F_old, np.abs(d).max(axis=(0, 2)) + pad + eps * float(amps[0]))
+        return F_old, F_new, float(amps[2]), b
+
+    def _rows(self, g, v_old, v_new, F_old=None):
+        """Affine bounds ``c0 + lam c1`` of the peak (without r) over the transition, and the
+        bounds F_old, F_new."""
+        env = self.envelopes[g.name]
+        F_old, F_new, S_d, b = self._terms(g, v_old, v_new, F_old)
+        w = (1 + g.ripple) * S_d
+        i, a, c = env.rows[:, 0].astype(int), env.rows[:, 1], env.rows[:, 2]
+        c0 = np.append((1 - a) * b[i] + a * F_old, F_old)
+        c1 = np.append(a * (F_new - F_old) + c * w, (F_new - F_old) + env.tail * w)
+        return c0, c1, F_old, F_new
+
+    def peak_bound(self, u_old, u_new) -> dict[str, float]:
+        """Bound of every blade's deflection at every instant after the step u_old -> u_new.
+
+        Parameters
+        ----------
+        u_old : array_like, shape (2m,)
+            The settled command harmonic vector (degrees).
+        u_new : array_like, shape (2m,)
+            The new one, applied from the update on.
+
+        Returns
+        -------
+        dict of str to float
+            Group name -> bound [deg] of ``max_t max_blades |delta(t)|`` until the next update
+            (trim included), when ``u_old`` was reached by steps within this bound.
+        """
+        v_old, v_new = self._positions(u_old), self._positions(u_new)
+        out = {}
+        for g in self.groups:
+            idx = list(g.indices)
+            c0, c1, _, _ = self._rows(g, v_old[idx], v_new[idx])
+            out[g.name] = float(np.max(c0 + c1)) + self.remnant_deg(g)
+        return out
+
+    def _positions(self, u) -> np.ndarray:
+        u = np.asarray(u, dtype=float)
+        return u if self.P is None else self.P @ u
+
+    def fraction(self, u_old, u_new) -> np.ndarray:
+        """Step fraction per command entry that keeps every blade within its limit.
+
+        Parameters
+        ----------
+        u_old : array_like, shape (2m,)
+            The applied (settled) command harmonic vector (degrees).
+        u_new : array_like, shape (2m,)
+            The candidate command (degrees).
+
+        Returns
+        -------
+        numpy.ndarray, shape (2m,)
+            ``lam`` in [0, 1] for the entries of each group (1 outside every group).  When the
+            old command is itself over a limit (no bound can hold) its group's ``lam`` is 1.
+        """
+        u_old = np.asarray(u_old, dtype=float)
+        u_new = np.asarray(u_new, dtype=float)
+        lam = np.ones(u_old.shape)
+        v_old, v_new = self._positions(u_old), self._positions(u_new)
+        known = self._next[1] if self._next and np.array_equal(self._next[0], u_old) else {}
+        F_next = {}
+        limited = False
+        for g in self.groups:
+            idx = list(g.indices)
+            if np.array_equal(v_old[idx], v_new[idx]):
+                self.last_fraction[g.name] = 1.0
+                if g.name in known:
+                    F_next[g.name] = known[g.name]
+                continue
+            c0, c1, F_old, F_new = self._rows(g, v_old[idx], v_new[idx], known.get(g.name))
+            room = g.limit_deg - self.remnant_deg(g) - c0
+            if np.any(room < -1e-9 * g.limit_deg):
+                f = 1.0  # the old command is over the limit: nothing to keep
+            else:
+                pos = c1 > 0
+                f = (
+                    min(1.0, float(np.min(np.maximum(room[pos], 0.0) / c1[pos])))
+                    if pos.any()
+                    else 1.0
+                )
+            self.last_fraction[g.name] = f
+            lam[idx] = f
+            limited |= f < 1.0
+            F_next[g.name] = (1.0 - f) * F_old + f * F_new  # F is convex
+        self.limited_count += limited
+        # the command TMatrixHHC applies (same expression), with the bound of its F
+        self._next = (u_old + lam * (u_new - u_old), F_next)
+        return lam
 
 
 # ----------------------------------------------------------------------------------------------

@@ -20,6 +20,12 @@ Registered controllers
 ``allocation``    T-matrix HHC whose update is the convex flap-limited allocation
 ``lqg``           sampled-data LQG with an N/rev internal model
 
+The four that respect the limits (``hhc-clipped``, ``hhc-rls``, ``hhc-kalman``,
+``allocation``) hold them at every instant, not only in the steady N/rev harmonics: their
+limiters bound the steady blade deflection between samples too (the groups' hold ripple), and a
+:class:`~hhc.controllers.limiters.TransitionGovernor` shortens any update whose transient
+(servo overshoot, the step between the old and the new command) could cross a limit.
+
 The T-matrix HHC variants share the options of :data:`HHC_OPTIONS`.  Their default timing and
 relaxation (update every revolution, no settling, alpha = 0.5, no control weight on a square T)
 is the robust design of :mod:`hhc.analysis.loop_design`: the exact sampled-data loop converges
@@ -361,18 +367,41 @@ def _hhc_kwargs(ctx: BuildContext, opts: dict) -> dict:
     }
 
 
+def _governor(ctx: BuildContext):
+    """The transition governor of the design plant: full limits, hold ripples and envelopes at
+    the simulation's steps per revolution (:class:`~hhc.controllers.limiters.TransitionGovernor`).
+    """
+    from hhc.controllers.limiters import TransitionGovernor, actuator_groups, group_envelopes
+
+    K = ctx.discrete.steps_per_rev
+    return TransitionGovernor(
+        ctx.position_map(),
+        actuator_groups(ctx.plant, steps_per_rev=K),
+        ctx.plant.n_blades,
+        ctx.plant.harmonic,
+        group_envelopes(ctx.plant, K),
+    )
+
+
 def _groups(ctx: BuildContext, *, rate_limit_deg=None, probe_deg: float = 0.0, P=None):
+    """The limiters' groups: each limit less what the steady command must leave free -- the
+    probe's worst case with its hold ripple, and what earlier transients leave
+    (:meth:`~hhc.controllers.limiters.TransitionGovernor.remnant_deg`)."""
     import dataclasses
 
     from hhc.controllers.limiters import actuator_groups, probe_margin
 
-    groups = actuator_groups(ctx.plant, rate_limit_deg=rate_limit_deg)
-    if probe_deg > 0:
-        groups = [
-            dataclasses.replace(g, limit_deg=g.limit_deg - probe_margin(P, g.indices, probe_deg))
-            for g in groups
-        ]
-    return groups
+    groups = actuator_groups(
+        ctx.plant, rate_limit_deg=rate_limit_deg, steps_per_rev=ctx.discrete.steps_per_rev
+    )
+    governor = _governor(ctx)
+    out = []
+    for g in groups:
+        margin = governor.remnant_deg(g)
+        if probe_deg > 0:
+            margin += (1.0 + g.ripple) * probe_margin(P, g.indices, probe_deg)
+        out.append(dataclasses.replace(g, limit_deg=g.limit_deg - margin))
+    return out
 
 
 def _clipper(ctx: BuildContext, weights, probe_deg: float = 0.0):
@@ -393,7 +422,12 @@ def _build_hhc_clipped(ctx: BuildContext, opts: dict):
     from hhc.controllers.hhc import TMatrixHHC
 
     kw = _hhc_kwargs(ctx, opts)
-    return TMatrixHHC(_model_T(ctx, opts), allocator=_clipper(ctx, kw["weights"]), **kw)
+    return TMatrixHHC(
+        _model_T(ctx, opts),
+        allocator=_clipper(ctx, kw["weights"]),
+        transition=_governor(ctx),
+        **kw,
+    )
 
 
 def _initial_T(ctx: BuildContext, opts: dict) -> np.ndarray:
@@ -426,6 +460,7 @@ def _identified(ctx: BuildContext, opts: dict, identifier):
         identifier=identifier,
         probing=_probing(ctx, opts),
         allocator=allocator,
+        transition=_governor(ctx),
         **kw,
     )
 
@@ -472,7 +507,7 @@ def _build_allocation(ctx: BuildContext, opts: dict):
         constraint=opts["constraint"],
         **extra,
     )
-    return TMatrixHHC(_model_T(ctx, opts), allocator=allocator, **kw)
+    return TMatrixHHC(_model_T(ctx, opts), allocator=allocator, transition=_governor(ctx), **kw)
 
 
 def _build_lqg(ctx: BuildContext, opts: dict):

@@ -138,16 +138,17 @@ def test_allocation_respects_limit_on_too_large_disturbance(structure, servoflap
 def test_allocation_fixed_point_is_the_constrained_optimum(structure, servoflap_dp):
     """In steady state the allocation loop sits at the one-shot constrained optimum: the final
     vibration equals ||z0 + T u*|| with u* the allocator's solution from u = 0 for the steady
-    disturbance z0 (exact T, so the loop's fixed point is the QP minimiser)."""
+    disturbance z0 (exact T, so the loop's fixed point is the QP minimiser; the limits with the
+    servo's hold ripple at 64 steps per revolution, as the registry's allocation has them; the
+    transition governor only shortens steps, which vanish at the fixed point)."""
     big = HubDisturbance(amplitude=tuple(2 * a for a in DEFAULT_DISTURBANCE.amplitude))
     res = compare(
         _study(big), actuators=("servoflap",), controllers=("allocation",), capacity=False
     )
     dp = servoflap_dp
     T = dp.tmatrix()
-    alloc = PositionLimitedAllocator(
-        position_map(dp), actuator_groups(dp.plant), default_weights(T), 3, 3
-    )
+    groups = actuator_groups(dp.plant, steps_per_rev=dp.steps_per_rev)
+    alloc = PositionLimitedAllocator(position_map(dp), groups, default_weights(T), 3, 3)
     z0 = big.coefficients(1)[0]
     du, status = alloc.solve(z0, np.zeros(6), T)
     assert status == "optimal"

@@ -5,9 +5,10 @@ capacity is the largest scale s such that s x the disturbance can be reduced by
 ``reduction`` (default 90 %, :data:`hhc.defaults.CAPACITY_REDUCTION`) in steady state without
 any blade exceeding its actuator limit.  It is one second-order cone program
 (:meth:`hhc.controllers.allocation.FlapLimitedAllocator.max_feasible_scale`) in actuator-position
-coordinates (the limits hold on the positions the blades reach), with the vibration index's own
-weighting (Wz = I).  It is reported in g as the CT amplitude at that scale (for a disturbance
-without CT: the Euclidean norm of its g amplitudes).
+coordinates (the limits hold on the positions the blades reach, between the samples too: each
+group carries its servo's hold ripple, :func:`hhc.controllers.limiters.actuator_groups`), with
+the vibration index's own weighting (Wz = I).  It is reported in g as the CT amplitude at that
+scale (for a disturbance without CT: the Euclidean norm of its g amplitudes).
 
 This is distinct from the *thrust authority* of :mod:`hhc.analysis.thrust` ((C_T/sigma) per
 degree of input).
@@ -74,8 +75,9 @@ def disturbance_capacity(
         raise InputError("the disturbance is zero: give at least one positive amplitude")
     pl = dp.plant
     P = dp.position_map() if P is None else np.asarray(P, dtype=float)
+    groups = actuator_groups(pl, steps_per_rev=dp.steps_per_rev)  # with the hold ripple
     alloc = PositionLimitedAllocator(
-        P, actuator_groups(pl), HHCWeights(), pl.n_blades, pl.harmonic, compiled=False
+        P, groups, HHCWeights(), pl.n_blades, pl.harmonic, compiled=False
     )
     z = disturbance.coefficients(1)[0]
     scale = float(alloc.max_feasible_scale(z, dp.tmatrix(), reduction))

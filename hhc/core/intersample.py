@@ -21,6 +21,7 @@ turns the actuator states and commands at the samples into the positions at thos
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -33,8 +34,10 @@ __all__ = [
     "DEFAULT_POINTS_PER_STEP",
     "REFINE_FACTOR",
     "ActuatorBlock",
+    "HoldEnvelope",
     "IntersampleMaps",
     "actuator_block",
+    "hold_envelope",
     "intersample_maps",
 ]
 
@@ -309,3 +312,195 @@ class IntersampleMaps:
         if self.CGq is not None and w is not None:
             out += np.asarray(w, dtype=float) @ self.CGq.reshape(P * m, m).T
         return out.reshape(*xa.shape[:-1], P, m)
+
+
+# ---------------------------------------------------------------------------------------------
+# hold ripple and switching envelope of one servo channel (the limiters' bounds)
+# ---------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class HoldEnvelope:
+    """How far one servo's continuous response to held N/rev commands departs from the steady
+    position harmonics, between samples and after a command update.
+
+    Build it with :func:`hold_envelope`.  For a unit complex command harmonic held at K steps
+    per revolution, the position at ``t = t_j + tau`` is in steady state
+    ``Re{g(0) omega(tau) e^{jNt}}`` and, switched on at ``t = 0`` from rest,
+    ``Re{g(0) omega(tau) s(t) e^{jNt}}`` (``g(0)``: the position map's gain at the samples):
+
+    * ``omega(tau) = g(tau) e^{-jN tau} / g(0)`` is the hold's ripple factor (``omega = 1`` at
+      the samples); ``ripple = sup |omega - 1|``;
+    * ``s(t)`` is the switching envelope (``s(0) = 0``, ``s -> 1``).
+
+    With ``sigma = clip(Re s, 0, 1)`` and ``e = |s - sigma|`` (the distance of ``s`` to the
+    segment [0, 1]), each row ``(i, a, c)`` of ``rows`` states: on the interval
+    ``[edges[i], edges[i + 1]]`` after an update, every instant has a ``sigma`` and ``e`` with
+    ``(1 - sigma) b + sigma F + e S <= (1 - a) b + a F + c S`` whenever ``F >= b >= 0`` and
+    ``S >= 0`` -- it comes from ``sigma <= a`` and ``e <= (c / a) sigma`` (``a = sup sigma``,
+    ``c / a = sup e / sigma``), or, where ``Re s`` reaches 0 (a servo lagging the command by
+    90 deg or more), from two rows with ``a`` the bounds of ``sigma`` and ``c = sup e``.  After
+    the window ``|s - 1| <= tail``; ``remnant`` bounds
+    ``sum_k sup_{[2 pi k, 2 pi (k + 1)]} |s - 1|`` (k >= 1), what earlier updates leave.
+    Every bound is a maximum over 256 exact instants per step padded by half a spacing times
+    1.25 x the largest slope there.
+
+    Parameters
+    ----------
+    ripple : float
+        ``sup_tau |omega(tau) - 1|``.
+    edges : numpy.ndarray, shape (I + 1,)
+        Interval edges [rad after the update], from 0.
+    rows : numpy.ndarray, shape (J, 3)
+        ``(interval index, a, c)`` per row (above).
+    tail : float
+        ``sup_{t >= edges[-1]} |s(t) - 1|``.
+    remnant : float
+        Bound of what earlier updates leave, per unit of their step (above).
+    gain : complex
+        ``g(0)``, the position per held command harmonic at the samples.
+    """
+
+    ripple: float
+    edges: np.ndarray
+    rows: np.ndarray
+    tail: float
+    remnant: float
+    gain: complex
+
+
+_ENVELOPE_POINTS = 256  # instants per step for the envelope's bounds
+_PAD = 1.25  # safety on the slope of the Lipschitz pad
+_ROUND_OFF = 1e-13  # |s - 1| below this is the envelope's round-off floor
+
+
+def _padded_max(values: np.ndarray, spacing: float) -> float:
+    """max + half a spacing x 1.25 x the largest finite-difference slope (a continuous sup)."""
+    if values.size < 2:
+        return float(values.max())
+    slope = float(np.max(np.abs(np.diff(values)))) / spacing
+    return float(values.max()) + 0.5 * spacing * _PAD * slope
+
+
+def hold_envelope(
+    bandwidth_per_rev: float,
+    damping: float,
+    harmonic: int,
+    steps_per_rev: int,
+    *,
+    tail_target: float = 1e-3,
+    intervals_per_step: int = 2,
+    max_revolutions: int = 60,
+) -> HoldEnvelope:
+    """The :class:`HoldEnvelope` of a second-order servo ``y'' = w^2 (u - y) - 2 zeta w y'``.
+
+    Parameters
+    ----------
+    bandwidth_per_rev : float
+        Natural frequency w (per rev), > 0.
+    damping : float
+        Damping ratio zeta, > 0.
+    harmonic : int
+        The command harmonic N (per rev), >= 1.
+    steps_per_rev : int
+        Held steps per revolution K, > 2 (N + 1).
+    tail_target : float, optional
+        The window after an update ends where ``|s - 1|`` stays below this (at most one
+        revolution).
+    intervals_per_step : int, optional
+        Intervals of the window per control step (a divisor of 256).
+    max_revolutions : int, optional
+        Horizon of the envelope for the remnant bound (beyond it the servo's own decay rate
+        per revolution, doubled, bounds the rest).
+
+    Returns
+    -------
+    HoldEnvelope
+
+    Raises
+    ------
+    InputError
+        On a non-positive bandwidth or damping, or a bad harmonic, step count or interval
+        count.
+    """
+    w, z = float(bandwidth_per_rev), float(damping)
+    if not (math.isfinite(w) and w > 0 and math.isfinite(z) and z > 0):
+        raise InputError(f"servo bandwidth {w!r} and damping {z!r} must be finite and > 0")
+    N, K = int(harmonic), int(steps_per_rev)
+    if N < 1 or K <= 2 * (N + 1):
+        raise InputError(f"harmonic {harmonic!r} >= 1 and steps_per_rev {K!r} > 2 (N + 1)")
+    if intervals_per_step < 1 or _ENVELOPE_POINTS % int(intervals_per_step):
+        raise InputError(f"intervals_per_step = {intervals_per_step!r} must divide 256")
+    return _hold_envelope(
+        w, z, N, K, float(tail_target), int(intervals_per_step), int(max_revolutions)
+    )
+
+
+@functools.lru_cache(maxsize=64)
+def _hold_envelope(w, z, N, K, tail_target, per_step, max_revs) -> HoldEnvelope:
+    A = np.array([[0.0, 1.0], [-(w**2), -2.0 * z * w]])
+    B = np.array([[0.0], [w**2]])
+    C = np.array([1.0, 0.0])
+    h, M = 2 * math.pi / K, _ENVELOPE_POINTS
+    dt = h / M
+    E, G, _ = intersample_maps(A, B, h, M)
+    Phi, Gam = E[-1], G[-1, :, 0]
+    zN = np.exp(1j * N * h)
+    X = np.linalg.solve(zN * np.eye(2) - Phi, Gam)  # steady state at sample 0, unit phasor
+    g0 = complex(C @ X)
+    tau = h * np.arange(M) / M
+    CG = G[:-1, :, 0] @ C  # (M,) position of the held unit command after tau, from rest
+    CE = np.einsum("k,ikl->il", C, E[:-1])  # (M, 2)
+    g_tau = CE @ X + CG  # g(tau)
+    omega = g_tau * np.exp(-1j * N * tau) / g0
+    ripple = _padded_max(np.append(np.abs(omega - 1.0), 0.0), dt)
+    # the envelope over the revolutions after a switch-on from rest (commands z^j)
+    zj = zN ** np.arange(K)
+    x = np.zeros(2, dtype=complex)
+    revs = []
+    for _ in range(max_revs):
+        xs = np.empty((K, 2), dtype=complex)
+        for j in range(K):
+            xs[j] = x
+            x = Phi @ x + Gam * zj[j]
+        rest = xs @ CE.T + zj[:, None] * CG[None, :]
+        revs.append((rest / (g_tau[None, :] * zj[:, None])).ravel())
+        if len(revs) > 1 and np.max(np.abs(revs[-1] - 1.0)) < _ROUND_OFF:
+            break
+    s_all = np.concatenate(revs)
+    dev = np.abs(s_all - 1.0)
+    per_rev, step_len = K * M, M // per_step
+    # the window: up to where |s - 1| stays below tail_target (at most one revolution)
+    after = np.maximum.accumulate(dev[::-1])[::-1]  # sup over t' >= t
+    below = np.nonzero(after[:per_rev] <= tail_target)[0]
+    first = int(below[0]) if below.size else per_rev
+    n_int = min(-(-first // step_len), per_rev // step_len)
+    end = n_int * step_len
+    tail = _padded_max(dev[end:], dt)
+    sigma = np.clip(s_all.real, 0.0, 1.0)
+    e = np.abs(s_all - sigma)
+    rows = []
+    for i in range(n_int):
+        a, b = i * step_len, (i + 1) * step_len + 1
+        hi = min(1.0, _padded_max(sigma[a:b], dt))
+        sl = slice(max(a, 1), b)  # e / sigma -> |tan arg s| as t -> 0+ (finite)
+        if np.all(sigma[sl] > 1e-9):
+            rows.append((i, hi, hi * _padded_max(e[sl] / sigma[sl], dt)))
+        else:  # Re s reaches 0: the bounds of sigma and of e separately
+            lo = max(0.0, -_padded_max(-sigma[a:b], dt))
+            eh = _padded_max(e[a:b], dt)
+            rows += [(i, lo, eh), (i, hi, eh)]
+    # what earlier updates leave: sup |s - 1| over each later revolution, summed; beyond the
+    # horizon the free response decays per revolution like exp(2 pi alpha) (alpha the servo's
+    # spectral abscissa), taken twice over
+    later = [_padded_max(dev[k * per_rev : (k + 1) * per_rev], dt) for k in range(1, len(revs))]
+    remnant = float(np.sum(later)) + _ROUND_OFF
+    q = 2.0 * math.exp(2 * math.pi * float(np.max(np.linalg.eigvals(A).real)))
+    if later and later[-1] >= _ROUND_OFF:
+        remnant = math.inf if q >= 1.0 else remnant + later[-1] * q / (1.0 - q)
+    return HoldEnvelope(
+        ripple=ripple,
+        edges=dt * step_len * np.arange(n_int + 1),
+        rows=np.array(rows, dtype=float).reshape(-1, 3),
+        tail=tail,
+        remnant=remnant,
+        gain=g0,
+    )

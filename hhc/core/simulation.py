@@ -202,7 +202,7 @@ class SimulationResult:
 
         :meth:`continuous_peaks` at its defaults: the maximum over 16 exact instants per step
         (the samples included), refined at 256 instants per step around each revolution's
-        maximum.
+        largest values.
         """
         return self.continuous_peaks()
 
@@ -212,8 +212,9 @@ class SimulationResult:
         """Peak blade deflection per revolution at every instant, from the exact positions.
 
         The positions at ``t_j + i h / M`` (M = ``points_per_step``) are exact
-        (:mod:`hhc.core.intersample`); the steps around each revolution's and group's largest
-        value are then evaluated at ``refine`` times as many instants.  The result is the peak
+        (:mod:`hhc.core.intersample`); the three steps with each revolution's and group's
+        largest values, and their neighbours, are then evaluated at ``refine`` times as many
+        instants.  The result is the peak
         over those instants, so it never falls below the sampled peak (the samples are
         instants of the grid) nor exceeds the true continuous peak; it falls short of it by at
         most ``(h / M)^2 / 8 max|delta''|`` (the linear-interpolation error between two
@@ -242,14 +243,16 @@ class SimulationResult:
                 raise InputError(f"{name} = {v!r} must be an integer >= 1")
         R, M = self.revolutions, int(points_per_step)
         groups = self.plant.groups
+        K = self.steps_per_rev
+        top = min(3, K)
         peak = {g.name: np.empty(R) for g in groups}
-        where = {g.name: np.empty(R, dtype=int) for g in groups}  # step of the maximum
+        where = {g.name: np.empty((R, top), dtype=int) for g in groups}  # steps of the maxima
         for r0, r1, psi, pos in self._fine_chunks(M):
             for g in groups:
                 a = np.abs(self._deflection(g, pos, psi)).max(axis=0)  # (revs, K M)
-                i = np.argmax(a, axis=1)
-                peak[g.name][r0:r1] = a[np.arange(r1 - r0), i]
-                where[g.name][r0:r1] = i // M
+                per_step = a.reshape(r1 - r0, K, M).max(axis=2)
+                peak[g.name][r0:r1] = per_step.max(axis=1)
+                where[g.name][r0:r1] = np.argsort(per_step, axis=1)[:, -top:]
         if refine > 1:
             for g in groups:
                 peak[g.name] = np.maximum(
@@ -260,21 +263,22 @@ class SimulationResult:
 
     def _refined_peak(self, g, step: np.ndarray, points: int) -> np.ndarray:
         """(R,) peak of group ``g`` over ``points`` instants in each revolution's steps
-        ``step - 1 .. step + 1`` (within the revolution)."""
+        ``step - 1 .. step + 1`` (``step``: (R, n) candidate steps, within the revolution)."""
         R, K, nb = self.revolutions, self.steps_per_rev, self.plant.n_blades
         maps = self._intersample(points)
-        js = np.clip(step[:, None] + np.arange(-1, 2)[None, :], 0, K - 1)  # (R, 3)
+        js = np.clip(step[:, :, None] + np.arange(-1, 2), 0, K - 1).reshape(R, -1)  # (R, 3n)
+        n = js.shape[1]
         flat = (np.arange(R)[:, None] * K + js).ravel()
         w = self._samples.get("quadrature")
         pos = maps.positions(
             self._samples["actuator_states"][flat],
             self.commands[flat],
             None if w is None else w[flat],
-        ).reshape(R, 3 * points, -1)
+        ).reshape(R, n * points, -1)
         # cos / sin of every blade's azimuth from a table over the revolution's instants
-        k = (js[:, :, None] * points + np.arange(points)[None, None, :]).reshape(R, 3 * points)
+        k = (js[:, :, None] * points + np.arange(points)[None, None, :]).reshape(R, n * points)
         psi_q = (np.arange(K * points) / (K * points) + np.arange(nb)[:, None] / nb) * (2 * math.pi)
-        c, s = np.cos(psi_q)[:, k], np.sin(psi_q)[:, k]  # (nb, R, 3 points)
+        c, s = np.cos(psi_q)[:, k], np.sin(psi_q)[:, k]  # (nb, R, 3 n points)
         i0, ic, is_ = g.index
         t0, tc, ts = g.actuator.trim_deg
         d = (pos[None, :, :, i0] + t0) + (pos[None, :, :, ic] + tc) * c
