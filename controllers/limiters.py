@@ -476,6 +476,7 @@ class TransitionGovernor:
     """
 
     _POINTS = 9  # instants per interval for the old command's deflection
+    _GRID = 32  # step fractions tried when the whole step is not admissible
 
     def __init__(self, P, groups, n_blades: int, n_harmonic: int, envelopes) -> None:
         self.P = None if P is None else np.asarray(P, dtype=float)
@@ -529,39 +530,37 @@ class TransitionGovernor:
         env = self.envelopes[g.name]
         return (1 + g.ripple) * 2 * math.sqrt(6) * (g.limit_deg + g.trim_peak_deg) * env.remnant
 
-    def _terms(self, g, v_old, v_new, F_old=None):
-        """(F_old, F_new, S(d), b (I,)) of one group (class docstring); ``F_old`` when a bound
-        is known (the convexity bound of the last applied step)."""
+    def _old_terms(self, g, v_old, F_old=None):
+        """(F_old, S(v_old), b (I,)) of one group (class docstring); ``F_old`` when a bound is
+        known (carried from the last applied step)."""
         nb, N, eps = self.n_blades, self.n_harmonic, g.ripple
-        amps = amplitude_sum(np.stack([v_old, v_new, v_new - v_old]))
-        trim = g.trim_deg
+        S_old = float(amplitude_sum(v_old))
         if F_old is None:
-            peaks = peak_blade_deflection(np.stack([v_old, v_new]), nb, N, trim=trim)
-            F_old = float(peaks[0] + eps * amps[0])
-            p_new = float(peaks[1])
-        else:
-            p_new = float(peak_blade_deflection(v_new, nb, N, trim=trim))
-        F_new = p_new + eps * float(amps[1])
+            F_old = float(peak_blade_deflection(v_old, nb, N, trim=g.trim_deg)) + eps * S_old
         H, Tm, spacing = self._maps[g.name]
-        d = H @ v_old + Tm @ np.asarray(trim)  # (nb, I, 9)
+        d = H @ v_old + Tm @ np.asarray(g.trim_deg)  # (nb, I, 9)
         p_max = float(np.abs(d).max())
         # interpolation error between instants (Bernstein: |p''| <= D^2 max|p|), with
         # max|p| <= grid max / (1 - spacing^2 D^2 / 8)
         kappa = spacing**2 / 8 * (N + 1) ** 2
         pad = kappa * min(F_old, p_max / (1.0 - kappa)) if kappa < 1 else math.inf
-        b = np.minimum(F_old, np.abs(d).max(axis=(0, 2)) + pad + eps * float(amps[0]))
-        return F_old, F_new, float(amps[2]), b
+        b = np.minimum(F_old, np.abs(d).max(axis=(0, 2)) + pad + eps * S_old)
+        return F_old, S_old, b
 
-    def _rows(self, g, v_old, v_new, F_old=None):
-        """Affine bounds ``c0 + lam c1`` of the peak (without r) over the transition, and the
-        bounds F_old, F_new."""
+    def _steady(self, g, v) -> np.ndarray:
+        """F = peak + eps S of the commands v (..., 6) (exact peaks)."""
+        peaks = peak_blade_deflection(v, self.n_blades, self.n_harmonic, trim=g.trim_deg)
+        return peaks + g.ripple * amplitude_sum(v)
+
+    def _bounds(self, g, F_old, b, F_lam, lam, S_d) -> np.ndarray:
+        """Bounds (L, J) of the peak (without r) over the transition of the steps lam (L,) with
+        steady bounds F_lam (L,): the intervals' b_i, the rows, the tail."""
         env = self.envelopes[g.name]
-        F_old, F_new, S_d, b = self._terms(g, v_old, v_new, F_old)
-        w = (1 + g.ripple) * S_d
+        w = (1 + g.ripple) * S_d * np.asarray(lam, dtype=float)[:, None]
+        F = np.asarray(F_lam, dtype=float)[:, None]
         i, a, c = env.rows[:, 0].astype(int), env.rows[:, 1], env.rows[:, 2]
-        c0 = np.append((1 - a) * b[i] + a * F_old, F_old)
-        c1 = np.append(a * (F_new - F_old) + c * w, (F_new - F_old) + env.tail * w)
-        return c0, c1, F_old, F_new
+        rows = (1 - a) * b[i] + a * F + c * w
+        return np.concatenate([np.broadcast_to(b, (F.shape[0], b.size)), rows, F + env.tail * w], 1)
 
     def peak_bound(self, u_old, u_new) -> dict[str, float]:
         """Bound of every blade's deflection at every instant after the step u_old -> u_new.
@@ -583,8 +582,11 @@ class TransitionGovernor:
         out = {}
         for g in self.groups:
             idx = list(g.indices)
-            c0, c1, _, _ = self._rows(g, v_old[idx], v_new[idx])
-            out[g.name] = float(np.max(c0 + c1)) + self.remnant_deg(g)
+            F_old, _, b = self._old_terms(g, v_old[idx])
+            F_new = self._steady(g, v_new[idx])
+            S_d = float(amplitude_sum(v_new[idx] - v_old[idx]))
+            bounds = self._bounds(g, F_old, b, [F_new], [1.0], S_d)
+            out[g.name] = float(bounds.max()) + self.remnant_deg(g)
         return out
 
     def _positions(self, u) -> np.ndarray:
@@ -616,26 +618,30 @@ class TransitionGovernor:
         limited = False
         for g in self.groups:
             idx = list(g.indices)
-            if np.array_equal(v_old[idx], v_new[idx]):
+            vo, d = v_old[idx], v_new[idx] - v_old[idx]
+            if not np.any(d):
                 self.last_fraction[g.name] = 1.0
                 if g.name in known:
                     F_next[g.name] = known[g.name]
                 continue
-            c0, c1, F_old, F_new = self._rows(g, v_old[idx], v_new[idx], known.get(g.name))
-            room = g.limit_deg - self.remnant_deg(g) - c0
-            if np.any(room < -1e-9 * g.limit_deg):
-                f = 1.0  # the old command is over the limit: nothing to keep
-            else:
-                pos = c1 > 0
-                f = (
-                    min(1.0, float(np.min(np.maximum(room[pos], 0.0) / c1[pos])))
-                    if pos.any()
-                    else 1.0
-                )
+            F_old, _, b = self._old_terms(g, vo, known.get(g.name))
+            S_d = float(amplitude_sum(d))
+            L = g.limit_deg - self.remnant_deg(g)
+            F_new = float(self._steady(g, vo + d))
+            f, F_f = 1.0, F_new
+            if np.any(b > L + 1e-9 * g.limit_deg):
+                pass  # the old command is over the limit: nothing to keep
+            elif self._bounds(g, F_old, b, [F_new], [1.0], S_d).max() > L:
+                # the largest step of a grid that keeps every bound (the admissible steps form
+                # an interval [0, lam*]: the bounds are convex in lam), with F exact
+                grid = np.arange(self._GRID, 0, -1) / self._GRID
+                F_grid = self._steady(g, vo[None, :] + grid[:, None] * d[None, :])
+                ok = self._bounds(g, F_old, b, F_grid, grid, S_d).max(axis=1) <= L
+                f, F_f = (float(grid[ok][0]), float(F_grid[ok][0])) if ok.any() else (0.0, F_old)
             self.last_fraction[g.name] = f
             lam[idx] = f
             limited |= f < 1.0
-            F_next[g.name] = (1.0 - f) * F_old + f * F_new  # F is convex
+            F_next[g.name] = F_f
         self.limited_count += limited
         # the command TMatrixHHC applies (same expression), with the bound of its F
         self._next = (u_old + lam * (u_new - u_old), F_next)
