@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,6 +20,9 @@ from hhc.errors import InputError
 from hhc.models import FlightCondition
 from hhc.studies.run import run_scenario
 from hhc.studies.scenario import default_study
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from reference import servo  # noqa: E402
 
 W, ZETA = SERVOFLAP_DEFAULT.bandwidth_per_rev, SERVOFLAP_DEFAULT.damping
 
@@ -43,46 +48,11 @@ def clipped_x2():
     return run_scenario(sc).simulation
 
 
-def _servo_closed_form(y0, r0, u, tau):
-    """Position and rate of y'' = w^2 (u - y) - 2 zeta w y' from (y0, r0) after tau, held u
-    (the underdamped oscillator's textbook solution; independent of the plant's matrices)."""
-    a, wd = ZETA * W, W * math.sqrt(1.0 - ZETA**2)
-    e = y0 - u
-    ex, c, s = np.exp(-a * tau), np.cos(wd * tau), np.sin(wd * tau)
-    y = u + ex * (e * c + (r0 + a * e) / wd * s)
-    r = ex * (r0 * c - (W**2 * e + a * r0) / wd * s)
-    return y, r
-
-
 def _independent_deflection(commands, K, n_blades, points):
-    """Blade deflection and its second derivative bound at ``points`` instants per step, from
-    the held commands (deg) by the closed form, starting at rest."""
-    S, m = commands.shape
-    h = 2 * math.pi / K
-    tau = h * np.arange(points) / points
-    y, r = np.zeros(m), np.zeros(m)
-    Y = np.empty((S, points, m))
-    Rt = np.empty((S, points, m))
-    for j in range(S):
-        u = commands[j]
-        Y[j], Rt[j] = _servo_closed_form(y[None], r[None], u[None], tau[:, None])
-        y, r = _servo_closed_form(y, r, u, h)
-    Acc = W**2 * (commands[:, None, :] - Y) - 2 * ZETA * W * Rt
-    psi = (np.arange(S)[:, None] + tau[None, :] / h) * h
-    d, d2 = [], []
-    for q in range(n_blades):
-        p = psi + 2 * math.pi * q / n_blades
-        c, s = np.cos(p), np.sin(p)
-        x0, xc, xs = Y[..., 0], Y[..., 1], Y[..., 2]
-        d.append(x0 + xc * c + xs * s)
-        d2.append(
-            Acc[..., 0]
-            + (Acc[..., 1] - xc) * c
-            + (Acc[..., 2] - xs) * s
-            - 2 * Rt[..., 1] * s
-            + 2 * Rt[..., 2] * c
-        )
-    return np.array(d), np.max(np.abs(d2))
+    """Blade deflection and its largest second derivative at ``points`` instants per step, from
+    the held commands (deg) by the servo's closed form (tests/reference/servo.py), from rest."""
+    Y, Yd, Ydd = servo.held_response(commands, K, W, ZETA, points)
+    return servo.blade_deflection(Y, Yd, Ydd, K, n_blades)
 
 
 def test_hold_maps_match_an_ode_solver():

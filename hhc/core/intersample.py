@@ -340,8 +340,8 @@ class HoldEnvelope:
     90 deg or more), from two rows with ``a`` the bounds of ``sigma`` and ``c = sup e``.  After
     the window ``|s - 1| <= tail``; ``remnant`` bounds
     ``sum_k sup_{[2 pi k, 2 pi (k + 1)]} |s - 1|`` (k >= 1), what earlier updates leave.
-    Every bound is a maximum over 256 exact instants per step padded by half a spacing times
-    1.25 x the largest slope there.
+    Every bound is a maximum over 256 exact instants per step, each segment between two of them
+    padded by half a spacing times 1.25 x the largest slope of it and its neighbours.
 
     Parameters
     ----------
@@ -373,11 +373,17 @@ _ROUND_OFF = 1e-13  # |s - 1| below this is the envelope's round-off floor
 
 
 def _padded_max(values: np.ndarray, spacing: float) -> float:
-    """max + half a spacing x 1.25 x the largest finite-difference slope (a continuous sup)."""
-    if values.size < 2:
-        return float(values.max())
-    slope = float(np.max(np.abs(np.diff(values)))) / spacing
-    return float(values.max()) + 0.5 * spacing * _PAD * slope
+    """A continuous sup from samples: on each segment between two samples, the larger end value
+    plus half a spacing x 1.25 x the largest finite-difference slope of that segment and its
+    neighbours (a local Lipschitz bound)."""
+    f = np.asarray(values, dtype=float)
+    if f.size < 2:
+        return float(f.max())
+    slope = np.abs(np.diff(f)) / spacing
+    local = np.maximum(
+        slope, np.maximum(np.r_[slope[:1], slope[:-1]], np.r_[slope[1:], slope[-1:]])
+    )
+    return float(np.max(np.maximum(f[:-1], f[1:]) + 0.5 * spacing * _PAD * local))
 
 
 def hold_envelope(

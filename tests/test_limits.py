@@ -1,0 +1,318 @@
+"""Limits that hold at every instant: the servo's hold ripple and switching envelope, the
+bounds built on them, and the closed loops that must respect them between samples and during
+the transient after every update (checked on the exact continuous deflection, 16 instants per
+step refined to 256 around each revolution's peak)."""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hhc import defaults
+from hhc.controllers.allocation import ActuatorGroup, FlapLimitedAllocator
+from hhc.controllers.base import HarmonicController
+from hhc.controllers.hhc import HHCWeights, TMatrixHHC
+from hhc.controllers.identification import RLSIdentifier
+from hhc.controllers.limiters import (
+    ClippedHHCAllocator,
+    PositionLimitedAllocator,
+    TransitionGovernor,
+    actuator_groups,
+    amplitude_sum,
+    default_weights,
+    group_envelopes,
+)
+from hhc.core.discrete import discretize
+from hhc.core.disturbance import HubDisturbance
+from hhc.core.intersample import hold_envelope
+from hhc.core.plant import Actuator, make_plant
+from hhc.core.simulation import simulate
+from hhc.errors import InputError
+from hhc.models import FlightCondition
+from hhc.studies.scenario import build, default_study
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from reference import servo  # noqa: E402
+
+K = defaults.STEPS_PER_REV
+LIMIT = defaults.SERVOFLAP_LIMIT_DEG
+W, ZETA = defaults.SERVOFLAP_BANDWIDTH_PER_REV, defaults.SERVOFLAP_DAMPING
+X2 = tuple(2.0 * a for a in defaults.HUB_DISTURBANCE_G)  # beyond the servoflap's capacity
+
+
+class _Steps(HarmonicController):
+    """``u_old`` until revolution ``at``, then ``u_new`` (an open-loop step)."""
+
+    def __init__(self, u_old, u_new, at):
+        self.u_old, self.u_new, self.at = u_old, u_new, at
+
+    def reset(self):
+        self.events = []
+
+    def initial_command(self):
+        return self.u_old.copy()
+
+    def update(self, rev, z):
+        return (self.u_new if rev + 1 >= self.at else self.u_old).copy()
+
+
+@pytest.fixture(scope="module")
+def flap():
+    """Model CH-47 at mu = 0.2 with the servoflap (10/rev, zeta 0.7, +-5 deg) and with a trim
+    (0.5, -0.3, 0.2) deg, at 64 steps per revolution."""
+    model = make_plant("ch47-model", FlightCondition(0.2), actuators="servoflap").model
+    trimmed = Actuator(W, ZETA, LIMIT, trim_deg=(0.5, -0.3, 0.2))
+    out = {}
+    for name, act in (("plain", None), ("trimmed", trimmed)):
+        plant = make_plant(
+            model, actuators="servoflap", **({} if act is None else {"servoflap": act})
+        )
+        out[name] = discretize(plant, K)
+    return out
+
+
+def _governor(dp):
+    plant = dp.plant
+    return TransitionGovernor(
+        dp.position_map(),
+        actuator_groups(plant, steps_per_rev=dp.steps_per_rev),
+        plant.n_blades,
+        plant.harmonic,
+        group_envelopes(plant, dp.steps_per_rev),
+    )
+
+
+# -- the servo's response between samples and after an update ---------------------------------
+def test_hold_envelope_matches_the_servo_closed_form():
+    """The envelope's ripple factor omega(tau) = g(tau) e^{-jN tau} / g(0) and switching
+    envelope s(t), recomputed from the servo's closed-form step response (tests/reference)
+    at 100 instants per step (instants between the envelope's own 256): the gain g(0) agrees to
+    1e-12, sup|omega - 1| lies within the reported ripple and at most 1 % below it, and every
+    instant satisfies the interval rows (sigma <= a, e <= (c / a) sigma) and the tail."""
+    N, pts = 3, 100
+    env = hold_envelope(W, ZETA, N, K)
+    h = 2 * math.pi / K
+    j = np.arange(3 * K)
+    # complex response to the unit phasor command e^{jN psi_j}: cos and sin commands
+    cos_cmd, sin_cmd = np.cos(N * h * j), np.sin(N * h * j)
+    Yc = servo.held_response(cos_cmd[:, None], K, W, ZETA, pts)[0][..., 0]
+    Ys = servo.held_response(sin_cmd[:, None], K, W, ZETA, pts)[0][..., 0]
+    Y = Yc + 1j * Ys  # (steps, pts)
+    t = (j[:, None] + np.arange(pts)[None, :] / pts) * h
+    g0 = Y[-K:, 0] * np.exp(-1j * N * t[-K:, 0])  # settled: the same at every sample
+    assert np.ptp(np.abs(g0)) < 1e-12 and abs(g0[0] - env.gain) < 1e-12
+    omega = Y[-K:] * np.exp(-1j * N * t[-K:]) / env.gain
+    ripple = float(np.max(np.abs(omega - 1.0)))
+    assert 0.99 * env.ripple <= ripple <= env.ripple
+    s = (Y[:K] / Y[-K:]).ravel()  # from rest, over the settled response at the same instants
+    tt = t[:K].ravel()
+    sigma = np.clip(s.real, 0.0, 1.0)
+    e = np.abs(s - sigma)
+    for i, a, c in env.rows:
+        inside = (tt >= env.edges[int(i)]) & (tt <= env.edges[int(i) + 1]) & (tt > 0)
+        assert np.all(sigma[inside] <= a + 1e-12)
+        assert np.all(e[inside] <= (c / a) * sigma[inside] + 1e-12)
+    assert np.all(np.abs(s[tt >= env.edges[-1]] - 1.0) <= env.tail)
+    assert 0.05 < env.rows[:, 2].max() < 0.2  # the transient's quadrature: up to 15 % of a step
+
+
+def test_hold_envelope_inputs_and_slow_servos():
+    """Bad servo data are refused naming the quantity; a servo slower than the harmonic (lag
+    >= 90 deg) still gets finite bounds (rows on sigma and e separately)."""
+    with pytest.raises(InputError, match="bandwidth"):
+        hold_envelope(0.0, 0.7, 3, 64)
+    with pytest.raises(InputError, match="steps_per_rev"):
+        hold_envelope(10.0, 0.7, 3, 6)
+    with pytest.raises(InputError, match="intervals_per_step"):
+        hold_envelope(10.0, 0.7, 3, 64, intervals_per_step=3)
+    slow = hold_envelope(2.0, 0.7, 3, 64)
+    assert np.isfinite(slow.rows).all() and math.isfinite(slow.remnant) and slow.remnant > 1e-6
+
+
+@pytest.mark.parametrize("case", ["plain", "trimmed"])
+def test_transition_bound_holds_on_the_exact_response(flap, case):
+    """For random steps between settled commands (generic, phase rotations along a limit,
+    scalings), the continuous peak of the revolutions after the step, from the exact
+    response, never exceeds :meth:`TransitionGovernor.peak_bound`; the bound is tight for some
+    steps (>= 98 % reached), and the transient does exceed both steady peaks (by > 1 % of the
+    step's blade amplitudes), so it is not the steady bounds that hold."""
+    dp = flap[case]
+    gov = _governor(dp)
+    Pi = np.linalg.inv(dp.position_map())
+    rng = np.random.default_rng(3)
+    ratio, excess = 0.0, 0.0
+    for k in range(45):
+        v_old = rng.normal(size=6) * rng.uniform(0.2, 2.0)
+        if k % 3 == 0:
+            v_new = rng.normal(size=6) * rng.uniform(0.2, 2.0)
+        elif k % 3 == 1:
+            a = rng.uniform(-1.0, 1.0)
+            v_new = np.kron(np.eye(3), [[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]) @ v_old
+        else:
+            v_new = v_old * rng.uniform(-1.0, 2.0)
+        u_old, u_new = Pi @ v_old, Pi @ v_new
+        peak = simulate(dp, _Steps(u_old, u_new, 2), revolutions=4).peak_deflection["servoflap"]
+        bound = gov.peak_bound(u_old, u_new)["servoflap"]
+        assert max(peak[2], peak[3]) <= bound + 1e-9
+        ratio = max(ratio, max(peak[2], peak[3]) / bound)
+        excess = max(excess, (peak[2] - max(peak[1], peak[3])) / amplitude_sum(v_new - v_old))
+    assert ratio >= 0.98
+    assert excess > 0.01
+
+
+def test_governor_fraction(flap):
+    """The governor leaves a small step from inside alone, shortens a large one from near the
+    limit to a step whose bound is within it, and what earlier updates leave is negligible
+    for the 10/rev servo (~1e-12 deg)."""
+    dp = flap["plain"]
+    gov = _governor(dp)
+    P = dp.position_map()
+    g = gov.groups[0]
+    assert gov.remnant_deg(g) < 1e-10
+    v = np.array([2.0, 1.0, 1.5, -0.5, -1.0, 0.8])
+    v_old = v * (0.99 * LIMIT) / float(gov._steady(g, v))  # steady at 99 % of the limit
+    rot = np.kron(np.eye(3), [[0.0, -1.0], [1.0, 0.0]])  # 90 deg phase: along the limit
+    u_old, u_big = np.linalg.solve(P, v_old), np.linalg.solve(P, rot @ v_old)
+    np.testing.assert_array_equal(gov.fraction(0.5 * u_old, 0.52 * u_old), np.ones(6))
+    lam = gov.fraction(u_old, u_big)
+    assert np.all(lam == lam[0]) and 0.0 < lam[0] < 1.0
+    short = u_old + lam * (u_big - u_old)
+    assert gov.peak_bound(u_old, short)["servoflap"] <= LIMIT
+    assert gov.peak_bound(u_old, u_big)["servoflap"] > LIMIT
+    with pytest.raises(InputError, match="no hold envelope"):
+        TransitionGovernor(P, gov.groups, 3, 3, {})
+
+
+def test_tmatrix_hhc_shortens_command_and_probe_alike():
+    """TMatrixHHC(transition=) applies the governor's fraction to the whole step, the probing
+    excitation included: the applied command and the unprobed command both move by lam of
+    their candidate steps, so the applied probe stays within the probe amplitude."""
+
+    class Half:
+        def fraction(self, u_old, u_new):
+            return np.full(u_old.shape, 0.5)
+
+    rng = np.random.default_rng(0)
+    T = rng.normal(size=(6, 6))
+    ident = RLSIdentifier(6, 6, initial_T=T)
+    free = TMatrixHHC(T, identifier=RLSIdentifier(6, 6, initial_T=T), probing=0.1, alpha=1.0)
+    half = TMatrixHHC(T, identifier=ident, probing=0.1, alpha=1.0, transition=Half())
+    z = rng.normal(size=6)
+    u0 = half.initial_command()
+    assert np.array_equal(u0, free.initial_command())
+    u_free = free.update(0, z)
+    u_half = half.update(0, z)
+    np.testing.assert_allclose(u_half, u0 + 0.5 * (u_free - u0), atol=1e-12)
+    np.testing.assert_allclose(half.u_cmd, 0.5 * free.u_cmd, atol=1e-12)  # u_cmd starts at 0
+    assert np.max(np.abs(half.u - half.u_cmd)) <= 0.1 + 1e-12
+
+    class Bad:
+        def fraction(self, u_old, u_new):
+            return np.full(u_old.shape, 1.5)
+
+    with pytest.raises(InputError, match="transition fraction"):
+        TMatrixHHC(T, transition=Bad()).update(0, z)
+    with pytest.raises(InputError, match="transition must provide"):
+        TMatrixHHC(T, transition=object())
+
+
+# -- the steady limits between samples --------------------------------------------------------
+def test_clipper_with_the_hold_ripple_keeps_the_continuous_peak(flap):
+    """The clipped command at the limit of its position harmonics peaks above the limit
+    between samples (the hold's ripple; 5.0012 deg in the x2 closed loop); with the groups'
+    hold ripple the clipper leaves eps x the blade amplitudes free and the exact continuous
+    peak stays within the limit, giving up at most eps x sqrt(6) of it (S <= sqrt(6) x peak,
+    Parseval)."""
+    dp = flap["plain"]
+    P = dp.position_map()
+    w = default_weights(dp.tmatrix())
+    u = np.linalg.solve(P, np.array([4.0, -1.0, 2.0, 3.0, -2.5, 1.5]))
+    peaks = {}
+    for rip in (False, True):
+        groups = actuator_groups(dp.plant, steps_per_rev=K if rip else None)
+        c = ClippedHHCAllocator(P, groups, w, 3, 3).clip(u)
+        res = simulate(dp, _Steps(c, c, 99), revolutions=3)
+        peaks[rip] = float(res.peak_deflection["servoflap"][-1])
+    eps = hold_envelope(W, ZETA, 3, K).ripple
+    assert peaks[False] > LIMIT * (1 + 1e-4)
+    assert LIMIT * (1 - math.sqrt(6) * eps) <= peaks[True] <= LIMIT
+
+
+def test_allocation_with_the_hold_ripple(flap):
+    """The allocation's ripple-tightened limits: the compiled Clarabel path and the cvxpy
+    specification give the same solution on random data (to solver tolerance), the solution
+    satisfies every sampled row with the ripple term, and on the saturated default problem the
+    exact continuous peak of the steady command is within the limit."""
+    rng = np.random.default_rng(5)
+    eps = hold_envelope(W, ZETA, 3, K).ripple
+    groups = [ActuatorGroup.for_actuator("flap", 0, 2.0, ripple=eps, trim_deg=(0.2, 0.1, 0.0))]
+    alloc = FlapLimitedAllocator((6, 6), groups, (1.0, 1e-3, 1e-2), 3, 3)
+    a, c = alloc._rows
+    for _ in range(4):
+        T, z, u = rng.normal(size=(6, 6)), 4 * rng.normal(size=6), 0.3 * rng.normal(size=6)
+        du_c, st_c = alloc.solve_compiled(z, u, T)
+        du_p, st_p = alloc.solve_parametric(z, u, T)
+        assert st_c == st_p == "optimal"
+        np.testing.assert_allclose(du_c, du_p, atol=2e-5)
+        v = u + du_c
+        rows = np.abs(a @ v + c @ np.array([0.2, 0.1, 0.0]))
+        assert (
+            np.max(rows) + eps / alloc.sampling_factor * amplitude_sum(v)
+            <= 2.0 / (alloc.sampling_factor) + 1e-6
+        )
+    dp = flap["plain"]
+    P = dp.position_map()
+    T = dp.tmatrix()
+    limited = PositionLimitedAllocator(
+        P, actuator_groups(dp.plant, steps_per_rev=K), default_weights(T), 3, 3
+    )
+    z0 = HubDisturbance(amplitude=X2).coefficients(1)[0]
+    du, status = limited.solve(z0, np.zeros(6), T)
+    assert status == "optimal"
+    peak = simulate(dp, _Steps(du, du, 99), revolutions=3).peak_deflection["servoflap"][-1]
+    assert 0.95 * LIMIT < peak <= LIMIT
+
+
+def test_capacity_cost_of_the_hold_ripple(flap):
+    """The steady limit with the ripple, peak + eps S <= limit, contains the limit without it
+    scaled by 1 / (1 + sqrt(6) eps) (S <= sqrt(6) peak, Parseval; no trim, so the feasible set
+    scales with the limit): the capacity of the default disturbance loses at most that factor,
+    and something (the ripple term is active)."""
+    dp = flap["plain"]
+    P, T = dp.position_map(), dp.tmatrix()
+    z = HubDisturbance(amplitude=defaults.HUB_DISTURBANCE_G).coefficients(1)[0]
+    scale = {}
+    for rip in (False, True):
+        groups = actuator_groups(dp.plant, steps_per_rev=K if rip else None)
+        alloc = PositionLimitedAllocator(P, groups, HHCWeights(), 3, 3, compiled=False)
+        scale[rip] = alloc.max_feasible_scale(z, T, 0.9)
+    eps = hold_envelope(W, ZETA, 3, K).ripple
+    ratio = scale[True] / scale[False]
+    assert 1.0 / (1.0 + math.sqrt(6) * eps) <= ratio < 1.0 - 1e-4
+
+
+# -- closed loops ------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["allocation", "hhc-clipped", "hhc-rls"])
+def test_governed_loop_holds_the_limit_through_a_disturbance_jump(name):
+    """Without relaxation (alpha = 1), with twice the default disturbance (beyond capacity) and
+    its phase turned by 90 deg at revolution 12 (the command must move along the limit): the
+    governed loop keeps every blade within +-5 deg at every instant, the same loop without its
+    governor crosses the limit in the transient after the jump, and the governor costs no
+    final reduction (within 0.5 points)."""
+    sc = default_study().with_values(
+        {"controller.name": name, "controller.alpha": 1.0, "disturbance.hub.amplitude_g": X2}
+    )
+    _, dp, ctl, _, _ = build(sc)
+    dist = HubDisturbance(amplitude=X2, step_rev=12, step_phase_deg=90.0)
+    governed = simulate(dp, ctl, revolutions=24, disturbance=dist)
+    ctl._transition = None
+    free = simulate(dp, ctl, revolutions=24, disturbance=dist)
+    assert governed.limit_violations() == {"servoflap": 0}
+    assert np.max(governed.peak_deflection["servoflap"]) <= LIMIT
+    if name != "hhc-rls":  # the identified HHC's probe margin absorbs this transient
+        assert np.max(free.peak_deflection["servoflap"][12:]) > LIMIT * (1 + 1e-3)
+    assert governed.reduction_percent() >= free.reduction_percent() - 0.5
