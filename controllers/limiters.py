@@ -408,6 +408,58 @@ class ClippedHHCAllocator(Allocator):
         }
 
 
+class _BladePeak:
+    """Exact ``max_{blades, psi} |delta|`` of a batch of one actuator's N/rev harmonics and
+    trim, vectorized (the governor's steady peaks; :func:`peak_blade_deflection` per call).
+
+    Each blade's deflection is a trigonometric polynomial in psi with harmonics 0, 1, N - 1, N,
+    N + 1, linear in (v, trim); its coefficients come from :func:`blade_deflection_histories` at
+    enough azimuths.  The peak: 64 azimuths per revolution, then three safeguarded Newton steps
+    on p' = 0 from every grid local maximum of |p| (each maximum of the polynomial lies within a
+    spacing of one; 64 samples resolve its degree N + 1 at 16 per period for N = 3).
+    """
+
+    def __init__(self, n_blades: int, n_harmonic: int) -> None:
+        N = int(n_harmonic)
+        self.k = np.array(sorted({0, 1, N - 1, N, N + 1}), dtype=float)
+        n_fit = 4 * (N + 2)
+        psi = 2 * np.pi * np.arange(n_fit) / n_fit
+        basis = np.eye(9)
+        H = blade_deflection_histories(basis[:, :6], n_blades, N, psi, trim=basis[:, 6:])
+        # least squares onto cos / sin of the harmonics: exact (the polynomial has them only)
+        E = np.exp(1j * np.outer(psi, self.k))
+        A = np.hstack([E.real, -E.imag])  # p = Re(c e^{jk psi}) = c_r cos - c_i sin
+        coef = np.linalg.lstsq(A, H.reshape(-1, n_fit).T, rcond=None)[0]  # (2 nk, nb 9)
+        nk = self.k.size
+        c = coef[:nk] + 1j * coef[nk:]
+        self.C = c.T.reshape(9, n_blades, nk).transpose(1, 2, 0)  # (nb, nk, 9)
+        self.M = max(64, 16 * (N + 1))
+        grid = 2 * np.pi * np.arange(self.M) / self.M
+        self.grid = grid
+        self.E = np.exp(1j * np.outer(self.k, grid))  # (nk, M)
+
+    def __call__(self, V, trim) -> np.ndarray:
+        """Peaks of the commands ``V`` (..., 6) with ``trim`` (3,), shape ``V.shape[:-1]``."""
+        V = np.asarray(V, dtype=float)
+        V2 = V.reshape(-1, 6)
+        x = np.hstack([V2, np.broadcast_to(np.asarray(trim, dtype=float), (V2.shape[0], 3))])
+        c = np.einsum("qkj,bj->bqk", self.C, x)  # (B, nb, nk)
+        a = np.abs((c @ self.E).real)  # (B, nb, M)
+        out = a.max(axis=(1, 2))
+        b, q, i = np.nonzero((a >= np.roll(a, 1, -1)) & (a >= np.roll(a, -1, -1)))
+        cc, psi, k = c[b, q], self.grid[i], self.k
+        h = 2 * np.pi / self.M
+        for _ in range(3):
+            e = cc * np.exp(1j * k[None, :] * psi[:, None])
+            d1 = (1j * k * e).real.sum(-1)
+            d2 = (-(k**2) * e).real.sum(-1)
+            step = -d1 / np.where(d2 != 0, d2, np.inf)
+            psi = psi + np.clip(step, -h, h)
+        val = np.abs((cc * np.exp(1j * k[None, :] * psi[:, None])).real.sum(-1))
+        np.maximum.at(out, b, val)
+        return out.reshape(V.shape[:-1])
+
+
 class TransitionGovernor:
     """Shortens an HHC step so that every blade stays within its limit at every instant.
 
@@ -514,6 +566,7 @@ class TransitionGovernor:
             spacing = float(np.max(np.diff(edges))) / (k - 1)
             self._maps[g.name] = (np.moveaxis(H, 0, -1), np.moveaxis(Tm, 0, -1), spacing)
         self._next: tuple | None = None  # (applied command, {group: bound of its F})
+        self._peak = _BladePeak(self.n_blades, self.n_harmonic)
 
     def remnant_deg(self, g) -> float:
         """The bound r [deg] of what updates a revolution or more old leave (class docstring).
@@ -533,10 +586,10 @@ class TransitionGovernor:
     def _old_terms(self, g, v_old, F_old=None):
         """(F_old, S(v_old), b (I,)) of one group (class docstring); ``F_old`` when a bound is
         known (carried from the last applied step)."""
-        nb, N, eps = self.n_blades, self.n_harmonic, g.ripple
+        N, eps = self.n_harmonic, g.ripple
         S_old = float(amplitude_sum(v_old))
         if F_old is None:
-            F_old = float(peak_blade_deflection(v_old, nb, N, trim=g.trim_deg)) + eps * S_old
+            F_old = float(self._peak(v_old, g.trim_deg)) + eps * S_old
         H, Tm, spacing = self._maps[g.name]
         d = H @ v_old + Tm @ np.asarray(g.trim_deg)  # (nb, I, 9)
         p_max = float(np.abs(d).max())
@@ -549,8 +602,7 @@ class TransitionGovernor:
 
     def _steady(self, g, v) -> np.ndarray:
         """F = peak + eps S of the commands v (..., 6) (exact peaks)."""
-        peaks = peak_blade_deflection(v, self.n_blades, self.n_harmonic, trim=g.trim_deg)
-        return peaks + g.ripple * amplitude_sum(v)
+        return self._peak(v, g.trim_deg) + g.ripple * amplitude_sum(v)
 
     def _bounds(self, g, F_old, b, F_lam, lam, S_d) -> np.ndarray:
         """Bounds (L, J) of the peak (without r) over the transition of the steps lam (L,) with
