@@ -26,6 +26,7 @@ from hhc.controllers.limiters import (
     default_weights,
     group_envelopes,
 )
+from hhc.core.bladeframe import blade_deflection_matrix, peak_blade_deflection
 from hhc.core.discrete import discretize
 from hhc.core.disturbance import HubDisturbance
 from hhc.core.intersample import hold_envelope
@@ -174,7 +175,8 @@ def test_governor_fraction(flap):
     g = gov.groups[0]
     assert gov.remnant_deg(g) < 1e-10
     v = np.array([2.0, 1.0, 1.5, -0.5, -1.0, 0.8])
-    v_old = v * (0.99 * LIMIT) / float(gov._steady(g, v))  # steady at 99 % of the limit
+    F = float(peak_blade_deflection(v, 3, 3)) + g.ripple * float(amplitude_sum(v))
+    v_old = v * (0.99 * LIMIT) / F  # steady (ripple included) at 99 % of the limit
     rot = np.kron(np.eye(3), [[0.0, -1.0], [1.0, 0.0]])  # 90 deg phase: along the limit
     u_old, u_big = np.linalg.solve(P, v_old), np.linalg.solve(P, rot @ v_old)
     np.testing.assert_array_equal(gov.fraction(0.5 * u_old, 0.52 * u_old), np.ones(6))
@@ -185,6 +187,21 @@ def test_governor_fraction(flap):
     assert gov.peak_bound(u_old, u_big)["servoflap"] > LIMIT
     with pytest.raises(InputError, match="no hold envelope"):
         TransitionGovernor(P, gov.groups, 3, 3, {})
+
+
+@pytest.mark.parametrize("n_blades, harmonic", [(3, 3), (4, 4), (5, 3)], ids=str)
+def test_bound_without_a_step_is_the_steady_bound(n_blades, harmonic):
+    """Without a step the transition bound is the steady one, the exact peak of the position
+    harmonics (:func:`peak_blade_deflection`) plus eps x the blade amplitudes (+ a remnant of
+    ~1e-12 deg), for random commands with a trim and several blade counts / harmonics."""
+    env = hold_envelope(W, ZETA, harmonic, K)
+    g = ActuatorGroup("flap", tuple(range(6)), LIMIT, trim_deg=(0.3, -0.2, 0.1), ripple=env.ripple)
+    gov = TransitionGovernor(None, [g], n_blades, harmonic, {"flap": env})
+    rng = np.random.default_rng(11)
+    for v in rng.normal(size=(20, 6)):
+        steady = float(peak_blade_deflection(v, n_blades, harmonic, trim=g.trim_deg))
+        steady += env.ripple * float(amplitude_sum(v))
+        assert gov.peak_bound(v, v)["flap"] == pytest.approx(steady, abs=1e-10)
 
 
 def test_tmatrix_hhc_shortens_command_and_probe_alike():
@@ -251,7 +268,10 @@ def test_allocation_with_the_hold_ripple(flap):
     eps = hold_envelope(W, ZETA, 3, K).ripple
     groups = [ActuatorGroup.for_actuator("flap", 0, 2.0, ripple=eps, trim_deg=(0.2, 0.1, 0.0))]
     alloc = FlapLimitedAllocator((6, 6), groups, (1.0, 1e-3, 1e-2), 3, 3)
-    a, c = alloc._rows
+    psi = 2 * np.pi * np.arange(alloc.n_azimuth) / alloc.n_azimuth  # N = N_b: all blades alike
+    rows = blade_deflection_matrix(3, 3, psi)
+    trim = 0.2 + 0.1 * np.cos(psi)
+    active = 0
     for _ in range(4):
         T, z, u = rng.normal(size=(6, 6)), 4 * rng.normal(size=6), 0.3 * rng.normal(size=6)
         du_c, st_c = alloc.solve_compiled(z, u, T)
@@ -259,11 +279,11 @@ def test_allocation_with_the_hold_ripple(flap):
         assert st_c == st_p == "optimal"
         np.testing.assert_allclose(du_c, du_p, atol=2e-5)
         v = u + du_c
-        rows = np.abs(a @ v + c @ np.array([0.2, 0.1, 0.0]))
-        assert (
-            np.max(rows) + eps / alloc.sampling_factor * amplitude_sum(v)
-            <= 2.0 / (alloc.sampling_factor) + 1e-6
-        )
+        sampled = np.max(np.abs(rows @ v + trim))  # the rows of every blade: the same here
+        bound = alloc.sampling_factor * sampled + eps * amplitude_sum(v)
+        assert bound <= 2.0 + 1e-6
+        active += bound > 2.0 - 1e-5
+    assert active >= 2  # the limit (with its ripple term) binds
     dp = flap["plain"]
     P = dp.position_map()
     T = dp.tmatrix()
@@ -300,19 +320,21 @@ def test_capacity_cost_of_the_hold_ripple(flap):
 def test_governed_loop_holds_the_limit_through_a_disturbance_jump(name):
     """Without relaxation (alpha = 1), with twice the default disturbance (beyond capacity) and
     its phase turned by 90 deg at revolution 12 (the command must move along the limit): the
-    governed loop keeps every blade within +-5 deg at every instant, the same loop without its
-    governor crosses the limit in the transient after the jump, and the governor costs no
-    final reduction (within 0.5 points)."""
+    registered loop keeps every blade within +-5 deg at every instant.  For the fixed-model
+    variants the same limiter without the governor crosses the limit in the transient after
+    the jump, and the governor costs no final reduction (within 0.5 points)."""
     sc = default_study().with_values(
         {"controller.name": name, "controller.alpha": 1.0, "disturbance.hub.amplitude_g": X2}
     )
     _, dp, ctl, _, _ = build(sc)
     dist = HubDisturbance(amplitude=X2, step_rev=12, step_phase_deg=90.0)
     governed = simulate(dp, ctl, revolutions=24, disturbance=dist)
-    ctl._transition = None
-    free = simulate(dp, ctl, revolutions=24, disturbance=dist)
+    assert ctl.transition is not None
     assert governed.limit_violations() == {"servoflap": 0}
     assert np.max(governed.peak_deflection["servoflap"]) <= LIMIT
-    if name != "hhc-rls":  # the identified HHC's probe margin absorbs this transient
-        assert np.max(free.peak_deflection["servoflap"][12:]) > LIMIT * (1 + 1e-3)
+    if name == "hhc-rls":  # identified: its probe margin absorbs this transient
+        return
+    free = TMatrixHHC(ctl.T_hat, weights=ctl.weights, alpha=1.0, allocator=ctl.allocator)
+    free = simulate(dp, free, revolutions=24, disturbance=dist)
+    assert np.max(free.peak_deflection["servoflap"][12:]) > LIMIT * (1 + 1e-3)
     assert governed.reduction_percent() >= free.reduction_percent() - 0.5
