@@ -198,7 +198,7 @@ def test_authority_positive_and_superadditive(default_result):
     the two alone: if u1 (pitch) reduces s1 z and u2 (flap) reduces s2 z by 90 %, then
     (u1, u2), within both limits, leaves a residual <= 0.1 (s1 + s2) |z| for (s1 + s2) z
     (triangle inequality), so the convex optimum for 'both' is >= s1 + s2.  (Measured at
-    mu = 0.2: pitch 0.111 g at +-3 deg, flap 0.081 g at +-5 deg, both 0.245 g.)"""
+    mu = 0.2: pitch 0.111 g at +-3 deg, flap 0.081 g at +-5 deg, both 0.244 g.)"""
     a = default_result.capacity_g
     assert set(a) == set(ACTUATORS)
     assert all(v > 0 for v in a.values())

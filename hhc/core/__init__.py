@@ -4,11 +4,12 @@ Data flow: :mod:`.plant` (the LTI rotor of :mod:`hhc.models` with actuators in s
 signals, g units, T-matrices) -> :mod:`.discrete` (exact zero-order-hold discretization and the
 per-revolution lifted maps) -> :mod:`.simulation` (closed loops with the disturbances of
 :mod:`.disturbance` and measurement noise); :mod:`.intersample` gives the actuator positions
-between samples exactly (the continuous blade peak).  :mod:`.harmonics` (N/rev analysis of sampled
-signals, peaks of trigonometric polynomials) and :mod:`.bladeframe` (multi-blade coordinates and
-the blade-frame map of fixed-frame inputs) are the signal tools the others and the controllers
-share.  Nothing here imports a controller: a controller is anything with the interface of
-:mod:`hhc.controllers.base`.
+between samples exactly (the continuous blade peak) and the servo's hold ripple and switching
+envelope (the bounds that keep the limits at every instant).  :mod:`.harmonics` (N/rev
+analysis of sampled signals, peaks of trigonometric polynomials) and :mod:`.bladeframe`
+(multi-blade coordinates and the blade-frame map of fixed-frame inputs) are the signal tools the
+others and the controllers share.  Nothing here imports a controller: a controller is anything
+with the interface of :mod:`hhc.controllers.base`.
 """
 
 from hhc.core.bladeframe import mbc_to_blades, peak_blade_deflection

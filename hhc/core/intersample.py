@@ -17,6 +17,15 @@ applied as continuous sinusoids instead of held samples
 turns the actuator states and commands at the samples into the positions at those instants;
 :func:`hhc.core.simulation.simulate` uses it for the continuous blade deflection and its peak
 (:attr:`hhc.core.simulation.SimulationResult.peak_deflection`).
+
+The same response, for one servo channel and a unit complex N/rev command, gives the two
+factors that keep the limits at every instant (:class:`HoldEnvelope`, :func:`hold_envelope`):
+the hold's ripple ``omega(tau)`` (the steady position at ``t_j + tau`` is
+``Re{g(0) omega(tau) e^{jNt}}``, ``omega = 1`` at the samples) and the switching envelope
+``s(t)`` (switched on at ``t = 0`` from rest: ``Re{g(0) omega(tau) s(t) e^{jNt}}``).  Every MBC
+channel of an actuator has the same servo, so both act on a whole actuator group alike; the
+limiters (:mod:`hhc.controllers.limiters`, :mod:`hhc.controllers.allocation`) build their
+bounds on them.
 """
 
 from __future__ import annotations

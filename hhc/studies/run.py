@@ -194,9 +194,11 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
         ``summary`` holds (JSON types): ``scenario``, ``title``, ``rotor``, ``mu``,
         ``actuators``, ``controller``, ``harmonic``, ``baseline_vibration_g`` and
         ``final_vibration_g`` (vibration index, mean over the last 10 % of the run),
-        ``vibration_reduction_percent``, ``peak_deflection_deg``, ``steady_peak_deg`` (the
-        final command's steady blade peak, continuous azimuth) and ``limit_deg`` per actuator
-        group [deg, blade frame], ``limit_violations`` (revolutions over the limit, per group),
+        ``vibration_reduction_percent``, ``peak_deflection_deg`` (at every instant, from the
+        exact actuator positions between samples), ``sampled_peak_deflection_deg`` (at the
+        samples only), ``steady_peak_deg`` (the final command's steady position harmonics'
+        blade peak, continuous azimuth) and ``limit_deg`` per actuator group [deg, blade
+        frame], ``limit_violations`` (revolutions over the limit at some instant, per group),
         ``converged_rev`` (or ``None``), ``revolutions``, ``steps_per_rev``, ``events`` (count),
         for T-matrix HHC variants ``initial_spectral_radius`` / ``predicted_spectral_radius``
         (the exact per-update radius of the sampled-data loop on the simulated plant,
