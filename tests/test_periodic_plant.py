@@ -205,6 +205,29 @@ def test_simulated_steady_state_equals_periodic_tmatrix(forward, name):
     assert rel(T_zoh, T_ref) > 1e-2
 
 
+def test_continuous_peak_with_continuous_commands(forward):
+    """With continuous sinusoidal commands (the quadrature term between samples) each servo's
+    steady position is exactly the N/rev sinusoid of gain w^2 / (w^2 - N^2 + 2 j zeta w N), so
+    the continuous blade peak of a settled revolution equals the exact peak of those position
+    harmonics (:func:`peak_blade_deflection`) to the refined grid's 1e-6 deg; the held-command
+    plant's peak differs by its hold ripple and lag."""
+    from hhc.core.bladeframe import peak_blade_deflection
+
+    pp, dp = forward["ch47-model"]
+    u = np.array([0.8, -0.3, 0.5, 0.2, -0.4, 0.6] * 2)  # swashplate, servoflap
+    res = simulate(dp.continuous_commands(), OpenLoopInput(u), revolutions=3)
+    held = simulate(dp, OpenLoopInput(u), revolutions=3)
+    N = pp.harmonic
+    for g in pp.groups:
+        w, z = g.actuator.bandwidth_per_rev, g.actuator.damping
+        gain = w**2 / (w**2 - N**2 + 2j * z * w * N)
+        c = u[2 * g.index[0] : 2 * g.index[0] + 6].reshape(3, 2) @ np.array([1.0, -1.0j])
+        v = np.column_stack([(gain * c).real, -(gain * c).imag]).ravel()
+        exact = float(peak_blade_deflection(v, pp.n_blades, N))
+        assert res.peak_deflection[g.name][-1] == pytest.approx(exact, abs=1e-6)
+        assert abs(held.peak_deflection[g.name][-1] - exact) > 1e-3
+
+
 @pytest.mark.parametrize(
     "mu, inflow, flaps",
     [
