@@ -486,8 +486,10 @@ class TransitionGovernor:
 
     where ``F_v = max_t |p_v| + eps S(v)`` bounds the steady continuous peak,
     ``B_old(t) = max_blades |p_old(t)| + eps S(v_old) <= F_old`` and ``e = |s - sigma|``.  On
-    each interval ``I_i`` of the envelope's window a row ``(a, c)`` gives
-    ``|delta| <= (1 - a) b_i + a F_new + c (1 + eps) S(d) + r`` with
+    each interval ``I_i`` of the envelope's window a row ``(a, c)`` (``sigma <= a``,
+    ``e <= (c / a) sigma``) gives
+    ``|delta| <= max(b_i, (1 - a) b_i + a F_new + c (1 + eps) S(d)) + r`` (the first where
+    ``F_new < b_i``, as ``sigma -> 0``) with
     ``b_i = min(F_old, sup_{I_i} B_old)``, evaluated at 9 instants of ``I_i`` plus the
     interpolation error ``spacing^2 / 8 x D^2 max|p_old|`` (Bernstein: ``|p''| <= D^2 max|p|``
     for the trigonometric polynomial ``p`` of degree ``D = N + 1``); after the window
@@ -495,15 +497,19 @@ class TransitionGovernor:
     old with a step ``S <= 2 sqrt(6) (limit + max|trim|)`` (Parseval), leave
     ``r <= (1 + eps) 2 sqrt(6) (limit + max|trim|) remnant``.
 
-    For the shortened step ``lam d``: ``S = lam S(d)`` and, ``F`` being convex,
-    ``F(v_old + lam d) <= (1 - lam) F_old + lam F_new``; every bound is then affine in ``lam``
-    and ``lam`` is the largest value keeping all of them within ``limit`` (closed form).  The
-    steady limiters (ripple included) keep ``F_old <= limit - r``, so ``lam = 0`` (no step) is
-    always admissible and, with ``lam``, the step ``u_old -> u_old + lam (u_new - u_old)``
-    keeps ``|delta(t)| <= limit`` at every instant until the next update.  Exact: the
-    decomposition; bounds: ``|Z| <= S``, the ripple ``eps``, the envelope's interval bounds,
-    ``b_i`` and the convexity in ``lam``.  It costs no steady authority: the bounds tighten in
-    proportion to the step ``S(d)``, which vanishes as the loop converges.
+    For the shortened step ``lam d``: ``S = lam S(d)`` and ``F(v_old + lam d)`` is evaluated
+    exactly (the peak of the trigonometric polynomial, plus ``eps S``).  Every bound is convex
+    in ``lam`` (``F`` is a maximum of affine functions), so the admissible fractions form an
+    interval ``[0, lam*]``: the whole step is taken when it is admissible, otherwise the
+    largest admissible of ``k / 32``.  The steady limiters (ripple included) keep
+    ``F_old <= limit - r``, so ``lam = 0`` (no step) is always admissible and the step
+    ``u_old -> u_old + lam (u_new - u_old)`` keeps ``|delta(t)| <= limit`` at every instant
+    until the next update.  Exact: the decomposition and ``F``; bounds: ``|Z| <= S``, the ripple
+    ``eps``, the envelope's interval bounds and ``b_i``.  It costs no steady authority: the
+    bounds exceed the steady ones in proportion to the step ``S(d)``, which vanishes as the
+    loop converges.  What it costs is speed where a step must run along a limit: at
+    ``alpha = 1`` a drifting disturbance beyond capacity is tracked less closely (the bound is
+    blind to the sign of the transient's quadrature part).
 
     Parameters
     ----------
