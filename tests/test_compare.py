@@ -142,7 +142,9 @@ def test_allocation_fixed_point_is_the_constrained_optimum(structure, servoflap_
     """In steady state the allocation loop sits at the one-shot constrained optimum: the final
     vibration equals ||z0 + T u*|| with u* the allocator's solution from u = 0 for the steady
     disturbance z0 (exact T: the LTI plant the allocator is designed on is simulated, so the
-    loop's fixed point is the QP minimiser)."""
+    loop's fixed point is the QP minimiser; the limits with the servo's hold ripple at 64
+    steps per revolution, as the registry's allocation has them; the transition governor only
+    shortens steps, which vanish at the fixed point)."""
     big = HubDisturbance(amplitude=tuple(3.3 * a for a in DEFAULT_DISTURBANCE.amplitude))
     res = compare(
         _study(big, **{"plant.model": "lti"}),
@@ -152,9 +154,8 @@ def test_allocation_fixed_point_is_the_constrained_optimum(structure, servoflap_
     )
     dp = servoflap_dp
     T = dp.tmatrix()
-    alloc = PositionLimitedAllocator(
-        position_map(dp), actuator_groups(dp.plant), default_weights(T), 3, 3
-    )
+    groups = actuator_groups(dp.plant, steps_per_rev=dp.steps_per_rev)
+    alloc = PositionLimitedAllocator(position_map(dp), groups, default_weights(T), 3, 3)
     z0 = big.coefficients(1)[0]
     du, status = alloc.solve(z0, np.zeros(6), T)
     assert status == "optimal"
@@ -204,7 +205,8 @@ def test_authority_positive_and_superadditive(default_result):
     the two alone: if u1 (pitch) reduces s1 z and u2 (flap) reduces s2 z by 90 %, then
     (u1, u2), within both limits, leaves a residual <= 0.1 (s1 + s2) |z| for (s1 + s2) z
     (triangle inequality), so the convex optimum for 'both' is >= s1 + s2.  (Measured at
-    mu = 0.2: pitch 0.071 g at +-3 deg, flap 0.134 g at +-5 deg, both 0.242 g.)"""
+    mu = 0.2 on the periodic plant, with the hold ripple: pitch 0.071 g at +-3 deg, flap 0.135 g
+    at +-5 deg, both 0.240 g.)"""
     a = default_result.capacity_g
     assert set(a) == set(ACTUATORS)
     assert all(v > 0 for v in a.values())

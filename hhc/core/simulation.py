@@ -37,6 +37,7 @@ from hhc.core.bladeframe import mbc_to_blades
 from hhc.core.discrete import DiscretePlant, discretize
 from hhc.core.disturbance import AirloadDisturbance, HubDisturbance, Noise
 from hhc.core.harmonics import analyzer_matrix
+from hhc.core.intersample import DEFAULT_POINTS_PER_STEP, REFINE_FACTOR, IntersampleMaps
 from hhc.core.plant import Actuator, ActuatorGroupInfo, Plant
 from hhc.errors import InputError, RunError
 
@@ -258,6 +259,13 @@ class SimulationResult:
     (``peak_deflection``, limit ``events``) are formed from the recorded revolution start
     states on first access, in one vectorized pass.
 
+    Between samples the actuators move on: their positions at any instant are an exact
+    function of their state at the last sample and the held command
+    (:mod:`hhc.core.intersample`).  :meth:`continuous_blade_deflection` evaluates them at
+    ``points_per_step`` exact instants of every step, and :attr:`peak_deflection`, the limit
+    ``events`` and :meth:`limit_violations` use that continuous peak (16 instants per step);
+    :attr:`sampled_peak_deflection` is the peak over the samples alone.
+
     R revolutions, p = 3 hub loads, m commands; harmonic vectors interleave (cos, sin) at the
     blade-passage harmonic N (``[CT_Nc, CT_Ns, CM_Nc, ...]``).
 
@@ -300,6 +308,7 @@ class SimulationResult:
     harmonic_names: tuple[str, ...] = ()
     vibration_weights: np.ndarray | None = None
     _histories: object = field(default=None, repr=False, compare=False)
+    _intersample: object = field(default=None, repr=False, compare=False)
 
     @cached_property
     def _samples(self) -> dict:
@@ -336,13 +345,167 @@ class SimulationResult:
         return out
 
     @cached_property
-    def peak_deflection(self) -> dict:
+    def sampled_peak_deflection(self) -> dict:
         """Actuator group -> (R,) peak blade deflection over blades and samples [deg]."""
         R, K, nb = self.revolutions, self.steps_per_rev, self.plant.n_blades
         return {
             name: np.max(np.abs(d).reshape(nb, R, K), axis=(0, 2))
             for name, d in self.blade_deflection.items()
         }
+
+    @cached_property
+    def peak_deflection(self) -> dict:
+        """Actuator group -> (R,) peak blade deflection over blades and continuous time [deg].
+
+        :meth:`continuous_peaks` at its defaults: the maximum over 16 exact instants per step
+        (the samples included), refined at 256 instants per step around each revolution's
+        largest values.
+        """
+        return self.continuous_peaks()
+
+    def continuous_peaks(
+        self, points_per_step: int = DEFAULT_POINTS_PER_STEP, *, refine: int = REFINE_FACTOR
+    ) -> dict:
+        """Peak blade deflection per revolution at every instant, from the exact positions.
+
+        The positions at ``t_j + i h / M`` (M = ``points_per_step``) are exact
+        (:mod:`hhc.core.intersample`); the three steps with each revolution's and group's
+        largest values, and their neighbours, are then evaluated at ``refine`` times as many
+        instants.  The result is the peak
+        over those instants, so it never falls below the sampled peak (the samples are
+        instants of the grid) nor exceeds the true continuous peak; it falls short of it by at
+        most ``(h / M)^2 / 8 max|delta''|`` (the linear-interpolation error between two
+        instants), and by ``(h / (M refine))^2 / 8 max|delta''|`` when the peak lies in the
+        refined steps: below 1e-6 deg at K = 64, M = 16, refine = 16 (5 deg N/rev flap commands).
+
+        Parameters
+        ----------
+        points_per_step : int, optional
+            Exact instants per control step (>= 1; 1: the samples only).
+        refine : int, optional
+            Refinement factor around the maximum (>= 1; 1: none).
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            Actuator group -> (R,) peak over blades and instants [deg], trim included.
+
+        Raises
+        ------
+        InputError
+            If ``points_per_step`` or ``refine`` is not a positive integer.
+        """
+        for name, v in (("points_per_step", points_per_step), ("refine", refine)):
+            if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
+                raise InputError(f"{name} = {v!r} must be an integer >= 1")
+        R, M = self.revolutions, int(points_per_step)
+        groups = self.plant.groups
+        K = self.steps_per_rev
+        top = min(3, K)
+        peak = {g.name: np.empty(R) for g in groups}
+        where = {g.name: np.empty((R, top), dtype=int) for g in groups}  # steps of the maxima
+        for r0, r1, psi, pos in self._fine_chunks(M):
+            for g in groups:
+                a = np.abs(self._deflection(g, pos, psi)).max(axis=0)  # (revs, K M)
+                per_step = a.reshape(r1 - r0, K, M).max(axis=2)
+                peak[g.name][r0:r1] = per_step.max(axis=1)
+                where[g.name][r0:r1] = np.argsort(per_step, axis=1)[:, -top:]
+        if refine > 1:
+            for g in groups:
+                peak[g.name] = np.maximum(
+                    peak[g.name], self._refined_peak(g, where[g.name], M * int(refine))
+                )
+        sampled = self.sampled_peak_deflection
+        return {k: np.maximum(v, sampled[k]) for k, v in peak.items()}
+
+    def _refined_peak(self, g, step: np.ndarray, points: int) -> np.ndarray:
+        """(R,) peak of group ``g`` over ``points`` instants in each revolution's steps
+        ``step - 1 .. step + 1`` (``step``: (R, n) candidate steps, within the revolution)."""
+        R, K, nb = self.revolutions, self.steps_per_rev, self.plant.n_blades
+        maps = self._intersample(points)
+        js = np.clip(step[:, :, None] + np.arange(-1, 2), 0, K - 1).reshape(R, -1)  # (R, 3n)
+        n = js.shape[1]
+        flat = (np.arange(R)[:, None] * K + js).ravel()
+        w = self._samples.get("quadrature")
+        pos = maps.positions(
+            self._samples["actuator_states"][flat],
+            self.commands[flat],
+            None if w is None else w[flat],
+        ).reshape(R, n * points, -1)
+        # cos / sin of every blade's azimuth from a table over the revolution's instants
+        k = (js[:, :, None] * points + np.arange(points)[None, None, :]).reshape(R, n * points)
+        psi_q = (np.arange(K * points) / (K * points) + np.arange(nb)[:, None] / nb) * (2 * math.pi)
+        c, s = np.cos(psi_q)[:, k], np.sin(psi_q)[:, k]  # (nb, R, 3 n points)
+        i0, ic, is_ = g.index
+        t0, tc, ts = g.actuator.trim_deg
+        d = (pos[None, :, :, i0] + t0) + (pos[None, :, :, ic] + tc) * c
+        d += (pos[None, :, :, is_] + ts) * s
+        return np.abs(d).max(axis=(0, 2))
+
+    def continuous_blade_deflection(
+        self, points_per_step: int = DEFAULT_POINTS_PER_STEP
+    ) -> tuple[np.ndarray, dict]:
+        """Blade deflections at ``points_per_step`` exact instants of every step.
+
+        Parameters
+        ----------
+        points_per_step : int, optional
+            Instants per control step (>= 1).
+
+        Returns
+        -------
+        psi : numpy.ndarray, shape (S M,)
+            Azimuth of every instant [rad] (S samples, M = ``points_per_step``).
+        deflection : dict of str to numpy.ndarray
+            Actuator group -> (N_blades, S M) blade deflection [deg] (trim included).
+
+        Raises
+        ------
+        InputError
+            If ``points_per_step`` is not a positive integer.
+        """
+        v = points_per_step
+        if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
+            raise InputError(f"points_per_step = {v!r} must be an integer >= 1")
+        M = int(points_per_step)
+        S = self.revolutions * self.steps_per_rev
+        psi = (np.arange(S * M) / M) * (2 * math.pi / self.steps_per_rev)
+        parts = {g.name: [] for g in self.plant.groups}
+        for _, _, psi_rev, pos in self._fine_chunks(M):
+            for g in self.plant.groups:
+                d = self._deflection(g, pos, psi_rev)
+                parts[g.name].append(d.reshape(d.shape[0], -1))
+        return psi, {k: np.concatenate(v, axis=1) for k, v in parts.items()}
+
+    def _deflection(self, g, pos, psi) -> np.ndarray:
+        """(N_blades, revs, L) deflection of group ``g`` from positions (revs, L, m) at the
+        in-revolution azimuths ``psi`` (L,) [rad] (``x_0 + x_c cos psi_q + x_s sin psi_q``)."""
+        i0, ic, is_ = g.index
+        t0, tc, ts = g.actuator.trim_deg
+        nb = self.plant.n_blades
+        psi_q = np.asarray(psi)[None, :] + (2 * math.pi / nb) * np.arange(nb)[:, None]
+        c, s = np.cos(psi_q)[:, None, :], np.sin(psi_q)[:, None, :]
+        d = (pos[None, :, :, i0] + t0) + (pos[None, :, :, ic] + tc) * c
+        d += (pos[None, :, :, is_] + ts) * s
+        return d
+
+    def _fine_chunks(self, points: int, max_instants: int = 1 << 16):
+        """Yield ``(r0, r1, psi, positions)`` for revolutions r0..r1-1: in-revolution azimuths
+        (K M,) and positions (r1 - r0, K M, m) at M = ``points`` exact instants per step."""
+        if self._intersample is None:
+            raise RunError("this result has no actuator states to evaluate between samples")
+        maps = self._intersample(int(points))
+        R, K, M = self.revolutions, self.steps_per_rev, maps.points
+        psi = (np.arange(K * M) / M) * (2 * math.pi / K)
+        xa = self._samples["actuator_states"]
+        v = self.commands
+        w = self._samples.get("quadrature")
+        chunk = max(1, max_instants // (K * M))
+        for r0 in range(0, R, chunk):
+            r1 = min(R, r0 + chunk)
+            sl = slice(r0 * K, r1 * K)
+            pos = maps.positions(xa[sl], v[sl], None if w is None else w[sl])
+            yield r0, r1, psi, pos.reshape(r1 - r0, K * M, -1)
 
     @cached_property
     def events(self) -> list:
@@ -450,7 +613,8 @@ class SimulationResult:
         return 0 if above.size == 0 else int(above[-1] + 1)
 
     def limit_violations(self, tol: float = 1e-9) -> dict:
-        """Number of revolutions in which each actuator exceeded its blade-frame limit.
+        """Number of revolutions in which each actuator exceeded its blade-frame limit at some
+        instant (the continuous :attr:`peak_deflection`, not only the samples).
 
         Parameters
         ----------
@@ -568,6 +732,12 @@ class SimulationResult:
                 "commands": self.commands,
                 "positions": self.positions,
             },
+            # the peaks per revolution: the continuous one needs the actuator states and the
+            # plant's matrices, which a saved result does not keep
+            "peaks": {
+                "continuous": dict(self.peak_deflection),
+                "sampled": dict(self.sampled_peak_deflection),
+            },
         }
 
     def to_dict(self) -> dict:
@@ -603,7 +773,7 @@ class SimulationResult:
 
         samples = {k: arr(v) for k, v in d["samples"].items()}
         w = d.get("vibration_weights")
-        return cls(
+        res = cls(
             plant=PlantSignals.from_dict(d["plant"]),
             steps_per_rev=int(d["steps_per_rev"]),
             harmonics=arr(d["harmonics"]),
@@ -617,6 +787,14 @@ class SimulationResult:
             vibration_weights=None if w is None else arr(w),
             _histories=lambda: samples,
         )
+        peaks = d.get("peaks")
+        if peaks is not None:  # fill the cached peaks: no states to recompute them from
+            for key, attr in (
+                ("continuous", "peak_deflection"),
+                ("sampled", "sampled_peak_deflection"),
+            ):
+                res.__dict__[attr] = {g: arr(v) for g, v in peaks[key].items()}
+        return res
 
     def save(self, path) -> Path:
         """Write the result to ``path``: ``.npz`` (arrays bit-exact) or ``.json``.
@@ -653,14 +831,18 @@ class SimulationResult:
 
     def summary(self) -> dict:
         """JSON-ready summary: vibration index [g] (baseline, final), reduction [%], peak
-        blade deflection and limit per actuator group [deg], revolutions over a limit, the
-        revolution of convergence, revolutions, steps per revolution and the event count."""
+        blade deflection per actuator group [deg] at every instant (``peak_deflection_deg``,
+        :attr:`peak_deflection`) and at the samples only (``sampled_peak_deflection_deg``),
+        limit per group [deg], revolutions over a limit (at some instant), the revolution of
+        convergence, revolutions, steps per revolution and the event count."""
         peak = {g: float(np.max(v)) for g, v in self.peak_deflection.items()}
+        sampled = {g: float(np.max(v)) for g, v in self.sampled_peak_deflection.items()}
         return {
             "baseline_vibration_g": self.baseline_vibration(),
             "final_vibration_g": self.final_vibration(),
             "vibration_reduction_percent": self.reduction_percent(),
             "peak_deflection_deg": peak,
+            "sampled_peak_deflection_deg": sampled,
             "limit_deg": dict(self.limits),
             "limit_violations": self.limit_violations(),
             "converged_rev": self.converged_rev(),
@@ -790,7 +972,20 @@ def simulate(
         harmonic_names=tuple(harmonic_vector_names(list(pl.output_names), N)),
         vibration_weights=Wv,
         _histories=histories,
+        _intersample=_intersample_factory(dp),
     )
+
+
+def _intersample_factory(dp):
+    """``points -> IntersampleMaps.of(dp, points)``, each built once (on first use)."""
+    built: dict = {}
+
+    def maps(points: int) -> IntersampleMaps:
+        if points not in built:
+            built[points] = IntersampleMaps.of(dp, points)
+        return built[points]
+
+    return maps
 
 
 def _run_harmonic(dp, controller, x, R, air, hub_samples, noise_samples, scale):
@@ -859,10 +1054,17 @@ def _run_harmonic(dp, controller, x, R, air, hub_samples, noise_samples, scale):
             U[:, None, 0::2] * np.cos(N * psi_rev)[None, :, None]
             + U[:, None, 1::2] * np.sin(N * psi_rev)[None, :, None]
         )
+        # the actuator states at every sample (positions and rates), for the positions between
+        # samples; exact recursion of the actuator block from each revolution's start state
+        steps = IntersampleMaps.of(dp, 1)
+        w = steps.quadrature(U, K)
+        xa = steps.sample_states(X[:, act], cmd, w)
         return {
             "outputs": Y.reshape(R * K, p),
             "commands": cmd.reshape(R * K, m),
             "positions": P.reshape(R * K, m),
+            "actuator_states": xa.reshape(R * K, -1),
+            "quadrature": None if w is None else w.reshape(R * K, m),
         }
 
     return harm, U, histories
@@ -896,7 +1098,7 @@ def _run_sampled(dp, controller, x0, R, air, hub, noise_samples, gref):
         )
     Phi, Gam, C, D = dp.step_matrices()
     lti = getattr(dp, "time_invariant", True)
-    ns, q = n + nk, p + 2 * m
+    ns = n + nk
     Kd = Dk / gref[None, :]  # g-unit input of the controller
     Kb = Bk / gref[None, :]
     psi = dp.dt * np.arange(K)
@@ -904,7 +1106,10 @@ def _run_sampled(dp, controller, x0, R, air, hub, noise_samples, gref):
     Bh[:, np.arange(p), 2 * np.arange(p)] = np.cos(N * psi)[:, None]
     Bh[:, np.arange(p), 2 * np.arange(p) + 1] = np.sin(N * psi)[:, None]
     Ckz = np.hstack([np.zeros((m, n)), Ck])
-    Cpos = np.hstack([pl.C_pos, np.zeros((m, nk))])
+    act = dp.actuator_states
+    na = act.size
+    Sel = np.zeros((na, ns))  # the actuator states, for positions between samples
+    Sel[np.arange(na), act] = 1.0
     E = np.concatenate([dp.D_air, Bh], axis=2)  # (K, p, 12): exogenous -> free output
 
     def loop(j):
@@ -918,8 +1123,8 @@ def _run_sampled(dp, controller, x0, R, air, hub, noise_samples, gref):
         Acl[:n] += Gam[j] @ Cv
         Acl[n:] += Kb @ Cy
         Bw = np.vstack([Gam[j] @ Kd @ G, Kb @ G])
-        Cout = np.vstack([Cy, Cv, Cpos])
-        Dw = np.vstack([G, Kd @ G, np.zeros((m, p))])
+        Cout = np.vstack([Cy, Cv, Sel])
+        Dw = np.vstack([G, Kd @ G, np.zeros((na, p))])
         return Acl, Bw, Cout, Dw, G
 
     def exogenous(j, G):
@@ -928,8 +1133,9 @@ def _run_sampled(dp, controller, x0, R, air, hub, noise_samples, gref):
         Dve = Kd @ Dye
         Be = np.vstack([Gam[j] @ Dve, Kb @ Dye])
         Be[:n, :6] += dp.G_air[j]
-        return Be, np.vstack([Dye, Dve, np.zeros((m, 12))])
+        return Be, np.vstack([Dye, Dve, np.zeros((na, 12))])
 
+    q = p + m + na  # out = [y; v; actuator states]
     with_noise = noise_samples is not None
     O = np.empty((K, q, ns))  # sample j of a revolution from the revolution's start state
     Te = np.empty((K, q, 12))  # ... from its exogenous harmonics
@@ -1008,10 +1214,12 @@ def _run_sampled(dp, controller, x0, R, air, hub, noise_samples, gref):
         out = (S @ O.reshape(K * q, ns).T + e @ Te.reshape(K * q, 12).T).reshape(R, K, q)
         if with_noise:
             out += (Wn @ Tw.reshape(K * q, K * p).T).reshape(R, K, q)
+        xa = out[:, :, p + m :].reshape(R * K, na)
         return {
             "outputs": out[:, :, :p].reshape(R * K, p),
             "commands": out[:, :, p : p + m].reshape(R * K, m),
-            "positions": out[:, :, p + m :].reshape(R * K, m),
+            "positions": xa @ pl.C_pos[:, act].T,
+            "actuator_states": xa,
         }
 
     return harm, U, histories
