@@ -309,6 +309,99 @@ def test_plot_handles(default_result, tmp_path):
     assert all(p.stat().st_size > 0 for p in paths.values())
 
 
+def test_plot_styles_are_fixed_per_controller(default_result):
+    """One colour and line style per controller, the same in every panel and figure, and no
+    two controllers alike."""
+    from hhc.plotting.study import deflection_plot, harmonics_plot, vibration_plot
+    from hhc.plotting.style import controller_style
+
+    seen: dict[str, tuple] = {}
+    for handle in (vibration_plot(default_result), deflection_plot(default_result)):
+        for line in handle.lines:
+            name = line.get_label().split("/")[1]
+            look = (line.get_color(), line.get_linestyle())
+            assert seen.setdefault(name, look) == look, name
+            assert line.get_color() == controller_style(name).color
+    assert len(seen) == len(CONTROLLERS)
+    assert len({controller_style(n).color for n in seen}) == len(seen)
+    h = harmonics_plot(default_result)
+    for bc, label in zip(h.bars, h.labels, strict=True):
+        name = label.split("/")[1]
+        if name != "baseline":
+            assert bc.patches[0].get_facecolor()[:3] == pytest.approx(
+                matplotlib_rgb(controller_style(name).color)
+            )
+
+
+def matplotlib_rgb(color):
+    from matplotlib.colors import to_rgb
+
+    return to_rgb(color)
+
+
+def test_plot_legends_outside_the_panels(default_result):
+    from hhc.plotting.study import deflection_plot, harmonics_plot, vibration_plot
+
+    for handle in (vibration_plot(default_result), deflection_plot(default_result)):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        renderer = FigureCanvasAgg(handle.figure).get_renderer()
+        box = handle.legend.get_window_extent(renderer)
+        for ax in handle.axes:
+            assert box.x0 >= ax.get_window_extent(renderer).x1  # right of every panel
+            assert ax.get_legend() is None
+    h = harmonics_plot(default_result)
+    assert all(ax.get_legend() is None for ax in h.axes) and h.figure.legends
+
+
+def test_deflection_plot_full_run_envelope_and_zoom(default_result):
+    """The whole run by default, as one per-revolution envelope line per run (maxima, a gap,
+    minima); a zoom shows every sample of the window."""
+    from hhc.errors import InputError
+    from hhc.plotting.study import deflection_plot
+
+    run = default_result.runs[0]
+    sim = run.simulation
+    d = deflection_plot(default_result)
+    assert d.axes[0].get_xlim() == (0.0, float(sim.revolutions))
+    y = d.lines[0].get_ydata()
+    R = sim.revolutions
+    assert y.size == 2 * R + 1 and np.isnan(y[R])
+    g = next(iter(run.limit_deg))
+    per_rev = sim.blade_deflection[g][0].reshape(R, -1)
+    np.testing.assert_allclose(y[:R], per_rev.max(axis=1))
+    np.testing.assert_allclose(y[R + 1 :], per_rev.min(axis=1))
+    z = deflection_plot(default_result, revolutions=(0, 4))
+    assert z.axes[0].get_xlim() == (0.0, 4.0)
+    assert z.lines[0].get_xdata().size == 4 * sim.steps_per_rev + 1
+    assert len(set(d.titles)) == len(d.titles)  # one title per panel, none repeated
+    assert not any("servoflap: servoflap" in t for t in d.titles)
+    with pytest.raises(InputError, match="last must exceed first"):
+        deflection_plot(default_result, revolutions=(5, 2))
+
+
+def test_harmonics_plot_log_scale_shows_every_controller(default_result):
+    """On the (default) log scale a controller's residual at round-off is still marked: every
+    series has a bar above the floor or a marker at it, in every panel."""
+    from hhc.errors import InputError
+    from hhc.plotting.study import harmonics_plot
+
+    h = harmonics_plot(default_result)
+    assert h.scale == "log" and h.axes[0].get_yscale() == "log"
+    floor = h.axes[0].get_ylim()[0]
+    for ax in h.axes:
+        markers = [ln for ln in ax.lines if ln.get_marker() == "v"]
+        marked = {ln.get_label().split("/")[1].split(" ")[0] for ln in markers}
+        for bc, label in zip(h.bars, h.labels, strict=True):
+            if bc.patches[0].axes is not ax:
+                continue
+            name = label.split("/")[1]
+            assert max(p.get_height() for p in bc) > floor or name in marked, name
+    assert harmonics_plot(default_result, scale="symlog").axes[0].get_yscale() == "symlog"
+    with pytest.raises(InputError, match="scale"):
+        harmonics_plot(default_result, scale="loglog")
+
+
 # -- CLI -------------------------------------------------------------------------------------
 def _run(argv):
     return main(argv)

@@ -6,6 +6,7 @@ import csv
 import json
 import sys
 
+import numpy as np
 import pytest
 
 from hhc.cli import main
@@ -99,6 +100,29 @@ def test_sweep_plot_handle(serial):
     assert len(h2.lines) == 2 and h2.y == "peak_servoflap_deg"
     with pytest.raises(SweepError, match="no column 'nope'"):
         sweep_plot(serial, x="mu", y="nope")
+
+
+def test_sweep_plot_axes_are_readable(serial):
+    """Readable labels with units, no offset notation on linear axes, and reductions that
+    all exceed 99 % drawn as the residual on a log axis (a linear axis shows them all as
+    100 with an offset label)."""
+    from hhc.plotting.study import axis_label, sweep_plot
+
+    assert axis_label("vibration_reduction_percent") == "vibration reduction [%]"
+    assert axis_label("peak_servoflap_deg") == "peak servoflap deflection [deg]"
+    assert axis_label("steady_peak_swashplate_deg") == "steady peak root pitch deflection [deg]"
+    assert axis_label("controller.settle_revs") == "settle revs"
+    h = sweep_plot(serial, x="mu")
+    assert h.axes.get_xlabel() == axis_label("mu") and "_" not in h.axes.get_ylabel()
+    rows = serial.rows
+    if min(r["vibration_reduction_percent"] for r in rows) > 99:
+        assert h.transform == "residual" and h.axes.get_yscale() == "log"
+        ys = np.concatenate([ln.get_ydata() for ln in h.lines])
+        expect = [100 * r["final_vibration_g"] / r["baseline_vibration_g"] for r in rows]
+        np.testing.assert_allclose(sorted(ys), sorted(np.maximum(expect, 1e-15)))
+    h2 = sweep_plot(serial, x="flap_span", y="peak_servoflap_deg")
+    h2.figure.canvas.draw()
+    assert h2.axes.yaxis.get_offset_text().get_text() == ""
 
 
 def test_invalid_value_is_refused_before_running():

@@ -2,11 +2,15 @@
 
 Every function takes a result and returns a frozen handle (figure, axes, lines); figures are
 built on :class:`matplotlib.figure.Figure` (no pyplot), so they work headless.  Save them with
-``handle.figure.savefig(path)`` or all at once with :func:`write_plots`.
+``handle.figure.savefig(path)`` or all at once with :func:`write_plots`.  Controllers keep one
+colour and line style in every figure (:mod:`hhc.plotting.style`); legends sit right of the
+panels, outside the data.
 """
 
 from __future__ import annotations
 
+import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -15,11 +19,17 @@ from matplotlib.axes import Axes
 from matplotlib.container import BarContainer
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+from matplotlib.ticker import LogLocator, NullLocator, ScalarFormatter
+
+from hhc.plotting._layout import grid_figure, legend_outside, legend_width
+from hhc.plotting.style import BASELINE_STYLE, actuator_style, controller_style
 
 __all__ = [
     "BarPlotHandle",
     "CompareAxesHandle",
     "SweepPlotHandle",
+    "axis_label",
     "deflection_plot",
     "harmonics_plot",
     "sweep_plot",
@@ -27,10 +37,9 @@ __all__ = [
     "write_plots",
 ]
 
-_COLORS = {"hhc": "C0", "hhc-clipped": "C0", "hhc-rls": "C1", "allocation": "C2", "lqg": "C3"}
-#: dashed allocation lines: they coincide with the clipped HHC's while no limit is reached
-_STYLES = {"hhc": "-", "hhc-clipped": "-", "hhc-rls": "-.", "allocation": "--", "lqg": "-"}
-_GROUP_LABEL = {"swashplate": "root pitch", "servoflap": "servoflap"}
+_GROUP_LABEL = {"swashplate": r"root pitch $\theta$", "servoflap": r"flap $\eta$"}
+#: smallest value drawn on a logarithmic vibration or harmonic axis [g]
+LOG_FLOOR_G = 1e-12
 
 
 @dataclass(frozen=True)
@@ -39,11 +48,18 @@ class CompareAxesHandle:
 
     Attributes
     ----------
-    figure : the matplotlib Figure
-    axes : one Axes per panel (actuator set, or actuator set x group), in panel order
-    titles : the panel titles (same order)
-    lines : data lines, labelled ``'<actuator>/<controller>'`` (deflection: plus ``/<group>``)
-    reference_lines : baselines (vibration) or +-limit lines (deflection)
+    figure : matplotlib.figure.Figure
+        The figure.
+    axes : tuple of Axes
+        One Axes per panel (actuator set, or actuator set x group), in panel order.
+    titles : tuple of str
+        The panel titles (same order).
+    lines : tuple of Line2D
+        Data lines, labelled ``'<actuator>/<controller>'`` (deflection: plus ``/<group>``).
+    reference_lines : tuple of Line2D
+        Baselines (vibration) or +-limit lines (deflection).
+    legend : matplotlib.legend.Legend or None
+        The figure legend (outside the panels).
     """
 
     figure: Figure
@@ -51,9 +67,11 @@ class CompareAxesHandle:
     titles: tuple[str, ...]
     lines: tuple[Line2D, ...]
     reference_lines: tuple[Line2D, ...]
+    legend: object = None
 
     @property
     def labels(self) -> tuple[str, ...]:
+        """Labels of the data lines."""
         return tuple(line.get_label() for line in self.lines)
 
 
@@ -64,11 +82,18 @@ class BarPlotHandle:
 
     Attributes
     ----------
-    figure : the matplotlib Figure
-    axes : one Axes per actuator set
-    titles : the panel titles (same order)
-    bars : one bar container per series, panel by panel
-    labels : the series labels, in the order of ``bars``
+    figure : matplotlib.figure.Figure
+        The figure.
+    axes : tuple of Axes
+        One Axes per actuator set.
+    titles : tuple of str
+        The panel titles (same order).
+    bars : tuple of BarContainer
+        One bar container per series, panel by panel.
+    labels : tuple of str
+        The series labels, in the order of ``bars``.
+    scale : str
+        ``'log'`` (magnitudes, negative components hatched), ``'symlog'`` or ``'linear'``.
     """
 
     figure: Figure
@@ -76,6 +101,7 @@ class BarPlotHandle:
     titles: tuple[str, ...]
     bars: tuple[BarContainer, ...]
     labels: tuple[str, ...]
+    scale: str = "log"
 
 
 @dataclass(frozen=True)
@@ -84,11 +110,19 @@ class SweepPlotHandle:
 
     Attributes
     ----------
-    figure : the matplotlib Figure
-    axes : the one Axes
-    lines : one line per combination of the other swept parameters
-    x : the column on the horizontal axis
-    y : the column on the vertical axis
+    figure : matplotlib.figure.Figure
+        The figure.
+    axes : Axes
+        The one Axes.
+    lines : tuple of Line2D
+        One line per combination of the other swept parameters.
+    x : str
+        The column on the horizontal axis.
+    y : str
+        The column on the vertical axis.
+    transform : str
+        What is drawn of ``y``: ``'value'``, or ``'residual'`` (100 - y, for reductions
+        that all exceed 99 %, on a log axis).
     """
 
     figure: Figure
@@ -96,9 +130,11 @@ class SweepPlotHandle:
     lines: tuple[Line2D, ...]
     x: str
     y: str
+    transform: str = "value"
 
     @property
     def labels(self) -> tuple[str, ...]:
+        """Labels of the lines."""
         return tuple(line.get_label() for line in self.lines)
 
 
@@ -107,6 +143,35 @@ def _runs_by_actuator(result):
     for r in result.runs:
         out.setdefault(r.actuators, []).append(r)
     return out
+
+
+def _controllers(result) -> list[str]:
+    return list(dict.fromkeys(r.controller for r in result.runs))
+
+
+def _controller_legend(names: list[str], *, baseline: bool = True):
+    handles = [Line2D([], [], **controller_style(n).line()) for n in names]
+    labels = [controller_style(n).label for n in names]
+    if baseline:
+        handles.insert(0, Line2D([], [], **BASELINE_STYLE.line()))
+        labels.insert(0, BASELINE_STYLE.label)
+    return handles, labels
+
+
+def _log_axis(ax: Axes, axis: str = "y") -> None:
+    """Log scale with decade ticks only (readable over 12 decades, cheap to draw)."""
+    getattr(ax, f"set_{axis}scale")("log")
+    target = ax.yaxis if axis == "y" else ax.xaxis
+    target.set_major_locator(LogLocator(base=10.0, numticks=8))
+    target.set_minor_locator(NullLocator())
+
+
+def _decade_limits(ax: Axes, values: np.ndarray) -> None:
+    """y limits at whole decades around ``values`` (at least two labelled ticks)."""
+    v = values[np.isfinite(values) & (values > 0)]
+    if v.size:
+        lo, hi = math.floor(math.log10(v.min())), math.ceil(math.log10(v.max()))
+        ax.set_ylim(10.0**lo, 10.0 ** max(hi, lo + 1))
 
 
 def vibration_plot(result, *, log: bool = True) -> CompareAxesHandle:
@@ -118,52 +183,75 @@ def vibration_plot(result, *, log: bool = True) -> CompareAxesHandle:
     result : ComparisonResult
         A comparison (:func:`hhc.compare`).
     log : bool, optional
-        Logarithmic vibration axis (values floored at 1e-12).
+        Logarithmic vibration axis (values floored at :data:`LOG_FLOOR_G`).
 
     Returns
     -------
     CompareAxesHandle
     """
     groups = _runs_by_actuator(result)
-    fig = Figure(figsize=(4.2 * len(groups), 3.6), layout="constrained")
-    axes = np.atleast_1d(fig.subplots(1, len(groups), sharey=True, squeeze=False)[0])
+    names = _controllers(result)
+    handles, labels = _controller_legend(names)
+    fig, grid = grid_figure(
+        1, len(groups), panel=(3.6, 2.9), legend=legend_width(labels), sharey=True
+    )
+    axes = grid[0]
     lines, refs, titles = [], [], []
     for ax, (act, runs) in zip(axes, groups.items(), strict=True):
         sim0 = runs[0].simulation
         revs = np.arange(sim0.revolutions)
-        (b,) = ax.plot(revs, sim0.baseline, "k--", linewidth=1.0, label=f"{act}/open loop")
+        (b,) = ax.plot(revs, sim0.baseline, label=f"{act}/open loop", **BASELINE_STYLE.line())
         refs.append(b)
         for r in runs:
-            sim = r.simulation
+            v = r.simulation.vibration
             (ln,) = ax.plot(
                 revs,
-                np.maximum(sim.vibration, 1e-12) if log else sim.vibration,
-                color=_COLORS.get(r.controller),
-                linestyle=_STYLES.get(r.controller, "-"),
+                np.maximum(v, LOG_FLOOR_G) if log else v,
                 label=f"{act}/{r.controller}",
+                **controller_style(r.controller).line(),
             )
             lines.append(ln)
-        if log:
-            ax.set_yscale("log")
         ax.set_xlabel("revolution")
-        title = f"{act}"
-        ax.set_title(title)
-        titles.append(title)
-        ax.grid(True, which="both", linewidth=0.3, alpha=0.6)
-        ax.legend(
-            [b, *[ln for ln in lines if ln.get_label().startswith(act + "/")]],
-            ["open loop", *[r.controller for r in runs]],
-            fontsize=8,
-        )
+        ax.set_xlim(0, revs[-1])
+        ax.set_title(act, fontsize=10)
+        titles.append(act)
+        ax.grid(True, linewidth=0.3, alpha=0.6)
+    if log:
+        _log_axis(axes[0])
     axes[0].set_ylabel("N/rev vibration index [g]")
-    return CompareAxesHandle(fig, tuple(axes), tuple(titles), tuple(lines), tuple(refs))
+    leg = legend_outside(fig, handles, labels, anchor=axes[0], title="controller")
+    return CompareAxesHandle(fig, tuple(axes), tuple(titles), tuple(lines), tuple(refs), leg)
+
+
+def _envelope(revs: np.ndarray, d: np.ndarray, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per-revolution maximum and minimum of ``d`` as one line (max, a gap, then min), each
+    value plotted at its revolution's middle."""
+    n = d.size // steps
+    per = d[: n * steps].reshape(n, steps)
+    mid = revs[: n * steps].reshape(n, steps).mean(axis=1)
+    gap = np.array([np.nan])
+    return np.concatenate([mid, gap, mid]), np.concatenate([per.max(axis=1), gap, per.min(axis=1)])
+
+
+#: a deflection window longer than this [rev] is drawn as its per-revolution envelope
+ENVELOPE_ABOVE_REVS = 12.0
 
 
 def deflection_plot(
-    result, *, blade: int = 0, revolutions: tuple[float, float] | None = (0.0, 8.0)
+    result,
+    *,
+    blade: int = 0,
+    revolutions: tuple[float, float] | None = None,
+    envelope: bool | None = None,
 ) -> CompareAxesHandle:
     """Blade ``blade`` (0 = blade 1) actuator deflection [deg] against revolutions for every
     run, one axes per actuator set and actuator group, with the +-limit lines.
+
+    The whole run is shown by default.  At 3/rev a long window is a solid band, so a window
+    of more than :data:`ENVELOPE_ABOVE_REVS` revolutions is drawn as the per-revolution
+    envelope (the largest and smallest deflection of each revolution: the transient, the
+    steady amplitude and the margin to the limit); a zoom into a few revolutions shows the
+    samples themselves.
 
     Parameters
     ----------
@@ -172,73 +260,158 @@ def deflection_plot(
     blade : int, optional
         Blade index q, 0 .. N-1 (0 = blade 1, at psi_q = psi).
     revolutions : (float, float) or None, optional
-        ``(first, last)`` revolutions to show; the default, the first 8, shows the loop
-        transient (where a limit is most at risk) at a readable scale; ``None``: all.
+        Zoom: ``(first, last)`` revolutions to show (e.g. ``(0, 8)`` for the loop
+        transient); ``None`` (default) shows the whole run.
+    envelope : bool or None, optional
+        Draw the per-revolution envelope (True) or every sample (False); ``None`` (default)
+        chooses by the window's length.
 
     Returns
     -------
     CompareAxesHandle
+        One line per run and panel (an envelope is one line: the maxima, a gap, the minima).
 
     Raises
     ------
     InputError
-        If ``blade`` is out of range.
+        If ``blade`` is out of range or ``revolutions`` is not an increasing pair.
     """
+    from hhc.errors import InputError
+
     panels = []
     for act, runs in _runs_by_actuator(result).items():
         for g in runs[0].limit_deg:
             panels.append((act, g, runs))
+    if revolutions is not None:
+        try:
+            lo, hi = (float(v) for v in revolutions)
+        except (TypeError, ValueError):
+            raise InputError(
+                f"revolutions = {revolutions!r} must be a pair (first, last) or None"
+            ) from None
+        if not hi > lo:
+            raise InputError(f"revolutions = {revolutions!r}: last must exceed first")
+    names = _controllers(result)
+    handles, labels = _controller_legend(names, baseline=False)
+    handles.append(Line2D([], [], color="k", linestyle=":", linewidth=1.0))
+    labels.append("blade limit")
     ncol = min(len(panels), 2)
     nrow = int(np.ceil(len(panels) / ncol))
-    fig = Figure(figsize=(5.6 * ncol, 3.0 * nrow), layout="constrained")
-    grid = fig.subplots(nrow, ncol, squeeze=False, sharex=True)
+    fig, grid = grid_figure(
+        nrow,
+        ncol,
+        panel=(4.6, 2.3),
+        legend=legend_width(labels),
+        sharex=True,
+        wspace=0.75,
+        hspace=0.45,
+    )
     axes = list(grid.ravel())
     for ax in axes[len(panels) :]:
         ax.set_visible(False)
     lines, refs, titles = [], [], []
+    env = False
     for ax, (act, g, runs) in zip(axes, panels, strict=False):
         sim0 = runs[0].simulation
         if not 0 <= blade < sim0.plant.n_blades:
-            from hhc.errors import InputError
-
             raise InputError(f"blade = {blade} must be in 0..{sim0.plant.n_blades - 1}")
         revs = sim0.revs
-        sel = slice(None)
-        if revolutions is not None:
-            lo, hi = revolutions
-            sel = (revs >= lo) & (revs <= hi)
-        panel_lines = []
+        first, last = (0.0, float(sim0.revolutions)) if revolutions is None else (lo, hi)
+        env = (last - first > ENVELOPE_ABOVE_REVS) if envelope is None else bool(envelope)
+        sel = (revs >= first) & (revs <= last)
         for r in runs:
             d = r.simulation.blade_deflection[g][blade]
-            (ln,) = ax.plot(
-                revs[sel],
-                d[sel],
-                color=_COLORS.get(r.controller),
-                linestyle=_STYLES.get(r.controller, "-"),
-                linewidth=0.9,
-                label=f"{act}/{r.controller}/{g}",
-            )
-            panel_lines.append(ln)
-        lines += panel_lines
+            style = controller_style(r.controller).line()
+            style["linewidth"] = min(style["linewidth"], 1.2)
+            if env:
+                xs, ys = _envelope(revs, d, r.simulation.steps_per_rev)
+                keep = np.isnan(xs) | ((xs >= first) & (xs <= last))
+                xs, ys = xs[keep], ys[keep]
+            else:
+                xs, ys = revs[sel], d[sel]
+            (ln,) = ax.plot(xs, ys, label=f"{act}/{r.controller}/{g}", **style)
+            lines.append(ln)
         lim = runs[0].limit_deg[g]
         for sgn in (1, -1):
             refs.append(
                 ax.axhline(sgn * lim, color="k", linestyle=":", linewidth=1.0, label=f"_limit {g}")
             )
-        title = f"{act}: {_GROUP_LABEL.get(g, g)} (blade {blade + 1}), limit +-{lim:g} deg"
+        ax.set_ylim(-1.15 * lim, 1.15 * lim)
+        ax.set_xlim(first, min(last, float(sim0.revolutions)))
+        title = f"{act}: {_GROUP_LABEL.get(g, g)}, blade {blade + 1} (limit $\\pm${lim:g} deg)"
         ax.set_title(title, fontsize=9)
         titles.append(title)
-        ax.set_ylabel("deflection [deg]")
+        ax.set_ylabel("max, min per rev [deg]" if env else "deflection [deg]")
         ax.grid(True, linewidth=0.3, alpha=0.6)
-        ax.legend(panel_lines, [r.controller for r in runs], fontsize=8, loc="upper right")
     for ax in grid[-1]:
         ax.set_xlabel("revolution")
+    if len(panels) % ncol:  # the last row is short: label the panel above the empty slot
+        axes[len(panels) - ncol].xaxis.set_tick_params(labelbottom=True)
+        axes[len(panels) - ncol].set_xlabel("revolution")
+    leg = legend_outside(fig, handles, labels, anchor=axes[0], title="controller")
     return CompareAxesHandle(
-        fig, tuple(axes[: len(panels)]), tuple(titles), tuple(lines), tuple(refs)
+        fig, tuple(axes[: len(panels)]), tuple(titles), tuple(lines), tuple(refs), leg
     )
 
 
-def harmonics_plot(result) -> BarPlotHandle:
+def _log_floor(values: np.ndarray) -> float:
+    """A decade below the smallest non-negligible magnitude (at least 1e-12 x the largest)."""
+    a = np.abs(values[np.isfinite(values)])
+    top = float(a.max()) if a.size else 1.0
+    keep = a[a > max(LOG_FLOOR_G, 1e-12 * top)]
+    low = float(keep.min()) if keep.size else top
+    return 10.0 ** math.floor(math.log10(low)) if low > 0 else LOG_FLOOR_G
+
+
+def _draw_bars(ax: Axes, x, vals, width, *, color, label, scale: str, floor: float):
+    """Bars of ``vals``; on a log axis magnitudes with negative components hatched and a
+    marker at the floor for the values below it (a residual at round-off stays visible)."""
+    vals = np.asarray(vals, dtype=float)
+    if scale != "log":
+        return ax.bar(x, vals, width, color=color, label=label), None
+    mag = np.abs(vals)
+    bc = ax.bar(x, mag, width, color=color, label=label, edgecolor="white", linewidth=0.3)
+    for patch, v in zip(bc, vals, strict=True):
+        if v < 0:
+            patch.set_hatch("////")
+            patch.set_edgecolor("0.15")
+    low = mag < floor
+    marks = None
+    if np.any(low):
+        (marks,) = ax.plot(
+            np.asarray(x)[low],
+            np.full(int(low.sum()), floor * 1.8),
+            linestyle="none",
+            marker="v",
+            markersize=5,
+            color=color,
+            markeredgecolor="0.15",
+            markeredgewidth=0.4,
+            label=f"_{label} below floor",
+        )
+    return bc, marks
+
+
+def _set_bar_scale(ax: Axes, scale: str, floor: float, top: float) -> None:
+    if scale == "log":
+        _log_axis(ax)
+        ax.set_ylim(floor, 2.0 * top)
+    elif scale == "symlog":
+        ax.set_yscale("symlog", linthresh=floor, linscale=0.5)
+        ax.axhline(0.0, color="k", linewidth=0.6)
+    else:
+        ax.axhline(0.0, color="k", linewidth=0.6)
+
+
+def _check_scale(scale: str) -> str:
+    if scale not in ("log", "symlog", "linear"):
+        from hhc.errors import InputError
+
+        raise InputError(f"scale = {scale!r}; allowed: 'log', 'symlog', 'linear'")
+    return scale
+
+
+def harmonics_plot(result, *, scale: str = "log") -> BarPlotHandle:
     """N/rev hub-load harmonics [g] of the open loop (baseline) and of each controller's last
     revolution, grouped bars per harmonic, one axes per actuator set.
 
@@ -246,45 +419,89 @@ def harmonics_plot(result) -> BarPlotHandle:
     ----------
     result : ComparisonResult
         A comparison (:func:`hhc.compare`).
+    scale : {'log', 'symlog', 'linear'}, optional
+        ``'log'`` (default): bar heights are magnitudes on a log axis down to a decade below
+        the smallest residual, negative components hatched, so a residual of 1e-9 g stays
+        visible next to a 0.05 g baseline; ``'symlog'``: signed values, linear below that
+        floor; ``'linear'``: signed values.
 
     Returns
     -------
     BarPlotHandle
+
+    Raises
+    ------
+    InputError
+        For an unknown ``scale``.
     """
+    scale = _check_scale(scale)
     groups = _runs_by_actuator(result)
-    fig = Figure(figsize=(4.6 * len(groups), 3.6), layout="constrained")
-    axes = np.atleast_1d(fig.subplots(1, len(groups), sharey=True, squeeze=False)[0])
-    bars, labels, titles = [], [], []
+    names = _controllers(result)
+    base_color = "0.6"
+    handles = [Patch(color=base_color, label="baseline")] + [
+        Patch(color=controller_style(n).color) for n in names
+    ]
+    labels = ["open loop (baseline)"] + [controller_style(n).label for n in names]
+    if scale == "log":
+        handles.append(Patch(facecolor="white", edgecolor="0.15", hatch="////"))
+        labels.append("negative component")
+        handles.append(
+            Line2D([], [], linestyle="none", marker="v", color="0.6", markeredgecolor="0.15")
+        )
+        labels.append("below the axis (~0)")
+    everything = np.concatenate(
+        [
+            np.concatenate(
+                [runs[0].simulation.baseline_harmonics[-1]]
+                + [r.simulation.harmonics[-1] for r in runs]
+            )
+            for runs in groups.values()
+        ]
+    )
+    floor = _log_floor(everything)
+    top = float(np.max(np.abs(everything))) or 1.0
+    fig, grid = grid_figure(
+        1, len(groups), panel=(3.8, 2.9), legend=legend_width(labels), sharey=True, bottom=0.75
+    )
+    axes = grid[0]
+    bars, bar_labels, titles = [], [], []
     for ax, (act, runs) in zip(axes, groups.items(), strict=True):
         sim0 = runs[0].simulation
-        names = list(sim0.harmonic_names)
-        x = np.arange(len(names))
-        series = [("baseline", sim0.baseline_harmonics[-1], "0.6")]
+        hnames = list(sim0.harmonic_names)
+        x = np.arange(len(hnames))
+        series = [("baseline", sim0.baseline_harmonics[-1], base_color)]
         series += [
-            (r.controller, r.simulation.harmonics[-1], _COLORS.get(r.controller)) for r in runs
+            (r.controller, r.simulation.harmonics[-1], controller_style(r.controller).color)
+            for r in runs
         ]
-        width = 0.8 / len(series)
-        panel_bars = []
+        width = 0.84 / len(series)
         for k, (name, vals, color) in enumerate(series):
             label = f"{act}/{name}"
-            bc = ax.bar(
-                x + (k - (len(series) - 1) / 2) * width, vals, width, color=color, label=label
+            bc, _ = _draw_bars(
+                ax,
+                x + (k - (len(series) - 1) / 2) * width,
+                vals,
+                width,
+                color=color,
+                label=label,
+                scale=scale,
+                floor=floor,
             )
-            panel_bars.append(bc)
-            labels.append(label)
-        bars += panel_bars
-        ax.set_xticks(x, names, rotation=45, fontsize=8)
-        ax.axhline(0.0, color="k", linewidth=0.6)
-        title = f"{act}"
-        ax.set_title(title)
-        titles.append(title)
+            bars.append(bc)
+            bar_labels.append(label)
+        ax.set_xticks(x, hnames, rotation=30, ha="right", rotation_mode="anchor", fontsize=8)
+        ax.set_title(act, fontsize=10)
+        titles.append(act)
         ax.grid(True, axis="y", linewidth=0.3, alpha=0.6)
-        ax.legend(panel_bars, [s[0] for s in series], fontsize=8)
-    axes[0].set_ylabel("N/rev harmonic [g]")
-    return BarPlotHandle(fig, tuple(axes), tuple(titles), tuple(bars), tuple(labels))
+    _set_bar_scale(axes[0], scale, floor, top)
+    axes[0].set_ylabel(
+        "|N/rev harmonic| [g], last revolution" if scale == "log" else "N/rev harmonic [g]"
+    )
+    legend_outside(fig, handles, labels, anchor=axes[0], title="series")
+    return BarPlotHandle(fig, tuple(axes), tuple(titles), tuple(bars), tuple(bar_labels), scale)
 
 
-def write_plots(result, outdir, *, dpi: int = 120) -> dict[str, Path]:
+def write_plots(result, outdir, *, dpi: int = 110) -> dict[str, Path]:
     """Write ``compare_vibration.png``, ``compare_deflection.png`` and ``compare_harmonics.png``
     of a comparison to ``outdir`` (created).
 
@@ -317,12 +534,88 @@ def write_plots(result, outdir, *, dpi: int = 120) -> dict[str, Path]:
     return paths
 
 
+#: readable axis labels of sweep columns and parameters (units in brackets)
+AXIS_LABELS = {
+    "mu": r"advance ratio $\mu$",
+    "flight.mu": r"advance ratio $\mu$",
+    "flap_span": "servoflap span r/R",
+    "rotor.flaps": "servoflap span r/R",
+    "alpha": r"HHC relaxation $\alpha$",
+    "controller.alpha": r"HHC relaxation $\alpha$",
+    "vibration_reduction_percent": "vibration reduction [%]",
+    "baseline_vibration_g": "open-loop vibration index [g]",
+    "final_vibration_g": "final vibration index [g]",
+    "converged_rev": "revolutions to converge",
+    "limit_violations": "revolutions over a limit",
+    "predicted_spectral_radius": r"predicted loop radius $\rho$ per update",
+    "capacity_g": "disturbance capacity [g]",
+    "alpha_d_deg": "disk angle [deg]",
+    "ct_sigma": r"blade loading $C_T/\sigma$",
+}
+_GROUP_WORDS = {"swashplate": "root pitch", "servoflap": "servoflap"}
+
+
+def axis_label(column: str) -> str:
+    """Readable label of a sweep column or parameter.
+
+    ``peak_servoflap_deg`` -> ``'peak servoflap deflection [deg]'``, other names with their
+    unit suffix (``_deg``, ``_g``, ``_percent``) turned into a bracketed unit.
+
+    Parameters
+    ----------
+    column : str
+        Row column or scenario key.
+
+    Returns
+    -------
+    str
+    """
+    if column in AXIS_LABELS:
+        return AXIS_LABELS[column]
+    m = re.fullmatch(r"(steady_peak|peak|limit)_(\w+?)_deg", column)
+    if m:
+        kind = {"steady_peak": "steady peak", "peak": "peak", "limit": "limit of"}[m.group(1)]
+        what = _GROUP_WORDS.get(m.group(2), m.group(2))
+        return f"{kind} {what} deflection [deg]"
+    name = column.rsplit(".", 1)[-1]
+    for suffix, unit in (("_deg", "deg"), ("_percent", "%"), ("_g", "g")):
+        if name.endswith(suffix):
+            return f"{name[: -len(suffix)].replace('_', ' ')} [{unit}]"
+    return name.replace("_", " ")
+
+
+def _series_style(others: list[str], key: tuple, index: int) -> dict:
+    if len(others) == 1 and others[0] in ("controller", "controller.name"):
+        return controller_style(str(key[0])).line(marker=True)
+    if len(others) == 1 and others[0] in ("actuators", "actuator", "actuators.use"):
+        return actuator_style(str(key[0])).line(marker=True)
+    return {"color": f"C{index % 10}", "marker": "os^Dv<>Ph*"[index % 10], "markersize": 4}
+
+
+def _residual_percent(row: dict, y: str) -> float:
+    """100 - reduction [%], from the vibration columns when the row has them (the reduction
+    itself rounds a residual below ~1e-13 % to zero)."""
+    if row.get(y) is None:
+        return np.nan
+    base, final = row.get("baseline_vibration_g"), row.get("final_vibration_g")
+    if y == "vibration_reduction_percent" and base and final is not None:
+        value = 100.0 * float(final) / float(base)
+    else:
+        value = 100.0 - float(row[y])
+    return max(value, 1e-15)  # round-off of a cancelled vibration
+
+
 def sweep_plot(
     result, x: str | None = None, y: str = "vibration_reduction_percent"
 ) -> SweepPlotHandle:
     """``y`` against the swept parameter ``x`` (default: the first grid parameter), one line
     per combination of the other swept parameters; categorical x (e.g. flap spans) is placed
     at equal spacing.
+
+    Axis labels are readable names with units (:func:`axis_label`).  A positive ``y``
+    spanning more than two decades is drawn on a log axis; reductions that all exceed 99 %
+    are drawn as the residual 100 - y [% of the open loop] on a log axis, where 99.9 % and
+    99.9999 % differ (a linear axis shows both as 100).  Linear axes never use an offset.
 
     Parameters
     ----------
@@ -357,23 +650,59 @@ def sweep_plot(
     xs_all = list(dict.fromkeys(r[x] for r in rows))
     numeric = all(isinstance(v, int | float) and not isinstance(v, bool) for v in xs_all)
     pos = {v: (float(v) if numeric else i) for i, v in enumerate(xs_all)}
-    fig = Figure(figsize=(6.0, 4.0), layout="constrained")
-    ax = fig.subplots()
+    ys = np.array([np.nan if r[y] is None else float(r[y]) for r in rows])
+    finite = ys[np.isfinite(ys)]
+    transform = "value"
+    if y.endswith("reduction_percent") and finite.size and finite.min() > 99.0:
+        transform = "residual"
     series: dict[tuple, list] = {}
     for r in rows:
         series.setdefault(tuple(r[o] for o in others), []).append(r)
+    labels = [
+        ", ".join(f"{o} = {v}" for o, v in zip(others, key, strict=True)) or axis_label(y)
+        for key in series
+    ]
+    show_legend = len(series) > 1 or bool(others)
+    fig, grid = grid_figure(
+        1,
+        1,
+        panel=(4.6, 3.0),
+        legend=legend_width(labels) if show_legend else 0.0,
+        left=0.95,
+        top=0.25,
+    )
+    ax = grid[0, 0]
     lines = []
-    for key, rs in series.items():
+    for i, (key, rs) in enumerate(series.items()):
         rs = sorted(rs, key=lambda r: pos[r[x]])
-        label = ", ".join(f"{o} = {v}" for o, v in zip(others, key, strict=True)) or y
-        yv = [np.nan if r[y] is None else float(r[y]) for r in rs]
-        (ln,) = ax.plot([pos[r[x]] for r in rs], yv, marker="o", label=label)
+        if transform == "residual":
+            yv = np.array([_residual_percent(r, y) for r in rs])
+        else:
+            yv = np.array([np.nan if r[y] is None else float(r[y]) for r in rs])
+        (ln,) = ax.plot(
+            [pos[r[x]] for r in rs], yv, label=labels[i], **_series_style(others, key, i)
+        )
         lines.append(ln)
     if not numeric:
         ax.set_xticks(list(pos.values()), [str(v) for v in pos])
-    ax.set_xlabel(x)
-    ax.set_ylabel(y)
+    ax.set_xlabel(axis_label(x))
+    drawn = np.concatenate([ln.get_ydata() for ln in lines]).astype(float)
+    drawn = drawn[np.isfinite(drawn)]
+    if transform == "residual":
+        _log_axis(ax)
+        _decade_limits(ax, drawn)
+        ax.set_ylabel("final / open-loop vibration [%]\n(100 - reduction)")
+    elif drawn.size and drawn.min() > 0 and drawn.max() > 100 * drawn.min():
+        _log_axis(ax)
+        _decade_limits(ax, drawn)
+        ax.set_ylabel(axis_label(y))
+    else:
+        fmt = ScalarFormatter(useOffset=False)
+        ax.yaxis.set_major_formatter(fmt)
+        ax.set_ylabel(axis_label(y))
+    if numeric:
+        ax.xaxis.set_major_formatter(ScalarFormatter(useOffset=False))
     ax.grid(True, linewidth=0.3, alpha=0.6)
-    if len(lines) > 1 or others:
-        ax.legend(fontsize=8)
-    return SweepPlotHandle(fig, ax, tuple(lines), x, y)
+    if show_legend:
+        legend_outside(fig, lines, labels, anchor=ax)
+    return SweepPlotHandle(fig, ax, tuple(lines), x, y, transform)
