@@ -493,13 +493,22 @@ def test_time_history_plot_handle(hhc_result):
     assert len(h.axes) == 3  # vibration, hub loads, one actuator
     assert len(h.vibration_lines) == 2 and len(h.load_lines) == 3
     assert len(h.deflection_lines) == 1 and len(h.limit_lines) == 2
-    assert h.labels == ("closed loop", "baseline", "CT", "CM", "CL", "servoflap, blade 1")
+    assert h.labels == ("closed loop (hhc)", "baseline", "CT", "CM", "CL", "servoflap, blade 1")
     assert sorted(line.get_ydata()[0] for line in h.limit_lines) == [-5.0, 5.0]
     sim = hhc_result.simulation
     np.testing.assert_allclose(h.vibration_lines[0].get_ydata(), sim.vibration)
-    np.testing.assert_allclose(
-        h.deflection_lines[0].get_ydata(), sim.blade_deflection["servoflap"][0]
-    )
+    # 30 revolutions: loads and deflection as per-revolution max and min (a gap between)
+    R, flap = sim.revolutions, sim.blade_deflection["servoflap"][0]
+    assert h.envelope and h.axes[-1].get_xlim() == (0.0, float(R))
+    y = h.deflection_lines[0].get_ydata()
+    np.testing.assert_allclose(y[:R], flap.reshape(R, -1).max(axis=1))
+    np.testing.assert_allclose(y[R + 1 :], flap.reshape(R, -1).min(axis=1))
+    zoom = time_history_plot(hhc_result, revolutions=(2, 5))
+    assert not zoom.envelope and zoom.axes[-1].get_xlim() == (2.0, 5.0)
+    K = sim.steps_per_rev
+    np.testing.assert_allclose(zoom.deflection_lines[0].get_ydata(), flap[2 * K : 5 * K + 1])
+    full = time_history_plot(hhc_result, envelope=False)
+    np.testing.assert_allclose(full.deflection_lines[0].get_ydata(), flap)
 
 
 def test_time_history_plot_both_actuators():
@@ -522,6 +531,17 @@ def test_harmonic_bar_plot_handle(hhc_result):
     np.testing.assert_allclose(h.baseline, [0.05, 0, 0, 0, 0, 0], atol=1e-12)
     assert np.max(np.abs(h.final)) < 0.05 * 0.1
     assert h.bars[0][0].get_height() == pytest.approx(0.05)
+    # log axis (default): magnitudes, negative components hatched, every final bar visible
+    assert h.scale == "log" and h.axes.get_yscale() == "log"
+    for bar, v in zip(h.bars[1], h.final, strict=True):
+        assert bar.get_height() == pytest.approx(abs(v))
+        assert (bar.get_hatch() == "////") == (v < 0)
+    floor = h.axes.get_ylim()[0]
+    below = sum(b.get_height() < floor for b in h.bars[1])
+    marks = [ln for ln in h.axes.lines if ln.get_marker() == "v"]
+    assert sum(ln.get_xdata().size for ln in marks) >= below  # each one marked at the floor
+    lin = harmonic_bar_plot(hhc_result, scale="linear")
+    assert lin.bars[1][0].get_height() == pytest.approx(h.final[0])
 
 
 def test_plots_reject_other_objects():

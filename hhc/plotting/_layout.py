@@ -9,12 +9,29 @@ right of the panels, or into a band below them, so they never cover data.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.legend import Legend
+from matplotlib.ticker import LogLocator, NullLocator
 
-__all__ = ["grid_figure", "legend_outside", "legend_width"]
+__all__ = [
+    "LOG_FLOOR_G",
+    "check_scale",
+    "decade_limits",
+    "draw_bars",
+    "grid_figure",
+    "legend_outside",
+    "legend_width",
+    "log_axis",
+    "log_floor",
+    "set_bar_scale",
+]
+
+#: smallest value drawn on a logarithmic vibration or harmonic axis [g]
+LOG_FLOOR_G = 1e-12
 
 #: legend font size [pt] and the width of one character at that size [in] (DejaVu Sans,
 #: measured on digits and lower case; generous so labels never overflow the column)
@@ -159,3 +176,157 @@ def legend_outside(
     return fig.legend(
         handles, labels, loc="upper left", bbox_to_anchor=(x, pos.y1), ncol=1, **common
     )
+
+
+def log_axis(ax: Axes, axis: str = "y") -> None:
+    """Log scale with decade ticks only (readable over 12 decades, cheap to draw).
+
+    Parameters
+    ----------
+    ax : Axes
+        The axes.
+    axis : {'y', 'x'}
+        Which axis.
+    """
+    getattr(ax, f"set_{axis}scale")("log")
+    target = ax.yaxis if axis == "y" else ax.xaxis
+    target.set_major_locator(LogLocator(base=10.0, numticks=8))
+    target.set_minor_locator(NullLocator())
+
+
+def decade_limits(ax: Axes, values: np.ndarray) -> None:
+    """y limits at whole decades around ``values`` (at least two labelled ticks).
+
+    Parameters
+    ----------
+    ax : Axes
+        A log-scaled axes.
+    values : numpy.ndarray
+        The values drawn (non-positive and non-finite ones ignored).
+    """
+    v = values[np.isfinite(values) & (values > 0)]
+    if v.size:
+        lo, hi = math.floor(math.log10(v.min())), math.ceil(math.log10(v.max()))
+        ax.set_ylim(10.0**lo, 10.0 ** max(hi, lo + 1))
+
+
+def log_floor(values: np.ndarray) -> float:
+    """A decade below the smallest non-negligible magnitude (at least 1e-12 x the largest).
+
+    Parameters
+    ----------
+    values : numpy.ndarray
+        Values to be drawn on a log axis.
+
+    Returns
+    -------
+    float
+        The bottom of the axis.
+    """
+    a = np.abs(values[np.isfinite(values)])
+    top = float(a.max()) if a.size else 1.0
+    keep = a[a > max(LOG_FLOOR_G, 1e-12 * top)]
+    low = float(keep.min()) if keep.size else top
+    return 10.0 ** math.floor(math.log10(low)) if low > 0 else LOG_FLOOR_G
+
+
+def draw_bars(ax: Axes, x, vals, width, *, color, label, scale: str, floor: float):
+    """Bars of ``vals``; on a log axis magnitudes with negative components hatched and a
+    marker at the floor for the values below it (a residual at round-off stays visible).
+
+    Parameters
+    ----------
+    ax : Axes
+        The axes.
+    x : array_like
+        Bar positions.
+    vals : array_like
+        Signed values.
+    width : float
+        Bar width.
+    color : str
+        Bar colour.
+    label : str
+        Label of the bar container.
+    scale : {'log', 'symlog', 'linear'}
+        Axis scale the bars are drawn for.
+    floor : float
+        Bottom of a log axis.
+
+    Returns
+    -------
+    (BarContainer, Line2D or None)
+        The bars and the below-the-floor markers.
+    """
+    vals = np.asarray(vals, dtype=float)
+    if scale != "log":
+        return ax.bar(x, vals, width, color=color, label=label), None
+    mag = np.abs(vals)
+    bc = ax.bar(x, mag, width, color=color, label=label, edgecolor="white", linewidth=0.3)
+    for patch, v in zip(bc, vals, strict=True):
+        if v < 0:
+            patch.set_hatch("////")
+            patch.set_edgecolor("0.15")
+    low = mag < floor
+    marks = None
+    if np.any(low):
+        (marks,) = ax.plot(
+            np.asarray(x)[low],
+            np.full(int(low.sum()), floor * 1.8),
+            linestyle="none",
+            marker="v",
+            markersize=5,
+            color=color,
+            markeredgecolor="0.15",
+            markeredgewidth=0.4,
+            label=f"_{label} below floor",
+        )
+    return bc, marks
+
+
+def set_bar_scale(ax: Axes, scale: str, floor: float, top: float) -> None:
+    """Scale and limits of a bar axes (a zero line on signed axes).
+
+    Parameters
+    ----------
+    ax : Axes
+        The axes.
+    scale : {'log', 'symlog', 'linear'}
+        Axis scale.
+    floor : float
+        Bottom of a log axis, linear threshold of a symlog one.
+    top : float
+        Largest magnitude drawn.
+    """
+    if scale == "log":
+        log_axis(ax)
+        ax.set_ylim(floor, 2.0 * top)
+    elif scale == "symlog":
+        ax.set_yscale("symlog", linthresh=floor, linscale=0.5)
+        ax.axhline(0.0, color="k", linewidth=0.6)
+    else:
+        ax.axhline(0.0, color="k", linewidth=0.6)
+
+
+def check_scale(scale: str) -> str:
+    """The scale name, checked.
+
+    Parameters
+    ----------
+    scale : str
+        ``'log'``, ``'symlog'`` or ``'linear'``.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    InputError
+        For another name.
+    """
+    if scale not in ("log", "symlog", "linear"):
+        from hhc.errors import InputError
+
+        raise InputError(f"scale = {scale!r}; allowed: 'log', 'symlog', 'linear'")
+    return scale

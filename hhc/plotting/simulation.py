@@ -15,6 +15,21 @@ from matplotlib.axes import Axes
 from matplotlib.container import BarContainer
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+from matplotlib.ticker import MultipleLocator
+
+from hhc.errors import InputError
+from hhc.plotting._layout import (
+    check_scale,
+    decade_limits,
+    draw_bars,
+    grid_figure,
+    legend_outside,
+    log_axis,
+    log_floor,
+    set_bar_scale,
+)
+from hhc.plotting.style import BASELINE_STYLE, controller_style
 
 __all__ = [
     "BladeOutputHandle",
@@ -42,18 +57,64 @@ def _title(result, default: str) -> str:
     return sc.label if sc is not None else default
 
 
+def _controller_name(result) -> str | None:
+    sc = getattr(result, "scenario", None)
+    return None if sc is None else sc.controller.name
+
+
+def _window(revolutions, total: int) -> tuple[float, float]:
+    if revolutions is None:
+        return 0.0, float(total)
+    try:
+        lo, hi = (float(v) for v in revolutions)
+    except (TypeError, ValueError):
+        raise InputError(
+            f"revolutions = {revolutions!r} must be a pair (first, last) or None"
+        ) from None
+    if not hi > lo:
+        raise InputError(f"revolutions = {revolutions!r}: last must exceed first")
+    return lo, min(hi, float(total))
+
+
+def _samples(t, y, steps: int, first: float, last: float, envelope: bool):
+    """The samples of ``y`` in [first, last], or its per-revolution max and min as one line
+    (maxima, a gap, minima) at each revolution's middle."""
+    if not envelope:
+        sel = (t >= first) & (t <= last)
+        return t[sel], y[sel]
+    n = y.size // steps
+    mid = t[: n * steps].reshape(n, steps).mean(axis=1)
+    per = y[: n * steps].reshape(n, steps)
+    keep = (mid >= first) & (mid <= last)
+    gap = np.array([np.nan])
+    xs = np.concatenate([mid[keep], gap, mid[keep]])
+    return xs, np.concatenate([per.max(axis=1)[keep], gap, per.min(axis=1)[keep]])
+
+
+#: a time window longer than this [rev] is drawn as per-revolution envelopes (by default)
+ENVELOPE_ABOVE_REVS = 12.0
+
+
 @dataclass(frozen=True)
 class TimeHistoryHandle:
     """Handle of :func:`time_history_plot`.
 
     Attributes
     ----------
-    figure : the matplotlib Figure
-    axes : (vibration axes, hub-load axes, one deflection axes per actuator group)
-    vibration_lines : (closed-loop vibration index, open-loop baseline) per revolution
-    load_lines : CT, CM, CL in g units vs revolutions
-    deflection_lines : blade-1 (q = 0) deflection of each actuator group [deg]
-    limit_lines : (+limit, -limit) for each actuator group, in group order
+    figure : matplotlib.figure.Figure
+        The figure.
+    axes : tuple of Axes
+        (vibration axes, hub-load axes, one deflection axes per actuator group).
+    vibration_lines : (Line2D, Line2D)
+        Closed-loop vibration index and open-loop baseline per revolution.
+    load_lines : (Line2D, Line2D, Line2D)
+        CT, CM, CL in g units against revolutions.
+    deflection_lines : tuple of Line2D
+        Blade-1 (q = 0) deflection of each actuator group [deg].
+    limit_lines : tuple of Line2D
+        (+limit, -limit) for each actuator group, in group order.
+    envelope : bool
+        Whether loads and deflections are drawn as per-revolution envelopes.
     """
 
     figure: Figure
@@ -62,6 +123,7 @@ class TimeHistoryHandle:
     load_lines: tuple[Line2D, Line2D, Line2D]
     deflection_lines: tuple[Line2D, ...]
     limit_lines: tuple[Line2D, ...]
+    envelope: bool = False
 
     @property
     def lines(self) -> tuple[Line2D, ...]:
@@ -70,16 +132,30 @@ class TimeHistoryHandle:
 
     @property
     def labels(self) -> tuple[str, ...]:
+        """Labels of :attr:`lines`."""
         return tuple(line.get_label() for line in self.lines)
 
 
-def time_history_plot(result, *, title: str | None = None) -> TimeHistoryHandle:
+_LOAD_COLORS = ("tab:blue", "tab:orange", "tab:green")
+
+
+def time_history_plot(
+    result,
+    *,
+    title: str | None = None,
+    revolutions: tuple[float, float] | None = None,
+    envelope: bool | None = None,
+) -> TimeHistoryHandle:
     """Vibration index, hub loads and actuator deflection against revolutions.
 
     Top: the vibration index per revolution [g] with the open-loop baseline (log scale when it
-    spans more than a decade).  Middle: the measured CT, CM, CL in g units (divided by the
-    plant's 1 g reference, so N/rev vibration and noise read in g).  Below: for each actuator
-    group the blade-frame deflection of blade 1 (q = 0, trim included) [deg] with the +-limit.
+    spans more than a decade), in the controller's colour (:mod:`hhc.plotting.style`).
+    Middle: the measured CT, CM, CL in g units (divided by the plant's 1 g reference, so N/rev
+    vibration and noise read in g).  Below: for each actuator group the blade-frame
+    deflection of blade 1 (q = 0, trim included) [deg] with the +-limit.  The whole run is
+    shown unless ``revolutions`` zooms in; over more than :data:`ENVELOPE_ABOVE_REVS`
+    revolutions the loads and deflections (N/rev oscillations: a solid band at that scale)
+    are drawn as their per-revolution maximum and minimum.
 
     Parameters
     ----------
@@ -88,6 +164,10 @@ def time_history_plot(result, *, title: str | None = None) -> TimeHistoryHandle:
         (:func:`hhc.core.simulation.simulate`).
     title : str, optional
         Figure title (default: the scenario's label, or ``'simulation'``).
+    revolutions : (float, float), optional
+        Zoom: the ``(first, last)`` revolutions shown (default: the whole run).
+    envelope : bool, optional
+        Per-revolution envelopes (True) or every sample (False); default by the window length.
 
     Returns
     -------
@@ -97,48 +177,71 @@ def time_history_plot(result, *, title: str | None = None) -> TimeHistoryHandle:
     ------
     TypeError
         If ``result`` is neither a run nor a simulation result.
+    InputError
+        If ``revolutions`` is not an increasing pair.
     """
     sim = _simulation(result)
     pl = sim.plant
     groups = list(sim.blade_deflection)
-    fig = Figure(figsize=(8.0, 3.0 + 2.0 * (1 + len(groups))), layout="constrained")
-    axes = fig.subplots(2 + len(groups), 1, sharex=True, squeeze=False)[:, 0]
+    first, last = _window(revolutions, sim.revolutions)
+    env = (last - first > ENVELOPE_ABOVE_REVS) if envelope is None else bool(envelope)
+    K = sim.steps_per_rev
+    name = _controller_name(result)
+    style = controller_style(name) if name else controller_style("hhc")
+    fig, grid = grid_figure(
+        2 + len(groups),
+        1,
+        panel=(6.4, 1.75),
+        legend=1.75,
+        sharex=True,
+        hspace=0.3,
+        top=0.35,
+        left=1.0,
+    )
+    axes = grid[:, 0]
     ax_v, ax_y = axes[0], axes[1]
 
     revs_int = np.arange(sim.revolutions) + 1.0  # a revolution's index is plotted at its end
-    (lv,) = ax_v.plot(revs_int, sim.vibration, marker=".", label="closed loop")
-    (lb,) = ax_v.plot(revs_int, sim.baseline, linestyle="--", color="0.4", label="baseline")
+    label = f"closed loop ({name})" if name else "closed loop"
+    (lv,) = ax_v.plot(revs_int, sim.vibration, label=label, **style.line())
+    (lb,) = ax_v.plot(revs_int, sim.baseline, label="baseline", **BASELINE_STYLE.line())
     positive = np.concatenate([sim.vibration, sim.baseline])
     positive = positive[positive > 0]
     if positive.size and positive.max() > 10 * positive.min():
-        ax_v.set_yscale("log")
-    ax_v.set_ylabel("vibration index [g]")
-    ax_v.legend(loc="best", fontsize="small")
+        log_axis(ax_v)
+        decade_limits(ax_v, positive)
+    ax_v.set_ylabel("vibration\nindex [g]")
+    legend_outside(fig, [lv, lb], [label, "open loop (baseline)"], anchor=ax_v)
 
     t = sim.revs
     y = sim.outputs / pl.g_reference[None, :]
-    load_lines = tuple(
-        ax_y.plot(t, y[:, i], linewidth=0.8, label=name)[0]
-        for i, name in enumerate(pl.output_names)
-    )
-    ax_y.set_ylabel("hub loads [g]")
-    ax_y.legend(loc="upper right", fontsize="small", ncol=3)
+    load_lines = []
+    for i, out in enumerate(pl.output_names):
+        xs, ys = _samples(t, y[:, i], K, first, last, env)
+        load_lines.append(ax_y.plot(xs, ys, linewidth=0.8, color=_LOAD_COLORS[i % 3], label=out)[0])
+    ax_y.set_ylabel("hub loads [g]" + ("\nmax, min per rev" if env else ""))
+    legend_outside(fig, load_lines, list(pl.output_names), anchor=ax_y)
 
     defl, limits = [], []
     for ax, g in zip(axes[2:], groups, strict=True):
-        (ld,) = ax.plot(t, sim.blade_deflection[g][0], linewidth=0.8, label=f"{g}, blade 1")
+        xs, ys = _samples(t, sim.blade_deflection[g][0], K, first, last, env)
+        (ld,) = ax.plot(xs, ys, linewidth=0.9, color=style.color, label=f"{g}, blade 1")
         lim = sim.limits[g]
-        hi = ax.axhline(lim, color="tab:red", linestyle=":", label=f"+{lim:g} deg limit")
-        lo = ax.axhline(-lim, color="tab:red", linestyle=":", label=f"-{lim:g} deg limit")
-        ax.set_ylabel(f"{g} [deg]")
-        ax.legend(loc="upper right", fontsize="small")
+        hi = ax.axhline(lim, color="k", linestyle=":", linewidth=1.0, label=f"+{lim:g} deg limit")
+        lo = ax.axhline(-lim, color="k", linestyle=":", linewidth=1.0, label=f"-{lim:g} deg limit")
+        ax.set_ylim(-1.15 * lim, 1.15 * lim)
+        ax.set_ylabel(f"{g} [deg]" + ("\nmax, min per rev" if env else ""))
+        legend_outside(fig, [ld, hi], [f"{g}, blade 1", f"limit $\\pm${lim:g} deg"], anchor=ax)
         defl.append(ld)
         limits += [hi, lo]
     axes[-1].set_xlabel("revolutions")
+    axes[-1].set_xlim(first, last)
     for ax in axes:
         ax.grid(True, linewidth=0.3, alpha=0.6)
-    ax_v.set_title(title or _title(result, "simulation"))
-    return TimeHistoryHandle(fig, tuple(axes), (lv, lb), load_lines, tuple(defl), tuple(limits))
+    ax_v.set_title(title or _title(result, "simulation"), fontsize=10, loc="left")
+    return TimeHistoryHandle(
+        fig, tuple(axes), (lv, lb), tuple(load_lines), tuple(defl), tuple(limits), env
+    )
 
 
 @dataclass(frozen=True)
@@ -147,11 +250,18 @@ class HarmonicBarHandle:
 
     Attributes
     ----------
-    figure : the matplotlib Figure
-    axes : the one Axes
-    bars : (baseline bars, final bars), one bar per harmonic
-    names : harmonic names in bar order (``CT_3c, CT_3s, CM_3c, ...``)
-    baseline, final : the plotted values [g]
+    figure : matplotlib.figure.Figure
+        The figure.
+    axes : Axes
+        The one Axes.
+    bars : (BarContainer, BarContainer)
+        Baseline bars and final bars, one bar per harmonic.
+    names : tuple of str
+        Harmonic names in bar order (``CT_3c, CT_3s, CM_3c, ...``).
+    baseline, final : numpy.ndarray
+        The plotted values [g] (signed; a log axis draws their magnitudes).
+    scale : str
+        ``'log'``, ``'symlog'`` or ``'linear'``.
     """
 
     figure: Figure
@@ -160,16 +270,19 @@ class HarmonicBarHandle:
     names: tuple[str, ...]
     baseline: np.ndarray
     final: np.ndarray
+    scale: str = "log"
 
 
 def harmonic_bar_plot(
-    result, *, window: int | None = None, title: str | None = None
+    result, *, window: int | None = None, title: str | None = None, scale: str = "log"
 ) -> HarmonicBarHandle:
     """Baseline vs final N/rev hub-load harmonics (g units) as grouped bars.
 
     Both are means over the last ``window`` revolutions (default: 10 % of the run, as
     :meth:`SimulationResult.final_vibration`); the baseline is the open-loop steady state for
-    the disturbance of the same revolutions.
+    the disturbance of the same revolutions.  On the default log axis the bars are
+    magnitudes, negative components hatched, and a component below the axis is marked at
+    its bottom.
 
     Parameters
     ----------
@@ -179,6 +292,8 @@ def harmonic_bar_plot(
         Revolutions averaged (clipped to 1..R; default 10 % of the run, at least one).
     title : str, optional
         Figure title (default: the scenario's label, or ``'simulation'``, and the window).
+    scale : {'log', 'symlog', 'linear'}, optional
+        Vertical axis (see :func:`hhc.plotting.study.harmonics_plot`).
 
     Returns
     -------
@@ -188,7 +303,10 @@ def harmonic_bar_plot(
     ------
     TypeError
         If ``result`` is neither a run nor a simulation result.
+    InputError
+        For an unknown ``scale``.
     """
+    scale = check_scale(scale)
     sim = _simulation(result)
     R = sim.revolutions
     w = max(1, R // 10) if window is None else max(1, min(R, int(window)))
@@ -197,17 +315,34 @@ def harmonic_bar_plot(
     names = tuple(sim.harmonic_names) or tuple(f"z{i}" for i in range(base.size))
     x = np.arange(base.size)
     width = 0.4
-    fig = Figure(figsize=(7.0, 4.0), layout="constrained")
-    ax = fig.subplots()
-    b0 = ax.bar(x - width / 2, base, width, label="baseline (open loop)", color="0.6")
-    b1 = ax.bar(x + width / 2, final, width, label="final (closed loop)", color="tab:blue")
-    ax.axhline(0.0, color="0.3", linewidth=0.6)
+    name = _controller_name(result)
+    color = controller_style(name).color if name else controller_style("hhc").color
+    both = np.concatenate([base, final])
+    floor = log_floor(both)
+    fig, grid = grid_figure(1, 1, panel=(5.4, 3.0), legend=1.9, top=0.55)
+    ax = grid[0, 0]
+    b0, _ = draw_bars(
+        ax, x - width / 2, base, width, color="0.6", label="baseline", scale=scale, floor=floor
+    )
+    b1, _ = draw_bars(
+        ax, x + width / 2, final, width, color=color, label="final", scale=scale, floor=floor
+    )
+    set_bar_scale(ax, scale, floor, float(np.max(np.abs(both))) or 1.0)
     ax.set_xticks(x, names)
-    ax.set_ylabel("N/rev harmonic [g]")
-    ax.legend(loc="best", fontsize="small")
+    ax.set_ylabel("|N/rev harmonic| [g]" if scale == "log" else "N/rev harmonic [g]")
+    handles = [b0, b1]
+    labels = ["baseline (open loop)", f"final ({name})" if name else "final (closed loop)"]
+    if scale == "log":
+        handles += [
+            Patch(facecolor="white", edgecolor="0.15", hatch="////"),
+            Line2D([], [], linestyle="none", marker="v", color="0.6", markeredgecolor="0.15"),
+        ]
+        labels += ["negative component", "below the axis (~0)"]
+    legend_outside(fig, handles, labels, anchor=ax)
     ax.grid(True, axis="y", linewidth=0.3, alpha=0.6)
-    ax.set_title(title or f"{_title(result, 'simulation')}: last {w} rev")
-    return HarmonicBarHandle(fig, ax, (b0, b1), names, base, final)
+    head = title or _title(result, "simulation")
+    ax.set_title(f"{head}\nmean of the last {w} revolutions", fontsize=9, loc="left")
+    return HarmonicBarHandle(fig, ax, (b0, b1), names, base, final, scale)
 
 
 @dataclass(frozen=True)
@@ -268,19 +403,26 @@ def blade_output_plot(outputs, *, title: str | None = None) -> BladeOutputHandle
         station = float(outputs.station)
     else:
         raise TypeError(f"expected BladeOutputs, a dict or a RunResult; got {type(outputs)!r}")
-    fig = Figure(figsize=(7.0, 5.2), layout="constrained")
-    ax_t, ax_l = fig.subplots(2, 1, sharex=True)
+    fig, grid = grid_figure(2, 1, panel=(5.6, 2.1), legend=1.0, sharex=True, top=0.5)
+    ax_t, ax_l = grid[:, 0]
     tw, lf = [], []
     for q in range(twist.shape[0]):
-        (a,) = ax_t.plot(psi_deg, twist[q], label=f"blade {q + 1}")
-        (b,) = ax_l.plot(psi_deg, lift[q], label=f"blade {q + 1}")
+        (a,) = ax_t.plot(psi_deg, twist[q], label=f"blade {q + 1}", color=f"C{q % 10}")
+        (b,) = ax_l.plot(psi_deg, lift[q], label=f"blade {q + 1}", color=f"C{q % 10}")
         tw.append(a)
         lf.append(b)
-    ax_t.set_ylabel("elastic twist at the tip [deg]")
-    ax_l.set_ylabel(f"section c_l at r/R = {station:g}")
-    ax_l.set_xlabel("azimuth psi [deg] (blade 1)")
+    ax_t.set_ylabel("elastic tip twist [deg]")
+    ax_l.set_ylabel(f"section $c_l$ at r/R = {station:g}")
+    ax_l.set_xlabel(r"azimuth $\psi$ of blade 1 [deg]")
+    ax_l.set_xlim(0.0, 360.0)
+    ax_l.xaxis.set_major_locator(MultipleLocator(90.0))
     for ax in (ax_t, ax_l):
         ax.grid(True, linewidth=0.3, alpha=0.6)
-    ax_t.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    fig.suptitle(title or "blade-frame response (periodic rotor, steady state)", fontsize=10)
+    legend_outside(fig, tw, [ln.get_label() for ln in tw], anchor=ax_t)
+    fig.suptitle(
+        title or "blade-frame response (periodic rotor, steady state)",
+        fontsize=10,
+        x=grid[0, 0].get_position().x0,
+        ha="left",
+    )
     return BladeOutputHandle(fig, (ax_t, ax_l), tuple(tw), tuple(lf))

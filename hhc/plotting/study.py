@@ -9,7 +9,6 @@ panels, outside the data.
 
 from __future__ import annotations
 
-import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,9 +19,20 @@ from matplotlib.container import BarContainer
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
-from matplotlib.ticker import LogLocator, NullLocator, ScalarFormatter
+from matplotlib.ticker import ScalarFormatter
 
-from hhc.plotting._layout import grid_figure, legend_outside, legend_width
+from hhc.plotting._layout import (
+    LOG_FLOOR_G,
+    check_scale,
+    decade_limits,
+    draw_bars,
+    grid_figure,
+    legend_outside,
+    legend_width,
+    log_axis,
+    log_floor,
+    set_bar_scale,
+)
 from hhc.plotting.style import BASELINE_STYLE, actuator_style, controller_style
 
 __all__ = [
@@ -38,8 +48,6 @@ __all__ = [
 ]
 
 _GROUP_LABEL = {"swashplate": r"root pitch $\theta$", "servoflap": r"flap $\eta$"}
-#: smallest value drawn on a logarithmic vibration or harmonic axis [g]
-LOG_FLOOR_G = 1e-12
 
 
 @dataclass(frozen=True)
@@ -158,22 +166,6 @@ def _controller_legend(names: list[str], *, baseline: bool = True):
     return handles, labels
 
 
-def _log_axis(ax: Axes, axis: str = "y") -> None:
-    """Log scale with decade ticks only (readable over 12 decades, cheap to draw)."""
-    getattr(ax, f"set_{axis}scale")("log")
-    target = ax.yaxis if axis == "y" else ax.xaxis
-    target.set_major_locator(LogLocator(base=10.0, numticks=8))
-    target.set_minor_locator(NullLocator())
-
-
-def _decade_limits(ax: Axes, values: np.ndarray) -> None:
-    """y limits at whole decades around ``values`` (at least two labelled ticks)."""
-    v = values[np.isfinite(values) & (values > 0)]
-    if v.size:
-        lo, hi = math.floor(math.log10(v.min())), math.ceil(math.log10(v.max()))
-        ax.set_ylim(10.0**lo, 10.0 ** max(hi, lo + 1))
-
-
 def vibration_plot(result, *, log: bool = True) -> CompareAxesHandle:
     """N/rev vibration index per revolution [g] of every run, one axes per actuator set, with
     the open-loop baseline (dashed).
@@ -217,7 +209,7 @@ def vibration_plot(result, *, log: bool = True) -> CompareAxesHandle:
         titles.append(act)
         ax.grid(True, linewidth=0.3, alpha=0.6)
     if log:
-        _log_axis(axes[0])
+        log_axis(axes[0])
     axes[0].set_ylabel("N/rev vibration index [g]")
     leg = legend_outside(fig, handles, labels, anchor=axes[0], title="controller")
     return CompareAxesHandle(fig, tuple(axes), tuple(titles), tuple(lines), tuple(refs), leg)
@@ -354,63 +346,6 @@ def deflection_plot(
     )
 
 
-def _log_floor(values: np.ndarray) -> float:
-    """A decade below the smallest non-negligible magnitude (at least 1e-12 x the largest)."""
-    a = np.abs(values[np.isfinite(values)])
-    top = float(a.max()) if a.size else 1.0
-    keep = a[a > max(LOG_FLOOR_G, 1e-12 * top)]
-    low = float(keep.min()) if keep.size else top
-    return 10.0 ** math.floor(math.log10(low)) if low > 0 else LOG_FLOOR_G
-
-
-def _draw_bars(ax: Axes, x, vals, width, *, color, label, scale: str, floor: float):
-    """Bars of ``vals``; on a log axis magnitudes with negative components hatched and a
-    marker at the floor for the values below it (a residual at round-off stays visible)."""
-    vals = np.asarray(vals, dtype=float)
-    if scale != "log":
-        return ax.bar(x, vals, width, color=color, label=label), None
-    mag = np.abs(vals)
-    bc = ax.bar(x, mag, width, color=color, label=label, edgecolor="white", linewidth=0.3)
-    for patch, v in zip(bc, vals, strict=True):
-        if v < 0:
-            patch.set_hatch("////")
-            patch.set_edgecolor("0.15")
-    low = mag < floor
-    marks = None
-    if np.any(low):
-        (marks,) = ax.plot(
-            np.asarray(x)[low],
-            np.full(int(low.sum()), floor * 1.8),
-            linestyle="none",
-            marker="v",
-            markersize=5,
-            color=color,
-            markeredgecolor="0.15",
-            markeredgewidth=0.4,
-            label=f"_{label} below floor",
-        )
-    return bc, marks
-
-
-def _set_bar_scale(ax: Axes, scale: str, floor: float, top: float) -> None:
-    if scale == "log":
-        _log_axis(ax)
-        ax.set_ylim(floor, 2.0 * top)
-    elif scale == "symlog":
-        ax.set_yscale("symlog", linthresh=floor, linscale=0.5)
-        ax.axhline(0.0, color="k", linewidth=0.6)
-    else:
-        ax.axhline(0.0, color="k", linewidth=0.6)
-
-
-def _check_scale(scale: str) -> str:
-    if scale not in ("log", "symlog", "linear"):
-        from hhc.errors import InputError
-
-        raise InputError(f"scale = {scale!r}; allowed: 'log', 'symlog', 'linear'")
-    return scale
-
-
 def harmonics_plot(result, *, scale: str = "log") -> BarPlotHandle:
     """N/rev hub-load harmonics [g] of the open loop (baseline) and of each controller's last
     revolution, grouped bars per harmonic, one axes per actuator set.
@@ -434,7 +369,7 @@ def harmonics_plot(result, *, scale: str = "log") -> BarPlotHandle:
     InputError
         For an unknown ``scale``.
     """
-    scale = _check_scale(scale)
+    scale = check_scale(scale)
     groups = _runs_by_actuator(result)
     names = _controllers(result)
     base_color = "0.6"
@@ -458,7 +393,7 @@ def harmonics_plot(result, *, scale: str = "log") -> BarPlotHandle:
             for runs in groups.values()
         ]
     )
-    floor = _log_floor(everything)
+    floor = log_floor(everything)
     top = float(np.max(np.abs(everything))) or 1.0
     fig, grid = grid_figure(
         1, len(groups), panel=(3.8, 2.9), legend=legend_width(labels), sharey=True, bottom=0.75
@@ -477,7 +412,7 @@ def harmonics_plot(result, *, scale: str = "log") -> BarPlotHandle:
         width = 0.84 / len(series)
         for k, (name, vals, color) in enumerate(series):
             label = f"{act}/{name}"
-            bc, _ = _draw_bars(
+            bc, _ = draw_bars(
                 ax,
                 x + (k - (len(series) - 1) / 2) * width,
                 vals,
@@ -493,7 +428,7 @@ def harmonics_plot(result, *, scale: str = "log") -> BarPlotHandle:
         ax.set_title(act, fontsize=10)
         titles.append(act)
         ax.grid(True, axis="y", linewidth=0.3, alpha=0.6)
-    _set_bar_scale(axes[0], scale, floor, top)
+    set_bar_scale(axes[0], scale, floor, top)
     axes[0].set_ylabel(
         "|N/rev harmonic| [g], last revolution" if scale == "log" else "N/rev harmonic [g]"
     )
@@ -689,12 +624,12 @@ def sweep_plot(
     drawn = np.concatenate([ln.get_ydata() for ln in lines]).astype(float)
     drawn = drawn[np.isfinite(drawn)]
     if transform == "residual":
-        _log_axis(ax)
-        _decade_limits(ax, drawn)
+        log_axis(ax)
+        decade_limits(ax, drawn)
         ax.set_ylabel("final / open-loop vibration [%]\n(100 - reduction)")
     elif drawn.size and drawn.min() > 0 and drawn.max() > 100 * drawn.min():
-        _log_axis(ax)
-        _decade_limits(ax, drawn)
+        log_axis(ax)
+        decade_limits(ax, drawn)
         ax.set_ylabel(axis_label(y))
     else:
         fmt = ScalarFormatter(useOffset=False)
