@@ -213,7 +213,8 @@ def test_bode_plot_handle(ch47, tmp_path):
     assert len(h.lines) == len(h.phase_lines) == 3
     assert h.labels == data.labels
     assert h.axes[0].get_xscale() == "log" and h.axes[0].get_yscale() == "log"
-    assert [t.get_text() for t in h.axes[0].get_legend().get_texts()] == list(data.labels)
+    assert [t.get_text() for t in h.legend.get_texts()] == list(data.labels)
+    assert h.axes[0].get_legend() is None  # the legend sits outside the data
     assert all(line.get_xdata()[0] == 3 for line in h.nrev_lines)
     h.figure.savefig(tmp_path / "b.png")
     assert (tmp_path / "b.png").stat().st_size > 0
@@ -222,10 +223,23 @@ def test_bode_plot_handle(ch47, tmp_path):
 def test_mode_shape_plot_handle(ch47):
     modes = ch47.modes
     h = mode_shape_plot(modes, "model CH-47")
-    assert len(h.flap_lines) == len(h.twist_lines) == modes.n_modes
+    assert len(h.lines) == modes.n_modes
     assert h.labels[0] == f"1: {modes.frequencies[0]:.3f}/rev rigid-flap"
     assert all(modes.kinds[k] in h.labels[k] for k in range(modes.n_modes))
     assert len(h.node_markers) == sum(1 for n in modes.nodes_r if len(n))
+    # each mode on the panel of its kind: no flat zero lines of the other family
+    flap_ax, torsion_ax = h.axes[0], h.axes[1]
+    for k, line in enumerate(h.lines):
+        assert line.axes is (torsion_ax if modes.kinds[k] == "torsion" else flap_ax)
+    for line in (*h.lines, *h.coupled_lines):
+        assert np.max(np.abs(line.get_ydata())) > 1e-6
+
+
+def test_mode_shape_plot_without_coupling_has_one_row():
+    """The H-34 blade has no cg offset: its modes carry no motion of the other kind, so the
+    figure has only the two dominant-motion panels."""
+    h = mode_shape_plot(rotor_structure("h34").modes, "H-34")
+    assert len(h.axes) == 2 and h.coupled_lines == ()
 
 
 # -- CLI -----------------------------------------------------------------------------------
@@ -440,3 +454,16 @@ def test_bad_rotor_file_is_a_user_error(capsys, tmp_path):
     code, _, err = run(capsys, "modes", "--rotor", str(bad))
     assert code == 2
     assert err.startswith("hhc: error:") and "bad.toml" in err
+
+
+def test_cli_authority_map(capsys, tmp_path):
+    out = tmp_path / "map.png"
+    code = main(
+        ["authority", "--rotor", ROTOR, "--mu", "0", "0.4", "--map", "--plot", str(out), "--json"]
+    )
+    assert code == 0 and out.stat().st_size > 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["mus"] == [0.0, 0.4] and d["flap_length"] == 0.2
+    assert len(d["servoflap_per_deg"][0]) == len(d["flap_centres"])
+    assert main(["authority", "--rotor", ROTOR, "--mu", "0", "--plot", str(out)]) == 2
+    assert "go with --map" in capsys.readouterr().err

@@ -37,8 +37,11 @@ from hhc.models import (
 
 __all__ = [
     "INPUTS",
+    "AuthorityMap",
     "BodeData",
     "ThrustAuthority",
+    "authority_map",
+    "authority_map_table",
     "authority_table",
     "rotor_line",
     "bode_data",
@@ -589,3 +592,248 @@ def bode_summary(data: BodeData) -> str:
         k = int(np.argmax(mag[i]))
         lines.append(f"{label:<28} {mag[i, 0]:>12.6f} {mag[i, k]:>10.6f} {w[k]:>10.3f}")
     return "\n".join(lines)
+
+
+#: default advance ratios of :func:`authority_map`
+MAP_MUS = tuple(np.round(np.linspace(0.0, 0.4, 9), 10))
+#: default flap length of :func:`authority_map` (thesis: 0.2 R) and centre spacing [r/R]
+MAP_FLAP_LENGTH = 0.2
+MAP_CENTRE_STEP = 0.025
+
+
+@dataclass(frozen=True)
+class AuthorityMap:
+    """Servoflap thrust authority over flap centre x advance ratio, root pitch beside it.
+
+    The thesis's design question (where on the blade should a servoflap of given length sit,
+    and how does forward flight change the answer), answered on a grid: the (C_T/sigma)
+    response per degree of collective servoflap at omega = H Omega for a flap of length
+    ``flap_length`` centred at each ``flap_centres`` value, at each advance ratio, and the
+    root-pitch response at the same advance ratios for comparison.
+
+    Attributes
+    ----------
+    flap_centres : numpy.ndarray, shape (C,)
+        Flap centres r/R (the flap spans centre -+ flap_length / 2).
+    flap_length : float
+        Flap length (r2 - r1)/R.
+    mus : numpy.ndarray, shape (M,)
+        Advance ratios.
+    servoflap : numpy.ndarray, shape (M, C), complex
+        G_eta0(j H): (C_T/sigma) per degree of collective servoflap.
+    root_pitch : numpy.ndarray, shape (M,), complex
+        G_theta_r0(j H): (C_T/sigma) per degree of collective root pitch.
+    harmonic : float
+        H [per rev].
+    ct_sigma : float
+        Nominal blade loading C_T/sigma (1 g of thrust).
+    rotor : dict
+        ``RotorProperties.summary()``.
+    node_r : float or None
+        Node r/R of the first elastic flap mode (the thesis's best flap location is near it).
+    alpha_deg : float or None
+        The disk angle asked for (``None``: axial in hover, edgewise in forward flight).
+    """
+
+    flap_centres: np.ndarray
+    flap_length: float
+    mus: np.ndarray
+    servoflap: np.ndarray
+    root_pitch: np.ndarray
+    harmonic: float
+    ct_sigma: float
+    rotor: dict
+    node_r: float | None = None
+    alpha_deg: float | None = None
+
+    def __post_init__(self) -> None:
+        c = check_array(self.flap_centres, "flap_centres", (None,))
+        m = check_array(self.mus, "mus", (None,))
+        G = check_array(self.servoflap, "servoflap", (m.size, c.size), dtype=complex)
+        r = check_array(self.root_pitch, "root_pitch", (m.size,), dtype=complex)
+        if not self.ct_sigma > 0:
+            raise RotorInputError(f"AuthorityMap ct_sigma = {self.ct_sigma!r} must be positive")
+        for name, v in (("flap_centres", c), ("mus", m), ("servoflap", G), ("root_pitch", r)):
+            object.__setattr__(self, name, v)
+
+    @property
+    def flap_spans(self) -> list[tuple[float, float]]:
+        """The flap spans (r1/R, r2/R), one per centre."""
+        h = self.flap_length / 2
+        return [(round(float(c - h), 10), round(float(c + h), 10)) for c in self.flap_centres]
+
+    @property
+    def servoflap_per_deg(self) -> np.ndarray:
+        """|G_eta0| (M, C) [(C_T/sigma) per deg]."""
+        return np.abs(self.servoflap)
+
+    @property
+    def root_pitch_per_deg(self) -> np.ndarray:
+        """|G_theta_r0| (M,) [(C_T/sigma) per deg]."""
+        return np.abs(self.root_pitch)
+
+    def deg_for(self, g_fraction: float = G_FRACTION) -> tuple[np.ndarray, np.ndarray]:
+        """Input amplitudes [deg] giving Delta C_T/sigma = g_fraction x the nominal C_T/sigma.
+
+        Parameters
+        ----------
+        g_fraction : float, optional
+            Vibratory thrust as a fraction of the nominal thrust (0.1: "0.1 g").
+
+        Returns
+        -------
+        (numpy.ndarray, numpy.ndarray)
+            Servoflap (M, C) and root pitch (M,) amplitudes (``inf`` for a zero response).
+        """
+        target = g_fraction * self.ct_sigma
+        with np.errstate(divide="ignore"):
+            return target / self.servoflap_per_deg, target / self.root_pitch_per_deg
+
+    @property
+    def best_centres(self) -> np.ndarray:
+        """(M,) flap centre r/R of the largest servoflap authority at each advance ratio."""
+        return self.flap_centres[np.argmax(self.servoflap_per_deg, axis=1)]
+
+    def as_dict(self) -> dict:
+        """JSON-friendly dict (magnitudes, phases in degrees, degrees for 0.1 g)."""
+        flap_deg, root_deg = self.deg_for()
+        return {
+            "rotor": dict(self.rotor),
+            "harmonic": int(self.harmonic) if float(self.harmonic).is_integer() else self.harmonic,
+            "flap_length": self.flap_length,
+            "flap_centres": self.flap_centres.tolist(),
+            "mus": self.mus.tolist(),
+            "node_r": self.node_r,
+            "servoflap_per_deg": self.servoflap_per_deg.tolist(),
+            "servoflap_phase_deg": np.degrees(np.angle(self.servoflap)).tolist(),
+            "servoflap_deg_for_0p1g": [[_number(float(v)) for v in row] for row in flap_deg],
+            "root_pitch_per_deg": self.root_pitch_per_deg.tolist(),
+            "root_pitch_phase_deg": np.degrees(np.angle(self.root_pitch)).tolist(),
+            "root_pitch_deg_for_0p1g": [_number(float(v)) for v in root_deg],
+            "best_centres": self.best_centres.tolist(),
+        }
+
+
+def _first_elastic_node(st: RotorStructure) -> float | None:
+    modes = st.modes
+    for k, kind in enumerate(modes.kinds):
+        if kind == "flap" and len(modes.nodes_r[k]):
+            return float(np.asarray(modes.nodes_r[k])[-1])
+    return None
+
+
+def authority_map(
+    rotor: RotorStructure | RotorProperties | str,
+    *,
+    mus: Sequence[float] = MAP_MUS,
+    flap_centres: Sequence[float] | None = None,
+    flap_length: float = MAP_FLAP_LENGTH,
+    harmonic: float | None = None,
+    alpha_deg: float | None = None,
+) -> AuthorityMap:
+    """Servoflap authority over flap centre x advance ratio (and root pitch) at N/rev.
+
+    Parameters
+    ----------
+    rotor : str, RotorProperties or RotorStructure
+        Rotor name, rotor TOML path, properties or a precomputed structure.
+    mus : sequence of float, optional
+        Advance ratios (default 0, 0.05, ..., 0.4).
+    flap_centres : sequence of float, optional
+        Flap centres r/R; default every 0.025 from the root cutout + flap_length / 2 to the
+        tip - flap_length / 2.
+    flap_length : float, optional
+        Flap length (r2 - r1)/R (default 0.2, the thesis's).
+    harmonic : float, optional
+        H [per rev]; ``None`` is N (blades).
+    alpha_deg : float, optional
+        Disk angle [deg]; ``None`` is axial for mu = 0 and edgewise otherwise.
+
+    Returns
+    -------
+    AuthorityMap
+
+    Raises
+    ------
+    RotorInputError
+        For a flap length outside (0, tip - root cutout], a flap that leaves the blade, a
+        negative mu or harmonic, an unknown rotor.
+    """
+    st = _as_structure(rotor)
+    h = _check_harmonic(harmonic, st.props.blades)
+    mu_list = _check_mus(mus)
+    length = float(flap_length)
+    inner, tip = float(st.props.root_cutout), 1.0
+    if not (math.isfinite(length) and 0 < length <= tip - inner):
+        raise RotorInputError(
+            f"flap_length = {flap_length!r} must lie in (0, {tip - inner:g}] (the blade from the "
+            f"root cutout r/R = {inner:g} to the tip)"
+        )
+    if flap_centres is None:
+        lo, hi = inner + length / 2, tip - length / 2
+        n = int(math.floor((hi - lo) / MAP_CENTRE_STEP + 1e-9)) + 1
+        centres = lo + MAP_CENTRE_STEP * np.arange(n)
+    else:
+        centres = check_array(np.asarray(flap_centres, dtype=float), "flap_centres", (None,))
+        if centres.size == 0:
+            raise RotorInputError("give at least one flap centre")
+    centres = np.round(centres, 10)
+    G = np.empty((len(mu_list), centres.size), dtype=complex)
+    root = np.empty(len(mu_list), dtype=complex)
+    summary = st.props.summary()
+    for i, mu in enumerate(mu_list):
+        for j, c in enumerate(centres):
+            span = (round(c - length / 2, 10), round(c + length / 2, 10))
+            case = _authority_case(st, mu, alpha_deg, span, h, summary)
+            G[i, j] = case.servoflap
+        root[i] = case.root_pitch
+    return AuthorityMap(
+        flap_centres=centres,
+        flap_length=length,
+        mus=np.array(mu_list),
+        servoflap=G,
+        root_pitch=root,
+        harmonic=h,
+        ct_sigma=st.props.ct_sigma,
+        rotor=summary,
+        node_r=_first_elastic_node(st),
+        alpha_deg=alpha_deg,
+    )
+
+
+def authority_map_table(amap: AuthorityMap) -> str:
+    """Readable summary of an :class:`AuthorityMap`: per advance ratio the best flap centre,
+    its authority and degrees for 0.1 g, beside root pitch.
+
+    Parameters
+    ----------
+    amap : AuthorityMap
+        The map.
+
+    Returns
+    -------
+    str
+    """
+    flap_deg, root_deg = amap.deg_for()
+    per = amap.servoflap_per_deg
+    h = amap.harmonic
+    c = amap.flap_centres
+    head = [
+        rotor_line(amap.rotor),
+        f"servoflap {amap.flap_length:g} R long, centres {c[0]:g}..{c[-1]:g} R ({c.size}); "
+        f"omega = {h:g} Omega; 0.1 g = Delta C_T/sigma {G_FRACTION * amap.ct_sigma:g}",
+        *([] if amap.node_r is None else [f"first elastic flap mode node at {amap.node_r:.3f} R"]),
+        f"{'mu':>5} | {'best centre':>11} {'|G_eta|':>10} {'eta_0 0.1g':>10} | "
+        f"{'worst':>6} {'|G_eta|':>10} | {'|G_theta|':>10} {'theta_0 0.1g':>12}",
+        f"{'':>5} | {'r/R':>11} {'[1/deg]':>10} {'[deg]':>10} | {'r/R':>6} {'[1/deg]':>10} | "
+        f"{'[1/deg]':>10} {'[deg]':>12}",
+    ]
+    rows = []
+    for i, mu in enumerate(amap.mus):
+        b, w = int(np.argmax(per[i])), int(np.argmin(per[i]))
+        rows.append(
+            f"{mu:>5.2f} | {c[b]:>11.3f} {per[i, b]:>10.6f} {flap_deg[i, b]:>10.3f} | "
+            f"{c[w]:>6.3f} {per[i, w]:>10.6f} | {amap.root_pitch_per_deg[i]:>10.6f} "
+            f"{root_deg[i]:>12.3f}"
+        )
+    return "\n".join(head + rows)

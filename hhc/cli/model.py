@@ -167,7 +167,9 @@ def _add_authority(sub) -> None:
         help="thrust authority of root pitch and servoflap at N/rev",
         description="Thrust authority: (C_T/sigma) per degree of collective root pitch and "
         "servoflap at omega = H Omega (magnitude, phase) and the degrees needed for 0.1 g "
-        "(Delta C_T/sigma = 0.1 x nominal). With --sweep: every (mu, flap span) pair.",
+        "(Delta C_T/sigma = 0.1 x nominal). With --sweep: every (mu, flap span) pair. With "
+        "--map: the servoflap authority over flap centre x the --mu values at a fixed flap "
+        "length, root pitch beside it (--plot FILE.png draws the map).",
     )
     add_rotor(p)
     add_flight(p, mu_required=True)
@@ -179,6 +181,19 @@ def _add_authority(sub) -> None:
         help="frequency omega/Omega [per rev] (default: N blades; 0 = static)",
     )
     p.add_argument("--sweep", action="store_true", help="tabulate all mu x flap-span cases")
+    p.add_argument(
+        "--map",
+        action="store_true",
+        help="map over flap centre (every 0.025 R along the blade) x the --mu values",
+    )
+    p.add_argument(
+        "--flap-length",
+        type=float,
+        default=None,
+        metavar="L",
+        help="flap length r2/R - r1/R of the --map (default 0.2)",
+    )
+    p.add_argument("--plot", metavar="FILE.png", help="with --map: write the authority map")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=cmd_authority)
 
@@ -191,6 +206,10 @@ def cmd_authority(args) -> int:
     from hhc.models import rotor_structure
 
     spans = args.flap_span
+    if args.map:
+        return _authority_map(args)
+    if args.plot or args.flap_length is not None:
+        raise InputError("--plot and --flap-length go with --map")
     if not args.sweep and (len(args.mu) > 1 or (spans is not None and len(spans) > 1)):
         raise InputError("several --mu values or --flap-span options need --sweep")
     st = rotor_structure(args.rotor)
@@ -214,6 +233,32 @@ def cmd_authority(args) -> int:
         emit_json(result.as_dict())
     else:
         print(authority_table([result]))
+    return 0
+
+
+def _authority_map(args) -> int:
+    """``hhc authority --map``."""
+    from hhc.analysis.thrust import MAP_FLAP_LENGTH, authority_map, authority_map_table
+    from hhc.errors import InputError
+
+    if args.sweep or args.flap_span:
+        raise InputError("--map takes neither --sweep nor --flap-span (it sweeps the centre)")
+    path = figure_path(args.plot) if args.plot else None
+    amap = authority_map(
+        args.rotor,
+        mus=args.mu,
+        flap_length=MAP_FLAP_LENGTH if args.flap_length is None else args.flap_length,
+        harmonic=args.harmonic,
+        alpha_deg=args.alpha_deg,
+    )
+    if args.json:
+        emit_json(amap.as_dict())
+    else:
+        print(authority_map_table(amap))
+    if path is not None:
+        from hhc.plotting.model import authority_map_plot
+
+        save_figure(authority_map_plot(amap), path)
     return 0
 
 

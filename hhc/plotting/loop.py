@@ -1,7 +1,11 @@
-"""Plot of the loop analysis: the exact loop radius over the model-error plane.
+"""Plots of the loop analysis: the exact loop radius over the model-error plane, a run's
+convergence against that radius, and an identified controller's T error.
 
-The function takes a :class:`~hhc.analysis.loop.RadiusMap` and returns a handle; the figure is
-a :class:`matplotlib.figure.Figure` (no pyplot state), saved with ``handle.figure.savefig``.
+Each function takes data (:class:`~hhc.analysis.loop.RadiusMap`,
+:class:`~hhc.analysis.convergence.ConvergenceHistory`,
+:class:`~hhc.analysis.identify.IdentificationHistory`) and returns a handle; figures are
+:class:`matplotlib.figure.Figure` objects (no pyplot state), saved with
+``handle.figure.savefig``.
 """
 
 from __future__ import annotations
@@ -17,9 +21,26 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
 
+from hhc.analysis.convergence import ConvergenceHistory
+from hhc.analysis.identify import IdentificationHistory
 from hhc.analysis.loop import ModelUncertainty, RadiusMap
+from hhc.plotting._layout import (
+    decade_limits,
+    grid_figure,
+    legend_outside,
+    legend_width,
+    log_axis,
+)
+from hhc.plotting.style import BASELINE_STYLE, controller_style
 
-__all__ = ["RadiusMapPlotHandle", "radius_map_plot"]
+__all__ = [
+    "ConvergencePlotHandle",
+    "IdentificationPlotHandle",
+    "RadiusMapPlotHandle",
+    "convergence_plot",
+    "identification_plot",
+    "radius_map_plot",
+]
 
 
 @dataclass(frozen=True)
@@ -78,8 +99,8 @@ def radius_map_plot(
     if not vmax > 1.0:
         raise ValueError(f"vmax must be > 1; got {vmax!r}")
     data = rmap.per_revolution if per_revolution else rmap.radius
-    fig = Figure(figsize=(6.4, 4.8), layout="constrained")
-    ax = fig.subplots()
+    fig, grid = grid_figure(1, 1, panel=(4.6, 3.4), right=1.3, top=0.4, bottom=0.6)
+    ax = grid[0, 0]
     mesh = ax.pcolormesh(
         rmap.phase_deg, rmap.gain, data.T, shading="nearest", vmin=0.0, vmax=vmax, cmap="viridis"
     )
@@ -115,3 +136,229 @@ def radius_map_plot(
         ax.set_title(title)
     ax.legend(handles=handles, loc="lower right", fontsize="small")
     return RadiusMapPlotHandle(fig, ax, mesh, boundary, cbar, nominal, box)
+
+
+def _as_list(data, cls) -> list:
+    items = [data] if isinstance(data, cls) else list(data)
+    if not items or not all(isinstance(d, cls) for d in items):
+        raise TypeError(f"expected a {cls.__name__} or a sequence of them")
+    return items
+
+
+@dataclass(frozen=True)
+class ConvergencePlotHandle:
+    """Handle of :func:`convergence_plot`.
+
+    Attributes
+    ----------
+    figure : matplotlib.figure.Figure
+        The figure.
+    axes : tuple of Axes
+        (error per revolution, command increment per update).
+    error_lines : tuple of Line2D
+        Measured ||z_n - z_final|| per run.
+    predicted_lines : tuple of Line2D
+        The predicted envelope rho^(n / P) per run (runs with a predicted radius).
+    increment_lines : tuple of Line2D
+        ||u_k - u_(k-1)|| per update, per run with updates.
+    """
+
+    figure: Figure
+    axes: tuple[Axes, Axes]
+    error_lines: tuple[Line2D, ...]
+    predicted_lines: tuple[Line2D, ...]
+    increment_lines: tuple[Line2D, ...]
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        """Labels of the error lines."""
+        return tuple(line.get_label() for line in self.error_lines)
+
+
+def _rate(x: float | None) -> str:
+    return "-" if x is None else f"{x:.3f}"
+
+
+def convergence_plot(history, *, title: str | None = None) -> ConvergencePlotHandle:
+    """Measured convergence against the predicted loop radius, one or several runs.
+
+    Top: the distance of each revolution's N/rev harmonics from their final value [g] on a
+    log axis, with the prediction rho^(n / P) from the first update (thin, same colour,
+    dotted); the legend gives the predicted and observed rate per update.  Bottom: the
+    command change of each update [deg] against the update number, the same prediction
+    rho^k.  Controllers keep their colours (:mod:`hhc.plotting.style`).
+
+    Parameters
+    ----------
+    history : ConvergenceHistory or sequence of them
+        From :func:`hhc.analysis.convergence.convergence_history`.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    ConvergencePlotHandle
+    """
+    items = _as_list(history, ConvergenceHistory)
+    labels = [
+        f"{h.controller or 'run'}: ρ {_rate(h.radius)} predicted, {_rate(h.observed_rate)} seen"
+        for h in items
+    ]
+    fig, grid = grid_figure(
+        2,
+        1,
+        panel=(5.4, 2.4),
+        legend=legend_width(labels + ["predicted ρ^k (dotted)"]),
+        hspace=0.6,
+        left=0.95,
+    )
+    ax_e, ax_u = grid[:, 0]
+    err, pred, inc = [], [], []
+    handles = []
+    for h, label in zip(items, labels, strict=True):
+        st = controller_style(h.controller)
+        (le,) = ax_e.plot(h.revolutions, np.maximum(h.error, 1e-15), label=label, **st.line())
+        err.append(le)
+        handles.append(le)
+        if h.radius is not None:
+            (lp,) = ax_e.plot(
+                h.revolutions,
+                h.predicted,
+                color=st.color,
+                linestyle=":",
+                linewidth=1.2,
+                label=f"_{h.controller} predicted",
+            )
+            pred.append(lp)
+        if h.increments.size:
+            k = np.arange(1, h.increments.size + 1)
+            (li,) = ax_u.plot(
+                k, np.maximum(h.increments, 1e-15), label=f"_{h.controller}", **st.line(marker=True)
+            )
+            inc.append(li)
+            if h.radius is not None:
+                ax_u.plot(
+                    k,
+                    h.increments[0] * h.radius ** (k - 1.0),
+                    color=st.color,
+                    linestyle=":",
+                    linewidth=1.2,
+                    label=f"_{h.controller} predicted",
+                )
+    values = np.concatenate([ln.get_ydata() for ln in err])
+    log_axis(ax_e)
+    floor = max(float(np.nanmin(values)), 1e-15)
+    decade_limits(ax_e, np.array([floor, float(np.nanmax(values))]))
+    ax_e.set_xlabel("revolution")
+    ax_e.set_ylabel("|z - z_final| [g]")
+    ax_e.set_xlim(0, max(int(h.revolutions[-1]) for h in items))
+    if inc:
+        log_axis(ax_u)
+        vals = np.concatenate([ln.get_ydata() for ln in inc])
+        decade_limits(ax_u, vals[vals > 1e-15] if np.any(vals > 1e-15) else vals)
+    else:
+        ax_u.text(
+            0.5,
+            0.5,
+            "no updates (sampled controller)",
+            transform=ax_u.transAxes,
+            ha="center",
+            color="0.4",
+        )
+    ax_u.set_xlabel("update k")
+    ax_u.set_ylabel("|u_k - u_(k-1)| [deg]")
+    for ax in (ax_e, ax_u):
+        ax.grid(True, linewidth=0.3, alpha=0.6)
+    handles.append(Line2D([], [], color="0.3", linestyle=":", linewidth=1.2))
+    legend_outside(fig, handles, labels + ["predicted ρ^k (dotted)"], anchor=ax_e)
+    ax_e.set_title(
+        title or "convergence against the predicted loop radius (per update)", fontsize=10
+    )
+    return ConvergencePlotHandle(fig, (ax_e, ax_u), tuple(err), tuple(pred), tuple(inc))
+
+
+@dataclass(frozen=True)
+class IdentificationPlotHandle:
+    """Handle of :func:`identification_plot`.
+
+    Attributes
+    ----------
+    figure : matplotlib.figure.Figure
+        The figure.
+    axes : tuple of Axes
+        (T error per update, vibration index per revolution).
+    error_lines : tuple of Line2D
+        ||T_hat - T|| / ||T|| per run.
+    vibration_lines : tuple of Line2D
+        The vibration index per run (and the baseline of the first run, last).
+    """
+
+    figure: Figure
+    axes: tuple[Axes, Axes]
+    error_lines: tuple[Line2D, ...]
+    vibration_lines: tuple[Line2D, ...]
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        """Labels of the error lines."""
+        return tuple(line.get_label() for line in self.error_lines)
+
+
+def identification_plot(history, *, title: str | None = None) -> IdentificationPlotHandle:
+    """An identified controller's T error against revolution, with the vibration below.
+
+    Parameters
+    ----------
+    history : IdentificationHistory or sequence of them
+        From :func:`hhc.analysis.identify.identification_history`.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    IdentificationPlotHandle
+    """
+    items = _as_list(history, IdentificationHistory)
+    labels = [h.controller or "run" for h in items] + ["open loop (baseline)"]
+    fig, grid = grid_figure(
+        2, 1, panel=(5.4, 2.3), legend=legend_width(labels), sharex=True, hspace=0.3, left=0.95
+    )
+    ax_t, ax_v = grid[:, 0]
+    err, vib = [], []
+    for h in items:
+        st = controller_style(h.controller)
+        (le,) = ax_t.plot(
+            h.revolutions, h.relative_error, label=h.controller or "run", **st.line(marker=True)
+        )
+        le.set_markersize(2.5)
+        err.append(le)
+        if h.vibration.size:
+            (lv,) = ax_v.plot(
+                np.arange(h.vibration.size) + 1.0,
+                h.vibration,
+                label=f"_{h.controller}",
+                **st.line(),
+            )
+            vib.append(lv)
+    if items[0].baseline.size:
+        (lb,) = ax_v.plot(
+            np.arange(items[0].baseline.size) + 1.0,
+            items[0].baseline,
+            label="open loop (baseline)",
+            **BASELINE_STYLE.line(),
+        )
+        vib.append(lb)
+    log_axis(ax_t)
+    decade_limits(ax_t, np.concatenate([ln.get_ydata() for ln in err]))
+    ax_t.set_ylabel("|T_hat - T| / |T|")
+    if vib:
+        log_axis(ax_v)
+        decade_limits(ax_v, np.concatenate([ln.get_ydata() for ln in vib]))
+    ax_v.set_ylabel("vibration index [g]")
+    ax_v.set_xlabel("revolution")
+    for ax in (ax_t, ax_v):
+        ax.grid(True, linewidth=0.3, alpha=0.6)
+    handles = err + ([vib[-1]] if items[0].baseline.size else [])
+    legend_outside(fig, handles, labels[: len(handles)], anchor=ax_t, title="controller")
+    ax_t.set_title(title or "identification: T estimate against the true T", fontsize=10)
+    return IdentificationPlotHandle(fig, (ax_t, ax_v), tuple(err), tuple(vib))

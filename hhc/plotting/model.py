@@ -10,13 +10,23 @@ from dataclasses import dataclass
 
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.collections import QuadMesh
+from matplotlib.colorbar import Colorbar
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import MultipleLocator
 
-from hhc.analysis.thrust import INPUTS, BodeData
+from hhc.analysis.thrust import G_FRACTION, INPUTS, AuthorityMap, BodeData
+from hhc.plotting._layout import grid_figure, legend_outside, legend_width
 
-__all__ = ["BodePlotHandle", "ModeShapePlotHandle", "bode_plot", "mode_shape_plot"]
+__all__ = [
+    "AuthorityMapPlotHandle",
+    "BodePlotHandle",
+    "ModeShapePlotHandle",
+    "authority_map_plot",
+    "bode_plot",
+    "mode_shape_plot",
+]
 
 _SYMBOL = {"root-pitch": r"\theta_0", "servoflap": r"\eta_0"}
 
@@ -32,6 +42,7 @@ class BodePlotHandle:
     lines : magnitude lines, one per case, labelled with the case label
     phase_lines : phase lines, one per case (same order and labels)
     nrev_lines : the dotted N/rev markers (magnitude, phase)
+    legend : the legend, right of the panels
     """
 
     figure: Figure
@@ -39,6 +50,7 @@ class BodePlotHandle:
     lines: tuple[Line2D, ...]
     phase_lines: tuple[Line2D, ...]
     nrev_lines: tuple[Line2D, ...]
+    legend: object = None
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -62,8 +74,10 @@ def bode_plot(data: BodeData, *, title: str | None = None) -> BodePlotHandle:
     -------
     BodePlotHandle
     """
-    fig = Figure(figsize=(7.0, 6.0), layout="constrained")
-    ax_mag, ax_ph = fig.subplots(2, 1, sharex=True)
+    fig, grid = grid_figure(
+        2, 1, panel=(5.4, 2.5), legend=legend_width(data.labels), sharex=True, hspace=0.3
+    )
+    ax_mag, ax_ph = grid[:, 0]
     w = data.omega_per_rev
     mag, ph = data.magnitude, data.phase_deg
     mag_lines, ph_lines = [], []
@@ -81,7 +95,8 @@ def bode_plot(data: BodeData, *, title: str | None = None) -> BodePlotHandle:
     ax_mag.set_ylabel(rf"$|(C_T/\sigma)/{sym}|$ [1/deg]")
     ax_ph.set_ylabel("phase [deg]")
     ax_ph.set_xlabel(r"$\omega/\Omega$")
-    ax_ph.yaxis.set_major_locator(MultipleLocator(90.0))
+    span = float(np.nanmax(ph) - np.nanmin(ph)) if ph.size else 0.0
+    ax_ph.yaxis.set_major_locator(MultipleLocator(90.0 if span <= 540 else 180.0))
     for ax in (ax_mag, ax_ph):
         ax.grid(True, which="both", linewidth=0.3, alpha=0.6)
     ax_mag.text(
@@ -93,11 +108,13 @@ def bode_plot(data: BodeData, *, title: str | None = None) -> BodePlotHandle:
         fontsize="small",
         color="0.3",
     )
-    ax_mag.legend(loc="best", fontsize="small")
+    ax_mag.set_xlim(w[0], w[-1])
+    leg = legend_outside(fig, mag_lines, list(data.labels), anchor=ax_mag)
     ax_mag.set_title(
-        title or f"{data.rotor_name}: $C_T/\\sigma$ per degree of {INPUTS[data.input][1]} ${sym}$"
+        title or f"{data.rotor_name}: $C_T/\\sigma$ per degree of {INPUTS[data.input][1]} ${sym}$",
+        fontsize=10,
     )
-    return BodePlotHandle(fig, (ax_mag, ax_ph), tuple(mag_lines), tuple(ph_lines), marks)
+    return BodePlotHandle(fig, (ax_mag, ax_ph), tuple(mag_lines), tuple(ph_lines), marks, leg)
 
 
 @dataclass(frozen=True)
@@ -106,33 +123,50 @@ class ModeShapePlotHandle:
 
     Attributes
     ----------
-    figure : the matplotlib Figure
-    axes : (flap deflection axes, twist axes)
-    flap_lines, twist_lines : one line per mode, labelled ``'1: 1.035/rev rigid-flap'``
-    node_markers : one marker line per mode that has nodes (on the axes of its dominant motion)
+    figure : matplotlib.figure.Figure
+        The figure.
+    axes : tuple of Axes
+        (flap modes: w/R, torsion modes: theta) and, when a mode's motion of the other kind
+        is not negligible, (flap modes: their twist, torsion modes: their flap deflection).
+    lines : tuple of Line2D
+        One line per mode, its dominant motion, labelled ``'1: 1.035/rev rigid-flap'``, on
+        the panel of its kind.
+    coupled_lines : tuple of Line2D
+        The coupled motion (twist of a flap mode, flap of a torsion mode) of the modes whose
+        coupled motion exceeds :data:`COUPLED_MIN` of its dominant one.
+    node_markers : tuple of Line2D
+        One marker line per mode that has nodes (on its dominant motion's panel).
+    legend : matplotlib.legend.Legend
+        The legend (right of the panels).
     """
 
     figure: Figure
-    axes: tuple[Axes, Axes]
-    flap_lines: tuple[Line2D, ...]
-    twist_lines: tuple[Line2D, ...]
+    axes: tuple[Axes, ...]
+    lines: tuple[Line2D, ...]
+    coupled_lines: tuple[Line2D, ...]
     node_markers: tuple[Line2D, ...]
-
-    @property
-    def lines(self) -> tuple[Line2D, ...]:
-        """The flap-deflection lines (one per mode; the legend entries)."""
-        return self.flap_lines
+    legend: object = None
 
     @property
     def labels(self) -> tuple[str, ...]:
-        return tuple(line.get_label() for line in self.flap_lines)
+        """Labels of :attr:`lines` (one per mode)."""
+        return tuple(line.get_label() for line in self.lines)
+
+
+#: a mode's coupled motion is drawn when it exceeds this fraction of its dominant motion
+#: (both normalized as the model does); below, the panel would be a flat zero line
+COUPLED_MIN = 1e-3
 
 
 def mode_shape_plot(modes, rotor_name: str = "", *, points: int = 201) -> ModeShapePlotHandle:
-    """Flap deflection w/R and elastic twist theta of each rotating in-vacuo mode vs r/R.
+    """Rotating in-vacuo mode shapes vs r/R: flap modes and torsion modes on panels of their own.
 
-    Modes are normalized as the model does (dominant motion peaks at +1); node positions are
-    marked on the dominant motion's axes.
+    Each mode is drawn on the panel of its kind (flap deflection w/R for the rigid and
+    elastic flap modes, elastic twist theta for the torsion modes), normalized as the model
+    does (dominant motion +1 at its peak), its nodes marked.  Below, in the same colour, the
+    motion of the other kind the mode carries through the cg offset (twist of a flap mode,
+    flap of a torsion mode) in the same normalization, for the modes where it is not
+    negligible; a blade without flap-torsion coupling gets no second row.
 
     Parameters
     ----------
@@ -149,38 +183,251 @@ def mode_shape_plot(modes, rotor_name: str = "", *, points: int = 201) -> ModeSh
     """
     r = np.linspace(modes.stations[0], modes.stations[-1], points)
     w, _, theta = modes.evaluate(r)
-    fig = Figure(figsize=(7.0, 6.5), layout="constrained")
-    ax_w, ax_t = fig.subplots(2, 1, sharex=True)
-    flap_lines, twist_lines, markers = [], [], []
-    for k in range(modes.n_modes):
-        kind = modes.kinds[k]
-        label = f"{k + 1}: {modes.frequencies[k]:.3f}/rev {kind}"
-        (lw,) = ax_w.plot(r, w[:, k], label=label)
-        (lt,) = ax_t.plot(r, theta[:, k], label=label, color=lw.get_color())
-        flap_lines.append(lw)
-        twist_lines.append(lt)
-        nodes = np.asarray(modes.nodes_r[k], dtype=float)
-        if nodes.size:
-            ax = ax_t if kind == "torsion" else ax_w
-            (m,) = ax.plot(
-                nodes,
-                np.zeros_like(nodes),
-                linestyle="none",
-                marker="o",
-                markerfacecolor="none",
-                color=lw.get_color(),
-                label=f"_nodes {k + 1}",
-            )
-            markers.append(m)
-    for ax in (ax_w, ax_t):
+    families = {
+        "flap": [k for k in range(modes.n_modes) if modes.kinds[k] != "torsion"],
+        "torsion": [k for k in range(modes.n_modes) if modes.kinds[k] == "torsion"],
+    }
+    dominant = {"flap": w, "torsion": theta}
+    coupled = {"flap": theta, "torsion": w}
+    shown = {
+        fam: [
+            k
+            for k in ks
+            if np.max(np.abs(coupled[fam][:, k]))
+            > COUPLED_MIN * np.max(np.abs(dominant[fam][:, k]))
+        ]
+        for fam, ks in families.items()
+    }
+    rows = 2 if any(shown.values()) else 1
+    labels = [
+        f"{k + 1}: {modes.frequencies[k]:.3f}/rev {modes.kinds[k]}" for k in range(modes.n_modes)
+    ]
+    fig, grid = grid_figure(
+        rows,
+        2,
+        panel=(3.6, 2.4),
+        legend=legend_width(labels),
+        sharex=True,
+        wspace=1.05,
+        hspace=0.45,
+        top=0.6,
+        left=1.0,
+    )
+    ylabels = {
+        ("flap", 0): "flap deflection w/R",
+        ("torsion", 0): r"twist $\theta$ [rad]",
+        ("flap", 1): "their twist $\\theta$ [rad]\nper unit peak w/R",
+        ("torsion", 1): "their flap deflection w/R\nper rad of peak twist",
+    }
+    titles = {"flap": "flap modes", "torsion": "torsion modes"}
+    lines: list = [None] * modes.n_modes
+    coupled_lines, markers = [], []
+    for col, fam in enumerate(("flap", "torsion")):
+        ax = grid[0, col]
+        for k in families[fam]:
+            (ln,) = ax.plot(r, dominant[fam][:, k], color=f"C{k % 10}", label=labels[k])
+            lines[k] = ln
+            nodes = np.asarray(modes.nodes_r[k], dtype=float)
+            if nodes.size:
+                (m,) = ax.plot(
+                    nodes,
+                    np.zeros_like(nodes),
+                    linestyle="none",
+                    marker="o",
+                    markersize=4,
+                    markerfacecolor="none",
+                    color=ln.get_color(),
+                    label=f"_nodes {k + 1}",
+                )
+                markers.append(m)
+        ax.set_title(titles[fam] + ("" if families[fam] else " (none)"), fontsize=10)
+        if rows == 2:
+            ax2 = grid[1, col]
+            for k in shown[fam]:
+                (c,) = ax2.plot(
+                    r,
+                    coupled[fam][:, k],
+                    color=f"C{k % 10}",
+                    linewidth=1.0,
+                    label=f"_{labels[k]} coupled",
+                )
+                coupled_lines.append(c)
+            if not shown[fam]:
+                ax2.text(0.5, 0.5, "negligible", transform=ax2.transAxes, ha="center", color="0.4")
+            ax2.set_ylabel(ylabels[(fam, 1)])
+        ax.set_ylabel(ylabels[(fam, 0)])
+    for ax in grid.ravel():
         ax.axhline(0.0, color="0.5", linewidth=0.6)
         ax.grid(True, linewidth=0.3, alpha=0.6)
-    ax_w.set_ylabel("flap deflection w/R (normalized)")
-    ax_t.set_ylabel(r"twist $\theta$ [rad] (normalized)")
-    ax_t.set_xlabel("r/R")
-    ax_w.legend(loc="upper left", fontsize="x-small", ncol=2)
+    for ax in grid[-1]:
+        ax.set_xlabel("r/R")
+    ordered = [ln for ln in lines if ln is not None]
+    leg = legend_outside(
+        fig,
+        ordered,
+        [ln.get_label() for ln in ordered],
+        anchor=grid[0, 0],
+        title="mode (o = nodes)",
+    )
     name = f"{rotor_name}: " if rotor_name else ""
-    ax_w.set_title(f"{name}rotating in-vacuo blade modes (o = nodes)")
+    fig.suptitle(
+        f"{name}rotating in-vacuo blade modes, each normalized to a peak of 1",
+        fontsize=10,
+        x=grid[0, 0].get_position().x0,
+        ha="left",
+    )
     return ModeShapePlotHandle(
-        fig, (ax_w, ax_t), tuple(flap_lines), tuple(twist_lines), tuple(markers)
+        fig, tuple(grid.ravel()), tuple(ordered), tuple(coupled_lines), tuple(markers), leg
+    )
+
+
+@dataclass(frozen=True)
+class AuthorityMapPlotHandle:
+    """Handle of :func:`authority_map_plot`.
+
+    Attributes
+    ----------
+    figure : matplotlib.figure.Figure
+        The figure.
+    axes : tuple of Axes
+        (servoflap per degree, root pitch per degree, servoflap degrees for 0.1 g, root pitch
+        degrees for 0.1 g): the maps over flap centre x mu and the root-pitch strips beside.
+    meshes : tuple of QuadMesh
+        The four colour meshes, in ``axes`` order.
+    colorbars : tuple of Colorbar
+        One per row (the map and its root-pitch strip share the colour scale).
+    best_lines : tuple of Line2D
+        The flap centre of the largest authority at each mu (one per map).
+    node_lines : tuple of Line2D
+        The first elastic flap mode's node (one per map; empty without a node).
+    """
+
+    figure: Figure
+    axes: tuple[Axes, ...]
+    meshes: tuple[QuadMesh, ...]
+    colorbars: tuple[Colorbar, ...]
+    best_lines: tuple[Line2D, ...]
+    node_lines: tuple[Line2D, ...]
+
+
+def _edges(v: np.ndarray) -> np.ndarray:
+    """Cell edges around centres ``v`` (equal halves between neighbours)."""
+    if v.size == 1:
+        return np.array([v[0] - 0.5, v[0] + 0.5]) if v[0] else np.array([-0.05, 0.05])
+    mid = (v[1:] + v[:-1]) / 2
+    return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
+
+
+def authority_map_plot(amap: AuthorityMap, *, title: str | None = None) -> AuthorityMapPlotHandle:
+    """Servoflap authority over flap centre x mu, and root pitch beside it (thesis Sec. 3.3).
+
+    Top row: (C_T/sigma) per degree of collective input at N/rev; bottom row: the degrees
+    needed for 0.1 g of vibratory thrust.  Left, the servoflap map over the flap centre
+    (fixed flap length) and the advance ratio, with contour lines, the best centre at each
+    mu (white) and the first elastic flap mode's node (dashed); right, the root-pitch strip
+    at the same advance ratios on the same colour scale, so the two actuators compare
+    cell by cell.
+
+    Parameters
+    ----------
+    amap : AuthorityMap
+        From :func:`hhc.analysis.thrust.authority_map`.
+    title : str, optional
+        Figure title (default: the rotor, the flap length and the harmonic).
+
+    Returns
+    -------
+    AuthorityMapPlotHandle
+    """
+    if not isinstance(amap, AuthorityMap):
+        raise TypeError(f"amap must be an AuthorityMap; got {type(amap).__name__}")
+    c, mu = amap.flap_centres, amap.mus
+    flap_deg, root_deg = amap.deg_for()
+    rows = (
+        (amap.servoflap_per_deg, amap.root_pitch_per_deg, r"$(C_T/\sigma)$ per deg", "viridis"),
+        (flap_deg, root_deg, f"deg for {G_FRACTION:g} g", "magma_r"),
+    )
+    w_map, w_strip, gap, cbar_w = 4.6, 0.45, 0.25, 0.15
+    left, right, top, bottom, hgap, h = 0.85, 1.1, 0.55, 0.55, 0.55, 2.5
+    width = left + w_map + gap + w_strip + 0.15 + cbar_w + right
+    height = bottom + 2 * h + hgap + top
+    fig = Figure(figsize=(width, height))
+    axes, meshes, cbars, best, nodes = [], [], [], [], []
+    xe, ye = _edges(c), _edges(mu)
+    for i, (flap, root, label, cmap) in enumerate(rows):
+        y0 = (bottom + (1 - i) * (h + hgap)) / height
+        ax = fig.add_axes((left / width, y0, w_map / width, h / height))
+        ax_r = fig.add_axes(((left + w_map + gap) / width, y0, w_strip / width, h / height))
+        cax = fig.add_axes(
+            ((left + w_map + gap + w_strip + 0.15) / width, y0, cbar_w / width, h / height)
+        )
+        finite = np.concatenate([flap[np.isfinite(flap)], root[np.isfinite(root)]])
+        if i == 1:  # degrees: the largest cells (a zero of the flap response) saturate
+            vmax = float(min(np.percentile(finite, 95), 4 * np.min(finite)))
+        else:
+            vmax = float(finite.max())
+        vmin = float(finite.min())
+        m = ax.pcolormesh(xe, ye, flap, cmap=cmap, vmin=vmin, vmax=vmax, shading="flat")
+        mr = ax_r.pcolormesh(
+            [0, 1], ye, root[:, None], cmap=cmap, vmin=vmin, vmax=vmax, shading="flat"
+        )
+        ink = "w" if i == 0 else "k"  # readable on the dark (top) and light (bottom) ends
+        if i == 1 and c.size > 1 and mu.size > 1:
+            levels = [v for v in (3, 3.5, 4, 5, 6, 8, 10) if vmin < v < vmax]
+            cs = ax.contour(c, mu, flap, levels=levels, colors="0.25", linewidths=0.6)
+            ax.clabel(cs, fontsize=7, fmt="%g")
+        (b,) = ax.plot(
+            amap.best_centres,
+            mu,
+            color=ink,
+            marker="o",
+            markersize=3,
+            linewidth=1.2,
+            label="best centre",
+        )
+        best.append(b)
+        ax.text(amap.best_centres[0], ye[0], " best", color=ink, fontsize=7, va="bottom")
+        if amap.node_r is not None and c[0] <= amap.node_r <= c[-1]:
+            nodes.append(
+                ax.axvline(amap.node_r, color=ink, linestyle="--", linewidth=1.0, label="node")
+            )
+            ax.text(
+                amap.node_r,
+                ye[-1],
+                f" node {amap.node_r:.2f}",
+                color=ink,
+                fontsize=7,
+                va="top",
+                ha="left",
+            )
+        ax.set_ylabel(r"advance ratio $\mu$")
+        ax_r.set_xticks([0.5], ["root\npitch"], fontsize=8)
+        ax_r.set_yticks([])
+        for k, v in enumerate(root):
+            text = f"{v * 1e3:.2f}e-3" if i == 0 else f"{v:.2f}"
+            ax_r.text(0.5, mu[k], text, ha="center", va="center", fontsize=6, color="k")
+        cb = fig.colorbar(m, cax=cax, label=label)
+        if i == 1 and np.nanmax(flap) > vmax:
+            cb.ax.set_title(f"max\n{np.nanmax(flap):.0f}", fontsize=7)
+        axes += [ax, ax_r]
+        meshes += [m, mr]
+        cbars.append(cb)
+    axes[0].tick_params(labelbottom=False)
+    axes[2].set_xlabel(f"servoflap centre r/R (flap {amap.flap_length:g} R long)")
+    h_label = f"{amap.harmonic:g}/rev"
+    fig.suptitle(
+        title
+        or f"{amap.rotor.get('name', '')}: thrust authority at {h_label}, servoflap map and "
+        "root pitch",
+        fontsize=10,
+        x=left / width,
+        ha="left",
+    )
+    return AuthorityMapPlotHandle(
+        fig,
+        (axes[0], axes[1], axes[2], axes[3]),
+        tuple(meshes),
+        tuple(cbars),
+        tuple(best),
+        tuple(nodes),
     )
