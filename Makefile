@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test lint bench clean schema-doc
+.PHONY: install demo test lint bench clean schema-doc docs
 
 install: $(STAMP)
 
@@ -31,5 +31,15 @@ bench: install
 schema-doc: install
 	$(BIN)/python -c "import sys; from hhc.studies.schema import reference_markdown; sys.stdout.write(reference_markdown())" > docs/scenario-format.md
 
+# the Sphinx site in docs/_build/html: API reference, scenario format, modelling notes and the
+# gallery (runs examples/*.py); warnings are errors.  Needs the docs extra (installed here).
+DOCS_STAMP := $(VENV)/.docs-installed
+$(DOCS_STAMP): $(STAMP) pyproject.toml
+	$(BIN)/python -m pip install --quiet -e '.[test,docs]'
+	@touch $(DOCS_STAMP)
+
+docs: $(DOCS_STAMP)
+	MPLBACKEND=Agg OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(BIN)/sphinx-build -W --keep-going -b html -j 1 docs docs/_build/html
+
 clean:
-	rm -rf $(VENV) out build *.egg-info
+	rm -rf $(VENV) out build *.egg-info docs/_build docs/api docs/auto_examples docs/sg_execution_times.rst

@@ -9,16 +9,16 @@ controller.  Scenario files (``[controller] name = ...``), :func:`hhc.compare`,
 
 Registered controllers
 ----------------------
-``none``          no control (the open-loop baseline)
-``open-loop``     a fixed N/rev command ``u_deg``
-``hhc``           fixed-gain T-matrix HHC, no limit handling
-``hhc-clipped``   fixed-gain T-matrix HHC whose command is scaled down, actuator group by group,
-                  until its steady blade deflection fits the limit
-``hhc-rls``       T-matrix HHC identified online by recursive least squares, with probing and
-                  (by default) the clipping of ``hhc-clipped`` minus the probe's margin
-``hhc-kalman``    the same with a Kalman-filter identifier (Johnson 1982)
-``allocation``    T-matrix HHC whose update is the convex flap-limited allocation
-``lqg``           sampled-data LQG with an N/rev internal model
+* ``none``: no control (the open-loop baseline)
+* ``open-loop``: a fixed N/rev command ``u_deg``
+* ``hhc``: fixed-gain T-matrix HHC, no limit handling
+* ``hhc-clipped``: fixed-gain T-matrix HHC whose command is scaled down, actuator group by group,
+  until its steady blade deflection fits the limit
+* ``hhc-rls``: T-matrix HHC identified online by recursive least squares, with probing and
+  (by default) the clipping of ``hhc-clipped`` minus the probe's margin
+* ``hhc-kalman``: the same with a Kalman-filter identifier (Johnson 1982)
+* ``allocation``: T-matrix HHC whose update is the convex flap-limited allocation
+* ``lqg``: sampled-data LQG with an N/rev internal model
 
 The T-matrix HHC variants share the options of :data:`HHC_OPTIONS`.  Their default timing and
 relaxation (update every revolution, no settling, alpha = 0.5, no control weight on a square T)

@@ -1,6 +1,10 @@
-"""Design a T-matrix HHC for the model CH-47 servoflap and check it in closed loop.
+"""
+HHC design: a T-matrix HHC for the model CH-47 servoflap
+========================================================
 
-Run:  .venv/bin/python examples/design_hhc.py [OUTDIR]
+Design a T-matrix HHC for the model CH-47 servoflap and check it in closed loop.
+
+Run:  ``python examples/design_hhc.py [OUTDIR]``
 
 1. build the rotor model once, the plant at mu = 0.2 with the servoflap actuator;
 2. the N/rev T-matrix of the sampled-data loop and the predicted convergence of the relaxed

@@ -1,6 +1,11 @@
-"""The periodic rotor as the truth plant: an HHC designed on the LTI model, run on the rotor.
+"""
+Periodic truth: an HHC designed on the LTI model, run on the periodic rotor
+===========================================================================
 
-Run:  .venv/bin/python examples/periodic_truth.py
+The blade-by-blade periodic rotor as the truth plant for controllers designed on the
+constant-coefficient (LTI) model.
+
+Run:  ``python examples/periodic_truth.py``
 
 For the model CH-47 at mu = 0.1, 0.2, 0.3 and the H-34 at mu = 0.2, 0.4, per actuator
 (swashplate, servoflap), on the sampled loop (64 steps/rev, zero-order hold, g units):

@@ -9,16 +9,16 @@ formats them for the generated reference (``docs/scenario-format.md``).
 
 Value kinds (``Option.kind``):
 
-``"float"``   a finite number (not a bool) within ``[lo, hi]`` (open ends with ``lo_open`` /
-              ``hi_open``)
-``"int"``     an integer within ``[lo, hi]``
-``"bool"``    ``true`` or ``false``
-``"str"``     a string, one of ``choices`` when given
-``"floats"``  a non-empty list of numbers (``length`` of them when given), each >= ``lo``
-``"float_or_floats"``  a number or such a list (a weight: scalar or per-channel diagonal)
-``"three"``   a number (used for all three) or a list of three numbers
-``"spans"``   a list of ``[r1, r2]`` pairs with ``0 <= r1 < r2 <= 1`` (r/R)
-``"raw"``     any TOML value, checked by ``check`` (for example a list or a table of numbers)
+* ``"float"``: a finite number (not a bool) within ``[lo, hi]`` (open ends with ``lo_open`` /
+  ``hi_open``)
+* ``"int"``: an integer within ``[lo, hi]``
+* ``"bool"``: ``true`` or ``false``
+* ``"str"``: a string, one of ``choices`` when given
+* ``"floats"``: a non-empty list of numbers (``length`` of them when given), each >= ``lo``
+* ``"float_or_floats"``: a number or such a list (a weight: scalar or per-channel diagonal)
+* ``"three"``: a number (used for all three) or a list of three numbers
+* ``"spans"``: a list of ``[r1, r2]`` pairs with ``0 <= r1 < r2 <= 1`` (r/R)
+* ``"raw"``: any TOML value, checked by ``check`` (for example a list or a table of numbers)
 
 A default of :data:`REQUIRED` makes the key required; ``None`` means "absent", and
 ``default_doc`` then says in words what absence means.

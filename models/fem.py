@@ -237,9 +237,11 @@ def shape_functions(xt: np.ndarray, h: np.ndarray):
 def element_matrices(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
     """Element stiffness and mass matrices K_i, M_i (thesis Eqs. 2.12, 2.13), shape (E, 6, 6).
 
-    K_i = int GJ L_theta' L_theta'^T + EI L_w'' L_w''^T + T L_w' L_w'^T
-    M_i = int (I_cg + m x_cg^2) L_theta L_theta^T - m x_cg (L_theta L_w^T + L_w L_theta^T)
-              + m L_w L_w^T
+    ::
+
+        K_i = int GJ L_theta' L_theta'^T + EI L_w'' L_w''^T + T L_w' L_w'^T
+        M_i = int (I_cg + m x_cg^2) L_theta L_theta^T - m x_cg (L_theta L_w^T + L_w L_theta^T)
+                  + m L_w L_w^T
 
     Parameters
     ----------

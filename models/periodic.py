@@ -11,7 +11,7 @@ its N/rev output harmonics give the periodic system's T-matrix, to be compared w
 T-matrix of :meth:`RotorModel.frequency_response`.
 
 Per-blade equations (time psi = Omega t, ()' = d/dpsi; u_T = r + mu sin psi_q)
-----------------------------------------------------------------------------
+------------------------------------------------------------------------------
 Eq. 2.20 with K_L0 = 0, in the rotating frame of blade q::
 
     M_LL a_q'' + K_LL a_q = Q_L(psi_q) - M_L0 theta_q''

@@ -251,7 +251,7 @@ class RotorModel:
 
     @property
     def angle_input_names(self) -> tuple[str, ...]:
-        """Angle inputs [deg] of :meth:`frequency_response`: theta_0, theta_c, theta_s, eta_..."""
+        """Angle inputs [deg] of :meth:`frequency_response` (``theta_0, theta_c, eta_0, ...``)."""
         return ("theta_0", "theta_c", "theta_s") + self.input_names[3:]
 
     def _input_index(self, name: str) -> int:

@@ -9,7 +9,7 @@ of them).  The per-revolution radius is the right objective because waiting long
 lowers the per-update radius; what counts is how many revolutions the loop needs.
 
 Search (exhaustive over a finite :class:`DesignSpace`, then local in alpha)
--------------------------------------------------------------------------
+---------------------------------------------------------------------------
 * Timings that give the same loop are evaluated once: without averaging only the period
   ``D = max(update_every, settle_revs + 1)`` matters (represented as ``settle_revs = D - 1,
   update_every = 1``); with averaging the pair (settle, D).

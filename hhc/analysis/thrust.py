@@ -471,8 +471,11 @@ def bode_data(
     alpha_deg : disk angle [deg] (``None``: axial in hover, edgewise in forward flight).
     omega : frequencies omega/Omega [per rev]; default ``np.logspace(-1, 1.3, 400)``.
 
-    Cases are labelled by what varies: ``'mu = 0.2'``, ``'flap 0.6-0.8'`` or
-    ``'mu = 0.2, flap 0.6-0.8'``.
+    Returns
+    -------
+    BodeData
+        One case per (mu, flap span) pair, labelled by what varies: ``'mu = 0.2'``,
+        ``'flap 0.6-0.8'`` or ``'mu = 0.2, flap 0.6-0.8'``.
     """
     if input not in INPUTS:
         raise RotorInputError(f"input = {input!r}; allowed: {', '.join(INPUTS)}")

@@ -86,8 +86,8 @@ def mbc_to_blades(
 
     Returns
     -------
-    ndarray, shape (n_blades, *broadcast_shape)
-        ``x_q`` for each blade ``q``.
+    ndarray, shape (n_blades, ...)
+        ``x_q`` for each blade ``q`` (trailing axes: the broadcast shape of the inputs).
 
     Raises
     ------
@@ -210,7 +210,7 @@ def blade_deflection_matrix(
 
     Returns
     -------
-    ndarray, shape (*psi.shape, 6)
+    ndarray, shape (psi.shape + (6,))
         ``H``, deflection (units of the inputs, degrees for flaps) per unit input.
 
     Raises
@@ -296,7 +296,7 @@ def blade_deflection_histories(
 
     Returns
     -------
-    ndarray, shape (*batch, n_blades, *psi.shape)
+    ndarray, shape (batch + (n_blades,) + psi.shape)
         ``delta_q(psi)``, units of the inputs.
 
     Raises
