@@ -36,7 +36,7 @@ LOG_FLOOR_G = 1e-12
 #: legend font size [pt] and the width of one character at that size [in] (DejaVu Sans,
 #: measured on digits and lower case; generous so labels never overflow the column)
 LEGEND_FONTSIZE = 8
-_CHAR_IN = 0.068
+_CHAR_IN = 0.06
 _HANDLE_IN = 0.55
 
 
