@@ -1,0 +1,332 @@
+"""Figure layout with fixed margins in inches, and legends outside the axes.
+
+A figure is sized from its panels: ``left + ncols x width + gaps + right (+ the legend
+column)``.  The subplot positions are set once from those inches, so drawing a figure costs
+one layout-free render (constrained layout doubles the cost of a multi-panel figure with log
+axes, and ``hhc demo`` draws its figures on every run).  Legends go into a column of their own
+right of the panels, or into a band below them, so they never cover data.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+from matplotlib.legend import Legend
+from matplotlib.ticker import LogLocator, NullLocator
+
+__all__ = [
+    "LOG_FLOOR_G",
+    "check_scale",
+    "decade_limits",
+    "draw_bars",
+    "grid_figure",
+    "legend_outside",
+    "legend_width",
+    "log_axis",
+    "log_floor",
+    "set_bar_scale",
+]
+
+#: smallest value drawn on a logarithmic vibration or harmonic axis [g]
+LOG_FLOOR_G = 1e-12
+
+#: legend font size [pt] and the width of one character at that size [in] (DejaVu Sans,
+#: measured on digits and lower case; generous so labels never overflow the column)
+LEGEND_FONTSIZE = 8
+_CHAR_IN = 0.06
+_HANDLE_IN = 0.55
+
+
+def legend_width(labels, *, title: str | None = None) -> float:
+    """Width [in] of a one-column legend holding ``labels`` (and its title).
+
+    Parameters
+    ----------
+    labels : iterable of str
+        The legend entries.
+    title : str, optional
+        Legend title.
+
+    Returns
+    -------
+    float
+    """
+    longest = max([len(str(s)) for s in labels] + [len(title or ""), 4])
+    return _HANDLE_IN + _CHAR_IN * longest + 0.15
+
+
+def grid_figure(
+    nrows: int,
+    ncols: int,
+    *,
+    panel: tuple[float, float] = (4.0, 2.8),
+    left: float = 0.85,
+    right: float = 0.2,
+    top: float = 0.45,
+    bottom: float = 0.6,
+    wspace: float = 0.35,
+    hspace: float = 0.5,
+    legend: float = 0.0,
+    legend_below: float = 0.0,
+    sharex: bool | str = False,
+    sharey: bool | str = False,
+) -> tuple[Figure, np.ndarray]:
+    """A figure of ``nrows x ncols`` panels of ``panel`` inches with the given margins [in].
+
+    Parameters
+    ----------
+    nrows, ncols : int
+        Panel grid.
+    panel : (float, float)
+        Width and height of one panel [in].
+    left, right, top, bottom : float
+        Margins [in] (ticks and labels; ``top`` holds the panel titles).
+    wspace, hspace : float
+        Gaps between panels [in].
+    legend : float
+        Width [in] of a legend column right of the panels (0: none).
+    legend_below : float
+        Height [in] of a legend band below the panels (0: none).
+    sharex, sharey : bool or str
+        Passed to :meth:`Figure.subplots`.
+
+    Returns
+    -------
+    (Figure, numpy.ndarray of Axes, shape (nrows, ncols))
+    """
+    w, h = panel
+    width = left + ncols * w + (ncols - 1) * wspace + right + legend
+    height = bottom + legend_below + nrows * h + (nrows - 1) * hspace + top
+    fig = Figure(figsize=(width, height))
+    axes = fig.subplots(
+        nrows,
+        ncols,
+        squeeze=False,
+        sharex=sharex,
+        sharey=sharey,
+        gridspec_kw={
+            "left": left / width,
+            "right": 1.0 - (right + legend) / width,
+            "bottom": (bottom + legend_below) / height,
+            "top": 1.0 - top / height,
+            "wspace": wspace / w,
+            "hspace": hspace / h,
+        },
+    )
+    return fig, axes
+
+
+def legend_outside(
+    fig: Figure,
+    handles,
+    labels,
+    *,
+    anchor: Axes | None = None,
+    below: bool = False,
+    title: str | None = None,
+    ncol: int = 1,
+) -> Legend:
+    """A figure legend right of the panels (top-aligned with ``anchor``) or below them.
+
+    Parameters
+    ----------
+    fig : Figure
+        The figure (made with :func:`grid_figure` and room for the legend).
+    handles, labels : sequence
+        Legend entries.
+    anchor : Axes, optional
+        The axes whose top (right legend) or left edge (legend below) the legend aligns with;
+        default the figure's first axes.
+    below : bool
+        Put the legend in the band below the panels (centred) instead of at the right.
+    title : str, optional
+        Legend title.
+    ncol : int
+        Columns (legend below).
+
+    Returns
+    -------
+    matplotlib.legend.Legend
+    """
+    ax = anchor if anchor is not None else fig.axes[0]
+    pos = ax.get_position()
+    common = {
+        "fontsize": LEGEND_FONTSIZE,
+        "title": title,
+        "title_fontsize": LEGEND_FONTSIZE,
+        "frameon": False,
+        "borderaxespad": 0.0,
+        "handlelength": 2.6,
+    }
+    if below:
+        right = max(a.get_position().x1 for a in fig.axes if a.get_visible())
+        return fig.legend(
+            handles,
+            labels,
+            loc="lower center",
+            bbox_to_anchor=((pos.x0 + right) / 2, 0.012),
+            ncol=ncol,
+            **common,
+        )
+    right = max(a.get_position().x1 for a in fig.axes if a.get_visible())
+    x = right + 0.12 / fig.get_figwidth()
+    return fig.legend(
+        handles, labels, loc="upper left", bbox_to_anchor=(x, pos.y1), ncol=1, **common
+    )
+
+
+def log_axis(ax: Axes, axis: str = "y") -> None:
+    """Log scale with decade ticks only (readable over 12 decades, cheap to draw).
+
+    Parameters
+    ----------
+    ax : Axes
+        The axes.
+    axis : {'y', 'x'}
+        Which axis.
+    """
+    getattr(ax, f"set_{axis}scale")("log")
+    target = ax.yaxis if axis == "y" else ax.xaxis
+    target.set_major_locator(LogLocator(base=10.0, numticks=8))
+    target.set_minor_locator(NullLocator())
+
+
+def decade_limits(ax: Axes, values: np.ndarray) -> None:
+    """y limits at whole decades around ``values`` (at least two labelled ticks).
+
+    Parameters
+    ----------
+    ax : Axes
+        A log-scaled axes.
+    values : numpy.ndarray
+        The values drawn (non-positive and non-finite ones ignored).
+    """
+    v = values[np.isfinite(values) & (values > 0)]
+    if v.size:
+        lo, hi = math.floor(math.log10(v.min())), math.ceil(math.log10(v.max()))
+        ax.set_ylim(10.0**lo, 10.0 ** max(hi, lo + 1))
+
+
+def log_floor(values: np.ndarray) -> float:
+    """A decade below the smallest non-negligible magnitude (at least 1e-12 x the largest).
+
+    Parameters
+    ----------
+    values : numpy.ndarray
+        Values to be drawn on a log axis.
+
+    Returns
+    -------
+    float
+        The bottom of the axis.
+    """
+    a = np.abs(values[np.isfinite(values)])
+    top = float(a.max()) if a.size else 1.0
+    keep = a[a > max(LOG_FLOOR_G, 1e-12 * top)]
+    low = float(keep.min()) if keep.size else top
+    return 10.0 ** math.floor(math.log10(low)) if low > 0 else LOG_FLOOR_G
+
+
+def draw_bars(ax: Axes, x, vals, width, *, color, label, scale: str, floor: float):
+    """Bars of ``vals``; on a log axis magnitudes with negative components hatched and a
+    marker at the floor for the values below it (a residual at round-off stays visible).
+
+    Parameters
+    ----------
+    ax : Axes
+        The axes.
+    x : array_like
+        Bar positions.
+    vals : array_like
+        Signed values.
+    width : float
+        Bar width.
+    color : str
+        Bar colour.
+    label : str
+        Label of the bar container.
+    scale : {'log', 'symlog', 'linear'}
+        Axis scale the bars are drawn for.
+    floor : float
+        Bottom of a log axis.
+
+    Returns
+    -------
+    (BarContainer, Line2D or None)
+        The bars and the below-the-floor markers.
+    """
+    vals = np.asarray(vals, dtype=float)
+    if scale != "log":
+        return ax.bar(x, vals, width, color=color, label=label), None
+    mag = np.abs(vals)
+    bc = ax.bar(x, mag, width, color=color, label=label, edgecolor="white", linewidth=0.3)
+    for patch, v in zip(bc, vals, strict=True):
+        if v < 0:
+            patch.set_hatch("////")
+            patch.set_edgecolor("0.15")
+    low = mag < floor
+    marks = None
+    if np.any(low):
+        (marks,) = ax.plot(
+            np.asarray(x)[low],
+            np.full(int(low.sum()), floor * 1.8),
+            linestyle="none",
+            marker="v",
+            markersize=5,
+            color=color,
+            markeredgecolor="0.15",
+            markeredgewidth=0.4,
+            label=f"_{label} below floor",
+        )
+    return bc, marks
+
+
+def set_bar_scale(ax: Axes, scale: str, floor: float, top: float) -> None:
+    """Scale and limits of a bar axes (a zero line on signed axes).
+
+    Parameters
+    ----------
+    ax : Axes
+        The axes.
+    scale : {'log', 'symlog', 'linear'}
+        Axis scale.
+    floor : float
+        Bottom of a log axis, linear threshold of a symlog one.
+    top : float
+        Largest magnitude drawn.
+    """
+    if scale == "log":
+        log_axis(ax)
+        ax.set_ylim(floor, 2.0 * top)
+    elif scale == "symlog":
+        ax.set_yscale("symlog", linthresh=floor, linscale=0.5)
+        ax.axhline(0.0, color="k", linewidth=0.6)
+    else:
+        ax.axhline(0.0, color="k", linewidth=0.6)
+
+
+def check_scale(scale: str) -> str:
+    """The scale name, checked.
+
+    Parameters
+    ----------
+    scale : str
+        ``'log'``, ``'symlog'`` or ``'linear'``.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    InputError
+        For another name.
+    """
+    if scale not in ("log", "symlog", "linear"):
+        from hhc.errors import InputError
+
+        raise InputError(f"scale = {scale!r}; allowed: 'log', 'symlog', 'linear'")
+    return scale
