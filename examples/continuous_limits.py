@@ -1,4 +1,6 @@
-"""The continuous blade peak against the sampled one, a disturbance beyond the flap's capacity.
+"""
+Limits at every instant: the continuous blade peak against the sampled one
+==========================================================================
 
 Run:  .venv/bin/python examples/continuous_limits.py [--plot out/continuous_peak.png]
 
@@ -16,6 +18,7 @@ limit.
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
@@ -68,12 +71,13 @@ def table(results: dict) -> str:
     return "\n".join(lines)
 
 
-def plot(results: dict, path: str):
+def plot(results: dict, path: str | None = None):
     """Per revolution: the peak blade deflection at every instant and at the samples only,
-    against the limit, zoomed to the last 0.3 deg below it."""
-    import matplotlib.pyplot as plt
+    against the limit, zoomed to the last 0.3 deg below it; written to ``path`` if given."""
+    from matplotlib.figure import Figure
 
-    fig, axes = plt.subplots(1, len(results), figsize=(5 * len(results), 3.6), squeeze=False)
+    fig = Figure(figsize=(5 * len(results), 3.6), layout="tight")
+    axes = fig.subplots(1, len(results), squeeze=False)
     for ax, (name, r) in zip(axes[0], results.items(), strict=True):
         sim = r.simulation
         revs = np.arange(sim.revolutions)
@@ -86,21 +90,23 @@ def plot(results: dict, path: str):
         ax.set_xlabel("revolution")
         ax.set_ylabel("peak blade flap [deg]")
         ax.legend(loc="lower right")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    if path:
+        fig.savefig(path, dpi=120)
     return fig
 
 
 def main(argv=None) -> None:
     """Print the table; ``--plot FILE`` also writes the figure."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        description="The continuous blade peak against the sampled one, beyond capacity."
+    )
     parser.add_argument("--plot", metavar="FILE", help="write the figure (PNG)")
     args = parser.parse_args(argv)
     results = runs()
     print(table(results))
-    if args.plot:
-        plot(results, args.plot)
+    plot(results, args.plot)
 
 
 if __name__ == "__main__":
-    main()
+    # no command line when sphinx-gallery runs this file (it has no __file__ there)
+    main(sys.argv[1:] if "__file__" in globals() else [])

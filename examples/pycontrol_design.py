@@ -1,4 +1,6 @@
-"""Design a vibration controller in python-control and run it in a scenario.
+"""
+python-control: design a vibration controller and run it in a scenario
+======================================================================
 
 The design uses python-control only: the plant comes out of hhc as a ``control.StateSpace`` in
 the controllers' units (hub loads in g, commands in degrees, psi-time) with named signals, the
@@ -27,6 +29,10 @@ from hhc.controllers.compensators import StateSpaceController
 from hhc.options import Option
 
 __all__ = ["ResonantController", "resonant_design"]
+
+
+#: the examples folder (also when sphinx-gallery runs this file without __file__)
+HERE = Path(__file__).resolve().parent if "__file__" in globals() else Path.cwd()
 
 
 def resonant_design(plant, gain: float):
@@ -99,7 +105,7 @@ def main() -> None:
     import hhc
     from hhc.studies.scenario import plant_of
 
-    scenario = hhc.load_scenario(Path(__file__).with_name("pycontrol_resonant.toml"))
+    scenario = hhc.load_scenario(HERE / "pycontrol_resonant.toml")
     plant, dp = plant_of(scenario)
     # design and check in python-control: the sampled loop with the exact ZOH plant
     C = resonant_design(plant, scenario.controller.option("gain"))

@@ -1,4 +1,6 @@
-"""A user controller: your own control law, run by name from a scenario file or the CLI.
+"""
+A user controller: your own control law, run by name from a scenario file
+=========================================================================
 
 ``LeakyHarmonicIntegrator`` is a harmonic (once-per-revolution) controller: at the end of each
 revolution it measures the N/rev hub-load harmonics z [g] and updates its N/rev command
@@ -31,6 +33,10 @@ from hhc.controllers.base import HarmonicController
 from hhc.options import Option
 
 __all__ = ["LeakyHarmonicIntegrator"]
+
+
+#: the examples folder (also when sphinx-gallery runs this file without __file__)
+HERE = Path(__file__).resolve().parent if "__file__" in globals() else Path.cwd()
 
 
 class LeakyHarmonicIntegrator(HarmonicController):
@@ -106,7 +112,7 @@ class LeakyHarmonicIntegrator(HarmonicController):
 def main() -> None:
     import hhc
 
-    scenario = hhc.load_scenario(Path(__file__).with_name("user_controller.toml"))
+    scenario = hhc.load_scenario(HERE / "user_controller.toml")
     result = hhc.run_scenario(scenario)
     base, final = result.baseline_vibration_g, result.final_vibration_g
     print(f"{scenario.controller.name}: vibration {base:.4f} g -> {final:.2e} g")
