@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test lint bench clean schema-doc
+.PHONY: install demo test test-min lint bench clean schema-doc
 
 install: $(STAMP)
 
@@ -21,6 +21,21 @@ test: install
 	@# small dense matrices: threaded BLAS only oversubscribes the 2 CI cores
 	MPLBACKEND=Agg OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q
 
+# the declared minimum versions (every '>=' floor of pyproject.toml pinned with '==', the test
+# extra's too except dask) in their own venv, then the suite: proves that the floors work
+MIN_VENV := .venv-min
+MIN_PINS = $(shell $(PY) -c "import tomllib; p = tomllib.load(open('pyproject.toml', 'rb'))['project']; \
+	print(' '.join(repr(d.replace('>=', '==')) for d in p['dependencies'] + p['optional-dependencies']['test'] \
+	if not d.startswith(('dask', 'ruff'))))")
+
+test-min:
+	@test -x $(MIN_VENV)/bin/python || $(PY) -m venv $(MIN_VENV) || python3 -m venv $(MIN_VENV)
+	$(MIN_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(MIN_VENV)/bin/python -m pip install --quiet $(MIN_PINS)
+	$(MIN_VENV)/bin/python -m pip install --quiet --no-deps -e .
+	$(MIN_VENV)/bin/python -m pip list 2>/dev/null | grep -iE '^(numpy|scipy|control|cvxpy|clarabel|matplotlib|pytest|hypothesis) '
+	MPLBACKEND=Agg OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(MIN_VENV)/bin/python -m pytest -q -p no:cacheprovider
+
 lint: install
 	$(BIN)/ruff check hhc models controllers tests benchmarks examples
 	$(BIN)/ruff format --check hhc models controllers tests benchmarks examples
@@ -32,4 +47,4 @@ schema-doc: install
 	$(BIN)/python -c "import sys; from hhc.studies.schema import reference_markdown; sys.stdout.write(reference_markdown())" > docs/scenario-format.md
 
 clean:
-	rm -rf $(VENV) out build *.egg-info
+	rm -rf $(VENV) $(MIN_VENV) out build *.egg-info

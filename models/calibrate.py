@@ -43,7 +43,6 @@ import datetime
 import json
 import math
 import time
-import tomllib
 from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -52,6 +51,7 @@ from pathlib import Path
 import numpy as np
 import scipy.optimize
 
+from hhc._files import parse_toml, write_text
 from hhc.errors import CalibrationError, ModelError, RotorInputError
 
 from .calibration_config import (  # re-exported: the config API is part of this one
@@ -958,11 +958,9 @@ class CalibrationResult:
                 f"{self.config.source}: refusing to write {path}: targets not met", self
             )
         text = rotor_toml(self)
-        check = rotor_from_dict(tomllib.loads(text), str(path))
+        check = rotor_from_dict(parse_toml(text, str(path), error=RotorInputError), str(path))
         _verify_written(self, check)
-        path = Path(path)
-        path.write_text(text)
-        return path
+        return write_text(Path(path), text)
 
 
 def _combo(names, v) -> dict:

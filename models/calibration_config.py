@@ -59,12 +59,12 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from hhc._files import parse_toml, read_text
 from hhc.errors import RotorInputError
 
 from .inflow import FlightCondition
@@ -954,12 +954,9 @@ def load_calibration(path: str | Path) -> CalibrationConfig:
         Missing file, invalid TOML, or any invalid entry (named with its section and key).
     """
     path = Path(path)
-    if not path.is_file():
+    if not path.exists():
         raise RotorInputError(f"calibration config {str(path)!r}: no such file")
-    text = path.read_text()
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise RotorInputError(f"{path}: not valid TOML: {exc}") from exc
+    text = read_text(path, "calibration config", error=RotorInputError)
+    data = parse_toml(text, str(path), error=RotorInputError)
     cfg = calibration_from_dict(data, str(path), path.parent)
     return dataclasses.replace(cfg, text=text)

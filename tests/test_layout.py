@@ -36,6 +36,8 @@ FOUNDATION = {
     "hhc.options",
     "hhc._validation",
     "hhc._toml",
+    "hhc._files",
+    "hhc._limits",
 }
 
 

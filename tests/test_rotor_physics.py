@@ -65,6 +65,9 @@ def test_rotor(
             "tip_loss": B,
             "lift_slope": a,
             "ct_sigma": 0.1,
+            # a nondimensional rotor (tip speed 0.3 m/s, r_c ~ 0, EI up to 1e4...): past the
+            # plausibility bounds on purpose, the hard checks still apply
+            "allow_implausible": True,
         },
         "tables": {
             "mass": [[e, m], [1, m]],

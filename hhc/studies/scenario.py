@@ -17,13 +17,13 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, NamedTuple
 
 from hhc import defaults
+from hhc._files import read_toml, write_text
 from hhc._toml import dumps as toml_dumps
 from hhc.controllers.registry import CONTROLLERS, parse_options
 from hhc.core.disturbance import AirloadDisturbance, HubDisturbance, Noise
@@ -385,7 +385,7 @@ class Scenario:
         """
         p = Path(path)
         p.parent.mkdir(parents=True, exist_ok=True)
-        p.write_text(self.to_toml(complete=complete))
+        write_text(p, self.to_toml(complete=complete))
         return p
 
     def with_values(self, values: Mapping[str, Any], *, source: str | None = None) -> Scenario:
@@ -465,16 +465,7 @@ def load_scenario(path: str | Path) -> Scenario:
     """
     p = Path(path)
     source = str(path)
-    try:
-        text = p.read_text()
-    except FileNotFoundError as exc:
-        raise ScenarioError(f"{source}: no such scenario file") from exc
-    except OSError as exc:
-        raise ScenarioError(f"{source}: cannot read the scenario file: {exc.strerror}") from exc
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{source}: not valid TOML: {exc}") from exc
+    data = read_toml(p, "scenario file", error=ScenarioError)
     return scenario_from_dict(data, source, base_dir=p.resolve().parent)
 
 
@@ -484,11 +475,15 @@ def _resolve_rotor(name: str, sec: Table, base_dir: Path) -> str:
     path = Path(name)
     if not path.is_absolute():
         path = base_dir / path
-    if not path.is_file():
+    if not path.exists():
         raise sec.error(
             "name",
             f"unknown rotor {name!r}: not a built-in ({', '.join(BUILTIN_ROTORS)}) and no rotor "
             f"file {path} (paths are relative to the scenario file)",
+        )
+    if not path.is_file():
+        raise sec.error(
+            "name", f"rotor {name!r}: {path} is not a regular file; give a rotor TOML file"
         )
     return str(path.resolve())
 
