@@ -88,6 +88,7 @@ import clarabel
 import numpy as np
 import scipy.sparse as sp
 
+from hhc._limits import check_memory
 from hhc._validation import check_weight
 from hhc.core.bladeframe import (
     blade_deflection_matrix,
@@ -337,6 +338,17 @@ class FlapLimitedAllocator(Allocator):
         groups = tuple(groups)
         if not groups:
             raise InputError("at least one ActuatorGroup is required")
+        # 'sampled': per group 2 (position) + 2 (rate) rows per blade and azimuth over the
+        # increment and the cone variables, built dense, stacked and handed to cvxpy / Clarabel
+        # (copies: a factor 10)
+        n_rows = 4 * len(groups) * self.n_blades * self.n_azimuth
+        check_memory(
+            8.0 * 10 * n_rows * (nu + 9),
+            f"an allocator with {self.n_azimuth} azimuth samples x {self.n_blades} blades x "
+            f"{len(groups)} actuator groups",
+            f"use fewer azimuth samples (the default {DEFAULT_SAMPLES_PER_DEGREE} (N + 1) bounds "
+            "the sampling error to 3.5 %)",
+        )
         used: set[int] = set()
         for g in groups:
             if not isinstance(g, ActuatorGroup):

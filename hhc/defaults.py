@@ -16,6 +16,7 @@ __all__ = [
     "HUB_DISTURBANCE_G",
     "HUB_DISTURBANCE_PHASE_DEG",
     "LQG_DESIGN",
+    "MEMORY_BUDGET_BYTES",
     "N_ELEMENTS",
     "N_MODES",
     "SERVOFLAP_BANDWIDTH_PER_REV",
@@ -54,6 +55,10 @@ STUDY_MU = 0.2
 STUDY_REVOLUTIONS = 60
 HUB_DISTURBANCE_G = (0.05, 0.02, 0.02)
 HUB_DISTURBANCE_PHASE_DEG = (0.0, 0.0, 0.0)
+
+#: memory a single computation (run, discretization, mesh, allocator, sweep) may plan to use
+#: [bytes]; raise it with the environment variable HHC_MEMORY_BUDGET (:mod:`hhc._limits`)
+MEMORY_BUDGET_BYTES = 2 * 2**30
 
 #: reduction that defines the disturbance capacity (largest disturbance reduced this much)
 CAPACITY_REDUCTION = 0.9

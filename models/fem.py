@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hhc._limits import check_memory
 from hhc.errors import ModelError, RotorInputError
 
 from .properties import NondimensionalBlade
@@ -114,9 +115,21 @@ def make_mesh(blade: NondimensionalBlade, n_elements: int = 40, *, rotating: boo
     RotorInputError
         If ``n_elements`` is not an integer >= 2.
     """
-    if not isinstance(n_elements, int | np.integer) or n_elements < 2:
+    if (
+        isinstance(n_elements, bool)
+        or not isinstance(n_elements, int | np.integer)
+        or n_elements < 2
+    ):
         raise RotorInputError(f"n_elements = {n_elements!r} must be an integer >= 2")
     r = blade.r
+    # dense mass, stiffness and eigenvector matrices of the (DOF_PER_NODE (elements + 1))^2
+    # problem and the solver's workspace: about 8 of them
+    n_dof = DOF_PER_NODE * (int(n_elements) + r.size + 1)
+    check_memory(
+        8.0 * 8 * float(n_dof) ** 2,
+        f"a finite-element mesh of {n_elements} elements ({n_dof} degrees of freedom)",
+        "use fewer elements (the default 40 converges the low modes to 1e-6)",
+    )
     span = r[-1] - r[0]
     counts = np.maximum(1, np.ceil(np.diff(r) / span * n_elements - 1e-9).astype(int))
     pieces = [

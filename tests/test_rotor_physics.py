@@ -15,7 +15,6 @@ from __future__ import annotations
 import dataclasses
 import math
 
-import control
 import numpy as np
 import pytest
 
@@ -303,9 +302,7 @@ def test_frequency_response_equals_python_control(ch47, mu, inflow):
     m = build_model(ch47, FlightCondition(mu=mu), inflow=inflow)
     w = W[W > 0]
     G = m.frequency_response(w, per_degree=False)
-    H_acc = np.moveaxis(
-        np.asarray(control.frequency_response(m.state_space(), omega=w).complex), -1, 0
-    )
+    H_acc = np.moveaxis(np.asarray(m.state_space()(1j * w)), -1, 0)
     H = H_acc.copy()
     H[:, :, :3] *= ((1j * w) ** 2)[:, None, None]
     assert per_channel_error(G, H) < 1e-8

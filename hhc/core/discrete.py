@@ -25,12 +25,13 @@ import numpy as np
 import scipy.linalg
 
 from hhc import defaults
+from hhc._limits import check_memory
 from hhc.conventions import tmatrix_from_response
 from hhc.core.harmonics import analyzer_matrix
 from hhc.core.plant import Plant
 from hhc.errors import InputError
 
-__all__ = ["DiscretePlant", "discretize", "zoh"]
+__all__ = ["DiscretePlant", "discretize", "lifted_bytes", "zoh"]
 
 
 @dataclass(frozen=True)
@@ -223,6 +224,27 @@ def zoh(A, B, h: float) -> tuple[np.ndarray, np.ndarray]:
     return E[:n, :n], E[:n, n:]
 
 
+def lifted_bytes(steps_per_rev: int, n_states: int, n_inputs: int, n_outputs: int) -> float:
+    """Estimated memory of the per-sample lifted maps of a discretization [bytes].
+
+    Outputs and actuator positions per sample, each a row over the states, the inputs' cos/sin
+    pair and the six airload coefficients, with a factor 4 for the temporaries.
+
+    Parameters
+    ----------
+    steps_per_rev : int
+        K.
+    n_states, n_inputs, n_outputs : int
+        n, m and p of the plant.
+
+    Returns
+    -------
+    float
+    """
+    row = n_states + 2 * n_inputs + 6
+    return 8.0 * 4 * float(steps_per_rev) * (n_outputs + n_inputs) * row
+
+
 def discretize(plant: Plant, steps_per_rev: int = defaults.STEPS_PER_REV) -> DiscretePlant:
     """Exact discretization and the per-revolution lifted maps (see module docstring).
 
@@ -261,6 +283,11 @@ def discretize(plant: Plant, steps_per_rev: int = defaults.STEPS_PER_REV) -> Dis
     A, B, C, D = plant.A, plant.B, plant.C, plant.D
     n, m = B.shape
     p = C.shape[0]
+    check_memory(
+        lifted_bytes(K, n, m, p),
+        f"the lifted maps of {K} steps per revolution ({n} states)",
+        "use fewer steps per revolution (the default is 64)",
+    )
     Phi, Gamma = zoh(A, B, h)
     # exact sinusoid integration: W = int_0^h e^{A(h-s)} B_alpha e^{jNs} ds (Van Loan)
     q = plant.B_alpha.shape[1]

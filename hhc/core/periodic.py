@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hhc import defaults
+from hhc._limits import check_memory
 from hhc.conventions import tmatrix_from_response
 from hhc.core.discrete import DiscretePlant
 from hhc.core.harmonics import per_revolution_harmonics
@@ -537,6 +538,14 @@ def discretize_periodic(
     h = 2 * math.pi / K
     n, m, p = pplant.n_states, pplant.n_inputs, 3
     ncmd = 2 * m if exact_commands else 0
+    # per-step transition maps (n x (n + m + 2 + ncmd)), their output and position rows, and
+    # the integrator's stages (a factor 4), besides the lifted maps of the LTI case
+    per_step = n * (n + m + 2 + ncmd) + (p + m) * (n + 2 * m + 6)
+    check_memory(
+        8.0 * 4 * K * per_step,
+        f"the per-step maps of the periodic plant at {K} steps per revolution ({n} states)",
+        "use fewer steps per revolution (the default is 64)",
+    )
 
     def generator(psi):
         M = pplant.matrices(psi)

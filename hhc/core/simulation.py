@@ -29,7 +29,8 @@ from functools import cached_property
 import numpy as np
 
 from hhc import defaults
-from hhc._validation import check_weight
+from hhc._limits import check_memory
+from hhc._validation import check_int, check_weight
 from hhc.conventions import harmonic_vector_names
 from hhc.core.bladeframe import mbc_to_blades
 from hhc.core.discrete import DiscretePlant, discretize
@@ -38,7 +39,7 @@ from hhc.core.harmonics import analyzer_matrix
 from hhc.core.plant import Plant
 from hhc.errors import InputError, RunError
 
-__all__ = ["Disturbance", "SimulationResult", "simulate"]
+__all__ = ["Disturbance", "SimulationResult", "run_bytes", "simulate"]
 
 #: methods a controller must provide, by kind (hhc.controllers.base)
 _INTERFACE = {
@@ -69,6 +70,38 @@ class Disturbance:
             raise InputError(
                 f"Disturbance airload must be an AirloadDisturbance; got {self.airload!r}"
             )
+
+
+def run_bytes(
+    revolutions: int, steps_per_rev: int, n_states: int, n_inputs: int, n_blade_groups: int
+):
+    """Estimated memory of a simulation and its histories [bytes].
+
+    Per sample: the hub-load, noise and output samples (3 each, with temporaries), commands and
+    positions (``n_inputs`` each, twice) and the blade-frame deflection of every blade of every
+    actuator group (twice); per revolution the start state, the harmonics and the commands.
+
+    Parameters
+    ----------
+    revolutions, steps_per_rev : int
+        R and K.
+    n_states, n_inputs : int
+        States n and plant inputs m.
+    n_blade_groups : int
+        Blades x actuator groups (blade-frame histories).
+
+    Returns
+    -------
+    float
+    """
+    per_sample = 4 * 3 + 4 * n_inputs + 2 * n_blade_groups
+    per_rev = 2 * n_states + 8 * 3 + 4 * n_inputs
+    return 8.0 * float(revolutions) * (float(steps_per_rev) * per_sample + per_rev)
+
+
+def _run_words(revolutions, steps=None) -> tuple[str, str]:
+    size = f"{revolutions} revolutions" + ("" if steps is None else f" x {steps} steps")
+    return f"a simulation of {size}", "run fewer revolutions or fewer steps per revolution"
 
 
 def _controller_kind(controller) -> str:
@@ -354,8 +387,7 @@ def simulate(
     vibration_weights : (2p,) or (2p, 2p) weights W of the vibration index (default identity).
     x0 : initial state (default zero).
     """
-    if not isinstance(revolutions, int | np.integer) or revolutions < 1:
-        raise InputError(f"revolutions = {revolutions!r} must be a positive integer")
+    revolutions = check_int("revolutions", revolutions, 1)
     dp = plant if isinstance(plant, DiscretePlant) else discretize(plant, steps_per_rev)
     pl = dp.plant
     K = dp.steps_per_rev
@@ -363,6 +395,7 @@ def simulate(
     n = pl.n_states
     m = pl.n_inputs
     p = 3
+    check_memory(run_bytes(R, K, n, m, pl.n_blades * len(pl.groups)), *_run_words(R, K))
     if isinstance(disturbance, HubDisturbance):
         disturbance = Disturbance(hub=disturbance)
     elif isinstance(disturbance, AirloadDisturbance):
@@ -372,24 +405,27 @@ def simulate(
     elif not isinstance(disturbance, Disturbance):
         raise InputError("disturbance must be a Disturbance, HubDisturbance or AirloadDisturbance")
     gref = pl.g_reference
-    hub = (
-        disturbance.hub.coefficients(R) * np.repeat(gref, 2)[None, :]
-        if disturbance.hub is not None
-        else np.zeros((R, 6))
-    )
-    air = (
-        disturbance.airload.coefficients(R) if disturbance.airload is not None else np.zeros((R, 6))
-    )
-    psi_rev = dp.dt * np.arange(K)
-    N = pl.harmonic
-    cosN, sinN = np.cos(N * psi_rev), np.sin(N * psi_rev)
-    # hub disturbance samples (R, K, p)
-    if np.any(hub):
-        hub_samples = (
-            hub[:, None, 0::2] * cosN[None, :, None] + hub[:, None, 1::2] * sinN[None, :, None]
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is checked after the run
+        hub = (
+            disturbance.hub.coefficients(R) * np.repeat(gref, 2)[None, :]
+            if disturbance.hub is not None
+            else np.zeros((R, 6))
         )
-    else:
-        hub_samples = np.zeros((R, K, p))
+        air = (
+            disturbance.airload.coefficients(R)
+            if disturbance.airload is not None
+            else np.zeros((R, 6))
+        )
+        psi_rev = dp.dt * np.arange(K)
+        N = pl.harmonic
+        cosN, sinN = np.cos(N * psi_rev), np.sin(N * psi_rev)
+        # hub disturbance samples (R, K, p)
+        if np.any(hub):
+            hub_samples = (
+                hub[:, None, 0::2] * cosN[None, :, None] + hub[:, None, 1::2] * sinN[None, :, None]
+            )
+        else:
+            hub_samples = np.zeros((R, K, p))
     if noise is not None and any(s > 0 for s in noise.std_g):
         rng = np.random.default_rng(noise.seed)
         noise_samples = rng.standard_normal((R, K, p)) * (np.asarray(noise.std_g) * gref)
@@ -402,6 +438,48 @@ def simulate(
     )
     scale = np.repeat(1.0 / gref, 2)
 
+    with np.errstate(over="ignore", invalid="ignore"):  # a divergence is checked below
+        return _simulate(
+            dp, controller, R, hub_samples, noise_samples, air, hub, Wv, scale, x0, gref
+        )
+
+
+def _check_finite(harm, vib, baseline, U) -> None:
+    """A run whose results overflow is a failure naming where, never a NaN in the summary."""
+    for what, arr, hint in (
+        (
+            "the open-loop baseline (the disturbance alone)",
+            baseline,
+            "the disturbance grows without bound: check [disturbance] growth_per_rev "
+            "(a relative growth per revolution: 0.01 is 1 %/rev)",
+        ),
+        (
+            "the controller's command",
+            np.abs(U).sum(axis=1),
+            "the controller diverges: reduce alpha, or check its model",
+        ),
+        (
+            "the hub-load harmonics",
+            vib,
+            "the closed loop diverges: reduce alpha, or check the controller's model",
+        ),
+    ):
+        bad = ~np.isfinite(arr)
+        if bad.any():
+            r = int(np.argmax(bad))
+            raise RunError(
+                f"the simulation overflowed: {what} is not finite from revolution {r} of "
+                f"{arr.shape[0]} on; {hint}"
+            )
+
+
+def _simulate(dp, controller, R, hub_samples, noise_samples, air, hub, Wv, scale, x0, gref):
+    pl = dp.plant
+    K = dp.steps_per_rev
+    n = pl.n_states
+    m = pl.n_inputs
+    p = 3
+    N = pl.harmonic
     # open-loop steady-state baseline per revolution, straight in harmonics (2p x n maps)
     Zx = dp.Z_x * scale[:, None]
     Za = dp.Z_air * scale[:, None]
@@ -433,7 +511,9 @@ def simulate(
         def histories():
             return samples
 
-    vib = np.sqrt(np.einsum("ri,ij,rj->r", harm, Wv, harm))
+    with np.errstate(over="ignore", invalid="ignore"):
+        vib = np.sqrt(np.einsum("ri,ij,rj->r", harm, Wv, harm))
+    _check_finite(harm, vib, baseline, U)
     return SimulationResult(
         plant=pl,
         steps_per_rev=K,

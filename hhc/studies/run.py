@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -16,7 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from hhc.errors import InputError, ScenarioError
+from hhc._limits import check_memory
+from hhc.errors import InputError, RunError, ScenarioError
 from hhc.models import BUILTIN_ROTORS
 
 from .scenario import Scenario, build
@@ -163,6 +165,36 @@ def _quasi_static_radius(controller, T) -> float | None:
     return x if math.isfinite(x) else None
 
 
+def _update_record(scenario: Scenario, controller, note) -> dict:
+    """The T-matrix HHC's updates: how many, how many failed and why; a run in which the
+    controller never produced a command fails (a RunError, or a ScenarioError when no update
+    was even due), and failed updates are noted on stderr (``note``)."""
+    history = getattr(controller, "history", None) or []
+    status = Counter(str(h["status"]) for h in history)
+    ok = status.pop("optimal", 0)
+    failed = sum(status.values())
+    why = ", ".join(f"{k} x{v}" for k, v in sorted(status.items()))
+    name = scenario.controller.name
+    if ok == 0 and failed == 0:
+        raise ScenarioError(
+            f"{scenario.source}: the controller {name!r} made no update in "
+            f"{scenario.revolutions} revolutions (settle_revs = "
+            f"{scenario.controller.option('settle_revs')}, update_every = "
+            f"{scenario.controller.option('update_every')}): run more revolutions"
+        )
+    if ok == 0:
+        raise RunError(
+            f"{scenario.source}: the controller {name!r} never produced a command: all {failed} "
+            f"updates failed ({why}); the command stayed at its initial value"
+        )
+    if failed:
+        note(
+            f"warning: {failed} of {ok + failed} updates of the controller {name!r} failed "
+            f"({why}); the command was held at those updates"
+        )
+    return {"updates": ok + failed, "failed_updates": failed, "failed_update_status": why or None}
+
+
 def _steady_peaks(sim, P) -> dict:
     """Continuous-azimuth peak of the final command's steady position harmonics per group."""
     from hhc.core.bladeframe import peak_blade_deflection
@@ -203,7 +235,10 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
         :func:`hhc.analysis.loop.loop_spectral_radius`, with the controller's model before /
         after the run; ``None`` otherwise), ``quasi_static_spectral_radius`` (the
         quasi-static value rho(I - alpha (K T + Ku)) after the run) and ``clipped_updates``
-        (updates the clipper scaled), and for the LQG
+        (updates the clipper scaled), ``updates``, ``failed_updates`` and
+        ``failed_update_status`` (the update attempts, how many failed and their statuses, e.g.
+        ``"solver_error x3"``; a run in which every update failed raises
+        :class:`~hhc.errors.RunError`), and for the LQG
         ``closed_loop_spectral_radius`` (per sample, the discrete loop with the exact ZOH plant);
         on the periodic plant also ``blade_outputs``: the steady tip twist, tip pitch and tip
         section lift coefficient of every blade against azimuth for the final command
@@ -211,7 +246,7 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
     """
     from hhc.controllers.limiters import ClippedHHCAllocator
     from hhc.controllers.registry import CONTROLLERS
-    from hhc.core.simulation import simulate
+    from hhc.core.simulation import run_bytes, simulate
 
     def note(msg: str) -> None:
         if progress is not None:
@@ -219,6 +254,14 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
 
     if not isinstance(scenario, Scenario):
         raise ScenarioError(f"run_scenario needs a Scenario, got {type(scenario).__name__}")
+    # refuse a run too large for the memory budget before the model is built (a lower bound:
+    # the histories of one input on three blades; simulate() checks again with the model's sizes)
+    check_memory(
+        run_bytes(scenario.revolutions, scenario.steps_per_rev, 0, 1, 3),
+        f"{scenario.source}: a simulation of {scenario.revolutions} revolutions x "
+        f"{scenario.steps_per_rev} steps",
+        "run fewer revolutions ([simulation] revolutions) or fewer steps per revolution",
+    )
     t0 = time.perf_counter()
     note(f"building {scenario.label}: rotor {Path(scenario.rotor).stem}, {scenario.actuators}")
     plant, dp, controller, disturbance, noise = build(scenario)
@@ -239,6 +282,7 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
         )
     except InputError as exc:
         raise ScenarioError(f"{scenario.source}: simulation failed: {exc}") from exc
+    updates = _update_record(scenario, controller, note) if family else None
     rho = _loop_radius(controller, dp) if family else None
     rho_qs = _quasi_static_radius(controller, T_true) if family else None
     checks = getattr(controller, "discrete_checks", None) or {}
@@ -262,6 +306,7 @@ def run_scenario(scenario: Scenario, progress: Callable[[str], None] | None = No
         "quasi_static_spectral_radius": rho_qs,
         "closed_loop_spectral_radius": rho_cl,
         "clipped_updates": clipped,
+        **(updates or {}),
     }
     if scenario.simulated_model == "periodic":
         from hhc.core.periodic import steady_blade_outputs
@@ -322,5 +367,11 @@ def summary_text(summary: dict) -> str:
         n = s["limit_violations"][g]
         flag = "  EXCEEDED" if n else ""
         lines.append(f"{g:<12} {peak:>10.3f} {lim:>11.3f} {n:>10d}{flag}")
+    if s.get("updates") is not None:
+        failed = s.get("failed_updates") or 0
+        lines.append(
+            f"updates    {s['updates']}"
+            + (f" ({failed} failed: {s['failed_update_status']}; command held)" if failed else "")
+        )
     lines.append(f"events     {s['events']}")
     return "\n".join(lines)

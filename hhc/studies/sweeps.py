@@ -28,6 +28,7 @@ from __future__ import annotations
 import csv
 import itertools
 import json
+import math
 import os
 import sys
 import time
@@ -37,6 +38,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from hhc._limits import check_memory
 from hhc.errors import HHCError, RunError, ScenarioError
 
 from .scenario import Scenario, default_study
@@ -167,6 +169,12 @@ def cases(
         if len(set(map(repr, vals))) != len(vals):
             raise ScenarioError(f"grid[{k!r}] has duplicate values {vals}")
         g[k] = vals
+    n_cases = math.prod(len(v) for v in g.values())
+    check_memory(  # a validated scenario and its row: some 50 kB per case
+        5e4 * n_cases,
+        f"a sweep of {n_cases} cases",
+        "sweep fewer values (or split the sweep)",
+    )
     out = []
     for i, combo in enumerate(itertools.product(*g.values())):
         values = {ALIASES.get(k, k): v for k, v in zip(g, combo, strict=True)}
