@@ -233,7 +233,7 @@ def _identified_options(**defaults) -> tuple[Option, ...]:
         ),
         Option(
             "initial_T_scale", "float", None, "s of initial_T = 'identity-scaled'",
-            unit="g/deg", nonzero=True,
+            unit="g/deg", lo=0.0, lo_open=True,
             default_doc="the RMS singular value of the model T",
         ),
         Option(

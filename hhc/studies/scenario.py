@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -488,6 +489,50 @@ def _resolve_rotor(name: str, sec: Table, base_dir: Path) -> str:
     return str(path.resolve())
 
 
+#: the largest growth of a disturbance over a run: (1 + growth_per_rev)^revolutions
+_MAX_GROWTH = 1e3
+
+
+@functools.lru_cache(maxsize=32)
+def _rotor_props(rotor: str, stamp):
+    from hhc.models import load_rotor
+
+    return load_rotor(rotor)
+
+
+def _check_against_rotor(rotor: str, rs: Table, flaps, sim: dict, ss: Table) -> None:
+    """What the rotor decides, checked before any model is built: the rotor file itself, the
+    servoflap spans on it and the steps per revolution against its blade count."""
+    from hhc.errors import RotorInputError
+
+    try:
+        props = _rotor_props(*_rotor_key(rotor))
+        if flaps is not None:
+            props.with_servoflaps(flaps)
+    except RotorInputError as exc:
+        raise rs.error("flaps" if flaps is not None else "name", str(exc)) from exc
+    N = props.blades
+    if sim["steps_per_rev"] <= 2 * (N + 1):
+        raise ss.error(
+            "steps_per_rev",
+            f"steps_per_rev = {sim['steps_per_rev']} must be > 2 (N + 1) = {2 * (N + 1)} for "
+            f"the {N}-bladed rotor (to resolve the {N + 1}/rev blade-frame content)",
+        )
+
+
+def _check_growth(dist, revolutions: int, sec: Table) -> None:
+    g = dist.growth_per_rev
+    if g > 0 and revolutions * math.log1p(g) > math.log(_MAX_GROWTH):
+        factor = math.exp(min(revolutions * math.log1p(g), 700.0))
+        raise sec.error(
+            "growth_per_rev",
+            f"growth_per_rev = {g:g} makes the disturbance grow by a factor (1 + {g:g})^"
+            f"{revolutions} = {factor:.3g} over the run (at most {_MAX_GROWTH:g}: the linear "
+            "model stands for small perturbations); it is the relative growth per revolution, "
+            "0.01 for 1 %/rev",
+        )
+
+
 def _wrap(section: str, source: str, make):
     """Construct a model object, turning its input error into a ScenarioError naming the file."""
     try:
@@ -589,6 +634,7 @@ def scenario_from_dict(
         acs.finish()
 
     hub = airload = None
+    hs = als = None
     ds = sections["disturbance"]
     if ds is not None:
         hs, als = ds.table("hub"), ds.table("airload")
@@ -601,6 +647,11 @@ def scenario_from_dict(
     ss = sections["simulation"]
     sim = ss.read_all(schema.SIMULATION_OPTIONS)
     ss.finish()
+
+    _check_against_rotor(rotor, rs, rotor_v["flaps"], sim, ss)
+    for sec, dist in ((hs, hub), (als, airload)):
+        if dist is not None:
+            _check_growth(dist, sim["revolutions"], sec)
 
     noise = None
     ns = sections["noise"]
