@@ -381,7 +381,7 @@ def test_bode_flap_spans_text(capsys, tmp_path):
 def test_demo_writes_outputs(capsys, tmp_path):
     code, out, err = run(capsys, "model-tour", "--out", str(tmp_path))
     assert code == 0
-    for name in ("bode_root_pitch.png", "bode_servoflap.png", "modes.png"):
+    for name in ("tour_bode_root_pitch.png", "tour_bode_servoflap.png", "tour_modes.png"):
         assert (tmp_path / name).stat().st_size > 0
     assert "rigid-flap" in out
     assert len([line for line in out.splitlines() if line.strip()[:1].isdigit()]) == 9 + 9

@@ -360,8 +360,9 @@ def test_cli_compare_user_errors(capsys, argv, match):
 
 
 def test_cli_demo_writes_outputs(monkeypatch, default_result, tmp_path, capsys):
-    """``demo`` prints the table and writes the three plots and compare.json (the comparison
-    itself is the module fixture, so the test checks the command's outputs)."""
+    """``demo`` prints the table and writes the three plots, demo.json and the manifest, names
+    of its own (the comparison itself is the module fixture, so the test checks the command's
+    outputs)."""
     import hhc.studies.comparison
 
     monkeypatch.setattr(hhc.studies.comparison, "compare", lambda *a, **k: default_result)
@@ -370,12 +371,16 @@ def test_cli_demo_writes_outputs(monkeypatch, default_result, tmp_path, capsys):
     assert "servoflap" in out and "capacity" in out
     files = sorted(p.name for p in (tmp_path / "out").iterdir())
     assert files == [
-        "compare.json",
-        "compare_deflection.png",
-        "compare_harmonics.png",
-        "compare_vibration.png",
+        "demo.json",
+        "demo_deflection.png",
+        "demo_harmonics.png",
+        "demo_vibration.png",
+        "manifest.json",
     ]
-    d = json.loads((tmp_path / "out" / "compare.json").read_text())
+    manifest = json.loads((tmp_path / "out" / "manifest.json").read_text())
+    assert manifest["command"] == f"hhc demo --out {tmp_path / 'out'}"
+    assert manifest["files"] == files[:4] and manifest["earlier_files"] == []
+    d = json.loads((tmp_path / "out" / "demo.json").read_text())
     assert len(d["runs"]) == 3 * len(CONTROLLERS) and all(
         math.isfinite(r["vibration_reduction_percent"]) for r in d["runs"]
     )

@@ -54,6 +54,7 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help (0) or an argument error (2, already reported)
         return exc.code if isinstance(exc.code, int) else 2
+    args._argv = list(sys.argv[1:] if argv is None else argv)  # for output manifests
     return args.func(args)
 
 

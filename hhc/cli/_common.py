@@ -105,7 +105,8 @@ def command(fn):
 
     The toolbox's errors print ``hhc: error: ...`` and return their exit code
     (:data:`EXIT_CODES`); a closed stdout returns 0 quietly; anything else is a bug and
-    propagates.
+    propagates.  Warnings raised during the command are collected: after a success they are
+    printed once each as ``note: ...`` lines, after an error not at all (never before it).
 
     Parameters
     ----------
@@ -120,19 +121,31 @@ def command(fn):
 
     @functools.wraps(fn)
     def run(args) -> int:
-        try:
-            return fn(args)
-        except BrokenPipeError:
-            _quiet_pipe()
-            return 0
-        except Exception as exc:
-            code = exit_code(exc)
-            if code is None:
-                raise
-            msg = _os_message(exc) if isinstance(exc, OSError) else str(exc)
-            prefix = "model could not be built: " if type(exc).__name__ == "ModelError" else ""
-            print(f"{PROG}: error: {prefix}{msg}", file=sys.stderr)
-            return code
+        import warnings
+
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("default")
+            try:
+                code = fn(args)
+            except BrokenPipeError:
+                _quiet_pipe()
+                return 0
+            except Exception as exc:
+                code = exit_code(exc)
+                if code is None:
+                    raise
+                msg = _os_message(exc) if isinstance(exc, OSError) else str(exc)
+                prefix = "model could not be built: " if type(exc).__name__ == "ModelError" else ""
+                # the error is the message: warnings that led to it are not printed before it
+                print(f"{PROG}: error: {prefix}{msg}", file=sys.stderr)
+                return code
+        seen = set()
+        for w in caught:
+            text = f"note: {w.category.__name__}: {w.message}"
+            if text not in seen:
+                seen.add(text)
+                note(text)
+        return code
 
     return run
 
@@ -210,7 +223,8 @@ def add_flight(p: argparse.ArgumentParser, *, mu_required: bool) -> None:
 
 
 def figure_path(name: str):
-    """Validate a figure path (an extension matplotlib can write) and create its folder.
+    """Validate a figure path (an extension matplotlib can write, a folder that can be written
+    to, created if needed).
 
     Parameters
     ----------
@@ -224,12 +238,13 @@ def figure_path(name: str):
     Raises
     ------
     InputError
-        If matplotlib cannot write the file's extension.
+        If matplotlib cannot write the file's extension, or the folder cannot be written.
     """
     from pathlib import Path
 
     from matplotlib.figure import Figure
 
+    from hhc.cli._output import Outputs
     from hhc.errors import InputError
 
     path = Path(name)
@@ -240,8 +255,7 @@ def figure_path(name: str):
             f"cannot write {name!r}: give a figure file ending in one of "
             f"{', '.join('.' + f for f in sorted(formats))}"
         )
-    path.parent.mkdir(parents=True, exist_ok=True)
-    return path
+    return Outputs(None).file(path, "figure")
 
 
 def save_figure(handle, path, *, dpi: int = 120) -> None:

@@ -10,14 +10,16 @@ from hhc.cli._common import (
     emit_json,
     figure_path,
     note,
-    save_figure,
 )
+from hhc.cli._output import Outputs
 
 __all__ = ["register"]
 
 TOUR_ROTOR = "ch47-model"
 TOUR_MUS = (0.0, 0.2, 0.4)
 TOUR_SPANS = ((0.4, 0.6), (0.6, 0.8), (0.8, 1.0))
+#: the files model-tour writes (names of its own: no other command writes them)
+TOUR_FILES = ("tour_bode_root_pitch.png", "tour_bode_servoflap.png", "tour_modes.png")
 
 
 # -- modes ---------------------------------------------------------------------------------
@@ -54,7 +56,8 @@ def cmd_modes(args) -> int:
     from hhc.analysis.modes import modes_table
     from hhc.models import blade_modes, load_rotor, nondimensional
 
-    path = figure_path(args.plot) if args.plot else None
+    out = Outputs(args, {"rotor": args.rotor})
+    path = out.file(figure_path(args.plot), "--plot") if args.plot else None
     props = load_rotor(args.rotor)
     modes = blade_modes(nondimensional(props), n_modes=args.n_modes, n_elements=args.elements)
     if args.json:
@@ -64,7 +67,8 @@ def cmd_modes(args) -> int:
     if path is not None:
         from hhc.plotting.model import mode_shape_plot
 
-        save_figure(mode_shape_plot(modes, props.name), path)
+        out.figure(mode_shape_plot(modes, props.name), path)
+    out.finish()
     return 0
 
 
@@ -141,6 +145,9 @@ def cmd_calibrate(args) -> int:
         raise InputError(f"--ensemble must be >= 0; got {args.ensemble}")
     if args.output and not args.output.endswith(".toml"):
         raise InputError(f"--output {args.output}: a rotor file ends in .toml")
+    out = Outputs(args, {"config": args.config})
+    if args.output:
+        out.file(args.output, "--output")
 
     def show(result) -> None:
         if args.json:
@@ -156,7 +163,8 @@ def cmd_calibrate(args) -> int:
         raise
     show(result)
     if args.output:
-        note(f"wrote {result.write_rotor(args.output)}")
+        out.write_with(args.output, result.write_rotor)
+    out.finish()
     return 0
 
 
@@ -246,7 +254,8 @@ def cmd_bode(args) -> int:
 
     if not args.output and not args.json:
         raise InputError("nothing to do: give -o FILE.png to write the plot and/or --json")
-    path = figure_path(args.output) if args.output else None
+    out = Outputs(args, {"rotor": args.rotor})
+    path = out.file(figure_path(args.output), "--output") if args.output else None
     data = bode_data(
         args.rotor,
         input=args.input,
@@ -257,11 +266,12 @@ def cmd_bode(args) -> int:
     if path is not None:
         from hhc.plotting.model import bode_plot
 
-        save_figure(bode_plot(data), path)
+        out.figure(bode_plot(data), path)
+    out.finish()
     if args.json:
-        out = data.as_dict()
-        out["plot"] = None if path is None else str(path)
-        emit_json(out)
+        res = data.as_dict()
+        res["plot"] = None if path is None else str(path)
+        emit_json(res)
     else:
         print(bode_summary(data))
     return 0
@@ -273,8 +283,9 @@ def _add_model_tour(sub) -> None:
         "model-tour",
         help="model tour on the model CH-47: modes, authority table, Bode plots",
         description=f"Blade modes and the {TOUR_ROTOR} thrust-authority table at 3/rev for "
-        "mu = 0, 0.2, 0.4 x flap spans 0.4-0.6, 0.6-0.8, 0.8-1.0; writes bode_root_pitch.png, "
-        "bode_servoflap.png and modes.png.",
+        "mu = 0, 0.2, 0.4 x flap spans 0.4-0.6, 0.6-0.8, 0.8-1.0; writes "
+        + ", ".join(TOUR_FILES)
+        + " and manifest.json.",
     )
     p.add_argument("--out", default="out", metavar="DIR", help="output directory (default out/)")
     p.set_defaults(func=cmd_model_tour)
@@ -283,23 +294,22 @@ def _add_model_tour(sub) -> None:
 @command
 def cmd_model_tour(args) -> int:
     """``hhc model-tour``."""
-    from pathlib import Path
-
     from hhc.analysis.modes import modes_table
     from hhc.analysis.thrust import authority_table, bode_data, thrust_authority_sweep
     from hhc.models import rotor_structure
     from hhc.plotting.model import bode_plot, mode_shape_plot
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    outputs = Outputs(args, {"rotor": TOUR_ROTOR})
+    out = outputs.folder(args.out, "--out")
     note(f"{TOUR_ROTOR}: blade modes and rotor integrals ...")
     st = rotor_structure(TOUR_ROTOR)
     print(modes_table(st.modes, st.props.summary()))
     print()
     print(authority_table(thrust_authority_sweep(st, TOUR_MUS, TOUR_SPANS)))
-    for name, inp in (("bode_root_pitch.png", "root-pitch"), ("bode_servoflap.png", "servoflap")):
-        save_figure(bode_plot(bode_data(st, input=inp, mus=TOUR_MUS)), out / name)
-    save_figure(mode_shape_plot(st.modes, st.props.name), out / "modes.png")
+    for name, inp in ((TOUR_FILES[0], "root-pitch"), (TOUR_FILES[1], "servoflap")):
+        outputs.figure(bode_plot(bode_data(st, input=inp, mus=TOUR_MUS)), out / name)
+    outputs.figure(mode_shape_plot(st.modes, st.props.name), out / TOUR_FILES[2])
+    outputs.finish()
     return 0
 
 

@@ -26,7 +26,7 @@ def _add_run(sub) -> None:
         "--plot",
         metavar="DIR",
         help=f"write {TIME_HISTORY_PNG} and {HARMONICS_PNG} (and {BLADE_PNG} on the periodic "
-        "plant) into DIR (created if needed)",
+        "plant) and manifest.json into DIR (created if needed)",
     )
     p.add_argument(
         "--revolutions",
@@ -43,19 +43,15 @@ def _add_run(sub) -> None:
 @command
 def cmd_run(args) -> int:
     """``hhc run``: exit code 0 ok, 2 bad input, 1 a run that fails."""
-    from pathlib import Path
-
+    from hhc.cli._output import Outputs
     from hhc.errors import InputError
     from hhc.studies.run import run_scenario, summary_text
     from hhc.studies.scenario import load_scenario
 
     if args.revolutions is not None and args.revolutions < 1:
         raise InputError(f"--revolutions {args.revolutions}: must be an integer >= 1")
-    plot_dir = None
-    if args.plot:
-        plot_dir = Path(args.plot)
-        if plot_dir.exists() and not plot_dir.is_dir():
-            raise InputError(f"--plot {args.plot}: exists and is not a directory")
+    out = Outputs(args, {"scenario": args.scenario})
+    plot_dir = out.folder(args.plot, "--plot") if args.plot else None
     from hhc.cli.study import plant_values
 
     scenario = load_scenario(args.scenario)
@@ -76,14 +72,13 @@ def cmd_run(args) -> int:
             time_history_plot,
         )
 
-        plot_dir.mkdir(parents=True, exist_ok=True)
         plots = [(TIME_HISTORY_PNG, time_history_plot), (HARMONICS_PNG, harmonic_bar_plot)]
         if "blade_outputs" in result.summary:
             plots.append((BLADE_PNG, blade_output_plot))
         for name, plot in plots:
-            path = plot_dir / name
-            plot(result).figure.savefig(path, dpi=120)
-            note(f"wrote {path}")
+            out.figure(plot(result), plot_dir / name)
+        out.inputs["rotor"] = result.scenario.rotor
+        out.finish()
     return 0
 
 

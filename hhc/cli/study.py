@@ -13,6 +13,8 @@ from hhc.cli._common import command, emit_json, figure_path, note
 __all__ = ["add_plant_options", "plant_values", "register"]
 
 DEMO_OUT = "out"
+#: the demo's files (names of its own: ``compare --plot`` writes compare_*.png)
+DEMO_JSON = "demo.json"
 
 
 def _add_base_options(p) -> None:
@@ -222,11 +224,23 @@ def _base_scenario(args, extra: dict | None = None):
     return base.with_values(values, source="command line") if values else base
 
 
-def _run_compare(args, *, json_out: bool, plot_dir):
+def _run_compare(args, *, json_out: bool, plot_dir, prefix: str = "compare_"):
+    """The comparison; plots into ``plot_dir`` (their names start with ``prefix``)."""
+    import tempfile
+    from pathlib import Path
+
+    from hhc.cli._output import Outputs
     from hhc.studies.comparison import ACTUATORS, COMPARE_CONTROLLERS, compare, table
 
+    base = _base_scenario(args)
+    out = Outputs(args, {"scenario": getattr(args, "scenario", None), "rotor": base.rotor})
+    if plot_dir is not None:
+        plot_dir = out.folder(plot_dir, "--plot" if prefix == "compare_" else "--out")
+    save = getattr(args, "save_scenarios", None)
+    if save:
+        out.folder(save, "--save-scenarios")
     result = compare(
-        _base_scenario(args),
+        base,
         controllers=tuple(getattr(args, "controllers", None) or COMPARE_CONTROLLERS),
         actuators=tuple(getattr(args, "actuators", None) or ACTUATORS),
         progress=note,
@@ -234,23 +248,26 @@ def _run_compare(args, *, json_out: bool, plot_dir):
     if plot_dir is not None:
         from hhc.plotting.study import write_plots
 
-        for path in write_plots(result, plot_dir).values():
-            note(f"wrote {path}")
-    save = getattr(args, "save_scenarios", None)
+        with tempfile.TemporaryDirectory(dir=plot_dir, prefix=".hhc-") as scratch:
+            for path in write_plots(result, Path(scratch)).values():
+                name = prefix + Path(path).name.removeprefix("compare_")
+                out.move_in(Path(path), plot_dir / name)
     if save:
         paths = result.save_scenarios(save)
+        out.add(paths)
         note(f"wrote {len(paths)} scenario files to {save}")
     if json_out:
         emit_json(result.as_dict())
     else:
         print(table(result))
-    return result
+    return result, out
 
 
 @command
 def cmd_compare(args) -> int:
     """``hhc compare``: print the comparison table (or JSON); optional plots and scenarios."""
-    _run_compare(args, json_out=args.json, plot_dir=args.plot)
+    _, out = _run_compare(args, json_out=args.json, plot_dir=args.plot)
+    out.finish()
     return 0
 
 
@@ -262,8 +279,9 @@ def _add_demo(sub) -> None:
         description="Closed-loop comparison on the default study (model CH-47, mu = "
         f"{defaults.STUDY_MU:g}, 3/rev hub disturbance "
         + ", ".join(f"{a:g}" for a in defaults.HUB_DISTURBANCE_G)
-        + " g CT, CM, CL): prints the table and writes compare_vibration.png, "
-        "compare_deflection.png, compare_harmonics.png and compare.json to the output folder.",
+        + " g CT, CM, CL): prints the table and writes demo_vibration.png, "
+        f"demo_deflection.png, demo_harmonics.png, {DEMO_JSON} and manifest.json to the "
+        "output folder.",
     )
     p.add_argument(
         "--out", default=DEMO_OUT, metavar="DIR", help=f"output directory (default {DEMO_OUT}/)"
@@ -279,13 +297,13 @@ def cmd_demo(args) -> int:
     import json
     from pathlib import Path
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    base = argparse.Namespace(scenario=None, plant=args.plant, design_model=args.design_model)
-    result = _run_compare(base, json_out=False, plot_dir=out)
-    path = out / "compare.json"
-    path.write_text(json.dumps(result.as_dict(), indent=2, allow_nan=False) + "\n")
-    note(f"wrote {path}")
+    base = argparse.Namespace(
+        scenario=None, plant=args.plant, design_model=args.design_model, _argv=args._argv
+    )
+    result, out = _run_compare(base, json_out=False, plot_dir=args.out, prefix="demo_")
+    text = json.dumps(result.as_dict(), indent=2, allow_nan=False) + "\n"
+    out.write_text(Path(args.out) / DEMO_JSON, text)
+    out.finish()
     return 0
 
 
@@ -389,7 +407,16 @@ def cmd_sweep(args) -> int:
     ):
         if getattr(args, attr) is not None and key in swept:
             raise InputError(f"{key} is both swept (--param) and fixed (--{attr})")
-    plot_path = figure_path(args.plot) if args.plot else None
+    from hhc.cli._output import Outputs
+
+    out = Outputs(args, {"scenario": args.scenario, "rotor": args.rotor})
+    files = {}
+    for attr, opt in (("json", "--json"), ("csv", "--csv"), ("plot", "--plot")):
+        path = getattr(args, attr)
+        if path:
+            if path in files.values():
+                raise InputError(f"{opt} {path}: the same file is given for two outputs")
+            files[attr] = out.file(figure_path(path) if attr == "plot" else path, opt)
     result = sweep(
         _base_scenario(args, extra),
         grid,
@@ -400,16 +427,15 @@ def cmd_sweep(args) -> int:
         keep_going=args.keep_going,
     )
     print(result.table())
-    if args.json:
-        note(f"wrote {result.to_json(args.json)}")
-    if args.csv:
-        note(f"wrote {result.to_csv(args.csv)}")
-    if plot_path is not None:
+    if "json" in files:
+        out.write_with(files["json"], result.to_json)
+    if "csv" in files:
+        out.write_with(files["csv"], result.to_csv)
+    if "plot" in files:
         from hhc.plotting.study import sweep_plot
 
-        h = sweep_plot(result, x=args.x, y=args.y)
-        h.figure.savefig(plot_path, dpi=120)
-        note(f"wrote {plot_path}")
+        out.figure(sweep_plot(result, x=args.x, y=args.y), files["plot"])
+    out.finish()
     if result.failures:
         from hhc.errors import RunError
 
