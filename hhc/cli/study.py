@@ -407,6 +407,8 @@ def cmd_sweep(args) -> int:
     ):
         if getattr(args, attr) is not None and key in swept:
             raise InputError(f"{key} is both swept (--param) and fixed (--{attr})")
+    from pathlib import Path
+
     from hhc.cli._output import Outputs
 
     out = Outputs(args, {"scenario": args.scenario, "rotor": args.rotor})
@@ -414,7 +416,7 @@ def cmd_sweep(args) -> int:
     for attr, opt in (("json", "--json"), ("csv", "--csv"), ("plot", "--plot")):
         path = getattr(args, attr)
         if path:
-            if path in files.values():
+            if any(Path(path).resolve() == f.resolve() for f in files.values()):
                 raise InputError(f"{opt} {path}: the same file is given for two outputs")
             files[attr] = out.file(figure_path(path) if attr == "plot" else path, opt)
     result = sweep(
