@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hhc._validation import is_number
 from hhc.errors import RotorInputError
 
 __all__ = [
@@ -49,13 +50,13 @@ class FlightCondition:
         def bad(name, v, rng):
             raise RotorInputError(f"flight {name} = {v!r} outside the allowed range {rng}")
 
-        if not isinstance(self.mu, int | float) or not math.isfinite(self.mu) or self.mu < 0:
+        if not is_number(self.mu) or not math.isfinite(self.mu) or self.mu < 0:
             bad("mu", self.mu, "mu >= 0")
         if self.mu > 1.0:
             bad("mu", self.mu, "0 <= mu <= 1")
         if self.alpha_d_deg is not None:
             a = self.alpha_d_deg
-            if not isinstance(a, int | float) or not math.isfinite(a) or not -20.0 <= a <= 90.0:
+            if not is_number(a) or not math.isfinite(a) or not -20.0 <= a <= 90.0:
                 # below about -20 deg (strong upflow through the disk, towards the windmill
                 # and vortex-ring states where momentum inflow is invalid) the Pitt-Peters
                 # model in the disk angle yields unstable inflow dynamics
@@ -66,13 +67,13 @@ class FlightCondition:
                     "axial speed, or a disk angle below 90 deg for forward flight"
                 )
         if self.ct_sigma is not None and (
-            not isinstance(self.ct_sigma, int | float)
+            not is_number(self.ct_sigma)
             or not math.isfinite(self.ct_sigma)
             or not 0 < self.ct_sigma <= 0.3
         ):
             bad("ct_sigma", self.ct_sigma, "(0, 0.3]")
         c = self.climb_ratio
-        if not isinstance(c, int | float) or not math.isfinite(c) or c < 0:
+        if not is_number(c) or not math.isfinite(c) or c < 0:
             bad("climb_ratio", c, ">= 0")
         if c > 0 and self.alpha_deg != 90.0:
             raise RotorInputError("flight climb_ratio > 0 applies to axial flight (alpha_d = 90)")

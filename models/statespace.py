@@ -21,6 +21,7 @@ computes it once and :func:`build_model` reuses it for every flight condition an
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -137,7 +138,12 @@ def rotor_structure(
     RotorStructure
         Reusable for every flight condition and flap set (:func:`build_model`).
     """
-    props = load_rotor(rotor) if isinstance(rotor, str) else rotor
+    props = load_rotor(rotor) if isinstance(rotor, str | Path) else rotor
+    if not isinstance(props, RotorProperties):
+        raise RotorInputError(
+            f"rotor must be a RotorProperties, a built-in rotor name or a rotor file path; got "
+            f"{type(rotor).__name__} {rotor!r}"
+        )
     blade = nondimensional(props)
     modes = blade_modes(blade, n_modes=n_modes, n_elements=n_elements)
     return structure_from_modes(props, blade, modes)

@@ -162,7 +162,7 @@ def _sample(prop: Profile, r: np.ndarray, name: str) -> np.ndarray:
     if callable(prop):
         try:
             vals = np.asarray(prop(r), dtype=float)
-        except Exception:  # non-vectorised callable
+        except (TypeError, ValueError):  # non-vectorised callable (math.* on an array)
             vals = np.array([float(prop(float(ri))) for ri in r])
         vals = np.broadcast_to(vals, r.shape).astype(float)
     else:
