@@ -1,5 +1,9 @@
-"""Reading input files safely: regular, readable, not too large, UTF-8 (a byte-order mark is
-tolerated), then TOML.
+"""Files in and out: input files read safely (regular, readable, not too large, UTF-8 with a
+byte-order mark tolerated, then TOML), output files written atomically.
+
+Every writer of the toolbox (results, templates, archives, calibrated rotors, saved scenarios)
+goes through :func:`write_file` / :func:`write_text` / :func:`atomic_path`: the data goes to a
+temporary file in the destination's folder that is renamed over the destination in one step.
 
 Every rotor file, scenario file and calibration config goes through :func:`read_toml`, so that a
 FIFO, a device (``/dev/zero``), a directory, a binary or Latin-1 file, or a file saved by an
@@ -21,7 +25,15 @@ from pathlib import Path
 
 from hhc.errors import InputError
 
-__all__ = ["MAX_INPUT_BYTES", "atomic_path", "parse_toml", "read_text", "read_toml", "write_text"]
+__all__ = [
+    "MAX_INPUT_BYTES",
+    "atomic_path",
+    "parse_toml",
+    "read_text",
+    "read_toml",
+    "write_file",
+    "write_text",
+]
 
 #: the largest input file read [bytes]: rotor and scenario files are a few kB; a larger file is
 #: not one of them (and reading it whole would be the first step of a denial of service)
@@ -196,3 +208,27 @@ def write_text(path, text: str) -> Path:
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
     return path
+
+
+def write_file(path: str | Path, data: bytes | str) -> Path:
+    """Write ``data`` to ``path`` atomically (its folder is created); returns the path.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        Destination file.
+    data : bytes or str
+        Content; text is written as UTF-8.
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(p) as tmp:
+        if isinstance(data, str):
+            tmp.write_text(data, encoding="utf-8")
+        else:
+            tmp.write_bytes(data)
+    return p

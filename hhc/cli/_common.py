@@ -259,7 +259,8 @@ def figure_path(name: str):
 
 
 def save_figure(handle, path, *, dpi: int = 120) -> None:
-    """Save a plot handle's figure and note the file on stderr.
+    """Save a plot handle's figure atomically and note the file on stderr (a replaced file
+    too); commands that write a manifest use :class:`hhc.cli._output.Outputs` instead.
 
     Parameters
     ----------
@@ -270,5 +271,11 @@ def save_figure(handle, path, *, dpi: int = 120) -> None:
     dpi : int, optional
         Resolution in dots per inch.
     """
-    handle.figure.savefig(path, dpi=dpi)
-    note(f"wrote {path}")
+    from pathlib import Path
+
+    from hhc._files import atomic_path
+
+    existed = Path(path).exists()
+    with atomic_path(path) as tmp:
+        handle.figure.savefig(tmp, dpi=dpi)
+    note(f"wrote {path}" + (" (replaced the existing file)" if existed else ""))

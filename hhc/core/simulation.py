@@ -4,7 +4,8 @@ The plant is discretized exactly (:func:`hhc.core.discrete.discretize`: zero-ord
 commands, exactly integrated airload sinusoid, sampled hub loads).  Controllers that act once
 per revolution (``controller.kind == "harmonic"``, the default) are simulated a whole
 revolution per step with the lifted maps of :class:`~hhc.core.discrete.DiscretePlant`;
-controllers with ``kind == "sampled"`` (an LQG) are simulated step by step.
+controllers with ``kind == "sampled"`` (an LQG) are LTI, so their loop closed at every sample
+is lifted per revolution too (:func:`_run_sampled`).
 
 Controller interface (abstract classes in :mod:`hhc.controllers.base`):
 
@@ -25,6 +26,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
+from pathlib import Path
 
 import numpy as np
 
@@ -36,10 +38,18 @@ from hhc.core.bladeframe import mbc_to_blades
 from hhc.core.discrete import DiscretePlant, discretize
 from hhc.core.disturbance import AirloadDisturbance, HubDisturbance, Noise
 from hhc.core.harmonics import analyzer_matrix
-from hhc.core.plant import Plant
+from hhc.core.intersample import DEFAULT_POINTS_PER_STEP, REFINE_FACTOR, IntersampleMaps
+from hhc.core.plant import Actuator, ActuatorGroupInfo, Plant
 from hhc.errors import InputError, RunError
 
-__all__ = ["Disturbance", "SimulationResult", "run_bytes", "simulate"]
+__all__ = [
+    "Disturbance",
+    "PlantSignals",
+    "SimulationResult",
+    "rotor_summary",
+    "run_bytes",
+    "simulate",
+]
 
 #: methods a controller must provide, by kind (hhc.controllers.base)
 _INTERFACE = {
@@ -104,6 +114,161 @@ def _run_words(revolutions, steps=None) -> tuple[str, str]:
     return f"a simulation of {size}", "run fewer revolutions or fewer steps per revolution"
 
 
+def rotor_summary(plant) -> dict:
+    """The rotor's summary (``RotorProperties.summary()`` and the flap spans) of a plant.
+
+    Parameters
+    ----------
+    plant : Plant, PeriodicPlant or PlantSignals
+        The plant (a :class:`PlantSignals` keeps the summary).
+
+    Returns
+    -------
+    dict
+    """
+    if isinstance(plant, PlantSignals):
+        return dict(plant.rotor)
+    model = plant.model
+    return model.structure.props.summary() | {"flaps": [list(f) for f in model.flaps]}
+
+
+@dataclass(frozen=True)
+class PlantSignals:
+    """What a result keeps of its plant: signal names, actuator groups, blade count, harmonic,
+    rotor speed, 1 g reference and the rotor's summary (a saved result has no matrices).
+
+    It answers what the result objects and the plots ask a plant (``input_names``,
+    ``output_names``, ``groups``, ``n_blades``, ``harmonic``, ``omega``, ``g_reference``,
+    ``n_inputs``), so a loaded result behaves like the simulated one.
+
+    Parameters
+    ----------
+    input_names : tuple of str
+        Command names, group by group.
+    output_names : tuple of str
+        Hub-load names (``CT, CM, CL``).
+    groups : tuple of ActuatorGroupInfo
+        The actuator groups (names, input positions, actuators with limits and trims).
+    n_blades : int
+        Blade count.
+    harmonic : int
+        The blade-passage harmonic N.
+    omega : float
+        Rotor speed [rad/s].
+    g_reference : tuple of float
+        1 g reference of the hub loads ``[C_T0, e C_T0, e C_T0]``.
+    rotor : dict
+        :func:`rotor_summary`.
+    """
+
+    input_names: tuple[str, ...]
+    output_names: tuple[str, ...]
+    groups: tuple[ActuatorGroupInfo, ...]
+    n_blades: int
+    harmonic: int
+    omega: float
+    g_reference: np.ndarray
+    rotor: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        gref = np.array(self.g_reference, dtype=float).reshape(-1)
+        if gref.size != len(self.output_names) or not np.all(gref > 0):
+            raise InputError("PlantSignals g_reference must be one positive value per output")
+        gref.setflags(write=False)
+        object.__setattr__(self, "g_reference", gref)
+
+    @property
+    def n_inputs(self) -> int:
+        return len(self.input_names)
+
+    @classmethod
+    def of(cls, plant) -> PlantSignals:
+        """The signals of a plant (an LTI or periodic plant, or a PlantSignals).
+
+        Parameters
+        ----------
+        plant : Plant, PeriodicPlant or PlantSignals
+            The plant.
+
+        Returns
+        -------
+        PlantSignals
+        """
+        if isinstance(plant, PlantSignals):
+            return plant
+        return cls(
+            tuple(plant.input_names),
+            tuple(plant.output_names),
+            tuple(plant.groups),
+            int(plant.n_blades),
+            int(plant.harmonic),
+            float(plant.omega),
+            np.asarray(plant.g_reference, dtype=float),
+            rotor_summary(plant),
+        )
+
+    def to_dict(self) -> dict:
+        """JSON-ready content (:meth:`from_dict` reads it back)."""
+        import dataclasses
+
+        return {
+            "input_names": list(self.input_names),
+            "output_names": list(self.output_names),
+            "groups": [
+                {
+                    "name": g.name,
+                    "inputs": list(g.inputs),
+                    "index": list(g.index),
+                    "actuator": dataclasses.asdict(g.actuator),
+                }
+                for g in self.groups
+            ],
+            "n_blades": self.n_blades,
+            "harmonic": self.harmonic,
+            "omega": self.omega,
+            "g_reference": [float(x) for x in self.g_reference],
+            "rotor": self.rotor,
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> PlantSignals:
+        """The inverse of :meth:`to_dict`.
+
+        Parameters
+        ----------
+        d : dict
+            :meth:`to_dict`'s content.
+
+        Returns
+        -------
+        PlantSignals
+        """
+        groups = tuple(
+            ActuatorGroupInfo(
+                g["name"],
+                tuple(g["inputs"]),
+                tuple(int(i) for i in g["index"]),
+                Actuator(
+                    **{
+                        k: (tuple(v) if isinstance(v, list) else v)
+                        for k, v in g["actuator"].items()
+                    }
+                ),
+            )  # fmt: skip
+            for g in d["groups"]
+        )
+        return cls(
+            tuple(d["input_names"]),
+            tuple(d["output_names"]),
+            groups,
+            int(d["n_blades"]),
+            int(d["harmonic"]),
+            float(d["omega"]),
+            np.asarray(d["g_reference"], dtype=float),
+            dict(d.get("rotor", {})),
+        )
+
+
 def _controller_kind(controller) -> str:
     """The controller's kind, after checking that it provides the interface of that kind."""
     if controller is None:
@@ -133,6 +298,13 @@ class SimulationResult:
     (``outputs``, ``commands``, ``positions``, ``blade_deflection``) and what derives from them
     (``peak_deflection``, limit ``events``) are formed from the recorded revolution start
     states on first access, in one vectorized pass.
+
+    Between samples the actuators move on: their positions at any instant are an exact
+    function of their state at the last sample and the held command
+    (:mod:`hhc.core.intersample`).  :meth:`continuous_blade_deflection` evaluates them at
+    ``points_per_step`` exact instants of every step, and :attr:`peak_deflection`, the limit
+    ``events`` and :meth:`limit_violations` use that continuous peak (16 instants per step);
+    :attr:`sampled_peak_deflection` is the peak over the samples alone.
 
     R revolutions, p = 3 hub loads, m commands; harmonic vectors interleave (cos, sin) at the
     blade-passage harmonic N (``[CT_Nc, CT_Ns, CM_Nc, ...]``).
@@ -176,6 +348,7 @@ class SimulationResult:
     harmonic_names: tuple[str, ...] = ()
     vibration_weights: np.ndarray | None = None
     _histories: object = field(default=None, repr=False, compare=False)
+    _intersample: object = field(default=None, repr=False, compare=False)
 
     @cached_property
     def _samples(self) -> dict:
@@ -212,13 +385,167 @@ class SimulationResult:
         return out
 
     @cached_property
-    def peak_deflection(self) -> dict:
+    def sampled_peak_deflection(self) -> dict:
         """Actuator group -> (R,) peak blade deflection over blades and samples [deg]."""
         R, K, nb = self.revolutions, self.steps_per_rev, self.plant.n_blades
         return {
             name: np.max(np.abs(d).reshape(nb, R, K), axis=(0, 2))
             for name, d in self.blade_deflection.items()
         }
+
+    @cached_property
+    def peak_deflection(self) -> dict:
+        """Actuator group -> (R,) peak blade deflection over blades and continuous time [deg].
+
+        :meth:`continuous_peaks` at its defaults: the maximum over 16 exact instants per step
+        (the samples included), refined at 256 instants per step around each revolution's
+        largest values.
+        """
+        return self.continuous_peaks()
+
+    def continuous_peaks(
+        self, points_per_step: int = DEFAULT_POINTS_PER_STEP, *, refine: int = REFINE_FACTOR
+    ) -> dict:
+        """Peak blade deflection per revolution at every instant, from the exact positions.
+
+        The positions at ``t_j + i h / M`` (M = ``points_per_step``) are exact
+        (:mod:`hhc.core.intersample`); the three steps with each revolution's and group's
+        largest values, and their neighbours, are then evaluated at ``refine`` times as many
+        instants.  The result is the peak
+        over those instants, so it never falls below the sampled peak (the samples are
+        instants of the grid) nor exceeds the true continuous peak; it falls short of it by at
+        most ``(h / M)^2 / 8 max|delta''|`` (the linear-interpolation error between two
+        instants), and by ``(h / (M refine))^2 / 8 max|delta''|`` when the peak lies in the
+        refined steps: below 1e-6 deg at K = 64, M = 16, refine = 16 (5 deg N/rev flap commands).
+
+        Parameters
+        ----------
+        points_per_step : int, optional
+            Exact instants per control step (>= 1; 1: the samples only).
+        refine : int, optional
+            Refinement factor around the maximum (>= 1; 1: none).
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            Actuator group -> (R,) peak over blades and instants [deg], trim included.
+
+        Raises
+        ------
+        InputError
+            If ``points_per_step`` or ``refine`` is not a positive integer.
+        """
+        for name, v in (("points_per_step", points_per_step), ("refine", refine)):
+            if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
+                raise InputError(f"{name} = {v!r} must be an integer >= 1")
+        R, M = self.revolutions, int(points_per_step)
+        groups = self.plant.groups
+        K = self.steps_per_rev
+        top = min(3, K)
+        peak = {g.name: np.empty(R) for g in groups}
+        where = {g.name: np.empty((R, top), dtype=int) for g in groups}  # steps of the maxima
+        for r0, r1, psi, pos in self._fine_chunks(M):
+            for g in groups:
+                a = np.abs(self._deflection(g, pos, psi)).max(axis=0)  # (revs, K M)
+                per_step = a.reshape(r1 - r0, K, M).max(axis=2)
+                peak[g.name][r0:r1] = per_step.max(axis=1)
+                where[g.name][r0:r1] = np.argsort(per_step, axis=1)[:, -top:]
+        if refine > 1:
+            for g in groups:
+                peak[g.name] = np.maximum(
+                    peak[g.name], self._refined_peak(g, where[g.name], M * int(refine))
+                )
+        sampled = self.sampled_peak_deflection
+        return {k: np.maximum(v, sampled[k]) for k, v in peak.items()}
+
+    def _refined_peak(self, g, step: np.ndarray, points: int) -> np.ndarray:
+        """(R,) peak of group ``g`` over ``points`` instants in each revolution's steps
+        ``step - 1 .. step + 1`` (``step``: (R, n) candidate steps, within the revolution)."""
+        R, K, nb = self.revolutions, self.steps_per_rev, self.plant.n_blades
+        maps = self._intersample(points)
+        js = np.clip(step[:, :, None] + np.arange(-1, 2), 0, K - 1).reshape(R, -1)  # (R, 3n)
+        n = js.shape[1]
+        flat = (np.arange(R)[:, None] * K + js).ravel()
+        w = self._samples.get("quadrature")
+        pos = maps.positions(
+            self._samples["actuator_states"][flat],
+            self.commands[flat],
+            None if w is None else w[flat],
+        ).reshape(R, n * points, -1)
+        # cos / sin of every blade's azimuth from a table over the revolution's instants
+        k = (js[:, :, None] * points + np.arange(points)[None, None, :]).reshape(R, n * points)
+        psi_q = (np.arange(K * points) / (K * points) + np.arange(nb)[:, None] / nb) * (2 * math.pi)
+        c, s = np.cos(psi_q)[:, k], np.sin(psi_q)[:, k]  # (nb, R, 3 n points)
+        i0, ic, is_ = g.index
+        t0, tc, ts = g.actuator.trim_deg
+        d = (pos[None, :, :, i0] + t0) + (pos[None, :, :, ic] + tc) * c
+        d += (pos[None, :, :, is_] + ts) * s
+        return np.abs(d).max(axis=(0, 2))
+
+    def continuous_blade_deflection(
+        self, points_per_step: int = DEFAULT_POINTS_PER_STEP
+    ) -> tuple[np.ndarray, dict]:
+        """Blade deflections at ``points_per_step`` exact instants of every step.
+
+        Parameters
+        ----------
+        points_per_step : int, optional
+            Instants per control step (>= 1).
+
+        Returns
+        -------
+        psi : numpy.ndarray, shape (S M,)
+            Azimuth of every instant [rad] (S samples, M = ``points_per_step``).
+        deflection : dict of str to numpy.ndarray
+            Actuator group -> (N_blades, S M) blade deflection [deg] (trim included).
+
+        Raises
+        ------
+        InputError
+            If ``points_per_step`` is not a positive integer.
+        """
+        v = points_per_step
+        if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
+            raise InputError(f"points_per_step = {v!r} must be an integer >= 1")
+        M = int(points_per_step)
+        S = self.revolutions * self.steps_per_rev
+        psi = (np.arange(S * M) / M) * (2 * math.pi / self.steps_per_rev)
+        parts = {g.name: [] for g in self.plant.groups}
+        for _, _, psi_rev, pos in self._fine_chunks(M):
+            for g in self.plant.groups:
+                d = self._deflection(g, pos, psi_rev)
+                parts[g.name].append(d.reshape(d.shape[0], -1))
+        return psi, {k: np.concatenate(v, axis=1) for k, v in parts.items()}
+
+    def _deflection(self, g, pos, psi) -> np.ndarray:
+        """(N_blades, revs, L) deflection of group ``g`` from positions (revs, L, m) at the
+        in-revolution azimuths ``psi`` (L,) [rad] (``x_0 + x_c cos psi_q + x_s sin psi_q``)."""
+        i0, ic, is_ = g.index
+        t0, tc, ts = g.actuator.trim_deg
+        nb = self.plant.n_blades
+        psi_q = np.asarray(psi)[None, :] + (2 * math.pi / nb) * np.arange(nb)[:, None]
+        c, s = np.cos(psi_q)[:, None, :], np.sin(psi_q)[:, None, :]
+        d = (pos[None, :, :, i0] + t0) + (pos[None, :, :, ic] + tc) * c
+        d += (pos[None, :, :, is_] + ts) * s
+        return d
+
+    def _fine_chunks(self, points: int, max_instants: int = 1 << 16):
+        """Yield ``(r0, r1, psi, positions)`` for revolutions r0..r1-1: in-revolution azimuths
+        (K M,) and positions (r1 - r0, K M, m) at M = ``points`` exact instants per step."""
+        if self._intersample is None:
+            raise RunError("this result has no actuator states to evaluate between samples")
+        maps = self._intersample(int(points))
+        R, K, M = self.revolutions, self.steps_per_rev, maps.points
+        psi = (np.arange(K * M) / M) * (2 * math.pi / K)
+        xa = self._samples["actuator_states"]
+        v = self.commands
+        w = self._samples.get("quadrature")
+        chunk = max(1, max_instants // (K * M))
+        for r0 in range(0, R, chunk):
+            r1 = min(R, r0 + chunk)
+            sl = slice(r0 * K, r1 * K)
+            pos = maps.positions(xa[sl], v[sl], None if w is None else w[sl])
+            yield r0, r1, psi, pos.reshape(r1 - r0, K * M, -1)
 
     @cached_property
     def events(self) -> list:
@@ -326,7 +653,8 @@ class SimulationResult:
         return 0 if above.size == 0 else int(above[-1] + 1)
 
     def limit_violations(self, tol: float = 1e-9) -> dict:
-        """Number of revolutions in which each actuator exceeded its blade-frame limit.
+        """Number of revolutions in which each actuator exceeded its blade-frame limit at some
+        instant (the continuous :attr:`peak_deflection`, not only the samples).
 
         Parameters
         ----------
@@ -343,16 +671,218 @@ class SimulationResult:
             for g in self.peak_deflection
         }
 
+    # -- named columns, tables and files ---------------------------------------------------------
+    def sample_columns(self) -> dict[str, np.ndarray]:
+        """Every per-sample history as a named column (S samples).
+
+        ``psi`` [rad], ``rev`` (psi / 2 pi), ``time_s`` [s]; the hub loads under the plant's
+        output names (``CT, CM, CL``, coefficients as :attr:`outputs`) and in g units
+        (``CT_g, CM_g, CL_g``); the held commands under the input names (``theta_0``,
+        ``eta_c``, ... [deg]); the actuator positions ``<input>_pos`` [deg]; the blade-frame
+        deflections ``<group>_blade<q>`` [deg] (trim included).
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+        """
+        pl = self.plant
+        cols: dict[str, np.ndarray] = {"psi": self.psi, "rev": self.revs, "time_s": self.seconds}
+        y = self.outputs
+        gref = np.asarray(pl.g_reference, dtype=float)
+        for i, name in enumerate(pl.output_names):
+            cols[name] = y[:, i]
+        for i, name in enumerate(pl.output_names):
+            cols[f"{name}_g"] = y[:, i] / gref[i]
+        for i, name in enumerate(pl.input_names):
+            cols[name] = self.commands[:, i]
+        for i, name in enumerate(pl.input_names):
+            cols[f"{name}_pos"] = self.positions[:, i]
+        for g, d in self.blade_deflection.items():
+            for q in range(d.shape[0]):
+                cols[f"{g}_blade{q + 1}"] = d[q]
+        return cols
+
+    def revolution_columns(self) -> dict[str, np.ndarray]:
+        """Every per-revolution result as a named column (R revolutions).
+
+        ``rev``; ``vibration_g`` and ``baseline_g`` (vibration index); the measured N/rev
+        harmonics (``CT_3c, CT_3s, ...`` [g]) and their open-loop baseline
+        (``baseline_CT_3c, ...``); the command harmonics (``eta_0_3c, ...`` [deg]); the peak
+        blade deflection per actuator group (``peak_<group>_deg``).
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+        """
+        pl = self.plant
+        cols: dict[str, np.ndarray] = {"rev": np.arange(self.revolutions)}
+        cols["vibration_g"], cols["baseline_g"] = self.vibration, self.baseline
+        for i, name in enumerate(self.harmonic_names):
+            cols[name] = self.harmonics[:, i]
+        for i, name in enumerate(self.harmonic_names):
+            cols[f"baseline_{name}"] = self.baseline_harmonics[:, i]
+        for i, name in enumerate(harmonic_vector_names(list(pl.input_names), pl.harmonic)):
+            cols[name] = self.u_history[:, i]
+        for g, pk in self.peak_deflection.items():
+            cols[f"peak_{g}_deg"] = pk
+        return cols
+
+    def to_pandas(self, per: str = "sample"):
+        """The named columns as a ``pandas.DataFrame`` (needs pandas: ``pip install hhc[pandas]``).
+
+        Parameters
+        ----------
+        per : str, optional
+            ``"sample"``: :meth:`sample_columns`, indexed by ``time_s``; ``"revolution"``:
+            :meth:`revolution_columns`, indexed by ``rev``.
+
+        Returns
+        -------
+        pandas.DataFrame
+
+        Raises
+        ------
+        InputError
+            If ``per`` is not ``"sample"`` or ``"revolution"``.
+        ImportError
+            If pandas is not installed.
+        """
+        if per not in ("sample", "revolution"):
+            raise InputError(f"per = {per!r}; allowed: 'sample', 'revolution'")
+        pd = _pandas()
+        if per == "sample":
+            return pd.DataFrame(self.sample_columns()).set_index("time_s")
+        return pd.DataFrame(self.revolution_columns()).set_index("rev")
+
+    def _tree(self) -> dict:
+        return {
+            "plant": PlantSignals.of(self.plant).to_dict(),
+            "steps_per_rev": self.steps_per_rev,
+            "harmonics": self.harmonics,
+            "baseline_harmonics": self.baseline_harmonics,
+            "u_history": self.u_history,
+            "vibration": self.vibration,
+            "baseline": self.baseline,
+            "limits": dict(self.limits),
+            "controller_events": [dict(e) for e in self.controller_events],
+            "harmonic_names": list(self.harmonic_names),
+            "vibration_weights": self.vibration_weights,
+            "samples": {
+                "outputs": self.outputs,
+                "commands": self.commands,
+                "positions": self.positions,
+            },
+            # the peaks per revolution: the continuous one needs the actuator states and the
+            # plant's matrices, which a saved result does not keep
+            "peaks": {
+                "continuous": dict(self.peak_deflection),
+                "sampled": dict(self.sampled_peak_deflection),
+            },
+        }
+
+    def to_dict(self) -> dict:
+        """Everything the result holds, as plain JSON types (what :meth:`save` writes and
+        :meth:`from_dict` reads back): the plant's signals, the per-revolution results, the
+        per-sample histories (``samples``: outputs, commands, positions), the events.
+
+        Returns
+        -------
+        dict
+        """
+        from hhc._archive import plain
+
+        return plain(self._tree())
+
+    @classmethod
+    def from_dict(cls, d: dict) -> SimulationResult:
+        """A result from :meth:`to_dict`'s content (lists or arrays).
+
+        Parameters
+        ----------
+        d : dict
+            The content.
+
+        Returns
+        -------
+        SimulationResult
+            Its ``plant`` is a :class:`PlantSignals` (names, groups, limits; no matrices).
+        """
+
+        def arr(x):
+            return np.asarray(x, dtype=float)
+
+        samples = {k: arr(v) for k, v in d["samples"].items()}
+        w = d.get("vibration_weights")
+        res = cls(
+            plant=PlantSignals.from_dict(d["plant"]),
+            steps_per_rev=int(d["steps_per_rev"]),
+            harmonics=arr(d["harmonics"]),
+            baseline_harmonics=arr(d["baseline_harmonics"]),
+            u_history=arr(d["u_history"]),
+            vibration=arr(d["vibration"]),
+            baseline=arr(d["baseline"]),
+            limits={k: float(v) for k, v in d["limits"].items()},
+            controller_events=tuple(d.get("controller_events", ())),
+            harmonic_names=tuple(d.get("harmonic_names", ())),
+            vibration_weights=None if w is None else arr(w),
+            _histories=lambda: samples,
+        )
+        peaks = d.get("peaks")
+        if peaks is not None:  # fill the cached peaks: no states to recompute them from
+            for key, attr in (
+                ("continuous", "peak_deflection"),
+                ("sampled", "sampled_peak_deflection"),
+            ):
+                res.__dict__[attr] = {g: arr(v) for g, v in peaks[key].items()}
+        return res
+
+    def save(self, path) -> Path:
+        """Write the result to ``path``: ``.npz`` (arrays bit-exact) or ``.json``.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            Destination (suffix ``.npz`` or ``.json``).
+
+        Returns
+        -------
+        pathlib.Path
+        """
+        from hhc._archive import write_result
+
+        return write_result(path, type(self).__name__, self._tree())
+
+    @classmethod
+    def load(cls, path) -> SimulationResult:
+        """Read a result written by :meth:`save`.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            A ``.npz`` or ``.json`` file.
+
+        Returns
+        -------
+        SimulationResult
+        """
+        from hhc._archive import read_result
+
+        return cls.from_dict(read_result(path, (cls.__name__,))[1])
+
     def summary(self) -> dict:
         """JSON-ready summary: vibration index [g] (baseline, final), reduction [%], peak
-        blade deflection and limit per actuator group [deg], revolutions over a limit, the
-        revolution of convergence, revolutions, steps per revolution and the event count."""
+        blade deflection per actuator group [deg] at every instant (``peak_deflection_deg``,
+        :attr:`peak_deflection`) and at the samples only (``sampled_peak_deflection_deg``),
+        limit per group [deg], revolutions over a limit (at some instant), the revolution of
+        convergence, revolutions, steps per revolution and the event count."""
         peak = {g: float(np.max(v)) for g, v in self.peak_deflection.items()}
+        sampled = {g: float(np.max(v)) for g, v in self.sampled_peak_deflection.items()}
         return {
             "baseline_vibration_g": self.baseline_vibration(),
             "final_vibration_g": self.final_vibration(),
             "vibration_reduction_percent": self.reduction_percent(),
             "peak_deflection_deg": peak,
+            "sampled_peak_deflection_deg": sampled,
             "limit_deg": dict(self.limits),
             "limit_violations": self.limit_violations(),
             "converged_rev": self.converged_rev(),
@@ -360,6 +890,17 @@ class SimulationResult:
             "steps_per_rev": self.steps_per_rev,
             "events": len(self.events),
         }
+
+
+def _pandas():
+    """pandas, imported on first use (an optional dependency, like python-control's)."""
+    try:
+        import pandas
+    except ImportError as exc:
+        raise ImportError(
+            "to_pandas() needs pandas, an optional dependency: pip install 'hhc[pandas]'"
+        ) from exc
+    return pandas
 
 
 def simulate(
@@ -477,7 +1018,6 @@ def _simulate(dp, controller, R, hub_samples, noise_samples, air, hub, Wv, scale
     pl = dp.plant
     K = dp.steps_per_rev
     n = pl.n_states
-    m = pl.n_inputs
     p = 3
     N = pl.harmonic
     # open-loop steady-state baseline per revolution, straight in harmonics (2p x n maps)
@@ -499,17 +1039,9 @@ def _simulate(dp, controller, R, hub_samples, noise_samples, air, hub, Wv, scale
             dp, controller, x, R, air, hub_samples, noise_samples, scale
         )
     elif kind == "sampled":
-        Y, P, commands = _run_sampled(dp, controller, x, R, air, hub_samples, noise_samples, gref)
-        U = commands.reshape(R, K * m) @ analyzer_matrix(m, N, K).T
-        harm = (Y.reshape(R, K * p) @ dp.analyzer.T) * scale[None, :]
-        samples = {
-            "outputs": Y.reshape(R * K, p),
-            "commands": commands.reshape(R * K, m),
-            "positions": P.reshape(R * K, m),
-        }
-
-        def histories():
-            return samples
+        noisy = noise_samples if np.any(noise_samples) else None
+        harm, U, histories = _run_sampled(dp, controller, x, R, air, hub, noisy, gref)
+        harm = harm * scale[None, :]
 
     with np.errstate(over="ignore", invalid="ignore"):
         vib = np.sqrt(np.einsum("ri,ij,rj->r", harm, Wv, harm))
@@ -527,7 +1059,20 @@ def _simulate(dp, controller, R, hub_samples, noise_samples, air, hub, Wv, scale
         harmonic_names=tuple(harmonic_vector_names(list(pl.output_names), N)),
         vibration_weights=Wv,
         _histories=histories,
+        _intersample=_intersample_factory(dp),
     )
+
+
+def _intersample_factory(dp):
+    """``points -> IntersampleMaps.of(dp, points)``, each built once (on first use)."""
+    built: dict = {}
+
+    def maps(points: int) -> IntersampleMaps:
+        if points not in built:
+            built[points] = IntersampleMaps.of(dp, points)
+        return built[points]
+
+    return maps
 
 
 def _run_harmonic(dp, controller, x, R, air, hub_samples, noise_samples, scale):
@@ -596,43 +1141,172 @@ def _run_harmonic(dp, controller, x, R, air, hub_samples, noise_samples, scale):
             U[:, None, 0::2] * np.cos(N * psi_rev)[None, :, None]
             + U[:, None, 1::2] * np.sin(N * psi_rev)[None, :, None]
         )
+        # the actuator states at every sample (positions and rates), for the positions between
+        # samples; exact recursion of the actuator block from each revolution's start state
+        steps = IntersampleMaps.of(dp, 1)
+        w = steps.quadrature(U, K)
+        xa = steps.sample_states(X[:, act], cmd, w)
         return {
             "outputs": Y.reshape(R * K, p),
             "commands": cmd.reshape(R * K, m),
             "positions": P.reshape(R * K, m),
+            "actuator_states": xa.reshape(R * K, -1),
+            "quadrature": None if w is None else w.reshape(R * K, m),
         }
 
     return harm, U, histories
 
 
-def _run_sampled(dp, controller, x, R, air, hub_samples, noise_samples, gref):
+def _run_sampled(dp, controller, x0, R, air, hub, noise_samples, gref):
+    """Sampled (LTI) controller on the sampled plant, lifted per revolution.
+
+    The controller is LTI, so the loop closed at every sample is a linear system in
+    s = [x; xi] (plant and controller states) whose step maps repeat every revolution (the
+    same at every step for an LTI plant, periodic for the periodic plant).  Its exogenous
+    inputs per revolution are the airload and hub-disturbance harmonic coefficients
+    e = [air (6); hub (6)] (entering through per-step matrices) and the sampled noise.  One
+    revolution maps ``s_{r+1} = Psi s_r + G_e e_r + G_w w_r``; every sample of the revolution
+    is ``out_j = O_j s_r + T_j e_r (+ noise terms)``, with out = [y; v; positions].  The
+    per-revolution harmonics are formed from reduced maps during the run; the sample
+    histories on first access.  Returns (harmonics (R, 2p) in coefficients, U (R, 2m) command
+    harmonics, histories function).
+    """
     K = dp.steps_per_rev
     pl = dp.plant
-    m = pl.n_inputs
-    p = 3
+    m, n, p = pl.n_inputs, x0.size, 3
+    N = pl.harmonic
     Ak, Bk, Ck, Dk = (np.asarray(M, dtype=float) for M in controller.discrete(dp.dt))
     nk = Ak.shape[0]
-    if Bk.shape != (nk, p) or Ck.shape != (m, nk) or Dk.shape != (m, p):
-        raise InputError("sampled controller matrices have incompatible shapes")
-    # per-step plant matrices (the same at every step for an LTI plant, periodic otherwise)
+    if Ak.shape != (nk, nk) or Bk.shape != (nk, p) or Ck.shape != (m, nk) or Dk.shape != (m, p):
+        raise InputError(
+            f"sampled controller matrices have incompatible shapes: Ak {Ak.shape}, Bk "
+            f"{Bk.shape}, Ck {Ck.shape}, Dk {Dk.shape}; expected ({nk}, {nk}), ({nk}, {p}), "
+            f"({m}, {nk}), ({m}, {p})"
+        )
     Phi, Gam, C, D = dp.step_matrices()
-    Cp = pl.C_pos
-    # y = y_free + D v and v = Ck xi + Dk y / g: solve the algebraic loop once, if there is one
-    if np.any(Dk):
-        G_loop = np.linalg.inv(np.eye(p)[None] - D @ (Dk / gref[None, :])[None])
+    lti = getattr(dp, "time_invariant", True)
+    ns = n + nk
+    Kd = Dk / gref[None, :]  # g-unit input of the controller
+    Kb = Bk / gref[None, :]
+    psi = dp.dt * np.arange(K)
+    Bh = np.zeros((K, p, 6))  # hub harmonic coefficients -> sample j
+    Bh[:, np.arange(p), 2 * np.arange(p)] = np.cos(N * psi)[:, None]
+    Bh[:, np.arange(p), 2 * np.arange(p) + 1] = np.sin(N * psi)[:, None]
+    Ckz = np.hstack([np.zeros((m, n)), Ck])
+    act = dp.actuator_states
+    na = act.size
+    Sel = np.zeros((na, ns))  # the actuator states, for positions between samples
+    Sel[np.arange(na), act] = 1.0
+    E = np.concatenate([dp.D_air, Bh], axis=2)  # (K, p, 12): exogenous -> free output
+
+    def loop(j):
+        """Step-j closed loop: (Acl, Bw, Cout, Dw, G) with G the algebraic-loop gain."""
+        G = np.linalg.inv(np.eye(p) - D[j] @ Kd) if np.any(Dk) else np.eye(p)
+        Cy = G @ np.hstack([C[j], D[j] @ Ck])
+        Cv = Ckz + Kd @ Cy
+        Acl = np.zeros((ns, ns))
+        Acl[:n, :n] = Phi[j]
+        Acl[n:, n:] = Ak
+        Acl[:n] += Gam[j] @ Cv
+        Acl[n:] += Kb @ Cy
+        Bw = np.vstack([Gam[j] @ Kd @ G, Kb @ G])
+        Cout = np.vstack([Cy, Cv, Sel])
+        Dw = np.vstack([G, Kd @ G, np.zeros((na, p))])
+        return Acl, Bw, Cout, Dw, G
+
+    def exogenous(j, G):
+        """Step-j exogenous maps (Be, De) of e = [air; hub]."""
+        Dye = G @ E[j]
+        Dve = Kd @ Dye
+        Be = np.vstack([Gam[j] @ Dve, Kb @ Dye])
+        Be[:n, :6] += dp.G_air[j]
+        return Be, np.vstack([Dye, Dve, np.zeros((na, 12))])
+
+    q = p + m + na  # out = [y; v; actuator states]
+    with_noise = noise_samples is not None
+    O = np.empty((K, q, ns))  # sample j of a revolution from the revolution's start state
+    Te = np.empty((K, q, 12))  # ... from its exogenous harmonics
+    Xe = np.zeros((ns, 12))
+    if lti:
+        Acl, Bw, Cout, Dw, G = loop(0)
+        Orow = Cout
+        for j in range(K):  # row recursion O_j = Cout Acl^j: q x ns products only
+            Be, De = exogenous(j, G)
+            O[j] = Orow
+            Te[j] = Cout @ Xe + De
+            Xe = Acl @ Xe + Be
+            Orow = Orow @ Acl
+        Psi = np.linalg.matrix_power(Acl, K)
+        if with_noise:
+            # Markov parameters H_d: sample j from the noise at sample j - d
+            H = np.empty((K, q, p))
+            H[0] = Dw
+            H[1:] = O[: K - 1] @ Bw
+            Gam_w = np.empty((K, ns, p))  # end-of-revolution state from the noise at sample i
+            g = Bw
+            for i in range(K - 1, -1, -1):
+                Gam_w[i] = g
+                g = Acl @ g
+            Tw = np.zeros((K, q, K, p))
+            for d in range(K):
+                idx = np.arange(d, K)
+                Tw[idx, :, idx - d, :] = H[d]
     else:
-        G_loop = np.broadcast_to(np.eye(p), (K, p, p))
-    xi = np.zeros(nk)
-    Y = np.empty((R, K, p))
-    P = np.empty((R, K, m))
-    V = np.empty((R, K, m))
-    inv_g = 1.0 / gref
+        Ps = np.eye(ns)
+        if with_noise:
+            Xw = np.zeros((ns, K * p))
+            Tw = np.zeros((K, q, K, p))
+        for j in range(K):  # products of the per-step maps over the revolution
+            Acl, Bw, Cout, Dw, G = loop(j)
+            Be, De = exogenous(j, G)
+            O[j] = Cout @ Ps
+            Te[j] = Cout @ Xe + De
+            Xe = Acl @ Xe + Be
+            Ps = Acl @ Ps
+            if with_noise:
+                Tw[j] = (Cout @ Xw).reshape(q, K, p)
+                Tw[j, :, j, :] += Dw
+                Xw = Acl @ Xw
+                Xw[:, j * p : (j + 1) * p] += Bw
+        Psi = Ps
+        if with_noise:
+            Gam_w = Xw.reshape(ns, K, p).transpose(1, 0, 2)
+    e = np.hstack([air, hub])  # (R, 12)
+    F = e @ Xe.T
+    if with_noise:
+        Wn = noise_samples.reshape(R, K * p)
+        F += Wn @ Gam_w.transpose(1, 0, 2).reshape(ns, K * p).T
+    S = np.empty((R, ns))
+    s_r = np.concatenate([x0, np.zeros(nk)])
     for r in range(R):
-        for j in range(K):
-            y_free = C[j] @ x + dp.D_air[j] @ air[r] + hub_samples[r, j] + noise_samples[r, j]
-            y = G_loop[j] @ (y_free + D[j] @ (Ck @ xi))
-            v = Ck @ xi + Dk @ (y * inv_g)
-            Y[r, j], V[r, j], P[r, j] = y, v, Cp @ x
-            x = Phi[j] @ x + Gam[j] @ v + dp.G_air[j] @ air[r]
-            xi = Ak @ xi + Bk @ (y * inv_g)
-    return Y, P, V
+        S[r] = s_r
+        s_r = Psi @ s_r + F[r]
+    if not np.isfinite(S).all():
+        raise RunError(
+            f"the sampled closed loop diverged (non-finite state at revolution "
+            f"{int(np.argmax(~np.isfinite(S).all(axis=1)))})"
+        )
+    # harmonics per revolution through reduced maps: analyzer x (state, exogenous, noise) maps
+    Ay = dp.analyzer  # (2p, K p)
+    Au = analyzer_matrix(m, N, K)  # (2m, K m)
+    Oy, Ov = O[:, :p].reshape(K * p, ns), O[:, p : p + m].reshape(K * m, ns)
+    Tey, Tev = Te[:, :p].reshape(K * p, 12), Te[:, p : p + m].reshape(K * m, 12)
+    harm = S @ (Ay @ Oy).T + e @ (Ay @ Tey).T
+    U = S @ (Au @ Ov).T + e @ (Au @ Tev).T
+    if with_noise:
+        harm += Wn @ (Ay @ Tw[:, :p].reshape(K * p, K * p)).T
+        U += Wn @ (Au @ Tw[:, p : p + m].reshape(K * m, K * p)).T
+
+    def histories() -> dict:
+        out = (S @ O.reshape(K * q, ns).T + e @ Te.reshape(K * q, 12).T).reshape(R, K, q)
+        if with_noise:
+            out += (Wn @ Tw.reshape(K * q, K * p).T).reshape(R, K, q)
+        xa = out[:, :, p + m :].reshape(R * K, na)
+        return {
+            "outputs": out[:, :, :p].reshape(R * K, p),
+            "commands": out[:, :, p : p + m].reshape(R * K, m),
+            "positions": xa @ pl.C_pos[:, act].T,
+            "actuator_states": xa,
+        }
+
+    return harm, U, histories

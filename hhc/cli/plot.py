@@ -1,0 +1,76 @@
+"""The ``hhc plot FILE`` command: redraw the figures of a saved result without rerunning it."""
+
+from __future__ import annotations
+
+from hhc.cli._common import command
+
+__all__ = ["register"]
+
+
+def _add_plot(sub) -> None:
+    p = sub.add_parser(
+        "plot",
+        help="redraw the figures of a saved run, comparison or sweep",
+        description="Read a result saved by 'hhc run --save', 'hhc compare --save', 'hhc sweep "
+        "--json' or a result's save() (.npz or .json) and write its figures, as the command "
+        "that made it would have: a run's time history and harmonics (and blade outputs on "
+        "the periodic plant), a comparison's vibration, deflection and harmonics, a sweep's "
+        "y against x.",
+    )
+    p.add_argument("file", metavar="FILE", help="the saved result (.npz or .json)")
+    p.add_argument(
+        "--out", default=None, metavar="DIR", help="output folder (default: beside FILE)"
+    )
+    p.add_argument("--x", default=None, metavar="NAME", help="sweep: x column (default first)")
+    p.add_argument(
+        "--y",
+        default="vibration_reduction_percent",
+        metavar="NAME",
+        help="sweep: y column (default vibration_reduction_percent)",
+    )
+    p.set_defaults(func=cmd_plot)
+
+
+@command
+def cmd_plot(args) -> int:
+    """``hhc plot``: exit code 0 ok, 2 for a file that is not a saved result."""
+    from pathlib import Path
+
+    from hhc.cli._output import Outputs
+    from hhc.studies.comparison import ComparisonResult
+    from hhc.studies.run import load_result
+    from hhc.studies.sweeps import SweepResult
+
+    path = Path(args.file)
+    outputs = Outputs(args, {"result": str(path)})
+    out = outputs.folder(args.out if args.out else path.parent, "--out")
+    result = load_result(path)
+    if isinstance(result, ComparisonResult):
+        import tempfile
+
+        from hhc.plotting.study import write_plots
+
+        with tempfile.TemporaryDirectory(dir=out, prefix=".hhc-") as scratch:
+            for p in write_plots(result, Path(scratch)).values():
+                outputs.move_in(Path(p), out / Path(p).name)
+    elif isinstance(result, SweepResult):
+        from hhc.plotting.study import sweep_plot
+
+        outputs.figure(sweep_plot(result, x=args.x, y=args.y), out / f"{path.stem}.png")
+    else:
+        from hhc.cli.run import write_run_plots
+
+        write_run_plots(result, out, outputs)
+    outputs.finish()
+    return 0
+
+
+def register(sub) -> None:
+    """Add ``plot`` to an argparse subparsers object.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers object of the ``hhc`` parser (``add_subparsers()``).
+    """
+    _add_plot(sub)

@@ -1,0 +1,521 @@
+"""The actuator positions between samples: the exact intra-step response of the servos.
+
+The actuators of :mod:`hhc.core.plant` are second-order servos, one per fixed-frame MBC
+channel, driven by zero-order-held commands; nothing drives them but their commands (the rotor
+does not feed back into them).  Their state between two samples is therefore an exact function
+of their state at the sample and of the held command (psi-time, ``0 <= tau < h``):
+
+    x_a(t_j + tau) = E(tau) x_a(t_j) + G(tau) v_j,
+    E(tau) = expm(A_a tau),   G(tau) = int_0^tau expm(A_a s) ds B_a
+
+(one augmented matrix exponential, :func:`intersample_maps`).  A plant whose N/rev commands are
+applied as continuous sinusoids instead of held samples
+(:meth:`hhc.core.periodic.PeriodicDiscretePlant.continuous_commands`) adds the quadrature term
+``G_q(tau) w_j`` of the sinusoid, with ``w_j = -x_Nc sin N psi_j + x_Ns cos N psi_j``.
+
+:class:`IntersampleMaps` holds these maps at ``points`` equispaced instants of every step and
+turns the actuator states and commands at the samples into the positions at those instants;
+:func:`hhc.core.simulation.simulate` uses it for the continuous blade deflection and its peak
+(:attr:`hhc.core.simulation.SimulationResult.peak_deflection`).
+
+The same response, for one servo channel and a unit complex N/rev command, gives the two
+factors that keep the limits at every instant (:class:`HoldEnvelope`, :func:`hold_envelope`):
+the hold's ripple ``omega(tau)`` (the steady position at ``t_j + tau`` is
+``Re{g(0) omega(tau) e^{jNt}}``, ``omega = 1`` at the samples) and the switching envelope
+``s(t)`` (switched on at ``t = 0`` from rest: ``Re{g(0) omega(tau) s(t) e^{jNt}}``).  Every MBC
+channel of an actuator has the same servo, so both act on a whole actuator group alike; the
+limiters (:mod:`hhc.controllers.limiters`, :mod:`hhc.controllers.allocation`) build their
+bounds on them.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from hhc.errors import InputError
+
+__all__ = [
+    "DEFAULT_POINTS_PER_STEP",
+    "REFINE_FACTOR",
+    "ActuatorBlock",
+    "HoldEnvelope",
+    "IntersampleMaps",
+    "actuator_block",
+    "hold_envelope",
+    "intersample_maps",
+]
+
+#: exact sub-sample instants per control step of the continuous blade deflection
+DEFAULT_POINTS_PER_STEP = 16
+#: denser instants (this factor) in the steps around each revolution's peak
+REFINE_FACTOR = 16
+
+
+@dataclass(frozen=True)
+class ActuatorBlock:
+    """The actuators of a plant as their own LTI system (psi time).
+
+    Parameters
+    ----------
+    A : numpy.ndarray, shape (na, na)
+        Actuator state matrix (positions in rad, rates in rad per rad of azimuth).
+    B : numpy.ndarray, shape (na, m)
+        Input matrix of the commands [deg].
+    C : numpy.ndarray, shape (m, na)
+        Actuator positions [deg], in input order.
+    states : numpy.ndarray of int, shape (na,)
+        Where the actuator states sit in the plant state.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    states: np.ndarray
+
+
+def actuator_block(plant, states) -> ActuatorBlock:
+    """The actuator block of a plant (:class:`~hhc.core.plant.Plant` or a periodic plant).
+
+    Parameters
+    ----------
+    plant : Plant or hhc.core.periodic.PeriodicPlant
+        The plant.
+    states : array_like of int
+        Indices of the actuator states in the plant state
+        (:attr:`hhc.core.discrete.DiscretePlant.actuator_states`).
+
+    Returns
+    -------
+    ActuatorBlock
+
+    Raises
+    ------
+    InputError
+        If the actuator states are driven by other states (then the positions between samples
+        would depend on the rotor, which no plant of this toolbox does).
+    """
+    if hasattr(plant, "A"):
+        A, B = np.asarray(plant.A), np.asarray(plant.B)
+    else:  # a periodic plant: the actuator block is the same at every azimuth
+        M = plant.matrices(np.zeros(1))
+        A, B = M.A[0], M.B[0]
+    act = np.asarray(states, dtype=int)
+    rest = np.setdiff1d(np.arange(A.shape[0]), act)
+    if rest.size and np.any(A[np.ix_(act, rest)]):
+        raise InputError("the actuator states are driven by the rotor states; no exact hold map")
+    return ActuatorBlock(
+        A=A[np.ix_(act, act)].copy(),
+        B=B[act].copy(),
+        C=np.asarray(plant.C_pos)[:, act].copy(),
+        states=act,
+    )
+
+
+def intersample_maps(
+    A, B, h: float, points: int, *, omega: float = 0.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Exact maps from a sample to ``points`` equispaced instants ``tau_i = i h / points``.
+
+    For x' = A x + B u(t_j + s) with ``u(t_j + s) = v cos(omega s) + w sin(omega s)`` (a held
+    command for ``omega = 0``): ``x(t_j + tau_i) = E_i x(t_j) + G_i v + Gq_i w``, from the
+    exponential of ``[[A, B, 0], [0, 0, omega I], [0, -omega I, 0]] tau`` (Van Loan).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        System matrix (per unit of psi).
+    B : array_like, shape (n, m)
+        Input matrix.
+    h : float
+        Step [rad of azimuth], > 0.
+    points : int
+        Instants per step, >= 1 (``tau_0 = 0`` is the sample itself).
+    omega : float, optional
+        Frequency of the input within the step (rad per rad); 0: zero-order hold.
+
+    Returns
+    -------
+    E, G, Gq : numpy.ndarray
+        Shapes (points + 1, n, n), (points + 1, n, m), (points + 1, n, m) at ``tau_0 = 0`` ..
+        ``tau_points = h`` (the whole step); ``Gq`` is zero for a hold.
+
+    Raises
+    ------
+    InputError
+        If ``h`` is not positive or ``points`` not a positive integer.
+    """
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float)
+    if not (isinstance(points, int | np.integer) and not isinstance(points, bool) and points >= 1):
+        raise InputError(f"points = {points!r} must be an integer >= 1 (instants per step)")
+    if not (math.isfinite(h) and h > 0):
+        raise InputError(f"step h = {h!r} must be finite and > 0")
+    n, m = B.shape
+    M = np.zeros((n + 2 * m, n + 2 * m))
+    M[:n, :n], M[:n, n : n + m] = A, B
+    M[n : n + m, n + m :] = omega * np.eye(m)
+    M[n + m :, n : n + m] = -omega * np.eye(m)
+    # exact recursion: F(tau_{i+1}) = F(d) F(tau_i) with F the augmented transition matrix;
+    # entry ``points`` is the whole step (tau = h)
+    Fd = scipy.linalg.expm(M * (h / points))
+    F = np.empty((points + 1, n + 2 * m, n + 2 * m))
+    F[0] = np.eye(n + 2 * m)
+    for i in range(1, points + 1):
+        F[i] = Fd @ F[i - 1]
+    return F[:, :n, :n].copy(), F[:, :n, n : n + m].copy(), F[:, :n, n + m :].copy()
+
+
+@dataclass(frozen=True)
+class IntersampleMaps:
+    """Actuator states at the samples and positions [deg] at exact instants between them.
+
+    Build it with :meth:`of`.  :meth:`sample_states` runs the actuators over whole revolutions
+    from their state at the start and the commands; :meth:`positions` gives the positions at
+    ``t_j + i h / points``, ``i = 0..points-1``, from the states and commands at the samples.
+
+    Parameters
+    ----------
+    block : ActuatorBlock
+        The actuators.
+    step : float
+        Control step h [rad].
+    points : int
+        Instants per step.
+    CE : numpy.ndarray, shape (points, m, na)
+        ``C E(tau_i)``.
+    CG : numpy.ndarray, shape (points, m, m)
+        ``C G(tau_i)``.
+    CGq : numpy.ndarray, shape (points, m, m), or None
+        ``C Gq(tau_i)`` for continuous sinusoidal commands; ``None`` for held commands.
+    Phi, Gamma : numpy.ndarray
+        One step of the actuators, (na, na) and (na, m).
+    Gamma_q : numpy.ndarray, shape (na, m), or None
+        The quadrature command's part of one step (continuous commands only).
+    harmonic : int
+        The commands' harmonic N (per rev).
+    """
+
+    block: ActuatorBlock
+    step: float
+    points: int
+    CE: np.ndarray
+    CG: np.ndarray
+    CGq: np.ndarray | None
+    Phi: np.ndarray
+    Gamma: np.ndarray
+    Gamma_q: np.ndarray | None
+    harmonic: int
+
+    @classmethod
+    def of(cls, dp, points: int = DEFAULT_POINTS_PER_STEP) -> IntersampleMaps:
+        """The maps of a discretized plant.
+
+        Parameters
+        ----------
+        dp : hhc.core.discrete.DiscretePlant
+            The plant (held commands, or continuous ones for a periodic plant's
+            :meth:`~hhc.core.periodic.PeriodicDiscretePlant.continuous_commands`).
+        points : int, optional
+            Instants per step (>= 1).
+
+        Returns
+        -------
+        IntersampleMaps
+        """
+        block = actuator_block(dp.plant, dp.actuator_states)
+        N = dp.plant.harmonic
+        continuous = getattr(dp, "commands", "zoh") != "zoh"
+        E, G, Gq = intersample_maps(
+            block.A, block.B, dp.dt, points, omega=float(N) if continuous else 0.0
+        )
+        C = block.C
+        return cls(
+            block=block,
+            step=dp.dt,
+            points=int(points),
+            CE=np.einsum("mn,ink->imk", C, E[:-1]),
+            CG=np.einsum("mn,ink->imk", C, G[:-1]),
+            CGq=np.einsum("mn,ink->imk", C, Gq[:-1]) if continuous else None,
+            Phi=E[-1],
+            Gamma=G[-1],
+            Gamma_q=Gq[-1] if continuous else None,
+            harmonic=N,
+        )
+
+    def quadrature(self, U, K: int) -> np.ndarray | None:
+        """Quadrature commands ``w_j = -x_Nc sin N psi_j + x_Ns cos N psi_j`` (continuous
+        commands only; ``None`` for held ones).
+
+        Parameters
+        ----------
+        U : array_like, shape (R, 2m)
+            Command harmonic vectors per revolution [deg].
+        K : int
+            Steps per revolution.
+
+        Returns
+        -------
+        numpy.ndarray, shape (R, K, m), or None
+        """
+        if self.CGq is None:
+            return None
+        U = np.asarray(U, dtype=float)
+        psi = self.step * np.arange(K)
+        c, s = np.cos(self.harmonic * psi), np.sin(self.harmonic * psi)
+        return -U[:, None, 0::2] * s[None, :, None] + U[:, None, 1::2] * c[None, :, None]
+
+    def sample_states(self, xa0, v, w=None) -> np.ndarray:
+        """Actuator states at every sample of R revolutions (exact recursion).
+
+        Parameters
+        ----------
+        xa0 : array_like, shape (R, na)
+            Actuator states at the start of each revolution.
+        v : array_like, shape (R, K, m)
+            Held commands of each step [deg].
+        w : array_like, shape (R, K, m), optional
+            Quadrature commands (continuous commands only).
+
+        Returns
+        -------
+        numpy.ndarray, shape (R, K, na)
+        """
+        v = np.asarray(v, dtype=float)
+        R, K, _ = v.shape
+        xa = np.empty((R, K, self.Phi.shape[0]))
+        x = np.asarray(xa0, dtype=float)
+        PhiT, GamT = self.Phi.T, self.Gamma.T
+        for j in range(K):
+            xa[:, j] = x
+            x = x @ PhiT + v[:, j] @ GamT
+            if self.Gamma_q is not None and w is not None:
+                x = x + w[:, j] @ self.Gamma_q.T
+        return xa
+
+    def positions(self, xa, v, w=None) -> np.ndarray:
+        """Positions [deg] at the sub-sample instants.
+
+        Parameters
+        ----------
+        xa : array_like, shape (..., na)
+            Actuator states at the samples.
+        v : array_like, shape (..., m)
+            Commands held over the steps that start there [deg] (for continuous commands: their
+            value at the sample).
+        w : array_like, shape (..., m), optional
+            Quadrature commands (continuous commands only).
+
+        Returns
+        -------
+        numpy.ndarray, shape (..., points, m)
+            Position at ``t_j + i h / points``.
+        """
+        xa, v = np.asarray(xa, dtype=float), np.asarray(v, dtype=float)
+        P, m = self.points, self.CG.shape[1]
+        out = xa @ self.CE.reshape(P * m, -1).T + v @ self.CG.reshape(P * m, m).T
+        if self.CGq is not None and w is not None:
+            out += np.asarray(w, dtype=float) @ self.CGq.reshape(P * m, m).T
+        return out.reshape(*xa.shape[:-1], P, m)
+
+
+# ---------------------------------------------------------------------------------------------
+# hold ripple and switching envelope of one servo channel (the limiters' bounds)
+# ---------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class HoldEnvelope:
+    """How far one servo's continuous response to held N/rev commands departs from the steady
+    position harmonics, between samples and after a command update.
+
+    Build it with :func:`hold_envelope`.  For a unit complex command harmonic held at K steps
+    per revolution, the position at ``t = t_j + tau`` is in steady state
+    ``Re{g(0) omega(tau) e^{jNt}}`` and, switched on at ``t = 0`` from rest,
+    ``Re{g(0) omega(tau) s(t) e^{jNt}}`` (``g(0)``: the position map's gain at the samples):
+
+    * ``omega(tau) = g(tau) e^{-jN tau} / g(0)`` is the hold's ripple factor (``omega = 1`` at
+      the samples); ``ripple = sup |omega - 1|``;
+    * ``s(t)`` is the switching envelope (``s(0) = 0``, ``s -> 1``).
+
+    With ``sigma = clip(Re s, 0, 1)`` and ``e = |s - sigma|`` (the distance of ``s`` to the
+    segment [0, 1]), each row ``(i, a, c)`` of ``rows`` states: on the interval
+    ``[edges[i], edges[i + 1]]`` after an update, every instant has a ``sigma`` and ``e`` with
+    ``(1 - sigma) b + sigma F + e S <= (1 - a) b + a F + c S`` whenever ``F >= b >= 0`` and
+    ``S >= 0`` -- it comes from ``sigma <= a`` and ``e <= (c / a) sigma`` (``a = sup sigma``,
+    ``c / a = sup e / sigma``), or, where ``Re s`` reaches 0 (a servo lagging the command by
+    90 deg or more), from two rows with ``a`` the bounds of ``sigma`` and ``c = sup e``.  After
+    the window ``|s - 1| <= tail``; ``remnant`` bounds
+    ``sum_k sup_{[2 pi k, 2 pi (k + 1)]} |s - 1|`` (k >= 1), what earlier updates leave.
+    Every bound is a maximum over 256 exact instants per step, each segment between two of them
+    padded by half a spacing times 1.25 x the largest slope of it and its neighbours.
+
+    Parameters
+    ----------
+    ripple : float
+        ``sup_tau |omega(tau) - 1|``.
+    edges : numpy.ndarray, shape (I + 1,)
+        Interval edges [rad after the update], from 0.
+    rows : numpy.ndarray, shape (J, 3)
+        ``(interval index, a, c)`` per row (above).
+    tail : float
+        ``sup_{t >= edges[-1]} |s(t) - 1|``.
+    remnant : float
+        Bound of what earlier updates leave, per unit of their step (above).
+    gain : complex
+        ``g(0)``, the position per held command harmonic at the samples.
+    """
+
+    ripple: float
+    edges: np.ndarray
+    rows: np.ndarray
+    tail: float
+    remnant: float
+    gain: complex
+
+
+_ENVELOPE_POINTS = 256  # instants per step for the envelope's bounds
+_PAD = 1.25  # safety on the slope of the Lipschitz pad
+_ROUND_OFF = 1e-13  # |s - 1| below this is the envelope's round-off floor
+
+
+def _padded_max(values: np.ndarray, spacing: float) -> float:
+    """A continuous sup from samples: on each segment between two samples, the larger end value
+    plus half a spacing x 1.25 x the largest finite-difference slope of that segment and its
+    neighbours (a local Lipschitz bound)."""
+    f = np.asarray(values, dtype=float)
+    if f.size < 2:
+        return float(f.max())
+    slope = np.abs(np.diff(f)) / spacing
+    local = np.maximum(
+        slope, np.maximum(np.r_[slope[:1], slope[:-1]], np.r_[slope[1:], slope[-1:]])
+    )
+    return float(np.max(np.maximum(f[:-1], f[1:]) + 0.5 * spacing * _PAD * local))
+
+
+def hold_envelope(
+    bandwidth_per_rev: float,
+    damping: float,
+    harmonic: int,
+    steps_per_rev: int,
+    *,
+    tail_target: float = 1e-3,
+    intervals_per_step: int = 2,
+    max_revolutions: int = 60,
+) -> HoldEnvelope:
+    """The :class:`HoldEnvelope` of a second-order servo ``y'' = w^2 (u - y) - 2 zeta w y'``.
+
+    Parameters
+    ----------
+    bandwidth_per_rev : float
+        Natural frequency w (per rev), > 0.
+    damping : float
+        Damping ratio zeta, > 0.
+    harmonic : int
+        The command harmonic N (per rev), >= 1.
+    steps_per_rev : int
+        Held steps per revolution K, > 2 (N + 1).
+    tail_target : float, optional
+        The window after an update ends where ``|s - 1|`` stays below this (at most one
+        revolution).
+    intervals_per_step : int, optional
+        Intervals of the window per control step (a divisor of 256).
+    max_revolutions : int, optional
+        Horizon of the envelope for the remnant bound (beyond it the servo's own decay rate
+        per revolution, doubled, bounds the rest).
+
+    Returns
+    -------
+    HoldEnvelope
+
+    Raises
+    ------
+    InputError
+        On a non-positive bandwidth or damping, or a bad harmonic, step count or interval
+        count.
+    """
+    w, z = float(bandwidth_per_rev), float(damping)
+    if not (math.isfinite(w) and w > 0 and math.isfinite(z) and z > 0):
+        raise InputError(f"servo bandwidth {w!r} and damping {z!r} must be finite and > 0")
+    N, K = int(harmonic), int(steps_per_rev)
+    if N < 1 or K <= 2 * (N + 1):
+        raise InputError(f"harmonic {harmonic!r} >= 1 and steps_per_rev {K!r} > 2 (N + 1)")
+    if intervals_per_step < 1 or _ENVELOPE_POINTS % int(intervals_per_step):
+        raise InputError(f"intervals_per_step = {intervals_per_step!r} must divide 256")
+    return _hold_envelope(
+        w, z, N, K, float(tail_target), int(intervals_per_step), int(max_revolutions)
+    )
+
+
+@functools.lru_cache(maxsize=64)
+def _hold_envelope(w, z, N, K, tail_target, per_step, max_revs) -> HoldEnvelope:
+    A = np.array([[0.0, 1.0], [-(w**2), -2.0 * z * w]])
+    B = np.array([[0.0], [w**2]])
+    C = np.array([1.0, 0.0])
+    h, M = 2 * math.pi / K, _ENVELOPE_POINTS
+    dt = h / M
+    E, G, _ = intersample_maps(A, B, h, M)
+    Phi, Gam = E[-1], G[-1, :, 0]
+    zN = np.exp(1j * N * h)
+    X = np.linalg.solve(zN * np.eye(2) - Phi, Gam)  # steady state at sample 0, unit phasor
+    g0 = complex(C @ X)
+    tau = h * np.arange(M) / M
+    CG = G[:-1, :, 0] @ C  # (M,) position of the held unit command after tau, from rest
+    CE = np.einsum("k,ikl->il", C, E[:-1])  # (M, 2)
+    g_tau = CE @ X + CG  # g(tau)
+    omega = g_tau * np.exp(-1j * N * tau) / g0
+    ripple = _padded_max(np.append(np.abs(omega - 1.0), 0.0), dt)
+    # the envelope over the revolutions after a switch-on from rest (commands z^j)
+    zj = zN ** np.arange(K)
+    x = np.zeros(2, dtype=complex)
+    revs = []
+    for _ in range(max_revs):
+        xs = np.empty((K, 2), dtype=complex)
+        for j in range(K):
+            xs[j] = x
+            x = Phi @ x + Gam * zj[j]
+        rest = xs @ CE.T + zj[:, None] * CG[None, :]
+        revs.append((rest / (g_tau[None, :] * zj[:, None])).ravel())
+        if len(revs) > 1 and np.max(np.abs(revs[-1] - 1.0)) < _ROUND_OFF:
+            break
+    s_all = np.concatenate(revs)
+    dev = np.abs(s_all - 1.0)
+    per_rev, step_len = K * M, M // per_step
+    # the window: up to where |s - 1| stays below tail_target (at most one revolution)
+    after = np.maximum.accumulate(dev[::-1])[::-1]  # sup over t' >= t
+    below = np.nonzero(after[:per_rev] <= tail_target)[0]
+    first = int(below[0]) if below.size else per_rev
+    n_int = min(-(-first // step_len), per_rev // step_len)
+    end = n_int * step_len
+    tail = _padded_max(dev[end:], dt)
+    sigma = np.clip(s_all.real, 0.0, 1.0)
+    e = np.abs(s_all - sigma)
+    rows = []
+    for i in range(n_int):
+        a, b = i * step_len, (i + 1) * step_len + 1
+        hi = min(1.0, _padded_max(sigma[a:b], dt))
+        sl = slice(max(a, 1), b)  # e / sigma -> |tan arg s| as t -> 0+ (finite)
+        if np.all(sigma[sl] > 1e-9):
+            rows.append((i, hi, hi * _padded_max(e[sl] / sigma[sl], dt)))
+        else:  # Re s reaches 0: the bounds of sigma and of e separately
+            lo = max(0.0, -_padded_max(-sigma[a:b], dt))
+            eh = _padded_max(e[a:b], dt)
+            rows += [(i, lo, eh), (i, hi, eh)]
+    # what earlier updates leave: sup |s - 1| over each later revolution, summed; beyond the
+    # horizon the free response decays per revolution like exp(2 pi alpha) (alpha the servo's
+    # spectral abscissa), taken twice over
+    later = [_padded_max(dev[k * per_rev : (k + 1) * per_rev], dt) for k in range(1, len(revs))]
+    remnant = float(np.sum(later)) + _ROUND_OFF
+    q = 2.0 * math.exp(2 * math.pi * float(np.max(np.linalg.eigvals(A).real)))
+    if later and later[-1] >= _ROUND_OFF:
+        remnant = math.inf if q >= 1.0 else remnant + later[-1] * q / (1.0 - q)
+    return HoldEnvelope(
+        ripple=ripple,
+        edges=dt * step_len * np.arange(n_int + 1),
+        rows=np.array(rows, dtype=float).reshape(-1, 3),
+        tail=tail,
+        remnant=remnant,
+        gain=g0,
+    )
