@@ -33,7 +33,7 @@ test-min:
 	$(MIN_VENV)/bin/python -m pip install --quiet --upgrade pip
 	$(MIN_VENV)/bin/python -m pip install --quiet $(MIN_PINS)
 	$(MIN_VENV)/bin/python -m pip install --quiet --no-deps -e .
-	$(MIN_VENV)/bin/python -m pip list 2>/dev/null | grep -iE '^(numpy|scipy|control|cvxpy|clarabel|matplotlib|pytest|hypothesis) '
+	$(MIN_VENV)/bin/python -m pip list 2>/dev/null | grep -iE '^(numpy|scipy|control|cvxpy|clarabel|matplotlib|pandas|pytest|hypothesis) '
 	MPLBACKEND=Agg OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(MIN_VENV)/bin/python -m pytest -q -p no:cacheprovider
 
 lint: install
