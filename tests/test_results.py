@@ -116,6 +116,7 @@ def test_run_save_and_plot_commands(tmp_path, capsys):
     assert {p.name for p in (tmp_path / "figs").iterdir()} == {
         "run_time_history.png",
         "run_harmonics.png",
+        "manifest.json",
     }
     capsys.readouterr()
     assert main(["run", "examples/hover_servoflap_hhc.toml", "--save", "x.csv"]) == 2

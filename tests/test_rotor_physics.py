@@ -15,7 +15,6 @@ from __future__ import annotations
 import dataclasses
 import math
 
-import control
 import numpy as np
 import pytest
 
@@ -65,6 +64,9 @@ def test_rotor(
             "tip_loss": B,
             "lift_slope": a,
             "ct_sigma": 0.1,
+            # a nondimensional rotor (tip speed 0.3 m/s, r_c ~ 0, EI up to 1e4...): past the
+            # plausibility bounds on purpose, the hard checks still apply
+            "allow_implausible": True,
         },
         "tables": {
             "mass": [[e, m], [1, m]],
@@ -303,9 +305,7 @@ def test_frequency_response_equals_python_control(ch47, mu, inflow):
     m = build_model(ch47, FlightCondition(mu=mu), inflow=inflow)
     w = W[W > 0]
     G = m.frequency_response(w, per_degree=False)
-    H_acc = np.moveaxis(
-        np.asarray(control.frequency_response(m.state_space(), omega=w).complex), -1, 0
-    )
+    H_acc = np.moveaxis(np.asarray(m.state_space()(1j * w)), -1, 0)
     H = H_acc.copy()
     H[:, :, :3] *= ((1j * w) ** 2)[:, None, None]
     assert per_channel_error(G, H) < 1e-8

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from hhc.cli._common import command, note
+from hhc.cli._common import command
 
 __all__ = ["register"]
 
@@ -36,29 +36,32 @@ def cmd_plot(args) -> int:
     """``hhc plot``: exit code 0 ok, 2 for a file that is not a saved result."""
     from pathlib import Path
 
+    from hhc.cli._output import Outputs
     from hhc.studies.comparison import ComparisonResult
     from hhc.studies.run import load_result
     from hhc.studies.sweeps import SweepResult
 
     path = Path(args.file)
+    outputs = Outputs(args, {"result": str(path)})
+    out = outputs.folder(args.out if args.out else path.parent, "--out")
     result = load_result(path)
-    out = Path(args.out) if args.out else path.parent
     if isinstance(result, ComparisonResult):
+        import tempfile
+
         from hhc.plotting.study import write_plots
 
-        for p in write_plots(result, out).values():
-            note(f"wrote {p}")
+        with tempfile.TemporaryDirectory(dir=out, prefix=".hhc-") as scratch:
+            for p in write_plots(result, Path(scratch)).values():
+                outputs.move_in(Path(p), out / Path(p).name)
     elif isinstance(result, SweepResult):
         from hhc.plotting.study import sweep_plot
 
-        out.mkdir(parents=True, exist_ok=True)
-        target = out / f"{path.stem}.png"
-        sweep_plot(result, x=args.x, y=args.y).figure.savefig(target, dpi=120)
-        note(f"wrote {target}")
+        outputs.figure(sweep_plot(result, x=args.x, y=args.y), out / f"{path.stem}.png")
     else:
         from hhc.cli.run import write_run_plots
 
-        write_run_plots(result, out)
+        write_run_plots(result, out, outputs)
+    outputs.finish()
     return 0
 
 

@@ -28,7 +28,7 @@ def _add_run(sub) -> None:
         "--plot",
         metavar="DIR",
         help=f"write {TIME_HISTORY_PNG} and {HARMONICS_PNG} (and {BLADE_PNG} on the periodic "
-        "plant) into DIR (created if needed)",
+        "plant) and manifest.json into DIR (created if needed)",
     )
     p.add_argument(
         "--save",
@@ -53,6 +53,7 @@ def cmd_run(args) -> int:
     """``hhc run``: exit code 0 ok, 2 bad input, 1 a run that fails."""
     from pathlib import Path
 
+    from hhc.cli._output import Outputs
     from hhc.errors import InputError
     from hhc.studies.run import run_scenario, summary_text
     from hhc.studies.scenario import load_scenario
@@ -61,11 +62,10 @@ def cmd_run(args) -> int:
         raise InputError(f"--revolutions {args.revolutions}: must be an integer >= 1")
     if args.save and Path(args.save).suffix.lower() not in (".npz", ".json"):
         raise InputError(f"--save {args.save}: give a .npz or .json file")
-    plot_dir = None
-    if args.plot:
-        plot_dir = Path(args.plot)
-        if plot_dir.exists() and not plot_dir.is_dir():
-            raise InputError(f"--plot {args.plot}: exists and is not a directory")
+    out = Outputs(args, {"scenario": args.scenario})
+    plot_dir = out.folder(args.plot, "--plot") if args.plot else None
+    if args.save:
+        out.file(args.save, "--save")
     from hhc.cli.study import plant_values
 
     scenario = load_scenario(args.scenario)
@@ -80,13 +80,19 @@ def cmd_run(args) -> int:
     else:
         print(summary_text(result.summary))
     if args.save:
-        note(f"wrote {result.save(args.save)}")
+        existed = Path(args.save).exists()
+        saved = result.save(args.save)
+        out.add([saved])
+        note(f"wrote {saved}" + (" (replaced the existing file)" if existed else ""))
     if plot_dir is not None:
-        write_run_plots(result, plot_dir)
+        write_run_plots(result, plot_dir, out)
+    if args.save or plot_dir is not None:
+        out.inputs["rotor"] = result.scenario.rotor
+        out.finish()
     return 0
 
 
-def write_run_plots(result, plot_dir) -> list:
+def write_run_plots(result, plot_dir, outputs=None) -> list:
     """Write the figures of a run (``hhc run --plot``, ``hhc plot``) into ``plot_dir``.
 
     Parameters
@@ -95,27 +101,26 @@ def write_run_plots(result, plot_dir) -> list:
         The run (a simulation has no blade outputs).
     plot_dir : str or pathlib.Path
         Output folder (created).
+    outputs : hhc.cli._output.Outputs, optional
+        The command's outputs (atomic writes, recorded for its manifest); without it the
+        figures are written atomically and a manifest of these files is written.
 
     Returns
     -------
     list of pathlib.Path
     """
-    from pathlib import Path
-
+    from hhc.cli._output import Outputs
     from hhc.plotting.simulation import blade_output_plot, harmonic_bar_plot, time_history_plot
 
-    plot_dir = Path(plot_dir)
-    plot_dir.mkdir(parents=True, exist_ok=True)
+    out = Outputs(None) if outputs is None else outputs
+    plot_dir = out.folder(plot_dir, "--plot")
     plots = [(TIME_HISTORY_PNG, time_history_plot), (HARMONICS_PNG, harmonic_bar_plot)]
     summary = getattr(result, "summary", None)
     if isinstance(summary, dict) and "blade_outputs" in summary:
         plots.append((BLADE_PNG, blade_output_plot))
-    paths = []
-    for name, plot in plots:
-        path = plot_dir / name
-        plot(result).figure.savefig(path, dpi=120)
-        note(f"wrote {path}")
-        paths.append(path)
+    paths = [out.figure(plot(result), plot_dir / name) for name, plot in plots]
+    if outputs is None:
+        out.finish()
     return paths
 
 
