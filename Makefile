@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test lint bench clean schema-doc
+.PHONY: install demo test test-min lint bench clean schema-doc docs
 
 install: $(STAMP)
 
@@ -21,6 +21,21 @@ test: install
 	@# small dense matrices: threaded BLAS only oversubscribes the 2 CI cores
 	MPLBACKEND=Agg OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q
 
+# the declared minimum versions (every '>=' floor of pyproject.toml pinned with '==', the test
+# extra's too except dask) in their own venv, then the suite: proves that the floors work
+MIN_VENV := .venv-min
+MIN_PINS = $(shell $(PY) -c "import tomllib; p = tomllib.load(open('pyproject.toml', 'rb'))['project']; \
+	print(' '.join(repr(d.replace('>=', '==')) for d in p['dependencies'] + p['optional-dependencies']['test'] \
+	if not d.startswith(('dask', 'ruff'))))")
+
+test-min:
+	@test -x $(MIN_VENV)/bin/python || $(PY) -m venv $(MIN_VENV) || python3 -m venv $(MIN_VENV)
+	$(MIN_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(MIN_VENV)/bin/python -m pip install --quiet $(MIN_PINS)
+	$(MIN_VENV)/bin/python -m pip install --quiet --no-deps -e .
+	$(MIN_VENV)/bin/python -m pip list 2>/dev/null | grep -iE '^(numpy|scipy|control|cvxpy|clarabel|matplotlib|pandas|pytest|hypothesis) '
+	MPLBACKEND=Agg OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(MIN_VENV)/bin/python -m pytest -q -p no:cacheprovider
+
 lint: install
 	$(BIN)/ruff check hhc models controllers tests benchmarks examples
 	$(BIN)/ruff format --check hhc models controllers tests benchmarks examples
@@ -31,5 +46,15 @@ bench: install
 schema-doc: install
 	$(BIN)/python -c "import sys; from hhc.studies.schema import reference_markdown; sys.stdout.write(reference_markdown())" > docs/scenario-format.md
 
+# the Sphinx site in docs/_build/html: API reference, scenario format, modelling notes and the
+# gallery (runs examples/*.py); warnings are errors.  Needs the docs extra (installed here).
+DOCS_STAMP := $(VENV)/.docs-installed
+$(DOCS_STAMP): $(STAMP) pyproject.toml
+	$(BIN)/python -m pip install --quiet -e '.[test,docs]'
+	@touch $(DOCS_STAMP)
+
+docs: $(DOCS_STAMP)
+	MPLBACKEND=Agg OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(BIN)/sphinx-build -W --keep-going -b html -j 1 docs docs/_build/html
+
 clean:
-	rm -rf $(VENV) out build *.egg-info
+	rm -rf $(VENV) $(MIN_VENV) out build *.egg-info docs/_build docs/api docs/auto_examples docs/sg_execution_times.rst

@@ -36,6 +36,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _timing import figure
 
 ROOT = Path(__file__).resolve().parents[1]
 REPEAT = 5
@@ -145,14 +146,13 @@ def run() -> dict:
     base_control = _wall([py, "-c", "import control"])
     # what every computing command imports at least (scipy.linalg alone is ~0.1 s): the floor
     base_linalg = _wall([py, "-c", "import numpy, scipy.linalg"])
-    figures, rows = [], []
+    rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for label, args, needs_control in COMMANDS:
             argv = [_hhc(), *args.format(tmp=tmp).split()]
             best, median = _wall(argv)
             imported = _imported(argv)
             base = base_heavy if needs_control else base_light
-            ratio = best / base[0]
             rows.append(
                 {
                     "command": f"hhc {label}",
@@ -161,38 +161,14 @@ def run() -> dict:
                     "needs": "python-control" if needs_control else "neither",
                     "imported": sorted(imported),
                     "baseline": "import control, cvxpy" if needs_control else "import numpy, scipy",
-                    "ratio": ratio,
+                    "baseline_s": base[0],
+                    "ratio": best / base[0],
                     "ratio_to_import_control": best / base_control[0] if needs_control else None,
                     "ratio_to_import_linalg": best / base_linalg[0],
                 }
             )
-            figures.append(
-                {
-                    "name": f"hhc {label} whole process / {rows[-1]['baseline']}",
-                    "value": best,
-                    "baseline": base[0],
-                    "ratio": ratio,
-                    "target": TARGET_RATIO,
-                    "unit": "s",
-                    "pass": ratio <= TARGET_RATIO,
-                    "note": f"imports {', '.join(sorted(imported)) or 'neither'}",
-                }
-            )
         demo = _demo_plot_share(tmp)
-    figures.append(
-        {
-            "name": "hhc demo: plotting share of the whole process",
-            "value": demo["plots_s_median"],
-            "baseline": demo["total_s_median"],
-            "ratio": demo["share_median"],
-            "target": TARGET_PLOT_SHARE,
-            "unit": "s",
-            "pass": demo["share_median"] <= TARGET_PLOT_SHARE,
-            "note": "write_plots wall time / whole demo process, medians",
-        }
-    )
     return {
-        "figures": figures,
         "commands": rows,
         "baselines_s": {
             "import control, cvxpy": base_heavy,
@@ -203,6 +179,36 @@ def run() -> dict:
         "demo_plot_share": demo,
         "load_average_before_after": [list(load_before), list(os.getloadavg())],
     }
+
+
+def figures(r: dict) -> list[dict]:
+    """Every command's whole-process time against its baseline import, and the plotting share
+    of ``hhc demo``."""
+    out = [
+        figure(
+            f"{c['command']}: whole process",
+            c["best_s"],
+            "s",
+            baseline=c["baseline_s"],
+            baseline_label=f"python -c '{c['baseline']}'",
+            target=TARGET_RATIO,
+            note=f"imports {', '.join(c['imported']) or 'neither control nor cvxpy'}",
+        )
+        for c in r["commands"]
+    ]
+    d = r["demo_plot_share"]
+    out.append(
+        figure(
+            "hhc demo: plotting (write_plots) in the whole process",
+            d["plots_s_median"],
+            "s",
+            baseline=d["total_s_median"],
+            baseline_label="the whole demo process",
+            target=TARGET_PLOT_SHARE,
+            note="medians",
+        )
+    )
+    return out
 
 
 def format_table(results: dict) -> str:

@@ -12,7 +12,8 @@ servoflap) over 500 revolutions x 64 steps.
   baseline.  Every timed sweep uses its own blade loading (C_T/sigma = 0.1 + k 1e-6), so no
   plant is reused from an earlier repetition; within a sweep the cases share what they share.
 * **speed-up with 2 local workers** at 12 and 100 cases: serial time / time with
-  ``workers=2``, both in a prepared process, the workers kept from an earlier sweep (the
+  ``workers=2`` (reported as the ratio of the time with workers to the serial time, target
+  <= 1 / speed-up), both in a prepared process, the workers kept from an earlier sweep (the
   issue's "workers initialized once and reused"; targets >= 1.4 x and >= 1.7 x), and with the
   workers started for the timed sweep (forked from the prepared process).  Best of 7 (12
   cases) or 3 (100 cases) runs of each.
@@ -35,7 +36,7 @@ import os
 import time
 
 import numpy as np
-from _timing import best_and_median
+from _timing import best_and_median, figure
 
 MUS = [0.0, 0.1, 0.2, 0.3, 0.4]
 SPANS = [f"{r:.2f}-{r + 0.2:.2f}" for r in np.arange(0.35, 0.801, 0.05)]
@@ -129,21 +130,6 @@ def baseline_forced_response() -> tuple[float, float]:
     return best_and_median(lambda: control.forced_response(sys_, t, u), 5)
 
 
-def _figure(name, value, baseline, target, *, unit, note="", higher_is_better=False):
-    ratio = value / baseline if baseline else None
-    ok = None if target is None else (ratio >= target if higher_is_better else ratio <= target)
-    return {
-        "name": name,
-        "value": value,
-        "baseline": baseline,
-        "ratio": ratio,
-        "target": target,
-        "unit": unit,
-        "pass": ok,
-        "note": note,
-    }
-
-
 def run() -> dict:
     """Every figure of the module docstring (times in seconds)."""
     from hhc.studies.sweeps import shutdown_workers
@@ -175,67 +161,66 @@ def run() -> dict:
         curve.append({"cases": n, "serial_s": ts[1], "two_workers_s": ts[2]})
     shutdown_workers()
     on_dask = _dask_times()
-    figures = [
-        _figure(
-            "sweep marginal serial cost per case / forced_response 500 rev",
-            marginal,
-            base_best,
-            TARGETS["marginal"],
-            unit="s",
-            note="100-case sweep, allocation, 60 rev, default plants (periodic for mu > 0)",
-        ),
-        _figure(
-            "sweep marginal serial cost per case (LTI plant) / forced_response",
-            marginal_lti,
-            base_best,
-            None,
-            unit="s",
-            note="the same 100 cases with plant.model = lti",
-        ),
-    ]
-    for n in (12, 100):
-        figures.append(
-            _figure(
-                f"sweep speed-up, 2 kept workers, {n} cases",
-                serial[n],
-                kept[n],
-                TARGETS[f"speedup_{n}"],
-                unit="s",
-                note="value: serial time; baseline: time with 2 workers (kept from a prior sweep)",
-                higher_is_better=True,
-            )
-        )
-        figures.append(
-            _figure(
-                f"sweep speed-up, 2 workers started for the sweep, {n} cases",
-                serial[n],
-                started[n],
-                None,
-                unit="s",
-                note="value: serial time; baseline: time with 2 workers forked for this sweep",
-                higher_is_better=True,
-            )
-        )
-    for n, t in on_dask.items():
-        figures.append(
-            _figure(
-                f"sweep speed-up, dask LocalCluster 2 workers, {n} cases",
-                serial[n],
-                t,
-                TARGETS[f"speedup_{n}"],
-                unit="s",
-                note="value: serial time; baseline: time on 2 dask worker processes (prepared)",
-                higher_is_better=True,
-            )
-        )
     return {
-        "figures": figures,
         "baseline_forced_response_s": {"best": base_best, "median": base_median},
         "one_case_s": t1,
+        "serial_s": serial,
+        "marginal_s": marginal,
+        "marginal_lti_s": marginal_lti,
+        "two_kept_workers_s": kept,
+        "two_started_workers_s": started,
+        "dask_two_workers_s": on_dask,
         "scaling": curve,
         "load_average_before_after": [list(load_before), list(os.getloadavg())],
         "cpu_count": os.cpu_count(),
     }
+
+
+def figures(r: dict) -> list[dict]:
+    """The headline figures: the marginal cost per case against one forced response, and the
+    wall time with 2 workers against the serial one (a speed-up S is a ratio 1 / S)."""
+    base = r["baseline_forced_response_s"]["best"]
+    fr = "control.forced_response 500 rev x 64 steps"
+    out = [
+        figure(
+            "sweep: marginal serial cost per case (100 cases, allocation, 60 rev)",
+            r["marginal_s"],
+            "s",
+            baseline=base,
+            baseline_label=fr,
+            target=TARGETS["marginal"],
+            note="default plants: periodic for mu > 0",
+        ),
+        figure(
+            "sweep: marginal serial cost per case, LTI plants",
+            r["marginal_lti_s"],
+            "s",
+            baseline=base,
+            baseline_label=fr,
+            target=TARGETS["marginal"],
+            note="plant.model = lti",
+        ),
+    ]
+    pools = (
+        ("2 kept local workers", r["two_kept_workers_s"], True),
+        ("2 local workers started for the sweep", r["two_started_workers_s"], False),
+        ("2 prepared dask workers (LocalCluster)", r["dask_two_workers_s"], True),
+    )
+    serial = {int(k): v for k, v in r["serial_s"].items()}  # (keys are str after JSON)
+    for label, times, judged in pools:
+        for n, t in sorted((int(k), v) for k, v in times.items()):
+            out.append(
+                figure(
+                    f"sweep: {n} cases on {label}",
+                    t,
+                    "s",
+                    baseline=serial[n],
+                    baseline_label="the same sweep serially",
+                    target=1.0 / TARGETS[f"speedup_{n}"] if judged else None,
+                    note=f"speed-up {serial[n] / t:.2f} x",
+                )
+            )
+    return out
 
 
 def format_table(results: dict) -> str:
@@ -243,18 +228,14 @@ def format_table(results: dict) -> str:
         f"baseline: control.forced_response, 500 rev x 64 steps: "
         f"{1e3 * results['baseline_forced_response_s']['best']:.1f} ms best, "
         f"{1e3 * results['baseline_forced_response_s']['median']:.1f} ms median",
-        f"{'figure':<66} {'value':>10} {'baseline':>10} {'ratio':>7} {'target':>7}",
+        f"{'figure':<62} {'value':>9} {'baseline':>9} {'ratio':>6} {'target':>6}",
     ]
-    for f in results["figures"]:
-        tgt = (
-            "-"
-            if f["target"] is None
-            else f"{'>=' if 'speed-up' in f['name'] else '<='}{f['target']:g}"
-        )
-        verdict = "" if f["pass"] is None else ("PASS" if f["pass"] else "FAIL")
+    for f in figures(results):
+        tgt = "-" if f["target"] is None else f"{f['target']:.3g}"
+        verdict = "" if f["pass"] is None else ("ok" if f["pass"] else "MISSED")
         lines.append(
-            f"{f['name']:<66} {f['value']:>10.4f} {f['baseline']:>10.4f} {f['ratio']:>7.3f} "
-            f"{tgt:>7} {verdict}"
+            f"{f['name']:<62} {f['value']:>9.4f} {f['baseline']:>9.4f} {f['ratio']:>6.3f} "
+            f"{tgt:>6} {verdict} {f['note']}"
         )
     lines.append("scaling (wall s; ms per case; speed-up)")
     head = ("cases", "1 worker", "2 workers", "ms/case 1", "ms/case 2", "speed-up")

@@ -37,6 +37,19 @@ Two convex forms of the semi-infinite constraint are provided:
     faster than 'sampled' (3 small cones instead of 2 n_azimuth rows per group) but costs much
     more authority.
 
+Hold ripple (``ActuatorGroup.ripple = eps > 0``)
+    Both forms bound the steady N/rev *position harmonics* ``v``, the positions at the samples.
+    Between samples the held command's staircase keeps the servo moving: in steady state the
+    deflection at ``t = t_j + tau`` is exactly ``trim + Re{omega(tau) Z_v(t)}``
+    (:class:`hhc.core.intersample.HoldEnvelope`), with ``Z_v`` the complex blade signal of
+    ``v`` (``Re Z_v`` the ideal N/rev deflection) and
+    ``|Z_v(t)| <= A_{N-1} + A_N + A_{N+1}`` (the blade amplitudes of the cone form).  So
+    ``max_t |delta(t)| <= max_psi |trim + Re Z_v| + eps (A_{N-1} + A_N + A_{N+1})``: the sampled
+    rows become ``|delta(psi_k)| + (eps / c) sum A <= limit / c`` (three amplitude cones per
+    group), the cone form's bound ``(limit - max|trim|) / (1 + eps)``.  The default 10/rev
+    servoflap at 64 steps per revolution has ``eps = 0.00285``; the transient after an update
+    is the business of :class:`hhc.controllers.limiters.TransitionGovernor`.
+
 Note on ordering: the cone set is contained in the *exact* feasible set, which is contained in
 the un-tightened sampled set, so ``J_cone >= J_exact >= J_sampled(tighten=False)``.  The tightened
 sampled set is also inside the exact set, and neither of cone / tightened-sampled contains the
@@ -61,16 +74,19 @@ Two solve paths give the same answer to solver tolerance:
 
 ``solve`` uses the compiled path unless ``compiled=False`` (``self.compiled`` tells which).
 
-Exact shortcut of the compiled path (sampled form): the problem is a strictly convex QP, so a
-point that satisfies its KKT conditions is *the* optimum.  Before calling Clarabel the compiled
-path tries the equality-constrained optimum on the last solution's active rows (and the
-unconstrained optimum): ``P x + q + A_W' lam = 0, A_W x = b_W`` solved directly, accepted only
-if ``lam >= 0`` and ``A x <= b`` hold on every row (to 1e-9 of the data's scale).  In a closed
-loop the active set rarely changes between updates (the limits are inactive, or the same
-blade azimuths bind), so most updates cost one small linear solve instead of an interior-point
-solve, with the exact optimum instead of Clarabel's 1e-8-accurate one.  Any other case (a
-changed active set, degenerate rows, a P that is not positive definite, the cone form) goes to
-Clarabel.  :attr:`FlapLimitedAllocator.solve_counts` counts both.
+Exact shortcut of the compiled path: the cost is strictly convex in ``du``, so a point that
+satisfies the KKT conditions is *the* optimum.  Before calling Clarabel the compiled path tries
+the unconstrained optimum and, for the sampled form without a hold ripple (a QP), the
+equality-constrained optimum on the last solution's binding rows: ``P x + q + A_W' lam = 0,
+A_W x = b_W`` solved directly, accepted only if ``lam >= 0`` and ``A x <= b`` hold on every
+row (to 1e-9 of the data's scale).  With amplitude cones (the cone form, a hold ripple) the
+unconstrained optimum is accepted when every row holds with each amplitude bound at the norm
+it bounds (the cost does not depend on the bounds).  In a closed loop the limits are mostly
+inactive, or the same blade azimuths bind update after update, so most updates cost one small
+linear solve instead of an interior-point solve, with the exact optimum instead of Clarabel's
+1e-8-accurate one.  Any other case (binding cones, a changed active set, degenerate rows, a P
+that is not positive definite) goes to Clarabel.  :attr:`FlapLimitedAllocator.solve_counts`
+counts both.
 
 Status handling: the returned status is cvxpy's status string ('optimal', 'optimal_inaccurate',
 'infeasible', 'infeasible_inaccurate', 'unbounded', 'user_limit', 'solver_error', plus
@@ -99,6 +115,7 @@ import clarabel
 import numpy as np
 import scipy.sparse as sp
 
+from hhc._limits import check_memory
 from hhc._validation import check_weight
 from hhc.core.bladeframe import (
     blade_deflection_matrix,
@@ -173,6 +190,12 @@ class ActuatorGroup:
         Steady (0/rev fixed-frame) part of the actuator command (deg).  A trim whose peak
         ``|trim_0| + hypot(trim_c, trim_s)`` reaches the limit is accepted here; the allocator
         then reports 'infeasible'.
+    ripple : float, optional
+        The hold ripple factor eps of the group's actuator, in [0, 1)
+        (:attr:`hhc.core.intersample.HoldEnvelope.ripple`): between samples the steady blade
+        deflection exceeds that of the position harmonics by at most eps times the sum of
+        their blade amplitudes, so the limit is imposed on ``peak + eps x amplitudes``
+        (module docstring).  0: the position harmonics only.
     """
 
     name: str
@@ -180,6 +203,7 @@ class ActuatorGroup:
     limit_deg: float
     rate_limit_deg: float | None = None
     trim_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    ripple: float = 0.0
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:
@@ -229,6 +253,15 @@ class ActuatorGroup:
                 f"(trim_0, trim_c, trim_s), got {self.trim_deg!r}"
             )
         object.__setattr__(self, "trim_deg", tuple(float(t) for t in trim))
+        try:
+            rip = float(self.ripple)
+        except (TypeError, ValueError) as exc:
+            raise InputError(f"ActuatorGroup {self.name!r}: ripple must be a number") from exc
+        if not (0.0 <= rip < 1.0):
+            raise InputError(
+                f"ActuatorGroup {self.name!r}: ripple = {self.ripple!r} must be in [0, 1)"
+            )
+        object.__setattr__(self, "ripple", rip)
 
     @classmethod
     def for_actuator(cls, name: str, position: int, limit_deg: float, **kwargs) -> ActuatorGroup:
@@ -243,7 +276,7 @@ class ActuatorGroup:
         limit_deg : float
             Blade-deflection limit (degrees), > 0.
         **kwargs
-            ``rate_limit_deg`` and ``trim_deg`` (see :class:`ActuatorGroup`).
+            ``rate_limit_deg``, ``trim_deg`` and ``ripple`` (see :class:`ActuatorGroup`).
 
         Returns
         -------
@@ -273,6 +306,12 @@ def _weight_factor(w, n: int, what: str) -> np.ndarray | None:
 
 def _azimuths(n: int) -> np.ndarray:
     return 2.0 * np.pi * np.arange(n) / n
+
+
+def _cone_bound(g: ActuatorGroup) -> float:
+    """Bound on the sum of blade amplitudes A of the cone form: ``trim peak + (1 + eps) A``
+    bounds the continuous deflection (the peak <= trim peak + A, the ripple <= eps A)."""
+    return (g.limit_deg - g.trim_peak_deg) / (1.0 + g.ripple)
 
 
 class FlapLimitedAllocator(Allocator):
@@ -354,6 +393,17 @@ class FlapLimitedAllocator(Allocator):
         groups = tuple(groups)
         if not groups:
             raise InputError("at least one ActuatorGroup is required")
+        # 'sampled': per group 2 (position) + 2 (rate) rows per blade and azimuth over the
+        # increment and the cone variables, built dense, stacked and handed to cvxpy / Clarabel
+        # (copies: a factor 10)
+        n_rows = 4 * len(groups) * self.n_blades * self.n_azimuth
+        check_memory(
+            8.0 * 10 * n_rows * (nu + 9),
+            f"an allocator with {self.n_azimuth} azimuth samples x {self.n_blades} blades x "
+            f"{len(groups)} actuator groups",
+            f"use fewer azimuth samples (the default {DEFAULT_SAMPLES_PER_DEGREE} (N + 1) bounds "
+            "the sampling error to 3.5 %)",
+        )
         used: set[int] = set()
         for g in groups:
             if not isinstance(g, ActuatorGroup):
@@ -461,14 +511,19 @@ class FlapLimitedAllocator(Allocator):
             lim = g.limit_deg / self.sampling_factor
             trim = c @ np.asarray(g.trim_deg)
             e = (a @ sel) @ v_total + trim
-            cons += [e <= lim, -e <= lim]
+            if g.ripple > 0.0:  # the hold ripple: eps x the blade amplitudes, off the limit
+                amps = cp.sum(cp.hstack([cp.norm(cm @ sel @ v_total, 2) for cm in self._amp_maps]))
+                rip = (g.ripple / self.sampling_factor) * amps
+                cons += [e + rip <= lim, -e + rip <= lim]
+            else:
+                cons += [e <= lim, -e <= lim]
             if with_rate and g.rate_limit_deg is not None:
                 r = g.rate_limit_deg / self.sampling_factor
                 ed = (a @ sel) @ v_delta
                 cons += [ed <= r, -ed <= r]
         else:
             amps = [cp.norm(cm @ sel @ v_total, 2) for cm in self._amp_maps]
-            cons.append(cp.sum(cp.hstack(amps)) <= g.limit_deg - g.trim_peak_deg)
+            cons.append(cp.sum(cp.hstack(amps)) <= _cone_bound(g))
             if with_rate and g.rate_limit_deg is not None:
                 damps = [cp.norm(cm @ sel @ v_delta, 2) for cm in self._amp_maps]
                 cons.append(cp.sum(cp.hstack(damps)) <= g.rate_limit_deg)
@@ -557,7 +612,8 @@ class FlapLimitedAllocator(Allocator):
 
         * sampled: ``+-M (u + du) + trim <= lim`` (``M`` the blade rows of the group) is
           ``A = [M; -M]``, ``b = lim -+ (M u + trim)``, nonnegative cone; a rate limit adds
-          ``+-M du <= r``;
+          ``+-M du <= r``; with a hold ripple eps the rows carry ``+ (eps / c) sum_k t_k`` on
+          three amplitude bounds ``(t_k, C_k (u + du))`` in SOC(3) (as in the cone form);
         * cone: ``sum_k t_k <= L`` (nonnegative) and ``(t_k, C_k (u + du))`` in SOC(3), i.e.
           rows ``[0, -e_k]`` with ``b = 0`` and ``[-C_k, 0]`` with ``b = C_k u``.
 
@@ -569,7 +625,7 @@ class FlapLimitedAllocator(Allocator):
         n_t = 0
         nonneg_rows, nonneg_b0, nonneg_bu = [], [], []  # b = b0 + Bu @ u
         soc = []  # (A rows (3, n_x), b0 (3,), Bu (3, n)) per cone
-        specs = []
+        specs = []  # ("lin", M, b0, Bu, t0 or None, t coefficient) / ("cone", maps, bound, total)
         for g in self.groups:
             sel = self._selector(g)
             if self.constraint == "sampled":
@@ -577,47 +633,56 @@ class FlapLimitedAllocator(Allocator):
                 M = a @ sel
                 lim = g.limit_deg / self.sampling_factor
                 trim = c @ np.asarray(g.trim_deg)
-                specs.append(("lin", M, lim - trim, -M))
-                specs.append(("lin", -M, lim + trim, M))
+                t_rip = None
+                if g.ripple > 0.0:  # amplitude bounds t_k >= |C_k (u + du)|, sum off the limit
+                    t_rip = n_t
+                    specs.append(("cone", [cm @ sel for cm in self._amp_maps], None, True, t_rip))
+                    n_t += 3
+                k = g.ripple / self.sampling_factor
+                specs.append(("lin", M, lim - trim, -M, t_rip, k))
+                specs.append(("lin", -M, lim + trim, M, t_rip, k))
                 if g.rate_limit_deg is not None:
                     r = g.rate_limit_deg / self.sampling_factor
-                    specs.append(("lin", M, np.full(M.shape[0], r), np.zeros_like(M)))
-                    specs.append(("lin", -M, np.full(M.shape[0], r), np.zeros_like(M)))
+                    specs.append(("lin", M, np.full(M.shape[0], r), np.zeros_like(M), None, 0))
+                    specs.append(("lin", -M, np.full(M.shape[0], r), np.zeros_like(M), None, 0))
             else:
                 for bound, on_total in (
-                    (g.limit_deg - g.trim_peak_deg, True),
+                    (_cone_bound(g), True),
                     (g.rate_limit_deg, False),
                 ):
                     if bound is None:
                         continue
-                    specs.append(("cone", [cm @ sel for cm in self._amp_maps], bound, on_total))
+                    maps = [cm @ sel for cm in self._amp_maps]
+                    specs.append(("cone", maps, bound, on_total, n_t))
                     n_t += 3
         n_x = n + n_t
-        t0 = n
         for spec in specs:
             if spec[0] == "lin":
-                _, M, b0, Bu = spec
+                _, M, b0, Bu, t_rip, k = spec
                 rows = np.zeros((M.shape[0], n_x))
                 rows[:, :n] = M
+                if t_rip is not None:
+                    rows[:, n + t_rip : n + t_rip + 3] = k
                 nonneg_rows.append(rows)
                 nonneg_b0.append(np.broadcast_to(b0, (M.shape[0],)).astype(float))
                 nonneg_bu.append(Bu)
             else:
-                _, maps, bound, on_total = spec
-                row = np.zeros((1, n_x))
-                row[0, t0 : t0 + 3] = 1.0
-                nonneg_rows.append(row)
-                nonneg_b0.append(np.array([float(bound)]))
-                nonneg_bu.append(np.zeros((1, n)))
-                for k, Ck in enumerate(maps):
+                _, maps, bound, on_total, t_i = spec
+                t0 = n + t_i
+                if bound is not None:  # sum_k t_k <= bound
+                    row = np.zeros((1, n_x))
+                    row[0, t0 : t0 + 3] = 1.0
+                    nonneg_rows.append(row)
+                    nonneg_b0.append(np.array([float(bound)]))
+                    nonneg_bu.append(np.zeros((1, n)))
+                for kk, Ck in enumerate(maps):
                     rows = np.zeros((3, n_x))
-                    rows[0, t0 + k] = -1.0
+                    rows[0, t0 + kk] = -1.0
                     rows[1:, :n] = -Ck
                     bu = np.zeros((3, n))
                     if on_total:
                         bu[1:] = Ck
                     soc.append((rows, np.zeros(3), bu))
-                t0 += 3
         A_rows = [*nonneg_rows, *(r for r, _, _ in soc)]
         self._A = sp.csc_matrix(np.vstack(A_rows)) if A_rows else sp.csc_matrix((0, n_x))
         self._b0 = np.concatenate([*nonneg_b0, *(b for _, b, _ in soc)]) if A_rows else np.zeros(0)
@@ -639,10 +704,19 @@ class FlapLimitedAllocator(Allocator):
         self._P_rows, self._P_cols = self._P_rows[order], self._P_cols[order]
         self._solver = None
         self._solver_P = None
-        # the exact shortcut (module docstring): a QP in du only (no cone variables)
-        self._A_dense = self._A.toarray() if n_t == 0 and not soc else None
+        # the exact shortcut (module docstring): the nonnegative rows over x = [du, t], and per
+        # cone its amplitude bound's column in t and the rows of its vector part
+        A_dense = self._A.toarray()
+        self._A_dense = A_dense[:n_nonneg]
+        self._soc_parts = []
+        for i in range(len(soc)):
+            r0 = n_nonneg + 3 * i
+            t_col = int(np.flatnonzero(A_dense[r0, n:])[0]) + n
+            self._soc_parts.append((t_col, slice(r0 + 1, r0 + 3)))
+        self._A_soc = A_dense[n_nonneg:, :n]
+        self._qp = not soc  # the binding rows alone make a candidate (a QP in du)
         self._active: np.ndarray | None = None  # active rows of the last Clarabel solution
-        self._P_factor: tuple | None = None  # (P values, Cholesky factor of P) for the shortcut
+        self._P_factor: tuple | None = None  # (P values, its inverse) for the shortcut
         self._compiled_ready = True
 
     def _compiled_data(self, z, u, T):
@@ -825,7 +899,7 @@ class FlapLimitedAllocator(Allocator):
             self._active = None
             return self._finish(None, status, None)
         x = np.asarray(res.x, dtype=float)
-        if self._A_dense is not None:  # strictly complementary: the binding rows have z > s
+        if self._qp:  # strictly complementary: the binding rows have z > s
             self._active = np.flatnonzero(np.asarray(res.z) > np.asarray(res.s))
         return self._finish(x[: self.n_inputs], status, (z, u, t))
 
@@ -835,15 +909,15 @@ class FlapLimitedAllocator(Allocator):
         Minimises ``1/2 x' P x + q' x`` with the rows ``W`` held at ``A_W x = b_W``:
         ``x = x0 - P^-1 A_W' lam`` with ``x0 = -P^-1 q`` and ``(A_W P^-1 A_W') lam = A_W x0 -
         b_W``; accepted when ``lam >= 0`` and every row holds (``A x <= b``), which makes it
-        the unique optimum of the strictly convex QP.
+        the unique optimum of the strictly convex problem.  With amplitude cones (the cone
+        form, a hold ripple) only the unconstrained optimum is tried: the cost does not depend
+        on the amplitude bounds t, so it is the optimum if every row holds with each t at its
+        least value, the norm it bounds.
         """
-        A = self._A_dense
-        if A is None:
-            return None
+        n = self.n_inputs
         if self._P_factor is None or not np.array_equal(self._P_factor[0], Pv):
-            n = self.n_inputs
             P = np.zeros((n, n))
-            P[self._P_rows, self._P_cols] = Pv
+            P[self._P_rows, self._P_cols] = Pv[: self._P_rows.size]
             P = P + np.triu(P, 1).T
             P_inv = None
             try:
@@ -858,19 +932,21 @@ class FlapLimitedAllocator(Allocator):
         P_inv = self._P_factor[1]
         if P_inv is None:
             return None
-        x0 = -(P_inv @ q)
+        A, n_lin = self._A_dense, self._A_dense.shape[0]
+        b_lin = b[:n_lin]
+        x0 = -(P_inv @ q[:n])
         scale_b = 1e-9 * max(1.0, float(np.abs(b).max(initial=0.0)))
         candidates = []
-        if self._active is not None and self._active.size:
+        if self._qp and self._active is not None and self._active.size:
             candidates.append(self._active)
         candidates.append(None)
         for W in candidates:
             if W is None:
-                x = x0
+                du = x0
             else:
-                if W.size > A.shape[1]:
+                if W.size > n:
                     continue  # more active rows than unknowns: degenerate
-                AW = A[W]
+                AW = A[W, :n]
                 Y = P_inv @ AW.T
                 S = AW @ Y
                 try:  # S = A_W P^-1 A_W' is positive definite iff the rows are independent
@@ -879,12 +955,18 @@ class FlapLimitedAllocator(Allocator):
                     continue
                 if np.diag(Ls).min() ** 2 < 1e-10 * np.diag(S).max():
                     continue
-                lam = np.linalg.solve(S, AW @ x0 - b[W])
+                lam = np.linalg.solve(S, AW @ x0 - b_lin[W])
                 if lam.min() < -1e-9 * max(1.0, float(np.abs(lam).max())):
                     continue
-                x = x0 - Y @ lam
-            if np.all(A @ x - b <= scale_b):
-                return x
+                du = x0 - Y @ lam
+            x = np.zeros(self._nx)
+            x[:n] = du
+            if self._soc_parts:  # each amplitude bound at the norm it bounds
+                vec = b[n_lin:] - self._A_soc @ du
+                for t_col, rows in self._soc_parts:
+                    x[t_col] = np.hypot(*vec[rows.start - n_lin : rows.stop - n_lin])
+            if np.all(A @ x - b_lin <= scale_b):
+                return du
         return None
 
     def objective(self, du, z_meas, u_curr, T) -> float:
@@ -1056,36 +1138,44 @@ class FlapLimitedAllocator(Allocator):
         return (val, cmd) if return_command else val
 
     def _scale_clarabel(self, zn, tn, r):
-        """max_feasible_scale's SOCP in Clarabel's form: x = [u, s, t] (t: the amplitude
-        bounds of the cone form), minimise -s subject to -s <= 0, the limits of every group on
-        u (rows as in :meth:`_compile`, without rates), and ((1 - r) s, zn s + tn u) in the
+        """max_feasible_scale's SOCP in Clarabel's form: x = [u, s, t] (t: amplitude bounds
+        ``t_k >= |C_k u|``, three per group in the cone form and per group with a hold ripple
+        in the sampled form), minimise -s subject to -s <= 0, the limits of every group on u
+        (as in :meth:`_limit_constraints`, without rates), and ((1 - r) s, zn s + tn u) in the
         second-order cone."""
         n = self.n_inputs
-        n_t = 0 if self.constraint == "sampled" else 3 * len(self.groups)
-        nx = n + 1 + n_t
+        sampled = self.constraint == "sampled"
+        with_t = [not sampled or g.ripple > 0.0 for g in self.groups]
+        nx = n + 1 + 3 * sum(with_t)
         lin_A, lin_b, soc = [np.zeros((1, nx))], [np.zeros(1)], []
         lin_A[0][0, n] = -1.0  # s >= 0
-        for k, g in enumerate(self.groups):
+        t0 = n + 1
+        for g, has_t in zip(self.groups, with_t, strict=True):
             sel = self._selector(g)
-            if self.constraint == "sampled":
-                a, c = self._rows
-                M = np.zeros((a.shape[0], nx))
-                M[:, :n] = a @ sel
-                lim = g.limit_deg / self.sampling_factor
-                trim = c @ np.asarray(g.trim_deg)
-                lin_A += [M, -M]
-                lin_b += [lim - trim, lim + trim]
-            else:
-                t0 = n + 1 + 3 * k
-                row = np.zeros((1, nx))
-                row[0, t0 : t0 + 3] = 1.0
-                lin_A.append(row)
-                lin_b.append(np.array([g.limit_deg - g.trim_peak_deg]))
+            if has_t:  # (t_k, C_k u) in SOC(3)
                 for j, cm in enumerate(self._amp_maps):
                     rows = np.zeros((3, nx))
                     rows[0, t0 + j] = -1.0
                     rows[1:, :n] = -(cm @ sel)
                     soc.append(rows)
+            if sampled:  # +-(M u + trim) + (eps / c) sum_k t_k <= limit / c
+                a, c = self._rows
+                M = np.zeros((a.shape[0], nx))
+                M[:, :n] = a @ sel
+                if has_t:
+                    M[:, t0 : t0 + 3] = g.ripple / self.sampling_factor
+                lim = g.limit_deg / self.sampling_factor
+                trim = c @ np.asarray(g.trim_deg)
+                M_neg = M.copy()
+                M_neg[:, :n] *= -1.0
+                lin_A += [M, M_neg]
+                lin_b += [lim - trim, lim + trim]
+            else:  # sum_k t_k <= (limit - max|trim|) / (1 + eps)
+                row = np.zeros((1, nx))
+                row[0, t0 : t0 + 3] = 1.0
+                lin_A.append(row)
+                lin_b.append(np.array([_cone_bound(g)]))
+            t0 += 3 if has_t else 0
         res = np.zeros((1 + tn.shape[0], nx))
         res[0, n] = -(1.0 - r)
         res[1:, :n], res[1:, n] = -tn, -zn

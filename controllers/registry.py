@@ -9,16 +9,33 @@ controller.  Scenario files (``[controller] name = ...``), :func:`hhc.compare`,
 
 Registered controllers
 ----------------------
-``none``          no control (the open-loop baseline)
-``open-loop``     a fixed N/rev command ``u_deg``
-``hhc``           fixed-gain T-matrix HHC, no limit handling
-``hhc-clipped``   fixed-gain T-matrix HHC whose command is scaled down, actuator group by group,
-                  until its steady blade deflection fits the limit
-``hhc-rls``       T-matrix HHC identified online by recursive least squares, with probing and
-                  (by default) the clipping of ``hhc-clipped`` minus the probe's margin
-``hhc-kalman``    the same with a Kalman-filter identifier (Johnson 1982)
-``allocation``    T-matrix HHC whose update is the convex flap-limited allocation
-``lqg``           sampled-data LQG with an N/rev internal model
+* ``none``: no control (the open-loop baseline)
+* ``open-loop``: a fixed N/rev command ``u_deg``
+* ``hhc``: fixed-gain T-matrix HHC, no limit handling
+* ``hhc-clipped``: fixed-gain T-matrix HHC whose command is scaled down, actuator group by group,
+  until its steady blade deflection fits the limit
+* ``hhc-rls``: T-matrix HHC identified online by recursive least squares, with probing and
+  (by default) the clipping of ``hhc-clipped`` minus the probe's margin
+* ``hhc-kalman``: the same with a Kalman-filter identifier (Johnson 1982)
+* ``allocation``: T-matrix HHC whose update is the convex flap-limited allocation
+* ``lqg``: sampled-data LQG with an N/rev internal model
+
+The four that respect the limits (``hhc-clipped``, ``hhc-rls``, ``hhc-kalman``,
+``allocation``) hold them at every instant, not only in the steady N/rev harmonics: their
+limiters bound the steady blade deflection between samples too (the groups' hold ripple), and a
+:class:`~hhc.controllers.limiters.TransitionGovernor` shortens any update whose transient
+(servo overshoot, the step between the old and the new command) could cross a limit.
+
+User controllers
+----------------
+A scenario can also name its own controller class, ``[controller] name =
+"package.module:Class"``: a subclass of :class:`hhc.controllers.base.HarmonicController` or
+:class:`~hhc.controllers.base.SampledController` that declares its options in the class
+attribute ``options`` (a tuple of :class:`hhc.options.Option`) and builds itself in the class
+method ``from_context(context, options)`` (default ``cls(**options)``).  :func:`entry` imports
+the module on first use (from the Python path, or a ``module.py`` / package beside the
+scenario file) and makes a :class:`ControllerEntry` of the class, so its options are validated,
+documented and defaulted like a built-in's and every study runs it by that name.
 
 The T-matrix HHC variants share the options of :data:`HHC_OPTIONS`.  Their default timing and
 relaxation (update every revolution, no settling, alpha = 0.5, no control weight on a square T)
@@ -50,6 +67,8 @@ __all__ = [
     "ControllerEntry",
     "build_controller",
     "controller_names",
+    "entry",
+    "is_user_controller",
     "parse_options",
 ]
 
@@ -237,7 +256,7 @@ def _identified_options(**defaults) -> tuple[Option, ...]:
         ),
         Option(
             "initial_T_scale", "float", None, "s of initial_T = 'identity-scaled'",
-            unit="g/deg", nonzero=True,
+            unit="g/deg", lo=0.0, lo_open=True,
             default_doc="the RMS singular value of the model T",
         ),
         Option(
@@ -365,18 +384,41 @@ def _hhc_kwargs(ctx: BuildContext, opts: dict) -> dict:
     }
 
 
+def _governor(ctx: BuildContext):
+    """The transition governor of the design plant: full limits, hold ripples and envelopes at
+    the simulation's steps per revolution (:class:`~hhc.controllers.limiters.TransitionGovernor`).
+    """
+    from hhc.controllers.limiters import TransitionGovernor, actuator_groups, group_envelopes
+
+    K = ctx.discrete.steps_per_rev
+    return TransitionGovernor(
+        ctx.position_map(),
+        actuator_groups(ctx.plant, steps_per_rev=K),
+        ctx.plant.n_blades,
+        ctx.plant.harmonic,
+        group_envelopes(ctx.plant, K),
+    )
+
+
 def _groups(ctx: BuildContext, *, rate_limit_deg=None, probe_deg: float = 0.0, P=None):
+    """The limiters' groups: each limit less what the steady command must leave free -- the
+    probe's worst case with its hold ripple, and what earlier transients leave
+    (:meth:`~hhc.controllers.limiters.TransitionGovernor.remnant_deg`)."""
     import dataclasses
 
     from hhc.controllers.limiters import actuator_groups, probe_margin
 
-    groups = actuator_groups(ctx.plant, rate_limit_deg=rate_limit_deg)
-    if probe_deg > 0:
-        groups = [
-            dataclasses.replace(g, limit_deg=g.limit_deg - probe_margin(P, g.indices, probe_deg))
-            for g in groups
-        ]
-    return groups
+    groups = actuator_groups(
+        ctx.plant, rate_limit_deg=rate_limit_deg, steps_per_rev=ctx.discrete.steps_per_rev
+    )
+    governor = _governor(ctx)
+    out = []
+    for g in groups:
+        margin = governor.remnant_deg(g)
+        if probe_deg > 0:
+            margin += (1.0 + g.ripple) * probe_margin(P, g.indices, probe_deg)
+        out.append(dataclasses.replace(g, limit_deg=g.limit_deg - margin))
+    return out
 
 
 def _clipper(ctx: BuildContext, weights, probe_deg: float = 0.0):
@@ -397,7 +439,12 @@ def _build_hhc_clipped(ctx: BuildContext, opts: dict):
     from hhc.controllers.hhc import TMatrixHHC
 
     kw = _hhc_kwargs(ctx, opts)
-    return TMatrixHHC(_model_T(ctx, opts), allocator=_clipper(ctx, kw["weights"]), **kw)
+    return TMatrixHHC(
+        _model_T(ctx, opts),
+        allocator=_clipper(ctx, kw["weights"]),
+        transition=_governor(ctx),
+        **kw,
+    )
 
 
 def _initial_T(ctx: BuildContext, opts: dict) -> np.ndarray:
@@ -430,6 +477,7 @@ def _identified(ctx: BuildContext, opts: dict, identifier):
         identifier=identifier,
         probing=_probing(ctx, opts),
         allocator=allocator,
+        transition=_governor(ctx),
         **kw,
     )
 
@@ -476,7 +524,7 @@ def _build_allocation(ctx: BuildContext, opts: dict):
         constraint=opts["constraint"],
         **extra,
     )
-    return TMatrixHHC(_model_T(ctx, opts), allocator=allocator, **kw)
+    return TMatrixHHC(_model_T(ctx, opts), allocator=allocator, transition=_governor(ctx), **kw)
 
 
 def _build_lqg(ctx: BuildContext, opts: dict):
@@ -609,13 +657,131 @@ def controller_names() -> tuple[str, ...]:
     return tuple(CONTROLLERS)
 
 
-def _entry(name, source: str = "<controller>") -> ControllerEntry:
+def is_user_controller(name: object) -> bool:
+    """Whether ``name`` has the form of a user controller, ``"package.module:Class"``.
+
+    Parameters
+    ----------
+    name : object
+        A ``[controller] name``.
+
+    Returns
+    -------
+    bool
+    """
+    return isinstance(name, str) and ":" in name
+
+
+#: user controllers resolved so far: name -> entry
+_USER: dict[str, ControllerEntry] = {}
+
+
+def _import_module(module: str, base_dir):
+    import importlib
+    import sys
+    from pathlib import Path
+
+    try:
+        return importlib.import_module(module)
+    except ModuleNotFoundError as exc:
+        top = module.split(".")[0]
+        if exc.name != top or base_dir is None:
+            raise
+        d = Path(base_dir)
+        if not ((d / f"{top}.py").is_file() or (d / top / "__init__.py").is_file()):
+            raise
+        sys.path.insert(0, str(d))
+        try:
+            return importlib.import_module(module)
+        finally:
+            sys.path.remove(str(d))
+
+
+def _user_entry(name: str, source: str, base_dir) -> ControllerEntry:
+    import re
+
+    from hhc.controllers.base import HarmonicController, SampledController
+
+    def fail(msg: str) -> ScenarioError:
+        return ScenarioError(f"{source}: [controller] name = {name!r}: {msg}")
+
+    module, _, cls_name = name.partition(":")
+    dotted = r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)*"
+    if not re.fullmatch(dotted, module) or not re.fullmatch(r"[A-Za-z_]\w*", cls_name):
+        raise fail("a user controller is named 'package.module:Class' (Python identifiers)")
+    try:
+        mod = _import_module(module, base_dir)
+    except ImportError as exc:
+        raise fail(
+            f"cannot import module {module!r} ({exc}); put it on the Python path (PYTHONPATH) "
+            "or beside the scenario file"
+        ) from exc
+    cls = getattr(mod, cls_name, None)
+    if cls is None:
+        raise fail(f"module {module!r} has no class {cls_name!r}")
+    bases = (HarmonicController, SampledController)
+    if not (isinstance(cls, type) and issubclass(cls, bases)):
+        raise fail(
+            f"{cls_name} must be a subclass of hhc.controllers.base.HarmonicController or "
+            "SampledController"
+        )
+    options = getattr(cls, "options", ())
+    if not isinstance(options, tuple | list) or not all(isinstance(o, Option) for o in options):
+        raise fail(f"{cls_name}.options must be a tuple of hhc.options.Option")
+    keys = [o.key for o in options]
+    if "name" in keys or len(set(keys)) != len(keys):
+        raise fail(f"{cls_name}.options must have distinct keys other than 'name'; got {keys}")
+    doc = (cls.__doc__ or "").strip().splitlines()
+    description = doc[0].rstrip(".") if doc else f"user controller {name}"
+
+    def build(ctx: BuildContext, opts: dict):
+        controller = cls.from_context(ctx, opts)
+        if not isinstance(controller, bases):
+            raise ctx.error(
+                f"{cls_name}.from_context returned a {type(controller).__name__}, not a "
+                "HarmonicController or SampledController"
+            )
+        return controller
+
+    return ControllerEntry(name, description, tuple(options), build, module=module)
+
+
+def entry(name, source: str = "<controller>", *, base_dir=None) -> ControllerEntry:
+    """The registry entry of a built-in name or a user controller ``"package.module:Class"``.
+
+    Parameters
+    ----------
+    name : str
+        A name of :data:`CONTROLLERS` or ``"package.module:Class"`` (module docstring).
+    source : str, optional
+        File or label for messages.
+    base_dir : str or pathlib.Path, optional
+        Folder (the scenario file's) searched for a user controller's module when it is not
+        on the Python path.
+
+    Returns
+    -------
+    ControllerEntry
+
+    Raises
+    ------
+    ScenarioError
+        If the name is unknown, or a user controller's module or class cannot be found or is
+        not a controller.
+    """
+    if is_user_controller(name):
+        if name not in _USER:
+            _USER[name] = _user_entry(name, source, base_dir)
+        return _USER[name]
     if not isinstance(name, str) or name not in CONTROLLERS:
         raise ScenarioError(
             f"{source}: [controller] name: unknown controller {format_value(name)}; "
-            f"allowed: {', '.join(CONTROLLERS)}"
+            f"allowed: {', '.join(CONTROLLERS)} or a user controller 'package.module:Class'"
         )
     return CONTROLLERS[name]
+
+
+_entry = entry
 
 
 def parse_options(name: str, table: Table) -> dict[str, Any]:
@@ -633,7 +799,7 @@ def parse_options(name: str, table: Table) -> dict[str, Any]:
     dict
         Every declared option, defaults filled in (``None`` for absent/automatic ones).
     """
-    return table.read_all(_entry(name, table.source).options)
+    return table.read_all(entry(name, table.source).options)
 
 
 def build_controller(name: str, options: Mapping[str, Any] | None, context: BuildContext) -> Any:
@@ -654,16 +820,16 @@ def build_controller(name: str, options: Mapping[str, Any] | None, context: Buil
     object
         The controller (``None`` for ``"none"``).
     """
-    entry = _entry(name, context.source)
+    entry_ = entry(name, context.source)
     given = {k: thaw(v) for k, v in dict(options or {}).items() if v is not None}
     table = Table(given, "controller", context.source)
-    opts = table.read_all(entry.options)
+    opts = table.read_all(entry_.options)
     table.finish()
     ctx = context if context.name == name else _with_name(context, name)
     try:
-        return entry.build(ctx, opts)
+        return entry_.build(ctx, opts)
     except ImportError as exc:
-        raise ctx.error(f"needs {entry.module}, which cannot be imported: {exc}") from exc
+        raise ctx.error(f"needs {entry_.module}, which cannot be imported: {exc}") from exc
     except ScenarioError:
         raise
     except DesignError as exc:

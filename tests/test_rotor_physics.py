@@ -15,7 +15,6 @@ from __future__ import annotations
 import dataclasses
 import math
 
-import control
 import numpy as np
 import pytest
 
@@ -65,6 +64,9 @@ def test_rotor(
             "tip_loss": B,
             "lift_slope": a,
             "ct_sigma": 0.1,
+            # a nondimensional rotor (tip speed 0.3 m/s, r_c ~ 0, EI up to 1e4...): past the
+            # plausibility bounds on purpose, the hard checks still apply
+            "allow_implausible": True,
         },
         "tables": {
             "mass": [[e, m], [1, m]],
@@ -279,13 +281,16 @@ def ch47():
 
 
 @pytest.mark.parametrize("mu", [0.0, 0.3])
-def test_modal_equals_direct_solve(ch47, mu):
-    """method='modal' (eigen-decomposition) equals method='solve' (batched linear solves) to 1e-10
-    relative per output (measured 7e-14)."""
+@pytest.mark.parametrize("w", [W[5:6], W, np.linspace(0.0, 7.0, 41)], ids=["1", "8", "41"])
+def test_modal_equals_direct_solve(ch47, mu, w):
+    """method='modal' (eigen-decomposition) equals method='solve' (linear solves: one point at a
+    time up to DIRECT_POINTS, batched beyond) and 'auto' to 1e-10 relative per output (measured
+    7e-14)."""
     m = build_model(ch47, FlightCondition(mu=mu))
-    Gm = m.frequency_response(W, method="modal")
-    Gs = m.frequency_response(W, method="solve")
+    Gm = m.frequency_response(w, method="modal")
+    Gs = m.frequency_response(w, method="solve")
     assert per_channel_error(Gm, Gs) < 1e-10
+    assert per_channel_error(Gm, m.frequency_response(w)) < 1e-10
 
 
 @pytest.mark.parametrize("mu", [0.0, 0.3])
@@ -300,9 +305,7 @@ def test_frequency_response_equals_python_control(ch47, mu, inflow):
     m = build_model(ch47, FlightCondition(mu=mu), inflow=inflow)
     w = W[W > 0]
     G = m.frequency_response(w, per_degree=False)
-    H_acc = np.moveaxis(
-        np.asarray(control.frequency_response(m.state_space(), omega=w).complex), -1, 0
-    )
+    H_acc = np.moveaxis(np.asarray(m.state_space()(1j * w)), -1, 0)
     H = H_acc.copy()
     H[:, :, :3] *= ((1j * w) ** 2)[:, None, None]
     assert per_channel_error(G, H) < 1e-8

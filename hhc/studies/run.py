@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -16,12 +17,13 @@ from typing import Any
 
 import numpy as np
 
-from hhc.errors import InputError, ScenarioError
+from hhc._limits import check_memory
+from hhc.errors import InputError, RunError, ScenarioError
 from hhc.models import BUILTIN_ROTORS
 
 from .scenario import Scenario, build
 
-__all__ = ["RunResult", "jsonable", "run_scenario", "summary_text"]
+__all__ = ["RunResult", "jsonable", "load_result", "run_scenario", "summary_text"]
 
 
 def jsonable(v):
@@ -136,6 +138,111 @@ class RunResult:
     def clipped_updates(self) -> int | None:
         return self.summary["clipped_updates"]
 
+    # -- tables and files --------------------------------------------------------------------
+    def to_pandas(self, per: str = "sample"):
+        """The simulation's named columns as a DataFrame
+        (:meth:`hhc.core.simulation.SimulationResult.to_pandas`; needs pandas).
+
+        Parameters
+        ----------
+        per : str, optional
+            ``"sample"`` or ``"revolution"``.
+
+        Returns
+        -------
+        pandas.DataFrame
+        """
+        return self.simulation.to_pandas(per)
+
+    def _tree(self) -> dict:
+        return {
+            "scenario": self.scenario.to_dict(complete=True),
+            "source": self.scenario.source,
+            "summary": self.summary,
+            "elapsed_s": self.elapsed_s,
+            "simulation": self.simulation._tree(),
+        }
+
+    def to_dict(self) -> dict:
+        """Everything :meth:`save` writes, as plain JSON types: the scenario (every key), the
+        summary and the simulation (:meth:`SimulationResult.to_dict`).
+
+        Returns
+        -------
+        dict
+        """
+        from hhc._archive import plain
+
+        return plain(self._tree())
+
+    @classmethod
+    def from_dict(cls, d: dict) -> RunResult:
+        """A run from :meth:`to_dict`'s content (the controller object is not kept).
+
+        Parameters
+        ----------
+        d : dict
+            The content.
+
+        Returns
+        -------
+        RunResult
+
+        Raises
+        ------
+        ScenarioError
+            If the saved scenario no longer validates (a rotor file or user controller module
+            that has moved).
+        """
+        from hhc.core.simulation import SimulationResult
+
+        from .scenario import scenario_from_dict
+
+        try:
+            scenario = scenario_from_dict(d["scenario"], str(d.get("source", "<saved run>")))
+        except ScenarioError as exc:
+            raise ScenarioError(f"the saved run's scenario cannot be rebuilt: {exc}") from exc
+        return cls(
+            scenario,
+            SimulationResult.from_dict(d["simulation"]),
+            dict(d["summary"]),
+            elapsed_s=float(d.get("elapsed_s", 0.0)),
+        )
+
+    def save(self, path) -> Path:
+        """Write the run to ``path`` (``.npz`` or ``.json``); :meth:`load` reads it back and
+        ``hhc plot`` redraws its figures.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            Destination (suffix ``.npz`` or ``.json``).
+
+        Returns
+        -------
+        pathlib.Path
+        """
+        from hhc._archive import write_result
+
+        return write_result(path, type(self).__name__, self._tree())
+
+    @classmethod
+    def load(cls, path) -> RunResult:
+        """Read a run written by :meth:`save`.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            A ``.npz`` or ``.json`` file.
+
+        Returns
+        -------
+        RunResult
+        """
+        from hhc._archive import read_result
+
+        return cls.from_dict(read_result(path, (cls.__name__,))[1])
+
 
 def _loop_radius(controller, dp) -> float | None:
     """The exact per-update radius of a T-matrix HHC's loop on the simulated plant ``dp``
@@ -161,6 +268,36 @@ def _quasi_static_radius(controller, T) -> float | None:
     except InputError:
         return None
     return x if math.isfinite(x) else None
+
+
+def _update_record(scenario: Scenario, controller, note) -> dict:
+    """The T-matrix HHC's updates: how many, how many failed and why; a run in which the
+    controller never produced a command fails (a RunError, or a ScenarioError when no update
+    was even due), and failed updates are noted on stderr (``note``)."""
+    history = getattr(controller, "history", None) or []
+    status = Counter(str(h["status"]) for h in history)
+    ok = status.pop("optimal", 0)
+    failed = sum(status.values())
+    why = ", ".join(f"{k} x{v}" for k, v in sorted(status.items()))
+    name = scenario.controller.name
+    if ok == 0 and failed == 0:
+        raise ScenarioError(
+            f"{scenario.source}: the controller {name!r} made no update in "
+            f"{scenario.revolutions} revolutions (settle_revs = "
+            f"{scenario.controller.option('settle_revs')}, update_every = "
+            f"{scenario.controller.option('update_every')}): run more revolutions"
+        )
+    if ok == 0:
+        raise RunError(
+            f"{scenario.source}: the controller {name!r} never produced a command: all {failed} "
+            f"updates failed ({why}); the command stayed at its initial value"
+        )
+    if failed:
+        note(
+            f"warning: {failed} of {ok + failed} updates of the controller {name!r} failed "
+            f"({why}); the command was held at those updates"
+        )
+    return {"updates": ok + failed, "failed_updates": failed, "failed_update_status": why or None}
 
 
 def _steady_peaks(sim, P) -> dict:
@@ -203,24 +340,29 @@ def run_scenario(
         ``summary`` holds (JSON types): ``scenario``, ``title``, ``rotor``, ``mu``,
         ``actuators``, ``controller``, ``harmonic``, ``baseline_vibration_g`` and
         ``final_vibration_g`` (vibration index, mean over the last 10 % of the run),
-        ``vibration_reduction_percent``, ``peak_deflection_deg``, ``steady_peak_deg`` (the
-        final command's steady blade peak, continuous azimuth) and ``limit_deg`` per actuator
-        group [deg, blade frame], ``limit_violations`` (revolutions over the limit, per group),
+        ``vibration_reduction_percent``, ``peak_deflection_deg`` (at every instant, from the
+        exact actuator positions between samples), ``sampled_peak_deflection_deg`` (at the
+        samples only), ``steady_peak_deg`` (the final command's steady position harmonics'
+        blade peak, continuous azimuth) and ``limit_deg`` per actuator group [deg, blade
+        frame], ``limit_violations`` (revolutions over the limit at some instant, per group),
         ``converged_rev`` (or ``None``), ``revolutions``, ``steps_per_rev``, ``events`` (count),
         for T-matrix HHC variants ``initial_spectral_radius`` / ``predicted_spectral_radius``
         (the exact per-update radius of the sampled-data loop on the simulated plant,
         :func:`hhc.analysis.loop.loop_spectral_radius`, with the controller's model before /
         after the run; ``None`` otherwise), ``quasi_static_spectral_radius`` (the
         quasi-static value rho(I - alpha (K T + Ku)) after the run) and ``clipped_updates``
-        (updates the clipper scaled), and for the LQG
+        (updates the clipper scaled), ``updates``, ``failed_updates`` and
+        ``failed_update_status`` (the update attempts, how many failed and their statuses, e.g.
+        ``"solver_error x3"``; a run in which every update failed raises
+        :class:`~hhc.errors.RunError`), and for the LQG
         ``closed_loop_spectral_radius`` (per sample, the discrete loop with the exact ZOH plant);
         on the periodic plant also ``blade_outputs``: the steady tip twist, tip pitch and tip
         section lift coefficient of every blade against azimuth for the final command
         (:func:`hhc.core.periodic.steady_blade_outputs`).
     """
     from hhc.controllers.limiters import ClippedHHCAllocator
-    from hhc.controllers.registry import CONTROLLERS
-    from hhc.core.simulation import simulate
+    from hhc.controllers.registry import entry
+    from hhc.core.simulation import run_bytes, simulate
 
     def note(msg: str) -> None:
         if progress is not None:
@@ -228,10 +370,18 @@ def run_scenario(
 
     if not isinstance(scenario, Scenario):
         raise ScenarioError(f"run_scenario needs a Scenario, got {type(scenario).__name__}")
+    # refuse a run too large for the memory budget before the model is built (a lower bound:
+    # the histories of one input on three blades; simulate() checks again with the model's sizes)
+    check_memory(
+        run_bytes(scenario.revolutions, scenario.steps_per_rev, 0, 1, 3),
+        f"{scenario.source}: a simulation of {scenario.revolutions} revolutions x "
+        f"{scenario.steps_per_rev} steps",
+        "run fewer revolutions ([simulation] revolutions) or fewer steps per revolution",
+    )
     t0 = time.perf_counter()
     note(f"building {scenario.label}: rotor {Path(scenario.rotor).stem}, {scenario.actuators}")
     plant, dp, controller, disturbance, noise = build(scenario)
-    family = CONTROLLERS[scenario.controller.name].hhc_family
+    family = entry(scenario.controller.name).hhc_family
     rho0 = _loop_radius(controller, dp) if family and details else None
     note(
         f"simulating {scenario.revolutions} revolutions x {dp.steps_per_rev} steps "
@@ -247,6 +397,7 @@ def run_scenario(
         )
     except InputError as exc:
         raise ScenarioError(f"{scenario.source}: simulation failed: {exc}") from exc
+    updates = _update_record(scenario, controller, note) if family else None
     rho = _loop_radius(controller, dp) if family else None
     rho_qs = _quasi_static_radius(controller, dp.tmatrix()) if family and details else None
     checks = getattr(controller, "discrete_checks", None) or {}
@@ -270,6 +421,7 @@ def run_scenario(
         "quasi_static_spectral_radius": rho_qs,
         "closed_loop_spectral_radius": rho_cl,
         "clipped_updates": clipped,
+        **(updates or {}),
     }
     if scenario.simulated_model == "periodic" and details:
         from hhc.core.periodic import steady_blade_outputs
@@ -280,6 +432,40 @@ def run_scenario(
     return RunResult(
         scenario, sim, jsonable(summary), controller_object=controller, elapsed_s=elapsed
     )
+
+
+def load_result(path):
+    """Read any saved result: a simulation, a run, a comparison or a sweep.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A file written by a result's ``save`` (``.npz`` or ``.json``), or the JSON of
+        ``hhc sweep --json``.
+
+    Returns
+    -------
+    SimulationResult, RunResult, ComparisonResult or SweepResult
+    """
+    import json
+
+    from hhc._archive import read_result
+    from hhc.core.simulation import SimulationResult
+
+    from .comparison import ComparisonResult
+    from .sweeps import SweepResult
+
+    classes = {c.__name__: c for c in (SimulationResult, RunResult, ComparisonResult, SweepResult)}
+    p = Path(path)
+    if p.suffix.lower() == ".json":  # `hhc sweep --json` rows, written without a header
+        try:
+            doc = json.loads(p.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            doc = None
+        if isinstance(doc, dict) and "rows" in doc and "format" not in doc:
+            return SweepResult.from_dict(doc)
+    kind, tree = read_result(p, tuple(classes))
+    return classes[kind].from_dict(tree)
 
 
 def _fmt(x, spec: str = ".4g") -> str:
@@ -330,5 +516,11 @@ def summary_text(summary: dict) -> str:
         n = s["limit_violations"][g]
         flag = "  EXCEEDED" if n else ""
         lines.append(f"{g:<12} {peak:>10.3f} {lim:>11.3f} {n:>10d}{flag}")
+    if s.get("updates") is not None:
+        failed = s.get("failed_updates") or 0
+        lines.append(
+            f"updates    {s['updates']}"
+            + (f" ({failed} failed: {s['failed_update_status']}; command held)" if failed else "")
+        )
     lines.append(f"events     {s['events']}")
     return "\n".join(lines)

@@ -17,15 +17,17 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import tomllib
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, NamedTuple
 
 from hhc import defaults
+from hhc._files import read_toml, write_text
 from hhc._toml import dumps as toml_dumps
-from hhc.controllers.registry import CONTROLLERS, parse_options
+from hhc.controllers.registry import entry as controller_entry
+from hhc.controllers.registry import parse_options
 from hhc.core.disturbance import AirloadDisturbance, HubDisturbance, Noise
 from hhc.core.plant import SERVOFLAP_DEFAULT, SWASHPLATE_DEFAULT, Actuator
 from hhc.errors import InputError, ScenarioError
@@ -56,7 +58,8 @@ class ControllerSpec:
     Parameters
     ----------
     name : str
-        A name of :data:`hhc.controllers.registry.CONTROLLERS`.
+        A name of :data:`hhc.controllers.registry.CONTROLLERS`, or a user controller
+        ``"package.module:Class"`` (:func:`hhc.controllers.registry.entry`).
     options : mapping or (key, value) pairs
         Validated by the registry entry, completed with its defaults and stored frozen (lists as
         tuples, tables as sorted pairs).
@@ -66,11 +69,7 @@ class ControllerSpec:
     options: Any = ()
 
     def __post_init__(self) -> None:
-        if not isinstance(self.name, str) or self.name not in CONTROLLERS:
-            raise ScenarioError(
-                f"[controller] name: unknown controller {format_value(self.name)}; "
-                f"allowed: {', '.join(CONTROLLERS)}"
-            )
+        controller_entry(self.name, "<spec>")  # an unknown name raises, naming the allowed
         given = self.options if isinstance(self.options, Mapping) else _thaw(tuple(self.options))
         if not isinstance(given, Mapping):
             given = dict(given)
@@ -107,7 +106,7 @@ class ControllerSpec:
 
     def given(self) -> dict:
         """The options that differ from the entry's defaults (TOML-ready values)."""
-        defaults_ = CONTROLLERS[self.name].defaults
+        defaults_ = controller_entry(self.name).defaults
         return {k: _thaw(v) for k, v in self.options if v is not None and v != defaults_.get(k)}
 
 
@@ -385,7 +384,7 @@ class Scenario:
         """
         p = Path(path)
         p.parent.mkdir(parents=True, exist_ok=True)
-        p.write_text(self.to_toml(complete=complete))
+        write_text(p, self.to_toml(complete=complete))
         return p
 
     def with_values(self, values: Mapping[str, Any], *, source: str | None = None) -> Scenario:
@@ -425,8 +424,11 @@ class Scenario:
         ctl = d.get("controller")
         if ctl is not None and ctl.get("name", "none") != old_name:
             name = ctl.get("name", "none")
-            if isinstance(name, str) and name in CONTROLLERS:
-                declared = {o.key for o in CONTROLLERS[name].options}
+            try:
+                declared = {o.key for o in controller_entry(name, self.source).options}
+            except ScenarioError:
+                declared = None  # an unknown name: scenario_from_dict reports it
+            if declared is not None:
                 explicit = {k.split(".", 1)[1] for k in values if k.startswith("controller.")}
                 d["controller"] = {
                     k: v for k, v in ctl.items() if k == "name" or k in declared or k in explicit
@@ -465,16 +467,7 @@ def load_scenario(path: str | Path) -> Scenario:
     """
     p = Path(path)
     source = str(path)
-    try:
-        text = p.read_text()
-    except FileNotFoundError as exc:
-        raise ScenarioError(f"{source}: no such scenario file") from exc
-    except OSError as exc:
-        raise ScenarioError(f"{source}: cannot read the scenario file: {exc.strerror}") from exc
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{source}: not valid TOML: {exc}") from exc
+    data = read_toml(p, "scenario file", error=ScenarioError)
     return scenario_from_dict(data, source, base_dir=p.resolve().parent)
 
 
@@ -484,13 +477,61 @@ def _resolve_rotor(name: str, sec: Table, base_dir: Path) -> str:
     path = Path(name)
     if not path.is_absolute():
         path = base_dir / path
-    if not path.is_file():
+    if not path.exists():
         raise sec.error(
             "name",
             f"unknown rotor {name!r}: not a built-in ({', '.join(BUILTIN_ROTORS)}) and no rotor "
             f"file {path} (paths are relative to the scenario file)",
         )
+    if not path.is_file():
+        raise sec.error(
+            "name", f"rotor {name!r}: {path} is not a regular file; give a rotor TOML file"
+        )
     return str(path.resolve())
+
+
+#: the largest growth of a disturbance over a run: (1 + growth_per_rev)^revolutions
+_MAX_GROWTH = 1e3
+
+
+@functools.lru_cache(maxsize=32)
+def _rotor_props(rotor: str, stamp):
+    from hhc.models import load_rotor
+
+    return load_rotor(rotor)
+
+
+def _check_against_rotor(rotor: str, rs: Table, flaps, sim: dict, ss: Table) -> None:
+    """What the rotor decides, checked before any model is built: the rotor file itself, the
+    servoflap spans on it and the steps per revolution against its blade count."""
+    from hhc.errors import RotorInputError
+
+    try:
+        props = _rotor_props(*_rotor_key(rotor))
+        if flaps is not None:
+            props.with_servoflaps(flaps)
+    except RotorInputError as exc:
+        raise rs.error("flaps" if flaps is not None else "name", str(exc)) from exc
+    N = props.blades
+    if sim["steps_per_rev"] <= 2 * (N + 1):
+        raise ss.error(
+            "steps_per_rev",
+            f"steps_per_rev = {sim['steps_per_rev']} must be > 2 (N + 1) = {2 * (N + 1)} for "
+            f"the {N}-bladed rotor (to resolve the {N + 1}/rev blade-frame content)",
+        )
+
+
+def _check_growth(dist, revolutions: int, sec: Table) -> None:
+    g = dist.growth_per_rev
+    if g > 0 and revolutions * math.log1p(g) > math.log(_MAX_GROWTH):
+        factor = math.exp(min(revolutions * math.log1p(g), 700.0))
+        raise sec.error(
+            "growth_per_rev",
+            f"growth_per_rev = {g:g} makes the disturbance grow by a factor (1 + {g:g})^"
+            f"{revolutions} = {factor:.3g} over the run (at most {_MAX_GROWTH:g}: the linear "
+            "model stands for small perturbations); it is the relative growth per revolution, "
+            "0.01 for 1 %/rev",
+        )
 
 
 def _wrap(section: str, source: str, make):
@@ -594,6 +635,7 @@ def scenario_from_dict(
         acs.finish()
 
     hub = airload = None
+    hs = als = None
     ds = sections["disturbance"]
     if ds is not None:
         hs, als = ds.table("hub"), ds.table("airload")
@@ -607,6 +649,11 @@ def scenario_from_dict(
     sim = ss.read_all(schema.SIMULATION_OPTIONS)
     ss.finish()
 
+    _check_against_rotor(rotor, rs, rotor_v["flaps"], sim, ss)
+    for sec, dist in ((hs, hub), (als, airload)):
+        if dist is not None:
+            _check_growth(dist, sim["revolutions"], sec)
+
     noise = None
     ns = sections["noise"]
     if ns is not None:
@@ -619,11 +666,7 @@ def scenario_from_dict(
     cs = sections["controller"]
     if cs is not None:
         name = cs.read(schema.SECTIONS["controller"][0][0])
-        if name not in CONTROLLERS:
-            raise cs.error(
-                "name",
-                f"unknown controller {format_value(name)}; allowed: {', '.join(CONTROLLERS)}",
-            )
+        controller_entry(name, source, base_dir=base_dir)  # imports a user controller's module
         opts = parse_options(name, cs)
         cs.finish()
         spec = ControllerSpec(name, opts)
