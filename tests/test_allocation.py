@@ -418,16 +418,41 @@ def test_active_set_shortcut_is_the_optimum(rng_data):
     assert binding_shortcuts >= 20
 
 
-def test_active_set_shortcut_only_for_a_strictly_convex_qp(rng_data):
-    """The cone form and a cost without curvature in some input go to Clarabel every time."""
+def test_shortcut_needs_curvature_in_every_input(rng_data):
+    """A cost without curvature in some input (P singular) goes to Clarabel every time."""
     T = rng_data[0][12]
     z, u = 3.0 * rng_data[1].normal(size=6), np.zeros(12)
-    cone = _alloc(12, constraint="cone")
-    cone.solve(z, u, T)
     flat = _alloc(12, weights=(1.0, 0.0, 0.0))  # T' T of rank 6 < 12: P singular
     du, status = flat.solve(z, u, T)
     assert status == "optimal"
-    assert cone.solve_counts == flat.solve_counts == {"active_set": 0, "clarabel": 1}
+    assert flat.solve_counts == {"active_set": 0, "clarabel": 1}
+
+
+@pytest.mark.parametrize("kind, ripple", [("cone", 0.0), ("sampled", 0.02)], ids=["cone", "ripple"])
+def test_shortcut_with_amplitude_cones(rng_data, kind, ripple):
+    """With amplitude cones in the problem (the cone form, a hold ripple) the unconstrained
+    optimum is taken when it is within every limit (the parametric path's answer), and a
+    binding limit goes to Clarabel."""
+    T = rng_data[0][12]
+    groups = [
+        ActuatorGroup.for_actuator(name, k, lim, ripple=ripple)
+        for k, (name, lim) in enumerate((("root_pitch", 0.5), ("servoflap1", 2.0)))
+    ]
+    alloc = _alloc(12, groups=groups, constraint=kind, solver_options=TIGHT)
+    reference = _alloc(12, groups=groups, constraint=kind, compiled=False, solver_options=TIGHT)
+    rng = np.random.default_rng(4)
+    u = np.zeros(12)
+    z_small = 0.02 * rng.normal(size=6)  # cancelled well within the limits
+    du, status = alloc.solve(z_small, u, T)
+    assert status == "optimal" and alloc.solve_counts == {"active_set": 1, "clarabel": 0}
+    np.testing.assert_allclose(du, alloc.unconstrained_optimum(z_small, u, T), atol=1e-12)
+    np.testing.assert_allclose(du, reference.solve(z_small, u, T)[0], atol=1e-6)
+    z_big = 20.0 * rng.normal(size=6)  # far beyond the limits
+    du, status = alloc.solve(z_big, u, T)
+    ref, _ = reference.solve(z_big, u, T)
+    assert status == "optimal" and alloc.solve_counts == {"active_set": 1, "clarabel": 1}
+    J, J_ref = alloc.objective(du, z_big, u, T), reference.objective(ref, z_big, u, T)
+    assert abs(J - J_ref) <= 1e-6 * abs(J_ref)
 
 
 def test_scale_invariance_raw_coefficient_units(rng_data):
