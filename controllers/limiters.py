@@ -660,6 +660,28 @@ class TransitionGovernor:
         u = np.asarray(u, dtype=float)
         return u if self.P is None else self.P @ u
 
+    def _whole_step_clear(self, g, vo, d) -> bool:
+        """Whether the whole step is admissible by amplitudes alone, before any exact peak.
+
+        ``F_v <= max|trim| + (1 + eps) S(v)`` and ``0 <= b_i <= F_old``, so every bound of the
+        class docstring is at most ``max(1 - a, 0) F_old + a F_new + c (1 + eps) S(d)`` on a
+        row, ``F_old`` on an interval and ``F_new + tail (1 + eps) S(d)`` after the window,
+        with those upper bounds of ``F``: within the limit, the exact bounds are too, and the
+        exact computation would take the whole step (``lam = 1``) as well.
+        """
+        env, eps = self.envelopes[g.name], g.ripple
+        S_old, S_new, S_d = (float(amplitude_sum(x)) for x in (vo, vo + d, d))
+        F_old = g.trim_peak_deg + (1 + eps) * S_old
+        F_new = g.trim_peak_deg + (1 + eps) * S_new
+        w = (1 + eps) * S_d
+        a, c = env.rows[:, 1], env.rows[:, 2]
+        worst = max(
+            F_old,
+            F_new + env.tail * w,
+            float(np.max(np.maximum(1 - a, 0) * F_old + a * F_new + c * w, initial=0.0)),
+        )
+        return worst <= g.limit_deg - self.remnant_deg(g)
+
     def fraction(self, u_old, u_new) -> np.ndarray:
         """Step fraction per command entry that keeps every blade within its limit.
 
@@ -690,6 +712,9 @@ class TransitionGovernor:
                 self.last_fraction[g.name] = 1.0
                 if g.name in known:
                     F_next[g.name] = known[g.name]
+                continue
+            if self._whole_step_clear(g, vo, d):
+                self.last_fraction[g.name] = 1.0  # (F of the new command left to the next call)
                 continue
             F_old, _, b = self._old_terms(g, vo, known.get(g.name))
             S_d = float(amplitude_sum(d))

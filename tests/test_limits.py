@@ -189,6 +189,40 @@ def test_governor_fraction(flap):
         TransitionGovernor(P, gov.groups, 3, 3, {})
 
 
+@pytest.mark.parametrize("case", ["plain", "trimmed"])
+def test_governor_takes_the_whole_step_exactly_when_its_bound_allows(flap, case):
+    """Over random steps between commands inside the limit (small and large, from far inside to
+    near the limit), the governor takes the whole step (lam = 1) exactly when the transition
+    bound of the whole step (:meth:`TransitionGovernor.peak_bound`) is within the limit, and
+    otherwise a shorter step whose bound is: its quick amplitude test only ever settles steps
+    the exact bound also admits."""
+    dp = flap[case]
+    gov = _governor(dp)
+    g = gov.groups[0]
+    P = dp.position_map()
+    rng = np.random.default_rng(17)
+    whole = short = 0
+    for _ in range(120):
+        v_old = rng.normal(size=6)
+        F = float(peak_blade_deflection(v_old, 3, 3, trim=g.trim_deg))
+        F += g.ripple * float(amplitude_sum(v_old))
+        v_old *= rng.uniform(0.1, 0.99) * (LIMIT - g.trim_peak_deg) / (F - g.trim_peak_deg)
+        v_new = v_old + rng.normal(size=6) * rng.uniform(0.01, 2.0)
+        u_old, u_new = np.linalg.solve(P, v_old), np.linalg.solve(P, v_new)
+        if gov.peak_bound(u_old, u_old)["servoflap"] > LIMIT:
+            continue  # (the trim's peak does not scale): an old command over the limit
+        lam = gov.fraction(u_old, u_new)[0]
+        bound = gov.peak_bound(u_old, u_new)["servoflap"]
+        if lam == 1.0:
+            assert bound <= LIMIT + 1e-9
+            whole += 1
+        else:
+            assert bound > LIMIT
+            assert gov.peak_bound(u_old, u_old + lam * (u_new - u_old))["servoflap"] <= LIMIT
+            short += 1
+    assert whole > 20 and short > 20
+
+
 @pytest.mark.parametrize("n_blades, harmonic", [(3, 3), (4, 4), (5, 3)], ids=str)
 def test_bound_without_a_step_is_the_steady_bound(n_blades, harmonic):
     """Without a step the transition bound is the steady one, the exact peak of the position
