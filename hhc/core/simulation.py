@@ -23,6 +23,7 @@ sqrt(z^T W z) with W = I by default (``vibration_weights``).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -472,14 +473,17 @@ class SimulationResult:
             self.commands[flat],
             None if w is None else w[flat],
         ).reshape(R, n * points, -1)
-        # cos / sin of every blade's azimuth from a table over the revolution's instants
-        k = (js[:, :, None] * points + np.arange(points)[None, None, :]).reshape(R, n * points)
-        psi_q = (np.arange(K * points) / (K * points) + np.arange(nb)[:, None] / nb) * (2 * math.pi)
-        c, s = np.cos(psi_q)[:, k], np.sin(psi_q)[:, k]  # (nb, R, 3 n points)
+        # cos / sin of every blade's azimuth from a table over the revolution's instants, taken
+        # step by step (blocks of ``points`` instants)
+        cos_q, sin_q = _blade_trig(K, points, nb)  # (nb, K, points)
+        c = cos_q[:, js].reshape(nb, R, n * points)
+        s = sin_q[:, js].reshape(nb, R, n * points)
         i0, ic, is_ = g.index
         t0, tc, ts = g.actuator.trim_deg
-        d = (pos[None, :, :, i0] + t0) + (pos[None, :, :, ic] + tc) * c
-        d += (pos[None, :, :, is_] + ts) * s
+        d = (pos[None, :, :, ic] + tc) * c  # (the sum of _deflection, in place)
+        d += pos[None, :, :, i0] + t0
+        s *= pos[None, :, :, is_] + ts
+        d += s
         return np.abs(d).max(axis=(0, 2))
 
     def continuous_blade_deflection(
@@ -1155,6 +1159,16 @@ def _run_harmonic(dp, controller, x, R, air, hub_samples, noise_samples, scale):
         }
 
     return harm, U, histories
+
+
+@functools.lru_cache(maxsize=8)
+def _blade_trig(K: int, points: int, nb: int) -> tuple[np.ndarray, np.ndarray]:
+    """cos and sin of every blade's azimuth at ``points`` instants of each of K steps, (nb, K,
+    points) (read-only)."""
+    psi_q = (np.arange(K * points) / (K * points) + np.arange(nb)[:, None] / nb) * (2 * math.pi)
+    c, s = np.cos(psi_q).reshape(nb, K, points), np.sin(psi_q).reshape(nb, K, points)
+    c.flags.writeable = s.flags.writeable = False
+    return c, s
 
 
 def _run_sampled(dp, controller, x0, R, air, hub, noise_samples, gref):
