@@ -116,7 +116,7 @@ def _connect(address: str, timeout: float) -> Client:
 
 
 def _n_workers(client: Client) -> int:
-    return len(client.scheduler_info(n_workers=-1).get("workers", {}))
+    return len(client.nthreads())  # worker address -> threads, of every live worker
 
 
 def _no_workers(address: str, timeout: float, left: int) -> RunError:
