@@ -24,11 +24,12 @@ fast; python-control and cvxpy are only loaded by the functions that need them.
 
 from __future__ import annotations
 
-import importlib
 import importlib.abc
 import importlib.util
 import sys
 from pathlib import Path
+
+from hhc._lazy import lazy_exports
 
 #: the package version (also the distribution's: pyproject reads it from here)
 __version__ = "0.1.0"
@@ -85,16 +86,7 @@ _EXPORTS = {
 __all__ = sorted(_EXPORTS)
 
 
-def __getattr__(name: str):
-    if name in _EXPORTS:
-        value = getattr(importlib.import_module(_EXPORTS[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'hhc' has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(list(globals()) + __all__)
+__getattr__, __dir__ = lazy_exports(globals(), _EXPORTS)
 
 
 class _SourceTreeFinder(importlib.abc.MetaPathFinder):

@@ -21,7 +21,7 @@ import numpy as np
 from hhc._files import write_file
 from hhc.errors import InputError
 
-__all__ = ["FORMAT", "VERSION", "plain", "read_result", "write_result"]
+__all__ = ["FORMAT", "VERSION", "Archived", "plain", "read_result", "write_result"]
 
 FORMAT = "hhc-result"
 VERSION = 1
@@ -164,3 +164,51 @@ def read_result(path, kinds: tuple[str, ...] | None = None) -> tuple[str, dict]:
     if kinds is not None and kind not in kinds:
         raise InputError(f"{p}: holds a {kind}, not a {' or '.join(kinds)}")
     return kind, _join(doc.get("data", {}), arrays)
+
+
+class Archived:
+    """``to_dict``, ``save`` and ``load`` for a result class.
+
+    The class provides ``_tree()`` (its content: dicts, lists, numbers, strings and arrays) and
+    the classmethod ``from_dict(content)``; files carry the class's name as their kind, so
+    :meth:`load` refuses a file of another kind.
+    """
+
+    def to_dict(self) -> dict:
+        """Everything :meth:`save` writes, as plain JSON types (:meth:`from_dict` reads it).
+
+        Returns
+        -------
+        dict
+        """
+        return plain(self._tree())
+
+    def save(self, path) -> Path:
+        """Write the result to ``path``: ``.npz`` (arrays bit-exact) or ``.json``;
+        :meth:`load` reads it back and ``hhc plot`` redraws its figures.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            Destination (suffix ``.npz`` or ``.json``).
+
+        Returns
+        -------
+        pathlib.Path
+        """
+        return write_result(path, type(self).__name__, self._tree())
+
+    @classmethod
+    def load(cls, path):
+        """Read a result of this class written by :meth:`save`.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            A ``.npz`` or ``.json`` file.
+
+        Returns
+        -------
+        The result (an instance of this class).
+        """
+        return cls.from_dict(read_result(path, (cls.__name__,))[1])

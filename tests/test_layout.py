@@ -40,6 +40,7 @@ FOUNDATION = {
     "hhc._files",
     "hhc._limits",
     "hhc._archive",
+    "hhc._lazy",
 }
 
 

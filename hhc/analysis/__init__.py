@@ -15,7 +15,7 @@ of the command line does) does not import the others and their dependencies.
 
 from __future__ import annotations
 
-import importlib
+from hhc._lazy import lazy_exports
 
 _EXPORTS = {
     "AuthorityMap": "hhc.analysis.thrust",
@@ -35,13 +35,4 @@ _EXPORTS = {
 __all__ = sorted(_EXPORTS)
 
 
-def __getattr__(name: str):
-    if name in _EXPORTS:
-        value = getattr(importlib.import_module(_EXPORTS[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(list(globals()) + __all__)
+__getattr__, __dir__ = lazy_exports(globals(), _EXPORTS)

@@ -27,11 +27,11 @@ import functools
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
-from pathlib import Path
 
 import numpy as np
 
 from hhc import defaults
+from hhc._archive import Archived
 from hhc._limits import check_memory
 from hhc._validation import check_int, check_weight
 from hhc.conventions import harmonic_vector_names
@@ -291,7 +291,7 @@ def _controller_kind(controller) -> str:
 
 
 @dataclass(frozen=True)
-class SimulationResult:
+class SimulationResult(Archived):
     """Time histories and per-revolution summaries of a simulation.
 
     Time: ``psi`` [rad] (``revs`` = psi / 2 pi, ``seconds`` via the rotor speed).  The
@@ -784,19 +784,6 @@ class SimulationResult:
             },
         }
 
-    def to_dict(self) -> dict:
-        """Everything the result holds, as plain JSON types (what :meth:`save` writes and
-        :meth:`from_dict` reads back): the plant's signals, the per-revolution results, the
-        per-sample histories (``samples``: outputs, commands, positions), the events.
-
-        Returns
-        -------
-        dict
-        """
-        from hhc._archive import plain
-
-        return plain(self._tree())
-
     @classmethod
     def from_dict(cls, d: dict) -> SimulationResult:
         """A result from :meth:`to_dict`'s content (lists or arrays).
@@ -839,39 +826,6 @@ class SimulationResult:
             ):
                 res.__dict__[attr] = {g: arr(v) for g, v in peaks[key].items()}
         return res
-
-    def save(self, path) -> Path:
-        """Write the result to ``path``: ``.npz`` (arrays bit-exact) or ``.json``.
-
-        Parameters
-        ----------
-        path : str or pathlib.Path
-            Destination (suffix ``.npz`` or ``.json``).
-
-        Returns
-        -------
-        pathlib.Path
-        """
-        from hhc._archive import write_result
-
-        return write_result(path, type(self).__name__, self._tree())
-
-    @classmethod
-    def load(cls, path) -> SimulationResult:
-        """Read a result written by :meth:`save`.
-
-        Parameters
-        ----------
-        path : str or pathlib.Path
-            A ``.npz`` or ``.json`` file.
-
-        Returns
-        -------
-        SimulationResult
-        """
-        from hhc._archive import read_result
-
-        return cls.from_dict(read_result(path, (cls.__name__,))[1])
 
     def summary(self) -> dict:
         """JSON-ready summary: vibration index [g] (baseline, final), reduction [%], peak

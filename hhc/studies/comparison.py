@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from hhc import defaults
+from hhc._archive import Archived
 from hhc.core.disturbance import HubDisturbance
 from hhc.core.plant import ACTUATOR_CHOICES
 from hhc.errors import ScenarioError
@@ -67,7 +68,7 @@ MIN_REVOLUTIONS = 10
 
 
 @dataclass(frozen=True)
-class ComparisonResult:
+class ComparisonResult(Archived):
     """Result of :func:`compare`: every run, the capacities and the base scenario.
 
     Attributes
@@ -220,17 +221,6 @@ class ComparisonResult:
             "elapsed_s": self.elapsed_s,
         }
 
-    def to_dict(self) -> dict:
-        """Everything :meth:`save` writes (plain JSON types): the base scenario, every run
-        (:meth:`RunResult.to_dict`), the capacities and timings.  :meth:`as_dict` is the
-        summary ``hhc compare --json`` prints.
-
-        Returns
-        -------
-        dict
-        """
-        return _plain_tree(self._tree())
-
     @classmethod
     def from_dict(cls, d: dict) -> ComparisonResult:
         """A comparison from :meth:`to_dict`'s content.
@@ -255,39 +245,6 @@ class ComparisonResult:
             timings_s=dict(d.get("timings_s", {})),
             elapsed_s=float(d.get("elapsed_s", 0.0)),
         )
-
-    def save(self, path) -> Path:
-        """Write the comparison, every run's time histories included (``.npz`` or ``.json``).
-
-        Parameters
-        ----------
-        path : str or pathlib.Path
-            Destination (suffix ``.npz`` or ``.json``).
-
-        Returns
-        -------
-        pathlib.Path
-        """
-        from hhc._archive import write_result
-
-        return write_result(path, type(self).__name__, self._tree())
-
-    @classmethod
-    def load(cls, path) -> ComparisonResult:
-        """Read a comparison written by :meth:`save`.
-
-        Parameters
-        ----------
-        path : str or pathlib.Path
-            A ``.npz`` or ``.json`` file.
-
-        Returns
-        -------
-        ComparisonResult
-        """
-        from hhc._archive import read_result
-
-        return cls.from_dict(read_result(path, (cls.__name__,))[1])
 
     def as_dict(self) -> dict:
         """JSON-ready summary (non-finite numbers become ``None``)."""

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from hhc._archive import Archived
 from hhc._limits import check_memory
 from hhc.errors import InputError, RunError, ScenarioError
 from hhc.models import BUILTIN_ROTORS
@@ -53,7 +54,7 @@ def jsonable(v):
 
 
 @dataclass(frozen=True)
-class RunResult:
+class RunResult(Archived):
     """A scenario, its simulation and the JSON-ready summary (see :func:`run_scenario`).
 
     Attributes
@@ -163,18 +164,6 @@ class RunResult:
             "simulation": self.simulation._tree(),
         }
 
-    def to_dict(self) -> dict:
-        """Everything :meth:`save` writes, as plain JSON types: the scenario (every key), the
-        summary and the simulation (:meth:`SimulationResult.to_dict`).
-
-        Returns
-        -------
-        dict
-        """
-        from hhc._archive import plain
-
-        return plain(self._tree())
-
     @classmethod
     def from_dict(cls, d: dict) -> RunResult:
         """A run from :meth:`to_dict`'s content (the controller object is not kept).
@@ -208,40 +197,6 @@ class RunResult:
             dict(d["summary"]),
             elapsed_s=float(d.get("elapsed_s", 0.0)),
         )
-
-    def save(self, path) -> Path:
-        """Write the run to ``path`` (``.npz`` or ``.json``); :meth:`load` reads it back and
-        ``hhc plot`` redraws its figures.
-
-        Parameters
-        ----------
-        path : str or pathlib.Path
-            Destination (suffix ``.npz`` or ``.json``).
-
-        Returns
-        -------
-        pathlib.Path
-        """
-        from hhc._archive import write_result
-
-        return write_result(path, type(self).__name__, self._tree())
-
-    @classmethod
-    def load(cls, path) -> RunResult:
-        """Read a run written by :meth:`save`.
-
-        Parameters
-        ----------
-        path : str or pathlib.Path
-            A ``.npz`` or ``.json`` file.
-
-        Returns
-        -------
-        RunResult
-        """
-        from hhc._archive import read_result
-
-        return cls.from_dict(read_result(path, (cls.__name__,))[1])
 
 
 def _loop_radius(controller, dp) -> float | None:

@@ -51,6 +51,7 @@ from pathlib import Path
 from typing import Any
 
 from hhc import defaults
+from hhc._archive import Archived
 from hhc._limits import check_memory
 from hhc.errors import HHCError, InputError, RunError, ScenarioError
 
@@ -275,7 +276,7 @@ def run_case(scenario: Scenario, cells: Mapping, case: int, capacity: bool = Fal
 # result
 # ----------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
-class SweepResult:
+class SweepResult(Archived):
     """Rows of a sweep (one per case, in case order) and how they were computed.
 
     Parameters
@@ -356,8 +357,7 @@ class SweepResult:
 
         return _pandas().DataFrame(list(self.rows), columns=self.columns)
 
-    def to_dict(self) -> dict:
-        """Everything :meth:`save` writes (:meth:`as_dict`)."""
+    def _tree(self) -> dict:
         return self.as_dict()
 
     @classmethod
@@ -381,39 +381,6 @@ class SweepResult:
             workers=d.get("workers"),
             elapsed_s=float(d.get("elapsed_s", 0.0)),
         )
-
-    def save(self, path) -> Path:
-        """Write the sweep (``.npz`` or ``.json``); :meth:`load` reads it back.
-
-        Parameters
-        ----------
-        path : str or pathlib.Path
-            Destination (suffix ``.npz`` or ``.json``).
-
-        Returns
-        -------
-        pathlib.Path
-        """
-        from hhc._archive import write_result
-
-        return write_result(path, type(self).__name__, self.as_dict())
-
-    @classmethod
-    def load(cls, path) -> SweepResult:
-        """Read a sweep written by :meth:`save`.
-
-        Parameters
-        ----------
-        path : str or pathlib.Path
-            A ``.npz`` or ``.json`` file.
-
-        Returns
-        -------
-        SweepResult
-        """
-        from hhc._archive import read_result
-
-        return cls.from_dict(read_result(path, (cls.__name__,))[1])
 
     def as_dict(self) -> dict:
         """The sweep as plain JSON types: base scenario, grid, columns, rows, backend, workers
