@@ -259,16 +259,20 @@ def test_local_workers_are_kept_between_sweeps():
 
     from hhc.studies.sweeps import shutdown_workers
 
+    def children():
+        return {p.pid for p in multiprocessing.active_children()}
+
     shutdown_workers()
+    others = children()  # processes of anything else in this test session
     grid = {"mu": [0.1, 0.2, 0.3]}
     first = sweep(BASE, grid, workers=2, progress=False)
-    pids = {p.pid for p in multiprocessing.active_children()}
+    pids = children() - others
     assert len(pids) == 2
     again = sweep(BASE, grid, workers=2, progress=False)
-    assert {p.pid for p in multiprocessing.active_children()} == pids
+    assert children() - others == pids
     assert again.rows == first.rows
     shutdown_workers()
-    assert not pids & {p.pid for p in multiprocessing.active_children()}
+    assert not pids & children()
 
 
 def test_cases_sharing_a_plant_run_together():
