@@ -29,8 +29,9 @@ disturbance feedforward from the regulator equations A Pi + B Gamma = Pi S, C Pi
 E = 0): that feedforward cancels the disturbance only as well as the model T-matrix is right,
 while the internal model needs only stability.
 
-*Kalman estimator.*  The plant states are estimated with ``control.lqe`` on the plant
-augmented with an output-additive N/rev disturbance model per channel (states d_c, d_s,
+*Kalman estimator.*  The plant states are estimated with a Kalman filter (the dual Riccati
+equation, as ``control.lqe``) on the plant augmented with an output-additive N/rev
+disturbance model per channel (states d_c, d_s,
 ``d' = [[-z N, N], [-N, -z N]] d``, disturbance = d_c), the oscillators driven by white process
 noise (``process_noise``, per state), optional fictitious noise at the plant input
 (``input_noise``, loop-transfer-recovery style) and white measurement noise
@@ -435,10 +436,8 @@ class LQGController(SampledController):
             np.diag(np.repeat(q_vib, 2)),
         )
         R = np.diag(r_u)
-        import control
-
         try:
-            K, _, lqr_poles = control.lqr(Aa, Ba, Q, R)
+            K, lqr_poles = _lqr(Aa, Ba, Q, R)
         except _RICCATI_ERRORS as exc:
             raise DesignError(f"LQR design failed (q_vib, r_u, q_state): {exc}") from exc
         K = np.asarray(K, dtype=float)
@@ -452,10 +451,10 @@ class LQGController(SampledController):
         G[:nd, :m] = Bp * np.sqrt(qi)[None, :]
         G[nd:, m:] = np.eye(2 * p) * np.sqrt(np.repeat(qd, 2))[None, :]
         QN = G @ G.T
-        QN = 0.5 * (QN + QN.T)  # control.lqe checks the symmetry of G QN G'
+        QN = 0.5 * (QN + QN.T)  # the Riccati solver wants it symmetric to round-off
         RN = np.diag(rn)
         try:
-            L, _, kf_poles = control.lqe(Ae, np.eye(nd + 2 * p), Ce, QN, RN)
+            L, kf_poles = _lqe(Ae, Ce, QN, RN)
         except _RICCATI_ERRORS as exc:
             raise DesignError(
                 f"Kalman design failed (process_noise, measurement_noise, input_noise): {exc}"
@@ -788,6 +787,24 @@ class LQGController(SampledController):
 # ----------------------------------------------------------------------------------------------
 # helpers (module level)
 # ----------------------------------------------------------------------------------------------
+def _lqr(A, B, Q, R):
+    """Continuous LQR gain K (u = -K x) and the closed-loop poles, from the stabilizing solution
+    of A'X + XA - XBR^-1B'X + Q = 0 (``scipy.linalg.solve_continuous_are``, what
+    ``control.lqr`` calls without slycot; solved here so that designing an LQG does not import
+    python-control)."""
+    X = sla.solve_continuous_are(A, B, Q, R)
+    K = np.linalg.solve(R, B.T @ X)
+    return K, np.linalg.eigvals(A - B @ K)
+
+
+def _lqe(A, C, QN, RN):
+    """Kalman gain L of x' = A x + w, y = C x + v (E ww' = QN, E vv' = RN) and the estimator's
+    poles: the dual of :func:`_lqr` (``control.lqe`` with G = I)."""
+    P = sla.solve_continuous_are(A.T, C.T, QN, RN)
+    L = np.linalg.solve(RN, C @ P).T
+    return L, np.linalg.eigvals(A - L @ C)
+
+
 def _interconnect(A, B, C, D, Ak, Bk, Ck, Dk):
     """Negative-sign-free interconnection u = K y of plant (A, B, C, D) and controller
     (Ak, Bk, Ck, Dk), with an additive output disturbance d as input and y as output:
