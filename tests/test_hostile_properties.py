@@ -98,9 +98,11 @@ def mutated(draw, documents):
         elif action == "remove":
             del parent[last]
         elif action == "unknown" and isinstance(parent, dict):
-            parent["unknown_key"] = draw(HOSTILE)
+            parent["unknown_key"] = copy.deepcopy(draw(HOSTILE))
         else:
-            parent[last] = draw(HOSTILE)
+            # a copy: the sampled lists and tables are shared between examples, and a later
+            # mutation inside one would alter the pool (or make a list contain itself)
+            parent[last] = copy.deepcopy(draw(HOSTILE))
     return name, doc
 
 
