@@ -2,7 +2,8 @@
 (thesis Eqs. 2.2, 2.14-2.20).
 
 The generalized eigenproblem K q = omega^2 M q (Eq. 2.2) of the constrained finite-element
-blade is solved with ``scipy.linalg.eigh`` for the lowest ``n_modes``.  Frequencies are per rev
+blade is solved for the lowest ``n_modes`` by reduction through the Cholesky factor of K
+(:func:`_generalized_eigh`, numpy only).  Frequencies are per rev
 (the model is nondimensional in time).  Each mode is scaled so that its dominant motion peaks
 at +1: tip-positive flap deflection w/R for flap modes, tip-positive twist (rad) for torsion
 modes; the generalized masses M_LL are then diagonal but not unity.
@@ -17,7 +18,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
 from hhc.errors import ModelError, RotorInputError
 
@@ -149,6 +149,25 @@ class BladeModes:
         ]
 
 
+def _generalized_eigh(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """All eigenpairs of the symmetric-definite pencil ``a v = lam b v`` (``b`` positive
+    definite), ascending, ``v`` normalized to ``v^T b v = 1``: LAPACK's ``sygv`` reduction
+    (``b = L L^T``, the standard problem ``L^-1 a L^-T``) in numpy, so that the blade modes do
+    not import ``scipy.linalg`` (a quarter of a second at start-up, most of ``hhc modes``).
+
+    Raises ``numpy.linalg.LinAlgError`` if ``b`` is not positive definite or the standard
+    problem does not converge, ``ValueError`` on a non-finite entry.
+    """
+    if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+        raise ValueError("array must not contain infs or NaNs")
+    low = np.linalg.cholesky(b)
+    # L^-1 by a solve against the identity (L is triangular: LU of L is L itself)
+    inv = np.linalg.solve(low, np.eye(low.shape[0]))
+    c = inv @ a @ inv.T
+    lam, y = np.linalg.eigh(0.5 * (c + c.T))
+    return lam, inv.T @ y
+
+
 def _zero_crossings(r: np.ndarray, y: np.ndarray, start: float) -> np.ndarray:
     """Sign changes of y(r) for r > start (linear interpolation), ignoring round-off noise."""
     tol = 1e-8 * np.max(np.abs(y))
@@ -229,7 +248,8 @@ def blade_modes(
     # of M loses the low modes (the rigid flap moved by ~1 %); through K's factor the lowest
     # modes are the best-conditioned, largest eigenvalues.
     try:
-        mu, vec = scipy.linalg.eigh(fe.M, fe.K, subset_by_index=[nfree - n_modes, nfree - 1])
+        mu, vec = _generalized_eigh(fe.M, fe.K)
+        mu, vec = mu[nfree - n_modes :], vec[:, nfree - n_modes :]
     except (np.linalg.LinAlgError, ValueError) as exc:
         raise ModelError(
             f"blade eigenproblem failed ({exc}); the stiffness matrix must be positive definite "

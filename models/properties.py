@@ -731,7 +731,9 @@ def nondimensional(props: RotorProperties) -> NondimensionalBlade:
     NondimensionalBlade
         Tables normalized by R, Omega and I_b; ``delta3`` converted from degrees to rad.
     """
-    r = np.unique(np.concatenate([props.tables[t].stations for t in TABLE_NAMES]))
+    # the union of the table stations (sorted, each once; np.unique would import numpy.ma)
+    r = np.sort(np.concatenate([props.tables[t].stations for t in TABLE_NAMES]))
+    r = r[np.concatenate(([True], np.diff(r) > 0))]
     R = props.radius
     Ib = props.blade_inertia
     Om = props.omega

@@ -303,3 +303,40 @@ def test_frequencies_independent_of_mesh_beyond_convergence():
         rel = np.abs(m80.frequencies / m40.frequencies - 1)
         assert np.all(rel[flap] < flap_tol), rel
         assert np.all(rel < 1e-3), rel
+
+
+@pytest.mark.parametrize("rotor", ["ch47-model", "h34"])
+@pytest.mark.parametrize("n_elements", [12, 40])
+def test_numpy_pencil_solver_matches_lapack_sygv(rotor, n_elements):
+    """The numpy reduction of the pencil (M, K) (``_generalized_eigh``, which keeps
+    scipy.linalg out of ``hhc modes``) against LAPACK's symmetric-definite solver through
+    ``scipy.linalg.eigh`` on the built-in blades, the H-34's nearly rigid one (cond K ~ 1e14)
+    included: the lowest eight frequencies to 1e-11 relative and the K-normalized vectors to
+    1e-10 of their largest entry (round-off of cond K 1e14 times eps on 1/omega^2, under the
+    square root)."""
+    import scipy.linalg
+
+    from hhc.models import load_rotor, nondimensional
+    from hhc.models.fem import constrained_blade
+    from hhc.models.modes import _generalized_eigh
+
+    fe = constrained_blade(nondimensional(load_rotor(rotor)), n_elements, rotating=True)
+    mu_ref, v_ref = scipy.linalg.eigh(fe.M, fe.K)
+    mu, v = _generalized_eigh(fe.M, fe.K)
+    k = 8
+    np.testing.assert_allclose(np.sqrt(mu[-k:]), np.sqrt(mu_ref[-k:]), rtol=1e-11)
+    sign = np.sign(np.sum(v[:, -k:] * v_ref[:, -k:], axis=0))
+    scale = np.abs(v_ref[:, -k:]).max()
+    np.testing.assert_allclose(v[:, -k:] * sign, v_ref[:, -k:], atol=1e-10 * scale)
+
+
+def test_numpy_pencil_solver_rejects_indefinite_stiffness():
+    """An indefinite K (a pencil with no real positive reduction) is a LinAlgError, which
+    blade_modes reports as a ModelError; a NaN is a ValueError."""
+    from hhc.models.modes import _generalized_eigh
+
+    m = np.eye(2)
+    with pytest.raises(np.linalg.LinAlgError):
+        _generalized_eigh(m, np.diag([1.0, -1.0]))
+    with pytest.raises(ValueError, match="NaN"):
+        _generalized_eigh(m, np.array([[1.0, math.nan], [math.nan, 1.0]]))
