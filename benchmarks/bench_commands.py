@@ -8,8 +8,12 @@ on, as in a normal installation (``PYTHONDONTWRITEBYTECODE`` is dropped: without
 module is compiled again in every process, ~0.1 s).  Baselines, timed in the same run:
 ``python -c "import control, cvxpy"`` for a command that needs python-control or cvxpy (target
 <= 1.5 x) and ``python -c "import numpy, scipy"`` for one that needs neither (target <= 1.5 x).
-What a command needs follows from its controllers (python-control: the LQG; cvxpy: nothing any
-more); which of the two it actually imported is read from ``-X importtime`` and reported.
+What a command needs is what it imports (``-X importtime``; both libraries are imported only
+where used): today no command imports either (the allocation solves with Clarabel directly, the
+LQG's Riccati equations with scipy), so every command's baseline is ``import numpy, scipy``.
+The commands that needed python-control and cvxpy in the first release (the LQG loops,
+``compare``, ``demo``) also get their ratio to ``import control, cvxpy`` (column ``/ctl+cvx``),
+the issue's target for them before the imports went.
 
 The ratio to ``python -c "import numpy, scipy.linalg"`` (column ``/linalg``) is printed
 beside: scipy.linalg, which every computing command needs, alone costs about as much as
@@ -43,7 +47,8 @@ REPEAT = 5
 TARGET_RATIO = 1.5
 TARGET_PLOT_SHARE = 0.25
 
-#: (label, arguments, needs python-control) -- cvxpy is needed by no command
+#: (label, arguments, needed python-control or cvxpy in the first release: the allocation was
+#: solved through cvxpy, the LQG designed with python-control)
 COMMANDS = (
     ("--help", "--help", False),
     ("modes", "modes --rotor ch47-model", False),
@@ -51,10 +56,10 @@ COMMANDS = (
     ("lti-error", "lti-error --rotor ch47-model --mu 0 0.2", False),
     ("run open_loop", "run examples/open_loop.toml", False),
     ("run hover_servoflap_hhc", "run examples/hover_servoflap_hhc.toml", False),
-    ("run forward_flight_allocation", "run examples/forward_flight_allocation.toml", False),
+    ("run forward_flight_allocation", "run examples/forward_flight_allocation.toml", True),
     ("run identified_hhc_drift", "run examples/identified_hhc_drift.toml", False),
     ("run swashplate_lqg", "run examples/swashplate_lqg.toml", True),
-    ("compare (no LQG)", "compare --controllers hhc-clipped hhc-rls allocation", False),
+    ("compare (no LQG)", "compare --controllers hhc-clipped hhc-rls allocation", True),
     ("compare", "compare", True),
     ("demo", "demo --out {tmp}/demo", True),
     ("sweep mu x3", "sweep --param mu 0 0.1 0.2 --workers 1 --no-progress", False),
@@ -152,18 +157,20 @@ def run() -> dict:
             argv = [_hhc(), *args.format(tmp=tmp).split()]
             best, median = _wall(argv)
             imported = _imported(argv)
-            base = base_heavy if needs_control else base_light
+            needs = bool(imported & {"control", "cvxpy"})
+            base = base_heavy if needs else base_light
             rows.append(
                 {
                     "command": f"hhc {label}",
                     "best_s": best,
                     "median_s": median,
-                    "needs": "python-control" if needs_control else "neither",
+                    "needs": "control/cvxpy" if needs else "neither",
                     "imported": sorted(imported),
-                    "baseline": "import control, cvxpy" if needs_control else "import numpy, scipy",
+                    "baseline": "import control, cvxpy" if needs else "import numpy, scipy",
                     "baseline_s": base[0],
                     "ratio": best / base[0],
-                    "ratio_to_import_control": best / base_control[0] if needs_control else None,
+                    "first_release_needed_control_cvxpy": needs_control,
+                    "ratio_to_import_control_cvxpy": best / base_heavy[0],
                     "ratio_to_import_linalg": best / base_linalg[0],
                 }
             )
@@ -192,7 +199,13 @@ def figures(r: dict) -> list[dict]:
             baseline=c["baseline_s"],
             baseline_label=f"python -c '{c['baseline']}'",
             target=TARGET_RATIO,
-            note=f"imports {', '.join(c['imported']) or 'neither control nor cvxpy'}",
+            note=f"imports {', '.join(c['imported']) or 'neither control nor cvxpy'}"
+            + (
+                f"; {c['ratio_to_import_control_cvxpy']:.2f} x import control, cvxpy "
+                "(its first-release baseline)"
+                if c["first_release_needed_control_cvxpy"]
+                else ""
+            ),
         )
         for c in r["commands"]
     ]
@@ -216,14 +229,20 @@ def format_table(results: dict) -> str:
     lines = ["baselines (best / median of fresh processes):"]
     lines += [f"  python -c '{k}': {v[0]:.3f} / {v[1]:.3f} s" for k, v in b.items()]
     lines.append(
-        f"{'command':<36} {'best':>7} {'median':>7} {'ratio':>6} {'/linalg':>7}  {'needs':<15} "
-        "imported"
+        f"{'command':<36} {'best':>7} {'median':>7} {'ratio':>6} {'/linalg':>7} {'/ctl+cvx':>8}  "
+        f"{'needs':<15} imported"
     )
     for r in results["commands"]:
         verdict = "PASS" if r["ratio"] <= TARGET_RATIO else "FAIL"
         lines.append(
             f"{r['command']:<36} {r['best_s']:>7.3f} {r['median_s']:>7.3f} {r['ratio']:>6.2f} "
-            f"{r['ratio_to_import_linalg']:>7.2f}  {r['needs']:<15} "
+            f"{r['ratio_to_import_linalg']:>7.2f} "
+            + (
+                f"{r['ratio_to_import_control_cvxpy']:>8.2f}  "
+                if r["first_release_needed_control_cvxpy"]
+                else f"{'':>8}  "
+            )
+            + f"{r['needs']:<15} "
             f"{', '.join(r['imported']) or '-':<20} {verdict}"
         )
     d = results["demo_plot_share"]
