@@ -117,7 +117,7 @@ def run() -> dict:
     py = [sys.executable, "-c", "import numpy, scipy, scipy.linalg"]
     best, med = best_and_median(lambda: subprocess.run(py, check=True, capture_output=True), 7)
     out["python_import_numpy_scipy"] = _entry(
-        best, med, np.inf, note="python -c 'import numpy, scipy'"
+        best, med, np.inf, note="python -c 'import numpy, scipy, scipy.linalg'"
     )
     return out
 
@@ -149,15 +149,8 @@ def figures(r: dict) -> list[dict]:
             baseline_label="control.frequency_response, same system and points",
             target=1 / 20,
         ),
-        figure(
-            "hhc --help (whole process)",
-            b["hhc_help_wall"],
-            "s",
-            baseline=b["python_import_numpy_scipy"],
-            baseline_label="python -c 'import numpy, scipy'",
-            target=1.5,
-        ),
     ]
+    # hhc --help against python -c 'import numpy, scipy' is bench_commands' figure
 
 
 def format_table(results: dict) -> str:
