@@ -401,7 +401,10 @@ def test_active_set_shortcut_is_the_optimum(rng_data):
         assert abs(J - J_ref) <= 1e-8 * abs(J_ref)
         if alloc.solve_counts["active_set"] > before:
             np.testing.assert_allclose(du, ref, atol=1e-7)
-            assert J <= J_ref * (1 + 1e-10)
+            # no worse than the interior point's optimum within that solver's relative gap
+            # tolerance (its iterate may sit that far inside the limits' tolerance, below the
+            # exact optimum: 1.0e-10 relative with Clarabel 0.9 / cvxpy 1.5)
+            assert J <= J_ref * (1 + TIGHT["tol_gap_rel"])
             if np.abs(du - alloc.unconstrained_optimum(z, u, T)).max() > 1e-6:
                 binding_shortcuts += 1
         for g in groups:  # every sampled row of the position and the rate limit holds

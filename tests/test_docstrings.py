@@ -21,6 +21,8 @@ import pytest
 import hhc
 
 PACKAGES = ("hhc", "hhc.models", "hhc.controllers")
+#: top-level packages of the optional extras (pyproject.toml)
+OPTIONAL = ("dask", "distributed", "pandas")
 #: entries of a numpydoc section: "name : type" or "name, other : type" at the section indent
 _ENTRY = re.compile(r"^(\*{0,2}[A-Za-z_][\w]*(?:\s*,\s*\*{0,2}[A-Za-z_][\w]*)*)\s*:")
 _SECTIONS = ("Parameters", "Other Parameters", "Attributes")
@@ -34,7 +36,13 @@ def _modules():
         for info in pkgutil.walk_packages(pkg.__path__, pkg_name + "."):
             if info.name.startswith(("hhc.models", "hhc.controllers")) and pkg_name == "hhc":
                 continue
-            seen.append(importlib.import_module(info.name))
+            try:
+                seen.append(importlib.import_module(info.name))
+            except ModuleNotFoundError as exc:
+                # a module of an optional extra (hhc.studies._dask needs hhc[dask]) is checked
+                # where the extra is installed; `make test-min` runs without it
+                if exc.name is None or exc.name.split(".")[0] not in OPTIONAL:
+                    raise
     return {m.__name__: m for m in seen}
 
 
