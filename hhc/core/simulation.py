@@ -52,6 +52,10 @@ __all__ = [
     "simulate",
 ]
 
+#: local maxima of each revolution's deflection grid refined by
+#: :meth:`SimulationResult.continuous_peaks` (per actuator group)
+PEAK_CANDIDATES = 8
+
 #: methods a controller must provide, by kind (hhc.controllers.base)
 _INTERFACE = {
     "harmonic": ("reset", "initial_command", "update"),
@@ -399,8 +403,8 @@ class SimulationResult(Archived):
         """Actuator group -> (R,) peak blade deflection over blades and continuous time [deg].
 
         :meth:`continuous_peaks` at its defaults: the maximum over 16 exact instants per step
-        (the samples included), refined at 256 instants per step around each revolution's
-        largest values.
+        (the samples included), refined to 256 instants per step around each revolution's
+        largest local maxima.
         """
         return self.continuous_peaks()
 
@@ -410,21 +414,24 @@ class SimulationResult(Archived):
         """Peak blade deflection per revolution at every instant, from the exact positions.
 
         The positions at ``t_j + i h / M`` (M = ``points_per_step``) are exact
-        (:mod:`hhc.core.intersample`); the three steps with each revolution's and group's
-        largest values, and their neighbours, are then evaluated at ``refine`` times as many
-        instants.  The result is the peak
-        over those instants, so it never falls below the sampled peak (the samples are
-        instants of the grid) nor exceeds the true continuous peak; it falls short of it by at
-        most ``(h / M)^2 / 8 max|delta''|`` (the linear-interpolation error between two
-        instants), and by ``(h / (M refine))^2 / 8 max|delta''|`` when the peak lies in the
-        refined steps: below 1e-6 deg at K = 64, M = 16, refine = 16 (5 deg N/rev flap commands).
+        (:mod:`hhc.core.intersample`).  Around each revolution's ``PEAK_CANDIDATES`` largest
+        local maxima of that grid (per actuator group, the largest over the blades) the
+        deflection is then evaluated at ``refine`` times as many instants, over one grid
+        interval on either side.  The result is the peak over those instants, so it never falls
+        below the sampled peak (the samples are instants of the grid) nor exceeds the true
+        continuous peak; it falls short of it by at most ``(h / M)^2 / 8 max|delta''|`` (the
+        linear-interpolation error between two instants), and by
+        ``(h / (M refine))^2 / 8 max|delta''|`` when the peak lies next to a refined maximum
+        (where the true maximum lies unless several maxima of the revolution are within the
+        coarse error of each other): below 1e-6 deg at K = 64, M = 16, refine = 16 (5 deg
+        N/rev flap commands).
 
         Parameters
         ----------
         points_per_step : int, optional
             Exact instants per control step (>= 1; 1: the samples only).
         refine : int, optional
-            Refinement factor around the maximum (>= 1; 1: none).
+            Refinement factor around the maxima (>= 1; 1: none).
 
         Returns
         -------
@@ -442,49 +449,57 @@ class SimulationResult(Archived):
         R, M = self.revolutions, int(points_per_step)
         groups = self.plant.groups
         K = self.steps_per_rev
-        top = min(3, K)
+        L = K * M  # grid instants per revolution
+        top = min(PEAK_CANDIDATES, L)
         peak = {g.name: np.empty(R) for g in groups}
-        where = {g.name: np.empty((R, top), dtype=int) for g in groups}  # steps of the maxima
+        cand = {g.name: np.empty((R, top), dtype=np.int64) for g in groups}  # run grid indices
         for r0, r1, psi, pos in self._fine_chunks(M):
             for g in groups:
                 a = np.abs(self._deflection(g, pos, psi)).max(axis=0)  # (revs, K M)
-                per_step = a.reshape(r1 - r0, K, M).max(axis=2)
-                peak[g.name][r0:r1] = per_step.max(axis=1)
-                where[g.name][r0:r1] = np.argsort(per_step, axis=1)[:, -top:]
+                peak[g.name][r0:r1] = a.max(axis=1)
+                if refine > 1:
+                    # local maxima along time (a revolution's ends count as one-sided)
+                    loc = np.ones_like(a, dtype=bool)
+                    loc[:, 1:] &= a[:, 1:] >= a[:, :-1]
+                    loc[:, :-1] &= a[:, :-1] >= a[:, 1:]
+                    score = np.where(loc, a, -np.inf)
+                    idx = np.argpartition(score, L - top, axis=1)[:, L - top :]
+                    cand[g.name][r0:r1] = idx + (np.arange(r0, r1) * L)[:, None]
         if refine > 1:
             for g in groups:
                 peak[g.name] = np.maximum(
-                    peak[g.name], self._refined_peak(g, where[g.name], M * int(refine))
+                    peak[g.name], self._refined_peak(g, cand[g.name].ravel(), M, int(refine))
                 )
         sampled = self.sampled_peak_deflection
         return {k: np.maximum(v, sampled[k]) for k, v in peak.items()}
 
-    def _refined_peak(self, g, step: np.ndarray, points: int) -> np.ndarray:
-        """(R,) peak of group ``g`` over ``points`` instants in each revolution's steps
-        ``step - 1 .. step + 1`` (``step``: (R, n) candidate steps, within the revolution)."""
+    def _refined_peak(self, g, grid: np.ndarray, M: int, refine: int) -> np.ndarray:
+        """(R,) peak of group ``g`` at the ``M refine`` instants per step that lie within one
+        grid interval (``h / M``) of the run grid instants ``grid`` (indices over the run's
+        ``S M`` instants), each instant counted in its own revolution."""
         R, K, nb = self.revolutions, self.steps_per_rev, self.plant.n_blades
-        maps = self._intersample(points)
-        js = np.clip(step[:, :, None] + np.arange(-1, 2), 0, K - 1).reshape(R, -1)  # (R, 3n)
-        n = js.shape[1]
-        flat = (np.arange(R)[:, None] * K + js).ravel()
-        w = self._samples.get("quadrature")
-        pos = maps.positions(
-            self._samples["actuator_states"][flat],
-            self.commands[flat],
-            None if w is None else w[flat],
-        ).reshape(R, n * points, -1)
-        # cos / sin of every blade's azimuth from a table over the revolution's instants, taken
-        # step by step (blocks of ``points`` instants)
-        cos_q, sin_q = _blade_trig(K, points, nb)  # (nb, K, points)
-        c = cos_q[:, js].reshape(nb, R, n * points)
-        s = sin_q[:, js].reshape(nb, R, n * points)
+        P = M * refine  # fine instants per step
+        maps = self._intersample(P)
+        total = R * K * P
+        fine = (grid[:, None] * refine + np.arange(-refine + 1, refine)).ravel()
+        fine = np.clip(fine, 0, total - 1)  # (repeats are harmless: a maximum)
+        j, p = np.divmod(fine, P)  # step of the run, instant within the step
+        xa = self._samples["actuator_states"][j]
         i0, ic, is_ = g.index
+        rows = (i0, ic, is_)
+        # positions of the group's three channels at those instants (each its own map)
+        CE, CG = maps.CE[:, rows], maps.CG[:, rows]  # (P, 3, na), (P, 3, m)
+        pos = np.einsum("nca,na->nc", CE[p], xa) + np.einsum("ncm,nm->nc", CG[p], self.commands[j])
+        w = self._samples.get("quadrature")
+        if w is not None and maps.CGq is not None:
+            pos += np.einsum("ncm,nm->nc", maps.CGq[:, rows][p], w[j])
         t0, tc, ts = g.actuator.trim_deg
-        d = (pos[None, :, :, ic] + tc) * c  # (the sum of _deflection, in place)
-        d += pos[None, :, :, i0] + t0
-        s *= pos[None, :, :, is_] + ts
-        d += s
-        return np.abs(d).max(axis=(0, 2))
+        psi = (2 * math.pi / K) * ((j % K) + p / P)  # in-revolution azimuth of blade 1
+        psi_q = psi[None, :] + (2 * math.pi / nb) * np.arange(nb)[:, None]
+        d = (pos[:, 0] + t0) + (pos[:, 1] + tc) * np.cos(psi_q) + (pos[:, 2] + ts) * np.sin(psi_q)
+        out = np.full(R, -np.inf)
+        np.maximum.at(out, j // K, np.abs(d).max(axis=0))
+        return out
 
     def continuous_blade_deflection(
         self, points_per_step: int = DEFAULT_POINTS_PER_STEP
