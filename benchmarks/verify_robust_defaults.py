@@ -2,11 +2,12 @@
 
 Not a timing benchmark (``make bench`` runs ``bench_*.py`` only).  For the model CH-47 and
 the H-34 at mu = 0, 0.1, 0.2, 0.3, every actuator set, the fixed-gain HHC with the naive
-clipper and the convex allocation (the ``hhc`` and ``allocation`` controllers of
-:func:`hhc.compare`: ``ClippedHHCAllocator`` / ``PositionLimitedAllocator`` on the
-steady-state position map), designed on a model ``g x T`` rotated by ``phi`` for the nominal
-model and the corners of +-40 deg x [0.9, 1.1], it simulates 60 revolutions of the default
-disturbance scaled into the actuators' authority
+clipper and the convex allocation (the ``hhc-clipped`` and ``allocation`` controllers of
+:func:`hhc.compare` as the registry builds them: ``ClippedHHCAllocator`` /
+``PositionLimitedAllocator`` on the steady-state position map, each limit less the hold
+ripple and what transients leave, and the transition governor), designed on a model
+``g x T`` rotated by ``phi`` for the nominal model and the corners of +-40 deg x [0.9, 1.1],
+it simulates 60 revolutions of the default disturbance scaled into the actuators' authority
 (:func:`hhc.analysis.capacity.disturbance_capacity`, the convex allocation's 90 % limit): at
 ``min(1, 0.9 x authority)`` (the default disturbance, or
 near the limit where the default exceeds it) and at ``0.5 x authority``, and reports the
@@ -55,19 +56,23 @@ def _designs():
 
 
 def _controller(kind, dp, design, T_hat, P):
-    from hhc.controllers.limiters import (
-        ClippedHHCAllocator,
-        PositionLimitedAllocator,
-        actuator_groups,
-    )
+    """The ``hhc-clipped`` or ``allocation`` controller as the registry builds it (limits less
+    the governor's remnant, hold ripples at the simulation's steps, the transition governor),
+    with the loop design ``design`` on the model ``T_hat``."""
+    from hhc.controllers.limiters import ClippedHHCAllocator, PositionLimitedAllocator
+    from hhc.controllers.registry import BuildContext, _governor, _groups
 
     pl = dp.plant
+    ctx = BuildContext(pl, dp, T_hat)
     w = design.weights(T_hat)
+    groups = _groups(ctx, P=P)
     if kind == "hhc":
-        lim = ClippedHHCAllocator(P, actuator_groups(pl), w, pl.n_blades, pl.harmonic)
+        lim = ClippedHHCAllocator(P, groups, w, pl.n_blades, pl.harmonic)
     else:
-        lim = PositionLimitedAllocator(P, actuator_groups(pl), w, pl.n_blades, pl.harmonic)
-    return design.controller(T_hat, allocator=lim)
+        lim = PositionLimitedAllocator(
+            P, groups, w, pl.n_blades, pl.harmonic, n_outputs=T_hat.shape[0]
+        )
+    return design.controller(T_hat, allocator=lim, transition=_governor(ctx))
 
 
 def _rev90(res) -> int | None:
