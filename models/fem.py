@@ -392,7 +392,9 @@ def constrained_blade(
         d = np.array([np.cos(blade.delta3), np.sin(blade.delta3)])
         K[np.ix_([0, 2], [0, 2])] += blade.k_theta * np.outer(d, d)
     removed = [1] + ([0] if clamped else [])
-    free = np.setdiff1d(np.arange(n), removed)
+    keep = np.ones(n, dtype=bool)
+    keep[removed] = False
+    free = np.flatnonzero(keep)  # (np.setdiff1d would import numpy.ma at start-up)
     Kf = K[np.ix_(free, free)]
     Mf = M[np.ix_(free, free)]
     if not np.all(np.isfinite(Kf)) or not np.all(np.isfinite(Mf)):

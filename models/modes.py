@@ -265,7 +265,7 @@ def blade_modes(
     w = full[1::DOF_PER_NODE]
     # energy split of the mass-normalized modes
     Mf = fe.M
-    theta_mask = np.isin(fe.free % DOF_PER_NODE, [0])
+    theta_mask = fe.free % DOF_PER_NODE == 0
     flap_mask = ~theta_mask
     Mtt = Mf[np.ix_(theta_mask, theta_mask)]
     Mww = Mf[np.ix_(flap_mask, flap_mask)]

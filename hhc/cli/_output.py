@@ -14,8 +14,6 @@ on stderr and in the manifest (``earlier_files``), so a folder never silently mi
 
 from __future__ import annotations
 
-import datetime
-import hashlib
 import json
 import shutil
 import tempfile
@@ -231,7 +229,7 @@ class Outputs:
             p = Path(str(value))
             entry = {"path": str(value)}
             if p.is_file():
-                entry["sha256"] = hashlib.sha256(p.read_bytes()).hexdigest()
+                entry["sha256"] = _sha256(p.read_bytes())
             else:
                 entry["builtin"] = True
             out[name] = entry
@@ -239,6 +237,8 @@ class Outputs:
 
     def finish(self) -> None:
         """Write ``manifest.json`` into every folder written to (module docstring)."""
+        import datetime  # here: only a command that writes files needs it
+
         when = datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
         for folder, names in self.written.items():
             earlier = []
@@ -267,3 +267,10 @@ class Outputs:
             }
             with atomic_path(old_path) as tmp:
                 tmp.write_text(json.dumps(manifest, indent=2) + "\n", encoding="utf-8")
+
+
+def _sha256(data: bytes) -> str:
+    """Hex SHA-256 of ``data`` (hashlib imported here: most commands write nothing)."""
+    import hashlib
+
+    return hashlib.sha256(data).hexdigest()
