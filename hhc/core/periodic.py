@@ -38,7 +38,7 @@ from hhc import defaults
 from hhc._limits import check_memory
 from hhc.conventions import tmatrix_from_response
 from hhc.core.discrete import DiscretePlant
-from hhc.core.harmonics import per_revolution_harmonics
+from hhc.core.harmonics import analyzer_matrix, per_revolution_harmonics
 from hhc.core.plant import (
     SERVOFLAP_DEFAULT,
     SWASHPLATE_DEFAULT,
@@ -619,11 +619,7 @@ def discretize_periodic(
     nz = pplant.n_rotor_states
     act = np.arange(nz, n)
     O_pos[:, :, :nz] = 0.0  # positions depend on the actuator states only (round-off removed)
-    analyzer = np.zeros((2 * p, K, p))
-    for i in range(p):
-        analyzer[2 * i, :, i] = 2.0 / K * cosN
-        analyzer[2 * i + 1, :, i] = 2.0 / K * sinN
-    an = analyzer.reshape(2 * p, K * p)
+    an = analyzer_matrix(p, N, K)
     return PeriodicDiscretePlant(
         plant=pplant,
         steps_per_rev=K,
