@@ -15,9 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from hhc._archive import Archived
+from hhc._archive import Archived, plain
 from hhc._limits import check_memory
 from hhc.errors import InputError, RunError, ScenarioError
 from hhc.models import BUILTIN_ROTORS
@@ -27,30 +25,9 @@ from .scenario import Scenario, build
 __all__ = ["RunResult", "jsonable", "load_result", "run_scenario", "summary_text"]
 
 
-def jsonable(v):
-    """Plain JSON types: numpy scalars -> Python, non-finite floats -> ``None``.
-
-    Parameters
-    ----------
-    v : object
-        Nested dicts, lists, tuples and numbers.
-
-    Returns
-    -------
-    object
-    """
-    if isinstance(v, dict):
-        return {str(k): jsonable(x) for k, x in v.items()}
-    if isinstance(v, list | tuple):
-        return [jsonable(x) for x in v]
-    if isinstance(v, bool | np.bool_):
-        return bool(v)
-    if isinstance(v, int | np.integer):
-        return int(v)
-    if isinstance(v, float | np.floating):
-        x = float(v)
-        return x if math.isfinite(x) else None
-    return v
+#: plain JSON types of a result tree (numpy scalars -> Python, non-finite floats -> ``None``,
+#: arrays -> lists): the one conversion of :func:`hhc._archive.plain`
+jsonable = plain
 
 
 @dataclass(frozen=True)
