@@ -127,6 +127,17 @@ def _int(name: str, value: object, minimum: int) -> int:
     return int(value)
 
 
+def _revolutions_to(radius: float, period: int, factor: float) -> float:
+    """Asymptotic revolutions for an error contracting by ``radius`` every ``period``
+    revolutions to shrink by ``factor`` (> 1): ``max(period, period ln(factor) / -ln(radius))``,
+    one period for a dead-beat loop, ``inf`` for one that does not converge."""
+    if radius >= 1.0:
+        return math.inf
+    if radius <= 0.0:
+        return float(period)
+    return max(float(period), period * math.log(factor) / -math.log(radius))
+
+
 def _real(name: str, value: object, lo: float, hi: float, *, lo_open: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise InputError(f"{name} must be a real number in [{lo}, {hi}]; got {value!r}")
@@ -581,12 +592,7 @@ class UpdateMap:
             ``max(period, period * ln(factor) / -ln(radius))`` revolutions.
         """
         f = _real("factor", factor, 1.0, math.inf, lo_open=True)
-        r = self.radius
-        if r >= 1.0:
-            return math.inf
-        if r == 0.0:
-            return float(self.period)
-        return max(float(self.period), self.period * math.log(f) / -math.log(r))
+        return _revolutions_to(self.radius, self.period, f)
 
     def steady_residual(self) -> FloatArray:
         """(2p, 2p) map from an N/rev hub disturbance (g) to the converged measurement.
@@ -1282,11 +1288,7 @@ class WorstCase:
             At least one update period; ``inf`` if that model diverges.
         """
         f = _real("factor", factor, 1.0, math.inf, lo_open=True)
-        if self.radius >= 1.0:
-            return math.inf
-        if self.radius == 0.0:
-            return float(self.period)
-        return max(float(self.period), self.period * math.log(f) / -math.log(self.radius))
+        return _revolutions_to(self.radius, self.period, f)
 
     @property
     def converges(self) -> bool | None:

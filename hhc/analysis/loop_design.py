@@ -55,6 +55,7 @@ from hhc.analysis.loop import (
     _lift_for,
     _model_stack,
     _RadiusEvaluator,
+    _revolutions_to,
     model_gains,
     steady_tmatrix,
     worst_case_radius,
@@ -202,14 +203,6 @@ class RobustDesign:
         """Largest per-revolution radius of ``design`` over the plants and the set."""
         return max(w.per_revolution for w in self.worst)
 
-    @staticmethod
-    def _revs(radius: float, period: int, factor: float) -> float:
-        if radius >= 1.0:
-            return math.inf
-        if radius <= 0.0:
-            return float(period)
-        return max(float(period), period * math.log(factor) / -math.log(radius))
-
     def speed(self, factor: float = 10.0) -> dict[str, float]:
         """Asymptotic revolutions to shrink the error by ``factor``, over the worst plant.
 
@@ -228,9 +221,11 @@ class RobustDesign:
         """
         D, Do = self.design.period, self.exact_optimum.period
         return {
-            "robust_nominal": max(self._revs(r, D, factor) for r in self.nominal_radius),
+            "robust_nominal": max(_revolutions_to(r, D, factor) for r in self.nominal_radius),
             "robust_worst": max(w.revolutions_to(factor) for w in self.worst),
-            "optimum_nominal": max(self._revs(r, Do, factor) for r in self.exact_optimum_nominal),
+            "optimum_nominal": max(
+                _revolutions_to(r, Do, factor) for r in self.exact_optimum_nominal
+            ),
             "optimum_worst": max(w.revolutions_to(factor) for w in self.exact_optimum_worst),
         }
 
