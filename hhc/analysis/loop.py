@@ -80,7 +80,6 @@ Zhou, K., Doyle, J. C., Glover, K., "Robust and Optimal Control", Prentice Hall,
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any
@@ -89,6 +88,7 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import ArrayLike, NDArray
 
+from hhc._validation import check_int, check_real
 from hhc.controllers.hhc import HHCWeights, TMatrixHHC, optimal_gain
 from hhc.errors import InputError
 
@@ -119,14 +119,6 @@ __all__ = [
 # ----------------------------------------------------------------------------------------------
 # validation
 # ----------------------------------------------------------------------------------------------
-def _int(name: str, value: object, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise InputError(f"{name} must be an integer >= {minimum}; got {value!r}")
-    if int(value) < minimum:
-        raise InputError(f"{name} must be an integer >= {minimum}; got {value}")
-    return int(value)
-
-
 def _revolutions_to(radius: float, period: int, factor: float) -> float:
     """Asymptotic revolutions for an error contracting by ``radius`` every ``period``
     revolutions to shrink by ``factor`` (> 1): ``max(period, period ln(factor) / -ln(radius))``,
@@ -136,17 +128,6 @@ def _revolutions_to(radius: float, period: int, factor: float) -> float:
     if radius <= 0.0:
         return float(period)
     return max(float(period), period * math.log(factor) / -math.log(radius))
-
-
-def _real(name: str, value: object, lo: float, hi: float, *, lo_open: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise InputError(f"{name} must be a real number in [{lo}, {hi}]; got {value!r}")
-    v = float(value)
-    bad = not math.isfinite(v) or v > hi or (v <= lo if lo_open else v < lo)
-    if bad:
-        bracket = "(" if lo_open else "["
-        raise InputError(f"{name} must be in {bracket}{lo}, {hi}]; got {value!r}")
-    return v
 
 
 def _bool(name: str, value: object) -> bool:
@@ -264,8 +245,8 @@ class LiftedLoopPlant:
 
 def _timing(settle_revs: object, update_every: object, average: object) -> tuple[int, int, bool]:
     return (
-        _int("settle_revs", settle_revs, 0),
-        _int("update_every", update_every, 1),
+        check_int("settle_revs", settle_revs, 0),
+        check_int("update_every", update_every, 1),
         _bool("average", average),
     )
 
@@ -380,7 +361,9 @@ class HHCDesign:
     relative: bool = True
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "alpha", _real("alpha", self.alpha, 0.0, 1.0, lo_open=True))
+        object.__setattr__(
+            self, "alpha", check_real("alpha", self.alpha, lo=0.0, hi=1.0, lo_open=True)
+        )
         s, ue, avg = _timing(self.settle_revs, self.update_every, self.average)
         object.__setattr__(self, "settle_revs", s)
         object.__setattr__(self, "update_every", ue)
@@ -591,7 +574,7 @@ class UpdateMap:
         float
             ``max(period, period * ln(factor) / -ln(radius))`` revolutions.
         """
-        f = _real("factor", factor, 1.0, math.inf, lo_open=True)
+        f = check_real("factor", factor, lo=1.0, hi=math.inf, lo_open=True)
         return _revolutions_to(self.radius, self.period, f)
 
     def steady_residual(self) -> FloatArray:
@@ -710,9 +693,9 @@ def observed_radius(
         raise InputError(
             f"commands must be a finite (K, 2m) array with K >= 8; got shape {U.shape}"
         )
-    skip = _int("skip", skip, 0)
-    floor = _real("floor", floor, 0.0, 1.0, lo_open=True)
-    rtol = _real("rtol", rtol, 0.0, 1.0, lo_open=True)
+    skip = check_int("skip", skip, 0)
+    floor = check_real("floor", floor, lo=0.0, hi=1.0, lo_open=True)
+    rtol = check_real("rtol", rtol, lo=0.0, hi=1.0, lo_open=True)
     dU = np.diff(U, axis=0)
     size = np.linalg.norm(dU, axis=1)
     if not np.any(size > 0):
@@ -764,8 +747,8 @@ def model_error(
     T = np.asarray(T, dtype=float)
     if T.ndim != 2 or T.shape[0] % 2 or T.shape[1] % 2:
         raise InputError(f"T must be a (2p, 2m) array; got shape {T.shape}")
-    g = _real("gain", gain, 0.0, math.inf, lo_open=True)
-    phi = _real("phase_deg", phase_deg, -360.0, 360.0)
+    g = check_real("gain", gain, lo=0.0, hi=math.inf, lo_open=True)
+    phi = check_real("phase_deg", phase_deg, lo=-360.0, hi=360.0)
     out = _model_stack(T, np.array([phi]), np.array([g]))[0]
     if dT is not None:
         out = out + _matrix("dT", dT, T.shape)
@@ -1006,9 +989,9 @@ def convergence_margins(
     """
     if not isinstance(design, HHCDesign):
         raise InputError(f"design must be an HHCDesign; got {type(design).__name__}")
-    step = _real("phase_step_deg", phase_step_deg, 0.0, 30.0, lo_open=True)
-    glim = _real("gain_limit", gain_limit, 1.0, 1e6, lo_open=True)
-    tol = _real("tol", tol, 0.0, 1.0, lo_open=True)
+    step = check_real("phase_step_deg", phase_step_deg, lo=0.0, hi=30.0, lo_open=True)
+    glim = check_real("gain_limit", gain_limit, lo=1.0, hi=1e6, lo_open=True)
+    tol = check_real("tol", tol, lo=0.0, hi=1.0, lo_open=True)
     lp = _lift_for(plant, design)
     T0 = steady_tmatrix(plant) if T is None else _matrix("T", T, (lp.n_outputs, lp.n_inputs))
     ev = _RadiusEvaluator(lp)
@@ -1151,7 +1134,7 @@ def radius_map(
     """
     if not isinstance(design, HHCDesign):
         raise InputError(f"design must be an HHCDesign; got {type(design).__name__}")
-    tol = _real("tol", tol, 0.0, 1e-2, lo_open=True)
+    tol = check_real("tol", tol, lo=0.0, hi=1e-2, lo_open=True)
     phis = _grid("phase_deg", phase_deg, np.linspace(-90.0, 90.0, 41), positive=False)
     gs = _grid("gain", gain, np.linspace(0.5, 1.5, 41), positive=True)
     lp = _lift_for(plant, design)
@@ -1193,7 +1176,9 @@ class ModelUncertainty:
     delta: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "phase_deg", _real("phase_deg", self.phase_deg, 0.0, 179.999999))
+        object.__setattr__(
+            self, "phase_deg", check_real("phase_deg", self.phase_deg, lo=0.0, hi=179.999999)
+        )
         try:
             g1, g2 = (float(g) for g in self.gain)
         except (TypeError, ValueError) as exc:
@@ -1203,7 +1188,7 @@ class ModelUncertainty:
         if not (0.0 < g1 <= g2 < math.inf):
             raise InputError(f"gain must be a pair (g1, g2) with 0 < g1 <= g2; got {self.gain!r}")
         object.__setattr__(self, "gain", (g1, g2))
-        object.__setattr__(self, "delta", _real("delta", self.delta, 0.0, 0.999999))
+        object.__setattr__(self, "delta", check_real("delta", self.delta, lo=0.0, hi=0.999999))
 
     def box(self, n_phase: int = 9, n_gain: int = 5) -> tuple[FloatArray, FloatArray]:
         """Paired (phase, gain) samples of the phase x gain box, corners included.
@@ -1218,8 +1203,8 @@ class ModelUncertainty:
         (numpy.ndarray, numpy.ndarray)
             Flattened phases [deg] and gains, each of length ``n_phase' * n_gain'``.
         """
-        n_phase = _int("n_phase", n_phase, 1)
-        n_gain = _int("n_gain", n_gain, 1)
+        n_phase = check_int("n_phase", n_phase, 1)
+        n_gain = check_int("n_gain", n_gain, 1)
         phis = np.linspace(-self.phase_deg, self.phase_deg, n_phase if self.phase_deg else 1)
         g1, g2 = self.gain
         gs = np.linspace(g1, g2, n_gain if g2 > g1 else 1)
@@ -1287,7 +1272,7 @@ class WorstCase:
         float
             At least one update period; ``inf`` if that model diverges.
         """
-        f = _real("factor", factor, 1.0, math.inf, lo_open=True)
+        f = check_real("factor", factor, lo=1.0, hi=math.inf, lo_open=True)
         return _revolutions_to(self.radius, self.period, f)
 
     @property
@@ -1456,8 +1441,8 @@ def worst_case_radius(
         raise InputError(
             f"uncertainty must be a ModelUncertainty; got {type(uncertainty).__name__}"
         )
-    n_starts = _int("n_starts", n_starts, 1)
-    iterations = _int("iterations", iterations, 1)
+    n_starts = check_int("n_starts", n_starts, 1)
+    iterations = check_int("iterations", iterations, 1)
     lp = _lift_for(plant, design)
     T0 = steady_tmatrix(plant) if T is None else _matrix("T", T, (lp.n_outputs, lp.n_inputs))
     ev = _RadiusEvaluator(lp)

@@ -443,10 +443,9 @@ class SimulationResult(Archived):
         InputError
             If ``points_per_step`` or ``refine`` is not a positive integer.
         """
-        for name, v in (("points_per_step", points_per_step), ("refine", refine)):
-            if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
-                raise InputError(f"{name} = {v!r} must be an integer >= 1")
-        R, M = self.revolutions, int(points_per_step)
+        M = check_int("points_per_step", points_per_step, 1)
+        refine = check_int("refine", refine, 1)
+        R = self.revolutions
         groups = self.plant.groups
         K = self.steps_per_rev
         L = K * M  # grid instants per revolution
@@ -468,7 +467,7 @@ class SimulationResult(Archived):
         if refine > 1:
             for g in groups:
                 peak[g.name] = np.maximum(
-                    peak[g.name], self._refined_peak(g, cand[g.name].ravel(), M, int(refine))
+                    peak[g.name], self._refined_peak(g, cand[g.name].ravel(), M, refine)
                 )
         sampled = self.sampled_peak_deflection
         return {k: np.maximum(v, sampled[k]) for k, v in peak.items()}
@@ -523,10 +522,7 @@ class SimulationResult(Archived):
         InputError
             If ``points_per_step`` is not a positive integer.
         """
-        v = points_per_step
-        if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
-            raise InputError(f"points_per_step = {v!r} must be an integer >= 1")
-        M = int(points_per_step)
+        M = check_int("points_per_step", points_per_step, 1)
         S = self.revolutions * self.steps_per_rev
         psi = (np.arange(S * M) / M) * (2 * math.pi / self.steps_per_rev)
         parts = {g.name: [] for g in self.plant.groups}
