@@ -23,7 +23,6 @@ sqrt(z^T W z) with W = I by default (``vibration_weights``).
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -1124,16 +1123,6 @@ def _run_harmonic(dp, controller, x, R, air, hub_samples, noise_samples, scale):
         }
 
     return harm, U, histories
-
-
-@functools.lru_cache(maxsize=8)
-def _blade_trig(K: int, points: int, nb: int) -> tuple[np.ndarray, np.ndarray]:
-    """cos and sin of every blade's azimuth at ``points`` instants of each of K steps, (nb, K,
-    points) (read-only)."""
-    psi_q = (np.arange(K * points) / (K * points) + np.arange(nb)[:, None] / nb) * (2 * math.pi)
-    c, s = np.cos(psi_q).reshape(nb, K, points), np.sin(psi_q).reshape(nb, K, points)
-    c.flags.writeable = s.flags.writeable = False
-    return c, s
 
 
 def _run_sampled(dp, controller, x0, R, air, hub, noise_samples, gref):
