@@ -1,0 +1,40 @@
+"""The commands' results are the stored ones (``tests/reference/golden.py``): a restructuring
+changes no number beyond round-off.
+
+The stored summaries were taken from the release before the "one home per concept" restructuring
+(every example scenario, ``hhc compare``, ``hhc margins``, a 4-case sweep, ``authority``,
+``lti-error``, ``modes`` and ``bode``).  Tolerance: 1e-12 relative plus 1e-14 absolute, round-off
+of a reordered floating-point sum over a 60-revolution simulation, far below any physical change.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from tests.reference import golden
+
+
+@pytest.fixture(scope="module")
+def now():
+    return golden.current()
+
+
+STORED = json.loads(golden.STORE.read_text())
+
+
+@pytest.mark.parametrize("name", sorted(STORED))
+def test_result_unchanged(now, name):
+    assert name in now
+    diffs = golden.differences(now[name], STORED[name])
+    assert not diffs, "\n".join(diffs[:20])
+
+
+def test_differences_detects_a_change():
+    old = {"a": 1.0, "b": [1.0, 2.0], "c": "x"}
+    assert golden.differences(old, old) == []
+    assert golden.differences({"a": 1.0 + 1e-9, "b": [1.0, 2.0], "c": "x"}, old)
+    assert golden.differences({"a": 1.0, "b": [1.0], "c": "x"}, old)
+    assert golden.differences({"a": 1.0, "b": [1.0, 2.0], "c": "y"}, old)
+    assert golden.differences({"b": [1.0, 2.0], "c": "x"}, old)
