@@ -24,11 +24,6 @@ fast; python-control and cvxpy are only loaded by the functions that need them.
 
 from __future__ import annotations
 
-import importlib.abc
-import importlib.util
-import sys
-from pathlib import Path
-
 from hhc._lazy import lazy_exports
 
 #: the package version (also the distribution's: pyproject reads it from here)
@@ -87,33 +82,3 @@ __all__ = sorted(_EXPORTS)
 
 
 __getattr__, __dir__ = lazy_exports(globals(), _EXPORTS)
-
-
-class _SourceTreeFinder(importlib.abc.MetaPathFinder):
-    """Finds ``hhc.models`` and ``hhc.controllers`` in the repository's ``models/`` and
-    ``controllers/`` folders (pyproject's ``package-dir`` map) when this package is imported
-    from the source tree rather than from an installation, e.g. ``python -m pytest`` run from
-    the repository root, where ``./hhc`` shadows the installed package."""
-
-    def __init__(self, root: Path) -> None:
-        self.root = root
-
-    def find_spec(self, fullname, path=None, target=None):
-        if fullname not in ("hhc.models", "hhc.controllers"):
-            return None
-        folder = self.root / fullname.split(".", 1)[1]
-        return importlib.util.spec_from_file_location(
-            fullname, folder / "__init__.py", submodule_search_locations=[str(folder)]
-        )
-
-
-def _source_tree_root() -> Path | None:
-    root = Path(__file__).resolve().parent.parent
-    ok = (root / "pyproject.toml").is_file() and (root / "models" / "__init__.py").is_file()
-    return root if ok and not (Path(__file__).parent / "models").exists() else None
-
-
-if (_root := _source_tree_root()) is not None and importlib.util.find_spec(
-    "hhc.models"
-) is None:  # pragma: no cover - exercised by the non-editable-install test
-    sys.meta_path.append(_SourceTreeFinder(_root))

@@ -186,8 +186,9 @@ def test_top_level_exports_resolve_after_submodule_imports():
 def test_source_tree_import_without_an_editable_install():
     """``python -m pytest`` from the repository root puts ./hhc first on the path; without
     the editable finder (a non-editable install, or none) ``hhc.models`` and
-    ``hhc.controllers`` must still resolve to ./models and ./controllers.  ``-S`` skips the
-    site .pth files (the editable finder); the site-packages folder is added back by hand."""
+    ``hhc.controllers`` must still resolve to ./models and ./controllers (through the links
+    hhc/models and hhc/controllers, no import hook).  ``-S`` skips the site .pth files (the
+    editable finder); the site-packages folder is added back by hand."""
     site = sysconfig.get_paths()["purelib"]
     code = (
         f"import sys; sys.path[:0] = [{str(ROOT)!r}, {site!r}]\n"
@@ -198,4 +199,4 @@ def test_source_tree_import_without_an_editable_install():
         [sys.executable, "-S", "-c", code], capture_output=True, text=True, cwd=ROOT
     )
     assert proc.returncode == 0, proc.stderr
-    assert Path(proc.stdout.strip()) == ROOT / "models" / "__init__.py"
+    assert Path(proc.stdout.strip()).resolve() == ROOT / "models" / "__init__.py"
