@@ -41,6 +41,7 @@ FOUNDATION = {
     "hhc._limits",
     "hhc._archive",
     "hhc._lazy",
+    "hhc._threads",
 }
 
 
