@@ -127,7 +127,18 @@ def blas_threads() -> Iterator[None]:
 
 
 def single_threaded(func: F) -> F:
-    """Decorate an entry point so that it runs inside :func:`blas_threads`."""
+    """Decorate an entry point so that it runs inside :func:`blas_threads`.
+
+    Parameters
+    ----------
+    func : callable
+        The entry point.
+
+    Returns
+    -------
+    callable
+        ``func`` with the same signature and docstring.
+    """
 
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
