@@ -1,0 +1,839 @@
+"""What each actuator must deliver: servoflap hinge moment and power, pitch-link moment and
+power, the centrifugal load on a blade-mounted actuator (issue 19; thesis Ch. 1, Sec. 3.3.2).
+
+The rotor model (thesis Ch. 2) answers how far the hub load moves per degree of input; this
+module answers what that degree costs the actuator.  Everything here post-processes a steady
+harmonic blade motion at frequency omega (per rev): the modal amplitudes, root pitch, flap
+angles and inflow of one blade, from the model's own frequency response
+(:func:`blade_response`) or in vacuo (:func:`blade_response_in_vacuo`).  Results are per
+blade, in SI units (N m, W, g) whatever the rotor file's units: the ft-slug-s rotors are
+converted with :data:`SI_SCALE`.
+
+Signs and conventions
+---------------------
+Harmonic quantities are complex amplitudes X of x(t) = Re(X exp(i omega Omega t)).  Blade
+kinematics follow the model: flap deflection w up, torsion theta nose up (about the pitch
+axis, the quarter chord), servoflap eta trailing edge down.  Both actuator loads are the
+moment the *actuator applies*: the servoflap actuator's moment on the flap about its hinge in
+the eta sense, the pitch link's torque on the blade at the root, nose up.  Actuator power is
+that moment times the rate it drives (eta_dot, theta_r_dot): positive when the actuator does
+work.
+
+Servoflap hinge moment (per unit span, integrated over the flap span)
+--------------------------------------------------------------------
+With flap mass per span m_f, static moment S_f and inertia I_f about the hinge (flap cg aft of
+the hinge positive) and the hinge a distance x_hp aft of the pitch axis, a flap point s aft of
+the hinge moves down by z = -(w - x_hp theta - s (theta + eta)); Lagrange's equation for eta
+and the centrifugal (propeller-moment) field Omega^2 y in the disk plane give the moment the
+actuator must apply::
+
+    H = I_f (eta_ddot + theta_ddot) + S_f (x_hp theta_ddot - w_ddot)      inertial
+        + Omega^2 (I_f + x_hp S_f) (theta + eta)                          centrifugal
+        - H_aero                                                          aerodynamic
+
+theta is the total pitch at the flap station (root pitch + elastic twist); w, theta are the
+blade's modal motion there.  H_aero = 1/2 rho V^2 c^2 c_h with the quasi-steady thin-airfoil
+coefficients of :mod:`hhc.models.flap_aero` (angle of attack theta - (lambda + w_dot)/u_T as
+in thesis Eq. 2.36, rates and apparent mass included), integrated over the flap span clipped
+at the tip-loss station B as the model's flap loads are (models/integrals.py).
+
+Pitch-link moment
+-----------------
+The root torsion moment the pitch link reacts, by **force summation** (the mode-acceleration
+method): the link torque balances the blade's inertial torque against the applied ones::
+
+    T_link = int_e^R (I_theta theta_ddot - m x_cg w_ddot) dr - int m_aero dr - int m_prop dr
+
+I_theta = I_cg + m x_cg^2 (about the pitch axis), m_aero the model's aerodynamic moments (the
+servoflap's p-bar moment, Eq. 2.50, and the quasi-steady pitch damping), m_prop = -Omega^2
+I_theta theta the propeller moment (a thin section: its chordwise second moment is its polar
+one).  The model's dynamics leave the propeller moment out (thesis Sec. 2.3: K_00 is taken as
+zero); it is added here as a load on the computed motion, which is what a pitch link must
+hold against even in vacuo.  The **modal internal moment** (mode displacement) is the
+finite-element reaction at the root, K_row(root) u + M_row(root) u_ddot - f_root on the modal
+displacement u (a rigid link), or the pitch-link spring torque (a finite link).  It satisfies
+no equilibrium by itself and converges to the force summation (without the propeller moment,
+which the dynamics lack) as modes are added (:attr:`PitchLinkLoads.modal`).
+
+Hover only: in forward flight the blade's section loads have periodic coefficients that the
+constant-coefficient MBC model drops, so a per-blade harmonic response is not defined by the
+LTI model; and only collective inputs (every blade moving alike) map one-to-one to a blade's
+rotating-frame harmonic.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hhc._validation import check_array, is_number
+from hhc.conventions import DEG
+from hhc.errors import ModelError, RotorInputError
+
+from .fem import assemble
+from .flap_aero import FlapSectionAero, flap_section_aero
+from .integrals import span_quadrature
+from .properties import RotorProperties, Servoflap
+from .statespace import RotorModel, RotorStructure
+
+__all__ = [
+    "G0",
+    "SI_SCALE",
+    "BladeResponse",
+    "FlapMass",
+    "PitchLinkLoads",
+    "PowerStats",
+    "ServoflapLoads",
+    "actuator_authority",
+    "blade_response",
+    "blade_response_in_vacuo",
+    "default_flap_mass",
+    "harmonic_power",
+    "harmonic_time_history",
+    "pitch_link_loads",
+    "servoflap_loads",
+]
+
+#: standard gravity [m/s^2]
+G0 = 9.80665
+#: SI value of the unit of length, mass and force of each rotor-file unit system
+SI_SCALE = {
+    "ft-slug-s": {"length": 0.3048, "mass": 14.593902937, "force": 4.4482216152605},
+    "m-kg-s": {"length": 1.0, "mass": 1.0, "force": 1.0},
+}
+#: pitch axis x_p / c of the rotor files (the quarter chord, thesis Sec. 2.1)
+PITCH_AXIS = 0.25
+
+
+def _si(props: RotorProperties) -> dict[str, float]:
+    """Length, mass, force, inertia and density scales to SI of the rotor's unit system."""
+    s = SI_SCALE[props.units]
+    length, mass = s["length"], s["mass"]
+    return {
+        "length": length,
+        "mass": mass,
+        "force": s["force"],
+        "inertia": mass * length**2,
+        "density": mass / length**3,
+        "mass_per_length": mass / length,
+    }
+
+
+# -- flap mass properties ----------------------------------------------------------------------
+@dataclass(frozen=True)
+class FlapMass:
+    """Servoflap section mass properties about its hinge, per unit span, SI.
+
+    Parameters
+    ----------
+    mass : float
+        Flap mass per span m_f [kg/m], >= 0.
+    static_moment : float
+        First moment about the hinge S_f = int s dm per span [kg m/m], s aft of the hinge
+        positive.
+    inertia : float
+        Second moment about the hinge I_f = int s^2 dm per span [kg m^2/m]; at least
+        S_f^2 / m_f (the Cauchy-Schwarz bound: no mass distribution has less).
+
+    Raises
+    ------
+    RotorInputError
+        If a value is not finite, the mass is negative or the inertia below S_f^2 / m_f.
+    """
+
+    mass: float
+    static_moment: float
+    inertia: float
+
+    def __post_init__(self) -> None:
+        for name in ("mass", "static_moment", "inertia"):
+            v = getattr(self, name)
+            if not is_number(v) or not math.isfinite(v):
+                raise RotorInputError(f"servoflap {name} must be a finite number; got {v!r}")
+        if self.mass < 0 or self.inertia < 0:
+            raise RotorInputError(
+                f"servoflap mass = {self.mass!r} and inertia = {self.inertia!r} must be >= 0"
+            )
+        if self.mass == 0 and (self.static_moment != 0 or self.inertia != 0):
+            raise RotorInputError("a massless servoflap has no static moment or inertia")
+        if self.mass > 0 and self.inertia < self.static_moment**2 / self.mass * (1 - 1e-12):
+            raise RotorInputError(
+                f"servoflap inertia = {self.inertia!r} kg m^2/m is below static_moment^2 / mass "
+                f"= {self.static_moment**2 / self.mass!r}: no mass distribution has that; "
+                "check the values"
+            )
+
+
+def _mean_on(table, a: float, b: float) -> float:
+    """Mean of a piecewise-linear SpanTable over [a, b] (exact: trapezoids on its stations)."""
+    x = np.concatenate(([a], table.stations[(table.stations > a) & (table.stations < b)], [b]))
+    y = table(x)
+    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(x)) / (b - a))
+
+
+def default_flap_mass(
+    props: RotorProperties, flap: Servoflap, *, mass_fraction: float | None = None
+) -> FlapMass:
+    """Flap mass properties of a plausible construction (an assumption, stated here).
+
+    The flap is taken as a uniform-density plate of chord c_f = E c (E the chord fraction)
+    hinged at its leading edge, carrying ``mass_fraction`` of the blade's section mass over
+    the flap span (default E: the blade's mass spread uniformly over the chord, the flap
+    taking its chord share).  Then m_f = mass_fraction m, S_f = m_f c_f / 2,
+    I_f = m_f c_f^2 / 3.  Real trailing-edge flaps (honeycomb, a light skin) are lighter than
+    that share; a leading-edge balance weight moves S_f toward zero.
+
+    Parameters
+    ----------
+    props : RotorProperties
+        The rotor (mass table, chord, radius, units).
+    flap : Servoflap
+        The flap (span and chord fraction).
+    mass_fraction : float, optional
+        Share of the blade section mass in the flap, in [0, 1]; default the chord fraction.
+
+    Returns
+    -------
+    FlapMass
+        SI values per unit span.
+    """
+    E = flap.chord_fraction
+    frac = E if mass_fraction is None else mass_fraction
+    if not is_number(frac) or not 0.0 <= frac <= 1.0:
+        raise RotorInputError(f"servoflap mass_fraction = {frac!r} must lie in [0, 1]")
+    si = _si(props)
+    m_blade = _mean_on(props.tables["mass"], flap.inner, flap.outer) * si["mass_per_length"]
+    m_f = float(frac) * m_blade
+    c_f = E * props.chord * props.radius * si["length"]
+    return FlapMass(mass=m_f, static_moment=m_f * c_f / 2.0, inertia=m_f * c_f**2 / 3.0)
+
+
+# -- harmonic blade motion ---------------------------------------------------------------------
+@dataclass(frozen=True)
+class BladeResponse:
+    """Steady harmonic motion of one blade at frequencies omega (per rev), nondimensional.
+
+    x(psi) = Re(X exp(i omega psi)), psi = Omega t; every array's first axis is frequency.
+
+    Parameters
+    ----------
+    structure : RotorStructure
+        The rotor (modes, integrals) the motion belongs to.
+    flaps : tuple of Servoflap
+        The blade's servoflaps, in the order of ``eta``.
+    omega : numpy.ndarray, shape (F,)
+        Frequencies omega / Omega (per rev), >= 0.
+    modal : numpy.ndarray, complex, shape (F, n_modes)
+        Elastic modal amplitudes a_L (the modes of ``structure.modes``, w in units of R).
+    theta_r : numpy.ndarray, complex, shape (F,)
+        Root (rigid) pitch [rad].
+    eta : numpy.ndarray, complex, shape (F, n_flaps)
+        Servoflap angles [rad], trailing edge down.
+    inflow : numpy.ndarray, complex, shape (F,)
+        Uniform inflow perturbation lambda_0 (of Omega R).
+    aerodynamic : bool
+        False for a blade in vacuo (no aerodynamic loads in the actuator loads either).
+    """
+
+    structure: RotorStructure
+    flaps: tuple[Servoflap, ...]
+    omega: np.ndarray
+    modal: np.ndarray
+    theta_r: np.ndarray
+    eta: np.ndarray
+    inflow: np.ndarray
+    aerodynamic: bool = True
+
+    def __post_init__(self) -> None:
+        nf = self.omega.shape[0]
+        nm = self.structure.n_modes
+        shapes = {
+            "modal": (nf, nm),
+            "theta_r": (nf,),
+            "eta": (nf, len(self.flaps)),
+            "inflow": (nf,),
+        }
+        for name, shape in shapes.items():
+            if np.shape(getattr(self, name)) != shape:
+                raise RotorInputError(
+                    f"BladeResponse.{name} has shape {np.shape(getattr(self, name))}; "
+                    f"expected {shape}"
+                )
+
+    def at(self, r: np.ndarray) -> dict[str, np.ndarray]:
+        """Section motion at stations r/R: w (units of R), w', elastic and total twist.
+
+        Parameters
+        ----------
+        r : numpy.ndarray, shape (P,)
+            Stations r/R in [e, 1].
+
+        Returns
+        -------
+        dict of str to numpy.ndarray, complex, shape (F, P)
+            ``w``, ``slope``, ``theta`` (total: root pitch + elastic twist, rad).
+        """
+        W, S, T = self.structure.modes.evaluate(r)
+        return {
+            "w": self.modal @ W.T,
+            "slope": self.modal @ S.T,
+            "theta": self.modal @ T.T + self.theta_r[:, None],
+        }
+
+
+def _flaps_of(model: RotorModel) -> tuple[Servoflap, ...]:
+    props = model.structure.props
+    if tuple(f.span for f in props.servoflaps) == tuple(model.flaps):
+        return props.servoflaps
+    return props.with_servoflaps(model.flaps).servoflaps
+
+
+def _check_omega(omega_per_rev) -> np.ndarray:
+    w = np.atleast_1d(check_array(omega_per_rev, "omega_per_rev", error=RotorInputError))
+    if w.ndim != 1 or np.any(w < 0):
+        raise RotorInputError("omega_per_rev must be >= 0 (one frequency or a 1-d array, per rev)")
+    return w.astype(float)
+
+
+def blade_response(
+    model: RotorModel, input: str, omega_per_rev, *, amplitude_deg: float = 1.0
+) -> BladeResponse:
+    """A blade's harmonic motion under a collective input at frequency omega, from the model.
+
+    Solves the model's angle-form frequency response (:meth:`RotorModel.angle_form`) for the
+    states and keeps the collective ones: in hover each blade moves as the collective
+    coordinates do (MBC), so they are the blade's rotating-frame harmonic.
+
+    Parameters
+    ----------
+    model : RotorModel
+        A hover model (``flight.mu == 0``) with dynamic inflow or none (``inflow`` =
+        ``"dynamic"`` or ``"off"``).
+    input : str
+        A collective input of :attr:`RotorModel.angle_input_names`: ``"theta_0"`` or a
+        servoflap's ``"eta_0"`` (``"eta1_0"``, ... with several flaps).
+    omega_per_rev : float or array_like
+        Frequencies omega / Omega (per rev), >= 0.
+    amplitude_deg : float, optional
+        Input amplitude [deg] (loads are linear in it; power quadratic).
+
+    Returns
+    -------
+    BladeResponse
+
+    Raises
+    ------
+    RotorInputError
+        If the model is not in hover, has quasi-static inflow, or ``input`` is not a
+        collective input.
+    """
+    if model.flight.mu != 0.0:
+        raise RotorInputError(
+            f"actuator loads from the modal response need hover (mu = 0); got mu = "
+            f"{model.flight.mu}: in forward flight the blade's loads have periodic "
+            "coefficients that the constant-coefficient model drops"
+        )
+    if model.inflow_model not in ("dynamic", "off"):
+        raise RotorInputError(
+            f"actuator loads need inflow = 'dynamic' or 'off'; got {model.inflow_model!r} "
+            "(the quasi-static inflow is not a state of the model)"
+        )
+    names = model.angle_input_names
+    collective = [n for n in names if n.endswith("_0")]
+    if input not in collective:
+        raise RotorInputError(
+            f"input {input!r}: actuator loads take a collective input, one of "
+            f"{', '.join(collective)}"
+        )
+    if not is_number(amplitude_deg) or not math.isfinite(amplitude_deg):
+        raise RotorInputError(f"amplitude_deg = {amplitude_deg!r} must be a finite number")
+    w = _check_omega(omega_per_rev)
+    j = names.index(input)
+    A, (B0, B1, B2), _, _ = model.angle_form()
+    n = A.shape[0]
+    amp = float(amplitude_deg) * DEG
+    X = np.empty((w.size, n), dtype=complex)
+    for i, wi in enumerate(w):
+        s = 1j * wi
+        X[i] = np.linalg.solve(s * np.eye(n) - A, B0[:, j] + s * B1[:, j] + s * s * B2[:, j])
+    X *= amp
+    nm = model.structure.n_modes
+    state_names = model.state_names[:n]
+    inflow = (
+        X[:, state_names.index("lambda_0")]
+        if "lambda_0" in state_names
+        else np.zeros(w.size, complex)
+    )
+    flaps = _flaps_of(model)
+    theta_r = np.full(w.size, amp if input == "theta_0" else 0.0, dtype=complex)
+    eta = np.zeros((w.size, len(flaps)), dtype=complex)
+    if input != "theta_0":
+        eta[:, (j - 3) // 3] = amp
+    return BladeResponse(
+        structure=model.structure,
+        flaps=flaps,
+        omega=w,
+        modal=X[:, :nm],
+        theta_r=theta_r,
+        eta=eta,
+        inflow=inflow,
+    )
+
+
+def blade_response_in_vacuo(
+    structure: RotorStructure, omega_per_rev, *, theta_r=0.0, eta=()
+) -> BladeResponse:
+    """The blade's harmonic motion in vacuo (no air): the model's undamped modal equations.
+
+    (K_LL - omega^2 M_LL) a = omega^2 M_L0 theta_r (thesis Eq. 2.20 without Q_L); the
+    servoflaps, massless in the model, do not move the blade.
+
+    Parameters
+    ----------
+    structure : RotorStructure
+        The rotor.
+    omega_per_rev : float or array_like
+        Frequencies omega / Omega (per rev), >= 0, away from the blade's natural frequencies.
+    theta_r : complex, optional
+        Root-pitch amplitude [rad].
+    eta : sequence of complex, optional
+        Servoflap amplitudes [rad], one per flap of the rotor file (default zeros).
+
+    Returns
+    -------
+    BladeResponse
+        With ``aerodynamic=False``.
+    """
+    w = _check_omega(omega_per_rev)
+    modes = structure.modes
+    flaps = structure.props.servoflaps
+    eta_v = np.zeros(len(flaps), complex)
+    eta_in = np.asarray(eta, dtype=complex).ravel()
+    if eta_in.size not in (0, len(flaps)):
+        raise RotorInputError(f"eta has {eta_in.size} values; the rotor has {len(flaps)} flaps")
+    if eta_in.size:
+        eta_v[:] = eta_in
+    modal = np.empty((w.size, structure.n_modes), complex)
+    for i, wi in enumerate(w):
+        modal[i] = np.linalg.solve(
+            modes.K_LL - wi**2 * modes.M_LL, wi**2 * modes.M_L0 * complex(theta_r)
+        )
+    return BladeResponse(
+        structure=structure,
+        flaps=flaps,
+        omega=w,
+        modal=modal,
+        theta_r=np.full(w.size, complex(theta_r)),
+        eta=np.tile(eta_v, (w.size, 1)),
+        inflow=np.zeros(w.size, complex),
+        aerodynamic=False,
+    )
+
+
+# -- power of a harmonic load ------------------------------------------------------------------
+@dataclass(frozen=True)
+class PowerStats:
+    """Power of a harmonic moment M driving a harmonic angle x at omega: P(t) = M(t) x_dot(t).
+
+    Parameters
+    ----------
+    mean : numpy.ndarray
+        Mean power 1/2 omega Im(M conj(x)) [W]: the net work per unit time.
+    mean_abs : numpy.ndarray
+        Mean of |P(t)| [W]: what an actuator that cannot recover energy must supply.
+    peak : numpy.ndarray
+        max |P(t)| [W].
+    """
+
+    mean: np.ndarray
+    mean_abs: np.ndarray
+    peak: np.ndarray
+
+
+def harmonic_power(moment, angle, omega) -> PowerStats:
+    """Mean, mean absolute and peak power of M(t) = Re(M e^{i w t}) driving Re(x e^{i w t}).
+
+    P(t) = P_mean + A cos(2 w t + phi) with P_mean = 1/2 w Im(M conj(x)) and A = 1/2 w |M| |x|;
+    the mean of |P| is A (2/pi) (q asin q + sqrt(1 - q^2)), q = P_mean / A, for |q| < 1.
+
+    Parameters
+    ----------
+    moment : complex or array_like
+        Moment amplitude M [N m].
+    angle : complex or array_like
+        Angle amplitude x [rad].
+    omega : float or array_like
+        Angular frequency w [rad/s].
+
+    Returns
+    -------
+    PowerStats
+    """
+    M, x, w = np.broadcast_arrays(
+        np.asarray(moment, complex), np.asarray(angle, complex), np.asarray(omega, float)
+    )
+    mean = 0.5 * w * np.imag(M * np.conj(x))
+    amp = 0.5 * w * np.abs(M) * np.abs(x)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        q = np.clip(np.where(amp > 0, mean / amp, 0.0), -1.0, 1.0)
+    mean_abs = amp * (2.0 / np.pi) * (q * np.arcsin(q) + np.sqrt(1.0 - q * q))
+    return PowerStats(mean=mean, mean_abs=mean_abs, peak=np.abs(mean) + amp)
+
+
+def harmonic_time_history(amplitude, omega, t) -> np.ndarray:
+    """x(t) = Re(X exp(i w t)) on times t (a load's time history from its harmonic).
+
+    Parameters
+    ----------
+    amplitude : complex or array_like, shape (...)
+        Complex amplitudes X.
+    omega : float
+        Angular frequency w [rad/s] (or per rev, with t in psi).
+    t : array_like, shape (T,)
+        Times [s] (or azimuth psi [rad]).
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., T)
+    """
+    X = np.asarray(amplitude, complex)
+    tt = np.asarray(t, float)
+    return np.real(X[..., None] * np.exp(1j * float(omega) * tt))
+
+
+# -- servoflap ---------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ServoflapLoads:
+    """Loads and power of one servoflap actuator, per blade, SI (arrays over frequency).
+
+    Parameters
+    ----------
+    omega : numpy.ndarray, shape (F,)
+        Frequencies (per rev).
+    hinge_moment : numpy.ndarray, complex, shape (F,)
+        Moment the actuator applies on the flap [N m] (eta sense): the sum of the parts below.
+    aerodynamic : numpy.ndarray, complex, shape (F,)
+        -H_aero, the actuator's share against the air [N m].
+    inertial : numpy.ndarray, complex, shape (F,)
+        I_f (eta_ddot + theta_ddot) + S_f (x_hp theta_ddot - w_ddot) [N m].
+    centrifugal : numpy.ndarray, complex, shape (F,)
+        Omega^2 (I_f + x_hp S_f) (theta + eta), the propeller moment held [N m].
+    eta : numpy.ndarray, complex, shape (F,)
+        Flap angle [rad].
+    flap_rate : numpy.ndarray, complex, shape (F,)
+        eta_dot [rad/s].
+    power : PowerStats
+        Actuator power H eta_dot [W].
+    centrifugal_g_mid, centrifugal_g_outer : float
+        Centrifugal acceleration Omega^2 r at the flap's mid-span and outer edge [g].
+    mass : FlapMass
+        The flap mass properties used.
+    """
+
+    omega: np.ndarray
+    hinge_moment: np.ndarray
+    aerodynamic: np.ndarray
+    inertial: np.ndarray
+    centrifugal: np.ndarray
+    eta: np.ndarray
+    flap_rate: np.ndarray
+    power: PowerStats
+    centrifugal_g_mid: float
+    centrifugal_g_outer: float
+    mass: FlapMass
+
+
+def servoflap_loads(
+    response: BladeResponse,
+    flap: int = 0,
+    *,
+    aero: FlapSectionAero | None = None,
+    mass: FlapMass | None = None,
+) -> ServoflapLoads:
+    """Hinge moment (aerodynamic + inertial + centrifugal), power and g load of a servoflap.
+
+    Parameters
+    ----------
+    response : BladeResponse
+        The blade's harmonic motion.
+    flap : int, optional
+        Index of the flap in ``response.flaps`` (0-based).
+    aero : FlapSectionAero, optional
+        Section aerodynamics; default :func:`~hhc.models.flap_aero.flap_section_aero` of the
+        flap's chord fraction about the quarter-chord pitch axis.
+    mass : FlapMass, optional
+        Flap mass properties; default :func:`default_flap_mass`.
+
+    Returns
+    -------
+    ServoflapLoads
+    """
+    if not isinstance(flap, int) or not 0 <= flap < len(response.flaps):
+        raise RotorInputError(
+            f"flap = {flap!r} must be an index 0..{len(response.flaps) - 1} of the blade's flaps"
+        )
+    st = response.structure
+    props = st.props
+    fl = response.flaps[flap]
+    aero = flap_section_aero(fl.chord_fraction, pitch_axis=PITCH_AXIS) if aero is None else aero
+    mass = default_flap_mass(props, fl) if mass is None else mass
+    si = _si(props)
+    R = props.radius * si["length"]
+    rho = props.air_density * si["density"]
+    Om = props.omega
+    cbar = props.chord
+    c = cbar * R
+    x_hp = (1.0 - fl.chord_fraction - PITCH_AXIS) * c
+    w = response.omega[:, None]  # per rev
+    s = 1j * w
+    eta = response.eta[:, flap][:, None]
+    # inertial and centrifugal moments over the whole flap span
+    r, wq = span_quadrature(st.modes.stations, fl.inner, fl.outer)
+    mo = response.at(r)
+    th, wd = mo["theta"], mo["w"]
+    acc = (s * Om) ** 2  # d^2/dt^2
+    inertial = mass.inertia * acc * (eta + th) + mass.static_moment * acc * (x_hp * th - R * wd)
+    centrifugal = Om**2 * (mass.inertia + x_hp * mass.static_moment) * (th + eta)
+    inertial_total = (inertial @ wq) * R
+    centrifugal_total = (centrifugal @ wq) * R
+    # aerodynamic hinge moment over the flap span clipped at B
+    aero_total = np.zeros(w.shape[0], complex)
+    if response.aerodynamic:
+        ra, wa = span_quadrature(st.modes.stations, fl.inner, min(fl.outer, props.tip_loss))
+        if ra.size:
+            ma = response.at(ra)
+            uT = ra[None, :]  # hover: u_T = r
+            th_a, w_a = ma["theta"], ma["w"]
+            b_u = 0.5 * cbar / uT  # semichord over speed, in psi time: b/V * Omega
+            ch = aero.coefficients(
+                alpha=th_a,
+                eta=eta,
+                alpha_rate=s * th_a * b_u,
+                eta_rate=s * eta * b_u,
+                plunge_rate=(response.inflow[:, None] + s * w_a) / uT,
+                alpha_acc=s**2 * th_a * b_u**2,
+                eta_acc=s**2 * eta * b_u**2,
+                plunge_acc=s**2 * w_a * b_u / uT,
+            )[2]
+            q = 0.5 * rho * (uT * Om * R) ** 2
+            aero_total = ((q * c**2 * ch) @ wa) * R
+    hinge = inertial_total + centrifugal_total - aero_total
+    eta_v = response.eta[:, flap]
+    rate = 1j * response.omega * Om * eta_v
+    power = harmonic_power(hinge, eta_v, response.omega * Om)
+    mid = 0.5 * (fl.inner + fl.outer)
+    return ServoflapLoads(
+        omega=response.omega,
+        hinge_moment=hinge,
+        aerodynamic=-aero_total,
+        inertial=inertial_total,
+        centrifugal=centrifugal_total,
+        eta=eta_v,
+        flap_rate=rate,
+        power=power,
+        centrifugal_g_mid=Om**2 * mid * R / G0,
+        centrifugal_g_outer=Om**2 * fl.outer * R / G0,
+        mass=mass,
+    )
+
+
+# -- pitch link --------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class PitchLinkLoads:
+    """Root pitch moment the pitch link applies on the blade, and its power, SI.
+
+    Parameters
+    ----------
+    omega : numpy.ndarray, shape (F,)
+        Frequencies (per rev).
+    moment : numpy.ndarray, complex, shape (F,)
+        Pitch-link torque on the blade [N m], nose up, by force summation including the
+        propeller moment: what the link and the swashplate actuator must hold.
+    force_summation : numpy.ndarray, complex, shape (F,)
+        The same without the propeller moment (the model's own torques) [N m].
+    propeller : numpy.ndarray, complex, shape (F,)
+        The propeller-moment share, Omega^2 int I_theta theta dr [N m].
+    modal : numpy.ndarray, complex, shape (F,)
+        Modal internal moment (mode displacement) [N m]; converges to ``force_summation``
+        as modes are added.
+    theta_r : numpy.ndarray, complex, shape (F,)
+        Root pitch [rad].
+    power : PowerStats
+        Pitch actuator power ``moment`` x theta_r_dot [W].
+    """
+
+    omega: np.ndarray
+    moment: np.ndarray
+    force_summation: np.ndarray
+    propeller: np.ndarray
+    modal: np.ndarray
+    theta_r: np.ndarray
+    power: PowerStats
+
+
+def _aero_torque(response: BladeResponse, r: np.ndarray) -> np.ndarray:
+    """The model's aerodynamic pitching moment per span at stations r (nondimensional, I_b
+    Omega^2 / R units): servoflap p-bar moments and quasi-steady pitch damping, clipped at B."""
+    st = response.structure
+    props = st.props
+    F = response.omega.size
+    out = np.zeros((F, r.size), complex)
+    if not response.aerodynamic:
+        return out
+    lock, cbar, B = st.lock, props.chord, props.tip_loss
+    s = 1j * response.omega[:, None]
+    on_span = (r >= props.root_cutout) & (r <= B)
+    th = response.at(r)["theta"]
+    out += np.where(on_span, -lock * cbar**2 / 16.0 * r * s * th, 0.0)
+    for k, fl in enumerate(response.flaps):
+        on_flap = (r >= fl.inner) & (r <= min(fl.outer, B))
+        moment = 0.5 * lock * fl.moment * cbar * r**2
+        out += np.where(on_flap, moment * response.eta[:, k : k + 1], 0.0)
+    return out
+
+
+def _quadrature_with_breaks(response: BladeResponse) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss points on [e, 1] with the aerodynamic and flap edges as extra breaks (the torque
+    distributions jump there), exact for the element polynomials in between."""
+    st = response.structure
+    props = st.props
+    nodes = st.modes.stations
+    breaks = [props.root_cutout, props.tip_loss]
+    for fl in response.flaps:
+        breaks += [fl.inner, min(fl.outer, props.tip_loss)]
+    pts = np.sort(np.concatenate([nodes, [b for b in breaks if nodes[0] < b < nodes[-1]]]))
+    pts = pts[np.concatenate(([True], np.diff(pts) > 1e-14))]
+    return span_quadrature(pts, pts[0], pts[-1])
+
+
+def pitch_link_loads(response: BladeResponse) -> PitchLinkLoads:
+    """Pitch-link torque by force summation and by the modal internal moment; its power.
+
+    Parameters
+    ----------
+    response : BladeResponse
+        The blade's harmonic motion.
+
+    Returns
+    -------
+    PitchLinkLoads
+    """
+    st = response.structure
+    props = st.props
+    blade = st.blade
+    si = _si(props)
+    scale = props.blade_inertia * si["inertia"] * props.omega**2  # I_b Omega^2 [N m]
+    r, wq = _quadrature_with_breaks(response)
+    m = np.interp(r, blade.r, blade.mass)
+    x = np.interp(r, blade.r, blade.xcg)
+    i_theta = np.interp(r, blade.r, blade.inertia) + m * x**2
+    mo = response.at(r)
+    s2 = (1j * response.omega[:, None]) ** 2
+    th, wd = mo["theta"], mo["w"]
+    inertia = (i_theta * s2 * th - m * x * s2 * wd) @ wq
+    aero = _aero_torque(response, r) @ wq
+    force_sum = inertia - aero
+    propeller = (i_theta * th) @ wq  # minus the propeller moment -Omega^2 I_theta theta
+    # modal internal moment: the finite-element reaction at the root
+    fe = st.modes.fe
+    u = response.modal @ st.modes.shapes.T + response.theta_r[:, None] * st.modes.q0[None, :]
+    if fe.root_clamped:
+        K0, _ = assemble(fe.mesh)
+        # consistent root-node share of the applied torque: int m_aero L_theta1 on element 1
+        n0, n1 = fe.mesh.nodes[0], fe.mesh.nodes[1]
+        r1, w1 = span_quadrature(np.array([n0, n1]), n0, n1)
+        f0 = (_aero_torque(response, r1) * (1.0 - (r1 - n0) / (n1 - n0))) @ w1
+        modal = u @ K0[0] + s2[:, 0] * (u @ fe.M_full[0]) - f0
+    else:
+        d3 = blade.delta3
+        el = response.modal @ st.modes.shapes.T
+        # the root node's theta and w' (DOFs 0 and 2): the pitch-link stretch
+        stretch = math.cos(d3) * el[:, 0] + math.sin(d3) * el[:, 2]
+        modal = -blade.k_theta * math.cos(d3) * stretch
+    moment = (force_sum + propeller) * scale
+    power = harmonic_power(moment, response.theta_r, response.omega * props.omega)
+    return PitchLinkLoads(
+        omega=response.omega,
+        moment=moment,
+        force_summation=force_sum * scale,
+        propeller=propeller * scale,
+        modal=modal * scale,
+        theta_r=response.theta_r,
+        power=power,
+    )
+
+
+# -- authority: loads for 0.1 g ----------------------------------------------------------------
+def actuator_authority(
+    model: RotorModel,
+    *,
+    flap: int = 0,
+    harmonic: int | None = None,
+    aero: FlapSectionAero | None = None,
+    mass: FlapMass | None = None,
+) -> dict[str, float]:
+    """Actuator loads and power for 0.1 g of N/rev vibratory thrust, per blade, SI.
+
+    0.1 g is Delta C_T/sigma = 0.1 x the nominal C_T/sigma (0.01 for C_T/sigma = 0.1;
+    model-targets.md); the input amplitude that gives it is that over |C_T/sigma per degree| at
+    N/rev collective
+    (the model's frequency response), and loads scale with it (power with its square).
+
+    Parameters
+    ----------
+    model : RotorModel
+        A hover model (see :func:`blade_response`).
+    flap : int, optional
+        Index of the servoflap (0-based).
+    harmonic : int, optional
+        The harmonic (per rev); default the blade count N.
+    aero : FlapSectionAero, optional
+        Section aerodynamics of the flap (default from its chord fraction).
+    mass : FlapMass, optional
+        Flap mass properties (default :func:`default_flap_mass`).
+
+    Returns
+    -------
+    dict of str to float
+        ``servoflap_deg_for_0p1g``, ``servoflap_hinge_moment_for_0p1g_Nm`` (amplitude of the
+        N/rev harmonic), ``servoflap_power_for_0p1g_W`` (mean absolute power),
+        ``servoflap_mean_power_for_0p1g_W``, ``servoflap_peak_power_for_0p1g_W``,
+        ``servoflap_centrifugal_g`` (mid-span), ``servoflap_centrifugal_g_outer``,
+        ``root_pitch_deg_for_0p1g``, ``root_pitch_moment_for_0p1g_Nm``,
+        ``root_pitch_power_for_0p1g_W`` (mean absolute), ``root_pitch_mean_power_for_0p1g_W``.
+    """
+    props = model.structure.props
+    n = props.blades if harmonic is None else harmonic
+    if not isinstance(n, int) or n < 1:
+        raise RotorInputError(f"harmonic = {n!r} must be a positive integer (per rev)")
+    names = model.angle_input_names
+    flap_inputs = [x for x in names if x.endswith("_0") and x != "theta_0"]
+    if not 0 <= flap < len(flap_inputs):
+        raise RotorInputError(f"flap = {flap!r} must be an index 0..{len(flap_inputs) - 1}")
+    G = model.frequency_response([float(n)])[0, 3]  # C_T/sigma per degree
+    ct_sigma = props.ct_sigma if model.flight.ct_sigma is None else model.flight.ct_sigma
+    target = 0.1 * ct_sigma
+    out: dict[str, float] = {}
+    for tag, inp in (("servoflap", flap_inputs[flap]), ("root_pitch", "theta_0")):
+        gain = abs(G[names.index(inp)])
+        if gain == 0.0:
+            raise ModelError(f"{inp} does not move C_T at {n}/rev: no amplitude gives 0.1 g")
+        deg = target / gain
+        resp = blade_response(model, inp, [float(n)], amplitude_deg=deg)
+        out[f"{tag}_deg_for_0p1g"] = deg
+        if tag == "servoflap":
+            sl = servoflap_loads(resp, flap, aero=aero, mass=mass)
+            out["servoflap_hinge_moment_for_0p1g_Nm"] = float(abs(sl.hinge_moment[0]))
+            out["servoflap_power_for_0p1g_W"] = float(sl.power.mean_abs[0])
+            out["servoflap_mean_power_for_0p1g_W"] = float(sl.power.mean[0])
+            out["servoflap_peak_power_for_0p1g_W"] = float(sl.power.peak[0])
+            out["servoflap_centrifugal_g"] = sl.centrifugal_g_mid
+            out["servoflap_centrifugal_g_outer"] = sl.centrifugal_g_outer
+        else:
+            pl = pitch_link_loads(resp)
+            out["root_pitch_moment_for_0p1g_Nm"] = float(abs(pl.moment[0]))
+            out["root_pitch_power_for_0p1g_W"] = float(pl.power.mean_abs[0])
+            out["root_pitch_mean_power_for_0p1g_W"] = float(pl.power.mean[0])
+    return out

@@ -1,0 +1,355 @@
+"""Actuator loads and power (hhc.models.actuator_loads): power balance of a harmonic load,
+pitch-link force summation against the modal internal moment, the propeller moment of a rigid
+blade, the flap's inertial and centrifugal hinge moment, SI units."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from hhc.analysis.thrust import thrust_authority
+from hhc.errors import RotorInputError
+from hhc.models import FlightCondition, build_model, load_rotor, nondimensional, rotor_structure
+from hhc.models.actuator_loads import (
+    G0,
+    FlapMass,
+    actuator_authority,
+    blade_response,
+    blade_response_in_vacuo,
+    default_flap_mass,
+    harmonic_power,
+    harmonic_time_history,
+    pitch_link_loads,
+    servoflap_loads,
+)
+from hhc.models.fem import constrained_blade
+from hhc.models.properties import SpanTable
+
+ROTORS = ("ch47-model", "h34")
+INPUTS = ("theta_0", "eta_0")
+
+
+@pytest.fixture(scope="module", params=ROTORS)
+def model(request):
+    return build_model(request.param)
+
+
+@pytest.fixture(scope="module")
+def structures():
+    return {name: rotor_structure(name) for name in ROTORS}
+
+
+def _free_dofs(name: str) -> int:
+    return constrained_blade(nondimensional(load_rotor(name))).K.shape[0]
+
+
+# -- power of a harmonic load ------------------------------------------------------------------
+def _sampled(moment, angle, omega, n=20000):
+    """Power statistics from the time histories on a fine grid over one period."""
+    t = np.linspace(0.0, 2 * math.pi / omega, n, endpoint=False)
+    m = harmonic_time_history(moment, omega, t)
+    rate = harmonic_time_history(1j * omega * np.asarray(angle), omega, t)
+    p = m * rate
+    return p.mean(axis=-1), np.abs(p).mean(axis=-1), np.abs(p).max(axis=-1)
+
+
+def test_power_of_harmonics_matches_the_time_history():
+    """P = M(t) x_dot(t) sampled over a period: its mean is 1/2 w Im(M x*) to round-off (the
+    uniform grid integrates a trigonometric polynomial of degree 2 exactly), its mean absolute
+    value the closed form to the grid's 1e-7, its peak to the grid spacing (second order)."""
+    rng = np.random.default_rng(19)
+    M = rng.normal(size=6) + 1j * rng.normal(size=6)
+    x = rng.normal(size=6) + 1j * rng.normal(size=6)
+    w = 2 * math.pi * 3 * 22.0
+    ps = harmonic_power(M, x, w)
+    mean, mean_abs, peak = _sampled(M, x, w)
+    np.testing.assert_allclose(ps.mean, mean, rtol=1e-9, atol=1e-9 * np.max(np.abs(mean)))
+    np.testing.assert_allclose(ps.mean_abs, mean_abs, rtol=1e-6)
+    np.testing.assert_allclose(ps.peak, peak, rtol=1e-6)
+
+
+def test_a_damper_absorbs_and_a_spring_does_not():
+    """M = c x_dot (a damper) takes 1/2 c w^2 |x|^2 on average; M = k x (a spring and an
+    inertia, k - m w^2) takes none, and its mean absolute power is 2/pi of its peak."""
+    x, w, c, k = 0.03 + 0.01j, 40.0, 2.5, 7.0
+    damper = harmonic_power(1j * w * c * x, x, w)
+    assert damper.mean == pytest.approx(0.5 * c * w**2 * abs(x) ** 2, rel=1e-14)
+    spring = harmonic_power(k * x, x, w)
+    assert abs(spring.mean) < 1e-15 * spring.peak
+    assert spring.mean_abs == pytest.approx(2 / math.pi * spring.peak, rel=1e-14)
+
+
+def test_servoflap_mean_power_equals_the_work_rate_of_the_hinge_moment(model):
+    """In the model's steady N/rev response: mean actuator power = 1/2 omega Im(H eta*) of the
+    harmonics, and equal to the time-averaged H(t) eta_dot(t), to 1e-9."""
+    n = model.structure.props.blades
+    loads = servoflap_loads(blade_response(model, "eta_0", [float(n)]))
+    w = n * model.structure.props.omega
+    H, eta = loads.hinge_moment[0], loads.eta[0]
+    assert loads.power.mean[0] == pytest.approx(0.5 * w * np.imag(H * np.conj(eta)), rel=1e-12)
+    mean, _, _ = _sampled(H, eta, w)
+    assert loads.power.mean[0] == pytest.approx(mean, rel=1e-9)
+    assert loads.flap_rate[0] == pytest.approx(1j * w * eta, rel=1e-14)
+    np.testing.assert_allclose(
+        loads.hinge_moment, loads.aerodynamic + loads.inertial + loads.centrifugal, rtol=1e-14
+    )
+
+
+@pytest.mark.parametrize("rotor", ROTORS)
+def test_flap_without_air_or_damping_draws_no_mean_power(structures, rotor):
+    """In vacuo the blade's modal equations are undamped: driven in phase (real amplitudes of
+    root pitch and flap) nothing lags, and the flap actuator, with no aerodynamic hinge moment,
+    does no net work.  The same flap with the air on does work (the test can fail)."""
+    st = structures[rotor]
+    n = float(st.props.blades)
+    resp = blade_response_in_vacuo(st, [n], theta_r=0.01, eta=[0.02])
+    loads = servoflap_loads(resp)
+    assert np.all(loads.aerodynamic == 0)
+    assert abs(loads.power.mean[0]) < 1e-12 * loads.power.peak[0]
+    assert loads.power.peak[0] > 0
+    in_air = servoflap_loads(blade_response(build_model(st), "eta_0", [n]))
+    assert abs(in_air.power.mean[0]) > 1e-3 * in_air.power.peak[0]
+
+
+def test_flap_propeller_moment_frequency(structures):
+    """A flap on a blade at rest in vacuo, free about its hinge, oscillates at
+    omega_n^2 = Omega^2 (1 + x_hp S_f / I_f) (the propeller moment is its only spring; 1/rev
+    for a hinge on the pitch axis, as for a rigid blade pitching freely, Johnson, Helicopter
+    Theory, Sec. 9.4): the actuator needs no moment there, and Omega^2 (I_f + x_hp S_f) eta
+    per unit span statically."""
+    st = structures["ch47-model"]
+    props = st.props
+    flap = props.servoflaps[0]
+    mass = default_flap_mass(props, flap)
+    c = props.chord * props.radius * 0.3048
+    x_hp = (1 - flap.chord_fraction - 0.25) * c
+    span = (flap.outer - flap.inner) * props.radius * 0.3048
+    wn = math.sqrt(1 + x_hp * mass.static_moment / mass.inertia)
+    at_rest = servoflap_loads(blade_response_in_vacuo(st, [0.0, wn], eta=[0.01]))
+    static = props.omega**2 * (mass.inertia + x_hp * mass.static_moment) * 0.01 * span
+    assert at_rest.hinge_moment[0] == pytest.approx(static, rel=1e-12)
+    assert abs(at_rest.hinge_moment[1]) < 1e-12 * abs(static)
+
+
+def test_default_flap_mass_is_a_uniform_plate():
+    """A uniform plate of chord c_f hinged at its edge: S = m c_f / 2, I = m c_f^2 / 3, with
+    the chord share of the blade's mean section mass over the flap span (H-34: uniform mass
+    over 0.6-0.8 R)."""
+    props = load_rotor("h34")
+    flap = props.servoflaps[0]
+    fm = default_flap_mass(props, flap)
+    c_f = flap.chord_fraction * props.chord * props.radius * 0.3048
+    tab = props.tables["mass"]
+    r = np.linspace(flap.inner, flap.outer, 20001)
+    mean_mass = np.trapezoid(tab(r), r) / (flap.outer - flap.inner) * 14.593902937 / 0.3048
+    assert fm.mass == pytest.approx(flap.chord_fraction * mean_mass, rel=1e-8)
+    assert fm.static_moment == pytest.approx(fm.mass * c_f / 2, rel=1e-14)
+    assert fm.inertia == pytest.approx(fm.mass * c_f**2 / 3, rel=1e-14)
+    half = default_flap_mass(props, flap, mass_fraction=0.1)
+    assert half.mass == pytest.approx(0.5 * fm.mass, rel=1e-14)
+
+
+def test_centrifugal_load_at_the_flap():
+    """Omega^2 r / g: the H-34 at its file's rotor speed, flap 0.6-0.8 R: hundreds of g
+    (thesis Sec. 1.2)."""
+    m = build_model("h34")
+    props = m.structure.props
+    loads = servoflap_loads(blade_response(m, "eta_0", [4.0]))
+    R = props.radius * 0.3048
+    assert loads.centrifugal_g_mid == pytest.approx(props.omega**2 * 0.7 * R / G0, rel=1e-14)
+    assert loads.centrifugal_g_outer == pytest.approx(props.omega**2 * 0.8 * R / G0, rel=1e-14)
+    assert 100 < loads.centrifugal_g_mid < 1000
+
+
+# -- pitch link --------------------------------------------------------------------------------
+@pytest.mark.parametrize("inp", INPUTS)
+@pytest.mark.parametrize("rotor", ROTORS)
+def test_pitch_link_methods_agree_in_the_complete_modal_basis(rotor, inp):
+    """With every finite-element mode kept, force summation and the modal internal moment
+    (the root reaction of the modal displacement) are the same number: the finite element's
+    own equilibrium, to round-off (1e-9)."""
+    m = build_model(rotor_structure(rotor, n_modes=_free_dofs(rotor)))
+    n = float(m.structure.props.blades)
+    pl = pitch_link_loads(blade_response(m, inp, [0.0, 1.0, n]))
+    # (a static root pitch loads no torsion: lift acts on the pitch axis; atol for that zero)
+    scale = np.max(np.abs(pl.force_summation))
+    np.testing.assert_allclose(pl.modal, pl.force_summation, rtol=1e-9, atol=1e-12 * scale)
+
+
+@pytest.mark.parametrize("inp", INPUTS)
+@pytest.mark.parametrize("rotor", ROTORS)
+def test_pitch_link_methods_converge_as_modes_are_added(rotor, inp):
+    """At N/rev the modal internal moment approaches the force summation as modes are added,
+    within 1 % at 40 modes (measured 0.02-0.16 %).  At the default 9 modes the mode
+    displacement method is still 1-13 % off (model CH-47, 3 torsion modes among 9: 8 % root
+    pitch, 13 % servoflap; H-34: 6 %, 1 %): its root torque needs the twist gradient, which
+    the truncated modes resolve slowly.  The force summation (mode acceleration) is already
+    within 2 % of its complete-basis value at 9 modes (measured 1.4 % worst, model CH-47
+    servoflap)."""
+    complete = build_model(rotor_structure(rotor, n_modes=_free_dofs(rotor)))
+    n = float(complete.structure.props.blades)
+    exact = pitch_link_loads(blade_response(complete, inp, [n])).force_summation[0]
+    errors = []
+    for nm in (9, 20, 40):
+        pl = pitch_link_loads(blade_response(build_model(rotor, n_modes=nm), inp, [n]))
+        errors.append(abs(pl.modal[0] - pl.force_summation[0]) / abs(pl.force_summation[0]))
+        if nm == 9:
+            assert abs(pl.force_summation[0] - exact) < 0.02 * abs(exact)
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[2] < 0.01
+
+
+@pytest.mark.parametrize("rotor", ROTORS)
+def test_static_collective_in_vacuo_is_the_propeller_moment(structures, rotor):
+    """Collective pitch theta_0 held statically in vacuo: the link holds the propeller moment
+    of the rigid blade, Omega^2 theta_0 int_e^R (I_cg + m x_cg^2) dr, computed here from the
+    rotor file's tables (Simpson on each table interval: exact for the cubic m x_cg^2)."""
+    st = structures[rotor]
+    props = st.props
+    theta0 = math.radians(8.0)
+    pl = pitch_link_loads(blade_response_in_vacuo(st, [0.0], theta_r=theta0))
+    t = props.tables
+    edges = np.unique(np.concatenate([t[k].stations for k in ("mass", "torsional_inertia",
+                                                              "cg_offset")]))  # fmt: skip
+    a, b = edges[:-1], edges[1:]
+    r = np.stack([a, 0.5 * (a + b), b])
+
+    def f(x):
+        return t["torsional_inertia"](x) + t["mass"](x) * t["cg_offset"](x) ** 2
+
+    integral = np.sum((b - a) / 6 * (f(r[0]) + 4 * f(r[1]) + f(r[2]))) * props.radius
+    si = 14.593902937 * 0.3048**2  # slug ft^2 -> kg m^2
+    closed = props.omega**2 * theta0 * integral * si
+    assert pl.moment[0] == pytest.approx(closed, rel=1e-10)
+    assert pl.force_summation[0] == 0 and pl.modal[0] == 0
+    assert pl.power.mean[0] == 0
+
+
+def test_pitch_power_is_the_link_torque_times_the_pitch_rate(model):
+    n = float(model.structure.props.blades)
+    pl = pitch_link_loads(blade_response(model, "theta_0", [n]))
+    w = n * model.structure.props.omega
+    mean, mean_abs, _ = _sampled(pl.moment[0], pl.theta_r[0], w)
+    assert pl.power.mean[0] == pytest.approx(mean, rel=1e-9)
+    assert pl.power.mean_abs[0] == pytest.approx(mean_abs, rel=1e-6)
+    # a rigid link under a servoflap input does not move: it carries load but no power
+    fl = pitch_link_loads(blade_response(model, "eta_0", [n]))
+    assert abs(fl.moment[0]) > 0 and fl.power.peak[0] == 0
+
+
+# -- units -------------------------------------------------------------------------------------
+def _metric(props):
+    """The same rotor written in m-kg-s (conversion factors of NIST SP 811)."""
+    ft, slug, lbf = 0.3048, 14.593902937, 4.4482216152605
+    factor = {
+        "mass": slug / ft,
+        "torsional_inertia": slug * ft,
+        "EI": lbf * ft**2,
+        "GJ": lbf * ft**2,
+        "cg_offset": ft,
+    }
+    tables = {
+        k: SpanTable(k, v.stations.copy(), v.values * factor[k]) for k, v in props.tables.items()
+    }
+    return dataclasses.replace(
+        props,
+        units="m-kg-s",
+        radius=props.radius * ft,
+        air_density=props.air_density * slug / ft**3,
+        tables=tables,
+    )
+
+
+def test_loads_are_si_whatever_the_file_units():
+    """The model CH-47 written in m-kg-s gives the same SI loads as its ft-slug-s file."""
+    props = load_rotor("ch47-model")
+    a = build_model(props)
+    b = build_model(_metric(props))
+    for inp in INPUTS:
+        ra, rb = blade_response(a, inp, [3.0]), blade_response(b, inp, [3.0])
+        np.testing.assert_allclose(
+            servoflap_loads(rb).hinge_moment, servoflap_loads(ra).hinge_moment, rtol=1e-9
+        )
+        np.testing.assert_allclose(
+            pitch_link_loads(rb).moment, pitch_link_loads(ra).moment, rtol=1e-9
+        )
+
+
+# -- authority ---------------------------------------------------------------------------------
+def test_authority_loads_are_those_of_the_0p1g_amplitude(model):
+    """The amplitudes are those of ``hhc authority`` (Delta C_T/sigma = 0.1 x nominal); the
+    loads are the per-degree loads times them, the power the per-degree power times their
+    square."""
+    props = model.structure.props
+    n = props.blades
+    out = actuator_authority(model)
+    ref = thrust_authority(model.structure, 0.0)
+    assert out["servoflap_deg_for_0p1g"] == pytest.approx(ref.servoflap_deg_for_0p1g, rel=1e-9)
+    assert out["root_pitch_deg_for_0p1g"] == pytest.approx(ref.root_pitch_deg_for_0p1g, rel=1e-9)
+    per_deg = servoflap_loads(blade_response(model, "eta_0", [float(n)]))
+    d = out["servoflap_deg_for_0p1g"]
+    assert out["servoflap_hinge_moment_for_0p1g_Nm"] == pytest.approx(
+        d * abs(per_deg.hinge_moment[0]), rel=1e-12
+    )
+    assert out["servoflap_power_for_0p1g_W"] == pytest.approx(
+        d**2 * per_deg.power.mean_abs[0], rel=1e-12
+    )
+    pitch = pitch_link_loads(blade_response(model, "theta_0", [float(n)]))
+    d = out["root_pitch_deg_for_0p1g"]
+    assert out["root_pitch_moment_for_0p1g_Nm"] == pytest.approx(
+        d * abs(pitch.moment[0]), rel=1e-12
+    )
+    assert out["root_pitch_power_for_0p1g_W"] == pytest.approx(
+        d**2 * pitch.power.mean_abs[0], rel=1e-12
+    )
+    assert out["servoflap_centrifugal_g"] == per_deg.centrifugal_g_mid
+
+
+# -- errors ------------------------------------------------------------------------------------
+def test_forward_flight_is_refused():
+    m = build_model("ch47-model", FlightCondition(mu=0.2))
+    with pytest.raises(RotorInputError, match="hover"):
+        blade_response(m, "eta_0", [3.0])
+
+
+def test_quasi_static_inflow_is_refused():
+    m = build_model("ch47-model", inflow="quasi-static")
+    with pytest.raises(RotorInputError, match="inflow"):
+        blade_response(m, "eta_0", [3.0])
+
+
+@pytest.mark.parametrize("inp", ["eta_c", "theta_s", "CT"])
+def test_non_collective_input_is_refused(model, inp):
+    with pytest.raises(RotorInputError, match="collective"):
+        blade_response(model, inp, [3.0])
+
+
+def test_bad_frequency_and_flap_index_are_refused(model):
+    with pytest.raises(RotorInputError, match="omega_per_rev"):
+        blade_response(model, "eta_0", [-1.0])
+    resp = blade_response(model, "eta_0", [3.0])
+    with pytest.raises(RotorInputError, match="flap"):
+        servoflap_loads(resp, 1)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"mass": -1.0, "static_moment": 0.0, "inertia": 0.0}, "mass"),
+        ({"mass": 1.0, "static_moment": 1.0, "inertia": 0.5}, "inertia"),
+        ({"mass": 0.0, "static_moment": 0.1, "inertia": 0.1}, "massless"),
+        ({"mass": float("inf"), "static_moment": 0.0, "inertia": 0.0}, "mass"),
+    ],
+)
+def test_bad_flap_mass_is_refused(kwargs, match):
+    with pytest.raises(RotorInputError, match=match):
+        FlapMass(**kwargs)
+
+
+def test_bad_mass_fraction_is_refused():
+    props = load_rotor("h34")
+    with pytest.raises(RotorInputError, match="mass_fraction"):
+        default_flap_mass(props, props.servoflaps[0], mass_fraction=1.5)
