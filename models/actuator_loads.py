@@ -81,6 +81,7 @@ from .statespace import RotorModel, RotorStructure
 __all__ = [
     "G0",
     "SI_SCALE",
+    "BladeMotion",
     "BladeResponse",
     "FlapMass",
     "PitchLinkLoads",
@@ -93,6 +94,9 @@ __all__ = [
     "harmonic_power",
     "harmonic_time_history",
     "pitch_link_loads",
+    "pitch_link_moment",
+    "power_stats",
+    "servoflap_hinge_moment",
     "servoflap_loads",
 ]
 
@@ -210,6 +214,116 @@ def default_flap_mass(
     return FlapMass(mass=m_f, static_moment=m_f * c_f / 2.0, inertia=m_f * c_f**2 / 3.0)
 
 
+# -- blade motion ------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class BladeMotion:
+    """One blade's motion at K instants (a time history) or K frequencies (harmonic amplitudes).
+
+    Nondimensional as the model is: time psi = Omega t (rates per radian of azimuth), w in
+    units of R.  Real arrays are a time history; complex ones harmonic amplitudes (then the
+    rates are i omega x and the accelerations -omega^2 x, :meth:`BladeResponse.motion`).
+
+    Parameters
+    ----------
+    structure : RotorStructure
+        The rotor (modes, integrals) the motion belongs to.
+    flaps : tuple of Servoflap
+        The blade's servoflaps, in the order of the ``eta`` columns.
+    modal, modal_rate, modal_acc : numpy.ndarray, shape (K, n_modes)
+        Elastic modal amplitudes a_L and their first and second psi-derivatives.
+    theta_r, theta_r_rate, theta_r_acc : numpy.ndarray, shape (K,)
+        Root (rigid) pitch [rad] and its derivatives.
+    eta, eta_rate, eta_acc : numpy.ndarray, shape (K, n_flaps)
+        Servoflap angles [rad] (trailing edge down) and their derivatives.
+    inflow : numpy.ndarray, shape (K,)
+        Uniform inflow perturbation lambda_0 (of Omega R).
+    mu : float, optional
+        Advance ratio: u_T = r + mu sin(psi_blade), u_P = lambda + mu w' cos(psi_blade) +
+        w_dot (thesis Eqs. 2.25-2.27) in the section loads.
+    azimuth : numpy.ndarray, shape (K,), optional
+        The blade's azimuth psi_blade [rad] at each instant (needed for mu > 0).
+    aerodynamic : bool, optional
+        False for a blade in vacuo (no aerodynamic loads).
+    """
+
+    structure: RotorStructure
+    flaps: tuple[Servoflap, ...]
+    modal: np.ndarray
+    modal_rate: np.ndarray
+    modal_acc: np.ndarray
+    theta_r: np.ndarray
+    theta_r_rate: np.ndarray
+    theta_r_acc: np.ndarray
+    eta: np.ndarray
+    eta_rate: np.ndarray
+    eta_acc: np.ndarray
+    inflow: np.ndarray
+    mu: float = 0.0
+    azimuth: np.ndarray | None = None
+    aerodynamic: bool = True
+
+    def __post_init__(self) -> None:
+        k = np.shape(self.theta_r)[0] if np.ndim(self.theta_r) == 1 else -1
+        nm, nf = self.structure.n_modes, len(self.flaps)
+        shapes = {
+            "modal": (k, nm), "modal_rate": (k, nm), "modal_acc": (k, nm),
+            "theta_r": (k,), "theta_r_rate": (k,), "theta_r_acc": (k,),
+            "eta": (k, nf), "eta_rate": (k, nf), "eta_acc": (k, nf), "inflow": (k,),
+        }  # fmt: skip
+        for name, shape in shapes.items():
+            if np.shape(getattr(self, name)) != shape:
+                raise RotorInputError(
+                    f"BladeMotion.{name} has shape {np.shape(getattr(self, name))}; "
+                    f"expected {shape}"
+                )
+        if not is_number(self.mu) or not 0.0 <= self.mu <= 1.0:
+            raise RotorInputError(f"BladeMotion.mu = {self.mu!r} must lie in [0, 1]")
+        if self.mu > 0 and (self.azimuth is None or np.shape(self.azimuth) != (k,)):
+            raise RotorInputError(
+                f"BladeMotion with mu = {self.mu} needs the blade azimuth, shape ({k},)"
+            )
+
+    @property
+    def n_samples(self) -> int:
+        """K, the number of instants or frequencies."""
+        return int(np.shape(self.theta_r)[0])
+
+    def section(self, r: np.ndarray) -> dict[str, np.ndarray]:
+        """Section motion at stations r/R, each (K, P).
+
+        Parameters
+        ----------
+        r : numpy.ndarray, shape (P,)
+            Stations r/R in [e, 1].
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            ``w``, ``w_rate``, ``w_acc`` (units of R, per psi), ``slope`` (w'), ``theta``,
+            ``theta_rate``, ``theta_acc`` (total pitch: root pitch + elastic twist, rad),
+            ``u_T`` (tangential velocity / Omega R) and ``u_P`` (normal velocity / Omega R).
+        """
+        W, S, T = self.structure.modes.evaluate(r)
+        out = {
+            "w": self.modal @ W.T,
+            "w_rate": self.modal_rate @ W.T,
+            "w_acc": self.modal_acc @ W.T,
+            "slope": self.modal @ S.T,
+            "theta": self.modal @ T.T + self.theta_r[:, None],
+            "theta_rate": self.modal_rate @ T.T + self.theta_r_rate[:, None],
+            "theta_acc": self.modal_acc @ T.T + self.theta_r_acc[:, None],
+        }
+        u_T = np.broadcast_to(r[None, :], (self.n_samples, r.size)).astype(float)
+        u_P = self.inflow[:, None] + out["w_rate"]
+        if self.mu > 0:
+            psi = np.asarray(self.azimuth, float)[:, None]
+            u_T = u_T + self.mu * np.sin(psi)
+            u_P = u_P + self.mu * np.cos(psi) * out["slope"]
+        out["u_T"] = u_T
+        out["u_P"] = u_P
+        return out
+
+
 # -- harmonic blade motion ---------------------------------------------------------------------
 @dataclass(frozen=True)
 class BladeResponse:
@@ -262,25 +376,32 @@ class BladeResponse:
                     f"expected {shape}"
                 )
 
-    def at(self, r: np.ndarray) -> dict[str, np.ndarray]:
-        """Section motion at stations r/R: w (units of R), w', elastic and total twist.
-
-        Parameters
-        ----------
-        r : numpy.ndarray, shape (P,)
-            Stations r/R in [e, 1].
+    def motion(self) -> BladeMotion:
+        """The harmonic amplitudes as a :class:`BladeMotion` (rates i omega x, accelerations
+        -omega^2 x, per rev).
 
         Returns
         -------
-        dict of str to numpy.ndarray, complex, shape (F, P)
-            ``w``, ``slope``, ``theta`` (total: root pitch + elastic twist, rad).
+        BladeMotion
+            Complex amplitudes, one sample per frequency.
         """
-        W, S, T = self.structure.modes.evaluate(r)
-        return {
-            "w": self.modal @ W.T,
-            "slope": self.modal @ S.T,
-            "theta": self.modal @ T.T + self.theta_r[:, None],
-        }
+        s = 1j * self.omega
+        s1, s2 = s[:, None], (s * s)[:, None]
+        return BladeMotion(
+            structure=self.structure,
+            flaps=self.flaps,
+            modal=self.modal,
+            modal_rate=s1 * self.modal,
+            modal_acc=s2 * self.modal,
+            theta_r=self.theta_r,
+            theta_r_rate=s * self.theta_r,
+            theta_r_acc=s * s * self.theta_r,
+            eta=self.eta,
+            eta_rate=s1 * self.eta,
+            eta_acc=s2 * self.eta,
+            inflow=self.inflow,
+            aerodynamic=self.aerodynamic,
+        )
 
 
 def _flaps_of(model: RotorModel) -> tuple[Servoflap, ...]:
@@ -545,21 +666,32 @@ class ServoflapLoads:
     mass: FlapMass
 
 
-def servoflap_loads(
-    response: BladeResponse,
+def _flap_index(flaps, flap) -> int:
+    if not isinstance(flap, int) or isinstance(flap, bool) or not 0 <= flap < len(flaps):
+        raise RotorInputError(
+            f"flap = {flap!r} must be an index 0..{len(flaps) - 1} of the blade's flaps"
+        )
+    return flap
+
+
+def servoflap_hinge_moment(
+    motion: BladeMotion,
     flap: int = 0,
     *,
     aero: FlapSectionAero | None = None,
     mass: FlapMass | None = None,
-) -> ServoflapLoads:
-    """Hinge moment (aerodynamic + inertial + centrifugal), power and g load of a servoflap.
+) -> dict[str, np.ndarray]:
+    """The moment the servoflap actuator applies on its flap at each sample, SI.
+
+    H = inertial + centrifugal - H_aero (module docstring), integrated over the flap span; a
+    time history for a real motion, complex amplitudes for a harmonic one.
 
     Parameters
     ----------
-    response : BladeResponse
-        The blade's harmonic motion.
+    motion : BladeMotion
+        The blade's motion.
     flap : int, optional
-        Index of the flap in ``response.flaps`` (0-based).
+        Index of the flap in ``motion.flaps`` (0-based).
     aero : FlapSectionAero, optional
         Section aerodynamics; default :func:`~hhc.models.flap_aero.flap_section_aero` of the
         flap's chord fraction about the quarter-chord pitch axis.
@@ -568,15 +700,13 @@ def servoflap_loads(
 
     Returns
     -------
-    ServoflapLoads
+    dict of str to numpy.ndarray, shape (K,)
+        ``total``, ``aerodynamic`` (-H_aero), ``inertial``, ``centrifugal`` [N m].
     """
-    if not isinstance(flap, int) or not 0 <= flap < len(response.flaps):
-        raise RotorInputError(
-            f"flap = {flap!r} must be an index 0..{len(response.flaps) - 1} of the blade's flaps"
-        )
-    st = response.structure
+    k = _flap_index(motion.flaps, flap)
+    st = motion.structure
     props = st.props
-    fl = response.flaps[flap]
+    fl = motion.flaps[k]
     aero = flap_section_aero(fl.chord_fraction, pitch_axis=PITCH_AXIS) if aero is None else aero
     mass = default_flap_mass(props, fl) if mass is None else mass
     si = _si(props)
@@ -586,53 +716,89 @@ def servoflap_loads(
     cbar = props.chord
     c = cbar * R
     x_hp = (1.0 - fl.chord_fraction - PITCH_AXIS) * c
-    w = response.omega[:, None]  # per rev
-    s = 1j * w
-    eta = response.eta[:, flap][:, None]
-    # inertial and centrifugal moments over the whole flap span
+    eta, eta_rate, eta_acc = (
+        v[:, k : k + 1] for v in (motion.eta, motion.eta_rate, motion.eta_acc)
+    )
+    # inertial and centrifugal moments over the whole flap span (d/dt = Omega d/dpsi)
     r, wq = span_quadrature(st.modes.stations, fl.inner, fl.outer)
-    mo = response.at(r)
-    th, wd = mo["theta"], mo["w"]
-    acc = (s * Om) ** 2  # d^2/dt^2
-    inertial = mass.inertia * acc * (eta + th) + mass.static_moment * acc * (x_hp * th - R * wd)
-    centrifugal = Om**2 * (mass.inertia + x_hp * mass.static_moment) * (th + eta)
+    mo = motion.section(r)
+    th_acc = Om**2 * mo["theta_acc"]
+    inertial = mass.inertia * (Om**2 * eta_acc + th_acc) + mass.static_moment * (
+        x_hp * th_acc - R * Om**2 * mo["w_acc"]
+    )
+    centrifugal = Om**2 * (mass.inertia + x_hp * mass.static_moment) * (mo["theta"] + eta)
     inertial_total = (inertial @ wq) * R
     centrifugal_total = (centrifugal @ wq) * R
     # aerodynamic hinge moment over the flap span clipped at B
-    aero_total = np.zeros(w.shape[0], complex)
-    if response.aerodynamic:
-        ra, wa = span_quadrature(st.modes.stations, fl.inner, min(fl.outer, props.tip_loss))
-        if ra.size:
-            ma = response.at(ra)
-            uT = ra[None, :]  # hover: u_T = r
-            th_a, w_a = ma["theta"], ma["w"]
-            b_u = 0.5 * cbar / uT  # semichord over speed, in psi time: b/V * Omega
-            ch = aero.coefficients(
-                alpha=th_a,
-                eta=eta,
-                alpha_rate=s * th_a * b_u,
-                eta_rate=s * eta * b_u,
-                plunge_rate=(response.inflow[:, None] + s * w_a) / uT,
-                alpha_acc=s**2 * th_a * b_u**2,
-                eta_acc=s**2 * eta * b_u**2,
-                plunge_acc=s**2 * w_a * b_u / uT,
-            )[2]
-            q = 0.5 * rho * (uT * Om * R) ** 2
-            aero_total = ((q * c**2 * ch) @ wa) * R
-    hinge = inertial_total + centrifugal_total - aero_total
-    eta_v = response.eta[:, flap]
-    rate = 1j * response.omega * Om * eta_v
-    power = harmonic_power(hinge, eta_v, response.omega * Om)
+    aero_total = np.zeros(motion.n_samples, dtype=np.result_type(motion.eta, motion.modal))
+    ra, wa = span_quadrature(st.modes.stations, fl.inner, min(fl.outer, props.tip_loss))
+    if motion.aerodynamic and ra.size:
+        ma = motion.section(ra)
+        uT = ma["u_T"]
+        b_u = 0.5 * cbar / uT  # semichord / speed, in psi time: (b / V) Omega
+        ch = aero.coefficients(
+            alpha=ma["theta"],
+            eta=eta,
+            alpha_rate=ma["theta_rate"] * b_u,
+            eta_rate=eta_rate * b_u,
+            plunge_rate=ma["u_P"] / uT,
+            alpha_acc=ma["theta_acc"] * b_u**2,
+            eta_acc=eta_acc * b_u**2,
+            plunge_acc=ma["w_acc"] * b_u / uT,
+        )[2]
+        q = 0.5 * rho * (uT * Om * R) ** 2
+        aero_total = ((q * c**2 * ch) @ wa) * R
+    return {
+        "total": inertial_total + centrifugal_total - aero_total,
+        "aerodynamic": -aero_total,
+        "inertial": inertial_total,
+        "centrifugal": centrifugal_total,
+    }
+
+
+def servoflap_loads(
+    response: BladeResponse,
+    flap: int = 0,
+    *,
+    aero: FlapSectionAero | None = None,
+    mass: FlapMass | None = None,
+) -> ServoflapLoads:
+    """Hinge moment (aerodynamic + inertial + centrifugal), power and g load of a servoflap
+    in a steady harmonic response: N/rev transfer functions per the response's input.
+
+    Parameters
+    ----------
+    response : BladeResponse
+        The blade's harmonic motion.
+    flap : int, optional
+        Index of the flap in ``response.flaps`` (0-based).
+    aero : FlapSectionAero, optional
+        Section aerodynamics (default from the flap's chord fraction).
+    mass : FlapMass, optional
+        Flap mass properties; default :func:`default_flap_mass`.
+
+    Returns
+    -------
+    ServoflapLoads
+    """
+    k = _flap_index(response.flaps, flap)
+    props = response.structure.props
+    fl = response.flaps[k]
+    mass = default_flap_mass(props, fl) if mass is None else mass
+    h = servoflap_hinge_moment(response.motion(), k, aero=aero, mass=mass)
+    Om = props.omega
+    R = props.radius * _si(props)["length"]
+    eta = response.eta[:, k]
     mid = 0.5 * (fl.inner + fl.outer)
     return ServoflapLoads(
         omega=response.omega,
-        hinge_moment=hinge,
-        aerodynamic=-aero_total,
-        inertial=inertial_total,
-        centrifugal=centrifugal_total,
-        eta=eta_v,
-        flap_rate=rate,
-        power=power,
+        hinge_moment=h["total"],
+        aerodynamic=h["aerodynamic"],
+        inertial=h["inertial"],
+        centrifugal=h["centrifugal"],
+        eta=eta,
+        flap_rate=1j * response.omega * Om * eta,
+        power=harmonic_power(h["total"], eta, response.omega * Om),
         centrifugal_g_mid=Om**2 * mid * R / G0,
         centrifugal_g_outer=Om**2 * fl.outer * R / G0,
         mass=mass,
@@ -673,43 +839,98 @@ class PitchLinkLoads:
     power: PowerStats
 
 
-def _aero_torque(response: BladeResponse, r: np.ndarray) -> np.ndarray:
+def _aero_torque(motion: BladeMotion, r: np.ndarray) -> np.ndarray:
     """The model's aerodynamic pitching moment per span at stations r (nondimensional, I_b
-    Omega^2 / R units): servoflap p-bar moments and quasi-steady pitch damping, clipped at B."""
-    st = response.structure
+    Omega^2 / R units): servoflap p-bar moments (Eq. 2.50's first term) and the quasi-steady
+    pitch damping -gamma cbar^2/16 u_T theta_dot, clipped at B as the model's integrals are."""
+    st = motion.structure
     props = st.props
-    F = response.omega.size
-    out = np.zeros((F, r.size), complex)
-    if not response.aerodynamic:
+    out = np.zeros((motion.n_samples, r.size), dtype=np.result_type(motion.eta, motion.modal))
+    if not motion.aerodynamic:
         return out
     lock, cbar, B = st.lock, props.chord, props.tip_loss
-    s = 1j * response.omega[:, None]
+    sec = motion.section(r)
+    uT = sec["u_T"]
     on_span = (r >= props.root_cutout) & (r <= B)
-    th = response.at(r)["theta"]
-    out += np.where(on_span, -lock * cbar**2 / 16.0 * r * s * th, 0.0)
-    for k, fl in enumerate(response.flaps):
+    out += np.where(on_span, -lock * cbar**2 / 16.0 * uT * sec["theta_rate"], 0.0)
+    for k, fl in enumerate(motion.flaps):
         on_flap = (r >= fl.inner) & (r <= min(fl.outer, B))
-        moment = 0.5 * lock * fl.moment * cbar * r**2
-        out += np.where(on_flap, moment * response.eta[:, k : k + 1], 0.0)
+        moment = 0.5 * lock * fl.moment * cbar * uT**2
+        out += np.where(on_flap, moment * motion.eta[:, k : k + 1], 0.0)
     return out
 
 
-def _quadrature_with_breaks(response: BladeResponse) -> tuple[np.ndarray, np.ndarray]:
+def _quadrature_with_breaks(motion: BladeMotion) -> tuple[np.ndarray, np.ndarray]:
     """Gauss points on [e, 1] with the aerodynamic and flap edges as extra breaks (the torque
     distributions jump there), exact for the element polynomials in between."""
-    st = response.structure
+    st = motion.structure
     props = st.props
     nodes = st.modes.stations
     breaks = [props.root_cutout, props.tip_loss]
-    for fl in response.flaps:
+    for fl in motion.flaps:
         breaks += [fl.inner, min(fl.outer, props.tip_loss)]
     pts = np.sort(np.concatenate([nodes, [b for b in breaks if nodes[0] < b < nodes[-1]]]))
     pts = pts[np.concatenate(([True], np.diff(pts) > 1e-14))]
     return span_quadrature(pts, pts[0], pts[-1])
 
 
+def pitch_link_moment(motion: BladeMotion) -> dict[str, np.ndarray]:
+    """The pitch link's torque on the blade at each sample, SI (module docstring).
+
+    Parameters
+    ----------
+    motion : BladeMotion
+        The blade's motion.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray, shape (K,)
+        ``total`` (force summation with the propeller moment: what the link holds),
+        ``force_summation`` (the model's own torques), ``propeller`` and ``modal`` (the modal
+        internal moment, mode displacement) [N m].
+    """
+    st = motion.structure
+    props = st.props
+    blade = st.blade
+    scale = props.blade_inertia * _si(props)["inertia"] * props.omega**2  # I_b Omega^2 [N m]
+    r, wq = _quadrature_with_breaks(motion)
+    m = np.interp(r, blade.r, blade.mass)
+    x = np.interp(r, blade.r, blade.xcg)
+    i_theta = np.interp(r, blade.r, blade.inertia) + m * x**2
+    sec = motion.section(r)
+    inertia = (i_theta * sec["theta_acc"] - m * x * sec["w_acc"]) @ wq
+    force_sum = inertia - _aero_torque(motion, r) @ wq
+    propeller = (i_theta * sec["theta"]) @ wq  # minus the propeller moment -Omega^2 I theta
+    # modal internal moment: the finite-element reaction at the root
+    fe = st.modes.fe
+    shapes = st.modes.shapes
+    if fe.root_clamped:
+        K0, _ = assemble(fe.mesh)
+        q0 = st.modes.q0[None, :]
+        u = motion.modal @ shapes.T + motion.theta_r[:, None] * q0
+        u_acc = motion.modal_acc @ shapes.T + motion.theta_r_acc[:, None] * q0
+        # consistent root-node share of the applied torque: int m_aero L_theta1 on element 1
+        n0, n1 = fe.mesh.nodes[0], fe.mesh.nodes[1]
+        r1, w1 = span_quadrature(np.array([n0, n1]), n0, n1)
+        f0 = (_aero_torque(motion, r1) * (1.0 - (r1 - n0) / (n1 - n0))) @ w1
+        modal = u @ K0[0] + u_acc @ fe.M_full[0] - f0
+    else:
+        d3 = blade.delta3
+        el = motion.modal @ shapes.T
+        # the root node's theta and w' (DOFs 0 and 2): the pitch-link stretch
+        stretch = math.cos(d3) * el[:, 0] + math.sin(d3) * el[:, 2]
+        modal = -blade.k_theta * math.cos(d3) * stretch
+    return {
+        "total": (force_sum + propeller) * scale,
+        "force_summation": force_sum * scale,
+        "propeller": propeller * scale,
+        "modal": modal * scale,
+    }
+
+
 def pitch_link_loads(response: BladeResponse) -> PitchLinkLoads:
-    """Pitch-link torque by force summation and by the modal internal moment; its power.
+    """Pitch-link torque by force summation and by the modal internal moment, and its power,
+    in a steady harmonic response: N/rev transfer functions per the response's input.
 
     Parameters
     ----------
@@ -720,48 +941,34 @@ def pitch_link_loads(response: BladeResponse) -> PitchLinkLoads:
     -------
     PitchLinkLoads
     """
-    st = response.structure
-    props = st.props
-    blade = st.blade
-    si = _si(props)
-    scale = props.blade_inertia * si["inertia"] * props.omega**2  # I_b Omega^2 [N m]
-    r, wq = _quadrature_with_breaks(response)
-    m = np.interp(r, blade.r, blade.mass)
-    x = np.interp(r, blade.r, blade.xcg)
-    i_theta = np.interp(r, blade.r, blade.inertia) + m * x**2
-    mo = response.at(r)
-    s2 = (1j * response.omega[:, None]) ** 2
-    th, wd = mo["theta"], mo["w"]
-    inertia = (i_theta * s2 * th - m * x * s2 * wd) @ wq
-    aero = _aero_torque(response, r) @ wq
-    force_sum = inertia - aero
-    propeller = (i_theta * th) @ wq  # minus the propeller moment -Omega^2 I_theta theta
-    # modal internal moment: the finite-element reaction at the root
-    fe = st.modes.fe
-    u = response.modal @ st.modes.shapes.T + response.theta_r[:, None] * st.modes.q0[None, :]
-    if fe.root_clamped:
-        K0, _ = assemble(fe.mesh)
-        # consistent root-node share of the applied torque: int m_aero L_theta1 on element 1
-        n0, n1 = fe.mesh.nodes[0], fe.mesh.nodes[1]
-        r1, w1 = span_quadrature(np.array([n0, n1]), n0, n1)
-        f0 = (_aero_torque(response, r1) * (1.0 - (r1 - n0) / (n1 - n0))) @ w1
-        modal = u @ K0[0] + s2[:, 0] * (u @ fe.M_full[0]) - f0
-    else:
-        d3 = blade.delta3
-        el = response.modal @ st.modes.shapes.T
-        # the root node's theta and w' (DOFs 0 and 2): the pitch-link stretch
-        stretch = math.cos(d3) * el[:, 0] + math.sin(d3) * el[:, 2]
-        modal = -blade.k_theta * math.cos(d3) * stretch
-    moment = (force_sum + propeller) * scale
-    power = harmonic_power(moment, response.theta_r, response.omega * props.omega)
+    t = pitch_link_moment(response.motion())
+    props = response.structure.props
     return PitchLinkLoads(
         omega=response.omega,
-        moment=moment,
-        force_summation=force_sum * scale,
-        propeller=propeller * scale,
-        modal=modal * scale,
+        moment=t["total"],
+        force_summation=t["force_summation"],
+        propeller=t["propeller"],
+        modal=t["modal"],
         theta_r=response.theta_r,
-        power=power,
+        power=harmonic_power(t["total"], response.theta_r, response.omega * props.omega),
+    )
+
+
+def power_stats(power) -> PowerStats:
+    """Mean, mean absolute and peak of a sampled power history (uniform over whole periods).
+
+    Parameters
+    ----------
+    power : array_like, shape (..., T)
+        Power samples [W], e.g. ``servoflap_hinge_moment(...)["total"] * eta_rate * Omega``.
+
+    Returns
+    -------
+    PowerStats
+    """
+    p = np.asarray(power, float)
+    return PowerStats(
+        mean=p.mean(axis=-1), mean_abs=np.abs(p).mean(axis=-1), peak=np.abs(p).max(axis=-1)
     )
 
 

@@ -15,6 +15,7 @@ from hhc.errors import RotorInputError
 from hhc.models import FlightCondition, build_model, load_rotor, nondimensional, rotor_structure
 from hhc.models.actuator_loads import (
     G0,
+    BladeMotion,
     FlapMass,
     actuator_authority,
     blade_response,
@@ -23,9 +24,13 @@ from hhc.models.actuator_loads import (
     harmonic_power,
     harmonic_time_history,
     pitch_link_loads,
+    pitch_link_moment,
+    power_stats,
+    servoflap_hinge_moment,
     servoflap_loads,
 )
 from hhc.models.fem import constrained_blade
+from hhc.models.flap_aero import flap_section_aero
 from hhc.models.properties import SpanTable
 
 ROTORS = ("ch47-model", "h34")
@@ -353,3 +358,125 @@ def test_bad_mass_fraction_is_refused():
     props = load_rotor("h34")
     with pytest.raises(RotorInputError, match="mass_fraction"):
         default_flap_mass(props, props.servoflaps[0], mass_fraction=1.5)
+
+
+# -- time histories and the section aerodynamics -----------------------------------------------
+def _sampled_motion(response, psi):
+    """The real time history Re(X exp(i omega psi)) of a one-frequency BladeResponse."""
+    h = response.motion()
+    e = np.exp(1j * response.omega[0] * psi)
+
+    def hist(x):
+        x = np.asarray(x)[0]
+        return np.real(np.multiply.outer(e, x)) if x.ndim else np.real(x * e)
+
+    return BladeMotion(
+        structure=h.structure,
+        flaps=h.flaps,
+        **{
+            name: hist(getattr(h, name))
+            for name in (
+                "modal",
+                "modal_rate",
+                "modal_acc",
+                "theta_r",
+                "theta_r_rate",
+                "theta_r_acc",
+                "eta",
+                "eta_rate",
+                "eta_acc",
+                "inflow",
+            )
+        },  # fmt: skip
+    )
+
+
+def test_time_histories_reproduce_the_harmonic_loads(model):
+    """The loads of the sampled motion are the sampled harmonic loads (the load operators are
+    linear and real), and the sampled power's statistics are the closed forms."""
+    n = model.structure.props.blades
+    om = model.structure.props.omega
+    resp = blade_response(model, "eta_0", [float(n)])
+    psi = np.linspace(0.0, 2 * math.pi / n, 4000, endpoint=False)
+    motion = _sampled_motion(resp, psi)
+    sl = servoflap_loads(resp)
+    h = servoflap_hinge_moment(motion)
+    expect = harmonic_time_history(sl.hinge_moment[0], n, psi)
+    np.testing.assert_allclose(h["total"], expect, atol=1e-12 * np.max(np.abs(expect)))
+    pl = pitch_link_loads(resp)
+    t = pitch_link_moment(motion)
+    for key, amp in (("total", pl.moment), ("modal", pl.modal)):
+        ref = harmonic_time_history(amp[0], n, psi)
+        np.testing.assert_allclose(t[key], ref, atol=1e-12 * np.max(np.abs(ref)))
+    p = power_stats(h["total"] * motion.eta_rate[:, 0] * om)
+    assert p.mean == pytest.approx(sl.power.mean[0], rel=1e-9)
+    assert p.mean_abs == pytest.approx(sl.power.mean_abs[0], rel=1e-6)
+    assert p.peak == pytest.approx(sl.power.peak[0], rel=1e-5)
+
+
+def _flap_only(st, eta, eta_rate=0.0, eta_acc=0.0, *, mu=0.0, azimuth=None):
+    """A blade held still (no elastic motion, root pitch or inflow) with its flap moving."""
+    k = 1
+    nm = st.n_modes
+    z = np.zeros(k, complex)
+    return BladeMotion(
+        structure=st,
+        flaps=st.props.servoflaps,
+        modal=np.zeros((k, nm), complex),
+        modal_rate=np.zeros((k, nm), complex),
+        modal_acc=np.zeros((k, nm), complex),
+        theta_r=z,
+        theta_r_rate=z,
+        theta_r_acc=z,
+        eta=np.full((k, 1), eta, complex),
+        eta_rate=np.full((k, 1), eta_rate, complex),
+        eta_acc=np.full((k, 1), eta_acc, complex),
+        inflow=z,
+        mu=mu,
+        azimuth=azimuth,
+    )
+
+
+@pytest.mark.parametrize("rotor", ROTORS)
+def test_aerodynamic_hinge_moment_of_a_flap_on_a_still_blade(structures, rotor):
+    """A flap oscillating at omega on a blade held still: per unit span
+    H_aero = 1/2 rho (Omega r R)^2 c^2 [c_h_eta + i omega cbar/(2 r) c_h_eta_dot
+    - omega^2 (cbar/(2 r))^2 c_h_eta_ddot] eta, integrated here in closed form over
+    r1 .. min(r2, B): int r^2, int r, int 1."""
+    st = structures[rotor]
+    props = st.props
+    fl = props.servoflaps[0]
+    w = float(props.blades)
+    eta = 0.02
+    h = servoflap_hinge_moment(_flap_only(st, eta, 1j * w * eta, -(w**2) * eta))
+    aero = flap_section_aero(fl.chord_fraction)
+    ft, slug = 0.3048, 14.593902937
+    R, rho, cb = props.radius * ft, props.air_density * slug / ft**3, props.chord
+    a, b = fl.inner, min(fl.outer, props.tip_loss)
+    i2, i1, i0 = (b**3 - a**3) / 3, (b**2 - a**2) / 2, b - a
+    ch = (
+        aero.hinge_eta * i2
+        + 1j * w * cb / 2 * aero.damping[2, 1] * i1
+        - w**2 * (cb / 2) ** 2 * aero.inertia[2, 1] * i0
+    )
+    closed = 0.5 * rho * (props.omega * R) ** 2 * (cb * R) ** 2 * R * ch * eta
+    assert -h["aerodynamic"][0] == pytest.approx(closed, rel=1e-12)
+
+
+def test_forward_flight_section_speed(structures):
+    """At psi = 90 deg the advancing blade's flap sees u_T = r + mu: the static aerodynamic
+    hinge moment integrates (r + mu)^2 over the flap span."""
+    st = structures["h34"]
+    props = st.props
+    fl = props.servoflaps[0]
+    mu = 0.3
+    hover = servoflap_hinge_moment(_flap_only(st, 0.01))["aerodynamic"][0]
+    fwd = servoflap_hinge_moment(_flap_only(st, 0.01, mu=mu, azimuth=np.array([math.pi / 2])))
+    a, b = fl.inner, min(fl.outer, props.tip_loss)
+    ratio = ((b + mu) ** 3 - (a + mu) ** 3) / (b**3 - a**3)
+    assert fwd["aerodynamic"][0] == pytest.approx(ratio * hover, rel=1e-12)
+
+
+def test_forward_flight_motion_needs_the_azimuth(structures):
+    with pytest.raises(RotorInputError, match="azimuth"):
+        _flap_only(structures["h34"], 0.01, mu=0.2)
