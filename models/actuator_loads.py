@@ -1029,7 +1029,7 @@ def actuator_authority(
             raise ModelError(f"{inp} does not move C_T at {n}/rev: no amplitude gives 0.1 g")
         deg = target / gain
         resp = blade_response(model, inp, [float(n)], amplitude_deg=deg)
-        out[f"{tag}_deg_for_0p1g"] = deg
+        out[f"{tag}_deg_for_0p1g"] = float(deg)
         if tag == "servoflap":
             sl = servoflap_loads(resp, flap, aero=aero, mass=mass)
             out["servoflap_hinge_moment_for_0p1g_Nm"] = float(abs(sl.hinge_moment[0]))

@@ -56,6 +56,7 @@ viscous XFOIL value; the effectiveness factor is the knob for such losses.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -68,6 +69,7 @@ __all__ = [
     "FLAP_LOADS",
     "FlapSectionAero",
     "flap_section_aero",
+    "servoflap_coefficients",
     "theodorsen_functions",
 ]
 
@@ -220,6 +222,42 @@ class FlapSectionAero:
         a = _check("lift_slope", lift_slope, 0.0, math.inf)
         return self.moment_eta / a
 
+    def with_overrides(
+        self,
+        *,
+        lift_eta: float | None = None,
+        moment_eta: float | None = None,
+        hinge_eta: float | None = None,
+    ) -> FlapSectionAero:
+        """A copy with explicit steady flap coefficients (a rotor file's ``lift``, ``moment``,
+        ``hinge_moment`` values) in place of the thin-airfoil ones; the rate and apparent-mass
+        terms stay thin-airfoil.
+
+        Parameters
+        ----------
+        lift_eta : float, optional
+            c_l per radian of flap (n-bar times the lift slope a).
+        moment_eta : float, optional
+            c_m about the pitch axis per radian of flap (p-bar times a).
+        hinge_eta : float, optional
+            c_h per radian of flap (blade-chord based, module docstring).
+
+        Returns
+        -------
+        FlapSectionAero
+        """
+        k = self.stiffness.copy()
+        for row, (name, value) in enumerate(
+            (("lift_eta", lift_eta), ("moment_eta", moment_eta), ("hinge_eta", hinge_eta))
+        ):
+            if value is not None:
+                if not is_number(value) or not math.isfinite(value):
+                    raise RotorInputError(
+                        f"servoflap {name} must be a finite number; got {value!r}"
+                    )
+                k[row, 1] = float(value)
+        return dataclasses.replace(self, stiffness=k)
+
     def coefficients(
         self,
         *,
@@ -347,3 +385,35 @@ def flap_section_aero(
         damping=damping,
         inertia=inertia,
     )
+
+
+def servoflap_coefficients(
+    chord_fraction: float,
+    lift_slope: float,
+    *,
+    effectiveness: float = 1.0,
+    pitch_axis: float = 0.25,
+) -> tuple[float, float]:
+    """The rotor model's (n-bar, p-bar) of a plain flap from its geometry.
+
+    What a rotor file's ``[[servoflap]]`` gives when it states ``chord_fraction`` (and
+    optionally ``effectiveness``) but not ``lift`` / ``moment``.
+
+    Parameters
+    ----------
+    chord_fraction : float
+        Flap chord / blade chord, in (0, 1].
+    lift_slope : float
+        The blade's section lift slope a (1/rad), > 0.
+    effectiveness : float, optional
+        Flap effectiveness (gap and viscous losses), in (0, 1.5].
+    pitch_axis : float, optional
+        Pitch axis x_p / c (the rotor files: the quarter chord).
+
+    Returns
+    -------
+    (float, float)
+        n-bar = effectiveness c_l_eta / a and p-bar = effectiveness c_m_eta / a.
+    """
+    aero = flap_section_aero(chord_fraction, pitch_axis=pitch_axis, effectiveness=effectiveness)
+    return aero.n_bar(lift_slope), aero.p_bar(lift_slope)

@@ -480,3 +480,50 @@ def test_forward_flight_section_speed(structures):
 def test_forward_flight_motion_needs_the_azimuth(structures):
     with pytest.raises(RotorInputError, match="azimuth"):
         _flap_only(structures["h34"], 0.01, mu=0.2)
+
+
+def test_inertial_hinge_moment_of_a_rigid_blade_flapping_and_pitching(structures):
+    """The H-34 blade is rigid in flap (EI x 1e6) with its cg on the pitch axis: its rigid
+    flap mode is w = (r - e)/(1 - e) (tip 1) with no twist.  Accelerating that mode by a_ddot
+    and the root pitch by theta_ddot, the flap actuator must supply
+    I_f theta_ddot + S_f (x_hp theta_ddot - w_ddot) per span, Omega^2 in each, integrated in
+    closed form over the flap span (w linear in r)."""
+    st = structures["h34"]
+    props = st.props
+    assert st.modes.kinds[0] == "rigid-flap"
+    fl = props.servoflaps[0]
+    nm = st.n_modes
+    e = props.hinge_offset
+    a_acc, th_acc = 0.3, 0.05
+    z = np.zeros((1, nm))
+    modal_acc = z.copy()
+    modal_acc[0, 0] = a_acc
+    motion = BladeMotion(
+        structure=st,
+        flaps=props.servoflaps,
+        modal=z,
+        modal_rate=z,
+        modal_acc=modal_acc,
+        theta_r=np.zeros(1),
+        theta_r_rate=np.zeros(1),
+        theta_r_acc=np.array([th_acc]),
+        eta=np.zeros((1, 1)),
+        eta_rate=np.zeros((1, 1)),
+        eta_acc=np.zeros((1, 1)),
+        inflow=np.zeros(1),
+        aerodynamic=False,
+    )
+    h = servoflap_hinge_moment(motion)
+    mass = default_flap_mass(props, fl)
+    R = props.radius * 0.3048
+    c = props.chord * R
+    x_hp = (1 - fl.chord_fraction - 0.25) * c
+    om2 = props.omega**2
+    span = (fl.outer - fl.inner) * R
+    w_mean = ((fl.outer + fl.inner) / 2 - e) / (1 - e)  # mean of the linear mode over the span
+    expect = om2 * (
+        (mass.inertia + x_hp * mass.static_moment) * th_acc * span
+        - mass.static_moment * R * a_acc * w_mean * span
+    )
+    assert h["inertial"][0] == pytest.approx(expect, rel=1e-5)
+    assert h["centrifugal"][0] == 0 and h["aerodynamic"][0] == 0

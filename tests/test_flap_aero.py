@@ -11,7 +11,12 @@ import numpy as np
 import pytest
 
 from hhc.errors import RotorInputError
-from hhc.models.flap_aero import FLAP_LOADS, flap_section_aero, theodorsen_functions
+from hhc.models.flap_aero import (
+    FLAP_LOADS,
+    flap_section_aero,
+    servoflap_coefficients,
+    theodorsen_functions,
+)
 from tests.reference.lumped_vortex import lumped_vortex_flap
 
 CHORD_FRACTIONS = (0.1, 0.2, 0.3, 0.4)
@@ -158,3 +163,24 @@ def test_bad_geometry_is_refused(kwargs, match):
 def test_bad_lift_slope_is_refused():
     with pytest.raises(RotorInputError, match="lift_slope"):
         flap_section_aero(0.2).n_bar(0.0)
+
+
+def test_servoflap_coefficients_for_a_rotor_file():
+    """What a rotor file without lift / moment gets: the thin-airfoil n-bar and p-bar of its
+    chord fraction for its lift slope, scaled by the effectiveness."""
+    n_bar, p_bar = servoflap_coefficients(0.2, 7.64)
+    aero = flap_section_aero(0.2)
+    assert (n_bar, p_bar) == (aero.n_bar(7.64), aero.p_bar(7.64))
+    n2, p2 = servoflap_coefficients(0.2, 7.64, effectiveness=0.9)
+    assert n2 == pytest.approx(0.9 * n_bar, rel=1e-14)
+    assert p2 == pytest.approx(0.9 * p_bar, rel=1e-14)
+
+
+def test_explicit_values_override_the_steady_flap_terms():
+    aero = flap_section_aero(0.2)
+    over = aero.with_overrides(lift_eta=0.461 * 7.64, hinge_eta=-0.02)
+    assert over.lift_eta == pytest.approx(0.461 * 7.64) and over.hinge_eta == -0.02
+    assert over.moment_eta == aero.moment_eta
+    np.testing.assert_array_equal(over.damping, aero.damping)
+    with pytest.raises(RotorInputError, match="hinge_eta"):
+        aero.with_overrides(hinge_eta=float("nan"))
