@@ -88,15 +88,18 @@ __all__ = [
     "PowerStats",
     "ServoflapLoads",
     "actuator_authority",
+    "blade_harmonics",
     "blade_response",
     "blade_response_in_vacuo",
     "default_flap_mass",
     "harmonic_power",
     "harmonic_time_history",
+    "pitch_link_history",
     "pitch_link_loads",
     "pitch_link_moment",
     "power_stats",
     "servoflap_hinge_moment",
+    "servoflap_history",
     "servoflap_loads",
 ]
 
@@ -237,6 +240,9 @@ class BladeMotion:
         Servoflap angles [rad] (trailing edge down) and their derivatives.
     inflow : numpy.ndarray, shape (K,)
         Uniform inflow perturbation lambda_0 (of Omega R).
+    inflow_r : numpy.ndarray, shape (K,), optional
+        Coefficient of r in the blade's inflow (lambda_c cos psi + lambda_s sin psi of the
+        linear inflow, thesis Eq. 2.55, at this blade); default zero.
     mu : float, optional
         Advance ratio: u_T = r + mu sin(psi_blade), u_P = lambda + mu w' cos(psi_blade) +
         w_dot (thesis Eqs. 2.25-2.27) in the section loads.
@@ -258,6 +264,7 @@ class BladeMotion:
     eta_rate: np.ndarray
     eta_acc: np.ndarray
     inflow: np.ndarray
+    inflow_r: np.ndarray | None = None
     mu: float = 0.0
     azimuth: np.ndarray | None = None
     aerodynamic: bool = True
@@ -276,6 +283,10 @@ class BladeMotion:
                     f"BladeMotion.{name} has shape {np.shape(getattr(self, name))}; "
                     f"expected {shape}"
                 )
+        if self.inflow_r is not None and np.shape(self.inflow_r) != (k,):
+            raise RotorInputError(
+                f"BladeMotion.inflow_r has shape {np.shape(self.inflow_r)}; expected ({k},)"
+            )
         if not is_number(self.mu) or not 0.0 <= self.mu <= 1.0:
             raise RotorInputError(f"BladeMotion.mu = {self.mu!r} must lie in [0, 1]")
         if self.mu > 0 and (self.azimuth is None or np.shape(self.azimuth) != (k,)):
@@ -315,6 +326,8 @@ class BladeMotion:
         }
         u_T = np.broadcast_to(r[None, :], (self.n_samples, r.size)).astype(float)
         u_P = self.inflow[:, None] + out["w_rate"]
+        if self.inflow_r is not None:
+            u_P = u_P + self.inflow_r[:, None] * r[None, :]
         if self.mu > 0:
             psi = np.asarray(self.azimuth, float)[:, None]
             u_T = u_T + self.mu * np.sin(psi)
@@ -349,6 +362,8 @@ class BladeResponse:
         Uniform inflow perturbation lambda_0 (of Omega R).
     aerodynamic : bool
         False for a blade in vacuo (no aerodynamic loads in the actuator loads either).
+    inflow_r : numpy.ndarray, complex, shape (F,), optional
+        Coefficient of r in the blade's inflow (the cyclic inflow at this blade); default zero.
     """
 
     structure: RotorStructure
@@ -359,6 +374,7 @@ class BladeResponse:
     eta: np.ndarray
     inflow: np.ndarray
     aerodynamic: bool = True
+    inflow_r: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         nf = self.omega.shape[0]
@@ -369,6 +385,8 @@ class BladeResponse:
             "eta": (nf, len(self.flaps)),
             "inflow": (nf,),
         }
+        if self.inflow_r is not None:
+            shapes["inflow_r"] = (nf,)
         for name, shape in shapes.items():
             if np.shape(getattr(self, name)) != shape:
                 raise RotorInputError(
@@ -400,6 +418,7 @@ class BladeResponse:
             eta_rate=s1 * self.eta,
             eta_acc=s2 * self.eta,
             inflow=self.inflow,
+            inflow_r=self.inflow_r,
             aerodynamic=self.aerodynamic,
         )
 
@@ -450,38 +469,16 @@ def blade_response(
         If the model is not in hover, has quasi-static inflow, or ``input`` is not a
         collective input.
     """
-    if model.flight.mu != 0.0:
-        raise RotorInputError(
-            f"actuator loads from the modal response need hover (mu = 0); got mu = "
-            f"{model.flight.mu}: in forward flight the blade's loads have periodic "
-            "coefficients that the constant-coefficient model drops"
-        )
-    if model.inflow_model not in ("dynamic", "off"):
-        raise RotorInputError(
-            f"actuator loads need inflow = 'dynamic' or 'off'; got {model.inflow_model!r} "
-            "(the quasi-static inflow is not a state of the model)"
-        )
-    names = model.angle_input_names
-    collective = [n for n in names if n.endswith("_0")]
+    j, amp, collective = _check_input(model, input, amplitude_deg)
     if input not in collective:
         raise RotorInputError(
-            f"input {input!r}: actuator loads take a collective input, one of "
-            f"{', '.join(collective)}"
+            f"input {input!r}: blade_response takes a collective input, one of "
+            f"{', '.join(collective)} (blade_harmonics takes any)"
         )
-    if not is_number(amplitude_deg) or not math.isfinite(amplitude_deg):
-        raise RotorInputError(f"amplitude_deg = {amplitude_deg!r} must be a finite number")
     w = _check_omega(omega_per_rev)
-    j = names.index(input)
-    A, (B0, B1, B2), _, _ = model.angle_form()
-    n = A.shape[0]
-    amp = float(amplitude_deg) * DEG
-    X = np.empty((w.size, n), dtype=complex)
-    for i, wi in enumerate(w):
-        s = 1j * wi
-        X[i] = np.linalg.solve(s * np.eye(n) - A, B0[:, j] + s * B1[:, j] + s * s * B2[:, j])
-    X *= amp
+    X = _state_response(model, j, w) * amp
     nm = model.structure.n_modes
-    state_names = model.state_names[:n]
+    state_names = model.state_names[: X.shape[1]]
     inflow = (
         X[:, state_names.index("lambda_0")]
         if "lambda_0" in state_names
@@ -501,6 +498,219 @@ def blade_response(
         eta=eta,
         inflow=inflow,
     )
+
+
+def _check_input(model: RotorModel, input: str, amplitude_deg) -> tuple[int, float, list[str]]:
+    """(input index, amplitude in rad, the collective inputs) after checking the model."""
+    if model.flight.mu != 0.0:
+        raise RotorInputError(
+            f"actuator loads from the modal response need hover (mu = 0); got mu = "
+            f"{model.flight.mu}: in forward flight the blade's loads have periodic "
+            "coefficients that the constant-coefficient model drops"
+        )
+    if model.inflow_model not in ("dynamic", "off"):
+        raise RotorInputError(
+            f"actuator loads need inflow = 'dynamic' or 'off'; got {model.inflow_model!r} "
+            "(the quasi-static inflow is not a state of the model)"
+        )
+    names = model.angle_input_names
+    if input not in names:
+        raise RotorInputError(
+            f"input {input!r}: actuator loads take an angle input, one of {', '.join(names)}"
+        )
+    if not is_number(amplitude_deg) or not math.isfinite(amplitude_deg):
+        raise RotorInputError(f"amplitude_deg = {amplitude_deg!r} must be a finite number")
+    collective = [n for n in names if n.endswith("_0")]
+    return names.index(input), float(amplitude_deg) * DEG, collective
+
+
+def _state_response(model: RotorModel, j: int, w: np.ndarray) -> np.ndarray:
+    """States (F, n) of the angle form (:meth:`RotorModel.angle_form`) per radian of input j."""
+    A, (B0, B1, B2), _, _ = model.angle_form()
+    n = A.shape[0]
+    X = np.empty((w.size, n), dtype=complex)
+    for i, wi in enumerate(w):
+        s = 1j * wi
+        X[i] = np.linalg.solve(s * np.eye(n) - A, B0[:, j] + s * B1[:, j] + s * s * B2[:, j])
+    return X
+
+
+def blade_harmonics(
+    model: RotorModel,
+    input: str,
+    omega_per_rev: float,
+    *,
+    amplitude_deg: float = 1.0,
+    blade: int = 0,
+) -> tuple[BladeResponse, ...]:
+    """One blade's rotating-frame harmonics under any fixed-frame input at omega (hover).
+
+    Blade q at psi_q = psi + 2 pi q / N moves as x_0 + x_c cos psi_q + x_s sin psi_q
+    (multi-blade coordinates, thesis App. B) with every MBC coordinate x = Re(X e^{i omega
+    psi}): the collective part is a harmonic at omega, the cyclic parts harmonics at
+    omega + 1 (amplitude (X_c - i X_s) e^{i phi_q} / 2) and |omega - 1| (amplitude
+    (X_c + i X_s) e^{-i phi_q} / 2, conjugated when omega < 1), phi_q = 2 pi q / N.  A
+    fixed-frame N/rev input reaches the blade at (N-1), N and (N+1)/rev.  The cyclic inflow
+    lambda_c r cos psi + lambda_s r sin psi enters as ``inflow_r``.
+
+    Parameters
+    ----------
+    model : RotorModel
+        A hover model with dynamic inflow or none (see :func:`blade_response`).
+    input : str
+        One of :attr:`RotorModel.angle_input_names` (``theta_0``, ``theta_c``, ``theta_s``,
+        ``eta_0``, ``eta_c``, ``eta_s``, ...).
+    omega_per_rev : float
+        Fixed-frame frequency omega / Omega (per rev), >= 0.
+    amplitude_deg : float, optional
+        Input amplitude [deg].
+    blade : int, optional
+        Blade index q, 0 .. N - 1.
+
+    Returns
+    -------
+    tuple of BladeResponse
+        One single-frequency response per distinct rotating-frame frequency, ascending; loads
+        of the blade are the sums of the loads of the components
+        (:func:`servoflap_history`, :func:`pitch_link_history`).
+    """
+    j, amp, _ = _check_input(model, input, amplitude_deg)
+    w = float(_check_omega(omega_per_rev)[0])
+    nb = model.structure.props.blades
+    if not isinstance(blade, int) or isinstance(blade, bool) or not 0 <= blade < nb:
+        raise RotorInputError(f"blade = {blade!r} must be an index 0..{nb - 1}")
+    X = _state_response(model, j, np.array([w]))[0] * amp
+    nm = model.structure.n_modes
+    names = model.state_names[: X.size]
+    flaps = _flaps_of(model)
+    n_in = 3 + 3 * len(flaps)
+    u = np.zeros(n_in, complex)
+    u[j] = amp  # the angle inputs, [theta_0, theta_c, theta_s, eta_0, eta_c, eta_s, ...]
+
+    def part(b: int) -> dict[str, np.ndarray]:
+        lam = names.index(f"lambda_{'0cs'[b]}") if "lambda_0" in names else None
+        return {
+            "modal": X[b * nm : (b + 1) * nm],
+            "theta_r": u[b : b + 1],
+            "eta": u[3 + b :: 3],
+            "lam": np.array([X[lam] if lam is not None else 0.0], complex),
+        }
+
+    p0, pc, ps = part(0), part(1), part(2)
+    phase = np.exp(2j * np.pi * blade / nb)
+    comps: dict[float, dict[str, np.ndarray]] = {}
+
+    def add(nu: float, amps: dict[str, np.ndarray], inflow_key: str) -> None:
+        if nu < 0:
+            nu, amps = -nu, {k: np.conj(v) for k, v in amps.items()}
+        acc = comps.setdefault(
+            nu,
+            {
+                "modal": np.zeros(nm, complex),
+                "theta_r": np.zeros(1, complex),
+                "eta": np.zeros(len(flaps), complex),
+                "inflow": np.zeros(1, complex),
+                "inflow_r": np.zeros(1, complex),
+            },
+        )
+        for key in ("modal", "theta_r", "eta"):
+            acc[key] = acc[key] + amps[key]
+        acc[inflow_key] = acc[inflow_key] + amps["lam"]
+
+    add(w, p0, "inflow")
+    up = {k: 0.5 * (pc[k] - 1j * ps[k]) * phase for k in p0}
+    down = {k: 0.5 * (pc[k] + 1j * ps[k]) / phase for k in p0}
+    add(w + 1.0, up, "inflow_r")
+    add(w - 1.0, down, "inflow_r")
+    out = []
+    for nu in sorted(comps):
+        c = comps[nu]
+        if not any(np.any(v != 0) for v in c.values()):
+            continue
+        out.append(
+            BladeResponse(
+                structure=model.structure,
+                flaps=flaps,
+                omega=np.array([nu]),
+                modal=c["modal"][None, :],
+                theta_r=c["theta_r"],
+                eta=c["eta"][None, :],
+                inflow=c["inflow"],
+                inflow_r=c["inflow_r"],
+            )
+        )
+    return tuple(out)
+
+
+def servoflap_history(
+    components,
+    psi,
+    flap: int = 0,
+    *,
+    aero: FlapSectionAero | None = None,
+    mass: FlapMass | None = None,
+) -> dict[str, np.ndarray]:
+    """Time histories of a servoflap's hinge moment, rate and power from harmonic components.
+
+    Parameters
+    ----------
+    components : sequence of BladeResponse
+        Single-frequency responses of one blade (:func:`blade_harmonics`).
+    psi : array_like, shape (T,)
+        Azimuths psi = Omega t [rad] (a whole number of revolutions for power statistics).
+    flap : int, optional
+        Flap index (0-based).
+    aero : FlapSectionAero, optional
+        Section aerodynamics (default from the flap's chord fraction).
+    mass : FlapMass, optional
+        Flap mass properties (default :func:`default_flap_mass`).
+
+    Returns
+    -------
+    dict of str to numpy.ndarray, shape (T,)
+        ``hinge_moment`` [N m], ``eta`` [rad], ``flap_rate`` [rad/s], ``power`` [W]; use
+        :func:`power_stats` on ``power``.
+    """
+    psi = np.asarray(psi, float)
+    h = np.zeros(psi.shape)
+    eta = np.zeros(psi.shape)
+    rate = np.zeros(psi.shape)
+    for comp in components:
+        sl = servoflap_loads(comp, flap, aero=aero, mass=mass)
+        nu = float(comp.omega[0])
+        h += harmonic_time_history(sl.hinge_moment[0], nu, psi)
+        eta += harmonic_time_history(sl.eta[0], nu, psi)
+        rate += harmonic_time_history(sl.flap_rate[0], nu, psi)
+    return {"hinge_moment": h, "eta": eta, "flap_rate": rate, "power": h * rate}
+
+
+def pitch_link_history(components, psi) -> dict[str, np.ndarray]:
+    """Time histories of the pitch-link torque, root-pitch rate and power from harmonics.
+
+    Parameters
+    ----------
+    components : sequence of BladeResponse
+        Single-frequency responses of one blade (:func:`blade_harmonics`).
+    psi : array_like, shape (T,)
+        Azimuths psi = Omega t [rad].
+
+    Returns
+    -------
+    dict of str to numpy.ndarray, shape (T,)
+        ``moment`` [N m], ``theta_r`` [rad], ``pitch_rate`` [rad/s], ``power`` [W].
+    """
+    psi = np.asarray(psi, float)
+    m = np.zeros(psi.shape)
+    th = np.zeros(psi.shape)
+    rate = np.zeros(psi.shape)
+    for comp in components:
+        pl = pitch_link_loads(comp)
+        nu = float(comp.omega[0])
+        om = comp.structure.props.omega
+        m += harmonic_time_history(pl.moment[0], nu, psi)
+        th += harmonic_time_history(pl.theta_r[0], nu, psi)
+        rate += harmonic_time_history(1j * nu * om * pl.theta_r[0], nu, psi)
+    return {"moment": m, "theta_r": th, "pitch_rate": rate, "power": m * rate}
 
 
 def blade_response_in_vacuo(

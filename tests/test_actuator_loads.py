@@ -18,15 +18,18 @@ from hhc.models.actuator_loads import (
     BladeMotion,
     FlapMass,
     actuator_authority,
+    blade_harmonics,
     blade_response,
     blade_response_in_vacuo,
     default_flap_mass,
     harmonic_power,
     harmonic_time_history,
+    pitch_link_history,
     pitch_link_loads,
     pitch_link_moment,
     power_stats,
     servoflap_hinge_moment,
+    servoflap_history,
     servoflap_loads,
 )
 from hhc.models.fem import constrained_blade
@@ -326,10 +329,15 @@ def test_quasi_static_inflow_is_refused():
         blade_response(m, "eta_0", [3.0])
 
 
-@pytest.mark.parametrize("inp", ["eta_c", "theta_s", "CT"])
-def test_non_collective_input_is_refused(model, inp):
-    with pytest.raises(RotorInputError, match="collective"):
+@pytest.mark.parametrize(
+    ("inp", "match"), [("eta_c", "collective"), ("theta_s", "collective"), ("CT", "angle input")]
+)
+def test_non_collective_input_is_refused(model, inp, match):
+    with pytest.raises(RotorInputError, match=match):
         blade_response(model, inp, [3.0])
+    if inp == "CT":
+        with pytest.raises(RotorInputError, match=match):
+            blade_harmonics(model, inp, 3.0)
 
 
 def test_bad_frequency_and_flap_index_are_refused(model):
@@ -527,3 +535,70 @@ def test_inertial_hinge_moment_of_a_rigid_blade_flapping_and_pitching(structures
     )
     assert h["inertial"][0] == pytest.approx(expect, rel=1e-5)
     assert h["centrifugal"][0] == 0 and h["aerodynamic"][0] == 0
+
+
+# -- cyclic inputs: the blade's rotating-frame harmonics ---------------------------------------
+@pytest.fixture(scope="module", params=ROTORS)
+def no_inflow(request):
+    return build_model(request.param, inflow="off")
+
+
+@pytest.mark.parametrize("kind", ["theta", "eta"])
+def test_cyclic_input_is_collective_motion_at_the_side_frequencies(no_inflow, kind):
+    """Without inflow every blade in hover is the same isolated blade, so a cyclic input
+    x_c cos psi_q e^{i w psi} is, in the rotating frame, half an input at (w + 1)/rev and half
+    at (w - 1)/rev: the MBC model's cyclic response (its Coriolis-like MBC terms included) must
+    equal the blade's collective response at the side frequencies.  Sine inputs carry -i/2
+    and +i/2, blade q the phases e^{+-2 pi i q / N}; a static cyclic (w = 0) is a 1/rev input."""
+    m = no_inflow
+    nb = m.structure.props.blades
+    w = float(nb)
+    col = blade_response(m, f"{kind}_0", [w + 1.0, w - 1.0, 1.0])
+    for axis, factors in (("c", (0.5, 0.5)), ("s", (-0.5j, 0.5j))):
+        for q in (0, 1):
+            ph = np.exp(2j * np.pi * q / nb)
+            comps = blade_harmonics(m, f"{kind}_{axis}", w, blade=q)
+            assert [c.omega[0] for c in comps] == [w - 1.0, w + 1.0]
+            up, down = comps[1], comps[0]
+            scale = max(np.max(np.abs(col.modal[0])), 1e-300)
+            np.testing.assert_allclose(
+                up.modal[0], factors[0] * ph * col.modal[0], atol=1e-10 * scale
+            )
+            np.testing.assert_allclose(
+                down.modal[0], factors[1] / ph * col.modal[1], atol=1e-10 * scale
+            )
+    static = blade_harmonics(m, f"{kind}_c", 0.0)
+    assert len(static) == 1 and static[0].omega[0] == 1.0
+    np.testing.assert_allclose(static[0].modal[0], col.modal[2], rtol=1e-9)
+
+
+def test_blade_histories_rebuild_the_collective_coordinate(model):
+    """In hover collective and cyclic coordinates decouple, so a cyclic input moves no
+    collective coordinate: the N-blade mean of the blades' pitch-link moment histories (their
+    collective part) vanishes, while each blade's is not zero.  For a collective input the
+    history is the single harmonic of pitch_link_loads."""
+    nb = model.structure.props.blades
+    w = float(nb)
+    psi = np.linspace(0.0, 2 * math.pi, 3601)
+    per_blade = [
+        pitch_link_history(blade_harmonics(model, "theta_c", w, blade=q), psi) for q in range(nb)
+    ]
+    mean = np.mean([h["moment"] for h in per_blade], axis=0)
+    assert np.max(np.abs(mean)) < 1e-10 * np.max(np.abs(per_blade[0]["moment"]))
+    one = pitch_link_history(blade_harmonics(model, "theta_0", w), psi)
+    ref = harmonic_time_history(pitch_link_loads(blade_response(model, "theta_0", [w])).moment[0],
+                                w, psi)  # fmt: skip
+    np.testing.assert_allclose(one["moment"], ref, atol=1e-12 * np.max(np.abs(ref)))
+
+
+def test_servoflap_history_power_of_a_cyclic_input(model):
+    """Mean power over a revolution of the multi-harmonic blade history is the sum of the
+    components' 1/2 nu Omega Im(H eta*) (distinct frequencies do no work on each other)."""
+    nb = model.structure.props.blades
+    comps = blade_harmonics(model, "eta_s", float(nb))
+    psi = np.linspace(0.0, 2 * math.pi, 20000, endpoint=False)
+    hist = servoflap_history(comps, psi)
+    expect = sum(servoflap_loads(c).power.mean[0] for c in comps)
+    stats = power_stats(hist["power"])
+    assert stats.mean == pytest.approx(expect, rel=1e-9, abs=1e-12 * stats.peak)
+    assert stats.peak > 0
