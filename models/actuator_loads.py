@@ -55,10 +55,13 @@ displacement u (a rigid link), or the pitch-link spring torque (a finite link). 
 no equilibrium by itself and converges to the force summation (without the propeller moment,
 which the dynamics lack) as modes are added (:attr:`PitchLinkLoads.modal`).
 
-Hover only: in forward flight the blade's section loads have periodic coefficients that the
-constant-coefficient MBC model drops, so a per-blade harmonic response is not defined by the
-LTI model; and only collective inputs (every blade moving alike) map one-to-one to a blade's
-rotating-frame harmonic.
+Harmonic responses need hover: in forward flight the blade's section loads have periodic
+coefficients that the constant-coefficient MBC model drops, so the LTI model defines no
+per-blade harmonic response.  In hover a collective input at omega is every blade's harmonic
+at omega (:func:`blade_response`); a cyclic one reaches each blade at omega +- 1
+(:func:`blade_harmonics`).  The load operators themselves (:func:`servoflap_hinge_moment`,
+:func:`pitch_link_moment`) take any :class:`BladeMotion`, forward flight included (u_T and u_P
+of thesis Eqs. 2.25-2.27 from the blade's azimuth): give them a simulated blade's time history.
 """
 
 from __future__ import annotations
