@@ -66,6 +66,7 @@ of thesis Eqs. 2.25-2.27 from the blade's azimuth): give them a simulated blade'
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -94,6 +95,7 @@ __all__ = [
     "blade_harmonics",
     "blade_response",
     "blade_response_in_vacuo",
+    "combine_harmonics",
     "default_flap_mass",
     "harmonic_power",
     "harmonic_time_history",
@@ -397,6 +399,29 @@ class BladeResponse:
                     f"expected {shape}"
                 )
 
+    def scaled(self, factor: complex) -> BladeResponse:
+        """The response to ``factor`` times the input (a complex factor shifts its phase:
+        x_c cos w psi + x_s sin w psi is Re((x_c - i x_s) e^{i w psi})).
+
+        Parameters
+        ----------
+        factor : complex
+            Input multiplier.
+
+        Returns
+        -------
+        BladeResponse
+        """
+        f = complex(factor)
+        return dataclasses.replace(
+            self,
+            modal=f * self.modal,
+            theta_r=f * self.theta_r,
+            eta=f * self.eta,
+            inflow=f * self.inflow,
+            inflow_r=None if self.inflow_r is None else f * self.inflow_r,
+        )
+
     def motion(self) -> BladeMotion:
         """The harmonic amplitudes as a :class:`BladeMotion` (rates i omega x, accelerations
         -omega^2 x, per rev).
@@ -643,6 +668,40 @@ def blade_harmonics(
             )
         )
     return tuple(out)
+
+
+def combine_harmonics(*groups) -> tuple[BladeResponse, ...]:
+    """Superpose single-frequency responses of one blade (several inputs at once).
+
+    Parameters
+    ----------
+    *groups : sequence of BladeResponse
+        Tuples from :func:`blade_harmonics` (scaled by each input's complex amplitude with
+        :meth:`BladeResponse.scaled`), all of the same blade and rotor.
+
+    Returns
+    -------
+    tuple of BladeResponse
+        One response per distinct frequency (the sum of those at that frequency), ascending.
+    """
+    by_freq: dict[float, BladeResponse] = {}
+    for group in groups:
+        for comp in group:
+            nu = float(comp.omega[0])
+            if nu not in by_freq:
+                by_freq[nu] = comp
+                continue
+            acc = by_freq[nu]
+            ri = [np.zeros(1, complex) if x is None else x for x in (acc.inflow_r, comp.inflow_r)]
+            by_freq[nu] = dataclasses.replace(
+                acc,
+                modal=acc.modal + comp.modal,
+                theta_r=acc.theta_r + comp.theta_r,
+                eta=acc.eta + comp.eta,
+                inflow=acc.inflow + comp.inflow,
+                inflow_r=ri[0] + ri[1],
+            )
+    return tuple(by_freq[k] for k in sorted(by_freq))
 
 
 def servoflap_history(

@@ -21,6 +21,7 @@ from hhc.models.actuator_loads import (
     blade_harmonics,
     blade_response,
     blade_response_in_vacuo,
+    combine_harmonics,
     default_flap_mass,
     harmonic_power,
     harmonic_time_history,
@@ -602,3 +603,27 @@ def test_servoflap_history_power_of_a_cyclic_input(model):
     stats = power_stats(hist["power"])
     assert stats.mean == pytest.approx(expect, rel=1e-9, abs=1e-12 * stats.peak)
     assert stats.peak > 0
+
+
+def test_superposed_inputs_give_the_summed_histories(model):
+    """A flap schedule x_Nc cos N psi + x_Ns sin N psi on the collective and both cyclics at
+    once: the history of the combined harmonics is the sum of the single-input histories, and
+    a sine input on the collective is its cosine input a quarter period (pi / 2N) later (the
+    blade frame is time-invariant in hover for a collective input)."""
+    nb = model.structure.props.blades
+    w = float(nb)
+    psi = np.linspace(0.0, 2 * math.pi, 721)
+    u = {"eta_0": (0.5, -0.2), "eta_c": (0.3, 0.1), "eta_s": (-0.4, 0.25)}  # (x_Nc, x_Ns) deg
+    groups = {name: blade_harmonics(model, name, w) for name in u}
+    scaled = {
+        name: tuple(c.scaled(xc - 1j * xs) for c in groups[name]) for name, (xc, xs) in u.items()
+    }
+    total = combine_harmonics(*scaled.values())
+    assert len(total) == 3  # (N-1), N and (N+1)/rev
+    got = servoflap_history(total, psi)["hinge_moment"]
+    expect = sum(servoflap_history(g, psi)["hinge_moment"] for g in scaled.values())
+    np.testing.assert_allclose(got, expect, atol=1e-12 * np.max(np.abs(expect)))
+    g0 = groups["eta_0"]
+    h_sin = servoflap_history(tuple(c.scaled(-1j) for c in g0), psi)["hinge_moment"]
+    h_cos_later = servoflap_history(g0, psi - math.pi / (2 * w))["hinge_moment"]
+    np.testing.assert_allclose(h_sin, h_cos_later, atol=1e-12 * np.max(np.abs(h_sin)))
