@@ -17,7 +17,7 @@ from hhc.models.flap_aero import (
     servoflap_coefficients,
     theodorsen_functions,
 )
-from tests.reference.lumped_vortex import lumped_vortex_flap
+from tests.reference.lumped_vortex import lumped_vortex_flap, lumped_vortex_rotation_lift
 
 CHORD_FRACTIONS = (0.1, 0.2, 0.3, 0.4)
 PITCH_AXES = (0.25, 0.35)
@@ -184,3 +184,20 @@ def test_explicit_values_override_the_steady_flap_terms():
     np.testing.assert_array_equal(over.damping, aero.damping)
     with pytest.raises(RotorInputError, match="hinge_eta"):
         aero.with_overrides(hinge_eta=float("nan"))
+
+
+@pytest.mark.parametrize("pitch_axis", PITCH_AXES, ids=lambda x: f"xp{x}")
+@pytest.mark.parametrize("chord_fraction", CHORD_FRACTIONS, ids=lambda x: f"E{x}")
+def test_circulatory_rate_lift_matches_lumped_vortex(chord_fraction, pitch_axis):
+    """The quasi-steady circulation of a pitching plate and a rotating flap (the lumped-vortex
+    solution with the rotation's extra angle of attack) gives Theodorsen's circulatory lift:
+    2 pi (1/2 - a) per alpha_dot b/V and T11 per eta_dot b/V (within 1 % at 200 panels).  The
+    rest of the rate terms is apparent mass, checked by the whole-chord limit and symmetry."""
+    la, le = lumped_vortex_rotation_lift(chord_fraction, pitch_axis, panels=200)
+    a = 2 * pitch_axis - 1
+    T = theodorsen_functions(2 * (1 - chord_fraction) - 1, a)
+    assert la == pytest.approx(2 * math.pi * (0.5 - a), rel=0.01)
+    assert le == pytest.approx(T["T11"], rel=0.01)
+    # and it is what flap_section_aero carries beyond the apparent-mass lift
+    aero = flap_section_aero(chord_fraction, pitch_axis=pitch_axis)
+    assert aero.damping[0, 1] + T["T4"] == pytest.approx(T["T11"], rel=1e-12)
