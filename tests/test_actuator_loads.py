@@ -15,13 +15,8 @@ from hhc.errors import RotorInputError
 from hhc.models import FlightCondition, build_model, load_rotor, nondimensional, rotor_structure
 from hhc.models.actuator_loads import (
     G0,
-    BladeMotion,
     FlapMass,
     actuator_authority,
-    blade_harmonics,
-    blade_response,
-    blade_response_in_vacuo,
-    combine_harmonics,
     default_flap_mass,
     harmonic_power,
     harmonic_time_history,
@@ -32,6 +27,13 @@ from hhc.models.actuator_loads import (
     servoflap_hinge_moment,
     servoflap_history,
     servoflap_loads,
+)
+from hhc.models.blade_motion import (
+    BladeMotion,
+    blade_harmonics,
+    blade_response,
+    blade_response_in_vacuo,
+    combine_harmonics,
 )
 from hhc.models.fem import constrained_blade
 from hhc.models.flap_aero import flap_section_aero
