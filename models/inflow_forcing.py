@@ -1,0 +1,132 @@
+"""What drives the Pitt-Peters inflow: hub reactions (thesis) or disk moments (issue 22, item 2).
+
+The thesis forces the inflow (Eqs. 2.56-2.57, 2.74; App. C) with the aerodynamic part of the
+hub reactions: C_T and, for the moments, the hinge offset e times the blade's aerodynamic root
+shear (Eqs. 2.70-2.73).  Pitt and Peters' model is driven by the moments of the aerodynamic
+loading on the disk, C_M = -sum_q int r dF_z cos psi_q, C_L = sum_q int r dF_z sin psi_q.
+
+Every entry of the moment rows of the thesis's Gamma matrices (App. A.5) is e times an
+integral with r^k in its integrand.  The disk moment puts r in place of e inside the integral,
+so its Gamma rows are the thesis's with (e, X^k) replaced by (1, X^(k+1)) for X = F, G, H, J, K:
+:func:`disk_moment_integrals` computes the shifted integrals (k + 1 = 1, 2, 3) and
+:func:`disk_moment_gammas` the [C_T, C_M, C_L]_aero matrices (the C_T row unchanged).  They
+replace ``C_aero`` / ``D_aero`` of :func:`hhc.models.statespace.build_model` when
+``inflow_forcing = "disk-moments"``; the hub-load *outputs* (Eq. 2.75) stay the hub
+reactions.
+
+On the model CH-47 the disk moment is r_lift / e ~ 0.7 / 0.042 ~ 17 times the hub-reaction
+moment for the same loading (tests/test_inflow_forcing.py).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from . import mbc
+from .integrals import AeroIntegrals, FlapIntegrals, span_quadrature
+from .modes import BladeModes
+
+__all__ = ["disk_moment_gammas", "disk_moment_integrals"]
+
+_SHIFTED = np.arange(1, 4)  # r^(k+1), k = 0, 1, 2
+
+
+def disk_moment_integrals(
+    modes: BladeModes,
+    aero: AeroIntegrals,
+    flaps: list[tuple[tuple[float, float], float]],
+    *,
+    root_cutout: float,
+    tip_loss: float,
+    sigma_a: float,
+) -> tuple[AeroIntegrals, list[FlapIntegrals]]:
+    """F, G, H, J and K of App. A.1 with one more power of r (k + 1 = 1, 2, 3).
+
+    Parameters
+    ----------
+    modes : BladeModes
+        The blade modes.
+    aero : AeroIntegrals
+        The thesis's integrals (the fields not used by the hub loads are kept).
+    flaps : list of ((float, float), float)
+        Per servoflap its span (r_1, r_2) r/R and nbar = c_l_eta / a.
+    root_cutout, tip_loss : float
+        Aerodynamic span [r_c, B] (r/R); flap spans are clipped at B as in App. A.1.
+    sigma_a : float
+        Solidity times lift-curve slope (1/rad).
+
+    Returns
+    -------
+    AeroIntegrals, list of FlapIntegrals
+        ``F, G, H, J`` (and per flap ``K``) indexed [k] = sigma a int r^(k+1) (...) ; the
+        other fields are those of ``aero`` (E and L of the flaps are set to zero: the hub loads
+        do not use them).
+    """
+    r, w = span_quadrature(modes.stations, root_cutout, tip_loss)
+    W, S, T = modes.evaluate(r)
+    wk = w[None, :] * r[None, :] ** _SHIFTED[:, None]  # (3, P)
+    shifted = replace(
+        aero,
+        F=sigma_a * wk.sum(axis=1),
+        G=sigma_a * wk @ T,
+        H=-sigma_a * wk @ S,
+        J=-sigma_a * wk @ W,
+    )
+    nm = modes.n_modes
+    out = []
+    for (r1, r2), nbar in flaps:
+        rf, wf = span_quadrature(modes.stations, r1, min(r2, tip_loss))
+        wkf = wf[None, :] * rf[None, :] ** _SHIFTED[:, None]
+        out.append(
+            FlapIntegrals(
+                E=np.zeros((3, nm)), K=sigma_a * nbar * wkf.sum(axis=1), L=np.zeros((3, nm))
+            )
+        )
+    return shifted, out
+
+
+def disk_moment_gammas(
+    aero: AeroIntegrals,
+    shifted: AeroIntegrals,
+    flaps: list[FlapIntegrals],
+    shifted_flaps: list[FlapIntegrals],
+    mu: float,
+    e: float,
+) -> dict[str, np.ndarray]:
+    """Aerodynamic [C_T, C_M, C_L] driving the inflow, with the disk moments (module docstring).
+
+    Parameters
+    ----------
+    aero, shifted : AeroIntegrals
+        The thesis's integrals and :func:`disk_moment_integrals`' shifted ones.
+    flaps, shifted_flaps : list of FlapIntegrals
+        Per servoflap, the thesis's and the shifted integrals.
+    mu : float
+        Advance ratio.
+    e : float
+        Hinge offset e/R (used by the C_T row only through the thesis's matrices; C_T does not
+        depend on it).
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        ``"Gamma_a"``, ``"Gamma_a_dot"``, ``"Gamma_theta_r"``, ``"Gamma_lambda"`` as
+        :func:`hhc.models.mbc.gamma_matrices` and ``"Gamma_eta"`` (3, 3 n_flaps), rows
+        [C_T, C_M_disk, C_L_disk].
+    """
+    hub = mbc.gamma_matrices(aero, mu, e)
+    disk = mbc.gamma_matrices(shifted, mu, 1.0)
+    out = {}
+    for name, H in hub.items():
+        M = disk[name].copy()
+        M[0] = H[0]
+        out[name] = M
+    etas = []
+    for fi, fs in zip(flaps, shifted_flaps, strict=True):
+        M = mbc.gamma_eta(fs, mu, 1.0)
+        M[0] = mbc.gamma_eta(fi, mu, e)[0]
+        etas.append(M)
+    out["Gamma_eta"] = np.hstack(etas) if etas else np.zeros((3, 0))
+    return out
