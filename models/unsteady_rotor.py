@@ -1,0 +1,268 @@
+"""Lift deficiency in the LTI (MBC) rotor: a prototype of issue 22's integration.
+
+Adds the circulatory lift deficiency of :mod:`hhc.models.unsteady` to the thesis's LTI rotor
+(:func:`hhc.models.statespace.build_model`) by the recipe of ``docs/unsteady-aerodynamics.md``:
+lag states at aerodynamic stations, in multi-blade coordinates, driven by the thesis's own
+section downwash and feeding the modal forces, the hub loads and the inflow forcing through
+station sums.  This prototype covers the deficiency on the thesis's circulatory lift (no
+apparent mass, no three-quarter-chord rate terms, no hinge moment) with the dynamic or no
+inflow; it works on a built model, so it can be folded into ``build_model`` once the issue-17
+restructuring has landed.
+
+Formulation (thesis normalization, psi time).  The thesis's lift is (gamma/2) u_T Q with
+Q = u_T (theta_r + theta) - u_P + u_T nbar eta (Eqs. 2.34-2.36).  With the finite-state
+deficiency C = A_0 + sum A_i b_i / (p + b_i) (sum A_i = 1 - A_0) the circulatory lift is
+
+    (gamma/2) u_T C Q = (gamma/2) u_T Q - sum_i A_i (gamma/2) u_T (Q - x_i),
+    dx_i / dpsi = (2 b_i / cbar) u_T (Q - x_i)
+
+at each station.  The first term is the thesis's model, unchanged (its exact integrals); only
+the deficit Q - x_i is sampled at the stations.  So when the lag states settle to Q (rotating
+frame steady: the collective in hover at zero frequency) the model is the thesis's exactly,
+whatever the station count.  In the fixed frame a cyclic state at zero frequency is a 1/rev
+quantity on the blade (k = cbar / (2 r), 0.06 at 0.75 R on the model CH-47), so the cyclic
+steady response does change, as it physically should.
+
+Stations: ``stations_per_segment`` Gauss-Legendre points on each segment between the root
+cutout, the flap edges and the tip-loss station B.  States: per pole, per station, the three
+MBC components (x_0, x_c, x_s); ``2 x 3 x P`` for Jones' two-pole form.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import numpy as np
+
+from hhc._validation import check_int
+from hhc.conventions import MBC
+from hhc.errors import RotorInputError
+
+from . import mbc
+from .inflow import pitt_peters_matrices
+from .statespace import RotorModel
+from .unsteady import JONES, FiniteStateDeficiency
+
+__all__ = ["INFLOW_FORCINGS", "aero_stations", "with_lift_deficiency"]
+
+#: what forces the Pitt-Peters inflow: the thesis's hub reactions or the disk's moments
+INFLOW_FORCINGS = ("hub-reactions", "disk-moments")
+
+
+def aero_stations(
+    root_cutout: float, tip_loss: float, edges, per_segment: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Aerodynamic stations r/R and weights: Gauss-Legendre points on each segment between
+    the root cutout, the flap edges inside the span and the tip-loss station.
+
+    Parameters
+    ----------
+    root_cutout, tip_loss : float
+        Aerodynamic span [r_c, B] (r/R).
+    edges : iterable of float
+        Flap edges r/R (those outside (r_c, B) are ignored).
+    per_segment : int
+        Points per segment (>= 1).
+
+    Returns
+    -------
+    r, w : numpy.ndarray, shape (P,)
+    """
+    n = check_int("stations_per_segment", per_segment, 1, error=RotorInputError)
+    inner = [float(x) for x in edges if root_cutout < x < tip_loss]
+    breaks = np.unique(np.array([root_cutout, tip_loss, *inner]))
+    x, w = _leggauss(n)
+    lo, hi = breaks[:-1, None], breaks[1:, None]
+    return (
+        (0.5 * (hi - lo) * x + 0.5 * (hi + lo)).ravel(),
+        (0.5 * (hi - lo) * w).ravel(),
+    )
+
+
+@functools.lru_cache(maxsize=16)
+def _leggauss(n: int) -> tuple[np.ndarray, np.ndarray]:
+    return np.polynomial.legendre.leggauss(n)
+
+
+def _blockdiag3(X: np.ndarray) -> np.ndarray:
+    return np.kron(np.eye(3), X)
+
+
+def with_lift_deficiency(
+    model: RotorModel,
+    *,
+    deficiency: FiniteStateDeficiency = JONES,
+    stations_per_segment: int = 4,
+    inflow_forcing: str = "hub-reactions",
+) -> RotorModel:
+    """The model with the circulatory lift deficiency (module docstring).
+
+    Parameters
+    ----------
+    model : RotorModel
+        A model of :func:`~hhc.models.statespace.build_model` with ``inflow`` ``"dynamic"`` or
+        ``"off"``, built with the thesis's (hub-reaction) forcing.
+    deficiency : FiniteStateDeficiency, optional
+        Finite-state C (default R. T. Jones').
+    stations_per_segment : int, optional
+        Gauss points per segment of the aerodynamic span (default 4).
+    inflow_forcing : str, optional
+        Forcing of the lag states' share of the inflow, ``"hub-reactions"`` (as the model) or
+        ``"disk-moments"`` (that share only; the model's own forcing is not changed here).
+
+    Returns
+    -------
+    RotorModel
+        Same inputs and outputs; the lag states are inserted before the root-pitch states
+        (named ``x{i}_{p}_{0|c|s}``, pole i, station p).
+
+    Raises
+    ------
+    RotorInputError
+        For a quasi-static inflow model or an unknown option.
+    """
+    if not isinstance(model, RotorModel):
+        raise RotorInputError("model must be a RotorModel of build_model")
+    if model.inflow_model not in ("dynamic", "off"):
+        raise RotorInputError(
+            f"with_lift_deficiency: inflow model {model.inflow_model!r} is not supported; "
+            "build the model with inflow='dynamic' or 'off'"
+        )
+    if inflow_forcing not in INFLOW_FORCINGS:
+        raise RotorInputError(
+            f"inflow_forcing = {inflow_forcing!r}; allowed: {', '.join(INFLOW_FORCINGS)}"
+        )
+    st = model.structure
+    p = st.props
+    nm, mu, e = st.n_modes, model.flight.mu, p.hinge_offset
+    flaps = (
+        p.servoflaps
+        if tuple(f.span for f in p.servoflaps) == model.flaps
+        else p.with_servoflaps(model.flaps).servoflaps
+    )
+    edges = [x for f in flaps for x in f.span]
+    r, w = aero_stations(p.root_cutout, p.tip_loss, edges, stations_per_segment)
+    P = r.size
+    W, S, T = st.modes.evaluate(r)
+    rk = r[None, :] ** np.arange(3)[:, None]  # (3, P)
+    ones = np.ones(P)
+
+    def u_t_times(X) -> np.ndarray:
+        """MBC of u_T X (X^1 + mu sin psi X^0) acting on a blade quantity (not a rate)."""
+        return mbc.rate_pattern(X, mu)[1]
+
+    def blocks(entries, shape) -> np.ndarray:
+        out = np.zeros((3 * shape[0], 3 * shape[1]))
+        for (bi, bj), blk in entries.items():
+            out[bi * shape[0] : (bi + 1) * shape[0], bj * shape[1] : (bj + 1) * shape[1]] += blk
+        return out
+
+    # Q = u_T (theta_r + theta) - lambda - mu w' cos psi - w_dot + u_T nbar eta at the
+    # stations, MBC (Eqs. 2.25-2.36; the N/rev periodic terms dropped as in App. B)
+    Q_theta = u_t_times([ones, r, r**2])  # (3P, 3)
+    Q_a = u_t_times([rk[k][:, None] * T for k in range(3)])
+    Q_a += blocks({(0, 1): -0.5 * mu * S, (1, 0): -mu * S}, S.shape)  # -mu w' cos psi
+    Q_a += blocks({(1, 2): -W, (2, 1): W}, W.shape)  # -w_dot: rotating-frame part
+    Q_ad = blocks({(0, 0): -W, (1, 1): -W, (2, 2): -W}, W.shape)
+    Q_lam = blocks({(0, 0): -ones[:, None], (1, 1): -r[:, None], (2, 2): -r[:, None]}, (P, 1))
+    Q_eta = []
+    for f in flaps:
+        inside = ((r > f.span[0]) & (r < min(f.span[1], p.tip_loss))).astype(float)
+        Q_eta.append(u_t_times([f.lift * inside * rk[k] for k in range(3)]))
+    Q_eta = np.hstack(Q_eta)  # (3P, 3 n_flaps)
+    # u_T v of station values v (MBC); the lag states' pole uses the mean speed r (u_T
+    # changes sign in the reverse-flow region r < mu sin psi, where a finite-state wake
+    # model with the signed speed would grow), and the rotating-frame derivative
+    _, Upat = mbc.rate_pattern([np.eye(P), np.diag(r), np.diag(r**2)], mu)
+    Rpole = np.kron(np.eye(3), np.diag(r))
+    eye = np.eye(P)
+    Rot = np.zeros((3 * P, 3 * P))
+    Rot[P : 2 * P, 2 * P :] = -eye
+    Rot[2 * P :, P : 2 * P] = eye
+    # station sums: modal forces (gamma/2) sum w phi^w_m v, hub loads of v = u_T Q - u_T x
+    Wphi = _blockdiag3(0.5 * st.lock * (W * w[:, None]).T)  # (3 nm, 3P)
+
+    def hub_map(arm: np.ndarray) -> np.ndarray:
+        Hm = np.zeros((3, 3 * P))
+        Hm[0, :P] = 0.5 * st.sigma_a * w
+        Hm[1, P : 2 * P] = -0.25 * st.sigma_a * w * arm
+        Hm[2, 2 * P :] = 0.25 * st.sigma_a * w * arm
+        return Hm
+
+    H_hub = hub_map(np.full(P, e))
+    H_force = H_hub if inflow_forcing == "hub-reactions" else hub_map(r)
+
+    # layout of the model: [a (3nm), a_dot (3nm), lambda (3)?, theta (3), theta_dot (3)]
+    A, B, C, D = model.A, model.B, model.C, model.D
+    n0 = A.shape[0]
+    n = 3 * nm
+    dyn = model.inflow_model == "dynamic"
+    ia, iad = slice(0, n), slice(n, 2 * n)
+    il = slice(2 * n, 2 * n + 3) if dyn else None
+    i_th = slice(n0 - 6, n0 - 3)
+    # Q at the stations as a map of the model's states and inputs
+    Qx = np.zeros((3 * P, n0))
+    Qx[:, ia], Qx[:, iad], Qx[:, i_th] = Q_a, Q_ad, Q_theta
+    if dyn:
+        Qx[:, il] = Q_lam
+    Qu = np.zeros((3 * P, B.shape[1]))
+    Qu[:, 3:] = Q_eta
+    Pq, Pu = Upat @ Qx, Upat @ Qu  # u_T Q
+
+    A_sum = 1.0 - deficiency.A0  # sum of the residues
+    nx = deficiency.n_states * 3 * P
+    N = n0 + nx
+    pos = n0 - 6  # lag states go before the root-pitch states
+    old = np.r_[np.arange(pos), np.arange(pos + nx, N)]
+    lag = np.arange(pos, pos + nx)
+    A2 = np.zeros((N, N))
+    A2[np.ix_(old, old)] = A
+    B2 = np.zeros((N, B.shape[1]))
+    B2[old] = B
+    C2 = np.zeros((C.shape[0], N))
+    C2[:, old] = C
+    D2 = D.copy()
+    # the deficit's modal force and hub loads: -sum A_i (S [u_T Q] - S U x_i)
+    # the inflow rows are M_lambda^-1 (forcing) (Eq. 2.57), the a_dot rows
+    # Delta_a_ddot^-1 (forces) (Eq. 2.81), the hub loads add Phi_a_ddot a_ddot (Eq. 2.86)
+    Minv_aero = np.linalg.inv(pitt_peters_matrices(model.inflow)[0])
+    Dinv = _blockdiag3(np.linalg.inv(st.modes.M_LL))
+    Pdd = mbc.phi_matrices(st.structural, e)["Phi_a_ddot"]
+
+    # model states: -A_sum S [u_T Q]
+    fx = -A_sum * Wphi @ Pq
+    A2[np.ix_(old[iad], old)] += Dinv @ fx
+    C2[:3, old] += -A_sum * H_hub @ Pq + Pdd @ Dinv @ fx
+    fu = -A_sum * Wphi @ Pu
+    B2[old[iad]] += Dinv @ fu
+    D2[:3] += -A_sum * H_hub @ Pu + Pdd @ Dinv @ fu
+    if dyn:
+        A2[np.ix_(old[il], old)] += Minv_aero @ (-A_sum * H_force @ Pq)
+        B2[old[il]] += Minv_aero @ (-A_sum * H_force @ Pu)
+    # lag states
+    names = list(model.state_names[:pos])
+    for i, (Ai, bi) in enumerate(zip(deficiency.A, deficiency.b, strict=True)):
+        cols = lag[i * 3 * P : (i + 1) * 3 * P]
+        beta = 2.0 * bi / p.chord
+        # dx/dpsi = beta r (Q - x) + Rot x
+        A2[np.ix_(cols, old)] += beta * Rpole @ Qx
+        A2[np.ix_(cols, cols)] += -beta * Rpole + Rot
+        B2[cols] += beta * Rpole @ Qu
+        fx_i = Ai * Wphi @ Upat
+        A2[np.ix_(old[iad], cols)] += Dinv @ fx_i
+        C2[:3, cols] += Ai * H_hub @ Upat + Pdd @ Dinv @ fx_i
+        if dyn:
+            A2[np.ix_(old[il], cols)] += Minv_aero @ (Ai * H_force @ Upat)
+        names += [f"x{i + 1}_{k + 1}_{b}" for b in MBC for k in range(P)]
+    names += list(model.state_names[pos:])
+    C2[3] = C2[0] / p.solidity
+    D2[3] = D2[0] / p.solidity
+    parts = dict(model.parts)
+    for key in ("B_alpha",):
+        if key in parts:
+            padded = np.zeros((N, parts[key].shape[1]))
+            padded[old] = parts[key]
+            parts[key] = padded
+    parts.pop("C_aero", None)
+    return dataclasses.replace(model, A=A2, B=B2, C=C2, D=D2, state_names=tuple(names), parts=parts)
