@@ -12,7 +12,8 @@ so its Gamma rows are the thesis's with (e, X^k) replaced by (1, X^(k+1)) for X 
 :func:`disk_moment_gammas` the [C_T, C_M, C_L]_aero matrices (the C_T row unchanged).  They
 replace ``C_aero`` / ``D_aero`` of :func:`hhc.models.statespace.build_model` when
 ``inflow_forcing = "disk-moments"``; the hub-load *outputs* (Eq. 2.75) stay the hub
-reactions.
+reactions.  :func:`with_disk_moment_forcing` does that on a built model (until
+``build_model`` takes the option).
 
 On the model CH-47 the disk moment is r_lift / e ~ 0.7 / 0.042 ~ 17 times the hub-reaction
 moment for the same loading (tests/test_inflow_forcing.py).
@@ -24,11 +25,15 @@ from dataclasses import replace
 
 import numpy as np
 
+from hhc.errors import RotorInputError
+
 from . import mbc
+from .inflow import pitt_peters_matrices
 from .integrals import AeroIntegrals, FlapIntegrals, span_quadrature
 from .modes import BladeModes
+from .statespace import RotorModel
 
-__all__ = ["disk_moment_gammas", "disk_moment_integrals"]
+__all__ = ["disk_moment_gammas", "disk_moment_integrals", "with_disk_moment_forcing"]
 
 _SHIFTED = np.arange(1, 4)  # r^(k+1), k = 0, 1, 2
 
@@ -130,3 +135,72 @@ def disk_moment_gammas(
         etas.append(M)
     out["Gamma_eta"] = np.hstack(etas) if etas else np.zeros((3, 0))
     return out
+
+
+def with_disk_moment_forcing(model: RotorModel) -> RotorModel:
+    """The model with the Pitt-Peters inflow forced by the disk moments (module docstring).
+
+    Works on a model of :func:`~hhc.models.statespace.build_model` with dynamic inflow: the
+    inflow rows M_lambda^-1 C_aero x + M_lambda^-1 D_aero u (Eqs. 2.57, 2.83, 2.88) get the
+    disk-moment Gammas in place of the hub-reaction ones; the hub-load outputs (Eq. 2.86) are
+    unchanged.
+
+    Parameters
+    ----------
+    model : RotorModel
+        Built with ``inflow="dynamic"``.
+
+    Returns
+    -------
+    RotorModel
+        Same states, inputs and outputs; ``parts["C_aero"]``, ``parts["D_aero"]`` the disk
+        forcing.
+
+    Raises
+    ------
+    RotorInputError
+        If the model's inflow is not dynamic.
+    """
+    if not isinstance(model, RotorModel) or model.inflow_model != "dynamic":
+        raise RotorInputError(
+            "with_disk_moment_forcing needs a RotorModel built with inflow='dynamic'"
+        )
+    st = model.structure
+    p = st.props
+    mu, e, nm = model.flight.mu, p.hinge_offset, st.n_modes
+    flaps = (
+        p.servoflaps
+        if tuple(f.span for f in p.servoflaps) == model.flaps
+        else p.with_servoflaps(model.flaps).servoflaps
+    )
+    fis = [st.flap(f.span, f.lift, f.moment) for f in flaps]
+    shifted, sflaps = disk_moment_integrals(
+        st.modes,
+        st.aero,
+        [(f.span, f.lift) for f in flaps],
+        root_cutout=p.root_cutout,
+        tip_loss=p.tip_loss,
+        sigma_a=st.sigma_a,
+    )
+    G = disk_moment_gammas(st.aero, shifted, fis, sflaps, mu, e)
+    n = 3 * nm
+    nx = model.A.shape[0]
+    il = slice(2 * n, 2 * n + 3)
+    C_disk = np.zeros((3, nx))
+    C_disk[:, :n], C_disk[:, n : 2 * n] = G["Gamma_a"], G["Gamma_a_dot"]
+    C_disk[:, il], C_disk[:, nx - 6 : nx - 3] = G["Gamma_lambda"], G["Gamma_theta_r"]
+    D_disk = np.hstack([np.zeros((3, 3)), G["Gamma_eta"], G["Gamma_theta_r"]])
+    C_hub, D_hub = model.parts["C_aero"], model.parts["D_aero"]
+    Minv = np.linalg.inv(pitt_peters_matrices(model.inflow)[0])
+    A = model.A.copy()
+    B = model.B.copy()
+    A[il] += Minv @ (C_disk - C_hub)
+    dB = Minv @ (D_disk - D_hub)
+    nu = B.shape[1]
+    B[il] += dB[:, :nu]
+    parts = dict(model.parts, C_aero=C_disk, D_aero=D_disk)
+    if "B_alpha" in parts:
+        Ba = parts["B_alpha"].copy()
+        Ba[il] += dB[:, nu:]
+        parts["B_alpha"] = Ba
+    return replace(model, A=A, B=B, parts=parts)

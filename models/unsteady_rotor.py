@@ -166,11 +166,11 @@ def with_lift_deficiency(
     Q_a += blocks({(1, 2): -W, (2, 1): W}, W.shape)  # -w_dot: rotating-frame part
     Q_ad = blocks({(0, 0): -W, (1, 1): -W, (2, 2): -W}, W.shape)
     Q_lam = blocks({(0, 0): -ones[:, None], (1, 1): -r[:, None], (2, 2): -r[:, None]}, (P, 1))
-    Q_eta = []
+    eta_parts = []
     for f in flaps:
         inside = ((r > f.span[0]) & (r < min(f.span[1], p.tip_loss))).astype(float)
-        Q_eta.append(u_t_times([f.lift * inside * rk[k] for k in range(3)]))
-    Q_eta = np.hstack(Q_eta)  # (3P, 3 n_flaps)
+        eta_parts.append(u_t_times([f.lift * inside * rk[k] for k in range(3)]))
+    Q_eta = np.hstack(eta_parts)  # (3P, 3 n_flaps)
     # u_T v of station values v (MBC); the lag states' pole uses the mean speed r (u_T
     # changes sign in the reverse-flow region r < mu sin psi, where a finite-state wake
     # model with the signed speed would grow), and the rotating-frame derivative

@@ -16,10 +16,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hhc.errors import RotorInputError
 from hhc.models import mbc
 from hhc.models.inflow import FlightCondition, pitt_peters_matrices, trim_inflow
-from hhc.models.inflow_forcing import disk_moment_gammas, disk_moment_integrals
-from hhc.models.statespace import rotor_structure
+from hhc.models.inflow_forcing import (
+    disk_moment_gammas,
+    disk_moment_integrals,
+    with_disk_moment_forcing,
+)
+from hhc.models.statespace import build_model, rotor_structure
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from reference.momentum_inflow import blade_element_loads, local_momentum_gains  # noqa: E402
@@ -146,3 +151,48 @@ def test_pitt_peters_hover_gains_are_local_momentum_theory():
         ref = local_momentum_gains(state.lambda_i)
         np.testing.assert_allclose(L, ref, atol=1e-12 / state.lambda_i, rtol=0)
         assert ref[2, 2] == pytest.approx(1 / math.sqrt(ct / 2), rel=1e-12)
+
+
+@pytest.fixture(scope="module", params=["ch47-model", "h34"])
+def full_structure(request):
+    return rotor_structure(request.param)
+
+
+@pytest.mark.parametrize("mu", [0.0, 0.2, 0.4])
+def test_disk_moment_model_is_stable_and_keeps_the_collective(full_structure, mu):
+    """With the disk-moment forcing both rotors stay stable at mu 0-0.4; in hover the
+    collective (thrust per theta_0 and eta_0) is unchanged (1e-12): the C_T row is the same."""
+    model = build_model(full_structure, FlightCondition(mu))
+    disk = with_disk_moment_forcing(model)
+    assert np.max(disk.eigenvalues().real) < -0.05
+    if mu == 0.0:
+        w = [0.0, 1.0, 3.0, 4.0]
+        G0, G1 = model.frequency_response(w), disk.frequency_response(w)
+        for j in (0, 3):
+            np.testing.assert_allclose(G1[:, 0, j], G0[:, 0, j], rtol=1e-12, atol=0)
+
+
+@pytest.mark.parametrize("mu", [0.0, 0.3])
+def test_steady_inflow_follows_the_disk_loads(full_structure, mu):
+    """At zero frequency the inflow states satisfy lambda = L [C_T, C_M, C_L]_disk (Eq. C.2
+    with lambda' = 0) for the disk-moment loads of the steady state: the hub-reaction forcing is
+    gone from the inflow rows, the disk's is in."""
+    model = build_model(full_structure, FlightCondition(mu))
+    disk = with_disk_moment_forcing(model)
+    A, (B0, _, _), _, _ = disk.angle_form()
+    n = A.shape[0]
+    _, L = pitt_peters_matrices(disk.inflow)
+    n_modes = full_structure.n_modes
+    il = slice(6 * n_modes, 6 * n_modes + 3)
+    C_aero, D_aero = disk.parts["C_aero"], disk.parts["D_aero"]
+    for j in range(3, B0.shape[1]):  # the servoflap inputs (theta states are inputs here)
+        x = -np.linalg.solve(A, B0[:, j])
+        u = np.zeros(D_aero.shape[1])
+        u[j] = 1.0
+        y = C_aero[:, :n] @ x + D_aero @ u
+        np.testing.assert_allclose(x[il], L @ y, atol=1e-12 * np.abs(x[il]).max(), rtol=0)
+
+
+def test_disk_forcing_needs_dynamic_inflow(full_structure):
+    with pytest.raises(RotorInputError, match="inflow='dynamic'"):
+        with_disk_moment_forcing(build_model(full_structure, inflow="off"))
