@@ -55,7 +55,8 @@ whose indicial response is his Wagner-function approximation
 1 - 0.165 exp(-0.0455 s) - 0.335 exp(-0.3 s).  Over 0 <= k <= 2 it is within
 :attr:`FiniteStateDeficiency.max_error` (0.0146, at k = 0.41; 1.3 deg in phase) of
 Theodorsen's C(k) (tests/test_unsteady.py checks it against the Hankel-function C(k) of
-tests/reference/theodorsen.py).
+tests/reference/theodorsen.py).  :data:`FIT4`, a four-state minimax fit over the same range,
+is within 0.0015 (0.13 deg) for twice the states.
 
 Models (:data:`SECTION_MODELS`)
 -------------------------------
@@ -80,6 +81,8 @@ from hhc._validation import check_real
 from hhc.errors import RotorInputError
 
 __all__ = [
+    "DEFICIENCIES",
+    "FIT4",
     "JONES",
     "SECTION_INPUTS",
     "SECTION_MODELS",
@@ -294,9 +297,19 @@ class FiniteStateDeficiency:
 
 #: R. T. Jones' two-state approximation (NACA Report 681, 1940)
 JONES = FiniteStateDeficiency(A=(0.165, 0.335), b=(0.0455, 0.3), name="jones")
-# measured against the Hankel-function C(k) on 0 <= k <= 2 (step 1e-3), checked by
-# tests/test_unsteady.py::test_jones_error_over_k_range
-_MAX_ERROR = {"jones": 0.0146}
+#: a four-state fit: minimax |C_fit - C| over 0 <= k <= 2 with C(0) = 1 and C(inf) = 1/2
+#: imposed and positive residues (a monotonic indicial response); ten times Jones' accuracy
+#: (0.0015 against 0.0146, phase error 0.13 deg) for twice the states
+FIT4 = FiniteStateDeficiency(
+    A=(0.0179, 0.101159, 0.26711, 0.113831),
+    b=(0.006054, 0.046113, 0.179252, 0.601724),
+    name="fit4",
+)
+#: the finite-state lift deficiencies by name
+DEFICIENCIES = {d.name: d for d in (JONES, FIT4)}
+# max |C_fs(ik) - C(k)| on 0 <= k <= 2 (step 1e-3) against the Hankel-function C(k), checked
+# by tests/test_unsteady.py::test_deficiency_error_over_k_range
+_MAX_ERROR = {"jones": 0.0146, "fit4": 0.0015}
 
 
 @dataclass(frozen=True)

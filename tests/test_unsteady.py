@@ -20,6 +20,8 @@ import scipy.linalg
 from hhc.errors import RotorInputError
 from hhc.models.properties import load_rotor
 from hhc.models.unsteady import (
+    DEFICIENCIES,
+    FIT4,
     JONES,
     SECTION_MODELS,
     FiniteStateDeficiency,
@@ -63,20 +65,31 @@ def test_theodorsen_c_published_values_and_limits():
         assert theodorsen_c(k)[0] == pytest.approx(0.5 - 1j / (8 * k), abs=2 / k**2)
 
 
-def test_jones_error_over_k_range():
-    """The stated approximation error of Jones' form over 0 <= k <= 2 is its true maximum
-    (to 1 %), reached near k = 0.41, with at most 1.4 deg of phase error."""
+# measured maxima over 0 <= k <= 2: |C_fs - C|, its location, the phase error [deg], and the
+# indicial response's distance from the exact Wagner function (s in 0-200)
+DEFICIENCY_FACTS = {
+    "jones": {"k_max": (0.35, 0.45), "phase": 1.4, "wagner": 0.01},
+    "fit4": {"k_max": (0.0, 0.01), "phase": 0.15, "wagner": 0.001},
+}
+
+
+@pytest.mark.parametrize("name", DEFICIENCY_FACTS)
+def test_deficiency_error_over_k_range(name):
+    """The stated approximation error over 0 <= k <= 2 is the true maximum (to 2 %), at the
+    stated place, with the stated phase error; C(0) = 1 and C(inf) = 1/2 exactly."""
+    d, facts = DEFICIENCIES[name], DEFICIENCY_FACTS[name]
     k = np.linspace(0.0, 2.0, 2001)
     exact = theodorsen_c(k)
-    err = np.abs(JONES(k) - exact)
-    assert err.max() <= JONES.max_error
-    assert err.max() >= 0.99 * JONES.max_error
-    assert 0.35 < k[err.argmax()] < 0.45
-    phase = np.degrees(np.abs(np.angle(JONES(k)) - np.angle(exact)))
-    assert phase.max() < 1.4
-    # exact limits of the form: steady lift C(0) = 1 and C(inf) = 1/2
-    assert JONES(0.0) == pytest.approx(1.0, abs=1e-15)
-    assert JONES.A0 == pytest.approx(0.5, abs=1e-15)
+    err = np.abs(d(k) - exact)
+    assert err.max() <= d.max_error
+    assert err.max() >= 0.98 * d.max_error
+    lo, hi = facts["k_max"]
+    assert lo <= k[err.argmax()] <= hi
+    phase = np.degrees(np.abs(np.angle(d(k)) - np.angle(exact)))
+    assert phase.max() < facts["phase"]
+    assert d(0.0) == pytest.approx(1.0, abs=1e-15)
+    assert d.A0 == pytest.approx(0.5, abs=1e-15)
+    assert all(a > 0 for a in d.A)  # monotonic indicial response
 
 
 def test_wagner_reference_two_inverse_forms_agree_and_start_at_one_half():
@@ -95,23 +108,36 @@ def test_wagner_reference_two_inverse_forms_agree_and_start_at_one_half():
 
 def test_indicial_response_of_the_realization_is_jones_wagner_function():
     """The state-space deficiency's response to a unit step of Q, integrated exactly (matrix
-    exponential), is Jones' 1 - 0.165 e^{-0.0455 s} - 0.335 e^{-0.3 s} (1e-12), within 0.01
-    of the exact Wagner function from the inverse transform."""
-    A, B, C, D = JONES.realization()
+    exponential), is Jones' 1 - 0.165 e^{-0.0455 s} - 0.335 e^{-0.3 s} (1e-12)."""
     s = np.array([0.0, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0])
-    step = []
+    step = _step_response(JONES, s)
+    np.testing.assert_allclose(step, jones_wagner(s), atol=1e-12)
+    np.testing.assert_allclose(step, JONES.indicial(s), atol=1e-12)
+
+
+@pytest.mark.parametrize("name", DEFICIENCY_FACTS)
+def test_indicial_response_against_the_exact_wagner_function(name):
+    """Each realization's step response is within its stated distance of Wagner's function
+    (the inverse transform of C(k)), from s = 0 (where both are 1/2) to s = 200."""
+    d = DEFICIENCIES[name]
+    s = np.array([0.0, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 85.0, 200.0])
+    step = _step_response(d, s)
+    np.testing.assert_allclose(step, d.indicial(s), atol=1e-12)
+    exact = np.array([0.5] + [wagner(x) for x in s[1:]])
+    assert np.max(np.abs(step - exact)) < DEFICIENCY_FACTS[name]["wagner"]
+
+
+def _step_response(d, s):
+    A, B, C, D = d.realization()
+    n = A.shape[0]
+    out = []
     for si in s:
         # x(s) = int_0^s e^{A tau} B dtau via the augmented exponential
-        n = A.shape[0]
         aug = np.zeros((n + 1, n + 1))
         aug[:n, :n], aug[:n, n:] = A, B
         x = scipy.linalg.expm(aug * si)[:n, n]
-        step.append((C @ x + D[:, 0])[0])
-    step = np.array(step)
-    np.testing.assert_allclose(step, jones_wagner(s), atol=1e-12)
-    np.testing.assert_allclose(step, JONES.indicial(s), atol=1e-12)
-    exact = np.array([0.5] + [wagner(x) for x in s[1:]])
-    assert np.max(np.abs(step - exact)) < 0.01
+        out.append((C @ x + D[:, 0])[0])
+    return np.array(out)
 
 
 # -- the section model against Theodorsen ----------------------------------------------------
@@ -147,6 +173,20 @@ def test_section_reproduces_theodorsen_to_the_approximation_error(reference_load
     assert np.all(excess <= REF_TOL)
     # and the deficiency matters there: the loads differ from C = 1 by more than that error
     assert np.max(np.abs(G - ref["one"])) > 10 * REF_TOL
+
+
+@pytest.mark.parametrize("k", K_CHECK)
+@pytest.mark.parametrize("axis", AXES, ids=list(AXES))
+def test_four_state_section_is_ten_times_closer(reference_loads, axis, k):
+    """With the four-state fit the section is within FIT4's stated error times the circulatory
+    load of Theodorsen's (and exactly the affine reference with C = FIT4(k))."""
+    ref = reference_loads[axis, k]
+    G = section_model(SectionAirfoil(pitch_axis=AXES[axis]), deficiency=FIT4).motion_response(k)
+    affine = ref["zero"] + FIT4(k)[()] * (ref["one"] - ref["zero"])
+    np.testing.assert_allclose(G[0], affine, atol=REF_TOL, rtol=0)
+    excess = np.abs(G[0] - ref["exact"]) - FIT4.max_error * np.abs(ref["one"] - ref["zero"])
+    assert np.all(excess <= REF_TOL)
+    assert section_model(deficiency=FIT4).n_states == 4
 
 
 @pytest.mark.parametrize("k", K_CHECK)
