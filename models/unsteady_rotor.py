@@ -16,14 +16,15 @@ deficiency C = A_0 + sum A_i b_i / (p + b_i) (sum A_i = 1 - A_0) the circulatory
     (gamma/2) u_T C Q = (gamma/2) u_T Q - sum_i A_i (gamma/2) u_T (Q - x_i),
     dx_i / dpsi = (2 b_i / cbar) r (Q - x_i)
 
-at each station r.  The lag pole uses the station's mean speed r rather than
-u_T = r + mu sin psi: u_T changes sign in the reverse-flow region (r < mu), where a finite-state
-wake with the signed speed grows, and the MBC model with it is unstable at mu = 0.4.
-The first term is the thesis's model, unchanged (its exact integrals); only the deficit
-Q - x_i is sampled at the stations.  So when the lag states settle to Q (rotating frame steady: the collective in hover at zero frequency) the model is the thesis's exactly,
-whatever the station count.  In the fixed frame a cyclic state at zero frequency is a 1/rev
-quantity on the blade (k = cbar / (2 r), 0.06 at 0.75 R on the model CH-47), so the cyclic
-steady response does change, as it physically should.
+at each station r. The lag pole uses the station's mean speed r rather than u_T = r + mu sin
+psi: u_T changes sign in the reverse-flow region (r < mu), where a finite-state wake with the
+signed speed grows, and the MBC model with it is unstable at mu = 0.4. The first term is the
+thesis's model, unchanged (its exact integrals); only the deficit Q - x_i is sampled at the
+stations. So when the lag states settle to Q (rotating frame steady: the collective in hover at
+zero frequency) the model is the thesis's exactly, whatever the station count. In the fixed
+frame a cyclic state at zero frequency is a 1/rev quantity on the blade (k = cbar / (2 r), 0.06
+at 0.75 R on the model CH-47), so the cyclic steady response does change, as it physically
+should.
 
 Stations: ``stations_per_segment`` Gauss-Legendre points on each segment between the root
 cutout, the flap edges and the tip-loss station B.  States: per pole, per station, the three
