@@ -8,7 +8,6 @@ stability of both built-in rotors at mu 0-0.4, station convergence and build tim
 from __future__ import annotations
 
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -127,24 +126,12 @@ def test_both_rotors_stay_stable(structure, mu):
     assert np.max(u.eigenvalues().real) < -0.05
 
 
-def test_state_count_and_build_time(structure):
-    """6 P lag states (Jones, P stations), inserted before the root-pitch states; the unsteady
-    model builds in at most 3 x the quasi-steady time (same run, CPU time of
-    batches of 20; measured 2.0-2.3 x with the blade modes reused, 1.00 x from a rotor file)."""
+def test_state_count(structure):
+    """6 P lag states (Jones, P stations), inserted before the root-pitch states (the build
+    time against the quasi-steady model is a benchmark: benchmarks/bench_unsteady.py)."""
     flight = FlightCondition(0.2)
     model = build_model(structure, flight)
     u = with_lift_deficiency(model)
-    ratios = []
-    for _ in range(3):  # CPU time of batches: robust to a shared, busy machine
-        t0 = time.process_time()
-        for _ in range(20):
-            build_model(structure, flight)
-        t1 = time.process_time()
-        for _ in range(20):
-            with_lift_deficiency(build_model(structure, flight))
-        t2 = time.process_time()
-        ratios.append((t2 - t1) / (t1 - t0))
-    assert min(ratios) <= 3.0
     p = structure.props
     r, _ = aero_stations(p.root_cutout, p.tip_loss, [x for f in p.servoflaps for x in f.span], 4)
     assert u.A.shape[0] == model.A.shape[0] + 6 * r.size
