@@ -1,7 +1,7 @@
 """Periodic-rotor benchmarks: harmonic-balance T-matrix timing and the LTI error table.
 
 Run by `make bench` (benchmarks/run.py) or directly.  Timings are machine-dependent and never
-asserted in tests; the error table is the deliverable of :func:`hhc.models.periodic.lti_error`
+asserted in tests; the error table is the deliverable of :func:`hhc.analysis.lti_error.lti_error`
 (relative Frobenius T difference, C_T-row magnitude [%] and phase [deg] differences for root
 pitch and servoflap collective, worst over input phase).
 """
@@ -16,7 +16,8 @@ MUS = (0.0, 0.1, 0.2, 0.3, 0.4)
 
 def run() -> dict:
     from hhc.models import FlightCondition, rotor_structure
-    from hhc.models.periodic import lti_error, periodic_rotor, periodic_tmatrix
+    from hhc.analysis.lti_error import lti_error
+    from hhc.models.periodic import periodic_rotor, periodic_tmatrix
 
     out: dict = {"timing": {}, "lti_error": {}}
     for name in ROTORS:

@@ -62,18 +62,18 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from hhc.conventions import DEG
 from hhc.errors import ModelError, RotorInputError
 
 from .inflow import FlightCondition
 from .periodic import (
     PeriodicRotor,
-    _flight,
-    _PolyMatrix,
-    _structure,
+    PolyMatrix,
+    flight_condition,
     harmonic_balance,
     periodic_rotor,
 )
-from .statespace import RotorStructure
+from .statespace import RotorStructure, rotor_structure
 
 __all__ = [
     "BladeOutputs",
@@ -89,13 +89,11 @@ __all__ = [
     "transition_maps",
 ]
 
-DEG = math.pi / 180.0
-
 
 # ---------------------------------------------------------------------------------------------
 # batched evaluation of the trig-polynomial matrices of hhc.models.periodic
 # ---------------------------------------------------------------------------------------------
-def _stack(pm: _PolyMatrix) -> tuple[np.ndarray, np.ndarray]:
+def _stack(pm: PolyMatrix) -> tuple[np.ndarray, np.ndarray]:
     """(harmonics j, coefficients (n_j, rows, cols) complex) of a polynomial matrix."""
     js = np.array(sorted(pm.terms), dtype=int)
     if js.size == 0:
@@ -103,7 +101,7 @@ def _stack(pm: _PolyMatrix) -> tuple[np.ndarray, np.ndarray]:
     return js, np.array([pm.terms[j] for j in js])
 
 
-def _evaluate(pm: _PolyMatrix, psi: np.ndarray, d: int = 0) -> np.ndarray:
+def _evaluate(pm: PolyMatrix, psi: np.ndarray, d: int = 0) -> np.ndarray:
     """d-th psi-derivative of a polynomial matrix at the azimuths ``psi``: (T, rows, cols)."""
     js, coef = _stack(pm)
     phase = np.exp(1j * np.outer(psi, js)) * (1j * js[None, :]) ** d
@@ -399,8 +397,8 @@ def ltp_rotor(
     -------
     LTPRotor
     """
-    st = _structure(rotor)
-    fl = _flight(flight)
+    st = rotor_structure(rotor)
+    fl = flight_condition(flight)
     sysm = periodic_rotor(st, fl, flaps=flaps, inflow=inflow) if system is None else system
     props = st.props
     if flaps is None:

@@ -65,12 +65,12 @@ by default raises K until two successive T-matrices agree to ``tol``.
 
 Restricting the same harmonic-balance system to the MBC ansatz (blade harmonics h-1, h, h+1,
 inflow harmonic h, complex input e^{i h psi} only) reproduces the thesis's constant-coefficient
-MBC model exactly (:func:`mbc_truncated_response`): that is precisely the procedure of App. B
-(substitute x_0 + x_c cos + x_s sin, apply the summation operators, drop the periodic terms), so
-the comparison checks every A.3-A.6 matrix, including its mu^2 entries, through an independent
-route.  :func:`floquet_tmatrix` computes the same periodic T-matrix by time integration of the
-blade-by-blade equations (monodromy-matrix periodic steady state, DOP853) as a check on the
-harmonic-balance machinery itself.
+MBC model exactly: that is precisely the procedure of App. B (substitute x_0 + x_c cos + x_s sin,
+apply the summation operators, drop the periodic terms), so the test suite checks every A.3-A.6
+matrix, including its mu^2 entries, through an independent route, and computes the same
+periodic T-matrix by time integration of the blade-by-blade equations as a check on the
+harmonic-balance machinery itself (both in the tests' reference solvers).  The comparison with
+the LTI model is :mod:`hhc.analysis.lti_error`.
 
 T-matrix conventions (docs/conventions.md): rows [CT_hc, CT_hs, CM_hc, CM_hs, CL_hc, CL_hs],
 columns [x1_hc, x1_hs, x2_hc, x2_hs, ...] for inputs theta_0, theta_c, theta_s, eta_0, eta_c,
@@ -78,7 +78,7 @@ eta_s (eta{k}_... for several flaps); coefficient units per degree.  The LTI T-m
 blocks [[g_r, g_i], [-g_i, g_r]]; the periodic one need not: chains of the N/rev periodic
 couplings reach 2N/rev and map the input at +h onto -h, so a periodic 2x2 block is a direct
 part plus an "image" part, y = g u + g_img conj(u) with phasors u = u_c - i u_s,
-y = y_c - i y_s (:func:`split_block`).
+y = y_c - i y_s (:func:`hhc.analysis.lti_error.split_block`).
 """
 
 from __future__ import annotations
@@ -92,24 +92,21 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from hhc.conventions import DEG, tmatrix_from_response
+from hhc.conventions import DEG
 from hhc.errors import RotorInputError
 
 from .inflow import FlightCondition, pitt_peters_matrices, trim_inflow
-from .properties import RotorProperties
-from .statespace import INFLOW_OPTIONS, RotorStructure, build_model, rotor_structure
+from .statespace import INFLOW_OPTIONS, RotorStructure, rotor_structure
 
 __all__ = [
     "HarmonicSolution",
     "PeriodicRotor",
-    "floquet_tmatrix",
+    "PolyMatrix",
+    "default_harmonic",
+    "flight_condition",
     "harmonic_balance",
-    "lti_error",
-    "lti_tmatrix",
-    "mbc_truncated_response",
     "periodic_rotor",
     "periodic_tmatrix",
-    "split_block",
     "tp_eval",
 ]
 
@@ -209,21 +206,59 @@ def _row(x) -> np.ndarray:
 # ---------------------------------------------------------------------------------------------
 # the blade-by-blade periodic system
 # ---------------------------------------------------------------------------------------------
-class _PolyMatrix:
-    """A matrix-valued trig polynomial, assembled block by block: {j: (rows, cols) complex}."""
+class PolyMatrix:
+    """A matrix-valued trig polynomial, assembled block by block: {j: (rows, cols) complex}.
+
+    Parameters
+    ----------
+    rows, cols : int
+        Matrix shape.
+
+    Attributes
+    ----------
+    shape : tuple of int
+        ``(rows, cols)``.
+    terms : dict of int to numpy.ndarray
+        Complex coefficient matrix of each harmonic j: M(psi) = Re sum_j terms[j] e^{i j psi}.
+    """
 
     def __init__(self, rows: int, cols: int):
         self.shape = (rows, cols)
         self.terms: dict[int, np.ndarray] = {}
 
     def add(self, rows, cols, poly: TrigPoly, scale=1.0) -> None:
+        """self[rows, cols] += scale * poly(psi).
+
+        Parameters
+        ----------
+        rows, cols : slice or int
+            Block of the matrix.
+        poly : dict of int to complex or array_like
+            Trig polynomial of the block.
+        scale : complex, optional
+            Factor.
+        """
         for j, c in poly.items():
             if j not in self.terms:
                 self.terms[j] = np.zeros(self.shape, dtype=complex)
             self.terms[j][rows, cols] += scale * np.asarray(c)
 
-    def add_weighted(self, rows, other: _PolyMatrix, src_rows, weight: TrigPoly, scale=1.0):
-        """self[rows, :] += scale * weight(psi) * other[src_rows, :]."""
+    def add_weighted(self, rows, other: PolyMatrix, src_rows, weight: TrigPoly, scale=1.0):
+        """self[rows, :] += scale * weight(psi) * other[src_rows, :].
+
+        Parameters
+        ----------
+        rows : slice or int
+            Rows of this matrix.
+        other : PolyMatrix
+            Source matrix (same number of columns).
+        src_rows : slice or int
+            Its rows.
+        weight : dict of int to complex
+            Scalar trig polynomial multiplying them.
+        scale : complex, optional
+            Factor.
+        """
         for j, c in other.terms.items():
             for jw, w in weight.items():
                 self.add(rows, slice(None), {j + jw: c[src_rows]}, scale * w)
@@ -244,7 +279,7 @@ class PeriodicRotor:
     blade in its own frame, fixed-frame inflow); w = [theta_q (N), eta_1q (N), ...] blade angles
     [rad]; u = fixed-frame inputs [theta_0, theta_c, theta_s, eta_0, eta_c, eta_s, ...] [rad];
     y = [C_T, C_M, C_L] (total hub loads).  ``P, Q, O, V`` are lists over the derivative order
-    d = 0, 1, 2 of :class:`_PolyMatrix` (matrix-valued trig polynomials in psi = Omega t,
+    d = 0, 1, 2 of :class:`PolyMatrix` (matrix-valued trig polynomials in psi = Omega t,
     ()^(d) = d^d/dpsi^d).
 
     Parameters
@@ -257,15 +292,15 @@ class PeriodicRotor:
         Number of servoflaps.
     mu : float
         Advance ratio.
-    P : list of _PolyMatrix
+    P : list of PolyMatrix
         State coefficients P[d], each (n_x, n_x).
-    Q : list of _PolyMatrix
+    Q : list of PolyMatrix
         Blade-angle input coefficients Q[d], each (n_x, n_w).
-    O : list of _PolyMatrix
+    O : list of PolyMatrix
         Hub-load output coefficients of the state O[d], each (3, n_x).
-    V : list of _PolyMatrix
+    V : list of PolyMatrix
         Hub-load output coefficients of the blade angles V[d], each (3, n_w).
-    Mw : _PolyMatrix
+    Mw : PolyMatrix
         Map (n_w, n_u) from the fixed-frame inputs to the blade angles,
         theta_q = theta_0 + theta_c cos psi_q + theta_s sin psi_q (likewise eta).
     input_names : tuple of str
@@ -282,7 +317,7 @@ class PeriodicRotor:
     Q: list
     O: list
     V: list
-    Mw: _PolyMatrix
+    Mw: PolyMatrix
     input_names: tuple[str, ...]
     inflow_model: str
 
@@ -331,15 +366,23 @@ def _flap_integrals(st: RotorStructure, flaps):
     return [st.flap(span, lift, moment) for span, lift, moment in defs], tuple(d[0] for d in defs)
 
 
-def _structure(rotor) -> RotorStructure:
-    if isinstance(rotor, RotorStructure):
-        return rotor
-    if isinstance(rotor, str | RotorProperties):
-        return rotor_structure(rotor)
-    raise RotorInputError("rotor must be a rotor name, RotorProperties or RotorStructure")
+def flight_condition(flight) -> FlightCondition:
+    """A flight condition from a :class:`FlightCondition`, an advance ratio or ``None`` (hover).
 
+    Parameters
+    ----------
+    flight : FlightCondition, float or None
+        The flight condition, or an advance ratio mu (edgewise flight), or ``None`` for hover.
 
-def _flight(flight) -> FlightCondition:
+    Returns
+    -------
+    FlightCondition
+
+    Raises
+    ------
+    RotorInputError
+        For any other value.
+    """
     if flight is None:
         return FlightCondition()
     if isinstance(flight, FlightCondition):
@@ -374,8 +417,8 @@ def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -
     RotorInputError
         If an argument is invalid or the rotor has no servoflap.
     """
-    st = _structure(rotor)
-    flight = _flight(flight)
+    st = rotor_structure(rotor)
+    flight = flight_condition(flight)
     if inflow not in INFLOW_OPTIONS:
         raise RotorInputError(f"inflow = {inflow!r}; allowed: {', '.join(INFLOW_OPTIONS)}")
     props = st.props
@@ -389,13 +432,13 @@ def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -
     nx, nw, nu = N * nm + 3, N * (1 + nf), 3 * (1 + nf)
     il = slice(N * nm, N * nm + 3)
 
-    P = [_PolyMatrix(nx, nx) for _ in range(3)]
-    Q = [_PolyMatrix(nx, nw) for _ in range(3)]
-    Sx = [_PolyMatrix(N, nx) for _ in range(3)]  # aerodynamic root shear S_q,aero (row q)
-    Sw = [_PolyMatrix(N, nw) for _ in range(3)]
-    Ix = [_PolyMatrix(N, nx) for _ in range(3)]  # inertial root shear
-    Iw = [_PolyMatrix(N, nw) for _ in range(3)]
-    Mw = _PolyMatrix(nw, nu)
+    P = [PolyMatrix(nx, nx) for _ in range(3)]
+    Q = [PolyMatrix(nx, nw) for _ in range(3)]
+    Sx = [PolyMatrix(N, nx) for _ in range(3)]  # aerodynamic root shear S_q,aero (row q)
+    Sw = [PolyMatrix(N, nw) for _ in range(3)]
+    Ix = [PolyMatrix(N, nx) for _ in range(3)]  # inertial root shear
+    Iw = [PolyMatrix(N, nw) for _ in range(3)]
+    Mw = PolyMatrix(nw, nu)
     D_col, S_col, N_col = _col(ai.D), _col(ai.S), _col(ai.N)
     F_row, G_row, H_row, J_row = _row(ai.F), _row(ai.G), _row(ai.H), _row(ai.J)
     half_n = 1.0 / (2 * N)
@@ -451,8 +494,8 @@ def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -
             Mw.add(wq, slice(3 * f + 2, 3 * f + 3), sq)
 
     # hub loads, Eqs. 2.69-2.73: C_T = sum S_q, C_M = -e sum S_q cos psi_q, C_L = e sum S_q sin
-    def hub(shear: _PolyMatrix) -> _PolyMatrix:
-        out = _PolyMatrix(3, shear.shape[1])
+    def hub(shear: PolyMatrix) -> PolyMatrix:
+        out = PolyMatrix(3, shear.shape[1])
         for q in range(N):
             phi = 2 * math.pi * q / N
             out.add_weighted(slice(0, 1), shear, slice(q, q + 1), ONE)
@@ -620,7 +663,25 @@ def _tmatrix_from_solution(sol: HarmonicSolution, h: int) -> np.ndarray:
     return T
 
 
-def _default_harmonic(system: PeriodicRotor, harmonic) -> int:
+def default_harmonic(system: PeriodicRotor, harmonic) -> int:
+    """The fixed-frame harmonic h (per rev) to evaluate: ``harmonic``, or the blade count N.
+
+    Parameters
+    ----------
+    system : PeriodicRotor
+        The periodic rotor.
+    harmonic : int or None
+        A positive integer, or ``None`` for N/rev.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    RotorInputError
+        If ``harmonic`` is not a positive integer.
+    """
     h = system.n_blades if harmonic is None else harmonic
     if not isinstance(h, int | np.integer) or h < 1:
         raise RotorInputError(f"harmonic = {harmonic!r} must be a positive integer (per rev)")
@@ -684,7 +745,7 @@ def periodic_tmatrix(
         if isinstance(rotor_or_structure, PeriodicRotor)
         else periodic_rotor(rotor_or_structure, flight, flaps=flaps, inflow=inflow)
     )
-    h = _default_harmonic(system, harmonic)
+    h = default_harmonic(system, harmonic)
 
     def solve(K):
         if K < h + 3:
@@ -711,346 +772,3 @@ def periodic_tmatrix(
     if return_info:
         return T, {"n_harmonics": K, "convergence": change}
     return T
-
-
-def mbc_truncated_response(
-    rotor_or_system, flight=None, *, harmonic=None, flaps=None, inflow: str = "dynamic"
-) -> np.ndarray:
-    """Complex (3, n_u) response per degree of [C_T, C_M, C_L] at ``harmonic`` of the
-    blade-by-blade equations restricted to the thesis's MBC ansatz.
-
-    Every blade's modal amplitudes only at harmonics h-1, h, h+1 (a_q = x_0 + x_c cos psi_q +
-    x_s sin psi_q with x ~ e^{i h psi}), the inflow only at h, complex input e^{i h psi},
-    equations projected on the same harmonics (= summation operators plus dropping the periodic
-    coefficients, App. B).  It equals the LTI model's frequency response if mbc.py's matrices
-    are the MBC of the rotating-frame equations.
-
-    Parameters
-    ----------
-    rotor_or_system : str, RotorProperties, RotorStructure or PeriodicRotor
-        The rotor, or a prebuilt :class:`PeriodicRotor` (``flight``, ``flaps`` and ``inflow``
-        are then ignored).
-    flight : FlightCondition or float, optional
-        Flight condition or advance ratio mu (default hover).
-    harmonic : int, optional
-        Fixed-frame harmonic h (per rev), >= 1; default the blade count N.
-    flaps : list of (float, float), optional
-        Servoflap spans r/R overriding the rotor file's.
-    inflow : str, optional
-        ``"dynamic"``, ``"quasi-static"`` or ``"off"``.
-
-    Returns
-    -------
-    numpy.ndarray, complex, shape (3, n_u)
-        [C_T, C_M, C_L] per degree of each fixed-frame input (complex input e^{i h psi}).
-    """
-    system = (
-        rotor_or_system
-        if isinstance(rotor_or_system, PeriodicRotor)
-        else periodic_rotor(rotor_or_system, flight, flaps=flaps, inflow=inflow)
-    )
-    h = _default_harmonic(system, harmonic)
-    K = h + 4
-    ks = np.arange(-K, K + 1)
-    mask = np.zeros((ks.size, system.n_x), dtype=bool)
-    nb = system.n_blades * system.n_modes
-    for k in (h - 1, h, h + 1):
-        mask[K + k, :nb] = True
-    mask[K + h, nb:] = True
-    U = np.zeros((ks.size, system.n_u, system.n_u), dtype=complex)
-    U[K + h] = np.eye(system.n_u)
-    sol = harmonic_balance(system, U, K, mask=mask)
-    return sol.coefficient(h) * DEG
-
-
-# ---------------------------------------------------------------------------------------------
-# time-domain cross-check: periodic steady state from the monodromy matrix
-# ---------------------------------------------------------------------------------------------
-def floquet_tmatrix(
-    system: PeriodicRotor,
-    harmonic=None,
-    *,
-    rtol: float = 1e-11,
-    atol: float = 1e-13,
-    n_fourier: int = 128,
-    return_multipliers: bool = False,
-):
-    """The periodic T-matrix (per degree) by time integration of the blade-by-blade equations,
-    an independent check of the harmonic-balance machinery.
-
-    First-order form z = [a (N n_m), a' (N n_m), lambda (3)]: a'' from the blade rows (M_LL
-    nonsingular), lambda' from the inflow rows (dynamic inflow; neither row block holds the
-    other's highest derivative).  The periodic steady state for each unit input cos(h psi),
-    sin(h psi) is z(0) = (I - Phi)^-1 z_p(2 pi), Phi the monodromy matrix and z_p the response
-    from rest, integrated together over one revolution with DOP853 at tight tolerances; the
-    output harmonics are trapezoidal Fourier sums of y(psi) over one more revolution from z(0)
-    (spectrally accurate for the smooth periodic steady state).  ``return_multipliers`` also
-    returns the Floquet multipliers eig(Phi): the steady state exists and attracts only if all
-    lie inside the unit circle (they are exp(2 pi s) of the LTI eigenvalues s in hover).
-
-    Parameters
-    ----------
-    system : PeriodicRotor
-        The periodic rotor, built with ``inflow="dynamic"``.
-    harmonic : int, optional
-        Fixed-frame harmonic h (per rev), >= 1; default the blade count N.
-    rtol, atol : float, optional
-        Relative and absolute tolerances of the DOP853 integration.
-    n_fourier : int, optional
-        Samples per revolution of the trapezoidal Fourier sums.
-    return_multipliers : bool, optional
-        Also return the Floquet multipliers eig(Phi).
-
-    Returns
-    -------
-    T : numpy.ndarray, shape (6, 6 (1 + n_flaps))
-        Periodic T-matrix per degree of input (rows and columns as :func:`periodic_tmatrix`).
-    multipliers : numpy.ndarray, complex
-        Only with ``return_multipliers=True``.
-
-    Raises
-    ------
-    RotorInputError
-        If the system does not use the dynamic inflow model or ``harmonic`` is invalid.
-    """
-    import scipy.integrate  # only here: it costs ~0.1 s at import
-
-    if system.inflow_model != "dynamic":
-        raise RotorInputError("floquet_tmatrix supports the dynamic inflow model only")
-    h = _default_harmonic(system, harmonic)
-    nb, nu = system.n_blades * system.n_modes, system.n_u
-    nz = 2 * nb + 3
-    P, Q, O, V, Mw = system.P, system.Q, system.O, system.V, system.Mw
-    M2inv = np.linalg.inv(P[2](0.0)[:nb, :nb])
-    M1inv = np.linalg.inv(P[1](0.0)[nb:, nb:])
-    ncols = 2 * nu
-
-    def inputs(psi):
-        """Blade angles w^(d)(psi), d = 0, 1, 2, for the 2 n_u unit inputs (columns)."""
-        c, s = np.cos(h * psi), np.sin(h * psi)
-        u = np.zeros((3, nu, ncols))
-        for i in range(nu):
-            u[:, i, 2 * i] = (c, -h * s, -(h**2) * c)
-            u[:, i, 2 * i + 1] = (s, h * c, -(h**2) * s)
-        M = [_poly_derivative(Mw, d, psi) for d in range(3)]
-        return (M[0] @ u[0], M[1] @ u[0] + M[0] @ u[1], M[2] @ u[0] + 2 * M[1] @ u[1] + M[0] @ u[2])
-
-    def derivatives(psi, Z, forced):
-        """(a'', lambda', x, x', x'') for state columns Z (nz, m); ``forced`` adds the inputs."""
-        a, ad, lm = Z[:nb], Z[nb : 2 * nb], Z[2 * nb :]
-        x = np.vstack([a, lm])
-        xd = np.vstack([ad, np.zeros_like(lm)])
-        rhs = -P[0](psi) @ x - P[1](psi) @ xd
-        w = inputs(psi) if forced else None
-        if forced:
-            rhs += sum(Q[d](psi) @ w[d] for d in range(3))
-        add = M2inv @ rhs[:nb]
-        lmd = M1inv @ rhs[nb:]
-        return add, lmd, (x, np.vstack([ad, lmd]), np.vstack([add, np.zeros_like(lm)])), w
-
-    m_hom = nz
-
-    def f(psi, zz):
-        Z = zz.reshape(nz, -1)
-        out = np.empty_like(Z)
-        out[:nb] = Z[nb : 2 * nb]
-        hom = derivatives(psi, Z[:, :m_hom], False)
-        par = derivatives(psi, Z[:, m_hom:], True)
-        out[nb : 2 * nb, :m_hom], out[2 * nb :, :m_hom] = hom[0], hom[1]
-        out[nb : 2 * nb, m_hom:], out[2 * nb :, m_hom:] = par[0], par[1]
-        return out.ravel()
-
-    Z0 = np.hstack([np.eye(nz), np.zeros((nz, ncols))])
-    sol = scipy.integrate.solve_ivp(
-        f, (0.0, 2 * np.pi), Z0.ravel(), method="DOP853", rtol=rtol, atol=atol
-    )
-    ZT = sol.y[:, -1].reshape(nz, -1)
-    z0 = np.linalg.solve(np.eye(nz) - ZT[:, :nz], ZT[:, nz:])  # periodic initial states
-
-    def g(psi, zz):
-        Z = zz.reshape(nz, ncols)
-        add, lmd, _, _ = derivatives(psi, Z, True)
-        return np.vstack([Z[nb : 2 * nb], add, lmd]).ravel()
-
-    psis = 2 * np.pi * np.arange(n_fourier) / n_fourier
-    sol2 = scipy.integrate.solve_ivp(
-        g, (0.0, 2 * np.pi), z0.ravel(), method="DOP853", rtol=rtol, atol=atol, t_eval=psis
-    )
-    Y = np.empty((n_fourier, 3, ncols))
-    for n, psi in enumerate(psis):
-        _, _, x, w = derivatives(psi, sol2.y[:, n].reshape(nz, ncols), True)
-        Y[n] = sum(O[d](psi) @ x[d] + V[d](psi) @ w[d] for d in range(3))
-    T = np.empty((6, ncols))
-    T[0::2] = 2 * np.einsum("n,npm->pm", np.cos(h * psis), Y) / n_fourier
-    T[1::2] = 2 * np.einsum("n,npm->pm", np.sin(h * psis), Y) / n_fourier
-    if return_multipliers:
-        return T * DEG, np.linalg.eigvals(ZT[:, :nz])
-    return T * DEG
-
-
-def _poly_derivative(pm: _PolyMatrix, d: int, psi: float) -> np.ndarray:
-    """d-th psi-derivative of a :class:`_PolyMatrix` at ``psi``."""
-    out = np.zeros(pm.shape)
-    for j, c in pm.terms.items():
-        out += np.real((1j * j) ** d * np.exp(1j * j * psi) * c)
-    return out
-
-
-# ---------------------------------------------------------------------------------------------
-# comparison with the LTI model
-# ---------------------------------------------------------------------------------------------
-def lti_tmatrix(
-    rotor_or_structure, flight=None, *, harmonic=None, flaps=None, inflow: str = "dynamic"
-) -> np.ndarray:
-    """The LTI model's T-matrix (6, 6 (1 + n_flaps)) at ``harmonic`` (default N/rev): rows C_T,
-    C_M, C_L of :meth:`RotorModel.frequency_response` per degree, blocks
-    [[g_r, g_i], [-g_i, g_r]].
-
-    Parameters
-    ----------
-    rotor_or_structure : str, RotorProperties or RotorStructure
-        The rotor.
-    flight : FlightCondition or float, optional
-        Flight condition or advance ratio mu (default hover).
-    harmonic : int, optional
-        Fixed-frame harmonic (per rev); default the blade count N.
-    flaps : list of (float, float), optional
-        Servoflap spans r/R overriding the rotor file's.
-    inflow : str, optional
-        ``"dynamic"``, ``"quasi-static"`` or ``"off"``.
-
-    Returns
-    -------
-    numpy.ndarray, shape (6, 6 (1 + n_flaps))
-        Hub-load coefficients per degree of input.
-    """
-    st = _structure(rotor_or_structure)
-    model = build_model(st, _flight(flight), flaps=flaps, inflow=inflow)
-    h = st.props.blades if harmonic is None else int(harmonic)
-    G = model.frequency_response([h])[0, :3, :]
-    return tmatrix_from_response(G)
-
-
-def split_block(B: np.ndarray) -> tuple[complex, complex]:
-    """(g, g_img) of a real 2x2 harmonic block: y = g u + g_img conj(u) with phasors
-    u = u_c - i u_s, y = y_c - i y_s.  An LTI block [[g_r, g_i], [-g_i, g_r]] has g_img = 0.
-
-    Parameters
-    ----------
-    B : array_like, shape (2, 2)
-        Real block mapping (u_c, u_s) to (y_c, y_s).
-
-    Returns
-    -------
-    g, g_img : complex
-        Direct and image gains.
-    """
-    (a, b), (c, d) = np.asarray(B, dtype=float)
-    return 0.5 * ((a + d) + 1j * (b - c)), 0.5 * ((a - d) - 1j * (b + c))
-
-
-def _phase_sweep_error(Bp: np.ndarray, g_lti: complex, n: int = 721) -> tuple[float, float]:
-    """Worst magnitude error [%] and phase error [deg] of the periodic block ``Bp`` against the
-    LTI gain ``g_lti`` over all input phases: the gain seen by u = e^{i phi} is
-    g + g_img e^{-2 i phi}."""
-    g, gi = split_block(Bp)
-    phi = np.linspace(0.0, np.pi, n)
-    ge = g + gi * np.exp(-2j * phi)
-    mag = 100.0 * (np.abs(ge) - abs(g_lti)) / abs(g_lti)
-    ph = np.degrees(np.angle(ge / g_lti))
-    return float(mag[np.argmax(np.abs(mag))]), float(ph[np.argmax(np.abs(ph))])
-
-
-def lti_error(
-    rotor,
-    mus,
-    *,
-    flaps=None,
-    harmonic=None,
-    inflow: str = "dynamic",
-    ct_sigma: float | None = None,
-    n_harmonics: int | None = None,
-) -> list[dict]:
-    """LTI (constant-coefficient MBC) error against the periodic rotor for each advance ratio.
-
-    For each mu (edgewise flight, hover axial at mu = 0): ``rel_frobenius`` =
-    ||T_periodic - T_LTI||_F / ||T_LTI||_F over the C_T, C_M, C_L rows and all inputs (per
-    degree), and for the C_T row with root-pitch collective (``theta_0``) and servoflap
-    collective (``eta_0``, the first flap): the largest magnitude difference [%] and phase
-    difference [deg] of the N/rev thrust gain over all input phases (the cosine and sine columns
-    included), the relative difference of the direct gain g and the image-gain ratio
-    |g_img| / |g_LTI| (see :func:`split_block`).
-
-    The Frobenius measure is dominated by the large C_T entries; small channels can be far
-    worse, so each row also carries ``row_rel`` {C_T, C_M, C_L} (relative Frobenius error of
-    that output row) and ``worst_channel`` / ``worst_channel_rel``: the output/input pair with
-    the largest relative error of its 2x2 block, ||B_p - B_LTI||_F / ||B_LTI||_F (channels that
-    vanish in the LTI model are skipped).
-
-    Parameters
-    ----------
-    rotor : str, RotorProperties or RotorStructure
-        The rotor.
-    mus : iterable of float
-        Advance ratios.
-    flaps : list of (float, float), optional
-        Servoflap spans r/R overriding the rotor file's.
-    harmonic : int, optional
-        Fixed-frame harmonic (per rev); default the blade count N.
-    inflow : str, optional
-        ``"dynamic"``, ``"quasi-static"`` or ``"off"``.
-    ct_sigma : float, optional
-        Blade loading C_T/sigma; ``None`` takes the rotor file's value.
-    n_harmonics : int, optional
-        Fixed harmonic-balance truncation K (default: automatic, see
-        :func:`periodic_tmatrix`).
-
-    Returns
-    -------
-    list of dict
-        One row per advance ratio: ``mu``, ``rel_frobenius``, ``n_harmonics``, ``row_rel``,
-        ``worst_channel``, ``worst_channel_rel`` and, for ``theta0`` and ``eta0``,
-        ``ct_<name>_mag_pct``, ``ct_<name>_phase_deg``, ``ct_<name>_direct_rel`` and
-        ``ct_<name>_image_ratio``.
-    """
-    st = _structure(rotor)
-    out = []
-    for mu in mus:
-        fl = FlightCondition(float(mu), ct_sigma=ct_sigma)
-        system = periodic_rotor(st, fl, flaps=flaps, inflow=inflow)
-        h = _default_harmonic(system, harmonic)
-        Tp, info = periodic_tmatrix(system, harmonic=h, n_harmonics=n_harmonics, return_info=True)
-        Tl = lti_tmatrix(st, fl, harmonic=h, flaps=flaps, inflow=inflow)
-        row = {
-            "mu": float(mu),
-            "rel_frobenius": float(np.linalg.norm(Tp - Tl) / np.linalg.norm(Tl)),
-            "n_harmonics": info["n_harmonics"],
-            "row_rel": {
-                out_name: float(
-                    np.linalg.norm(Tp[2 * i : 2 * i + 2] - Tl[2 * i : 2 * i + 2])
-                    / np.linalg.norm(Tl[2 * i : 2 * i + 2])
-                )
-                for i, out_name in enumerate(("CT", "CM", "CL"))
-            },
-        }
-        worst = (0.0, "")
-        for i, out_name in enumerate(("CT", "CM", "CL")):
-            for j, in_name in enumerate(system.input_names):
-                blk = (slice(2 * i, 2 * i + 2), slice(2 * j, 2 * j + 2))
-                ref = np.linalg.norm(Tl[blk])
-                if ref <= 1e-8 * np.linalg.norm(Tl[2 * i : 2 * i + 2]):
-                    continue  # zero in the LTI model by symmetry, e.g. hover C_T/theta_c
-                r = float(np.linalg.norm(Tp[blk] - Tl[blk]) / ref)
-                worst = max(worst, (r, f"{out_name}/{in_name}"))
-        row["worst_channel"], row["worst_channel_rel"] = worst[1], worst[0]
-        for name, col in (("theta0", 0), ("eta0", 3)):
-            Bp = Tp[0:2, 2 * col : 2 * col + 2]
-            gl = split_block(Tl[0:2, 2 * col : 2 * col + 2])[0]
-            g, gi = split_block(Bp)
-            mag, ph = _phase_sweep_error(Bp, gl)
-            row[f"ct_{name}_mag_pct"] = mag
-            row[f"ct_{name}_phase_deg"] = ph
-            row[f"ct_{name}_direct_rel"] = float(abs(g - gl) / abs(gl))
-            row[f"ct_{name}_image_ratio"] = float(abs(gi) / abs(gl))
-        out.append(row)
-    return out

@@ -120,29 +120,41 @@ class RotorStructure:
 
 
 def rotor_structure(
-    rotor: RotorProperties | str, *, n_modes: int = 9, n_elements: int = 40
+    rotor: RotorStructure | RotorProperties | str | Path, *, n_modes: int = 9, n_elements: int = 40
 ) -> RotorStructure:
     """Blade modes (Sec. 2.3) and the rotor integrals (App. A.1-A.2) of a rotor.
 
+    The one conversion "rotor name, file, properties or structure -> structure" of the package:
+    a :class:`RotorStructure` is returned as it is.
+
     Parameters
     ----------
-    rotor : RotorProperties or str
-        The rotor, or a built-in rotor name / rotor file path (:func:`load_rotor`).
+    rotor : RotorStructure, RotorProperties, str or pathlib.Path
+        The rotor: a built-in rotor name / rotor file path (:func:`load_rotor`), its
+        properties, or an already computed structure (returned unchanged).
     n_modes : int, optional
-        Number of blade modes kept.
+        Number of blade modes kept (ignored for a :class:`RotorStructure`).
     n_elements : int, optional
-        Minimum number of finite elements of the blade.
+        Minimum number of finite elements of the blade (ignored for a
+        :class:`RotorStructure`).
 
     Returns
     -------
     RotorStructure
         Reusable for every flight condition and flap set (:func:`build_model`).
+
+    Raises
+    ------
+    RotorInputError
+        If ``rotor`` is none of these.
     """
+    if isinstance(rotor, RotorStructure):
+        return rotor
     props = load_rotor(rotor) if isinstance(rotor, str | Path) else rotor
     if not isinstance(props, RotorProperties):
         raise RotorInputError(
-            f"rotor must be a RotorProperties, a built-in rotor name or a rotor file path; got "
-            f"{type(rotor).__name__} {rotor!r}"
+            f"rotor must be a RotorStructure, a RotorProperties, a built-in rotor name or a "
+            f"rotor file path; got {type(rotor).__name__} {rotor!r}"
         )
     blade = nondimensional(props)
     modes = blade_modes(blade, n_modes=n_modes, n_elements=n_elements)
@@ -523,11 +535,7 @@ def build_model(
         raise RotorInputError("flight must be a FlightCondition")
     if inflow not in INFLOW_OPTIONS:
         raise RotorInputError(f"inflow = {inflow!r}; allowed: {', '.join(INFLOW_OPTIONS)}")
-    st = (
-        rotor
-        if isinstance(rotor, RotorStructure)
-        else rotor_structure(rotor, n_modes=n_modes, n_elements=n_elements)
-    )
+    st = rotor_structure(rotor, n_modes=n_modes, n_elements=n_elements)
     props = st.props
     if flaps is None:
         flap_defs = [(f.span, f.lift, f.moment) for f in props.servoflaps]

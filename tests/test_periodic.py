@@ -25,19 +25,16 @@ import pytest
 from hhc.conventions import tmatrix_from_response
 from hhc.errors import RotorInputError
 from hhc.models import FlightCondition, build_model, mbc, rotor_structure
+from hhc.analysis.lti_error import lti_error, lti_tmatrix, split_block
 from hhc.models.periodic import (
     _real_inputs,
     _ut_coefficient,
-    floquet_tmatrix,
     harmonic_balance,
-    lti_error,
-    lti_tmatrix,
-    mbc_truncated_response,
     periodic_rotor,
     periodic_tmatrix,
-    split_block,
     tp_eval,
 )
+from reference.periodic_checks import floquet_tmatrix, mbc_truncated_response
 
 ROTORS = ("ch47-model", "h34")
 

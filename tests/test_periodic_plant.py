@@ -53,10 +53,11 @@ from hhc.models.ltp import (
     ltp_rotor,
     transition_maps,
 )
-from hhc.models.periodic import floquet_tmatrix, periodic_rotor, periodic_tmatrix
+from hhc.models.periodic import periodic_rotor, periodic_tmatrix
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from reference.periodic_blade import PeriodicRotorReference  # noqa: E402
+from reference.periodic_checks import floquet_tmatrix  # noqa: E402
 
 K_STEPS = 64
 DEG = math.pi / 180.0

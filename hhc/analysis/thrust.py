@@ -92,17 +92,6 @@ def _wrap_phase_deg(g: complex) -> float:
     return phase
 
 
-def _as_structure(rotor) -> RotorStructure:
-    if isinstance(rotor, RotorStructure):
-        return rotor
-    if isinstance(rotor, RotorProperties | str):
-        return rotor_structure(rotor)
-    raise RotorInputError(
-        f"rotor must be a rotor name, a rotor file path, RotorProperties or a RotorStructure; "
-        f"got {type(rotor).__name__}"
-    )
-
-
 def _check_harmonic(harmonic, blades: int) -> float:
     if harmonic is None:
         return float(blades)
@@ -313,7 +302,7 @@ def thrust_authority(
     RotorInputError
         For a negative mu or harmonic, a flap span outside the blade, an unknown rotor.
     """
-    st = _as_structure(structure_or_rotor)
+    st = rotor_structure(structure_or_rotor)
     h = _check_harmonic(harmonic, st.props.blades)
     return _authority_case(st, mu, alpha_deg, _check_span(flap_span), h, st.props.summary())
 
@@ -355,7 +344,7 @@ def thrust_authority_sweep(
         For no advance ratio or flap span, a negative mu or harmonic, a flap span outside the
         blade, an unknown rotor.
     """
-    st = _as_structure(rotor)
+    st = rotor_structure(rotor)
     h = _check_harmonic(harmonic, st.props.blades)
     mus = _check_mus(mus)
     spans = [None] if flap_spans is None else [_check_span(s) for s in flap_spans]
@@ -479,7 +468,7 @@ def bode_data(
     """
     if input not in INPUTS:
         raise RotorInputError(f"input = {input!r}; allowed: {', '.join(INPUTS)}")
-    st = _as_structure(rotor)
+    st = rotor_structure(rotor)
     w = np.logspace(*DEFAULT_OMEGA) if omega is None else omega
     w = check_array(w, "omega", (None,))
     if w.size == 0 or np.any(w < 0):
@@ -762,7 +751,7 @@ def authority_map(
         For a flap length outside (0, tip - root cutout], a flap that leaves the blade, a
         negative mu or harmonic, an unknown rotor.
     """
-    st = _as_structure(rotor)
+    st = rotor_structure(rotor)
     h = _check_harmonic(harmonic, st.props.blades)
     mu_list = _check_mus(mus)
     length = float(flap_length)

@@ -20,7 +20,7 @@ FloatArray = NDArray[np.float64]
 TWO_PI = 2.0 * np.pi
 
 
-def _n_blades_arg(n_blades: object) -> int:
+def n_blades_arg(n_blades: object) -> int:
     if isinstance(n_blades, bool) or not isinstance(n_blades, Integral) or int(n_blades) < 3:
         raise InputError(
             f"n_blades must be an integer >= 3 (MBC with x_0, x_c, x_s only is invertible "
@@ -29,7 +29,7 @@ def _n_blades_arg(n_blades: object) -> int:
     return int(n_blades)
 
 
-def _harmonic_arg(n_harmonic: object, steps_per_rev: int) -> int:
+def harmonic_arg(n_harmonic: object, steps_per_rev: int) -> int:
     """Validate ``0 <= n_harmonic < steps_per_rev / 2``."""
     n = check_int("n_harmonic", n_harmonic, 0)
     if 2 * n >= steps_per_rev:
@@ -40,7 +40,7 @@ def _harmonic_arg(n_harmonic: object, steps_per_rev: int) -> int:
     return n
 
 
-def _real_array(name: str, value: ArrayLike) -> FloatArray:
+def real_array(name: str, value: ArrayLike) -> FloatArray:
     """Convert to a finite float64 array or raise :class:`InputError`."""
     if np.iscomplexobj(value):
         raise InputError(f"{name} must be real-valued, got a complex array")
@@ -53,9 +53,9 @@ def _real_array(name: str, value: ArrayLike) -> FloatArray:
     return arr
 
 
-def _vector_arg(name: str, value: ArrayLike, length: int, layout: str) -> FloatArray:
+def vector_arg(name: str, value: ArrayLike, length: int, layout: str) -> FloatArray:
     """Finite array whose last axis has ``length`` entries (leading axes are batch axes)."""
-    arr = _real_array(name, value)
+    arr = real_array(name, value)
     if arr.ndim == 0 or arr.shape[-1] != length:
         raise InputError(
             f"{name} must have shape (..., {length}) ordered {layout}, got shape {arr.shape}"
@@ -63,15 +63,15 @@ def _vector_arg(name: str, value: ArrayLike, length: int, layout: str) -> FloatA
     return arr
 
 
-def _u6_arg(u6: ArrayLike) -> FloatArray:
-    return _vector_arg("u6", u6, 6, "[x0_Nc, x0_Ns, xc_Nc, xc_Ns, xs_Nc, xs_Ns]")
+def u6_arg(u6: ArrayLike) -> FloatArray:
+    return vector_arg("u6", u6, 6, "[x0_Nc, x0_Ns, xc_Nc, xc_Ns, xs_Nc, xs_Ns]")
 
 
-def _trim_arg(trim: ArrayLike) -> FloatArray:
-    return _vector_arg("trim", trim, 3, "(x0, xc, xs)")
+def trim_arg(trim: ArrayLike) -> FloatArray:
+    return vector_arg("trim", trim, 3, "(x0, xc, xs)")
 
 
-def _interleave(c: FloatArray, s: FloatArray) -> FloatArray:
+def interleave(c: FloatArray, s: FloatArray) -> FloatArray:
     """Stack ``(..., n)`` cos and sin arrays to ``(..., 2n)`` ordered ``[c1, s1, c2, s2, ...]``."""
     both = np.stack([c, s], axis=-1)
     return both.reshape(both.shape[:-2] + (2 * both.shape[-2],))

@@ -36,12 +36,12 @@ from hhc._validation import check_int
 from hhc.core._args import (
     TWO_PI,
     FloatArray,
-    _interleave,
-    _n_blades_arg,
-    _real_array,
-    _trim_arg,
-    _u6_arg,
 )
+from hhc.core._args import interleave as _interleave
+from hhc.core._args import n_blades_arg as _n_blades_arg
+from hhc.core._args import real_array as _real_array
+from hhc.core._args import trim_arg as _trim_arg
+from hhc.core._args import u6_arg as _u6_arg
 from hhc.core.harmonics import trig_poly_peak
 from hhc.errors import InputError
 

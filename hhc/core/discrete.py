@@ -29,7 +29,7 @@ from hhc import defaults
 from hhc._limits import check_memory
 from hhc.conventions import harmonic_vector_names, tmatrix_from_response
 from hhc.core.harmonics import analyzer_matrix
-from hhc.core.plant import Plant, _output_scale, _time_rate
+from hhc.core.plant import Plant, output_scale, time_rate
 from hhc.errors import InputError
 
 __all__ = ["DiscretePlant", "discretize", "lifted_bytes", "zoh"]
@@ -221,13 +221,13 @@ class DiscretePlant:
                 "a periodic plant is not time-invariant at the sample rate; use "
                 "harmonic_state_space() (one revolution per sample) instead"
             )
-        scale = _output_scale(pl, units)
+        scale = output_scale(pl, units)
         return control.ss(
             self.Phi,
             self.Gamma,
             pl.C * scale[:, None],
             pl.D * scale[:, None],
-            dt=self.dt / _time_rate(pl, time),
+            dt=self.dt / time_rate(pl, time),
             inputs=list(pl.input_names),
             outputs=list(pl.output_names),
             states=list(pl.state_names),
@@ -259,14 +259,14 @@ class DiscretePlant:
         import control
 
         pl = self.plant
-        scale = np.repeat(_output_scale(pl, "g"), 2)
+        scale = np.repeat(output_scale(pl, "g"), 2)
         N = pl.harmonic
         return control.ss(
             self.Phi_rev,
             self.L_u,
             self.Z_x * scale[:, None],
             self.Z_u * scale[:, None],
-            dt=2.0 * math.pi / _time_rate(pl, time),
+            dt=2.0 * math.pi / time_rate(pl, time),
             inputs=harmonic_vector_names(list(pl.input_names), N),
             outputs=harmonic_vector_names(list(pl.output_names), N),
             name=name,

@@ -27,9 +27,9 @@ from hhc._validation import check_int, check_real
 from hhc.core._args import (
     TWO_PI,
     FloatArray,
-    _harmonic_arg,
-    _interleave,
-    _real_array,
+    harmonic_arg,
+    interleave,
+    real_array,
 )
 from hhc.errors import InputError
 
@@ -104,9 +104,9 @@ def harmonic_analyzer(
         sample count along ``axis`` is not ``steps_per_rev``, or samples are not finite.
     """
     steps = check_int("steps_per_rev", steps_per_rev, 1)
-    n = _harmonic_arg(n_harmonic, steps)
+    n = harmonic_arg(n_harmonic, steps)
     phase0 = check_real("psi0", psi0)
-    y = _real_array("samples", samples)
+    y = real_array("samples", samples)
     if y.ndim == 0:
         raise InputError("samples must have at least one dimension, got a scalar")
     if isinstance(axis, bool) or not isinstance(axis, Integral) or not -y.ndim <= axis < y.ndim:
@@ -145,7 +145,7 @@ def analyzer_matrix(n_signals: int, n_harmonic: int, steps_per_rev: int) -> Floa
     numpy.ndarray, shape (2 n_signals, K n_signals)
     """
     steps = check_int("steps_per_rev", steps_per_rev, 1)
-    n = _harmonic_arg(n_harmonic, steps)
+    n = harmonic_arg(n_harmonic, steps)
     ns = check_int("n_signals", n_signals, 1)
     wc, ws = _projection_weights(n, steps, 0.0)
     a = np.zeros((2 * ns, steps, ns))
@@ -156,7 +156,7 @@ def analyzer_matrix(n_signals: int, n_harmonic: int, steps_per_rev: int) -> Floa
 
 
 def _two_d_record(y: ArrayLike, steps: int) -> FloatArray:
-    arr = _real_array("y", y)
+    arr = real_array("y", y)
     if arr.ndim != 2:
         raise InputError(
             f"y must be 2-D with shape (n_samples, n_signals), got shape {arr.shape} "
@@ -199,7 +199,7 @@ def per_revolution_harmonics(
         not finite, or ``steps_per_rev`` is too small for ``n_harmonic``.
     """
     steps = check_int("steps_per_rev", steps_per_rev, 1)
-    n = _harmonic_arg(n_harmonic, steps)
+    n = harmonic_arg(n_harmonic, steps)
     phase0 = check_real("psi0", psi0)
     arr = _two_d_record(y, steps)
     n_rows, n_signals = arr.shape
@@ -212,7 +212,7 @@ def per_revolution_harmonics(
     revs = arr.reshape(n_rows // steps, steps, n_signals)
     c = np.einsum("rks,k->rs", revs, wc)
     s = np.einsum("rks,k->rs", revs, ws)
-    return _interleave(c, s)
+    return interleave(c, s)
 
 
 def _window_sums(w: FloatArray, steps: int) -> FloatArray:
@@ -267,7 +267,7 @@ def sliding_harmonics(
         too small for ``n_harmonic``.
     """
     steps = check_int("steps_per_rev", steps_per_rev, 1)
-    n = _harmonic_arg(n_harmonic, steps)
+    n = harmonic_arg(n_harmonic, steps)
     phase0 = check_real("psi0", psi0)
     arr = _two_d_record(y, steps)
     n_rows, n_signals = arr.shape
@@ -277,7 +277,7 @@ def sliding_harmonics(
     else:
         wc, ws = (2.0 / steps) * np.cos(n * psi), (2.0 / steps) * np.sin(n * psi)
     sums = _window_sums(np.concatenate([arr * wc[:, None], arr * ws[:, None]], axis=1), steps)
-    return _interleave(sums[:, :n_signals], sums[:, n_signals:])
+    return interleave(sums[:, :n_signals], sums[:, n_signals:])
 
 
 # --------------------------------------------------------------------------------------------
@@ -412,8 +412,8 @@ def trig_poly_peak(
         If the coefficient arrays are scalars, have different last-axis lengths, do not
         broadcast, are not finite, or ``n_samples <= 2 D``.
     """
-    a = _real_array("cos_coeffs", cos_coeffs)
-    b = _real_array("sin_coeffs", sin_coeffs)
+    a = real_array("cos_coeffs", cos_coeffs)
+    b = real_array("sin_coeffs", sin_coeffs)
     if a.ndim == 0 or b.ndim == 0 or a.shape[-1] != b.shape[-1]:
         raise InputError(
             f"cos_coeffs and sin_coeffs must have shape (..., D+1) with equal last axes, "

@@ -324,7 +324,7 @@ class Plant:
         """
         import control
 
-        scale, rate = _output_scale(self, units), _time_rate(self, time)
+        scale, rate = output_scale(self, units), time_rate(self, time)
         return control.ss(
             self.A * rate,
             self.B * rate,
@@ -350,7 +350,7 @@ UNITS = ("coefficient", "g")
 TIMES = ("psi", "s")
 
 
-def _output_scale(plant, units: str) -> np.ndarray:
+def output_scale(plant, units: str) -> np.ndarray:
     """Per-output factor of the hub loads in ``units`` (1, or 1 / g_reference)."""
     if units not in UNITS:
         raise InputError(f"units = {units!r}; allowed: {', '.join(map(repr, UNITS))}")
@@ -358,7 +358,7 @@ def _output_scale(plant, units: str) -> np.ndarray:
     return 1.0 / gref if units == "g" else np.ones_like(gref)
 
 
-def _time_rate(plant, time: str) -> float:
+def time_rate(plant, time: str) -> float:
     """d/d(time) per d/dpsi: 1 in psi-time, Omega [rad/s] in seconds."""
     if time not in TIMES:
         raise InputError(f"time = {time!r}; allowed: {', '.join(map(repr, TIMES))}")

@@ -745,9 +745,9 @@ def _rotor_key(rotor: str):
 
 @functools.lru_cache(maxsize=16)
 def _structure(rotor_key):
-    from hhc.models import load_rotor, rotor_structure
+    from hhc.models import rotor_structure
 
-    return rotor_structure(load_rotor(rotor_key[0]))
+    return rotor_structure(rotor_key[0])
 
 
 @functools.lru_cache(maxsize=64)
