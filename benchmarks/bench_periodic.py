@@ -15,8 +15,8 @@ MUS = (0.0, 0.1, 0.2, 0.3, 0.4)
 
 
 def run() -> dict:
-    from hhc.models import FlightCondition, rotor_structure
     from hhc.analysis.lti_error import lti_error
+    from hhc.models import FlightCondition, rotor_structure
     from hhc.models.periodic import periodic_rotor, periodic_tmatrix
 
     out: dict = {"timing": {}, "lti_error": {}}

@@ -21,11 +21,12 @@ import math
 
 import numpy as np
 import pytest
+from reference.periodic_checks import floquet_tmatrix, mbc_truncated_response
 
+from hhc.analysis.lti_error import lti_error, lti_tmatrix, split_block
 from hhc.conventions import tmatrix_from_response
 from hhc.errors import RotorInputError
 from hhc.models import FlightCondition, build_model, mbc, rotor_structure
-from hhc.analysis.lti_error import lti_error, lti_tmatrix, split_block
 from hhc.models.periodic import (
     _real_inputs,
     _ut_coefficient,
@@ -34,7 +35,6 @@ from hhc.models.periodic import (
     periodic_tmatrix,
     tp_eval,
 )
-from reference.periodic_checks import floquet_tmatrix, mbc_truncated_response
 
 ROTORS = ("ch47-model", "h34")
 
