@@ -27,17 +27,18 @@ def run() -> dict:
     from hhc.controllers.hhc import HHCWeights, TMatrixHHC
     from hhc.core.discrete import discretize
     from hhc.core.disturbance import HubDisturbance
-    from hhc.core.periodic import discretize_periodic, make_periodic_plant
+    from hhc.core.periodic import PeriodicPlant
+    from hhc.core.plant import make_plant
     from hhc.core.simulation import simulate
     from hhc.models import FlightCondition, rotor_structure
     from hhc.models.ltp import floquet_multipliers
     from hhc.models.periodic import periodic_tmatrix
 
     st = rotor_structure("ch47-model")
-    pp = make_periodic_plant(st, FlightCondition(MU), actuators="both")
-    build_best, build_med = best_and_median(lambda: discretize_periodic(pp, STEPS), 5)
+    pp = PeriodicPlant.of(make_plant(st, FlightCondition(MU), actuators="both"))
+    build_best, build_med = best_and_median(lambda: discretize(pp, STEPS), 5)
     lti_best, lti_med = best_and_median(lambda: discretize(pp.lti, STEPS), 5)
-    dp, dl = discretize_periodic(pp, STEPS), discretize(pp.lti, STEPS)
+    dp, dl = discretize(pp, STEPS), discretize(pp.lti, STEPS)
     T = dl.tmatrix()
     dist = HubDisturbance(amplitude=(0.05, 0.02, 0.02))
 
@@ -49,8 +50,8 @@ def run() -> dict:
     cl_best, cl_med = best_and_median(lambda: closed_loop(dl), 5)
     accuracy = {}
     for name, mu in (("ch47-model", 0.0), ("ch47-model", 0.3), ("h34", 0.0), ("h34", 0.4)):
-        q = make_periodic_plant(name, FlightCondition(mu))
-        d = discretize_periodic(q, STEPS, exact_commands=True)
+        q = PeriodicPlant.of(make_plant(name, FlightCondition(mu)))
+        d = discretize(q, STEPS, exact_commands=True)
         cols = np.concatenate([np.r_[2 * c.start : 2 * c.stop] for c, _ in q.info["channels"]])
         g = np.repeat(q.g_reference, 2)[:, None]
         T_ref = periodic_tmatrix(q.rotor.system)[:, cols] @ q.actuator_tmatrix() / g

@@ -32,7 +32,8 @@ from hhc.controllers.hhc import HHCWeights, TMatrixHHC, update_map
 from hhc.controllers.identification import RLSIdentifier
 from hhc.core.discrete import discretize
 from hhc.core.disturbance import HubDisturbance
-from hhc.core.periodic import discretize_periodic, make_periodic_plant
+from hhc.core.periodic import PeriodicPlant
+from hhc.core.plant import make_plant
 from hhc.core.simulation import simulate
 from hhc.models import FlightCondition, rotor_structure
 
@@ -93,8 +94,8 @@ def main() -> None:
     for name, mu in CASES:
         st = rotor_structure(name)
         for act in ACTUATORS:
-            pp = make_periodic_plant(st, FlightCondition(mu), actuators=act)
-            dp, dl = discretize_periodic(pp, 64), discretize(pp.lti, 64)
+            pp = PeriodicPlant.of(make_plant(st, FlightCondition(mu), actuators=act))
+            dp, dl = discretize(pp, 64), discretize(pp.lti, 64)
             plants[(name, mu, act)] = (dp, dl)
             Tp, Tl = dp.tmatrix(), dl.tmatrix()
             chan, wb = worst_block(Tp, Tl)

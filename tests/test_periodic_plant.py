@@ -35,15 +35,10 @@ from hhc.controllers.hhc import HHCWeights, TMatrixHHC, update_map
 from hhc.controllers.lqg import LQGController
 from hhc.core.discrete import discretize
 from hhc.core.disturbance import AirloadDisturbance, HubDisturbance, Noise
-from hhc.core.periodic import (
-    discretize_periodic,
-    make_periodic_plant,
-    output_harmonics,
-    steady_blade_outputs,
-    steady_harmonics,
-)
+from hhc.core.periodic import PeriodicPlant
 from hhc.core.plant import make_plant
 from hhc.core.simulation import Disturbance, simulate
+from hhc.core.steady import output_harmonics, steady_blade_outputs, steady_harmonics
 from hhc.errors import InputError as SimulationError
 from hhc.models import FlightCondition, RotorInputError, build_model, rotor_structure
 from hhc.models.ltp import (
@@ -79,8 +74,8 @@ def forward(structures):
     command maps: the model CH-47 at mu = 0.3 and the H-34 at mu = 0.4."""
     out = {}
     for name, mu in (("ch47-model", 0.3), ("h34", 0.4)):
-        pp = make_periodic_plant(structures[name], FlightCondition(mu))
-        out[name] = (pp, discretize_periodic(pp, K_STEPS, exact_commands=True))
+        pp = PeriodicPlant.of(make_plant(structures[name], FlightCondition(mu)))
+        out[name] = (pp, discretize(pp, K_STEPS, exact_commands=True))
     return out
 
 
@@ -160,9 +155,11 @@ def test_step_maps_converge_to_a_tight_reference(forward):
 def test_blade_symmetry_gives_the_full_revolution(structures):
     """H-34 (N = 4) at mu = 0.4: Fourier samples of 1/4 revolution extended by the blade
     permutation give the same maps as integrating every sample."""
-    pp = make_periodic_plant(structures["h34"], FlightCondition(0.4), actuators="servoflap")
-    a = discretize_periodic(pp, K_STEPS)
-    b = discretize_periodic(pp, K_STEPS, symmetry=False)
+    pp = PeriodicPlant.of(
+        make_plant(structures["h34"], FlightCondition(0.4), actuators="servoflap")
+    )
+    a = discretize(pp, K_STEPS)
+    b = discretize(pp, K_STEPS, symmetry=False)
     assert rel(a.Phi_j, b.Phi_j) < 1e-12
     assert rel(a.Gamma_j, b.Gamma_j) < 1e-12
     assert rel(a.G_air, b.G_air) < 1e-12
@@ -243,11 +240,11 @@ def test_inflow_models_and_flap_sets(structures, mu, inflow, flaps):
     """The algebraic inflow branches and several servoflaps: the continuous-command T equals
     harmonic balance behind the actuators (1e-8), and in hover the held-command T equals the
     LTI plant's sampled T."""
-    pp = make_periodic_plant(
-        structures["ch47-model"], FlightCondition(mu), inflow=inflow, flaps=flaps
+    pp = PeriodicPlant.of(
+        make_plant(structures["ch47-model"], FlightCondition(mu), inflow=inflow, flaps=flaps)
     )
     assert pp.rotor.has_inflow_states == (inflow == "dynamic")
-    dp = discretize_periodic(pp, K_STEPS, exact_commands=True)
+    dp = discretize(pp, K_STEPS, exact_commands=True)
     T_hb = periodic_tmatrix(pp.rotor.system)
     cols = np.concatenate([np.r_[2 * c.start : 2 * c.stop] for c, _ in pp.info["channels"]])
     T_ref = T_hb[:, cols] @ pp.actuator_tmatrix() / np.repeat(pp.g_reference, 2)[:, None]
@@ -274,8 +271,8 @@ def test_other_harmonics_of_the_periodic_plant(forward, structures):
     res = simulate(dp, OpenLoopInput(u), revolutions=15)
     last = output_harmonics(res)["coefficients"][-1]
     np.testing.assert_allclose(last, sh["coefficients"], rtol=0, atol=1e-12 * size[N])
-    hover = make_periodic_plant(structures["ch47-model"], FlightCondition(0.0))
-    sh0 = steady_harmonics(discretize_periodic(hover, K_STEPS), u)
+    hover = PeriodicPlant.of(make_plant(structures["ch47-model"], FlightCondition(0.0)))
+    sh0 = steady_harmonics(discretize(hover, K_STEPS), u)
     rest = [
         np.linalg.norm(c)
         for k, c in zip(sh0["harmonics"], sh0["coefficients"], strict=True)
@@ -293,8 +290,8 @@ def test_hover_equals_lti_in_time_histories(structures, name):
     H-34's reactionless blade modes are not excited by fixed-frame inputs), so the sampled
     time histories must agree to 1e-9 of their size, for a harmonic controller (lifted maps)
     and for the LQG (per-step maps), with airload and hub disturbances and noise."""
-    pp = make_periodic_plant(structures[name], FlightCondition(0.0))
-    dp, dl = discretize_periodic(pp, K_STEPS), discretize(pp.lti, K_STEPS)
+    pp = PeriodicPlant.of(make_plant(structures[name], FlightCondition(0.0)))
+    dp, dl = discretize(pp, K_STEPS), discretize(pp.lti, K_STEPS)
     dist = Disturbance(
         hub=HubDisturbance(amplitude=(0.05, 0.02, 0.02), phase_deg=(0.0, 20.0, 40.0)),
         airload=AirloadDisturbance(amplitude=(0.1, 0.05, 0.05), phase_deg=(0.0, 30.0, 60.0)),
@@ -326,8 +323,8 @@ def test_brute_force_reference_time_history(name, mu, n_modes):
     accurate to 1e-10 per step."""
     st = rotor_structure(name, n_modes=n_modes)
     fl = FlightCondition(mu)
-    pp = make_periodic_plant(st, fl)
-    dp = discretize_periodic(pp, K_STEPS)
+    pp = PeriodicPlant.of(make_plant(st, fl))
+    dp = discretize(pp, K_STEPS)
     u = np.zeros(2 * pp.n_inputs)
     u[0], u[3], u[6], u[11] = 0.5, -0.3, 1.0, 0.7  # theta_0 c, theta_c s, eta_0 c, eta_s s
     air = AirloadDisturbance(amplitude=(0.2, 0.1, 0.05), phase_deg=(0.0, 40.0, -70.0))
@@ -499,8 +496,10 @@ def _per_update_rate(ctl, res) -> float:
 
 @pytest.fixture(scope="module")
 def h34_servoflap(structures):
-    pp = make_periodic_plant(structures["h34"], FlightCondition(0.4), actuators="servoflap")
-    return pp, discretize_periodic(pp, K_STEPS), discretize(pp.lti, K_STEPS)
+    pp = PeriodicPlant.of(
+        make_plant(structures["h34"], FlightCondition(0.4), actuators="servoflap")
+    )
+    return pp, discretize(pp, K_STEPS), discretize(pp.lti, K_STEPS)
 
 
 @pytest.mark.parametrize(
@@ -575,9 +574,11 @@ def test_plant_interface(forward):
 def test_errors(forward):
     pp, dp = forward["ch47-model"]
     with pytest.raises(SimulationError, match="steps_per_rev"):
-        discretize_periodic(pp, 6)
+        discretize(pp, 6)
     with pytest.raises(SimulationError, match="PeriodicPlant"):
-        discretize_periodic(pp.lti, K_STEPS)
+        discretize(pp.lti, K_STEPS, exact_commands=True)
+    with pytest.raises(SimulationError, match="needs an LTI Plant"):
+        PeriodicPlant.of(pp)
     with pytest.raises(SimulationError, match="frequency response"):
         dp.frequency_response([3.0])
     with pytest.raises(SimulationError, match="hold"):
@@ -586,7 +587,7 @@ def test_errors(forward):
         dp.tmatrix(harmonic=2)
     with pytest.raises(SimulationError, match="harmonic controllers"):
         dp.continuous_commands().step_matrices()
-    zoh_only = discretize_periodic(make_periodic_plant("ch47-model", FlightCondition(0.1)), K_STEPS)
+    zoh_only = discretize(PeriodicPlant.of(make_plant("ch47-model", FlightCondition(0.1))), K_STEPS)
     with pytest.raises(SimulationError, match="exact_commands"):
         zoh_only.continuous_commands()
     with pytest.raises(SimulationError, match="exact_commands"):

@@ -20,7 +20,7 @@ from hhc.controllers.base import SampledController
 from hhc.controllers.lqg import LQGController, LQGDesign
 from hhc.core.discrete import discretize
 from hhc.core.disturbance import AirloadDisturbance, HubDisturbance, Noise
-from hhc.core.periodic import discretize_periodic, make_periodic_plant
+from hhc.core.periodic import PeriodicPlant
 from hhc.core.plant import make_plant
 from hhc.core.simulation import Disturbance, simulate
 from hhc.models import FlightCondition
@@ -64,9 +64,9 @@ def step_reference(dp, ctl, disturbance, noise, revolutions):
 def plants():
     fl = FlightCondition(0.2)
     lti = make_plant("ch47-model", fl, actuators="servoflap")
-    per = make_periodic_plant("ch47-model", fl, actuators="servoflap")
+    per = PeriodicPlant.of(make_plant("ch47-model", fl, actuators="servoflap"))
     ctl = LQGController.from_design(lti, LQGDesign())
-    return {"lti": discretize(lti, K), "periodic": discretize_periodic(per, K)}, ctl
+    return {"lti": discretize(lti, K), "periodic": discretize(per, K)}, ctl
 
 
 DISTURBANCE = Disturbance(
@@ -121,7 +121,7 @@ def test_lifted_loop_with_controller_feedthrough(model):
     if model == "lti":
         dp = discretize(make_plant("ch47-model", fl, actuators="swashplate"), K)
     else:
-        dp = discretize_periodic(make_periodic_plant("ch47-model", fl, actuators="swashplate"), K)
+        dp = discretize(PeriodicPlant.of(make_plant("ch47-model", fl, actuators="swashplate")), K)
     assert np.abs(dp.step_matrices()[3]).max() > 0
     ctl = _FeedthroughController(dp.plant.n_inputs)
     noise = Noise(std_g=(0.01, 0.01, 0.01), seed=5)

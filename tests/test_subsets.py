@@ -2,8 +2,8 @@
 (hhc.core.subsets) equals the subset's own plant and discretization, and is what scenarios
 simulate.
 
-The reference is the independent computation: ``make_plant`` / ``make_periodic_plant`` with the
-subset's actuators only, and ``discretize`` / ``discretize_periodic`` of it (the periodic one at
+The reference is the independent computation: ``make_plant`` / ``PeriodicPlant.of`` with the
+subset's actuators only, and ``discretize`` of it (the periodic one at
 its tolerance, 1e-10 per step map).  The cut must agree with it to that tolerance in every map
 and in the N/rev T-matrix, for each subset and both plant kinds, including the maps of
 continuous sinusoidal commands.
@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 
 from hhc.controllers.base import OpenLoopInput
-from hhc.core.discrete import DiscretePlant, discretize
+from hhc.core.discrete import DiscretePlant, PeriodicDiscretePlant, discretize
 from hhc.core.disturbance import HubDisturbance
-from hhc.core.periodic import PeriodicDiscretePlant, discretize_periodic, make_periodic_plant
+from hhc.core.periodic import PeriodicPlant
 from hhc.core.plant import SERVOFLAP_DEFAULT, Actuator, make_plant
 from hhc.core.simulation import Disturbance, simulate
 from hhc.core.subsets import actuator_subset, subset_plant
@@ -37,7 +37,7 @@ def model():
 
 @pytest.fixture(scope="module")
 def both(model):
-    return discretize_periodic(make_periodic_plant(model, actuators="both"), K, exact_commands=True)
+    return discretize(PeriodicPlant.of(make_plant(model, actuators="both")), K, exact_commands=True)
 
 
 def _assert_same_maps(direct, cut, kind, n_fields):
@@ -76,9 +76,9 @@ def test_lti_subset_plant_and_cut(model, actuators):
 @pytest.mark.parametrize("actuators", ["servoflap", "swashplate"])
 def test_periodic_subset_plant(model, actuators):
     """The periodic plant with fewer actuators around the same rotor object is
-    make_periodic_plant's: the same matrices at any azimuth, signals and groups."""
-    full = make_periodic_plant(model, actuators="both")
-    direct = make_periodic_plant(model, actuators=actuators)
+    PeriodicPlant.of's: the same matrices at any azimuth, signals and groups."""
+    full = PeriodicPlant.of(make_plant(model, actuators="both"))
+    direct = PeriodicPlant.of(make_plant(model, actuators=actuators))
     sub = subset_plant(full, actuators)
     assert sub.rotor is full.rotor
     _assert_same_plant(direct.lti, sub.lti)
@@ -103,8 +103,8 @@ def test_subset_plant_errors(model):
 @pytest.mark.parametrize("actuators", ["servoflap", "swashplate"])
 def test_cut_equals_the_subset_discretization(model, both, actuators):
     plant = subset_plant(both.plant, actuators)
-    direct = discretize_periodic(
-        make_periodic_plant(model, actuators=actuators), K, exact_commands=True
+    direct = discretize(
+        PeriodicPlant.of(make_plant(model, actuators=actuators)), K, exact_commands=True
     )
     cut = actuator_subset(both, plant)
     assert cut.plant is plant and cut.steps_per_rev == K
@@ -119,13 +119,13 @@ def test_cut_equals_the_subset_discretization(model, both, actuators):
 def test_cut_simulates_like_the_subset(model, both):
     """A 3/rev flap command against a hub disturbance: the same vibration and blade deflection
     histories on the cut as on the subset's own discretization."""
-    plant = make_periodic_plant(model, actuators="servoflap")
+    plant = PeriodicPlant.of(make_plant(model, actuators="servoflap"))
     dist = Disturbance(hub=HubDisturbance(amplitude=(0.05, 0.02, 0.02)))
     runs = [
         simulate(
             dp, OpenLoopInput([1.0, 0.5, 0.0, 0.3, -0.2, 0.0]), revolutions=6, disturbance=dist
         )
-        for dp in (discretize_periodic(plant, K), actuator_subset(both, plant))
+        for dp in (discretize(plant, K), actuator_subset(both, plant))
     ]
     a, b = runs
     np.testing.assert_allclose(b.harmonics, a.harmonics, rtol=0, atol=1e-9)
@@ -138,13 +138,15 @@ def test_cut_simulates_like_the_subset(model, both):
 def test_cut_refuses_a_plant_that_is_not_a_subset(model, both):
     other = Actuator(bandwidth_per_rev=12.0, damping=0.7, limit_deg=5.0)
     with pytest.raises(InputError, match="actuator group 'servoflap'"):
-        actuator_subset(both, make_periodic_plant(model, actuators="servoflap", servoflap=other))
+        actuator_subset(
+            both, PeriodicPlant.of(make_plant(model, actuators="servoflap", servoflap=other))
+        )
     for flight, flaps in ((FlightCondition(mu=0.2), None), (FlightCondition(mu=0.3), [[0.5, 0.7]])):
         other_rotor = build_model(rotor_structure("ch47-model"), flight, flaps=flaps)
         with pytest.raises(InputError, match="rotor, flight condition or flaps"):
-            actuator_subset(both, make_periodic_plant(other_rotor, actuators="servoflap"))
+            actuator_subset(both, PeriodicPlant.of(make_plant(other_rotor, actuators="servoflap")))
     with pytest.raises(InputError, match="needs a DiscretePlant and a Plant"):
-        actuator_subset(None, make_periodic_plant(model, actuators="servoflap"))
+        actuator_subset(None, PeriodicPlant.of(make_plant(model, actuators="servoflap")))
     with pytest.raises(InputError, match="needs a DiscretePlant and a Plant"):
         actuator_subset(both, make_plant(model, actuators="servoflap"))
 

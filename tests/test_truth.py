@@ -25,7 +25,9 @@ import numpy as np
 import pytest
 
 from hhc.cli import main
-from hhc.core.periodic import PeriodicDiscretePlant, discretize_periodic, make_periodic_plant
+from hhc.core.discrete import PeriodicDiscretePlant, discretize
+from hhc.core.periodic import PeriodicPlant
+from hhc.core.plant import make_plant
 from hhc.errors import ScenarioError
 from hhc.models import rotor_structure
 from hhc.studies.comparison import compare
@@ -99,14 +101,16 @@ def test_lqg_refuses_a_periodic_design_model():
 def test_periodic_design_model_gives_the_controller_the_periodic_t_matrix():
     s = _study(**{"controller.name": "hhc", "plant.design_model": "periodic"})
     built = build(s)
-    ref = discretize_periodic(
-        make_periodic_plant(
-            rotor_structure(s.rotor),
-            s.flight,
-            actuators=s.actuators,
-            swashplate=s.swashplate,
-            servoflap=s.servoflap,
-            inflow=s.inflow,
+    ref = discretize(
+        PeriodicPlant.of(
+            make_plant(
+                rotor_structure(s.rotor),
+                s.flight,
+                actuators=s.actuators,
+                swashplate=s.swashplate,
+                servoflap=s.servoflap,
+                inflow=s.inflow,
+            )
         ),
         s.steps_per_rev,
     ).tmatrix()

@@ -80,12 +80,7 @@ def simulated_tmatrix(simulation) -> np.ndarray:
     -------
     numpy.ndarray, shape (2p, 2m)
     """
-    from hhc.core.periodic import PeriodicPlant, discretize_periodic
-
-    plant, steps = simulation.plant, simulation.steps_per_rev
-    if isinstance(plant, PeriodicPlant):
-        return discretize_periodic(plant, steps).tmatrix()
-    return discretize(plant, steps).tmatrix()
+    return discretize(simulation.plant, simulation.steps_per_rev).tmatrix()
 
 
 @dataclass(frozen=True)

@@ -1,8 +1,9 @@
 """hhc.core: the simulation core between the rotor model and the controllers.
 
 Data flow: :mod:`.plant` (the LTI rotor of :mod:`hhc.models` with actuators in series, named
-signals, g units, T-matrices) -> :mod:`.discrete` (exact zero-order-hold discretization and the
-per-revolution lifted maps) -> :mod:`.simulation` (closed loops with the disturbances of
+signals, g units, T-matrices) and :mod:`.periodic` (the same plant around the blade-by-blade
+periodic rotor) -> :mod:`.discrete` (exact zero-order-hold discretization of either and the
+per-revolution lifted maps; :mod:`.steady` their periodic steady state) -> :mod:`.simulation` (closed loops with the disturbances of
 :mod:`.disturbance` and measurement noise); :mod:`.intersample` gives the actuator positions
 between samples exactly (the continuous blade peak) and the servo's hold ripple and switching
 envelope (the bounds that keep the limits at every instant).  :mod:`.harmonics` (N/rev
@@ -26,6 +27,8 @@ _EXPORTS = {
     "Disturbance": "hhc.core.simulation",
     "HubDisturbance": "hhc.core.disturbance",
     "Noise": "hhc.core.disturbance",
+    "PeriodicDiscretePlant": "hhc.core.discrete",
+    "PeriodicPlant": "hhc.core.periodic",
     "Plant": "hhc.core.plant",
     "SimulationResult": "hhc.core.simulation",
     "analyzer_matrix": "hhc.core.harmonics",

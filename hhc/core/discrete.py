@@ -1,6 +1,8 @@
-"""Exact discretization of a plant and its per-revolution lifted maps.
+"""Exact discretization of a plant (LTI or periodic) and its per-revolution lifted maps.
 
-Discretization (exact, psi-time, K = ``steps_per_rev`` steps of h = 2 pi / K per revolution):
+Discretization (exact, psi-time, K = ``steps_per_rev`` steps of h = 2 pi / K per revolution) of
+an LTI :class:`~hhc.core.plant.Plant` (a periodic plant's per-step maps come from
+:func:`hhc.models.ltp.transition_maps` instead, see :func:`discretize`):
 
 * plant: x+ = Phi x + Gamma v with Phi = expm(A h) and Gamma = int_0^h expm(A s) ds B from one
   augmented matrix exponential (:func:`zoh`); commands v are held constant over a step
@@ -12,14 +14,16 @@ Discretization (exact, psi-time, K = ``steps_per_rev`` steps of h = 2 pi / K per
 
 The lifted maps take the state at the start of a revolution and that revolution's command
 harmonics / disturbance coefficients to the next start state, to the K output samples, to the
-actuator positions and to the N/rev harmonics of the outputs; :func:`hhc.core.simulation.simulate`
-advances a harmonic controller's loop one revolution per step with them.
+actuator positions and to the N/rev harmonics of the outputs (:func:`lifted_maps`, the same for
+both kinds of plant); :func:`hhc.core.simulation.simulate` advances a harmonic controller's loop
+one revolution per step with them.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
@@ -29,10 +33,19 @@ from hhc import defaults
 from hhc._limits import check_memory
 from hhc.conventions import harmonic_vector_names, tmatrix_from_response
 from hhc.core.harmonics import analyzer_matrix
+from hhc.core.periodic import PeriodicPlant
 from hhc.core.plant import Plant, output_scale, time_rate
-from hhc.errors import InputError
+from hhc.errors import InputError, ModelError
+from hhc.models.ltp import transition_maps
 
-__all__ = ["DiscretePlant", "discretize", "lifted_bytes", "zoh"]
+__all__ = [
+    "DiscretePlant",
+    "PeriodicDiscretePlant",
+    "discretize",
+    "lifted_bytes",
+    "lifted_maps",
+    "zoh",
+]
 
 
 @dataclass(frozen=True)
@@ -336,32 +349,182 @@ def lifted_bytes(steps_per_rev: int, n_states: int, n_inputs: int, n_outputs: in
     return 8.0 * 4 * float(steps_per_rev) * (n_outputs + n_inputs) * row
 
 
-def discretize(plant: Plant, steps_per_rev: int = defaults.STEPS_PER_REV) -> DiscretePlant:
-    """Exact discretization and the per-revolution lifted maps (see module docstring).
+@dataclass(frozen=True)
+class PeriodicDiscretePlant(DiscretePlant):
+    """Exact sampled periodic plant: per-step maps and the lifted per-revolution maps.
+
+    All :class:`~hhc.core.discrete.DiscretePlant` fields have their meaning there, with ``G_air``
+    and ``D_air`` per step as before; ``Phi`` and ``Gamma`` hold the first step's maps only
+    (the actuator block, the only part the actuator-position map ``C_pos`` reads, is the same
+    at every step).  :meth:`continuous_commands` swaps the ``*_cmd`` maps in.
+
+    Attributes
+    ----------
+    Phi_j, Gamma_j : numpy.ndarray
+        Per-step maps, (K, n, n) and (K, n, m).
+    C_j, D_j : numpy.ndarray
+        Sampled output matrices, (K, p, n) and (K, p, m).
+    G_cmd : numpy.ndarray, shape (K, n, 2m), or None
+        State increment of step j per command harmonic for a continuous (not held) sinusoidal
+        command, if computed.
+    L_cmd, H_cmd, Hpos_cmd, Z_cmd : numpy.ndarray or None
+        Its lifted maps: next start state (n, 2m), output samples (K, p, 2m), position samples
+        (K, m, 2m) and N/rev harmonics of the output samples (2p, 2m).
+    maps_info : dict
+        Sub-steps, Fourier samples, error estimate and tolerance of the maps.
+    """
+
+    time_invariant: ClassVar[bool] = False
+
+    Phi_j: np.ndarray = None
+    Gamma_j: np.ndarray = None
+    C_j: np.ndarray = None
+    D_j: np.ndarray = None
+    G_cmd: np.ndarray | None = None
+    L_cmd: np.ndarray | None = None
+    Z_cmd: np.ndarray | None = None
+    H_cmd: np.ndarray | None = None
+    Hpos_cmd: np.ndarray | None = None
+    maps_info: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def commands(self) -> str:
+        """``"zoh"`` (held commands, as a digital controller outputs) or ``"continuous"``."""
+        return self.maps_info.get("commands", "zoh")
+
+    def step_matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(Phi_j, Gamma_j, C_j, D_j) per step j, for sampled (LQG) simulation."""
+        if self.commands != "zoh":
+            raise InputError(
+                "a plant with continuous sinusoidal commands runs harmonic controllers only"
+            )
+        return self.Phi_j, self.Gamma_j, self.C_j, self.D_j
+
+    def continuous_commands(self) -> PeriodicDiscretePlant:
+        """The same plant with the N/rev command harmonics applied as continuous sinusoids
+        instead of held samples (for harmonic controllers and open-loop inputs; a check of
+        the sampled loop against the continuous-time periodic T).  Needs
+        ``exact_commands=True`` in :func:`discretize`."""
+        if self.L_cmd is None:
+            raise InputError("continuous_commands() needs discretize(..., exact_commands=True)")
+        return dataclasses.replace(
+            self,
+            L_u=self.L_cmd,
+            H_u=self.H_cmd,
+            Hpos_u=self.Hpos_cmd,
+            Z_u=self.Z_cmd,
+            maps_info={**self.maps_info, "commands": "continuous"},
+        )
+
+    def frequency_response(self, omega_per_rev, *, g_units: bool = False) -> np.ndarray:
+        """Not defined for a periodic plant: always raises.
+
+        Parameters
+        ----------
+        omega_per_rev : array_like
+            Frequencies (ignored).
+        g_units : bool
+            Ignored.
+
+        Raises
+        ------
+        InputError
+            Always: a sinusoid comes out at several harmonics (use :meth:`tmatrix`).
+        """
+        raise InputError(
+            "a periodic plant has no frequency response (a sinusoid comes out at several "
+            "harmonics); use tmatrix() for the N/rev T-matrix or steady_harmonics()"
+        )
+
+    def tmatrix(
+        self, harmonic: int | None = None, *, g_units: bool = True, hold: str = "zoh"
+    ) -> np.ndarray:
+        """Steady-state N/rev T-matrix the sampled loop realizes.
+
+        Parameters
+        ----------
+        harmonic : int, optional
+            Must be N (the default): the lifted maps are N/rev.
+        g_units : bool
+            Hub loads divided by the 1 g reference (default), else coefficients.
+        hold : {"zoh", "exact"}
+            Commands held by the zero-order hold (what :func:`hhc.core.simulation.simulate`
+            applies) or continuous sinusoids (needs ``exact_commands=True`` in
+            :func:`discretize`).
+
+        Returns
+        -------
+        numpy.ndarray, shape (2p, 2m)
+            z = z0 + T u from the N/rev command harmonics u [deg] to the N/rev harmonics z of
+            the output samples, (I - Phi_rev)^-1 through the lifted maps.
+        """
+        n = self.plant.harmonic if harmonic is None else harmonic
+        if n != self.plant.harmonic:
+            raise InputError(f"harmonic = {harmonic!r}: the lifted maps are N/rev only")
+        if hold == "zoh":
+            L, Z = self.L_u, self.Z_u
+        elif hold == "exact":
+            if self.L_cmd is None:
+                raise InputError('hold="exact" needs discretize(..., exact_commands=True)')
+            L, Z = self.L_cmd, self.Z_cmd
+        else:
+            raise InputError(f'hold = {hold!r}; allowed: "zoh", "exact"')
+        nx = self.Phi_rev.shape[0]
+        T = self.Z_x @ np.linalg.solve(np.eye(nx) - self.Phi_rev, L) + Z
+        if g_units:
+            T = T / np.repeat(self.plant.g_reference, 2)[:, None]
+        return T
+
+
+def discretize(
+    plant: Plant | PeriodicPlant,
+    steps_per_rev: int = defaults.STEPS_PER_REV,
+    *,
+    tol: float = 1e-10,
+    exact_commands: bool = False,
+    symmetry: bool = True,
+) -> DiscretePlant:
+    """Exact discretization and the per-revolution lifted maps of an LTI or a periodic plant.
+
+    An LTI :class:`~hhc.core.plant.Plant` gives a :class:`DiscretePlant` (module docstring); a
+    :class:`~hhc.core.periodic.PeriodicPlant` a :class:`PeriodicDiscretePlant`: per-step maps
+    x_{j+1} = Phi_j x_j + Gamma_j v_j + G_air_j a (commands v zero-order held, the N/rev
+    airload sinusoid integrated exactly), samples y_j = C_j x_j + D_j v_j + D_air_j a, computed
+    once per revolution to the tolerance ``tol`` (:func:`hhc.models.ltp.transition_maps`; the
+    system is 2 pi / N-periodic in the fixed frame).  Both have the same lifted maps
+    (:func:`lifted_maps`), so :func:`hhc.core.simulation.simulate` runs either unchanged.
 
     Parameters
     ----------
     plant : Plant or hhc.core.periodic.PeriodicPlant
-        The continuous plant (psi time); a periodic plant is discretized by
-        :func:`hhc.core.periodic.discretize_periodic` at its default tolerance.
+        The continuous plant (psi time).
     steps_per_rev : int, optional
         Samples per revolution K > 2 (N + 1), so that the (N+1)/rev blade-frame content is
         resolved; the step is h = 2 pi / K rad of azimuth.
+    tol : float, optional
+        Periodic plant: relative accuracy of every per-step map (an LTI plant's maps are
+        matrix exponentials, exact to round-off).
+    exact_commands : bool, optional
+        Periodic plant: also compute the maps of continuous sinusoidal commands (``G_cmd``,
+        ``L_cmd``, for ``tmatrix(hold="exact")`` and
+        :meth:`PeriodicDiscretePlant.continuous_commands`).
+    symmetry : bool, optional
+        Periodic plant: use the blade symmetry (integrate 1/N of the Fourier samples, the rest
+        by permutation); ``False`` integrates them all (a check).
 
     Returns
     -------
-    DiscretePlant
+    DiscretePlant or PeriodicDiscretePlant
 
     Raises
     ------
     InputError
-        If ``steps_per_rev`` is not an integer > 2 (N + 1).
+        If ``plant`` is neither kind of plant, ``steps_per_rev`` is not an integer > 2 (N + 1),
+        or ``exact_commands`` is asked of an LTI plant.
+    ModelError
+        If a periodic plant is unstable (a Floquet multiplier on or outside the unit circle).
     """
-    if not isinstance(plant, Plant):
-        from hhc.core.periodic import PeriodicPlant, discretize_periodic
-
-        if isinstance(plant, PeriodicPlant):
-            return discretize_periodic(plant, steps_per_rev)
+    if not isinstance(plant, Plant | PeriodicPlant):
         raise InputError(f"plant must be a Plant or a PeriodicPlant; got {type(plant).__name__}")
     N = plant.harmonic
     if not isinstance(steps_per_rev, int | np.integer) or steps_per_rev <= 2 * (N + 1):
@@ -370,12 +533,15 @@ def discretize(plant: Plant, steps_per_rev: int = defaults.STEPS_PER_REV) -> Dis
             f"(to resolve the {N + 1}/rev blade-frame content)"
         )
     K = int(steps_per_rev)
+    if isinstance(plant, PeriodicPlant):
+        return _discretize_periodic(plant, K, tol, exact_commands, symmetry)
+    if exact_commands:
+        raise InputError("exact_commands=True is for a PeriodicPlant (an LTI plant's are exact)")
     h = 2 * math.pi / K
-    A, B, C, D = plant.A, plant.B, plant.C, plant.D
+    A, B, C = plant.A, plant.B, plant.C
     n, m = B.shape
-    p = C.shape[0]
     check_memory(
-        lifted_bytes(K, n, m, p),
+        lifted_bytes(K, n, m, C.shape[0]),
         f"the lifted maps of {K} steps per revolution ({n} states)",
         "use fewer steps per revolution (the default is 64)",
     )
@@ -386,65 +552,187 @@ def discretize(plant: Plant, steps_per_rev: int = defaults.STEPS_PER_REV) -> Dis
     M[:n, :n], M[:n, n:] = A, plant.B_alpha
     M[n:, n:] = 1j * N * np.eye(q)
     W = scipy.linalg.expm(M * h)[:n, n:]
-    psi = h * np.arange(K)
-    rot = np.exp(1j * N * psi)  # e^{jN psi_j}
-    cosN, sinN = np.cos(N * psi), np.sin(N * psi)
     # a cos + b sin = Re{(a - j b) e^{jN psi}}  ->  contribution Re{W e} a + Im{W e} b
+    rot = np.exp(1j * N * (h * np.arange(K)))  # e^{jN psi_j}
     Wj = W[None, :, :] * rot[:, None, None]
     G_air = np.empty((K, n, 2 * q))
     G_air[:, :, 0::2], G_air[:, :, 1::2] = Wj.real, Wj.imag
-    D_air = np.empty((K, p, 2 * q))
-    D_air[:, :, 0::2] = plant.D_alpha[None] * cosN[:, None, None]
-    D_air[:, :, 1::2] = plant.D_alpha[None] * sinN[:, None, None]
+
+    def steps(M):
+        return np.broadcast_to(M, (K, *M.shape))
+
+    maps = lifted_maps(
+        plant, steps(Phi), steps(Gamma), steps(C), steps(plant.D), G_air, plant.D_alpha
+    )
+    return DiscretePlant(plant=plant, steps_per_rev=K, Phi=Phi, Gamma=Gamma, **maps)
+
+
+def lifted_maps(plant, Phi, Gamma, C, D, G_air, D_alpha, G_cmd=None) -> dict:
+    """The per-revolution lifted maps of a plant from its per-step maps (LTI or periodic).
+
+    Step j (j = 0..K-1, psi_j = 2 pi j / K) maps x_{j+1} = Phi_j x_j + Gamma_j v_j + G_air_j a
+    with the held command v_j = S_j u of the revolution's N/rev command harmonics u and the
+    airload coefficients a; the samples are y_j = C_j x_j + D_j v_j + D_air_j a.
+
+    Parameters
+    ----------
+    plant : Plant or PeriodicPlant
+        The continuous plant (for N, the actuator-position map ``C_pos`` and its state blocks).
+    Phi, Gamma, C, D : numpy.ndarray
+        Per-step maps, shapes (K, n, n), (K, n, m), (K, p, n), (K, p, m) (broadcast views of
+        one matrix for an LTI plant).
+    G_air : numpy.ndarray, shape (K, n, 6)
+        Airload coefficients -> state increment of step j.
+    D_alpha : numpy.ndarray, shape (p, 3) or (K, p, 3)
+        Airload angle [deg] -> outputs at the samples.
+    G_cmd : numpy.ndarray, shape (K, n, 2m), optional
+        State increment of step j per command harmonic for continuous (not held) commands;
+        gives the extra maps ``L_cmd``, ``H_cmd``, ``Hpos_cmd``, ``Z_cmd``.
+
+    Returns
+    -------
+    dict
+        The :class:`DiscretePlant` fields ``G_air, D_air, S, Phi_rev, L_u, L_air, O, H_u,
+        H_air, O_pos, Hpos_u, Hpos_air, analyzer, actuator_states, Z_x, Z_u, Z_air`` (and the
+        ``*_cmd`` maps with ``G_cmd``).
+    """
+    K, n, m = Gamma.shape
+    p = C.shape[1]
+    N = plant.harmonic
+    psi = 2 * math.pi / K * np.arange(K)
+    cosN, sinN = np.cos(N * psi), np.sin(N * psi)
+    D_air = np.empty((K, p, 6))
+    D_air[:, :, 0::2] = D_alpha * cosN[:, None, None]
+    D_air[:, :, 1::2] = D_alpha * sinN[:, None, None]
     S = np.zeros((K, m, 2 * m))
     idx = np.arange(m)
     S[:, idx, 2 * idx] = cosN[:, None]
     S[:, idx, 2 * idx + 1] = sinN[:, None]
-    # lifting over one revolution
+    cmd = G_cmd is not None
+    ncmd = 2 * m if cmd else 0
     O = np.empty((K, p, n))
     O_pos = np.empty((K, m, n))
     H_u = np.empty((K, p, 2 * m))
-    H_air = np.empty((K, p, 2 * q))
+    H_air = np.empty((K, p, 6))
     Hpos_u = np.empty((K, m, 2 * m))
-    Hpos_air = np.empty((K, m, 2 * q))
+    Hpos_air = np.empty((K, m, 6))
+    H_cmd = np.empty((K, p, ncmd))
+    Hpos_cmd = np.empty((K, m, ncmd))
     Px = np.eye(n)  # state at sample j as a map of x_start
-    Pu = np.zeros((n, 2 * m))
-    Pa = np.zeros((n, 2 * q))
+    Pu, Pa, Pc = np.zeros((n, 2 * m)), np.zeros((n, 6)), np.zeros((n, ncmd))
     Cp = plant.C_pos
     for j in range(K):
-        O[j], O_pos[j] = C @ Px, Cp @ Px
-        H_u[j] = C @ Pu + D @ S[j]
-        H_air[j] = C @ Pa + D_air[j]
+        O[j], O_pos[j] = C[j] @ Px, Cp @ Px
+        H_u[j] = C[j] @ Pu + D[j] @ S[j]
+        if cmd:  # the command's value at a sample is the held one
+            H_cmd[j] = C[j] @ Pc + D[j] @ S[j]
+            Hpos_cmd[j] = Cp @ Pc
+        H_air[j] = C[j] @ Pa + D_air[j]
         Hpos_u[j], Hpos_air[j] = Cp @ Pu, Cp @ Pa
-        Px = Phi @ Px
-        Pu = Phi @ Pu + Gamma @ S[j]
-        Pa = Phi @ Pa + G_air[j]
+        Px = Phi[j] @ Px
+        Pu = Phi[j] @ Pu + Gamma[j] @ S[j]
+        Pa = Phi[j] @ Pa + G_air[j]
+        if cmd:
+            Pc = Phi[j] @ Pc + G_cmd[j]
     # the actuators are not driven by the rotor: positions depend on the actuator states only,
     # and the rotor columns of the position maps hold only round-off, removed here
     nr = dict(plant.info.get("blocks", [])).get("rotor", 0)
-    act = np.arange(nr, n)
     O_pos[:, :, :nr] = 0.0
     analyzer = analyzer_matrix(p, N, K)
-    return DiscretePlant(
-        plant=plant,
+    maps = {
+        "G_air": G_air,
+        "D_air": D_air,
+        "S": S,
+        "Phi_rev": Px,
+        "L_u": Pu,
+        "L_air": Pa,
+        "O": O,
+        "H_u": H_u,
+        "H_air": H_air,
+        "O_pos": O_pos,
+        "Hpos_u": Hpos_u,
+        "Hpos_air": Hpos_air,
+        "analyzer": analyzer,
+        "actuator_states": np.arange(nr, n),
+        "Z_x": analyzer @ O.reshape(K * p, n),
+        "Z_u": analyzer @ H_u.reshape(K * p, 2 * m),
+        "Z_air": analyzer @ H_air.reshape(K * p, 6),
+    }
+    if cmd:
+        maps |= {
+            "L_cmd": Pc,
+            "H_cmd": H_cmd,
+            "Hpos_cmd": Hpos_cmd,
+            "Z_cmd": analyzer @ H_cmd.reshape(K * p, ncmd),
+        }
+    return maps
+
+
+def _discretize_periodic(
+    pplant: PeriodicPlant, K: int, tol: float, exact_commands: bool, symmetry: bool
+) -> PeriodicDiscretePlant:
+    """:func:`discretize` of a periodic plant (arguments checked there)."""
+    N = pplant.harmonic
+    n, m, p = pplant.n_states, pplant.n_inputs, 3
+    ncmd = 2 * m if exact_commands else 0
+    # per-step transition maps (n x (n + m + 2 + ncmd)), their output and position rows, and
+    # the integrator's stages (a factor 4), besides the lifted maps of the LTI case
+    per_step = n * (n + m + 2 + ncmd) + (p + m) * (n + 2 * m + 6)
+    check_memory(
+        8.0 * 4 * K * per_step,
+        f"the per-step maps of the periodic plant at {K} steps per revolution ({n} states)",
+        "use fewer steps per revolution (the default is 64)",
+    )
+
+    def generator(psi):
+        M = pplant.matrices(psi)
+        c, s = np.cos(N * M.psi)[:, None, None], np.sin(N * M.psi)[:, None, None]
+        blocks = [M.A, M.B, M.B_alpha * c, M.B_alpha * s]
+        if exact_commands:
+            cmd = np.empty((M.psi.size, n, 2 * m))
+            cmd[:, :, 0::2], cmd[:, :, 1::2] = M.B * c, M.B * s
+            blocks.append(cmd)
+        return np.concatenate(blocks, axis=2)
+
+    tm = transition_maps(
+        generator,
+        n,
+        K,
+        permutation=pplant.permutation() if symmetry else None,
+        symmetry=pplant.n_blades,
+        tol=tol,
+    )
+    Phi_j = tm.Phi
+    Gamma_j = tm.Gamma[:, :, :m]
+    G_air = np.empty((K, n, 6))
+    G_air[:, :, 0::2] = tm.Gamma[:, :, m : m + 3]
+    G_air[:, :, 1::2] = tm.Gamma[:, :, m + 3 : m + 6]
+    G_cmd = tm.Gamma[:, :, m + 6 :] if exact_commands else None
+    Ms = pplant.matrices(2 * math.pi / K * np.arange(K))
+    maps = lifted_maps(pplant, Phi_j, Gamma_j, Ms.C, Ms.D, G_air, Ms.D_alpha, G_cmd)
+    rho = float(np.abs(np.linalg.eigvals(maps["Phi_rev"])).max())
+    if not rho < 1.0:
+        raise ModelError(
+            f"the periodic plant is unstable (largest Floquet multiplier modulus {rho:.4g}); "
+            "check the rotor file and flight condition"
+        )
+    return PeriodicDiscretePlant(
+        plant=pplant,
         steps_per_rev=K,
-        Phi=Phi,
-        Gamma=Gamma,
-        G_air=G_air,
-        D_air=D_air,
-        S=S,
-        Phi_rev=Px,
-        L_u=Pu,
-        L_air=Pa,
-        O=O,
-        H_u=H_u,
-        H_air=H_air,
-        O_pos=O_pos,
-        Hpos_u=Hpos_u,
-        Hpos_air=Hpos_air,
-        analyzer=analyzer,
-        actuator_states=act,
-        Z_x=analyzer @ O.reshape(K * p, n),
-        Z_u=analyzer @ H_u.reshape(K * p, 2 * m),
-        Z_air=analyzer @ H_air.reshape(K * p, 2 * q),
+        Phi=Phi_j[0],
+        Gamma=Gamma_j[0],
+        Phi_j=Phi_j,
+        Gamma_j=Gamma_j,
+        C_j=Ms.C,
+        D_j=Ms.D,
+        G_cmd=G_cmd,
+        maps_info={
+            "tol": tol,
+            "substeps": tm.substeps,
+            "n_samples": tm.n_samples,
+            "error_estimate": tm.error_estimate,
+            "fourier_tail": tm.fourier_tail,
+            "floquet_spectral_radius": rho,
+        },
+        **maps,
     )

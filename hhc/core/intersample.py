@@ -10,7 +10,7 @@ of their state at the sample and of the held command (psi-time, ``0 <= tau < h``
 
 (one augmented matrix exponential, :func:`intersample_maps`).  A plant whose N/rev commands are
 applied as continuous sinusoids instead of held samples
-(:meth:`hhc.core.periodic.PeriodicDiscretePlant.continuous_commands`) adds the quadrature term
+(:meth:`hhc.core.discrete.PeriodicDiscretePlant.continuous_commands`) adds the quadrature term
 ``G_q(tau) w_j`` of the sinusoid, with ``w_j = -x_Nc sin N psi_j + x_Ns cos N psi_j``.
 
 :class:`IntersampleMaps` holds these maps at ``points`` equispaced instants of every step and
@@ -219,7 +219,7 @@ class IntersampleMaps:
         ----------
         dp : hhc.core.discrete.DiscretePlant
             The plant (held commands, or continuous ones for a periodic plant's
-            :meth:`~hhc.core.periodic.PeriodicDiscretePlant.continuous_commands`).
+            :meth:`~hhc.core.discrete.PeriodicDiscretePlant.continuous_commands`).
         points : int, optional
             Instants per step (>= 1).
 

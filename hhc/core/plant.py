@@ -43,6 +43,7 @@ __all__ = [
     "Actuator",
     "ActuatorGroupInfo",
     "Plant",
+    "RotorPlant",
     "make_plant",
 ]
 
@@ -115,8 +116,83 @@ class ActuatorGroupInfo:
     actuator: Actuator
 
 
+class RotorPlant:
+    """The signals every continuous plant of the rotor shares (LTI :class:`Plant` and periodic
+    :class:`hhc.core.periodic.PeriodicPlant`), defined once from four attributes.
+
+    A subclass provides ``model`` (the LTI :class:`~hhc.models.RotorModel`: blade count, rotor
+    speed, solidity, loading, hinge offset), ``input_names``, ``groups`` and ``state_names``.
+    """
+
+    model: RotorModel
+    input_names: tuple[str, ...]
+    groups: tuple[ActuatorGroupInfo, ...]
+    state_names: tuple[str, ...]
+
+    @property
+    def n_blades(self) -> int:
+        return self.model.structure.props.blades
+
+    @property
+    def harmonic(self) -> int:
+        """The blade-passage harmonic N (N/rev)."""
+        return self.n_blades
+
+    @property
+    def sigma(self) -> float:
+        return self.model.sigma
+
+    @property
+    def omega(self) -> float:
+        """Rotor speed [rad/s] for conversion to seconds."""
+        return self.model.structure.props.omega
+
+    @property
+    def ct0(self) -> float:
+        """Nominal thrust coefficient C_T0 = sigma (C_T/sigma)."""
+        p = self.model.structure.props
+        cts = p.ct_sigma if self.model.flight.ct_sigma is None else self.model.flight.ct_sigma
+        return self.sigma * cts
+
+    @property
+    def g_reference(self) -> np.ndarray:
+        """1 g reference of [CT, CM, CL]: [C_T0, e C_T0, e C_T0] (module docstring)."""
+        e = self.model.structure.props.hinge_offset
+        return np.array([self.ct0, e * self.ct0, e * self.ct0])
+
+    @property
+    def n_inputs(self) -> int:
+        return len(self.input_names)
+
+    @property
+    def n_states(self) -> int:
+        return len(self.state_names)
+
+    def group(self, name: str) -> ActuatorGroupInfo:
+        """The actuator group called ``name``.
+
+        Parameters
+        ----------
+        name : str
+            Group name, e.g. ``'swashplate'`` or ``'servoflap'``.
+
+        Returns
+        -------
+        ActuatorGroupInfo
+
+        Raises
+        ------
+        InputError
+            If the plant has no such group.
+        """
+        for g in self.groups:
+            if g.name == name:
+                return g
+        raise InputError(f"no actuator {name!r}; plant has {[g.name for g in self.groups]}")
+
+
 @dataclass(frozen=True)
-class Plant:
+class Plant(RotorPlant):
     """Rotor + actuators as an LTI system in psi-time.
 
     Use :func:`make_plant` to build one.  State x = [rotor states without root pitch,
@@ -169,68 +245,6 @@ class Plant:
     state_names: tuple[str, ...]
     output_names: tuple[str, ...] = HUB_OUTPUTS
     info: dict = field(default_factory=dict, repr=False)
-
-    # -- basic properties -------------------------------------------------------------------
-    @property
-    def n_blades(self) -> int:
-        return self.model.structure.props.blades
-
-    @property
-    def harmonic(self) -> int:
-        """The blade-passage harmonic N (N/rev)."""
-        return self.n_blades
-
-    @property
-    def sigma(self) -> float:
-        return self.model.sigma
-
-    @property
-    def omega(self) -> float:
-        """Rotor speed [rad/s] for conversion to seconds."""
-        return self.model.structure.props.omega
-
-    @property
-    def ct0(self) -> float:
-        """Nominal thrust coefficient C_T0 = sigma (C_T/sigma)."""
-        p = self.model.structure.props
-        cts = p.ct_sigma if self.model.flight.ct_sigma is None else self.model.flight.ct_sigma
-        return self.sigma * cts
-
-    @property
-    def g_reference(self) -> np.ndarray:
-        """1 g reference of [CT, CM, CL]: [C_T0, e C_T0, e C_T0] (module docstring)."""
-        e = self.model.structure.props.hinge_offset
-        return np.array([self.ct0, e * self.ct0, e * self.ct0])
-
-    @property
-    def n_inputs(self) -> int:
-        return len(self.input_names)
-
-    @property
-    def n_states(self) -> int:
-        return self.A.shape[0]
-
-    def group(self, name: str) -> ActuatorGroupInfo:
-        """The actuator group called ``name``.
-
-        Parameters
-        ----------
-        name : str
-            Group name, e.g. ``'swashplate'`` or ``'servoflap'``.
-
-        Returns
-        -------
-        ActuatorGroupInfo
-
-        Raises
-        ------
-        InputError
-            If the plant has no such group.
-        """
-        for g in self.groups:
-            if g.name == name:
-                return g
-        raise InputError(f"no actuator {name!r}; plant has {[g.name for g in self.groups]}")
 
     # -- frequency domain --------------------------------------------------------------------
     def frequency_response(self, omega_per_rev, *, g_units: bool = False) -> np.ndarray:

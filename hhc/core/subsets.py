@@ -20,9 +20,8 @@ import dataclasses
 
 import numpy as np
 
-from hhc.conventions import DEG
-from hhc.core.discrete import DiscretePlant
-from hhc.core.periodic import PeriodicDiscretePlant, PeriodicPlant
+from hhc.core.discrete import DiscretePlant, PeriodicDiscretePlant
+from hhc.core.periodic import PeriodicPlant
 from hhc.core.plant import ACTUATOR_CHOICES, Plant, make_plant
 from hhc.errors import InputError
 
@@ -48,9 +47,9 @@ def subset_plant(plant, actuators: str):
     Returns
     -------
     Plant or PeriodicPlant
-        The same as ``make_plant(plant.model, actuators=actuators, ...)`` (or
-        ``make_periodic_plant``) with the actuator settings of ``plant``, its periodic rotor
-        shared rather than rebuilt.
+        The same as ``make_plant(plant.model, actuators=actuators, ...)`` (or its
+        :meth:`~hhc.core.periodic.PeriodicPlant.of`) with the actuator settings of ``plant``,
+        its periodic rotor shared rather than rebuilt.
 
     Raises
     ------
@@ -73,31 +72,7 @@ def subset_plant(plant, actuators: str):
     sub = make_plant(lti.model, actuators=actuators, **settings)
     if isinstance(plant, Plant):
         return sub
-    # the periodic plant around the same rotor (as make_periodic_plant builds it)
-    nz = plant.n_rotor_states
-    kept = {g.name for g in sub.groups}
-    channels = tuple(
-        c for c, g in zip(plant.info["channels"], plant.groups, strict=True) if g.name in kept
-    )
-    names = list(plant.state_names[:nz])
-    for g in sub.groups:
-        names += [f"{x}_pos" for x in g.inputs] + [f"{x}_rate" for x in g.inputs]
-    n, m = len(names), sub.n_inputs
-    C_pos = np.zeros((m, n))
-    for i in range(len(channels)):
-        C_pos[3 * i : 3 * i + 3, nz + 6 * i : nz + 6 * i + 3] = np.eye(3) / DEG
-    return PeriodicPlant(
-        rotor=plant.rotor,
-        lti=sub,
-        C_pos=C_pos,
-        state_names=tuple(names),
-        info={
-            **plant.info,
-            "actuators": actuators,
-            "blocks": [("rotor", nz), ("actuators", n - nz)],
-            "channels": channels,
-        },
-    )
+    return PeriodicPlant.of(sub, rotor=plant.rotor)  # the periodic rotor shared, not rebuilt
 
 
 def actuator_subset(dp: DiscretePlant, plant) -> DiscretePlant:
@@ -105,7 +80,7 @@ def actuator_subset(dp: DiscretePlant, plant) -> DiscretePlant:
 
     Parameters
     ----------
-    dp : hhc.core.discrete.DiscretePlant or hhc.core.periodic.PeriodicDiscretePlant
+    dp : hhc.core.discrete.DiscretePlant or hhc.core.discrete.PeriodicDiscretePlant
         Discretization of a plant with every actuator group of ``plant`` (and others).
     plant : hhc.core.plant.Plant or hhc.core.periodic.PeriodicPlant
         The same rotor and flight condition with some of those groups (same actuator settings),
@@ -115,8 +90,8 @@ def actuator_subset(dp: DiscretePlant, plant) -> DiscretePlant:
     -------
     DiscretePlant or PeriodicDiscretePlant
         The maps of ``plant``: those of ``dp`` on its rotor and kept actuator states and its
-        kept commands (module docstring); the same as ``discretize(plant, K)`` (or
-        ``discretize_periodic``) to the tolerance of ``dp``.
+        kept commands (module docstring); the same as ``discretize(plant, K)`` to the
+        tolerance of ``dp``.
 
     Raises
     ------
@@ -144,7 +119,7 @@ def actuator_subset(dp: DiscretePlant, plant) -> DiscretePlant:
     if not same_rotor:
         raise InputError(
             "actuator_subset: the plant's rotor, flight condition or flaps are not those of the "
-            "discretized plant; discretize it (discretize_periodic)"
+            "discretized plant; discretize it (discretize)"
         )
     index = {g.name: (i, g) for i, g in enumerate(full.groups)}
     states, inputs = list(range(nz)), []

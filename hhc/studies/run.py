@@ -290,7 +290,7 @@ def run_scenario(
         ``closed_loop_spectral_radius`` (per sample, the discrete loop with the exact ZOH plant);
         on the periodic plant also ``blade_outputs``: the steady tip twist, tip pitch and tip
         section lift coefficient of every blade against azimuth for the final command
-        (:func:`hhc.core.periodic.steady_blade_outputs`).
+        (:func:`hhc.core.steady.steady_blade_outputs`).
     """
     from hhc.controllers.limiters import ClippedHHCAllocator
     from hhc.controllers.registry import entry
@@ -356,7 +356,7 @@ def run_scenario(
         **(updates or {}),
     }
     if scenario.simulated_model == "periodic" and details:
-        from hhc.core.periodic import steady_blade_outputs
+        from hhc.core.steady import steady_blade_outputs
 
         summary["blade_outputs"] = steady_blade_outputs(dp, sim.u_history[-1]).as_dict()
     elapsed = time.perf_counter() - t0

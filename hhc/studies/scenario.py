@@ -772,7 +772,7 @@ def _discrete_plant(
     periodic rotor is integrated once for all actuator sets, and the maps do not depend on
     which set was asked for first."""
     from hhc.core.discrete import discretize
-    from hhc.core.periodic import discretize_periodic, make_periodic_plant
+    from hhc.core.periodic import PeriodicPlant
     from hhc.core.plant import make_plant
 
     if actuators != "both":
@@ -784,12 +784,9 @@ def _discrete_plant(
         plant = subset_plant(full, actuators)
         return plant, actuator_subset(full_dp, plant)
     rotor = _rotor_model(rotor_key, flight, flaps, inflow)
-    if model == "periodic":
-        plant = make_periodic_plant(
-            rotor, actuators="both", swashplate=swashplate, servoflap=servoflap
-        )
-        return plant, discretize_periodic(plant, steps)
     plant = make_plant(rotor, actuators="both", swashplate=swashplate, servoflap=servoflap)
+    if model == "periodic":
+        plant = PeriodicPlant.of(plant)
     return plant, discretize(plant, steps)
 
 

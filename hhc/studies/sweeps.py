@@ -486,6 +486,7 @@ _CASE_MODULES = (
     "hhc.studies.run",
     "hhc.core.simulation",
     "hhc.core.periodic",
+    "hhc.core.steady",
     "hhc.core.bladeframe",
     "hhc.analysis.loop",
     "hhc.controllers.registry",

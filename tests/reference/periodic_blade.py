@@ -250,15 +250,17 @@ def _compare(name: str = "ch47-model", mu: float = 0.3, n_modes: int = 9, revolu
     periodic plant over ``revolutions`` from rest, under the commands and airload of
     tests/test_periodic_plant.py (printed when the module is run as a script)."""
     from hhc.controllers.base import OpenLoopInput
+    from hhc.core.discrete import discretize
     from hhc.core.disturbance import AirloadDisturbance
-    from hhc.core.periodic import discretize_periodic, make_periodic_plant
+    from hhc.core.periodic import PeriodicPlant
+    from hhc.core.plant import make_plant
     from hhc.core.simulation import simulate
     from hhc.models import FlightCondition, rotor_structure
 
     st = rotor_structure(name, n_modes=n_modes)
     fl = FlightCondition(mu)
-    pp = make_periodic_plant(st, fl)
-    dp = discretize_periodic(pp, 64)
+    pp = PeriodicPlant.of(make_plant(st, fl))
+    dp = discretize(pp, 64)
     u = np.zeros(2 * pp.n_inputs)
     u[0], u[3], u[6], u[11] = 0.5, -0.3, 1.0, 0.7
     air = AirloadDisturbance(amplitude=(0.2, 0.1, 0.05), phase_deg=(0.0, 40.0, -70.0))
