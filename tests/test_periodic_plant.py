@@ -34,10 +34,10 @@ from hhc.controllers.base import OpenLoopInput
 from hhc.controllers.hhc import HHCWeights, TMatrixHHC, update_map
 from hhc.controllers.lqg import LQGController
 from hhc.core.discrete import discretize
-from hhc.core.disturbance import AirloadDisturbance, HubDisturbance, Noise
+from hhc.core.disturbance import AirloadDisturbance, Disturbance, HubDisturbance, Noise
 from hhc.core.periodic import PeriodicPlant
 from hhc.core.plant import make_plant
-from hhc.core.simulation import Disturbance, simulate
+from hhc.core.simulation import simulate
 from hhc.core.steady import output_harmonics, steady_blade_outputs, steady_harmonics
 from hhc.errors import InputError as SimulationError
 from hhc.models import FlightCondition, RotorInputError, build_model, rotor_structure

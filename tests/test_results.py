@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from hhc.cli import main
-from hhc.core.simulation import SimulationResult
+from hhc.core.results import SimulationResult
 from hhc.errors import InputError
 from hhc.plotting.simulation import time_history_plot
 from hhc.studies.comparison import ComparisonResult, compare

@@ -19,10 +19,10 @@ import pytest
 from hhc.controllers.base import SampledController
 from hhc.controllers.lqg import LQGController, LQGDesign
 from hhc.core.discrete import discretize
-from hhc.core.disturbance import AirloadDisturbance, HubDisturbance, Noise
+from hhc.core.disturbance import AirloadDisturbance, Disturbance, HubDisturbance, Noise
 from hhc.core.periodic import PeriodicPlant
 from hhc.core.plant import make_plant
-from hhc.core.simulation import Disturbance, simulate
+from hhc.core.simulation import simulate
 from hhc.models import FlightCondition
 
 K = 32  # samples per revolution

@@ -18,10 +18,10 @@ import pytest
 
 from hhc.controllers.base import OpenLoopInput
 from hhc.core.discrete import DiscretePlant, PeriodicDiscretePlant, discretize
-from hhc.core.disturbance import HubDisturbance
+from hhc.core.disturbance import Disturbance, HubDisturbance
 from hhc.core.periodic import PeriodicPlant
 from hhc.core.plant import SERVOFLAP_DEFAULT, Actuator, make_plant
-from hhc.core.simulation import Disturbance, simulate
+from hhc.core.simulation import simulate
 from hhc.core.subsets import actuator_subset, subset_plant
 from hhc.errors import InputError
 from hhc.models import FlightCondition, build_model, rotor_structure

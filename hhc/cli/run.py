@@ -97,7 +97,7 @@ def write_run_plots(result, plot_dir, outputs=None) -> list:
 
     Parameters
     ----------
-    result : hhc.studies.run.RunResult or hhc.core.simulation.SimulationResult
+    result : hhc.studies.run.RunResult or hhc.core.results.SimulationResult
         The run (a simulation has no blade outputs).
     plot_dir : str or pathlib.Path
         Output folder (created).

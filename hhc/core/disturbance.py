@@ -24,7 +24,7 @@ import numpy as np
 from hhc._validation import is_number
 from hhc.errors import InputError
 
-__all__ = ["AirloadDisturbance", "HubDisturbance", "Noise"]
+__all__ = ["AirloadDisturbance", "Disturbance", "HubDisturbance", "Noise"]
 
 
 def _three(name: str, v) -> tuple[float, float, float]:
@@ -189,3 +189,27 @@ class Noise:
         object.__setattr__(self, "std_g", std)
         if isinstance(self.seed, bool) or not isinstance(self.seed, int):
             raise InputError("noise seed must be an integer")
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """The disturbances of one simulation (either may be ``None``).
+
+    Parameters
+    ----------
+    hub : HubDisturbance, optional
+        Output-additive N/rev hub loads (g units).
+    airload : AirloadDisturbance, optional
+        N/rev uniform angle-of-attack airload (deg).
+    """
+
+    hub: HubDisturbance | None = None
+    airload: AirloadDisturbance | None = None
+
+    def __post_init__(self) -> None:
+        if self.hub is not None and not isinstance(self.hub, HubDisturbance):
+            raise InputError(f"Disturbance hub must be a HubDisturbance; got {self.hub!r}")
+        if self.airload is not None and not isinstance(self.airload, AirloadDisturbance):
+            raise InputError(
+                f"Disturbance airload must be an AirloadDisturbance; got {self.airload!r}"
+            )

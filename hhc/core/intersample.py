@@ -15,8 +15,8 @@ applied as continuous sinusoids instead of held samples
 
 :class:`IntersampleMaps` holds these maps at ``points`` equispaced instants of every step and
 turns the actuator states and commands at the samples into the positions at those instants;
-:func:`hhc.core.simulation.simulate` uses it for the continuous blade deflection and its peak
-(:attr:`hhc.core.simulation.SimulationResult.peak_deflection`).
+:class:`RunDeflection` turns a simulated run's recorded states into the continuous blade deflection
+and its peak (:attr:`hhc.core.results.SimulationResult.peak_deflection`).
 
 The same response, for one servo channel and a unit complex N/rev command, gives the two
 factors that keep the limits at every instant (:class:`HoldEnvelope`, :func:`hold_envelope`):
@@ -32,11 +32,13 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
 
+from hhc.core.bladeframe import mbc_to_blades
 from hhc.errors import InputError
 
 __all__ = [
@@ -45,6 +47,8 @@ __all__ = [
     "ActuatorBlock",
     "HoldEnvelope",
     "IntersampleMaps",
+    "PEAK_CANDIDATES",
+    "RunDeflection",
     "actuator_block",
     "hold_envelope",
     "intersample_maps",
@@ -519,3 +523,197 @@ def _hold_envelope(w, z, N, K, tail_target, per_step, max_revs) -> HoldEnvelope:
         remnant=remnant,
         gain=g0,
     )
+
+
+# ---------------------------------------------------------------------------------------------
+# the blade deflection of a run between its samples, and its continuous peak
+# ---------------------------------------------------------------------------------------------
+#: local maxima of each revolution's deflection grid refined by :meth:`RunDeflection.peaks`
+#: (per actuator group)
+PEAK_CANDIDATES = 8
+
+
+@dataclass(frozen=True)
+class RunDeflection:
+    """The blade deflections of a simulated run at exact instants between its samples.
+
+    Built by :class:`hhc.core.results.SimulationResult` from what the simulation recorded: the
+    actuator states and held commands at every sample (and the quadrature command of continuous
+    sinusoidal commands) and the plant's :class:`IntersampleMaps` at any number of instants per
+    step.
+
+    Parameters
+    ----------
+    maps : callable
+        ``points -> IntersampleMaps`` of the run's discretized plant (each built once).
+    actuator_states : numpy.ndarray, shape (S, na)
+        Actuator states at the S samples.
+    commands : numpy.ndarray, shape (S, m)
+        Held commands [deg] at the samples.
+    quadrature : numpy.ndarray, shape (S, m), or None
+        Quadrature command of continuous sinusoidal commands (``None``: held commands).
+    groups : tuple of hhc.core.plant.ActuatorGroupInfo
+        The actuator groups (input positions, trims).
+    n_blades : int
+        Blade count N.
+    steps_per_rev : int
+        Samples per revolution K.
+    """
+
+    maps: Callable[[int], IntersampleMaps]
+    actuator_states: np.ndarray
+    commands: np.ndarray
+    quadrature: np.ndarray | None
+    groups: tuple
+    n_blades: int
+    steps_per_rev: int
+
+    @property
+    def revolutions(self) -> int:
+        return self.commands.shape[0] // self.steps_per_rev
+
+    def chunks(self, points: int, max_instants: int = 1 << 16):
+        """Yield ``(r0, r1, psi, positions)`` for revolutions r0..r1-1: in-revolution azimuths
+        (K M,) and positions (r1 - r0, K M, m) at M = ``points`` exact instants per step.
+
+        Parameters
+        ----------
+        points : int
+            Instants per step M (>= 1).
+        max_instants : int, optional
+            Instants evaluated at once (memory bound).
+
+        Yields
+        ------
+        tuple
+            ``(r0, r1, psi, positions)``.
+        """
+        maps = self.maps(int(points))
+        R, K, M = self.revolutions, self.steps_per_rev, maps.points
+        psi = (np.arange(K * M) / M) * (2 * math.pi / K)
+        xa, v, w = self.actuator_states, self.commands, self.quadrature
+        chunk = max(1, max_instants // (K * M))
+        for r0 in range(0, R, chunk):
+            r1 = min(R, r0 + chunk)
+            sl = slice(r0 * K, r1 * K)
+            pos = maps.positions(xa[sl], v[sl], None if w is None else w[sl])
+            yield r0, r1, psi, pos.reshape(r1 - r0, K * M, -1)
+
+    def deflection(self, g, pos: np.ndarray, psi: np.ndarray) -> np.ndarray:
+        """(N_blades, revs, L) deflection of group ``g`` from positions (revs, L, m) at the
+        in-revolution azimuths ``psi`` (L,) [rad] (``x_0 + x_c cos psi_q + x_s sin psi_q``,
+        trim included; the trig factors once per azimuth, not per revolution).
+
+        Parameters
+        ----------
+        g : hhc.core.plant.ActuatorGroupInfo
+            The actuator group.
+        pos : numpy.ndarray, shape (revs, L, m)
+            Positions [deg].
+        psi : numpy.ndarray, shape (L,)
+            In-revolution azimuths [rad].
+
+        Returns
+        -------
+        numpy.ndarray, shape (N_blades, revs, L)
+        """
+        i0, ic, is_ = g.index
+        t0, tc, ts = g.actuator.trim_deg
+        nb = self.n_blades
+        psi_q = np.asarray(psi)[None, :] + (2 * math.pi / nb) * np.arange(nb)[:, None]
+        c, s = np.cos(psi_q)[:, None, :], np.sin(psi_q)[:, None, :]
+        d = (pos[None, :, :, i0] + t0) + (pos[None, :, :, ic] + tc) * c
+        d += (pos[None, :, :, is_] + ts) * s
+        return d
+
+    def peaks(self, points_per_step: int, refine: int) -> dict:
+        """Actuator group -> (R,) peak over blades of the deflection at ``points_per_step``
+        instants per step, refined ``refine`` times around each revolution's
+        ``PEAK_CANDIDATES`` largest local maxima (see
+        :meth:`hhc.core.results.SimulationResult.continuous_peaks`).
+
+        Parameters
+        ----------
+        points_per_step : int
+            Instants per step M (>= 1).
+        refine : int
+            Refinement factor (>= 1; 1: none).
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+        """
+        M = points_per_step
+        R, K = self.revolutions, self.steps_per_rev
+        L = K * M  # grid instants per revolution
+        top = min(PEAK_CANDIDATES, L)
+        peak = {g.name: np.empty(R) for g in self.groups}
+        cand = {g.name: np.empty((R, top), dtype=np.int64) for g in self.groups}
+        for r0, r1, psi, pos in self.chunks(M):
+            for g in self.groups:
+                a = np.abs(self.deflection(g, pos, psi)).max(axis=0)  # (revs, K M)
+                peak[g.name][r0:r1] = a.max(axis=1)
+                if refine > 1:
+                    # local maxima along time (a revolution's ends count as one-sided)
+                    loc = np.ones_like(a, dtype=bool)
+                    loc[:, 1:] &= a[:, 1:] >= a[:, :-1]
+                    loc[:, :-1] &= a[:, :-1] >= a[:, 1:]
+                    score = np.where(loc, a, -np.inf)
+                    idx = np.argpartition(score, L - top, axis=1)[:, L - top :]
+                    cand[g.name][r0:r1] = idx + (np.arange(r0, r1) * L)[:, None]
+        if refine > 1:
+            for g in self.groups:
+                peak[g.name] = np.maximum(
+                    peak[g.name], self._refined_peak(g, cand[g.name].ravel(), M, refine)
+                )
+        return peak
+
+    def _refined_peak(self, g, grid: np.ndarray, M: int, refine: int) -> np.ndarray:
+        """(R,) peak of group ``g`` at the ``M refine`` instants per step that lie within one
+        grid interval (``h / M``) of the run grid instants ``grid`` (indices over the run's
+        ``S M`` instants), each instant counted in its own revolution."""
+        R, K, nb = self.revolutions, self.steps_per_rev, self.n_blades
+        P = M * refine  # fine instants per step
+        maps = self.maps(P)
+        total = R * K * P
+        fine = (grid[:, None] * refine + np.arange(-refine + 1, refine)).ravel()
+        fine = np.clip(fine, 0, total - 1)  # (repeats are harmless: a maximum)
+        j, p = np.divmod(fine, P)  # step of the run, instant within the step
+        rows = g.index
+        # positions of the group's three channels at those instants (each its own map)
+        CE, CG = maps.CE[:, rows], maps.CG[:, rows]  # (P, 3, na), (P, 3, m)
+        xa, v, w = self.actuator_states[j], self.commands[j], self.quadrature
+        pos = np.einsum("nca,na->nc", CE[p], xa) + np.einsum("ncm,nm->nc", CG[p], v)
+        if w is not None and maps.CGq is not None:
+            pos += np.einsum("ncm,nm->nc", maps.CGq[:, rows][p], w[j])
+        pos += np.asarray(g.actuator.trim_deg)[None, :]
+        psi = (2 * math.pi / K) * ((j % K) + p / P)  # in-revolution azimuth of blade 1
+        d = mbc_to_blades(pos[:, 0], pos[:, 1], pos[:, 2], psi, nb)
+        out = np.full(R, -np.inf)
+        np.maximum.at(out, j // K, np.abs(d).max(axis=0))
+        return out
+
+    def blade_deflection(self, points_per_step: int) -> tuple[np.ndarray, dict]:
+        """Blade deflections at ``points_per_step`` exact instants of every step.
+
+        Parameters
+        ----------
+        points_per_step : int
+            Instants per step M (>= 1).
+
+        Returns
+        -------
+        psi : numpy.ndarray, shape (S M,)
+            Azimuth of every instant [rad].
+        deflection : dict of str to numpy.ndarray
+            Actuator group -> (N_blades, S M) blade deflection [deg] (trim included).
+        """
+        M = points_per_step
+        S = self.revolutions * self.steps_per_rev
+        psi = (np.arange(S * M) / M) * (2 * math.pi / self.steps_per_rev)
+        parts: dict[str, list] = {g.name: [] for g in self.groups}
+        for _, _, psi_rev, pos in self.chunks(M):
+            for g in self.groups:
+                d = self.deflection(g, pos, psi_rev)
+                parts[g.name].append(d.reshape(d.shape[0], -1))
+        return psi, {k: np.concatenate(v, axis=1) for k, v in parts.items()}

@@ -21,7 +21,7 @@ from hhc.errors import InputError
 from hhc.models.ltp import BladeOutputs, blade_outputs
 
 if TYPE_CHECKING:
-    from hhc.core.simulation import SimulationResult
+    from hhc.core.results import SimulationResult
 
 __all__ = ["output_harmonics", "steady_blade_outputs", "steady_harmonics"]
 

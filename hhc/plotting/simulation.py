@@ -1,7 +1,7 @@
 """Plots of simulation results: each function takes a result and returns a handle.
 
 Both functions accept a :class:`hhc.studies.run.RunResult` or a
-:class:`hhc.core.simulation.SimulationResult`.  Figures are :class:`matplotlib.figure.Figure`
+:class:`hhc.core.results.SimulationResult`.  Figures are :class:`matplotlib.figure.Figure`
 objects built without pyplot (headless, no global state); save them with
 ``handle.figure.savefig(path)``.
 """

@@ -135,7 +135,7 @@ class ComparisonResult(Archived):
     @property
     def rotor(self) -> dict:
         """The rotor's summary (``RotorProperties.summary()`` and the flap spans)."""
-        from hhc.core.simulation import rotor_summary
+        from hhc.core.results import rotor_summary
 
         return rotor_summary(self.runs[0].simulation.plant)
 
@@ -207,9 +207,9 @@ class ComparisonResult(Archived):
         -------
         pandas.DataFrame
         """
-        from hhc.core.simulation import _pandas
+        from hhc.core.results import require_pandas
 
-        return _pandas().DataFrame(self.columns())
+        return require_pandas().DataFrame(self.columns())
 
     def _tree(self) -> dict:
         return {

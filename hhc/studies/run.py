@@ -38,7 +38,7 @@ class RunResult(Archived):
     ----------
     scenario : Scenario
         What was run.
-    simulation : hhc.core.simulation.SimulationResult
+    simulation : hhc.core.results.SimulationResult
         Time histories and per-revolution results.
     summary : dict
         The summary (:func:`run_scenario`).
@@ -119,7 +119,7 @@ class RunResult(Archived):
     # -- tables and files --------------------------------------------------------------------
     def to_pandas(self, per: str = "sample"):
         """The simulation's named columns as a DataFrame
-        (:meth:`hhc.core.simulation.SimulationResult.to_pandas`; needs pandas).
+        (:meth:`hhc.core.results.SimulationResult.to_pandas`; needs pandas).
 
         Parameters
         ----------
@@ -160,7 +160,7 @@ class RunResult(Archived):
             If the saved scenario no longer validates (a rotor file or user controller module
             that has moved).
         """
-        from hhc.core.simulation import SimulationResult
+        from hhc.core.results import SimulationResult
 
         from .scenario import scenario_from_dict
 
@@ -382,7 +382,7 @@ def load_result(path):
     import json
 
     from hhc._archive import read_result
-    from hhc.core.simulation import SimulationResult
+    from hhc.core.results import SimulationResult
 
     from .comparison import ComparisonResult
     from .sweeps import SweepResult

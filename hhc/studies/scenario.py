@@ -863,10 +863,10 @@ def build(scenario: Scenario) -> Built:
         ``(plant, discrete, controller, disturbance, noise)``: the simulated plant
         (``[plant] model``), its discretization at ``steps_per_rev``, the controller (designed
         on ``[plant] design_model``) of ``[controller]`` (``None`` for ``"none"``), the
-        :class:`~hhc.core.simulation.Disturbance` and the noise (or ``None``).
+        :class:`~hhc.core.disturbance.Disturbance` and the noise (or ``None``).
     """
     from hhc.controllers.registry import BuildContext, build_controller
-    from hhc.core.simulation import Disturbance
+    from hhc.core.disturbance import Disturbance
 
     if not isinstance(scenario, Scenario):
         raise ScenarioError(f"build needs a Scenario, got {type(scenario).__name__}")

@@ -353,9 +353,9 @@ class SweepResult(Archived):
         -------
         pandas.DataFrame
         """
-        from hhc.core.simulation import _pandas
+        from hhc.core.results import require_pandas
 
-        return _pandas().DataFrame(list(self.rows), columns=self.columns)
+        return require_pandas().DataFrame(list(self.rows), columns=self.columns)
 
     def _tree(self) -> dict:
         return self.as_dict()
