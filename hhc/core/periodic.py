@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hhc.conventions import DEG, tmatrix_from_response
-from hhc.core.plant import ActuatorGroupInfo, Plant, RotorPlant
+from hhc.core.plant import ActuatorGroupInfo, Plant, RotorPlant, actuated_matrices
 from hhc.errors import InputError
 from hhc.models import RotorModel
 from hhc.models.ltp import LTPRotor, ltp_rotor
@@ -134,34 +134,14 @@ class PeriodicPlant(RotorPlant):
             file_spans = tuple(tuple(f.span) for f in model.structure.props.servoflaps)
             spans = None if tuple(map(tuple, model.flaps)) == file_spans else model.flaps
             rotor = ltp_rotor(model.structure, model.flight, flaps=spans, inflow=model.inflow_model)
-        # the LTI plant's actuator channels, in its input order: (rotor input columns, actuator)
-        channels = []
-        for g in plant.groups:
-            if g.name == "swashplate":
-                cols = slice(0, 3)
-            else:
-                k = 1 if g.name == "servoflap" else int(g.name.removeprefix("servoflap"))
-                cols = slice(3 * k, 3 * k + 3)
-            channels.append((cols, g.actuator))
-        nz = rotor.n_states
-        names = list(rotor.state_names)
-        for g in plant.groups:
-            names += [f"{x}_pos" for x in g.inputs] + [f"{x}_rate" for x in g.inputs]
-        n, m = len(names), plant.n_inputs
-        C_pos = np.zeros((m, n))
-        for i in range(len(channels)):
-            C_pos[3 * i : 3 * i + 3, nz + 6 * i : nz + 6 * i + 3] = np.eye(3) / DEG
-        return cls(
-            rotor=rotor,
-            lti=plant,
-            C_pos=C_pos,
-            state_names=tuple(names),
-            info={
-                "actuators": plant.info.get("actuators"),
-                "blocks": [("rotor", nz), ("actuators", n - nz)],
-                "channels": tuple(channels),
-            },
-        )
+        # the LTI plant's actuator states follow the rotor's: the same blocks after the
+        # periodic rotor's states
+        nr, nz = dict(plant.info["blocks"])["rotor"], rotor.n_states
+        C_pos = np.hstack([np.zeros((plant.n_inputs, nz)), plant.C_pos[:, nr:]])
+        names = rotor.state_names + plant.state_names[nr:]
+        blocks = [("rotor", nz), ("actuators", len(names) - nz)]
+        info = {**plant.info, "blocks": blocks}  # actuator set and channels: the LTI plant's
+        return cls(rotor=rotor, lti=plant, C_pos=C_pos, state_names=tuple(names), info=info)
 
     # -- the periodic matrices -----------------------------------------------------------------
     def matrices(self, psi) -> PlantMatrices:
@@ -178,35 +158,9 @@ class PeriodicPlant(RotorPlant):
             Commands and airload in degrees, hub-load coefficients out.
         """
         R = self.rotor.matrices(psi)
-        T = R.psi.size
-        nz, n, m = self.n_rotor_states, self.n_states, self.n_inputs
-        A = np.zeros((T, n, n))
-        B = np.zeros((T, n, m))
-        C = np.zeros((T, 3, n))
-        D = np.zeros((T, 3, m))
-        A[:, :nz, :nz] = R.A
-        C[:, :, :nz] = R.C
-        B0, B1, B2 = R.B
-        D0, D1, D2 = R.D
-        for i, (cols, act) in enumerate(self.info["channels"]):
-            w, z = act.bandwidth_per_rev, act.damping
-            p0 = nz + 6 * i
-            pos, vel = slice(p0, p0 + 3), slice(p0 + 3, p0 + 6)
-            ui = slice(3 * i, 3 * i + 3)
-            I3 = np.eye(3)
-            A[:, pos, vel] = I3
-            A[:, vel, pos] = -(w**2) * I3
-            A[:, vel, vel] = -2 * z * w * I3
-            B[:, vel, ui] = w**2 * DEG * I3
-            # rotor driven by the actuator's angle, rate and acceleration (rad)
-            A[:, :nz, pos] += B0[:, :, cols] - w**2 * B2[:, :, cols]
-            A[:, :nz, vel] += B1[:, :, cols] - 2 * z * w * B2[:, :, cols]
-            B[:, :nz, ui] += w**2 * DEG * B2[:, :, cols]
-            C[:, :, pos] += D0[:, :, cols] - w**2 * D2[:, :, cols]
-            C[:, :, vel] += D1[:, :, cols] - 2 * z * w * D2[:, :, cols]
-            D[:, :, ui] += w**2 * DEG * D2[:, :, cols]
-        Ba = np.zeros((T, n, 3))
-        Ba[:, :nz] = R.B_alpha * DEG
+        A, B, C, D = actuated_matrices(R.A, R.B, R.C, R.D, self.info["channels"])
+        Ba = np.zeros((R.psi.size, self.n_states, 3))
+        Ba[:, : self.n_rotor_states] = R.B_alpha * DEG
         return PlantMatrices(R.psi, A, B, Ba, C, D, R.D_alpha * DEG)
 
     def permutation(self) -> np.ndarray:

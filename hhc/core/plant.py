@@ -44,6 +44,7 @@ __all__ = [
     "ActuatorGroupInfo",
     "Plant",
     "RotorPlant",
+    "actuated_matrices",
     "make_plant",
 ]
 
@@ -379,6 +380,57 @@ def time_rate(plant, time: str) -> float:
     return float(plant.omega) if time == "s" else 1.0
 
 
+def actuated_matrices(A_r, B_r, C_r, D_r, channels) -> tuple[np.ndarray, ...]:
+    """The rotor with second-order actuators in series: (A, B, C, D) of the state
+    [rotor states, (positions, rates) per channel] and the commands in degrees.
+
+    Each actuator y'' = w^2 (DEG u - y) - 2 zeta w y' (positions in rad) drives the rotor with
+    its angle, rate and acceleration through the rotor's angle-form inputs
+    (:meth:`hhc.models.RotorModel.angle_form`).  Every matrix may carry leading axes (the
+    azimuths of a periodic rotor).
+
+    Parameters
+    ----------
+    A_r, C_r : numpy.ndarray
+        Rotor state and output matrices, (..., nr, nr) and (..., p, nr).
+    B_r, D_r : tuple of numpy.ndarray
+        The rotor's input matrices of the angle, its rate and its acceleration [rad], each
+        (..., nr, n_in) and (..., p, n_in).
+    channels : sequence of (slice, Actuator)
+        Per actuator group, its three angle-form input columns and its actuator.
+
+    Returns
+    -------
+    A, B, C, D : numpy.ndarray
+        (..., n, n), (..., n, m), (..., p, n), (..., p, m) with n = nr + 6 g, m = 3 g.
+    """
+    B0, B1, B2 = B_r
+    D0, D1, D2 = D_r
+    lead, nr, p = A_r.shape[:-2], A_r.shape[-1], C_r.shape[-2]
+    n, m = nr + 6 * len(channels), 3 * len(channels)
+    A, B = np.zeros((*lead, n, n)), np.zeros((*lead, n, m))
+    C, D = np.zeros((*lead, p, n)), np.zeros((*lead, p, m))
+    A[..., :nr, :nr] = A_r
+    C[..., :nr] = C_r
+    I3 = np.eye(3)
+    for i, (cols, act) in enumerate(channels):
+        w, z = act.bandwidth_per_rev, act.damping
+        p0 = nr + 6 * i
+        pos, vel = slice(p0, p0 + 3), slice(p0 + 3, p0 + 6)
+        ui = slice(3 * i, 3 * i + 3)
+        A[..., pos, vel] = I3
+        A[..., vel, pos] = -(w**2) * I3
+        A[..., vel, vel] = -2 * z * w * I3
+        B[..., vel, ui] = w**2 * DEG * I3
+        A[..., :nr, pos] += B0[..., cols] - w**2 * B2[..., cols]
+        A[..., :nr, vel] += B1[..., cols] - 2 * z * w * B2[..., cols]
+        B[..., :nr, ui] += w**2 * DEG * B2[..., cols]
+        C[..., pos] += D0[..., cols] - w**2 * D2[..., cols]
+        C[..., vel] += D1[..., cols] - 2 * z * w * D2[..., cols]
+        D[..., ui] += w**2 * DEG * D2[..., cols]
+    return A, B, C, D
+
+
 def make_plant(
     rotor_or_model,
     flight: FlightCondition | None = None,
@@ -449,47 +501,20 @@ def make_plant(
             chans.append(
                 (gname, tuple(f"{tag}_{b}" for b in MBC), slice(3 + 3 * k, 6 + 3 * k), servoflap)
             )
-    n_act = 6 * len(chans)
-    nx = nr + n_act
-    m = 3 * len(chans)
-    A = np.zeros((nx, nx))
-    B = np.zeros((nx, m))
-    C = np.zeros((3, nx))
-    D = np.zeros((3, m))
+    channels = tuple((cols, act) for _, _, cols, act in chans)
+    A, B, C, D = actuated_matrices(A_rr, (B0, B1, B2), C_r, (D0, D1, D2), channels)
+    nx, m = B.shape
     C_pos = np.zeros((m, nx))
-    A[:nr, :nr] = A_rr
-    C[:, :nr] = C_r
     state_names = list(model.state_names[:nr])
-    for i, (gname, ins, cols, act) in enumerate(chans):
-        w, z = act.bandwidth_per_rev, act.damping
-        p0 = nr + 6 * i  # position states (rad)
-        v0 = p0 + 3  # rate states
-        pos, vel = slice(p0, p0 + 3), slice(v0, v0 + 3)
-        ui = slice(3 * i, 3 * i + 3)
-        I3 = np.eye(3)
-        # actuator: pos' = vel; vel' = w^2 (DEG u - pos) - 2 z w vel
-        A[pos, vel] = I3
-        A[vel, pos] = -(w**2) * I3
-        A[vel, vel] = -2 * z * w * I3
-        B[vel, ui] = w**2 * DEG * I3
-        acc_pos, acc_vel, acc_u = -(w**2) * I3, -2 * z * w * I3, w**2 * DEG * I3
-        # rotor driven by position, rate and acceleration of the actuator (angle form)
-        A[:nr, pos] += B0[:, cols]
-        A[:nr, vel] += B1[:, cols]
-        A[:nr, pos] += B2[:, cols] @ acc_pos
-        A[:nr, vel] += B2[:, cols] @ acc_vel
-        B[:nr, ui] += B2[:, cols] @ acc_u
-        C[:, pos] += D0[:, cols] + D2[:, cols] @ acc_pos
-        C[:, vel] += D1[:, cols] + D2[:, cols] @ acc_vel
-        D[:, ui] += D2[:, cols] @ acc_u
-        C_pos[ui, pos] = I3 / DEG
+    for i, (gname, ins, _, act) in enumerate(chans):
+        C_pos[3 * i : 3 * i + 3, nr + 6 * i : nr + 6 * i + 3] = np.eye(3) / DEG
         names_in += list(ins)
         groups.append(ActuatorGroupInfo(gname, ins, tuple(range(3 * i, 3 * i + 3)), act))
         state_names += [f"{n}_pos" for n in ins] + [f"{n}_rate" for n in ins]
     B_alpha = np.zeros((nx, 3))
     B_alpha[:nr] = model.parts["B_alpha"][:nr] * DEG
     D_alpha = model.parts["D_alpha"][:3] * DEG
-    blocks_state.append(("actuators", n_act))
+    blocks_state.append(("actuators", nx - nr))
     plant = Plant(
         model=model,
         A=A,
@@ -502,7 +527,7 @@ def make_plant(
         input_names=tuple(names_in),
         groups=tuple(groups),
         state_names=tuple(state_names),
-        info={"actuators": actuators, "blocks": blocks_state},
+        info={"actuators": actuators, "blocks": blocks_state, "channels": channels},
     )
     if not plant.is_stable():
         lam = np.linalg.eigvals(A)
