@@ -16,10 +16,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from numbers import Integral
 
 import numpy as np
 
+from hhc._validation import check_int
 from hhc.errors import InputError
 
 __all__ = [
@@ -58,8 +58,7 @@ def harmonic_vector_names(signals: Sequence[str], n_harmonic: int) -> list[str]:
     InputError
         If ``signals`` is a bare string or contains non-strings, or ``n_harmonic < 1``.
     """
-    if isinstance(n_harmonic, bool) or not isinstance(n_harmonic, Integral) or n_harmonic < 1:
-        raise InputError(f"n_harmonic must be an integer >= 1, got {n_harmonic!r}")
+    check_int("n_harmonic", n_harmonic, 1)
     if isinstance(signals, str) or not all(isinstance(s, str) for s in signals):
         raise InputError(
             f"signals must be a sequence of str names (not a single string), got {signals!r}"

@@ -62,6 +62,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from hhc._validation import check_int, check_real
 from hhc.conventions import DEG
 from hhc.errors import ModelError, RotorInputError
 
@@ -69,6 +70,7 @@ from .inflow import FlightCondition
 from .periodic import (
     PeriodicRotor,
     PolyMatrix,
+    default_harmonic,
     flight_condition,
     harmonic_balance,
     periodic_rotor,
@@ -594,11 +596,8 @@ def transition_maps(
     (one Magnus step of 2 h_s against two of h_s at every sample) must put the per-step error
     below ``tol`` (else the sub-steps are doubled).
     """
-    K = int(steps_per_rev)
-    if K < 1:
-        raise RotorInputError(f"steps_per_rev = {steps_per_rev!r} must be a positive integer")
-    if not (isinstance(tol, int | float) and 0 < tol < 1):
-        raise RotorInputError(f"tol = {tol!r} must be in (0, 1)")
+    K = check_int("steps_per_rev", steps_per_rev, 1, error=RotorInputError)
+    check_real("tol", tol, lo=0.0, hi=1.0, lo_open=True, hi_open=True, error=RotorInputError)
     n = int(n_states)
     Nsym = int(symmetry) if permutation is not None else 1
     h = 2.0 * math.pi / K
@@ -1006,11 +1005,8 @@ def blade_response(
             f"u_harmonics must be {2 * nu} finite numbers (cos, sin per input "
             f"{', '.join(rotor.input_names)}) [deg]; got shape {uh.shape}"
         )
-    h = rotor.n_blades if harmonic is None else harmonic
-    if not isinstance(h, int | np.integer) or h < 1:
-        raise RotorInputError(f"harmonic = {harmonic!r} must be a positive integer (per rev)")
-    if not isinstance(n_points, int | np.integer) or n_points < 4:
-        raise RotorInputError(f"n_points = {n_points!r} must be an integer >= 4")
+    h = default_harmonic(rotor.system, harmonic)
+    check_int("n_points", n_points, 4, error=RotorInputError)
     K = int(h) + 24 if n_harmonics is None else int(n_harmonics)
     U = np.zeros((2 * K + 1, nu, 1), dtype=complex)
     ph = (uh[0::2] - 1j * uh[1::2]) * DEG  # x = Re(ph e^{i h psi})

@@ -92,11 +92,12 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from hhc._validation import check_int
 from hhc.conventions import DEG
 from hhc.errors import RotorInputError
 
 from .inflow import FlightCondition, pitt_peters_matrices, trim_inflow
-from .statespace import INFLOW_OPTIONS, RotorStructure, rotor_structure
+from .statespace import INFLOW_OPTIONS, rotor_structure
 
 __all__ = [
     "HarmonicSolution",
@@ -353,19 +354,6 @@ class PeriodicRotor:
         return slice(n, n + 3)
 
 
-def _flap_integrals(st: RotorStructure, flaps):
-    props = st.props
-    if flaps is None:
-        defs = [(f.span, f.lift, f.moment) for f in props.servoflaps]
-    else:
-        spans = [tuple(map(float, f)) for f in flaps]
-        fp = props.with_servoflaps(spans)
-        defs = [(f.span, f.lift, f.moment) for f in fp.servoflaps]
-    if not defs:
-        raise RotorInputError(f"{props.name}: the model needs at least one servoflap")
-    return [st.flap(span, lift, moment) for span, lift, moment in defs], tuple(d[0] for d in defs)
-
-
 def flight_condition(flight) -> FlightCondition:
     """A flight condition from a :class:`FlightCondition`, an advance ratio or ``None`` (hover).
 
@@ -422,7 +410,7 @@ def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -
     if inflow not in INFLOW_OPTIONS:
         raise RotorInputError(f"inflow = {inflow!r}; allowed: {', '.join(INFLOW_OPTIONS)}")
     props = st.props
-    flap_int, spans = _flap_integrals(st, flaps)
+    flap_int = [fi for _, fi in st.servoflaps(flaps)]
     nf = len(flap_int)
     ct_sigma = props.ct_sigma if flight.ct_sigma is None else flight.ct_sigma
     state = trim_inflow(flight, props.solidity * ct_sigma)
@@ -682,10 +670,9 @@ def default_harmonic(system: PeriodicRotor, harmonic) -> int:
     RotorInputError
         If ``harmonic`` is not a positive integer.
     """
-    h = system.n_blades if harmonic is None else harmonic
-    if not isinstance(h, int | np.integer) or h < 1:
-        raise RotorInputError(f"harmonic = {harmonic!r} must be a positive integer (per rev)")
-    return int(h)
+    if harmonic is None:
+        return system.n_blades
+    return check_int("harmonic (per rev)", harmonic, 1, error=RotorInputError)
 
 
 def periodic_tmatrix(

@@ -118,6 +118,31 @@ class RotorStructure:
             moment=moment,
         )
 
+    def servoflaps(self, flaps=None) -> list[tuple[tuple[float, float], FlapIntegrals]]:
+        """The servoflaps of a model of this rotor: each one's span and App. A.1 integrals.
+
+        Parameters
+        ----------
+        flaps : list of (float, float), optional
+            Servoflap spans r/R overriding the rotor file's (the file's effectiveness values
+            kept, :meth:`RotorProperties.with_servoflaps` checks the spans).
+
+        Returns
+        -------
+        list of ((float, float), FlapIntegrals)
+
+        Raises
+        ------
+        RotorInputError
+            If there is no servoflap, or a span is invalid.
+        """
+        props = self.props
+        if flaps is not None:
+            props = props.with_servoflaps([tuple(map(float, f)) for f in flaps])
+        if not props.servoflaps:
+            raise RotorInputError(f"{props.name}: the model needs at least one servoflap")
+        return [(f.span, self.flap(f.span, f.lift, f.moment)) for f in props.servoflaps]
+
 
 def rotor_structure(
     rotor: RotorStructure | RotorProperties | str | Path, *, n_modes: int = 9, n_elements: int = 40
@@ -537,14 +562,7 @@ def build_model(
         raise RotorInputError(f"inflow = {inflow!r}; allowed: {', '.join(INFLOW_OPTIONS)}")
     st = rotor_structure(rotor, n_modes=n_modes, n_elements=n_elements)
     props = st.props
-    if flaps is None:
-        flap_defs = [(f.span, f.lift, f.moment) for f in props.servoflaps]
-    else:
-        spans = [tuple(map(float, f)) for f in flaps]
-        flap_props = props.with_servoflaps(spans)  # validates spans (inside span, no overlap)
-        flap_defs = [(f.span, f.lift, f.moment) for f in flap_props.servoflaps]
-    if not flap_defs:
-        raise RotorInputError(f"{props.name}: the model needs at least one servoflap")
+    flap_spans, flap_int = zip(*st.servoflaps(flaps), strict=True)
     ct_sigma = props.ct_sigma if flight.ct_sigma is None else flight.ct_sigma
     state = trim_inflow(flight, props.solidity * ct_sigma)
     mu, e = flight.mu, props.hinge_offset
@@ -556,7 +574,6 @@ def build_model(
     # Eq. 2.54 aerodynamic forcing (A.4)
     Lm = mbc.lift_matrices(st.aero, mu)
     Mm = mbc.moment_matrices(st.aero, mu)
-    flap_int = [st.flap(span, lift, moment) for span, lift, moment in flap_defs]
     L_eta = np.hstack([sum(mbc.flap_force_matrices(fi, mu)) for fi in flap_int])
     # Eqs. 2.74-2.75 hub loads (A.5, A.6)
     G = mbc.gamma_matrices(st.aero, mu, e)
@@ -641,13 +658,13 @@ def build_model(
         structure=st,
         flight=flight,
         inflow=state,
-        flaps=tuple(span for span, _, _ in flap_defs),
+        flaps=tuple(flap_spans),
         inflow_model=inflow,
         A=A,
         B=B,
         C=C,
         D=D,
         state_names=names,
-        input_names=_input_names(len(flap_defs)),
+        input_names=_input_names(len(flap_spans)),
         parts={"C_aero": C_aero[:, keep], "D_aero": D_aero, "B_alpha": B_alpha, "D_alpha": D_alpha},
     )

@@ -5,8 +5,6 @@ Every invalid argument raises :class:`hhc.errors.InputError` (a ``ValueError``) 
 
 from __future__ import annotations
 
-from numbers import Integral
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -21,12 +19,8 @@ TWO_PI = 2.0 * np.pi
 
 
 def n_blades_arg(n_blades: object) -> int:
-    if isinstance(n_blades, bool) or not isinstance(n_blades, Integral) or int(n_blades) < 3:
-        raise InputError(
-            f"n_blades must be an integer >= 3 (MBC with x_0, x_c, x_s only is invertible "
-            f"for N >= 3), got {n_blades!r}"
-        )
-    return int(n_blades)
+    # MBC with x_0, x_c, x_s only is invertible for N >= 3
+    return check_int("n_blades", n_blades, 3)
 
 
 def harmonic_arg(n_harmonic: object, steps_per_rev: int) -> int:

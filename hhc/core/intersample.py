@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from hhc._validation import check_int, check_real
 from hhc.core.bladeframe import mbc_to_blades
 from hhc.errors import InputError
 
@@ -155,10 +156,8 @@ def intersample_maps(
     """
     A = np.asarray(A, dtype=float)
     B = np.asarray(B, dtype=float)
-    if not (isinstance(points, int | np.integer) and not isinstance(points, bool) and points >= 1):
-        raise InputError(f"points = {points!r} must be an integer >= 1 (instants per step)")
-    if not (math.isfinite(h) and h > 0):
-        raise InputError(f"step h = {h!r} must be finite and > 0")
+    check_int("points (instants per step)", points, 1)
+    check_real("step h", h, lo=0.0, lo_open=True)
     n, m = B.shape
     M = np.zeros((n + 2 * m, n + 2 * m))
     M[:n, :n], M[:n, n : n + m] = A, B

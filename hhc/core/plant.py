@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hhc import defaults
-from hhc._validation import check_array, is_number
+from hhc._validation import check_array, check_int, is_number
 from hhc.conventions import DEG, HUB_OUTPUTS, MBC, tmatrix_from_response
 from hhc.errors import InputError, ModelError
 from hhc.models import FlightCondition, RotorModel, build_model
@@ -303,9 +303,7 @@ class Plant(RotorPlant):
         InputError
             If ``harmonic`` is not a positive integer.
         """
-        n = self.harmonic if harmonic is None else harmonic
-        if not isinstance(n, int | np.integer) or n < 1:
-            raise InputError(f"harmonic = {n!r} must be a positive integer")
+        n = self.harmonic if harmonic is None else check_int("harmonic", harmonic, 1)
         G = self.frequency_response([float(n)], g_units=g_units)[0]
         return tmatrix_from_response(G)
 
