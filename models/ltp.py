@@ -71,11 +71,10 @@ from .periodic import (
     PeriodicRotor,
     PolyMatrix,
     default_harmonic,
-    flight_condition,
     harmonic_balance,
     periodic_rotor,
 )
-from .statespace import RotorStructure, rotor_structure
+from .statespace import RotorStructure, flight_condition, rotor_structure
 
 __all__ = [
     "BladeOutputs",

@@ -96,15 +96,14 @@ from hhc._validation import check_int
 from hhc.conventions import DEG
 from hhc.errors import RotorInputError
 
-from .inflow import FlightCondition, pitt_peters_matrices, trim_inflow
-from .statespace import INFLOW_OPTIONS, rotor_structure
+from .inflow import pitt_peters_matrices, trim_inflow
+from .statespace import INFLOW_OPTIONS, flight_condition, rotor_structure
 
 __all__ = [
     "HarmonicSolution",
     "PeriodicRotor",
     "PolyMatrix",
     "default_harmonic",
-    "flight_condition",
     "harmonic_balance",
     "periodic_rotor",
     "periodic_tmatrix",
@@ -352,32 +351,6 @@ class PeriodicRotor:
     def inflow_slice(self) -> slice:
         n = self.n_blades * self.n_modes
         return slice(n, n + 3)
-
-
-def flight_condition(flight) -> FlightCondition:
-    """A flight condition from a :class:`FlightCondition`, an advance ratio or ``None`` (hover).
-
-    Parameters
-    ----------
-    flight : FlightCondition, float or None
-        The flight condition, or an advance ratio mu (edgewise flight), or ``None`` for hover.
-
-    Returns
-    -------
-    FlightCondition
-
-    Raises
-    ------
-    RotorInputError
-        For any other value.
-    """
-    if flight is None:
-        return FlightCondition()
-    if isinstance(flight, FlightCondition):
-        return flight
-    if isinstance(flight, int | float):
-        return FlightCondition(float(flight))
-    raise RotorInputError("flight must be a FlightCondition or an advance ratio mu")
 
 
 def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -> PeriodicRotor:

@@ -49,6 +49,7 @@ __all__ = [
     "RotorModel",
     "RotorStructure",
     "build_model",
+    "flight_condition",
     "rotor_structure",
 ]
 
@@ -184,6 +185,32 @@ def rotor_structure(
     blade = nondimensional(props)
     modes = blade_modes(blade, n_modes=n_modes, n_elements=n_elements)
     return structure_from_modes(props, blade, modes)
+
+
+def flight_condition(flight) -> FlightCondition:
+    """A flight condition from a :class:`FlightCondition`, an advance ratio or ``None`` (hover).
+
+    Parameters
+    ----------
+    flight : FlightCondition, float or None
+        The flight condition, or an advance ratio mu (edgewise flight), or ``None`` for hover.
+
+    Returns
+    -------
+    FlightCondition
+
+    Raises
+    ------
+    RotorInputError
+        For any other value.
+    """
+    if flight is None:
+        return FlightCondition()
+    if isinstance(flight, FlightCondition):
+        return flight
+    if isinstance(flight, int | float):
+        return FlightCondition(float(flight))
+    raise RotorInputError("flight must be a FlightCondition or an advance ratio mu")
 
 
 def structure_from_modes(
@@ -514,7 +541,7 @@ def _input_names(n_flaps: int) -> tuple[str, ...]:
 
 def build_model(
     rotor: RotorProperties | RotorStructure | str,
-    flight: FlightCondition | None = None,
+    flight: FlightCondition | float | None = None,
     *,
     flaps=None,
     inflow: str = "dynamic",
@@ -529,8 +556,8 @@ def build_model(
         Rotor name or file path, a :class:`RotorProperties` or a precomputed
         :class:`RotorStructure` (reuse the structure across flight conditions and flap spans:
         it holds the modes).
-    flight : FlightCondition, optional
-        Flight condition (default hover).
+    flight : FlightCondition or float, optional
+        Flight condition, or an advance ratio mu (default hover, :func:`flight_condition`).
     flaps : list of (float, float), optional
         (inner, outer) r/R spans overriding the rotor file's servoflaps (the file's first flap
         supplies n-bar and p-bar); ``None`` keeps the file's flaps.
@@ -555,9 +582,7 @@ def build_model(
     ModelError
         If the state-space matrices are not finite.
     """
-    flight = FlightCondition() if flight is None else flight
-    if not isinstance(flight, FlightCondition):
-        raise RotorInputError("flight must be a FlightCondition")
+    flight = flight_condition(flight)
     if inflow not in INFLOW_OPTIONS:
         raise RotorInputError(f"inflow = {inflow!r}; allowed: {', '.join(INFLOW_OPTIONS)}")
     st = rotor_structure(rotor, n_modes=n_modes, n_elements=n_elements)

@@ -27,7 +27,6 @@ from hhc.models import FlightCondition, build_model, rotor_structure
 from hhc.models.ltp import floquet_multipliers
 from hhc.models.periodic import (
     default_harmonic,
-    flight_condition,
     periodic_rotor,
     periodic_tmatrix,
 )
@@ -68,7 +67,7 @@ def lti_tmatrix(
         Hub-load coefficients per degree of input.
     """
     st = rotor_structure(rotor_or_structure)
-    model = build_model(st, flight_condition(flight), flaps=flaps, inflow=inflow)
+    model = build_model(st, flight, flaps=flaps, inflow=inflow)
     h = st.props.blades if harmonic is None else int(harmonic)
     G = model.frequency_response([h])[0, :3, :]
     return tmatrix_from_response(G)

@@ -349,7 +349,7 @@ def lifted_bytes(steps_per_rev: int, n_states: int, n_inputs: int, n_outputs: in
     return 8.0 * 4 * float(steps_per_rev) * (n_outputs + n_inputs) * row
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class PeriodicDiscretePlant(DiscretePlant):
     """Exact sampled periodic plant: per-step maps and the lifted per-revolution maps.
 
@@ -376,10 +376,10 @@ class PeriodicDiscretePlant(DiscretePlant):
 
     time_invariant: ClassVar[bool] = False
 
-    Phi_j: np.ndarray = None
-    Gamma_j: np.ndarray = None
-    C_j: np.ndarray = None
-    D_j: np.ndarray = None
+    Phi_j: np.ndarray
+    Gamma_j: np.ndarray
+    C_j: np.ndarray
+    D_j: np.ndarray
     G_cmd: np.ndarray | None = None
     L_cmd: np.ndarray | None = None
     Z_cmd: np.ndarray | None = None
