@@ -145,7 +145,10 @@ class DiscretePlant:
             (read-only broadcast views); a periodic plant has its own per step.
         """
         K, pl = self.steps_per_rev, self.plant
-        return tuple(np.broadcast_to(M, (K, *M.shape)) for M in (self.Phi, self.Gamma, pl.C, pl.D))
+        Phi, Gamma, C, D = (
+            np.broadcast_to(M, (K, *M.shape)) for M in (self.Phi, self.Gamma, pl.C, pl.D)
+        )
+        return Phi, Gamma, C, D
 
     @property
     def dt(self) -> float:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -19,7 +20,12 @@ from hhc._archive import Archived
 from hhc._validation import check_int
 from hhc.conventions import harmonic_vector_names
 from hhc.core.bladeframe import mbc_to_blades
-from hhc.core.intersample import DEFAULT_POINTS_PER_STEP, REFINE_FACTOR, RunDeflection
+from hhc.core.intersample import (
+    DEFAULT_POINTS_PER_STEP,
+    REFINE_FACTOR,
+    IntersampleMaps,
+    RunDeflection,
+)
 from hhc.core.plant import Actuator, ActuatorGroupInfo, Plant
 from hhc.errors import InputError, RunError
 
@@ -237,8 +243,11 @@ class SimulationResult(Archived):
     controller_events: tuple = ()
     harmonic_names: tuple[str, ...] = ()
     vibration_weights: np.ndarray | None = None
-    _histories: object = field(default=None, repr=False, compare=False)
-    _intersample: object = field(default=None, repr=False, compare=False)
+    # the sample histories, formed on first access, and the intersample maps by instants per step
+    _histories: Callable[[], dict] = field(default=dict, repr=False, compare=False)
+    _intersample: Callable[[int], IntersampleMaps] | None = field(
+        default=None, repr=False, compare=False
+    )
 
     @cached_property
     def _samples(self) -> dict:

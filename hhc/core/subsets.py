@@ -17,6 +17,7 @@ condition instead of once per actuator set (:func:`hhc.studies.scenario.plant_of
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import numpy as np
 
@@ -60,7 +61,7 @@ def subset_plant(plant, actuators: str):
         raise InputError(f"actuators = {actuators!r}; allowed: {', '.join(ACTUATOR_CHOICES)}")
     if not isinstance(plant, Plant | PeriodicPlant):
         raise InputError("subset_plant needs a Plant or a PeriodicPlant")
-    settings = {}
+    settings: dict[str, Any] = {}
     for g in plant.groups:
         settings["swashplate" if g.name == "swashplate" else "servoflap"] = g.actuator
     missing = [
@@ -122,7 +123,7 @@ def actuator_subset(dp: DiscretePlant, plant) -> DiscretePlant:
             "discretized plant; discretize it (discretize)"
         )
     index = {g.name: (i, g) for i, g in enumerate(full.groups)}
-    states, inputs = list(range(nz)), []
+    states, inputs = list(range(nz)), list[int]()
     for g in plant.groups:
         if g.name not in index or index[g.name][1].actuator != g.actuator:
             raise InputError(
@@ -159,21 +160,21 @@ def actuator_subset(dp: DiscretePlant, plant) -> DiscretePlant:
         "Z_x": dp.Z_x[:, I],
         "Z_u": dp.Z_u[:, J2],
     }
-    if periodic:
+    if isinstance(dp, PeriodicDiscretePlant):
         info = dict(dp.maps_info)
         info["floquet_spectral_radius"] = float(np.abs(np.linalg.eigvals(Phi_rev)).max())
         info["cut_from"] = full.info.get("actuators")
-        cmd = dp.L_cmd is not None
-        cut |= {
+        every = slice(None)
+        cut |= {  # (the continuous-command maps are None unless computed)
             "Phi_j": rows_cols(dp.Phi_j, I, I),
             "Gamma_j": rows_cols(dp.Gamma_j, I, J),
             "C_j": dp.C_j[..., I],
             "D_j": dp.D_j[..., J],
-            "G_cmd": rows_cols(dp.G_cmd, I, J2) if cmd else None,
-            "L_cmd": rows_cols(dp.L_cmd, I, J2) if cmd else None,
-            "Z_cmd": dp.Z_cmd[:, J2] if cmd else None,
-            "H_cmd": dp.H_cmd[..., J2] if cmd else None,
-            "Hpos_cmd": rows_cols(dp.Hpos_cmd, J, J2) if cmd else None,
+            "G_cmd": rows_cols(dp.G_cmd, I, J2),
+            "L_cmd": rows_cols(dp.L_cmd, I, J2),
+            "Z_cmd": rows_cols(dp.Z_cmd, every, J2),
+            "H_cmd": rows_cols(dp.H_cmd, every, J2),
+            "Hpos_cmd": rows_cols(dp.Hpos_cmd, J, J2),
             "maps_info": info,
         }
     return dataclasses.replace(dp, **cut)
