@@ -69,7 +69,6 @@ from hhc.errors import ModelError, RotorInputError
 from .inflow import FlightCondition
 from .periodic import (
     PeriodicRotor,
-    PolyMatrix,
     default_harmonic,
     harmonic_balance,
     periodic_rotor,
@@ -89,25 +88,6 @@ __all__ = [
     "period_map",
     "transition_maps",
 ]
-
-
-# ---------------------------------------------------------------------------------------------
-# batched evaluation of the trig-polynomial matrices of hhc.models.periodic
-# ---------------------------------------------------------------------------------------------
-def _stack(pm: PolyMatrix) -> tuple[np.ndarray, np.ndarray]:
-    """(harmonics j, coefficients (n_j, rows, cols) complex) of a polynomial matrix."""
-    js = np.array(sorted(pm.terms), dtype=int)
-    if js.size == 0:
-        return np.zeros(1, dtype=int), np.zeros((1, *pm.shape), dtype=complex)
-    return js, np.array([pm.terms[j] for j in js])
-
-
-def _evaluate(pm: PolyMatrix, psi: np.ndarray, d: int = 0) -> np.ndarray:
-    """d-th psi-derivative of a polynomial matrix at the azimuths ``psi``: (T, rows, cols)."""
-    js, coef = _stack(pm)
-    phase = np.exp(1j * np.outer(psi, js)) * (1j * js[None, :]) ** d
-    out = phase @ coef.reshape(js.size, -1)
-    return out.real.reshape(psi.size, *pm.shape)
 
 
 @dataclass(frozen=True)
@@ -274,11 +254,11 @@ class LTPRotor:
         nb = N * nm
         nu = s.n_u
         il = slice(nb, nb + 3)  # inflow rows/columns of the second-order form
-        P0, P1 = _evaluate(s.P[0], psi), _evaluate(s.P[1], psi)
-        Q = [_evaluate(s.Q[d], psi) for d in range(3)]
-        O = [_evaluate(s.O[d], psi) for d in range(3)]
-        V = [_evaluate(s.V[d], psi) for d in range(3)]
-        Mw = [_evaluate(s.Mw, psi, d) for d in range(3)]
+        P0, P1 = s.P[0].evaluate(psi), s.P[1].evaluate(psi)
+        Q = [s.Q[d].evaluate(psi) for d in range(3)]
+        O = [s.O[d].evaluate(psi) for d in range(3)]
+        V = [s.V[d].evaluate(psi) for d in range(3)]
+        Mw = [s.Mw.evaluate(psi, d) for d in range(3)]
         _check_structure(P1, O, nb)
         # forcing in terms of u, u', u'': F0 = Q0 Mw + Q1 Mw' + Q2 Mw'', F1 = Q1 Mw + 2 Q2 Mw',
         # F2 = Q2 Mw; the same for the output feedthrough with V

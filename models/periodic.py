@@ -263,11 +263,31 @@ class PolyMatrix:
             for jw, w in weight.items():
                 self.add(rows, slice(None), {j + jw: c[src_rows]}, scale * w)
 
+    def evaluate(self, psi, d: int = 0) -> np.ndarray:
+        """The d-th psi-derivative of the matrix at the azimuths ``psi``.
+
+        Parameters
+        ----------
+        psi : array_like, shape (T,)
+            Azimuths [rad].
+        d : int, optional
+            Derivative order.
+
+        Returns
+        -------
+        numpy.ndarray, shape (T, rows, cols)
+        """
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        js = np.array(sorted(self.terms), dtype=int)
+        if js.size == 0:
+            return np.zeros((psi.size, *self.shape))
+        coef = np.array([self.terms[j] for j in js])
+        phase = np.exp(1j * np.outer(psi, js)) * (1j * js[None, :]) ** d
+        out = phase @ coef.reshape(js.size, -1)
+        return out.real.reshape(psi.size, *self.shape)
+
     def __call__(self, psi: float) -> np.ndarray:
-        out = np.zeros(self.shape)
-        for j, c in self.terms.items():
-            out += np.real(np.exp(1j * j * psi) * c)
-        return out
+        return self.evaluate(psi)[0]
 
 
 @dataclass

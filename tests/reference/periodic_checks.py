@@ -21,7 +21,6 @@ from hhc.conventions import DEG
 from hhc.errors import RotorInputError
 from hhc.models.periodic import (
     PeriodicRotor,
-    PolyMatrix,
     default_harmonic,
     harmonic_balance,
     periodic_rotor,
@@ -147,7 +146,7 @@ def floquet_tmatrix(
         for i in range(nu):
             u[:, i, 2 * i] = (c, -h * s, -(h**2) * c)
             u[:, i, 2 * i + 1] = (s, h * c, -(h**2) * s)
-        M = [_poly_derivative(Mw, d, psi) for d in range(3)]
+        M = [Mw.evaluate(psi, d)[0] for d in range(3)]
         return (M[0] @ u[0], M[1] @ u[0] + M[0] @ u[1], M[2] @ u[0] + 2 * M[1] @ u[1] + M[0] @ u[2])
 
     def derivatives(psi, Z, forced):
@@ -201,11 +200,3 @@ def floquet_tmatrix(
     if return_multipliers:
         return T * DEG, np.linalg.eigvals(ZT[:, :nz])
     return T * DEG
-
-
-def _poly_derivative(pm: PolyMatrix, d: int, psi: float) -> np.ndarray:
-    """d-th psi-derivative of a :class:`PolyMatrix` at ``psi``."""
-    out = np.zeros(pm.shape)
-    for j, c in pm.terms.items():
-        out += np.real((1j * j) ** d * np.exp(1j * j * psi) * c)
-    return out
