@@ -150,7 +150,7 @@ def test_simulation_matches_control_forced_response(plant):
 def test_seconds_time_scaling(plant):
     """d/dt = Omega d/dpsi: the seconds system at omega [rad/s] equals the psi system at
     omega / Omega per rev."""
-    sys_s = plant.state_space_seconds()
+    sys_s = plant.state_space(time="s")
     w = 3.0 * plant.omega
     G_s = sys_s(1j * w)
     G_p = plant.frequency_response([3.0])[0]

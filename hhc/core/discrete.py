@@ -170,7 +170,18 @@ class DiscretePlant:
         -------
         numpy.ndarray, complex, shape (F, p, m)
             Hub loads (coefficients, or g) per degree of command.
+
+        Raises
+        ------
+        InputError
+            For a periodic plant: a sinusoid comes out at several harmonics (use
+            :meth:`tmatrix`).
         """
+        if not self.time_invariant:
+            raise InputError(
+                "a periodic plant has no frequency response (a sinusoid comes out at several "
+                "harmonics); use tmatrix() for the N/rev T-matrix or steady_harmonics()"
+            )
         w = np.atleast_1d(np.asarray(omega_per_rev, dtype=float))
         z = np.exp(1j * w * self.dt)
         n = self.Phi.shape[0]
@@ -417,26 +428,6 @@ class PeriodicDiscretePlant(DiscretePlant):
             Hpos_u=self.Hpos_cmd,
             Z_u=self.Z_cmd,
             maps_info={**self.maps_info, "commands": "continuous"},
-        )
-
-    def frequency_response(self, omega_per_rev, *, g_units: bool = False) -> np.ndarray:
-        """Not defined for a periodic plant: always raises.
-
-        Parameters
-        ----------
-        omega_per_rev : array_like
-            Frequencies (ignored).
-        g_units : bool
-            Ignored.
-
-        Raises
-        ------
-        InputError
-            Always: a sinusoid comes out at several harmonics (use :meth:`tmatrix`).
-        """
-        raise InputError(
-            "a periodic plant has no frequency response (a sinusoid comes out at several "
-            "harmonics); use tmatrix() for the N/rev T-matrix or steady_harmonics()"
         )
 
     def tmatrix(

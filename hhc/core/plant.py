@@ -349,11 +349,6 @@ class Plant(RotorPlant):
             name=name,
         )
 
-    def state_space_seconds(self):
-        """The same system with time in seconds (d/dt = Omega d/dpsi), coefficient outputs:
-        ``state_space(time="s")``."""
-        return self.state_space(time="s", name="plant_seconds")
-
     def is_stable(self) -> bool:
         return bool(np.max(np.linalg.eigvals(self.A).real) < 0)
 
