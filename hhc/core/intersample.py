@@ -601,7 +601,9 @@ class RunDeflection:
     def deflection(self, g, pos: np.ndarray, psi: np.ndarray) -> np.ndarray:
         """(N_blades, revs, L) deflection of group ``g`` from positions (revs, L, m) at the
         in-revolution azimuths ``psi`` (L,) [rad] (``x_0 + x_c cos psi_q + x_s sin psi_q``,
-        trim included; the trig factors once per azimuth, not per revolution).
+        trim included).  The trig factors are evaluated once per azimuth, not per revolution:
+        :func:`hhc.core.bladeframe.mbc_to_blades` (which broadcasts them over the revolutions)
+        makes the continuous peaks 1.7 times slower.
 
         Parameters
         ----------
