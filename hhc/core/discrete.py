@@ -419,14 +419,15 @@ class PeriodicDiscretePlant(DiscretePlant):
         instead of held samples (for harmonic controllers and open-loop inputs; a check of
         the sampled loop against the continuous-time periodic T).  Needs
         ``exact_commands=True`` in :func:`discretize`."""
-        if self.L_cmd is None:
+        L, H, Hp, Z = self.L_cmd, self.H_cmd, self.Hpos_cmd, self.Z_cmd
+        if L is None or H is None or Hp is None or Z is None:
             raise InputError("continuous_commands() needs discretize(..., exact_commands=True)")
         return dataclasses.replace(
             self,
-            L_u=self.L_cmd,
-            H_u=self.H_cmd,
-            Hpos_u=self.Hpos_cmd,
-            Z_u=self.Z_cmd,
+            L_u=L,
+            H_u=H,
+            Hpos_u=Hp,
+            Z_u=Z,
             maps_info={**self.maps_info, "commands": "continuous"},
         )
 
@@ -458,7 +459,7 @@ class PeriodicDiscretePlant(DiscretePlant):
         if hold == "zoh":
             L, Z = self.L_u, self.Z_u
         elif hold == "exact":
-            if self.L_cmd is None:
+            if self.L_cmd is None or self.Z_cmd is None:
                 raise InputError('hold="exact" needs discretize(..., exact_commands=True)')
             L, Z = self.L_cmd, self.Z_cmd
         else:

@@ -36,7 +36,8 @@ def _three(name: str, v) -> tuple[float, float, float]:
         ) from exc
     if len(items) != 3 or not all(is_number(x) and math.isfinite(x) for x in items):
         raise InputError(f"{name} must be three finite numbers; got {v!r}")
-    return tuple(float(x) for x in items)
+    a, b, c = (float(x) for x in items)
+    return a, b, c
 
 
 @dataclass(frozen=True)

@@ -112,8 +112,8 @@ class ActuatorGroupInfo:
     """
 
     name: str  # 'swashplate' or 'servoflap', 'servoflap2', ...
-    inputs: tuple[str, str, str]
-    index: tuple[int, int, int]
+    inputs: tuple[str, ...]
+    index: tuple[int, ...]
     actuator: Actuator
 
 
@@ -484,7 +484,7 @@ def make_plant(
     names_in: list[str] = []
     groups: list[ActuatorGroupInfo] = []
     # angle-form input columns of the rotor: [theta (3), eta (3 per flap)]
-    chans = []
+    chans: list[tuple[str, tuple[str, ...], slice, Actuator]] = []
     if use_swash:
         chans.append(("swashplate", ("theta_0", "theta_c", "theta_s"), slice(0, 3), swashplate))
     if use_flap:
