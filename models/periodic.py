@@ -403,7 +403,7 @@ def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -
     if inflow not in INFLOW_OPTIONS:
         raise RotorInputError(f"inflow = {inflow!r}; allowed: {', '.join(INFLOW_OPTIONS)}")
     props = st.props
-    flap_int = [fi for _, fi in st.servoflaps(flaps)]
+    flap_int = [fi for _, fi in st.model_flaps(flaps)]
     nf = len(flap_int)
     ct_sigma = props.ct_sigma if flight.ct_sigma is None else flight.ct_sigma
     state = trim_inflow(flight, props.solidity * ct_sigma)

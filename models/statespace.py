@@ -119,7 +119,7 @@ class RotorStructure:
             moment=moment,
         )
 
-    def servoflaps(self, flaps=None) -> list[tuple[tuple[float, float], FlapIntegrals]]:
+    def model_flaps(self, flaps=None) -> list[tuple[tuple[float, float], FlapIntegrals]]:
         """The servoflaps of a model of this rotor: each one's span and App. A.1 integrals.
 
         Parameters
@@ -587,7 +587,7 @@ def build_model(
         raise RotorInputError(f"inflow = {inflow!r}; allowed: {', '.join(INFLOW_OPTIONS)}")
     st = rotor_structure(rotor, n_modes=n_modes, n_elements=n_elements)
     props = st.props
-    flap_spans, flap_int = zip(*st.servoflaps(flaps), strict=True)
+    flap_spans, flap_int = zip(*st.model_flaps(flaps), strict=True)
     ct_sigma = props.ct_sigma if flight.ct_sigma is None else flight.ct_sigma
     state = trim_inflow(flight, props.solidity * ct_sigma)
     mu, e = flight.mu, props.hinge_offset
