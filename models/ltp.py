@@ -62,18 +62,18 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from hhc._validation import check_int, check_real
+from hhc.conventions import DEG
 from hhc.errors import ModelError, RotorInputError
 
 from .inflow import FlightCondition
 from .periodic import (
     PeriodicRotor,
-    _flight,
-    _PolyMatrix,
-    _structure,
+    default_harmonic,
     harmonic_balance,
     periodic_rotor,
 )
-from .statespace import RotorStructure
+from .statespace import RotorStructure, flight_condition, rotor_structure
 
 __all__ = [
     "BladeOutputs",
@@ -88,27 +88,6 @@ __all__ = [
     "period_map",
     "transition_maps",
 ]
-
-DEG = math.pi / 180.0
-
-
-# ---------------------------------------------------------------------------------------------
-# batched evaluation of the trig-polynomial matrices of hhc.models.periodic
-# ---------------------------------------------------------------------------------------------
-def _stack(pm: _PolyMatrix) -> tuple[np.ndarray, np.ndarray]:
-    """(harmonics j, coefficients (n_j, rows, cols) complex) of a polynomial matrix."""
-    js = np.array(sorted(pm.terms), dtype=int)
-    if js.size == 0:
-        return np.zeros(1, dtype=int), np.zeros((1, *pm.shape), dtype=complex)
-    return js, np.array([pm.terms[j] for j in js])
-
-
-def _evaluate(pm: _PolyMatrix, psi: np.ndarray, d: int = 0) -> np.ndarray:
-    """d-th psi-derivative of a polynomial matrix at the azimuths ``psi``: (T, rows, cols)."""
-    js, coef = _stack(pm)
-    phase = np.exp(1j * np.outer(psi, js)) * (1j * js[None, :]) ** d
-    out = phase @ coef.reshape(js.size, -1)
-    return out.real.reshape(psi.size, *pm.shape)
 
 
 @dataclass(frozen=True)
@@ -275,11 +254,11 @@ class LTPRotor:
         nb = N * nm
         nu = s.n_u
         il = slice(nb, nb + 3)  # inflow rows/columns of the second-order form
-        P0, P1 = _evaluate(s.P[0], psi), _evaluate(s.P[1], psi)
-        Q = [_evaluate(s.Q[d], psi) for d in range(3)]
-        O = [_evaluate(s.O[d], psi) for d in range(3)]
-        V = [_evaluate(s.V[d], psi) for d in range(3)]
-        Mw = [_evaluate(s.Mw, psi, d) for d in range(3)]
+        P0, P1 = s.P[0].evaluate(psi), s.P[1].evaluate(psi)
+        Q = [s.Q[d].evaluate(psi) for d in range(3)]
+        O = [s.O[d].evaluate(psi) for d in range(3)]
+        V = [s.V[d].evaluate(psi) for d in range(3)]
+        Mw = [s.Mw.evaluate(psi, d) for d in range(3)]
         _check_structure(P1, O, nb)
         # forcing in terms of u, u', u'': F0 = Q0 Mw + Q1 Mw' + Q2 Mw'', F1 = Q1 Mw + 2 Q2 Mw',
         # F2 = Q2 Mw; the same for the output feedthrough with V
@@ -399,8 +378,8 @@ def ltp_rotor(
     -------
     LTPRotor
     """
-    st = _structure(rotor)
-    fl = _flight(flight)
+    st = rotor_structure(rotor)
+    fl = flight_condition(flight)
     sysm = periodic_rotor(st, fl, flaps=flaps, inflow=inflow) if system is None else system
     props = st.props
     if flaps is None:
@@ -596,11 +575,8 @@ def transition_maps(
     (one Magnus step of 2 h_s against two of h_s at every sample) must put the per-step error
     below ``tol`` (else the sub-steps are doubled).
     """
-    K = int(steps_per_rev)
-    if K < 1:
-        raise RotorInputError(f"steps_per_rev = {steps_per_rev!r} must be a positive integer")
-    if not (isinstance(tol, int | float) and 0 < tol < 1):
-        raise RotorInputError(f"tol = {tol!r} must be in (0, 1)")
+    K = check_int("steps_per_rev", steps_per_rev, 1, error=RotorInputError)
+    check_real("tol", tol, lo=0.0, hi=1.0, lo_open=True, hi_open=True, error=RotorInputError)
     n = int(n_states)
     Nsym = int(symmetry) if permutation is not None else 1
     h = 2.0 * math.pi / K
@@ -1008,11 +984,8 @@ def blade_response(
             f"u_harmonics must be {2 * nu} finite numbers (cos, sin per input "
             f"{', '.join(rotor.input_names)}) [deg]; got shape {uh.shape}"
         )
-    h = rotor.n_blades if harmonic is None else harmonic
-    if not isinstance(h, int | np.integer) or h < 1:
-        raise RotorInputError(f"harmonic = {harmonic!r} must be a positive integer (per rev)")
-    if not isinstance(n_points, int | np.integer) or n_points < 4:
-        raise RotorInputError(f"n_points = {n_points!r} must be an integer >= 4")
+    h = default_harmonic(rotor.system, harmonic)
+    check_int("n_points", n_points, 4, error=RotorInputError)
     K = int(h) + 24 if n_harmonics is None else int(n_harmonics)
     U = np.zeros((2 * K + 1, nu, 1), dtype=complex)
     ph = (uh[0::2] - 1j * uh[1::2]) * DEG  # x = Re(ph e^{i h psi})

@@ -49,6 +49,7 @@ __all__ = [
     "RotorModel",
     "RotorStructure",
     "build_model",
+    "flight_condition",
     "rotor_structure",
 ]
 
@@ -118,35 +119,98 @@ class RotorStructure:
             moment=moment,
         )
 
+    def model_flaps(self, flaps=None) -> list[tuple[tuple[float, float], FlapIntegrals]]:
+        """The servoflaps of a model of this rotor: each one's span and App. A.1 integrals.
+
+        Parameters
+        ----------
+        flaps : list of (float, float), optional
+            Servoflap spans r/R overriding the rotor file's (the file's effectiveness values
+            kept, :meth:`RotorProperties.with_servoflaps` checks the spans).
+
+        Returns
+        -------
+        list of ((float, float), FlapIntegrals)
+
+        Raises
+        ------
+        RotorInputError
+            If there is no servoflap, or a span is invalid.
+        """
+        props = self.props
+        if flaps is not None:
+            props = props.with_servoflaps([tuple(map(float, f)) for f in flaps])
+        if not props.servoflaps:
+            raise RotorInputError(f"{props.name}: the model needs at least one servoflap")
+        return [(f.span, self.flap(f.span, f.lift, f.moment)) for f in props.servoflaps]
+
 
 def rotor_structure(
-    rotor: RotorProperties | str, *, n_modes: int = 9, n_elements: int = 40
+    rotor: RotorStructure | RotorProperties | str | Path, *, n_modes: int = 9, n_elements: int = 40
 ) -> RotorStructure:
     """Blade modes (Sec. 2.3) and the rotor integrals (App. A.1-A.2) of a rotor.
 
+    The one conversion "rotor name, file, properties or structure -> structure" of the package:
+    a :class:`RotorStructure` is returned as it is.
+
     Parameters
     ----------
-    rotor : RotorProperties or str
-        The rotor, or a built-in rotor name / rotor file path (:func:`load_rotor`).
+    rotor : RotorStructure, RotorProperties, str or pathlib.Path
+        The rotor: a built-in rotor name / rotor file path (:func:`load_rotor`), its
+        properties, or an already computed structure (returned unchanged).
     n_modes : int, optional
-        Number of blade modes kept.
+        Number of blade modes kept (ignored for a :class:`RotorStructure`).
     n_elements : int, optional
-        Minimum number of finite elements of the blade.
+        Minimum number of finite elements of the blade (ignored for a
+        :class:`RotorStructure`).
 
     Returns
     -------
     RotorStructure
         Reusable for every flight condition and flap set (:func:`build_model`).
+
+    Raises
+    ------
+    RotorInputError
+        If ``rotor`` is none of these.
     """
+    if isinstance(rotor, RotorStructure):
+        return rotor
     props = load_rotor(rotor) if isinstance(rotor, str | Path) else rotor
     if not isinstance(props, RotorProperties):
         raise RotorInputError(
-            f"rotor must be a RotorProperties, a built-in rotor name or a rotor file path; got "
-            f"{type(rotor).__name__} {rotor!r}"
+            f"rotor must be a RotorStructure, a RotorProperties, a built-in rotor name or a "
+            f"rotor file path; got {type(rotor).__name__} {rotor!r}"
         )
     blade = nondimensional(props)
     modes = blade_modes(blade, n_modes=n_modes, n_elements=n_elements)
     return structure_from_modes(props, blade, modes)
+
+
+def flight_condition(flight) -> FlightCondition:
+    """A flight condition from a :class:`FlightCondition`, an advance ratio or ``None`` (hover).
+
+    Parameters
+    ----------
+    flight : FlightCondition, float or None
+        The flight condition, or an advance ratio mu (edgewise flight), or ``None`` for hover.
+
+    Returns
+    -------
+    FlightCondition
+
+    Raises
+    ------
+    RotorInputError
+        For any other value.
+    """
+    if flight is None:
+        return FlightCondition()
+    if isinstance(flight, FlightCondition):
+        return flight
+    if isinstance(flight, int | float):
+        return FlightCondition(float(flight))
+    raise RotorInputError("flight must be a FlightCondition or an advance ratio mu")
 
 
 def structure_from_modes(
@@ -477,7 +541,7 @@ def _input_names(n_flaps: int) -> tuple[str, ...]:
 
 def build_model(
     rotor: RotorProperties | RotorStructure | str,
-    flight: FlightCondition | None = None,
+    flight: FlightCondition | float | None = None,
     *,
     flaps=None,
     inflow: str = "dynamic",
@@ -492,8 +556,8 @@ def build_model(
         Rotor name or file path, a :class:`RotorProperties` or a precomputed
         :class:`RotorStructure` (reuse the structure across flight conditions and flap spans:
         it holds the modes).
-    flight : FlightCondition, optional
-        Flight condition (default hover).
+    flight : FlightCondition or float, optional
+        Flight condition, or an advance ratio mu (default hover, :func:`flight_condition`).
     flaps : list of (float, float), optional
         (inner, outer) r/R spans overriding the rotor file's servoflaps (the file's first flap
         supplies n-bar and p-bar); ``None`` keeps the file's flaps.
@@ -518,25 +582,12 @@ def build_model(
     ModelError
         If the state-space matrices are not finite.
     """
-    flight = FlightCondition() if flight is None else flight
-    if not isinstance(flight, FlightCondition):
-        raise RotorInputError("flight must be a FlightCondition")
+    flight = flight_condition(flight)
     if inflow not in INFLOW_OPTIONS:
         raise RotorInputError(f"inflow = {inflow!r}; allowed: {', '.join(INFLOW_OPTIONS)}")
-    st = (
-        rotor
-        if isinstance(rotor, RotorStructure)
-        else rotor_structure(rotor, n_modes=n_modes, n_elements=n_elements)
-    )
+    st = rotor_structure(rotor, n_modes=n_modes, n_elements=n_elements)
     props = st.props
-    if flaps is None:
-        flap_defs = [(f.span, f.lift, f.moment) for f in props.servoflaps]
-    else:
-        spans = [tuple(map(float, f)) for f in flaps]
-        flap_props = props.with_servoflaps(spans)  # validates spans (inside span, no overlap)
-        flap_defs = [(f.span, f.lift, f.moment) for f in flap_props.servoflaps]
-    if not flap_defs:
-        raise RotorInputError(f"{props.name}: the model needs at least one servoflap")
+    flap_spans, flap_int = zip(*st.model_flaps(flaps), strict=True)
     ct_sigma = props.ct_sigma if flight.ct_sigma is None else flight.ct_sigma
     state = trim_inflow(flight, props.solidity * ct_sigma)
     mu, e = flight.mu, props.hinge_offset
@@ -548,7 +599,6 @@ def build_model(
     # Eq. 2.54 aerodynamic forcing (A.4)
     Lm = mbc.lift_matrices(st.aero, mu)
     Mm = mbc.moment_matrices(st.aero, mu)
-    flap_int = [st.flap(span, lift, moment) for span, lift, moment in flap_defs]
     L_eta = np.hstack([sum(mbc.flap_force_matrices(fi, mu)) for fi in flap_int])
     # Eqs. 2.74-2.75 hub loads (A.5, A.6)
     G = mbc.gamma_matrices(st.aero, mu, e)
@@ -633,13 +683,13 @@ def build_model(
         structure=st,
         flight=flight,
         inflow=state,
-        flaps=tuple(span for span, _, _ in flap_defs),
+        flaps=tuple(flap_spans),
         inflow_model=inflow,
         A=A,
         B=B,
         C=C,
         D=D,
         state_names=names,
-        input_names=_input_names(len(flap_defs)),
+        input_names=_input_names(len(flap_spans)),
         parts={"C_aero": C_aero[:, keep], "D_aero": D_aero, "B_alpha": B_alpha, "D_alpha": D_alpha},
     )

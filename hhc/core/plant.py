@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hhc import defaults
-from hhc._validation import check_array, is_number
+from hhc._validation import check_array, check_int, is_number
 from hhc.conventions import DEG, HUB_OUTPUTS, MBC, tmatrix_from_response
 from hhc.errors import InputError, ModelError
 from hhc.models import FlightCondition, RotorModel, build_model
@@ -43,6 +43,8 @@ __all__ = [
     "Actuator",
     "ActuatorGroupInfo",
     "Plant",
+    "RotorPlant",
+    "actuated_matrices",
     "make_plant",
 ]
 
@@ -110,13 +112,88 @@ class ActuatorGroupInfo:
     """
 
     name: str  # 'swashplate' or 'servoflap', 'servoflap2', ...
-    inputs: tuple[str, str, str]
-    index: tuple[int, int, int]
+    inputs: tuple[str, ...]
+    index: tuple[int, ...]
     actuator: Actuator
 
 
+class RotorPlant:
+    """The signals every continuous plant of the rotor shares (LTI :class:`Plant` and periodic
+    :class:`hhc.core.periodic.PeriodicPlant`), defined once from four attributes.
+
+    A subclass provides ``model`` (the LTI :class:`~hhc.models.RotorModel`: blade count, rotor
+    speed, solidity, loading, hinge offset), ``input_names``, ``groups`` and ``state_names``.
+    """
+
+    model: RotorModel
+    input_names: tuple[str, ...]
+    groups: tuple[ActuatorGroupInfo, ...]
+    state_names: tuple[str, ...]
+
+    @property
+    def n_blades(self) -> int:
+        return self.model.structure.props.blades
+
+    @property
+    def harmonic(self) -> int:
+        """The blade-passage harmonic N (N/rev)."""
+        return self.n_blades
+
+    @property
+    def sigma(self) -> float:
+        return self.model.sigma
+
+    @property
+    def omega(self) -> float:
+        """Rotor speed [rad/s] for conversion to seconds."""
+        return self.model.structure.props.omega
+
+    @property
+    def ct0(self) -> float:
+        """Nominal thrust coefficient C_T0 = sigma (C_T/sigma)."""
+        p = self.model.structure.props
+        cts = p.ct_sigma if self.model.flight.ct_sigma is None else self.model.flight.ct_sigma
+        return self.sigma * cts
+
+    @property
+    def g_reference(self) -> np.ndarray:
+        """1 g reference of [CT, CM, CL]: [C_T0, e C_T0, e C_T0] (module docstring)."""
+        e = self.model.structure.props.hinge_offset
+        return np.array([self.ct0, e * self.ct0, e * self.ct0])
+
+    @property
+    def n_inputs(self) -> int:
+        return len(self.input_names)
+
+    @property
+    def n_states(self) -> int:
+        return len(self.state_names)
+
+    def group(self, name: str) -> ActuatorGroupInfo:
+        """The actuator group called ``name``.
+
+        Parameters
+        ----------
+        name : str
+            Group name, e.g. ``'swashplate'`` or ``'servoflap'``.
+
+        Returns
+        -------
+        ActuatorGroupInfo
+
+        Raises
+        ------
+        InputError
+            If the plant has no such group.
+        """
+        for g in self.groups:
+            if g.name == name:
+                return g
+        raise InputError(f"no actuator {name!r}; plant has {[g.name for g in self.groups]}")
+
+
 @dataclass(frozen=True)
-class Plant:
+class Plant(RotorPlant):
     """Rotor + actuators as an LTI system in psi-time.
 
     Use :func:`make_plant` to build one.  State x = [rotor states without root pitch,
@@ -169,68 +246,6 @@ class Plant:
     state_names: tuple[str, ...]
     output_names: tuple[str, ...] = HUB_OUTPUTS
     info: dict = field(default_factory=dict, repr=False)
-
-    # -- basic properties -------------------------------------------------------------------
-    @property
-    def n_blades(self) -> int:
-        return self.model.structure.props.blades
-
-    @property
-    def harmonic(self) -> int:
-        """The blade-passage harmonic N (N/rev)."""
-        return self.n_blades
-
-    @property
-    def sigma(self) -> float:
-        return self.model.sigma
-
-    @property
-    def omega(self) -> float:
-        """Rotor speed [rad/s] for conversion to seconds."""
-        return self.model.structure.props.omega
-
-    @property
-    def ct0(self) -> float:
-        """Nominal thrust coefficient C_T0 = sigma (C_T/sigma)."""
-        p = self.model.structure.props
-        cts = p.ct_sigma if self.model.flight.ct_sigma is None else self.model.flight.ct_sigma
-        return self.sigma * cts
-
-    @property
-    def g_reference(self) -> np.ndarray:
-        """1 g reference of [CT, CM, CL]: [C_T0, e C_T0, e C_T0] (module docstring)."""
-        e = self.model.structure.props.hinge_offset
-        return np.array([self.ct0, e * self.ct0, e * self.ct0])
-
-    @property
-    def n_inputs(self) -> int:
-        return len(self.input_names)
-
-    @property
-    def n_states(self) -> int:
-        return self.A.shape[0]
-
-    def group(self, name: str) -> ActuatorGroupInfo:
-        """The actuator group called ``name``.
-
-        Parameters
-        ----------
-        name : str
-            Group name, e.g. ``'swashplate'`` or ``'servoflap'``.
-
-        Returns
-        -------
-        ActuatorGroupInfo
-
-        Raises
-        ------
-        InputError
-            If the plant has no such group.
-        """
-        for g in self.groups:
-            if g.name == name:
-                return g
-        raise InputError(f"no actuator {name!r}; plant has {[g.name for g in self.groups]}")
 
     # -- frequency domain --------------------------------------------------------------------
     def frequency_response(self, omega_per_rev, *, g_units: bool = False) -> np.ndarray:
@@ -288,9 +303,7 @@ class Plant:
         InputError
             If ``harmonic`` is not a positive integer.
         """
-        n = self.harmonic if harmonic is None else harmonic
-        if not isinstance(n, int | np.integer) or n < 1:
-            raise InputError(f"harmonic = {n!r} must be a positive integer")
+        n = self.harmonic if harmonic is None else check_int("harmonic", harmonic, 1)
         G = self.frequency_response([float(n)], g_units=g_units)[0]
         return tmatrix_from_response(G)
 
@@ -324,7 +337,7 @@ class Plant:
         """
         import control
 
-        scale, rate = _output_scale(self, units), _time_rate(self, time)
+        scale, rate = output_scale(self, units), time_rate(self, time)
         return control.ss(
             self.A * rate,
             self.B * rate,
@@ -336,11 +349,6 @@ class Plant:
             name=name,
         )
 
-    def state_space_seconds(self):
-        """The same system with time in seconds (d/dt = Omega d/dpsi), coefficient outputs:
-        ``state_space(time="s")``."""
-        return self.state_space(time="s", name="plant_seconds")
-
     def is_stable(self) -> bool:
         return bool(np.max(np.linalg.eigvals(self.A).real) < 0)
 
@@ -350,7 +358,7 @@ UNITS = ("coefficient", "g")
 TIMES = ("psi", "s")
 
 
-def _output_scale(plant, units: str) -> np.ndarray:
+def output_scale(plant, units: str) -> np.ndarray:
     """Per-output factor of the hub loads in ``units`` (1, or 1 / g_reference)."""
     if units not in UNITS:
         raise InputError(f"units = {units!r}; allowed: {', '.join(map(repr, UNITS))}")
@@ -358,11 +366,62 @@ def _output_scale(plant, units: str) -> np.ndarray:
     return 1.0 / gref if units == "g" else np.ones_like(gref)
 
 
-def _time_rate(plant, time: str) -> float:
+def time_rate(plant, time: str) -> float:
     """d/d(time) per d/dpsi: 1 in psi-time, Omega [rad/s] in seconds."""
     if time not in TIMES:
         raise InputError(f"time = {time!r}; allowed: {', '.join(map(repr, TIMES))}")
     return float(plant.omega) if time == "s" else 1.0
+
+
+def actuated_matrices(A_r, B_r, C_r, D_r, channels) -> tuple[np.ndarray, ...]:
+    """The rotor with second-order actuators in series: (A, B, C, D) of the state
+    [rotor states, (positions, rates) per channel] and the commands in degrees.
+
+    Each actuator y'' = w^2 (DEG u - y) - 2 zeta w y' (positions in rad) drives the rotor with
+    its angle, rate and acceleration through the rotor's angle-form inputs
+    (:meth:`hhc.models.RotorModel.angle_form`).  Every matrix may carry leading axes (the
+    azimuths of a periodic rotor).
+
+    Parameters
+    ----------
+    A_r, C_r : numpy.ndarray
+        Rotor state and output matrices, (..., nr, nr) and (..., p, nr).
+    B_r, D_r : tuple of numpy.ndarray
+        The rotor's input matrices of the angle, its rate and its acceleration [rad], each
+        (..., nr, n_in) and (..., p, n_in).
+    channels : sequence of (slice, Actuator)
+        Per actuator group, its three angle-form input columns and its actuator.
+
+    Returns
+    -------
+    A, B, C, D : numpy.ndarray
+        (..., n, n), (..., n, m), (..., p, n), (..., p, m) with n = nr + 6 g, m = 3 g.
+    """
+    B0, B1, B2 = B_r
+    D0, D1, D2 = D_r
+    lead, nr, p = A_r.shape[:-2], A_r.shape[-1], C_r.shape[-2]
+    n, m = nr + 6 * len(channels), 3 * len(channels)
+    A, B = np.zeros((*lead, n, n)), np.zeros((*lead, n, m))
+    C, D = np.zeros((*lead, p, n)), np.zeros((*lead, p, m))
+    A[..., :nr, :nr] = A_r
+    C[..., :nr] = C_r
+    I3 = np.eye(3)
+    for i, (cols, act) in enumerate(channels):
+        w, z = act.bandwidth_per_rev, act.damping
+        p0 = nr + 6 * i
+        pos, vel = slice(p0, p0 + 3), slice(p0 + 3, p0 + 6)
+        ui = slice(3 * i, 3 * i + 3)
+        A[..., pos, vel] = I3
+        A[..., vel, pos] = -(w**2) * I3
+        A[..., vel, vel] = -2 * z * w * I3
+        B[..., vel, ui] = w**2 * DEG * I3
+        A[..., :nr, pos] += B0[..., cols] - w**2 * B2[..., cols]
+        A[..., :nr, vel] += B1[..., cols] - 2 * z * w * B2[..., cols]
+        B[..., :nr, ui] += w**2 * DEG * B2[..., cols]
+        C[..., pos] += D0[..., cols] - w**2 * D2[..., cols]
+        C[..., vel] += D1[..., cols] - 2 * z * w * D2[..., cols]
+        D[..., ui] += w**2 * DEG * D2[..., cols]
+    return A, B, C, D
 
 
 def make_plant(
@@ -425,7 +484,7 @@ def make_plant(
     names_in: list[str] = []
     groups: list[ActuatorGroupInfo] = []
     # angle-form input columns of the rotor: [theta (3), eta (3 per flap)]
-    chans = []
+    chans: list[tuple[str, tuple[str, ...], slice, Actuator]] = []
     if use_swash:
         chans.append(("swashplate", ("theta_0", "theta_c", "theta_s"), slice(0, 3), swashplate))
     if use_flap:
@@ -435,47 +494,20 @@ def make_plant(
             chans.append(
                 (gname, tuple(f"{tag}_{b}" for b in MBC), slice(3 + 3 * k, 6 + 3 * k), servoflap)
             )
-    n_act = 6 * len(chans)
-    nx = nr + n_act
-    m = 3 * len(chans)
-    A = np.zeros((nx, nx))
-    B = np.zeros((nx, m))
-    C = np.zeros((3, nx))
-    D = np.zeros((3, m))
+    channels = tuple((cols, act) for _, _, cols, act in chans)
+    A, B, C, D = actuated_matrices(A_rr, (B0, B1, B2), C_r, (D0, D1, D2), channels)
+    nx, m = B.shape
     C_pos = np.zeros((m, nx))
-    A[:nr, :nr] = A_rr
-    C[:, :nr] = C_r
     state_names = list(model.state_names[:nr])
-    for i, (gname, ins, cols, act) in enumerate(chans):
-        w, z = act.bandwidth_per_rev, act.damping
-        p0 = nr + 6 * i  # position states (rad)
-        v0 = p0 + 3  # rate states
-        pos, vel = slice(p0, p0 + 3), slice(v0, v0 + 3)
-        ui = slice(3 * i, 3 * i + 3)
-        I3 = np.eye(3)
-        # actuator: pos' = vel; vel' = w^2 (DEG u - pos) - 2 z w vel
-        A[pos, vel] = I3
-        A[vel, pos] = -(w**2) * I3
-        A[vel, vel] = -2 * z * w * I3
-        B[vel, ui] = w**2 * DEG * I3
-        acc_pos, acc_vel, acc_u = -(w**2) * I3, -2 * z * w * I3, w**2 * DEG * I3
-        # rotor driven by position, rate and acceleration of the actuator (angle form)
-        A[:nr, pos] += B0[:, cols]
-        A[:nr, vel] += B1[:, cols]
-        A[:nr, pos] += B2[:, cols] @ acc_pos
-        A[:nr, vel] += B2[:, cols] @ acc_vel
-        B[:nr, ui] += B2[:, cols] @ acc_u
-        C[:, pos] += D0[:, cols] + D2[:, cols] @ acc_pos
-        C[:, vel] += D1[:, cols] + D2[:, cols] @ acc_vel
-        D[:, ui] += D2[:, cols] @ acc_u
-        C_pos[ui, pos] = I3 / DEG
+    for i, (gname, ins, _, act) in enumerate(chans):
+        C_pos[3 * i : 3 * i + 3, nr + 6 * i : nr + 6 * i + 3] = np.eye(3) / DEG
         names_in += list(ins)
         groups.append(ActuatorGroupInfo(gname, ins, tuple(range(3 * i, 3 * i + 3)), act))
         state_names += [f"{n}_pos" for n in ins] + [f"{n}_rate" for n in ins]
     B_alpha = np.zeros((nx, 3))
     B_alpha[:nr] = model.parts["B_alpha"][:nr] * DEG
     D_alpha = model.parts["D_alpha"][:3] * DEG
-    blocks_state.append(("actuators", n_act))
+    blocks_state.append(("actuators", nx - nr))
     plant = Plant(
         model=model,
         A=A,
@@ -488,7 +520,7 @@ def make_plant(
         input_names=tuple(names_in),
         groups=tuple(groups),
         state_names=tuple(state_names),
-        info={"actuators": actuators, "blocks": blocks_state},
+        info={"actuators": actuators, "blocks": blocks_state, "channels": channels},
     )
     if not plant.is_stable():
         lam = np.linalg.eigvals(A)

@@ -17,12 +17,12 @@ condition instead of once per actuator set (:func:`hhc.studies.scenario.plant_of
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import numpy as np
 
-from hhc.conventions import DEG
-from hhc.core.discrete import DiscretePlant
-from hhc.core.periodic import PeriodicDiscretePlant, PeriodicPlant
+from hhc.core.discrete import DiscretePlant, PeriodicDiscretePlant
+from hhc.core.periodic import PeriodicPlant
 from hhc.core.plant import ACTUATOR_CHOICES, Plant, make_plant
 from hhc.errors import InputError
 
@@ -48,9 +48,9 @@ def subset_plant(plant, actuators: str):
     Returns
     -------
     Plant or PeriodicPlant
-        The same as ``make_plant(plant.model, actuators=actuators, ...)`` (or
-        ``make_periodic_plant``) with the actuator settings of ``plant``, its periodic rotor
-        shared rather than rebuilt.
+        The same as ``make_plant(plant.model, actuators=actuators, ...)`` (or its
+        :meth:`~hhc.core.periodic.PeriodicPlant.of`) with the actuator settings of ``plant``,
+        its periodic rotor shared rather than rebuilt.
 
     Raises
     ------
@@ -61,7 +61,7 @@ def subset_plant(plant, actuators: str):
         raise InputError(f"actuators = {actuators!r}; allowed: {', '.join(ACTUATOR_CHOICES)}")
     if not isinstance(plant, Plant | PeriodicPlant):
         raise InputError("subset_plant needs a Plant or a PeriodicPlant")
-    settings = {}
+    settings: dict[str, Any] = {}
     for g in plant.groups:
         settings["swashplate" if g.name == "swashplate" else "servoflap"] = g.actuator
     missing = [
@@ -73,31 +73,7 @@ def subset_plant(plant, actuators: str):
     sub = make_plant(lti.model, actuators=actuators, **settings)
     if isinstance(plant, Plant):
         return sub
-    # the periodic plant around the same rotor (as make_periodic_plant builds it)
-    nz = plant.n_rotor_states
-    kept = {g.name for g in sub.groups}
-    channels = tuple(
-        c for c, g in zip(plant.info["channels"], plant.groups, strict=True) if g.name in kept
-    )
-    names = list(plant.state_names[:nz])
-    for g in sub.groups:
-        names += [f"{x}_pos" for x in g.inputs] + [f"{x}_rate" for x in g.inputs]
-    n, m = len(names), sub.n_inputs
-    C_pos = np.zeros((m, n))
-    for i in range(len(channels)):
-        C_pos[3 * i : 3 * i + 3, nz + 6 * i : nz + 6 * i + 3] = np.eye(3) / DEG
-    return PeriodicPlant(
-        rotor=plant.rotor,
-        lti=sub,
-        C_pos=C_pos,
-        state_names=tuple(names),
-        info={
-            **plant.info,
-            "actuators": actuators,
-            "blocks": [("rotor", nz), ("actuators", n - nz)],
-            "channels": channels,
-        },
-    )
+    return PeriodicPlant.of(sub, rotor=plant.rotor)  # the periodic rotor shared, not rebuilt
 
 
 def actuator_subset(dp: DiscretePlant, plant) -> DiscretePlant:
@@ -105,7 +81,7 @@ def actuator_subset(dp: DiscretePlant, plant) -> DiscretePlant:
 
     Parameters
     ----------
-    dp : hhc.core.discrete.DiscretePlant or hhc.core.periodic.PeriodicDiscretePlant
+    dp : hhc.core.discrete.DiscretePlant or hhc.core.discrete.PeriodicDiscretePlant
         Discretization of a plant with every actuator group of ``plant`` (and others).
     plant : hhc.core.plant.Plant or hhc.core.periodic.PeriodicPlant
         The same rotor and flight condition with some of those groups (same actuator settings),
@@ -115,8 +91,8 @@ def actuator_subset(dp: DiscretePlant, plant) -> DiscretePlant:
     -------
     DiscretePlant or PeriodicDiscretePlant
         The maps of ``plant``: those of ``dp`` on its rotor and kept actuator states and its
-        kept commands (module docstring); the same as ``discretize(plant, K)`` (or
-        ``discretize_periodic``) to the tolerance of ``dp``.
+        kept commands (module docstring); the same as ``discretize(plant, K)`` to the
+        tolerance of ``dp``.
 
     Raises
     ------
@@ -144,10 +120,10 @@ def actuator_subset(dp: DiscretePlant, plant) -> DiscretePlant:
     if not same_rotor:
         raise InputError(
             "actuator_subset: the plant's rotor, flight condition or flaps are not those of the "
-            "discretized plant; discretize it (discretize_periodic)"
+            "discretized plant; discretize it (discretize)"
         )
     index = {g.name: (i, g) for i, g in enumerate(full.groups)}
-    states, inputs = list(range(nz)), []
+    states, inputs = list(range(nz)), list[int]()
     for g in plant.groups:
         if g.name not in index or index[g.name][1].actuator != g.actuator:
             raise InputError(
@@ -184,21 +160,21 @@ def actuator_subset(dp: DiscretePlant, plant) -> DiscretePlant:
         "Z_x": dp.Z_x[:, I],
         "Z_u": dp.Z_u[:, J2],
     }
-    if periodic:
+    if isinstance(dp, PeriodicDiscretePlant):
         info = dict(dp.maps_info)
         info["floquet_spectral_radius"] = float(np.abs(np.linalg.eigvals(Phi_rev)).max())
         info["cut_from"] = full.info.get("actuators")
-        cmd = dp.L_cmd is not None
-        cut |= {
+        every = slice(None)
+        cut |= {  # (the continuous-command maps are None unless computed)
             "Phi_j": rows_cols(dp.Phi_j, I, I),
             "Gamma_j": rows_cols(dp.Gamma_j, I, J),
             "C_j": dp.C_j[..., I],
             "D_j": dp.D_j[..., J],
-            "G_cmd": rows_cols(dp.G_cmd, I, J2) if cmd else None,
-            "L_cmd": rows_cols(dp.L_cmd, I, J2) if cmd else None,
-            "Z_cmd": dp.Z_cmd[:, J2] if cmd else None,
-            "H_cmd": dp.H_cmd[..., J2] if cmd else None,
-            "Hpos_cmd": rows_cols(dp.Hpos_cmd, J, J2) if cmd else None,
+            "G_cmd": rows_cols(dp.G_cmd, I, J2),
+            "L_cmd": rows_cols(dp.L_cmd, I, J2),
+            "Z_cmd": rows_cols(dp.Z_cmd, every, J2),
+            "H_cmd": rows_cols(dp.H_cmd, every, J2),
+            "Hpos_cmd": rows_cols(dp.Hpos_cmd, J, J2),
             "maps_info": info,
         }
     return dataclasses.replace(dp, **cut)

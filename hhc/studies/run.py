@@ -38,7 +38,7 @@ class RunResult(Archived):
     ----------
     scenario : Scenario
         What was run.
-    simulation : hhc.core.simulation.SimulationResult
+    simulation : hhc.core.results.SimulationResult
         Time histories and per-revolution results.
     summary : dict
         The summary (:func:`run_scenario`).
@@ -119,7 +119,7 @@ class RunResult(Archived):
     # -- tables and files --------------------------------------------------------------------
     def to_pandas(self, per: str = "sample"):
         """The simulation's named columns as a DataFrame
-        (:meth:`hhc.core.simulation.SimulationResult.to_pandas`; needs pandas).
+        (:meth:`hhc.core.results.SimulationResult.to_pandas`; needs pandas).
 
         Parameters
         ----------
@@ -160,7 +160,7 @@ class RunResult(Archived):
             If the saved scenario no longer validates (a rotor file or user controller module
             that has moved).
         """
-        from hhc.core.simulation import SimulationResult
+        from hhc.core.results import SimulationResult
 
         from .scenario import scenario_from_dict
 
@@ -290,7 +290,7 @@ def run_scenario(
         ``closed_loop_spectral_radius`` (per sample, the discrete loop with the exact ZOH plant);
         on the periodic plant also ``blade_outputs``: the steady tip twist, tip pitch and tip
         section lift coefficient of every blade against azimuth for the final command
-        (:func:`hhc.core.periodic.steady_blade_outputs`).
+        (:func:`hhc.core.steady.steady_blade_outputs`).
     """
     from hhc.controllers.limiters import ClippedHHCAllocator
     from hhc.controllers.registry import entry
@@ -356,7 +356,7 @@ def run_scenario(
         **(updates or {}),
     }
     if scenario.simulated_model == "periodic" and details:
-        from hhc.core.periodic import steady_blade_outputs
+        from hhc.core.steady import steady_blade_outputs
 
         summary["blade_outputs"] = steady_blade_outputs(dp, sim.u_history[-1]).as_dict()
     elapsed = time.perf_counter() - t0
@@ -382,7 +382,7 @@ def load_result(path):
     import json
 
     from hhc._archive import read_result
-    from hhc.core.simulation import SimulationResult
+    from hhc.core.results import SimulationResult
 
     from .comparison import ComparisonResult
     from .sweeps import SweepResult

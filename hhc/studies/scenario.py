@@ -745,9 +745,9 @@ def _rotor_key(rotor: str):
 
 @functools.lru_cache(maxsize=16)
 def _structure(rotor_key):
-    from hhc.models import load_rotor, rotor_structure
+    from hhc.models import rotor_structure
 
-    return rotor_structure(load_rotor(rotor_key[0]))
+    return rotor_structure(rotor_key[0])
 
 
 @functools.lru_cache(maxsize=64)
@@ -772,7 +772,7 @@ def _discrete_plant(
     periodic rotor is integrated once for all actuator sets, and the maps do not depend on
     which set was asked for first."""
     from hhc.core.discrete import discretize
-    from hhc.core.periodic import discretize_periodic, make_periodic_plant
+    from hhc.core.periodic import PeriodicPlant
     from hhc.core.plant import make_plant
 
     if actuators != "both":
@@ -784,12 +784,9 @@ def _discrete_plant(
         plant = subset_plant(full, actuators)
         return plant, actuator_subset(full_dp, plant)
     rotor = _rotor_model(rotor_key, flight, flaps, inflow)
-    if model == "periodic":
-        plant = make_periodic_plant(
-            rotor, actuators="both", swashplate=swashplate, servoflap=servoflap
-        )
-        return plant, discretize_periodic(plant, steps)
     plant = make_plant(rotor, actuators="both", swashplate=swashplate, servoflap=servoflap)
+    if model == "periodic":
+        plant = PeriodicPlant.of(plant)
     return plant, discretize(plant, steps)
 
 
@@ -866,10 +863,10 @@ def build(scenario: Scenario) -> Built:
         ``(plant, discrete, controller, disturbance, noise)``: the simulated plant
         (``[plant] model``), its discretization at ``steps_per_rev``, the controller (designed
         on ``[plant] design_model``) of ``[controller]`` (``None`` for ``"none"``), the
-        :class:`~hhc.core.simulation.Disturbance` and the noise (or ``None``).
+        :class:`~hhc.core.disturbance.Disturbance` and the noise (or ``None``).
     """
     from hhc.controllers.registry import BuildContext, build_controller
-    from hhc.core.simulation import Disturbance
+    from hhc.core.disturbance import Disturbance
 
     if not isinstance(scenario, Scenario):
         raise ScenarioError(f"build needs a Scenario, got {type(scenario).__name__}")
