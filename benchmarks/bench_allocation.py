@@ -15,7 +15,8 @@ import time
 import numpy as np
 from _timing import best_and_median, figure
 
-from hhc.controllers.allocation import ActuatorGroup, FlapLimitedAllocator
+from hhc.controllers.allocation import FlapLimitedAllocator
+from hhc.controllers.limiters import ActuatorGroup
 
 N_UPDATES = 200
 

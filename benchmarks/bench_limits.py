@@ -22,10 +22,10 @@ from _timing import best_and_median
 def run() -> dict:
     from hhc import defaults
     from hhc.analysis.capacity import disturbance_capacity
+    from hhc.controllers.allocation import PositionLimitedAllocator
     from hhc.controllers.hhc import TMatrixHHC
     from hhc.controllers.limiters import (
         ClippedHHCAllocator,
-        PositionLimitedAllocator,
         actuator_groups,
         default_weights,
     )

@@ -59,7 +59,8 @@ def _controller(kind, dp, design, T_hat, P):
     """The ``hhc-clipped`` or ``allocation`` controller as the registry builds it (limits less
     the governor's remnant, hold ripples at the simulation's steps, the transition governor),
     with the loop design ``design`` on the model ``T_hat``."""
-    from hhc.controllers.limiters import ClippedHHCAllocator, PositionLimitedAllocator
+    from hhc.controllers.allocation import PositionLimitedAllocator
+    from hhc.controllers.limiters import ClippedHHCAllocator
     from hhc.controllers.registry import BuildContext, _governor, _groups
 
     pl = dp.plant

@@ -109,7 +109,6 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 
 import clarabel
 import numpy as np
@@ -120,19 +119,19 @@ from hhc._validation import check_weight
 from hhc.core.bladeframe import (
     blade_deflection_matrix,
     blade_trim_deflection,
-    peak_blade_deflection,
     rotating_frame_matrix,
 )
 from hhc.core.harmonics import sampling_error_factor
 from hhc.errors import InputError, RunError
 
 from .base import Allocator
+from .limiters import N_GROUP_INPUTS, ActuatorGroup, group_peaks
 
 __all__ = [
-    "ActuatorGroup",
-    "FlapLimitedAllocator",
     "CONSTRAINT_KINDS",
     "DEFAULT_SAMPLES_PER_DEGREE",
+    "FlapLimitedAllocator",
+    "PositionLimitedAllocator",
 ]
 
 # Measured authority cost (max_feasible_scale on random T, against the exact continuous
@@ -141,7 +140,6 @@ __all__ = [
 CONSTRAINT_KINDS = ("sampled", "cone")
 #: default n_azimuth = DEFAULT_SAMPLES_PER_DEGREE * (N + 1): sampling factor sec(15 deg)
 DEFAULT_SAMPLES_PER_DEGREE = 12
-_N_GROUP_INPUTS = 6
 #: Clarabel >= 0.10 updates a solver's data in place; older versions are rebuilt per solve
 _CAN_UPDATE = all(hasattr(clarabel.DefaultSolver, m) for m in ("update", "is_data_update_allowed"))
 
@@ -159,138 +157,6 @@ _CLARABEL_STATUS = {
     "InsufficientProgress": "solver_error",
     "Unsolved": "solver_error",
 }
-
-
-def _finite_positive(value, what: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"{what} must be a real number, got {value!r}") from exc
-    if not (math.isfinite(v) and v > 0.0):
-        raise InputError(f"{what} must be finite and > 0, got {value!r}")
-    return v
-
-
-@dataclass(frozen=True)
-class ActuatorGroup:
-    """One actuator (root pitch or one servoflap) and its blade-frame limits.
-
-    Parameters
-    ----------
-    name : str
-        e.g. ``'root_pitch'``, ``'servoflap1'``.
-    indices : slice or sequence of 6 ints
-        Positions in ``u`` of ``[x0_Nc, x0_Ns, xc_Nc, xc_Ns, xs_Nc, xs_Ns]`` for this actuator
-        (e.g. ``slice(0, 6)`` for the first actuator).  Stored as a tuple of ints.
-    limit_deg : float > 0
-        Bound on the blade deflection ``|delta_q(psi)|`` (deg), trim included.
-    rate_limit_deg : float > 0 or None
-        Bound on the change of the blade deflection per HHC update, ``|H(psi) du_g|`` (deg).
-    trim_deg : (trim_0, trim_c, trim_s)
-        Steady (0/rev fixed-frame) part of the actuator command (deg).  A trim whose peak
-        ``|trim_0| + hypot(trim_c, trim_s)`` reaches the limit is accepted here; the allocator
-        then reports 'infeasible'.
-    ripple : float, optional
-        The hold ripple factor eps of the group's actuator, in [0, 1)
-        (:attr:`hhc.core.intersample.HoldEnvelope.ripple`): between samples the steady blade
-        deflection exceeds that of the position harmonics by at most eps times the sum of
-        their blade amplitudes, so the limit is imposed on ``peak + eps x amplitudes``
-        (module docstring).  0: the position harmonics only.
-    """
-
-    name: str
-    indices: tuple[int, ...] | slice
-    limit_deg: float
-    rate_limit_deg: float | None = None
-    trim_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    ripple: float = 0.0
-
-    def __post_init__(self):
-        if not isinstance(self.name, str) or not self.name:
-            raise InputError(f"ActuatorGroup name must be a non-empty str, got {self.name!r}")
-        idx = self.indices
-        if isinstance(idx, slice):
-            if idx.stop is None or (idx.start is not None and idx.start < 0) or idx.stop < 0:
-                raise InputError(
-                    f"ActuatorGroup {self.name!r}: slice indices need explicit, non-negative "
-                    f"bounds, got {idx!r}"
-                )
-            idx = tuple(range(idx.start or 0, idx.stop, idx.step or 1))
-        else:
-            try:
-                arr = np.asarray(idx)
-            except (TypeError, ValueError) as exc:  # ragged or non-numeric sequences
-                raise InputError(f"ActuatorGroup {self.name!r}: bad indices {idx!r}") from exc
-            if arr.ndim != 1 or not (np.issubdtype(arr.dtype, np.integer) or arr.size == 0):
-                raise InputError(
-                    f"ActuatorGroup {self.name!r}: indices must be a 1-D sequence of ints, "
-                    f"got {self.indices!r}"
-                )
-            idx = tuple(int(i) for i in arr)
-        if len(idx) != _N_GROUP_INPUTS:
-            raise InputError(
-                f"ActuatorGroup {self.name!r}: needs exactly 6 indices "
-                f"(x0_Nc, x0_Ns, xc_Nc, xc_Ns, xs_Nc, xs_Ns), got {len(idx)}"
-            )
-        if min(idx) < 0 or len(set(idx)) != len(idx):
-            raise InputError(
-                f"ActuatorGroup {self.name!r}: indices must be distinct and >= 0, got {idx}"
-            )
-        object.__setattr__(self, "indices", idx)
-        object.__setattr__(
-            self, "limit_deg", _finite_positive(self.limit_deg, f"{self.name} limit_deg")
-        )
-        if self.rate_limit_deg is not None:
-            object.__setattr__(
-                self,
-                "rate_limit_deg",
-                _finite_positive(self.rate_limit_deg, f"{self.name} rate_limit_deg"),
-            )
-        trim = np.asarray(self.trim_deg, dtype=float)
-        if trim.shape != (3,) or not np.all(np.isfinite(trim)):
-            raise InputError(
-                f"ActuatorGroup {self.name!r}: trim_deg must be 3 finite numbers "
-                f"(trim_0, trim_c, trim_s), got {self.trim_deg!r}"
-            )
-        object.__setattr__(self, "trim_deg", tuple(float(t) for t in trim))
-        try:
-            rip = float(self.ripple)
-        except (TypeError, ValueError) as exc:
-            raise InputError(f"ActuatorGroup {self.name!r}: ripple must be a number") from exc
-        if not (0.0 <= rip < 1.0):
-            raise InputError(
-                f"ActuatorGroup {self.name!r}: ripple = {self.ripple!r} must be in [0, 1)"
-            )
-        object.__setattr__(self, "ripple", rip)
-
-    @classmethod
-    def for_actuator(cls, name: str, position: int, limit_deg: float, **kwargs) -> ActuatorGroup:
-        """Group for the ``position``-th actuator (0-based) in ``u``: ``slice(6p, 6p + 6)``.
-
-        Parameters
-        ----------
-        name : str
-            Group name.
-        position : int
-            0-based actuator position p in ``u`` (its six entries are ``6p .. 6p + 5``).
-        limit_deg : float
-            Blade-deflection limit (degrees), > 0.
-        **kwargs
-            ``rate_limit_deg``, ``trim_deg`` and ``ripple`` (see :class:`ActuatorGroup`).
-
-        Returns
-        -------
-        ActuatorGroup
-        """
-        if not isinstance(position, int | np.integer) or position < 0:
-            raise InputError(f"position must be an int >= 0, got {position!r}")
-        return cls(name, slice(6 * position, 6 * position + 6), limit_deg, **kwargs)
-
-    @property
-    def trim_peak_deg(self) -> float:
-        """``max_psi |trim(psi)| = |trim_0| + hypot(trim_c, trim_s)`` (same for every blade)."""
-        t0, tc, ts = self.trim_deg
-        return abs(t0) + math.hypot(tc, ts)
 
 
 def _weight_factor(w, n: int, what: str) -> np.ndarray | None:
@@ -496,8 +362,8 @@ class FlapLimitedAllocator(Allocator):
         return [r[0:2], r[2:4], r[4:6]]
 
     def _selector(self, g: ActuatorGroup) -> np.ndarray:
-        s = np.zeros((_N_GROUP_INPUTS, self.n_inputs))
-        s[np.arange(_N_GROUP_INPUTS), list(g.indices)] = 1.0
+        s = np.zeros((N_GROUP_INPUTS, self.n_inputs))
+        s[np.arange(N_GROUP_INPUTS), list(g.indices)] = 1.0
         return s
 
     def _limit_constraints(self, v_total, v_delta, g: ActuatorGroup, with_rate: bool) -> list:
@@ -1040,14 +906,7 @@ class FlapLimitedAllocator(Allocator):
         u = np.asarray(u, dtype=float)
         if u.shape != (self.n_inputs,):
             raise InputError(f"u must have shape ({self.n_inputs},), got {u.shape}")
-        return {
-            g.name: float(
-                peak_blade_deflection(
-                    u[list(g.indices)], self.n_blades, self.n_harmonic, trim=g.trim_deg
-                )
-            )
-            for g in self.groups
-        }
+        return group_peaks(u, self.groups, self.n_blades, self.n_harmonic)
 
     def max_feasible_scale(
         self,
@@ -1207,3 +1066,114 @@ class FlapLimitedAllocator(Allocator):
         except cp.error.SolverError as exc:
             raise RunError("max_feasible_scale: solver failed") from exc
         return str(prob.status), s.value, u.value
+
+
+class PositionLimitedAllocator(Allocator):
+    """A :class:`FlapLimitedAllocator` that bounds the steady actuator *positions*.
+
+    ``solve(z, u, T)`` solves the allocation in the position coordinates ``v = P u`` (model
+    ``T P^-1``, weights transformed so that the cost is unchanged) and returns the command
+    increment ``du = P^-1 dv``.  Same interface as the allocator (``solve``, ``last_status``,
+    ``max_feasible_scale``, ``blade_peaks``), so it plugs into ``TMatrixHHC(allocator=...)``.
+
+    Parameters
+    ----------
+    P : (2m, 2m) position map (:meth:`hhc.core.discrete.DiscretePlant.position_map`)
+    groups : actuator groups (:func:`actuator_groups`)
+    weights : HHC weights (``HHCWeights``) in command coordinates
+    n_blades, n_harmonic : rotor blades and HHC harmonic
+    n_outputs : length 2p of the harmonic vector z (6: CT, CM, CL)
+    **options : passed to ``FlapLimitedAllocator`` (``constraint``, ``n_azimuth``, ...)
+    """
+
+    def __init__(
+        self, P, groups, weights, n_blades: int, n_harmonic: int, *, n_outputs: int = 6, **options
+    ) -> None:
+        self.P = np.asarray(P, dtype=float)
+        m2 = self.P.shape[0]
+        if self.P.shape != (m2, m2) or not np.all(np.isfinite(self.P)):
+            raise InputError(f"position map P must be a finite square matrix; got {self.P.shape}")
+        self.P_inv = np.linalg.inv(self.P)
+        wz, wu, wdu = (np.asarray(w, dtype=float) for w in (weights.Wz, weights.Wu, weights.Wdu))
+        Pi = self.P_inv
+
+        def to_v(w):
+            full = float(w) * np.eye(m2) if w.ndim == 0 else w
+            return Pi.T @ full @ Pi if np.any(full) else 0.0
+
+        self.inner = FlapLimitedAllocator(
+            (int(n_outputs), m2),
+            groups,
+            (wz, to_v(wu), to_v(wdu)),
+            n_blades,
+            n_harmonic,
+            **options,
+        )
+        self.groups = self.inner.groups
+
+    @property
+    def last_status(self) -> str | None:
+        return self.inner.last_status
+
+    def solve(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
+        """Allocate one HHC update in position coordinates and map it back to commands.
+
+        Parameters
+        ----------
+        z_meas : array_like, shape (2p,)
+            Measured N/rev hub-load harmonic vector (g units).
+        u_curr : array_like, shape (2m,)
+            Current command harmonic vector (degrees).
+        T : array_like, shape (2p, 2m)
+            Model T-matrix in command coordinates (g per degree).
+
+        Returns
+        -------
+        du : numpy.ndarray, shape (2m,)
+            Command increment ``P^-1 dv`` (degrees); zeros unless ``status == 'optimal'``.
+        status : str
+            The inner allocator's status.
+        """
+        u = np.asarray(u_curr, dtype=float)
+        dv, status = self.inner.solve(z_meas, self.P @ u, np.asarray(T, float) @ self.P_inv)
+        return self.P_inv @ dv, status
+
+    def max_feasible_scale(
+        self, z_dist, T, target_reduction: float = 0.9, *, method: str = "clarabel"
+    ):
+        """Authority scale (see ``FlapLimitedAllocator.max_feasible_scale``) of the positions.
+
+        Parameters
+        ----------
+        z_dist : array_like, shape (2p,)
+            Shape of the disturbance harmonic vector (g units), scaled by s.
+        T : array_like, shape (2p, 2m)
+            T-matrix in command coordinates (g per degree).
+        target_reduction : float, optional
+            Required reduction in (0, 1] (0.9: 90 %).
+        method : {"clarabel", "cvxpy"}, optional
+            Clarabel directly (default) or the cvxpy statement of the same SOCP.
+
+        Returns
+        -------
+        float
+            The largest scale s with the steady positions within every limit.
+        """
+        return self.inner.max_feasible_scale(
+            z_dist, np.asarray(T, float) @ self.P_inv, target_reduction, method=method
+        )
+
+    def blade_peaks(self, u) -> dict[str, float]:
+        """Steady-state peak blade deflection per group for the command ``u`` (positions).
+
+        Parameters
+        ----------
+        u : array_like, shape (2m,)
+            Command harmonic vector (degrees); the positions are ``P u``.
+
+        Returns
+        -------
+        dict of str to float
+            Group name -> peak blade deflection (degrees, trim included).
+        """
+        return self.inner.blade_peaks(self.P @ np.asarray(u, dtype=float))

@@ -26,11 +26,13 @@ limited by :class:`TransitionGovernor`, which shortens the step of
 from __future__ import annotations
 
 import math
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 
+from hhc._validation import check_real
 from hhc.core.bladeframe import (
+    BladePeak,
     blade_deflection_histories,
     peak_blade_deflection,
     rotating_frame_matrix,
@@ -39,16 +41,19 @@ from hhc.core.intersample import HoldEnvelope, hold_envelope
 from hhc.errors import InputError
 
 from .base import Allocator
+from .hhc import HHCWeights, optimal_gain
 
 __all__ = [
+    "N_GROUP_INPUTS",
     "WU_REGULARIZATION",
+    "ActuatorGroup",
     "ClippedHHCAllocator",
-    "PositionLimitedAllocator",
     "TransitionGovernor",
     "actuator_groups",
     "amplitude_sum",
-    "group_envelopes",
     "default_weights",
+    "group_envelopes",
+    "group_peaks",
     "probe_margin",
 ]
 
@@ -80,8 +85,6 @@ def actuator_groups(
     -------
     list of ActuatorGroup
     """
-    from hhc.controllers.allocation import ActuatorGroup
-
     envelopes = group_envelopes(plant, steps_per_rev) if steps_per_rev is not None else {}
     return [
         ActuatorGroup(
@@ -155,129 +158,156 @@ def default_weights(T: np.ndarray):
     -------
     HHCWeights
     """
-    from hhc.controllers.hhc import HHCWeights
-
     ev = np.linalg.eigvalsh(T.T @ T)
     if ev[0] > 1e-8 * ev[-1]:
         return HHCWeights()
     return HHCWeights(Wz=1.0, Wu=WU_REGULARIZATION * float(np.mean(ev)))
 
 
-def _group_slices(groups) -> list[tuple[Any, list[int]]]:
-    return [(g, list(g.indices)) for g in groups]
+#: the N/rev inputs of one actuator group: [x0_Nc, x0_Ns, xc_Nc, xc_Ns, xs_Nc, xs_Ns]
+N_GROUP_INPUTS = 6
 
 
-class PositionLimitedAllocator(Allocator):
-    """A :class:`FlapLimitedAllocator` that bounds the steady actuator *positions*.
-
-    ``solve(z, u, T)`` solves the allocation in the position coordinates ``v = P u`` (model
-    ``T P^-1``, weights transformed so that the cost is unchanged) and returns the command
-    increment ``du = P^-1 dv``.  Same interface as the allocator (``solve``, ``last_status``,
-    ``max_feasible_scale``, ``blade_peaks``), so it plugs into ``TMatrixHHC(allocator=...)``.
+@dataclass(frozen=True)
+class ActuatorGroup:
+    """One actuator (root pitch or one servoflap) and its blade-frame limits.
 
     Parameters
     ----------
-    P : (2m, 2m) position map (:meth:`hhc.core.discrete.DiscretePlant.position_map`)
-    groups : actuator groups (:func:`actuator_groups`)
-    weights : HHC weights (``HHCWeights``) in command coordinates
-    n_blades, n_harmonic : rotor blades and HHC harmonic
-    n_outputs : length 2p of the harmonic vector z (6: CT, CM, CL)
-    **options : passed to ``FlapLimitedAllocator`` (``constraint``, ``n_azimuth``, ...)
+    name : str
+        e.g. ``'root_pitch'``, ``'servoflap1'``.
+    indices : slice or sequence of 6 ints
+        Positions in ``u`` of ``[x0_Nc, x0_Ns, xc_Nc, xc_Ns, xs_Nc, xs_Ns]`` for this actuator
+        (e.g. ``slice(0, 6)`` for the first actuator).  Stored as a tuple of ints.
+    limit_deg : float > 0
+        Bound on the blade deflection ``|delta_q(psi)|`` (deg), trim included.
+    rate_limit_deg : float > 0 or None
+        Bound on the change of the blade deflection per HHC update, ``|H(psi) du_g|`` (deg).
+    trim_deg : (trim_0, trim_c, trim_s)
+        Steady (0/rev fixed-frame) part of the actuator command (deg).  A trim whose peak
+        ``|trim_0| + hypot(trim_c, trim_s)`` reaches the limit is accepted here; the allocator
+        then reports 'infeasible'.
+    ripple : float, optional
+        The hold ripple factor eps of the group's actuator, in [0, 1)
+        (:attr:`hhc.core.intersample.HoldEnvelope.ripple`): between samples the steady blade
+        deflection exceeds that of the position harmonics by at most eps times the sum of
+        their blade amplitudes, so the limit is imposed on ``peak + eps x amplitudes``
+        (module docstring).  0: the position harmonics only.
     """
 
-    def __init__(
-        self, P, groups, weights, n_blades: int, n_harmonic: int, *, n_outputs: int = 6, **options
-    ) -> None:
-        from hhc.controllers.allocation import FlapLimitedAllocator
+    name: str
+    indices: tuple[int, ...] | slice
+    limit_deg: float
+    rate_limit_deg: float | None = None
+    trim_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    ripple: float = 0.0
 
-        self.P = np.asarray(P, dtype=float)
-        m2 = self.P.shape[0]
-        if self.P.shape != (m2, m2) or not np.all(np.isfinite(self.P)):
-            raise InputError(f"position map P must be a finite square matrix; got {self.P.shape}")
-        self.P_inv = np.linalg.inv(self.P)
-        wz, wu, wdu = (np.asarray(w, dtype=float) for w in (weights.Wz, weights.Wu, weights.Wdu))
-        Pi = self.P_inv
-
-        def to_v(w):
-            full = float(w) * np.eye(m2) if w.ndim == 0 else w
-            return Pi.T @ full @ Pi if np.any(full) else 0.0
-
-        self.inner = FlapLimitedAllocator(
-            (int(n_outputs), m2),
-            groups,
-            (wz, to_v(wu), to_v(wdu)),
-            n_blades,
-            n_harmonic,
-            **options,
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise InputError(f"ActuatorGroup name must be a non-empty str, got {self.name!r}")
+        idx = self.indices
+        if isinstance(idx, slice):
+            if idx.stop is None or (idx.start is not None and idx.start < 0) or idx.stop < 0:
+                raise InputError(
+                    f"ActuatorGroup {self.name!r}: slice indices need explicit, non-negative "
+                    f"bounds, got {idx!r}"
+                )
+            idx = tuple(range(idx.start or 0, idx.stop, idx.step or 1))
+        else:
+            try:
+                arr = np.asarray(idx)
+            except (TypeError, ValueError) as exc:  # ragged or non-numeric sequences
+                raise InputError(f"ActuatorGroup {self.name!r}: bad indices {idx!r}") from exc
+            if arr.ndim != 1 or not (np.issubdtype(arr.dtype, np.integer) or arr.size == 0):
+                raise InputError(
+                    f"ActuatorGroup {self.name!r}: indices must be a 1-D sequence of ints, "
+                    f"got {self.indices!r}"
+                )
+            idx = tuple(int(i) for i in arr)
+        if len(idx) != N_GROUP_INPUTS:
+            raise InputError(
+                f"ActuatorGroup {self.name!r}: needs exactly 6 indices "
+                f"(x0_Nc, x0_Ns, xc_Nc, xc_Ns, xs_Nc, xs_Ns), got {len(idx)}"
+            )
+        if min(idx) < 0 or len(set(idx)) != len(idx):
+            raise InputError(
+                f"ActuatorGroup {self.name!r}: indices must be distinct and >= 0, got {idx}"
+            )
+        object.__setattr__(self, "indices", idx)
+        positive = {"lo": 0.0, "lo_open": True}
+        object.__setattr__(
+            self, "limit_deg", check_real(f"{self.name} limit_deg", self.limit_deg, **positive)
         )
-        self.groups = self.inner.groups
+        if self.rate_limit_deg is not None:
+            rate = check_real(f"{self.name} rate_limit_deg", self.rate_limit_deg, **positive)
+            object.__setattr__(self, "rate_limit_deg", rate)
+        trim = np.asarray(self.trim_deg, dtype=float)
+        if trim.shape != (3,) or not np.all(np.isfinite(trim)):
+            raise InputError(
+                f"ActuatorGroup {self.name!r}: trim_deg must be 3 finite numbers "
+                f"(trim_0, trim_c, trim_s), got {self.trim_deg!r}"
+            )
+        object.__setattr__(self, "trim_deg", tuple(float(t) for t in trim))
+        rip = check_real(f"{self.name} ripple", self.ripple, lo=0.0, hi=1.0, hi_open=True)
+        object.__setattr__(self, "ripple", rip)
+
+    @classmethod
+    def for_actuator(cls, name: str, position: int, limit_deg: float, **kwargs) -> ActuatorGroup:
+        """Group for the ``position``-th actuator (0-based) in ``u``: ``slice(6p, 6p + 6)``.
+
+        Parameters
+        ----------
+        name : str
+            Group name.
+        position : int
+            0-based actuator position p in ``u`` (its six entries are ``6p .. 6p + 5``).
+        limit_deg : float
+            Blade-deflection limit (degrees), > 0.
+        **kwargs
+            ``rate_limit_deg``, ``trim_deg`` and ``ripple`` (see :class:`ActuatorGroup`).
+
+        Returns
+        -------
+        ActuatorGroup
+        """
+        if not isinstance(position, int | np.integer) or position < 0:
+            raise InputError(f"position must be an int >= 0, got {position!r}")
+        return cls(name, slice(6 * position, 6 * position + 6), limit_deg, **kwargs)
 
     @property
-    def last_status(self) -> str | None:
-        return self.inner.last_status
+    def trim_peak_deg(self) -> float:
+        """``max_psi |trim(psi)| = |trim_0| + hypot(trim_c, trim_s)`` (same for every blade)."""
+        t0, tc, ts = self.trim_deg
+        return abs(t0) + math.hypot(tc, ts)
 
-    def solve(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
-        """Allocate one HHC update in position coordinates and map it back to commands.
 
-        Parameters
-        ----------
-        z_meas : array_like, shape (2p,)
-            Measured N/rev hub-load harmonic vector (g units).
-        u_curr : array_like, shape (2m,)
-            Current command harmonic vector (degrees).
-        T : array_like, shape (2p, 2m)
-            Model T-matrix in command coordinates (g per degree).
+def group_peaks(v, groups, n_blades: int, n_harmonic: int) -> dict[str, float]:
+    """Steady peak blade deflection of every actuator group (trim included).
 
-        Returns
-        -------
-        du : numpy.ndarray, shape (2m,)
-            Command increment ``P^-1 dv`` (degrees); zeros unless ``status == 'optimal'``.
-        status : str
-            The inner allocator's status.
-        """
-        u = np.asarray(u_curr, dtype=float)
-        dv, status = self.inner.solve(z_meas, self.P @ u, np.asarray(T, float) @ self.P_inv)
-        return self.P_inv @ dv, status
+    Parameters
+    ----------
+    v : array_like, shape (2m,)
+        Position (or command) harmonic vector (degrees); each group reads its six entries.
+    groups : sequence of ActuatorGroup
+        The groups (indices into ``v``, trims).
+    n_blades : int
+        Number of blades.
+    n_harmonic : int
+        HHC harmonic N (per rev).
 
-    def max_feasible_scale(
-        self, z_dist, T, target_reduction: float = 0.9, *, method: str = "clarabel"
-    ):
-        """Authority scale (see ``FlapLimitedAllocator.max_feasible_scale``) of the positions.
-
-        Parameters
-        ----------
-        z_dist : array_like, shape (2p,)
-            Shape of the disturbance harmonic vector (g units), scaled by s.
-        T : array_like, shape (2p, 2m)
-            T-matrix in command coordinates (g per degree).
-        target_reduction : float, optional
-            Required reduction in (0, 1] (0.9: 90 %).
-        method : {"clarabel", "cvxpy"}, optional
-            Clarabel directly (default) or the cvxpy statement of the same SOCP.
-
-        Returns
-        -------
-        float
-            The largest scale s with the steady positions within every limit.
-        """
-        return self.inner.max_feasible_scale(
-            z_dist, np.asarray(T, float) @ self.P_inv, target_reduction, method=method
+    Returns
+    -------
+    dict of str to float
+        Group name -> ``max_{blades, psi} |delta|`` (degrees,
+        :func:`hhc.core.bladeframe.peak_blade_deflection`).
+    """
+    v = np.asarray(v, dtype=float)
+    return {
+        g.name: float(
+            peak_blade_deflection(v[list(g.indices)], n_blades, n_harmonic, trim=g.trim_deg)
         )
-
-    def blade_peaks(self, u) -> dict[str, float]:
-        """Steady-state peak blade deflection per group for the command ``u`` (positions).
-
-        Parameters
-        ----------
-        u : array_like, shape (2m,)
-            Command harmonic vector (degrees); the positions are ``P u``.
-
-        Returns
-        -------
-        dict of str to float
-            Group name -> peak blade deflection (degrees, trim included).
-        """
-        return self.inner.blade_peaks(self.P @ np.asarray(u, dtype=float))
+        for g in groups
+    }
 
 
 class ClippedHHCAllocator(Allocator):
@@ -320,8 +350,6 @@ class ClippedHHCAllocator(Allocator):
         self.last_status: str | None = None
 
     def _gains(self, T: np.ndarray):
-        from hhc.controllers.hhc import optimal_gain
-
         if self._gain_T is None or not np.array_equal(T, self._gain_T):
             self._gain = optimal_gain(T, self.weights)
             self._gain_T = T.copy()
@@ -345,7 +373,8 @@ class ClippedHHCAllocator(Allocator):
         u = np.asarray(u, dtype=float)
         v = u.copy() if self.P is None else self.P @ u
         clipped = False
-        for g, idx in _group_slices(self.groups):
+        for g in self.groups:
+            idx = list(g.indices)
             amps = float(amplitude_sum(v[idx]))
             rip = g.ripple * amps
             # the peak is at most the trim's plus the three blade harmonics' amplitudes: within
@@ -409,64 +438,7 @@ class ClippedHHCAllocator(Allocator):
         """
         v = np.asarray(u, dtype=float)
         v = v if self.P is None else self.P @ v
-        return {
-            g.name: float(
-                peak_blade_deflection(v[idx], self.n_blades, self.n_harmonic, trim=g.trim_deg)
-            )
-            for g, idx in _group_slices(self.groups)
-        }
-
-
-class _BladePeak:
-    """Exact ``max_{blades, psi} |delta|`` of a batch of one actuator's N/rev harmonics and
-    trim, vectorized (the governor's steady peaks; :func:`peak_blade_deflection` per call).
-
-    Each blade's deflection is a trigonometric polynomial in psi with harmonics 0, 1, N - 1, N,
-    N + 1, linear in (v, trim); its coefficients come from :func:`blade_deflection_histories` at
-    enough azimuths.  The peak: 64 azimuths per revolution, then three safeguarded Newton steps
-    on p' = 0 from every grid local maximum of |p| (each maximum of the polynomial lies within a
-    spacing of one; 64 samples resolve its degree N + 1 at 16 per period for N = 3).
-    """
-
-    def __init__(self, n_blades: int, n_harmonic: int) -> None:
-        N = int(n_harmonic)
-        self.k = np.array(sorted({0, 1, N - 1, N, N + 1}), dtype=float)
-        n_fit = 4 * (N + 2)
-        psi = 2 * np.pi * np.arange(n_fit) / n_fit
-        basis = np.eye(9)
-        H = blade_deflection_histories(basis[:, :6], n_blades, N, psi, trim=basis[:, 6:])
-        # least squares onto cos / sin of the harmonics: exact (the polynomial has them only)
-        E = np.exp(1j * np.outer(psi, self.k))
-        A = np.hstack([E.real, -E.imag])  # p = Re(c e^{jk psi}) = c_r cos - c_i sin
-        coef = np.linalg.lstsq(A, H.reshape(-1, n_fit).T, rcond=None)[0]  # (2 nk, nb 9)
-        nk = self.k.size
-        c = coef[:nk] + 1j * coef[nk:]
-        self.C = c.T.reshape(9, n_blades, nk).transpose(1, 2, 0)  # (nb, nk, 9)
-        self.M = max(64, 16 * (N + 1))
-        grid = 2 * np.pi * np.arange(self.M) / self.M
-        self.grid = grid
-        self.E = np.exp(1j * np.outer(self.k, grid))  # (nk, M)
-
-    def __call__(self, V, trim) -> np.ndarray:
-        """Peaks of the commands ``V`` (..., 6) with ``trim`` (3,), shape ``V.shape[:-1]``."""
-        V = np.asarray(V, dtype=float)
-        V2 = V.reshape(-1, 6)
-        x = np.hstack([V2, np.broadcast_to(np.asarray(trim, dtype=float), (V2.shape[0], 3))])
-        c = np.einsum("qkj,bj->bqk", self.C, x)  # (B, nb, nk)
-        a = np.abs((c @ self.E).real)  # (B, nb, M)
-        out = a.max(axis=(1, 2))
-        b, q, i = np.nonzero((a >= np.roll(a, 1, -1)) & (a >= np.roll(a, -1, -1)))
-        cc, psi, k = c[b, q], self.grid[i], self.k
-        h = 2 * np.pi / self.M
-        for _ in range(3):
-            e = cc * np.exp(1j * k[None, :] * psi[:, None])
-            d1 = (1j * k * e).real.sum(-1)
-            d2 = (-(k**2) * e).real.sum(-1)
-            step = -d1 / np.where(d2 != 0, d2, np.inf)
-            psi = psi + np.clip(step, -h, h)
-        val = np.abs((cc * np.exp(1j * k[None, :] * psi[:, None])).real.sum(-1))
-        np.maximum.at(out, b, val)
-        return out.reshape(V.shape[:-1])
+        return group_peaks(v, self.groups, self.n_blades, self.n_harmonic)
 
 
 class TransitionGovernor:
@@ -581,7 +553,7 @@ class TransitionGovernor:
             spacing = float(np.max(np.diff(edges))) / (k - 1)
             self._maps[g.name] = (np.moveaxis(H, 0, -1), np.moveaxis(Tm, 0, -1), spacing)
         self._next: tuple | None = None  # (applied command, {group: bound of its F})
-        self._peak = _BladePeak(self.n_blades, self.n_harmonic)
+        self._peak = BladePeak.of(self.n_blades, self.n_harmonic)
 
     def remnant_deg(self, g) -> float:
         """The bound r [deg] of what updates a revolution or more old leave (class docstring).

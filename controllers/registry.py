@@ -508,8 +508,8 @@ def _build_kalman(ctx: BuildContext, opts: dict):
 
 
 def _build_allocation(ctx: BuildContext, opts: dict):
+    from hhc.controllers.allocation import PositionLimitedAllocator
     from hhc.controllers.hhc import TMatrixHHC
-    from hhc.controllers.limiters import PositionLimitedAllocator
 
     kw = _hhc_kwargs(ctx, opts)
     P = ctx.position_map() if opts["limit_on"] == "position" else np.eye(ctx.T.shape[1])

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize, nnls
 
-from hhc.controllers.allocation import ActuatorGroup, FlapLimitedAllocator
+from hhc.controllers.allocation import FlapLimitedAllocator
+from hhc.controllers.limiters import ActuatorGroup
 from hhc.core.bladeframe import blade_deflection_matrix, peak_blade_deflection
 from hhc.core.harmonics import sampling_error_factor
 from hhc.errors import InputError
@@ -93,12 +94,12 @@ def test_actuator_group_normalisation():
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"limit_deg": 0.0}, "limit_deg must be finite and > 0"),
-        ({"limit_deg": -1.0}, "limit_deg must be finite and > 0"),
-        ({"limit_deg": float("nan")}, "limit_deg must be finite and > 0"),
-        ({"limit_deg": "a"}, "limit_deg must be a real number"),
-        ({"rate_limit_deg": 0.0}, "rate_limit_deg must be finite and > 0"),
-        ({"rate_limit_deg": -0.1}, "rate_limit_deg must be finite and > 0"),
+        ({"limit_deg": 0.0}, "limit_deg = 0.0 is outside the allowed range > 0"),
+        ({"limit_deg": -1.0}, "limit_deg = -1.0 is outside the allowed range > 0"),
+        ({"limit_deg": float("nan")}, "limit_deg must be a finite real number"),
+        ({"limit_deg": "a"}, "limit_deg must be a finite real number"),
+        ({"rate_limit_deg": 0.0}, "rate_limit_deg = 0.0 is outside the allowed range > 0"),
+        ({"rate_limit_deg": -0.1}, "rate_limit_deg = -0.1 is outside the allowed range > 0"),
         ({"indices": slice(0, 5)}, "exactly 6 indices"),
         ({"indices": slice(0, None)}, "explicit, non-negative"),
         ({"indices": (0, 1, 2, 3, 4, 4)}, "distinct"),

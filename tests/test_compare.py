@@ -11,9 +11,9 @@ import scipy.signal
 
 from hhc import defaults
 from hhc.cli import main
+from hhc.controllers.allocation import PositionLimitedAllocator
 from hhc.controllers.limiters import (
     ClippedHHCAllocator,
-    PositionLimitedAllocator,
     actuator_groups,
     default_weights,
 )

@@ -222,7 +222,8 @@ def test_memory_budget_environment_variable(monkeypatch):
 
 
 def test_allocator_and_discretization_sizes_checked():
-    from hhc.controllers.allocation import ActuatorGroup, FlapLimitedAllocator
+    from hhc.controllers.allocation import FlapLimitedAllocator
+    from hhc.controllers.limiters import ActuatorGroup
     from hhc.core.discrete import discretize
     from hhc.studies.scenario import default_study, plant_of
 

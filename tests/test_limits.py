@@ -13,13 +13,13 @@ import numpy as np
 import pytest
 
 from hhc import defaults
-from hhc.controllers.allocation import ActuatorGroup, FlapLimitedAllocator
+from hhc.controllers.allocation import FlapLimitedAllocator, PositionLimitedAllocator
 from hhc.controllers.base import HarmonicController
 from hhc.controllers.hhc import HHCWeights, TMatrixHHC
 from hhc.controllers.identification import RLSIdentifier
 from hhc.controllers.limiters import (
+    ActuatorGroup,
     ClippedHHCAllocator,
-    PositionLimitedAllocator,
     TransitionGovernor,
     actuator_groups,
     amplitude_sum,

@@ -43,9 +43,10 @@ from hhc.analysis.loop import (
     steady_tmatrix,
     worst_case_radius,
 )
+from hhc.controllers.allocation import PositionLimitedAllocator
 from hhc.controllers.hhc import TMatrixHHC, rotate_phase
 from hhc.controllers.identification import RLSIdentifier
-from hhc.controllers.limiters import ClippedHHCAllocator, PositionLimitedAllocator, actuator_groups
+from hhc.controllers.limiters import ClippedHHCAllocator, actuator_groups
 from hhc.core.discrete import discretize
 from hhc.core.disturbance import HubDisturbance
 from hhc.core.plant import make_plant

@@ -34,7 +34,8 @@ from hhc.analysis.loop_design import (
     robust_default_design,
     robust_design,
 )
-from hhc.controllers.limiters import ClippedHHCAllocator, PositionLimitedAllocator, actuator_groups
+from hhc.controllers.allocation import PositionLimitedAllocator
+from hhc.controllers.limiters import ClippedHHCAllocator, actuator_groups
 from hhc.core.discrete import discretize
 from hhc.core.plant import make_plant
 from hhc.core.simulation import simulate

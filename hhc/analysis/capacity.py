@@ -21,6 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from hhc import defaults
+from hhc.controllers.hhc import HHCWeights
+from hhc.controllers.limiters import actuator_groups
 from hhc.core.disturbance import HubDisturbance
 from hhc.errors import InputError
 
@@ -66,8 +68,8 @@ def disturbance_capacity(
     -------
     Capacity
     """
-    from hhc.controllers.hhc import HHCWeights
-    from hhc.controllers.limiters import PositionLimitedAllocator, actuator_groups
+    # deferred: the allocator imports clarabel and scipy.sparse
+    from hhc.controllers.allocation import PositionLimitedAllocator
 
     if not isinstance(disturbance, HubDisturbance):
         raise InputError(f"disturbance must be a HubDisturbance; got {type(disturbance).__name__}")

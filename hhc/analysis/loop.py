@@ -33,7 +33,7 @@ so the per-update map of ``[xi; u]`` is ``M = [[A, B], [-alpha K Cx, I - alpha (
 The map is the same for every HHC-family controller in its linear region: fixed gain; the
 clipped HHC of :class:`hhc.controllers.limiters.ClippedHHCAllocator` while nothing clips;
 an identified HHC with its estimate frozen (probing is an exogenous input and does not change
-``M``); and the convex allocation (:class:`hhc.controllers.limiters.PositionLimitedAllocator`)
+``M``); and the convex allocation (:class:`hhc.controllers.allocation.PositionLimitedAllocator`)
 while no limit is active
 (its unconstrained minimiser is the fixed-gain increment with the same weights, in any
 coordinates).  When the rotor settles fully, ``Cx -> 0`` and ``Cu ->`` the sampled T-matrix, and

@@ -26,7 +26,7 @@ Decisions
 
 from __future__ import annotations
 
-import math
+import functools
 from numbers import Integral
 
 import numpy as np
@@ -42,10 +42,10 @@ from hhc.core._args import (
     _trim_arg,
     _u6_arg,
 )
-from hhc.core.harmonics import trig_poly_peak
 from hhc.errors import InputError
 
 __all__ = [
+    "BladePeak",
     "blade_deflection_histories",
     "blade_deflection_matrix",
     "blade_trim_deflection",
@@ -402,24 +402,87 @@ def rotating_frame_components(
     return out
 
 
-def _blade_trig_coefficients(
-    u: FloatArray, t: FloatArray, n_harmonic: int, alpha: FloatArray
-) -> tuple[FloatArray, FloatArray]:
-    """Trig coefficients (..., Q, N+2) of the deflections of blades with phase lags ``alpha``."""
-    n = n_harmonic
-    rotated = _rotate_pairs(u[..., None, :], alpha)
-    cs = rotated @ rotating_frame_matrix().T
-    shape = cs.shape[:-1] + (n + 2,)
-    a = np.zeros(shape)
-    b = np.zeros(shape)
-    a[..., 0] += t[..., None, 0]
-    a[..., 1] += t[..., None, 1]
-    b[..., 1] += t[..., None, 2]
-    for i, k in enumerate((n - 1, n, n + 1)):
-        a[..., k] += cs[..., 2 * i]
-        b[..., k] += cs[..., 2 * i + 1]
-    b[..., 0] = 0.0
-    return a, b
+class BladePeak:
+    """The steady peak ``max_{blades, psi} |delta_q(psi)|`` of one rotor's actuator harmonics.
+
+    Each blade's deflection is a trigonometric polynomial in its azimuth with the harmonics
+    0, 1 (trim) and N - 1, N, N + 1 (the N/rev inputs), linear in ``(u6, trim)``.  The
+    coefficient map of every blade is fitted once from :func:`blade_deflection_histories` at
+    ``4 (N + 2)`` azimuths (exact: the polynomial has those harmonics only); a call evaluates the
+    batch at ``n_samples`` azimuths and takes three safeguarded Newton steps on ``p' = 0`` from
+    every grid local maximum of ``|p|`` (each maximum of the polynomial lies within a spacing of
+    one; the default ``max(64, 16 (N + 1))`` samples resolve the degree ``N + 1`` at 16 per
+    period).  The result is at least the sampled peak.  :func:`peak_blade_deflection` is the
+    checked entry; the limiters call an instance directly (:meth:`of` caches one per rotor).
+
+    Parameters
+    ----------
+    n_blades : int
+        Number of blades ``>= 3``.
+    n_harmonic : int
+        Fixed-frame input harmonic ``N >= 1``.
+    n_samples : int, optional
+        Azimuth samples per revolution, ``> 2 (N + 1)``.
+    """
+
+    def __init__(self, n_blades: int, n_harmonic: int, n_samples: int | None = None) -> None:
+        nb = _n_blades_arg(n_blades)
+        N = check_int("n_harmonic", n_harmonic, 1)
+        self.k = np.array(sorted({0, 1, N - 1, N, N + 1}), dtype=float)
+        n_fit = 4 * (N + 2)
+        psi = TWO_PI * np.arange(n_fit) / n_fit
+        basis = np.eye(9)
+        H = blade_deflection_histories(basis[:, :6], nb, N, psi, trim=basis[:, 6:])
+        # least squares onto cos / sin of the harmonics: exact (the polynomial has them only)
+        E = np.exp(1j * np.outer(psi, self.k))
+        A = np.hstack([E.real, -E.imag])  # p = Re(c e^{jk psi}) = c_r cos - c_i sin
+        coef = np.linalg.lstsq(A, H.reshape(-1, n_fit).T, rcond=None)[0]  # (2 nk, nb 9)
+        nk = self.k.size
+        c = coef[:nk] + 1j * coef[nk:]
+        self.C = c.T.reshape(9, nb, nk).transpose(1, 2, 0)  # (nb, nk, 9)
+        if n_samples is None:
+            self.M = max(64, 16 * (N + 1))
+        else:
+            self.M = check_int("n_samples", n_samples, 1)
+            if self.M <= 2 * (N + 1):
+                raise InputError(f"n_samples must exceed 2*degree = {2 * (N + 1)}; got {self.M}")
+        self.grid = TWO_PI * np.arange(self.M) / self.M
+        self.E = np.exp(1j * np.outer(self.k, self.grid))  # (nk, M)
+
+    @staticmethod
+    @functools.lru_cache(maxsize=32)
+    def of(n_blades: int, n_harmonic: int, n_samples: int | None = None) -> BladePeak:
+        """The cached evaluator of a rotor (same arguments as the class)."""
+        return BladePeak(n_blades, n_harmonic, n_samples)
+
+    def __call__(self, u6: ArrayLike, trim: ArrayLike = (0.0, 0.0, 0.0)) -> FloatArray:
+        """Peaks of ``u6`` (..., 6) with ``trim`` (..., 3) (unchecked), batch shape
+        ``broadcast(u6, trim)[:-1]``."""
+        V = np.asarray(u6, dtype=float)
+        t = np.asarray(trim, dtype=float)
+        batch = np.broadcast_shapes(V.shape[:-1], t.shape[:-1])
+        x = np.concatenate(
+            [
+                np.broadcast_to(V, (*batch, 6)).reshape(-1, 6),
+                np.broadcast_to(t, (*batch, 3)).reshape(-1, 3),
+            ],
+            axis=1,
+        )
+        c = np.einsum("qkj,bj->bqk", self.C, x)  # (B, nb, nk)
+        a = np.abs((c @ self.E).real)  # (B, nb, M)
+        out = a.max(axis=(1, 2))
+        b, q, i = np.nonzero((a >= np.roll(a, 1, -1)) & (a >= np.roll(a, -1, -1)))
+        cc, psi, k = c[b, q], self.grid[i], self.k
+        h = TWO_PI / self.M
+        for _ in range(3):
+            e = cc * np.exp(1j * k[None, :] * psi[:, None])
+            d1 = (1j * k * e).real.sum(-1)
+            d2 = (-(k**2) * e).real.sum(-1)
+            step = -d1 / np.where(d2 != 0, d2, np.inf)
+            psi = psi + np.clip(step, -h, h)
+        val = np.abs((cc * np.exp(1j * k[None, :] * psi[:, None])).real.sum(-1))
+        np.maximum.at(out, b, val)
+        return out.reshape(batch)
 
 
 def peak_blade_deflection(
@@ -432,11 +495,9 @@ def peak_blade_deflection(
     """Peak ``|delta_q(psi)|`` over azimuth and over all blades.
 
     The deflection is a trigonometric polynomial of degree ``D = N + 1`` (orders 0 and 1 from
-    trim; N-1, N, N+1 from ``u6``).  It is sampled at ``K`` points (default ``max(32, 8 D)``,
-    for which :func:`sampling_error_factor` is at most ``1/cos(pi/8) ~ 1.082``) and then refined
-    with safeguarded Newton steps (see :func:`trig_poly_peak`); accuracy ~1e-12 relative.
-    When ``n_harmonic % n_blades != 0`` blades see phase-rotated histories and the maximum over
-    the ``n_blades / gcd(N, n_blades)`` distinct ones is returned.
+    trim; N-1, N, N+1 from ``u6``); :class:`BladePeak` samples it and refines every grid
+    maximum by Newton steps (accuracy ~1e-15 relative).  When ``n_harmonic % n_blades != 0``
+    blades see phase-rotated histories and the maximum over all of them is returned.
 
     Parameters
     ----------
@@ -449,7 +510,7 @@ def peak_blade_deflection(
     trim : array_like, shape (..., 3), optional
         Trim ``(x0, xc, xs)`` of the same actuator; batch axes broadcast with ``u6``.
     n_samples : int, optional
-        Initial samples per revolution, ``> 2 (N + 1)``.
+        Initial samples per revolution, ``> 2 (N + 1)`` (default ``max(64, 16 (N + 1))``).
 
     Returns
     -------
@@ -467,14 +528,9 @@ def peak_blade_deflection(
     u = _u6_arg(u6)
     t = _trim_arg(trim)
     try:
-        batch = np.broadcast_shapes(u.shape[:-1], t.shape[:-1])
+        np.broadcast_shapes(u.shape[:-1], t.shape[:-1])
     except ValueError:
         raise InputError(
             f"batch axes of u6 {u.shape} and trim {t.shape} do not broadcast"
         ) from None
-    u = np.broadcast_to(u, (*batch, 6))
-    t = np.broadcast_to(t, (*batch, 3))
-    distinct = nb // math.gcd(n, nb)
-    alpha = np.array([_blade_phase(nb, n, q) for q in range(distinct)])
-    a, b = _blade_trig_coefficients(u, t, n, alpha)
-    return trig_poly_peak(a, b, n_samples).max(axis=-1)
+    return BladePeak.of(nb, n, n_samples)(u, t)

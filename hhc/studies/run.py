@@ -234,17 +234,10 @@ def _update_record(scenario: Scenario, controller, note) -> dict:
 
 def _steady_peaks(sim, P) -> dict:
     """Continuous-azimuth peak of the final command's steady position harmonics per group."""
-    from hhc.core.bladeframe import peak_blade_deflection
+    from hhc.controllers.limiters import actuator_groups, group_peaks
 
     pl = sim.plant
-    v = P @ sim.u_history[-1]
-    out = {}
-    for g in pl.groups:
-        idx = [2 * i + k for i in g.index for k in (0, 1)]
-        out[g.name] = float(
-            peak_blade_deflection(v[idx], pl.n_blades, pl.harmonic, trim=g.actuator.trim_deg)
-        )
-    return out
+    return group_peaks(P @ sim.u_history[-1], actuator_groups(pl), pl.n_blades, pl.harmonic)
 
 
 def run_scenario(
