@@ -16,13 +16,10 @@ from _timing import best_and_median, figure
 
 
 def run() -> dict:
-    from hhc.analysis.loop import (
-        HHCDesign,
-        loop_spectral_radius,
-        model_error,
-        radius_map,
-    )
+    from hhc.analysis.loop import loop_spectral_radius
     from hhc.analysis.loop_design import robust_design
+    from hhc.analysis.robustness import model_error, radius_map
+    from hhc.controllers.hhc import HHCDesign
     from hhc.core.discrete import discretize
     from hhc.core.plant import make_plant
     from hhc.core.simulation import simulate

@@ -49,8 +49,8 @@ CONTROLLERS = ("hhc", "allocation")
 
 
 def _designs():
-    from hhc.analysis.loop import HHCDesign
     from hhc.analysis.loop_design import ROBUST_DEFAULTS
+    from hhc.controllers.hhc import HHCDesign
 
     return {"current": HHCDesign(alpha=1.0), "robust": ROBUST_DEFAULTS}
 
@@ -86,14 +86,14 @@ def _rev90(res) -> int | None:
 
 
 def run_case(dp, design, phase, gain, scale, P, T):
-    from hhc.analysis.loop import loop_spectral_radius, model_error, observed_radius
-    from hhc.analysis.loop_design import robust_default_design
+    from hhc.analysis.loop import loop_spectral_radius, observed_radius
+    from hhc.analysis.robustness import model_error
     from hhc.core.disturbance import HubDisturbance
     from hhc.core.simulation import simulate
     from hhc.studies.comparison import DEFAULT_DISTURBANCE
 
     T_hat = model_error(T, phase, gain)
-    d = robust_default_design(T_hat, design)
+    d = design.for_model(T_hat)
     dist = HubDisturbance(
         amplitude=tuple(scale * a for a in DEFAULT_DISTURBANCE.amplitude),
         phase_deg=DEFAULT_DISTURBANCE.phase_deg,
@@ -229,7 +229,7 @@ def maps(progress=print) -> dict:
     mu = 0.2, current and robust defaults: margins, worst case over the declared set (and
     with a 10 % norm-bounded additive error: attained lower and small-gain upper bound), the
     converging share of the default 41 x 41 map and a coarse table of it."""
-    from hhc.analysis.loop import (
+    from hhc.analysis.robustness import (
         ModelUncertainty,
         convergence_margins,
         radius_map,

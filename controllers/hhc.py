@@ -37,6 +37,7 @@ Algorithm for Helicopter Vibration Reduction Revisited", J. Guidance, Control, a
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import numbers
 from dataclasses import dataclass
@@ -46,7 +47,8 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import ArrayLike, NDArray
 
-from hhc._validation import check_int, check_weight
+from hhc import defaults
+from hhc._validation import check_int, check_real, check_weight
 from hhc.errors import InputError
 
 from .base import Allocator, HarmonicController, Identifier
@@ -55,8 +57,10 @@ from .identification import ProbingSignal
 FloatArray = NDArray[np.float64]
 
 __all__ = [
+    "HHCDesign",
     "HHCWeights",
     "TMatrixHHC",
+    "automatic_wu",
     "fixed_point",
     "hessian",
     "local_cost",
@@ -67,7 +71,12 @@ __all__ = [
     "rotate_phase",
     "spectral_radius_vs_phase",
     "update_map",
+    "weight_scale",
+    "wide_tmatrix",
 ]
+
+#: the design defaults (:data:`hhc.defaults.HHC_DESIGN`), one value each
+_DEFAULT = defaults.HHC_DESIGN
 
 #: relative tolerance of the Hessian's positive-definiteness test
 _EIG_RTOL = 1e-12
@@ -76,11 +85,6 @@ _EIG_RTOL = 1e-12
 # ----------------------------------------------------------------------------------------------
 # validation helpers
 # ----------------------------------------------------------------------------------------------
-def _as_weight(name: str, value: ArrayLike, *, definite: bool) -> FloatArray:
-    """A weight as a read-only 0-d array (scalar) or symmetric matrix (see check_weight)."""
-    return check_weight(name, value, definite=definite)
-
-
 def _as_T(T: ArrayLike, name: str = "T") -> FloatArray:
     """Validate a real (2p, 2m) T-matrix with even, non-zero dimensions and finite entries."""
     if np.iscomplexobj(T):
@@ -118,12 +122,13 @@ def _as_vector(name: str, value: ArrayLike, n: int) -> FloatArray:
 
 
 def _check_alpha(alpha: object) -> float:
-    if isinstance(alpha, bool) or not isinstance(alpha, numbers.Real):
-        raise InputError(f"alpha must be a real number in (0, 1]; got {alpha!r}")
-    a = float(alpha)
-    if not (0.0 < a <= 1.0):  # also rejects NaN
-        raise InputError(f"alpha must be in (0, 1]; got {alpha!r}")
-    return a
+    return check_real("alpha", alpha, lo=0.0, hi=1.0, lo_open=True)
+
+
+def _check_bool(name: str, value: object) -> bool:
+    if not isinstance(value, bool | np.bool_):
+        raise InputError(f"{name} must be True or False; got {value!r}")
+    return bool(value)
 
 
 def _check_weights(weights: object) -> HHCWeights:
@@ -174,9 +179,9 @@ class HHCWeights:
     Wdu: ArrayLike = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "Wz", _as_weight("Wz", self.Wz, definite=True))
-        object.__setattr__(self, "Wu", _as_weight("Wu", self.Wu, definite=False))
-        object.__setattr__(self, "Wdu", _as_weight("Wdu", self.Wdu, definite=False))
+        object.__setattr__(self, "Wz", check_weight("Wz", self.Wz, definite=True))
+        object.__setattr__(self, "Wu", check_weight("Wu", self.Wu, definite=False))
+        object.__setattr__(self, "Wdu", check_weight("Wdu", self.Wdu, definite=False))
 
     @staticmethod
     def _expand(name: str, W: FloatArray, n: int, label: str) -> FloatArray:
@@ -392,7 +397,7 @@ def update_map(
     T_true: ArrayLike,
     T_hat: ArrayLike,
     weights: HHCWeights | None = None,
-    alpha: float = 1.0,
+    alpha: float = _DEFAULT["alpha"],
 ) -> tuple[FloatArray, float]:
     """Linear part of the closed-loop HHC iteration on the quasi-static plant.
 
@@ -505,7 +510,7 @@ def spectral_radius_vs_phase(
 def phase_margins_deg(
     T_true: ArrayLike,
     weights: HHCWeights | None = None,
-    alpha: float = 1.0,
+    alpha: float = _DEFAULT["alpha"],
     T_hat: ArrayLike | None = None,
     *,
     resolution_deg: float = 0.5,
@@ -580,7 +585,7 @@ def phase_margins_deg(
 def max_phase_error_deg(
     T_true: ArrayLike,
     weights: HHCWeights | None = None,
-    alpha: float = 1.0,
+    alpha: float = _DEFAULT["alpha"],
     T_hat: ArrayLike | None = None,
     *,
     resolution_deg: float = 0.5,
@@ -617,6 +622,250 @@ def max_phase_error_deg(
         T_true, weights, alpha, T_hat, resolution_deg=resolution_deg, tol_deg=tol_deg
     )
     return min(neg, pos)
+
+
+# ----------------------------------------------------------------------------------------------
+# the design: relaxation, timing and the weighting rule
+# ----------------------------------------------------------------------------------------------
+def wide_tmatrix(T: ArrayLike) -> bool:
+    """Whether ``T' T`` is singular (more inputs than the T-matrix resolves, e.g. swashplate
+    and servoflap together): the cost then needs a control weight to pick among the inputs.
+
+    Parameters
+    ----------
+    T : array_like, shape (2p, 2m)
+        T-matrix.
+
+    Returns
+    -------
+    bool
+        ``2m > 2p`` or ``min eig(T'T) <= 1e-8 max eig(T'T)``.
+    """
+    T = _as_T(T)
+    ev = np.linalg.eigvalsh(T.T @ T)
+    return T.shape[1] > T.shape[0] or not ev[0] > 1e-8 * ev[-1]
+
+
+def weight_scale(T: ArrayLike, wz: ArrayLike = _DEFAULT["wz"]) -> float:
+    """``kappa = trace(T' Wz T) / 2m``: the scale relative control weights multiply.
+
+    Parameters
+    ----------
+    T : array_like, shape (2p, 2m)
+        T-matrix (g units per degree).
+    wz : float or array_like
+        Output weight (scalar, diagonal or (2p, 2p) matrix).
+
+    Returns
+    -------
+    float
+        kappa [1/deg^2 when Wz is in 1/g^2].
+    """
+    T = _as_T(T)
+    Wz = HHCWeights(wz).matrices(T.shape[0], T.shape[1])[0]
+    return float(np.trace(T.T @ Wz @ T)) / T.shape[1]
+
+
+def automatic_wu(T: ArrayLike, wz: ArrayLike = _DEFAULT["wz"]) -> float:
+    """The automatic control weight: 0 for a T of full column rank, else the Tikhonov
+    ``Wu = WIDE_T_WU x kappa`` (:data:`hhc.defaults.WIDE_T_WU`, :func:`weight_scale`), which
+    picks the (nearly) minimum-norm cancelling command and leaves < 0.01 % of the vibration.
+
+    Scale-free: scaling ``wz`` scales the weight with it, so the controller is unchanged.
+
+    Parameters
+    ----------
+    T : array_like, shape (2p, 2m)
+        Controller model (g units per degree).
+    wz : float or array_like
+        Output weight.
+
+    Returns
+    -------
+    float
+        Absolute ``Wu`` [1/deg^2].
+    """
+    if not wide_tmatrix(T):
+        return 0.0
+    T = _as_T(T)
+    Wz = HHCWeights(wz).matrices(T.shape[0], T.shape[1])[0]
+    # kappa as the mean eigenvalue (equal to weight_scale up to round-off; the stored results
+    # were computed this way)
+    return defaults.WIDE_T_WU * float(np.mean(np.linalg.eigvalsh(T.T @ Wz @ T)))
+
+
+@dataclass(frozen=True, eq=False)
+class HHCDesign:
+    """An HHC design: relaxation, timing and the rule that sets the weights from a model.
+
+    The one set of T-matrix HHC parameters: :class:`TMatrixHHC` holds one (:attr:`design`),
+    the registry's HHC options build one, and the loop analysis (:mod:`hhc.analysis.loop`)
+    and the robust design (:mod:`hhc.analysis.loop_design`) take one.  Defaults:
+    :data:`hhc.defaults.HHC_DESIGN`.
+
+    Parameters
+    ----------
+    alpha : float
+        Relaxation factor in (0, 1].
+    settle_revs : int
+        Revolutions discarded after each command change (>= 0).
+    update_every : int
+        Minimum revolutions between updates (>= 1).
+    average : bool
+        Average the settled revolutions of an interval.
+    wz : float or array_like
+        Output weight Wz (scalar, diagonal or (2p, 2p) matrix), positive definite.
+    wu, wdu : float or array_like
+        Control-amplitude and control-rate weights.  With ``relative=True`` (default) they are
+        multiples of ``kappa = trace(T_hat' Wz T_hat) / 2m`` of the model they are applied to
+        (:func:`weight_scale`; the automatic rule :func:`automatic_wu` is ``wu = WIDE_T_WU``),
+        so a gain error of the model scales the gains exactly; with ``relative=False`` they
+        are absolute.
+    relative : bool
+        See ``wu``.
+
+    Raises
+    ------
+    InputError
+        If a field is out of range (the message names it).
+    """
+
+    alpha: float = _DEFAULT["alpha"]
+    settle_revs: int = _DEFAULT["settle_revs"]
+    update_every: int = _DEFAULT["update_every"]
+    average: bool = _DEFAULT["average"]
+    wz: ArrayLike = _DEFAULT["wz"]
+    wu: ArrayLike = _DEFAULT["wu"]
+    wdu: ArrayLike = _DEFAULT["wdu"]
+    relative: bool = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "alpha", _check_alpha(self.alpha))
+        object.__setattr__(self, "settle_revs", check_int("settle_revs", self.settle_revs, 0))
+        object.__setattr__(self, "update_every", check_int("update_every", self.update_every, 1))
+        object.__setattr__(self, "average", _check_bool("average", self.average))
+        object.__setattr__(self, "relative", _check_bool("relative", self.relative))
+        w = HHCWeights(self.wz, self.wu, self.wdu)  # validates symmetry and definiteness
+        object.__setattr__(self, "wz", w.Wz)
+        object.__setattr__(self, "wu", w.Wu)
+        object.__setattr__(self, "wdu", w.Wdu)
+
+    @classmethod
+    def of(cls, controller: TMatrixHHC) -> HHCDesign:
+        """The design of an existing controller (its weights absolute).
+
+        Parameters
+        ----------
+        controller : TMatrixHHC
+            The controller.
+
+        Returns
+        -------
+        HHCDesign
+        """
+        if not isinstance(controller, TMatrixHHC):
+            raise InputError(f"controller must be a TMatrixHHC; got {type(controller).__name__}")
+        return controller.design
+
+    @property
+    def period(self) -> int:
+        """Revolutions per update, ``max(update_every, settle_revs + 1)``."""
+        return max(self.update_every, self.settle_revs + 1)
+
+    @property
+    def timing(self) -> dict[str, Any]:
+        """``settle_revs``, ``update_every`` and ``average`` (the keywords of
+        :func:`hhc.analysis.loop.lift_plant`)."""
+        return {
+            "settle_revs": self.settle_revs,
+            "update_every": self.update_every,
+            "average": self.average,
+        }
+
+    def weights(self, T_hat: ArrayLike) -> HHCWeights:
+        """The cost weights this design uses with the model ``T_hat`` (2p, 2m).
+
+        Parameters
+        ----------
+        T_hat : array_like, shape (2p, 2m)
+            Controller model (g units per degree).
+
+        Returns
+        -------
+        HHCWeights
+            Absolute weights (``Wu = wu kappa`` etc. when ``relative``).
+        """
+        if not self.relative:
+            return HHCWeights(self.wz, self.wu, self.wdu)
+        kappa = weight_scale(T_hat, self.wz)
+        return HHCWeights(self.wz, kappa * self.wu, kappa * self.wdu)  # type: ignore[operator]
+
+    def for_model(self, T: ArrayLike) -> HHCDesign:
+        """This design with the automatic control weight when it has none and ``T`` is wide
+        (:func:`wide_tmatrix`): ``wu = WIDE_T_WU`` relative (:func:`automatic_wu` absolute).
+
+        Parameters
+        ----------
+        T : array_like, shape (2p, 2m)
+            Controller model (g units per degree).
+
+        Returns
+        -------
+        HHCDesign
+        """
+        if np.any(self.wu) or np.any(self.wdu) or not wide_tmatrix(T):
+            return self
+        wu = defaults.WIDE_T_WU if self.relative else automatic_wu(T, self.wz)
+        return self.replace(wu=wu)
+
+    def controller(self, T_hat: ArrayLike, **options: Any) -> TMatrixHHC:
+        """A :class:`TMatrixHHC` with this design on the model ``T_hat``.
+
+        Parameters
+        ----------
+        T_hat : array_like, shape (2p, 2m)
+            Controller model (g units per degree).
+        **options
+            Further keywords of ``TMatrixHHC`` (``allocator``, ``identifier``, ``u0``, ...).
+
+        Returns
+        -------
+        TMatrixHHC
+        """
+        return TMatrixHHC(
+            T_hat, weights=self.weights(T_hat), alpha=self.alpha, **self.timing, **options
+        )
+
+    def replace(self, **changes: Any) -> HHCDesign:
+        """A copy with some fields changed (validated).
+
+        Parameters
+        ----------
+        **changes
+            Field values (``alpha``, ``settle_revs``, ``update_every``, ``average``, ``wz``,
+            ``wu``, ``wdu``, ``relative``).
+
+        Returns
+        -------
+        HHCDesign
+        """
+        return dataclasses.replace(self, **changes)
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-friendly fields (weights as scalars or nested lists)."""
+
+        def w(a: Any) -> Any:
+            return float(a) if a.ndim == 0 else a.tolist()
+
+        return {
+            "alpha": self.alpha,
+            **self.timing,
+            "period_revs": self.period,
+            "wz": w(self.wz),
+            "wu": w(self.wu),
+            "wdu": w(self.wdu),
+            "relative_weights": self.relative,
+        }
 
 
 # ----------------------------------------------------------------------------------------------
@@ -693,23 +942,27 @@ class TMatrixHHC(HarmonicController):
         T: ArrayLike | None = None,
         *,
         weights: HHCWeights | None = None,
-        alpha: float = 1.0,
-        update_every: int = 1,
-        settle_revs: int = 0,
+        alpha: float = _DEFAULT["alpha"],
+        update_every: int = _DEFAULT["update_every"],
+        settle_revs: int = _DEFAULT["settle_revs"],
         identifier: Identifier | None = None,
         allocator: Allocator | None = None,
         probing: float | ProbingSignal | None = None,
         u0: ArrayLike | None = None,
-        average: bool = False,
+        average: bool = _DEFAULT["average"],
         transition: Any = None,
     ) -> None:
         if T is None and identifier is None:
             raise InputError("T or identifier must be given (both None)")
         self._weights = _check_weights(weights)
-        self._alpha = _check_alpha(alpha)
-        self._update_every = check_int("update_every", update_every, 1)
-        self._settle_revs = check_int("settle_revs", settle_revs, 0)
-        self._average = bool(average)
+        w = self._weights
+        self._design = HHCDesign(
+            alpha, settle_revs, update_every, average, w.Wz, w.Wu, w.Wdu, relative=False
+        )
+        self._alpha = self._design.alpha
+        self._update_every = self._design.update_every
+        self._settle_revs = self._design.settle_revs
+        self._average = self._design.average
 
         self._T0: FloatArray | None = None if T is None else _as_T(T)
         if identifier is not None:
@@ -768,6 +1021,11 @@ class TMatrixHHC(HarmonicController):
         self.reset()
 
     # -- read-only parameters ------------------------------------------------------------------
+    @property
+    def design(self) -> HHCDesign:
+        """Relaxation, timing and (absolute) weights."""
+        return self._design
+
     @property
     def weights(self) -> HHCWeights:
         """Cost weights."""

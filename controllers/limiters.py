@@ -41,11 +41,10 @@ from hhc.core.intersample import HoldEnvelope, hold_envelope
 from hhc.errors import InputError
 
 from .base import Allocator
-from .hhc import HHCWeights, optimal_gain
+from .hhc import HHCWeights, automatic_wu, optimal_gain
 
 __all__ = [
     "N_GROUP_INPUTS",
-    "WU_REGULARIZATION",
     "ActuatorGroup",
     "ClippedHHCAllocator",
     "TransitionGovernor",
@@ -56,9 +55,6 @@ __all__ = [
     "group_peaks",
     "probe_margin",
 ]
-
-#: Relative Tikhonov weight of :func:`default_weights` for a wide (rank-deficient) T.
-WU_REGULARIZATION = 1e-4
 
 
 def actuator_groups(
@@ -142,12 +138,10 @@ def amplitude_sum(v6) -> np.ndarray:
     return np.hypot(cs[..., 0::2], cs[..., 1::2]).sum(axis=-1)
 
 
-def default_weights(T: np.ndarray):
-    """Default HHC weights for a T-matrix.
-
-    ``HHCWeights()`` (Wz = I, no control weighting) for a T of full column rank; for a wide
-    T (``both``: 12 inputs, 6 outputs) a Tikhonov ``Wu = 1e-4 x mean eig(T'T)``, which picks the
-    (nearly) minimum-norm cancelling command and leaves < 0.01 % of the vibration.
+def default_weights(T: np.ndarray) -> HHCWeights:
+    """Default HHC weights for a T-matrix: ``Wz = I`` and the automatic control weight
+    (:func:`hhc.controllers.hhc.automatic_wu`: none for a T of full column rank, a small
+    Tikhonov weight for a wide T).
 
     Parameters
     ----------
@@ -158,10 +152,7 @@ def default_weights(T: np.ndarray):
     -------
     HHCWeights
     """
-    ev = np.linalg.eigvalsh(T.T @ T)
-    if ev[0] > 1e-8 * ev[-1]:
-        return HHCWeights()
-    return HHCWeights(Wz=1.0, Wu=WU_REGULARIZATION * float(np.mean(ev)))
+    return HHCWeights(Wu=automatic_wu(T))
 
 
 #: the N/rev inputs of one actuator group: [x0_Nc, x0_Ns, xc_Nc, xc_Ns, xs_Nc, xs_Ns]

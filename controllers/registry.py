@@ -49,16 +49,33 @@ error.  Heavy dependencies (cvxpy, python-control) are imported by the builders 
 
 from __future__ import annotations
 
+import dataclasses
+import importlib
 import math
+import re
+import sys
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from hhc import defaults
+from hhc.conventions import harmonic_vector_names
 from hhc.errors import DesignError, InputError, ScenarioError
 from hhc.options import REQUIRED, Option, Table, format_value, thaw
+
+from .base import HarmonicController, OpenLoopInput, SampledController
+from .hhc import HHCDesign, automatic_wu, rotate_phase
+from .identification import KalmanTIdentifier, ProbingSignal, RLSIdentifier
+from .limiters import (
+    ClippedHHCAllocator,
+    TransitionGovernor,
+    actuator_groups,
+    group_envelopes,
+    probe_margin,
+)
 
 __all__ = [
     "CONTROLLERS",
@@ -185,14 +202,10 @@ class ControllerEntry:
 # ----------------------------------------------------------------------------------------------
 # options
 # ----------------------------------------------------------------------------------------------
-def _hhc_options(**defaults) -> tuple[Option, ...]:
-    """The options every T-matrix HHC variant has, with per-variant defaults."""
-    d = {
-        "alpha": 0.5,
-        "update_every": 1,
-        "settle_revs": 0,
-        "average": False,
-    } | defaults
+def _hhc_options(**overrides) -> tuple[Option, ...]:
+    """The options every T-matrix HHC variant has: the fields of :class:`HHCDesign`, with the
+    defaults of :data:`hhc.defaults.HHC_DESIGN` and per-variant overrides."""
+    d = defaults.HHC_DESIGN | overrides
     return (
         Option(
             "alpha", "float", d["alpha"], "relaxation: u <- u + alpha du* at each update",
@@ -212,16 +225,16 @@ def _hhc_options(**defaults) -> tuple[Option, ...]:
             "measure the mean of the settled revolutions since the last change",
         ),
         Option(
-            "wz", "float_or_floats", 1.0, "output weight Wz (scalar or 2p diagonal)",
+            "wz", "float_or_floats", d["wz"], "output weight Wz (scalar or 2p diagonal)",
             unit="1/g^2", lo=0.0, lo_open=True,
         ),
         Option(
             "wu", "float_or_floats", None, "control weight Wu (scalar or 2m diagonal)",
             unit="1/deg^2", lo=0.0,
-            default_doc="auto: 0 when T has full column rank, else 1e-4 x mean eig(T'T)",
+            default_doc="auto: 0 when T has full column rank, else 1e-4 x trace(T'Wz T) / 2m",
         ),
         Option(
-            "wdu", "float_or_floats", 0.0, "control-rate weight Wdu (scalar or 2m diagonal)",
+            "wdu", "float_or_floats", d["wdu"], "control-rate weight Wdu (scalar or 2m diagonal)",
             unit="1/deg^2", lo=0.0,
         ),
         Option(
@@ -239,8 +252,8 @@ def _hhc_options(**defaults) -> tuple[Option, ...]:
 HHC_OPTIONS = _hhc_options()
 
 
-def _identified_options(**defaults) -> tuple[Option, ...]:
-    d = {"probing_deg": 0.0, "clip": True} | defaults
+def _identified_options(**overrides) -> tuple[Option, ...]:
+    d = {"probing_deg": 0.0, "clip": True} | overrides
     return (
         Option(
             "probing_deg", "float", d["probing_deg"],
@@ -317,9 +330,6 @@ def _build_none(ctx: BuildContext, opts: dict):
 
 
 def _build_open_loop(ctx: BuildContext, opts: dict):
-    from hhc.controllers.base import OpenLoopInput
-    from hhc.conventions import harmonic_vector_names
-
     names = harmonic_vector_names(list(ctx.plant.input_names), ctx.plant.harmonic)
     u = opts["u_deg"]
     if u and isinstance(u[0], tuple):  # a table of named harmonics
@@ -338,58 +348,52 @@ def _build_open_loop(ctx: BuildContext, opts: dict):
     return OpenLoopInput(vec)
 
 
-def _weights(ctx: BuildContext, opts: dict):
-    from hhc.controllers.hhc import HHCWeights
-    from hhc.controllers.limiters import WU_REGULARIZATION
+def _design(ctx: BuildContext, opts: dict) -> HHCDesign:
+    """The :class:`HHCDesign` of the options (absolute weights; ``wu`` absent: the automatic
+    rule :func:`~hhc.controllers.hhc.automatic_wu`)."""
 
     def value(v):
         return np.asarray(v, dtype=float) if isinstance(v, tuple) else float(v)
 
     n_out, n_in = ctx.T.shape
     wz, wdu = value(opts["wz"]), value(opts["wdu"])
-    if opts["wu"] is None:  # auto: Tikhonov only where T'T is singular (more inputs than outputs)
-        ev = np.linalg.eigvalsh(ctx.T.T @ ctx.T)
-        wu = 0.0 if ev[0] > 1e-8 * ev[-1] else WU_REGULARIZATION * float(np.mean(ev))
-    else:
-        wu = value(opts["wu"])
-    if n_in > n_out and not (np.any(wu) or np.any(wdu)):
-        raise ctx.error(
-            f"this plant has more harmonic inputs (2m = {n_in}) than outputs (2p = {n_out}), so "
-            "T'Wz T is singular; set wu or wdu > 0 (e.g. wu = 1e-4) to choose among the inputs"
-        )
     try:
-        weights = HHCWeights(Wz=wz, Wu=wu, Wdu=wdu)
-        weights.matrices(n_out, n_in)
+        wu = automatic_wu(ctx.T, wz) if opts["wu"] is None else value(opts["wu"])
+        if n_in > n_out and not (np.any(wu) or np.any(wdu)):
+            raise ctx.error(
+                f"this plant has more harmonic inputs (2m = {n_in}) than outputs (2p = {n_out}), "
+                "so T'Wz T is singular; set wu or wdu > 0 (e.g. wu = 1e-4) to choose among the "
+                "inputs"
+            )
+        design = HHCDesign(
+            opts["alpha"],
+            opts["settle_revs"],
+            opts["update_every"],
+            opts["average"],
+            wz,
+            wu,
+            wdu,
+            relative=False,
+        )
+        design.weights(ctx.T).matrices(n_out, n_in)
+    except ScenarioError:
+        raise
     except ValueError as exc:
         raise ctx.error(
             f"weights wz/wu/wdu: {exc} (wz has 2p = {n_out}, wu and wdu 2m = {n_in})"
         ) from exc
-    return weights
+    return design
 
 
 def _model_T(ctx: BuildContext, opts: dict) -> np.ndarray:
-    from hhc.controllers.hhc import rotate_phase
-
     T = ctx.T if not opts["model_phase_deg"] else rotate_phase(ctx.T, opts["model_phase_deg"])
     return opts["model_gain"] * T
-
-
-def _hhc_kwargs(ctx: BuildContext, opts: dict) -> dict:
-    return {
-        "weights": _weights(ctx, opts),
-        "alpha": opts["alpha"],
-        "update_every": opts["update_every"],
-        "settle_revs": opts["settle_revs"],
-        "average": opts["average"],
-    }
 
 
 def _governor(ctx: BuildContext):
     """The transition governor of the design plant: full limits, hold ripples and envelopes at
     the simulation's steps per revolution (:class:`~hhc.controllers.limiters.TransitionGovernor`).
     """
-    from hhc.controllers.limiters import TransitionGovernor, actuator_groups, group_envelopes
-
     K = ctx.discrete.steps_per_rev
     return TransitionGovernor(
         ctx.position_map(),
@@ -404,10 +408,6 @@ def _groups(ctx: BuildContext, *, rate_limit_deg=None, probe_deg: float = 0.0, P
     """The limiters' groups: each limit less what the steady command must leave free -- the
     probe's worst case with its hold ripple, and what earlier transients leave
     (:meth:`~hhc.controllers.limiters.TransitionGovernor.remnant_deg`)."""
-    import dataclasses
-
-    from hhc.controllers.limiters import actuator_groups, probe_margin
-
     groups = actuator_groups(
         ctx.plant, rate_limit_deg=rate_limit_deg, steps_per_rev=ctx.discrete.steps_per_rev
     )
@@ -422,28 +422,21 @@ def _groups(ctx: BuildContext, *, rate_limit_deg=None, probe_deg: float = 0.0, P
 
 
 def _clipper(ctx: BuildContext, weights, probe_deg: float = 0.0):
-    from hhc.controllers.limiters import ClippedHHCAllocator
-
     P = ctx.position_map()
     groups = _groups(ctx, probe_deg=probe_deg, P=P)
     return ClippedHHCAllocator(P, groups, weights, ctx.plant.n_blades, ctx.plant.harmonic)
 
 
 def _build_hhc(ctx: BuildContext, opts: dict):
-    from hhc.controllers.hhc import TMatrixHHC
-
-    return TMatrixHHC(_model_T(ctx, opts), **_hhc_kwargs(ctx, opts))
+    return _design(ctx, opts).controller(_model_T(ctx, opts))
 
 
 def _build_hhc_clipped(ctx: BuildContext, opts: dict):
-    from hhc.controllers.hhc import TMatrixHHC
-
-    kw = _hhc_kwargs(ctx, opts)
-    return TMatrixHHC(
+    design = _design(ctx, opts)
+    return design.controller(
         _model_T(ctx, opts),
-        allocator=_clipper(ctx, kw["weights"]),
+        allocator=_clipper(ctx, design.weights(ctx.T)),
         transition=_governor(ctx),
-        **kw,
     )
 
 
@@ -458,8 +451,6 @@ def _initial_T(ctx: BuildContext, opts: dict) -> np.ndarray:
 
 
 def _probing(ctx: BuildContext, opts: dict):
-    from hhc.controllers.identification import ProbingSignal
-
     if opts["probing_deg"] <= 0:
         return None
     return ProbingSignal(
@@ -468,23 +459,19 @@ def _probing(ctx: BuildContext, opts: dict):
 
 
 def _identified(ctx: BuildContext, opts: dict, identifier):
-    from hhc.controllers.hhc import TMatrixHHC
-
-    kw = _hhc_kwargs(ctx, opts)
-    allocator = _clipper(ctx, kw["weights"], opts["probing_deg"]) if opts["clip"] else None
-    return TMatrixHHC(
+    design = _design(ctx, opts)
+    weights = design.weights(ctx.T)
+    allocator = _clipper(ctx, weights, opts["probing_deg"]) if opts["clip"] else None
+    return design.controller(
         _initial_T(ctx, opts),
         identifier=identifier,
         probing=_probing(ctx, opts),
         allocator=allocator,
         transition=_governor(ctx),
-        **kw,
     )
 
 
 def _build_rls(ctx: BuildContext, opts: dict):
-    from hhc.controllers.identification import RLSIdentifier
-
     T0 = _initial_T(ctx, opts)
     ident = RLSIdentifier(
         *T0.shape,
@@ -498,8 +485,6 @@ def _build_rls(ctx: BuildContext, opts: dict):
 
 
 def _build_kalman(ctx: BuildContext, opts: dict):
-    from hhc.controllers.identification import KalmanTIdentifier
-
     T0 = _initial_T(ctx, opts)
     ident = KalmanTIdentifier(
         *T0.shape, Q=opts["q"], R=opts["r"], P0=opts["p0"], initial_T=T0, model=opts["model"]
@@ -508,27 +493,26 @@ def _build_kalman(ctx: BuildContext, opts: dict):
 
 
 def _build_allocation(ctx: BuildContext, opts: dict):
-    from hhc.controllers.allocation import PositionLimitedAllocator
-    from hhc.controllers.hhc import TMatrixHHC
+    from hhc.controllers.allocation import PositionLimitedAllocator  # clarabel, scipy.sparse
 
-    kw = _hhc_kwargs(ctx, opts)
+    design = _design(ctx, opts)
     P = ctx.position_map() if opts["limit_on"] == "position" else np.eye(ctx.T.shape[1])
     extra = {"n_azimuth": opts["n_azimuth"]} if opts["n_azimuth"] is not None else {}
     allocator = PositionLimitedAllocator(
         P,
         _groups(ctx, rate_limit_deg=opts["rate_limit_deg"]),
-        kw["weights"],
+        design.weights(ctx.T),
         ctx.plant.n_blades,
         ctx.plant.harmonic,
         n_outputs=ctx.T.shape[0],
         constraint=opts["constraint"],
         **extra,
     )
-    return TMatrixHHC(_model_T(ctx, opts), allocator=allocator, transition=_governor(ctx), **kw)
+    return design.controller(_model_T(ctx, opts), allocator=allocator, transition=_governor(ctx))
 
 
 def _build_lqg(ctx: BuildContext, opts: dict):
-    from hhc.controllers.lqg import LQGController
+    from hhc.controllers.lqg import LQGController  # scipy.optimize
 
     kw = {k: (list(v) if isinstance(v, tuple) else v) for k, v in opts.items() if v is not None}
     controller = LQGController(ctx.plant, **kw)
@@ -677,10 +661,6 @@ _USER: dict[str, ControllerEntry] = {}
 
 
 def _import_module(module: str, base_dir):
-    import importlib
-    import sys
-    from pathlib import Path
-
     try:
         return importlib.import_module(module)
     except ModuleNotFoundError as exc:
@@ -698,10 +678,6 @@ def _import_module(module: str, base_dir):
 
 
 def _user_entry(name: str, source: str, base_dir) -> ControllerEntry:
-    import re
-
-    from hhc.controllers.base import HarmonicController, SampledController
-
     def fail(msg: str) -> ScenarioError:
         return ScenarioError(f"{source}: [controller] name = {name!r}: {msg}")
 
@@ -839,6 +815,4 @@ def build_controller(name: str, options: Mapping[str, Any] | None, context: Buil
 
 
 def _with_name(ctx: BuildContext, name: str) -> BuildContext:
-    import dataclasses
-
     return dataclasses.replace(ctx, name=name)

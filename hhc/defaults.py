@@ -14,6 +14,7 @@ from __future__ import annotations
 __all__ = [
     "CAPACITY_REDUCTION",
     "DASK_TIMEOUT_S",
+    "HHC_DESIGN",
     "HUB_DISTURBANCE_G",
     "HUB_DISTURBANCE_PHASE_DEG",
     "LQG_DESIGN",
@@ -30,6 +31,7 @@ __all__ = [
     "SWASHPLATE_BANDWIDTH_PER_REV",
     "SWASHPLATE_DAMPING",
     "SWASHPLATE_LIMIT_DEG",
+    "WIDE_T_WU",
 ]
 
 #: samples per revolution of the sampled-data loop (zero-order-held commands, sampled loads)
@@ -80,3 +82,25 @@ LQG_DESIGN = {
     "washout_per_rev": 0.3,
     "harmonic": None,
 }
+
+#: the T-matrix HHC design (:class:`hhc.controllers.hhc.HHCDesign`, the registry's HHC options,
+#: :class:`hhc.controllers.hhc.TMatrixHHC`): relaxation, timing [rev] and cost weights (wz
+#: [1/g^2]; wu, wdu relative to ``trace(T' Wz T) / 2m`` in a design, absolute [1/deg^2] in a
+#: controller).  Update every revolution without waiting, half the step to the estimated
+#: optimum, no control weight: the robust design of :mod:`hhc.analysis.loop_design` (it
+#: converges for +-40 deg phase and x0.9-1.1 gain error of the model on both built-in rotors
+#: at mu = 0 to 0.3, where alpha = 1 diverges)
+HHC_DESIGN = {
+    "alpha": 0.5,
+    "settle_revs": 0,
+    "update_every": 1,
+    "average": False,
+    "wz": 1.0,
+    "wu": 0.0,
+    "wdu": 0.0,
+}
+
+#: the automatic control weight of a wide T (T'T singular: more inputs than it resolves, e.g.
+#: swashplate and servoflap together), relative to ``trace(T' Wz T) / 2m``: it picks the
+#: (nearly) minimum-norm cancelling command and leaves < 0.01 % of the vibration
+WIDE_T_WU = 1e-4

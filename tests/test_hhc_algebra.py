@@ -418,9 +418,10 @@ T_OK = np.eye(4)
 
 @pytest.mark.parametrize("alpha", [0.0, -0.1, 1.5, float("nan"), "1", True])
 def test_bad_alpha(alpha):
-    with pytest.raises(InputError, match=re.escape("alpha must be")):
+    allowed = r"alpha (must be a finite real number|= .* is outside the allowed range \(0, 1\])"
+    with pytest.raises(InputError, match=allowed):
         TMatrixHHC(T_OK, alpha=alpha)
-    with pytest.raises(InputError, match="alpha must be"):
+    with pytest.raises(InputError, match=allowed):
         update_map(T_OK, T_OK, None, alpha)
 
 

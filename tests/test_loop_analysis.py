@@ -29,22 +29,23 @@ import numpy as np
 import pytest
 
 from hhc.analysis.loop import (
-    HHCDesign,
-    ModelUncertainty,
-    convergence_margins,
     design_update_map,
     lift_plant,
     loop_spectral_radius,
     loop_update_map,
+    observed_radius,
+    steady_tmatrix,
+)
+from hhc.analysis.robustness import (
+    ModelUncertainty,
+    convergence_margins,
     model_error,
     model_gains,
-    observed_radius,
     radius_map,
-    steady_tmatrix,
     worst_case_radius,
 )
 from hhc.controllers.allocation import PositionLimitedAllocator
-from hhc.controllers.hhc import TMatrixHHC, rotate_phase
+from hhc.controllers.hhc import HHCDesign, TMatrixHHC, rotate_phase
 from hhc.controllers.identification import RLSIdentifier
 from hhc.controllers.limiters import ClippedHHCAllocator, actuator_groups
 from hhc.core.discrete import discretize
@@ -137,12 +138,12 @@ def test_issue_case_0717(first_release):
     loop diverges at the issue's 1.13."""
     dp = first_release
     T = dp.tmatrix()
-    ctl = TMatrixHHC(T)
+    ctl = TMatrixHHC(T, alpha=1.0)
     rho = loop_spectral_radius(dp, ctl)
     assert rho == pytest.approx(0.717, abs=5e-4)  # the issue quotes three digits
-    assert loop_spectral_radius(dp, TMatrixHHC(model_error(T, 40.0, 0.9))) == pytest.approx(
-        1.13, abs=5e-3
-    )
+    assert loop_spectral_radius(
+        dp, TMatrixHHC(model_error(T, 40.0, 0.9), alpha=1.0)
+    ) == pytest.approx(1.13, abs=5e-3)
     assert ctl.quasi_static_spectral_radius(T) < 1e-12
     simulate(dp, ctl, revolutions=80, disturbance=DIST)
     assert observed_decay(ctl) == pytest.approx(rho, abs=1e-3)

@@ -20,25 +20,16 @@ import math
 import numpy as np
 import pytest
 
-from hhc.analysis.loop import (
-    HHCDesign,
-    ModelUncertainty,
-    loop_spectral_radius,
-    model_error,
-    worst_case_radius,
-)
-from hhc.analysis.loop_design import (
-    ROBUST_DEFAULTS,
-    WIDE_T_WU,
-    DesignSpace,
-    robust_default_design,
-    robust_design,
-)
+from hhc.analysis.loop import loop_spectral_radius
+from hhc.analysis.loop_design import ROBUST_DEFAULTS, DesignSpace, robust_design
+from hhc.analysis.robustness import ModelUncertainty, model_error, worst_case_radius
 from hhc.controllers.allocation import PositionLimitedAllocator
+from hhc.controllers.hhc import HHCDesign
 from hhc.controllers.limiters import ClippedHHCAllocator, actuator_groups
 from hhc.core.discrete import discretize
 from hhc.core.plant import make_plant
 from hhc.core.simulation import simulate
+from hhc.defaults import WIDE_T_WU
 from hhc.errors import InputError
 from hhc.models import FlightCondition
 from hhc.studies.comparison import DEFAULT_DISTURBANCE
@@ -124,8 +115,8 @@ def test_residual_bound_rejects_heavy_weighting(plants):
 
 def test_wide_t_gets_tikhonov(plants):
     T = plants["both"].tmatrix()
-    assert robust_default_design(T).wu == pytest.approx(WIDE_T_WU)
-    assert robust_default_design(plants["servoflap"].tmatrix()).wu == 0.0
+    assert ROBUST_DEFAULTS.for_model(T).wu == pytest.approx(WIDE_T_WU)
+    assert ROBUST_DEFAULTS.for_model(plants["servoflap"].tmatrix()).wu == 0.0
     # a wide T without control weighting is not admissible in the search
     space = DesignSpace(settle_revs=(0,), update_every=(1,), average=(False,),
                         wu=(0.0, WIDE_T_WU), alpha=(0.5,), refine_alpha=False)  # fmt: skip
@@ -145,7 +136,7 @@ def test_robust_defaults_on_the_issue_cases(plants, act, corner):
     T_hat = model_error(T, *corner)
     if corner == (40.0, 0.9):
         assert loop_spectral_radius(dp, HHCDesign(alpha=1.0).controller(T_hat)) > 1.0
-    d = robust_default_design(T_hat)
+    d = ROBUST_DEFAULTS.for_model(T_hat)
     assert loop_spectral_radius(dp, d.controller(T_hat)) < RHO_MAX
     pl, P = dp.plant, dp.position_map()
     w = d.weights(T_hat)
@@ -165,7 +156,7 @@ def test_defaults_worst_case_on_the_declared_set(plants):
     revolution below RHO_MAX, i.e. under 15 revolutions per decade (measured 0.83 on the
     calibrated blade, 12.2 revolutions per decade)."""
     for dp in plants.values():
-        d = robust_default_design(dp.tmatrix())
+        d = ROBUST_DEFAULTS.for_model(dp.tmatrix())
         wc = worst_case_radius(dp, d, UNC)
         assert wc.per_revolution < RHO_MAX
         assert wc.revolutions_to(10.0) < math.log(10) / -math.log(RHO_MAX)

@@ -1,9 +1,9 @@
 """Robust HHC design: relaxation, settle time and control weighting against T-matrix error.
 
-:func:`robust_design` picks the design (:class:`~hhc.analysis.loop.HHCDesign`: ``alpha``,
+:func:`robust_design` picks the design (:class:`~hhc.controllers.hhc.HHCDesign`: ``alpha``,
 ``settle_revs``, ``update_every``, ``average``, relative ``wu``) that minimises the worst-case
 *per-revolution* contraction ``rho^(1/D)`` of the exact lifted loop
-(:mod:`hhc.analysis.loop`) over a declared :class:`~hhc.analysis.loop.ModelUncertainty`, for
+(:mod:`hhc.analysis.loop`) over a declared :class:`~hhc.analysis.robustness.ModelUncertainty`, for
 one plant or jointly for several (flight conditions, rotors, actuator sets: the worst over all
 of them).  The per-revolution radius is the right objective because waiting longer always
 lowers the per-update radius; what counts is how many revolutions the loop needs.
@@ -16,7 +16,7 @@ Search (exhaustive over a finite :class:`DesignSpace`, then local in alpha)
 * For every plant and ``wu`` the gains of every sampled model of the phase x gain box
   (``n_phase x n_gain`` incl. corners) are formed once; for every timing and ``alpha`` the
   radii of all those loops come from one batched eigenvalue solve on the reduced lifted plant
-  (:func:`hhc.analysis.loop.radius_map`'s evaluator).
+  (:func:`hhc.analysis.robustness.radius_map`'s evaluator).
 * A ``wu`` is admissible only if the converged loop leaves at most ``residual_max`` of any
   hub disturbance for every sampled model (the 2-norm of
   :meth:`~hhc.analysis.loop.UpdateMap.steady_residual`, independent of alpha and timing):
@@ -28,10 +28,10 @@ Search (exhaustive over a finite :class:`DesignSpace`, then local in alpha)
 * Candidates within ``tie_tolerance`` of the best worst case are taken as equally fast and
   the simplest of them wins: the smallest ``wu`` (least bias), then the shortest period, then
   no averaging.
-* The winner is re-evaluated with :func:`hhc.analysis.loop.worst_case_radius` on every plant
+* The winner is re-evaluated with :func:`hhc.analysis.robustness.worst_case_radius` on every plant
   (finer box grid, local refinement on the full map, and the additive-error ascent when
   ``delta > 0``); those values are the ones reported (lower bounds attained by explicit
-  models, module docstring of :mod:`hhc.analysis.loop`).  When ``delta > 0`` the best
+  models, module docstring of :mod:`hhc.analysis.robustness`).  When ``delta > 0`` the best
   ``n_verify`` candidates of the box search are re-evaluated this way and the best is kept.
 
 The exact-model optimum (the same search with the model error set to zero) is returned as
@@ -48,28 +48,24 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hhc.analysis.loop import (
-    HHCDesign,
+from hhc.analysis.loop import lift_plant, revolutions_to, steady_tmatrix
+from hhc.analysis.robustness import (
     ModelUncertainty,
+    RadiusEvaluator,
     WorstCase,
-    _lift_for,
-    _model_stack,
-    _RadiusEvaluator,
-    _revolutions_to,
     model_gains,
-    steady_tmatrix,
+    model_stack,
     worst_case_radius,
 )
+from hhc.controllers.hhc import HHCDesign
 from hhc.errors import InputError
 
 FloatArray = NDArray[np.float64]
 
 __all__ = [
     "ROBUST_DEFAULTS",
-    "WIDE_T_WU",
     "DesignSpace",
     "RobustDesign",
-    "robust_default_design",
     "robust_design",
 ]
 
@@ -78,12 +74,10 @@ __all__ = [
 #: 0.3, every actuator set, and model errors of +-40 deg uniform phase and x0.9-1.1 gain
 #: (``benchmarks/verify_robust_defaults.py --search`` repeats the search and verifies the
 #: defaults in compare-like closed loops).  Update every revolution without waiting, half
-#: the step to the estimated optimum, no control weighting (see :func:`robust_default_design`
-#: for a wide T).
-ROBUST_DEFAULTS = HHCDesign(alpha=0.5, settle_revs=0, update_every=1, average=False, wu=0.0)
-#: Relative Tikhonov weight used when T has more inputs than it can resolve (the ``both``
-#: actuator set): the same rule as :func:`hhc.controllers.limiters.default_weights`.
-WIDE_T_WU = 1e-4
+#: the step to the estimated optimum, no control weighting (:meth:`HHCDesign.for_model` adds
+#: the automatic one for a wide T).  They are the toolbox's defaults
+#: (:data:`hhc.defaults.HHC_DESIGN`), so this is ``HHCDesign()``.
+ROBUST_DEFAULTS = HHCDesign()
 
 
 def _tuple(name: str, values: Any, kind: type, check) -> tuple:
@@ -177,7 +171,7 @@ class RobustDesign:
     ----------
     design : the chosen design
     uncertainty : the declared model-error set
-    worst : one :class:`~hhc.analysis.loop.WorstCase` per plant for ``design`` (verified)
+    worst : one :class:`~hhc.analysis.robustness.WorstCase` per plant for ``design`` (verified)
     nominal_radius : per plant, the radius per update of ``design`` with the exact model
     exact_optimum : the design minimising the worst (over plants) per-revolution radius with
         the exact model, searched over the same space
@@ -221,10 +215,10 @@ class RobustDesign:
         """
         D, Do = self.design.period, self.exact_optimum.period
         return {
-            "robust_nominal": max(_revolutions_to(r, D, factor) for r in self.nominal_radius),
+            "robust_nominal": max(revolutions_to(r, D, factor) for r in self.nominal_radius),
             "robust_worst": max(w.revolutions_to(factor) for w in self.worst),
             "optimum_nominal": max(
-                _revolutions_to(r, Do, factor) for r in self.exact_optimum_nominal
+                revolutions_to(r, Do, factor) for r in self.exact_optimum_nominal
             ),
             "optimum_worst": max(w.revolutions_to(factor) for w in self.exact_optimum_worst),
         }
@@ -251,45 +245,18 @@ class RobustDesign:
         }
 
 
-def robust_default_design(T: Any, design: HHCDesign | None = None) -> HHCDesign:
-    """:data:`ROBUST_DEFAULTS` (or ``design``) for the model ``T``: with ``wu = WIDE_T_WU``
-    when ``T' T`` is singular (a wide T, e.g. swashplate and servoflap together), where the
-    cost needs a control weight to pick among the inputs.
-
-    Parameters
-    ----------
-    T : array_like, shape (2p, 2m)
-        Controller model (g units per degree).
-    design : HHCDesign, optional
-        The design to adapt (default :data:`ROBUST_DEFAULTS`).
-
-    Returns
-    -------
-    HHCDesign
-    """
-    d = ROBUST_DEFAULTS if design is None else design
-    Tm = np.asarray(T, dtype=float)
-    if Tm.ndim != 2:
-        raise InputError(f"T must be a (2p, 2m) array; got shape {Tm.shape}")
-    ev = np.linalg.eigvalsh(Tm.T @ Tm)
-    wide = Tm.shape[1] > Tm.shape[0] or ev[0] <= 1e-8 * ev[-1]
-    if wide and not (np.any(d.wu) or np.any(d.wdu)):
-        return d.replace(wu=WIDE_T_WU)
-    return d
-
-
 class _Case:
     """One plant of the search: its model, lifted plants (per timing) and sampled gains."""
 
     def __init__(self, plant: Any, T: FloatArray) -> None:
         self.plant = plant
         self.T = T
-        self._evaluators: dict[tuple[int, int, bool], _RadiusEvaluator] = {}
+        self._evaluators: dict[tuple[int, int, bool], RadiusEvaluator] = {}
 
-    def evaluator(self, timing: tuple[int, int, bool]) -> _RadiusEvaluator:
+    def evaluator(self, timing: tuple[int, int, bool]) -> RadiusEvaluator:
         if timing not in self._evaluators:
             d = HHCDesign(settle_revs=timing[0], update_every=timing[1], average=timing[2])
-            self._evaluators[timing] = _RadiusEvaluator(_lift_for(self.plant, d))
+            self._evaluators[timing] = RadiusEvaluator(lift_plant(self.plant, **d.timing))
         return self._evaluators[timing]
 
 
@@ -297,7 +264,7 @@ def _gains_and_residual(
     case: _Case, wu: float, phis: FloatArray, gs: FloatArray
 ) -> tuple[FloatArray, FloatArray, float] | None:
     design = HHCDesign(wu=wu)
-    models = _model_stack(case.T, phis, gs)
+    models = model_stack(case.T, phis, gs)
     try:
         K, Ku = model_gains(design, models)
     except InputError:

@@ -80,7 +80,7 @@ def cmd_margins(args) -> int:
     """``hhc margins``."""
     from pathlib import Path
 
-    from hhc.analysis.loop import ModelUncertainty
+    from hhc.analysis.robustness import ModelUncertainty
     from hhc.cli.study import plant_values
     from hhc.errors import InputError
     from hhc.studies.margins import margins, margins_table

@@ -23,7 +23,7 @@ from matplotlib.patches import Rectangle
 
 from hhc.analysis.convergence import ConvergenceHistory
 from hhc.analysis.identify import IdentificationHistory
-from hhc.analysis.loop import ModelUncertainty, RadiusMap
+from hhc.analysis.robustness import ModelUncertainty, RadiusMap
 from hhc.plotting._layout import (
     decade_limits,
     grid_figure,

@@ -146,16 +146,14 @@ def margins(
     ScenarioError
         If the controller is not of the HHC family or an actuator set is unknown.
     """
-    from hhc.analysis.loop import (
-        HHCDesign,
+    from hhc.analysis.loop import loop_spectral_radius, steady_tmatrix
+    from hhc.analysis.robustness import (
         ModelUncertainty,
         convergence_margins,
-        loop_spectral_radius,
         radius_map,
-        steady_tmatrix,
         worst_case_radius,
     )
-    from hhc.controllers.hhc import TMatrixHHC
+    from hhc.controllers.hhc import HHCDesign, TMatrixHHC
 
     if not isinstance(scenario, Scenario):
         raise ScenarioError(f"margins needs a Scenario, got {type(scenario).__name__}")

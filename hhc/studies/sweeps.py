@@ -488,6 +488,7 @@ _CASE_MODULES = (
     "hhc.core.periodic",
     "hhc.core.bladeframe",
     "hhc.analysis.loop",
+    "hhc.analysis.robustness",
     "hhc.controllers.registry",
     "hhc.controllers.limiters",
 )
