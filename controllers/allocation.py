@@ -115,7 +115,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from hhc._limits import check_memory
-from hhc._validation import check_weight
+from hhc._validation import check_int, check_weight
 from hhc.core.bladeframe import (
     blade_deflection_matrix,
     blade_trim_deflection,
@@ -235,10 +235,8 @@ class FlapLimitedAllocator(Allocator):
         if not ok or ny <= 0 or nu <= 0:
             raise InputError(f"shape must be two positive ints, got {shape!r}")
         self.n_outputs, self.n_inputs = ny, nu
-        for v, what, lo in ((n_blades, "n_blades", 3), (n_harmonic, "n_harmonic", 1)):
-            if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < lo:
-                raise InputError(f"{what} must be an int >= {lo}, got {v!r}")
-        self.n_blades, self.n_harmonic = int(n_blades), int(n_harmonic)
+        self.n_blades = check_int("n_blades", n_blades, 3)
+        self.n_harmonic = check_int("n_harmonic", n_harmonic, 1)
         if constraint not in CONSTRAINT_KINDS:
             raise InputError(
                 f"unknown constraint kind {constraint!r}; expected one of {CONSTRAINT_KINDS}"
@@ -247,15 +245,7 @@ class FlapLimitedAllocator(Allocator):
         self.degree = self.n_harmonic + 1
         if n_azimuth is None:
             n_azimuth = DEFAULT_SAMPLES_PER_DEGREE * self.degree
-        if (
-            isinstance(n_azimuth, bool)
-            or not isinstance(n_azimuth, int | np.integer)
-            or n_azimuth <= 2 * self.degree
-        ):
-            raise InputError(
-                f"n_azimuth must be an int > 2 (N + 1) = {2 * self.degree}, got {n_azimuth!r}"
-            )
-        self.n_azimuth = int(n_azimuth)
+        self.n_azimuth = check_int("n_azimuth", n_azimuth, 2 * self.degree + 1)
         groups = tuple(groups)
         if not groups:
             raise InputError("at least one ActuatorGroup is required")

@@ -65,11 +65,6 @@ def _check_array(name: str, value: ArrayLike, shape: tuple[int, ...]) -> FloatAr
     return arr
 
 
-def _as_spd(name: str, value: ArrayLike, n: int, *, definite: bool) -> FloatArray:
-    """A scalar / 1-D diagonal / square matrix as a writable symmetric (semi)definite (n, n)."""
-    return np.array(check_weight(name, value, n, definite=definite))
-
-
 # ----------------------------------------------------------------------------------------------
 # probing signal
 # ----------------------------------------------------------------------------------------------
@@ -286,11 +281,9 @@ class RLSIdentifier(_LinearHarmonicIdentifier):
         if not 0.0 < lam <= 1.0:
             raise InputError(f"forgetting must be in (0, 1]; got {lam}")
         self.forgetting: float = lam
-        self._P0 = _as_spd("p0", p0, self.n_regressors, definite=True)
+        self._P0 = np.array(check_weight("p0", p0, self.n_regressors, definite=True))
         if max_trace is not None:
-            max_trace = check_real("max_trace", max_trace)
-            if max_trace <= 0.0:
-                raise InputError(f"max_trace must be > 0; got {max_trace}")
+            max_trace = check_real("max_trace", max_trace, lo=0.0, lo_open=True)
         self.max_trace: float | None = max_trace
         self._P = self._P0.copy()
         self.reset()
@@ -372,9 +365,9 @@ class KalmanTIdentifier(_LinearHarmonicIdentifier):
     ) -> None:
         super().__init__(n_outputs, n_inputs, initial_T, initial_z0, model)
         n_state = self.n_outputs * self.n_regressors
-        self._Q = _as_spd("Q", Q, n_state, definite=False)
-        self._R = _as_spd("R", R, self.n_outputs, definite=True)
-        self._P0 = _as_spd("P0", P0, n_state, definite=True)
+        self._Q = np.array(check_weight("Q", Q, n_state, definite=False))
+        self._R = np.array(check_weight("R", R, self.n_outputs, definite=True))
+        self._P0 = np.array(check_weight("P0", P0, n_state, definite=True))
         self._P = self._P0.copy()
         self.reset()
 

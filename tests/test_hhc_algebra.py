@@ -549,7 +549,10 @@ def test_identifier_without_model_holds_until_gain_available():
         ),
         (lambda: RLSIdentifier(0, 4), "n_outputs must be an integer >= 1"),
         (lambda: RLSIdentifier(6, 4, model="local"), "model must be one of"),
-        (lambda: RLSIdentifier(6, 4, max_trace=0.0), "max_trace must be > 0"),
+        (
+            lambda: RLSIdentifier(6, 4, max_trace=0.0),
+            "max_trace = 0.0 is outside the allowed range > 0",
+        ),
         (lambda: KalmanTIdentifier(6, 4, R=0.0), "R must be symmetric positive definite"),
         (lambda: KalmanTIdentifier(6, 4, Q=-1.0), "Q must be symmetric positive semidefinite"),
         (

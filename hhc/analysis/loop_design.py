@@ -48,6 +48,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from hhc._validation import check_real
 from hhc.analysis.loop import lift_plant, revolutions_to, steady_tmatrix
 from hhc.analysis.robustness import (
     ModelUncertainty,
@@ -420,11 +421,10 @@ def robust_design(
     space = DesignSpace() if space is None else space
     if not isinstance(space, DesignSpace):
         raise InputError(f"space must be a DesignSpace; got {type(space).__name__}")
-    if isinstance(residual_max, bool) or not 0.0 < float(residual_max) < 1.0:
-        raise InputError(f"residual_max must be in (0, 1); got {residual_max!r}")
-    if isinstance(tie_tolerance, bool) or not 0.0 <= float(tie_tolerance) <= 0.1:
-        raise InputError(f"tie_tolerance must be in [0, 0.1]; got {tie_tolerance!r}")
-    tie = float(tie_tolerance)
+    residual_max = check_real(
+        "residual_max", residual_max, lo=0.0, hi=1.0, lo_open=True, hi_open=True
+    )
+    tie = check_real("tie_tolerance", tie_tolerance, lo=0.0, hi=0.1)
     if models is None:
         Ts = [steady_tmatrix(p) for p in plist]
     else:
@@ -433,7 +433,7 @@ def robust_design(
             raise InputError(f"models must give one T per plant ({len(plist)}); got {len(Ts)}")
     cases = [_Case(p, T) for p, T in zip(plist, Ts, strict=True)]
 
-    rows, count = _search(cases, unc, space, float(residual_max), n_phase, n_gain)
+    rows, count = _search(cases, unc, space, residual_max, n_phase, n_gain)
     ranked = _ranked(rows, tie)
     top = ranked[: max(1, int(n_verify))] if unc.delta > 0 else ranked[:1]
     best = None
@@ -448,7 +448,7 @@ def robust_design(
     _, design, worst = best
 
     point = ModelUncertainty(0.0, (1.0, 1.0), 0.0)
-    rows0, c0 = _search(cases, point, space, float(residual_max), 1, 1)
+    rows0, c0 = _search(cases, point, space, residual_max, 1, 1)
     count += c0
     optimum = _design_of(_ranked(rows0, tie)[0])
     opt_worst = tuple(worst_case_radius(c.plant, optimum, unc, c.T) for c in cases)

@@ -272,13 +272,43 @@ class RadiusEvaluator:
         return M
 
     def exact(self, K: FloatArray, Ku: FloatArray, alpha: float) -> FloatArray:
-        """Radii on the full map, (N,)."""
+        """Radii of the maps with gains ``K[i], Ku[i]`` on the full lifted plant.
+
+        Parameters
+        ----------
+        K : numpy.ndarray, shape (N, 2m, 2p)
+            Output gains.
+        Ku : numpy.ndarray, shape (N, 2m, 2m)
+            Command gains.
+        alpha : float
+            Relaxation factor.
+
+        Returns
+        -------
+        numpy.ndarray, shape (N,)
+        """
         lp = self.lifted
         M = self._stack(lp.A, lp.B, lp.Cx, K, Ku, alpha)
         return np.max(np.abs(np.linalg.eigvals(M)), axis=1)
 
     def radii(self, K: FloatArray, Ku: FloatArray, alpha: float, chunk: int = 512) -> FloatArray:
-        """Radii of the maps with gains ``K[i], Ku[i]`` (N,), reduced where valid."""
+        """Radii of the maps with gains ``K[i], Ku[i]``, on the reduced plant where valid.
+
+        Parameters
+        ----------
+        K : numpy.ndarray, shape (N, 2m, 2p)
+            Output gains.
+        Ku : numpy.ndarray, shape (N, 2m, 2m)
+            Command gains.
+        alpha : float
+            Relaxation factor.
+        chunk : int
+            Maps per batched eigenvalue solve.
+
+        Returns
+        -------
+        numpy.ndarray, shape (N,)
+        """
         K, Ku = np.asarray(K, float), np.asarray(Ku, float)
         out = np.empty(K.shape[0])
         for a in range(0, K.shape[0], chunk):
