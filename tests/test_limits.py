@@ -380,3 +380,26 @@ def test_governed_loop_holds_the_limit_through_a_disturbance_jump(name):
         assert governed.reduction_percent() >= free.reduction_percent() - 0.5
     if free_peaks:
         assert max(free_peaks) > LIMIT * (1 + 1e-3)
+
+
+def test_group_peaks_against_dense_sampling():
+    """The per-group steady peak (trim included) of two actuator groups equals the maximum of
+    the blade deflections sampled densely over a revolution for every blade (an independent
+    evaluation: with 2^18 samples the sampled maximum of the degree-5 polynomial lies below the
+    peak by at most (5 pi / 2^18)^2 / 2 = 1.8e-9 relative)."""
+    from hhc.controllers.limiters import group_peaks
+    from hhc.core.bladeframe import blade_deflection_histories
+
+    rng = np.random.default_rng(3)
+    v = rng.normal(size=12)
+    groups = [
+        ActuatorGroup.for_actuator("root_pitch", 0, 3.0, trim_deg=(0.2, -0.1, 0.3)),
+        ActuatorGroup.for_actuator("servoflap1", 1, 5.0),
+    ]
+    peaks = group_peaks(v, groups, 4, 4)
+    psi = 2 * np.pi * np.arange(2**18) / 2**18
+    for g in groups:
+        dense = blade_deflection_histories(v[list(g.indices)], 4, 4, psi, trim=g.trim_deg)
+        sampled = float(np.abs(dense).max())
+        assert sampled <= peaks[g.name] * (1 + 1e-12)
+        assert peaks[g.name] <= sampled * (1 + 2e-9)

@@ -102,3 +102,37 @@ def test_one_name_is_one_controller(tmp_path):
         assert again.scenario.controller == run.scenario.controller
         np.testing.assert_array_equal(again.simulation.harmonics, run.simulation.harmonics)
         np.testing.assert_array_equal(again.simulation.u_history, run.simulation.u_history)
+
+
+def test_automatic_control_weight_is_scale_free():
+    """The automatic ``wu`` of a wide T (swashplate and servoflap: 12 inputs, 6 outputs) is
+    relative to ``Wz``: the cost ``c z'Wz z + u'(c Wu) u`` is ``c`` times the cost with ``Wz``,
+    so scaling ``wz`` by ``c`` leaves the HHC gains unchanged.  (The registry's former rule,
+    ``1e-4 x mean eig(T'T)`` whatever ``wz``, weakened the control weight ``c`` times; no stored
+    result used a ``wz`` other than 1, where both rules agree.)"""
+    from hhc.controllers.hhc import optimal_gain
+
+    plant, dp = plant_of(default_study().with_values({"actuators.use": "both"}))
+    ctx = BuildContext(plant, dp, dp.tmatrix(), 0, "test")
+    gains = []
+    for wz in (1.0, 100.0):
+        ctl = build_controller("hhc", {"wz": wz}, ctx)
+        assert ctl.weights.Wu > 0  # the wide T needs the weight
+        gains.append(optimal_gain(ctl.T_hat, ctl.weights)[0])
+    np.testing.assert_allclose(gains[1], gains[0], rtol=1e-9, atol=1e-12 * np.abs(gains[0]).max())
+
+
+def test_each_hhc_default_has_one_value():
+    """The registry's HHC options, a bare TMatrixHHC, the design object and the robust
+    design's defaults are the one set in hhc.defaults.HHC_DESIGN (alpha 0.5: the robust
+    design)."""
+    from hhc.analysis.loop_design import ROBUST_DEFAULTS
+    from hhc.controllers.hhc import HHCDesign, TMatrixHHC
+
+    ctl = TMatrixHHC(np.eye(6))
+    design = HHCDesign()
+    for key in ("alpha", "settle_revs", "update_every", "average"):
+        want = defaults.HHC_DESIGN[key]
+        assert entry("hhc").option(key).default == want
+        assert getattr(ctl, key) == getattr(design, key) == getattr(ROBUST_DEFAULTS, key) == want
+    assert defaults.HHC_DESIGN["alpha"] == 0.5
