@@ -882,7 +882,8 @@ class TMatrixHHC(HarmonicController):
     weights : HHCWeights, optional
         Cost weights (default ``Wz = I``, ``Wu = Wdu = 0``).
     alpha : float
-        Relaxation factor in (0, 1].
+        Relaxation factor in (0, 1].  The timing and relaxation defaults are those of
+        :class:`HHCDesign` (:data:`hhc.defaults.HHC_DESIGN`: alpha 0.5, every revolution).
     update_every : int
         Minimum number of revolutions between two updates, >= 1.
     settle_revs : int

@@ -231,7 +231,7 @@ def _hhc_options(**overrides) -> tuple[Option, ...]:
         Option(
             "wu", "float_or_floats", None, "control weight Wu (scalar or 2m diagonal)",
             unit="1/deg^2", lo=0.0,
-            default_doc="auto: 0 when T has full column rank, else 1e-4 x trace(T'Wz T) / 2m",
+            default_doc="auto: 0 when T has full column rank, else 1e-4 x mean eig(T'Wz T)",
         ),
         Option(
             "wdu", "float_or_floats", d["wdu"], "control-rate weight Wdu (scalar or 2m diagonal)",
