@@ -125,7 +125,7 @@ from hhc.core.harmonics import sampling_error_factor
 from hhc.errors import InputError, RunError
 
 from .base import Allocator
-from .limiters import N_GROUP_INPUTS, ActuatorGroup, group_peaks
+from .limiters import N_GROUP_INPUTS, ActuatorGroup, PositionFrame, group_peaks
 
 __all__ = [
     "CONSTRAINT_KINDS",
@@ -1058,7 +1058,7 @@ class FlapLimitedAllocator(Allocator):
         return str(prob.status), s.value, u.value
 
 
-class PositionLimitedAllocator(Allocator):
+class PositionLimitedAllocator(Allocator, PositionFrame):
     """A :class:`FlapLimitedAllocator` that bounds the steady actuator *positions*.
 
     ``solve(z, u, T)`` solves the allocation in the position coordinates ``v = P u`` (model
@@ -1079,11 +1079,11 @@ class PositionLimitedAllocator(Allocator):
     def __init__(
         self, P, groups, weights, n_blades: int, n_harmonic: int, *, n_outputs: int = 6, **options
     ) -> None:
-        self.P = np.asarray(P, dtype=float)
-        m2 = self.P.shape[0]
-        if self.P.shape != (m2, m2) or not np.all(np.isfinite(self.P)):
-            raise InputError(f"position map P must be a finite square matrix; got {self.P.shape}")
-        self.P_inv = np.linalg.inv(self.P)
+        P = np.asarray(P, dtype=float)
+        m2 = P.shape[0]
+        if P.shape != (m2, m2) or not np.all(np.isfinite(P)):
+            raise InputError(f"position map P must be a finite square matrix; got {P.shape}")
+        self.P_inv = np.linalg.inv(P)
         wz, wu, wdu = (np.asarray(w, dtype=float) for w in (weights.Wz, weights.Wu, weights.Wdu))
         Pi = self.P_inv
 
@@ -1099,7 +1099,7 @@ class PositionLimitedAllocator(Allocator):
             n_harmonic,
             **options,
         )
-        self.groups = self.inner.groups
+        self._frame(P, self.inner.groups, n_blades, n_harmonic)
 
     @property
     def last_status(self) -> str | None:
@@ -1152,18 +1152,3 @@ class PositionLimitedAllocator(Allocator):
         return self.inner.max_feasible_scale(
             z_dist, np.asarray(T, float) @ self.P_inv, target_reduction, method=method
         )
-
-    def blade_peaks(self, u) -> dict[str, float]:
-        """Steady-state peak blade deflection per group for the command ``u`` (positions).
-
-        Parameters
-        ----------
-        u : array_like, shape (2m,)
-            Command harmonic vector (degrees); the positions are ``P u``.
-
-        Returns
-        -------
-        dict of str to float
-            Group name -> peak blade deflection (degrees, trim included).
-        """
-        return self.inner.blade_peaks(self.P @ np.asarray(u, dtype=float))

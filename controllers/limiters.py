@@ -47,6 +47,7 @@ __all__ = [
     "N_GROUP_INPUTS",
     "ActuatorGroup",
     "ClippedHHCAllocator",
+    "PositionFrame",
     "TransitionGovernor",
     "actuator_groups",
     "amplitude_sum",
@@ -301,7 +302,57 @@ def group_peaks(v, groups, n_blades: int, n_harmonic: int) -> dict[str, float]:
     }
 
 
-class ClippedHHCAllocator(Allocator):
+class PositionFrame:
+    """Actuator groups seen through a position map: the positions ``v = P u`` of the commands
+    (``P = None``: the identity), and their steady peaks per group.
+
+    Attributes
+    ----------
+    P : numpy.ndarray, shape (2m, 2m), or None
+        Position map (:meth:`hhc.core.discrete.DiscretePlant.position_map`).
+    groups : tuple of ActuatorGroup
+        The actuator groups (indices into the harmonic vector).
+    n_blades, n_harmonic : int
+        Blades and HHC harmonic N.
+    """
+
+    def _frame(self, P, groups, n_blades: int, n_harmonic: int) -> None:
+        self.P = None if P is None else np.asarray(P, dtype=float)
+        self.groups = tuple(groups)
+        self.n_blades, self.n_harmonic = int(n_blades), int(n_harmonic)
+
+    def positions(self, u) -> np.ndarray:
+        """The positions ``P u`` of the command ``u`` (2m,), degrees.
+
+        Parameters
+        ----------
+        u : array_like, shape (2m,)
+            Command harmonic vector (degrees).
+
+        Returns
+        -------
+        numpy.ndarray, shape (2m,)
+        """
+        u = np.asarray(u, dtype=float)
+        return u if self.P is None else self.P @ u
+
+    def blade_peaks(self, u) -> dict[str, float]:
+        """Steady-state peak blade deflection per group for the command ``u``.
+
+        Parameters
+        ----------
+        u : array_like, shape (2m,)
+            Command harmonic vector (degrees); the positions are ``P u``.
+
+        Returns
+        -------
+        dict of str to float
+            Group name -> peak blade deflection (degrees, trim included).
+        """
+        return group_peaks(self.positions(u), self.groups, self.n_blades, self.n_harmonic)
+
+
+class ClippedHHCAllocator(Allocator, PositionFrame):
     """Naive limiting of the fixed-gain T-matrix HHC (the ``hhc-clipped`` controller).
 
     ``solve(z, u, T)`` computes the unconstrained HHC optimum ``u + du*`` with
@@ -331,10 +382,8 @@ class ClippedHHCAllocator(Allocator):
 
     def __init__(self, P, groups, weights, n_blades: int, n_harmonic: int) -> None:
         self.weights = weights
-        self.groups = tuple(groups)
-        self.n_blades, self.n_harmonic = int(n_blades), int(n_harmonic)
-        self.P = None if P is None else np.asarray(P, dtype=float)
-        self.P_inv = None if P is None else np.linalg.inv(self.P)
+        self._frame(P, groups, n_blades, n_harmonic)
+        self.P_inv = None if self.P is None else np.linalg.inv(self.P)
         self._gain_T: np.ndarray | None = None
         self._gain = None
         self.clip_count = 0
@@ -362,7 +411,7 @@ class ClippedHHCAllocator(Allocator):
             The clipped command (``u`` itself if nothing exceeded its limit).
         """
         u = np.asarray(u, dtype=float)
-        v = u.copy() if self.P is None else self.P @ u
+        v = self.positions(u).copy()
         clipped = False
         for g in self.groups:
             idx = list(g.indices)
@@ -414,25 +463,8 @@ class ClippedHHCAllocator(Allocator):
         self.last_status = "optimal"
         return self.clip(target) - u, "optimal"
 
-    def blade_peaks(self, u) -> dict[str, float]:
-        """Steady-state peak blade deflection per group for the command ``u``.
 
-        Parameters
-        ----------
-        u : array_like, shape (2m,)
-            Command harmonic vector (degrees); the positions are ``P u``.
-
-        Returns
-        -------
-        dict of str to float
-            Group name -> peak blade deflection (degrees, trim included).
-        """
-        v = np.asarray(u, dtype=float)
-        v = v if self.P is None else self.P @ v
-        return group_peaks(v, self.groups, self.n_blades, self.n_harmonic)
-
-
-class TransitionGovernor:
+class TransitionGovernor(PositionFrame):
     """Shortens an HHC step so that every blade stays within its limit at every instant.
 
     :class:`~hhc.controllers.hhc.TMatrixHHC` (``transition=``) calls :meth:`fraction` with the
@@ -509,9 +541,7 @@ class TransitionGovernor:
     _GRID = 32  # step fractions tried when the whole step is not admissible
 
     def __init__(self, P, groups, n_blades: int, n_harmonic: int, envelopes) -> None:
-        self.P = None if P is None else np.asarray(P, dtype=float)
-        self.groups = tuple(groups)
-        self.n_blades, self.n_harmonic = int(n_blades), int(n_harmonic)
+        self._frame(P, groups, n_blades, n_harmonic)
         missing = [g.name for g in self.groups if g.name not in envelopes]
         if missing:
             raise InputError(f"TransitionGovernor: no hold envelope for group(s) {missing}")
@@ -608,7 +638,7 @@ class TransitionGovernor:
             Group name -> bound [deg] of ``max_t max_blades |delta(t)|`` until the next update
             (trim included), when ``u_old`` was reached by steps within this bound.
         """
-        v_old, v_new = self._positions(u_old), self._positions(u_new)
+        v_old, v_new = self.positions(u_old), self.positions(u_new)
         out = {}
         for g in self.groups:
             idx = list(g.indices)
@@ -618,10 +648,6 @@ class TransitionGovernor:
             bounds = self._bounds(g, F_old, b, [F_new], [1.0], S_d)
             out[g.name] = float(bounds.max()) + self.remnant_deg(g)
         return out
-
-    def _positions(self, u) -> np.ndarray:
-        u = np.asarray(u, dtype=float)
-        return u if self.P is None else self.P @ u
 
     def _whole_step_clear(self, g, vo, d) -> bool:
         """Whether the whole step is admissible by amplitudes alone, before any exact peak.
@@ -664,7 +690,7 @@ class TransitionGovernor:
         u_old = np.asarray(u_old, dtype=float)
         u_new = np.asarray(u_new, dtype=float)
         lam = np.ones(u_old.shape)
-        v_old, v_new = self._positions(u_old), self._positions(u_new)
+        v_old, v_new = self.positions(u_old), self.positions(u_new)
         known = self._next[1] if self._next and np.array_equal(self._next[0], u_old) else {}
         F_next = {}
         limited = False
