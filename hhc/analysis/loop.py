@@ -78,6 +78,7 @@ __all__ = [
     "observed_radius",
     "revolutions_to",
     "steady_tmatrix",
+    "update_matrix",
 ]
 
 
@@ -270,13 +271,39 @@ def steady_tmatrix(plant: Any) -> FloatArray:
 # ----------------------------------------------------------------------------------------------
 # the exact per-update map
 # ----------------------------------------------------------------------------------------------
-def _map_matrix(lp: LiftedLoopPlant, K: FloatArray, Ku: FloatArray, alpha: float) -> FloatArray:
-    n, m2 = lp.n_states, lp.n_inputs
-    M = np.empty((n + m2, n + m2))
-    M[:n, :n] = lp.A
-    M[:n, n:] = lp.B
-    M[n:, :n] = -alpha * (K @ lp.Cx)
-    M[n:, n:] = np.eye(m2) - alpha * (K @ lp.Cu + Ku)
+def update_matrix(
+    A: FloatArray,
+    B: FloatArray,
+    Cx: FloatArray,
+    Cu: FloatArray,
+    K: FloatArray,
+    Ku: FloatArray,
+    alpha: float,
+) -> FloatArray:
+    """The per-update map ``M = [[A, B], [-alpha K Cx, I - alpha (K Cu + Ku)]]`` of ``[xi; u]``
+    (module docstring), batched over the leading axes of the gains.
+
+    Parameters
+    ----------
+    A, B, Cx, Cu : numpy.ndarray
+        Lifted plant blocks (:class:`LiftedLoopPlant`, or a reduction of ``A, B, Cx``).
+    K : numpy.ndarray, shape (..., 2m, 2p)
+        Output gains.
+    Ku : numpy.ndarray, shape (..., 2m, 2m)
+        Command gains.
+    alpha : float
+        Relaxation factor.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., n + 2m, n + 2m)
+    """
+    n, m2 = A.shape[0], B.shape[1]
+    M = np.empty((*K.shape[:-2], n + m2, n + m2))
+    M[..., :n, :n] = A
+    M[..., :n, n:] = B
+    M[..., n:, :n] = -alpha * (K @ Cx)
+    M[..., n:, n:] = np.eye(m2) - alpha * (K @ Cu + Ku)
     return M
 
 
@@ -300,7 +327,8 @@ class UpdateMap:
     def matrix(self) -> FloatArray:
         """``M`` (n + 2m square) acting on ``[xi; u]`` (plant state at the interval start;
         command, deg)."""
-        return _map_matrix(self.lifted, self.K, self.Ku, self.alpha)
+        lp = self.lifted
+        return update_matrix(lp.A, lp.B, lp.Cx, lp.Cu, self.K, self.Ku, self.alpha)
 
     @cached_property
     def eigenvalues(self) -> NDArray[np.complex128]:

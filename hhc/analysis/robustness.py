@@ -45,7 +45,13 @@ import scipy.linalg as sla
 from numpy.typing import ArrayLike, NDArray
 
 from hhc._validation import check_array, check_int, check_real
-from hhc.analysis.loop import LiftedLoopPlant, lift_plant, revolutions_to, steady_tmatrix
+from hhc.analysis.loop import (
+    LiftedLoopPlant,
+    lift_plant,
+    revolutions_to,
+    steady_tmatrix,
+    update_matrix,
+)
 from hhc.controllers.hhc import HHCDesign
 from hhc.errors import InputError
 
@@ -261,16 +267,6 @@ class RadiusEvaluator:
         self.order = r
         self.error_bound = float(tail[r])
 
-    def _stack(self, A, B, Cx, K, Ku, alpha) -> FloatArray:
-        N = K.shape[0]
-        n, m2 = A.shape[0], B.shape[1]
-        M = np.empty((N, n + m2, n + m2))
-        M[:, :n, :n] = A
-        M[:, :n, n:] = B
-        M[:, n:, :n] = -alpha * (K @ Cx)
-        M[:, n:, n:] = np.eye(m2) - alpha * (K @ self.lifted.Cu + Ku)
-        return M
-
     def exact(self, K: FloatArray, Ku: FloatArray, alpha: float) -> FloatArray:
         """Radii of the maps with gains ``K[i], Ku[i]`` on the full lifted plant.
 
@@ -288,7 +284,7 @@ class RadiusEvaluator:
         numpy.ndarray, shape (N,)
         """
         lp = self.lifted
-        M = self._stack(lp.A, lp.B, lp.Cx, K, Ku, alpha)
+        M = update_matrix(lp.A, lp.B, lp.Cx, lp.Cu, K, Ku, alpha)
         return np.max(np.abs(np.linalg.eigvals(M)), axis=1)
 
     def radii(self, K: FloatArray, Ku: FloatArray, alpha: float, chunk: int = 512) -> FloatArray:
@@ -313,7 +309,7 @@ class RadiusEvaluator:
         out = np.empty(K.shape[0])
         for a in range(0, K.shape[0], chunk):
             sl = slice(a, a + chunk)
-            M = self._stack(self._Ar, self._Br, self._Cr, K[sl], Ku[sl], alpha)
+            M = update_matrix(self._Ar, self._Br, self._Cr, self.lifted.Cu, K[sl], Ku[sl], alpha)
             out[sl] = np.max(np.abs(np.linalg.eigvals(M)), axis=1)
         if self.order < self.lifted.n_states:
             low = out < 1.05 * self.r0
@@ -736,11 +732,7 @@ def _radius_gradient(
     H = T_hat.T @ Wz @ T_hat + Wu + Wdu
     K = np.linalg.solve(H, T_hat.T @ Wz)
     Ku = np.linalg.solve(H, Wu)
-    M = np.empty((n + m2, n + m2))
-    M[:n, :n], M[:n, n:] = A, B
-    M[n:, :n] = -design.alpha * (K @ Cx)
-    M[n:, n:] = np.eye(m2) - design.alpha * (K @ Cu + Ku)
-    lam, y, x = _dominant_pair(M)
+    lam, y, x = _dominant_pair(update_matrix(A, B, Cx, Cu, K, Ku, design.alpha))
     rho = abs(lam)
     x1, x2, y2 = x[:n], x[n:], y[n:]
     v = Cx @ x1 + Cu @ x2
