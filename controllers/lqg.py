@@ -90,7 +90,6 @@ Francis, B. A., Wonham, W. M., "The internal model principle of control theory",
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass
 from typing import Any
 
@@ -100,6 +99,7 @@ import scipy.optimize as so
 from numpy.typing import ArrayLike, NDArray
 
 from hhc import defaults
+from hhc._validation import check_int, check_real
 from hhc.core.discrete import zoh
 from hhc.errors import DesignError, InputError
 from hhc.models.freqresp import frequency_response as _freqresp
@@ -161,12 +161,7 @@ def _expand(name: str, w: FloatArray, n: int, label: str) -> FloatArray:
 
 
 def _check_dt(dt: object) -> float:
-    if isinstance(dt, bool) or not isinstance(dt, numbers.Real):
-        raise InputError(f"dt_psi must be a real number > 0 (rad of azimuth); got {dt!r}")
-    h = float(dt)
-    if not (math.isfinite(h) and h > 0.0):
-        raise InputError(f"dt_psi must be finite and > 0 (rad of azimuth); got {dt!r}")
-    return h
+    return check_real("dt_psi (rad of azimuth)", dt, lo=0.0, lo_open=True)
 
 
 def _oscillator(N: int, zeta: float) -> FloatArray:
@@ -231,29 +226,16 @@ class LQGDesign:
         if qs.ndim != 0:
             raise InputError(f"q_state must be a scalar >= 0; got {self.q_state!r}")
         object.__setattr__(self, "q_state", float(qs))
-        z = self.disturbance_damping
-        if isinstance(z, bool) or not isinstance(z, numbers.Real) or not math.isfinite(float(z)):
-            raise InputError(
-                f"disturbance_damping must be a real number in [0, {MAX_DISTURBANCE_DAMPING}]; "
-                f"got {z!r}"
-            )
-        if not (0.0 <= float(z) <= MAX_DISTURBANCE_DAMPING):
-            raise InputError(
-                f"disturbance_damping must be in [0, {MAX_DISTURBANCE_DAMPING}] (a lightly "
-                f"damped N/rev model); got {z!r}"
-            )
-        object.__setattr__(self, "disturbance_damping", float(z))
-        a = self.washout_per_rev
-        if isinstance(a, bool) or not isinstance(a, numbers.Real) or not math.isfinite(float(a)):
-            raise InputError(f"washout_per_rev must be a real number >= 0 (0: off); got {a!r}")
-        if float(a) < 0.0:
-            raise InputError(f"washout_per_rev must be >= 0 (0: off); got {a!r}")
-        object.__setattr__(self, "washout_per_rev", float(a))
-        n = self.harmonic
-        if n is not None:
-            if isinstance(n, bool) or not isinstance(n, numbers.Integral) or int(n) < 1:
-                raise InputError(f"harmonic must be None or an integer >= 1; got {n!r}")
-            object.__setattr__(self, "harmonic", int(n))
+        # a lightly damped N/rev model; a washout of 0 is off
+        z = check_real(
+            "disturbance_damping", self.disturbance_damping, lo=0.0, hi=MAX_DISTURBANCE_DAMPING
+        )
+        object.__setattr__(self, "disturbance_damping", z)
+        object.__setattr__(
+            self, "washout_per_rev", check_real("washout_per_rev", self.washout_per_rev, lo=0.0)
+        )
+        if self.harmonic is not None:
+            object.__setattr__(self, "harmonic", check_int("harmonic (None or)", self.harmonic, 1))
 
 
 #: the default design (its fields are the defaults of :class:`LQGController` and the registry)
@@ -698,8 +680,7 @@ class LQGController(SampledController):
         ``discrete`` (with ``dt_psi``): ``spectral_radius``, ``stable``, ``input_margins``,
         ``disk_margin``, ``sensitivity_at_harmonic`` (at z = exp(j N dt)).
         """
-        if isinstance(n_freq, bool) or not isinstance(n_freq, numbers.Integral) or n_freq < 200:
-            raise InputError(f"n_freq must be an integer >= 200; got {n_freq!r}")
+        n_freq = check_int("n_freq", n_freq, 200)
         N = self.harmonic
         w = _frequency_grid(N, int(n_freq), upper=100.0)
         P = self.plant_response(w)

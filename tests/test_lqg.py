@@ -329,14 +329,14 @@ def test_per_channel_weights_and_from_design(servoflap_plant):
         ({"measurement_noise": -1.0}, r"measurement_noise must be > 0"),
         ({"measurement_noise": 0.0}, r"measurement_noise must be > 0"),
         ({"input_noise": -1.0}, r"input_noise must be >= 0"),
-        ({"disturbance_damping": -0.01}, r"disturbance_damping must be in \[0, 0.1\]"),
-        ({"disturbance_damping": 0.5}, r"disturbance_damping must be in \[0, 0.1\]"),
-        ({"disturbance_damping": float("nan")}, r"disturbance_damping must be a real number"),
-        ({"washout_per_rev": -0.1}, r"washout_per_rev must be >= 0"),
-        ({"washout_per_rev": float("inf")}, r"washout_per_rev must be a real number"),
-        ({"harmonic": 0}, r"harmonic must be None or an integer >= 1"),
-        ({"harmonic": 2.5}, r"harmonic must be None or an integer >= 1"),
-        ({"harmonic": True}, r"harmonic must be None or an integer >= 1"),
+        ({"disturbance_damping": -0.01}, r"disturbance_damping = .* allowed range \[0, 0.1\]"),
+        ({"disturbance_damping": 0.5}, r"disturbance_damping = .* allowed range \[0, 0.1\]"),
+        ({"disturbance_damping": float("nan")}, r"disturbance_damping must be a finite real"),
+        ({"washout_per_rev": -0.1}, r"washout_per_rev = -0.1 is outside the allowed range >= 0"),
+        ({"washout_per_rev": float("inf")}, r"washout_per_rev must be a finite real number"),
+        ({"harmonic": 0}, r"harmonic \(None or\) must be an integer >= 1"),
+        ({"harmonic": 2.5}, r"harmonic \(None or\) must be an integer >= 1"),
+        ({"harmonic": True}, r"harmonic \(None or\) must be an integer >= 1"),
         ({"on_unstable": "ignore"}, r"on_unstable = 'ignore'; allowed: raise, event"),
     ],
 )
@@ -349,7 +349,7 @@ def test_bad_parameters_raise(servoflap_plant, kwargs, match):
 def test_bad_dt_raises(servoflap_ctrl):
     ctrl = servoflap_ctrl
     for dt in (0.0, -0.1, float("nan"), "0.1"):
-        with pytest.raises(InputError, match="dt_psi must be"):
+        with pytest.raises(InputError, match=r"dt_psi \(rad of azimuth\) (must be|= .* > 0)"):
             ctrl.discrete(dt)
     with pytest.raises(InputError, match="n_freq must be an integer >= 200"):
         ctrl.report(n_freq=10)
