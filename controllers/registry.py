@@ -365,16 +365,8 @@ def _design(ctx: BuildContext, opts: dict) -> HHCDesign:
                 "so T'Wz T is singular; set wu or wdu > 0 (e.g. wu = 1e-4) to choose among the "
                 "inputs"
             )
-        design = HHCDesign(
-            opts["alpha"],
-            opts["settle_revs"],
-            opts["update_every"],
-            opts["average"],
-            wz,
-            wu,
-            wdu,
-            relative=False,
-        )
+        timing = {k: opts[k] for k in ("alpha", "settle_revs", "update_every", "average")}
+        design = HHCDesign(**timing, wz=wz, wu=wu, wdu=wdu, relative=False)
         design.weights(ctx.T).matrices(n_out, n_in)
     except ScenarioError:
         raise

@@ -48,7 +48,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hhc._validation import check_real
+from hhc._validation import check_int, check_real
 from hhc.analysis.loop import lift_plant, revolutions_to, steady_tmatrix
 from hhc.analysis.robustness import (
     ModelUncertainty,
@@ -81,27 +81,21 @@ __all__ = [
 ROBUST_DEFAULTS = HHCDesign()
 
 
-def _tuple(name: str, values: Any, kind: type, check) -> tuple:
+def _tuple(name: str, values: Any, check) -> tuple:
+    """The distinct entries of a non-empty sequence, each checked by ``check(name, value)``."""
     try:
         vals = tuple(values)
     except TypeError as exc:
         raise InputError(f"{name} must be a non-empty sequence") from exc
     if not vals:
         raise InputError(f"{name} must be a non-empty sequence")
-    out = []
-    for v in vals:
-        if kind is bool:
-            if not isinstance(v, bool | np.bool_):
-                raise InputError(f"{name} entries must be True or False; got {v!r}")
-            out.append(bool(v))
-            continue
-        if isinstance(v, bool) or not isinstance(v, int | float | np.integer | np.floating):
-            raise InputError(f"{name} entries must be numbers; got {v!r}")
-        v = kind(v)
-        if not check(v):
-            raise InputError(f"{name} entry {v!r} is out of range")
-        out.append(v)
-    return tuple(dict.fromkeys(out))
+    return tuple(dict.fromkeys(check(f"{name} entry", v) for v in vals))
+
+
+def _bool(name: str, value: Any) -> bool:
+    if not isinstance(value, bool | np.bool_):
+        raise InputError(f"{name} must be True or False; got {value!r}")
+    return bool(value)
 
 
 @dataclass(frozen=True)
@@ -132,21 +126,17 @@ class DesignSpace:
     refine_alpha: bool = True
 
     def __post_init__(self) -> None:
-        object.__setattr__(
-            self, "settle_revs", _tuple("settle_revs", self.settle_revs, int, lambda v: v >= 0)
-        )
-        object.__setattr__(
-            self, "update_every", _tuple("update_every", self.update_every, int, lambda v: v >= 1)
-        )
-        object.__setattr__(self, "average", _tuple("average", self.average, bool, None))
-        object.__setattr__(
-            self, "wu", _tuple("wu", self.wu, float, lambda v: math.isfinite(v) and v >= 0)
-        )
-        object.__setattr__(
-            self, "alpha", _tuple("alpha", sorted(self.alpha), float, lambda v: 0 < v <= 1)
-        )
-        if not isinstance(self.refine_alpha, bool):
-            raise InputError(f"refine_alpha must be True or False; got {self.refine_alpha!r}")
+        checks = {
+            "settle_revs": lambda n, v: check_int(n, v, 0),
+            "update_every": lambda n, v: check_int(n, v, 1),
+            "average": _bool,
+            "wu": lambda n, v: check_real(n, v, lo=0.0),
+            "alpha": lambda n, v: check_real(n, v, lo=0.0, hi=1.0, lo_open=True),
+        }
+        for key, check in checks.items():
+            object.__setattr__(self, key, _tuple(key, getattr(self, key), check))
+        object.__setattr__(self, "alpha", tuple(sorted(self.alpha)))
+        _bool("refine_alpha", self.refine_alpha)
 
     def timings(self) -> list[tuple[int, int, bool]]:
         """The distinct loops of the space as canonical ``(settle_revs, update_every,
