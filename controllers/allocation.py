@@ -109,6 +109,7 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import clarabel
 import numpy as np
@@ -328,7 +329,7 @@ class FlapLimitedAllocator(Allocator):
         """
         psi = _azimuths(self.n_azimuth)
         c = np.column_stack(
-            [blade_trim_deflection(*e, psi) for e in np.eye(3)]
+            [blade_trim_deflection(e[0], e[1], e[2], psi) for e in np.eye(3)]
         )  # trim(psi) = c @ (trim_0, trim_c, trim_s), the same for every blade
         rows = [
             np.asarray(
@@ -481,7 +482,8 @@ class FlapLimitedAllocator(Allocator):
         n_t = 0
         nonneg_rows, nonneg_b0, nonneg_bu = [], [], []  # b = b0 + Bu @ u
         soc = []  # (A rows (3, n_x), b0 (3,), Bu (3, n)) per cone
-        specs = []  # ("lin", M, b0, Bu, t0 or None, t coefficient) / ("cone", maps, bound, total)
+        # ("lin", M, b0, Bu, t0 or None, t coefficient) / ("cone", maps, bound, total, t0)
+        specs: list[tuple[Any, ...]] = []
         for g in self.groups:
             sel = self._selector(g)
             if self.constraint == "sampled":
@@ -792,7 +794,7 @@ class FlapLimitedAllocator(Allocator):
         b_lin = b[:n_lin]
         x0 = -(P_inv @ q[:n])
         scale_b = 1e-9 * max(1.0, float(np.abs(b).max(initial=0.0)))
-        candidates = []
+        candidates: list[np.ndarray | None] = []
         if self._qp and self._active is not None and self._active.size:
             candidates.append(self._active)
         candidates.append(None)

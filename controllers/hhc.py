@@ -465,7 +465,7 @@ def fixed_point(
     K, Ku = optimal_gain(Th, weights)
     A = K @ Tt + Ku
     try:
-        return np.linalg.solve(A, -K @ z)
+        return np.asarray(np.linalg.solve(A, -K @ z), dtype=np.float64)
     except np.linalg.LinAlgError as exc:
         raise InputError(
             "T_hat/T_true give no unique fixed point: K T_true + Ku is singular"
@@ -734,9 +734,10 @@ class HHCDesign:
     settle_revs: int = _DEFAULT["settle_revs"]
     update_every: int = _DEFAULT["update_every"]
     average: bool = _DEFAULT["average"]
-    wz: ArrayLike = _DEFAULT["wz"]
-    wu: ArrayLike = _DEFAULT["wu"]
-    wdu: ArrayLike = _DEFAULT["wdu"]
+    # array_like in, read-only arrays after validation (0-d for a scalar)
+    wz: Any = _DEFAULT["wz"]
+    wu: Any = _DEFAULT["wu"]
+    wdu: Any = _DEFAULT["wdu"]
     relative: bool = True
 
     def __post_init__(self) -> None:
@@ -798,7 +799,7 @@ class HHCDesign:
         if not self.relative:
             return HHCWeights(self.wz, self.wu, self.wdu)
         kappa = weight_scale(T_hat, self.wz)
-        return HHCWeights(self.wz, kappa * self.wu, kappa * self.wdu)  # type: ignore[operator]
+        return HHCWeights(self.wz, kappa * self.wu, kappa * self.wdu)
 
     def for_model(self, T: ArrayLike) -> HHCDesign:
         """This design with the automatic control weight when it has none and ``T`` is wide
@@ -1100,7 +1101,7 @@ class TMatrixHHC(HarmonicController):
             assert self._T0 is not None
             self._T_hat = self._T0.copy()
         self._gain = None
-        self._rho_gain = None
+        self._rho_gain: tuple[FloatArray, FloatArray] | None = None
         self._rho_self = float("nan")
         self._k_probe = 0
         self._u_cmd = self._u0.copy()

@@ -136,6 +136,8 @@ class ProbingSignal:
 class _LinearHarmonicIdentifier(Identifier):
     """Bookkeeping shared by the identifiers (shapes, model kind, difference memory)."""
 
+    _P0: FloatArray  # the initial covariance, set by each identifier
+
     def __init__(
         self,
         n_outputs: int,

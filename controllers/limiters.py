@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -188,16 +189,16 @@ class ActuatorGroup:
     """
 
     name: str
-    indices: tuple[int, ...] | slice
+    indices: tuple[int, ...]  # a slice or sequence is accepted and stored as a tuple
     limit_deg: float
     rate_limit_deg: float | None = None
     trim_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
     ripple: float = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
             raise InputError(f"ActuatorGroup name must be a non-empty str, got {self.name!r}")
-        idx = self.indices
+        idx: Any = self.indices
         if isinstance(idx, slice):
             if idx.stop is None or (idx.start is not None and idx.start < 0) or idx.stop < 0:
                 raise InputError(
@@ -226,13 +227,10 @@ class ActuatorGroup:
                 f"ActuatorGroup {self.name!r}: indices must be distinct and >= 0, got {idx}"
             )
         object.__setattr__(self, "indices", idx)
-        positive = {"lo": 0.0, "lo_open": True}
-        object.__setattr__(
-            self, "limit_deg", check_real(f"{self.name} limit_deg", self.limit_deg, **positive)
-        )
-        if self.rate_limit_deg is not None:
-            rate = check_real(f"{self.name} rate_limit_deg", self.rate_limit_deg, **positive)
-            object.__setattr__(self, "rate_limit_deg", rate)
+        for key in ("limit_deg", "rate_limit_deg"):  # a rate limit may be None (none)
+            if key == "limit_deg" or self.rate_limit_deg is not None:
+                value = check_real(f"{self.name} {key}", getattr(self, key), lo=0.0, lo_open=True)
+                object.__setattr__(self, key, value)
         trim = np.asarray(self.trim_deg, dtype=float)
         if trim.shape != (3,) or not np.all(np.isfinite(trim)):
             raise InputError(
@@ -264,7 +262,7 @@ class ActuatorGroup:
         """
         if not isinstance(position, int | np.integer) or position < 0:
             raise InputError(f"position must be an int >= 0, got {position!r}")
-        return cls(name, slice(6 * position, 6 * position + 6), limit_deg, **kwargs)
+        return cls(name, tuple(range(6 * position, 6 * position + 6)), limit_deg, **kwargs)
 
     @property
     def trim_peak_deg(self) -> float:
@@ -385,7 +383,7 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
         self._frame(P, groups, n_blades, n_harmonic)
         self.P_inv = None if self.P is None else np.linalg.inv(self.P)
         self._gain_T: np.ndarray | None = None
-        self._gain = None
+        self._gain: tuple[np.ndarray, np.ndarray] | None = None
         self.clip_count = 0
         self.last_status: str | None = None
 

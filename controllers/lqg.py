@@ -540,7 +540,7 @@ class LQGController(SampledController):
         outs = list(getattr(self.plant, "output_names", [f"y{i}" for i in range(self.n_outputs)]))
         ins = list(getattr(self.plant, "input_names", [f"u{i}" for i in range(self.n_inputs)]))
         if dt_psi is None:
-            A, B, C, D, dt, name = self.Ak * rate, self.Bk * rate, self.Ck, self.Dk, 0, "lqg"
+            A, B, C, D, dt, name = self.Ak * rate, self.Bk * rate, self.Ck, self.Dk, 0.0, "lqg"
         else:
             (A, B, C, D), dt, name = self.discrete(dt_psi), dt_psi / rate, "lqg_sampled"
         return control.ss(A, B, C, D, dt=dt, inputs=outs, outputs=ins, name=name)

@@ -465,8 +465,10 @@ def _identified(ctx: BuildContext, opts: dict, identifier):
 
 def _build_rls(ctx: BuildContext, opts: dict):
     T0 = _initial_T(ctx, opts)
+    n_out, n_in = T0.shape
     ident = RLSIdentifier(
-        *T0.shape,
+        n_out,
+        n_in,
         forgetting=opts["forgetting"],
         initial_T=T0,
         p0=opts["p0"],
@@ -478,8 +480,9 @@ def _build_rls(ctx: BuildContext, opts: dict):
 
 def _build_kalman(ctx: BuildContext, opts: dict):
     T0 = _initial_T(ctx, opts)
+    n_out, n_in = T0.shape
     ident = KalmanTIdentifier(
-        *T0.shape, Q=opts["q"], R=opts["r"], P0=opts["p0"], initial_T=T0, model=opts["model"]
+        n_out, n_in, Q=opts["q"], R=opts["r"], P0=opts["p0"], initial_T=T0, model=opts["model"]
     )
     return _identified(ctx, opts, ident)
 
@@ -506,7 +509,9 @@ def _build_allocation(ctx: BuildContext, opts: dict):
 def _build_lqg(ctx: BuildContext, opts: dict):
     from hhc.controllers.lqg import LQGController  # scipy.optimize
 
-    kw = {k: (list(v) if isinstance(v, tuple) else v) for k, v in opts.items() if v is not None}
+    kw: dict[str, Any] = {
+        k: (list(v) if isinstance(v, tuple) else v) for k, v in opts.items() if v is not None
+    }
     controller = LQGController(ctx.plant, **kw)
     controller.discrete(ctx.discrete.dt)  # the sampled-loop check, reported at build time
     return controller

@@ -11,6 +11,8 @@ described in :mod:`hhc.core.plant`; the default study disturbance in
 
 from __future__ import annotations
 
+from typing import Any
+
 __all__ = [
     "CAPACITY_REDUCTION",
     "DASK_TIMEOUT_S",
@@ -71,7 +73,7 @@ DASK_TIMEOUT_S = 60.0
 
 #: the LQG design (:class:`hhc.controllers.lqg.LQGDesign`): weights [g, deg], noise intensities,
 #: internal-model damping, DC washout corner [per rev], internal-model harmonic (None: N)
-LQG_DESIGN = {
+LQG_DESIGN: dict[str, Any] = {
     "q_vib": 1.0,
     "r_u": 0.01,
     "q_state": 0.0,
@@ -90,7 +92,7 @@ LQG_DESIGN = {
 #: optimum, no control weight: the robust design of :mod:`hhc.analysis.loop_design` (it
 #: converges for +-40 deg phase and x0.9-1.1 gain error of the model on both built-in rotors
 #: at mu = 0 to 0.3, where alpha = 1 diverges)
-HHC_DESIGN = {
+HHC_DESIGN: dict[str, Any] = {
     "alpha": 0.5,
     "settle_revs": 0,
     "update_every": 1,

@@ -272,12 +272,12 @@ def steady_tmatrix(plant: Any) -> FloatArray:
 # the exact per-update map
 # ----------------------------------------------------------------------------------------------
 def update_matrix(
-    A: FloatArray,
-    B: FloatArray,
-    Cx: FloatArray,
-    Cu: FloatArray,
-    K: FloatArray,
-    Ku: FloatArray,
+    A: np.ndarray,
+    B: np.ndarray,
+    Cx: np.ndarray,
+    Cu: np.ndarray,
+    K: np.ndarray,
+    Ku: np.ndarray,
     alpha: float,
 ) -> FloatArray:
     """The per-update map ``M = [[A, B], [-alpha K Cx, I - alpha (K Cu + Ku)]]`` of ``[xi; u]``
@@ -333,7 +333,7 @@ class UpdateMap:
     @cached_property
     def eigenvalues(self) -> NDArray[np.complex128]:
         """Eigenvalues of ``M``, largest modulus first."""
-        ev = np.linalg.eigvals(self.matrix)
+        ev = np.asarray(np.linalg.eigvals(self.matrix), dtype=np.complex128)
         return ev[np.argsort(-np.abs(ev), kind="stable")]
 
     @property

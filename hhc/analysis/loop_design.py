@@ -282,7 +282,7 @@ def _search(
     count = 0
     for wu in space.wu:
         data = [_gains_and_residual(c, wu, phis, gs) for c in cases]
-        residual = math.inf if any(d is None for d in data) else max(d[2] for d in data)
+        residual = max((math.inf if d is None else d[2]) for d in data)
         admissible = residual <= residual_max
         for timing in space.timings():
             D = max(timing[1], timing[0] + 1)

@@ -161,7 +161,7 @@ def blades_to_mbc(
 
 
 def _blade_arg(blade: object, n_blades: int) -> int:
-    if isinstance(blade, bool) or not isinstance(blade, Integral) or not 0 <= blade < n_blades:
+    if isinstance(blade, bool) or not isinstance(blade, Integral) or not 0 <= int(blade) < n_blades:
         raise InputError(f"blade must be an integer in [0, {n_blades - 1}], got {blade!r}")
     return int(blade)
 
