@@ -62,7 +62,7 @@ __all__ = [
 def actuator_groups(
     plant, *, rate_limit_deg: float | None = None, steps_per_rev: int | None = None
 ) -> list:
-    """One :class:`~hhc.controllers.allocation.ActuatorGroup` per plant actuator group.
+    """One :class:`ActuatorGroup` per plant actuator group.
 
     Each carries the group's blade-frame limit and trim; its indices point into the
     interleaved N/rev command harmonic vector ``[x1_Nc, x1_Ns, ...]``.

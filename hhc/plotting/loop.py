@@ -1,7 +1,7 @@
 """Plots of the loop analysis: the exact loop radius over the model-error plane, a run's
 convergence against that radius, and an identified controller's T error.
 
-Each function takes data (:class:`~hhc.analysis.loop.RadiusMap`,
+Each function takes data (:class:`~hhc.analysis.robustness.RadiusMap`,
 :class:`~hhc.analysis.convergence.ConvergenceHistory`,
 :class:`~hhc.analysis.identify.IdentificationHistory`) and returns a handle; figures are
 :class:`matplotlib.figure.Figure` objects (no pyplot state), saved with
@@ -80,7 +80,7 @@ def radius_map_plot(
     Parameters
     ----------
     rmap : RadiusMap
-        From :func:`hhc.analysis.loop.radius_map`.
+        From :func:`hhc.analysis.robustness.radius_map`.
     per_revolution : bool
         Show ``radius ** (1 / period)`` (contraction per revolution) instead of per update.
     uncertainty : ModelUncertainty, optional

@@ -10,13 +10,13 @@ with the exact sampled-data loop map (:mod:`hhc.analysis.loop`):
   model is not the simulated plant): the ``predicted_spectral_radius`` of ``hhc run``;
 * the margins of the design: the largest uniform phase error and the gain-error range of the
   model, relative to the simulated plant's T-matrix, for which the loop still converges
-  (:func:`~hhc.analysis.loop.convergence_margins`);
+  (:func:`~hhc.analysis.robustness.convergence_margins`);
 * the worst-case radius over a declared set of model errors, uniform phase +-phi, gain
   [g1, g2] and a norm-bounded additive error ||dT|| <= delta ||T||
-  (:func:`~hhc.analysis.loop.worst_case_radius`, a lower bound of the supremum attained by the
+  (:func:`~hhc.analysis.robustness.worst_case_radius`, a lower bound of the supremum attained by the
   model it returns);
 * optionally the radius over the phase-error x gain-error plane
-  (:func:`~hhc.analysis.loop.radius_map`) for :func:`hhc.plotting.loop.radius_map_plot`.
+  (:func:`~hhc.analysis.robustness.radius_map`) for :func:`hhc.plotting.loop.radius_map_plot`.
 """
 
 from __future__ import annotations
@@ -45,14 +45,14 @@ class ActuatorMargins:
     actuators : str
         The actuator set.
     design : dict
-        The controller's design (:meth:`hhc.analysis.loop.HHCDesign.as_dict`).
+        The controller's design (:meth:`hhc.controllers.hhc.HHCDesign.as_dict`).
     loop_radius : float
         Radius per update of the controller as built, on the simulated plant.
-    margins : hhc.analysis.loop.ConvergenceMargins
+    margins : hhc.analysis.robustness.ConvergenceMargins
         Phase margin and gain range of the design.
-    worst : hhc.analysis.loop.WorstCase
+    worst : hhc.analysis.robustness.WorstCase
         Worst case over the declared set.
-    radius_map : hhc.analysis.loop.RadiusMap or None
+    radius_map : hhc.analysis.robustness.RadiusMap or None
         The map, if asked.
     """
 
@@ -87,7 +87,7 @@ class MarginsResult:
     ----------
     scenario : Scenario
         The base scenario.
-    uncertainty : hhc.analysis.loop.ModelUncertainty
+    uncertainty : hhc.analysis.robustness.ModelUncertainty
         The declared set of model errors.
     results : tuple of ActuatorMargins
         Per actuator set.
@@ -129,7 +129,7 @@ def margins(
         (:data:`HHC_FAMILY`).
     actuators : sequence of str, optional
         Actuator sets to analyse (default the scenario's).
-    uncertainty : hhc.analysis.loop.ModelUncertainty, optional
+    uncertainty : hhc.analysis.robustness.ModelUncertainty, optional
         The declared set (default +-40 deg, x0.9-1.1, no additive error: the set the robust
         defaults are chosen for).
     with_map : bool, optional
