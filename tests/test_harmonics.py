@@ -26,9 +26,9 @@ from hhc.core.harmonics import (
     per_revolution_harmonics,
     sampling_error_factor,
     sliding_harmonics,
-    trig_poly_peak,
 )
 from hhc.errors import InputError as HarmonicsError
+from tests.reference.trig_peak import trig_poly_peak
 
 TWO_PI = 2.0 * np.pi
 
