@@ -71,8 +71,6 @@ __all__ = [
     "rotate_phase",
     "spectral_radius_vs_phase",
     "update_map",
-    "weight_scale",
-    "wide_tmatrix",
 ]
 
 #: the design defaults (:data:`hhc.defaults.HHC_DESIGN`), one value each
@@ -548,12 +546,8 @@ def phase_margins_deg(
     weights = _check_weights(weights)
     Tt = _as_T(T_true, "T_true")
     Th = Tt if T_hat is None else _as_T(T_hat, "T_hat")
-    res = float(resolution_deg)
-    if not 0.0 < res <= 180.0:
-        raise InputError(f"resolution_deg must be in (0, 180]; got {resolution_deg!r}")
-    tol = float(tol_deg)
-    if not tol > 0.0:
-        raise InputError(f"tol_deg must be > 0; got {tol_deg!r}")
+    res = check_real("resolution_deg", resolution_deg, lo=0.0, hi=180.0, lo_open=True)
+    tol = check_real("tol_deg", tol_deg, lo=0.0, lo_open=True)
 
     def rho(phi: float) -> float:
         return update_map(Tt, rotate_phase(Th, phi), weights, alpha)[1]
@@ -627,48 +621,21 @@ def max_phase_error_deg(
 # ----------------------------------------------------------------------------------------------
 # the design: relaxation, timing and the weighting rule
 # ----------------------------------------------------------------------------------------------
-def wide_tmatrix(T: ArrayLike) -> bool:
-    """Whether ``T' T`` is singular (more inputs than the T-matrix resolves, e.g. swashplate
-    and servoflap together): the cost then needs a control weight to pick among the inputs.
-
-    Parameters
-    ----------
-    T : array_like, shape (2p, 2m)
-        T-matrix.
-
-    Returns
-    -------
-    bool
-        ``2m > 2p`` or ``min eig(T'T) <= 1e-8 max eig(T'T)``.
-    """
-    T = _as_T(T)
+def _wide(T: FloatArray) -> bool:
+    """``T' T`` singular: more inputs than the T-matrix resolves (e.g. swashplate and servoflap
+    together), so the cost needs a control weight to pick among them."""
     ev = np.linalg.eigvalsh(T.T @ T)
     return T.shape[1] > T.shape[0] or not ev[0] > 1e-8 * ev[-1]
 
 
-def weight_scale(T: ArrayLike, wz: ArrayLike = _DEFAULT["wz"]) -> float:
-    """``kappa = trace(T' Wz T) / 2m``: the scale relative control weights multiply.
-
-    Parameters
-    ----------
-    T : array_like, shape (2p, 2m)
-        T-matrix (g units per degree).
-    wz : float or array_like
-        Output weight (scalar, diagonal or (2p, 2p) matrix).
-
-    Returns
-    -------
-    float
-        kappa [1/deg^2 when Wz is in 1/g^2].
-    """
-    T = _as_T(T)
-    Wz = HHCWeights(wz).matrices(T.shape[0], T.shape[1])[0]
-    return float(np.trace(T.T @ Wz @ T)) / T.shape[1]
+def _full_wz(wz: ArrayLike, T: FloatArray) -> FloatArray:
+    return HHCWeights(wz).matrices(T.shape[0], T.shape[1])[0]
 
 
 def automatic_wu(T: ArrayLike, wz: ArrayLike = _DEFAULT["wz"]) -> float:
     """The automatic control weight: 0 for a T of full column rank, else the Tikhonov
-    ``Wu = WIDE_T_WU x kappa`` (:data:`hhc.defaults.WIDE_T_WU`, :func:`weight_scale`), which
+    ``Wu = WIDE_T_WU x kappa`` (:data:`hhc.defaults.WIDE_T_WU`, ``kappa = trace(T' Wz T) / 2m``
+    as the mean eigenvalue of ``T' Wz T``), which
     picks the (nearly) minimum-norm cancelling command and leaves < 0.01 % of the vibration.
 
     Scale-free: scaling ``wz`` scales the weight with it, so the controller is unchanged.
@@ -685,12 +652,10 @@ def automatic_wu(T: ArrayLike, wz: ArrayLike = _DEFAULT["wz"]) -> float:
     float
         Absolute ``Wu`` [1/deg^2].
     """
-    if not wide_tmatrix(T):
-        return 0.0
     T = _as_T(T)
-    Wz = HHCWeights(wz).matrices(T.shape[0], T.shape[1])[0]
-    # kappa as the mean eigenvalue (equal to weight_scale up to round-off; the stored results
-    # were computed this way)
+    if not _wide(T):
+        return 0.0
+    Wz = _full_wz(wz, T)
     return defaults.WIDE_T_WU * float(np.mean(np.linalg.eigvalsh(T.T @ Wz @ T)))
 
 
@@ -718,7 +683,7 @@ class HHCDesign:
     wu, wdu : float or array_like
         Control-amplitude and control-rate weights.  With ``relative=True`` (default) they are
         multiples of ``kappa = trace(T_hat' Wz T_hat) / 2m`` of the model they are applied to
-        (:func:`weight_scale`; the automatic rule :func:`automatic_wu` is ``wu = WIDE_T_WU``),
+        (the automatic rule :func:`automatic_wu` is ``wu = WIDE_T_WU``),
         so a gain error of the model scales the gains exactly; with ``relative=False`` they
         are absolute.
     relative : bool
@@ -798,12 +763,13 @@ class HHCDesign:
         """
         if not self.relative:
             return HHCWeights(self.wz, self.wu, self.wdu)
-        kappa = weight_scale(T_hat, self.wz)
+        T = _as_T(T_hat)
+        kappa = float(np.trace(T.T @ _full_wz(self.wz, T) @ T)) / T.shape[1]
         return HHCWeights(self.wz, kappa * self.wu, kappa * self.wdu)
 
     def for_model(self, T: ArrayLike) -> HHCDesign:
         """This design with the automatic control weight when it has none and ``T`` is wide
-        (:func:`wide_tmatrix`): ``wu = WIDE_T_WU`` relative (:func:`automatic_wu` absolute).
+        (``T' T`` singular): ``wu = WIDE_T_WU`` relative (:func:`automatic_wu` absolute).
 
         Parameters
         ----------
@@ -814,7 +780,7 @@ class HHCDesign:
         -------
         HHCDesign
         """
-        if np.any(self.wu) or np.any(self.wdu) or not wide_tmatrix(T):
+        if np.any(self.wu) or np.any(self.wdu) or not _wide(_as_T(T)):
             return self
         wu = defaults.WIDE_T_WU if self.relative else automatic_wu(T, self.wz)
         return self.replace(wu=wu)

@@ -521,7 +521,9 @@ def test_bad_controller_combinations_and_calls():
         ctrl.update(3, np.zeros(4))
     with pytest.raises(InputError, match=re.escape("T_true must have shape (4, 4)")):
         ctrl.quasi_static_spectral_radius(np.eye(2))
-    with pytest.raises(InputError, match="resolution_deg must be in"):
+    with pytest.raises(
+        InputError, match=r"resolution_deg = 0.0 is outside the allowed range \(0, 180\]"
+    ):
         max_phase_error_deg(T_OK, resolution_deg=0.0)
 
 

@@ -264,8 +264,7 @@ def steady_tmatrix(plant: Any) -> FloatArray:
     -------
     numpy.ndarray, shape (2p, 2m)
     """
-    Phi, Lu, Zx, Zu = _plant_maps(plant)
-    return Zx @ np.linalg.solve(np.eye(Phi.shape[0]) - Phi, Lu) + Zu
+    return lift_plant(plant).steady_tmatrix()  # one revolution per update: the plant's maps
 
 
 # ----------------------------------------------------------------------------------------------
