@@ -129,6 +129,14 @@ def _check_bool(name: str, value: object) -> bool:
     return bool(value)
 
 
+def _as_pair(T_true: ArrayLike, T_hat: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """Plant and controller T-matrices of the same shape."""
+    Tt, Th = _as_T(T_true, "T_true"), _as_T(T_hat, "T_hat")
+    if Tt.shape != Th.shape:
+        raise InputError(f"T_hat must have the shape of T_true {Tt.shape}; got shape {Th.shape}")
+    return Tt, Th
+
+
 def _check_weights(weights: object) -> HHCWeights:
     if weights is None:
         return HHCWeights()
@@ -422,10 +430,7 @@ def update_map(
         ``||u_k - u_inf||`` asymptotically contracts by ``rho`` per update.
     """
     alpha = _check_alpha(alpha)
-    Tt = _as_T(T_true, "T_true")
-    Th = _as_T(T_hat, "T_hat")
-    if Tt.shape != Th.shape:
-        raise InputError(f"T_hat must have the shape of T_true {Tt.shape}; got shape {Th.shape}")
+    Tt, Th = _as_pair(T_true, T_hat)
     K, Ku = optimal_gain(Th, weights)
     Phi = np.eye(Tt.shape[1]) - alpha * (K @ Tt + Ku)
     return Phi, _spectral_radius(Phi)
@@ -455,10 +460,7 @@ def fixed_point(
     -------
     numpy.ndarray, shape (2m,)
     """
-    Tt = _as_T(T_true, "T_true")
-    Th = _as_T(T_hat, "T_hat")
-    if Tt.shape != Th.shape:
-        raise InputError(f"T_hat must have the shape of T_true {Tt.shape}; got shape {Th.shape}")
+    Tt, Th = _as_pair(T_true, T_hat)
     z = _as_vector("z0", z0, Tt.shape[0])
     K, Ku = optimal_gain(Th, weights)
     A = K @ Tt + Ku
@@ -927,10 +929,6 @@ class TMatrixHHC(HarmonicController):
         self._design = HHCDesign(
             alpha, settle_revs, update_every, average, w.Wz, w.Wu, w.Wdu, relative=False
         )
-        self._alpha = self._design.alpha
-        self._update_every = self._design.update_every
-        self._settle_revs = self._design.settle_revs
-        self._average = self._design.average
 
         self._T0: FloatArray | None = None if T is None else _as_T(T)
         if identifier is not None:
@@ -1002,22 +1000,22 @@ class TMatrixHHC(HarmonicController):
     @property
     def alpha(self) -> float:
         """Relaxation factor."""
-        return self._alpha
+        return self._design.alpha
 
     @property
     def update_every(self) -> int:
         """Minimum revolutions between updates."""
-        return self._update_every
+        return self._design.update_every
 
     @property
     def settle_revs(self) -> int:
         """Revolutions discarded after a command change."""
-        return self._settle_revs
+        return self._design.settle_revs
 
     @property
     def average(self) -> bool:
         """Whether an update uses the mean of the settled revolutions since the last change."""
-        return self._average
+        return self._design.average
 
     @property
     def identifier(self) -> Identifier | None:
@@ -1116,7 +1114,7 @@ class TMatrixHHC(HarmonicController):
         if Tt.shape != self._T_hat.shape:
             raise InputError(f"T_true must have shape {self._T_hat.shape}; got shape {Tt.shape}")
         K, Ku = self._current_gain()
-        return _spectral_radius(np.eye(self.n_inputs) - self._alpha * (K @ Tt + Ku))
+        return _spectral_radius(np.eye(self.n_inputs) - self._design.alpha * (K @ Tt + Ku))
 
     def _event(self, rev: int, kind: str, detail: str) -> None:
         self.events.append({"rev": rev, "kind": kind, "detail": detail})
@@ -1153,14 +1151,15 @@ class TMatrixHHC(HarmonicController):
             self._event(rev, "bad_measurement", "non-finite z ignored; command held")
             return self._u_applied.copy()
 
-        if rev - self._rev_change < self._settle_revs:
+        if rev - self._rev_change < self._design.settle_revs:
             return self._u_applied.copy()
-        if self._average:
+        if self._design.average:
             self._buffer.append(z_arr)
-        if self._rev_last_update is not None and rev - self._rev_last_update < self._update_every:
+        last = self._rev_last_update
+        if last is not None and rev - last < self._design.update_every:
             return self._u_applied.copy()
         self._rev_last_update = rev
-        z_used = np.mean(self._buffer, axis=0) if self._average else z_arr
+        z_used = np.mean(self._buffer, axis=0) if self._design.average else z_arr
         return self._do_update(rev, z_used)
 
     def _record(
@@ -1252,7 +1251,7 @@ class TMatrixHHC(HarmonicController):
             du = -(K @ z + Ku @ u_prev)
             status = "optimal"
 
-        u_cmd = self._u_cmd + self._alpha * (u_prev + du - self._u_cmd)
+        u_cmd = self._u_cmd + self._design.alpha * (u_prev + du - self._u_cmd)
         self._k_probe += 1
         u_new = u_cmd + self._probe_sample(self._k_probe)
         if self._transition is not None:
