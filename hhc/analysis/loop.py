@@ -101,6 +101,7 @@ def revolutions_to(radius: float, period: int, factor: float) -> float:
         ``max(period, period ln(factor) / -ln(radius))``: one period for a dead-beat loop,
         ``inf`` for one that does not converge.
     """
+    factor = check_real("factor", factor, lo=1.0, lo_open=True)
     if radius >= 1.0:
         return math.inf
     if radius <= 0.0:
@@ -369,8 +370,7 @@ class UpdateMap:
         float
             ``max(period, period * ln(factor) / -ln(radius))`` revolutions.
         """
-        f = check_real("factor", factor, lo=1.0, hi=math.inf, lo_open=True)
-        return revolutions_to(self.radius, self.period, f)
+        return revolutions_to(self.radius, self.period, factor)
 
     def steady_residual(self) -> FloatArray:
         """(2p, 2p) map from an N/rev hub disturbance (g) to the converged measurement.

@@ -677,8 +677,7 @@ class WorstCase:
         float
             At least one update period; ``inf`` if that model diverges.
         """
-        f = check_real("factor", factor, lo=1.0, hi=math.inf, lo_open=True)
-        return revolutions_to(self.radius, self.period, f)
+        return revolutions_to(self.radius, self.period, factor)
 
     @property
     def converges(self) -> bool | None:
