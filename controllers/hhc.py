@@ -37,6 +37,7 @@ Algorithm for Helicopter Vibration Reduction Revisited", J. Guidance, Control, a
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import numbers
 from dataclasses import dataclass
@@ -46,7 +47,8 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import ArrayLike, NDArray
 
-from hhc._validation import check_int, check_weight
+from hhc import defaults
+from hhc._validation import check_int, check_real, check_weight
 from hhc.errors import InputError
 
 from .base import Allocator, HarmonicController, Identifier
@@ -55,8 +57,10 @@ from .identification import ProbingSignal
 FloatArray = NDArray[np.float64]
 
 __all__ = [
+    "HHCDesign",
     "HHCWeights",
     "TMatrixHHC",
+    "automatic_wu",
     "fixed_point",
     "hessian",
     "local_cost",
@@ -69,6 +73,9 @@ __all__ = [
     "update_map",
 ]
 
+#: the design defaults (:data:`hhc.defaults.HHC_DESIGN`), one value each
+_DEFAULT = defaults.HHC_DESIGN
+
 #: relative tolerance of the Hessian's positive-definiteness test
 _EIG_RTOL = 1e-12
 
@@ -76,11 +83,6 @@ _EIG_RTOL = 1e-12
 # ----------------------------------------------------------------------------------------------
 # validation helpers
 # ----------------------------------------------------------------------------------------------
-def _as_weight(name: str, value: ArrayLike, *, definite: bool) -> FloatArray:
-    """A weight as a read-only 0-d array (scalar) or symmetric matrix (see check_weight)."""
-    return check_weight(name, value, definite=definite)
-
-
 def _as_T(T: ArrayLike, name: str = "T") -> FloatArray:
     """Validate a real (2p, 2m) T-matrix with even, non-zero dimensions and finite entries."""
     if np.iscomplexobj(T):
@@ -118,12 +120,21 @@ def _as_vector(name: str, value: ArrayLike, n: int) -> FloatArray:
 
 
 def _check_alpha(alpha: object) -> float:
-    if isinstance(alpha, bool) or not isinstance(alpha, numbers.Real):
-        raise InputError(f"alpha must be a real number in (0, 1]; got {alpha!r}")
-    a = float(alpha)
-    if not (0.0 < a <= 1.0):  # also rejects NaN
-        raise InputError(f"alpha must be in (0, 1]; got {alpha!r}")
-    return a
+    return check_real("alpha", alpha, lo=0.0, hi=1.0, lo_open=True)
+
+
+def _check_bool(name: str, value: object) -> bool:
+    if not isinstance(value, bool | np.bool_):
+        raise InputError(f"{name} must be True or False; got {value!r}")
+    return bool(value)
+
+
+def _as_pair(T_true: ArrayLike, T_hat: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """Plant and controller T-matrices of the same shape."""
+    Tt, Th = _as_T(T_true, "T_true"), _as_T(T_hat, "T_hat")
+    if Tt.shape != Th.shape:
+        raise InputError(f"T_hat must have the shape of T_true {Tt.shape}; got shape {Th.shape}")
+    return Tt, Th
 
 
 def _check_weights(weights: object) -> HHCWeights:
@@ -174,9 +185,9 @@ class HHCWeights:
     Wdu: ArrayLike = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "Wz", _as_weight("Wz", self.Wz, definite=True))
-        object.__setattr__(self, "Wu", _as_weight("Wu", self.Wu, definite=False))
-        object.__setattr__(self, "Wdu", _as_weight("Wdu", self.Wdu, definite=False))
+        object.__setattr__(self, "Wz", check_weight("Wz", self.Wz, definite=True))
+        object.__setattr__(self, "Wu", check_weight("Wu", self.Wu, definite=False))
+        object.__setattr__(self, "Wdu", check_weight("Wdu", self.Wdu, definite=False))
 
     @staticmethod
     def _expand(name: str, W: FloatArray, n: int, label: str) -> FloatArray:
@@ -392,7 +403,7 @@ def update_map(
     T_true: ArrayLike,
     T_hat: ArrayLike,
     weights: HHCWeights | None = None,
-    alpha: float = 1.0,
+    alpha: float = _DEFAULT["alpha"],
 ) -> tuple[FloatArray, float]:
     """Linear part of the closed-loop HHC iteration on the quasi-static plant.
 
@@ -419,10 +430,7 @@ def update_map(
         ``||u_k - u_inf||`` asymptotically contracts by ``rho`` per update.
     """
     alpha = _check_alpha(alpha)
-    Tt = _as_T(T_true, "T_true")
-    Th = _as_T(T_hat, "T_hat")
-    if Tt.shape != Th.shape:
-        raise InputError(f"T_hat must have the shape of T_true {Tt.shape}; got shape {Th.shape}")
+    Tt, Th = _as_pair(T_true, T_hat)
     K, Ku = optimal_gain(Th, weights)
     Phi = np.eye(Tt.shape[1]) - alpha * (K @ Tt + Ku)
     return Phi, _spectral_radius(Phi)
@@ -452,15 +460,12 @@ def fixed_point(
     -------
     numpy.ndarray, shape (2m,)
     """
-    Tt = _as_T(T_true, "T_true")
-    Th = _as_T(T_hat, "T_hat")
-    if Tt.shape != Th.shape:
-        raise InputError(f"T_hat must have the shape of T_true {Tt.shape}; got shape {Th.shape}")
+    Tt, Th = _as_pair(T_true, T_hat)
     z = _as_vector("z0", z0, Tt.shape[0])
     K, Ku = optimal_gain(Th, weights)
     A = K @ Tt + Ku
     try:
-        return np.linalg.solve(A, -K @ z)
+        return np.asarray(np.linalg.solve(A, -K @ z), dtype=np.float64)
     except np.linalg.LinAlgError as exc:
         raise InputError(
             "T_hat/T_true give no unique fixed point: K T_true + Ku is singular"
@@ -505,7 +510,7 @@ def spectral_radius_vs_phase(
 def phase_margins_deg(
     T_true: ArrayLike,
     weights: HHCWeights | None = None,
-    alpha: float = 1.0,
+    alpha: float = _DEFAULT["alpha"],
     T_hat: ArrayLike | None = None,
     *,
     resolution_deg: float = 0.5,
@@ -543,12 +548,8 @@ def phase_margins_deg(
     weights = _check_weights(weights)
     Tt = _as_T(T_true, "T_true")
     Th = Tt if T_hat is None else _as_T(T_hat, "T_hat")
-    res = float(resolution_deg)
-    if not 0.0 < res <= 180.0:
-        raise InputError(f"resolution_deg must be in (0, 180]; got {resolution_deg!r}")
-    tol = float(tol_deg)
-    if not tol > 0.0:
-        raise InputError(f"tol_deg must be > 0; got {tol_deg!r}")
+    res = check_real("resolution_deg", resolution_deg, lo=0.0, hi=180.0, lo_open=True)
+    tol = check_real("tol_deg", tol_deg, lo=0.0, lo_open=True)
 
     def rho(phi: float) -> float:
         return update_map(Tt, rotate_phase(Th, phi), weights, alpha)[1]
@@ -580,7 +581,7 @@ def phase_margins_deg(
 def max_phase_error_deg(
     T_true: ArrayLike,
     weights: HHCWeights | None = None,
-    alpha: float = 1.0,
+    alpha: float = _DEFAULT["alpha"],
     T_hat: ArrayLike | None = None,
     *,
     resolution_deg: float = 0.5,
@@ -620,6 +621,223 @@ def max_phase_error_deg(
 
 
 # ----------------------------------------------------------------------------------------------
+# the design: relaxation, timing and the weighting rule
+# ----------------------------------------------------------------------------------------------
+def _wide(T: FloatArray) -> bool:
+    """``T' T`` singular: more inputs than the T-matrix resolves (e.g. swashplate and servoflap
+    together), so the cost needs a control weight to pick among them."""
+    ev = np.linalg.eigvalsh(T.T @ T)
+    return T.shape[1] > T.shape[0] or not ev[0] > 1e-8 * ev[-1]
+
+
+def _full_wz(wz: ArrayLike, T: FloatArray) -> FloatArray:
+    return HHCWeights(wz).matrices(T.shape[0], T.shape[1])[0]
+
+
+def automatic_wu(T: ArrayLike, wz: ArrayLike = _DEFAULT["wz"]) -> float:
+    """The automatic control weight: 0 for a T of full column rank, else the Tikhonov
+    ``Wu = WIDE_T_WU x kappa`` (:data:`hhc.defaults.WIDE_T_WU`, ``kappa = trace(T' Wz T) / 2m``
+    as the mean eigenvalue of ``T' Wz T``), which
+    picks the (nearly) minimum-norm cancelling command and leaves < 0.01 % of the vibration.
+
+    Scale-free: scaling ``wz`` scales the weight with it, so the controller is unchanged.
+
+    Parameters
+    ----------
+    T : array_like, shape (2p, 2m)
+        Controller model (g units per degree).
+    wz : float or array_like
+        Output weight.
+
+    Returns
+    -------
+    float
+        Absolute ``Wu`` [1/deg^2].
+    """
+    T = _as_T(T)
+    if not _wide(T):
+        return 0.0
+    Wz = _full_wz(wz, T)
+    return defaults.WIDE_T_WU * float(np.mean(np.linalg.eigvalsh(T.T @ Wz @ T)))
+
+
+@dataclass(frozen=True, eq=False)
+class HHCDesign:
+    """An HHC design: relaxation, timing and the rule that sets the weights from a model.
+
+    The one set of T-matrix HHC parameters: :class:`TMatrixHHC` holds one (:attr:`design`),
+    the registry's HHC options build one, and the loop analysis (:mod:`hhc.analysis.loop`)
+    and the robust design (:mod:`hhc.analysis.loop_design`) take one.  Defaults:
+    :data:`hhc.defaults.HHC_DESIGN`.
+
+    Parameters
+    ----------
+    alpha : float
+        Relaxation factor in (0, 1].
+    settle_revs : int
+        Revolutions discarded after each command change (>= 0).
+    update_every : int
+        Minimum revolutions between updates (>= 1).
+    average : bool
+        Average the settled revolutions of an interval.
+    wz : float or array_like
+        Output weight Wz (scalar, diagonal or (2p, 2p) matrix), positive definite.
+    wu, wdu : float or array_like
+        Control-amplitude and control-rate weights.  With ``relative=True`` (default) they are
+        multiples of ``kappa = trace(T_hat' Wz T_hat) / 2m`` of the model they are applied to
+        (the automatic rule :func:`automatic_wu` is ``wu = WIDE_T_WU``),
+        so a gain error of the model scales the gains exactly; with ``relative=False`` they
+        are absolute.
+    relative : bool
+        See ``wu``.
+
+    Raises
+    ------
+    InputError
+        If a field is out of range (the message names it).
+    """
+
+    alpha: float = _DEFAULT["alpha"]
+    settle_revs: int = _DEFAULT["settle_revs"]
+    update_every: int = _DEFAULT["update_every"]
+    average: bool = _DEFAULT["average"]
+    # array_like in, read-only arrays after validation (0-d for a scalar)
+    wz: Any = _DEFAULT["wz"]
+    wu: Any = _DEFAULT["wu"]
+    wdu: Any = _DEFAULT["wdu"]
+    relative: bool = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "alpha", _check_alpha(self.alpha))
+        object.__setattr__(self, "settle_revs", check_int("settle_revs", self.settle_revs, 0))
+        object.__setattr__(self, "update_every", check_int("update_every", self.update_every, 1))
+        object.__setattr__(self, "average", _check_bool("average", self.average))
+        object.__setattr__(self, "relative", _check_bool("relative", self.relative))
+        w = HHCWeights(self.wz, self.wu, self.wdu)  # validates symmetry and definiteness
+        object.__setattr__(self, "wz", w.Wz)
+        object.__setattr__(self, "wu", w.Wu)
+        object.__setattr__(self, "wdu", w.Wdu)
+
+    @classmethod
+    def of(cls, controller: TMatrixHHC) -> HHCDesign:
+        """The design of an existing controller (its weights absolute).
+
+        Parameters
+        ----------
+        controller : TMatrixHHC
+            The controller.
+
+        Returns
+        -------
+        HHCDesign
+        """
+        if not isinstance(controller, TMatrixHHC):
+            raise InputError(f"controller must be a TMatrixHHC; got {type(controller).__name__}")
+        return controller.design
+
+    @property
+    def period(self) -> int:
+        """Revolutions per update, ``max(update_every, settle_revs + 1)``."""
+        return max(self.update_every, self.settle_revs + 1)
+
+    @property
+    def timing(self) -> dict[str, Any]:
+        """``settle_revs``, ``update_every`` and ``average`` (the keywords of
+        :func:`hhc.analysis.loop.lift_plant`)."""
+        return {
+            "settle_revs": self.settle_revs,
+            "update_every": self.update_every,
+            "average": self.average,
+        }
+
+    def weights(self, T_hat: ArrayLike) -> HHCWeights:
+        """The cost weights this design uses with the model ``T_hat`` (2p, 2m).
+
+        Parameters
+        ----------
+        T_hat : array_like, shape (2p, 2m)
+            Controller model (g units per degree).
+
+        Returns
+        -------
+        HHCWeights
+            Absolute weights (``Wu = wu kappa`` etc. when ``relative``).
+        """
+        if not self.relative:
+            return HHCWeights(self.wz, self.wu, self.wdu)
+        T = _as_T(T_hat)
+        kappa = float(np.trace(T.T @ _full_wz(self.wz, T) @ T)) / T.shape[1]
+        return HHCWeights(self.wz, kappa * self.wu, kappa * self.wdu)
+
+    def for_model(self, T: ArrayLike) -> HHCDesign:
+        """This design with the automatic control weight when it has none and ``T`` is wide
+        (``T' T`` singular): ``wu = WIDE_T_WU`` relative (:func:`automatic_wu` absolute).
+
+        Parameters
+        ----------
+        T : array_like, shape (2p, 2m)
+            Controller model (g units per degree).
+
+        Returns
+        -------
+        HHCDesign
+        """
+        if np.any(self.wu) or np.any(self.wdu) or not _wide(_as_T(T)):
+            return self
+        wu = defaults.WIDE_T_WU if self.relative else automatic_wu(T, self.wz)
+        return self.replace(wu=wu)
+
+    def controller(self, T_hat: ArrayLike, **options: Any) -> TMatrixHHC:
+        """A :class:`TMatrixHHC` with this design on the model ``T_hat``.
+
+        Parameters
+        ----------
+        T_hat : array_like, shape (2p, 2m)
+            Controller model (g units per degree).
+        **options
+            Further keywords of ``TMatrixHHC`` (``allocator``, ``identifier``, ``u0``, ...).
+
+        Returns
+        -------
+        TMatrixHHC
+        """
+        return TMatrixHHC(
+            T_hat, weights=self.weights(T_hat), alpha=self.alpha, **self.timing, **options
+        )
+
+    def replace(self, **changes: Any) -> HHCDesign:
+        """A copy with some fields changed (validated).
+
+        Parameters
+        ----------
+        **changes
+            Field values (``alpha``, ``settle_revs``, ``update_every``, ``average``, ``wz``,
+            ``wu``, ``wdu``, ``relative``).
+
+        Returns
+        -------
+        HHCDesign
+        """
+        return dataclasses.replace(self, **changes)
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-friendly fields (weights as scalars or nested lists)."""
+
+        def w(a: Any) -> Any:
+            return float(a) if a.ndim == 0 else a.tolist()
+
+        return {
+            "alpha": self.alpha,
+            **self.timing,
+            "period_revs": self.period,
+            "wz": w(self.wz),
+            "wu": w(self.wu),
+            "wdu": w(self.wdu),
+            "relative_weights": self.relative,
+        }
+
+
+# ----------------------------------------------------------------------------------------------
 # controller
 # ----------------------------------------------------------------------------------------------
 class TMatrixHHC(HarmonicController):
@@ -633,7 +851,8 @@ class TMatrixHHC(HarmonicController):
     weights : HHCWeights, optional
         Cost weights (default ``Wz = I``, ``Wu = Wdu = 0``).
     alpha : float
-        Relaxation factor in (0, 1].
+        Relaxation factor in (0, 1].  The timing and relaxation defaults are those of
+        :class:`HHCDesign` (:data:`hhc.defaults.HHC_DESIGN`: alpha 0.5, every revolution).
     update_every : int
         Minimum number of revolutions between two updates, >= 1.
     settle_revs : int
@@ -693,23 +912,23 @@ class TMatrixHHC(HarmonicController):
         T: ArrayLike | None = None,
         *,
         weights: HHCWeights | None = None,
-        alpha: float = 1.0,
-        update_every: int = 1,
-        settle_revs: int = 0,
+        alpha: float = _DEFAULT["alpha"],
+        update_every: int = _DEFAULT["update_every"],
+        settle_revs: int = _DEFAULT["settle_revs"],
         identifier: Identifier | None = None,
         allocator: Allocator | None = None,
         probing: float | ProbingSignal | None = None,
         u0: ArrayLike | None = None,
-        average: bool = False,
+        average: bool = _DEFAULT["average"],
         transition: Any = None,
     ) -> None:
         if T is None and identifier is None:
             raise InputError("T or identifier must be given (both None)")
         self._weights = _check_weights(weights)
-        self._alpha = _check_alpha(alpha)
-        self._update_every = check_int("update_every", update_every, 1)
-        self._settle_revs = check_int("settle_revs", settle_revs, 0)
-        self._average = bool(average)
+        w = self._weights
+        self._design = HHCDesign(
+            alpha, settle_revs, update_every, average, w.Wz, w.Wu, w.Wdu, relative=False
+        )
 
         self._T0: FloatArray | None = None if T is None else _as_T(T)
         if identifier is not None:
@@ -769,6 +988,11 @@ class TMatrixHHC(HarmonicController):
 
     # -- read-only parameters ------------------------------------------------------------------
     @property
+    def design(self) -> HHCDesign:
+        """Relaxation, timing and (absolute) weights."""
+        return self._design
+
+    @property
     def weights(self) -> HHCWeights:
         """Cost weights."""
         return self._weights
@@ -776,22 +1000,22 @@ class TMatrixHHC(HarmonicController):
     @property
     def alpha(self) -> float:
         """Relaxation factor."""
-        return self._alpha
+        return self._design.alpha
 
     @property
     def update_every(self) -> int:
         """Minimum revolutions between updates."""
-        return self._update_every
+        return self._design.update_every
 
     @property
     def settle_revs(self) -> int:
         """Revolutions discarded after a command change."""
-        return self._settle_revs
+        return self._design.settle_revs
 
     @property
     def average(self) -> bool:
         """Whether an update uses the mean of the settled revolutions since the last change."""
-        return self._average
+        return self._design.average
 
     @property
     def identifier(self) -> Identifier | None:
@@ -841,7 +1065,7 @@ class TMatrixHHC(HarmonicController):
             assert self._T0 is not None
             self._T_hat = self._T0.copy()
         self._gain = None
-        self._rho_gain = None
+        self._rho_gain: tuple[FloatArray, FloatArray] | None = None
         self._rho_self = float("nan")
         self._k_probe = 0
         self._u_cmd = self._u0.copy()
@@ -890,7 +1114,7 @@ class TMatrixHHC(HarmonicController):
         if Tt.shape != self._T_hat.shape:
             raise InputError(f"T_true must have shape {self._T_hat.shape}; got shape {Tt.shape}")
         K, Ku = self._current_gain()
-        return _spectral_radius(np.eye(self.n_inputs) - self._alpha * (K @ Tt + Ku))
+        return _spectral_radius(np.eye(self.n_inputs) - self._design.alpha * (K @ Tt + Ku))
 
     def _event(self, rev: int, kind: str, detail: str) -> None:
         self.events.append({"rev": rev, "kind": kind, "detail": detail})
@@ -927,14 +1151,15 @@ class TMatrixHHC(HarmonicController):
             self._event(rev, "bad_measurement", "non-finite z ignored; command held")
             return self._u_applied.copy()
 
-        if rev - self._rev_change < self._settle_revs:
+        if rev - self._rev_change < self._design.settle_revs:
             return self._u_applied.copy()
-        if self._average:
+        if self._design.average:
             self._buffer.append(z_arr)
-        if self._rev_last_update is not None and rev - self._rev_last_update < self._update_every:
+        last = self._rev_last_update
+        if last is not None and rev - last < self._design.update_every:
             return self._u_applied.copy()
         self._rev_last_update = rev
-        z_used = np.mean(self._buffer, axis=0) if self._average else z_arr
+        z_used = np.mean(self._buffer, axis=0) if self._design.average else z_arr
         return self._do_update(rev, z_used)
 
     def _record(
@@ -1026,7 +1251,7 @@ class TMatrixHHC(HarmonicController):
             du = -(K @ z + Ku @ u_prev)
             status = "optimal"
 
-        u_cmd = self._u_cmd + self._alpha * (u_prev + du - self._u_cmd)
+        u_cmd = self._u_cmd + self._design.alpha * (u_prev + du - self._u_cmd)
         self._k_probe += 1
         u_new = u_cmd + self._probe_sample(self._k_probe)
         if self._transition is not None:

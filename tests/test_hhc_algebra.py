@@ -418,9 +418,10 @@ T_OK = np.eye(4)
 
 @pytest.mark.parametrize("alpha", [0.0, -0.1, 1.5, float("nan"), "1", True])
 def test_bad_alpha(alpha):
-    with pytest.raises(InputError, match=re.escape("alpha must be")):
+    allowed = r"alpha (must be a finite real number|= .* is outside the allowed range \(0, 1\])"
+    with pytest.raises(InputError, match=allowed):
         TMatrixHHC(T_OK, alpha=alpha)
-    with pytest.raises(InputError, match="alpha must be"):
+    with pytest.raises(InputError, match=allowed):
         update_map(T_OK, T_OK, None, alpha)
 
 
@@ -520,7 +521,9 @@ def test_bad_controller_combinations_and_calls():
         ctrl.update(3, np.zeros(4))
     with pytest.raises(InputError, match=re.escape("T_true must have shape (4, 4)")):
         ctrl.quasi_static_spectral_radius(np.eye(2))
-    with pytest.raises(InputError, match="resolution_deg must be in"):
+    with pytest.raises(
+        InputError, match=r"resolution_deg = 0.0 is outside the allowed range \(0, 180\]"
+    ):
         max_phase_error_deg(T_OK, resolution_deg=0.0)
 
 
@@ -548,7 +551,10 @@ def test_identifier_without_model_holds_until_gain_available():
         ),
         (lambda: RLSIdentifier(0, 4), "n_outputs must be an integer >= 1"),
         (lambda: RLSIdentifier(6, 4, model="local"), "model must be one of"),
-        (lambda: RLSIdentifier(6, 4, max_trace=0.0), "max_trace must be > 0"),
+        (
+            lambda: RLSIdentifier(6, 4, max_trace=0.0),
+            "max_trace = 0.0 is outside the allowed range > 0",
+        ),
         (lambda: KalmanTIdentifier(6, 4, R=0.0), "R must be symmetric positive definite"),
         (lambda: KalmanTIdentifier(6, 4, Q=-1.0), "Q must be symmetric positive semidefinite"),
         (

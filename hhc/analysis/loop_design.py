@@ -1,9 +1,9 @@
 """Robust HHC design: relaxation, settle time and control weighting against T-matrix error.
 
-:func:`robust_design` picks the design (:class:`~hhc.analysis.loop.HHCDesign`: ``alpha``,
+:func:`robust_design` picks the design (:class:`~hhc.controllers.hhc.HHCDesign`: ``alpha``,
 ``settle_revs``, ``update_every``, ``average``, relative ``wu``) that minimises the worst-case
 *per-revolution* contraction ``rho^(1/D)`` of the exact lifted loop
-(:mod:`hhc.analysis.loop`) over a declared :class:`~hhc.analysis.loop.ModelUncertainty`, for
+(:mod:`hhc.analysis.loop`) over a declared :class:`~hhc.analysis.robustness.ModelUncertainty`, for
 one plant or jointly for several (flight conditions, rotors, actuator sets: the worst over all
 of them).  The per-revolution radius is the right objective because waiting longer always
 lowers the per-update radius; what counts is how many revolutions the loop needs.
@@ -16,7 +16,7 @@ Search (exhaustive over a finite :class:`DesignSpace`, then local in alpha)
 * For every plant and ``wu`` the gains of every sampled model of the phase x gain box
   (``n_phase x n_gain`` incl. corners) are formed once; for every timing and ``alpha`` the
   radii of all those loops come from one batched eigenvalue solve on the reduced lifted plant
-  (:func:`hhc.analysis.loop.radius_map`'s evaluator).
+  (:func:`hhc.analysis.robustness.radius_map`'s evaluator).
 * A ``wu`` is admissible only if the converged loop leaves at most ``residual_max`` of any
   hub disturbance for every sampled model (the 2-norm of
   :meth:`~hhc.analysis.loop.UpdateMap.steady_residual`, independent of alpha and timing):
@@ -28,10 +28,10 @@ Search (exhaustive over a finite :class:`DesignSpace`, then local in alpha)
 * Candidates within ``tie_tolerance`` of the best worst case are taken as equally fast and
   the simplest of them wins: the smallest ``wu`` (least bias), then the shortest period, then
   no averaging.
-* The winner is re-evaluated with :func:`hhc.analysis.loop.worst_case_radius` on every plant
+* The winner is re-evaluated with :func:`hhc.analysis.robustness.worst_case_radius` on every plant
   (finer box grid, local refinement on the full map, and the additive-error ascent when
   ``delta > 0``); those values are the ones reported (lower bounds attained by explicit
-  models, module docstring of :mod:`hhc.analysis.loop`).  When ``delta > 0`` the best
+  models, module docstring of :mod:`hhc.analysis.robustness`).  When ``delta > 0`` the best
   ``n_verify`` candidates of the box search are re-evaluated this way and the best is kept.
 
 The exact-model optimum (the same search with the model error set to zero) is returned as
@@ -48,28 +48,25 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hhc.analysis.loop import (
-    HHCDesign,
+from hhc._validation import check_int, check_real
+from hhc.analysis.loop import lift_plant, revolutions_to, steady_tmatrix
+from hhc.analysis.robustness import (
     ModelUncertainty,
+    RadiusEvaluator,
     WorstCase,
-    _lift_for,
-    _model_stack,
-    _RadiusEvaluator,
-    _revolutions_to,
     model_gains,
-    steady_tmatrix,
+    model_stack,
     worst_case_radius,
 )
+from hhc.controllers.hhc import HHCDesign
 from hhc.errors import InputError
 
 FloatArray = NDArray[np.float64]
 
 __all__ = [
     "ROBUST_DEFAULTS",
-    "WIDE_T_WU",
     "DesignSpace",
     "RobustDesign",
-    "robust_default_design",
     "robust_design",
 ]
 
@@ -78,35 +75,27 @@ __all__ = [
 #: 0.3, every actuator set, and model errors of +-40 deg uniform phase and x0.9-1.1 gain
 #: (``benchmarks/verify_robust_defaults.py --search`` repeats the search and verifies the
 #: defaults in compare-like closed loops).  Update every revolution without waiting, half
-#: the step to the estimated optimum, no control weighting (see :func:`robust_default_design`
-#: for a wide T).
-ROBUST_DEFAULTS = HHCDesign(alpha=0.5, settle_revs=0, update_every=1, average=False, wu=0.0)
-#: Relative Tikhonov weight used when T has more inputs than it can resolve (the ``both``
-#: actuator set): the same rule as :func:`hhc.controllers.limiters.default_weights`.
-WIDE_T_WU = 1e-4
+#: the step to the estimated optimum, no control weighting (:meth:`HHCDesign.for_model` adds
+#: the automatic one for a wide T).  They are the toolbox's defaults
+#: (:data:`hhc.defaults.HHC_DESIGN`), so this is ``HHCDesign()``.
+ROBUST_DEFAULTS = HHCDesign()
 
 
-def _tuple(name: str, values: Any, kind: type, check) -> tuple:
+def _tuple(name: str, values: Any, check) -> tuple:
+    """The distinct entries of a non-empty sequence, each checked by ``check(name, value)``."""
     try:
         vals = tuple(values)
     except TypeError as exc:
         raise InputError(f"{name} must be a non-empty sequence") from exc
     if not vals:
         raise InputError(f"{name} must be a non-empty sequence")
-    out = []
-    for v in vals:
-        if kind is bool:
-            if not isinstance(v, bool | np.bool_):
-                raise InputError(f"{name} entries must be True or False; got {v!r}")
-            out.append(bool(v))
-            continue
-        if isinstance(v, bool) or not isinstance(v, int | float | np.integer | np.floating):
-            raise InputError(f"{name} entries must be numbers; got {v!r}")
-        v = kind(v)
-        if not check(v):
-            raise InputError(f"{name} entry {v!r} is out of range")
-        out.append(v)
-    return tuple(dict.fromkeys(out))
+    return tuple(dict.fromkeys(check(f"{name} entry", v) for v in vals))
+
+
+def _bool(name: str, value: Any) -> bool:
+    if not isinstance(value, bool | np.bool_):
+        raise InputError(f"{name} must be True or False; got {value!r}")
+    return bool(value)
 
 
 @dataclass(frozen=True)
@@ -137,21 +126,17 @@ class DesignSpace:
     refine_alpha: bool = True
 
     def __post_init__(self) -> None:
-        object.__setattr__(
-            self, "settle_revs", _tuple("settle_revs", self.settle_revs, int, lambda v: v >= 0)
-        )
-        object.__setattr__(
-            self, "update_every", _tuple("update_every", self.update_every, int, lambda v: v >= 1)
-        )
-        object.__setattr__(self, "average", _tuple("average", self.average, bool, None))
-        object.__setattr__(
-            self, "wu", _tuple("wu", self.wu, float, lambda v: math.isfinite(v) and v >= 0)
-        )
-        object.__setattr__(
-            self, "alpha", _tuple("alpha", sorted(self.alpha), float, lambda v: 0 < v <= 1)
-        )
-        if not isinstance(self.refine_alpha, bool):
-            raise InputError(f"refine_alpha must be True or False; got {self.refine_alpha!r}")
+        checks = {
+            "settle_revs": lambda n, v: check_int(n, v, 0),
+            "update_every": lambda n, v: check_int(n, v, 1),
+            "average": _bool,
+            "wu": lambda n, v: check_real(n, v, lo=0.0),
+            "alpha": lambda n, v: check_real(n, v, lo=0.0, hi=1.0, lo_open=True),
+        }
+        for key, check in checks.items():
+            object.__setattr__(self, key, _tuple(key, getattr(self, key), check))
+        object.__setattr__(self, "alpha", tuple(sorted(self.alpha)))
+        _bool("refine_alpha", self.refine_alpha)
 
     def timings(self) -> list[tuple[int, int, bool]]:
         """The distinct loops of the space as canonical ``(settle_revs, update_every,
@@ -177,7 +162,7 @@ class RobustDesign:
     ----------
     design : the chosen design
     uncertainty : the declared model-error set
-    worst : one :class:`~hhc.analysis.loop.WorstCase` per plant for ``design`` (verified)
+    worst : one :class:`~hhc.analysis.robustness.WorstCase` per plant for ``design`` (verified)
     nominal_radius : per plant, the radius per update of ``design`` with the exact model
     exact_optimum : the design minimising the worst (over plants) per-revolution radius with
         the exact model, searched over the same space
@@ -221,10 +206,10 @@ class RobustDesign:
         """
         D, Do = self.design.period, self.exact_optimum.period
         return {
-            "robust_nominal": max(_revolutions_to(r, D, factor) for r in self.nominal_radius),
+            "robust_nominal": max(revolutions_to(r, D, factor) for r in self.nominal_radius),
             "robust_worst": max(w.revolutions_to(factor) for w in self.worst),
             "optimum_nominal": max(
-                _revolutions_to(r, Do, factor) for r in self.exact_optimum_nominal
+                revolutions_to(r, Do, factor) for r in self.exact_optimum_nominal
             ),
             "optimum_worst": max(w.revolutions_to(factor) for w in self.exact_optimum_worst),
         }
@@ -251,45 +236,18 @@ class RobustDesign:
         }
 
 
-def robust_default_design(T: Any, design: HHCDesign | None = None) -> HHCDesign:
-    """:data:`ROBUST_DEFAULTS` (or ``design``) for the model ``T``: with ``wu = WIDE_T_WU``
-    when ``T' T`` is singular (a wide T, e.g. swashplate and servoflap together), where the
-    cost needs a control weight to pick among the inputs.
-
-    Parameters
-    ----------
-    T : array_like, shape (2p, 2m)
-        Controller model (g units per degree).
-    design : HHCDesign, optional
-        The design to adapt (default :data:`ROBUST_DEFAULTS`).
-
-    Returns
-    -------
-    HHCDesign
-    """
-    d = ROBUST_DEFAULTS if design is None else design
-    Tm = np.asarray(T, dtype=float)
-    if Tm.ndim != 2:
-        raise InputError(f"T must be a (2p, 2m) array; got shape {Tm.shape}")
-    ev = np.linalg.eigvalsh(Tm.T @ Tm)
-    wide = Tm.shape[1] > Tm.shape[0] or ev[0] <= 1e-8 * ev[-1]
-    if wide and not (np.any(d.wu) or np.any(d.wdu)):
-        return d.replace(wu=WIDE_T_WU)
-    return d
-
-
 class _Case:
     """One plant of the search: its model, lifted plants (per timing) and sampled gains."""
 
     def __init__(self, plant: Any, T: FloatArray) -> None:
         self.plant = plant
         self.T = T
-        self._evaluators: dict[tuple[int, int, bool], _RadiusEvaluator] = {}
+        self._evaluators: dict[tuple[int, int, bool], RadiusEvaluator] = {}
 
-    def evaluator(self, timing: tuple[int, int, bool]) -> _RadiusEvaluator:
+    def evaluator(self, timing: tuple[int, int, bool]) -> RadiusEvaluator:
         if timing not in self._evaluators:
             d = HHCDesign(settle_revs=timing[0], update_every=timing[1], average=timing[2])
-            self._evaluators[timing] = _RadiusEvaluator(_lift_for(self.plant, d))
+            self._evaluators[timing] = RadiusEvaluator(lift_plant(self.plant, **d.timing))
         return self._evaluators[timing]
 
 
@@ -297,7 +255,7 @@ def _gains_and_residual(
     case: _Case, wu: float, phis: FloatArray, gs: FloatArray
 ) -> tuple[FloatArray, FloatArray, float] | None:
     design = HHCDesign(wu=wu)
-    models = _model_stack(case.T, phis, gs)
+    models = model_stack(case.T, phis, gs)
     try:
         K, Ku = model_gains(design, models)
     except InputError:
@@ -324,7 +282,7 @@ def _search(
     count = 0
     for wu in space.wu:
         data = [_gains_and_residual(c, wu, phis, gs) for c in cases]
-        residual = math.inf if any(d is None for d in data) else max(d[2] for d in data)
+        residual = max((math.inf if d is None else d[2]) for d in data)
         admissible = residual <= residual_max
         for timing in space.timings():
             D = max(timing[1], timing[0] + 1)
@@ -453,11 +411,10 @@ def robust_design(
     space = DesignSpace() if space is None else space
     if not isinstance(space, DesignSpace):
         raise InputError(f"space must be a DesignSpace; got {type(space).__name__}")
-    if isinstance(residual_max, bool) or not 0.0 < float(residual_max) < 1.0:
-        raise InputError(f"residual_max must be in (0, 1); got {residual_max!r}")
-    if isinstance(tie_tolerance, bool) or not 0.0 <= float(tie_tolerance) <= 0.1:
-        raise InputError(f"tie_tolerance must be in [0, 0.1]; got {tie_tolerance!r}")
-    tie = float(tie_tolerance)
+    residual_max = check_real(
+        "residual_max", residual_max, lo=0.0, hi=1.0, lo_open=True, hi_open=True
+    )
+    tie = check_real("tie_tolerance", tie_tolerance, lo=0.0, hi=0.1)
     if models is None:
         Ts = [steady_tmatrix(p) for p in plist]
     else:
@@ -466,7 +423,7 @@ def robust_design(
             raise InputError(f"models must give one T per plant ({len(plist)}); got {len(Ts)}")
     cases = [_Case(p, T) for p, T in zip(plist, Ts, strict=True)]
 
-    rows, count = _search(cases, unc, space, float(residual_max), n_phase, n_gain)
+    rows, count = _search(cases, unc, space, residual_max, n_phase, n_gain)
     ranked = _ranked(rows, tie)
     top = ranked[: max(1, int(n_verify))] if unc.delta > 0 else ranked[:1]
     best = None
@@ -481,7 +438,7 @@ def robust_design(
     _, design, worst = best
 
     point = ModelUncertainty(0.0, (1.0, 1.0), 0.0)
-    rows0, c0 = _search(cases, point, space, float(residual_max), 1, 1)
+    rows0, c0 = _search(cases, point, space, residual_max, 1, 1)
     count += c0
     optimum = _design_of(_ranked(rows0, tie)[0])
     opt_worst = tuple(worst_case_radius(c.plant, optimum, unc, c.T) for c in cases)

@@ -489,6 +489,7 @@ _CASE_MODULES = (
     "hhc.core.steady",
     "hhc.core.bladeframe",
     "hhc.analysis.loop",
+    "hhc.analysis.robustness",
     "hhc.controllers.registry",
     "hhc.controllers.limiters",
 )
