@@ -14,16 +14,43 @@ from collections.abc import Mapping
 
 from hhc.errors import InputError
 
-__all__ = ["dumps"]
+__all__ = ["dumps", "toml_key", "toml_value"]
 
 _BARE = re.compile(r"^[A-Za-z0-9_-]+$")
 
 
-def _key(k: str) -> str:
+def toml_key(k: str) -> str:
+    """A TOML key: bare when it can be, else quoted.
+
+    Parameters
+    ----------
+    k : str
+        The key.
+
+    Returns
+    -------
+    str
+    """
     return k if _BARE.match(k) else json.dumps(k, ensure_ascii=False)
 
 
-def _value(v) -> str:
+def toml_value(v) -> str:
+    """A value as TOML text (floats with ``repr``, which round-trips exactly).
+
+    Parameters
+    ----------
+    v : object
+        A string, bool, integer, finite float, list or mapping of them (numpy scalars too).
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    InputError
+        For a non-finite float or a value TOML cannot hold.
+    """
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, int):
@@ -35,11 +62,11 @@ def _value(v) -> str:
     if isinstance(v, str):
         return json.dumps(v, ensure_ascii=False)
     if isinstance(v, list | tuple):
-        return "[" + ", ".join(_value(x) for x in v) + "]"
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
     if isinstance(v, Mapping):
-        return "{" + ", ".join(f"{_key(k)} = {_value(x)}" for k, x in v.items()) + "}"
+        return "{" + ", ".join(f"{toml_key(k)} = {toml_value(x)}" for k, x in v.items()) + "}"
     if hasattr(v, "item"):  # numpy scalars
-        return _value(v.item())
+        return toml_value(v.item())
     raise InputError(f"cannot write a {type(v).__name__} to TOML: {v!r}")
 
 
@@ -65,9 +92,9 @@ def dumps(data: Mapping, *, header: str = "") -> str:
         if path and (scalars or not subs):
             if lines:
                 lines.append("")
-            lines.append("[" + ".".join(_key(p) for p in path) + "]")
+            lines.append("[" + ".".join(toml_key(p) for p in path) + "]")
         for k, v in scalars:
-            lines.append(f"{_key(k)} = {_value(v)}")
+            lines.append(f"{toml_key(k)} = {toml_value(v)}")
         for k, v in subs:
             table(v, (*path, k))
 

@@ -5,7 +5,10 @@ doc.  The scenario schema (:mod:`hhc.studies.schema`) and the controller registr
 (:mod:`hhc.controllers.registry`) are tables of options; :class:`Table` reads a TOML table
 against them, so that every error names the file, the section and the key and the allowed
 values, and unknown keys are rejected with the list of allowed ones; :func:`options_markdown`
-formats them for the generated reference (``docs/scenario-format.md``).
+formats them for the generated references (``docs/scenario-format.md``,
+``docs/rotor-format.md``, ``docs/calibration-format.md``).  The error class is a parameter of
+the table (:class:`~hhc.errors.ScenarioError` for scenarios, :class:`~hhc.errors.RotorInputError`
+for rotor files and calibration configs).
 
 Value kinds (``Option.kind``):
 
@@ -20,6 +23,8 @@ Value kinds (``Option.kind``):
 * ``"spans"``: a list of ``[r1, r2]`` pairs with ``0 <= r1 < r2 <= 1`` (r/R)
 * ``"raw"``: any TOML value, checked by ``check`` (for example a list or a table of numbers)
 
+``check`` also refines the other kinds: it runs on the validated value.
+
 A default of :data:`REQUIRED` makes the key required; ``None`` means "absent", and
 ``default_doc`` then says in words what absence means.
 """
@@ -32,13 +37,14 @@ from dataclasses import dataclass
 from typing import Any
 
 from hhc._validation import is_number
-from hhc.errors import ScenarioError
+from hhc.errors import InputError, ScenarioError
 
 __all__ = [
     "KINDS",
     "REQUIRED",
     "Option",
     "Table",
+    "file_error",
     "format_value",
     "freeze",
     "options_markdown",
@@ -77,6 +83,14 @@ def freeze(v):
     if isinstance(v, dict):
         return tuple(sorted((k, freeze(x)) for k, x in v.items()))
     return v
+
+
+def _finite(v) -> bool:
+    """A finite number that fits a float (an integer beyond 1e308 does not)."""
+    try:
+        return math.isfinite(v)
+    except OverflowError:
+        return False
 
 
 def _is_pairs(v) -> bool:
@@ -151,6 +165,28 @@ def range_text(lo, hi, lo_open=False, hi_open=False, *, integer: bool = False) -
     return f"integer {text}" if integer else text
 
 
+def file_error(error: type[InputError], source: str, where: str, message: str) -> InputError:
+    """The error ``"<source>: <where>: <message>"`` (no source prefix when ``source`` is empty).
+
+    Parameters
+    ----------
+    error : type
+        The exception class of the format (a subclass of :class:`~hhc.errors.InputError`).
+    source : str
+        File name or label.
+    where : str
+        Section (``"[rotor]"``, ``"[[target]] #2 ('rg')"``), or section and key.
+    message : str
+        What is wrong and what is allowed.
+
+    Returns
+    -------
+    InputError
+        For the caller to raise.
+    """
+    return error(f"{source}: {where}: {message}" if source else f"{where}: {message}")
+
+
 @dataclass(frozen=True)
 class Option:
     """One key of a table: kind, allowed values, default, unit and doc.
@@ -178,8 +214,9 @@ class Option:
     default_doc : str, optional
         What the default means when it is computed or absent (documentation).
     check : callable, optional
-        ``check(value, fail) -> value`` for ``"raw"`` options; ``fail(message)`` returns the
-        error to raise.
+        ``check(value, fail) -> value``: the whole check of a ``"raw"`` option, a further
+        check of a validated value of the other kinds; ``fail(message)`` returns the error to
+        raise.
     nonzero : bool
         Reject 0 (a number that divides or scales).
     """
@@ -196,7 +233,7 @@ class Option:
     choices: tuple[str, ...] | None = None
     length: int | None = None
     default_doc: str | None = None
-    check: Callable[[Any, Callable[[str], ScenarioError]], Any] | None = None
+    check: Callable[[Any, Callable[[str], InputError]], Any] | None = None
     nonzero: bool = False
 
     def __post_init__(self) -> None:
@@ -244,8 +281,8 @@ class Option:
 class Table:
     """A TOML table being read against options.
 
-    Every read declares an allowed key; :meth:`finish` rejects the rest.  Errors are
-    :class:`~hhc.errors.ScenarioError` naming the source, the section and the key.
+    Every read declares an allowed key; :meth:`finish` rejects the rest.  Errors are of the
+    table's ``error`` class and name the source, the section and the key.
 
     Parameters
     ----------
@@ -254,19 +291,47 @@ class Table:
     name : str
         Section name for messages (``"controller"``, ``"actuators.servoflap"``).
     source : str
-        File name or label for messages.
+        File name or label for messages (may be empty).
+    error : type, optional
+        Exception class of the format, default :class:`~hhc.errors.ScenarioError`.
+    label : str, optional
+        How messages name the section; default ``[<name>]``.
     """
 
-    def __init__(self, data, name: str, source: str) -> None:
-        self.name, self.source = name, source
+    def __init__(
+        self,
+        data,
+        name: str,
+        source: str,
+        error: type[InputError] = ScenarioError,
+        label: str | None = None,
+    ) -> None:
+        self.name, self.source, self.error_class = name, source, error
+        self.label = f"[{name}]" if label is None else label
+        self._prefix = f"{source}: " if source else ""
         if not isinstance(data, dict):
-            raise ScenarioError(
-                f"{source}: [{name}] must be a table (section), got {format_value(data)}"
+            raise error(
+                f"{self._prefix}{self.label} must be a table (section), got {format_value(data)}"
             )
         self.data = data
         self.allowed: list[str] = []
 
-    def error(self, key: str, message: str) -> ScenarioError:
+    def fail(self, message: str) -> InputError:
+        """The error for this table as a whole: ``"<source>: <section>: <message>"``.
+
+        Parameters
+        ----------
+        message : str
+            What is wrong and what is allowed.
+
+        Returns
+        -------
+        InputError
+            Of the table's error class, for the caller to raise.
+        """
+        return file_error(self.error_class, self.source, self.label, message)
+
+    def error(self, key: str, message: str) -> InputError:
         """The error for ``key`` of this table.
 
         Parameters
@@ -278,10 +343,11 @@ class Table:
 
         Returns
         -------
-        ScenarioError
-            ``"<source>: [<section>] <key>: <message>"``, for the caller to raise.
+        InputError
+            ``"<source>: [<section>] <key>: <message>"``, of the table's error class, for the
+            caller to raise.
         """
-        return ScenarioError(f"{self.source}: [{self.name}] {key}: {message}")
+        return file_error(self.error_class, self.source, f"{self.label} {key}", message)
 
     def _get(self, key: str, default):
         if key not in self.allowed:
@@ -289,7 +355,7 @@ class Table:
         if key in self.data:
             return self.data[key], True
         if default is REQUIRED:
-            raise ScenarioError(f"{self.source}: [{self.name}] missing required key '{key}'")
+            raise self.error_class(f"{self._prefix}{self.label} missing required key '{key}'")
         return default, False
 
     def has(self, key: str) -> bool:
@@ -311,7 +377,7 @@ class Table:
     # -- typed reads ---------------------------------------------------------------------------
     def _number(self, key, v, opt: Option, what: str = "") -> float:
         rng = range_text(opt.lo, opt.hi, opt.lo_open, opt.hi_open)
-        if not is_number(v) or not math.isfinite(v):
+        if not is_number(v) or not _finite(v):
             raise self.error(key, f"{what}{format_value(v)} is not a number; allowed: {rng}")
         lo, hi = opt.lo, opt.hi
         bad = (lo is not None and (v <= lo if opt.lo_open else v < lo)) or (
@@ -352,10 +418,16 @@ class Table:
 
         Raises
         ------
-        ScenarioError
-            If the key is required and missing, or its value is not allowed.
+        InputError
+            Of the table's error class: if the key is required and missing, or its value is
+            not allowed.
         """
         v, given = self._get(opt.key, opt.default)
+        if not given or opt.kind == "raw" or opt.check is None:
+            return self._read(opt, v, given)
+        return opt.check(self._read(opt, v, given), lambda msg: self.error(opt.key, msg))
+
+    def _read(self, opt: Option, v, given: bool):
         if not given:
             if opt.kind == "three" and is_number(v):
                 return (float(v),) * 3
@@ -426,13 +498,15 @@ class Table:
         """
         return {opt.key: self.read(opt) for opt in options}
 
-    def table(self, key: str) -> Table | None:
+    def table(self, key: str, *, required: bool = False) -> Table | None:
         """The sub-table ``key`` (``None`` when absent), declared as allowed.
 
         Parameters
         ----------
         key : str
             Key of the sub-table.
+        required : bool, optional
+            Raise when the sub-table is absent.
 
         Returns
         -------
@@ -441,24 +515,65 @@ class Table:
 
         Raises
         ------
-        ScenarioError
-            If the value of ``key`` is not a table.
+        InputError
+            If the value of ``key`` is not a table, or it is required and absent.
         """
         if key not in self.allowed:
             self.allowed.append(key)
-        if key not in self.data:
-            return None
         name = key if self.name == TOP else f"{self.name}.{key}"
-        return Table(self.data[key], name, self.source)
+        if key not in self.data:
+            if required:
+                raise self.error_class(f"{self._prefix}missing required section [{name}]")
+            return None
+        return Table(self.data[key], name, self.source, self.error_class)
+
+    def tables(self, key: str, name_key: str | None = None) -> list[Table]:
+        """The array of tables ``[[key]]`` (empty when absent), declared as allowed.
+
+        Parameters
+        ----------
+        key : str
+            Key of the array.
+        name_key : str, optional
+            A key whose string value names an entry in messages
+            (``[[parameter]] #2 ('rg')``).
+
+        Returns
+        -------
+        list of Table
+            One per entry, labelled ``[[<key>]] #<n>`` (1-based) in messages.
+
+        Raises
+        ------
+        InputError
+            If the value is not an array of tables.
+        """
+        if key not in self.allowed:
+            self.allowed.append(key)
+        entries = self.data.get(key, [])
+        label = f"[[{key if self.name == TOP else f'{self.name}.{key}'}]]"
+        if not isinstance(entries, list):
+            raise file_error(
+                self.error_class,
+                self.source,
+                label,
+                f"{key} = {format_value(entries)} must be an array of tables {label}",
+            )
+        out = []
+        for i, entry in enumerate(entries):
+            where = f"{label} #{i + 1}"
+            if name_key and isinstance(entry, dict) and isinstance(entry.get(name_key), str):
+                where += f" ('{entry[name_key]}')"
+            out.append(Table(entry, key, self.source, self.error_class, label=where))
+        return out
 
     def finish(self) -> None:
         """Reject every key that no read declared, naming it and the allowed keys."""
         unknown = [k for k in self.data if k not in self.allowed]
         if unknown:
             allowed = ", ".join(self.allowed) or "(none)"
-            raise ScenarioError(
-                f"{self.source}: unknown key '{unknown[0]}' in [{self.name}]; "
-                f"allowed keys: {allowed}"
+            raise self.error_class(
+                f"{self._prefix}unknown key '{unknown[0]}' in {self.label}; allowed keys: {allowed}"
             )
 
 

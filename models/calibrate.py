@@ -40,7 +40,6 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
-import json
 import math
 import time
 from collections import OrderedDict
@@ -53,6 +52,7 @@ import scipy.optimize
 
 from hhc._files import parse_toml, write_text
 from hhc.errors import CalibrationError, ModelError, RotorInputError
+from hhc.options import file_error
 
 from .calibration_config import (  # re-exported: the config API is part of this one
     PARAMETER_KINDS,
@@ -62,7 +62,6 @@ from .calibration_config import (  # re-exported: the config API is part of this
     Parameter,
     Prediction,
     Target,
-    _err,
     calibration_from_dict,
     load_calibration,
 )
@@ -73,6 +72,7 @@ from .properties import (
     RotorProperties,
     SpanTable,
     nondimensional,
+    rotor_file_text,
     rotor_from_dict,
 )
 from .statespace import OUTPUTS, RotorStructure, build_model, structure_from_modes
@@ -226,7 +226,8 @@ class _Problem:
             span = it.flap_span
             if span is None and it.input.startswith("eta"):
                 if not default_spans:
-                    raise _err(
+                    raise file_error(
+                        RotorInputError,
                         self.cfg.source,
                         f"'{it.name}'",
                         f"input {it.input} needs a servoflap: the start blade has none; give "
@@ -273,7 +274,9 @@ class _Problem:
                     raise RotorInputError(f"{self.base.name}: the model needs a servoflap")
                 self.base.with_servoflaps(m["spans"])
             except RotorInputError as exc:
-                raise _err(self.cfg.source, "[[target]]/[[prediction]]", str(exc)) from exc
+                raise file_error(
+                    RotorInputError, self.cfg.source, "[[target]]/[[prediction]]", str(exc)
+                ) from exc
             m["freqs"] = np.array(sorted(m["freqs"]))
         return models
 
@@ -977,39 +980,6 @@ def _finite(x) -> float | None:
 
 
 # -- writing the rotor file ----------------------------------------------------------------------
-_UNITS = {
-    "ft-slug-s": {
-        "mass": "slug/ft",
-        "torsional_inertia": "slug ft^2/ft, about the section cg",
-        "EI": "lbf ft^2",
-        "GJ": "lbf ft^2",
-        "cg_offset": "ft aft of the pitch axis",
-        "length": "ft",
-        "stiffness": "ft lbf/rad",
-    },
-    "m-kg-s": {
-        "mass": "kg/m",
-        "torsional_inertia": "kg m^2/m, about the section cg",
-        "EI": "N m^2",
-        "GJ": "N m^2",
-        "cg_offset": "m aft of the pitch axis",
-        "length": "m",
-        "stiffness": "N m/rad",
-    },
-}
-
-
-def _fmt(v: float) -> str:
-    s = f"{v:.7g}"
-    if "e" not in s and "." not in s:
-        s += ".0"
-    return s
-
-
-def _toml_str(s: str) -> str:
-    return json.dumps(s)
-
-
 def rotor_toml(result: CalibrationResult) -> str:
     """The rotor-file text of a calibration result.
 
@@ -1021,92 +991,48 @@ def rotor_toml(result: CalibrationResult) -> str:
     -------
     str
         Header comments (config name and SHA-256, date, the config's notes, the fitted
-        parameters with their bounds, the targets met, the identifiability) and the TOML body
-        of a rotor file (file units, 7 significant digits).
+        parameters with their bounds, the targets met, the identifiability) and the rotor file
+        of :func:`hhc.models.properties.rotor_file_text` (file units, 7 significant digits).
     """
-    cfg, p = result.config, result.rotor
-    u = _UNITS[p.units]
+    cfg = result.config
     out = [
-        f"# {cfg.name}: calibrated by hhc.models.calibrate on {result.date}.",
-        f"# Config: {cfg.file_name}",
-        f"#   sha256 {cfg.sha256 or 'n/a'}",
-        f"# Reproduce: hhc calibrate {cfg.file_name} -o <this file>",
-        "#",
+        f"{cfg.name}: calibrated by hhc.models.calibrate on {result.date}.",
+        f"Config: {cfg.file_name}",
+        f"  sha256 {cfg.sha256 or 'n/a'}",
+        f"Reproduce: hhc calibrate {cfg.file_name} -o <this file>",
+        "",
     ]
-    for line in cfg.notes.strip().splitlines():
-        out.append(f"# {line}".rstrip())
-    if cfg.notes.strip():
-        out.append("#")
-    out.append("# Fitted parameters: value [plausible bounds] units (start; std in box widths):")
+    out += cfg.notes.strip().splitlines() + ([""] if cfg.notes.strip() else [])
+    out.append("Fitted parameters: value [plausible bounds] units (start; std in box widths):")
     for k, par in enumerate(cfg.parameters):
-        out.append(f"#   {par.name} ({par.describe()})")
+        out.append(f"  {par.name} ({par.describe()})")
         out.append(
-            f"#       = {result.values[k]:.5g} [{par.lower:g}, {par.upper:g}] "
+            f"      = {result.values[k]:.5g} [{par.lower:g}, {par.upper:g}] "
             f"{PARAMETER_KINDS[par.kind]['short']} (start {par.start:.4g}; "
             f"std {result.std_box[k]:.2g})"
         )
     if cfg.hold is not None:
         out.append(
-            f"#   {cfg.hold.table}: start table x {result.hold_scale:.5g} (holds {cfg.hold.mode} "
+            f"  {cfg.hold.table}: start table x {result.hold_scale:.5g} (holds {cfg.hold.mode} "
             f"at {cfg.hold.frequency:g}/rev)"
         )
-    out.append("# Targets met (model vs target, tolerance):")
-    for tr in result.targets:
-        out.append(f"#   {tr.target.name}: {tr.describe()}")
+    out.append("Targets met (model vs target, tolerance):")
+    out += [f"  {tr.target.name}: {tr.describe()}" for tr in result.targets]
     names = [par.name for par in cfg.parameters]
     out += [
-        "# Identifiability: singular values of the target Jacobian (tolerances per box width;",
-        f"# determined when >= {1 / DETERMINED_FRACTION:g}) and their leading combinations:",
+        "Identifiability: singular values of the target Jacobian (tolerances per box width;",
+        f"determined when >= {1 / DETERMINED_FRACTION:g}) and their leading combinations:",
     ]
     for sv, v in zip(result.singular_values, result.combinations, strict=True):
         tag = "determined" if sv >= 1 / DETERMINED_FRACTION else "NOT determined"
         combo = _combo(names, v)
         lead = ", ".join(f"{c:+.2f} {n}" for n, c in list(combo.items())[:3])
-        out.append(f"#   {sv:9.3g} {tag}: {lead}")
+        out.append(f"  {sv:9.3g} {tag}: {lead}")
     desc = (
         f"{cfg.name}, calibrated from {cfg.file_name} on {result.date}; "
         f"{len(result.targets)} targets met"
     )
-    out += [f'units = "{p.units}"', f"description = {_toml_str(desc)}", "", "[rotor]"]
-    k_link = p.pitch_link_stiffness
-    scal = [
-        ("name", _toml_str(p.name)),
-        ("blades", str(p.blades)),
-        ("radius", _fmt(p.radius) + f"  # {u['length']}"),
-        ("rotor_speed_rpm", _fmt(p.rotor_speed_rpm)),
-        ("air_density", _fmt(p.air_density)),
-        ("chord", _fmt(p.chord) + "  # c/R"),
-        ("hinge_offset", _fmt(p.hinge_offset) + "  # e/R"),
-        ("root_cutout", _fmt(p.root_cutout) + "  # r_c/R"),
-        ("tip_loss", _fmt(p.tip_loss) + "  # B"),
-        ("lift_slope", _fmt(p.lift_slope) + "  # a, per rad"),
-        ("ct_sigma", _fmt(p.ct_sigma)),
-        (
-            "pitch_link_stiffness",
-            '"rigid"' if k_link == "rigid" else _fmt(float(k_link)) + f"  # {u['stiffness']}",
-        ),
-        ("delta3_deg", _fmt(p.delta3_deg)),
-    ]
-    out += [f"{k} = {v}" for k, v in scal]
-    out += ["", "[tables]", "# [r/R, value]; linear between stations"]
-    for t in TABLE_NAMES:
-        tab = p.tables[t]
-        rows = [f"[{_fmt(r)}, {_fmt(v)}]" for r, v in zip(tab.stations, tab.values, strict=True)]
-        out.append(f"{t} = [  # {u[t]}")
-        for i in range(0, len(rows), 3):
-            out.append("  " + ", ".join(rows[i : i + 3]) + ",")
-        out.append("]")
-    for f in p.servoflaps:
-        out += [
-            "",
-            "[[servoflap]]",
-            f"inner = {_fmt(f.inner)}",
-            f"outer = {_fmt(f.outer)}",
-            f"chord_fraction = {_fmt(f.chord_fraction)}",
-            f"lift = {_fmt(f.lift)}  # n-bar = c_l_eta / a",
-            f"moment = {_fmt(f.moment)}  # p-bar = c_m_eta / a",
-        ]
-    return "\n".join(out) + "\n"
+    return rotor_file_text(result.rotor, header="\n".join(out), description=desc)
 
 
 def _verify_written(result: CalibrationResult, props: RotorProperties) -> None:
@@ -1327,7 +1253,7 @@ def _check_start(prob: _Problem, ev: _Eval) -> None:
         else:
             n = ev.structure.modes.nodes_r[labels.index(t.mode)].size
             msg = f"mode '{t.mode}' of the start blade has {n} node(s); node = {t.node} is not one"
-        raise _err(cfg.source, where, msg)
+        raise file_error(RotorInputError, cfg.source, where, msg)
 
 
 def _ensemble(prob: _Problem, k: int, say) -> dict:

@@ -1,54 +1,12 @@
-"""Calibration configs: the TOML file format of :mod:`hhc.models.calibrate`, its schema and its
-validation.
+"""Calibration configs: the TOML file format of :mod:`hhc.models.calibrate`, declared and
+validated with :mod:`hhc.options`.
 
-Config file (TOML)
-------------------
-``[calibration]``
-    ``start``: the start blade, a built-in rotor name or a rotor file path (relative to the
-    config file); or give the start blade inline as a ``[start]`` table with the rotor-file
-    sections (``units``, ``[start.rotor]``, ``[start.tables]``, ``[[start.servoflap]]``).
-    Optional: ``name`` (of the calibrated rotor), ``notes`` (copied into the written rotor
-    file's header), ``starts`` (local fits, default 3), ``screen`` (quasi-random screening
-    points that choose the extra starts, default 16), ``seed`` (0), ``prior`` (weight of the
-    regularization toward the start, per box width of a parameter, default 0.1),
-    ``max_evaluations`` (budget of one calibration, default 500), ``member_evaluations``
-    (budget of one ensemble member, default 150), ``n_modes`` (9), ``n_elements`` (40).
-``[[parameter]]``
-    ``name``, ``kind``, ``bounds = [lower, upper]`` and optionally ``start`` (default: the
-    start blade's value).  Kinds (values at table stations with a <= r/R <= b change; the
-    stations a and b are inserted into the table, which stays linear between stations):
-
-    * ``scale``: factor on table ``table`` over ``span = [a, b]``, or at one ``station``
-      (log-scaled);
-    * ``knot``: the value of table ``table`` at ``station`` in file units (log-scaled for
-      the positive tables);
-    * ``radius_of_gyration``: k / c over ``span`` (default the whole blade); sets the
-      torsional inertia (about the cg) to m (k c)^2 at the stations (log-scaled);
-    * ``cg_offset``: x_cg / c over ``span`` (positive aft of the pitch axis);
-    * ``tip_loss``: B (r/R); the only aerodynamic parameter (the blade modes are reused
-      when only B changes);
-    * ``pitch_link_stiffness``: torque per radian in the file's units (log-scaled).
-``[hold]`` (optional)
-    ``table`` (``"GJ"`` or ``"EI"``), ``mode`` (a mode label such as ``"torsion 1"``) and
-    ``frequency`` (per rev): after the parameters are applied, the whole table is rescaled
-    (secant iteration on the eigenvalue) so that the mode stays at that frequency; scale
-    parameters over part of the span may shape that table (the hold sets its level).
-``[[target]]``
-    ``kind`` and ``tolerance``, optional ``name`` and ``weight`` (default 1).  Kinds:
-
-    * ``frequency``: ``mode`` (label, e.g. ``"flap 1"``), ``value`` per rev, relative
-      tolerance (met when within a factor 1 + tolerance);
-    * ``node``: ``mode``, ``node`` (1-based, default 1), ``value`` r/R, absolute tolerance;
-    * ``lock_number``: ``value``, relative tolerance;
-    * ``response``: ``input`` (``theta_0``, ``theta_c``, ``theta_s``, ``eta_0``, ``eta_c``,
-      ``eta_s``), ``output`` (``CT``, ``CM``, ``CL``, ``CT_sigma``), ``frequency`` per rev,
-      ``mu`` (default 0), ``alpha_d_deg`` (default axial in hover, edgewise in forward
-      flight), ``flap_span`` (default the rotor's first flap), ``magnitude`` per degree with its
-      relative ``tolerance``, and/or ``phase_deg`` with ``phase_tolerance_deg``.
-``[[prediction]]``
-    ``name``, ``input``, ``output``, ``frequency``, ``mu``, ``alpha_d_deg``, ``flap_span``
-    as for a response target, without values: reported for the fit and across the ensemble,
-    never fitted.
+A config has a ``[calibration]`` table (:data:`CALIBRATION_OPTIONS`: the start blade, by name or
+file, or an inline ``[start]`` rotor table; the fit's budget and mesh), ``[[parameter]]``
+tables (the fitted blade properties, :data:`PARAMETER_KINDS`), an optional ``[hold]``
+(:data:`HOLD_OPTIONS`), ``[[target]]`` tables (:data:`TARGET_KINDS`) and ``[[prediction]]``
+tables (:data:`PREDICTION_OPTIONS`).  The declarations generate the format reference
+``docs/calibration-format.md`` (:func:`calibration_format_markdown`, ``make schema-doc``).
 
 Every problem raises :class:`RotorInputError` naming the file, the section (``[[parameter]] #2
 ('rg')``), the key and the allowed values or range.
@@ -66,109 +24,266 @@ import numpy as np
 
 from hhc._files import parse_toml, read_text
 from hhc.errors import RotorInputError
+from hhc.options import REQUIRED, TOP, Option, Table, file_error, options_markdown
 
 from .inflow import FlightCondition
 from .properties import BUILTIN_ROTORS, TABLE_NAMES, RotorProperties, load_rotor, rotor_from_dict
 from .statespace import OUTPUTS
 
 __all__ = [
+    "CALIBRATION_OPTIONS",
+    "HOLD_OPTIONS",
     "PARAMETER_KINDS",
+    "PARAMETER_OPTIONS",
+    "PREDICTION_OPTIONS",
     "TARGET_KINDS",
+    "TARGET_OPTIONS",
     "CalibrationConfig",
     "Hold",
     "Parameter",
     "Prediction",
     "Target",
+    "calibration_format_markdown",
     "calibration_from_dict",
     "load_calibration",
 ]
 
-#: Parameter kinds: keys beyond the common ones, units of start/bounds, log-scaled, structural.
+_ANGLE_INPUTS = ("theta_0", "theta_c", "theta_s", "eta_0", "eta_c", "eta_s")
+
+
+def _name(v, fail):
+    if not v:
+        raise fail("name = '' must be a non-empty string")
+    return v
+
+
+def _mode_label(v, fail) -> str:
+    words = v.split()
+    if not (
+        v == "rigid flap"
+        or (
+            len(words) == 2
+            and words[0] in ("flap", "torsion")
+            and words[1].isdigit()
+            and int(words[1]) >= 1
+        )
+    ):
+        raise fail(
+            f"mode = {v!r}: give a mode label 'rigid flap', 'flap K' or 'torsion K' (K >= 1, "
+            "the ordinal among modes of that kind, as `hhc modes` prints)"
+        )
+    return v
+
+
+def _bounds(v, fail) -> tuple[float, float]:
+    if not v[0] < v[1]:
+        raise fail(f"bounds = {list(v)}: lower must be below upper")
+    return v
+
+
+_MODE = Option(
+    "mode", "str", REQUIRED, "mode label: 'rigid flap', 'flap K' or 'torsion K' (K >= 1, the "
+    "ordinal among modes of that kind, as `hhc modes` prints)", check=_mode_label,
+)  # fmt: skip
+
+#: ``[calibration]``: the start blade and the fit's options
+CALIBRATION_OPTIONS = (
+    Option(
+        "start", "str", None,
+        "the start blade: a built-in rotor (ch47-model, h34) or a rotor file, relative to the "
+        "config file; or give an inline [start] table with the rotor-file sections (units, "
+        "[start.rotor], [start.tables], [[start.servoflap]])",
+        default_doc="the inline [start] table (one of the two is required)",
+    ),
+    Option("name", "str", None, "name of the calibrated rotor", default_doc="the start's name"),
+    Option("notes", "str", "", "notes copied into the written rotor file's header"),
+    Option("starts", "int", 3, "number of local fits", lo=1, hi=50),
+    Option(
+        "screen", "int", 16, "quasi-random screening points that choose the extra starts",
+        lo=0, hi=4096,
+    ),
+    Option("seed", "int", 0, "seed of the quasi-random points", lo=0),
+    Option(
+        "prior", "float", 0.1,
+        "weight of the regularization toward the start, per box width of a parameter", lo=0.0,
+    ),
+    Option("max_evaluations", "int", 500, "model-evaluation budget of one calibration", lo=10),
+    Option(
+        "member_evaluations", "int", 150, "model-evaluation budget of one ensemble member", lo=10
+    ),
+    Option("n_modes", "int", 9, "number of blade modes solved", lo=2, hi=60),
+    Option(
+        "n_elements", "int", 40,
+        "minimum number of finite elements of the blade (hhc.models.fem.make_mesh)", lo=4, hi=400,
+    ),
+)  # fmt: skip
+_DEFAULTS = {o.key: o.default for o in CALIBRATION_OPTIONS}
+
+#: keys of every ``[[parameter]]``
+PARAMETER_OPTIONS = (
+    Option("name", "str", REQUIRED, "label, unique in the config", check=_name),
+    Option("kind", "str", REQUIRED, "what is fitted (below)", choices=()),  # choices set below
+    Option(
+        "bounds", "floats", REQUIRED, "[lower, upper]: the plausible range, in the kind's units",
+        length=2, check=_bounds,
+    ),
+    Option(
+        "start", "float", None, "start value, inside the bounds",
+        default_doc="the start blade's value",
+    ),
+)  # fmt: skip
+_TABLE = Option("table", "str", REQUIRED, "the property table", choices=TABLE_NAMES)
+_SPAN = Option(
+    "span", "floats", REQUIRED, "[a, b] with hinge <= a < b <= 1: the stations changed",
+    unit="r/R", length=2,
+)  # fmt: skip
+_STATION = Option("station", "float", None, "one station, hinge to tip", unit="r/R")
+
+#: Parameter kinds: options beyond :data:`PARAMETER_OPTIONS`, doc, units of start and bounds
+#: (``units``, ``short``), fitted in log space (``log``; ``None``: for the positive tables).
+#: Values at table stations with a <= r/R <= b change; a and b are inserted into the table,
+#: which stays linear between stations.
 PARAMETER_KINDS: dict[str, dict] = {
     "scale": {
-        "keys": {"table", "span", "station"},
-        "required": {"table"},
+        "options": (_TABLE, dataclasses.replace(_SPAN, default=None), _STATION),
+        "doc": "factor on table `table` over `span`, or at one `station` (give one of them)",
         "units": "factor on the start blade's values",
         "short": "x start",
         "log": True,
     },
     "knot": {
-        "keys": {"table", "station"},
-        "required": {"table", "station"},
+        "options": (_TABLE, dataclasses.replace(_STATION, default=REQUIRED)),
+        "doc": "the value of table `table` at `station`, in file units",
         "units": "table value in the rotor file's units",
         "short": "file units",
-        "log": None,  # log for the positive tables
+        "log": None,
     },
     "radius_of_gyration": {
-        "keys": {"span"},
-        "required": set(),
+        "options": (dataclasses.replace(_SPAN, default=None, default_doc="the whole blade"),),
+        "doc": "k / c over `span`: sets the torsional inertia (about the cg) to m (k c)^2",
         "units": "k / chord (torsional inertia about the cg = m (k c)^2)",
         "short": "k/c",
         "log": True,
     },
     "cg_offset": {
-        "keys": {"span"},
-        "required": {"span"},
+        "options": (_SPAN,),
+        "doc": "x_cg / c over `span`, positive aft of the pitch axis",
         "units": "x_cg / chord, positive aft of the pitch axis",
         "short": "x_cg/c, +aft",
         "log": False,
     },
     "tip_loss": {
-        "keys": set(),
-        "required": set(),
+        "options": (),
+        "doc": "B (r/R), the only aerodynamic parameter (the blade modes are reused when only "
+        "B changes)",
         "units": "B, r/R",
         "short": "r/R",
         "log": False,
     },
     "pitch_link_stiffness": {
-        "keys": set(),
-        "required": set(),
+        "options": (),
+        "doc": "torque per radian in the file's units",
         "units": "torque per radian in the rotor file's units",
         "short": "torque/rad",
         "log": True,
     },
 }
-_PARAM_COMMON = {"name", "kind", "start", "bounds"}
+PARAMETER_OPTIONS = (
+    PARAMETER_OPTIONS[0],
+    dataclasses.replace(PARAMETER_OPTIONS[1], choices=tuple(sorted(PARAMETER_KINDS))),
+    *PARAMETER_OPTIONS[2:],
+)
 
-#: Target kinds and their keys (beyond ``name``, ``kind``, ``weight``).
+_POSITIVE = {"lo": 0.0, "lo_open": True}
+#: keys of a response (a ``response`` target or a ``[[prediction]]``)
+RESPONSE_OPTIONS = (
+    Option("input", "str", REQUIRED, "the input (an angle)", choices=_ANGLE_INPUTS),
+    Option("output", "str", "CT_sigma", "the output", choices=tuple(OUTPUTS)),
+    Option("frequency", "float", REQUIRED, "frequency", unit="per rev", lo=0.0),
+    Option("mu", "float", 0.0, "advance ratio", lo=0.0, hi=1.0),
+    Option(
+        "alpha_d_deg", "float", None, "disk angle", unit="deg", lo=-20.0, hi=90.0,
+        default_doc="axial flight in hover, edgewise in forward flight",
+    ),
+    Option(
+        "flap_span", "floats", None, "[r1, r2] of the servoflap an eta_* input drives",
+        unit="r/R", length=2, default_doc="the rotor's first flap",
+    ),
+)  # fmt: skip
+_TOLERANCE = Option("tolerance", "float", REQUIRED, "relative tolerance", **_POSITIVE)
+#: keys of every ``[[target]]``
+TARGET_OPTIONS = (
+    Option("name", "str", None, "label, unique among the targets", check=_name,
+           default_doc="built from the target"),
+    Option("kind", "str", REQUIRED, "what is matched (below)", choices=()),
+    Option("weight", "float", 1.0, "factor on the target's residuals", **_POSITIVE),
+)  # fmt: skip
+#: Target kinds: options beyond :data:`TARGET_OPTIONS` and doc
 TARGET_KINDS: dict[str, dict] = {
-    "frequency": {"keys": {"mode", "value", "tolerance"}, "required": {"mode", "value"}},
-    "node": {"keys": {"mode", "node", "value", "tolerance"}, "required": {"mode", "value"}},
-    "lock_number": {"keys": {"value", "tolerance"}, "required": {"value"}},
-    "response": {
-        "keys": {
-            "input",
-            "output",
-            "frequency",
-            "mu",
-            "alpha_d_deg",
-            "flap_span",
-            "magnitude",
-            "tolerance",
-            "phase_deg",
-            "phase_tolerance_deg",
-        },
-        "required": {"input", "frequency"},
+    "frequency": {
+        "options": (
+            _MODE,
+            Option("value", "float", REQUIRED, "mode frequency", unit="per rev", **_POSITIVE),
+            dataclasses.replace(_TOLERANCE, doc="relative tolerance (met within 1 + tolerance)"),
+        ),
+        "doc": "a mode's frequency",
     },
-}
-_TARGET_COMMON = {"name", "kind", "weight"}
-_PREDICTION_KEYS = {"name", "input", "output", "frequency", "mu", "alpha_d_deg", "flap_span"}
-_CAL_KEYS = {
-    "start",
-    "name",
-    "notes",
-    "starts",
-    "screen",
-    "seed",
-    "prior",
-    "max_evaluations",
-    "member_evaluations",
-    "n_modes",
-    "n_elements",
-}
-_TOP_KEYS = {"calibration", "start", "hold", "parameter", "target", "prediction"}
-_HOLD_KEYS = {"table", "mode", "frequency"}
-_ANGLE_INPUTS = ("theta_0", "theta_c", "theta_s", "eta_0", "eta_c", "eta_s")
+    "node": {
+        "options": (
+            _MODE,
+            Option("node", "int", 1, "which node of the mode, from the root", lo=1),
+            Option("value", "float", REQUIRED, "node position", unit="r/R", lo=0.0, hi=1.0),
+            dataclasses.replace(_TOLERANCE, doc="absolute tolerance", unit="r/R"),
+        ),
+        "doc": "the position of a mode's node",
+    },
+    "lock_number": {
+        "options": (
+            Option("value", "float", REQUIRED, "Lock number", **_POSITIVE),
+            dataclasses.replace(_TOLERANCE, doc="relative tolerance"),
+        ),
+        "doc": "the Lock number gamma = rho a c R^4 / I_b",
+    },
+    "response": {
+        "options": (
+            *RESPONSE_OPTIONS,
+            Option(
+                "magnitude", "float", None, "response magnitude", unit="per deg", **_POSITIVE,
+                default_doc="not fitted",
+            ),
+            dataclasses.replace(
+                _TOLERANCE, default=None, doc="relative tolerance of the magnitude (given with "
+                "it)", default_doc="none",
+            ),
+            Option(
+                "phase_deg", "float", None, "response phase", unit="deg", lo=-360.0, hi=360.0,
+                default_doc="not fitted",
+            ),
+            Option(
+                "phase_tolerance_deg", "float", None, "absolute phase tolerance (given with "
+                "phase_deg)", unit="deg", lo=0.0, hi=180.0, lo_open=True, default_doc="none",
+            ),
+        ),
+        "doc": "a hub-load response (magnitude and/or phase)",
+    },
+}  # fmt: skip
+TARGET_OPTIONS = (
+    TARGET_OPTIONS[0],
+    dataclasses.replace(TARGET_OPTIONS[1], choices=tuple(sorted(TARGET_KINDS))),
+    TARGET_OPTIONS[2],
+)
+#: keys of a ``[[prediction]]``: a response reported for the fit and the ensemble, never fitted
+PREDICTION_OPTIONS = (
+    Option("name", "str", None, "label", check=_name, default_doc="built from the response"),
+    *RESPONSE_OPTIONS,
+)
+#: keys of ``[hold]``: after the parameters are applied, the whole table is rescaled (secant
+#: iteration on the eigenvalue) so that the mode stays at the frequency
+HOLD_OPTIONS = (
+    Option("table", "str", REQUIRED, "the table rescaled as a whole", choices=("EI", "GJ")),
+    dataclasses.replace(_MODE, doc="the held mode (" + _MODE.doc + ")"),
+    Option("frequency", "float", REQUIRED, "the held frequency", unit="per rev", **_POSITIVE),
+)
 
 
 # -- config objects ---------------------------------------------------------------------------
@@ -446,14 +561,14 @@ class CalibrationConfig:
     predictions: tuple[Prediction, ...] = ()
     hold: Hold | None = None
     notes: str = ""
-    starts: int = 3
-    screen: int = 16
-    seed: int = 0
-    prior: float = 0.1
-    max_evaluations: int = 500
-    member_evaluations: int = 150
-    n_modes: int = 9
-    n_elements: int = 40
+    starts: int = _DEFAULTS["starts"]
+    screen: int = _DEFAULTS["screen"]
+    seed: int = _DEFAULTS["seed"]
+    prior: float = _DEFAULTS["prior"]
+    max_evaluations: int = _DEFAULTS["max_evaluations"]
+    member_evaluations: int = _DEFAULTS["member_evaluations"]
+    n_modes: int = _DEFAULTS["n_modes"]
+    n_elements: int = _DEFAULTS["n_elements"]
     text: str = ""
 
     @property
@@ -467,81 +582,13 @@ class CalibrationConfig:
 
 
 # -- config parsing ---------------------------------------------------------------------------
-def _err(source: str, where: str, msg: str) -> RotorInputError:
-    prefix = f"{source}: " if source else ""
-    return RotorInputError(f"{prefix}{where}: {msg}")
-
-
-def _number(source, where, key, v, *, positive=False, lo=None, hi=None, integer=False):
-    ok = isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-    if integer:
-        ok = ok and isinstance(v, int)
-    if ok and positive:
-        ok = v > 0
-    if ok and lo is not None:
-        ok = v >= lo
-    if ok and hi is not None:
-        ok = v <= hi
-    if not ok:
-        rng = []
-        if positive:
-            rng.append("> 0")
-        if lo is not None:
-            rng.append(f">= {lo}")
-        if hi is not None:
-            rng.append(f"<= {hi}")
-        kind = "an integer" if integer else "a finite number"
-        extra = f" ({', '.join(rng)})" if rng else ""
-        raise _err(source, where, f"{key} = {v!r} must be {kind}{extra}")
-    return int(v) if integer else float(v)
-
-
-def _check_keys(source, where, entry, allowed, required=()):
-    if not isinstance(entry, dict):
-        raise _err(source, where, f"must be a table of keys; got {entry!r}")
-    unknown = sorted(set(entry) - set(allowed))
-    if unknown:
-        raise _err(source, where, f"unknown key(s) {unknown}; allowed: {sorted(allowed)}")
-    missing = sorted(set(required) - set(entry))
-    if missing:
-        raise _err(source, where, f"missing key(s) {missing}")
-
-
-def _span(source, where, v, e) -> tuple[float, float]:
-    try:
-        a, b = (float(x) for x in v)
-    except (TypeError, ValueError) as exc:
-        raise _err(source, where, f"span = {v!r} must be a pair [a, b] of r/R") from exc
-    if not (e - 1e-12 <= a < b <= 1.0 + 1e-12):
-        raise _err(source, where, f"span = {[a, b]} must satisfy {e} (hinge) <= a < b <= 1 (tip)")
-    return (a, b)
-
-
-def _mode_label(source, where, v) -> str:
-    if not isinstance(v, str) or not (
-        v == "rigid flap"
-        or (
-            v.split()[0] in ("flap", "torsion")
-            and len(v.split()) == 2
-            and v.split()[1].isdigit()
-            and int(v.split()[1]) >= 1
-        )
-    ):
-        raise _err(
-            source,
-            where,
-            f"mode = {v!r}: give a mode label 'rigid flap', 'flap K' or 'torsion K' (K >= 1, "
-            "the ordinal among modes of that kind, as `hhc modes` prints)",
-        )
-    return v
-
-
-def _start_rotor(data: dict, base: Path, source: str) -> RotorProperties:
-    cal = data.get("calibration", {})
-    inline = data.get("start")
-    ref = cal.get("start")
+def _start_rotor(top: Table, ref: str | None, base: Path) -> RotorProperties:
+    source = top.source
+    inline = top.data.get("start")
+    top.has("start")
     if (inline is None) == (ref is None):
-        raise _err(
+        raise file_error(
+            RotorInputError,
             source,
             "[calibration]",
             "give the start blade either as start = 'rotor name or file' or as an inline "
@@ -550,15 +597,15 @@ def _start_rotor(data: dict, base: Path, source: str) -> RotorProperties:
         )
     if inline is not None:
         return rotor_from_dict(inline, f"{source} [start]")
-    if not isinstance(ref, str):
-        raise _err(source, "[calibration]", f"start = {ref!r} must be a string")
+    assert ref is not None
     if ref in BUILTIN_ROTORS:
         return load_rotor(ref)
     path = Path(ref)
     if not path.is_absolute():
         path = base / path
     if not path.is_file():
-        raise _err(
+        raise file_error(
+            RotorInputError,
             source,
             "[calibration]",
             f"start = {ref!r}: not a built-in rotor ({', '.join(BUILTIN_ROTORS)}) and no "
@@ -567,234 +614,150 @@ def _start_rotor(data: dict, base: Path, source: str) -> RotorProperties:
     return load_rotor(path)
 
 
-def _parse_parameter(source, i, entry, start: RotorProperties) -> dict:
-    where = f"[[parameter]] #{i + 1}"
-    if isinstance(entry, dict) and isinstance(entry.get("name"), str):
-        where += f" ('{entry['name']}')"
-    if not isinstance(entry, dict) or "kind" not in entry:
-        raise _err(source, where, f"needs kind, one of {sorted(PARAMETER_KINDS)}")
-    kind = entry["kind"]
-    if kind not in PARAMETER_KINDS:
-        raise _err(
-            source,
-            where,
-            f"kind = {kind!r} unknown; allowed: {', '.join(sorted(PARAMETER_KINDS))}",
-        )
+def _parse_parameter(t: Table, start: RotorProperties) -> Parameter:
+    kw = t.read_all(PARAMETER_OPTIONS)
+    kind = kw["kind"]
     spec = PARAMETER_KINDS[kind]
-    _check_keys(
-        source, where, entry, _PARAM_COMMON | spec["keys"], {"name", "bounds"} | spec["required"]
-    )
-    name = entry["name"]
-    if not isinstance(name, str) or not name:
-        raise _err(source, where, f"name = {name!r} must be a non-empty string")
-    b = entry["bounds"]
-    if not (isinstance(b, list) and len(b) == 2):
-        raise _err(source, where, f"bounds = {b!r} must be [lower, upper]")
-    lower = _number(source, where, "bounds[0]", b[0])
-    upper = _number(source, where, "bounds[1]", b[1])
-    if not lower < upper:
-        raise _err(source, where, f"bounds = {b}: lower must be below upper")
-    out = {"name": name, "kind": kind, "lower": lower, "upper": upper}
+    kw.update(t.read_all(spec["options"]))
+    t.finish()
+    lower, upper = kw.pop("bounds")
     e = start.hinge_offset
-    if "table" in spec["keys"]:
-        table = entry["table"]
-        if table not in TABLE_NAMES:
-            raise _err(
-                source, where, f"table = {table!r} unknown; allowed: {', '.join(TABLE_NAMES)}"
-            )
-        out["table"] = table
-    if kind == "scale" and ("span" in entry) == ("station" in entry):
-        raise _err(source, where, "a scale needs either span = [a, b] or station = r/R")
-    if "station" in entry:
-        out["station"] = _number(source, where, "station", entry["station"], lo=e, hi=1.0)
-    elif "span" in spec["keys"]:
-        out["span"] = _span(source, where, entry.get("span", [e, 1.0]), e)
+    if kind == "scale" and (kw["span"] is None) == (kw["station"] is None):
+        raise t.fail("a scale needs either span = [a, b] or station = r/R")
+    if kw.get("station") is not None and not e <= kw["station"] <= 1.0:
+        raise t.error("station", f"station = {kw['station']} must lie in [{e} (hinge), 1 (tip)]")
+    if kind == "radius_of_gyration" and kw["span"] is None:
+        kw["span"] = (e, 1.0)
+    if kw.get("span") is not None:
+        a, b = kw["span"]
+        if not (e - 1e-12 <= a < b <= 1.0 + 1e-12):
+            raise t.error("span", f"span = {[a, b]} must satisfy {e} (hinge) <= a < b <= 1 (tip)")
     log = spec["log"]
-    if log is None:
-        log = out["table"] != "cg_offset"
-    out["log"] = log
-    if log and lower <= 0:
-        raise _err(source, where, f"bounds = {b}: a {kind} ({spec['units']}) must be positive")
+    kw["log"] = kw.get("table") != "cg_offset" if log is None else log
+    if kw["log"] and lower <= 0:
+        raise t.error(
+            "bounds", f"bounds = {[lower, upper]}: a {kind} ({spec['units']}) must be positive"
+        )
     if kind == "tip_loss" and not (start.root_cutout < lower and upper <= 1.0):
-        raise _err(
-            source,
-            where,
-            f"bounds = {b}: B must lie in (root cutout {start.root_cutout}, 1]",
+        raise t.error(
+            "bounds",
+            f"bounds = {[lower, upper]}: B must lie in (root cutout {start.root_cutout}, 1]",
         )
-    if "start" in entry:
-        out["start"] = _number(source, where, "start", entry["start"])
-    else:
-        out["start"] = _default_start(source, where, out, start)
-    if not lower <= out["start"] <= upper:
-        raise _err(
-            source,
-            where,
-            f"start = {out['start']:g} lies outside bounds [{lower:g}, {upper:g}]; widen the "
-            "bounds or give a start inside them",
+    p = Parameter(lower=lower, upper=upper, **{**kw, "start": math.nan})
+    value = kw["start"] if kw["start"] is not None else _default_start(t, p, start)
+    if not lower <= value <= upper:
+        raise t.error(
+            "start",
+            f"start = {value:g} lies outside bounds [{lower:g}, {upper:g}]; widen the bounds or "
+            "give a start inside them",
         )
-    return out
+    return dataclasses.replace(p, start=value)
 
 
-def _default_start(source, where, p: dict, start: RotorProperties) -> float:
-    kind = p["kind"]
+def _default_start(t: Table, p: Parameter, start: RotorProperties) -> float:
     c = start.chord * start.radius
-    if kind == "scale":
+    if p.kind == "scale":
         return 1.0
-    if kind == "knot":
-        return float(start.tables[p["table"]](p["station"]))
-    if kind == "tip_loss":
+    if p.kind == "knot":
+        return float(start.tables[p.table](p.station))
+    if p.kind == "tip_loss":
         return float(start.tip_loss)
-    if kind == "pitch_link_stiffness":
+    if p.kind == "pitch_link_stiffness":
         k = start.pitch_link_stiffness
         if k == "rigid":
-            raise _err(
-                source,
-                where,
-                "the start blade has a rigid pitch link; give start = a finite stiffness",
-            )
+            raise t.fail("the start blade has a rigid pitch link; give start = a finite stiffness")
         return float(k)
-    a, b = p["span"]
-    if kind == "radius_of_gyration":
-        r = np.unique(np.concatenate([start.tables["torsional_inertia"].stations, [a, b]]))
-        r = r[(r >= a - 1e-12) & (r <= b + 1e-12)]
+    assert p.span is not None
+    a, b = p.span
+    table = "torsional_inertia" if p.kind == "radius_of_gyration" else "cg_offset"
+    r = np.unique(np.concatenate([start.tables[table].stations, [a, b]]))
+    r = r[(r >= a - 1e-12) & (r <= b + 1e-12)]
+    if p.kind == "radius_of_gyration":
         vals = np.sqrt(start.tables["torsional_inertia"](r) / start.tables["mass"](r)) / c
-    else:  # cg_offset
-        r = np.unique(np.concatenate([start.tables["cg_offset"].stations, [a, b]]))
-        r = r[(r >= a - 1e-12) & (r <= b + 1e-12)]
+    else:
         vals = start.tables["cg_offset"](r) / c
     if np.ptp(vals) > 1e-3 * max(1.0, float(np.max(np.abs(vals)))):
-        raise _err(
-            source,
-            where,
-            f"the start blade's {kind} varies over r/R {a:g}-{b:g} "
-            f"({np.min(vals):.4g} to {np.max(vals):.4g}); give start explicitly",
+        raise t.fail(
+            f"the start blade's {p.kind} varies over r/R {a:g}-{b:g} "
+            f"({np.min(vals):.4g} to {np.max(vals):.4g}); give start explicitly"
         )
     return float(np.mean(vals))
 
 
-def _flap_span(source, where, v):
-    if v is None:
-        return None
+def _response(t: Table, kw: dict) -> str:
+    """Check a response's keys together; its default name."""
     try:
-        a, b = (float(x) for x in v)
-    except (TypeError, ValueError) as exc:
-        raise _err(source, where, f"flap_span = {v!r} must be a pair [r1, r2] of r/R") from exc
-    return (a, b)
-
-
-def _parse_response_keys(source, where, entry) -> dict:
-    inp = entry["input"]
-    if inp not in _ANGLE_INPUTS:
-        raise _err(source, where, f"input = {inp!r} unknown; allowed: {', '.join(_ANGLE_INPUTS)}")
-    out = entry.get("output", "CT_sigma")
-    if out not in OUTPUTS:
-        raise _err(source, where, f"output = {out!r} unknown; allowed: {', '.join(OUTPUTS)}")
-    freq = _number(source, where, "frequency", entry["frequency"], lo=0.0)
-    mu = _number(source, where, "mu", entry.get("mu", 0.0), lo=0.0, hi=1.0)
-    alpha = entry.get("alpha_d_deg")
-    if alpha is not None:
-        alpha = _number(source, where, "alpha_d_deg", alpha, lo=-20.0, hi=90.0)
-    try:
-        FlightCondition(mu=mu, alpha_d_deg=alpha)
+        FlightCondition(mu=kw["mu"], alpha_d_deg=kw["alpha_d_deg"])
     except RotorInputError as exc:
-        raise _err(source, where, str(exc)) from exc
-    span = _flap_span(source, where, entry.get("flap_span"))
-    if span is not None and inp.startswith("theta"):
-        raise _err(source, where, "flap_span applies to servoflap inputs (eta_*) only")
-    return {
-        "input": inp,
-        "output": out,
-        "frequency": freq,
-        "mu": mu,
-        "alpha_d_deg": alpha,
-        "flap_span": span,
-    }
-
-
-def _response_label(d: dict) -> str:
-    span = d.get("flap_span")
+        raise t.fail(str(exc)) from exc
+    span = kw["flap_span"]
+    if span is not None and kw["input"].startswith("theta"):
+        raise t.error("flap_span", "flap_span applies to servoflap inputs (eta_*) only")
     where = f", flap {span[0]:g}-{span[1]:g}" if span else ""
-    return f"{d['output']}/{d['input']} at {d['frequency']:g}/rev, mu {d['mu']:g}{where}"
+    return f"{kw['output']}/{kw['input']} at {kw['frequency']:g}/rev, mu {kw['mu']:g}{where}"
 
 
-def _parse_target(source, i, entry) -> Target:
-    where = f"[[target]] #{i + 1}"
-    if isinstance(entry, dict) and isinstance(entry.get("name"), str):
-        where += f" ('{entry['name']}')"
-    if not isinstance(entry, dict) or "kind" not in entry:
-        raise _err(source, where, f"needs kind, one of {sorted(TARGET_KINDS)}")
-    kind = entry["kind"]
-    if kind not in TARGET_KINDS:
-        raise _err(
-            source, where, f"kind = {kind!r} unknown; allowed: {', '.join(sorted(TARGET_KINDS))}"
-        )
-    spec = TARGET_KINDS[kind]
-    _check_keys(source, where, entry, _TARGET_COMMON | spec["keys"], spec["required"])
-    weight = _number(source, where, "weight", entry.get("weight", 1.0), positive=True)
-    kw: dict = {"kind": kind, "weight": weight}
-    if kind in ("frequency", "node"):
-        kw["mode"] = _mode_label(source, where, entry["mode"])
+def _parse_target(t: Table) -> Target:
+    kw = t.read_all(TARGET_OPTIONS)
+    kind = kw["kind"]
+    kw.update(t.read_all(TARGET_KINDS[kind]["options"]))
+    t.finish()
+    name = kw.pop("name")
     if kind == "response":
-        kw.update(_parse_response_keys(source, where, entry))
-        has_mag = "magnitude" in entry
-        has_phase = "phase_deg" in entry
-        if not (has_mag or has_phase):
-            raise _err(source, where, "a response target needs magnitude and/or phase_deg")
-        if has_mag:
-            kw["value"] = _number(source, where, "magnitude", entry["magnitude"], positive=True)
-            if "tolerance" not in entry:
-                raise _err(source, where, "magnitude needs a relative tolerance (e.g. 0.10)")
-            kw["tolerance"] = _number(source, where, "tolerance", entry["tolerance"], positive=True)
-        else:
-            kw["value"] = None
-            kw["tolerance"] = None
-            if "tolerance" in entry:
-                raise _err(source, where, "tolerance applies to magnitude; use phase_tolerance_deg")
-        if has_phase:
-            kw["phase_deg"] = _number(
-                source, where, "phase_deg", entry["phase_deg"], lo=-360.0, hi=360.0
+        default = _response(t, kw)
+        kw["value"] = kw.pop("magnitude")
+        if kw["value"] is None and kw["phase_deg"] is None:
+            raise t.fail("a response target needs magnitude and/or phase_deg")
+        if (kw["value"] is None) != (kw["tolerance"] is None):
+            raise t.error(
+                "tolerance",
+                "magnitude needs a relative tolerance (e.g. 0.10)"
+                if kw["value"] is not None
+                else "tolerance applies to magnitude; use phase_tolerance_deg",
             )
-            if "phase_tolerance_deg" not in entry:
-                raise _err(source, where, "phase_deg needs phase_tolerance_deg")
-            kw["phase_tolerance_deg"] = _number(
-                source,
-                where,
+        if (kw["phase_deg"] is None) != (kw["phase_tolerance_deg"] is None):
+            raise t.error(
                 "phase_tolerance_deg",
-                entry["phase_tolerance_deg"],
-                positive=True,
-                hi=180.0,
+                "phase_deg needs phase_tolerance_deg"
+                if kw["phase_deg"] is not None
+                else "phase_tolerance_deg needs phase_deg",
             )
-        elif "phase_tolerance_deg" in entry:
-            raise _err(source, where, "phase_tolerance_deg needs phase_deg")
-        default = _response_label(kw)
+    elif kind == "frequency":
+        default = f"{kw['mode']} frequency"
+    elif kind == "node":
+        default = f"{kw['mode']} node {kw['node']}"
     else:
-        if "tolerance" not in entry:
-            raise _err(source, where, "needs a tolerance")
-        kw["tolerance"] = _number(source, where, "tolerance", entry["tolerance"], positive=True)
-        if kind == "frequency":
-            kw["value"] = _number(source, where, "value", entry["value"], positive=True)
-            default = f"{kw['mode']} frequency"
-        elif kind == "node":
-            kw["node"] = _number(source, where, "node", entry.get("node", 1), lo=1, integer=True)
-            kw["value"] = _number(source, where, "value", entry["value"], lo=0.0, hi=1.0)
-            default = f"{kw['mode']} node {kw['node']}"
-        else:
-            kw["value"] = _number(source, where, "value", entry["value"], positive=True)
-            default = "Lock number"
-    name = entry.get("name", default)
-    if not isinstance(name, str) or not name:
-        raise _err(source, where, f"name = {name!r} must be a non-empty string")
-    return Target(name=name, **kw)
+        default = "Lock number"
+    return Target(name=name or default, **kw)
 
 
-def _parse_prediction(source, i, entry) -> Prediction:
-    where = f"[[prediction]] #{i + 1}"
-    _check_keys(source, where, entry, _PREDICTION_KEYS, {"input", "frequency"})
-    kw = _parse_response_keys(source, where, entry)
-    name = entry.get("name", _response_label(kw))
-    if not isinstance(name, str) or not name:
-        raise _err(source, where, f"name = {name!r} must be a non-empty string")
-    return Prediction(name=name, **kw)
+def _parse_prediction(t: Table) -> Prediction:
+    kw = t.read_all(PREDICTION_OPTIONS)
+    t.finish()
+    default = _response(t, kw)
+    return Prediction(**{**kw, "name": kw["name"] or default})
+
+
+def _parse_hold(t: Table, params: list[Parameter], start: RotorProperties) -> Hold:
+    hold = Hold(**t.read_all(HOLD_OPTIONS))
+    t.finish()
+    e = start.hinge_offset
+    clash = [
+        p.name
+        for p in params
+        if p.table == hold.table
+        and (
+            p.kind == "knot"
+            or (p.span is not None and p.span[0] <= e + 1e-9 and p.span[1] >= 1 - 1e-9)
+        )
+    ]
+    if clash:
+        raise t.fail(
+            f"table {hold.table} is rescaled as a whole to hold {hold.mode}; parameter(s) "
+            f"{clash} set its level too (a knot, or a scale over the whole blade): drop them or "
+            "the hold (scales over part of the span, which shape the table, are allowed)"
+        )
+    return hold
 
 
 def calibration_from_dict(
@@ -820,91 +783,40 @@ def calibration_from_dict(
     RotorInputError
         Naming the section, key and allowed values of any problem.
     """
-    if not isinstance(data, dict):
-        raise _err(source, "config", "must be a TOML table")
-    unknown = sorted(set(data) - _TOP_KEYS)
-    if unknown:
-        raise _err(source, "config", f"unknown section(s) {unknown}; allowed: {sorted(_TOP_KEYS)}")
-    if "calibration" not in data:
-        raise _err(source, "config", "missing section [calibration]")
-    cal = data["calibration"]
-    _check_keys(source, "[calibration]", cal, _CAL_KEYS)
-    start = _start_rotor(data, Path(base_dir), source)
-    opts: dict = {}
-    ints = {
-        "starts": (1, 50),
-        "screen": (0, 4096),
-        "seed": (0, None),
-        "max_evaluations": (10, None),
-        "member_evaluations": (10, None),
-        "n_modes": (2, 60),
-        "n_elements": (4, 400),
-    }
-    for key, (lo, hi) in ints.items():
-        if key in cal:
-            opts[key] = _number(source, "[calibration]", key, cal[key], lo=lo, hi=hi, integer=True)
-    if "prior" in cal:
-        opts["prior"] = _number(source, "[calibration]", "prior", cal["prior"], lo=0.0)
-    for key in ("name", "notes"):
-        if key in cal and not isinstance(cal[key], str):
-            raise _err(source, "[calibration]", f"{key} = {cal[key]!r} must be a string")
-    raw_params = data.get("parameter", [])
-    if not isinstance(raw_params, list) or not raw_params:
-        raise _err(source, "[[parameter]]", "declare at least one parameter")
-    params = [Parameter(**_parse_parameter(source, i, e, start)) for i, e in enumerate(raw_params)]
+    top = Table(data, TOP, source, RotorInputError)
+    cal = top.table("calibration", required=True)
+    assert cal is not None
+    opts = cal.read_all(CALIBRATION_OPTIONS)
+    cal.finish()
+    start = _start_rotor(top, opts.pop("start"), Path(base_dir))
+    params = [_parse_parameter(t, start) for t in top.tables("parameter", "name")]
+    if not params:
+        raise file_error(RotorInputError, source, "[[parameter]]", "declare at least one parameter")
     _check_parameter_set(source, params)
-    raw_targets = data.get("target", [])
-    if not isinstance(raw_targets, list) or not raw_targets:
-        raise _err(source, "[[target]]", "declare at least one target")
-    targets = [_parse_target(source, i, e) for i, e in enumerate(raw_targets)]
+    targets = [_parse_target(t) for t in top.tables("target", "name")]
+    if not targets:
+        raise file_error(RotorInputError, source, "[[target]]", "declare at least one target")
     names = [t.name for t in targets]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
-        raise _err(source, "[[target]]", f"duplicate target name(s) {dup}; give each a name")
-    raw_pred = data.get("prediction", [])
-    if not isinstance(raw_pred, list):
-        raise _err(source, "[[prediction]]", "must be an array of tables")
-    predictions = [_parse_prediction(source, i, e) for i, e in enumerate(raw_pred)]
-    hold = None
-    if "hold" in data:
-        h = data["hold"]
-        _check_keys(source, "[hold]", h, _HOLD_KEYS, _HOLD_KEYS)
-        if h["table"] not in ("GJ", "EI"):
-            raise _err(source, "[hold]", f"table = {h['table']!r}; allowed: EI, GJ")
-        hold = Hold(
-            table=h["table"],
-            mode=_mode_label(source, "[hold]", h["mode"]),
-            frequency=_number(source, "[hold]", "frequency", h["frequency"], positive=True),
+        raise file_error(
+            RotorInputError,
+            source,
+            "[[target]]",
+            f"duplicate target name(s) {dup}; give each a name",
         )
-        e = start.hinge_offset
-        clash = [
-            p.name
-            for p in params
-            if p.table == hold.table
-            and (
-                p.kind == "knot"
-                or (p.span is not None and p.span[0] <= e + 1e-9 and p.span[1] >= 1 - 1e-9)
-            )
-        ]
-        if clash:
-            raise _err(
-                source,
-                "[hold]",
-                f"table {hold.table} is rescaled as a whole to hold {hold.mode}; parameter(s) "
-                f"{clash} set its level too (a knot, or a scale over the whole blade): drop "
-                "them or the hold (scales over part of the span, which shape the table, are "
-                "allowed)",
-            )
+    predictions = [_parse_prediction(t) for t in top.tables("prediction", "name")]
+    hold_table = top.table("hold")
+    hold = None if hold_table is None else _parse_hold(hold_table, params, start)
+    top.finish()
     return CalibrationConfig(
         source=source,
         start=start,
-        name=cal.get("name", start.name),
+        **{**opts, "name": opts["name"] or start.name},
         parameters=tuple(params),
         targets=tuple(targets),
         predictions=tuple(predictions),
         hold=hold,
-        notes=cal.get("notes", ""),
-        **opts,
     )
 
 
@@ -912,10 +824,14 @@ def _check_parameter_set(source: str, params: list[Parameter]) -> None:
     names = [p.name for p in params]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
-        raise _err(source, "[[parameter]]", f"duplicate parameter name(s) {dup}")
+        raise file_error(
+            RotorInputError, source, "[[parameter]]", f"duplicate parameter name(s) {dup}"
+        )
     for kind in ("tip_loss", "pitch_link_stiffness"):
         if sum(p.kind == kind for p in params) > 1:
-            raise _err(source, "[[parameter]]", f"{kind} may be declared once")
+            raise file_error(
+                RotorInputError, source, "[[parameter]]", f"{kind} may be declared once"
+            )
     # regions of each table that the parameters write: they must not overlap
     regions: dict[str, list[tuple[float, float, str]]] = {}
     for p in params:
@@ -927,7 +843,8 @@ def _check_parameter_set(source: str, params: list[Parameter]) -> None:
         a, b = p.span if p.span else (p.station, p.station)
         for a2, b2, other in regions.get(table, []):
             if a <= b2 + 1e-12 and a2 <= b + 1e-12:
-                raise _err(
+                raise file_error(
+                    RotorInputError,
                     source,
                     f"[[parameter]] '{p.name}'",
                     f"changes table {table} at r/R {max(a, a2):g}-{min(b, b2):g}, as "
@@ -960,3 +877,71 @@ def load_calibration(path: str | Path) -> CalibrationConfig:
     data = parse_toml(text, str(path), error=RotorInputError)
     cfg = calibration_from_dict(data, str(path), path.parent)
     return dataclasses.replace(cfg, text=text)
+
+
+def calibration_format_markdown() -> str:
+    """The calibration-config format reference (the content of ``docs/calibration-format.md``)."""
+    out = [
+        "# Calibration config format",
+        "",
+        "<!-- generated from models/calibration_config.py by `make schema-doc`; do not edit by "
+        "hand -->",
+        "",
+        "A calibration config is a TOML file that `hhc calibrate CONFIG -o ROTOR.toml` fits: "
+        "blade properties the data do not give (`[[parameter]]`, each within plausible "
+        "bounds) are adjusted until the model meets its targets (`[[target]]`: frequencies, "
+        "nodes, the Lock number, responses); `[[prediction]]` responses are reported, never "
+        "fitted. The written rotor file (see the rotor file format) records the fit in its "
+        "header. `models/data/ch47-model.calibration.toml` is an example. Unknown keys and "
+        "sections are rejected, and every error names the file, the section, the key and "
+        "the allowed range.",
+        "",
+        "## [calibration] (required)",
+        "",
+        "The start blade and the fit's options.",
+        "",
+        options_markdown(CALIBRATION_OPTIONS),
+        "",
+        "## [[parameter]] (at least one)",
+        "",
+        "A fitted blade property. Values at table stations with a <= r/R <= b change; the "
+        "stations a and b are inserted into the table, which stays linear between stations. "
+        "Parameters writing the same table need disjoint spans.",
+        "",
+        options_markdown(PARAMETER_OPTIONS),
+    ]
+    for kind, spec in PARAMETER_KINDS.items():
+        log = {True: "fitted in log space", False: "fitted linearly"}.get(
+            spec["log"], "fitted in log space for the positive tables"
+        )
+        out += ["", f"### kind = `{kind}`", "", f"{spec['doc']}; {spec['units']}; {log}."]
+        if spec["options"]:
+            out += ["", options_markdown(spec["options"])]
+    out += [
+        "",
+        "## [hold] (optional)",
+        "",
+        "After the parameters are applied, the whole table is rescaled (secant iteration on the "
+        "eigenvalue) so that the mode stays at the frequency; scale parameters over part of the "
+        "span may shape that table (the hold sets its level).",
+        "",
+        options_markdown(HOLD_OPTIONS),
+        "",
+        "## [[target]] (at least one)",
+        "",
+        "What the fit matches; names are unique.",
+        "",
+        options_markdown(TARGET_OPTIONS),
+    ]
+    for kind, spec in TARGET_KINDS.items():
+        out += ["", f"### kind = `{kind}`", "", spec["doc"][0].upper() + spec["doc"][1:] + "."]
+        out += ["", options_markdown(spec["options"])]
+    out += [
+        "",
+        "## [[prediction]]",
+        "",
+        "A response reported for the fit and across the ensemble, never fitted.",
+        "",
+        options_markdown(PREDICTION_OPTIONS),
+    ]
+    return "\n".join(out) + "\n"

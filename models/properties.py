@@ -1,26 +1,16 @@
 """Rotor and blade descriptions: the TOML rotor file, its validation and its nondimensional form.
 
-A rotor file has four parts (see ``models/data/ch47-model.toml`` for a commented example):
+A rotor file has a ``units`` system, a ``[rotor]`` table of the scalars of thesis Table 3.1,
+``[tables]`` of spanwise properties ``[[r/R, value], ...]`` (linear between stations, from the
+hinge to the tip) and ``[[servoflap]]`` tables.  Every key is declared once with
+:mod:`hhc.options` (:data:`TOP_OPTIONS`, :data:`ROTOR_OPTIONS`, :data:`TABLE_OPTIONS`,
+:data:`SERVOFLAP_OPTIONS`); they validate the file and every :class:`RotorProperties`, write it
+(:func:`rotor_file_text`) and generate the format reference ``docs/rotor-format.md``
+(:func:`rotor_format_markdown`, ``make schema-doc``).  ``models/data/ch47-model.toml`` is a
+commented example.
 
-``units``
-    ``"ft-slug-s"`` (lengths ft, mass slug, force lbf) or ``"m-kg-s"`` (m, kg, N).
-``[rotor]``
-    The scalars of thesis Table 3.1: ``blades``, ``radius``, ``rotor_speed_rpm``,
-    ``air_density``, ``chord`` (c/R), ``hinge_offset`` (e/R), ``root_cutout`` (r_c/R),
-    ``tip_loss`` (B), ``lift_slope`` (a, 1/rad), ``ct_sigma`` (nominal blade loading),
-    ``pitch_link_stiffness`` (``"rigid"`` or torque per radian, force*length/rad) and
-    ``delta3_deg``.
-``[tables]``
-    Spanwise tables ``[[r/R, value], ...]``, stations strictly increasing from the hinge
-    (r/R = e) to the tip (r/R = 1), properties linear between stations:
-    ``mass`` (mass/length), ``torsional_inertia`` (sectional polar inertia about the cg,
-    mass*length^2/length), ``EI`` and ``GJ`` (force*length^2), ``cg_offset`` (length, positive
-    aft of the pitch axis, which is the quarter chord, thesis Sec. 2.1).
-``[[servoflap]]``
-    One table per flap: ``inner`` and ``outer`` edge (r/R), ``chord_fraction``, ``lift``
-    (n-bar = c_l_eta / a) and ``moment`` (p-bar = c_m_eta / a).
-
-Every problem raises :class:`RotorInputError` naming the file, the field and the allowed range.
+Every problem raises :class:`RotorInputError` naming the file, the section, the key and the
+allowed range.
 
 Physical plausibility
 ---------------------
@@ -42,13 +32,19 @@ from pathlib import Path
 import numpy as np
 
 from hhc._files import parse_toml, read_toml
+from hhc._toml import toml_value
 from hhc._validation import is_number
 from hhc.errors import RotorInputError
+from hhc.options import REQUIRED, TOP, Option, Table, file_error, format_value, options_markdown
 
 __all__ = [
     "BUILTIN_ROTORS",
     "PLAUSIBILITY",
+    "ROTOR_OPTIONS",
+    "SERVOFLAP_OPTIONS",
     "TABLE_NAMES",
+    "TABLE_OPTIONS",
+    "TOP_OPTIONS",
     "UNIT_SYSTEMS",
     "NondimensionalBlade",
     "RotorProperties",
@@ -56,34 +52,179 @@ __all__ = [
     "SpanTable",
     "load_rotor",
     "nondimensional",
+    "rotor_file_text",
+    "rotor_format_markdown",
     "rotor_from_dict",
 ]
 
-UNIT_SYSTEMS = {"ft-slug-s", "m-kg-s"}
+UNIT_SYSTEMS = ("ft-slug-s", "m-kg-s")
 TABLE_NAMES = ("mass", "torsional_inertia", "EI", "GJ", "cg_offset")
 _POSITIVE_TABLES = ("mass", "torsional_inertia", "EI", "GJ")
-_ROTOR_KEYS = {
-    "name",
-    "blades",
-    "radius",
-    "rotor_speed_rpm",
-    "air_density",
-    "chord",
-    "hinge_offset",
-    "root_cutout",
-    "tip_loss",
-    "lift_slope",
-    "ct_sigma",
-    "pitch_link_stiffness",
-    "delta3_deg",
-    "allow_implausible",
-}
-_FLAP_KEYS = {"inner", "outer", "chord_fraction", "lift", "moment"}
-_TOP_KEYS = {"units", "rotor", "tables", "servoflap", "description"}
 BUILTIN_ROTORS = {"h34": "h34.toml", "ch47-model": "ch47-model.toml"}
 #: metres per foot and (kg/m^3) per (slug/ft^3): plausibility bounds are stated in SI
 _M_PER_UNIT = {"ft-slug-s": 0.3048, "m-kg-s": 1.0}
 _DENSITY_SI = {"ft-slug-s": 515.379, "m-kg-s": 1.0}
+#: the unit of each dimensional key in each unit system (comments of a written file)
+_SYSTEM_UNITS: dict[str, dict[str, str]] = {
+    "radius": {"ft-slug-s": "ft", "m-kg-s": "m"},
+    "air_density": {"ft-slug-s": "slug/ft^3", "m-kg-s": "kg/m^3"},
+    "pitch_link_stiffness": {"ft-slug-s": "ft lbf/rad", "m-kg-s": "N m/rad"},
+    "mass": {"ft-slug-s": "slug/ft", "m-kg-s": "kg/m"},
+    "torsional_inertia": {
+        "ft-slug-s": "slug ft^2/ft, about the section cg",
+        "m-kg-s": "kg m^2/m, about the section cg",
+    },
+    "EI": {"ft-slug-s": "lbf ft^2", "m-kg-s": "N m^2"},
+    "GJ": {"ft-slug-s": "lbf ft^2", "m-kg-s": "N m^2"},
+    "cg_offset": {"ft-slug-s": "ft aft of the pitch axis", "m-kg-s": "m aft of the pitch axis"},
+}
+
+
+def _short(v, limit: int = 60) -> str:
+    """A value as it would read in the file, shortened for a message."""
+    text = format_value(v)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _pitch_link(v, fail):
+    if isinstance(v, str):
+        if v != "rigid":
+            raise fail(
+                f"pitch_link_stiffness = {v!r}: give 'rigid' or a positive number (torque per "
+                "radian)"
+            )
+        return v
+    if not is_number(v) or not math.isfinite(v) or v <= 0:
+        raise fail(
+            f"pitch_link_stiffness = {_short(v)} must be 'rigid' or positive: a free root (zero "
+            "stiffness) duplicates the rigid-pitch mode q0, which the model carries separately "
+            "(thesis Sec. 2.3)"
+        )
+    return float(v)
+
+
+def _rows(v, fail) -> SpanTable:
+    """A spanwise table ``[[r/R, value], ...]`` as a :class:`SpanTable` (named later)."""
+    if isinstance(v, SpanTable):
+        return v
+    if not (isinstance(v, list) and all(isinstance(r, list) and len(r) == 2 for r in v)):
+        raise fail(f"rows must be [r/R, value] pairs; got {_short(v)}")
+    if not all(is_number(x) for row in v for x in row):
+        raise fail(
+            "rows must be [r/R, value] number pairs (true, false and strings are not numbers); "
+            f"got {_short(v)}"
+        )
+    try:
+        arr = np.asarray(v, dtype=float).reshape(-1, 2)
+    except OverflowError as exc:
+        raise fail("a value is too large for a float") from exc
+    return SpanTable("", arr[:, 0].copy(), arr[:, 1].copy())
+
+
+#: top-level keys of a rotor file (besides the sections)
+TOP_OPTIONS = (
+    Option(
+        "units", "str", REQUIRED,
+        "unit system: lengths ft, mass slug, force lbf; or lengths m, mass kg, force N",
+        choices=UNIT_SYSTEMS,
+    ),
+    Option("description", "str", "", "free text"),
+)  # fmt: skip
+
+#: the ``[rotor]`` scalars (thesis Table 3.1); the ranges are hard limits of the model
+ROTOR_OPTIONS = (
+    Option("name", "str", None, "rotor name", default_doc="the file stem"),
+    Option(
+        "blades", "int", REQUIRED,
+        "number of blades N (the constant-coefficient MBC model keeps collective and first "
+        "cyclic only)", lo=3,
+    ),
+    Option("radius", "float", REQUIRED, "rotor radius R", unit="ft or m", lo=0.0, lo_open=True),
+    Option(
+        "rotor_speed_rpm", "float", REQUIRED, "rotor speed Omega", unit="rev/min", lo=0.0,
+        lo_open=True,
+    ),
+    Option(
+        "air_density", "float", REQUIRED, "air density rho", unit="slug/ft^3 or kg/m^3", lo=0.0,
+        lo_open=True,
+    ),
+    Option("chord", "float", REQUIRED, "blade chord c/R", unit="r/R", lo=0.0, hi=0.5, lo_open=True),
+    Option("hinge_offset", "float", REQUIRED, "flap hinge offset e/R", unit="r/R", lo=0.0, hi=0.3),
+    Option(
+        "root_cutout", "float", REQUIRED,
+        "root cutout r_c/R, the inboard end of the aerodynamic span; >= hinge_offset",
+        unit="r/R", lo=0.0, hi=0.9,
+    ),
+    Option(
+        "tip_loss", "float", REQUIRED,
+        "tip-loss station B (no lift outboard of it); outboard of root_cutout", unit="r/R",
+        lo=0.5, hi=1.0, lo_open=True,
+    ),
+    Option(
+        "lift_slope", "float", REQUIRED, "section lift-curve slope a", unit="1/rad", lo=0.0,
+        lo_open=True,
+    ),
+    Option(
+        "ct_sigma", "float", REQUIRED,
+        "nominal blade loading C_T/sigma (sets the 1 g reference C_T0 = sigma C_T/sigma)",
+        lo=0.0, lo_open=True,
+    ),
+    Option(
+        "pitch_link_stiffness", "raw", "rigid",
+        "'rigid' or the pitch-link torsional stiffness k, > 0", unit="force*length/rad",
+        check=_pitch_link,
+    ),
+    Option(
+        "delta3_deg", "float", 0.0,
+        "pitch-flap coupling angle delta_3; non-zero needs a finite pitch_link_stiffness",
+        unit="deg", lo=-60.0, hi=60.0,
+    ),
+    Option(
+        "allow_implausible", "bool", False,
+        "accept a rotor outside the plausibility bounds (never outside a hard range)",
+    ),
+)  # fmt: skip
+
+_TABLE_DOC = {
+    "mass": ("mass per length", "mass/length"),
+    "torsional_inertia": ("sectional polar inertia about the cg", "mass*length^2/length"),
+    "EI": ("flap bending stiffness", "force*length^2"),
+    "GJ": ("torsional stiffness", "force*length^2"),
+    "cg_offset": (
+        "chordwise cg offset, positive aft of the pitch axis (the quarter chord, thesis Sec. 2.1)",
+        "length",
+    ),
+}
+#: the ``[tables]``: rows ``[r/R, value]``, stations strictly increasing from the hinge
+#: (r/R = e) to the tip (r/R = 1), linear between stations
+TABLE_OPTIONS = tuple(
+    Option(
+        t, "raw", REQUIRED,
+        f"{doc}: [[r/R, value], ...] from the hinge to the tip, stations strictly increasing"
+        + (", values > 0" if t in _POSITIVE_TABLES else ""),
+        unit=unit, check=_rows,
+    )
+    for t, (doc, unit) in _TABLE_DOC.items()
+)  # fmt: skip
+
+#: one ``[[servoflap]]`` table per flap
+SERVOFLAP_OPTIONS = (
+    Option("inner", "float", REQUIRED, "inner edge, inside the aerodynamic span", unit="r/R"),
+    Option("outer", "float", REQUIRED, "outer edge, outboard of inner, at most 1", unit="r/R"),
+    Option(
+        "lift", "float", REQUIRED, "lift effectiveness n-bar = c_l_eta / a, non-zero",
+    ),
+    Option(
+        "moment", "float", REQUIRED,
+        "moment effectiveness p-bar = c_m_eta / a about the quarter chord (negative: a "
+        "trailing-edge-down flap pitches the section nose down, thesis Eq. 2.32)",
+    ),
+    Option(
+        "chord_fraction", "float", 0.2,
+        "flap chord / blade chord (informational; the aerodynamics enter through lift and moment)",
+        lo=0.0, hi=1.0, lo_open=True, hi_open=True,
+    ),
+)  # fmt: skip
 
 #: Plausibility bounds: quantity -> (lo, hi, what it is, where the bound comes from).  A rotor
 #: outside them needs ``allow_implausible = true`` in ``[rotor]``.  The built-in rotors (model
@@ -167,7 +308,7 @@ PLAUSIBILITY: dict[str, tuple[float, float, str, str]] = {
 
 @dataclass(frozen=True)
 class Servoflap:
-    """A trailing-edge servoflap on every blade.
+    """A trailing-edge servoflap on every blade (keys: :data:`SERVOFLAP_OPTIONS`).
 
     Parameters
     ----------
@@ -189,18 +330,14 @@ class Servoflap:
     chord_fraction: float = 0.2
 
     def __post_init__(self) -> None:
-        for name in ("inner", "outer", "chord_fraction", "lift", "moment"):
-            v = getattr(self, name)
-            if not is_number(v) or not math.isfinite(v):
-                raise RotorInputError(f"servoflap {name} must be a finite number; got {v!r}")
+        given = {o.key: getattr(self, o.key) for o in SERVOFLAP_OPTIONS}
+        Table(given, "servoflap", "", RotorInputError, label="[[servoflap]]").read_all(
+            SERVOFLAP_OPTIONS
+        )
         if not self.outer > self.inner:
             raise RotorInputError(
                 f"servoflap span {self.inner}-{self.outer}: outer edge must lie outboard of the "
                 "inner edge"
-            )
-        if not 0.0 < self.chord_fraction < 1.0:
-            raise RotorInputError(
-                f"servoflap chord_fraction {self.chord_fraction} must lie in (0, 1)"
             )
 
     @property
@@ -235,15 +372,9 @@ class SpanTable:
         return np.interp(r, self.stations, self.values)
 
 
-def _short(v, limit: int = 60) -> str:
-    """A value as it would read in the file, shortened for a message."""
-    text = repr(v).replace("True", "true").replace("False", "false")
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
-def _fail(source: str, msg: str) -> RotorInputError:
-    prefix = f"{source}: " if source else ""
-    return RotorInputError(prefix + msg)
+def _fail(source: str, where: str, msg: str) -> RotorInputError:
+    """The error ``"<source>: <where>: <msg>"`` of a rotor (where: section and key)."""
+    return file_error(RotorInputError, source, where, msg)
 
 
 @dataclass(frozen=True)
@@ -329,95 +460,53 @@ class RotorProperties:
 
     def __post_init__(self) -> None:
         src = self.source
-        for key in ("name", "source", "description"):
-            if not isinstance(getattr(self, key), str):
-                raise _fail(src, f"rotor.{key} = {getattr(self, key)!r} must be a string")
-        if not isinstance(self.allow_implausible, bool):
-            raise _fail(
-                src, f"rotor.allow_implausible = {self.allow_implausible!r} must be true or false"
-            )
-        if not isinstance(self.units, str) or self.units not in UNIT_SYSTEMS:
-            raise _fail(
-                src, f"units {self.units!r} unknown; allowed: {', '.join(sorted(UNIT_SYSTEMS))}"
-            )
-        if not isinstance(self.blades, int) or isinstance(self.blades, bool) or self.blades < 3:
-            raise _fail(
-                src,
-                f"rotor.blades = {self.blades!r}: needs an integer >= 3 (the constant-coefficient "
-                "MBC model keeps collective and first cyclic only)",
-            )
-        positive = {
-            "radius": self.radius,
-            "rotor_speed_rpm": self.rotor_speed_rpm,
-            "air_density": self.air_density,
-            "lift_slope": self.lift_slope,
-            "ct_sigma": self.ct_sigma,
-        }
-        for key, v in positive.items():
-            if not is_number(v) or not math.isfinite(v) or v <= 0:
-                raise _fail(src, f"rotor.{key} = {v!r} must be a positive finite number")
-        ratios = {
-            "chord": (self.chord, 0.0, 0.5),
-            "hinge_offset": (self.hinge_offset, 0.0, 0.3),
-            "root_cutout": (self.root_cutout, 0.0, 0.9),
-            "tip_loss": (self.tip_loss, 0.5, 1.0),
-        }
-        for key, (v, lo, hi) in ratios.items():
-            if not is_number(v) or not math.isfinite(v):
-                raise _fail(src, f"rotor.{key} = {v!r} must be a finite number")
-            lo_ok = v >= lo if key in ("hinge_offset", "root_cutout") else v > lo
-            if not (lo_ok and v <= hi):
-                bracket = "[" if key in ("hinge_offset", "root_cutout") else "("
-                raise _fail(
-                    src, f"rotor.{key} = {v} outside the allowed range {bracket}{lo}, {hi}] (r/R)"
-                )
+        if not isinstance(src, str):
+            raise RotorInputError(f"source = {src!r} must be a string")
+        for options, section in ((TOP_OPTIONS, TOP), (ROTOR_OPTIONS, "rotor")):
+            given = {o.key: getattr(self, o.key) for o in options}
+            Table(given, section, src, RotorInputError).read_all(options)
         if self.root_cutout < self.hinge_offset:
             raise _fail(
                 src,
-                f"rotor.root_cutout = {self.root_cutout} lies inboard of the hinge "
+                "[rotor] root_cutout",
+                f"root_cutout = {self.root_cutout} lies inboard of the hinge "
                 f"(hinge_offset = {self.hinge_offset}); it must be >= the hinge offset",
             )
         if self.tip_loss <= self.root_cutout:
-            raise _fail(src, "rotor.tip_loss must lie outboard of rotor.root_cutout")
-        k = self.pitch_link_stiffness
-        if isinstance(k, str):
-            if k != "rigid":
-                raise _fail(
-                    src,
-                    f"rotor.pitch_link_stiffness = {k!r}: give 'rigid' or a positive number "
-                    "(torque per radian)",
-                )
-        elif not is_number(k) or not math.isfinite(k) or k <= 0:
             raise _fail(
                 src,
-                f"rotor.pitch_link_stiffness = {k!r} must be 'rigid' or positive: a free root "
-                "(zero stiffness) duplicates the rigid-pitch mode q0, which the model carries "
-                "separately (thesis Sec. 2.3)",
+                "[rotor] tip_loss",
+                f"tip_loss = {self.tip_loss} must lie outboard of root_cutout = {self.root_cutout}",
             )
-        if not is_number(self.delta3_deg) or not -60.0 <= self.delta3_deg <= 60.0:
-            raise _fail(src, f"rotor.delta3_deg = {self.delta3_deg!r} must lie in [-60, 60] deg")
-        if self.delta3_deg != 0.0 and k == "rigid":
+        if self.delta3_deg != 0.0 and self.pitch_link_stiffness == "rigid":
             raise _fail(
                 src,
-                "rotor.delta3_deg != 0 needs a finite pitch_link_stiffness (the pitch-flap "
-                "coupling acts through the pitch-link spring)",
+                "[rotor] delta3_deg",
+                "delta3_deg != 0 needs a finite pitch_link_stiffness (the pitch-flap coupling "
+                "acts through the pitch-link spring)",
             )
         if not isinstance(self.tables, dict) or not all(
             isinstance(t, SpanTable) for t in self.tables.values()
         ):
-            raise _fail(src, "tables must map table names to SpanTable objects")
+            raise file_error(
+                RotorInputError, src, "tables", "must map table names to SpanTable objects"
+            )
         if not isinstance(self.servoflaps, tuple) or not all(
             isinstance(f, Servoflap) for f in self.servoflaps
         ):
-            raise _fail(src, "servoflaps must be a tuple of Servoflap objects")
+            raise file_error(
+                RotorInputError, src, "servoflaps", "must be a tuple of Servoflap objects"
+            )
         self._validate_tables()
         self._validate_flaps()
         self._validate_derived()
         if not self.allow_implausible:
             problem = next(iter(self.implausibilities()), None)
             if problem is not None:
-                raise _fail(
+                raise file_error(
+                    RotorInputError,
                     src,
+                    "[rotor]",
                     f"physically implausible rotor: {problem}; fix the value, or set "
                     "allow_implausible = true in [rotor] to go past the plausibility bounds",
                 )
@@ -441,6 +530,7 @@ class RotorProperties:
             if not (math.isfinite(v) and v > 0.0):
                 raise _fail(
                     src,
+                    "[rotor]",
                     f"the {what} is {v:g}: the values are too extreme to compute with; give "
                     "the radius, rotor speed, density and tables in ordinary magnitudes",
                 )
@@ -450,6 +540,7 @@ class RotorProperties:
             if not np.all(np.isfinite(arr)) or (positive and np.any(arr <= 0.0)):
                 raise _fail(
                     src,
+                    "[tables]",
                     f"the nondimensional {field_name} table (normalized by R, Omega and I_b) "
                     "overflows or vanishes: the values are too extreme to compute with",
                 )
@@ -508,33 +599,35 @@ class RotorProperties:
         src = self.source
         missing = [t for t in TABLE_NAMES if t not in self.tables]
         if missing:
-            raise _fail(src, f"tables: missing {', '.join(missing)} (needed: {TABLE_NAMES})")
+            raise _fail(src, "[tables]", f"missing {', '.join(missing)} (needed: {TABLE_NAMES})")
         e = self.hinge_offset
         for name in TABLE_NAMES:
             tab = self.tables[name]
             r, v = tab.stations, tab.values
             if r.ndim != 1 or r.size < 2 or v.shape != r.shape:
-                raise _fail(src, f"tables.{name}: needs at least two [r/R, value] rows")
+                raise _fail(src, f"[tables] {name}", "needs at least two [r/R, value] rows")
             if not (np.all(np.isfinite(r)) and np.all(np.isfinite(v))):
-                raise _fail(src, f"tables.{name}: contains NaN or infinite values")
+                raise _fail(src, f"[tables] {name}", "contains NaN or infinite values")
             if np.any(np.diff(r) <= 0):
                 i = int(np.argmax(np.diff(r) <= 0))
                 raise _fail(
                     src,
-                    f"tables.{name}: stations must be strictly increasing; r/R = {r[i + 1]} "
-                    f"follows {r[i]}",
+                    f"[tables] {name}",
+                    f"stations must be strictly increasing; r/R = {r[i + 1]} follows {r[i]}",
                 )
             if abs(r[0] - e) > 1e-9 or abs(r[-1] - 1.0) > 1e-9:
                 raise _fail(
                     src,
-                    f"tables.{name}: stations must run from the hinge r/R = {e} to the tip "
+                    f"[tables] {name}",
+                    f"stations must run from the hinge r/R = {e} to the tip "
                     f"r/R = 1 (inside [e, 1]); got {r[0]} to {r[-1]}",
                 )
             if name in _POSITIVE_TABLES and np.any(v <= 0):
                 i = int(np.argmax(v <= 0))
                 raise _fail(
                     src,
-                    f"tables.{name}: value {v[i]} at r/R = {r[i]} must be positive",
+                    f"[tables] {name}",
+                    f"value {v[i]} at r/R = {r[i]} must be positive",
                 )
 
     def _validate_flaps(self) -> None:
@@ -544,6 +637,7 @@ class RotorProperties:
             if f.inner < self.root_cutout - 1e-12 or f.outer > 1.0 + 1e-12:
                 raise _fail(
                     src,
+                    "[[servoflap]]",
                     f"servoflap span {f.inner}-{f.outer} lies outside the aerodynamic span "
                     f"r/R = {self.root_cutout}-1.0; move it inside",
                 )
@@ -553,6 +647,7 @@ class RotorProperties:
             if inside <= 0.0:
                 raise _fail(
                     src,
+                    "[[servoflap]]",
                     f"servoflap span {f.inner}-{f.outer} lies outboard of the tip-loss station "
                     f"B = {B:g}, where the model drops all loading: the flap would have no "
                     "authority; move it inboard of B",
@@ -560,6 +655,7 @@ class RotorProperties:
             if inside < 0.5 * (f.outer - f.inner) and not self.allow_implausible:
                 raise _fail(
                     src,
+                    "[[servoflap]]",
                     f"servoflap span {f.inner}-{f.outer}: only {inside / (f.outer - f.inner):.0%} "
                     f"of it lies inboard of the tip-loss station B = {B:g} (the model drops the "
                     "loading outboard of B); move it inboard, or set allow_implausible = true",
@@ -567,6 +663,7 @@ class RotorProperties:
             if f.lift == 0.0:
                 raise _fail(
                     src,
+                    "[[servoflap]]",
                     f"servoflap {f.inner}-{f.outer}: lift = 0 gives the flap no authority; "
                     "give n-bar = c_l_eta / a > 0",
                 )
@@ -574,6 +671,7 @@ class RotorProperties:
             if b.inner < a.outer - 1e-12:
                 raise _fail(
                     src,
+                    "[[servoflap]]",
                     f"servoflaps {a.inner}-{a.outer} and {b.inner}-{b.outer} overlap; "
                     "flaps must not overlap",
                 )
@@ -754,31 +852,15 @@ def nondimensional(props: RotorProperties) -> NondimensionalBlade:
     )
 
 
-# -- TOML reading ----------------------------------------------------------------------------
-def _table(source: str, name: str, rows) -> SpanTable:
-    if not (isinstance(rows, list) and all(isinstance(r, list) and len(r) == 2 for r in rows)):
-        raise _fail(source, f"tables.{name}: rows must be [r/R, value] pairs; got {_short(rows)}")
-    if not all(is_number(x) for row in rows for x in row):
-        raise _fail(
-            source,
-            f"tables.{name}: rows must be [r/R, value] number pairs (true, false and strings are "
-            f"not numbers); got {_short(rows)}",
-        )
-    try:
-        arr = np.asarray(rows, dtype=float).reshape(-1, 2)
-    except OverflowError as exc:
-        raise _fail(source, f"tables.{name}: a value is too large for a float") from exc
-    return SpanTable(name, arr[:, 0].copy(), arr[:, 1].copy())
-
-
+# -- the rotor file: reading, writing, reference ---------------------------------------------
 def rotor_from_dict(data: dict, source: str = "") -> RotorProperties:
     """Build and validate a :class:`RotorProperties` from parsed TOML data.
 
     Parameters
     ----------
     data : dict
-        The parsed rotor file: ``units``, ``rotor``, ``tables`` and optionally ``servoflap``
-        (a list of tables) and ``description`` (the format of the module docstring).
+        The parsed rotor file (keys: :data:`TOP_OPTIONS`, ``[rotor]`` :data:`ROTOR_OPTIONS`,
+        ``[tables]`` :data:`TABLE_OPTIONS`, ``[[servoflap]]`` :data:`SERVOFLAP_OPTIONS`).
     source : str, optional
         File path or name used in error messages (and, without ``rotor.name``, for the name).
 
@@ -791,77 +873,29 @@ def rotor_from_dict(data: dict, source: str = "") -> RotorProperties:
     RotorInputError
         If a section or key is missing or unknown, or a value is invalid.
     """
-    if not isinstance(data, dict):
-        raise _fail(source, f"a rotor file is a table of sections; got {_short(data)}")
-    unknown = set(data) - _TOP_KEYS
-    if unknown:
-        raise _fail(source, f"unknown key(s) {sorted(unknown)}; allowed: {sorted(_TOP_KEYS)}")
-    for section in ("units", "rotor", "tables"):
-        if section not in data:
-            raise _fail(source, f"missing section or key '{section}'")
-    for key, kind, what in (
-        ("units", str, f"a string, one of {sorted(UNIT_SYSTEMS)}"),
-        ("rotor", dict, "a table [rotor] of the rotor's scalars"),
-        ("tables", dict, "a table [tables] of spanwise [[r/R, value], ...] lists"),
-        ("servoflap", list, "an array of tables [[servoflap]]"),
-        ("description", str, "a string"),
-    ):
-        if key in data and not isinstance(data[key], kind):
-            raise _fail(source, f"{key} = {_short(data[key])} must be {what}")
-    rotor = data["rotor"]
-    unknown = set(rotor) - _ROTOR_KEYS
-    if unknown:
-        raise _fail(
-            source, f"[rotor]: unknown key(s) {sorted(unknown)}; allowed: {sorted(_ROTOR_KEYS)}"
-        )
-    required = _ROTOR_KEYS - {"name", "pitch_link_stiffness", "delta3_deg", "allow_implausible"}
-    missing = sorted(required - set(rotor))
-    if missing:
-        raise _fail(source, f"[rotor]: missing key(s) {missing}")
-    if "name" in rotor and not isinstance(rotor["name"], str):
-        raise _fail(source, f"rotor.name = {_short(rotor['name'])} must be a string")
-    tables = data["tables"]
-    unknown = set(tables) - set(TABLE_NAMES)
-    if unknown:
-        raise _fail(source, f"[tables]: unknown table(s) {sorted(unknown)}; allowed: {TABLE_NAMES}")
+    top = Table(data, TOP, source, RotorInputError)
+    head = top.read_all(TOP_OPTIONS)
+    rotor = top.table("rotor", required=True)
+    scalars = rotor.read_all(ROTOR_OPTIONS)
+    rotor.finish()
+    section = top.table("tables", required=True)
+    tables = {
+        name: dataclasses.replace(tab, name=name)
+        for name, tab in section.read_all(TABLE_OPTIONS).items()
+    }
+    section.finish()
     flaps = []
-    for i, f in enumerate(data.get("servoflap", [])):
-        if not isinstance(f, dict):
-            raise _fail(source, f"[[servoflap]] #{i + 1} must be a table; got {_short(f)}")
-        unknown = set(f) - _FLAP_KEYS
-        if unknown:
-            raise _fail(source, f"[[servoflap]] #{i + 1}: unknown key(s) {sorted(unknown)}")
-        need = sorted({"inner", "outer", "lift", "moment"} - set(f))
-        if need:
-            raise _fail(
-                source,
-                f"[[servoflap]] #{i + 1}: missing key(s) {need} (edges r/R, n-bar, p-bar)",
-            )
+    for entry in top.tables("servoflap"):
+        given = entry.read_all(SERVOFLAP_OPTIONS)
+        entry.finish()
         try:
-            flaps.append(Servoflap(**f))
+            flaps.append(Servoflap(**given))
         except RotorInputError as exc:
-            raise _fail(source, str(exc)) from exc
-    return RotorProperties(
-        name=str(rotor.get("name", Path(source).stem if source else "rotor")),
-        units=data["units"],
-        blades=rotor["blades"],
-        radius=rotor["radius"],
-        rotor_speed_rpm=rotor["rotor_speed_rpm"],
-        air_density=rotor["air_density"],
-        chord=rotor["chord"],
-        hinge_offset=rotor["hinge_offset"],
-        root_cutout=rotor["root_cutout"],
-        tip_loss=rotor["tip_loss"],
-        lift_slope=rotor["lift_slope"],
-        ct_sigma=rotor["ct_sigma"],
-        pitch_link_stiffness=rotor.get("pitch_link_stiffness", "rigid"),
-        delta3_deg=rotor.get("delta3_deg", 0.0),
-        tables={name: _table(source, name, rows) for name, rows in tables.items()},
-        servoflaps=tuple(flaps),
-        source=source,
-        description=data.get("description", ""),
-        allow_implausible=rotor.get("allow_implausible", False),
-    )
+            raise entry.fail(str(exc)) from exc
+    top.finish()
+    if scalars["name"] is None:
+        scalars["name"] = Path(source).stem if source else "rotor"
+    return RotorProperties(**head, **scalars, tables=tables, servoflaps=tuple(flaps), source=source)
 
 
 def load_rotor(name_or_path: str | Path) -> RotorProperties:
@@ -898,3 +932,108 @@ def load_rotor(name_or_path: str | Path) -> RotorProperties:
         source = str(path)
         data = read_toml(path, "rotor file", error=RotorInputError)
     return rotor_from_dict(data, source)
+
+
+def _number_text(v: float) -> str:
+    """A float in a written rotor file: 7 significant digits, always with a decimal point."""
+    s = f"{v:.7g}"
+    return s if "e" in s or "." in s else s + ".0"
+
+
+def rotor_file_text(rotor: RotorProperties, *, header: str = "", description: str = "") -> str:
+    """The rotor-file text of a rotor, written key by key from the declarations.
+
+    Floats are written with 7 significant digits (a written rotor reads back to within
+    5e-8 relative); each dimensional value carries its unit in the file's unit system.
+
+    Parameters
+    ----------
+    rotor : RotorProperties
+        The rotor.
+    header : str, optional
+        Comment lines written first (each prefixed with ``# ``).
+    description : str, optional
+        The file's ``description``; default the rotor's.
+
+    Returns
+    -------
+    str
+    """
+    out = [f"# {line}".rstrip() for line in header.splitlines()]
+
+    def line(opt: Option, v) -> str:
+        text = toml_value(v) if isinstance(v, str | bool | int) else _number_text(float(v))
+        unit = _SYSTEM_UNITS.get(opt.key, {}).get(rotor.units, opt.unit)
+        return f"{opt.key} = {text}" + (f"  # {unit}" if unit and not isinstance(v, str) else "")
+
+    out += [f"units = {toml_value(rotor.units)}"]
+    out += [f"description = {toml_value(description or rotor.description)}", "", "[rotor]"]
+    out += [line(opt, getattr(rotor, opt.key)) for opt in ROTOR_OPTIONS]
+    out += ["", "[tables]", "# [r/R, value]; linear between stations"]
+    for opt in TABLE_OPTIONS:
+        tab = rotor.tables[opt.key]
+        rows = [
+            f"[{_number_text(r)}, {_number_text(v)}]"
+            for r, v in zip(tab.stations, tab.values, strict=True)
+        ]
+        out.append(f"{opt.key} = [  # {_SYSTEM_UNITS[opt.key][rotor.units]}")
+        out += ["  " + ", ".join(rows[i : i + 3]) + "," for i in range(0, len(rows), 3)]
+        out.append("]")
+    for f in rotor.servoflaps:
+        out += ["", "[[servoflap]]"] + [line(o, getattr(f, o.key)) for o in SERVOFLAP_OPTIONS]
+    return "\n".join(out) + "\n"
+
+
+def rotor_format_markdown() -> str:
+    """The rotor-file format reference (the content of ``docs/rotor-format.md``)."""
+    bounds = [
+        f"| {what} | [{lo:g}, {hi:g}] | {why} |" for lo, hi, what, why in PLAUSIBILITY.values()
+    ]
+    out = [
+        "# Rotor file format",
+        "",
+        "<!-- generated from models/properties.py by `make schema-doc`; do not edit by hand -->",
+        "",
+        "A rotor file is a TOML file describing one rotor and its blade: the scalars of the "
+        "thesis's Table 3.1, spanwise property tables and the servoflaps. Scenarios name it in "
+        "`[rotor] name` and `hhc calibrate` writes one; `models/data/ch47-model.toml` is a "
+        "commented example. Dimensional values are in the file's unit system. Unknown keys "
+        "and sections are rejected, and every error names the file, the section, the key and "
+        "the allowed range.",
+        "",
+        "## Top level",
+        "",
+        options_markdown(TOP_OPTIONS),
+        "",
+        "## [rotor] (required)",
+        "",
+        "The rotor's scalars.",
+        "",
+        options_markdown(ROTOR_OPTIONS),
+        "",
+        "## [tables] (required)",
+        "",
+        "Spanwise tables `[[r/R, value], ...]`, stations strictly increasing from the hinge "
+        "(r/R = e) to the tip (r/R = 1); properties are linear between stations.",
+        "",
+        options_markdown(TABLE_OPTIONS),
+        "",
+        "## [[servoflap]]",
+        "",
+        "One table per trailing-edge servoflap (on every blade); flaps lie inside the "
+        "aerodynamic span (root_cutout to 1), do not overlap, and at least half of each lies "
+        "inboard of the tip-loss station B.",
+        "",
+        options_markdown(SERVOFLAP_OPTIONS),
+        "",
+        "## Physical plausibility",
+        "",
+        "Beyond the hard ranges above, a rotor must look like a rotor. A rotor outside one of "
+        "these bounds is refused unless `[rotor] allow_implausible = true` (which never lifts "
+        "a type, a finiteness or a hard range, nor the servoflap rules).",
+        "",
+        "| quantity | bounds | where the bound comes from |",
+        "|---|---|---|",
+        *bounds,
+    ]
+    return "\n".join(out) + "\n"

@@ -480,15 +480,15 @@ def _bad(mutate):
     [
         (
             lambda d: d["parameter"][0].update(kind="twist"),
-            r"\[\[parameter\]\] #1 \('rg'\): kind = 'twist' unknown; allowed: cg_offset, knot",
+            r"\[\[parameter\]\] #1 \('rg'\) kind: kind = 'twist' is not.*'scale', 'tip_loss'",
         ),
         (
             lambda d: d["parameter"][0].update(bound=[0, 1]),
-            r"\('rg'\): unknown key\(s\) \['bound'\]; allowed: \['bounds', 'kind', 'name', 'span'",
+            r"unknown key 'bound' in \[\[parameter\]\] #1 \('rg'\);.*kind, bounds, start, span",
         ),
         (
             lambda d: d["parameter"][0].update(start=0.4),
-            r"\('rg'\): start = 0.4 lies outside bounds \[0.15, 0.35\]",
+            r"#1 \('rg'\) start: start = 0\.4 lies outside bounds \[0\.15, 0\.35\]",
         ),
         (lambda d: d["parameter"][0].update(bounds=[0.3, 0.2]), r"lower must be below upper"),
         (lambda d: d["parameter"].append(dict(RG)), r"duplicate parameter name\(s\) \['rg'\]"),
@@ -525,7 +525,7 @@ def _bad(mutate):
                     "bounds": [0.5, 2],
                 }
             ),
-            r"table = 'chord' unknown; allowed: mass, torsional_inertia, EI, GJ, cg_offset",
+            r"cfg\.toml: \[\[parameter\]\] #2 \('s'\) table: table = 'chord' is.*'GJ', 'cg_offset'",
         ),
         (
             lambda d: d["parameter"].append(
@@ -535,9 +535,12 @@ def _bad(mutate):
         ),
         (
             lambda d: d["target"][0].update(kind="mass"),
-            r"\[\[target\]\] #1: kind = 'mass' unknown; allowed: frequency, lock_number, node",
+            r"cfg\.toml: \[\[target\]\] #1 kind: kind = 'mass' is not allowed;.*'node', 'response'",
         ),
-        (lambda d: d["target"][0].pop("tolerance"), r"\[\[target\]\] #1: needs a tolerance"),
+        (
+            lambda d: d["target"][0].pop("tolerance"),
+            r"cfg\.toml: \[\[target\]\] #1 missing required key 'tolerance'",
+        ),
         (
             lambda d: d["target"].append(
                 {"kind": "frequency", "mode": "bending 1", "value": 2.0, "tolerance": 0.1}
@@ -554,7 +557,7 @@ def _bad(mutate):
                     "tolerance": 0.1,
                 }
             ),
-            r"input = 'eta_7' unknown; allowed: theta_0",
+            r"cfg\.toml: \[\[target\]\] #2 input: input = 'eta_7' is not.*'eta_c', 'eta_s'",
         ),
         (
             lambda d: d["target"].append(
@@ -592,9 +595,12 @@ def _bad(mutate):
         ),
         (
             lambda d: d["calibration"].update(stars=3),
-            r"\[calibration\]: unknown key\(s\) \['stars'\]",
+            r"cfg\.toml: unknown key 'stars' in \[calibration\]; allowed keys: start, name, notes",
         ),
-        (lambda d: d.update(tables={}), r"config: unknown section\(s\) \['tables'\]"),
+        (
+            lambda d: d.update(tables={}),
+            r"cfg\.toml: unknown key 'tables' in \[top level\]; allowed keys:.*prediction, hold",
+        ),
         (lambda d: d.pop("start"), r"give the start blade either as start = "),
     ],
     ids=lambda v: None if callable(v) else v[:24],

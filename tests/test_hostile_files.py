@@ -118,21 +118,42 @@ def _set(path, value):
 @pytest.mark.parametrize(
     "mutate, pattern",
     [
-        (_set(("rotor",), 5), r"rotor = 5 must be a table \[rotor\]"),
-        (_set(("tables",), 5), r"tables = 5 must be a table \[tables\]"),
-        (_set(("servoflap",), [1, 2]), r"\[\[servoflap\]\] #1 must be a table; got 1"),
+        (_set(("rotor",), 5), r"\[rotor\] must be a table \(section\), got 5"),
+        (_set(("tables",), 5), r"\[tables\] must be a table \(section\), got 5"),
+        (_set(("servoflap",), [1, 2]), r"\[\[servoflap\]\] #1 must be a table \(section\), got 1"),
         (_set(("servoflap",), {"inner": 0.6}), r"servoflap = .* must be an array of tables"),
-        (_set(("units",), ["ft-slug-s"]), r"units = \['ft-slug-s'\] must be a string"),
-        (_set(("description",), 3), r"description = 3 must be a string"),
-        (_set(("rotor", "name"), 5), r"rotor.name = 5 must be a string"),
-        (_set(("rotor", "radius"), True), r"rotor.radius = True must be a positive finite"),
-        (_set(("rotor", "chord"), True), r"rotor.chord = True must be a finite number"),
-        (_set(("rotor", "delta3_deg"), True), r"rotor.delta3_deg = True must lie in"),
-        (_set(("rotor", "pitch_link_stiffness"), True), r"pitch_link_stiffness = True must be"),
+        (
+            _set(("units",), ["ft-slug-s"]),
+            r"\[top level\] units: units = \['ft-slug-s'\] is not allowed;.*'ft-slug-s', 'm-kg-s'",
+        ),
+        (
+            _set(("description",), 3),
+            r"\[top level\] description: description = 3 is not allowed; allowed: a string",
+        ),
+        (_set(("rotor", "name"), 5), r"\[rotor\] name: name = 5 is not allowed; allowed: a string"),
+        (_set(("rotor", "radius"), True), r"\[rotor\] radius: true is not a number; allowed: > 0"),
+        (
+            _set(("rotor", "chord"), True),
+            r"\[rotor\] chord: true is not a number; allowed: \(0, 0\.5\]",
+        ),
+        (
+            _set(("rotor", "delta3_deg"), True),
+            r"\[rotor\] delta3_deg: true is not a number; allowed: \[-60, 60\]",
+        ),
+        (
+            _set(("rotor", "pitch_link_stiffness"), True),
+            r"\[rotor\] pitch_link_stiffness: pitch_link_stiffness = true.*\(thesis Sec\. 2\.3\)",
+        ),
         (_set(("rotor", "allow_implausible"), 1), r"allow_implausible = 1 must be true or false"),
-        (_set(("tables", "EI"), [[0.042, True], [1.0, 300.0]]), r"tables.EI: rows must be .*"),
+        (
+            _set(("tables", "EI"), [[0.042, True], [1.0, 300.0]]),
+            r"\[tables\] EI: rows must be \[r/R, value\] number pairs .*true\], \[1\.0, 300\.0\]\]",
+        ),
         (_set(("tables", "EI"), [[0.042, 10**400], [1.0, 300.0]]), r"too large for a float"),
-        (_set(("servoflap", 0, "lift"), True), r"servoflap lift must be a finite number"),
+        (
+            _set(("servoflap", 0, "lift"), True),
+            r"\[\[servoflap\]\] #1 lift: true is not a number; allowed: any finite number",
+        ),
         (_set(("rotor", "radius"), 1e300), r"too extreme to compute with"),
     ],
     ids=[

@@ -143,172 +143,232 @@ CASES = [
     (
         "stations-not-increasing",
         _swap_rows("mass", 1, 2),
-        r"tables\.mass: stations must be strictly increasing; r/R = 0\.2 follows 0\.25",
+        r"\[tables\] mass: stations must be strictly increasing; r/R = 0\.2 follows 0\.25",
     ),
     (
         "station-repeated",
         _table_value("EI", 2, 0, 0.25),
-        r"tables\.EI: stations must be strictly increasing",
+        r"\[tables\] EI: stations must be strictly increasing; r/R = 0\.25 follows 0\.25",
     ),
     (
         "station-inboard-of-hinge",
         _table_value("EI", 0, 0, 0.0),
-        r"tables\.EI: stations must run from the hinge r/R = 0\.042 to the tip",
+        r"\[tables\] EI: stations must run from the hinge r/R = 0\.042 to.*1\]\); got 0\.0 to 1\.0",
     ),
     (
         "station-beyond-tip",
         _table_value("GJ", -1, 0, 1.05),
-        r"tables\.GJ: stations must run from the hinge .*\(inside \[e, 1\]\); got 0\.042 to 1\.05",
+        r"\[tables\] GJ: stations must run from the hinge r/R = 0\.042 to.*got 0\.042 to 1\.05",
     ),
     (
         "station-short-of-tip",
         _table_value("cg_offset", -1, 0, 0.95),
-        r"tables\.cg_offset: stations must run from the hinge",
+        r"\[tables\] cg_offset: stations must run from the hinge r/R =.*got 0\.042 to 0\.95",
     ),
     (
         "single-row",
         _set(("tables", "GJ"), [[0.042, 569.67]]),
-        r"tables\.GJ: needs at least two \[r/R, value\] rows",
+        r"\[tables\] GJ: needs at least two \[r/R, value\] rows",
     ),
     (
         "rows-not-pairs",
         _set(("tables", "GJ"), [[0.042, 569.67, 1.0], [1.0, 569.67, 1.0]]),
-        r"tables\.GJ: rows must be \[r/R, value\] pairs",
+        r"\[tables\] GJ: rows must be \[r/R, value\] pairs; got .*\[1\.0, 569\.67, 1\.0\]\]",
     ),
     (
         "row-not-numeric",
         _set(("tables", "GJ"), [["hinge", 569.67], [1.0, 569.67]]),
-        r"tables\.GJ: rows must be \[r/R, value\] number pairs",
+        r"\[tables\] GJ: rows must be \[r/R, value\] number pairs \(true,.*\[1\.0, 569\.67\]\]",
     ),
     # positive properties
     (
         "negative-mass",
         _table_value("mass", 2, 1, -0.01),
-        r"tables\.mass: value -0\.01 at r/R = 0\.25 must be positive",
+        r"\[tables\] mass: value -0\.01 at r/R = 0\.25 must be positive",
     ),
-    ("zero-mass", _table_value("mass", 0, 1, 0.0), r"tables\.mass: value 0\.0 at r/R = 0\.042"),
-    ("zero-EI", _table_value("EI", 3, 1, 0.0), r"tables\.EI: value 0\.0 .* must be positive"),
-    ("negative-GJ", _table_value("GJ", 1, 1, -5.0), r"tables\.GJ: value -5\.0 .* must be positive"),
+    (
+        "zero-mass",
+        _table_value("mass", 0, 1, 0.0),
+        r"\[tables\] mass: value 0\.0 at r/R = 0\.042 must be positive",
+    ),
+    (
+        "zero-EI",
+        _table_value("EI", 3, 1, 0.0),
+        r"\[tables\] EI: value 0\.0 at r/R = 0\.75 must be positive",
+    ),
+    (
+        "negative-GJ",
+        _table_value("GJ", 1, 1, -5.0),
+        r"\[tables\] GJ: value -5\.0 at r/R = 1\.0 must be positive",
+    ),
     (
         "zero-inertia",
         _table_value("torsional_inertia", 4, 1, 0.0),
-        r"tables\.torsional_inertia: value 0\.0 .* must be positive",
+        r"\[tables\] torsional_inertia: value 0\.0 at r/R = 0\.75 must be positive",
     ),
-    ("nan-table", _table_value("mass", 1, 1, NAN), r"tables\.mass: contains NaN or infinite"),
-    ("inf-table", _table_value("EI", 1, 1, INF), r"tables\.EI: contains NaN or infinite"),
-    ("nan-station", _table_value("GJ", 0, 0, NAN), r"tables\.GJ: contains NaN or infinite"),
+    (
+        "nan-table",
+        _table_value("mass", 1, 1, NAN),
+        r"\[tables\] mass: contains NaN or infinite values",
+    ),
+    ("inf-table", _table_value("EI", 1, 1, INF), r"\[tables\] EI: contains NaN or infinite values"),
+    (
+        "nan-station",
+        _table_value("GJ", 0, 0, NAN),
+        r"\[tables\] GJ: contains NaN or infinite values",
+    ),
     (
         "nan-scalar",
         _set(("rotor", "radius"), NAN),
-        r"rotor\.radius = nan must be a positive finite number",
+        r"\[rotor\] radius: nan is not a number; allowed: > 0",
     ),
     (
         "nan-ratio",
         _set(("rotor", "hinge_offset"), NAN),
-        r"rotor\.hinge_offset = nan must be a finite number",
+        r"\[rotor\] hinge_offset: nan is not a number; allowed: \[0, 0\.3\]",
     ),
     # unknown keys and missing parts
-    ("unknown-top-key", _set(("colour",), "green"), r"unknown key\(s\) \['colour'\]; allowed"),
-    ("unknown-rotor-key", _set(("rotor", "rpm"), 1300.0), r"\[rotor\]: unknown key\(s\) \['rpm'\]"),
+    (
+        "unknown-top-key",
+        _set(("colour",), "green"),
+        r"unknown key 'colour' in \[top level\]; allowed keys: units,.*tables, servoflap",
+    ),
+    (
+        "unknown-rotor-key",
+        _set(("rotor", "rpm"), 1300.0),
+        r"unknown key 'rpm' in \[rotor\]; allowed keys: name, blades,.*allow_implausible",
+    ),
     (
         "unknown-table",
         _set(("tables", "EA"), [[0.042, 1.0], [1.0, 1.0]]),
-        r"\[tables\]: unknown table\(s\) \['EA'\]",
+        r"unknown key 'EA' in \[tables\]; allowed keys: mass,.*EI, GJ, cg_offset",
     ),
     (
         "unknown-flap-key",
         _set(("servoflap", 0, "span"), 0.2),
-        r"\[\[servoflap\]\] #1: unknown key\(s\) \['span'\]",
+        r"unknown key 'span' in \[\[servoflap\]\] #1; allowed keys: inner,.*chord_fraction",
     ),
-    ("missing-units", _del(("units",)), r"missing section or key 'units'"),
-    ("missing-rotor", _del(("rotor",)), r"missing section or key 'rotor'"),
-    ("missing-tables", _del(("tables",)), r"missing section or key 'tables'"),
-    ("missing-rotor-key", _del(("rotor", "radius")), r"\[rotor\]: missing key\(s\) \['radius'\]"),
-    ("missing-table", _del(("tables", "GJ")), r"tables: missing GJ"),
+    ("missing-units", _del(("units",)), r"\[top level\] missing required key 'units'"),
+    ("missing-rotor", _del(("rotor",)), r"missing required section \[rotor\]"),
+    ("missing-tables", _del(("tables",)), r"missing required section \[tables\]"),
+    ("missing-rotor-key", _del(("rotor", "radius")), r"\[rotor\] missing required key 'radius'"),
+    ("missing-table", _del(("tables", "GJ")), r"\[tables\] missing required key 'GJ'"),
     (
         "missing-flap-key",
         _del(("servoflap", 0, "lift")),
-        r"\[\[servoflap\]\] #1: missing key\(s\) \['lift'\]",
+        r"\[\[servoflap\]\] #1 missing required key 'lift'",
     ),
     (
         "unknown-units",
         _set(("units",), "furlong-firkin-fortnight"),
-        r"units 'furlong-firkin-fortnight' unknown; allowed: ft-slug-s, m-kg-s",
+        r"\[top level\] units: units = 'furlong-firkin-fortnight' is not.*'ft-slug-s', 'm-kg-s'",
     ),
     # servoflaps
     (
         "flap-inboard-of-cutout",
         _set(("servoflap", 0, "inner"), 0.1),
-        r"servoflap span 0\.1-0\.8 lies outside the aerodynamic span r/R = 0\.2-1\.0",
+        r"\[\[servoflap\]\]: servoflap span 0\.1-0\.8 lies outside the.*move it inside",
     ),
     (
         "flap-beyond-tip",
         _set(("servoflap", 0, "outer"), 1.1),
-        r"servoflap span 0\.6-1\.1 lies outside the aerodynamic span",
+        r"\[\[servoflap\]\]: servoflap span 0\.6-1\.1 lies outside the.*move it inside",
     ),
-    ("flaps-overlap", _add_flap(0.7, 0.9), r"servoflaps 0\.6-0\.8 and 0\.7-0\.9 overlap"),
+    (
+        "flaps-overlap",
+        _add_flap(0.7, 0.9),
+        r"\[\[servoflap\]\]: servoflaps 0\.6-0\.8 and 0\.7-0\.9 overlap; flaps.*must not overlap",
+    ),
     (
         "flap-inner-above-outer",
         _set(("servoflap", 0, "inner"), 0.9),
-        r"servoflap span 0\.9-0\.8: outer edge must lie outboard of the inner edge",
+        r"\[\[servoflap\]\] #1: servoflap span 0\.9-0\.8: outer edge must lie.*of the inner edge",
     ),
     (
         "flap-zero-length",
         _set(("servoflap", 0, "inner"), 0.8),
-        r"servoflap span 0\.8-0\.8: outer edge must lie outboard",
+        r"\[\[servoflap\]\] #1: servoflap span 0\.8-0\.8: outer edge must lie.*of the inner edge",
     ),
     (
         "flap-chord-fraction",
         _set(("servoflap", 0, "chord_fraction"), 1.2),
-        r"servoflap chord_fraction 1\.2 must lie in \(0, 1\)",
+        r"\[\[servoflap\]\] #1 chord_fraction: chord_fraction = 1\.2 is.*allowed range \(0, 1\)",
     ),
-    ("flap-nan", _set(("servoflap", 0, "lift"), NAN), r"servoflap lift must be a finite number"),
+    (
+        "flap-nan",
+        _set(("servoflap", 0, "lift"), NAN),
+        r"\[\[servoflap\]\] #1 lift: nan is not a number; allowed: any finite number",
+    ),
     # rotor scalars
-    ("blades-2", _set(("rotor", "blades"), 2), r"rotor\.blades = 2: needs an integer >= 3"),
-    ("blades-float", _set(("rotor", "blades"), 3.5), r"rotor\.blades = 3\.5: needs an integer"),
-    ("blades-bool", _set(("rotor", "blades"), True), r"rotor\.blades = True: needs an integer"),
+    (
+        "blades-2",
+        _set(("rotor", "blades"), 2),
+        r"\[rotor\] blades: blades = 2 is outside the allowed range: integer >= 3",
+    ),
+    (
+        "blades-float",
+        _set(("rotor", "blades"), 3.5),
+        r"\[rotor\] blades: 3\.5 is not an integer; allowed: integer >= 3",
+    ),
+    (
+        "blades-bool",
+        _set(("rotor", "blades"), True),
+        r"\[rotor\] blades: true is not an integer; allowed: integer >= 3",
+    ),
     (
         "radius-negative",
         _set(("rotor", "radius"), -5.0),
-        r"rotor\.radius = -5\.0 must be a positive",
+        r"\[rotor\] radius: radius = -5\.0 is outside the allowed range > 0",
     ),
-    ("rpm-zero", _set(("rotor", "rotor_speed_rpm"), 0.0), r"rotor\.rotor_speed_rpm = 0\.0 must be"),
-    ("ct-sigma-zero", _set(("rotor", "ct_sigma"), 0.0), r"rotor\.ct_sigma = 0\.0 must be"),
+    (
+        "rpm-zero",
+        _set(("rotor", "rotor_speed_rpm"), 0.0),
+        r"\[rotor\] rotor_speed_rpm: rotor_speed_rpm = 0\.0 is outside the allowed range > 0",
+    ),
+    (
+        "ct-sigma-zero",
+        _set(("rotor", "ct_sigma"), 0.0),
+        r"\[rotor\] ct_sigma: ct_sigma = 0\.0 is outside the allowed range > 0",
+    ),
     (
         "chord-zero",
         _set(("rotor", "chord"), 0.0),
-        r"rotor\.chord = 0\.0 outside the allowed range \(0\.0, 0\.5\]",
+        r"\[rotor\] chord: chord = 0\.0 is outside the allowed range \(0, 0\.5\]",
     ),
     (
         "hinge-too-far",
         _set(("rotor", "hinge_offset"), 0.35),
-        r"rotor\.hinge_offset = 0\.35 outside",
+        r"\[rotor\] hinge_offset: hinge_offset = 0\.35 is outside the.*range \[0, 0\.3\]",
     ),
     (
         "cutout-inboard-of-hinge",
         _set(("rotor", "root_cutout"), 0.03),
-        r"rotor\.root_cutout = 0\.03 lies inboard of the hinge",
+        r"\[rotor\] root_cutout: root_cutout = 0\.03 lies inboard of the.*>= the hinge offset",
     ),
-    ("tip-loss-range", _set(("rotor", "tip_loss"), 0.4), r"rotor\.tip_loss = 0\.4 outside"),
+    (
+        "tip-loss-range",
+        _set(("rotor", "tip_loss"), 0.4),
+        r"\[rotor\] tip_loss: tip_loss = 0\.4 is outside the allowed range \(0\.5, 1\]",
+    ),
     (
         "tip-loss-inboard-of-cutout",
         lambda d: (_set(("rotor", "root_cutout"), 0.85)(d), _set(("rotor", "tip_loss"), 0.8)(d)),
-        r"rotor\.tip_loss must lie outboard of rotor\.root_cutout",
+        r"\[rotor\] tip_loss: tip_loss = 0\.8 must lie outboard of root_cutout = 0\.85",
     ),
     (
         "pitch-link-zero",
         _set(("rotor", "pitch_link_stiffness"), 0),
-        r"rotor\.pitch_link_stiffness = 0 must be 'rigid' or positive",
+        r"\[rotor\] pitch_link_stiffness: pitch_link_stiffness = 0 must.*\(thesis Sec\. 2\.3\)",
     ),
     (
         "pitch-link-negative",
         _set(("rotor", "pitch_link_stiffness"), -10.0),
-        r"rotor\.pitch_link_stiffness = -10\.0 must be 'rigid' or positive",
+        r"\[rotor\] pitch_link_stiffness: pitch_link_stiffness = -10\.0.*\(thesis Sec\. 2\.3\)",
     ),
     (
         "pitch-link-word",
         _set(("rotor", "pitch_link_stiffness"), "soft"),
-        r"rotor\.pitch_link_stiffness = 'soft': give 'rigid' or a positive number",
+        r"\[rotor\] pitch_link_stiffness: pitch_link_stiffness = 'soft':.*\(torque per radian\)",
     ),
     (
         "delta3-range",
@@ -316,12 +376,12 @@ CASES = [
             _set(("rotor", "pitch_link_stiffness"), 100.0)(d),
             _set(("rotor", "delta3_deg"), 75.0)(d),
         ),
-        r"rotor\.delta3_deg = 75\.0 must lie in \[-60, 60\] deg",
+        r"\[rotor\] delta3_deg: delta3_deg = 75\.0 is outside the allowed range \[-60, 60\]",
     ),
     (
         "delta3-rigid-link",
         _set(("rotor", "delta3_deg"), 10.0),
-        r"rotor\.delta3_deg != 0 needs a finite pitch_link_stiffness",
+        r"\[rotor\] delta3_deg: delta3_deg != 0 needs a finite.*pitch-link spring\)",
     ),
 ]
 
@@ -372,7 +432,9 @@ def test_dict_source_is_named():
     """rotor_from_dict names the given source (e.g. a caller's label) in its messages."""
     data = builtin_dict()
     data["rotor"]["blades"] = 1
-    with pytest.raises(RotorInputError, match=r"^my-label: rotor\.blades = 1"):
+    with pytest.raises(
+        RotorInputError, match=r"^my-label: \[rotor\] blades: blades = 1 is outside"
+    ):
         rotor_from_dict(data, "my-label")
 
 
