@@ -45,6 +45,8 @@ bench: install
 
 schema-doc: install
 	$(BIN)/python -c "import sys; from hhc.studies.schema import reference_markdown; sys.stdout.write(reference_markdown())" > docs/scenario-format.md
+	$(BIN)/python -c "import sys; from hhc.models.properties import rotor_format_markdown; sys.stdout.write(rotor_format_markdown())" > docs/rotor-format.md
+	$(BIN)/python -c "import sys; from hhc.models.calibration_config import calibration_format_markdown; sys.stdout.write(calibration_format_markdown())" > docs/calibration-format.md
 
 # the Sphinx site in docs/_build/html: API reference, scenario format, modelling notes and the
 # gallery (runs examples/*.py); warnings are errors.  Needs the docs extra (installed here).

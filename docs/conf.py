@@ -140,17 +140,23 @@ def write_api_pages(app) -> None:
 
 
 def check_scenario_format(app) -> None:
-    """docs/scenario-format.md must be what the option schema generates (``make schema-doc``)."""
+    """The generated format references must be current (``make schema-doc``)."""
     from sphinx.util import logging
 
+    from hhc.models.calibration_config import calibration_format_markdown
+    from hhc.models.properties import rotor_format_markdown
     from hhc.studies.schema import reference_markdown
 
-    path = HERE / "scenario-format.md"
-    if not path.exists() or path.read_text() != reference_markdown():
-        logging.getLogger(__name__).warning(
-            "docs/scenario-format.md is not what hhc.studies.schema generates: run "
-            "`make schema-doc`"
-        )
+    for name, generate in (
+        ("scenario-format.md", reference_markdown),
+        ("rotor-format.md", rotor_format_markdown),
+        ("calibration-format.md", calibration_format_markdown),
+    ):
+        path = HERE / name
+        if not path.exists() or path.read_text() != generate():
+            logging.getLogger(__name__).warning(
+                f"docs/{name} is not what its declarations generate: run `make schema-doc`"
+            )
 
 
 #: ``|x|`` (a magnitude, as the project's docstrings write it in plain text), with a

@@ -914,7 +914,8 @@ def calibration_format_markdown() -> str:
         log = {True: "fitted in log space", False: "fitted linearly"}.get(
             spec["log"], "fitted in log space for the positive tables"
         )
-        out += ["", f"### kind = `{kind}`", "", f"{spec['doc']}; {spec['units']}; {log}."]
+        doc = spec["doc"][0].upper() + spec["doc"][1:]
+        out += ["", f"### kind = `{kind}`", "", f"{doc}. Start and bounds: {spec['units']}; {log}."]
         if spec["options"]:
             out += ["", options_markdown(spec["options"])]
     out += [

@@ -987,7 +987,8 @@ def rotor_file_text(rotor: RotorProperties, *, header: str = "", description: st
 def rotor_format_markdown() -> str:
     """The rotor-file format reference (the content of ``docs/rotor-format.md``)."""
     bounds = [
-        f"| {what} | [{lo:g}, {hi:g}] | {why} |" for lo, hi, what, why in PLAUSIBILITY.values()
+        f"| {what} | [{lo:g}, {hi:g}] | {why.replace('|', chr(92) + '|')} |"
+        for lo, hi, what, why in PLAUSIBILITY.values()
     ]
     out = [
         "# Rotor file format",

@@ -12,6 +12,10 @@ from hhc import defaults
 from hhc.cli import build_parser
 from hhc.controllers.registry import CONTROLLERS
 from hhc.errors import ScenarioError
+from hhc.models import calibration_config as cc
+from hhc.models import properties
+from hhc.models.calibration_config import calibration_format_markdown
+from hhc.models.properties import rotor_format_markdown
 from hhc.studies import schema
 from hhc.studies.scenario import default_study, load_scenario, scenario_from_dict
 
@@ -23,6 +27,38 @@ def test_reference_is_current():
     """docs/scenario-format.md is generated from the schema (``make schema-doc``)."""
     text = (ROOT / "docs" / "scenario-format.md").read_text()
     assert text == schema.reference_markdown(), "run `make schema-doc`"
+
+
+@pytest.mark.parametrize(
+    "name, generate",
+    [
+        ("rotor-format.md", rotor_format_markdown),
+        ("calibration-format.md", calibration_format_markdown),
+    ],
+    ids=["rotor", "calibration"],
+)
+def test_file_format_references_are_current(name, generate):
+    """docs/rotor-format.md and docs/calibration-format.md are generated from the declarations
+    in hhc.models.properties and hhc.models.calibration_config (``make schema-doc``)."""
+    assert (ROOT / "docs" / name).read_text() == generate(), "run `make schema-doc`"
+
+
+def test_file_format_references_list_every_key():
+    rotor = rotor_format_markdown()
+    for opt in (*properties.TOP_OPTIONS, *properties.ROTOR_OPTIONS, *properties.TABLE_OPTIONS,
+                *properties.SERVOFLAP_OPTIONS):  # fmt: skip
+        assert f"`{opt.key}`" in rotor
+    for _, _, what, _ in properties.PLAUSIBILITY.values():
+        assert what in rotor
+    cal = calibration_format_markdown()
+    kinds = [*cc.PARAMETER_KINDS.values(), *cc.TARGET_KINDS.values()]
+    for opt in (
+        *cc.CALIBRATION_OPTIONS, *cc.PARAMETER_OPTIONS, *cc.TARGET_OPTIONS, *cc.HOLD_OPTIONS,
+        *cc.PREDICTION_OPTIONS, *(o for spec in kinds for o in spec["options"]),
+    ):  # fmt: skip
+        assert f"`{opt.key}`" in cal
+    for kind in (*cc.PARAMETER_KINDS, *cc.TARGET_KINDS):
+        assert f"### kind = `{kind}`" in cal
 
 
 def test_reference_lists_every_key():
