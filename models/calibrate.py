@@ -51,6 +51,7 @@ import numpy as np
 import scipy.optimize
 
 from hhc._files import parse_toml, write_text
+from hhc._validation import check_int
 from hhc.errors import CalibrationError, ModelError, RotorInputError
 from hhc.options import file_error
 
@@ -1159,8 +1160,7 @@ def calibrate(
         The best fit misses a target (``strict``); ``.result`` holds its report.
     """
     cfg = load_calibration(config) if isinstance(config, str | Path) else config
-    if not isinstance(ensemble, int) or isinstance(ensemble, bool) or ensemble < 0:
-        raise RotorInputError(f"ensemble = {ensemble!r} must be an integer >= 0")
+    ensemble = check_int("ensemble", ensemble, 0, error=RotorInputError)
     say = progress or (lambda _msg: None)
     t0 = time.perf_counter()
     prob = _Problem(cfg)

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hhc._limits import check_memory
+from hhc._validation import check_int
 from hhc.errors import ModelError, RotorInputError
 
 from .properties import NondimensionalBlade
@@ -115,12 +116,7 @@ def make_mesh(blade: NondimensionalBlade, n_elements: int = 40, *, rotating: boo
     RotorInputError
         If ``n_elements`` is not an integer >= 2.
     """
-    if (
-        isinstance(n_elements, bool)
-        or not isinstance(n_elements, int | np.integer)
-        or n_elements < 2
-    ):
-        raise RotorInputError(f"n_elements = {n_elements!r} must be an integer >= 2")
+    n_elements = check_int("n_elements", n_elements, 2, error=RotorInputError)
     r = blade.r
     # dense mass, stiffness and eigenvector matrices of the (DOF_PER_NODE (elements + 1))^2
     # problem and the solver's workspace: about 8 of them

@@ -12,15 +12,34 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hhc._validation import is_number
 from hhc.errors import RotorInputError
+from hhc.options import Option, Table
 
 __all__ = [
+    "FLIGHT_OPTIONS",
     "FlightCondition",
     "InflowState",
     "pitt_peters_matrices",
     "trim_inflow",
 ]
+
+
+#: the flight condition's keys (a scenario's ``[flight]`` table): below alpha_d = -20 deg
+#: (strong upflow through the disk, towards the windmill and vortex-ring states where momentum
+#: inflow is invalid) the Pitt-Peters model in the disk angle yields unstable inflow dynamics
+FLIGHT_OPTIONS = (
+    Option("mu", "float", 0.0, "advance ratio", lo=0.0, hi=1.0),
+    Option(
+        "alpha_d_deg", "float", None,
+        "disk angle to the free stream (90 = axial flight, 0 = edgewise)", unit="deg",
+        lo=-20.0, hi=90.0, default_doc="90 in hover (mu = 0), 0 for mu > 0",
+    ),
+    Option(
+        "ct_sigma", "float", None, "blade loading C_T/sigma", lo=0.0, hi=0.3, lo_open=True,
+        default_doc="the rotor file's",
+    ),
+)  # fmt: skip
+_CLIMB = Option("climb_ratio", "float", 0.0, "axial climb velocity ratio", lo=0.0)
 
 
 @dataclass(frozen=True)
@@ -47,34 +66,15 @@ class FlightCondition:
     climb_ratio: float = 0.0
 
     def __post_init__(self) -> None:
-        def bad(name, v, rng):
-            raise RotorInputError(f"flight {name} = {v!r} outside the allowed range {rng}")
-
-        if not is_number(self.mu) or not math.isfinite(self.mu) or self.mu < 0:
-            bad("mu", self.mu, "mu >= 0")
-        if self.mu > 1.0:
-            bad("mu", self.mu, "0 <= mu <= 1")
-        if self.alpha_d_deg is not None:
-            a = self.alpha_d_deg
-            if not is_number(a) or not math.isfinite(a) or not -20.0 <= a <= 90.0:
-                # below about -20 deg (strong upflow through the disk, towards the windmill
-                # and vortex-ring states where momentum inflow is invalid) the Pitt-Peters
-                # model in the disk angle yields unstable inflow dynamics
-                bad("alpha_d_deg", a, "[-20, 90] deg (momentum/Pitt-Peters inflow validity)")
-            if a == 90.0 and self.mu > 0:
-                raise RotorInputError(
-                    "flight alpha_d_deg = 90 (axial flight) needs mu = 0; give climb_ratio for "
-                    "axial speed, or a disk angle below 90 deg for forward flight"
-                )
-        if self.ct_sigma is not None and (
-            not is_number(self.ct_sigma)
-            or not math.isfinite(self.ct_sigma)
-            or not 0 < self.ct_sigma <= 0.3
-        ):
-            bad("ct_sigma", self.ct_sigma, "(0, 0.3]")
+        keys = (*FLIGHT_OPTIONS, _CLIMB)
+        given = {o.key: getattr(self, o.key) for o in keys if getattr(self, o.key) is not None}
+        Table(given, "flight", "", RotorInputError).read_all(keys)
+        if self.alpha_d_deg == 90.0 and self.mu > 0:
+            raise RotorInputError(
+                "flight alpha_d_deg = 90 (axial flight) needs mu = 0; give climb_ratio for "
+                "axial speed, or a disk angle below 90 deg for forward flight"
+            )
         c = self.climb_ratio
-        if not is_number(c) or not math.isfinite(c) or c < 0:
-            bad("climb_ratio", c, ">= 0")
         if c > 0 and self.alpha_deg != 90.0:
             raise RotorInputError("flight climb_ratio > 0 applies to axial flight (alpha_d = 90)")
 

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hhc._validation import check_int
 from hhc.errors import ModelError, RotorInputError
 
 from .fem import DOF_PER_NODE, BladeFE, constrained_blade
@@ -233,8 +234,7 @@ def blade_modes(
     ModelError
         If the eigenproblem fails or gives a non-positive eigenvalue.
     """
-    if not isinstance(n_modes, int | np.integer) or n_modes < 1:
-        raise RotorInputError(f"n_modes = {n_modes!r} must be a positive integer")
+    n_modes = check_int("n_modes", n_modes, 1, error=RotorInputError)
     fe = constrained_blade(blade, n_elements, rotating=rotating)
     nfree = fe.K.shape[0]
     if n_modes > nfree:

@@ -452,8 +452,8 @@ def test_flap_spans_given_to_build_model_are_validated():
     "kwargs,pattern",
     [
         ({"inflow": "static"}, r"inflow = 'static'; allowed: dynamic, quasi-static, off"),
-        ({"n_elements": 1}, r"n_elements = 1 must be an integer >= 2"),
-        ({"n_modes": 0}, r"n_modes = 0 must be a positive integer"),
+        ({"n_elements": 1}, r"n_elements must be an integer >= 2; got 1"),
+        ({"n_modes": 0}, r"n_modes must be an integer >= 1; got 0"),
         ({"n_modes": 500, "n_elements": 10}, r"n_modes = 500 exceeds"),
     ],
     ids=["inflow", "n_elements", "n_modes", "n_modes-too-many"],
@@ -467,16 +467,28 @@ def test_model_options_validated(kwargs, pattern):
 @pytest.mark.parametrize(
     "kwargs,pattern",
     [
-        ({"mu": -0.1}, r"flight mu = -0\.1 outside the allowed range mu >= 0"),
-        ({"mu": 1.5}, r"flight mu = 1\.5 outside the allowed range 0 <= mu <= 1"),
-        ({"mu": NAN}, r"flight mu = nan outside"),
-        ({"mu": 0.2, "alpha_d_deg": 91.0}, r"flight alpha_d_deg = 91\.0 outside .*\[-20, 90\] deg"),
-        ({"mu": 0.2, "alpha_d_deg": -25.0}, r"flight alpha_d_deg = -25\.0 outside"),
-        ({"mu": 0.2, "alpha_d_deg": NAN}, r"flight alpha_d_deg = nan outside"),
+        ({"mu": -0.1}, r"\[flight\] mu: mu = -0\.1 is outside the allowed range \[0, 1\]"),
+        ({"mu": 1.5}, r"\[flight\] mu: mu = 1\.5 is outside the allowed range \[0, 1\]"),
+        ({"mu": NAN}, r"\[flight\] mu: nan is not a number; allowed: \[0, 1\]"),
+        (
+            {"mu": 0.2, "alpha_d_deg": 91.0},
+            r"\[flight\] alpha_d_deg: alpha_d_deg = 91\.0 is outside.* \[-20, 90\]",
+        ),
+        (
+            {"mu": 0.2, "alpha_d_deg": -25.0},
+            r"\[flight\] alpha_d_deg: alpha_d_deg = -25\.0 is outside",
+        ),
+        ({"mu": 0.2, "alpha_d_deg": NAN}, r"\[flight\] alpha_d_deg: nan is not a number"),
         ({"mu": 0.2, "alpha_d_deg": 90.0}, r"alpha_d_deg = 90 \(axial flight\) needs mu = 0"),
-        ({"ct_sigma": 0.0}, r"flight ct_sigma = 0\.0 outside the allowed range \(0, 0\.3\]"),
-        ({"ct_sigma": 0.5}, r"flight ct_sigma = 0\.5 outside"),
-        ({"climb_ratio": -0.1}, r"flight climb_ratio = -0\.1 outside the allowed range >= 0"),
+        (
+            {"ct_sigma": 0.0},
+            r"\[flight\] ct_sigma: ct_sigma = 0\.0 is outside the allowed range \(0, 0\.3\]",
+        ),
+        ({"ct_sigma": 0.5}, r"\[flight\] ct_sigma: ct_sigma = 0\.5 is outside"),
+        (
+            {"climb_ratio": -0.1},
+            r"\[flight\] climb_ratio: climb_ratio = -0\.1 is outside the allowed range >= 0",
+        ),
         ({"mu": 0.2, "climb_ratio": 0.05}, r"climb_ratio > 0 applies to axial flight"),
     ],
     ids=[

@@ -11,6 +11,7 @@ regenerate it with ``make schema-doc``).  The
 from __future__ import annotations
 
 from hhc import defaults
+from hhc.models.inflow import FLIGHT_OPTIONS
 from hhc.options import REQUIRED, Option, options_markdown
 
 __all__ = [
@@ -51,19 +52,6 @@ ROTOR_OPTIONS = (
         "inflow", "str", "dynamic",
         "inflow model: Pitt-Peters dynamic inflow, quasi-static, or none",
         choices=INFLOW_CHOICES,
-    ),
-)  # fmt: skip
-
-FLIGHT_OPTIONS = (
-    Option("mu", "float", 0.0, "advance ratio", lo=0.0, hi=1.0),
-    Option(
-        "alpha_d_deg", "float", None,
-        "disk angle to the free stream (90 = axial flight, 0 = edgewise)", unit="deg",
-        lo=-20.0, hi=90.0, default_doc="90 in hover (mu = 0), 0 for mu > 0",
-    ),
-    Option(
-        "ct_sigma", "float", None, "blade loading C_T/sigma", lo=0.0, hi=0.3, lo_open=True,
-        default_doc="the rotor file's",
     ),
 )  # fmt: skip
 
