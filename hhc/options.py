@@ -47,6 +47,7 @@ __all__ = [
     "file_error",
     "format_value",
     "freeze",
+    "document_options",
     "options_markdown",
     "range_text",
     "thaw",
@@ -598,3 +599,45 @@ def options_markdown(options: Sequence[Option]) -> str:
         cells = [f"`{o.key}`", o.allowed_text(), o.default_text(), o.unit or "", o.doc]
         lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     return "\n".join(lines)
+
+
+_TYPES = {"floats": "tuple of float", "float_or_floats": "float or tuple of float",
+          "three": "tuple of 3 float", "spans": "tuple of spans", "raw": "object"}  # fmt: skip
+
+
+def document_options(*options: Option) -> Callable[[type], type]:
+    """A class decorator: the line ``{options}`` of the class docstring becomes a numpydoc
+    entry per option (type, description, unit, allowed values, default).
+
+    A dataclass whose fields are options documents them once, in the declaration.
+
+    Parameters
+    ----------
+    *options : Option
+        The options, in docstring order.
+
+    Returns
+    -------
+    callable
+        The decorator.
+    """
+
+    def entry(o: Option, indent: str) -> str:
+        kind = _TYPES.get(o.kind, o.kind) + (" or None" if o.default is None else "")
+        unit = f" [{o.unit}]" if o.unit else ""
+        default = "" if o.required else f"; default {o.default_text()}"
+        plain = o.kind == "raw" or (o.kind == "str" and not o.choices)
+        allowed = "" if plain else f"; {o.allowed_text()}"
+        text = f"{o.doc[:1].upper()}{o.doc[1:]}{unit}{allowed}{default}."
+        return f"{indent}{o.key} : {kind}\n{indent}    {text}"
+
+    def decorate(cls: type) -> type:
+        lines = (cls.__doc__ or "").split("\n")
+        for i, line in enumerate(lines):
+            if line.strip() == "{options}":
+                indent = line[: len(line) - len(line.lstrip())]
+                lines[i] = "\n".join(entry(o, indent) for o in options)
+        cls.__doc__ = "\n".join(lines)
+        return cls
+
+    return decorate

@@ -24,7 +24,15 @@ import numpy as np
 
 from hhc._files import parse_toml, read_text
 from hhc.errors import RotorInputError
-from hhc.options import REQUIRED, TOP, Option, Table, file_error, options_markdown
+from hhc.options import (
+    REQUIRED,
+    TOP,
+    Option,
+    Table,
+    document_options,
+    file_error,
+    options_markdown,
+)
 
 from .inflow import FlightCondition
 from .properties import BUILTIN_ROTORS, TABLE_NAMES, RotorProperties, load_rotor, rotor_from_dict
@@ -376,9 +384,15 @@ class Parameter:
         return f"{self.kind}{where}"
 
 
+@document_options(
+    TARGET_OPTIONS[1],
+    TARGET_OPTIONS[2],
+    *TARGET_KINDS["node"]["options"][:2],
+    *(o for o in TARGET_KINDS["response"]["options"] if o.key not in ("magnitude", "tolerance")),
+)
 @dataclass(frozen=True)
 class Target:
-    """One calibration target (see the module docstring for the kinds).
+    """One calibration target (the kinds: :data:`TARGET_KINDS`).
 
     ``value`` is the frequency [per rev], node r/R, Lock number or response magnitude [per
     deg]; ``tolerance`` is relative (ratio within 1 + tolerance) except for nodes (absolute,
@@ -390,41 +404,13 @@ class Target:
         Label, unique among the targets; the config's ``name`` or a default built from the
         target (e.g. ``"flap 1 frequency"``, ``"flap 1 node 1"``, ``"Lock number"``, or the
         output, input, frequency, mu and flap span of a response).
-    kind : str
-        One of :data:`TARGET_KINDS`: ``frequency``, ``node``, ``lock_number`` or ``response``.
     value : float or None
         Target value: mode frequency [per rev], node position [r/R] (in [0, 1]), Lock number,
         or response ``magnitude`` [per deg]; ``None`` for a response given by its phase only.
     tolerance : float or None
         Relative tolerance (met within a factor 1 + tolerance), absolute [r/R] for a node;
         ``None`` for a response without a magnitude.
-    weight : float
-        Factor (> 0) on the target's residuals, default 1.
-    mode : str or None
-        Mode label (``"rigid flap"``, ``"flap K"`` or ``"torsion K"``) of a ``frequency`` or
-        ``node`` target.
-    node : int
-        Which node of the mode (1-based, from the root) a ``node`` target places; default 1.
-    input : str or None
-        Response input: ``theta_0``, ``theta_c``, ``theta_s``, ``eta_0``, ``eta_c`` or
-        ``eta_s`` (``response`` targets only).
-    output : str
-        Response output, one of the model outputs (``CT``, ``CM``, ``CL``, ``CT_sigma``);
-        default ``CT_sigma``.
-    frequency : float or None
-        Response frequency [per rev], >= 0.
-    mu : float
-        Advance ratio of the response, in [0, 1]; default 0 (hover).
-    alpha_d_deg : float or None
-        Disk angle [deg], in [-20, 90]; ``None`` (default) gives axial flight in hover and
-        edgewise flight in forward flight.
-    flap_span : (float, float) or None
-        Span [r1, r2] (r/R) of the servoflap driven by an ``eta_*`` input; ``None`` (default)
-        uses the rotor's first flap.  Not allowed for ``theta_*`` inputs.
-    phase_deg : float or None
-        Target response phase [deg], in [-360, 360]; ``None`` when not fitted.
-    phase_tolerance_deg : float or None
-        Absolute phase tolerance [deg], in (0, 180]; given with ``phase_deg``.
+    {options}
     """
 
     name: str
@@ -450,6 +436,7 @@ class Target:
         return 1
 
 
+@document_options(*PREDICTION_OPTIONS)
 @dataclass(frozen=True)
 class Prediction:
     """A response reported for the fit and the ensemble, never fitted (keys as a response
@@ -457,23 +444,7 @@ class Prediction:
 
     Parameters
     ----------
-    name : str
-        Label; default built from the output, input, frequency, mu and flap span.
-    input : str
-        Input: ``theta_0``, ``theta_c``, ``theta_s``, ``eta_0``, ``eta_c`` or ``eta_s``.
-    output : str
-        Output, one of the model outputs (``CT``, ``CM``, ``CL``, ``CT_sigma``); default
-        ``CT_sigma``.
-    frequency : float
-        Frequency [per rev], >= 0 (required in a config file).
-    mu : float
-        Advance ratio, in [0, 1]; default 0 (hover).
-    alpha_d_deg : float or None
-        Disk angle [deg], in [-20, 90]; ``None`` (default) gives axial flight in hover and
-        edgewise flight in forward flight.
-    flap_span : (float, float) or None
-        Span [r1, r2] (r/R) of the servoflap driven by an ``eta_*`` input; ``None`` (default)
-        uses the rotor's first flap.  Not allowed for ``theta_*`` inputs.
+    {options}
     """
 
     name: str
@@ -485,18 +456,14 @@ class Prediction:
     flap_span: tuple[float, float] | None = None
 
 
+@document_options(*HOLD_OPTIONS)
 @dataclass(frozen=True)
 class Hold:
     """Rescale ``table`` (GJ or EI) so that ``mode`` stays at ``frequency`` [per rev].
 
     Parameters
     ----------
-    table : str
-        The table rescaled as a whole: ``"GJ"`` or ``"EI"``.
-    mode : str
-        Label of the held mode (``"rigid flap"``, ``"flap K"`` or ``"torsion K"``).
-    frequency : float
-        Frequency (> 0) the mode is held at [per rev].
+    {options}
     """
 
     table: str
@@ -504,6 +471,7 @@ class Hold:
     frequency: float
 
 
+@document_options(*CALIBRATION_OPTIONS[2:])
 @dataclass(frozen=True)
 class CalibrationConfig:
     """A validated calibration: start blade, parameters, hold, targets, predictions, options.
@@ -527,27 +495,7 @@ class CalibrationConfig:
         The reported, never fitted, responses (``[[prediction]]``); default none.
     hold : Hold or None
         The ``[hold]`` section; ``None`` (default) for no hold.
-    notes : str
-        Notes copied into the written rotor file's header; default empty.
-    starts : int
-        Number of local fits, in [1, 50]; default 3.
-    screen : int
-        Number of quasi-random screening points that choose the extra starts, in [0, 4096];
-        default 16.
-    seed : int
-        Seed (>= 0) of the quasi-random points; default 0.
-    prior : float
-        Weight (>= 0) of the regularization toward the start, per box width of a parameter;
-        default 0.1.
-    max_evaluations : int
-        Model-evaluation budget of one calibration, >= 10; default 500.
-    member_evaluations : int
-        Model-evaluation budget of one ensemble member, >= 10; default 150.
-    n_modes : int
-        Number of blade modes solved, in [2, 60]; default 9.
-    n_elements : int
-        Minimum number of finite elements of the blade (see :func:`hhc.models.fem.make_mesh`),
-        in [4, 400]; default 40.
+    {options}
     text : str
         The config file's text (set by :func:`load_calibration`; empty when built from a
         dict), hashed by :attr:`sha256`.

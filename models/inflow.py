@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hhc.errors import RotorInputError
-from hhc.options import Option, Table
+from hhc.options import Option, Table, document_options
 
 __all__ = [
     "FLIGHT_OPTIONS",
@@ -28,7 +28,8 @@ __all__ = [
 #: (strong upflow through the disk, towards the windmill and vortex-ring states where momentum
 #: inflow is invalid) the Pitt-Peters model in the disk angle yields unstable inflow dynamics
 FLIGHT_OPTIONS = (
-    Option("mu", "float", 0.0, "advance ratio", lo=0.0, hi=1.0),
+    Option("mu", "float", 0.0, "advance ratio V cos(alpha_d) / (Omega R) (thesis Eq. 2.22)",
+           lo=0.0, hi=1.0),
     Option(
         "alpha_d_deg", "float", None,
         "disk angle to the free stream (90 = axial flight, 0 = edgewise)", unit="deg",
@@ -39,25 +40,20 @@ FLIGHT_OPTIONS = (
         default_doc="the rotor file's",
     ),
 )  # fmt: skip
-_CLIMB = Option("climb_ratio", "float", 0.0, "axial climb velocity ratio", lo=0.0)
+_CLIMB = Option(
+    "climb_ratio", "float", 0.0, "axial climb velocity ratio V / (Omega R) (axial flight only)",
+    lo=0.0,
+)  # fmt: skip
 
 
+@document_options(*FLIGHT_OPTIONS, _CLIMB)
 @dataclass(frozen=True)
 class FlightCondition:
     """Advance ratio, disk angle and blade loading.
 
     Parameters
     ----------
-    mu : float
-        Advance ratio V cos(alpha_d) / (Omega R), >= 0 (thesis Eq. 2.22).
-    alpha_d_deg : float or None
-        Disk angle to the free stream [deg] (90 = axial flight, 0 = edgewise), in
-        [-20, 90] (below, the printed Pitt-Peters inflow is unstable).  ``None``
-        chooses axial (hover) for mu = 0 and edgewise for mu > 0.
-    ct_sigma : float or None
-        Blade loading C_T / sigma; ``None`` takes the rotor file's value.
-    climb_ratio : float
-        Axial climb velocity ratio V / (Omega R) >= 0 (axial flight only).
+    {options}
     """
 
     mu: float = 0.0

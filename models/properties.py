@@ -35,7 +35,16 @@ from hhc._files import parse_toml, read_toml
 from hhc._toml import toml_value
 from hhc._validation import is_number
 from hhc.errors import RotorInputError
-from hhc.options import REQUIRED, TOP, Option, Table, file_error, format_value, options_markdown
+from hhc.options import (
+    REQUIRED,
+    TOP,
+    Option,
+    Table,
+    document_options,
+    file_error,
+    format_value,
+    options_markdown,
+)
 
 __all__ = [
     "BUILTIN_ROTORS",
@@ -306,21 +315,14 @@ PLAUSIBILITY: dict[str, tuple[float, float, str, str]] = {
 }  # fmt: skip
 
 
+@document_options(*SERVOFLAP_OPTIONS)
 @dataclass(frozen=True)
 class Servoflap:
-    """A trailing-edge servoflap on every blade (keys: :data:`SERVOFLAP_OPTIONS`).
+    """A trailing-edge servoflap on every blade (the keys of a ``[[servoflap]]`` table).
 
     Parameters
     ----------
-    inner, outer : float
-        Spanwise edges r/R (inner < outer).
-    chord_fraction : float
-        Flap chord / blade chord (informational; the aerodynamics enter through lift/moment).
-    lift : float
-        n-bar = c_l_eta / a, the flap lift effectiveness normalized by the lift slope.
-    moment : float
-        p-bar = c_m_eta / a about the quarter chord, negative: a trailing-edge-down flap
-        pitches the section nose down (thesis Eq. 2.32).
+    {options}
     """
 
     inner: float
@@ -377,6 +379,7 @@ def _fail(source: str, where: str, msg: str) -> RotorInputError:
     return file_error(RotorInputError, source, where, msg)
 
 
+@document_options(*ROTOR_OPTIONS, *TOP_OPTIONS)
 @dataclass(frozen=True)
 class RotorProperties:
     """A validated rotor: scalars (thesis Table 3.1), spanwise tables and servoflaps.
@@ -386,38 +389,7 @@ class RotorProperties:
 
     Parameters
     ----------
-    name : str
-        Rotor name (the file's ``rotor.name``, else the file stem).
-    units : str
-        Unit system, one of :data:`UNIT_SYSTEMS`: ``"ft-slug-s"`` or ``"m-kg-s"``.
-    blades : int
-        Number of blades N >= 3 (the constant-coefficient MBC model keeps collective and first
-        cyclic only).
-    radius : float
-        Rotor radius R (ft or m), > 0.
-    rotor_speed_rpm : float
-        Rotor speed Omega in rev/min, > 0.
-    air_density : float
-        Air density rho (slug/ft^3 or kg/m^3), > 0.
-    chord : float
-        Blade chord c/R, in (0, 0.5].
-    hinge_offset : float
-        Flap hinge offset e/R, in [0, 0.3].
-    root_cutout : float
-        Root cutout r_c/R (inboard end of the aerodynamic span), in [e, 0.9].
-    tip_loss : float
-        Tip-loss station B (r/R; no lift outboard of it), in (0.5, 1], outboard of the root
-        cutout.
-    lift_slope : float
-        Section lift-curve slope a (1/rad), > 0.
-    ct_sigma : float
-        Nominal blade loading C_T/sigma, > 0 (sets the 1 g reference C_T0 = sigma C_T/sigma).
-    pitch_link_stiffness : float or str
-        ``"rigid"`` or the pitch-link torsional stiffness k (torque per radian,
-        force*length/rad), > 0.
-    delta3_deg : float
-        Pitch-flap coupling angle delta_3 (degrees), in [-60, 60]; non-zero needs a finite
-        ``pitch_link_stiffness``.
+    {options}
     tables : dict of str to SpanTable
         The spanwise tables of :data:`TABLE_NAMES`, stations r/R from e to 1, values in the
         file's units.
@@ -425,11 +397,6 @@ class RotorProperties:
         The blade's servoflaps, inside the aerodynamic span and not overlapping (may be empty).
     source : str, optional
         Where the rotor came from (file path or built-in name); prefixes error messages.
-    description : str, optional
-        Free text from the file's ``description``.
-    allow_implausible : bool, optional
-        Accept a rotor outside the plausibility bounds of :data:`PLAUSIBILITY` (the hard
-        checks still apply).
 
     Raises
     ------
