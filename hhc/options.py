@@ -49,6 +49,7 @@ __all__ = [
     "freeze",
     "document_options",
     "options_markdown",
+    "reference_markdown",
     "range_text",
     "thaw",
 ]
@@ -641,3 +642,31 @@ def document_options(*options: Option) -> Callable[[type], type]:
         return cls
 
     return decorate
+
+
+def reference_markdown(title: str, origin: str, intro: str, sections: Iterable) -> str:
+    """A generated file-format reference: title, intro, then a heading, text and options table
+    per section.
+
+    Parameters
+    ----------
+    title : str
+        The page title.
+    origin : str
+        The module that declares the format (named in the do-not-edit comment).
+    intro : str
+        The first paragraph.
+    sections : iterable of (str, str, sequence of Option)
+        ``(heading, text, options)``: a markdown heading, a paragraph (may be empty) and the
+        options tabulated (may be empty).
+
+    Returns
+    -------
+    str
+    """
+    out = [f"# {title}", "", f"<!-- generated from {origin} by `make schema-doc`; do not edit "
+           "by hand -->", "", intro]  # fmt: skip
+    for heading, text, options in sections:
+        out += ["", heading] + (["", text] if text else [])
+        out += ["", options_markdown(options)] if options else []
+    return "\n".join(out) + "\n"

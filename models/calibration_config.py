@@ -31,7 +31,7 @@ from hhc.options import (
     Table,
     document_options,
     file_error,
-    options_markdown,
+    reference_markdown,
 )
 
 from .inflow import FlightCondition
@@ -829,68 +829,60 @@ def load_calibration(path: str | Path) -> CalibrationConfig:
 
 def calibration_format_markdown() -> str:
     """The calibration-config format reference (the content of ``docs/calibration-format.md``)."""
-    out = [
-        "# Calibration config format",
-        "",
-        "<!-- generated from models/calibration_config.py by `make schema-doc`; do not edit by "
-        "hand -->",
-        "",
+    logs = {True: "fitted in log space", False: "fitted linearly"}
+
+    def kinds(table: dict, units: bool) -> list:
+        out = []
+        for kind, spec in table.items():
+            text = spec["doc"][0].upper() + spec["doc"][1:] + "."
+            if units:
+                log = logs.get(spec["log"], "fitted in log space for the positive tables")
+                text += f" Start and bounds: {spec['units']}; {log}."
+            out.append((f"### kind = `{kind}`", text, spec["options"]))
+        return out
+
+    return reference_markdown(
+        "Calibration config format",
+        "models/calibration_config.py",
         "A calibration config is a TOML file that `hhc calibrate CONFIG -o ROTOR.toml` fits: "
-        "blade properties the data do not give (`[[parameter]]`, each within plausible "
-        "bounds) are adjusted until the model meets its targets (`[[target]]`: frequencies, "
-        "nodes, the Lock number, responses); `[[prediction]]` responses are reported, never "
-        "fitted. The written rotor file (see the rotor file format) records the fit in its "
-        "header. `models/data/ch47-model.calibration.toml` is an example. Unknown keys and "
-        "sections are rejected, and every error names the file, the section, the key and "
-        "the allowed range.",
-        "",
-        "## [calibration] (required)",
-        "",
-        "The start blade and the fit's options.",
-        "",
-        options_markdown(CALIBRATION_OPTIONS),
-        "",
-        "## [[parameter]] (at least one)",
-        "",
-        "A fitted blade property. Values at table stations with a <= r/R <= b change; the "
-        "stations a and b are inserted into the table, which stays linear between stations. "
-        "Parameters writing the same table need disjoint spans.",
-        "",
-        options_markdown(PARAMETER_OPTIONS),
-    ]
-    for kind, spec in PARAMETER_KINDS.items():
-        log = {True: "fitted in log space", False: "fitted linearly"}.get(
-            spec["log"], "fitted in log space for the positive tables"
-        )
-        doc = spec["doc"][0].upper() + spec["doc"][1:]
-        out += ["", f"### kind = `{kind}`", "", f"{doc}. Start and bounds: {spec['units']}; {log}."]
-        if spec["options"]:
-            out += ["", options_markdown(spec["options"])]
-    out += [
-        "",
-        "## [hold] (optional)",
-        "",
-        "After the parameters are applied, the whole table is rescaled (secant iteration on the "
-        "eigenvalue) so that the mode stays at the frequency; scale parameters over part of the "
-        "span may shape that table (the hold sets its level).",
-        "",
-        options_markdown(HOLD_OPTIONS),
-        "",
-        "## [[target]] (at least one)",
-        "",
-        "What the fit matches; names are unique.",
-        "",
-        options_markdown(TARGET_OPTIONS),
-    ]
-    for kind, spec in TARGET_KINDS.items():
-        out += ["", f"### kind = `{kind}`", "", spec["doc"][0].upper() + spec["doc"][1:] + "."]
-        out += ["", options_markdown(spec["options"])]
-    out += [
-        "",
-        "## [[prediction]]",
-        "",
-        "A response reported for the fit and across the ensemble, never fitted.",
-        "",
-        options_markdown(PREDICTION_OPTIONS),
-    ]
-    return "\n".join(out) + "\n"
+        "blade properties the data do not give (`[[parameter]]`, each within plausible bounds) "
+        "are adjusted until the model meets its targets (`[[target]]`: frequencies, nodes, the "
+        "Lock number, responses); `[[prediction]]` responses are reported, never fitted. The "
+        "written rotor file (see the rotor file format) records the fit in its header. "
+        "`models/data/ch47-model.calibration.toml` is an example. Unknown keys and sections are "
+        "rejected, and every error names the file, the section, the key and the allowed range.",
+        [
+            (
+                "## [calibration] (required)",
+                "The start blade and the fit's options.",
+                CALIBRATION_OPTIONS,
+            ),
+            (
+                "## [[parameter]] (at least one)",
+                "A fitted blade property. Values at table stations with a <= r/R <= b change; "
+                "the stations a and b are inserted into the table, which stays linear between "
+                "stations. Parameters writing the same table need disjoint spans.",
+                PARAMETER_OPTIONS,
+            ),
+            *kinds(PARAMETER_KINDS, units=True),
+            (
+                "## [hold] (optional)",
+                "After the parameters are applied, the whole table is rescaled (secant "
+                "iteration on the eigenvalue) so that the mode stays at the frequency; scale "
+                "parameters over part of the span may shape that table (the hold sets its "
+                "level).",
+                HOLD_OPTIONS,
+            ),
+            (
+                "## [[target]] (at least one)",
+                "What the fit matches; names are unique.",
+                TARGET_OPTIONS,
+            ),
+            *kinds(TARGET_KINDS, units=False),
+            (
+                "## [[prediction]]",
+                "A response reported for the fit and across the ensemble, never fitted.",
+                PREDICTION_OPTIONS,
+            ),
+        ],
+    )

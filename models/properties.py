@@ -43,7 +43,7 @@ from hhc.options import (
     document_options,
     file_error,
     format_value,
-    options_markdown,
+    reference_markdown,
 )
 
 __all__ = [
@@ -112,22 +112,37 @@ def _pitch_link(v, fail):
     return float(v)
 
 
-def _rows(v, fail) -> SpanTable:
-    """A spanwise table ``[[r/R, value], ...]`` as a :class:`SpanTable` (named later)."""
-    if isinstance(v, SpanTable):
+def _span_table(name: str):
+    """The check of table ``name``: ``[[r/R, value], ...]`` rows (or a SpanTable) -> SpanTable."""
+
+    def check(v, fail) -> SpanTable:
+        if not isinstance(v, SpanTable):
+            if not (isinstance(v, list) and all(isinstance(r, list) and len(r) == 2 for r in v)):
+                raise fail(f"rows must be [r/R, value] pairs; got {_short(v)}")
+            if not all(is_number(x) for row in v for x in row):
+                raise fail(
+                    "rows must be [r/R, value] number pairs (true, false and strings are not "
+                    f"numbers); got {_short(v)}"
+                )
+            try:
+                arr = np.asarray(v, dtype=float).reshape(-1, 2)
+            except OverflowError as exc:
+                raise fail("a value is too large for a float") from exc
+            v = SpanTable(name, arr[:, 0].copy(), arr[:, 1].copy())
+        r, y = np.asarray(v.stations), np.asarray(v.values)
+        if r.ndim != 1 or r.size < 2 or y.shape != r.shape:
+            raise fail("needs at least two [r/R, value] rows")
+        if not (np.all(np.isfinite(r)) and np.all(np.isfinite(y))):
+            raise fail("contains NaN or infinite values")
+        if np.any(np.diff(r) <= 0):
+            i = int(np.argmax(np.diff(r) <= 0))
+            raise fail(f"stations must be strictly increasing; r/R = {r[i + 1]} follows {r[i]}")
+        if name in _POSITIVE_TABLES and np.any(y <= 0):
+            i = int(np.argmax(y <= 0))
+            raise fail(f"value {y[i]} at r/R = {r[i]} must be positive")
         return v
-    if not (isinstance(v, list) and all(isinstance(r, list) and len(r) == 2 for r in v)):
-        raise fail(f"rows must be [r/R, value] pairs; got {_short(v)}")
-    if not all(is_number(x) for row in v for x in row):
-        raise fail(
-            "rows must be [r/R, value] number pairs (true, false and strings are not numbers); "
-            f"got {_short(v)}"
-        )
-    try:
-        arr = np.asarray(v, dtype=float).reshape(-1, 2)
-    except OverflowError as exc:
-        raise fail("a value is too large for a float") from exc
-    return SpanTable("", arr[:, 0].copy(), arr[:, 1].copy())
+
+    return check
 
 
 #: top-level keys of a rotor file (besides the sections)
@@ -211,7 +226,7 @@ TABLE_OPTIONS = tuple(
         t, "raw", REQUIRED,
         f"{doc}: [[r/R, value], ...] from the hinge to the tip, stations strictly increasing"
         + (", values > 0" if t in _POSITIVE_TABLES else ""),
-        unit=unit, check=_rows,
+        unit=unit, check=_span_table(t),
     )
     for t, (doc, unit) in _TABLE_DOC.items()
 )  # fmt: skip
@@ -452,12 +467,9 @@ class RotorProperties:
                 "delta3_deg != 0 needs a finite pitch_link_stiffness (the pitch-flap coupling "
                 "acts through the pitch-link spring)",
             )
-        if not isinstance(self.tables, dict) or not all(
-            isinstance(t, SpanTable) for t in self.tables.values()
-        ):
-            raise file_error(
-                RotorInputError, src, "tables", "must map table names to SpanTable objects"
-            )
+        tables = Table(self.tables, "tables", src, RotorInputError)
+        tables.read_all(TABLE_OPTIONS)
+        tables.finish()
         if not isinstance(self.servoflaps, tuple) or not all(
             isinstance(f, Servoflap) for f in self.servoflaps
         ):
@@ -563,38 +575,15 @@ class RotorProperties:
         return out
 
     def _validate_tables(self) -> None:
-        src = self.source
-        missing = [t for t in TABLE_NAMES if t not in self.tables]
-        if missing:
-            raise _fail(src, "[tables]", f"missing {', '.join(missing)} (needed: {TABLE_NAMES})")
         e = self.hinge_offset
         for name in TABLE_NAMES:
-            tab = self.tables[name]
-            r, v = tab.stations, tab.values
-            if r.ndim != 1 or r.size < 2 or v.shape != r.shape:
-                raise _fail(src, f"[tables] {name}", "needs at least two [r/R, value] rows")
-            if not (np.all(np.isfinite(r)) and np.all(np.isfinite(v))):
-                raise _fail(src, f"[tables] {name}", "contains NaN or infinite values")
-            if np.any(np.diff(r) <= 0):
-                i = int(np.argmax(np.diff(r) <= 0))
-                raise _fail(
-                    src,
-                    f"[tables] {name}",
-                    f"stations must be strictly increasing; r/R = {r[i + 1]} follows {r[i]}",
-                )
+            r = self.tables[name].stations
             if abs(r[0] - e) > 1e-9 or abs(r[-1] - 1.0) > 1e-9:
                 raise _fail(
-                    src,
+                    self.source,
                     f"[tables] {name}",
-                    f"stations must run from the hinge r/R = {e} to the tip "
-                    f"r/R = 1 (inside [e, 1]); got {r[0]} to {r[-1]}",
-                )
-            if name in _POSITIVE_TABLES and np.any(v <= 0):
-                i = int(np.argmax(v <= 0))
-                raise _fail(
-                    src,
-                    f"[tables] {name}",
-                    f"value {v[i]} at r/R = {r[i]} must be positive",
+                    f"stations must run from the hinge r/R = {e} to the tip r/R = 1 (inside "
+                    f"[e, 1]); got {r[0]} to {r[-1]}",
                 )
 
     def _validate_flaps(self) -> None:
@@ -846,10 +835,7 @@ def rotor_from_dict(data: dict, source: str = "") -> RotorProperties:
     scalars = rotor.read_all(ROTOR_OPTIONS)
     rotor.finish()
     section = top.table("tables", required=True)
-    tables = {
-        name: dataclasses.replace(tab, name=name)
-        for name, tab in section.read_all(TABLE_OPTIONS).items()
-    }
+    tables = section.read_all(TABLE_OPTIONS)
     section.finish()
     flaps = []
     for entry in top.tables("servoflap"):
@@ -957,51 +943,37 @@ def rotor_format_markdown() -> str:
         f"| {what} | [{lo:g}, {hi:g}] | {why.replace('|', chr(92) + '|')} |"
         for lo, hi, what, why in PLAUSIBILITY.values()
     ]
-    out = [
-        "# Rotor file format",
-        "",
-        "<!-- generated from models/properties.py by `make schema-doc`; do not edit by hand -->",
-        "",
+    plausible = (
+        "Beyond the hard ranges above, a rotor must look like a rotor. A rotor outside one of "
+        "these bounds is refused unless `[rotor] allow_implausible = true` (which never lifts a "
+        "type, a finiteness or a hard range, nor the servoflap rules).\n\n"
+        "| quantity | bounds | where the bound comes from |\n|---|---|---|\n" + "\n".join(bounds)
+    )
+    return reference_markdown(
+        "Rotor file format",
+        "models/properties.py",
         "A rotor file is a TOML file describing one rotor and its blade: the scalars of the "
         "thesis's Table 3.1, spanwise property tables and the servoflaps. Scenarios name it in "
         "`[rotor] name` and `hhc calibrate` writes one; `models/data/ch47-model.toml` is a "
-        "commented example. Dimensional values are in the file's unit system. Unknown keys "
-        "and sections are rejected, and every error names the file, the section, the key and "
-        "the allowed range.",
-        "",
-        "## Top level",
-        "",
-        options_markdown(TOP_OPTIONS),
-        "",
-        "## [rotor] (required)",
-        "",
-        "The rotor's scalars.",
-        "",
-        options_markdown(ROTOR_OPTIONS),
-        "",
-        "## [tables] (required)",
-        "",
-        "Spanwise tables `[[r/R, value], ...]`, stations strictly increasing from the hinge "
-        "(r/R = e) to the tip (r/R = 1); properties are linear between stations.",
-        "",
-        options_markdown(TABLE_OPTIONS),
-        "",
-        "## [[servoflap]]",
-        "",
-        "One table per trailing-edge servoflap (on every blade); flaps lie inside the "
-        "aerodynamic span (root_cutout to 1), do not overlap, and at least half of each lies "
-        "inboard of the tip-loss station B.",
-        "",
-        options_markdown(SERVOFLAP_OPTIONS),
-        "",
-        "## Physical plausibility",
-        "",
-        "Beyond the hard ranges above, a rotor must look like a rotor. A rotor outside one of "
-        "these bounds is refused unless `[rotor] allow_implausible = true` (which never lifts "
-        "a type, a finiteness or a hard range, nor the servoflap rules).",
-        "",
-        "| quantity | bounds | where the bound comes from |",
-        "|---|---|---|",
-        *bounds,
-    ]
-    return "\n".join(out) + "\n"
+        "commented example. Dimensional values are in the file's unit system. Unknown keys and "
+        "sections are rejected, and every error names the file, the section, the key and the "
+        "allowed range.",
+        [
+            ("## Top level", "", TOP_OPTIONS),
+            ("## [rotor] (required)", "The rotor's scalars.", ROTOR_OPTIONS),
+            (
+                "## [tables] (required)",
+                "Spanwise tables `[[r/R, value], ...]`, stations strictly increasing from the "
+                "hinge (r/R = e) to the tip (r/R = 1); properties are linear between stations.",
+                TABLE_OPTIONS,
+            ),
+            (
+                "## [[servoflap]]",
+                "One table per trailing-edge servoflap (on every blade); flaps lie inside the "
+                "aerodynamic span (root_cutout to 1), do not overlap, and at least half of each "
+                "lies inboard of the tip-loss station B.",
+                SERVOFLAP_OPTIONS,
+            ),
+            ("## Physical plausibility", plausible, ()),
+        ],
+    )

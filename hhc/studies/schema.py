@@ -12,7 +12,8 @@ from __future__ import annotations
 
 from hhc import defaults
 from hhc.models.inflow import FLIGHT_OPTIONS
-from hhc.options import REQUIRED, Option, options_markdown
+from hhc.options import REQUIRED, Option
+from hhc.options import reference_markdown as format_reference
 
 __all__ = [
     "ACTUATOR_OPTIONS",
@@ -202,11 +203,27 @@ def reference_markdown() -> str:
     """The scenario-format reference (the content of ``docs/scenario-format.md``)."""
     from hhc.controllers.registry import CONTROLLERS
 
-    out = [
-        "# Scenario file format",
-        "",
-        "<!-- generated from hhc/studies/schema.py by `make schema-doc`; do not edit by hand -->",
-        "",
+    sections = [("## Top level", "", TOP_OPTIONS)]
+    for name, (opts, subs, required, doc) in SECTIONS.items():
+        heading = f"## [{name}]{' (required)' if required else ''}"
+        sections.append((heading, doc[0].upper() + doc[1:] + ".", opts))
+        sections += [(f"### [{name}.{sub}]", "", sub_opts) for sub, sub_opts in subs.items()]
+    sections.append(("## Controllers", "", ()))
+    for e in CONTROLLERS.values():
+        sections.append((f"### `{e.name}`", e.description + ".", e.options))
+    sections.append((
+        "### User controllers: `package.module:Class`",
+        "A subclass of `hhc.controllers.base.HarmonicController` or `SampledController`, "
+        "imported on first use from the Python path or from a `module.py` (or package) beside "
+        "the scenario file. Its keys are the class's `options` (a tuple of "
+        "`hhc.options.Option`), validated like a built-in controller's; it builds itself in "
+        "`from_context(context, options)`. `examples/user_controller.py` and "
+        "`examples/pycontrol_design.py` are two.",
+        (),
+    ))  # fmt: skip
+    return format_reference(
+        "Scenario file format",
+        "hhc/studies/schema.py",
         "A scenario is a TOML file describing one closed loop: rotor, flight condition, "
         "actuators, disturbance, noise, controller and simulation. `hhc run FILE` simulates "
         "it; `hhc compare` and `hhc sweep` are grids of scenarios (`hhc compare "
@@ -214,36 +231,5 @@ def reference_markdown() -> str:
         "Unknown keys and sections are rejected, naming the key, the section and the file. "
         "Angles are degrees, frequencies per rev, hub loads in g units (CT in C_T0 = sigma "
         "C_T/sigma, CM and CL in e C_T0).",
-        "",
-        "## Top level",
-        "",
-        options_markdown(TOP_OPTIONS),
-    ]
-    for name, (opts, subs, required, doc) in SECTIONS.items():
-        out += [
-            "",
-            f"## [{name}]{' (required)' if required else ''}",
-            "",
-            doc[0].upper() + doc[1:] + ".",
-        ]
-        if opts:
-            out += ["", options_markdown(opts)]
-        for sub, sub_opts in subs.items():
-            out += ["", f"### [{name}.{sub}]", "", options_markdown(sub_opts)]
-    out += ["", "## Controllers", ""]
-    for entry in CONTROLLERS.values():
-        out += ["", f"### `{entry.name}`", "", entry.description + "."]
-        if entry.options:
-            out += ["", options_markdown(entry.options)]
-    out += [
-        "",
-        "### User controllers: `package.module:Class`",
-        "",
-        "A subclass of `hhc.controllers.base.HarmonicController` or `SampledController`, "
-        "imported on first use from the Python path or from a `module.py` (or package) beside "
-        "the scenario file. Its keys are the class's `options` (a tuple of "
-        "`hhc.options.Option`), validated like a built-in controller's; it builds itself in "
-        "`from_context(context, options)`. `examples/user_controller.py` and "
-        "`examples/pycontrol_design.py` are two.",
-    ]
-    return "\n".join(out) + "\n"
+        sections,
+    )
