@@ -34,7 +34,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 from hhc._validation import is_number
 from hhc.errors import InputError, ScenarioError
@@ -167,7 +167,10 @@ def range_text(lo, hi, lo_open=False, hi_open=False, *, integer: bool = False) -
     return f"integer {text}" if integer else text
 
 
-def file_error(error: type[InputError], source: str, where: str, message: str) -> InputError:
+_E = TypeVar("_E", bound=InputError)
+
+
+def file_error(error: type[_E], source: str, where: str, message: str) -> _E:
     """The error ``"<source>: <where>: <message>"`` (no source prefix when ``source`` is empty).
 
     Parameters

@@ -19,6 +19,7 @@ import hashlib
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 
@@ -202,7 +203,6 @@ PARAMETER_OPTIONS = (
     *PARAMETER_OPTIONS[2:],
 )
 
-_POSITIVE = {"lo": 0.0, "lo_open": True}
 #: keys of a response (a ``response`` target or a ``[[prediction]]``)
 RESPONSE_OPTIONS = (
     Option("input", "str", REQUIRED, "the input (an angle)", choices=_ANGLE_INPUTS),
@@ -218,20 +218,22 @@ RESPONSE_OPTIONS = (
         unit="r/R", length=2, default_doc="the rotor's first flap",
     ),
 )  # fmt: skip
-_TOLERANCE = Option("tolerance", "float", REQUIRED, "relative tolerance", **_POSITIVE)
+_TOLERANCE = Option("tolerance", "float", REQUIRED, "relative tolerance", lo=0.0, lo_open=True)
 #: keys of every ``[[target]]``
 TARGET_OPTIONS = (
     Option("name", "str", None, "label, unique among the targets", check=_name,
            default_doc="built from the target"),
     Option("kind", "str", REQUIRED, "what is matched (below)", choices=()),
-    Option("weight", "float", 1.0, "factor on the target's residuals", **_POSITIVE),
+    Option("weight", "float", 1.0, "factor on the target's residuals", lo=0.0, lo_open=True),
 )  # fmt: skip
 #: Target kinds: options beyond :data:`TARGET_OPTIONS` and doc
 TARGET_KINDS: dict[str, dict] = {
     "frequency": {
         "options": (
             _MODE,
-            Option("value", "float", REQUIRED, "mode frequency", unit="per rev", **_POSITIVE),
+            Option(
+                "value", "float", REQUIRED, "mode frequency", unit="per rev", lo=0.0, lo_open=True
+            ),
             dataclasses.replace(_TOLERANCE, doc="relative tolerance (met within 1 + tolerance)"),
         ),
         "doc": "a mode's frequency",
@@ -247,7 +249,7 @@ TARGET_KINDS: dict[str, dict] = {
     },
     "lock_number": {
         "options": (
-            Option("value", "float", REQUIRED, "Lock number", **_POSITIVE),
+            Option("value", "float", REQUIRED, "Lock number", lo=0.0, lo_open=True),
             dataclasses.replace(_TOLERANCE, doc="relative tolerance"),
         ),
         "doc": "the Lock number gamma = rho a c R^4 / I_b",
@@ -256,8 +258,8 @@ TARGET_KINDS: dict[str, dict] = {
         "options": (
             *RESPONSE_OPTIONS,
             Option(
-                "magnitude", "float", None, "response magnitude", unit="per deg", **_POSITIVE,
-                default_doc="not fitted",
+                "magnitude", "float", None, "response magnitude", unit="per deg", lo=0.0,
+                lo_open=True, default_doc="not fitted",
             ),
             dataclasses.replace(
                 _TOLERANCE, default=None, doc="relative tolerance of the magnitude (given with "
@@ -290,7 +292,9 @@ PREDICTION_OPTIONS = (
 HOLD_OPTIONS = (
     Option("table", "str", REQUIRED, "the table rescaled as a whole", choices=("EI", "GJ")),
     dataclasses.replace(_MODE, doc="the held mode (" + _MODE.doc + ")"),
-    Option("frequency", "float", REQUIRED, "the held frequency", unit="per rev", **_POSITIVE),
+    Option(
+        "frequency", "float", REQUIRED, "the held frequency", unit="per rev", lo=0.0, lo_open=True
+    ),
 )
 
 
@@ -607,7 +611,8 @@ def _default_start(t: Table, p: Parameter, start: RotorProperties) -> float:
     if p.kind == "scale":
         return 1.0
     if p.kind == "knot":
-        return float(start.tables[p.table](p.station))
+        assert p.table is not None and p.station is not None  # a knot has both
+        return float(start.tables[p.table](np.asarray(p.station)))
     if p.kind == "tip_loss":
         return float(start.tip_loss)
     if p.kind == "pitch_link_stiffness":
@@ -788,7 +793,7 @@ def _check_parameter_set(source: str, params: list[Parameter]) -> None:
         )
         if table is None:
             continue
-        a, b = p.span if p.span else (p.station, p.station)
+        a, b = cast(tuple[float, float], p.span or (p.station, p.station))
         for a2, b2, other in regions.get(table, []):
             if a <= b2 + 1e-12 and a2 <= b + 1e-12:
                 raise file_error(

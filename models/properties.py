@@ -832,9 +832,10 @@ def rotor_from_dict(data: dict, source: str = "") -> RotorProperties:
     top = Table(data, TOP, source, RotorInputError)
     head = top.read_all(TOP_OPTIONS)
     rotor = top.table("rotor", required=True)
+    section = top.table("tables", required=True)
+    assert rotor is not None and section is not None  # required: never None
     scalars = rotor.read_all(ROTOR_OPTIONS)
     rotor.finish()
-    section = top.table("tables", required=True)
     tables = section.read_all(TABLE_OPTIONS)
     section.finish()
     flaps = []

@@ -203,7 +203,7 @@ def reference_markdown() -> str:
     """The scenario-format reference (the content of ``docs/scenario-format.md``)."""
     from hhc.controllers.registry import CONTROLLERS
 
-    sections = [("## Top level", "", TOP_OPTIONS)]
+    sections: list[tuple[str, str, tuple[Option, ...]]] = [("## Top level", "", TOP_OPTIONS)]
     for name, (opts, subs, required, doc) in SECTIONS.items():
         heading = f"## [{name}]{' (required)' if required else ''}"
         sections.append((heading, doc[0].upper() + doc[1:] + ".", opts))
