@@ -567,8 +567,9 @@ class Table:
         out = []
         for i, entry in enumerate(entries):
             where = f"{label} #{i + 1}"
-            if name_key and isinstance(entry, dict) and isinstance(entry.get(name_key), str):
-                where += f" ('{entry[name_key]}')"
+            name = entry.get(name_key) if name_key and isinstance(entry, dict) else None
+            if isinstance(name, str) and name:
+                where += f" ('{name}')"
             out.append(Table(entry, key, self.source, self.error_class, label=where))
         return out
 

@@ -16,6 +16,7 @@ from .properties import (
     Servoflap,
     load_rotor,
     nondimensional,
+    rotor_file_text,
     rotor_from_dict,
 )
 from .statespace import RotorModel, RotorStructure, build_model, rotor_structure
@@ -37,6 +38,7 @@ __all__ = [
     "load_rotor",
     "nondimensional",
     "pitt_peters_matrices",
+    "rotor_file_text",
     "rotor_from_dict",
     "rotor_structure",
     "trim_inflow",

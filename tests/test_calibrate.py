@@ -726,3 +726,83 @@ def test_shipped_ch47_meets_its_config_and_records_it():
     text = resources.files("hhc.models").joinpath("data", "ch47-model.toml").read_text()
     assert f"sha256 {cfg.sha256}" in text
     assert tomllib.loads(text)["rotor"]["name"] == "model CH-47"
+
+
+def _response(**keys) -> dict:
+    return {"kind": "response", "input": "eta_0", "frequency": 3.0, **keys}
+
+
+@pytest.mark.parametrize(
+    ("mutate", "match"),
+    [
+        (
+            lambda d: d["parameter"].append(
+                {"name": "k", "kind": "knot", "table": "EI", "station": 1.5, "bounds": [1, 2]}
+            ),
+            r"\[\[parameter\]\] #2 \('k'\) station: station = 1\.5 must lie in \[0\.042",
+        ),
+        (
+            lambda d: d["parameter"][0].update(bounds=[-1.0, 0.3]),
+            r"#1 \('rg'\) bounds: bounds = \[-1\.0, 0\.3\]: a radius_of_gyration .* positive",
+        ),
+        (lambda d: d["parameter"][0].update(name=""), r"#1 name: name = '' must be a non-empty"),
+        (lambda d: d.update(parameter=[]), r"cfg\.toml: \[\[parameter\]\]: declare at least one"),
+        (
+            lambda d: d["parameter"].extend(
+                [{"name": f"B{i}", "kind": "tip_loss", "bounds": [0.95, 0.99]} for i in (1, 2)]
+            ),
+            r"\[\[parameter\]\]: tip_loss may be declared once",
+        ),
+        (lambda d: d["target"].append(dict(LOCK)), r"duplicate target name\(s\) \['Lock number'\]"),
+        (
+            lambda d: d["target"].append(
+                _response(input="theta_0", flap_span=[0.6, 0.8], magnitude=1e-3, tolerance=0.1)
+            ),
+            r"\[\[target\]\] #2 flap_span: flap_span applies to servoflap inputs \(eta_\*\) only",
+        ),
+        (
+            lambda d: d["target"].append(_response(magnitude=1e-3)),
+            r"#2 tolerance: magnitude needs a relative tolerance",
+        ),
+        (
+            lambda d: d["target"].append(
+                _response(phase_deg=180.0, phase_tolerance_deg=30.0, tolerance=0.1)
+            ),
+            r"#2 tolerance: tolerance applies to magnitude; use phase_tolerance_deg",
+        ),
+        (
+            lambda d: d["target"].append(_response(phase_deg=180.0)),
+            r"#2 phase_tolerance_deg: phase_deg needs phase_tolerance_deg",
+        ),
+        (
+            lambda d: d["target"].append(
+                _response(magnitude=1e-3, tolerance=0.1, phase_tolerance_deg=30.0)
+            ),
+            r"#2 phase_tolerance_deg: phase_tolerance_deg needs phase_deg",
+        ),
+        (
+            lambda d: d["prediction"].append({"input": "eta_0", "frequency": 3.0, "mu": 1.5}),
+            r"\[\[prediction\]\] #1 mu: mu = 1\.5 is outside the allowed range \[0, 1\]",
+        ),
+    ],
+    ids=[
+        "station-past-tip",
+        "log-bounds-negative",
+        "empty-name",
+        "no-parameters",
+        "tip-loss-twice",
+        "duplicate-targets",
+        "flap-span-theta",
+        "magnitude-no-tolerance",
+        "tolerance-no-magnitude",
+        "phase-no-tolerance",
+        "phase-tolerance-no-phase",
+        "prediction-mu",
+    ],
+)
+def test_bad_config_key_combinations(mutate, match):
+    """The checks across keys of one table (a response's magnitude / phase pairs, a knot's
+    station within the start blade's span, log-scaled bounds) and across tables: the message
+    names the file, the table (with its index and name) and the key."""
+    with pytest.raises(RotorInputError, match=match):
+        calibration_from_dict(_bad(mutate), "cfg.toml")

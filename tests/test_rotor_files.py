@@ -17,9 +17,18 @@ import re
 import tomllib
 from importlib import resources
 
+import numpy as np
 import pytest
 
-from hhc.models import FlightCondition, RotorInputError, build_model, load_rotor, rotor_from_dict
+from hhc.models import (
+    BUILTIN_ROTORS,
+    FlightCondition,
+    RotorInputError,
+    build_model,
+    load_rotor,
+    rotor_file_text,
+    rotor_from_dict,
+)
 
 
 # -- a minimal TOML writer for the rotor-file schema -------------------------------------------
@@ -532,3 +541,20 @@ def test_frequency_and_signal_names_validated():
         m.transfer("CQ", "theta_0", [1.0])
     with pytest.raises(RotorInputError, match=r"flap = 2 outside 1\.\.1"):
         m.G_eta([1.0], flap=2)
+
+
+@pytest.mark.parametrize("name", list(BUILTIN_ROTORS), ids=list(BUILTIN_ROTORS))
+def test_rotor_file_text_round_trips_the_builtin_rotors(name):
+    """The writer and the reader share the declarations: a built-in rotor written by
+    rotor_file_text reads back to the same rotor.  The shipped files carry at most 7
+    significant digits, which the writer reproduces, so the numbers are identical (not merely
+    within the writer's 5e-8 rounding)."""
+    p = load_rotor(name)
+    q = rotor_from_dict(tomllib.loads(rotor_file_text(p, header="a\n\nb")), "written.toml")
+    assert q.summary() == p.summary()
+    for field in ("air_density", "delta3_deg", "allow_implausible", "units", "description"):
+        assert getattr(q, field) == getattr(p, field)
+    for t in p.tables:
+        assert np.array_equal(q.tables[t].stations, p.tables[t].stations)
+        assert np.array_equal(q.tables[t].values, p.tables[t].values)
+    assert q.servoflaps == p.servoflaps

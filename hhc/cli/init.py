@@ -7,7 +7,11 @@ format and the examples without the repository.
 
 from __future__ import annotations
 
+from pathlib import Path
+
+from hhc._files import write_file
 from hhc.cli._common import command, note
+from hhc.errors import InputError
 
 __all__ = ["register"]
 
@@ -66,11 +70,6 @@ def _text(kind: str, source: str | None) -> str:
 @command
 def cmd_init(args) -> int:
     """``hhc init``: exit code 0 ok, 2 bad input (unknown name, existing file)."""
-    from pathlib import Path
-
-    from hhc._files import write_file
-    from hhc.errors import InputError
-
     if args.list:
         print("\n".join(_names(args.kind)))
         return 0
@@ -84,7 +83,7 @@ def cmd_init(args) -> int:
     write_file(path, _text(args.kind, args.source))
     note(f"wrote {path}")
     if args.kind == "scenario" and args.source is not None:
-        from hhc.studies.templates import example_modules
+        from hhc.studies.templates import example_modules  # deferred: numpy and the models
 
         for name, text in example_modules(args.source).items():  # its user controller
             module = path.parent / name
