@@ -14,23 +14,12 @@ from collections.abc import Mapping
 
 from hhc.errors import InputError
 
-__all__ = ["dumps", "toml_key", "toml_value"]
+__all__ = ["dumps", "toml_value"]
 
 _BARE = re.compile(r"^[A-Za-z0-9_-]+$")
 
 
-def toml_key(k: str) -> str:
-    """A TOML key: bare when it can be, else quoted.
-
-    Parameters
-    ----------
-    k : str
-        The key.
-
-    Returns
-    -------
-    str
-    """
+def _key(k: str) -> str:
     return k if _BARE.match(k) else json.dumps(k, ensure_ascii=False)
 
 
@@ -64,7 +53,7 @@ def toml_value(v) -> str:
     if isinstance(v, list | tuple):
         return "[" + ", ".join(toml_value(x) for x in v) + "]"
     if isinstance(v, Mapping):
-        return "{" + ", ".join(f"{toml_key(k)} = {toml_value(x)}" for k, x in v.items()) + "}"
+        return "{" + ", ".join(f"{_key(k)} = {toml_value(x)}" for k, x in v.items()) + "}"
     if hasattr(v, "item"):  # numpy scalars
         return toml_value(v.item())
     raise InputError(f"cannot write a {type(v).__name__} to TOML: {v!r}")
@@ -92,9 +81,9 @@ def dumps(data: Mapping, *, header: str = "") -> str:
         if path and (scalars or not subs):
             if lines:
                 lines.append("")
-            lines.append("[" + ".".join(toml_key(p) for p in path) + "]")
+            lines.append("[" + ".".join(_key(p) for p in path) + "]")
         for k, v in scalars:
-            lines.append(f"{toml_key(k)} = {toml_value(v)}")
+            lines.append(f"{_key(k)} = {toml_value(v)}")
         for k, v in subs:
             table(v, (*path, k))
 

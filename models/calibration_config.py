@@ -128,19 +128,6 @@ CALIBRATION_OPTIONS = (
 )  # fmt: skip
 _DEFAULTS = {o.key: o.default for o in CALIBRATION_OPTIONS}
 
-#: keys of every ``[[parameter]]``
-PARAMETER_OPTIONS = (
-    Option("name", "str", REQUIRED, "label, unique in the config", check=_name),
-    Option("kind", "str", REQUIRED, "what is fitted (below)", choices=()),  # choices set below
-    Option(
-        "bounds", "floats", REQUIRED, "[lower, upper]: the plausible range, in the kind's units",
-        length=2, check=_bounds,
-    ),
-    Option(
-        "start", "float", None, "start value, inside the bounds",
-        default_doc="the start blade's value",
-    ),
-)  # fmt: skip
 _TABLE = Option("table", "str", REQUIRED, "the property table", choices=TABLE_NAMES)
 _SPAN = Option(
     "span", "floats", REQUIRED, "[a, b] with hinge <= a < b <= 1: the stations changed",
@@ -197,11 +184,19 @@ PARAMETER_KINDS: dict[str, dict] = {
         "log": True,
     },
 }
+#: keys of every ``[[parameter]]``
 PARAMETER_OPTIONS = (
-    PARAMETER_OPTIONS[0],
-    dataclasses.replace(PARAMETER_OPTIONS[1], choices=tuple(sorted(PARAMETER_KINDS))),
-    *PARAMETER_OPTIONS[2:],
-)
+    Option("name", "str", REQUIRED, "label, unique in the config", check=_name),
+    Option("kind", "str", REQUIRED, "what is fitted", choices=tuple(sorted(PARAMETER_KINDS))),
+    Option(
+        "bounds", "floats", REQUIRED, "[lower, upper]: the plausible range, in the kind's units",
+        length=2, check=_bounds,
+    ),
+    Option(
+        "start", "float", None, "start value, inside the bounds",
+        default_doc="the start blade's value",
+    ),
+)  # fmt: skip
 
 #: keys of a response (a ``response`` target or a ``[[prediction]]``)
 RESPONSE_OPTIONS = (
@@ -219,13 +214,6 @@ RESPONSE_OPTIONS = (
     ),
 )  # fmt: skip
 _TOLERANCE = Option("tolerance", "float", REQUIRED, "relative tolerance", lo=0.0, lo_open=True)
-#: keys of every ``[[target]]``
-TARGET_OPTIONS = (
-    Option("name", "str", None, "label, unique among the targets", check=_name,
-           default_doc="built from the target"),
-    Option("kind", "str", REQUIRED, "what is matched (below)", choices=()),
-    Option("weight", "float", 1.0, "factor on the target's residuals", lo=0.0, lo_open=True),
-)  # fmt: skip
 #: Target kinds: options beyond :data:`TARGET_OPTIONS` and doc
 TARGET_KINDS: dict[str, dict] = {
     "frequency": {
@@ -277,11 +265,13 @@ TARGET_KINDS: dict[str, dict] = {
         "doc": "a hub-load response (magnitude and/or phase)",
     },
 }  # fmt: skip
+#: keys of every ``[[target]]``
 TARGET_OPTIONS = (
-    TARGET_OPTIONS[0],
-    dataclasses.replace(TARGET_OPTIONS[1], choices=tuple(sorted(TARGET_KINDS))),
-    TARGET_OPTIONS[2],
-)
+    Option("name", "str", None, "label, unique among the targets", check=_name,
+           default_doc="built from the target"),
+    Option("kind", "str", REQUIRED, "what is matched", choices=tuple(sorted(TARGET_KINDS))),
+    Option("weight", "float", 1.0, "factor on the target's residuals", lo=0.0, lo_open=True),
+)  # fmt: skip
 #: keys of a ``[[prediction]]``: a response reported for the fit and the ensemble, never fitted
 PREDICTION_OPTIONS = (
     Option("name", "str", None, "label", check=_name, default_doc="built from the response"),

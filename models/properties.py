@@ -73,20 +73,6 @@ BUILTIN_ROTORS = {"h34": "h34.toml", "ch47-model": "ch47-model.toml"}
 #: metres per foot and (kg/m^3) per (slug/ft^3): plausibility bounds are stated in SI
 _M_PER_UNIT = {"ft-slug-s": 0.3048, "m-kg-s": 1.0}
 _DENSITY_SI = {"ft-slug-s": 515.379, "m-kg-s": 1.0}
-#: the unit of each dimensional key in each unit system (comments of a written file)
-_SYSTEM_UNITS: dict[str, dict[str, str]] = {
-    "radius": {"ft-slug-s": "ft", "m-kg-s": "m"},
-    "air_density": {"ft-slug-s": "slug/ft^3", "m-kg-s": "kg/m^3"},
-    "pitch_link_stiffness": {"ft-slug-s": "ft lbf/rad", "m-kg-s": "N m/rad"},
-    "mass": {"ft-slug-s": "slug/ft", "m-kg-s": "kg/m"},
-    "torsional_inertia": {
-        "ft-slug-s": "slug ft^2/ft, about the section cg",
-        "m-kg-s": "kg m^2/m, about the section cg",
-    },
-    "EI": {"ft-slug-s": "lbf ft^2", "m-kg-s": "N m^2"},
-    "GJ": {"ft-slug-s": "lbf ft^2", "m-kg-s": "N m^2"},
-    "cg_offset": {"ft-slug-s": "ft aft of the pitch axis", "m-kg-s": "m aft of the pitch axis"},
-}
 
 
 def _short(v, limit: int = 60) -> str:
@@ -195,7 +181,7 @@ ROTOR_OPTIONS = (
     ),
     Option(
         "pitch_link_stiffness", "raw", "rigid",
-        "'rigid' or the pitch-link torsional stiffness k, > 0", unit="force*length/rad",
+        "'rigid' or the pitch-link torsional stiffness k, > 0", unit="ft lbf/rad or N m/rad",
         check=_pitch_link,
     ),
     Option(
@@ -210,13 +196,13 @@ ROTOR_OPTIONS = (
 )  # fmt: skip
 
 _TABLE_DOC = {
-    "mass": ("mass per length", "mass/length"),
-    "torsional_inertia": ("sectional polar inertia about the cg", "mass*length^2/length"),
-    "EI": ("flap bending stiffness", "force*length^2"),
-    "GJ": ("torsional stiffness", "force*length^2"),
+    "mass": ("mass per length", "slug/ft or kg/m"),
+    "torsional_inertia": ("sectional polar inertia about the cg", "slug ft^2/ft or kg m^2/m"),
+    "EI": ("flap bending stiffness", "lbf ft^2 or N m^2"),
+    "GJ": ("torsional stiffness", "lbf ft^2 or N m^2"),
     "cg_offset": (
         "chordwise cg offset, positive aft of the pitch axis (the quarter chord, thesis Sec. 2.1)",
-        "length",
+        "ft or m",
     ),
 }
 #: the ``[tables]``: rows ``[r/R, value]``, stations strictly increasing from the hinge
@@ -915,9 +901,13 @@ def rotor_file_text(rotor: RotorProperties, *, header: str = "", description: st
     """
     out = [f"# {line}".rstrip() for line in header.splitlines()]
 
+    def _unit(opt: Option) -> str:  # "ft or m": the unit in the rotor's system
+        units = opt.unit.split(" or ")
+        return units[UNIT_SYSTEMS.index(rotor.units)] if len(units) == 2 else opt.unit
+
     def line(opt: Option, v) -> str:
         text = toml_value(v) if isinstance(v, str | bool | int) else _number_text(float(v))
-        unit = _SYSTEM_UNITS.get(opt.key, {}).get(rotor.units, opt.unit)
+        unit = _unit(opt)
         return f"{opt.key} = {text}" + (f"  # {unit}" if unit and not isinstance(v, str) else "")
 
     out += [f"units = {toml_value(rotor.units)}"]
@@ -930,7 +920,7 @@ def rotor_file_text(rotor: RotorProperties, *, header: str = "", description: st
             f"[{_number_text(r)}, {_number_text(v)}]"
             for r, v in zip(tab.stations, tab.values, strict=True)
         ]
-        out.append(f"{opt.key} = [  # {_SYSTEM_UNITS[opt.key][rotor.units]}")
+        out.append(f"{opt.key} = [  # {_unit(opt)}")
         out += ["  " + ", ".join(rows[i : i + 3]) + "," for i in range(0, len(rows), 3)]
         out.append("]")
     for f in rotor.servoflaps:

@@ -20,7 +20,7 @@ from importlib import resources
 from pathlib import Path
 
 from hhc import __version__
-from hhc._toml import toml_key, toml_value
+from hhc._toml import toml_value
 from hhc.controllers.registry import CONTROLLERS
 from hhc.errors import InputError
 from hhc.models import BUILTIN_ROTORS
@@ -68,7 +68,7 @@ def _keys(options, values: dict, *, active: bool) -> list[str]:
             elif not opt.required and opt.default is not None:
                 v = thaw(opt.default) if isinstance(opt.default, tuple) else opt.default
         if v is not None:
-            line = f"{toml_key(opt.key)} = {toml_value(v)}"
+            line = f"{opt.key} = {toml_value(v)}"
             out.append(line if active else f"# {line}")
     return out
 
