@@ -489,6 +489,21 @@ class Table:
                 )
         return tuple((float(a), float(b)) for a, b in v)
 
+    def given(self, options: Iterable[Option]) -> dict[str, Any]:
+        """``{key: value}`` as given (defaults filled in), not validated: for values that the
+        object built from them validates against the same options.
+
+        Parameters
+        ----------
+        options : iterable of Option
+            The options (declared as allowed; required ones must be present).
+
+        Returns
+        -------
+        dict of str to object
+        """
+        return {opt.key: self._get(opt.key, opt.default)[0] for opt in options}
+
     def read_all(self, options: Iterable[Option]) -> dict[str, Any]:
         """``{key: value}`` of every option (defaults filled in; ``None`` for absent ones).
 

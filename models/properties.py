@@ -99,7 +99,8 @@ def _pitch_link(v, fail):
 
 
 def _span_table(name: str):
-    """The check of table ``name``: ``[[r/R, value], ...]`` rows (or a SpanTable) -> SpanTable."""
+    """The check of table ``name``: ``[[r/R, value], ...]`` rows -> SpanTable; a SpanTable's
+    stations and values."""
 
     def check(v, fail) -> SpanTable:
         if not isinstance(v, SpanTable):
@@ -114,7 +115,8 @@ def _span_table(name: str):
                 arr = np.asarray(v, dtype=float).reshape(-1, 2)
             except OverflowError as exc:
                 raise fail("a value is too large for a float") from exc
-            v = SpanTable(name, arr[:, 0].copy(), arr[:, 1].copy())
+            # the rotor it goes into checks it (once, as every SpanTable)
+            return SpanTable(name, arr[:, 0].copy(), arr[:, 1].copy())
         r, y = np.asarray(v.stations), np.asarray(v.values)
         if r.ndim != 1 or r.size < 2 or y.shape != r.shape:
             raise fail("needs at least two [r/R, value] rows")
@@ -815,12 +817,12 @@ def rotor_from_dict(data: dict, source: str = "") -> RotorProperties:
     RotorInputError
         If a section or key is missing or unknown, or a value is invalid.
     """
-    top = Table(data, TOP, source, RotorInputError)
-    head = top.read_all(TOP_OPTIONS)
+    top = Table(data, TOP, source, RotorInputError)  # the values: RotorProperties checks them
+    head = top.given(TOP_OPTIONS)
     rotor = top.table("rotor", required=True)
     section = top.table("tables", required=True)
     assert rotor is not None and section is not None  # required: never None
-    scalars = rotor.read_all(ROTOR_OPTIONS)
+    scalars = rotor.given(ROTOR_OPTIONS)
     rotor.finish()
     tables = section.read_all(TABLE_OPTIONS)
     section.finish()
