@@ -46,6 +46,7 @@ from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 import scipy.optimize
@@ -175,18 +176,15 @@ class _Problem:
         tables = dict(p0.tables)
         extra: dict[str, list[float]] = {t: [] for t in TABLE_NAMES}
         for p in self.params:
-            if p.kind in ("scale", "knot"):
-                extra[p.table] += list(p.span) if p.span else [p.station]
-            elif p.kind == "radius_of_gyration":
-                extra["mass"] += list(p.span)
-            elif p.kind == "cg_offset":
-                extra["cg_offset"] += list(p.span)
+            if p.region is not None:  # a radius of gyration needs the mass at its stations
+                table, a, b = p.region
+                extra["mass" if p.kind == "radius_of_gyration" else table] += [a, b]
         tables["mass"] = _insert_stations(tables["mass"], extra["mass"])
         # the radius of gyration sets I_cg = m (k c)^2 at every mass station of its span
         ms = tables["mass"].stations
         for p in self.params:
-            if p.kind == "radius_of_gyration":
-                a, b = p.span
+            if p.kind == "radius_of_gyration" and p.region is not None:
+                _, a, b = p.region
                 extra["torsional_inertia"] += list(ms[(ms >= a - 1e-9) & (ms <= b + 1e-9)])
         for t in TABLE_NAMES:
             if extra[t] and t != "mass":
@@ -195,20 +193,14 @@ class _Problem:
         self.stations = {t: tables[t].stations for t in TABLE_NAMES}
         self.base_values = {t: tables[t].values.copy() for t in TABLE_NAMES}
         self.chord_len = p0.chord * p0.radius
-        self.masks = []
+        self.masks: list[np.ndarray | None] = []
         for p in self.params:
-            if p.station is not None:
-                r = self.stations[p.table]
-                self.masks.append(np.abs(r - p.station) < 1e-9)
-            elif p.span is not None:
-                table = {"radius_of_gyration": "torsional_inertia", "cg_offset": "cg_offset"}.get(
-                    p.kind, p.table
-                )
-                r = self.stations[table]
-                a, b = p.span
-                self.masks.append((r >= a - 1e-9) & (r <= b + 1e-9))
-            else:
+            if p.region is None:
                 self.masks.append(None)
+                continue
+            table, a, b = p.region
+            r = self.stations[table]
+            self.masks.append((r >= a - 1e-9) & (r <= b + 1e-9))
 
     def _plan(self) -> None:
         """Group the response targets, and separately the predictions (evaluated only for the
@@ -292,9 +284,9 @@ class _Problem:
         scalars: dict = {}
         for p, v, mask in zip(self.params, x, self.masks, strict=True):
             if p.kind == "scale":
-                vals[p.table][mask] *= v
+                vals[cast(str, p.table)][mask] *= v
             elif p.kind == "knot":
-                vals[p.table][mask] = v
+                vals[cast(str, p.table)][mask] = v
         for p, v, mask in zip(self.params, x, self.masks, strict=True):
             if p.kind == "radius_of_gyration":
                 r = self.stations["torsional_inertia"][mask]
@@ -414,21 +406,25 @@ class _Problem:
     def _residuals(self, z, st: RotorStructure, scale: float) -> _Eval:
         resp = self.responses(st, self.models)
         md = st.modes
-        values, raw, weights = [], [], []
+        values: list = []
+        raw: list[float] = []
+        weights: list[float] = []
         for i, t in enumerate(self.cfg.targets):
+            # set for every kind but a response (which may give a phase only)
+            value, tol = cast(float, t.value), cast(float, t.tolerance)
             if t.kind == "lock_number":
                 v = st.props.lock_number
                 values.append(v)
-                raw.append(math.log(v / t.value) / math.log1p(t.tolerance))
+                raw.append(math.log(v / value) / math.log1p(tol))
             elif t.kind in ("frequency", "node"):
-                k = _mode_index(md, t.mode)
+                k = _mode_index(md, cast(str, t.mode))
                 if k is None:
                     values.append(None)
                     raw.append(PENALTY)
                 elif t.kind == "frequency":
                     v = float(md.frequencies[k])
                     values.append(v)
-                    raw.append(math.log(v / t.value) / math.log1p(t.tolerance))
+                    raw.append(math.log(v / value) / math.log1p(tol))
                 else:
                     nodes = md.nodes_r[k]
                     if nodes.size < t.node:
@@ -437,27 +433,25 @@ class _Problem:
                     else:
                         v = float(nodes[t.node - 1])
                         values.append(v)
-                        raw.append((v - t.value) / t.tolerance)
+                        raw.append((v - value) / tol)
             else:
                 g = resp[("t", i)]
                 values.append(g)
                 if t.value is not None:
                     mag = abs(g)
-                    raw.append(
-                        math.log(mag / t.value) / math.log1p(t.tolerance) if mag > 0 else -PENALTY
-                    )
+                    raw.append(math.log(mag / value) / math.log1p(tol) if mag > 0 else -PENALTY)
                 if t.phase_deg is not None:
                     d = _wrap(math.degrees(math.atan2(g.imag, g.real)) - t.phase_deg)
-                    raw.append(d / t.phase_tolerance_deg)
+                    raw.append(d / cast(float, t.phase_tolerance_deg))
             weights += [t.weight] * t.n_residuals
-        raw = np.array(raw)
+        res = np.array(raw)
         return _Eval(
             z=z.copy(),
             props=st.props,
             structure=st,
             values=values,
-            data=raw * np.array(weights),
-            raw=raw,
+            data=res * np.array(weights),
+            raw=res,
             predictions=None,
             hold_scale=scale,
         )
@@ -484,10 +478,10 @@ class _Problem:
         """The prediction points' responses at an evaluated point (computed once, on demand)."""
         if ev.predictions is None and ev.structure is None:
             ev.predictions = [complex(math.nan, math.nan)] * len(self.cfg.predictions)
-        if ev.predictions is None:
+        if ev.predictions is None and ev.structure is not None:
             resp = self.responses(ev.structure, self.pred_models)
             ev.predictions = [resp[("p", i)] for i in range(len(self.cfg.predictions))]
-        return ev.predictions
+        return cast(list, ev.predictions)
 
     def prior_residual(self, z, center) -> np.ndarray:
         return self.cfg.prior * (np.asarray(z) - center)
@@ -659,7 +653,9 @@ class TargetResult:
         if t.kind == "response":
             parts = []
             if t.value is not None:
-                parts.append(f"|G| {abs(v):.4g} vs {t.value:.4g} (x{1 + t.tolerance:g})")
+                parts.append(
+                    f"|G| {abs(v):.4g} vs {t.value:.4g} (x{1 + cast(float, t.tolerance):g})"
+                )
             if t.phase_deg is not None:
                 parts.append(
                     f"phase {_phase(v):.1f} vs {t.phase_deg:g} +-{t.phase_tolerance_deg:g} deg"
@@ -667,7 +663,7 @@ class TargetResult:
             return "; ".join(parts)
         if t.kind == "node":
             return f"{v:.4f} vs {t.value:g} (+-{t.tolerance:g})"
-        return f"{v:.4f} vs {t.value:g} (x{1 + t.tolerance:g})"
+        return f"{v:.4f} vs {t.value:g} (x{1 + cast(float, t.tolerance):g})"
 
     def as_dict(self) -> dict:
         t = self.target

@@ -322,6 +322,19 @@ class Parameter:
     log: bool = False
 
     @property
+    def region(self) -> tuple[str, float, float] | None:
+        """``(table, a, b)``: the property table the parameter writes and the r/R range of the
+        stations it changes (a = b at one station); ``None`` for a scalar (``tip_loss``,
+        ``pitch_link_stiffness``)."""
+        table = {"radius_of_gyration": "torsional_inertia", "cg_offset": "cg_offset"}.get(
+            self.kind, self.table
+        )
+        if table is None:
+            return None
+        a, b = cast(tuple[float, float], self.span or (self.station, self.station))
+        return table, a, b
+
+    @property
     def structural(self) -> bool:
         """True when the parameter changes the blade modes (all but ``tip_loss``)."""
         return self.kind != "tip_loss"
@@ -778,12 +791,9 @@ def _check_parameter_set(source: str, params: list[Parameter]) -> None:
     # regions of each table that the parameters write: they must not overlap
     regions: dict[str, list[tuple[float, float, str]]] = {}
     for p in params:
-        table = {"radius_of_gyration": "torsional_inertia", "cg_offset": "cg_offset"}.get(
-            p.kind, p.table
-        )
-        if table is None:
+        if p.region is None:
             continue
-        a, b = cast(tuple[float, float], p.span or (p.station, p.station))
+        table, a, b = p.region
         for a2, b2, other in regions.get(table, []):
             if a <= b2 + 1e-12 and a2 <= b + 1e-12:
                 raise file_error(

@@ -757,7 +757,7 @@ class NondimensionalBlade:
     k_theta: float
     delta3: float
     hinge: float
-    stations: np.ndarray = field(repr=False, default=None)
+    stations: np.ndarray | None = field(repr=False, default=None)
 
 
 def nondimensional(props: RotorProperties) -> NondimensionalBlade:
