@@ -272,6 +272,12 @@ class Option:
             return "a list of [r1, r2] spans, 0 <= r1 < r2 <= 1 (r/R)"
         return "see the description"
 
+    def summary(self) -> str:
+        """The doc, unit, allowed values and default in one line (templates, docstrings)."""
+        unit = f" [{self.unit}]" if self.unit else ""
+        default = "required" if self.required else f"default {self.default_text()}"
+        return f"{self.doc}{unit}; {self.allowed_text()}; {default}"
+
     def default_text(self) -> str:
         """The default in words (for the reference)."""
         if self.required:
@@ -644,12 +650,8 @@ def document_options(*options: Option) -> Callable[[type], type]:
 
     def entry(o: Option, indent: str) -> str:
         kind = _TYPES.get(o.kind, o.kind) + (" or None" if o.default is None else "")
-        unit = f" [{o.unit}]" if o.unit else ""
-        default = "" if o.required else f"; default {o.default_text()}"
-        plain = o.kind == "raw" or (o.kind == "str" and not o.choices)
-        allowed = "" if plain else f"; {o.allowed_text()}"
-        text = f"{o.doc[:1].upper()}{o.doc[1:]}{unit}{allowed}{default}."
-        return f"{indent}{o.key} : {kind}\n{indent}    {text}"
+        text = o.summary()
+        return f"{indent}{o.key} : {kind}\n{indent}    {text[:1].upper()}{text[1:]}."
 
     def decorate(cls: type) -> type:
         lines = (cls.__doc__ or "").split("\n")

@@ -24,7 +24,7 @@ from hhc._toml import toml_value
 from hhc.controllers.registry import CONTROLLERS
 from hhc.errors import InputError
 from hhc.models import BUILTIN_ROTORS
-from hhc.options import Option, thaw
+from hhc.options import thaw
 
 from . import schema
 from .scenario import default_study
@@ -50,17 +50,11 @@ def _comment(text: str, prefix: str = "# ") -> list[str]:
     )
 
 
-def _describe(opt: Option) -> str:
-    unit = f" [{opt.unit}]" if opt.unit else ""
-    default = "required" if opt.required else f"default {opt.default_text()}"
-    return f"{opt.key}: {opt.doc}{unit}; {opt.allowed_text()}; {default}"
-
-
 def _keys(options, values: dict, *, active: bool) -> list[str]:
     """Comment and assignment lines of ``options`` (an absent value: the comment only)."""
     out = []
     for opt in options:
-        out += _comment(_describe(opt))
+        out += _comment(f"{opt.key}: {opt.summary()}")
         v = values.get(opt.key)
         if v is None and not active:  # a commented-out table shows every key it can have
             if opt.required and opt.kind == "floats" and opt.length:
