@@ -893,7 +893,7 @@ def rotor_file_text(rotor: RotorProperties, *, header: str = "", description: st
     rotor : RotorProperties
         The rotor.
     header : str, optional
-        Comment lines written first (each prefixed with ``# ``).
+        Comment lines written first (each prefixed with ``#``).
     description : str, optional
         The file's ``description``; default the rotor's.
 
