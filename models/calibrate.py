@@ -40,19 +40,21 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
-import json
 import math
 import time
 from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 import scipy.optimize
 
 from hhc._files import parse_toml, write_text
+from hhc._validation import check_int
 from hhc.errors import CalibrationError, ModelError, RotorInputError
+from hhc.options import file_error
 
 from .calibration_config import (  # re-exported: the config API is part of this one
     PARAMETER_KINDS,
@@ -62,7 +64,6 @@ from .calibration_config import (  # re-exported: the config API is part of this
     Parameter,
     Prediction,
     Target,
-    _err,
     calibration_from_dict,
     load_calibration,
 )
@@ -73,6 +74,7 @@ from .properties import (
     RotorProperties,
     SpanTable,
     nondimensional,
+    rotor_file_text,
     rotor_from_dict,
 )
 from .statespace import OUTPUTS, RotorStructure, build_model, structure_from_modes
@@ -174,18 +176,15 @@ class _Problem:
         tables = dict(p0.tables)
         extra: dict[str, list[float]] = {t: [] for t in TABLE_NAMES}
         for p in self.params:
-            if p.kind in ("scale", "knot"):
-                extra[p.table] += list(p.span) if p.span else [p.station]
-            elif p.kind == "radius_of_gyration":
-                extra["mass"] += list(p.span)
-            elif p.kind == "cg_offset":
-                extra["cg_offset"] += list(p.span)
+            if p.region is not None:  # a radius of gyration needs the mass at its stations
+                table, a, b = p.region
+                extra["mass" if p.kind == "radius_of_gyration" else table] += [a, b]
         tables["mass"] = _insert_stations(tables["mass"], extra["mass"])
         # the radius of gyration sets I_cg = m (k c)^2 at every mass station of its span
         ms = tables["mass"].stations
         for p in self.params:
-            if p.kind == "radius_of_gyration":
-                a, b = p.span
+            if p.kind == "radius_of_gyration" and p.region is not None:
+                _, a, b = p.region
                 extra["torsional_inertia"] += list(ms[(ms >= a - 1e-9) & (ms <= b + 1e-9)])
         for t in TABLE_NAMES:
             if extra[t] and t != "mass":
@@ -194,20 +193,14 @@ class _Problem:
         self.stations = {t: tables[t].stations for t in TABLE_NAMES}
         self.base_values = {t: tables[t].values.copy() for t in TABLE_NAMES}
         self.chord_len = p0.chord * p0.radius
-        self.masks = []
+        self.masks: list[np.ndarray | None] = []
         for p in self.params:
-            if p.station is not None:
-                r = self.stations[p.table]
-                self.masks.append(np.abs(r - p.station) < 1e-9)
-            elif p.span is not None:
-                table = {"radius_of_gyration": "torsional_inertia", "cg_offset": "cg_offset"}.get(
-                    p.kind, p.table
-                )
-                r = self.stations[table]
-                a, b = p.span
-                self.masks.append((r >= a - 1e-9) & (r <= b + 1e-9))
-            else:
+            if p.region is None:
                 self.masks.append(None)
+                continue
+            table, a, b = p.region
+            r = self.stations[table]
+            self.masks.append((r >= a - 1e-9) & (r <= b + 1e-9))
 
     def _plan(self) -> None:
         """Group the response targets, and separately the predictions (evaluated only for the
@@ -226,7 +219,8 @@ class _Problem:
             span = it.flap_span
             if span is None and it.input.startswith("eta"):
                 if not default_spans:
-                    raise _err(
+                    raise file_error(
+                        RotorInputError,
                         self.cfg.source,
                         f"'{it.name}'",
                         f"input {it.input} needs a servoflap: the start blade has none; give "
@@ -273,7 +267,9 @@ class _Problem:
                     raise RotorInputError(f"{self.base.name}: the model needs a servoflap")
                 self.base.with_servoflaps(m["spans"])
             except RotorInputError as exc:
-                raise _err(self.cfg.source, "[[target]]/[[prediction]]", str(exc)) from exc
+                raise file_error(
+                    RotorInputError, self.cfg.source, "[[target]]/[[prediction]]", str(exc)
+                ) from exc
             m["freqs"] = np.array(sorted(m["freqs"]))
         return models
 
@@ -288,9 +284,9 @@ class _Problem:
         scalars: dict = {}
         for p, v, mask in zip(self.params, x, self.masks, strict=True):
             if p.kind == "scale":
-                vals[p.table][mask] *= v
+                vals[cast(str, p.table)][mask] *= v
             elif p.kind == "knot":
-                vals[p.table][mask] = v
+                vals[cast(str, p.table)][mask] = v
         for p, v, mask in zip(self.params, x, self.masks, strict=True):
             if p.kind == "radius_of_gyration":
                 r = self.stations["torsional_inertia"][mask]
@@ -410,21 +406,25 @@ class _Problem:
     def _residuals(self, z, st: RotorStructure, scale: float) -> _Eval:
         resp = self.responses(st, self.models)
         md = st.modes
-        values, raw, weights = [], [], []
+        values: list = []
+        raw: list[float] = []
+        weights: list[float] = []
         for i, t in enumerate(self.cfg.targets):
+            # set for every kind but a response (which may give a phase only)
+            value, tol = cast(float, t.value), cast(float, t.tolerance)
             if t.kind == "lock_number":
                 v = st.props.lock_number
                 values.append(v)
-                raw.append(math.log(v / t.value) / math.log1p(t.tolerance))
+                raw.append(math.log(v / value) / math.log1p(tol))
             elif t.kind in ("frequency", "node"):
-                k = _mode_index(md, t.mode)
+                k = _mode_index(md, cast(str, t.mode))
                 if k is None:
                     values.append(None)
                     raw.append(PENALTY)
                 elif t.kind == "frequency":
                     v = float(md.frequencies[k])
                     values.append(v)
-                    raw.append(math.log(v / t.value) / math.log1p(t.tolerance))
+                    raw.append(math.log(v / value) / math.log1p(tol))
                 else:
                     nodes = md.nodes_r[k]
                     if nodes.size < t.node:
@@ -433,27 +433,25 @@ class _Problem:
                     else:
                         v = float(nodes[t.node - 1])
                         values.append(v)
-                        raw.append((v - t.value) / t.tolerance)
+                        raw.append((v - value) / tol)
             else:
                 g = resp[("t", i)]
                 values.append(g)
                 if t.value is not None:
                     mag = abs(g)
-                    raw.append(
-                        math.log(mag / t.value) / math.log1p(t.tolerance) if mag > 0 else -PENALTY
-                    )
+                    raw.append(math.log(mag / value) / math.log1p(tol) if mag > 0 else -PENALTY)
                 if t.phase_deg is not None:
                     d = _wrap(math.degrees(math.atan2(g.imag, g.real)) - t.phase_deg)
-                    raw.append(d / t.phase_tolerance_deg)
+                    raw.append(d / cast(float, t.phase_tolerance_deg))
             weights += [t.weight] * t.n_residuals
-        raw = np.array(raw)
+        res = np.array(raw)
         return _Eval(
             z=z.copy(),
             props=st.props,
             structure=st,
             values=values,
-            data=raw * np.array(weights),
-            raw=raw,
+            data=res * np.array(weights),
+            raw=res,
             predictions=None,
             hold_scale=scale,
         )
@@ -480,10 +478,10 @@ class _Problem:
         """The prediction points' responses at an evaluated point (computed once, on demand)."""
         if ev.predictions is None and ev.structure is None:
             ev.predictions = [complex(math.nan, math.nan)] * len(self.cfg.predictions)
-        if ev.predictions is None:
+        if ev.predictions is None and ev.structure is not None:
             resp = self.responses(ev.structure, self.pred_models)
             ev.predictions = [resp[("p", i)] for i in range(len(self.cfg.predictions))]
-        return ev.predictions
+        return cast(list, ev.predictions)
 
     def prior_residual(self, z, center) -> np.ndarray:
         return self.cfg.prior * (np.asarray(z) - center)
@@ -655,7 +653,9 @@ class TargetResult:
         if t.kind == "response":
             parts = []
             if t.value is not None:
-                parts.append(f"|G| {abs(v):.4g} vs {t.value:.4g} (x{1 + t.tolerance:g})")
+                parts.append(
+                    f"|G| {abs(v):.4g} vs {t.value:.4g} (x{1 + cast(float, t.tolerance):g})"
+                )
             if t.phase_deg is not None:
                 parts.append(
                     f"phase {_phase(v):.1f} vs {t.phase_deg:g} +-{t.phase_tolerance_deg:g} deg"
@@ -663,7 +663,7 @@ class TargetResult:
             return "; ".join(parts)
         if t.kind == "node":
             return f"{v:.4f} vs {t.value:g} (+-{t.tolerance:g})"
-        return f"{v:.4f} vs {t.value:g} (x{1 + t.tolerance:g})"
+        return f"{v:.4f} vs {t.value:g} (x{1 + cast(float, t.tolerance):g})"
 
     def as_dict(self) -> dict:
         t = self.target
@@ -977,39 +977,6 @@ def _finite(x) -> float | None:
 
 
 # -- writing the rotor file ----------------------------------------------------------------------
-_UNITS = {
-    "ft-slug-s": {
-        "mass": "slug/ft",
-        "torsional_inertia": "slug ft^2/ft, about the section cg",
-        "EI": "lbf ft^2",
-        "GJ": "lbf ft^2",
-        "cg_offset": "ft aft of the pitch axis",
-        "length": "ft",
-        "stiffness": "ft lbf/rad",
-    },
-    "m-kg-s": {
-        "mass": "kg/m",
-        "torsional_inertia": "kg m^2/m, about the section cg",
-        "EI": "N m^2",
-        "GJ": "N m^2",
-        "cg_offset": "m aft of the pitch axis",
-        "length": "m",
-        "stiffness": "N m/rad",
-    },
-}
-
-
-def _fmt(v: float) -> str:
-    s = f"{v:.7g}"
-    if "e" not in s and "." not in s:
-        s += ".0"
-    return s
-
-
-def _toml_str(s: str) -> str:
-    return json.dumps(s)
-
-
 def rotor_toml(result: CalibrationResult) -> str:
     """The rotor-file text of a calibration result.
 
@@ -1021,92 +988,48 @@ def rotor_toml(result: CalibrationResult) -> str:
     -------
     str
         Header comments (config name and SHA-256, date, the config's notes, the fitted
-        parameters with their bounds, the targets met, the identifiability) and the TOML body
-        of a rotor file (file units, 7 significant digits).
+        parameters with their bounds, the targets met, the identifiability) and the rotor file
+        of :func:`hhc.models.properties.rotor_file_text` (file units, 7 significant digits).
     """
-    cfg, p = result.config, result.rotor
-    u = _UNITS[p.units]
+    cfg = result.config
     out = [
-        f"# {cfg.name}: calibrated by hhc.models.calibrate on {result.date}.",
-        f"# Config: {cfg.file_name}",
-        f"#   sha256 {cfg.sha256 or 'n/a'}",
-        f"# Reproduce: hhc calibrate {cfg.file_name} -o <this file>",
-        "#",
+        f"{cfg.name}: calibrated by hhc.models.calibrate on {result.date}.",
+        f"Config: {cfg.file_name}",
+        f"  sha256 {cfg.sha256 or 'n/a'}",
+        f"Reproduce: hhc calibrate {cfg.file_name} -o <this file>",
+        "",
     ]
-    for line in cfg.notes.strip().splitlines():
-        out.append(f"# {line}".rstrip())
-    if cfg.notes.strip():
-        out.append("#")
-    out.append("# Fitted parameters: value [plausible bounds] units (start; std in box widths):")
+    out += cfg.notes.strip().splitlines() + ([""] if cfg.notes.strip() else [])
+    out.append("Fitted parameters: value [plausible bounds] units (start; std in box widths):")
     for k, par in enumerate(cfg.parameters):
-        out.append(f"#   {par.name} ({par.describe()})")
+        out.append(f"  {par.name} ({par.describe()})")
         out.append(
-            f"#       = {result.values[k]:.5g} [{par.lower:g}, {par.upper:g}] "
+            f"      = {result.values[k]:.5g} [{par.lower:g}, {par.upper:g}] "
             f"{PARAMETER_KINDS[par.kind]['short']} (start {par.start:.4g}; "
             f"std {result.std_box[k]:.2g})"
         )
     if cfg.hold is not None:
         out.append(
-            f"#   {cfg.hold.table}: start table x {result.hold_scale:.5g} (holds {cfg.hold.mode} "
+            f"  {cfg.hold.table}: start table x {result.hold_scale:.5g} (holds {cfg.hold.mode} "
             f"at {cfg.hold.frequency:g}/rev)"
         )
-    out.append("# Targets met (model vs target, tolerance):")
-    for tr in result.targets:
-        out.append(f"#   {tr.target.name}: {tr.describe()}")
+    out.append("Targets met (model vs target, tolerance):")
+    out += [f"  {tr.target.name}: {tr.describe()}" for tr in result.targets]
     names = [par.name for par in cfg.parameters]
     out += [
-        "# Identifiability: singular values of the target Jacobian (tolerances per box width;",
-        f"# determined when >= {1 / DETERMINED_FRACTION:g}) and their leading combinations:",
+        "Identifiability: singular values of the target Jacobian (tolerances per box width;",
+        f"determined when >= {1 / DETERMINED_FRACTION:g}) and their leading combinations:",
     ]
     for sv, v in zip(result.singular_values, result.combinations, strict=True):
         tag = "determined" if sv >= 1 / DETERMINED_FRACTION else "NOT determined"
         combo = _combo(names, v)
         lead = ", ".join(f"{c:+.2f} {n}" for n, c in list(combo.items())[:3])
-        out.append(f"#   {sv:9.3g} {tag}: {lead}")
+        out.append(f"  {sv:9.3g} {tag}: {lead}")
     desc = (
         f"{cfg.name}, calibrated from {cfg.file_name} on {result.date}; "
         f"{len(result.targets)} targets met"
     )
-    out += [f'units = "{p.units}"', f"description = {_toml_str(desc)}", "", "[rotor]"]
-    k_link = p.pitch_link_stiffness
-    scal = [
-        ("name", _toml_str(p.name)),
-        ("blades", str(p.blades)),
-        ("radius", _fmt(p.radius) + f"  # {u['length']}"),
-        ("rotor_speed_rpm", _fmt(p.rotor_speed_rpm)),
-        ("air_density", _fmt(p.air_density)),
-        ("chord", _fmt(p.chord) + "  # c/R"),
-        ("hinge_offset", _fmt(p.hinge_offset) + "  # e/R"),
-        ("root_cutout", _fmt(p.root_cutout) + "  # r_c/R"),
-        ("tip_loss", _fmt(p.tip_loss) + "  # B"),
-        ("lift_slope", _fmt(p.lift_slope) + "  # a, per rad"),
-        ("ct_sigma", _fmt(p.ct_sigma)),
-        (
-            "pitch_link_stiffness",
-            '"rigid"' if k_link == "rigid" else _fmt(float(k_link)) + f"  # {u['stiffness']}",
-        ),
-        ("delta3_deg", _fmt(p.delta3_deg)),
-    ]
-    out += [f"{k} = {v}" for k, v in scal]
-    out += ["", "[tables]", "# [r/R, value]; linear between stations"]
-    for t in TABLE_NAMES:
-        tab = p.tables[t]
-        rows = [f"[{_fmt(r)}, {_fmt(v)}]" for r, v in zip(tab.stations, tab.values, strict=True)]
-        out.append(f"{t} = [  # {u[t]}")
-        for i in range(0, len(rows), 3):
-            out.append("  " + ", ".join(rows[i : i + 3]) + ",")
-        out.append("]")
-    for f in p.servoflaps:
-        out += [
-            "",
-            "[[servoflap]]",
-            f"inner = {_fmt(f.inner)}",
-            f"outer = {_fmt(f.outer)}",
-            f"chord_fraction = {_fmt(f.chord_fraction)}",
-            f"lift = {_fmt(f.lift)}  # n-bar = c_l_eta / a",
-            f"moment = {_fmt(f.moment)}  # p-bar = c_m_eta / a",
-        ]
-    return "\n".join(out) + "\n"
+    return rotor_file_text(result.rotor, header="\n".join(out), description=desc)
 
 
 def _verify_written(result: CalibrationResult, props: RotorProperties) -> None:
@@ -1233,8 +1156,7 @@ def calibrate(
         The best fit misses a target (``strict``); ``.result`` holds its report.
     """
     cfg = load_calibration(config) if isinstance(config, str | Path) else config
-    if not isinstance(ensemble, int) or isinstance(ensemble, bool) or ensemble < 0:
-        raise RotorInputError(f"ensemble = {ensemble!r} must be an integer >= 0")
+    ensemble = check_int("ensemble", ensemble, 0, error=RotorInputError)
     say = progress or (lambda _msg: None)
     t0 = time.perf_counter()
     prob = _Problem(cfg)
@@ -1327,7 +1249,7 @@ def _check_start(prob: _Problem, ev: _Eval) -> None:
         else:
             n = ev.structure.modes.nodes_r[labels.index(t.mode)].size
             msg = f"mode '{t.mode}' of the start blade has {n} node(s); node = {t.node} is not one"
-        raise _err(cfg.source, where, msg)
+        raise file_error(RotorInputError, cfg.source, where, msg)
 
 
 def _ensemble(prob: _Problem, k: int, say) -> dict:

@@ -480,15 +480,15 @@ def _bad(mutate):
     [
         (
             lambda d: d["parameter"][0].update(kind="twist"),
-            r"\[\[parameter\]\] #1 \('rg'\): kind = 'twist' unknown; allowed: cg_offset, knot",
+            r"\[\[parameter\]\] #1 \('rg'\) kind: kind = 'twist' is not.*'scale', 'tip_loss'",
         ),
         (
             lambda d: d["parameter"][0].update(bound=[0, 1]),
-            r"\('rg'\): unknown key\(s\) \['bound'\]; allowed: \['bounds', 'kind', 'name', 'span'",
+            r"unknown key 'bound' in \[\[parameter\]\] #1 \('rg'\);.*kind, bounds, start, span",
         ),
         (
             lambda d: d["parameter"][0].update(start=0.4),
-            r"\('rg'\): start = 0.4 lies outside bounds \[0.15, 0.35\]",
+            r"#1 \('rg'\) start: start = 0\.4 lies outside bounds \[0\.15, 0\.35\]",
         ),
         (lambda d: d["parameter"][0].update(bounds=[0.3, 0.2]), r"lower must be below upper"),
         (lambda d: d["parameter"].append(dict(RG)), r"duplicate parameter name\(s\) \['rg'\]"),
@@ -525,7 +525,7 @@ def _bad(mutate):
                     "bounds": [0.5, 2],
                 }
             ),
-            r"table = 'chord' unknown; allowed: mass, torsional_inertia, EI, GJ, cg_offset",
+            r"cfg\.toml: \[\[parameter\]\] #2 \('s'\) table: table = 'chord' is.*'GJ', 'cg_offset'",
         ),
         (
             lambda d: d["parameter"].append(
@@ -535,9 +535,12 @@ def _bad(mutate):
         ),
         (
             lambda d: d["target"][0].update(kind="mass"),
-            r"\[\[target\]\] #1: kind = 'mass' unknown; allowed: frequency, lock_number, node",
+            r"cfg\.toml: \[\[target\]\] #1 kind: kind = 'mass' is not allowed;.*'node', 'response'",
         ),
-        (lambda d: d["target"][0].pop("tolerance"), r"\[\[target\]\] #1: needs a tolerance"),
+        (
+            lambda d: d["target"][0].pop("tolerance"),
+            r"cfg\.toml: \[\[target\]\] #1 missing required key 'tolerance'",
+        ),
         (
             lambda d: d["target"].append(
                 {"kind": "frequency", "mode": "bending 1", "value": 2.0, "tolerance": 0.1}
@@ -554,7 +557,7 @@ def _bad(mutate):
                     "tolerance": 0.1,
                 }
             ),
-            r"input = 'eta_7' unknown; allowed: theta_0",
+            r"cfg\.toml: \[\[target\]\] #2 input: input = 'eta_7' is not.*'eta_c', 'eta_s'",
         ),
         (
             lambda d: d["target"].append(
@@ -592,9 +595,12 @@ def _bad(mutate):
         ),
         (
             lambda d: d["calibration"].update(stars=3),
-            r"\[calibration\]: unknown key\(s\) \['stars'\]",
+            r"cfg\.toml: unknown key 'stars' in \[calibration\]; allowed keys: start, name, notes",
         ),
-        (lambda d: d.update(tables={}), r"config: unknown section\(s\) \['tables'\]"),
+        (
+            lambda d: d.update(tables={}),
+            r"cfg\.toml: unknown key 'tables' in \[top level\]; allowed keys:.*prediction, hold",
+        ),
         (lambda d: d.pop("start"), r"give the start blade either as start = "),
     ],
     ids=lambda v: None if callable(v) else v[:24],
@@ -720,3 +726,83 @@ def test_shipped_ch47_meets_its_config_and_records_it():
     text = resources.files("hhc.models").joinpath("data", "ch47-model.toml").read_text()
     assert f"sha256 {cfg.sha256}" in text
     assert tomllib.loads(text)["rotor"]["name"] == "model CH-47"
+
+
+def _response(**keys) -> dict:
+    return {"kind": "response", "input": "eta_0", "frequency": 3.0, **keys}
+
+
+@pytest.mark.parametrize(
+    ("mutate", "match"),
+    [
+        (
+            lambda d: d["parameter"].append(
+                {"name": "k", "kind": "knot", "table": "EI", "station": 1.5, "bounds": [1, 2]}
+            ),
+            r"\[\[parameter\]\] #2 \('k'\) station: station = 1\.5 must lie in \[0\.042",
+        ),
+        (
+            lambda d: d["parameter"][0].update(bounds=[-1.0, 0.3]),
+            r"#1 \('rg'\) bounds: bounds = \[-1\.0, 0\.3\]: a radius_of_gyration .* positive",
+        ),
+        (lambda d: d["parameter"][0].update(name=""), r"#1 name: name = '' must be a non-empty"),
+        (lambda d: d.update(parameter=[]), r"cfg\.toml: \[\[parameter\]\]: declare at least one"),
+        (
+            lambda d: d["parameter"].extend(
+                [{"name": f"B{i}", "kind": "tip_loss", "bounds": [0.95, 0.99]} for i in (1, 2)]
+            ),
+            r"\[\[parameter\]\]: tip_loss may be declared once",
+        ),
+        (lambda d: d["target"].append(dict(LOCK)), r"duplicate target name\(s\) \['Lock number'\]"),
+        (
+            lambda d: d["target"].append(
+                _response(input="theta_0", flap_span=[0.6, 0.8], magnitude=1e-3, tolerance=0.1)
+            ),
+            r"\[\[target\]\] #2 flap_span: flap_span applies to servoflap inputs \(eta_\*\) only",
+        ),
+        (
+            lambda d: d["target"].append(_response(magnitude=1e-3)),
+            r"#2 tolerance: magnitude needs a relative tolerance",
+        ),
+        (
+            lambda d: d["target"].append(
+                _response(phase_deg=180.0, phase_tolerance_deg=30.0, tolerance=0.1)
+            ),
+            r"#2 tolerance: tolerance applies to magnitude; use phase_tolerance_deg",
+        ),
+        (
+            lambda d: d["target"].append(_response(phase_deg=180.0)),
+            r"#2 phase_tolerance_deg: phase_deg needs phase_tolerance_deg",
+        ),
+        (
+            lambda d: d["target"].append(
+                _response(magnitude=1e-3, tolerance=0.1, phase_tolerance_deg=30.0)
+            ),
+            r"#2 phase_tolerance_deg: phase_tolerance_deg needs phase_deg",
+        ),
+        (
+            lambda d: d["prediction"].append({"input": "eta_0", "frequency": 3.0, "mu": 1.5}),
+            r"\[\[prediction\]\] #1 mu: mu = 1\.5 is outside the allowed range \[0, 1\]",
+        ),
+    ],
+    ids=[
+        "station-past-tip",
+        "log-bounds-negative",
+        "empty-name",
+        "no-parameters",
+        "tip-loss-twice",
+        "duplicate-targets",
+        "flap-span-theta",
+        "magnitude-no-tolerance",
+        "tolerance-no-magnitude",
+        "phase-no-tolerance",
+        "phase-tolerance-no-phase",
+        "prediction-mu",
+    ],
+)
+def test_bad_config_key_combinations(mutate, match):
+    """The checks across keys of one table (a response's magnitude / phase pairs, a knot's
+    station within the start blade's span, log-scaled bounds) and across tables: the message
+    names the file, the table (with its index and name) and the key."""
+    with pytest.raises(RotorInputError, match=match):
+        calibration_from_dict(_bad(mutate), "cfg.toml")
