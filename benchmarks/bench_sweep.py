@@ -94,7 +94,8 @@ def _dask_times() -> dict:
         from dask.distributed import LocalCluster
     except ImportError:
         return {}
-    from hhc.studies.sweeps import shutdown_workers, sweep
+    from hhc.studies.executors import shutdown_workers
+    from hhc.studies.sweeps import sweep
 
     def timed(n, address):
         base = _base()
@@ -132,7 +133,7 @@ def baseline_forced_response() -> tuple[float, float]:
 
 def run() -> dict:
     """Every figure of the module docstring (times in seconds)."""
-    from hhc.studies.sweeps import shutdown_workers
+    from hhc.studies.executors import shutdown_workers
 
     load_before = os.getloadavg()
     base_best, base_median = baseline_forced_response()

@@ -73,7 +73,7 @@ _EXPORTS = {
     "load_scenario": "hhc.studies.scenario",
     "scenario_from_dict": "hhc.studies.scenario",
     "run_scenario": "hhc.studies.run",
-    "load_result": "hhc.studies.run",
+    "load_result": "hhc.studies.load",
     "compare": "hhc.studies.comparison",
     "sweep": "hhc.studies.sweeps",
 }

@@ -1,16 +1,17 @@
-"""Package namespaces whose public names are imported on first use.
+"""Package namespaces whose public names are imported on first use, and optional dependencies.
 
 ``import hhc`` (and every command of the command line, which imports one submodule) must not
 pay for the modules it does not use and their dependencies (python-control, cvxpy, matplotlib);
 each package ``__init__`` maps its public names to their modules and hands the map to
-:func:`lazy_exports`.
+:func:`lazy_exports`.  An optional dependency (pandas, dask) is imported by
+:func:`optional_import` where it is used, with the extra to install if it is missing.
 """
 
 from __future__ import annotations
 
 import importlib
 
-__all__ = ["lazy_exports"]
+__all__ = ["lazy_exports", "optional_import"]
 
 
 def lazy_exports(namespace: dict, exports: dict[str, str]):
@@ -42,3 +43,30 @@ def lazy_exports(namespace: dict, exports: dict[str, str]):
         return sorted(set(namespace) | set(exports))
 
     return __getattr__, __dir__
+
+
+def optional_import(module: str, feature: str, extra: str, *, error: type[Exception] = ImportError):
+    """Import an optional dependency, or raise ``error`` naming the extra that installs it.
+
+    Parameters
+    ----------
+    module : str
+        The module, e.g. ``"pandas"`` or ``"dask.distributed"``.
+    feature : str
+        What needs it, for the message (``"to_pandas()"``).
+    extra : str
+        The hhc extra that installs it (``pip install 'hhc[<extra>]'``).
+    error : type, optional
+        Exception class raised (default ``ImportError``).
+
+    Returns
+    -------
+    module
+    """
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:
+        raise error(
+            f"{feature} needs {module.partition('.')[0]}, an optional dependency that is not "
+            f"installed: install hhc[{extra}] (pip install 'hhc[{extra}]')"
+        ) from exc

@@ -271,7 +271,7 @@ def test_runs_cover_actuators_x_controllers(default_result):
 
 
 def test_json_keys(default_result):
-    d = json.loads(json.dumps(default_result.as_dict(), allow_nan=False))
+    d = json.loads(json.dumps(default_result.summary, allow_nan=False))
     assert {"runs", "capacity_g", "disturbance", "rotor", "flight"} <= set(d)
     keys = {
         "actuators",

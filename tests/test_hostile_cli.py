@@ -158,7 +158,9 @@ def test_sweep_with_a_failing_case_exits_1(capsys, tmp_path):
     assert code == 1 and "sweep case 1 failed" in err
     code, out, err = run(capsys, *argv, "--keep-going", "--json", tmp_path / "s.json")
     assert code == 1 and "1 of 2 sweep cases failed" in err
-    rows = json.loads((tmp_path / "s.json").read_text())["rows"]
+    from hhc.studies.load import load_result
+
+    rows = load_result(tmp_path / "s.json").rows
     assert rows[0]["error"] is None and "made no update" in rows[1]["error"]
 
 

@@ -13,7 +13,8 @@ from hhc.core.simulation import SimulationResult
 from hhc.errors import InputError
 from hhc.plotting.simulation import time_history_plot
 from hhc.studies.comparison import ComparisonResult, compare
-from hhc.studies.run import RunResult, load_result, run_scenario
+from hhc.studies.load import load_result
+from hhc.studies.run import RunResult, run_scenario
 from hhc.studies.scenario import default_study
 from hhc.studies.sweeps import SweepResult, sweep
 
@@ -92,7 +93,7 @@ def test_comparison_and_sweep_round_trip(tmp_path):
     base = default_study().with_values(HOVER | {"simulation.revolutions": 10})
     cmp_ = compare(base, actuators=("servoflap",), controllers=("hhc", "lqg"), capacity=False)
     back = ComparisonResult.load(cmp_.save(tmp_path / "cmp.npz"))
-    assert back.as_dict() == cmp_.as_dict()
+    assert back.to_dict() == cmp_.to_dict() and back.summary == cmp_.summary
     for a, b in zip(cmp_.runs, back.runs, strict=True):
         _same_simulation(a.simulation, b.simulation)
     df = cmp_.to_pandas()
@@ -101,9 +102,9 @@ def test_comparison_and_sweep_round_trip(tmp_path):
         r.peak_deflection_deg["servoflap"] for r in cmp_.runs
     ]
     sw = sweep(base, {"alpha": [0.5, 1.0]}, workers=1, progress=False)
-    for path in (sw.save(tmp_path / "sw.json"), sw.to_json(tmp_path / "plain.json")):
+    for path in (sw.save(tmp_path / "sw.json"), sw.save(tmp_path / "sw.npz")):
         got = load_result(path)
-        assert isinstance(got, SweepResult) and got.as_dict() == sw.as_dict()
+        assert isinstance(got, SweepResult) and got.to_dict() == sw.to_dict()
     assert list(sw.to_pandas().columns) == sw.columns
 
 

@@ -19,7 +19,7 @@ from hhc.studies.sweeps import cases, parse_value, sweep
 @pytest.fixture(autouse=True)
 def _release_workers():
     """Every test starts without the local workers and dask connections of the one before."""
-    from hhc.studies.sweeps import shutdown_workers
+    from hhc.studies.executors import shutdown_workers
 
     yield
     shutdown_workers()
@@ -79,9 +79,11 @@ def test_dask_missing_is_a_clear_error(monkeypatch):
 
 
 def test_csv_and_json(serial, tmp_path):
-    jp = serial.to_json(tmp_path / "s" / "sweep.json")
+    jp = serial.save(tmp_path / "s" / "sweep.json")
     cp = serial.to_csv(tmp_path / "s" / "sweep.csv")
     d = json.loads(jp.read_text())
+    assert d["format"] == "hhc-result" and d["kind"] == "SweepResult"
+    d = d["data"]
     assert d["rows"] == [dict(r) for r in serial.rows]
     assert d["grid"] == {"mu": [0.1, 0.2], "flap_span": ["0.6-0.8", "0.8-1.0"]}
     with cp.open() as f:
@@ -214,7 +216,9 @@ def test_cli_sweep_files(tmp_path, capsys):
     assert code == 0
     out = capsys.readouterr()
     assert "reduction %" in out.out and "hhc sweep [" in out.err
-    assert len(json.loads((tmp_path / "s.json").read_text())["rows"]) == 2
+    from hhc.studies.load import load_result
+
+    assert len(load_result(tmp_path / "s.json").rows) == 2
     assert (tmp_path / "s.csv").read_text().startswith("case,mu,")
     assert (tmp_path / "s.png").stat().st_size > 0
 
@@ -257,7 +261,7 @@ def test_local_workers_are_kept_between_sweeps():
     the same worker count; shutdown_workers() ends them."""
     import multiprocessing
 
-    from hhc.studies.sweeps import shutdown_workers
+    from hhc.studies.executors import shutdown_workers
 
     def children():
         return {p.pid for p in multiprocessing.active_children()}
@@ -279,16 +283,17 @@ def test_cases_sharing_a_plant_run_together():
     """Cases that differ only in controller options or actuator set share their plant (an
     actuator set is cut out of the plant with both): one chunk (one worker, one build) per
     plant, split only to keep every worker busy."""
-    from hhc.studies.sweeps import _chunks
+    from hhc.studies.executors import chunks
 
     grid = {"mu": [0.1, 0.2], "actuators": ["servoflap", "both"], "alpha": [0.3, 0.5, 0.7]}
     case_list, _ = cases(BASE, grid)
-    chunks = _chunks(case_list, False, 2)
-    assert sorted(len(c) for c in chunks) == [6, 6]
-    for c in chunks:
+    tasks = [(sc, cells, i, False) for i, (sc, cells) in enumerate(case_list)]
+    parts = chunks(tasks, 2)
+    assert sorted(len(c) for c in parts) == [6, 6]
+    for c in parts:
         assert len({t[0].flight.mu for t in c}) == 1
-    assert sorted(t[2] for c in chunks for t in c) == list(range(12))
-    assert len(_chunks(case_list, False, 4)) == 4  # 4 workers: chunks of at most 3
+    assert sorted(t[2] for c in parts for t in c) == list(range(12))
+    assert len(chunks(tasks, 4)) == 4  # 4 workers: chunks of at most 3
 
 
 # -- dask ----------------------------------------------------------------------------------------

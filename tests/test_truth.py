@@ -183,7 +183,7 @@ def test_compare_runs_on_the_periodic_plant_by_default():
         controllers=("hhc-clipped",),
         capacity=False,
     )
-    d = res.as_dict()
+    d = res.summary
     assert d["plant"] == "periodic" and d["design_model"] == "lti"
     (row,) = d["runs"]
     # designed on the LTI model, run on the rotor: still converges (loop radius < 1) and

@@ -19,9 +19,7 @@ __all__ = [
     "command",
     "emit_json",
     "exit_code",
-    "figure_path",
     "note",
-    "save_figure",
 ]
 
 PROG = "hhc"
@@ -220,62 +218,3 @@ def add_flight(p: argparse.ArgumentParser, *, mu_required: bool) -> None:
         metavar=("R1", "R2"),
         help="servoflap span r1/R r2/R (repeatable; default: the rotor file's flap)",
     )
-
-
-def figure_path(name: str):
-    """Validate a figure path (an extension matplotlib can write, a folder that can be written
-    to, created if needed).
-
-    Parameters
-    ----------
-    name : str
-        Figure file path, e.g. ``out/bode.png``.
-
-    Returns
-    -------
-    pathlib.Path
-
-    Raises
-    ------
-    InputError
-        If matplotlib cannot write the file's extension, or the folder cannot be written.
-    """
-    from pathlib import Path
-
-    from matplotlib.figure import Figure
-
-    from hhc.cli._output import Outputs
-    from hhc.errors import InputError
-
-    path = Path(name)
-    formats = Figure().canvas.get_supported_filetypes()
-    ext = path.suffix.lstrip(".").lower()
-    if ext not in formats:
-        raise InputError(
-            f"cannot write {name!r}: give a figure file ending in one of "
-            f"{', '.join('.' + f for f in sorted(formats))}"
-        )
-    return Outputs(None).file(path, "figure")
-
-
-def save_figure(handle, path, *, dpi: int = 120) -> None:
-    """Save a plot handle's figure atomically and note the file on stderr (a replaced file
-    too); commands that write a manifest use :class:`hhc.cli._output.Outputs` instead.
-
-    Parameters
-    ----------
-    handle : object
-        A plot handle with a ``figure`` (:mod:`hhc.plotting`).
-    path : str or pathlib.Path
-        Output file (see :func:`figure_path`).
-    dpi : int, optional
-        Resolution in dots per inch.
-    """
-    from pathlib import Path
-
-    from hhc._files import atomic_path
-
-    existed = Path(path).exists()
-    with atomic_path(path) as tmp:
-        handle.figure.savefig(tmp, dpi=dpi)
-    note(f"wrote {path}" + (" (replaced the existing file)" if existed else ""))

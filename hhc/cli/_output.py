@@ -23,7 +23,7 @@ from hhc._files import atomic_path
 from hhc.cli._common import PROG, note
 from hhc.errors import InputError
 
-__all__ = ["MANIFEST", "Outputs"]
+__all__ = ["MANIFEST", "Outputs", "figure_path", "save_figure"]
 
 #: the manifest's file name (one per output folder)
 MANIFEST = "manifest.json"
@@ -58,7 +58,7 @@ class Outputs:
     """
 
     def __init__(self, args, inputs: dict | None = None) -> None:
-        # ``args`` may be None for a bare destination check (:func:`hhc.cli._common.figure_path`)
+        # ``args`` may be None for a bare destination check (:func:`figure_path`)
         self.argv = list(getattr(args, "_argv", None) or [])
         self.inputs = {k: v for k, v in (inputs or {}).items() if v is not None}
         self.written: dict[Path, list[str]] = {}
@@ -274,3 +274,53 @@ def _sha256(data: bytes) -> str:
     import hashlib
 
     return hashlib.sha256(data).hexdigest()
+
+
+def figure_path(name: str):
+    """Validate a figure path (an extension matplotlib can write, a folder that can be written
+    to, created if needed).
+
+    Parameters
+    ----------
+    name : str
+        Figure file path, e.g. ``out/bode.png``.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    InputError
+        If matplotlib cannot write the file's extension, or the folder cannot be written.
+    """
+    from matplotlib.figure import Figure
+
+    path = Path(name)
+    formats = Figure().canvas.get_supported_filetypes()
+    ext = path.suffix.lstrip(".").lower()
+    if ext not in formats:
+        raise InputError(
+            f"cannot write {name!r}: give a figure file ending in one of "
+            f"{', '.join('.' + f for f in sorted(formats))}"
+        )
+    return Outputs(None).file(path, "figure")
+
+
+def save_figure(handle, path, *, dpi: int = 120) -> None:
+    """Save a plot handle's figure atomically and note the file on stderr (a replaced file
+    too); commands that write a manifest use :class:`Outputs` instead.
+
+    Parameters
+    ----------
+    handle : object
+        A plot handle with a ``figure`` (:mod:`hhc.plotting`).
+    path : str or pathlib.Path
+        Output file (see :func:`figure_path`).
+    dpi : int, optional
+        Resolution in dots per inch.
+    """
+    existed = Path(path).exists()
+    with atomic_path(path) as tmp:
+        handle.figure.savefig(tmp, dpi=dpi)
+    note(f"wrote {path}" + (" (replaced the existing file)" if existed else ""))

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from hhc.cli._common import command, emit_json, figure_path, note, save_figure
+from hhc.cli._common import command, emit_json, note
+from hhc.cli._output import figure_path, save_figure
 
 __all__ = ["register"]
 

@@ -8,10 +8,9 @@ from hhc.cli._common import (
     add_rotor,
     command,
     emit_json,
-    figure_path,
     note,
 )
-from hhc.cli._output import Outputs
+from hhc.cli._output import Outputs, figure_path
 
 __all__ = ["register"]
 

@@ -38,7 +38,7 @@ def cmd_plot(args) -> int:
 
     from hhc.cli._output import Outputs
     from hhc.studies.comparison import ComparisonResult
-    from hhc.studies.run import load_result
+    from hhc.studies.load import load_result
     from hhc.studies.sweeps import SweepResult
 
     path = Path(args.file)

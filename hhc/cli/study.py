@@ -8,7 +8,8 @@ scenario file.
 from __future__ import annotations
 
 from hhc import defaults
-from hhc.cli._common import command, emit_json, figure_path, note
+from hhc.cli._common import command, emit_json, note
+from hhc.cli._output import figure_path
 
 __all__ = ["add_plant_options", "plant_values", "register"]
 
@@ -266,7 +267,7 @@ def _run_compare(args, *, json_out: bool, plot_dir, prefix: str = "compare_"):
     if getattr(args, "save", None):
         note(f"wrote {result.save(args.save)}")
     if json_out:
-        emit_json(result.as_dict())
+        emit_json(result.summary)
     else:
         print(table(result))
     return result, out
@@ -310,7 +311,7 @@ def cmd_demo(args) -> int:
         scenario=None, plant=args.plant, design_model=args.design_model, _argv=args._argv
     )
     result, out = _run_compare(base, json_out=False, plot_dir=args.out, prefix="demo_")
-    text = json.dumps(result.as_dict(), indent=2, allow_nan=False) + "\n"
+    text = json.dumps(result.summary, indent=2, allow_nan=False) + "\n"
     out.write_text(Path(args.out) / DEMO_JSON, text)
     out.finish()
     return 0
@@ -378,7 +379,13 @@ def _add_sweep(sub) -> None:
         help="with --dask: how long to wait for the scheduler and, whenever no worker is alive, "
         f"for one to appear before failing (default {defaults.DASK_TIMEOUT_S:g})",
     )
-    p.add_argument("--json", default=None, metavar="FILE", help="write the rows as JSON")
+    p.add_argument(
+        "--json",
+        default=None,
+        metavar="FILE",
+        help="save the sweep (base scenario, grid, rows) as a .json result "
+        "(hhc.load_result and 'hhc plot' read it)",
+    )
     p.add_argument("--csv", default=None, metavar="FILE", help="write the rows as CSV")
     p.add_argument(
         "--plot", default=None, metavar="FILE", help="plot y against the first swept parameter"
@@ -442,6 +449,11 @@ def cmd_sweep(args) -> int:
             if any(Path(path).resolve() == f.resolve() for f in files.values()):
                 raise InputError(f"{opt} {path}: the same file is given for two outputs")
             files[attr] = out.file(figure_path(path) if attr == "plot" else path, opt)
+    if "json" in files and files["json"].suffix.lower() != ".json":
+        raise InputError(
+            f"--json {files['json']}: give a .json file (the sweep is saved as a result, "
+            "read back by hhc.load_result and 'hhc plot')"
+        )
     result = sweep(
         _base_scenario(args, extra),
         grid,
@@ -454,7 +466,7 @@ def cmd_sweep(args) -> int:
     )
     print(result.table())
     if "json" in files:
-        out.write_with(files["json"], result.to_json)
+        out.write_with(files["json"], result.save)
     if "csv" in files:
         out.write_with(files["csv"], result.to_csv)
     if "plot" in files:

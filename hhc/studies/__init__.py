@@ -3,8 +3,9 @@
 :mod:`.schema` declares every scenario key (type, range, default, unit, doc); :mod:`.scenario`
 reads, validates, writes and varies scenarios and builds their simulation objects;
 :mod:`.run` simulates one and summarises it; :mod:`.comparison` is a grid of scenarios over
-actuator sets x controllers; :mod:`.sweeps` a grid over scenario fields, serial, on local
-processes or on dask.
+actuator sets x controllers; :mod:`.sweeps` a grid over scenario fields, whose cases
+:mod:`.executors` runs serially, on local processes or on dask; :mod:`.load` reads any saved
+result back.
 
 The names below are imported on first use, so that importing one submodule (as every command
 of the command line does) does not import the others and their dependencies.
@@ -23,6 +24,7 @@ _EXPORTS = {
     "build": "hhc.studies.scenario",
     "compare": "hhc.studies.comparison",
     "default_study": "hhc.studies.scenario",
+    "load_result": "hhc.studies.load",
     "load_scenario": "hhc.studies.scenario",
     "run_scenario": "hhc.studies.run",
     "scenario_from_dict": "hhc.studies.scenario",

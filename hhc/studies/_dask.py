@@ -1,14 +1,16 @@
 """Sweep cases on a ``dask.distributed`` cluster (imported only when a sweep has a dask address).
 
-The cases go out in the chunks of :func:`hhc.studies.sweeps._chunks` (cases that share a plant
-run on one worker), after a worker plugin has prepared every worker once (imports, rotor
+The cases go out in the chunks of :func:`hhc.studies.executors.chunks` (cases that share a
+plant run on one worker), after a worker plugin has prepared every worker once (imports, rotor
 structures; workers that join later, or that a nanny restarts, prepare themselves on start).
+:func:`hhc.studies.executors.run_tasks` hands this module the chunking, the task and the
+preparation as functions, so that it knows nothing of sweeps.
 The plugin also undoes a slowdown of dask's nanny defaults (:func:`heap_for_arrays`).  A
 worker lost mid-sweep is not an error: the scheduler reruns its chunks on the others (up to
 its ``allowed-failures``).  A cluster without a live worker is: after ``timeout`` seconds with
 none the sweep stops with a :class:`~hhc.errors.RunError` instead of waiting forever.  The
 connection to a scheduler is kept for the next sweep (:func:`close_clients`, or
-:func:`hhc.studies.sweeps.shutdown_workers`, closes it).
+:func:`hhc.studies.executors.shutdown_workers`, closes it).
 """
 
 from __future__ import annotations
@@ -17,14 +19,13 @@ import ctypes
 import hashlib
 import os
 import time
+from collections.abc import Callable
 
 from dask.distributed import Client, KilledWorker, WorkerPlugin, as_completed
 
 from hhc.errors import RunError
 
-from .sweeps import _chunks, _run_chunk, _warm_up
-
-__all__ = ["WarmUpPlugin", "close_clients", "heap_for_arrays", "run_sweep"]
+__all__ = ["WarmUpPlugin", "close_clients", "heap_for_arrays", "run_chunks"]
 
 #: seconds between looks for finished chunks, and between checks for live workers
 POLL_S = 0.005
@@ -46,16 +47,18 @@ class WarmUpPlugin(WorkerPlugin):
 
     Parameters
     ----------
-    spec : object
-        What to prepare (built by the sweep from its cases); its content names the plugin, so
-        registering the same preparation again does not rerun it.
+    prepare : callable
+        ``prepare()`` prepares the process (picklable: it is sent to the workers).
+    key : str
+        What ``prepare`` prepares, as text: it names the plugin, so that registering the same
+        preparation again does not rerun it.
     """
 
     idempotent = True
 
-    def __init__(self, spec) -> None:
-        self.spec = spec
-        digest = hashlib.sha1(repr(spec).encode()).hexdigest()[:12]
+    def __init__(self, prepare: Callable[[], None], key: str) -> None:
+        self.prepare = prepare
+        digest = hashlib.sha1(key.encode()).hexdigest()[:12]
         self.name = f"hhc-sweep-warm-up-{digest}"
 
     def setup(self, worker) -> None:
@@ -67,7 +70,7 @@ class WarmUpPlugin(WorkerPlugin):
             The worker (unused: the preparation is per process).
         """
         heap_for_arrays()
-        _warm_up(self.spec)
+        self.prepare()
 
 
 #: glibc's mallopt parameter of the mmap threshold, and the largest value its dynamic rule uses
@@ -127,27 +130,37 @@ def _no_workers(address: str, timeout: float, left: int) -> RunError:
     )
 
 
-def run_sweep(case_list, capacity: bool, address: str, timeout: float, spec, bar) -> list[dict]:
-    """Run the cases on the scheduler at ``address``; the rows in completion order.
+def run_chunks(
+    make_chunks: Callable[[int], list],
+    task: Callable[[list], list],
+    prepare: Callable[[], None],
+    key: str,
+    address: str,
+    timeout: float,
+    bar,
+) -> list:
+    """Run chunks of cases on the scheduler at ``address``; the results in completion order.
 
     Parameters
     ----------
-    case_list : list of (Scenario, dict)
-        The cases (:func:`hhc.studies.sweeps.cases`).
-    capacity : bool
-        Also compute each case's capacity.
+    make_chunks : callable
+        ``make_chunks(parts)``: the chunks of cases, for ``parts`` chunks (twice the workers).
+    task : callable
+        ``task(chunk)``: a chunk's results (a list; picklable).
+    prepare : callable
+        ``prepare()`` prepares a worker once (:class:`WarmUpPlugin`).
+    key : str
+        What ``prepare`` prepares, as text (names the plugin).
     address : str
         The scheduler address (checked).
     timeout : float
         Seconds to wait for the scheduler, and for a live worker whenever there is none.
-    spec : object
-        The workers' preparation.
     bar : object
-        Progress bar (``step()`` per row).
+        Progress bar (``step()`` per result).
 
     Returns
     -------
-    list of dict
+    list
 
     Raises
     ------
@@ -161,12 +174,12 @@ def run_sweep(case_list, capacity: bool, address: str, timeout: float, spec, bar
         try:
             client.wait_for_workers(1, timeout=timeout)
         except TimeoutError as exc:
-            raise _no_workers(address, timeout, len(case_list)) from exc
-        client.register_plugin(WarmUpPlugin(spec))
-        chunks = _chunks(case_list, capacity, 2 * max(_n_workers(client), 1))
-        futures = client.map(_run_chunk, chunks, pure=False)
+            raise _no_workers(address, timeout, sum(map(len, make_chunks(1)))) from exc
+        client.register_plugin(WarmUpPlugin(prepare, key))
+        chunks = make_chunks(2 * max(_n_workers(client), 1))
+        futures = client.map(task, chunks, pure=False)
         size = {f.key: len(c) for f, c in zip(futures, chunks, strict=True)}
-        rows: list[dict] = []
+        rows: list = []
         left = len(futures)
         ready = as_completed(futures, loop=client.loop)
         alone_since = None  # since when the cluster has been seen without workers

@@ -30,21 +30,14 @@ from pathlib import Path
 from typing import Any
 
 from hhc import defaults
-from hhc._archive import Archived
+from hhc._archive import Archived, plain
+from hhc._lazy import optional_import
 from hhc.core.disturbance import HubDisturbance
 from hhc.core.plant import ACTUATOR_CHOICES
 from hhc.errors import ScenarioError
 
-from .run import RunResult, jsonable, run_scenario
-from .scenario import Scenario, default_study, plant_of
-
-
-def _plain_tree(tree):
-    """A result tree as plain JSON types (arrays as lists)."""
-    from hhc._archive import plain
-
-    return plain(tree)
-
+from .run import RunResult, run_scenario
+from .scenario import Scenario, default_study, plant_of, scenario_from_dict
 
 __all__ = [
     "ACTUATORS",
@@ -207,9 +200,8 @@ class ComparisonResult(Archived):
         -------
         pandas.DataFrame
         """
-        from hhc.core.simulation import _pandas
-
-        return _pandas().DataFrame(self.columns())
+        pandas = optional_import("pandas", "to_pandas()", "pandas")
+        return pandas.DataFrame(self.columns())
 
     def _tree(self) -> dict:
         return {
@@ -236,8 +228,6 @@ class ComparisonResult(Archived):
         """
         from hhc.analysis.capacity import Capacity
 
-        from .scenario import scenario_from_dict
-
         return cls(
             base=scenario_from_dict(d["base"], str(d.get("base_source", "<saved comparison>"))),
             runs=tuple(RunResult.from_dict(r) for r in d["runs"]),
@@ -246,11 +236,15 @@ class ComparisonResult(Archived):
             elapsed_s=float(d.get("elapsed_s", 0.0)),
         )
 
-    def as_dict(self) -> dict:
-        """JSON-ready summary (non-finite numbers become ``None``)."""
+    @property
+    def summary(self) -> dict:
+        """The results as plain JSON types, what ``hhc compare --json`` prints: every run's
+        :attr:`RunResult.summary`, the capacities, the disturbance, rotor, flight condition,
+        limits and base scenario (non-finite numbers become ``None``; :meth:`to_dict` holds
+        everything :meth:`save` writes)."""
         dist = self.disturbance
         fl = self.base.flight
-        return jsonable(
+        return plain(
             {
                 "runs": [r.summary for r in self.runs],
                 "capacity_g": self.capacity_g,

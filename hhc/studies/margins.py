@@ -25,9 +25,9 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
+from hhc._archive import plain
 from hhc.errors import ScenarioError
 
-from .run import jsonable
 from .scenario import Scenario, build, plant_of
 
 __all__ = ["MarginsResult", "margins", "margins_table"]
@@ -66,7 +66,7 @@ class ActuatorMargins:
     def as_dict(self) -> dict:
         """JSON-ready form (non-finite numbers become ``None``)."""
         w = self.worst
-        return jsonable(
+        return plain(
             {
                 "actuators": self.actuators,
                 "design": self.design,

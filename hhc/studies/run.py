@@ -22,12 +22,7 @@ from hhc.models import BUILTIN_ROTORS
 
 from .scenario import Scenario, build
 
-__all__ = ["RunResult", "jsonable", "load_result", "run_scenario", "summary_text"]
-
-
-#: plain JSON types of a result tree (numpy scalars -> Python, non-finite floats -> ``None``,
-#: arrays -> lists): the one conversion of :func:`hhc._archive.plain`
-jsonable = plain
+__all__ = ["RunResult", "run_scenario", "summary_text"]
 
 
 @dataclass(frozen=True)
@@ -361,43 +356,7 @@ def run_scenario(
         summary["blade_outputs"] = steady_blade_outputs(dp, sim.u_history[-1]).as_dict()
     elapsed = time.perf_counter() - t0
     note(f"done in {elapsed:.2f} s")
-    return RunResult(
-        scenario, sim, jsonable(summary), controller_object=controller, elapsed_s=elapsed
-    )
-
-
-def load_result(path):
-    """Read any saved result: a simulation, a run, a comparison or a sweep.
-
-    Parameters
-    ----------
-    path : str or pathlib.Path
-        A file written by a result's ``save`` (``.npz`` or ``.json``), or the JSON of
-        ``hhc sweep --json``.
-
-    Returns
-    -------
-    SimulationResult, RunResult, ComparisonResult or SweepResult
-    """
-    import json
-
-    from hhc._archive import read_result
-    from hhc.core.simulation import SimulationResult
-
-    from .comparison import ComparisonResult
-    from .sweeps import SweepResult
-
-    classes = {c.__name__: c for c in (SimulationResult, RunResult, ComparisonResult, SweepResult)}
-    p = Path(path)
-    if p.suffix.lower() == ".json":  # `hhc sweep --json` rows, written without a header
-        try:
-            doc = json.loads(p.read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            doc = None
-        if isinstance(doc, dict) and "rows" in doc and "format" not in doc:
-            return SweepResult.from_dict(doc)
-    kind, tree = read_result(p, tuple(classes))
-    return classes[kind].from_dict(tree)
+    return RunResult(scenario, sim, plain(summary), controller_object=controller, elapsed_s=elapsed)
 
 
 def _fmt(x, spec: str = ".4g") -> str:

@@ -47,7 +47,9 @@ __all__ = [
     "design_of",
     "plant_of",
     "load_scenario",
+    "rotor_key",
     "scenario_from_dict",
+    "structure_of",
 ]
 
 
@@ -507,7 +509,7 @@ def _check_against_rotor(rotor: str, rs: Table, flaps, sim: dict, ss: Table) -> 
     from hhc.errors import RotorInputError
 
     try:
-        props = _rotor_props(*_rotor_key(rotor))
+        props = _rotor_props(*rotor_key(rotor))
         if flaps is not None:
             props.with_servoflaps(flaps)
     except RotorInputError as exc:
@@ -736,7 +738,24 @@ class Built(NamedTuple):
     noise: Any
 
 
-def _rotor_key(rotor: str):
+def rotor_key(rotor: str) -> tuple:
+    """The cache key of a scenario's rotor: its name, and for a rotor file the file's
+    modification time and size (an edited file is read again).
+
+    Parameters
+    ----------
+    rotor : str
+        A built-in rotor name or a rotor file path.
+
+    Returns
+    -------
+    tuple
+
+    Raises
+    ------
+    OSError
+        If the rotor file cannot be read.
+    """
     if rotor in BUILTIN_ROTORS:
         return (rotor, None)
     st = Path(rotor).stat()
@@ -744,10 +763,22 @@ def _rotor_key(rotor: str):
 
 
 @functools.lru_cache(maxsize=16)
-def _structure(rotor_key):
+def structure_of(key: tuple):
+    """The rotor structure (blade modes and integrals) of a :func:`rotor_key`, built once per
+    process and rotor (a sweep's workers build it before their first case).
+
+    Parameters
+    ----------
+    key : tuple
+        From :func:`rotor_key`.
+
+    Returns
+    -------
+    hhc.models.RotorStructure
+    """
     from hhc.models import load_rotor, rotor_structure
 
-    return rotor_structure(load_rotor(rotor_key[0]))
+    return rotor_structure(load_rotor(key[0]))
 
 
 @functools.lru_cache(maxsize=64)
@@ -756,7 +787,7 @@ def _rotor_model(rotor_key, flight, flaps, inflow):
     from hhc.models import build_model
 
     flaps = None if flaps is None else [list(f) for f in flaps]
-    return build_model(_structure(rotor_key), flight, flaps=flaps, inflow=inflow)
+    return build_model(structure_of(rotor_key), flight, flaps=flaps, inflow=inflow)
 
 
 @functools.lru_cache(maxsize=64)
@@ -795,7 +826,7 @@ def _discrete_plant(
 
 def _plant(scenario: Scenario, model: str):
     src = scenario.source
-    key = _wrap("rotor", src, lambda: _rotor_key(scenario.rotor))
+    key = _wrap("rotor", src, lambda: rotor_key(scenario.rotor))
     try:
         return _discrete_plant(
             key,

@@ -11,18 +11,11 @@ anything else as a string; ``flap_span`` also takes ``"r1-r2"``.
 
 Every case is one :func:`hhc.studies.run.run_scenario` and gives one flat row; :func:`run_case`
 is a pure top-level (picklable) function, so the same cases run identically in this process, on
-local worker processes or on a ``dask.distributed`` cluster.  What the cases share is built
-once: cases with the same rotor, flight condition, flaps, inflow, actuator settings and steps
-per revolution go to one worker as one chunk, so it builds their rotor structure and
-discretized plants once (:func:`hhc.studies.scenario.plant_of` caches them, and cuts every
-actuator set out of the plant with both).  A worker is prepared once, before its first case
-(the modules the cases' controllers import, e.g. python-control for the LQG, and the rotor
-structures).  Local workers are forked from this process after it has prepared itself
-(Linux), and kept for the next sweep with the same number of workers (:func:`shutdown_workers`
-releases them); on dask a worker plugin prepares every worker, also one that joins or is
-restarted later.  A dask address is checked before connecting; a cluster without a live worker
-fails the sweep after ``dask_timeout`` seconds instead of waiting forever, while a worker lost
-mid-sweep only has its cases rerun elsewhere.
+local worker processes or on a ``dask.distributed`` cluster (:mod:`hhc.studies.executors`:
+cases that share a plant run on one worker, which builds it once; workers are prepared once
+and kept, :func:`hhc.studies.executors.shutdown_workers` releases them).  A cluster without a
+live worker fails the sweep after ``dask_timeout`` seconds instead of waiting forever, while a
+worker lost mid-sweep only has its cases rerun elsewhere.
 
 Row columns: ``case`` (index), the swept keys (as given; flap spans as ``"r1-r2"`` labels),
 ``actuators``, ``controller``, ``vibration_reduction_percent``, ``baseline_vibration_g``,
@@ -40,9 +33,6 @@ import csv
 import itertools
 import json
 import math
-import os
-import re
-import sys
 import time
 import tomllib
 from collections.abc import Iterable, Mapping
@@ -51,20 +41,22 @@ from pathlib import Path
 from typing import Any
 
 from hhc import defaults
-from hhc._archive import Archived
+from hhc._archive import Archived, plain
+from hhc._lazy import optional_import
 from hhc._limits import check_memory
-from hhc.errors import HHCError, InputError, RunError, ScenarioError
+from hhc.analysis.thrust import span_label
+from hhc.errors import HHCError, RunError, ScenarioError
 
-from .scenario import Scenario, default_study
+from . import executors
+from .run import run_scenario
+from .scenario import Scenario, default_study, plant_of
 
 __all__ = [
     "ALIASES",
-    "DASK_SCHEMES",
     "SweepResult",
     "cases",
     "parse_value",
     "run_case",
-    "shutdown_workers",
     "sweep",
 ]
 
@@ -92,12 +84,6 @@ ALIASES = {
     "revolutions": "simulation.revolutions",
     "steps_per_rev": "simulation.steps_per_rev",
 }
-
-
-def _span_label(span) -> str:
-    from hhc.analysis.thrust import span_label
-
-    return span_label(span)
 
 
 def parse_value(name: str, value):
@@ -143,7 +129,7 @@ def parse_value(name: str, value):
 def _echo(name: str, value):
     """The row cell of a swept value (flap spans as labels)."""
     if ALIASES.get(name, name) == "rotor.flaps" and isinstance(value, list) and len(value) == 1:
-        return _span_label(tuple(value[0]))
+        return span_label(tuple(value[0]))
     if isinstance(value, list):
         return json.dumps(value)
     return value
@@ -250,9 +236,6 @@ def run_case(scenario: Scenario, cells: Mapping, case: int, capacity: bool = Fal
         The row; a case that fails to run (an :class:`~hhc.errors.HHCError`, e.g. an
         impossible LQG design) has ``error`` set and ``None`` results.
     """
-    from .run import jsonable, run_scenario
-    from .scenario import plant_of
-
     row: dict[str, Any] = {"case": case, **dict(cells)}
     row["actuators"], row["controller"] = scenario.actuators, scenario.controller.name
     try:
@@ -267,9 +250,9 @@ def run_case(scenario: Scenario, cells: Mapping, case: int, capacity: bool = Fal
     except HHCError as exc:
         row.update(dict.fromkeys(_METRICS_KEYS))
         row["error"] = f"{type(exc).__name__}: {exc}"
-        return jsonable(row)
+        return plain(row)
     row["error"] = None
-    return jsonable(row)
+    return plain(row)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -353,16 +336,23 @@ class SweepResult(Archived):
         -------
         pandas.DataFrame
         """
-        from hhc.core.simulation import _pandas
-
-        return _pandas().DataFrame(list(self.rows), columns=self.columns)
+        pandas = optional_import("pandas", "to_pandas()", "pandas")
+        return pandas.DataFrame(list(self.rows), columns=self.columns)
 
     def _tree(self) -> dict:
-        return self.as_dict()
+        return {
+            "base": self.base,
+            "grid": self.grid,
+            "columns": self.columns,
+            "rows": [dict(r) for r in self.rows],
+            "backend": self.backend,
+            "workers": self.workers,
+            "elapsed_s": self.elapsed_s,
+        }
 
     @classmethod
     def from_dict(cls, d: Mapping) -> SweepResult:
-        """A sweep from :meth:`to_dict` (or the JSON of ``hhc sweep --json``).
+        """A sweep from :meth:`to_dict` (what :meth:`save` writes and ``hhc sweep --json``).
 
         Parameters
         ----------
@@ -381,36 +371,6 @@ class SweepResult(Archived):
             workers=d.get("workers"),
             elapsed_s=float(d.get("elapsed_s", 0.0)),
         )
-
-    def as_dict(self) -> dict:
-        """The sweep as plain JSON types: base scenario, grid, columns, rows, backend, workers
-        and wall time (:meth:`to_json` writes it)."""
-        return {
-            "base": self.base,
-            "grid": self.grid,
-            "columns": self.columns,
-            "rows": [dict(r) for r in self.rows],
-            "backend": self.backend,
-            "workers": self.workers,
-            "elapsed_s": self.elapsed_s,
-        }
-
-    def to_json(self, path) -> Path:
-        """Write :meth:`as_dict` as JSON; returns the path.
-
-        Parameters
-        ----------
-        path : str or pathlib.Path
-            Output file (its folder is created).
-
-        Returns
-        -------
-        pathlib.Path
-        """
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(self.as_dict(), indent=2, allow_nan=False) + "\n")
-        return path
 
     def to_csv(self, path) -> Path:
         """Write the rows as CSV (one column per :attr:`columns`, empty for missing/None).
@@ -478,296 +438,6 @@ class SweepResult(Archived):
         return "\n".join(out)
 
 
-# ----------------------------------------------------------------------------------------------
-# execution
-# ----------------------------------------------------------------------------------------------
-#: modules every case imports (a worker imports them once, before its first case)
-_CASE_MODULES = (
-    "hhc.studies.run",
-    "hhc.core.simulation",
-    "hhc.core.periodic",
-    "hhc.core.bladeframe",
-    "hhc.analysis.loop",
-    "hhc.controllers.registry",
-    "hhc.controllers.limiters",
-)
-
-
-class _Progress:
-    """A text progress bar on stderr (``\\r``-updated on a terminal, one line per case
-    otherwise)."""
-
-    def __init__(self, total: int, enabled: bool, label: str, stream=None) -> None:
-        self.total, self.enabled, self.label = total, enabled, label
-        self.stream = sys.stderr if stream is None else stream
-        self.done = 0
-        self.t0 = time.perf_counter()
-        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
-        if enabled:
-            self._draw()
-
-    def _draw(self) -> None:
-        width = 30
-        n = int(round(width * self.done / max(self.total, 1)))
-        bar = "#" * n + "." * (width - n)
-        msg = (
-            f"hhc sweep [{bar}] {self.done}/{self.total} cases ({self.label}) "
-            f"{time.perf_counter() - self.t0:.1f} s"
-        )
-        end = "" if self.tty and self.done < self.total else "\n"
-        self.stream.write(("\r" if self.tty else "") + msg + end)
-        self.stream.flush()
-
-    def step(self) -> None:
-        self.done += 1
-        if self.enabled:
-            self._draw()
-
-
-def _check_workers(workers) -> int:
-    if workers is None:
-        return max(1, os.cpu_count() or 1)
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ScenarioError(f"workers = {workers!r} must be a positive integer")
-    return workers
-
-
-def _check_timeout(timeout) -> float:
-    ok = isinstance(timeout, int | float) and not isinstance(timeout, bool)
-    if not ok or not math.isfinite(timeout) or timeout <= 0:
-        raise InputError(
-            f"dask_timeout (--dask-timeout) = {timeout!r} must be a number of seconds > 0 "
-            f"(default {defaults.DASK_TIMEOUT_S:g})"
-        )
-    return float(timeout)
-
-
-#: schemes of a dask scheduler address (``inproc://`` is an in-process scheduler's)
-DASK_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx", "inproc")
-_HOST = re.compile(r"^(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9]([A-Za-z0-9.-]*[A-Za-z0-9])?)$")
-
-
-def _dask_address(address) -> str:
-    """The scheduler address checked (``host:port`` or ``scheme://host:port``), with its scheme.
-
-    Checked before anything connects, so that a typo is a one-line input error rather than a
-    connection attempt that times out.
-    """
-    forms = (
-        "give host:port or scheme://host:port (scheme "
-        f"{', '.join(DASK_SCHEMES[:-1])}; port 1-65535), e.g. tcp://127.0.0.1:8786"
-    )
-    if not isinstance(address, str) or not address.strip():
-        raise InputError(f"dask address (--dask / dask_address) {address!r}: {forms}")
-    addr = address.strip()
-    scheme, sep, rest = addr.partition("://")
-    if not sep:
-        scheme, rest = "tcp", addr
-    if scheme not in DASK_SCHEMES:
-        raise InputError(
-            f"dask address {address!r}: unknown scheme {scheme!r}; allowed: "
-            f"{', '.join(DASK_SCHEMES)}"
-        )
-    if scheme == "inproc":  # inproc://<ip>/<pid>/<n>, as a LocalCluster(processes=False) gives
-        if not rest:
-            raise InputError(f"dask address {address!r}: an inproc address names the scheduler")
-        return addr
-    host, colon, port = rest.rpartition(":")
-    if not colon or not host:
-        raise InputError(f"dask address {address!r}: no port; {forms}")
-    if not _HOST.match(host):
-        raise InputError(f"dask address {address!r}: {host!r} is not a host name or IP; {forms}")
-    if not port.isdigit() or not 1 <= int(port) <= 65535:
-        raise InputError(
-            f"dask address {address!r}: port {port!r} is outside the allowed range 1-65535"
-        )
-    return f"{scheme}://{host}:{int(port)}"
-
-
-@dataclass(frozen=True)
-class _WarmUp:
-    """What a worker prepares once, before its first case: the modules the cases import
-    (the controllers' builders and their heavy dependencies, e.g. python-control for the LQG)
-    and the rotor structures (blade modes and integrals)."""
-
-    modules: tuple[str, ...]
-    rotors: tuple
-
-
-def _warm_spec(case_list, capacity: bool) -> _WarmUp:
-    from hhc.controllers.registry import entry as controller_entry
-
-    from .scenario import _rotor_key
-
-    modules = list(_CASE_MODULES)
-    rotors = []
-    for sc, _ in case_list:
-        entry = controller_entry(sc.controller.name, sc.source)  # validated with the scenario
-        for m in (entry.module, *entry.imports):
-            if m and m not in modules:
-                modules.append(m)
-        try:
-            key = _rotor_key(sc.rotor)
-        except OSError:
-            continue  # a rotor file gone since validation: its cases report it
-        if key not in rotors:
-            rotors.append(key)
-    if capacity:
-        modules.append("hhc.analysis.capacity")
-    return _WarmUp(tuple(modules), tuple(rotors))
-
-
-def _warm_up(spec: _WarmUp) -> None:
-    """Import the modules and build the rotor structures of ``spec`` (once per process).
-
-    A worker calls it before its first case; a failure here (a missing optional dependency,
-    a bad rotor file) is left for the case that needs it to report.
-    """
-    import importlib
-
-    from .scenario import _structure
-
-    for m in spec.modules:
-        try:
-            importlib.import_module(m)
-        except ImportError:
-            pass
-    for key in spec.rotors:
-        try:
-            _structure(key)
-        except HHCError:
-            pass
-
-
-def _share_key(scenario: Scenario) -> tuple:
-    """Cases with equal keys share the rotor structure and the discretized plants (every
-    actuator set is cut out of the plant with both), so one worker runs them one after the
-    other and builds those once."""
-    sc = scenario
-    return (
-        sc.rotor,
-        sc.flight,
-        sc.flaps,
-        sc.inflow,
-        sc.swashplate,
-        sc.servoflap,
-        sc.steps_per_rev,
-        sc.simulated_model,
-        sc.design_model,
-    )
-
-
-def _chunks(case_list, capacity: bool, parts: int) -> list[list[tuple]]:
-    """The tasks ``(scenario, cells, case, capacity)`` grouped by :func:`_share_key`, each
-    group split into chunks of at most ``ceil(cases / parts)`` (so that ``parts`` workers stay
-    busy), longest chunks first."""
-    groups: dict[tuple, list[tuple]] = {}
-    for i, (sc, cells) in enumerate(case_list):
-        groups.setdefault(_share_key(sc), []).append((sc, cells, i, capacity))
-    size = max(1, math.ceil(len(case_list) / max(parts, 1)))
-    out = [g[k : k + size] for g in groups.values() for k in range(0, len(g), size)]
-    return sorted(out, key=len, reverse=True)
-
-
-def _run_chunk(chunk) -> list[dict]:
-    """Run a chunk of tasks ``(scenario, cells, case, capacity)`` (the arguments of
-    :func:`run_case`) in order and return their rows: what a worker executes."""
-    return [run_case(*task) for task in chunk]
-
-
-# -- local processes -------------------------------------------------------------------------
-_POOL: list = []  # [(executor, workers)]: the pool kept between sweeps (at most one)
-
-
-def shutdown_workers() -> None:
-    """Stop the local worker processes, and close the dask connections, that sweeps keep.
-
-    A sweep with ``workers > 1`` starts its processes once (each imports the modules and builds
-    the rotor structures the cases need) and keeps them for the next sweep with the same number
-    of workers, and a dask sweep keeps its connection to the scheduler; this releases both
-    (they also end with the interpreter).  Dask workers are the cluster's, not the sweep's:
-    they stay.
-    """
-    while _POOL:
-        pool, _ = _POOL.pop()
-        pool.shutdown(wait=True, cancel_futures=True)
-    dask_runner = sys.modules.get(f"{__package__}._dask")
-    if dask_runner is not None:
-        dask_runner.close_clients()
-
-
-def _local_pool(workers: int, spec: _WarmUp):
-    """The kept pool of ``workers`` processes, or a new one whose workers are prepared once.
-
-    With the ``fork`` start method (Linux) the workers start from this process after it has
-    imported and built what ``spec`` lists, so they inherit it instead of each paying the
-    imports (~1.4 s for cvxpy and python-control); with ``spawn`` each worker prepares itself
-    once in its initializer.
-    """
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
-    if _POOL and _POOL[0][1] == workers:
-        return _POOL[0][0]
-    shutdown_workers()
-    pool = ProcessPoolExecutor(max_workers=workers, initializer=_warm_up, initargs=(spec,))
-    if multiprocessing.get_start_method(allow_none=False) == "fork":
-        import gc
-
-        _warm_up(spec)
-        # fork now (the first task starts every worker), with this process's objects frozen:
-        # the workers' garbage collections then skip them instead of touching (and so
-        # copying) every inherited page
-        gc.freeze()
-        try:
-            pool.submit(int).result()
-        finally:
-            gc.unfreeze()
-    _POOL.append((pool, workers))
-    return pool
-
-
-def _run_processes(chunks, workers: int, spec: _WarmUp, bar) -> list[dict]:
-    from concurrent.futures import as_completed
-    from concurrent.futures.process import BrokenProcessPool
-
-    # the platform's default start method (fork on Linux; spawn on macOS and Windows, where a
-    # script must guard its entry point).  The workers keep the caller's BLAS threading, so that
-    # their rows are bit-identical to a serial run (another thread count changes the last bits
-    # of some LAPACK results).
-    pool = _local_pool(workers, spec)
-    rows: list[dict] = []
-    futs = []
-    try:
-        futs = [pool.submit(_run_chunk, c) for c in chunks]
-        for f in as_completed(futs):
-            for row in f.result():
-                rows.append(row)
-                bar.step()
-    except BrokenProcessPool as exc:
-        _POOL.clear()
-        raise RunError(
-            "a worker process died; if you call sweep() from a script, guard it with "
-            "'if __name__ == \"__main__\":' (or pass workers=1 to run serially)"
-        ) from exc
-    except BaseException:
-        for f in futs:
-            f.cancel()
-        raise
-    return rows
-
-
-def _run_serial(chunks, keep_going: bool, bar) -> list[dict]:
-    rows = []
-    for chunk in chunks:
-        for task in chunk:
-            rows.append(run_case(*task))
-            bar.step()
-            if rows[-1]["error"] and not keep_going:
-                return rows
-    return rows
-
-
 def sweep(
     base: Scenario | None,
     grid: Mapping[str, Iterable],
@@ -785,7 +455,8 @@ def sweep(
     revolution share one rotor structure and one discretized plant (whatever their actuator
     set): they run one after the other on one worker, which builds them once.  Local worker
     processes are prepared once (imports, rotor structures) and kept for the next sweep
-    (:func:`shutdown_workers`); dask workers are prepared once each by a worker plugin.
+    (:func:`hhc.studies.executors.shutdown_workers`); dask workers are prepared once each by
+    a worker plugin.
 
     Parameters
     ----------
@@ -830,34 +501,20 @@ def sweep(
     t0 = time.perf_counter()
     base_sc = default_study() if base is None else base
     case_list, g = cases(base_sc, grid)
-    if dask_address is not None:
-        address = _dask_address(dask_address)
-        timeout = _check_timeout(dask_timeout)
-        try:
-            import dask.distributed  # noqa: F401
-
-            from . import _dask
-        except ImportError as exc:
-            raise ScenarioError(
-                "dask is not installed: install hhc[dask] (pip install 'hhc[dask]') to use "
-                "--dask / dask_address"
-            ) from exc
-        bar = _Progress(len(case_list), progress, f"dask {address}")
-        rows = _dask.run_sweep(
-            case_list, capacity, address, timeout, _warm_spec(case_list, capacity), bar
-        )
-        backend, nw = "dask", None
-    else:
-        nw = min(_check_workers(workers), len(case_list))
-        if nw == 1:
-            bar = _Progress(len(case_list), progress, "serial")
-            rows = _run_serial(_chunks(case_list, capacity, 1), keep_going, bar)
-            backend = "serial"
-        else:
-            bar = _Progress(len(case_list), progress, f"{nw} processes")
-            chunks = _chunks(case_list, capacity, 2 * nw)
-            rows = _run_processes(chunks, nw, _warm_spec(case_list, capacity), bar)
-            backend = "processes"
+    tasks = [(sc, cells, i, capacity) for i, (sc, cells) in enumerate(case_list)]
+    spec = executors.warm_spec(
+        [sc for sc, _ in case_list], ("hhc.analysis.capacity",) if capacity else ()
+    )
+    rows, backend, nw = executors.run_tasks(
+        run_case,
+        tasks,
+        spec,
+        workers=workers,
+        dask=dask_address,
+        dask_timeout=dask_timeout,
+        progress=progress,
+        stop=None if keep_going else (lambda row: bool(row["error"])),
+    )
     rows.sort(key=lambda r: r["case"])
     failed = [r for r in rows if r.get("error")]
     if failed and not keep_going:

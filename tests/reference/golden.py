@@ -96,7 +96,9 @@ def current() -> dict[str, object]:
         with tempfile.TemporaryDirectory() as tmp:
             target = Path(tmp) / "sweep.json"
             _run_quiet([*SWEEP, "--json", str(target)])
-            out["sweep"] = _clean(json.loads(target.read_text()))
+            # the sweep saves as every result does (hhc._archive: a header, the content in
+            # "data"); the stored summary is that content
+            out["sweep"] = _clean(json.loads(target.read_text())["data"])
     finally:
         os.chdir(here)
     return out

@@ -1,0 +1,449 @@
+"""Where sweep cases run: serially in this process, on local worker processes or on dask.
+
+:func:`run_tasks` takes a picklable top-level function and its tasks (argument tuples) and
+returns one result per task; :mod:`hhc.studies.sweeps` hands it :func:`~hhc.studies.sweeps.run_case`
+and the cases of a grid.  What the tasks share is built once: tasks whose scenarios agree on
+the rotor, flight condition, flaps, inflow, actuator settings and steps per revolution go to
+one worker as one chunk (:func:`chunks`), so it builds their rotor structure and discretized
+plants once, and a worker is prepared once, before its first task (:func:`warm_up`: the modules
+the cases' controllers import, e.g. python-control for the LQG, and the rotor structures).
+Local workers are forked from this process after it has prepared itself (Linux), and kept for
+the next sweep with the same number of workers (:func:`shutdown_workers` releases them); on
+dask (:mod:`hhc.studies._dask`, imported only for a dask address) a worker plugin prepares
+every worker, also one that joins or is restarted later.  A dask address is checked before
+connecting (:func:`dask_address`).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import os
+import re
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from hhc import defaults
+from hhc._lazy import optional_import
+from hhc._validation import check_int, check_real
+from hhc.controllers.registry import entry as controller_entry
+from hhc.errors import HHCError, InputError, RunError, ScenarioError
+
+from .scenario import Scenario, rotor_key, structure_of
+
+__all__ = [
+    "DASK_SCHEMES",
+    "WarmUp",
+    "chunks",
+    "dask_address",
+    "run_chunk",
+    "run_tasks",
+    "shutdown_workers",
+    "warm_spec",
+    "warm_up",
+]
+
+#: modules every case imports (a worker imports them once, before its first case)
+_CASE_MODULES = (
+    "hhc.studies.run",
+    "hhc.core.simulation",
+    "hhc.core.periodic",
+    "hhc.core.bladeframe",
+    "hhc.analysis.loop",
+    "hhc.controllers.registry",
+    "hhc.controllers.limiters",
+)
+
+
+class _Progress:
+    """A text progress bar on stderr (``\\r``-updated on a terminal, one line per case
+    otherwise)."""
+
+    def __init__(self, total: int, enabled: bool, label: str, stream=None) -> None:
+        self.total, self.enabled, self.label = total, enabled, label
+        self.stream = sys.stderr if stream is None else stream
+        self.done = 0
+        self.t0 = time.perf_counter()
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        if enabled:
+            self._draw()
+
+    def _draw(self) -> None:
+        width = 30
+        n = int(round(width * self.done / max(self.total, 1)))
+        bar = "#" * n + "." * (width - n)
+        msg = (
+            f"hhc sweep [{bar}] {self.done}/{self.total} cases ({self.label}) "
+            f"{time.perf_counter() - self.t0:.1f} s"
+        )
+        end = "" if self.tty and self.done < self.total else "\n"
+        self.stream.write(("\r" if self.tty else "") + msg + end)
+        self.stream.flush()
+
+    def step(self) -> None:
+        self.done += 1
+        if self.enabled:
+            self._draw()
+
+
+#: schemes of a dask scheduler address (``inproc://`` is an in-process scheduler's)
+DASK_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx", "inproc")
+_HOST = re.compile(r"^(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9]([A-Za-z0-9.-]*[A-Za-z0-9])?)$")
+
+
+def dask_address(address) -> str:
+    """The scheduler address checked (``host:port`` or ``scheme://host:port``), with its scheme.
+
+    Checked before anything connects, so that a typo is a one-line input error rather than a
+    connection attempt that times out.
+
+    Parameters
+    ----------
+    address : str
+        ``host:port`` or ``scheme://host:port`` (schemes :data:`DASK_SCHEMES`).
+
+    Returns
+    -------
+    str
+        ``scheme://host:port`` (an ``inproc://`` address unchanged).
+
+    Raises
+    ------
+    InputError
+        For a malformed address, an unknown scheme or a port outside 1-65535.
+    """
+    forms = (
+        "give host:port or scheme://host:port (scheme "
+        f"{', '.join(DASK_SCHEMES[:-1])}; port 1-65535), e.g. tcp://127.0.0.1:8786"
+    )
+    if not isinstance(address, str) or not address.strip():
+        raise InputError(f"dask address (--dask / dask_address) {address!r}: {forms}")
+    addr = address.strip()
+    scheme, sep, rest = addr.partition("://")
+    if not sep:
+        scheme, rest = "tcp", addr
+    if scheme not in DASK_SCHEMES:
+        raise InputError(
+            f"dask address {address!r}: unknown scheme {scheme!r}; allowed: "
+            f"{', '.join(DASK_SCHEMES)}"
+        )
+    if scheme == "inproc":  # inproc://<ip>/<pid>/<n>, as a LocalCluster(processes=False) gives
+        if not rest:
+            raise InputError(f"dask address {address!r}: an inproc address names the scheduler")
+        return addr
+    host, colon, port = rest.rpartition(":")
+    if not colon or not host:
+        raise InputError(f"dask address {address!r}: no port; {forms}")
+    if not _HOST.match(host):
+        raise InputError(f"dask address {address!r}: {host!r} is not a host name or IP; {forms}")
+    if not port.isdigit() or not 1 <= int(port) <= 65535:
+        raise InputError(
+            f"dask address {address!r}: port {port!r} is outside the allowed range 1-65535"
+        )
+    return f"{scheme}://{host}:{int(port)}"
+
+
+@dataclass(frozen=True)
+class WarmUp:
+    """What a worker prepares once, before its first case: the modules the cases import
+    (the controllers' builders and their heavy dependencies, e.g. python-control for the LQG)
+    and the rotor structures (blade modes and integrals).
+
+    Parameters
+    ----------
+    modules : tuple of str
+        Modules to import.
+    rotors : tuple
+        Rotor keys (:func:`hhc.studies.scenario.rotor_key`) whose structures to build.
+    """
+
+    modules: tuple[str, ...]
+    rotors: tuple
+
+
+def warm_spec(scenarios: Sequence[Scenario], extra_modules: Sequence[str] = ()) -> WarmUp:
+    """The preparation of a worker that runs ``scenarios``.
+
+    Parameters
+    ----------
+    scenarios : sequence of Scenario
+        The cases' scenarios (validated).
+    extra_modules : sequence of str, optional
+        Further modules the cases import (e.g. ``hhc.analysis.capacity``).
+
+    Returns
+    -------
+    WarmUp
+    """
+    modules = list(_CASE_MODULES)
+    rotors = []
+    for sc in scenarios:
+        entry = controller_entry(sc.controller.name, sc.source)  # validated with the scenario
+        for m in (entry.module, *entry.imports):
+            if m and m not in modules:
+                modules.append(m)
+        try:
+            key = rotor_key(sc.rotor)
+        except OSError:
+            continue  # a rotor file gone since validation: its cases report it
+        if key not in rotors:
+            rotors.append(key)
+    modules += [m for m in extra_modules if m not in modules]
+    return WarmUp(tuple(modules), tuple(rotors))
+
+
+def warm_up(spec: WarmUp) -> None:
+    """Import the modules and build the rotor structures of ``spec`` (once per process).
+
+    A worker calls it before its first case; a failure here (a missing optional dependency,
+    a bad rotor file) is left for the case that needs it to report.
+
+    Parameters
+    ----------
+    spec : WarmUp
+        What to prepare (:func:`warm_spec`).
+    """
+    import importlib
+
+    for m in spec.modules:
+        try:
+            importlib.import_module(m)
+        except ImportError:
+            pass
+    for key in spec.rotors:
+        try:
+            structure_of(key)
+        except HHCError:
+            pass
+
+
+def _share_key(scenario: Scenario) -> tuple:
+    """Cases with equal keys share the rotor structure and the discretized plants (every
+    actuator set is cut out of the plant with both), so one worker runs them one after the
+    other and builds those once."""
+    sc = scenario
+    return (
+        sc.rotor,
+        sc.flight,
+        sc.flaps,
+        sc.inflow,
+        sc.swashplate,
+        sc.servoflap,
+        sc.steps_per_rev,
+        sc.simulated_model,
+        sc.design_model,
+    )
+
+
+def chunks(tasks: Sequence[tuple], parts: int) -> list[list[tuple]]:
+    """The tasks (argument tuples whose first entry is the case's scenario) grouped by the
+    plant their scenarios share, each group split into chunks of at most
+    ``ceil(tasks / parts)`` (so that ``parts`` workers stay busy), longest chunks first.
+
+    Parameters
+    ----------
+    tasks : sequence of tuple
+        ``(scenario, ...)`` per task, in case order.
+    parts : int
+        The number of chunks to aim for (at least the number of workers).
+
+    Returns
+    -------
+    list of list of tuple
+    """
+    groups: dict[tuple, list[tuple]] = {}
+    for task in tasks:
+        groups.setdefault(_share_key(task[0]), []).append(task)
+    size = max(1, math.ceil(len(tasks) / max(parts, 1)))
+    out = [g[k : k + size] for g in groups.values() for k in range(0, len(g), size)]
+    return sorted(out, key=len, reverse=True)
+
+
+def run_chunk(run: Callable, chunk: Sequence[tuple]) -> list:
+    """``run(*task)`` for each task of ``chunk``, in order: what a worker executes.
+
+    Parameters
+    ----------
+    run : callable
+        A picklable top-level function.
+    chunk : sequence of tuple
+        Its argument tuples.
+
+    Returns
+    -------
+    list
+    """
+    return [run(*task) for task in chunk]
+
+
+# -- local processes -------------------------------------------------------------------------
+_POOL: list = []  # [(executor, workers)]: the pool kept between sweeps (at most one)
+
+
+def shutdown_workers() -> None:
+    """Stop the local worker processes, and close the dask connections, that sweeps keep.
+
+    A sweep with ``workers > 1`` starts its processes once (each imports the modules and builds
+    the rotor structures the cases need) and keeps them for the next sweep with the same number
+    of workers, and a dask sweep keeps its connection to the scheduler; this releases both
+    (they also end with the interpreter).  Dask workers are the cluster's, not the sweep's:
+    they stay.
+    """
+    while _POOL:
+        pool, _ = _POOL.pop()
+        pool.shutdown(wait=True, cancel_futures=True)
+    dask_runner = sys.modules.get(f"{__package__}._dask")  # only if a dask sweep imported it
+    if dask_runner is not None:
+        dask_runner.close_clients()
+
+
+def _local_pool(workers: int, spec: WarmUp):
+    """The kept pool of ``workers`` processes, or a new one whose workers are prepared once.
+
+    With the ``fork`` start method (Linux) the workers start from this process after it has
+    imported and built what ``spec`` lists, so they inherit it instead of each paying the
+    imports (~1.4 s for cvxpy and python-control); with ``spawn`` each worker prepares itself
+    once in its initializer.
+    """
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    if _POOL and _POOL[0][1] == workers:
+        return _POOL[0][0]
+    shutdown_workers()
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=warm_up, initargs=(spec,))
+    if multiprocessing.get_start_method(allow_none=False) == "fork":
+        import gc
+
+        warm_up(spec)
+        # fork now (the first task starts every worker), with this process's objects frozen:
+        # the workers' garbage collections then skip them instead of touching (and so
+        # copying) every inherited page
+        gc.freeze()
+        try:
+            pool.submit(int).result()
+        finally:
+            gc.unfreeze()
+    _POOL.append((pool, workers))
+    return pool
+
+
+def _run_processes(run, parts, workers: int, spec: WarmUp, bar) -> list:
+    from concurrent.futures import as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
+    # the platform's default start method (fork on Linux; spawn on macOS and Windows, where a
+    # script must guard its entry point).  The workers keep the caller's BLAS threading, so that
+    # their rows are bit-identical to a serial run (another thread count changes the last bits
+    # of some LAPACK results).
+    pool = _local_pool(workers, spec)
+    out: list = []
+    futs = []
+    try:
+        futs = [pool.submit(run_chunk, run, c) for c in parts]
+        for f in as_completed(futs):
+            for item in f.result():
+                out.append(item)
+                bar.step()
+    except BrokenProcessPool as exc:
+        _POOL.clear()
+        raise RunError(
+            "a worker process died; if you call sweep() from a script, guard it with "
+            "'if __name__ == \"__main__\":' (or pass workers=1 to run serially)"
+        ) from exc
+    except BaseException:
+        for f in futs:
+            f.cancel()
+        raise
+    return out
+
+
+def run_tasks(
+    run: Callable,
+    tasks: Sequence[tuple],
+    spec: WarmUp,
+    *,
+    workers: int | None = None,
+    dask: str | None = None,
+    dask_timeout: float = defaults.DASK_TIMEOUT_S,
+    progress: bool = True,
+    stop: Callable[[object], bool] | None = None,
+) -> tuple[list, str, int | None]:
+    """``run(*task)`` for every task, serially, on local processes or on dask.
+
+    Parameters
+    ----------
+    run : callable
+        A picklable top-level function.
+    tasks : sequence of tuple
+        Its argument tuples, each starting with the case's :class:`Scenario` (:func:`chunks`).
+    spec : WarmUp
+        The workers' preparation (:func:`warm_spec`).
+    workers : int, optional
+        Processes on this machine (default ``os.cpu_count()``); ``1`` runs the tasks serially
+        in this process.  Ignored with ``dask``.
+    dask : str, optional
+        The ``dask.distributed`` scheduler's address (:func:`dask_address`).
+    dask_timeout : float
+        Seconds to wait for the scheduler, and for a live worker whenever there is none.
+    progress : bool
+        Draw a text progress bar on stderr.
+    stop : callable, optional
+        A serial run stops after the first result for which ``stop(result)`` is true.
+
+    Returns
+    -------
+    results : list
+        In completion order.
+    backend : str
+        ``'serial'``, ``'processes'`` or ``'dask'``.
+    workers : int or None
+        Processes used (``None`` on dask).
+
+    Raises
+    ------
+    InputError
+        If ``workers``, ``dask`` or ``dask_timeout`` is malformed.
+    ScenarioError
+        If dask is asked for but not installed.
+    RunError
+        If a worker process dies, or the dask scheduler cannot be reached or has no live
+        worker for ``dask_timeout`` seconds.
+    """
+    if dask is not None:
+        address = dask_address(dask)
+        timeout = check_real("dask_timeout (--dask-timeout)", dask_timeout, lo=0.0, lo_open=True)
+        optional_import("dask.distributed", "--dask / dask_address", "dask", error=ScenarioError)
+        from . import _dask  # imports dask.distributed
+
+        bar = _Progress(len(tasks), progress, f"dask {address}")
+        out = _dask.run_chunks(
+            functools.partial(chunks, tasks),
+            functools.partial(run_chunk, run),
+            functools.partial(warm_up, spec),
+            repr(spec),
+            address,
+            timeout,
+            bar,
+        )
+        return out, "dask", None
+    n = (
+        max(1, os.cpu_count() or 1)
+        if workers is None
+        else check_int("workers", workers, 1, error=ScenarioError)
+    )
+    n = min(n, len(tasks))
+    if n <= 1:
+        bar = _Progress(len(tasks), progress, "serial")
+        out = []
+        for chunk in chunks(tasks, 1):
+            for task in chunk:
+                out.append(run(*task))
+                bar.step()
+                if stop is not None and stop(out[-1]):
+                    return out, "serial", 1
+        return out, "serial", 1
+    bar = _Progress(len(tasks), progress, f"{n} processes")
+    return _run_processes(run, chunks(tasks, 2 * n), n, spec, bar), "processes", n
