@@ -161,3 +161,75 @@ def test_identification_history(hhc_run):
         identification_history(hhc_run, T_true=[[1.0]])
     with pytest.raises(InputError, match="no T-matrix controller history"):
         identification_history(object())
+
+
+# -- the one plot handle ------------------------------------------------------------------------
+PLOT_MODULES = ("model", "simulation", "study", "loop")
+
+
+def _figure_functions() -> list:
+    import importlib
+    import inspect
+
+    out = []
+    for m in PLOT_MODULES:
+        mod = importlib.import_module(f"hhc.plotting.{m}")
+        out += [
+            getattr(mod, n)
+            for n in mod.__all__
+            if n.endswith("_plot") and inspect.isfunction(getattr(mod, n))
+        ]
+    return out
+
+
+@pytest.mark.parametrize("fn", _figure_functions(), ids=lambda f: f.__name__)
+def test_every_figure_function_returns_the_one_handle(fn):
+    """python-control returns one ``ControlPlot`` from every plot function; so does hhc."""
+    import typing
+
+    from hhc.plotting.handle import PlotHandle
+
+    assert typing.get_type_hints(fn)["return"] is PlotHandle
+
+
+def test_plotting_declares_no_other_handle_class():
+    import importlib
+    import inspect
+
+    classes = set()
+    for m in (*PLOT_MODULES, "_layout", "style", "handle"):
+        mod = importlib.import_module(f"hhc.plotting.{m}")
+        classes |= {
+            name
+            for name, obj in vars(mod).items()
+            if inspect.isclass(obj) and obj.__module__ == mod.__name__
+        }
+    assert classes == {"PlotHandle", "LineStyle"}
+    assert len(_figure_functions()) == 13  # the functions the parametrized test above checks
+
+
+def test_plot_handle_holds_lines_axes_figure_legend_and_named_artists(hhc_run):
+    import dataclasses
+
+    from matplotlib.figure import Figure
+
+    from hhc.plotting import PlotHandle
+    from hhc.plotting.simulation import time_history_plot
+
+    h = time_history_plot(hhc_run)
+    assert isinstance(h, PlotHandle) and isinstance(h.figure, Figure)
+    assert isinstance(h.axes, tuple) and all(ax.figure is h.figure for ax in h.axes)
+    assert all(line.axes in h.axes for line in h.lines)  # every data line is on a panel
+    assert h.legend is h.figure.legends[0]
+    assert h.labels == tuple(line.get_label() for line in h.lines)
+    # the named artists read as attributes and partition the data lines as before
+    assert h.vibration_lines + h.load_lines + h.deflection_lines == h.lines
+    assert h.artists["limit_lines"] is h.limit_lines and len(h.limit_lines) == 2
+    with pytest.raises(AttributeError, match="no 'bars'; it has figure, axes, lines"):
+        _ = h.bars
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        h.lines = ()  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        h.artists["envelope"] = True  # type: ignore[index]
+    with pytest.raises(TypeError, match="figure must be a matplotlib Figure"):
+        PlotHandle(None, ())  # type: ignore[arg-type]

@@ -529,18 +529,18 @@ def test_harmonic_bar_plot_handle(hhc_result):
     h = harmonic_bar_plot(hhc_result)
     assert h.names == ("CT_3c", "CT_3s", "CM_3c", "CM_3s", "CL_3c", "CL_3s")
     assert len(h.bars) == 2 and all(len(b) == 6 for b in h.bars)
-    assert [t.get_text() for t in h.axes.get_xticklabels()] == list(h.names)
+    assert [t.get_text() for t in h.axes[0].get_xticklabels()] == list(h.names)
     np.testing.assert_allclose(h.baseline, [0.05, 0, 0, 0, 0, 0], atol=1e-12)
     assert np.max(np.abs(h.final)) < 0.05 * 0.1
     assert h.bars[0][0].get_height() == pytest.approx(0.05)
     # log axis (default): magnitudes, negative components hatched, every final bar visible
-    assert h.scale == "log" and h.axes.get_yscale() == "log"
+    assert h.scale == "log" and h.axes[0].get_yscale() == "log"
     for bar, v in zip(h.bars[1], h.final, strict=True):
         assert bar.get_height() == pytest.approx(abs(v))
         assert (bar.get_hatch() == "////") == (v < 0)
-    floor = h.axes.get_ylim()[0]
+    floor = h.axes[0].get_ylim()[0]
     below = sum(b.get_height() < floor for b in h.bars[1])
-    marks = [ln for ln in h.axes.lines if ln.get_marker() == "v"]
+    marks = [ln for ln in h.axes[0].lines if ln.get_marker() == "v"]
     assert sum(ln.get_xdata().size for ln in marks) >= below  # each one marked at the floor
     lin = harmonic_bar_plot(hhc_result, scale="linear")
     assert lin.bars[1][0].get_height() == pytest.approx(h.final[0])

@@ -125,16 +125,16 @@ def test_sweep_plot_axes_are_readable(serial):
     assert axis_label("steady_peak_swashplate_deg") == "steady peak root pitch deflection [deg]"
     assert axis_label("controller.settle_revs") == "settle revs"
     h = sweep_plot(serial, x="mu")
-    assert h.axes.get_xlabel() == axis_label("mu") and "_" not in h.axes.get_ylabel()
+    assert h.axes[0].get_xlabel() == axis_label("mu") and "_" not in h.axes[0].get_ylabel()
     rows = serial.rows
     if min(r["vibration_reduction_percent"] for r in rows) > 99:
-        assert h.transform == "residual" and h.axes.get_yscale() == "log"
+        assert h.transform == "residual" and h.axes[0].get_yscale() == "log"
         ys = np.concatenate([ln.get_ydata() for ln in h.lines])
         expect = [100 * r["final_vibration_g"] / r["baseline_vibration_g"] for r in rows]
         np.testing.assert_allclose(sorted(ys), sorted(np.maximum(expect, 1e-15)))
     h2 = sweep_plot(serial, x="flap_span", y="peak_servoflap_deg")
     h2.figure.canvas.draw()
-    assert h2.axes.yaxis.get_offset_text().get_text() == ""
+    assert h2.axes[0].yaxis.get_offset_text().get_text() == ""
 
 
 def test_invalid_value_is_refused_before_running():

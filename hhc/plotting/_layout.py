@@ -17,7 +17,10 @@ from matplotlib.figure import Figure
 from matplotlib.legend import Legend
 from matplotlib.ticker import LogLocator, NullLocator
 
+from hhc.errors import InputError
+
 __all__ = [
+    "ENVELOPE_ABOVE_REVS",
     "LOG_FLOOR_G",
     "check_scale",
     "decade_limits",
@@ -27,6 +30,8 @@ __all__ = [
     "legend_width",
     "log_axis",
     "log_floor",
+    "revolution_samples",
+    "revolution_window",
     "set_bar_scale",
 ]
 
@@ -326,7 +331,76 @@ def check_scale(scale: str) -> str:
         For another name.
     """
     if scale not in ("log", "symlog", "linear"):
-        from hhc.errors import InputError
-
         raise InputError(f"scale = {scale!r}; allowed: 'log', 'symlog', 'linear'")
     return scale
+
+
+def revolution_window(revolutions, total: int) -> tuple[float, float]:
+    """The ``(first, last)`` revolutions shown, checked (``None``: the whole run), ``last``
+    clipped to the run's ``total`` revolutions.
+
+    Parameters
+    ----------
+    revolutions : (float, float) or None
+        The zoom asked for.
+    total : int
+        Revolutions of the run.
+
+    Returns
+    -------
+    (float, float)
+
+    Raises
+    ------
+    InputError
+        If ``revolutions`` is not an increasing pair.
+    """
+    if revolutions is None:
+        return 0.0, float(total)
+    try:
+        lo, hi = (float(v) for v in revolutions)
+    except (TypeError, ValueError):
+        raise InputError(
+            f"revolutions = {revolutions!r} must be a pair (first, last) or None"
+        ) from None
+    if not hi > lo:
+        raise InputError(f"revolutions = {revolutions!r}: last must exceed first")
+    return lo, min(hi, float(total))
+
+
+def revolution_samples(t, y, steps: int, first: float, last: float, envelope: bool):
+    """The samples of ``y`` in [first, last], or its per-revolution max and min as one line
+    (maxima, a gap, minima) at each revolution's middle.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Sample times [rev].
+    y : numpy.ndarray
+        Samples.
+    steps : int
+        Samples per revolution.
+    first, last : float
+        The window [rev].
+    envelope : bool
+        Per-revolution envelope instead of the samples.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        x [rev] and y of the line.
+    """
+    if not envelope:
+        sel = (t >= first) & (t <= last)
+        return t[sel], y[sel]
+    n = y.size // steps
+    mid = t[: n * steps].reshape(n, steps).mean(axis=1)
+    per = y[: n * steps].reshape(n, steps)
+    keep = (mid >= first) & (mid <= last)
+    gap = np.array([np.nan])
+    xs = np.concatenate([mid[keep], gap, mid[keep]])
+    return xs, np.concatenate([per.max(axis=1)[keep], gap, per.min(axis=1)[keep]])
+
+
+#: a time window longer than this [rev] is drawn as per-revolution envelopes (by default)
+ENVELOPE_ABOVE_REVS = 12.0

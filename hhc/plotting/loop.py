@@ -10,17 +10,11 @@ Each function takes data (:class:`~hhc.analysis.loop.RadiusMap`,
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
-from matplotlib.axes import Axes
-from matplotlib.collections import QuadMesh
-from matplotlib.colorbar import Colorbar
-from matplotlib.contour import QuadContourSet
-from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
 
+from hhc._validation import check_real
 from hhc.analysis.convergence import ConvergenceHistory
 from hhc.analysis.identify import IdentificationHistory
 from hhc.analysis.loop import ModelUncertainty, RadiusMap
@@ -31,40 +25,14 @@ from hhc.plotting._layout import (
     legend_width,
     log_axis,
 )
+from hhc.plotting.handle import PlotHandle
 from hhc.plotting.style import BASELINE_STYLE, controller_style
 
 __all__ = [
-    "ConvergencePlotHandle",
-    "IdentificationPlotHandle",
-    "RadiusMapPlotHandle",
     "convergence_plot",
     "identification_plot",
     "radius_map_plot",
 ]
-
-
-@dataclass(frozen=True)
-class RadiusMapPlotHandle:
-    """Handle of :func:`radius_map_plot`.
-
-    Attributes
-    ----------
-    figure : the matplotlib Figure
-    axes : the map's axes (phase error on x, gain error on y)
-    mesh : the colour map of the radius
-    boundary : the contour at radius 1 (the stability boundary; empty if none on the grid)
-    colorbar : the colour bar
-    nominal : the marker at the exact model (phase 0, gain 1)
-    uncertainty_box : the declared model-error set, if given
-    """
-
-    figure: Figure
-    axes: Axes
-    mesh: QuadMesh
-    boundary: QuadContourSet
-    colorbar: Colorbar
-    nominal: Line2D
-    uncertainty_box: Rectangle | None
 
 
 def radius_map_plot(
@@ -74,7 +42,7 @@ def radius_map_plot(
     uncertainty: ModelUncertainty | None = None,
     vmax: float = 1.5,
     title: str | None = None,
-) -> RadiusMapPlotHandle:
+) -> PlotHandle:
     """Colour map of the exact loop radius over phase error x gain error of the model.
 
     Parameters
@@ -92,12 +60,23 @@ def radius_map_plot(
 
     Returns
     -------
-    RadiusMapPlotHandle
+    PlotHandle
+        One Axes (phase error on x, gain error on y); ``lines``: the marker at the exact
+        model (phase 0, gain 1); artists ``mesh`` (the colour map of the radius), ``boundary``
+        (the contour at radius 1, the stability boundary; empty if none on the grid),
+        ``colorbar``, ``nominal`` (the marker) and ``uncertainty_box`` (the declared
+        model-error set, or None).
+
+    Raises
+    ------
+    TypeError
+        If ``rmap`` is not a RadiusMap.
+    InputError
+        If ``vmax`` is not a number > 1.
     """
     if not isinstance(rmap, RadiusMap):
         raise TypeError(f"rmap must be a RadiusMap; got {type(rmap).__name__}")
-    if not vmax > 1.0:
-        raise ValueError(f"vmax must be > 1; got {vmax!r}")
+    vmax = check_real("vmax", vmax, lo=1.0, lo_open=True)
     data = rmap.per_revolution if per_revolution else rmap.radius
     fig, grid = grid_figure(1, 1, panel=(4.6, 3.4), right=1.3, top=0.4, bottom=0.6)
     ax = grid[0, 0]
@@ -134,8 +113,15 @@ def radius_map_plot(
     ax.set_ylabel("model gain error [x]")
     if title:
         ax.set_title(title)
-    ax.legend(handles=handles, loc="lower right", fontsize="small")
-    return RadiusMapPlotHandle(fig, ax, mesh, boundary, cbar, nominal, box)
+    leg = ax.legend(handles=handles, loc="lower right", fontsize="small")
+    artists = {
+        "mesh": mesh,
+        "boundary": boundary,
+        "colorbar": cbar,
+        "nominal": nominal,
+        "uncertainty_box": box,
+    }
+    return PlotHandle(fig, (ax,), (nominal,), leg, artists)
 
 
 def _as_list(data, cls) -> list:
@@ -145,41 +131,11 @@ def _as_list(data, cls) -> list:
     return items
 
 
-@dataclass(frozen=True)
-class ConvergencePlotHandle:
-    """Handle of :func:`convergence_plot`.
-
-    Attributes
-    ----------
-    figure : matplotlib.figure.Figure
-        The figure.
-    axes : tuple of Axes
-        (error per revolution, command increment per update).
-    error_lines : tuple of Line2D
-        Measured ||z_n - z_final|| per run.
-    predicted_lines : tuple of Line2D
-        The predicted envelope rho^(n / P) per run (runs with a predicted radius).
-    increment_lines : tuple of Line2D
-        ||u_k - u_(k-1)|| per update, per run with updates.
-    """
-
-    figure: Figure
-    axes: tuple[Axes, Axes]
-    error_lines: tuple[Line2D, ...]
-    predicted_lines: tuple[Line2D, ...]
-    increment_lines: tuple[Line2D, ...]
-
-    @property
-    def labels(self) -> tuple[str, ...]:
-        """Labels of the error lines."""
-        return tuple(line.get_label() for line in self.error_lines)
-
-
 def _rate(x: float | None) -> str:
     return "-" if x is None else f"{x:.3f}"
 
 
-def convergence_plot(history, *, title: str | None = None) -> ConvergencePlotHandle:
+def convergence_plot(history, *, title: str | None = None) -> PlotHandle:
     """Measured convergence against the predicted loop radius, one or several runs.
 
     Top: the distance of each revolution's N/rev harmonics from their final value [g] on a
@@ -197,7 +153,12 @@ def convergence_plot(history, *, title: str | None = None) -> ConvergencePlotHan
 
     Returns
     -------
-    ConvergencePlotHandle
+    PlotHandle
+        ``axes``: error per revolution, command increment per update; ``lines``: the measured
+        ||z_n - z_final|| of each run (labelled with the predicted and observed rate); artists
+        ``error_lines`` (the same), ``predicted_lines`` (the envelope rho^(n / P) of each run
+        with a predicted radius) and ``increment_lines`` (||u_k - u_(k-1)|| of each run with
+        updates).
     """
     items = _as_list(history, ConvergenceHistory)
     labels = [
@@ -270,41 +231,15 @@ def convergence_plot(history, *, title: str | None = None) -> ConvergencePlotHan
     for ax in (ax_e, ax_u):
         ax.grid(True, linewidth=0.3, alpha=0.6)
     handles.append(Line2D([], [], color="0.3", linestyle=":", linewidth=1.2))
-    legend_outside(fig, handles, labels + ["predicted ρ^k (dotted)"], anchor=ax_e)
+    leg = legend_outside(fig, handles, labels + ["predicted ρ^k (dotted)"], anchor=ax_e)
     ax_e.set_title(
         title or "convergence against the predicted loop radius (per update)", fontsize=10
     )
-    return ConvergencePlotHandle(fig, (ax_e, ax_u), tuple(err), tuple(pred), tuple(inc))
+    artists = {"error_lines": tuple(err), "predicted_lines": tuple(pred)}
+    return PlotHandle(fig, (ax_e, ax_u), err, leg, artists | {"increment_lines": tuple(inc)})
 
 
-@dataclass(frozen=True)
-class IdentificationPlotHandle:
-    """Handle of :func:`identification_plot`.
-
-    Attributes
-    ----------
-    figure : matplotlib.figure.Figure
-        The figure.
-    axes : tuple of Axes
-        (T error per update, vibration index per revolution).
-    error_lines : tuple of Line2D
-        ||T_hat - T|| / ||T|| per run.
-    vibration_lines : tuple of Line2D
-        The vibration index per run (and the baseline of the first run, last).
-    """
-
-    figure: Figure
-    axes: tuple[Axes, Axes]
-    error_lines: tuple[Line2D, ...]
-    vibration_lines: tuple[Line2D, ...]
-
-    @property
-    def labels(self) -> tuple[str, ...]:
-        """Labels of the error lines."""
-        return tuple(line.get_label() for line in self.error_lines)
-
-
-def identification_plot(history, *, title: str | None = None) -> IdentificationPlotHandle:
+def identification_plot(history, *, title: str | None = None) -> PlotHandle:
     """An identified controller's T error against revolution, with the vibration below.
 
     Parameters
@@ -316,7 +251,10 @@ def identification_plot(history, *, title: str | None = None) -> IdentificationP
 
     Returns
     -------
-    IdentificationPlotHandle
+    PlotHandle
+        ``axes``: T error per update, vibration index per revolution; ``lines``: the
+        ||T_hat - T|| / ||T|| of each run; artists ``error_lines`` (the same) and
+        ``vibration_lines`` (the vibration of each run, and the first run's baseline last).
     """
     items = _as_list(history, IdentificationHistory)
     labels = [h.controller or "run" for h in items] + ["open loop (baseline)"]
@@ -359,6 +297,7 @@ def identification_plot(history, *, title: str | None = None) -> IdentificationP
     for ax in (ax_t, ax_v):
         ax.grid(True, linewidth=0.3, alpha=0.6)
     handles = err + ([vib[-1]] if items[0].baseline.size else [])
-    legend_outside(fig, handles, labels[: len(handles)], anchor=ax_t, title="controller")
+    leg = legend_outside(fig, handles, labels[: len(handles)], anchor=ax_t, title="controller")
     ax_t.set_title(title or "identification: T estimate against the true T", fontsize=10)
-    return IdentificationPlotHandle(fig, (ax_t, ax_v), tuple(err), tuple(vib))
+    artists = {"error_lines": tuple(err), "vibration_lines": tuple(vib)}
+    return PlotHandle(fig, (ax_t, ax_v), err, leg, artists)

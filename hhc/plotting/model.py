@@ -6,23 +6,15 @@ they work headless; save them with ``handle.figure.savefig(path)``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
-from matplotlib.axes import Axes
-from matplotlib.collections import QuadMesh
-from matplotlib.colorbar import Colorbar
 from matplotlib.figure import Figure
-from matplotlib.lines import Line2D
 from matplotlib.ticker import MultipleLocator
 
 from hhc.analysis.thrust import G_FRACTION, INPUTS, AuthorityMap, BodeData
 from hhc.plotting._layout import grid_figure, legend_outside, legend_width
+from hhc.plotting.handle import PlotHandle
 
 __all__ = [
-    "AuthorityMapPlotHandle",
-    "BodePlotHandle",
-    "ModeShapePlotHandle",
     "authority_map_plot",
     "bode_plot",
     "mode_shape_plot",
@@ -31,33 +23,7 @@ __all__ = [
 _SYMBOL = {"root-pitch": r"\theta_0", "servoflap": r"\eta_0"}
 
 
-@dataclass(frozen=True)
-class BodePlotHandle:
-    """Handle of :func:`bode_plot`.
-
-    Attributes
-    ----------
-    figure : the matplotlib Figure
-    axes : (magnitude axes, phase axes)
-    lines : magnitude lines, one per case, labelled with the case label
-    phase_lines : phase lines, one per case (same order and labels)
-    nrev_lines : the dotted N/rev markers (magnitude, phase)
-    legend : the legend, right of the panels
-    """
-
-    figure: Figure
-    axes: tuple[Axes, Axes]
-    lines: tuple[Line2D, ...]
-    phase_lines: tuple[Line2D, ...]
-    nrev_lines: tuple[Line2D, ...]
-    legend: object = None
-
-    @property
-    def labels(self) -> tuple[str, ...]:
-        return tuple(line.get_label() for line in self.lines)
-
-
-def bode_plot(data: BodeData, *, title: str | None = None) -> BodePlotHandle:
+def bode_plot(data: BodeData, *, title: str | None = None) -> PlotHandle:
     """Thesis-style Bode plot of (C_T/sigma) per degree of a collective input.
 
     Magnitude on a log scale (top) and phase in degrees (bottom) against omega/Omega on a log
@@ -72,7 +38,10 @@ def bode_plot(data: BodeData, *, title: str | None = None) -> BodePlotHandle:
 
     Returns
     -------
-    BodePlotHandle
+    PlotHandle
+        ``axes``: magnitude, phase; ``lines``: the magnitude of each case, labelled with the
+        case label; artists ``phase_lines`` (same order and labels) and ``nrev_lines`` (the
+        dotted N/rev markers on both panels).
     """
     fig, grid = grid_figure(
         2, 1, panel=(5.4, 2.5), legend=legend_width(data.labels), sharex=True, hspace=0.3
@@ -114,43 +83,8 @@ def bode_plot(data: BodeData, *, title: str | None = None) -> BodePlotHandle:
         title or f"{data.rotor_name}: $C_T/\\sigma$ per degree of {INPUTS[data.input][1]} ${sym}$",
         fontsize=10,
     )
-    return BodePlotHandle(fig, (ax_mag, ax_ph), tuple(mag_lines), tuple(ph_lines), marks, leg)
-
-
-@dataclass(frozen=True)
-class ModeShapePlotHandle:
-    """Handle of :func:`mode_shape_plot`.
-
-    Attributes
-    ----------
-    figure : matplotlib.figure.Figure
-        The figure.
-    axes : tuple of Axes
-        (flap modes: w/R, torsion modes: theta) and, when a mode's motion of the other kind
-        is not negligible, (flap modes: their twist, torsion modes: their flap deflection).
-    lines : tuple of Line2D
-        One line per mode, its dominant motion, labelled ``'1: 1.035/rev rigid-flap'``, on
-        the panel of its kind.
-    coupled_lines : tuple of Line2D
-        The coupled motion (twist of a flap mode, flap of a torsion mode) of the modes whose
-        coupled motion exceeds :data:`COUPLED_MIN` of its dominant one.
-    node_markers : tuple of Line2D
-        One marker line per mode that has nodes (on its dominant motion's panel).
-    legend : matplotlib.legend.Legend
-        The legend (right of the panels).
-    """
-
-    figure: Figure
-    axes: tuple[Axes, ...]
-    lines: tuple[Line2D, ...]
-    coupled_lines: tuple[Line2D, ...]
-    node_markers: tuple[Line2D, ...]
-    legend: object = None
-
-    @property
-    def labels(self) -> tuple[str, ...]:
-        """Labels of :attr:`lines` (one per mode)."""
-        return tuple(line.get_label() for line in self.lines)
+    artists = {"phase_lines": tuple(ph_lines), "nrev_lines": marks}
+    return PlotHandle(fig, (ax_mag, ax_ph), mag_lines, leg, artists)
 
 
 #: a mode's coupled motion is drawn when it exceeds this fraction of its dominant motion
@@ -158,7 +92,7 @@ class ModeShapePlotHandle:
 COUPLED_MIN = 1e-3
 
 
-def mode_shape_plot(modes, rotor_name: str = "", *, points: int = 201) -> ModeShapePlotHandle:
+def mode_shape_plot(modes, rotor_name: str = "", *, points: int = 201) -> PlotHandle:
     """Rotating in-vacuo mode shapes vs r/R: flap modes and torsion modes on panels of their own.
 
     Each mode is drawn on the panel of its kind (flap deflection w/R for the rigid and
@@ -179,7 +113,12 @@ def mode_shape_plot(modes, rotor_name: str = "", *, points: int = 201) -> ModeSh
 
     Returns
     -------
-    ModeShapePlotHandle
+    PlotHandle
+        ``axes``: flap modes (w/R), torsion modes (theta) and, when a mode's motion of the
+        other kind is not negligible, their twist and flap deflection; ``lines``: one per mode,
+        its dominant motion, labelled ``'1: 1.035/rev rigid-flap'``, on the panel of its kind;
+        artists ``coupled_lines`` (the coupled motion of the modes where it exceeds
+        :data:`COUPLED_MIN` of the dominant one) and ``node_markers`` (one per mode with nodes).
     """
     r = np.linspace(modes.stations[0], modes.stations[-1], points)
     w, _, theta = modes.evaluate(r)
@@ -276,38 +215,8 @@ def mode_shape_plot(modes, rotor_name: str = "", *, points: int = 201) -> ModeSh
         x=grid[0, 0].get_position().x0,
         ha="left",
     )
-    return ModeShapePlotHandle(
-        fig, tuple(grid.ravel()), tuple(ordered), tuple(coupled_lines), tuple(markers), leg
-    )
-
-
-@dataclass(frozen=True)
-class AuthorityMapPlotHandle:
-    """Handle of :func:`authority_map_plot`.
-
-    Attributes
-    ----------
-    figure : matplotlib.figure.Figure
-        The figure.
-    axes : tuple of Axes
-        (servoflap per degree, root pitch per degree, servoflap degrees for 0.1 g, root pitch
-        degrees for 0.1 g): the maps over flap centre x mu and the root-pitch strips beside.
-    meshes : tuple of QuadMesh
-        The four colour meshes, in ``axes`` order.
-    colorbars : tuple of Colorbar
-        One per row (the map and its root-pitch strip share the colour scale).
-    best_lines : tuple of Line2D
-        The flap centre of the largest authority at each mu (one per map).
-    node_lines : tuple of Line2D
-        The first elastic flap mode's node (one per map; empty without a node).
-    """
-
-    figure: Figure
-    axes: tuple[Axes, ...]
-    meshes: tuple[QuadMesh, ...]
-    colorbars: tuple[Colorbar, ...]
-    best_lines: tuple[Line2D, ...]
-    node_lines: tuple[Line2D, ...]
+    artists = {"coupled_lines": tuple(coupled_lines), "node_markers": tuple(markers)}
+    return PlotHandle(fig, grid.ravel(), ordered, leg, artists)
 
 
 def _edges(v: np.ndarray) -> np.ndarray:
@@ -318,7 +227,7 @@ def _edges(v: np.ndarray) -> np.ndarray:
     return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
 
 
-def authority_map_plot(amap: AuthorityMap, *, title: str | None = None) -> AuthorityMapPlotHandle:
+def authority_map_plot(amap: AuthorityMap, *, title: str | None = None) -> PlotHandle:
     """Servoflap authority over flap centre x mu, and root pitch beside it (thesis Sec. 3.3).
 
     Top row: (C_T/sigma) per degree of collective input at N/rev; bottom row: the degrees
@@ -337,7 +246,12 @@ def authority_map_plot(amap: AuthorityMap, *, title: str | None = None) -> Autho
 
     Returns
     -------
-    AuthorityMapPlotHandle
+    PlotHandle
+        ``axes``: servoflap per degree, root pitch per degree, servoflap degrees for 0.1 g,
+        root pitch degrees for 0.1 g (the maps over flap centre x mu and the root-pitch strips
+        beside); ``lines``: the best flap centre at each mu, then the first elastic flap mode's
+        node (one per map each); artists ``meshes`` (in ``axes`` order), ``colorbars`` (one
+        per row), ``best_lines`` and ``node_lines`` (empty without a node).
     """
     if not isinstance(amap, AuthorityMap):
         raise TypeError(f"amap must be an AuthorityMap; got {type(amap).__name__}")
@@ -423,11 +337,10 @@ def authority_map_plot(amap: AuthorityMap, *, title: str | None = None) -> Autho
         x=left / width,
         ha="left",
     )
-    return AuthorityMapPlotHandle(
-        fig,
-        (axes[0], axes[1], axes[2], axes[3]),
-        tuple(meshes),
-        tuple(cbars),
-        tuple(best),
-        tuple(nodes),
-    )
+    artists = {
+        "meshes": tuple(meshes),
+        "colorbars": tuple(cbars),
+        "best_lines": tuple(best),
+        "node_lines": tuple(nodes),
+    }
+    return PlotHandle(fig, axes[:4], (*best, *nodes), None, artists)

@@ -8,18 +8,13 @@ objects built without pyplot (headless, no global state); save them with
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
-from matplotlib.axes import Axes
-from matplotlib.container import BarContainer
-from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.ticker import MultipleLocator
 
-from hhc.errors import InputError
 from hhc.plotting._layout import (
+    ENVELOPE_ABOVE_REVS,
     check_scale,
     decade_limits,
     draw_bars,
@@ -27,14 +22,14 @@ from hhc.plotting._layout import (
     legend_outside,
     log_axis,
     log_floor,
+    revolution_samples,
+    revolution_window,
     set_bar_scale,
 )
+from hhc.plotting.handle import PlotHandle
 from hhc.plotting.style import BASELINE_STYLE, controller_style
 
 __all__ = [
-    "BladeOutputHandle",
-    "HarmonicBarHandle",
-    "TimeHistoryHandle",
     "blade_output_plot",
     "harmonic_bar_plot",
     "time_history_plot",
@@ -62,80 +57,6 @@ def _controller_name(result) -> str | None:
     return None if sc is None else sc.controller.name
 
 
-def _window(revolutions, total: int) -> tuple[float, float]:
-    if revolutions is None:
-        return 0.0, float(total)
-    try:
-        lo, hi = (float(v) for v in revolutions)
-    except (TypeError, ValueError):
-        raise InputError(
-            f"revolutions = {revolutions!r} must be a pair (first, last) or None"
-        ) from None
-    if not hi > lo:
-        raise InputError(f"revolutions = {revolutions!r}: last must exceed first")
-    return lo, min(hi, float(total))
-
-
-def _samples(t, y, steps: int, first: float, last: float, envelope: bool):
-    """The samples of ``y`` in [first, last], or its per-revolution max and min as one line
-    (maxima, a gap, minima) at each revolution's middle."""
-    if not envelope:
-        sel = (t >= first) & (t <= last)
-        return t[sel], y[sel]
-    n = y.size // steps
-    mid = t[: n * steps].reshape(n, steps).mean(axis=1)
-    per = y[: n * steps].reshape(n, steps)
-    keep = (mid >= first) & (mid <= last)
-    gap = np.array([np.nan])
-    xs = np.concatenate([mid[keep], gap, mid[keep]])
-    return xs, np.concatenate([per.max(axis=1)[keep], gap, per.min(axis=1)[keep]])
-
-
-#: a time window longer than this [rev] is drawn as per-revolution envelopes (by default)
-ENVELOPE_ABOVE_REVS = 12.0
-
-
-@dataclass(frozen=True)
-class TimeHistoryHandle:
-    """Handle of :func:`time_history_plot`.
-
-    Attributes
-    ----------
-    figure : matplotlib.figure.Figure
-        The figure.
-    axes : tuple of Axes
-        (vibration axes, hub-load axes, one deflection axes per actuator group).
-    vibration_lines : (Line2D, Line2D)
-        Closed-loop vibration index and open-loop baseline per revolution.
-    load_lines : (Line2D, Line2D, Line2D)
-        CT, CM, CL in g units against revolutions.
-    deflection_lines : tuple of Line2D
-        Blade-1 (q = 0) deflection of each actuator group [deg].
-    limit_lines : tuple of Line2D
-        (+limit, -limit) for each actuator group, in group order.
-    envelope : bool
-        Whether loads and deflections are drawn as per-revolution envelopes.
-    """
-
-    figure: Figure
-    axes: tuple[Axes, ...]
-    vibration_lines: tuple[Line2D, Line2D]
-    load_lines: tuple[Line2D, Line2D, Line2D]
-    deflection_lines: tuple[Line2D, ...]
-    limit_lines: tuple[Line2D, ...]
-    envelope: bool = False
-
-    @property
-    def lines(self) -> tuple[Line2D, ...]:
-        """All data lines (vibration, loads, deflections; not the limit lines)."""
-        return self.vibration_lines + self.load_lines + self.deflection_lines
-
-    @property
-    def labels(self) -> tuple[str, ...]:
-        """Labels of :attr:`lines`."""
-        return tuple(line.get_label() for line in self.lines)
-
-
 _LOAD_COLORS = ("tab:blue", "tab:orange", "tab:green")
 
 
@@ -145,7 +66,7 @@ def time_history_plot(
     title: str | None = None,
     revolutions: tuple[float, float] | None = None,
     envelope: bool | None = None,
-) -> TimeHistoryHandle:
+) -> PlotHandle:
     """Vibration index, hub loads and actuator deflection against revolutions.
 
     Top: the vibration index per revolution [g] with the open-loop baseline (log scale when it
@@ -171,7 +92,12 @@ def time_history_plot(
 
     Returns
     -------
-    TimeHistoryHandle
+    PlotHandle
+        ``axes``: vibration, hub loads, one deflection axes per actuator group; ``lines``: the
+        closed-loop vibration and baseline, CT, CM, CL [g], each group's blade-1 deflection;
+        artists ``vibration_lines`` (closed loop, baseline), ``load_lines`` (CT, CM, CL),
+        ``deflection_lines`` (per group), ``limit_lines`` (+limit, -limit per group) and
+        ``envelope`` (whether loads and deflections are per-revolution envelopes).
 
     Raises
     ------
@@ -183,7 +109,7 @@ def time_history_plot(
     sim = _simulation(result)
     pl = sim.plant
     groups = list(sim.blade_deflection)
-    first, last = _window(revolutions, sim.revolutions)
+    first, last = revolution_window(revolutions, sim.revolutions)
     env = (last - first > ENVELOPE_ABOVE_REVS) if envelope is None else bool(envelope)
     K = sim.steps_per_rev
     name = _controller_name(result)
@@ -211,20 +137,20 @@ def time_history_plot(
         log_axis(ax_v)
         decade_limits(ax_v, positive)
     ax_v.set_ylabel("vibration\nindex [g]")
-    legend_outside(fig, [lv, lb], [label, "open loop (baseline)"], anchor=ax_v)
+    leg = legend_outside(fig, [lv, lb], [label, "open loop (baseline)"], anchor=ax_v)
 
     t = sim.revs
     y = sim.outputs / pl.g_reference[None, :]
     load_lines = []
     for i, out in enumerate(pl.output_names):
-        xs, ys = _samples(t, y[:, i], K, first, last, env)
+        xs, ys = revolution_samples(t, y[:, i], K, first, last, env)
         load_lines.append(ax_y.plot(xs, ys, linewidth=0.8, color=_LOAD_COLORS[i % 3], label=out)[0])
     ax_y.set_ylabel("hub loads [g]" + ("\nmax, min per rev" if env else ""))
     legend_outside(fig, load_lines, list(pl.output_names), anchor=ax_y)
 
     defl, limits = [], []
     for ax, g in zip(axes[2:], groups, strict=True):
-        xs, ys = _samples(t, sim.blade_deflection[g][0], K, first, last, env)
+        xs, ys = revolution_samples(t, sim.blade_deflection[g][0], K, first, last, env)
         (ld,) = ax.plot(xs, ys, linewidth=0.9, color=style.color, label=f"{g}, blade 1")
         lim = sim.limits[g]
         hi = ax.axhline(lim, color="k", linestyle=":", linewidth=1.0, label=f"+{lim:g} deg limit")
@@ -239,43 +165,24 @@ def time_history_plot(
     for ax in axes:
         ax.grid(True, linewidth=0.3, alpha=0.6)
     ax_v.set_title(title or _title(result, "simulation"), fontsize=10, loc="left")
-    return TimeHistoryHandle(
-        fig, tuple(axes), (lv, lb), tuple(load_lines), tuple(defl), tuple(limits), env
+    return PlotHandle(
+        fig,
+        axes,
+        (lv, lb, *load_lines, *defl),
+        leg,
+        {
+            "vibration_lines": (lv, lb),
+            "load_lines": tuple(load_lines),
+            "deflection_lines": tuple(defl),
+            "limit_lines": tuple(limits),
+            "envelope": env,
+        },
     )
-
-
-@dataclass(frozen=True)
-class HarmonicBarHandle:
-    """Handle of :func:`harmonic_bar_plot`.
-
-    Attributes
-    ----------
-    figure : matplotlib.figure.Figure
-        The figure.
-    axes : Axes
-        The one Axes.
-    bars : (BarContainer, BarContainer)
-        Baseline bars and final bars, one bar per harmonic.
-    names : tuple of str
-        Harmonic names in bar order (``CT_3c, CT_3s, CM_3c, ...``).
-    baseline, final : numpy.ndarray
-        The plotted values [g] (signed; a log axis draws their magnitudes).
-    scale : str
-        ``'log'``, ``'symlog'`` or ``'linear'``.
-    """
-
-    figure: Figure
-    axes: Axes
-    bars: tuple[BarContainer, BarContainer]
-    names: tuple[str, ...]
-    baseline: np.ndarray
-    final: np.ndarray
-    scale: str = "log"
 
 
 def harmonic_bar_plot(
     result, *, window: int | None = None, title: str | None = None, scale: str = "log"
-) -> HarmonicBarHandle:
+) -> PlotHandle:
     """Baseline vs final N/rev hub-load harmonics (g units) as grouped bars.
 
     Both are means over the last ``window`` revolutions (default: 10 % of the run, as
@@ -297,7 +204,10 @@ def harmonic_bar_plot(
 
     Returns
     -------
-    HarmonicBarHandle
+    PlotHandle
+        One Axes; artists ``bars`` (baseline and final bar containers, one bar per harmonic),
+        ``names`` (the harmonics in bar order, ``CT_3c, CT_3s, CM_3c, ...``), ``baseline`` and
+        ``final`` (the plotted values [g], signed) and ``scale``.
 
     Raises
     ------
@@ -338,39 +248,15 @@ def harmonic_bar_plot(
             Line2D([], [], linestyle="none", marker="v", color="0.6", markeredgecolor="0.15"),
         ]
         labels += ["negative component", "below the axis (~0)"]
-    legend_outside(fig, handles, labels, anchor=ax)
+    leg = legend_outside(fig, handles, labels, anchor=ax)
     ax.grid(True, axis="y", linewidth=0.3, alpha=0.6)
     head = title or _title(result, "simulation")
     ax.set_title(f"{head}\nmean of the last {w} revolutions", fontsize=9, loc="left")
-    return HarmonicBarHandle(fig, ax, (b0, b1), names, base, final, scale)
+    artists = {"bars": (b0, b1), "names": names, "baseline": base, "final": final}
+    return PlotHandle(fig, (ax,), (), leg, artists | {"scale": scale})
 
 
-@dataclass(frozen=True)
-class BladeOutputHandle:
-    """Handle of :func:`blade_output_plot`.
-
-    Attributes
-    ----------
-    figure : matplotlib.figure.Figure
-        The figure.
-    axes : tuple of Axes
-        (tip twist, tip section lift coefficient).
-    twist_lines, lift_lines : tuple of Line2D
-        One line per blade.
-    """
-
-    figure: Figure
-    axes: tuple[Axes, Axes]
-    twist_lines: tuple[Line2D, ...]
-    lift_lines: tuple[Line2D, ...]
-
-    @property
-    def labels(self) -> tuple[str, ...]:
-        """Blade labels of the twist lines."""
-        return tuple(line.get_label() for line in self.twist_lines)
-
-
-def blade_output_plot(outputs, *, title: str | None = None) -> BladeOutputHandle:
+def blade_output_plot(outputs, *, title: str | None = None) -> PlotHandle:
     """Elastic tip twist and tip section lift coefficient of every blade against azimuth.
 
     The quantities the thesis compares with a comprehensive code (its Figures 3-11 and 3-12),
@@ -386,7 +272,9 @@ def blade_output_plot(outputs, *, title: str | None = None) -> BladeOutputHandle
 
     Returns
     -------
-    BladeOutputHandle
+    PlotHandle
+        ``axes``: tip twist, tip section lift coefficient; ``lines``: the twist of each blade
+        (labelled ``blade 1``, ...); artists ``twist_lines`` and ``lift_lines``.
     """
     if hasattr(outputs, "summary") and isinstance(outputs.summary, dict):
         if "blade_outputs" not in outputs.summary:
@@ -418,11 +306,12 @@ def blade_output_plot(outputs, *, title: str | None = None) -> BladeOutputHandle
     ax_l.xaxis.set_major_locator(MultipleLocator(90.0))
     for ax in (ax_t, ax_l):
         ax.grid(True, linewidth=0.3, alpha=0.6)
-    legend_outside(fig, tw, [ln.get_label() for ln in tw], anchor=ax_t)
+    leg = legend_outside(fig, tw, [ln.get_label() for ln in tw], anchor=ax_t)
     fig.suptitle(
         title or "blade-frame response (periodic rotor, steady state)",
         fontsize=10,
         x=grid[0, 0].get_position().x0,
         ha="left",
     )
-    return BladeOutputHandle(fig, (ax_t, ax_l), tuple(tw), tuple(lf))
+    artists = {"twist_lines": tuple(tw), "lift_lines": tuple(lf)}
+    return PlotHandle(fig, (ax_t, ax_l), tw, leg, artists)

@@ -1,6 +1,6 @@
 """Plots of :func:`hhc.compare` and :func:`hhc.sweep` results.
 
-Every function takes a result and returns a frozen handle (figure, axes, lines); figures are
+Every function takes a result and returns a :class:`~hhc.plotting.handle.PlotHandle`; figures are
 built on :class:`matplotlib.figure.Figure` (no pyplot), so they work headless.  Save them with
 ``handle.figure.savefig(path)`` or all at once with :func:`write_plots`.  Controllers keep one
 colour and line style in every figure (:mod:`hhc.plotting.style`); legends sit right of the
@@ -10,18 +10,17 @@ panels, outside the data.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from matplotlib.axes import Axes
-from matplotlib.container import BarContainer
-from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.ticker import ScalarFormatter
 
+from hhc._validation import check_int
+from hhc.errors import InputError, ScenarioError
 from hhc.plotting._layout import (
+    ENVELOPE_ABOVE_REVS,
     LOG_FLOOR_G,
     check_scale,
     decade_limits,
@@ -31,14 +30,14 @@ from hhc.plotting._layout import (
     legend_width,
     log_axis,
     log_floor,
+    revolution_samples,
+    revolution_window,
     set_bar_scale,
 )
+from hhc.plotting.handle import PlotHandle
 from hhc.plotting.style import BASELINE_STYLE, actuator_style, controller_style
 
 __all__ = [
-    "BarPlotHandle",
-    "CompareAxesHandle",
-    "SweepPlotHandle",
     "axis_label",
     "deflection_plot",
     "harmonics_plot",
@@ -48,102 +47,6 @@ __all__ = [
 ]
 
 _GROUP_LABEL = {"swashplate": r"root pitch $\theta$", "servoflap": r"flap $\eta$"}
-
-
-@dataclass(frozen=True)
-class CompareAxesHandle:
-    """Handle of :func:`vibration_plot` and :func:`deflection_plot`.
-
-    Attributes
-    ----------
-    figure : matplotlib.figure.Figure
-        The figure.
-    axes : tuple of Axes
-        One Axes per panel (actuator set, or actuator set x group), in panel order.
-    titles : tuple of str
-        The panel titles (same order).
-    lines : tuple of Line2D
-        Data lines, labelled ``'<actuator>/<controller>'`` (deflection: plus ``/<group>``).
-    reference_lines : tuple of Line2D
-        Baselines (vibration) or +-limit lines (deflection).
-    legend : matplotlib.legend.Legend or None
-        The figure legend (outside the panels).
-    """
-
-    figure: Figure
-    axes: tuple[Axes, ...]
-    titles: tuple[str, ...]
-    lines: tuple[Line2D, ...]
-    reference_lines: tuple[Line2D, ...]
-    legend: object = None
-
-    @property
-    def labels(self) -> tuple[str, ...]:
-        """Labels of the data lines."""
-        return tuple(line.get_label() for line in self.lines)
-
-
-@dataclass(frozen=True)
-class BarPlotHandle:
-    """Handle of :func:`harmonics_plot`: one Axes per actuator set, one bar container per
-    series (``'<actuator>/baseline'`` and ``'<actuator>/<controller>'``).
-
-    Attributes
-    ----------
-    figure : matplotlib.figure.Figure
-        The figure.
-    axes : tuple of Axes
-        One Axes per actuator set.
-    titles : tuple of str
-        The panel titles (same order).
-    bars : tuple of BarContainer
-        One bar container per series, panel by panel.
-    labels : tuple of str
-        The series labels, in the order of ``bars``.
-    scale : str
-        ``'log'`` (magnitudes, negative components hatched), ``'symlog'`` or ``'linear'``.
-    """
-
-    figure: Figure
-    axes: tuple[Axes, ...]
-    titles: tuple[str, ...]
-    bars: tuple[BarContainer, ...]
-    labels: tuple[str, ...]
-    scale: str = "log"
-
-
-@dataclass(frozen=True)
-class SweepPlotHandle:
-    """Handle of :func:`sweep_plot`: one line per group of the other swept parameters.
-
-    Attributes
-    ----------
-    figure : matplotlib.figure.Figure
-        The figure.
-    axes : Axes
-        The one Axes.
-    lines : tuple of Line2D
-        One line per combination of the other swept parameters.
-    x : str
-        The column on the horizontal axis.
-    y : str
-        The column on the vertical axis.
-    transform : str
-        What is drawn of ``y``: ``'value'``, or ``'residual'`` (100 - y, for reductions
-        that all exceed 99 %, on a log axis).
-    """
-
-    figure: Figure
-    axes: Axes
-    lines: tuple[Line2D, ...]
-    x: str
-    y: str
-    transform: str = "value"
-
-    @property
-    def labels(self) -> tuple[str, ...]:
-        """Labels of the lines."""
-        return tuple(line.get_label() for line in self.lines)
 
 
 def _runs_by_actuator(result):
@@ -166,7 +69,7 @@ def _controller_legend(names: list[str], *, baseline: bool = True):
     return handles, labels
 
 
-def vibration_plot(result, *, log: bool = True) -> CompareAxesHandle:
+def vibration_plot(result, *, log: bool = True) -> PlotHandle:
     """N/rev vibration index per revolution [g] of every run, one axes per actuator set, with
     the open-loop baseline (dashed).
 
@@ -179,7 +82,9 @@ def vibration_plot(result, *, log: bool = True) -> CompareAxesHandle:
 
     Returns
     -------
-    CompareAxesHandle
+    PlotHandle
+        One Axes per actuator set; ``lines`` labelled ``'<actuator>/<controller>'``; artists
+        ``titles`` (of the panels) and ``reference_lines`` (the baselines).
     """
     groups = _runs_by_actuator(result)
     names = _controllers(result)
@@ -212,21 +117,8 @@ def vibration_plot(result, *, log: bool = True) -> CompareAxesHandle:
         log_axis(axes[0])
     axes[0].set_ylabel("N/rev vibration index [g]")
     leg = legend_outside(fig, handles, labels, anchor=axes[0], title="controller")
-    return CompareAxesHandle(fig, tuple(axes), tuple(titles), tuple(lines), tuple(refs), leg)
-
-
-def _envelope(revs: np.ndarray, d: np.ndarray, steps: int) -> tuple[np.ndarray, np.ndarray]:
-    """Per-revolution maximum and minimum of ``d`` as one line (max, a gap, then min), each
-    value plotted at its revolution's middle."""
-    n = d.size // steps
-    per = d[: n * steps].reshape(n, steps)
-    mid = revs[: n * steps].reshape(n, steps).mean(axis=1)
-    gap = np.array([np.nan])
-    return np.concatenate([mid, gap, mid]), np.concatenate([per.max(axis=1), gap, per.min(axis=1)])
-
-
-#: a deflection window longer than this [rev] is drawn as its per-revolution envelope
-ENVELOPE_ABOVE_REVS = 12.0
+    artists = {"titles": tuple(titles), "reference_lines": tuple(refs)}
+    return PlotHandle(fig, axes, lines, leg, artists)
 
 
 def deflection_plot(
@@ -235,7 +127,7 @@ def deflection_plot(
     blade: int = 0,
     revolutions: tuple[float, float] | None = None,
     envelope: bool | None = None,
-) -> CompareAxesHandle:
+) -> PlotHandle:
     """Blade ``blade`` (0 = blade 1) actuator deflection [deg] against revolutions for every
     run, one axes per actuator set and actuator group, with the +-limit lines.
 
@@ -260,29 +152,22 @@ def deflection_plot(
 
     Returns
     -------
-    CompareAxesHandle
-        One line per run and panel (an envelope is one line: the maxima, a gap, the minima).
+    PlotHandle
+        One Axes per actuator set and group; one line per run and panel, labelled
+        ``'<actuator>/<controller>/<group>'`` (an envelope is one line: the maxima, a gap, the
+        minima); artists ``titles`` and ``reference_lines`` (the +-limit lines).
 
     Raises
     ------
     InputError
         If ``blade`` is out of range or ``revolutions`` is not an increasing pair.
     """
-    from hhc.errors import InputError
-
     panels = []
     for act, runs in _runs_by_actuator(result).items():
         for g in runs[0].limit_deg:
             panels.append((act, g, runs))
-    if revolutions is not None:
-        try:
-            lo, hi = (float(v) for v in revolutions)
-        except (TypeError, ValueError):
-            raise InputError(
-                f"revolutions = {revolutions!r} must be a pair (first, last) or None"
-            ) from None
-        if not hi > lo:
-            raise InputError(f"revolutions = {revolutions!r}: last must exceed first")
+    total = max(r.simulation.revolutions for r in result.runs)
+    first, last = revolution_window(revolutions, total)
     names = _controllers(result)
     handles, labels = _controller_legend(names, baseline=False)
     handles.append(Line2D([], [], color="k", linestyle=":", linewidth=1.0))
@@ -305,22 +190,17 @@ def deflection_plot(
     env = False
     for ax, (act, g, runs) in zip(axes, panels, strict=False):
         sim0 = runs[0].simulation
-        if not 0 <= blade < sim0.plant.n_blades:
+        blade = check_int("blade", blade, 0, error=InputError)
+        if blade >= sim0.plant.n_blades:
             raise InputError(f"blade = {blade} must be in 0..{sim0.plant.n_blades - 1}")
         revs = sim0.revs
-        first, last = (0.0, float(sim0.revolutions)) if revolutions is None else (lo, hi)
         env = (last - first > ENVELOPE_ABOVE_REVS) if envelope is None else bool(envelope)
-        sel = (revs >= first) & (revs <= last)
         for r in runs:
             d = r.simulation.blade_deflection[g][blade]
             style = controller_style(r.controller).line()
             style["linewidth"] = min(style["linewidth"], 1.2)
-            if env:
-                xs, ys = _envelope(revs, d, r.simulation.steps_per_rev)
-                keep = np.isnan(xs) | ((xs >= first) & (xs <= last))
-                xs, ys = xs[keep], ys[keep]
-            else:
-                xs, ys = revs[sel], d[sel]
+            steps = r.simulation.steps_per_rev
+            xs, ys = revolution_samples(revs, d, steps, first, last, env)
             (ln,) = ax.plot(xs, ys, label=f"{act}/{r.controller}/{g}", **style)
             lines.append(ln)
         lim = runs[0].limit_deg[g]
@@ -341,12 +221,11 @@ def deflection_plot(
         axes[len(panels) - ncol].xaxis.set_tick_params(labelbottom=True)
         axes[len(panels) - ncol].set_xlabel("revolution")
     leg = legend_outside(fig, handles, labels, anchor=axes[0], title="controller")
-    return CompareAxesHandle(
-        fig, tuple(axes[: len(panels)]), tuple(titles), tuple(lines), tuple(refs), leg
-    )
+    artists = {"titles": tuple(titles), "reference_lines": tuple(refs)}
+    return PlotHandle(fig, axes[: len(panels)], lines, leg, artists)
 
 
-def harmonics_plot(result, *, scale: str = "log") -> BarPlotHandle:
+def harmonics_plot(result, *, scale: str = "log") -> PlotHandle:
     """N/rev hub-load harmonics [g] of the open loop (baseline) and of each controller's last
     revolution, grouped bars per harmonic, one axes per actuator set.
 
@@ -362,7 +241,10 @@ def harmonics_plot(result, *, scale: str = "log") -> BarPlotHandle:
 
     Returns
     -------
-    BarPlotHandle
+    PlotHandle
+        One Axes per actuator set; artists ``bars`` (one bar container per series, panel by
+        panel, labelled ``'<actuator>/baseline'`` and ``'<actuator>/<controller>'``: the
+        handle's ``labels``), ``titles`` and ``scale``.
 
     Raises
     ------
@@ -399,7 +281,7 @@ def harmonics_plot(result, *, scale: str = "log") -> BarPlotHandle:
         1, len(groups), panel=(3.8, 2.9), legend=legend_width(labels), sharey=True, bottom=0.75
     )
     axes = grid[0]
-    bars, bar_labels, titles = [], [], []
+    bars, titles = [], []
     for ax, (act, runs) in zip(axes, groups.items(), strict=True):
         sim0 = runs[0].simulation
         hnames = list(sim0.harmonic_names)
@@ -423,7 +305,6 @@ def harmonics_plot(result, *, scale: str = "log") -> BarPlotHandle:
                 floor=floor,
             )
             bars.append(bc)
-            bar_labels.append(label)
         ax.set_xticks(x, hnames, rotation=30, ha="right", rotation_mode="anchor", fontsize=8)
         ax.set_title(act, fontsize=10)
         titles.append(act)
@@ -432,8 +313,9 @@ def harmonics_plot(result, *, scale: str = "log") -> BarPlotHandle:
     axes[0].set_ylabel(
         "|N/rev harmonic| [g], last revolution" if scale == "log" else "N/rev harmonic [g]"
     )
-    legend_outside(fig, handles, labels, anchor=axes[0], title="series")
-    return BarPlotHandle(fig, tuple(axes), tuple(titles), tuple(bars), tuple(bar_labels), scale)
+    leg = legend_outside(fig, handles, labels, anchor=axes[0], title="series")
+    artists = {"bars": tuple(bars), "titles": tuple(titles), "scale": scale}
+    return PlotHandle(fig, axes, (), leg, artists)
 
 
 def write_plots(result, outdir, *, dpi: int = 110) -> dict[str, Path]:
@@ -540,9 +422,7 @@ def _residual_percent(row: dict, y: str) -> float:
     return max(value, 1e-15)  # round-off of a cancelled vibration
 
 
-def sweep_plot(
-    result, x: str | None = None, y: str = "vibration_reduction_percent"
-) -> SweepPlotHandle:
+def sweep_plot(result, x: str | None = None, y: str = "vibration_reduction_percent") -> PlotHandle:
     """``y`` against the swept parameter ``x`` (default: the first grid parameter), one line
     per combination of the other swept parameters; categorical x (e.g. flap spans) is placed
     at equal spacing.
@@ -563,24 +443,24 @@ def sweep_plot(
 
     Returns
     -------
-    SweepPlotHandle
+    PlotHandle
+        One Axes; one line per combination of the other swept parameters; artists ``x`` and
+        ``y`` (the columns drawn) and ``transform`` (``'value'``, or ``'residual'``: 100 - y).
 
     Raises
     ------
     ScenarioError
         If the sweep has no rows or no such column.
     """
-    from hhc.errors import ScenarioError as SweepError
-
     rows = result.rows
     grid_names = list(result.grid)
     if x is None:
         x = grid_names[0]
     if not rows:
-        raise SweepError("the sweep has no rows to plot")
+        raise ScenarioError("the sweep has no rows to plot")
     for name in (x, y):
         if name not in rows[0]:
-            raise SweepError(f"no column {name!r} in the sweep; columns: {', '.join(rows[0])}")
+            raise ScenarioError(f"no column {name!r} in the sweep; columns: {', '.join(rows[0])}")
     others = [g for g in grid_names if g != x]
     xs_all = list(dict.fromkeys(r[x] for r in rows))
     numeric = all(isinstance(v, int | float) and not isinstance(v, bool) for v in xs_all)
@@ -638,6 +518,5 @@ def sweep_plot(
     if numeric:
         ax.xaxis.set_major_formatter(ScalarFormatter(useOffset=False))
     ax.grid(True, linewidth=0.3, alpha=0.6)
-    if show_legend:
-        legend_outside(fig, lines, labels, anchor=ax)
-    return SweepPlotHandle(fig, ax, tuple(lines), x, y, transform)
+    leg = legend_outside(fig, lines, labels, anchor=ax) if show_legend else None
+    return PlotHandle(fig, (ax,), lines, leg, {"x": x, "y": y, "transform": transform})
