@@ -15,6 +15,7 @@ import io
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -113,7 +114,8 @@ def write_result(path, kind: str, tree: dict) -> Path:
     arrays: dict[str, np.ndarray] = {}
     meta = json.dumps({**head, "data": _split(tree, arrays, "")}, allow_nan=False)
     buf = io.BytesIO()
-    np.savez_compressed(buf, __meta__=np.array(meta), **arrays)
+    entries: dict[str, Any] = {"__meta__": np.array(meta), **arrays}
+    np.savez_compressed(buf, **entries)
     return write_file(p, buf.getvalue())
 
 
@@ -161,6 +163,8 @@ def read_result(path, kinds: tuple[str, ...] | None = None) -> tuple[str, dict]:
             f"version <= {VERSION} (upgrade hhc)"
         )
     kind = doc.get("kind")
+    if not isinstance(kind, str):
+        raise InputError(f"{p}: not a saved hhc result (its header names no kind)")
     if kinds is not None and kind not in kinds:
         raise InputError(f"{p}: holds a {kind}, not a {' or '.join(kinds)}")
     return kind, _join(doc.get("data", {}), arrays)
@@ -173,6 +177,10 @@ class Archived:
     the classmethod ``from_dict(content)``; files carry the class's name as their kind, so
     :meth:`load` refuses a file of another kind.
     """
+
+    def _tree(self) -> dict:
+        """The result's content (each result class provides it)."""
+        raise NotImplementedError
 
     def to_dict(self) -> dict:
         """Everything :meth:`save` writes, as plain JSON types (:meth:`from_dict` reads it).

@@ -227,7 +227,7 @@ class Outputs:
         out = {}
         for name, value in self.inputs.items():
             p = Path(str(value))
-            entry = {"path": str(value)}
+            entry: dict[str, str | bool] = {"path": str(value)}
             if p.is_file():
                 entry["sha256"] = _sha256(p.read_bytes())
             else:

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 from hhc.cli._common import command, emit_json, note
 
 __all__ = ["register", "write_run_plots"]
@@ -114,7 +117,10 @@ def write_run_plots(result, plot_dir, outputs=None) -> list:
 
     out = Outputs(None) if outputs is None else outputs
     plot_dir = out.folder(plot_dir, "--plot")
-    plots = [(TIME_HISTORY_PNG, time_history_plot), (HARMONICS_PNG, harmonic_bar_plot)]
+    plots: list[tuple[str, Callable[..., Any]]] = [
+        (TIME_HISTORY_PNG, time_history_plot),
+        (HARMONICS_PNG, harmonic_bar_plot),
+    ]
     summary = getattr(result, "summary", None)
     if isinstance(summary, dict) and "blade_outputs" in summary:
         plots.append((BLADE_PNG, blade_output_plot))

@@ -442,7 +442,7 @@ def cmd_sweep(args) -> int:
     from hhc.cli._output import Outputs
 
     out = Outputs(args, {"scenario": args.scenario, "rotor": args.rotor})
-    files = {}
+    files: dict[str, Path] = {}
     for attr, opt in (("json", "--json"), ("csv", "--csv"), ("plot", "--plot")):
         path = getattr(args, attr)
         if path:

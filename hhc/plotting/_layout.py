@@ -10,11 +10,15 @@ right of the panels, or into a band below them, so they never cover data.
 from __future__ import annotations
 
 import math
+from typing import Literal
 
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.legend import Legend
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 from matplotlib.ticker import LogLocator, NullLocator
 
 from hhc.errors import InputError
@@ -29,6 +33,7 @@ __all__ = [
     "legend_outside",
     "legend_width",
     "log_axis",
+    "log_bar_keys",
     "log_floor",
     "revolution_samples",
     "revolution_window",
@@ -76,8 +81,8 @@ def grid_figure(
     hspace: float = 0.5,
     legend: float = 0.0,
     legend_below: float = 0.0,
-    sharex: bool | str = False,
-    sharey: bool | str = False,
+    sharex: bool | Literal["none", "all", "row", "col"] = False,
+    sharey: bool | Literal["none", "all", "row", "col"] = False,
 ) -> tuple[Figure, np.ndarray]:
     """A figure of ``nrows x ncols`` panels of ``panel`` inches with the given margins [in].
 
@@ -287,6 +292,20 @@ def draw_bars(ax: Axes, x, vals, width, *, color, label, scale: str, floor: floa
             label=f"_{label} below floor",
         )
     return bc, marks
+
+
+def log_bar_keys() -> tuple[list[Artist], list[str]]:
+    """Legend keys of bars drawn by :func:`draw_bars` on a log axis: the hatch of a negative
+    component and the marker of a value below the axis.
+
+    Returns
+    -------
+    (list of Artist, list of str)
+        The handles and their labels.
+    """
+    hatch = Patch(facecolor="white", edgecolor="0.15", hatch="////")
+    below = Line2D([], [], linestyle="none", marker="v", color="0.6", markeredgecolor="0.15")
+    return [hatch, below], ["negative component", "below the axis (~0)"]
 
 
 def set_bar_scale(ax: Axes, scale: str, floor: float, top: float) -> None:

@@ -9,7 +9,7 @@ values or the axis scale).  Those parts read as attributes too: ``handle.bars`` 
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
@@ -31,9 +31,9 @@ class PlotHandle:
     figure : matplotlib.figure.Figure
         The figure (``handle.figure.savefig(path)`` writes it).
     axes : sequence of Axes
-        The panels, in panel order.
+        The panels, in panel order (kept as a tuple).
     lines : sequence of Line2D, optional
-        The data lines, labelled (:attr:`labels`).
+        The data lines, labelled (:attr:`labels`; kept as a tuple).
     legend : matplotlib.legend.Legend, optional
         The figure's (first) legend; a figure with one legend per panel row keeps the others
         in ``figure.legends``.
@@ -47,8 +47,8 @@ class PlotHandle:
     """
 
     figure: Figure
-    axes: tuple[Axes, ...]
-    lines: tuple[Line2D, ...] = ()
+    axes: Sequence[Axes]
+    lines: Sequence[Line2D] = ()
     legend: Legend | None = None
     artists: Mapping[str, Any] = field(default_factory=dict)
 

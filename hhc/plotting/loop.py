@@ -11,6 +11,7 @@ Each function takes data (:class:`~hhc.analysis.loop.RadiusMap`,
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
 
@@ -89,7 +90,7 @@ def radius_map_plot(
     boundary = ax.contour(
         rmap.phase_deg, rmap.gain, data.T, levels=levels or [np.nanmax(data) + 1.0], colors="k"
     )
-    handles = []
+    handles: list[Artist] = []
     if levels:
         handles.append(Line2D([], [], color="k", label="stability boundary (radius 1)"))
     (nominal,) = ax.plot([0.0], [1.0], "w+", markersize=10, mew=2, label="exact model")

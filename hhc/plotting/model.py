@@ -216,7 +216,7 @@ def mode_shape_plot(modes, rotor_name: str = "", *, points: int = 201) -> PlotHa
         ha="left",
     )
     artists = {"coupled_lines": tuple(coupled_lines), "node_markers": tuple(markers)}
-    return PlotHandle(fig, grid.ravel(), ordered, leg, artists)
+    return PlotHandle(fig, tuple(grid.ravel()), ordered, leg, artists)
 
 
 def _edges(v: np.ndarray) -> np.ndarray:

@@ -9,8 +9,6 @@ objects built without pyplot (headless, no global state); save them with
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.lines import Line2D
-from matplotlib.patches import Patch
 from matplotlib.ticker import MultipleLocator
 
 from hhc.plotting._layout import (
@@ -21,6 +19,7 @@ from hhc.plotting._layout import (
     grid_figure,
     legend_outside,
     log_axis,
+    log_bar_keys,
     log_floor,
     revolution_samples,
     revolution_window,
@@ -167,7 +166,7 @@ def time_history_plot(
     ax_v.set_title(title or _title(result, "simulation"), fontsize=10, loc="left")
     return PlotHandle(
         fig,
-        axes,
+        tuple(axes),
         (lv, lb, *load_lines, *defl),
         leg,
         {
@@ -240,14 +239,10 @@ def harmonic_bar_plot(
     set_bar_scale(ax, scale, floor, float(np.max(np.abs(both))) or 1.0)
     ax.set_xticks(x, names)
     ax.set_ylabel("|N/rev harmonic| [g]" if scale == "log" else "N/rev harmonic [g]")
-    handles = [b0, b1]
+    keys, key_labels = log_bar_keys() if scale == "log" else ([], [])
+    handles = [b0, b1, *keys]
     labels = ["baseline (open loop)", f"final ({name})" if name else "final (closed loop)"]
-    if scale == "log":
-        handles += [
-            Patch(facecolor="white", edgecolor="0.15", hatch="////"),
-            Line2D([], [], linestyle="none", marker="v", color="0.6", markeredgecolor="0.15"),
-        ]
-        labels += ["negative component", "below the axis (~0)"]
+    labels += key_labels
     leg = legend_outside(fig, handles, labels, anchor=ax)
     ax.grid(True, axis="y", linewidth=0.3, alpha=0.6)
     head = title or _title(result, "simulation")

@@ -13,6 +13,7 @@ import re
 from pathlib import Path
 
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.ticker import ScalarFormatter
@@ -29,6 +30,7 @@ from hhc.plotting._layout import (
     legend_outside,
     legend_width,
     log_axis,
+    log_bar_keys,
     log_floor,
     revolution_samples,
     revolution_window,
@@ -255,17 +257,10 @@ def harmonics_plot(result, *, scale: str = "log") -> PlotHandle:
     groups = _runs_by_actuator(result)
     names = _controllers(result)
     base_color = "0.6"
-    handles = [Patch(color=base_color, label="baseline")] + [
-        Patch(color=controller_style(n).color) for n in names
-    ]
-    labels = ["open loop (baseline)"] + [controller_style(n).label for n in names]
-    if scale == "log":
-        handles.append(Patch(facecolor="white", edgecolor="0.15", hatch="////"))
-        labels.append("negative component")
-        handles.append(
-            Line2D([], [], linestyle="none", marker="v", color="0.6", markeredgecolor="0.15")
-        )
-        labels.append("below the axis (~0)")
+    keys, key_labels = log_bar_keys() if scale == "log" else ([], [])
+    handles: list[Artist] = [Patch(color=base_color, label="baseline")]
+    handles += [Patch(color=controller_style(n).color) for n in names] + keys
+    labels = ["open loop (baseline)"] + [controller_style(n).label for n in names] + key_labels
     everything = np.concatenate(
         [
             np.concatenate(

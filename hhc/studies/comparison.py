@@ -339,6 +339,7 @@ def compare(
             f"{base.source}: revolutions = {base.revolutions} is too short to judge convergence; "
             f"give >= {MIN_REVOLUTIONS}"
         )
+    hub = base.hub
     acts = _choices("actuators", actuators, ACTUATORS)
     ctrls = _choices("controllers", controllers, tuple(CONTROLLERS))
     runs: list[RunResult] = []
@@ -349,7 +350,7 @@ def compare(
         if capacity:
             t0 = time.perf_counter()
             _, dp = plant_of(sc_act)
-            caps[act] = disturbance_capacity(dp, sc_act.hub)
+            caps[act] = disturbance_capacity(dp, hub)  # the base's: every set gets the same
             timings[f"{act}/capacity"] = time.perf_counter() - t0
         for name in ctrls:
             sc = sc_act.with_values({"controller.name": name})

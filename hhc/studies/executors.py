@@ -24,6 +24,7 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from hhc import defaults
 from hhc._lazy import optional_import
@@ -369,7 +370,7 @@ def run_tasks(
     dask: str | None = None,
     dask_timeout: float = defaults.DASK_TIMEOUT_S,
     progress: bool = True,
-    stop: Callable[[object], bool] | None = None,
+    stop: Callable[[Any], bool] | None = None,
 ) -> tuple[list, str, int | None]:
     """``run(*task)`` for every task, serially, on local processes or on dask.
 

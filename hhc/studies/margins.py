@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 from hhc._archive import plain
 from hhc.errors import ScenarioError
@@ -59,9 +60,9 @@ class ActuatorMargins:
     actuators: str
     design: dict
     loop_radius: float
-    margins: object
-    worst: object
-    radius_map: object = None
+    margins: Any
+    worst: Any
+    radius_map: Any = None
 
     def as_dict(self) -> dict:
         """JSON-ready form (non-finite numbers become ``None``)."""
@@ -94,7 +95,7 @@ class MarginsResult:
     """
 
     scenario: Scenario
-    uncertainty: object
+    uncertainty: Any
     results: tuple[ActuatorMargins, ...] = field(default=())
 
     def as_dict(self) -> dict:

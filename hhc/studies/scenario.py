@@ -21,7 +21,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, cast
 
 from hhc import defaults
 from hhc._files import read_toml, write_text
@@ -245,13 +245,14 @@ class Scenario:
         for section, value, cls in checks:
             if not isinstance(value, cls):
                 bad(section, "value", f"must be a {cls.__name__}")
-        for section, value, cls in (
+        optional: tuple[tuple[str, Any, type], ...] = (
             ("disturbance.hub", self.hub, HubDisturbance),
             ("disturbance.airload", self.airload, AirloadDisturbance),
             ("noise", self.noise, Noise),
-        ):
-            if value is not None and not isinstance(value, cls):
-                bad(section, "value", f"must be a {cls.__name__} or None")
+        )
+        for section, item, kind in optional:
+            if item is not None and not isinstance(item, kind):
+                bad(section, "value", f"must be a {kind.__name__} or None")
         if self.flaps is not None:
             object.__setattr__(self, "flaps", tuple(tuple(map(float, f)) for f in self.flaps))
 
@@ -609,7 +610,7 @@ def scenario_from_dict(
         if required and sections[name] is None:
             raise ScenarioError(f"{source}: missing required section [{name}]")
 
-    rs = sections["rotor"]
+    rs = cast(Table, sections["rotor"])  # a required section: present (checked above)
     rotor_v = rs.read_all(schema.ROTOR_OPTIONS)
     rotor = _resolve_rotor(rotor_v["name"], rs, base_dir)
     rs.finish()
@@ -647,13 +648,13 @@ def scenario_from_dict(
         if als is not None:
             airload = _harmonic(als, schema.AIRLOAD_OPTIONS, "amplitude_deg", AirloadDisturbance)
 
-    ss = sections["simulation"]
+    ss = cast(Table, sections["simulation"])  # required, as [rotor]
     sim = ss.read_all(schema.SIMULATION_OPTIONS)
     ss.finish()
 
     _check_against_rotor(rotor, rs, rotor_v["flaps"], sim, ss)
     for sec, dist in ((hs, hub), (als, airload)):
-        if dist is not None:
+        if dist is not None and sec is not None:
             _check_growth(dist, sim["revolutions"], sec)
 
     noise = None

@@ -216,6 +216,11 @@ _METRICS_KEYS = (
 )
 
 
+def _failed(row: dict) -> bool:
+    """Whether a row is of a case that failed (a serial sweep stops at the first)."""
+    return bool(row["error"])
+
+
 def run_case(scenario: Scenario, cells: Mapping, case: int, capacity: bool = False) -> dict:
     """Run one sweep case and return its flat row.
 
@@ -513,7 +518,7 @@ def sweep(
         dask=dask_address,
         dask_timeout=dask_timeout,
         progress=progress,
-        stop=None if keep_going else (lambda row: bool(row["error"])),
+        stop=None if keep_going else _failed,
     )
     rows.sort(key=lambda r: r["case"])
     failed = [r for r in rows if r.get("error")]
