@@ -250,9 +250,9 @@ def test_scenario_is_frozen_and_revolutions_override_validated():
     sc = scenario_from_dict(_base(), "frozen")
     with pytest.raises(AttributeError):
         sc.revolutions = 5  # type: ignore[misc]
-    assert sc.with_revolutions(7).revolutions == 7
+    assert sc.with_values({"simulation.revolutions": 7}).revolutions == 7
     with pytest.raises(ScenarioError, match="revolutions"):
-        sc.with_revolutions(0)
+        sc.with_values({"simulation.revolutions": 0})
 
 
 def test_both_actuators_need_an_input_weight():

@@ -46,13 +46,9 @@ def cmd_plot(args) -> int:
     out = outputs.folder(args.out if args.out else path.parent, "--out")
     result = load_result(path)
     if isinstance(result, ComparisonResult):
-        import tempfile
+        from hhc.cli.study import write_compare_plots
 
-        from hhc.plotting.study import write_plots
-
-        with tempfile.TemporaryDirectory(dir=out, prefix=".hhc-") as scratch:
-            for p in write_plots(result, Path(scratch)).values():
-                outputs.move_in(Path(p), out / Path(p).name)
+        write_compare_plots(result, outputs, out)
     elif isinstance(result, SweepResult):
         from hhc.plotting.study import sweep_plot
 

@@ -11,7 +11,7 @@ from hhc import defaults
 from hhc.cli._common import command, emit_json, note
 from hhc.cli._output import figure_path
 
-__all__ = ["add_plant_options", "plant_values", "register"]
+__all__ = ["add_plant_options", "plant_values", "register", "write_compare_plots"]
 
 DEMO_OUT = "out"
 #: the demo's files (names of its own: ``compare --plot`` writes compare_*.png)
@@ -232,11 +232,34 @@ def _base_scenario(args, extra: dict | None = None):
     return base.with_values(values, source="command line") if values else base
 
 
-def _run_compare(args, *, json_out: bool, plot_dir, prefix: str = "compare_"):
-    """The comparison; plots into ``plot_dir`` (their names start with ``prefix``)."""
+def write_compare_plots(result, out, folder, prefix: str = "compare_") -> None:
+    """Write a comparison's figures (:func:`hhc.plotting.study.write_plots`) into ``folder``
+    as ``<prefix>vibration.png``, ... and record them in the command's outputs.
+
+    Parameters
+    ----------
+    result : hhc.studies.comparison.ComparisonResult
+        The comparison.
+    out : hhc.cli._output.Outputs
+        The command's outputs.
+    folder : pathlib.Path
+        A checked output folder (:meth:`~hhc.cli._output.Outputs.folder`).
+    prefix : str, optional
+        File name prefix.
+    """
     import tempfile
     from pathlib import Path
 
+    from hhc.plotting.study import write_plots
+
+    with tempfile.TemporaryDirectory(dir=folder, prefix=".hhc-") as scratch:
+        for path in write_plots(result, Path(scratch)).values():
+            name = prefix + Path(path).name.removeprefix("compare_")
+            out.move_in(Path(path), folder / name)
+
+
+def _run_compare(args, *, json_out: bool, plot_dir, prefix: str = "compare_"):
+    """The comparison; plots into ``plot_dir`` (their names start with ``prefix``)."""
     from hhc.cli._output import Outputs
     from hhc.studies.comparison import ACTUATORS, COMPARE_CONTROLLERS, compare, table
 
@@ -254,12 +277,7 @@ def _run_compare(args, *, json_out: bool, plot_dir, prefix: str = "compare_"):
         progress=note,
     )
     if plot_dir is not None:
-        from hhc.plotting.study import write_plots
-
-        with tempfile.TemporaryDirectory(dir=plot_dir, prefix=".hhc-") as scratch:
-            for path in write_plots(result, Path(scratch)).values():
-                name = prefix + Path(path).name.removeprefix("compare_")
-                out.move_in(Path(path), plot_dir / name)
+        write_compare_plots(result, out, plot_dir, prefix)
     if save:
         paths = result.save_scenarios(save)
         out.add(paths)

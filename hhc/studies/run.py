@@ -171,6 +171,15 @@ class RunResult(Archived):
         )
 
 
+def _radius(f, *args) -> float | None:
+    """``f(*args)`` as a float, ``None`` if it is not finite or the analysis refuses it."""
+    try:
+        x = float(f(*args))
+    except InputError:
+        return None
+    return x if math.isfinite(x) else None
+
+
 def _loop_radius(controller, dp) -> float | None:
     """The exact per-update radius of a T-matrix HHC's loop on the simulated plant ``dp``
     (:func:`hhc.analysis.loop.loop_spectral_radius`), ``None`` for other controllers."""
@@ -179,22 +188,7 @@ def _loop_radius(controller, dp) -> float | None:
 
     if not isinstance(controller, TMatrixHHC):
         return None
-    try:
-        x = float(loop_spectral_radius(dp, controller))
-    except InputError:
-        return None
-    return x if math.isfinite(x) else None
-
-
-def _quasi_static_radius(controller, T) -> float | None:
-    f = getattr(controller, "quasi_static_spectral_radius", None)
-    if f is None:
-        return None
-    try:
-        x = float(f(T))
-    except InputError:
-        return None
-    return x if math.isfinite(x) else None
+    return _radius(loop_spectral_radius, dp, controller)
 
 
 def _update_record(scenario: Scenario, controller, note) -> dict:
@@ -326,7 +320,8 @@ def run_scenario(
         raise ScenarioError(f"{scenario.source}: simulation failed: {exc}") from exc
     updates = _update_record(scenario, controller, note) if family else None
     rho = _loop_radius(controller, dp) if family else None
-    rho_qs = _quasi_static_radius(controller, dp.tmatrix()) if family and details else None
+    qs = getattr(controller, "quasi_static_spectral_radius", None)
+    rho_qs = _radius(qs, dp.tmatrix()) if qs is not None and family and details else None
     checks = getattr(controller, "discrete_checks", None) or {}
     rho_cl = checks.get(dp.dt, {}).get("spectral_radius") if isinstance(checks, dict) else None
     limiter = getattr(controller, "allocator", None)

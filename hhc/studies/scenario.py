@@ -438,20 +438,6 @@ class Scenario:
                 }
         return scenario_from_dict(d, self.source if source is None else source)
 
-    def with_revolutions(self, revolutions: int) -> Scenario:
-        """A copy simulating ``revolutions`` revolutions (validated).
-
-        Parameters
-        ----------
-        revolutions : int
-            Revolutions (>= 1).
-
-        Returns
-        -------
-        Scenario
-        """
-        return self.with_values({"simulation.revolutions": revolutions})
-
 
 # ----------------------------------------------------------------------------------------------
 # reading

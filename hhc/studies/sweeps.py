@@ -438,8 +438,7 @@ class SweepResult(Archived):
         out += [
             "  ".join(c.ljust(w) for c, w in zip(cells, widths, strict=True)) for cells in lines
         ]
-        errors = [r for r in self.rows if r.get("error")]
-        out += [f"case {r['case']}: {r['error']}" for r in errors]
+        out += [f"case {r['case']}: {r['error']}" for r in self.failures]
         return "\n".join(out)
 
 
