@@ -58,10 +58,6 @@ def _runs_by_actuator(result):
     return out
 
 
-def _controllers(result) -> list[str]:
-    return list(dict.fromkeys(r.controller for r in result.runs))
-
-
 def _controller_legend(names: list[str], *, baseline: bool = True):
     handles = [Line2D([], [], **controller_style(n).line()) for n in names]
     labels = [controller_style(n).label for n in names]
@@ -89,7 +85,7 @@ def vibration_plot(result, *, log: bool = True) -> PlotHandle:
         ``titles`` (of the panels) and ``reference_lines`` (the baselines).
     """
     groups = _runs_by_actuator(result)
-    names = _controllers(result)
+    names = list(result.controllers)
     handles, labels = _controller_legend(names)
     fig, grid = grid_figure(
         1, len(groups), panel=(3.6, 2.9), legend=legend_width(labels), sharey=True
@@ -170,7 +166,7 @@ def deflection_plot(
             panels.append((act, g, runs))
     total = max(r.simulation.revolutions for r in result.runs)
     first, last = revolution_window(revolutions, total)
-    names = _controllers(result)
+    names = list(result.controllers)
     handles, labels = _controller_legend(names, baseline=False)
     handles.append(Line2D([], [], color="k", linestyle=":", linewidth=1.0))
     labels.append("blade limit")
@@ -255,7 +251,7 @@ def harmonics_plot(result, *, scale: str = "log") -> PlotHandle:
     """
     scale = check_scale(scale)
     groups = _runs_by_actuator(result)
-    names = _controllers(result)
+    names = list(result.controllers)
     base_color = "0.6"
     keys, key_labels = log_bar_keys() if scale == "log" else ([], [])
     handles: list[Artist] = [Patch(color=base_color, label="baseline")]

@@ -5,13 +5,13 @@ returns one result per task; :mod:`hhc.studies.sweeps` hands it :func:`~hhc.stud
 and the cases of a grid.  What the tasks share is built once: tasks whose scenarios agree on
 the rotor, flight condition, flaps, inflow, actuator settings and steps per revolution go to
 one worker as one chunk (:func:`chunks`), so it builds their rotor structure and discretized
-plants once, and a worker is prepared once, before its first task (:func:`warm_up`: the modules
+plants once, and a worker is prepared once, before its first task (the modules
 the cases' controllers import, e.g. python-control for the LQG, and the rotor structures).
 Local workers are forked from this process after it has prepared itself (Linux), and kept for
 the next sweep with the same number of workers (:func:`shutdown_workers` releases them); on
 dask (:mod:`hhc.studies._dask`, imported only for a dask address) a worker plugin prepares
 every worker, also one that joins or is restarted later.  A dask address is checked before
-connecting (:func:`dask_address`).
+connecting.
 """
 
 from __future__ import annotations
@@ -34,17 +34,7 @@ from hhc.errors import HHCError, InputError, RunError, ScenarioError
 
 from .scenario import Scenario, rotor_key, structure_of
 
-__all__ = [
-    "DASK_SCHEMES",
-    "WarmUp",
-    "chunks",
-    "dask_address",
-    "run_chunk",
-    "run_tasks",
-    "shutdown_workers",
-    "warm_spec",
-    "warm_up",
-]
+__all__ = ["DASK_SCHEMES", "WarmUp", "chunks", "run_tasks", "shutdown_workers", "warm_spec"]
 
 #: modules every case imports (a worker imports them once, before its first case)
 _CASE_MODULES = (
@@ -94,26 +84,11 @@ DASK_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx", "inproc")
 _HOST = re.compile(r"^(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9]([A-Za-z0-9.-]*[A-Za-z0-9])?)$")
 
 
-def dask_address(address) -> str:
+def _dask_address(address) -> str:
     """The scheduler address checked (``host:port`` or ``scheme://host:port``), with its scheme.
 
     Checked before anything connects, so that a typo is a one-line input error rather than a
     connection attempt that times out.
-
-    Parameters
-    ----------
-    address : str
-        ``host:port`` or ``scheme://host:port`` (schemes :data:`DASK_SCHEMES`).
-
-    Returns
-    -------
-    str
-        ``scheme://host:port`` (an ``inproc://`` address unchanged).
-
-    Raises
-    ------
-    InputError
-        For a malformed address, an unknown scheme or a port outside 1-65535.
     """
     forms = (
         "give host:port or scheme://host:port (scheme "
@@ -195,16 +170,11 @@ def warm_spec(scenarios: Sequence[Scenario], extra_modules: Sequence[str] = ()) 
     return WarmUp(tuple(modules), tuple(rotors))
 
 
-def warm_up(spec: WarmUp) -> None:
+def _warm_up(spec: WarmUp) -> None:
     """Import the modules and build the rotor structures of ``spec`` (once per process).
 
     A worker calls it before its first case; a failure here (a missing optional dependency,
     a bad rotor file) is left for the case that needs it to report.
-
-    Parameters
-    ----------
-    spec : WarmUp
-        What to prepare (:func:`warm_spec`).
     """
     import importlib
 
@@ -262,20 +232,8 @@ def chunks(tasks: Sequence[tuple], parts: int) -> list[list[tuple]]:
     return sorted(out, key=len, reverse=True)
 
 
-def run_chunk(run: Callable, chunk: Sequence[tuple]) -> list:
-    """``run(*task)`` for each task of ``chunk``, in order: what a worker executes.
-
-    Parameters
-    ----------
-    run : callable
-        A picklable top-level function.
-    chunk : sequence of tuple
-        Its argument tuples.
-
-    Returns
-    -------
-    list
-    """
+def _run_chunk(run: Callable, chunk: Sequence[tuple]) -> list:
+    """``run(*task)`` for each task of ``chunk``, in order: what a worker executes."""
     return [run(*task) for task in chunk]
 
 
@@ -314,11 +272,11 @@ def _local_pool(workers: int, spec: WarmUp):
     if _POOL and _POOL[0][1] == workers:
         return _POOL[0][0]
     shutdown_workers()
-    pool = ProcessPoolExecutor(max_workers=workers, initializer=warm_up, initargs=(spec,))
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_warm_up, initargs=(spec,))
     if multiprocessing.get_start_method(allow_none=False) == "fork":
         import gc
 
-        warm_up(spec)
+        _warm_up(spec)
         # fork now (the first task starts every worker), with this process's objects frozen:
         # the workers' garbage collections then skip them instead of touching (and so
         # copying) every inherited page
@@ -343,7 +301,7 @@ def _run_processes(run, parts, workers: int, spec: WarmUp, bar) -> list:
     out: list = []
     futs = []
     try:
-        futs = [pool.submit(run_chunk, run, c) for c in parts]
+        futs = [pool.submit(_run_chunk, run, c) for c in parts]
         for f in as_completed(futs):
             for item in f.result():
                 out.append(item)
@@ -386,7 +344,7 @@ def run_tasks(
         Processes on this machine (default ``os.cpu_count()``); ``1`` runs the tasks serially
         in this process.  Ignored with ``dask``.
     dask : str, optional
-        The ``dask.distributed`` scheduler's address (:func:`dask_address`).
+        The ``dask.distributed`` scheduler's address, ``host:port`` or ``scheme://host:port``.
     dask_timeout : float
         Seconds to wait for the scheduler, and for a live worker whenever there is none.
     progress : bool
@@ -414,7 +372,7 @@ def run_tasks(
         worker for ``dask_timeout`` seconds.
     """
     if dask is not None:
-        address = dask_address(dask)
+        address = _dask_address(dask)
         timeout = check_real("dask_timeout (--dask-timeout)", dask_timeout, lo=0.0, lo_open=True)
         optional_import("dask.distributed", "--dask / dask_address", "dask", error=ScenarioError)
         from . import _dask  # imports dask.distributed
@@ -422,8 +380,8 @@ def run_tasks(
         bar = _Progress(len(tasks), progress, f"dask {address}")
         out = _dask.run_chunks(
             functools.partial(chunks, tasks),
-            functools.partial(run_chunk, run),
-            functools.partial(warm_up, spec),
+            functools.partial(_run_chunk, run),
+            functools.partial(_warm_up, spec),
             repr(spec),
             address,
             timeout,
