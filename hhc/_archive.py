@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from hhc._files import write_file
+from hhc._files import toolbox_version, write_file
 from hhc.errors import InputError
 
 __all__ = ["FORMAT", "VERSION", "Archived", "plain", "read_result", "write_result"]
@@ -104,10 +104,8 @@ def write_result(path, kind: str, tree: dict) -> Path:
     -------
     pathlib.Path
     """
-    from hhc import __version__
-
     p = Path(path)
-    head = {"format": FORMAT, "version": VERSION, "kind": kind, "hhc_version": __version__}
+    head = {"format": FORMAT, "version": VERSION, "kind": kind, "hhc_version": toolbox_version()}
     if _suffix(p) == ".json":
         text = json.dumps({**head, "data": plain(tree)}, indent=1, allow_nan=False)
         return write_file(p, text + "\n")

@@ -31,6 +31,7 @@ __all__ = [
     "parse_toml",
     "read_text",
     "read_toml",
+    "toolbox_version",
     "write_file",
     "write_text",
 ]
@@ -38,6 +39,22 @@ __all__ = [
 #: the largest input file read [bytes]: rotor and scenario files are a few kB; a larger file is
 #: not one of them (and reading it whole would be the first step of a denial of service)
 MAX_INPUT_BYTES = 16 * 2**20
+
+
+def toolbox_version() -> str:
+    """The installed hhc's version, written into saved results and manifests.
+
+    Returns
+    -------
+    str
+        The version, or ``"unknown"`` when hhc runs from a source tree that is not installed.
+    """
+    from importlib import metadata
+
+    try:
+        return metadata.version("hhc")
+    except metadata.PackageNotFoundError:
+        return "unknown"
 
 
 def read_text(path, what: str, *, error: type[InputError] = InputError) -> str:

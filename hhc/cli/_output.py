@@ -19,7 +19,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from hhc._files import atomic_path
+from hhc._files import atomic_path, toolbox_version
 from hhc.cli._common import PROG, note
 from hhc.errors import InputError
 
@@ -27,15 +27,6 @@ __all__ = ["MANIFEST", "Outputs", "figure_path", "save_figure"]
 
 #: the manifest's file name (one per output folder)
 MANIFEST = "manifest.json"
-
-
-def _version() -> str:
-    from importlib import metadata
-
-    try:
-        return metadata.version("hhc")
-    except metadata.PackageNotFoundError:
-        return "unknown"
 
 
 def _blocker(path: Path) -> Path | None:
@@ -259,7 +250,7 @@ class Outputs:
                 )
             manifest = {
                 "command": " ".join([PROG, *self.argv]),
-                "version": _version(),
+                "version": toolbox_version(),
                 "time": when,
                 "inputs": self._inputs(),
                 "files": sorted(set(names)),
