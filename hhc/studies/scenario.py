@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any, NamedTuple, cast
 
 from hhc import defaults
-from hhc._files import read_toml, write_text
+from hhc._files import read_toml, write_file
 from hhc._toml import dumps as toml_dumps
 from hhc.controllers.registry import entry as controller_entry
 from hhc.controllers.registry import parse_options
@@ -385,10 +385,7 @@ class Scenario:
         -------
         Path
         """
-        p = Path(path)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        write_text(p, self.to_toml(complete=complete))
-        return p
+        return write_file(path, self.to_toml(complete=complete))
 
     def with_values(self, values: Mapping[str, Any], *, source: str | None = None) -> Scenario:
         """A copy with dotted keys changed, validated like a file.
