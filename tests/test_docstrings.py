@@ -39,8 +39,8 @@ def _modules():
             try:
                 seen.append(importlib.import_module(info.name))
             except ModuleNotFoundError as exc:
-                # a module of an optional extra (hhc.studies._dask needs hhc[dask]) is checked
-                # where the extra is installed; `make test-min` runs without it
+                # a module of an optional extra (hhc.studies.dask_executor needs hhc[dask]) is
+                # checked where the extra is installed; `make test-min` runs without it
                 if exc.name is None or exc.name.split(".")[0] not in OPTIONAL:
                     raise
     return {m.__name__: m for m in seen}

@@ -471,7 +471,7 @@ def test_dask_workers_get_the_heap_back_only_under_the_nanny_default(env, expect
     if not sys.platform.startswith("linux"):
         pytest.skip("glibc only")
     base = {k: v for k, v in os.environ.items() if not k.startswith("MALLOC_")}
-    code = "from hhc.studies._dask import heap_for_arrays; print(heap_for_arrays())"
+    code = "from hhc.studies.dask_executor import heap_for_arrays; print(heap_for_arrays())"
     out = subprocess.run(
         [sys.executable, "-c", code], env=base | env, capture_output=True, text=True, check=True
     )

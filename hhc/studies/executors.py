@@ -9,7 +9,7 @@ plants once, and a worker is prepared once, before its first task (the modules
 the cases' controllers import, e.g. python-control for the LQG, and the rotor structures).
 Local workers are forked from this process after it has prepared itself (Linux), and kept for
 the next sweep with the same number of workers (:func:`shutdown_workers` releases them); on
-dask (:mod:`hhc.studies._dask`, imported only for a dask address) a worker plugin prepares
+dask (:mod:`hhc.studies.dask_executor`, imported only for a dask address) a worker plugin prepares
 every worker, also one that joins or is restarted later.  A dask address is checked before
 connecting.
 """
@@ -253,7 +253,8 @@ def shutdown_workers() -> None:
     while _POOL:
         pool, _ = _POOL.pop()
         pool.shutdown(wait=True, cancel_futures=True)
-    dask_runner = sys.modules.get(f"{__package__}._dask")  # only if a dask sweep imported it
+    # the dask executor is only imported by a dask sweep
+    dask_runner = sys.modules.get(f"{__package__}.dask_executor")
     if dask_runner is not None:
         dask_runner.close_clients()
 
@@ -375,10 +376,10 @@ def run_tasks(
         address = _dask_address(dask)
         timeout = check_real("dask_timeout (--dask-timeout)", dask_timeout, lo=0.0, lo_open=True)
         optional_import("dask.distributed", "--dask / dask_address", "dask", error=ScenarioError)
-        from . import _dask  # imports dask.distributed
+        from . import dask_executor  # imports dask.distributed
 
         bar = _Progress(len(tasks), progress, f"dask {address}")
-        out = _dask.run_chunks(
+        out = dask_executor.run_chunks(
             functools.partial(chunks, tasks),
             functools.partial(_run_chunk, run),
             functools.partial(_warm_up, spec),
