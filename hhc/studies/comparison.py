@@ -32,8 +32,11 @@ from typing import Any
 from hhc import defaults
 from hhc._archive import Archived, plain
 from hhc._lazy import optional_import
+from hhc.analysis.capacity import Capacity, disturbance_capacity
+from hhc.controllers.registry import CONTROLLERS
 from hhc.core.disturbance import HubDisturbance
 from hhc.core.plant import ACTUATOR_CHOICES
+from hhc.core.simulation import rotor_summary
 from hhc.errors import ScenarioError
 
 from .run import RunResult, run_scenario
@@ -128,8 +131,6 @@ class ComparisonResult(Archived):
     @property
     def rotor(self) -> dict:
         """The rotor's summary (``RotorProperties.summary()`` and the flap spans)."""
-        from hhc.core.simulation import rotor_summary
-
         return rotor_summary(self.runs[0].simulation.plant)
 
     def run(self, actuators: str, controller: str) -> RunResult:
@@ -226,8 +227,6 @@ class ComparisonResult(Archived):
         -------
         ComparisonResult
         """
-        from hhc.analysis.capacity import Capacity
-
         return cls(
             base=scenario_from_dict(d["base"], str(d.get("base_source", "<saved comparison>"))),
             runs=tuple(RunResult.from_dict(r) for r in d["runs"]),
@@ -322,9 +321,6 @@ def compare(
     -------
     ComparisonResult
     """
-    from hhc.analysis.capacity import disturbance_capacity
-    from hhc.controllers.registry import CONTROLLERS
-
     t_start = time.perf_counter()
     note = progress if progress is not None else (lambda _msg: None)
     base = default_study() if scenario is None else scenario

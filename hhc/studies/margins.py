@@ -27,6 +27,16 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from hhc._archive import plain
+from hhc.analysis.loop import (
+    HHCDesign,
+    ModelUncertainty,
+    convergence_margins,
+    loop_spectral_radius,
+    radius_map,
+    steady_tmatrix,
+    worst_case_radius,
+)
+from hhc.controllers.hhc import TMatrixHHC
 from hhc.errors import ScenarioError
 
 from .scenario import Scenario, build, plant_of
@@ -147,17 +157,6 @@ def margins(
     ScenarioError
         If the controller is not of the HHC family or an actuator set is unknown.
     """
-    from hhc.analysis.loop import (
-        HHCDesign,
-        ModelUncertainty,
-        convergence_margins,
-        loop_spectral_radius,
-        radius_map,
-        steady_tmatrix,
-        worst_case_radius,
-    )
-    from hhc.controllers.hhc import TMatrixHHC
-
     if not isinstance(scenario, Scenario):
         raise ScenarioError(f"margins needs a Scenario, got {type(scenario).__name__}")
     if scenario.controller.name not in HHC_FAMILY:

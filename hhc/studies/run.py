@@ -17,10 +17,17 @@ from typing import Any
 
 from hhc._archive import Archived, plain
 from hhc._limits import check_memory
+from hhc.analysis.loop import loop_spectral_radius
+from hhc.controllers.hhc import TMatrixHHC
+from hhc.controllers.limiters import ClippedHHCAllocator
+from hhc.controllers.registry import entry
+from hhc.core.bladeframe import peak_blade_deflection
+from hhc.core.periodic import steady_blade_outputs
+from hhc.core.simulation import SimulationResult, run_bytes, simulate
 from hhc.errors import InputError, RunError, ScenarioError
 from hhc.models import BUILTIN_ROTORS
 
-from .scenario import Scenario, build
+from .scenario import Scenario, build, scenario_from_dict
 
 __all__ = ["RunResult", "run_scenario", "summary_text"]
 
@@ -155,10 +162,6 @@ class RunResult(Archived):
             If the saved scenario no longer validates (a rotor file or user controller module
             that has moved).
         """
-        from hhc.core.simulation import SimulationResult
-
-        from .scenario import scenario_from_dict
-
         try:
             scenario = scenario_from_dict(d["scenario"], str(d.get("source", "<saved run>")))
         except ScenarioError as exc:
@@ -183,9 +186,6 @@ def _radius(f, *args) -> float | None:
 def _loop_radius(controller, dp) -> float | None:
     """The exact per-update radius of a T-matrix HHC's loop on the simulated plant ``dp``
     (:func:`hhc.analysis.loop.loop_spectral_radius`), ``None`` for other controllers."""
-    from hhc.analysis.loop import loop_spectral_radius
-    from hhc.controllers.hhc import TMatrixHHC
-
     if not isinstance(controller, TMatrixHHC):
         return None
     return _radius(loop_spectral_radius, dp, controller)
@@ -223,8 +223,6 @@ def _update_record(scenario: Scenario, controller, note) -> dict:
 
 def _steady_peaks(sim, P) -> dict:
     """Continuous-azimuth peak of the final command's steady position harmonics per group."""
-    from hhc.core.bladeframe import peak_blade_deflection
-
     pl = sim.plant
     v = P @ sim.u_history[-1]
     out = {}
@@ -281,9 +279,6 @@ def run_scenario(
         section lift coefficient of every blade against azimuth for the final command
         (:func:`hhc.core.periodic.steady_blade_outputs`).
     """
-    from hhc.controllers.limiters import ClippedHHCAllocator
-    from hhc.controllers.registry import entry
-    from hhc.core.simulation import run_bytes, simulate
 
     def note(msg: str) -> None:
         if progress is not None:
@@ -346,8 +341,6 @@ def run_scenario(
         **(updates or {}),
     }
     if scenario.simulated_model == "periodic" and details:
-        from hhc.core.periodic import steady_blade_outputs
-
         summary["blade_outputs"] = steady_blade_outputs(dp, sim.u_history[-1]).as_dict()
     elapsed = time.perf_counter() - t0
     note(f"done in {elapsed:.2f} s")

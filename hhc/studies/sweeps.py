@@ -44,6 +44,7 @@ from hhc import defaults
 from hhc._archive import Archived, plain
 from hhc._lazy import optional_import
 from hhc._limits import check_memory
+from hhc.analysis.capacity import disturbance_capacity
 from hhc.analysis.thrust import span_label
 from hhc.errors import HHCError, RunError, ScenarioError
 
@@ -247,8 +248,6 @@ def run_case(scenario: Scenario, cells: Mapping, case: int, capacity: bool = Fal
         res = run_scenario(scenario, details=False)
         row.update(_metrics(res.summary))
         if capacity:
-            from hhc.analysis.capacity import disturbance_capacity
-
             if scenario.hub is None:
                 raise ScenarioError(f"{scenario.source}: capacity needs a hub disturbance")
             row["capacity_g"] = disturbance_capacity(plant_of(scenario)[1], scenario.hub).g
