@@ -26,12 +26,12 @@ from typing import Any, NamedTuple, cast
 from hhc import defaults
 from hhc._files import read_toml, write_file
 from hhc._toml import dumps as toml_dumps
+from hhc.controllers.registry import BuildContext, build_controller, parse_options
 from hhc.controllers.registry import entry as controller_entry
-from hhc.controllers.registry import parse_options
 from hhc.core.disturbance import AirloadDisturbance, HubDisturbance, Noise
-from hhc.core.plant import SERVOFLAP_DEFAULT, SWASHPLATE_DEFAULT, Actuator
-from hhc.errors import InputError, ScenarioError
-from hhc.models import BUILTIN_ROTORS, FlightCondition
+from hhc.core.plant import SERVOFLAP_DEFAULT, SWASHPLATE_DEFAULT, Actuator, make_plant
+from hhc.errors import InputError, RotorInputError, ScenarioError
+from hhc.models import BUILTIN_ROTORS, FlightCondition, build_model, load_rotor, rotor_structure
 from hhc.options import TOP, Table, format_value
 from hhc.options import freeze as _freeze
 from hhc.options import thaw as _thaw
@@ -482,16 +482,12 @@ _MAX_GROWTH = 1e3
 
 @functools.lru_cache(maxsize=32)
 def _rotor_props(rotor: str, stamp):
-    from hhc.models import load_rotor
-
     return load_rotor(rotor)
 
 
 def _check_against_rotor(rotor: str, rs: Table, flaps, sim: dict, ss: Table) -> None:
     """What the rotor decides, checked before any model is built: the rotor file itself, the
     servoflap spans on it and the steps per revolution against its blade count."""
-    from hhc.errors import RotorInputError
-
     try:
         props = _rotor_props(*rotor_key(rotor))
         if flaps is not None:
@@ -760,16 +756,12 @@ def structure_of(key: tuple):
     -------
     hhc.models.RotorStructure
     """
-    from hhc.models import load_rotor, rotor_structure
-
     return rotor_structure(load_rotor(key[0]))
 
 
 @functools.lru_cache(maxsize=64)
 def _rotor_model(rotor_key, flight, flaps, inflow):
     """The LTI rotor model, shared by the plants of every actuator set."""
-    from hhc.models import build_model
-
     flaps = None if flaps is None else [list(f) for f in flaps]
     return build_model(structure_of(rotor_key), flight, flaps=flaps, inflow=inflow)
 
@@ -786,9 +778,10 @@ def _discrete_plant(
     (:mod:`hhc.core.subsets`; the cut equals the set's own discretization to round-off): the
     periodic rotor is integrated once for all actuator sets, and the maps do not depend on
     which set was asked for first."""
+    # the discretization and the periodic rotor are imported by the first build (~1 s): reading
+    # and validating a scenario (``hhc init``, the format reference) does not need them
     from hhc.core.discrete import discretize
     from hhc.core.periodic import discretize_periodic, make_periodic_plant
-    from hhc.core.plant import make_plant
 
     if actuators != "both":
         from hhc.core.subsets import actuator_subset, subset_plant
@@ -883,8 +876,7 @@ def build(scenario: Scenario) -> Built:
         on ``[plant] design_model``) of ``[controller]`` (``None`` for ``"none"``), the
         :class:`~hhc.core.simulation.Disturbance` and the noise (or ``None``).
     """
-    from hhc.controllers.registry import BuildContext, build_controller
-    from hhc.core.simulation import Disturbance
+    from hhc.core.simulation import Disturbance  # imports the discretization (see above)
 
     if not isinstance(scenario, Scenario):
         raise ScenarioError(f"build needs a Scenario, got {type(scenario).__name__}")
