@@ -15,10 +15,11 @@ import io
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from hhc._files import write_file
+from hhc._files import toolbox_version, write_file
 from hhc.errors import InputError
 
 __all__ = ["FORMAT", "VERSION", "Archived", "plain", "read_result", "write_result"]
@@ -103,17 +104,16 @@ def write_result(path, kind: str, tree: dict) -> Path:
     -------
     pathlib.Path
     """
-    from hhc import __version__
-
     p = Path(path)
-    head = {"format": FORMAT, "version": VERSION, "kind": kind, "hhc_version": __version__}
+    head = {"format": FORMAT, "version": VERSION, "kind": kind, "hhc_version": toolbox_version()}
     if _suffix(p) == ".json":
         text = json.dumps({**head, "data": plain(tree)}, indent=1, allow_nan=False)
         return write_file(p, text + "\n")
     arrays: dict[str, np.ndarray] = {}
     meta = json.dumps({**head, "data": _split(tree, arrays, "")}, allow_nan=False)
     buf = io.BytesIO()
-    np.savez_compressed(buf, __meta__=np.array(meta), **arrays)
+    entries: dict[str, Any] = {"__meta__": np.array(meta), **arrays}
+    np.savez_compressed(buf, **entries)
     return write_file(p, buf.getvalue())
 
 
@@ -161,6 +161,8 @@ def read_result(path, kinds: tuple[str, ...] | None = None) -> tuple[str, dict]:
             f"version <= {VERSION} (upgrade hhc)"
         )
     kind = doc.get("kind")
+    if not isinstance(kind, str):
+        raise InputError(f"{p}: not a saved hhc result (its header names no kind)")
     if kinds is not None and kind not in kinds:
         raise InputError(f"{p}: holds a {kind}, not a {' or '.join(kinds)}")
     return kind, _join(doc.get("data", {}), arrays)
@@ -173,6 +175,10 @@ class Archived:
     the classmethod ``from_dict(content)``; files carry the class's name as their kind, so
     :meth:`load` refuses a file of another kind.
     """
+
+    def _tree(self) -> dict:
+        """The result's content (each result class provides it)."""
+        raise NotImplementedError
 
     def to_dict(self) -> dict:
         """Everything :meth:`save` writes, as plain JSON types (:meth:`from_dict` reads it).

@@ -38,7 +38,7 @@ def cmd_plot(args) -> int:
 
     from hhc.cli._output import Outputs
     from hhc.studies.comparison import ComparisonResult
-    from hhc.studies.run import load_result
+    from hhc.studies.load import load_result
     from hhc.studies.sweeps import SweepResult
 
     path = Path(args.file)
@@ -46,13 +46,9 @@ def cmd_plot(args) -> int:
     out = outputs.folder(args.out if args.out else path.parent, "--out")
     result = load_result(path)
     if isinstance(result, ComparisonResult):
-        import tempfile
+        from hhc.cli.study import write_compare_plots
 
-        from hhc.plotting.study import write_plots
-
-        with tempfile.TemporaryDirectory(dir=out, prefix=".hhc-") as scratch:
-            for p in write_plots(result, Path(scratch)).values():
-                outputs.move_in(Path(p), out / Path(p).name)
+        write_compare_plots(result, outputs, out)
     elif isinstance(result, SweepResult):
         from hhc.plotting.study import sweep_plot
 

@@ -30,21 +30,17 @@ from pathlib import Path
 from typing import Any
 
 from hhc import defaults
-from hhc._archive import Archived
+from hhc._archive import Archived, plain
+from hhc._lazy import optional_import
+from hhc.analysis.capacity import Capacity, disturbance_capacity
+from hhc.controllers.registry import CONTROLLERS
 from hhc.core.disturbance import HubDisturbance
 from hhc.core.plant import ACTUATOR_CHOICES
+from hhc.core.results import rotor_summary
 from hhc.errors import ScenarioError
 
-from .run import RunResult, jsonable, run_scenario
-from .scenario import Scenario, default_study, plant_of
-
-
-def _plain_tree(tree):
-    """A result tree as plain JSON types (arrays as lists)."""
-    from hhc._archive import plain
-
-    return plain(tree)
-
+from .run import RunResult, run_scenario
+from .scenario import Scenario, default_study, plant_of, scenario_from_dict
 
 __all__ = [
     "ACTUATORS",
@@ -135,8 +131,6 @@ class ComparisonResult(Archived):
     @property
     def rotor(self) -> dict:
         """The rotor's summary (``RotorProperties.summary()`` and the flap spans)."""
-        from hhc.core.results import rotor_summary
-
         return rotor_summary(self.runs[0].simulation.plant)
 
     def run(self, actuators: str, controller: str) -> RunResult:
@@ -207,9 +201,8 @@ class ComparisonResult(Archived):
         -------
         pandas.DataFrame
         """
-        from hhc.core.results import require_pandas
-
-        return require_pandas().DataFrame(self.columns())
+        pandas = optional_import("pandas", "to_pandas()", "pandas")
+        return pandas.DataFrame(self.columns())
 
     def _tree(self) -> dict:
         return {
@@ -234,10 +227,6 @@ class ComparisonResult(Archived):
         -------
         ComparisonResult
         """
-        from hhc.analysis.capacity import Capacity
-
-        from .scenario import scenario_from_dict
-
         return cls(
             base=scenario_from_dict(d["base"], str(d.get("base_source", "<saved comparison>"))),
             runs=tuple(RunResult.from_dict(r) for r in d["runs"]),
@@ -246,11 +235,15 @@ class ComparisonResult(Archived):
             elapsed_s=float(d.get("elapsed_s", 0.0)),
         )
 
-    def as_dict(self) -> dict:
-        """JSON-ready summary (non-finite numbers become ``None``)."""
+    @property
+    def summary(self) -> dict:
+        """The results as plain JSON types, what ``hhc compare --json`` prints: every run's
+        :attr:`RunResult.summary`, the capacities, the disturbance, rotor, flight condition,
+        limits and base scenario (non-finite numbers become ``None``; :meth:`to_dict` holds
+        everything :meth:`save` writes)."""
         dist = self.disturbance
         fl = self.base.flight
-        return jsonable(
+        return plain(
             {
                 "runs": [r.summary for r in self.runs],
                 "capacity_g": self.capacity_g,
@@ -328,9 +321,6 @@ def compare(
     -------
     ComparisonResult
     """
-    from hhc.analysis.capacity import disturbance_capacity
-    from hhc.controllers.registry import CONTROLLERS
-
     t_start = time.perf_counter()
     note = progress if progress is not None else (lambda _msg: None)
     base = default_study() if scenario is None else scenario
@@ -345,6 +335,7 @@ def compare(
             f"{base.source}: revolutions = {base.revolutions} is too short to judge convergence; "
             f"give >= {MIN_REVOLUTIONS}"
         )
+    hub = base.hub
     acts = _choices("actuators", actuators, ACTUATORS)
     ctrls = _choices("controllers", controllers, tuple(CONTROLLERS))
     runs: list[RunResult] = []
@@ -355,7 +346,7 @@ def compare(
         if capacity:
             t0 = time.perf_counter()
             _, dp = plant_of(sc_act)
-            caps[act] = disturbance_capacity(dp, sc_act.hub)
+            caps[act] = disturbance_capacity(dp, hub)  # the base's: every set gets the same
             timings[f"{act}/capacity"] = time.perf_counter() - t0
         for name in ctrls:
             sc = sc_act.with_values({"controller.name": name})

@@ -24,10 +24,19 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
+from hhc._archive import plain
+from hhc.analysis.loop import loop_spectral_radius, steady_tmatrix
+from hhc.analysis.robustness import (
+    ModelUncertainty,
+    convergence_margins,
+    radius_map,
+    worst_case_radius,
+)
+from hhc.controllers.hhc import HHCDesign, TMatrixHHC
 from hhc.errors import ScenarioError
 
-from .run import jsonable
 from .scenario import Scenario, build, plant_of
 
 __all__ = ["MarginsResult", "margins", "margins_table"]
@@ -59,14 +68,14 @@ class ActuatorMargins:
     actuators: str
     design: dict
     loop_radius: float
-    margins: object
-    worst: object
-    radius_map: object = None
+    margins: Any
+    worst: Any
+    radius_map: Any = None
 
     def as_dict(self) -> dict:
         """JSON-ready form (non-finite numbers become ``None``)."""
         w = self.worst
-        return jsonable(
+        return plain(
             {
                 "actuators": self.actuators,
                 "design": self.design,
@@ -94,7 +103,7 @@ class MarginsResult:
     """
 
     scenario: Scenario
-    uncertainty: object
+    uncertainty: Any
     results: tuple[ActuatorMargins, ...] = field(default=())
 
     def as_dict(self) -> dict:
@@ -146,15 +155,6 @@ def margins(
     ScenarioError
         If the controller is not of the HHC family or an actuator set is unknown.
     """
-    from hhc.analysis.loop import loop_spectral_radius, steady_tmatrix
-    from hhc.analysis.robustness import (
-        ModelUncertainty,
-        convergence_margins,
-        radius_map,
-        worst_case_radius,
-    )
-    from hhc.controllers.hhc import HHCDesign, TMatrixHHC
-
     if not isinstance(scenario, Scenario):
         raise ScenarioError(f"margins needs a Scenario, got {type(scenario).__name__}")
     if scenario.controller.name not in HHC_FAMILY:

@@ -17,17 +17,19 @@ from typing import Any
 
 from hhc._archive import Archived, plain
 from hhc._limits import check_memory
+from hhc.analysis.loop import loop_spectral_radius
+from hhc.controllers.hhc import TMatrixHHC
+from hhc.controllers.limiters import ClippedHHCAllocator, actuator_groups, group_peaks
+from hhc.controllers.registry import entry
+from hhc.core.results import SimulationResult
+from hhc.core.simulation import run_bytes, simulate
+from hhc.core.steady import steady_blade_outputs
 from hhc.errors import InputError, RunError, ScenarioError
 from hhc.models import BUILTIN_ROTORS
 
-from .scenario import Scenario, build
+from .scenario import Scenario, build, scenario_from_dict
 
-__all__ = ["RunResult", "jsonable", "load_result", "run_scenario", "summary_text"]
-
-
-#: plain JSON types of a result tree (numpy scalars -> Python, non-finite floats -> ``None``,
-#: arrays -> lists): the one conversion of :func:`hhc._archive.plain`
-jsonable = plain
+__all__ = ["RunResult", "run_scenario", "summary_text"]
 
 
 @dataclass(frozen=True)
@@ -160,10 +162,6 @@ class RunResult(Archived):
             If the saved scenario no longer validates (a rotor file or user controller module
             that has moved).
         """
-        from hhc.core.results import SimulationResult
-
-        from .scenario import scenario_from_dict
-
         try:
             scenario = scenario_from_dict(d["scenario"], str(d.get("source", "<saved run>")))
         except ScenarioError as exc:
@@ -176,30 +174,21 @@ class RunResult(Archived):
         )
 
 
+def _radius(f, *args) -> float | None:
+    """``f(*args)`` as a float, ``None`` if it is not finite or the analysis refuses it."""
+    try:
+        x = float(f(*args))
+    except InputError:
+        return None
+    return x if math.isfinite(x) else None
+
+
 def _loop_radius(controller, dp) -> float | None:
     """The exact per-update radius of a T-matrix HHC's loop on the simulated plant ``dp``
     (:func:`hhc.analysis.loop.loop_spectral_radius`), ``None`` for other controllers."""
-    from hhc.analysis.loop import loop_spectral_radius
-    from hhc.controllers.hhc import TMatrixHHC
-
     if not isinstance(controller, TMatrixHHC):
         return None
-    try:
-        x = float(loop_spectral_radius(dp, controller))
-    except InputError:
-        return None
-    return x if math.isfinite(x) else None
-
-
-def _quasi_static_radius(controller, T) -> float | None:
-    f = getattr(controller, "quasi_static_spectral_radius", None)
-    if f is None:
-        return None
-    try:
-        x = float(f(T))
-    except InputError:
-        return None
-    return x if math.isfinite(x) else None
+    return _radius(loop_spectral_radius, dp, controller)
 
 
 def _update_record(scenario: Scenario, controller, note) -> dict:
@@ -234,8 +223,6 @@ def _update_record(scenario: Scenario, controller, note) -> dict:
 
 def _steady_peaks(sim, P) -> dict:
     """Continuous-azimuth peak of the final command's steady position harmonics per group."""
-    from hhc.controllers.limiters import actuator_groups, group_peaks
-
     pl = sim.plant
     return group_peaks(P @ sim.u_history[-1], actuator_groups(pl), pl.n_blades, pl.harmonic)
 
@@ -285,9 +272,6 @@ def run_scenario(
         section lift coefficient of every blade against azimuth for the final command
         (:func:`hhc.core.steady.steady_blade_outputs`).
     """
-    from hhc.controllers.limiters import ClippedHHCAllocator
-    from hhc.controllers.registry import entry
-    from hhc.core.simulation import run_bytes, simulate
 
     def note(msg: str) -> None:
         if progress is not None:
@@ -324,7 +308,8 @@ def run_scenario(
         raise ScenarioError(f"{scenario.source}: simulation failed: {exc}") from exc
     updates = _update_record(scenario, controller, note) if family else None
     rho = _loop_radius(controller, dp) if family else None
-    rho_qs = _quasi_static_radius(controller, dp.tmatrix()) if family and details else None
+    qs = getattr(controller, "quasi_static_spectral_radius", None)
+    rho_qs = _radius(qs, dp.tmatrix()) if qs is not None and family and details else None
     checks = getattr(controller, "discrete_checks", None) or {}
     rho_cl = checks.get(dp.dt, {}).get("spectral_radius") if isinstance(checks, dict) else None
     limiter = getattr(controller, "allocator", None)
@@ -349,48 +334,10 @@ def run_scenario(
         **(updates or {}),
     }
     if scenario.simulated_model == "periodic" and details:
-        from hhc.core.steady import steady_blade_outputs
-
         summary["blade_outputs"] = steady_blade_outputs(dp, sim.u_history[-1]).as_dict()
     elapsed = time.perf_counter() - t0
     note(f"done in {elapsed:.2f} s")
-    return RunResult(
-        scenario, sim, jsonable(summary), controller_object=controller, elapsed_s=elapsed
-    )
-
-
-def load_result(path):
-    """Read any saved result: a simulation, a run, a comparison or a sweep.
-
-    Parameters
-    ----------
-    path : str or pathlib.Path
-        A file written by a result's ``save`` (``.npz`` or ``.json``), or the JSON of
-        ``hhc sweep --json``.
-
-    Returns
-    -------
-    SimulationResult, RunResult, ComparisonResult or SweepResult
-    """
-    import json
-
-    from hhc._archive import read_result
-    from hhc.core.results import SimulationResult
-
-    from .comparison import ComparisonResult
-    from .sweeps import SweepResult
-
-    classes = {c.__name__: c for c in (SimulationResult, RunResult, ComparisonResult, SweepResult)}
-    p = Path(path)
-    if p.suffix.lower() == ".json":  # `hhc sweep --json` rows, written without a header
-        try:
-            doc = json.loads(p.read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            doc = None
-        if isinstance(doc, dict) and "rows" in doc and "format" not in doc:
-            return SweepResult.from_dict(doc)
-    kind, tree = read_result(p, tuple(classes))
-    return classes[kind].from_dict(tree)
+    return RunResult(scenario, sim, plain(summary), controller_object=controller, elapsed_s=elapsed)
 
 
 def _fmt(x, spec: str = ".4g") -> str:

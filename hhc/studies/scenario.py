@@ -21,17 +21,17 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, cast
 
 from hhc import defaults
-from hhc._files import read_toml, write_text
+from hhc._files import read_toml, write_file
 from hhc._toml import dumps as toml_dumps
+from hhc.controllers.registry import BuildContext, build_controller, parse_options
 from hhc.controllers.registry import entry as controller_entry
-from hhc.controllers.registry import parse_options
-from hhc.core.disturbance import AirloadDisturbance, HubDisturbance, Noise
-from hhc.core.plant import SERVOFLAP_DEFAULT, SWASHPLATE_DEFAULT, Actuator
-from hhc.errors import InputError, ScenarioError
-from hhc.models import BUILTIN_ROTORS, FlightCondition
+from hhc.core.disturbance import AirloadDisturbance, Disturbance, HubDisturbance, Noise
+from hhc.core.plant import SERVOFLAP_DEFAULT, SWASHPLATE_DEFAULT, Actuator, make_plant
+from hhc.errors import InputError, RotorInputError, ScenarioError
+from hhc.models import BUILTIN_ROTORS, FlightCondition, build_model, load_rotor, rotor_structure
 from hhc.options import TOP, Table, format_value
 from hhc.options import freeze as _freeze
 from hhc.options import thaw as _thaw
@@ -47,7 +47,9 @@ __all__ = [
     "design_of",
     "plant_of",
     "load_scenario",
+    "rotor_key",
     "scenario_from_dict",
+    "structure_of",
 ]
 
 
@@ -243,13 +245,14 @@ class Scenario:
         for section, value, cls in checks:
             if not isinstance(value, cls):
                 bad(section, "value", f"must be a {cls.__name__}")
-        for section, value, cls in (
+        optional: tuple[tuple[str, Any, type], ...] = (
             ("disturbance.hub", self.hub, HubDisturbance),
             ("disturbance.airload", self.airload, AirloadDisturbance),
             ("noise", self.noise, Noise),
-        ):
-            if value is not None and not isinstance(value, cls):
-                bad(section, "value", f"must be a {cls.__name__} or None")
+        )
+        for section, item, kind in optional:
+            if item is not None and not isinstance(item, kind):
+                bad(section, "value", f"must be a {kind.__name__} or None")
         if self.flaps is not None:
             object.__setattr__(self, "flaps", tuple(tuple(map(float, f)) for f in self.flaps))
 
@@ -382,10 +385,7 @@ class Scenario:
         -------
         Path
         """
-        p = Path(path)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        write_text(p, self.to_toml(complete=complete))
-        return p
+        return write_file(path, self.to_toml(complete=complete))
 
     def with_values(self, values: Mapping[str, Any], *, source: str | None = None) -> Scenario:
         """A copy with dotted keys changed, validated like a file.
@@ -435,20 +435,6 @@ class Scenario:
                 }
         return scenario_from_dict(d, self.source if source is None else source)
 
-    def with_revolutions(self, revolutions: int) -> Scenario:
-        """A copy simulating ``revolutions`` revolutions (validated).
-
-        Parameters
-        ----------
-        revolutions : int
-            Revolutions (>= 1).
-
-        Returns
-        -------
-        Scenario
-        """
-        return self.with_values({"simulation.revolutions": revolutions})
-
 
 # ----------------------------------------------------------------------------------------------
 # reading
@@ -496,18 +482,14 @@ _MAX_GROWTH = 1e3
 
 @functools.lru_cache(maxsize=32)
 def _rotor_props(rotor: str, stamp):
-    from hhc.models import load_rotor
-
     return load_rotor(rotor)
 
 
 def _check_against_rotor(rotor: str, rs: Table, flaps, sim: dict, ss: Table) -> None:
     """What the rotor decides, checked before any model is built: the rotor file itself, the
     servoflap spans on it and the steps per revolution against its blade count."""
-    from hhc.errors import RotorInputError
-
     try:
-        props = _rotor_props(*_rotor_key(rotor))
+        props = _rotor_props(*rotor_key(rotor))
         if flaps is not None:
             props.with_servoflaps(flaps)
     except RotorInputError as exc:
@@ -607,7 +589,7 @@ def scenario_from_dict(
         if required and sections[name] is None:
             raise ScenarioError(f"{source}: missing required section [{name}]")
 
-    rs = sections["rotor"]
+    rs = cast(Table, sections["rotor"])  # a required section: present (checked above)
     rotor_v = rs.read_all(schema.ROTOR_OPTIONS)
     rotor = _resolve_rotor(rotor_v["name"], rs, base_dir)
     rs.finish()
@@ -645,13 +627,13 @@ def scenario_from_dict(
         if als is not None:
             airload = _harmonic(als, schema.AIRLOAD_OPTIONS, "amplitude_deg", AirloadDisturbance)
 
-    ss = sections["simulation"]
+    ss = cast(Table, sections["simulation"])  # required, as [rotor]
     sim = ss.read_all(schema.SIMULATION_OPTIONS)
     ss.finish()
 
     _check_against_rotor(rotor, rs, rotor_v["flaps"], sim, ss)
     for sec, dist in ((hs, hub), (als, airload)):
-        if dist is not None:
+        if dist is not None and sec is not None:
             _check_growth(dist, sim["revolutions"], sec)
 
     noise = None
@@ -736,7 +718,24 @@ class Built(NamedTuple):
     noise: Any
 
 
-def _rotor_key(rotor: str):
+def rotor_key(rotor: str) -> tuple:
+    """The cache key of a scenario's rotor: its name, and for a rotor file the file's
+    modification time and size (an edited file is read again).
+
+    Parameters
+    ----------
+    rotor : str
+        A built-in rotor name or a rotor file path.
+
+    Returns
+    -------
+    tuple
+
+    Raises
+    ------
+    OSError
+        If the rotor file cannot be read.
+    """
     if rotor in BUILTIN_ROTORS:
         return (rotor, None)
     st = Path(rotor).stat()
@@ -744,19 +743,27 @@ def _rotor_key(rotor: str):
 
 
 @functools.lru_cache(maxsize=16)
-def _structure(rotor_key):
-    from hhc.models import rotor_structure
+def structure_of(key: tuple):
+    """The rotor structure (blade modes and integrals) of a :func:`rotor_key`, built once per
+    process and rotor (a sweep's workers build it before their first case).
 
-    return rotor_structure(rotor_key[0])
+    Parameters
+    ----------
+    key : tuple
+        From :func:`rotor_key`.
+
+    Returns
+    -------
+    hhc.models.RotorStructure
+    """
+    return rotor_structure(load_rotor(key[0]))
 
 
 @functools.lru_cache(maxsize=64)
 def _rotor_model(rotor_key, flight, flaps, inflow):
     """The LTI rotor model, shared by the plants of every actuator set."""
-    from hhc.models import build_model
-
     flaps = None if flaps is None else [list(f) for f in flaps]
-    return build_model(_structure(rotor_key), flight, flaps=flaps, inflow=inflow)
+    return build_model(structure_of(rotor_key), flight, flaps=flaps, inflow=inflow)
 
 
 @functools.lru_cache(maxsize=64)
@@ -771,9 +778,10 @@ def _discrete_plant(
     (:mod:`hhc.core.subsets`; the cut equals the set's own discretization to round-off): the
     periodic rotor is integrated once for all actuator sets, and the maps do not depend on
     which set was asked for first."""
+    # the discretization and the periodic rotor are imported by the first build (~1 s): reading
+    # and validating a scenario (``hhc init``, the format reference) does not need them
     from hhc.core.discrete import discretize
     from hhc.core.periodic import PeriodicPlant
-    from hhc.core.plant import make_plant
 
     if actuators != "both":
         from hhc.core.subsets import actuator_subset, subset_plant
@@ -792,7 +800,7 @@ def _discrete_plant(
 
 def _plant(scenario: Scenario, model: str):
     src = scenario.source
-    key = _wrap("rotor", src, lambda: _rotor_key(scenario.rotor))
+    key = _wrap("rotor", src, lambda: rotor_key(scenario.rotor))
     try:
         return _discrete_plant(
             key,
@@ -865,8 +873,6 @@ def build(scenario: Scenario) -> Built:
         on ``[plant] design_model``) of ``[controller]`` (``None`` for ``"none"``), the
         :class:`~hhc.core.disturbance.Disturbance` and the noise (or ``None``).
     """
-    from hhc.controllers.registry import BuildContext, build_controller
-    from hhc.core.disturbance import Disturbance
 
     if not isinstance(scenario, Scenario):
         raise ScenarioError(f"build needs a Scenario, got {type(scenario).__name__}")
