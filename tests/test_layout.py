@@ -14,6 +14,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.reference import import_graph as ig
+
 ROOT = Path(__file__).resolve().parents[1]
 #: source folder -> installed package
 FOLDERS = {"hhc": "hhc", "models": "hhc.models", "controllers": "hhc.controllers"}
@@ -44,18 +46,10 @@ FOUNDATION = {
 }
 
 
-def _sources():
-    for folder, pkg in FOLDERS.items():
-        for path in sorted((ROOT / folder).rglob("*.py")):
-            rel = path.relative_to(ROOT / folder).with_suffix("")
-            parts = [p for p in rel.parts if p != "__init__"]
-            name = ".".join([pkg, *parts])
-            if folder == "hhc" and parts and parts[0] in ("models", "controllers"):
-                continue
-            yield name, path
-
-
-SOURCES = dict(_sources())
+SOURCES = ig.module_sources({ROOT / folder: pkg for folder, pkg in FOLDERS.items()})
+GRAPH = ig.graph(SOURCES)
+#: the top-level package's lazy exports (public name -> defining module)
+TOP_EXPORTS = ig.lazy_exports({"hhc": SOURCES["hhc"]})["hhc"]
 
 
 def _layer(module: str) -> int | None:
@@ -65,39 +59,59 @@ def _layer(module: str) -> int | None:
     return None
 
 
-def _imports(path: Path, module: str) -> set[str]:
-    """Absolute names of the hhc modules a source file imports (relative imports resolved)."""
-    tree = ast.parse(path.read_text())
-    package = module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
-    out = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            out |= {a.name for a in node.names if a.name.startswith("hhc")}
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package.rsplit(".", node.level - 1)[0] if node.level > 1 else package
-                name = f"{base}.{node.module}" if node.module else base
-            else:
-                name = node.module or ""
-            if name.startswith("hhc"):
-                out.add(name)
+def _layer_violations(module: str, imports: list[ig.Import]) -> list[str]:
+    """What breaks the layers in ``module``'s imports (messages naming the statement)."""
+    own = _layer(module)
+    if own is None:
+        if module not in FOUNDATION:
+            return [f"{module} belongs to no layer"]
+        own = 0
+    out = []
+    for imp in imports:
+        if imp.target == "hhc":
+            if not imp.names and own < LAYERS["hhc.cli"]:
+                out.append(
+                    f"{imp.where()}: a layer-{own} module imports the whole public API (every "
+                    "layer); import from the module that defines the name"
+                )
+            unknown = [n for n in imp.names if not n.startswith("__") and n not in TOP_EXPORTS]
+            if unknown:
+                out.append(f"{imp.where()}: hhc exports no {unknown}")
+        if imp.target in FOUNDATION:
+            continue
+        layer = _layer(imp.target)
+        if layer is None:
+            out.append(f"{imp.where()}: {imp.target} belongs to no layer")
+        elif layer > own:
+            out.append(f"{imp.where()}: layer {own} imports {imp.target} (layer {layer})")
     return out
 
 
 @pytest.mark.parametrize("module", sorted(SOURCES), ids=str)
 def test_layers_import_downward(module):
     """A module imports only from its layer, lower layers and the foundation modules
-    (models know nothing of the plant, controllers nothing of studies, ...)."""
-    own = _layer(module)
-    if own is None:
-        assert module in FOUNDATION, f"{module} belongs to no layer"
-        own = 0
-    for name in _imports(SOURCES[module], module):
-        if name in FOUNDATION:
-            continue
-        layer = _layer(name)
-        assert layer is not None, f"{module} imports {name}, which belongs to no layer"
-        assert layer <= own, f"{module} (layer {own}) imports {name} (layer {layer})"
+    (models know nothing of the plant, controllers nothing of studies, ...); function-level
+    and TYPE_CHECKING imports count.  A name taken from the top-level package (``from hhc
+    import simulate``) counts as an import of the module that defines it, and a bare ``import
+    hhc`` (the whole public API, every layer) is refused below the command line."""
+    assert _layer_violations(module, GRAPH[module]) == []
+
+
+def test_layer_check_sees_the_top_level_namespace(tmp_path):
+    """A lower layer reaching a higher one through the top-level package is caught: ``from
+    hhc import simulate`` is an import of hhc.core.simulation, ``import hhc`` one of every
+    layer; ``__version__`` and the foundation modules are fine anywhere."""
+    path = tmp_path / "fake.py"
+    path.write_text(
+        "from hhc import simulate, __version__\nimport hhc\nfrom hhc import errors, defaults\n"
+    )
+    imps = ig.imports_of("hhc.models.fake", path, SOURCES, ig.lazy_exports(SOURCES))
+    found = _layer_violations("hhc.models.fake", imps)
+    assert len(found) == 2, found
+    assert "layer 1 imports hhc.core.simulation (layer 2)" in found[0]
+    assert "import hhc: a layer-1 module imports the whole public API" in found[1]
+    imps = ig.imports_of("hhc.cli.fake", path, SOURCES, ig.lazy_exports(SOURCES))
+    assert _layer_violations("hhc.cli.fake", imps) == []
 
 
 @pytest.mark.parametrize("module", sorted(SOURCES), ids=str)
