@@ -22,11 +22,12 @@ test: install
 	MPLBACKEND=Agg OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q
 
 # the declared minimum versions (every '>=' floor of pyproject.toml pinned with '==', the test
-# extra's too except dask) in their own venv, then the suite: proves that the floors work
+# extra's too except dask and the lint tools, which `make lint` runs at their latest) in their
+# own venv, then the suite: proves that the floors work
 MIN_VENV := .venv-min
 MIN_PINS = $(shell $(PY) -c "import tomllib; p = tomllib.load(open('pyproject.toml', 'rb'))['project']; \
 	print(' '.join(repr(d.replace('>=', '==')) for d in p['dependencies'] + p['optional-dependencies']['test'] \
-	if not d.startswith(('dask', 'ruff'))))")
+	if not d.startswith(('dask', 'ruff', 'mypy', 'scipy-stubs', 'pandas-stubs'))))")
 
 test-min:
 	@test -x $(MIN_VENV)/bin/python || $(PY) -m venv $(MIN_VENV) || python3 -m venv $(MIN_VENV)
@@ -36,9 +37,12 @@ test-min:
 	$(MIN_VENV)/bin/python -m pip list 2>/dev/null | grep -iE '^(numpy|scipy|control|cvxpy|clarabel|matplotlib|pandas|pytest|hypothesis) '
 	MPLBACKEND=Agg OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(MIN_VENV)/bin/python -m pytest -q -p no:cacheprovider
 
+# ruff, then the type checker on every module of hhc, hhc.models and hhc.controllers (and the
+# example scripts, shipped as hhc.examples); its settings are pyproject.toml's [tool.mypy]
 lint: install
 	$(BIN)/ruff check hhc models controllers tests benchmarks examples
 	$(BIN)/ruff format --check hhc models controllers tests benchmarks examples
+	$(BIN)/mypy -p hhc
 
 bench: install
 	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MPLBACKEND=Agg $(BIN)/python benchmarks/run.py

@@ -226,9 +226,10 @@ class ThrustAuthority:
             Collective root-pitch and servoflap amplitudes (degrees, fixed frame).
         """
         target = g_fraction * self.ct_sigma
-        return tuple(
+        pitch, flap = (
             target / abs(g) if abs(g) > 0 else math.inf for g in (self.root_pitch, self.servoflap)
         )
+        return pitch, flap
 
     @property
     def root_pitch_deg_for_0p1g(self) -> float:
