@@ -5,9 +5,13 @@ the option schema so that they cannot drift from what the toolbox reads."""
 from __future__ import annotations
 
 import importlib.metadata
+import os
+import shutil
 import subprocess
 import sys
+import tarfile
 import tomllib
+import zipfile
 from importlib import resources
 from pathlib import Path
 
@@ -125,3 +129,182 @@ def test_init_refuses_to_overwrite_and_unknown_names(tmp_path, capsys):
     assert "rotor 'uh60' is not built in; choose from h34, ch47-model" in capsys.readouterr().err
     assert main(["init", "scenario", str(tmp_path / "x.toml"), "--from", "nope"]) == 2
     assert "no example scenario 'nope'" in capsys.readouterr().err
+
+
+# --- the built distributions ------------------------------------------------------------------
+
+#: what `make docs`, `make demo` and a test run leave in a working tree (all git-ignored): none
+#: of it may reach the sdist or the wheel
+GENERATED = (
+    "docs/_build/html/index.html",
+    "docs/api/hhc.rst",
+    "docs/auto_examples/model_tour.py",
+    "docs/sg_execution_times.rst",
+    "tests/__pycache__/test_layout.cpython-311.pyc",
+    "out/run_time_history.png",
+    ".hypothesis/examples/x",
+)
+#: files the build writes into the sdist
+SDIST_METADATA = ("PKG-INFO", "setup.cfg", "hhc.egg-info/")
+
+
+def _tracked() -> list[str] | None:
+    """The version-controlled files of the repository, or None outside a git checkout."""
+    try:
+        proc = subprocess.run(
+            ["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, text=True, timeout=60
+        )
+    except OSError:
+        return None
+    if proc.returncode != 0:
+        return None
+    return [f for f in proc.stdout.split("\0") if f]
+
+
+@pytest.fixture(scope="module")
+def dists(tmp_path_factory):
+    """The sdist and the wheel built from a copy of the version-controlled files (plus the
+    generated leftovers of GENERATED), and the wheel built again from the unpacked sdist, as
+    ``python -m build`` does.  The build backend declared in pyproject.toml is installed from
+    the package index into a scratch folder (the project's venv may hold an older
+    setuptools)."""
+    tmp = tmp_path_factory.mktemp("dist")
+    tracked = _tracked()
+    if tracked is None:
+        pytest.skip("not a git checkout: the version-controlled file list is unknown")
+    src = tmp / "src"
+    for name in tracked:
+        path, dest = ROOT / name, src / name
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        if path.is_symlink():
+            dest.symlink_to(path.readlink())
+        elif path.is_file():
+            shutil.copy2(path, dest)
+    for name in GENERATED:
+        (src / name).parent.mkdir(parents=True, exist_ok=True)
+        (src / name).write_text("generated\n")
+    requires = tomllib.loads((ROOT / "pyproject.toml").read_text())["build-system"]["requires"]
+    backend = tmp / "backend"
+    proc = subprocess.run(
+        [sys.executable, "-m", "pip", "install", "--quiet", "--target", str(backend), *requires],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    if proc.returncode != 0:
+        tail = (proc.stderr.strip().splitlines() or ["?"])[-1]
+        pytest.skip(f"no build backend: pip could not install {requires} ({tail})")
+
+    def build(kind: str, where: Path) -> Path:
+        out = tmp / f"out-{kind}-{where.name}"
+        code = f"from setuptools import build_meta as b; print(b.build_{kind}({str(out)!r}))"
+        proc = subprocess.run(
+            [sys.executable, "-c", code],
+            cwd=where,
+            capture_output=True,
+            text=True,
+            timeout=600,
+            env={**os.environ, "PYTHONPATH": str(backend)},
+        )
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        return out / proc.stdout.strip().splitlines()[-1]
+
+    sdist = build("sdist", src)
+    wheel = build("wheel", src)
+    with tarfile.open(sdist) as tar:
+        tar.extractall(tmp / "unpacked", filter="tar")
+    (top,) = (tmp / "unpacked").iterdir()
+    return {"sdist": sdist, "wheel": wheel, "wheel_from_sdist": build("wheel", top)}
+
+
+def _wheel_files(path: Path) -> set[str]:
+    with zipfile.ZipFile(path) as zf:
+        return {n for n in zf.namelist() if not n.endswith("/")}
+
+
+def _source_packages() -> set[str]:
+    """Every folder with an ``__init__.py`` under hhc/, models/ and controllers/, as the
+    installed package path (hhc/models and hhc/controllers are links to the latter two)."""
+    out = set()
+    for folder, prefix in (
+        ("hhc", "hhc"),
+        ("models", "hhc/models"),
+        ("controllers", "hhc/controllers"),
+    ):
+        root = ROOT / folder
+        for init in root.rglob("__init__.py"):
+            if init.resolve().is_relative_to(root.resolve()):
+                out.add("/".join([prefix, *init.parent.relative_to(root).parts]))
+    return out
+
+
+def test_wheel_has_every_subpackage_module_and_data_file(dists):
+    files = _wheel_files(dists["wheel"])
+    packages = _source_packages()
+    assert {"hhc", "hhc/models", "hhc/controllers", "hhc/core", "hhc/cli"} <= packages
+    missing = sorted(p for p in packages if f"{p}/__init__.py" not in files)
+    assert not missing, f"subpackages missing from the wheel: {missing}"
+    modules = {
+        f"{prefix}/{p.relative_to(ROOT / folder).as_posix()}"
+        for folder, prefix in (("models", "hhc/models"), ("controllers", "hhc/controllers"))
+        for p in (ROOT / folder).rglob("*.py")
+    } | {
+        p.relative_to(ROOT).as_posix()
+        for p in (ROOT / "hhc").rglob("*.py")
+        if p.resolve().is_relative_to((ROOT / "hhc").resolve())
+    }
+    assert sorted(modules - files) == []
+    data = {"hhc/py.typed"}
+    data |= {f"hhc/models/data/{p.name}" for p in (ROOT / "models" / "data").glob("*.toml")}
+    data |= {f"hhc/examples/{p.name}" for p in (ROOT / "examples").glob("*.toml")}
+    assert len(data) > 5
+    assert sorted(data - files) == []
+
+
+def test_wheel_installs_one_namespace_and_nothing_else(dists):
+    """Only ``hhc`` and its metadata: no top-level ``models`` / ``controllers`` claimed in a
+    user's environment, nothing from tests/ or docs/ (built or not)."""
+    files = _wheel_files(dists["wheel"])
+    tops = {f.split("/")[0] for f in files}
+    assert tops == {"hhc", "hhc-" + hhc.__version__ + ".dist-info"}
+    stray = sorted(f for f in files if "/tests/" in f or "_build" in f or "__pycache__" in f)
+    assert stray == []
+
+
+def test_wheel_from_the_sdist_is_the_same(dists):
+    """The sdist carries everything the wheel is built from."""
+    a, b = _wheel_files(dists["wheel"]), _wheel_files(dists["wheel_from_sdist"])
+    assert sorted(a ^ b) == []
+
+
+def test_sdist_is_the_version_controlled_files(dists):
+    """Built after `make docs` and a test run, the sdist still holds only version-controlled
+    files (and the metadata the build writes), and every file `make test` needs."""
+    tracked = set(_tracked() or ())
+    with tarfile.open(dists["sdist"]) as tar:
+        names = [m.name.split("/", 1)[1] for m in tar.getmembers() if m.isfile()]
+    # hhc/models/... is stored through the link: the tracked file is models/...
+    links = {
+        "hhc/models/": "models/",
+        "hhc/controllers/": "controllers/",
+        "hhc/examples/": "examples/",
+    }
+
+    def source(name: str) -> str:
+        for link, folder in links.items():
+            if name.startswith(link):
+                return folder + name.removeprefix(link)
+        return name
+
+    untracked = sorted(
+        n for n in names if source(n) not in tracked and not n.startswith(SDIST_METADATA)
+    )
+    assert untracked == [], f"the sdist carries files git does not track: {untracked}"
+    have = {source(n) for n in names}
+    needed = [
+        f
+        for f in tracked
+        if f.startswith(("tests/", "examples/", "docs/", "benchmarks/", "models/", "controllers/"))
+        or f in ("Makefile", "pyproject.toml", "README.md", "LICENSE", "MANIFEST.in")
+    ]
+    assert sorted(set(needed) - have) == []
