@@ -9,20 +9,45 @@ actuator-position frame and naive clipping) and :mod:`.lqg` (sampled-data LQG wi
 internal model).  Controllers depend on :mod:`hhc.core` (plant, blade frame), never on the
 studies or the command line; cvxpy and python-control are imported by the modules that need
 them.
+
+The controller classes, their interfaces and the registry's :func:`build_controller` and
+:class:`BuildContext` are exported here (imported on first use, so that importing the registry
+does not load cvxpy or python-control).
 """
 
-from hhc.controllers.base import (
-    Allocator,
-    HarmonicController,
-    Identifier,
-    OpenLoopInput,
-    SampledController,
-)
+from __future__ import annotations
 
-__all__ = [
-    "Allocator",
-    "HarmonicController",
-    "Identifier",
-    "OpenLoopInput",
-    "SampledController",
-]
+from hhc._lazy import lazy_exports
+
+_EXPORTS = {
+    # interfaces
+    "Allocator": "hhc.controllers.base",
+    "HarmonicController": "hhc.controllers.base",
+    "Identifier": "hhc.controllers.base",
+    "OpenLoopInput": "hhc.controllers.base",
+    "SampledController": "hhc.controllers.base",
+    # the registry
+    "BuildContext": "hhc.controllers.registry",
+    "build_controller": "hhc.controllers.registry",
+    "controller_names": "hhc.controllers.registry",
+    # controllers
+    "HHCWeights": "hhc.controllers.hhc",
+    "TMatrixHHC": "hhc.controllers.hhc",
+    "LQGController": "hhc.controllers.lqg",
+    "LQGDesign": "hhc.controllers.lqg",
+    "StateSpaceController": "hhc.controllers.compensators",
+    # allocators and limiters
+    "FlapLimitedAllocator": "hhc.controllers.allocation",
+    "ClippedHHCAllocator": "hhc.controllers.limiters",
+    "PositionLimitedAllocator": "hhc.controllers.limiters",
+    "TransitionGovernor": "hhc.controllers.limiters",
+    # identifiers
+    "KalmanTIdentifier": "hhc.controllers.identification",
+    "ProbingSignal": "hhc.controllers.identification",
+    "RLSIdentifier": "hhc.controllers.identification",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+__getattr__, __dir__ = lazy_exports(globals(), _EXPORTS)

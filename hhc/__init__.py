@@ -30,10 +30,13 @@ from hhc._lazy import lazy_exports
 __version__ = "0.1.0"
 
 _EXPORTS = {
-    # errors
+    # errors: every exception class of hhc.errors
+    "CalibrationError": "hhc.errors",
+    "DesignError": "hhc.errors",
     "HHCError": "hhc.errors",
     "InputError": "hhc.errors",
     "ModelError": "hhc.errors",
+    "ResourceLimitError": "hhc.errors",
     "RotorInputError": "hhc.errors",
     "RunError": "hhc.errors",
     "ScenarioError": "hhc.errors",
@@ -52,14 +55,13 @@ _EXPORTS = {
     "Noise": "hhc.core.disturbance",
     "Disturbance": "hhc.core.simulation",
     "discretize": "hhc.core.discrete",
-    "make_periodic_plant": "hhc.core.periodic",
-    "discretize_periodic": "hhc.core.periodic",
     "simulate": "hhc.core.simulation",
     "SimulationResult": "hhc.core.simulation",
     "harmonic_analyzer": "hhc.core.harmonics",
     "tmatrix_from_response": "hhc.conventions",
     "peak_blade_deflection": "hhc.core.bladeframe",
     # controllers
+    "BuildContext": "hhc.controllers.registry",
     "OpenLoopInput": "hhc.controllers.base",
     "build_controller": "hhc.controllers.registry",
     # analysis

@@ -214,3 +214,72 @@ def test_source_tree_import_without_an_editable_install():
     )
     assert proc.returncode == 0, proc.stderr
     assert Path(proc.stdout.strip()).resolve() == ROOT / "models" / "__init__.py"
+
+
+# --- the public API ---------------------------------------------------------------------------
+
+#: subpackages whose public names hhc re-exports
+SUBPACKAGES = ("hhc.models", "hhc.core", "hhc.controllers", "hhc.analysis", "hhc.studies")
+
+
+def test_every_exception_class_is_exported_from_hhc():
+    import hhc
+    from hhc import errors
+
+    classes = {
+        name
+        for name, obj in vars(errors).items()
+        if isinstance(obj, type)
+        and issubclass(obj, Exception)
+        and obj.__module__ == errors.__name__
+    }
+    assert classes == set(errors.__all__)
+    assert sorted(classes - set(hhc.__all__)) == []
+    assert all(getattr(hhc, name) is getattr(errors, name) for name in classes)
+
+
+def test_top_level_names_are_their_subpackages_names():
+    """One place per name: what ``hhc`` re-exports from a layer is the same object that layer's
+    package exports (``hhc.simulate is hhc.core.simulate``)."""
+    import hhc
+
+    missing = []
+    for name in hhc.__all__:
+        obj = getattr(hhc, name)
+        module = getattr(obj, "__module__", "") or ""
+        pkg = next((p for p in SUBPACKAGES if module == p or module.startswith(p + ".")), None)
+        if pkg is None:
+            continue
+        sub = importlib.import_module(pkg)
+        if name not in sub.__all__ or getattr(sub, name) is not obj:
+            missing.append(f"{name} ({module}) not exported by {pkg}")
+    assert missing == []
+
+
+def test_controller_classes_and_build_context_are_reachable_from_hhc_controllers():
+    """Every class implementing a controller interface (hhc.controllers.base) is exported by
+    hhc.controllers, with the registry's BuildContext and build_controller."""
+    import hhc.controllers as pkg
+    from hhc.controllers import base
+
+    interfaces = tuple(
+        obj
+        for obj in vars(base).values()
+        if isinstance(obj, type) and obj.__module__ == base.__name__
+    )
+    classes = set()
+    for info in pkgutil.iter_modules(pkg.__path__, pkg.__name__ + "."):
+        mod = importlib.import_module(info.name)
+        for name in getattr(mod, "__all__", []):
+            obj = getattr(mod, name)
+            if (
+                isinstance(obj, type)
+                and obj.__module__ == mod.__name__
+                and issubclass(obj, interfaces)
+            ):
+                classes.add(name)
+    assert {"TMatrixHHC", "LQGController", "FlapLimitedAllocator"} <= classes
+    assert sorted(classes - set(pkg.__all__)) == []
+    assert {"BuildContext", "build_controller"} <= set(pkg.__all__)
+    for name in pkg.__all__:
+        assert getattr(pkg, name).__module__.startswith("hhc.controllers.")

@@ -23,6 +23,7 @@ _EXPORTS = {
     "build": "hhc.studies.scenario",
     "compare": "hhc.studies.comparison",
     "default_study": "hhc.studies.scenario",
+    "load_result": "hhc.studies.run",
     "load_scenario": "hhc.studies.scenario",
     "run_scenario": "hhc.studies.run",
     "scenario_from_dict": "hhc.studies.scenario",
