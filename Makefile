@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test test-min lint bench clean schema-doc docs
+.PHONY: install demo test test-min lint bench clean schema-doc docs stubs
 
 install: $(STAMP)
 
@@ -43,6 +43,11 @@ lint: install
 	$(BIN)/ruff check hhc models controllers tests benchmarks examples
 	$(BIN)/ruff format --check hhc models controllers tests benchmarks examples
 	$(BIN)/mypy -p hhc
+
+# the __init__.pyi stubs of the lazily exporting packages, from their _EXPORTS maps (a test
+# fails when one drifts): static tools see hhc.simulate with its type, not as Any
+stubs: install
+	$(BIN)/python tests/test_stubs.py
 
 bench: install
 	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MPLBACKEND=Agg $(BIN)/python benchmarks/run.py

@@ -257,6 +257,12 @@ def test_wheel_has_every_subpackage_module_and_data_file(dists):
     data = {"hhc/py.typed"}
     data |= {f"hhc/models/data/{p.name}" for p in (ROOT / "models" / "data").glob("*.toml")}
     data |= {f"hhc/examples/{p.name}" for p in (ROOT / "examples").glob("*.toml")}
+    data |= {
+        p.relative_to(ROOT).as_posix()
+        for p in (ROOT / "hhc").rglob("*.pyi")
+        if p.resolve().is_relative_to((ROOT / "hhc").resolve())
+    }
+    data |= {f"hhc/controllers/{p.name}" for p in (ROOT / "controllers").glob("*.pyi")}
     assert len(data) > 5
     assert sorted(data - files) == []
 
