@@ -10,58 +10,48 @@ flap-limited allocation, also in the actuator-position frame) and :mod:`.lqg` (s
 LQG with an N/rev internal model).  Controllers depend on :mod:`hhc.core` (plant, blade
 frame), never on the studies or the command line.  The allocation (clarabel, scipy.sparse) and
 the LQG (scipy.optimize, python-control) are imported on first use of their names.
+
+The controller classes, their interfaces, the design object and the registry's
+:func:`build_controller` and :class:`BuildContext` are exported here (imported on first use, so
+that importing the registry does not load cvxpy or python-control).
 """
 
-from hhc._lazy import lazy_exports
-from hhc.controllers.base import (
-    Allocator,
-    HarmonicController,
-    Identifier,
-    OpenLoopInput,
-    SampledController,
-)
-from hhc.controllers.hhc import HHCDesign, HHCWeights, TMatrixHHC
-from hhc.controllers.identification import KalmanTIdentifier, ProbingSignal, RLSIdentifier
-from hhc.controllers.limiters import ActuatorGroup, ClippedHHCAllocator, TransitionGovernor
-from hhc.controllers.registry import (
-    CONTROLLERS,
-    BuildContext,
-    ControllerEntry,
-    build_controller,
-    controller_names,
-)
+from __future__ import annotations
 
-_LAZY = {
-    "FlapLimitedAllocator": "hhc.controllers.allocation",
-    "PositionLimitedAllocator": "hhc.controllers.allocation",
+from hhc._lazy import lazy_exports
+
+_EXPORTS = {
+    # interfaces
+    "Allocator": "hhc.controllers.base",
+    "HarmonicController": "hhc.controllers.base",
+    "Identifier": "hhc.controllers.base",
+    "OpenLoopInput": "hhc.controllers.base",
+    "SampledController": "hhc.controllers.base",
+    # the registry
+    "BuildContext": "hhc.controllers.registry",
+    "ControllerEntry": "hhc.controllers.registry",
+    "build_controller": "hhc.controllers.registry",
+    "controller_names": "hhc.controllers.registry",
+    # controllers and their design
+    "HHCDesign": "hhc.controllers.hhc",
+    "HHCWeights": "hhc.controllers.hhc",
+    "TMatrixHHC": "hhc.controllers.hhc",
     "LQGController": "hhc.controllers.lqg",
     "LQGDesign": "hhc.controllers.lqg",
+    "StateSpaceController": "hhc.controllers.compensators",
+    # allocators and limiters
+    "FlapLimitedAllocator": "hhc.controllers.allocation",
+    "PositionLimitedAllocator": "hhc.controllers.allocation",
+    "ActuatorGroup": "hhc.controllers.limiters",
+    "ClippedHHCAllocator": "hhc.controllers.limiters",
+    "TransitionGovernor": "hhc.controllers.limiters",
+    # identifiers
+    "KalmanTIdentifier": "hhc.controllers.identification",
+    "ProbingSignal": "hhc.controllers.identification",
+    "RLSIdentifier": "hhc.controllers.identification",
 }
 
-__all__ = [
-    "CONTROLLERS",
-    "ActuatorGroup",
-    "Allocator",
-    "BuildContext",
-    "ClippedHHCAllocator",
-    "ControllerEntry",
-    "FlapLimitedAllocator",
-    "HHCDesign",
-    "HHCWeights",
-    "HarmonicController",
-    "Identifier",
-    "KalmanTIdentifier",
-    "LQGController",
-    "LQGDesign",
-    "OpenLoopInput",
-    "PositionLimitedAllocator",
-    "ProbingSignal",
-    "RLSIdentifier",
-    "SampledController",
-    "TMatrixHHC",
-    "TransitionGovernor",
-    "build_controller",
-    "controller_names",
-]
+__all__ = sorted(_EXPORTS)
 
-__getattr__, __dir__ = lazy_exports(globals(), _LAZY)
+
+__getattr__, __dir__ = lazy_exports(globals(), _EXPORTS)

@@ -10,6 +10,8 @@ import functools
 import json
 import sys
 
+from hhc import errors
+
 __all__ = [
     "EXIT_CODES",
     "PROG",
@@ -82,7 +84,6 @@ def exit_code(exc: BaseException) -> int | None:
     -------
     int or None
     """
-    from hhc import errors
 
     for name, code in EXIT_CODES:
         if isinstance(exc, getattr(errors, name)):

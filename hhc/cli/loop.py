@@ -4,12 +4,13 @@ from __future__ import annotations
 
 from hhc.cli._common import command, emit_json, note
 from hhc.cli._output import figure_path, save_figure
+from hhc.cli.study import add_plant_options, plant_values
+from hhc.errors import InputError
 
 __all__ = ["register"]
 
 
 def _add_margins(sub) -> None:
-    from hhc.cli.study import add_plant_options
 
     p = sub.add_parser(
         "margins",
@@ -82,8 +83,6 @@ def cmd_margins(args) -> int:
     from pathlib import Path
 
     from hhc.analysis.robustness import ModelUncertainty
-    from hhc.cli.study import plant_values
-    from hhc.errors import InputError
     from hhc.studies.margins import margins, margins_table
     from hhc.studies.scenario import default_study, load_scenario
 

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from hhc import defaults
 from hhc.cli._common import (
     add_flight,
     add_rotor,
@@ -11,6 +12,7 @@ from hhc.cli._common import (
     note,
 )
 from hhc.cli._output import Outputs, figure_path
+from hhc.errors import CalibrationError, InputError
 
 __all__ = ["register"]
 
@@ -23,7 +25,6 @@ TOUR_FILES = ("tour_bode_root_pitch.png", "tour_bode_servoflap.png", "tour_modes
 
 # -- modes ---------------------------------------------------------------------------------
 def _add_modes(sub) -> None:
-    from hhc import defaults
 
     p = sub.add_parser(
         "modes",
@@ -137,7 +138,6 @@ def _add_calibrate(sub) -> None:
 @command
 def cmd_calibrate(args) -> int:
     """``hhc calibrate``."""
-    from hhc.errors import CalibrationError, InputError
     from hhc.models.calibrate import calibrate
 
     if args.ensemble < 0:
@@ -209,7 +209,6 @@ def _add_authority(sub) -> None:
 def cmd_authority(args) -> int:
     """``hhc authority``."""
     from hhc.analysis.thrust import authority_table, thrust_authority, thrust_authority_sweep
-    from hhc.errors import InputError
     from hhc.models import rotor_structure
 
     spans = args.flap_span
@@ -246,7 +245,6 @@ def cmd_authority(args) -> int:
 def _authority_map(args) -> int:
     """``hhc authority --map``."""
     from hhc.analysis.thrust import MAP_FLAP_LENGTH, authority_map, authority_map_table
-    from hhc.errors import InputError
 
     if args.sweep or args.flap_span:
         raise InputError("--map takes neither --sweep nor --flap-span (it sweeps the centre)")
@@ -296,7 +294,6 @@ def _add_bode(sub) -> None:
 def cmd_bode(args) -> int:
     """``hhc bode``."""
     from hhc.analysis.thrust import bode_data, bode_summary
-    from hhc.errors import InputError
 
     if not args.output and not args.json:
         raise InputError("nothing to do: give -o FILE.png to write the plot and/or --json")

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 from hhc.cli._common import command
+from hhc.cli._output import Outputs
+from hhc.cli.run import write_run_plots
+from hhc.cli.study import write_compare_plots
 
 __all__ = ["register"]
 
@@ -36,7 +39,6 @@ def cmd_plot(args) -> int:
     """``hhc plot``: exit code 0 ok, 2 for a file that is not a saved result."""
     from pathlib import Path
 
-    from hhc.cli._output import Outputs
     from hhc.studies.comparison import ComparisonResult
     from hhc.studies.load import load_result
     from hhc.studies.sweeps import SweepResult
@@ -46,16 +48,12 @@ def cmd_plot(args) -> int:
     out = outputs.folder(args.out if args.out else path.parent, "--out")
     result = load_result(path)
     if isinstance(result, ComparisonResult):
-        from hhc.cli.study import write_compare_plots
-
         write_compare_plots(result, outputs, out)
     elif isinstance(result, SweepResult):
         from hhc.plotting.study import sweep_plot
 
         outputs.figure(sweep_plot(result, x=args.x, y=args.y), out / f"{path.stem}.png")
     else:
-        from hhc.cli.run import write_run_plots
-
         write_run_plots(result, out, outputs)
     outputs.finish()
     return 0

@@ -6,6 +6,9 @@ from collections.abc import Callable
 from typing import Any
 
 from hhc.cli._common import command, emit_json, note
+from hhc.cli._output import Outputs
+from hhc.cli.study import add_plant_options, plant_values
+from hhc.errors import InputError
 
 __all__ = ["register", "write_run_plots"]
 
@@ -45,7 +48,6 @@ def _add_run(sub) -> None:
         metavar="N",
         help="simulate N revolutions instead of the file's [simulation] revolutions",
     )
-    from hhc.cli.study import add_plant_options
 
     add_plant_options(p)
     p.set_defaults(func=cmd_run)
@@ -56,8 +58,6 @@ def cmd_run(args) -> int:
     """``hhc run``: exit code 0 ok, 2 bad input, 1 a run that fails."""
     from pathlib import Path
 
-    from hhc.cli._output import Outputs
-    from hhc.errors import InputError
     from hhc.studies.run import run_scenario, summary_text
     from hhc.studies.scenario import load_scenario
 
@@ -69,7 +69,6 @@ def cmd_run(args) -> int:
     plot_dir = out.folder(args.plot, "--plot") if args.plot else None
     if args.save:
         out.file(args.save, "--save")
-    from hhc.cli.study import plant_values
 
     scenario = load_scenario(args.scenario)
     values = plant_values(args)
@@ -112,7 +111,6 @@ def write_run_plots(result, plot_dir, outputs=None) -> list:
     -------
     list of pathlib.Path
     """
-    from hhc.cli._output import Outputs
     from hhc.plotting.simulation import blade_output_plot, harmonic_bar_plot, time_history_plot
 
     out = Outputs(None) if outputs is None else outputs

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from hhc import defaults
 from hhc.cli._common import command, emit_json, note
-from hhc.cli._output import figure_path
+from hhc.cli._output import Outputs, figure_path
+from hhc.errors import InputError, RunError
 
 __all__ = ["add_plant_options", "plant_values", "register", "write_compare_plots"]
 
@@ -193,7 +194,6 @@ def _add_compare(sub) -> None:
 
 def _base_scenario(args, extra: dict | None = None):
     """The base scenario: --scenario (or the default study) with the options' keys set."""
-    from hhc.errors import InputError
     from hhc.studies.scenario import default_study, load_scenario
 
     base = default_study() if args.scenario is None else load_scenario(args.scenario)
@@ -260,7 +260,6 @@ def write_compare_plots(result, out, folder, prefix: str = "compare_") -> None:
 
 def _run_compare(args, *, json_out: bool, plot_dir, prefix: str = "compare_"):
     """The comparison; plots into ``plot_dir`` (their names start with ``prefix``)."""
-    from hhc.cli._output import Outputs
     from hhc.studies.comparison import ACTUATORS, COMPARE_CONTROLLERS, compare, table
 
     base = _base_scenario(args)
@@ -424,7 +423,6 @@ def _add_sweep(sub) -> None:
 @command
 def cmd_sweep(args) -> int:
     """``hhc sweep``: run the grid, print the table; optional JSON, CSV and plot files."""
-    from hhc.errors import InputError
     from hhc.studies.sweeps import ALIASES, sweep
 
     grid: dict[str, list] = {}
@@ -456,8 +454,6 @@ def cmd_sweep(args) -> int:
             raise InputError("--dask-timeout applies to a dask sweep; give --dask ADDRESS too")
         dask["dask_timeout"] = args.dask_timeout
     from pathlib import Path
-
-    from hhc.cli._output import Outputs
 
     out = Outputs(args, {"scenario": args.scenario, "rotor": args.rotor})
     files: dict[str, Path] = {}
@@ -493,8 +489,6 @@ def cmd_sweep(args) -> int:
         out.figure(sweep_plot(result, x=args.x, y=args.y), files["plot"])
     out.finish()
     if result.failures:
-        from hhc.errors import RunError
-
         raise RunError(f"{len(result.failures)} of {len(result.rows)} sweep cases failed")
     return 0
 
