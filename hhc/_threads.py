@@ -31,7 +31,13 @@ from typing import Any, TypeVar
 
 from hhc.errors import InputError
 
-__all__ = ["THREAD_VARIABLES", "blas_threads", "limit_process_threads", "single_threaded"]
+__all__ = [
+    "THREAD_VARIABLES",
+    "blas_threads",
+    "limit_process_threads",
+    "limit_worker_threads",
+    "single_threaded",
+]
 
 #: environment variables through which a user sets the BLAS / OpenMP thread count
 THREAD_VARIABLES = (
@@ -98,6 +104,21 @@ def _blas_pools() -> Any:
     return _controller
 
 
+def _should_limit(pools: Any, n: int) -> bool:
+    current = max((lib.num_threads for lib in pools.lib_controllers), default=n)
+    explicit = bool(os.environ.get(OVERRIDE, "").strip())
+    # pools below the machine's cores were limited by the caller: theirs is the choice
+    return bool(current != n and (explicit or current >= _cores()))
+
+
+def limit_worker_threads() -> None:
+    """In a worker process (a sweep's local or dask worker, BLAS loaded already): limit the
+    BLAS pools for the rest of the process, by the rules of :func:`blas_threads`."""
+    n = _requested()
+    if n is not None and _should_limit(_blas_pools(), n):
+        _blas_pools().limit(limits=n)  # kept: the limiter is not undone
+
+
 @contextlib.contextmanager
 def blas_threads() -> Iterator[None]:
     """Run the block with the toolbox's BLAS thread count (one by default), unless the caller
@@ -111,13 +132,8 @@ def blas_threads() -> Iterator[None]:
         return
     n = _requested()
     limiter: contextlib.AbstractContextManager[Any] = contextlib.nullcontext()
-    if n is not None:
-        pools = _blas_pools()
-        current = max((lib.num_threads for lib in pools.lib_controllers), default=n)
-        explicit = bool(os.environ.get(OVERRIDE, "").strip())
-        # pools below the machine's cores were limited by the caller: theirs is the choice
-        if current != n and (explicit or current >= _cores()):
-            limiter = pools.limit(limits=n)
+    if n is not None and _should_limit(_blas_pools(), n):
+        limiter = _blas_pools().limit(limits=n)
     _state.depth = 1
     try:
         with limiter:

@@ -108,3 +108,78 @@ def test_fresh_process_sets_the_variables_before_numpy_loads():
     assert _fresh(code) == "1 1"
     # a user's variable is kept, and so are the pools it gives
     assert _fresh(code, OPENBLAS_NUM_THREADS="2") == "2 2"
+
+
+THREAD_PROBE = '''
+"""A user controller that records the BLAS pool sizes seen inside the toolbox's run."""
+import json, os
+import numpy as np
+from threadpoolctl import threadpool_info
+from hhc.controllers.base import HarmonicController
+
+
+class Probe(HarmonicController):
+    options = ()
+
+    def __init__(self, T):
+        self.T = np.asarray(T, dtype=float)
+        self.reset()
+
+    @classmethod
+    def from_context(cls, context, options):
+        return cls(context.T)
+
+    def reset(self):
+        self.u = np.zeros(self.T.shape[1])
+        self.events = []
+
+    def initial_command(self):
+        return self.u.copy()
+
+    def update(self, rev, z):
+        seen = [d["num_threads"] for d in threadpool_info() if d["user_api"] == "blas"]
+        with open(os.environ["PROBE_OUT"], "w") as f:
+            json.dump(seen, f)
+        return self.u.copy()
+'''
+
+PROBE_SCENARIO = """
+[rotor]
+name = "ch47-model"
+[flight]
+mu = 0.0
+[actuators]
+use = "servoflap"
+[disturbance.hub]
+amplitude_g = [0.04, 0.03, 0.03]
+[controller]
+name = "thread_probe:Probe"
+[simulation]
+revolutions = 3
+"""
+
+
+def _probe_run(tmp_path, *, entry: str, **env: str) -> list[int]:
+    (tmp_path / "thread_probe.py").write_text(THREAD_PROBE)
+    (tmp_path / "probe.toml").write_text(PROBE_SCENARIO)
+    out = tmp_path / "seen.json"
+    base = {k: v for k, v in os.environ.items() if k not in _threads.THREAD_VARIABLES}
+    base.update(env, PROBE_OUT=str(out), PYTHONPATH=str(tmp_path), MPLBACKEND="Agg")
+    if entry == "cli":
+        argv = [sys.executable, "-m", "hhc", "run", "probe.toml", "--json"]
+    else:  # the Python entry point, in a process whose BLAS pools have their default size
+        code = "import numpy, hhc; hhc.run_scenario(hhc.load_scenario('probe.toml'))"
+        argv = [sys.executable, "-c", code]
+    subprocess.run(argv, capture_output=True, text=True, env=base, cwd=tmp_path, check=True)
+    import json
+
+    return json.loads(out.read_text())
+
+
+@pytest.mark.skipif(CORES < 2, reason="one core: there is nothing to limit")
+@pytest.mark.parametrize("entry", ["cli", "python"])
+def test_inside_a_command_blas_runs_one_thread(tmp_path, entry):
+    """A plain shell (no thread variable): inside ``hhc run`` and inside ``hhc.run_scenario``
+    every BLAS pool has one thread; a user's ``OPENBLAS_NUM_THREADS`` is kept."""
+    assert set(_probe_run(tmp_path, entry=entry)) == {1}
+    assert set(_probe_run(tmp_path, entry=entry, OPENBLAS_NUM_THREADS="2")) == {2}

@@ -17,6 +17,7 @@ from __future__ import annotations
 import sys
 
 from hhc import __version__
+from hhc._threads import blas_threads, limit_process_threads
 from hhc.cli import init, loop, model, plot, run, study
 from hhc.cli._common import EXIT_CODES, PROG, Parser
 
@@ -53,13 +54,15 @@ def main(argv: list[str] | None = None) -> int:
     -------
     int
     """
+    limit_process_threads()  # a fresh process: before numpy loads its BLAS (hhc._threads)
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help (0) or an argument error (2, already reported)
         return exc.code if isinstance(exc.code, int) else 2
     args._argv = list(sys.argv[1:] if argv is None else argv)  # for output manifests
-    return args.func(args)
+    with blas_threads():
+        return args.func(args)
 
 
 if __name__ == "__main__":

@@ -28,6 +28,7 @@ import numpy as np
 
 from hhc import defaults
 from hhc._limits import check_memory
+from hhc._threads import single_threaded
 from hhc._validation import check_int, check_weight
 from hhc.conventions import harmonic_vector_names
 from hhc.core.discrete import DiscretePlant, discretize
@@ -99,6 +100,7 @@ def _controller_kind(controller) -> str:
     return kind
 
 
+@single_threaded
 def simulate(
     plant: Plant | DiscretePlant,
     controller=None,

@@ -32,6 +32,7 @@ from typing import Any
 from hhc import defaults
 from hhc._archive import Archived, plain
 from hhc._lazy import optional_import
+from hhc._threads import single_threaded
 from hhc.analysis.capacity import Capacity, disturbance_capacity
 from hhc.controllers.registry import CONTROLLERS
 from hhc.core.disturbance import HubDisturbance
@@ -291,6 +292,7 @@ def _choices(name: str, values, allowed) -> tuple[str, ...]:
     return vals
 
 
+@single_threaded
 def compare(
     scenario: Scenario | None = None,
     *,

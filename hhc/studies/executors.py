@@ -28,6 +28,7 @@ from typing import Any
 
 from hhc import defaults
 from hhc._lazy import optional_import
+from hhc._threads import limit_worker_threads
 from hhc._validation import check_int, check_real
 from hhc.controllers.registry import entry as controller_entry
 from hhc.errors import HHCError, InputError, RunError, ScenarioError
@@ -192,6 +193,13 @@ def _warm_up(spec: WarmUp) -> None:
             pass
 
 
+def _warm_worker(spec: WarmUp) -> None:
+    """A worker process's preparation: :func:`_warm_up`, then one BLAS thread for the rest of
+    the process (unless the user chose a count: :mod:`hhc._threads`)."""
+    _warm_up(spec)
+    limit_worker_threads()
+
+
 def _share_key(scenario: Scenario) -> tuple:
     """Cases with equal keys share the rotor structure and the discretized plants (every
     actuator set is cut out of the plant with both), so one worker runs them one after the
@@ -275,7 +283,7 @@ def _local_pool(workers: int, spec: WarmUp):
     if _POOL and _POOL[0][1] == workers:
         return _POOL[0][0]
     shutdown_workers()
-    pool = ProcessPoolExecutor(max_workers=workers, initializer=_warm_up, initargs=(spec,))
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_warm_worker, initargs=(spec,))
     if multiprocessing.get_start_method(allow_none=False) == "fork":
         import gc
 
@@ -384,7 +392,7 @@ def run_tasks(
         out = dask_executor.run_chunks(
             functools.partial(chunks, tasks),
             functools.partial(_run_chunk, run),
-            functools.partial(_warm_up, spec),
+            functools.partial(_warm_worker, spec),
             repr(spec),
             address,
             timeout,

@@ -17,6 +17,7 @@ from typing import Any
 
 from hhc._archive import Archived, plain
 from hhc._limits import check_memory
+from hhc._threads import single_threaded
 from hhc.analysis.loop import loop_spectral_radius
 from hhc.controllers.hhc import TMatrixHHC
 from hhc.controllers.limiters import ClippedHHCAllocator, actuator_groups, group_peaks
@@ -227,6 +228,7 @@ def _steady_peaks(sim, P) -> dict:
     return group_peaks(P @ sim.u_history[-1], actuator_groups(pl), pl.n_blades, pl.harmonic)
 
 
+@single_threaded
 def run_scenario(
     scenario: Scenario,
     progress: Callable[[str], None] | None = None,

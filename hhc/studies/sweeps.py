@@ -44,6 +44,7 @@ from hhc import defaults
 from hhc._archive import Archived, plain
 from hhc._lazy import optional_import
 from hhc._limits import check_memory
+from hhc._threads import single_threaded
 from hhc.analysis.capacity import disturbance_capacity
 from hhc.analysis.thrust import span_label
 from hhc.errors import HHCError, RunError, ScenarioError
@@ -441,6 +442,7 @@ class SweepResult(Archived):
         return "\n".join(out)
 
 
+@single_threaded
 def sweep(
     base: Scenario | None,
     grid: Mapping[str, Iterable],
