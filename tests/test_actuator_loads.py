@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+import scipy.integrate
 
 from hhc.analysis.thrust import thrust_authority
 from hhc.errors import RotorInputError
@@ -155,7 +156,9 @@ def test_default_flap_mass_is_a_uniform_plate():
     c_f = flap.chord_fraction * props.chord * props.radius * 0.3048
     tab = props.tables["mass"]
     r = np.linspace(flap.inner, flap.outer, 20001)
-    mean_mass = np.trapezoid(tab(r), r) / (flap.outer - flap.inner) * 14.593902937 / 0.3048
+    mean_mass = (
+        scipy.integrate.trapezoid(tab(r), r) / (flap.outer - flap.inner) * 14.593902937 / 0.3048
+    )
     assert fm.mass == pytest.approx(flap.chord_fraction * mean_mass, rel=1e-8)
     assert fm.static_moment == pytest.approx(fm.mass * c_f / 2, rel=1e-14)
     assert fm.inertia == pytest.approx(fm.mass * c_f**2 / 3, rel=1e-14)

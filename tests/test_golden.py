@@ -3,8 +3,14 @@ changes no number beyond round-off.
 
 The stored summaries were taken from the release before the "one home per concept" restructuring
 (every example scenario, ``hhc compare``, ``hhc margins``, a 4-case sweep, ``authority``,
-``lti-error``, ``modes`` and ``bode``).  Tolerance: 1e-12 relative plus 1e-14 absolute, round-off
-of a reordered floating-point sum over a 60-revolution simulation, far below any physical change.
+``lti-error``, ``modes`` and ``bode``), with the library versions stored beside them.
+
+Tolerance, with those versions: 1e-12 relative plus 1e-14 absolute, round-off of a reordered
+floating-point sum over a 60-revolution simulation, far below any physical change.  With other
+versions (``make test-min``'s numpy 1.26 / scipy 1.11 and their LAPACK) the same code differs by
+up to 5e-7 relative (measured: the H-34's hover servoflap degrees per 0.1 g, 16.759241 against
+16.759237, from its blade eigenproblem with cond(K) ~ 1e14); there the test holds 1e-5 relative,
+20 x that, still far below any change of the physics or of a controller.
 """
 
 from __future__ import annotations
@@ -22,12 +28,15 @@ def now():
 
 
 STORED = json.loads(golden.STORE.read_text())
+STORED_ENVIRONMENT = STORED.pop(golden.ENVIRONMENT)
+SAME_ENVIRONMENT = golden.environment() == STORED_ENVIRONMENT
+RTOL, ATOL = (1e-12, 1e-14) if SAME_ENVIRONMENT else (1e-5, 1e-12)
 
 
 @pytest.mark.parametrize("name", sorted(STORED))
 def test_result_unchanged(now, name):
     assert name in now
-    diffs = golden.differences(now[name], STORED[name])
+    diffs = golden.differences(now[name], STORED[name], rtol=RTOL, atol=ATOL)
     assert not diffs, "\n".join(diffs[:20])
 
 

@@ -85,6 +85,21 @@ def _run(argv: list[str]) -> object:
     return json.loads(buf.getvalue())
 
 
+#: the libraries whose versions decide round-off (their LAPACK, solvers and defaults)
+LIBRARIES = ("numpy", "scipy", "control", "cvxpy", "clarabel")
+ENVIRONMENT = "__environment__"
+
+
+def environment() -> dict[str, str]:
+    """The versions of :data:`LIBRARIES` installed now (and the Python minor version)."""
+    import importlib.metadata
+    import sys
+
+    out = {name: importlib.metadata.version(name) for name in LIBRARIES}
+    out["python"] = f"{sys.version_info.major}.{sys.version_info.minor}"
+    return out
+
+
 def current() -> dict[str, object]:
     """Every stored command's cleaned JSON output, computed now."""
     import os
@@ -153,10 +168,13 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     now = current()
     if args.write:
+        now[ENVIRONMENT] = environment()
         STORE.write_text(json.dumps(now, indent=1, sort_keys=True) + "\n")
         print(f"wrote {STORE}")
         return 0
-    diffs = differences(now, json.loads(STORE.read_text()))
+    stored = json.loads(STORE.read_text())
+    stored.pop(ENVIRONMENT, None)
+    diffs = differences(now, stored)
     print("\n".join(diffs) or "no differences")
     return 1 if diffs else 0
 
