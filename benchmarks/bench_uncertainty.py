@@ -1,0 +1,108 @@
+"""Uncertainty-set benchmarks (issue 18): the guaranteed bound of one design against one exact
+loop radius evaluation, timed in the same run (model CH-47, mu = 0.2, servoflap, 64
+steps/rev, the alpha 0.5 robust defaults, per-element error +-20 deg x 0.9-1.1).  Run by
+`make bench`; timings are machine-dependent, not asserted in tests.
+
+``python benchmarks/bench_uncertainty.py --table`` also prints the share of random
+per-element models whose exact loop radius is >= 1 (the issue's table) for model CH-47 hover
+swashplate and H-34 mu = 0.3 servoflap.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from _timing import best_and_median, figure
+
+#: (phase bound [deg], gain interval) of the issue's table columns
+TABLE_SETS = ((20.0, (1.0, 1.0)), (30.0, (1.0, 1.0)), (40.0, (1.0, 1.0)), (40.0, (0.9, 1.1)))
+TABLE_CASES = (("ch47-model", 0.0, "swashplate"), ("h34", 0.3, "servoflap"))
+
+
+def _plant(rotor: str, mu: float, actuators: str):
+    from hhc.core.discrete import discretize
+    from hhc.core.plant import make_plant
+    from hhc.models import FlightCondition
+
+    return discretize(make_plant(rotor, FlightCondition(mu), actuators=actuators), 64)
+
+
+def run() -> dict:
+    from hhc.analysis.loop import design_update_map, steady_tmatrix
+    from hhc.analysis.loop_design import robust_default_design
+    from hhc.analysis.uncertainty import PerElementUncertainty, guaranteed_radius, worst_case
+
+    dp = _plant("ch47-model", 0.2, "servoflap")
+    T = steady_tmatrix(dp)
+    design = robust_default_design(T)
+    uset = PerElementUncertainty(20.0, (0.9, 1.1))
+    rho_best, rho_med = best_and_median(lambda: design_update_map(dp, design, T).radius, 20)
+    wc = worst_case(dp, design, uset)
+    bound_best, bound_med = best_and_median(
+        lambda: guaranteed_radius(dp, design, uset, lower=wc.radius), 2
+    )
+    wc_best, _ = best_and_median(lambda: worst_case(dp, design, uset), 2)
+    gb = guaranteed_radius(dp, design, uset, lower=wc.radius)
+    return {
+        "exact_radius_ms": rho_best * 1e3,
+        "guaranteed_bound_s": bound_best,
+        "ratio_bound_over_radius": bound_best / rho_best,
+        "ratio_bound_target": 50.0,
+        "worst_case_s": wc_best,
+        "worst_radius_found": wc.radius,
+        "guaranteed_radius": gb.radius,
+        "gap": gb.radius / wc.radius - 1.0,
+        "circles_tested": gb.solves,
+        "arcs_evaluated": gb.samples,
+        "exact_radius_median_ms": rho_med * 1e3,
+        "guaranteed_bound_median_s": bound_med,
+    }
+
+
+def figures(r: dict) -> list[dict]:
+    """The headline figure (ratio to one exact radius evaluation in the same run)."""
+    return [
+        figure(
+            "guaranteed bound over a per-element set (+-20 deg x 0.9-1.1)",
+            r["guaranteed_bound_s"],
+            "s",
+            baseline=r["exact_radius_ms"] * 1e-3,
+            baseline_label="one exact loop radius evaluation",
+            target=50.0,
+            note=f"bounds {r['worst_radius_found']:.4f} / {r['guaranteed_radius']:.4f}",
+        )
+    ]
+
+
+def share_table(n: int = 2000, seed: int = 0) -> list[dict]:
+    """Share of ``n`` random per-element models (phase and gain uniform per element) with an
+    exact loop radius >= 1, for the alpha 0.5 defaults, per case and set of the issue."""
+    import numpy as np
+
+    from hhc.analysis.loop import steady_tmatrix
+    from hhc.analysis.loop_design import robust_default_design
+    from hhc.analysis.uncertainty import PerElementUncertainty, sampled_radii
+
+    rows = []
+    for rotor, mu, act in TABLE_CASES:
+        dp = _plant(rotor, mu, act)
+        T = steady_tmatrix(dp)
+        design = robust_default_design(T)
+        row = {"rotor": rotor, "mu": mu, "actuators": act, "cond_T": float(np.linalg.cond(T))}
+        for phase, gain in TABLE_SETS:
+            r = sampled_radii(
+                dp, design, PerElementUncertainty(phase, gain).sample(T, n, seed=seed)
+            )
+            key = f"+-{phase:g} deg" + ("" if gain == (1.0, 1.0) else f" x {gain[0]:g}-{gain[1]:g}")
+            row[key] = float(np.mean(r >= 1.0))
+        rows.append(row)
+    return rows
+
+
+if __name__ == "__main__":
+    if "--table" in sys.argv:
+        for row in share_table():
+            print(row)
+    else:
+        for k, v in run().items():
+            print(f"{k:>38s}: {v:.4g}")

@@ -1,0 +1,1541 @@
+"""T-matrix uncertainty sets of the HHC loop: worst case found and guaranteed bound.
+
+The exact per-update map of the lifted sampled-data HHC loop (:mod:`hhc.analysis.loop`) is
+
+    xi+ = A xi + B u,    z = Cx xi + Cu u,    u+ = u + alpha du,
+    du  = argmin (z + T_hat du)' Wz (z + T_hat du) + (u + du)' Wu (u + du) + du' Wdu du,
+
+with the true plant ``(A, B, Cx, Cu)`` and the controller model ``T_hat``.  A model error
+therefore enters **through the controller gain built on the model**, not through the plant:
+the rotor is what it is, the controller's ``K(T_hat), Ku(T_hat)`` are not.  Three sets of
+models are declared here, each as a frozen dataclass that validates its fields, samples models
+(seeded) and gives its vertices where it has finitely many:
+
+* :class:`UniformUncertainty`: ``T_hat = g e^{j phi} T`` for the whole T (today's set),
+  ``|phi| <= phase_deg``, ``g in [g1, g2]``;
+* :class:`PerElementUncertainty`: ``T_hat_ij = g_ij e^{j phi_ij} T_ij`` for each complex element
+  (output x input harmonic pair, the 2 x 2 cos/sin block of :mod:`hhc.conventions`), each
+  within its own ``+-phi`` and ``[g1, g2]`` (scalars, or one value per element);
+* :class:`NormBoundedUncertainty`: the true T is the model times an input-multiplicative
+  error, ``T = T_hat (I + Delta)``, ``||Delta||_2 <= delta``, i.e. ``T_hat = T (I + Delta)^-1``.
+
+Worst case found (a lower bound)
+--------------------------------
+:func:`worst_case` samples models of the set (random interior points and random vertices),
+computes the exact radius of each, and climbs from the largest few by projected gradient
+ascent on the set's parameters (the derivative of the dominant eigenvalue
+``d lambda = y^H dM x / y^H x``, with ``dM`` from the gains of the perturbed models).  The
+returned radius is attained by the returned model: a lower bound of the supremum.
+
+Guaranteed bound (an upper bound), derivation
+---------------------------------------------
+Write the model as a centre plus a structured error, ``T_hat = Tc + E``.  For a complex
+scalar ``c = g e^{j phi}`` the set ``{g e^{j phi}: |phi| <= phi_m, g in [g1, g2]}`` lies in a
+disc ``|c - c0| <= r`` (real centre ``c0``, the smallest such disc, :func:`enclosing_disc`); in
+the real layout ``c`` is the 2 x 2 block ``D(c) = Re c I + Im c J``, ``J = [[0, 1], [-1, 0]]``.
+Per element, ``E = L diag(D(delta_k)) R`` (``L`` holds the element blocks ``T_ij`` in their
+output rows, ``R`` selects their input columns), ``|delta_k| <= r_k``; uniformly,
+``E = T (I_m (x) D(delta))`` with one ``delta``.  With ``Wu = kappa Wu_r``, ``Wdu = kappa Wdu_r``
+(``kappa`` = 1 for absolute weights, ``trace(T_hat' Wz T_hat) / 2m`` for relative ones, whose
+range over the set is bounded and written ``kappa = kc + kd d_k``, ``|d_k| <= 1``), the
+normal equations of the increment are
+
+    (Tc + E)' Wz (z + Tc du + E du) + kappa (Wu_r (u + du) + Wdu_r du) = 0.
+
+Pull the error out: ``w1 = E du``, ``q2 = Wz (z + Tc du + w1)``, ``w2 = E' q2``,
+``q3 = Wu_r (u + du) + Wdu_r du``, ``w3 = kd d_k q3``; then
+
+    Hc du = -(Tc' Wz z + kc Wu_r u + Tc' Wz w1 + w2 + w3),   Hc = Tc' Wz Tc + kc (Wu_r + Wdu_r),
+
+which is affine in the loop state and in ``w``: the loop is a linear fractional transformation
+of the error.  ``E'`` carries ``D(delta)' = D(conj delta) = P D(delta) P`` with
+``P = diag(1, -1)``, so each ``delta_k`` appears as the *repeated* block ``I_2 (x) D(delta_k)``
+(``E du`` and ``E' q2``), uniformly as ``I_2m (x) D(delta)``.  Every such block satisfies, for
+any ``S = X (x) I_2 + Y (x) J >= 0`` (``X`` symmetric, ``Y`` skew), the quadratic constraint
+``r^2 q' S q - w' S w = (r^2 - |delta|^2) q' S q >= 0`` (``S`` commutes with the block and
+``D' D = |delta|^2 I``); the real scalar ``d_k`` satisfies ``q' X q - w' X w >= 0`` and
+``q' G w + w' G' q = 0`` for ``X >= 0``, ``G`` skew.  For the norm-bounded set, ``v = (I +
+Delta)^-1 du`` gives ``T_hat du = T v`` and, after multiplying the normal equations by
+``(I + Delta)'``, the same form with ``w1 = Delta v``, ``w2 = Delta' a`` (``a`` the weighted
+command terms; absent when ``Wu = Wdu = 0``), two full blocks with ``||w|| <= delta ||q||``.
+
+With ``s = [xi; u]`` the loop is ``s+ = A s + B w``, ``q = C s + D w``, ``w = Delta q`` (every
+block scaled to norm 1), with the exact lifted plant (no reduction).  Certificate for a radius
+``rho`` (:class:`_Certificate`): in ``M(z) = C (zI - A)^-1 B + D`` every real 2 x 2 block
+``D(delta)`` is ``U diag(delta, conj delta) U^H`` with a fixed unitary ``U``, so the error is
+a diagonal of complex scalars (relaxed to independent ones; a full block for the norm set).
+If ``rho(A) < rho``, ``I - D Delta`` is invertible for every ``Delta`` (the scaled gain of
+``D`` is below 1) and ``sigma_max(Dq M(z) Dw^-1) < 1`` on the whole circle ``|z| = rho`` for
+some D-scales (which commute with the structure; one per scalar or full block, chosen per
+point), then ``det(I - M(z) Delta) != 0`` on the circle for every ``tau Delta``,
+``0 <= tau <= 1``; the closed-loop eigenvalues move continuously with ``tau`` from inside
+``rho`` and never cross it, so **every model of the set has a loop radius below rho**
+(Zhou, Doyle, Glover 1996, Ch. 11; real systems: the upper half circle suffices).  The circle
+is covered, not sampled: on an arc with midpoint ``z_c`` and the D-scales of ``z_c``, the
+modal form ``M(z) = sum_i R_i / (z - lambda_i) + D`` bounds the change of the scaled gain by
+``h sum_i ||R_i|| / (d_i |z_c - lambda_i|)`` (``h`` the arc's half chord, ``d_i`` a lower
+bound of the distance from ``lambda_i`` to the arc), and arcs that fail only by that term are
+halved.  :func:`guaranteed_radius` bisects ``rho``; :func:`guaranteed_phase_tolerance`
+bisects the per-element (or uniform) phase bound for which ``rho = 1`` passes.
+
+Conservatism: the disc contains models outside the set (gains below ``g1`` and above ``g2``
+near its rim), a repeated ``delta`` (the uniform set; ``E`` and ``E'``) and ``conj delta`` are
+relaxed to independent complex scalars with diagonal scalings, and relative weights take
+``kappa`` independent of ``delta``.  It is smallest for the per-element and norm-bounded
+sets with a square model (one appearance per element) and largest for the uniform set.
+
+References
+----------
+Zhou, K., Doyle, J. C., Glover, K., "Robust and Optimal Control", Prentice Hall, 1996
+(balanced truncation, Ch. 7; linear fractional transformations and D-scalings, Ch. 10-11).
+Packard, A., Doyle, J., "The complex structured singular value", Automatica 29(1), 1993
+(D-scaled upper bound, balancing).
+"""
+
+from __future__ import annotations
+
+import abc
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.linalg as sla
+from numpy.typing import ArrayLike, NDArray
+
+from hhc._validation import check_int, check_real
+from hhc.analysis.loop import HHCDesign, LiftedLoopPlant, lift_plant, model_gains, steady_tmatrix
+from hhc.errors import InputError
+
+FloatArray = NDArray[np.float64]
+
+__all__ = [
+    "GuaranteedBound",
+    "NormBoundedUncertainty",
+    "PerElementUncertainty",
+    "SetWorstCase",
+    "UncertaintyReport",
+    "UncertaintySet",
+    "UniformUncertainty",
+    "analyze_uncertainty",
+    "enclosing_disc",
+    "guaranteed_phase_tolerance",
+    "guaranteed_radius",
+    "sampled_radii",
+    "worst_case",
+]
+
+_J = np.array([[0.0, 1.0], [-1.0, 0.0]])
+_P2 = np.diag([1.0, -1.0])
+#: largest number of vertices :meth:`UncertaintySet.vertices` enumerates
+MAX_VERTICES = 4096
+
+
+# ----------------------------------------------------------------------------------------------
+# helpers
+# ----------------------------------------------------------------------------------------------
+def _tmatrix(T: ArrayLike) -> FloatArray:
+    arr = np.asarray(T, dtype=float)
+    if arr.ndim != 2 or arr.shape[0] % 2 or arr.shape[1] % 2 or arr.size == 0:
+        raise InputError(f"T must be a (2p, 2m) array; got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError("T must be finite; got NaN or inf")
+    return arr
+
+
+def _gain_pair(name: str, value: Any) -> tuple[float, float]:
+    try:
+        g1, g2 = (float(g) for g in value)
+    except (TypeError, ValueError) as exc:
+        raise InputError(
+            f"{name} must be a pair (g1, g2) with 0 < g1 <= g2; got {value!r}"
+        ) from exc
+    if not (0.0 < g1 <= g2 < math.inf):
+        raise InputError(f"{name} must be a pair (g1, g2) with 0 < g1 <= g2; got {value!r}")
+    return g1, g2
+
+
+def _element_blocks(T: FloatArray, c: NDArray) -> FloatArray:
+    """Models with element (i, j) equal to ``c[..., i, j] T_ij`` (complex c), (..., 2p, 2m)."""
+    p2, m2 = T.shape
+    c = np.asarray(c, dtype=complex)
+    D = np.empty((*c.shape, 2, 2))
+    D[..., 0, 0] = D[..., 1, 1] = c.real
+    D[..., 0, 1] = c.imag
+    D[..., 1, 0] = -c.imag
+    Tb = T.reshape(p2 // 2, 2, m2 // 2, 2).transpose(0, 2, 1, 3)  # (p, m, 2, 2)
+    out = Tb @ D  # (..., p, m, 2, 2)
+    lead = out.shape[:-4]
+    return out.swapaxes(-3, -2).reshape(*lead, p2, m2)
+
+
+def enclosing_disc(phase_deg: float, gain: tuple[float, float]) -> tuple[float, float]:
+    """The disc ``|c - c0| <= r`` (real centre) containing ``{g e^{j phi}: |phi| <= phase_deg,
+    g in [g1, g2]}`` with the smallest relative radius ``r / c0``.
+
+    The relative radius is what the certificate sees (``T_hat = c0 T (1 + delta / c0)``); a
+    disc of small ``r`` but small ``c0`` would reach towards a singular model.  For
+    ``c0 > 0`` the farthest point of the set is a corner ``g_i e^{+-j phi_m}``, so
+    ``r(c0) = max_i |g_i e^{j phi_m} - c0|``; ``|g e^{j phi_m} - c0| / c0`` is smallest at
+    ``c0 = g / cos phi_m``, and the maximum of the two is smallest at one of those or at the
+    equidistant ``c0 = (g1 + g2) / (2 cos phi_m)``.
+
+    Parameters
+    ----------
+    phase_deg : float
+        Phase bound in [0, 90) degrees.
+    gain : (float, float)
+        Gain interval ``0 < g1 <= g2``.
+
+    Returns
+    -------
+    (float, float)
+        Centre ``c0`` and radius ``r`` (rounded up by a few ulps).
+    """
+    ph = math.radians(check_real("phase_deg", phase_deg, lo=0.0, hi=89.999999))
+    g1, g2 = _gain_pair("gain", gain)
+    corners = [g * complex(math.cos(ph), math.sin(ph)) for g in (g1, g2)]
+
+    def radius(c0: float) -> float:
+        return max(abs(z - c0) for z in corners)
+
+    cands = [g1 / math.cos(ph), g2 / math.cos(ph), (g1 + g2) / (2.0 * math.cos(ph))]
+    best = min(cands, key=lambda c: radius(c) / c)
+    return float(best), float(radius(best)) * (1.0 + 1e-12) + 1e-15
+
+
+# ----------------------------------------------------------------------------------------------
+# uncertainty sets
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class _Lft:
+    """A set written as ``T_hat = Tc + E`` (additive blocks) or ``T (I + Delta)^-1``."""
+
+    kind: str  # "additive" or "input"
+    Tc: FloatArray  # centre model (additive) or the nominal T (input)
+    L: FloatArray  # (2p, 2N) element blocks (additive), unused for "input"
+    R: FloatArray  # (2N, 2m) input selection (additive)
+    radii: FloatArray  # (N,) disc radius of each complex block (additive) or (1,) delta
+    groups: tuple[tuple[int, ...], ...]  # complex blocks sharing one delta (additive)
+    kappa_range: tuple[float, float]  # range of trace(T_hat' Wz T_hat) / 2m over the set
+
+
+class UncertaintySet(abc.ABC):
+    """A set of controller models around a nominal T-matrix (module docstring).
+
+    Subclasses give the parameters of a model (:meth:`models`), their feasible set
+    (:meth:`project`), random samples, vertices and the linear-fractional description the
+    guaranteed bound uses.
+    """
+
+    @abc.abstractmethod
+    def n_params(self, T: ArrayLike) -> int:
+        """Number of real parameters of a model of the set around ``T``.
+
+        Parameters
+        ----------
+        T : array_like, shape (2p, 2m)
+            Nominal T-matrix (g units per degree).
+        """
+
+    @abc.abstractmethod
+    def models(self, T: ArrayLike, params: ArrayLike) -> FloatArray:
+        """Models of the set for a stack of parameter vectors.
+
+        Parameters
+        ----------
+        T : array_like, shape (2p, 2m)
+            Nominal T-matrix.
+        params : array_like, shape (N, n_params)
+            Parameter vectors (see the subclass).
+
+        Returns
+        -------
+        numpy.ndarray, shape (N, 2p, 2m)
+        """
+
+    @abc.abstractmethod
+    def project(self, T: ArrayLike, params: ArrayLike) -> FloatArray:
+        """The nearest feasible parameters (per row).
+
+        Parameters
+        ----------
+        T : array_like, shape (2p, 2m)
+            Nominal T-matrix.
+        params : array_like, shape (N, n_params)
+            Parameter vectors.
+        """
+
+    @abc.abstractmethod
+    def param_scale(self, T: ArrayLike) -> FloatArray:
+        """Typical size of each parameter (for steps of the ascent), (n_params,).
+
+        Parameters
+        ----------
+        T : array_like, shape (2p, 2m)
+            Nominal T-matrix.
+        """
+
+    @abc.abstractmethod
+    def sample_params(self, T: ArrayLike, n: int, rng: np.random.Generator) -> FloatArray:
+        """``n`` random parameter vectors of the set.
+
+        Parameters
+        ----------
+        T : array_like, shape (2p, 2m)
+            Nominal T-matrix.
+        n : int
+            Number of samples.
+        rng : numpy.random.Generator
+            Random source.
+        """
+
+    def vertex_params(self, T: ArrayLike) -> FloatArray:
+        """All vertices of the set, (V, n_params).
+
+        Parameters
+        ----------
+        T : array_like, shape (2p, 2m)
+            Nominal T-matrix.
+
+        Raises
+        ------
+        InputError
+            If the set has no finite vertex set or more than ``MAX_VERTICES``.
+        """
+        raise InputError(f"{type(self).__name__} has no finite set of vertices; use sample()")
+
+    def random_vertex_params(self, T: ArrayLike, n: int, rng: np.random.Generator) -> FloatArray:
+        """``n`` random vertices (default: random samples pushed to the boundary).
+
+        Parameters
+        ----------
+        T : array_like, shape (2p, 2m)
+            Nominal T-matrix.
+        n : int
+            Number of vertices.
+        rng : numpy.random.Generator
+            Random source.
+        """
+        return self.sample_params(T, n, rng)
+
+    def sample(self, T: ArrayLike, n: int = 100, *, seed: int = 0) -> FloatArray:
+        """``n`` random models of the set (seeded).
+
+        Parameters
+        ----------
+        T : array_like, shape (2p, 2m)
+            Nominal T-matrix (g units per degree).
+        n : int
+            Number of models (>= 1).
+        seed : int
+            Seed of the random draw.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n, 2p, 2m)
+        """
+        T0 = _tmatrix(T)
+        n = check_int("n", n, 1)
+        return self.models(T0, self.sample_params(T0, n, np.random.default_rng(seed)))
+
+    def vertices(self, T: ArrayLike) -> FloatArray:
+        """The models at the vertices of the set.
+
+        Parameters
+        ----------
+        T : array_like, shape (2p, 2m)
+            Nominal T-matrix.
+
+        Returns
+        -------
+        numpy.ndarray, shape (V, 2p, 2m)
+        """
+        T0 = _tmatrix(T)
+        return self.models(T0, self.vertex_params(T0))
+
+    @abc.abstractmethod
+    def _lft(self, T: FloatArray, Wz: FloatArray) -> _Lft:
+        """The linear-fractional description (module docstring)."""
+
+    @abc.abstractmethod
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-friendly fields, with the set's ``kind``."""
+
+
+def _elementwise(name: str, value: Any, shape: tuple[int, ...]) -> FloatArray:
+    arr = np.asarray(value, dtype=float)
+    try:
+        return np.broadcast_to(arr, shape).copy()
+    except ValueError as exc:
+        raise InputError(
+            f"{name} must be a scalar or one value per element of T, shape {shape}; got shape "
+            f"{arr.shape}"
+        ) from exc
+
+
+def _kappa_range(T: FloatArray, Wz: FloatArray, gmin: FloatArray, gmax: FloatArray) -> tuple:
+    """Range of ``kappa = trace(T_hat' Wz T_hat) / 2m`` when element ``k`` is scaled by a
+    factor of modulus in ``[gmin_k, gmax_k]`` (exact for a diagonal Wz, eigenvalue bounds
+    otherwise)."""
+    p2, m2 = T.shape
+    blocks = T.reshape(p2 // 2, 2, m2 // 2, 2)
+    if np.allclose(Wz, np.diag(np.diag(Wz))):
+        w = np.diag(Wz).reshape(p2 // 2, 2)
+        e = np.einsum("iajb,ia->ij", blocks**2, w)  # weighted energy of each element
+        lo_w = hi_w = 1.0
+    else:
+        ev = np.linalg.eigvalsh(0.5 * (Wz + Wz.T))
+        e = np.einsum("iajb->ij", blocks**2)
+        lo_w, hi_w = float(ev[0]), float(ev[-1])
+    m2 = T.shape[1]
+    return lo_w * float(np.sum(e * gmin**2)) / m2, hi_w * float(np.sum(e * gmax**2)) / m2
+
+
+@dataclass(frozen=True, eq=False)
+class PerElementUncertainty(UncertaintySet):
+    """Each complex element of the model off by its own phase and gain (module docstring).
+
+    ``T_hat_ij = g_ij e^{j phi_ij} T_ij`` with ``|phi_ij| <= phase_deg_ij`` and
+    ``g_ij in [gain_ij[0], gain_ij[1]]``.  Parameters of a model: the ``p m`` phases [deg]
+    then the ``p m`` gains, elements in row-major (output, input) order.
+
+    Parameters
+    ----------
+    phase_deg : float or array_like, shape (p, m)
+        Phase bound in [0, 180) degrees, for every element or per element.
+    gain : (float, float) or array_like, shape (p, m, 2)
+        Gain interval ``0 < g1 <= g2``, for every element or per element.
+    """
+
+    phase_deg: Any = 20.0
+    gain: Any = (0.9, 1.1)
+
+    def __post_init__(self) -> None:
+        ph = np.asarray(self.phase_deg, dtype=float)
+        if not np.all(np.isfinite(ph)) or np.any(ph < 0) or np.any(ph >= 180.0):
+            raise InputError(f"phase_deg must be in [0, 180) degrees; got {self.phase_deg!r}")
+        g = np.asarray(self.gain, dtype=float)
+        if g.ndim == 0 or g.shape[-1] != 2:
+            raise InputError(
+                f"gain must be a pair (g1, g2) or one pair per element; got {self.gain!r}"
+            )
+        if not (
+            np.all(np.isfinite(g)) and np.all(g[..., 0] > 0) and np.all(g[..., 0] <= g[..., 1])
+        ):
+            raise InputError(f"gain must be pairs (g1, g2) with 0 < g1 <= g2; got {self.gain!r}")
+        object.__setattr__(self, "phase_deg", float(ph) if ph.ndim == 0 else ph)
+        object.__setattr__(self, "gain", (float(g[0]), float(g[1])) if g.ndim == 1 else g)
+
+    def bounds(self, T: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Per-element phase bound [deg], lowest and highest gain, each (p, m).
+
+        Parameters
+        ----------
+        T : array_like, shape (2p, 2m)
+            Nominal T-matrix (sets the element count).
+        """
+        T0 = _tmatrix(T)
+        shape = (T0.shape[0] // 2, T0.shape[1] // 2)
+        ph = _elementwise("phase_deg", self.phase_deg, shape)
+        g = _elementwise("gain", self.gain, (*shape, 2))
+        return ph, g[..., 0], g[..., 1]
+
+    def with_phase(self, phase_deg: Any) -> PerElementUncertainty:
+        """The same set with another phase bound.
+
+        Parameters
+        ----------
+        phase_deg : float or array_like
+            New phase bound [deg].
+        """
+        return PerElementUncertainty(phase_deg, self.gain)
+
+    def n_params(self, T: ArrayLike) -> int:
+        T0 = _tmatrix(T)
+        return T0.shape[0] * T0.shape[1] // 2
+
+    def models(self, T: ArrayLike, params: ArrayLike) -> FloatArray:
+        T0 = _tmatrix(T)
+        p, m = T0.shape[0] // 2, T0.shape[1] // 2
+        x = np.atleast_2d(np.asarray(params, dtype=float))
+        ph = np.radians(x[:, : p * m]).reshape(-1, p, m)
+        g = x[:, p * m :].reshape(-1, p, m)
+        return _element_blocks(T0, g * np.exp(1j * ph))
+
+    def project(self, T: ArrayLike, params: ArrayLike) -> FloatArray:
+        ph, g1, g2 = self.bounds(T)
+        lo = np.concatenate([-ph.ravel(), g1.ravel()])
+        hi = np.concatenate([ph.ravel(), g2.ravel()])
+        return np.clip(np.atleast_2d(np.asarray(params, dtype=float)), lo, hi)
+
+    def param_scale(self, T: ArrayLike) -> FloatArray:
+        ph, g1, g2 = self.bounds(T)
+        return np.maximum(np.concatenate([2 * ph.ravel(), (g2 - g1).ravel()]), 1e-9)
+
+    def sample_params(self, T: ArrayLike, n: int, rng: np.random.Generator) -> FloatArray:
+        ph, g1, g2 = self.bounds(T)
+        k = ph.size
+        phis = rng.uniform(-1.0, 1.0, (n, k)) * ph.ravel()
+        gs = g1.ravel() + rng.uniform(0.0, 1.0, (n, k)) * (g2 - g1).ravel()
+        return np.hstack([phis, gs])
+
+    def random_vertex_params(self, T: ArrayLike, n: int, rng: np.random.Generator) -> FloatArray:
+        ph, g1, g2 = self.bounds(T)
+        k = ph.size
+        phis = rng.choice([-1.0, 1.0], (n, k)) * ph.ravel()
+        gs = np.where(rng.random((n, k)) < 0.5, g1.ravel(), g2.ravel())
+        return np.hstack([phis, gs])
+
+    def vertex_params(self, T: ArrayLike) -> FloatArray:
+        ph, g1, g2 = self.bounds(T)
+        k = ph.size
+        if 4**k > MAX_VERTICES:
+            raise InputError(
+                f"a per-element set of {k} elements has 4^{k} vertices (more than "
+                f"{MAX_VERTICES}); use sample() or random vertices"
+            )
+        signs = (
+            np.array(np.meshgrid(*([[-1.0, 1.0]] * (2 * k)), indexing="ij")).reshape(2 * k, -1).T
+        )
+        phis = signs[:, :k] * ph.ravel()
+        gs = np.where(signs[:, k:] < 0, g1.ravel(), g2.ravel())
+        return np.hstack([phis, gs])
+
+    def _lft(self, T: FloatArray, Wz: FloatArray) -> _Lft:
+        ph, g1, g2 = self.bounds(T)
+        p, m = ph.shape
+        c0 = np.empty((p, m))
+        r = np.empty((p, m))
+        for i in range(p):
+            for j in range(m):
+                c0[i, j], r[i, j] = enclosing_disc(
+                    float(ph[i, j]), (float(g1[i, j]), float(g2[i, j]))
+                )
+        Tc = _element_blocks(T, c0.astype(complex))
+        N = p * m
+        L = np.zeros((2 * p, 2 * N))
+        R = np.zeros((2 * N, 2 * m))
+        for i in range(p):
+            for j in range(m):
+                k = i * m + j
+                L[2 * i : 2 * i + 2, 2 * k : 2 * k + 2] = T[2 * i : 2 * i + 2, 2 * j : 2 * j + 2]
+                R[2 * k : 2 * k + 2, 2 * j : 2 * j + 2] = np.eye(2)
+        return _Lft(
+            "additive",
+            Tc,
+            L,
+            R,
+            r.ravel(),
+            tuple((k,) for k in range(N)),
+            _kappa_range(T, Wz, g1, g2),
+        )
+
+    def as_dict(self) -> dict[str, Any]:
+        def v(x: Any) -> Any:
+            return (
+                x.tolist() if isinstance(x, np.ndarray) else list(x) if isinstance(x, tuple) else x
+            )
+
+        return {"kind": "per-element", "phase_deg": v(self.phase_deg), "gain": v(self.gain)}
+
+
+@dataclass(frozen=True)
+class UniformUncertainty(UncertaintySet):
+    """One phase and one gain for the whole model, ``T_hat = g e^{j phi} T`` (today's set of
+    :class:`hhc.analysis.loop.ModelUncertainty` without its additive part).
+
+    Parameters of a model: ``(phi [deg], g)``.
+
+    Parameters
+    ----------
+    phase_deg : float
+        Phase bound in [0, 180) degrees.
+    gain : (float, float)
+        Gain interval ``0 < g1 <= g2``.
+    """
+
+    phase_deg: float = 40.0
+    gain: tuple[float, float] = (0.9, 1.1)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "phase_deg", check_real("phase_deg", self.phase_deg, lo=0.0, hi=179.999999)
+        )
+        object.__setattr__(self, "gain", _gain_pair("gain", self.gain))
+
+    def with_phase(self, phase_deg: float) -> UniformUncertainty:
+        """The same set with another phase bound.
+
+        Parameters
+        ----------
+        phase_deg : float
+            New phase bound [deg].
+        """
+        return UniformUncertainty(phase_deg, self.gain)
+
+    def n_params(self, T: ArrayLike) -> int:
+        return 2
+
+    def models(self, T: ArrayLike, params: ArrayLike) -> FloatArray:
+        T0 = _tmatrix(T)
+        x = np.atleast_2d(np.asarray(params, dtype=float))
+        c = x[:, 1] * np.exp(1j * np.radians(x[:, 0]))
+        shape = (T0.shape[0] // 2, T0.shape[1] // 2)
+        return _element_blocks(T0, np.broadcast_to(c[:, None, None], (c.size, *shape)))
+
+    def project(self, T: ArrayLike, params: ArrayLike) -> FloatArray:
+        lo = np.array([-self.phase_deg, self.gain[0]])
+        hi = np.array([self.phase_deg, self.gain[1]])
+        return np.clip(np.atleast_2d(np.asarray(params, dtype=float)), lo, hi)
+
+    def param_scale(self, T: ArrayLike) -> FloatArray:
+        return np.maximum(np.array([2 * self.phase_deg, self.gain[1] - self.gain[0]]), 1e-9)
+
+    def sample_params(self, T: ArrayLike, n: int, rng: np.random.Generator) -> FloatArray:
+        g1, g2 = self.gain
+        return np.column_stack(
+            [rng.uniform(-1, 1, n) * self.phase_deg, g1 + rng.uniform(0, 1, n) * (g2 - g1)]
+        )
+
+    def vertex_params(self, T: ArrayLike) -> FloatArray:
+        ph, (g1, g2) = self.phase_deg, self.gain
+        return np.array([[-ph, g1], [ph, g1], [-ph, g2], [ph, g2]])
+
+    def random_vertex_params(self, T: ArrayLike, n: int, rng: np.random.Generator) -> FloatArray:
+        return self.vertex_params(T)[rng.integers(0, 4, n)]
+
+    def _lft(self, T: FloatArray, Wz: FloatArray) -> _Lft:
+        c0, r = enclosing_disc(self.phase_deg, self.gain)
+        m = T.shape[1] // 2
+        g1, g2 = self.gain
+        shape = (T.shape[0] // 2, m)
+        return _Lft(
+            "additive",
+            c0 * T,
+            T.copy(),
+            np.eye(2 * m),
+            np.full(m, r),
+            (tuple(range(m)),),
+            _kappa_range(T, Wz, np.full(shape, g1), np.full(shape, g2)),
+        )
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"kind": "uniform", "phase_deg": self.phase_deg, "gain": list(self.gain)}
+
+
+@dataclass(frozen=True)
+class NormBoundedUncertainty(UncertaintySet):
+    """Input-multiplicative model error: the true ``T = T_hat (I + Delta)``, ``||Delta||_2 <=
+    delta``, i.e. the models ``T_hat = T (I + Delta)^-1`` (module docstring).
+
+    Parameters of a model: the entries of ``Delta`` (2m x 2m, row-major).  Samples have a
+    Gaussian direction and a spectral norm uniform in ``[0, delta]``; the set has no finite
+    vertex set.
+
+    Parameters
+    ----------
+    delta : float
+        Bound of the spectral norm of ``Delta``, in [0, 1).
+    """
+
+    delta: float = 0.2
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "delta", check_real("delta", self.delta, lo=0.0, hi=0.999999))
+
+    def n_params(self, T: ArrayLike) -> int:
+        return _tmatrix(T).shape[1] ** 2
+
+    def models(self, T: ArrayLike, params: ArrayLike) -> FloatArray:
+        T0 = _tmatrix(T)
+        m2 = T0.shape[1]
+        D = np.atleast_2d(np.asarray(params, dtype=float)).reshape(-1, m2, m2)
+        # T_hat = T (I + D)^-1  <=>  T_hat' = (I + D)^-T T'
+        return np.swapaxes(np.linalg.solve(np.swapaxes(np.eye(m2) + D, 1, 2), T0.T[None]), 1, 2)
+
+    def project(self, T: ArrayLike, params: ArrayLike) -> FloatArray:
+        m2 = _tmatrix(T).shape[1]
+        D = np.atleast_2d(np.asarray(params, dtype=float)).reshape(-1, m2, m2)
+        U, s, Vt = np.linalg.svd(D)
+        return ((U * np.minimum(s, self.delta)[:, None, :]) @ Vt).reshape(D.shape[0], -1)
+
+    def param_scale(self, T: ArrayLike) -> FloatArray:
+        return np.full(self.n_params(T), max(self.delta, 1e-9))
+
+    def sample_params(self, T: ArrayLike, n: int, rng: np.random.Generator) -> FloatArray:
+        m2 = _tmatrix(T).shape[1]
+        G = rng.standard_normal((n, m2, m2))
+        G /= np.linalg.norm(G, 2, axis=(1, 2))[:, None, None]
+        return (G * (self.delta * rng.uniform(0, 1, n))[:, None, None]).reshape(n, -1)
+
+    def random_vertex_params(self, T: ArrayLike, n: int, rng: np.random.Generator) -> FloatArray:
+        m2 = _tmatrix(T).shape[1]
+        G = rng.standard_normal((n, m2, m2))
+        U, _, Vt = np.linalg.svd(G)
+        return (self.delta * U @ Vt).reshape(n, -1)
+
+    def _lft(self, T: FloatArray, Wz: FloatArray) -> _Lft:
+        d = self.delta
+        # ||Wz^1/2 T X||_F between sigma_min(X) and sigma_max(X) times ||Wz^1/2 T||_F
+        k0 = float(np.trace(T.T @ Wz @ T)) / T.shape[1]
+        return _Lft(
+            "input",
+            T.copy(),
+            np.zeros((0, 0)),
+            np.zeros((0, 0)),
+            np.array([d]),
+            (),
+            (k0 / (1.0 + d) ** 2, k0 / (1.0 - d) ** 2),
+        )
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"kind": "norm", "delta": self.delta}
+
+
+# ----------------------------------------------------------------------------------------------
+# exact radii and their gradient
+# ----------------------------------------------------------------------------------------------
+def _lift(plant: Any, design: HHCDesign) -> LiftedLoopPlant:
+    return lift_plant(
+        plant,
+        settle_revs=design.settle_revs,
+        update_every=design.update_every,
+        average=design.average,
+    )
+
+
+def _maps(lp: LiftedLoopPlant, K: FloatArray, Ku: FloatArray, alpha: float) -> FloatArray:
+    N = K.shape[0]
+    n, m2 = lp.n_states, lp.n_inputs
+    M = np.empty((N, n + m2, n + m2))
+    M[:, :n, :n] = lp.A
+    M[:, :n, n:] = lp.B
+    M[:, n:, :n] = -alpha * (K @ lp.Cx)
+    M[:, n:, n:] = np.eye(m2) - alpha * (K @ lp.Cu + Ku)
+    return M
+
+
+def _radii(
+    lp: LiftedLoopPlant, design: HHCDesign, models: FloatArray, chunk: int = 256
+) -> FloatArray:
+    out = np.empty(models.shape[0])
+    for a in range(0, models.shape[0], chunk):
+        K, Ku = model_gains(design, models[a : a + chunk])
+        out[a : a + chunk] = np.max(
+            np.abs(np.linalg.eigvals(_maps(lp, K, Ku, design.alpha))), axis=1
+        )
+    return out
+
+
+def sampled_radii(plant: Any, design: HHCDesign, models: ArrayLike) -> FloatArray:
+    """Exact loop radius per update for each of a stack of controller models.
+
+    Parameters
+    ----------
+    plant : DiscretePlant (or any plant with lifted maps)
+    design : HHCDesign
+    models : array_like, shape (N, 2p, 2m)
+        Controller models (g units per degree), e.g. ``uset.sample(T, 200)``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N,)
+    """
+    _check_design(design)
+    lp = _lift(plant, design)
+    Ms = np.asarray(models, dtype=float)
+    if Ms.ndim != 3 or Ms.shape[1:] != (lp.n_outputs, lp.n_inputs):
+        raise InputError(
+            f"models must have shape (N, {lp.n_outputs}, {lp.n_inputs}); got shape {Ms.shape}"
+        )
+    return _radii(lp, design, Ms)
+
+
+def _radius_and_gradient(
+    lp: LiftedLoopPlant, design: HHCDesign, uset: UncertaintySet, T: FloatArray, x: FloatArray
+) -> tuple[float, FloatArray]:
+    """Radius at parameters ``x`` and its gradient (dominant-eigenvalue derivative, gains of
+    the perturbed models by forward differences)."""
+    n = lp.n_states
+    scale = uset.param_scale(T)
+    h = 1e-6 * scale
+    X = np.vstack([x, x + np.diag(h)])
+    K, Ku = model_gains(design, uset.models(T, X))
+    M = _maps(lp, K[:1], Ku[:1], design.alpha)[0]
+    w, vl, vr = sla.eig(M, left=True, right=True)
+    i = int(np.argmax(np.abs(w)))
+    lam, y, v = w[i], vl[:, i], vr[:, i]
+    rho = float(abs(lam))
+    x1, x2, y2 = v[:n], v[n:], y[n:]
+    s = lp.Cx @ x1 + lp.Cu @ x2
+    dK = (K[1:] - K[0]) / h[:, None, None]
+    dKu = (Ku[1:] - Ku[0]) / h[:, None, None]
+    dlam = -design.alpha * (y2.conj() @ (dK @ s + dKu @ x2).T) / (y.conj() @ v)
+    grad = (np.conj(lam) * dlam).real / rho if rho > 0 else np.zeros_like(x)
+    return rho, grad
+
+
+def _ascend(
+    lp: LiftedLoopPlant,
+    design: HHCDesign,
+    uset: UncertaintySet,
+    T: FloatArray,
+    x0: FloatArray,
+    iterations: int,
+) -> tuple[float, FloatArray, int]:
+    """Projected gradient ascent of the radius in parameters scaled by ``param_scale``."""
+    scale = uset.param_scale(T)
+    x = uset.project(T, x0)[0]
+    rho, g = _radius_and_gradient(lp, design, uset, T, x)
+    count = 1
+    step = 0.25
+    for _ in range(iterations):
+        gs = g * scale
+        norm = float(np.linalg.norm(gs))
+        if norm == 0.0:
+            break
+        trial = uset.project(T, x + step * scale * gs / norm)[0]
+        rho_t, g_t = _radius_and_gradient(lp, design, uset, T, trial)
+        count += 1
+        if rho_t > rho:
+            x, rho, g = trial, rho_t, g_t
+            step = min(2.0 * step, 1.0)
+        else:
+            step *= 0.5
+            if step < 1e-3:
+                break
+    return rho, x, count
+
+
+# ----------------------------------------------------------------------------------------------
+# worst case found
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class SetWorstCase:
+    """Largest loop radius found over an uncertainty set (a lower bound of the supremum).
+
+    Attributes
+    ----------
+    radius : float
+        Radius per update of the returned model (exact for it).
+    model : numpy.ndarray, shape (2p, 2m)
+        The model that attains it (g units per degree).
+    params : numpy.ndarray
+        Its parameters in the set (see the set's class).
+    sampled_max : float
+        Largest radius among the random samples alone.
+    nominal_radius : float
+        Radius with the exact model.
+    period : int
+        Revolutions per update.
+    evaluations : int
+        Loops whose radius was computed.
+    share_divergent : float
+        Share of the random interior samples with radius >= 1.
+    """
+
+    radius: float
+    model: FloatArray
+    params: FloatArray
+    sampled_max: float
+    nominal_radius: float
+    period: int
+    evaluations: int
+    share_divergent: float
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-friendly fields."""
+        return {
+            "radius": self.radius,
+            "model": self.model.tolist(),
+            "sampled_max": self.sampled_max,
+            "nominal_radius": self.nominal_radius,
+            "period_revs": self.period,
+            "evaluations": self.evaluations,
+            "share_divergent": self.share_divergent,
+        }
+
+
+def _check_design(design: Any) -> None:
+    if not isinstance(design, HHCDesign):
+        raise InputError(f"design must be an HHCDesign; got {type(design).__name__}")
+
+
+def _check_set(uset: Any) -> None:
+    if not isinstance(uset, UncertaintySet):
+        raise InputError(
+            "uncertainty must be a UniformUncertainty, PerElementUncertainty or "
+            f"NormBoundedUncertainty; got {type(uset).__name__}"
+        )
+
+
+def _nominal(plant: Any, lp: LiftedLoopPlant, T: ArrayLike | None) -> FloatArray:
+    if T is None:
+        return steady_tmatrix(plant)
+    T0 = _tmatrix(T)
+    if T0.shape != (lp.n_outputs, lp.n_inputs):
+        raise InputError(f"T must have shape {(lp.n_outputs, lp.n_inputs)}; got shape {T0.shape}")
+    return T0
+
+
+def worst_case(
+    plant: Any,
+    design: HHCDesign,
+    uncertainty: UncertaintySet,
+    T: ArrayLike | None = None,
+    *,
+    n_samples: int = 200,
+    n_starts: int = 3,
+    iterations: int = 25,
+    seed: int = 0,
+) -> SetWorstCase:
+    """Worst loop radius found over an uncertainty set: samples plus local ascent.
+
+    ``n_samples`` random models of the set and as many random vertices are evaluated on the
+    exact map; from the ``n_starts`` largest, projected gradient ascent on the set's
+    parameters (module docstring).
+
+    Parameters
+    ----------
+    plant : DiscretePlant (or any plant with lifted maps)
+    design : HHCDesign
+    uncertainty : UncertaintySet
+    T : array_like, shape (2p, 2m), optional
+        Nominal model (default the plant's steady T-matrix), g units per degree.
+    n_samples : int
+        Random interior samples (and random vertices), >= 1.
+    n_starts : int
+        Starts of the ascent (>= 0).
+    iterations : int
+        Ascent steps per start (>= 1).
+    seed : int
+        Seed of the samples.
+
+    Returns
+    -------
+    SetWorstCase
+    """
+    _check_design(design)
+    _check_set(uncertainty)
+    n_samples = check_int("n_samples", n_samples, 1)
+    n_starts = check_int("n_starts", n_starts, 0)
+    iterations = check_int("iterations", iterations, 1)
+    lp = _lift(plant, design)
+    T0 = _nominal(plant, lp, T)
+    rng = np.random.default_rng(seed)
+    X_in = uncertainty.sample_params(T0, n_samples, rng)
+    X_v = uncertainty.random_vertex_params(T0, n_samples, rng)
+    X = np.vstack([X_in, X_v])
+    r = _radii(lp, design, uncertainty.models(T0, X))
+    count = r.size
+    share = float(np.mean(r[:n_samples] >= 1.0))
+    sampled_max = float(r.max())
+    best_i = int(np.argmax(r))
+    best_rho, best_x = float(r[best_i]), X[best_i]
+    for i in np.argsort(-r)[:n_starts]:
+        rho, x, c = _ascend(lp, design, uncertainty, T0, X[i], iterations)
+        count += c
+        if rho > best_rho:
+            best_rho, best_x = rho, x
+    model = uncertainty.models(T0, best_x[None])[0]
+    best_rho = float(_radii(lp, design, model[None])[0])  # exact at the returned model
+    nominal = float(_radii(lp, design, T0[None])[0])
+    return SetWorstCase(
+        radius=max(best_rho, sampled_max) if best_rho < sampled_max else best_rho,
+        model=model if best_rho >= sampled_max else uncertainty.models(T0, X[best_i][None])[0],
+        params=best_x if best_rho >= sampled_max else X[best_i],
+        sampled_max=sampled_max,
+        nominal_radius=nominal,
+        period=lp.period,
+        evaluations=count + 2,
+        share_divergent=share,
+    )
+
+
+# ----------------------------------------------------------------------------------------------
+# guaranteed bound: structured small gain on the linear fractional loop
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class _Block:
+    kind: str  # "complex" (repeated complex scalar), "real" (repeated real scalar), "full"
+    q: tuple[int, ...]  # rows of q (after permutation: contiguous)
+    w: tuple[int, ...]
+
+
+@dataclass(frozen=True, eq=False)
+class _LoopLft:
+    """``s+ = A s + B w``, ``q = C s + D w``, ``w = Delta q`` with unit-bounded blocks."""
+
+    A: FloatArray
+    B: FloatArray
+    C: FloatArray
+    D: FloatArray
+    blocks: tuple[_Block, ...]
+    order: int  # plant states
+
+
+def _square(w: ArrayLike, n: int) -> FloatArray:
+    """A design weight (validated scalar or matrix by HHCDesign) as an (n, n) matrix."""
+    W = np.asarray(w, dtype=float)
+    return W if W.ndim == 2 else float(W) * np.eye(n)
+
+
+def _loop_lft(lp: LiftedLoopPlant, design: HHCDesign, lft: _Lft) -> _LoopLft:
+    """The loop of ``design`` on the lifted plant with the model error pulled out (module
+    docstring), blocks normalised to norm 1 and made contiguous."""
+    Ar, Br, Cr = lp.A, lp.B, lp.Cx
+    nr, m2, p2 = Ar.shape[0], lp.n_inputs, lp.n_outputs
+    ns = nr + m2
+    Wz = _square(design.wz, p2)
+    Wur, Wdur = _square(design.wu, m2), _square(design.wdu, m2)
+    T = lft.Tc
+    if design.relative:
+        lo, hi = lft.kappa_range
+        kc, kd = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    else:
+        kc, kd = 1.0, 0.0
+    has_w = bool(np.any(Wur) or np.any(Wdur))
+    has_k = has_w and kd > 0.0
+    has_t = False  # no plant reduction: the exact lifted plant
+    Es = np.hstack([np.zeros((m2, nr)), np.eye(m2)])  # u from s
+    Zs = np.hstack([Cr, lp.Cu])
+    single = lft.kind == "additive" and not has_w and T.shape[0] == T.shape[1]
+    if lft.kind == "additive":
+        N2 = lft.L.shape[1]
+        sizes = {
+            "w1": N2,
+            "w2": 0 if single else N2,
+            "w3": m2 if has_k else 0,
+            "wt": p2 if has_t else 0,
+        }
+    else:
+        sizes = {
+            "w1": m2,
+            "w2": m2 if has_w else 0,
+            "w3": m2 if has_k else 0,
+            "wt": p2 if has_t else 0,
+        }
+    offs, o = {}, 0
+    for key, size in sizes.items():
+        offs[key] = slice(o, o + size)
+        o += size
+    nw = o
+
+    def sel(key: str, rows: int) -> FloatArray:
+        M = np.zeros((rows, nw))
+        sl = offs[key]
+        M[:, sl] = np.eye(rows) if sl.stop > sl.start else M[:, sl]
+        return M
+
+    Zw = sel("wt", p2) if has_t else np.zeros((p2, nw))
+    W3 = sel("w3", m2) if has_k else np.zeros((m2, nw))
+    if single:
+        # square model, no control weights: T_hat du = -z, so (Tc + E) du = -z
+        dus = -np.linalg.solve(T, Zs)
+        duw = -np.linalg.solve(T, Zw + lft.L @ sel("w1", N2))
+        r_pairs = np.repeat(lft.radii, 2)
+        q1s, q1w = r_pairs[:, None] * (lft.R @ dus), r_pairs[:, None] * (lft.R @ duw)
+        q2s, q2w = np.zeros((0, ns)), np.zeros((0, nw))
+    elif lft.kind == "additive":
+        Pb = np.kron(np.eye(N2 // 2), _P2)
+        Hc = T.T @ Wz @ T + kc * (Wur + Wdur)
+        rhs_s = T.T @ Wz @ Zs + kc * Wur @ Es
+        rhs_w = T.T @ Wz @ Zw + T.T @ Wz @ lft.L @ sel("w1", N2) + lft.R.T @ Pb @ sel("w2", N2) + W3
+        Fs, Fw = -np.linalg.solve(Hc, rhs_s), -np.linalg.solve(Hc, rhs_w)
+        dus, duw = Fs, Fw
+        r_pairs = np.repeat(lft.radii, 2)
+        q1s, q1w = r_pairs[:, None] * (lft.R @ Fs), r_pairs[:, None] * (lft.R @ Fw)
+        q2_s = Wz @ (Zs + T @ Fs)
+        q2_w = Wz @ (Zw + T @ Fw + lft.L @ sel("w1", N2))
+        q2s = r_pairs[:, None] * (Pb @ lft.L.T @ q2_s)
+        q2w = r_pairs[:, None] * (Pb @ lft.L.T @ q2_w)
+    else:
+        d = float(lft.radii[0])
+        H0 = T.T @ Wz @ T + kc * (Wur + Wdur)
+        W1 = sel("w1", m2)
+        W2 = sel("w2", m2) if has_w else np.zeros((m2, nw))
+        rhs_s = T.T @ Wz @ Zs + kc * Wur @ Es
+        rhs_w = T.T @ Wz @ Zw + kc * (Wur + Wdur) @ W1 + W3 + W2
+        vs, vw = -np.linalg.solve(H0, rhs_s), -np.linalg.solve(H0, rhs_w)
+        dus, duw = vs, vw + W1
+        q1s, q1w = d * vs, d * vw
+        a_s = kc * (Wur @ Es + (Wur + Wdur) @ dus)
+        a_w = kc * (Wur + Wdur) @ duw + W3
+        q2s, q2w = d * a_s, d * a_w
+        if not has_w:
+            q2s, q2w = np.zeros((0, ns)), np.zeros((0, nw))
+    alpha = design.alpha
+    A = np.zeros((ns, ns))
+    A[:nr, :nr], A[:nr, nr:] = Ar, Br
+    A[nr:, nr:] = np.eye(m2)
+    A[nr:, :] += alpha * dus
+    B = np.vstack([np.zeros((nr, nw)), alpha * duw])
+    q3s = kd * (Wur @ Es + (Wur + Wdur) @ dus)
+    q3w = kd * (Wur + Wdur) @ duw
+    if not has_k:
+        q3s, q3w = np.zeros((0, ns)), np.zeros((0, nw))
+    qts = np.zeros((0, ns))
+    qtw = np.zeros((qts.shape[0], nw))
+    C = np.vstack([q1s, q2s, q3s, qts])
+    D = np.vstack([q1w, q2w, q3w, qtw])
+    # blocks, then a permutation making each block contiguous in q and in w
+    n1, n2, n3 = q1s.shape[0], q2s.shape[0], q3s.shape[0]
+    raw: list[tuple[str, list[int], list[int]]] = []
+    if lft.kind == "additive":
+        for g in lft.groups:
+            pairs = [2 * k + e for k in g for e in (0, 1)]
+            qi = pairs + ([] if single else [n1 + i for i in pairs])
+            wi = [offs["w1"].start + i for i in pairs]
+            if not single:
+                wi += [offs["w2"].start + i for i in pairs]
+            raw.append(("complex", qi, wi))
+    else:
+        raw.append(("full", list(range(n1)), list(range(offs["w1"].start, offs["w1"].stop))))
+        if has_w:
+            raw.append(
+                ("full", list(range(n1, n1 + n2)), list(range(offs["w2"].start, offs["w2"].stop)))
+            )
+    if has_k:
+        raw.append(
+            (
+                "real",
+                list(range(n1 + n2, n1 + n2 + n3)),
+                list(range(offs["w3"].start, offs["w3"].stop)),
+            )
+        )
+    if has_t:
+        raw.append(
+            (
+                "full",
+                list(range(n1 + n2 + n3, C.shape[0])),
+                list(range(offs["wt"].start, offs["wt"].stop)),
+            )
+        )
+    qperm = [i for _, qi, _ in raw for i in qi]
+    wperm = [i for _, _, wi in raw for i in wi]
+    C, D = C[qperm], D[qperm][:, wperm]
+    B = B[:, wperm]
+    blocks, oq, ow = [], 0, 0
+    for kind, qi, wi in raw:
+        blocks.append(_Block(kind, tuple(range(oq, oq + len(qi))), tuple(range(ow, ow + len(wi)))))
+        oq += len(qi)
+        ow += len(wi)
+    return _LoopLft(A, B, C, D, tuple(blocks), nr)
+
+
+_U2 = np.array([[1.0, 1.0], [1.0j, -1.0j]]) / math.sqrt(2.0)  # D(c) = U diag(c, conj c) U^H
+
+
+class _Certificate:
+    """Structured small-gain certificate on circles ``|z| = rho`` (module docstring).
+
+    The loop transfer ``M(z) = C (zI - A)^-1 B + D`` is written in the modal form
+    ``sum_i R_i / (z - lambda_i) + D``; each repeated complex block ``D(delta)`` becomes
+    ``diag(delta, conj delta)`` by the fixed unitary ``U`` of every cos/sin pair, every scalar
+    entry gets its own D-scale and a full block one D-scale.  A circle passes when every arc
+    of it is covered: at the arc's midpoint ``z_c`` the scaled gain ``sigma(Dq M Dw^-1)``
+    plus the arc's half-chord ``h`` times ``sum_i ||R_i^D|| / (d_i |z_c - lambda_i|)`` (the
+    variation of ``M`` over the arc, ``d_i`` a lower bound of the distance of ``lambda_i`` to
+    the arc) is below 1; arcs that fail only by the variation term are halved.
+    """
+
+    max_samples = 2048
+
+    def __init__(self, sys: _LoopLft) -> None:
+        self.sys = sys
+        A, B, C, D = sys.A, sys.B, sys.C, sys.D
+        lam, V = np.linalg.eig(A)
+        self.lam = lam
+        self.spectral_radius = float(np.max(np.abs(lam)))
+        nq, nw = C.shape[0], B.shape[1]
+        Uq = np.eye(nq, dtype=complex)
+        Uw = np.eye(nw, dtype=complex)
+        gq = np.empty(nq, dtype=int)
+        gw = np.empty(nw, dtype=int)
+        g = 0
+        for b in sys.blocks:
+            qi, wi = np.array(b.q), np.array(b.w)
+            if b.kind == "complex":
+                k = qi.size // 2
+                Ub = np.kron(np.eye(k), _U2)
+                Uq[np.ix_(qi, qi)] = Ub
+                Uw[np.ix_(wi, wi)] = Ub
+                gq[qi] = g + np.arange(qi.size)
+                gw[wi] = g + np.arange(wi.size)
+                g += qi.size
+            elif b.kind == "real":
+                gq[qi] = g + np.arange(qi.size)
+                gw[wi] = g + np.arange(wi.size)
+                g += qi.size
+            else:
+                gq[qi] = g
+                gw[wi] = g
+                g += 1
+        self.gq, self.gw, self.n_groups = gq, gw, g
+        self.Cm = Uq.conj().T @ (C @ V)  # (nq, ns)
+        self.Bm = np.linalg.solve(V, B) @ Uw  # (ns, nw)
+        self.Dm = Uq.conj().T @ D @ Uw
+        self.solves = 0
+        self.samples = 0
+        self.infinity_gain = float(self._mu(self.Dm[None])[0][0])
+
+    def _group_norms(self, Ms: NDArray) -> tuple[NDArray, NDArray]:
+        K = Ms.shape[0]
+        rows = np.zeros((K, self.n_groups))
+        cols = np.zeros((K, self.n_groups))
+        np.add.at(rows.T, self.gq, (np.abs(Ms) ** 2).sum(axis=2).T)
+        np.add.at(cols.T, self.gw, (np.abs(Ms) ** 2).sum(axis=1).T)
+        return rows, cols
+
+    def _mu(self, M: NDArray, iterations: int = 12) -> tuple[NDArray, NDArray]:
+        """Upper bound ``min_D sigma(Dq M Dw^-1)`` for a stack (K, nq, nw); returns the bound and
+        the log D-scales used (any D gives a valid bound: balancing, then descent)."""
+        K = M.shape[0]
+        ld = np.zeros((K, self.n_groups))
+
+        def scaled(ld: NDArray) -> NDArray:
+            d = np.exp(ld)
+            return d[:, self.gq][:, :, None] * M / d[:, self.gw][:, None, :]
+
+        for _ in range(6):  # Osborne-type balancing of the group row and column norms
+            rows, cols = self._group_norms(scaled(ld))
+            ok = (rows > 1e-300) & (cols > 1e-300)
+            ld = ld + np.where(
+                ok, 0.25 * (np.log(np.where(ok, cols, 1)) - np.log(np.where(ok, rows, 1))), 0
+            )
+            ld -= ld.mean(axis=1, keepdims=True)
+        Ms = scaled(ld)
+        U, S, Vh = np.linalg.svd(Ms)
+        best, best_ld = S[:, 0].copy(), ld.copy()
+        step = np.full(K, 0.5)
+        for _ in range(iterations):
+            u = np.abs(U[:, :, 0]) ** 2
+            v = np.abs(Vh[:, 0, :]) ** 2
+            grad = np.zeros((K, self.n_groups))
+            np.add.at(grad.T, self.gq, u.T)
+            np.add.at(grad.T, self.gw, -v.T)
+            trial = best_ld - step[:, None] * grad
+            U, S, Vh = np.linalg.svd(scaled(trial))
+            better = S[:, 0] < best
+            best = np.where(better, S[:, 0], best)
+            best_ld = np.where(better[:, None], trial, best_ld)
+            step = np.where(better, step * 1.5, step * 0.5)
+            if not np.any(better):
+                U, S, Vh = np.linalg.svd(scaled(best_ld))
+        return best, best_ld
+
+    def _arcs(self, rho: float, lo: NDArray, hi: NDArray) -> tuple[NDArray, NDArray]:
+        """Certified gain over each arc [lo, hi] (angles) and the gain at its midpoint."""
+        mid = 0.5 * (lo + hi)
+        z = rho * np.exp(1j * mid)
+        h = 2.0 * rho * np.sin(0.25 * (hi - lo))  # farthest point of the arc from z_c
+        res = 1.0 / (z[:, None] - self.lam[None, :])  # (K, ns)
+        M = np.einsum("qi,ki,iw->kqw", self.Cm, res, self.Bm) + self.Dm
+        sig, ld = self._mu(M)
+        d = np.exp(ld)
+        cn = np.sqrt(np.einsum("kq,qi->ki", d[:, self.gq] ** 2, np.abs(self.Cm) ** 2))
+        rn = np.sqrt(np.einsum("kw,iw->ki", d[:, self.gw] ** -2, np.abs(self.Bm) ** 2))
+        dist_c = np.abs(z[:, None] - self.lam[None, :])
+        dist = np.maximum(dist_c - h[:, None], rho - np.abs(self.lam)[None, :])
+        var = h * np.sum(cn * rn / (dist * dist_c), axis=1)
+        self.samples += mid.size
+        return sig + var, sig
+
+    def passes(self, rho: float) -> bool:
+        """True if the certificate proves every radius of the set below ``rho``."""
+        self.solves += 1
+        if self.spectral_radius >= rho or self.infinity_gain >= 1.0:
+            return False
+        edges = np.linspace(0.0, math.pi, 65)
+        lo, hi = edges[:-1], edges[1:]
+        used = 0
+        while lo.size:
+            bound, sig = self._arcs(rho, lo, hi)
+            used += lo.size
+            if np.any(sig >= 1.0) or used > self.max_samples:
+                return False
+            bad = bound >= 1.0
+            mid = 0.5 * (lo[bad] + hi[bad])
+            lo, hi = np.concatenate([lo[bad], mid]), np.concatenate([mid, hi[bad]])
+        return True
+
+
+@dataclass(frozen=True, eq=False)
+class GuaranteedBound:
+    """Upper bound of the loop radius over an uncertainty set (module docstring).
+
+    Attributes
+    ----------
+    radius : float
+        Every model of the set has a loop radius per update below this (``inf`` if no
+        certificate was found up to ``rho_max``).
+    period : int
+        Revolutions per update.
+    solves : int
+        Circles tested.
+    samples : int
+        Arcs evaluated over all circles.
+    seconds : float
+        Wall time of the bound.
+    """
+
+    radius: float
+    period: int
+    solves: int
+    samples: int
+    seconds: float
+
+    @property
+    def converges(self) -> bool:
+        """True if every model of the set is proven to converge."""
+        return self.radius < 1.0
+
+    @property
+    def per_revolution(self) -> float:
+        """``radius ** (1 / period)``."""
+        return self.radius ** (1.0 / self.period)
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-friendly fields (``None`` for an infinite bound)."""
+        return {
+            "radius": self.radius if math.isfinite(self.radius) else None,
+            "period_revs": self.period,
+            "solves": self.solves,
+            "samples": self.samples,
+            "seconds": self.seconds,
+        }
+
+
+def _certificate(
+    plant: Any, design: HHCDesign, uset: UncertaintySet, T: ArrayLike | None
+) -> tuple[_Certificate, LiftedLoopPlant, FloatArray]:
+    lp = _lift(plant, design)
+    T0 = _nominal(plant, lp, T)
+    Wz = _square(design.wz, T0.shape[0])
+    sys = _loop_lft(lp, design, uset._lft(T0, Wz))
+    return _Certificate(sys), lp, T0
+
+
+def guaranteed_radius(
+    plant: Any,
+    design: HHCDesign,
+    uncertainty: UncertaintySet,
+    T: ArrayLike | None = None,
+    *,
+    lower: float | None = None,
+    rtol: float = 5e-3,
+    rho_max: float = 2.0,
+) -> GuaranteedBound:
+    """Upper bound of the loop radius valid for every model of the set (module docstring).
+
+    Bisection on the radius of the certificate, started just above ``lower`` (a radius
+    known to be attained, e.g. :func:`worst_case`'s; default the nominal radius).
+
+    Parameters
+    ----------
+    plant : DiscretePlant (or any plant with lifted maps)
+    design : HHCDesign
+    uncertainty : UncertaintySet
+    T : array_like, shape (2p, 2m), optional
+        Nominal model (default the plant's steady T-matrix), g units per degree.
+    lower : float, optional
+        A radius attained by a model of the set (> 0); the bound is searched above it.
+    rtol : float
+        Relative width of the final bracket, in (0, 0.1].
+    rho_max : float
+        Largest radius tried (> 0); beyond it the bound is ``inf``.
+
+    Returns
+    -------
+    GuaranteedBound
+    """
+    t0 = time.perf_counter()
+    _check_design(design)
+    _check_set(uncertainty)
+    rtol = check_real("rtol", rtol, lo=0.0, hi=0.1, lo_open=True)
+    rho_max = check_real("rho_max", rho_max, lo=0.0, hi=1e3, lo_open=True)
+    cert, lp, T0 = _certificate(plant, design, uncertainty, T)
+    if lower is None:
+        lower = float(_radii(lp, design, T0[None])[0])
+    lo = check_real("lower", lower, lo=0.0, hi=math.inf, lo_open=True)
+    hi = math.inf
+    trial = lo * (1.0 + 4.0 * rtol)
+    while trial <= rho_max:
+        if cert.passes(trial):
+            hi = trial
+            break
+        lo, trial = trial, trial * 1.15
+    if math.isfinite(hi):
+        while hi - lo > rtol * hi:
+            mid = 0.5 * (lo + hi)
+            if cert.passes(mid):
+                hi = mid
+            else:
+                lo = mid
+    return GuaranteedBound(
+        radius=hi,
+        period=lp.period,
+        solves=cert.solves,
+        samples=cert.samples,
+        seconds=time.perf_counter() - t0,
+    )
+
+
+def guaranteed_phase_tolerance(
+    plant: Any,
+    design: HHCDesign,
+    uncertainty: UncertaintySet | None = None,
+    T: ArrayLike | None = None,
+    *,
+    rho: float = 1.0,
+    tol_deg: float = 0.25,
+    phase_max: float = 89.0,
+) -> float:
+    """Largest phase bound for which the certificate proves every loop radius below ``rho``.
+
+    The phase bound of ``uncertainty`` (default a :class:`PerElementUncertainty` with gain
+    0.9-1.1; its gain interval is kept) is bisected on the certificate.
+
+    Parameters
+    ----------
+    plant : DiscretePlant (or any plant with lifted maps)
+    design : HHCDesign
+    uncertainty : PerElementUncertainty or UniformUncertainty, optional
+        The set whose phase bound is varied.
+    T : array_like, shape (2p, 2m), optional
+        Nominal model (default the plant's steady T-matrix).
+    rho : float
+        Radius to guarantee (1: convergence), in (0, 2].
+    tol_deg : float
+        Bisection tolerance [deg], > 0.
+    phase_max : float
+        Largest phase bound tried [deg], in (0, 180).
+
+    Returns
+    -------
+    float
+        Degrees; 0 if even the zero-phase set (the gain interval alone) is not proven.
+    """
+    _check_design(design)
+    uset = PerElementUncertainty(20.0, (0.9, 1.1)) if uncertainty is None else uncertainty
+    if not isinstance(uset, PerElementUncertainty | UniformUncertainty):
+        raise InputError(
+            "uncertainty must be a PerElementUncertainty or UniformUncertainty (a phase bound "
+            f"to vary); got {type(uset).__name__}"
+        )
+    rho = check_real("rho", rho, lo=0.0, hi=2.0, lo_open=True)
+    tol_deg = check_real("tol_deg", tol_deg, lo=0.0, hi=45.0, lo_open=True)
+    phase_max = check_real("phase_max", phase_max, lo=0.0, hi=179.0, lo_open=True)
+
+    def ok(ph: float) -> bool:
+        cert, _, _ = _certificate(plant, design, uset.with_phase(ph), T)
+        return cert.passes(rho)
+
+    if not ok(0.0):
+        return 0.0
+    if ok(phase_max):
+        return phase_max
+    lo, hi = 0.0, phase_max
+    while hi - lo > tol_deg:
+        mid = 0.5 * (lo + hi)
+        if ok(mid):
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+@dataclass(frozen=True, eq=False)
+class UncertaintyReport:
+    """Worst case found, guaranteed bound and guaranteed phase tolerance of one design.
+
+    Attributes
+    ----------
+    uncertainty : UncertaintySet
+        The set analysed.
+    worst : SetWorstCase
+        Lower bound, attained by its model.
+    bound : GuaranteedBound
+        Upper bound.
+    phase_tolerance_deg : float or None
+        Largest phase bound of the same kind of set (its gain interval kept) proven to
+        converge; ``None`` for a norm-bounded set or when not requested.
+    """
+
+    uncertainty: UncertaintySet
+    worst: SetWorstCase
+    bound: GuaranteedBound
+    phase_tolerance_deg: float | None = None
+    notes: tuple[str, ...] = field(default=())
+
+    @property
+    def gap(self) -> float:
+        """Relative gap ``bound / worst - 1`` (``inf`` without a finite bound)."""
+        return self.bound.radius / self.worst.radius - 1.0
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-friendly fields: ``worst_radius_found``, ``guaranteed_radius`` and
+        ``guaranteed_phase_tolerance_deg`` first."""
+        g = self.bound.radius
+        return {
+            "worst_radius_found": self.worst.radius,
+            "guaranteed_radius": g if math.isfinite(g) else None,
+            "guaranteed_phase_tolerance_deg": self.phase_tolerance_deg,
+            "gap": self.gap if math.isfinite(self.gap) else None,
+            "uncertainty": self.uncertainty.as_dict(),
+            "worst": self.worst.as_dict(),
+            "bound": self.bound.as_dict(),
+            "notes": list(self.notes),
+        }
+
+
+def analyze_uncertainty(
+    plant: Any,
+    design: HHCDesign,
+    uncertainty: UncertaintySet,
+    T: ArrayLike | None = None,
+    *,
+    phase_tolerance: bool = True,
+    n_samples: int = 200,
+    seed: int = 0,
+) -> UncertaintyReport:
+    """:func:`worst_case`, :func:`guaranteed_radius` and (for a per-element or uniform set)
+    :func:`guaranteed_phase_tolerance` of one design.
+
+    Parameters
+    ----------
+    plant : DiscretePlant (or any plant with lifted maps)
+    design : HHCDesign
+    uncertainty : UncertaintySet
+    T : array_like, shape (2p, 2m), optional
+        Nominal model (default the plant's steady T-matrix).
+    phase_tolerance : bool
+        Also bisect the guaranteed phase tolerance.
+    n_samples : int
+        Samples of the worst-case search.
+    seed : int
+        Seed of the samples.
+
+    Returns
+    -------
+    UncertaintyReport
+    """
+    wc = worst_case(plant, design, uncertainty, T, n_samples=n_samples, seed=seed)
+    notes = []
+    if wc.radius >= 1.0:
+        notes.append(
+            f"a model of the set diverges (radius {wc.radius:.4g}): no fixed gain of this design "
+            "holds on the whole set; an identified controller (hhc-rls, hhc-kalman) is the remedy"
+        )
+    bound = guaranteed_radius(plant, design, uncertainty, T, lower=wc.radius)
+    if math.isfinite(bound.radius) and bound.radius > 1.1 * wc.radius:
+        notes.append(
+            f"bounds {bound.radius / wc.radius - 1:.0%} apart: the certificate's disc and "
+            "constant scalings are conservative here"
+        )
+    tol = None
+    if phase_tolerance and isinstance(uncertainty, PerElementUncertainty | UniformUncertainty):
+        tol = guaranteed_phase_tolerance(plant, design, uncertainty, T)
+    return UncertaintyReport(uncertainty, wc, bound, tol, tuple(notes))
