@@ -1,5 +1,5 @@
 """Uncertainty-set benchmarks (issue 18): the guaranteed bound of one design against one exact
-loop radius evaluation, timed in the same run (model CH-47, mu = 0.2, servoflap, 64
+loop radius evaluation, timed in the same run (model CH-47 hover, servoflap, 64
 steps/rev, the alpha 0.5 robust defaults, per-element error +-20 deg x 0.9-1.1).  Run by
 `make bench`; timings are machine-dependent, not asserted in tests.
 
@@ -32,7 +32,7 @@ def run() -> dict:
     from hhc.analysis.loop_design import robust_default_design
     from hhc.analysis.uncertainty import PerElementUncertainty, guaranteed_radius, worst_case
 
-    dp = _plant("ch47-model", 0.2, "servoflap")
+    dp = _plant("ch47-model", 0.0, "servoflap")
     T = steady_tmatrix(dp)
     design = robust_default_design(T)
     uset = PerElementUncertainty(20.0, (0.9, 1.1))

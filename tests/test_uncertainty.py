@@ -251,3 +251,41 @@ def test_report_fields():
     assert d["guaranteed_radius"] < 1.0  # a small error is proven to converge
     assert 10.0 <= d["guaranteed_phase_tolerance_deg"] < 89.0
     assert d["uncertainty"] == {"kind": "per-element", "phase_deg": 10.0, "gain": [0.95, 1.05]}
+
+
+SQUARE = [
+    c for c in CASES if c[2] != "both" and c != ("h34", 0.3, "servoflap")
+]  # h34 mu 0.3 servoflap diverges for +-10 deg already (cond T = 15)
+
+
+@pytest.mark.parametrize(
+    ("rotor", "mu", "act"), SQUARE, ids=[f"{r}-mu{m:g}-{a}" for r, m, a in SQUARE]
+)
+def test_bounds_close_and_convergence_guaranteed_for_small_errors(rotor, mu, act):
+    """+-10 deg x 0.95-1.05 per element on a square model: the certificate proves
+    convergence, and it lies within 15 % of the worst case found (measured 2-11 %: the disc
+    reaches gains outside the interval and conj(delta) is relaxed to an independent scalar;
+    the bisection adds up to 1 %)."""
+    dp = discretize(make_plant(rotor, FlightCondition(mu), actuators=act), 64)
+    T = steady_tmatrix(dp)
+    design = robust_default_design(T)
+    uset = PerElementUncertainty(10.0, (0.95, 1.05))
+    wc = worst_case(dp, design, uset, n_samples=60, n_starts=2, iterations=10)
+    gb = guaranteed_radius(dp, design, uset, lower=wc.radius)
+    assert wc.radius <= gb.radius < 1.0
+    assert gb.radius <= 1.15 * wc.radius
+
+
+def test_norm_bounded_on_a_rotor():
+    """``T = T_hat (I + Delta)``, ``||Delta|| <= 0.2``: samples below the bound, bounds within
+    5 % (one full block: only the D-scale relaxation remains)."""
+    dp = discretize(make_plant("h34", FlightCondition(0.3), actuators="swashplate"), 64)
+    T = steady_tmatrix(dp)
+    design = robust_default_design(T)
+    nb = NormBoundedUncertainty(0.2)
+    sampled = sampled_radii(dp, design, nb.sample(T, 100, seed=2))
+    wc = worst_case(dp, design, nb, n_samples=60, n_starts=2, iterations=10)
+    gb = guaranteed_radius(dp, design, nb, lower=wc.radius)
+    assert wc.radius >= 0.95 * sampled.max()
+    assert sampled.max() <= gb.radius
+    assert gb.radius <= 1.05 * wc.radius

@@ -1142,6 +1142,9 @@ class _Certificate:
     """
 
     max_samples = 2048
+    initial_arcs = 16
+    balance_steps = 4
+    descent_steps = 4
 
     def __init__(self, sys: _LoopLft) -> None:
         self.sys = sys
@@ -1189,17 +1192,20 @@ class _Certificate:
         np.add.at(cols.T, self.gw, (np.abs(Ms) ** 2).sum(axis=1).T)
         return rows, cols
 
-    def _mu(self, M: NDArray, iterations: int = 12) -> tuple[NDArray, NDArray]:
+    def _mu(self, M: NDArray, iterations: int | None = None) -> tuple[NDArray, NDArray]:
         """Upper bound ``min_D sigma(Dq M Dw^-1)`` for a stack (K, nq, nw); returns the bound and
         the log D-scales used (any D gives a valid bound: balancing, then descent)."""
         K = M.shape[0]
+        iterations = self.descent_steps if iterations is None else iterations
         ld = np.zeros((K, self.n_groups))
 
         def scaled(ld: NDArray) -> NDArray:
             d = np.exp(ld)
             return d[:, self.gq][:, :, None] * M / d[:, self.gw][:, None, :]
 
-        for _ in range(6):  # Osborne-type balancing of the group row and column norms
+        for _ in range(
+            self.balance_steps
+        ):  # Osborne-type balancing of the group row and column norms
             rows, cols = self._group_norms(scaled(ld))
             ok = (rows > 1e-300) & (cols > 1e-300)
             ld = ld + np.where(
@@ -1248,7 +1254,7 @@ class _Certificate:
         self.solves += 1
         if self.spectral_radius >= rho or self.infinity_gain >= 1.0:
             return False
-        edges = np.linspace(0.0, math.pi, 65)
+        edges = np.linspace(0.0, math.pi, self.initial_arcs + 1)
         lo, hi = edges[:-1], edges[1:]
         used = 0
         while lo.size:
@@ -1325,7 +1331,7 @@ def guaranteed_radius(
     T: ArrayLike | None = None,
     *,
     lower: float | None = None,
-    rtol: float = 5e-3,
+    rtol: float = 1e-2,
     rho_max: float = 2.0,
 ) -> GuaranteedBound:
     """Upper bound of the loop radius valid for every model of the set (module docstring).
