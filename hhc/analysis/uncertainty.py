@@ -694,6 +694,22 @@ class NormBoundedUncertainty(UncertaintySet):
         return {"kind": "norm", "delta": self.delta}
 
 
+for _cls in (PerElementUncertainty, UniformUncertainty, NormBoundedUncertainty):
+    for _name in (
+        "n_params",
+        "models",
+        "project",
+        "param_scale",
+        "sample_params",
+        "vertex_params",
+        "random_vertex_params",
+        "as_dict",
+    ):
+        _method = _cls.__dict__.get(_name)
+        if _method is not None and not _method.__doc__:
+            _method.__doc__ = getattr(UncertaintySet, _name).__doc__  # same contract
+
+
 # ----------------------------------------------------------------------------------------------
 # exact radii and their gradient
 # ----------------------------------------------------------------------------------------------
@@ -1468,6 +1484,9 @@ class UncertaintyReport:
     phase_tolerance_deg : float or None
         Largest phase bound of the same kind of set (its gain interval kept) proven to
         converge; ``None`` for a norm-bounded set or when not requested.
+    notes : tuple of str
+        Where the set diverges (the identified controllers as the remedy) or the bounds are
+        more than 10 % apart.
     """
 
     uncertainty: UncertaintySet
