@@ -1157,10 +1157,10 @@ class _Certificate:
     the arc) is below 1; arcs that fail only by the variation term are halved.
     """
 
-    max_samples = 2048
+    max_samples = 4096
     initial_arcs = 16
-    balance_steps = 4
-    descent_steps = 4
+    balance_steps = 6
+    descent_steps = 8
 
     def __init__(self, sys: _LoopLft) -> None:
         self.sys = sys
