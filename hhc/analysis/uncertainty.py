@@ -959,9 +959,9 @@ def worst_case(
     best_rho = float(_radii(lp, design, model[None])[0])  # exact at the returned model
     nominal = float(_radii(lp, design, T0[None])[0])
     return SetWorstCase(
-        radius=max(best_rho, sampled_max) if best_rho < sampled_max else best_rho,
-        model=model if best_rho >= sampled_max else uncertainty.models(T0, X[best_i][None])[0],
-        params=best_x if best_rho >= sampled_max else X[best_i],
+        radius=best_rho,
+        model=model,
+        params=best_x,
         sampled_max=sampled_max,
         nominal_radius=nominal,
         period=lp.period,
@@ -1014,7 +1014,6 @@ def _loop_lft(lp: LiftedLoopPlant, design: HHCDesign, lft: _Lft) -> _LoopLft:
         kc, kd = 1.0, 0.0
     has_w = bool(np.any(Wur) or np.any(Wdur))
     has_k = has_w and kd > 0.0
-    has_t = False  # no plant reduction: the exact lifted plant
     Es = np.hstack([np.zeros((m2, nr)), np.eye(m2)])  # u from s
     Zs = np.hstack([Cr, lp.Cu])
     single = lft.kind == "additive" and not has_w and T.shape[0] == T.shape[1]
@@ -1024,14 +1023,12 @@ def _loop_lft(lp: LiftedLoopPlant, design: HHCDesign, lft: _Lft) -> _LoopLft:
             "w1": N2,
             "w2": 0 if single else N2,
             "w3": m2 if has_k else 0,
-            "wt": p2 if has_t else 0,
         }
     else:
         sizes = {
             "w1": m2,
             "w2": m2 if has_w else 0,
             "w3": m2 if has_k else 0,
-            "wt": p2 if has_t else 0,
         }
     offs, o = {}, 0
     for key, size in sizes.items():
@@ -1045,7 +1042,7 @@ def _loop_lft(lp: LiftedLoopPlant, design: HHCDesign, lft: _Lft) -> _LoopLft:
         M[:, sl] = np.eye(rows) if sl.stop > sl.start else M[:, sl]
         return M
 
-    Zw = sel("wt", p2) if has_t else np.zeros((p2, nw))
+    Zw = np.zeros((p2, nw))  # the measurement carries no error channel
     W3 = sel("w3", m2) if has_k else np.zeros((m2, nw))
     if single:
         # square model, no control weights: T_hat du = -z, so (Tc + E) du = -z
@@ -1092,10 +1089,8 @@ def _loop_lft(lp: LiftedLoopPlant, design: HHCDesign, lft: _Lft) -> _LoopLft:
     q3w = kd * (Wur + Wdur) @ duw
     if not has_k:
         q3s, q3w = np.zeros((0, ns)), np.zeros((0, nw))
-    qts = np.zeros((0, ns))
-    qtw = np.zeros((qts.shape[0], nw))
-    C = np.vstack([q1s, q2s, q3s, qts])
-    D = np.vstack([q1w, q2w, q3w, qtw])
+    C = np.vstack([q1s, q2s, q3s])
+    D = np.vstack([q1w, q2w, q3w])
     # blocks, then a permutation making each block contiguous in q and in w
     n1, n2, n3 = q1s.shape[0], q2s.shape[0], q3s.shape[0]
     raw: list[tuple[str, list[int], list[int]]] = []
@@ -1119,14 +1114,6 @@ def _loop_lft(lp: LiftedLoopPlant, design: HHCDesign, lft: _Lft) -> _LoopLft:
                 "real",
                 list(range(n1 + n2, n1 + n2 + n3)),
                 list(range(offs["w3"].start, offs["w3"].stop)),
-            )
-        )
-    if has_t:
-        raw.append(
-            (
-                "full",
-                list(range(n1 + n2 + n3, C.shape[0])),
-                list(range(offs["wt"].start, offs["wt"].stop)),
             )
         )
     qperm = [i for _, qi, _ in raw for i in qi]
