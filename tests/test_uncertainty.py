@@ -289,3 +289,64 @@ def test_norm_bounded_on_a_rotor():
     assert wc.radius >= 0.95 * sampled.max()
     assert sampled.max() <= gb.radius
     assert gb.radius <= 1.05 * wc.radius
+
+
+def _closed(sys, Dl):
+    nq = sys.C.shape[0]
+    return sys.A + sys.B @ Dl @ np.linalg.solve(np.eye(nq) - sys.D @ Dl, sys.C)
+
+
+@pytest.mark.parametrize("act", ["swashplate", "both"])
+@pytest.mark.parametrize("wu", [None, 1e-2])
+def test_linear_fractional_loop_reproduces_the_exact_map(act, wu):
+    """The derivation of the module docstring: closing the loop LFT with the error of a model
+    of the set (per-element, uniform, norm-bounded; square and wide T, relative Tikhonov
+    weights and their kappa) gives that model's exact map, radius to 1e-12."""
+    from hhc.analysis import uncertainty as U
+
+    dp = discretize(make_plant("h34", FlightCondition(0.3), actuators=act), 64)
+    T = steady_tmatrix(dp)
+    design = robust_default_design(T, None if wu is None else HHCDesign(alpha=ALPHA, wu=wu))
+    lp = U._lift(dp, design)
+    Wz = U._square(design.wz, T.shape[0])
+    rng = np.random.default_rng(5)
+    p, m = T.shape[0] // 2, T.shape[1] // 2
+    for uset in (PerElementUncertainty(15.0, (0.9, 1.1)), UniformUncertainty(15.0, (0.9, 1.1))):
+        lft = uset._lft(T, Wz)
+        sys = U._loop_lft(lp, design, lft)
+        c0, r = enclosing_disc(15.0, (0.9, 1.1))
+        Dl = np.zeros((sys.B.shape[1], sys.C.shape[0]))
+        c = np.empty((p, m), complex)
+        blocks = [b for b in sys.blocks if b.kind == "complex"]
+        for b, g in zip(blocks, lft.groups, strict=True):
+            d = rng.uniform(0, 1) * np.exp(2j * np.pi * rng.uniform())
+            Dd = np.array([[d.real, d.imag], [-d.imag, d.real]])
+            Dl[np.ix_(b.w, b.q)] = np.kron(np.eye(len(b.q) // 2), Dd)
+            for k in g:
+                c.flat[k if isinstance(uset, PerElementUncertainty) else slice(None)] = c0 + r * d
+        T_hat = U._element_blocks(T, c)
+        for b in sys.blocks:
+            if b.kind == "real":
+                lo, hi = lft.kappa_range
+                kappa = np.trace(T_hat.T @ Wz @ T_hat) / T.shape[1]
+                Dl[np.ix_(b.w, b.q)] = (
+                    (kappa - 0.5 * (lo + hi)) / (0.5 * (hi - lo)) * np.eye(len(b.q))
+                )
+        rho = np.max(np.abs(np.linalg.eigvals(_closed(sys, Dl))))
+        assert rho == pytest.approx(sampled_radii(dp, design, T_hat[None])[0], abs=1e-12)
+    nb = NormBoundedUncertainty(0.2)
+    lft = nb._lft(T, Wz)
+    sys = U._loop_lft(lp, design, lft)
+    Delta = nb.random_vertex_params(T, 1, rng).reshape(2 * m, 2 * m)
+    Dl = np.zeros((sys.B.shape[1], sys.C.shape[0]))
+    full = [b for b in sys.blocks if b.kind == "full"]
+    for b, D in zip(full, (Delta, Delta.T), strict=False):
+        Dl[np.ix_(b.w, b.q)] = D / 0.2
+    T_hat = nb.models(T, Delta.reshape(1, -1))[0]
+    for b in sys.blocks:
+        if b.kind == "real":
+            lo, hi = lft.kappa_range
+            kappa = np.trace(T_hat.T @ Wz @ T_hat) / T.shape[1]
+            Dl[np.ix_(b.w, b.q)] = (kappa - 0.5 * (lo + hi)) / (0.5 * (hi - lo)) * np.eye(len(b.q))
+    rho = np.max(np.abs(np.linalg.eigvals(_closed(sys, Dl))))
+    assert rho == pytest.approx(sampled_radii(dp, design, T_hat[None])[0], abs=1e-12)

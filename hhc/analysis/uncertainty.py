@@ -1017,12 +1017,22 @@ def _loop_lft(lp: LiftedLoopPlant, design: HHCDesign, lft: _Lft) -> _LoopLft:
     Es = np.hstack([np.zeros((m2, nr)), np.eye(m2)])  # u from s
     Zs = np.hstack([Cr, lp.Cu])
     single = lft.kind == "additive" and not has_w and T.shape[0] == T.shape[1]
+    # a wide model with Tikhonov weighting Wu = mu I (e.g. both actuator sets): written with
+    # the push-through identity, whose inner matrix T T' + mu Wz^-1 stays well conditioned
+    # where the normal equations' T' Wz T + mu I is nearly singular
+    wide = (
+        lft.kind == "additive"
+        and has_w
+        and not np.any(Wdur)
+        and np.allclose(Wur, Wur[0, 0] * np.eye(m2))
+        and p2 < m2
+    )
     if lft.kind == "additive":
         N2 = lft.L.shape[1]
         sizes = {
             "w1": N2,
             "w2": 0 if single else N2,
-            "w3": m2 if has_k else 0,
+            "w3": (p2 if wide else m2) if has_k else 0,
         }
     else:
         sizes = {
@@ -1043,7 +1053,7 @@ def _loop_lft(lp: LiftedLoopPlant, design: HHCDesign, lft: _Lft) -> _LoopLft:
         return M
 
     Zw = np.zeros((p2, nw))  # the measurement carries no error channel
-    W3 = sel("w3", m2) if has_k else np.zeros((m2, nw))
+    W3 = sel("w3", m2) if has_k and not wide else np.zeros((m2, nw))
     if single:
         # square model, no control weights: T_hat du = -z, so (Tc + E) du = -z
         dus = -np.linalg.solve(T, Zs)
@@ -1051,6 +1061,26 @@ def _loop_lft(lp: LiftedLoopPlant, design: HHCDesign, lft: _Lft) -> _LoopLft:
         r_pairs = np.repeat(lft.radii, 2)
         q1s, q1w = r_pairs[:, None] * (lft.R @ dus), r_pairs[:, None] * (lft.R @ duw)
         q2s, q2w = np.zeros((0, ns)), np.zeros((0, nw))
+    elif wide:
+        # x = u + du = -T_hat' v,  (T_hat T_hat' + mu Wz^-1) v = z - T_hat u; with a = E' v,
+        # b = E (Tc' v + a + u), w3 = mu_d d Wz^-1 v:
+        # (Tc Tc' + mu_c Wz^-1) v = z - Tc u - Tc a - b - w3
+        Pb = np.kron(np.eye(N2 // 2), _P2)
+        mu_c, mu_d = kc * float(Wur[0, 0]), kd * float(Wur[0, 0])
+        Wzi = np.linalg.inv(Wz)
+        S0 = T @ T.T + mu_c * Wzi
+        Aw = lft.R.T @ Pb @ sel("w2", N2)  # a
+        Bw = lft.L @ sel("w1", N2)  # b
+        W3w = sel("w3", p2) if has_k else np.zeros((p2, nw))
+        vs = np.linalg.solve(S0, Zs - T @ Es)
+        vw = np.linalg.solve(S0, Zw - T @ Aw - Bw - W3w)
+        xs, xw = -T.T @ vs, -(T.T @ vw + Aw)
+        dus, duw = xs - Es, xw
+        r_pairs = np.repeat(lft.radii, 2)
+        q1s = r_pairs[:, None] * (lft.R @ (T.T @ vs + Es))
+        q1w = r_pairs[:, None] * (lft.R @ (T.T @ vw + Aw))
+        q2s = r_pairs[:, None] * (Pb @ lft.L.T @ vs)
+        q2w = r_pairs[:, None] * (Pb @ lft.L.T @ vw)
     elif lft.kind == "additive":
         Pb = np.kron(np.eye(N2 // 2), _P2)
         Hc = T.T @ Wz @ T + kc * (Wur + Wdur)
@@ -1085,8 +1115,11 @@ def _loop_lft(lp: LiftedLoopPlant, design: HHCDesign, lft: _Lft) -> _LoopLft:
     A[nr:, nr:] = np.eye(m2)
     A[nr:, :] += alpha * dus
     B = np.vstack([np.zeros((nr, nw)), alpha * duw])
-    q3s = kd * (Wur @ Es + (Wur + Wdur) @ dus)
-    q3w = kd * (Wur + Wdur) @ duw
+    if wide:
+        q3s, q3w = mu_d * Wzi @ vs, mu_d * Wzi @ vw
+    else:
+        q3s = kd * (Wur @ Es + (Wur + Wdur) @ dus)
+        q3w = kd * (Wur + Wdur) @ duw
     if not has_k:
         q3s, q3w = np.zeros((0, ns)), np.zeros((0, nw))
     C = np.vstack([q1s, q2s, q3s])
