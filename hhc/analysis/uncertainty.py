@@ -59,6 +59,14 @@ Delta)^-1 du`` gives ``T_hat du = T v`` and, after multiplying the normal equati
 ``(I + Delta)'``, the same form with ``w1 = Delta v``, ``w2 = Delta' a`` (``a`` the weighted
 command terms; absent when ``Wu = Wdu = 0``), two full blocks with ``||w|| <= delta ||q||``.
 
+For a wide model (more inputs than outputs, the ``both`` actuator sets) with ``Wu = mu I``,
+``Wdu = 0`` the normal-equation form is useless (``Tc' Wz Tc + mu I`` is nearly singular, so
+the pulled-out gains are huge); the push-through identity gives the new command
+``x = u + du = -T_hat' v`` with ``(T_hat T_hat' + mu Wz^-1) v = z - T_hat u``, and with
+``a = E' v``, ``b = E (Tc' v + a + u)``, ``w3 = mu_d d_k Wz^-1 v``:
+``(Tc Tc' + mu_c Wz^-1) v = z - Tc u - Tc a - b - w3``, ``x = -(Tc' v + a)``.  For a
+square model without weights ``T_hat du = -z`` and ``E`` appears once: ``Tc du = -z - E du``.
+
 With ``s = [xi; u]`` the loop is ``s+ = A s + B w``, ``q = C s + D w``, ``w = Delta q`` (every
 block scaled to norm 1), with the exact lifted plant (no reduction).  Certificate for a radius
 ``rho`` (:class:`_Certificate`): in ``M(z) = C (zI - A)^-1 B + D`` every real 2 x 2 block
