@@ -29,12 +29,12 @@ def _plant(rotor: str, mu: float, actuators: str):
 
 def run() -> dict:
     from hhc.analysis.loop import design_update_map, steady_tmatrix
-    from hhc.analysis.loop_design import robust_default_design
     from hhc.analysis.uncertainty import PerElementUncertainty, guaranteed_radius, worst_case
+    from hhc.controllers.hhc import HHCDesign
 
     dp = _plant("ch47-model", 0.0, "servoflap")
     T = steady_tmatrix(dp)
-    design = robust_default_design(T)
+    design = HHCDesign().for_model(T)
     uset = PerElementUncertainty(20.0, (0.9, 1.1))
     rho_best, rho_med = best_and_median(lambda: design_update_map(dp, design, T).radius, 20)
     wc = worst_case(dp, design, uset)
@@ -80,14 +80,14 @@ def share_table(n: int = 2000, seed: int = 0) -> list[dict]:
     import numpy as np
 
     from hhc.analysis.loop import steady_tmatrix
-    from hhc.analysis.loop_design import robust_default_design
     from hhc.analysis.uncertainty import PerElementUncertainty, sampled_radii
+    from hhc.controllers.hhc import HHCDesign
 
     rows = []
     for rotor, mu, act in TABLE_CASES:
         dp = _plant(rotor, mu, act)
         T = steady_tmatrix(dp)
-        design = robust_default_design(T)
+        design = HHCDesign().for_model(T)
         row = {"rotor": rotor, "mu": mu, "actuators": act, "cond_T": float(np.linalg.cond(T))}
         for phase, gain in TABLE_SETS:
             r = sampled_radii(

@@ -33,8 +33,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from hhc.analysis.loop import HHCDesign, model_error, steady_tmatrix
-from hhc.analysis.loop_design import robust_default_design
+from hhc.analysis.loop import steady_tmatrix
+from hhc.analysis.robustness import model_error
 from hhc.analysis.uncertainty import (
     NormBoundedUncertainty,
     PerElementUncertainty,
@@ -46,6 +46,7 @@ from hhc.analysis.uncertainty import (
     sampled_radii,
     worst_case,
 )
+from hhc.controllers.hhc import HHCDesign
 from hhc.core.discrete import discretize
 from hhc.core.plant import make_plant
 from hhc.errors import InputError
@@ -229,7 +230,7 @@ def test_bound_above_samples_and_worst_case_reaches_them(rotor, mu, act):
     >= 95 % of the largest of them."""
     dp = discretize(make_plant(rotor, FlightCondition(mu), actuators=act), 64)
     T = steady_tmatrix(dp)
-    design = robust_default_design(T)
+    design = HHCDesign().for_model(T)
     uset = PerElementUncertainty(20.0, (0.9, 1.1))
     sampled = sampled_radii(dp, design, uset.sample(T, 60, seed=11))
     wc = worst_case(dp, design, uset, n_samples=60, n_starts=2, iterations=10, seed=0)
@@ -244,7 +245,7 @@ def test_report_fields():
     dp = discretize(make_plant("ch47-model", FlightCondition(0.0), actuators="servoflap"), 64)
     T = steady_tmatrix(dp)
     rep = analyze_uncertainty(
-        dp, robust_default_design(T), PerElementUncertainty(10.0, (0.95, 1.05)), n_samples=40
+        dp, HHCDesign().for_model(T), PerElementUncertainty(10.0, (0.95, 1.05)), n_samples=40
     )
     d = rep.as_dict()
     assert d["worst_radius_found"] <= d["guaranteed_radius"]
@@ -268,7 +269,7 @@ def test_bounds_close_and_convergence_guaranteed_for_small_errors(rotor, mu, act
     the bisection adds up to 1 %)."""
     dp = discretize(make_plant(rotor, FlightCondition(mu), actuators=act), 64)
     T = steady_tmatrix(dp)
-    design = robust_default_design(T)
+    design = HHCDesign().for_model(T)
     uset = PerElementUncertainty(10.0, (0.95, 1.05))
     wc = worst_case(dp, design, uset, n_samples=60, n_starts=2, iterations=10)
     gb = guaranteed_radius(dp, design, uset, lower=wc.radius)
@@ -281,7 +282,7 @@ def test_norm_bounded_on_a_rotor():
     5 % (one full block: only the D-scale relaxation remains)."""
     dp = discretize(make_plant("h34", FlightCondition(0.3), actuators="swashplate"), 64)
     T = steady_tmatrix(dp)
-    design = robust_default_design(T)
+    design = HHCDesign().for_model(T)
     nb = NormBoundedUncertainty(0.2)
     sampled = sampled_radii(dp, design, nb.sample(T, 100, seed=2))
     wc = worst_case(dp, design, nb, n_samples=60, n_starts=2, iterations=10)
@@ -306,7 +307,7 @@ def test_linear_fractional_loop_reproduces_the_exact_map(act, wu):
 
     dp = discretize(make_plant("h34", FlightCondition(0.3), actuators=act), 64)
     T = steady_tmatrix(dp)
-    design = robust_default_design(T, None if wu is None else HHCDesign(alpha=ALPHA, wu=wu))
+    design = (HHCDesign() if wu is None else HHCDesign(alpha=ALPHA, wu=wu)).for_model(T)
     lp = U._lift(dp, design)
     Wz = U._square(design.wz, T.shape[0])
     rng = np.random.default_rng(5)
