@@ -217,19 +217,19 @@ def _psd_sqrt(W: FloatArray) -> FloatArray:
 class RadiusEvaluator:
     """Spectral radii of many update maps on one lifted plant.
 
-    Parameters
-    ----------
-    lp : LiftedLoopPlant
-        The lifted plant (one timing).
-    tol : float
-        Relative H-infinity error bound of the reduction (0: none).
-
     The plant blocks ``(A, B, Cx)`` are replaced by a balanced truncation of the system scaled
     to ``|z| = r0 = 3 rho(A)`` (square-root method), whose transfer ``Cx (zI - A)^-1 B``
     differs from the full one by at most ``error_bound`` (relative to the largest Hankel
     singular value) everywhere on ``|z| >= r0``.  Closed-loop eigenvalues outside ``r0`` are
     the zeros of ``det((z - 1) I + alpha (Ku + K (Cu + Cx (zI - A)^-1 B)))`` there, so they
     move by O(error_bound); radii found below ``1.05 r0`` are recomputed on the full map.
+
+    Parameters
+    ----------
+    lp : LiftedLoopPlant
+        The lifted plant (one timing).
+    tol : float
+        Relative H-infinity error bound of the reduction (0: none).
     """
 
     def __init__(self, lp: LiftedLoopPlant, tol: float = 1e-3) -> None:
