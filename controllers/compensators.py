@@ -368,7 +368,7 @@ class StateSpaceController(SampledController):
         """
         if not (isinstance(dt_psi, int | float) and math.isfinite(dt_psi) and dt_psi > 0):
             raise InputError(f"dt_psi = {dt_psi!r} must be a positive finite number")
-        rate = self.omega if self.time == "s" else 1.0
+        rate = self.omega if self.time == "s" and self.omega is not None else 1.0
         dt = self.system.dt
         if dt in (0, None) or dt is False:
             Ad, Bd = zoh(self._A / rate, self._B / rate, float(dt_psi))

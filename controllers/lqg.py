@@ -127,7 +127,7 @@ _RICCATI_ERRORS = (ValueError, TypeError, np.linalg.LinAlgError)
 # ----------------------------------------------------------------------------------------------
 # validation helpers
 # ----------------------------------------------------------------------------------------------
-def _weight(name: str, value: object, *, positive: bool) -> FloatArray:
+def _weight(name: str, value: ArrayLike, *, positive: bool) -> FloatArray:
     """A scalar or 1-D array of finite weights, all > 0 (``positive``) or >= 0; read-only."""
     rng = "> 0" if positive else ">= 0"
     if isinstance(value, bool) or np.iscomplexobj(value):
@@ -150,7 +150,8 @@ def _weight(name: str, value: object, *, positive: bool) -> FloatArray:
     return arr
 
 
-def _expand(name: str, w: FloatArray, n: int, label: str) -> FloatArray:
+def _expand(name: str, weight: ArrayLike, n: int, label: str) -> FloatArray:
+    w = np.asarray(weight, dtype=float)  # validated by the design (_weight)
     if w.ndim == 0:
         return np.full(n, float(w))
     if w.shape != (n,):
@@ -488,7 +489,7 @@ class LQGController(SampledController):
             )
 
     # -- closed loops --------------------------------------------------------------------------
-    def _closed_loop(self):
+    def _closed_loop(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """Continuous closed loop [x; xi] with the output disturbance as input and the output
         y [g] as output: (Acl, Bcl, Ccl, Dcl), so that Ccl (sI - Acl)^-1 Bcl + Dcl = S(s)."""
         return _interconnect(self.A, self.B, self.Cg, self.Dg, self.Ak, self.Bk, self.Ck, self.Dk)

@@ -272,7 +272,7 @@ class LTPRotor:
         ia = slice(0, nb)
         # blade accelerations a'' = Ka z + Ku_d u^(d) + Kal alpha (before the inflow is set)
         Ma = self.M_inv
-        if self.has_inflow_states:
+        if self.M_lambda_inv is not None:  # dynamic inflow: inflow states
             nz = 2 * nb + 3
             A = np.zeros((T, nz, nz))
             A[:, :nb, nb : 2 * nb] = np.eye(nb)
@@ -333,7 +333,9 @@ class LTPRotor:
             Dal = Ga + Ol @ lam_al + O[2][:, :, ia] @ Bal[:, nb:]
             Lz = np.concatenate([lam_a, lam_ad], axis=2)
             Lu, Lal = tuple(lam_u), lam_al
-        return LTPMatrices(psi, A, tuple(B), Bal, C, D, Dal, Lz, Lu, Lal)
+        return LTPMatrices(
+            psi, A, (B[0], B[1], B[2]), Bal, C, D, Dal, Lz, (Lu[0], Lu[1], Lu[2]), Lal
+        )
 
 
 def _chain(X: list[np.ndarray], Mw: list[np.ndarray]) -> list[np.ndarray]:
@@ -397,7 +399,7 @@ def ltp_rotor(
         system=sysm,
         structure=st,
         flight=fl,
-        flaps=tuple(tuple(s) for s, _ in fdefs),
+        flaps=tuple(s for s, _ in fdefs),
         flap_lift=tuple(float(lift) for _, lift in fdefs),
         M_inv=M_inv,
         M_lambda_inv=M_lambda_inv,

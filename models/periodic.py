@@ -94,7 +94,7 @@ import scipy.sparse.linalg as spla
 
 from hhc._validation import check_int
 from hhc.conventions import DEG
-from hhc.errors import RotorInputError
+from hhc.errors import ModelError, RotorInputError
 
 from .inflow import pitt_peters_matrices, trim_inflow
 from .statespace import INFLOW_OPTIONS, flight_condition, rotor_structure
@@ -546,6 +546,8 @@ def _hb_operator(polys, ks: np.ndarray) -> sp.csr_matrix:
             shift = sp.diags(vals, -j, shape=(nh, nh), format="csr")
             term = sp.kron(shift, sp.csr_matrix(c), format="csr")
             total = term if total is None else total + term
+    if total is None:
+        raise ModelError("harmonic balance: every coefficient of the operator is zero")
     return total
 
 

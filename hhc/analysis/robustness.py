@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import scipy.linalg as sla
@@ -209,7 +209,7 @@ def model_gains(design: HHCDesign, models: ArrayLike) -> tuple[FloatArray, Float
 # ----------------------------------------------------------------------------------------------
 # fast radii on a reduced lifted plant
 # ----------------------------------------------------------------------------------------------
-def _psd_sqrt(W: FloatArray) -> FloatArray:
+def _psd_sqrt(W: NDArray[np.floating]) -> FloatArray:
     w, V = np.linalg.eigh(0.5 * (W + W.T))
     return V * np.sqrt(np.clip(w, 0.0, None))
 
@@ -706,7 +706,8 @@ class WorstCase:
 
 
 def _dominant_pair(M: FloatArray) -> tuple[complex, NDArray, NDArray]:
-    w, vl, vr = sla.eig(M, left=True, right=True)
+    # scipy returns (w, vl, vr) with left and right eigenvectors; scipy-stubs types it as a pair
+    w, vl, vr = cast(tuple[NDArray, NDArray, NDArray], sla.eig(M, left=True, right=True))
     i = int(np.argmax(np.abs(w)))
     return complex(w[i]), vl[:, i], vr[:, i]
 

@@ -61,7 +61,7 @@ class DiscretePlant:
 
     Parameters
     ----------
-    plant : Plant
+    plant : Plant or PeriodicPlant
         The continuous plant.
     steps_per_rev : int
         K, samples (and held command steps) per revolution.
@@ -110,7 +110,7 @@ class DiscretePlant:
     #: the step maps are the same at every step (a periodic plant's are not)
     time_invariant: ClassVar[bool] = True
 
-    plant: Plant
+    plant: Plant | PeriodicPlant
     steps_per_rev: int
     Phi: np.ndarray
     Gamma: np.ndarray
@@ -145,6 +145,7 @@ class DiscretePlant:
             (read-only broadcast views); a periodic plant has its own per step.
         """
         K, pl = self.steps_per_rev, self.plant
+        assert isinstance(pl, Plant)  # a periodic plant's discretization has its own method
         Phi, Gamma, C, D = (
             np.broadcast_to(M, (K, *M.shape)) for M in (self.Phi, self.Gamma, pl.C, pl.D)
         )
@@ -177,7 +178,8 @@ class DiscretePlant:
             For a periodic plant: a sinusoid comes out at several harmonics (use
             :meth:`tmatrix`).
         """
-        if not self.time_invariant:
+        pl = self.plant
+        if not isinstance(pl, Plant):
             raise InputError(
                 "a periodic plant has no frequency response (a sinusoid comes out at several "
                 "harmonics); use tmatrix() for the N/rev T-matrix or steady_harmonics()"
@@ -185,7 +187,6 @@ class DiscretePlant:
         w = np.atleast_1d(np.asarray(omega_per_rev, dtype=float))
         z = np.exp(1j * w * self.dt)
         n = self.Phi.shape[0]
-        pl = self.plant
         X = np.linalg.solve(z[:, None, None] * np.eye(n)[None] - self.Phi[None], self.Gamma[None])
         G = np.einsum("pn,fnm->fpm", pl.C, X) + pl.D[None]
         return G / pl.g_reference[None, :, None] if g_units else G

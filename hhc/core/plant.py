@@ -122,11 +122,13 @@ class RotorPlant:
     :class:`hhc.core.periodic.PeriodicPlant`), defined once from four attributes.
 
     A subclass provides ``model`` (the LTI :class:`~hhc.models.RotorModel`: blade count, rotor
-    speed, solidity, loading, hinge offset), ``input_names``, ``groups`` and ``state_names``.
+    speed, solidity, loading, hinge offset), ``input_names``, ``output_names``, ``groups`` and
+    ``state_names``.
     """
 
     model: RotorModel
     input_names: tuple[str, ...]
+    output_names: tuple[str, ...]
     groups: tuple[ActuatorGroupInfo, ...]
     state_names: tuple[str, ...]
 

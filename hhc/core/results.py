@@ -26,7 +26,7 @@ from hhc.core.intersample import (
     IntersampleMaps,
     RunDeflection,
 )
-from hhc.core.plant import Actuator, ActuatorGroupInfo, Plant
+from hhc.core.plant import Actuator, ActuatorGroupInfo, RotorPlant
 from hhc.errors import InputError, RunError
 
 __all__ = ["PlantSignals", "SimulationResult", "require_pandas", "rotor_summary"]
@@ -164,13 +164,8 @@ class PlantSignals:
                 g["name"],
                 tuple(g["inputs"]),
                 tuple(int(i) for i in g["index"]),
-                Actuator(
-                    **{
-                        k: (tuple(v) if isinstance(v, list) else v)
-                        for k, v in g["actuator"].items()
-                    }
-                ),
-            )  # fmt: skip
+                Actuator(**g["actuator"]),  # its trim (a list in JSON) becomes a tuple
+            )
             for g in d["groups"]
         )
         return cls(
@@ -207,8 +202,8 @@ class SimulationResult(Archived):
 
     Parameters
     ----------
-    plant : Plant
-        The simulated plant.
+    plant : Plant, PeriodicPlant or PlantSignals
+        The simulated plant (a loaded result's :class:`PlantSignals`).
     steps_per_rev : int
         Samples per revolution K.
     harmonics : numpy.ndarray, shape (R, 2p)
@@ -232,7 +227,7 @@ class SimulationResult(Archived):
         Weights W of the vibration index.
     """
 
-    plant: Plant
+    plant: RotorPlant | PlantSignals
     steps_per_rev: int
     harmonics: np.ndarray  # (R, 2p) measured N/rev harmonics per revolution, g units
     baseline_harmonics: np.ndarray  # (R, 2p) open-loop steady-state harmonics, g units

@@ -24,6 +24,8 @@ default (``vibration_weights``).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from hhc import defaults
@@ -261,9 +263,9 @@ def _simulate(dp, controller, R, hub_samples, noise_samples, air, hub, Wv, scale
     )
 
 
-def _intersample_factory(dp):
+def _intersample_factory(dp: DiscretePlant) -> Callable[[int], IntersampleMaps]:
     """``points -> IntersampleMaps.of(dp, points)``, each built once (on first use)."""
-    built: dict = {}
+    built: dict[int, IntersampleMaps] = {}
 
     def maps(points: int) -> IntersampleMaps:
         if points not in built:

@@ -17,6 +17,7 @@ import numpy as np
 from hhc.conventions import DEG
 from hhc.core.discrete import DiscretePlant, PeriodicDiscretePlant
 from hhc.core.harmonics import per_revolution_harmonics
+from hhc.core.periodic import PeriodicPlant
 from hhc.errors import InputError
 from hhc.models.ltp import BladeOutputs, blade_outputs
 
@@ -42,11 +43,12 @@ def _steady_states(dp: DiscretePlant, u, airload) -> tuple[np.ndarray, np.ndarra
     a = _as_vector("airload", airload, 6)
     x = np.linalg.solve(np.eye(n) - dp.Phi_rev, dp.L_u @ u + dp.L_air @ a)
     Phi, Gam, _, _ = _step_arrays(dp)
-    continuous = getattr(dp, "commands", "zoh") == "continuous"
+    # continuous (not held) commands enter through their own per-step maps
+    G_cmd = dp.G_cmd if isinstance(dp, PeriodicDiscretePlant) and dp.commands != "zoh" else None
     X = np.empty((K, n))
     for j in range(K):
         X[j] = x
-        du = dp.G_cmd[j] @ u if continuous else Gam[j] @ (dp.S[j] @ u)
+        du = Gam[j] @ (dp.S[j] @ u) if G_cmd is None else G_cmd[j] @ u
         x = Phi[j] @ x + du + dp.G_air[j] @ a
     return X, u, a
 
@@ -146,9 +148,9 @@ def steady_blade_outputs(
         At the K samples of one revolution, every blade, from the states
         (:func:`hhc.models.ltp.blade_outputs`), with the hub loads.
     """
-    if not isinstance(dp, PeriodicDiscretePlant):
-        raise InputError("steady_blade_outputs needs a PeriodicDiscretePlant")
     pl = dp.plant
+    if not isinstance(dp, PeriodicDiscretePlant) or not isinstance(pl, PeriodicPlant):
+        raise InputError("steady_blade_outputs needs a PeriodicDiscretePlant")
     R = pl.rotor
     K = dp.steps_per_rev
     X, u, a = _steady_states(dp, u, airload)

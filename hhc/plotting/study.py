@@ -51,7 +51,7 @@ __all__ = [
 _GROUP_LABEL = {"swashplate": r"root pitch $\theta$", "servoflap": r"flap $\eta$"}
 
 
-def _runs_by_actuator(result):
+def _runs_by_actuator(result) -> dict[str, list]:
     out: dict[str, list] = {}
     for r in result.runs:
         out.setdefault(r.actuators, []).append(r)
