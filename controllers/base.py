@@ -36,7 +36,7 @@ increment) are the parts :class:`hhc.controllers.hhc.TMatrixHHC` is built from.
 from __future__ import annotations
 
 import abc
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Self
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -55,24 +55,15 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 
 
-class HarmonicController(abc.ABC):
-    """A controller that updates once per revolution on the N/rev harmonics.
+class _Controller(abc.ABC):
+    """What both kinds of controller share: ``events``, the scenario keys and the build."""
 
-    Attributes
-    ----------
-    kind : str
-        ``"harmonic"``.
-    events : list of dict
-        ``{"rev", "kind", "detail"}`` records (held commands, solver status, ...).
-    """
-
-    kind: ClassVar[str] = "harmonic"
     events: list[dict[str, Any]]
     #: the ``[controller]`` keys a scenario may set for this class (module docstring)
     options: ClassVar[tuple[Option, ...]] = ()
 
     @classmethod
-    def from_context(cls, context: Any, options: dict[str, Any]) -> HarmonicController:
+    def from_context(cls, context: Any, options: dict[str, Any]) -> Self:
         """Build the controller for a scenario (``[controller] name = "module:Class"``).
 
         The default is ``cls(**options)``; override it to design on the plant.
@@ -88,9 +79,24 @@ class HarmonicController(abc.ABC):
 
         Returns
         -------
-        HarmonicController
+        HarmonicController or SampledController
+            An instance of ``cls``.
         """
         return cls(**options)
+
+
+class HarmonicController(_Controller):
+    """A controller that updates once per revolution on the N/rev harmonics.
+
+    Attributes
+    ----------
+    kind : str
+        ``"harmonic"``.
+    events : list of dict
+        ``{"rev", "kind", "detail"}`` records (held commands, solver status, ...).
+    """
+
+    kind: ClassVar[str] = "harmonic"
 
     @abc.abstractmethod
     def reset(self) -> None:
@@ -118,7 +124,7 @@ class HarmonicController(abc.ABC):
         """
 
 
-class SampledController(abc.ABC):
+class SampledController(_Controller):
     """A discrete LTI controller driven by every output sample.
 
     Attributes
@@ -130,30 +136,6 @@ class SampledController(abc.ABC):
     """
 
     kind: ClassVar[str] = "sampled"
-    events: list[dict[str, Any]]
-    #: the ``[controller]`` keys a scenario may set for this class (module docstring)
-    options: ClassVar[tuple[Option, ...]] = ()
-
-    @classmethod
-    def from_context(cls, context: Any, options: dict[str, Any]) -> SampledController:
-        """Build the controller for a scenario (``[controller] name = "module:Class"``).
-
-        The default is ``cls(**options)``; override it to design on the plant.
-
-        Parameters
-        ----------
-        context : hhc.controllers.registry.BuildContext
-            The design plant: ``plant``, ``discrete`` (its discretization at the simulation's
-            steps per revolution), ``T`` (its sampled-data N/rev T-matrix, g per degree),
-            ``seed`` and ``source``; ``context.error(message)`` makes the error to raise.
-        options : dict
-            The validated :attr:`options` (every key, defaults filled in).
-
-        Returns
-        -------
-        SampledController
-        """
-        return cls(**options)
 
     @abc.abstractmethod
     def reset(self) -> None:
