@@ -61,8 +61,15 @@ def u6_arg(u6: ArrayLike) -> FloatArray:
     return vector_arg("u6", u6, 6, "[x0_Nc, x0_Ns, xc_Nc, xc_Ns, xs_Nc, xs_Ns]")
 
 
-def trim_arg(trim: ArrayLike) -> FloatArray:
-    return vector_arg("trim", trim, 3, "(x0, xc, xs)")
+def u6_trim_args(u6: ArrayLike, trim: ArrayLike) -> tuple[FloatArray, FloatArray, tuple[int, ...]]:
+    """``u6`` (..., 6) and ``trim`` (..., 3) of one actuator and their broadcast batch shape."""
+    u, t = u6_arg(u6), vector_arg("trim", trim, 3, "(x0, xc, xs)")
+    try:
+        return u, t, np.broadcast_shapes(u.shape[:-1], t.shape[:-1])
+    except ValueError:
+        raise InputError(
+            f"batch axes of u6 {u.shape} and trim {t.shape} do not broadcast"
+        ) from None
 
 
 def interleave(c: FloatArray, s: FloatArray) -> FloatArray:

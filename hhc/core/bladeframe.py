@@ -40,8 +40,8 @@ from hhc.core._args import (
 from hhc.core._args import interleave as _interleave
 from hhc.core._args import n_blades_arg as _n_blades_arg
 from hhc.core._args import real_array as _real_array
-from hhc.core._args import trim_arg as _trim_arg
 from hhc.core._args import u6_arg as _u6_arg
+from hhc.core._args import u6_trim_args as _u6_trim_args
 from hhc.errors import InputError
 
 __all__ = [
@@ -307,15 +307,8 @@ def blade_deflection_histories(
     """
     nb = _n_blades_arg(n_blades)
     n = check_int("n_harmonic", n_harmonic, 1)
-    u = _u6_arg(u6)
-    t = _trim_arg(trim)
+    u, t, batch = _u6_trim_args(u6, trim)
     ps = _real_array("psi", psi)
-    try:
-        batch = np.broadcast_shapes(u.shape[:-1], t.shape[:-1])
-    except ValueError:
-        raise InputError(
-            f"batch axes of u6 {u.shape} and trim {t.shape} do not broadcast"
-        ) from None
     expand = (1,) * ps.ndim
     u = np.broadcast_to(u, (*batch, 6)).reshape(*batch, *expand, 6)
     t = np.broadcast_to(t, (*batch, 3)).reshape(*batch, *expand, 3)
@@ -525,12 +518,5 @@ def peak_blade_deflection(
     """
     nb = _n_blades_arg(n_blades)
     n = check_int("n_harmonic", n_harmonic, 1)
-    u = _u6_arg(u6)
-    t = _trim_arg(trim)
-    try:
-        np.broadcast_shapes(u.shape[:-1], t.shape[:-1])
-    except ValueError:
-        raise InputError(
-            f"batch axes of u6 {u.shape} and trim {t.shape} do not broadcast"
-        ) from None
+    u, t, _ = _u6_trim_args(u6, trim)
     return BladePeak.of(nb, n, n_samples)(u, t)
