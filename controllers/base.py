@@ -39,9 +39,9 @@ import abc
 from typing import Any, ClassVar, Self
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-from hhc._validation import check_array
+from hhc._validation import FloatArray, check_array
 from hhc.options import Option
 
 __all__ = [
@@ -51,8 +51,6 @@ __all__ = [
     "OpenLoopInput",
     "SampledController",
 ]
-
-FloatArray = NDArray[np.float64]
 
 
 class _Controller(abc.ABC):

@@ -55,8 +55,8 @@ import math
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
+from hhc._validation import FloatArray
 from hhc.conventions import harmonic_vector_names
 from hhc.core.discrete import zoh
 from hhc.core.harmonics import analyzer_matrix
@@ -64,8 +64,6 @@ from hhc.errors import InputError
 
 from .base import SampledController
 from .hhc import TMatrixHHC, optimal_gain
-
-FloatArray = NDArray[np.float64]
 
 __all__ = [
     "StateSpaceController",

@@ -45,16 +45,14 @@ from typing import Any
 
 import numpy as np
 import scipy.linalg as sla
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from hhc import defaults
-from hhc._validation import check_int, check_real, check_weight
+from hhc._validation import FloatArray, check_int, check_real, check_weight
 from hhc.errors import InputError
 
 from .base import Allocator, HarmonicController, Identifier
 from .identification import ProbingSignal
-
-FloatArray = NDArray[np.float64]
 
 __all__ = [
     "HHCDesign",

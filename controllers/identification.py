@@ -25,14 +25,13 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-from hhc._validation import check_int, check_real, check_weight
+from hhc._validation import FloatArray, check_int, check_real, check_weight
 from hhc.errors import InputError
 
 from .base import Identifier
 
-FloatArray = NDArray[np.float64]
 ModelKind = Literal["global", "difference"]
 
 __all__ = [

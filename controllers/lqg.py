@@ -99,14 +99,12 @@ import scipy.optimize as so
 from numpy.typing import ArrayLike, NDArray
 
 from hhc import defaults
-from hhc._validation import check_int, check_real
+from hhc._validation import FloatArray, check_int, check_real
 from hhc.core.discrete import zoh
 from hhc.errors import DesignError, InputError
 from hhc.models.freqresp import frequency_response as _freqresp
 
 from .base import SampledController
-
-FloatArray = NDArray[np.float64]
 
 __all__ = [
     "LQGController",

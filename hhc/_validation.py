@@ -12,6 +12,7 @@ import math
 import numbers
 
 import numpy as np
+from numpy.typing import NDArray
 
 from hhc.errors import InputError
 
@@ -23,6 +24,8 @@ __all__ = [
     "is_number",
 ]
 
+#: a float64 array: what the checks return, the type of the toolbox's arrays
+FloatArray = NDArray[np.float64]
 #: relative tolerance of the symmetry test of a weight matrix
 _SYM_RTOL = 1e-10
 #: relative tolerance of the (semi)definiteness test of a weight matrix

@@ -62,11 +62,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hhc._validation import check_array, check_int, check_real
+from hhc._validation import FloatArray, check_array, check_int, check_real
 from hhc.controllers.hhc import HHCDesign, TMatrixHHC, optimal_gain
 from hhc.errors import InputError
-
-FloatArray = NDArray[np.float64]
 
 __all__ = [
     "LiftedLoopPlant",

@@ -46,9 +46,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
-from hhc._validation import check_int, check_real
+from hhc._validation import FloatArray, check_int, check_real
 from hhc.analysis.loop import lift_plant, revolutions_to, steady_tmatrix
 from hhc.analysis.robustness import (
     ModelUncertainty,
@@ -60,8 +59,6 @@ from hhc.analysis.robustness import (
 )
 from hhc.controllers.hhc import HHCDesign
 from hhc.errors import InputError
-
-FloatArray = NDArray[np.float64]
 
 __all__ = [
     "ROBUST_DEFAULTS",

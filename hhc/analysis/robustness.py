@@ -44,7 +44,7 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import ArrayLike, NDArray
 
-from hhc._validation import check_array, check_int, check_real
+from hhc._validation import FloatArray, check_array, check_int, check_real
 from hhc.analysis.loop import (
     LiftedLoopPlant,
     lift_plant,
@@ -54,8 +54,6 @@ from hhc.analysis.loop import (
 )
 from hhc.controllers.hhc import HHCDesign
 from hhc.errors import InputError
-
-FloatArray = NDArray[np.float64]
 
 __all__ = [
     "ConvergenceMargins",

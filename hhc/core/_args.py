@@ -6,14 +6,12 @@ Every invalid argument raises :class:`hhc.errors.InputError` (a ``ValueError``) 
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-from hhc._validation import check_int
+from hhc._validation import FloatArray, check_int
 from hhc.errors import InputError
 
 __all__: list[str] = []
-
-FloatArray = NDArray[np.float64]
 
 TWO_PI = 2.0 * np.pi
 
