@@ -38,13 +38,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import scipy.linalg as sla
 from numpy.typing import ArrayLike, NDArray
 
-from hhc._validation import check_array, check_int, check_real
+from hhc._validation import FloatArray, check_array, check_int, check_real
 from hhc.analysis.loop import (
     LiftedLoopPlant,
     lift_plant,
@@ -54,8 +54,6 @@ from hhc.analysis.loop import (
 )
 from hhc.controllers.hhc import HHCDesign
 from hhc.errors import InputError
-
-FloatArray = NDArray[np.float64]
 
 __all__ = [
     "ConvergenceMargins",
@@ -209,7 +207,7 @@ def model_gains(design: HHCDesign, models: ArrayLike) -> tuple[FloatArray, Float
 # ----------------------------------------------------------------------------------------------
 # fast radii on a reduced lifted plant
 # ----------------------------------------------------------------------------------------------
-def _psd_sqrt(W: FloatArray) -> FloatArray:
+def _psd_sqrt(W: NDArray[np.floating]) -> FloatArray:
     w, V = np.linalg.eigh(0.5 * (W + W.T))
     return V * np.sqrt(np.clip(w, 0.0, None))
 
@@ -706,7 +704,8 @@ class WorstCase:
 
 
 def _dominant_pair(M: FloatArray) -> tuple[complex, NDArray, NDArray]:
-    w, vl, vr = sla.eig(M, left=True, right=True)
+    # scipy returns (w, vl, vr) with left and right eigenvectors; scipy-stubs types it as a pair
+    w, vl, vr = cast(tuple[NDArray, NDArray, NDArray], sla.eig(M, left=True, right=True))
     i = int(np.argmax(np.abs(w)))
     return complex(w[i]), vl[:, i], vr[:, i]
 
