@@ -112,13 +112,11 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import ArrayLike, NDArray
 
-from hhc._validation import check_int, check_real
+from hhc._validation import FloatArray, check_int, check_real
 from hhc.analysis.loop import LiftedLoopPlant, lift_plant, steady_tmatrix
 from hhc.analysis.robustness import model_gains
 from hhc.controllers.hhc import HHCDesign
 from hhc.errors import InputError
-
-FloatArray = NDArray[np.float64]
 
 __all__ = [
     "GuaranteedBound",
