@@ -22,7 +22,7 @@ that moment times the rate it drives (eta_dot, theta_r_dot): positive when the a
 work.
 
 Servoflap hinge moment (per unit span, integrated over the flap span)
---------------------------------------------------------------------
+---------------------------------------------------------------------
 With flap mass per span m_f, static moment S_f and inertia I_f about the hinge (flap cg aft of
 the hinge positive) and the hinge a distance x_hp aft of the pitch axis, a flap point s aft of
 the hinge moves down by z = -(w - x_hp theta - s (theta + eta)); Lagrange's equation for eta

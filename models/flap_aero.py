@@ -11,6 +11,7 @@ Geometry (fractions of the blade chord c, measured aft from the leading edge)
 -----------------------------------------------------------------------------
 * plain flap of chord fraction E, hinged at its leading edge x_h = 1 - E (sealed gap);
 * blade pitch axis at x_p (the rotor files put it at the quarter chord, x_p = 0.25).
+
 Theodorsen's semichord coordinates: ``a = 2 x_p - 1`` (pitch axis), ``c = 2 x_h - 1``
 (hinge).
 
