@@ -47,14 +47,22 @@ schema-doc: install
 	$(BIN)/python -c "import sys; from hhc.studies.schema import reference_markdown; sys.stdout.write(reference_markdown())" > docs/scenario-format.md
 
 # the Sphinx site in docs/_build/html: API reference, scenario format, modelling notes and the
-# gallery (runs examples/*.py); warnings are errors.  Needs the docs extra (installed here).
+# gallery (runs examples/*.py); warnings are errors; numpy, scipy, control, cvxpy, matplotlib and
+# Python are linked by intersphinx from local inventories (no network); then every internal
+# link and anchor of the built pages is checked.  The highlighted-source pages are rebuilt
+# each time (Sphinx keeps them while their module is unchanged, with links to pages that may
+# have changed).  SPHINXOPTS=-n also reports references that make no link.  Needs the docs
+# extra (installed here).
+SPHINXOPTS ?=
 DOCS_STAMP := $(VENV)/.docs-installed
 $(DOCS_STAMP): $(STAMP) pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test,docs]'
 	@touch $(DOCS_STAMP)
 
 docs: $(DOCS_STAMP)
-	MPLBACKEND=Agg OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(BIN)/sphinx-build -W --keep-going -b html -j 1 docs docs/_build/html
+	rm -rf docs/_build/html/_modules
+	MPLBACKEND=Agg OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(BIN)/sphinx-build -W --keep-going -b html -j 1 $(SPHINXOPTS) docs docs/_build/html
+	$(BIN)/python docs/_ext/check_links.py docs/_build/html
 
 clean:
 	rm -rf $(VENV) $(MIN_VENV) out build *.egg-info docs/_build docs/api docs/auto_examples docs/sg_execution_times.rst

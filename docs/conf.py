@@ -21,6 +21,8 @@ sys.path.insert(0, str(HERE / "_ext"))
 os.environ.setdefault("MPLBACKEND", "Agg")
 os.environ.setdefault("HHC_DOCS_OUT", str(HERE / "_build" / "example-output"))
 
+import hhc_intersphinx  # noqa: E402
+
 import hhc  # noqa: E402
 
 project = "hhc"
@@ -30,11 +32,13 @@ release = getattr(hhc, "__version__", "0.1.0")
 
 extensions = [
     "sphinx.ext.autodoc",
+    "sphinx.ext.intersphinx",
     "sphinx.ext.mathjax",
     "sphinx.ext.viewcode",
     "numpydoc",
     "myst_parser",
     "sphinx_gallery.gen_gallery",
+    "hhc_xref",
 ]
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 exclude_patterns = ["_build", "_ext", "Thumbs.db", ".DS_Store"]
@@ -48,7 +52,21 @@ autodoc_typehints = "none"  # the numpydoc sections state types and units
 autodoc_member_order = "bysource"
 numpydoc_show_class_members = False  # autodoc lists the members; no autosummary stubs
 numpydoc_class_members_toctree = False
-numpydoc_xref_param_type = False
+#: the parameter and return types link where they name a documented object: hhc's own
+#: (every documented ``hhc...`` name, added by ``_documented_names``) and the aliases below,
+#: resolved by intersphinx; any other word of a type ("array_like", "shape (2p,)") stays text
+numpydoc_xref_param_type = True
+numpydoc_xref_ignore = "all"
+numpydoc_xref_aliases = {
+    **{name: name for name in ("float", "int", "str", "bool", "complex", "dict", "list")},
+    **{name: name for name in ("tuple", "bytes", "object", "callable")},
+    **{name: name for name in ("pathlib.Path", "argparse.ArgumentParser", "argparse.Namespace")},
+    **{name: name for name in ("numpy.ndarray", "control.StateSpace", "control.TransferFunction")},
+    **{name: name for name in ("matplotlib.figure.Figure", "matplotlib.legend.Legend")},
+    "ndarray": "numpy.ndarray",
+    "np.ndarray": "numpy.ndarray",
+    "Path": "pathlib.Path",
+}
 #: numpydoc's checks the project's docstring test does not already make: a docstring for
 #: every public object, parameters that exist, sections in order, a summary line
 numpydoc_validation_checks = {"GL08", "PR02", "GL06", "GL07"}
@@ -61,6 +79,16 @@ numpydoc_validation_exclude = {
 }
 
 myst_heading_anchors = 3
+
+# -- links -----------------------------------------------------------------------------------
+#: make docs checks the built pages' internal links and anchors (docs/_ext/check_links.py):
+#: a link that is made must arrive.  ``make docs SPHINXOPTS=-n`` (nitpicky) also lists the
+#: docstrings' references that make no link (names that are private or not documented);
+#: hhc_xref resolves the ones that name a documented object through an import or re-export
+#: numpy, scipy, python-control, cvxpy, matplotlib and Python, from local inventories: the
+#: build never reads the network (docs/_ext/hhc_intersphinx.py says where each comes from)
+intersphinx_mapping = hhc_intersphinx.intersphinx_mapping(HERE)
+intersphinx_disabled_reftypes = ["std:doc"]
 
 #: packages whose __init__ re-exports names defined in their modules (documented there)
 PACKAGES = ("hhc", "hhc.models", "hhc.controllers")
@@ -84,6 +112,17 @@ def _is_package(name: str) -> bool:
     return hasattr(importlib.import_module(name), "__path__")
 
 
+def _reexports(name: str, modules: list[str]) -> list[str]:
+    """``home.attr`` for every name of ``name.__all__`` defined in another documented module."""
+    mod = importlib.import_module(name)
+    exported = []
+    for attr in getattr(mod, "__all__", []):
+        home = getattr(getattr(mod, attr, None), "__module__", None)
+        if home and home != name and home in modules:
+            exported.append(f"{home}.{attr}")
+    return exported
+
+
 def write_api_pages(app) -> None:
     """docs/api/<module>.rst for every public module, and docs/api/index.rst.
 
@@ -96,24 +135,25 @@ def write_api_pages(app) -> None:
     for name in modules:
         title = f"``{name}``"
         lines = [title, "=" * len(title), ""]
+        exported = _reexports(name, modules)
         if _is_package(name):
-            mod = importlib.import_module(name)
             lines += [f".. automodule:: {name}", "   :no-members:", ""]
-            exported = []
-            for attr in getattr(mod, "__all__", []):
-                obj = getattr(mod, attr, None)
-                home = getattr(obj, "__module__", None)
-                if home and home != name and not home.split(".")[-1].startswith("_"):
-                    exported.append(f"{home}.{attr}")
+        else:
+            # a module's own names only: a re-exported class documented here too would be a
+            # second description whose source links point at the first one's page
+            lines += [f".. automodule:: {name}"]
             if exported:
                 lines += [
-                    "Re-exported here (documented in their modules):",
-                    "",
-                    *[f"* :py:obj:`{e}`" for e in exported],
-                    "",
+                    f"   :exclude-members: {', '.join(e.rsplit('.', 1)[1] for e in exported)}"
                 ]
-        else:
-            lines += [f".. automodule:: {name}", ""]
+            lines += [""]
+        if exported:
+            lines += [
+                "Re-exported here (documented in their modules):",
+                "",
+                *[f"* :py:obj:`{e}`" for e in exported],
+                "",
+            ]
         text = "\n".join(lines)
         path = out / f"{name}.rst"
         if not path.exists() or path.read_text() != text:
@@ -179,6 +219,22 @@ def literal_magnitudes(app, what, name, obj, options, lines) -> None:
             )
         if line.rstrip().endswith("::"):
             literal, indent = True, width
+
+
+def _documented_names() -> list[str]:
+    """The qualified name of everything a module page documents (its own ``__all__``)."""
+    modules = _modules()
+    names = []
+    for name in modules:
+        if _is_package(name):
+            continue
+        mod = importlib.import_module(name)
+        elsewhere = {e.rsplit(".", 1)[1] for e in _reexports(name, modules)}
+        names += [f"{name}.{attr}" for attr in getattr(mod, "__all__", []) if attr not in elsewhere]
+    return names
+
+
+numpydoc_xref_aliases.update({name: name for name in _documented_names()})
 
 
 def setup(app) -> None:
