@@ -2,7 +2,7 @@
 Limits at every instant: the continuous blade peak against the sampled one
 ==========================================================================
 
-Run:  .venv/bin/python examples/continuous_limits.py [--plot out/continuous_peak.png]
+Run:  ``python examples/continuous_limits.py [--plot out/continuous_peak.png]``
 
 The default study (model CH-47, mu = 0.2, servoflap, 60 revolutions) with the default hub
 disturbance scaled to 1.23 x the servoflap's disturbance capacity (so the limit is active; on

@@ -5,7 +5,7 @@ Periodic truth: an HHC designed on the LTI model, run on the periodic rotor
 The blade-by-blade periodic rotor as the truth plant for controllers designed on the
 constant-coefficient (LTI) model.
 
-Run:  ``python examples/periodic_truth.py``
+Run:  ``python examples/periodic_truth.py [OUTDIR]``
 
 For the model CH-47 at mu = 0.1, 0.2, 0.3 and the H-34 at mu = 0.2, 0.4, per actuator
 (swashplate, servoflap), on the sampled loop (64 steps/rev, zero-order hold, g units):
@@ -20,10 +20,14 @@ For the model CH-47 at mu = 0.1, 0.2, 0.3 and the H-34 at mu = 0.2, 0.4, per act
   against a 3/rev hub disturbance of 0.05 g CT, 0.02 g CM and CL);
 * the final vibration reduction [%] with s = 0.
 
-Then the H-34 servoflap at mu = 0.4 (rho_qs > 1) with the candidate fixes.
+Then the H-34 servoflap at mu = 0.4 (rho_qs > 1) with the candidate fixes, whose vibration
+index per revolution is drawn to ``OUTDIR/periodic_truth_fixes.png`` (default ``out/``).
 """
 
 from __future__ import annotations
+
+import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -83,7 +87,7 @@ def worst_block(Tp, Tl) -> tuple[str, float]:
     return worst[1], worst[0]
 
 
-def main() -> None:
+def main() -> dict:
     head = (
         f"{'rotor':<11}{'mu':>4} {'actuator':<10} {'dT':>7} {'worst block':>15} {'rho_qs':>7} "
         f"{'rho(0)':>7} {'obs(0)':>7} {'rho(2)':>7} {'obs(2)':>7} {'red.%':>7}"
@@ -115,6 +119,7 @@ def main() -> None:
     dp, dl = plants[("h34", 0.4, "servoflap")]
     Tp, Tl = dp.tmatrix(), dl.tmatrix()
     print(f"{'controller':<46} {'rho_qs':>7} {'rho':>7} {'obs':>7} {'red.%':>8}")
+    fixes = {}  # label -> the run, drawn below
     for label, T_hat, alpha, settle in (
         ("LTI T, alpha 1, update every rev", Tl, 1.0, 0),
         ("LTI T, alpha 1, settle 2 revs", Tl, 1.0, 2),
@@ -126,6 +131,7 @@ def main() -> None:
         _, rho_qs = update_map(Tp, T_hat, WEIGHTS, alpha)
         ctl, res = run_hhc(dp, T_hat, alpha=alpha, settle=settle)
         rho = loop_spectral_radius(dp, ctl)
+        fixes[f"{label} (rho {rho:.2f})"] = res
         print(
             f"{label:<46} {rho_qs:7.4f} {rho:7.4f} {per_update_rate(ctl, res):7.4f} "
             f"{res.reduction_percent():8.2f}"
@@ -143,7 +149,36 @@ def main() -> None:
         f"{np.linalg.norm(T_id - Tp) / np.linalg.norm(Tp):.2e}, quasi-static radius of its "
         f"gain on the periodic T {rho_id:.4f}"
     )
+    fixes["LTI T + RLS, settle 2 revs"] = res
+    return fixes
+
+
+def plot_fixes(fixes: dict, path: Path | None = None):
+    """The vibration index per revolution of each H-34 (mu = 0.4, servoflap) candidate fix,
+    relative to the first revolution's; written to ``path`` if given."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(9.0, 4.2), layout="constrained")
+    ax = fig.subplots()
+    for (label, res), style in zip(
+        fixes.items(), ("-", "--", "-.", ":", "-", "--", "-."), strict=True
+    ):
+        v = np.asarray(res.vibration)
+        ax.semilogy(np.arange(v.size), np.maximum(v / v[0], 1e-6), style, label=label)
+    ax.set_ylim(1e-6, None)
+    ax.set_xlabel("revolution")
+    ax.set_ylabel("vibration index / first revolution's\n(floor 1e-6)")
+    ax.set_title(
+        "H-34, mu = 0.4, servoflap: an HHC designed on the LTI model on the periodic rotor",
+        fontsize="medium",
+    )
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    if path:
+        fig.savefig(path, dpi=120)
+    return fig
 
 
 if __name__ == "__main__":
-    main()
+    OUT = Path(sys.argv[1] if len(sys.argv) > 1 else "out")
+    OUT.mkdir(parents=True, exist_ok=True)
+    plot_fixes(main(), OUT / "periodic_truth_fixes.png")

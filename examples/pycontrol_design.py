@@ -12,14 +12,18 @@ inverse at N/rev, the classical LTI form of HHC (Hall and Wereley 1993),
 whose loop gain near N/rev is that of an integrator of gain k/2 on the N/rev harmonics, and the
 closed loop is checked and simulated in python-control.  ``ResonantController`` wraps the same
 design as an hhc controller (a :class:`hhc.controllers.compensators.StateSpaceController` that
-designs itself on the scenario's plant), so ``pycontrol_resonant.toml`` runs it:
+designs itself on the scenario's plant), so ``pycontrol_resonant.toml`` runs it::
 
     hhc run examples/pycontrol_resonant.toml
-    python examples/pycontrol_design.py
+    python examples/pycontrol_design.py [OUTDIR]
+
+The second also draws the scenario run's time history (``OUTDIR/pycontrol_time_history.png``,
+default ``out/``).
 """
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import control
@@ -101,8 +105,9 @@ class ResonantController(StateSpaceController):
         return controller
 
 
-def main() -> None:
+def main(outdir: str = "out") -> None:
     import hhc
+    from hhc.plotting.simulation import time_history_plot  # (matplotlib: only when drawing)
     from hhc.studies.scenario import plant_of
 
     scenario = hhc.load_scenario(HERE / "pycontrol_resonant.toml")
@@ -116,7 +121,10 @@ def main() -> None:
     result = hhc.run_scenario(scenario)
     base, final = result.baseline_vibration_g, result.final_vibration_g
     print(f"vibration {base:.4f} g -> {final:.2e} g")
+    out = Path(outdir)
+    out.mkdir(parents=True, exist_ok=True)
+    time_history_plot(result).figure.savefig(out / "pycontrol_time_history.png")
 
 
 if __name__ == "__main__":
-    main()
+    main(*sys.argv[1:2])

@@ -18,13 +18,15 @@ the scenario gives it (``from_context``).  ``user_controller.toml`` names it::
     gain = 0.5
 
 and runs with ``hhc run examples/user_controller.toml`` (the module is found beside the scenario
-file, or anywhere on the Python path).  From Python::
+file, or anywhere on the Python path).  From Python (which also draws the run's time history,
+``OUTDIR/user_controller_time_history.png``, default ``out/``)::
 
-    python examples/user_controller.py
+    python examples/user_controller.py [OUTDIR]
 """
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -109,14 +111,18 @@ class LeakyHarmonicIntegrator(HarmonicController):
         return self.u.copy()
 
 
-def main() -> None:
+def main(outdir: str = "out") -> None:
     import hhc
+    from hhc.plotting.simulation import time_history_plot  # (matplotlib: only when drawing)
 
     scenario = hhc.load_scenario(HERE / "user_controller.toml")
     result = hhc.run_scenario(scenario)
     base, final = result.baseline_vibration_g, result.final_vibration_g
     print(f"{scenario.controller.name}: vibration {base:.4f} g -> {final:.2e} g")
+    out = Path(outdir)
+    out.mkdir(parents=True, exist_ok=True)
+    time_history_plot(result).figure.savefig(out / "user_controller_time_history.png")
 
 
 if __name__ == "__main__":
-    main()
+    main(*sys.argv[1:2])
