@@ -47,12 +47,12 @@ schema-doc: install
 	$(BIN)/python -c "import sys; from hhc.studies.schema import reference_markdown; sys.stdout.write(reference_markdown())" > docs/scenario-format.md
 
 # the Sphinx site in docs/_build/html: API reference, scenario format, modelling notes and the
-# gallery (runs examples/*.py); warnings are errors; numpy, scipy, control, cvxpy, matplotlib and
-# Python are linked by intersphinx from local inventories (no network); then every internal
-# link and anchor of the built pages is checked.  The highlighted-source pages are rebuilt
-# each time (Sphinx keeps them while their module is unchanged, with links to pages that may
-# have changed).  SPHINXOPTS=-n also reports references that make no link.  Needs the docs
-# extra (installed here).
+# gallery (runs examples/*.py); warnings are errors, an unresolved cross-reference too
+# (nitpicky); numpy, scipy, control, cvxpy, matplotlib and Python are linked by intersphinx
+# from local inventories (no network); then every internal link and anchor of the built pages
+# is checked.  The highlighted-source pages are rebuilt each time (Sphinx keeps them while
+# their module is unchanged, with links to pages that may have changed).  Needs the docs extra
+# (installed here); SPHINXOPTS passes more options to sphinx-build.
 SPHINXOPTS ?=
 DOCS_STAMP := $(VENV)/.docs-installed
 $(DOCS_STAMP): $(STAMP) pyproject.toml

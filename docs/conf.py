@@ -9,6 +9,7 @@ from the packages' ``__all__``) and the gallery (sphinx-gallery runs ``examples/
 from __future__ import annotations
 
 import importlib
+import inspect
 import os
 import pkgutil
 import re
@@ -57,12 +58,22 @@ numpydoc_class_members_toctree = False
 #: resolved by intersphinx; any other word of a type ("array_like", "shape (2p,)") stays text
 numpydoc_xref_param_type = True
 numpydoc_xref_ignore = "all"
-numpydoc_xref_aliases = {
-    **{name: name for name in ("float", "int", "str", "bool", "complex", "dict", "list")},
-    **{name: name for name in ("tuple", "bytes", "object", "callable")},
-    **{name: name for name in ("pathlib.Path", "argparse.ArgumentParser", "argparse.Namespace")},
-    **{name: name for name in ("numpy.ndarray", "control.StateSpace", "control.TransferFunction")},
-    **{name: name for name in ("matplotlib.figure.Figure", "matplotlib.legend.Legend")},
+numpydoc_xref_aliases = {  # (numpydoc adds float, int, str, dict, ..., array_like)
+    name: f":obj:`{name}`"
+    for name in (
+        "pathlib.Path",
+        "argparse.ArgumentParser",
+        "argparse.Namespace",
+        "numpy.ndarray",
+        "control.StateSpace",
+        "control.TransferFunction",
+        "control.FrequencyResponseData",
+        "matplotlib.figure.Figure",
+        "matplotlib.legend.Legend",
+        "matplotlib.axes.Axes",
+    )
+}
+numpydoc_xref_aliases |= {
     "ndarray": "numpy.ndarray",
     "np.ndarray": "numpy.ndarray",
     "Path": "pathlib.Path",
@@ -81,13 +92,16 @@ numpydoc_validation_exclude = {
 myst_heading_anchors = 3
 
 # -- links -----------------------------------------------------------------------------------
-#: make docs checks the built pages' internal links and anchors (docs/_ext/check_links.py):
-#: a link that is made must arrive.  ``make docs SPHINXOPTS=-n`` (nitpicky) also lists the
-#: docstrings' references that make no link (names that are private or not documented);
-#: hhc_xref resolves the ones that name a documented object through an import or re-export
+#: every cross-reference must arrive: nitpicky (with -W an unresolved reference fails the
+#: build; hhc_xref resolves the docstrings' names through imports and re-exports), and make
+#: docs then checks every internal link and anchor of the built pages (docs/_ext/check_links.py)
+nitpicky = True
 #: numpy, scipy, python-control, cvxpy, matplotlib and Python, from local inventories: the
 #: build never reads the network (docs/_ext/hhc_intersphinx.py says where each comes from)
 intersphinx_mapping = hhc_intersphinx.intersphinx_mapping(HERE)
+#: private names (``_x``, ``hhc._archive``) are not documented, so a docstring or a base class
+#: naming one makes no link; that is by design, not a broken reference
+nitpick_ignore_regex = [(r"py:.*", r"(.+\.)?_[A-Za-z]\w*(\..+)?")]
 intersphinx_disabled_reftypes = ["std:doc"]
 
 #: packages whose __init__ re-exports names defined in their modules (documented there)
@@ -117,7 +131,10 @@ def _reexports(name: str, modules: list[str]) -> list[str]:
     mod = importlib.import_module(name)
     exported = []
     for attr in getattr(mod, "__all__", []):
-        home = getattr(getattr(mod, attr, None), "__module__", None)
+        obj = getattr(mod, attr, None)
+        if not (inspect.isclass(obj) or inspect.isroutine(obj)):
+            continue  # a constant's __module__ is its class's, not where it is defined
+        home = getattr(obj, "__module__", None)
         if home and home != name and home in modules:
             exported.append(f"{home}.{attr}")
     return exported
@@ -234,7 +251,7 @@ def _documented_names() -> list[str]:
     return names
 
 
-numpydoc_xref_aliases.update({name: name for name in _documented_names()})
+numpydoc_xref_aliases.update({name: f":obj:`{name}`" for name in _documented_names()})
 
 
 def setup(app) -> None:

@@ -12,7 +12,7 @@ own frame (n_m each, blade q at psi_q = psi + 2 pi q / N), their psi-rates, and 
 inflow lambda_0, lambda_c, lambda_s (dynamic inflow only; quasi-static inflow is eliminated
 algebraically, ``inflow = "off"`` sets it to zero).  Inputs: the fixed-frame blade-angle inputs
 u = [theta_0, theta_c, theta_s, eta_0, eta_c, eta_s, ...] [rad] as angle, rate and acceleration
-(so that second-order actuators drive them exactly, as in :mod:`hhc.plant`), and the airload
+(so that second-order actuators drive them exactly, as in :mod:`hhc.core.plant`), and the airload
 disturbance alpha = [alpha_0, alpha_c, alpha_s] [rad], a uniform angle-of-attack perturbation
 over the aerodynamic span that loads each blade like a rigid pitch angle without its inertia
 and pitch damping (the same input as the LTI model's ``B_alpha``).  Outputs y = [C_T, C_M, C_L]

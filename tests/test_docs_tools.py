@@ -99,3 +99,27 @@ def test_generated_inventory_reads_back(tmp_path):
         inv.write_inventory(
             tmp_path / "x.inv", "numpy", {"numpy.no_such_name": entries["numpy.ndarray"]}
         )
+
+
+def test_reference_resolver_finds_where_a_name_is_documented():
+    """docs/_ext/hhc_xref: a docstring's name is followed the way Python imports it to the
+    entry that documents its object (a re-export to its defining module, an attribute without
+    an entry to its class, a constant of a private module to the documented module holding
+    it), and a name that does not exist stays unresolved."""
+    from collections import namedtuple
+
+    pytest.importorskip("sphinx", reason="the docs extra (make docs) installs Sphinx")
+    xref = _load("hhc_xref")
+    entry = namedtuple("entry", "docname node_id objtype")
+    objects = {
+        "hhc.studies.comparison.compare": entry("api/c", "x", "function"),
+        "hhc.studies.run": entry("api/r", "m", "module"),
+        "hhc.studies.run.RunResult": entry("api/r", "y", "class"),
+        "hhc.plotting.study": entry("api/s", "m", "module"),
+    }
+    assert xref._target("hhc.compare", objects) == "hhc.studies.comparison.compare"
+    assert xref._target("hhc.studies.run.RunResult.summary", objects) == "hhc.studies.run.RunResult"
+    assert xref._target("hhc.plotting.study.LOG_FLOOR_G", objects) == "hhc.plotting.study"
+    assert xref._target("hhc.studies.run.no_such_name", objects) is None
+    assert xref._target("hhc.no_such_module", objects) is None
+    assert xref._private("hhc._archive.Archived") and not xref._private("hhc.core.plant.Plant")

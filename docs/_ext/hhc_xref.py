@@ -14,6 +14,8 @@ or whose object is documented nowhere, stays unresolved: nitpicky reports it.
 from __future__ import annotations
 
 import importlib
+import inspect
+import re
 from typing import Any
 
 from sphinx.util.nodes import make_refnode
@@ -61,35 +63,88 @@ def _documented(objects: dict, name: str, obj: Any) -> str | None:
     return None
 
 
+def _private(name: str) -> bool:
+    return any(part.startswith("_") and not part.startswith("__") for part in name.split("."))
+
+
+def _defining_module(obj: Any, name: str, objects: dict) -> str | None:
+    """The documented module that defines ``obj`` (bound as ``name``), else the shortest one
+    that holds it: for a constant or an undocumented helper class, the page to land on."""
+    last = name.rsplit(".", 1)[-1]
+    pattern = re.compile(
+        rf"^(?:{re.escape(last)}\s*(?::[^=\n]*)?=|(?:class|def)\s+{re.escape(last)}\b)", re.M
+    )
+    holders = []
+    for module, entry in objects.items():
+        if entry.objtype == "module" and module.startswith("hhc"):
+            if getattr(_lookup(module), last, _MISSING) is obj:
+                holders.append(module)
+    for module in holders:
+        try:
+            source = inspect.getsource(_lookup(module))
+        except (OSError, TypeError):
+            continue
+        if pattern.search(source):
+            return module
+    # defined in a private module: the documented module that exports or uses it
+    return min(holders, key=len, default=None)
+
+
+def _target(full: str, objects: dict) -> str | None:
+    """The documented name a reference ``full`` (a dotted path) should link to, or None."""
+    parts = full.split(".")
+    found_obj = _MISSING
+    for i in range(len(parts), 0, -1):
+        prefix, rest = ".".join(parts[:i]), parts[i:]
+        obj = _lookup(prefix)
+        if obj is _MISSING:
+            continue
+        if found_obj is _MISSING and not rest:
+            found_obj = obj
+        found = _documented(objects, prefix, obj)
+        if found is None:
+            continue  # (a property, a field): its class may be documented
+        name = ".".join([found, *rest])
+        if name in objects:
+            return name
+        if objects[found].objtype == "module":
+            break  # an undocumented name of a module: the module that defines it, below
+        if len(rest) == 1 and objects[found].objtype in ("class", "exception"):
+            return found  # an attribute the class's docstring describes
+        return None
+    if found_obj is not _MISSING:
+        return _defining_module(found_obj, full, objects)
+    return None
+
+
 def resolve_hhc_reference(app, env, node, contnode):
-    """``missing-reference`` handler: link a Python reference to where its object is documented."""
+    """``missing-reference`` handler: link a Python reference to where its object is documented.
+
+    The name is looked up as Python would see it from the referring module and class (then as
+    given); an attribute without an entry of its own links to its class, a constant or an
+    undocumented helper to the module that defines it.  A name that only one documented hhc
+    object ends with links to that object (as Sphinx's own ``.name`` search would).  Private
+    names (``_x``) are left alone: the documentation does not show them."""
     if node.get("refdomain") != "py":
         return None
     target = node.get("reftarget", "").lstrip(".~")
+    if not target or _private(target) or target.endswith("."):
+        return None
     module, cls = node.get("py:module"), node.get("py:class")
     scopes = ([f"{module}.{cls}"] if module and cls else []) + ([module] if module else []) + [""]
     objects = env.get_domain("py").objects
+    name = None
     for scope in scopes:
         full = f"{scope}.{target}" if scope else target
-        if not full.startswith("hhc"):
-            continue
-        parts = full.split(".")
-        # the longest prefix that imports, the rest (a dataclass field, say) appended
-        for i in range(len(parts), 0, -1):
-            obj = _lookup(".".join(parts[:i]))
-            if obj is _MISSING:
-                continue
-            found = _documented(objects, ".".join(parts[:i]), obj)
-            if found is None:
-                break
-            name = ".".join([found, *parts[i:]])
-            if name in objects:
-                entry = objects[name]
-                return make_refnode(
-                    app.builder, node["refdoc"], entry.docname, entry.node_id, contnode, name
-                )
+        if full.startswith("hhc") and (name := _target(full, objects)):
             break
-    return None
+    if name is None:
+        matches = [o for o in objects if o.startswith("hhc.") and o.endswith("." + target)]
+        if len(matches) != 1:
+            return None
+        name = matches[0]
+    entry = objects[name]
+    return make_refnode(app.builder, node["refdoc"], entry.docname, entry.node_id, contnode, name)
 
 
 def setup(app) -> dict:

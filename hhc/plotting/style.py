@@ -1,8 +1,9 @@
 """One look per controller, the same in every figure.
 
-:data:`CONTROLLER_STYLES` gives each registered controller (:data:`hhc.controllers.registry.
-CONTROLLERS`) its own colour and line style, so ``hhc-rls`` is the same orange dash-dot line in
-the vibration, deflection, harmonic and convergence figures.  Colours are matplotlib's
+:data:`CONTROLLER_STYLES` gives each registered controller
+(:data:`hhc.controllers.registry.CONTROLLERS`) its own colour and line style, so ``hhc-rls`` is
+the same orange dash-dot line in the vibration, deflection, harmonic and convergence
+figures.  Colours are matplotlib's
 ``tab10`` entries, each used once; controllers whose lines coincide while no limit is reached
 (``hhc``, ``hhc-clipped``, ``allocation``) differ in dash pattern as well, so the line drawn
 last does not hide the others.  The open-loop baseline is always a thin dark dashed line.
