@@ -10,13 +10,14 @@ network:
   (``python3.11-doc`` 3.11.2: ``/usr/share/doc/python3.11/html/objects.inv``;
   ``python-scipy-doc`` 1.10.1: ``/usr/share/doc/python-scipy-doc/html/objects.inv``).  SciPy's
   is older than the installed scipy; the names hhc links have the same pages in both.
-* numpy, matplotlib, python-control and cvxpy have no such package.  Their inventories are
-  written at build time (into ``docs/_build/intersphinx``) from :data:`GENERATED`: the names the
-  hhc documentation links, each with the page the project's documentation gives it (the
-  ``autosummary :toctree: generated/`` pages of numpy, matplotlib and python-control, cvxpy's
-  ``api_reference`` pages).  Every name is imported first, so a misspelt or vanished name fails
-  the build instead of making a dead link.  Linking a new numpy (...) name means adding it here;
-  ``-n`` (nitpicky) reports one that is missing.
+* numpy, matplotlib, python-control, cvxpy and dask.distributed have no such package.  Their
+  inventories are written at build time (into ``docs/_build/intersphinx``) from
+  :data:`GENERATED`: the names the hhc documentation links, each with the page the project's
+  documentation gives it (the ``autosummary :toctree: generated/`` pages of numpy, matplotlib
+  and python-control, cvxpy's ``api_reference`` pages, distributed's ``api`` and ``plugins``
+  pages).  Every name is imported first, so a misspelt or vanished name fails the build
+  instead of making a dead link.  Linking a new numpy (...) name means adding it here; the
+  nitpicky build reports one that is missing.
 
 With internet, a full inventory can replace a local one: download ``URL/objects.inv`` to
 ``docs/_intersphinx/NAME.inv``, which is then read instead of the generated one.
@@ -38,6 +39,7 @@ SITES = {
     "matplotlib": "https://matplotlib.org/stable/",
     "control": "https://python-control.readthedocs.io/en/stable/",
     "cvxpy": "https://www.cvxpy.org/",
+    "distributed": "https://distributed.dask.org/en/stable/",
 }
 
 _NP = "reference/generated/{name}.html#{name}"
@@ -85,6 +87,12 @@ GENERATED: dict[str, dict[str, tuple[str, str]]] = {
             "py:class",
             "api_reference/cvxpy.expressions.html#cvxpy.expressions.constants.parameter.Parameter",
         ),
+    },
+    # the sweep's dask executor: its worker plugin's base class, the client and local cluster
+    "distributed": {
+        "distributed.diagnostics.plugin.WorkerPlugin": ("py:class", "plugins.html#{name}"),
+        "distributed.Client": ("py:class", "api.html#{name}"),
+        "distributed.LocalCluster": ("py:class", "api.html#{name}"),
     },
 }
 
