@@ -7,8 +7,8 @@ network:
 
 * ``docs/_intersphinx/python.inv`` and ``scipy.inv`` are the real inventories, as Sphinx built
   them for the projects' own documentation, copied from Debian's documentation packages
-  (``python3.11-doc`` 3.11.2: ``/usr/share/doc/python3.11/html/objects.inv``;
-  ``python-scipy-doc`` 1.10.1: ``/usr/share/doc/python-scipy-doc/html/objects.inv``).  SciPy's
+  (``python3.11-doc`` 3.11.2 and ``python-scipy-doc`` 1.10.1, each the ``html/objects.inv``
+  of the HTML documentation the package installs).  SciPy's
   is older than the installed scipy; the names hhc links have the same pages in both.
 * numpy, matplotlib, python-control, cvxpy and dask.distributed have no such package.  Their
   inventories are written at build time (into ``docs/_build/intersphinx``) from
