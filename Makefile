@@ -58,14 +58,22 @@ schema-doc: install
 	$(BIN)/python -c "import sys; from hhc.models.calibration_config import calibration_format_markdown; sys.stdout.write(calibration_format_markdown())" > docs/calibration-format.md
 
 # the Sphinx site in docs/_build/html: API reference, scenario format, modelling notes and the
-# gallery (runs examples/*.py); warnings are errors.  Needs the docs extra (installed here).
+# gallery (runs examples/*.py); warnings are errors, an unresolved cross-reference too
+# (nitpicky); numpy, scipy, control, cvxpy, matplotlib and Python are linked by intersphinx
+# from local inventories (no network); then every internal link and anchor of the built pages
+# is checked.  The highlighted-source pages are rebuilt each time (Sphinx keeps them while
+# their module is unchanged, with links to pages that may have changed).  Needs the docs extra
+# (installed here); SPHINXOPTS passes more options to sphinx-build.
+SPHINXOPTS ?=
 DOCS_STAMP := $(VENV)/.docs-installed
 $(DOCS_STAMP): $(STAMP) pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test,docs]'
 	@touch $(DOCS_STAMP)
 
 docs: $(DOCS_STAMP)
-	MPLBACKEND=Agg OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(BIN)/sphinx-build -W --keep-going -b html -j 1 docs docs/_build/html
+	rm -rf docs/_build/html/_modules
+	MPLBACKEND=Agg OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(BIN)/sphinx-build -W --keep-going -b html -j 1 $(SPHINXOPTS) docs docs/_build/html
+	$(BIN)/python docs/_ext/check_links.py docs/_build/html
 
 clean:
 	rm -rf $(VENV) $(MIN_VENV) out build *.egg-info docs/_build docs/api docs/auto_examples docs/sg_execution_times.rst
