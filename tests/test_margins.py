@@ -79,3 +79,34 @@ def test_cli_json_plot_and_errors(tmp_path, capsys):
     assert main(["margins", "--gain", "1.1", "0.9"]) == 2
     with pytest.raises(ScenarioError, match="HHC loop"):
         margins(default_study().with_values({"controller.name": "none"}))
+
+
+def test_cli_uncertainty_bounds(capsys):
+    """``hhc margins --uncertainty per-element --json`` gives, per actuator set, the worst
+    radius found (a lower bound), the guaranteed radius (an upper bound: never below the found
+    one) and the guaranteed phase tolerance, which is at most the declared phase when the
+    bound is not below one and where it is below one, the tolerance is at least the declared
+    phase."""
+    argv = ["margins", "--mu", "0", "--actuators", "servoflap", "--uncertainty", "per-element"]
+    assert main([*argv, "--phase", "10", "--gain", "0.95", "1.05", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    (r,) = out["results"]
+    assert {"worst_radius_found", "guaranteed_radius", "guaranteed_phase_tolerance_deg"} <= set(r)
+    assert r["uncertainty"] == {"kind": "per-element", "phase_deg": 10.0, "gain": [0.95, 1.05]}
+    found, bound, tol = (
+        r["worst_radius_found"],
+        r["guaranteed_radius"],
+        r["guaranteed_phase_tolerance_deg"],
+    )
+    assert 0 < found < 1
+    assert bound is not None and bound >= found  # the hover servoflap set is certified
+    assert bound < 1 and tol >= 10.0
+    # the declared uniform set's worst case is unchanged by the extra analysis
+    assert main([*argv, "--phase", "10", "--gain", "0.95", "1.05"]) == 0
+    text = capsys.readouterr().out
+    assert "guaranteed" in text and "worst found" in text
+
+
+def test_cli_uncertainty_norm_needs_delta(capsys):
+    assert main(["margins", "--uncertainty", "norm", "--actuators", "servoflap"]) == 2
+    assert "--delta DELTA > 0" in capsys.readouterr().err

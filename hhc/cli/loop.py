@@ -67,6 +67,16 @@ def _add_margins(sub) -> None:
         default=0.0,
         help="declared additive error ||dT|| <= DELTA ||T|| (default 0)",
     )
+    p.add_argument(
+        "--uncertainty",
+        choices=("uniform", "per-element", "norm"),
+        default=None,
+        help="also bound the loop radius over a declared set: 'uniform' (one phase +-PHASE and "
+        "gain G1-G2 for the whole T), 'per-element' (each element of T its own phase within "
+        "+-PHASE and gain within G1-G2) or 'norm' (T = T_hat (I + Delta), ||Delta|| <= DELTA): "
+        "the worst radius found (a lower bound), a guaranteed radius (an upper bound valid for "
+        "every model of the set) and the largest guaranteed phase error",
+    )
     p.add_argument("--json", action="store_true", help="print JSON instead of the table")
     p.add_argument(
         "--plot",
@@ -83,10 +93,24 @@ def cmd_margins(args) -> int:
     from pathlib import Path
 
     from hhc.analysis.robustness import ModelUncertainty
+    from hhc.analysis.uncertainty import (
+        NormBoundedUncertainty,
+        PerElementUncertainty,
+        UniformUncertainty,
+    )
     from hhc.studies.margins import margins, margins_table
     from hhc.studies.scenario import default_study, load_scenario
 
     unc = ModelUncertainty(args.phase, tuple(args.gain), args.delta)
+    bounds = None
+    if args.uncertainty == "uniform":
+        bounds = UniformUncertainty(args.phase, tuple(args.gain))
+    elif args.uncertainty == "per-element":
+        bounds = PerElementUncertainty(args.phase, tuple(args.gain))
+    elif args.uncertainty == "norm":
+        if args.delta <= 0:
+            raise InputError("--uncertainty norm needs --delta DELTA > 0 (the bound on ||Delta||)")
+        bounds = NormBoundedUncertainty(args.delta)
     plot_dir = None
     if args.plot:
         plot_dir = Path(args.plot)
@@ -106,6 +130,7 @@ def cmd_margins(args) -> int:
         actuators=args.actuators,
         uncertainty=unc,
         with_map=plot_dir is not None,
+        bounds=bounds,
         progress=note,
     )
     if plot_dir is not None:

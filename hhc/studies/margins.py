@@ -34,6 +34,7 @@ from hhc.analysis.robustness import (
     radius_map,
     worst_case_radius,
 )
+from hhc.analysis.uncertainty import UncertaintySet, analyze_uncertainty
 from hhc.controllers.hhc import HHCDesign, TMatrixHHC
 from hhc.errors import ScenarioError
 
@@ -63,6 +64,10 @@ class ActuatorMargins:
         Worst case over the declared set.
     radius_map : hhc.analysis.robustness.RadiusMap or None
         The map, if asked.
+    bounds : hhc.analysis.uncertainty.UncertaintyReport or None
+        Worst case found, guaranteed bound and guaranteed phase tolerance over the declared
+        uncertainty set (:func:`~hhc.analysis.uncertainty.analyze_uncertainty`), if one was
+        declared (``hhc margins --uncertainty``).
     """
 
     actuators: str
@@ -71,6 +76,7 @@ class ActuatorMargins:
     margins: Any
     worst: Any
     radius_map: Any = None
+    bounds: Any = None
 
     def as_dict(self) -> dict:
         """JSON-ready form (non-finite numbers become ``None``)."""
@@ -84,6 +90,7 @@ class ActuatorMargins:
                 "margins": self.margins.as_dict(),
                 "worst_case": w.as_dict() | {"revolutions_per_decade": w.revolutions_to(10.0)},
                 "radius_map": None if self.radius_map is None else self.radius_map.as_dict(),
+                **({} if self.bounds is None else self.bounds.as_dict()),
             }
         )
 
@@ -127,6 +134,7 @@ def margins(
     actuators: Sequence[str] | None = None,
     uncertainty=None,
     with_map: bool = False,
+    bounds: UncertaintySet | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> MarginsResult:
     """Convergence margins of the scenario's HHC loop for each actuator set (module docstring).
@@ -141,6 +149,11 @@ def margins(
     uncertainty : hhc.analysis.robustness.ModelUncertainty, optional
         The declared set (default +-40 deg, x0.9-1.1, no additive error: the set the robust
         defaults are chosen for).
+    bounds : hhc.analysis.uncertainty.UncertaintySet, optional
+        A declared uniform, per-element or norm-bounded set: each actuator set's result then
+        also holds the worst radius found over it, the guaranteed bound (valid for every model
+        of the set) and the largest guaranteed phase error (``worst_radius_found``,
+        ``guaranteed_radius``, ``guaranteed_phase_tolerance_deg`` of its JSON).
     with_map : bool, optional
         Also compute the 41 x 41 radius map over phase -90..90 deg x gain 0.5..1.5.
     progress : callable, optional
@@ -179,12 +192,16 @@ def margins(
         cm = convergence_margins(dp, design, T)
         wc = worst_case_radius(dp, design, unc, T)
         rmap = radius_map(dp, design, T) if with_map else None
-        out.append(ActuatorMargins(act, design.as_dict(), rho, cm, wc, rmap))
+        rep = None if bounds is None else analyze_uncertainty(dp, design, bounds, T)
+        out.append(ActuatorMargins(act, design.as_dict(), rho, cm, wc, rmap, rep))
         if progress is not None:
             progress(
                 f"{act}: loop radius {rho:.3f}, phase margin {cm.max_phase_error_deg:.1f} deg, "
                 f"worst case {wc.radius:.3f}"
+                + ("" if rep is None else f", guaranteed {_num(rep.bound.radius)}")
             )
+            for text in () if rep is None else rep.notes:
+                progress(f"{act}: {text}")
     return MarginsResult(scenario, unc, tuple(out))
 
 
@@ -225,6 +242,23 @@ def margins_table(result: MarginsResult) -> str:
             f"{wc.per_revolution:7.3f} {_num(wc.revolutions_to(10.0), '.1f'):>10}  "
             f"{wc.phase_deg:+.0f} deg x{wc.gain:.2f}"
         )
+    reps = [r for r in result.results if r.bounds is not None]
+    if reps:
+        u2 = reps[0].bounds.uncertainty
+        lines += [
+            "",
+            "declared set for the bounds: "
+            + ", ".join(f"{k} {v}" for k, v in u2.as_dict().items()),
+            f"{'actuators':<11} {'worst found':>11} {'guaranteed':>10} {'phase tol':>9}",
+        ]
+        for r in reps:
+            b = r.bounds
+            tol = b.phase_tolerance_deg
+            lines.append(
+                f"{r.actuators:<11} {b.worst.radius:11.3f} {_num(b.bound.radius):>10} "
+                f"{_num(tol, '.1f') if tol is not None else '-':>9}"
+            )
+            lines += [f"  {r.actuators}: {n}" for n in b.notes]
     lines.append(
         "rho loop: the controller as built on the simulated plant (predicted_spectral_radius); "
         "rho exact: the design with the plant's own T; margins: largest model errors (phase at "
