@@ -106,9 +106,8 @@ rate``).
 
 from __future__ import annotations
 
-import functools
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import clarabel
@@ -181,6 +180,242 @@ def _cone_bound(g: ActuatorGroup) -> float:
     return (g.limit_deg - g.trim_peak_deg) / (1.0 + g.ripple)
 
 
+#: the cvxpy statement and its compiled map, per structure (``_structure_key``); the most
+#: recently used last, at most _MAX_STRUCTURES kept
+_STRUCTURES: dict[tuple, _Structure] = {}
+_MAX_STRUCTURES = 32
+
+
+class _Structure:
+    """One cvxpy statement of the allocation (its parameters and increment variable) and,
+    built on first use, the map from its parameter values to Clarabel's data."""
+
+    def __init__(self, problem, du, params: list) -> None:
+        self.problem, self.du, self.params = problem, du, params
+        self._compiled: _CompiledMap | None = None
+
+    def compiled(self) -> _CompiledMap:
+        if self._compiled is None:
+            self._compiled = _CompiledMap(self.problem, self.du, self.params)
+        return self._compiled
+
+
+class _CompiledMap:
+    """Clarabel's data as an affine function of the parameters, read from cvxpy once.
+
+    ``problem.get_problem_data(solver=cp.CLARABEL)`` gives the parametrised conic program
+    (``ParamConeProg``): ``min 1/2 x' P x + q' x`` s.t. ``A x + b`` in (zero, nonnegative,
+    second-order cones), each of ``P, q, A, b`` affine in cvxpy's parameter vector ``theta``
+    (the parameter values, flattened, and a 1).  The coefficients of that map (its reduced
+    tensors) are read once, split into the entries that depend on ``theta`` and the constant
+    rest; :meth:`data` evaluates it with a few small matrix products.
+
+    ``x`` holds ``du``, the amplitude bounds of the cones and the auxiliary ``w = z_w + T_w
+    du`` of cvxpy's ``sum_squares``, defined by the zero-cone rows ``E_w w + E_y y + e = 0``
+    (``y`` the rest of ``x``, ``E_w`` constant and invertible).  ``w`` appears in no other
+    row, so it is eliminated exactly, ``w = f + F y``: the QP in ``y = [du, t]`` has
+    ``P_y = P_yy + F' P_ww F + F' P_wy + P_yw F`` and ``q_y = q_y + F' (P_ww f + q_w) + P_yw
+    f``, the same data as the hand-built compiled path of earlier versions (``P = 2 (T_w' T_w
+    + W2 / kappa)`` on ``du``), which keeps the active-set shortcut a small linear solve.
+    The map is checked against ``ParamConeProg.apply_parameters`` (cvxpy's own evaluation)
+    once, so a change of cvxpy's internals fails loudly rather than silently.
+    """
+
+    def __init__(self, problem, du, params: list) -> None:
+        import cvxpy as cp
+
+        rng = np.random.default_rng(0)  # values for the compilation and the check
+        for p in params:
+            p.value = np.abs(rng.normal(size=p.shape)) + 0.5
+        data, _, _ = problem.get_problem_data(solver=cp.CLARABEL)
+        prog = data[cp.settings.PARAM_PROB]
+        dims = data["dims"]
+        if dims.exp or dims.psd or dims.p3d or getattr(dims, "pnd", []):
+            raise InputError(
+                "the compiled allocation supports linear and second-order-cone constraints; "
+                "use compiled=False for other cones in extra_constraints"
+            )
+        if any(data.get(k) is not None for k in ("lower_bounds", "upper_bounds")):
+            raise RunError("cvxpy returned variable bounds: not handled by the compiled path")
+        n = prog.x.size
+        self.n_theta = prog.total_param_size + 1
+        self.theta_slices = [
+            slice(prog.param_id_to_col[p.id], prog.param_id_to_col[p.id] + p.size) for p in params
+        ]
+        self.const_col = prog.param_id_to_col[-1]  # cvxpy's CONSTANT_ID
+        prog.reduced_A.cache(False)
+        prog.reduced_P.cache(False)
+
+        def split(red, shape_check):
+            """(rows, cols, constant values, parametric entries' index, their jacobian)."""
+            indices, indptr, shape = red.problem_data_index
+            assert shape == shape_check, (shape, shape_check)
+            cols = np.repeat(np.arange(shape[1]), np.diff(indptr))
+            jac = sp.csr_matrix(red.reduced_mat).toarray()
+            const = jac[:, self.const_col].copy()
+            jac_p = jac.copy()
+            jac_p[:, self.const_col] = 0.0
+            par = np.flatnonzero(np.any(jac_p != 0.0, axis=1))
+            return np.asarray(indices), cols, const, par, jac[par]
+
+        # A | b of cvxpy (A x + b in K): shape (m, n + 1), the offset in the last column
+        m = int(dims.zero + dims.nonneg + sum(dims.soc))
+        a_rows, a_cols, a_const, a_par, a_jac = split(prog.reduced_A, (m, n + 1))
+        full = np.zeros((m, n + 1))
+        full[a_rows, a_cols] = a_const
+        is_b = a_cols[a_par] == n
+        ineq = a_rows[a_par] >= dims.zero
+        if np.any(ineq & ~is_b):
+            raise InputError(
+                "the compiled allocation needs constraint coefficients that do not depend on "
+                "the data: extra_constraints must be affine in (u + du, du) with constants"
+            )
+        n_eq = int(dims.zero)
+        sel_b = a_par[ineq]  # parametric offsets of the inequality / cone rows
+        self.b0 = full[n_eq:, n].copy()
+        self.b_idx = a_rows[sel_b] - n_eq
+        self.b_jac = a_jac[ineq]
+        sel_e = ~ineq  # parametric entries of the zero rows (E_y and e)
+        self.E0 = full[:n_eq].copy()
+        self.e_idx = (a_rows[a_par][sel_e], a_cols[a_par][sel_e])
+        self.e_jac = a_jac[sel_e]
+
+        # the auxiliaries of the zero rows: columns in no inequality or cone row
+        used = np.zeros(n, dtype=bool)
+        used[a_cols[(a_rows >= n_eq) & (a_cols < n)]] = True
+        in_eq = np.zeros(n, dtype=bool)
+        in_eq[a_cols[(a_rows < n_eq) & (a_cols < n)]] = True
+        w = np.flatnonzero(in_eq & ~used)
+        c0 = prog.var_id_to_col[du.id]
+        nu = du.size
+        rest = [j for j in range(n) if not (c0 <= j < c0 + nu) and j not in set(w)]
+        y = np.concatenate([np.arange(c0, c0 + nu), np.asarray(rest, dtype=int)])
+        if w.size != n_eq or (n_eq and np.any(in_eq[y] & False)):
+            raise InputError(
+                "the compiled allocation does not support equality constraints in "
+                "extra_constraints; use compiled=False"
+            )
+        par_e_cols = self.e_idx[1]
+        if n_eq and np.isin(par_e_cols, w).any():
+            raise RunError("cvxpy's auxiliary rows depend on the data: unexpected structure")
+        Ew = self.E0[:, w]
+        if n_eq:
+            if np.linalg.cond(Ew) > 1e8:
+                raise RunError("cvxpy's auxiliary rows are singular: unexpected structure")
+            self.Ew_inv = np.linalg.inv(Ew)
+        self.w, self.y, self.n_eq = w, y, n_eq
+
+        # P (symmetric, stored as cvxpy stores it) and q | d
+        p_rows, p_cols, p_const, p_par, p_jac = split(prog.reduced_P, (n, n))
+        self.P0 = np.zeros((n, n))
+        self.P0[p_rows, p_cols] = p_const
+        self.p_idx = (p_rows[p_par], p_cols[p_par])
+        self.p_jac = p_jac
+        self.P_upper_only = not np.any(p_rows > p_cols)
+        qd = sp.csc_matrix(prog.q).toarray()  # (n + 1, n_theta)
+        self.q_jac = qd[:n]
+
+        # Clarabel's constant data over y = [du, t]: A x + s = b, s in the cones
+        A_in = -full[n_eq:, :n][:, y]
+        n_lin = int(dims.nonneg)
+        self.A = sp.csc_matrix(A_in)
+        self.cones = ([clarabel.NonnegativeConeT(n_lin)] if n_lin else []) + [
+            clarabel.SecondOrderConeT(int(k)) for k in dims.soc
+        ]
+        self.nx = y.size
+        iu, ju = np.triu_indices(nu)
+        self.P_pattern = sp.csc_matrix(
+            (np.ones(iu.size), (iu, ju)), shape=(self.nx, self.nx)
+        ).sorted_indices()
+        rows_, cols_ = self.P_pattern.nonzero()
+        order = np.lexsort((rows_, cols_))  # csc data order: by column, then row
+        self.P_rows, self.P_cols = rows_[order], cols_[order]
+        # the exact shortcut: the nonnegative rows, and per cone its bound's column (a single
+        # -1 in its first row, on a t column) and the rows of its vector part (du only)
+        self.A_lin = A_in[:n_lin]
+        self.A_soc = A_in[n_lin:, :nu]
+        self.soc_parts = []
+        shortcut = True
+        r0 = n_lin
+        for k in dims.soc:
+            head = A_in[r0, nu:]
+            nz = np.flatnonzero(head)
+            ok = nz.size == 1 and head[nz[0]] == -1.0 and not np.any(A_in[r0, :nu])
+            ok = ok and not np.any(A_in[r0 + 1 : r0 + k, nu:])
+            shortcut = shortcut and ok
+            if ok:
+                self.soc_parts.append((int(nz[0]) + nu, slice(r0 + 1, r0 + k)))
+            r0 += int(k)
+        self.shortcut = shortcut
+        self.qp = not dims.soc
+        self._check(prog, params, nu)
+
+    def theta(self, values: Sequence[np.ndarray]) -> np.ndarray:
+        th = np.zeros(self.n_theta)
+        for sl, v in zip(self.theta_slices, values, strict=True):
+            th[sl] = np.ravel(v, order="F")
+        th[self.const_col] = 1.0
+        return th
+
+    def _full(self, values):
+        """cvxpy's (P, q) over x and Clarabel's b, E (zero rows | offset) for the values."""
+        th = self.theta(values)
+        P = self.P0.copy()
+        P[self.p_idx] = self.p_jac @ th
+        if self.P_upper_only:
+            P = P + np.triu(P, 1).T
+        q = self.q_jac @ th
+        b = self.b0.copy()
+        b[self.b_idx] = self.b_jac @ th
+        E = self.E0.copy()
+        E[self.e_idx] = self.e_jac @ th
+        return P, q, b, E
+
+    def reduced(self, values):
+        """(P, q) over y (the zero rows eliminated) and b."""
+        P, q, b, E = self._full(values)
+        y = self.y
+        if not self.n_eq:
+            return P[np.ix_(y, y)], q[y], b
+        w, n = self.w, P.shape[0]
+        F = -self.Ew_inv @ E[:, y]
+        f = -self.Ew_inv @ E[:, n]
+        Pww, Pwy = P[np.ix_(w, w)], P[np.ix_(w, y)]
+        G = Pww @ F + Pwy  # F' G + Pwy' F = F' Pww F + F' Pwy + Pyw F
+        Py = P[np.ix_(y, y)] + F.T @ G + Pwy.T @ F
+        qy = q[y] + F.T @ (Pww @ f + q[w]) + Pwy.T @ f
+        return Py, qy, b
+
+    def data(self, values):
+        """Clarabel's (P values on the pattern, q, b)."""
+        Py, qy, b = self.reduced(values)
+        return Py[self.P_rows, self.P_cols], qy, b
+
+    def _check(self, prog, params, nu: int) -> None:
+        """The map against cvxpy's own evaluation at random values, and the cost free of t."""
+        rng = np.random.default_rng(1)
+        for p in params:
+            p.value = np.abs(rng.normal(size=p.shape)) + 0.5
+        P_ref, q_ref, _, A_ref, b_ref = prog.apply_parameters(quad_obj=True)
+        P, q, b, E = self._full([p.value for p in params])
+        A_ref = A_ref.toarray()
+        scale = max(1.0, float(np.abs(A_ref).max(initial=0.0)), float(np.abs(b_ref).max()))
+        n = P.shape[0]
+        err = max(
+            float(np.abs(P - P_ref.toarray()).max(initial=0.0)),
+            float(np.abs(q - q_ref).max(initial=0.0)),
+            float(np.abs(b - b_ref[self.n_eq :]).max(initial=0.0)),
+            float(np.abs(E[:, :n] - A_ref[: self.n_eq]).max(initial=0.0)),
+            float(np.abs(E[:, n] - b_ref[: self.n_eq]).max(initial=0.0)),
+            float(np.abs(-self.A.toarray() - A_ref[self.n_eq :][:, self.y]).max(initial=0.0)),
+        )
+        if err > 1e-12 * scale:
+            raise RunError(f"compiled allocation map differs from cvxpy's by {err:.3g}")
+        Py, _, _ = self.reduced([p.value for p in params])
+        if np.any(Py[nu:]) or np.any(Py[:, nu:]):
+            raise RunError("the allocation cost depends on cvxpy's cone variables")
+
+
 class FlapLimitedAllocator(Allocator):
     """Blade-deflection-limited HHC allocation (see module docstring).
 
@@ -205,6 +440,15 @@ class FlapLimitedAllocator(Allocator):
         ``solve`` uses ``solve_compiled`` (default) or ``solve_parametric``.
     solver_options : mapping
         Clarabel settings (e.g. ``{'max_iter': 50}``) used identically by both paths.
+    extra_constraints : callable, optional
+        The hook for constraints of your own: ``extra_constraints(v_total, du)`` receives the
+        cvxpy expressions of the total command ``u + du`` and the increment ``du`` (degrees,
+        the allocator's input coordinates) and returns a list of cvxpy constraints, affine or
+        second-order-cone, with constant coefficients (e.g. a hinge-moment limit
+        ``[h @ v_total <= m_max]``).  They join the statement :attr:`problem`, and so both
+        solve paths: the compiled path is derived from that statement.  The same callable
+        object shares the compiled structure between allocators; ``max_feasible_scale`` does
+        not apply it.
 
     Attributes
     ----------
@@ -226,6 +470,7 @@ class FlapLimitedAllocator(Allocator):
         tighten: bool = True,
         compiled: bool = True,
         solver_options: Mapping | None = None,
+        extra_constraints: Callable[[Any, Any], Sequence[Any]] | None = None,
     ):
         # ---- validation -------------------------------------------------------------------
         try:
@@ -311,6 +556,13 @@ class FlapLimitedAllocator(Allocator):
         #: compiled-path solves by the exact active-set shortcut and by Clarabel
         self.solve_counts = {"active_set": 0, "clarabel": 0}
 
+        if extra_constraints is not None and not callable(extra_constraints):
+            raise InputError(
+                "extra_constraints must be a callable (v_total, du) -> list of cvxpy "
+                f"constraints, got {type(extra_constraints).__name__}"
+            )
+        self.extra_constraints = extra_constraints
+        self._struct: _Structure | None = None
         self._compiled_ready = False
         self.compiled = False
         if compiled:
@@ -386,53 +638,110 @@ class FlapLimitedAllocator(Allocator):
                 cons.append(cp.sum(cp.hstack(damps)) <= g.rate_limit_deg)
         return cons
 
-    @functools.cached_property
+    @property
     def problem(self):
-        """The cvxpy specification of the allocation (built on first use, DPP, with
-        ``cp.Parameter`` for the data that change per update); the parametric solve path and
-        the tests use it, the compiled path does not need cvxpy."""
-        import cvxpy as cp
+        """The cvxpy statement of the allocation: the one formulation both solve paths use.
 
-        nu = self.n_inputs
+        DPP, with ``cp.Parameter`` for the data that change per update; built on first use
+        and shared by every allocator of the same structure (:func:`_structure_key`).  The
+        parametric path solves it through cvxpy; the compiled path hands Clarabel the conic
+        program cvxpy compiles it to (:class:`_CompiledMap`)."""
+        return self._structure().problem
+
+    def _structure_key(self) -> tuple:
+        """Everything the cvxpy statement depends on besides its parameter values."""
+        groups = tuple(
+            (g.indices, g.limit_deg, g.rate_limit_deg, tuple(g.trim_deg), g.ripple)
+            for g in self.groups
+        )
         rz = 0 if self._Rz is None else self._Rz.shape[0]
-        self._pz = cp.Parameter(rz, name="z_w") if rz else None
-        self._pT = cp.Parameter((rz, nu), name="T_w") if rz else None
-        self._pu = cp.Parameter(nu, name="u_curr")
-        self._pg = cp.Parameter(nu, name="g") if self._Ru is not None else None
-        self._pk = cp.Parameter(nonneg=True, name="inv_kappa") if np.any(self._W2) else None
-        self._params = [
-            p for p in (self._pz, self._pT, self._pu, self._pg, self._pk) if p is not None
-        ]
-        self._du = cp.Variable(nu, name="du")
-        problem = self._build_problem()
-        if not problem.is_dpp():  # pragma: no cover - construction guarantees DPP
-            raise RunError("allocation problem is not DPP")
-        return problem
+        return (
+            self.n_outputs,
+            self.n_inputs,
+            rz,
+            self._Ru is not None,
+            self._W2.tobytes(),
+            self.n_blades,
+            self.n_harmonic,
+            self.n_azimuth,
+            self.constraint,
+            self.sampling_factor,
+            groups,
+            self.extra_constraints,
+        )
 
-    def _build_problem(self):
-        """The allocation problem on normalised data (see ``_parameter_values``).
+    def _structure(self) -> _Structure:
+        if self._struct is None:
+            key = self._structure_key()
+            struct = _STRUCTURES.pop(key, None)
+            if struct is None:
+                struct = self._build_structure()
+            _STRUCTURES[key] = struct  # most recently used last
+            while len(_STRUCTURES) > _MAX_STRUCTURES:
+                del _STRUCTURES[next(iter(_STRUCTURES))]
+            self._struct = struct
+        return self._struct
+
+    def _build_structure(self) -> _Structure:
+        """State the allocation in cvxpy (see ``_parameter_values`` for the normalisation).
 
         ``J / kappa = ||z_w + T_w du||^2 + (1/kappa) du' (Wu + Wdu) du + 2 g' du + const`` with
         ``z_w = Rz z / sqrt(kappa)``, ``T_w = Rz T / sqrt(kappa)``, ``g = Wu u / kappa`` and
         ``kappa`` the mean eigenvalue of the Hessian ``T' Wz T + Wu + Wdu``: the solver always
         sees an O(1) objective whatever the units of z (e.g. CT ~ 1e-4), which its absolute
-        tolerances require.  The constant ``u' Wu u / kappa`` is dropped.
+        tolerances require.  The constant ``u' Wu u / kappa`` is dropped.  The constraints are
+        the limits of every group on ``u + du`` (and rates on ``du``), then the user's
+        ``extra_constraints(u + du, du)``.
         """
         import cvxpy as cp
 
-        du, u = self._du, self._pu
+        nu = self.n_inputs
+        rz = 0 if self._Rz is None else self._Rz.shape[0]
+        pz = cp.Parameter(rz, name="z_w") if rz else None
+        pT = cp.Parameter((rz, nu), name="T_w") if rz else None
+        pu = cp.Parameter(nu, name="u_curr")
+        pg = cp.Parameter(nu, name="g") if self._Ru is not None else None
+        pk = cp.Parameter(nonneg=True, name="inv_kappa") if np.any(self._W2) else None
+        params = [p for p in (pz, pT, pu, pg, pk) if p is not None]
+        du = cp.Variable(nu, name="du")
         terms = []
-        if self._pz is not None:
-            terms.append(cp.sum_squares(self._pz + self._pT @ du))
-        if self._pk is not None:
-            terms.append(self._pk * cp.quad_form(du, cp.psd_wrap(self._W2)))
-        if self._pg is not None:
-            terms.append(2.0 * (self._pg @ du))
+        if pz is not None:
+            terms.append(cp.sum_squares(pz + pT @ du))
+        if pk is not None:
+            terms.append(pk * cp.quad_form(du, cp.psd_wrap(self._W2)))
+        if pg is not None:
+            terms.append(2.0 * (pg @ du))
         obj = cp.Minimize(cp.sum(cp.hstack(terms))) if terms else cp.Minimize(0)
         cons = []
         for g in self.groups:
-            cons += self._limit_constraints(u + du, du, g, with_rate=True)
-        return cp.Problem(obj, cons)
+            cons += self._limit_constraints(pu + du, du, g, with_rate=True)
+        if self.extra_constraints is not None:
+            extra = self.extra_constraints(pu + du, du)
+            try:
+                extra = list(extra)
+            except TypeError as exc:
+                raise InputError(
+                    "extra_constraints must return a list of cvxpy constraints, got "
+                    f"{type(extra).__name__}"
+                ) from exc
+            if not all(isinstance(c, cp.constraints.constraint.Constraint) for c in extra):
+                raise InputError("extra_constraints must return a list of cvxpy constraints")
+            cons += extra
+        problem = cp.Problem(obj, cons)
+        if not problem.is_dpp():
+            raise InputError(
+                "extra_constraints made the allocation problem non-DPP: use constants (not new "
+                "cvxpy Parameters or products of expressions) in the added constraints"
+            )
+        return _Structure(problem, du, params)
+
+    @property
+    def _params(self) -> list:
+        return self._structure().params
+
+    @property
+    def _du(self):
+        return self._structure().du
 
     def _kappa(self, T: np.ndarray) -> float:
         hz = 0.0 if self._Rz is None else float(np.sum((self._Rz @ T) ** 2))
@@ -440,159 +749,46 @@ class FlapLimitedAllocator(Allocator):
         return k if (math.isfinite(k) and k > 0.0) else 1.0
 
     def _parameter_values(self, z, u, T) -> list[np.ndarray]:
-        """Values of ``self._params`` (same order) for the data (z_meas, u_curr, T)."""
+        """Values of the problem's parameters (order of ``_params``) for (z_meas, u_curr, T)."""
         kappa = self._kappa(T)
         vals = []
-        for p in self._params:
-            if p is self._pz:
-                vals.append(self._Rz @ z / math.sqrt(kappa))
-            elif p is self._pT:
-                vals.append(self._Rz @ T / math.sqrt(kappa))
-            elif p is self._pu:
-                vals.append(u)
-            elif p is self._pg:
-                vals.append(self.Wu @ u / kappa)
-            else:  # self._pk
-                vals.append(np.asarray(1.0 / kappa))
+        if self._Rz is not None:
+            s = 1.0 / math.sqrt(kappa)
+            vals += [(self._Rz @ z) * s, (self._Rz @ T) * s]
+        vals.append(u)
+        if self._Ru is not None:
+            vals.append(self.Wu @ u / kappa)
+        if np.any(self._W2):
+            vals.append(np.asarray(1.0 / kappa))
         return vals
 
     # ------------------------------------------------------------------------------------
-    # compiled path: Clarabel's data built from the problem's structure
+    # compiled path: Clarabel's data read from cvxpy's compilation of ``problem``
     # ------------------------------------------------------------------------------------
     def _compile(self) -> None:
-        """Build the constant parts of Clarabel's problem directly from the structure.
-
-        Variables ``x = [du, t]`` (``t``: the amplitude bounds of the cone form, three per
-        group and per position/rate constraint).  Objective ``1/2 x' P x + q' x`` with
-        ``P = 2 (T_w' T_w + W2 / kappa)`` and ``q = 2 (T_w' z_w + g)`` (the normalised cost of
-        :meth:`_build_problem`).  Constraints ``A x + s = b``, ``s`` in the cones:
-
-        * sampled: ``+-M (u + du) + trim <= lim`` (``M`` the blade rows of the group) is
-          ``A = [M; -M]``, ``b = lim -+ (M u + trim)``, nonnegative cone; a rate limit adds
-          ``+-M du <= r``; with a hold ripple eps the rows carry ``+ (eps / c) sum_k t_k`` on
-          three amplitude bounds ``(t_k, C_k (u + du))`` in SOC(3) (as in the cone form);
-        * cone: ``sum_k t_k <= L`` (nonnegative) and ``(t_k, C_k (u + du))`` in SOC(3), i.e.
-          rows ``[0, -e_k]`` with ``b = 0`` and ``[-C_k, 0]`` with ``b = C_k u``.
-
-        ``A`` is constant; ``P`` changes with ``T``, ``q`` with ``z, u, T`` and ``b`` with
-        ``u`` only.  The cvxpy problem stays the specification: the tests compare both paths
-        on random data.
-        """
-        n = self.n_inputs
-        n_t = 0
-        nonneg_rows, nonneg_b0, nonneg_bu = [], [], []  # b = b0 + Bu @ u
-        soc = []  # (A rows (3, n_x), b0 (3,), Bu (3, n)) per cone
-        # ("lin", M, b0, Bu, t0 or None, t coefficient) / ("cone", maps, bound, total, t0)
-        specs: list[tuple[Any, ...]] = []
-        for g in self.groups:
-            sel = self._selector(g)
-            if self.constraint == "sampled":
-                a, c = self._rows
-                M = a @ sel
-                lim = g.limit_deg / self.sampling_factor
-                trim = c @ np.asarray(g.trim_deg)
-                t_rip = None
-                if g.ripple > 0.0:  # amplitude bounds t_k >= |C_k (u + du)|, sum off the limit
-                    t_rip = n_t
-                    specs.append(("cone", [cm @ sel for cm in self._amp_maps], None, True, t_rip))
-                    n_t += 3
-                k = g.ripple / self.sampling_factor
-                specs.append(("lin", M, lim - trim, -M, t_rip, k))
-                specs.append(("lin", -M, lim + trim, M, t_rip, k))
-                if g.rate_limit_deg is not None:
-                    r = g.rate_limit_deg / self.sampling_factor
-                    specs.append(("lin", M, np.full(M.shape[0], r), np.zeros_like(M), None, 0))
-                    specs.append(("lin", -M, np.full(M.shape[0], r), np.zeros_like(M), None, 0))
-            else:
-                for bound, on_total in (
-                    (_cone_bound(g), True),
-                    (g.rate_limit_deg, False),
-                ):
-                    if bound is None:
-                        continue
-                    maps = [cm @ sel for cm in self._amp_maps]
-                    specs.append(("cone", maps, bound, on_total, n_t))
-                    n_t += 3
-        n_x = n + n_t
-        for spec in specs:
-            if spec[0] == "lin":
-                _, M, b0, Bu, t_rip, k = spec
-                rows = np.zeros((M.shape[0], n_x))
-                rows[:, :n] = M
-                if t_rip is not None:
-                    rows[:, n + t_rip : n + t_rip + 3] = k
-                nonneg_rows.append(rows)
-                nonneg_b0.append(np.broadcast_to(b0, (M.shape[0],)).astype(float))
-                nonneg_bu.append(Bu)
-            else:
-                _, maps, bound, on_total, t_i = spec
-                t0 = n + t_i
-                if bound is not None:  # sum_k t_k <= bound
-                    row = np.zeros((1, n_x))
-                    row[0, t0 : t0 + 3] = 1.0
-                    nonneg_rows.append(row)
-                    nonneg_b0.append(np.array([float(bound)]))
-                    nonneg_bu.append(np.zeros((1, n)))
-                for kk, Ck in enumerate(maps):
-                    rows = np.zeros((3, n_x))
-                    rows[0, t0 + kk] = -1.0
-                    rows[1:, :n] = -Ck
-                    bu = np.zeros((3, n))
-                    if on_total:
-                        bu[1:] = Ck
-                    soc.append((rows, np.zeros(3), bu))
-        A_rows = [*nonneg_rows, *(r for r, _, _ in soc)]
-        self._A = sp.csc_matrix(np.vstack(A_rows)) if A_rows else sp.csc_matrix((0, n_x))
-        self._b0 = np.concatenate([*nonneg_b0, *(b for _, b, _ in soc)]) if A_rows else np.zeros(0)
-        self._Bu = (
-            np.vstack([*nonneg_bu, *(bu for _, _, bu in soc)]) if A_rows else np.zeros((0, n))
-        )
-        n_nonneg = sum(r.shape[0] for r in nonneg_rows)
-        self._cones = ([clarabel.NonnegativeConeT(n_nonneg)] if n_nonneg else []) + [
-            clarabel.SecondOrderConeT(3) for _ in soc
-        ]
-        self._nx = n_x
-        # P on a fixed upper-triangular pattern: the du block (dense), nothing on t
-        iu, ju = np.triu_indices(n)
-        self._P_pattern = sp.csc_matrix(
-            (np.ones(iu.size), (iu, ju)), shape=(n_x, n_x)
-        ).sorted_indices()
-        self._P_rows, self._P_cols = self._P_pattern.nonzero()
-        order = np.lexsort((self._P_rows, self._P_cols))  # csc data order: by column, then row
-        self._P_rows, self._P_cols = self._P_rows[order], self._P_cols[order]
+        """Take the structure's compiled map (cvxpy's conic program, built once per structure)
+        and the attributes the solve and the exact shortcut read from it."""
+        cm = self._structure().compiled()
+        self._map = cm
+        self._A = cm.A
+        self._cones = cm.cones
+        self._nx = cm.nx
+        self._P_pattern = cm.P_pattern
+        self._P_rows, self._P_cols = cm.P_rows, cm.P_cols
+        self._A_dense = cm.A_lin
+        self._soc_parts = cm.soc_parts
+        self._A_soc = cm.A_soc
+        self._qp = cm.qp
+        self._shortcut = cm.shortcut
         self._solver = None
         self._solver_P = None
-        # the exact shortcut (module docstring): the nonnegative rows over x = [du, t], and per
-        # cone its amplitude bound's column in t and the rows of its vector part
-        A_dense = self._A.toarray()
-        self._A_dense = A_dense[:n_nonneg]
-        self._soc_parts = []
-        for i in range(len(soc)):
-            r0 = n_nonneg + 3 * i
-            t_col = int(np.flatnonzero(A_dense[r0, n:])[0]) + n
-            self._soc_parts.append((t_col, slice(r0 + 1, r0 + 3)))
-        self._A_soc = A_dense[n_nonneg:, :n]
-        self._qp = not soc  # the binding rows alone make a candidate (a QP in du)
         self._active: np.ndarray | None = None  # active rows of the last Clarabel solution
         self._P_factor: tuple | None = None  # (P values, its inverse) for the shortcut
         self._compiled_ready = True
 
     def _compiled_data(self, z, u, T):
         """Clarabel's (P values on the pattern, q, b) for the data (z_meas, u_curr, T)."""
-        n = self.n_inputs
-        kappa = self._kappa(T)
-        H = self._W2 / kappa
-        q = np.zeros(self._nx)
-        if self._Rz is not None:
-            Tw = self._Rz @ T / math.sqrt(kappa)
-            zw = self._Rz @ z / math.sqrt(kappa)
-            H = H + Tw.T @ Tw
-            q[:n] = 2.0 * (Tw.T @ zw)
-        if self._Ru is not None:
-            q[:n] += 2.0 * (self.Wu @ u) / kappa
-        Pv = 2.0 * H[self._P_rows, self._P_cols]
-        b = self._b0 + self._Bu @ u
-        return Pv, q, b
+        return self._map.data(self._parameter_values(z, u, T))
 
     def _make_settings(self):
         st = clarabel.DefaultSettings()
@@ -773,6 +969,8 @@ class FlapLimitedAllocator(Allocator):
         least value, the norm it bounds.
         """
         n = self.n_inputs
+        if not self._shortcut:
+            return None
         if self._P_factor is None or not np.array_equal(self._P_factor[0], Pv):
             P = np.zeros((n, n))
             P[self._P_rows, self._P_cols] = Pv[: self._P_rows.size]
@@ -822,7 +1020,7 @@ class FlapLimitedAllocator(Allocator):
             if self._soc_parts:  # each amplitude bound at the norm it bounds
                 vec = b[n_lin:] - self._A_soc @ du
                 for t_col, rows in self._soc_parts:
-                    x[t_col] = np.hypot(*vec[rows.start - n_lin : rows.stop - n_lin])
+                    x[t_col] = np.linalg.norm(vec[rows.start - n_lin : rows.stop - n_lin])
             if np.all(A @ x - b_lin <= scale_b):
                 return du
         return None

@@ -602,3 +602,140 @@ def test_max_feasible_scale_methods_agree_with_trims(rng_data):
         assert bad.max_feasible_scale(zd, T) == bad.max_feasible_scale(zd, T, method="cvxpy") == 0
     with pytest.raises(InputError, match="method = 'scs'"):
         alloc.max_feasible_scale(zd, T, method="scs")
+
+
+# ---------------------------------------------------------------------------------------------
+# one formulation: the compiled path is cvxpy's compilation of the statement
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kind", ["sampled", "cone"])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_compiled_equals_cvxpy_solution_on_random_data(kind, seed):
+    """The compiled path and cvxpy's own solve of :attr:`problem` (``solve_parametric``) give
+    the same increment to 1e-8 on random data (sampled form): both hand Clarabel the same conic
+    program (the compiled one with cvxpy's ``sum_squares`` auxiliaries eliminated exactly, and
+    answered exactly by the active-set shortcut where it applies) and Clarabel stops at
+    tolerances of 1e-11 here: measured differences 3e-13..1e-9.  The cone form (an SOCP)
+    compares at 1e-5: at tolerances below 1e-10 Clarabel reports cvxpy's un-eliminated SOCP
+    'AlmostSolved', and the optimum puts the root-pitch amplitudes at a cone's apex (du_0 ~
+    1e-13), where an interior point locates x only to ~sqrt(tolerance) = 1e-5: measured
+    differences 6e-8..1.6e-6.  The
+    increments are checked directly (not through the cost) on a well-conditioned cost
+    (Wu = Wdu = 0.3, so the optimum is unique with curvature >= 0.6)."""
+    rng = np.random.default_rng(100 + seed)
+    T = rng.normal(size=(6, 12))
+    groups = _groups(12, rates=(0.4, 1.0), trims=((0.0, 0.1, 0.0), (0.3, -0.2, 0.2)))
+    tol, atol = (1e-11, 1e-8) if kind == "sampled" else (1e-10, 1e-5)
+    tight = {"tol_gap_abs": tol, "tol_gap_rel": tol, "tol_feas": tol, "max_iter": 400}
+    alloc = _alloc(
+        12, groups=groups, weights=(1.0, 0.3, 0.3), constraint=kind, solver_options=tight
+    )
+    n_binding = 0
+    for _ in range(5):
+        z, u = 4.0 * rng.normal(size=6), 0.05 * rng.normal(size=12)
+        d_c, s_c = alloc.solve_compiled(z, u, T)
+        d_p, s_p = alloc.solve_parametric(z, u, T)
+        assert s_c == s_p == "optimal"
+        np.testing.assert_allclose(d_c, d_p, rtol=0.0, atol=atol)
+        n_binding += bool(np.abs(d_c - alloc.unconstrained_optimum(z, u, T)).max() > 1e-3)
+    assert n_binding >= 3  # the limits bind: the comparison is not of unconstrained optima
+
+
+def test_compiled_data_is_cvxpy_problem_data(rng_data):
+    """Clarabel's data of the compiled path are cvxpy's ``get_problem_data`` for the same
+    parameter values: the inequality rows and offsets identical, and the quadratic cost equal
+    to cvxpy's once its ``sum_squares`` auxiliaries ``w = z_w + T_w du`` are substituted (the
+    objective over ``du`` written out independently here)."""
+    import cvxpy as cp
+
+    T = rng_data[0][12]
+    alloc = _alloc(12, groups=_groups(12, rates=(0.3, None)))
+    rng = np.random.default_rng(8)
+    z, u = rng.normal(size=6), 0.1 * rng.normal(size=12)
+    Pv, q, b = alloc._compiled_data(z, u, T)
+    vals = alloc._parameter_values(z, u, T)
+    for p, v in zip(alloc._params, vals, strict=True):
+        p.value = v
+    data, _, _ = alloc.problem.get_problem_data(solver=cp.CLARABEL)
+    n_eq = data["dims"].zero
+    np.testing.assert_allclose(b, data["b"][n_eq:], rtol=1e-14, atol=1e-15)
+    # the objective over du: 2 (T_w' T_w + W2 / kappa) and 2 (T_w' z_w + g)
+    kappa = alloc._kappa(T)
+    Tw, zw = alloc._Rz @ T / math.sqrt(kappa), alloc._Rz @ z / math.sqrt(kappa)
+    P_ref = 2.0 * (Tw.T @ Tw + (alloc.Wu + alloc.Wdu) / kappa)
+    q_ref = 2.0 * (Tw.T @ zw + alloc.Wu @ u / kappa)
+    iu = np.triu_indices(12)
+    np.testing.assert_allclose(Pv, P_ref[alloc._P_rows, alloc._P_cols], rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(q[:12], q_ref, rtol=1e-13, atol=1e-15)
+    assert Pv.size == iu[0].size
+
+
+def _hinge_moment(rng):
+    """A hinge-moment-like linear map of the servoflap's six harmonic inputs (indices 6-11)
+    and its limit: |h . v_flap| <= 0.15."""
+    h = np.zeros(12)
+    h[6:] = rng.normal(size=6)
+    return h / np.linalg.norm(h), 0.15
+
+
+@pytest.mark.parametrize("kind", ["sampled", "cone"])
+def test_extra_constraint_reaches_the_compiled_solver(kind, rng_data):
+    """A user's constraint added to the cvxpy statement through ``extra_constraints`` (a
+    hinge-moment-like linear limit on the inputs) is honoured by the compiled path, the one
+    the controllers use: the free allocation violates it, the constrained one holds it to
+    solver tolerance, binds it, and equals cvxpy's solve of the same statement; the limits
+    of the groups still hold."""
+    T = rng_data[0][12]
+    rng = np.random.default_rng(21)
+    h, m_max = _hinge_moment(rng)
+
+    def hinge(v_total, du):
+        return [h @ v_total <= m_max, -(h @ v_total) <= m_max]
+
+    tol = 1e-11 if kind == "sampled" else 1e-10  # cvxpy's SOCP: 'AlmostSolved' below
+    tight = {"tol_gap_abs": tol, "tol_gap_rel": tol, "tol_feas": tol, "max_iter": 400}
+    free = _alloc(12, weights=(1.0, 0.3, 0.3), constraint=kind, solver_options=tight)
+    lim = _alloc(
+        12,
+        weights=(1.0, 0.3, 0.3),
+        constraint=kind,
+        solver_options=tight,
+        extra_constraints=hinge,
+    )
+    assert lim.compiled and lim._A.shape[0] == free._A.shape[0] + 2  # two rows more
+    u = np.zeros(12)
+    checked = 0
+    for _ in range(8):
+        z = 3.0 * rng.normal(size=6)
+        d_free, s_free = free.solve(z, u, T)
+        if abs(h @ d_free) <= 1.2 * m_max:
+            continue  # the hinge limit would not bind
+        d, s = lim.solve(z, u, T)
+        assert s_free == s == "optimal"
+        assert abs(h @ (u + d)) <= m_max * (1 + 1e-9)
+        assert abs(h @ (u + d)) >= m_max * (1 - 1e-6)  # binding
+        # 1e-8 for the QP; the SOCP's apex limits interior points to ~sqrt(tol) (test above)
+        atol = 1e-8 if kind == "sampled" else 1e-5
+        np.testing.assert_allclose(d, lim.solve_parametric(z, u, T)[0], atol=atol)
+        _assert_within_limits(lim, u + d)
+        checked += 1
+    assert checked >= 3
+
+
+def test_extra_constraints_bad_input():
+    with pytest.raises(InputError, match="extra_constraints must be a callable"):
+        _alloc(12, extra_constraints=[1])
+    with pytest.raises(InputError, match="extra_constraints must return a list"):
+        _alloc(12, extra_constraints=lambda v, du: 3)
+    with pytest.raises(InputError, match="equality constraints"):
+        _alloc(12, extra_constraints=lambda v, du: [v[0] == 0.0])
+
+
+def test_structure_is_shared_between_allocators():
+    """Allocators of the same structure share one statement and its compiled map (the
+    set-up is amortised per structure); a different limit is a different statement."""
+    a, b = _alloc(12), _alloc(12)
+    assert a.problem is b.problem and a._map is b._map
+    c = _alloc(12, groups=_groups(12, limits=(0.4, 2.0)))
+    assert c.problem is not a.problem
