@@ -10,6 +10,7 @@ Run: ``python benchmarks/bench_allocation.py``.
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -85,6 +86,34 @@ def run() -> dict:
     out["parametric_ms"] = out["sampled_6x6_parametric_ms"]
     out["compiled_ms"] = out["sampled_6x6_compiled_ms"]
     out.update(_setup())
+    out.update(_compare_handbuilt())
+    return out
+
+
+def _compare_handbuilt() -> dict:
+    """Today's compiled update (matrices read from cvxpy) against the hand-built one it
+    replaced (``allocation_handbuilt.py``), interleaved in the same run, on the headline
+    scenario; and the first set-up of a structure (cvxpy statement and its compilation)."""
+    import allocation_handbuilt as old
+
+    from hhc.controllers import allocation as new
+
+    out = {}
+    for label, mod in (("handbuilt", old), ("derived", new)):
+        alloc, T, zs = _scenario("sampled", 6, rate=False)
+        alloc = mod.FlapLimitedAllocator(
+            (6, 6), alloc.groups, (1.0, 1e-3, 1e-2), 3, 3, constraint="sampled"
+        )
+        alloc.solve_compiled(zs[0], np.zeros(6), T)
+        best = math.inf
+        for _ in range(3):
+            best = min(best, _time_path(alloc, T, zs, alloc.solve_compiled)[0])
+        out[f"{label}_compiled_ms"] = best
+    new._STRUCTURES.clear()
+    t0 = time.perf_counter()
+    alloc, T, zs = _scenario("sampled", 6, rate=False)
+    out["first_setup_ms"] = 1e3 * (time.perf_counter() - t0)
+    out["update_ratio_to_handbuilt"] = out["derived_compiled_ms"] / out["handbuilt_compiled_ms"]
     return out
 
 
@@ -125,6 +154,14 @@ def figures(r: dict) -> list[dict]:
             baseline=r["setup_update_ms"] * 1e-3,
             baseline_label="one compiled allocation update",
             target=30.0,
+        ),
+        figure(
+            "allocation update, compiled path derived from cvxpy (best of 3 x 200 re-solves)",
+            r["derived_compiled_ms"] * 1e-3,
+            "s",
+            baseline=r["handbuilt_compiled_ms"] * 1e-3,
+            baseline_label="the hand-built compiled path it replaced",
+            target=1.2,
         ),
         figure(
             "allocation update, compiled Clarabel path",

@@ -1,0 +1,1159 @@
+"""Baseline for bench_allocation.py only: the allocator as it was before the compiled path
+was derived from the cvxpy statement (hand-built Clarabel matrices), frozen here so the
+benchmark times it in the same run.  Not part of the package.
+
+Flap-limited convex allocation of HHC inputs (one QP/SOCP per HHC update).
+
+At each HHC update the allocator chooses the input increment ``du`` minimising
+
+    J(du) = ||Wz^{1/2} (z_meas + T du)||^2 + (u + du)' Wu (u + du) + du' Wdu du,   u = u_curr,
+
+subject to, for every actuator group g, every blade and every azimuth,
+
+    |delta_g(psi)| <= limit_g,     delta_g = H(psi) (u + du)_g + trim_g(psi)        (position)
+    |H(psi) du_g|  <= rate_g                                                    (optional rate)
+
+with ``H = hhc.core.bladeframe.blade_deflection_matrix`` (conventions in ``docs/conventions.md``:
+``(u)_g = [x0_Nc, x0_Ns, xc_Nc, xc_Ns, xs_Nc, xs_Ns]`` for the group's actuator).
+
+Two convex forms of the semi-infinite constraint are provided:
+
+``constraint="sampled"`` (default)
+    Linear constraints at ``n_azimuth`` equispaced azimuths (for every blade; rows that coincide
+    because the blades see the same signal are dropped), with the limit divided by
+    ``c = sampling_error_factor(N + 1, n_azimuth)``.  ``delta`` is a trigonometric polynomial of
+    degree ``N + 1`` (trim 0 and 1/rev, fixed-frame N/rev -> (N-1), N, (N+1)/rev in the blade), and
+    for such a polynomial the Bernstein-Szego inequality gives
+    ``max_psi |delta| <= sec((N+1) pi / n_azimuth) * max_k |delta(psi_k)|``, so enforcing
+    ``|delta(psi_k)| <= limit / c`` guarantees the continuous-azimuth limit.  The default
+    ``n_azimuth = 12 (N + 1)`` (48 for N = 3, 60 for N = 4) makes the bound the same for every N:
+    ``c = sec(pi / 12) = sec(15 deg) = 1.0353``, i.e. the sampled limit is 3.41 % below the true
+    one.
+    ``tighten=False`` imposes the samples only (an *outer* approximation: the continuous peak
+    may then exceed the limit by up to the factor ``c``).
+
+``constraint="cone"``
+    The conservative sum-of-amplitudes bound ``max|trim| + A_{N-1} + A_N + A_{N+1} <= limit``,
+    where each amplitude is the 2-norm of a 2x6 linear map of ``(u + du)_g`` (second-order cones;
+    ``max|trim| = |trim_0| + hypot(trim_c, trim_s)``).  It is exact only when the three blade
+    harmonics peak at the same azimuth and never violates the limit.  The maps are the rows of
+    ``hhc.core.bladeframe.rotating_frame_matrix`` (amplitudes are the same for every blade).  It is
+    faster than 'sampled' (3 small cones instead of 2 n_azimuth rows per group) but costs much
+    more authority.
+
+Hold ripple (``ActuatorGroup.ripple = eps > 0``)
+    Both forms bound the steady N/rev *position harmonics* ``v``, the positions at the samples.
+    Between samples the held command's staircase keeps the servo moving: in steady state the
+    deflection at ``t = t_j + tau`` is exactly ``trim + Re{omega(tau) Z_v(t)}``
+    (:class:`hhc.core.intersample.HoldEnvelope`), with ``Z_v`` the complex blade signal of
+    ``v`` (``Re Z_v`` the ideal N/rev deflection) and
+    ``|Z_v(t)| <= A_{N-1} + A_N + A_{N+1}`` (the blade amplitudes of the cone form).  So
+    ``max_t |delta(t)| <= max_psi |trim + Re Z_v| + eps (A_{N-1} + A_N + A_{N+1})``: the sampled
+    rows become ``|delta(psi_k)| + (eps / c) sum A <= limit / c`` (three amplitude cones per
+    group), the cone form's bound ``(limit - max|trim|) / (1 + eps)``.  The default 10/rev
+    servoflap at 64 steps per revolution has ``eps = 0.00285``; the transient after an update
+    is the business of :class:`hhc.controllers.limiters.TransitionGovernor`.
+
+Note on ordering: the cone set is contained in the *exact* feasible set, which is contained in
+the un-tightened sampled set, so ``J_cone >= J_exact >= J_sampled(tighten=False)``.  The tightened
+sampled set is also inside the exact set, and neither of cone / tightened-sampled contains the
+other (a pure N/rev command is exact in the cone form but tightened by ``c`` when sampled).
+
+Implementation: the cvxpy problem is built once (DPP, asserted) with ``cp.Parameter`` for the
+data that change per update: ``u_curr`` and the *normalised* ``z_w = Wz^{1/2} z / sqrt(kappa)``,
+``T_w = Wz^{1/2} T / sqrt(kappa)``, ``g = Wu u / kappa``, ``1/kappa``, where ``kappa`` is the mean
+eigenvalue of the Hessian ``T' Wz T + Wu + Wdu``.  The normalisation makes the solver's
+objective O(1) whatever the units (with raw CT ~ 1e-4 Clarabel's absolute tolerances would
+otherwise stop at a wrong point and still report 'optimal'); it does not change the minimiser.
+Two solve paths give the same answer to solver tolerance:
+
+* ``solve_parametric``: ``prob.solve(solver=cp.CLARABEL)`` (cvxpy re-applies the parameters);
+* ``solve_compiled``: Clarabel's data ``(P, q, A, b)`` are built from the problem's structure
+  directly (:meth:`FlapLimitedAllocator._compile`: a QP in ``du`` with the blade rows as linear
+  constraints, plus amplitude bounds and second-order cones for the cone form); ``A`` is
+  constant, so each update forms ``P`` (when ``T`` changes), ``q`` and ``b`` with a few small
+  matrix products and calls ``clarabel.DefaultSolver`` (its data updated in place where Clarabel
+  allows it, rebuilt otherwise).  Building costs microseconds, not a cvxpy canonicalization per
+  parameter entry; the tests check that both paths give the same solution on random data.
+
+``solve`` uses the compiled path unless ``compiled=False`` (``self.compiled`` tells which).
+
+Exact shortcut of the compiled path: the cost is strictly convex in ``du``, so a point that
+satisfies the KKT conditions is *the* optimum.  Before calling Clarabel the compiled path tries
+the unconstrained optimum and, for the sampled form without a hold ripple (a QP), the
+equality-constrained optimum on the last solution's binding rows: ``P x + q + A_W' lam = 0,
+A_W x = b_W`` solved directly, accepted only if ``lam >= 0`` and ``A x <= b`` hold on every
+row (to 1e-9 of the data's scale).  With amplitude cones (the cone form, a hold ripple) the
+unconstrained optimum is accepted when every row holds with each amplitude bound at the norm
+it bounds (the cost does not depend on the bounds).  In a closed loop the limits are mostly
+inactive, or the same blade azimuths bind update after update, so most updates cost one small
+linear solve instead of an interior-point solve, with the exact optimum instead of Clarabel's
+1e-8-accurate one.  Any other case (binding cones, a changed active set, degenerate rows, a P
+that is not positive definite) goes to Clarabel.  :attr:`FlapLimitedAllocator.solve_counts`
+counts both.
+
+Status handling: the returned status is cvxpy's status string ('optimal', 'optimal_inaccurate',
+'infeasible', 'infeasible_inaccurate', 'unbounded', 'user_limit', 'solver_error', plus
+'nonfinite_input' for NaN/inf arguments).  Only 'optimal' returns the solution; every other
+status returns ``du = 0`` so that the caller holds the last command and flags an event.
+'optimal_inaccurate' (Clarabel 'AlmostSolved') is deliberately *rejected*: it signals
+near-infeasibility or ill-conditioning, where an inaccurate iterate may violate the limit that
+the allocator exists to guarantee, while holding for one update costs little.  Caveat for the
+caller: a command that is already outside a limit (e.g. the limit was lowered) together with a
+rate limit too small to return in one step is infeasible at every update, so holding would
+repeat forever; the events flag it.
+
+Relaxation (``TMatrixHHC(alpha < 1)`` applies ``u + alpha du``): the limits are convex and both
+``u`` and ``u + du`` satisfy them, so every relaxed command does too (and ``|H alpha du| <=
+rate``).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import clarabel
+import numpy as np
+import scipy.sparse as sp
+
+from hhc._limits import check_memory
+from hhc._validation import check_int, check_weight
+from hhc.controllers.base import Allocator
+from hhc.controllers.limiters import N_GROUP_INPUTS, ActuatorGroup, PositionFrame, group_peaks
+from hhc.core.bladeframe import (
+    blade_deflection_matrix,
+    blade_trim_deflection,
+    rotating_frame_matrix,
+)
+from hhc.core.harmonics import sampling_error_factor
+from hhc.errors import InputError, RunError
+
+__all__ = [
+    "CONSTRAINT_KINDS",
+    "DEFAULT_SAMPLES_PER_DEGREE",
+    "FlapLimitedAllocator",
+    "PositionLimitedAllocator",
+]
+
+# Measured authority cost (max_feasible_scale on random T, against the exact continuous
+# constraint): 'sampled' with the default n_azimuth 2-5 % (32 samples for N = 3: ~8 %); 'cone'
+# 8-40 %, while solving 4-5x faster than 'sampled'.
+CONSTRAINT_KINDS = ("sampled", "cone")
+#: default n_azimuth = DEFAULT_SAMPLES_PER_DEGREE * (N + 1): sampling factor sec(15 deg)
+DEFAULT_SAMPLES_PER_DEGREE = 12
+#: Clarabel >= 0.10 updates a solver's data in place; older versions are rebuilt per solve
+_CAN_UPDATE = all(hasattr(clarabel.DefaultSolver, m) for m in ("update", "is_data_update_allowed"))
+
+# Clarabel status -> cvxpy status string (same map as cvxpy's Clarabel interface).
+_CLARABEL_STATUS = {
+    "Solved": "optimal",
+    "AlmostSolved": "optimal_inaccurate",
+    "PrimalInfeasible": "infeasible",
+    "AlmostPrimalInfeasible": "infeasible_inaccurate",
+    "DualInfeasible": "unbounded",
+    "AlmostDualInfeasible": "unbounded_inaccurate",
+    "MaxIterations": "user_limit",
+    "MaxTime": "user_limit",
+    "NumericalError": "solver_error",
+    "InsufficientProgress": "solver_error",
+    "Unsolved": "solver_error",
+}
+
+
+def _weight_factor(w, n: int, what: str) -> np.ndarray | None:
+    """Return R with R'R = W (W scalar, diagonal vector or symmetric PSD matrix); None if W = 0."""
+    arr = np.array(check_weight(what, w, n, definite=False))
+    if np.max(np.abs(arr)) == 0.0:
+        return None
+    lam, vec = np.linalg.eigh(arr)
+    lam = np.clip(lam, 0.0, None)
+    keep = lam > 1e-14 * lam.max()
+    return np.sqrt(lam[keep])[:, None] * vec[:, keep].T
+
+
+def _azimuths(n: int) -> np.ndarray:
+    return 2.0 * np.pi * np.arange(n) / n
+
+
+def _cone_bound(g: ActuatorGroup) -> float:
+    """Bound on the sum of blade amplitudes A of the cone form: ``trim peak + (1 + eps) A``
+    bounds the continuous deflection (the peak <= trim peak + A, the ripple <= eps A)."""
+    return (g.limit_deg - g.trim_peak_deg) / (1.0 + g.ripple)
+
+
+class FlapLimitedAllocator(Allocator):
+    """Blade-deflection-limited HHC allocation (see module docstring).
+
+    Parameters
+    ----------
+    shape : (n_outputs, n_inputs)
+        Shape of T (z = z0 + T u); e.g. (6, 6) for one actuator, (6, 12) for two.
+    groups : sequence of ActuatorGroup
+        Disjoint groups with indices < n_inputs.  Inputs in no group are unconstrained.
+    weights : (Wz, Wu, Wdu), a mapping with those keys, or an object with those attributes
+        (e.g. ``HHCWeights``).  Each a scalar (times I), a diagonal vector or a symmetric PSD
+        matrix; J = z' Wz z + u' Wu u + du' Wdu du as in ``controllers/hhc.py``.
+    n_blades, n_harmonic : int
+        Number of blades N_b and the HHC harmonic N (usually N = N_b).
+    constraint : 'sampled' or 'cone'
+    n_azimuth : int, optional
+        Samples per revolution (per blade) for the 'sampled' form, > 2 (N + 1); default
+        ``12 (N + 1)`` (sampling factor sec(15 deg) = 1.0353).
+    tighten : bool
+        Divide the sampled limits by ``sampling_error_factor`` (guaranteed continuous limit).
+    compiled : bool
+        ``solve`` uses ``solve_compiled`` (default) or ``solve_parametric``.
+    solver_options : mapping
+        Clarabel settings (e.g. ``{'max_iter': 50}``) used identically by both paths.
+
+    Attributes
+    ----------
+    solve_counts : dict
+        Compiled-path solves answered by the exact active-set shortcut (``"active_set"``) and
+        by Clarabel (``"clarabel"``); see the module docstring.
+    """
+
+    def __init__(
+        self,
+        shape,
+        groups: Sequence[ActuatorGroup],
+        weights,
+        n_blades: int,
+        n_harmonic: int,
+        *,
+        constraint: str = "sampled",
+        n_azimuth: int | None = None,
+        tighten: bool = True,
+        compiled: bool = True,
+        solver_options: Mapping | None = None,
+    ):
+        # ---- validation -------------------------------------------------------------------
+        try:
+            ny, nu = (int(v) for v in shape)
+            ok = all(float(a) == int(a) for a in shape)
+        except (TypeError, ValueError) as exc:
+            raise InputError(f"shape must be (n_outputs, n_inputs), got {shape!r}") from exc
+        if not ok or ny <= 0 or nu <= 0:
+            raise InputError(f"shape must be two positive ints, got {shape!r}")
+        self.n_outputs, self.n_inputs = ny, nu
+        self.n_blades = check_int("n_blades", n_blades, 3)
+        self.n_harmonic = check_int("n_harmonic", n_harmonic, 1)
+        if constraint not in CONSTRAINT_KINDS:
+            raise InputError(
+                f"unknown constraint kind {constraint!r}; expected one of {CONSTRAINT_KINDS}"
+            )
+        self.constraint = constraint
+        self.degree = self.n_harmonic + 1
+        if n_azimuth is None:
+            n_azimuth = DEFAULT_SAMPLES_PER_DEGREE * self.degree
+        self.n_azimuth = check_int("n_azimuth", n_azimuth, 2 * self.degree + 1)
+        groups = tuple(groups)
+        if not groups:
+            raise InputError("at least one ActuatorGroup is required")
+        # 'sampled': per group 2 (position) + 2 (rate) rows per blade and azimuth over the
+        # increment and the cone variables, built dense, stacked and handed to cvxpy / Clarabel
+        # (copies: a factor 10)
+        n_rows = 4 * len(groups) * self.n_blades * self.n_azimuth
+        check_memory(
+            8.0 * 10 * n_rows * (nu + 9),
+            f"an allocator with {self.n_azimuth} azimuth samples x {self.n_blades} blades x "
+            f"{len(groups)} actuator groups",
+            f"use fewer azimuth samples (the default {DEFAULT_SAMPLES_PER_DEGREE} (N + 1) bounds "
+            "the sampling error to 3.5 %)",
+        )
+        used: set[int] = set()
+        for g in groups:
+            if not isinstance(g, ActuatorGroup):
+                raise InputError(f"groups must be ActuatorGroup instances, got {type(g).__name__}")
+            if max(g.indices) >= nu:
+                raise InputError(
+                    f"group {g.name!r}: indices {g.indices} out of range for n_inputs = {nu}"
+                )
+            if used.intersection(g.indices):
+                raise InputError(f"group {g.name!r} overlaps another group")
+            used.update(g.indices)
+        if len({g.name for g in groups}) != len(groups):
+            raise InputError("group names must be unique")
+        self.groups = groups
+        if isinstance(weights, Mapping):
+            missing = {"Wz", "Wu", "Wdu"} - set(weights)
+            if missing:
+                raise InputError(f"weights mapping lacks {sorted(missing)}")
+            wz, wu, wdu = weights["Wz"], weights["Wu"], weights["Wdu"]
+        elif all(hasattr(weights, k) for k in ("Wz", "Wu", "Wdu")):  # e.g. hhc's HHCWeights
+            wz, wu, wdu = weights.Wz, weights.Wu, weights.Wdu
+        else:
+            try:
+                wz, wu, wdu = weights
+            except (TypeError, ValueError) as exc:
+                raise InputError("weights must be (Wz, Wu, Wdu) or a mapping") from exc
+        self._Rz = _weight_factor(wz, ny, "Wz")
+        self._Ru = _weight_factor(wu, nu, "Wu")
+        self._Rdu = _weight_factor(wdu, nu, "Wdu")
+        self.Wz = np.zeros((ny, ny)) if self._Rz is None else self._Rz.T @ self._Rz
+        self.Wu = np.zeros((nu, nu)) if self._Ru is None else self._Ru.T @ self._Ru
+        self.Wdu = np.zeros((nu, nu)) if self._Rdu is None else self._Rdu.T @ self._Rdu
+        self.tighten = bool(tighten)
+        self.solver_options = dict(solver_options or {})
+        self.solver_options.pop("verbose", None)
+        self._settings = self._make_settings()  # validates solver_options
+
+        # ---- blade-frame constraint data -------------------------------------------------
+        self.sampling_factor = (
+            float(sampling_error_factor(self.degree, self.n_azimuth)) if self.tighten else 1.0
+        )
+        self._rows = self._sample_rows()  # (A_s (m, 6), trim-free) per blade / azimuth
+        self._amp_maps = self._amplitude_maps()  # [(2, 6)] for (N-1), N, (N+1)/rev
+
+        self._W2 = 0.5 * (self.Wu + self.Wdu + (self.Wu + self.Wdu).T)
+        self.last_status: str | None = None
+        self._last: tuple | None = None  # (du, z, u, T) of the last accepted solution
+        #: compiled-path solves by the exact active-set shortcut and by Clarabel
+        self.solve_counts = {"active_set": 0, "clarabel": 0}
+
+        self._compiled_ready = False
+        self.compiled = False
+        if compiled:
+            self._compile()
+            self.compiled = True
+
+    # ------------------------------------------------------------------------------------
+    # constraint data
+    # ------------------------------------------------------------------------------------
+    def _sample_rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """Rows ``(a, c)`` with ``delta = a @ v + c @ trim`` at every blade / sampled azimuth.
+
+        Each blade is sampled at ``n_azimuth`` equispaced values of its own azimuth; blades that
+        see the same history (all of them when ``N % N_b == 0``) give identical rows, which are
+        dropped.
+        """
+        psi = _azimuths(self.n_azimuth)
+        c = np.column_stack(
+            [blade_trim_deflection(e[0], e[1], e[2], psi) for e in np.eye(3)]
+        )  # trim(psi) = c @ (trim_0, trim_c, trim_s), the same for every blade
+        rows = [
+            np.asarray(
+                blade_deflection_matrix(self.n_blades, self.n_harmonic, psi, blade=q), dtype=float
+            )
+            for q in range(self.n_blades)
+        ]
+        a = np.vstack(rows)
+        c = np.vstack([c] * self.n_blades)
+        _, first = np.unique(np.hstack([a, c]), axis=0, return_index=True)
+        first = np.sort(first)
+        return a[first], c[first]
+
+    @staticmethod
+    def _amplitude_maps() -> list[np.ndarray]:
+        """2x6 maps to the blade (N-1), N, (N+1)/rev (cos, sin) parts (``rotating_frame_matrix``).
+
+        The amplitudes are the same for every blade (a blade phase only rotates each pair).
+        """
+        r = np.asarray(rotating_frame_matrix(), dtype=float)
+        return [r[0:2], r[2:4], r[4:6]]
+
+    def _selector(self, g: ActuatorGroup) -> np.ndarray:
+        s = np.zeros((N_GROUP_INPUTS, self.n_inputs))
+        s[np.arange(N_GROUP_INPUTS), list(g.indices)] = 1.0
+        return s
+
+    def _limit_constraints(self, v_total, v_delta, g: ActuatorGroup, with_rate: bool) -> list:
+        """Constraints for one group on the total command and (optionally) its increment."""
+        import cvxpy as cp
+
+        sel = self._selector(g)
+        cons = []
+        if self.constraint == "sampled":
+            a, c = self._rows
+            lim = g.limit_deg / self.sampling_factor
+            trim = c @ np.asarray(g.trim_deg)
+            e = (a @ sel) @ v_total + trim
+            if g.ripple > 0.0:  # the hold ripple: eps x the blade amplitudes, off the limit
+                amps = cp.sum(cp.hstack([cp.norm(cm @ sel @ v_total, 2) for cm in self._amp_maps]))
+                rip = (g.ripple / self.sampling_factor) * amps
+                cons += [e + rip <= lim, -e + rip <= lim]
+            else:
+                cons += [e <= lim, -e <= lim]
+            if with_rate and g.rate_limit_deg is not None:
+                r = g.rate_limit_deg / self.sampling_factor
+                ed = (a @ sel) @ v_delta
+                cons += [ed <= r, -ed <= r]
+        else:
+            amps = [cp.norm(cm @ sel @ v_total, 2) for cm in self._amp_maps]
+            cons.append(cp.sum(cp.hstack(amps)) <= _cone_bound(g))
+            if with_rate and g.rate_limit_deg is not None:
+                damps = [cp.norm(cm @ sel @ v_delta, 2) for cm in self._amp_maps]
+                cons.append(cp.sum(cp.hstack(damps)) <= g.rate_limit_deg)
+        return cons
+
+    @functools.cached_property
+    def problem(self):
+        """The cvxpy specification of the allocation (built on first use, DPP, with
+        ``cp.Parameter`` for the data that change per update); the parametric solve path and
+        the tests use it, the compiled path does not need cvxpy."""
+        import cvxpy as cp
+
+        nu = self.n_inputs
+        rz = 0 if self._Rz is None else self._Rz.shape[0]
+        self._pz = cp.Parameter(rz, name="z_w") if rz else None
+        self._pT = cp.Parameter((rz, nu), name="T_w") if rz else None
+        self._pu = cp.Parameter(nu, name="u_curr")
+        self._pg = cp.Parameter(nu, name="g") if self._Ru is not None else None
+        self._pk = cp.Parameter(nonneg=True, name="inv_kappa") if np.any(self._W2) else None
+        self._params = [
+            p for p in (self._pz, self._pT, self._pu, self._pg, self._pk) if p is not None
+        ]
+        self._du = cp.Variable(nu, name="du")
+        problem = self._build_problem()
+        if not problem.is_dpp():  # pragma: no cover - construction guarantees DPP
+            raise RunError("allocation problem is not DPP")
+        return problem
+
+    def _build_problem(self):
+        """The allocation problem on normalised data (see ``_parameter_values``).
+
+        ``J / kappa = ||z_w + T_w du||^2 + (1/kappa) du' (Wu + Wdu) du + 2 g' du + const`` with
+        ``z_w = Rz z / sqrt(kappa)``, ``T_w = Rz T / sqrt(kappa)``, ``g = Wu u / kappa`` and
+        ``kappa`` the mean eigenvalue of the Hessian ``T' Wz T + Wu + Wdu``: the solver always
+        sees an O(1) objective whatever the units of z (e.g. CT ~ 1e-4), which its absolute
+        tolerances require.  The constant ``u' Wu u / kappa`` is dropped.
+        """
+        import cvxpy as cp
+
+        du, u = self._du, self._pu
+        terms = []
+        if self._pz is not None:
+            terms.append(cp.sum_squares(self._pz + self._pT @ du))
+        if self._pk is not None:
+            terms.append(self._pk * cp.quad_form(du, cp.psd_wrap(self._W2)))
+        if self._pg is not None:
+            terms.append(2.0 * (self._pg @ du))
+        obj = cp.Minimize(cp.sum(cp.hstack(terms))) if terms else cp.Minimize(0)
+        cons = []
+        for g in self.groups:
+            cons += self._limit_constraints(u + du, du, g, with_rate=True)
+        return cp.Problem(obj, cons)
+
+    def _kappa(self, T: np.ndarray) -> float:
+        hz = 0.0 if self._Rz is None else float(np.sum((self._Rz @ T) ** 2))
+        k = (hz + float(np.trace(self._W2))) / self.n_inputs
+        return k if (math.isfinite(k) and k > 0.0) else 1.0
+
+    def _parameter_values(self, z, u, T) -> list[np.ndarray]:
+        """Values of ``self._params`` (same order) for the data (z_meas, u_curr, T)."""
+        kappa = self._kappa(T)
+        vals = []
+        for p in self._params:
+            if p is self._pz:
+                vals.append(self._Rz @ z / math.sqrt(kappa))
+            elif p is self._pT:
+                vals.append(self._Rz @ T / math.sqrt(kappa))
+            elif p is self._pu:
+                vals.append(u)
+            elif p is self._pg:
+                vals.append(self.Wu @ u / kappa)
+            else:  # self._pk
+                vals.append(np.asarray(1.0 / kappa))
+        return vals
+
+    # ------------------------------------------------------------------------------------
+    # compiled path: Clarabel's data built from the problem's structure
+    # ------------------------------------------------------------------------------------
+    def _compile(self) -> None:
+        """Build the constant parts of Clarabel's problem directly from the structure.
+
+        Variables ``x = [du, t]`` (``t``: the amplitude bounds of the cone form, three per
+        group and per position/rate constraint).  Objective ``1/2 x' P x + q' x`` with
+        ``P = 2 (T_w' T_w + W2 / kappa)`` and ``q = 2 (T_w' z_w + g)`` (the normalised cost of
+        :meth:`_build_problem`).  Constraints ``A x + s = b``, ``s`` in the cones:
+
+        * sampled: ``+-M (u + du) + trim <= lim`` (``M`` the blade rows of the group) is
+          ``A = [M; -M]``, ``b = lim -+ (M u + trim)``, nonnegative cone; a rate limit adds
+          ``+-M du <= r``; with a hold ripple eps the rows carry ``+ (eps / c) sum_k t_k`` on
+          three amplitude bounds ``(t_k, C_k (u + du))`` in SOC(3) (as in the cone form);
+        * cone: ``sum_k t_k <= L`` (nonnegative) and ``(t_k, C_k (u + du))`` in SOC(3), i.e.
+          rows ``[0, -e_k]`` with ``b = 0`` and ``[-C_k, 0]`` with ``b = C_k u``.
+
+        ``A`` is constant; ``P`` changes with ``T``, ``q`` with ``z, u, T`` and ``b`` with
+        ``u`` only.  The cvxpy problem stays the specification: the tests compare both paths
+        on random data.
+        """
+        n = self.n_inputs
+        n_t = 0
+        nonneg_rows, nonneg_b0, nonneg_bu = [], [], []  # b = b0 + Bu @ u
+        soc = []  # (A rows (3, n_x), b0 (3,), Bu (3, n)) per cone
+        # ("lin", M, b0, Bu, t0 or None, t coefficient) / ("cone", maps, bound, total, t0)
+        specs: list[tuple[Any, ...]] = []
+        for g in self.groups:
+            sel = self._selector(g)
+            if self.constraint == "sampled":
+                a, c = self._rows
+                M = a @ sel
+                lim = g.limit_deg / self.sampling_factor
+                trim = c @ np.asarray(g.trim_deg)
+                t_rip = None
+                if g.ripple > 0.0:  # amplitude bounds t_k >= |C_k (u + du)|, sum off the limit
+                    t_rip = n_t
+                    specs.append(("cone", [cm @ sel for cm in self._amp_maps], None, True, t_rip))
+                    n_t += 3
+                k = g.ripple / self.sampling_factor
+                specs.append(("lin", M, lim - trim, -M, t_rip, k))
+                specs.append(("lin", -M, lim + trim, M, t_rip, k))
+                if g.rate_limit_deg is not None:
+                    r = g.rate_limit_deg / self.sampling_factor
+                    specs.append(("lin", M, np.full(M.shape[0], r), np.zeros_like(M), None, 0))
+                    specs.append(("lin", -M, np.full(M.shape[0], r), np.zeros_like(M), None, 0))
+            else:
+                for bound, on_total in (
+                    (_cone_bound(g), True),
+                    (g.rate_limit_deg, False),
+                ):
+                    if bound is None:
+                        continue
+                    maps = [cm @ sel for cm in self._amp_maps]
+                    specs.append(("cone", maps, bound, on_total, n_t))
+                    n_t += 3
+        n_x = n + n_t
+        for spec in specs:
+            if spec[0] == "lin":
+                _, M, b0, Bu, t_rip, k = spec
+                rows = np.zeros((M.shape[0], n_x))
+                rows[:, :n] = M
+                if t_rip is not None:
+                    rows[:, n + t_rip : n + t_rip + 3] = k
+                nonneg_rows.append(rows)
+                nonneg_b0.append(np.broadcast_to(b0, (M.shape[0],)).astype(float))
+                nonneg_bu.append(Bu)
+            else:
+                _, maps, bound, on_total, t_i = spec
+                t0 = n + t_i
+                if bound is not None:  # sum_k t_k <= bound
+                    row = np.zeros((1, n_x))
+                    row[0, t0 : t0 + 3] = 1.0
+                    nonneg_rows.append(row)
+                    nonneg_b0.append(np.array([float(bound)]))
+                    nonneg_bu.append(np.zeros((1, n)))
+                for kk, Ck in enumerate(maps):
+                    rows = np.zeros((3, n_x))
+                    rows[0, t0 + kk] = -1.0
+                    rows[1:, :n] = -Ck
+                    bu = np.zeros((3, n))
+                    if on_total:
+                        bu[1:] = Ck
+                    soc.append((rows, np.zeros(3), bu))
+        A_rows = [*nonneg_rows, *(r for r, _, _ in soc)]
+        self._A = sp.csc_matrix(np.vstack(A_rows)) if A_rows else sp.csc_matrix((0, n_x))
+        self._b0 = np.concatenate([*nonneg_b0, *(b for _, b, _ in soc)]) if A_rows else np.zeros(0)
+        self._Bu = (
+            np.vstack([*nonneg_bu, *(bu for _, _, bu in soc)]) if A_rows else np.zeros((0, n))
+        )
+        n_nonneg = sum(r.shape[0] for r in nonneg_rows)
+        self._cones = ([clarabel.NonnegativeConeT(n_nonneg)] if n_nonneg else []) + [
+            clarabel.SecondOrderConeT(3) for _ in soc
+        ]
+        self._nx = n_x
+        # P on a fixed upper-triangular pattern: the du block (dense), nothing on t
+        iu, ju = np.triu_indices(n)
+        self._P_pattern = sp.csc_matrix(
+            (np.ones(iu.size), (iu, ju)), shape=(n_x, n_x)
+        ).sorted_indices()
+        self._P_rows, self._P_cols = self._P_pattern.nonzero()
+        order = np.lexsort((self._P_rows, self._P_cols))  # csc data order: by column, then row
+        self._P_rows, self._P_cols = self._P_rows[order], self._P_cols[order]
+        self._solver = None
+        self._solver_P = None
+        # the exact shortcut (module docstring): the nonnegative rows over x = [du, t], and per
+        # cone its amplitude bound's column in t and the rows of its vector part
+        A_dense = self._A.toarray()
+        self._A_dense = A_dense[:n_nonneg]
+        self._soc_parts = []
+        for i in range(len(soc)):
+            r0 = n_nonneg + 3 * i
+            t_col = int(np.flatnonzero(A_dense[r0, n:])[0]) + n
+            self._soc_parts.append((t_col, slice(r0 + 1, r0 + 3)))
+        self._A_soc = A_dense[n_nonneg:, :n]
+        self._qp = not soc  # the binding rows alone make a candidate (a QP in du)
+        self._active: np.ndarray | None = None  # active rows of the last Clarabel solution
+        self._P_factor: tuple | None = None  # (P values, its inverse) for the shortcut
+        self._compiled_ready = True
+
+    def _compiled_data(self, z, u, T):
+        """Clarabel's (P values on the pattern, q, b) for the data (z_meas, u_curr, T)."""
+        n = self.n_inputs
+        kappa = self._kappa(T)
+        H = self._W2 / kappa
+        q = np.zeros(self._nx)
+        if self._Rz is not None:
+            Tw = self._Rz @ T / math.sqrt(kappa)
+            zw = self._Rz @ z / math.sqrt(kappa)
+            H = H + Tw.T @ Tw
+            q[:n] = 2.0 * (Tw.T @ zw)
+        if self._Ru is not None:
+            q[:n] += 2.0 * (self.Wu @ u) / kappa
+        Pv = 2.0 * H[self._P_rows, self._P_cols]
+        b = self._b0 + self._Bu @ u
+        return Pv, q, b
+
+    def _make_settings(self):
+        st = clarabel.DefaultSettings()
+        st.verbose = False
+        for k, v in self.solver_options.items():
+            if not hasattr(st, k):
+                raise InputError(f"unknown Clarabel setting {k!r}")
+            setattr(st, k, v)
+        return st
+
+    # ------------------------------------------------------------------------------------
+    # public API
+    # ------------------------------------------------------------------------------------
+    def _check_args(self, z_meas, u_curr, T):
+        z = np.asarray(z_meas, dtype=float)
+        u = np.asarray(u_curr, dtype=float)
+        t = np.asarray(T, dtype=float)
+        if z.shape != (self.n_outputs,):
+            raise InputError(f"z_meas must have shape ({self.n_outputs},), got {z.shape}")
+        if u.shape != (self.n_inputs,):
+            raise InputError(f"u_curr must have shape ({self.n_inputs},), got {u.shape}")
+        if t.shape != (self.n_outputs, self.n_inputs):
+            raise InputError(
+                f"T must have shape ({self.n_outputs}, {self.n_inputs}), got {t.shape}"
+            )
+        finite = bool(np.all(np.isfinite(z)) and np.all(np.isfinite(u)) and np.all(np.isfinite(t)))
+        return z, u, t, finite
+
+    def _finish(self, du, status, data):
+        """Record and return ``(du, status)``; du = 0 unless status is 'optimal'."""
+        # 'optimal_inaccurate' is held like any other non-optimal status; with the
+        # normalisation of _parameter_values it was not seen in 800 random solves (T scaled
+        # over 1e-5..10, trims up to the limit, rate limits).
+        if status == "optimal" and (du is None or not np.all(np.isfinite(du))):
+            status = "solver_error"  # pragma: no cover - defensive
+        self.last_status = status
+        if status != "optimal":
+            self._last = None
+            return np.zeros(self.n_inputs), status
+        du = np.array(du, dtype=float)
+        self._last = (du.copy(), *data)
+        return du, status
+
+    @property
+    def last_objective(self) -> float | None:
+        """J of the last accepted solution (None after a hold)."""
+        return None if self._last is None else self.objective(*self._last)
+
+    def solve(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
+        """Allocate one HHC update: ``(du, status)``; ``du = 0`` unless status == 'optimal'.
+
+        Uses :meth:`solve_compiled` when :attr:`compiled`, else :meth:`solve_parametric`.
+
+        Parameters
+        ----------
+        z_meas : array_like, shape (n_outputs,)
+            Measured N/rev harmonic vector at the current command (units of the rows of T;
+            g units in the toolbox's loops).
+        u_curr : array_like, shape (n_inputs,)
+            Current command harmonic vector (degrees).
+        T : array_like, shape (n_outputs, n_inputs)
+            Model T-matrix, per degree.
+
+        Returns
+        -------
+        du : numpy.ndarray, shape (n_inputs,)
+            Increment (degrees); zeros unless ``status == 'optimal'``.
+        status : str
+            cvxpy status string, or ``'nonfinite_input'`` (module docstring).
+        """
+        if self.compiled:
+            return self.solve_compiled(z_meas, u_curr, T)
+        return self.solve_parametric(z_meas, u_curr, T)
+
+    def solve_parametric(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
+        """Solve through the cvxpy Parameter path (``prob.solve(solver=cp.CLARABEL)``).
+
+        Parameters
+        ----------
+        z_meas : array_like, shape (n_outputs,)
+            Measured N/rev harmonic vector at the current command (units of the rows of T;
+            g units in the toolbox's loops).
+        u_curr : array_like, shape (n_inputs,)
+            Current command harmonic vector (degrees).
+        T : array_like, shape (n_outputs, n_inputs)
+            Model T-matrix, per degree.
+
+        Returns
+        -------
+        du : numpy.ndarray, shape (n_inputs,)
+            Increment (degrees); zeros unless ``status == 'optimal'``.
+        status : str
+            cvxpy status string, or ``'nonfinite_input'`` (module docstring).
+        """
+        import cvxpy as cp
+
+        z, u, t, finite = self._check_args(z_meas, u_curr, T)
+        if not finite:
+            return self._finish(None, "nonfinite_input", None)
+        problem = self.problem
+        for p, v in zip(self._params, self._parameter_values(z, u, t), strict=True):
+            p.value = v
+        try:
+            # warm_start only lets cvxpy re-use its cached Clarabel object (data update in
+            # place); Clarabel itself is not warm-started, so the answer is unchanged
+            problem.solve(solver=cp.CLARABEL, warm_start=True, **self.solver_options)
+        except cp.error.SolverError:
+            return self._finish(None, "solver_error", None)
+        return self._finish(self._du.value, str(problem.status), (z, u, t))
+
+    def solve_compiled(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
+        """Solve with Clarabel's data built from the structure and a direct solver call.
+
+        Parameters
+        ----------
+        z_meas : array_like, shape (n_outputs,)
+            Measured N/rev harmonic vector at the current command (units of the rows of T;
+            g units in the toolbox's loops).
+        u_curr : array_like, shape (n_inputs,)
+            Current command harmonic vector (degrees).
+        T : array_like, shape (n_outputs, n_inputs)
+            Model T-matrix, per degree.
+
+        Returns
+        -------
+        du : numpy.ndarray, shape (n_inputs,)
+            Increment (degrees); zeros unless ``status == 'optimal'``.
+        status : str
+            cvxpy status string, or ``'nonfinite_input'`` (module docstring).
+        """
+        if not self._compiled_ready:
+            self._compile()
+        z, u, t, finite = self._check_args(z_meas, u_curr, T)
+        if not finite:
+            return self._finish(None, "nonfinite_input", None)
+        Pv, q, b = self._compiled_data(z, u, t)
+        x = self._active_set_solution(Pv, q, b)
+        if x is not None:
+            self.solve_counts["active_set"] += 1
+            return self._finish(x, "optimal", (z, u, t))
+        self.solve_counts["clarabel"] += 1
+        # Clarabel reports numerical trouble through its status; an exception here is bad data
+        # (a programming error in the structure above), which must not pass for a solver status
+        solver = self._solver
+        if solver is not None and _CAN_UPDATE:
+            # the sparsity is fixed: update in place (P only when it changed)
+            if self._solver_P is not None and np.array_equal(Pv, self._solver_P):
+                solver.update(q=q, b=b)
+            else:
+                solver.update(P=Pv, q=q, b=b)
+        else:
+            P = sp.csc_matrix(
+                (Pv, self._P_pattern.indices, self._P_pattern.indptr),
+                shape=self._P_pattern.shape,
+            )
+            solver = clarabel.DefaultSolver(P, q, self._A, b, self._cones, self._settings)
+            self._solver = solver if _CAN_UPDATE and solver.is_data_update_allowed() else None
+        self._solver_P = Pv
+        res = solver.solve()
+        status = _CLARABEL_STATUS.get(str(res.status), "solver_error")
+        if status != "optimal":
+            self._active = None
+            return self._finish(None, status, None)
+        x = np.asarray(res.x, dtype=float)
+        if self._qp:  # strictly complementary: the binding rows have z > s
+            self._active = np.flatnonzero(np.asarray(res.z) > np.asarray(res.s))
+        return self._finish(x[: self.n_inputs], status, (z, u, t))
+
+    def _active_set_solution(self, Pv, q, b) -> np.ndarray | None:
+        """The optimum if the last active rows (or none) satisfy the KKT conditions, else None.
+
+        Minimises ``1/2 x' P x + q' x`` with the rows ``W`` held at ``A_W x = b_W``:
+        ``x = x0 - P^-1 A_W' lam`` with ``x0 = -P^-1 q`` and ``(A_W P^-1 A_W') lam = A_W x0 -
+        b_W``; accepted when ``lam >= 0`` and every row holds (``A x <= b``), which makes it
+        the unique optimum of the strictly convex problem.  With amplitude cones (the cone
+        form, a hold ripple) only the unconstrained optimum is tried: the cost does not depend
+        on the amplitude bounds t, so it is the optimum if every row holds with each t at its
+        least value, the norm it bounds.
+        """
+        n = self.n_inputs
+        if self._P_factor is None or not np.array_equal(self._P_factor[0], Pv):
+            P = np.zeros((n, n))
+            P[self._P_rows, self._P_cols] = Pv[: self._P_rows.size]
+            P = P + np.triu(P, 1).T
+            P_inv = None
+            try:
+                L = np.linalg.cholesky(P)
+                if np.diag(L).min() ** 2 >= 1e-10 * np.diag(P).max():
+                    L_inv = np.linalg.inv(L)
+                    P_inv = L_inv.T @ L_inv
+                # else positive definite in name only: leave it to the solver
+            except np.linalg.LinAlgError:
+                pass
+            self._P_factor = (Pv.copy(), P_inv)
+        P_inv = self._P_factor[1]
+        if P_inv is None:
+            return None
+        A, n_lin = self._A_dense, self._A_dense.shape[0]
+        b_lin = b[:n_lin]
+        x0 = -(P_inv @ q[:n])
+        scale_b = 1e-9 * max(1.0, float(np.abs(b).max(initial=0.0)))
+        candidates: list[np.ndarray | None] = []
+        if self._qp and self._active is not None and self._active.size:
+            candidates.append(self._active)
+        candidates.append(None)
+        for W in candidates:
+            if W is None:
+                du = x0
+            else:
+                if W.size > n:
+                    continue  # more active rows than unknowns: degenerate
+                AW = A[W, :n]
+                Y = P_inv @ AW.T
+                S = AW @ Y
+                try:  # S = A_W P^-1 A_W' is positive definite iff the rows are independent
+                    Ls = np.linalg.cholesky(S)
+                except np.linalg.LinAlgError:
+                    continue
+                if np.diag(Ls).min() ** 2 < 1e-10 * np.diag(S).max():
+                    continue
+                lam = np.linalg.solve(S, AW @ x0 - b_lin[W])
+                if lam.min() < -1e-9 * max(1.0, float(np.abs(lam).max())):
+                    continue
+                du = x0 - Y @ lam
+            x = np.zeros(self._nx)
+            x[:n] = du
+            if self._soc_parts:  # each amplitude bound at the norm it bounds
+                vec = b[n_lin:] - self._A_soc @ du
+                for t_col, rows in self._soc_parts:
+                    x[t_col] = np.hypot(*vec[rows.start - n_lin : rows.stop - n_lin])
+            if np.all(A @ x - b_lin <= scale_b):
+                return du
+        return None
+
+    def objective(self, du, z_meas, u_curr, T) -> float:
+        """J(du) for the given data (the cost minimised by ``solve``).
+
+        ``J = z' Wz z + u' Wu u + du' Wdu du`` with ``z = z_meas + T du``, ``u = u_curr + du``.
+
+        Parameters
+        ----------
+        du : array_like, shape (n_inputs,)
+            Increment (degrees).
+        z_meas : array_like, shape (n_outputs,)
+            Measured N/rev harmonic vector at the current command (units of the rows of T;
+            g units in the toolbox's loops).
+        u_curr : array_like, shape (n_inputs,)
+            Current command harmonic vector (degrees).
+        T : array_like, shape (n_outputs, n_inputs)
+            Model T-matrix, per degree.
+
+        Returns
+        -------
+        float
+        """
+        z, u, t, _ = self._check_args(z_meas, u_curr, T)
+        du = np.asarray(du, dtype=float)
+        r = z + t @ du
+        v = u + du
+        return float(r @ self.Wz @ r + v @ self.Wu @ v + du @ self.Wdu @ du)
+
+    def unconstrained_optimum(self, z_meas, u_curr, T) -> np.ndarray:
+        """Closed-form minimiser of J without limits (minimum-norm if J is not strictly convex):
+
+        ``(T' Wz T + Wu + Wdu) du = -(T' Wz z + Wu u)``.
+
+        Parameters
+        ----------
+        z_meas : array_like, shape (n_outputs,)
+            Measured N/rev harmonic vector at the current command (units of the rows of T;
+            g units in the toolbox's loops).
+        u_curr : array_like, shape (n_inputs,)
+            Current command harmonic vector (degrees).
+        T : array_like, shape (n_outputs, n_inputs)
+            Model T-matrix, per degree.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_inputs,)
+            Increment du (degrees).
+        """
+        z, u, t, _ = self._check_args(z_meas, u_curr, T)
+        hess = t.T @ self.Wz @ t + self.Wu + self.Wdu
+        rhs = -(t.T @ self.Wz @ z + self.Wu @ u)
+        return np.linalg.lstsq(hess, rhs, rcond=None)[0]
+
+    def blade_peaks(self, u) -> dict[str, float]:
+        """Continuous-azimuth peak ``max_{q, psi} |delta_q(psi)|`` of each group for command ``u``.
+
+        Uses :func:`hhc.core.bladeframe.peak_blade_deflection` (trim included); compare with
+        ``limit_deg``.
+
+        Parameters
+        ----------
+        u : array_like, shape (n_inputs,)
+            Total command harmonic vector (degrees).
+
+        Returns
+        -------
+        dict of str to float
+            Group name -> peak blade deflection (degrees).
+        """
+        u = np.asarray(u, dtype=float)
+        if u.shape != (self.n_inputs,):
+            raise InputError(f"u must have shape ({self.n_inputs},), got {u.shape}")
+        return group_peaks(u, self.groups, self.n_blades, self.n_harmonic)
+
+    def max_feasible_scale(
+        self,
+        z_dist,
+        T,
+        target_reduction: float = 0.9,
+        *,
+        return_command: bool = False,
+        method: str = "clarabel",
+    ):
+        """Authority: largest s such that s * z_dist can be reduced by ``target_reduction``.
+
+        Solves the single SOCP (homogeneous in (u, s), so no bisection is needed)
+
+            max s   s.t.  ||Wz^{1/2} (s z_dist + T u)|| <= (1 - r) s ||Wz^{1/2} z_dist||,
+                          u within every group's position limit (same constraint form),
+                          s >= 0,      (r = target_reduction)
+
+        with u the total (steady) HHC command; rate limits do not apply to a steady state.
+        This is an analysis tool (no command is issued), so an 'optimal_inaccurate' solve is
+        accepted here.
+
+        Parameters
+        ----------
+        z_dist : array_like, shape (n_outputs,)
+            Shape of the disturbance harmonic vector (units of the rows of T); scaled by s.
+        T : array_like, shape (n_outputs, n_inputs)
+            T-matrix, per degree.
+        target_reduction : float, optional
+            Required reduction r in (0, 1] of the weighted norm (0.9: 90 %).
+        return_command : bool, optional
+            Also return the steady command that achieves it.
+        method : {"clarabel", "cvxpy"}, optional
+            ``"clarabel"``: the SOCP's data built from the structure and handed to Clarabel
+            directly (no cvxpy import); ``"cvxpy"``: the same problem stated in cvxpy (the
+            specification the tests compare it with).
+
+        Returns
+        -------
+        s : float
+            The scale (``inf`` if unbounded, ``0.0`` if no s > 0 is possible, including a trim
+            beyond its limit).
+        u : numpy.ndarray or None
+            Only with ``return_command=True``: the total command (degrees), ``None`` when
+            ``s`` is ``inf`` or 0 by infeasibility.
+
+        Raises
+        ------
+        InputError
+            If the shapes are wrong, the data not finite, ``target_reduction`` outside (0, 1],
+            ``Wz = 0`` or ``z_dist`` has zero weighted norm.
+        RunError
+            If the solver fails or returns an unexpected status.
+        """
+        z = np.asarray(z_dist, dtype=float)
+        t = np.asarray(T, dtype=float)
+        if z.shape != (self.n_outputs,) or t.shape != (self.n_outputs, self.n_inputs):
+            raise InputError(
+                f"z_dist must have shape ({self.n_outputs},) and T "
+                f"({self.n_outputs}, {self.n_inputs}); got {z.shape}, {t.shape}"
+            )
+        if not (np.all(np.isfinite(z)) and np.all(np.isfinite(t))):
+            raise InputError("z_dist and T must be finite")
+        r = float(target_reduction)
+        if not (0.0 < r <= 1.0):
+            raise InputError(f"target_reduction must be in (0, 1], got {target_reduction!r}")
+        if self._Rz is None:
+            raise InputError("max_feasible_scale needs a nonzero Wz")
+        base = float(np.linalg.norm(self._Rz @ z))
+        if base == 0.0:
+            raise InputError("z_dist has zero weighted norm ||Wz^{1/2} z_dist||")
+        if method not in ("clarabel", "cvxpy"):
+            raise InputError(f"method = {method!r}; allowed: 'clarabel', 'cvxpy'")
+        # both sides divided by ``base``: O(1) data whatever the units of z
+        zn, tn = self._Rz @ z / base, self._Rz @ t / base
+        if method == "clarabel":
+            status, s_val, u_val = self._scale_clarabel(zn, tn, r)
+        else:
+            status, s_val, u_val = self._scale_cvxpy(zn, tn, r)
+        if status in ("unbounded", "unbounded_inaccurate"):
+            val, cmd = math.inf, None
+        elif status in ("infeasible", "infeasible_inaccurate"):
+            val, cmd = 0.0, None
+        elif status in ("optimal", "optimal_inaccurate"):
+            val, cmd = max(float(s_val), 0.0), np.asarray(u_val, dtype=float)
+        else:
+            raise RunError(f"max_feasible_scale: solver status {status!r}")
+        return (val, cmd) if return_command else val
+
+    def _scale_clarabel(self, zn, tn, r):
+        """max_feasible_scale's SOCP in Clarabel's form: x = [u, s, t] (t: amplitude bounds
+        ``t_k >= |C_k u|``, three per group in the cone form and per group with a hold ripple
+        in the sampled form), minimise -s subject to -s <= 0, the limits of every group on u
+        (as in :meth:`_limit_constraints`, without rates), and ((1 - r) s, zn s + tn u) in the
+        second-order cone."""
+        n = self.n_inputs
+        sampled = self.constraint == "sampled"
+        with_t = [not sampled or g.ripple > 0.0 for g in self.groups]
+        nx = n + 1 + 3 * sum(with_t)
+        lin_A, lin_b, soc = [np.zeros((1, nx))], [np.zeros(1)], []
+        lin_A[0][0, n] = -1.0  # s >= 0
+        t0 = n + 1
+        for g, has_t in zip(self.groups, with_t, strict=True):
+            sel = self._selector(g)
+            if has_t:  # (t_k, C_k u) in SOC(3)
+                for j, cm in enumerate(self._amp_maps):
+                    rows = np.zeros((3, nx))
+                    rows[0, t0 + j] = -1.0
+                    rows[1:, :n] = -(cm @ sel)
+                    soc.append(rows)
+            if sampled:  # +-(M u + trim) + (eps / c) sum_k t_k <= limit / c
+                a, c = self._rows
+                M = np.zeros((a.shape[0], nx))
+                M[:, :n] = a @ sel
+                if has_t:
+                    M[:, t0 : t0 + 3] = g.ripple / self.sampling_factor
+                lim = g.limit_deg / self.sampling_factor
+                trim = c @ np.asarray(g.trim_deg)
+                M_neg = M.copy()
+                M_neg[:, :n] *= -1.0
+                lin_A += [M, M_neg]
+                lin_b += [lim - trim, lim + trim]
+            else:  # sum_k t_k <= (limit - max|trim|) / (1 + eps)
+                row = np.zeros((1, nx))
+                row[0, t0 : t0 + 3] = 1.0
+                lin_A.append(row)
+                lin_b.append(np.array([_cone_bound(g)]))
+            t0 += 3 if has_t else 0
+        res = np.zeros((1 + tn.shape[0], nx))
+        res[0, n] = -(1.0 - r)
+        res[1:, :n], res[1:, n] = -tn, -zn
+        soc.append(res)
+        A = sp.csc_matrix(np.vstack([*lin_A, *soc]))
+        b = np.concatenate([*lin_b, np.zeros(sum(x.shape[0] for x in soc))])
+        cones = [clarabel.NonnegativeConeT(sum(x.shape[0] for x in lin_A))]
+        cones += [clarabel.SecondOrderConeT(x.shape[0]) for x in soc]
+        q = np.zeros(nx)
+        q[n] = -1.0
+        solver = clarabel.DefaultSolver(sp.csc_matrix((nx, nx)), q, A, b, cones, self._settings)
+        out = solver.solve()
+        status = _CLARABEL_STATUS.get(str(out.status), "solver_error")
+        x = np.asarray(out.x, dtype=float)
+        return status, x[n], x[:n]
+
+    def _scale_cvxpy(self, zn, tn, r):
+        """max_feasible_scale's SOCP stated in cvxpy (the specification)."""
+        import cvxpy as cp
+
+        u = cp.Variable(self.n_inputs)
+        s = cp.Variable(nonneg=True)
+        cons = [cp.norm(zn * s + tn @ u, 2) <= (1.0 - r) * s]
+        for g in self.groups:
+            cons += self._limit_constraints(u, None, g, with_rate=False)
+        prob = cp.Problem(cp.Maximize(s), cons)
+        try:
+            prob.solve(solver=cp.CLARABEL, **self.solver_options)
+        except cp.error.SolverError as exc:
+            raise RunError("max_feasible_scale: solver failed") from exc
+        return str(prob.status), s.value, u.value
+
+
+class PositionLimitedAllocator(Allocator, PositionFrame):
+    """A :class:`FlapLimitedAllocator` that bounds the steady actuator *positions*.
+
+    ``solve(z, u, T)`` solves the allocation in the position coordinates ``v = P u`` (model
+    ``T P^-1``, weights transformed so that the cost is unchanged) and returns the command
+    increment ``du = P^-1 dv``.  Same interface as the allocator (``solve``, ``last_status``,
+    ``max_feasible_scale``, ``blade_peaks``), so it plugs into ``TMatrixHHC(allocator=...)``.
+
+    Parameters
+    ----------
+    P : (2m, 2m) position map (:meth:`hhc.core.discrete.DiscretePlant.position_map`)
+    groups : actuator groups (:func:`actuator_groups`)
+    weights : HHC weights (``HHCWeights``) in command coordinates
+    n_blades, n_harmonic : rotor blades and HHC harmonic
+    n_outputs : length 2p of the harmonic vector z (6: CT, CM, CL)
+    **options : passed to ``FlapLimitedAllocator`` (``constraint``, ``n_azimuth``, ...)
+    """
+
+    def __init__(
+        self, P, groups, weights, n_blades: int, n_harmonic: int, *, n_outputs: int = 6, **options
+    ) -> None:
+        P = np.asarray(P, dtype=float)
+        m2 = P.shape[0]
+        if P.shape != (m2, m2) or not np.all(np.isfinite(P)):
+            raise InputError(f"position map P must be a finite square matrix; got {P.shape}")
+        self.P_inv = np.linalg.inv(P)
+        wz, wu, wdu = (np.asarray(w, dtype=float) for w in (weights.Wz, weights.Wu, weights.Wdu))
+        Pi = self.P_inv
+
+        def to_v(w):
+            full = float(w) * np.eye(m2) if w.ndim == 0 else w
+            return Pi.T @ full @ Pi if np.any(full) else 0.0
+
+        self.inner = FlapLimitedAllocator(
+            (int(n_outputs), m2),
+            groups,
+            (wz, to_v(wu), to_v(wdu)),
+            n_blades,
+            n_harmonic,
+            **options,
+        )
+        self._frame(P, self.inner.groups, n_blades, n_harmonic)
+
+    @property
+    def last_status(self) -> str | None:
+        return self.inner.last_status
+
+    def solve(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
+        """Allocate one HHC update in position coordinates and map it back to commands.
+
+        Parameters
+        ----------
+        z_meas : array_like, shape (2p,)
+            Measured N/rev hub-load harmonic vector (g units).
+        u_curr : array_like, shape (2m,)
+            Current command harmonic vector (degrees).
+        T : array_like, shape (2p, 2m)
+            Model T-matrix in command coordinates (g per degree).
+
+        Returns
+        -------
+        du : numpy.ndarray, shape (2m,)
+            Command increment ``P^-1 dv`` (degrees); zeros unless ``status == 'optimal'``.
+        status : str
+            The inner allocator's status.
+        """
+        u = np.asarray(u_curr, dtype=float)
+        dv, status = self.inner.solve(z_meas, self.P @ u, np.asarray(T, float) @ self.P_inv)
+        return self.P_inv @ dv, status
+
+    def max_feasible_scale(
+        self, z_dist, T, target_reduction: float = 0.9, *, method: str = "clarabel"
+    ):
+        """Authority scale (see ``FlapLimitedAllocator.max_feasible_scale``) of the positions.
+
+        Parameters
+        ----------
+        z_dist : array_like, shape (2p,)
+            Shape of the disturbance harmonic vector (g units), scaled by s.
+        T : array_like, shape (2p, 2m)
+            T-matrix in command coordinates (g per degree).
+        target_reduction : float, optional
+            Required reduction in (0, 1] (0.9: 90 %).
+        method : {"clarabel", "cvxpy"}, optional
+            Clarabel directly (default) or the cvxpy statement of the same SOCP.
+
+        Returns
+        -------
+        float
+            The largest scale s with the steady positions within every limit.
+        """
+        return self.inner.max_feasible_scale(
+            z_dist, np.asarray(T, float) @ self.P_inv, target_reduction, method=method
+        )
