@@ -64,13 +64,13 @@ otherwise stop at a wrong point and still report 'optimal'); it does not change 
 Two solve paths give the same answer to solver tolerance:
 
 * ``solve_parametric``: ``prob.solve(solver=cp.CLARABEL)`` (cvxpy re-applies the parameters);
-* ``solve_compiled``: Clarabel's data ``(P, q, A, b)`` are built from the problem's structure
-  directly (:meth:`FlapLimitedAllocator._compile`: a QP in ``du`` with the blade rows as linear
-  constraints, plus amplitude bounds and second-order cones for the cone form); ``A`` is
-  constant, so each update forms ``P`` (when ``T`` changes), ``q`` and ``b`` with a few small
-  matrix products and calls ``clarabel.DefaultSolver`` (its data updated in place where Clarabel
-  allows it, rebuilt otherwise).  Building costs microseconds, not a cvxpy canonicalization per
-  parameter entry; the tests check that both paths give the same solution on random data.
+* ``solve_compiled``: Clarabel's data ``(P, q, A, b)`` are cvxpy's compilation of the same
+  statement (``problem.get_problem_data(solver=cp.CLARABEL)``): its affine map from the
+  parameters is read once per problem structure and cached (:class:`_CompiledMap`), the
+  ``sum_squares`` auxiliaries eliminated exactly, so each update forms ``P``, ``q`` and ``b``
+  with a few small matrix products and calls ``clarabel.DefaultSolver`` (its data updated in
+  place where Clarabel allows it).  A constraint added to the statement
+  (``extra_constraints``) therefore reaches both paths; there is no second formulation.
 
 ``solve`` uses the compiled path unless ``compiled=False`` (``self.compiled`` tells which).
 
