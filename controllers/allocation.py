@@ -243,6 +243,12 @@ class _CompiledMap:
             slice(prog.param_id_to_col[p.id], prog.param_id_to_col[p.id] + p.size) for p in params
         ]
         self.const_col = prog.param_id_to_col[-1]  # cvxpy's CONSTANT_ID
+        order = sorted(range(len(params)), key=lambda i: self.theta_slices[i].start)
+        contiguous = [self.theta_slices[i] for i in order]
+        ends = [0] + [sl.stop for sl in contiguous]
+        tiled = all(sl.start == e for sl, e in zip(contiguous, ends, strict=False))
+        self.theta_order = order if tiled and self.const_col == ends[-1] else None
+        self._one = np.ones(1)
         prog.reduced_A.cache(False)
         prog.reduced_P.cache(False)
 
@@ -348,9 +354,66 @@ class _CompiledMap:
             r0 += int(k)
         self.shortcut = shortcut
         self.qp = not dims.soc
+        self._prepare_fast()
         self._check(prog, params, nu)
 
+    def _prepare_fast(self) -> None:
+        """The per-update form of the map: x permuted to ``[y, w]`` (so the blocks of the
+        elimination are slices), a stored upper triangle of P mirrored, and only the columns of
+        theta that enter some entry kept."""
+        n, y, w = self.P0.shape[0], self.y, self.w
+        perm = np.concatenate([y, w]).astype(int)
+        inv = np.empty(n, dtype=int)
+        inv[perm] = np.arange(n)
+        self.ny = y.size
+        jacs = [self.p_jac, self.q_jac, self.b_jac, self.e_jac]
+        cols = np.flatnonzero(np.any(np.vstack([j for j in jacs if j.size]) != 0.0, axis=0))
+        self.cols = cols
+        pr, pc = (inv[i] for i in np.nonzero(self.P0)) if np.any(self.P0) else ([], [])
+        P0 = np.zeros((n, n))
+        P0[np.asarray(pr, dtype=int), np.asarray(pc, dtype=int)] = self.P0[np.nonzero(self.P0)]
+        r, c = inv[self.p_idx[0]], inv[self.p_idx[1]]
+        jac = self.p_jac[:, cols]
+        if self.P_upper_only:  # mirror the strict upper triangle
+            off = r != c
+            r, c, jac = np.r_[r, c[off]], np.r_[c, r[off]], np.vstack([jac, jac[off]])
+            P0 = P0 + np.triu(P0, 1).T
+        self.Pf0, self.Pf_idx, self.Pf_jac = P0, (r, c), jac
+        self.qf_jac = self.q_jac[perm][:, cols]
+        self.bf_jac = self.b_jac[:, cols]
+        ecol = np.concatenate([perm, [n]])
+        einv = np.append(inv, n)
+        self.Ef0 = self.E0[:, ecol]
+        self.Ef_idx = (self.e_idx[0], einv[self.e_idx[1]])
+        self.Ef_jac = self.e_jac[:, cols]
+        if self.n_eq:
+            self.nEw_inv = -self.Ew_inv
+        # one flat vector holds P | q | b | E: one copy, one product and one scatter per update
+        sizes = [n * n, n, self.b0.size, self.Ef0.size]
+        self.flat_slices = np.cumsum([0, *sizes])
+        self.flat0 = np.concatenate([self.Pf0.ravel(), np.zeros(n), self.b0, self.Ef0.ravel()])
+        o = self.flat_slices
+        idx = [
+            self.Pf_idx[0] * n + self.Pf_idx[1],
+            o[1] + np.arange(n),
+            o[2] + self.b_idx,
+            o[3] + self.Ef_idx[0] * self.Ef0.shape[1] + self.Ef_idx[1],
+        ]
+        self.flat_idx = np.concatenate(idx).astype(int)
+        self.flat_jac = np.vstack([self.Pf_jac, self.qf_jac, self.bf_jac, self.Ef_jac])
+        ny = self.ny
+        mask = np.zeros((n, n), dtype=bool)
+        mask[P0 != 0.0] = True
+        mask[self.Pf_idx] = True
+        self.Pwy_zero = not np.any(mask[ny:, :ny])
+
     def theta(self, values: Sequence[np.ndarray]) -> np.ndarray:
+        """cvxpy's parameter vector: the values flattened column-major at their columns, 1
+        at the constant's."""
+        if self.theta_order is not None:  # the columns are the values in a known order, then 1
+            return np.concatenate(
+                [np.ravel(values[i], order="F") for i in self.theta_order] + [self._one]
+            )
         th = np.zeros(self.n_theta)
         for sl, v in zip(self.theta_slices, values, strict=True):
             th[sl] = np.ravel(v, order="F")
@@ -372,7 +435,29 @@ class _CompiledMap:
         return P, q, b, E
 
     def reduced(self, values):
-        """(P, q) over y (the zero rows eliminated) and b."""
+        """(P, q) over y (the zero rows eliminated) and b: the per-update form."""
+        th = self.theta(values)[self.cols]
+        flat = self.flat0.copy()
+        flat[self.flat_idx] = self.flat_jac @ th
+        o, n, ny = self.flat_slices, self.Pf0.shape[0], self.ny
+        P = flat[: o[1]].reshape(n, n)
+        q, b = flat[o[1] : o[2]], flat[o[2] : o[3]]
+        if not self.n_eq:
+            return P[:ny, :ny], q[:ny], b
+        Ff = self.nEw_inv @ flat[o[3] :].reshape(self.Ef0.shape)
+        F, f = Ff[:, :ny], Ff[:, -1]
+        Pww = P[ny:, ny:]
+        if self.Pwy_zero:
+            Py = P[:ny, :ny] + F.T @ (Pww @ F)
+            qy = q[:ny] + F.T @ (Pww @ f + q[ny:])
+        else:
+            Pwy = P[ny:, :ny]
+            Py = P[:ny, :ny] + F.T @ (Pww @ F + Pwy) + Pwy.T @ F
+            qy = q[:ny] + F.T @ (Pww @ f + q[ny:]) + Pwy.T @ f
+        return Py, qy, b
+
+    def _reduced_reference(self, values):
+        """(P, q) over y (the zero rows eliminated) and b, straight from the full data."""
         P, q, b, E = self._full(values)
         y = self.y
         if not self.n_eq:
@@ -411,7 +496,16 @@ class _CompiledMap:
         )
         if err > 1e-12 * scale:
             raise RunError(f"compiled allocation map differs from cvxpy's by {err:.3g}")
-        Py, _, _ = self.reduced([p.value for p in params])
+        vals = [p.value for p in params]
+        Py, qy, b = self.reduced(vals)
+        P_ref, q_ref, b_ref = self._reduced_reference(vals)
+        err = max(
+            float(np.abs(Py - P_ref).max(initial=0.0)) / max(1.0, float(np.abs(P_ref).max())),
+            float(np.abs(qy - q_ref).max(initial=0.0)) / max(1.0, float(np.abs(q_ref).max())),
+            float(np.abs(b - b_ref).max(initial=0.0)) / max(1.0, float(np.abs(b_ref).max())),
+        )
+        if err > 1e-12:
+            raise RunError(f"compiled allocation map: fast form differs by {err:.3g}")
         if np.any(Py[nu:]) or np.any(Py[:, nu:]):
             raise RunError("the allocation cost depends on cvxpy's cone variables")
 
@@ -551,6 +645,7 @@ class FlapLimitedAllocator(Allocator):
         self._amp_maps = self._amplitude_maps()  # [(2, 6)] for (N-1), N, (N+1)/rev
 
         self._W2 = 0.5 * (self.Wu + self.Wdu + (self.Wu + self.Wdu).T)
+        self._has_W2 = bool(np.any(self._W2))
         self.last_status: str | None = None
         self._last: tuple | None = None  # (du, z, u, T) of the last accepted solution
         #: compiled-path solves by the exact active-set shortcut and by Clarabel
@@ -758,7 +853,7 @@ class FlapLimitedAllocator(Allocator):
         vals.append(u)
         if self._Ru is not None:
             vals.append(self.Wu @ u / kappa)
-        if np.any(self._W2):
+        if self._has_W2:
             vals.append(np.asarray(1.0 / kappa))
         return vals
 
