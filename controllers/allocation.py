@@ -239,6 +239,9 @@ class _CompiledMap:
             raise RunError("cvxpy returned variable bounds: not handled by the compiled path")
         n = prog.x.size
         self.n_theta = prog.total_param_size + 1
+        missing = [p.name() for p in params if p.id not in prog.param_id_to_col]
+        if missing:  # pragma: no cover - every parameter of the statement enters its data
+            raise RunError(f"allocation parameters {missing} do not enter cvxpy's data")
         self.theta_slices = [
             slice(prog.param_id_to_col[p.id], prog.param_id_to_col[p.id] + p.size) for p in params
         ]
@@ -643,9 +646,21 @@ class FlapLimitedAllocator(Allocator):
         )
         self._rows = self._sample_rows()  # (A_s (m, 6), trim-free) per blade / azimuth
         self._amp_maps = self._amplitude_maps()  # [(2, 6)] for (N-1), N, (N+1)/rev
+        #: values of the statement's group parameters (limit, trim, rate if any), in order
+        self._group_vals: list[np.ndarray] = []
+        for g in groups:
+            lim, trim, rate = self._group_values(g)
+            self._group_vals.append(np.asarray(lim))
+            if self.constraint == "sampled":
+                self._group_vals.append(trim)
+            if g.rate_limit_deg is not None:
+                self._group_vals.append(np.asarray(rate))
 
         self._W2 = 0.5 * (self.Wu + self.Wdu + (self.Wu + self.Wdu).T)
         self._has_W2 = bool(np.any(self._W2))
+        if self._has_W2:  # R2' R2 = W2, square (zero rows where W2 is singular)
+            lam, vec = np.linalg.eigh(self._W2)
+            self._R2 = np.sqrt(np.clip(lam, 0.0, None))[:, None] * vec.T
         self.last_status: str | None = None
         self._last: tuple | None = None  # (du, z, u, T) of the last accepted solution
         #: compiled-path solves by the exact active-set shortcut and by Clarabel
@@ -704,17 +719,24 @@ class FlapLimitedAllocator(Allocator):
         s[np.arange(N_GROUP_INPUTS), list(g.indices)] = 1.0
         return s
 
-    def _limit_constraints(self, v_total, v_delta, g: ActuatorGroup, with_rate: bool) -> list:
-        """Constraints for one group on the total command and (optionally) its increment."""
+    def _limit_constraints(
+        self, v_total, v_delta, g: ActuatorGroup, with_rate: bool, par: tuple | None = None
+    ) -> list:
+        """Constraints for one group on the total command and (optionally) its increment.
+
+        ``par``: cvxpy Parameters ``(limit, trim, rate)`` standing for the group's values
+        (:meth:`_group_values`), so that one statement serves every allocator of the same
+        structure; ``None`` states them as constants.
+        """
         import cvxpy as cp
 
+        lim_v, trim_v, rate_v = self._group_values(g)
+        lim, trim_deg, rate = par if par is not None else (lim_v, trim_v, rate_v)
         sel = self._selector(g)
         cons = []
         if self.constraint == "sampled":
             a, c = self._rows
-            lim = g.limit_deg / self.sampling_factor
-            trim = c @ np.asarray(g.trim_deg)
-            e = (a @ sel) @ v_total + trim
+            e = (a @ sel) @ v_total + c @ trim_deg
             if g.ripple > 0.0:  # the hold ripple: eps x the blade amplitudes, off the limit
                 amps = cp.sum(cp.hstack([cp.norm(cm @ sel @ v_total, 2) for cm in self._amp_maps]))
                 rip = (g.ripple / self.sampling_factor) * amps
@@ -722,16 +744,25 @@ class FlapLimitedAllocator(Allocator):
             else:
                 cons += [e <= lim, -e <= lim]
             if with_rate and g.rate_limit_deg is not None:
-                r = g.rate_limit_deg / self.sampling_factor
                 ed = (a @ sel) @ v_delta
-                cons += [ed <= r, -ed <= r]
+                cons += [ed <= rate, -ed <= rate]
         else:
             amps = [cp.norm(cm @ sel @ v_total, 2) for cm in self._amp_maps]
-            cons.append(cp.sum(cp.hstack(amps)) <= _cone_bound(g))
+            cons.append(cp.sum(cp.hstack(amps)) <= lim)
             if with_rate and g.rate_limit_deg is not None:
                 damps = [cp.norm(cm @ sel @ v_delta, 2) for cm in self._amp_maps]
-                cons.append(cp.sum(cp.hstack(damps)) <= g.rate_limit_deg)
+                cons.append(cp.sum(cp.hstack(damps)) <= rate)
         return cons
+
+    def _group_values(self, g: ActuatorGroup) -> tuple[float, np.ndarray, float]:
+        """(limit, trim, rate) of a group as the statement uses them: the sampled form's
+        limits divided by the sampling factor, the cone form's amplitude budget."""
+        trim = np.asarray(g.trim_deg, dtype=float)
+        if self.constraint == "sampled":
+            rate = math.nan if g.rate_limit_deg is None else g.rate_limit_deg
+            return g.limit_deg / self.sampling_factor, trim, rate / self.sampling_factor
+        rate = math.nan if g.rate_limit_deg is None else float(g.rate_limit_deg)
+        return _cone_bound(g), trim, rate
 
     @property
     def problem(self):
@@ -745,17 +776,14 @@ class FlapLimitedAllocator(Allocator):
 
     def _structure_key(self) -> tuple:
         """Everything the cvxpy statement depends on besides its parameter values."""
-        groups = tuple(
-            (g.indices, g.limit_deg, g.rate_limit_deg, tuple(g.trim_deg), g.ripple)
-            for g in self.groups
-        )
+        groups = tuple((g.indices, g.rate_limit_deg is None, g.ripple) for g in self.groups)
         rz = 0 if self._Rz is None else self._Rz.shape[0]
         return (
             self.n_outputs,
             self.n_inputs,
             rz,
             self._Ru is not None,
-            self._W2.tobytes(),
+            self._has_W2,
             self.n_blades,
             self.n_harmonic,
             self.n_azimuth,
@@ -796,20 +824,29 @@ class FlapLimitedAllocator(Allocator):
         pT = cp.Parameter((rz, nu), name="T_w") if rz else None
         pu = cp.Parameter(nu, name="u_curr")
         pg = cp.Parameter(nu, name="g") if self._Ru is not None else None
-        pk = cp.Parameter(nonneg=True, name="inv_kappa") if np.any(self._W2) else None
-        params = [p for p in (pz, pT, pu, pg, pk) if p is not None]
+        pw = cp.Parameter((nu, nu), name="R_w") if self._has_W2 else None
+        params = [p for p in (pz, pT, pu, pg, pw) if p is not None]
+        group_par = []
+        for k, g in enumerate(self.groups):
+            # the cone form folds the trim into its amplitude budget (the limit)
+            sampled = self.constraint == "sampled"
+            lim = cp.Parameter(name=f"limit_{k}")
+            trim = cp.Parameter(3, name=f"trim_{k}") if sampled else np.zeros(3)
+            rate = cp.Parameter(name=f"rate_{k}") if g.rate_limit_deg is not None else None
+            group_par.append((lim, trim, rate))
+            params += [lim] + ([trim] if sampled else []) + ([rate] if rate is not None else [])
         du = cp.Variable(nu, name="du")
         terms = []
         if pz is not None:
             terms.append(cp.sum_squares(pz + pT @ du))
-        if pk is not None:
-            terms.append(pk * cp.quad_form(du, cp.psd_wrap(self._W2)))
+        if pw is not None:  # R_w' R_w = (Wu + Wdu) / kappa
+            terms.append(cp.sum_squares(pw @ du))
         if pg is not None:
             terms.append(2.0 * (pg @ du))
         obj = cp.Minimize(cp.sum(cp.hstack(terms))) if terms else cp.Minimize(0)
         cons = []
-        for g in self.groups:
-            cons += self._limit_constraints(pu + du, du, g, with_rate=True)
+        for g, par in zip(self.groups, group_par, strict=True):
+            cons += self._limit_constraints(pu + du, du, g, with_rate=True, par=par)
         if self.extra_constraints is not None:
             extra = self.extra_constraints(pu + du, du)
             try:
@@ -854,8 +891,8 @@ class FlapLimitedAllocator(Allocator):
         if self._Ru is not None:
             vals.append(self.Wu @ u / kappa)
         if self._has_W2:
-            vals.append(np.asarray(1.0 / kappa))
-        return vals
+            vals.append(self._R2 * (1.0 / math.sqrt(kappa)))
+        return vals + self._group_vals
 
     # ------------------------------------------------------------------------------------
     # compiled path: Clarabel's data read from cvxpy's compilation of ``problem``

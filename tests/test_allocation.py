@@ -616,17 +616,15 @@ def test_compiled_equals_cvxpy_solution_on_random_data(kind, seed):
     the same increment to 1e-8 on random data (sampled form): both hand Clarabel the same conic
     program (the compiled one with cvxpy's ``sum_squares`` auxiliaries eliminated exactly, and
     answered exactly by the active-set shortcut where it applies) and Clarabel stops at
-    tolerances of 1e-11 here: measured differences 3e-13..1e-9.  The cone form (an SOCP)
-    compares at 1e-5: at tolerances below 1e-10 Clarabel reports cvxpy's un-eliminated SOCP
+    tolerances of 1e-11 here: measured differences 1e-12..2e-10.  The cone form (an SOCP)
+    compares at 1e-5: below tolerances of 1e-9 Clarabel reports cvxpy's un-eliminated SOCP
     'AlmostSolved', and the optimum puts the root-pitch amplitudes at a cone's apex (du_0 ~
-    1e-13), where an interior point locates x only to ~sqrt(tolerance) = 1e-5: measured
-    differences 6e-8..1.6e-6.  The
-    increments are checked directly (not through the cost) on a well-conditioned cost
-    (Wu = Wdu = 0.3, so the optimum is unique with curvature >= 0.6)."""
+    1e-13), where an interior point locates x only to ~sqrt(tolerance) = 3e-5: measured
+    differences 1e-6..7e-6."""
     rng = np.random.default_rng(100 + seed)
     T = rng.normal(size=(6, 12))
     groups = _groups(12, rates=(0.4, 1.0), trims=((0.0, 0.1, 0.0), (0.3, -0.2, 0.2)))
-    tol, atol = (1e-11, 1e-8) if kind == "sampled" else (1e-10, 1e-5)
+    tol, atol = (1e-11, 1e-8) if kind == "sampled" else (1e-9, 1e-5)
     tight = {"tol_gap_abs": tol, "tol_gap_rel": tol, "tol_feas": tol, "max_iter": 400}
     alloc = _alloc(
         12, groups=groups, weights=(1.0, 0.3, 0.3), constraint=kind, solver_options=tight
@@ -732,10 +730,23 @@ def test_extra_constraints_bad_input():
         _alloc(12, extra_constraints=lambda v, du: [v[0] == 0.0])
 
 
-def test_structure_is_shared_between_allocators():
+def test_structure_is_shared_between_allocators(rng_data):
     """Allocators of the same structure share one statement and its compiled map (the
-    set-up is amortised per structure); a different limit is a different statement."""
-    a, b = _alloc(12), _alloc(12)
+    set-up is amortised per structure): limits, trims and weights are parameters of the
+    statement, so an allocator with other limits shares it and still holds its own limits;
+    a rate limit more is another statement."""
+    a, b = _alloc(12), _alloc(12, weights=(2.0, 1e-2, 1e-1))
     assert a.problem is b.problem and a._map is b._map
-    c = _alloc(12, groups=_groups(12, limits=(0.4, 2.0)))
-    assert c.problem is not a.problem
+    tight = _groups(12, limits=(0.2, 0.7), trims=((0.0, 0.05, 0.0), (0.1, 0.0, 0.0)))
+    c = _alloc(12, groups=tight)
+    assert c.problem is a.problem
+    T = rng_data[0][12]
+    z, u = 5.0 * np.random.default_rng(3).normal(size=6), np.zeros(12)
+    for alloc, groups in ((a, _groups(12)), (c, tight)):
+        du, status = alloc.solve(z, u, T)
+        assert status == "optimal"
+        for g, peak in alloc.blade_peaks(u + du).items():
+            limit = next(gr.limit_deg for gr in groups if gr.name == g)
+            assert limit * 0.9 <= peak <= limit * (1 + 1e-9)  # binding, within its own limit
+    d = _alloc(12, groups=_groups(12, rates=(None, 0.5)))
+    assert d.problem is not a.problem
