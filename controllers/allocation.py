@@ -190,13 +190,14 @@ class _Structure:
     """One cvxpy statement of the allocation (its parameters and increment variable) and,
     built on first use, the map from its parameter values to Clarabel's data."""
 
-    def __init__(self, problem, du, params: list) -> None:
+    def __init__(self, problem, du, params: list, n_dynamic: int) -> None:
         self.problem, self.du, self.params = problem, du, params
+        self.n_dynamic = n_dynamic  # the leading parameters change per update, the rest not
         self._compiled: _CompiledMap | None = None
 
     def compiled(self) -> _CompiledMap:
         if self._compiled is None:
-            self._compiled = _CompiledMap(self.problem, self.du, self.params)
+            self._compiled = _CompiledMap(self.problem, self.du, self.params, self.n_dynamic)
         return self._compiled
 
 
@@ -221,9 +222,10 @@ class _CompiledMap:
     once, so a change of cvxpy's internals fails loudly rather than silently.
     """
 
-    def __init__(self, problem, du, params: list) -> None:
+    def __init__(self, problem, du, params: list, n_dynamic: int) -> None:
         import cvxpy as cp
 
+        self.n_dynamic = n_dynamic
         rng = np.random.default_rng(0)  # values for the compilation and the check
         for p in params:
             p.value = np.abs(rng.normal(size=p.shape)) + 0.5
@@ -358,7 +360,40 @@ class _CompiledMap:
         self.shortcut = shortcut
         self.qp = not dims.soc
         self._prepare_fast()
+        self._prepare_dynamic()
         self._check(prog, params, nu)
+
+    def _prepare_dynamic(self) -> None:
+        """The part of the flat map that depends on the per-update parameters (the first
+        ``n_dynamic``); the rest is evaluated once per allocator (:meth:`bind`)."""
+        jac = np.zeros((self.flat_jac.shape[0], self.n_theta))
+        jac[:, self.cols] = self.flat_jac
+        dyn_cols = np.concatenate(
+            [np.arange(sl.start, sl.stop) for sl in self.theta_slices[: self.n_dynamic]]
+            + [np.zeros(0, dtype=int)]
+        ).astype(int)
+        j_dyn = jac[:, dyn_cols]
+        rows = np.flatnonzero(np.any(j_dyn != 0.0, axis=1))
+        self.dyn_idx, self.dyn_jac = self.flat_idx[rows], j_dyn[rows]
+
+    def bind(self, static_values: Sequence[np.ndarray]) -> np.ndarray:
+        """The flat data with the per-allocator parameters applied and the per-update ones at
+        zero (they enter additively: :meth:`data_bound`)."""
+        th = np.zeros(self.n_theta)
+        for sl, v in zip(self.theta_slices[self.n_dynamic :], static_values, strict=True):
+            th[sl] = np.ravel(v, order="F")
+        th[self.const_col] = 1.0
+        flat = self.flat0.copy()
+        flat[self.flat_idx] = self.flat_jac @ th[self.cols]
+        return flat
+
+    def data_bound(self, flat_static: np.ndarray, dyn_values: Sequence[np.ndarray]):
+        """Clarabel's (P values on the pattern, q, b) for the per-update parameter values."""
+        th = np.concatenate([np.ravel(v, order="F") for v in dyn_values])
+        flat = flat_static.copy()
+        flat[self.dyn_idx] += self.dyn_jac @ th
+        Py, qy, b = self._eliminate(flat)
+        return Py[self.P_rows, self.P_cols], qy, b
 
     def _prepare_fast(self) -> None:
         """The per-update form of the map: x permuted to ``[y, w]`` (so the blocks of the
@@ -391,6 +426,17 @@ class _CompiledMap:
         self.Ef_jac = self.e_jac[:, cols]
         if self.n_eq:
             self.nEw_inv = -self.Ew_inv
+        n_eq, ncol = self.Ef0.shape if self.n_eq else (0, n + 1)
+        # -Ew^-1 = sign I (cvxpy's auxiliary rows are w - (...) = 0): fold the sign into the
+        # stored rows, so the elimination needs no product with it
+        self.E_sign = None
+        if self.n_eq:
+            for sign in (1.0, -1.0):
+                if np.array_equal(self.nEw_inv, sign * np.eye(n_eq)):
+                    self.E_sign = sign
+            if self.E_sign is not None:
+                self.Ef0 = self.E_sign * self.Ef0
+                self.Ef_jac = self.E_sign * self.Ef_jac
         # one flat vector holds P | q | b | E: one copy, one product and one scatter per update
         sizes = [n * n, n, self.b0.size, self.Ef0.size]
         self.flat_slices = np.cumsum([0, *sizes])
@@ -409,6 +455,14 @@ class _CompiledMap:
         mask[P0 != 0.0] = True
         mask[self.Pf_idx] = True
         self.Pwy_zero = not np.any(mask[ny:, :ny])
+        # P_ww a constant multiple of I and no P_wy: the elimination is c F' F
+        self.Pww_scalar = None
+        nw = n - ny
+        if nw and self.Pwy_zero:
+            pww = P0[ny:, ny:]
+            par_ww = (self.Pf_idx[0] >= ny) & (self.Pf_idx[1] >= ny)
+            if not par_ww.any() and np.array_equal(pww, pww[0, 0] * np.eye(nw)):
+                self.Pww_scalar = float(pww[0, 0])
 
     def theta(self, values: Sequence[np.ndarray]) -> np.ndarray:
         """cvxpy's parameter vector: the values flattened column-major at their columns, 1
@@ -442,13 +496,26 @@ class _CompiledMap:
         th = self.theta(values)[self.cols]
         flat = self.flat0.copy()
         flat[self.flat_idx] = self.flat_jac @ th
+        return self._eliminate(flat)
+
+    def _eliminate(self, flat: np.ndarray):
+        """(P, q) over y and b from the flat data (the auxiliaries w eliminated)."""
         o, n, ny = self.flat_slices, self.Pf0.shape[0], self.ny
         P = flat[: o[1]].reshape(n, n)
         q, b = flat[o[1] : o[2]], flat[o[2] : o[3]]
         if not self.n_eq:
             return P[:ny, :ny], q[:ny], b
-        Ff = self.nEw_inv @ flat[o[3] :].reshape(self.Ef0.shape)
+        Ff = flat[o[3] :].reshape(self.Ef0.shape)
+        if self.E_sign is None:
+            Ff = self.nEw_inv @ Ff
         F, f = Ff[:, :ny], Ff[:, -1]
+        if self.Pww_scalar is not None:  # P_ww = c I, P_wy = 0 (cvxpy's sum_squares)
+            c = self.Pww_scalar
+            return (
+                P[:ny, :ny] + c * (F.T @ F),
+                q[:ny] + F.T @ (c * f + q[ny:]),
+                b,
+            )
         Pww = P[ny:, ny:]
         if self.Pwy_zero:
             Py = P[:ny, :ny] + F.T @ (Pww @ F)
@@ -506,6 +573,14 @@ class _CompiledMap:
             float(np.abs(Py - P_ref).max(initial=0.0)) / max(1.0, float(np.abs(P_ref).max())),
             float(np.abs(qy - q_ref).max(initial=0.0)) / max(1.0, float(np.abs(q_ref).max())),
             float(np.abs(b - b_ref).max(initial=0.0)) / max(1.0, float(np.abs(b_ref).max())),
+        )
+        Pv, qb, bb = self.data_bound(self.bind(vals[self.n_dynamic :]), vals[: self.n_dynamic])
+        err = max(
+            err,
+            float(np.abs(Pv - P_ref[self.P_rows, self.P_cols]).max(initial=0.0))
+            / max(1.0, float(np.abs(P_ref).max())),
+            float(np.abs(qb - q_ref).max(initial=0.0)) / max(1.0, float(np.abs(q_ref).max())),
+            float(np.abs(bb - b_ref).max(initial=0.0)) / max(1.0, float(np.abs(b_ref).max())),
         )
         if err > 1e-12:
             raise RunError(f"compiled allocation map: fast form differs by {err:.3g}")
@@ -658,6 +733,7 @@ class FlapLimitedAllocator(Allocator):
 
         self._W2 = 0.5 * (self.Wu + self.Wdu + (self.Wu + self.Wdu).T)
         self._has_W2 = bool(np.any(self._W2))
+        self._trace_W2 = float(np.trace(self._W2))
         if self._has_W2:  # R2' R2 = W2, square (zero rows where W2 is singular)
             lam, vec = np.linalg.eigh(self._W2)
             self._R2 = np.sqrt(np.clip(lam, 0.0, None))[:, None] * vec.T
@@ -826,6 +902,7 @@ class FlapLimitedAllocator(Allocator):
         pg = cp.Parameter(nu, name="g") if self._Ru is not None else None
         pw = cp.Parameter((nu, nu), name="R_w") if self._has_W2 else None
         params = [p for p in (pz, pT, pu, pg, pw) if p is not None]
+        n_dynamic = len(params)
         group_par = []
         for k, g in enumerate(self.groups):
             # the cone form folds the trim into its amplitude budget (the limit)
@@ -865,7 +942,7 @@ class FlapLimitedAllocator(Allocator):
                 "extra_constraints made the allocation problem non-DPP: use constants (not new "
                 "cvxpy Parameters or products of expressions) in the added constraints"
             )
-        return _Structure(problem, du, params)
+        return _Structure(problem, du, params, n_dynamic)
 
     @property
     def _params(self) -> list:
@@ -882,17 +959,25 @@ class FlapLimitedAllocator(Allocator):
 
     def _parameter_values(self, z, u, T) -> list[np.ndarray]:
         """Values of the problem's parameters (order of ``_params``) for (z_meas, u_curr, T)."""
-        kappa = self._kappa(T)
+        return self._dynamic_values(z, u, T) + self._group_vals
+
+    def _dynamic_values(self, z, u, T) -> list[np.ndarray]:
+        """Values of the parameters that change per update (the leading ``_params``)."""
+        RzT = None if self._Rz is None else self._Rz @ T
+        hz = 0.0 if RzT is None else float(np.vdot(RzT, RzT))
+        kappa = (hz + self._trace_W2) / self.n_inputs  # as _kappa
+        if not (math.isfinite(kappa) and kappa > 0.0):
+            kappa = 1.0
+        s = 1.0 / math.sqrt(kappa)
         vals = []
-        if self._Rz is not None:
-            s = 1.0 / math.sqrt(kappa)
-            vals += [(self._Rz @ z) * s, (self._Rz @ T) * s]
+        if RzT is not None:
+            vals += [(self._Rz @ z) * s, RzT * s]
         vals.append(u)
         if self._Ru is not None:
             vals.append(self.Wu @ u / kappa)
         if self._has_W2:
-            vals.append(self._R2 * (1.0 / math.sqrt(kappa)))
-        return vals + self._group_vals
+            vals.append(self._R2 * s)
+        return vals
 
     # ------------------------------------------------------------------------------------
     # compiled path: Clarabel's data read from cvxpy's compilation of ``problem``
@@ -912,6 +997,7 @@ class FlapLimitedAllocator(Allocator):
         self._A_soc = cm.A_soc
         self._qp = cm.qp
         self._shortcut = cm.shortcut
+        self._flat_static = cm.bind(self._group_vals)  # this allocator's limits applied
         self._solver = None
         self._solver_P = None
         self._active: np.ndarray | None = None  # active rows of the last Clarabel solution
@@ -920,7 +1006,7 @@ class FlapLimitedAllocator(Allocator):
 
     def _compiled_data(self, z, u, T):
         """Clarabel's (P values on the pattern, q, b) for the data (z_meas, u_curr, T)."""
-        return self._map.data(self._parameter_values(z, u, T))
+        return self._map.data_bound(self._flat_static, self._dynamic_values(z, u, T))
 
     def _make_settings(self):
         st = clarabel.DefaultSettings()
