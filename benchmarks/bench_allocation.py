@@ -1,4 +1,5 @@
-"""Timing of FlapLimitedAllocator updates: cvxpy Parameter path vs compiled Clarabel path.
+"""Timing of FlapLimitedAllocator updates: cvxpy Parameter path vs compiled Clarabel path,
+and the compiled path (derived from the cvxpy statement) vs the hand-built one it replaced.
 
 A closed-loop-like sequence of 200 re-solves (z_meas = z_dist(k) + T u_k, u_{k+1} = u_k + du_k,
 slowly rotating disturbance large enough that the blade limits are active) for two actuators
@@ -45,7 +46,7 @@ def _scenario(constraint: str, n_inputs: int, seed: int = 7, rate: bool = True):
     return alloc, T, zs
 
 
-def _time_path(alloc, T, zs, solve) -> tuple[float, int, int]:
+def _time_path(alloc, T, zs, solve, stat=np.median) -> tuple[float, int, int]:
     u = np.zeros(alloc.n_inputs)
     times, n_active, n_fail = [], 0, 0
     for zd in zs:
@@ -58,7 +59,7 @@ def _time_path(alloc, T, zs, solve) -> tuple[float, int, int]:
         du_free = alloc.unconstrained_optimum(z, u, T)
         n_active += bool(np.linalg.norm(du - du_free) > 1e-6)
         u = u + du
-    return 1e3 * float(np.median(times)), n_active, n_fail
+    return 1e3 * float(stat(times)), n_active, n_fail
 
 
 def run() -> dict:
@@ -91,29 +92,35 @@ def run() -> dict:
 
 
 def _compare_handbuilt() -> dict:
-    """Today's compiled update (matrices read from cvxpy) against the hand-built one it
-    replaced (``allocation_handbuilt.py``), interleaved in the same run, on the headline
-    scenario; and the first set-up of a structure (cvxpy statement and its compilation)."""
+    """Today's compiled update (Clarabel's data from cvxpy's compilation of the statement)
+    against the hand-built one it replaced (``allocation_handbuilt.py``, a frozen copy),
+    interleaved round by round in the same run, best of 7 means of 200 re-solves on the
+    headline scenario (half of them answered by the active-set shortcut, half by Clarabel:
+    the median would sit on the edge between the two, the mean is what a loop pays); and the
+    set-up of an allocator whose structure is new (the cvxpy statement, its compilation and
+    the map read from it), paid once per structure."""
     import allocation_handbuilt as old
 
     from hhc.controllers import allocation as new
 
-    out = {}
-    for label, mod in (("handbuilt", old), ("derived", new)):
-        alloc, T, zs = _scenario("sampled", 6, rate=False)
-        alloc = mod.FlapLimitedAllocator(
-            (6, 6), alloc.groups, (1.0, 1e-3, 1e-2), 3, 3, constraint="sampled"
-        )
-        alloc.solve_compiled(zs[0], np.zeros(6), T)
-        best = math.inf
-        for _ in range(3):
-            best = min(best, _time_path(alloc, T, zs, alloc.solve_compiled)[0])
-        out[f"{label}_compiled_ms"] = best
-    new._STRUCTURES.clear()
-    t0 = time.perf_counter()
-    alloc, T, zs = _scenario("sampled", 6, rate=False)
-    out["first_setup_ms"] = 1e3 * (time.perf_counter() - t0)
-    out["update_ratio_to_handbuilt"] = out["derived_compiled_ms"] / out["handbuilt_compiled_ms"]
+    _, T, zs = _scenario("sampled", 6, rate=False)
+    groups = [ActuatorGroup.for_actuator("servoflap1", 0, 2.0)]
+    best = {"handbuilt": math.inf, "derived": math.inf}
+    for _ in range(7):
+        for label, mod in (("handbuilt", old), ("derived", new)):
+            alloc = mod.FlapLimitedAllocator((6, 6), groups, (1.0, 1e-3, 1e-2), 3, 3)
+            alloc.solve_compiled(zs[0], np.zeros(6), T)
+            ms = _time_path(alloc, T, zs, alloc.solve_compiled, stat=np.mean)[0]
+            best[label] = min(best[label], ms)
+    out = {f"{k}_compiled_ms": v for k, v in best.items()}
+    out["update_ratio_to_handbuilt"] = best["derived"] / best["handbuilt"]
+    cold = []
+    for _ in range(3):
+        new._STRUCTURES.clear()
+        t0 = time.perf_counter()
+        new.FlapLimitedAllocator((6, 6), groups, (1.0, 1e-3, 1e-2), 3, 3)
+        cold.append(time.perf_counter() - t0)
+    out["new_structure_setup_ms"] = 1e3 * min(cold)
     return out
 
 
@@ -156,7 +163,17 @@ def figures(r: dict) -> list[dict]:
             target=30.0,
         ),
         figure(
-            "allocation update, compiled path derived from cvxpy (best of 3 x 200 re-solves)",
+            "allocator set-up, new structure (cvxpy statement, compilation, map read once)",
+            r["new_structure_setup_ms"] * 1e-3,
+            "s",
+            baseline=r["setup_update_ms"] * 1e-3,
+            baseline_label="one compiled allocation update",
+            note="paid once per structure (shape, groups, constraint form); later allocators "
+            "of it cost the set-up above",
+        ),
+        figure(
+            "allocation update, compiled path derived from cvxpy (mean of 200 re-solves, best "
+            "of 7, interleaved)",
             r["derived_compiled_ms"] * 1e-3,
             "s",
             baseline=r["handbuilt_compiled_ms"] * 1e-3,
