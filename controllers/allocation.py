@@ -55,12 +55,16 @@ the un-tightened sampled set, so ``J_cone >= J_exact >= J_sampled(tighten=False)
 sampled set is also inside the exact set, and neither of cone / tightened-sampled contains the
 other (a pure N/rev command is exact in the cone form but tightened by ``c`` when sampled).
 
-Implementation: the cvxpy problem is built once (DPP, asserted) with ``cp.Parameter`` for the
-data that change per update: ``u_curr`` and the *normalised* ``z_w = Wz^{1/2} z / sqrt(kappa)``,
-``T_w = Wz^{1/2} T / sqrt(kappa)``, ``g = Wu u / kappa``, ``1/kappa``, where ``kappa`` is the mean
-eigenvalue of the Hessian ``T' Wz T + Wu + Wdu``.  The normalisation makes the solver's
-objective O(1) whatever the units (with raw CT ~ 1e-4 Clarabel's absolute tolerances would
-otherwise stop at a wrong point and still report 'optimal'); it does not change the minimiser.
+Implementation: the cvxpy problem is built at run time, once per structure (shape, groups'
+indices, rate and ripple, constraint form, azimuth samples, the ``extra_constraints`` hook), DPP
+(asserted), with ``cp.Parameter`` for the data that change per update: ``u_curr`` and the
+*normalised* ``z_w = Wz^{1/2} z / sqrt(kappa)``, ``T_w = Wz^{1/2} T / sqrt(kappa)``, ``g = Wu u /
+kappa``, ``R_w = ((Wu + Wdu) / kappa)^{1/2}``, where ``kappa`` is the mean eigenvalue of the
+Hessian ``T' Wz T + Wu + Wdu``; and for those fixed per allocator: each group's limit, trim and
+rate, so allocators that differ only in them (the cases of a sweep) share one problem.  The
+normalisation makes the solver's objective O(1) whatever the units (with raw CT ~ 1e-4
+Clarabel's absolute tolerances would otherwise stop at a wrong point and still report
+'optimal'); it does not change the minimiser.
 Two solve paths give the same answer to solver tolerance:
 
 * ``solve_parametric``: ``prob.solve(solver=cp.CLARABEL)`` (cvxpy re-applies the parameters);
@@ -339,8 +343,8 @@ class _CompiledMap:
             (np.ones(iu.size), (iu, ju)), shape=(self.nx, self.nx)
         ).sorted_indices()
         rows_, cols_ = self.P_pattern.nonzero()
-        order = np.lexsort((rows_, cols_))  # csc data order: by column, then row
-        self.P_rows, self.P_cols = rows_[order], cols_[order]
+        csc_order = np.lexsort((rows_, cols_))  # csc data order: by column, then row
+        self.P_rows, self.P_cols = rows_[csc_order], cols_[csc_order]
         # the exact shortcut: the nonnegative rows, and per cone its bound's column (a single
         # -1 in its first row, on a t column) and the rows of its vector part (du only)
         self.A_lin = A_in[:n_lin]
@@ -901,7 +905,7 @@ class FlapLimitedAllocator(Allocator):
         pu = cp.Parameter(nu, name="u_curr")
         pg = cp.Parameter(nu, name="g") if self._Ru is not None else None
         pw = cp.Parameter((nu, nu), name="R_w") if self._has_W2 else None
-        params = [p for p in (pz, pT, pu, pg, pw) if p is not None]
+        params: list[Any] = [p for p in (pz, pT, pu, pg, pw) if p is not None]
         n_dynamic = len(params)
         group_par = []
         for k, g in enumerate(self.groups):
