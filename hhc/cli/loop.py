@@ -96,13 +96,14 @@ def cmd_margins(args) -> int:
     from hhc.analysis.uncertainty import (
         NormBoundedUncertainty,
         PerElementUncertainty,
+        UncertaintySet,
         UniformUncertainty,
     )
     from hhc.studies.margins import margins, margins_table
     from hhc.studies.scenario import default_study, load_scenario
 
     unc = ModelUncertainty(args.phase, tuple(args.gain), args.delta)
-    bounds = None
+    bounds: UncertaintySet | None = None
     if args.uncertainty == "uniform":
         bounds = UniformUncertainty(args.phase, tuple(args.gain))
     elif args.uncertainty == "per-element":
