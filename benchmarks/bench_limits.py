@@ -23,12 +23,12 @@ def run() -> dict:
     from hhc import defaults
     from hhc.analysis.capacity import disturbance_capacity
     from hhc.controllers.allocation import PositionLimitedAllocator
-    from hhc.controllers.hhc import TMatrixHHC
     from hhc.controllers.limiters import (
         ClippedHHCAllocator,
         actuator_groups,
         default_weights,
     )
+    from hhc.controllers.tmatrix import TMatrixController
     from hhc.core.disturbance import HubDisturbance
     from hhc.core.simulation import simulate
     from hhc.studies.scenario import build, default_study, design_of
@@ -88,13 +88,13 @@ def run() -> dict:
 
     # -- closed loops: as registered against without ripple and governor -----------------------
     old = {
-        "allocation": TMatrixHHC(
+        "allocation": TMatrixController(
             T,
             weights=w,
             alpha=0.5,
             allocator=PositionLimitedAllocator(P, actuator_groups(plant), w, 3, 3),
         ),
-        "hhc-clipped": TMatrixHHC(
+        "hhc-clipped": TMatrixController(
             T,
             weights=w,
             alpha=0.5,

@@ -4,7 +4,7 @@ the robust design search against simulating the loops they replace, timed in the
 machine-dependent, not asserted in tests.
 
 The simulation baseline is the cheapest closed loop of the toolbox: the fixed-gain
-``TMatrixHHC`` (no limiter) for 60 revolutions on the default disturbance.  For the map and
+``TMatrixController`` (no limiter) for 60 revolutions on the default disturbance.  For the map and
 the search a sample of those simulations (at model errors of the map) is timed and scaled to
 the number of loops the analysis evaluates.
 """
@@ -19,7 +19,7 @@ def run() -> dict:
     from hhc.analysis.loop import loop_spectral_radius
     from hhc.analysis.loop_design import robust_design
     from hhc.analysis.robustness import model_error, radius_map
-    from hhc.controllers.hhc import HHCDesign
+    from hhc.controllers.tmatrix import HHCDesign
     from hhc.core.discrete import discretize
     from hhc.core.plant import make_plant
     from hhc.core.simulation import simulate

@@ -24,7 +24,7 @@ STEPS = 64
 
 
 def run() -> dict:
-    from hhc.controllers.hhc import HHCWeights, TMatrixHHC
+    from hhc.controllers.tmatrix import HHCWeights, TMatrixController
     from hhc.core.discrete import discretize
     from hhc.core.disturbance import HubDisturbance
     from hhc.core.periodic import PeriodicPlant
@@ -43,7 +43,7 @@ def run() -> dict:
     dist = HubDisturbance(amplitude=(0.05, 0.02, 0.02))
 
     def closed_loop(d):
-        ctl = TMatrixHHC(T, weights=HHCWeights(1.0, 1e-3, 0.0), alpha=0.5)
+        ctl = TMatrixController(T, weights=HHCWeights(1.0, 1e-3, 0.0), alpha=0.5)
         return simulate(d, ctl, revolutions=500, disturbance=dist)
 
     per_best, per_med = best_and_median(lambda: closed_loop(dp), 5)

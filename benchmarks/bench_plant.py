@@ -12,8 +12,8 @@ from _timing import best_and_median, figure
 def run() -> dict:
     import control
 
-    from hhc.controllers.hhc import HHCWeights, TMatrixHHC
     from hhc.controllers.lqg import LQGController, LQGDesign
+    from hhc.controllers.tmatrix import HHCWeights, TMatrixController
     from hhc.core.discrete import discretize
     from hhc.core.disturbance import HubDisturbance
     from hhc.core.plant import make_plant
@@ -26,7 +26,7 @@ def run() -> dict:
     dist = HubDisturbance(amplitude=(0.05, 0.02, 0.02))
 
     def closed_loop():
-        ctl = TMatrixHHC(T, weights=HHCWeights(1.0, 1e-3, 0.0), alpha=0.5)
+        ctl = TMatrixController(T, weights=HHCWeights(1.0, 1e-3, 0.0), alpha=0.5)
         return simulate(dp, ctl, revolutions=500, disturbance=dist)
 
     def closed_loop_with_histories():

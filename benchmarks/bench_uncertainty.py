@@ -30,7 +30,7 @@ def _plant(rotor: str, mu: float, actuators: str):
 def run() -> dict:
     from hhc.analysis.loop import design_update_map, steady_tmatrix
     from hhc.analysis.uncertainty import PerElementUncertainty, guaranteed_radius, worst_case
-    from hhc.controllers.hhc import HHCDesign
+    from hhc.controllers.tmatrix import HHCDesign
 
     dp = _plant("ch47-model", 0.0, "servoflap")
     T = steady_tmatrix(dp)
@@ -81,7 +81,7 @@ def share_table(n: int = 2000, seed: int = 0) -> list[dict]:
 
     from hhc.analysis.loop import steady_tmatrix
     from hhc.analysis.uncertainty import PerElementUncertainty, sampled_radii
-    from hhc.controllers.hhc import HHCDesign
+    from hhc.controllers.tmatrix import HHCDesign
 
     rows = []
     for rotor, mu, act in TABLE_CASES:

@@ -50,7 +50,7 @@ CONTROLLERS = ("hhc", "allocation")
 
 def _designs():
     from hhc.analysis.loop_design import ROBUST_DEFAULTS
-    from hhc.controllers.hhc import HHCDesign
+    from hhc.controllers.tmatrix import HHCDesign
 
     return {"current": HHCDesign(alpha=1.0), "robust": ROBUST_DEFAULTS}
 

@@ -2,8 +2,8 @@
 
 :mod:`.base` (the abstract :class:`HarmonicController`, :class:`SampledController`,
 :class:`Identifier` and :class:`Allocator`, and :class:`OpenLoopInput`), :mod:`.registry`
-(name -> options and builder: one name is one controller everywhere), :mod:`.hhc` (T-matrix
-HHC algebra, the design :class:`HHCDesign` and :class:`TMatrixHHC`), :mod:`.identification`
+(name -> options and builder: one name is one controller everywhere), :mod:`.tmatrix` (T-matrix
+HHC algebra, the design :class:`HHCDesign` and :class:`TMatrixController`), :mod:`.identification`
 (RLS and Kalman T estimates, probing), :mod:`.limiters` (actuator groups and their limits,
 steady peaks, naive clipping and the transition governor), :mod:`.allocation` (convex
 flap-limited allocation, also in the actuator-position frame) and :mod:`.lqg` (sampled-data
@@ -33,9 +33,9 @@ _EXPORTS = {
     "build_controller": "hhc.controllers.registry",
     "controller_names": "hhc.controllers.registry",
     # controllers and their design
-    "HHCDesign": "hhc.controllers.hhc",
-    "HHCWeights": "hhc.controllers.hhc",
-    "TMatrixHHC": "hhc.controllers.hhc",
+    "HHCDesign": "hhc.controllers.tmatrix",
+    "HHCWeights": "hhc.controllers.tmatrix",
+    "TMatrixController": "hhc.controllers.tmatrix",
     "LQGController": "hhc.controllers.lqg",
     "LQGDesign": "hhc.controllers.lqg",
     "StateSpaceController": "hhc.controllers.compensators",

@@ -7,9 +7,6 @@ from hhc.controllers.base import Identifier as Identifier
 from hhc.controllers.base import OpenLoopInput as OpenLoopInput
 from hhc.controllers.base import SampledController as SampledController
 from hhc.controllers.compensators import StateSpaceController as StateSpaceController
-from hhc.controllers.hhc import HHCDesign as HHCDesign
-from hhc.controllers.hhc import HHCWeights as HHCWeights
-from hhc.controllers.hhc import TMatrixHHC as TMatrixHHC
 from hhc.controllers.identification import KalmanTIdentifier as KalmanTIdentifier
 from hhc.controllers.identification import ProbingSignal as ProbingSignal
 from hhc.controllers.identification import RLSIdentifier as RLSIdentifier
@@ -22,6 +19,9 @@ from hhc.controllers.registry import BuildContext as BuildContext
 from hhc.controllers.registry import ControllerEntry as ControllerEntry
 from hhc.controllers.registry import build_controller as build_controller
 from hhc.controllers.registry import controller_names as controller_names
+from hhc.controllers.tmatrix import HHCDesign as HHCDesign
+from hhc.controllers.tmatrix import HHCWeights as HHCWeights
+from hhc.controllers.tmatrix import TMatrixController as TMatrixController
 
 __all__: list[str]
 

@@ -103,8 +103,8 @@ caller: a command that is already outside a limit (e.g. the limit was lowered) t
 rate limit too small to return in one step is infeasible at every update, so holding would
 repeat forever; the events flag it.
 
-Relaxation (``TMatrixHHC(alpha < 1)`` applies ``u + alpha du``): the limits are convex and both
-``u`` and ``u + du`` satisfy them, so every relaxed command does too (and ``|H alpha du| <=
+Relaxation (``TMatrixController(alpha < 1)`` applies ``u + alpha du``): the limits are convex and
+both ``u`` and ``u + du`` satisfy them, so every relaxed command does too (and ``|H alpha du| <=
 rate``).
 """
 
@@ -603,7 +603,7 @@ class FlapLimitedAllocator(Allocator):
         Disjoint groups with indices < n_inputs.  Inputs in no group are unconstrained.
     weights : (Wz, Wu, Wdu), a mapping with those keys, or an object with those attributes
         (e.g. ``HHCWeights``).  Each a scalar (times I), a diagonal vector or a symmetric PSD
-        matrix; J = z' Wz z + u' Wu u + du' Wdu du as in ``controllers/hhc.py``.
+        matrix; J = z' Wz z + u' Wu u + du' Wdu du as in ``controllers/tmatrix.py``.
     n_blades, n_harmonic : int
         Number of blades N_b and the HHC harmonic N (usually N = N_b).
     constraint : 'sampled' or 'cone'
@@ -1486,7 +1486,7 @@ class PositionLimitedAllocator(Allocator, PositionFrame):
     ``solve(z, u, T)`` solves the allocation in the position coordinates ``v = P u`` (model
     ``T P^-1``, weights transformed so that the cost is unchanged) and returns the command
     increment ``du = P^-1 dv``.  Same interface as the allocator (``solve``, ``last_status``,
-    ``max_feasible_scale``, ``blade_peaks``), so it plugs into ``TMatrixHHC(allocator=...)``.
+    ``max_feasible_scale``, ``blade_peaks``), so it plugs into ``TMatrixController(allocator=...)``.
 
     Parameters
     ----------

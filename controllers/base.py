@@ -30,7 +30,7 @@ and builds itself in :meth:`~HarmonicController.from_context` from the design pl
 T-matrix, the seed) and the validated options.  ``examples/user_controller.py`` is one.
 
 :class:`Identifier` (an online T-matrix estimate) and :class:`Allocator` (a constrained HHC
-increment) are the parts :class:`hhc.controllers.hhc.TMatrixHHC` is built from.
+increment) are the parts :class:`hhc.controllers.tmatrix.TMatrixController` is built from.
 """
 
 from __future__ import annotations
@@ -197,7 +197,7 @@ class Identifier(abc.ABC):
 
 
 class Allocator(abc.ABC):
-    """A (constrained) choice of the HHC increment for :class:`~hhc.controllers.hhc.TMatrixHHC`."""
+    """A (constrained) choice of the HHC increment (:class:`~hhc.controllers.TMatrixController`)."""
 
     @abc.abstractmethod
     def solve(

@@ -5,7 +5,7 @@ in g in, commands in degrees out; continuous or discrete, psi-time or seconds) a
 :class:`~hhc.controllers.base.SampledController` of the toolbox's simulation and scenarios.
 
 The other way round, :func:`hhc_update_system` and :func:`hhc_compensator` give the T-matrix HHC
-(:class:`~hhc.controllers.hhc.TMatrixHHC`) as python-control systems with named signals (the
+(:class:`~hhc.controllers.TMatrixController`) as python-control systems with named signals (the
 LQG is :meth:`hhc.controllers.lqg.LQGController.compensator`).
 
 HHC at the update rate (exact)
@@ -13,7 +13,7 @@ HHC at the update rate (exact)
 Between two updates the HHC holds its N/rev command harmonics ``u_k`` for ``D =
 max(update_every, settle_revs + 1)`` revolutions; at the end it measures the harmonics ``z_k``
 and updates ``u_{k+1} = (I - alpha Ku) u_k - alpha K z_k`` (``K, Ku`` the gains of
-:func:`~hhc.controllers.hhc.optimal_gain` on its model).  :func:`hhc_update_system` is that
+:func:`~hhc.controllers.tmatrix.optimal_gain` on its model).  :func:`hhc_update_system` is that
 discrete LTI system (``dt`` = D revolutions, inputs ``CT_Nc, CT_Ns, ...`` [g], outputs
 ``theta_0_Nc, ...`` [deg]); closed with the plant's revolution map
 (:meth:`hhc.core.discrete.DiscretePlant.harmonic_state_space`, D = 1) it reproduces the
@@ -63,7 +63,7 @@ from hhc.core.harmonics import analyzer_matrix
 from hhc.errors import InputError
 
 from .base import SampledController
-from .hhc import TMatrixHHC, optimal_gain
+from .tmatrix import TMatrixController, optimal_gain
 
 __all__ = [
     "StateSpaceController",
@@ -108,10 +108,10 @@ def _rotational_part(M: FloatArray) -> FloatArray:
     return out
 
 
-def _gains(controller: TMatrixHHC) -> tuple[FloatArray, FloatArray, int]:
-    if not isinstance(controller, TMatrixHHC):
+def _gains(controller: TMatrixController) -> tuple[FloatArray, FloatArray, int]:
+    if not isinstance(controller, TMatrixController):
         raise InputError(
-            f"controller must be a TMatrixHHC (hhc.controllers.hhc); got "
+            f"controller must be a TMatrixController (hhc.controllers.tmatrix); got "
             f"{type(controller).__name__}"
         )
     K, Ku = optimal_gain(controller.T_hat, controller.weights)
@@ -119,7 +119,7 @@ def _gains(controller: TMatrixHHC) -> tuple[FloatArray, FloatArray, int]:
     return K, Ku, D
 
 
-def _check_plant(controller: TMatrixHHC, plant) -> None:
+def _check_plant(controller: TMatrixController, plant) -> None:
     for attr in ("steps_per_rev", "dt", "plant"):
         if not hasattr(plant, attr):
             raise InputError(
@@ -140,12 +140,12 @@ def _dt_factor(plant, time: str) -> float:
     return float(plant.plant.omega) if time == "s" else 1.0
 
 
-def hhc_update_system(controller: TMatrixHHC, plant, *, time: str = "psi"):
+def hhc_update_system(controller: TMatrixController, plant, *, time: str = "psi"):
     """The HHC update as a discrete system at the update rate (module docstring), exact.
 
     Parameters
     ----------
-    controller : TMatrixHHC
+    controller : TMatrixController
         The HHC (its current model, weights, relaxation and timing; an identifier's estimate is
         frozen, probing and the allocator's limits are left out: the linear region).
     plant : hhc.core.discrete.DiscretePlant
@@ -181,12 +181,12 @@ def hhc_update_system(controller: TMatrixHHC, plant, *, time: str = "psi"):
     )
 
 
-def hhc_compensator(controller: TMatrixHHC, plant, *, time: str = "psi"):
+def hhc_compensator(controller: TMatrixController, plant, *, time: str = "psi"):
     """The HHC's LTI equivalent at the sample rate (Hall and Wereley; module docstring).
 
     Parameters
     ----------
-    controller : TMatrixHHC
+    controller : TMatrixController
         The HHC (current model, weights, relaxation and update interval).
     plant : hhc.core.discrete.DiscretePlant
         The simulated plant: its sample time, harmonic and signal names.

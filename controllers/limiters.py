@@ -20,7 +20,7 @@ Both limiters bound steady states.  With the groups' hold ripple (:func:`actuato
 ``steps_per_rev``) the steady bound covers the positions between samples too; the transient
 after each update (servo overshoot, the step from the old to the new command) is bounded and
 limited by :class:`TransitionGovernor`, which shortens the step of
-:class:`~hhc.controllers.hhc.TMatrixHHC` when it must.
+:class:`~hhc.controllers.TMatrixController` when it must.
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ from hhc.core.intersample import HoldEnvelope, hold_envelope
 from hhc.errors import InputError
 
 from .base import Allocator
-from .hhc import HHCWeights, automatic_wu, optimal_gain
+from .tmatrix import HHCWeights, automatic_wu, optimal_gain
 
 __all__ = [
     "N_GROUP_INPUTS",
@@ -142,7 +142,7 @@ def amplitude_sum(v6) -> np.ndarray:
 
 def default_weights(T: np.ndarray) -> HHCWeights:
     """Default HHC weights for a T-matrix: ``Wz = I`` and the automatic control weight
-    (:func:`hhc.controllers.hhc.automatic_wu`: none for a T of full column rank, a small
+    (:func:`hhc.controllers.tmatrix.automatic_wu`: none for a T of full column rank, a small
     Tikhonov weight for a wide T).
 
     Parameters
@@ -355,7 +355,7 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
 
     ``solve(z, u, T)`` computes the unconstrained HHC optimum ``u + du*`` with
     ``du* = -(T' Wz T + Wu + Wdu)^-1 (T' Wz z + Wu u)`` (the fixed-gain law of
-    :class:`~hhc.controllers.hhc.TMatrixHHC`); then, for each actuator group whose steady peak
+    :class:`~hhc.controllers.TMatrixController`); then, for each actuator group whose steady peak
     blade deflection (positions ``P u``, :func:`hhc.core.bladeframe.peak_blade_deflection`, trim
     included, plus the hold ripple ``eps x`` :func:`amplitude_sum` of a group with a ripple)
     exceeds its limit, scales that group's harmonics down until it equals the limit (the trim
@@ -465,7 +465,7 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
 class TransitionGovernor(PositionFrame):
     """Shortens an HHC step so that every blade stays within its limit at every instant.
 
-    :class:`~hhc.controllers.hhc.TMatrixHHC` (``transition=``) calls :meth:`fraction` with the
+    :class:`~hhc.controllers.TMatrixController` (``transition=``) calls :meth:`fraction` with the
     applied command ``u_old`` and the candidate ``u_new`` of an update (relaxation and probing
     included) and applies ``u_old + lam (u_new - u_old)`` group by group, ``lam`` the largest
     step fraction in [0, 1] for which the bound below stays within the limit.
@@ -722,7 +722,7 @@ class TransitionGovernor(PositionFrame):
             limited |= f < 1.0
             F_next[g.name] = F_f
         self.limited_count += limited
-        # the command TMatrixHHC applies (same expression), with the bound of its F
+        # the command TMatrixController applies (same expression), with the bound of its F
         self._next = (u_old + lam * (u_new - u_old), F_next)
         return lam
 

@@ -67,7 +67,6 @@ from hhc.errors import DesignError, InputError, ScenarioError
 from hhc.options import REQUIRED, Option, Table, format_value, thaw
 
 from .base import HarmonicController, OpenLoopInput, SampledController
-from .hhc import HHCDesign, automatic_wu, rotate_phase
 from .identification import KalmanTIdentifier, ProbingSignal, RLSIdentifier
 from .limiters import (
     ClippedHHCAllocator,
@@ -76,6 +75,7 @@ from .limiters import (
     group_envelopes,
     probe_margin,
 )
+from .tmatrix import HHCDesign, automatic_wu, rotate_phase
 
 __all__ = [
     "CONTROLLERS",
@@ -350,7 +350,7 @@ def _build_open_loop(ctx: BuildContext, opts: dict):
 
 def _design(ctx: BuildContext, opts: dict) -> HHCDesign:
     """The :class:`HHCDesign` of the options (absolute weights; ``wu`` absent: the automatic
-    rule :func:`~hhc.controllers.hhc.automatic_wu`)."""
+    rule :func:`~hhc.controllers.tmatrix.automatic_wu`)."""
 
     def value(v):
         return np.asarray(v, dtype=float) if isinstance(v, tuple) else float(v)
@@ -583,7 +583,7 @@ CONTROLLERS: dict[str, ControllerEntry] = {
             HHC_OPTIONS,
             _build_hhc,
             hhc_family=True,
-            module="hhc.controllers.hhc",
+            module="hhc.controllers.tmatrix",
         ),
         ControllerEntry(
             "hhc-clipped",
@@ -592,7 +592,7 @@ CONTROLLERS: dict[str, ControllerEntry] = {
             _build_hhc_clipped,
             hhc_family=True,
             respects_limits=True,
-            module="hhc.controllers.hhc",
+            module="hhc.controllers.tmatrix",
         ),
         ControllerEntry(
             "hhc-rls",

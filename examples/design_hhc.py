@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 import hhc
-from hhc.controllers.hhc import HHCWeights, TMatrixHHC, max_phase_error_deg
+from hhc.controllers.tmatrix import HHCWeights, TMatrixController, max_phase_error_deg
 from hhc.models import FlightCondition, build_model, rotor_structure
 from hhc.plotting.simulation import time_history_plot
 
@@ -34,7 +34,7 @@ def main(outdir: str = "out") -> None:
     T = dp.tmatrix()  # g per degree, [CT_3c, CT_3s, CM_3c, ...] x [eta_0_3c, eta_0_3s, ...]
 
     weights = HHCWeights(Wz=1.0, Wu=1e-6, Wdu=0.0)  # T is ~0.03 g/deg: Wu << T^T T
-    ctl = TMatrixHHC(T, weights=weights, alpha=0.7, update_every=2, settle_revs=1)
+    ctl = TMatrixController(T, weights=weights, alpha=0.7, update_every=2, settle_revs=1)
     print(f"predicted spectral radius {ctl.quasi_static_spectral_radius(T):.3f}")
     print(f"tolerated model phase error +-{max_phase_error_deg(T, weights, alpha=0.7):.1f} deg")
 

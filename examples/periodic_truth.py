@@ -13,7 +13,7 @@ For the model CH-47 at mu = 0.1, 0.2, 0.3 and the H-34 at mu = 0.2, 0.4, per act
 * ``dT``: ||T_periodic - T_LTI||_F / ||T_LTI||_F of the N/rev T-matrices, and the worst 2x2
   block (output/input channel) relative error;
 * ``rho_qs``: spectral radius of the fixed-gain HHC (alpha = 1, Wz = I, Wu = 0) designed on the
-  LTI T, on the periodic T (quasi-static update map, :func:`hhc.controllers.hhc.update_map`);
+  LTI T, on the periodic T (quasi-static update map, :func:`hhc.controllers.tmatrix.update_map`);
 * ``rho(s)``: the exact lifted loop's per-update radius with the controller waiting ``s``
   settling revolutions before each update (:func:`hhc.analysis.loop.loop_spectral_radius`), and
   ``obs(s)``: the per-update rate of the vibration index observed in simulation (60 updates
@@ -32,8 +32,8 @@ from pathlib import Path
 import numpy as np
 
 from hhc.analysis.loop import loop_spectral_radius
-from hhc.controllers.hhc import HHCWeights, TMatrixHHC, update_map
 from hhc.controllers.identification import RLSIdentifier
+from hhc.controllers.tmatrix import HHCWeights, TMatrixController, update_map
 from hhc.core.discrete import discretize
 from hhc.core.disturbance import HubDisturbance
 from hhc.core.periodic import PeriodicPlant
@@ -62,7 +62,7 @@ def per_update_rate(ctl, res) -> float:
 
 
 def run_hhc(dp, T_hat, *, alpha=1.0, settle=0, identifier=None, probing=None):
-    ctl = TMatrixHHC(
+    ctl = TMatrixController(
         T_hat,
         weights=WEIGHTS,
         alpha=alpha,

@@ -85,8 +85,8 @@ LQG_DESIGN: dict[str, Any] = {
     "harmonic": None,
 }
 
-#: the T-matrix HHC design (:class:`hhc.controllers.hhc.HHCDesign`, the registry's HHC options,
-#: :class:`hhc.controllers.hhc.TMatrixHHC`): relaxation, timing [rev] and cost weights (wz
+#: the T-matrix HHC design (:class:`hhc.controllers.HHCDesign`, the registry's HHC options,
+#: :class:`hhc.controllers.TMatrixController`): relaxation, timing [rev] and cost weights (wz
 #: [1/g^2]; wu, wdu relative to ``trace(T' Wz T) / 2m`` in a design, absolute [1/deg^2] in a
 #: controller).  Update every revolution without waiting, half the step to the estimated
 #: optimum, no control weight: the robust design of :mod:`hhc.analysis.loop_design` (it

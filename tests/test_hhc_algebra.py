@@ -15,9 +15,14 @@ import scipy.optimize as so
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hhc.controllers.hhc import (
+from hhc.controllers.identification import (
+    KalmanTIdentifier,
+    ProbingSignal,
+    RLSIdentifier,
+)
+from hhc.controllers.tmatrix import (
     HHCWeights,
-    TMatrixHHC,
+    TMatrixController,
     fixed_point,
     local_cost,
     max_phase_error_deg,
@@ -27,11 +32,6 @@ from hhc.controllers.hhc import (
     rotate_phase,
     spectral_radius_vs_phase,
     update_map,
-)
-from hhc.controllers.identification import (
-    KalmanTIdentifier,
-    ProbingSignal,
-    RLSIdentifier,
 )
 from hhc.conventions import tmatrix_from_response
 from hhc.errors import InputError
@@ -53,7 +53,7 @@ def random_problem(seed: int, p2: int = 6, m2: int = 4):
 
 
 def run_quasi_static(
-    ctrl: TMatrixHHC,
+    ctrl: TMatrixController,
     T: np.ndarray,
     z0: np.ndarray,
     n_revs: int,
@@ -145,7 +145,7 @@ def test_weights_expand_scalars_and_diagonals():
 # ----------------------------------------------------------------------------------------------
 def test_exact_model_cancels_in_one_update():
     _, T, z0 = random_problem(1, 6, 6)
-    ctrl = TMatrixHHC(T, weights=HHCWeights(1.0, 0.0, 0.0), alpha=1.0)
+    ctrl = TMatrixController(T, weights=HHCWeights(1.0, 0.0, 0.0), alpha=1.0)
     _, zs = run_quasi_static(ctrl, T, z0, 3)
     assert np.linalg.norm(zs[0]) > 1.0
     assert np.linalg.norm(zs[1]) < 1e-10 * np.linalg.norm(zs[0])
@@ -162,7 +162,7 @@ def test_predicted_rho_equals_observed_contraction():
     alpha, phi = 0.7, 35.0
     w = HHCWeights(np.diag(rng.uniform(0.5, 3.0, 6)))
     T_hat = rotate_phase(T, phi)
-    ctrl = TMatrixHHC(T_hat, weights=w, alpha=alpha)
+    ctrl = TMatrixController(T_hat, weights=w, alpha=alpha)
     rho_theory = abs(1 - alpha * np.exp(1j * math.radians(phi)))
     Phi, rho = update_map(T, T_hat, w, alpha)
     assert rho == pytest.approx(rho_theory, abs=1e-12)
@@ -189,7 +189,7 @@ def test_update_map_reproduces_iteration_general_case():
     alpha = 0.8
     Phi, rho = update_map(T, T_hat, w, alpha)
     assert rho < 1
-    ctrl = TMatrixHHC(T_hat, weights=w, alpha=alpha)
+    ctrl = TMatrixController(T_hat, weights=w, alpha=alpha)
     us, _ = run_quasi_static(ctrl, T, z0, 120)
     u_inf = fixed_point(T, T_hat, w, z0)
     e = us - u_inf
@@ -225,7 +225,7 @@ def test_phase_rotation_analytic_single_block():
 
     z0 = np.array([1.0, -0.5])
     for phi, converges in [(55.0, True), (-55.0, True), (65.0, False), (-65.0, False)]:
-        ctrl = TMatrixHHC(rotate_phase(T, phi), alpha=1.0)
+        ctrl = TMatrixController(rotate_phase(T, phi), alpha=1.0)
         _, zs = run_quasi_static(ctrl, T, z0, 200)
         ratio = np.linalg.norm(zs[-1]) / np.linalg.norm(zs[0])
         if converges:
@@ -318,7 +318,7 @@ def test_online_identified_hhc_converges_from_wrong_guess(kind):
         ident = RLSIdentifier(6, 4, forgetting=0.95, p0=1e2)
     else:
         ident = KalmanTIdentifier(6, 4, Q=1e-8, R=2 * noise**2, P0=1.0)
-    ctrl = TMatrixHHC(T_guess, identifier=ident, probing=0.02, alpha=1.0)
+    ctrl = TMatrixController(T_guess, identifier=ident, probing=0.02, alpha=1.0)
     np.testing.assert_array_equal(ident.T, T_guess)  # the guess seeds the identifier
     run_quasi_static(ctrl, T, z0, 150, noise=noise, rng=rng)
 
@@ -327,7 +327,7 @@ def test_online_identified_hhc_converges_from_wrong_guess(kind):
     assert _rel(ctrl.T_hat, T) < 2e-2
     assert ctrl.quasi_static_spectral_radius(T) < 0.1
 
-    fixed = TMatrixHHC(T_guess, alpha=1.0)
+    fixed = TMatrixController(T_guess, alpha=1.0)
     _, zs = run_quasi_static(fixed, T, z0, 60)
     assert np.linalg.norm(zs[-1]) > 10 * np.linalg.norm(zs[0])
 
@@ -341,7 +341,7 @@ def test_online_identified_hhc_converges_from_wrong_guess(kind):
 )
 def test_update_timing(settle, every, expected):
     _, T, z0 = random_problem(6, 4, 4)
-    ctrl = TMatrixHHC(T, alpha=0.5, settle_revs=settle, update_every=every)
+    ctrl = TMatrixController(T, alpha=0.5, settle_revs=settle, update_every=every)
     us, _ = run_quasi_static(ctrl, T, z0, 13)
     revs = [h["rev"] for h in ctrl.history]
     assert revs == expected
@@ -355,7 +355,7 @@ def test_update_timing(settle, every, expected):
 
 def test_average_uses_mean_of_settled_revs():
     _, T, z0 = random_problem(7, 4, 4)
-    ctrl = TMatrixHHC(T, alpha=1.0, update_every=3, average=True)
+    ctrl = TMatrixController(T, alpha=1.0, update_every=3, average=True)
     zs = [z0 + k for k in range(3)]
     u0 = ctrl.initial_command()
     ctrl.update(0, zs[0])  # first update uses revolution 0 only
@@ -380,13 +380,13 @@ class _FakeAllocator:
 
 def test_allocator_used_and_failure_holds_command():
     _, T, z0 = random_problem(8, 4, 4)
-    plain = TMatrixHHC(T, alpha=0.5)
-    alloc = TMatrixHHC(T, alpha=0.5, allocator=_FakeAllocator(T))
+    plain = TMatrixController(T, alpha=0.5)
+    alloc = TMatrixController(T, alpha=0.5, allocator=_FakeAllocator(T))
     np.testing.assert_allclose(
         run_quasi_static(alloc, T, z0, 5)[0], run_quasi_static(plain, T, z0, 5)[0], atol=1e-12
     )
 
-    ctrl = TMatrixHHC(T, alpha=0.5, allocator=_FakeAllocator(T, fail_calls={2}))
+    ctrl = TMatrixController(T, alpha=0.5, allocator=_FakeAllocator(T, fail_calls={2}))
     us, _ = run_quasi_static(ctrl, T, z0, 5)
     np.testing.assert_array_equal(us[2], us[1])  # update at rev 1 failed: command held
     assert not np.array_equal(us[3], us[2])
@@ -403,7 +403,7 @@ def test_allocator_used_and_failure_holds_command():
 
 def test_nonfinite_measurement_is_ignored():
     _, T, z0 = random_problem(9, 4, 4)
-    ctrl = TMatrixHHC(T)
+    ctrl = TMatrixController(T)
     u = ctrl.initial_command()
     assert np.array_equal(ctrl.update(0, np.full(4, np.nan)), u)
     assert ctrl.events[0]["kind"] == "bad_measurement"
@@ -420,7 +420,7 @@ T_OK = np.eye(4)
 def test_bad_alpha(alpha):
     allowed = r"alpha (must be a finite real number|= .* is outside the allowed range \(0, 1\])"
     with pytest.raises(InputError, match=allowed):
-        TMatrixHHC(T_OK, alpha=alpha)
+        TMatrixController(T_OK, alpha=alpha)
     with pytest.raises(InputError, match=allowed):
         update_map(T_OK, T_OK, None, alpha)
 
@@ -452,14 +452,14 @@ def test_bad_weights_combined_with_T():
     with pytest.raises(InputError, match=re.escape("Wz must be (2p x 2p) = (4, 4)")):
         optimal_gain(T_OK, HHCWeights(np.eye(6)))
     with pytest.raises(InputError, match=re.escape("Wu must be (2m x 2m) = (4, 4)")):
-        TMatrixHHC(T_OK, weights=HHCWeights(1.0, np.eye(2)))
+        TMatrixController(T_OK, weights=HHCWeights(1.0, np.eye(2)))
     T_def = np.zeros((4, 4))
     T_def[:, :2] = np.eye(4)[:, :2]  # rank 2
     with pytest.raises(InputError, match="Hessian T'WzT \\+ Wu \\+ Wdu must be positive"):
-        TMatrixHHC(T_def)
+        TMatrixController(T_def)
     with pytest.raises(InputError, match="Hessian"):
         optimal_increment(T_def, HHCWeights(1.0, 0.0, 0.0), np.zeros(4), np.zeros(4))
-    TMatrixHHC(T_def, weights=HHCWeights(1.0, 0.0, 0.1))  # Wdu > 0 regularises
+    TMatrixController(T_def, weights=HHCWeights(1.0, 0.0, 0.1))  # Wdu > 0 regularises
     with pytest.raises(InputError, match="weights must be an HHCWeights"):
         optimal_gain(T_OK, {"Wz": 1.0})
 
@@ -476,7 +476,7 @@ def test_bad_weights_combined_with_T():
 )
 def test_bad_T(T, match):
     with pytest.raises(InputError, match=re.escape(match)):
-        TMatrixHHC(T)
+        TMatrixController(T)
     with pytest.raises(InputError, match=re.escape(match)):
         optimal_gain(T)
 
@@ -497,21 +497,21 @@ def test_bad_T(T, match):
 )
 def test_bad_controller_parameters(kwargs, match):
     with pytest.raises(InputError, match=re.escape(match)):
-        TMatrixHHC(T_OK, **kwargs)
+        TMatrixController(T_OK, **kwargs)
 
 
 def test_bad_controller_combinations_and_calls():
     with pytest.raises(InputError, match="T or identifier must be given"):
-        TMatrixHHC()
+        TMatrixController()
     with pytest.raises(InputError, match=re.escape("identifier shape (6, 4) must match")):
-        TMatrixHHC(T_OK, identifier=RLSIdentifier(6, 4))
+        TMatrixController(T_OK, identifier=RLSIdentifier(6, 4))
     with pytest.raises(InputError, match="probing amplitude must be finite and >= 0"):
-        TMatrixHHC(identifier=RLSIdentifier(4, 4), probing=-0.1)
+        TMatrixController(identifier=RLSIdentifier(4, 4), probing=-0.1)
     with pytest.raises(InputError, match=re.escape("probing n_inputs must be 4")):
-        TMatrixHHC(identifier=RLSIdentifier(4, 4), probing=ProbingSignal(2, 0.1))
+        TMatrixController(identifier=RLSIdentifier(4, 4), probing=ProbingSignal(2, 0.1))
     with pytest.raises(InputError, match=re.escape("T_hat must have the shape of T_true")):
         update_map(T_OK, np.eye(2))
-    ctrl = TMatrixHHC(T_OK)
+    ctrl = TMatrixController(T_OK)
     with pytest.raises(InputError, match=re.escape("z must have shape (4,)")):
         ctrl.update(0, np.zeros(6))
     with pytest.raises(InputError, match="rev must be an integer >= 0"):
@@ -528,7 +528,7 @@ def test_bad_controller_combinations_and_calls():
 
 
 def test_identifier_without_model_holds_until_gain_available():
-    ctrl = TMatrixHHC(identifier=RLSIdentifier(2, 2, p0=1e-12))  # T_hat stays ~0
+    ctrl = TMatrixController(identifier=RLSIdentifier(2, 2, p0=1e-12))  # T_hat stays ~0
     u = ctrl.initial_command()
     assert np.array_equal(ctrl.update(0, np.ones(2)), u)
     assert ctrl.events[0]["kind"] == "gain_unavailable"

@@ -16,7 +16,7 @@ import math
 import numpy as np
 import pytest
 
-from hhc.controllers.hhc import HHCWeights, TMatrixHHC, max_phase_error_deg, rotate_phase
+from hhc.controllers.tmatrix import HHCWeights, TMatrixController, max_phase_error_deg, rotate_phase
 from hhc.core.discrete import discretize
 from hhc.core.disturbance import HubDisturbance
 from hhc.core.plant import make_plant
@@ -36,7 +36,7 @@ def dplant():
 
 def _run(dp, phi_deg, updates=10):
     T = dp.tmatrix()
-    ctl = TMatrixHHC(
+    ctl = TMatrixController(
         rotate_phase(T, phi_deg), weights=WEIGHTS, alpha=ALPHA, update_every=5, settle_revs=4
     )
     predicted = ctl.quasi_static_spectral_radius(T)

@@ -279,7 +279,7 @@ def test_controller_classes_and_build_context_are_reachable_from_hhc_controllers
                 and issubclass(obj, interfaces)
             ):
                 classes.add(name)
-    assert {"TMatrixHHC", "LQGController", "FlapLimitedAllocator"} <= classes
+    assert {"TMatrixController", "LQGController", "FlapLimitedAllocator"} <= classes
     assert sorted(classes - set(pkg.__all__)) == []
     assert {"BuildContext", "build_controller"} <= set(pkg.__all__)
     for name in pkg.__all__:

@@ -15,7 +15,6 @@ import pytest
 from hhc import defaults
 from hhc.controllers.allocation import FlapLimitedAllocator, PositionLimitedAllocator
 from hhc.controllers.base import HarmonicController
-from hhc.controllers.hhc import HHCWeights, TMatrixHHC
 from hhc.controllers.identification import RLSIdentifier
 from hhc.controllers.limiters import (
     ActuatorGroup,
@@ -26,6 +25,7 @@ from hhc.controllers.limiters import (
     default_weights,
     group_envelopes,
 )
+from hhc.controllers.tmatrix import HHCWeights, TMatrixController
 from hhc.core.bladeframe import blade_deflection_matrix, peak_blade_deflection
 from hhc.core.discrete import discretize
 from hhc.core.disturbance import HubDisturbance
@@ -239,7 +239,7 @@ def test_bound_without_a_step_is_the_steady_bound(n_blades, harmonic):
 
 
 def test_tmatrix_hhc_shortens_command_and_probe_alike():
-    """TMatrixHHC(transition=) applies the governor's fraction to the whole step, the probing
+    """TMatrixController(transition=) applies the governor's fraction to the whole step, the probing
     excitation included: the applied command and the unprobed command both move by lam of
     their candidate steps, so the applied probe stays within the probe amplitude."""
 
@@ -250,8 +250,8 @@ def test_tmatrix_hhc_shortens_command_and_probe_alike():
     rng = np.random.default_rng(0)
     T = rng.normal(size=(6, 6))
     ident = RLSIdentifier(6, 6, initial_T=T)
-    free = TMatrixHHC(T, identifier=RLSIdentifier(6, 6, initial_T=T), probing=0.1, alpha=1.0)
-    half = TMatrixHHC(T, identifier=ident, probing=0.1, alpha=1.0, transition=Half())
+    free = TMatrixController(T, identifier=RLSIdentifier(6, 6, initial_T=T), probing=0.1, alpha=1.0)
+    half = TMatrixController(T, identifier=ident, probing=0.1, alpha=1.0, transition=Half())
     z = rng.normal(size=6)
     u0 = half.initial_command()
     assert np.array_equal(u0, free.initial_command())
@@ -266,9 +266,9 @@ def test_tmatrix_hhc_shortens_command_and_probe_alike():
             return np.full(u_old.shape, 1.5)
 
     with pytest.raises(InputError, match="transition fraction"):
-        TMatrixHHC(T, transition=Bad()).update(0, z)
+        TMatrixController(T, transition=Bad()).update(0, z)
     with pytest.raises(InputError, match="transition must provide"):
-        TMatrixHHC(T, transition=object())
+        TMatrixController(T, transition=object())
 
 
 # -- the steady limits between samples --------------------------------------------------------
@@ -374,7 +374,7 @@ def test_governed_loop_holds_the_limit_through_a_disturbance_jump(name):
         assert np.max(governed.peak_deflection["servoflap"]) <= LIMIT
         if name == "hhc-rls":  # identified: its probe margin absorbs this transient
             continue
-        free = TMatrixHHC(ctl.T_hat, weights=ctl.weights, alpha=1.0, allocator=ctl.allocator)
+        free = TMatrixController(ctl.T_hat, weights=ctl.weights, alpha=1.0, allocator=ctl.allocator)
         free = simulate(dp, free, revolutions=24, disturbance=dist)
         free_peaks.append(np.max(free.peak_deflection["servoflap"][12:]))
         assert governed.reduction_percent() >= free.reduction_percent() - 0.5

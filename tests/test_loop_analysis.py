@@ -45,9 +45,9 @@ from hhc.analysis.robustness import (
     worst_case_radius,
 )
 from hhc.controllers.allocation import PositionLimitedAllocator
-from hhc.controllers.hhc import HHCDesign, TMatrixHHC, rotate_phase
 from hhc.controllers.identification import RLSIdentifier
 from hhc.controllers.limiters import ClippedHHCAllocator, actuator_groups
+from hhc.controllers.tmatrix import HHCDesign, TMatrixController, rotate_phase
 from hhc.core.discrete import discretize
 from hhc.core.disturbance import HubDisturbance
 from hhc.core.plant import make_plant
@@ -78,7 +78,7 @@ def plants():
     }
 
 
-def observed_decay(ctl: TMatrixHHC, floor: float = 1e-9, rtol: float = 1e-10) -> float:
+def observed_decay(ctl: TMatrixController, floor: float = 1e-9, rtol: float = 1e-10) -> float:
     """Per-update decay of the simulated command increments (module docstring)."""
     return observed_radius([h["u"] for h in ctl.history], floor=floor, rtol=rtol)
 
@@ -138,11 +138,11 @@ def test_issue_case_0717(first_release):
     loop diverges at the issue's 1.13."""
     dp = first_release
     T = dp.tmatrix()
-    ctl = TMatrixHHC(T, alpha=1.0)
+    ctl = TMatrixController(T, alpha=1.0)
     rho = loop_spectral_radius(dp, ctl)
     assert rho == pytest.approx(0.717, abs=5e-4)  # the issue quotes three digits
     assert loop_spectral_radius(
-        dp, TMatrixHHC(model_error(T, 40.0, 0.9), alpha=1.0)
+        dp, TMatrixController(model_error(T, 40.0, 0.9), alpha=1.0)
     ) == pytest.approx(1.13, abs=5e-3)
     assert ctl.quasi_static_spectral_radius(T) < 1e-12
     simulate(dp, ctl, revolutions=80, disturbance=DIST)
@@ -206,7 +206,7 @@ def test_quasi_static_recovered_when_the_rotor_settles(plants):
     decay = float(np.max(np.abs(np.linalg.eigvals(dp.Phi_rev))))
     gaps = []
     for settle in (0, 1, 2, 4, 8):
-        ctl = TMatrixHHC(rotate_phase(T, phi), alpha=alpha, settle_revs=settle)
+        ctl = TMatrixController(rotate_phase(T, phi), alpha=alpha, settle_revs=settle)
         assert ctl.quasi_static_spectral_radius(T) == pytest.approx(analytic, rel=1e-9)
         gaps.append(abs(loop_spectral_radius(dp, ctl) - analytic))
     assert gaps[-1] < 1e-6
@@ -325,7 +325,7 @@ def test_errors(plants):
         model_gains(HHCDesign(), np.ones((1, 6, 12)))
     with pytest.raises(InputError, match="gain"):
         radius_map(dp, HHCDesign(), gain=[0.0, 1.0])
-    with pytest.raises(InputError, match="TMatrixHHC"):
+    with pytest.raises(InputError, match="TMatrixController"):
         loop_update_map(dp, object())
 
 

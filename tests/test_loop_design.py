@@ -24,8 +24,8 @@ from hhc.analysis.loop import loop_spectral_radius
 from hhc.analysis.loop_design import ROBUST_DEFAULTS, DesignSpace, robust_design
 from hhc.analysis.robustness import ModelUncertainty, model_error, worst_case_radius
 from hhc.controllers.allocation import PositionLimitedAllocator
-from hhc.controllers.hhc import HHCDesign
 from hhc.controllers.limiters import ClippedHHCAllocator, actuator_groups
+from hhc.controllers.tmatrix import HHCDesign
 from hhc.core.discrete import discretize
 from hhc.core.plant import make_plant
 from hhc.core.simulation import simulate

@@ -18,7 +18,7 @@ import pytest
 from hhc.analysis.loop import design_update_map, steady_tmatrix
 from hhc.analysis.robustness import ModelUncertainty, model_error
 from hhc.cli import main
-from hhc.controllers.hhc import HHCDesign
+from hhc.controllers.tmatrix import HHCDesign
 from hhc.errors import ScenarioError
 from hhc.studies.margins import margins
 from hhc.studies.run import run_scenario

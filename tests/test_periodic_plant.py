@@ -31,8 +31,8 @@ import scipy.integrate
 from hhc.analysis.identify import identify_tmatrix
 from hhc.analysis.loop import loop_spectral_radius
 from hhc.controllers.base import OpenLoopInput
-from hhc.controllers.hhc import HHCWeights, TMatrixHHC, update_map
 from hhc.controllers.lqg import LQGController
+from hhc.controllers.tmatrix import HHCWeights, TMatrixController, update_map
 from hhc.core.discrete import discretize
 from hhc.core.disturbance import AirloadDisturbance, Disturbance, HubDisturbance, Noise
 from hhc.core.periodic import PeriodicPlant
@@ -299,7 +299,7 @@ def test_hover_equals_lti_in_time_histories(structures, name):
     noise = Noise(std_g=(1e-3, 1e-3, 1e-3), seed=3)
     lqg = LQGController(pp.lti)
     weights = HHCWeights(1.0, 1e-3, 0.0)  # both actuators: 12 inputs, 6 outputs
-    for make in (lambda: TMatrixHHC(dl.tmatrix(), weights=weights, alpha=0.5), lambda: lqg):
+    for make in (lambda: TMatrixController(dl.tmatrix(), weights=weights, alpha=0.5), lambda: lqg):
         a = simulate(dp, make(), revolutions=10, disturbance=dist, noise=noise)
         b = simulate(dl, make(), revolutions=10, disturbance=dist, noise=noise)
         for key in ("outputs", "positions", "commands"):
@@ -516,7 +516,7 @@ def test_hhc_on_the_periodic_h34(h34_servoflap, design, alpha, settle):
     vibration index equals the lifted radius to 2 %."""
     pp, dp, dl = h34_servoflap
     T_hat = dl.tmatrix() if design == "lti" else dp.tmatrix()
-    ctl = TMatrixHHC(T_hat, weights=WEIGHTS, alpha=alpha, settle_revs=settle)
+    ctl = TMatrixController(T_hat, weights=WEIGHTS, alpha=alpha, settle_revs=settle)
     rho = loop_spectral_radius(dp, ctl)
     _, rho_qs = update_map(dp.tmatrix(), dl.tmatrix(), WEIGHTS, 1.0)
     assert 1.02 < rho_qs < 1.04

@@ -17,8 +17,8 @@ from hhc.controllers.compensators import (
     hhc_compensator,
     hhc_update_system,
 )
-from hhc.controllers.hhc import HHCWeights, TMatrixHHC, fixed_point
 from hhc.controllers.lqg import LQGController
+from hhc.controllers.tmatrix import HHCWeights, TMatrixController, fixed_point
 from hhc.conventions import harmonic_vector_names, tmatrix_from_response
 from hhc.core.disturbance import HubDisturbance
 from hhc.core.simulation import simulate
@@ -120,7 +120,7 @@ def test_hhc_update_system_is_the_simulated_loop(hover, settle_revs):
     (hhc.analysis.loop.loop_spectral_radius).  With one settling revolution each command is
     held two revolutions and the second is measured."""
     pl, dp = hover
-    ctl = TMatrixHHC(dp.tmatrix(), alpha=0.5, settle_revs=settle_revs)
+    ctl = TMatrixController(dp.tmatrix(), alpha=0.5, settle_revs=settle_revs)
     H = hhc_update_system(ctl, dp)
     D = settle_revs + 1
     assert H.dt == pytest.approx(2 * math.pi * D)
@@ -153,7 +153,7 @@ def test_hhc_compensator_runs_as_a_controller_exactly(hover):
     closed in python-control give the same samples: one system, two simulators."""
     pl, dp = hover
     K, R = dp.steps_per_rev, 3
-    Kc = hhc_compensator(TMatrixHHC(dp.tmatrix(), alpha=0.5), dp)
+    Kc = hhc_compensator(TMatrixController(dp.tmatrix(), alpha=0.5), dp)
     ctl = StateSpaceController(Kc)
     ctl.check_signals(pl)
     sim = simulate(dp, ctl, revolutions=R, disturbance=HubDisturbance(AMP, PHASE))
@@ -166,12 +166,12 @@ def test_hhc_compensator_runs_as_a_controller_exactly(hover):
 def test_hhc_compensator_has_the_hhc_fixed_point(hover):
     """Under a steady N/rev disturbance the LTI equivalent settles where the HHC converges:
     the closed loop's response at N/rev (sensitivity at z = e^{j N h}) gives the residual
-    harmonics of the HHC's fixed point (hhc.controllers.hhc.fixed_point, a control weight
+    harmonics of the HHC's fixed point (hhc.controllers.tmatrix.fixed_point, a control weight
     makes it non-zero) and of its simulation."""
     pl, dp = hover
     T = dp.tmatrix()
     w = HHCWeights(Wz=1.0, Wu=2.0 * float(np.mean(np.linalg.svd(T, compute_uv=False) ** 2)))
-    ctl = TMatrixHHC(T, weights=w, alpha=1.0)
+    ctl = TMatrixController(T, weights=w, alpha=1.0)
     cl = _closed(dp.state_space(), hhc_compensator(ctl, dp), list(pl.output_names))
     zN = np.exp(1j * pl.harmonic * dp.dt)
     S = cl(zN)[:3, :3]  # disturbed outputs per disturbance, at N/rev
@@ -192,7 +192,7 @@ def test_hhc_compensator_converges_like_the_hhc_as_alpha_vanishes(hover):
     K = dp.steps_per_rev
     err = []
     for alpha in (0.1, 0.05):
-        ctl = TMatrixHHC(dp.tmatrix(), alpha=alpha)
+        ctl = TMatrixController(dp.tmatrix(), alpha=alpha)
         cl = _closed(dp.state_space(), hhc_compensator(ctl, dp), list(pl.output_names))
         rho_lti = float(np.max(np.abs(np.linalg.eigvals(cl.A)))) ** K
         err.append(abs(rho_lti - loop_spectral_radius(dp, ctl)))
@@ -206,14 +206,14 @@ def test_hhc_compensator_refuses_gains_without_phase_symmetry(hover):
     pl, dp = hover
     T = dp.tmatrix()
     wz = np.diag([1.0, 2.0, 1.0, 1.0, 1.0, 1.0])
-    ctl = TMatrixHHC(T, weights=HHCWeights(Wz=wz, Wu=0.1 * float(np.mean(T**2))))
+    ctl = TMatrixController(T, weights=HHCWeights(Wz=wz, Wu=0.1 * float(np.mean(T**2))))
     with pytest.raises(InputError, match="not a complex gain per harmonic pair"):
         hhc_compensator(ctl, dp)
 
 
 def test_state_space_controller_checks_signals_and_sample_time(hover):
     pl, dp = hover
-    Kc = hhc_compensator(TMatrixHHC(dp.tmatrix()), dp)
+    Kc = hhc_compensator(TMatrixController(dp.tmatrix()), dp)
     with pytest.raises(InputError, match="not the simulation's sample time"):
         StateSpaceController(Kc).discrete(2 * dp.dt)
     swapped = control.ss(Kc.A, Kc.B, Kc.C, Kc.D, dt=Kc.dt, inputs=["CM", "CT", "CL"])

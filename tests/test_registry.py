@@ -110,7 +110,7 @@ def test_automatic_control_weight_is_scale_free():
     so scaling ``wz`` by ``c`` leaves the HHC gains unchanged.  (The registry's former rule,
     ``1e-4 x mean eig(T'T)`` whatever ``wz``, weakened the control weight ``c`` times; no stored
     result used a ``wz`` other than 1, where both rules agree.)"""
-    from hhc.controllers.hhc import optimal_gain
+    from hhc.controllers.tmatrix import optimal_gain
 
     plant, dp = plant_of(default_study().with_values({"actuators.use": "both"}))
     ctx = BuildContext(plant, dp, dp.tmatrix(), 0, "test")
@@ -123,13 +123,13 @@ def test_automatic_control_weight_is_scale_free():
 
 
 def test_each_hhc_default_has_one_value():
-    """The registry's HHC options, a bare TMatrixHHC, the design object and the robust
+    """The registry's HHC options, a bare TMatrixController, the design object and the robust
     design's defaults are the one set in hhc.defaults.HHC_DESIGN (alpha 0.5: the robust
     design)."""
     from hhc.analysis.loop_design import ROBUST_DEFAULTS
-    from hhc.controllers.hhc import HHCDesign, TMatrixHHC
+    from hhc.controllers.tmatrix import HHCDesign, TMatrixController
 
-    ctl = TMatrixHHC(np.eye(6))
+    ctl = TMatrixController(np.eye(6))
     design = HHCDesign()
     for key in ("alpha", "settle_revs", "update_every", "average"):
         want = defaults.HHC_DESIGN[key]

@@ -46,7 +46,7 @@ from hhc.analysis.uncertainty import (
     sampled_radii,
     worst_case,
 )
-from hhc.controllers.hhc import HHCDesign
+from hhc.controllers.tmatrix import HHCDesign
 from hhc.core.discrete import discretize
 from hhc.core.plant import make_plant
 from hhc.errors import InputError

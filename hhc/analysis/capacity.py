@@ -21,8 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from hhc import defaults
-from hhc.controllers.hhc import HHCWeights
 from hhc.controllers.limiters import actuator_groups
+from hhc.controllers.tmatrix import HHCWeights
 from hhc.core.disturbance import HubDisturbance
 from hhc.errors import InputError
 

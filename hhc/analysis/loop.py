@@ -1,6 +1,6 @@
 """Exact per-update map of the lifted sampled-data HHC loop, and its robustness to T-matrix error.
 
-The quasi-static HHC theory (:func:`hhc.controllers.hhc.update_map`) treats the rotor as the
+The quasi-static HHC theory (:func:`hhc.controllers.tmatrix.update_map`) treats the rotor as the
 static map ``z = z0 + T u``; it holds only if the rotor and the actuators settle completely
 between two updates.  This module analyses the loop the simulation actually runs.
 
@@ -14,7 +14,7 @@ over that revolution::
 
 with ``z_r`` the measured N/rev hub-load harmonics in g units (``G`` = ``plant.g_reference``
 per cos/sin pair, as in :func:`hhc.core.simulation.simulate`).
-:class:`~hhc.controllers.hhc.TMatrixHHC` holds each command for
+:class:`~hhc.controllers.TMatrixController` holds each command for
 ``D = max(update_every, settle_revs + 1)`` revolutions (its update() timing notes), and at
 the end of the last one uses the measurement of that revolution, or with ``average`` the mean
 over the settled revolutions ``j = settle_revs .. D - 1`` of the interval (``j = 0`` is the
@@ -29,7 +29,7 @@ the interval of command ``u_k`` and ``S_j = sum_{i<j} Phi_rev^i``::
 so the per-update map of ``[xi; u]`` is ``M = [[A, B], [-alpha K Cx, I - alpha (K Cu + Ku)]]``
 (:class:`UpdateMap`); the loop converges iff ``rho(M) < 1`` and the error contracts by
 ``rho(M)`` per update, ``rho(M)^(1/D)`` per revolution.  ``K, Ku`` are the gains of
-:func:`~hhc.controllers.hhc.optimal_gain` on the controller's model ``T_hat`` (any model error).
+:func:`~hhc.controllers.tmatrix.optimal_gain` on the controller's model ``T_hat`` (any model error).
 The map is the same for every HHC-family controller in its linear region: fixed gain; the
 clipped HHC of :class:`hhc.controllers.limiters.ClippedHHCAllocator` while nothing clips;
 an identified HHC with its estimate frozen (probing is an exogenous input and does not change
@@ -63,7 +63,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hhc._validation import FloatArray, check_array, check_int, check_real
-from hhc.controllers.hhc import HHCDesign, TMatrixHHC, optimal_gain
+from hhc.controllers.tmatrix import HHCDesign, TMatrixController, optimal_gain
 from hhc.errors import InputError
 
 __all__ = [
@@ -211,7 +211,7 @@ def lift_plant(
     plant : DiscretePlant or any object with ``Phi_rev, L_u, Z_x, Z_u`` (per revolution, raw
         coefficient units) and ``plant.g_reference``
     settle_revs : int
-        Revolutions discarded after a command change (>= 0), as in ``TMatrixHHC``.
+        Revolutions discarded after a command change (>= 0), as in ``TMatrixController``.
     update_every : int
         Minimum revolutions between updates (>= 1).
     average : bool
@@ -406,8 +406,8 @@ def design_update_map(plant: Any, design: HHCDesign, T_hat: ArrayLike) -> Update
     return UpdateMap(lp, K, Ku, design.alpha)
 
 
-def loop_update_map(plant: Any, controller: TMatrixHHC) -> UpdateMap:
-    """The exact per-update map of a :class:`~hhc.controllers.hhc.TMatrixHHC` on ``plant``.
+def loop_update_map(plant: Any, controller: TMatrixController) -> UpdateMap:
+    """The exact per-update map of a :class:`~hhc.controllers.TMatrixController` on ``plant``.
 
     Uses the controller's current model ``T_hat`` (an identifier's estimate is taken as
     frozen), weights, ``alpha``, ``settle_revs``, ``update_every`` and ``average``.  With an
@@ -418,27 +418,27 @@ def loop_update_map(plant: Any, controller: TMatrixHHC) -> UpdateMap:
     Parameters
     ----------
     plant : DiscretePlant (or any plant with lifted maps)
-    controller : TMatrixHHC
+    controller : TMatrixController
 
     Returns
     -------
     UpdateMap
     """
-    if not isinstance(controller, TMatrixHHC):
-        raise InputError(f"controller must be a TMatrixHHC; got {type(controller).__name__}")
+    if not isinstance(controller, TMatrixController):
+        raise InputError(f"controller must be a TMatrixController; got {type(controller).__name__}")
     lp = lift_plant(plant, **controller.design.timing)
     T = check_array(controller.T_hat, "controller.T_hat", (lp.n_outputs, lp.n_inputs))
     K, Ku = optimal_gain(T, controller.weights)
     return UpdateMap(lp, K, Ku, controller.alpha)
 
 
-def loop_spectral_radius(plant: Any, controller: TMatrixHHC) -> float:
+def loop_spectral_radius(plant: Any, controller: TMatrixController) -> float:
     """Spectral radius of the exact per-update map (:func:`loop_update_map`).
 
     Parameters
     ----------
     plant : DiscretePlant (or any plant with lifted maps)
-    controller : TMatrixHHC
+    controller : TMatrixController
 
     Returns
     -------

@@ -1,6 +1,6 @@
 """Robust HHC design: relaxation, settle time and control weighting against T-matrix error.
 
-:func:`robust_design` picks the design (:class:`~hhc.controllers.hhc.HHCDesign`: ``alpha``,
+:func:`robust_design` picks the design (:class:`~hhc.controllers.tmatrix.HHCDesign`: ``alpha``,
 ``settle_revs``, ``update_every``, ``average``, relative ``wu``) that minimises the worst-case
 *per-revolution* contraction ``rho^(1/D)`` of the exact lifted loop
 (:mod:`hhc.analysis.loop`) over a declared :class:`~hhc.analysis.robustness.ModelUncertainty`, for
@@ -57,7 +57,7 @@ from hhc.analysis.robustness import (
     model_stack,
     worst_case_radius,
 )
-from hhc.controllers.hhc import HHCDesign
+from hhc.controllers.tmatrix import HHCDesign
 from hhc.errors import InputError
 
 __all__ = [

@@ -21,7 +21,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from hhc.controllers.hhc import HHCWeights, update_map
+from hhc.controllers.tmatrix import HHCWeights, update_map
 from hhc.conventions import tmatrix_from_response
 from hhc.models import FlightCondition, build_model, rotor_structure
 from hhc.models.ltp import floquet_multipliers

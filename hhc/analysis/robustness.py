@@ -52,7 +52,7 @@ from hhc.analysis.loop import (
     steady_tmatrix,
     update_matrix,
 )
-from hhc.controllers.hhc import HHCDesign
+from hhc.controllers.tmatrix import HHCDesign
 from hhc.errors import InputError
 
 __all__ = [

@@ -115,7 +115,7 @@ from numpy.typing import ArrayLike, NDArray
 from hhc._validation import FloatArray, check_int, check_real
 from hhc.analysis.loop import LiftedLoopPlant, lift_plant, steady_tmatrix
 from hhc.analysis.robustness import model_gains
-from hhc.controllers.hhc import HHCDesign
+from hhc.controllers.tmatrix import HHCDesign
 from hhc.errors import InputError
 
 __all__ = [

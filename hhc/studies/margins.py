@@ -35,7 +35,7 @@ from hhc.analysis.robustness import (
     worst_case_radius,
 )
 from hhc.analysis.uncertainty import UncertaintySet, analyze_uncertainty
-from hhc.controllers.hhc import HHCDesign, TMatrixHHC
+from hhc.controllers.tmatrix import HHCDesign, TMatrixController
 from hhc.errors import ScenarioError
 
 from .scenario import Scenario, build, plant_of
@@ -55,7 +55,7 @@ class ActuatorMargins:
     actuators : str
         The actuator set.
     design : dict
-        The controller's design (:meth:`hhc.controllers.hhc.HHCDesign.as_dict`).
+        The controller's design (:meth:`hhc.controllers.tmatrix.HHCDesign.as_dict`).
     loop_radius : float
         Radius per update of the controller as built, on the simulated plant.
     margins : hhc.analysis.robustness.ConvergenceMargins
@@ -184,7 +184,7 @@ def margins(
         s = scenario.with_values({"actuators.use": act}) if act != scenario.actuators else scenario
         _, dp = plant_of(s)
         ctl = build(s).controller
-        if not isinstance(ctl, TMatrixHHC):
+        if not isinstance(ctl, TMatrixController):
             raise ScenarioError(f"{s.source}: the controller is not a T-matrix HHC")
         design = HHCDesign.of(ctl)
         T = steady_tmatrix(dp)

@@ -19,9 +19,9 @@ from hhc._archive import Archived, plain
 from hhc._limits import check_memory
 from hhc._threads import single_threaded
 from hhc.analysis.loop import loop_spectral_radius
-from hhc.controllers.hhc import TMatrixHHC
 from hhc.controllers.limiters import ClippedHHCAllocator, actuator_groups, group_peaks
 from hhc.controllers.registry import entry
+from hhc.controllers.tmatrix import TMatrixController
 from hhc.core.results import SimulationResult
 from hhc.core.simulation import run_bytes, simulate
 from hhc.core.steady import steady_blade_outputs
@@ -187,7 +187,7 @@ def _radius(f, *args) -> float | None:
 def _loop_radius(controller, dp) -> float | None:
     """The exact per-update radius of a T-matrix HHC's loop on the simulated plant ``dp``
     (:func:`hhc.analysis.loop.loop_spectral_radius`), ``None`` for other controllers."""
-    if not isinstance(controller, TMatrixHHC):
+    if not isinstance(controller, TMatrixController):
         return None
     return _radius(loop_spectral_radius, dp, controller)
 

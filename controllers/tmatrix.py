@@ -57,7 +57,7 @@ from .identification import ProbingSignal
 __all__ = [
     "HHCDesign",
     "HHCWeights",
-    "TMatrixHHC",
+    "TMatrixController",
     "automatic_wu",
     "fixed_point",
     "hessian",
@@ -663,7 +663,7 @@ def automatic_wu(T: ArrayLike, wz: ArrayLike = _DEFAULT["wz"]) -> float:
 class HHCDesign:
     """An HHC design: relaxation, timing and the rule that sets the weights from a model.
 
-    The one set of T-matrix HHC parameters: :class:`TMatrixHHC` holds one (:attr:`design`),
+    The one set of T-matrix HHC parameters: :class:`TMatrixController` holds one (:attr:`design`),
     the registry's HHC options build one, and the loop analysis (:mod:`hhc.analysis.loop`)
     and the robust design (:mod:`hhc.analysis.loop_design`) take one.  Defaults:
     :data:`hhc.defaults.HHC_DESIGN`.
@@ -717,20 +717,22 @@ class HHCDesign:
         object.__setattr__(self, "wdu", w.Wdu)
 
     @classmethod
-    def of(cls, controller: TMatrixHHC) -> HHCDesign:
+    def of(cls, controller: TMatrixController) -> HHCDesign:
         """The design of an existing controller (its weights absolute).
 
         Parameters
         ----------
-        controller : TMatrixHHC
+        controller : TMatrixController
             The controller.
 
         Returns
         -------
         HHCDesign
         """
-        if not isinstance(controller, TMatrixHHC):
-            raise InputError(f"controller must be a TMatrixHHC; got {type(controller).__name__}")
+        if not isinstance(controller, TMatrixController):
+            raise InputError(
+                f"controller must be a TMatrixController; got {type(controller).__name__}"
+            )
         return controller.design
 
     @property
@@ -785,21 +787,21 @@ class HHCDesign:
         wu = defaults.WIDE_T_WU if self.relative else automatic_wu(T, self.wz)
         return self.replace(wu=wu)
 
-    def controller(self, T_hat: ArrayLike, **options: Any) -> TMatrixHHC:
-        """A :class:`TMatrixHHC` with this design on the model ``T_hat``.
+    def controller(self, T_hat: ArrayLike, **options: Any) -> TMatrixController:
+        """A :class:`TMatrixController` with this design on the model ``T_hat``.
 
         Parameters
         ----------
         T_hat : array_like, shape (2p, 2m)
             Controller model (g units per degree).
         **options
-            Further keywords of ``TMatrixHHC`` (``allocator``, ``identifier``, ``u0``, ...).
+            Further keywords of ``TMatrixController`` (``allocator``, ``identifier``, ``u0``, ...).
 
         Returns
         -------
-        TMatrixHHC
+        TMatrixController
         """
-        return TMatrixHHC(
+        return TMatrixController(
             T_hat, weights=self.weights(T_hat), alpha=self.alpha, **self.timing, **options
         )
 
@@ -838,7 +840,7 @@ class HHCDesign:
 # ----------------------------------------------------------------------------------------------
 # controller
 # ----------------------------------------------------------------------------------------------
-class TMatrixHHC(HarmonicController):
+class TMatrixController(HarmonicController):
     """Discrete T-matrix HHC with optional online identification and external allocation.
 
     Parameters
