@@ -552,7 +552,7 @@ class PerElementUncertainty(UncertaintySet):
 @dataclass(frozen=True)
 class UniformUncertainty(UncertaintySet):
     """One phase and one gain for the whole model, ``T_hat = g e^{j phi} T`` (today's set of
-    :class:`hhc.analysis.loop.ModelUncertainty` without its additive part).
+    :class:`hhc.analysis.robustness.ModelUncertainty` without its additive part).
 
     Parameters of a model: ``(phi [deg], g)``.
 
