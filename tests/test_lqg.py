@@ -368,3 +368,27 @@ def test_unstabilizable_designs_are_reported(servoflap_plant):
     with pytest.raises(DesignError, match="transmission zero at the internal-model"):
         LQGController(rank_deficient)
     assert issubclass(DesignError, ValueError)
+
+
+def test_riccati_solutions_are_python_controls():
+    """The LQG solves its two Riccati equations with scipy (no python-control import at run
+    time); the gains and poles are those of ``control.lqr`` and ``control.lqe`` (G = I), on a
+    random stabilizable and detectable system, to round-off."""
+    import control
+
+    from hhc.controllers import lqg
+
+    rng = np.random.default_rng(7)
+    n, m, p = 6, 2, 3
+    A = rng.standard_normal((n, n)) - 2.0 * np.eye(n)
+    B, C = rng.standard_normal((n, m)), rng.standard_normal((p, n))
+    Q, R = np.eye(n), np.diag([1.0, 2.0])
+    K, poles = lqg._lqr(A, B, Q, R)
+    K_ref, _, E_ref = control.lqr(A, B, Q, R)
+    np.testing.assert_allclose(K, K_ref, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(np.sort_complex(poles), np.sort_complex(E_ref), rtol=1e-9)
+    QN, RN = np.diag(rng.uniform(0.5, 2.0, n)), np.diag([0.1, 0.2, 0.3])
+    L, est = lqg._lqe(A, C, QN, RN)
+    L_ref, _, F_ref = control.lqe(A, np.eye(n), C, QN, RN)
+    np.testing.assert_allclose(L, L_ref, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(np.sort_complex(est), np.sort_complex(F_ref), rtol=1e-9)
