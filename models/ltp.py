@@ -80,6 +80,7 @@ __all__ = [
     "FloquetResult",
     "LTPMatrices",
     "LTPRotor",
+    "SharedBlock",
     "TransitionMaps",
     "blade_outputs",
     "blade_response",
@@ -444,6 +445,177 @@ class TransitionMaps:
     fourier_tail: float
 
 
+class SharedBlock:
+    """The leading block of x' = A(psi) x + E(psi) v that several systems share, so that its
+    part of every sub-step map is computed once (a sweep's periodic plants over flap spans).
+
+    The states ``states`` (S) and the input columns ``inputs`` (indices into v) must span an
+    upper block: A[F, S] = 0 and E[F, inputs] = 0 for the other states F, and A[S, S] and
+    E[S, inputs] must be the same in every system that uses the block (for a rotor with
+    actuators: the rotor, the swashplate servo and the airload, which do not depend on the
+    servoflap; the flap actuators' states and commands are the rest).  The sub-step maps of
+    the shared columns are then those of the S-system alone (computed at the first use and
+    kept, per sub-step and sample count), and only the remaining columns are integrated per
+    system (:func:`transition_maps` with ``shared=``): the same sixth-order Magnus step, the
+    exponential's remaining columns from its block-triangular structure.  A system whose
+    shared block differs from the first one's (relative 1e-13) is integrated in full, so the
+    maps never depend on which system came first.
+
+    Parameters
+    ----------
+    states, inputs : sequence of int
+        S (state indices) and the shared input columns (indices into v).
+    """
+
+    #: relative difference of a system's shared block that falls back to the full integration
+    MATCH_RTOL = 1e-13
+
+    def __init__(self, states, inputs) -> None:
+        self.states = np.asarray(states, dtype=int)
+        self.inputs = np.asarray(inputs, dtype=int)
+        self._memo: dict = {}
+        self.hits = 0
+        self.misses = 0
+
+    def columns(self, n: int, nq: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(shared generator columns, other columns, other states) of an n-state system with
+        nq = n + q generator columns."""
+        cS = np.concatenate([self.states, n + self.inputs])
+        rest = np.setdiff1d(np.arange(nq), cS)
+        return cS, rest, np.setdiff1d(np.arange(n), self.states)
+
+    def _shared(self, key, GS: np.ndarray, hs: float, full: np.ndarray | None):
+        """The S-system's Magnus terms and the shared columns of the sub-step maps for
+        sub-step hs at the nodes of ``key``: kept from the first system, whose own full maps
+        ``full`` give the shared columns (so the first system's maps are exactly its unshared
+        ones); None if ``GS`` is not the block kept, or nothing is kept and ``full`` is None."""
+        memo = self._memo.get(key)
+        if memo is None:
+            if full is None:
+                return None
+            nS = self.states.size
+            A1, A2, A3 = (hs * GS[:, i] for i in range(3))
+            a1 = A2
+            a2 = (math.sqrt(15.0) / 3.0) * (A3 - A1)
+            a3 = (10.0 / 3.0) * (A3 - 2.0 * A2 + A1)
+            C1 = _commutator(a1, a2, nS)
+            C2 = -_commutator(a1, 2.0 * a3 + C1, nS) / 60.0
+            Om = a1 + a3 / 12.0 + _commutator(-20.0 * a1 - a3 + C1, a2 + C2, nS) / 240.0
+            cS = np.concatenate([self.states, full.shape[1] + self.inputs])
+            fS = full[:, self.states][:, :, cS]
+            memo = (GS, C1[..., :nS], C2[..., :nS], Om[..., :nS], fS)
+            self._memo[key] = memo
+            self.misses += 1
+            return memo
+        scale = max(float(np.abs(memo[0]).max()), 1e-300)
+        if memo[0].shape != GS.shape or np.abs(memo[0] - GS).max() > self.MATCH_RTOL * scale:
+            return None
+        self.hits += 1
+        return memo
+
+    def squarings(self, key, X: np.ndarray, sq: int) -> list[np.ndarray]:
+        """expm(X / 2^k) for k = sq .. 1 (the left factors of the squarings of
+        :func:`_split_magnus6_maps`), from a Taylor series at 2^-sq and squaring; kept."""
+        got = self._memo.get((key, "levels", sq))
+        if got is None:
+            c = 0.5**sq
+            J, term = 1, 0.5
+            while term > 1e-18:
+                J += 1
+                term *= 0.5 / J
+            nS = X.shape[-1]
+            I = np.eye(nS)
+            E = np.broadcast_to(I, X.shape).copy()
+            for j in range(J, 0, -1):
+                E = I + (X * c) @ E / j
+            got = []
+            for _ in range(sq):
+                got.append(E)
+                E = E @ E
+            self._memo[(key, "levels", sq)] = got
+        return got
+
+
+def _split_magnus6_maps(G: np.ndarray, hs: float, n: int, shared: SharedBlock, key):
+    """:func:`_magnus6_maps` of the generator top rows ``G`` (S, 3, n, n + q) with the shared
+    block's columns from ``shared`` and the rest integrated here; None if the block does not
+    match or the remaining columns' exponential would need scaling (then integrate in full).
+
+    The Magnus terms are linear combinations and commutators [X, Y] = X_A Y - Y_A X, so a
+    column block of Omega needs only the state part of the terms and that block; with the
+    states ordered [S, F], Omega = [[X, Y], [0, Z]] (X the S-system's, Y and Z the remaining
+    columns' rows S and F) and expm(Omega) = [[e^X, W], [0, e^Z]], whose remaining columns
+    [W; e^Z] follow from the Taylor series in Horner form,
+    R <- I + Omega R / j (j = J .. 1): W <- (X W + Y R_Z) / j, R_Z <- I + Z R_Z / j, with J
+    terms for a relative truncation error below 1e-18 (|X|_1, |Z|_1 <= 1)."""
+    S, _, _, nq = G.shape
+    sS = shared.states
+    cS, cF, sF = shared.columns(n, nq)
+    GS = G[:, :, sS][..., cS]
+    if key not in shared._memo:
+        # the first system: its own full maps, and the shared block kept from them
+        full = _magnus6_maps(G, hs, n)
+        shared._shared(key, GS, hs, full)
+        return full
+    memo = shared._shared(key, GS, hs, None)
+    if memo is None:
+        return None
+    _, C1S, C2S, XS, fS = memo
+    nS, nF, nsF = sS.size, cF.size, sF.size
+    A1, A2, A3 = (hs * G[:, i] for i in range(3))
+    a1 = A2
+    a2 = (math.sqrt(15.0) / 3.0) * (A3 - A1)
+    a3 = (10.0 / 3.0) * (A3 - 2.0 * A2 + A1)
+
+    def state_part(shared_cols, rest_cols):
+        out = np.zeros((S, n, n))
+        out[:, sS[:, None], sS[None, :]] = shared_cols
+        out[:, :, sF] = rest_cols[:, :, :nsF]  # cF lists the F states first
+        return out
+
+    def comm(XA, XF, YA, YF):
+        return XA @ YF - YA @ XF
+
+    a1A, a2A, a3A = a1[..., :n], a2[..., :n], a3[..., :n]
+    a1F, a2F, a3F = a1[..., cF], a2[..., cF], a3[..., cF]
+    C1F = comm(a1A, a1F, a2A, a2F)
+    C1A = state_part(C1S, C1F)
+    C2F = -comm(a1A, a1F, 2.0 * a3A + C1A, 2.0 * a3F + C1F) / 60.0
+    C2A = state_part(C2S, C2F)
+    XfA, XfF = -20.0 * a1A - a3A + C1A, -20.0 * a1F - a3F + C1F
+    YfA, YfF = a2A + C2A, a2F + C2F
+    OmF = a1F + a3F / 12.0 + comm(XfA, XfF, YfA, YfF) / 240.0  # (S, n, nF)
+    Y = OmF[:, sS]
+    Z = np.zeros((S, nF, nF))
+    Z[:, :nsF] = OmF[:, sF]
+    # scaling and squaring: Omega / 2^s has |.|_1 <= 1/2; the S-system's exponentials at the
+    # squaring levels are the shared block's
+    theta = max(float(np.abs(XS).sum(axis=1).max()), float(np.abs(Z).sum(axis=1).max()))
+    sq = max(0, math.ceil(math.log2(max(theta, 1e-300) / 0.5)))
+    if sq > 20:
+        return None
+    levels = shared.squarings(key, XS, sq)
+    c = 0.5**sq
+    J, term = 1, 0.5
+    while term > 1e-18:
+        J += 1
+        term *= 0.5 / J
+    Xs, Ys, Zs = XS * c, Y * c, Z * c
+    W = np.zeros((S, nS, nF))
+    RZ = np.broadcast_to(np.eye(nF), (S, nF, nF)).copy()
+    for j in range(J, 0, -1):
+        W = (Xs @ W + Ys @ RZ) / j
+        RZ = np.eye(nF) + (Zs @ RZ) / j
+    for E in levels:  # [[E, W], [0, R]]^2 = [[E^2, E W + W R], [0, R^2]]
+        W = E @ W + W @ RZ
+        RZ = RZ @ RZ
+    f = np.zeros((S, n, nq))
+    f[:, sS[:, None], cS[None, :]] = fS
+    f[:, sS[:, None], cF[None, :]] = W
+    f[:, sF[:, None], cF[None, :]] = RZ[:, :nsF]
+    return f
+
+
 def _commutator(X: np.ndarray, Y: np.ndarray, n: int) -> np.ndarray:
     """Top block rows of [X, Y] for augmented generators [[X_A, X_E], [0, 0]] given by their
     top rows (..., n, n + q): [X, Y]_top = X_A Y_top - Y_A X_top."""
@@ -528,6 +700,7 @@ def transition_maps(
     substeps: int | None = None,
     n_samples: int | None = None,
     spectral_radius: float | None = None,
+    shared: SharedBlock | None = None,
 ) -> TransitionMaps:
     """Step maps of the periodic system x' = A(psi) x + E(psi) v over K = ``steps_per_rev``
     steps of h = 2 pi / K per revolution, v held constant over each step.
@@ -554,6 +727,10 @@ def transition_maps(
         accuracy checks then only report, they do not refine).
     spectral_radius : float, optional
         max |eig A| [per rev] if known (sets the default sub-step).
+    shared : SharedBlock, optional
+        A leading block this system shares with others: its part of the sub-step maps is
+        computed once and kept in ``shared`` (the results equal the full integration's to
+        round-off, the accuracy checks and refinements are the same).
 
     Returns
     -------
@@ -585,7 +762,7 @@ def transition_maps(
     m = substeps if substeps is not None else max(1, math.ceil(h * spectral_radius / _THETA))
     M = Nsym * math.ceil((n_samples if n_samples is not None else 27) / Nsym)
     for _ in range(10):
-        coef_f, f, tail_f, est = _substep_series(generator, n, h / m, M, permutation, Nsym)
+        coef_f, f, tail_f, est = _substep_series(generator, n, h / m, M, permutation, Nsym, shared)
         est *= m
         if tail_f > 0.1 * tol and n_samples is None:
             M *= 2
@@ -647,7 +824,7 @@ def _compose(Fa, Fb, n):
     return out
 
 
-def _substep_series(generator, n, hs, M, perm, Nsym):
+def _substep_series(generator, n, hs, M, perm, Nsym, shared=None):
     """Sub-step maps at the first M / Nsym of M equispaced start azimuths (sixth-order
     Magnus), the Fourier coefficients of the sub-step map, their relative tail, and the
     Richardson estimate of one sub-step's relative error (one Magnus step of 2 hs against two
@@ -660,8 +837,13 @@ def _substep_series(generator, n, hs, M, perm, Nsym):
     G = generator(nodes)
     nq = G.shape[-1]
     G = G.reshape(2 * Mc, 3, n, nq)
-    f = _magnus6_maps(G[:Mc], hs, n)
-    f2 = _magnus6_maps(G[Mc:], 2.0 * hs, n)
+    f = f2 = None
+    if shared is not None:
+        f = _split_magnus6_maps(G[:Mc], hs, n, shared, (M, hs, 1))
+        f2 = None if f is None else _split_magnus6_maps(G[Mc:], 2.0 * hs, n, shared, (M, hs, 2))
+    if f is None or f2 is None:
+        f = _magnus6_maps(G[:Mc], hs, n)
+        f2 = _magnus6_maps(G[Mc:], 2.0 * hs, n)
     coef, tail = _symmetric_fourier(f, perm, Nsym, n)
     P = (coef.shape[0] - 1) // 2
     two = _compose(_series(coef, t0 + hs, P, f.shape[1:]), f, n)

@@ -36,7 +36,7 @@ from hhc.core.harmonics import analyzer_matrix
 from hhc.core.periodic import PeriodicPlant
 from hhc.core.plant import Plant, output_scale, time_rate
 from hhc.errors import InputError, ModelError
-from hhc.models.ltp import transition_maps
+from hhc.models.ltp import SharedBlock, transition_maps
 
 __all__ = [
     "DiscretePlant",
@@ -44,6 +44,7 @@ __all__ = [
     "discretize",
     "lifted_bytes",
     "lifted_maps",
+    "shared_block",
     "zoh",
 ]
 
@@ -478,6 +479,7 @@ def discretize(
     tol: float = 1e-10,
     exact_commands: bool = False,
     symmetry: bool = True,
+    shared: SharedBlock | None = None,
 ) -> DiscretePlant:
     """Exact discretization and the per-revolution lifted maps of an LTI or a periodic plant.
 
@@ -506,6 +508,11 @@ def discretize(
     symmetry : bool, optional
         Periodic plant: use the blade symmetry (integrate 1/N of the Fourier samples, the rest
         by permutation); ``False`` integrates them all (a check).
+    shared : hhc.models.ltp.SharedBlock, optional
+        Periodic plant: the part of the per-step maps it shares with other plants of the same
+        rotor, flight condition and swashplate servo (:func:`shared_block`, e.g. the plants of
+        a sweep over flap spans), computed by the first and kept; the maps equal the unshared
+        ones to round-off.
 
     Returns
     -------
@@ -529,7 +536,7 @@ def discretize(
         )
     K = int(steps_per_rev)
     if isinstance(plant, PeriodicPlant):
-        return _discretize_periodic(plant, K, tol, exact_commands, symmetry)
+        return _discretize_periodic(plant, K, tol, exact_commands, symmetry, shared)
     if exact_commands:
         raise InputError("exact_commands=True is for a PeriodicPlant (an LTI plant's are exact)")
     h = 2 * math.pi / K
@@ -663,8 +670,43 @@ def lifted_maps(plant, Phi, Gamma, C, D, G_air, D_alpha, G_cmd=None) -> dict:
     return maps
 
 
+def shared_block(plant: PeriodicPlant) -> SharedBlock | None:
+    """The block of a periodic plant's step maps that does not depend on its servoflaps: the
+    rotor's states and the swashplate servo's states and commands, and the airload (the
+    rotor's A(psi) and its root-pitch and airload inputs do not depend on the flaps; the flap
+    actuators' states and commands are the rest).  Pass it to :func:`discretize` as
+    ``shared=`` for every plant of one rotor, flight condition, inflow model and swashplate
+    servo, and the block is integrated once.
+
+    Parameters
+    ----------
+    plant : hhc.core.periodic.PeriodicPlant
+        A plant with a swashplate and at least one servoflap group.
+
+    Returns
+    -------
+    hhc.models.ltp.SharedBlock or None
+        None if the plant has no swashplate or no flap (nothing to share).
+    """
+    if not isinstance(plant, PeriodicPlant):
+        raise InputError(f"shared_block needs a PeriodicPlant; got {type(plant).__name__}")
+    names = [g.name for g in plant.groups]
+    if "swashplate" not in names or len(names) < 2:
+        return None
+    i = names.index("swashplate")
+    nz, m = plant.n_rotor_states, plant.n_inputs
+    states = np.r_[np.arange(nz), nz + 6 * i + np.arange(6)]
+    inputs = np.r_[np.asarray(plant.groups[i].index), m + np.arange(6)]
+    return SharedBlock(states, inputs)
+
+
 def _discretize_periodic(
-    pplant: PeriodicPlant, K: int, tol: float, exact_commands: bool, symmetry: bool
+    pplant: PeriodicPlant,
+    K: int,
+    tol: float,
+    exact_commands: bool,
+    symmetry: bool,
+    shared: SharedBlock | None = None,
 ) -> PeriodicDiscretePlant:
     """:func:`discretize` of a periodic plant (arguments checked there)."""
     N = pplant.harmonic
@@ -696,6 +738,7 @@ def _discretize_periodic(
         permutation=pplant.permutation() if symmetry else None,
         symmetry=pplant.n_blades,
         tol=tol,
+        shared=shared,
     )
     Phi_j = tm.Phi
     Gamma_j = tm.Gamma[:, :, :m]

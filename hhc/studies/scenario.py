@@ -780,7 +780,7 @@ def _discrete_plant(
     which set was asked for first."""
     # the discretization and the periodic rotor are imported by the first build (~1 s): reading
     # and validating a scenario (``hhc init``, the format reference) does not need them
-    from hhc.core.discrete import discretize
+    from hhc.core.discrete import discretize, shared_block
     from hhc.core.periodic import PeriodicPlant
 
     if actuators != "both":
@@ -793,9 +793,27 @@ def _discrete_plant(
         return plant, actuator_subset(full_dp, plant)
     rotor = _rotor_model(rotor_key, flight, flaps, inflow)
     plant = make_plant(rotor, actuators="both", swashplate=swashplate, servoflap=servoflap)
-    if model == "periodic":
-        plant = PeriodicPlant.of(plant)
-    return plant, discretize(plant, steps)
+    if model != "periodic":
+        return plant, discretize(plant, steps)
+    plant = PeriodicPlant.of(plant)
+    block = shared_block(plant)
+    if block is not None:
+        # every flap span of this rotor, flight condition and swashplate servo shares the
+        # rotor's and the swashplate's part of the step maps (computed by the first)
+        block = _shared_block(
+            rotor_key, flight, inflow, swashplate, steps, tuple(block.states), tuple(block.inputs)
+        )
+    return plant, discretize(plant, steps, shared=block)
+
+
+@functools.lru_cache(maxsize=16)
+def _shared_block(rotor_key, flight, inflow, swashplate, steps, states, inputs):
+    """The flap-independent block of the periodic plants' step maps of one rotor, flight
+    condition, inflow model, swashplate servo and step count (:func:`hhc.core.discrete.
+    shared_block`), kept for every flap span a sweep asks for."""
+    from hhc.models.ltp import SharedBlock
+
+    return SharedBlock(states, inputs)
 
 
 def _plant(scenario: Scenario, model: str):
