@@ -458,8 +458,9 @@ class SharedBlock:
     kept, per sub-step and sample count), and only the remaining columns are integrated per
     system (:func:`transition_maps` with ``shared=``): the same sixth-order Magnus step, the
     exponential's remaining columns from its block-triangular structure.  A system whose
-    shared block differs from the first one's (relative 1e-13) is integrated in full, so the
-    maps never depend on which system came first.
+    shared block differs from the seeding one's (relative 1e-13) is integrated in full, and so
+    is a system that takes a sub-step the seeding system did not (after :attr:`seeding` is
+    cleared), so a system's maps depend only on its own and the seeding system's.
 
     Parameters
     ----------
@@ -474,6 +475,10 @@ class SharedBlock:
         self.states = np.asarray(states, dtype=int)
         self.inputs = np.asarray(inputs, dtype=int)
         self._memo: dict = {}
+        #: while True, a system that reaches a sub-step not yet kept is integrated in full and
+        #: seeds it; afterwards such a system is integrated in full and seeds nothing (so the
+        #: kept block is the seeding system's whatever the order of the others)
+        self.seeding = True
         self.hits = 0
         self.misses = 0
 
@@ -491,8 +496,6 @@ class SharedBlock:
         ones); None if ``GS`` is not the block kept, or nothing is kept and ``full`` is None."""
         memo = self._memo.get(key)
         if memo is None:
-            if full is None:
-                return None
             nS = self.states.size
             A1, A2, A3 = (hs * GS[:, i] for i in range(3))
             a1 = A2
@@ -501,8 +504,7 @@ class SharedBlock:
             C1 = _commutator(a1, a2, nS)
             C2 = -_commutator(a1, 2.0 * a3 + C1, nS) / 60.0
             Om = a1 + a3 / 12.0 + _commutator(-20.0 * a1 - a3 + C1, a2 + C2, nS) / 240.0
-            cS = np.concatenate([self.states, full.shape[1] + self.inputs])
-            fS = full[:, self.states][:, :, cS]
+            fS = _augmented_expm(Om, nS) if full is None else full
             memo = (GS, C1[..., :nS], C2[..., :nS], Om[..., :nS], fS)
             self._memo[key] = memo
             self.misses += 1
@@ -516,7 +518,8 @@ class SharedBlock:
     def squarings(self, key, X: np.ndarray, sq: int) -> list[np.ndarray]:
         """expm(X / 2^k) for k = sq .. 1 (the left factors of the squarings of
         :func:`_split_magnus6_maps`), from a Taylor series at 2^-sq and squaring; kept."""
-        got = self._memo.get((key, "levels", sq))
+        lk = (key, "levels", sq, hash(X.tobytes()))
+        got = self._memo.get(lk)
         if got is None:
             c = 0.5**sq
             J, term = 1, 0.5
@@ -532,8 +535,15 @@ class SharedBlock:
             for _ in range(sq):
                 got.append(E)
                 E = E @ E
-            self._memo[(key, "levels", sq)] = got
+            self._memo[lk] = got
         return got
+
+
+def _as_index(idx: np.ndarray):
+    """A slice for a contiguous ascending index array (a view instead of a copy)."""
+    if idx.size and np.array_equal(idx, np.arange(idx[0], idx[0] + idx.size)):
+        return slice(int(idx[0]), int(idx[0]) + idx.size)
+    return idx
 
 
 def _split_magnus6_maps(G: np.ndarray, hs: float, n: int, shared: SharedBlock, key):
@@ -551,11 +561,14 @@ def _split_magnus6_maps(G: np.ndarray, hs: float, n: int, shared: SharedBlock, k
     S, _, _, nq = G.shape
     sS = shared.states
     cS, cF, sF = shared.columns(n, nq)
-    GS = G[:, :, sS][..., cS]
+    rows = _as_index(sS)
+    GS = G[:, :, rows][..., cS]
     if key not in shared._memo:
-        # the first system: its own full maps, and the shared block kept from them
+        if not shared.seeding:
+            return None  # a sub-step the seeding system did not take: integrate in full
+        # the seeding system: its own full maps, and the shared block kept from them
         full = _magnus6_maps(G, hs, n)
-        shared._shared(key, GS, hs, full)
+        shared._shared(key, GS, hs, full[:, rows][:, :, cS])
         return full
     memo = shared._shared(key, GS, hs, None)
     if memo is None:
@@ -588,27 +601,41 @@ def _split_magnus6_maps(G: np.ndarray, hs: float, n: int, shared: SharedBlock, k
     Y = OmF[:, sS]
     Z = np.zeros((S, nF, nF))
     Z[:, :nsF] = OmF[:, sF]
-    # scaling and squaring: Omega / 2^s has |.|_1 <= 1/2; the S-system's exponentials at the
-    # squaring levels are the shared block's
-    theta = max(float(np.abs(XS).sum(axis=1).max()), float(np.abs(Z).sum(axis=1).max()))
+    # Omega = [[X, Y], [0, Z]]: balanced by a diagonal similarity of powers of 2 (exact), its
+    # remaining columns e^Omega [0; I] by the Taylor series in Horner form; scaling and
+    # squaring (with the S-system's exponentials at the squaring levels, kept) only if the
+    # balanced norm exceeds 1/2
+    N = nS + nF
+    Om = np.zeros((S, N, N))
+    Om[:, :nS, :nS] = XS
+    Om[:, :nS, nS:] = Y
+    Om[:, nS:, nS:] = Z
+    _, (d, _) = scipy.linalg.matrix_balance(np.abs(Om).sum(axis=0), permute=False, separate=True)
+    Omb = Om * (d[None, :] / d[:, None])[None]
+    theta = float(np.abs(Omb).sum(axis=1).max())
     sq = max(0, math.ceil(math.log2(max(theta, 1e-300) / 0.5)))
     if sq > 20:
         return None
-    levels = shared.squarings(key, XS, sq)
     c = 0.5**sq
-    J, term = 1, 0.5
+    J, term = 1, theta * c
     while term > 1e-18:
         J += 1
-        term *= 0.5 / J
-    Xs, Ys, Zs = XS * c, Y * c, Z * c
-    W = np.zeros((S, nS, nF))
-    RZ = np.broadcast_to(np.eye(nF), (S, nF, nF)).copy()
+        term *= theta * c / J
+    Omb *= c
+    V = np.zeros((S, N, nF))
+    V[:, nS:] = np.eye(nF)
     for j in range(J, 0, -1):
-        W = (Xs @ W + Ys @ RZ) / j
-        RZ = np.eye(nF) + (Zs @ RZ) / j
-    for E in levels:  # [[E, W], [0, R]]^2 = [[E^2, E W + W R], [0, R^2]]
-        W = E @ W + W @ RZ
-        RZ = RZ @ RZ
+        V = Omb @ V / j
+        V[:, nS:] += np.eye(nF)
+    if sq:
+        dS = d[:nS]
+        W, RZ = V[:, :nS], V[:, nS:]
+        for E in shared.squarings(key, XS * (dS[None, :] / dS[:, None])[None], sq):
+            W = E @ W + W @ RZ  # [[E, W], [0, R]]^2 = [[E^2, E W + W R], [0, R^2]]
+            RZ = RZ @ RZ
+        V = np.concatenate([W, RZ], axis=1)
+    V *= (d[:, None] / d[None, nS:])[None]
+    W, RZ = V[:, :nS], V[:, nS:]
     f = np.zeros((S, n, nq))
     f[:, sS[:, None], cS[None, :]] = fS
     f[:, sS[:, None], cF[None, :]] = W

@@ -51,6 +51,8 @@ def test_shared_maps_equal_the_unshared_on_six_cases(plants):
     unshared discretization (the servoflap-only plant is cut out of the shared one)."""
     block = shared_block(plants[0])
     assert isinstance(block, SharedBlock)
+    discretize(plants[0], 64, shared=block)  # seeds the block with its own full maps
+    block.seeding = False
     for p in plants:
         shared = discretize(p, 64, shared=block)
         assert shared.maps_info["substeps"] == discretize(p, 64).maps_info["substeps"]
@@ -63,7 +65,7 @@ def test_shared_maps_equal_the_unshared_on_six_cases(plants):
             for name in MAPS:
                 assert _rel(getattr(cut, name), getattr(own, name)) < 1e-12, (acts, name)
     # the block was integrated by the first plant and reused by the other two
-    assert block.hits >= 2 * block.misses > 0
+    assert block.hits >= 3 * block.misses > 0
 
 
 def test_a_different_rotor_block_is_integrated_in_full(plants):
@@ -71,6 +73,7 @@ def test_a_different_rotor_block_is_integrated_in_full(plants):
     kept block: its maps are its own full integration's."""
     block = shared_block(plants[0])
     discretize(plants[0], 64, shared=block)
+    block.seeding = False
     other = PeriodicPlant.of(
         make_plant(
             build_model(rotor_structure("ch47-model"), FlightCondition(mu=0.3), flaps=[SPANS[0]]),

@@ -33,7 +33,7 @@ from hhc._validation import check_int, check_real
 from hhc.controllers.registry import entry as controller_entry
 from hhc.errors import HHCError, InputError, RunError, ScenarioError
 
-from .scenario import Scenario, rotor_key, structure_of
+from .scenario import Scenario, rotor_key, share_step_maps, structure_of
 
 __all__ = ["DASK_SCHEMES", "WarmUp", "chunks", "run_tasks", "shutdown_workers", "warm_spec"]
 
@@ -218,6 +218,32 @@ def _share_key(scenario: Scenario) -> tuple:
     )
 
 
+def _family_key(scenario: Scenario) -> tuple:
+    """Cases with equal keys differ at most in their flaps and actuator set: their periodic
+    plants share the flap-independent step maps (:func:`share_step_maps`)."""
+    sc = scenario
+    return (
+        sc.rotor,
+        sc.flight,
+        sc.inflow,
+        sc.swashplate,
+        sc.servoflap,
+        sc.steps_per_rev,
+        sc.simulated_model,
+        sc.design_model,
+    )
+
+
+def shares_maps(tasks: Sequence[tuple]) -> bool:
+    """Whether the periodic plants of the tasks should share their flap-independent step maps:
+    some cases of one rotor and flight condition differ in their flaps (a sweep over flap
+    spans).  The same answer for every chunking, so every worker runs a case the same way."""
+    flaps: dict[tuple, set] = {}
+    for task in tasks:
+        flaps.setdefault(_family_key(task[0]), set()).add(task[0].flaps)
+    return any(len(f) > 1 for f in flaps.values())
+
+
 def chunks(tasks: Sequence[tuple], parts: int) -> list[list[tuple]]:
     """The tasks (argument tuples whose first entry is the case's scenario) grouped by the
     plant their scenarios share, each group split into chunks of at most
@@ -238,13 +264,34 @@ def chunks(tasks: Sequence[tuple], parts: int) -> list[list[tuple]]:
     for task in tasks:
         groups.setdefault(_share_key(task[0]), []).append(task)
     size = max(1, math.ceil(len(tasks) / max(parts, 1)))
-    out = [g[k : k + size] for g in groups.values() for k in range(0, len(g), size)]
+    # the plant groups of one family (flap spans of one rotor and flight condition) fill a
+    # chunk together, so that a worker integrates their shared step maps once
+    families: dict[tuple, list[list[tuple]]] = {}
+    for g in groups.values():
+        families.setdefault(_family_key(g[0][0]), []).append(g)
+    out: list[list[tuple]] = []
+    for fam in families.values():
+        cur: list[tuple] = []
+        for g in fam:
+            if cur and len(cur) + len(g) > size:
+                out.append(cur)
+                cur = []
+            for k in range(0, len(g), size):
+                piece = g[k : k + size]
+                if len(piece) == size:
+                    out.append(piece)
+                else:
+                    cur = cur + piece
+        if cur:
+            out.append(cur)
     return sorted(out, key=len, reverse=True)
 
 
-def _run_chunk(run: Callable, chunk: Sequence[tuple]) -> list:
-    """``run(*task)`` for each task of ``chunk``, in order: what a worker executes."""
-    return [run(*task) for task in chunk]
+def _run_chunk(run: Callable, chunk: Sequence[tuple], share: bool = False) -> list:
+    """``run(*task)`` for each task of ``chunk``, in order: what a worker executes (sharing
+    the periodic plants' flap-independent step maps if ``share``, :func:`shares_maps`)."""
+    with share_step_maps(share):
+        return [run(*task) for task in chunk]
 
 
 # -- local processes -------------------------------------------------------------------------
@@ -312,7 +359,8 @@ def _run_processes(run, parts, workers: int, spec: WarmUp, bar) -> list:
     out: list = []
     futs = []
     try:
-        futs = [pool.submit(_run_chunk, run, c) for c in parts]
+        share = shares_maps([t for c in parts for t in c])
+        futs = [pool.submit(_run_chunk, run, c, share) for c in parts]
         for f in as_completed(futs):
             for item in f.result():
                 out.append(item)
@@ -391,7 +439,7 @@ def run_tasks(
         bar = _Progress(len(tasks), progress, f"dask {address}")
         out = dask_executor.run_chunks(
             functools.partial(chunks, tasks),
-            functools.partial(_run_chunk, run),
+            functools.partial(_run_chunk, run, share=shares_maps(tasks)),
             functools.partial(_warm_worker, spec),
             repr(spec),
             address,
@@ -408,12 +456,13 @@ def run_tasks(
     if n <= 1:
         bar = _Progress(len(tasks), progress, "serial")
         out = []
-        for chunk in chunks(tasks, 1):
-            for task in chunk:
-                out.append(run(*task))
-                bar.step()
-                if stop is not None and stop(out[-1]):
-                    return out, "serial", 1
+        with share_step_maps(shares_maps(tasks)):
+            for chunk in chunks(tasks, 1):
+                for task in chunk:
+                    out.append(run(*task))
+                    bar.step()
+                    if stop is not None and stop(out[-1]):
+                        return out, "serial", 1
         return out, "serial", 1
     bar = _Progress(len(tasks), progress, f"{n} processes")
     return _run_processes(run, chunks(tasks, 2 * n), n, spec, bar), "processes", n

@@ -15,10 +15,12 @@ file, the section and key, and the allowed values.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import dataclasses
 import functools
 import math
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, NamedTuple, cast
@@ -49,6 +51,7 @@ __all__ = [
     "load_scenario",
     "rotor_key",
     "scenario_from_dict",
+    "share_step_maps",
     "structure_of",
 ]
 
@@ -766,9 +769,39 @@ def _rotor_model(rotor_key, flight, flaps, inflow):
     return build_model(structure_of(rotor_key), flight, flaps=flaps, inflow=inflow)
 
 
+#: whether the periodic plants of one rotor and flight condition share their flap-independent
+#: step maps (:func:`share_step_maps`)
+_SHARE_STEP_MAPS: contextvars.ContextVar[bool] = contextvars.ContextVar(
+    "share_step_maps", default=False
+)
+
+
+@contextlib.contextmanager
+def share_step_maps(enabled: bool = True) -> Iterator[None]:
+    """Within the block, the periodic plants of one rotor, flight condition, inflow model,
+    swashplate servo and step count share the part of their step maps that does not depend on
+    the servoflap (:func:`hhc.core.discrete.shared_block`): what a sweep over flap spans uses.
+
+    The shared part is taken from the plant with the rotor file's own flaps (built first, its
+    maps its own full integration), so a case's maps depend neither on the order of the cases
+    nor on which worker runs them; they equal the unshared maps to round-off, and the plants
+    built inside the block are cached apart from those built outside it.
+
+    Parameters
+    ----------
+    enabled : bool
+        ``False`` turns the sharing off inside the block.
+    """
+    token = _SHARE_STEP_MAPS.set(bool(enabled))
+    try:
+        yield
+    finally:
+        _SHARE_STEP_MAPS.reset(token)
+
+
 @functools.lru_cache(maxsize=64)
 def _discrete_plant(
-    rotor_key, flight, flaps, inflow, actuators, swashplate, servoflap, steps, model
+    rotor_key, flight, flaps, inflow, actuators, swashplate, servoflap, steps, model, share=False
 ):
     """The plant (LTI or periodic) and its discretization, shared by the scenarios that agree
     on them (a sweep or a comparison builds each once).
@@ -787,7 +820,7 @@ def _discrete_plant(
         from hhc.core.subsets import actuator_subset, subset_plant
 
         full, full_dp = _discrete_plant(
-            rotor_key, flight, flaps, inflow, "both", swashplate, servoflap, steps, model
+            rotor_key, flight, flaps, inflow, "both", swashplate, servoflap, steps, model, share
         )
         plant = subset_plant(full, actuators)
         return plant, actuator_subset(full_dp, plant)
@@ -796,24 +829,36 @@ def _discrete_plant(
     if model != "periodic":
         return plant, discretize(plant, steps)
     plant = PeriodicPlant.of(plant)
-    block = shared_block(plant)
+    block = shared_block(plant) if share and flaps is not None else None
     if block is not None:
         # every flap span of this rotor, flight condition and swashplate servo shares the
-        # rotor's and the swashplate's part of the step maps (computed by the first)
-        block = _shared_block(
-            rotor_key, flight, inflow, swashplate, steps, tuple(block.states), tuple(block.inputs)
-        )
+        # rotor's and the swashplate's part of the step maps, taken from the plant with the
+        # rotor file's flaps (built first: the same in every process and case order)
+        layout = (tuple(block.states), tuple(block.inputs))
+        block = _shared_block(rotor_key, flight, inflow, swashplate, servoflap, steps, layout)
     return plant, discretize(plant, steps, shared=block)
 
 
 @functools.lru_cache(maxsize=16)
-def _shared_block(rotor_key, flight, inflow, swashplate, steps, states, inputs):
+def _shared_block(rotor_key, flight, inflow, swashplate, servoflap, steps, layout):
     """The flap-independent block of the periodic plants' step maps of one rotor, flight
-    condition, inflow model, swashplate servo and step count (:func:`hhc.core.discrete.
-    shared_block`), kept for every flap span a sweep asks for."""
+    condition, inflow model, swashplate servo and step count
+    (:func:`hhc.core.discrete.shared_block`), seeded by the plant with the rotor file's flaps
+    and kept for every flap span a sweep asks for; None if that plant's layout differs."""
+    from hhc.core.discrete import discretize, shared_block
+    from hhc.core.periodic import PeriodicPlant
     from hhc.models.ltp import SharedBlock
 
-    return SharedBlock(states, inputs)
+    rotor = _rotor_model(rotor_key, flight, None, inflow)
+    lti = make_plant(rotor, actuators="both", swashplate=swashplate, servoflap=servoflap)
+    canonical = PeriodicPlant.of(lti)
+    block = shared_block(canonical)
+    if block is None or (tuple(block.states), tuple(block.inputs)) != layout:
+        return None
+    block = SharedBlock(*layout)
+    discretize(canonical, steps, shared=block)  # its own full maps; they seed the block
+    block.seeding = False
+    return block
 
 
 def _plant(scenario: Scenario, model: str):
@@ -830,6 +875,7 @@ def _plant(scenario: Scenario, model: str):
             scenario.servoflap,
             scenario.steps_per_rev,
             model,
+            _SHARE_STEP_MAPS.get(),
         )
     except InputError as exc:
         raise ScenarioError(
