@@ -58,6 +58,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 import scipy.linalg
@@ -281,6 +282,7 @@ class LTPRotor:
             A[:, nb : 2 * nb, nb : 2 * nb] = -Ma @ P1[:, ia, ia]
             A[:, nb : 2 * nb, 2 * nb :] = -Ma @ P0[:, ia, il]
             Ml = self.M_lambda_inv
+            assert Ml is not None  # set whenever the inflow has states (ltp_rotor)
             A[:, 2 * nb :, :nb] = -Ml @ P0[:, il, ia]
             A[:, 2 * nb :, nb : 2 * nb] = -Ml @ P1[:, il, ia]
             A[:, 2 * nb :, 2 * nb :] = -Ml @ P0[:, il, il]
@@ -334,7 +336,9 @@ class LTPRotor:
             Dal = Ga + Ol @ lam_al + O[2][:, :, ia] @ Bal[:, nb:]
             Lz = np.concatenate([lam_a, lam_ad], axis=2)
             Lu, Lal = tuple(lam_u), lam_al
-        return LTPMatrices(psi, A, tuple(B), Bal, C, D, Dal, Lz, Lu, Lal)
+        B3 = cast("tuple[np.ndarray, np.ndarray, np.ndarray]", tuple(B))  # d = 0, 1, 2
+        Lu3 = cast("tuple[np.ndarray, np.ndarray, np.ndarray]", tuple(Lu))
+        return LTPMatrices(psi, A, B3, Bal, C, D, Dal, Lz, Lu3, Lal)
 
 
 def _chain(X: list[np.ndarray], Mw: list[np.ndarray]) -> list[np.ndarray]:
@@ -398,7 +402,7 @@ def ltp_rotor(
         system=sysm,
         structure=st,
         flight=fl,
-        flaps=tuple(tuple(s) for s, _ in fdefs),
+        flaps=tuple((float(s[0]), float(s[1])) for s, _ in fdefs),
         flap_lift=tuple(float(lift) for _, lift in fdefs),
         M_inv=M_inv,
         M_lambda_inv=M_lambda_inv,

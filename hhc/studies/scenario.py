@@ -839,7 +839,7 @@ def _discrete_plant(
     return plant, discretize(plant, steps, shared=block)
 
 
-@functools.lru_cache(maxsize=16)
+@functools.lru_cache(maxsize=4)  # ~10 MB each; a sweep runs one family after the other
 def _shared_block(rotor_key, flight, inflow, swashplate, servoflap, steps, layout):
     """The flap-independent block of the periodic plants' step maps of one rotor, flight
     condition, inflow model, swashplate servo and step count
