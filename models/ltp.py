@@ -487,8 +487,19 @@ class SharedBlock:
         self.misses = 0
 
     def columns(self, n: int, nq: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(shared generator columns, other columns, other states) of an n-state system with
-        nq = n + q generator columns."""
+        """The shared generator columns, the other columns and the other states.
+
+        Parameters
+        ----------
+        n : int
+            States of the system.
+        nq : int
+            Generator columns, n + q.
+
+        Returns
+        -------
+        shared, rest, other_states : numpy.ndarray of int
+        """
         cS = np.concatenate([self.states, n + self.inputs])
         rest = np.setdiff1d(np.arange(nq), cS)
         return cS, rest, np.setdiff1d(np.arange(n), self.states)
@@ -521,7 +532,21 @@ class SharedBlock:
 
     def squarings(self, key, X: np.ndarray, sq: int) -> list[np.ndarray]:
         """expm(X / 2^k) for k = sq .. 1 (the left factors of the squarings of
-        :func:`_split_magnus6_maps`), from a Taylor series at 2^-sq and squaring; kept."""
+        :func:`_split_magnus6_maps`), from a Taylor series at 2^-sq and squaring; kept.
+
+        Parameters
+        ----------
+        key : tuple
+            The sub-step's key (sample count, sub-step, node set).
+        X : numpy.ndarray, shape (S, nS, nS)
+            The S-system's Magnus exponents (balanced).
+        sq : int
+            Number of squarings.
+
+        Returns
+        -------
+        list of numpy.ndarray
+        """
         lk = (key, "levels", sq, hash(X.tobytes()))
         got = self._memo.get(lk)
         if got is None:
