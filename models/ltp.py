@@ -80,6 +80,7 @@ __all__ = [
     "FloquetResult",
     "LTPMatrices",
     "LTPRotor",
+    "SharedBlock",
     "TransitionMaps",
     "blade_outputs",
     "blade_response",
@@ -280,6 +281,7 @@ class LTPRotor:
             A[:, nb : 2 * nb, nb : 2 * nb] = -Ma @ P1[:, ia, ia]
             A[:, nb : 2 * nb, 2 * nb :] = -Ma @ P0[:, ia, il]
             Ml = self.M_lambda_inv
+            assert Ml is not None  # set whenever the inflow has states (ltp_rotor)
             A[:, 2 * nb :, :nb] = -Ml @ P0[:, il, ia]
             A[:, 2 * nb :, nb : 2 * nb] = -Ml @ P1[:, il, ia]
             A[:, 2 * nb :, 2 * nb :] = -Ml @ P0[:, il, il]
@@ -399,7 +401,7 @@ def ltp_rotor(
         system=sysm,
         structure=st,
         flight=fl,
-        flaps=tuple(s for s, _ in fdefs),
+        flaps=tuple((float(s[0]), float(s[1])) for s, _ in fdefs),
         flap_lift=tuple(float(lift) for _, lift in fdefs),
         M_inv=M_inv,
         M_lambda_inv=M_lambda_inv,
@@ -444,6 +446,229 @@ class TransitionMaps:
     n_samples: int
     error_estimate: float
     fourier_tail: float
+
+
+class SharedBlock:
+    """The leading block of x' = A(psi) x + E(psi) v that several systems share, so that its
+    part of every sub-step map is computed once (a sweep's periodic plants over flap spans).
+
+    The states ``states`` (S) and the input columns ``inputs`` (indices into v) must span an
+    upper block: A[F, S] = 0 and E[F, inputs] = 0 for the other states F, and A[S, S] and
+    E[S, inputs] must be the same in every system that uses the block (for a rotor with
+    actuators: the rotor, the swashplate servo and the airload, which do not depend on the
+    servoflap; the flap actuators' states and commands are the rest).  The sub-step maps of
+    the shared columns are then those of the S-system alone (computed at the first use and
+    kept, per sub-step and sample count), and only the remaining columns are integrated per
+    system (:func:`transition_maps` with ``shared=``): the same sixth-order Magnus step, the
+    exponential's remaining columns from its block-triangular structure.  A system whose
+    shared block differs from the seeding one's (relative 1e-13) is integrated in full, and so
+    is a system that takes a sub-step the seeding system did not (after :attr:`seeding` is
+    cleared), so a system's maps depend only on its own and the seeding system's.
+
+    Parameters
+    ----------
+    states, inputs : sequence of int
+        S (state indices) and the shared input columns (indices into v).
+    """
+
+    #: relative difference of a system's shared block that falls back to the full integration
+    MATCH_RTOL = 1e-13
+
+    def __init__(self, states, inputs) -> None:
+        self.states = np.asarray(states, dtype=int)
+        self.inputs = np.asarray(inputs, dtype=int)
+        self._memo: dict = {}
+        #: while True, a system that reaches a sub-step not yet kept is integrated in full and
+        #: seeds it; afterwards such a system is integrated in full and seeds nothing (so the
+        #: kept block is the seeding system's whatever the order of the others)
+        self.seeding = True
+        self.hits = 0
+        self.misses = 0
+
+    def columns(self, n: int, nq: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The shared generator columns, the other columns and the other states.
+
+        Parameters
+        ----------
+        n : int
+            States of the system.
+        nq : int
+            Generator columns, n + q.
+
+        Returns
+        -------
+        shared, rest, other_states : numpy.ndarray of int
+        """
+        cS = np.concatenate([self.states, n + self.inputs])
+        rest = np.setdiff1d(np.arange(nq), cS)
+        return cS, rest, np.setdiff1d(np.arange(n), self.states)
+
+    def _shared(self, key, GS: np.ndarray, hs: float, full: np.ndarray | None):
+        """The S-system's Magnus terms and the shared columns of the sub-step maps for
+        sub-step hs at the nodes of ``key``: kept from the first system, whose own full maps
+        ``full`` give the shared columns (so the first system's maps are exactly its unshared
+        ones); None if ``GS`` is not the block kept, or nothing is kept and ``full`` is None."""
+        memo = self._memo.get(key)
+        if memo is None:
+            nS = self.states.size
+            A1, A2, A3 = (hs * GS[:, i] for i in range(3))
+            a1 = A2
+            a2 = (math.sqrt(15.0) / 3.0) * (A3 - A1)
+            a3 = (10.0 / 3.0) * (A3 - 2.0 * A2 + A1)
+            C1 = _commutator(a1, a2, nS)
+            C2 = -_commutator(a1, 2.0 * a3 + C1, nS) / 60.0
+            Om = a1 + a3 / 12.0 + _commutator(-20.0 * a1 - a3 + C1, a2 + C2, nS) / 240.0
+            fS = _augmented_expm(Om, nS) if full is None else full
+            memo = (GS, C1[..., :nS], C2[..., :nS], Om[..., :nS], fS)
+            self._memo[key] = memo
+            self.misses += 1
+            return memo
+        scale = max(float(np.abs(memo[0]).max()), 1e-300)
+        if memo[0].shape != GS.shape or np.abs(memo[0] - GS).max() > self.MATCH_RTOL * scale:
+            return None
+        self.hits += 1
+        return memo
+
+    def squarings(self, key, X: np.ndarray, sq: int) -> list[np.ndarray]:
+        """expm(X / 2^k) for k = sq .. 1 (the left factors of the squarings of
+        :func:`_split_magnus6_maps`), from a Taylor series at 2^-sq and squaring; kept.
+
+        Parameters
+        ----------
+        key : tuple
+            The sub-step's key (sample count, sub-step, node set).
+        X : numpy.ndarray, shape (S, nS, nS)
+            The S-system's Magnus exponents (balanced).
+        sq : int
+            Number of squarings.
+
+        Returns
+        -------
+        list of numpy.ndarray
+        """
+        lk = (key, "levels", sq, hash(X.tobytes()))
+        got = self._memo.get(lk)
+        if got is None:
+            c = 0.5**sq
+            J, term = 1, 0.5
+            while term > 1e-18:
+                J += 1
+                term *= 0.5 / J
+            nS = X.shape[-1]
+            I = np.eye(nS)
+            E = np.broadcast_to(I, X.shape).copy()
+            for j in range(J, 0, -1):
+                E = I + (X * c) @ E / j
+            got = []
+            for _ in range(sq):
+                got.append(E)
+                E = E @ E
+            self._memo[lk] = got
+        return got
+
+
+def _as_index(idx: np.ndarray):
+    """A slice for a contiguous ascending index array (a view instead of a copy)."""
+    if idx.size and np.array_equal(idx, np.arange(idx[0], idx[0] + idx.size)):
+        return slice(int(idx[0]), int(idx[0]) + idx.size)
+    return idx
+
+
+def _split_magnus6_maps(G: np.ndarray, hs: float, n: int, shared: SharedBlock, key):
+    """:func:`_magnus6_maps` of the generator top rows ``G`` (S, 3, n, n + q) with the shared
+    block's columns from ``shared`` and the rest integrated here; None if the block does not
+    match or the remaining columns' exponential would need scaling (then integrate in full).
+
+    The Magnus terms are linear combinations and commutators [X, Y] = X_A Y - Y_A X, so a
+    column block of Omega needs only the state part of the terms and that block; with the
+    states ordered [S, F], Omega = [[X, Y], [0, Z]] (X the S-system's, Y and Z the remaining
+    columns' rows S and F) and expm(Omega) = [[e^X, W], [0, e^Z]], whose remaining columns
+    [W; e^Z] follow from the Taylor series in Horner form,
+    R <- I + Omega R / j (j = J .. 1): W <- (X W + Y R_Z) / j, R_Z <- I + Z R_Z / j, with J
+    terms for a relative truncation error below 1e-18 (|X|_1, |Z|_1 <= 1)."""
+    S, _, _, nq = G.shape
+    sS = shared.states
+    cS, cF, sF = shared.columns(n, nq)
+    rows = _as_index(sS)
+    GS = G[:, :, rows][..., cS]
+    if key not in shared._memo:
+        if not shared.seeding:
+            return None  # a sub-step the seeding system did not take: integrate in full
+        # the seeding system: its own full maps, and the shared block kept from them
+        full = _magnus6_maps(G, hs, n)
+        shared._shared(key, GS, hs, full[:, rows][:, :, cS])
+        return full
+    memo = shared._shared(key, GS, hs, None)
+    if memo is None:
+        return None
+    _, C1S, C2S, XS, fS = memo
+    nS, nF, nsF = sS.size, cF.size, sF.size
+    A1, A2, A3 = (hs * G[:, i] for i in range(3))
+    a1 = A2
+    a2 = (math.sqrt(15.0) / 3.0) * (A3 - A1)
+    a3 = (10.0 / 3.0) * (A3 - 2.0 * A2 + A1)
+
+    def state_part(shared_cols, rest_cols):
+        out = np.zeros((S, n, n))
+        out[:, sS[:, None], sS[None, :]] = shared_cols
+        out[:, :, sF] = rest_cols[:, :, :nsF]  # cF lists the F states first
+        return out
+
+    def comm(XA, XF, YA, YF):
+        return XA @ YF - YA @ XF
+
+    a1A, a2A, a3A = a1[..., :n], a2[..., :n], a3[..., :n]
+    a1F, a2F, a3F = a1[..., cF], a2[..., cF], a3[..., cF]
+    C1F = comm(a1A, a1F, a2A, a2F)
+    C1A = state_part(C1S, C1F)
+    C2F = -comm(a1A, a1F, 2.0 * a3A + C1A, 2.0 * a3F + C1F) / 60.0
+    C2A = state_part(C2S, C2F)
+    XfA, XfF = -20.0 * a1A - a3A + C1A, -20.0 * a1F - a3F + C1F
+    YfA, YfF = a2A + C2A, a2F + C2F
+    OmF = a1F + a3F / 12.0 + comm(XfA, XfF, YfA, YfF) / 240.0  # (S, n, nF)
+    Y = OmF[:, sS]
+    Z = np.zeros((S, nF, nF))
+    Z[:, :nsF] = OmF[:, sF]
+    # Omega = [[X, Y], [0, Z]]: balanced by a diagonal similarity of powers of 2 (exact), its
+    # remaining columns e^Omega [0; I] by the Taylor series in Horner form; scaling and
+    # squaring (with the S-system's exponentials at the squaring levels, kept) only if the
+    # balanced norm exceeds 1/2
+    N = nS + nF
+    Om = np.zeros((S, N, N))
+    Om[:, :nS, :nS] = XS
+    Om[:, :nS, nS:] = Y
+    Om[:, nS:, nS:] = Z
+    _, (d, _) = scipy.linalg.matrix_balance(np.abs(Om).sum(axis=0), permute=False, separate=True)
+    Omb = Om * (d[None, :] / d[:, None])[None]
+    theta = float(np.abs(Omb).sum(axis=1).max())
+    sq = max(0, math.ceil(math.log2(max(theta, 1e-300) / 0.5)))
+    if sq > 20:
+        return None
+    c = 0.5**sq
+    J, term = 1, theta * c
+    while term > 1e-18:
+        J += 1
+        term *= theta * c / J
+    Omb *= c
+    V = np.zeros((S, N, nF))
+    V[:, nS:] = np.eye(nF)
+    for j in range(J, 0, -1):
+        V = Omb @ V / j
+        V[:, nS:] += np.eye(nF)
+    if sq:
+        dS = d[:nS]
+        W, RZ = V[:, :nS], V[:, nS:]
+        for E in shared.squarings(key, XS * (dS[None, :] / dS[:, None])[None], sq):
+            W = E @ W + W @ RZ  # [[E, W], [0, R]]^2 = [[E^2, E W + W R], [0, R^2]]
+            RZ = RZ @ RZ
+        V = np.concatenate([W, RZ], axis=1)
+    V *= (d[:, None] / d[None, nS:])[None]
+    W, RZ = V[:, :nS], V[:, nS:]
+    f = np.zeros((S, n, nq))
+    f[:, sS[:, None], cS[None, :]] = fS
+    f[:, sS[:, None], cF[None, :]] = W
+    f[:, sF[:, None], cF[None, :]] = RZ[:, :nsF]
+    return f
 
 
 def _commutator(X: np.ndarray, Y: np.ndarray, n: int) -> np.ndarray:
@@ -530,6 +755,7 @@ def transition_maps(
     substeps: int | None = None,
     n_samples: int | None = None,
     spectral_radius: float | None = None,
+    shared: SharedBlock | None = None,
 ) -> TransitionMaps:
     """Step maps of the periodic system x' = A(psi) x + E(psi) v over K = ``steps_per_rev``
     steps of h = 2 pi / K per revolution, v held constant over each step.
@@ -556,6 +782,10 @@ def transition_maps(
         accuracy checks then only report, they do not refine).
     spectral_radius : float, optional
         max |eig A| [per rev] if known (sets the default sub-step).
+    shared : SharedBlock, optional
+        A leading block this system shares with others: its part of the sub-step maps is
+        computed once and kept in ``shared`` (the results equal the full integration's to
+        round-off, the accuracy checks and refinements are the same).
 
     Returns
     -------
@@ -587,7 +817,7 @@ def transition_maps(
     m = substeps if substeps is not None else max(1, math.ceil(h * spectral_radius / _THETA))
     M = Nsym * math.ceil((n_samples if n_samples is not None else 27) / Nsym)
     for _ in range(10):
-        coef_f, f, tail_f, est = _substep_series(generator, n, h / m, M, permutation, Nsym)
+        coef_f, f, tail_f, est = _substep_series(generator, n, h / m, M, permutation, Nsym, shared)
         est *= m
         if tail_f > 0.1 * tol and n_samples is None:
             M *= 2
@@ -649,7 +879,7 @@ def _compose(Fa, Fb, n):
     return out
 
 
-def _substep_series(generator, n, hs, M, perm, Nsym):
+def _substep_series(generator, n, hs, M, perm, Nsym, shared=None):
     """Sub-step maps at the first M / Nsym of M equispaced start azimuths (sixth-order
     Magnus), the Fourier coefficients of the sub-step map, their relative tail, and the
     Richardson estimate of one sub-step's relative error (one Magnus step of 2 hs against two
@@ -662,8 +892,13 @@ def _substep_series(generator, n, hs, M, perm, Nsym):
     G = generator(nodes)
     nq = G.shape[-1]
     G = G.reshape(2 * Mc, 3, n, nq)
-    f = _magnus6_maps(G[:Mc], hs, n)
-    f2 = _magnus6_maps(G[Mc:], 2.0 * hs, n)
+    f = f2 = None
+    if shared is not None:
+        f = _split_magnus6_maps(G[:Mc], hs, n, shared, (M, hs, 1))
+        f2 = None if f is None else _split_magnus6_maps(G[Mc:], 2.0 * hs, n, shared, (M, hs, 2))
+    if f is None or f2 is None:
+        f = _magnus6_maps(G[:Mc], hs, n)
+        f2 = _magnus6_maps(G[Mc:], 2.0 * hs, n)
     coef, tail = _symmetric_fourier(f, perm, Nsym, n)
     P = (coef.shape[0] - 1) // 2
     two = _compose(_series(coef, t0 + hs, P, f.shape[1:]), f, n)
