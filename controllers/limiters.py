@@ -393,6 +393,24 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
             self._gain_T = T.copy()
         return self._gain
 
+    def _group_scale(self, g, vg) -> float:
+        """The factor in [0, 1] that brings one group's positions ``vg`` (6,) within its limit
+        (1: within it already); the trim is not scaled."""
+        amps = float(amplitude_sum(vg))
+        rip = g.ripple * amps
+        # the peak is at most the trim's plus the three blade harmonics' amplitudes: within
+        # the limit with the ripple, that bound settles it without the peak search
+        if g.trim_peak_deg + amps + rip <= g.limit_deg:
+            return 1.0
+        peak = float(peak_blade_deflection(vg, self.n_blades, self.n_harmonic, trim=g.trim_deg))
+        if peak + rip <= g.limit_deg:
+            return 1.0
+        free = g.limit_deg - g.trim_peak_deg
+        dyn = float(peak_blade_deflection(vg, self.n_blades, self.n_harmonic)) + rip
+        # the peak of trim + s * dynamic, plus the ripple eps * s * amplitudes, is
+        # <= trim peak + s * (dynamic peak + eps * amplitudes) = limit
+        return max(0.0, free) / dyn if dyn > 0 else 0.0
+
     def clip(self, u) -> np.ndarray:
         """The command ``u`` with every over-limit group scaled down to its limit.
 
@@ -413,21 +431,8 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
         clipped = False
         for g in self.groups:
             idx = list(g.indices)
-            amps = float(amplitude_sum(v[idx]))
-            rip = g.ripple * amps
-            # the peak is at most the trim's plus the three blade harmonics' amplitudes: within
-            # the limit with the ripple, that bound settles it without the peak search
-            if g.trim_peak_deg + amps + rip <= g.limit_deg:
-                continue
-            peak = float(
-                peak_blade_deflection(v[idx], self.n_blades, self.n_harmonic, trim=g.trim_deg)
-            )
-            if peak + rip > g.limit_deg:
-                free = g.limit_deg - g.trim_peak_deg
-                dyn = float(peak_blade_deflection(v[idx], self.n_blades, self.n_harmonic)) + rip
-                s = max(0.0, free) / dyn if dyn > 0 else 0.0
-                # the peak of trim + s * dynamic, plus the ripple eps * s * amplitudes, is
-                # <= trim peak + s * (dynamic peak + eps * amplitudes) = limit
+            s = self._group_scale(g, v[idx])
+            if s < 1.0:
                 v[idx] = s * v[idx]
                 clipped = True
         if not clipped:
@@ -435,8 +440,30 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
         self.clip_count += 1
         return v if self.P_inv is None else self.P_inv @ v
 
+    def _constrained_target(self, H, grad, u, fixed_idx, fixed_v) -> np.ndarray:
+        """The command ``u + du`` minimising the HHC cost ``du' H du / 2 + grad' du`` with the
+        positions ``fixed_idx`` held at ``fixed_v`` (``(P (u + du))[fixed_idx] = fixed_v``),
+        from the KKT system of the equality-constrained quadratic."""
+        n = u.size
+        P = np.eye(n) if self.P is None else self.P
+        A = P[fixed_idx]
+        b = np.asarray(fixed_v) - A @ u
+        kkt = np.block([[H, A.T], [A, np.zeros((A.shape[0], A.shape[0]))]])
+        sol = np.linalg.solve(kkt, np.concatenate([-grad, b]))
+        return u + sol[:n]
+
     def solve(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
-        """The unconstrained HHC increment, clipped group by group to the limits.
+        """The unconstrained HHC increment, clipped to the limits, the other groups re-solved.
+
+        The unconstrained optimum ``u + du*`` is computed first.  A group over its limit is
+        scaled down to it (its positions keep their direction, the trim is not scaled) and
+        held there; the groups within their limits are then re-optimised for the same HHC
+        cost with the held group's positions fixed (an equality-constrained quadratic), so
+        that they make up what the held group cannot give; a re-optimised group that now
+        exceeds its limit is scaled and held in turn.  With one group (or when every group is
+        held) this is the group-wise scaling of :meth:`clip`.  Scaling the groups
+        independently and leaving the others at the unconstrained optimum settles well short
+        of the authority on several groups (76-88 % on ``both`` at 0.8-0.9 x capacity).
 
         Parameters
         ----------
@@ -450,16 +477,47 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
         Returns
         -------
         du : numpy.ndarray, shape (2m,)
-            ``clip(u + du*) - u`` (degrees).
+            Clipped command minus ``u_curr`` (degrees).
         status : str
             Always ``'optimal'``.
         """
         T = np.asarray(T, dtype=float)
         u = np.asarray(u_curr, dtype=float)
+        z = np.asarray(z_meas, dtype=float)
         K, Ku = self._gains(T)
-        target = u - (K @ np.asarray(z_meas, dtype=float) + Ku @ u)
+        target = u - (K @ z + Ku @ u)
         self.last_status = "optimal"
-        return self.clip(target) - u, "optimal"
+        if len(self.groups) < 2:
+            return self.clip(target) - u, "optimal"
+        held: list[int] = []
+        held_v: list[float] = []
+        free = list(self.groups)
+        v = self.positions(target)
+        grad = None
+        while free:
+            over = [(g, self._group_scale(g, v[list(g.indices)])) for g in free]
+            over = [(g, s) for g, s in over if s < 1.0]
+            if not over:
+                break
+            for g, s in over:
+                idx = list(g.indices)
+                held += idx
+                held_v += list(s * v[idx])
+                free.remove(g)
+            if not free:
+                v[held] = held_v
+                break
+            if grad is None:
+                Wz, Wu, _ = self.weights.matrices(*T.shape)
+                grad = T.T @ Wz @ z + Wu @ u
+                H = self.weights.hessian(T)
+            target = self._constrained_target(H, grad, u, held, held_v)
+            v = self.positions(target)
+            v[held] = held_v  # exact, not up to the solve's round-off
+        if not held:
+            return target - u, "optimal"
+        self.clip_count += 1
+        return (v if self.P_inv is None else self.P_inv @ v) - u, "optimal"
 
 
 class TransitionGovernor(PositionFrame):
