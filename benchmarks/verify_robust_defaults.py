@@ -85,7 +85,7 @@ def _rev90(res) -> int | None:
     return r if r < res.revolutions else None
 
 
-def run_case(dp, design, phase, gain, scale, P, T):
+def run_case(dp, design, phase, gain, scale, P, T, controllers=CONTROLLERS):
     from hhc.analysis.loop import loop_spectral_radius, observed_radius
     from hhc.analysis.robustness import model_error
     from hhc.core.disturbance import HubDisturbance
@@ -107,7 +107,7 @@ def run_case(dp, design, phase, gain, scale, P, T):
         "quasi_static_radius": linear.quasi_static_spectral_radius(T),
         "observed_radius": observed_radius([h["u"] for h in linear.history]),
     }
-    for kind in CONTROLLERS:
+    for kind in controllers:
         ctl = _controller(kind, dp, d, T_hat, P)
         res = simulate(dp, ctl, revolutions=REVOLUTIONS, disturbance=dist)
         out[kind] = {

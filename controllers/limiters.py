@@ -38,7 +38,7 @@ from hhc.core.bladeframe import (
     peak_blade_deflection,
     rotating_frame_matrix,
 )
-from hhc.core.intersample import HoldEnvelope, hold_envelope
+from hhc.core.intersample import HoldEnvelope, hold_envelope, min_steps_per_rev
 from hhc.errors import InputError
 
 from .base import Allocator
@@ -111,13 +111,27 @@ def group_envelopes(plant, steps_per_rev: int) -> dict[str, HoldEnvelope]:
     -------
     dict of str to HoldEnvelope
         Group name -> envelope.
+
+    Raises
+    ------
+    InputError
+        If a servo's hold ripple at ``steps_per_rev`` is 1 or more (the limits cannot be
+        bounded between samples); the message names the fewest steps that suffice
+        (:func:`hhc.core.intersample.min_steps_per_rev`).
     """
-    return {
-        g.name: hold_envelope(
-            g.actuator.bandwidth_per_rev, g.actuator.damping, plant.harmonic, steps_per_rev
-        )
-        for g in plant.groups
-    }
+    out = {}
+    for g in plant.groups:
+        bw, zeta = g.actuator.bandwidth_per_rev, g.actuator.damping
+        env = hold_envelope(bw, zeta, plant.harmonic, steps_per_rev)
+        if env.ripple >= 1.0:
+            need = min_steps_per_rev(bw, zeta, plant.harmonic)
+            raise InputError(
+                f"steps_per_rev = {steps_per_rev} is too few for the limits of the {g.name} "
+                f"servo ({bw:g}/rev, damping {zeta:g}): its hold ripple between samples is "
+                f"{env.ripple:.3f} of the command (must be < 1); use steps_per_rev >= {need}"
+            )
+        out[g.name] = env
+    return out
 
 
 def amplitude_sum(v6) -> np.ndarray:

@@ -24,12 +24,13 @@ from hhc.controllers.limiters import (
     amplitude_sum,
     default_weights,
     group_envelopes,
+    group_peaks,
 )
 from hhc.controllers.tmatrix import HHCWeights, TMatrixController
 from hhc.core.bladeframe import blade_deflection_matrix, peak_blade_deflection
 from hhc.core.discrete import discretize
 from hhc.core.disturbance import HubDisturbance
-from hhc.core.intersample import hold_envelope
+from hhc.core.intersample import hold_envelope, min_steps_per_rev
 from hhc.core.plant import Actuator, make_plant
 from hhc.core.simulation import simulate
 from hhc.errors import InputError
@@ -403,3 +404,107 @@ def test_group_peaks_against_dense_sampling():
         sampled = float(np.abs(dense).max())
         assert sampled <= peaks[g.name] * (1 + 1e-12)
         assert peaks[g.name] <= sampled * (1 + 2e-9)
+
+
+def test_min_steps_per_rev_is_where_the_hold_ripple_drops_below_one():
+    """The fewest steps per revolution with a hold ripple below 1, checked against the ripple
+    itself on both sides (the model CH-47's 10/rev servoflap: 1.067 at 9 steps, the issue's
+    figure; the faster swashplate servo already passes at the hold's floor 2 (N + 1) + 1)."""
+    for bw, zeta in ((10.0, 0.7), (15.0, 0.7), (6.0, 0.5)):
+        k = min_steps_per_rev(bw, zeta, 3)
+        assert hold_envelope(bw, zeta, 3, k).ripple < 1.0
+        if k > 9:
+            assert hold_envelope(bw, zeta, 3, k - 1).ripple >= 1.0
+    assert min_steps_per_rev(10.0, 0.7, 3) == 10
+    assert hold_envelope(10.0, 0.7, 3, 9).ripple == pytest.approx(1.067, abs=1e-3)
+
+
+@pytest.mark.parametrize("name", ["hhc-clipped", "allocation", "hhc-rls"])
+def test_too_few_steps_for_a_limiter_is_an_input_error_naming_the_minimum(name):
+    """steps_per_rev = 9 passes the hold's own floor (> 2 (N + 1) = 8) but leaves the
+    servoflap's hold ripple above 1: the limit-aware controllers refuse it when the scenario
+    is built (before any run), naming the minimum, instead of an internal range message."""
+    sc = default_study().with_values({"controller.name": name, "simulation.steps_per_rev": 9})
+    with pytest.raises(InputError, match=r"steps_per_rev = 9 .*use steps_per_rev >= 10"):
+        build(sc)
+    plain = default_study().with_values({"controller.name": "hhc", "simulation.steps_per_rev": 9})
+    build(plain)  # no limiter, no hold-ripple bound needed
+
+
+def test_clipped_hhc_on_several_groups_holds_one_and_reoptimises_the_others():
+    """On the ``both`` set (model CH-47, mu 0.2), hub loads whose unconstrained optimum takes
+    one group to 1.5 x its limit and leaves the other below 0.7 x its own: every group ends
+    within its limit (peak + ripple x amplitudes), one is held at it, and the other's entries
+    minimise the same HHC cost with the held one fixed (zero gradient along the free group's
+    positions, the KKT condition of the equality-constrained quadratic)."""
+    dp = discretize(make_plant("ch47-model", FlightCondition(0.2), actuators="both"), 64)
+    T, P = dp.tmatrix(), dp.position_map()
+    groups = actuator_groups(dp.plant, steps_per_rev=64)
+    w = default_weights(T)
+    clip = ClippedHHCAllocator(P, groups, w, dp.plant.n_blades, dp.plant.harmonic)
+    rng = np.random.default_rng(3)
+    u = np.zeros(T.shape[1])
+    K, _ = clip._gains(T)
+    mixed = 0
+    for _ in range(40):
+        # a hub load whose unconstrained optimum takes one group to 1.5 x its limit, while the
+        # other stays within its own (the case where re-optimising the other matters)
+        z = rng.normal(size=T.shape[0])
+        ratio = {
+            g.name: group_peaks(-P @ K @ z, [g], dp.plant.n_blades, dp.plant.harmonic)[g.name]
+            / g.limit_deg
+            for g in groups
+        }
+        top = max(ratio.values())
+        z *= 1.5 / top
+        if sorted(ratio.values())[0] * 1.5 / top > 0.7:
+            continue
+        du, status = clip.solve(z, u, T)
+        v = P @ (u + du)
+        peaks = {
+            g.name: float(
+                peak_blade_deflection(
+                    v[list(g.indices)], dp.plant.n_blades, dp.plant.harmonic, trim=g.trim_deg
+                )
+                + g.ripple * amplitude_sum(v[list(g.indices)])
+            )
+            for g in groups
+        }
+        for g in groups:
+            assert peaks[g.name] <= g.limit_deg * (1 + 1e-9)
+        held = [g for g in groups if peaks[g.name] >= g.limit_deg * (1 - 1e-9)]
+        free = [i for g in groups if g not in held for i in g.indices]
+        if held and free:
+            mixed += 1
+            # gradient of z' Wz z + u' Wu u + du' Wdu du (halved) at the command, free entries
+            H = w.hessian(T)
+            Wz, Wu, _ = w.matrices(*T.shape)
+            grad = T.T @ Wz @ z + Wu @ u + H @ du
+            Pinv = np.linalg.inv(P)
+            # the free directions: position changes of the free groups only
+            basis = Pinv[:, free]
+            assert np.abs(basis.T @ grad).max() <= 1e-9 * max(1.0, np.abs(T.T @ z).max())
+    assert mixed >= 1  # one group held, one re-optimised
+
+
+@pytest.mark.parametrize(
+    "rotor, mu", [("ch47-model", 0.2), ("h34", 0.3)], ids=["ch47-mu0.2", "h34-mu0.3"]
+)
+def test_clipped_hhc_on_both_reaches_ninety_percent_at_0p8_capacity(rotor, mu):
+    """issue 18, item 4: the clipped HHC on the ``both`` set with the exact model, at 0.8 x
+    the disturbance capacity (hhc.analysis.capacity, the allocation's 90 % limit), reaches
+    >= 90 % reduction in 60 revolutions with 0 violations (the group-wise clipper it replaces
+    settled at 86.8 % and 85.8 % here)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    import verify_robust_defaults as vrd
+
+    from hhc.analysis.capacity import disturbance_capacity
+    from hhc.analysis.loop_design import ROBUST_DEFAULTS
+    from hhc.studies.comparison import DEFAULT_DISTURBANCE
+
+    dp = discretize(make_plant(rotor, FlightCondition(mu), actuators="both"), 64)
+    T, P = dp.tmatrix(), dp.position_map()
+    auth = disturbance_capacity(dp, DEFAULT_DISTURBANCE, P=P).scale
+    out = vrd.run_case(dp, ROBUST_DEFAULTS, 0.0, 1.0, 0.8 * auth, P, T, controllers=("hhc",))
+    assert out["hhc"]["violations"] == 0
+    assert out["hhc"]["reduction_percent"] >= 90.0

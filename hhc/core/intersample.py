@@ -53,6 +53,7 @@ __all__ = [
     "actuator_block",
     "hold_envelope",
     "intersample_maps",
+    "min_steps_per_rev",
 ]
 
 #: exact sub-sample instants per control step of the continuous blade deflection
@@ -718,3 +719,44 @@ class RunDeflection:
                 d = self.deflection(g, pos, psi_rev)
                 parts[g.name].append(d.reshape(d.shape[0], -1))
         return psi, {k: np.concatenate(v, axis=1) for k, v in parts.items()}
+
+
+def min_steps_per_rev(
+    bandwidth_per_rev: float, damping: float, harmonic: int, *, max_steps: int = 1024
+) -> int:
+    """The fewest held steps per revolution for which the servo's hold ripple is below 1.
+
+    The limiters bound the blade deflection between samples by the position harmonics' peak
+    plus ``ripple`` times their amplitudes (:class:`HoldEnvelope`); with a ripple of 1 or more
+    the hold's deviation between samples can be as large as the harmonics themselves and no
+    steady bound of that form exists.  The ripple falls as the step count grows; this is the
+    smallest ``K > 2 (N + 1)`` with ``ripple < 1``.
+
+    Parameters
+    ----------
+    bandwidth_per_rev : float
+        Servo natural frequency (per rev), > 0.
+    damping : float
+        Servo damping ratio, > 0.
+    harmonic : int
+        The command harmonic N (per rev), >= 1.
+    max_steps : int, optional
+        Largest step count tried.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    InputError
+        If no step count up to ``max_steps`` gives a ripple below 1.
+    """
+    N = int(harmonic)
+    for K in range(2 * (N + 1) + 1, int(max_steps) + 1):
+        if hold_envelope(bandwidth_per_rev, damping, N, K).ripple < 1.0:
+            return K
+    raise InputError(
+        f"no steps_per_rev up to {max_steps} gives the servo (bandwidth {bandwidth_per_rev} "
+        f"/rev, damping {damping}) a hold ripple below 1"
+    )
