@@ -23,6 +23,7 @@ Usage::
     .venv/bin/python benchmarks/verify_robust_defaults.py --quick    # model CH-47, mu = 0.2
     .venv/bin/python benchmarks/verify_robust_defaults.py --search   # also the design search
     .venv/bin/python benchmarks/verify_robust_defaults.py --maps     # robustness-map figures
+    .venv/bin/python benchmarks/verify_robust_defaults.py --capacity # exact model, 0.5-0.9 x cap.
     .venv/bin/python benchmarks/verify_robust_defaults.py --json out.json
 
 The exit code is 1 if a robust-default run misses 90 % reduction within 60 revolutions or
@@ -194,6 +195,54 @@ def failures(rows) -> tuple[list[dict], list[dict]]:
     return bad, limited
 
 
+FRACTIONS = (0.5, 0.6, 0.7, 0.8, 0.9)
+
+
+def capacity_table(rotors=ROTORS, mus=MUS, actuators=ACTUATORS, progress=print) -> list[dict]:
+    """Both limiters with the exact model and the robust defaults at 0.5, 0.6, ..., 0.9 of the
+    disturbance capacity, for every rotor, mu and actuator set (issue 18, item 4: the clipped
+    HHC on ``both`` was never run between 0.5 and 0.9 of capacity)."""
+    from hhc.analysis.capacity import disturbance_capacity
+    from hhc.analysis.loop_design import ROBUST_DEFAULTS
+    from hhc.core.discrete import discretize
+    from hhc.core.plant import make_plant
+    from hhc.models import FlightCondition, build_model, rotor_structure
+    from hhc.studies.comparison import DEFAULT_DISTURBANCE
+
+    rows = []
+    for rotor in rotors:
+        st = rotor_structure(rotor)
+        for mu in mus:
+            model = build_model(st, FlightCondition(mu))
+            for act in actuators:
+                dp = discretize(make_plant(model, actuators=act), 64)
+                T, P = dp.tmatrix(), dp.position_map()
+                auth = disturbance_capacity(dp, DEFAULT_DISTURBANCE, P=P).scale
+                for f in FRACTIONS:
+                    r = run_case(dp, ROBUST_DEFAULTS, 0.0, 1.0, f * auth, P, T)
+                    rows.append({"rotor": rotor, "mu": mu, "actuators": act, "fraction": f,
+                                 "authority_scale": auth, **r})  # fmt: skip
+                progress(f"capacity {rotor} mu={mu:g} {act}: done")
+    return rows
+
+
+def _print_capacity(rows) -> int:
+    print(f"{'rotor':<10s} {'mu':>4s} {'actuators':<10s} {'x cap':>5s}  {'hhc-clipped %':>13s}"
+          f" {'vio':>3s} {'r90':>4s}   {'allocation %':>12s} {'vio':>3s} {'r90':>4s}")  # fmt: skip
+    short = 0
+    for r in rows:
+        cells = []
+        for kind in CONTROLLERS:
+            c = r[kind]
+            rv = "-" if c["rev_90"] is None else str(c["rev_90"])
+            cells.append(f"{c['reduction_percent']:12.2f} {c['violations']:3d} {rv:>4s}")
+            short += _missed(c)
+        print(f"{r['rotor']:<10s} {r['mu']:4.1f} {r['actuators']:<10s} {r['fraction']:5.2f}  "
+              f"{cells[0]}    {cells[1]}")  # fmt: skip
+    print(f"\nruns missing 90 % in {REVOLUTIONS} revolutions or violating a limit: {short}")
+    return short
+
+
 def search(progress=print) -> dict:
     """The joint robust-design search the defaults come from (one per actuator set)."""
     from hhc.analysis.loop_design import robust_design
@@ -291,6 +340,9 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="model CH-47 at mu = 0.2 only")
     ap.add_argument("--search", action="store_true", help="also run the design search")
     ap.add_argument("--maps", action="store_true", help="robustness-map figures only")
+    ap.add_argument(
+        "--capacity", action="store_true", help="exact model at 0.5-0.9 of capacity only"
+    )
     ap.add_argument("--json", metavar="FILE", help="write every row as JSON")
     args = ap.parse_args(argv)
 
@@ -306,9 +358,16 @@ def main(argv=None) -> int:
             with open(args.json, "w") as fh:
                 json.dump(result, fh, indent=1, default=float)
         return 0
+    kw = {"rotors": ("ch47-model",), "mus": (0.2,)} if args.quick else {}
+    if args.capacity:
+        result["capacity"] = capacity_table(progress=note, **kw)
+        _print_capacity(result["capacity"])
+        if args.json:
+            with open(args.json, "w") as fh:
+                json.dump(result, fh, indent=1, default=float)
+        return 0
     if args.search:
         result["search"] = search(note)
-    kw = {"rotors": ("ch47-model",), "mus": (0.2,)} if args.quick else {}
     rows = verify(progress=note, **kw)
     result["rows"] = rows
     print(HEADER)
