@@ -9,8 +9,9 @@ exact at the samples):
 * :class:`PositionLimitedAllocator` runs the convex
   :class:`~hhc.controllers.allocation.FlapLimitedAllocator` in the coordinates ``v`` (model
   ``T P^-1``, weights transformed so that the cost is unchanged) and maps the increment back;
-* :class:`ClippedHHCAllocator` computes the unconstrained HHC optimum and scales each actuator
-  group's position harmonics down until its peak blade deflection fits the limit.
+* :class:`ClippedHHCAllocator` computes the unconstrained HHC optimum and scales an actuator
+  group's position harmonics down until its peak blade deflection fits the limit; with several
+  groups, a scaled group is held at its limit and the others re-optimised for the same cost.
 
 Without the map the allocator would bound the commands while the blades see a phase-rotated
 mixture of them, which can exceed the limit in steady state.  :func:`probe_margin` is the
@@ -373,7 +374,8 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
     blade deflection (positions ``P u``, :func:`hhc.core.bladeframe.peak_blade_deflection`, trim
     included, plus the hold ripple ``eps x`` :func:`amplitude_sum` of a group with a ripple)
     exceeds its limit, scales that group's harmonics down until it equals the limit (the trim
-    is not scaled).  It returns ``(clipped - u, 'optimal')``; ``clip_count``
+    is not scaled); with several groups the scaled group is held there and the others
+    re-optimised (:meth:`solve`).  It returns ``(clipped - u, 'optimal')``; ``clip_count``
     counts the updates that clipped.  Unlike the convex allocation the scaled command keeps the
     *direction* of the unconstrained optimum, which is not the best command within the limit.
 

@@ -12,8 +12,9 @@ Registered controllers
 * ``none``: no control (the open-loop baseline)
 * ``open-loop``: a fixed N/rev command ``u_deg``
 * ``hhc``: fixed-gain T-matrix HHC, no limit handling
-* ``hhc-clipped``: fixed-gain T-matrix HHC whose command is scaled down, actuator group by group,
-  until its steady blade deflection fits the limit
+* ``hhc-clipped``: fixed-gain T-matrix HHC whose command is scaled down until its steady blade
+  deflection fits the limit; on several actuator groups a group over its limit is held at it
+  and the others re-optimised
 * ``hhc-rls``: T-matrix HHC identified online by recursive least squares, with probing and
   (by default) the clipping of ``hhc-clipped`` minus the probe's margin
 * ``hhc-kalman``: the same with a Kalman-filter identifier (Johnson 1982)
