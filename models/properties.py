@@ -46,6 +46,8 @@ from hhc.options import (
     reference_markdown,
 )
 
+from .flap_aero import servoflap_coefficients
+
 __all__ = [
     "BUILTIN_ROTORS",
     "PLAUSIBILITY",
@@ -224,17 +226,56 @@ SERVOFLAP_OPTIONS = (
     Option("inner", "float", REQUIRED, "inner edge, inside the aerodynamic span", unit="r/R"),
     Option("outer", "float", REQUIRED, "outer edge, outboard of inner, at most 1", unit="r/R"),
     Option(
-        "lift", "float", REQUIRED, "lift effectiveness n-bar = c_l_eta / a, non-zero",
+        "lift", "float", None, "lift effectiveness n-bar = c_l_eta / a, non-zero",
+        default_doc="thin-airfoil flap theory: effectiveness c_l_eta / a of a plain flap of "
+        "chord_fraction hinged at its leading edge (hhc.models.flap_aero)",
     ),
     Option(
-        "moment", "float", REQUIRED,
+        "moment", "float", None,
         "moment effectiveness p-bar = c_m_eta / a about the quarter chord (negative: a "
         "trailing-edge-down flap pitches the section nose down, thesis Eq. 2.32)",
+        default_doc="thin-airfoil flap theory: effectiveness c_m_eta / a about the quarter "
+        "chord (hhc.models.flap_aero)",
     ),
     Option(
         "chord_fraction", "float", 0.2,
-        "flap chord / blade chord (informational; the aerodynamics enter through lift and moment)",
+        "flap chord / blade chord; the hinge is the flap's leading edge.  Gives lift, moment "
+        "and the hinge moment when they are not stated",
         lo=0.0, hi=1.0, lo_open=True, hi_open=True,
+    ),
+    Option(
+        "effectiveness", "float", 1.0,
+        "flap effectiveness (gap and viscous losses) on the thin-airfoil flap terms; it scales "
+        "the lift and moment only where they are not stated",
+        lo=0.0, hi=1.5, lo_open=True,
+    ),
+    Option(
+        "hinge_moment", "float", None,
+        "hinge-moment effectiveness c_h_eta / a about the hinge, blade-chord based, positive "
+        "trailing edge down (negative: the air pushes a deflected flap back); an explicit "
+        "override of the steady thin-airfoil value (loads only, not the rotor dynamics)",
+        default_doc="thin-airfoil flap theory (times effectiveness)",
+    ),
+    Option(
+        "mass_per_span", "float", None, "flap mass per unit span m_f",
+        unit="slug/ft or kg/m", lo=0.0,
+        default_doc="assumption: a uniform plate carrying its chord share (chord_fraction) of "
+        "the blade's section mass over the flap span",
+    ),
+    Option(
+        "static_moment", "float", None,
+        "flap static moment about the hinge per unit span S_f = int s dm, s aft of the hinge "
+        "positive",
+        unit="slug ft/ft or kg m/m",
+        default_doc="assumption: uniform plate hinged at its leading edge, m_f c_f / 2 "
+        "(c_f = chord_fraction x chord)",
+    ),
+    Option(
+        "inertia", "float", None,
+        "flap moment of inertia about the hinge per unit span I_f = int s^2 dm, at least "
+        "static_moment^2 / mass_per_span",
+        unit="slug ft^2/ft or kg m^2/m", lo=0.0,
+        default_doc="assumption: uniform plate hinged at its leading edge, m_f c_f^2 / 3",
     ),
 )  # fmt: skip
 
@@ -330,12 +371,21 @@ class Servoflap:
 
     inner: float
     outer: float
-    lift: float
-    moment: float
+    lift: float | None = None
+    moment: float | None = None
     chord_fraction: float = 0.2
+    effectiveness: float = 1.0
+    hinge_moment: float | None = None
+    mass_per_span: float | None = None
+    static_moment: float | None = None
+    inertia: float | None = None
 
     def __post_init__(self) -> None:
-        given = {o.key: getattr(self, o.key) for o in SERVOFLAP_OPTIONS}
+        given = {
+            o.key: getattr(self, o.key)
+            for o in SERVOFLAP_OPTIONS
+            if getattr(self, o.key) is not None  # absent: from the geometry
+        }
         Table(given, "servoflap", "", RotorInputError, label="[[servoflap]]").read_all(
             SERVOFLAP_OPTIONS
         )
@@ -348,6 +398,32 @@ class Servoflap:
     @property
     def span(self) -> tuple[float, float]:
         return (self.inner, self.outer)
+
+    def resolved(self, lift_slope: float) -> Servoflap:
+        """This flap with ``lift`` and ``moment`` filled in from thin-airfoil flap theory where
+        the file does not state them (:func:`~hhc.models.flap_aero.servoflap_coefficients` of
+        the chord fraction, the blade's lift slope and the effectiveness).
+
+        Parameters
+        ----------
+        lift_slope : float
+            The blade's section lift slope a [1/rad].
+
+        Returns
+        -------
+        Servoflap
+            ``self`` if both are stated, else a copy with both set.
+        """
+        if self.lift is not None and self.moment is not None:
+            return self
+        n_bar, p_bar = servoflap_coefficients(
+            self.chord_fraction, lift_slope, effectiveness=self.effectiveness
+        )
+        return dataclasses.replace(
+            self,
+            lift=n_bar if self.lift is None else self.lift,
+            moment=p_bar if self.moment is None else self.moment,
+        )
 
 
 @dataclass(frozen=True)
@@ -464,6 +540,10 @@ class RotorProperties:
             raise file_error(
                 RotorInputError, src, "servoflaps", "must be a tuple of Servoflap objects"
             )
+        # lift / moment a file leaves out come from the flap geometry (thin-airfoil theory)
+        resolved = tuple(f.resolved(self.lift_slope) for f in self.servoflaps)
+        if any(a is not b for a, b in zip(resolved, self.servoflaps, strict=True)):
+            object.__setattr__(self, "servoflaps", resolved)
         self._validate_tables()
         self._validate_flaps()
         self._validate_derived()
@@ -574,9 +654,58 @@ class RotorProperties:
                     f"[e, 1]); got {r[0]} to {r[-1]}",
                 )
 
+    def flap_mass(self, flap: Servoflap) -> tuple[float, float, float]:
+        """Mass per span, static moment and inertia about the hinge of a servoflap, in the
+        file's units: the ``[[servoflap]]`` values, each absent one from the stated
+        assumption (a uniform plate of chord c_f = chord_fraction x chord hinged at its
+        leading edge, carrying its chord share of the blade's section mass over the flap span:
+        m_f = chord_fraction x mean mass, S_f = m_f c_f / 2, I_f = m_f c_f^2 / 3).
+
+        Parameters
+        ----------
+        flap : Servoflap
+            One of this rotor's flaps.
+
+        Returns
+        -------
+        (float, float, float)
+            m_f, S_f, I_f per unit span.
+        """
+        E = flap.chord_fraction
+        c_f = E * self.chord * self.radius
+        if flap.mass_per_span is None:
+            tab = self.tables["mass"]
+            a, b = flap.inner, flap.outer
+            x = np.concatenate(([a], tab.stations[(tab.stations > a) & (tab.stations < b)], [b]))
+            y = tab(x)
+            mean = float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(x)) / (b - a))
+            m_f = E * mean
+        else:
+            m_f = float(flap.mass_per_span)
+        s_f = m_f * c_f / 2.0 if flap.static_moment is None else float(flap.static_moment)
+        i_f = m_f * c_f**2 / 3.0 if flap.inertia is None else float(flap.inertia)
+        return m_f, s_f, i_f
+
     def _validate_flaps(self) -> None:
         src = self.source
         flaps = sorted(self.servoflaps, key=lambda f: f.inner)
+        for f in flaps:
+            m_f, s_f, i_f = self.flap_mass(f)
+            if m_f == 0.0 and (s_f != 0.0 or i_f != 0.0):
+                raise _fail(
+                    src,
+                    "[[servoflap]] mass_per_span",
+                    f"servoflap {f.inner}-{f.outer}: mass_per_span = 0 with static_moment = "
+                    f"{s_f:g} and inertia = {i_f:g}; a massless flap has neither, set them to 0",
+                )
+            if m_f > 0.0 and i_f < s_f**2 / m_f * (1.0 - 1e-12):
+                raise _fail(
+                    src,
+                    "[[servoflap]] inertia",
+                    f"servoflap {f.inner}-{f.outer}: inertia = {i_f:g} is below "
+                    f"static_moment^2 / mass_per_span = {s_f**2 / m_f:g}; no mass distribution "
+                    "has that, check the values",
+                )
         for f in flaps:
             if f.inner < self.root_cutout - 1e-12 or f.outer > 1.0 + 1e-12:
                 raise _fail(
@@ -926,7 +1055,9 @@ def rotor_file_text(rotor: RotorProperties, *, header: str = "", description: st
         out += ["  " + ", ".join(rows[i : i + 3]) + "," for i in range(0, len(rows), 3)]
         out.append("]")
     for f in rotor.servoflaps:
-        out += ["", "[[servoflap]]"] + [line(o, getattr(f, o.key)) for o in SERVOFLAP_OPTIONS]
+        out += ["", "[[servoflap]]"] + [
+            line(o, getattr(f, o.key)) for o in SERVOFLAP_OPTIONS if getattr(f, o.key) is not None
+        ]
     return "\n".join(out) + "\n"
 
 

@@ -264,8 +264,8 @@ CASES = [
     ("missing-table", _del(("tables", "GJ")), r"\[tables\] missing required key 'GJ'"),
     (
         "missing-flap-key",
-        _del(("servoflap", 0, "lift")),
-        r"\[\[servoflap\]\] #1 missing required key 'lift'",
+        _del(("servoflap", 0, "inner")),
+        r"\[\[servoflap\]\] #1 missing required key 'inner'",
     ),
     (
         "unknown-units",
@@ -302,6 +302,43 @@ CASES = [
         "flap-chord-fraction",
         _set(("servoflap", 0, "chord_fraction"), 1.2),
         r"\[\[servoflap\]\] #1 chord_fraction: chord_fraction = 1\.2 is.*allowed range \(0, 1\)",
+    ),
+    (
+        "flap-effectiveness-0",
+        _set(("servoflap", 0, "effectiveness"), 0.0),
+        r"\[\[servoflap\]\] #1 effectiveness: effectiveness = 0\.0 is.*allowed range \(0, 1\.5\]",
+    ),
+    (
+        "flap-effectiveness-2",
+        _set(("servoflap", 0, "effectiveness"), 2.0),
+        r"\[\[servoflap\]\] #1 effectiveness: effectiveness = 2\.0 is.*allowed range \(0, 1\.5\]",
+    ),
+    (
+        "flap-hinge-moment-nan",
+        _set(("servoflap", 0, "hinge_moment"), NAN),
+        r"\[\[servoflap\]\] #1 hinge_moment: nan is not a number; allowed: any finite number",
+    ),
+    (
+        "flap-mass-negative",
+        _set(("servoflap", 0, "mass_per_span"), -0.01),
+        r"\[\[servoflap\]\] #1 mass_per_span: mass_per_span = -0\.01 is.*allowed range >= 0",
+    ),
+    (
+        "flap-inertia-negative",
+        _set(("servoflap", 0, "inertia"), -1e-4),
+        r"\[\[servoflap\]\] #1 inertia: inertia = -0\.0001 is.*allowed range >= 0",
+    ),
+    (
+        "flap-inertia-below-bound",
+        _set(("servoflap", 0, "inertia"), 1e-12),
+        r"\[\[servoflap\]\] inertia: servoflap 0\.6-0\.8: inertia = 1e-12 is below "
+        r"static_moment\^2 / mass_per_span",
+    ),
+    (
+        "flap-massless-static-moment",
+        lambda d: d["servoflap"][0].update(mass_per_span=0.0, static_moment=0.01),
+        r"\[\[servoflap\]\] mass_per_span: servoflap 0\.6-0\.8: mass_per_span = 0 with "
+        r"static_moment",
     ),
     (
         "flap-nan",
