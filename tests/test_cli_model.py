@@ -45,6 +45,16 @@ CASE_KEYS = {
     "flap_span",
     "rotor",
     "flight",
+    # actuator loads for 0.1 g (issue 19; tests/test_authority_actuators.py)
+    "servoflap_hinge_moment_for_0p1g_Nm",
+    "servoflap_power_for_0p1g_W",
+    "servoflap_mean_power_for_0p1g_W",
+    "servoflap_peak_power_for_0p1g_W",
+    "servoflap_centrifugal_g",
+    "root_pitch_moment_for_0p1g_Nm",
+    "root_pitch_power_for_0p1g_W",
+    "root_pitch_mean_power_for_0p1g_W",
+    "actuator_note",
 }
 ROTOR_KEYS = {
     "blades",
@@ -344,8 +354,10 @@ def test_authority_sweep_table(capsys):
         argv += ["--flap-span", *map(str, span)]
     code, out, _ = run(capsys, *argv)
     assert code == 0
-    rows = [line for line in out.splitlines() if line.strip()[:1].isdigit()]
-    assert len(rows) == 9
+    authority_part, actuator_part = out.split("actuator loads for 0.1 g")
+    for part in (authority_part, actuator_part):  # one row per case in each table
+        rows = [line for line in part.splitlines() if line.strip()[:1].isdigit()]
+        assert len(rows) == 9
     assert "0.8-1.0" in out
     code, out, _ = run(capsys, *argv, "--json")
     data = json.loads(out)
@@ -398,7 +410,8 @@ def test_demo_writes_outputs(capsys, tmp_path):
     for name in ("tour_bode_root_pitch.png", "tour_bode_servoflap.png", "tour_modes.png"):
         assert (tmp_path / name).stat().st_size > 0
     assert "rigid-flap" in out
-    assert len([line for line in out.splitlines() if line.strip()[:1].isdigit()]) == 9 + 9
+    # 9 modes, 9 authority cases and their 9 actuator-load rows
+    assert len([line for line in out.splitlines() if line.strip()[:1].isdigit()]) == 9 + 9 + 9
 
 
 @pytest.mark.parametrize(

@@ -19,9 +19,10 @@ limits).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -36,6 +37,7 @@ from hhc.models import (
 )
 
 __all__ = [
+    "ACTUATOR_KEYS",
     "INPUTS",
     "AuthorityMap",
     "BodeData",
@@ -132,6 +134,79 @@ def _number(x: float) -> float | None:
     return x
 
 
+#: the actuator-load keys of :meth:`ThrustAuthority.as_dict` (per blade, SI; issue 19), from
+#: :func:`hhc.models.actuator_loads.actuator_authority`: amplitudes of the harmonic for the
+#: 0.1 g input, power as the mean absolute (and mean, peak) of moment x rate
+ACTUATOR_KEYS = (
+    "servoflap_hinge_moment_for_0p1g_Nm",
+    "servoflap_power_for_0p1g_W",
+    "servoflap_mean_power_for_0p1g_W",
+    "servoflap_peak_power_for_0p1g_W",
+    "root_pitch_moment_for_0p1g_Nm",
+    "root_pitch_power_for_0p1g_W",
+    "root_pitch_mean_power_for_0p1g_W",
+)
+
+
+def _flap_section(props: RotorProperties, span: tuple[float, float]):
+    """Section aerodynamics and mass properties (SI) of the rotor file's first flap moved to
+    ``span``: its chord fraction, effectiveness and stated lift / moment / hinge moment and
+    mass values (the absent ones from thin-airfoil theory and the stated plate assumption)."""
+    from hhc.models.actuator_loads import SI_SCALE, FlapMass
+    from hhc.models.flap_aero import flap_section_aero
+
+    proto = props.servoflaps[0]
+    flap = dataclasses.replace(proto, inner=float(span[0]), outer=float(span[1]))
+    a = props.lift_slope
+    assert flap.lift is not None and flap.moment is not None  # resolved by RotorProperties
+    aero = flap_section_aero(flap.chord_fraction, effectiveness=flap.effectiveness)
+    aero = aero.with_overrides(
+        lift_eta=flap.lift * a,
+        moment_eta=flap.moment * a,
+        hinge_eta=None if flap.hinge_moment is None else flap.hinge_moment * a,
+    )
+    s = SI_SCALE[props.units]
+    m, sm, i = props.flap_mass(flap)
+    mass = FlapMass(
+        mass=m * s["mass"] / s["length"],
+        static_moment=sm * s["mass"],
+        inertia=i * s["mass"] * s["length"],
+    )
+    return aero, mass
+
+
+def _centrifugal_g(props: RotorProperties, span: tuple[float, float]) -> float:
+    """Centrifugal acceleration Omega^2 r at the flap's mid-span, in g (any flight condition)."""
+    from hhc.models.actuator_loads import G0, SI_SCALE
+
+    R = props.radius * SI_SCALE[props.units]["length"]
+    return props.omega**2 * 0.5 * (span[0] + span[1]) * R / G0
+
+
+def _actuator_loads(model, h: float) -> tuple[dict[str, float], str]:
+    """Actuator loads for 0.1 g at harmonic h, or ({}, why not)."""
+    from hhc.errors import ModelError
+    from hhc.models.actuator_loads import actuator_authority
+
+    mu = model.flight.mu
+    if mu != 0.0:
+        return {}, (
+            f"actuator loads need a hover model (the harmonic blade loads are computed for "
+            f"mu = 0); mu = {mu:g} here"
+        )
+    if not (float(h).is_integer() and h >= 1):
+        return {}, f"actuator loads need a whole harmonic >= 1 per rev; harmonic = {h:g} here"
+    props = model.structure.props
+    if not props.servoflaps:
+        return {}, "actuator loads need a [[servoflap]] in the rotor file"
+    aero, mass = _flap_section(props, model.flaps[0])
+    try:
+        loads = actuator_authority(model, harmonic=int(h), aero=aero, mass=mass)
+    except (RotorInputError, ModelError) as exc:
+        return {}, f"actuator loads not computed: {exc}"
+    return {k: float(loads[k]) for k in ACTUATOR_KEYS}, ""
+
+
 @dataclass(frozen=True)
 class ThrustAuthority:
     """Root-pitch and servoflap thrust authority at one frequency and flight condition.
@@ -151,6 +226,13 @@ class ThrustAuthority:
         ``RotorProperties.summary()`` of the rotor (the file's properties).
     flight : dict
         ``InflowState.as_dict()``: mu, alpha_d_deg, ct and the trim inflow ratios.
+    actuators : dict
+        Per blade, SI, for the 0.1 g input amplitudes: :data:`ACTUATOR_KEYS` (hinge moment and
+        pitch-link moment amplitudes, actuator power); empty where they are not computed.
+    actuator_note : str
+        Why ``actuators`` is empty ("" when computed).
+    centrifugal_g : float or None
+        Centrifugal acceleration at the flap's mid-span [g].
     """
 
     root_pitch: complex
@@ -160,6 +242,9 @@ class ThrustAuthority:
     ct_sigma: float
     rotor: dict
     flight: dict
+    actuators: dict = field(default_factory=dict)
+    actuator_note: str = ""
+    centrifugal_g: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("root_pitch", "servoflap"):
@@ -246,6 +331,9 @@ class ThrustAuthority:
             "flap_span": list(self.flap_span),
             "rotor": dict(self.rotor),
             "flight": dict(self.flight),
+            **{k: self.actuators.get(k) for k in ACTUATOR_KEYS},
+            "servoflap_centrifugal_g": self.centrifugal_g,
+            "actuator_note": self.actuator_note or None,
         }
 
 
@@ -256,6 +344,8 @@ def _authority_case(
     span: tuple[float, float] | None,
     h: float,
     rotor_summary: dict,
+    *,
+    actuators: bool = True,
 ) -> ThrustAuthority:
     flight = FlightCondition(mu=mu, alpha_d_deg=alpha_deg)
     model = build_model(st, flight, flaps=None if span is None else [span])
@@ -263,6 +353,7 @@ def _authority_case(
     G = model.frequency_response(np.array([h]), method="solve")[0]
     out = model.output_names.index("CT_sigma")
     names = model.angle_input_names
+    loads, note = _actuator_loads(model, h) if actuators else ({}, "")
     return ThrustAuthority(
         root_pitch=complex(G[out, names.index("theta_0")]),
         servoflap=complex(G[out, 3]),  # first servoflap's collective (eta_0 or eta1_0)
@@ -271,6 +362,9 @@ def _authority_case(
         ct_sigma=st.props.ct_sigma,
         rotor=rotor_summary,
         flight=model.inflow.as_dict(),
+        actuators=loads,
+        actuator_note=note,
+        centrifugal_g=_centrifugal_g(st.props, model.flaps[0]),
     )
 
 
@@ -559,7 +653,36 @@ def authority_table(results: Sequence[ThrustAuthority]) -> str:
         f"{r.root_pitch_deg_for_0p1g:>12.3f} {r.servoflap_deg_for_0p1g:>12.3f}"
         for r in results
     ]
-    return "\n".join(head + rows)
+    return "\n".join(head + rows + [""] + _actuator_table(results))
+
+
+def _fmt(v: float | None, spec: str, width: int) -> str:
+    return f"{'n/a':>{width}}" if v is None else f"{v:>{width}{spec}}"
+
+
+def _actuator_table(results: Sequence[ThrustAuthority]) -> list[str]:
+    """What the 0.1 g inputs cost the actuators, per blade (issue 19)."""
+    lines = [
+        "actuator loads for 0.1 g, per blade: amplitude of the harmonic moment, mean absolute "
+        "power (moment x rate)",
+        f"{'mu':>5} {'flap':>8} | {'flap g':>7} {'hinge M':>10} {'flap P':>10} | "
+        f"{'pitch M':>10} {'pitch P':>10}",
+        f"{'':>5} {'r/R':>8} | {'[g]':>7} {'[N m]':>10} {'[W]':>10} | {'[N m]':>10} {'[W]':>10}",
+    ]
+    notes = []
+    for r in results:
+        a = r.actuators
+        lines.append(
+            f"{r.mu:>5.2f} {span_label(r.flap_span):>8} | "
+            f"{_fmt(r.centrifugal_g, '.0f', 7)} "
+            f"{_fmt(a.get('servoflap_hinge_moment_for_0p1g_Nm'), '.4g', 10)} "
+            f"{_fmt(a.get('servoflap_power_for_0p1g_W'), '.4g', 10)} | "
+            f"{_fmt(a.get('root_pitch_moment_for_0p1g_Nm'), '.4g', 10)} "
+            f"{_fmt(a.get('root_pitch_power_for_0p1g_W'), '.4g', 10)}"
+        )
+        if r.actuator_note and r.actuator_note not in notes:
+            notes.append(r.actuator_note)
+    return lines + [f"n/a: {n}" for n in notes]
 
 
 def bode_summary(data: BodeData) -> str:
@@ -777,7 +900,7 @@ def authority_map(
     for i, mu in enumerate(mu_list):
         for j, c in enumerate(centres):
             span = (round(c - length / 2, 10), round(c + length / 2, 10))
-            case = _authority_case(st, mu, alpha_deg, span, h, summary)
+            case = _authority_case(st, mu, alpha_deg, span, h, summary, actuators=False)
             G[i, j] = case.servoflap
         root[i] = case.root_pitch
     return AuthorityMap(
