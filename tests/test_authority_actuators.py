@@ -131,3 +131,27 @@ def test_cli_json_and_table(capsys):
     text = capsys.readouterr().out
     assert "hinge M" in text and "pitch P" in text
     assert "n/a: actuator loads need a hover model" in text and "mu = 0.3" in text
+
+
+def test_map_gives_hover_loads_per_flap_centre(structures):
+    """``authority --map``: per flap centre, the hover loads of the single-span authority."""
+    from hhc.analysis.thrust import authority_map, authority_map_table
+
+    st = structures["ch47-model"]
+    centres = [0.5, 0.7, 0.9]
+    amap = authority_map(st, mus=[0.2, 0.0], flap_centres=centres)
+    d = amap.as_dict()
+    for j, c in enumerate(centres):
+        one = thrust_authority(st, 0.0, flap_span=(c - 0.1, c + 0.1)).as_dict()
+        for key in (*ACTUATOR_KEYS, "servoflap_centrifugal_g"):
+            assert d[key][j] == pytest.approx(one[key], rel=1e-12), (key, c)
+    # an outboard flap carries more centrifugal load
+    assert d["servoflap_centrifugal_g"] == sorted(d["servoflap_centrifugal_g"])
+    assert d["actuator_note"] is None
+    assert "hinge M" in authority_map_table(amap)
+    # forward flight only: no loads, and the table and JSON say why
+    fwd = authority_map(st, mus=[0.2], flap_centres=centres)
+    fd = fwd.as_dict()
+    assert all(fd[k] is None for k in ACTUATOR_KEYS)
+    assert len(fd["servoflap_centrifugal_g"]) == 3
+    assert "hover only" in fd["actuator_note"] and "hover only" in authority_map_table(fwd)

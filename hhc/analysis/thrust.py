@@ -749,6 +749,13 @@ class AuthorityMap:
         Node r/R of the first elastic flap mode (the thesis's best flap location is near it).
     alpha_deg : float or None
         The disk angle asked for (``None``: axial in hover, edgewise in forward flight).
+    hover_actuators : dict of str to list
+        Per flap centre (lists of length C), the hover (mu = 0) actuator loads for 0.1 g of
+        :data:`ACTUATOR_KEYS` (``None`` entries where not computed); empty without mu = 0.
+    centrifugal_g : numpy.ndarray, shape (C,), optional
+        Centrifugal acceleration at each flap's mid-span [g].
+    actuator_note : str
+        Why ``hover_actuators`` is empty or has ``None`` entries ("" otherwise).
     """
 
     flap_centres: np.ndarray
@@ -761,6 +768,9 @@ class AuthorityMap:
     rotor: dict
     node_r: float | None = None
     alpha_deg: float | None = None
+    hover_actuators: dict = field(default_factory=dict)
+    centrifugal_g: np.ndarray | None = None
+    actuator_note: str = ""
 
     def __post_init__(self) -> None:
         c = check_array(self.flap_centres, "flap_centres", (None,))
@@ -827,6 +837,12 @@ class AuthorityMap:
             "root_pitch_phase_deg": np.degrees(np.angle(self.root_pitch)).tolist(),
             "root_pitch_deg_for_0p1g": [_number(float(v)) for v in root_deg],
             "best_centres": self.best_centres.tolist(),
+            # hover (mu = 0) actuator loads for 0.1 g, one value per flap centre (issue 19)
+            **{k: self.hover_actuators.get(k) for k in ACTUATOR_KEYS},
+            "servoflap_centrifugal_g": (
+                None if self.centrifugal_g is None else self.centrifugal_g.tolist()
+            ),
+            "actuator_note": self.actuator_note or None,
         }
 
 
@@ -897,12 +913,25 @@ def authority_map(
     G = np.empty((len(mu_list), centres.size), dtype=complex)
     root = np.empty(len(mu_list), dtype=complex)
     summary = st.props.summary()
+    hover: dict[str, list] = {}
+    notes: list[str] = []
+    cg = np.empty(centres.size)
     for i, mu in enumerate(mu_list):
+        loads = mu == 0.0 and not hover  # the first hover row gives the actuator loads
         for j, c in enumerate(centres):
             span = (round(c - length / 2, 10), round(c + length / 2, 10))
-            case = _authority_case(st, mu, alpha_deg, span, h, summary, actuators=False)
+            case = _authority_case(st, mu, alpha_deg, span, h, summary, actuators=loads)
             G[i, j] = case.servoflap
+            assert case.centrifugal_g is not None
+            cg[j] = case.centrifugal_g
+            if loads:
+                for k in ACTUATOR_KEYS:
+                    hover.setdefault(k, []).append(case.actuators.get(k))
+                if case.actuator_note and case.actuator_note not in notes:
+                    notes.append(case.actuator_note)
         root[i] = case.root_pitch
+    if not hover:
+        notes.append("actuator loads are computed in hover only: give --mu 0")
     return AuthorityMap(
         flap_centres=centres,
         flap_length=length,
@@ -914,6 +943,9 @@ def authority_map(
         rotor=summary,
         node_r=_first_elastic_node(st),
         alpha_deg=alpha_deg,
+        hover_actuators=hover,
+        centrifugal_g=cg,
+        actuator_note="; ".join(notes),
     )
 
 
@@ -952,4 +984,28 @@ def authority_map_table(amap: AuthorityMap) -> str:
             f"{c[w]:>6.3f} {per[i, w]:>10.6f} | {amap.root_pitch_per_deg[i]:>10.6f} "
             f"{root_deg[i]:>12.3f}"
         )
-    return "\n".join(head + rows)
+    return "\n".join(head + rows + [""] + _map_actuator_table(amap))
+
+
+def _map_actuator_table(amap: AuthorityMap) -> list[str]:
+    """Hover actuator loads for 0.1 g per flap centre (issue 19)."""
+    a = amap.hover_actuators
+    if not a:
+        return [f"n/a: {amap.actuator_note}"]
+    cg = amap.centrifugal_g
+    assert cg is not None
+    lines = [
+        "hover actuator loads for 0.1 g, per blade (amplitude of the harmonic moment, mean "
+        "absolute power); root pitch: "
+        f"{_fmt(a['root_pitch_moment_for_0p1g_Nm'][0], '.4g', 0).strip()} N m, "
+        f"{_fmt(a['root_pitch_power_for_0p1g_W'][0], '.4g', 0).strip()} W",
+        f"{'centre':>6} | {'flap g':>7} {'hinge M':>10} {'flap P':>10}",
+        f"{'r/R':>6} | {'[g]':>7} {'[N m]':>10} {'[W]':>10}",
+    ]
+    for j, c in enumerate(amap.flap_centres):
+        lines.append(
+            f"{c:>6.3f} | {cg[j]:>7.0f} "
+            f"{_fmt(a['servoflap_hinge_moment_for_0p1g_Nm'][j], '.4g', 10)} "
+            f"{_fmt(a['servoflap_power_for_0p1g_W'][j], '.4g', 10)}"
+        )
+    return lines + ([f"n/a: {amap.actuator_note}"] if amap.actuator_note else [])

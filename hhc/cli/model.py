@@ -174,9 +174,13 @@ def _add_authority(sub) -> None:
         help="thrust authority of root pitch and servoflap at N/rev",
         description="Thrust authority: (C_T/sigma) per degree of collective root pitch and "
         "servoflap at omega = H Omega (magnitude, phase) and the degrees needed for 0.1 g "
-        "(Delta C_T/sigma = 0.1 x nominal). With --sweep: every (mu, flap span) pair. With "
+        "(Delta C_T/sigma = 0.1 x nominal), and what those degrees cost the actuators per "
+        "blade in hover (mu = 0, whole harmonic): servoflap hinge moment and power, the "
+        "centrifugal load at the flap, pitch-link moment and power (null with a note "
+        "elsewhere). With --sweep: every (mu, flap span) pair. With "
         "--map: the servoflap authority over flap centre x the --mu values at a fixed flap "
-        "length, root pitch beside it (--plot FILE.png draws the map).",
+        "length, root pitch beside it, the hover loads per flap centre (--plot FILE.png "
+        "draws the map).",
     )
     add_rotor(p)
     add_flight(p, mu_required=True)
