@@ -547,6 +547,7 @@ class RotorProperties:
         self._validate_tables()
         self._validate_flaps()
         self._validate_derived()
+        self._validate_flap_mass()
         if not self.allow_implausible:
             problem = next(iter(self.implausibilities()), None)
             if problem is not None:
@@ -627,6 +628,8 @@ class RotorProperties:
             "lock_number": (self.lock_number, self.lock_number),
         }
         for f in self.servoflaps:
+            # __post_init__ resolved absent lift / moment from the geometry
+            assert f.lift is not None and f.moment is not None
             for key, v in (
                 ("flap_lift", f.lift),
                 ("flap_moment", f.moment),
@@ -686,10 +689,10 @@ class RotorProperties:
         i_f = m_f * c_f**2 / 3.0 if flap.inertia is None else float(flap.inertia)
         return m_f, s_f, i_f
 
-    def _validate_flaps(self) -> None:
+    def _validate_flap_mass(self) -> None:
+        # after _validate_derived: a finite chord x radius keeps c_f^2 finite
         src = self.source
-        flaps = sorted(self.servoflaps, key=lambda f: f.inner)
-        for f in flaps:
+        for f in sorted(self.servoflaps, key=lambda f: f.inner):
             m_f, s_f, i_f = self.flap_mass(f)
             if m_f == 0.0 and (s_f != 0.0 or i_f != 0.0):
                 raise _fail(
@@ -706,6 +709,10 @@ class RotorProperties:
                     f"static_moment^2 / mass_per_span = {s_f**2 / m_f:g}; no mass distribution "
                     "has that, check the values",
                 )
+
+    def _validate_flaps(self) -> None:
+        src = self.source
+        flaps = sorted(self.servoflaps, key=lambda f: f.inner)
         for f in flaps:
             if f.inner < self.root_cutout - 1e-12 or f.outer > 1.0 + 1e-12:
                 raise _fail(

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hhc._validation import check_array
-from hhc.errors import RotorInputError
+from hhc.errors import ModelError, RotorInputError
 from hhc.models import (
     FlightCondition,
     RotorProperties,
@@ -35,6 +35,8 @@ from hhc.models import (
     build_model,
     rotor_structure,
 )
+from hhc.models.actuator_loads import G0, SI_SCALE, FlapMass, actuator_authority
+from hhc.models.flap_aero import flap_section_aero
 
 __all__ = [
     "ACTUATOR_KEYS",
@@ -152,9 +154,6 @@ def _flap_section(props: RotorProperties, span: tuple[float, float]):
     """Section aerodynamics and mass properties (SI) of the rotor file's first flap moved to
     ``span``: its chord fraction, effectiveness and stated lift / moment / hinge moment and
     mass values (the absent ones from thin-airfoil theory and the stated plate assumption)."""
-    from hhc.models.actuator_loads import SI_SCALE, FlapMass
-    from hhc.models.flap_aero import flap_section_aero
-
     proto = props.servoflaps[0]
     flap = dataclasses.replace(proto, inner=float(span[0]), outer=float(span[1]))
     a = props.lift_slope
@@ -177,17 +176,12 @@ def _flap_section(props: RotorProperties, span: tuple[float, float]):
 
 def _centrifugal_g(props: RotorProperties, span: tuple[float, float]) -> float:
     """Centrifugal acceleration Omega^2 r at the flap's mid-span, in g (any flight condition)."""
-    from hhc.models.actuator_loads import G0, SI_SCALE
-
     R = props.radius * SI_SCALE[props.units]["length"]
     return props.omega**2 * 0.5 * (span[0] + span[1]) * R / G0
 
 
 def _actuator_loads(model, h: float) -> tuple[dict[str, float], str]:
     """Actuator loads for 0.1 g at harmonic h, or ({}, why not)."""
-    from hhc.errors import ModelError
-    from hhc.models.actuator_loads import actuator_authority
-
     mu = model.flight.mu
     if mu != 0.0:
         return {}, (
