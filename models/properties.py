@@ -371,8 +371,11 @@ class Servoflap:
 
     inner: float
     outer: float
-    lift: float | None = None
-    moment: float | None = None
+    # None: not stated, from the flap geometry.  Typed float because every flap a
+    # RotorProperties holds (all the model ever reads) has them resolved to floats in
+    # RotorProperties.__post_init__ (Servoflap.resolved).
+    lift: float = None  # type: ignore[assignment]
+    moment: float = None  # type: ignore[assignment]
     chord_fraction: float = 0.2
     effectiveness: float = 1.0
     hinge_moment: float | None = None
