@@ -19,14 +19,15 @@ limits).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from hhc._validation import check_array
-from hhc.errors import RotorInputError
+from hhc.errors import ModelError, RotorInputError
 from hhc.models import (
     FlightCondition,
     RotorProperties,
@@ -34,8 +35,11 @@ from hhc.models import (
     build_model,
     rotor_structure,
 )
+from hhc.models.actuator_loads import G0, SI_SCALE, FlapMass, actuator_authority
+from hhc.models.flap_aero import flap_section_aero
 
 __all__ = [
+    "ACTUATOR_KEYS",
     "INPUTS",
     "AuthorityMap",
     "BodeData",
@@ -132,6 +136,71 @@ def _number(x: float) -> float | None:
     return x
 
 
+#: the actuator-load keys of :meth:`ThrustAuthority.as_dict` (per blade, SI; issue 19), from
+#: :func:`hhc.models.actuator_loads.actuator_authority`: amplitudes of the harmonic for the
+#: 0.1 g input, power as the mean absolute (and mean, peak) of moment x rate
+ACTUATOR_KEYS = (
+    "servoflap_hinge_moment_for_0p1g_Nm",
+    "servoflap_power_for_0p1g_W",
+    "servoflap_mean_power_for_0p1g_W",
+    "servoflap_peak_power_for_0p1g_W",
+    "root_pitch_moment_for_0p1g_Nm",
+    "root_pitch_power_for_0p1g_W",
+    "root_pitch_mean_power_for_0p1g_W",
+)
+
+
+def _flap_section(props: RotorProperties, span: tuple[float, float]):
+    """Section aerodynamics and mass properties (SI) of the rotor file's first flap moved to
+    ``span``: its chord fraction, effectiveness and stated lift / moment / hinge moment and
+    mass values (the absent ones from thin-airfoil theory and the stated plate assumption)."""
+    proto = props.servoflaps[0]
+    flap = dataclasses.replace(proto, inner=float(span[0]), outer=float(span[1]))
+    a = props.lift_slope
+    assert flap.lift is not None and flap.moment is not None  # resolved by RotorProperties
+    aero = flap_section_aero(flap.chord_fraction, effectiveness=flap.effectiveness)
+    aero = aero.with_overrides(
+        lift_eta=flap.lift * a,
+        moment_eta=flap.moment * a,
+        hinge_eta=None if flap.hinge_moment is None else flap.hinge_moment * a,
+    )
+    s = SI_SCALE[props.units]
+    m, sm, i = props.flap_mass(flap)
+    mass = FlapMass(
+        mass=m * s["mass"] / s["length"],
+        static_moment=sm * s["mass"],
+        inertia=i * s["mass"] * s["length"],
+    )
+    return aero, mass
+
+
+def _centrifugal_g(props: RotorProperties, span: tuple[float, float]) -> float:
+    """Centrifugal acceleration Omega^2 r at the flap's mid-span, in g (any flight condition)."""
+    R = props.radius * SI_SCALE[props.units]["length"]
+    return props.omega**2 * 0.5 * (span[0] + span[1]) * R / G0
+
+
+def _actuator_loads(model, h: float) -> tuple[dict[str, float], str]:
+    """Actuator loads for 0.1 g at harmonic h, or ({}, why not)."""
+    mu = model.flight.mu
+    if mu != 0.0:
+        return {}, (
+            f"actuator loads need a hover model (the harmonic blade loads are computed for "
+            f"mu = 0); mu = {mu:g} here"
+        )
+    if not (float(h).is_integer() and h >= 1):
+        return {}, f"actuator loads need a whole harmonic >= 1 per rev; harmonic = {h:g} here"
+    props = model.structure.props
+    if not props.servoflaps:
+        return {}, "actuator loads need a [[servoflap]] in the rotor file"
+    aero, mass = _flap_section(props, model.flaps[0])
+    try:
+        loads = actuator_authority(model, harmonic=int(h), aero=aero, mass=mass)
+    except (RotorInputError, ModelError) as exc:
+        return {}, f"actuator loads not computed: {exc}"
+    return {k: float(loads[k]) for k in ACTUATOR_KEYS}, ""
+
+
 @dataclass(frozen=True)
 class ThrustAuthority:
     """Root-pitch and servoflap thrust authority at one frequency and flight condition.
@@ -151,6 +220,13 @@ class ThrustAuthority:
         ``RotorProperties.summary()`` of the rotor (the file's properties).
     flight : dict
         ``InflowState.as_dict()``: mu, alpha_d_deg, ct and the trim inflow ratios.
+    actuators : dict
+        Per blade, SI, for the 0.1 g input amplitudes: :data:`ACTUATOR_KEYS` (hinge moment and
+        pitch-link moment amplitudes, actuator power); empty where they are not computed.
+    actuator_note : str
+        Why ``actuators`` is empty ("" when computed).
+    centrifugal_g : float or None
+        Centrifugal acceleration at the flap's mid-span [g].
     """
 
     root_pitch: complex
@@ -160,6 +236,9 @@ class ThrustAuthority:
     ct_sigma: float
     rotor: dict
     flight: dict
+    actuators: dict = field(default_factory=dict)
+    actuator_note: str = ""
+    centrifugal_g: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("root_pitch", "servoflap"):
@@ -246,6 +325,9 @@ class ThrustAuthority:
             "flap_span": list(self.flap_span),
             "rotor": dict(self.rotor),
             "flight": dict(self.flight),
+            **{k: self.actuators.get(k) for k in ACTUATOR_KEYS},
+            "servoflap_centrifugal_g": self.centrifugal_g,
+            "actuator_note": self.actuator_note or None,
         }
 
 
@@ -256,6 +338,8 @@ def _authority_case(
     span: tuple[float, float] | None,
     h: float,
     rotor_summary: dict,
+    *,
+    actuators: bool = True,
 ) -> ThrustAuthority:
     flight = FlightCondition(mu=mu, alpha_d_deg=alpha_deg)
     model = build_model(st, flight, flaps=None if span is None else [span])
@@ -263,6 +347,7 @@ def _authority_case(
     G = model.frequency_response(np.array([h]), method="solve")[0]
     out = model.output_names.index("CT_sigma")
     names = model.angle_input_names
+    loads, note = _actuator_loads(model, h) if actuators else ({}, "")
     return ThrustAuthority(
         root_pitch=complex(G[out, names.index("theta_0")]),
         servoflap=complex(G[out, 3]),  # first servoflap's collective (eta_0 or eta1_0)
@@ -271,6 +356,9 @@ def _authority_case(
         ct_sigma=st.props.ct_sigma,
         rotor=rotor_summary,
         flight=model.inflow.as_dict(),
+        actuators=loads,
+        actuator_note=note,
+        centrifugal_g=_centrifugal_g(st.props, model.flaps[0]),
     )
 
 
@@ -559,7 +647,36 @@ def authority_table(results: Sequence[ThrustAuthority]) -> str:
         f"{r.root_pitch_deg_for_0p1g:>12.3f} {r.servoflap_deg_for_0p1g:>12.3f}"
         for r in results
     ]
-    return "\n".join(head + rows)
+    return "\n".join(head + rows + [""] + _actuator_table(results))
+
+
+def _fmt(v: float | None, spec: str, width: int) -> str:
+    return f"{'n/a':>{width}}" if v is None else f"{v:>{width}{spec}}"
+
+
+def _actuator_table(results: Sequence[ThrustAuthority]) -> list[str]:
+    """What the 0.1 g inputs cost the actuators, per blade (issue 19)."""
+    lines = [
+        "actuator loads for 0.1 g, per blade: amplitude of the harmonic moment, mean absolute "
+        "power (moment x rate)",
+        f"{'mu':>5} {'flap':>8} | {'flap g':>7} {'hinge M':>10} {'flap P':>10} | "
+        f"{'pitch M':>10} {'pitch P':>10}",
+        f"{'':>5} {'r/R':>8} | {'[g]':>7} {'[N m]':>10} {'[W]':>10} | {'[N m]':>10} {'[W]':>10}",
+    ]
+    notes = []
+    for r in results:
+        a = r.actuators
+        lines.append(
+            f"{r.mu:>5.2f} {span_label(r.flap_span):>8} | "
+            f"{_fmt(r.centrifugal_g, '.0f', 7)} "
+            f"{_fmt(a.get('servoflap_hinge_moment_for_0p1g_Nm'), '.4g', 10)} "
+            f"{_fmt(a.get('servoflap_power_for_0p1g_W'), '.4g', 10)} | "
+            f"{_fmt(a.get('root_pitch_moment_for_0p1g_Nm'), '.4g', 10)} "
+            f"{_fmt(a.get('root_pitch_power_for_0p1g_W'), '.4g', 10)}"
+        )
+        if r.actuator_note and r.actuator_note not in notes:
+            notes.append(r.actuator_note)
+    return lines + [f"n/a: {n}" for n in notes]
 
 
 def bode_summary(data: BodeData) -> str:
@@ -626,6 +743,13 @@ class AuthorityMap:
         Node r/R of the first elastic flap mode (the thesis's best flap location is near it).
     alpha_deg : float or None
         The disk angle asked for (``None``: axial in hover, edgewise in forward flight).
+    hover_actuators : dict of str to list
+        Per flap centre (lists of length C), the hover (mu = 0) actuator loads for 0.1 g of
+        :data:`ACTUATOR_KEYS` (``None`` entries where not computed); empty without mu = 0.
+    centrifugal_g : numpy.ndarray, shape (C,), optional
+        Centrifugal acceleration at each flap's mid-span [g].
+    actuator_note : str
+        Why ``hover_actuators`` is empty or has ``None`` entries ("" otherwise).
     """
 
     flap_centres: np.ndarray
@@ -638,6 +762,9 @@ class AuthorityMap:
     rotor: dict
     node_r: float | None = None
     alpha_deg: float | None = None
+    hover_actuators: dict = field(default_factory=dict)
+    centrifugal_g: np.ndarray | None = None
+    actuator_note: str = ""
 
     def __post_init__(self) -> None:
         c = check_array(self.flap_centres, "flap_centres", (None,))
@@ -704,6 +831,12 @@ class AuthorityMap:
             "root_pitch_phase_deg": np.degrees(np.angle(self.root_pitch)).tolist(),
             "root_pitch_deg_for_0p1g": [_number(float(v)) for v in root_deg],
             "best_centres": self.best_centres.tolist(),
+            # hover (mu = 0) actuator loads for 0.1 g, one value per flap centre (issue 19)
+            **{k: self.hover_actuators.get(k) for k in ACTUATOR_KEYS},
+            "servoflap_centrifugal_g": (
+                None if self.centrifugal_g is None else self.centrifugal_g.tolist()
+            ),
+            "actuator_note": self.actuator_note or None,
         }
 
 
@@ -774,12 +907,25 @@ def authority_map(
     G = np.empty((len(mu_list), centres.size), dtype=complex)
     root = np.empty(len(mu_list), dtype=complex)
     summary = st.props.summary()
+    hover: dict[str, list] = {}
+    notes: list[str] = []
+    cg = np.empty(centres.size)
     for i, mu in enumerate(mu_list):
+        loads = mu == 0.0 and not hover  # the first hover row gives the actuator loads
         for j, c in enumerate(centres):
             span = (round(c - length / 2, 10), round(c + length / 2, 10))
-            case = _authority_case(st, mu, alpha_deg, span, h, summary)
+            case = _authority_case(st, mu, alpha_deg, span, h, summary, actuators=loads)
             G[i, j] = case.servoflap
+            assert case.centrifugal_g is not None
+            cg[j] = case.centrifugal_g
+            if loads:
+                for k in ACTUATOR_KEYS:
+                    hover.setdefault(k, []).append(case.actuators.get(k))
+                if case.actuator_note and case.actuator_note not in notes:
+                    notes.append(case.actuator_note)
         root[i] = case.root_pitch
+    if not hover:
+        notes.append("actuator loads are computed in hover only: give --mu 0")
     return AuthorityMap(
         flap_centres=centres,
         flap_length=length,
@@ -791,6 +937,9 @@ def authority_map(
         rotor=summary,
         node_r=_first_elastic_node(st),
         alpha_deg=alpha_deg,
+        hover_actuators=hover,
+        centrifugal_g=cg,
+        actuator_note="; ".join(notes),
     )
 
 
@@ -829,4 +978,28 @@ def authority_map_table(amap: AuthorityMap) -> str:
             f"{c[w]:>6.3f} {per[i, w]:>10.6f} | {amap.root_pitch_per_deg[i]:>10.6f} "
             f"{root_deg[i]:>12.3f}"
         )
-    return "\n".join(head + rows)
+    return "\n".join(head + rows + [""] + _map_actuator_table(amap))
+
+
+def _map_actuator_table(amap: AuthorityMap) -> list[str]:
+    """Hover actuator loads for 0.1 g per flap centre (issue 19)."""
+    a = amap.hover_actuators
+    if not a:
+        return [f"n/a: {amap.actuator_note}"]
+    cg = amap.centrifugal_g
+    assert cg is not None
+    lines = [
+        "hover actuator loads for 0.1 g, per blade (amplitude of the harmonic moment, mean "
+        "absolute power); root pitch: "
+        f"{_fmt(a['root_pitch_moment_for_0p1g_Nm'][0], '.4g', 0).strip()} N m, "
+        f"{_fmt(a['root_pitch_power_for_0p1g_W'][0], '.4g', 0).strip()} W",
+        f"{'centre':>6} | {'flap g':>7} {'hinge M':>10} {'flap P':>10}",
+        f"{'r/R':>6} | {'[g]':>7} {'[N m]':>10} {'[W]':>10}",
+    ]
+    for j, c in enumerate(amap.flap_centres):
+        lines.append(
+            f"{c:>6.3f} | {cg[j]:>7.0f} "
+            f"{_fmt(a['servoflap_hinge_moment_for_0p1g_Nm'][j], '.4g', 10)} "
+            f"{_fmt(a['servoflap_power_for_0p1g_W'][j], '.4g', 10)}"
+        )
+    return lines + ([f"n/a: {amap.actuator_note}"] if amap.actuator_note else [])
