@@ -615,7 +615,8 @@ class FlapLimitedAllocator(Allocator):
     compiled : bool
         ``solve`` uses ``solve_compiled`` (default) or ``solve_parametric``.
     solver_options : mapping
-        Clarabel settings (e.g. ``{'max_iter': 50}``) used identically by both paths.
+        Clarabel settings (e.g. ``{'max_iter': 50}``) used identically by both paths;
+        ``{'verbose': True}`` prints the solver's log (an unknown setting is an error).
     extra_constraints : callable, optional
         The hook for constraints of your own: ``extra_constraints(v_total, du)`` receives the
         cvxpy expressions of the total command ``u + du`` and the increment ``du`` (degrees,
@@ -716,7 +717,9 @@ class FlapLimitedAllocator(Allocator):
         self.Wdu = np.zeros((nu, nu)) if self._Rdu is None else self._Rdu.T @ self._Rdu
         self.tighten = bool(tighten)
         self.solver_options = dict(solver_options or {})
-        self.solver_options.pop("verbose", None)
+        verbose = self.solver_options.get("verbose", False)
+        if not isinstance(verbose, bool):  # honoured (Clarabel's and cvxpy's log), not dropped
+            raise InputError(f"solver_options verbose = {verbose!r}; allowed: True or False")
         self._settings = self._make_settings()  # validates solver_options
 
         # ---- blade-frame constraint data -------------------------------------------------

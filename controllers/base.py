@@ -42,6 +42,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from hhc._validation import FloatArray, check_array
+from hhc.errors import InputError
 from hhc.options import Option
 
 __all__ = [
@@ -51,6 +52,17 @@ __all__ = [
     "OpenLoopInput",
     "SampledController",
 ]
+
+
+def check_sign(sign: object) -> int:
+    """The feedback convention of a compensator returned as (or given as) a python-control
+    system: ``-1`` for ``u = -K y`` (python-control's ``feedback`` default), ``+1`` for
+    ``u = +K y``; anything else is an :class:`~hhc.errors.InputError`."""
+    if isinstance(sign, bool) or sign not in (-1, 1):
+        raise InputError(
+            f"sign = {sign!r}; allowed: -1 (u = -K y, control.feedback's default) or +1 (u = +K y)"
+        )
+    return -1 if sign == -1 else 1
 
 
 class _Controller(abc.ABC):

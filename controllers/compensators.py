@@ -8,6 +8,14 @@ The other way round, :func:`hhc_update_system` and :func:`hhc_compensator` give 
 (:class:`~hhc.controllers.TMatrixController`) as python-control systems with named signals (the
 LQG is :meth:`hhc.controllers.lqg.LQGController.compensator`).
 
+Sign convention
+---------------
+Every system returned here, and every system :class:`StateSpaceController` takes, follows
+python-control's negative-feedback convention by default: ``u = -K y``, so
+``control.feedback(G, K)`` is the loop the toolbox simulates.  ``sign=+1`` selects ``u = +K y``
+(close with ``control.feedback(G, K, sign=+1)``, or connect the signals by name with
+``control.interconnect``, which adds no sign).
+
 HHC at the update rate (exact)
 ------------------------------
 Between two updates the HHC holds its N/rev command harmonics ``u_k`` for ``D =
@@ -62,7 +70,7 @@ from hhc.core.discrete import zoh
 from hhc.core.harmonics import analyzer_matrix
 from hhc.errors import InputError
 
-from .base import SampledController
+from .base import SampledController, check_sign
 from .tmatrix import TMatrixController, optimal_gain
 
 __all__ = [
@@ -140,7 +148,7 @@ def _dt_factor(plant, time: str) -> float:
     return float(plant.plant.omega) if time == "s" else 1.0
 
 
-def hhc_update_system(controller: TMatrixController, plant, *, time: str = "psi"):
+def hhc_update_system(controller: TMatrixController, plant, *, time: str = "psi", sign: int = -1):
     """The HHC update as a discrete system at the update rate (module docstring), exact.
 
     Parameters
@@ -152,16 +160,20 @@ def hhc_update_system(controller: TMatrixController, plant, *, time: str = "psi"
         The simulated plant (signal names, harmonic, rotor speed).
     time : str, optional
         ``dt`` in ``"psi"`` (2 pi D) or ``"s"`` (seconds).
+    sign : {-1, +1}, optional
+        Feedback convention (module docstring): ``-1`` (default) the system's output is
+        ``-u_k``, closed with ``control.feedback(G, H)``; ``+1`` it is ``u_k``.
 
     Returns
     -------
     control.StateSpace
-        ``u_{k+1} = (I - alpha Ku) u_k - alpha K z_k``, output ``u_k``: inputs the hub-load
-        harmonics ``CT_Nc, ...`` [g], outputs the command harmonics ``theta_0_Nc, ...`` [deg],
-        states ``u_<command harmonic>``.
+        ``u_{k+1} = (I - alpha Ku) u_k - alpha K z_k``, output ``sign * u_k``: inputs the
+        hub-load harmonics ``CT_Nc, ...`` [g], outputs the command harmonics ``theta_0_Nc, ...``
+        [deg], states ``u_<command harmonic>``; named ``"hhc_update"``.
     """
     import control
 
+    sign = check_sign(sign)
     K, Ku, D = _gains(controller)
     _check_plant(controller, plant)
     pl = plant.plant
@@ -171,7 +183,7 @@ def hhc_update_system(controller: TMatrixController, plant, *, time: str = "psi"
     return control.ss(
         np.eye(K.shape[0]) - a * Ku,
         -a * K,
-        np.eye(K.shape[0]),
+        sign * np.eye(K.shape[0]),
         np.zeros_like(K),
         dt=2.0 * math.pi * D / _dt_factor(plant, time),
         inputs=harmonic_vector_names(list(pl.output_names), N),
@@ -181,7 +193,7 @@ def hhc_update_system(controller: TMatrixController, plant, *, time: str = "psi"
     )
 
 
-def hhc_compensator(controller: TMatrixController, plant, *, time: str = "psi"):
+def hhc_compensator(controller: TMatrixController, plant, *, time: str = "psi", sign: int = -1):
     """The HHC's LTI equivalent at the sample rate (Hall and Wereley; module docstring).
 
     Parameters
@@ -192,13 +204,16 @@ def hhc_compensator(controller: TMatrixController, plant, *, time: str = "psi"):
         The simulated plant: its sample time, harmonic and signal names.
     time : str, optional
         ``dt`` in ``"psi"`` (2 pi / K) or ``"s"`` (seconds).
+    sign : {-1, +1}, optional
+        Feedback convention (module docstring): ``-1`` (default) ``u = -K y``, closed with
+        ``control.feedback(G, K)``; ``+1`` ``u = +K y``.
 
     Returns
     -------
     control.StateSpace
         Discrete, ``dt`` = one sample; inputs the hub loads ``CT, CM, CL`` [g], outputs the
-        commands [deg]; states the K - 1 delayed samples of each hub load and the rotating
-        command harmonics.
+        commands [deg] (``u = sign * K y``); states the K - 1 delayed samples of each hub load
+        and the rotating command harmonics; named ``"hhc_lti"``.
 
     Raises
     ------
@@ -209,6 +224,7 @@ def hhc_compensator(controller: TMatrixController, plant, *, time: str = "psi"):
     """
     import control
 
+    sign = check_sign(sign)
     K, Ku, D = _gains(controller)
     _check_plant(controller, plant)
     for name, M in (("K", K), ("Ku", Ku)):
@@ -250,7 +266,7 @@ def hhc_compensator(controller: TMatrixController, plant, *, time: str = "psi"):
     return control.ss(
         A,
         B,
-        C,
+        sign * C,
         np.zeros((m, p)),
         dt=h / _dt_factor(plant, time),
         inputs=list(pl.output_names),
@@ -270,6 +286,12 @@ class StateSpaceController(SampledController):
         (names are checked by :meth:`check_signals`).  Continuous (discretized with a
         zero-order hold at the simulation's sample time, as the LQG is) or discrete (its
         ``dt`` must be the simulation's sample time).
+    sign : {-1, +1}, optional
+        Feedback convention of ``system``: ``-1`` (default, python-control's
+        ``control.feedback``) the command is ``u = -K y``; ``+1`` it is ``u = +K y``.  The
+        systems of :func:`hhc_compensator` and
+        :meth:`~hhc.controllers.lqg.LQGController.compensator` run with the same ``sign``
+        they were made with.
     time : str, optional
         Time variable of ``system``: ``"psi"`` (psi = Omega t, per rev) or ``"s"`` (seconds).
     omega : float, optional
@@ -286,7 +308,13 @@ class StateSpaceController(SampledController):
     """
 
     def __init__(
-        self, system, *, time: str = "psi", omega: float | None = None, name: str = "statespace"
+        self,
+        system,
+        *,
+        sign: int = -1,
+        time: str = "psi",
+        omega: float | None = None,
+        name: str = "statespace",
     ) -> None:
         for attr in ("A", "B", "C", "D", "dt", "input_labels", "output_labels"):
             if not hasattr(system, attr):
@@ -299,6 +327,7 @@ class StateSpaceController(SampledController):
             isinstance(omega, int | float) and math.isfinite(omega) and omega > 0
         ):
             raise InputError(f"omega = {omega!r}: give the rotor speed [rad/s] > 0 with time='s'")
+        self.sign = check_sign(sign)
         self.system = system
         self.time = time
         self.omega = None if omega is None else float(omega)
@@ -307,7 +336,9 @@ class StateSpaceController(SampledController):
         mats = [np.asarray(M, dtype=float) for M in (system.A, system.B, system.C, system.D)]
         if not all(np.all(np.isfinite(M)) for M in mats):
             raise InputError(f"{name}: the system matrices must be finite")
-        self._A, self._B, self._C, self._D = mats
+        # the toolbox's sampled controllers are u = Ck xi + Dk y: the sign goes into C and D
+        self._A, self._B = mats[0], mats[1]
+        self._C, self._D = self.sign * mats[2], self.sign * mats[3]
 
     @property
     def input_names(self) -> list[str]:

@@ -104,7 +104,7 @@ from hhc.core.discrete import zoh
 from hhc.errors import DesignError, InputError
 from hhc.models.freqresp import frequency_response as _freqresp
 
-from .base import SampledController
+from .base import SampledController, check_sign
 
 __all__ = [
     "LQGController",
@@ -497,20 +497,36 @@ class LQGController(SampledController):
         """Controller order (plant estimate, disturbance estimate, internal model)."""
         return self.Ak.shape[0]
 
-    def state_space(self):
-        """The continuous controller as a ``control.StateSpace`` (y [g] -> u [deg], psi-time)."""
-        outs = list(getattr(self.plant, "output_names", [f"y{i}" for i in range(self.n_outputs)]))
-        ins = list(getattr(self.plant, "input_names", [f"u{i}" for i in range(self.n_inputs)]))
-        import control
+    def state_space(self, *, sign: int = -1):
+        """The continuous controller as a ``control.StateSpace`` (y [g] -> u [deg], psi-time).
 
-        return control.ss(self.Ak, self.Bk, self.Ck, self.Dk, inputs=outs, outputs=ins, name="lqg")
+        Same as :meth:`compensator` with ``dt_psi=None``: by default in python-control's
+        negative-feedback convention, ``u = -K y`` (close with ``control.feedback(G, K)``);
+        ``sign=+1`` gives ``u = +K y`` (close with ``control.feedback(G, K, sign=+1)``).
 
-    def compensator(self, dt_psi: float | None = None, *, time: str = "psi"):
+        Parameters
+        ----------
+        sign : {-1, +1}, optional
+            Feedback convention of the returned system (:meth:`compensator`).
+
+        Returns
+        -------
+        control.StateSpace
+            Named ``"lqg"``; inputs the hub loads [g], outputs the commands [deg].
+        """
+        return self.compensator(None, sign=sign)
+
+    def compensator(self, dt_psi: float | None = None, *, time: str = "psi", sign: int = -1):
         """The compensator as a python-control system with named signals.
 
         Inputs the hub loads (``CT, CM, CL``) in g units, outputs the commands (the plant's
         input names) in degrees: it closes with ``plant.state_space(units="g")`` (continuous)
         or ``discretize(plant, K).state_space()`` (sampled) without scaling.
+
+        Sign convention: python-control's negative feedback by default, ``u = -K y``, so
+        ``control.feedback(G, K)`` is the loop the toolbox simulates; ``sign=+1`` returns the
+        same controller as ``u = +K y`` (close it with ``control.feedback(G, K, sign=+1)``).
+        Either form runs in the simulation as ``StateSpaceController(K, sign=sign)``.
 
         Parameters
         ----------
@@ -519,15 +535,19 @@ class LQGController(SampledController):
             (:meth:`discrete`, ``dt`` = one sample); ``None``: the continuous design.
         time : str, optional
             ``"psi"`` (psi-time, per rev) or ``"s"`` (seconds, using the plant's rotor speed).
+        sign : {-1, +1}, optional
+            Feedback convention of the returned system: ``-1`` (default) ``u = -K y``, as
+            ``control.feedback``; ``+1`` ``u = +K y``.
 
         Returns
         -------
         control.StateSpace
+            ``K`` with ``u = sign * K y``; named ``"lqg"`` (continuous) or ``"lqg_sampled"``.
 
         Raises
         ------
         InputError
-            If ``time`` is unknown or ``dt_psi`` invalid.
+            If ``time`` or ``sign`` is unknown or ``dt_psi`` invalid.
         DesignError
             If the sampled closed loop is unstable and ``on_unstable == "raise"``.
         """
@@ -535,6 +555,7 @@ class LQGController(SampledController):
 
         if time not in ("psi", "s"):
             raise InputError(f"time = {time!r}; allowed: 'psi', 's'")
+        sign = check_sign(sign)
         rate = float(self.plant.omega) if time == "s" else 1.0
         outs = list(getattr(self.plant, "output_names", [f"y{i}" for i in range(self.n_outputs)]))
         ins = list(getattr(self.plant, "input_names", [f"u{i}" for i in range(self.n_inputs)]))
@@ -542,7 +563,7 @@ class LQGController(SampledController):
             A, B, C, D, dt, name = self.Ak * rate, self.Bk * rate, self.Ck, self.Dk, 0.0, "lqg"
         else:
             (A, B, C, D), dt, name = self.discrete(dt_psi), dt_psi / rate, "lqg_sampled"
-        return control.ss(A, B, C, D, dt=dt, inputs=outs, outputs=ins, name=name)
+        return control.ss(A, B, sign * C, sign * D, dt=dt, inputs=outs, outputs=ins, name=name)
 
     # -- sampled-controller interface ------------------------------------------------------------
     def reset(self) -> None:

@@ -65,7 +65,7 @@ import numpy as np
 from hhc import defaults
 from hhc.conventions import harmonic_vector_names
 from hhc.errors import DesignError, InputError, ScenarioError
-from hhc.options import REQUIRED, Option, Table, format_value, thaw
+from hhc.options import REQUIRED, Option, Table, did_you_mean, format_value, thaw
 
 from .base import HarmonicController, OpenLoopInput, SampledController
 from .identification import KalmanTIdentifier, ProbingSignal, RLSIdentifier
@@ -749,7 +749,8 @@ def entry(name, source: str = "<controller>", *, base_dir=None) -> ControllerEnt
         return _USER[name]
     if not isinstance(name, str) or name not in CONTROLLERS:
         raise ScenarioError(
-            f"{source}: [controller] name: unknown controller {format_value(name)}; "
+            f"{source}: [controller] name: unknown controller {format_value(name)}"
+            f"{did_you_mean(name, CONTROLLERS)}; "
             f"allowed: {', '.join(CONTROLLERS)} or a user controller 'package.module:Class'"
         )
     return CONTROLLERS[name]

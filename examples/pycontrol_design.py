@@ -7,12 +7,14 @@ the controllers' units (hub loads in g, commands in degrees, psi-time) with name
 controller is a resonant (internal-model) compensator at N/rev phase-compensated by the plant's
 inverse at N/rev, the classical LTI form of HHC (Hall and Wereley 1993),
 
-    C(s) = -k [Re(P(jN)^-1) s - Im(P(jN)^-1) N] / (s^2 + N^2),
+    C(s) = k [Re(P(jN)^-1) s - Im(P(jN)^-1) N] / (s^2 + N^2),    u = -C y,
 
 whose loop gain near N/rev is that of an integrator of gain k/2 on the N/rev harmonics, and the
-closed loop is checked and simulated in python-control.  ``ResonantController`` wraps the same
-design as an hhc controller (a :class:`hhc.controllers.compensators.StateSpaceController` that
-designs itself on the scenario's plant), so ``pycontrol_resonant.toml`` runs it::
+closed loop is checked and simulated in python-control.  C follows python-control's
+negative-feedback convention (``control.feedback(P, C)``), as the toolbox's compensators
+do.  ``ResonantController`` wraps the same design as an hhc controller (a
+:class:`hhc.controllers.compensators.StateSpaceController` that designs itself on the
+scenario's plant), so ``pycontrol_resonant.toml`` runs it::
 
     hhc run examples/pycontrol_resonant.toml
     python examples/pycontrol_design.py [OUTDIR]
@@ -52,7 +54,8 @@ def resonant_design(plant, gain: float):
     Returns
     -------
     control.StateSpace
-        Inputs ``CT, CM, CL`` [g], outputs the plant's commands [deg], psi-time.
+        Inputs ``CT, CM, CL`` [g], outputs the plant's commands [deg], psi-time; negative
+        feedback, ``u = -C y`` (``control.feedback(P, C)``).
     """
     P = plant.state_space(units="g")  # psi-time, hub loads in g: the controllers' units
     N = plant.harmonic
@@ -61,8 +64,8 @@ def resonant_design(plant, gain: float):
     # one resonator per hub load: x1' = x2, x2' = -N^2 x1 + y; s/(s^2+N^2) y = x2
     res = control.ss([[0.0, 1.0], [-(N**2), 0.0]], [[0.0], [1.0]], np.eye(2), 0.0)
     R = control.append(*([res] * p))  # outputs [x1, x2] per hub load
-    Cx2 = -gain * M.real  # on s/(s^2 + N^2) y
-    Cx1 = gain * N * M.imag  # on N/(s^2 + N^2) y = N x1
+    Cx2 = gain * M.real  # on s/(s^2 + N^2) y (u = -C y)
+    Cx1 = -gain * N * M.imag  # on N/(s^2 + N^2) y = N x1
     Cout = np.zeros((M.shape[0], 2 * p))
     Cout[:, 0::2], Cout[:, 1::2] = Cx1, Cx2
     return control.ss(
@@ -115,7 +118,7 @@ def main(outdir: str = "out") -> None:
     # design and check in python-control: the sampled loop with the exact ZOH plant
     C = resonant_design(plant, scenario.controller.option("gain"))
     Cd = control.sample_system(C, dp.dt, method="zoh")
-    loop = control.feedback(dp.state_space(), Cd, sign=+1)  # u = C y: C carries the sign
+    loop = control.feedback(dp.state_space(), Cd)  # u = -C y: python-control's convention
     print(f"sampled closed-loop spectral radius {np.max(np.abs(loop.poles())):.5f} (< 1)")
     # ... and run it in the scenario (the same design, made by ResonantController)
     result = hhc.run_scenario(scenario)

@@ -24,11 +24,17 @@ from hhc.errors import CalibrationError as CalibrationError
 from hhc.errors import DesignError as DesignError
 from hhc.errors import HHCError as HHCError
 from hhc.errors import InputError as InputError
+from hhc.errors import InputTypeError as InputTypeError
+from hhc.errors import MissingFileError as MissingFileError
+from hhc.errors import MissingRotorFileError as MissingRotorFileError
+from hhc.errors import MissingScenarioFileError as MissingScenarioFileError
 from hhc.errors import ModelError as ModelError
 from hhc.errors import ResourceLimitError as ResourceLimitError
 from hhc.errors import RotorInputError as RotorInputError
+from hhc.errors import RotorInputTypeError as RotorInputTypeError
 from hhc.errors import RunError as RunError
 from hhc.errors import ScenarioError as ScenarioError
+from hhc.errors import ScenarioTypeError as ScenarioTypeError
 from hhc.models import FlightCondition as FlightCondition
 from hhc.models import RotorProperties as RotorProperties
 from hhc.models import build_model as build_model

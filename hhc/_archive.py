@@ -3,9 +3,10 @@
 A result's content is a tree of dicts, lists, strings, numbers and numpy arrays
 (``to_dict``/``from_dict`` of the result classes).  ``.npz`` files keep the arrays as numpy
 arrays (bit-exact) and the rest as JSON in the entry ``__meta__``; ``.json`` files write the
-arrays as nested lists (floats with ``repr``, exact too; NaN and infinity as ``null``).  Both
-start with a header naming the format, its version, the result's kind and the toolbox version,
-so that :func:`read_result` can refuse a file that is not a saved result of the kind asked for.
+arrays as nested lists (floats with ``repr``, exact too; NaN and infinity as ``null``; the
+header one key a line, the data compact).  Both start with a header naming the format, its
+version, the result's kind and the toolbox version, so that :func:`read_result` can refuse a
+file that is not a saved result of the kind asked for.
 Reading never unpickles (``allow_pickle=False``).
 """
 
@@ -20,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from hhc._files import toolbox_version, write_file
-from hhc.errors import InputError
+from hhc.errors import InputError, MissingFileError
 
 __all__ = ["FORMAT", "VERSION", "Archived", "plain", "read_result", "write_result"]
 
@@ -88,7 +89,7 @@ def _suffix(path: Path) -> str:
     return suffix
 
 
-def write_result(path, kind: str, tree: dict) -> Path:
+def write_result(path, kind: str, tree: dict, *, summary: dict | None = None) -> Path:
     """Write a result tree to ``path`` (``.npz`` or ``.json``, by its suffix).
 
     Parameters
@@ -99,16 +100,33 @@ def write_result(path, kind: str, tree: dict) -> Path:
         The result's class name (checked on reading).
     tree : dict
         The content (``to_dict`` of the result, arrays as numpy arrays).
+    summary : dict, optional
+        ``.json`` only: plain keys written beside the header (a result's ``summary``, so that
+        a reader of the file finds the headline figures at the top level); reading ignores
+        them.
 
     Returns
     -------
     pathlib.Path
+
+    Raises
+    ------
+    InputError
+        If ``summary`` is given for a ``.npz`` file or uses a header key.
     """
     p = Path(path)
     head = {"format": FORMAT, "version": VERSION, "kind": kind, "hhc_version": toolbox_version()}
+    extra = plain(summary or {})
+    clash = sorted(set(extra) & {*head, "data"})
+    if clash:
+        raise InputError(f"summary keys {clash} clash with the result file's header")
+    if extra and _suffix(p) != ".json":
+        raise InputError(f"{p}: a summary beside the header is written to .json files only")
     if _suffix(p) == ".json":
-        text = json.dumps({**head, "data": plain(tree)}, indent=1, allow_nan=False)
-        return write_file(p, text + "\n")
+        # header and summary one key a line (readable); the data compact (a third of the size)
+        top = json.dumps({**head, **extra}, indent=1, allow_nan=False)
+        data = json.dumps(plain(tree), separators=(",", ":"), allow_nan=False)
+        return write_file(p, f'{top[:-2]},\n "data": {data}\n}}\n')
     arrays: dict[str, np.ndarray] = {}
     meta = json.dumps({**head, "data": _split(tree, arrays, "")}, allow_nan=False)
     buf = io.BytesIO()
@@ -150,7 +168,7 @@ def read_result(path, kinds: tuple[str, ...] | None = None) -> tuple[str, dict]:
                 arrays = {k: z[k] for k in z.files}
             doc = json.loads(str(arrays.pop("__meta__")))
     except FileNotFoundError:
-        raise InputError(f"{p}: no such file") from None
+        raise MissingFileError(f"{p}: no such file") from None
     except (OSError, ValueError, KeyError) as exc:
         raise InputError(f"{p}: not a saved hhc result ({exc})") from None
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
@@ -189,7 +207,7 @@ class Archived:
         """
         return plain(self._tree())
 
-    def save(self, path) -> Path:
+    def save(self, path, *, with_summary: bool = False) -> Path:
         """Write the result to ``path``: ``.npz`` (arrays bit-exact) or ``.json``;
         :meth:`load` reads it back and ``hhc plot`` redraws its figures.
 
@@ -197,12 +215,22 @@ class Archived:
         ----------
         path : str or pathlib.Path
             Destination (suffix ``.npz`` or ``.json``).
+        with_summary : bool, optional
+            ``.json`` only: also write the result's ``summary`` (its headline figures, as
+            ``--json`` prints them) at the top level of the file, beside the header (what
+            ``hhc demo`` writes to ``demo.json``).
 
         Returns
         -------
         pathlib.Path
         """
-        return write_result(path, type(self).__name__, self._tree())
+        summary = None
+        if with_summary:
+            s = getattr(self, "summary", None)
+            if s is None:
+                raise InputError(f"{type(self).__name__} has no summary to write")
+            summary = s() if callable(s) else s
+        return write_result(path, type(self).__name__, self._tree(), summary=summary)
 
     @classmethod
     def load(cls, path):

@@ -23,7 +23,7 @@ import tomllib
 from collections.abc import Iterator
 from pathlib import Path
 
-from hhc.errors import InputError
+from hhc.errors import InputError, missing_file_class
 
 __all__ = [
     "MAX_INPUT_BYTES",
@@ -87,7 +87,7 @@ def read_text(path, what: str, *, error: type[InputError] = InputError) -> str:
     try:
         st = p.stat()
     except FileNotFoundError:
-        raise error(f"{p}: no such {what}") from None
+        raise missing_file_class(error)(f"{p}: no such {what}") from None
     except OSError as exc:
         raise error(f"{p}: cannot read the {what}: {exc.strerror or exc}") from None
     if stat.S_ISDIR(st.st_mode):

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 from typing import Any, TypeVar
 
 from hhc._validation import is_number
-from hhc.errors import InputError, ScenarioError
+from hhc.errors import InputError, ScenarioError, type_error_class
 
 __all__ = [
     "KINDS",
@@ -192,6 +192,30 @@ def file_error(error: type[_E], source: str, where: str, message: str) -> _E:
     return error(f"{source}: {where}: {message}" if source else f"{where}: {message}")
 
 
+def did_you_mean(word, choices) -> str:
+    """``" (did you mean 'x'?)"`` for the closest of ``choices`` to ``word`` (difflib), or ``""``.
+
+    Parameters
+    ----------
+    word : object
+        What was given (only a string gets a suggestion).
+    choices : iterable of str
+        The allowed names.
+
+    Returns
+    -------
+    str
+    """
+    import difflib
+
+    if not isinstance(word, str):
+        return ""
+    close = difflib.get_close_matches(word, [str(c) for c in choices], n=2, cutoff=0.6)
+    if not close:
+        return ""
+    return " (did you mean " + " or ".join(f"'{c}'" for c in close) + "?)"
+
+
 @dataclass(frozen=True)
 class Option:
     """One key of a table: kind, allowed values, default, unit and doc.
@@ -342,6 +366,24 @@ class Table:
         """
         return file_error(self.error_class, self.source, self.label, message)
 
+    def type_error(self, key: str, message: str) -> InputError:
+        """As :meth:`error`, for a value of the wrong type: also a ``TypeError``
+        (:func:`hhc.errors.type_error_class`).
+
+        Parameters
+        ----------
+        key : str
+            The key at fault.
+        message : str
+            What is wrong and what is allowed.
+
+        Returns
+        -------
+        InputError
+        """
+        cls = type_error_class(self.error_class)
+        return file_error(cls, self.source, f"{self.label} {key}", message)
+
     def error(self, key: str, message: str) -> InputError:
         """The error for ``key`` of this table.
 
@@ -389,7 +431,8 @@ class Table:
     def _number(self, key, v, opt: Option, what: str = "") -> float:
         rng = range_text(opt.lo, opt.hi, opt.lo_open, opt.hi_open)
         if not is_number(v) or not _finite(v):
-            raise self.error(key, f"{what}{format_value(v)} is not a number; allowed: {rng}")
+            err = self.error if is_number(v) else self.type_error  # NaN, inf: a value error
+            raise err(key, f"{what}{format_value(v)} is not a number; allowed: {rng}")
         lo, hi = opt.lo, opt.hi
         bad = (lo is not None and (v <= lo if opt.lo_open else v < lo)) or (
             hi is not None and (v >= hi if opt.hi_open else v > hi)
@@ -449,13 +492,14 @@ class Table:
         if k == "int":
             rng = range_text(opt.lo, opt.hi, integer=True)
             if not isinstance(v, int) or isinstance(v, bool):
-                raise self.error(key, f"{format_value(v)} is not an integer; allowed: {rng}")
+                err = self.error if isinstance(v, float) else self.type_error  # 2.5: a value
+                raise err(key, f"{format_value(v)} is not an integer; allowed: {rng}")
             if (opt.lo is not None and v < opt.lo) or (opt.hi is not None and v > opt.hi):
                 raise self.error(key, f"{key} = {v} is outside the allowed range: {rng}")
             return v
         if k == "bool":
             if not isinstance(v, bool):
-                raise self.error(key, f"{key} = {format_value(v)} must be true or false")
+                raise self.type_error(key, f"{key} = {format_value(v)} must be true or false")
             return v
         if k == "str":
             if not isinstance(v, str) or (opt.choices is not None and v not in opt.choices):
@@ -599,8 +643,10 @@ class Table:
         unknown = [k for k in self.data if k not in self.allowed]
         if unknown:
             allowed = ", ".join(self.allowed) or "(none)"
+            hint = did_you_mean(unknown[0], self.allowed)
             raise self.error_class(
-                f"{self._prefix}unknown key '{unknown[0]}' in {self.label}; allowed keys: {allowed}"
+                f"{self._prefix}unknown key '{unknown[0]}' in {self.label}{hint}; "
+                f"allowed keys: {allowed}"
             )
 
 

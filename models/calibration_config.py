@@ -24,7 +24,7 @@ from typing import cast
 import numpy as np
 
 from hhc._files import parse_toml, read_text
-from hhc.errors import RotorInputError
+from hhc.errors import MissingRotorFileError, RotorInputError
 from hhc.options import (
     REQUIRED,
     TOP,
@@ -825,7 +825,7 @@ def load_calibration(path: str | Path) -> CalibrationConfig:
     """
     path = Path(path)
     if not path.exists():
-        raise RotorInputError(f"calibration config {str(path)!r}: no such file")
+        raise MissingRotorFileError(f"calibration config {str(path)!r}: no such file")
     text = read_text(path, "calibration config", error=RotorInputError)
     data = parse_toml(text, str(path), error=RotorInputError)
     cfg = calibration_from_dict(data, str(path), path.parent)

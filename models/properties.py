@@ -34,12 +34,13 @@ import numpy as np
 from hhc._files import parse_toml, read_toml
 from hhc._toml import toml_value
 from hhc._validation import is_number
-from hhc.errors import RotorInputError
+from hhc.errors import MissingRotorFileError, RotorInputError
 from hhc.options import (
     REQUIRED,
     TOP,
     Option,
     Table,
+    did_you_mean,
     document_options,
     file_error,
     format_value,
@@ -1006,9 +1007,9 @@ def load_rotor(name_or_path: str | Path) -> RotorProperties:
     else:
         path = Path(key)
         if not path.exists():
-            raise RotorInputError(
-                f"unknown rotor {key!r}: not a built-in ({', '.join(BUILTIN_ROTORS)}) "
-                "and no such file"
+            raise MissingRotorFileError(
+                f"unknown rotor {key!r}{did_you_mean(key, BUILTIN_ROTORS)}: not a built-in "
+                f"({', '.join(BUILTIN_ROTORS)}) and no such file"
             )
         source = str(path)
         data = read_toml(path, "rotor file", error=RotorInputError)

@@ -139,6 +139,7 @@ def test_actuator_group_bad_parameters(kwargs, match):
         ),
         ({"groups": [object()]}, "ActuatorGroup instances"),
         ({"solver_options": {"no_such_setting": 1}}, "unknown Clarabel setting"),
+        ({"solver_options": {"verbose": "yes"}}, "solver_options verbose = 'yes'; allowed"),
     ],
 )
 def test_allocator_bad_parameters(kwargs, match):
@@ -151,6 +152,20 @@ def test_allocator_bad_parameters(kwargs, match):
     } | kwargs
     with pytest.raises(ValueError, match=match):
         FlapLimitedAllocator(**args)
+
+
+@pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "parametric"])
+def test_solver_verbose_is_honoured(rng_data, capfd, compiled):
+    """``solver_options={"verbose": True}`` prints Clarabel's log on both solve paths (it used
+    to be dropped silently), and the answer is the quiet solver's (to round-off: cvxpy's
+    verbose path may order its work differently, far below the solver tolerance of 1e-8)."""
+    T = rng_data[0][12]
+    z, u = 3.0 * np.ones(6), np.zeros(12)
+    quiet = _alloc(12, compiled=compiled).solve(z, u, T)[0]
+    assert "Clarabel" not in capfd.readouterr().out
+    loud = _alloc(12, compiled=compiled, solver_options={"verbose": True}).solve(z, u, T)[0]
+    assert "Clarabel" in capfd.readouterr().out
+    np.testing.assert_allclose(loud, quiet, rtol=0, atol=1e-12)
 
 
 def test_weights_forms_are_equivalent(rng_data):

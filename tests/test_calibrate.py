@@ -484,7 +484,8 @@ def _bad(mutate):
         ),
         (
             lambda d: d["parameter"][0].update(bound=[0, 1]),
-            r"unknown key 'bound' in \[\[parameter\]\] #1 \('rg'\);.*kind, bounds, start, span",
+            r"unknown key 'bound' in \[\[parameter\]\] #1 \('rg'\) \(did you mean 'bounds'\?\);"
+            r".*kind, bounds, start, span",
         ),
         (
             lambda d: d["parameter"][0].update(start=0.4),
@@ -595,7 +596,8 @@ def _bad(mutate):
         ),
         (
             lambda d: d["calibration"].update(stars=3),
-            r"cfg\.toml: unknown key 'stars' in \[calibration\]; allowed keys: start, name, notes",
+            r"cfg\.toml: unknown key 'stars' in \[calibration\] \(did you mean 'starts' or "
+            r"'start'\?\); allowed keys: start, name, notes",
         ),
         (
             lambda d: d.update(tables={}),

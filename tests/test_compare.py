@@ -509,3 +509,17 @@ def test_cli_demo_writes_outputs(monkeypatch, default_result, tmp_path, capsys):
     assert len(d["runs"]) == 3 * len(CONTROLLERS) and all(
         math.isfinite(r["vibration_reduction_percent"]) for r in d["runs"]
     )
+    # demo.json is the saved comparison: hhc.load_result reads it back exactly, hhc plot redraws
+    from hhc.studies.load import load_result
+
+    assert d["format"] == "hhc-result" and d["kind"] == "ComparisonResult"
+    assert d["runs"] == default_result.summary["runs"]
+    back = load_result(tmp_path / "out" / "demo.json")
+    assert back.to_dict() == default_result.to_dict()
+    assert _run(["plot", str(tmp_path / "out" / "demo.json"), "--out", str(tmp_path / "re")]) == 0
+    assert sorted(p.name for p in (tmp_path / "re").iterdir()) == [
+        "compare_deflection.png",
+        "compare_harmonics.png",
+        "compare_vibration.png",
+        "manifest.json",
+    ]

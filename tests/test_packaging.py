@@ -4,8 +4,11 @@ the option schema so that they cannot drift from what the toolbox reads."""
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.metadata
+import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -66,6 +69,64 @@ def test_scenario_template_reads_back_to_the_default_study(tmp_path):
     for key in keys:
         assert f"# {key}: " in text, key
     assert all(len(line) <= 100 for line in text.splitlines())
+
+
+def _option_lines(text: str) -> set[str]:
+    """The keys the template documents inside its [controller] table."""
+    table = text.split("\n[controller]\n")[1].split("\n[")[0]
+    return set(re.findall(r"^# ([A-Za-z_][A-Za-z0-9_]*): ", table, flags=re.M))
+
+
+@pytest.mark.parametrize("name", list(CONTROLLERS), ids=str)
+def test_scenario_template_for_each_controller(tmp_path, name):
+    """``hhc init scenario --controller NAME`` writes that controller with its options only
+    (every one documented, none of another controller's), it reads back to the default study
+    with that controller at its defaults, and it runs (2 revolutions)."""
+    from hhc.studies.run import run_scenario
+    from hhc.studies.scenario import ControllerSpec
+
+    path = tmp_path / "s.toml"
+    assert main(["init", "scenario", str(path), "--controller", name]) == 0
+    text = path.read_text()
+    assert _option_lines(text) == {"name"} | {o.key for o in CONTROLLERS[name].options}
+    sc = load_scenario(path)
+    given = {}
+    if name == "open-loop":  # u_deg has no default: zero on the 2m command harmonics
+        from hhc.studies.scenario import plant_of
+
+        given = {"u_deg": [0.0] * (2 * plant_of(default_study())[0].n_inputs)}
+    assert sc.controller == ControllerSpec(name, given)
+    expect = dataclasses.replace(default_study(), controller=ControllerSpec(name, given))
+    got, want = sc.to_dict(complete=True), expect.to_dict(complete=True)
+    for d in (got, want):
+        d.pop("title", None), d.pop("description", None)
+    assert got == want
+    run = run_scenario(sc.with_values({"simulation.revolutions": 2}))
+    assert run.simulation.revolutions == 2
+    assert math.isfinite(run.summary["final_vibration_g"])
+    assert all(len(line) <= 100 for line in text.splitlines())
+
+
+def test_scenario_template_from_an_example_with_another_controller(tmp_path, capsys):
+    """``--from EXAMPLE --controller NAME``: the example's values with NAME at its defaults;
+    ``--controller`` is refused for the other kinds and an unknown name is named."""
+    from hhc.studies.scenario import ControllerSpec
+
+    path = tmp_path / "s.toml"
+    argv = ["init", "scenario", str(path), "--from", "hover_servoflap_hhc", "--controller", "lqg"]
+    assert main(argv) == 0
+    example = load_scenario(ROOT / "examples" / "hover_servoflap_hhc.toml")
+    got = load_scenario(path).to_dict(complete=True)
+    want = dataclasses.replace(example, controller=ControllerSpec("lqg")).to_dict(complete=True)
+    for d in (got, want):
+        d.pop("title", None), d.pop("description", None)
+    assert got == want
+    assert _option_lines(path.read_text()) == {"name"} | {o.key for o in CONTROLLERS["lqg"].options}
+    capsys.readouterr()
+    assert main(["init", "rotor", str(tmp_path / "r.toml"), "--controller", "lqg"]) == 2
+    assert "--controller applies to 'hhc init scenario' only" in capsys.readouterr().err
+    assert main(["init", "scenario", str(tmp_path / "x.toml"), "--controller", "lqr"]) == 2
+    assert "unknown controller 'lqr'" in capsys.readouterr().err
 
 
 def test_commented_out_tables_become_valid_when_uncommented():

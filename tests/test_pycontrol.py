@@ -42,8 +42,9 @@ def _hub_samples(pl, K, R):
 
 
 def _closed(P, C, names):
-    """P and C closed in python-control (names connect them) with an additive disturbance
-    ``<name>_d`` on each of P's outputs; outputs: P's (disturbed) outputs and C's outputs."""
+    """P and C closed in python-control (names connect them, no sign added: C must be made
+    with ``sign=+1``, u = +C y) with an additive disturbance ``<name>_d`` on each of P's
+    outputs; outputs: P's (disturbed) outputs and C's outputs."""
     Pr = control.ss(
         P.A, P.B, P.C, P.D, dt=P.dt, inputs=P.input_labels, outputs=[f"{n}_p" for n in names]
     )
@@ -101,7 +102,7 @@ def test_lqg_compensator_closes_in_python_control(hover):
     K, R = dp.steps_per_rev, 4
     lqg = LQGController(pl)
     sim = simulate(dp, lqg, revolutions=R, disturbance=HubDisturbance(AMP, PHASE))
-    Kc = lqg.compensator(dp.dt)
+    Kc = lqg.compensator(dp.dt, sign=+1)
     assert Kc.input_labels == ["CT", "CM", "CL"] and Kc.output_labels == list(pl.input_names)
     assert Kc.dt == dp.dt and lqg.compensator().dt == 0
     cl = _closed(dp.state_space(), Kc, list(pl.output_names))
@@ -113,6 +114,86 @@ def test_lqg_compensator_closes_in_python_control(hover):
     assert math.isclose(lqg.compensator(dp.dt, time="s").dt, dp.dt / pl.omega)
 
 
+def _lifted(Ph, D, dt):
+    """The plant's revolution map held over D revolutions, measured on the last (lifted)."""
+    if D == 1:
+        return Ph
+    A, B = Ph.A, Ph.B
+    AD = np.linalg.matrix_power(A, D)
+    BD = sum(np.linalg.matrix_power(A, i) for i in range(D)) @ B
+    Ap = np.linalg.matrix_power(A, D - 1)
+    Sp = sum(np.linalg.matrix_power(A, i) for i in range(D - 1)) @ B
+    return control.ss(
+        AD, BD, Ph.C @ Ap, Ph.C @ Sp + Ph.D, dt=dt,
+        inputs=Ph.input_labels, outputs=Ph.output_labels,
+    )  # fmt: skip
+
+
+_COMPENSATORS = ("lqg-sampled", "lqg-continuous", "lqg-state-space", "hhc-lti", "hhc-update")
+
+
+def _plant_and_compensator(which, pl, dp, sign):
+    """(G, K, reference): a compensator made with ``sign`` and the plant it closes with, and
+    the toolbox's own figure for that loop (max |pole| or max Re(pole)), independent of
+    python-control's feedback."""
+    if which.startswith("lqg"):
+        lqg = LQGController(pl)
+        if which == "lqg-sampled":
+            K = lqg.compensator(dp.dt, sign=sign)
+            lqg.discrete(dp.dt)  # the toolbox's own check of this loop
+            return dp.state_space(), K, lqg.discrete_checks[dp.dt]["spectral_radius"]
+        K = lqg.compensator(sign=sign) if which == "lqg-continuous" else lqg.state_space(sign=sign)
+        return pl.state_space(units="g"), K, None
+    ctl = TMatrixController(dp.tmatrix(), alpha=0.5, settle_revs=1)
+    if which == "hhc-lti":
+        return dp.state_space(), hhc_compensator(ctl, dp, sign=sign), None
+    H = hhc_update_system(ctl, dp, sign=sign)
+    return _lifted(dp.harmonic_state_space(), 2, H.dt), H, loop_spectral_radius(dp, ctl)
+
+
+@pytest.mark.parametrize("which", _COMPENSATORS)
+def test_every_compensator_closes_with_control_feedback(hover, which):
+    """python-control's convention: ``control.feedback(G, K)`` (negative feedback, u = -K y)
+    with each returned compensator is the stable loop the toolbox designs and simulates
+    (max |pole| < 1 sampled, max Re < 0 continuous; equal to the toolbox's own loop analysis
+    where it has one), and ``sign=+1`` is the same loop closed with ``feedback(..., sign=+1)``."""
+    pl, dp = hover
+    G, K, ref = _plant_and_compensator(which, pl, dp, -1)
+    assert K.input_labels == list(G.output_labels)[: K.ninputs]
+    poles = control.feedback(G, K).poles()
+    if K.dt:
+        rho = float(np.max(np.abs(poles)))
+        assert rho < 1.0
+        if ref is not None:
+            assert rho == pytest.approx(ref, rel=1e-9)
+    else:
+        assert float(np.max(poles.real)) < 0.0
+    _, Kp, _ = _plant_and_compensator(which, pl, dp, +1)
+    np.testing.assert_allclose(Kp.C, -K.C, rtol=0, atol=0)
+    poles_p = control.feedback(G, Kp, sign=+1).poles()
+    np.testing.assert_allclose(np.sort_complex(poles_p), np.sort_complex(poles), atol=1e-9)
+
+
+def test_state_space_controller_takes_either_sign(hover):
+    """The default LQG compensator (u = -K y) run by StateSpaceController, and its sign=+1
+    form run with sign=+1, both reproduce the LQG's own simulation."""
+    pl, dp = hover
+    lqg = LQGController(pl)
+    hub = HubDisturbance(AMP, PHASE)
+    ref = simulate(dp, lqg, revolutions=3, disturbance=hub)
+    for ctl in (
+        StateSpaceController(lqg.compensator(dp.dt)),
+        StateSpaceController(lqg.compensator(dp.dt, sign=+1), sign=+1),
+    ):
+        sim = simulate(dp, ctl, revolutions=3, disturbance=hub)
+        np.testing.assert_allclose(sim.commands, ref.commands, atol=1e-9)
+    for bad in (0, 2, "+1", True):
+        with pytest.raises(InputError, match=r"sign = .*allowed: -1"):
+            StateSpaceController(lqg.compensator(dp.dt), sign=bad)
+        with pytest.raises(InputError, match=r"sign = .*allowed: -1"):
+            lqg.compensator(dp.dt, sign=bad)
+
+
 @pytest.mark.parametrize("settle_revs", [0, 1], ids=["every-rev", "settle-one-rev"])
 def test_hhc_update_system_is_the_simulated_loop(hover, settle_revs):
     """At the update rate the HHC is exactly LTI: closed with the plant's per-interval map in
@@ -121,20 +202,11 @@ def test_hhc_update_system_is_the_simulated_loop(hover, settle_revs):
     held two revolutions and the second is measured."""
     pl, dp = hover
     ctl = TMatrixController(dp.tmatrix(), alpha=0.5, settle_revs=settle_revs)
-    H = hhc_update_system(ctl, dp)
+    H = hhc_update_system(ctl, dp, sign=+1)
     D = settle_revs + 1
     assert H.dt == pytest.approx(2 * math.pi * D)
-    Ph = dp.harmonic_state_space()
-    if D > 1:  # hold u over D revolutions and measure the last one: lift the revolution map
-        A, B = Ph.A, Ph.B
-        AD = np.linalg.matrix_power(A, D)
-        BD = sum(np.linalg.matrix_power(A, i) for i in range(D)) @ B
-        Ap = np.linalg.matrix_power(A, D - 1)
-        Sp = sum(np.linalg.matrix_power(A, i) for i in range(D - 1)) @ B
-        Ph = control.ss(
-            AD, BD, Ph.C @ Ap, Ph.C @ Sp + Ph.D, dt=H.dt,
-            inputs=Ph.input_labels, outputs=Ph.output_labels,
-        )  # fmt: skip
+    # hold u over D revolutions and measure the last one: lift the revolution map
+    Ph = _lifted(dp.harmonic_state_space(), D, H.dt)
     names = harmonic_vector_names(list(pl.output_names), pl.harmonic)
     cl = _closed(Ph, H, names)
     rho = float(np.max(np.abs(np.linalg.eigvals(cl.A))))
@@ -153,8 +225,8 @@ def test_hhc_compensator_runs_as_a_controller_exactly(hover):
     closed in python-control give the same samples: one system, two simulators."""
     pl, dp = hover
     K, R = dp.steps_per_rev, 3
-    Kc = hhc_compensator(TMatrixController(dp.tmatrix(), alpha=0.5), dp)
-    ctl = StateSpaceController(Kc)
+    Kc = hhc_compensator(TMatrixController(dp.tmatrix(), alpha=0.5), dp, sign=+1)
+    ctl = StateSpaceController(Kc, sign=+1)
     ctl.check_signals(pl)
     sim = simulate(dp, ctl, revolutions=R, disturbance=HubDisturbance(AMP, PHASE))
     cl = _closed(dp.state_space(), Kc, list(pl.output_names))
@@ -172,7 +244,7 @@ def test_hhc_compensator_has_the_hhc_fixed_point(hover):
     T = dp.tmatrix()
     w = HHCWeights(Wz=1.0, Wu=2.0 * float(np.mean(np.linalg.svd(T, compute_uv=False) ** 2)))
     ctl = TMatrixController(T, weights=w, alpha=1.0)
-    cl = _closed(dp.state_space(), hhc_compensator(ctl, dp), list(pl.output_names))
+    cl = _closed(dp.state_space(), hhc_compensator(ctl, dp, sign=+1), list(pl.output_names))
     zN = np.exp(1j * pl.harmonic * dp.dt)
     S = cl(zN)[:3, :3]  # disturbed outputs per disturbance, at N/rev
     hub = HubDisturbance(AMP, PHASE)
@@ -193,7 +265,7 @@ def test_hhc_compensator_converges_like_the_hhc_as_alpha_vanishes(hover):
     err = []
     for alpha in (0.1, 0.05):
         ctl = TMatrixController(dp.tmatrix(), alpha=alpha)
-        cl = _closed(dp.state_space(), hhc_compensator(ctl, dp), list(pl.output_names))
+        cl = _closed(dp.state_space(), hhc_compensator(ctl, dp, sign=+1), list(pl.output_names))
         rho_lti = float(np.max(np.abs(np.linalg.eigvals(cl.A)))) ** K
         err.append(abs(rho_lti - loop_spectral_radius(dp, ctl)))
     assert err[0] < 0.1 * 0.1**2

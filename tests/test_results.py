@@ -124,6 +124,27 @@ def test_run_save_and_plot_commands(tmp_path, capsys):
     assert "give a .npz or .json file" in capsys.readouterr().err
 
 
+def test_plot_into_the_runs_own_folder_keeps_its_manifest(tmp_path, capsys):
+    """``hhc plot out/run.npz`` redraws into the run's folder: the run's manifest.json is left
+    byte for byte, the redraw's record goes to plot_manifest.json, and neither the input nor
+    the run's manifest is called a leftover of an earlier run (also on a second redraw)."""
+    out = tmp_path / "out"
+    assert main(["run", "examples/hover_servoflap_hhc.toml", "--revolutions", "3",
+                 "--save", str(out / "run.npz"), "--plot", str(out)]) == 0  # fmt: skip
+    manifest = (out / "manifest.json").read_bytes()
+    assert "run.npz" in json.loads(manifest)["files"]
+    capsys.readouterr()
+    for _ in range(2):
+        assert main(["plot", str(out / "run.npz")]) == 0
+        err = capsys.readouterr().err
+        assert "earlier run" not in err and "manifest.json (replaced" not in err
+        assert (out / "manifest.json").read_bytes() == manifest
+        plot = json.loads((out / "plot_manifest.json").read_text())
+        assert plot["command"] == f"hhc plot {out / 'run.npz'}"
+        assert plot["earlier_files"] == [] and "run_time_history.png" in plot["files"]
+        assert plot["inputs"]["result"]["path"] == str(out / "run.npz")
+
+
 def test_loading_what_is_not_a_result_says_so(run, tmp_path):
     other = tmp_path / "other.json"
     other.write_text('{"a": 1}')

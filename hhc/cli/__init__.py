@@ -19,7 +19,7 @@ import sys
 from hhc import __version__
 from hhc._threads import blas_threads, limit_process_threads
 from hhc.cli import init, loop, model, plot, run, study
-from hhc.cli._common import EXIT_CODES, PROG, Parser
+from hhc.cli._common import EXIT_CODES, PROG, Parser, unrecognized
 
 __all__ = ["EXIT_CODES", "build_parser", "main"]
 
@@ -39,6 +39,7 @@ def build_parser() -> Parser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for group in GROUPS:
         group.register(sub)
+    parser.commands = sub.choices  # type: ignore[attr-defined]  # for unrecognized()
     return parser
 
 
@@ -57,7 +58,9 @@ def main(argv: list[str] | None = None) -> int:
     limit_process_threads()  # a fresh process: before numpy loads its BLAS (hhc._threads)
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args, extras = parser.parse_known_args(argv)
+        if extras:  # reported by the command, in its own usage, with close matches
+            unrecognized(parser.commands[args.command], extras)  # type: ignore[attr-defined]
     except SystemExit as exc:  # --help (0) or an argument error (2, already reported)
         return exc.code if isinstance(exc.code, int) else 2
     args._argv = list(sys.argv[1:] if argv is None else argv)  # for output manifests

@@ -44,10 +44,39 @@ class Parser(argparse.ArgumentParser):
         Parameters
         ----------
         message : str
-            The argparse error message.
+            The argparse error message (an invalid choice gets the close matches).
         """
+        import re
+
+        m = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)", message)
+        if m:
+            message += _close(m.group(1), re.findall(r"'([^']*)'", m.group(2)))
         self.print_usage(sys.stderr)
         self.exit(2, f"{PROG}: error: {message}\n")
+
+
+def _close(word: str, choices) -> str:
+    """``" (did you mean 'x'?)"`` for the close matches of ``word`` among ``choices``."""
+    import difflib
+
+    close = difflib.get_close_matches(word, list(choices), n=2, cutoff=0.6)
+    return " (did you mean " + " or ".join(f"'{c}'" for c in close) + "?)" if close else ""
+
+
+def unrecognized(parser, extras: list[str]) -> None:
+    """Report arguments that no option of ``parser`` (a command's) took, with the close
+    matches among its options, in that command's usage; exits with code 2.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The command's parser.
+    extras : list of str
+        The arguments left over.
+    """
+    options = [s for a in parser._actions for s in a.option_strings]
+    first = next((e for e in extras if e.startswith("-")), extras[0]).split("=")[0]
+    parser.error(f"unrecognized arguments: {' '.join(extras)}{_close(first, options)}")
 
 
 def note(message: str) -> None:

@@ -46,13 +46,17 @@ class Outputs:
         The parsed command line (its ``_argv``, set by :func:`hhc.cli.main`, is recorded).
     inputs : dict, optional
         Input name -> file path or built-in name, recorded with a SHA-256 of each file.
+    manifest : str, optional
+        The manifest's file name (default ``manifest.json``; ``hhc plot`` writes its own
+        beside a run's, so that redrawing never replaces the manifest of the run).
     """
 
-    def __init__(self, args, inputs: dict | None = None) -> None:
+    def __init__(self, args, inputs: dict | None = None, *, manifest: str = MANIFEST) -> None:
         # ``args`` may be None for a bare destination check (:func:`figure_path`)
         self.argv = list(getattr(args, "_argv", None) or [])
         self.inputs = {k: v for k, v in (inputs or {}).items() if v is not None}
         self.written: dict[Path, list[str]] = {}
+        self.manifest = manifest
 
     # -- declaring destinations (before the work) -------------------------------------------
     def folder(self, path, option: str) -> Path:
@@ -233,12 +237,18 @@ class Outputs:
         when = datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
         for folder, names in self.written.items():
             earlier = []
-            old_path = folder / MANIFEST
+            old_path = folder / self.manifest
+            # this run's inputs and the manifests are not leftovers of an earlier run
+            mine = {MANIFEST, self.manifest}
+            for value in self.inputs.values():
+                p = Path(str(value))
+                if p.is_file() and p.resolve().parent == folder.resolve():
+                    mine.add(p.name)
             try:
                 old = json.loads(old_path.read_text(encoding="utf-8"))
                 listed = old.get("files", []) + old.get("earlier_files", [])
                 earlier = sorted(
-                    {n for n in listed if isinstance(n, str) and n not in names}
+                    {n for n in listed if isinstance(n, str) and n not in names and n not in mine}
                     & {p.name for p in folder.iterdir()}
                 )
             except (OSError, ValueError, AttributeError, TypeError):
@@ -246,7 +256,7 @@ class Outputs:
             if earlier:
                 note(
                     f"note: {folder} also holds {', '.join(earlier)} from an earlier run "
-                    f"(not rewritten now; {MANIFEST} lists which files this run wrote)"
+                    f"(not rewritten now; {self.manifest} lists which files this run wrote)"
                 )
             manifest = {
                 "command": " ".join([PROG, *self.argv]),

@@ -26,7 +26,8 @@ def _add_init(sub) -> None:
         "(--from ch47-model or h34), 'scenario' a scenario with every key of the format "
         "described and set to the default study (or, with --from NAME, one of the example "
         "scenarios: --list shows them; the module of an example's user controller is written "
-        "beside it), 'calibration' the built-in calibration of the model "
+        "beside it; with --controller NAME, the options of that controller only), 'calibration' "
+        "the built-in calibration of the model "
         "CH-47 (input of 'hhc calibrate').  Run a scenario with 'hhc run FILE'.",
     )
     p.add_argument("kind", choices=KINDS, help="what to write")
@@ -38,6 +39,14 @@ def _add_init(sub) -> None:
         metavar="NAME",
         help="rotor: a built-in rotor (default ch47-model); scenario: an example scenario "
         "(default: the schema template); calibration: ch47-model",
+    )
+    p.add_argument(
+        "--controller",
+        default=None,
+        metavar="NAME",
+        help="scenario: the controller of the template (a registered name or "
+        "'package.module:Class'); the template then lists that controller's options only, "
+        "with their defaults (with --from, the example switched to NAME, every key written)",
     )
     p.add_argument("--list", action="store_true", help="list the names --from accepts and exit")
     p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
@@ -55,15 +64,17 @@ def _names(kind: str) -> list[str]:
     return example_names()
 
 
-def _text(kind: str, source: str | None) -> str:
+def _text(kind: str, source: str | None, controller: str | None = None) -> str:
     from hhc.studies import templates
 
+    if controller is not None and kind != "scenario":
+        raise InputError(f"hhc init {kind}: --controller applies to 'hhc init scenario' only")
     if kind == "rotor":
         return templates.rotor_template(source or "ch47-model")
     if kind == "calibration":
         return templates.calibration_template(source or "ch47-model")
-    if source is None:
-        return templates.scenario_template()
+    if source is None or controller is not None:
+        return templates.scenario_template(controller, example=source)
     return templates.example_scenario(source)
 
 
@@ -80,9 +91,9 @@ def cmd_init(args) -> int:
         raise InputError(f"{path} exists; give --force to overwrite it")
     if path.is_dir():
         raise InputError(f"{path} is a directory; give a file name")
-    write_file(path, _text(args.kind, args.source))
+    write_file(path, _text(args.kind, args.source, args.controller))
     note(f"wrote {path}")
-    if args.kind == "scenario" and args.source is not None:
+    if args.kind == "scenario" and args.source is not None and args.controller is None:
         from hhc.studies.templates import example_modules  # deferred: numpy and the models
 
         for name, text in example_modules(args.source).items():  # its user controller

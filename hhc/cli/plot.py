@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from hhc.cli._common import command
-from hhc.cli._output import Outputs
+from hhc.cli._common import PROG, command
+from hhc.cli._output import MANIFEST, Outputs
 from hhc.cli.run import write_run_plots
 from hhc.cli.study import write_compare_plots
 
@@ -18,7 +18,8 @@ def _add_plot(sub) -> None:
         "--json' or a result's save() (.npz or .json) and write its figures, as the command "
         "that made it would have: a run's time history and harmonics (and blade outputs on "
         "the periodic plant), a comparison's vibration, deflection and harmonics, a sweep's "
-        "y against x.",
+        "y against x.  In a folder whose manifest.json another command wrote (the run's own "
+        "folder) the redraw's record goes to plot_manifest.json.",
     )
     p.add_argument("file", metavar="FILE", help="the saved result (.npz or .json)")
     p.add_argument(
@@ -34,6 +35,24 @@ def _add_plot(sub) -> None:
     p.set_defaults(func=cmd_plot)
 
 
+def _manifest_name(folder) -> str:
+    """``manifest.json``, unless the folder's manifest is another command's (the run whose
+    result is redrawn): then ``plot_manifest.json`` beside it, never replacing it."""
+    import json
+    from pathlib import Path
+
+    try:
+        old = json.loads((Path(folder) / MANIFEST).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        return MANIFEST
+    except (OSError, ValueError):
+        return "plot_manifest.json"  # unreadable: leave it as it is
+    command = old.get("command", "") if isinstance(old, dict) else ""
+    if isinstance(command, str) and command.split()[:2] == [PROG, "plot"]:
+        return MANIFEST
+    return "plot_manifest.json"
+
+
 @command
 def cmd_plot(args) -> int:
     """``hhc plot``: exit code 0 ok, 2 for a file that is not a saved result."""
@@ -44,8 +63,9 @@ def cmd_plot(args) -> int:
     from hhc.studies.sweeps import SweepResult
 
     path = Path(args.file)
-    outputs = Outputs(args, {"result": str(path)})
-    out = outputs.folder(args.out if args.out else path.parent, "--out")
+    folder = Path(args.out) if args.out else path.parent
+    outputs = Outputs(args, {"result": str(path)}, manifest=_manifest_name(folder))
+    out = outputs.folder(folder, "--out")
     result = load_result(path)
     if isinstance(result, ComparisonResult):
         write_compare_plots(result, outputs, out)

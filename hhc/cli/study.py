@@ -321,15 +321,14 @@ def _add_demo(sub) -> None:
 def cmd_demo(args) -> int:
     """``hhc demo``: the comparison on defaults, table on stdout, plots and JSON in ``--out``."""
     import argparse
-    import json
     from pathlib import Path
 
     base = argparse.Namespace(
         scenario=None, plant=args.plant, design_model=args.design_model, _argv=args._argv
     )
     result, out = _run_compare(base, json_out=False, plot_dir=args.out, prefix="demo_")
-    text = json.dumps(result.summary, indent=2, allow_nan=False) + "\n"
-    out.write_text(Path(args.out) / DEMO_JSON, text)
+    # the saved comparison (hhc.load_result, hhc plot) with its summary at the top level
+    out.write_with(Path(args.out) / DEMO_JSON, lambda tmp: result.save(tmp, with_summary=True))
     out.finish()
     return 0
 

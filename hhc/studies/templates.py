@@ -22,12 +22,14 @@ from pathlib import Path
 from hhc import __version__
 from hhc._toml import toml_value
 from hhc.controllers.registry import CONTROLLERS
+from hhc.controllers.registry import entry as controller_entry
+from hhc.conventions import harmonic_vector_names
 from hhc.errors import InputError
 from hhc.models import BUILTIN_ROTORS
 from hhc.options import thaw
 
 from . import schema
-from .scenario import default_study
+from .scenario import ControllerSpec, default_study, load_scenario, plant_of
 
 __all__ = [
     "CALIBRATIONS",
@@ -75,25 +77,54 @@ def _section(path: str, doc: str | None, options, values, *, active: bool) -> li
     return out + _keys(options, values, active=active)
 
 
-def scenario_template() -> str:
+def scenario_template(controller: str | None = None, *, example: str | None = None) -> str:
     """A scenario with every key of the schema, commented, set to the default study.
+
+    Parameters
+    ----------
+    controller : str, optional
+        A registered controller (or a user controller ``module:Class``): the template names
+        it and writes its options (with their defaults) and no other controller's.  Default:
+        the study's own controller.
+    example : str, optional
+        One of :func:`example_names`: its values instead of the default study's (with
+        ``controller``, the example switched to that controller).
 
     Returns
     -------
     str
         TOML text; :func:`hhc.studies.scenario.load_scenario` reads it back to the default
-        study (title aside).
+        study (title aside) or the example, with ``controller`` and its default options.
+
+    Raises
+    ------
+    InputError
+        If ``controller`` or ``example`` is unknown (with close matches).
     """
-    sc = default_study().with_values(
-        {"title": "my study", "description": "written by hhc init scenario"}
-    )
+    import dataclasses
+
+    base = default_study() if example is None else _load_example(example)
+    if controller is not None:
+        spec = ControllerSpec(controller, _required_options(controller, base))
+        base = dataclasses.replace(base, controller=spec)
+    sc = base.with_values({"title": "my study", "description": "written by hhc init scenario"})
     d = sc.to_dict(complete=True)
+    what = (
+        "the default study's (model CH-47, mu = 0.2, servoflap, 3/rev hub disturbance)"
+        if example is None
+        else f"those of the example scenario {example!r}"
+    )
+    entry = CONTROLLERS.get(sc.controller.name)
+    ctl = entry.description if entry is not None else sc.controller.name
     lines = [
         f"# An hhc scenario (written by `hhc init scenario`, hhc {__version__}): one closed loop.",
-        "# Every key of the format is listed with its description, unit, allowed values and",
-        "# default; the values are the default study's (model CH-47, mu = 0.2, servoflap, 3/rev",
-        "# hub disturbance, clipped HHC).  Edit what you need and run it with `hhc run FILE`.",
-        "# Commented-out tables are optional; keys that are absent take their default.",
+        *_comment(
+            "Every key of the format is listed with its description, unit, allowed values and "
+            f"default; the values are {what}, with the controller '{sc.controller.name}' "
+            f"({ctl}) and its options only.  Edit what you need and run it with `hhc run "
+            "FILE`.  Commented-out tables are optional; keys that are absent take their "
+            "default."
+        ),
         "",
     ]
     lines += _keys(schema.TOP_OPTIONS, d, active=True)
@@ -113,9 +144,38 @@ def scenario_template() -> str:
     return "\n".join(lines) + "\n"
 
 
+def _required_options(name: str, base) -> dict:
+    """Values for the options of controller ``name`` that have no default: the open-loop
+    command harmonics of the plant, all zero (the plant of ``base``)."""
+    out: dict = {}
+    for opt in controller_entry(name, "hhc init scenario --controller").options:
+        if not opt.required:
+            continue
+        if name == "open-loop" and opt.key == "u_deg":
+            pl = plant_of(base)[0]
+            names = harmonic_vector_names(list(pl.input_names), pl.harmonic)
+            out["u_deg"] = [0.0] * len(names)  # in the order of the names
+        elif opt.kind == "floats" and opt.length:
+            out[opt.key] = [0.0] * opt.length
+        else:
+            raise InputError(
+                f"hhc init scenario --controller {name}: option {opt.key!r} has no default; "
+                "write the template without --controller and set the controller by hand"
+            )
+    return out
+
+
+def _load_example(name: str):
+    """The example scenario ``name`` as a :class:`~hhc.studies.scenario.Scenario`."""
+    stem = name[:-5] if name.endswith(".toml") else name
+    example_scenario(stem)  # an unknown name raises, naming the examples
+    with resources.as_file(_example_files(".toml")[f"{stem}.toml"]) as path:
+        return load_scenario(path)
+
+
 def _controller(values: dict) -> list[str]:
     name = values["name"]
-    entry = CONTROLLERS[name]
+    entry = controller_entry(name, "hhc init scenario --controller")
     doc = (
         "the controller: name is a registered controller (" + ", ".join(CONTROLLERS) + ") or a "
         "user controller 'package.module:Class'; its other keys depend on the name (those of "
