@@ -327,7 +327,9 @@ class _CompiledMap:
         self.p_idx = (p_rows[p_par], p_cols[p_par])
         self.p_jac = p_jac
         self.P_upper_only = not np.any(p_rows > p_cols)
-        qd = sp.csc_matrix(prog.q).toarray()  # (n + 1, n_theta)
+        # the linear-cost tensor: ``q`` since cvxpy 1.6, ``c`` before (the same data)
+        q_tensor = prog.q if hasattr(prog, "q") else prog.c
+        qd = sp.csc_matrix(q_tensor).toarray()  # (n + 1, n_theta)
         self.q_jac = qd[:n]
 
         # Clarabel's constant data over y = [du, t]: A x + s = b, s in the cones

@@ -350,6 +350,10 @@ def test_compiled_equals_parametric_over_20_resolves(kind, rng_data):
     convexity).  Measured: 1e-7 (sampled) and 1e-5 (cone) with cvxpy 1.9 / Clarabel 0.11,
     1.5e-7 and 1.2e-5 at the declared minimum versions (``make test-min``)."""
     T = rng_data[0][12]
+    # the cone form's optimum sits at a cone apex, where an interior point locates the apex
+    # only to ~sqrt(tolerance): at the declared minimum versions (cvxpy 1.5, Clarabel 0.9) the
+    # two paths' objectives differ by 1.4e-8 relative there (2e-10 with cvxpy 1.9)
+    eps = 1e-8 if kind == "sampled" else 5e-8
     groups = _groups(12, rates=(0.3, 0.8), trims=((0.0, 0.1, 0.0), (0.5, -0.2, 0.2)))
     alloc = _alloc(12, groups=groups, constraint=kind, solver_options=TIGHT)
     lam = float(np.linalg.eigvalsh(T.T @ alloc.Wz @ T + alloc.Wu + alloc.Wdu)[0])
@@ -363,10 +367,10 @@ def test_compiled_equals_parametric_over_20_resolves(kind, rng_data):
         d2, s2 = alloc.solve_compiled(z, u, T)
         assert s1 == s2 == "optimal"
         J1, J2 = alloc.objective(d1, z, u, T), alloc.objective(d2, z, u, T)
-        assert abs(J2 - J1) <= 1e-8 * abs(J1)
-        # two points within eps = 1e-8 |J| of the minimum of a cost whose Hessian is
+        assert abs(J2 - J1) <= eps * abs(J1)
+        # two points within eps |J| of the minimum of a cost whose Hessian is
         # 2 (T' Wz T + Wu + Wdu) >= 2 lam I lie within sqrt(eps / lam) of the minimiser each
-        assert np.linalg.norm(d2 - d1) <= 2.0 * math.sqrt(1e-8 * abs(J1) / lam)
+        assert np.linalg.norm(d2 - d1) <= 2.0 * math.sqrt(eps * abs(J1) / lam)
         for g, peak in alloc.blade_peaks(u + d2).items():
             limit = next(gr.limit_deg for gr in groups if gr.name == g)
             assert peak <= limit * (1 + 1e-9)
