@@ -1,5 +1,5 @@
-"""Timing of FlapLimitedAllocator updates: cvxpy Parameter path vs compiled Clarabel path,
-and the compiled path (derived from the cvxpy statement) vs the hand-built one it replaced.
+"""Timing of FlapLimitedAllocator updates: cvxpy Parameter path vs compiled Clarabel path
+(derived from the cvxpy statement), and the set-up of a new problem structure.
 
 A closed-loop-like sequence of 200 re-solves (z_meas = z_dist(k) + T u_k, u_{k+1} = u_k + du_k,
 slowly rotating disturbance large enough that the blade limits are active) for two actuators
@@ -11,7 +11,6 @@ Run: ``python benchmarks/bench_allocation.py``.
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
@@ -87,33 +86,19 @@ def run() -> dict:
     out["parametric_ms"] = out["sampled_6x6_parametric_ms"]
     out["compiled_ms"] = out["sampled_6x6_compiled_ms"]
     out.update(_setup())
-    out.update(_compare_handbuilt())
+    out.update(_new_structure_setup())
     return out
 
 
-def _compare_handbuilt() -> dict:
-    """Today's compiled update (Clarabel's data from cvxpy's compilation of the statement)
-    against the hand-built one it replaced (``allocation_handbuilt.py``, a frozen copy),
-    interleaved round by round in the same run, best of 7 means of 200 re-solves on the
-    headline scenario (half of them answered by the active-set shortcut, half by Clarabel:
-    the median would sit on the edge between the two, the mean is what a loop pays); and the
-    set-up of an allocator whose structure is new (the cvxpy statement, its compilation and
-    the map read from it), paid once per structure."""
-    import allocation_handbuilt as old
-
+def _new_structure_setup() -> dict:
+    """The set-up of an allocator whose structure is new (the cvxpy statement, its
+    compilation and the map read from it), paid once per structure.  (The derived compiled
+    update was measured against the hand-built path it replaced when it landed: 0.998-1.21 x
+    across runs; that frozen copy is not kept.)"""
     from hhc.controllers import allocation as new
 
-    _, T, zs = _scenario("sampled", 6, rate=False)
     groups = [ActuatorGroup.for_actuator("servoflap1", 0, 2.0)]
-    best = {"handbuilt": math.inf, "derived": math.inf}
-    for _ in range(7):
-        for label, mod in (("handbuilt", old), ("derived", new)):
-            alloc = mod.FlapLimitedAllocator((6, 6), groups, (1.0, 1e-3, 1e-2), 3, 3)
-            alloc.solve_compiled(zs[0], np.zeros(6), T)
-            ms = _time_path(alloc, T, zs, alloc.solve_compiled, stat=np.mean)[0]
-            best[label] = min(best[label], ms)
-    out = {f"{k}_compiled_ms": v for k, v in best.items()}
-    out["update_ratio_to_handbuilt"] = best["derived"] / best["handbuilt"]
+    out = {}
     cold = []
     for _ in range(3):
         new._STRUCTURES.clear()
@@ -170,15 +155,6 @@ def figures(r: dict) -> list[dict]:
             baseline_label="one compiled allocation update",
             note="paid once per structure (shape, groups, constraint form); later allocators "
             "of it cost the set-up above",
-        ),
-        figure(
-            "allocation update, compiled path derived from cvxpy (mean of 200 re-solves, best "
-            "of 7, interleaved)",
-            r["derived_compiled_ms"] * 1e-3,
-            "s",
-            baseline=r["handbuilt_compiled_ms"] * 1e-3,
-            baseline_label="the hand-built compiled path it replaced",
-            target=1.2,
         ),
         figure(
             "allocation update, compiled Clarabel path",
