@@ -557,7 +557,8 @@ def blade_response_in_vacuo(
     modal = np.empty((w.size, structure.n_modes), complex)
     for i, wi in enumerate(w):
         modal[i] = np.linalg.solve(
-            modes.K_LL - wi**2 * modes.M_LL, wi**2 * modes.M_L0 * complex(theta_r)
+            modes.K_LL - wi**2 * modes.M_LL,
+            (wi**2 * modes.M_L0 - (0.0 if modes.K_L0 is None else modes.K_L0)) * complex(theta_r),
         )
     return BladeResponse(
         structure=structure,

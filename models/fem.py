@@ -74,6 +74,10 @@ class Mesh:
         Omega = 1); zeros for a non-rotating blade.
     rotating : bool, optional
         False: no centrifugal tension (non-rotating blade, T = 0).
+    complete_torsion : bool, optional
+        True adds the torsion terms the thesis leaves out (``[rotor] torsion_terms =
+        "complete"``): the propeller moment and the centrifugal half of the cg-offset coupling
+        (see :func:`element_matrices`).
     """
 
     nodes: np.ndarray
@@ -84,6 +88,7 @@ class Mesh:
     xcg: np.ndarray
     tension: np.ndarray  # T at the nodes (exact)
     rotating: bool = True  # False: no centrifugal tension (non-rotating blade, T = 0)
+    complete_torsion: bool = False  # True: propeller moment and centrifugal cg coupling
 
     @property
     def n_elements(self) -> int:
@@ -146,6 +151,7 @@ def make_mesh(blade: NondimensionalBlade, n_elements: int = 40, *, rotating: boo
         xcg=at(blade.xcg),
         tension=centrifugal_tension(nodes, mass, nodes) if rotating else np.zeros_like(nodes),
         rotating=bool(rotating),
+        complete_torsion=bool(blade.complete_torsion),
     )
 
 
@@ -252,6 +258,21 @@ def element_matrices(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
         M_i = int (I_cg + m x_cg^2) L_theta L_theta^T - m x_cg (L_theta L_w^T + L_w L_theta^T)
                   + m L_w L_w^T
 
+    With ``mesh.complete_torsion`` (``[rotor] torsion_terms = "complete"``) the rotating
+    blade's stiffness gains the two centrifugal torsion terms the thesis leaves out, both from
+    the potential energy of the centrifugal field, -1/2 Omega^2 int (distance from the shaft)^2
+    dm, of a thin section (all mass on the chord line)::
+
+        K_i += int (I_cg + m x_cg^2) L_theta L_theta^T                      (propeller moment)
+             - int m r x_cg (L_theta L_w'^T + L_w' L_theta^T)        (centrifugal cg coupling)
+
+    The first is the propeller moment Omega^2 (I_flapwise - I_chordwise) theta ~ Omega^2 I_theta
+    theta about the pitch axis (the chordwise mass pulled back into the rotor plane); the
+    second is the radial centrifugal force m Omega^2 r acting at the chordwise cg offset of a
+    flapped section (the cg of a pitched section moves out radially by x_cg theta w'), the
+    centrifugal half of Johnson's "beta'' + beta" pitch-flap inertia coupling whose inertial
+    half, -m x_cg w'', the mass matrix carries.  With both, a rigid flapping of a blade hinged at
+    the shaft (w = r beta) is an exact 1/rev mode whatever x_cg (tests/test_torsion_terms.py).
     Parameters
     ----------
     mesh : Mesh
@@ -282,6 +303,9 @@ def element_matrices(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
         return np.einsum("eg,egi,egj->eij", wq * coef, P, Q)
 
     K = quad(GJ, dNt, dNt) + quad(EI, ddNw, ddNw) + quad(T, dNw, dNw)
+    if mesh.rotating and mesh.complete_torsion:
+        centrifugal = quad(m * r * x, Nt, dNw)
+        K = K + quad(inertia + m * x**2, Nt, Nt) - centrifugal - np.swapaxes(centrifugal, 1, 2)
     cross = quad(m * x, Nt, Nw)
     M = quad(inertia + m * x**2, Nt, Nt) - cross - np.swapaxes(cross, 1, 2) + quad(m, Nw, Nw)
     return K, M
@@ -334,6 +358,10 @@ class BladeFE:
         True for a rigid pitch link (root torsion theta_1 removed).
     M_full : numpy.ndarray, shape (n_full, n_full)
         Unconstrained mass matrix (q0 moves the root theta too).
+    K_full : numpy.ndarray, shape (n_full, n_full), optional
+        Unconstrained blade stiffness matrix without the pitch-link spring (its product with
+        the rigid-pitch mode q0 is zero with the thesis's torsion terms and the propeller /
+        centrifugal cg stiffness of a rigid pitch rotation with the complete ones).
     """
 
     mesh: Mesh
@@ -343,6 +371,7 @@ class BladeFE:
     n_full: int
     root_clamped: bool
     M_full: np.ndarray  # unconstrained mass matrix (q0 moves the root theta too)
+    K_full: np.ndarray | None = None  # unconstrained stiffness, no pitch-link spring
 
 
 def constrained_blade(
@@ -382,6 +411,7 @@ def constrained_blade(
     mesh = make_mesh(blade, n_elements, rotating=rotating)
     K, M = assemble(mesh)
     M_full = M.copy()
+    K_full = K.copy()
     n = K.shape[0]
     clamped = not np.isfinite(blade.k_theta)
     if not clamped:
@@ -395,4 +425,13 @@ def constrained_blade(
     Mf = M[np.ix_(free, free)]
     if not np.all(np.isfinite(Kf)) or not np.all(np.isfinite(Mf)):
         raise ModelError("finite-element matrices contain non-finite entries")
-    return BladeFE(mesh=mesh, K=Kf, M=Mf, free=free, n_full=n, root_clamped=clamped, M_full=M_full)
+    return BladeFE(
+        mesh=mesh,
+        K=Kf,
+        M=Mf,
+        free=free,
+        n_full=n,
+        root_clamped=clamped,
+        M_full=M_full,
+        K_full=K_full,
+    )

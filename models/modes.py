@@ -49,6 +49,9 @@ class BladeModes:
     M_LL, K_LL : (n_modes, n_modes) modal mass and stiffness (K_LL = diag(omega^2) M_LL)
     M_L0 : (n_modes,) inertial coupling of the modes with q0 (Eq. 2.20)
     M_00 : rigid-pitch inertia q0^T M q0
+    K_L0 : (n_modes,) or None, stiffness coupling of the modes with q0: ``None`` (zero) with the
+        thesis's torsion terms (Sec. 2.3); with ``torsion_terms = "complete"`` the propeller
+        moment and centrifugal cg-offset stiffness of a rigid pitch rotation
     flap_energy_fraction : (n_modes,) share of the modal kinetic energy in flap motion
     nodes_r : node positions r/R of each mode's dominant motion (outboard of the hinge)
     """
@@ -64,6 +67,7 @@ class BladeModes:
     M_00: float
     flap_energy_fraction: np.ndarray
     nodes_r: tuple[np.ndarray, ...]
+    K_L0: np.ndarray | None = None
 
     @property
     def n_modes(self) -> int:
@@ -303,6 +307,8 @@ def blade_modes(
     K_LL = np.diag(np.diag(M_LL) * lam)
     M_L0 = shapes.T @ Mfull @ q0
     M_00 = float(q0 @ Mfull @ q0)
+    # with the thesis's terms a rigid pitch rotation strains nothing (K_full q0 = 0 exactly)
+    K_L0 = shapes.T @ fe.K_full @ q0 if fe.mesh.complete_torsion and fe.mesh.rotating else None
     return BladeModes(
         fe=fe,
         frequencies=freq,
@@ -315,4 +321,5 @@ def blade_modes(
         M_00=M_00,
         flap_energy_fraction=flap_frac,
         nodes_r=tuple(node_list),
+        K_L0=K_L0,
     )

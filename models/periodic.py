@@ -447,6 +447,8 @@ def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -
         Q[0].add(aq, th, ut(S_col, 2))  # Eq. 2.44
         Q[1].add(aq, th, ut(N_col, 1))  # Eq. 2.53
         Q[2].add(aq, th, {0: -modes.M_L0.reshape(nm, 1)})  # Eq. 2.20, -M_L0 theta''
+        if modes.K_L0 is not None:  # torsion_terms = "complete": -K_L0 theta
+            Q[0].add(aq, th, {0: -modes.K_L0.reshape(nm, 1)})
         for f, fi in enumerate(flap_int):
             eq = slice(N * (f + 1) + q, N * (f + 1) + q + 1)
             Q[0].add(aq, eq, ut(_col(fi.E), 2))  # Eq. 2.49

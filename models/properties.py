@@ -72,7 +72,12 @@ __all__ = [
 UNIT_SYSTEMS = ("ft-slug-s", "m-kg-s")
 TABLE_NAMES = ("mass", "torsional_inertia", "EI", "GJ", "cg_offset")
 _POSITIVE_TABLES = ("mass", "torsional_inertia", "EI", "GJ")
-BUILTIN_ROTORS = {"h34": "h34.toml", "ch47-model": "ch47-model.toml"}
+BUILTIN_ROTORS = {
+    "h34": "h34.toml",
+    "ch47-model": "ch47-model.toml",
+    # the same rotor calibrated with the complete torsion equation ([rotor] torsion_terms)
+    "ch47-model-complete": "ch47-model-complete.toml",
+}
 #: metres per foot and (kg/m^3) per (slug/ft^3): plausibility bounds are stated in SI
 _M_PER_UNIT = {"ft-slug-s": 0.3048, "m-kg-s": 1.0}
 _DENSITY_SI = {"ft-slug-s": 515.379, "m-kg-s": 1.0}
@@ -147,6 +152,10 @@ TOP_OPTIONS = (
 )  # fmt: skip
 
 #: the ``[rotor]`` scalars (thesis Table 3.1); the ranges are hard limits of the model
+#: ``[rotor] torsion_terms``: the thesis's torsion equation, or with the centrifugal terms it
+#: leaves out (propeller moment, centrifugal cg-offset coupling)
+TORSION_TERMS = ("thesis", "complete")
+
 ROTOR_OPTIONS = (
     Option("name", "str", None, "rotor name", default_doc="the file stem"),
     Option(
@@ -193,6 +202,13 @@ ROTOR_OPTIONS = (
         "delta3_deg", "float", 0.0,
         "pitch-flap coupling angle delta_3; non-zero needs a finite pitch_link_stiffness",
         unit="deg", lo=-60.0, hi=60.0,
+    ),
+    Option(
+        "torsion_terms", "str", "thesis",
+        "'thesis': the torsion equation of the thesis (Sec. 2.3); 'complete': adds the "
+        "propeller moment Omega^2 I_theta theta and the centrifugal half of the cg-offset "
+        "pitch-flap coupling m Omega^2 r x_cg w' (thin section; hhc.models.fem)",
+        choices=TORSION_TERMS,
     ),
     Option(
         "allow_implausible", "bool", False,
@@ -507,6 +523,7 @@ class RotorProperties:
     source: str = ""
     description: str = ""
     allow_implausible: bool = False
+    torsion_terms: str = "thesis"
 
     def __post_init__(self) -> None:
         src = self.source
@@ -886,6 +903,9 @@ class NondimensionalBlade:
         Hinge offset e/R.
     stations : numpy.ndarray, shape (n,)
         The table stations r/R (the same vector as ``r``).
+    complete_torsion : bool, optional
+        ``[rotor] torsion_terms = "complete"``: the finite-element stiffness carries the
+        propeller moment and the centrifugal cg-offset coupling (:mod:`hhc.models.fem`).
     """
 
     r: np.ndarray
@@ -898,6 +918,7 @@ class NondimensionalBlade:
     delta3: float
     hinge: float
     stations: np.ndarray | None = field(repr=False, default=None)
+    complete_torsion: bool = False
 
 
 def nondimensional(props: RotorProperties) -> NondimensionalBlade:
@@ -933,6 +954,7 @@ def nondimensional(props: RotorProperties) -> NondimensionalBlade:
         delta3=math.radians(props.delta3_deg),
         hinge=props.hinge_offset,
         stations=r,
+        complete_torsion=props.torsion_terms == "complete",
     )
 
 

@@ -595,7 +595,7 @@ def build_model(
 
     # Eq. 2.21 structural terms (A.3)
     D_dd, D_d, D_a = mbc.delta_matrices(st.modes.M_LL, st.modes.K_LL)
-    P_dd, P_d, P_a = mbc.psi_matrices(st.modes.M_L0)
+    P_dd, P_d, P_a = mbc.psi_matrices(st.modes.M_L0, st.modes.K_L0)
     # Eq. 2.54 aerodynamic forcing (A.4)
     Lm = mbc.lift_matrices(st.aero, mu)
     Mm = mbc.moment_matrices(st.aero, mu)

@@ -28,6 +28,16 @@ TARGETS = {
         "elastic_flap": (2.4, 4.7, 7.9),
         "node": 0.75,
     },
+    # the same rotor refitted with the complete torsion equation: the same thesis targets
+    "ch47-model-complete": {
+        "lock": 10.10,
+        "solidity": 0.0849,
+        "blades": 3,
+        "torsion": 4.50,
+        "torsion_tol": 0.03,
+        "elastic_flap": (2.4, 4.7, 7.9),
+        "node": 0.75,
+    },
     "h34": {
         "lock": 8.11,
         "solidity": 0.0621,
