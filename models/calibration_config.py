@@ -99,7 +99,7 @@ _MODE = Option(
 CALIBRATION_OPTIONS = (
     Option(
         "start", "str", None,
-        "the start blade: a built-in rotor (ch47-model, h34) or a rotor file, relative to the "
+        "the start blade: a built-in rotor (ch47-model, ch47-model-complete, h34) or a rotor file, relative to the "
         "config file; or give an inline [start] table with the rotor-file sections (units, "
         "[start.rotor], [start.tables], [[start.servoflap]])",
         default_doc="the inline [start] table (one of the two is required)",

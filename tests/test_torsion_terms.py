@@ -189,3 +189,32 @@ def test_complete_torsion_rotor_model_is_stable_and_shifts_torsion():
     gap_t = md_t.frequencies[3] - md_t.frequencies[2]
     gap_c = md_c.frequencies[3] - md_c.frequencies[2]
     assert gap_c > 1.5 * gap_t
+
+
+@pytest.fixture(scope="module")
+def complete_structure():
+    from hhc.models import rotor_structure
+
+    return rotor_structure("ch47-model-complete", n_modes=5)
+
+
+def test_periodic_rotor_carries_the_pitch_stiffness_coupling(complete_structure):
+    """In hover the blade-by-blade periodic rotor is the LTI model exactly, inputs included:
+    the rigid-pitch stiffness coupling K_L0 (zero with the thesis's terms) enters both, so
+    their N/rev T-matrices agree to round-off (5e-15 relative measured; 1e-12 taken).  With
+    K_L0 dropped from the periodic rotor alone the difference is 0.12 (0.17 on the root-pitch
+    columns), so the check sees the term."""
+    from hhc.analysis.lti_error import lti_error
+
+    row = lti_error(complete_structure, [0.0])[0]
+    assert row["rel_frobenius"] < 1e-12
+
+
+@pytest.mark.parametrize("mu", [0.2, 0.4])
+def test_complete_torsion_periodic_rotor_is_stable(complete_structure, mu):
+    """Floquet multipliers of the periodic rotor inside the unit circle at mu 0.2 and 0.4."""
+    from hhc.models import FlightCondition
+    from hhc.models.ltp import floquet_multipliers
+
+    fr = floquet_multipliers(complete_structure, FlightCondition(mu))
+    assert fr.least_damped_exponent < 0.0

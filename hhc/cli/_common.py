@@ -206,7 +206,7 @@ def add_rotor(p: argparse.ArgumentParser, *, required: bool = True, default=None
         required=required,
         default=default,
         metavar="NAME|FILE",
-        help="built-in rotor (ch47-model, h34) or a rotor TOML file"
+        help="built-in rotor (ch47-model, ch47-model-complete, h34) or a rotor TOML file"
         + ("" if default is None else f" (default {default})"),
     )
 

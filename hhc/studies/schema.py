@@ -42,7 +42,7 @@ TOP_OPTIONS = (
 ROTOR_OPTIONS = (
     Option(
         "name", "str", REQUIRED,
-        "a built-in rotor (ch47-model, h34) or the path of a rotor TOML file, relative to the "
+        "a built-in rotor (ch47-model, ch47-model-complete, h34) or the path of a rotor TOML file, relative to the "
         "scenario file",
     ),
     Option(
