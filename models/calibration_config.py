@@ -99,9 +99,9 @@ _MODE = Option(
 CALIBRATION_OPTIONS = (
     Option(
         "start", "str", None,
-        "the start blade: a built-in rotor (ch47-model, ch47-model-complete, h34) or a rotor file, relative to the "
-        "config file; or give an inline [start] table with the rotor-file sections (units, "
-        "[start.rotor], [start.tables], [[start.servoflap]])",
+        "the start blade: a built-in rotor (ch47-model, ch47-model-complete, h34) or a rotor "
+        "file, relative to the config file; or give an inline [start] table with the rotor-file "
+        "sections (units, [start.rotor], [start.tables], [[start.servoflap]])",
         default_doc="the inline [start] table (one of the two is required)",
     ),
     Option("name", "str", None, "name of the calibrated rotor", default_doc="the start's name"),

@@ -41,7 +41,7 @@ def test_misspelled_file_key_suggests_the_key(tmp_path):
 
 
 def test_misspelled_rotor_suggests_the_builtin():
-    match = r"unknown rotor 'ch47-modle' \(did you mean 'ch47-model'\?\)"
+    match = r"unknown rotor 'ch47-modle' \(did you mean 'ch47-model'( or 'ch47-model-complete')?\?"
     with pytest.raises(RotorInputError, match=match):
         load_rotor("ch47-modle")
 

@@ -335,7 +335,8 @@ BAD = {
     ),
     "unknown-rotor": (
         GOOD.replace('"ch47-model"', '"ch48"'),
-        r"\[rotor\] name: unknown rotor 'ch48': not a built-in \(h34, ch47-model\)",
+        r"\[rotor\] name: unknown rotor 'ch48': not a built-in "
+        r"\(h34, ch47-model, ch47-model-complete\)",
     ),
     "unknown-controller": (
         GOOD.replace('name = "hhc"', 'name = "pid"'),

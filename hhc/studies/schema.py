@@ -42,8 +42,8 @@ TOP_OPTIONS = (
 ROTOR_OPTIONS = (
     Option(
         "name", "str", REQUIRED,
-        "a built-in rotor (ch47-model, ch47-model-complete, h34) or the path of a rotor TOML file, relative to the "
-        "scenario file",
+        "a built-in rotor (ch47-model, ch47-model-complete, h34) or the path of a rotor TOML "
+        "file, relative to the scenario file",
     ),
     Option(
         "flaps", "spans", None, "servoflap spans [[r1, r2], ...] replacing the rotor file's",
