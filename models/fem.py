@@ -358,7 +358,7 @@ class BladeFE:
         True for a rigid pitch link (root torsion theta_1 removed).
     M_full : numpy.ndarray, shape (n_full, n_full)
         Unconstrained mass matrix (q0 moves the root theta too).
-    K_full : numpy.ndarray, shape (n_full, n_full), optional
+    K_full : numpy.ndarray, shape (n_full, n_full)
         Unconstrained blade stiffness matrix without the pitch-link spring (its product with
         the rigid-pitch mode q0 is zero with the thesis's torsion terms and the propeller /
         centrifugal cg stiffness of a rigid pitch rotation with the complete ones).
@@ -371,7 +371,7 @@ class BladeFE:
     n_full: int
     root_clamped: bool
     M_full: np.ndarray  # unconstrained mass matrix (q0 moves the root theta too)
-    K_full: np.ndarray | None = None  # unconstrained stiffness, no pitch-link spring
+    K_full: np.ndarray  # unconstrained stiffness, no pitch-link spring
 
 
 def constrained_blade(
