@@ -3,10 +3,11 @@
 One module per command group: :mod:`.model` (``modes``, ``authority``, ``bode``, ``lti-error``,
 ``calibrate``, ``model-tour``), :mod:`.run` (``run``), :mod:`.study` (``compare``, ``demo``,
 ``sweep``), :mod:`.loop` (``margins``), :mod:`.plot` (``plot``) and :mod:`.init` (``init``);
-each has ``register(subparsers)``.  ``hhc --version`` prints the version; ``python -m hhc`` is
-the same command line.  :mod:`._common` holds the shared helpers and the one map from
-exceptions to exit codes (:data:`EXIT_CODES`): 2 for bad input, 1 for a model or run that
-fails, 0 otherwise.  Results go to stdout, progress and notes to stderr.
+each has ``COMMANDS``, the functions that add its commands to the parser.  ``hhc --version``
+prints the version; ``python -m hhc`` is the same command line.  :mod:`._common` holds the
+shared helpers and the one map from exceptions to exit codes (:data:`EXIT_CODES`): 2 for bad
+input, 1 for a model or run that fails, 0 otherwise.  Results go to stdout, progress and notes
+to stderr.
 
 Startup is kept fast (``hhc --help`` must not pay for numpy, scipy or matplotlib): only the
 standard library is imported here; each command imports what it needs.
@@ -38,7 +39,8 @@ def build_parser() -> Parser:
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for group in GROUPS:
-        group.register(sub)
+        for add in group.COMMANDS:
+            add(sub)
     parser.commands = sub.choices  # type: ignore[attr-defined]  # for unrecognized()
     return parser
 

@@ -13,7 +13,7 @@ from hhc._files import write_file
 from hhc.cli._common import command, note
 from hhc.errors import InputError
 
-__all__ = ["register"]
+__all__ = ["COMMANDS"]
 
 KINDS = ("rotor", "scenario", "calibration")
 
@@ -106,12 +106,5 @@ def cmd_init(args) -> int:
     return 0
 
 
-def register(sub) -> None:
-    """Add ``init`` to an argparse subparsers object.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The subparsers object of the ``hhc`` parser (``add_subparsers()``).
-    """
-    _add_init(sub)
+#: the functions that add the ``init`` to the ``hhc`` parser's subparsers
+COMMANDS = (_add_init,)

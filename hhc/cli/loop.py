@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from hhc.cli._common import command, emit_json, note
 from hhc.cli._output import figure_path, save_figure
-from hhc.cli.study import add_plant_options, plant_values
+from hhc.cli.study import add_plant_options, scenario_values
 from hhc.errors import InputError
 
-__all__ = ["register"]
+__all__ = ["COMMANDS"]
 
 
 def _add_margins(sub) -> None:
@@ -118,12 +118,7 @@ def cmd_margins(args) -> int:
         if plot_dir.exists() and not plot_dir.is_dir():
             raise InputError(f"--plot {args.plot}: exists and is not a directory")
     base = default_study() if args.scenario is None else load_scenario(args.scenario)
-    values = plant_values(args)
-    for attr, key in (("mu", "flight.mu"), ("controller", "controller.name")):
-        if getattr(args, attr) is not None:
-            values[key] = getattr(args, attr)
-    if args.alpha is not None:
-        values["controller.alpha"] = args.alpha
+    values = scenario_values(args)  # --mu, --controller, --alpha, --plant, --design-model
     if values:
         base = base.with_values(values, source="command line")
     res = margins(
@@ -149,12 +144,5 @@ def cmd_margins(args) -> int:
     return 0
 
 
-def register(sub) -> None:
-    """Add the loop-analysis commands to an argparse subparsers object.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The subparsers object of the ``hhc`` parser (``add_subparsers()``).
-    """
-    _add_margins(sub)
+#: the functions that add the loop-analysis commands to the ``hhc`` parser's subparsers
+COMMANDS = (_add_margins,)

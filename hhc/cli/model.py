@@ -14,7 +14,7 @@ from hhc.cli._common import (
 from hhc.cli._output import Outputs, figure_path
 from hhc.errors import CalibrationError, InputError
 
-__all__ = ["register"]
+__all__ = ["COMMANDS"]
 
 TOUR_ROTOR = "ch47-model"
 TOUR_MUS = (0.0, 0.2, 0.4)
@@ -360,20 +360,5 @@ def cmd_model_tour(args) -> int:
     return 0
 
 
-def register(sub) -> None:
-    """Add the model commands to an argparse subparsers object.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The subparsers object of the ``hhc`` parser (``add_subparsers()``).
-    """
-    for add in (
-        _add_modes,
-        _add_authority,
-        _add_bode,
-        _add_lti_error,
-        _add_calibrate,
-        _add_model_tour,
-    ):
-        add(sub)
+#: the functions that add the model commands to the ``hhc`` parser's subparsers
+COMMANDS = (_add_modes, _add_authority, _add_bode, _add_lti_error, _add_calibrate, _add_model_tour)

@@ -7,7 +7,7 @@ from hhc.cli._output import MANIFEST, Outputs
 from hhc.cli.run import write_run_plots
 from hhc.cli.study import write_compare_plots
 
-__all__ = ["register"]
+__all__ = ["COMMANDS"]
 
 
 def _add_plot(sub) -> None:
@@ -79,12 +79,5 @@ def cmd_plot(args) -> int:
     return 0
 
 
-def register(sub) -> None:
-    """Add ``plot`` to an argparse subparsers object.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The subparsers object of the ``hhc`` parser (``add_subparsers()``).
-    """
-    _add_plot(sub)
+#: the functions that add the ``plot`` to the ``hhc`` parser's subparsers
+COMMANDS = (_add_plot,)

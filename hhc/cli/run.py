@@ -7,10 +7,10 @@ from typing import Any
 
 from hhc.cli._common import command, emit_json, note
 from hhc.cli._output import Outputs
-from hhc.cli.study import add_plant_options, plant_values
+from hhc.cli.study import add_plant_options, scenario_values
 from hhc.errors import InputError
 
-__all__ = ["register", "write_run_plots"]
+__all__ = ["COMMANDS", "write_run_plots"]
 
 TIME_HISTORY_PNG = "run_time_history.png"
 HARMONICS_PNG = "run_harmonics.png"
@@ -71,9 +71,7 @@ def cmd_run(args) -> int:
         out.file(args.save, "--save")
 
     scenario = load_scenario(args.scenario)
-    values = plant_values(args)
-    if args.revolutions is not None:
-        values["simulation.revolutions"] = args.revolutions
+    values = scenario_values(args)  # --revolutions, --plant, --design-model
     if values:
         scenario = scenario.with_values(values)
     result = run_scenario(scenario, progress=note)
@@ -128,12 +126,5 @@ def write_run_plots(result, plot_dir, outputs=None) -> list:
     return paths
 
 
-def register(sub) -> None:
-    """Add ``run`` to an argparse subparsers object.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The subparsers object of the ``hhc`` parser (``add_subparsers()``).
-    """
-    _add_run(sub)
+#: the functions that add the ``run`` to the ``hhc`` parser's subparsers
+COMMANDS = (_add_run,)

@@ -12,7 +12,13 @@ from hhc.cli._common import command, emit_json, note
 from hhc.cli._output import Outputs, figure_path
 from hhc.errors import InputError, RunError
 
-__all__ = ["add_plant_options", "plant_values", "register", "write_compare_plots"]
+__all__ = [
+    "COMMANDS",
+    "SCENARIO_KEYS",
+    "add_plant_options",
+    "scenario_values",
+    "write_compare_plots",
+]
 
 DEMO_OUT = "out"
 #: the demo's files (names of its own: ``compare --plot`` writes compare_*.png)
@@ -79,8 +85,27 @@ def add_plant_options(p) -> None:
     )
 
 
-def plant_values(args) -> dict:
-    """The scenario keys set by ``--plant`` / ``--design-model``.
+#: option (argparse ``dest``) -> the scenario key it sets; an option not given (``None``) keeps
+#: the scenario's value.  ``compare``, ``demo``, ``sweep``, ``margins`` and ``run`` read it.
+SCENARIO_KEYS = {
+    "rotor": "rotor.name",
+    "mu": "flight.mu",
+    "revolutions": "simulation.revolutions",
+    "disturbance": "disturbance.hub.amplitude_g",
+    "phase_deg": "disturbance.hub.phase_deg",
+    "flap_span": "rotor.flaps",
+    "servoflap_limit": "actuators.servoflap.limit_deg",
+    "root_pitch_limit": "actuators.swashplate.limit_deg",
+    "alpha": "controller.alpha",
+    "controller": "controller.name",
+    "noise": "noise.std_g",
+    "plant": "plant.model",
+    "design_model": "plant.design_model",
+}
+
+
+def scenario_values(args) -> dict:
+    """The scenario keys set by the command's options (:data:`SCENARIO_KEYS`).
 
     Parameters
     ----------
@@ -90,13 +115,28 @@ def plant_values(args) -> dict:
     Returns
     -------
     dict
-        Dotted scenario keys (``plant.model``, ``plant.design_model``) to values.
+        Dotted scenario keys (``flight.mu``, ``plant.model``, ...) to values.
+
+    Raises
+    ------
+    InputError
+        If ``--phase-deg`` has neither one nor three values.
     """
     values = {}
-    if getattr(args, "plant", None) is not None:
-        values["plant.model"] = args.plant
-    if getattr(args, "design_model", None) is not None:
-        values["plant.design_model"] = args.design_model
+    for attr, key in SCENARIO_KEYS.items():
+        v = getattr(args, attr, None)
+        if v is None:
+            continue
+        if attr == "phase_deg":
+            if len(v) not in (1, 3):
+                raise InputError(
+                    "--phase-deg takes one phase (all components) or three (CT CM CL); "
+                    f"got {len(v)}"
+                )
+            v = v[0] if len(v) == 1 else list(v)
+        elif attr == "flap_span":
+            v = [v]  # the one servoflap span R1 R2
+        values[key] = v
     return values
 
 
@@ -197,38 +237,7 @@ def _base_scenario(args, extra: dict | None = None):
     from hhc.studies.scenario import default_study, load_scenario
 
     base = default_study() if args.scenario is None else load_scenario(args.scenario)
-    values = {}
-    for attr, key in (
-        ("rotor", "rotor.name"),
-        ("mu", "flight.mu"),
-        ("revolutions", "simulation.revolutions"),
-    ):
-        v = getattr(args, attr, None)
-        if v is not None:
-            values[key] = v
-    if getattr(args, "disturbance", None) is not None:
-        values["disturbance.hub.amplitude_g"] = list(args.disturbance)
-    ph = getattr(args, "phase_deg", None)
-    if ph is not None:
-        if len(ph) not in (1, 3):
-            raise InputError(
-                f"--phase-deg takes one phase (all components) or three (CT CM CL); got {len(ph)}"
-            )
-        values["disturbance.hub.phase_deg"] = ph[0] if len(ph) == 1 else list(ph)
-    if getattr(args, "flap_span", None) is not None:
-        values["rotor.flaps"] = [list(args.flap_span)]
-    for attr, key in (
-        ("servoflap_limit", "actuators.servoflap.limit_deg"),
-        ("root_pitch_limit", "actuators.swashplate.limit_deg"),
-        ("alpha", "controller.alpha"),
-    ):
-        v = getattr(args, attr, None)
-        if v is not None:
-            values[key] = v
-    if getattr(args, "noise", None) is not None:
-        values["noise.std_g"] = args.noise
-    values |= plant_values(args)
-    values |= extra or {}
+    values = scenario_values(args) | (extra or {})
     return base.with_values(values, source="command line") if values else base
 
 
@@ -433,20 +442,11 @@ def cmd_sweep(args) -> int:
             raise InputError(f"--param {name} given twice; list all its values once")
         grid[name] = values
     swept = {ALIASES.get(k, k) for k in grid}
-    extra = {}
-    for attr, key in (("controller", "controller.name"), ("actuators", "actuators.use")):
-        v = getattr(args, attr)
-        if v is not None:
-            if key in swept:
-                raise InputError(f"{key} is both swept (--param) and fixed (--{attr})")
-            extra[key] = v
-    for attr, key in (
-        ("rotor", "rotor.name"),
-        ("mu", "flight.mu"),
-        ("revolutions", "simulation.revolutions"),
-    ):
-        if getattr(args, attr) is not None and key in swept:
-            raise InputError(f"{key} is both swept (--param) and fixed (--{attr})")
+    keys = SCENARIO_KEYS | {"actuators": "actuators.use"}
+    for attr in ("controller", "actuators", "rotor", "mu", "revolutions"):
+        if getattr(args, attr) is not None and keys[attr] in swept:
+            raise InputError(f"{keys[attr]} is both swept (--param) and fixed (--{attr})")
+    extra = {} if args.actuators is None else {"actuators.use": args.actuators}
     dask = {}
     if args.dask_timeout is not None:
         if args.dask is None:
@@ -492,14 +492,5 @@ def cmd_sweep(args) -> int:
     return 0
 
 
-def register(sub) -> None:
-    """Add ``compare``, ``demo`` and ``sweep`` to an argparse subparsers object.
-
-    Parameters
-    ----------
-    sub : argparse._SubParsersAction
-        The subparsers object of the ``hhc`` parser (``add_subparsers()``).
-    """
-    _add_compare(sub)
-    _add_demo(sub)
-    _add_sweep(sub)
+#: the functions that add the ``compare``, ``demo`` and ``sweep`` to the ``hhc`` parser's subparsers
+COMMANDS = (_add_compare, _add_demo, _add_sweep)
