@@ -200,24 +200,6 @@ def _warm_worker(spec: WarmUp) -> None:
     limit_worker_threads()
 
 
-def _share_key(scenario: Scenario) -> tuple:
-    """Cases with equal keys share the rotor structure and the discretized plants (every
-    actuator set is cut out of the plant with both), so one worker runs them one after the
-    other and builds those once."""
-    sc = scenario
-    return (
-        sc.rotor,
-        sc.flight,
-        sc.flaps,
-        sc.inflow,
-        sc.swashplate,
-        sc.servoflap,
-        sc.steps_per_rev,
-        sc.simulated_model,
-        sc.design_model,
-    )
-
-
 def _family_key(scenario: Scenario) -> tuple:
     """Cases with equal keys differ at most in their flaps and actuator set: their periodic
     plants share the flap-independent step maps (:func:`share_step_maps`)."""
@@ -232,6 +214,13 @@ def _family_key(scenario: Scenario) -> tuple:
         sc.simulated_model,
         sc.design_model,
     )
+
+
+def _share_key(scenario: Scenario) -> tuple:
+    """Cases with equal keys (a family's with the same flaps) share the rotor structure and the
+    discretized plants (every actuator set is cut out of the plant with both), so one worker
+    runs them one after the other and builds those once."""
+    return (*_family_key(scenario), scenario.flaps)
 
 
 def shares_maps(tasks: Sequence[tuple]) -> bool:
