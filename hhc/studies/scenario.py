@@ -530,16 +530,16 @@ def _wrap(section: str, source: str, make):
 
 
 def _read_section(sec: Table | None, options) -> dict:
+    """The values of a section, which has no other key (the defaults if it is absent)."""
     if sec is None:
         return {o.key: o.default for o in options}
     values = sec.read_all(options)
+    sec.finish()
     return values
 
 
 def _actuator(sec: Table | None, options) -> Actuator:
     values = _read_section(sec, options)
-    if sec is not None:
-        sec.finish()
     name = sec.name if sec is not None else "actuators"
     source = sec.source if sec is not None else ""
     return _wrap(name, source, lambda: Actuator(**values))
@@ -597,19 +597,9 @@ def scenario_from_dict(
     rotor = _resolve_rotor(rotor_v["name"], rs, base_dir)
     rs.finish()
 
-    flight = FlightCondition()
-    fs = sections["flight"]
-    if fs is not None:
-        fv = fs.read_all(schema.FLIGHT_OPTIONS)
-        fs.finish()
-        flight = _wrap("flight", source, lambda: FlightCondition(**fv))
-
-    plant_model, design_model = "auto", "lti"
-    ps = sections["plant"]
-    if ps is not None:
-        pv = ps.read_all(schema.PLANT_OPTIONS)
-        ps.finish()
-        plant_model, design_model = pv["model"], pv["design_model"]
+    fv = _read_section(sections["flight"], schema.FLIGHT_OPTIONS)
+    flight = _wrap("flight", source, lambda: FlightCondition(**fv))
+    pv = _read_section(sections["plant"], schema.PLANT_OPTIONS)
 
     use, swash, flap = "servoflap", SWASHPLATE_DEFAULT, SERVOFLAP_DEFAULT
     acs = sections["actuators"]
@@ -665,8 +655,8 @@ def scenario_from_dict(
         flaps=rotor_v["flaps"],
         inflow=rotor_v["inflow"],
         flight=flight,
-        plant_model=plant_model,
-        design_model=design_model,
+        plant_model=pv["model"],
+        design_model=pv["design_model"],
         actuators=use,
         swashplate=swash,
         servoflap=flap,
