@@ -50,6 +50,18 @@ Hold ripple (``ActuatorGroup.ripple = eps > 0``)
     servoflap at 64 steps per revolution has ``eps = 0.00285``; the transient after an update
     is the business of :class:`hhc.controllers.limiters.TransitionGovernor`.
 
+Load limits (:class:`BladeLoadLimit`, ``load_limits=``)
+    Any blade load that is linear in the command at the N/rev steady state -- a servoflap
+    hinge moment, a flap rate -- is, on blade q, a trigonometric polynomial
+    ``l_q(psi) = Re sum_f (C_qf v + O_qf) e^{i nu_f psi}`` of the same degree ``N + 1``
+    (``v`` the allocator's inputs, ``O`` a constant part such as the trim's).  Its limit
+    ``|l_q(psi)| <= L`` is posed as the deflection limit is: in the sampled form linear rows at
+    the ``n_azimuth`` samples of every blade with ``L / c`` (the same Bernstein-Szego factor,
+    so the continuous-azimuth limit is guaranteed), in the cone form
+    ``sum_f |C_qf v| <= L - sum_f |O_qf|`` per blade (second-order cones).  They join the one
+    cvxpy statement (so both solve paths and :meth:`FlapLimitedAllocator.max_feasible_scale`).
+    The hold ripple is not added to them: they bound the steady N/rev positions' loads.
+
 Note on ordering: the cone set is contained in the *exact* feasible set, which is contained in
 the un-tightened sampled set, so ``J_cone >= J_exact >= J_sampled(tighten=False)``.  The tightened
 sampled set is also inside the exact set, and neither of cone / tightened-sampled contains the
@@ -112,6 +124,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import clarabel
@@ -133,6 +146,7 @@ from .limiters import N_GROUP_INPUTS, ActuatorGroup, PositionFrame, group_peaks
 
 __all__ = [
     "CONSTRAINT_KINDS",
+    "BladeLoadLimit",
     "DEFAULT_SAMPLES_PER_DEGREE",
     "FlapLimitedAllocator",
     "PositionLimitedAllocator",
@@ -182,6 +196,107 @@ def _cone_bound(g: ActuatorGroup) -> float:
     """Bound on the sum of blade amplitudes A of the cone form: ``trim peak + (1 + eps) A``
     bounds the continuous deflection (the peak <= trim peak + A, the ripple <= eps A)."""
     return (g.limit_deg - g.trim_peak_deg) / (1.0 + g.ripple)
+
+
+@dataclass(frozen=True)
+class BladeLoadLimit:
+    """A limit ``|l_q(psi)| <= limit`` on a blade load linear in the allocator's inputs.
+
+    ``l_q(psi) = Re sum_f (coefficients[q, f] @ v + offset[q, f]) exp(i frequencies[f] psi)``
+    on blade q, psi the fixed-frame reference azimuth (blade q sits at psi + 2 pi q / N_b),
+    ``v`` the allocator's input vector (degrees).  Build one for a servoflap's hinge moment or
+    flap rate with :func:`hhc.controllers.loadlimits.actuator_load_limits`.
+
+    Parameters
+    ----------
+    name : str
+        e.g. ``'servoflap_hinge_moment'`` (messages and :meth:`FlapLimitedAllocator.load_peaks`).
+    limit : float
+        The bound, > 0, in ``unit``.
+    frequencies : array_like, shape (F,)
+        Blade-frame frequencies (per rev), >= 0 and at most N + 1 for the allocator's N.
+    coefficients : array_like, complex, shape (n_blades, F, n_inputs)
+        Per unit of each input (unit per degree).
+    offset : array_like, complex, shape (n_blades, F), optional
+        The constant part (e.g. the trim's load); default zero.
+    unit : str, optional
+        Unit of the load (messages), e.g. ``'N m'``, ``'deg/s'``.
+
+    Raises
+    ------
+    InputError
+        A limit that is not a positive finite number, arrays of the wrong shape or not finite.
+    """
+
+    name: str
+    limit: float
+    frequencies: np.ndarray
+    coefficients: np.ndarray
+    offset: np.ndarray | None = None
+    unit: str = ""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise InputError(f"BladeLoadLimit name must be a non-empty str, got {self.name!r}")
+        lim = self.limit
+        if isinstance(lim, bool) or not isinstance(lim, (int, float, np.floating, np.integer)):
+            raise InputError(
+                f"{self.name} limit must be a positive number ({self.unit}), got {lim!r}"
+            )
+        if not (math.isfinite(float(lim)) and float(lim) > 0.0):
+            raise InputError(
+                f"{self.name} limit = {lim!r} must be a positive finite number ({self.unit})"
+            )
+        object.__setattr__(self, "limit", float(lim))
+        f = np.asarray(self.frequencies, dtype=float)
+        c = np.asarray(self.coefficients, dtype=complex)
+        if f.ndim != 1 or not np.all(np.isfinite(f)) or np.any(f < 0):
+            raise InputError(f"{self.name}: frequencies must be a 1-d array of values >= 0")
+        if c.ndim != 3 or c.shape[1] != f.size or not np.all(np.isfinite(c)):
+            raise InputError(
+                f"{self.name}: coefficients must be finite, shape (n_blades, {f.size}, "
+                f"n_inputs); got {c.shape}"
+            )
+        o = np.zeros(c.shape[:2], complex) if self.offset is None else self.offset
+        o = np.asarray(o, dtype=complex)
+        if o.shape != c.shape[:2] or not np.all(np.isfinite(o)):
+            raise InputError(
+                f"{self.name}: offset must be finite, shape {c.shape[:2]}; got {o.shape}"
+            )
+        object.__setattr__(self, "frequencies", f)
+        object.__setattr__(self, "coefficients", c)
+        object.__setattr__(self, "offset", o)
+
+    @property
+    def key(self) -> tuple:
+        """What the cvxpy statement depends on (the structure cache's key)."""
+        off = np.asarray(self.offset)
+        return (
+            self.limit,
+            self.frequencies.tobytes(),
+            self.coefficients.shape,
+            self.coefficients.tobytes(),
+            off.tobytes(),
+        )
+
+    def history(self, v, psi) -> np.ndarray:
+        """``l_q(psi)`` of every blade, shape (n_blades, T), for inputs ``v`` (degrees).
+
+        Parameters
+        ----------
+        v : array_like, shape (n_inputs,)
+            The allocator's inputs (degrees).
+        psi : array_like, shape (T,)
+            Reference azimuths [rad].
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_blades, T)
+            In ``unit``.
+        """
+        e = np.exp(1j * np.outer(self.frequencies, np.asarray(psi, float)))
+        amp = self.coefficients @ np.asarray(v, float) + np.asarray(self.offset)
+        return np.real(amp @ e)
 
 
 #: the cvxpy statement and its compiled map, per structure (``_structure_key``); the most
@@ -628,6 +743,10 @@ class FlapLimitedAllocator(Allocator):
         solve paths: the compiled path is derived from that statement.  The same callable
         object shares the compiled structure between allocators; ``max_feasible_scale`` does
         not apply it.
+    load_limits : sequence of BladeLoadLimit, optional
+        Limits on blade loads linear in the inputs (a servoflap's hinge moment, its flap
+        rate), held at every instant as the deflection limits are (module docstring); they
+        apply to ``max_feasible_scale`` too.
 
     Attributes
     ----------
@@ -650,6 +769,7 @@ class FlapLimitedAllocator(Allocator):
         compiled: bool = True,
         solver_options: Mapping | None = None,
         extra_constraints: Callable[[Any, Any], Sequence[Any]] | None = None,
+        load_limits: Sequence[BladeLoadLimit] = (),
     ):
         # ---- validation -------------------------------------------------------------------
         try:
@@ -757,6 +877,9 @@ class FlapLimitedAllocator(Allocator):
                 f"constraints, got {type(extra_constraints).__name__}"
             )
         self.extra_constraints = extra_constraints
+        self.load_limits = self._check_load_limits(load_limits)
+        self._load_rows = [self._load_sample_rows(lim) for lim in self.load_limits]
+        self._load_cones = [self._load_cone_maps(lim) for lim in self.load_limits]
         self._struct: _Structure | None = None
         self._compiled_ready = False
         self.compiled = False
@@ -798,6 +921,97 @@ class FlapLimitedAllocator(Allocator):
         """
         r = np.asarray(rotating_frame_matrix(), dtype=float)
         return [r[0:2], r[2:4], r[4:6]]
+
+    def _check_load_limits(self, limits) -> tuple[BladeLoadLimit, ...]:
+        try:
+            out = tuple(limits)
+        except TypeError as exc:
+            raise InputError("load_limits must be a sequence of BladeLoadLimit") from exc
+        for lim in out:
+            if not isinstance(lim, BladeLoadLimit):
+                raise InputError(
+                    f"load_limits must hold BladeLoadLimit instances, got {type(lim).__name__}"
+                )
+            nb, _, ni = lim.coefficients.shape
+            if nb != self.n_blades or ni != self.n_inputs:
+                raise InputError(
+                    f"load limit {lim.name!r}: coefficients for {nb} blades x {ni} inputs; the "
+                    f"allocator has {self.n_blades} blades x {self.n_inputs} inputs"
+                )
+            if lim.frequencies.size and lim.frequencies.max() > self.degree:
+                raise InputError(
+                    f"load limit {lim.name!r}: frequencies up to {lim.frequencies.max():g}/rev; "
+                    f"the sampled bound holds for at most N + 1 = {self.degree}/rev"
+                )
+        if len({lim.name for lim in out}) != len(out):
+            raise InputError("load limit names must be unique")
+        return out
+
+    def _load_sample_rows(self, lim: BladeLoadLimit) -> tuple[np.ndarray, np.ndarray]:
+        """Rows ``(a, c)`` with ``l = a @ v + c`` at every blade and sampled azimuth (the
+        blades' coinciding rows dropped)."""
+        e = np.exp(1j * np.outer(_azimuths(self.n_azimuth), lim.frequencies))  # (n_az, F)
+        a = np.vstack([np.real(e @ lim.coefficients[q]) for q in range(self.n_blades)])
+        c = np.concatenate([np.real(e @ lim.offset[q]) for q in range(self.n_blades)])
+        _, first = np.unique(np.column_stack([a, c]), axis=0, return_index=True)
+        first = np.sort(first)
+        return a[first], c[first]
+
+    def _load_cone_maps(self, lim: BladeLoadLimit) -> list[tuple[list[np.ndarray], float]]:
+        """Per distinct blade: the (2, n_inputs) maps to each frequency's (Re, Im) amplitude
+        and the bound ``limit - sum_f |offset_f|`` on the sum of their norms."""
+        out: list[tuple[list[np.ndarray], float]] = []
+        seen: set[bytes] = set()
+        for q in range(self.n_blades):
+            c, o = lim.coefficients[q], lim.offset[q]
+            tag = np.abs(np.column_stack([c, o])).round(12).tobytes()
+            if tag in seen:  # same amplitudes as a blade already stated
+                continue
+            seen.add(tag)
+            maps = [np.vstack([c[f].real, c[f].imag]) for f in range(c.shape[0]) if np.any(c[f])]
+            out.append((maps, lim.limit - float(np.abs(o).sum())))
+        return out
+
+    def _load_constraints(self, v_total) -> list:
+        """The load limits on the total command (constants: they are fixed per structure)."""
+        import cvxpy as cp
+
+        cons = []
+        for lim, (a, c), cones in zip(
+            self.load_limits, self._load_rows, self._load_cones, strict=True
+        ):
+            if self.constraint == "sampled":
+                e = a @ v_total + c
+                bound = lim.limit / self.sampling_factor
+                cons += [e <= bound, -e <= bound]
+            else:
+                for maps, bound in cones:
+                    if maps:
+                        amps = cp.sum(cp.hstack([cp.norm(m @ v_total, 2) for m in maps]))
+                        cons.append(amps <= bound)
+        return cons
+
+    def load_peaks(self, u, n_azimuth: int = 720) -> dict[str, float]:
+        """Peak ``max_{q, psi} |l_q(psi)|`` of each load limit's load for command ``u``,
+        on ``n_azimuth`` azimuths per revolution (compare with the limit).
+
+        Parameters
+        ----------
+        u : array_like, shape (n_inputs,)
+            Total command harmonic vector (degrees).
+        n_azimuth : int, optional
+            Azimuths per revolution of the grid.
+
+        Returns
+        -------
+        dict of str to float
+            Load limit name -> peak (its unit).
+        """
+        u = np.asarray(u, dtype=float)
+        if u.shape != (self.n_inputs,):
+            raise InputError(f"u must have shape ({self.n_inputs},), got {u.shape}")
+        psi = _azimuths(check_int("n_azimuth", n_azimuth, 1))
+        return {lim.name: float(np.abs(lim.history(u, psi)).max()) for lim in self.load_limits}
 
     def _selector(self, g: ActuatorGroup) -> np.ndarray:
         s = np.zeros((N_GROUP_INPUTS, self.n_inputs))
@@ -876,6 +1090,7 @@ class FlapLimitedAllocator(Allocator):
             self.sampling_factor,
             groups,
             self.extra_constraints,
+            tuple(lim.key for lim in self.load_limits),
         )
 
     def _structure(self) -> _Structure:
@@ -933,6 +1148,7 @@ class FlapLimitedAllocator(Allocator):
         cons = []
         for g, par in zip(self.groups, group_par, strict=True):
             cons += self._limit_constraints(pu + du, du, g, with_rate=True, par=par)
+        cons += self._load_constraints(pu + du)
         if self.extra_constraints is not None:
             extra = self.extra_constraints(pu + du, du)
             try:
@@ -1452,6 +1668,36 @@ class FlapLimitedAllocator(Allocator):
                 lin_A.append(row)
                 lin_b.append(np.array([_cone_bound(g)]))
             t0 += 3 if has_t else 0
+        # the load limits (:meth:`_load_constraints`): sampled rows, or amplitude cones whose
+        # bounds t are extra columns
+        n_cone_t = 0 if sampled else sum(len(m) for c in self._load_cones for m, _ in c)
+        if n_cone_t:
+            nx += n_cone_t
+            lin_A = [np.hstack([x, np.zeros((x.shape[0], n_cone_t))]) for x in lin_A]
+            soc = [np.hstack([x, np.zeros((x.shape[0], n_cone_t))]) for x in soc]
+        for lim, (a, c), cones in zip(
+            self.load_limits, self._load_rows, self._load_cones, strict=True
+        ):
+            if sampled:
+                M = np.zeros((a.shape[0], nx))
+                M[:, :n] = a
+                bound = lim.limit / self.sampling_factor
+                lin_A += [M, -M]
+                lin_b += [bound - c, bound + c]
+                continue
+            for maps, bound in cones:
+                if not maps:
+                    continue
+                row = np.zeros((1, nx))
+                for cm in maps:  # (t_k, C_k u) in SOC(3)
+                    rows = np.zeros((3, nx))
+                    rows[0, t0] = -1.0
+                    rows[1:, :n] = -cm
+                    soc.append(rows)
+                    row[0, t0] = 1.0
+                    t0 += 1
+                lin_A.append(row)
+                lin_b.append(np.array([bound]))
         res = np.zeros((1 + tn.shape[0], nx))
         res[0, n] = -(1.0 - r)
         res[1:, :n], res[1:, n] = -tn, -zn
@@ -1477,6 +1723,7 @@ class FlapLimitedAllocator(Allocator):
         cons = [cp.norm(zn * s + tn @ u, 2) <= (1.0 - r) * s]
         for g in self.groups:
             cons += self._limit_constraints(u, None, g, with_rate=False)
+        cons += self._load_constraints(u)
         prob = cp.Problem(cp.Maximize(s), cons)
         try:
             prob.solve(solver=cp.CLARABEL, **self.solver_options)

@@ -490,10 +490,21 @@ def _build_kalman(ctx: BuildContext, opts: dict):
 
 def _build_allocation(ctx: BuildContext, opts: dict):
     from hhc.controllers.allocation import PositionLimitedAllocator  # clarabel, scipy.sparse
+    from hhc.controllers.loadlimits import actuator_load_limits  # imports the allocation
 
     design = _design(ctx, opts)
     P = ctx.position_map() if opts["limit_on"] == "position" else np.eye(ctx.T.shape[1])
     extra = {"n_azimuth": opts["n_azimuth"]} if opts["n_azimuth"] is not None else {}
+    try:  # the servoflaps' hinge-moment and flap-rate limits, on the positions
+        loads = actuator_load_limits(ctx.plant) if opts["limit_on"] == "position" else []
+    except InputError as exc:
+        raise ctx.error(str(exc)) from exc
+    if not loads and any(
+        getattr(g.actuator, k, None) is not None
+        for g in ctx.plant.groups
+        for k in ("hinge_moment_limit_Nm", "flap_rate_limit_deg_s")
+    ):
+        raise ctx.error("hinge-moment and flap-rate limits need limit_on = 'position'")
     allocator = PositionLimitedAllocator(
         P,
         _groups(ctx, rate_limit_deg=opts["rate_limit_deg"]),
@@ -502,6 +513,7 @@ def _build_allocation(ctx: BuildContext, opts: dict):
         ctx.plant.harmonic,
         n_outputs=ctx.T.shape[0],
         constraint=opts["constraint"],
+        load_limits=loads,
         **extra,
     )
     return design.controller(_model_T(ctx, opts), allocator=allocator, transition=_governor(ctx))

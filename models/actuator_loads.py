@@ -56,6 +56,30 @@ finite-element reaction at the root, K_row(root) u + M_row(root) u_ddot - f_root
 displacement u (a rigid link), or the pitch-link spring torque (a finite link).  It satisfies
 no equilibrium by itself and converges to the force summation (without the propeller moment,
 which the dynamics lack) as modes are added (:attr:`PitchLinkLoads.modal`).
+
+Why the mode displacement converges slowly, and the mode-acceleration form
+(:attr:`PitchLinkLoads.mode_acceleration`): the root torque of a truncated modal displacement
+is GJ theta' at the root, the twist gradient of the modes kept; the distributed torques
+(inertial I_theta theta_ddot - m x_cg w_ddot and aerodynamic) also load the discarded torsion
+modes quasi-statically, and that static share is what the truncation loses.  Measured at
+N/rev (CH-47 model 3/rev, H-34 4/rev), error of the mode displacement against the force
+summation::
+
+    rotor        input     9 modes   20 modes   40 modes   in vacuo, root pitch, 9 modes
+    ch47-model   theta_0    8.2 %     1.6 %      0.11 %     4.0 %
+    ch47-model   eta_0     13.0 %     2.2 %      0.08 %       -
+    h34          theta_0    6.4 %     1.3 %      0.15 %     6.4 %
+    h34          eta_0      0.95 %    0.12 %     0.00 %       -
+
+It persists in vacuo (no aerodynamic torque) and with the servoflap input (no root pitch
+motion), so it is neither the aerodynamic load distribution nor the rigid pitch mode (whose
+contribution theta_r q0 the modal displacement includes); the propeller moment is in neither
+form.  It is the missing static correction.  The mode-acceleration form adds it exactly:
+the displacement u = K^-1 (f - M u_ddot) of the modal accelerations held statically has the
+root reaction q0' (M u_ddot - f) (q0 the rigid pitch mode, K q0 = 0), the blade's inertial
+torque from the finite element's own mass matrix less the applied torques.  It equals the
+force summation (tables interpolated on the same elements) to round-off at any number of
+modes; the two differ only if the section tables and the finite-element mass disagree.
 """
 
 from __future__ import annotations
@@ -68,7 +92,7 @@ import numpy as np
 from hhc._validation import is_number
 from hhc.errors import ModelError, RotorInputError
 
-from .blade_motion import BladeMotion, BladeResponse, blade_response
+from .blade_motion import BladeMotion, BladeResponse, blade_harmonics, blade_response
 from .fem import assemble
 from .flap_aero import FlapSectionAero, flap_section_aero
 from .integrals import span_quadrature
@@ -79,6 +103,7 @@ __all__ = [
     "G0",
     "SI_SCALE",
     "FlapMass",
+    "HingeMomentMap",
     "PitchLinkLoads",
     "PowerStats",
     "ServoflapLoads",
@@ -86,6 +111,7 @@ __all__ = [
     "default_flap_mass",
     "harmonic_power",
     "harmonic_time_history",
+    "hinge_moment_map",
     "pitch_link_history",
     "pitch_link_loads",
     "pitch_link_moment",
@@ -461,6 +487,154 @@ def servoflap_loads(
     )
 
 
+# -- hinge moment as a linear map of the N/rev inputs -----------------------------------------
+@dataclass(frozen=True)
+class HingeMomentMap:
+    """A servoflap's hinge moment at the N/rev steady state as a linear map of the inputs (hover).
+
+    Blade q (at psi_q = psi + 2 pi q / N_b, psi the fixed-frame reference azimuth) carries::
+
+        H_q(psi) = Re( sum_f C[q, f] @ u e^{i nu_f psi} ) + Re( sum_g C0[q, g] @ t e^{i nu0_g psi} )
+
+    with ``u = [x1_Nc, x1_Ns, x2_Nc, ...]`` the N/rev harmonics of the MBC inputs (interleaved,
+    the toolbox's command vector) and ``t`` their steady (trim) values, all in degrees.  It is
+    the moment :func:`servoflap_hinge_moment` gives for the blade's motion (aerodynamic,
+    inertial and centrifugal; the blade's flap and torsion response at the flap included),
+    per degree of each harmonic of each input.
+
+    Parameters
+    ----------
+    inputs : tuple of str
+        The MBC inputs (angle inputs of the model, e.g. ``("eta_0", "eta_c", "eta_s")``).
+    harmonic : int
+        N of the N/rev inputs.
+    frequencies : numpy.ndarray, shape (F,)
+        Blade-frame frequencies nu_f of the N/rev inputs (N - 1, N, N + 1) [per rev].
+    coefficients : numpy.ndarray, complex, shape (n_blades, F, 2 m)
+        C [N m per deg] (column 2 i: input i's cosine harmonic, 2 i + 1: its sine).
+    trim_frequencies : numpy.ndarray, shape (F0,)
+        Frequencies of the trim's blade-frame response (0 and 1/rev) [per rev].
+    trim_coefficients : numpy.ndarray, complex, shape (n_blades, F0, m)
+        C0 [N m per deg of each input's trim].
+    """
+
+    inputs: tuple[str, ...]
+    harmonic: int
+    frequencies: np.ndarray
+    coefficients: np.ndarray
+    trim_frequencies: np.ndarray
+    trim_coefficients: np.ndarray
+
+    def history(self, u, psi, trim=None) -> np.ndarray:
+        """The hinge moment of every blade at the reference azimuths ``psi`` [N m].
+
+        Parameters
+        ----------
+        u : array_like, shape (2 m,)
+            N/rev harmonics of the inputs, interleaved (deg).
+        psi : array_like, shape (T,)
+            Fixed-frame reference azimuths [rad].
+        trim : array_like, shape (m,), optional
+            Steady values of the inputs (deg); default zero.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_blades, T)
+        """
+        ps = np.asarray(psi, float)
+        c = self.coefficients @ np.asarray(u, float)  # (n_blades, F)
+        out = np.real(c @ np.exp(1j * np.outer(self.frequencies, ps)))
+        if trim is not None:
+            c0 = self.trim_coefficients @ np.asarray(trim, float)
+            out = out + np.real(c0 @ np.exp(1j * np.outer(self.trim_frequencies, ps)))
+        return out
+
+
+def hinge_moment_map(
+    model: RotorModel,
+    inputs=None,
+    *,
+    flap: int = 0,
+    harmonic: int | None = None,
+    aero: FlapSectionAero | None = None,
+    mass: FlapMass | None = None,
+) -> HingeMomentMap:
+    """The servoflap hinge moment per degree of each N/rev harmonic of each input, every blade.
+
+    Each input's harmonic reaches blade q as three blade-frame harmonics
+    (:func:`~hhc.models.blade_motion.blade_harmonics`); the hinge moment of each is
+    :func:`servoflap_hinge_moment` of that motion, and the sine harmonic's is -i times the
+    cosine's (x_s sin N psi = Re(-i x_s e^{i N psi})).  The trim part is the same at 0/rev.
+
+    Parameters
+    ----------
+    model : RotorModel
+        A hover model with dynamic inflow or none (see :func:`blade_response`).
+    inputs : sequence of str, optional
+        MBC inputs, the columns' order (default every angle input of the model).
+    flap : int, optional
+        Index of the servoflap (0-based).
+    harmonic : int, optional
+        N (per rev); default the blade count.
+    aero : FlapSectionAero, optional
+        Section aerodynamics of the flap (default from its chord fraction).
+    mass : FlapMass, optional
+        Flap mass properties (default :func:`default_flap_mass`).
+
+    Returns
+    -------
+    HingeMomentMap
+
+    Raises
+    ------
+    RotorInputError
+        Forward flight, quasi-static inflow, an unknown input, a bad flap index or harmonic.
+    """
+    props = model.structure.props
+    nb = props.blades
+    n = nb if harmonic is None else harmonic
+    if not isinstance(n, int) or isinstance(n, bool) or n < 2:
+        raise RotorInputError(f"harmonic = {n!r} must be an integer >= 2 (per rev)")
+    names = tuple(model.angle_input_names if inputs is None else inputs)
+    for name in names:
+        if name not in model.angle_input_names:
+            raise RotorInputError(
+                f"input {name!r}: the hinge-moment map takes angle inputs, one of "
+                f"{', '.join(model.angle_input_names)}"
+            )
+    _flap_index(_flaps_of_model(model), flap)
+    freqs = np.array([n - 1.0, float(n), n + 1.0])
+    freqs0 = np.array([0.0, 1.0])
+    m = len(names)
+    C = np.zeros((nb, freqs.size, 2 * m), complex)
+    C0 = np.zeros((nb, freqs0.size, m), complex)
+    for q in range(nb):
+        for i, name in enumerate(names):
+            for w, table, cols in (
+                (float(n), C, (2 * i, 2 * i + 1)),
+                (0.0, C0, (i,)),
+            ):
+                grid = freqs if table is C else freqs0
+                for comp in blade_harmonics(model, name, w, blade=q):
+                    h = servoflap_hinge_moment(comp.motion(), flap, aero=aero, mass=mass)
+                    f = int(np.flatnonzero(np.isclose(grid, comp.omega[0]))[0])
+                    table[q, f, cols[0]] += h["total"][0]
+                    if len(cols) == 2:  # the sine harmonic: the input times -i
+                        table[q, f, cols[1]] += -1j * h["total"][0]
+    return HingeMomentMap(
+        inputs=names,
+        harmonic=n,
+        frequencies=freqs,
+        coefficients=C,
+        trim_frequencies=freqs0,
+        trim_coefficients=C0,
+    )
+
+
+def _flaps_of_model(model: RotorModel):
+    return [x for x in model.angle_input_names if x.endswith("_0") and x != "theta_0"]
+
+
 # -- pitch link --------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class PitchLinkLoads:
@@ -479,11 +653,15 @@ class PitchLinkLoads:
         The propeller-moment share, Omega^2 int I_theta theta dr [N m].
     modal : numpy.ndarray, complex, shape (F,)
         Modal internal moment (mode displacement) [N m]; converges to ``force_summation``
-        as modes are added.
+        as modes are added (slowly: module docstring).
     theta_r : numpy.ndarray, complex, shape (F,)
         Root pitch [rad].
     power : PowerStats
         Pitch actuator power ``moment`` x theta_r_dot [W].
+    mode_acceleration : numpy.ndarray, complex, shape (F,)
+        Modal internal moment by mode acceleration (the static correction included) [N m]:
+        q0' (M u_ddot - f) from the finite element's mass matrix; equals ``force_summation``
+        at any number of modes.
     """
 
     omega: np.ndarray
@@ -493,6 +671,7 @@ class PitchLinkLoads:
     modal: np.ndarray
     theta_r: np.ndarray
     power: PowerStats
+    mode_acceleration: np.ndarray
 
 
 def _aero_torque(motion: BladeMotion, r: np.ndarray) -> np.ndarray:
@@ -542,8 +721,9 @@ def pitch_link_moment(motion: BladeMotion) -> dict[str, np.ndarray]:
     -------
     dict of str to numpy.ndarray, shape (K,)
         ``total`` (force summation with the propeller moment: what the link holds),
-        ``force_summation`` (the model's own torques), ``propeller`` and ``modal`` (the modal
-        internal moment, mode displacement) [N m].
+        ``force_summation`` (the model's own torques), ``propeller``, ``modal`` (the modal
+        internal moment, mode displacement) and ``mode_acceleration`` (the modal internal
+        moment with the static correction) [N m].
     """
     st = motion.structure
     props = st.props
@@ -555,11 +735,17 @@ def pitch_link_moment(motion: BladeMotion) -> dict[str, np.ndarray]:
     i_theta = np.interp(r, blade.r, blade.inertia) + m * x**2
     sec = motion.section(r)
     inertia = (i_theta * sec["theta_acc"] - m * x * sec["w_acc"]) @ wq
-    force_sum = inertia - _aero_torque(motion, r) @ wq
+    applied = _aero_torque(motion, r) @ wq
+    force_sum = inertia - applied
     propeller = (i_theta * sec["theta"]) @ wq  # minus the propeller moment -Omega^2 I theta
     # modal internal moment: the finite-element reaction at the root
     fe = st.modes.fe
     shapes = st.modes.shapes
+    # mode acceleration: root reaction of the static displacement K^-1 (f - M u_ddot), which
+    # is q0' (M u_ddot - f) (K q0 = 0; q0' f = the applied torque, its theta rows sum to 1)
+    q0 = st.modes.q0
+    u_acc_full = motion.modal_acc @ shapes.T + motion.theta_r_acc[:, None] * q0[None, :]
+    mode_acc = u_acc_full @ (fe.M_full @ q0) - applied
     if fe.root_clamped:
         K0, _ = assemble(fe.mesh)
         q0 = st.modes.q0[None, :]
@@ -581,6 +767,7 @@ def pitch_link_moment(motion: BladeMotion) -> dict[str, np.ndarray]:
         "force_summation": force_sum * scale,
         "propeller": propeller * scale,
         "modal": modal * scale,
+        "mode_acceleration": mode_acc * scale,
     }
 
 
@@ -607,6 +794,7 @@ def pitch_link_loads(response: BladeResponse) -> PitchLinkLoads:
         modal=t["modal"],
         theta_r=response.theta_r,
         power=harmonic_power(t["total"], response.theta_r, response.omega * props.omega),
+        mode_acceleration=t["mode_acceleration"],
     )
 
 

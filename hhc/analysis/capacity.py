@@ -8,7 +8,9 @@ any blade exceeding its actuator limit.  It is one second-order cone program
 coordinates (the limits hold on the positions the blades reach, between the samples too: each
 group carries its servo's hold ripple, :func:`hhc.controllers.limiters.actuator_groups`), with
 the vibration index's own weighting (Wz = I).  It is reported in g as the CT amplitude at that
-scale (for a disturbance without CT: the Euclidean norm of its g amplitudes).
+scale (for a disturbance without CT: the Euclidean norm of its g amplitudes).  A servoflap's
+hinge-moment and flap-rate limits (:mod:`hhc.controllers.loadlimits`) bound the steady command
+too.
 
 This is distinct from the *thrust authority* of :mod:`hhc.analysis.thrust` ((C_T/sigma) per
 degree of input).
@@ -70,6 +72,7 @@ def disturbance_capacity(
     """
     # deferred: the allocator imports clarabel and scipy.sparse
     from hhc.controllers.allocation import PositionLimitedAllocator
+    from hhc.controllers.loadlimits import actuator_load_limits
 
     if not isinstance(disturbance, HubDisturbance):
         raise InputError(f"disturbance must be a HubDisturbance; got {type(disturbance).__name__}")
@@ -79,7 +82,13 @@ def disturbance_capacity(
     P = dp.position_map() if P is None else np.asarray(P, dtype=float)
     groups = actuator_groups(pl, steps_per_rev=dp.steps_per_rev)  # with the hold ripple
     alloc = PositionLimitedAllocator(
-        P, groups, HHCWeights(), pl.n_blades, pl.harmonic, compiled=False
+        P,
+        groups,
+        HHCWeights(),
+        pl.n_blades,
+        pl.harmonic,
+        compiled=False,
+        load_limits=actuator_load_limits(pl),  # the servoflaps' hinge-moment and rate limits
     )
     z = disturbance.coefficients(1)[0]
     scale = float(alloc.max_feasible_scale(z, dp.tmatrix(), reduction))

@@ -63,18 +63,29 @@ class Actuator:
     limit_deg : blade-frame deflection limit +-limit [deg] (> 0)
     trim_deg : steady (trim) part (x_0, x_c, x_s) [deg] added to the blade deflection when the
         limit is checked (the plant itself is a perturbation model).
+    hinge_moment_limit_Nm : servoflap hinge-moment limit +-limit [N m] per blade (> 0), held
+        by the allocation (:mod:`hhc.controllers.loadlimits`); None: no limit.
+    flap_rate_limit_deg_s : servoflap rate limit +-limit [deg/s] per blade (> 0); None: none.
     """
 
     bandwidth_per_rev: float
     damping: float
     limit_deg: float
     trim_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    hinge_moment_limit_Nm: float | None = None
+    flap_rate_limit_deg_s: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("bandwidth_per_rev", "damping", "limit_deg"):
             v = getattr(self, name)
             if not is_number(v) or not math.isfinite(v) or v <= 0.0:
                 raise InputError(f"actuator {name} = {v!r} must be a positive finite number")
+        for name in ("hinge_moment_limit_Nm", "flap_rate_limit_deg_s"):
+            v = getattr(self, name)
+            if v is not None and (not is_number(v) or not math.isfinite(v) or v <= 0.0):
+                raise InputError(
+                    f"actuator {name} = {v!r} must be a positive finite number (or absent)"
+                )
         trim = check_array(self.trim_deg, "actuator trim_deg (x_0, x_c, x_s)", (3,))
         object.__setattr__(self, "trim_deg", tuple(float(t) for t in trim))
 

@@ -256,6 +256,23 @@ class Scenario:
         for section, item, kind in optional:
             if item is not None and not isinstance(item, kind):
                 bad(section, "value", f"must be a {kind.__name__} or None")
+        for key in ("hinge_moment_limit_Nm", "flap_rate_limit_deg_s"):  # servoflap load limits
+            v = getattr(self.servoflap, key)
+            if v is not None and self.actuators == "swashplate":
+                bad(
+                    "actuators.servoflap",
+                    key,
+                    f"{key} = {v!r} limits the servoflap, but actuators.use = 'swashplate' has "
+                    "none: remove the key or use 'servoflap' or 'both'",
+                )
+            if v is not None and self.controller.name != "allocation":
+                bad(
+                    "actuators.servoflap",
+                    key,
+                    f"{key} = {v!r} is held by the 'allocation' controller only (controller "
+                    f"{self.controller.name!r} would ignore it): set [controller] name = "
+                    "'allocation' or remove the key",
+                )
         if self.flaps is not None:
             object.__setattr__(self, "flaps", tuple(tuple(map(float, f)) for f in self.flaps))
 

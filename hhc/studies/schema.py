@@ -114,7 +114,21 @@ SWASHPLATE_OPTIONS = actuator_options(
 )
 SERVOFLAP_OPTIONS = actuator_options(
     defaults.SERVOFLAP_BANDWIDTH_PER_REV, defaults.SERVOFLAP_DAMPING, defaults.SERVOFLAP_LIMIT_DEG
-)
+) + (
+    Option(
+        "hinge_moment_limit_Nm", "float", None,
+        "hinge-moment limit +-limit per blade at every instant (aerodynamic + inertial + "
+        "centrifugal, the actuators' trims included), held by the 'allocation' controller "
+        "and the capacity; hover only",
+        unit="N m", lo=0.0, lo_open=True, default_doc="no limit",
+    ),
+    Option(
+        "flap_rate_limit_deg_s", "float", None,
+        "flap-rate limit +-limit per blade at every instant, held by the 'allocation' "
+        "controller and the capacity",
+        unit="deg/s", lo=0.0, lo_open=True, default_doc="no limit",
+    ),
+)  # fmt: skip
 
 
 def _harmonic_options(amp_key: str, amp_doc: str, unit: str) -> tuple[Option, ...]:
