@@ -415,9 +415,10 @@ class _CompiledMap:
         used[a_cols[(a_rows >= n_eq) & (a_cols < n)]] = True
         in_eq = np.zeros(n, dtype=bool)
         in_eq[a_cols[(a_rows < n_eq) & (a_cols < n)]] = True
-        w = np.flatnonzero(in_eq & ~used)
         c0 = prog.var_id_to_col[du.id]
         nu = du.size
+        used[c0 : c0 + nu] = True  # an input in no group's rows is still du, not an auxiliary
+        w = np.flatnonzero(in_eq & ~used)
         rest = [j for j in range(n) if not (c0 <= j < c0 + nu) and j not in set(w)]
         y = np.concatenate([np.arange(c0, c0 + nu), np.asarray(rest, dtype=int)])
         if w.size != n_eq or (n_eq and np.any(in_eq[y] & False)):

@@ -265,6 +265,15 @@ class Scenario:
                     f"{key} = {v!r} limits the servoflap, but actuators.use = 'swashplate' has "
                     "none: remove the key or use 'servoflap' or 'both'",
                 )
+            hover = self.flight.mu == 0.0 and self.inflow != "quasi-static"
+            if v is not None and key == "hinge_moment_limit_Nm" and not hover:
+                bad(
+                    "actuators.servoflap",
+                    key,
+                    f"{key} = {v!r} needs hover with dynamic inflow or none (flight.mu = "
+                    f"{self.flight.mu:g}, rotor.inflow = {self.inflow!r}): the hinge moment's "
+                    "N/rev transfer functions are those of the hover rotor",
+                )
             if v is not None and self.controller.name != "allocation":
                 bad(
                     "actuators.servoflap",
