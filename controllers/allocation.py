@@ -954,7 +954,11 @@ class FlapLimitedAllocator(Allocator):
         e = np.exp(1j * np.outer(_azimuths(self.n_azimuth), lim.frequencies))  # (n_az, F)
         a = np.vstack([np.real(e @ lim.coefficients[q]) for q in range(self.n_blades)])
         c = np.concatenate([np.real(e @ lim.offset[q]) for q in range(self.n_blades)])
-        _, first = np.unique(np.column_stack([a, c]), axis=0, return_index=True)
+        # blades that see the same history give the same rows up to round-off (blade q at
+        # psi_j is blade 0 at psi_j + 2 pi q / N_b, a sample too when N_b divides n_azimuth)
+        ac = np.column_stack([a, c])
+        scale = max(float(np.abs(ac).max(initial=0.0)), np.finfo(float).tiny)
+        _, first = np.unique(np.round(ac / scale, 11), axis=0, return_index=True)
         first = np.sort(first)
         return a[first], c[first]
 
