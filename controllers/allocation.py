@@ -953,7 +953,8 @@ class FlapLimitedAllocator(Allocator):
         blades' coinciding rows dropped)."""
         e = np.exp(1j * np.outer(_azimuths(self.n_azimuth), lim.frequencies))  # (n_az, F)
         a = np.vstack([np.real(e @ lim.coefficients[q]) for q in range(self.n_blades)])
-        c = np.concatenate([np.real(e @ lim.offset[q]) for q in range(self.n_blades)])
+        off = np.asarray(lim.offset)
+        c = np.concatenate([np.real(e @ off[q]) for q in range(self.n_blades)])
         # blades that see the same history give the same rows up to round-off (blade q at
         # psi_j is blade 0 at psi_j + 2 pi q / N_b, a sample too when N_b divides n_azimuth)
         ac = np.column_stack([a, c])
@@ -967,13 +968,18 @@ class FlapLimitedAllocator(Allocator):
         and the bound ``limit - sum_f |offset_f|`` on the sum of their norms."""
         out: list[tuple[list[np.ndarray], float]] = []
         seen: set[bytes] = set()
+        off = np.asarray(lim.offset)
         for q in range(self.n_blades):
-            c, o = lim.coefficients[q], lim.offset[q]
-            tag = np.abs(np.column_stack([c, o])).round(12).tobytes()
-            if tag in seen:  # same amplitudes as a blade already stated
-                continue
-            seen.add(tag)
+            c, o = lim.coefficients[q], off[q]
             maps = [np.vstack([c[f].real, c[f].imag]) for f in range(c.shape[0]) if np.any(c[f])]
+            # |M v| is the same function of v for two blades iff M'M is: then the blade's
+            # cone repeats one already stated
+            gram = [m.T @ m for m in maps]
+            scale = max([float(np.abs(g).max()) for g in gram] + [np.finfo(float).tiny])
+            tag = np.round(np.concatenate([g.ravel() / scale for g in gram] + [np.abs(o)]), 11)
+            if tag.tobytes() in seen:
+                continue
+            seen.add(tag.tobytes())
             out.append((maps, lim.limit - float(np.abs(o).sum())))
         return out
 

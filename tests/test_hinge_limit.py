@@ -275,10 +275,11 @@ def test_both_paths_hold_the_hinge_limit_and_agree(design, constraint):
     du_c, st_c = a.solve_compiled(z, u0, T)
     du_p, st_p = a.solve_parametric(z, u0, T)
     assert st_c == st_p == "optimal"
-    # objectives to 5e-8 (as test_allocation's); the cone form's optimum can sit at a cone's
-    # apex (an amplitude at zero), located to ~sqrt(Clarabel's 1e-8) = 1e-4
+    # objectives to 5e-8 in the sampled form (as test_allocation's); in the cone form to 1e-6
+    # (measured 1e-7: the binding cones move J by their multiplier x Clarabel's 1e-8
+    # feasibility), its optimum located to ~sqrt(1e-8) = 1e-4 (near a cone's apex)
     j_c, j_p = (a.objective(du, z, u0, T) for du in (du_c, du_p))
-    assert j_c == pytest.approx(j_p, rel=5e-8)
+    assert j_c == pytest.approx(j_p, rel=5e-8 if constraint == "sampled" else 1e-6)
     tol = 1e-5 if constraint == "sampled" else 1e-4
     np.testing.assert_allclose(du_c, du_p, rtol=0, atol=tol * np.abs(du_p).max())
     for du in (du_c, du_p):
