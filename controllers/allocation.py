@@ -221,6 +221,13 @@ class BladeLoadLimit:
         The constant part (e.g. the trim's load); default zero.
     unit : str, optional
         Unit of the load (messages), e.g. ``'N m'``, ``'deg/s'``.
+    ripple : float, optional
+        Bound of the load's departure between samples from its N/rev steady value, per degree
+        of the blade amplitudes ``A_{N-1} + A_N + A_{N+1}`` of the inputs ``ripple_indices``
+        (the held command's ripple, as ``ActuatorGroup.ripple`` for the deflection); >= 0.
+    ripple_indices : tuple of 6 ints, optional
+        The inputs ``[x0_Nc, x0_Ns, xc_Nc, xc_Ns, xs_Nc, xs_Ns]`` whose amplitudes the ripple
+        multiplies (needed when ``ripple > 0``).
 
     Raises
     ------
@@ -234,6 +241,8 @@ class BladeLoadLimit:
     coefficients: np.ndarray
     offset: np.ndarray | None = None
     unit: str = ""
+    ripple: float = 0.0
+    ripple_indices: tuple[int, ...] | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -266,6 +275,22 @@ class BladeLoadLimit:
         object.__setattr__(self, "frequencies", f)
         object.__setattr__(self, "coefficients", c)
         object.__setattr__(self, "offset", o)
+        rip = self.ripple
+        if isinstance(rip, bool) or not isinstance(rip, (int, float, np.floating, np.integer)):
+            raise InputError(f"{self.name}: ripple must be a number >= 0, got {rip!r}")
+        if not (math.isfinite(float(rip)) and float(rip) >= 0.0):
+            raise InputError(f"{self.name}: ripple = {rip!r} must be finite and >= 0")
+        object.__setattr__(self, "ripple", float(rip))
+        if self.ripple > 0.0:
+            idx = tuple(self.ripple_indices or ())
+            ok = len(idx) == N_GROUP_INPUTS
+            ok = ok and all(isinstance(i, (int, np.integer)) and 0 <= i < c.shape[2] for i in idx)
+            if not ok:
+                raise InputError(
+                    f"{self.name}: a ripple needs ripple_indices, {N_GROUP_INPUTS} input "
+                    f"indices < {c.shape[2]}; got {self.ripple_indices!r}"
+                )
+            object.__setattr__(self, "ripple_indices", tuple(int(i) for i in idx))
 
     @property
     def key(self) -> tuple:
@@ -277,6 +302,8 @@ class BladeLoadLimit:
             self.coefficients.shape,
             self.coefficients.tobytes(),
             off.tobytes(),
+            self.ripple,
+            self.ripple_indices,
         )
 
     def history(self, v, psi) -> np.ndarray:
@@ -991,16 +1018,28 @@ class FlapLimitedAllocator(Allocator):
         for lim, (a, c), cones in zip(
             self.load_limits, self._load_rows, self._load_cones, strict=True
         ):
+            rip: Any = 0.0
+            if lim.ripple > 0.0:  # the ripple x the inputs' blade amplitudes
+                sel = self._index_selector(lim.ripple_indices)
+                rip = lim.ripple * cp.sum(
+                    cp.hstack([cp.norm(cm @ sel @ v_total, 2) for cm in self._amp_maps])
+                )
             if self.constraint == "sampled":
                 e = a @ v_total + c
                 bound = lim.limit / self.sampling_factor
-                cons += [e <= bound, -e <= bound]
+                rip = rip / self.sampling_factor
+                cons += [e + rip <= bound, -e + rip <= bound]
             else:
                 for maps, bound in cones:
                     if maps:
                         amps = cp.sum(cp.hstack([cp.norm(m @ v_total, 2) for m in maps]))
-                        cons.append(amps <= bound)
+                        cons.append(amps + rip <= bound)
         return cons
+
+    def _index_selector(self, indices) -> np.ndarray:
+        s = np.zeros((N_GROUP_INPUTS, self.n_inputs))
+        s[np.arange(N_GROUP_INPUTS), list(indices)] = 1.0
+        return s
 
     def load_peaks(self, u, n_azimuth: int = 720) -> dict[str, float]:
         """Peak ``max_{q, psi} |l_q(psi)|`` of each load limit's load for command ``u``,
@@ -1682,6 +1721,7 @@ class FlapLimitedAllocator(Allocator):
         # the load limits (:meth:`_load_constraints`): sampled rows, or amplitude cones whose
         # bounds t are extra columns
         n_cone_t = 0 if sampled else sum(len(m) for c in self._load_cones for m, _ in c)
+        n_cone_t += 3 * sum(lim.ripple > 0.0 for lim in self.load_limits)
         if n_cone_t:
             nx += n_cone_t
             lin_A = [np.hstack([x, np.zeros((x.shape[0], n_cone_t))]) for x in lin_A]
@@ -1689,17 +1729,30 @@ class FlapLimitedAllocator(Allocator):
         for lim, (a, c), cones in zip(
             self.load_limits, self._load_rows, self._load_cones, strict=True
         ):
+            rip_row = np.zeros(nx)  # + ripple x (t of the three blade amplitudes)
+            if lim.ripple > 0.0:
+                sel = self._index_selector(lim.ripple_indices)
+                for cm in self._amp_maps:
+                    rows = np.zeros((3, nx))
+                    rows[0, t0] = -1.0
+                    rows[1:, :n] = -(cm @ sel)
+                    soc.append(rows)
+                    rip_row[t0] = lim.ripple
+                    t0 += 1
             if sampled:
                 M = np.zeros((a.shape[0], nx))
                 M[:, :n] = a
                 bound = lim.limit / self.sampling_factor
-                lin_A += [M, -M]
+                M_neg = -M
+                M[:, n + 1 :] += rip_row[n + 1 :] / self.sampling_factor
+                M_neg[:, n + 1 :] += rip_row[n + 1 :] / self.sampling_factor
+                lin_A += [M, M_neg]
                 lin_b += [bound - c, bound + c]
                 continue
             for maps, bound in cones:
                 if not maps:
                     continue
-                row = np.zeros((1, nx))
+                row = rip_row[None, :].copy()
                 for cm in maps:  # (t_k, C_k u) in SOC(3)
                     rows = np.zeros((3, nx))
                     rows[0, t0] = -1.0

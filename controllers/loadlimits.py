@@ -25,8 +25,22 @@ Flap rate
     degree of ``x0_N``, ``xc_N``, ``xs_N`` it has the blade harmonics (N - 1), N, (N + 1)/rev
     times i nu Omega, and the cyclic trim adds a 1/rev rate.  Any flight condition.
 
-Both bound the steady positions: the transient after an update (the step between commands)
-and the hold ripple between samples are bounded for the deflection only
+Between samples (``steps_per_rev`` given)
+    The servo driven by the held command departs from its steady N/rev motion: per MBC channel
+    the position is ``Re{omega(tau) X e^{jNt}}`` and the rate ``Re{jN rho(tau) X e^{jNt}}``
+    (:class:`~hhc.core.intersample.HoldEnvelope`; :func:`hold_rate_ripple` gives
+    ``eps_r = sup |rho - 1|``, 0.080 for the 10/rev servoflap at 64 steps per revolution,
+    while ``eps = sup |omega - 1|`` is 0.0028).  The blade rate adds the rotation of the
+    cyclic positions, so ``|rate - steady rate| <= Omega (N eps_r + eps) (A_{N-1} + A_N +
+    A_{N+1})``, the flap-rate limit's ripple term (exact bound, held like the deflection's).
+    The hinge moment's ripple is **not** bounded: it holds the flap acceleration, whose
+    departure between samples is ``(jN)^2 (alpha(tau) - 1)`` with ``sup |alpha - 1|`` = 2.0
+    at 64 steps per revolution (0.43 at 256; a held staircase makes the servo's acceleration
+    jump at every step), and the flap's own acceleration terms are 28 % (model CH-47) to 41 %
+    (H-34) of the N/rev hinge moment: the hinge-moment limit holds for the steady N/rev motion
+    (the smooth command), not for the servo's response to the staircase.
+
+Transients after an update (the step between commands) are bounded for the deflection only
 (:class:`~hhc.controllers.limiters.TransitionGovernor`).
 """
 
@@ -36,12 +50,60 @@ import math
 
 import numpy as np
 
+from hhc.core.intersample import hold_envelope, intersample_maps
 from hhc.errors import InputError
 from hhc.models.actuator_loads import hinge_moment_map
 
 from .allocation import BladeLoadLimit
 
-__all__ = ["actuator_load_limits", "flap_rate_limit", "hinge_moment_limit"]
+__all__ = ["actuator_load_limits", "flap_rate_limit", "hinge_moment_limit", "hold_rate_ripple"]
+
+_POINTS = 256  # instants per step for the rate ripple's sup
+_PAD = 1.25  # safety on the slope of the Lipschitz pad (as hhc.core.intersample's)
+
+
+def hold_rate_ripple(
+    bandwidth_per_rev: float, damping: float, harmonic: int, steps_per_rev: int
+) -> float:
+    """``sup_tau |rho(tau) - 1|``: a held N/rev command's servo rate against the steady one.
+
+    For the second-order servo ``y'' = w^2 (u - y) - 2 zeta w y'`` driven by the unit phasor
+    held at K steps per revolution, the steady rate at ``t = t_j + tau`` is
+    ``Re{jN g(0) rho(tau) e^{jNt}}`` (``rho = 1`` for a smooth command).  The sup is over 256
+    exact instants per step, each segment padded by half a spacing x 1.25 x its largest
+    slope (a local Lipschitz bound, as :func:`hhc.core.intersample.hold_envelope`'s).
+
+    Parameters
+    ----------
+    bandwidth_per_rev : float
+        Servo natural frequency (per rev), > 0.
+    damping : float
+        Servo damping ratio, > 0.
+    harmonic : int
+        N (per rev), >= 1.
+    steps_per_rev : int
+        Held steps per revolution, > 2 (N + 1).
+
+    Returns
+    -------
+    float
+    """
+    hold_envelope(bandwidth_per_rev, damping, harmonic, steps_per_rev)  # validates the args
+    w, z, N, K = float(bandwidth_per_rev), float(damping), int(harmonic), int(steps_per_rev)
+    A = np.array([[0.0, 1.0], [-(w**2), -2.0 * z * w]])
+    B = np.array([[0.0], [w**2]])
+    h = 2 * math.pi / K
+    E, G, _ = intersample_maps(A, B, h, _POINTS)
+    X = np.linalg.solve(np.exp(1j * N * h) * np.eye(2) - E[-1], G[-1, :, 0])
+    g0 = complex(X[0])
+    tau = h * np.arange(_POINTS + 1) / _POINTS
+    rate = np.einsum("ikl,l->ik", E, X)[:, 1] + G[:, 1, 0]
+    f = np.abs(rate * np.exp(-1j * N * tau) / (1j * N * g0) - 1.0)
+    slope = np.abs(np.diff(f)) / (h / _POINTS)
+    local = np.maximum(
+        slope, np.maximum(np.r_[slope[:1], slope[:-1]], np.r_[slope[1:], slope[-1:]])
+    )
+    return float(np.max(np.maximum(f[:-1], f[1:]) + 0.5 * (h / _POINTS) * _PAD * local))
 
 
 def _trim_vector(plant) -> np.ndarray:
@@ -99,7 +161,9 @@ def hinge_moment_limit(plant, group, limit_Nm: float) -> BladeLoadLimit:
     return BladeLoadLimit(f"{group.name}_hinge_moment", limit_Nm, freqs, coef, offset, unit="N m")
 
 
-def flap_rate_limit(plant, group, limit_deg_s: float) -> BladeLoadLimit:
+def flap_rate_limit(
+    plant, group, limit_deg_s: float, *, steps_per_rev: int | None = None
+) -> BladeLoadLimit:
     """The flap-rate limit of one servoflap group on the plant's position harmonics.
 
     Parameters
@@ -110,6 +174,9 @@ def flap_rate_limit(plant, group, limit_deg_s: float) -> BladeLoadLimit:
         A servoflap group of the plant.
     limit_deg_s : float
         The bound +-limit on the blade's flap rate [deg/s].
+    steps_per_rev : int, optional
+        Held command steps per revolution: the limit then covers the servo's rate between
+        samples too (module docstring); ``None``: the steady N/rev rate only.
 
     Returns
     -------
@@ -137,16 +204,33 @@ def flap_rate_limit(plant, group, limit_deg_s: float) -> BladeLoadLimit:
     rate = 1j * freqs[None, :] * om  # d/dt of e^{i nu Omega t}
     coef *= rate[:, :, None]
     offset *= rate
-    return BladeLoadLimit(f"{group.name}_flap_rate", limit_deg_s, freqs, coef, offset, unit="deg/s")
+    ripple = 0.0
+    if steps_per_rev is not None:  # Omega (N eps_r + eps) per degree of blade amplitude
+        act = group.actuator
+        args = (act.bandwidth_per_rev, act.damping, N, steps_per_rev)
+        ripple = om * (N * hold_rate_ripple(*args) + hold_envelope(*args).ripple)
+    return BladeLoadLimit(
+        f"{group.name}_flap_rate",
+        limit_deg_s,
+        freqs,
+        coef,
+        offset,
+        unit="deg/s",
+        ripple=ripple,
+        ripple_indices=tuple(2 * i + k for i in group.index for k in (0, 1)),
+    )
 
 
-def actuator_load_limits(plant) -> list[BladeLoadLimit]:
+def actuator_load_limits(plant, *, steps_per_rev: int | None = None) -> list[BladeLoadLimit]:
     """The hinge-moment and flap-rate limits of the plant's servoflap groups.
 
     Parameters
     ----------
     plant : hhc.core.plant.Plant
         The design plant; its groups' :class:`~hhc.core.plant.Actuator` carry the limits.
+    steps_per_rev : int, optional
+        Held command steps per revolution: the flap-rate limit then covers the servo between
+        samples (:func:`flap_rate_limit`).
 
     Returns
     -------
@@ -173,5 +257,5 @@ def actuator_load_limits(plant) -> list[BladeLoadLimit]:
         if hm is not None:
             out.append(hinge_moment_limit(plant, g, hm))
         if fr is not None:
-            out.append(flap_rate_limit(plant, g, fr))
+            out.append(flap_rate_limit(plant, g, fr, steps_per_rev=steps_per_rev))
     return out

@@ -26,8 +26,8 @@ import pytest
 
 from hhc.analysis.capacity import disturbance_capacity
 from hhc.controllers.allocation import BladeLoadLimit, FlapLimitedAllocator
-from hhc.controllers.limiters import ActuatorGroup
-from hhc.controllers.loadlimits import actuator_load_limits, flap_rate_limit
+from hhc.controllers.limiters import ActuatorGroup, amplitude_sum
+from hhc.controllers.loadlimits import actuator_load_limits, flap_rate_limit, hold_rate_ripple
 from hhc.core.bladeframe import blade_deflection_histories
 from hhc.core.harmonics import sampling_error_factor
 from hhc.core.plant import Actuator, make_plant
@@ -202,20 +202,68 @@ def test_a_tight_hinge_moment_limit_holds_at_every_instant(unlimited):
     assert run.summary["failed_updates"] == 0
 
 
+#: the differencing error of _servo_blade_rates (1.1e-3 of the peak rate measured), doubled
+FD_RTOL = 2.5e-3
+
+
+def _servo_blade_rates(sim, plant, group="servoflap", points=128) -> np.ndarray:
+    """The simulated servo's blade flap rate [deg/s], every blade, shape (n_blades, S, points):
+    central differences of the exact deflection between samples
+    (SimulationResult.continuous_blade_deflection at ``points`` instants per step; with the
+    acceleration jumping at the steps, 128 and 256 instants differ by 1.1e-3 of the peak
+    rate: FD_RTOL)."""
+    psi, defl = sim.continuous_blade_deflection(points)
+    d = defl[group]  # (n_blades, S points) deg
+    rate = plant.omega * np.gradient(d, psi, axis=1)
+    return rate.reshape(plant.n_blades, -1, points)
+
+
 def test_a_tight_flap_rate_limit_holds_at_every_instant(unlimited):
-    """Flap-rate limit 0.5 x the unconstrained peak rate: the final command's flap rate on 720
-    azimuths per revolution, every blade, is within the limit and binds; the reduction is no
-    better than without it."""
+    """Flap-rate limit 0.5 x the unconstrained peak rate.  The limit covers the servo between
+    samples (its rate ripple: hold_rate_ripple, 0.081 at 64 steps/rev): the simulated servo's
+    blade flap rate at 128 exact instants per step of the whole run, every blade, transients
+    included, stays within the limit (measured 0.92 x); the final command's steady rate plus
+    its ripple bound lies within [limit / c, limit] (the limit binds); the reduction falls."""
     _, run0, plant, dp, v0 = unlimited
     limit = 0.5 * np.abs(_flap_rate_histories(plant, v0)).max()
     sc = _scenario({"flap_rate_limit_deg_s": limit})
     run = run_scenario(sc, details=False)
-    v = dp.position_map() @ run.simulation.u_history[-1]
-    peak = np.abs(_flap_rate_histories(plant, v)).max()
+    sim = run.simulation
+    assert np.abs(_servo_blade_rates(sim, plant)).max() <= limit * (1 + FD_RTOL)
+    v = dp.position_map() @ sim.u_history[-1]
+    g = plant.group("servoflap")
+    u6 = v[[2 * i + k for i in g.index for k in (0, 1)]]
+    ripple = flap_rate_limit(plant, g, limit, steps_per_rev=64).ripple
+    bound = np.abs(_flap_rate_histories(plant, v)).max() + ripple * float(amplitude_sum(u6))
     c = sampling_error_factor(plant.harmonic + 1, 12 * (plant.harmonic + 1))
-    assert limit / c * (1 - 1e-6) <= peak <= limit * (1 + SOLVER_RTOL)
+    assert limit / c * (1 - 1e-6) <= bound <= limit * (1 + SOLVER_RTOL)
     red0 = run0.summary["vibration_reduction_percent"]
     assert run.summary["vibration_reduction_percent"] < red0 - 10.0
+
+
+def test_the_rate_ripple_is_the_servo_between_samples():
+    """hold_rate_ripple against the simulated servo: with no limit, the blade flap rate of the
+    servo at the samples departs from the steady N/rev rate of the positions (measured 0.93 x
+    at the samples), and over 128 instants per step the departure stays within
+    Omega (N eps_r + eps) (A_{N-1} + A_N + A_{N+1}), eps_r, eps at 64 steps/rev."""
+    sc = _scenario()
+    plant, dp = design_of(sc)
+    sim = run_scenario(sc, details=False).simulation
+    g = plant.group("servoflap")
+    K = sim.steps_per_rev
+    last = slice(-5 * K, None)  # steady: the command has converged
+    rates = _servo_blade_rates(sim, plant)[:, last]
+    v = dp.position_map() @ sim.u_history[-1]
+    u6 = v[[2 * i + k for i in g.index for k in (0, 1)]]
+    tau = 2 * math.pi / K * np.arange(128) / 128
+    steady = np.stack(
+        [flap_rate_limit(plant, g, 1.0).history(v, p + tau) for p in sim.psi[last]], axis=1
+    )  # (n_blades, S, 128)
+    bound = flap_rate_limit(plant, g, 1.0, steps_per_rev=K).ripple * float(amplitude_sum(u6))
+    dev = np.abs(rates - steady).max()
+    assert dev <= bound + FD_RTOL * np.abs(rates).max()  # measured 0.95 x the bound
+    assert dev > 0.5 * bound  # the bound is not loose by more than 2 x
+    assert hold_rate_ripple(10.0, 0.7, 3, 64) == pytest.approx(0.0813, abs=5e-4)
 
 
 def test_loose_limits_change_nothing(unlimited):
@@ -245,15 +293,15 @@ def design():
 WEIGHTS = (1.0, 1e-2, 0.0)
 
 
-def _allocator(plant, limit, constraint, **kw):
+def _allocator(plant, limit, constraint, *, rate=None, **kw):
     hm = hinge_moment_map(plant.model, plant.input_names)
     g_root = ActuatorGroup("swashplate", tuple(range(0, 6)), 50.0)
     g_flap = ActuatorGroup("servoflap", tuple(range(6, 12)), 50.0)
-    lims = (
-        []
-        if limit is None
-        else [BladeLoadLimit("hinge", limit, hm.frequencies, hm.coefficients, unit="N m")]
-    )
+    lims = []
+    if limit is not None:
+        lims.append(BladeLoadLimit("hinge", limit, hm.frequencies, hm.coefficients, unit="N m"))
+    if rate is not None:  # with the servo's rate ripple at 64 steps per revolution
+        lims.append(flap_rate_limit(plant, plant.group("servoflap"), rate, steps_per_rev=64))
     return FlapLimitedAllocator(
         (6, 12), [g_root, g_flap], WEIGHTS, 3, 3, constraint=constraint,
         load_limits=lims, **kw,
@@ -289,17 +337,23 @@ def test_both_paths_hold_the_hinge_limit_and_agree(design, constraint):
 
 
 @pytest.mark.parametrize("constraint", ["sampled", "cone"])
-def test_the_scale_solvers_agree_with_load_limits(design, constraint):
-    """max_feasible_scale with a hinge limit: Clarabel's hand-built SOCP and the cvxpy
-    statement agree (1e-6), the scale falls below the unlimited one, and the command at that
-    scale holds the limit on 720 azimuths."""
+@pytest.mark.parametrize("rate", [None, 30.0], ids=["hinge", "hinge+rate"])
+def test_the_scale_solvers_agree_with_load_limits(design, constraint, rate):
+    """max_feasible_scale with a hinge limit (and a flap-rate limit with its ripple cones):
+    Clarabel's hand-built SOCP and the cvxpy statement agree (1e-6), the scale falls below
+    the unlimited one, and the command at that scale holds the limits on 720 azimuths."""
     plant, T, z = design
-    a = _allocator(plant, 0.05, constraint)
+    a = _allocator(plant, 0.05, constraint, rate=rate)
     s_cl, u = a.max_feasible_scale(z, T, 0.9, return_command=True)
     s_cv = a.max_feasible_scale(z, T, 0.9, method="cvxpy")
     assert s_cl == pytest.approx(s_cv, rel=1e-6)
     hm = hinge_moment_map(plant.model, plant.input_names)
     assert np.abs(hm.history(u, PSI)).max() <= 0.05 * (1 + 1e-6)
+    if rate is not None:
+        lim = a.load_limits[1]
+        g6 = list(lim.ripple_indices)
+        peak = np.abs(lim.history(u, PSI)).max() + lim.ripple * float(amplitude_sum(u[g6]))
+        assert peak <= rate * (1 + 1e-6)
     free = _allocator(plant, None, constraint)
     assert s_cl < free.max_feasible_scale(z, T, 0.9)
 
@@ -375,6 +429,10 @@ def test_api_errors_name_the_field():
         BladeLoadLimit("h", float("nan"), [3.0], np.zeros((3, 1, 6)))
     with pytest.raises(InputError, match="coefficients"):
         BladeLoadLimit("h", 1.0, [3.0], np.zeros((3, 2, 6)))
+    with pytest.raises(InputError, match="ripple"):
+        BladeLoadLimit("h", 1.0, [3.0], np.zeros((3, 1, 6)), ripple=-0.1)
+    with pytest.raises(InputError, match="ripple_indices"):
+        BladeLoadLimit("h", 1.0, [3.0], np.zeros((3, 1, 6)), ripple=0.1)
     with pytest.raises(InputError, match="at most N \\+ 1"):
         FlapLimitedAllocator(
             (6, 6), [ActuatorGroup("f", tuple(range(6)), 5.0)], (1.0, 0.0, 0.0), 3, 3,

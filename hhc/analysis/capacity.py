@@ -88,7 +88,8 @@ def disturbance_capacity(
         pl.n_blades,
         pl.harmonic,
         compiled=False,
-        load_limits=actuator_load_limits(pl),  # the servoflaps' hinge-moment and rate limits
+        # the servoflaps' hinge-moment and rate limits (the rate between samples too)
+        load_limits=actuator_load_limits(pl, steps_per_rev=dp.steps_per_rev),
     )
     z = disturbance.coefficients(1)[0]
     scale = float(alloc.max_feasible_scale(z, dp.tmatrix(), reduction))
