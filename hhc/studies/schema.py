@@ -117,15 +117,16 @@ SERVOFLAP_OPTIONS = actuator_options(
 ) + (
     Option(
         "hinge_moment_limit_Nm", "float", None,
-        "hinge-moment limit +-limit per blade at every instant (aerodynamic + inertial + "
-        "centrifugal, the actuators' trims included), held by the 'allocation' controller "
-        "and the capacity; hover only",
+        "hinge-moment limit +-limit per blade at every azimuth of the steady N/rev motion "
+        "(aerodynamic + inertial + centrifugal, the actuators' trims included; the servo's "
+        "acceleration ripple between samples is not bounded), held by the 'allocation' "
+        "controller and the capacity; hover only",
         unit="N m", lo=0.0, lo_open=True, default_doc="no limit",
     ),
     Option(
         "flap_rate_limit_deg_s", "float", None,
-        "flap-rate limit +-limit per blade at every instant, held by the 'allocation' "
-        "controller and the capacity",
+        "flap-rate limit +-limit per blade at every instant (the servo's rate between "
+        "samples included), held by the 'allocation' controller and the capacity",
         unit="deg/s", lo=0.0, lo_open=True, default_doc="no limit",
     ),
 )  # fmt: skip
