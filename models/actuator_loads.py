@@ -45,17 +45,21 @@ The root torsion moment the pitch link reacts, by **force summation** (the mode-
 method): the link torque balances the blade's inertial torque against the applied ones::
 
     T_link = int_e^R (I_theta theta_ddot - m x_cg w_ddot) dr - int m_aero dr - int m_prop dr
+             - int m_cf dr
 
 I_theta = I_cg + m x_cg^2 (about the pitch axis), m_aero the model's aerodynamic moments (the
 servoflap's p-bar moment, Eq. 2.50, and the quasi-steady pitch damping), m_prop = -Omega^2
 I_theta theta the propeller moment (a thin section: its chordwise second moment is its polar
-one).  The model's dynamics leave the propeller moment out (thesis Sec. 2.3: K_00 is taken as
-zero); it is added here as a load on the computed motion, which is what a pitch link must
-hold against even in vacuo.  The **modal internal moment** (mode displacement) is the
-finite-element reaction at the root, K_row(root) u + M_row(root) u_ddot - f_root on the modal
-displacement u (a rigid link), or the pitch-link spring torque (a finite link).  It satisfies
-no equilibrium by itself and converges to the force summation (without the propeller moment,
-which the dynamics lack) as modes are added (:attr:`PitchLinkLoads.modal`).
+one) and m_cf = Omega^2 m r x_cg w' the moment of the radial centrifugal force at the cg of a
+flapped section (the centrifugal half of the cg-offset coupling).  With the thesis's torsion
+terms (``[rotor] torsion_terms = "thesis"``) the model's dynamics leave both out (Sec. 2.3:
+K_00 is taken as zero); they are added here as loads on the computed motion, which is what a
+pitch link must hold against even in vacuo.  With ``torsion_terms = "complete"`` both are in
+the dynamics and in ``force_summation`` (:mod:`hhc.models.fem`).  The **modal internal
+moment** (mode displacement) is the finite-element reaction at the root, K_row(root) u +
+M_row(root) u_ddot - f_root on the modal displacement u (a rigid link), or the pitch-link
+spring torque (a finite link).  It satisfies no equilibrium by itself and converges to the
+force summation (the model's own torques) as modes are added (:attr:`PitchLinkLoads.modal`).
 
 Why the mode displacement converges slowly, and the mode-acceleration form
 (:attr:`PitchLinkLoads.mode_acceleration`): the root torque of a truncated modal displacement
@@ -76,7 +80,8 @@ motion), so it is neither the aerodynamic load distribution nor the rigid pitch 
 contribution theta_r q0 the modal displacement includes); the propeller moment is in neither
 form.  It is the missing static correction.  The mode-acceleration form adds it exactly:
 the displacement u = K^-1 (f - M u_ddot) of the modal accelerations held statically has the
-root reaction q0' (M u_ddot - f) (q0 the rigid pitch mode, K q0 = 0), the blade's inertial
+root reaction q0' (M u_ddot + K u - f) (q0 the rigid pitch mode; K q0 = 0 with the thesis's
+torsion terms, the propeller and centrifugal stiffness otherwise), the blade's inertial
 torque from the finite element's own mass matrix less the applied torques.  It equals the
 force summation (tables interpolated on the same elements) to round-off at any number of
 modes; the two differ only if the section tables and the finite-element mass disagree.
@@ -646,11 +651,16 @@ class PitchLinkLoads:
         Frequencies (per rev).
     moment : numpy.ndarray, complex, shape (F,)
         Pitch-link torque on the blade [N m], nose up, by force summation including the
-        propeller moment: what the link and the swashplate actuator must hold.
+        propeller moment and the centrifugal cg-offset moment: what the link and the
+        swashplate actuator must hold.
     force_summation : numpy.ndarray, complex, shape (F,)
-        The same without the propeller moment (the model's own torques) [N m].
+        The model's own torques [N m]: without the propeller and centrifugal moments with
+        the thesis's torsion terms, with them (= ``moment``) with ``torsion_terms =
+        "complete"``.
     propeller : numpy.ndarray, complex, shape (F,)
         The propeller-moment share, Omega^2 int I_theta theta dr [N m].
+    centrifugal : numpy.ndarray, complex, shape (F,)
+        The centrifugal cg-offset share, -Omega^2 int m r x_cg w' dr [N m].
     modal : numpy.ndarray, complex, shape (F,)
         Modal internal moment (mode displacement) [N m]; converges to ``force_summation``
         as modes are added (slowly: module docstring).
@@ -660,8 +670,8 @@ class PitchLinkLoads:
         Pitch actuator power ``moment`` x theta_r_dot [W].
     mode_acceleration : numpy.ndarray, complex, shape (F,)
         Modal internal moment by mode acceleration (the static correction included) [N m]:
-        q0' (M u_ddot - f) from the finite element's mass matrix; equals ``force_summation``
-        at any number of modes.
+        q0' (M u_ddot + K u - f) from the finite element's matrices; equals
+        ``force_summation`` at any number of modes.
     """
 
     omega: np.ndarray
@@ -672,6 +682,7 @@ class PitchLinkLoads:
     theta_r: np.ndarray
     power: PowerStats
     mode_acceleration: np.ndarray
+    centrifugal: np.ndarray | None = None
 
 
 def _aero_torque(motion: BladeMotion, r: np.ndarray) -> np.ndarray:
@@ -720,8 +731,9 @@ def pitch_link_moment(motion: BladeMotion) -> dict[str, np.ndarray]:
     Returns
     -------
     dict of str to numpy.ndarray, shape (K,)
-        ``total`` (force summation with the propeller moment: what the link holds),
-        ``force_summation`` (the model's own torques), ``propeller``, ``modal`` (the modal
+        ``total`` (force summation with the propeller and centrifugal cg-offset moments:
+        what the link holds), ``force_summation`` (the model's own torques), ``propeller``,
+        ``centrifugal``, ``modal`` (the modal
         internal moment, mode displacement) and ``mode_acceleration`` (the modal internal
         moment with the static correction) [N m].
     """
@@ -736,8 +748,12 @@ def pitch_link_moment(motion: BladeMotion) -> dict[str, np.ndarray]:
     sec = motion.section(r)
     inertia = (i_theta * sec["theta_acc"] - m * x * sec["w_acc"]) @ wq
     applied = _aero_torque(motion, r) @ wq
-    force_sum = inertia - applied
     propeller = (i_theta * sec["theta"]) @ wq  # minus the propeller moment -Omega^2 I theta
+    # minus the moment of the radial centrifugal force m Omega^2 r at the cg of a flapped
+    # section (the centrifugal half of the cg-offset coupling, hhc.models.fem)
+    centrifugal = -(m * x * r * sec["slope"]) @ wq
+    complete = st.modes.K_L0 is not None  # torsion_terms = "complete": both are in the model
+    force_sum = inertia - applied + (propeller + centrifugal if complete else 0.0)
     # modal internal moment: the finite-element reaction at the root
     fe = st.modes.fe
     shapes = st.modes.shapes
@@ -746,6 +762,9 @@ def pitch_link_moment(motion: BladeMotion) -> dict[str, np.ndarray]:
     q0 = st.modes.q0
     u_acc_full = motion.modal_acc @ shapes.T + motion.theta_r_acc[:, None] * q0[None, :]
     mode_acc = u_acc_full @ (fe.M_full @ q0) - applied
+    if complete:  # K q0 != 0: the propeller and centrifugal stiffness of a rigid pitch rotation
+        u_full = motion.modal @ shapes.T + motion.theta_r[:, None] * q0[None, :]
+        mode_acc = mode_acc + u_full @ (fe.K_full @ q0)
     if fe.root_clamped:
         K0, _ = assemble(fe.mesh)
         q0 = st.modes.q0[None, :]
@@ -763,9 +782,10 @@ def pitch_link_moment(motion: BladeMotion) -> dict[str, np.ndarray]:
         stretch = math.cos(d3) * el[:, 0] + math.sin(d3) * el[:, 2]
         modal = -blade.k_theta * math.cos(d3) * stretch
     return {
-        "total": (force_sum + propeller) * scale,
+        "total": (inertia - applied + propeller + centrifugal) * scale,
         "force_summation": force_sum * scale,
         "propeller": propeller * scale,
+        "centrifugal": centrifugal * scale,
         "modal": modal * scale,
         "mode_acceleration": mode_acc * scale,
     }
@@ -795,6 +815,7 @@ def pitch_link_loads(response: BladeResponse) -> PitchLinkLoads:
         theta_r=response.theta_r,
         power=harmonic_power(t["total"], response.theta_r, response.omega * props.omega),
         mode_acceleration=t["mode_acceleration"],
+        centrifugal=t["centrifugal"],
     )
 
 

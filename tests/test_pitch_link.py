@@ -97,3 +97,22 @@ def test_static_collective_in_vacuo_has_no_internal_moment_by_mode_acceleration(
     pl = pitch_link_loads(blade_response_in_vacuo(st, [0.0], theta_r=math.radians(8.0)))
     assert pl.mode_acceleration[0] == 0 and pl.force_summation[0] == 0
     assert pl.moment[0] == pl.propeller[0] != 0
+
+
+@pytest.mark.parametrize("inp", INPUTS)
+def test_complete_torsion_terms_are_in_the_model_and_in_the_link_load(inp):
+    """With ``torsion_terms = "complete"`` the propeller and centrifugal cg-offset moments are
+    in the dynamics: the force summation then includes them and equals the link moment, and
+    the mode-acceleration moment, now q0' (M u_ddot + K u - f) with K q0 != 0, meets it to
+    round-off at 9 modes (1.1e-14 measured; 1e-9 asserted as above).  With the thesis's terms
+    the link moment is the model's torques plus those two moments as loads on the motion."""
+    m = build_model("ch47-model-complete", n_modes=9)
+    n = float(m.structure.props.blades)
+    pl = pitch_link_loads(blade_response(m, inp, [n]))
+    fs = pl.force_summation[0]
+    assert abs(pl.mode_acceleration[0] - fs) <= 1e-9 * abs(fs)
+    assert pl.moment[0] == fs
+    assert abs(pl.centrifugal[0]) > 0.05 * abs(fs)  # the cg offsets make it a real share
+    thesis = pitch_link_loads(blade_response(build_model("ch47-model", n_modes=9), inp, [n]))
+    extra = thesis.propeller[0] + thesis.centrifugal[0]
+    assert thesis.moment[0] == pytest.approx(thesis.force_summation[0] + extra, rel=1e-12)
