@@ -31,7 +31,6 @@ from . import mbc
 from .inflow import pitt_peters_matrices
 from .integrals import AeroIntegrals, FlapIntegrals, span_quadrature
 from .modes import BladeModes
-from .statespace import RotorModel
 
 __all__ = ["disk_moment_gammas", "disk_moment_integrals", "with_disk_moment_forcing"]
 
@@ -137,7 +136,7 @@ def disk_moment_gammas(
     return out
 
 
-def with_disk_moment_forcing(model: RotorModel) -> RotorModel:
+def with_disk_moment_forcing(model):
     """The model with the Pitt-Peters inflow forced by the disk moments (module docstring).
 
     Works on a model of :func:`~hhc.models.statespace.build_model` with dynamic inflow: the
@@ -161,7 +160,8 @@ def with_disk_moment_forcing(model: RotorModel) -> RotorModel:
     RotorInputError
         If the model's inflow is not dynamic.
     """
-    if not isinstance(model, RotorModel) or model.inflow_model != "dynamic":
+    # duck-typed: statespace imports this module (build_model's inflow_forcing option)
+    if getattr(model, "inflow_model", None) != "dynamic" or not hasattr(model, "structure"):
         raise RotorInputError(
             "with_disk_moment_forcing needs a RotorModel built with inflow='dynamic'"
         )

@@ -48,6 +48,13 @@ and the fixed-frame inflow (Eq. 2.57 / C.2), driven by the same sums of S_q,aero
 
     M_lambda lambda' + L_lambda^-1 lambda = [C_T, C_M, C_L]_aero.
 
+With ``[aerodynamics] inflow_forcing = "disk-moments"`` (issue 22) the moment rows of the
+forcing are the disk's aerodynamic moments, -sum_q int r dF_z cos psi_q and
+sum_q int r dF_z sin psi_q: the same brackets with the integrals shifted by one power of r
+(:func:`hhc.models.inflow_forcing.disk_moment_integrals`) and 1 in place of e.  The unsteady
+section model (``model = "unsteady"``) has no periodic form yet: :func:`periodic_rotor`
+refuses it.
+
 Inputs: fixed-frame theta_0, theta_c, theta_s (root pitch) and eta_0, eta_c, eta_s per
 servoflap, mapped to each blade by theta_q = theta_0 + theta_c cos psi_q + theta_s sin psi_q
 (likewise eta_fq).  For a harmonic input the blade angle, rate and acceleration are exact trig
@@ -97,6 +104,7 @@ from hhc.conventions import DEG
 from hhc.errors import ModelError, RotorInputError
 
 from .inflow import pitt_peters_matrices, trim_inflow
+from .inflow_forcing import disk_moment_integrals
 from .statespace import INFLOW_OPTIONS, flight_condition, rotor_structure
 
 __all__ = [
@@ -402,8 +410,16 @@ def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -
     flight = flight_condition(flight)
     if inflow not in INFLOW_OPTIONS:
         raise RotorInputError(f"inflow = {inflow!r}; allowed: {', '.join(INFLOW_OPTIONS)}")
+    aero = st.aerodynamics
+    if aero.unsteady:
+        raise RotorInputError(
+            "[aerodynamics] model = 'unsteady' is available in the LTI (MBC) model only: the "
+            "periodic (blade-by-blade) rotor has no aerodynamic lag states yet; use the LTI "
+            "plant ([plant] model = 'lti', design_model = 'lti') or model = 'quasi-steady'"
+        )
     props = st.props
-    flap_int = [fi for _, fi in st.model_flaps(flaps)]
+    model_flaps = st.model_flaps(flaps)
+    flap_int = [fi for _, fi in model_flaps]
     nf = len(flap_int)
     ct_sigma = props.ct_sigma if flight.ct_sigma is None else flight.ct_sigma
     state = trim_inflow(flight, props.solidity * ct_sigma)
@@ -417,11 +433,26 @@ def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -
     Q = [PolyMatrix(nx, nw) for _ in range(3)]
     Sx = [PolyMatrix(N, nx) for _ in range(3)]  # aerodynamic root shear S_q,aero (row q)
     Sw = [PolyMatrix(N, nw) for _ in range(3)]
+    disk = aero.inflow_forcing == "disk-moments"
+    # with the disk-moment forcing: the blade's int r dF_z, the root-shear brackets on the
+    # integrals with one more power of r (inflow_forcing module)
+    Dx = [PolyMatrix(N, nx) for _ in range(3)] if disk else Sx
+    Dw = [PolyMatrix(N, nw) for _ in range(3)] if disk else Sw
+    if disk:
+        fprops = props if flaps is None else props.with_servoflaps([s for s, _ in model_flaps])
+        d_ai, d_flaps = disk_moment_integrals(
+            modes,
+            ai,
+            [(f.span, f.lift) for f in fprops.servoflaps],
+            root_cutout=props.root_cutout,
+            tip_loss=props.tip_loss,
+            sigma_a=st.sigma_a,
+        )
+    shear_sets = [(Sx, Sw, ai, flap_int)] + ([(Dx, Dw, d_ai, d_flaps)] if disk else [])
     Ix = [PolyMatrix(N, nx) for _ in range(3)]  # inertial root shear
     Iw = [PolyMatrix(N, nw) for _ in range(3)]
     Mw = PolyMatrix(nw, nu)
     D_col, S_col, N_col = _col(ai.D), _col(ai.S), _col(ai.N)
-    F_row, G_row, H_row, J_row = _row(ai.F), _row(ai.G), _row(ai.H), _row(ai.J)
     half_n = 1.0 / (2 * N)
 
     for q in range(N):
@@ -452,18 +483,20 @@ def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -
             Q[0].add(aq, eq, ut(_col(fi.E), 2))  # Eq. 2.49
             Q[0].add(aq, eq, ut(_col(fi.L), 2))  # Eq. 2.51
 
-        # root shear of blade q, Eqs. 2.61-2.68
+        # root shear of blade q, Eqs. 2.61-2.68 (and the disk moment's r-weighted shear)
         r = slice(q, q + 1)
-        Sw[0].add(r, th, ut(F_row, 2), half_n)  # Eq. 2.61
-        Sx[0].add(r, aq, ut(G_row, 2), half_n)  # Eq. 2.62
-        Sx[0].add(r, slice(il.start, il.start + 1), ut(F_row, 1), -half_n)  # Eq. 2.63
-        Sx[0].add(r, slice(il.start + 1, il.start + 2), ut(F_row, 1, shift=1, factor=cq), -half_n)
-        Sx[0].add(r, slice(il.start + 2, il.start + 3), ut(F_row, 1, shift=1, factor=sq), -half_n)
-        Sx[0].add(r, aq, ut(H_row, 1, factor=mucos), half_n)  # Eq. 2.64
-        Sx[1].add(r, aq, ut(J_row, 1), half_n)  # Eq. 2.65
-        for f, fi in enumerate(flap_int):
-            eq = slice(N * (f + 1) + q, N * (f + 1) + q + 1)
-            Sw[0].add(r, eq, ut(_row(fi.K), 2), half_n)  # Eq. 2.66
+        for SX, SW, xi, fis in shear_sets:
+            Fr, Gr, Hr, Jr = _row(xi.F), _row(xi.G), _row(xi.H), _row(xi.J)
+            SW[0].add(r, th, ut(Fr, 2), half_n)  # Eq. 2.61
+            SX[0].add(r, aq, ut(Gr, 2), half_n)  # Eq. 2.62
+            SX[0].add(r, slice(il.start, il.start + 1), ut(Fr, 1), -half_n)  # Eq. 2.63
+            SX[0].add(r, slice(il.start + 1, il.start + 2), ut(Fr, 1, shift=1, factor=cq), -half_n)
+            SX[0].add(r, slice(il.start + 2, il.start + 3), ut(Fr, 1, shift=1, factor=sq), -half_n)
+            SX[0].add(r, aq, ut(Hr, 1, factor=mucos), half_n)  # Eq. 2.64
+            SX[1].add(r, aq, ut(Jr, 1), half_n)  # Eq. 2.65
+            for f, fi in enumerate(fis):
+                eq = slice(N * (f + 1) + q, N * (f + 1) + q + 1)
+                SW[0].add(r, eq, ut(_row(fi.K), 2), half_n)  # Eq. 2.66
         Iw[2].add(r, th, {0: np.array([[si.m_theta_r]])}, 1.0 / N)  # Eq. 2.67
         Ix[2].add(r, aq, {0: si.m_a.reshape(1, nm)}, 1.0 / N)  # Eq. 2.68
 
@@ -475,17 +508,20 @@ def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -
             Mw.add(wq, slice(3 * f + 2, 3 * f + 3), sq)
 
     # hub loads, Eqs. 2.69-2.73: C_T = sum S_q, C_M = -e sum S_q cos psi_q, C_L = e sum S_q sin
-    def hub(shear: PolyMatrix) -> PolyMatrix:
+    def hub(shear: PolyMatrix, moments: PolyMatrix | None = None, arm: float = e) -> PolyMatrix:
+        moments = shear if moments is None else moments
         out = PolyMatrix(3, shear.shape[1])
         for q in range(N):
             phi = 2 * math.pi * q / N
             out.add_weighted(slice(0, 1), shear, slice(q, q + 1), ONE)
-            out.add_weighted(slice(1, 2), shear, slice(q, q + 1), _cos(phi), -e)
-            out.add_weighted(slice(2, 3), shear, slice(q, q + 1), _sin(phi), e)
+            out.add_weighted(slice(1, 2), moments, slice(q, q + 1), _cos(phi), -arm)
+            out.add_weighted(slice(2, 3), moments, slice(q, q + 1), _sin(phi), arm)
         return out
 
-    Ox_aero = [hub(s) for s in Sx]
-    Ow_aero = [hub(s) for s in Sw]
+    # the inflow forcing: [C_T, C_M, C_L]_aero of the hub reactions, or the disk moments
+    arm = 1.0 if disk else e
+    Ox_aero = [hub(s, m, arm) for s, m in zip(Sx, Dx, strict=True)]
+    Ow_aero = [hub(s, m, arm) for s, m in zip(Sw, Dw, strict=True)]
     O = [hub(s) for s in Sx]
     V = [hub(s) for s in Sw]
     for d in range(3):

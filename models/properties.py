@@ -50,7 +50,11 @@ from hhc.options import (
 from .flap_aero import servoflap_coefficients
 
 __all__ = [
+    "AERODYNAMICS_OPTIONS",
+    "AERO_MODELS",
     "BUILTIN_ROTORS",
+    "DEFICIENCY_NAMES",
+    "INFLOW_FORCINGS",
     "PLAUSIBILITY",
     "ROTOR_OPTIONS",
     "SERVOFLAP_OPTIONS",
@@ -58,6 +62,7 @@ __all__ = [
     "TABLE_OPTIONS",
     "TOP_OPTIONS",
     "UNIT_SYSTEMS",
+    "Aerodynamics",
     "NondimensionalBlade",
     "RotorProperties",
     "Servoflap",
@@ -280,6 +285,107 @@ SERVOFLAP_OPTIONS = (
     ),
 )  # fmt: skip
 
+#: the section aerodynamics of the rotor model (issue 22; docs/unsteady-aerodynamics.md)
+AERO_MODELS = ("quasi-steady", "unsteady")
+#: what forces the Pitt-Peters inflow: the thesis's hub reactions or the disk's moments
+INFLOW_FORCINGS = ("hub-reactions", "disk-moments")
+#: finite-state lift deficiencies (hhc.models.unsteady.DEFICIENCIES)
+DEFICIENCY_NAMES = ("jones", "fit4")
+
+#: the ``[aerodynamics]`` table of a rotor file (scenarios can override each key)
+AERODYNAMICS_OPTIONS = (
+    Option(
+        "model", "str", "quasi-steady",
+        "section airloads: the thesis's quasi-steady ones (Sec. 2.4), or unsteady: the "
+        "circulatory lift deficiency of Theodorsen's C(k) in a finite-state form, with "
+        "aerodynamic lag states at spanwise stations (LTI model only)",
+        choices=AERO_MODELS,
+    ),
+    Option(
+        "lift_deficiency", "bool", True,
+        "with model = 'unsteady': the circulatory lift deficiency; false would keep the "
+        "apparent mass only, which the rotor model does not have yet (refused)",
+    ),
+    Option(
+        "deficiency", "str", "jones",
+        "finite-state approximation of C(k): R. T. Jones' two-state form (error <= 0.0146 "
+        "over 0 <= k <= 2) or a four-state fit (<= 0.0015)",
+        choices=DEFICIENCY_NAMES,
+    ),
+    Option(
+        "inflow_forcing", "str", "hub-reactions",
+        "what drives the Pitt-Peters inflow: the aerodynamic hub reactions (thesis Eqs. "
+        "2.56-2.57, e x root shear) or the aerodynamic moments of the disk loading (Pitt and "
+        "Peters' own forcing); the hub-load outputs are the hub reactions either way",
+        choices=INFLOW_FORCINGS,
+    ),
+)  # fmt: skip
+
+
+@document_options(*AERODYNAMICS_OPTIONS)
+@dataclass(frozen=True)
+class Aerodynamics:
+    """The aerodynamic options of the rotor model (``[aerodynamics]``).
+
+    Parameters
+    ----------
+    {options}
+
+    Raises
+    ------
+    RotorInputError
+        If a value is not one of the allowed ones.
+    """
+
+    model: str = "quasi-steady"
+    lift_deficiency: bool = True
+    deficiency: str = "jones"
+    inflow_forcing: str = "hub-reactions"
+
+    def __post_init__(self) -> None:
+        given = {o.key: getattr(self, o.key) for o in AERODYNAMICS_OPTIONS}
+        Table(given, "aerodynamics", "", RotorInputError).read_all(AERODYNAMICS_OPTIONS)
+
+    @property
+    def is_default(self) -> bool:
+        """The thesis's model: quasi-steady airloads, hub-reaction inflow forcing."""
+        return self == Aerodynamics()
+
+    @property
+    def unsteady(self) -> bool:
+        return self.model == "unsteady"
+
+    def replace(self, **changes) -> Aerodynamics:
+        """A validated copy with some options changed (``None`` values are ignored).
+
+        Parameters
+        ----------
+        **changes
+            Option values by key (:data:`AERODYNAMICS_OPTIONS`).
+
+        Returns
+        -------
+        Aerodynamics
+        """
+        known = {o.key for o in AERODYNAMICS_OPTIONS}
+        for k in changes:
+            if k not in known:
+                raise RotorInputError(
+                    f"unknown [aerodynamics] key {k!r}; allowed: {', '.join(sorted(known))}"
+                )
+        return dataclasses.replace(self, **{k: v for k, v in changes.items() if v is not None})
+
+    def as_dict(self) -> dict:
+        return {o.key: getattr(self, o.key) for o in AERODYNAMICS_OPTIONS}
+
+    def label(self) -> str:
+        """A short label, e.g. ``"unsteady (jones), disk-moments"``."""
+        aero = self.model
+        if self.unsteady:
+            aero += f" ({self.deficiency})" if self.lift_deficiency else " (apparent mass)"
+        return f"{aero}, {self.inflow_forcing}"
+
+
 #: Plausibility bounds: quantity -> (lo, hi, what it is, where the bound comes from).  A rotor
 #: outside them needs ``allow_implausible = true`` in ``[rotor]``.  The built-in rotors (model
 #: CH-47: sigma 0.085, gamma 10.1, tip speed 210 m/s; H-34: 0.062, 8.1, 198 m/s) lie inside.
@@ -478,6 +584,8 @@ class RotorProperties:
         file's units.
     servoflaps : tuple of Servoflap
         The blade's servoflaps, inside the aerodynamic span and not overlapping (may be empty).
+    aerodynamics : Aerodynamics, optional
+        The ``[aerodynamics]`` options (default: the thesis's quasi-steady model).
     source : str, optional
         Where the rotor came from (file path or built-in name); prefixes error messages.
 
@@ -507,11 +615,16 @@ class RotorProperties:
     source: str = ""
     description: str = ""
     allow_implausible: bool = False
+    aerodynamics: Aerodynamics = field(default_factory=Aerodynamics)
 
     def __post_init__(self) -> None:
         src = self.source
         if not isinstance(src, str):
             raise RotorInputError(f"source = {src!r} must be a string")
+        if not isinstance(self.aerodynamics, Aerodynamics):
+            raise file_error(
+                RotorInputError, src, "[aerodynamics]", "must be an Aerodynamics object"
+            )
         for options, section in ((TOP_OPTIONS, TOP), (ROTOR_OPTIONS, "rotor")):
             given = {o.key: getattr(self, o.key) for o in options}
             Table(given, section, src, RotorInputError).read_all(options)
@@ -944,7 +1057,8 @@ def rotor_from_dict(data: dict, source: str = "") -> RotorProperties:
     ----------
     data : dict
         The parsed rotor file (keys: :data:`TOP_OPTIONS`, ``[rotor]`` :data:`ROTOR_OPTIONS`,
-        ``[tables]`` :data:`TABLE_OPTIONS`, ``[[servoflap]]`` :data:`SERVOFLAP_OPTIONS`).
+        ``[tables]`` :data:`TABLE_OPTIONS`, ``[[servoflap]]`` :data:`SERVOFLAP_OPTIONS`,
+        the optional ``[aerodynamics]`` :data:`AERODYNAMICS_OPTIONS`).
     source : str, optional
         File path or name used in error messages (and, without ``rotor.name``, for the name).
 
@@ -974,10 +1088,23 @@ def rotor_from_dict(data: dict, source: str = "") -> RotorProperties:
             flaps.append(Servoflap(**given))
         except RotorInputError as exc:
             raise entry.fail(str(exc)) from exc
+    aero = Aerodynamics()
+    aero_section = top.table("aerodynamics")
+    if aero_section is not None:
+        given = aero_section.read_all(AERODYNAMICS_OPTIONS)
+        aero_section.finish()
+        aero = Aerodynamics(**given)
     top.finish()
     if scalars["name"] is None:
         scalars["name"] = Path(source).stem if source else "rotor"
-    return RotorProperties(**head, **scalars, tables=tables, servoflaps=tuple(flaps), source=source)
+    return RotorProperties(
+        **head,
+        **scalars,
+        tables=tables,
+        servoflaps=tuple(flaps),
+        source=source,
+        aerodynamics=aero,
+    )
 
 
 def load_rotor(name_or_path: str | Path) -> RotorProperties:
@@ -1065,6 +1192,12 @@ def rotor_file_text(rotor: RotorProperties, *, header: str = "", description: st
         out.append(f"{opt.key} = [  # {_unit(opt)}")
         out += ["  " + ", ".join(rows[i : i + 3]) + "," for i in range(0, len(rows), 3)]
         out.append("]")
+    if not rotor.aerodynamics.is_default:
+        out += ["", "[aerodynamics]"] + [
+            line(o, getattr(rotor.aerodynamics, o.key))
+            for o in AERODYNAMICS_OPTIONS
+            if getattr(rotor.aerodynamics, o.key) != o.default
+        ]
     for f in rotor.servoflaps:
         out += ["", "[[servoflap]]"] + [
             line(o, getattr(f, o.key)) for o in SERVOFLAP_OPTIONS if getattr(f, o.key) is not None
@@ -1108,6 +1241,13 @@ def rotor_format_markdown() -> str:
                 "aerodynamic span (root_cutout to 1), do not overlap, and at least half of each "
                 "lies inboard of the tip-loss station B.",
                 SERVOFLAP_OPTIONS,
+            ),
+            (
+                "## [aerodynamics]",
+                "The rotor model's section aerodynamics and inflow forcing (issue 22, "
+                "`docs/unsteady-aerodynamics.md`); a scenario's `[aerodynamics]` overrides "
+                "each key. The defaults are the thesis's model.",
+                AERODYNAMICS_OPTIONS,
             ),
             ("## Physical plausibility", plausible, ()),
         ],

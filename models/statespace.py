@@ -20,6 +20,7 @@ computes it once and :func:`build_model` reuses it for every flight condition an
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -32,6 +33,7 @@ from hhc.errors import ModelError, RotorInputError
 from . import mbc
 from .freqresp import frequency_response as _freqresp
 from .inflow import FlightCondition, InflowState, pitt_peters_matrices, trim_inflow
+from .inflow_forcing import disk_moment_gammas, disk_moment_integrals
 from .integrals import (
     AeroIntegrals,
     FlapIntegrals,
@@ -41,7 +43,15 @@ from .integrals import (
     structural_integrals,
 )
 from .modes import BladeModes, blade_modes
-from .properties import NondimensionalBlade, RotorProperties, load_rotor, nondimensional
+from .properties import (
+    Aerodynamics,
+    NondimensionalBlade,
+    RotorProperties,
+    load_rotor,
+    nondimensional,
+)
+from .unsteady import DEFICIENCIES
+from .unsteady_rotor import with_lift_deficiency
 
 __all__ = [
     "INFLOW_OPTIONS",
@@ -90,6 +100,42 @@ class RotorStructure:
     @property
     def n_modes(self) -> int:
         return self.modes.n_modes
+
+    @property
+    def aerodynamics(self) -> Aerodynamics:
+        """The rotor's ``[aerodynamics]`` options (:class:`~hhc.models.properties.Aerodynamics`)."""
+        return self.props.aerodynamics
+
+    def with_aerodynamics(self, aerodynamics: Aerodynamics | None = None, **changes):
+        """This structure with other aerodynamic options (the modes and integrals reused).
+
+        Parameters
+        ----------
+        aerodynamics : Aerodynamics, optional
+            The options (default: the rotor's).
+        **changes
+            Options changed on top (``model="unsteady"``, ``inflow_forcing=...``; ``None``
+            values ignored).
+
+        Returns
+        -------
+        RotorStructure
+            ``self`` when nothing changes.
+
+        Raises
+        ------
+        RotorInputError
+            If an option or value is unknown.
+        """
+        aero = self.aerodynamics if aerodynamics is None else aerodynamics
+        if not isinstance(aero, Aerodynamics):
+            raise RotorInputError(
+                f"aerodynamics must be an Aerodynamics object; got {type(aero).__name__}"
+            )
+        aero = aero.replace(**changes)
+        if aero == self.aerodynamics:
+            return self
+        return dataclasses.replace(self, props=self.props.replace(aerodynamics=aero))
 
     def flap(self, span: tuple[float, float], lift: float, moment: float) -> FlapIntegrals:
         """App. A.1 integrals of a servoflap on this rotor (:func:`flap_integrals`).
@@ -290,6 +336,8 @@ class RotorModel:
         (``eta1_0, ...`` with several flaps).
     output_names : tuple of str, optional
         :data:`OUTPUTS`, ``("CT", "CM", "CL", "CT_sigma")``.
+    aerodynamics : Aerodynamics, optional
+        The aerodynamic options the model was built with (those of ``structure``).
     parts : dict, optional
         Pieces kept beside the model: ``"C_aero"``, ``"D_aero"`` (aerodynamic hub loads
         driving the inflow) and ``"B_alpha"``, ``"D_alpha"`` (the uniform angle-of-attack
@@ -308,6 +356,7 @@ class RotorModel:
     state_names: tuple[str, ...]
     input_names: tuple[str, ...]
     output_names: tuple[str, ...] = OUTPUTS
+    aerodynamics: Aerodynamics = field(default_factory=Aerodynamics)
     parts: dict = field(default_factory=dict, repr=False)
 
     # -- signal bookkeeping -----------------------------------------------------------------
@@ -513,13 +562,16 @@ class RotorModel:
         )
 
     def summary(self) -> dict:
-        return {
+        out = {
             "rotor": self.structure.props.summary(),
             "flight": self.inflow.as_dict(),
             "flaps": [list(f) for f in self.flaps],
             "n_states": int(self.A.shape[0]),
             "inflow_model": self.inflow_model,
         }
+        if not self.aerodynamics.is_default:
+            out["aerodynamics"] = self.aerodynamics.as_dict()
+        return out
 
 
 def _state_names(nm: int, inflow: bool) -> tuple[str, ...]:
@@ -545,10 +597,17 @@ def build_model(
     *,
     flaps=None,
     inflow: str = "dynamic",
+    aerodynamics: Aerodynamics | None = None,
     n_modes: int = 9,
     n_elements: int = 40,
 ) -> RotorModel:
     """Assemble the LTI rotor model (thesis Eqs. 2.76-2.89).
+
+    With the default (the thesis's) aerodynamic options this is the thesis's model; the
+    ``[aerodynamics]`` options of issue 22 (``docs/unsteady-aerodynamics.md``) change it:
+    ``inflow_forcing = "disk-moments"`` drives the inflow with the disk moments
+    (:mod:`hhc.models.inflow_forcing`), ``model = "unsteady"`` adds the finite-state lift
+    deficiency's lag states (:func:`hhc.models.unsteady_rotor.with_lift_deficiency`).
 
     Parameters
     ----------
@@ -565,6 +624,9 @@ def build_model(
         ``"dynamic"`` (Pitt-Peters, Eq. 2.57), ``"quasi-static"`` (lambda = L y_aero, the
         inflow time constants set to zero) or ``"off"`` (no inflow perturbation; the thesis's
         ``inflag = 0``).
+    aerodynamics : Aerodynamics, optional
+        Aerodynamic options (default: the rotor's ``[aerodynamics]``, those of
+        ``rotor.props``); the model's structure carries them.
     n_modes : int, optional
         Number of blade modes (ignored when ``rotor`` is a :class:`RotorStructure`).
     n_elements : int, optional
@@ -578,14 +640,29 @@ def build_model(
     Raises
     ------
     RotorInputError
-        If an argument is invalid or the rotor has no servoflap.
+        If an argument is invalid, the rotor has no servoflap, or the aerodynamic options
+        are not available with this inflow model.
     ModelError
         If the state-space matrices are not finite.
     """
     flight = flight_condition(flight)
     if inflow not in INFLOW_OPTIONS:
         raise RotorInputError(f"inflow = {inflow!r}; allowed: {', '.join(INFLOW_OPTIONS)}")
-    st = rotor_structure(rotor, n_modes=n_modes, n_elements=n_elements)
+    st = rotor_structure(rotor, n_modes=n_modes, n_elements=n_elements).with_aerodynamics(
+        aerodynamics
+    )
+    aero = st.aerodynamics
+    if aero.unsteady and not aero.lift_deficiency:
+        raise RotorInputError(
+            "[aerodynamics] lift_deficiency = false (apparent mass only): the rotor model has "
+            "no apparent-mass airloads yet (they are in the section model, "
+            "hhc.models.unsteady); use lift_deficiency = true or model = 'quasi-steady'"
+        )
+    if aero.unsteady and inflow == "quasi-static":
+        raise RotorInputError(
+            "[aerodynamics] model = 'unsteady' needs inflow 'dynamic' or 'off' (the lag states "
+            "cannot be closed with a quasi-static inflow); got inflow = 'quasi-static'"
+        )
     props = st.props
     flap_spans, flap_int = zip(*st.model_flaps(flaps), strict=True)
     ct_sigma = props.ct_sigma if flight.ct_sigma is None else flight.ct_sigma
@@ -639,6 +716,10 @@ def build_model(
     C_aero[:, il], C_aero[:, i0] = G["Gamma_lambda"], G["Gamma_theta_r"]
     G_eta = np.hstack([G_eta, G["Gamma_theta_r"]])
     D_aero = np.hstack([np.zeros((3, 3)), G_eta])
+    if aero.inflow_forcing == "disk-moments":
+        # the inflow driven by the disk's aerodynamic moments (inflow_forcing module); the
+        # hub-load outputs C and D keep the hub reactions
+        C_aero, D_aero = _disk_forcing(st, flap_spans, mu, e, nx)
     Pdd = Ph["Phi_a_ddot"]
     C = np.zeros((3, nx))
     C[:, ia] = G["Gamma_a"] + Ph["Phi_a"] + Pdd @ a21
@@ -679,7 +760,7 @@ def build_model(
     if not (np.all(np.isfinite(A)) and np.all(np.isfinite(C))):
         raise ModelError("state-space matrices contain non-finite entries")
     names = _state_names(nm, inflow == "dynamic")
-    return RotorModel(
+    model = RotorModel(
         structure=st,
         flight=flight,
         inflow=state,
@@ -691,5 +772,43 @@ def build_model(
         D=D,
         state_names=names,
         input_names=_input_names(len(flap_spans)),
+        aerodynamics=aero,
         parts={"C_aero": C_aero[:, keep], "D_aero": D_aero, "B_alpha": B_alpha, "D_alpha": D_alpha},
     )
+    if aero.unsteady:
+        model = with_lift_deficiency(
+            model,
+            deficiency=DEFICIENCIES[aero.deficiency],
+            inflow_forcing=aero.inflow_forcing,
+        )
+    return model
+
+
+def _disk_forcing(
+    st: RotorStructure, flap_spans, mu: float, e: float, nx: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """C_aero (3, nx) and D_aero (3, 3 + 3 n_flaps + 3) of the disk-moment inflow forcing, in
+    the state layout of :func:`build_model` before the inflow loop is closed (the last three
+    input columns: the uniform angle-of-attack disturbance, which loads like a rigid pitch)."""
+    p = st.props
+    if tuple(f.span for f in p.servoflaps) == tuple(flap_spans):
+        flaps = p.servoflaps
+    else:
+        flaps = p.with_servoflaps(flap_spans).servoflaps
+    fis = [st.flap(f.span, f.lift, f.moment) for f in flaps]
+    shifted, sflaps = disk_moment_integrals(
+        st.modes,
+        st.aero,
+        [(f.span, f.lift) for f in flaps],
+        root_cutout=p.root_cutout,
+        tip_loss=p.tip_loss,
+        sigma_a=st.sigma_a,
+    )
+    G = disk_moment_gammas(st.aero, shifted, fis, sflaps, mu, e)
+    n = 3 * st.n_modes
+    C_aero = np.zeros((3, nx))
+    C_aero[:, :n], C_aero[:, n : 2 * n] = G["Gamma_a"], G["Gamma_a_dot"]
+    C_aero[:, 2 * n : 2 * n + 3] = G["Gamma_lambda"]
+    C_aero[:, 2 * n + 3 : 2 * n + 6] = G["Gamma_theta_r"]
+    D_aero = np.hstack([np.zeros((3, 3)), G["Gamma_eta"], G["Gamma_theta_r"]])
+    return C_aero, D_aero

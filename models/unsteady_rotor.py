@@ -45,13 +45,10 @@ from hhc.errors import RotorInputError
 
 from . import mbc
 from .inflow import pitt_peters_matrices
-from .statespace import RotorModel
+from .properties import INFLOW_FORCINGS
 from .unsteady import JONES, FiniteStateDeficiency
 
 __all__ = ["INFLOW_FORCINGS", "aero_stations", "with_lift_deficiency"]
-
-#: what forces the Pitt-Peters inflow: the thesis's hub reactions or the disk's moments
-INFLOW_FORCINGS = ("hub-reactions", "disk-moments")
 
 
 def aero_stations(
@@ -94,12 +91,12 @@ def _blockdiag3(X: np.ndarray) -> np.ndarray:
 
 
 def with_lift_deficiency(
-    model: RotorModel,
+    model,
     *,
     deficiency: FiniteStateDeficiency = JONES,
     stations_per_segment: int = 4,
     inflow_forcing: str = "hub-reactions",
-) -> RotorModel:
+):
     """The model with the circulatory lift deficiency (module docstring).
 
     Parameters
@@ -126,7 +123,8 @@ def with_lift_deficiency(
     RotorInputError
         For a quasi-static inflow model or an unknown option.
     """
-    if not isinstance(model, RotorModel):
+    # duck-typed: statespace.build_model calls this function (model = "unsteady")
+    if not all(hasattr(model, k) for k in ("structure", "inflow_model", "parts", "A")):
         raise RotorInputError("model must be a RotorModel of build_model")
     if model.inflow_model not in ("dynamic", "off"):
         raise RotorInputError(

@@ -16,7 +16,11 @@ __all__ = [
     "EXIT_CODES",
     "PROG",
     "Parser",
+    "add_aero",
     "add_flight",
+    "add_inflow_forcing",
+    "aero_changes",
+    "aero_values",
     "add_rotor",
     "command",
     "emit_json",
@@ -248,3 +252,78 @@ def add_flight(p: argparse.ArgumentParser, *, mu_required: bool) -> None:
         metavar=("R1", "R2"),
         help="servoflap span r1/R r2/R (repeatable; default: the rotor file's flap)",
     )
+
+
+def add_aero(p: argparse.ArgumentParser) -> None:
+    """``--aero quasi-steady|unsteady``: ``[aerodynamics] model`` of the rotor model.
+
+    The value is checked by the model's declaration (``hhc.models.properties``), so that the
+    command names the allowed values as a rotor file would.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The command's parser.
+    """
+    p.add_argument(
+        "--aero",
+        default=None,
+        metavar="quasi-steady|unsteady",
+        help="aerodynamics.model: section airloads of the rotor model, quasi-steady (the "
+        "thesis's) or unsteady (finite-state lift deficiency, LTI model only) (default: the "
+        "rotor file's [aerodynamics] model, quasi-steady)",
+    )
+
+
+def add_inflow_forcing(p: argparse.ArgumentParser) -> None:
+    """``--inflow-forcing hub-reactions|disk-moments``: ``[aerodynamics] inflow_forcing``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The command's parser.
+    """
+    p.add_argument(
+        "--inflow-forcing",
+        default=None,
+        metavar="hub-reactions|disk-moments",
+        help="aerodynamics.inflow_forcing: what drives the Pitt-Peters inflow, the "
+        "aerodynamic hub reactions (the thesis's) or the disk's aerodynamic moments (Pitt and "
+        "Peters') (default: the rotor file's, hub-reactions)",
+    )
+
+
+def aero_changes(args) -> dict:
+    """The ``[aerodynamics]`` keys set by ``--aero`` / ``--inflow-forcing`` (absent: none).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed command line.
+
+    Returns
+    -------
+    dict
+        ``{"model": ..., "inflow_forcing": ...}`` of the options given.
+    """
+    out = {}
+    for attr, key in (("aero", "model"), ("inflow_forcing", "inflow_forcing")):
+        v = getattr(args, attr, None)
+        if v is not None:
+            out[key] = v
+    return out
+
+
+def aero_values(args) -> dict:
+    """:func:`aero_changes` as dotted scenario keys (``aerodynamics.model``, ...).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed command line.
+
+    Returns
+    -------
+    dict
+    """
+    return {f"aerodynamics.{k}": v for k, v in aero_changes(args).items()}

@@ -5,8 +5,11 @@ from __future__ import annotations
 
 from hhc import defaults
 from hhc.cli._common import (
+    add_aero,
     add_flight,
+    add_inflow_forcing,
     add_rotor,
+    aero_changes,
     command,
     emit_json,
     note,
@@ -180,10 +183,14 @@ def _add_authority(sub) -> None:
         "elsewhere). With --sweep: every (mu, flap span) pair. With "
         "--map: the servoflap authority over flap centre x the --mu values at a fixed flap "
         "length, root pitch beside it, the hover loads per flap centre (--plot FILE.png "
-        "draws the map).",
+        "draws the map). With --aero unsteady: also the authority of every case beside the "
+        "quasi-steady one, with the gain ratio and the phase change (Table 4.1: --mu 0 0.2 0.4 "
+        "--sweep and the flap spans 0.4 0.6, 0.6 0.8, 0.8 1.0).",
     )
     add_rotor(p)
     add_flight(p, mu_required=True)
+    add_aero(p)
+    add_inflow_forcing(p)
     p.add_argument(
         "--harmonic",
         type=float,
@@ -212,6 +219,7 @@ def _add_authority(sub) -> None:
 @command
 def cmd_authority(args) -> int:
     """``hhc authority``."""
+    from hhc.analysis.aero_effect import authority_change, authority_change_table
     from hhc.analysis.thrust import authority_table, thrust_authority, thrust_authority_sweep
     from hhc.models import rotor_structure
 
@@ -222,15 +230,29 @@ def cmd_authority(args) -> int:
         raise InputError("--plot and --flap-length go with --map")
     if not args.sweep and (len(args.mu) > 1 or (spans is not None and len(spans) > 1)):
         raise InputError("several --mu values or --flap-span options need --sweep")
-    st = rotor_structure(args.rotor)
+    changes = aero_changes(args)
+    st = rotor_structure(args.rotor).with_aerodynamics(**changes)
+    # the unsteady model beside the quasi-steady one (Table 4.1 with the phase change)
+    compare = st.aerodynamics.unsteady and "model" in changes
+    extra: dict = {"aerodynamics": st.aerodynamics.as_dict()} if changes else {}
+    kw = {"alpha_deg": args.alpha_deg, "harmonic": args.harmonic}
+    if compare:
+        mus, cases = args.mu if args.sweep else args.mu[:1], spans if args.sweep else None
+        if not args.sweep and spans is not None:
+            cases = spans[:1]
+        diff = authority_change(st, mus, cases, **kw)
+        extra["aero_change"] = [d.as_dict() for d in diff]
     if args.sweep:
-        results = thrust_authority_sweep(
-            st, args.mu, spans, alpha_deg=args.alpha_deg, harmonic=args.harmonic
-        )
+        results = thrust_authority_sweep(st, args.mu, spans, **kw)
         if args.json:
-            emit_json({"rotor": st.props.summary(), "cases": [r.as_dict() for r in results]})
+            emit_json(
+                {"rotor": st.props.summary(), "cases": [r.as_dict() for r in results]} | extra
+            )
         else:
             print(authority_table(results))
+            if compare:
+                print()
+                print(authority_change_table(diff))
         return 0
     result = thrust_authority(
         st,
@@ -240,22 +262,27 @@ def cmd_authority(args) -> int:
         harmonic=args.harmonic,
     )
     if args.json:
-        emit_json(result.as_dict())
+        emit_json(result.as_dict() | extra)
     else:
         print(authority_table([result]))
+        if compare:
+            print()
+            print(authority_change_table(diff))
     return 0
 
 
 def _authority_map(args) -> int:
     """``hhc authority --map``."""
     from hhc.analysis.thrust import MAP_FLAP_LENGTH, authority_map, authority_map_table
+    from hhc.models import rotor_structure
 
     if args.sweep or args.flap_span:
         raise InputError("--map takes neither --sweep nor --flap-span (it sweeps the centre)")
     out = Outputs(args, {"rotor": args.rotor})
     path = out.file(figure_path(args.plot), "--plot") if args.plot else None
+    changes = aero_changes(args)
     amap = authority_map(
-        args.rotor,
+        rotor_structure(args.rotor).with_aerodynamics(**changes) if changes else args.rotor,
         mus=args.mu,
         flap_length=MAP_FLAP_LENGTH if args.flap_length is None else args.flap_length,
         harmonic=args.harmonic,
@@ -289,6 +316,8 @@ def _add_bode(sub) -> None:
         help="collective input (default root-pitch)",
     )
     add_flight(p, mu_required=False)
+    add_aero(p)
+    add_inflow_forcing(p)
     p.add_argument("-o", "--output", metavar="FILE.png", help="write the Bode plot")
     p.add_argument("--json", action="store_true", help="print the response data as JSON")
     p.set_defaults(func=cmd_bode)
@@ -298,13 +327,15 @@ def _add_bode(sub) -> None:
 def cmd_bode(args) -> int:
     """``hhc bode``."""
     from hhc.analysis.thrust import bode_data, bode_summary
+    from hhc.models import rotor_structure
 
     if not args.output and not args.json:
         raise InputError("nothing to do: give -o FILE.png to write the plot and/or --json")
     out = Outputs(args, {"rotor": args.rotor})
     path = out.file(figure_path(args.output), "--output") if args.output else None
+    changes = aero_changes(args)
     data = bode_data(
-        args.rotor,
+        rotor_structure(args.rotor).with_aerodynamics(**changes) if changes else args.rotor,
         input=args.input,
         mus=args.mu,
         flap_spans=args.flap_span,
@@ -318,6 +349,8 @@ def cmd_bode(args) -> int:
     if args.json:
         res = data.as_dict()
         res["plot"] = None if path is None else str(path)
+        if changes:
+            res["aerodynamics"] = changes
         emit_json(res)
     else:
         print(bode_summary(data))

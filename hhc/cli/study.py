@@ -8,7 +8,14 @@ scenario file.
 from __future__ import annotations
 
 from hhc import defaults
-from hhc.cli._common import command, emit_json, note
+from hhc.cli._common import (
+    add_aero,
+    add_inflow_forcing,
+    aero_values,
+    command,
+    emit_json,
+    note,
+)
 from hhc.cli._output import Outputs, figure_path
 from hhc.errors import InputError, RunError
 
@@ -57,7 +64,8 @@ def _add_base_options(p) -> None:
 
 
 def add_plant_options(p) -> None:
-    """Add ``--plant`` and ``--design-model`` (``[plant] model`` and ``design_model``).
+    """Add ``--plant``, ``--design-model`` (``[plant] model`` and ``design_model``), ``--aero``
+    and ``--inflow-forcing`` (``[aerodynamics]``).
 
     Parameters
     ----------
@@ -77,10 +85,13 @@ def add_plant_options(p) -> None:
         choices=("lti", "periodic"),
         help="plant.design_model: the model the controllers are designed on (default lti)",
     )
+    add_aero(p)
+    add_inflow_forcing(p)
 
 
 def plant_values(args) -> dict:
-    """The scenario keys set by ``--plant`` / ``--design-model``.
+    """The scenario keys set by ``--plant`` / ``--design-model`` / ``--aero`` /
+    ``--inflow-forcing``.
 
     Parameters
     ----------
@@ -90,9 +101,10 @@ def plant_values(args) -> dict:
     Returns
     -------
     dict
-        Dotted scenario keys (``plant.model``, ``plant.design_model``) to values.
+        Dotted scenario keys (``plant.model``, ``plant.design_model``,
+        ``aerodynamics.model``, ``aerodynamics.inflow_forcing``) to values.
     """
-    values = {}
+    values = aero_values(args)
     if getattr(args, "plant", None) is not None:
         values["plant.model"] = args.plant
     if getattr(args, "design_model", None) is not None:

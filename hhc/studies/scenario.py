@@ -34,6 +34,7 @@ from hhc.core.disturbance import AirloadDisturbance, Disturbance, HubDisturbance
 from hhc.core.plant import SERVOFLAP_DEFAULT, SWASHPLATE_DEFAULT, Actuator, make_plant
 from hhc.errors import InputError, RotorInputError, ScenarioError
 from hhc.models import BUILTIN_ROTORS, FlightCondition, build_model, load_rotor, rotor_structure
+from hhc.models.properties import AERO_MODELS, Aerodynamics
 from hhc.options import TOP, Table, format_value
 from hhc.options import freeze as _freeze
 from hhc.options import thaw as _thaw
@@ -171,6 +172,11 @@ class Scenario:
         Samples per revolution (zero-order-held commands), > 2 (N + 1) when simulated.
     seed : int, optional
         Seed of the noise and the probing signal, >= 0.
+    aerodynamics : tuple of (str, object), optional
+        ``[aerodynamics]`` keys overriding the rotor file's (sorted pairs; empty: the file's).
+    design_aero : str, optional
+        ``[aerodynamics] design_model``: the section aerodynamics of the design model
+        (``None``: the plant's).
 
     Raises
     ------
@@ -197,6 +203,8 @@ class Scenario:
     controller: ControllerSpec = field(default_factory=ControllerSpec)
     steps_per_rev: int = defaults.STEPS_PER_REV
     seed: int = 0
+    aerodynamics: tuple = ()
+    design_aero: str | None = None
 
     def __post_init__(self) -> None:
         src = self.source
@@ -258,6 +266,15 @@ class Scenario:
                 bad(section, "value", f"must be a {kind.__name__} or None")
         if self.flaps is not None:
             object.__setattr__(self, "flaps", tuple(tuple(map(float, f)) for f in self.flaps))
+        aero = dict(self.aerodynamics)
+        _wrap("aerodynamics", src, lambda: Aerodynamics().replace(**aero))
+        object.__setattr__(self, "aerodynamics", tuple(sorted(aero.items())))
+        if self.design_aero is not None and self.design_aero not in AERO_MODELS:
+            bad(
+                "aerodynamics",
+                "design_model",
+                f"{self.design_aero!r}; allowed: {', '.join(AERO_MODELS)}",
+            )
 
     @property
     def label(self) -> str:
@@ -269,7 +286,9 @@ class Scenario:
         """The plant simulated, ``"lti"`` or ``"periodic"`` (``[plant] model``; ``"auto"`` is
         the periodic rotor in forward flight and the LTI model in hover, where they agree)."""
         if self.plant_model == "auto":
-            return "periodic" if self.flight.mu > 0 else "lti"
+            # the unsteady aerodynamics exist in the LTI model only
+            unsteady = dict(self.aerodynamics).get("model") == "unsteady"
+            return "periodic" if self.flight.mu > 0 and not unsteady else "lti"
         return self.plant_model
 
     # -- writing and varying -------------------------------------------------------------------
@@ -312,6 +331,13 @@ class Scenario:
         )
         if flight:
             out["flight"] = flight
+        aero = put(
+            {},
+            schema.AERODYNAMICS_OPTIONS,
+            dict(self.aerodynamics) | {"design_model": self.design_aero},
+        )
+        if aero:
+            out["aerodynamics"] = aero
         plant = put(
             {},
             schema.PLANT_OPTIONS,
@@ -604,6 +630,15 @@ def scenario_from_dict(
         fs.finish()
         flight = _wrap("flight", source, lambda: FlightCondition(**fv))
 
+    aero_v: dict = {}
+    aes = sections["aerodynamics"]
+    if aes is not None:
+        aero_v = {
+            k: v for k, v in aes.read_all(schema.AERODYNAMICS_OPTIONS).items() if v is not None
+        }
+        aes.finish()
+    design_aero = aero_v.pop("design_model", None)
+
     plant_model, design_model = "auto", "lti"
     ps = sections["plant"]
     if ps is not None:
@@ -676,6 +711,8 @@ def scenario_from_dict(
         controller=spec,
         steps_per_rev=sim["steps_per_rev"],
         seed=sim["seed"],
+        aerodynamics=tuple(sorted(aero_v.items())),
+        design_aero=design_aero,
     )
 
 
@@ -763,10 +800,12 @@ def structure_of(key: tuple):
 
 
 @functools.lru_cache(maxsize=64)
-def _rotor_model(rotor_key, flight, flaps, inflow):
-    """The LTI rotor model, shared by the plants of every actuator set."""
+def _rotor_model(rotor_key, flight, flaps, inflow, aero=()):
+    """The LTI rotor model, shared by the plants of every actuator set (``aero``: the
+    scenario's ``[aerodynamics]`` overrides as sorted pairs)."""
     flaps = None if flaps is None else [list(f) for f in flaps]
-    return build_model(structure_of(rotor_key), flight, flaps=flaps, inflow=inflow)
+    st = structure_of(rotor_key).with_aerodynamics(**dict(aero))
+    return build_model(st, flight, flaps=flaps, inflow=inflow)
 
 
 #: whether the periodic plants of one rotor and flight condition share their flap-independent
@@ -801,7 +840,17 @@ def share_step_maps(enabled: bool = True) -> Iterator[None]:
 
 @functools.lru_cache(maxsize=64)
 def _discrete_plant(
-    rotor_key, flight, flaps, inflow, actuators, swashplate, servoflap, steps, model, share=False
+    rotor_key,
+    flight,
+    flaps,
+    inflow,
+    actuators,
+    swashplate,
+    servoflap,
+    steps,
+    model,
+    share=False,
+    aero=(),
 ):
     """The plant (LTI or periodic) and its discretization, shared by the scenarios that agree
     on them (a sweep or a comparison builds each once).
@@ -820,11 +869,21 @@ def _discrete_plant(
         from hhc.core.subsets import actuator_subset, subset_plant
 
         full, full_dp = _discrete_plant(
-            rotor_key, flight, flaps, inflow, "both", swashplate, servoflap, steps, model, share
+            rotor_key,
+            flight,
+            flaps,
+            inflow,
+            "both",
+            swashplate,
+            servoflap,
+            steps,
+            model,
+            share,
+            aero,
         )
         plant = subset_plant(full, actuators)
         return plant, actuator_subset(full_dp, plant)
-    rotor = _rotor_model(rotor_key, flight, flaps, inflow)
+    rotor = _rotor_model(rotor_key, flight, flaps, inflow, aero)
     plant = make_plant(rotor, actuators="both", swashplate=swashplate, servoflap=servoflap)
     if model != "periodic":
         return plant, discretize(plant, steps)
@@ -835,12 +894,12 @@ def _discrete_plant(
         # rotor's and the swashplate's part of the step maps, taken from the plant with the
         # rotor file's flaps (built first: the same in every process and case order)
         layout = (tuple(block.states), tuple(block.inputs))
-        block = _shared_block(rotor_key, flight, inflow, swashplate, servoflap, steps, layout)
+        block = _shared_block(rotor_key, flight, inflow, swashplate, servoflap, steps, layout, aero)
     return plant, discretize(plant, steps, shared=block)
 
 
 @functools.lru_cache(maxsize=4)  # ~10 MB each; a sweep runs one family after the other
-def _shared_block(rotor_key, flight, inflow, swashplate, servoflap, steps, layout):
+def _shared_block(rotor_key, flight, inflow, swashplate, servoflap, steps, layout, aero=()):
     """The flap-independent block of the periodic plants' step maps of one rotor, flight
     condition, inflow model, swashplate servo and step count
     (:func:`hhc.core.discrete.shared_block`), seeded by the plant with the rotor file's flaps
@@ -849,7 +908,7 @@ def _shared_block(rotor_key, flight, inflow, swashplate, servoflap, steps, layou
     from hhc.core.periodic import PeriodicPlant
     from hhc.models.ltp import SharedBlock
 
-    rotor = _rotor_model(rotor_key, flight, None, inflow)
+    rotor = _rotor_model(rotor_key, flight, None, inflow, aero)
     lti = make_plant(rotor, actuators="both", swashplate=swashplate, servoflap=servoflap)
     canonical = PeriodicPlant.of(lti)
     block = shared_block(canonical)
@@ -861,8 +920,9 @@ def _shared_block(rotor_key, flight, inflow, swashplate, servoflap, steps, layou
     return block
 
 
-def _plant(scenario: Scenario, model: str):
+def _plant(scenario: Scenario, model: str, aero: tuple | None = None):
     src = scenario.source
+    aero = scenario.aerodynamics if aero is None else aero
     key = _wrap("rotor", src, lambda: rotor_key(scenario.rotor))
     try:
         return _discrete_plant(
@@ -876,11 +936,12 @@ def _plant(scenario: Scenario, model: str):
             scenario.steps_per_rev,
             model,
             _SHARE_STEP_MAPS.get(),
+            aero,
         )
     except InputError as exc:
         raise ScenarioError(
-            f"{src}: cannot build the plant from [rotor], [flight], [plant], [actuators] and "
-            f"[simulation]: {exc}"
+            f"{src}: cannot build the plant from [rotor], [flight], [aerodynamics], [plant], "
+            f"[actuators] and [simulation]: {exc}"
         ) from exc
 
 
@@ -915,9 +976,14 @@ def design_of(scenario: Scenario):
         The discretized design model, whose T-matrix and position map the T-matrix
         controllers use (the periodic plant's with ``design_model = "periodic"``).
     """
-    lti, dl = _plant(scenario, "lti")
+    aero = None
+    if scenario.design_aero is not None:  # [aerodynamics] design_model
+        aero = tuple(
+            sorted((dict(scenario.aerodynamics) | {"model": scenario.design_aero}).items())
+        )
+    lti, dl = _plant(scenario, "lti", aero)
     if scenario.design_model == "periodic":
-        return lti, _plant(scenario, "periodic")[1]
+        return lti, _plant(scenario, "periodic", aero)[1]
     return lti, dl
 
 

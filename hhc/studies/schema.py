@@ -12,11 +12,14 @@ from __future__ import annotations
 
 from hhc import defaults
 from hhc.models.inflow import FLIGHT_OPTIONS
+from hhc.models.properties import AERO_MODELS
+from hhc.models.properties import AERODYNAMICS_OPTIONS as _ROTOR_AERODYNAMICS
 from hhc.options import REQUIRED, Option
 from hhc.options import reference_markdown as format_reference
 
 __all__ = [
     "ACTUATOR_OPTIONS",
+    "AERODYNAMICS_OPTIONS",
     "AIRLOAD_OPTIONS",
     "FLIGHT_OPTIONS",
     "PLANT_OPTIONS",
@@ -75,6 +78,23 @@ PLANT_OPTIONS = (
         choices=DESIGN_MODELS,
     ),
 )
+
+#: ``[aerodynamics]``: the rotor file's ``[aerodynamics]`` keys, each overriding the file's
+#: value, and the aerodynamic model the controllers are designed on
+AERODYNAMICS_OPTIONS = tuple(
+    Option(
+        o.key, o.kind, None, o.doc, choices=o.choices,
+        default_doc=f"the rotor file's [aerodynamics] {o.key} (its default: {o.default_text()})",
+    )
+    for o in _ROTOR_AERODYNAMICS
+) + (
+    Option(
+        "design_model", "str", None,
+        "the section aerodynamics of the model the controllers are designed on (a design "
+        "on one aerodynamic model run on the other); the LTI design model then has it",
+        choices=AERO_MODELS, default_doc="the plant's (model above)",
+    ),
+)  # fmt: skip
 
 ACTUATOR_OPTIONS = (
     Option(
@@ -168,6 +188,15 @@ SECTIONS: dict[str, tuple[tuple[Option, ...], dict[str, tuple[Option, ...]], boo
         {},
         False,
         "which rotor model is simulated and which the controllers are designed on",
+    ),
+    "aerodynamics": (
+        AERODYNAMICS_OPTIONS,
+        {},
+        False,
+        "the rotor model's section aerodynamics and inflow forcing (issue 22, "
+        "docs/unsteady-aerodynamics.md), overriding the rotor file's [aerodynamics]; "
+        "model = 'unsteady' exists in the LTI model only (with [plant] model = 'auto' the LTI "
+        "plant is then simulated)",
     ),
     "actuators": (
         ACTUATOR_OPTIONS,

@@ -67,6 +67,8 @@ ALIASES = {
     "rotor": "rotor.name",
     "flap_span": "rotor.flaps",
     "inflow": "rotor.inflow",
+    "aero": "aerodynamics.model",
+    "inflow_forcing": "aerodynamics.inflow_forcing",
     "mu": "flight.mu",
     "alpha_d_deg": "flight.alpha_d_deg",
     "ct_sigma": "flight.ct_sigma",
