@@ -9,23 +9,25 @@ from __future__ import annotations
 from _timing import best_and_median, figure
 
 from hhc.models import FlightCondition, build_model, rotor_structure
-from hhc.models.unsteady_rotor import with_lift_deficiency
 
 REPEAT = 20
 
 
 def run() -> dict:
     structure = rotor_structure("ch47-model")
+    unsteady = structure.with_aerodynamics(model="unsteady")  # [aerodynamics] model
+    disk = structure.with_aerodynamics(inflow_forcing="disk-moments")
     flight = FlightCondition(0.2)
     qs, qs_med = best_and_median(lambda: build_model(structure, flight), REPEAT)
-    us, us_med = best_and_median(
-        lambda: with_lift_deficiency(build_model(structure, flight)), REPEAT
-    )
+    us, us_med = best_and_median(lambda: build_model(unsteady, flight), REPEAT)
+    dm, dm_med = best_and_median(lambda: build_model(disk, flight), REPEAT)
     return {
         "quasi_steady_build_s": qs,
         "quasi_steady_build_median_s": qs_med,
         "unsteady_build_s": us,
         "unsteady_build_median_s": us_med,
+        "disk_moment_build_s": dm,
+        "disk_moment_build_median_s": dm_med,
     }
 
 
@@ -39,11 +41,19 @@ def figures(r: dict) -> list[dict]:
             baseline=r["quasi_steady_build_s"],
             baseline_label="the quasi-steady LTI model, same structure and flight condition",
             target=3.0,
-        )
+        ),
+        figure(
+            "LTI model with the disk-moment inflow forcing, build, mu 0.2",
+            r["disk_moment_build_s"],
+            "s",
+            baseline=r["quasi_steady_build_s"],
+            baseline_label="the quasi-steady LTI model, same structure and flight condition",
+        ),
     ]
 
 
 if __name__ == "__main__":
     res = run()
     for f in figures(res):
-        print(f"{f['name']}: {f['value'] * 1e3:.2f} ms, {f['ratio']:.2f} x (target <= 3)")
+        target = f" (target <= {f['target']:g})" if f.get("target") else ""
+        print(f"{f['name']}: {f['value'] * 1e3:.2f} ms, {f['ratio']:.2f} x{target}")
