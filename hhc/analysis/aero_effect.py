@@ -206,7 +206,8 @@ def tmatrix_change(
     Returns
     -------
     dict
-        ``"gain_ratio"`` and ``"phase_change_deg"`` (3 x 3 lists), ``"reference"`` and
+        ``"gain_ratio"`` and ``"phase_change_deg"`` (3 x 3 lists; NaN where the reference
+        entry is zero by symmetry, e.g. C_T per cyclic input in hover), ``"reference"`` and
         ``"new"`` (the 3 x 3 magnitudes per degree), ``"rows"``, ``"columns"``.
 
     Raises
@@ -224,8 +225,11 @@ def tmatrix_change(
     for aero in (ref, new):
         model = build_model(st.with_aerodynamics(aero), FlightCondition(mu))
         G.append(model.frequency_response([h])[0, :3, cols])
-    ratio = np.abs(G[1]) / np.abs(G[0])
-    phase = np.degrees(np.angle(G[1] / G[0]))
+    # entries zero by symmetry (hover: C_T per cyclic input) have no ratio: NaN
+    zero = np.abs(G[0]) <= 1e-9 * np.abs(G[0]).max(axis=1, keepdims=True)
+    safe = np.where(zero, 1.0, G[0])
+    ratio = np.where(zero, np.nan, np.abs(G[1]) / np.abs(safe))
+    phase = np.where(zero, np.nan, np.degrees(np.angle(G[1] / safe)))
     names = ("0", "c", "s")
     tag = "eta" if inputs == "servoflap" else "theta"
     return {
