@@ -296,15 +296,17 @@ DEFICIENCY_NAMES = ("jones", "fit4")
 AERODYNAMICS_OPTIONS = (
     Option(
         "model", "str", "quasi-steady",
-        "section airloads: the thesis's quasi-steady ones (Sec. 2.4), or unsteady: the "
-        "circulatory lift deficiency of Theodorsen's C(k) in a finite-state form, with "
-        "aerodynamic lag states at spanwise stations (LTI model only)",
+        "section airloads: the thesis's quasi-steady ones (Sec. 2.4), or unsteady: "
+        "Theodorsen's blade loads, the apparent mass, the three-quarter-chord pitch-rate lift "
+        "and the circulatory lift deficiency C(k) in a finite-state form with aerodynamic lag "
+        "states at spanwise stations (LTI model only; the flap's own rate and apparent-mass "
+        "terms are not in the rotor yet)",
         choices=AERO_MODELS,
     ),
     Option(
         "lift_deficiency", "bool", True,
-        "with model = 'unsteady': the circulatory lift deficiency; false would keep the "
-        "apparent mass only, which the rotor model does not have yet (refused)",
+        "with model = 'unsteady': the circulatory lift deficiency; false keeps the apparent "
+        "mass and the pitch-rate lift with C = 1 (no lag states)",
     ),
     Option(
         "deficiency", "str", "jones",

@@ -21,6 +21,8 @@ computes it once and :func:`build_model` reuses it for every flight condition an
 from __future__ import annotations
 
 import dataclasses
+import functools
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -40,6 +42,7 @@ from .integrals import (
     StructuralIntegrals,
     aero_integrals,
     flap_integrals,
+    span_quadrature,
     structural_integrals,
 )
 from .modes import BladeModes, blade_modes
@@ -100,6 +103,12 @@ class RotorStructure:
     @property
     def n_modes(self) -> int:
         return self.modes.n_modes
+
+    @functools.cached_property
+    def noncirculatory(self) -> NoncirculatoryTerms:
+        """The unsteady section's blade terms (apparent mass, pitch-rate lift) of this rotor,
+        computed once per structure (:class:`NoncirculatoryTerms`)."""
+        return _noncirculatory(self)
 
     @property
     def aerodynamics(self) -> Aerodynamics:
@@ -652,12 +661,6 @@ def build_model(
         aerodynamics
     )
     aero = st.aerodynamics
-    if aero.unsteady and not aero.lift_deficiency:
-        raise RotorInputError(
-            "[aerodynamics] lift_deficiency = false (apparent mass only): the rotor model has "
-            "no apparent-mass airloads yet (they are in the section model, "
-            "hhc.models.unsteady); use lift_deficiency = true or model = 'quasi-steady'"
-        )
     if aero.unsteady and inflow == "quasi-static":
         raise RotorInputError(
             "[aerodynamics] model = 'unsteady' needs inflow 'dynamic' or 'off' (the lag states "
@@ -670,17 +673,30 @@ def build_model(
     mu, e = flight.mu, props.hinge_offset
     nm = st.n_modes
 
+    # the unsteady section's blade terms beyond the thesis (docs/unsteady-aerodynamics.md)
+    nc = st.noncirculatory if aero.unsteady else None
+    M_LL, M_L0, si = st.modes.M_LL, st.modes.M_L0, st.structural
+    if nc is not None:  # apparent mass: added section mass at mid-chord (Theodorsen)
+        M_LL, M_L0 = M_LL + nc.M_LL, M_L0 + nc.M_L0
+        si = StructuralIntegrals(si.m_a + nc.m_a, si.m_theta_r + nc.m_theta_r)
     # Eq. 2.21 structural terms (A.3)
-    D_dd, D_d, D_a = mbc.delta_matrices(st.modes.M_LL, st.modes.K_LL)
-    P_dd, P_d, P_a = mbc.psi_matrices(st.modes.M_L0)
+    D_dd, D_d, D_a = mbc.delta_matrices(M_LL, st.modes.K_LL)
+    P_dd, P_d, P_a = mbc.psi_matrices(M_L0)
     # Eq. 2.54 aerodynamic forcing (A.4)
     Lm = mbc.lift_matrices(st.aero, mu)
     Mm = mbc.moment_matrices(st.aero, mu)
+    if nc is not None:  # pitch-rate lift u_T theta_dot: the rate pattern of Eqs. 2.48, 2.53
+        a_stiff, a_damp = mbc.rate_pattern(nc.X_a, mu)
+        r_stiff, r_damp = mbc.rate_pattern(nc.X_r, mu)
+        Lm = dict(Lm, L_a=Lm["L_a"] + a_stiff, L_a_dot=Lm["L_a_dot"] + a_damp)
+        Mm = dict(
+            Mm, M_theta_r=Mm["M_theta_r"] + r_stiff, M_theta_r_dot=Mm["M_theta_r_dot"] + r_damp
+        )
     L_eta = np.hstack([sum(mbc.flap_force_matrices(fi, mu)) for fi in flap_int])
     # Eqs. 2.74-2.75 hub loads (A.5, A.6)
     G = mbc.gamma_matrices(st.aero, mu, e)
     G_eta = np.hstack([mbc.gamma_eta(fi, mu, e) for fi in flap_int])
-    Ph = mbc.phi_matrices(st.structural, e)
+    Ph = mbc.phi_matrices(si, e)
 
     # Eq. 2.81: second block row, premultiplied by Delta_a_ddot^-1 (block diagonal M_LL)
     Dinv = np.linalg.inv(D_dd)
@@ -720,6 +736,16 @@ def build_model(
         # the inflow driven by the disk's aerodynamic moments (inflow_forcing module); the
         # hub-load outputs C and D keep the hub reactions
         C_aero, D_aero = _disk_forcing(st, flap_spans, mu, e, nx)
+    rate_out = np.zeros((3, nx))  # hub loads of the pitch-rate lift (total outputs)
+    if nc is not None:
+        # the circulatory pitch-rate lift forces the inflow (hub reactions or disk moments);
+        # the non-circulatory loads shed no vorticity into the wake and do not
+        disk = aero.inflow_forcing == "disk-moments"
+        for X, circulatory in ((nc.J_circ, True), (nc.J_nc, False)):
+            hub = _rate_hub_loads(X, mu, e, n, nx)
+            rate_out += hub
+            if circulatory:
+                C_aero = C_aero + (_rate_hub_loads(X, mu, e, n, nx, disk=True) if disk else hub)
     Pdd = Ph["Phi_a_ddot"]
     C = np.zeros((3, nx))
     C[:, ia] = G["Gamma_a"] + Ph["Phi_a"] + Pdd @ a21
@@ -727,6 +753,7 @@ def build_model(
     C[:, il] = G["Gamma_lambda"] + Pdd @ a23
     C[:, i0] = G["Gamma_theta_r"] + Ph["Phi_theta_r"] + Pdd @ a24
     C[:, i0d] = Ph["Phi_theta_r_dot"] + Pdd @ a25
+    C += rate_out
     D = np.hstack([Ph["Phi_theta_r_ddot"] + Pdd @ b_th, G_eta + Pdd @ b_eta])
 
     # Eqs. 2.57, 2.83, 2.88: close the inflow loop
@@ -775,13 +802,129 @@ def build_model(
         aerodynamics=aero,
         parts={"C_aero": C_aero[:, keep], "D_aero": D_aero, "B_alpha": B_alpha, "D_alpha": D_alpha},
     )
-    if aero.unsteady:
+    if nc is not None and aero.lift_deficiency:
         model = with_lift_deficiency(
             model,
             deficiency=DEFICIENCIES[aero.deficiency],
             inflow_forcing=aero.inflow_forcing,
+            pitch_rate=nc.pitch_rate,
+            mass=M_LL,
+            structural=si,
         )
     return model
+
+
+@dataclass(frozen=True)
+class NoncirculatoryTerms:
+    """The blade terms of the unsteady section model that the thesis's airloads lack, in the
+    thesis's normalization (modal forces per I_b Omega^2, psi time; App. A.1 conventions).
+
+    Theodorsen's non-circulatory loads about the quarter chord (a = -1/2) are those of an added
+    section mass m_nc = (gamma/2) (pi cbar / 2 a) at mid-chord (cbar/4 aft of the pitch axis)
+    with the polar inertia m_nc cbar^2/32 about it, plus the lift (gamma/2)(pi cbar / 2a) u_T
+    theta_dot; the circulatory downwash gains the three-quarter-chord pitch-rate term
+    (cbar / 2) theta_dot (the thesis keeps its moment, the c^2/16 pitch damping, only).
+
+    Parameters
+    ----------
+    M_LL : (n_m, n_m)
+        Added modal mass, m_nc int (phi^w - cbar/4 phi^theta)_m (...)_n + cbar^2/32
+        phi^theta_m phi^theta_n over [r_c, B].
+    M_L0 : (n_m,)
+        Added coupling with the root pitch (phi^w = 0, phi^theta = 1).
+    m_a : (n_m,), m_theta_r : float
+        Added App. A.2 hub-load integrals (sigma a / gamma factor in).
+    X_a : (3, n_m, n_m), X_r : (3, n_m)
+        gamma/2 kappa int r^k phi^w_m phi^theta_n (resp. phi^w_m): the pitch-rate lift,
+        kappa = pi cbar / 2 a + cbar / 2 (non-circulatory + circulatory).
+    J_circ, J_nc : (3, n_m + 1)
+        sigma a kappa_(c|nc) int r^k phi^theta_m (last column: phi^theta_r = 1): the
+        pitch-rate lift's hub loads, circulatory (kappa_c = cbar/2) and non-circulatory.
+    pitch_rate : float
+        cbar / 2, the coefficient of theta_dot in the three-quarter-chord downwash.
+    """
+
+    M_LL: np.ndarray
+    M_L0: np.ndarray
+    m_a: np.ndarray
+    m_theta_r: float
+    X_a: np.ndarray
+    X_r: np.ndarray
+    J_circ: np.ndarray
+    J_nc: np.ndarray
+    pitch_rate: float
+
+
+def _noncirculatory(st: RotorStructure) -> NoncirculatoryTerms:
+    """:class:`NoncirculatoryTerms` of a rotor (span quadrature over [r_c, B], exact for the
+    mode shapes' piecewise polynomials as App. A.1's integrals)."""
+    p = st.props
+    cb = p.chord
+    r, w = span_quadrature(st.modes.stations, p.root_cutout, p.tip_loss)
+    W, _, T = st.modes.evaluate(r)
+    m_nc = 0.5 * st.lock * math.pi * cb / (2.0 * p.lift_slope)
+    x, j = cb / 4.0, cb * cb / 32.0
+    P = W - x * T  # motion of the mid-chord point
+    M_add = m_nc * ((P * w[:, None]).T @ P + j * (T * w[:, None]).T @ T)
+    M_L0 = m_nc * (w @ (-x * P + j * T))
+    factor = st.sigma_a / st.lock
+    m_a = -factor * m_nc * (w @ P)
+    m_theta_r = factor * m_nc * x * float(np.sum(w))
+    k_nc, k_c = math.pi * cb / (2.0 * p.lift_slope), 0.5 * cb
+    rk = r[None, :] ** np.arange(3)[:, None] * w[None, :]  # (3, P): w r^k
+    g2 = 0.5 * st.lock * (k_nc + k_c)
+    X_a = g2 * np.einsum("kp,pm,pn->kmn", rk, W, T)
+    X_r = g2 * rk @ W
+    TT = np.hstack([T, np.ones((r.size, 1))])
+    return NoncirculatoryTerms(
+        M_LL=0.5 * (M_add + M_add.T),
+        M_L0=M_L0,
+        m_a=m_a,
+        m_theta_r=m_theta_r,
+        X_a=X_a,
+        X_r=X_r,
+        J_circ=st.sigma_a * k_c * rk @ TT,
+        J_nc=st.sigma_a * k_nc * rk @ TT,
+        pitch_rate=k_c,
+    )
+
+
+def _rate_hub_loads(
+    J: np.ndarray, mu: float, e: float, n: int, nx: int, *, disk: bool = False
+) -> np.ndarray:
+    """[C_T, C_M, C_L] (3, nx) of the lift sigma a u_T (J theta_dot) per blade, in the state
+    layout of :func:`build_model` before the inflow loop closes: the Gamma rate pattern of
+    App. A.5 (J of Eq. 2.65) on the elastic twist (columns of J but the last) and on the root
+    pitch (the last).  ``disk``: the disk's moments (one more power of r, arm 1; C_T row the
+    hub's)."""
+    if disk:
+        hub = _rate_hub_loads(J, mu, e, n, nx)
+        # int r^(k+1) (...) is J[k + 1]; the rate pattern uses k = 0, 1 only
+        shifted = np.stack([J[1], J[2], np.zeros_like(J[0])])
+        out = _rate_hub_loads(shifted, mu, 1.0, n, nx)
+        out[0] = hub[0]
+        return out
+    nm = J.shape[1] - 1
+    out = np.zeros((3, nx))
+    # App. A.5's rate pattern of J (gamma_matrices' rate_stiff / rate_damp), written out:
+    # (row, MBC column block, coefficient of J0, of J1) for the amplitude and the rate
+    stiff = ((0, 1, -0.25 * mu, 0.0), (1, 2, 0.0, -e / 4), (2, 1, 0.0, -e / 4))
+    damp = (
+        (0, 0, 0.0, 0.5),
+        (0, 2, 0.25 * mu, 0.0),
+        (1, 1, 0.0, -e / 4),
+        (2, 0, e / 4 * mu, 0.0),
+        (2, 2, 0.0, e / 4),
+    )
+    for cols, width, amp0, rate0 in (
+        (slice(0, nm), nm, 0, n),  # elastic twist: a, a_dot
+        (slice(nm, nm + 1), 1, 2 * n + 3, 2 * n + 6),  # root pitch and its rate
+    ):
+        J0, J1 = J[0, cols], J[1, cols]
+        for start, pattern in ((amp0, stiff), (rate0, damp)):
+            for row, blk, c0, c1 in pattern:
+                out[row, start + blk * width : start + (blk + 1) * width] += c0 * J0 + c1 * J1
+    return out
 
 
 def _disk_forcing(

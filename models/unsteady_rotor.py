@@ -48,7 +48,7 @@ from .inflow import pitt_peters_matrices
 from .properties import INFLOW_FORCINGS
 from .unsteady import JONES, FiniteStateDeficiency
 
-__all__ = ["INFLOW_FORCINGS", "aero_stations", "with_lift_deficiency"]
+__all__ = ["INFLOW_FORCINGS", "aero_stations", "station_modes", "with_lift_deficiency"]
 
 
 def aero_stations(
@@ -87,7 +87,38 @@ def _leggauss(n: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _blockdiag3(X: np.ndarray) -> np.ndarray:
-    return np.kron(np.eye(3), X)
+    m, n = X.shape
+    out = np.zeros((3 * m, 3 * n))
+    for b in range(3):
+        out[b * m : (b + 1) * m, b * n : (b + 1) * n] = X
+    return out
+
+
+def station_modes(structure, edges, per_segment: int):
+    """(r, w, W, S, T): :func:`aero_stations` and the mode shapes there, computed once per
+    rotor structure, flap edges and station count (kept on the structure: they do not depend
+    on the flight condition).
+
+    Parameters
+    ----------
+    structure : RotorStructure
+        The rotor.
+    edges : iterable of float
+        Flap edges r/R.
+    per_segment : int
+        Gauss points per segment.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+    """
+    cache = structure.__dict__.setdefault("_station_modes", {})
+    key = (tuple(float(x) for x in edges), per_segment)
+    if key not in cache:
+        p = structure.props
+        r, w = aero_stations(p.root_cutout, p.tip_loss, key[0], per_segment)
+        cache[key] = (r, w, *structure.modes.evaluate(r))
+    return cache[key]
 
 
 def with_lift_deficiency(
@@ -96,6 +127,9 @@ def with_lift_deficiency(
     deficiency: FiniteStateDeficiency = JONES,
     stations_per_segment: int = 4,
     inflow_forcing: str = "hub-reactions",
+    pitch_rate: float = 0.0,
+    mass: np.ndarray | None = None,
+    structural=None,
 ):
     """The model with the circulatory lift deficiency (module docstring).
 
@@ -111,6 +145,15 @@ def with_lift_deficiency(
     inflow_forcing : str, optional
         Forcing of the lag states' share of the inflow, ``"hub-reactions"`` (as the model) or
         ``"disk-moments"`` (that share only; the model's own forcing is not changed here).
+    pitch_rate : float, optional
+        Coefficient of the pitch rate theta_dot (root pitch and elastic twist) in the
+        downwash Q: cbar / 2 for the three-quarter-chord term of Theodorsen's theory, 0 (the
+        default) for the thesis's Q; the model must then carry the same term in its lift.
+    mass : numpy.ndarray, optional
+        The modal mass the model was built with (default the structure's M_LL; with the
+        apparent mass, M_LL plus the added mass).
+    structural : StructuralIntegrals, optional
+        The hub-load integrals the model was built with (default the structure's).
 
     Returns
     -------
@@ -144,9 +187,8 @@ def with_lift_deficiency(
         else p.with_servoflaps(model.flaps).servoflaps
     )
     edges = [x for f in flaps for x in f.span]
-    r, w = aero_stations(p.root_cutout, p.tip_loss, edges, stations_per_segment)
+    r, w, W, S, T = station_modes(st, edges, stations_per_segment)
     P = r.size
-    W, S, T = st.modes.evaluate(r)
     rk = r[None, :] ** np.arange(3)[:, None]  # (3, P)
     ones = np.ones(P)
 
@@ -167,6 +209,13 @@ def with_lift_deficiency(
     Q_a += blocks({(0, 1): -0.5 * mu * S, (1, 0): -mu * S}, S.shape)  # -mu w' cos psi
     Q_a += blocks({(1, 2): -W, (2, 1): W}, W.shape)  # -w_dot: rotating-frame part
     Q_ad = blocks({(0, 0): -W, (1, 1): -W, (2, 2): -W}, W.shape)
+    # + pitch_rate theta_dot (elastic twist and root pitch), rotating-frame derivative
+    kr = float(pitch_rate)
+    Q_a += kr * blocks({(1, 2): T, (2, 1): -T}, T.shape)
+    Q_ad += kr * blocks({(0, 0): T, (1, 1): T, (2, 2): T}, T.shape)
+    one = ones[:, None]
+    Q_theta_rate = kr * blocks({(1, 2): one, (2, 1): -one}, (P, 1))
+    Q_theta_dot = kr * blocks({(0, 0): one, (1, 1): one, (2, 2): one}, (P, 1))
     Q_lam = blocks({(0, 0): -ones[:, None], (1, 1): -r[:, None], (2, 2): -r[:, None]}, (P, 1))
     eta_parts = []
     for f in flaps:
@@ -205,7 +254,8 @@ def with_lift_deficiency(
     i_th = slice(n0 - 6, n0 - 3)
     # Q at the stations as a map of the model's states and inputs
     Qx = np.zeros((3 * P, n0))
-    Qx[:, ia], Qx[:, iad], Qx[:, i_th] = Q_a, Q_ad, Q_theta
+    Qx[:, ia], Qx[:, iad], Qx[:, i_th] = Q_a, Q_ad, Q_theta + Q_theta_rate
+    Qx[:, n0 - 3 : n0] = Q_theta_dot
     if dyn:
         Qx[:, il] = Q_lam
     Qu = np.zeros((3 * P, B.shape[1]))
@@ -229,8 +279,8 @@ def with_lift_deficiency(
     # the inflow rows are M_lambda^-1 (forcing) (Eq. 2.57), the a_dot rows
     # Delta_a_ddot^-1 (forces) (Eq. 2.81), the hub loads add Phi_a_ddot a_ddot (Eq. 2.86)
     Minv_aero = np.linalg.inv(pitt_peters_matrices(model.inflow)[0])
-    Dinv = _blockdiag3(np.linalg.inv(st.modes.M_LL))
-    Pdd = mbc.phi_matrices(st.structural, e)["Phi_a_ddot"]
+    Dinv = _blockdiag3(np.linalg.inv(st.modes.M_LL if mass is None else mass))
+    Pdd = mbc.phi_matrices(st.structural if structural is None else structural, e)["Phi_a_ddot"]
 
     # model states: -A_sum S [u_T Q]
     fx = -A_sum * Wphi @ Pq

@@ -27,6 +27,7 @@ from hhc.analysis.lti_error import lti_tmatrix
 from hhc.errors import RotorInputError
 from hhc.models import FlightCondition, build_model, load_rotor, rotor_structure
 from hhc.models.inflow_forcing import with_disk_moment_forcing
+from hhc.models.integrals import span_quadrature
 from hhc.models.ltp import floquet_multipliers
 from hhc.models.periodic import periodic_rotor, periodic_tmatrix
 from hhc.models.properties import (
@@ -40,16 +41,19 @@ from hhc.models.unsteady import DEFICIENCIES, JONES, FiniteStateDeficiency
 from hhc.models.unsteady_rotor import with_lift_deficiency
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from reference.hover_theodorsen import hover_theodorsen_response  # noqa: E402
 from reference.momentum_inflow import blade_element_loads, local_momentum_gains  # noqa: E402
 from reference.periodic_checks import mbc_truncated_response  # noqa: E402
 
 ROTORS = ["ch47-model", "h34"]
-#: every option set of the LTI model (the deficiency-off one is refused: no apparent mass yet)
+#: every option set of the LTI model
 OPTION_SETS = [
     Aerodynamics(model=m, deficiency=d, inflow_forcing=f)
     for m in AERO_MODELS
     for d in (DEFICIENCIES if m == "unsteady" else ["jones"])
     for f in INFLOW_FORCINGS
+] + [
+    Aerodynamics(model="unsteady", lift_deficiency=False, inflow_forcing=f) for f in INFLOW_FORCINGS
 ]
 OPTION_IDS = [a.label().replace(" ", "") for a in OPTION_SETS]
 
@@ -73,9 +77,9 @@ def test_default_options_are_the_thesis_model(structure):
     assert "aerodynamics" not in a.summary()
 
 
-def test_built_options_equal_the_post_hoc_transforms(structure):
-    """build_model's options are the prototypes' transforms of the quasi-steady model
-    (with_disk_moment_forcing, with_lift_deficiency) to round-off."""
+def test_built_disk_forcing_equals_the_post_hoc_transform(structure):
+    """build_model's disk forcing is with_disk_moment_forcing of the quasi-steady model (the
+    prototype, checked against blade-element sums in tests/test_inflow_forcing.py)."""
     fl = FlightCondition(0.3)
     qs = build_model(structure, fl)
     disk = build_model(structure.with_aerodynamics(inflow_forcing="disk-moments"), fl)
@@ -83,20 +87,98 @@ def test_built_options_equal_the_post_hoc_transforms(structure):
     for m in "AB":
         np.testing.assert_allclose(getattr(disk, m), getattr(ref, m), atol=1e-13, rtol=0)
     us = build_model(structure.with_aerodynamics(model="unsteady"), fl)
-    ref = with_lift_deficiency(qs)
-    assert us.state_names == ref.state_names
-    for m in "ABCD":
-        np.testing.assert_allclose(getattr(us, m), getattr(ref, m), atol=1e-13, rtol=0)
     assert us.aerodynamics.unsteady and us.structure.aerodynamics.unsteady
     assert us.summary()["aerodynamics"]["model"] == "unsteady"
+    assert us.A.shape[0] > qs.A.shape[0]  # the lag states
+
+
+def _theodorsen_kwargs(st):
+    p, f = st.props, st.props.servoflaps[0]
+    segs = [(p.root_cutout, f.span[0]), (f.span[0], min(f.span[1], p.tip_loss))]
+    if f.span[1] < p.tip_loss:
+        segs.append((f.span[1], p.tip_loss))
+    rr, ww = zip(*[span_quadrature(st.modes.stations, a, b) for a, b in segs], strict=True)
+    r, w = np.concatenate(rr), np.concatenate(ww)
+    W, _, T = st.modes.evaluate(r)
+    return dict(
+        r=r,
+        weights=w,
+        W=W,
+        T=T,
+        in_flap=(r > f.span[0]) & (r < f.span[1]),
+        nbar=f.lift,
+        pbar=f.moment,
+        lock=st.lock,
+        sigma_a=st.sigma_a,
+        chord=p.chord,
+        lift_slope=p.lift_slope,
+        M_LL=st.modes.M_LL,
+        K_LL=st.modes.K_LL,
+        M_L0=st.modes.M_L0,
+        m_a=st.structural.m_a,
+        m_theta_r=st.structural.m_theta_r,
+    )
+
+
+def test_hover_collective_against_theodorsen(structure):
+    """Hover collective, inflow off, against tests/reference/hover_theodorsen.py: Theodorsen's
+    blade loads (apparent mass at mid-chord, the pi rho b^2 U alpha' lift, the three-quarter-
+    chord pitch rate in the circulatory downwash) solved in the frequency domain.
+
+    lift_deficiency = false (C = 1): equal to 1e-11 (measured 1.4e-13: same integrals, other
+    route); with Jones' deficiency: to the station quadrature of the lag states, 3e-4
+    (measured 1.2e-4).  The quasi-steady model is the reference with those terms off (1e-12).
+    And the terms matter at 3/rev: 10-53 % on the thrust per collective input."""
+    kw = _theodorsen_kwargs(structure)
+    fl = FlightCondition(0.0)
+    qs = build_model(structure, fl, inflow="off")
+    am = build_model(
+        structure.with_aerodynamics(model="unsteady", lift_deficiency=False), fl, inflow="off"
+    )
+    us = build_model(structure.with_aerodynamics(model="unsteady"), fl, inflow="off")
+    for w in (0.0, 1.0, 3.0, 4.0):
+        for model, kind, C, tol in (
+            (qs, False, np.ones_like, 1e-12),
+            (am, True, np.ones_like, 1e-11),
+            (us, True, JONES, 3e-4),
+        ):
+            G = model.frequency_response([w], per_degree=False)[0]
+            ref = hover_theodorsen_response(w, C, apparent_mass=kind, **kw)
+            assert G[0, 0] == pytest.approx(ref[0], rel=tol, abs=1e-15), (w, kind)
+            assert G[0, 3] == pytest.approx(ref[1], rel=tol, abs=1e-15), (w, kind)
+    ref_qs = hover_theodorsen_response(3.0, np.ones_like, apparent_mass=False, **kw)
+    ref_am = hover_theodorsen_response(3.0, np.ones_like, **kw)
+    assert abs(ref_am[0] / ref_qs[0] - 1) > 0.05 and abs(ref_am[1] / ref_qs[1] - 1) > 0.05
+
+
+@pytest.mark.parametrize("lift_deficiency", [True, False])
+def test_unsteady_model_tends_to_quasi_steady_at_first_order(structure, lift_deficiency):
+    """The whole unsteady model (apparent mass, pitch-rate lift, deficiency) in hover: the
+    collective at frequency omega sees k = omega c / 2r on every blade, and its difference from
+    the quasi-steady model is first order in k: err / omega constant to 2 % from omega = 1e-2
+    to 1e-4 per rev (the next term is O(omega^2)), exactly zero at omega = 0 (1e-12)."""
+    fl = FlightCondition(0.0)
+    qs = build_model(structure, fl)
+    us = build_model(
+        structure.with_aerodynamics(model="unsteady", lift_deficiency=lift_deficiency), fl
+    )
+    ws = np.array([1e-2, 1e-3, 1e-4])
+    G0, G1 = qs.frequency_response(ws), us.frequency_response(ws)
+    for j in (0, 3):  # theta_0, eta_0 -> C_T
+        err = np.abs(G1[:, 0, j] / G0[:, 0, j] - 1)
+        np.testing.assert_allclose(err / ws, err[-1] / ws[-1], rtol=0.02)
+    Z0, Z1 = qs.frequency_response([0.0])[0], us.frequency_response([0.0])[0]
+    for j in (0, 3):
+        assert Z1[0, j] == pytest.approx(Z0[0, j], rel=1e-12)
 
 
 # -- the k -> 0 limit --------------------------------------------------------------------------
 @pytest.mark.parametrize("mu", [0.0, 0.2, 0.4])
 def test_k_to_zero_is_the_quasi_steady_model(structure, mu):
-    """The reduced frequency of a lag state is k / b_i: scaling Jones' poles by s is the model
-    at k / s.  As s grows the unsteady model tends to the quasi-steady one in every channel
-    (thrust, pitch and roll moment per root pitch and servoflap, 0-4/rev) at first order,
+    """The lift deficiency's k -> 0 limit: the reduced frequency of a lag state is k / b_i, so
+    scaling Jones' poles by s is the model at k / s.  As s grows the deficiency model tends
+    to the quasi-steady one in every channel (thrust, pitch and roll moment per root pitch
+    and servoflap, 0-4/rev) at first order,
     err(s) ~ c / s: err x s constant to 2 % from s = 1e3 to 1e5 (measured 0.3 %; the next
     term is O(1/s^2)), and err(1e5) < 1e-4 (measured 1e-6 to 1e-5)."""
     fl = FlightCondition(mu)
@@ -270,8 +352,6 @@ def test_periodic_rotor_refuses_unsteady_aerodynamics(structure):
 
 # -- options, files, errors ------------------------------------------------------------------
 def test_refused_combinations(structure):
-    with pytest.raises(RotorInputError, match="lift_deficiency = false"):
-        build_model(structure.with_aerodynamics(model="unsteady", lift_deficiency=False))
     with pytest.raises(RotorInputError, match="inflow 'dynamic' or 'off'"):
         build_model(structure.with_aerodynamics(model="unsteady"), inflow="quasi-static")
     # the quasi-static inflow takes the disk forcing (it closes the same C_aero algebraically)
