@@ -53,7 +53,7 @@ from .properties import (
     load_rotor,
     nondimensional,
 )
-from .unsteady import DEFICIENCIES
+from .unsteady import DEFICIENCIES, theodorsen_functions
 from .unsteady_rotor import with_lift_deficiency
 
 __all__ = [
@@ -408,12 +408,18 @@ class RotorModel:
         n_eta = B.shape[1] - 3
         zeros_b = np.zeros((nr, n_eta))
         zeros_d = np.zeros((C.shape[0], n_eta))
+        # the unsteady flap's rate and acceleration terms (parts; zero for the thesis's model)
+        p = self.parts
+        B1e = p["B1_eta"][r] if "B1_eta" in p else zeros_b
+        B2e = p["B2_eta"][r] if "B2_eta" in p else zeros_b
+        D1e = p.get("D1_eta", zeros_d)
+        D2e = p.get("D2_eta", zeros_d)
         B0 = np.hstack([A[r, a0], B[r, 3:]])
-        B1 = np.hstack([A[r, a0d], zeros_b])
-        B2 = np.hstack([B[r, :3], zeros_b])
+        B1 = np.hstack([A[r, a0d], B1e])
+        B2 = np.hstack([B[r, :3], B2e])
         D0 = np.hstack([C[:, a0], D[:, 3:]])
-        D1 = np.hstack([C[:, a0d], zeros_d])
-        D2 = np.hstack([D[:, :3], zeros_d])
+        D1 = np.hstack([C[:, a0d], D1e])
+        D2 = np.hstack([D[:, :3], D2e])
         return A[r, r], (B0, B1, B2), C[:, r], (D0, D1, D2)
 
     def frequency_response(
@@ -556,7 +562,20 @@ class RotorModel:
     # -- python-control objects ---------------------------------------------------------------
     def state_space(self):
         """The thesis-form ``control.StateSpace`` (inputs: root-pitch acceleration, rad/rev^2,
-        and servoflap angles, rad; time in rotor revolutions x 2 pi, i.e. psi)."""
+        and servoflap angles, rad; time in rotor revolutions x 2 pi, i.e. psi).
+
+        Raises
+        ------
+        ModelError
+            For the unsteady model, whose flap rate and acceleration terms the thesis form
+            (flap angle inputs) cannot hold: use :meth:`angle_form` or a plant.
+        """
+        if "B1_eta" in self.parts:
+            raise ModelError(
+                "the unsteady model's servoflap rate and acceleration terms are not in the "
+                "thesis form (A, B, C, D); use angle_form(), frequency_response() or a plant "
+                "(make_plant), whose actuators supply the flap rate"
+            )
         import control
 
         return control.ss(
@@ -726,6 +745,16 @@ def build_model(
     A[i0, i0d] = np.eye(3)
     B[iad, :3], B[iad, 3:] = b_th, b_eta
     B[i0d, :3] = np.eye(3)
+    # the unsteady flap: its rate and acceleration are inputs of the angle form (B1, B2)
+    fl = None
+    if nc is not None:
+        same = tuple(f.span for f in props.servoflaps) == tuple(flap_spans)
+        flap_props = props.servoflaps if same else props.with_servoflaps(flap_spans).servoflaps
+        fl = _flap_unsteady(st, flap_props, mu, e, aero.inflow_forcing == "disk-moments")
+        cols = slice(3, 3 + n_eta)
+        B[iad, cols] += Dinv @ fl["F0"]
+        B1e, B2e = np.zeros((nx, n_eta)), np.zeros((nx, n_eta))
+        B1e[iad], B2e[iad] = Dinv @ fl["F1"], Dinv @ fl["F2"]
     # Eqs. 2.84-2.85 aerodynamic loads driving the inflow; Eqs. 2.86-2.87 total loads
     C_aero = np.zeros((3, nx))
     C_aero[:, ia], C_aero[:, iad] = G["Gamma_a"], G["Gamma_a_dot"]
@@ -755,6 +784,11 @@ def build_model(
     C[:, i0d] = Ph["Phi_theta_r_dot"] + Pdd @ a25
     C += rate_out
     D = np.hstack([Ph["Phi_theta_r_ddot"] + Pdd @ b_th, G_eta + Pdd @ b_eta])
+    if fl is not None:
+        D[:, cols] += fl["H0"] + Pdd @ Dinv @ fl["F0"]
+        D1e = fl["H1"] + Pdd @ B1e[iad]
+        D2e = fl["H2"] + Pdd @ B2e[iad]
+        D_aero[:, cols] += fl["A0"]
 
     # Eqs. 2.57, 2.83, 2.88: close the inflow loop
     M_in, L_in = pitt_peters_matrices(state)
@@ -764,6 +798,8 @@ def build_model(
         A[il, il] = -Minv @ np.linalg.inv(L_in)
         A[il, :] += Minv @ C_aero
         B[il, :] += Minv @ D_aero
+        if fl is not None:
+            B1e[il] += Minv @ fl["A1"]
     elif inflow == "quasi-static":
         # lambda = L (C_aero x + D_aero u) solved algebraically, substituted everywhere
         Gl = C_aero[:, il]
@@ -786,6 +822,14 @@ def build_model(
     D, D_alpha = D[:, :-3], D[:, -3:]
     if not (np.all(np.isfinite(A)) and np.all(np.isfinite(C))):
         raise ModelError("state-space matrices contain non-finite entries")
+    extra = {}
+    if fl is not None:
+        extra = {
+            "B1_eta": B1e[keep],
+            "B2_eta": B2e[keep],
+            "D1_eta": np.vstack([D1e, D1e[0:1] / props.solidity]),
+            "D2_eta": np.vstack([D2e, D2e[0:1] / props.solidity]),
+        }
     names = _state_names(nm, inflow == "dynamic")
     model = RotorModel(
         structure=st,
@@ -800,7 +844,13 @@ def build_model(
         state_names=names,
         input_names=_input_names(len(flap_spans)),
         aerodynamics=aero,
-        parts={"C_aero": C_aero[:, keep], "D_aero": D_aero, "B_alpha": B_alpha, "D_alpha": D_alpha},
+        parts={
+            "C_aero": C_aero[:, keep],
+            "D_aero": D_aero,
+            "B_alpha": B_alpha,
+            "D_alpha": D_alpha,
+            **extra,
+        },
     )
     if nc is not None and aero.lift_deficiency:
         model = with_lift_deficiency(
@@ -808,6 +858,7 @@ def build_model(
             deficiency=DEFICIENCIES[aero.deficiency],
             inflow_forcing=aero.inflow_forcing,
             pitch_rate=nc.pitch_rate,
+            flap_rate=fl["q_rate"] if fl is not None else None,
             mass=M_LL,
             structural=si,
         )
@@ -887,6 +938,101 @@ def _noncirculatory(st: RotorStructure) -> NoncirculatoryTerms:
         J_nc=st.sigma_a * k_nc * rk @ TT,
         pitch_rate=k_c,
     )
+
+
+def _rate_hub(J: np.ndarray, mu: float, e: float) -> tuple[np.ndarray, np.ndarray]:
+    """App. A.5's rate pattern of J (gamma_matrices' rate_stiff, rate_damp), written out:
+    the hub loads (3, 3 width) of sigma a u_T (J x_dot) per MBC amplitude and per rate."""
+    J0, J1 = np.atleast_2d(J[0]), np.atleast_2d(J[1])
+    width = J0.shape[-1]
+    stiff, damp = np.zeros((3, 3 * width)), np.zeros((3, 3 * width))
+    for out, pattern in (
+        (stiff, ((0, 1, -0.25 * mu, 0.0), (1, 2, 0.0, -e / 4), (2, 1, 0.0, -e / 4))),
+        (
+            damp,
+            (
+                (0, 0, 0.0, 0.5),
+                (0, 2, 0.25 * mu, 0.0),
+                (1, 1, 0.0, -e / 4),
+                (2, 0, e / 4 * mu, 0.0),
+                (2, 2, 0.0, e / 4),
+            ),
+        ),
+    ):
+        for row, blk, c0, c1 in pattern:
+            out[row, blk * width : (blk + 1) * width] += (c0 * J0 + c1 * J1)[0]
+    return stiff, damp
+
+
+def _rate_hub_disk(J: np.ndarray, mu: float, e: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_rate_hub` of the disk moments: int r^(k+1) (J[k + 1]) with arm 1, the C_T row
+    the hub's (the rate pattern uses k = 0, 1 only)."""
+    hub = _rate_hub(J, mu, e)
+    shifted = np.stack([np.asarray(J[1]), np.asarray(J[2]), np.zeros_like(np.asarray(J[0]))])
+    disk = _rate_hub(shifted, mu, 1.0)
+    for d, h in zip(disk, hub, strict=True):
+        d[0] = h[0]
+    return disk
+
+
+def _flap_unsteady(st: RotorStructure, flaps, mu: float, e: float, disk: bool) -> dict:
+    """The servoflaps' unsteady terms (Theodorsen, hinge at c = 1 - 2E, pitch axis at the
+    quarter chord) in the thesis's normalization: per (gamma/2) the lift
+
+        u_T eta_dot [(pi cbar / 2a)(-T4 / pi) + C (cbar / 4 pi) T11] - (pi cbar / 2a)
+        (cbar T1 / 2 pi) eta_ddot
+
+    and the quarter-chord moment -(K1 / 4a) cbar^2 u_T eta_dot + (K2 / 8a) cbar^3 eta_ddot,
+    K1 = T1 - T8 - (c + 1/2) T4 + T11/2, K2 = T7 + (c + 1/2) T1, over each flap's span.
+
+    Returns
+    -------
+    dict
+        ``F0, F1, F2`` (3 n_m, 3 n_flaps): MBC modal forces per flap angle, rate and
+        acceleration; ``H0, H1, H2`` (3, 3 n_flaps): their hub loads; ``A0, A1``: the
+        circulatory share forcing the inflow (hub reactions or disk moments); ``q_rate``:
+        per flap the coefficient cbar T11 / (4 pi) of the flap rate in the downwash Q.
+    """
+    p = st.props
+    cb, a_l = p.chord, p.lift_slope
+    knc = math.pi * cb / (2.0 * a_l)
+    g2 = 0.5 * st.lock
+    out: dict[str, list] = {k: [] for k in ("F0", "F1", "F2", "H0", "H1", "H2", "A0", "A1")}
+    q_rate = []
+    for f in flaps:
+        t = theodorsen_functions(1.0 - 2.0 * f.chord_fraction, -0.5)
+        ch = t.c
+        cw1_c = cb * t.T11 / (4.0 * math.pi)
+        cw1_nc = -knc * t.T4 / math.pi
+        ct1 = -(t.T1 - t.T8 - (ch + 0.5) * t.T4 + 0.5 * t.T11) / (4.0 * a_l) * cb**2
+        cw2 = -knc * cb * t.T1 / (2.0 * math.pi)
+        ct2 = (t.T7 + (ch + 0.5) * t.T1) / (8.0 * a_l) * cb**3
+        r, w = span_quadrature(st.modes.stations, f.span[0], min(f.span[1], p.tip_loss))
+        W, _, T = st.modes.evaluate(r)
+        rk = r[None, :] ** np.arange(3)[:, None] * w[None, :]  # (3, P)
+        X1 = g2 * rk @ ((cw1_c + cw1_nc) * W + ct1 * T)  # (3, n_m): u_T eta_dot
+        X2 = g2 * w @ (cw2 * W + ct2 * T)  # (n_m,): eta_ddot
+        stiff, damp = mbc.rate_pattern(X1, mu)
+        dd, d, a = mbc.psi_matrices(-X2)  # the force X2 eta_ddot as a -M_L0-like coupling
+        out["F0"].append(stiff - a)
+        out["F1"].append(damp - d)
+        out["F2"].append(-dd)
+        span = rk.sum(axis=1)  # int r^k over the flap
+        hc = _rate_hub(st.sigma_a * cw1_c * span[:, None], mu, e)
+        hn = _rate_hub(st.sigma_a * cw1_nc * span[:, None], mu, e)
+        acc = mbc.phi_matrices(
+            StructuralIntegrals(np.array([0.5 * st.sigma_a * cw2 * span[0]]), 0.0), e
+        )
+        out["H0"].append(hc[0] + hn[0] + acc["Phi_a"])
+        out["H1"].append(hc[1] + hn[1] + acc["Phi_a_dot"])
+        out["H2"].append(acc["Phi_a_ddot"])
+        fc = _rate_hub_disk(st.sigma_a * cw1_c * span[:, None], mu, e) if disk else hc
+        out["A0"].append(fc[0])
+        out["A1"].append(fc[1])
+        q_rate.append(cw1_c)
+    res = {k: np.hstack(v) for k, v in out.items()}
+    res["q_rate"] = q_rate
+    return res
 
 
 def _rate_hub_loads(

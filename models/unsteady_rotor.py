@@ -128,6 +128,7 @@ def with_lift_deficiency(
     stations_per_segment: int = 4,
     inflow_forcing: str = "hub-reactions",
     pitch_rate: float = 0.0,
+    flap_rate=None,
     mass: np.ndarray | None = None,
     structural=None,
 ):
@@ -149,6 +150,10 @@ def with_lift_deficiency(
         Coefficient of the pitch rate theta_dot (root pitch and elastic twist) in the
         downwash Q: cbar / 2 for the three-quarter-chord term of Theodorsen's theory, 0 (the
         default) for the thesis's Q; the model must then carry the same term in its lift.
+    flap_rate : sequence of float, optional
+        Per servoflap, the coefficient of its rate in Q (cbar T11 / 4 pi of Theodorsen's
+        theory; default none): the flap rate is an input of the angle form, carried in
+        ``parts["B1_eta"]`` and ``parts["D1_eta"]``.
     mass : numpy.ndarray, optional
         The modal mass the model was built with (default the structure's M_LL; with the
         apparent mass, M_LL plus the added mass).
@@ -222,6 +227,14 @@ def with_lift_deficiency(
         inside = ((r > f.span[0]) & (r < min(f.span[1], p.tip_loss))).astype(float)
         eta_parts.append(u_t_times([f.lift * inside * rk[k] for k in range(3)]))
     Q_eta = np.hstack(eta_parts)  # (3P, 3 n_flaps)
+    # + flap_rate eta_dot inside each flap: rotating-frame derivative (angle and rate parts)
+    n_eta = Q_eta.shape[1]
+    Q_eta_dot = np.zeros((3 * P, n_eta))
+    for k, (f, q) in enumerate(zip(flaps, flap_rate or [0.0] * len(flaps), strict=True)):
+        inside = ((r > f.span[0]) & (r < min(f.span[1], p.tip_loss))).astype(float)[:, None]
+        cols = slice(3 * k, 3 * k + 3)
+        Q_eta[:, cols] += q * blocks({(1, 2): inside, (2, 1): -inside}, (P, 1))
+        Q_eta_dot[:, cols] = q * blocks({(0, 0): inside, (1, 1): inside, (2, 2): inside}, (P, 1))
     # u_T v of station values v (MBC); the lag states' pole uses the mean speed r (u_T
     # changes sign in the reverse-flow region r < mu sin psi, where a finite-state wake
     # model with the signed speed would grow), and the rotating-frame derivative
@@ -261,6 +274,7 @@ def with_lift_deficiency(
     Qu = np.zeros((3 * P, B.shape[1]))
     Qu[:, 3:] = Q_eta
     Pq, Pu = Upat @ Qx, Upat @ Qu  # u_T Q
+    Pud = Upat @ Q_eta_dot  # u_T Q per flap rate (the angle form's B1 columns)
 
     A_sum = 1.0 - deficiency.A0  # sum of the residues
     nx = deficiency.n_states * 3 * P
@@ -289,9 +303,19 @@ def with_lift_deficiency(
     fu = -A_sum * Wphi @ Pu
     B2[old[iad]] += Dinv @ fu
     D2[:3] += -A_sum * H_hub @ Pu + Pdd @ Dinv @ fu
+    # the flap rate's share (angle form B1, D1; zero without flap_rate)
+    B1e = np.zeros((N, n_eta))
+    D1e = np.zeros((C.shape[0], n_eta))
+    if "B1_eta" in model.parts:
+        B1e[old] = model.parts["B1_eta"]
+        D1e = model.parts["D1_eta"].copy()
+    fud = -A_sum * Wphi @ Pud
+    B1e[old[iad]] += Dinv @ fud
+    D1e[:3] += -A_sum * H_hub @ Pud + Pdd @ Dinv @ fud
     if dyn:
         A2[np.ix_(old[il], old)] += Minv_aero @ (-A_sum * H_force @ Pq)
         B2[old[il]] += Minv_aero @ (-A_sum * H_force @ Pu)
+        B1e[old[il]] += Minv_aero @ (-A_sum * H_force @ Pud)
     # lag states
     names = list(model.state_names[:pos])
     for i, (Ai, bi) in enumerate(zip(deficiency.A, deficiency.b, strict=True)):
@@ -301,6 +325,7 @@ def with_lift_deficiency(
         A2[np.ix_(cols, old)] += beta * Rpole @ Qx
         A2[np.ix_(cols, cols)] += -beta * Rpole + Rot
         B2[cols] += beta * Rpole @ Qu
+        B1e[cols] += beta * Rpole @ Q_eta_dot
         fx_i = Ai * Wphi @ Upat
         A2[np.ix_(old[iad], cols)] += Dinv @ fx_i
         C2[:3, cols] += Ai * H_hub @ Upat + Pdd @ Dinv @ fx_i
@@ -310,11 +335,16 @@ def with_lift_deficiency(
     names += list(model.state_names[pos:])
     C2[3] = C2[0] / p.solidity
     D2[3] = D2[0] / p.solidity
+    D1e[3] = D1e[0] / p.solidity
     parts = dict(model.parts)
-    for key in ("B_alpha",):
+    for key in ("B_alpha", "B2_eta"):
         if key in parts:
             padded = np.zeros((N, parts[key].shape[1]))
             padded[old] = parts[key]
             parts[key] = padded
+    if "B1_eta" in parts or np.any(B1e) or np.any(D1e):
+        parts["B1_eta"], parts["D1_eta"] = B1e, D1e
+        parts.setdefault("B2_eta", np.zeros((N, n_eta)))
+        parts.setdefault("D2_eta", np.zeros((C.shape[0], n_eta)))
     parts.pop("C_aero", None)
     return dataclasses.replace(model, A=A2, B=B2, C=C2, D=D2, state_names=tuple(names), parts=parts)

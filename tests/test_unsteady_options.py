@@ -37,7 +37,7 @@ from hhc.models.properties import (
     Aerodynamics,
     rotor_file_text,
 )
-from hhc.models.unsteady import DEFICIENCIES, JONES, FiniteStateDeficiency
+from hhc.models.unsteady import DEFICIENCIES, JONES, FiniteStateDeficiency, theodorsen_functions
 from hhc.models.unsteady_rotor import with_lift_deficiency
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -120,6 +120,11 @@ def _theodorsen_kwargs(st):
     )
 
 
+def _flap_t(st):
+    t = theodorsen_functions(1 - 2 * st.props.servoflaps[0].chord_fraction, -0.5)
+    return {"c": t.c, "T1": t.T1, "T4": t.T4, "T7": t.T7, "T8": t.T8, "T11": t.T11}
+
+
 def test_hover_collective_against_theodorsen(structure):
     """Hover collective, inflow off, against tests/reference/hover_theodorsen.py: Theodorsen's
     blade loads (apparent mass at mid-chord, the pi rho b^2 U alpha' lift, the three-quarter-
@@ -143,11 +148,13 @@ def test_hover_collective_against_theodorsen(structure):
             (us, True, JONES, 3e-4),
         ):
             G = model.frequency_response([w], per_degree=False)[0]
-            ref = hover_theodorsen_response(w, C, apparent_mass=kind, **kw)
+            ref = hover_theodorsen_response(
+                w, C, apparent_mass=kind, flap_t=_flap_t(structure), **kw
+            )
             assert G[0, 0] == pytest.approx(ref[0], rel=tol, abs=1e-15), (w, kind)
             assert G[0, 3] == pytest.approx(ref[1], rel=tol, abs=1e-15), (w, kind)
     ref_qs = hover_theodorsen_response(3.0, np.ones_like, apparent_mass=False, **kw)
-    ref_am = hover_theodorsen_response(3.0, np.ones_like, **kw)
+    ref_am = hover_theodorsen_response(3.0, np.ones_like, flap_t=_flap_t(structure), **kw)
     assert abs(ref_am[0] / ref_qs[0] - 1) > 0.05 and abs(ref_am[1] / ref_qs[1] - 1) > 0.05
 
 
@@ -404,3 +411,19 @@ def test_options_are_declared_once():
     assert [o.key for o in AERODYNAMICS_OPTIONS] == list(default.as_dict())
     for o in AERODYNAMICS_OPTIONS:
         assert getattr(default, o.key) == o.default
+
+
+def test_flap_rate_terms_need_the_angle_form(structure):
+    """The unsteady flap's rate and acceleration terms live in the angle form (B1, B2 flap
+    columns): the thesis form (flap angle inputs) refuses with a clear error, and a plant built
+    on the model (its actuators supply the flap rate) has the model's frequency response."""
+    from hhc.core.plant import make_plant
+    from hhc.errors import ModelError
+
+    model = build_model(structure.with_aerodynamics(model="unsteady"), FlightCondition(0.2))
+    with pytest.raises(ModelError, match="angle_form"):
+        model.state_space()
+    _, (_, B1, B2), _, _ = model.angle_form()
+    assert np.abs(B1[:, 3:]).max() > 0 and np.abs(B2[:, 3:]).max() > 0
+    plant = make_plant(model, actuators="servoflap")
+    assert plant.is_stable()

@@ -13,7 +13,15 @@ airfoil loads for a section pitching about its quarter chord (a = -1/2), written
 (the moment's first term is the thesis's quarter-chord pitch damping, Eq. 2.50, which is
 Theodorsen's pi rho U b^3 alpha' with a = 2 pi; w the flap deflection, positive up, alpha the
 pitch, root plus elastic; inflow off; the flap's steady quarter-chord moment pbar cbar r^2 eta
-as the thesis).  The modal equations (Eq. 2.20)
+as the thesis).  Inside the flap span Theodorsen's flap terms (hinge at c, T-functions of
+NACA Report 496 passed in) add
+
+    Q += (cbar / 4 pi) T11 eta'
+    l += (pi cbar / 2a) (-(r / pi) T4 eta' - (cbar / 2 pi) T1 eta'')
+    m += -(cbar^2 / 4a) (T1 - T8 - (c + 1/2) T4 + T11/2) r eta'
+         + (cbar^3 / 8a) (T7 + (c + 1/2) T1) eta''
+
+The modal equations (Eq. 2.20)
 
     (s^2 M_LL + K_LL) a + s^2 M_L0 theta_0 = gamma/2 int (phi^w_m l + phi^theta_m m) dr
 
@@ -33,7 +41,7 @@ __all__ = ["hover_theodorsen_response"]
 
 def hover_theodorsen_response(
     w: float, deficiency, *, r, weights, W, T, in_flap, nbar, pbar, lock, sigma_a, chord,
-    lift_slope, M_LL, K_LL, M_L0, m_a, m_theta_r, apparent_mass=True,
+    lift_slope, M_LL, K_LL, M_L0, m_a, m_theta_r, apparent_mass=True, flap_t=None,
 ):  # fmt: skip
     """C_T per radian of collective root pitch theta_0 and of collective flap eta_0.
 
@@ -56,6 +64,9 @@ def hover_theodorsen_response(
     apparent_mass : bool
         Include the non-circulatory terms and the three-quarter-chord pitch rate (False: the
         thesis's quasi-steady section with C(k) on its lift).
+    flap_t : dict, optional
+        Theodorsen's ``T1, T4, T7, T8, T11`` and the hinge ``c`` of the flap: include the flap's
+        rate and acceleration terms (with ``apparent_mass``).
 
     Returns
     -------
@@ -74,13 +85,25 @@ def hover_theodorsen_response(
     eta = np.zeros((r.size, n + 2))
     eta[:, -1] = 1.0
     Q = r[:, None] * alpha - s * wdef + rate * s * alpha + (r * nbar * in_flap)[:, None] * eta
+    fq = fl = fm = 0.0
+    if flap_t is not None and apparent_mass:
+        t, ch = flap_t, flap_t["c"]
+        fq = cb / (4 * math.pi) * t["T11"] * s
+        fl = knc * (-(r / math.pi) * t["T4"] * s - cb / (2 * math.pi) * t["T1"] * s**2)
+        k1 = t["T1"] - t["T8"] - (ch + 0.5) * t["T4"] + 0.5 * t["T11"]
+        k2 = t["T7"] + (ch + 0.5) * t["T1"]
+        fm = -(cb**2) / (4 * lift_slope) * k1 * r * s + cb**3 / (8 * lift_slope) * k2 * s**2
+    flap = in_flap.astype(float)
+    Q = Q + (fq * flap)[:, None] * eta
     lift = Ck[:, None] * r[:, None] * Q + knc * (
         -(s**2) * wdef + s * r[:, None] * alpha + cb / 4 * s**2 * alpha
     )
+    lift = lift + (fl * flap)[:, None] * eta
     moment = (
         -(cb**2) / 8 * s * r[:, None] * alpha
         + (pbar * cb * r**2 * in_flap)[:, None] * eta
         + knc * (cb / 4 * s**2 * wdef - 3 * cb**2 / 32 * s**2 * alpha)
+        + (fm * flap)[:, None] * eta
     )
     g2 = 0.5 * lock
     F = g2 * ((W * weights[:, None]).T @ lift + (T * weights[:, None]).T @ moment)  # (n, n+2)
