@@ -1,5 +1,6 @@
-"""Unsteady aerodynamics: the LTI model with the lift deficiency built in at most 3 x the
-quasi-steady model's time (issue 22), both timed in the same run.
+"""Unsteady aerodynamics: the LTI model with unsteady aerodynamics ([aerodynamics] model =
+"unsteady": apparent mass, rate terms and the lift deficiency's lag states) built in at most
+3 x the quasi-steady model's time (issue 22), both timed in the same run, interleaved.
 
 Run by `make bench` (benchmarks/run.py) or directly; never asserted in tests.
 """
@@ -10,7 +11,8 @@ from _timing import best_and_median, figure
 
 from hhc.models import FlightCondition, build_model, rotor_structure
 
-REPEAT = 20
+REPEAT = 5
+ROUNDS = 8
 
 
 def run() -> dict:
@@ -18,9 +20,15 @@ def run() -> dict:
     unsteady = structure.with_aerodynamics(model="unsteady")  # [aerodynamics] model
     disk = structure.with_aerodynamics(inflow_forcing="disk-moments")
     flight = FlightCondition(0.2)
-    qs, qs_med = best_and_median(lambda: build_model(structure, flight), REPEAT)
-    us, us_med = best_and_median(lambda: build_model(unsteady, flight), REPEAT)
-    dm, dm_med = best_and_median(lambda: build_model(disk, flight), REPEAT)
+    # interleaved, so that a load change on the shared machine hits all three alike
+    qs, us, dm = [], [], []
+    for _ in range(ROUNDS):
+        qs.append(best_and_median(lambda: build_model(structure, flight), REPEAT))
+        us.append(best_and_median(lambda: build_model(unsteady, flight), REPEAT))
+        dm.append(best_and_median(lambda: build_model(disk, flight), REPEAT))
+    (qs, qs_med), (us, us_med), (dm, dm_med) = (
+        (min(t[0] for t in x), sorted(t[1] for t in x)[len(x) // 2]) for x in (qs, us, dm)
+    )
     return {
         "quasi_steady_build_s": qs,
         "quasi_steady_build_median_s": qs_med,

@@ -993,31 +993,15 @@ def _flap_unsteady(st: RotorStructure, flaps, mu: float, e: float, disk: bool) -
         circulatory share forcing the inflow (hub reactions or disk moments); ``q_rate``:
         per flap the coefficient cbar T11 / (4 pi) of the flap rate in the downwash Q.
     """
-    p = st.props
-    cb, a_l = p.chord, p.lift_slope
-    knc = math.pi * cb / (2.0 * a_l)
-    g2 = 0.5 * st.lock
     out: dict[str, list] = {k: [] for k in ("F0", "F1", "F2", "H0", "H1", "H2", "A0", "A1")}
     q_rate = []
     for f in flaps:
-        t = theodorsen_functions(1.0 - 2.0 * f.chord_fraction, -0.5)
-        ch = t.c
-        cw1_c = cb * t.T11 / (4.0 * math.pi)
-        cw1_nc = -knc * t.T4 / math.pi
-        ct1 = -(t.T1 - t.T8 - (ch + 0.5) * t.T4 + 0.5 * t.T11) / (4.0 * a_l) * cb**2
-        cw2 = -knc * cb * t.T1 / (2.0 * math.pi)
-        ct2 = (t.T7 + (ch + 0.5) * t.T1) / (8.0 * a_l) * cb**3
-        r, w = span_quadrature(st.modes.stations, f.span[0], min(f.span[1], p.tip_loss))
-        W, _, T = st.modes.evaluate(r)
-        rk = r[None, :] ** np.arange(3)[:, None] * w[None, :]  # (3, P)
-        X1 = g2 * rk @ ((cw1_c + cw1_nc) * W + ct1 * T)  # (3, n_m): u_T eta_dot
-        X2 = g2 * w @ (cw2 * W + ct2 * T)  # (n_m,): eta_ddot
+        X1, X2, span, cw1_c, cw1_nc, cw2 = _flap_integrals_unsteady(st, f)
         stiff, damp = mbc.rate_pattern(X1, mu)
         dd, d, a = mbc.psi_matrices(-X2)  # the force X2 eta_ddot as a -M_L0-like coupling
         out["F0"].append(stiff - a)
         out["F1"].append(damp - d)
         out["F2"].append(-dd)
-        span = rk.sum(axis=1)  # int r^k over the flap
         hc = _rate_hub(st.sigma_a * cw1_c * span[:, None], mu, e)
         hn = _rate_hub(st.sigma_a * cw1_nc * span[:, None], mu, e)
         acc = mbc.phi_matrices(
@@ -1033,6 +1017,35 @@ def _flap_unsteady(st: RotorStructure, flaps, mu: float, e: float, disk: bool) -
     res = {k: np.hstack(v) for k, v in out.items()}
     res["q_rate"] = q_rate
     return res
+
+
+def _flap_integrals_unsteady(st: RotorStructure, f) -> tuple:
+    """The flight-independent part of :func:`_flap_unsteady` for one flap, computed once per
+    structure and flap (kept on the structure): X1 (3, n_m) and X2 (n_m,) of the modal forces
+    per u_T eta_dot and eta_ddot, int r^k over the span (3,), and the lift coefficients
+    (circulatory and non-circulatory flap-rate lift, flap-acceleration lift)."""
+    cache = st.__dict__.setdefault("_flap_unsteady", {})
+    key = (f.span, f.chord_fraction)
+    if key in cache:
+        return cache[key]
+    p = st.props
+    cb, a_l = p.chord, p.lift_slope
+    knc = math.pi * cb / (2.0 * a_l)
+    t = theodorsen_functions(1.0 - 2.0 * f.chord_fraction, -0.5)
+    ch = t.c
+    cw1_c = cb * t.T11 / (4.0 * math.pi)
+    cw1_nc = -knc * t.T4 / math.pi
+    ct1 = -(t.T1 - t.T8 - (ch + 0.5) * t.T4 + 0.5 * t.T11) / (4.0 * a_l) * cb**2
+    cw2 = -knc * cb * t.T1 / (2.0 * math.pi)
+    ct2 = (t.T7 + (ch + 0.5) * t.T1) / (8.0 * a_l) * cb**3
+    r, w = span_quadrature(st.modes.stations, f.span[0], min(f.span[1], p.tip_loss))
+    W, _, T = st.modes.evaluate(r)
+    rk = r[None, :] ** np.arange(3)[:, None] * w[None, :]  # (3, P)
+    g2 = 0.5 * st.lock
+    X1 = g2 * rk @ ((cw1_c + cw1_nc) * W + ct1 * T)  # (3, n_m): u_T eta_dot
+    X2 = g2 * w @ (cw2 * W + ct2 * T)  # (n_m,): eta_ddot
+    cache[key] = (X1, X2, rk.sum(axis=1), cw1_c, cw1_nc, cw2)
+    return cache[key]
 
 
 def _rate_hub_loads(

@@ -280,14 +280,14 @@ def with_lift_deficiency(
     nx = deficiency.n_states * 3 * P
     N = n0 + nx
     pos = n0 - 6  # lag states go before the root-pitch states
-    old = np.r_[np.arange(pos), np.arange(pos + nx, N)]
-    lag = np.arange(pos, pos + nx)
+    # assembled with the lag states appended (contiguous slices), permuted once at the end
+    lag = slice(n0, N)
     A2 = np.zeros((N, N))
-    A2[np.ix_(old, old)] = A
+    A2[:n0, :n0] = A
     B2 = np.zeros((N, B.shape[1]))
-    B2[old] = B
+    B2[:n0] = B
     C2 = np.zeros((C.shape[0], N))
-    C2[:, old] = C
+    C2[:, :n0] = C
     D2 = D.copy()
     # the deficit's modal force and hub loads: -sum A_i (S [u_T Q] - S U x_i)
     # the inflow rows are M_lambda^-1 (forcing) (Eq. 2.57), the a_dot rows
@@ -295,43 +295,49 @@ def with_lift_deficiency(
     Minv_aero = np.linalg.inv(pitt_peters_matrices(model.inflow)[0])
     Dinv = _blockdiag3(np.linalg.inv(st.modes.M_LL if mass is None else mass))
     Pdd = mbc.phi_matrices(st.structural if structural is None else structural, e)["Phi_a_ddot"]
-
+    DW = Dinv @ Wphi  # (3 nm, 3P): station lift -> a_ddot
+    PW = Pdd @ DW  # its hub loads
+    # the lag part's lift per lag state, S U x (all poles: A_i times it)
+    U_lag = np.hstack([Ai * Upat for Ai in deficiency.A])  # (3P, nx)
     # model states: -A_sum S [u_T Q]
-    fx = -A_sum * Wphi @ Pq
-    A2[np.ix_(old[iad], old)] += Dinv @ fx
-    C2[:3, old] += -A_sum * H_hub @ Pq + Pdd @ Dinv @ fx
-    fu = -A_sum * Wphi @ Pu
-    B2[old[iad]] += Dinv @ fu
-    D2[:3] += -A_sum * H_hub @ Pu + Pdd @ Dinv @ fu
+    A2[iad, :n0] += -A_sum * DW @ Pq
+    C2[:3, :n0] += -A_sum * (H_hub + PW) @ Pq
+    B2[iad] += -A_sum * DW @ Pu
+    D2[:3] += -A_sum * (H_hub + PW) @ Pu
     # the flap rate's share (angle form B1, D1; zero without flap_rate)
     B1e = np.zeros((N, n_eta))
     D1e = np.zeros((C.shape[0], n_eta))
     if "B1_eta" in model.parts:
-        B1e[old] = model.parts["B1_eta"]
+        B1e[:n0] = model.parts["B1_eta"]
         D1e = model.parts["D1_eta"].copy()
-    fud = -A_sum * Wphi @ Pud
-    B1e[old[iad]] += Dinv @ fud
-    D1e[:3] += -A_sum * H_hub @ Pud + Pdd @ Dinv @ fud
+    B1e[iad] += -A_sum * DW @ Pud
+    D1e[:3] += -A_sum * (H_hub + PW) @ Pud
+    # the lag states' lift: + sum A_i S U x_i
+    A2[iad, lag] += DW @ U_lag
+    C2[:3, lag] += (H_hub + PW) @ U_lag
     if dyn:
-        A2[np.ix_(old[il], old)] += Minv_aero @ (-A_sum * H_force @ Pq)
-        B2[old[il]] += Minv_aero @ (-A_sum * H_force @ Pu)
-        B1e[old[il]] += Minv_aero @ (-A_sum * H_force @ Pud)
-    # lag states
+        assert il is not None  # set whenever the inflow is dynamic
+        MH = Minv_aero @ H_force
+        A2[il, :n0] += -A_sum * MH @ Pq
+        B2[il] += -A_sum * MH @ Pu
+        B1e[il] += -A_sum * MH @ Pud
+        A2[il, lag] += MH @ U_lag
+    # lag states: dx/dpsi = beta r (Q - x) + Rot x
     names = list(model.state_names[:pos])
-    for i, (Ai, bi) in enumerate(zip(deficiency.A, deficiency.b, strict=True)):
-        cols = lag[i * 3 * P : (i + 1) * 3 * P]
+    RQx, RQu, RQd = Rpole @ Qx, Rpole @ Qu, Rpole @ Q_eta_dot
+    for i, bi in enumerate(deficiency.b):
+        cols = slice(n0 + i * 3 * P, n0 + (i + 1) * 3 * P)
         beta = 2.0 * bi / p.chord
-        # dx/dpsi = beta r (Q - x) + Rot x
-        A2[np.ix_(cols, old)] += beta * Rpole @ Qx
-        A2[np.ix_(cols, cols)] += -beta * Rpole + Rot
-        B2[cols] += beta * Rpole @ Qu
-        B1e[cols] += beta * Rpole @ Q_eta_dot
-        fx_i = Ai * Wphi @ Upat
-        A2[np.ix_(old[iad], cols)] += Dinv @ fx_i
-        C2[:3, cols] += Ai * H_hub @ Upat + Pdd @ Dinv @ fx_i
-        if dyn:
-            A2[np.ix_(old[il], cols)] += Minv_aero @ (Ai * H_force @ Upat)
+        A2[cols, :n0] += beta * RQx
+        A2[cols, cols] += -beta * Rpole + Rot
+        B2[cols] += beta * RQu
+        B1e[cols] += beta * RQd
         names += [f"x{i + 1}_{k + 1}_{b}" for b in MBC for k in range(P)]
+    # the layout of the model: the lag states before the root-pitch states
+    perm = np.r_[np.arange(pos), np.arange(n0, N), np.arange(pos, n0)]
+    A2 = A2[np.ix_(perm, perm)]
+    B2, C2, B1e = B2[perm], C2[:, perm], B1e[perm]
+    old = np.r_[np.arange(pos), np.arange(pos + nx, N)]
     names += list(model.state_names[pos:])
     C2[3] = C2[0] / p.solidity
     D2[3] = D2[0] / p.solidity
