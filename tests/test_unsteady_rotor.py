@@ -109,14 +109,18 @@ def test_zero_frequency_collective_in_hover_is_the_quasi_steady_model(structure,
 
 @pytest.mark.parametrize("mu", [0.0, 0.2])
 def test_infinitely_fast_lag_is_the_quasi_steady_model(structure, mu):
-    """Poles 1e9 times Jones' (the k -> 0 limit at every frequency) give the quasi-steady model
-    (1e-8 relative: the lag's residual is ~ omega / pole)."""
+    """Poles 1e7 times Jones' (the k -> 0 limit at every frequency) give the quasi-steady model
+    to the lag's residual, omega / pole: bounded by 4/rev over the slowest scaled pole rate
+    2 b_min 1e7 r_c / cbar (1-2e-6 on these rotors; measured 7e-9 to 3e-8, falling as 1/scale
+    from 1e6 to 1e8).  Faster poles (1e9) reach round-off, eps x pole rate ~ 1e-8."""
     model = build_model(structure, FlightCondition(mu))
-    fast = FiniteStateDeficiency(A=JONES.A, b=tuple(1e9 * b for b in JONES.b), name="fast")
+    fast = FiniteStateDeficiency(A=JONES.A, b=tuple(1e7 * b for b in JONES.b), name="fast")
     u = with_lift_deficiency(model, deficiency=fast)
     w = [0.0, 1.0, 3.0, 4.0]
     G0, G1 = model.frequency_response(w), u.frequency_response(w)
-    assert np.max(np.abs(G1 - G0)) < 1e-8 * np.max(np.abs(G0))
+    p = structure.props
+    residual = max(w) / (2 * min(fast.b) * p.root_cutout / p.chord)
+    assert np.max(np.abs(G1 - G0)) < residual * np.max(np.abs(G0))
 
 
 @pytest.mark.parametrize("mu", [0.0, 0.2, 0.4])
