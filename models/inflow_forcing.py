@@ -12,8 +12,8 @@ so its Gamma rows are the thesis's with (e, X^k) replaced by (1, X^(k+1)) for X 
 :func:`disk_moment_gammas` the [C_T, C_M, C_L]_aero matrices (the C_T row unchanged).  They
 replace ``C_aero`` / ``D_aero`` of :func:`hhc.models.statespace.build_model` when
 ``inflow_forcing = "disk-moments"``; the hub-load *outputs* (Eq. 2.75) stay the hub
-reactions.  :func:`with_disk_moment_forcing` does that on a built model (until
-``build_model`` takes the option).
+reactions (``build_model`` and ``periodic_rotor`` do so for ``[aerodynamics] inflow_forcing =
+"disk-moments"``); :func:`with_disk_moment_forcing` does it on a built quasi-steady model.
 
 On the model CH-47 the disk moment is r_lift / e ~ 0.7 / 0.042 ~ 17 times the hub-reaction
 moment for the same loading (tests/test_inflow_forcing.py).

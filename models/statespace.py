@@ -1014,7 +1014,7 @@ def _flap_unsteady(st: RotorStructure, flaps, mu: float, e: float, disk: bool) -
         out["A0"].append(fc[0])
         out["A1"].append(fc[1])
         q_rate.append(cw1_c)
-    res = {k: np.hstack(v) for k, v in out.items()}
+    res: dict = {k: np.hstack(v) for k, v in out.items()}
     res["q_rate"] = q_rate
     return res
 

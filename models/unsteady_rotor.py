@@ -1,13 +1,14 @@
-"""Lift deficiency in the LTI (MBC) rotor: a prototype of issue 22's integration.
+"""Lift deficiency in the LTI (MBC) rotor (issue 22): the lag states of the unsteady model.
 
-Adds the circulatory lift deficiency of :mod:`hhc.models.unsteady` to the thesis's LTI rotor
+Adds the circulatory lift deficiency of :mod:`hhc.models.unsteady` to the LTI rotor
 (:func:`hhc.models.statespace.build_model`) by the recipe of ``docs/unsteady-aerodynamics.md``:
-lag states at aerodynamic stations, in multi-blade coordinates, driven by the thesis's own
-section downwash and feeding the modal forces, the hub loads and the inflow forcing through
-station sums.  This prototype covers the deficiency on the thesis's circulatory lift (no
-apparent mass, no three-quarter-chord rate terms, no hinge moment) with the dynamic or no
-inflow; it works on a built model, so it can be folded into ``build_model`` once the issue-17
-restructuring has landed.
+lag states at aerodynamic stations, in multi-blade coordinates, driven by the section
+downwash and feeding the modal forces, the hub loads and the inflow forcing through station
+sums, with the dynamic or no inflow.  ``build_model`` calls it for ``[aerodynamics] model =
+"unsteady"`` on a model that already carries the apparent mass and the rate terms, passing the
+three-quarter-chord pitch-rate and flap-rate coefficients of Q (``pitch_rate``,
+``flap_rate``); called alone on a quasi-steady model (the defaults) it adds the deficiency to
+the thesis's own downwash.
 
 Formulation (thesis normalization, psi time).  The thesis's lift is (gamma/2) u_T Q with
 Q = u_T (theta_r + theta) - u_P + u_T nbar eta (Eqs. 2.34-2.36).  With the finite-state
