@@ -32,7 +32,12 @@ from .inflow import pitt_peters_matrices
 from .integrals import AeroIntegrals, FlapIntegrals, span_quadrature
 from .modes import BladeModes
 
-__all__ = ["disk_moment_gammas", "disk_moment_integrals", "with_disk_moment_forcing"]
+__all__ = [
+    "disk_forcing_rows",
+    "disk_moment_gammas",
+    "disk_moment_integrals",
+    "with_disk_moment_forcing",
+]
 
 _SHIFTED = np.arange(1, 4)  # r^(k+1), k = 0, 1, 2
 
@@ -204,3 +209,52 @@ def with_disk_moment_forcing(model):
         Ba[il] += dB[:, nu:]
         parts["B_alpha"] = Ba
     return replace(model, A=A, B=B, parts=parts)
+
+
+def disk_forcing_rows(
+    st, flap_spans, mu: float, e: float, nx: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """C_aero (3, nx) and D_aero (3, 3 + 3 n_flaps + 3) of the disk-moment inflow forcing, in
+    the state layout of :func:`hhc.models.statespace.build_model` before the inflow loop is
+    closed (the last three input columns: the uniform angle-of-attack disturbance, which loads
+    like a rigid pitch).
+
+    Parameters
+    ----------
+    st : RotorStructure
+        The rotor.
+    flap_spans : sequence of (float, float)
+        The model's servoflap spans.
+    mu : float
+        Advance ratio.
+    e : float
+        Hinge offset e/R.
+    nx : int
+        State count of the model (2 x 3 n_m + 9).
+
+    Returns
+    -------
+    C_aero, D_aero : numpy.ndarray
+    """
+    p = st.props
+    if tuple(f.span for f in p.servoflaps) == tuple(flap_spans):
+        flaps = p.servoflaps
+    else:
+        flaps = p.with_servoflaps(flap_spans).servoflaps
+    fis = [st.flap(f.span, f.lift, f.moment) for f in flaps]
+    shifted, sflaps = disk_moment_integrals(
+        st.modes,
+        st.aero,
+        [(f.span, f.lift) for f in flaps],
+        root_cutout=p.root_cutout,
+        tip_loss=p.tip_loss,
+        sigma_a=st.sigma_a,
+    )
+    G = disk_moment_gammas(st.aero, shifted, fis, sflaps, mu, e)
+    n = 3 * st.n_modes
+    C_aero = np.zeros((3, nx))
+    C_aero[:, :n], C_aero[:, n : 2 * n] = G["Gamma_a"], G["Gamma_a_dot"]
+    C_aero[:, 2 * n : 2 * n + 3] = G["Gamma_lambda"]
+    C_aero[:, 2 * n + 3 : 2 * n + 6] = G["Gamma_theta_r"]
+    D_aero = np.hstack([np.zeros((3, 3)), G["Gamma_eta"], G["Gamma_theta_r"]])
+    return C_aero, D_aero

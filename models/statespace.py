@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -35,14 +34,13 @@ from hhc.errors import ModelError, RotorInputError
 from . import mbc
 from .freqresp import frequency_response as _freqresp
 from .inflow import FlightCondition, InflowState, pitt_peters_matrices, trim_inflow
-from .inflow_forcing import disk_moment_gammas, disk_moment_integrals
+from .inflow_forcing import disk_forcing_rows
 from .integrals import (
     AeroIntegrals,
     FlapIntegrals,
     StructuralIntegrals,
     aero_integrals,
     flap_integrals,
-    span_quadrature,
     structural_integrals,
 )
 from .modes import BladeModes, blade_modes
@@ -53,8 +51,14 @@ from .properties import (
     load_rotor,
     nondimensional,
 )
-from .unsteady import DEFICIENCIES, theodorsen_functions
-from .unsteady_rotor import with_lift_deficiency
+from .unsteady import DEFICIENCIES
+from .unsteady_rotor import (
+    NoncirculatoryTerms,
+    flap_unsteady_terms,
+    noncirculatory_terms,
+    rate_hub_loads,
+    with_lift_deficiency,
+)
 
 __all__ = [
     "INFLOW_OPTIONS",
@@ -108,7 +112,7 @@ class RotorStructure:
     def noncirculatory(self) -> NoncirculatoryTerms:
         """The unsteady section's blade terms (apparent mass, pitch-rate lift) of this rotor,
         computed once per structure (:class:`NoncirculatoryTerms`)."""
-        return _noncirculatory(self)
+        return noncirculatory_terms(self)
 
     @property
     def aerodynamics(self) -> Aerodynamics:
@@ -750,7 +754,7 @@ def build_model(
     if nc is not None:
         same = tuple(f.span for f in props.servoflaps) == tuple(flap_spans)
         flap_props = props.servoflaps if same else props.with_servoflaps(flap_spans).servoflaps
-        fl = _flap_unsteady(st, flap_props, mu, e, aero.inflow_forcing == "disk-moments")
+        fl = flap_unsteady_terms(st, flap_props, mu, e, aero.inflow_forcing == "disk-moments")
         cols = slice(3, 3 + n_eta)
         B[iad, cols] += Dinv @ fl["F0"]
         B1e, B2e = np.zeros((nx, n_eta)), np.zeros((nx, n_eta))
@@ -764,17 +768,17 @@ def build_model(
     if aero.inflow_forcing == "disk-moments":
         # the inflow driven by the disk's aerodynamic moments (inflow_forcing module); the
         # hub-load outputs C and D keep the hub reactions
-        C_aero, D_aero = _disk_forcing(st, flap_spans, mu, e, nx)
+        C_aero, D_aero = disk_forcing_rows(st, flap_spans, mu, e, nx)
     rate_out = np.zeros((3, nx))  # hub loads of the pitch-rate lift (total outputs)
     if nc is not None:
         # the circulatory pitch-rate lift forces the inflow (hub reactions or disk moments);
         # the non-circulatory loads shed no vorticity into the wake and do not
         disk = aero.inflow_forcing == "disk-moments"
         for X, circulatory in ((nc.J_circ, True), (nc.J_nc, False)):
-            hub = _rate_hub_loads(X, mu, e, n, nx)
+            hub = rate_hub_loads(X, mu, e, n, nx)
             rate_out += hub
             if circulatory:
-                C_aero = C_aero + (_rate_hub_loads(X, mu, e, n, nx, disk=True) if disk else hub)
+                C_aero = C_aero + (rate_hub_loads(X, mu, e, n, nx, disk=True) if disk else hub)
     Pdd = Ph["Phi_a_ddot"]
     C = np.zeros((3, nx))
     C[:, ia] = G["Gamma_a"] + Ph["Phi_a"] + Pdd @ a21
@@ -863,254 +867,3 @@ def build_model(
             structural=si,
         )
     return model
-
-
-@dataclass(frozen=True)
-class NoncirculatoryTerms:
-    """The blade terms of the unsteady section model that the thesis's airloads lack, in the
-    thesis's normalization (modal forces per I_b Omega^2, psi time; App. A.1 conventions).
-
-    Theodorsen's non-circulatory loads about the quarter chord (a = -1/2) are those of an added
-    section mass m_nc = (gamma/2) (pi cbar / 2 a) at mid-chord (cbar/4 aft of the pitch axis)
-    with the polar inertia m_nc cbar^2/32 about it, plus the lift (gamma/2)(pi cbar / 2a) u_T
-    theta_dot; the circulatory downwash gains the three-quarter-chord pitch-rate term
-    (cbar / 2) theta_dot (the thesis keeps its moment, the c^2/16 pitch damping, only).
-
-    Parameters
-    ----------
-    M_LL : (n_m, n_m)
-        Added modal mass, m_nc int (phi^w - cbar/4 phi^theta)_m (...)_n + cbar^2/32
-        phi^theta_m phi^theta_n over [r_c, B].
-    M_L0 : (n_m,)
-        Added coupling with the root pitch (phi^w = 0, phi^theta = 1).
-    m_a : (n_m,), m_theta_r : float
-        Added App. A.2 hub-load integrals (sigma a / gamma factor in).
-    X_a : (3, n_m, n_m), X_r : (3, n_m)
-        gamma/2 kappa int r^k phi^w_m phi^theta_n (resp. phi^w_m): the pitch-rate lift,
-        kappa = pi cbar / 2 a + cbar / 2 (non-circulatory + circulatory).
-    J_circ, J_nc : (3, n_m + 1)
-        sigma a kappa_(c|nc) int r^k phi^theta_m (last column: phi^theta_r = 1): the
-        pitch-rate lift's hub loads, circulatory (kappa_c = cbar/2) and non-circulatory.
-    pitch_rate : float
-        cbar / 2, the coefficient of theta_dot in the three-quarter-chord downwash.
-    """
-
-    M_LL: np.ndarray
-    M_L0: np.ndarray
-    m_a: np.ndarray
-    m_theta_r: float
-    X_a: np.ndarray
-    X_r: np.ndarray
-    J_circ: np.ndarray
-    J_nc: np.ndarray
-    pitch_rate: float
-
-
-def _noncirculatory(st: RotorStructure) -> NoncirculatoryTerms:
-    """:class:`NoncirculatoryTerms` of a rotor (span quadrature over [r_c, B], exact for the
-    mode shapes' piecewise polynomials as App. A.1's integrals)."""
-    p = st.props
-    cb = p.chord
-    r, w = span_quadrature(st.modes.stations, p.root_cutout, p.tip_loss)
-    W, _, T = st.modes.evaluate(r)
-    m_nc = 0.5 * st.lock * math.pi * cb / (2.0 * p.lift_slope)
-    x, j = cb / 4.0, cb * cb / 32.0
-    P = W - x * T  # motion of the mid-chord point
-    M_add = m_nc * ((P * w[:, None]).T @ P + j * (T * w[:, None]).T @ T)
-    M_L0 = m_nc * (w @ (-x * P + j * T))
-    factor = st.sigma_a / st.lock
-    m_a = -factor * m_nc * (w @ P)
-    m_theta_r = factor * m_nc * x * float(np.sum(w))
-    k_nc, k_c = math.pi * cb / (2.0 * p.lift_slope), 0.5 * cb
-    rk = r[None, :] ** np.arange(3)[:, None] * w[None, :]  # (3, P): w r^k
-    g2 = 0.5 * st.lock * (k_nc + k_c)
-    X_a = g2 * np.einsum("kp,pm,pn->kmn", rk, W, T)
-    X_r = g2 * rk @ W
-    TT = np.hstack([T, np.ones((r.size, 1))])
-    return NoncirculatoryTerms(
-        M_LL=0.5 * (M_add + M_add.T),
-        M_L0=M_L0,
-        m_a=m_a,
-        m_theta_r=m_theta_r,
-        X_a=X_a,
-        X_r=X_r,
-        J_circ=st.sigma_a * k_c * rk @ TT,
-        J_nc=st.sigma_a * k_nc * rk @ TT,
-        pitch_rate=k_c,
-    )
-
-
-def _rate_hub(J: np.ndarray, mu: float, e: float) -> tuple[np.ndarray, np.ndarray]:
-    """App. A.5's rate pattern of J (gamma_matrices' rate_stiff, rate_damp), written out:
-    the hub loads (3, 3 width) of sigma a u_T (J x_dot) per MBC amplitude and per rate."""
-    J0, J1 = np.atleast_2d(J[0]), np.atleast_2d(J[1])
-    width = J0.shape[-1]
-    stiff, damp = np.zeros((3, 3 * width)), np.zeros((3, 3 * width))
-    for out, pattern in (
-        (stiff, ((0, 1, -0.25 * mu, 0.0), (1, 2, 0.0, -e / 4), (2, 1, 0.0, -e / 4))),
-        (
-            damp,
-            (
-                (0, 0, 0.0, 0.5),
-                (0, 2, 0.25 * mu, 0.0),
-                (1, 1, 0.0, -e / 4),
-                (2, 0, e / 4 * mu, 0.0),
-                (2, 2, 0.0, e / 4),
-            ),
-        ),
-    ):
-        for row, blk, c0, c1 in pattern:
-            out[row, blk * width : (blk + 1) * width] += (c0 * J0 + c1 * J1)[0]
-    return stiff, damp
-
-
-def _rate_hub_disk(J: np.ndarray, mu: float, e: float) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_rate_hub` of the disk moments: int r^(k+1) (J[k + 1]) with arm 1, the C_T row
-    the hub's (the rate pattern uses k = 0, 1 only)."""
-    hub = _rate_hub(J, mu, e)
-    shifted = np.stack([np.asarray(J[1]), np.asarray(J[2]), np.zeros_like(np.asarray(J[0]))])
-    disk = _rate_hub(shifted, mu, 1.0)
-    for d, h in zip(disk, hub, strict=True):
-        d[0] = h[0]
-    return disk
-
-
-def _flap_unsteady(st: RotorStructure, flaps, mu: float, e: float, disk: bool) -> dict:
-    """The servoflaps' unsteady terms (Theodorsen, hinge at c = 1 - 2E, pitch axis at the
-    quarter chord) in the thesis's normalization: per (gamma/2) the lift
-
-        u_T eta_dot [(pi cbar / 2a)(-T4 / pi) + C (cbar / 4 pi) T11] - (pi cbar / 2a)
-        (cbar T1 / 2 pi) eta_ddot
-
-    and the quarter-chord moment -(K1 / 4a) cbar^2 u_T eta_dot + (K2 / 8a) cbar^3 eta_ddot,
-    K1 = T1 - T8 - (c + 1/2) T4 + T11/2, K2 = T7 + (c + 1/2) T1, over each flap's span.
-
-    Returns
-    -------
-    dict
-        ``F0, F1, F2`` (3 n_m, 3 n_flaps): MBC modal forces per flap angle, rate and
-        acceleration; ``H0, H1, H2`` (3, 3 n_flaps): their hub loads; ``A0, A1``: the
-        circulatory share forcing the inflow (hub reactions or disk moments); ``q_rate``:
-        per flap the coefficient cbar T11 / (4 pi) of the flap rate in the downwash Q.
-    """
-    out: dict[str, list] = {k: [] for k in ("F0", "F1", "F2", "H0", "H1", "H2", "A0", "A1")}
-    q_rate = []
-    for f in flaps:
-        X1, X2, span, cw1_c, cw1_nc, cw2 = _flap_integrals_unsteady(st, f)
-        stiff, damp = mbc.rate_pattern(X1, mu)
-        dd, d, a = mbc.psi_matrices(-X2)  # the force X2 eta_ddot as a -M_L0-like coupling
-        out["F0"].append(stiff - a)
-        out["F1"].append(damp - d)
-        out["F2"].append(-dd)
-        hc = _rate_hub(st.sigma_a * cw1_c * span[:, None], mu, e)
-        hn = _rate_hub(st.sigma_a * cw1_nc * span[:, None], mu, e)
-        acc = mbc.phi_matrices(
-            StructuralIntegrals(np.array([0.5 * st.sigma_a * cw2 * span[0]]), 0.0), e
-        )
-        out["H0"].append(hc[0] + hn[0] + acc["Phi_a"])
-        out["H1"].append(hc[1] + hn[1] + acc["Phi_a_dot"])
-        out["H2"].append(acc["Phi_a_ddot"])
-        fc = _rate_hub_disk(st.sigma_a * cw1_c * span[:, None], mu, e) if disk else hc
-        out["A0"].append(fc[0])
-        out["A1"].append(fc[1])
-        q_rate.append(cw1_c)
-    res: dict = {k: np.hstack(v) for k, v in out.items()}
-    res["q_rate"] = q_rate
-    return res
-
-
-def _flap_integrals_unsteady(st: RotorStructure, f) -> tuple:
-    """The flight-independent part of :func:`_flap_unsteady` for one flap, computed once per
-    structure and flap (kept on the structure): X1 (3, n_m) and X2 (n_m,) of the modal forces
-    per u_T eta_dot and eta_ddot, int r^k over the span (3,), and the lift coefficients
-    (circulatory and non-circulatory flap-rate lift, flap-acceleration lift)."""
-    cache = st.__dict__.setdefault("_flap_unsteady", {})
-    key = (f.span, f.chord_fraction)
-    if key in cache:
-        return cache[key]
-    p = st.props
-    cb, a_l = p.chord, p.lift_slope
-    knc = math.pi * cb / (2.0 * a_l)
-    t = theodorsen_functions(1.0 - 2.0 * f.chord_fraction, -0.5)
-    ch = t.c
-    cw1_c = cb * t.T11 / (4.0 * math.pi)
-    cw1_nc = -knc * t.T4 / math.pi
-    ct1 = -(t.T1 - t.T8 - (ch + 0.5) * t.T4 + 0.5 * t.T11) / (4.0 * a_l) * cb**2
-    cw2 = -knc * cb * t.T1 / (2.0 * math.pi)
-    ct2 = (t.T7 + (ch + 0.5) * t.T1) / (8.0 * a_l) * cb**3
-    r, w = span_quadrature(st.modes.stations, f.span[0], min(f.span[1], p.tip_loss))
-    W, _, T = st.modes.evaluate(r)
-    rk = r[None, :] ** np.arange(3)[:, None] * w[None, :]  # (3, P)
-    g2 = 0.5 * st.lock
-    X1 = g2 * rk @ ((cw1_c + cw1_nc) * W + ct1 * T)  # (3, n_m): u_T eta_dot
-    X2 = g2 * w @ (cw2 * W + ct2 * T)  # (n_m,): eta_ddot
-    cache[key] = (X1, X2, rk.sum(axis=1), cw1_c, cw1_nc, cw2)
-    return cache[key]
-
-
-def _rate_hub_loads(
-    J: np.ndarray, mu: float, e: float, n: int, nx: int, *, disk: bool = False
-) -> np.ndarray:
-    """[C_T, C_M, C_L] (3, nx) of the lift sigma a u_T (J theta_dot) per blade, in the state
-    layout of :func:`build_model` before the inflow loop closes: the Gamma rate pattern of
-    App. A.5 (J of Eq. 2.65) on the elastic twist (columns of J but the last) and on the root
-    pitch (the last).  ``disk``: the disk's moments (one more power of r, arm 1; C_T row the
-    hub's)."""
-    if disk:
-        hub = _rate_hub_loads(J, mu, e, n, nx)
-        # int r^(k+1) (...) is J[k + 1]; the rate pattern uses k = 0, 1 only
-        shifted = np.stack([J[1], J[2], np.zeros_like(J[0])])
-        out = _rate_hub_loads(shifted, mu, 1.0, n, nx)
-        out[0] = hub[0]
-        return out
-    nm = J.shape[1] - 1
-    out = np.zeros((3, nx))
-    # App. A.5's rate pattern of J (gamma_matrices' rate_stiff / rate_damp), written out:
-    # (row, MBC column block, coefficient of J0, of J1) for the amplitude and the rate
-    stiff = ((0, 1, -0.25 * mu, 0.0), (1, 2, 0.0, -e / 4), (2, 1, 0.0, -e / 4))
-    damp = (
-        (0, 0, 0.0, 0.5),
-        (0, 2, 0.25 * mu, 0.0),
-        (1, 1, 0.0, -e / 4),
-        (2, 0, e / 4 * mu, 0.0),
-        (2, 2, 0.0, e / 4),
-    )
-    for cols, width, amp0, rate0 in (
-        (slice(0, nm), nm, 0, n),  # elastic twist: a, a_dot
-        (slice(nm, nm + 1), 1, 2 * n + 3, 2 * n + 6),  # root pitch and its rate
-    ):
-        J0, J1 = J[0, cols], J[1, cols]
-        for start, pattern in ((amp0, stiff), (rate0, damp)):
-            for row, blk, c0, c1 in pattern:
-                out[row, start + blk * width : start + (blk + 1) * width] += c0 * J0 + c1 * J1
-    return out
-
-
-def _disk_forcing(
-    st: RotorStructure, flap_spans, mu: float, e: float, nx: int
-) -> tuple[np.ndarray, np.ndarray]:
-    """C_aero (3, nx) and D_aero (3, 3 + 3 n_flaps + 3) of the disk-moment inflow forcing, in
-    the state layout of :func:`build_model` before the inflow loop is closed (the last three
-    input columns: the uniform angle-of-attack disturbance, which loads like a rigid pitch)."""
-    p = st.props
-    if tuple(f.span for f in p.servoflaps) == tuple(flap_spans):
-        flaps = p.servoflaps
-    else:
-        flaps = p.with_servoflaps(flap_spans).servoflaps
-    fis = [st.flap(f.span, f.lift, f.moment) for f in flaps]
-    shifted, sflaps = disk_moment_integrals(
-        st.modes,
-        st.aero,
-        [(f.span, f.lift) for f in flaps],
-        root_cutout=p.root_cutout,
-        tip_loss=p.tip_loss,
-        sigma_a=st.sigma_a,
-    )
-    G = disk_moment_gammas(st.aero, shifted, fis, sflaps, mu, e)
-    n = 3 * st.n_modes
-    C_aero = np.zeros((3, nx))
-    C_aero[:, :n], C_aero[:, n : 2 * n] = G["Gamma_a"], G["Gamma_a_dot"]
-    C_aero[:, 2 * n : 2 * n + 3] = G["Gamma_lambda"]
-    C_aero[:, 2 * n + 3 : 2 * n + 6] = G["Gamma_theta_r"]
-    D_aero = np.hstack([np.zeros((3, 3)), G["Gamma_eta"], G["Gamma_theta_r"]])
-    return C_aero, D_aero
