@@ -12,8 +12,8 @@ so its Gamma rows are the thesis's with (e, X^k) replaced by (1, X^(k+1)) for X 
 :func:`disk_moment_gammas` the [C_T, C_M, C_L]_aero matrices (the C_T row unchanged).  They
 replace ``C_aero`` / ``D_aero`` of :func:`hhc.models.statespace.build_model` when
 ``inflow_forcing = "disk-moments"``; the hub-load *outputs* (Eq. 2.75) stay the hub
-reactions.  :func:`with_disk_moment_forcing` does that on a built model (until
-``build_model`` takes the option).
+reactions (``build_model`` and ``periodic_rotor`` do so for ``[aerodynamics] inflow_forcing =
+"disk-moments"``); :func:`with_disk_moment_forcing` does it on a built quasi-steady model.
 
 On the model CH-47 the disk moment is r_lift / e ~ 0.7 / 0.042 ~ 17 times the hub-reaction
 moment for the same loading (tests/test_inflow_forcing.py).
@@ -31,9 +31,13 @@ from . import mbc
 from .inflow import pitt_peters_matrices
 from .integrals import AeroIntegrals, FlapIntegrals, span_quadrature
 from .modes import BladeModes
-from .statespace import RotorModel
 
-__all__ = ["disk_moment_gammas", "disk_moment_integrals", "with_disk_moment_forcing"]
+__all__ = [
+    "disk_forcing_rows",
+    "disk_moment_gammas",
+    "disk_moment_integrals",
+    "with_disk_moment_forcing",
+]
 
 _SHIFTED = np.arange(1, 4)  # r^(k+1), k = 0, 1, 2
 
@@ -137,7 +141,7 @@ def disk_moment_gammas(
     return out
 
 
-def with_disk_moment_forcing(model: RotorModel) -> RotorModel:
+def with_disk_moment_forcing(model):
     """The model with the Pitt-Peters inflow forced by the disk moments (module docstring).
 
     Works on a model of :func:`~hhc.models.statespace.build_model` with dynamic inflow: the
@@ -161,7 +165,8 @@ def with_disk_moment_forcing(model: RotorModel) -> RotorModel:
     RotorInputError
         If the model's inflow is not dynamic.
     """
-    if not isinstance(model, RotorModel) or model.inflow_model != "dynamic":
+    # duck-typed: statespace imports this module (build_model's inflow_forcing option)
+    if getattr(model, "inflow_model", None) != "dynamic" or not hasattr(model, "structure"):
         raise RotorInputError(
             "with_disk_moment_forcing needs a RotorModel built with inflow='dynamic'"
         )
@@ -204,3 +209,52 @@ def with_disk_moment_forcing(model: RotorModel) -> RotorModel:
         Ba[il] += dB[:, nu:]
         parts["B_alpha"] = Ba
     return replace(model, A=A, B=B, parts=parts)
+
+
+def disk_forcing_rows(
+    st, flap_spans, mu: float, e: float, nx: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """C_aero (3, nx) and D_aero (3, 3 + 3 n_flaps + 3) of the disk-moment inflow forcing, in
+    the state layout of :func:`hhc.models.statespace.build_model` before the inflow loop is
+    closed (the last three input columns: the uniform angle-of-attack disturbance, which loads
+    like a rigid pitch).
+
+    Parameters
+    ----------
+    st : RotorStructure
+        The rotor.
+    flap_spans : sequence of (float, float)
+        The model's servoflap spans.
+    mu : float
+        Advance ratio.
+    e : float
+        Hinge offset e/R.
+    nx : int
+        State count of the model (2 x 3 n_m + 9).
+
+    Returns
+    -------
+    C_aero, D_aero : numpy.ndarray
+    """
+    p = st.props
+    if tuple(f.span for f in p.servoflaps) == tuple(flap_spans):
+        flaps = p.servoflaps
+    else:
+        flaps = p.with_servoflaps(flap_spans).servoflaps
+    fis = [st.flap(f.span, f.lift, f.moment) for f in flaps]
+    shifted, sflaps = disk_moment_integrals(
+        st.modes,
+        st.aero,
+        [(f.span, f.lift) for f in flaps],
+        root_cutout=p.root_cutout,
+        tip_loss=p.tip_loss,
+        sigma_a=st.sigma_a,
+    )
+    G = disk_moment_gammas(st.aero, shifted, fis, sflaps, mu, e)
+    n = 3 * st.n_modes
+    C_aero = np.zeros((3, nx))
+    C_aero[:, :n], C_aero[:, n : 2 * n] = G["Gamma_a"], G["Gamma_a_dot"]
+    C_aero[:, 2 * n : 2 * n + 3] = G["Gamma_lambda"]
+    C_aero[:, 2 * n + 3 : 2 * n + 6] = G["Gamma_theta_r"]
+    D_aero = np.hstack([np.zeros((3, 3)), G["Gamma_eta"], G["Gamma_theta_r"]])
+    return C_aero, D_aero

@@ -20,6 +20,8 @@ computes it once and :func:`build_model` reuses it for every flight condition an
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -32,6 +34,7 @@ from hhc.errors import ModelError, RotorInputError
 from . import mbc
 from .freqresp import frequency_response as _freqresp
 from .inflow import FlightCondition, InflowState, pitt_peters_matrices, trim_inflow
+from .inflow_forcing import disk_forcing_rows
 from .integrals import (
     AeroIntegrals,
     FlapIntegrals,
@@ -41,7 +44,21 @@ from .integrals import (
     structural_integrals,
 )
 from .modes import BladeModes, blade_modes
-from .properties import NondimensionalBlade, RotorProperties, load_rotor, nondimensional
+from .properties import (
+    Aerodynamics,
+    NondimensionalBlade,
+    RotorProperties,
+    load_rotor,
+    nondimensional,
+)
+from .unsteady import DEFICIENCIES
+from .unsteady_rotor import (
+    NoncirculatoryTerms,
+    flap_unsteady_terms,
+    noncirculatory_terms,
+    rate_hub_loads,
+    with_lift_deficiency,
+)
 
 __all__ = [
     "INFLOW_OPTIONS",
@@ -90,6 +107,48 @@ class RotorStructure:
     @property
     def n_modes(self) -> int:
         return self.modes.n_modes
+
+    @functools.cached_property
+    def noncirculatory(self) -> NoncirculatoryTerms:
+        """The unsteady section's blade terms (apparent mass, pitch-rate lift) of this rotor,
+        computed once per structure (:class:`NoncirculatoryTerms`)."""
+        return noncirculatory_terms(self)
+
+    @property
+    def aerodynamics(self) -> Aerodynamics:
+        """The rotor's ``[aerodynamics]`` options (:class:`~hhc.models.properties.Aerodynamics`)."""
+        return self.props.aerodynamics
+
+    def with_aerodynamics(self, aerodynamics: Aerodynamics | None = None, **changes):
+        """This structure with other aerodynamic options (the modes and integrals reused).
+
+        Parameters
+        ----------
+        aerodynamics : Aerodynamics, optional
+            The options (default: the rotor's).
+        **changes
+            Options changed on top (``model="unsteady"``, ``inflow_forcing=...``; ``None``
+            values ignored).
+
+        Returns
+        -------
+        RotorStructure
+            ``self`` when nothing changes.
+
+        Raises
+        ------
+        RotorInputError
+            If an option or value is unknown.
+        """
+        aero = self.aerodynamics if aerodynamics is None else aerodynamics
+        if not isinstance(aero, Aerodynamics):
+            raise RotorInputError(
+                f"aerodynamics must be an Aerodynamics object; got {type(aero).__name__}"
+            )
+        aero = aero.replace(**changes)
+        if aero == self.aerodynamics:
+            return self
+        return dataclasses.replace(self, props=self.props.replace(aerodynamics=aero))
 
     def flap(self, span: tuple[float, float], lift: float, moment: float) -> FlapIntegrals:
         """App. A.1 integrals of a servoflap on this rotor (:func:`flap_integrals`).
@@ -290,6 +349,8 @@ class RotorModel:
         (``eta1_0, ...`` with several flaps).
     output_names : tuple of str, optional
         :data:`OUTPUTS`, ``("CT", "CM", "CL", "CT_sigma")``.
+    aerodynamics : Aerodynamics, optional
+        The aerodynamic options the model was built with (those of ``structure``).
     parts : dict, optional
         Pieces kept beside the model: ``"C_aero"``, ``"D_aero"`` (aerodynamic hub loads
         driving the inflow) and ``"B_alpha"``, ``"D_alpha"`` (the uniform angle-of-attack
@@ -308,6 +369,7 @@ class RotorModel:
     state_names: tuple[str, ...]
     input_names: tuple[str, ...]
     output_names: tuple[str, ...] = OUTPUTS
+    aerodynamics: Aerodynamics = field(default_factory=Aerodynamics)
     parts: dict = field(default_factory=dict, repr=False)
 
     # -- signal bookkeeping -----------------------------------------------------------------
@@ -350,12 +412,18 @@ class RotorModel:
         n_eta = B.shape[1] - 3
         zeros_b = np.zeros((nr, n_eta))
         zeros_d = np.zeros((C.shape[0], n_eta))
+        # the unsteady flap's rate and acceleration terms (parts; zero for the thesis's model)
+        p = self.parts
+        B1e = p["B1_eta"][r] if "B1_eta" in p else zeros_b
+        B2e = p["B2_eta"][r] if "B2_eta" in p else zeros_b
+        D1e = p.get("D1_eta", zeros_d)
+        D2e = p.get("D2_eta", zeros_d)
         B0 = np.hstack([A[r, a0], B[r, 3:]])
-        B1 = np.hstack([A[r, a0d], zeros_b])
-        B2 = np.hstack([B[r, :3], zeros_b])
+        B1 = np.hstack([A[r, a0d], B1e])
+        B2 = np.hstack([B[r, :3], B2e])
         D0 = np.hstack([C[:, a0], D[:, 3:]])
-        D1 = np.hstack([C[:, a0d], zeros_d])
-        D2 = np.hstack([D[:, :3], zeros_d])
+        D1 = np.hstack([C[:, a0d], D1e])
+        D2 = np.hstack([D[:, :3], D2e])
         return A[r, r], (B0, B1, B2), C[:, r], (D0, D1, D2)
 
     def frequency_response(
@@ -498,7 +566,20 @@ class RotorModel:
     # -- python-control objects ---------------------------------------------------------------
     def state_space(self):
         """The thesis-form ``control.StateSpace`` (inputs: root-pitch acceleration, rad/rev^2,
-        and servoflap angles, rad; time in rotor revolutions x 2 pi, i.e. psi)."""
+        and servoflap angles, rad; time in rotor revolutions x 2 pi, i.e. psi).
+
+        Raises
+        ------
+        ModelError
+            For the unsteady model, whose flap rate and acceleration terms the thesis form
+            (flap angle inputs) cannot hold: use :meth:`angle_form` or a plant.
+        """
+        if "B1_eta" in self.parts:
+            raise ModelError(
+                "the unsteady model's servoflap rate and acceleration terms are not in the "
+                "thesis form (A, B, C, D); use angle_form(), frequency_response() or a plant "
+                "(make_plant), whose actuators supply the flap rate"
+            )
         import control
 
         return control.ss(
@@ -513,13 +594,16 @@ class RotorModel:
         )
 
     def summary(self) -> dict:
-        return {
+        out = {
             "rotor": self.structure.props.summary(),
             "flight": self.inflow.as_dict(),
             "flaps": [list(f) for f in self.flaps],
             "n_states": int(self.A.shape[0]),
             "inflow_model": self.inflow_model,
         }
+        if not self.aerodynamics.is_default:
+            out["aerodynamics"] = self.aerodynamics.as_dict()
+        return out
 
 
 def _state_names(nm: int, inflow: bool) -> tuple[str, ...]:
@@ -545,10 +629,17 @@ def build_model(
     *,
     flaps=None,
     inflow: str = "dynamic",
+    aerodynamics: Aerodynamics | None = None,
     n_modes: int = 9,
     n_elements: int = 40,
 ) -> RotorModel:
     """Assemble the LTI rotor model (thesis Eqs. 2.76-2.89).
+
+    With the default (the thesis's) aerodynamic options this is the thesis's model; the
+    ``[aerodynamics]`` options of issue 22 (``docs/unsteady-aerodynamics.md``) change it:
+    ``inflow_forcing = "disk-moments"`` drives the inflow with the disk moments
+    (:mod:`hhc.models.inflow_forcing`), ``model = "unsteady"`` adds the finite-state lift
+    deficiency's lag states (:func:`hhc.models.unsteady_rotor.with_lift_deficiency`).
 
     Parameters
     ----------
@@ -565,6 +656,9 @@ def build_model(
         ``"dynamic"`` (Pitt-Peters, Eq. 2.57), ``"quasi-static"`` (lambda = L y_aero, the
         inflow time constants set to zero) or ``"off"`` (no inflow perturbation; the thesis's
         ``inflag = 0``).
+    aerodynamics : Aerodynamics, optional
+        Aerodynamic options (default: the rotor's ``[aerodynamics]``, those of
+        ``rotor.props``); the model's structure carries them.
     n_modes : int, optional
         Number of blade modes (ignored when ``rotor`` is a :class:`RotorStructure`).
     n_elements : int, optional
@@ -578,14 +672,23 @@ def build_model(
     Raises
     ------
     RotorInputError
-        If an argument is invalid or the rotor has no servoflap.
+        If an argument is invalid, the rotor has no servoflap, or the aerodynamic options
+        are not available with this inflow model.
     ModelError
         If the state-space matrices are not finite.
     """
     flight = flight_condition(flight)
     if inflow not in INFLOW_OPTIONS:
         raise RotorInputError(f"inflow = {inflow!r}; allowed: {', '.join(INFLOW_OPTIONS)}")
-    st = rotor_structure(rotor, n_modes=n_modes, n_elements=n_elements)
+    st = rotor_structure(rotor, n_modes=n_modes, n_elements=n_elements).with_aerodynamics(
+        aerodynamics
+    )
+    aero = st.aerodynamics
+    if aero.unsteady and inflow == "quasi-static":
+        raise RotorInputError(
+            "[aerodynamics] model = 'unsteady' needs inflow 'dynamic' or 'off' (the lag states "
+            "cannot be closed with a quasi-static inflow); got inflow = 'quasi-static'"
+        )
     props = st.props
     flap_spans, flap_int = zip(*st.model_flaps(flaps), strict=True)
     ct_sigma = props.ct_sigma if flight.ct_sigma is None else flight.ct_sigma
@@ -593,17 +696,30 @@ def build_model(
     mu, e = flight.mu, props.hinge_offset
     nm = st.n_modes
 
+    # the unsteady section's blade terms beyond the thesis (docs/unsteady-aerodynamics.md)
+    nc = st.noncirculatory if aero.unsteady else None
+    M_LL, M_L0, si = st.modes.M_LL, st.modes.M_L0, st.structural
+    if nc is not None:  # apparent mass: added section mass at mid-chord (Theodorsen)
+        M_LL, M_L0 = M_LL + nc.M_LL, M_L0 + nc.M_L0
+        si = StructuralIntegrals(si.m_a + nc.m_a, si.m_theta_r + nc.m_theta_r)
     # Eq. 2.21 structural terms (A.3)
-    D_dd, D_d, D_a = mbc.delta_matrices(st.modes.M_LL, st.modes.K_LL)
-    P_dd, P_d, P_a = mbc.psi_matrices(st.modes.M_L0, st.modes.K_L0)
+    D_dd, D_d, D_a = mbc.delta_matrices(M_LL, st.modes.K_LL)
+    P_dd, P_d, P_a = mbc.psi_matrices(M_L0, st.modes.K_L0)
     # Eq. 2.54 aerodynamic forcing (A.4)
     Lm = mbc.lift_matrices(st.aero, mu)
     Mm = mbc.moment_matrices(st.aero, mu)
+    if nc is not None:  # pitch-rate lift u_T theta_dot: the rate pattern of Eqs. 2.48, 2.53
+        a_stiff, a_damp = mbc.rate_pattern(nc.X_a, mu)
+        r_stiff, r_damp = mbc.rate_pattern(nc.X_r, mu)
+        Lm = dict(Lm, L_a=Lm["L_a"] + a_stiff, L_a_dot=Lm["L_a_dot"] + a_damp)
+        Mm = dict(
+            Mm, M_theta_r=Mm["M_theta_r"] + r_stiff, M_theta_r_dot=Mm["M_theta_r_dot"] + r_damp
+        )
     L_eta = np.hstack([sum(mbc.flap_force_matrices(fi, mu)) for fi in flap_int])
     # Eqs. 2.74-2.75 hub loads (A.5, A.6)
     G = mbc.gamma_matrices(st.aero, mu, e)
     G_eta = np.hstack([mbc.gamma_eta(fi, mu, e) for fi in flap_int])
-    Ph = mbc.phi_matrices(st.structural, e)
+    Ph = mbc.phi_matrices(si, e)
 
     # Eq. 2.81: second block row, premultiplied by Delta_a_ddot^-1 (block diagonal M_LL)
     Dinv = np.linalg.inv(D_dd)
@@ -633,12 +749,36 @@ def build_model(
     A[i0, i0d] = np.eye(3)
     B[iad, :3], B[iad, 3:] = b_th, b_eta
     B[i0d, :3] = np.eye(3)
+    # the unsteady flap: its rate and acceleration are inputs of the angle form (B1, B2)
+    fl = None
+    if nc is not None:
+        same = tuple(f.span for f in props.servoflaps) == tuple(flap_spans)
+        flap_props = props.servoflaps if same else props.with_servoflaps(flap_spans).servoflaps
+        fl = flap_unsteady_terms(st, flap_props, mu, e, aero.inflow_forcing == "disk-moments")
+        cols = slice(3, 3 + n_eta)
+        B[iad, cols] += Dinv @ fl["F0"]
+        B1e, B2e = np.zeros((nx, n_eta)), np.zeros((nx, n_eta))
+        B1e[iad], B2e[iad] = Dinv @ fl["F1"], Dinv @ fl["F2"]
     # Eqs. 2.84-2.85 aerodynamic loads driving the inflow; Eqs. 2.86-2.87 total loads
     C_aero = np.zeros((3, nx))
     C_aero[:, ia], C_aero[:, iad] = G["Gamma_a"], G["Gamma_a_dot"]
     C_aero[:, il], C_aero[:, i0] = G["Gamma_lambda"], G["Gamma_theta_r"]
     G_eta = np.hstack([G_eta, G["Gamma_theta_r"]])
     D_aero = np.hstack([np.zeros((3, 3)), G_eta])
+    if aero.inflow_forcing == "disk-moments":
+        # the inflow driven by the disk's aerodynamic moments (inflow_forcing module); the
+        # hub-load outputs C and D keep the hub reactions
+        C_aero, D_aero = disk_forcing_rows(st, flap_spans, mu, e, nx)
+    rate_out = np.zeros((3, nx))  # hub loads of the pitch-rate lift (total outputs)
+    if nc is not None:
+        # the circulatory pitch-rate lift forces the inflow (hub reactions or disk moments);
+        # the non-circulatory loads shed no vorticity into the wake and do not
+        disk = aero.inflow_forcing == "disk-moments"
+        for X, circulatory in ((nc.J_circ, True), (nc.J_nc, False)):
+            hub = rate_hub_loads(X, mu, e, n, nx)
+            rate_out += hub
+            if circulatory:
+                C_aero = C_aero + (rate_hub_loads(X, mu, e, n, nx, disk=True) if disk else hub)
     Pdd = Ph["Phi_a_ddot"]
     C = np.zeros((3, nx))
     C[:, ia] = G["Gamma_a"] + Ph["Phi_a"] + Pdd @ a21
@@ -646,7 +786,13 @@ def build_model(
     C[:, il] = G["Gamma_lambda"] + Pdd @ a23
     C[:, i0] = G["Gamma_theta_r"] + Ph["Phi_theta_r"] + Pdd @ a24
     C[:, i0d] = Ph["Phi_theta_r_dot"] + Pdd @ a25
+    C += rate_out
     D = np.hstack([Ph["Phi_theta_r_ddot"] + Pdd @ b_th, G_eta + Pdd @ b_eta])
+    if fl is not None:
+        D[:, cols] += fl["H0"] + Pdd @ Dinv @ fl["F0"]
+        D1e = fl["H1"] + Pdd @ B1e[iad]
+        D2e = fl["H2"] + Pdd @ B2e[iad]
+        D_aero[:, cols] += fl["A0"]
 
     # Eqs. 2.57, 2.83, 2.88: close the inflow loop
     M_in, L_in = pitt_peters_matrices(state)
@@ -656,6 +802,8 @@ def build_model(
         A[il, il] = -Minv @ np.linalg.inv(L_in)
         A[il, :] += Minv @ C_aero
         B[il, :] += Minv @ D_aero
+        if fl is not None:
+            B1e[il] += Minv @ fl["A1"]
     elif inflow == "quasi-static":
         # lambda = L (C_aero x + D_aero u) solved algebraically, substituted everywhere
         Gl = C_aero[:, il]
@@ -678,8 +826,16 @@ def build_model(
     D, D_alpha = D[:, :-3], D[:, -3:]
     if not (np.all(np.isfinite(A)) and np.all(np.isfinite(C))):
         raise ModelError("state-space matrices contain non-finite entries")
+    extra = {}
+    if fl is not None:
+        extra = {
+            "B1_eta": B1e[keep],
+            "B2_eta": B2e[keep],
+            "D1_eta": np.vstack([D1e, D1e[0:1] / props.solidity]),
+            "D2_eta": np.vstack([D2e, D2e[0:1] / props.solidity]),
+        }
     names = _state_names(nm, inflow == "dynamic")
-    return RotorModel(
+    model = RotorModel(
         structure=st,
         flight=flight,
         inflow=state,
@@ -691,5 +847,23 @@ def build_model(
         D=D,
         state_names=names,
         input_names=_input_names(len(flap_spans)),
-        parts={"C_aero": C_aero[:, keep], "D_aero": D_aero, "B_alpha": B_alpha, "D_alpha": D_alpha},
+        aerodynamics=aero,
+        parts={
+            "C_aero": C_aero[:, keep],
+            "D_aero": D_aero,
+            "B_alpha": B_alpha,
+            "D_alpha": D_alpha,
+            **extra,
+        },
     )
+    if nc is not None and aero.lift_deficiency:
+        model = with_lift_deficiency(
+            model,
+            deficiency=DEFICIENCIES[aero.deficiency],
+            inflow_forcing=aero.inflow_forcing,
+            pitch_rate=nc.pitch_rate,
+            flap_rate=fl["q_rate"] if fl is not None else None,
+            mass=M_LL,
+            structural=si,
+        )
+    return model

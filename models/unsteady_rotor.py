@@ -1,13 +1,14 @@
-"""Lift deficiency in the LTI (MBC) rotor: a prototype of issue 22's integration.
+"""Lift deficiency in the LTI (MBC) rotor (issue 22): the lag states of the unsteady model.
 
-Adds the circulatory lift deficiency of :mod:`hhc.models.unsteady` to the thesis's LTI rotor
+Adds the circulatory lift deficiency of :mod:`hhc.models.unsteady` to the LTI rotor
 (:func:`hhc.models.statespace.build_model`) by the recipe of ``docs/unsteady-aerodynamics.md``:
-lag states at aerodynamic stations, in multi-blade coordinates, driven by the thesis's own
-section downwash and feeding the modal forces, the hub loads and the inflow forcing through
-station sums.  This prototype covers the deficiency on the thesis's circulatory lift (no
-apparent mass, no three-quarter-chord rate terms, no hinge moment) with the dynamic or no
-inflow; it works on a built model, so it can be folded into ``build_model`` once the issue-17
-restructuring has landed.
+lag states at aerodynamic stations, in multi-blade coordinates, driven by the section
+downwash and feeding the modal forces, the hub loads and the inflow forcing through station
+sums, with the dynamic or no inflow.  ``build_model`` calls it for ``[aerodynamics] model =
+"unsteady"`` on a model that already carries the apparent mass and the rate terms, passing the
+three-quarter-chord pitch-rate and flap-rate coefficients of Q (``pitch_rate``,
+``flap_rate``); called alone on a quasi-steady model (the defaults) it adds the deficiency to
+the thesis's own downwash.
 
 Formulation (thesis normalization, psi time).  The thesis's lift is (gamma/2) u_T Q with
 Q = u_T (theta_r + theta) - u_P + u_T nbar eta (Eqs. 2.34-2.36).  With the finite-state
@@ -36,6 +37,8 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -45,13 +48,20 @@ from hhc.errors import RotorInputError
 
 from . import mbc
 from .inflow import pitt_peters_matrices
-from .statespace import RotorModel
-from .unsteady import JONES, FiniteStateDeficiency
+from .integrals import StructuralIntegrals, span_quadrature
+from .properties import INFLOW_FORCINGS
+from .unsteady import JONES, FiniteStateDeficiency, theodorsen_functions
 
-__all__ = ["INFLOW_FORCINGS", "aero_stations", "with_lift_deficiency"]
-
-#: what forces the Pitt-Peters inflow: the thesis's hub reactions or the disk's moments
-INFLOW_FORCINGS = ("hub-reactions", "disk-moments")
+__all__ = [
+    "INFLOW_FORCINGS",
+    "NoncirculatoryTerms",
+    "aero_stations",
+    "flap_unsteady_terms",
+    "noncirculatory_terms",
+    "rate_hub_loads",
+    "station_modes",
+    "with_lift_deficiency",
+]
 
 
 def aero_stations(
@@ -90,16 +100,51 @@ def _leggauss(n: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _blockdiag3(X: np.ndarray) -> np.ndarray:
-    return np.kron(np.eye(3), X)
+    m, n = X.shape
+    out = np.zeros((3 * m, 3 * n))
+    for b in range(3):
+        out[b * m : (b + 1) * m, b * n : (b + 1) * n] = X
+    return out
+
+
+def station_modes(structure, edges, per_segment: int):
+    """(r, w, W, S, T): :func:`aero_stations` and the mode shapes there, computed once per
+    rotor structure, flap edges and station count (kept on the structure: they do not depend
+    on the flight condition).
+
+    Parameters
+    ----------
+    structure : RotorStructure
+        The rotor.
+    edges : iterable of float
+        Flap edges r/R.
+    per_segment : int
+        Gauss points per segment.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+    """
+    cache = structure.__dict__.setdefault("_station_modes", {})
+    key = (tuple(float(x) for x in edges), per_segment)
+    if key not in cache:
+        p = structure.props
+        r, w = aero_stations(p.root_cutout, p.tip_loss, key[0], per_segment)
+        cache[key] = (r, w, *structure.modes.evaluate(r))
+    return cache[key]
 
 
 def with_lift_deficiency(
-    model: RotorModel,
+    model,
     *,
     deficiency: FiniteStateDeficiency = JONES,
     stations_per_segment: int = 4,
     inflow_forcing: str = "hub-reactions",
-) -> RotorModel:
+    pitch_rate: float = 0.0,
+    flap_rate=None,
+    mass: np.ndarray | None = None,
+    structural=None,
+):
     """The model with the circulatory lift deficiency (module docstring).
 
     Parameters
@@ -114,6 +159,19 @@ def with_lift_deficiency(
     inflow_forcing : str, optional
         Forcing of the lag states' share of the inflow, ``"hub-reactions"`` (as the model) or
         ``"disk-moments"`` (that share only; the model's own forcing is not changed here).
+    pitch_rate : float, optional
+        Coefficient of the pitch rate theta_dot (root pitch and elastic twist) in the
+        downwash Q: cbar / 2 for the three-quarter-chord term of Theodorsen's theory, 0 (the
+        default) for the thesis's Q; the model must then carry the same term in its lift.
+    flap_rate : sequence of float, optional
+        Per servoflap, the coefficient of its rate in Q (cbar T11 / 4 pi of Theodorsen's
+        theory; default none): the flap rate is an input of the angle form, carried in
+        ``parts["B1_eta"]`` and ``parts["D1_eta"]``.
+    mass : numpy.ndarray, optional
+        The modal mass the model was built with (default the structure's M_LL; with the
+        apparent mass, M_LL plus the added mass).
+    structural : StructuralIntegrals, optional
+        The hub-load integrals the model was built with (default the structure's).
 
     Returns
     -------
@@ -126,7 +184,8 @@ def with_lift_deficiency(
     RotorInputError
         For a quasi-static inflow model or an unknown option.
     """
-    if not isinstance(model, RotorModel):
+    # duck-typed: statespace.build_model calls this function (model = "unsteady")
+    if not all(hasattr(model, k) for k in ("structure", "inflow_model", "parts", "A")):
         raise RotorInputError("model must be a RotorModel of build_model")
     if model.inflow_model not in ("dynamic", "off"):
         raise RotorInputError(
@@ -146,9 +205,8 @@ def with_lift_deficiency(
         else p.with_servoflaps(model.flaps).servoflaps
     )
     edges = [x for f in flaps for x in f.span]
-    r, w = aero_stations(p.root_cutout, p.tip_loss, edges, stations_per_segment)
+    r, w, W, S, T = station_modes(st, edges, stations_per_segment)
     P = r.size
-    W, S, T = st.modes.evaluate(r)
     rk = r[None, :] ** np.arange(3)[:, None]  # (3, P)
     ones = np.ones(P)
 
@@ -169,12 +227,27 @@ def with_lift_deficiency(
     Q_a += blocks({(0, 1): -0.5 * mu * S, (1, 0): -mu * S}, S.shape)  # -mu w' cos psi
     Q_a += blocks({(1, 2): -W, (2, 1): W}, W.shape)  # -w_dot: rotating-frame part
     Q_ad = blocks({(0, 0): -W, (1, 1): -W, (2, 2): -W}, W.shape)
+    # + pitch_rate theta_dot (elastic twist and root pitch), rotating-frame derivative
+    kr = float(pitch_rate)
+    Q_a += kr * blocks({(1, 2): T, (2, 1): -T}, T.shape)
+    Q_ad += kr * blocks({(0, 0): T, (1, 1): T, (2, 2): T}, T.shape)
+    one = ones[:, None]
+    Q_theta_rate = kr * blocks({(1, 2): one, (2, 1): -one}, (P, 1))
+    Q_theta_dot = kr * blocks({(0, 0): one, (1, 1): one, (2, 2): one}, (P, 1))
     Q_lam = blocks({(0, 0): -ones[:, None], (1, 1): -r[:, None], (2, 2): -r[:, None]}, (P, 1))
     eta_parts = []
     for f in flaps:
         inside = ((r > f.span[0]) & (r < min(f.span[1], p.tip_loss))).astype(float)
         eta_parts.append(u_t_times([f.lift * inside * rk[k] for k in range(3)]))
     Q_eta = np.hstack(eta_parts)  # (3P, 3 n_flaps)
+    # + flap_rate eta_dot inside each flap: rotating-frame derivative (angle and rate parts)
+    n_eta = Q_eta.shape[1]
+    Q_eta_dot = np.zeros((3 * P, n_eta))
+    for k, (f, q) in enumerate(zip(flaps, flap_rate or [0.0] * len(flaps), strict=True)):
+        inside = ((r > f.span[0]) & (r < min(f.span[1], p.tip_loss))).astype(float)[:, None]
+        cols = slice(3 * k, 3 * k + 3)
+        Q_eta[:, cols] += q * blocks({(1, 2): inside, (2, 1): -inside}, (P, 1))
+        Q_eta_dot[:, cols] = q * blocks({(0, 0): inside, (1, 1): inside, (2, 2): inside}, (P, 1))
     # u_T v of station values v (MBC); the lag states' pole uses the mean speed r (u_T
     # changes sign in the reverse-flow region r < mu sin psi, where a finite-state wake
     # model with the signed speed would grow), and the rotating-frame derivative
@@ -207,66 +280,358 @@ def with_lift_deficiency(
     i_th = slice(n0 - 6, n0 - 3)
     # Q at the stations as a map of the model's states and inputs
     Qx = np.zeros((3 * P, n0))
-    Qx[:, ia], Qx[:, iad], Qx[:, i_th] = Q_a, Q_ad, Q_theta
+    Qx[:, ia], Qx[:, iad], Qx[:, i_th] = Q_a, Q_ad, Q_theta + Q_theta_rate
+    Qx[:, n0 - 3 : n0] = Q_theta_dot
     if dyn:
         Qx[:, il] = Q_lam
     Qu = np.zeros((3 * P, B.shape[1]))
     Qu[:, 3:] = Q_eta
     Pq, Pu = Upat @ Qx, Upat @ Qu  # u_T Q
+    Pud = Upat @ Q_eta_dot  # u_T Q per flap rate (the angle form's B1 columns)
 
     A_sum = 1.0 - deficiency.A0  # sum of the residues
     nx = deficiency.n_states * 3 * P
     N = n0 + nx
     pos = n0 - 6  # lag states go before the root-pitch states
-    old = np.r_[np.arange(pos), np.arange(pos + nx, N)]
-    lag = np.arange(pos, pos + nx)
+    # assembled with the lag states appended (contiguous slices), permuted once at the end
+    lag = slice(n0, N)
     A2 = np.zeros((N, N))
-    A2[np.ix_(old, old)] = A
+    A2[:n0, :n0] = A
     B2 = np.zeros((N, B.shape[1]))
-    B2[old] = B
+    B2[:n0] = B
     C2 = np.zeros((C.shape[0], N))
-    C2[:, old] = C
+    C2[:, :n0] = C
     D2 = D.copy()
     # the deficit's modal force and hub loads: -sum A_i (S [u_T Q] - S U x_i)
     # the inflow rows are M_lambda^-1 (forcing) (Eq. 2.57), the a_dot rows
     # Delta_a_ddot^-1 (forces) (Eq. 2.81), the hub loads add Phi_a_ddot a_ddot (Eq. 2.86)
     Minv_aero = np.linalg.inv(pitt_peters_matrices(model.inflow)[0])
-    Dinv = _blockdiag3(np.linalg.inv(st.modes.M_LL))
-    Pdd = mbc.phi_matrices(st.structural, e)["Phi_a_ddot"]
-
+    Dinv = _blockdiag3(np.linalg.inv(st.modes.M_LL if mass is None else mass))
+    Pdd = mbc.phi_matrices(st.structural if structural is None else structural, e)["Phi_a_ddot"]
+    DW = Dinv @ Wphi  # (3 nm, 3P): station lift -> a_ddot
+    PW = Pdd @ DW  # its hub loads
+    # the lag part's lift per lag state, S U x (all poles: A_i times it)
+    U_lag = np.hstack([Ai * Upat for Ai in deficiency.A])  # (3P, nx)
     # model states: -A_sum S [u_T Q]
-    fx = -A_sum * Wphi @ Pq
-    A2[np.ix_(old[iad], old)] += Dinv @ fx
-    C2[:3, old] += -A_sum * H_hub @ Pq + Pdd @ Dinv @ fx
-    fu = -A_sum * Wphi @ Pu
-    B2[old[iad]] += Dinv @ fu
-    D2[:3] += -A_sum * H_hub @ Pu + Pdd @ Dinv @ fu
+    A2[iad, :n0] += -A_sum * DW @ Pq
+    C2[:3, :n0] += -A_sum * (H_hub + PW) @ Pq
+    B2[iad] += -A_sum * DW @ Pu
+    D2[:3] += -A_sum * (H_hub + PW) @ Pu
+    # the flap rate's share (angle form B1, D1; zero without flap_rate)
+    B1e = np.zeros((N, n_eta))
+    D1e = np.zeros((C.shape[0], n_eta))
+    if "B1_eta" in model.parts:
+        B1e[:n0] = model.parts["B1_eta"]
+        D1e = model.parts["D1_eta"].copy()
+    B1e[iad] += -A_sum * DW @ Pud
+    D1e[:3] += -A_sum * (H_hub + PW) @ Pud
+    # the lag states' lift: + sum A_i S U x_i
+    A2[iad, lag] += DW @ U_lag
+    C2[:3, lag] += (H_hub + PW) @ U_lag
     if dyn:
-        A2[np.ix_(old[il], old)] += Minv_aero @ (-A_sum * H_force @ Pq)
-        B2[old[il]] += Minv_aero @ (-A_sum * H_force @ Pu)
-    # lag states
+        assert il is not None  # set whenever the inflow is dynamic
+        MH = Minv_aero @ H_force
+        A2[il, :n0] += -A_sum * MH @ Pq
+        B2[il] += -A_sum * MH @ Pu
+        B1e[il] += -A_sum * MH @ Pud
+        A2[il, lag] += MH @ U_lag
+    # lag states: dx/dpsi = beta r (Q - x) + Rot x
     names = list(model.state_names[:pos])
-    for i, (Ai, bi) in enumerate(zip(deficiency.A, deficiency.b, strict=True)):
-        cols = lag[i * 3 * P : (i + 1) * 3 * P]
+    RQx, RQu, RQd = Rpole @ Qx, Rpole @ Qu, Rpole @ Q_eta_dot
+    for i, bi in enumerate(deficiency.b):
+        cols = slice(n0 + i * 3 * P, n0 + (i + 1) * 3 * P)
         beta = 2.0 * bi / p.chord
-        # dx/dpsi = beta r (Q - x) + Rot x
-        A2[np.ix_(cols, old)] += beta * Rpole @ Qx
-        A2[np.ix_(cols, cols)] += -beta * Rpole + Rot
-        B2[cols] += beta * Rpole @ Qu
-        fx_i = Ai * Wphi @ Upat
-        A2[np.ix_(old[iad], cols)] += Dinv @ fx_i
-        C2[:3, cols] += Ai * H_hub @ Upat + Pdd @ Dinv @ fx_i
-        if dyn:
-            A2[np.ix_(old[il], cols)] += Minv_aero @ (Ai * H_force @ Upat)
+        A2[cols, :n0] += beta * RQx
+        A2[cols, cols] += -beta * Rpole + Rot
+        B2[cols] += beta * RQu
+        B1e[cols] += beta * RQd
         names += [f"x{i + 1}_{k + 1}_{b}" for b in MBC for k in range(P)]
+    # the layout of the model: the lag states before the root-pitch states
+    perm = np.r_[np.arange(pos), np.arange(n0, N), np.arange(pos, n0)]
+    A2 = A2[np.ix_(perm, perm)]
+    B2, C2, B1e = B2[perm], C2[:, perm], B1e[perm]
+    old = np.r_[np.arange(pos), np.arange(pos + nx, N)]
     names += list(model.state_names[pos:])
     C2[3] = C2[0] / p.solidity
     D2[3] = D2[0] / p.solidity
+    D1e[3] = D1e[0] / p.solidity
     parts = dict(model.parts)
-    for key in ("B_alpha",):
+    for key in ("B_alpha", "B2_eta"):
         if key in parts:
             padded = np.zeros((N, parts[key].shape[1]))
             padded[old] = parts[key]
             parts[key] = padded
+    if "B1_eta" in parts or np.any(B1e) or np.any(D1e):
+        parts["B1_eta"], parts["D1_eta"] = B1e, D1e
+        parts.setdefault("B2_eta", np.zeros((N, n_eta)))
+        parts.setdefault("D2_eta", np.zeros((C.shape[0], n_eta)))
     parts.pop("C_aero", None)
     return dataclasses.replace(model, A=A2, B=B2, C=C2, D=D2, state_names=tuple(names), parts=parts)
+
+
+# -- the unsteady section's terms beyond the lag states (build_model adds them) ----------
+@dataclass(frozen=True)
+class NoncirculatoryTerms:
+    """The blade terms of the unsteady section model that the thesis's airloads lack, in the
+    thesis's normalization (modal forces per I_b Omega^2, psi time; App. A.1 conventions).
+
+    Theodorsen's non-circulatory loads about the quarter chord (a = -1/2) are those of an added
+    section mass m_nc = (gamma/2) (pi cbar / 2 a) at mid-chord (cbar/4 aft of the pitch axis)
+    with the polar inertia m_nc cbar^2/32 about it, plus the lift (gamma/2)(pi cbar / 2a) u_T
+    theta_dot; the circulatory downwash gains the three-quarter-chord pitch-rate term
+    (cbar / 2) theta_dot (the thesis keeps its moment, the c^2/16 pitch damping, only).
+
+    Parameters
+    ----------
+    M_LL : (n_m, n_m)
+        Added modal mass, m_nc int (phi^w - cbar/4 phi^theta)_m (...)_n + cbar^2/32
+        phi^theta_m phi^theta_n over [r_c, B].
+    M_L0 : (n_m,)
+        Added coupling with the root pitch (phi^w = 0, phi^theta = 1).
+    m_a : (n_m,)
+        Added App. A.2 hub-load integral per mode (sigma a / gamma factor in).
+    m_theta_r : float
+        Added App. A.2 hub-load integral of the root pitch.
+    X_a : (3, n_m, n_m)
+        gamma/2 kappa int r^k phi^w_m phi^theta_n: the pitch-rate lift of the elastic twist,
+        kappa = pi cbar / 2 a + cbar / 2 (non-circulatory + circulatory).
+    X_r : (3, n_m)
+        gamma/2 kappa int r^k phi^w_m: the pitch-rate lift of the root pitch.
+    J_circ, J_nc : (3, n_m + 1)
+        sigma a kappa_(c|nc) int r^k phi^theta_m (last column: phi^theta_r = 1): the
+        pitch-rate lift's hub loads, circulatory (kappa_c = cbar/2) and non-circulatory.
+    pitch_rate : float
+        cbar / 2, the coefficient of theta_dot in the three-quarter-chord downwash.
+    """
+
+    M_LL: np.ndarray
+    M_L0: np.ndarray
+    m_a: np.ndarray
+    m_theta_r: float
+    X_a: np.ndarray
+    X_r: np.ndarray
+    J_circ: np.ndarray
+    J_nc: np.ndarray
+    pitch_rate: float
+
+
+def noncirculatory_terms(st) -> NoncirculatoryTerms:
+    """:class:`NoncirculatoryTerms` of a rotor structure (span quadrature over [r_c, B], exact
+    for the mode shapes' piecewise polynomials as App. A.1's integrals).
+
+    Parameters
+    ----------
+    st : RotorStructure
+        The rotor (its modes, Lock number, sigma a and properties).
+
+    Returns
+    -------
+    NoncirculatoryTerms
+    """
+    p = st.props
+    cb = p.chord
+    r, w = span_quadrature(st.modes.stations, p.root_cutout, p.tip_loss)
+    W, _, T = st.modes.evaluate(r)
+    m_nc = 0.5 * st.lock * math.pi * cb / (2.0 * p.lift_slope)
+    x, j = cb / 4.0, cb * cb / 32.0
+    P = W - x * T  # motion of the mid-chord point
+    M_add = m_nc * ((P * w[:, None]).T @ P + j * (T * w[:, None]).T @ T)
+    M_L0 = m_nc * (w @ (-x * P + j * T))
+    factor = st.sigma_a / st.lock
+    m_a = -factor * m_nc * (w @ P)
+    m_theta_r = factor * m_nc * x * float(np.sum(w))
+    k_nc, k_c = math.pi * cb / (2.0 * p.lift_slope), 0.5 * cb
+    rk = r[None, :] ** np.arange(3)[:, None] * w[None, :]  # (3, P): w r^k
+    g2 = 0.5 * st.lock * (k_nc + k_c)
+    X_a = g2 * np.einsum("kp,pm,pn->kmn", rk, W, T)
+    X_r = g2 * rk @ W
+    TT = np.hstack([T, np.ones((r.size, 1))])
+    return NoncirculatoryTerms(
+        M_LL=0.5 * (M_add + M_add.T),
+        M_L0=M_L0,
+        m_a=m_a,
+        m_theta_r=m_theta_r,
+        X_a=X_a,
+        X_r=X_r,
+        J_circ=st.sigma_a * k_c * rk @ TT,
+        J_nc=st.sigma_a * k_nc * rk @ TT,
+        pitch_rate=k_c,
+    )
+
+
+def _rate_hub(J: np.ndarray, mu: float, e: float) -> tuple[np.ndarray, np.ndarray]:
+    """App. A.5's rate pattern of J (gamma_matrices' rate_stiff, rate_damp), written out:
+    the hub loads (3, 3 width) of sigma a u_T (J x_dot) per MBC amplitude and per rate."""
+    J0, J1 = np.atleast_2d(J[0]), np.atleast_2d(J[1])
+    width = J0.shape[-1]
+    stiff, damp = np.zeros((3, 3 * width)), np.zeros((3, 3 * width))
+    for out, pattern in (
+        (stiff, ((0, 1, -0.25 * mu, 0.0), (1, 2, 0.0, -e / 4), (2, 1, 0.0, -e / 4))),
+        (
+            damp,
+            (
+                (0, 0, 0.0, 0.5),
+                (0, 2, 0.25 * mu, 0.0),
+                (1, 1, 0.0, -e / 4),
+                (2, 0, e / 4 * mu, 0.0),
+                (2, 2, 0.0, e / 4),
+            ),
+        ),
+    ):
+        for row, blk, c0, c1 in pattern:
+            out[row, blk * width : (blk + 1) * width] += (c0 * J0 + c1 * J1)[0]
+    return stiff, damp
+
+
+def _rate_hub_disk(J: np.ndarray, mu: float, e: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_rate_hub` of the disk moments: int r^(k+1) (J[k + 1]) with arm 1, the C_T row
+    the hub's (the rate pattern uses k = 0, 1 only)."""
+    hub = _rate_hub(J, mu, e)
+    shifted = np.stack([np.asarray(J[1]), np.asarray(J[2]), np.zeros_like(np.asarray(J[0]))])
+    disk = _rate_hub(shifted, mu, 1.0)
+    for d, h in zip(disk, hub, strict=True):
+        d[0] = h[0]
+    return disk
+
+
+def flap_unsteady_terms(st, flaps, mu: float, e: float, disk: bool) -> dict:
+    """The servoflaps' unsteady terms (Theodorsen, hinge at c = 1 - 2E, pitch axis at the
+    quarter chord) in the thesis's normalization: per (gamma/2) the lift
+
+        u_T eta_dot [(pi cbar / 2a)(-T4 / pi) + C (cbar / 4 pi) T11] - (pi cbar / 2a)
+        (cbar T1 / 2 pi) eta_ddot
+
+    and the quarter-chord moment -(K1 / 4a) cbar^2 u_T eta_dot + (K2 / 8a) cbar^3 eta_ddot,
+    K1 = T1 - T8 - (c + 1/2) T4 + T11/2, K2 = T7 + (c + 1/2) T1, over each flap's span.
+
+    Parameters
+    ----------
+    st : RotorStructure
+        The rotor.
+    flaps : sequence of Servoflap
+        The model's servoflaps (span, chord fraction).
+    mu : float
+        Advance ratio.
+    e : float
+        Hinge offset e/R.
+    disk : bool
+        Force the inflow with the disk moments (else the hub reactions).
+
+    Returns
+    -------
+    dict
+        ``F0, F1, F2`` (3 n_m, 3 n_flaps): MBC modal forces per flap angle, rate and
+        acceleration; ``H0, H1, H2`` (3, 3 n_flaps): their hub loads; ``A0, A1``: the
+        circulatory share forcing the inflow (hub reactions or disk moments); ``q_rate``:
+        per flap the coefficient cbar T11 / (4 pi) of the flap rate in the downwash Q.
+    """
+    out: dict[str, list] = {k: [] for k in ("F0", "F1", "F2", "H0", "H1", "H2", "A0", "A1")}
+    q_rate = []
+    for f in flaps:
+        X1, X2, span, cw1_c, cw1_nc, cw2 = _flap_integrals_unsteady(st, f)
+        stiff, damp = mbc.rate_pattern(X1, mu)
+        dd, d, a = mbc.psi_matrices(-X2)  # the force X2 eta_ddot as a -M_L0-like coupling
+        out["F0"].append(stiff - a)
+        out["F1"].append(damp - d)
+        out["F2"].append(-dd)
+        hc = _rate_hub(st.sigma_a * cw1_c * span[:, None], mu, e)
+        hn = _rate_hub(st.sigma_a * cw1_nc * span[:, None], mu, e)
+        acc = mbc.phi_matrices(
+            StructuralIntegrals(np.array([0.5 * st.sigma_a * cw2 * span[0]]), 0.0), e
+        )
+        out["H0"].append(hc[0] + hn[0] + acc["Phi_a"])
+        out["H1"].append(hc[1] + hn[1] + acc["Phi_a_dot"])
+        out["H2"].append(acc["Phi_a_ddot"])
+        fc = _rate_hub_disk(st.sigma_a * cw1_c * span[:, None], mu, e) if disk else hc
+        out["A0"].append(fc[0])
+        out["A1"].append(fc[1])
+        q_rate.append(cw1_c)
+    res: dict = {k: np.hstack(v) for k, v in out.items()}
+    res["q_rate"] = q_rate
+    return res
+
+
+def _flap_integrals_unsteady(st, f) -> tuple:
+    """The flight-independent part of :func:`_flap_unsteady` for one flap, computed once per
+    structure and flap (kept on the structure): X1 (3, n_m) and X2 (n_m,) of the modal forces
+    per u_T eta_dot and eta_ddot, int r^k over the span (3,), and the lift coefficients
+    (circulatory and non-circulatory flap-rate lift, flap-acceleration lift)."""
+    cache = st.__dict__.setdefault("_flap_unsteady", {})
+    key = (f.span, f.chord_fraction)
+    if key in cache:
+        return cache[key]
+    p = st.props
+    cb, a_l = p.chord, p.lift_slope
+    knc = math.pi * cb / (2.0 * a_l)
+    t = theodorsen_functions(1.0 - 2.0 * f.chord_fraction, -0.5)
+    ch = t.c
+    cw1_c = cb * t.T11 / (4.0 * math.pi)
+    cw1_nc = -knc * t.T4 / math.pi
+    ct1 = -(t.T1 - t.T8 - (ch + 0.5) * t.T4 + 0.5 * t.T11) / (4.0 * a_l) * cb**2
+    cw2 = -knc * cb * t.T1 / (2.0 * math.pi)
+    ct2 = (t.T7 + (ch + 0.5) * t.T1) / (8.0 * a_l) * cb**3
+    r, w = span_quadrature(st.modes.stations, f.span[0], min(f.span[1], p.tip_loss))
+    W, _, T = st.modes.evaluate(r)
+    rk = r[None, :] ** np.arange(3)[:, None] * w[None, :]  # (3, P)
+    g2 = 0.5 * st.lock
+    X1 = g2 * rk @ ((cw1_c + cw1_nc) * W + ct1 * T)  # (3, n_m): u_T eta_dot
+    X2 = g2 * w @ (cw2 * W + ct2 * T)  # (n_m,): eta_ddot
+    cache[key] = (X1, X2, rk.sum(axis=1), cw1_c, cw1_nc, cw2)
+    return cache[key]
+
+
+def rate_hub_loads(
+    J: np.ndarray, mu: float, e: float, n: int, nx: int, *, disk: bool = False
+) -> np.ndarray:
+    """[C_T, C_M, C_L] (3, nx) of the lift sigma a u_T (J theta_dot) per blade, in the state
+    layout of :func:`hhc.models.statespace.build_model` before the inflow loop closes: the
+    Gamma rate pattern of App. A.5 (J of Eq. 2.65) on the elastic twist (columns of J but the
+    last) and on the root pitch (the last).
+
+    Parameters
+    ----------
+    J : numpy.ndarray, shape (3, n_m + 1)
+        sigma a kappa int r^k phi^theta_m (last column: the root pitch), k = 0, 1, 2.
+    mu : float
+        Advance ratio.
+    e : float
+        Hinge offset e/R.
+    n : int
+        3 n_m, the size of the modal-amplitude block.
+    nx : int
+        The state count (2 n + 9).
+    disk : bool, optional
+        The disk's moments (one more power of r, arm 1; the C_T row the hub's).
+
+    Returns
+    -------
+    numpy.ndarray, shape (3, nx)
+    """
+    if disk:
+        hub = rate_hub_loads(J, mu, e, n, nx)
+        # int r^(k+1) (...) is J[k + 1]; the rate pattern uses k = 0, 1 only
+        shifted = np.stack([J[1], J[2], np.zeros_like(J[0])])
+        out = rate_hub_loads(shifted, mu, 1.0, n, nx)
+        out[0] = hub[0]
+        return out
+    nm = J.shape[1] - 1
+    out = np.zeros((3, nx))
+    # App. A.5's rate pattern of J (gamma_matrices' rate_stiff / rate_damp), written out:
+    # (row, MBC column block, coefficient of J0, of J1) for the amplitude and the rate
+    stiff = ((0, 1, -0.25 * mu, 0.0), (1, 2, 0.0, -e / 4), (2, 1, 0.0, -e / 4))
+    damp = (
+        (0, 0, 0.0, 0.5),
+        (0, 2, 0.25 * mu, 0.0),
+        (1, 1, 0.0, -e / 4),
+        (2, 0, e / 4 * mu, 0.0),
+        (2, 2, 0.0, e / 4),
+    )
+    for cols, width, amp0, rate0 in (
+        (slice(0, nm), nm, 0, n),  # elastic twist: a, a_dot
+        (slice(nm, nm + 1), 1, 2 * n + 3, 2 * n + 6),  # root pitch and its rate
+    ):
+        J0, J1 = J[0, cols], J[1, cols]
+        for start, pattern in ((amp0, stiff), (rate0, damp)):
+            for row, blk, c0, c1 in pattern:
+                out[row, start + blk * width : start + (blk + 1) * width] += c0 * J0 + c1 * J1
+    return out

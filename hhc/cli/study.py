@@ -8,7 +8,13 @@ scenario file.
 from __future__ import annotations
 
 from hhc import defaults
-from hhc.cli._common import command, emit_json, note
+from hhc.cli._common import (
+    add_aero,
+    add_inflow_forcing,
+    command,
+    emit_json,
+    note,
+)
 from hhc.cli._output import Outputs, figure_path
 from hhc.errors import InputError, RunError
 
@@ -63,7 +69,8 @@ def _add_base_options(p) -> None:
 
 
 def add_plant_options(p) -> None:
-    """Add ``--plant`` and ``--design-model`` (``[plant] model`` and ``design_model``).
+    """Add ``--plant``, ``--design-model`` (``[plant] model`` and ``design_model``), ``--aero``
+    and ``--inflow-forcing`` (``[aerodynamics]``).
 
     Parameters
     ----------
@@ -83,6 +90,8 @@ def add_plant_options(p) -> None:
         choices=("lti", "periodic"),
         help="plant.design_model: the model the controllers are designed on (default lti)",
     )
+    add_aero(p)
+    add_inflow_forcing(p)
 
 
 #: option (argparse ``dest``) -> the scenario key it sets; an option not given (``None``) keeps
@@ -101,6 +110,8 @@ SCENARIO_KEYS = {
     "noise": "noise.std_g",
     "plant": "plant.model",
     "design_model": "plant.design_model",
+    "aero": "aerodynamics.model",
+    "inflow_forcing": "aerodynamics.inflow_forcing",
 }
 
 
