@@ -84,6 +84,7 @@ __all__ = [
     "ServoflapLoads",
     "actuator_authority",
     "default_flap_mass",
+    "flap_properties",
     "harmonic_power",
     "harmonic_time_history",
     "pitch_link_history",
@@ -207,6 +208,43 @@ def default_flap_mass(
     m_f = float(frac) * m_blade
     c_f = E * props.chord * props.radius * si["length"]
     return FlapMass(mass=m_f, static_moment=m_f * c_f / 2.0, inertia=m_f * c_f**2 / 3.0)
+
+
+def flap_properties(props: RotorProperties, flap: Servoflap) -> tuple[FlapSectionAero, FlapMass]:
+    """A flap's section aerodynamics and mass (SI) as the rotor file gives them: thin-airfoil
+    flap theory of its chord fraction and effectiveness about the quarter-chord pitch axis
+    (:func:`~hhc.models.flap_aero.flap_section_aero`), with the file's ``lift``, ``moment``
+    and ``hinge_moment`` where stated; its ``mass_per_span``, ``static_moment``, ``inertia``
+    where stated, else the uniform-plate assumption of :func:`default_flap_mass`.  The default
+    of every load function here.
+
+    Parameters
+    ----------
+    props : RotorProperties
+        The rotor (lift slope, units).
+    flap : Servoflap
+        The flap (its chord fraction and stated values).
+
+    Returns
+    -------
+    (FlapSectionAero, FlapMass)
+    """
+    a = props.lift_slope
+    aero = flap_section_aero(
+        flap.chord_fraction, pitch_axis=PITCH_AXIS, effectiveness=flap.effectiveness
+    ).with_overrides(
+        lift_eta=None if flap.lift is None else flap.lift * a,
+        moment_eta=None if flap.moment is None else flap.moment * a,
+        hinge_eta=None if flap.hinge_moment is None else flap.hinge_moment * a,
+    )
+    s = SI_SCALE[props.units]
+    m, sm, i = props.flap_mass(flap)
+    mass = FlapMass(
+        mass=m * s["mass"] / s["length"],
+        static_moment=sm * s["mass"],
+        inertia=i * s["mass"] * s["length"],
+    )
+    return aero, mass
 
 
 # -- power of a harmonic load ------------------------------------------------------------------
@@ -349,10 +387,11 @@ def servoflap_hinge_moment(
     flap : int, optional
         Index of the flap in ``motion.flaps`` (0-based).
     aero : FlapSectionAero, optional
-        Section aerodynamics; default :func:`~hhc.models.flap_aero.flap_section_aero` of the
-        flap's chord fraction about the quarter-chord pitch axis.
+        Section aerodynamics; default the rotor file's (:func:`flap_properties`: thin-airfoil
+        theory of the flap's chord fraction about the quarter-chord pitch axis unless the file
+        states values).
     mass : FlapMass, optional
-        Flap mass properties; default :func:`default_flap_mass`.
+        Flap mass properties; default the rotor file's (:func:`flap_properties`).
 
     Returns
     -------
@@ -363,8 +402,9 @@ def servoflap_hinge_moment(
     st = motion.structure
     props = st.props
     fl = motion.flaps[k]
-    aero = flap_section_aero(fl.chord_fraction, pitch_axis=PITCH_AXIS) if aero is None else aero
-    mass = default_flap_mass(props, fl) if mass is None else mass
+    file_aero, file_mass = flap_properties(props, fl)
+    aero = file_aero if aero is None else aero
+    mass = file_mass if mass is None else mass
     si = _si(props)
     R = props.radius * si["length"]
     rho = props.air_density * si["density"]
@@ -429,9 +469,9 @@ def servoflap_loads(
     flap : int, optional
         Index of the flap in ``response.flaps`` (0-based).
     aero : FlapSectionAero, optional
-        Section aerodynamics (default from the flap's chord fraction).
+        Section aerodynamics (default the rotor file's, :func:`flap_properties`).
     mass : FlapMass, optional
-        Flap mass properties; default :func:`default_flap_mass`.
+        Flap mass properties (default the rotor file's, :func:`flap_properties`).
 
     Returns
     -------
@@ -440,7 +480,7 @@ def servoflap_loads(
     k = _flap_index(response.flaps, flap)
     props = response.structure.props
     fl = response.flaps[k]
-    mass = default_flap_mass(props, fl) if mass is None else mass
+    mass = flap_properties(props, fl)[1] if mass is None else mass
     h = servoflap_hinge_moment(response.motion(), k, aero=aero, mass=mass)
     Om = props.omega
     R = props.radius * _si(props)["length"]
@@ -648,9 +688,9 @@ def servoflap_history(
     flap : int, optional
         Flap index (0-based).
     aero : FlapSectionAero, optional
-        Section aerodynamics (default from the flap's chord fraction).
+        Section aerodynamics (default the rotor file's, :func:`flap_properties`).
     mass : FlapMass, optional
-        Flap mass properties (default :func:`default_flap_mass`).
+        Flap mass properties (default the rotor file's, :func:`flap_properties`).
 
     Returns
     -------
@@ -725,9 +765,9 @@ def actuator_authority(
     harmonic : int, optional
         The harmonic (per rev); default the blade count N.
     aero : FlapSectionAero, optional
-        Section aerodynamics of the flap (default from its chord fraction).
+        Section aerodynamics (default the rotor file's, :func:`flap_properties`).
     mass : FlapMass, optional
-        Flap mass properties (default :func:`default_flap_mass`).
+        Flap mass properties (default the rotor file's, :func:`flap_properties`).
 
     Returns
     -------

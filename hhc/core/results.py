@@ -26,6 +26,7 @@ from hhc.core.intersample import (
     IntersampleMaps,
     RunDeflection,
 )
+from hhc.core.loads import ActuatorLoadHistories
 from hhc.core.plant import Actuator, ActuatorGroupInfo, RotorPlant
 from hhc.errors import InputError, RunError
 
@@ -241,6 +242,10 @@ class SimulationResult(Archived):
     # the sample histories, formed on first access, and the intersample maps by instants per step
     _histories: Callable[[], dict] = field(default=dict, repr=False, compare=False)
     _intersample: Callable[[int], IntersampleMaps] | None = field(
+        default=None, repr=False, compare=False
+    )
+    # (first, stop, start states, held commands, command harmonics) -> actuator loads
+    _loads: Callable[..., ActuatorLoadHistories] | None = field(
         default=None, repr=False, compare=False
     )
 
@@ -501,6 +506,71 @@ class SimulationResult(Archived):
             for g in self.peak_deflection
         }
 
+    # -- actuator loads ------------------------------------------------------------------------
+    def actuator_loads(self, first: int = 0, stop: int | None = None) -> ActuatorLoadHistories:
+        """Actuator loads at every sample of revolutions ``first .. stop - 1``, per blade, SI.
+
+        Each servoflap group's hinge moment (aerodynamic + inertial + centrifugal) [N m], flap
+        rate and power; the pitch-link moment [N m] and the swashplate's power; the centrifugal
+        acceleration at each flap [g] (:mod:`hhc.core.loads`: computed on call from the run's
+        revolution start states with the exact per-step maps, the LTI and the periodic plant
+        alike; perturbations about trim).
+
+        Parameters
+        ----------
+        first : int, optional
+            First revolution (0-based).
+        stop : int, optional
+            One past the last revolution; default the run's end.
+
+        Returns
+        -------
+        ActuatorLoadHistories
+
+        Raises
+        ------
+        InputError
+            If the revolutions are not ``0 <= first < stop <= revolutions``.
+        RunError
+            If the result has no plant model to compute them from (a saved result keeps only
+            their summary) or the inflow is quasi-static.
+        """
+        R = self.revolutions
+        stop = R if stop is None else check_int("stop", stop, 1)
+        first = check_int("first", first, 0)
+        if not first < stop <= R:
+            raise InputError(
+                f"revolutions first = {first}, stop = {stop} must satisfy 0 <= first < stop <= "
+                f"{R} (the run's revolutions)"
+            )
+        if self._loads is None or "start_states" not in self._samples:
+            raise RunError(
+                "this result has no plant states to compute actuator loads from (a saved result "
+                "keeps their summary only: summary()['peak_hinge_moment_Nm'], ...)"
+            )
+        K, m = self.steps_per_rev, self.plant.n_inputs
+        V = self.commands.reshape(R, K, m)
+        return self._loads(first, stop, self._samples["start_states"], V, self.u_history)
+
+    @cached_property
+    def load_summary(self) -> dict:
+        """The actuator loads at the achieved reduction: :meth:`ActuatorLoadHistories.summary`
+        over the final window of :meth:`final_vibration` (10 % of the run, at least one
+        revolution); empty if they cannot be computed (quasi-static inflow, a result saved
+        without them).
+
+        Returns
+        -------
+        dict
+            ``peak_hinge_moment_Nm``, ``peak_pitch_moment_Nm``, ``actuator_power_W`` (mean
+            absolute, per blade), ``mean_actuator_power_W``, ``peak_actuator_power_W``,
+            ``servoflap_centrifugal_g``, per actuator group.
+        """
+        try:
+            return self.actuator_loads(self.revolutions - self._window(None)).summary()
+        except RunError:
+            return {}
+
     # -- named columns, tables and files ---------------------------------------------------------
     def sample_columns(self) -> dict[str, np.ndarray]:
         """Every per-sample history as a named column (S samples).
@@ -608,6 +678,8 @@ class SimulationResult(Archived):
                 "continuous": dict(self.peak_deflection),
                 "sampled": dict(self.sampled_peak_deflection),
             },
+            # the loads need the plant's model, which a saved result does not keep
+            "load_summary": self.load_summary,
         }
 
     @classmethod
@@ -651,6 +723,7 @@ class SimulationResult(Archived):
                 ("sampled", "sampled_peak_deflection"),
             ):
                 res.__dict__[attr] = {g: arr(v) for g, v in peaks[key].items()}
+        res.__dict__["load_summary"] = dict(d.get("load_summary", {}))
         return res
 
     def summary(self) -> dict:
@@ -658,7 +731,9 @@ class SimulationResult(Archived):
         blade deflection per actuator group [deg] at every instant (``peak_deflection_deg``,
         :attr:`peak_deflection`) and at the samples only (``sampled_peak_deflection_deg``),
         limit per group [deg], revolutions over a limit (at some instant), the revolution of
-        convergence, revolutions, steps per revolution and the event count."""
+        convergence, revolutions, steps per revolution, the event count and the actuator loads
+        at the achieved reduction (:attr:`load_summary`: peak hinge moment and pitch-link
+        moment [N m], actuator power [W], centrifugal load [g], per actuator group)."""
         peak = {g: float(np.max(v)) for g, v in self.peak_deflection.items()}
         sampled = {g: float(np.max(v)) for g, v in self.sampled_peak_deflection.items()}
         return {
@@ -673,6 +748,7 @@ class SimulationResult(Archived):
             "revolutions": self.revolutions,
             "steps_per_rev": self.steps_per_rev,
             "events": len(self.events),
+            **self.load_summary,
         }
 
 

@@ -37,6 +37,7 @@ from hhc.core.discrete import DiscretePlant, discretize
 from hhc.core.disturbance import AirloadDisturbance, Disturbance, HubDisturbance, Noise
 from hhc.core.harmonics import analyzer_matrix
 from hhc.core.intersample import IntersampleMaps
+from hhc.core.loads import ActuatorLoadHistories, load_histories
 from hhc.core.plant import Plant
 from hhc.core.results import SimulationResult
 from hhc.errors import InputError, RunError
@@ -260,7 +261,20 @@ def _simulate(dp, controller, R, hub_samples, noise_samples, air, hub, Wv, scale
         vibration_weights=Wv,
         _histories=histories,
         _intersample=_intersample_factory(dp),
+        _loads=_loads_factory(dp, air),
     )
+
+
+def _loads_factory(dp: DiscretePlant, air: np.ndarray) -> Callable[..., ActuatorLoadHistories]:
+    """``(first, stop, X, V, U) -> ActuatorLoadHistories`` of revolutions first .. stop - 1 from
+    the start states X (R, n), held commands V (R, K, m) and command harmonics U (R, 2m) of
+    the run (:func:`hhc.core.loads.load_histories`)."""
+
+    def loads(first: int, stop: int, X, V, U) -> ActuatorLoadHistories:
+        sl = slice(first, stop)
+        return load_histories(dp, X[sl], V[sl], U[sl], air[sl], first)
+
+    return loads
 
 
 def _intersample_factory(dp: DiscretePlant) -> Callable[[int], IntersampleMaps]:
@@ -352,6 +366,7 @@ def _run_harmonic(dp, controller, x, R, air, hub_samples, noise_samples, scale):
             "positions": P.reshape(R * K, m),
             "actuator_states": xa.reshape(R * K, -1),
             "quadrature": None if w is None else w.reshape(R * K, m),
+            "start_states": X,
         }
 
     return harm, U, histories
@@ -507,6 +522,7 @@ def _run_sampled(dp, controller, x0, R, air, hub, noise_samples, gref):
             "commands": out[:, :, p : p + m].reshape(R * K, m),
             "positions": xa @ pl.C_pos[:, act].T,
             "actuator_states": xa,
+            "start_states": S[:, :n],
         }
 
     return harm, U, histories
