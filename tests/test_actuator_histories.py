@@ -34,6 +34,7 @@ import pytest
 
 from hhc.controllers.base import HarmonicController
 from hhc.core.discrete import discretize
+from hhc.core.loads import blade_motions
 from hhc.core.periodic import PeriodicPlant
 from hhc.core.plant import make_plant
 from hhc.core.results import SimulationResult
@@ -237,3 +238,29 @@ def test_load_defaults_are_the_rotor_files_values():
     np.testing.assert_array_equal(default.hinge_moment, explicit.hinge_moment)
     plain = servoflap_loads(resp, aero=thin, mass=mass)
     assert abs(default.hinge_moment[0] - plain.hinge_moment[0]) > 1e-3 * abs(plain.hinge_moment[0])
+
+
+def test_blade_motions_at_the_samples_and_the_step_ends(hover_lti):
+    dp = discretize(hover_lti, 32)
+    u, _ = _command(hover_lti, "theta_0")
+    sim = _steady_run(dp, u)
+    R, K, m = 2, 32, hover_lti.n_inputs
+    x0 = np.linalg.solve(np.eye(dp.Phi_rev.shape[0]) - dp.Phi_rev, dp.L_u @ u)
+    args = (
+        np.tile(x0, (R, 1)),  # every revolution starts in the steady state
+        sim.commands.reshape(R, K, m),
+        sim.u_history,
+        np.zeros((R, 6)),
+    )
+    start, end = (blade_motions(dp, *args, at=at) for at in ("start", "end"))
+    # positions and rates do not jump: the end of a step is the next sample
+    np.testing.assert_allclose(end[0].theta_r[:-1], start[0].theta_r[1:], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(
+        end[0].modal_rate[:-1], start[0].modal_rate[1:], rtol=1e-10, atol=1e-14
+    )
+    # the held command's step makes the servo acceleration jump at the samples
+    assert np.max(np.abs(end[0].theta_r_acc[:-1] - start[0].theta_r_acc[1:])) > 1e-3 * np.max(
+        np.abs(start[0].theta_r_acc)
+    )
+    with pytest.raises(InputError, match="at = 'middle'"):
+        blade_motions(dp, *args, at="middle")

@@ -306,18 +306,23 @@ def blade_motions(dp, X, V, U, air, *, at: str = "start") -> tuple[BladeMotion, 
     """
     if at not in ("start", "end"):
         raise InputError(f"at = {at!r}; allowed: 'start', 'end'")
-    pl = dp.plant
-    model = pl.model
-    if model.inflow_model == "quasi-static":
+    if dp.plant.model.inflow_model == "quasi-static":
         raise RunError(
             "actuator loads need inflow = 'dynamic' or 'off' (the quasi-static inflow is not a "
             "state of the simulation); set [rotor] inflow"
         )
-    K = dp.steps_per_rev
     X, V, U, air = (np.asarray(a, dtype=float) for a in (X, V, U, air))
-    R = X.shape[0]
-    shift = 0 if at == "start" else 1
-    x = _sample_states(dp, X, V, U, air)[:, shift : shift + K]
+    return _motions(dp, _sample_states(dp, X, V, U, air), V, air, 0 if at == "start" else 1)
+
+
+def _motions(dp, states, V, air, shift: int) -> tuple[BladeMotion, ...]:
+    """:func:`blade_motions` from the states (R, K + 1, n) of :func:`_sample_states`, at the
+    samples (shift 0) or the ends of the steps (shift 1)."""
+    pl = dp.plant
+    model = pl.model
+    K = dp.steps_per_rev
+    R = states.shape[0]
+    x = states[:, shift : shift + K]
     if shift and getattr(dp, "commands", "zoh") == "continuous":
         V = np.roll(V, -1, axis=1)  # the sinusoid at psi_{j+1} (the harmonics are per revolution)
     dx = _state_rates(dp, x, V, air, shift)
@@ -505,7 +510,11 @@ def load_histories(dp, X, V, U, air, first: int = 0) -> ActuatorLoadHistories:
     model = pl.model
     props = model.structure.props
     Om = props.omega
-    ends = [blade_motions(dp, X, V, U, air, at=at) for at in ("start", "end")]
+    if model.inflow_model == "quasi-static":
+        blade_motions(dp, X, V, U, air)  # raises the error that explains it
+    X, V, U, air = (np.asarray(a, dtype=float) for a in (X, V, U, air))
+    states = _sample_states(dp, X, V, U, air)
+    ends = [_motions(dp, states, V, air, shift) for shift in (0, 1)]
     flaps = ends[0][0].flaps
     nf = len(flaps)
     flap_groups = [g for g in pl.groups if g.name != "swashplate"]
