@@ -33,10 +33,19 @@ SAME_ENVIRONMENT = golden.environment() == STORED_ENVIRONMENT
 RTOL, ATOL = (1e-12, 1e-14) if SAME_ENVIRONMENT else (1e-5, 1e-12)
 
 
+def added_columns_allowed(new, old):
+    """A sweep's ``columns`` list may gain names, as its rows gain fields (issue 19 added the
+    actuator loads): the stored columns must still be there in their order."""
+    if isinstance(new, dict) and isinstance(old, dict) and isinstance(old.get("columns"), list):
+        return {**new, "columns": [c for c in new.get("columns", []) if c in old["columns"]]}
+    return new
+
+
 @pytest.mark.parametrize("name", sorted(STORED))
 def test_result_unchanged(now, name):
     assert name in now
-    diffs = golden.differences(now[name], STORED[name], rtol=RTOL, atol=ATOL)
+    new = added_columns_allowed(now[name], STORED[name])
+    diffs = golden.differences(new, STORED[name], rtol=RTOL, atol=ATOL)
     assert not diffs, "\n".join(diffs[:20])
 
 
@@ -47,3 +56,8 @@ def test_differences_detects_a_change():
     assert golden.differences({"a": 1.0, "b": [1.0], "c": "x"}, old)
     assert golden.differences({"a": 1.0, "b": [1.0, 2.0], "c": "y"}, old)
     assert golden.differences({"b": [1.0, 2.0], "c": "x"}, old)
+    # a sweep may gain columns, not lose or reorder them
+    old = {"columns": ["a", "b"]}
+    assert not golden.differences(added_columns_allowed({"columns": ["a", "x", "b"]}, old), old)
+    assert golden.differences(added_columns_allowed({"columns": ["b", "a"]}, old), old)
+    assert golden.differences(added_columns_allowed({"columns": ["a"]}, old), old)

@@ -381,9 +381,31 @@ def _peak_text(r: RunResult) -> str:
     return ", ".join(parts)
 
 
+def _load_text(r: RunResult, key: str) -> str:
+    """Per actuator group of a run: its peak moment (``"moment"``: the hinge moment of a
+    servoflap, the pitch-link moment of the swashplate) or its mean absolute power
+    (``"power"``), or "-" without loads."""
+    s = r.summary
+    if "actuator_power_W" not in s:
+        return "-"
+    parts = []
+    for g in r.limit_deg:
+        label = f"{_SHORT.get(g, g)} " if len(r.limit_deg) > 1 else ""
+        if key == "power":
+            v = s["actuator_power_W"][g]
+        elif g == "swashplate":
+            v = s["peak_pitch_moment_Nm"]["swashplate"]
+        else:
+            v = s["peak_hinge_moment_Nm"][g]
+        parts.append(f"{label}{v:.3g}")
+    return ", ".join(parts)
+
+
 def table(result: ComparisonResult) -> str:
-    """Readable table: actuators, controller, reduction %, peak deflection vs limit,
-    revolutions to converge, limit violations; then the disturbance capacities.
+    """Readable table: actuators, controller, reduction %, peak deflection vs limit, the
+    actuators' peak moment (servoflap hinge moment, swashplate pitch-link moment) and mean
+    absolute power per blade at the achieved reduction, revolutions to converge, limit
+    violations; then the disturbance capacities.
 
     Parameters
     ----------
@@ -409,7 +431,8 @@ def table(result: ComparisonResult) -> str:
         + ", ".join(f"{g} +-{v:g} deg" for g, v in result.limits_deg.items()),
         "",
         f"{'actuators':<11} {'controller':<12} {'reduction %':>11}  "
-        f"{'peak/limit [deg]':<24} {'converged [rev]':>15} {'violations':>10} {'rho':>6}",
+        f"{'peak/limit [deg]':<25} {'moment [Nm]':<22} {'power [W]':<22} "
+        f"{'converged [rev]':>15} {'violations':>10} {'rho':>6}",
     ]
     rows = []
     for r in result.runs:
@@ -417,11 +440,14 @@ def table(result: ComparisonResult) -> str:
         rho = "-" if r.predicted_spectral_radius is None else f"{r.predicted_spectral_radius:.3f}"
         rows.append(
             f"{r.actuators:<11} {r.controller:<12} {r.vibration_reduction_percent:>11.1f}  "
-            f"{_peak_text(r):<24} {conv:>15} {r.total_violations:>10d} {rho:>6}"
+            f"{_peak_text(r):<25} {_load_text(r, 'moment'):<22} {_load_text(r, 'power'):<22} "
+            f"{conv:>15} {r.total_violations:>10d} {rho:>6}"
         )
     tail = [
+        "moment: peak servoflap hinge moment / swashplate pitch-link moment; power: mean "
+        "absolute actuator power; per blade, over the last 10 % of the run",
         "rho: exact per-update spectral radius of the sampled-data HHC loop on the simulated "
-        "plant (< 1 converges)"
+        "plant (< 1 converges)",
     ]
     if result.capacity:
         tail += [

@@ -260,6 +260,12 @@ def run_scenario(
         blade peak, continuous azimuth) and ``limit_deg`` per actuator group [deg, blade
         frame], ``limit_violations`` (revolutions over the limit at some instant, per group),
         ``converged_rev`` (or ``None``), ``revolutions``, ``steps_per_rev``, ``events`` (count),
+        the actuator loads at the achieved reduction (the last 10 % of the run, per blade, SI,
+        :meth:`hhc.core.results.SimulationResult.actuator_loads`): ``peak_hinge_moment_Nm`` per
+        servoflap group, ``peak_pitch_moment_Nm`` (``{"swashplate": ...}``, the pitch-link
+        moment, in every run), ``actuator_power_W`` (mean absolute power per blade),
+        ``mean_actuator_power_W`` and ``peak_actuator_power_W`` per actuated group and
+        ``servoflap_centrifugal_g`` per servoflap group (absent with quasi-static inflow),
         for T-matrix HHC variants ``initial_spectral_radius`` / ``predicted_spectral_radius``
         (the exact per-update radius of the sampled-data loop on the simulated plant,
         :func:`hhc.analysis.loop.loop_spectral_radius`, with the controller's model before /
@@ -390,6 +396,30 @@ def summary_text(summary: dict) -> str:
         n = s["limit_violations"][g]
         flag = "  EXCEEDED" if n else ""
         lines.append(f"{g:<12} {peak:>10.3f} {lim:>11.3f} {n:>10d}{flag}")
+    if "actuator_power_W" in s:
+        lines.append(
+            f"{'loads':<12} {'peak moment':>12} {'power mean|abs| / peak':>24} "
+            "(per blade, last 10 % of the run)"
+        )
+        for g in s["limit_deg"]:
+            moment = (
+                s["peak_pitch_moment_Nm"]["swashplate"]
+                if g == "swashplate"
+                else s["peak_hinge_moment_Nm"][g]
+            )
+            what = "pitch link" if g == "swashplate" else "hinge"
+            power = f"{s['actuator_power_W'][g]:.4g} / {s['peak_actuator_power_W'][g]:.4g} W"
+            extra = (
+                f"  {what}, centrifugal {s['servoflap_centrifugal_g'][g]:.0f} g"
+                if g in s["servoflap_centrifugal_g"]
+                else f"  {what}"
+            )
+            lines.append(f"{g:<12} {moment:>9.4g} Nm {power:>24}{extra}")
+        if "swashplate" not in s["limit_deg"]:
+            lines.append(
+                f"{'pitch link':<12} {s['peak_pitch_moment_Nm']['swashplate']:>9.4g} Nm "
+                f"{'(held)':>24}"
+            )
     if s.get("updates") is not None:
         failed = s.get("failed_updates") or 0
         lines.append(

@@ -20,7 +20,11 @@ worker lost mid-sweep only has its cases rerun elsewhere.
 Row columns: ``case`` (index), the swept keys (as given; flap spans as ``"r1-r2"`` labels),
 ``actuators``, ``controller``, ``vibration_reduction_percent``, ``baseline_vibration_g``,
 ``final_vibration_g``, ``converged_rev``, ``limit_violations`` (revolutions over a limit, all
-groups), ``peak_<group>_deg``, ``steady_peak_<group>_deg``, ``limit_<group>_deg``,
+groups), ``peak_<group>_deg``, ``steady_peak_<group>_deg``, ``limit_<group>_deg``, the
+actuator loads at the achieved reduction (per blade, SI): ``peak_hinge_moment_<group>_Nm``
+(servoflap groups), ``peak_pitch_moment_Nm`` (the pitch link), ``actuator_power_<group>_W``
+(mean absolute) and ``peak_actuator_power_<group>_W`` (actuated groups),
+``centrifugal_<group>_g`` (servoflap groups, mid-span),
 ``predicted_spectral_radius`` (the exact loop's, on the simulated plant), ``plant`` and
 ``design_model`` (the models simulated and designed on), ``capacity_g`` (with
 ``capacity=True``) and ``error`` (``None``, or the message of a case that failed to run, e.g.
@@ -203,6 +207,15 @@ def _metrics(summary: dict) -> dict:
         row[f"peak_{g}_deg"] = summary["peak_deflection_deg"][g]
         row[f"steady_peak_{g}_deg"] = summary["steady_peak_deg"][g]
         row[f"limit_{g}_deg"] = lim
+    if "actuator_power_W" in summary:  # the actuator loads (absent with quasi-static inflow)
+        for g, v in summary["peak_hinge_moment_Nm"].items():
+            row[f"peak_hinge_moment_{g}_Nm"] = v
+        row["peak_pitch_moment_Nm"] = summary["peak_pitch_moment_Nm"]["swashplate"]
+        for g in summary["actuator_power_W"]:
+            row[f"actuator_power_{g}_W"] = summary["actuator_power_W"][g]
+            row[f"peak_actuator_power_{g}_W"] = summary["peak_actuator_power_W"][g]
+        for g, v in summary["servoflap_centrifugal_g"].items():
+            row[f"centrifugal_{g}_g"] = v
     row["predicted_spectral_radius"] = summary["predicted_spectral_radius"]
     row["plant"], row["design_model"] = summary["plant"], summary["design_model"]
     return row
