@@ -10,9 +10,12 @@ The numbers themselves are checked against the harmonic loads in
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
+from hhc.errors import InputError
 from hhc.studies.comparison import compare, table
 from hhc.studies.run import run_scenario, summary_text
 from hhc.studies.scenario import default_study
@@ -86,3 +89,56 @@ def test_run_text_and_sweep_rows_carry_the_loads():
     assert row["peak_pitch_moment_Nm"] == pytest.approx(s["peak_pitch_moment_Nm"]["swashplate"])
     assert row["centrifugal_servoflap_g"] == s["servoflap_centrifugal_g"]["servoflap"]
     assert "actuator_power_swashplate_W" not in out.rows[0]
+
+
+def test_power_plot_handle(result, tmp_path):
+    """The figure: one marker per run at its total actuator power per blade (the summary's,
+    summed over the set's groups) and its residual vibration; styles per controller and set."""
+    from hhc.plotting.loads import power_plot
+    from hhc.plotting.study import write_plots
+    from hhc.plotting.style import actuator_style, controller_style
+
+    h = power_plot(result)
+    assert len(h.axes) == 1 and len(h.lines) == len(result.runs)
+    assert set(h.labels) == {f"{r.actuators}/{r.controller}" for r in result.runs}
+    for r, ln in zip(result.runs, h.lines, strict=True):
+        total = sum(r.summary["actuator_power_W"].values())
+        assert ln.get_xdata()[0] == h.power_W[ln.get_label()] == total
+        assert ln.get_marker() == actuator_style(r.actuators).marker
+        assert ln.get_markerfacecolor() == controller_style(r.controller).color
+        y = ln.get_ydata()[0]
+        if h.transform == "residual":
+            s = r.summary
+            assert y == pytest.approx(100 * s["final_vibration_g"] / s["baseline_vibration_g"])
+        else:
+            assert y == r.vibration_reduction_percent
+    assert h.axes[0].get_xscale() == "log"
+    peak = power_plot(result, statistic="peak")
+    assert all(
+        peak.power_W[f"{r.actuators}/{r.controller}"]
+        == sum(r.summary["peak_actuator_power_W"].values())
+        for r in result.runs
+    )
+    with pytest.raises(InputError, match="statistic = 'median'"):
+        power_plot(result, statistic="median")
+    paths = write_plots(result, tmp_path)
+    assert paths["power"].name == "compare_power.png" and paths["power"].stat().st_size > 0
+
+
+def test_power_plot_of_a_comparison_without_loads(result, tmp_path):
+    """A comparison saved before the loads were reported: no power figure, a clear error."""
+    from hhc.plotting.loads import power_plot
+    from hhc.plotting.study import write_plots
+
+    old = dataclasses.replace(
+        result,
+        runs=tuple(
+            dataclasses.replace(
+                r, summary={k: v for k, v in r.summary.items() if k != "actuator_power_W"}
+            )
+            for r in result.runs
+        ),
+    )
+    with pytest.raises(InputError, match="no run of this comparison has actuator loads"):
+        power_plot(old)
+    assert sorted(write_plots(old, tmp_path)) == ["deflection", "harmonics", "vibration"]

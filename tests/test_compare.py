@@ -337,7 +337,7 @@ def test_plot_handles(default_result, tmp_path):
     assert len(h.axes) == 3 and len(h.bars) == 3 * (1 + len(CONTROLLERS))  # baseline + each
     assert all(len(b) == 6 for b in h.bars)
     paths = write_plots(default_result, tmp_path / "plots")
-    assert sorted(paths) == ["deflection", "harmonics", "vibration"]
+    assert sorted(paths) == ["deflection", "harmonics", "power", "vibration"]
     assert all(p.stat().st_size > 0 for p in paths.values())
 
 
@@ -499,12 +499,13 @@ def test_cli_demo_writes_outputs(monkeypatch, default_result, tmp_path, capsys):
         "demo.json",
         "demo_deflection.png",
         "demo_harmonics.png",
+        "demo_power.png",
         "demo_vibration.png",
         "manifest.json",
     ]
     manifest = json.loads((tmp_path / "out" / "manifest.json").read_text())
     assert manifest["command"] == f"hhc demo --out {tmp_path / 'out'}"
-    assert manifest["files"] == files[:4] and manifest["earlier_files"] == []
+    assert manifest["files"] == files[:5] and manifest["earlier_files"] == []
     d = json.loads((tmp_path / "out" / "demo.json").read_text())
     assert len(d["runs"]) == 3 * len(CONTROLLERS) and all(
         math.isfinite(r["vibration_reduction_percent"]) for r in d["runs"]
@@ -520,6 +521,7 @@ def test_cli_demo_writes_outputs(monkeypatch, default_result, tmp_path, capsys):
     assert sorted(p.name for p in (tmp_path / "re").iterdir()) == [
         "compare_deflection.png",
         "compare_harmonics.png",
+        "compare_power.png",
         "compare_vibration.png",
         "manifest.json",
     ]

@@ -175,7 +175,12 @@ def _add_compare(sub) -> None:
         help="controller.alpha: HHC relaxation factor (default: each controller's)",
     )
     p.add_argument("--json", action="store_true", help="print JSON instead of the table")
-    p.add_argument("--plot", metavar="DIR", help="write vibration, deflection and harmonics plots")
+    p.add_argument(
+        "--plot",
+        metavar="DIR",
+        help="write vibration, deflection, harmonics and power (reduction against actuator "
+        "power) plots",
+    )
     p.add_argument(
         "--save-scenarios",
         metavar="DIR",
@@ -307,7 +312,8 @@ def _add_demo(sub) -> None:
         f"{defaults.STUDY_MU:g}, 3/rev hub disturbance "
         + ", ".join(f"{a:g}" for a in defaults.HUB_DISTURBANCE_G)
         + " g CT, CM, CL): prints the table and writes demo_vibration.png, "
-        f"demo_deflection.png, demo_harmonics.png, {DEMO_JSON} and manifest.json to the "
+        f"demo_deflection.png, demo_harmonics.png, demo_power.png (reduction against "
+        f"actuator power), {DEMO_JSON} and manifest.json to the "
         "output folder.",
     )
     p.add_argument(

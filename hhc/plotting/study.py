@@ -37,6 +37,7 @@ from hhc.plotting._layout import (
     set_bar_scale,
 )
 from hhc.plotting.handle import PlotHandle
+from hhc.plotting.loads import power_plot
 from hhc.plotting.style import BASELINE_STYLE, actuator_style, controller_style
 
 __all__ = [
@@ -310,8 +311,9 @@ def harmonics_plot(result, *, scale: str = "log") -> PlotHandle:
 
 
 def write_plots(result, outdir, *, dpi: int = 110) -> dict[str, Path]:
-    """Write ``compare_vibration.png``, ``compare_deflection.png`` and ``compare_harmonics.png``
-    of a comparison to ``outdir`` (created).
+    """Write ``compare_vibration.png``, ``compare_deflection.png``, ``compare_harmonics.png``
+    and (when its runs have actuator loads) ``compare_power.png``
+    (:func:`hhc.plotting.loads.power_plot`) of a comparison to ``outdir`` (created).
 
     Parameters
     ----------
@@ -325,16 +327,19 @@ def write_plots(result, outdir, *, dpi: int = 110) -> dict[str, Path]:
     Returns
     -------
     dict of str to pathlib.Path
-        ``'vibration'``, ``'deflection'``, ``'harmonics'`` -> file written.
+        ``'vibration'``, ``'deflection'``, ``'harmonics'`` (, ``'power'``) -> file written.
     """
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
     paths = {}
-    for name, fn in (
+    figures = [
         ("vibration", vibration_plot),
         ("deflection", deflection_plot),
         ("harmonics", harmonics_plot),
-    ):
+    ]
+    if any("actuator_power_W" in r.summary for r in result.runs):
+        figures.append(("power", power_plot))
+    for name, fn in figures:
         h = fn(result)
         path = out / f"compare_{name}.png"
         h.figure.savefig(path, dpi=dpi)
