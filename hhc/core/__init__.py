@@ -5,7 +5,8 @@ signals, g units, T-matrices) and :mod:`.periodic` (the same plant around the bl
 periodic rotor) -> :mod:`.discrete` (exact zero-order-hold discretization of either and the
 per-revolution lifted maps; :mod:`.steady` their periodic steady state) -> :mod:`.simulation`
 (closed loops with the disturbances of :mod:`.disturbance` and measurement noise) ->
-:mod:`.results` (the time histories and summaries); :mod:`.intersample` gives the actuator
+:mod:`.results` (the time histories and summaries; :mod:`.loads` the actuator loads from
+them: hinge moments, pitch-link moments, power); :mod:`.intersample` gives the actuator
 positions between samples exactly (the continuous blade peak) and the servo's hold ripple and
 switching envelope (the bounds that keep the limits at every instant).  :mod:`.harmonics` (N/rev
 analysis of sampled signals, peaks of trigonometric polynomials) and :mod:`.bladeframe`
@@ -23,6 +24,7 @@ from hhc._lazy import lazy_exports
 
 _EXPORTS = {
     "Actuator": "hhc.core.plant",
+    "ActuatorLoadHistories": "hhc.core.loads",
     "AirloadDisturbance": "hhc.core.disturbance",
     "DiscretePlant": "hhc.core.discrete",
     "Disturbance": "hhc.core.disturbance",

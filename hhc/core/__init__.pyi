@@ -11,6 +11,7 @@ from hhc.core.disturbance import HubDisturbance as HubDisturbance
 from hhc.core.disturbance import Noise as Noise
 from hhc.core.harmonics import analyzer_matrix as analyzer_matrix
 from hhc.core.harmonics import harmonic_analyzer as harmonic_analyzer
+from hhc.core.loads import ActuatorLoadHistories as ActuatorLoadHistories
 from hhc.core.periodic import PeriodicPlant as PeriodicPlant
 from hhc.core.plant import Actuator as Actuator
 from hhc.core.plant import Plant as Plant

@@ -339,7 +339,7 @@ def _motions(dp, states, V, air, shift: int) -> tuple[BladeMotion, ...]:
     def triples(fmt: str, k: int) -> list[int]:
         return [idx[fmt.format(k=k + 1, b=b)] for b in "0cs"]
 
-    def actuator(prefix: str):
+    def actuator(prefix: str) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
         """(T, 3, 1) position, rate and acceleration [rad, per psi] of one actuator group's
         MBC channels, or None if not actuated."""
         pos = [idx.get(f"{prefix}_{b}_pos") for b in "0cs"]
@@ -497,8 +497,16 @@ def load_histories(dp, X, V, U, air, first: int = 0) -> ActuatorLoadHistories:
 
     Parameters
     ----------
-    dp, X, V, U, air
-        As for :func:`blade_motions`.
+    dp : DiscretePlant or PeriodicDiscretePlant
+        The simulated plant's discretization.
+    X : numpy.ndarray, shape (R, n)
+        Plant states at the start of each revolution.
+    V : numpy.ndarray, shape (R, K, m)
+        Held commands of every step [deg].
+    U : numpy.ndarray, shape (R, 2m)
+        The N/rev command harmonics of each revolution [deg] (for continuous commands).
+    air : numpy.ndarray, shape (R, 6)
+        Airload disturbance coefficients of each revolution [deg].
     first : int, optional
         Index of the first revolution (for the azimuth ``psi`` of the result).
 

@@ -9,6 +9,7 @@ shape per actuator set and one colour per controller (:mod:`hhc.plotting.style`)
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
@@ -87,7 +88,7 @@ def power_plot(result, *, statistic: str = "mean_abs") -> PlotHandle:
     transform = "residual" if residuals.max() > 100.0 * residuals.min() else "value"
     controllers = list(dict.fromkeys(r.controller for r in runs))
     actuators = list(dict.fromkeys(r.actuators for r in runs))
-    handles = [Patch(color=controller_style(c).color) for c in controllers]
+    handles: list[Artist] = [Patch(color=controller_style(c).color) for c in controllers]
     labels = [controller_style(c).label for c in controllers]
     handles += [
         Line2D([], [], color="0.35", marker=actuator_style(a).marker, linestyle="none")

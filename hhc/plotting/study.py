@@ -10,6 +10,7 @@ panels, outside the data.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -332,7 +333,7 @@ def write_plots(result, outdir, *, dpi: int = 110) -> dict[str, Path]:
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
     paths = {}
-    figures = [
+    figures: list[tuple[str, Callable[..., PlotHandle]]] = [
         ("vibration", vibration_plot),
         ("deflection", deflection_plot),
         ("harmonics", harmonics_plot),
