@@ -34,11 +34,13 @@ the value at a sample is that of the step starting there.
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
 
 from hhc.conventions import DEG
+from hhc.core.plant import actuated_matrices
 from hhc.errors import InputError, RunError
 from hhc.models.actuator_loads import (
     G0,
@@ -139,43 +141,27 @@ class ActuatorLoadHistories:
         }
 
 
-def _blade_combination(x0, xc, xs, psi_q):
-    """x_q = x0 + xc cos psi_q + xs sin psi_q over the trailing axis pairs (T, k) x (T,)."""
-    c, s = np.cos(psi_q)[:, None], np.sin(psi_q)[:, None]
-    return x0 + xc * c + xs * s
-
-
-def _rotating(x, d1, d2, psi_q):
-    """A blade's value, rate and acceleration from MBC triples (each (T, 3, k)) of a quantity,
-    its psi-rate and its psi-acceleration (module docstring)."""
-    c, s = np.cos(psi_q)[:, None], np.sin(psi_q)[:, None]
-    val = x[:, 0] + x[:, 1] * c + x[:, 2] * s
-    rate = d1[:, 0] + (d1[:, 1] + x[:, 2]) * c + (d1[:, 2] - x[:, 1]) * s
-    acc = (
-        d2[:, 0] + (d2[:, 1] + 2 * d1[:, 2] - x[:, 1]) * c + (d2[:, 2] - 2 * d1[:, 1] - x[:, 2]) * s
-    )
-    return val, rate, acc
-
-
 class _Cache:
-    """A few values kept per object (compared by identity, the object held so that its id is
-    not reused): the plant matrices at the sample azimuths per discretization, the linear
-    load maps per rotor structure, flaps and advance ratio.  Computed once, they are shared
-    by the runs of a comparison or a sweep on one plant."""
+    """Values kept per object, while it lives (looked up by identity; a weak reference, so the
+    cache keeps no plant alive): the plant matrices at the sample azimuths per
+    discretization, the linear load maps per rotor structure, flaps and advance ratio.
+    Computed once, they are shared by the runs of a comparison or a sweep.  At most ``size``
+    entries (the oldest dropped first)."""
 
-    def __init__(self, size: int = 16) -> None:
+    def __init__(self, size: int = 512) -> None:
         self.size = size
         self.items: dict = {}
 
     def get(self, owner, key, make):
         k = (id(owner), key)
         hit = self.items.get(k)
-        if hit is not None and hit[0] is owner:
+        if hit is not None and hit[0]() is owner:
             return hit[1]
         value = make()
-        if len(self.items) >= self.size:
+        while len(self.items) >= self.size:
             self.items.pop(next(iter(self.items)))
-        self.items[k] = (owner, value)
+        self.items[k] = (weakref.ref(owner), value)
+        weakref.finalize(owner, self.items.pop, k, None)
         return value
 
 
@@ -183,17 +169,15 @@ _CACHE = _Cache()
 
 
 def _step_maps(dp):
-    """Per-step maps (K, n, n) Phi_j^T, (K, n, m) Gamma_j (or (K, n, 2m) G_cmd for continuous
+    """Per-step maps (K, n, n) Phi_j, (K, n, m) Gamma_j (or (K, n, 2m) G_cmd for continuous
     commands) of a discretization, and whether its commands are continuous."""
     K = dp.steps_per_rev
     if hasattr(dp, "Phi_j"):
-        PhiT = np.ascontiguousarray(dp.Phi_j.transpose(0, 2, 1))
         if dp.commands == "continuous":
-            return PhiT, dp.G_cmd, True
-        return PhiT, dp.Gamma_j, False
-    PhiT = np.ascontiguousarray(dp.Phi.T)
+            return dp.Phi_j, dp.G_cmd, True
+        return dp.Phi_j, dp.Gamma_j, False
     return (
-        np.broadcast_to(PhiT, (K, *PhiT.shape)),
+        np.broadcast_to(dp.Phi, (K, *dp.Phi.shape)),
         np.broadcast_to(dp.Gamma, (K, *dp.Gamma.shape)),
         False,
     )
@@ -201,26 +185,25 @@ def _step_maps(dp):
 
 def _sample_states(dp, X, V, U, air) -> np.ndarray:
     """(R, K + 1, n) plant states at every sample and at the end of each revolution from the
-    start states X (R, n), the held
-    commands V (R, K, m), the command harmonics U (R, 2m) and airload coefficients air (R, 6),
-    with the exact per-step maps of the discretization."""
+    start states X (R, n), the held commands V (R, K, m), the command harmonics U (R, 2m) and
+    airload coefficients air (R, 6), with the exact per-step maps of the discretization."""
     K = dp.steps_per_rev
     R, n = X.shape
-    PhiT, G, continuous = _CACHE.get(dp, "steps", lambda: _step_maps(dp))
-    # the input increments of every step at once, (K, R, n): commands (held, or the harmonics
+    Phi, G, continuous = _step_maps(dp)
+    # the input increments of every step at once, (K, n, R): commands (held, or the harmonics
     # of continuous ones) and the airload
     if continuous:
-        inc = U @ G.transpose(0, 2, 1)
+        inc = G @ U.T
     else:
-        inc = V.transpose(1, 0, 2) @ G.transpose(0, 2, 1)
-    inc += air @ dp.G_air.transpose(0, 2, 1)
-    x = np.array(X, dtype=float)
-    out = np.empty((K + 1, R, n))
+        inc = G @ V.transpose(1, 2, 0)
+    inc += dp.G_air @ air.T
+    x = np.array(X.T, dtype=float)  # (n, R): the states as columns
+    out = np.empty((K + 1, n, R))
     for j in range(K):
         out[j] = x
-        x = x @ PhiT[j] + inc[j]
+        x = Phi[j] @ x + inc[j]
     out[K] = x  # the end of the revolution
-    return out.transpose(1, 0, 2)
+    return out.transpose(2, 0, 1)
 
 
 def _rate_matrices(dp):
@@ -230,8 +213,14 @@ def _rate_matrices(dp):
     # only the rows of the rates are needed (their derivatives are the accelerations)
     rows = [i for i, s in enumerate(pl.state_names) if s.endswith(("_dot", "_rate"))]
     if hasattr(dp, "Phi_j"):
-        M = pl.matrices(dp.dt * np.arange(dp.steps_per_rev))
-        return rows, M.A[:, rows], M.B[:, rows], M.B_alpha[:, rows]
+        # PeriodicPlant.matrices, with the periodic rotor's part shared by the plants of one
+        # rotor (the actuator sets of a comparison or a sweep)
+        K = dp.steps_per_rev
+        R = _CACHE.get(pl.rotor, ("matrices", K), lambda: pl.rotor.matrices(dp.dt * np.arange(K)))
+        A, B, _, _ = actuated_matrices(R.A, R.B, R.C, R.D, pl.info["channels"])
+        Ba = np.zeros((K, pl.n_states, 3))
+        Ba[:, : pl.n_rotor_states] = R.B_alpha * DEG
+        return rows, A[:, rows], B[:, rows], Ba[:, rows]
     return rows, pl.A[rows], pl.B[rows], pl.B_alpha[rows]
 
 
@@ -265,6 +254,7 @@ def _state_rates(dp, x, V, air, shift: int) -> np.ndarray:
 
 
 def _flaps(model):
+    """The model's servoflaps (the rotor file's, moved to the model's spans)."""
     props = model.structure.props
     if tuple(f.span for f in props.servoflaps) == tuple(model.flaps):
         return props.servoflaps
@@ -315,113 +305,142 @@ def blade_motions(dp, X, V, U, air, *, at: str = "start") -> tuple[BladeMotion, 
     return _motions(dp, _sample_states(dp, X, V, U, air), V, air, 0 if at == "start" else 1)
 
 
-def _motions(dp, states, V, air, shift: int) -> tuple[BladeMotion, ...]:
-    """:func:`blade_motions` from the states (R, K + 1, n) of :func:`_sample_states`, at the
-    samples (shift 0) or the ends of the steps (shift 1)."""
-    pl = dp.plant
+def _layout(pl) -> dict:
+    """Where a plant's states are (index arrays, one lookup per plant): the modal amplitudes
+    and rates (LTI: (3, n_m) by MBC component and mode; periodic: (N, n_m) by blade), each
+    actuator group's positions and rates (3,) or None, the inflow (3,) or None."""
+    idx = {s: i for i, s in enumerate(pl.state_names)}
+    nm = pl.model.structure.n_modes
+    periodic = "a1_b0" in idx
+    if periodic:
+        rows = [[f"a{k + 1}_b{q}" for k in range(nm)] for q in range(pl.n_blades)]
+    else:
+        rows = [[f"a{k + 1}_{b}" for k in range(nm)] for b in "0cs"]
+    modal = np.array([[idx[n] for n in r] for r in rows])
+    modal_dot = np.array([[idx[n + "_dot"] for n in r] for r in rows])
+
+    def actuator(prefix: str):
+        pos = [idx.get(f"{prefix}_{b}_pos") for b in "0cs"]
+        if any(i is None for i in pos):
+            return None
+        return np.array(pos), np.array([idx[f"{prefix}_{b}_rate"] for b in "0cs"])
+
     model = pl.model
+    flaps = _CACHE.get(model.structure, ("flaps", model.flaps), lambda: _flaps(model))
+    nf = len(flaps)
+    lam = [idx.get(f"lambda_{b}") for b in "0cs"]
+    return {
+        "periodic": periodic,
+        "modal": modal,
+        "modal_dot": modal_dot,
+        "theta": actuator("theta"),
+        "eta": [actuator("eta" if nf == 1 else f"eta{k + 1}") for k in range(nf)],
+        "lambda": None if lam[0] is None else np.array(lam),
+        "flaps": flaps,
+    }
+
+
+def _fields(dp, states, V, air, shift: int) -> dict:
+    """Every blade's motion fields (:data:`_FIELDS`, each (N, T, ...)) from the states
+    (R, K + 1, n) of :func:`_sample_states`, at the samples (shift 0) or the ends of the steps
+    (shift 1)."""
+    pl = dp.plant
     K = dp.steps_per_rev
     R = states.shape[0]
+    lay = _CACHE.get(pl, "layout", lambda: _layout(pl))
     x = states[:, shift : shift + K]
     if shift and getattr(dp, "commands", "zoh") == "continuous":
         V = np.roll(V, -1, axis=1)  # the sinusoid at psi_{j+1} (the harmonics are per revolution)
     dx = _state_rates(dp, x, V, air, shift)
     T = R * K
     x, dx = x.reshape(T, -1), dx.reshape(T, -1)
-    names = list(pl.state_names)
-    idx = {s: i for i, s in enumerate(names)}
-    nb, nm = pl.n_blades, model.structure.n_modes
-    flaps = _flaps(model)
-    nf = len(flaps)
+    nb = pl.n_blades
+    nf = len(lay["flaps"])
     psi = dp.dt * (np.arange(T) + shift)
-    mu = float(model.flight.mu)
+    psi_q = psi[None, :] + 2.0 * math.pi * np.arange(nb)[:, None] / nb  # (N, T)
+    c, s = np.cos(psi_q)[:, :, None], np.sin(psi_q)[:, :, None]
 
-    def triples(fmt: str, k: int) -> list[int]:
-        return [idx[fmt.format(k=k + 1, b=b)] for b in "0cs"]
+    def rotating(v, d1, d2):
+        """A blade's value, rate and acceleration (each (N, T, k)) from MBC triples (T, 3, k)
+        of a quantity, its psi-rate and its psi-acceleration (module docstring)."""
+        val = v[:, 0] + v[:, 1] * c + v[:, 2] * s
+        rate = d1[:, 0] + (d1[:, 1] + v[:, 2]) * c + (d1[:, 2] - v[:, 1]) * s
+        acc = d2[:, 0] + (d2[:, 1] + 2 * d1[:, 2] - v[:, 1]) * c
+        acc = acc + (d2[:, 2] - 2 * d1[:, 1] - v[:, 2]) * s
+        return val, rate, acc
 
-    def actuator(prefix: str) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-        """(T, 3, 1) position, rate and acceleration [rad, per psi] of one actuator group's
-        MBC channels, or None if not actuated."""
-        pos = [idx.get(f"{prefix}_{b}_pos") for b in "0cs"]
-        if any(i is None for i in pos):
-            return None
-        rate = [idx[f"{prefix}_{b}_rate"] for b in "0cs"]
-        return x[:, pos, None], x[:, rate, None], dx[:, rate, None]
-
-    theta = actuator("theta")
-    etas = [actuator("eta" if nf == 1 else f"eta{k + 1}") for k in range(nf)]
-    periodic = "a1_b0" in idx
-    if not periodic:
-        mod = np.stack([x[:, triples("a{k}_{b}", k)] for k in range(nm)], axis=2)
-        mod_d = np.stack([x[:, triples("a{k}_{b}_dot", k)] for k in range(nm)], axis=2)
-        mod_dd = np.stack([dx[:, triples("a{k}_{b}_dot", k)] for k in range(nm)], axis=2)
-    lam = [idx.get(f"lambda_{b}") for b in "0cs"]
-    lam_x = x[:, lam] if lam[0] is not None else np.zeros((T, 3))
-    # the airload disturbance angle [rad] of each MBC component at the samples
+    out: dict = {}
+    if lay["periodic"]:
+        m, md = lay["modal"], lay["modal_dot"]
+        out["modal"] = x[:, m].transpose(1, 0, 2)
+        out["modal_rate"] = x[:, md].transpose(1, 0, 2)
+        out["modal_acc"] = dx[:, md].transpose(1, 0, 2)
+    else:
+        out["modal"], out["modal_rate"], out["modal_acc"] = rotating(
+            x[:, lay["modal"]], x[:, lay["modal_dot"]], dx[:, lay["modal_dot"]]
+        )
+    th = lay["theta"]
+    if th is None:
+        for f in ("theta_r", "theta_r_rate", "theta_r_acc"):
+            out[f] = np.zeros((nb, T))
+    else:
+        pos, rate = th
+        vals = rotating(x[:, pos, None], x[:, rate, None], dx[:, rate, None])
+        out["theta_r"], out["theta_r_rate"], out["theta_r_acc"] = (v[:, :, 0] for v in vals)
+    for f in ("eta", "eta_rate", "eta_acc"):
+        out[f] = np.zeros((nb, T, nf))
+    for k, e in enumerate(lay["eta"]):
+        if e is not None:
+            pos, rate = e
+            vals = rotating(x[:, pos, None], x[:, rate, None], dx[:, rate, None])
+            for f, v in zip(("eta", "eta_rate", "eta_acc"), vals, strict=True):
+                out[f][:, :, k] = v[:, :, 0]
+    lam = np.zeros((T, 3)) if lay["lambda"] is None else x[:, lay["lambda"]]
+    # the airload disturbance angle [rad] of each MBC component, then of each blade
     N = pl.harmonic
     cn, sn = np.cos(N * psi[:K]), np.sin(N * psi[:K])  # (the same in every revolution)
     alpha = (
         (air[:, None, 0::2] * cn[None, :, None] + air[:, None, 1::2] * sn[None, :, None]) * DEG
     ).reshape(T, 3)
-    out = []
-    for q in range(nb):
-        psi_q = psi + 2.0 * math.pi * q / nb
-        if periodic:
-            a = [idx[f"a{k + 1}_b{q}"] for k in range(nm)]
-            ad = [idx[f"a{k + 1}_b{q}_dot"] for k in range(nm)]
-            modal, modal_rate, modal_acc = x[:, a], x[:, ad], dx[:, ad]
-        else:
-            modal, modal_rate, modal_acc = _rotating(mod, mod_d, mod_dd, psi_q)
-        zero = np.zeros(T)
-        if theta is None:
-            th = (zero, zero, zero)
-        else:
-            th = tuple(v[:, 0] for v in _rotating(*theta, psi_q))
-        eta = np.zeros((3, T, nf))
-        for k, e in enumerate(etas):
-            if e is not None:
-                eta[:, :, k] = np.stack([v[:, 0] for v in _rotating(*e, psi_q)])
-        alpha_q = _blade_combination(alpha[:, :1], alpha[:, 1:2], alpha[:, 2:3], psi_q)[:, 0]
-        inflow = lam_x[:, 0] - alpha_q * mu * np.sin(psi_q)
-        inflow_r = lam_x[:, 1] * np.cos(psi_q) + lam_x[:, 2] * np.sin(psi_q) - alpha_q
-        out.append(
-            BladeMotion(
-                structure=model.structure,
-                flaps=flaps,
-                modal=modal,
-                modal_rate=modal_rate,
-                modal_acc=modal_acc,
-                theta_r=th[0],
-                theta_r_rate=th[1],
-                theta_r_acc=th[2],
-                eta=eta[0],
-                eta_rate=eta[1],
-                eta_acc=eta[2],
-                inflow=inflow,
-                inflow_r=inflow_r,
-                mu=mu,
-                azimuth=psi_q if mu > 0 else None,
-            )
-        )
-    return tuple(out)
+    c, s = c[:, :, 0], s[:, :, 0]
+    alpha_q = alpha[:, 0] + alpha[:, 1] * c + alpha[:, 2] * s
+    mu = float(pl.model.flight.mu)
+    out["inflow"] = lam[:, 0] - alpha_q * mu * s
+    out["inflow_r"] = lam[:, 1] * c + lam[:, 2] * s - alpha_q
+    out["psi_q"] = psi_q
+    return out
 
 
-#: fields of a BladeMotion, in the order of the motion vector z of :func:`_motion_vector`
+def _motions(dp, states, V, air, shift: int) -> tuple[BladeMotion, ...]:
+    """:func:`blade_motions` from the states (R, K + 1, n) of :func:`_sample_states`."""
+    f = _fields(dp, states, V, air, shift)
+    return tuple(_motion(dp, f, q) for q in range(dp.plant.n_blades))
+
+
+def _motion(dp, fields: dict, q: int) -> BladeMotion:
+    """Blade q's :class:`BladeMotion` from :func:`_fields`."""
+    model = dp.plant.model
+    mu = float(model.flight.mu)
+    return BladeMotion(
+        structure=model.structure,
+        flaps=_CACHE.get(dp.plant, "layout", lambda: _layout(dp.plant))["flaps"],
+        **{f: fields[f][q] for f in _FIELDS},
+        mu=mu,
+        azimuth=fields["psi_q"][q] if mu > 0 else None,
+    )
+
+
+#: fields of a BladeMotion, in the order of the motion vector z of the linear load maps
 _FIELDS = (
     "modal", "modal_rate", "modal_acc", "theta_r", "theta_r_rate", "theta_r_acc",
     "eta", "eta_rate", "eta_acc", "inflow", "inflow_r",
 )  # fmt: skip
-#: azimuths at which the load operators are sampled to find their azimuthal dependence
-_N_AZIMUTHS = 8
+#: azimuths at which the load operators are sampled to find their azimuthal dependence in
+#: forward flight (in hover they have none: one)
+_N_AZIMUTHS = 6
 #: the harmonics of the blade azimuth the load coefficients hold (u_T = r + mu sin psi enters
 #: at most squared: the dynamic pressure); more are checked for and must vanish
 _DEGREE = 2
-
-
-def _motion_vector(m: BladeMotion) -> np.ndarray:
-    """(K, d) the motion's fields side by side (z of the linear load maps; the motions here
-    have every field, ``inflow_r`` included)."""
-    return np.hstack([np.reshape(getattr(m, f), (m.n_samples, -1)) for f in _FIELDS])
 
 
 def _trig(psi: np.ndarray, degree: int) -> np.ndarray:
@@ -441,19 +460,21 @@ def _linear_maps(template: BladeMotion, ops) -> list[np.ndarray] | None:
     The operators of :mod:`hhc.models.actuator_loads` are linear in the motion with
     coefficients that depend on the azimuth only through u_T = r + mu sin psi (at most
     squared) and mu cos psi: a trigonometric polynomial of degree 2, found exactly from its
-    values on unit motions at 8 azimuths (which resolve degree 4: the degree-3 and -4 parts
-    are checked to vanish).  None if they do not (then the caller evaluates directly)."""
+    values on unit motions at 6 azimuths (which resolve the cosine of degree 3 too: it is
+    checked to vanish); in hover (mu = 0) from one azimuth.  None if they are not of that form
+    (then the caller evaluates them directly)."""
     widths = [np.reshape(getattr(template, f), (template.n_samples, -1)).shape[1] for f in _FIELDS]
     d = sum(widths)
-    psi = 2.0 * math.pi * np.arange(_N_AZIMUTHS) / _N_AZIMUTHS
-    Z = np.tile(np.eye(d), (_N_AZIMUTHS, 1))  # sample (a, i): unit motion i at azimuth a
+    mu = template.mu
+    P = _N_AZIMUTHS if mu > 0 else 1
+    psi = 2.0 * math.pi * np.arange(P) / P
+    Z = np.tile(np.eye(d), (P, 1))  # sample (a, i): unit motion i at azimuth a
     az = np.repeat(psi, d)
     fields, j = {}, 0
     for name, w in zip(_FIELDS, widths, strict=True):
         col = Z[:, j : j + w]
         fields[name] = col if np.ndim(getattr(template, name)) == 2 else col[:, 0]
         j += w
-    mu = template.mu
     basis = BladeMotion(
         structure=template.structure,
         flaps=template.flaps,
@@ -462,12 +483,13 @@ def _linear_maps(template: BladeMotion, ops) -> list[np.ndarray] | None:
         azimuth=az if mu > 0 else None,
         aerodynamic=template.aerodynamic,
     )
-    F = _trig(psi, _N_AZIMUTHS // 2)  # (8, 9): exact for degree 3 plus the Nyquist cosine
-    F = F[:, :_N_AZIMUTHS]  # drop sin 4 psi (zero at the samples)
+    # [1, cos, sin, cos 2, sin 2, cos 3] at the 6 azimuths (sin 3 psi vanishes there)
+    F = _trig(psi, P // 2)[:, :P]
     maps = []
     for op in ops:
-        vals = np.asarray(op(basis), dtype=float).reshape(_N_AZIMUTHS, d)
-        coef = np.linalg.solve(F, vals)  # (8, d) trigonometric coefficients
+        vals = np.asarray(op(basis), dtype=float).reshape(P, d)
+        coef = np.zeros((2 * _DEGREE + 2, d))
+        coef[:P] = np.linalg.solve(F, vals)  # trigonometric coefficients
         scale = np.max(np.abs(coef)) or 1.0
         if np.max(np.abs(coef[2 * _DEGREE + 1 :])) > 1e-11 * scale:
             return None
@@ -522,38 +544,35 @@ def load_histories(dp, X, V, U, air, first: int = 0) -> ActuatorLoadHistories:
         blade_motions(dp, X, V, U, air)  # raises the error that explains it
     X, V, U, air = (np.asarray(a, dtype=float) for a in (X, V, U, air))
     states = _sample_states(dp, X, V, U, air)
-    ends = [_motions(dp, states, V, air, shift) for shift in (0, 1)]
-    flaps = ends[0][0].flaps
+    ends = [_fields(dp, states, V, air, shift) for shift in (0, 1)]
+    flaps = _CACHE.get(pl, "layout", lambda: _layout(pl))["flaps"]
     nf = len(flaps)
     flap_groups = [g for g in pl.groups if g.name != "swashplate"]
     index = {
         g.name: (0 if nf == 1 else int(g.name.removeprefix("servoflap")) - 1) for g in flap_groups
     }
-    template = ends[0][0]
-    key = ("load maps", tuple(flaps), tuple(index.items()), template.mu)
-    ops, maps = _CACHE.get(model.structure, key, lambda: _operators(props, flaps, index, template))
-    nb = len(ends[0])
-    T = template.n_samples
-    h = dp.dt
+    mu = float(model.flight.mu)
+    key = ("load maps", tuple(flaps), tuple(index.items()), mu)
+    ops, maps = _CACHE.get(
+        model.structure, key, lambda: _operators(props, flaps, index, _motion(dp, ends[0], 0))
+    )
+    nb, T = ends[0]["psi_q"].shape
     # loads (operator, blade, sample, end) and the rates (blade, sample, end) they multiply
     loads = np.empty((len(ops), nb, T, 2))
-    for e, motions in enumerate(ends):
-        psi = h * (np.arange(T) + e)
-        for q, m in enumerate(motions):
-            if maps is None:  # not of the expected form: evaluate directly
+    for e, f in enumerate(ends):
+        if maps is None:  # not of the expected form: evaluate directly
+            for q in range(nb):
+                m = _motion(dp, f, q)
                 loads[:, q, :, e] = [op(m) for op in ops]
-                continue
-            z = _motion_vector(m)
-            f = _trig(psi + 2.0 * math.pi * q / nb, _DEGREE)
-            for i, C in enumerate(maps):
-                loads[i, q, :, e] = np.einsum("tk,tk->t", f, z @ C.T)
+            continue
+        z = np.concatenate([np.reshape(f[n], (nb, T, -1)) for n in _FIELDS], axis=2)
+        trig = _trig(f["psi_q"].ravel(), _DEGREE).reshape(nb, T, -1)
+        for i, C in enumerate(maps):
+            loads[i, :, :, e] = np.einsum("qtk,qtk->qt", trig, z @ C.T)
 
     def rates(field: str, k: int | None = None) -> np.ndarray:
-        v = [
-            [getattr(m, field) if k is None else getattr(m, field)[:, k] for m in motions]
-            for motions in ends
-        ]
-        return np.stack([np.stack(v[0]), np.stack(v[1])], axis=-1) * Om
+        v = [f[field] if k is None else f[field][:, :, k] for f in ends]
+        return np.stack(v, axis=-1) * Om
 
     hinge: dict[str, np.ndarray] = {}
     rate: dict[str, np.ndarray] = {}
@@ -570,6 +589,7 @@ def load_histories(dp, X, V, U, air, first: int = 0) -> ActuatorLoadHistories:
     if any(g.name == "swashplate" for g in pl.groups):
         power["swashplate"] = link * pitch_rate
     power = {g.name: power[g.name] for g in pl.groups}  # in group order
+    h = dp.dt
     return ActuatorLoadHistories(
         psi=2.0 * math.pi * first + h * np.arange(T),
         first=int(first),
