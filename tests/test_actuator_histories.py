@@ -45,6 +45,8 @@ from hhc.models.actuator_loads import (
     flap_properties,
     harmonic_power,
     pitch_link_loads,
+    pitch_link_moment,
+    servoflap_hinge_moment,
     servoflap_loads,
 )
 from hhc.models.blade_motion import blade_response
@@ -264,3 +266,30 @@ def test_blade_motions_at_the_samples_and_the_step_ends(hover_lti):
     )
     with pytest.raises(InputError, match="at = 'middle'"):
         blade_motions(dp, *args, at="middle")
+
+
+def test_forward_flight_loads_are_the_load_functions_on_every_blade():
+    """The loads are evaluated through linear maps of each blade's motion (coefficients of
+    degree 2 in its azimuth, hhc.core.loads._linear_maps); in forward flight they equal the
+    load functions of hhc.models.actuator_loads applied to every blade's motion directly."""
+    plant = make_plant(ROTOR, FlightCondition(mu=0.3), actuators="both")
+    dp = discretize(PeriodicPlant.of(plant), 48)
+    u = np.zeros(2 * plant.n_inputs)
+    u[2 * plant.input_names.index("eta_c")] = 1.0
+    u[2 * plant.input_names.index("theta_s") + 1] = 0.4
+    x0 = np.linalg.solve(np.eye(dp.Phi_rev.shape[0]) - dp.Phi_rev, dp.L_u @ u)
+    sim = simulate(dp, Fixed(u), revolutions=1, x0=x0)
+    loads = sim.actuator_loads()
+    V = sim.commands.reshape(1, 48, plant.n_inputs)
+    aero, mass = flap_properties(
+        plant.model.structure.props, plant.model.structure.props.servoflaps[0]
+    )
+    for end, at in enumerate(("start", "end")):
+        motions = blade_motions(dp, x0[None], V, sim.u_history, np.zeros((1, 6)), at=at)
+        for q, m in enumerate(motions):
+            h = servoflap_hinge_moment(m, 0, aero=aero, mass=mass)["total"]
+            link = pitch_link_moment(m)["total"]
+            hq = loads.hinge_moment["servoflap"][q, :, end]
+            np.testing.assert_allclose(hq, h, rtol=0, atol=1e-12 * np.max(np.abs(h)))
+            lq = loads.pitch_link_moment[q, :, end]
+            np.testing.assert_allclose(lq, link, rtol=0, atol=1e-12 * np.max(np.abs(link)))
