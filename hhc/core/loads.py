@@ -27,8 +27,13 @@ The loads are perturbations about trim, as the plant is (the steady trim pitch, 
 their steady loads are not in it).  The flap's section aerodynamics and mass are the rotor
 file's (:func:`hhc.models.actuator_loads.flap_properties`: thin-airfoil flap theory of the
 chord fraction unless the file states values).  With held (zero-order-hold) commands the
-actuator accelerations, and with them the inertial hinge moment, jump at the sample instants;
-the value at a sample is that of the step starting there.
+actuator accelerations, and with them the inertial moments, jump at the sample instants: the
+histories hold both ends of every step (:class:`ActuatorLoadHistories`).
+
+The load operators are linear in the blade motion, with coefficients that depend on the blade
+azimuth through u_T = r + mu sin psi_q only (degree 2): they are sampled once per rotor, flap
+set and advance ratio on unit motions (:func:`_linear_maps`) and applied to every blade's
+motion as matrix products, which makes a run's loads cost a few milliseconds.
 """
 
 from __future__ import annotations
@@ -240,7 +245,8 @@ def _state_rates(dp, x, V, air, shift: int) -> np.ndarray:
     rows, A, B, Ba = _CACHE.get(dp, "rates", lambda: _rate_matrices(dp))
     out = np.zeros(x.shape)
     if A.ndim == 3:  # batched over the azimuths, (K, R, n)
-        A, B, Ba = (np.roll(M, -shift, axis=0) for M in (A, B, Ba))
+        if shift:
+            A, B, Ba = (np.roll(M, -shift, axis=0) for M in (A, B, Ba))
         t = (0, 2, 1)
         dx = (
             x.transpose(1, 0, 2) @ A.transpose(t)
