@@ -243,10 +243,14 @@ def _state_rates(dp, x, V, air, shift: int) -> np.ndarray:
         + air[:, None, 1::2] * np.sin(N * psi)[None, :, None]
     )
     rows, A, B, Ba = _CACHE.get(dp, "rates", lambda: _rate_matrices(dp))
+    if A.ndim == 3 and shift:  # the matrices at psi_{j + 1}, kept too
+
+        def rolled():
+            return tuple(np.roll(M, -shift, axis=0) for M in (A, B, Ba))
+
+        A, B, Ba = _CACHE.get(dp, ("rates", shift), rolled)
     out = np.zeros(x.shape)
     if A.ndim == 3:  # batched over the azimuths, (K, R, n)
-        if shift:
-            A, B, Ba = (np.roll(M, -shift, axis=0) for M in (A, B, Ba))
         t = (0, 2, 1)
         dx = (
             x.transpose(1, 0, 2) @ A.transpose(t)
@@ -414,6 +418,8 @@ def _fields(dp, states, V, air, shift: int) -> dict:
     out["inflow"] = lam[:, 0] - alpha_q * mu * s
     out["inflow_r"] = lam[:, 1] * c + lam[:, 2] * s - alpha_q
     out["psi_q"] = psi_q
+    # [1, cos, sin, cos 2, sin 2] of the blade azimuths, (N, T, 5): the load maps' functions
+    out["trig"] = np.stack([np.ones_like(c), c, s, c * c - s * s, 2.0 * s * c], axis=-1)
     return out
 
 
@@ -572,9 +578,8 @@ def load_histories(dp, X, V, U, air, first: int = 0) -> ActuatorLoadHistories:
                 loads[:, q, :, e] = [op(m) for op in ops]
             continue
         z = np.concatenate([np.reshape(f[n], (nb, T, -1)) for n in _FIELDS], axis=2)
-        trig = _trig(f["psi_q"].ravel(), _DEGREE).reshape(nb, T, -1)
         for i, C in enumerate(maps):
-            loads[i, :, :, e] = np.einsum("qtk,qtk->qt", trig, z @ C.T)
+            loads[i, :, :, e] = np.einsum("qtk,qtk->qt", f["trig"], z @ C.T)
 
     def rates(field: str, k: int | None = None) -> np.ndarray:
         v = [f[field] if k is None else f[field][:, :, k] for f in ends]
