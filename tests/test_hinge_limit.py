@@ -443,3 +443,30 @@ def test_api_errors_name_the_field():
             (6, 6), [ActuatorGroup("f", tuple(range(6)), 5.0)], (1.0, 0.0, 0.0), 3, 3,
             load_limits=[BladeLoadLimit("h", 1.0, [3.0], np.ones((4, 1, 6)))],
         )  # fmt: skip
+
+
+def test_compare_on_a_base_with_load_limits_gives_them_to_the_allocation_only():
+    """``hhc.compare`` derives every actuator set and controller from the base: the servoflap
+    load limits go with the allocation on servoflap sets (the only runs that hold them) and
+    are dropped elsewhere, where the scenario would refuse them."""
+    from hhc.studies.comparison import compare
+
+    base = _scenario({"hinge_moment_limit_Nm": 50.0}, simulation={"revolutions": 20})
+    res = compare(
+        base,
+        actuators=["swashplate", "servoflap"],
+        controllers=["hhc-clipped", "allocation"],
+        capacity=False,
+    )
+    held = {
+        (r.scenario.actuators, r.scenario.controller.name): (
+            r.scenario.servoflap.hinge_moment_limit_Nm
+        )
+        for r in res.runs
+    }
+    assert held == {
+        ("swashplate", "hhc-clipped"): None,
+        ("swashplate", "allocation"): None,
+        ("servoflap", "hhc-clipped"): None,
+        ("servoflap", "allocation"): 50.0,
+    }

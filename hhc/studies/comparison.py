@@ -43,6 +43,9 @@ from hhc.errors import ScenarioError
 from .run import RunResult, run_scenario
 from .scenario import Scenario, default_study, plant_of, scenario_from_dict
 
+#: the servoflap load limits (:class:`hhc.core.plant.Actuator`), held by the allocation only
+LOAD_LIMIT_KEYS = ("hinge_moment_limit_Nm", "flap_rate_limit_deg_s")
+
 __all__ = [
     "ACTUATORS",
     "COMPARE_CONTROLLERS",
@@ -343,15 +346,30 @@ def compare(
     runs: list[RunResult] = []
     caps: dict[str, Any] = {}
     timings: dict[str, float] = {}
+    # the servoflap's load limits are the allocation's alone (a swashplate set has none):
+    # the runs that cannot hold them run without them, and the progress says so
+    load_keys = [
+        f"actuators.servoflap.{k}"
+        for k in LOAD_LIMIT_KEYS
+        if getattr(base.servoflap, k, None) is not None
+    ]
+    drop = dict.fromkeys(load_keys)
+    if load_keys:
+        note(
+            f"{', '.join(k.rsplit('.', 1)[1] for k in load_keys)}: held by the allocation on "
+            "servoflap sets only; the other runs go without"
+        )
     for act in acts:
-        sc_act = base.with_values({"actuators.use": act})
+        sc_act = base.with_values({"actuators.use": act} | (drop if act == "swashplate" else {}))
         if capacity:
             t0 = time.perf_counter()
             _, dp = plant_of(sc_act)
             caps[act] = disturbance_capacity(dp, hub)  # the base's: every set gets the same
             timings[f"{act}/capacity"] = time.perf_counter() - t0
         for name in ctrls:
-            sc = sc_act.with_values({"controller.name": name})
+            sc = sc_act.with_values(
+                {"controller.name": name} | (drop if name != "allocation" else {})
+            )
             note(f"{act} / {name}: {sc.revolutions} revolutions x {sc.steps_per_rev} steps")
             res = run_scenario(sc)
             timings[f"{act}/{name}"] = res.elapsed_s
