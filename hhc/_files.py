@@ -29,6 +29,8 @@ __all__ = [
     "MAX_INPUT_BYTES",
     "atomic_path",
     "parse_toml",
+    "check_destination",
+    "read_bytes",
     "read_text",
     "read_toml",
     "toolbox_version",
@@ -57,12 +59,91 @@ def toolbox_version() -> str:
         return "unknown"
 
 
+def read_bytes(
+    path, what: str, *, error: type[InputError] = InputError, limit: int | None = None
+) -> bytes:
+    """The content of a regular, readable file of at most ``limit`` bytes.
+
+    The file is checked before it is read: ``stat`` of the path (a symbolic link is followed
+    to what it names, so a link to ``/dev/zero`` is a device), its size against ``limit``;
+    then it is opened without blocking, so that a FIFO cannot hang the reader, and read no
+    further than ``limit`` + 1 bytes.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file.
+    what : str
+        What the file is, for messages (``"rotor file"``, ``"saved result"``).
+    error : type, optional
+        Exception class raised (an :class:`~hhc.errors.InputError` subclass).
+    limit : int, optional
+        The largest size read [bytes] (default :data:`MAX_INPUT_BYTES`).
+
+    Returns
+    -------
+    bytes
+
+    Raises
+    ------
+    InputError
+        (of class ``error``) if the path does not exist, is not a regular file, cannot be read
+        or is larger than ``limit``.
+    """
+    p = Path(path)
+    limit = MAX_INPUT_BYTES if limit is None else limit
+    try:
+        st = p.stat()
+    except FileNotFoundError:
+        raise missing_file_class(error)(f"{p}: no such {what}") from None
+    except OSError as exc:
+        raise error(f"{p}: cannot read the {what}: {exc.strerror or exc}") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise error(f"{p}: is a directory, not a {what}; give the path of the file")
+    if not stat.S_ISREG(st.st_mode):
+        raise error(f"{p}: is {_kind(st.st_mode)}, not a regular file; give the path of a {what}")
+    if st.st_size > limit:
+        raise error(
+            f"{p}: {st.st_size / 2**20:.1f} MiB is too large for a {what} "
+            f"(at most {_size(limit)}); is it the right file?"
+        )
+    try:
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError as exc:
+        raise error(f"{p}: cannot read the {what}: {exc.strerror or exc}") from None
+    with os.fdopen(fd, "rb") as f:
+        if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):  # replaced since the stat above
+            raise error(f"{p}: is not a regular file; give the path of a {what}")
+        try:
+            data = f.read(limit + 1)
+        except OSError as exc:
+            raise error(f"{p}: cannot read the {what}: {exc.strerror or exc}") from None
+    if len(data) > limit:
+        raise error(f"{p}: too large for a {what} (at most {_size(limit)})")
+    return data
+
+
+def _size(n: int) -> str:
+    """A size limit in words (MiB, or bytes below one)."""
+    return f"{n / 2**20:.0f} MiB" if n >= 2**20 else f"{n} bytes"
+
+
+def _kind(mode: int) -> str:
+    """What a file that is not regular is, in words."""
+    if stat.S_ISFIFO(mode):
+        return "a FIFO"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    if stat.S_ISDIR(mode):
+        return "a directory"
+    return "a device or special file"
+
+
 def read_text(path, what: str, *, error: type[InputError] = InputError) -> str:
     """The text of a regular, readable UTF-8 file (a leading byte-order mark is dropped).
 
-    The file is checked before it is read: ``stat`` of the path (not following it into a FIFO or
-    device), its size against :data:`MAX_INPUT_BYTES`; then it is opened without blocking, so
-    that a FIFO cannot hang the reader.
+    The file is read by :func:`read_bytes` (regular, at most :data:`MAX_INPUT_BYTES`, a FIFO
+    never waited on).
 
     Parameters
     ----------
@@ -84,32 +165,7 @@ def read_text(path, what: str, *, error: type[InputError] = InputError) -> str:
         is larger than :data:`MAX_INPUT_BYTES` or is not UTF-8 text.
     """
     p = Path(path)
-    try:
-        st = p.stat()
-    except FileNotFoundError:
-        raise missing_file_class(error)(f"{p}: no such {what}") from None
-    except OSError as exc:
-        raise error(f"{p}: cannot read the {what}: {exc.strerror or exc}") from None
-    if stat.S_ISDIR(st.st_mode):
-        raise error(f"{p}: is a directory, not a {what}; give the path of the file")
-    if not stat.S_ISREG(st.st_mode):
-        kind = "a FIFO" if stat.S_ISFIFO(st.st_mode) else "a device or special file"
-        raise error(f"{p}: is {kind}, not a regular file; give the path of a {what}")
-    if st.st_size > MAX_INPUT_BYTES:
-        raise error(
-            f"{p}: {st.st_size / 2**20:.1f} MiB is too large for a {what} "
-            f"(at most {MAX_INPUT_BYTES // 2**20} MiB); is it the right file?"
-        )
-    try:
-        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-    except OSError as exc:
-        raise error(f"{p}: cannot read the {what}: {exc.strerror or exc}") from None
-    with os.fdopen(fd, "rb") as f:
-        if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):  # replaced since the stat above
-            raise error(f"{p}: is not a regular file; give the path of a {what}")
-        data = f.read(MAX_INPUT_BYTES + 1)
-    if len(data) > MAX_INPUT_BYTES:
-        raise error(f"{p}: too large for a {what} (at most {MAX_INPUT_BYTES // 2**20} MiB)")
+    data = read_bytes(p, what, error=error)
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
@@ -170,6 +226,51 @@ def parse_toml(text: str, source: str, *, error: type[InputError] = InputError) 
         raise error(f"{source}: not valid TOML here: arrays or tables nested too deep") from None
 
 
+def check_destination(path, what: str = "output", *, error: type[InputError] = InputError) -> Path:
+    """The file that writing ``path`` replaces, refused unless it is a regular file or absent.
+
+    An output is written to a temporary file renamed over the destination
+    (:func:`atomic_path`): over a device node (a copy of ``/dev/null``), a FIFO or a socket
+    that rename would replace the node itself with a regular file (as root, ``/dev/null``), so
+    those are refused.  A symbolic link is followed: the file it names is the one replaced,
+    the link is kept.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The destination.
+    what : str, optional
+        The option or role that named it, for messages (``--save``).
+    error : type, optional
+        Exception class raised.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written (``path``, or the regular file a symbolic link names).
+
+    Raises
+    ------
+    InputError
+        (of class ``error``) if ``path`` names a directory, device, FIFO or socket.
+    """
+    p = Path(path)
+    try:
+        st = p.stat()
+    except (FileNotFoundError, NotADirectoryError):  # a new file, or a folder the caller checks
+        st = None
+    except OSError as exc:
+        raise error(f"{what} {p}: cannot write there: {exc.strerror or exc}") from None
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        if stat.S_ISDIR(st.st_mode):
+            raise error(f"{what} {p}: is a folder; give a file name")
+        raise error(
+            f"{what} {p}: is {_kind(st.st_mode)}, not a regular file; hhc writes regular files "
+            "only (it would replace the node): give a file name"
+        )
+    return Path(os.path.realpath(p)) if p.is_symlink() else p
+
+
 @contextlib.contextmanager
 def atomic_path(path) -> Iterator[Path]:
     """A temporary file next to ``path`` that replaces ``path`` when the block succeeds.
@@ -177,7 +278,9 @@ def atomic_path(path) -> Iterator[Path]:
     The block writes the temporary file (by name: matplotlib, csv, json all take a path); on
     success it is renamed over ``path`` in one step (``os.replace``), so a reader never sees a
     half-written file and a failure leaves the old file as it was.  On an exception the
-    temporary file is removed and the exception propagates.
+    temporary file is removed and the exception propagates.  The destination is checked by
+    :func:`check_destination` first: a device, FIFO or socket is refused, never replaced; a
+    symbolic link is kept and the file it names is replaced.
 
     Parameters
     ----------
@@ -189,7 +292,7 @@ def atomic_path(path) -> Iterator[Path]:
     pathlib.Path
         The temporary file (same folder, same suffix: writers that go by the extension work).
     """
-    path = Path(path)
+    path = check_destination(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
     os.close(fd)
     tmp_path = Path(tmp)

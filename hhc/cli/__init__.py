@@ -62,10 +62,38 @@ def main(argv: list[str] | None = None) -> int:
         if extras:  # reported by the command, in its own usage, with close matches
             unrecognized(parser.commands[args.command], extras)  # type: ignore[attr-defined]
     except SystemExit as exc:  # --help (0) or an argument error (2, already reported)
-        return exc.code if isinstance(exc.code, int) else 2
+        return _flushed(exc.code if isinstance(exc.code, int) else 2)
+    except OSError as exc:  # --help or --version could not be written (Parser._print_message)
+        return _lost(exc)
     args._argv = list(sys.argv[1:] if argv is None else argv)  # for output manifests
     with blas_threads():
-        return args.func(args)
+        return _flushed(args.func(args))
+
+
+def _flushed(code: int) -> int:
+    """``code``, or 2 if what was printed cannot be written (``hhc --help > /dev/full``: the
+    output is lost, the exit code says so; a closed pipe stays quiet, :func:`._common.command`)."""
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        return code
+    except OSError as exc:
+        return _lost(exc)
+    return code
+
+
+def _lost(exc: OSError) -> int:
+    """Report an output that could not be written; exit code 2."""
+    if isinstance(exc, BrokenPipeError):
+        return 0
+    import os
+
+    try:  # a failed flush keeps its buffer: drop it, or the exit would fail on it again
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+    print(f"{PROG}: error: cannot write the output: {exc.strerror or exc}", file=sys.stderr)
+    return 2
 
 
 if __name__ == "__main__":

@@ -54,6 +54,12 @@ class Parser(argparse.ArgumentParser):
         self.print_usage(sys.stderr)
         self.exit(2, f"{PROG}: error: {message}\n")
 
+    def _print_message(self, message, file=None):
+        # argparse drops an OSError here, so that ``hhc --help > /dev/full`` would exit 0 with
+        # its output lost; :func:`hhc.cli.main` reports it (exit code 2)
+        if message:
+            (file or sys.stderr).write(message)
+
 
 def _close(word: str, choices) -> str:
     """``" (did you mean 'x'?)"`` for the close matches of ``word`` among ``choices``."""

@@ -19,7 +19,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from hhc._files import atomic_path, toolbox_version
+from hhc._files import atomic_path, check_destination, toolbox_version
 from hhc.cli._common import PROG, note
 from hhc.errors import InputError
 
@@ -110,11 +110,12 @@ class Outputs:
         Raises
         ------
         InputError
-            If the path is a folder or its folder cannot be created or written to.
+            If the path is a folder, a device, FIFO or socket (never replaced: see
+            :func:`hhc._files.check_destination`), or its folder cannot be created or written
+            to.
         """
         p = Path(path)
-        if p.is_dir():
-            raise InputError(f"{option} {path}: is a folder; give a file name")
+        check_destination(p, option)
         blocker = _blocker(p.parent)
         if blocker is not None:
             raise InputError(

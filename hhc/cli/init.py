@@ -9,8 +9,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from hhc._files import write_file
 from hhc.cli._common import command, note
+from hhc.cli._output import Outputs
 from hhc.errors import InputError
 
 __all__ = ["register"]
@@ -91,8 +91,9 @@ def cmd_init(args) -> int:
         raise InputError(f"{path} exists; give --force to overwrite it")
     if path.is_dir():
         raise InputError(f"{path} is a directory; give a file name")
-    write_file(path, _text(args.kind, args.source, args.controller))
-    note(f"wrote {path}")
+    out = Outputs(args, {"source": args.source})
+    out.file(path, "FILE")  # a device or FIFO is refused, never replaced
+    out.write_text(path, _text(args.kind, args.source, args.controller))
     if args.kind == "scenario" and args.source is not None and args.controller is None:
         from hhc.studies.templates import example_modules  # deferred: numpy and the models
 
@@ -101,8 +102,8 @@ def cmd_init(args) -> int:
             if module.exists() and not args.force:
                 note(f"kept {module} (exists; --force overwrites it)")
                 continue
-            write_file(module, text)
-            note(f"wrote {module}")
+            out.write_text(module, text)
+    out.finish()
     return 0
 
 

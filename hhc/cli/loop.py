@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from hhc.cli._common import command, emit_json, note
-from hhc.cli._output import figure_path, save_figure
+from hhc.cli._output import Outputs
 from hhc.cli.study import add_plant_options, plant_values
 from hhc.errors import InputError
 
@@ -90,8 +90,6 @@ def _add_margins(sub) -> None:
 @command
 def cmd_margins(args) -> int:
     """``hhc margins``."""
-    from pathlib import Path
-
     from hhc.analysis.robustness import ModelUncertainty
     from hhc.analysis.uncertainty import (
         NormBoundedUncertainty,
@@ -112,11 +110,8 @@ def cmd_margins(args) -> int:
         if args.delta <= 0:
             raise InputError("--uncertainty norm needs --delta DELTA > 0 (the bound on ||Delta||)")
         bounds = NormBoundedUncertainty(args.delta)
-    plot_dir = None
-    if args.plot:
-        plot_dir = Path(args.plot)
-        if plot_dir.exists() and not plot_dir.is_dir():
-            raise InputError(f"--plot {args.plot}: exists and is not a directory")
+    out = Outputs(args, {"scenario": args.scenario})
+    plot_dir = out.folder(args.plot, "--plot") if args.plot else None  # before the work
     base = default_study() if args.scenario is None else load_scenario(args.scenario)
     values = plant_values(args)
     for attr, key in (("mu", "flight.mu"), ("controller", "controller.name")):
@@ -137,11 +132,11 @@ def cmd_margins(args) -> int:
     if plot_dir is not None:
         from hhc.plotting.loop import radius_map_plot
 
-        plot_dir.mkdir(parents=True, exist_ok=True)
         for r in res.results:
-            path = figure_path(str(plot_dir / f"margins_{r.actuators}.png"))
             title = f"{base.rotor}, mu = {base.flight.mu:g}, {r.actuators}, {base.controller.name}"
-            save_figure(radius_map_plot(r.radius_map, uncertainty=unc, title=title), path)
+            handle = radius_map_plot(r.radius_map, uncertainty=unc, title=title)
+            out.figure(handle, plot_dir / f"margins_{r.actuators}.png")
+        out.finish()
     if args.json:
         emit_json(res.as_dict())
     else:

@@ -260,6 +260,8 @@ def write_compare_plots(result, out, folder, prefix: str = "compare_") -> None:
 
 def _run_compare(args, *, json_out: bool, plot_dir, prefix: str = "compare_"):
     """The comparison; plots into ``plot_dir`` (their names start with ``prefix``)."""
+    from pathlib import Path
+
     from hhc.studies.comparison import ACTUATORS, COMPARE_CONTROLLERS, compare, table
 
     base = _base_scenario(args)
@@ -269,6 +271,11 @@ def _run_compare(args, *, json_out: bool, plot_dir, prefix: str = "compare_"):
     save = getattr(args, "save_scenarios", None)
     if save:
         out.folder(save, "--save-scenarios")
+    saved = getattr(args, "save", None)
+    if saved:  # before the work, like every other destination
+        if Path(saved).suffix.lower() not in (".npz", ".json"):
+            raise InputError(f"--save {saved}: give a .npz or .json file")
+        out.file(saved, "--save")
     result = compare(
         base,
         controllers=tuple(getattr(args, "controllers", None) or COMPARE_CONTROLLERS),
@@ -281,8 +288,8 @@ def _run_compare(args, *, json_out: bool, plot_dir, prefix: str = "compare_"):
         paths = result.save_scenarios(save)
         out.add(paths)
         note(f"wrote {len(paths)} scenario files to {save}")
-    if getattr(args, "save", None):
-        note(f"wrote {result.save(args.save)}")
+    if saved:
+        out.write_with(saved, result.save)
     if json_out:
         emit_json(result.summary)
     else:
