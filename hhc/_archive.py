@@ -7,7 +7,13 @@ arrays as nested lists (floats with ``repr``, exact too; NaN and infinity as ``n
 header one key a line, the data compact).  Both start with a header naming the format, its
 version, the result's kind and the toolbox version, so that :func:`read_result` can refuse a
 file that is not a saved result of the kind asked for.
-Reading never unpickles (``allow_pickle=False``).
+Reading never unpickles (``allow_pickle=False``) and trusts nothing in the file: it is read
+like every input (a regular file, never a FIFO or device, its size and the sizes its arrays
+declare checked against the memory budget before they are read); a damaged or edited file (a
+truncated archive, missing or mistyped entries, ragged or text arrays, shapes that disagree,
+``steps_per_rev`` 0 or 1e9) is an :class:`~hhc.errors.InputError` naming the file and the
+entry; non-finite numbers in the histories are kept (drawn as gaps) with a warning saying
+how many and where.
 """
 
 from __future__ import annotations
@@ -15,20 +21,40 @@ from __future__ import annotations
 import io
 import json
 import math
+import warnings
+import zipfile
+import zlib
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from hhc._files import toolbox_version, write_file
-from hhc.errors import InputError, MissingFileError
+from hhc._files import read_bytes, toolbox_version, write_file
+from hhc._limits import check_memory, memory_budget
+from hhc.errors import HHCError, InputError, MissingFileError
 
-__all__ = ["FORMAT", "VERSION", "Archived", "plain", "read_result", "write_result"]
+__all__ = [
+    "FORMAT",
+    "VERSION",
+    "Archived",
+    "check_loaded",
+    "plain",
+    "read_result",
+    "rebuild",
+    "write_result",
+]
 
 FORMAT = "hhc-result"
 VERSION = 1
 SUFFIXES = (".npz", ".json")
 _REF = "__array__"
+#: a JSON document takes up to this many times its size once parsed (Python lists of floats:
+#: a pointer and a float object, 32 bytes, for each number written in ~10-20 characters; the
+#: nested lists of short numbers more); the file's size times this is checked against the
+#: memory budget before it is read
+JSON_EXPANSION = 16
+#: array element kinds a saved result holds: booleans, integers, floats, complex, text
+_KINDS = "biufcU"
 
 
 def plain(v):
@@ -72,13 +98,19 @@ def _split(v, arrays: dict, path: str):
     return plain(v)
 
 
-def _join(v, arrays):
+def _join(v, arrays, p):
     if isinstance(v, dict):
         if set(v) == {_REF}:
-            return arrays[v[_REF]]
-        return {k: _join(x, arrays) for k, x in v.items()}
+            ref = v[_REF]
+            if not isinstance(ref, str) or ref not in arrays:
+                raise InputError(
+                    f"{p}: not a saved hhc result (it refers to an array {ref!r} it does not "
+                    "hold: a damaged or edited file)"
+                )
+            return arrays[ref]
+        return {k: _join(x, arrays, p) for k, x in v.items()}
     if isinstance(v, list):
-        return [_join(x, arrays) for x in v]
+        return [_join(x, arrays, p) for x in v]
     return v
 
 
@@ -159,21 +191,30 @@ def read_result(path, kinds: tuple[str, ...] | None = None) -> tuple[str, dict]:
     """
     p = Path(path)
     suffix = _suffix(p)
+    budget = memory_budget()
+    limit = budget // JSON_EXPANSION if suffix == ".json" else budget
+    try:
+        raw = read_bytes(p, "saved result (a .npz or .json file)", limit=limit)
+    except MissingFileError:
+        raise MissingFileError(f"{p}: no such file") from None
+    arrays: dict[str, np.ndarray] = {}
     try:
         if suffix == ".json":
-            doc = json.loads(p.read_text(encoding="utf-8"))
-            arrays = {}
+            doc = json.loads(raw.decode("utf-8"))
         else:
-            with np.load(p, allow_pickle=False) as z:
-                arrays = {k: z[k] for k in z.files}
+            arrays = _npz_arrays(raw, p)
+            if "__meta__" not in arrays:
+                raise InputError(f"{p}: not a saved hhc result (the archive has no __meta__)")
             doc = json.loads(str(arrays.pop("__meta__")))
-    except FileNotFoundError:
-        raise MissingFileError(f"{p}: no such file") from None
-    except (OSError, ValueError, KeyError) as exc:
-        raise InputError(f"{p}: not a saved hhc result ({exc})") from None
+    except RecursionError:
+        raise InputError(f"{p}: not a saved hhc result (nested too deep)") from None
+    except (ValueError, EOFError, OSError, KeyError, zipfile.BadZipFile, zlib.error) as exc:
+        if isinstance(exc, HHCError):
+            raise
+        raise InputError(f"{p}: not a saved hhc result ({_reason(exc)})") from None
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise InputError(f"{p}: not a saved hhc result (no '{FORMAT}' header)")
-    if not isinstance(doc.get("version"), int) or doc["version"] > VERSION:
+    if type(doc.get("version")) is not int or doc["version"] > VERSION:
         raise InputError(
             f"{p}: saved with result format version {doc.get('version')!r}; this hhc reads "
             f"version <= {VERSION} (upgrade hhc)"
@@ -183,7 +224,216 @@ def read_result(path, kinds: tuple[str, ...] | None = None) -> tuple[str, dict]:
         raise InputError(f"{p}: not a saved hhc result (its header names no kind)")
     if kinds is not None and kind not in kinds:
         raise InputError(f"{p}: holds a {kind}, not a {' or '.join(kinds)}")
-    return kind, _join(doc.get("data", {}), arrays)
+    try:
+        tree = _join(doc.get("data", {}), arrays, p)
+    except RecursionError:
+        raise InputError(f"{p}: not a saved hhc result (nested too deep)") from None
+    if not isinstance(tree, dict):
+        raise InputError(
+            f"{p}: a damaged saved {kind}: its data is a {type(tree).__name__}, not a table"
+        )
+    return kind, tree
+
+
+def _reason(exc: BaseException) -> str:
+    """An exception in words, for a file that cannot be read."""
+    if isinstance(exc, EOFError):
+        return "it is empty or truncated"
+    if isinstance(exc, zipfile.BadZipFile | zlib.error):
+        return f"not a .npz archive, or a truncated one: {exc}"
+    if isinstance(exc, UnicodeDecodeError):
+        return f"not UTF-8 text: byte {exc.start}"
+    if isinstance(exc, json.JSONDecodeError):
+        return f"not JSON: {exc}"
+    return str(exc) or type(exc).__name__
+
+
+def _npz_arrays(raw: bytes, p: Path) -> dict[str, np.ndarray]:
+    """The arrays of a ``.npz`` archive held in memory, their declared sizes checked first.
+
+    Every entry must be a ``.npy`` array of plain numbers or text (never objects: nothing is
+    unpickled); the sizes their headers declare are summed and checked against the memory
+    budget before any is decompressed (a few compressed kilobytes can declare gigabytes).
+    """
+    with zipfile.ZipFile(io.BytesIO(raw)) as zf:
+        total = 0
+        for info in zf.infolist():
+            name = info.filename
+            if not name.endswith(".npy"):
+                raise InputError(f"{p}: not a saved hhc result (entry {name!r} is not an array)")
+            with zf.open(info) as f:
+                version = np.lib.format.read_magic(f)
+                if version == (1, 0):
+                    shape, _, dtype = np.lib.format.read_array_header_1_0(f)
+                elif version == (2, 0):
+                    shape, _, dtype = np.lib.format.read_array_header_2_0(f)
+                else:
+                    raise InputError(
+                        f"{p}: not a saved hhc result (array {name!r} in .npy format {version})"
+                    )
+            if dtype.hasobject or dtype.kind not in _KINDS:
+                raise InputError(
+                    f"{p}: not a saved hhc result (array {name!r} holds {dtype}, not numbers "
+                    "or text; objects are never unpickled)"
+                )
+            total += math.prod(shape) * dtype.itemsize
+        check_memory(total, f"{p}: the arrays of this file", "check that it is the right file")
+        with np.load(io.BytesIO(raw), allow_pickle=False) as z:
+            return {k: z[k] for k in z.files}
+
+
+def rebuild(cls, tree: dict, path) -> Any:
+    """A result of class ``cls`` from a file's content, checked (:func:`check_loaded`).
+
+    Parameters
+    ----------
+    cls : type
+        The result class (its ``from_dict`` builds it).
+    tree : dict
+        The content :func:`read_result` returned.
+    path : str or pathlib.Path
+        The file, for messages.
+
+    Returns
+    -------
+    object
+        The result.
+
+    Raises
+    ------
+    InputError
+        If an entry is missing, of the wrong type or shape, or inconsistent with the others
+        (the message names the file and the entry).
+    """
+    kind = cls.__name__
+    try:
+        result = cls.from_dict(tree)
+        check_loaded(result, path)
+    except HHCError as exc:
+        if str(path) in str(exc):
+            raise
+        raise type(exc)(f"{path}: {exc}") from exc
+    except KeyError as exc:
+        raise InputError(
+            f"{path}: a damaged saved {kind}: the entry {exc} is missing (an edited or "
+            "truncated file)"
+        ) from None
+    except (TypeError, ValueError, AttributeError, IndexError, OverflowError) as exc:
+        raise InputError(
+            f"{path}: a damaged saved {kind}: an entry of the wrong type or shape "
+            f"({type(exc).__name__}: {exc})"
+        ) from None
+    return result
+
+
+def _shape(a, expected: tuple, name: str, path) -> None:
+    shape = np.shape(a)
+    if len(shape) != len(expected) or any(
+        e is not None and s != e for s, e in zip(shape, expected, strict=True)
+    ):
+        want = str(tuple("any" if e is None else e for e in expected)).replace("'", "")
+        raise InputError(
+            f"{path}: a damaged saved result: {name} has shape {shape}, expected {want}"
+        )
+
+
+def check_loaded(result, path) -> None:
+    """Check a loaded result's parts against each other before anything is drawn from them.
+
+    A simulation (also each run's of a run or comparison): ``steps_per_rev`` >= 1, the
+    histories' shapes (R revolutions, R x K samples, p outputs, m inputs), the actuator
+    groups' input positions, the blade count against the memory budget (the blade deflections
+    are N_blades x R x K per group).  Non-finite numbers are kept with a warning.
+
+    Parameters
+    ----------
+    result : object
+        A result built by ``from_dict``.
+    path : str or pathlib.Path
+        The file, for messages.
+
+    Raises
+    ------
+    InputError
+        If the parts disagree.
+    """
+    for run in getattr(result, "runs", ()):
+        check_loaded(run, path)
+    sim = getattr(result, "simulation", None)
+    if sim is not None:
+        check_loaded(sim, path)
+        summary = getattr(result, "summary", None)
+        if not isinstance(summary, dict):
+            raise InputError(f"{path}: a damaged saved run: its summary is not a table")
+        return
+    if not hasattr(result, "harmonics"):
+        return
+    s = result
+    K = s.steps_per_rev
+    if K < 1:
+        raise InputError(f"{path}: a damaged saved result: steps_per_rev = {K}, expected >= 1")
+    plant = s.plant
+    p, m, nb = len(plant.output_names), len(plant.input_names), plant.n_blades
+    if nb < 1:
+        raise InputError(f"{path}: a damaged saved result: n_blades = {nb}, expected >= 1")
+    R = np.shape(s.harmonics)[0] if np.ndim(s.harmonics) else 0
+    _shape(s.harmonics, (R, 2 * p), "harmonics", path)
+    _shape(s.baseline_harmonics, (R, 2 * p), "baseline_harmonics", path)
+    _shape(s.u_history, (R, 2 * m), "u_history", path)
+    _shape(s.vibration, (R,), "vibration", path)
+    _shape(s.baseline, (R,), "baseline", path)
+    if s.vibration_weights is not None:
+        _shape(s.vibration_weights, (2 * p, 2 * p), "vibration_weights", path)
+    if s.harmonic_names and len(s.harmonic_names) != 2 * p:
+        raise InputError(
+            f"{path}: a damaged saved result: {len(s.harmonic_names)} harmonic names for "
+            f"{2 * p} harmonics"
+        )
+    check_memory(
+        8.0 * nb * R * K * max(len(plant.groups), 1) * 4,
+        f"{path}: the blade deflections of {nb} blades x {R} revolutions x {K} steps",
+        "check that it is the right file",
+    )
+    samples = s._samples
+    if not isinstance(samples, dict):
+        raise InputError(f"{path}: a damaged saved result: its samples are not a table")
+    widths = {"outputs": p, "commands": m, "positions": m}
+    for key, width in widths.items():
+        if key not in samples:
+            raise InputError(f"{path}: a damaged saved result: the samples have no {key!r}")
+        _shape(samples[key], (R * K, width), f"samples/{key} ({R} revolutions x {K} steps)", path)
+    for g in plant.groups:
+        if len(g.index) != 3 or not all(0 <= i < m for i in g.index):
+            raise InputError(
+                f"{path}: a damaged saved result: actuator group {g.name!r} has input positions "
+                f"{list(g.index)}, expected three of 0-{m - 1}"
+            )
+    for attr in ("peak_deflection", "sampled_peak_deflection"):
+        peaks = s.__dict__.get(attr)
+        if peaks is None:
+            continue
+        for name, v in peaks.items():
+            _shape(v, (R,), f"peaks of {name!r}", path)
+    bad = {
+        name: int(np.size(a) - np.count_nonzero(np.isfinite(a)))
+        for name, a in (
+            ("harmonics", s.harmonics),
+            ("baseline_harmonics", s.baseline_harmonics),
+            ("u_history", s.u_history),
+            ("vibration", s.vibration),
+            ("baseline", s.baseline),
+            *((f"samples/{k}", samples[k]) for k in widths),
+        )
+    }
+    bad = {k: v for k, v in bad.items() if v}
+    if bad:
+        where = ", ".join(f"{n} in {k}" for k, n in bad.items())
+        warnings.warn(
+            f"{path}: {sum(bad.values())} values are not finite (NaN or infinity: {where}); "
+            "a run that finishes has none, so the file was edited or damaged; the figures "
+            "draw them as gaps",
+            stacklevel=2,
+        )
 
 
 class Archived:
@@ -245,4 +495,4 @@ class Archived:
         -------
         The result (an instance of this class).
         """
-        return cls.from_dict(read_result(path, (cls.__name__,))[1])
+        return rebuild(cls, read_result(path, (cls.__name__,))[1], path)

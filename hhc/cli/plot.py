@@ -6,6 +6,7 @@ from hhc.cli._common import PROG, command
 from hhc.cli._output import MANIFEST, Outputs
 from hhc.cli.run import write_run_plots
 from hhc.cli.study import write_compare_plots
+from hhc.errors import HHCError, InputError
 
 __all__ = ["register"]
 
@@ -66,15 +67,25 @@ def cmd_plot(args) -> int:
     folder = Path(args.out) if args.out else path.parent
     outputs = Outputs(args, {"result": str(path)}, manifest=_manifest_name(folder))
     out = outputs.folder(folder, "--out")
-    result = load_result(path)
-    if isinstance(result, ComparisonResult):
-        write_compare_plots(result, outputs, out)
-    elif isinstance(result, SweepResult):
-        from hhc.plotting.study import sweep_plot
+    result = load_result(path)  # checked: entries, types, shapes (hhc._archive.check_loaded)
+    try:
+        if isinstance(result, ComparisonResult):
+            write_compare_plots(result, outputs, out)
+        elif isinstance(result, SweepResult):
+            from hhc.plotting.study import sweep_plot
 
-        outputs.figure(sweep_plot(result, x=args.x, y=args.y), out / f"{path.stem}.png")
-    else:
-        write_run_plots(result, out, outputs)
+            outputs.figure(sweep_plot(result, x=args.x, y=args.y), out / f"{path.stem}.png")
+        else:
+            write_run_plots(result, out, outputs)
+    except (TypeError, ValueError, KeyError, IndexError, AttributeError) as exc:
+        if isinstance(exc, HHCError):
+            raise
+        # what the checks of the loaded result do not cover (a sweep's rows, a run's blade
+        # outputs) is the file's content, not a bug: say so, naming the file
+        raise InputError(
+            f"{path}: its content cannot be drawn ({type(exc).__name__}: {exc}); the file is "
+            "damaged or was edited"
+        ) from None
     outputs.finish()
     return 0
 

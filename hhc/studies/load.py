@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from hhc._archive import read_result
+from hhc._archive import read_result, rebuild
 from hhc.core.results import SimulationResult
 
 from .comparison import ComparisonResult
@@ -40,7 +40,10 @@ def load_result(path: str | Path):
     Raises
     ------
     InputError
-        If the file is missing, unreadable or not a saved result.
+        If the file is missing, unreadable, not a saved result, or damaged: an entry missing,
+        of the wrong type or of a shape that disagrees with the others (the message names the
+        file and the entry; :func:`hhc._archive.check_loaded`).  Non-finite numbers in its
+        histories are kept, with a warning.
     """
     kind, tree = read_result(Path(path), tuple(RESULT_CLASSES))
-    return RESULT_CLASSES[kind].from_dict(tree)
+    return rebuild(RESULT_CLASSES[kind], tree, path)
