@@ -50,8 +50,10 @@ error.  Heavy dependencies (cvxpy, python-control) are imported by the builders 
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import importlib
+import inspect
 import math
 import re
 import sys
@@ -64,7 +66,7 @@ import numpy as np
 
 from hhc import defaults
 from hhc.conventions import harmonic_vector_names
-from hhc.errors import DesignError, InputError, ScenarioError
+from hhc.errors import DesignError, HHCError, InputError, RunError, ScenarioError
 from hhc.options import REQUIRED, Option, Table, did_you_mean, format_value, thaw
 
 from .base import HarmonicController, OpenLoopInput, SampledController
@@ -83,6 +85,7 @@ __all__ = [
     "HHC_OPTIONS",
     "BuildContext",
     "ControllerEntry",
+    "UserController",
     "build_controller",
     "controller_names",
     "entry",
@@ -660,7 +663,7 @@ _USER: dict[str, ControllerEntry] = {}
 
 def _import_module(module: str, base_dir):
     try:
-        return importlib.import_module(module)
+        return _import_quietly(module)
     except ModuleNotFoundError as exc:
         top = module.split(".")[0]
         if exc.name != top or base_dir is None:
@@ -670,9 +673,117 @@ def _import_module(module: str, base_dir):
             raise
         sys.path.insert(0, str(d))
         try:
-            return importlib.import_module(module)
+            return _import_quietly(module)
         finally:
             sys.path.remove(str(d))
+
+
+def _import_quietly(module: str):
+    """Import a user module with its prints sent to stderr (stdout carries ``--json``)."""
+    with contextlib.redirect_stdout(sys.stderr):
+        return importlib.import_module(module)
+
+
+def _failure(exc: BaseException) -> str:
+    """An exception of user code in one line: ``RuntimeError: message``."""
+    text = str(exc).strip().splitlines()
+    return type(exc).__name__ + (f": {text[0][:200]}" if text else "")
+
+
+class UserController:
+    """What every user controller is run as: the user's instance, each call guarded.
+
+    An exception in ``reset``, ``initial_command`` or ``discrete``, or a result that is not
+    numbers, fails the run with a :class:`~hhc.errors.RunError` naming the controller and the
+    call.  An exception in ``update``, or a command that is not numbers, is a failed update (as
+    a T-matrix HHC's failed solve): the command is held, the failure is recorded in
+    :attr:`history` (the run's summary counts it in ``failed_updates``, and it is a warning)
+    and the run goes on; a run in which every update failed is a
+    :class:`~hhc.errors.RunError`.  What the user code prints goes to stderr (stdout carries
+    ``--json``).  Other attributes are the user's instance's (:attr:`inner`).
+
+    Parameters
+    ----------
+    inner : HarmonicController or SampledController
+        The user's controller.
+    name : str
+        Its ``package.module:Class`` name, for messages.
+    source : str, optional
+        The scenario file, for messages.
+    """
+
+    #: whether the run's summary counts this controller's updates (harmonic ones)
+    counts_updates = False
+
+    def __init__(self, inner, name: str, source: str = "<controller>") -> None:
+        self.inner = inner
+        self.name = name
+        self.label = f"{source}: the user controller {name!r}"
+        self.history: list[dict[str, Any]] = []
+        self._last: np.ndarray | None = None
+
+    def __getattr__(self, attr: str):
+        try:
+            inner = self.__dict__["inner"]
+        except KeyError:
+            raise AttributeError(attr) from None
+        return getattr(inner, attr)
+
+    def _call(self, phase: str, *args):
+        try:
+            with contextlib.redirect_stdout(sys.stderr):
+                return getattr(self.inner, phase)(*args)
+        except HHCError:
+            raise
+        except Exception as exc:
+            raise RunError(f"{self.label} failed in {phase}(): {_failure(exc)}") from exc
+
+    def _numbers(self, value, phase: str) -> np.ndarray:
+        try:
+            return np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise RunError(
+                f"{self.label}: {phase}() returned a {type(value).__name__}, not numbers"
+            ) from None
+
+    def reset(self) -> None:
+        """The user's ``reset``, guarded; the update record is cleared."""
+        self.history = []
+        self._call("reset")
+
+
+class _UserHarmonic(UserController, HarmonicController):
+    counts_updates = True
+
+    def initial_command(self):
+        self._last = self._numbers(self._call("initial_command"), "initial_command")
+        return self._last.copy()
+
+    def update(self, rev, z):
+        try:
+            u = self._numbers(self._call("update", rev, z), "update")
+        except RunError as exc:
+            if self._last is None:  # the simulation asks for the initial command first
+                raise
+            # counted and noted by the run's summary (failed_updates), as a failed HHC solve
+            why = str(exc).removeprefix(self.label).lstrip(": ")
+            why = why.removeprefix("failed in update(): ")
+            self.history.append({"rev": rev, "status": why})
+            return self._last.copy()
+        self.history.append({"rev": rev, "status": "optimal"})
+        self._last = u
+        return u.copy()
+
+
+class _UserSampled(UserController, SampledController):
+    def discrete(self, dt_psi):
+        out = self._call("discrete", dt_psi)
+        if not isinstance(out, tuple | list) or len(out) != 4:
+            raise RunError(
+                f"{self.label}: discrete() must return the four matrices "
+                f"(Ak, Bk, Ck, Dk), not a {type(out).__name__}"
+            )
+        return tuple(self._numbers(M, "discrete") for M in out)
 
 
 def _user_entry(name: str, source: str, base_dir) -> ControllerEntry:
@@ -690,6 +801,13 @@ def _user_entry(name: str, source: str, base_dir) -> ControllerEntry:
             f"cannot import module {module!r} ({exc}); put it on the Python path (PYTHONPATH) "
             "or beside the scenario file"
         ) from exc
+    except SystemExit as exc:
+        raise fail(
+            f"importing module {module!r} called sys.exit({exc.code!r}); a controller module "
+            "must not exit"
+        ) from None
+    except Exception as exc:
+        raise fail(f"importing module {module!r} failed: {_failure(exc)}") from exc
     cls = getattr(mod, cls_name, None)
     if cls is None:
         raise fail(f"module {module!r} has no class {cls_name!r}")
@@ -699,6 +817,9 @@ def _user_entry(name: str, source: str, base_dir) -> ControllerEntry:
             f"{cls_name} must be a subclass of hhc.controllers.base.HarmonicController or "
             "SampledController"
         )
+    if inspect.isabstract(cls):
+        missing = ", ".join(sorted(getattr(cls, "__abstractmethods__", ())))
+        raise fail(f"{cls_name} is abstract: define its methods {missing}")
     options = getattr(cls, "options", ())
     if not isinstance(options, tuple | list) or not all(isinstance(o, Option) for o in options):
         raise fail(f"{cls_name}.options must be a tuple of hhc.options.Option")
@@ -709,13 +830,22 @@ def _user_entry(name: str, source: str, base_dir) -> ControllerEntry:
     description = doc[0].rstrip(".") if doc else f"user controller {name}"
 
     def build(ctx: BuildContext, opts: dict):
-        controller = cls.from_context(ctx, opts)
+        try:
+            with contextlib.redirect_stdout(sys.stderr):
+                controller = cls.from_context(ctx, opts)
+        except HHCError:
+            raise
+        except Exception as exc:
+            raise ctx.error(
+                f"building {cls_name} failed in from_context() / __init__(): {_failure(exc)}"
+            ) from exc
         if not isinstance(controller, bases):
             raise ctx.error(
                 f"{cls_name}.from_context returned a {type(controller).__name__}, not a "
                 "HarmonicController or SampledController"
             )
-        return controller
+        guard = _UserHarmonic if isinstance(controller, HarmonicController) else _UserSampled
+        return guard(controller, name, ctx.source)
 
     return ControllerEntry(name, description, tuple(options), build, module=module)
 

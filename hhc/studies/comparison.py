@@ -34,7 +34,7 @@ from hhc._archive import Archived, plain
 from hhc._lazy import optional_import
 from hhc._threads import single_threaded
 from hhc.analysis.capacity import Capacity, disturbance_capacity
-from hhc.controllers.registry import CONTROLLERS
+from hhc.controllers.registry import CONTROLLERS, is_user_controller
 from hhc.core.disturbance import HubDisturbance
 from hhc.core.plant import ACTUATOR_CHOICES
 from hhc.core.results import rotor_summary
@@ -285,8 +285,11 @@ def _choices(name: str, values, allowed) -> tuple[str, ...]:
     if not vals:
         raise ScenarioError(f"give at least one of {name}: {', '.join(allowed)}")
     for v in vals:
-        if v not in allowed:
-            raise ScenarioError(f"{name[:-1]} {v!r} unknown; choose from {', '.join(allowed)}")
+        if v not in allowed and not (name == "controllers" and is_user_controller(v)):
+            user = " or a user controller 'package.module:Class'" if name == "controllers" else ""
+            raise ScenarioError(
+                f"{name[:-1]} {v!r} unknown; choose from {', '.join(allowed)}{user}"
+            )
     if len(set(vals)) != len(vals):
         raise ScenarioError(f"{name} {vals} has duplicates")
     return vals

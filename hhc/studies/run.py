@@ -308,7 +308,8 @@ def run_scenario(
         )
     except InputError as exc:
         raise ScenarioError(f"{scenario.source}: simulation failed: {exc}") from exc
-    updates = _update_record(scenario, controller, note) if family else None
+    counted = family or getattr(controller, "counts_updates", False)  # user controllers too
+    updates = _update_record(scenario, controller, note) if counted else None
     rho = _loop_radius(controller, dp) if family else None
     qs = getattr(controller, "quasi_static_spectral_radius", None)
     rho_qs = _radius(qs, dp.tmatrix()) if qs is not None and family and details else None
