@@ -226,6 +226,8 @@ def lift_plant(
     Phi, Lu, Zx, Zu = _plant_maps(plant)
     n = Phi.shape[0]
     D = max(ue, s + 1)
+    if D > LOOP_LIFT_MAX:  # a long interval: O(log D) products instead of D
+        return _lift_doubling(Phi, Lu, Zx, Zu, s, ue, avg)
     used = range(s, D) if avg else (D - 1,)
     P = np.eye(n)  # Phi^j
     S = np.zeros_like(Lu)  # S_j L_u
@@ -247,6 +249,57 @@ def lift_plant(
         Cx=Zx @ P_mean,
         Cu=Zx @ S_mean + Zu,
     )
+
+
+#: the longest update interval [revolutions] lifted one product per revolution; longer ones
+#: (``update_every`` or ``settle_revs`` of 1e9 would take hours) by repeated squaring
+LOOP_LIFT_MAX = 64
+
+
+def _sums(Phi: FloatArray, k: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``(Phi^k, G_k, H_k)`` with ``G_k = sum_{i<k} Phi^i`` and ``H_k = sum_{j<k} G_j``, by
+    binary doubling: ``Phi^(a+b) = Phi^a Phi^b``, ``G_(a+b) = G_a + Phi^a G_b`` and
+    ``H_(a+b) = H_a + b G_a + Phi^a H_b`` (O(log k) products)."""
+    n = Phi.shape[0]
+    I, Z = np.eye(n), np.zeros((n, n))
+    acc = (I, Z, Z, 0)  # (Phi^a, G_a, H_a, a) of the bits taken so far
+    step = (Phi, I, Z, 1)  # (Phi^b, G_b, H_b, b) for b = 2^bit
+    while k:
+        if k & 1:
+            Pa, Ga, Ha, a = acc
+            Pb, Gb, Hb, b = step
+            acc = (Pa @ Pb, Ga + Pa @ Gb, Ha + b * Ga + Pa @ Hb, a + b)
+        k >>= 1
+        if k:
+            Pb, Gb, Hb, b = step
+            step = (Pb @ Pb, Gb + Pb @ Gb, Hb + b * Gb + Pb @ Hb, 2 * b)
+    return acc[0], acc[1], acc[2]
+
+
+def _lift_doubling(Phi, Lu, Zx, Zu, s: int, ue: int, avg: bool) -> LiftedLoopPlant:
+    """:func:`lift_plant`'s maps over ``D = max(ue, s + 1)`` revolutions by :func:`_sums`:
+    ``A = Phi^D``, ``B = G_D L_u``; the measurement from revolution ``D - 1`` alone or the mean
+    over ``j = s .. D - 1`` (``Phi^s G_(D-s)`` and ``H_D - H_s`` summed)."""
+    D = max(ue, s + 1)
+    with np.errstate(over="ignore", invalid="ignore"):  # an unstable plant: inf, radius None
+        P_D, G_D, H_D = _sums(Phi, D)
+        if avg:
+            P_s, _, H_s = _sums(Phi, s)
+            _, G_ds, _ = _sums(Phi, D - s)
+            P_mean = P_s @ G_ds / (D - s)
+            S_mean = (H_D - H_s) @ Lu / (D - s)
+        else:
+            P_mean, G_last, _ = _sums(Phi, D - 1)
+            S_mean = G_last @ Lu
+        return LiftedLoopPlant(
+            settle_revs=s,
+            update_every=ue,
+            average=avg,
+            A=P_D,
+            B=G_D @ Lu,
+            Cx=Zx @ P_mean,
+            Cu=Zx @ S_mean + Zu,
+        )
 
 
 def steady_tmatrix(plant: Any) -> FloatArray:
