@@ -8,7 +8,9 @@ of a ``MemoryError`` deep inside numpy or the process being killed.
 
 The budget is :data:`hhc.defaults.MEMORY_BUDGET_BYTES` (2 GiB, about a tenth of a typical
 workstation and well inside the 2-core CI machine), raised or lowered with the environment
-variable ``HHC_MEMORY_BUDGET`` (bytes, or a number with a unit: ``8GiB``, ``500MB``, ``1.5G``).
+variable ``HHC_MEMORY_BUDGET`` (bytes, or a number with a unit: ``8GiB``, ``500MB``, ``1.5G``),
+capped at the machine's physical memory (a larger budget would let a computation through to a
+raw ``MemoryError``).
 The estimates count the arrays the code allocates (8-byte floats) with a small factor for the
 temporaries; they are not exact, they keep the order of magnitude honest.
 """
@@ -22,7 +24,13 @@ import re
 from hhc import defaults
 from hhc.errors import InputError, ResourceLimitError
 
-__all__ = ["MEMORY_BUDGET_ENV", "check_memory", "format_bytes", "memory_budget"]
+__all__ = [
+    "MEMORY_BUDGET_ENV",
+    "check_memory",
+    "format_bytes",
+    "memory_budget",
+    "physical_memory",
+]
 
 #: the environment variable that sets the budget
 MEMORY_BUDGET_ENV = "HHC_MEMORY_BUDGET"
@@ -67,7 +75,24 @@ def memory_budget() -> int:
             "unit, e.g. 8GiB, 500MB"
         )
     value = float(m.group(1)) * _UNITS[unit]
+    physical = physical_memory()
+    if physical is not None:  # a budget beyond the machine would end in a raw MemoryError
+        value = min(value, physical)
     return int(min(value, 2**62))
+
+
+def physical_memory() -> int | None:
+    """This machine's physical memory [bytes] (``None`` where the system does not say).
+
+    Returns
+    -------
+    int or None
+    """
+    try:
+        pages, size = os.sysconf("SC_PHYS_PAGES"), os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, OSError, ValueError):
+        return None
+    return pages * size if pages > 0 and size > 0 else None
 
 
 def format_bytes(n: float) -> str:
@@ -108,6 +133,14 @@ def check_memory(nbytes: float, what: str, hint: str) -> None:
     """
     budget = memory_budget()
     if not math.isfinite(nbytes) or nbytes > budget:
+        raw = os.environ.get(MEMORY_BUDGET_ENV, "").strip()
+        physical = physical_memory()
+        if raw and physical is not None and budget >= physical:
+            raise ResourceLimitError(
+                f"{what} would need about {format_bytes(nbytes)} of memory, more than this "
+                f"machine has ({format_bytes(physical)}: {MEMORY_BUDGET_ENV}={raw} is capped "
+                f"at it); {hint}"
+            )
         raise ResourceLimitError(
             f"{what} would need about {format_bytes(nbytes)} of memory, more than the budget "
             f"of {format_bytes(budget)}; {hint}, or raise the budget with the environment "

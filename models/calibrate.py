@@ -52,6 +52,7 @@ import numpy as np
 import scipy.optimize
 
 from hhc._files import parse_toml, write_text
+from hhc._limits import check_memory
 from hhc._validation import check_int
 from hhc.errors import CalibrationError, ModelError, RotorInputError
 from hhc.options import file_error
@@ -1157,6 +1158,13 @@ def calibrate(
     """
     cfg = load_calibration(config) if isinstance(config, str | Path) else config
     ensemble = check_int("ensemble", ensemble, 0, error=RotorInputError)
+    # each member keeps its parameters, values and predictions (~1 KiB with the dicts), its
+    # centre an n-vector: refused before the centres are drawn
+    check_memory(
+        ensemble * (1024.0 + 24.0 * len(cfg.parameters)),
+        f"an ensemble of {ensemble} members",
+        "ask for fewer members (--ensemble K)",
+    )
     say = progress or (lambda _msg: None)
     t0 = time.perf_counter()
     prob = _Problem(cfg)

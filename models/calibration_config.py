@@ -114,9 +114,18 @@ CALIBRATION_OPTIONS = (
     Option("seed", "int", 0, "seed of the quasi-random points", lo=0),
     Option(
         "prior", "float", 0.1,
-        "weight of the regularization toward the start, per box width of a parameter", lo=0.0,
+        "weight of the regularization toward the start, per box width of a parameter (at "
+        "most 1e3: a weight of 1e3 already holds every parameter within about 1e-3 box "
+        "widths of the start, beyond it the residuals overflow the least-squares solver)",
+        lo=0.0, hi=1e3,
     ),
-    Option("max_evaluations", "int", 500, "model-evaluation budget of one calibration", lo=10),
+    Option(
+        "max_evaluations", "int", 500,
+        "model-evaluation budget of one calibration; at least what one fit of the declared "
+        "parameters needs (the start, the screening, a fit of n + 2 and the report's n + 1 "
+        "evaluations for n parameters: the message of a smaller value names that minimum)",
+        lo=10,
+    ),
     Option(
         "member_evaluations", "int", 150, "model-evaluation budget of one ensemble member", lo=10
     ),
@@ -749,6 +758,16 @@ def calibration_from_dict(
     if not params:
         raise file_error(RotorInputError, source, "[[parameter]]", "declare at least one parameter")
     _check_parameter_set(source, params)
+    least = minimum_evaluations(len(params), opts["starts"], opts["screen"])
+    if opts["max_evaluations"] < least:
+        raise file_error(
+            RotorInputError,
+            source,
+            "[calibration] max_evaluations",
+            f"{opts['max_evaluations']} is less than one fit of the {len(params)} declared "
+            f"parameters needs (the start, the screening, a fit of n + 2 = {len(params) + 2} "
+            f"and the report's n + 1 = {len(params) + 1} evaluations); give >= {least}",
+        )
     targets = [_parse_target(t) for t in top.tables("target", "name")]
     if not targets:
         raise file_error(RotorInputError, source, "[[target]]", "declare at least one target")
@@ -774,6 +793,33 @@ def calibration_from_dict(
         predictions=tuple(predictions),
         hold=hold,
     )
+
+
+def minimum_evaluations(n: int, starts: int, screen: int) -> int:
+    """The smallest ``max_evaluations`` that leaves :func:`hhc.models.calibrate.calibrate` a
+    first local fit of ``n`` parameters.
+
+    The calibration spends one evaluation on the start, ``min(screen, M // 4)`` on the
+    screening and keeps ``n + 1`` for the report's Jacobian; the rest is shared by the (at most
+    ``min(starts, 1 + screened)``) local fits, the first of which needs ``n + 2``.
+
+    Parameters
+    ----------
+    n : int
+        Declared parameters.
+    starts, screen : int
+        ``[calibration] starts`` and ``screen``.
+
+    Returns
+    -------
+    int
+    """
+    M = 10
+    while True:
+        S = min(screen, M // 4)
+        if (M - 1 - S - (n + 1)) // min(starts, 1 + S) >= n + 2:
+            return M
+        M += 1
 
 
 def _check_parameter_set(source: str, params: list[Parameter]) -> None:

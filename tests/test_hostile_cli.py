@@ -208,8 +208,10 @@ def test_memory_budget_refuses_before_allocating(capsys, monkeypatch, hover):
 
 
 def test_memory_budget_environment_variable(monkeypatch):
+    from hhc import _limits
     from hhc._limits import check_memory, memory_budget
 
+    monkeypatch.setattr(_limits, "physical_memory", lambda: 2**40)  # the cap: test_hostile_limits
     monkeypatch.setenv("HHC_MEMORY_BUDGET", "8GiB")
     assert memory_budget() == 8 * 2**30
     check_memory(4 * 2**30, "four GiB", "less")

@@ -55,6 +55,16 @@ from hhc.analysis.loop import (
 from hhc.controllers.tmatrix import HHCDesign
 from hhc.errors import InputError
 
+#: the gain-error factors of a model that the loop analysis accepts: a model wrong by more than
+#: a factor 1e6 has lost the plant, and the loop matrix of a model scaled by g spans g in its
+#: entries (1e-300..1e300 overflowed the eigenvalue solver; 1e-12..1e12 measured still solved)
+GAIN_ERROR_BOUNDS = (1e-6, 1e6)
+GAIN_ERROR_REASON = (
+    f"gain-error factors must lie within [{GAIN_ERROR_BOUNDS[0]:g}, {GAIN_ERROR_BOUNDS[1]:g}] "
+    "(a model wrong by more than a factor 1e6 has lost the plant; beyond it the loop's "
+    "eigenvalues lose their digits)"
+)
+
 __all__ = [
     "ConvergenceMargins",
     "ModelUncertainty",
@@ -588,8 +598,11 @@ class ModelUncertainty:
             raise InputError(
                 f"gain must be a pair (g1, g2) with 0 < g1 <= g2; got {self.gain!r}"
             ) from exc
+        lo, hi = GAIN_ERROR_BOUNDS
         if not (0.0 < g1 <= g2 < math.inf):
             raise InputError(f"gain must be a pair (g1, g2) with 0 < g1 <= g2; got {self.gain!r}")
+        if not (lo <= g1 and g2 <= hi):
+            raise InputError(f"gain = {self.gain!r}: {GAIN_ERROR_REASON}")
         object.__setattr__(self, "gain", (g1, g2))
         object.__setattr__(self, "delta", check_real("delta", self.delta, lo=0.0, hi=0.999999))
 

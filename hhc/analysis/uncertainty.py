@@ -114,7 +114,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from hhc._validation import FloatArray, check_int, check_real
 from hhc.analysis.loop import LiftedLoopPlant, lift_plant, steady_tmatrix
-from hhc.analysis.robustness import model_gains
+from hhc.analysis.robustness import GAIN_ERROR_BOUNDS, GAIN_ERROR_REASON, model_gains
 from hhc.controllers.tmatrix import HHCDesign
 from hhc.errors import InputError
 
@@ -161,6 +161,8 @@ def _gain_pair(name: str, value: Any) -> tuple[float, float]:
         ) from exc
     if not (0.0 < g1 <= g2 < math.inf):
         raise InputError(f"{name} must be a pair (g1, g2) with 0 < g1 <= g2; got {value!r}")
+    if not (GAIN_ERROR_BOUNDS[0] <= g1 and g2 <= GAIN_ERROR_BOUNDS[1]):
+        raise InputError(f"{name} = {value!r}: {GAIN_ERROR_REASON}")
     return g1, g2
 
 
@@ -433,6 +435,8 @@ class PerElementUncertainty(UncertaintySet):
             np.all(np.isfinite(g)) and np.all(g[..., 0] > 0) and np.all(g[..., 0] <= g[..., 1])
         ):
             raise InputError(f"gain must be pairs (g1, g2) with 0 < g1 <= g2; got {self.gain!r}")
+        if not (np.all(g >= GAIN_ERROR_BOUNDS[0]) and np.all(g <= GAIN_ERROR_BOUNDS[1])):
+            raise InputError(f"gain = {self.gain!r}: {GAIN_ERROR_REASON}")
         object.__setattr__(self, "phase_deg", float(ph) if ph.ndim == 0 else ph)
         object.__setattr__(self, "gain", (float(g[0]), float(g[1])) if g.ndim == 1 else g)
 

@@ -164,6 +164,13 @@ def command(fn):
             except BrokenPipeError:
                 _quiet_pipe()
                 return 0
+            except MemoryError as exc:  # past the estimates (hhc._limits): no raw traceback
+                print(
+                    f"{PROG}: error: out of memory ({exc or 'MemoryError'}); ask for a smaller "
+                    "computation (fewer revolutions, cases or members)",
+                    file=sys.stderr,
+                )
+                return 2
             except Exception as exc:
                 code = exit_code(exc)
                 if code is None:

@@ -107,6 +107,7 @@ def _connect(address: str, timeout: float) -> Client:
     if client is not None and client.status == "running":
         return client
     _CLIENTS.pop(address, None)
+    _identify(address, timeout)
     try:
         client = Client(address, timeout=timeout, set_as_default=False)
     except (OSError, TimeoutError) as exc:
@@ -114,8 +115,53 @@ def _connect(address: str, timeout: float) -> Client:
             f"cannot connect to the dask scheduler at {address!r} within {timeout:g} s: {exc}; "
             "check the address (dask scheduler prints it) or give a longer --dask-timeout"
         ) from exc
+    except Exception as exc:  # an address that answers, but not as a dask scheduler
+        raise RunError(
+            f"the server at {address!r} does not answer as a dask scheduler "
+            f"({type(exc).__name__}: {exc}); check the address (dask scheduler prints it)"
+        ) from None
     _CLIENTS[address] = client
     return client
+
+
+def _identify(address: str, timeout: float) -> None:
+    """Ask the server at ``address`` who it is, on a bare connection, before a ``Client`` is
+    made: a server that answers garbage (a length prefix of exabytes) fails here with one
+    clean error, and leaves no half-built ``Client`` whose finalizer blocks and prints a
+    traceback.  Run in a thread of its own (the caller may be inside an event loop, Jupyter)."""
+    import asyncio
+    import concurrent.futures
+
+    from distributed.comm import connect
+
+    async def ask():
+        comm = await connect(address, timeout=timeout)
+        try:
+            await comm.write({"op": "identity"})
+            return await asyncio.wait_for(comm.read(), timeout)
+        finally:
+            comm.abort()
+
+    with concurrent.futures.ThreadPoolExecutor(1) as pool:
+        try:
+            reply = pool.submit(asyncio.run, ask()).result()
+        except (OSError, TimeoutError) as exc:
+            raise RunError(
+                f"cannot connect to the dask scheduler at {address!r} within {timeout:g} s: "
+                f"{exc}; check the address (dask scheduler prints it) or give a longer "
+                "--dask-timeout"
+            ) from None
+        except Exception as exc:  # it answers, but not in dask's protocol
+            raise RunError(
+                f"the server at {address!r} does not answer as a dask scheduler "
+                f"({type(exc).__name__}: {exc}); check the address (dask scheduler prints it)"
+            ) from None
+    if not isinstance(reply, dict) or reply.get("type") != "Scheduler":
+        kind = reply.get("type") if isinstance(reply, dict) else type(reply).__name__
+        raise RunError(
+            f"the server at {address!r} is not a dask scheduler (it says it is a {kind!r}); "
+            "give the scheduler's address (dask scheduler prints it)"
+        )
 
 
 def _n_workers(client: Client) -> int:
