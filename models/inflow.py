@@ -36,8 +36,10 @@ FLIGHT_OPTIONS = (
         lo=-20.0, hi=90.0, default_doc="90 in hover (mu = 0), 0 for mu > 0",
     ),
     Option(
-        "ct_sigma", "float", None, "blade loading C_T/sigma", lo=0.0, hi=0.3, lo_open=True,
-        default_doc="the rotor file's",
+        "ct_sigma", "float", None,
+        "blade loading C_T/sigma, at most 0.2 as in rotor files (blade stall near 0.12-0.15; "
+        "the model's linear aerodynamics do not stall, so beyond 0.2 its loads mean nothing)",
+        lo=0.0, hi=0.2, lo_open=True, default_doc="the rotor file's",
     ),
 )  # fmt: skip
 _CLIMB = Option(

@@ -578,6 +578,12 @@ class RotorProperties:
                 nd = nondimensional(self)
             except OverflowError:
                 derived, nd = {"radius^4": math.inf}, None
+            except ZeroDivisionError:  # radius 1e-300: I_b underflows to 0 (the Lock number)
+                derived = {
+                    "blade inertia I_b (mass table x radius^3)": self.blade_inertia,
+                    "radius^4": self.radius**4,
+                }
+                nd = None
         for what, v in derived.items():
             if not (math.isfinite(v) and v > 0.0):
                 raise _fail(

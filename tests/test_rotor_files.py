@@ -528,7 +528,7 @@ def test_model_options_validated(kwargs, pattern):
         ({"mu": 0.2, "alpha_d_deg": 90.0}, r"alpha_d_deg = 90 \(axial flight\) needs mu = 0"),
         (
             {"ct_sigma": 0.0},
-            r"\[flight\] ct_sigma: ct_sigma = 0\.0 is outside the allowed range \(0, 0\.3\]",
+            r"\[flight\] ct_sigma: ct_sigma = 0\.0 is outside the allowed range \(0, 0\.2\]",
         ),
         ({"ct_sigma": 0.5}, r"\[flight\] ct_sigma: ct_sigma = 0\.5 is outside"),
         (
@@ -546,7 +546,7 @@ def test_model_options_validated(kwargs, pattern):
         "alpha-nan",
         "axial-with-mu",
         "ct_sigma=0",
-        "ct_sigma>0.3",
+        "ct_sigma>0.2",
         "climb<0",
         "climb-forward",
     ],
@@ -563,7 +563,7 @@ def test_valid_flight_conditions():
     assert FlightCondition(mu=0.3).alpha_deg == 0.0
     assert FlightCondition(mu=1.0, alpha_d_deg=-20.0).mu == 1.0
     assert FlightCondition(climb_ratio=0.1).axial
-    assert FlightCondition(ct_sigma=0.3).ct_sigma == 0.3
+    assert FlightCondition(ct_sigma=0.2).ct_sigma == 0.2  # the rotor files' bound too
 
 
 def test_frequency_and_signal_names_validated():

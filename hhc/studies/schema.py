@@ -117,9 +117,9 @@ SERVOFLAP_OPTIONS = actuator_options(
 )
 
 
-def _harmonic_options(amp_key: str, amp_doc: str, unit: str) -> tuple[Option, ...]:
+def _harmonic_options(amp_key: str, amp_doc: str, unit: str, amp_hi: float) -> tuple[Option, ...]:
     return (
-        Option(amp_key, "floats", REQUIRED, amp_doc, unit=unit, length=3, lo=0.0),
+        Option(amp_key, "floats", REQUIRED, amp_doc, unit=unit, length=3, lo=0.0, hi=amp_hi),
         Option("phase_deg", "three", 0.0, "phases (one for all three or three)", unit="deg"),
         Option(
             "growth_per_rev", "float", 0.0, "relative amplitude growth per revolution",
@@ -130,22 +130,42 @@ def _harmonic_options(amp_key: str, amp_doc: str, unit: str) -> tuple[Option, ..
             "step_rev", "int", None, "revolution of a step change", unit="rev", lo=0,
             default_doc="no step",
         ),
-        Option("step_scale", "float", 1.0, "amplitude factor of the step", lo=0.0),
+        Option(
+            "step_scale", "float", 1.0,
+            "amplitude factor of the step (at most 100: the amplitude bound's hundredfold)",
+            lo=0.0, hi=100.0,
+        ),
         Option("step_phase_deg", "float", 0.0, "phase change of the step", unit="deg"),
     )  # fmt: skip
 
 
+#: the largest N/rev disturbance and noise [g]: 10 times the steady thrust (1 g = C_T0) is beyond
+#: any rotor's vibratory loads (a few percent to tens of percent); 1e300 overflowed the run
+MAX_HUB_G = 10.0
+#: the largest N/rev angle-of-attack amplitude [deg]: past stall (about 12 deg) the model's
+#: linear aerodynamics mean nothing; 30 deg is well beyond it
+MAX_AIRLOAD_DEG = 30.0
 HUB_OPTIONS = _harmonic_options(
-    "amplitude_g", "N/rev hub-load amplitudes (CT, CM, CL): CT in C_T0, CM and CL in e C_T0", "g"
+    "amplitude_g",
+    "N/rev hub-load amplitudes (CT, CM, CL): CT in C_T0, CM and CL in e C_T0; at most 10 g "
+    "(ten times the steady thrust, beyond any rotor)",
+    "g",
+    MAX_HUB_G,
 )
 AIRLOAD_OPTIONS = _harmonic_options(
-    "amplitude_deg", "N/rev uniform angle-of-attack amplitudes (alpha_0, alpha_c, alpha_s)", "deg"
+    "amplitude_deg",
+    "N/rev uniform angle-of-attack amplitudes (alpha_0, alpha_c, alpha_s); at most 30 deg "
+    "(past stall, about 12 deg, the linear aerodynamics mean nothing)",
+    "deg",
+    MAX_AIRLOAD_DEG,
 )
 
 NOISE_OPTIONS = (
     Option(
-        "std_g", "three", 0.0, "white measurement noise std of CT, CM, CL (one or three)",
-        unit="g", lo=0.0,
+        "std_g", "three", 0.0,
+        "white measurement noise std of CT, CM, CL (one or three); at most 10 g, as the "
+        "disturbance",
+        unit="g", lo=0.0, hi=MAX_HUB_G,
     ),
     Option("seed", "int", None, "noise seed", lo=0, default_doc="[simulation] seed"),
 )  # fmt: skip
