@@ -20,7 +20,10 @@ def _add_plot(sub) -> None:
         "that made it would have: a run's time history and harmonics (and blade outputs on "
         "the periodic plant), a comparison's vibration, deflection and harmonics, a sweep's "
         "y against x.  In a folder whose manifest.json another command wrote (the run's own "
-        "folder) the redraw's record goes to plot_manifest.json.",
+        "folder) the redraw's record goes to plot_manifest.json.  The file is read like every "
+        "input (a regular file within the memory budget) and checked before anything is drawn: "
+        "a damaged or edited file is refused naming the entry; NaN or infinity in its "
+        "histories is drawn as a gap with a note counting them.",
     )
     p.add_argument("file", metavar="FILE", help="the saved result (.npz or .json)")
     p.add_argument(
