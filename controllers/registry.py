@@ -203,6 +203,122 @@ class ControllerEntry:
 # ----------------------------------------------------------------------------------------------
 # options
 # ----------------------------------------------------------------------------------------------
+#: ``[controller] model_error`` choices: no drawn error, one factor for all of T, one per element
+MODEL_ERRORS = ("none", "uniform", "per-element")
+#: ``[controller.uncertainty] kind`` choices (:mod:`hhc.analysis.uncertainty` has the sets)
+UNCERTAINTY_KINDS = ("uniform", "per-element", "norm")
+
+
+def _gain_interval(v, fail):
+    if not v[0] <= v[1]:
+        raise fail(f"gain interval [{v[0]:g}, {v[1]:g}] must have g1 <= g2")
+    return v
+
+
+def _nested(v, depth: int) -> bool:
+    """A rectangular nested list of numbers ``depth`` levels deep."""
+    if depth == 0:
+        return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+    if not isinstance(v, list | tuple) or not v:
+        return False
+    if depth > 1 and len({len(x) if isinstance(x, list | tuple) else -1 for x in v}) != 1:
+        return False
+    return all(_nested(x, depth - 1) for x in v)
+
+
+def _flat(v) -> list[float]:
+    return [float(x) for y in v for x in _flat(y)] if isinstance(v, list | tuple) else [float(v)]
+
+
+def _tupled(v):
+    return tuple(_tupled(x) for x in v) if isinstance(v, list | tuple) else float(v)
+
+
+def _set_phase(v, fail):
+    if not (_nested(v, 0) or _nested(v, 2)):
+        raise fail(
+            f"phase_deg = {format_value(v)} must be a number or (per-element) one per element "
+            "of T, p rows of m numbers [deg]"
+        )
+    bad = [x for x in _flat(v) if not 0.0 <= x < 180.0]
+    if bad:
+        raise fail(f"phase_deg = {bad[0]:g} is outside the allowed range [0, 180) deg")
+    return _tupled(v)
+
+
+def _set_gain(v, fail):
+    if _nested(v, 1) and len(v) == 2:
+        pairs = [v]
+    elif _nested(v, 3):
+        pairs = [pair for row in v for pair in row]
+    else:
+        raise fail(
+            f"gain = {format_value(v)} must be a pair [g1, g2] or (per-element) one pair per "
+            "element of T, p rows of m pairs"
+        )
+    for pair in pairs:
+        if len(pair) != 2 or not 0.0 < pair[0] <= pair[1]:
+            raise fail(f"gain = {format_value(pair)} must be a pair [g1, g2] with 0 < g1 <= g2")
+    return _tupled(v)
+
+
+#: the keys of ``[controller.uncertainty]``, a declared set of controller models
+UNCERTAINTY_OPTIONS = (
+    Option(
+        "kind", "str", REQUIRED,
+        "'uniform': T_hat = g e^(j phi) T for all of T; 'per-element': each complex element "
+        "T_ij times its own g_ij e^(j phi_ij); 'norm': T = T_hat (I + Delta), ||Delta||_2 <= "
+        "delta",
+        choices=UNCERTAINTY_KINDS,
+    ),
+    Option(
+        "phase_deg", "raw", None,
+        "phase bound +-phase_deg (uniform, per-element): a number, or for per-element one per "
+        "element as p rows (outputs) of m numbers (inputs)",
+        unit="deg", check=_set_phase, default_doc="0",
+    ),
+    Option(
+        "gain", "raw", None,
+        "gain interval [g1, g2] (uniform, per-element), 0 < g1 <= g2, or for per-element one "
+        "pair per element as p rows of m pairs",
+        check=_set_gain, default_doc="[1, 1]",
+    ),
+    Option(
+        "delta", "float", None, "bound of ||Delta||_2 (norm; required there)",
+        lo=0.0, hi=1.0, lo_open=True, hi_open=True, default_doc="none",
+    ),
+)  # fmt: skip
+
+
+def _uncertainty_table(v, fail):
+    """``[controller.uncertainty]`` read against :data:`UNCERTAINTY_OPTIONS` (a dict)."""
+    if isinstance(v, tuple) and all(isinstance(x, tuple) and len(x) == 2 for x in v):
+        v = thaw(v)  # frozen by a ControllerSpec
+    try:
+        table = Table(v, "controller.uncertainty", "")
+        out = table.read_all(UNCERTAINTY_OPTIONS)
+        table.finish()
+    except InputError as exc:
+        raise fail(str(exc)) from exc
+    given = [k for k in ("phase_deg", "gain", "delta") if out[k] is not None]
+    if out["kind"] == "norm":
+        if out["delta"] is None:
+            raise fail("kind = 'norm' needs delta, the bound of ||Delta||_2 in (0, 1)")
+        extra = [k for k in given if k != "delta"]
+    else:
+        if not given or given == ["delta"]:
+            raise fail(f"kind = {out['kind']!r} needs phase_deg and/or gain")
+        extra = [k for k in given if k == "delta"]
+        if out["kind"] == "uniform":  # one phase and one gain pair for the whole T
+            if isinstance(out["phase_deg"], tuple):
+                extra.append("phase_deg per element")
+            if out["gain"] is not None and isinstance(out["gain"][0], tuple):
+                extra.append("gain per element")
+    if extra:
+        raise fail(f"{extra[0]} does not apply to kind = {out['kind']!r}")
+    return {k: x for k, x in out.items() if x is not None}
+
+
 def _hhc_options(**overrides) -> tuple[Option, ...]:
     """The options every T-matrix HHC variant has: the fields of :class:`HHCDesign`, with the
     defaults of :data:`hhc.defaults.HHC_DESIGN` and per-variant overrides."""
@@ -246,6 +362,34 @@ def _hhc_options(**overrides) -> tuple[Option, ...]:
         Option(
             "model_gain", "float", 1.0,
             "scale the controller's model T by this factor (model error)", lo=0.0, lo_open=True,
+        ),
+        Option(
+            "model_error", "str", "none",
+            "start from one model drawn at random (seeded) from a set around the (rotated, "
+            "scaled) model: 'per-element' multiplies each complex element of T by its own "
+            "g e^(j phi), 'uniform' the whole T by one",
+            choices=MODEL_ERRORS,
+        ),
+        Option(
+            "model_error_phase_deg", "float", 0.0,
+            "phase bound of the drawn model error: each phi uniform in +-this",
+            unit="deg", lo=0.0, hi=180.0, hi_open=True,
+        ),
+        Option(
+            "model_error_gain", "floats", (1.0, 1.0),
+            "gain interval [g1, g2] of the drawn model error: each g uniform in it",
+            lo=0.0, lo_open=True, length=2, check=_gain_interval,
+        ),
+        Option(
+            "model_error_seed", "int", None, "seed of the drawn model error", lo=0,
+            default_doc="[simulation] seed",
+        ),
+        Option(
+            "uncertainty", "raw", None,
+            "a declared set of controller models ([controller.uncertainty], keys below): the "
+            "run reports the worst loop radius found over it, a guaranteed bound and the "
+            "guaranteed phase tolerance",
+            check=_uncertainty_table, default_doc="none",
         ),
     )  # fmt: skip
 
@@ -380,7 +524,49 @@ def _design(ctx: BuildContext, opts: dict) -> HHCDesign:
 
 def _model_T(ctx: BuildContext, opts: dict) -> np.ndarray:
     T = ctx.T if not opts["model_phase_deg"] else rotate_phase(ctx.T, opts["model_phase_deg"])
-    return opts["model_gain"] * T
+    return _drawn_model(ctx, opts, opts["model_gain"] * T)
+
+
+def _drawn_model(ctx: BuildContext, opts: dict, T: np.ndarray) -> np.ndarray:
+    """``T`` with the ``model_error`` drawn from its set: element ``(i, j)`` (the 2 x 2 block of
+    output harmonic ``i`` and input harmonic ``j``) times ``g e^{j phi}`` as a right factor
+    ``[[g cos phi, g sin phi], [-g sin phi, g cos phi]]`` (the rotation of ``rotate_phase``),
+    ``phi`` uniform in +-phase, ``g`` uniform in [g1, g2]: the draw of
+    :meth:`hhc.analysis.uncertainty.PerElementUncertainty.sample` (or ``UniformUncertainty``'s,
+    one factor) with the same seed."""
+    kind, phase = opts["model_error"], opts["model_error_phase_deg"]
+    g1, g2 = opts["model_error_gain"]
+    keys = ("model_error_phase_deg", "model_error_gain", "model_error_seed")
+    if kind == "none":
+        given = [
+            k
+            for k, neutral in zip(keys, (0.0, (1.0, 1.0), None), strict=True)
+            if opts[k] != neutral
+        ]
+        if given:
+            raise ctx.error(
+                f"{given[0]} has no effect with model_error = 'none'; set model_error = "
+                "'per-element' or 'uniform' to draw the controller's model from a set"
+            )
+        return T
+    if phase == 0.0 and g1 == g2 == 1.0:
+        raise ctx.error(
+            f"model_error = {kind!r} draws nothing with model_error_phase_deg = 0 and "
+            "model_error_gain = [1, 1]; give the set's phase bound and/or gain interval"
+        )
+    seed = ctx.seed if opts["model_error_seed"] is None else opts["model_error_seed"]
+    rng = np.random.default_rng(seed)
+    p, m = T.shape[0] // 2, T.shape[1] // 2
+    k = p * m if kind == "per-element" else 1
+    phi = np.radians(rng.uniform(-1.0, 1.0, (1, k))[0] * phase)
+    g = g1 + rng.uniform(0.0, 1.0, (1, k))[0] * (g2 - g1)
+    c = np.broadcast_to(g * np.exp(1j * phi), (p * m,)).reshape(p, m)
+    out = np.empty_like(T)
+    for i in range(p):
+        for j in range(m):
+            R = np.array([[c[i, j].real, c[i, j].imag], [-c[i, j].imag, c[i, j].real]])
+            out[2 * i : 2 * i + 2, 2 * j : 2 * j + 2] = T[2 * i : 2 * i + 2, 2 * j : 2 * j + 2] @ R
+    return out
 
 
 def _governor(ctx: BuildContext):

@@ -56,11 +56,13 @@ from hhc.controllers.tmatrix import HHCDesign
 from hhc.errors import InputError
 
 __all__ = [
+    "BoxWorstCase",
     "ConvergenceMargins",
     "ModelUncertainty",
     "RadiusEvaluator",
     "RadiusMap",
     "WorstCase",
+    "box_worst_case",
     "convergence_margins",
     "model_error",
     "model_gains",
@@ -787,6 +789,134 @@ def _ascend_dT(
     return best_rho, best_dT, count
 
 
+@dataclass(frozen=True)
+class BoxWorstCase:
+    """Largest radius found over the uniform phase x gain box (:func:`box_worst_case`).
+
+    Attributes
+    ----------
+    radius : float
+        Radius per update of the model ``gain * rotate_phase(T, phase_deg)`` (exact for it).
+    phase_deg, gain : float
+        That model's phase [deg] and gain.
+    evaluations : int
+        Loops whose radius was computed.
+    sampled_max : float
+        Largest radius on the grid alone.
+    share_divergent : float
+        Share of the grid points with radius >= 1.
+    """
+
+    radius: float
+    phase_deg: float
+    gain: float
+    evaluations: int
+    sampled_max: float
+    share_divergent: float
+
+
+def box_worst_case(
+    lp: LiftedLoopPlant,
+    design: HHCDesign,
+    T: FloatArray,
+    phase_deg: float,
+    gain: tuple[float, float],
+    *,
+    n_phase: int = 9,
+    n_gain: int = 5,
+    evaluator: RadiusEvaluator | None = None,
+) -> BoxWorstCase:
+    """Worst loop radius over the uniform models ``g rotate_phase(T, phi)``, ``|phi| <=
+    phase_deg``, ``g in gain``: the one search of the uniform set (:func:`worst_case_radius`
+    and :func:`hhc.analysis.uncertainty.worst_case` on a ``UniformUncertainty`` call it).
+
+    The box is sampled (``n_phase x n_gain``, corners included) on the reduced lifted plant;
+    the three largest samples are recomputed on the full map and the largest is refined by a
+    bounded Nelder-Mead search on the full map: a lower bound of the supremum, attained by the
+    returned model.
+
+    Parameters
+    ----------
+    lp : LiftedLoopPlant
+        The lifted plant of the design's timing.
+    design : HHCDesign
+    T : numpy.ndarray, shape (2p, 2m)
+        Nominal model, g units per degree.
+    phase_deg : float
+        Phase bound [deg], >= 0.
+    gain : (float, float)
+        Gain interval ``0 < g1 <= g2``.
+    n_phase, n_gain : int
+        Samples of the box per axis (>= 1).
+    evaluator : RadiusEvaluator, optional
+        The evaluator of ``lp`` (built if absent).
+
+    Returns
+    -------
+    BoxWorstCase
+    """
+    from scipy.optimize import minimize  # its import costs more than the rest of the module
+
+    box_set = ModelUncertainty(phase_deg, gain)
+    ev = RadiusEvaluator(lp) if evaluator is None else evaluator
+    phis, gs = box_set.box(n_phase, n_gain)
+    K, Ku = model_gains(design, model_stack(T, phis, gs))
+    r = ev.radii(K, Ku, design.alpha)
+    count = r.size
+
+    def exact(x: FloatArray) -> float:
+        Kx, Kux = model_gains(design, model_stack(T, x[:1], x[1:2]))
+        return float(ev.exact(Kx, Kux, design.alpha)[0])
+
+    top = np.argsort(-r)[:3]
+    cands = [(exact(np.array([phis[i], gs[i]])), float(phis[i]), float(gs[i])) for i in top]
+    count += len(cands)
+    rho_box, phi_w, g_w = max(cands)
+    g1, g2 = box_set.gain
+    ph = box_set.phase_deg
+    lo = np.array([-ph, g1])
+    hi = np.array([ph, g2])
+    free = np.nonzero(hi > lo)[0]
+    if free.size:
+        span = (hi - lo)[free]
+
+        def neg(y: FloatArray) -> float:
+            x = np.array([phi_w, g_w])
+            x[free] = np.clip(lo[free] + y * span, lo[free], hi[free])
+            return -exact(x)
+
+        y0 = (np.array([phi_w, g_w])[free] - lo[free]) / span
+        simplex = [y0] + [
+            np.clip(y0 + 0.05 * (1 - 2 * (y0[k] > 0.5)) * np.eye(free.size)[k], 0, 1)
+            for k in range(free.size)
+        ]
+        res = minimize(
+            neg,
+            y0,
+            method="Nelder-Mead",
+            bounds=[(0.0, 1.0)] * free.size,
+            options={
+                "maxfev": 40,
+                "xatol": 1e-4,
+                "fatol": 1e-9,
+                "initial_simplex": np.array(simplex),
+            },
+        )
+        count += int(res.nfev)
+        if -res.fun > rho_box:
+            x = np.array([phi_w, g_w])
+            x[free] = np.clip(lo[free] + res.x * span, lo[free], hi[free])
+            rho_box, phi_w, g_w = float(-res.fun), float(x[0]), float(x[1])
+    return BoxWorstCase(
+        radius=rho_box,
+        phase_deg=phi_w,
+        gain=g_w,
+        evaluations=count,
+        sampled_max=float(r.max()),
+        share_divergent=float(np.mean(r >= 1.0)),
+    )
+
+
 def worst_case_radius(
     plant: Any,
     design: HHCDesign,
@@ -832,8 +962,6 @@ def worst_case_radius(
     -------
     WorstCase
     """
-    from scipy.optimize import minimize
-
     if not isinstance(uncertainty, ModelUncertainty):
         raise InputError(
             f"uncertainty must be a ModelUncertainty; got {type(uncertainty).__name__}"
@@ -842,54 +970,12 @@ def worst_case_radius(
     iterations = check_int("iterations", iterations, 1)
     lp, T0 = _nominal(plant, design, T)
     ev = RadiusEvaluator(lp)
-    phis, gs = uncertainty.box(n_phase, n_gain)
-    K, Ku = model_gains(design, model_stack(T0, phis, gs))
-    r = ev.radii(K, Ku, design.alpha)
-    count = r.size
-
-    def exact(x: FloatArray) -> float:
-        Kx, Kux = model_gains(design, model_stack(T0, x[:1], x[1:2]))
-        return float(ev.exact(Kx, Kux, design.alpha)[0])
-
-    top = np.argsort(-r)[:3]
-    cands = [(exact(np.array([phis[i], gs[i]])), float(phis[i]), float(gs[i])) for i in top]
-    count += len(cands)
-    rho_box, phi_w, g_w = max(cands)
-    g1, g2 = uncertainty.gain
-    ph = uncertainty.phase_deg
-    lo = np.array([-ph, g1])
-    hi = np.array([ph, g2])
-    free = np.nonzero(hi > lo)[0]
-    if free.size:
-        span = (hi - lo)[free]
-
-        def neg(y: FloatArray) -> float:
-            x = np.array([phi_w, g_w])
-            x[free] = np.clip(lo[free] + y * span, lo[free], hi[free])
-            return -exact(x)
-
-        y0 = (np.array([phi_w, g_w])[free] - lo[free]) / span
-        simplex = [y0] + [
-            np.clip(y0 + 0.05 * (1 - 2 * (y0[k] > 0.5)) * np.eye(free.size)[k], 0, 1)
-            for k in range(free.size)
-        ]
-        res = minimize(
-            neg,
-            y0,
-            method="Nelder-Mead",
-            bounds=[(0.0, 1.0)] * free.size,
-            options={
-                "maxfev": 40,
-                "xatol": 1e-4,
-                "fatol": 1e-9,
-                "initial_simplex": np.array(simplex),
-            },
-        )
-        count += int(res.nfev)
-        if -res.fun > rho_box:
-            x = np.array([phi_w, g_w])
-            x[free] = np.clip(lo[free] + res.x * span, lo[free], hi[free])
-            rho_box, phi_w, g_w = float(-res.fun), float(x[0]), float(x[1])
+    box = box_worst_case(
+        lp, design, T0, uncertainty.phase_deg, uncertainty.gain, n_phase=n_phase, n_gain=n_gain,
+        evaluator=ev,
+    )  # fmt: skip
+    count = box.evaluations
+    rho_box, phi_w, g_w = box.radius, box.phase_deg, box.gain
     rho_w, dT_w = rho_box, np.zeros_like(T0)
     notes = ["phase x gain box sampled and refined: exact at the returned model, lower bound"]
     if uncertainty.delta > 0:

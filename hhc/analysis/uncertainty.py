@@ -105,8 +105,9 @@ from __future__ import annotations
 import abc
 import math
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import scipy.linalg as sla
@@ -114,23 +115,27 @@ from numpy.typing import ArrayLike, NDArray
 
 from hhc._validation import FloatArray, check_int, check_real
 from hhc.analysis.loop import LiftedLoopPlant, lift_plant, steady_tmatrix
-from hhc.analysis.robustness import model_gains
+from hhc.analysis.robustness import box_worst_case, model_gains
 from hhc.controllers.tmatrix import HHCDesign
 from hhc.errors import InputError
+from hhc.options import thaw
 
 __all__ = [
     "GuaranteedBound",
     "NormBoundedUncertainty",
     "PerElementUncertainty",
+    "SetDesign",
     "SetWorstCase",
     "UncertaintyReport",
     "UncertaintySet",
     "UniformUncertainty",
     "analyze_uncertainty",
+    "design_for_set",
     "enclosing_disc",
     "guaranteed_phase_tolerance",
     "guaranteed_radius",
     "sampled_radii",
+    "uncertainty_set",
     "worst_case",
 ]
 
@@ -718,6 +723,61 @@ for _cls in (PerElementUncertainty, UniformUncertainty, NormBoundedUncertainty):
             _method.__doc__ = getattr(UncertaintySet, _name).__doc__  # same contract
 
 
+def uncertainty_set(options: Mapping[str, Any], T: ArrayLike | None = None) -> UncertaintySet:
+    """The set declared by ``[controller.uncertainty]`` (its validated keys, a mapping).
+
+    Parameters
+    ----------
+    options : mapping (or its frozen pairs, ``ControllerSpec.option("uncertainty")``)
+        ``kind`` (``"uniform"``, ``"per-element"`` or ``"norm"``), and ``phase_deg`` [deg] and
+        ``gain`` ``[g1, g2]`` (uniform, per-element: a number and a pair, or for per-element
+        one per element, ``(p, m)`` and ``(p, m, 2)``) or ``delta`` (norm).
+    T : array_like, shape (2p, 2m), optional
+        Nominal T-matrix: per-element bounds must then have one entry per element exactly.
+
+    Returns
+    -------
+    UncertaintySet
+
+    Raises
+    ------
+    InputError
+        If a key is missing, out of range or of the wrong shape (the message names it).
+    """
+    if not isinstance(options, Mapping):  # the frozen (key, value) pairs of a ControllerSpec
+        options = thaw(options)
+    kind = options.get("kind")
+    if kind == "norm":
+        if options.get("delta") is None:
+            raise InputError("kind = 'norm' needs delta, the bound of ||Delta||_2 in (0, 1)")
+        return NormBoundedUncertainty(float(options["delta"]))
+    phase = options.get("phase_deg", 0.0)
+    gain = options.get("gain", (1.0, 1.0))
+    if kind == "uniform":
+        return UniformUncertainty(float(cast(float, phase)), _gain_pair("gain", gain))
+    if kind != "per-element":
+        raise InputError(
+            f"kind = {kind!r} is not allowed; allowed: 'uniform', 'per-element', 'norm'"
+        )
+    ph, g = np.asarray(phase, dtype=float), np.asarray(gain, dtype=float)
+    if T is not None:
+        T0 = _tmatrix(T)
+        shape = (T0.shape[0] // 2, T0.shape[1] // 2)
+        if ph.ndim and ph.shape != shape:
+            raise InputError(
+                f"phase_deg per element must be {shape[0]} rows (outputs) of {shape[1]} "
+                f"(inputs) for this T; got shape {ph.shape}"
+            )
+        if g.ndim > 1 and g.shape != (*shape, 2):
+            raise InputError(
+                f"gain per element must be {shape[0]} rows of {shape[1]} pairs for this T; got "
+                f"shape {g.shape}"
+            )
+    return PerElementUncertainty(
+        float(ph) if ph.ndim == 0 else ph, _gain_pair("gain", g) if g.ndim == 1 else g
+    )
+
+
 # ----------------------------------------------------------------------------------------------
 # exact radii and their gradient
 # ----------------------------------------------------------------------------------------------
@@ -919,7 +979,10 @@ def worst_case(
 
     ``n_samples`` random models of the set and as many random vertices are evaluated on the
     exact map; from the ``n_starts`` largest, projected gradient ascent on the set's
-    parameters (module docstring).
+    parameters (module docstring).  A :class:`UniformUncertainty` has two parameters: its
+    worst case is the phase x gain box search of
+    :func:`hhc.analysis.robustness.box_worst_case` (grid, then Nelder-Mead on the full map; the
+    sampling options do not apply, ``share_divergent`` is the grid's).
 
     Parameters
     ----------
@@ -948,6 +1011,8 @@ def worst_case(
     iterations = check_int("iterations", iterations, 1)
     lp = _lift(plant, design)
     T0 = _nominal(plant, lp, T)
+    if isinstance(uncertainty, UniformUncertainty):
+        return _uniform_worst_case(lp, design, uncertainty, T0)
     rng = np.random.default_rng(seed)
     X_in = uncertainty.sample_params(T0, n_samples, rng)
     X_v = uncertainty.random_vertex_params(T0, n_samples, rng)
@@ -975,6 +1040,26 @@ def worst_case(
         period=lp.period,
         evaluations=count + 2,
         share_divergent=share,
+    )
+
+
+def _uniform_worst_case(
+    lp: LiftedLoopPlant, design: HHCDesign, uset: UniformUncertainty, T0: FloatArray
+) -> SetWorstCase:
+    """The uniform set's worst case: the phase x gain box search of
+    :func:`hhc.analysis.robustness.box_worst_case` (the one implementation)."""
+    box = box_worst_case(lp, design, T0, uset.phase_deg, uset.gain)
+    params = np.array([box.phase_deg, box.gain])
+    model = uset.models(T0, params[None])[0]
+    return SetWorstCase(
+        radius=box.radius,
+        model=model,
+        params=params,
+        sampled_max=box.sampled_max,
+        nominal_radius=float(_radii(lp, design, T0[None])[0]),
+        period=lp.period,
+        evaluations=box.evaluations + 1,
+        share_divergent=box.share_divergent,
     )
 
 
@@ -1185,7 +1270,7 @@ class _Certificate:
     the arc) is below 1; arcs that fail only by the variation term are halved.
     """
 
-    max_samples = 4096
+    max_samples = 2048
     initial_arcs = 16
     balance_steps = 6
     descent_steps = 8
@@ -1221,77 +1306,174 @@ class _Certificate:
                 gw[wi] = g
                 g += 1
         self.gq, self.gw, self.n_groups = gq, gw, g
+        # one-hot maps entry -> group: group sums are matrix products (no ufunc.at)
+        self._Sq = np.zeros((nq, g))
+        self._Sq[np.arange(nq), gq] = 1.0
+        self._Sw = np.zeros((nw, g))
+        self._Sw[np.arange(nw), gw] = 1.0
         self.Cm = Uq.conj().T @ (C @ V)  # (nq, ns)
         self.Bm = np.linalg.solve(V, B) @ Uw  # (ns, nw)
         self.Dm = Uq.conj().T @ D @ Uw
         self.solves = 0
         self.samples = 0
-        self.infinity_gain = float(self._mu(self.Dm[None])[0][0])
+        ld0 = self._balance(self.Dm[None], np.zeros((1, g)))
+        sig0 = self._sigma(self._scaled(self.Dm[None], ld0))
+        self.infinity_gain = float(self._descend(self.Dm[None], ld0, sig0)[1][0])
 
-    def _group_norms(self, Ms: NDArray) -> tuple[NDArray, NDArray]:
-        K = Ms.shape[0]
-        rows = np.zeros((K, self.n_groups))
-        cols = np.zeros((K, self.n_groups))
-        np.add.at(rows.T, self.gq, (np.abs(Ms) ** 2).sum(axis=2).T)
-        np.add.at(cols.T, self.gw, (np.abs(Ms) ** 2).sum(axis=1).T)
-        return rows, cols
+    def _scaled(self, M: NDArray, ld: NDArray) -> NDArray:
+        d = np.exp(ld)
+        return d[:, self.gq][:, :, None] * M / d[:, self.gw][:, None, :]
 
-    def _mu(self, M: NDArray, iterations: int | None = None) -> tuple[NDArray, NDArray]:
-        """Upper bound ``min_D sigma(Dq M Dw^-1)`` for a stack (K, nq, nw); returns the bound and
-        the log D-scales used (any D gives a valid bound: balancing, then descent)."""
-        K = M.shape[0]
-        iterations = self.descent_steps if iterations is None else iterations
-        ld = np.zeros((K, self.n_groups))
+    @staticmethod
+    def _sigma(Ms: NDArray) -> NDArray:
+        """Largest singular value of each of a stack (from the Hermitian ``Ms^H Ms``; its
+        largest eigenvalue is accurate to round-off relative to itself), rounded up."""
+        G = np.swapaxes(Ms.conj(), 1, 2) @ Ms
+        return np.sqrt(np.maximum(np.linalg.eigvalsh(G)[:, -1], 0.0)) * (1.0 + 1e-12)
 
-        def scaled(ld: NDArray) -> NDArray:
-            d = np.exp(ld)
-            return d[:, self.gq][:, :, None] * M / d[:, self.gw][:, None, :]
-
-        for _ in range(
-            self.balance_steps
-        ):  # Osborne-type balancing of the group row and column norms
-            rows, cols = self._group_norms(scaled(ld))
+    def _balance(self, M: NDArray, ld: NDArray, steps: int | None = None) -> NDArray:
+        """Osborne-type balancing of the group row and column norms of ``D M D^-1``."""
+        for _ in range(self.balance_steps if steps is None else steps):
+            A2 = np.abs(self._scaled(M, ld)) ** 2
+            rows, cols = A2.sum(axis=2) @ self._Sq, A2.sum(axis=1) @ self._Sw
             ok = (rows > 1e-300) & (cols > 1e-300)
             ld = ld + np.where(
                 ok, 0.25 * (np.log(np.where(ok, cols, 1)) - np.log(np.where(ok, rows, 1))), 0
             )
-            ld -= ld.mean(axis=1, keepdims=True)
-        Ms = scaled(ld)
-        U, S, Vh = np.linalg.svd(Ms)
-        best, best_ld = S[:, 0].copy(), ld.copy()
+            ld = ld - ld.mean(axis=1, keepdims=True)
+        return ld
+
+    def _descend(
+        self, M: NDArray, ld: NDArray, sig: NDArray, iterations: int | None = None
+    ) -> tuple[NDArray, NDArray]:
+        """Descent of ``sigma(D M D^-1)`` over the log D-scales from ``ld`` (value ``sig``);
+        returns the best scales and value (any D gives a valid bound)."""
+        K = M.shape[0]
+        best, best_ld = sig.copy(), ld.copy()
         step = np.full(K, 0.5)
-        for _ in range(iterations):
-            u = np.abs(U[:, :, 0]) ** 2
-            v = np.abs(Vh[:, 0, :]) ** 2
-            grad = np.zeros((K, self.n_groups))
-            np.add.at(grad.T, self.gq, u.T)
-            np.add.at(grad.T, self.gw, -v.T)
+        for _ in range(self.descent_steps if iterations is None else iterations):
+            Ms = self._scaled(M, best_ld)
+            G = np.swapaxes(Ms.conj(), 1, 2) @ Ms
+            _, V = np.linalg.eigh(G)
+            v = V[:, :, -1]
+            u = np.einsum("kqw,kw->kq", Ms, v)
+            u /= np.maximum(np.linalg.norm(u, axis=1, keepdims=True), 1e-300)
+            grad = np.abs(u) ** 2 @ self._Sq - np.abs(v) ** 2 @ self._Sw
             trial = best_ld - step[:, None] * grad
-            U, S, Vh = np.linalg.svd(scaled(trial))
-            better = S[:, 0] < best
-            best = np.where(better, S[:, 0], best)
+            s_t = self._sigma(self._scaled(M, trial))
+            better = s_t < best
+            best = np.where(better, s_t, best)
             best_ld = np.where(better[:, None], trial, best_ld)
             step = np.where(better, step * 1.5, step * 0.5)
-            if not np.any(better):
-                U, S, Vh = np.linalg.svd(scaled(best_ld))
-        return best, best_ld
+        return best_ld, best
 
-    def _arcs(self, rho: float, lo: NDArray, hi: NDArray) -> tuple[NDArray, NDArray]:
-        """Certified gain over each arc [lo, hi] (angles) and the gain at its midpoint."""
+    def _variation(self, z: NDArray, h: NDArray, rho: float, ld: NDArray) -> NDArray:
+        """Bound of ``||Dq (M(z') - M(z)) Dw^-1||`` over the arc of half chord ``h`` around
+        ``z``: ``M(z') - M(z) = Cm W Bm`` with ``W`` diagonal, ``|W_ii| <= wbar_i = h /
+        (d_i |z - lambda_i|)``, so it is at most ``||Dq Cm diag(wbar)^1/2|| ||diag(wbar)^1/2
+        Bm Dw^-1||`` (and at most the sum of the modal terms; the smaller is used)."""
+        d = np.exp(ld)
+        dist_c = np.abs(z[:, None] - self.lam[None, :])
+        dist = np.maximum(dist_c - h[:, None], rho - np.abs(self.lam)[None, :])
+        wbar = 1.0 / (dist * dist_c)  # (K, ns), times h
+        Cs = d[:, self.gq][:, :, None] * self.Cm[None]  # (K, nq, ns)
+        Bs = self.Bm[None] / d[:, self.gw][:, None, :]  # (K, ns, nw)
+        Gc = (Cs * wbar[:, None, :]) @ np.swapaxes(Cs.conj(), 1, 2)
+        Gb = np.swapaxes(Bs.conj(), 1, 2) @ (Bs * wbar[:, :, None])
+        nc = np.sqrt(np.maximum(np.linalg.eigvalsh(Gc)[:, -1], 0.0))
+        nb = np.sqrt(np.maximum(np.linalg.eigvalsh(Gb)[:, -1], 0.0))
+        cn = np.linalg.norm(Cs, axis=1)  # (K, ns)
+        rn = np.linalg.norm(Bs, axis=2)
+        modal = np.sum(cn * rn * wbar, axis=1)
+        return h * np.minimum(nc * nb, modal) * (1.0 + 1e-12)
+
+    def _second_order(
+        self, z: NDArray, half: NDArray, rho: float, ld: NDArray, M: NDArray, f_sup: NDArray
+    ) -> NDArray:
+        """Bound of ``sigma(F)^2`` over each arc, ``F(t) = Dq M(z e^{jt}) Dw^-1``,
+        ``|t| <= half``: with ``G = F^H F``, ``lambda_max(G(t)) <= lambda_max(G0 + t G1) +
+        t^2 / 2 sup ||G''||``, and ``lambda_max`` of the affine ``G0 + t G1`` is convex in
+        ``t``, so its largest value is at ``t = +-half``; ``||G''|| <= 2 ||F''|| ||F|| + 2
+        ||F'||^2``, ``f_sup`` a bound of ``||F||`` over the arc (the first-order one), and
+        ``||dF/dz|| <= ||Cs W^1/2|| ||W^1/2 Bs||`` with ``W = diag(1 / d_i^2)``, ``||d2F/dz2||``
+        the same with ``2 / d_i^3`` (``d_i`` the distance of ``lambda_i`` to the arc; the
+        modal form ``dF/dz = -sum_i c_i b_i' / (z - lambda_i)^2``), ``F' = j z dF/dz``,
+        ``F'' = -z dF/dz - z^2 d2F/dz2``."""
+        d = np.exp(ld)
+        dq, dw = d[:, self.gq], d[:, self.gw]
+        F0 = self._scaled(M, ld)
+        res2 = -1.0 / (z[:, None] - self.lam[None, :]) ** 2
+        Fz = (self.Cm[None] * res2[:, None, :]) @ self.Bm
+        Ft = (1j * z)[:, None, None] * (dq[:, :, None] * Fz / dw[:, None, :])
+        G0 = np.swapaxes(F0.conj(), 1, 2) @ F0
+        G1 = np.swapaxes(Ft.conj(), 1, 2) @ F0
+        G1 = G1 + np.swapaxes(G1.conj(), 1, 2)
+        hh = half[:, None, None]
+        lin = np.maximum(
+            np.linalg.eigvalsh(G0 + hh * G1)[:, -1], np.linalg.eigvalsh(G0 - hh * G1)[:, -1]
+        )
+        chord = 2.0 * rho * np.sin(0.5 * half)
+        dist_c = np.abs(z[:, None] - self.lam[None, :])
+        dist = np.maximum(dist_c - chord[:, None], rho - np.abs(self.lam)[None, :])
+        Cs = dq[:, :, None] * self.Cm[None]  # (K, nq, ns)
+        Bs = self.Bm[None] / dw[:, None, :]  # (K, ns, nw)
+
+        def weighted(w: NDArray) -> NDArray:
+            # ||Cs diag(w) Bs|| <= ||Cs diag(w)^1/2|| ||diag(w)^1/2 Bs|| for w >= 0, and any
+            # diagonal E with |E_ii| <= w_i (modal form of M and its derivatives)
+            Gc = (Cs * w[:, None, :]) @ np.swapaxes(Cs.conj(), 1, 2)
+            Gb = np.swapaxes(Bs.conj(), 1, 2) @ (Bs * w[:, :, None])
+            nc = np.linalg.eigvalsh(Gc)[:, -1]
+            nb = np.linalg.eigvalsh(Gb)[:, -1]
+            return np.sqrt(np.maximum(nc, 0.0) * np.maximum(nb, 0.0))
+
+        fz_sup = weighted(1.0 / dist**2)
+        fzz_sup = 2.0 * weighted(1.0 / dist**3)
+        ft_sup = rho * fz_sup
+        ftt_sup = rho * fz_sup + rho**2 * fzz_sup
+        g2 = 2.0 * ftt_sup * f_sup + 2.0 * ft_sup**2
+        return (lin + 0.5 * half**2 * g2) * (1.0 + 1e-12)
+
+    def _arcs(
+        self, rho: float, lo: NDArray, hi: NDArray, ld: NDArray | None = None
+    ) -> tuple[NDArray, NDArray, NDArray]:
+        """Certified gain over each arc [lo, hi] (angles), the gain at its midpoint and the
+        log D-scales used (``ld``: a start, e.g. the parent arc's).  The smaller of the
+        first-order bound (midpoint gain plus :meth:`_variation`) and the square root of
+        :meth:`_second_order`'s is used (both hold)."""
         mid = 0.5 * (lo + hi)
         z = rho * np.exp(1j * mid)
         h = 2.0 * rho * np.sin(0.25 * (hi - lo))  # farthest point of the arc from z_c
         res = 1.0 / (z[:, None] - self.lam[None, :])  # (K, ns)
-        M = np.einsum("qi,ki,iw->kqw", self.Cm, res, self.Bm) + self.Dm
-        sig, ld = self._mu(M)
-        d = np.exp(ld)
-        cn = np.sqrt(np.einsum("kq,qi->ki", d[:, self.gq] ** 2, np.abs(self.Cm) ** 2))
-        rn = np.sqrt(np.einsum("kw,iw->ki", d[:, self.gw] ** -2, np.abs(self.Bm) ** 2))
-        dist_c = np.abs(z[:, None] - self.lam[None, :])
-        dist = np.maximum(dist_c - h[:, None], rho - np.abs(self.lam)[None, :])
-        var = h * np.sum(cn * rn / (dist * dist_c), axis=1)
+        M = (self.Cm[None] * res[:, None, :]) @ self.Bm + self.Dm
+        warm = ld is not None
+        if ld is None:
+            ld = self._balance(M, np.zeros((mid.size, self.n_groups)))
+        sig = self._sigma(self._scaled(M, ld))
+        half = 0.5 * (hi - lo)
+        iters = 2 if warm else None
         self.samples += mid.size
-        return sig + var, sig
+        over = np.nonzero(sig >= 1.0)[0]
+        if over.size:  # the circle fails unless the D-scales bring these below 1
+            ld[over], sig[over] = self._descend(M[over], ld[over], sig[over], iters)
+            if np.any(sig >= 1.0):
+                return np.full(mid.size, np.inf), sig, ld
+        b = sig + self._variation(z, h, rho, ld)
+        k = np.nonzero(b >= 1.0)[0]
+        if k.size:  # the second-order bound where the first-order one does not cover
+            so = self._second_order(z[k], half[k], rho, ld[k], M[k], b[k])
+            b[k] = np.minimum(b[k], np.sqrt(so))
+        k = np.nonzero(b >= 1.0)[0]
+        if k.size:  # then better D-scales for the arcs still not covered
+            ld_n, sig_n = self._descend(M[k], ld[k], sig[k], iters)
+            first = sig_n + self._variation(z[k], h[k], rho, ld_n)
+            b_n = np.minimum(
+                first, np.sqrt(self._second_order(z[k], half[k], rho, ld_n, M[k], first))
+            )
+            better = b_n < b[k]
+            kk = k[better]
+            ld[kk], sig[kk], b[kk] = ld_n[better], sig_n[better], b_n[better]
+        return b, sig, ld
 
     def passes(self, rho: float) -> bool:
         """True if the certificate proves every radius of the set below ``rho``."""
@@ -1300,15 +1482,17 @@ class _Certificate:
             return False
         edges = np.linspace(0.0, math.pi, self.initial_arcs + 1)
         lo, hi = edges[:-1], edges[1:]
+        ld = None
         used = 0
         while lo.size:
-            bound, sig = self._arcs(rho, lo, hi)
+            bound, sig, ld = self._arcs(rho, lo, hi, ld)
             used += lo.size
             if np.any(sig >= 1.0) or used > self.max_samples:
                 return False
             bad = bound >= 1.0
             mid = 0.5 * (lo[bad] + hi[bad])
             lo, hi = np.concatenate([lo[bad], mid]), np.concatenate([mid, hi[bad]])
+            ld = np.concatenate([ld[bad], ld[bad]])
         return True
 
 
@@ -1375,7 +1559,7 @@ def guaranteed_radius(
     T: ArrayLike | None = None,
     *,
     lower: float | None = None,
-    rtol: float = 1e-2,
+    rtol: float = 2e-2,
     rho_max: float = 2.0,
 ) -> GuaranteedBound:
     """Upper bound of the loop radius valid for every model of the set (module docstring).
@@ -1411,12 +1595,21 @@ def guaranteed_radius(
         lower = float(_radii(lp, design, T0[None])[0])
     lo = check_real("lower", lower, lo=0.0, hi=math.inf, lo_open=True)
     hi = math.inf
-    trial = lo * (1.0 + 4.0 * rtol)
-    while trial <= rho_max:
+    # the first trial is the attained radius plus the tolerance: where the bound is tight one
+    # certificate suffices.  Else rho_max is tried (a set that not even it certifies costs one
+    # more circle, not a dozen), then steps that double from the first trial; a failing circle
+    # usually stops at its first arcs, a passing one near its threshold costs the most arcs
+    trial = lo * (1.0 + rtol)
+    if trial <= rho_max:
         if cert.passes(trial):
             hi = trial
-            break
-        lo, trial = trial, trial * 1.15
+        elif cert.passes(rho_max):
+            step = rtol
+            while not math.isfinite(hi):
+                step = min(2.0 * step, 0.25)
+                lo, trial = trial, trial * (1.0 + step)
+                if trial >= rho_max or cert.passes(trial):
+                    hi = min(trial, rho_max)
     if math.isfinite(hi):
         while hi - lo > rtol * hi:
             mid = 0.5 * (lo + hi)
@@ -1544,6 +1737,50 @@ class UncertaintyReport:
         }
 
 
+def _bound_notes(
+    plant: Any,
+    design: HHCDesign,
+    uset: UncertaintySet,
+    T: ArrayLike | None,
+    wc: SetWorstCase,
+    bound: GuaranteedBound,
+) -> tuple[str, ...]:
+    """Where the set diverges or convergence is not proven, and where and why the bounds are
+    more than 10 % apart (notes of :class:`UncertaintyReport`)."""
+    remedy = "the identified controllers (hhc-rls, hhc-kalman) are the remedy"
+    if wc.radius >= 1.0:
+        return (
+            f"a model of the set diverges (radius {wc.radius:.4g}, found by search): no fixed "
+            f"gain of this design holds on the whole set; {remedy}",
+        )
+    notes = []
+    g = bound.radius
+    if g >= 1.0:
+        notes.append(
+            f"convergence is not guaranteed over the set (guaranteed radius "
+            f"{'inf' if not math.isfinite(g) else format(g, '.4g')}, worst found "
+            f"{wc.radius:.4g}): a fixed gain may diverge on a model of the set; {remedy}"
+        )
+    if not math.isfinite(g) or g > 1.1 * wc.radius:
+        cert, _, _ = _certificate(plant, design, uset, T)
+        if cert.infinity_gain >= 1.0:
+            why = (
+                f"the certificate's direct term has scaled gain {cert.infinity_gain:.3g} >= 1: "
+                "the complex discs that enclose each element's phase x gain set (gains "
+                "c0 +- r, wider than the interval) hold a model whose update is singular, "
+                "so no radius is certified"
+            )
+        else:
+            why = (
+                "the certificate relaxes each element's phase x gain set to an enclosing disc "
+                "(and a repeated or conjugate error to independent scalars) with frequency-"
+                "wise D-scales; the worst case found is a lower bound from sampling and ascent"
+            )
+        gap = "no finite bound" if not math.isfinite(g) else f"bounds {g / wc.radius - 1:.0%} apart"
+        notes.append(f"{gap} (worst found {wc.radius:.4g}): {why}")
+    return tuple(notes)
+
+
 def analyze_uncertainty(
     plant: Any,
     design: HHCDesign,
@@ -1576,19 +1813,167 @@ def analyze_uncertainty(
     UncertaintyReport
     """
     wc = worst_case(plant, design, uncertainty, T, n_samples=n_samples, seed=seed)
-    notes = []
-    if wc.radius >= 1.0:
-        notes.append(
-            f"a model of the set diverges (radius {wc.radius:.4g}): no fixed gain of this design "
-            "holds on the whole set; an identified controller (hhc-rls, hhc-kalman) is the remedy"
-        )
     bound = guaranteed_radius(plant, design, uncertainty, T, lower=wc.radius)
-    if math.isfinite(bound.radius) and bound.radius > 1.1 * wc.radius:
-        notes.append(
-            f"bounds {bound.radius / wc.radius - 1:.0%} apart: the certificate's disc and "
-            "constant scalings are conservative here"
-        )
+    notes = list(_bound_notes(plant, design, uncertainty, T, wc, bound))
     tol = None
     if phase_tolerance and isinstance(uncertainty, PerElementUncertainty | UniformUncertainty):
         tol = guaranteed_phase_tolerance(plant, design, uncertainty, T)
     return UncertaintyReport(uncertainty, wc, bound, tol, tuple(notes))
+
+
+# ----------------------------------------------------------------------------------------------
+# robust design against a declared set
+# ----------------------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class SetDesign:
+    """The design of :func:`design_for_set` and what it guarantees.
+
+    Attributes
+    ----------
+    design : HHCDesign
+        The best design (relative weights; :meth:`HHCDesign.for_model` adds the automatic
+        weight of a wide T).
+    phase_tolerance_deg : float
+        Its guaranteed per-element (or uniform) phase tolerance at the set's gain interval,
+        the smallest over the plants [deg].
+    radius_per_rev : float
+        Its nominal (exact-model) loop radius per revolution, the largest over the plants.
+    default_phase_tolerance_deg, default_radius_per_rev : float
+        The same for the toolbox defaults (``HHCDesign()``).
+    candidates : tuple of dict
+        Every design tried: ``alpha``, ``wu``, ``settle_revs``, ``radius_per_rev``,
+        ``phase_tolerance_deg`` (``None`` when too slow) and ``all_plants`` (``False``: the
+        scoring stopped at a plant where it fell below the best, so it is at most that).
+    """
+
+    design: HHCDesign
+    phase_tolerance_deg: float
+    radius_per_rev: float
+    default_phase_tolerance_deg: float
+    default_radius_per_rev: float
+    candidates: tuple[dict[str, Any], ...]
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-friendly fields."""
+        return {
+            "design": self.design.as_dict(),
+            "phase_tolerance_deg": self.phase_tolerance_deg,
+            "radius_per_rev": self.radius_per_rev,
+            "default_phase_tolerance_deg": self.default_phase_tolerance_deg,
+            "default_radius_per_rev": self.default_radius_per_rev,
+            "candidates": list(self.candidates),
+        }
+
+
+def design_for_set(
+    plants: Any,
+    uncertainty: UncertaintySet | None = None,
+    *,
+    max_radius_per_rev: float = 0.7,
+    alphas: tuple[float, ...] = (0.3, 0.4, 0.5, 0.6, 0.7),
+    wus: tuple[float, ...] = (0.0, 1e-3, 1e-2),
+    settle_revs: tuple[int, ...] = (0,),
+    tol_deg: float = 0.5,
+) -> SetDesign:
+    """Choose ``alpha``, the relative control weight ``wu`` and the settle time that maximise
+    the guaranteed phase tolerance over a declared set, at a stated convergence speed.
+
+    Every combination of the grids whose nominal loop radius per revolution is at most
+    ``max_radius_per_rev`` on every plant is scored by :func:`guaranteed_phase_tolerance`
+    (the certificate at radius 1, the set's gain interval kept), the smallest over the plants;
+    the largest score wins, ties going to the faster nominal loop.  A plant is skipped once a
+    candidate's score on it falls below the best so far (it cannot win).  The phase tolerance
+    is a guaranteed one (a certificate), so the winner is proven to converge for every model of
+    the set with a phase bound up to it.
+
+    Parameters
+    ----------
+    plants : plant or sequence of plants
+        DiscretePlant(s) (or any plant with lifted maps); the design must hold on all.
+    uncertainty : PerElementUncertainty or UniformUncertainty, optional
+        Its kind and gain interval (default per-element, 0.9-1.1).
+    max_radius_per_rev : float
+        Convergence speed: largest nominal radius per revolution, in (0, 1).
+    alphas : tuple of float
+        Relaxation factors tried, each in (0, 1].
+    wus : tuple of float
+        Relative control weights tried (multiples of ``trace(T' Wz T) / 2m``), each >= 0.
+    settle_revs : tuple of int
+        Settle times tried [rev], each >= 0 (one update per settle + 1 revolutions).
+    tol_deg : float
+        Bisection tolerance of the phase tolerance [deg], > 0.
+
+    Returns
+    -------
+    SetDesign
+
+    Raises
+    ------
+    InputError
+        If an argument is out of range or no candidate is fast enough.
+    """
+    plist = list(plants) if isinstance(plants, list | tuple) else [plants]
+    if not plist:
+        raise InputError("plants must hold at least one plant")
+    uset = PerElementUncertainty(20.0, (0.9, 1.1)) if uncertainty is None else uncertainty
+    if not isinstance(uset, PerElementUncertainty | UniformUncertainty):
+        raise InputError(
+            "uncertainty must be a PerElementUncertainty or UniformUncertainty (a phase bound "
+            f"to guarantee); got {type(uset).__name__}"
+        )
+    speed = check_real("max_radius_per_rev", max_radius_per_rev, lo=0.0, hi=1.0, lo_open=True)
+    tol_deg = check_real("tol_deg", tol_deg, lo=0.0, hi=45.0, lo_open=True)
+    if not (alphas and wus and settle_revs):
+        raise InputError("alphas, wus and settle_revs must each hold at least one value")
+    Ts = [steady_tmatrix(p) for p in plist]
+
+    def score(base: HHCDesign, best: float, fast_only: bool = True) -> tuple[float, Any, bool]:
+        """Nominal radius per revolution, guaranteed tolerance (``None``: too slow) and
+        whether every plant was scored (not when one already fell below ``best``)."""
+        per_rev = 0.0
+        designs = [base.for_model(T) for T in Ts]
+        for p, d, T in zip(plist, designs, Ts, strict=True):
+            lp = _lift(p, d)
+            per_rev = max(per_rev, float(_radii(lp, d, T[None])[0]) ** (1.0 / lp.period))
+        if fast_only and per_rev > speed:
+            return per_rev, None, True
+        tol = math.inf
+        for k, (p, d, T) in enumerate(zip(plist, designs, Ts, strict=True)):
+            tol = min(tol, guaranteed_phase_tolerance(p, d, uset, T, tol_deg=tol_deg))
+            if tol < best:
+                return per_rev, tol, k == len(plist) - 1
+        return per_rev, tol, True
+
+    default_rate, default_tol, _ = score(HHCDesign(), -1.0, fast_only=False)
+    rows: list[dict[str, Any]] = []
+    best: tuple[float, float, HHCDesign] | None = None
+    for s in settle_revs:
+        for w in wus:
+            for a in alphas:
+                d = HHCDesign(alpha=a, settle_revs=s, wu=w)
+                rate, tol, complete = score(d, -1.0 if best is None else best[0])
+                rows.append(
+                    {
+                        "alpha": d.alpha,
+                        "wu": float(w),
+                        "settle_revs": d.settle_revs,
+                        "radius_per_rev": rate,
+                        "phase_tolerance_deg": tol,
+                        "all_plants": complete,  # False: at most this (below the best)
+                    }
+                )
+                if tol is not None and (best is None or (tol, -rate) > (best[0], -best[1])):
+                    best = (tol, rate, d)
+    if best is None:
+        raise InputError(
+            f"no design of the grid converges as fast as max_radius_per_rev = {speed:g} on "
+            "every plant; allow a slower loop"
+        )
+    return SetDesign(
+        design=best[2],
+        phase_tolerance_deg=best[0],
+        radius_per_rev=best[1],
+        default_phase_tolerance_deg=default_tol,
+        default_radius_per_rev=default_rate,
+        candidates=tuple(rows),
+    )

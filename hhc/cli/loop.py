@@ -75,7 +75,8 @@ def _add_margins(sub) -> None:
         "gain G1-G2 for the whole T), 'per-element' (each element of T its own phase within "
         "+-PHASE and gain within G1-G2) or 'norm' (T = T_hat (I + Delta), ||Delta|| <= DELTA): "
         "the worst radius found (a lower bound), a guaranteed radius (an upper bound valid for "
-        "every model of the set) and the largest guaranteed phase error",
+        "every model of the set) and the largest guaranteed phase error (default: the "
+        "scenario's [controller.uncertainty], if it declares one)",
     )
     p.add_argument("--json", action="store_true", help="print JSON instead of the table")
     p.add_argument(
@@ -98,6 +99,7 @@ def cmd_margins(args) -> int:
         PerElementUncertainty,
         UncertaintySet,
         UniformUncertainty,
+        uncertainty_set,
     )
     from hhc.studies.margins import margins, margins_table
     from hhc.studies.scenario import default_study, load_scenario
@@ -126,6 +128,9 @@ def cmd_margins(args) -> int:
         values["controller.alpha"] = args.alpha
     if values:
         base = base.with_values(values, source="command line")
+    declared = base.controller.option("uncertainty")
+    if bounds is None and declared is not None:  # the scenario's [controller.uncertainty]
+        bounds = uncertainty_set(declared)
     res = margins(
         base,
         actuators=args.actuators,

@@ -18,10 +18,11 @@ from typing import Any
 from hhc._archive import Archived, plain
 from hhc._limits import check_memory
 from hhc._threads import single_threaded
-from hhc.analysis.loop import loop_spectral_radius
+from hhc.analysis.loop import loop_spectral_radius, steady_tmatrix
+from hhc.analysis.uncertainty import UncertaintySet, analyze_uncertainty, uncertainty_set
 from hhc.controllers.limiters import ClippedHHCAllocator, actuator_groups, group_peaks
 from hhc.controllers.registry import entry
-from hhc.controllers.tmatrix import TMatrixController
+from hhc.controllers.tmatrix import HHCDesign, TMatrixController
 from hhc.core.results import SimulationResult
 from hhc.core.simulation import run_bytes, simulate
 from hhc.core.steady import steady_blade_outputs
@@ -222,6 +223,29 @@ def _update_record(scenario: Scenario, controller, note) -> dict:
     return {"updates": ok + failed, "failed_updates": failed, "failed_update_status": why or None}
 
 
+def _declared_set(scenario: Scenario, dp) -> UncertaintySet | None:
+    """The ``[controller.uncertainty]`` set around the simulated plant's T (``None`` if none)."""
+    options = scenario.controller.option("uncertainty")
+    if options is None:
+        return None
+    try:
+        return uncertainty_set(options, steady_tmatrix(dp))
+    except InputError as exc:
+        raise ScenarioError(f"{scenario.source}: [controller.uncertainty] {exc}") from exc
+
+
+def _uncertainty_fields(report) -> dict:
+    """The summary entries of an :class:`~hhc.analysis.uncertainty.UncertaintyReport`."""
+    d = report.as_dict()
+    return {
+        "uncertainty": d["uncertainty"],
+        "worst_radius_found": d["worst_radius_found"],
+        "guaranteed_radius": d["guaranteed_radius"],
+        "guaranteed_phase_tolerance_deg": d["guaranteed_phase_tolerance_deg"],
+        "uncertainty_notes": d["notes"],
+    }
+
+
 def _steady_peaks(sim, P) -> dict:
     """Continuous-azimuth peak of the final command's steady position harmonics per group."""
     pl = sim.plant
@@ -270,6 +294,10 @@ def run_scenario(
         ``"solver_error x3"``; a run in which every update failed raises
         :class:`~hhc.errors.RunError`), and for the LQG
         ``closed_loop_spectral_radius`` (per sample, the discrete loop with the exact ZOH plant);
+        with a ``[controller.uncertainty]`` set also ``uncertainty`` (the set),
+        ``worst_radius_found``, ``guaranteed_radius`` (``None``: no finite bound),
+        ``guaranteed_phase_tolerance_deg`` and ``uncertainty_notes``
+        (:func:`hhc.analysis.uncertainty.analyze_uncertainty` around the simulated plant's T);
         on the periodic plant also ``blade_outputs``: the steady tip twist, tip pitch and tip
         section lift coefficient of every blade against azimuth for the final command
         (:func:`hhc.core.steady.steady_blade_outputs`).
@@ -293,6 +321,7 @@ def run_scenario(
     note(f"building {scenario.label}: rotor {Path(scenario.rotor).stem}, {scenario.actuators}")
     plant, dp, controller, disturbance, noise = build(scenario)
     family = entry(scenario.controller.name).hhc_family
+    uset = _declared_set(scenario, dp) if family else None
     rho0 = _loop_radius(controller, dp) if family and details else None
     note(
         f"simulating {scenario.revolutions} revolutions x {dp.steps_per_rev} steps "
@@ -335,6 +364,11 @@ def run_scenario(
         "clipped_updates": clipped,
         **(updates or {}),
     }
+    if uset is not None:
+        note("bounding the loop radius over [controller.uncertainty]")
+        summary |= _uncertainty_fields(analyze_uncertainty(dp, HHCDesign.of(controller), uset))
+        for text in summary["uncertainty_notes"]:
+            note(f"note: {text}")
     if scenario.simulated_model == "periodic" and details:
         summary["blade_outputs"] = steady_blade_outputs(dp, sim.u_history[-1]).as_dict()
     elapsed = time.perf_counter() - t0
@@ -384,6 +418,14 @@ def summary_text(summary: dict) -> str:
     rho_cl = s.get("closed_loop_spectral_radius")
     if rho_cl is not None:
         lines.append(f"rho        sampled closed loop, per step {rho_cl:.4f} (< 1 stable)")
+    if "worst_radius_found" in s:
+        g, tol = s.get("guaranteed_radius"), s.get("guaranteed_phase_tolerance_deg")
+        lines.append(
+            f"model set  {s['uncertainty']['kind']}: worst radius found "
+            f"{s['worst_radius_found']:.3f}, guaranteed {_fmt(g, '.3f') if g else 'inf'}"
+            + ("" if tol is None else f", guaranteed phase tolerance {tol:.1f} deg")
+        )
+        lines += [f"           note: {n}" for n in s.get("uncertainty_notes", ())]
     lines.append(f"{'actuator':<12} {'peak [deg]':>10} {'limit [deg]':>11} {'violations':>10}")
     for g, peak in s["peak_deflection_deg"].items():
         lim = s["limit_deg"][g]

@@ -201,7 +201,7 @@ SECTIONS: dict[str, tuple[tuple[Option, ...], dict[str, tuple[Option, ...]], boo
 
 def reference_markdown() -> str:
     """The scenario-format reference (the content of ``docs/scenario-format.md``)."""
-    from hhc.controllers.registry import CONTROLLERS
+    from hhc.controllers.registry import CONTROLLERS, UNCERTAINTY_OPTIONS
 
     sections: list[tuple[str, str, tuple[Option, ...]]] = [("## Top level", "", TOP_OPTIONS)]
     for name, (opts, subs, required, doc) in SECTIONS.items():
@@ -211,6 +211,16 @@ def reference_markdown() -> str:
     sections.append(("## Controllers", "", ()))
     for e in CONTROLLERS.values():
         sections.append((f"### `{e.name}`", e.description + ".", e.options))
+    sections.append((
+        "### [controller.uncertainty]",
+        "A declared set of controller models around the simulated plant's T-matrix (the T-matrix "
+        "HHC controllers: `hhc`, `hhc-clipped`, `hhc-rls`, `hhc-kalman`, `allocation`). `hhc "
+        "run` reports `worst_radius_found` (a model of the set attains it), "
+        "`guaranteed_radius` (valid for every model of the set) and "
+        "`guaranteed_phase_tolerance_deg`, with notes where convergence is not guaranteed; "
+        "`hhc margins SCENARIO` bounds it for each actuator set.",
+        UNCERTAINTY_OPTIONS,
+    ))  # fmt: skip
     sections.append((
         "### User controllers: `package.module:Class`",
         "A subclass of `hhc.controllers.base.HarmonicController` or `SampledController`, "
