@@ -39,8 +39,12 @@ def run() -> dict:
     rho_best, rho_med = best_and_median(lambda: design_update_map(dp, design, T).radius, 20)
     wc = worst_case(dp, design, uset)
     bound_best, bound_med = best_and_median(
-        lambda: guaranteed_radius(dp, design, uset, lower=wc.radius), 2
+        lambda: guaranteed_radius(dp, design, uset, lower=wc.radius), 5
     )
+    # processor time of the same two (one thread): less sensitive to a machine shared by other
+    # jobs, which preempt a 0.1 s computation more often than a 1 ms one
+    rho_cpu = _cpu(lambda: design_update_map(dp, design, T).radius, 20)
+    bound_cpu = _cpu(lambda: guaranteed_radius(dp, design, uset, lower=wc.radius), 5)
     wc_best, _ = best_and_median(lambda: worst_case(dp, design, uset), 2)
     gb = guaranteed_radius(dp, design, uset, lower=wc.radius)
     return {
@@ -54,9 +58,24 @@ def run() -> dict:
         "gap": gb.radius / wc.radius - 1.0,
         "circles_tested": gb.solves,
         "arcs_evaluated": gb.samples,
+        "ratio_bound_over_radius_cpu": bound_cpu / rho_cpu,
+        "exact_radius_cpu_ms": rho_cpu * 1e3,
+        "guaranteed_bound_cpu_s": bound_cpu,
         "exact_radius_median_ms": rho_med * 1e3,
         "guaranteed_bound_median_s": bound_med,
     }
+
+
+def _cpu(fn, repeat: int) -> float:
+    """Smallest processor time of ``repeat`` calls [s]."""
+    import time
+
+    best = float("inf")
+    for _ in range(repeat):
+        t = time.process_time()
+        fn()
+        best = min(best, time.process_time() - t)
+    return best
 
 
 def figures(r: dict) -> list[dict]:
@@ -69,7 +88,8 @@ def figures(r: dict) -> list[dict]:
             baseline=r["exact_radius_ms"] * 1e-3,
             baseline_label="one exact loop radius evaluation",
             target=50.0,
-            note=f"bounds {r['worst_radius_found']:.4f} / {r['guaranteed_radius']:.4f}",
+            note=f"bounds {r['worst_radius_found']:.4f} / {r['guaranteed_radius']:.4f}; "
+            f"processor time ratio {r['ratio_bound_over_radius_cpu']:.0f} x",
         )
     ]
 

@@ -351,3 +351,54 @@ def test_linear_fractional_loop_reproduces_the_exact_map(act, wu):
             Dl[np.ix_(b.w, b.q)] = (kappa - 0.5 * (lo + hi)) / (0.5 * (hi - lo)) * np.eye(len(b.q))
     rho = np.max(np.abs(np.linalg.eigvals(_closed(sys, Dl))))
     assert rho == pytest.approx(sampled_radii(dp, design, T_hat[None])[0], abs=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("rotor", "mu", "act"),
+    [("ch47-model", 0.0, "servoflap"), ("h34", 0.3, "swashplate"), ("h34", 0.0, "both")],
+    ids=["ch47-hover-servoflap", "h34-mu0.3-swashplate", "h34-hover-both"],
+)
+def test_arc_bound_covers_every_point_of_the_arc(rotor, mu, act):
+    """The certificate's bound over an arc (first and second order, with the D-scales of the
+    arc's midpoint) is never below the scaled gain at 41 points of the arc, for arcs of every
+    width from the initial 1/12 of the half circle down, on circles near the bound."""
+    from hhc.analysis import uncertainty as U
+
+    dp = discretize(make_plant(rotor, FlightCondition(mu), actuators=act), 64)
+    T = steady_tmatrix(dp)
+    design = HHCDesign().for_model(T)
+    cert, _, _ = U._certificate(dp, design, PerElementUncertainty(20.0, (0.9, 1.1)), None)
+    rng = np.random.default_rng(0)
+    for rho in (0.7, 0.8, 1.0):
+        for width in (math.pi / 12, math.pi / 48, math.pi / 192):
+            lo = rng.uniform(0.0, math.pi - width, 6)
+            hi = lo + width
+            mid = 0.5 * (lo + hi)
+            z = rho * np.exp(1j * mid)
+            M = (cert.Cm[None] * (1.0 / (z[:, None] - cert.lam[None, :]))[:, None, :]) @ cert.Bm
+            M = M + cert.Dm
+            ld = cert._balance(M, np.zeros((mid.size, cert.n_groups)))
+            sig = cert._sigma(cert._scaled(M, ld))
+            bound = cert._bounds(z, 0.5 * (hi - lo), rho, ld, M, sig)
+            for k in range(mid.size):
+                th = np.linspace(lo[k], hi[k], 41)
+                zk = rho * np.exp(1j * th)
+                Mk = (cert.Cm[None] * (1.0 / (zk[:, None] - cert.lam[None, :]))[:, None, :])
+                Mk = Mk @ cert.Bm + cert.Dm
+                gains = cert._sigma(cert._scaled(Mk, np.repeat(ld[k : k + 1], th.size, 0)))
+                assert gains.max() <= bound[k] * (1 + 1e-9)
+
+
+def test_bound_above_random_vertices_on_every_plant():
+    """Random vertices of the per-element set (every element at a corner of its phase x gain
+    box: the extreme models) on every built-in plant never exceed the guaranteed bound (its
+    search started at 0.9 x their largest radius, so it could end below them)."""
+    for rotor, mu, act in CASES:
+        dp = discretize(make_plant(rotor, FlightCondition(mu), actuators=act), 64)
+        T = steady_tmatrix(dp)
+        design = HHCDesign().for_model(T)
+        uset = PerElementUncertainty(15.0, (0.9, 1.1))
+        X = uset.random_vertex_params(T, 40, np.random.default_rng(21))
+        r = sampled_radii(dp, design, uset.models(T, X))
+        gb = guaranteed_radius(dp, design, uset, lower=0.9 * float(r.max()))
+        assert gb.radius >= r.max(), (rotor, mu, act)

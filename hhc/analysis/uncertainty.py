@@ -1271,7 +1271,7 @@ class _Certificate:
     """
 
     max_samples = 2048
-    initial_arcs = 16
+    initial_arcs = 12
     balance_steps = 6
     descent_steps = 8
 
@@ -1316,6 +1316,7 @@ class _Certificate:
         self.Dm = Uq.conj().T @ D @ Uw
         self.solves = 0
         self.samples = 0
+        self.peak_angles = np.zeros(0)  # where the last failing circle was worst
         ld0 = self._balance(self.Dm[None], np.zeros((1, g)))
         sig0 = self._sigma(self._scaled(self.Dm[None], ld0))
         self.infinity_gain = float(self._descend(self.Dm[None], ld0, sig0)[1][0])
@@ -1367,83 +1368,70 @@ class _Certificate:
             step = np.where(better, step * 1.5, step * 0.5)
         return best_ld, best
 
-    def _variation(self, z: NDArray, h: NDArray, rho: float, ld: NDArray) -> NDArray:
-        """Bound of ``||Dq (M(z') - M(z)) Dw^-1||`` over the arc of half chord ``h`` around
-        ``z``: ``M(z') - M(z) = Cm W Bm`` with ``W`` diagonal, ``|W_ii| <= wbar_i = h /
-        (d_i |z - lambda_i|)``, so it is at most ``||Dq Cm diag(wbar)^1/2|| ||diag(wbar)^1/2
-        Bm Dw^-1||`` (and at most the sum of the modal terms; the smaller is used)."""
-        d = np.exp(ld)
-        dist_c = np.abs(z[:, None] - self.lam[None, :])
-        dist = np.maximum(dist_c - h[:, None], rho - np.abs(self.lam)[None, :])
-        wbar = 1.0 / (dist * dist_c)  # (K, ns), times h
-        Cs = d[:, self.gq][:, :, None] * self.Cm[None]  # (K, nq, ns)
-        Bs = self.Bm[None] / d[:, self.gw][:, None, :]  # (K, ns, nw)
-        Gc = (Cs * wbar[:, None, :]) @ np.swapaxes(Cs.conj(), 1, 2)
-        Gb = np.swapaxes(Bs.conj(), 1, 2) @ (Bs * wbar[:, :, None])
-        nc = np.sqrt(np.maximum(np.linalg.eigvalsh(Gc)[:, -1], 0.0))
-        nb = np.sqrt(np.maximum(np.linalg.eigvalsh(Gb)[:, -1], 0.0))
-        cn = np.linalg.norm(Cs, axis=1)  # (K, ns)
-        rn = np.linalg.norm(Bs, axis=2)
-        modal = np.sum(cn * rn * wbar, axis=1)
-        return h * np.minimum(nc * nb, modal) * (1.0 + 1e-12)
-
-    def _second_order(
-        self, z: NDArray, half: NDArray, rho: float, ld: NDArray, M: NDArray, f_sup: NDArray
+    def _bounds(
+        self, z: NDArray, half: NDArray, rho: float, ld: NDArray, M: NDArray, sig: NDArray
     ) -> NDArray:
-        """Bound of ``sigma(F)^2`` over each arc, ``F(t) = Dq M(z e^{jt}) Dw^-1``,
-        ``|t| <= half``: with ``G = F^H F``, ``lambda_max(G(t)) <= lambda_max(G0 + t G1) +
-        t^2 / 2 sup ||G''||``, and ``lambda_max`` of the affine ``G0 + t G1`` is convex in
-        ``t``, so its largest value is at ``t = +-half``; ``||G''|| <= 2 ||F''|| ||F|| + 2
-        ||F'||^2``, ``f_sup`` a bound of ``||F||`` over the arc (the first-order one), and
-        ``||dF/dz|| <= ||Cs W^1/2|| ||W^1/2 Bs||`` with ``W = diag(1 / d_i^2)``, ``||d2F/dz2||``
-        the same with ``2 / d_i^3`` (``d_i`` the distance of ``lambda_i`` to the arc; the
-        modal form ``dF/dz = -sum_i c_i b_i' / (z - lambda_i)^2``), ``F' = j z dF/dz``,
-        ``F'' = -z dF/dz - z^2 d2F/dz2``."""
+        """Bound of ``sigma(F(t))`` over each arc, ``F(t) = Dq M(z e^{jt}) Dw^-1``, ``|t| <=
+        half`` (``sig = sigma(F(0))``), the smaller of two that both hold.
+
+        * First order: ``F(t) - F(0) = Cs W Bs`` with ``W = diag((z - z') / ((z' - lambda_i)
+          (z - lambda_i)))``, ``|W_ii| <= h / d_i^2`` (``h`` the chord to the arc's end,
+          ``d_i`` a lower bound of the distance of ``lambda_i`` to the arc), so
+          ``sigma(F(t)) <= sig + h ||Cs P^1/2|| ||P^1/2 Bs||``, ``P = diag(1 / d_i^2)`` (any
+          diagonal ``E``, ``|E_ii| <= w_i``, has ``||Cs E Bs|| <= ||Cs diag(w)^1/2||
+          ||diag(w)^1/2 Bs||``), or ``sig + h sum_i ||c_i|| ||b_i|| / d_i^2`` (modal).
+        * Second order: with ``G = F^H F``, ``lambda_max(G(t)) <= lambda_max(G0 + t G1) + t^2
+          / 2 sup ||G''||``; ``lambda_max`` of the affine ``G0 + t G1`` is convex in ``t``, so
+          its largest value is at ``t = +-half``; ``||G''|| <= 2 ||F''|| ||F|| + 2 ||F'||^2``
+          with ``||F|| <=`` the first-order bound, ``F' = j z dF/dz``, ``F'' = -z dF/dz - z^2
+          d2F/dz2``, ``||dF/dz|| <=`` the same ``||Cs P^1/2|| ||P^1/2 Bs||`` and ``||d2F/dz2||
+          <= 2 sum_i ||c_i|| ||b_i|| / d_i^3`` (modal form ``dF/dz = -sum_i c_i b_i' / (z -
+          lambda_i)^2``).
+        """
         d = np.exp(ld)
         dq, dw = d[:, self.gq], d[:, self.gw]
-        F0 = self._scaled(M, ld)
-        res2 = -1.0 / (z[:, None] - self.lam[None, :]) ** 2
-        Fz = (self.Cm[None] * res2[:, None, :]) @ self.Bm
-        Ft = (1j * z)[:, None, None] * (dq[:, :, None] * Fz / dw[:, None, :])
-        G0 = np.swapaxes(F0.conj(), 1, 2) @ F0
-        G1 = np.swapaxes(Ft.conj(), 1, 2) @ F0
-        G1 = G1 + np.swapaxes(G1.conj(), 1, 2)
-        hh = half[:, None, None]
-        lin = np.maximum(
-            np.linalg.eigvalsh(G0 + hh * G1)[:, -1], np.linalg.eigvalsh(G0 - hh * G1)[:, -1]
-        )
-        chord = 2.0 * rho * np.sin(0.5 * half)
+        h = 2.0 * rho * np.sin(0.5 * half)
         dist_c = np.abs(z[:, None] - self.lam[None, :])
-        dist = np.maximum(dist_c - chord[:, None], rho - np.abs(self.lam)[None, :])
+        dist = np.maximum(dist_c - h[:, None], rho - np.abs(self.lam)[None, :])
         Cs = dq[:, :, None] * self.Cm[None]  # (K, nq, ns)
         Bs = self.Bm[None] / dw[:, None, :]  # (K, ns, nw)
-
-        def weighted(w: NDArray) -> NDArray:
-            # ||Cs diag(w) Bs|| <= ||Cs diag(w)^1/2|| ||diag(w)^1/2 Bs|| for w >= 0, and any
-            # diagonal E with |E_ii| <= w_i (modal form of M and its derivatives)
-            Gc = (Cs * w[:, None, :]) @ np.swapaxes(Cs.conj(), 1, 2)
-            Gb = np.swapaxes(Bs.conj(), 1, 2) @ (Bs * w[:, :, None])
-            nc = np.linalg.eigvalsh(Gc)[:, -1]
-            nb = np.linalg.eigvalsh(Gb)[:, -1]
-            return np.sqrt(np.maximum(nc, 0.0) * np.maximum(nb, 0.0))
-
-        fz_sup = weighted(1.0 / dist**2)
-        fzz_sup = 2.0 * weighted(1.0 / dist**3)
-        ft_sup = rho * fz_sup
-        ftt_sup = rho * fz_sup + rho**2 * fzz_sup
-        g2 = 2.0 * ftt_sup * f_sup + 2.0 * ft_sup**2
-        return (lin + 0.5 * half**2 * g2) * (1.0 + 1e-12)
+        w2 = 1.0 / dist**2
+        Gc = (Cs * w2[:, None, :]) @ np.swapaxes(Cs.conj(), 1, 2)
+        Gb = np.swapaxes(Bs.conj(), 1, 2) @ (Bs * w2[:, :, None])
+        fz_sup = np.sqrt(
+            np.maximum(np.linalg.eigvalsh(Gc)[:, -1], 0.0)
+            * np.maximum(np.linalg.eigvalsh(Gb)[:, -1], 0.0)
+        )
+        cb = np.linalg.norm(Cs, axis=1) * np.linalg.norm(Bs, axis=2)  # (K, ns)
+        fz_sup = np.minimum(fz_sup, np.sum(cb * w2, axis=1))
+        out = sig + h * fz_sup
+        k = np.nonzero(out >= 1.0)[0]  # the second order only where the first does not cover
+        if k.size:
+            F0 = self._scaled(M[k], ld[k])
+            res2 = -1.0 / (z[k, None] - self.lam[None, :]) ** 2
+            Ft = (1j * z[k])[:, None, None] * ((Cs[k] * res2[:, None, :]) @ Bs[k])
+            G0 = np.swapaxes(F0.conj(), 1, 2) @ F0
+            G1 = np.swapaxes(Ft.conj(), 1, 2) @ F0
+            G1 = G1 + np.swapaxes(G1.conj(), 1, 2)
+            hh = half[k, None, None]
+            lin = np.maximum(
+                np.linalg.eigvalsh(G0 + hh * G1)[:, -1], np.linalg.eigvalsh(G0 - hh * G1)[:, -1]
+            )
+            fzz_sup = 2.0 * np.sum(cb[k] / dist[k] ** 3, axis=1)
+            ft_sup = rho * fz_sup[k]
+            ftt_sup = rho * fz_sup[k] + rho**2 * fzz_sup
+            g2 = 2.0 * ftt_sup * out[k] + 2.0 * ft_sup**2
+            out[k] = np.minimum(out[k], np.sqrt(np.maximum(lin + 0.5 * half[k] ** 2 * g2, 0.0)))
+        return out * (1.0 + 1e-12)
 
     def _arcs(
         self, rho: float, lo: NDArray, hi: NDArray, ld: NDArray | None = None
     ) -> tuple[NDArray, NDArray, NDArray]:
-        """Certified gain over each arc [lo, hi] (angles), the gain at its midpoint and the
-        log D-scales used (``ld``: a start, e.g. the parent arc's).  The smaller of the
-        first-order bound (midpoint gain plus :meth:`_variation`) and the square root of
-        :meth:`_second_order`'s is used (both hold)."""
+        """Certified gain over each arc [lo, hi] (angles, :meth:`_bounds`), the gain at its
+        midpoint and the log D-scales used (``ld``: a start, e.g. the parent arc's; then only
+        two descent steps).  Midpoints at or above 1 end the circle (``inf``)."""
         mid = 0.5 * (lo + hi)
         z = rho * np.exp(1j * mid)
-        h = 2.0 * rho * np.sin(0.25 * (hi - lo))  # farthest point of the arc from z_c
         res = 1.0 / (z[:, None] - self.lam[None, :])  # (K, ns)
         M = (self.Cm[None] * res[:, None, :]) @ self.Bm + self.Dm
         warm = ld is not None
@@ -1458,26 +1446,32 @@ class _Certificate:
             ld[over], sig[over] = self._descend(M[over], ld[over], sig[over], iters)
             if np.any(sig >= 1.0):
                 return np.full(mid.size, np.inf), sig, ld
-        b = sig + self._variation(z, h, rho, ld)
+        b = self._bounds(z, half, rho, ld, M, sig)
         k = np.nonzero(b >= 1.0)[0]
-        if k.size:  # the second-order bound where the first-order one does not cover
-            so = self._second_order(z[k], half[k], rho, ld[k], M[k], b[k])
-            b[k] = np.minimum(b[k], np.sqrt(so))
-        k = np.nonzero(b >= 1.0)[0]
-        if k.size:  # then better D-scales for the arcs still not covered
+        if k.size:  # better D-scales for the arcs not yet covered
             ld_n, sig_n = self._descend(M[k], ld[k], sig[k], iters)
-            first = sig_n + self._variation(z[k], h[k], rho, ld_n)
-            b_n = np.minimum(
-                first, np.sqrt(self._second_order(z[k], half[k], rho, ld_n, M[k], first))
-            )
+            b_n = self._bounds(z[k], half[k], rho, ld_n, M[k], sig_n)
             better = b_n < b[k]
             kk = k[better]
             ld[kk], sig[kk], b[kk] = ld_n[better], sig_n[better], b_n[better]
         return b, sig, ld
 
-    def passes(self, rho: float) -> bool:
-        """True if the certificate proves every radius of the set below ``rho``."""
+    def pointwise(self, rho: float, angles: NDArray) -> float:
+        """Largest D-scaled gain at the points ``rho e^{j angles}`` (no arcs: an estimate of
+        where the certificate can pass, used to place its next circle)."""
+        z = rho * np.exp(1j * np.asarray(angles, dtype=float))
+        res = 1.0 / (z[:, None] - self.lam[None, :])
+        M = (self.Cm[None] * res[:, None, :]) @ self.Bm + self.Dm
+        ld = self._balance(M, np.zeros((z.size, self.n_groups)))
+        _, sig = self._descend(M, ld, self._sigma(self._scaled(M, ld)))
+        return float(sig.max())
+
+    def passes(self, rho: float, budget: int | None = None) -> bool:
+        """True if the certificate proves every radius of the set below ``rho`` within
+        ``budget`` arcs (default :attr:`max_samples`; False is always safe)."""
+        budget = self.max_samples if budget is None else budget
         self.solves += 1
+        self.peak_angles = np.zeros(0)
         if self.spectral_radius >= rho or self.infinity_gain >= 1.0:
             return False
         edges = np.linspace(0.0, math.pi, self.initial_arcs + 1)
@@ -1487,7 +1481,8 @@ class _Certificate:
         while lo.size:
             bound, sig, ld = self._arcs(rho, lo, hi, ld)
             used += lo.size
-            if np.any(sig >= 1.0) or used > self.max_samples:
+            if np.any(sig >= 1.0) or used > budget:
+                self.peak_angles = 0.5 * (lo + hi)[np.argsort(-sig)[:3]]
                 return False
             bad = bound >= 1.0
             mid = 0.5 * (lo[bad] + hi[bad])
@@ -1601,9 +1596,30 @@ def guaranteed_radius(
     # usually stops at its first arcs, a passing one near its threshold costs the most arcs
     trial = lo * (1.0 + rtol)
     if trial <= rho_max:
-        if cert.passes(trial):
+        passed = cert.passes(trial)
+        # the failing circle's worst angles and their neighbours
+        angles = np.concatenate([cert.peak_angles + d for d in (-math.pi / 48, 0.0, math.pi / 48)])
+        if passed:
             hi = trial
-        elif cert.passes(rho_max):
+        elif cert.passes(rho_max, budget=256):
+            # where the D-scaled gain at those angles falls below 1: the certificate cannot
+            # pass below that, and passes just above it where the gain varies slowly; certify
+            # there first
+            a, b = trial, min(rho_max, 1.25 * trial)
+            if angles.size and b > cert.spectral_radius:
+                if cert.pointwise(b, angles) >= 1.0:
+                    a, b = b, rho_max
+                while b - a > 0.5 * rtol * b:
+                    m = 0.5 * (a + b)
+                    ok = m > cert.spectral_radius and cert.pointwise(m, angles) < 1.0
+                    a, b = (a, m) if ok else (m, b)
+                estimate = b * (1.0 + 0.5 * rtol)
+                if estimate < rho_max:
+                    lo = max(lo, b * (1.0 - 0.5 * rtol))
+                    if cert.passes(estimate):
+                        hi = estimate
+                    else:  # walk up from the estimate
+                        lo = trial = estimate
             step = rtol
             while not math.isfinite(hi):
                 step = min(2.0 * step, 0.25)
@@ -1749,9 +1765,20 @@ def _bound_notes(
     more than 10 % apart (notes of :class:`UncertaintyReport`)."""
     remedy = "the identified controllers (hhc-rls, hhc-kalman) are the remedy"
     if wc.radius >= 1.0:
+        # settled (quasi-static) loop u+ = u - alpha (K T + Ku) u: an eigenvalue of K T + Ku
+        # with a negative real part diverges for every alpha > 0 and every settle time
+        T0 = steady_tmatrix(plant) if T is None else _tmatrix(T)
+        K, Ku = model_gains(design, wc.model[None])
+        worst_mode = float(np.min(np.linalg.eigvals(K[0] @ T0 + Ku[0]).real))
+        any_alpha = (
+            f"; with that model an eigenvalue of K T + Ku has real part {worst_mode:.3g} < 0, "
+            "so no relaxation alpha or settle time of this weighting converges"
+            if worst_mode < 0
+            else ""
+        )
         return (
             f"a model of the set diverges (radius {wc.radius:.4g}, found by search): no fixed "
-            f"gain of this design holds on the whole set; {remedy}",
+            f"gain of this design holds on the whole set{any_alpha}; {remedy}",
         )
     notes = []
     g = bound.radius

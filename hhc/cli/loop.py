@@ -78,6 +78,21 @@ def _add_margins(sub) -> None:
         "every model of the set) and the largest guaranteed phase error (default: the "
         "scenario's [controller.uncertainty], if it declares one)",
     )
+    p.add_argument(
+        "--design",
+        action="store_true",
+        help="also choose alpha, the relative control weight and the settle time that maximise "
+        "the guaranteed phase tolerance over the declared per-element or uniform set (default "
+        "per-element +-20 deg x 0.9-1.1) at the speed --max-radius, for each actuator set, and "
+        "compare with the defaults",
+    )
+    p.add_argument(
+        "--max-radius",
+        type=float,
+        default=0.7,
+        metavar="R",
+        help="--design: largest nominal loop radius per revolution allowed (default 0.7)",
+    )
     p.add_argument("--json", action="store_true", help="print JSON instead of the table")
     p.add_argument(
         "--plot",
@@ -147,11 +162,48 @@ def cmd_margins(args) -> int:
             path = figure_path(str(plot_dir / f"margins_{r.actuators}.png"))
             title = f"{base.rotor}, mu = {base.flight.mu:g}, {r.actuators}, {base.controller.name}"
             save_figure(radius_map_plot(r.radius_map, uncertainty=unc, title=title), path)
+    designs = _set_designs(base, res, bounds, args.max_radius) if args.design else None
     if args.json:
-        emit_json(res.as_dict())
+        emit_json(res.as_dict() | ({} if designs is None else {"design_for_set": designs}))
     else:
         print(margins_table(res))
+        for act, d in (designs or {}).items():
+            best = d["design"]
+            print(
+                f"{act}: robust design alpha {best['alpha']:g}, wu {best['wu']:g}, settle "
+                f"{best['settle_revs']} rev: guaranteed phase tolerance "
+                f"{d['phase_tolerance_deg']:.1f} deg at radius {d['radius_per_rev']:.3f}/rev "
+                f"(defaults: {d['default_phase_tolerance_deg']:.1f} deg at "
+                f"{d['default_radius_per_rev']:.3f}/rev)"
+            )
     return 0
+
+
+def _set_designs(base, res, bounds, max_radius: float) -> dict:
+    """``--design``: :func:`hhc.analysis.uncertainty.design_for_set` per actuator set."""
+    from hhc.analysis.uncertainty import (
+        PerElementUncertainty,
+        UniformUncertainty,
+        design_for_set,
+    )
+    from hhc.studies.scenario import plant_of
+
+    uset = (
+        bounds
+        if isinstance(bounds, PerElementUncertainty | UniformUncertainty)
+        else PerElementUncertainty(20.0, (0.9, 1.1))
+    )
+    out = {}
+    for r in res.results:
+        s = (
+            base.with_values({"actuators.use": r.actuators})
+            if r.actuators != base.actuators
+            else base
+        )
+        _, dp = plant_of(s)
+        note(f"{r.actuators}: designing against {uset.as_dict()}")
+        out[r.actuators] = design_for_set(dp, uset, max_radius_per_rev=max_radius).as_dict()
+    return out
 
 
 def register(sub) -> None:
