@@ -366,7 +366,7 @@ def _hhc_options(**overrides) -> tuple[Option, ...]:
         Option(
             "model_error", "str", "none",
             "start from one model drawn at random (seeded) from a set around the (rotated, "
-            "scaled) model: 'per-element' multiplies each complex element of T by its own "
+            "scaled) model T; 'per-element' multiplies each complex element of T by its own "
             "g e^(j phi), 'uniform' the whole T by one",
             choices=MODEL_ERRORS,
         ),
@@ -386,9 +386,9 @@ def _hhc_options(**overrides) -> tuple[Option, ...]:
         ),
         Option(
             "uncertainty", "raw", None,
-            "a declared set of controller models ([controller.uncertainty], keys below): the "
-            "run reports the worst loop radius found over it, a guaranteed bound and the "
-            "guaranteed phase tolerance",
+            "a declared set of controller models, the table [controller.uncertainty] (its keys: "
+            "docs/scenario-format.md); the run reports the worst loop radius found over it, a "
+            "guaranteed bound and the guaranteed phase tolerance",
             check=_uncertainty_table, default_doc="none",
         ),
     )  # fmt: skip

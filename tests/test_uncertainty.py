@@ -383,7 +383,7 @@ def test_arc_bound_covers_every_point_of_the_arc(rotor, mu, act):
             for k in range(mid.size):
                 th = np.linspace(lo[k], hi[k], 41)
                 zk = rho * np.exp(1j * th)
-                Mk = (cert.Cm[None] * (1.0 / (zk[:, None] - cert.lam[None, :]))[:, None, :])
+                Mk = cert.Cm[None] * (1.0 / (zk[:, None] - cert.lam[None, :]))[:, None, :]
                 Mk = Mk @ cert.Bm + cert.Dm
                 gains = cert._sigma(cert._scaled(Mk, np.repeat(ld[k : k + 1], th.size, 0)))
                 assert gains.max() <= bound[k] * (1 + 1e-9)

@@ -324,3 +324,32 @@ def test_uniform_set_worst_case_is_the_box_search(rotor, act):
     assert a.radius == pytest.approx(sampled_radii(dp, design, a.model[None])[0], rel=1e-12)
     grid = UniformUncertainty(40.0, (0.9, 1.1)).sample(T, 100, seed=1)
     assert sampled_radii(dp, design, grid).max() <= a.radius * (1 + 1e-9) / 0.95
+
+
+def test_compare_says_when_no_fixed_gain_holds():
+    """hhc compare on a base declaring a divergent set (model CH-47, mu 0.3, swashplate,
+    per-element +-20 deg x 0.9-1.1) notes it per run, naming the identified controllers."""
+    from hhc.studies.comparison import compare
+    from hhc.studies.scenario import default_study
+
+    base = default_study().with_values(
+        {
+            "flight.mu": 0.3,
+            "plant.model": "lti",
+            "simulation.revolutions": 30,
+            "controller.uncertainty": {
+                "kind": "per-element",
+                "phase_deg": 20.0,
+                "gain": [0.9, 1.1],
+            },
+        }
+    )
+    lines: list[str] = []
+    res = compare(
+        base, actuators=("swashplate",), controllers=("hhc",), capacity=False, progress=lines.append
+    )
+    assert res.runs[0].summary["worst_radius_found"] >= 1.0
+    assert any(
+        line.startswith("swashplate / hhc: a model of the set diverges") and "hhc-kalman" in line
+        for line in lines
+    )

@@ -16,7 +16,9 @@ weighting rule (:class:`HHCDesign`), evaluated on the true plant.
   are recomputed on the full matrix.  ``exact=True`` uses the full matrix everywhere.
 * :func:`worst_case_radius` over a :class:`ModelUncertainty` (phase ``+-phi``, gain
   ``[g1, g2]``, ``||dT||_2 <= delta ||T||_2``): the largest radius *attained* by an explicit
-  model in the set (grid of the phase x gain box, local refinement, and for ``delta > 0`` a
+  model in the set (grid of the phase x gain box and local refinement, :func:`box_worst_case`,
+  the one search of the uniform set, also behind :func:`hhc.analysis.uncertainty.worst_case`
+  on a ``UniformUncertainty``; and for ``delta > 0`` a
   projected-gradient ascent over ``dT``).  It is therefore a **lower bound** of the supremum
   (exact at the returned model), and proves divergence when it reaches 1.  With
   ``bound=True`` an **upper bound** is added: a scaled small-gain (mu upper bound with one

@@ -80,11 +80,17 @@ point), then ``det(I - M(z) Delta) != 0`` on the circle for every ``tau Delta``,
 ``rho`` and never cross it, so **every model of the set has a loop radius below rho**
 (Zhou, Doyle, Glover 1996, Ch. 11; real systems: the upper half circle suffices).  The circle
 is covered, not sampled: on an arc with midpoint ``z_c`` and the D-scales of ``z_c``, the
-modal form ``M(z) = sum_i R_i / (z - lambda_i) + D`` bounds the change of the scaled gain by
-``h sum_i ||R_i|| / (d_i |z_c - lambda_i|)`` (``h`` the arc's half chord, ``d_i`` a lower
-bound of the distance from ``lambda_i`` to the arc), and arcs that fail only by that term are
-halved.  :func:`guaranteed_radius` bisects ``rho``; :func:`guaranteed_phase_tolerance`
-bisects the per-element (or uniform) phase bound for which ``rho = 1`` passes.
+modal form ``M(z) = C_m diag(1 / (z - lambda_i)) B_m + D`` bounds the scaled gain over the arc
+to first order (``sigma(z_c) + h ||C_m P^1/2|| ||P^1/2 B_m||``, ``P = diag(1 / d_i^2)``, ``h``
+the chord to the arc's end, ``d_i`` a lower bound of the distance from ``lambda_i`` to the
+arc) and to second order (``lambda_max`` of the affine ``G0 + t G1``, ``G = F^H F``, is convex
+in the angle ``t``, so it is largest at the arc's ends, plus ``t^2 / 2 sup ||G''||``: near a
+peak of the gain, where its slope vanishes, arcs can be long); arcs that fail only by these
+terms are halved, their D-scales passed on.  :func:`guaranteed_radius` tries the circle just
+above the attained radius first (one certificate where the bound is tight), then places the
+next circle where the D-scaled gain at the failing circle's worst angles falls below 1, and
+brackets to ``rtol``; :func:`guaranteed_phase_tolerance` bisects the per-element (or uniform)
+phase bound for which ``rho = 1`` passes.
 
 Conservatism: the disc contains models outside the set (gains below ``g1`` and above ``g2``
 near its rim), a repeated ``delta`` (the uniform set; ``E`` and ``E'``) and ``conj delta`` are
@@ -96,6 +102,8 @@ References
 ----------
 Zhou, K., Doyle, J. C., Glover, K., "Robust and Optimal Control", Prentice Hall, 1996
 (balanced truncation, Ch. 7; linear fractional transformations and D-scalings, Ch. 10-11).
+Boyd, S., Vandenberghe, L., "Convex Optimization", Cambridge, 2004 (the largest eigenvalue of
+an affine symmetric matrix function is convex, Sec. 3.2.3).
 Packard, A., Doyle, J., "The complex structured singular value", Automatica 29(1), 1993
 (D-scaled upper bound, balancing).
 """

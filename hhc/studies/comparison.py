@@ -354,6 +354,8 @@ def compare(
             sc = sc_act.with_values({"controller.name": name})
             note(f"{act} / {name}: {sc.revolutions} revolutions x {sc.steps_per_rev} steps")
             res = run_scenario(sc)
+            for text in res.summary.get("uncertainty_notes", ()):  # [controller.uncertainty]
+                note(f"{act} / {name}: {text}")
             timings[f"{act}/{name}"] = res.elapsed_s
             runs.append(res)
     result = ComparisonResult(
