@@ -5,7 +5,11 @@ steps/rev, the alpha 0.5 robust defaults, per-element error +-20 deg x 0.9-1.1).
 
 ``python benchmarks/bench_uncertainty.py --table`` also prints the share of random
 per-element models whose exact loop radius is >= 1 (the issue's table) for model CH-47 hover
-swashplate and H-34 mu = 0.3 servoflap.
+swashplate and H-34 mu = 0.3 servoflap.  ``--cases`` prints, for every built-in rotor at mu 0
+and 0.3 and every actuator set (LTI plant, 64 steps/rev, the defaults), the worst radius found,
+the guaranteed radius, their gap, the bound's processor time over one exact radius
+evaluation's, the guaranteed phase tolerance and the notes; ``--design`` the guaranteed
+tolerance of alpha 0.2-0.5 there (:func:`hhc.analysis.uncertainty.design_for_set`).
 """
 
 from __future__ import annotations
@@ -119,8 +123,71 @@ def share_table(n: int = 2000, seed: int = 0) -> list[dict]:
     return rows
 
 
+CASES = tuple(
+    (rotor, mu, act)
+    for rotor in ("ch47-model", "h34")
+    for mu in (0.0, 0.3)
+    for act in ("swashplate", "servoflap", "both")
+)
+
+
+def cases_table() -> None:
+    """Print the bounds of the per-element set +-20 deg x 0.9-1.1 on every built-in case."""
+    from hhc.analysis.loop import design_update_map, steady_tmatrix
+    from hhc.analysis.uncertainty import (
+        PerElementUncertainty,
+        analyze_uncertainty,
+        guaranteed_radius,
+    )
+    from hhc.controllers.tmatrix import HHCDesign
+
+    uset = PerElementUncertainty(20.0, (0.9, 1.1))
+    print("case | nominal | worst found | guaranteed | gap | cpu ratio | tolerance [deg] | notes")
+    for rotor, mu, act in CASES:
+        dp = _plant(rotor, mu, act)
+        T = steady_tmatrix(dp)
+        design = HHCDesign().for_model(T)
+        rep = analyze_uncertainty(dp, design, uset)
+        r = _cpu(lambda: design_update_map(dp, design, T).radius, 20)  # noqa: B023
+        b = _cpu(lambda: guaranteed_radius(dp, design, uset, lower=rep.worst.radius), 2)  # noqa: B023
+        g = rep.bound.radius
+        print(
+            f"{rotor} mu {mu:g} {act} | {rep.worst.nominal_radius:.4f} | {rep.worst.radius:.4g} "
+            f"| {g:.4f} | {g / rep.worst.radius - 1:+.1%} | {b / r:.0f} x | "
+            f"{rep.phase_tolerance_deg:.1f} | {' / '.join(rep.notes)}",
+            flush=True,
+        )
+
+
+def design_table() -> None:
+    """Print the guaranteed per-element tolerance (gain 0.9-1.1) of alpha 0.2-0.5."""
+    from hhc.analysis.uncertainty import PerElementUncertainty, design_for_set
+
+    for rotor, mu, act in CASES:
+        alphas = (0.2, 0.3, 0.4, 0.5) if act != "both" else (0.3, 0.5)
+        r = design_for_set(
+            _plant(rotor, mu, act),
+            PerElementUncertainty(20.0, (0.9, 1.1)),
+            max_radius_per_rev=0.85,
+            alphas=alphas,
+            wus=(0.0,),
+        )
+        tols = {c["alpha"]: c["phase_tolerance_deg"] for c in r.candidates}
+        print(
+            f"{rotor} mu {mu:g} {act}: best alpha {r.design.alpha:g}, "
+            f"{r.phase_tolerance_deg:.1f} deg at {r.radius_per_rev:.3f}/rev; defaults "
+            f"{r.default_phase_tolerance_deg:.1f} deg at {r.default_radius_per_rev:.3f}/rev; "
+            f"per alpha {tols}",
+            flush=True,
+        )
+
+
 if __name__ == "__main__":
-    if "--table" in sys.argv:
+    if "--cases" in sys.argv:
+        cases_table()
+    elif "--design" in sys.argv:
+        design_table()
+    elif "--table" in sys.argv:
         for row in share_table():
             print(row)
     else:
