@@ -75,7 +75,23 @@ def _add_margins(sub) -> None:
         "gain G1-G2 for the whole T), 'per-element' (each element of T its own phase within "
         "+-PHASE and gain within G1-G2) or 'norm' (T = T_hat (I + Delta), ||Delta|| <= DELTA): "
         "the worst radius found (a lower bound), a guaranteed radius (an upper bound valid for "
-        "every model of the set) and the largest guaranteed phase error",
+        "every model of the set) and the largest guaranteed phase error (default: the "
+        "scenario's [controller.uncertainty], if it declares one)",
+    )
+    p.add_argument(
+        "--design",
+        action="store_true",
+        help="also choose alpha, the relative control weight and the settle time that maximise "
+        "the guaranteed phase tolerance over the declared per-element or uniform set (default "
+        "per-element +-20 deg x 0.9-1.1) at the speed --max-radius, for each actuator set, and "
+        "compare with the defaults",
+    )
+    p.add_argument(
+        "--max-radius",
+        type=float,
+        default=0.7,
+        metavar="R",
+        help="--design: largest nominal loop radius per revolution allowed (default 0.7)",
     )
     p.add_argument("--json", action="store_true", help="print JSON instead of the table")
     p.add_argument(
@@ -96,6 +112,7 @@ def cmd_margins(args) -> int:
         PerElementUncertainty,
         UncertaintySet,
         UniformUncertainty,
+        uncertainty_set,
     )
     from hhc.studies.margins import margins, margins_table
     from hhc.studies.scenario import default_study, load_scenario
@@ -116,6 +133,9 @@ def cmd_margins(args) -> int:
     values = scenario_values(args)  # --mu, --controller, --alpha, --plant, --design-model
     if values:
         base = base.with_values(values, source="command line")
+    declared = base.controller.option("uncertainty")
+    if bounds is None and declared is not None:  # the scenario's [controller.uncertainty]
+        bounds = uncertainty_set(declared)
     res = margins(
         base,
         actuators=args.actuators,
@@ -132,11 +152,48 @@ def cmd_margins(args) -> int:
             handle = radius_map_plot(r.radius_map, uncertainty=unc, title=title)
             out.figure(handle, plot_dir / f"margins_{r.actuators}.png")
         out.finish()
+    designs = _set_designs(base, res, bounds, args.max_radius) if args.design else None
     if args.json:
-        emit_json(res.as_dict())
+        emit_json(res.as_dict() | ({} if designs is None else {"design_for_set": designs}))
     else:
         print(margins_table(res))
+        for act, d in (designs or {}).items():
+            best = d["design"]
+            print(
+                f"{act}: robust design alpha {best['alpha']:g}, wu {best['wu']:g}, settle "
+                f"{best['settle_revs']} rev: guaranteed phase tolerance "
+                f"{d['phase_tolerance_deg']:.1f} deg at radius {d['radius_per_rev']:.3f}/rev "
+                f"(defaults: {d['default_phase_tolerance_deg']:.1f} deg at "
+                f"{d['default_radius_per_rev']:.3f}/rev)"
+            )
     return 0
+
+
+def _set_designs(base, res, bounds, max_radius: float) -> dict:
+    """``--design``: :func:`hhc.analysis.uncertainty.design_for_set` per actuator set."""
+    from hhc.analysis.uncertainty import (
+        PerElementUncertainty,
+        UniformUncertainty,
+        design_for_set,
+    )
+    from hhc.studies.scenario import plant_of
+
+    uset = (
+        bounds
+        if isinstance(bounds, PerElementUncertainty | UniformUncertainty)
+        else PerElementUncertainty(20.0, (0.9, 1.1))
+    )
+    out = {}
+    for r in res.results:
+        s = (
+            base.with_values({"actuators.use": r.actuators})
+            if r.actuators != base.actuators
+            else base
+        )
+        _, dp = plant_of(s)
+        note(f"{r.actuators}: designing against {uset.as_dict()}")
+        out[r.actuators] = design_for_set(dp, uset, max_radius_per_rev=max_radius).as_dict()
+    return out
 
 
 #: the functions that add the loop-analysis commands to the ``hhc`` parser's subparsers
