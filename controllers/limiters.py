@@ -11,7 +11,9 @@ exact at the samples):
   ``T P^-1``, weights transformed so that the cost is unchanged) and maps the increment back;
 * :class:`ClippedHHCAllocator` computes the unconstrained HHC optimum and scales an actuator
   group's position harmonics down until its peak blade deflection fits the limit; with several
-  groups, a scaled group is held at its limit and the others re-optimised for the same cost.
+  groups it returns the better (on the model's cost) of a scaled group held at its limit with
+  the others re-optimised, and a joint allocation that bounds every group's blade amplitudes
+  (multipliers found by Newton's method) and so moves the load between the groups.
 
 Without the map the allocator would bound the commands while the blades see a phase-rotated
 mixture of them, which can exceed the limit in steady state.  :func:`probe_margin` is the
@@ -402,6 +404,7 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
         self._gain: tuple[np.ndarray, np.ndarray] | None = None
         self.clip_count = 0
         self.last_status: str | None = None
+        self._peak = BladePeak.of(self.n_blades, self.n_harmonic)
 
     def _gains(self, T: np.ndarray):
         if self._gain_T is None or not np.array_equal(T, self._gain_T):
@@ -426,6 +429,13 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
         # the peak of trim + s * dynamic, plus the ripple eps * s * amplitudes, is
         # <= trim peak + s * (dynamic peak + eps * amplitudes) = limit
         return max(0.0, free) / dyn if dyn > 0 else 0.0
+
+    def _limit_scale(self, g, vg) -> float:
+        """The factor (any size) that takes one group's dynamic positions ``vg`` to its limit,
+        ``(limit - trim peak) / (dynamic peak + eps x amplitude sum)``."""
+        rip = g.ripple * float(amplitude_sum(vg))
+        dyn = float(self._peak(vg, (0.0, 0.0, 0.0))) + rip
+        return max(0.0, g.limit_deg - g.trim_peak_deg) / dyn if dyn > 0 else 1.0
 
     def clip(self, u) -> np.ndarray:
         """The command ``u`` with every over-limit group scaled down to its limit.
@@ -468,18 +478,142 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
         sol = np.linalg.solve(kkt, np.concatenate([-grad, b]))
         return u + sol[:n]
 
-    def solve(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
-        """The unconstrained HHC increment, clipped to the limits, the other groups re-solved.
+    def _held_target(self, H, grad, u, v, held_groups=()) -> np.ndarray:
+        """Positions of the held-and-re-optimised command from the positions ``v``: the groups
+        ``held_groups`` and every group over its limit (scaled down to it) are held, the others
+        re-optimised for the same cost with the held positions fixed; a re-optimised group
+        over its limit is scaled and held in turn."""
+        v = np.array(v, dtype=float)
+        for g in held_groups:  # exactly at the limit (an active bound: the cost wants more)
+            idx = list(g.indices)
+            v[idx] *= self._limit_scale(g, v[idx])
+        held: list[int] = [i for g in held_groups for i in g.indices]
+        held_v: list[float] = list(v[held])
+        free = [g for g in self.groups if g not in held_groups]
+        first = bool(held)
+        while free:
+            over = [(g, self._group_scale(g, v[list(g.indices)])) for g in free]
+            over = [(g, s) for g, s in over if s < 1.0]
+            if not over and not first:
+                break
+            first = False
+            for g, s in over:
+                idx = list(g.indices)
+                held += idx
+                held_v += list(s * v[idx])
+                free.remove(g)
+            if not free:
+                v[held] = held_v
+                break
+            v = self.positions(self._constrained_target(H, grad, u, held, held_v))
+            v[held] = held_v  # exact, not up to the solve's round-off
+        return v
 
-        The unconstrained optimum ``u + du*`` is computed first.  A group over its limit is
-        scaled down to it (its positions keep their direction, the trim is not scaled) and
-        held there; the groups within their limits are then re-optimised for the same HHC
-        cost with the held group's positions fixed (an equality-constrained quadratic), so
-        that they make up what the held group cannot give; a re-optimised group that now
-        exceeds its limit is scaled and held in turn.  With one group (or when every group is
-        held) this is the group-wise scaling of :meth:`clip`.  Scaling the groups
-        independently and leaving the others at the unconstrained optimum settles well short
-        of the authority on several groups (76-88 % on ``both`` at 0.8-0.9 x capacity).
+    def _blade_maps(self, n: int) -> list[np.ndarray]:
+        """Per group the map (6, 2m) of a command to its blade (N-1), N, (N+1)/rev cos/sin."""
+        P = np.eye(n) if self.P is None else self.P
+        R = rotating_frame_matrix()
+        return [R @ P[list(g.indices)] for g in self.groups]
+
+    def _multiplier_target(self, H, grad, u, target) -> tuple[np.ndarray, list] | None:
+        """Positions of the jointly allocated command (:meth:`solve`) and the groups whose
+        bound is active, or ``None`` where a group's trim leaves it no room or the Newton
+        system is singular (the held command is then used).
+
+        The HHC cost ``du' H du / 2 + grad' du`` plus ``mu_g / 2 x`` a quadratic majorant of
+        each group's squared amplitude sum ``S_g^2`` (iteratively reweighted, tight at the
+        current command: ``S^2 <= sum_k A_k^2 S / A_k``) is minimised in closed form; the
+        multipliers ``mu_g >= 0`` are found by Newton's method (projected on ``mu >= 0``) so
+        that every active group meets ``S_g = b_g``, the amplitude sum at which its steady
+        peak plus ripple equals its limit (``b_g = (limit - trim peak) / (kappa_g + eps_g)``,
+        ``kappa_g`` the exact peak per amplitude sum at the current command, re-evaluated
+        ``_OUTER`` times).  At convergence this is the KKT point of the cost with the
+        amplitude-sum bounds, the convex allocation's problem with each peak modelled as
+        ``kappa_g S_g``."""
+        n = u.size
+        maps = self._blade_maps(n)
+        G = len(self.groups)
+        free_room = np.array([g.limit_deg - g.trim_peak_deg for g in self.groups])
+        if np.any(free_room <= 0.0):
+            return None
+        eps = np.array([g.ripple for g in self.groups])
+        Hs = 0.5 * (H + H.T)
+        mu = np.zeros(G)
+        x = np.asarray(target, dtype=float)
+
+        def amplitudes(x):
+            c = [(M @ x).reshape(3, 2) for M in maps]
+            A = [np.hypot(ci[:, 0], ci[:, 1]) for ci in c]
+            return c, A
+
+        def kappas(x):
+            v = self.positions(x)
+            out = np.empty(G)
+            for k, g in enumerate(self.groups):
+                vg = v[list(g.indices)]
+                S = float(amplitude_sum(vg))
+                dyn = float(self._peak(vg, (0.0, 0.0, 0.0))) if S > 0 else 0.0
+                out[k] = dyn / S if S > 0 else 1.0
+            return out
+
+        for _ in range(self._OUTER):
+            bound = free_room / (kappas(x) + eps)
+            for _ in range(self._NEWTON):
+                c, A = amplitudes(x)
+                S = np.array([a.sum() for a in A])
+                Q = []
+                for k in range(G):  # the majorant, tight at x (weights S / A_k)
+                    a = np.maximum(A[k], 1e-12 * S[k])
+                    w = S[k] / a if S[k] > 0 else np.ones(3)
+                    Q.append(maps[k].T @ (np.repeat(w, 2)[:, None] * maps[k]))
+                active = [k for k in range(G) if mu[k] > 0 or S[k] > bound[k]]
+                r = (S - bound)[active] / bound[active]
+                if not active or np.abs(r).max() < self._TOL:
+                    break
+                Amat = Hs + sum(mu[k] * Q[k] for k in range(G))
+                # dS_g/dmu_h = -grad_x(S_g)' Amat^-1 Q_h x: Newton on S_g(mu) = b_g, mu >= 0
+                gS = np.array(
+                    [maps[k].T @ (c[k] / np.maximum(A[k], 1e-300)[:, None]).ravel() for k in active]
+                )
+                sol = np.linalg.solve(Amat, np.column_stack([Q[h] @ x for h in active]))
+                J = -(gS @ sol) / bound[active][:, None]
+                try:
+                    step = np.linalg.solve(J, -r)
+                except np.linalg.LinAlgError:
+                    return None
+                for i, k in enumerate(active):
+                    cap = 20.0 * mu[k] if mu[k] > 0 else math.inf
+                    mu[k] = min(max(0.0, mu[k] + step[i]), cap)
+                Amat = Hs + sum(mu[k] * Q[k] for k in range(G))
+                x = u + np.linalg.solve(Amat, -(grad + sum(mu[k] * Q[k] @ u for k in range(G))))
+        return self.positions(x), [g for k, g in enumerate(self.groups) if mu[k] > 0]
+
+    #: re-evaluations of the peak per amplitude sum, Newton steps per evaluation, tolerance
+    _OUTER, _NEWTON, _TOL = 3, 30, 1e-7
+
+    def solve(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
+        """The unconstrained HHC increment, limited group by group; on several groups the
+        limited command is allocated jointly.
+
+        The unconstrained optimum ``u + du*`` is computed first; with one group over its limit
+        it is the group-wise scaling of :meth:`clip`.  With several groups two commands within
+        every limit are formed and the one of lower HHC cost (on the model) is returned:
+
+        * *held*: a group over its limit is scaled down to it (its positions keep their
+          direction) and held there; the groups within their limits are re-optimised for the
+          same cost with the held positions fixed (an equality-constrained quadratic), so
+          that they make up what the held group cannot give; a re-optimised group that now
+          exceeds its limit is scaled and held in turn;
+        * *joint*: the minimiser of the cost with every group's blade amplitude sum bounded
+          where its peak plus ripple reaches its limit (:meth:`_multiplier_target`, Newton on
+          the multipliers; the peak per amplitude sum taken from the command), scaled exactly
+          to the limits.  It moves the load between the groups, which the held command cannot:
+          at 0.9 x capacity on ``both`` with the exact model the held command settles at
+          82.8-91.9 %, the joint one at 97-98 % (the convex allocation 97-99.9 %).
+
+        Scaling the groups independently and leaving the others at the unconstrained optimum
+        settles well short of the authority on several groups (76-88 % on ``both`` at 0.8-0.9
+        x capacity).
 
         Parameters
         ----------
@@ -493,7 +627,7 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
         Returns
         -------
         du : numpy.ndarray, shape (2m,)
-            Clipped command minus ``u_curr`` (degrees).
+            Limited command minus ``u_curr`` (degrees).
         status : str
             Always ``'optimal'``.
         """
@@ -505,33 +639,24 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
         self.last_status = "optimal"
         if len(self.groups) < 2:
             return self.clip(target) - u, "optimal"
-        held: list[int] = []
-        held_v: list[float] = []
-        free = list(self.groups)
-        v = self.positions(target)
-        grad = None
-        while free:
-            over = [(g, self._group_scale(g, v[list(g.indices)])) for g in free]
-            over = [(g, s) for g, s in over if s < 1.0]
-            if not over:
-                break
-            for g, s in over:
-                idx = list(g.indices)
-                held += idx
-                held_v += list(s * v[idx])
-                free.remove(g)
-            if not free:
-                v[held] = held_v
-                break
-            if grad is None:
-                Wz, Wu, _ = self.weights.matrices(*T.shape)
-                grad = T.T @ Wz @ z + Wu @ u
-                H = self.weights.hessian(T)
-            target = self._constrained_target(H, grad, u, held, held_v)
-            v = self.positions(target)
-            v[held] = held_v  # exact, not up to the solve's round-off
-        if not held:
+        v0 = self.positions(target)
+        if all(self._group_scale(g, v0[list(g.indices)]) >= 1.0 for g in self.groups):
             return target - u, "optimal"
+        Wz, Wu, _ = self.weights.matrices(*T.shape)
+        grad = T.T @ Wz @ z + Wu @ u
+        H = self.weights.hessian(T)
+        candidates = [self._held_target(H, grad, u, v0)]
+        joint = self._multiplier_target(H, grad, u, target)
+        if joint is not None and np.all(np.isfinite(joint[0])):
+            # the active groups scaled exactly to their limits and held, the others
+            # re-optimised with them fixed (as in the held command)
+            candidates.append(self._held_target(H, grad, u, joint[0], joint[1]))
+
+        def cost(v):
+            du = (v if self.P_inv is None else self.P_inv @ v) - u
+            return float(du @ H @ du / 2 + grad @ du)
+
+        v = min(candidates, key=cost)
         self.clip_count += 1
         return (v if self.P_inv is None else self.P_inv @ v) - u, "optimal"
 

@@ -487,14 +487,19 @@ def test_clipped_hhc_on_several_groups_holds_one_and_reoptimises_the_others():
     assert mixed >= 1  # one group held, one re-optimised
 
 
+@pytest.mark.parametrize("fraction", [0.8, 0.9])
 @pytest.mark.parametrize(
-    "rotor, mu", [("ch47-model", 0.2), ("h34", 0.3)], ids=["ch47-mu0.2", "h34-mu0.3"]
+    "rotor, mu",
+    [("ch47-model", 0.0), ("ch47-model", 0.2), ("h34", 0.3)],
+    ids=["ch47-mu0", "ch47-mu0.2", "h34-mu0.3"],
 )
-def test_clipped_hhc_on_both_reaches_ninety_percent_at_0p8_capacity(rotor, mu):
-    """issue 18, item 4: the clipped HHC on the ``both`` set with the exact model, at 0.8 x
-    the disturbance capacity (hhc.analysis.capacity, the allocation's 90 % limit), reaches
-    >= 90 % reduction in 60 revolutions with 0 violations (the group-wise clipper it replaces
-    settled at 86.8 % and 85.8 % here)."""
+def test_clipped_hhc_on_both_reaches_ninety_percent_at_0p8_capacity(rotor, mu, fraction):
+    """issue 18, item 4: the clipped HHC on the ``both`` set with the exact model, at 0.8 and
+    0.9 x the disturbance capacity (hhc.analysis.capacity, the allocation's 90 % limit),
+    reaches >= 90 % reduction in 60 revolutions with 0 violations (the group-wise clipper of
+    the first release settled at 86.8 % and 85.8 % at 0.8 x on the model CH-47 mu 0.2 and the
+    H-34 mu 0.3; the held-and-re-optimised one at 88.8 % and 82.8 % at 0.9 x on the model
+    CH-47 mu 0 and the H-34 mu 0.3, where the joint allocation reaches 97.9 % and 98.0 %)."""
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
     import verify_robust_defaults as vrd
 
@@ -505,6 +510,6 @@ def test_clipped_hhc_on_both_reaches_ninety_percent_at_0p8_capacity(rotor, mu):
     dp = discretize(make_plant(rotor, FlightCondition(mu), actuators="both"), 64)
     T, P = dp.tmatrix(), dp.position_map()
     auth = disturbance_capacity(dp, DEFAULT_DISTURBANCE, P=P).scale
-    out = vrd.run_case(dp, ROBUST_DEFAULTS, 0.0, 1.0, 0.8 * auth, P, T, controllers=("hhc",))
+    out = vrd.run_case(dp, ROBUST_DEFAULTS, 0.0, 1.0, fraction * auth, P, T, controllers=("hhc",))
     assert out["hhc"]["violations"] == 0
     assert out["hhc"]["reduction_percent"] >= 90.0
