@@ -58,6 +58,8 @@ __all__ = [
     "default_weights",
     "group_envelopes",
     "group_peaks",
+    "limiter_bounds",
+    "limiter_headroom",
     "probe_margin",
 ]
 
@@ -118,14 +120,28 @@ def group_envelopes(plant, steps_per_rev: int) -> dict[str, HoldEnvelope]:
     Raises
     ------
     InputError
-        If a servo's hold ripple at ``steps_per_rev`` is 1 or more (the limits cannot be
-        bounded between samples); the message names the fewest steps that suffice
+        If ``steps_per_rev`` is not an integer above ``2 (N + 1)``, or a servo's hold ripple
+        at ``steps_per_rev`` is 1 or more (the limits cannot be bounded between samples); the
+        message names the fewest steps that suffice
         (:func:`hhc.core.intersample.min_steps_per_rev`).
     """
+    N = plant.harmonic
+    if isinstance(steps_per_rev, bool) or not isinstance(steps_per_rev, int | np.integer):
+        raise InputError(f"steps_per_rev must be an integer; got {steps_per_rev!r}")
+    if steps_per_rev <= 2 * (N + 1):
+        need = max(
+            min_steps_per_rev(g.actuator.bandwidth_per_rev, g.actuator.damping, N)
+            for g in plant.groups
+        )
+        raise InputError(
+            f"steps_per_rev = {steps_per_rev} is too few for the blade limits at {N}/rev: the "
+            f"blade sees up to {N + 1}/rev, so it must be > 2 (N + 1) = {2 * (N + 1)}, and the "
+            f"servos' hold ripple below 1; use steps_per_rev >= {need}"
+        )
     out = {}
     for g in plant.groups:
         bw, zeta = g.actuator.bandwidth_per_rev, g.actuator.damping
-        env = hold_envelope(bw, zeta, plant.harmonic, steps_per_rev)
+        env = hold_envelope(bw, zeta, N, int(steps_per_rev))
         if env.ripple >= 1.0:
             need = min_steps_per_rev(bw, zeta, plant.harmonic)
             raise InputError(
@@ -315,6 +331,127 @@ def group_peaks(v, groups, n_blades: int, n_harmonic: int) -> dict[str, float]:
         )
         for g in groups
     }
+
+
+def limiter_bounds(frame, u) -> dict[str, dict[str, float]]:
+    """What a limiter's bound says of a command, per actuator group.
+
+    The steady limiters (:class:`ClippedHHCAllocator`, the convex allocation) keep
+    ``peak + eps x S`` within their group limit, ``peak`` the steady blade peak of the
+    positions ``P u`` (trim included), ``S`` the sum of their blade amplitudes
+    (:func:`amplitude_sum`) and ``eps`` the hold ripple; the group limit is the blade limit
+    less what transients and probing must leave free.  At few steps per revolution ``eps``
+    is large (0.60 for a 10/rev servo at 12 steps, 0.07 at 24) and the bound far above the
+    blade's actual peak: a limiter at its bound may hold the command well below the limit.
+
+    Parameters
+    ----------
+    frame : PositionFrame
+        The limiter (its position map and groups, limits as the limiter uses them).
+    u : array_like, shape (2m,)
+        Command harmonic vector (degrees).
+
+    Returns
+    -------
+    dict of str to dict
+        Group name -> ``{"bound_deg", "steady_peak_deg", "amplitude_sum_deg", "ripple",
+        "limit_deg"}`` (the limiter's own limit, degrees).
+    """
+    v = frame.positions(u)
+    out = {}
+    for g in frame.groups:
+        vg = v[list(g.indices)]
+        peak = float(peak_blade_deflection(vg, frame.n_blades, frame.n_harmonic, trim=g.trim_deg))
+        S = float(amplitude_sum(vg))
+        out[g.name] = {
+            "bound_deg": peak + g.ripple * S,
+            "steady_peak_deg": peak,
+            "amplitude_sum_deg": S,
+            "ripple": float(g.ripple),
+            "limit_deg": float(g.limit_deg),
+        }
+    return out
+
+
+#: a steady limiter is at its bound when the bound reaches this share of its limit
+AT_BOUND = 0.99
+#: headroom (share of the limit) below which a held command is not noted
+NOTE_HEADROOM = 0.05
+
+
+def limiter_headroom(
+    allocator, transition, u, peaks, limits, steps_per_rev: int
+) -> tuple[dict[str, float] | None, str | None]:
+    """Which limiter held a run's final command below its blade limit, and by how much.
+
+    A group is *held* when the steady limiter's bound of the final command (``allocator``, a
+    :class:`PositionFrame`: :func:`limiter_bounds`) is at its limit (:data:`AT_BOUND`) or the
+    transition governor shortened the last update's step of that group
+    (:attr:`TransitionGovernor.last_fraction` < 1).  Its headroom is the blade limit less the
+    run's peak deflection at every instant.  The note names the limiter, the headroom and
+    why: at few steps per revolution both bounds are conservative (the hold ripple ``eps``
+    between samples and the switching envelope of a step), so the command can be held far
+    below what the limits allow (issue 18: at 12 steps per revolution ``hhc-clipped`` and
+    ``allocation`` reach about 50 % with peaks of 1.7 of 5 deg, plain ``hhc`` 100 %).
+
+    Parameters
+    ----------
+    allocator : object
+        The controller's allocator (a :class:`PositionFrame` limiter, or anything else).
+    transition : TransitionGovernor or None
+        The controller's transition governor.
+    u : array_like, shape (2m,)
+        The final command without probing (degrees).
+    peaks, limits : mapping of str to float
+        The run's peak blade deflection at every instant and the blade limits per group
+        (degrees).
+    steps_per_rev : int
+        The simulation's steps per revolution (for the note).
+
+    Returns
+    -------
+    held : dict of str to float, or None
+        Group -> headroom [deg] of the held groups (empty: none held); ``None`` when the
+        controller has no limiter.
+    note : str or None
+        One sentence per held group whose headroom exceeds :data:`NOTE_HEADROOM` of its limit.
+    """
+    steady = isinstance(allocator, PositionFrame)
+    if not steady and not isinstance(transition, TransitionGovernor):
+        return None, None
+    bounds = limiter_bounds(allocator, u) if steady else {}
+    fractions = transition.last_fraction if isinstance(transition, TransitionGovernor) else {}
+    held: dict[str, float] = {}
+    notes = []
+    for g, limit in limits.items():
+        b = bounds.get(g)
+        at_bound = b is not None and b["bound_deg"] >= AT_BOUND * b["limit_deg"]
+        lam = float(fractions.get(g, 1.0))
+        if not (at_bound or lam < 1.0):
+            continue
+        head = float(limit) - float(peaks[g])
+        held[g] = head
+        if head <= NOTE_HEADROOM * float(limit):
+            continue
+        why = []
+        if at_bound:
+            why.append(
+                f"the steady limiter is at its bound ({b['steady_peak_deg']:.3g} deg steady "
+                f"peak + hold ripple {b['ripple']:.2f} x {b['amplitude_sum_deg']:.3g} deg of "
+                f"blade amplitudes = {b['bound_deg']:.3g} of {b['limit_deg']:.3g} deg)"
+            )
+        if lam < 1.0:
+            why.append(
+                f"the transition governor shortened the last step to {lam:.3g} of it "
+                f"({transition.limited_count} updates shortened)"
+            )
+        notes.append(
+            f"{g}: a limiter held the command {head:.3g} deg below the {float(limit):g} deg "
+            f"limit (peak {float(peaks[g]):.3g} deg): {' and '.join(why)}; these bounds of the "
+            f"motion between samples are conservative at {steps_per_rev} steps per revolution"
+            " -- more steps per revolution let the command reach what the limit allows."
+        )
+    return held, " ".join(notes) or None
 
 
 class PositionFrame:

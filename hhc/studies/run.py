@@ -19,7 +19,12 @@ from hhc._archive import Archived, plain
 from hhc._limits import check_memory
 from hhc._threads import single_threaded
 from hhc.analysis.loop import loop_spectral_radius
-from hhc.controllers.limiters import ClippedHHCAllocator, actuator_groups, group_peaks
+from hhc.controllers.limiters import (
+    ClippedHHCAllocator,
+    actuator_groups,
+    group_peaks,
+    limiter_headroom,
+)
 from hhc.controllers.registry import entry
 from hhc.controllers.tmatrix import TMatrixController
 from hhc.core.results import SimulationResult
@@ -265,7 +270,12 @@ def run_scenario(
         :func:`hhc.analysis.loop.loop_spectral_radius`, with the controller's model before /
         after the run; ``None`` otherwise), ``quasi_static_spectral_radius`` (the
         quasi-static value rho(I - alpha (K T + Ku)) after the run) and ``clipped_updates``
-        (updates the clipper scaled), ``updates``, ``failed_updates`` and
+        (updates the clipper scaled), ``held_below_limit_deg`` (per actuator group whose
+        limiter held the final command -- the steady limiter at its bound or the transition
+        governor shortening the last step -- the blade limit less the run's peak [deg]; ``{}``
+        when none held, ``None`` without a limiter) and ``limiter_note`` (why and by how much,
+        where that headroom exceeds 5 % of the limit; ``None`` otherwise,
+        :func:`hhc.controllers.limiters.limiter_headroom`), ``updates``, ``failed_updates`` and
         ``failed_update_status`` (the update attempts, how many failed and their statuses, e.g.
         ``"solver_error x3"``; a run in which every update failed raises
         :class:`~hhc.errors.RunError`), and for the LQG
@@ -335,6 +345,14 @@ def run_scenario(
         "clipped_updates": clipped,
         **(updates or {}),
     }
+    u_final = getattr(controller, "u_cmd", None)
+    held, held_note = limiter_headroom(
+        limiter, getattr(controller, "transition", None), u_final, summary["peak_deflection_deg"],
+        summary["limit_deg"], dp.steps_per_rev,
+    ) if u_final is not None else (None, None)  # fmt: skip
+    summary |= {"held_below_limit_deg": held, "limiter_note": held_note}
+    if held_note:
+        note(f"note: {held_note}")
     if scenario.simulated_model == "periodic" and details:
         summary["blade_outputs"] = steady_blade_outputs(dp, sim.u_history[-1]).as_dict()
     elapsed = time.perf_counter() - t0
@@ -397,4 +415,6 @@ def summary_text(summary: dict) -> str:
             + (f" ({failed} failed: {s['failed_update_status']}; command held)" if failed else "")
         )
     lines.append(f"events     {s['events']}")
+    if s.get("limiter_note"):
+        lines.append(f"note       {s['limiter_note']}")
     return "\n".join(lines)
