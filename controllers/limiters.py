@@ -434,7 +434,7 @@ def limiter_headroom(
         if head <= NOTE_HEADROOM * float(limit):
             continue
         why = []
-        if at_bound:
+        if b is not None and at_bound:
             why.append(
                 f"the steady limiter is at its bound ({b['steady_peak_deg']:.3g} deg steady "
                 f"peak + hold ripple {b['ripple']:.2f} x {b['amplitude_sum_deg']:.3g} deg of "
