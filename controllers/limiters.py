@@ -9,11 +9,12 @@ exact at the samples):
 * :class:`PositionLimitedAllocator` runs the convex
   :class:`~hhc.controllers.allocation.FlapLimitedAllocator` in the coordinates ``v`` (model
   ``T P^-1``, weights transformed so that the cost is unchanged) and maps the increment back;
-* :class:`ClippedHHCAllocator` computes the unconstrained HHC optimum and scales an actuator
-  group's position harmonics down until its peak blade deflection fits the limit; with several
-  groups it returns the better (on the model's cost) of a scaled group held at its limit with
-  the others re-optimised, and a joint allocation that bounds every group's blade amplitudes
-  (multipliers found by Newton's method) and so moves the load between the groups.
+* :class:`ClippedHHCAllocator` computes the unconstrained HHC optimum; where a group exceeds
+  its limit it returns the better (on the model's cost) of the optimum with that group's
+  position harmonics scaled down to the limit (held there, the other groups re-optimised), and
+  the cost's minimiser with every group's blade amplitudes bounded (multipliers found by
+  Newton's method), which turns the command away from weak directions and moves the load
+  between groups.
 
 Without the map the allocator would bound the commands while the blades see a phase-rotated
 mixture of them, which can exceed the limit in steady state.  :func:`probe_margin` is the
@@ -514,9 +515,12 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
     included, plus the hold ripple ``eps x`` :func:`amplitude_sum` of a group with a ripple)
     exceeds its limit, scales that group's harmonics down until it equals the limit (the trim
     is not scaled); with several groups the scaled group is held there and the others
-    re-optimised (:meth:`solve`).  It returns ``(clipped - u, 'optimal')``; ``clip_count``
-    counts the updates that clipped.  Unlike the convex allocation the scaled command keeps the
-    *direction* of the unconstrained optimum, which is not the best command within the limit.
+    re-optimised.  A second candidate, the HHC cost's minimiser with each group's blade
+    amplitudes bounded where its peak reaches the limit, scaled exactly to the limits, is
+    formed too, and the candidate of lower HHC cost is applied (:meth:`solve`).  It returns
+    ``(clipped - u, 'optimal')``; ``clip_count`` counts the updates that clipped.  The scaled
+    command keeps the *direction* of the unconstrained optimum, which is not the best command
+    within the limit where T is ill-conditioned; the bounded one changes it.
 
     Parameters
     ----------
@@ -732,21 +736,24 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
         """The unconstrained HHC increment, limited group by group; on several groups the
         limited command is allocated jointly.
 
-        The unconstrained optimum ``u + du*`` is computed first; with one group over its limit
-        it is the group-wise scaling of :meth:`clip`.  With several groups two commands within
-        every limit are formed and the one of lower HHC cost (on the model) is returned:
+        The unconstrained optimum ``u + du*`` is computed first and returned when every group
+        is within its limit.  Otherwise two commands within every limit are formed and the one
+        of lower HHC cost (on the model) is returned:
 
         * *held*: a group over its limit is scaled down to it (its positions keep their
           direction) and held there; the groups within their limits are re-optimised for the
           same cost with the held positions fixed (an equality-constrained quadratic), so
           that they make up what the held group cannot give; a re-optimised group that now
-          exceeds its limit is scaled and held in turn;
+          exceeds its limit is scaled and held in turn (with one group: the group-wise scaling
+          of :meth:`clip`);
         * *joint*: the minimiser of the cost with every group's blade amplitude sum bounded
           where its peak plus ripple reaches its limit (:meth:`_multiplier_target`, Newton on
           the multipliers; the peak per amplitude sum taken from the command), scaled exactly
           to the limits.  It moves the load between the groups, which the held command cannot:
           at 0.9 x capacity on ``both`` with the exact model the held command settles at
-          82.8-91.9 %, the joint one at 97-98 % (the convex allocation 97-99.9 %).
+          82.8-91.9 %, the joint one at 96.3-99.1 % (the convex allocation 97-99.9 %); on one
+          ill-conditioned group it turns the command away from the weak direction (the H-34's
+          servoflap at mu = 0.3, cond T = 15: 73.0 % -> 92.7 % at 0.9 x capacity).
 
         Scaling the groups independently and leaving the others at the unconstrained optimum
         settles well short of the authority on several groups (76-88 % on ``both`` at 0.8-0.9
@@ -774,8 +781,6 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
         K, Ku = self._gains(T)
         target = u - (K @ z + Ku @ u)
         self.last_status = "optimal"
-        if len(self.groups) < 2:
-            return self.clip(target) - u, "optimal"
         v0 = self.positions(target)
         if all(self._group_scale(g, v0[list(g.indices)]) >= 1.0 for g in self.groups):
             return target - u, "optimal"
