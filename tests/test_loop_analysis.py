@@ -371,3 +371,67 @@ def test_any_plant_with_lifted_maps(plants):
         design_update_map(dp, design, T_hat).radius, rel=1e-14
     )
     assert np.allclose(steady_tmatrix(lifted_only), dp.tmatrix(), atol=1e-12)
+
+
+def test_observed_radius_standard_error_is_calibrated():
+    """issue 18, item 6: the fit's standard error against the scatter of the estimate over
+    100 noise draws on a known record (a dominant pair 0.9 e^{+-1.2j}, a fast pair
+    0.3 e^{+-2j}, white noise 1e-6 on the increments): the first-order error is within a
+    factor 0.5-4 of the empirical standard deviation and 2 standard errors cover >= 90 % of
+    the draws (95 % nominal)."""
+    k = np.arange(60)[:, None]
+    modes = np.hstack(
+        [(0.9**k) * np.cos(1.2 * k), (0.9**k) * np.sin(1.2 * k),
+         (0.3**k) * np.cos(2 * k), (0.3**k) * np.sin(2 * k)]
+    )  # fmt: skip
+    mix = np.random.default_rng(0).standard_normal((4, 6))
+    est, se = [], []
+    for seed in range(100):
+        du = modes @ mix + 1e-6 * np.random.default_rng(seed + 1).standard_normal((60, 6))
+        r = observed_radius(np.vstack([np.zeros(6), np.cumsum(du, axis=0)]), floor=1e-4,
+                            rtol=1e-3)  # fmt: skip
+        assert r.separated and r.next_radius == pytest.approx(0.3, abs=0.05)
+        est.append(float(r))
+        se.append(r.std_error)
+    est, se = np.array(est), np.array(se)
+    assert 0.5 <= np.median(se) / est.std() <= 4.0
+    assert np.mean(np.abs(est - 0.9) <= 2 * se) >= 0.9
+
+
+def _default_loop(model: str, design: HHCDesign):
+    """The default scenario's plant (model CH-47, mu 0.2, servoflap) simulated as ``model``,
+    the fixed-gain HHC of ``design`` on the exact design model, 60 revolutions."""
+    from hhc.studies.comparison import DEFAULT_DISTURBANCE
+    from hhc.studies.scenario import default_study, design_of, plant_of
+
+    sc = default_study().with_values({"plant.model": model})
+    _, dp = plant_of(sc)
+    T = design_of(sc)[1].tmatrix()
+    ctl = design.for_model(T).controller(T)
+    simulate(dp, ctl, revolutions=60, disturbance=DEFAULT_DISTURBANCE)
+    ev = np.sort(np.abs(loop_update_map(dp, ctl).eigenvalues))[::-1]
+    return observed_radius([h["u"] for h in ctl.history]), ev
+
+
+def test_observed_radius_agrees_where_the_dominant_mode_is_separated():
+    """alpha 1 on the periodic rotor the default scenario runs: the exact radius 0.76415,
+    the next mode 0.533; the record separates them and the observed decay agrees to 1e-6."""
+    obs, ev = _default_loop("periodic", HHCDesign(alpha=1.0))
+    assert obs.separated
+    assert float(obs) == pytest.approx(ev[0], abs=1e-6)
+    assert obs.next_radius == pytest.approx(ev[2], abs=1e-4)  # ev[1]: the conjugate
+
+
+@pytest.mark.parametrize("model", ["lti", "periodic"])
+def test_observed_radius_flags_close_leading_modes(model):
+    """The robust default alpha 0.5 with the exact model: leading moduli 0.4807 / 0.4700 on
+    the LTI model, 0.4879 / 0.4473 on the periodic rotor; the record reaches round-off within
+    ~25 updates, before they separate, so the fit is flagged (``separated`` False) and
+    agrees to 1e-3 only (off by more than its standard error)."""
+    from hhc.analysis.loop_design import ROBUST_DEFAULTS
+
+    obs, ev = _default_loop(model, ROBUST_DEFAULTS)
+    assert not obs.separated
+    assert (obs.next_radius / float(obs)) ** obs.increments > 1e-3
+    assert abs(float(obs) - ev[0]) < 1e-3
+    assert abs(float(obs) - ev[0]) > obs.std_error

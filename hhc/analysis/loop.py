@@ -68,6 +68,8 @@ from hhc.errors import InputError
 
 __all__ = [
     "LiftedLoopPlant",
+    "ObservedRadius",
+    "SEPARATION",
     "UpdateMap",
     "design_update_map",
     "lift_plant",
@@ -448,10 +450,78 @@ def loop_spectral_radius(plant: Any, controller: TMatrixController) -> float:
     return loop_update_map(plant, controller).radius
 
 
+#: the dominant mode counts as separated when the next one's share of the record's last
+#: increment, ``(next_radius / radius) ** increments``, is at most this
+SEPARATION = 1e-3
+
+
+class ObservedRadius(float):
+    """The decay rate :func:`observed_radius` measured (the float value), with its fit's
+    uncertainty.
+
+    Attributes
+    ----------
+    std_error : float
+        First-order standard error of the dominant eigenvalue modulus: the least-squares
+        covariance of the fitted one-step map (residual variance of each row over the
+        singular values of the regressor) propagated through the eigenvalue's sensitivity
+        ``w^H dF v / w^H v`` (left and right eigenvectors).
+    next_radius : float
+        The next-largest eigenvalue modulus of the fit (0 if none).
+    increments : int
+        Increments fitted (above the floor, after ``skip``).
+    separated : bool
+        Whether the dominant mode separates from the next within the record,
+        ``(next_radius / radius) ** increments <= SEPARATION``.  Only then does the record
+        resolve the dominant mode to the digits its standard error suggests; where it is not
+        (close leading eigenvalues, or a fast decay that reaches the floor within a few
+        updates) the value can be off by several standard errors.
+    """
+
+    __slots__ = ("std_error", "next_radius", "increments", "separated")
+    std_error: float
+    next_radius: float
+    increments: int
+    separated: bool
+
+    def __new__(
+        cls, radius: float, std_error: float, next_radius: float, increments: int
+    ) -> ObservedRadius:
+        obj = super().__new__(cls, radius)
+        object.__setattr__(obj, "std_error", float(std_error))
+        object.__setattr__(obj, "next_radius", float(next_radius))
+        object.__setattr__(obj, "increments", int(increments))
+        share = (next_radius / radius) ** increments if radius > 0 else 0.0
+        object.__setattr__(obj, "separated", bool(share <= SEPARATION))
+        return obj
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError(f"ObservedRadius is immutable; cannot set {name!r}")
+
+    @property
+    def radius(self) -> float:
+        """The decay per update (a plain float)."""
+        return float(self)
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-friendly fields."""
+        return {"radius": float(self), "std_error": self.std_error,
+                "next_radius": self.next_radius, "increments": self.increments,
+                "separated": self.separated}  # fmt: skip
+
+    def __repr__(self) -> str:
+        return (
+            f"ObservedRadius({float(self)!r}, std_error={self.std_error:.3g}, "
+            f"next_radius={self.next_radius:.6g}, increments={self.increments}, "
+            f"separated={self.separated})"
+        )
+
+
 def observed_radius(
     commands: ArrayLike, *, skip: int = 3, floor: float = 1e-9, rtol: float = 1e-10
-) -> float:
-    """Per-update decay rate of a simulated HHC loop, measured from its commands alone.
+) -> ObservedRadius:
+    """Per-update decay rate of a simulated HHC loop, measured from its commands alone, with
+    the fit's standard error.
 
     The increments ``du_k = u_{k+1} - u_k`` of a linear loop are sums of its modes; their
     sequence is fitted by a linear recurrence with two delays (Hankel dynamic-mode
@@ -459,6 +529,15 @@ def observed_radius(
     their singular subspace above ``rtol``), which resolves the ``4m`` slowest modes, and the
     largest eigenvalue modulus of that map is returned.  Only increments above ``floor``
     times the largest are used (round-off, or a solver's tolerance, sets the floor).
+
+    How far to trust it (:class:`ObservedRadius`): ``std_error`` is the first-order
+    standard error of the regression; ``separated`` says whether the dominant mode has
+    separated from the next within the record.  Where it has, the value agrees with the
+    exact loop radius (:func:`loop_spectral_radius`) to about its standard error or better
+    (alpha 1 on the model CH-47 at mu = 0.2, servoflap, periodic rotor: 0.76415 both, the next
+    mode 0.533); where it has not, it need not (the robust default alpha 0.5 there: radius
+    0.48789, next 0.4473, observed 0.48712 +- 0.00018 from 25 increments before round-off; on
+    the LTI model 0.48072 and 0.4700, observed 0.48042 +- 0.00003).
 
     Parameters
     ----------
@@ -473,8 +552,9 @@ def observed_radius(
 
     Returns
     -------
-    float
-        Decay per update (> 1: growth).
+    ObservedRadius
+        Decay per update (> 1: growth), a float, with ``std_error``, ``next_radius``,
+        ``increments`` and ``separated``.
     """
     U = np.asarray(commands, dtype=float)
     if U.ndim != 2 or U.shape[0] < 8 or not np.all(np.isfinite(U)):
@@ -487,7 +567,7 @@ def observed_radius(
     dU = np.diff(U, axis=0)
     size = np.linalg.norm(dU, axis=1)
     if not np.any(size > 0):
-        return 0.0
+        return ObservedRadius(0.0, 0.0, 0.0, 0)
     last = int(np.nonzero(size > floor * size.max())[0][-1])
     V = dU[skip : last + 1]
     if V.shape[0] < 4:
@@ -499,5 +579,26 @@ def observed_radius(
     X, Y = H[:, :-1], H[:, 1:]
     Us, sv, Vt = np.linalg.svd(X, full_matrices=False)
     r = int(np.sum(sv > rtol * sv[0]))
-    F = Us[:, :r].T @ Y @ Vt[:r].T / sv[:r]
-    return float(np.max(np.abs(np.linalg.eigvals(F))))
+    Ur = Us[:, :r]
+    F = Ur.T @ Y @ Vt[:r].T / sv[:r]
+    lam, right = np.linalg.eig(F)
+    k = int(np.argmax(np.abs(lam)))
+    radius = float(np.abs(lam[k]))
+    mods = np.sort(np.abs(lam))[::-1]
+    rest = mods[mods < radius * (1.0 - 1e-9)]  # a complex pair counts once
+    next_radius = float(rest[0]) if rest.size else 0.0
+    # the regression's covariance: rows of F independent, Var F_ij = s_i^2 / sv_j^2 with s_i^2
+    # the residual variance of row i (reduced coordinates Ur' X = diag(sv) Vt)
+    n = X.shape[1]
+    resid = Ur.T @ Y - F @ (Ur.T @ X)
+    s2 = np.sum(resid**2, axis=1) / max(n - r, 1)
+    left_vals, left = np.linalg.eig(F.conj().T)
+    w = left[:, int(np.argmin(np.abs(left_vals - np.conj(lam[k]))))]
+    v = right[:, k]
+    wv = complex(np.conj(w) @ v)
+    if radius == 0.0 or abs(wv) == 0.0:
+        std = math.inf
+    else:
+        grad = np.real(np.conj(lam[k]) / radius * np.outer(np.conj(w), v) / wv)
+        std = float(np.sqrt(np.sum(grad**2 * s2[:, None] / sv[:r][None, :] ** 2)))
+    return ObservedRadius(radius, std, next_radius, V.shape[0])
