@@ -24,6 +24,7 @@ Usage::
     .venv/bin/python benchmarks/verify_robust_defaults.py --search   # also the design search
     .venv/bin/python benchmarks/verify_robust_defaults.py --maps     # robustness-map figures
     .venv/bin/python benchmarks/verify_robust_defaults.py --capacity # exact model, 0.5-0.9 x cap.
+    .venv/bin/python benchmarks/verify_robust_defaults.py --capacity --periodic  # periodic rotor
     .venv/bin/python benchmarks/verify_robust_defaults.py --json out.json
 
 The exit code is 1 if a robust-default run misses 90 % reduction within 60 revolutions or
@@ -86,7 +87,11 @@ def _rev90(res) -> int | None:
     return r if r < res.revolutions else None
 
 
-def run_case(dp, design, phase, gain, scale, P, T, controllers=CONTROLLERS):
+def run_case(dp, design, phase, gain, scale, P, T, controllers=CONTROLLERS, sim=None):
+    """One row: the controllers designed on ``dp`` (model ``T`` with the error ``phase``,
+    ``gain``; position map ``P``) simulated on ``sim`` (default ``dp``, e.g. the periodic rotor
+    the scenario machinery simulates) for the disturbance ``scale``."""
+    sim = dp if sim is None else sim
     from hhc.analysis.loop import loop_spectral_radius, observed_radius
     from hhc.analysis.robustness import model_error
     from hhc.core.disturbance import HubDisturbance
@@ -100,17 +105,20 @@ def run_case(dp, design, phase, gain, scale, P, T, controllers=CONTROLLERS):
         phase_deg=DEFAULT_DISTURBANCE.phase_deg,
     )
     linear = d.controller(T_hat)
-    simulate(dp, linear, revolutions=REVOLUTIONS, disturbance=dist)
+    simulate(sim, linear, revolutions=REVOLUTIONS, disturbance=dist)
+    obs = observed_radius([h["u"] for h in linear.history])
     out = {
         "phase_deg": phase,
         "gain": gain,
-        "reported_radius": loop_spectral_radius(dp, linear),
+        "reported_radius": loop_spectral_radius(sim, linear),
         "quasi_static_radius": linear.quasi_static_spectral_radius(T),
-        "observed_radius": observed_radius([h["u"] for h in linear.history]),
+        "observed_radius": float(obs),
+        "observed_std_error": obs.std_error,
+        "observed_separated": obs.separated,
     }
     for kind in controllers:
         ctl = _controller(kind, dp, d, T_hat, P)
-        res = simulate(dp, ctl, revolutions=REVOLUTIONS, disturbance=dist)
+        res = simulate(sim, ctl, revolutions=REVOLUTIONS, disturbance=dist)
         out[kind] = {
             "reduction_percent": res.reduction_percent(),
             "violations": int(sum(res.limit_violations().values())),
@@ -198,10 +206,13 @@ def failures(rows) -> tuple[list[dict], list[dict]]:
 FRACTIONS = (0.5, 0.6, 0.7, 0.8, 0.9)
 
 
-def capacity_table(rotors=ROTORS, mus=MUS, actuators=ACTUATORS, progress=print) -> list[dict]:
+def capacity_table(
+    rotors=ROTORS, mus=MUS, actuators=ACTUATORS, progress=print, plant: str = "lti"
+) -> list[dict]:
     """Both limiters with the exact model and the robust defaults at 0.5, 0.6, ..., 0.9 of the
     disturbance capacity, for every rotor, mu and actuator set (issue 18, item 4: the clipped
-    HHC on ``both`` was never run between 0.5 and 0.9 of capacity)."""
+    HHC on ``both`` was never run between 0.5 and 0.9 of capacity), simulated on the LTI
+    model or (``plant = "periodic"``, mu > 0) on the periodic rotor, designed on the LTI."""
     from hhc.analysis.capacity import disturbance_capacity
     from hhc.analysis.loop_design import ROBUST_DEFAULTS
     from hhc.core.discrete import discretize
@@ -218,12 +229,25 @@ def capacity_table(rotors=ROTORS, mus=MUS, actuators=ACTUATORS, progress=print) 
                 dp = discretize(make_plant(model, actuators=act), 64)
                 T, P = dp.tmatrix(), dp.position_map()
                 auth = disturbance_capacity(dp, DEFAULT_DISTURBANCE, P=P).scale
+                sim = _periodic(rotor, mu, act) if plant == "periodic" and mu > 0 else dp
                 for f in FRACTIONS:
-                    r = run_case(dp, ROBUST_DEFAULTS, 0.0, 1.0, f * auth, P, T)
+                    r = run_case(dp, ROBUST_DEFAULTS, 0.0, 1.0, f * auth, P, T, sim=sim)
                     rows.append({"rotor": rotor, "mu": mu, "actuators": act, "fraction": f,
+                                 "plant": plant if sim is not dp else "lti",
                                  "authority_scale": auth, **r})  # fmt: skip
                 progress(f"capacity {rotor} mu={mu:g} {act}: done")
     return rows
+
+
+def _periodic(rotor: str, mu: float, actuators: str):
+    """The periodic rotor's discretization at 64 steps, as a scenario simulates it."""
+    from hhc.studies.scenario import default_study, plant_of
+
+    sc = default_study().with_values(
+        {"rotor.name": rotor, "flight.mu": mu, "actuators.use": actuators,
+         "plant.model": "periodic"}
+    )  # fmt: skip
+    return plant_of(sc)[1]
 
 
 def _print_capacity(rows) -> int:
@@ -343,6 +367,9 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--capacity", action="store_true", help="exact model at 0.5-0.9 of capacity only"
     )
+    ap.add_argument(
+        "--periodic", action="store_true", help="with --capacity: simulate the periodic rotor"
+    )
     ap.add_argument("--json", metavar="FILE", help="write every row as JSON")
     args = ap.parse_args(argv)
 
@@ -360,7 +387,8 @@ def main(argv=None) -> int:
         return 0
     kw = {"rotors": ("ch47-model",), "mus": (0.2,)} if args.quick else {}
     if args.capacity:
-        result["capacity"] = capacity_table(progress=note, **kw)
+        plant = "periodic" if args.periodic else "lti"
+        result["capacity"] = capacity_table(progress=note, plant=plant, **kw)
         _print_capacity(result["capacity"])
         if args.json:
             with open(args.json, "w") as fh:
