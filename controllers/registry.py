@@ -13,8 +13,9 @@ Registered controllers
 * ``open-loop``: a fixed N/rev command ``u_deg``
 * ``hhc``: fixed-gain T-matrix HHC, no limit handling
 * ``hhc-clipped``: fixed-gain T-matrix HHC whose command is scaled down until its steady blade
-  deflection fits the limit; on several actuator groups a group over its limit is held at it
-  and the others re-optimised
+  deflection fits the limit (a group over its limit held at it, the others re-optimised), or
+  replaced by the cost's minimiser with the groups' blade amplitudes bounded where that costs
+  less
 * ``hhc-rls``: T-matrix HHC identified online by recursive least squares, with probing and
   (by default) the clipping of ``hhc-clipped`` minus the probe's margin
 * ``hhc-kalman``: the same with a Kalman-filter identifier (Johnson 1982)
