@@ -697,8 +697,13 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
                 out[k] = dyn / S if S > 0 else 1.0
             return out
 
+        kappa = None
         for _ in range(self._OUTER):
-            bound = free_room / (kappas(x) + eps)
+            k_new = kappas(x)
+            if kappa is not None and np.all(np.abs(k_new - kappa) <= self._TOL * kappa):
+                break  # the peak per amplitude sum has settled
+            kappa = k_new
+            bound = free_room / (kappa + eps)
             for _ in range(self._NEWTON):
                 c, A = amplitudes(x)
                 S = np.array([a.sum() for a in A])
@@ -729,8 +734,10 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
                 x = u + np.linalg.solve(Amat, -(grad + sum(mu[k] * Q[k] @ u for k in range(G))))
         return self.positions(x), [g for k, g in enumerate(self.groups) if mu[k] > 0]
 
-    #: re-evaluations of the peak per amplitude sum, Newton steps per evaluation, tolerance
-    _OUTER, _NEWTON, _TOL = 3, 30, 1e-7
+    #: most evaluations of the peak per amplitude sum, Newton steps per evaluation, and the
+    #: relative tolerance of both (the active groups are then scaled exactly to their limits,
+    #: so the tolerance sets the direction of the command only)
+    _OUTER, _NEWTON, _TOL = 5, 20, 1e-3
 
     def solve(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
         """The unconstrained HHC increment, limited group by group; on several groups the
