@@ -9,9 +9,12 @@ exact at the samples):
 * :class:`PositionLimitedAllocator` runs the convex
   :class:`~hhc.controllers.allocation.FlapLimitedAllocator` in the coordinates ``v`` (model
   ``T P^-1``, weights transformed so that the cost is unchanged) and maps the increment back;
-* :class:`ClippedHHCAllocator` computes the unconstrained HHC optimum and scales an actuator
-  group's position harmonics down until its peak blade deflection fits the limit; with several
-  groups, a scaled group is held at its limit and the others re-optimised for the same cost.
+* :class:`ClippedHHCAllocator` computes the unconstrained HHC optimum; where a group exceeds
+  its limit it returns the better (on the model's cost) of the optimum with that group's
+  position harmonics scaled down to the limit (held there, the other groups re-optimised), and
+  the cost's minimiser with every group's blade amplitudes bounded (multipliers found by
+  Newton's method), which turns the command away from weak directions and moves the load
+  between groups.
 
 Without the map the allocator would bound the commands while the blades see a phase-rotated
 mixture of them, which can exceed the limit in steady state.  :func:`probe_margin` is the
@@ -56,6 +59,8 @@ __all__ = [
     "default_weights",
     "group_envelopes",
     "group_peaks",
+    "limiter_bounds",
+    "limiter_headroom",
     "probe_margin",
 ]
 
@@ -116,14 +121,28 @@ def group_envelopes(plant, steps_per_rev: int) -> dict[str, HoldEnvelope]:
     Raises
     ------
     InputError
-        If a servo's hold ripple at ``steps_per_rev`` is 1 or more (the limits cannot be
-        bounded between samples); the message names the fewest steps that suffice
+        If ``steps_per_rev`` is not an integer above ``2 (N + 1)``, or a servo's hold ripple
+        at ``steps_per_rev`` is 1 or more (the limits cannot be bounded between samples); the
+        message names the fewest steps that suffice
         (:func:`hhc.core.intersample.min_steps_per_rev`).
     """
+    N = plant.harmonic
+    if isinstance(steps_per_rev, bool) or not isinstance(steps_per_rev, int | np.integer):
+        raise InputError(f"steps_per_rev must be an integer; got {steps_per_rev!r}")
+    if steps_per_rev <= 2 * (N + 1):
+        need = max(
+            min_steps_per_rev(g.actuator.bandwidth_per_rev, g.actuator.damping, N)
+            for g in plant.groups
+        )
+        raise InputError(
+            f"steps_per_rev = {steps_per_rev} is too few for the blade limits at {N}/rev: the "
+            f"blade sees up to {N + 1}/rev, so it must be > 2 (N + 1) = {2 * (N + 1)}, and the "
+            f"servos' hold ripple below 1; use steps_per_rev >= {need}"
+        )
     out = {}
     for g in plant.groups:
         bw, zeta = g.actuator.bandwidth_per_rev, g.actuator.damping
-        env = hold_envelope(bw, zeta, plant.harmonic, steps_per_rev)
+        env = hold_envelope(bw, zeta, N, int(steps_per_rev))
         if env.ripple >= 1.0:
             need = min_steps_per_rev(bw, zeta, plant.harmonic)
             raise InputError(
@@ -315,6 +334,127 @@ def group_peaks(v, groups, n_blades: int, n_harmonic: int) -> dict[str, float]:
     }
 
 
+def limiter_bounds(frame, u) -> dict[str, dict[str, float]]:
+    """What a limiter's bound says of a command, per actuator group.
+
+    The steady limiters (:class:`ClippedHHCAllocator`, the convex allocation) keep
+    ``peak + eps x S`` within their group limit, ``peak`` the steady blade peak of the
+    positions ``P u`` (trim included), ``S`` the sum of their blade amplitudes
+    (:func:`amplitude_sum`) and ``eps`` the hold ripple; the group limit is the blade limit
+    less what transients and probing must leave free.  At few steps per revolution ``eps``
+    is large (0.60 for a 10/rev servo at 12 steps, 0.07 at 24) and the bound far above the
+    blade's actual peak: a limiter at its bound may hold the command well below the limit.
+
+    Parameters
+    ----------
+    frame : PositionFrame
+        The limiter (its position map and groups, limits as the limiter uses them).
+    u : array_like, shape (2m,)
+        Command harmonic vector (degrees).
+
+    Returns
+    -------
+    dict of str to dict
+        Group name -> ``{"bound_deg", "steady_peak_deg", "amplitude_sum_deg", "ripple",
+        "limit_deg"}`` (the limiter's own limit, degrees).
+    """
+    v = frame.positions(u)
+    out = {}
+    for g in frame.groups:
+        vg = v[list(g.indices)]
+        peak = float(peak_blade_deflection(vg, frame.n_blades, frame.n_harmonic, trim=g.trim_deg))
+        S = float(amplitude_sum(vg))
+        out[g.name] = {
+            "bound_deg": peak + g.ripple * S,
+            "steady_peak_deg": peak,
+            "amplitude_sum_deg": S,
+            "ripple": float(g.ripple),
+            "limit_deg": float(g.limit_deg),
+        }
+    return out
+
+
+#: a steady limiter is at its bound when the bound reaches this share of its limit
+AT_BOUND = 0.99
+#: headroom (share of the limit) below which a held command is not noted
+NOTE_HEADROOM = 0.05
+
+
+def limiter_headroom(
+    allocator, transition, u, peaks, limits, steps_per_rev: int
+) -> tuple[dict[str, float] | None, str | None]:
+    """Which limiter held a run's final command below its blade limit, and by how much.
+
+    A group is *held* when the steady limiter's bound of the final command (``allocator``, a
+    :class:`PositionFrame`: :func:`limiter_bounds`) is at its limit (:data:`AT_BOUND`) or the
+    transition governor shortened the last update's step of that group
+    (:attr:`TransitionGovernor.last_fraction` < 1).  Its headroom is the blade limit less the
+    run's peak deflection at every instant.  The note names the limiter, the headroom and
+    why: at few steps per revolution both bounds are conservative (the hold ripple ``eps``
+    between samples and the switching envelope of a step), so the command can be held far
+    below what the limits allow (issue 18: at 12 steps per revolution ``hhc-clipped`` and
+    ``allocation`` reach about 50 % with peaks of 1.7 of 5 deg, plain ``hhc`` 100 %).
+
+    Parameters
+    ----------
+    allocator : object
+        The controller's allocator (a :class:`PositionFrame` limiter, or anything else).
+    transition : TransitionGovernor or None
+        The controller's transition governor.
+    u : array_like, shape (2m,)
+        The final command without probing (degrees).
+    peaks, limits : mapping of str to float
+        The run's peak blade deflection at every instant and the blade limits per group
+        (degrees).
+    steps_per_rev : int
+        The simulation's steps per revolution (for the note).
+
+    Returns
+    -------
+    held : dict of str to float, or None
+        Group -> headroom [deg] of the held groups (empty: none held); ``None`` when the
+        controller has no limiter.
+    note : str or None
+        One sentence per held group whose headroom exceeds :data:`NOTE_HEADROOM` of its limit.
+    """
+    steady = isinstance(allocator, PositionFrame)
+    if not steady and not isinstance(transition, TransitionGovernor):
+        return None, None
+    bounds = limiter_bounds(allocator, u) if steady else {}
+    fractions = transition.last_fraction if isinstance(transition, TransitionGovernor) else {}
+    held: dict[str, float] = {}
+    notes = []
+    for g, limit in limits.items():
+        b = bounds.get(g)
+        at_bound = b is not None and b["bound_deg"] >= AT_BOUND * b["limit_deg"]
+        lam = float(fractions.get(g, 1.0))
+        if not (at_bound or lam < 1.0):
+            continue
+        head = float(limit) - float(peaks[g])
+        held[g] = head
+        if head <= NOTE_HEADROOM * float(limit):
+            continue
+        why = []
+        if b is not None and at_bound:
+            why.append(
+                f"the steady limiter is at its bound ({b['steady_peak_deg']:.3g} deg steady "
+                f"peak + hold ripple {b['ripple']:.2f} x {b['amplitude_sum_deg']:.3g} deg of "
+                f"blade amplitudes = {b['bound_deg']:.3g} of {b['limit_deg']:.3g} deg)"
+            )
+        if lam < 1.0:
+            why.append(
+                f"the transition governor shortened the last step to {lam:.3g} of it "
+                f"({transition.limited_count} updates shortened)"
+            )
+        notes.append(
+            f"{g}: a limiter held the command {head:.3g} deg below the {float(limit):g} deg "
+            f"limit (peak {float(peaks[g]):.3g} deg): {' and '.join(why)}; these bounds of the "
+            f"motion between samples are conservative at {steps_per_rev} steps per revolution"
+            " -- more steps per revolution let the command reach what the limit allows."
+        )
+    return held, " ".join(notes) or None
+
+
 class PositionFrame:
     """Actuator groups seen through a position map: the positions ``v = P u`` of the commands
     (``P = None``: the identity), and their steady peaks per group.
@@ -375,9 +515,12 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
     included, plus the hold ripple ``eps x`` :func:`amplitude_sum` of a group with a ripple)
     exceeds its limit, scales that group's harmonics down until it equals the limit (the trim
     is not scaled); with several groups the scaled group is held there and the others
-    re-optimised (:meth:`solve`).  It returns ``(clipped - u, 'optimal')``; ``clip_count``
-    counts the updates that clipped.  Unlike the convex allocation the scaled command keeps the
-    *direction* of the unconstrained optimum, which is not the best command within the limit.
+    re-optimised.  A second candidate, the HHC cost's minimiser with each group's blade
+    amplitudes bounded where its peak reaches the limit, scaled exactly to the limits, is
+    formed too, and the candidate of lower HHC cost is applied (:meth:`solve`).  It returns
+    ``(clipped - u, 'optimal')``; ``clip_count`` counts the updates that clipped.  The scaled
+    command keeps the *direction* of the unconstrained optimum, which is not the best command
+    within the limit where T is ill-conditioned; the bounded one changes it.
 
     Parameters
     ----------
@@ -402,6 +545,7 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
         self._gain: tuple[np.ndarray, np.ndarray] | None = None
         self.clip_count = 0
         self.last_status: str | None = None
+        self._peak = BladePeak.of(self.n_blades, self.n_harmonic)
 
     def _gains(self, T: np.ndarray):
         if self._gain_T is None or not np.array_equal(T, self._gain_T):
@@ -426,6 +570,13 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
         # the peak of trim + s * dynamic, plus the ripple eps * s * amplitudes, is
         # <= trim peak + s * (dynamic peak + eps * amplitudes) = limit
         return max(0.0, free) / dyn if dyn > 0 else 0.0
+
+    def _limit_scale(self, g, vg) -> float:
+        """The factor (any size) that takes one group's dynamic positions ``vg`` to its limit,
+        ``(limit - trim peak) / (dynamic peak + eps x amplitude sum)``."""
+        rip = g.ripple * float(amplitude_sum(vg))
+        dyn = float(self._peak(vg, (0.0, 0.0, 0.0))) + rip
+        return max(0.0, g.limit_deg - g.trim_peak_deg) / dyn if dyn > 0 else 1.0
 
     def clip(self, u) -> np.ndarray:
         """The command ``u`` with every over-limit group scaled down to its limit.
@@ -468,18 +619,152 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
         sol = np.linalg.solve(kkt, np.concatenate([-grad, b]))
         return u + sol[:n]
 
-    def solve(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
-        """The unconstrained HHC increment, clipped to the limits, the other groups re-solved.
+    def _held_target(self, H, grad, u, v, held_groups=()) -> np.ndarray:
+        """Positions of the held-and-re-optimised command from the positions ``v``: the groups
+        ``held_groups`` and every group over its limit (scaled down to it) are held, the others
+        re-optimised for the same cost with the held positions fixed; a re-optimised group
+        over its limit is scaled and held in turn."""
+        v = np.array(v, dtype=float)
+        for g in held_groups:  # exactly at the limit (an active bound: the cost wants more)
+            idx = list(g.indices)
+            v[idx] *= self._limit_scale(g, v[idx])
+        held: list[int] = [i for g in held_groups for i in g.indices]
+        held_v: list[float] = list(v[held])
+        free = [g for g in self.groups if g not in held_groups]
+        first = bool(held)
+        while free:
+            over = [(g, self._group_scale(g, v[list(g.indices)])) for g in free]
+            over = [(g, s) for g, s in over if s < 1.0]
+            if not over and not first:
+                break
+            first = False
+            for g, s in over:
+                idx = list(g.indices)
+                held += idx
+                held_v += list(s * v[idx])
+                free.remove(g)
+            if not free:
+                v[held] = held_v
+                break
+            v = self.positions(self._constrained_target(H, grad, u, held, held_v))
+            v[held] = held_v  # exact, not up to the solve's round-off
+        return v
 
-        The unconstrained optimum ``u + du*`` is computed first.  A group over its limit is
-        scaled down to it (its positions keep their direction, the trim is not scaled) and
-        held there; the groups within their limits are then re-optimised for the same HHC
-        cost with the held group's positions fixed (an equality-constrained quadratic), so
-        that they make up what the held group cannot give; a re-optimised group that now
-        exceeds its limit is scaled and held in turn.  With one group (or when every group is
-        held) this is the group-wise scaling of :meth:`clip`.  Scaling the groups
-        independently and leaving the others at the unconstrained optimum settles well short
-        of the authority on several groups (76-88 % on ``both`` at 0.8-0.9 x capacity).
+    def _blade_maps(self, n: int) -> list[np.ndarray]:
+        """Per group the map (6, 2m) of a command to its blade (N-1), N, (N+1)/rev cos/sin."""
+        P = np.eye(n) if self.P is None else self.P
+        R = rotating_frame_matrix()
+        return [R @ P[list(g.indices)] for g in self.groups]
+
+    def _multiplier_target(self, H, grad, u, target) -> tuple[np.ndarray, list] | None:
+        """Positions of the jointly allocated command (:meth:`solve`) and the groups whose
+        bound is active, or ``None`` where a group's trim leaves it no room or the Newton
+        system is singular (the held command is then used).
+
+        The HHC cost ``du' H du / 2 + grad' du`` plus ``mu_g / 2 x`` a quadratic majorant of
+        each group's squared amplitude sum ``S_g^2`` (iteratively reweighted, tight at the
+        current command: ``S^2 <= sum_k A_k^2 S / A_k``) is minimised in closed form; the
+        multipliers ``mu_g >= 0`` are found by Newton's method (projected on ``mu >= 0``) so
+        that every active group meets ``S_g = b_g``, the amplitude sum at which its steady
+        peak plus ripple equals its limit (``b_g = (limit - trim peak) / (kappa_g + eps_g)``,
+        ``kappa_g`` the exact peak per amplitude sum at the current command, re-evaluated
+        ``_OUTER`` times).  At convergence this is the KKT point of the cost with the
+        amplitude-sum bounds, the convex allocation's problem with each peak modelled as
+        ``kappa_g S_g``."""
+        n = u.size
+        maps = self._blade_maps(n)
+        G = len(self.groups)
+        free_room = np.array([g.limit_deg - g.trim_peak_deg for g in self.groups])
+        if np.any(free_room <= 0.0):
+            return None
+        eps = np.array([g.ripple for g in self.groups])
+        Hs = 0.5 * (H + H.T)
+        mu = np.zeros(G)
+        x = np.asarray(target, dtype=float)
+
+        def amplitudes(x):
+            c = [(M @ x).reshape(3, 2) for M in maps]
+            A = [np.hypot(ci[:, 0], ci[:, 1]) for ci in c]
+            return c, A
+
+        def kappas(x):
+            v = self.positions(x)
+            out = np.empty(G)
+            for k, g in enumerate(self.groups):
+                vg = v[list(g.indices)]
+                S = float(amplitude_sum(vg))
+                dyn = float(self._peak(vg, (0.0, 0.0, 0.0))) if S > 0 else 0.0
+                out[k] = dyn / S if S > 0 else 1.0
+            return out
+
+        kappa = None
+        for _ in range(self._OUTER):
+            k_new = kappas(x)
+            if kappa is not None and np.all(np.abs(k_new - kappa) <= self._TOL * kappa):
+                break  # the peak per amplitude sum has settled
+            kappa = k_new
+            bound = free_room / (kappa + eps)
+            for _ in range(self._NEWTON):
+                c, A = amplitudes(x)
+                S = np.array([a.sum() for a in A])
+                Q = []
+                for k in range(G):  # the majorant, tight at x (weights S / A_k)
+                    a = np.maximum(A[k], 1e-12 * S[k])
+                    w = S[k] / a if S[k] > 0 else np.ones(3)
+                    Q.append(maps[k].T @ (np.repeat(w, 2)[:, None] * maps[k]))
+                active = [k for k in range(G) if mu[k] > 0 or S[k] > bound[k]]
+                r = (S - bound)[active] / bound[active]
+                if not active or np.abs(r).max() < self._TOL:
+                    break
+                Amat = Hs + sum(mu[k] * Q[k] for k in range(G))
+                # dS_g/dmu_h = -grad_x(S_g)' Amat^-1 Q_h x: Newton on S_g(mu) = b_g, mu >= 0
+                gS = np.array(
+                    [maps[k].T @ (c[k] / np.maximum(A[k], 1e-300)[:, None]).ravel() for k in active]
+                )
+                sol = np.linalg.solve(Amat, np.column_stack([Q[h] @ x for h in active]))
+                J = -(gS @ sol) / bound[active][:, None]
+                try:
+                    step = np.linalg.solve(J, -r)
+                except np.linalg.LinAlgError:
+                    return None
+                for i, k in enumerate(active):
+                    cap = 20.0 * mu[k] if mu[k] > 0 else math.inf
+                    mu[k] = min(max(0.0, mu[k] + step[i]), cap)
+                Amat = Hs + sum(mu[k] * Q[k] for k in range(G))
+                x = u + np.linalg.solve(Amat, -(grad + sum(mu[k] * Q[k] @ u for k in range(G))))
+        return self.positions(x), [g for k, g in enumerate(self.groups) if mu[k] > 0]
+
+    #: most evaluations of the peak per amplitude sum, Newton steps per evaluation, and the
+    #: relative tolerance of both (the active groups are then scaled exactly to their limits,
+    #: so the tolerance sets the direction of the command only)
+    _OUTER, _NEWTON, _TOL = 5, 20, 1e-3
+
+    def solve(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
+        """The unconstrained HHC increment, limited group by group; on several groups the
+        limited command is allocated jointly.
+
+        The unconstrained optimum ``u + du*`` is computed first and returned when every group
+        is within its limit.  Otherwise two commands within every limit are formed and the one
+        of lower HHC cost (on the model) is returned:
+
+        * *held*: a group over its limit is scaled down to it (its positions keep their
+          direction) and held there; the groups within their limits are re-optimised for the
+          same cost with the held positions fixed (an equality-constrained quadratic), so
+          that they make up what the held group cannot give; a re-optimised group that now
+          exceeds its limit is scaled and held in turn (with one group: the group-wise scaling
+          of :meth:`clip`);
+        * *joint*: the minimiser of the cost with every group's blade amplitude sum bounded
+          where its peak plus ripple reaches its limit (:meth:`_multiplier_target`, Newton on
+          the multipliers; the peak per amplitude sum taken from the command), scaled exactly
+          to the limits.  It moves the load between the groups, which the held command cannot:
+          at 0.9 x capacity on ``both`` with the exact model the held command settles at
+          82.8-91.9 %, the joint one at 96.3-99.1 % (the convex allocation 97-99.9 %); on one
+          ill-conditioned group it turns the command away from the weak direction (the H-34's
+          servoflap at mu = 0.3, cond T = 15: 73.0 % -> 92.7 % at 0.9 x capacity).
+
+        Scaling the groups independently and leaving the others at the unconstrained optimum
+        settles well short of the authority on several groups (76-88 % on ``both`` at 0.8-0.9
+        x capacity).
 
         Parameters
         ----------
@@ -493,7 +778,7 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
         Returns
         -------
         du : numpy.ndarray, shape (2m,)
-            Clipped command minus ``u_curr`` (degrees).
+            Limited command minus ``u_curr`` (degrees).
         status : str
             Always ``'optimal'``.
         """
@@ -503,35 +788,24 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
         K, Ku = self._gains(T)
         target = u - (K @ z + Ku @ u)
         self.last_status = "optimal"
-        if len(self.groups) < 2:
-            return self.clip(target) - u, "optimal"
-        held: list[int] = []
-        held_v: list[float] = []
-        free = list(self.groups)
-        v = self.positions(target)
-        grad = None
-        while free:
-            over = [(g, self._group_scale(g, v[list(g.indices)])) for g in free]
-            over = [(g, s) for g, s in over if s < 1.0]
-            if not over:
-                break
-            for g, s in over:
-                idx = list(g.indices)
-                held += idx
-                held_v += list(s * v[idx])
-                free.remove(g)
-            if not free:
-                v[held] = held_v
-                break
-            if grad is None:
-                Wz, Wu, _ = self.weights.matrices(*T.shape)
-                grad = T.T @ Wz @ z + Wu @ u
-                H = self.weights.hessian(T)
-            target = self._constrained_target(H, grad, u, held, held_v)
-            v = self.positions(target)
-            v[held] = held_v  # exact, not up to the solve's round-off
-        if not held:
+        v0 = self.positions(target)
+        if all(self._group_scale(g, v0[list(g.indices)]) >= 1.0 for g in self.groups):
             return target - u, "optimal"
+        Wz, Wu, _ = self.weights.matrices(*T.shape)
+        grad = T.T @ Wz @ z + Wu @ u
+        H = self.weights.hessian(T)
+        candidates = [self._held_target(H, grad, u, v0)]
+        joint = self._multiplier_target(H, grad, u, target)
+        if joint is not None and np.all(np.isfinite(joint[0])):
+            # the active groups scaled exactly to their limits and held, the others
+            # re-optimised with them fixed (as in the held command)
+            candidates.append(self._held_target(H, grad, u, joint[0], joint[1]))
+
+        def cost(v):
+            du = (v if self.P_inv is None else self.P_inv @ v) - u
+            return float(du @ H @ du / 2 + grad @ du)
+
+        v = min(candidates, key=cost)
         self.clip_count += 1
         return (v if self.P_inv is None else self.P_inv @ v) - u, "optimal"
 
