@@ -76,7 +76,10 @@ def run() -> dict:
     w = np.logspace(-1, 1.3, N_POINTS)
     cases = {
         "thesis_form": (lambda: model.thesis_frequency_response(w), model.state_space()),
-        "plant": (lambda: plant.frequency_response(w), plant.state_space()),
+        "plant": (
+            lambda: plant.response(w, units="coefficient"),
+            plant.state_space(units="coefficient"),
+        ),
     }
     for key, (ours, sys_) in cases.items():
 

@@ -40,7 +40,7 @@ def main(outdir: str = "out") -> None:
 
     dist = hhc.HubDisturbance(amplitude=(0.05, 0.02, 0.02), phase_deg=(0.0, 30.0, 60.0))
     res = hhc.simulate(dp, ctl, revolutions=60, disturbance=dist)
-    s = res.summary()
+    s = res.summary
     print(
         f"vibration {s['baseline_vibration_g']:.4f} g -> {s['final_vibration_g']:.2e} g "
         f"({s['vibration_reduction_percent']:.1f} %), converged by revolution "

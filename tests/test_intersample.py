@@ -109,7 +109,7 @@ def test_sampled_peak_is_below_the_continuous_peak(clipped_x2):
     samp = sim.sampled_peak_deflection["servoflap"]
     assert np.all(samp <= cont)
     assert np.all(cont[-5:] > samp[-5:] + 1e-4)
-    s = sim.summary()
+    s = sim.summary
     assert s["peak_deflection_deg"]["servoflap"] == pytest.approx(float(cont.max()), rel=1e-15)
     assert s["sampled_peak_deflection_deg"]["servoflap"] == pytest.approx(float(samp.max()))
     # the deflection at one instant per step is the sampled one

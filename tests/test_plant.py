@@ -44,7 +44,7 @@ def test_plant_is_rotor_times_actuators(model, plant):
     """Series connection: G_plant = G_rotor(angle inputs) * w_a^2/(s^2 + 2 zeta w_a s + w_a^2)
     per channel, to round-off (1e-12 relative)."""
     w = np.array([0.3, 1.0, 3.0, 6.5])
-    Gp = plant.frequency_response(w)
+    Gp = plant.response(w, units="coefficient")
     Gm = model.frequency_response(w, per_degree=True)[:, :3, :]
     sw, sf = plant.group("swashplate").actuator, plant.group("servoflap").actuator
     ref = Gm.copy()
@@ -64,7 +64,7 @@ def test_actuator_selection(model, use):
 
 def test_tmatrix_blocks_follow_convention(plant):
     """T blocks [[g_r, g_i], [-g_i, g_r]] from G(jN) in g units."""
-    G = plant.frequency_response([3.0], g_units=True)[0]
+    G = plant.response([3.0], units="g")[0]
     T = plant.tmatrix()
     assert np.allclose(T, tmatrix_from_response(G), rtol=0, atol=1e-15)
     assert np.isclose(T[0, 0], G[0, 0].real) and np.isclose(T[0, 1], G[0, 0].imag)
@@ -153,7 +153,7 @@ def test_seconds_time_scaling(plant):
     sys_s = plant.state_space(time="s")
     w = 3.0 * plant.omega
     G_s = sys_s(1j * w)
-    G_p = plant.frequency_response([3.0])[0]
+    G_p = plant.response([3.0], units="g")[0]
     assert np.allclose(G_s, G_p, rtol=1e-10, atol=0)
 
 

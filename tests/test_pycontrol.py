@@ -65,11 +65,11 @@ def test_state_space_in_g_and_seconds_gives_the_tmatrix(hover):
     N, Om = pl.harmonic, pl.omega
     G_s = pl.state_space(units="g", time="s")(1j * N * Om)
     np.testing.assert_allclose(tmatrix_from_response(G_s), pl.tmatrix(), rtol=1e-10, atol=1e-14)
-    G_c = pl.state_space()(1j * N)
+    G_c = pl.state_space(units="coefficient")(1j * N)
     np.testing.assert_allclose(G_c, G_s * pl.g_reference[:, None], rtol=1e-10)
     sys = pl.state_space(units="g", time="s")
     assert sys.input_labels == list(pl.input_names) and sys.output_labels == ["CT", "CM", "CL"]
-    with pytest.raises(InputError, match="units = 'G'; allowed: 'coefficient', 'g'"):
+    with pytest.raises(InputError, match="units = 'G'; allowed: 'g', 'coefficient'"):
         pl.state_space(units="G")
     with pytest.raises(InputError, match="time = 'sec'; allowed: 'psi', 's'"):
         pl.state_space(time="sec")

@@ -33,7 +33,7 @@ def _same_simulation(a: SimulationResult, b: SimulationResult) -> None:
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
     for g in a.blade_deflection:
         np.testing.assert_array_equal(a.blade_deflection[g], b.blade_deflection[g])
-    assert a.summary() == b.summary()
+    assert a.summary == b.summary
     assert a.harmonic_names == b.harmonic_names and a.limits == b.limits
 
 

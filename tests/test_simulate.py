@@ -59,7 +59,7 @@ def test_limit_events(dplant):
     res = simulate(dplant, OpenLoopInput(u), revolutions=10)
     assert res.limit_violations()["servoflap"] > 0
     assert any(e["kind"] == "limit" for e in res.events)
-    s = res.summary()
+    s = res.summary
     for key in (
         "baseline_vibration_g",
         "final_vibration_g",

@@ -24,7 +24,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 import scipy.linalg
@@ -34,9 +34,19 @@ from hhc._limits import check_memory
 from hhc.conventions import harmonic_vector_names, tmatrix_from_response
 from hhc.core.harmonics import analyzer_matrix
 from hhc.core.periodic import PeriodicPlant
-from hhc.core.plant import Plant, output_scale, time_rate
+from hhc.core.plant import (
+    SAMPLED_PLANT_NAME,
+    Plant,
+    output_scale,
+    resolve_units,
+    response_data,
+    time_rate,
+)
 from hhc.errors import InputError, ModelError
 from hhc.models.ltp import SharedBlock, transition_maps
+
+if TYPE_CHECKING:
+    import control
 
 __all__ = [
     "DiscretePlant",
@@ -156,28 +166,63 @@ class DiscretePlant:
     def dt(self) -> float:
         return 2.0 * math.pi / self.steps_per_rev
 
-    def frequency_response(self, omega_per_rev, *, g_units: bool = False) -> np.ndarray:
-        """(F, p, m) exact sampled-data response C (zI - Phi)^-1 Gamma + D, z = e^{j omega h}:
-        the steady-state response of the samples to a sampled, zero-order-held sinusoid.
+    def frequency_response(
+        self, omega_per_rev, *, units: str = "g", g_units: bool | None = None
+    ) -> control.FrequencyResponseData:
+        """Exact sampled-data response C (zI - Phi)^-1 Gamma + D, z = e^{j omega h}: the steady
+        state of the samples under a sampled, zero-order-held sinusoid, python-control's form.
+
+        The same numbers as ``control.frequency_response(self.state_space(units=units),
+        omega_per_rev)``.
 
         Parameters
         ----------
         omega_per_rev : array_like, shape (F,)
-            Normalized frequencies omega/Omega (per rev).
+            Normalized frequencies omega/Omega (per rev), finite and >= 0; sorted increasing,
+            as python-control does.
+        units : {"g", "coefficient"}, optional
+            Hub loads in g units (default: CT / C_T0, CM and CL / (e C_T0),
+            :attr:`Plant.g_reference`) or as coefficients.
         g_units : bool, optional
-            Divide the hub loads by :attr:`Plant.g_reference` (CT / C_T0, CM and CL /
-            (e C_T0)).
+            Deprecated spelling of ``units``; warns.
 
         Returns
         -------
-        numpy.ndarray, complex, shape (F, p, m)
-            Hub loads (coefficients, or g) per degree of command.
+        control.FrequencyResponseData
+            Discrete (``dt`` = one sample in psi), ``frdata`` of shape (p, m, F); signals named
+            as :meth:`state_space`'s.  Before version 0.11 this returned an (F, p, m) array in
+            coefficients.
 
         Raises
         ------
         InputError
             For a periodic plant: a sinusoid comes out at several harmonics (use
-            :meth:`tmatrix`).
+            :meth:`tmatrix`); for a negative or non-finite frequency or unknown ``units``.
+        """
+        units = resolve_units(units, g_units, "DiscretePlant.frequency_response")
+        w = np.sort(np.atleast_1d(np.asarray(omega_per_rev, dtype=float)))
+        G = self.response(w, units=units)
+        return response_data(G, w, self.plant, name=SAMPLED_PLANT_NAME, dt=self.dt)
+
+    def response(self, omega_per_rev, *, units: str) -> np.ndarray:
+        """(F, p, m) complex sampled-data response per degree in ``units``, in the order
+        given: the array form of :meth:`frequency_response`, for computations.
+
+        Parameters
+        ----------
+        omega_per_rev : array_like, shape (F,)
+            Normalized frequencies omega/Omega (per rev), finite and >= 0.
+        units : {"g", "coefficient"}
+            Hub-load units (no default: callers state them).
+
+        Returns
+        -------
+        numpy.ndarray, complex, shape (F, p, m)
+
+        Raises
+        ------
+        InputError
+            As :meth:`frequency_response`.
         """
         pl = self.plant
         if not isinstance(pl, Plant):
@@ -186,13 +231,18 @@ class DiscretePlant:
                 "harmonics); use tmatrix() for the N/rev T-matrix or steady_harmonics()"
             )
         w = np.atleast_1d(np.asarray(omega_per_rev, dtype=float))
+        if w.ndim != 1 or np.any(~np.isfinite(w)) or np.any(w < 0):
+            raise InputError("omega_per_rev must be a 1-D sequence of finite frequencies >= 0")
+        output_scale(pl, units)  # checks units
         z = np.exp(1j * w * self.dt)
         n = self.Phi.shape[0]
         X = np.linalg.solve(z[:, None, None] * np.eye(n)[None] - self.Phi[None], self.Gamma[None])
         G = np.einsum("pn,fnm->fpm", pl.C, X) + pl.D[None]
-        return G / pl.g_reference[None, :, None] if g_units else G
+        return G / pl.g_reference[None, :, None] if units == "g" else G
 
-    def tmatrix(self, harmonic: int | None = None, *, g_units: bool = True) -> np.ndarray:
+    def tmatrix(
+        self, harmonic: int | None = None, *, units: str = "g", g_units: bool | None = None
+    ) -> np.ndarray:
         """The T-matrix the sampled simulation realizes exactly (ZOH commands, sampled
         outputs); it tends to :meth:`Plant.tmatrix` as steps_per_rev grows (the hold's
         half-step lag is N pi / K rad).
@@ -201,8 +251,10 @@ class DiscretePlant:
         ----------
         harmonic : int, optional
             Fixed-frame harmonic N (per rev); default the plant's blade-passage harmonic.
+        units : {"g", "coefficient"}, optional
+            Hub loads in g units (default: CT / C_T0, CM and CL / (e C_T0)) or coefficients.
         g_units : bool, optional
-            Hub loads in g units (CT / C_T0, CM and CL / (e C_T0)) rather than coefficients.
+            Deprecated spelling of ``units``; warns.
 
         Returns
         -------
@@ -210,11 +262,12 @@ class DiscretePlant:
             Rows ``[CT_Nc, CT_Ns, CM_Nc, ...]``, columns the interleaved command harmonics, per
             degree.
         """
+        units = resolve_units(units, g_units, "DiscretePlant.tmatrix")
         n = self.plant.harmonic if harmonic is None else harmonic
-        G = self.frequency_response([float(n)], g_units=g_units)[0]
+        G = self.response([float(n)], units=units)[0]
         return tmatrix_from_response(G)
 
-    def state_space(self, *, units: str = "g", time: str = "psi", name: str = "plant"):
+    def state_space(self, *, units: str = "g", time: str = "psi", name: str = SAMPLED_PLANT_NAME):
         """The exact zero-order-hold plant as a discrete ``control.StateSpace``.
 
         ``x+ = Phi x + Gamma v``, ``y = C x + D v`` with the held commands ``v`` [deg] as inputs
@@ -224,12 +277,13 @@ class DiscretePlant:
 
         Parameters
         ----------
-        units : str, optional
+        units : {"g", "coefficient"}, optional
             ``"g"`` (default, what the controllers measure) or ``"coefficient"``.
         time : str, optional
             Sample time ``dt`` in ``"psi"`` (2 pi / K rad of azimuth) or ``"s"`` (seconds).
         name : str, optional
-            The system's name.
+            The system's name (default ``"plant_zoh"``, distinct from the continuous
+            :meth:`Plant.state_space`'s ``"plant"``).
 
         Returns
         -------
@@ -434,7 +488,12 @@ class PeriodicDiscretePlant(DiscretePlant):
         )
 
     def tmatrix(
-        self, harmonic: int | None = None, *, g_units: bool = True, hold: str = "zoh"
+        self,
+        harmonic: int | None = None,
+        *,
+        units: str = "g",
+        g_units: bool | None = None,
+        hold: str = "zoh",
     ) -> np.ndarray:
         """Steady-state N/rev T-matrix the sampled loop realizes.
 
@@ -442,8 +501,10 @@ class PeriodicDiscretePlant(DiscretePlant):
         ----------
         harmonic : int, optional
             Must be N (the default): the lifted maps are N/rev.
-        g_units : bool
-            Hub loads divided by the 1 g reference (default), else coefficients.
+        units : {"g", "coefficient"}, optional
+            Hub loads divided by the 1 g reference (default) or coefficients.
+        g_units : bool, optional
+            Deprecated spelling of ``units``; warns.
         hold : {"zoh", "exact"}
             Commands held by the zero-order hold (what :func:`hhc.core.simulation.simulate`
             applies) or continuous sinusoids (needs ``exact_commands=True`` in
@@ -455,6 +516,7 @@ class PeriodicDiscretePlant(DiscretePlant):
             z = z0 + T u from the N/rev command harmonics u [deg] to the N/rev harmonics z of
             the output samples, (I - Phi_rev)^-1 through the lifted maps.
         """
+        units = resolve_units(units, g_units, "PeriodicDiscretePlant.tmatrix")
         n = self.plant.harmonic if harmonic is None else harmonic
         if n != self.plant.harmonic:
             raise InputError(f"harmonic = {harmonic!r}: the lifted maps are N/rev only")
@@ -468,7 +530,7 @@ class PeriodicDiscretePlant(DiscretePlant):
             raise InputError(f'hold = {hold!r}; allowed: "zoh", "exact"')
         nx = self.Phi_rev.shape[0]
         T = self.Z_x @ np.linalg.solve(np.eye(nx) - self.Phi_rev, L) + Z
-        if g_units:
+        if units == "g":
             T = T / np.repeat(self.plant.g_reference, 2)[:, None]
         return T
 

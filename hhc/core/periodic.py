@@ -21,7 +21,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hhc.conventions import DEG, tmatrix_from_response
-from hhc.core.plant import ActuatorGroupInfo, Plant, RotorPlant, actuated_matrices
+from hhc.core.plant import (
+    ActuatorGroupInfo,
+    Plant,
+    RotorPlant,
+    actuated_matrices,
+    resolve_units,
+)
 from hhc.errors import InputError
 from hhc.models import RotorModel
 from hhc.models.ltp import LTPRotor, ltp_rotor
@@ -187,7 +193,9 @@ class PeriodicPlant(RotorPlant):
             g[list(grp.index)] = w**2 / (w**2 - N**2 + 2j * z * w * N)
         return tmatrix_from_response(np.diag(g))
 
-    def tmatrix(self, harmonic: int | None = None, *, g_units: bool = True) -> np.ndarray:
+    def tmatrix(
+        self, harmonic: int | None = None, *, units: str = "g", g_units: bool | None = None
+    ) -> np.ndarray:
         """Continuous-time N/rev T-matrix of the periodic plant.
 
         The periodic rotor's harmonic-balance T (:func:`hhc.models.periodic.periodic_tmatrix`)
@@ -199,20 +207,23 @@ class PeriodicPlant(RotorPlant):
         ----------
         harmonic : int, optional
             Must be N (the default).
-        g_units : bool
-            Hub loads divided by the 1 g reference (default), else coefficients.
+        units : {"g", "coefficient"}, optional
+            Hub loads divided by the 1 g reference (default) or coefficients.
+        g_units : bool, optional
+            Deprecated spelling of ``units``; warns.
 
         Returns
         -------
         numpy.ndarray, shape (2p, 2m)
             z = z0 + T u with u the command harmonics [deg] (docs/conventions.md).
         """
+        units = resolve_units(units, g_units, "PeriodicPlant.tmatrix")
         n = self.harmonic if harmonic is None else harmonic
         if n != self.harmonic:
             raise InputError(f"harmonic = {harmonic!r}: the plant's T is defined at N/rev only")
         Tr = periodic_tmatrix(self.rotor.system, harmonic=n)  # (6, 2 n_u) per degree
         cols = np.concatenate([np.r_[2 * c.start : 2 * c.stop] for c, _ in self.info["channels"]])
         T = Tr[:, cols] @ self.actuator_tmatrix()
-        if g_units:
+        if units == "g":
             T = T / np.repeat(self.g_reference, 2)[:, None]
         return T

@@ -2,7 +2,9 @@
 
 Time is nondimensional, psi = Omega t [rad] (one revolution = 2 pi), so frequencies are per
 rev; :meth:`Plant.state_space` gives the system to python-control, in psi-time or seconds and
-with the hub loads as coefficients or in g units (``units="g", time="s"``).
+with the hub loads in g units (the default, the controllers' units) or as coefficients
+(``units="coefficient", time="s"``).  Every ``state_space``, ``frequency_response`` and
+``tmatrix`` of the plants takes the same ``units`` argument with the same default.
 
 Inputs (commands, degrees): ``theta_0, theta_c, theta_s`` (swashplate, root pitch) and
 ``eta_0, eta_c, eta_s`` per servoflap (``eta1_0, ...`` with several flaps), fixed-frame MBC
@@ -25,7 +27,9 @@ hinge offset) for the hub moments, so that 0.1 in CT means 0.1 g of vibratory th
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -35,6 +39,9 @@ from hhc.conventions import DEG, HUB_OUTPUTS, MBC, tmatrix_from_response
 from hhc.errors import InputError, ModelError
 from hhc.models import FlightCondition, RotorModel, build_model
 from hhc.models.freqresp import frequency_response as _freqresp
+
+if TYPE_CHECKING:
+    import control
 
 __all__ = [
     "ACTUATOR_CHOICES",
@@ -50,6 +57,14 @@ __all__ = [
 
 #: actuator sets a plant can use
 ACTUATOR_CHOICES = ("swashplate", "servoflap", "both")
+
+#: output units and time variables of the python-control systems (the first is the default)
+UNITS = ("g", "coefficient")
+TIMES = ("psi", "s")
+
+#: the python-control names of the continuous plant and of its zero-order-hold sampling
+PLANT_NAME = "plant"
+SAMPLED_PLANT_NAME = "plant_zoh"
 
 
 @dataclass(frozen=True)
@@ -250,37 +265,71 @@ class Plant(RotorPlant):
     info: dict = field(default_factory=dict, repr=False)
 
     # -- frequency domain --------------------------------------------------------------------
-    def frequency_response(self, omega_per_rev, *, g_units: bool = False) -> np.ndarray:
-        """(F, 3, m) complex response of [CT, CM, CL] to the degree commands at omega/Omega.
+    def frequency_response(
+        self, omega_per_rev, *, units: str = "g", g_units: bool | None = None
+    ) -> control.FrequencyResponseData:
+        """Response of [CT, CM, CL] to the degree commands at omega/Omega, python-control's form.
 
-        Actuator dynamics are included.
+        Actuator dynamics are included.  The same numbers as
+        ``control.frequency_response(self.state_space(units=units), omega_per_rev)``.
+
+        Parameters
+        ----------
+        omega_per_rev : array_like, shape (F,)
+            Normalized frequencies omega/Omega (per rev, the psi-time rad/rad of
+            :meth:`state_space`), finite and >= 0; sorted increasing, as python-control does.
+        units : {"g", "coefficient"}, optional
+            Hub loads in g units (default, the controllers' units: CT / C_T0, CM and CL /
+            (e C_T0), :attr:`g_reference`) or as coefficients.
+        g_units : bool, optional
+            Deprecated spelling of ``units`` (``True`` is ``"g"``); warns.
+
+        Returns
+        -------
+        control.FrequencyResponseData
+            ``frdata`` (and ``complex``) of shape (3, m, F): outputs, inputs, frequencies, as
+            :func:`control.frequency_response`; signals named as :meth:`state_space`'s.
+            Before version 0.11 this returned an (F, 3, m) array in coefficients.
+
+        Raises
+        ------
+        InputError
+            If a frequency is negative or not finite, or ``units`` is not allowed.
+        """
+        units = resolve_units(units, g_units, "Plant.frequency_response")
+        w = np.sort(_frequencies(omega_per_rev))
+        G = self.response(w, units=units)
+        return response_data(G, w, self, name=PLANT_NAME)
+
+    def response(self, omega_per_rev, *, units: str) -> np.ndarray:
+        """(F, 3, m) complex response of [CT, CM, CL] per degree of command at omega/Omega, in
+        ``units`` (``"g"`` or ``"coefficient"``), in the order given: the array form of
+        :meth:`frequency_response`, for computations.
 
         Parameters
         ----------
         omega_per_rev : array_like, shape (F,)
             Normalized frequencies omega/Omega (per rev), finite and >= 0.
-        g_units : bool, optional
-            Divide the hub loads by :attr:`g_reference` (CT / C_T0, CM and CL / (e C_T0)).
+        units : {"g", "coefficient"}
+            Hub-load units (no default: callers state them).
 
         Returns
         -------
         numpy.ndarray, complex, shape (F, 3, m)
-            Hub-load coefficients (or g) per degree of command.
 
         Raises
         ------
         InputError
-            If a frequency is negative or not finite.
+            If a frequency is negative or not finite, or ``units`` is not allowed.
         """
-        w = np.atleast_1d(np.asarray(omega_per_rev, dtype=float))
-        if np.any(~np.isfinite(w)) or np.any(w < 0):
-            raise InputError("omega_per_rev must be finite and >= 0")
+        w = _frequencies(omega_per_rev)
+        output_scale(self, units)  # checks units
         G = _freqresp(self.A, (self.B, None, None), self.C, (self.D, None, None), 1j * w)
-        if g_units:
-            G = G / self.g_reference[None, :, None]
-        return G
+        return G / self.g_reference[None, :, None] if units == "g" else G
 
-    def tmatrix(self, harmonic: int | None = None, *, g_units: bool = True) -> np.ndarray:
+    def tmatrix(
+        self, harmonic: int | None = None, *, units: str = "g", g_units: bool | None = None
+    ) -> np.ndarray:
         """Real T-matrix (2p, 2m) with z = z0 + T u between N/rev input harmonics [deg] and
         hub-load harmonics (g units by default), from the frequency response at N/rev.
 
@@ -291,8 +340,10 @@ class Plant(RotorPlant):
         ----------
         harmonic : int, optional
             Fixed-frame harmonic N (per rev), >= 1; default the blade-passage harmonic.
+        units : {"g", "coefficient"}, optional
+            Hub loads in g units (default: CT / C_T0, CM and CL / (e C_T0)) or coefficients.
         g_units : bool, optional
-            Hub loads in g units (CT / C_T0, CM and CL / (e C_T0)) rather than coefficients.
+            Deprecated spelling of ``units``; warns.
 
         Returns
         -------
@@ -303,13 +354,14 @@ class Plant(RotorPlant):
         Raises
         ------
         InputError
-            If ``harmonic`` is not a positive integer.
+            If ``harmonic`` is not a positive integer, or ``units`` is not allowed.
         """
+        units = resolve_units(units, g_units, "Plant.tmatrix")
         n = self.harmonic if harmonic is None else check_int("harmonic", harmonic, 1)
-        G = self.frequency_response([float(n)], g_units=g_units)[0]
+        G = self.response([float(n)], units=units)[0]
         return tmatrix_from_response(G)
 
-    def state_space(self, *, units: str = "coefficient", time: str = "psi", name: str = "plant"):
+    def state_space(self, *, units: str = "g", time: str = "psi", name: str = PLANT_NAME):
         """The plant as a ``control.StateSpace`` with named signals.
 
         Inputs are the commands in degrees (:attr:`input_names`), outputs the hub loads
@@ -317,16 +369,16 @@ class Plant(RotorPlant):
 
         Parameters
         ----------
-        units : str, optional
-            ``"coefficient"`` (default): the hub-load coefficients; ``"g"``: divided by
-            :attr:`g_reference` (CT / C_T0, CM and CL / (e C_T0)), the units every controller
-            of the toolbox measures, so that a python-control loop with them closes without
-            scaling.
+        units : {"g", "coefficient"}, optional
+            ``"g"`` (default): divided by :attr:`g_reference` (CT / C_T0, CM and CL /
+            (e C_T0)), the units every controller of the toolbox measures, so that a
+            python-control loop with them closes without scaling; ``"coefficient"``: the
+            hub-load coefficients (the default before version 0.11).
         time : str, optional
             ``"psi"`` (default): nondimensional time psi = Omega t, frequencies per rev;
             ``"s"``: seconds (d/dt = Omega d/dpsi), frequencies in rad/s.
         name : str, optional
-            The system's name.
+            The system's name (default ``"plant"``; the sampled plant's is ``"plant_zoh"``).
 
         Returns
         -------
@@ -355,17 +407,98 @@ class Plant(RotorPlant):
         return bool(np.max(np.linalg.eigvals(self.A).real) < 0)
 
 
-#: output units and time variables of the python-control systems
-UNITS = ("coefficient", "g")
-TIMES = ("psi", "s")
-
-
 def output_scale(plant, units: str) -> np.ndarray:
     """Per-output factor of the hub loads in ``units`` (1, or 1 / g_reference)."""
     if units not in UNITS:
         raise InputError(f"units = {units!r}; allowed: {', '.join(map(repr, UNITS))}")
     gref = np.asarray(plant.g_reference, dtype=float)
     return 1.0 / gref if units == "g" else np.ones_like(gref)
+
+
+def resolve_units(units: str, g_units: bool | None, where: str) -> str:
+    """The hub-load units of a call that may use the deprecated ``g_units`` flag.
+
+    ``g_units=True`` / ``False`` (the spelling before version 0.11) still works for one
+    release, with a :class:`DeprecationWarning`, as ``units="g"`` / ``"coefficient"``.
+
+    Parameters
+    ----------
+    units : str
+        The ``units`` argument (``"g"`` or ``"coefficient"``).
+    g_units : bool or None
+        The deprecated flag (``None``: not given).
+    where : str
+        The method, named in the warning.
+
+    Returns
+    -------
+    str
+        ``"g"`` or ``"coefficient"``.
+
+    Raises
+    ------
+    InputError
+        If ``units`` is not allowed, or ``g_units`` is not a bool or contradicts ``units``.
+    """
+    if g_units is None:
+        resolved = units
+    else:
+        if not isinstance(g_units, bool | np.bool_):
+            raise InputError(f"g_units = {g_units!r} must be True or False (deprecated: use units)")
+        resolved = "g" if g_units else "coefficient"
+        if units != UNITS[0] and units != resolved:
+            raise InputError(
+                f"{where}: units = {units!r} contradicts g_units = {g_units!r}; give units only"
+            )
+        warnings.warn(
+            f"{where}(g_units={g_units!r}) is deprecated and will be removed in the next "
+            f"release; use units={resolved!r}",
+            DeprecationWarning,
+            stacklevel=3,
+        )
+    if resolved not in UNITS:
+        raise InputError(f"units = {units!r}; allowed: {', '.join(map(repr, UNITS))}")
+    return resolved
+
+
+def _frequencies(omega_per_rev) -> np.ndarray:
+    w = np.atleast_1d(np.asarray(omega_per_rev, dtype=float))
+    if w.ndim != 1 or np.any(~np.isfinite(w)) or np.any(w < 0):
+        raise InputError("omega_per_rev must be a 1-D sequence of finite frequencies >= 0")
+    return w
+
+
+def response_data(G: np.ndarray, omega, plant, *, name: str, dt: float = 0):
+    """An (F, p, m) response as python-control's ``FrequencyResponseData`` (p, m, F), with the
+    plant's signal names.
+
+    Parameters
+    ----------
+    G : numpy.ndarray, complex, shape (F, p, m)
+        The response at ``omega``.
+    omega : numpy.ndarray, shape (F,)
+        Frequencies [rad per unit time of the system].
+    plant : Plant
+        Names the inputs and outputs.
+    name : str
+        The system's name.
+    dt : float, optional
+        Sample time (0: continuous).
+
+    Returns
+    -------
+    control.FrequencyResponseData
+    """
+    import control
+
+    return control.FrequencyResponseData(
+        np.moveaxis(G, 0, -1),
+        omega,
+        dt=dt,
+        inputs=list(plant.input_names),
+        outputs=list(plant.output_names),
+        name=name,
+    )
 
 
 def time_rate(plant, time: str) -> float:

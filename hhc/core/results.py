@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -653,27 +654,47 @@ class SimulationResult(Archived):
                 res.__dict__[attr] = {g: arr(v) for g, v in peaks[key].items()}
         return res
 
+    @property
     def summary(self) -> dict:
-        """JSON-ready summary: vibration index [g] (baseline, final), reduction [%], peak
-        blade deflection per actuator group [deg] at every instant (``peak_deflection_deg``,
+        """JSON-ready summary (a dict, as :attr:`hhc.studies.run.RunResult.summary`):
+        vibration index [g] (baseline, final), reduction [%], peak blade deflection per
+        actuator group [deg] at every instant (``peak_deflection_deg``,
         :attr:`peak_deflection`) and at the samples only (``sampled_peak_deflection_deg``),
         limit per group [deg], revolutions over a limit (at some instant), the revolution of
-        convergence, revolutions, steps per revolution and the event count."""
+        convergence, revolutions, steps per revolution and the event count.
+
+        Calling it, ``summary()`` (a method before version 0.11), still works for one release
+        with a :class:`DeprecationWarning`."""
         peak = {g: float(np.max(v)) for g, v in self.peak_deflection.items()}
         sampled = {g: float(np.max(v)) for g, v in self.sampled_peak_deflection.items()}
-        return {
-            "baseline_vibration_g": self.baseline_vibration(),
-            "final_vibration_g": self.final_vibration(),
-            "vibration_reduction_percent": self.reduction_percent(),
-            "peak_deflection_deg": peak,
-            "sampled_peak_deflection_deg": sampled,
-            "limit_deg": dict(self.limits),
-            "limit_violations": self.limit_violations(),
-            "converged_rev": self.converged_rev(),
-            "revolutions": self.revolutions,
-            "steps_per_rev": self.steps_per_rev,
-            "events": len(self.events),
-        }
+        return _Summary(
+            {
+                "baseline_vibration_g": self.baseline_vibration(),
+                "final_vibration_g": self.final_vibration(),
+                "vibration_reduction_percent": self.reduction_percent(),
+                "peak_deflection_deg": peak,
+                "sampled_peak_deflection_deg": sampled,
+                "limit_deg": dict(self.limits),
+                "limit_violations": self.limit_violations(),
+                "converged_rev": self.converged_rev(),
+                "revolutions": self.revolutions,
+                "steps_per_rev": self.steps_per_rev,
+                "events": len(self.events),
+            }
+        )
+
+
+class _Summary(dict):
+    """A summary dict that may still be called, as the method it was (deprecated)."""
+
+    def __call__(self) -> dict:
+        warnings.warn(
+            "SimulationResult.summary is a property (a dict, like RunResult.summary); "
+            "summary() is deprecated and will be removed in the next release: drop the ()",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return dict(self)
 
 
 def require_pandas():

@@ -18,6 +18,7 @@ from hhc.conventions import DEG
 from hhc.core.discrete import DiscretePlant, PeriodicDiscretePlant
 from hhc.core.harmonics import per_revolution_harmonics
 from hhc.core.periodic import PeriodicPlant
+from hhc.core.plant import resolve_units
 from hhc.errors import InputError
 from hhc.models.ltp import BladeOutputs, blade_outputs
 
@@ -66,7 +67,8 @@ def steady_harmonics(
     airload=None,
     *,
     harmonics=None,
-    g_units: bool = True,
+    units: str = "g",
+    g_units: bool | None = None,
 ) -> dict:
     """Harmonics of the sampled hub loads in the periodic steady state of a discretized plant.
 
@@ -79,8 +81,10 @@ def steady_harmonics(
         Airload coefficients [alpha_0_c, alpha_0_s, ...] [deg].
     harmonics : sequence of int, optional
         Harmonics to report, each in [0, K/2) (default 0..2N).
-    g_units : bool
-        Divide by the g reference (else coefficients).
+    units : {"g", "coefficient"}, optional
+        Hub loads divided by the g reference (default) or coefficients.
+    g_units : bool, optional
+        Deprecated spelling of ``units``; warns.
 
     Returns
     -------
@@ -88,6 +92,7 @@ def steady_harmonics(
         ``harmonics`` (H,) ints and ``coefficients`` (H, 6): interleaved [CT_kc, CT_ks, CM_kc,
         CM_ks, CL_kc, CL_ks] per harmonic k (for k = 0 the mean and 0), ``samples`` (K, 3).
     """
+    units = resolve_units(units, g_units, "steady_harmonics")
     pl = dp.plant
     K = dp.steps_per_rev
     hs = list(range(0, 2 * pl.harmonic + 1)) if harmonics is None else [int(k) for k in harmonics]
@@ -95,13 +100,19 @@ def steady_harmonics(
     _, _, C, D = _step_arrays(dp)
     Y = np.einsum("jpn,jn->jp", C, X) + np.einsum("jpm,jmk,k->jp", D, dp.S, u)
     Y += np.einsum("jpk,k->jp", dp.D_air, a)
-    if g_units:
+    if units == "g":
         Y = Y / pl.g_reference[None, :]
     coef = np.array([per_revolution_harmonics(Y, k, K)[0] for k in hs])
     return {"harmonics": np.array(hs), "coefficients": coef, "samples": Y}
 
 
-def output_harmonics(result: SimulationResult, harmonics=None, *, g_units: bool = True) -> dict:
+def output_harmonics(
+    result: SimulationResult,
+    harmonics=None,
+    *,
+    units: str = "g",
+    g_units: bool | None = None,
+) -> dict:
     """Per-revolution harmonics of the simulated (sampled) hub loads.
 
     Parameters
@@ -109,8 +120,10 @@ def output_harmonics(result: SimulationResult, harmonics=None, *, g_units: bool 
     result : SimulationResult
     harmonics : sequence of int, optional
         Harmonics in [0, K/2) (default 0..2N).
-    g_units : bool
-        Divide by the g reference.
+    units : {"g", "coefficient"}, optional
+        Hub loads divided by the g reference (default) or coefficients.
+    g_units : bool, optional
+        Deprecated spelling of ``units``; warns.
 
     Returns
     -------
@@ -118,10 +131,11 @@ def output_harmonics(result: SimulationResult, harmonics=None, *, g_units: bool 
         ``harmonics`` (H,) and ``coefficients`` (R, H, 6): per revolution and harmonic k the
         interleaved [CT_kc, CT_ks, CM_kc, CM_ks, CL_kc, CL_ks] (k = 0: mean and 0).
     """
+    units = resolve_units(units, g_units, "output_harmonics")
     pl = result.plant
     K = result.steps_per_rev
     hs = list(range(0, 2 * pl.harmonic + 1)) if harmonics is None else [int(k) for k in harmonics]
-    Y = result.outputs / (pl.g_reference[None, :] if g_units else 1.0)
+    Y = result.outputs / (pl.g_reference[None, :] if units == "g" else 1.0)
     coef = np.stack([per_revolution_harmonics(Y, k, K) for k in hs], axis=1)
     return {"harmonics": np.array(hs), "coefficients": coef}
 

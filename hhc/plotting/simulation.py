@@ -271,7 +271,7 @@ def blade_output_plot(outputs, *, title: str | None = None) -> PlotHandle:
         ``axes``: tip twist, tip section lift coefficient; ``lines``: the twist of each blade
         (labelled ``blade 1``, ...); artists ``twist_lines`` and ``lift_lines``.
     """
-    if hasattr(outputs, "summary") and isinstance(outputs.summary, dict):
+    if hasattr(outputs, "scenario") and isinstance(getattr(outputs, "summary", None), dict):
         if "blade_outputs" not in outputs.summary:
             raise TypeError("the run has no blade outputs (they come from the periodic plant)")
         outputs = outputs.summary["blade_outputs"]

@@ -326,7 +326,7 @@ def run_scenario(
         "plant": scenario.simulated_model,
         "design_model": scenario.design_model,
         "harmonic": plant.harmonic,
-        **sim.summary(),
+        **sim.summary,
         "steady_peak_deg": _steady_peaks(sim, dp.position_map()),
         "initial_spectral_radius": rho0,
         "predicted_spectral_radius": rho,
