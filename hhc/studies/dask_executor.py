@@ -8,9 +8,14 @@ preparation as functions, so that it knows nothing of sweeps.
 The plugin also undoes a slowdown of dask's nanny defaults (:func:`heap_for_arrays`).  A
 worker lost mid-sweep is not an error: the scheduler reruns its chunks on the others (up to
 its ``allowed-failures``).  A cluster without a live worker is: after ``timeout`` seconds with
-none the sweep stops with a :class:`~hhc.errors.RunError` instead of waiting forever.  The
-connection to a scheduler is kept for the next sweep (:func:`close_clients`, or
-:func:`hhc.studies.executors.shutdown_workers`, closes it).
+none the sweep stops with a :class:`~hhc.errors.RunError` instead of waiting forever.
+
+The connection lives no longer than the cluster can be relied on: a sweep uses the user's own
+``Client`` when one is connected to the same scheduler in this process (the default client of
+``with Client(cluster):``, whose lifetime is the user's: it is never closed here), and
+otherwise opens a client of its own that it closes when the sweep ends (~0.1 s to connect).
+A client kept between sweeps would outlive a cluster the user closes and log reconnect errors
+for a minute afterwards in a long-lived session (a notebook, ``make docs``).
 """
 
 from __future__ import annotations
@@ -21,22 +26,24 @@ import os
 import time
 from collections.abc import Callable
 
-from dask.distributed import Client, KilledWorker, WorkerPlugin, as_completed
+from dask.distributed import Client, KilledWorker, WorkerPlugin, as_completed, default_client
+from distributed.comm import normalize_address
 
 from hhc.errors import RunError
 
-__all__ = ["WarmUpPlugin", "close_clients", "heap_for_arrays", "run_chunks"]
+__all__ = ["WarmUpPlugin", "close_clients", "heap_for_arrays", "run_chunks", "user_client"]
 
 #: seconds between looks for finished chunks, and between checks for live workers
 POLL_S = 0.005
 CHECK_S = 0.5
 
-#: scheduler address -> the client kept for the next sweep (connecting costs ~0.1 s)
+#: scheduler address -> the client a running sweep opened (closed when the sweep ends)
 _CLIENTS: dict[str, Client] = {}
 
 
 def close_clients() -> None:
-    """Close the scheduler connections that sweeps keep between calls."""
+    """Close the scheduler connections that running sweeps opened (none once they end: a
+    sweep closes its own client, and never the user's)."""
     while _CLIENTS:
         _, client = _CLIENTS.popitem()
         client.close()
@@ -102,11 +109,41 @@ def heap_for_arrays() -> bool:
         return False
 
 
-def _connect(address: str, timeout: float) -> Client:
-    client = _CLIENTS.get(address)
-    if client is not None and client.status == "running":
-        return client
-    _CLIENTS.pop(address, None)
+def _same_address(a: str, b: str) -> bool:
+    try:
+        return bool(normalize_address(a) == normalize_address(b))
+    except (ValueError, TypeError):
+        return False
+
+
+def user_client(address: str) -> Client | None:
+    """The user's running default ``Client`` if it is connected to ``address``, else None.
+
+    Parameters
+    ----------
+    address : str
+        The scheduler address of the sweep.
+
+    Returns
+    -------
+    distributed.Client or None
+    """
+    try:
+        client = default_client()
+    except ValueError:  # no default client in this process
+        return None
+    scheduler = getattr(client, "scheduler", None)
+    theirs = getattr(scheduler, "address", None)
+    if client.status != "running" or not isinstance(theirs, str):
+        return None
+    return client if _same_address(theirs, address) else None
+
+
+def _connect(address: str, timeout: float) -> tuple[Client, bool]:
+    """A client of the scheduler at ``address`` and whether this sweep owns it (closes it)."""
+    client = user_client(address)
+    if client is not None:
+        return client, False
     try:
         client = Client(address, timeout=timeout, set_as_default=False)
     except (OSError, TimeoutError) as exc:
@@ -115,7 +152,13 @@ def _connect(address: str, timeout: float) -> Client:
             "check the address (dask scheduler prints it) or give a longer --dask-timeout"
         ) from exc
     _CLIENTS[address] = client
-    return client
+    return client, True
+
+
+def _release(address: str, client: Client, owned: bool) -> None:
+    if owned:
+        _CLIENTS.pop(address, None)
+        client.close()
 
 
 def _n_workers(client: Client) -> int:
@@ -168,7 +211,7 @@ def run_chunks(
         If the scheduler cannot be reached, no worker is alive for ``timeout`` seconds, or a
         chunk killed every worker it ran on.
     """
-    client = _connect(address, timeout)
+    client, owned = _connect(address, timeout)
     futures = []
     try:
         try:
@@ -214,8 +257,9 @@ def run_chunks(
                 cases_left = sum(size[f.key] for f in futures if not f.done())
                 raise _no_workers(address, timeout, cases_left)
         return rows
-    except BaseException:  # a failed sweep leaves neither work nor a connection behind
-        if futures:
+    except BaseException:  # a failed sweep leaves no work behind
+        if futures and client.status == "running":
             client.cancel(futures)
-        close_clients()
         raise
+    finally:  # ... and no connection of its own (the user's client stays theirs)
+        _release(address, client, owned)
