@@ -58,10 +58,14 @@ if __name__ == "__main__":
     print(result.table())
 
     # %%
-    # The 0.8-1.0 R flap needs about twice the deflection of the 0.6-0.8 R flap for the same
-    # disturbance (it is the less effective one, as the authority map shows).
+    # The 0.8-1.0 R flap is the less effective one (as the authority map shows): where it
+    # can cancel the disturbance (mu <= 0.1) it needs 1.7-1.8 times the deflection of the
+    # 0.6-0.8 R flap; from mu = 0.2 on it would need more than its 5 deg and the clipped HHC
+    # holds it at the limit.
     sweep_plot(result, x="mu", y="peak_servoflap_deg").figure.savefig(OUT / "sweep_flap.png")
 
     # %%
-    # Both cancel the disturbance to round-off: the residual on a log axis.
+    # The 0.6-0.8 R flap cancels the disturbance at every mu (a residual below 1e-5 % of the
+    # open loop after 30 revolutions); the 0.8-1.0 R flap, at its limit, leaves 1.3 % at
+    # mu = 0.2 and 28-39 % at mu = 0.3-0.4: the residual on a log axis.
     sweep_plot(result, x="mu").figure.savefig(OUT / "sweep_reduction.png")
