@@ -342,7 +342,8 @@ def test_radius_map_plot_handle(plants, tmp_path):
     assert list(h.boundary.levels) == [1.0]  # the map spans converging and diverging loops
     assert h.uncertainty_box.get_width() == pytest.approx(80.0)
     assert h.axes[0].get_xlabel() == "model phase error [deg]"
-    labels = [t.get_text() for t in h.axes[0].get_legend().get_texts()]
+    assert h.axes[0].get_legend() is None  # the legend sits outside the data
+    labels = [t.get_text() for t in h.legend.get_texts()]
     assert "exact model" in labels and any("declared set" in t for t in labels)
     assert "stability boundary (radius 1)" in labels
     h.figure.savefig(tmp_path / "map.png")

@@ -498,7 +498,9 @@ def test_time_history_plot_handle(hhc_result):
     assert h.labels == ("closed loop (hhc)", "baseline", "CT", "CM", "CL", "servoflap, blade 1")
     assert sorted(line.get_ydata()[0] for line in h.limit_lines) == [-5.0, 5.0]
     sim = hhc_result.simulation
-    np.testing.assert_allclose(h.vibration_lines[0].get_ydata(), sim.vibration)
+    # on its log axis the vibration is clipped at 1e-6 of the open loop (h.floor)
+    assert h.floor == pytest.approx(1e-6 * sim.baseline.max(), rel=1e-12)
+    np.testing.assert_allclose(h.vibration_lines[0].get_ydata(), np.maximum(sim.vibration, h.floor))
     # 30 revolutions: loads and deflection as per-revolution max and min (a gap between)
     R, flap = sim.revolutions, sim.blade_deflection["servoflap"][0]
     assert h.envelope and h.axes[-1].get_xlim() == (0.0, float(R))

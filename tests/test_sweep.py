@@ -131,7 +131,8 @@ def test_sweep_plot_axes_are_readable(serial):
         assert h.transform == "residual" and h.axes[0].get_yscale() == "log"
         ys = np.concatenate([ln.get_ydata() for ln in h.lines])
         expect = [100 * r["final_vibration_g"] / r["baseline_vibration_g"] for r in rows]
-        np.testing.assert_allclose(sorted(ys), sorted(np.maximum(expect, 1e-15)))
+        # clipped at 1e-6 of the open loop (1e-4 %): below it the vibration is cancelled
+        np.testing.assert_allclose(sorted(ys), sorted(np.maximum(expect, 1e-4)))
     h2 = sweep_plot(serial, x="flap_span", y="peak_servoflap_deg")
     h2.figure.canvas.draw()
     assert h2.axes[0].yaxis.get_offset_text().get_text() == ""

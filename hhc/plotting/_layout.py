@@ -26,6 +26,8 @@ from hhc.errors import InputError
 __all__ = [
     "ENVELOPE_ABOVE_REVS",
     "LOG_FLOOR_G",
+    "MIN_FONTSIZE",
+    "RELATIVE_FLOOR",
     "check_scale",
     "decade_limits",
     "draw_bars",
@@ -34,18 +36,31 @@ __all__ = [
     "legend_width",
     "log_axis",
     "log_bar_keys",
+    "floor_note",
     "log_floor",
+    "relative_floor",
     "revolution_samples",
     "revolution_window",
     "set_bar_scale",
+    "staggered_markers",
 ]
 
-#: smallest value drawn on a logarithmic vibration or harmonic axis [g]
+#: smallest value drawn on a logarithmic vibration or harmonic axis [g] (when there is no
+#: open-loop level to measure from)
 LOG_FLOOR_G = 1e-12
+
+#: vibration and hub-load harmonics on a log axis are drawn down to this fraction of the
+#: open-loop (baseline) level and clipped there: below it a residual is "cancelled", and the
+#: round-off floor (~1e-16 g) would take ten more decades of axis for nothing
+RELATIVE_FLOOR = 1e-6
+
+#: the smallest font size [pt] of any text of a figure: 11 px at the 100 dpi of savefig's
+#: default, readable at the saved size (tests/test_figures.py checks every figure)
+MIN_FONTSIZE = 8.0
 
 #: legend font size [pt] and the width of one character at that size [in] (DejaVu Sans,
 #: measured on digits and lower case; generous so labels never overflow the column)
-LEGEND_FONTSIZE = 8
+LEGEND_FONTSIZE = 8  # = MIN_FONTSIZE
 _CHAR_IN = 0.06
 _HANDLE_IN = 0.55
 
@@ -221,7 +236,8 @@ def decade_limits(ax: Axes, values: np.ndarray) -> None:
 
 
 def log_floor(values: np.ndarray) -> float:
-    """A decade below the smallest non-negligible magnitude (at least 1e-12 x the largest).
+    """A decade below the smallest non-negligible magnitude, and at least
+    :data:`RELATIVE_FLOOR` x the largest (the open-loop level, in a figure with the baseline).
 
     Parameters
     ----------
@@ -231,13 +247,62 @@ def log_floor(values: np.ndarray) -> float:
     Returns
     -------
     float
-        The bottom of the axis.
+        The bottom of the axis (a whole decade).
     """
     a = np.abs(values[np.isfinite(values)])
     top = float(a.max()) if a.size else 1.0
-    keep = a[a > max(LOG_FLOOR_G, 1e-12 * top)]
+    least = max(LOG_FLOOR_G, RELATIVE_FLOOR * top)
+    keep = a[a > least]
     low = float(keep.min()) if keep.size else top
-    return 10.0 ** math.floor(math.log10(low)) if low > 0 else LOG_FLOOR_G
+    if not low > 0:
+        return LOG_FLOOR_G
+    return 10.0 ** max(math.floor(math.log10(low)), math.ceil(math.log10(least)))
+
+
+def relative_floor(baseline) -> float:
+    """The bottom of a log vibration axis: :data:`RELATIVE_FLOOR` x the largest open-loop
+    value (:data:`LOG_FLOOR_G` without a positive one).
+
+    Parameters
+    ----------
+    baseline : array_like
+        The open-loop (baseline) values [g].
+
+    Returns
+    -------
+    float
+    """
+    b = np.asarray(baseline, dtype=float).ravel()
+    b = b[np.isfinite(b) & (b > 0)]
+    return RELATIVE_FLOOR * float(b.max()) if b.size else LOG_FLOOR_G
+
+
+def floor_note(floor_fraction: float = RELATIVE_FLOOR) -> str:
+    """The note of a clipped log axis: ``'floor: 1e-6 x open loop'``."""
+    return f"floor: {floor_fraction:.0e} x open loop".replace("e-0", "e-")
+
+
+def staggered_markers(index: int, count: int, points: int, *, per_line: int = 10) -> dict:
+    """``Axes.plot`` keywords that put ``per_line`` markers on the ``index``-th of ``count``
+    lines, shifted against the other lines' so that coinciding lines all stay visible.
+
+    Parameters
+    ----------
+    index, count : int
+        The line and the number of lines sharing the axes.
+    points : int
+        Points of the line.
+    per_line : int
+        Markers per line.
+
+    Returns
+    -------
+    dict
+        ``markevery`` (offset, step) and ``markersize``.
+    """
+    step = max(points // max(per_line, 1), 1)
+    offset = (index * step) // max(count, 1)
+    return {"markevery": (offset, step), "markersize": 4.5}
 
 
 def draw_bars(ax: Axes, x, vals, width, *, color, label, scale: str, floor: float):

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib.artist import Artist
+from matplotlib.colors import TwoSlopeNorm
 from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
 
@@ -30,10 +31,15 @@ from hhc.plotting.handle import PlotHandle
 from hhc.plotting.style import BASELINE_STYLE, controller_style
 
 __all__ = [
+    "RADIUS_CMAP",
     "convergence_plot",
     "identification_plot",
     "radius_map_plot",
 ]
+
+
+#: the diverging colour map of loop radii, centred on the critical radius 1 (blue: converges)
+RADIUS_CMAP = "RdBu_r"
 
 
 def radius_map_plot(
@@ -55,7 +61,9 @@ def radius_map_plot(
     uncertainty : ModelUncertainty, optional
         Declared model-error set, drawn as a rectangle.
     vmax : float
-        Upper end of the colour scale (> 1); larger radii saturate.
+        Upper end of the colour scale (> 1); larger radii saturate.  The map is diverging
+        (:data:`RADIUS_CMAP`) and centred on radius 1, the stability boundary, whatever
+        ``vmax`` is; the legend sits below the axes, outside the data.
     title : str, optional
         Axes title.
 
@@ -79,13 +87,19 @@ def radius_map_plot(
         raise TypeError(f"rmap must be a RadiusMap; got {type(rmap).__name__}")
     vmax = check_real("vmax", vmax, lo=1.0, lo_open=True)
     data = rmap.per_revolution if per_revolution else rmap.radius
-    fig, grid = grid_figure(1, 1, panel=(4.6, 3.4), right=1.3, top=0.4, bottom=0.6)
+    fig, grid = grid_figure(
+        1, 1, panel=(5.2, 3.4), right=0.35, top=0.4, bottom=0.6, legend_below=0.45
+    )
     ax = grid[0, 0]
+    # a diverging map centred on the critical radius 1: blue converges, red diverges, white
+    # is the boundary, whatever vmax is
+    norm = TwoSlopeNorm(vmin=0.0, vcenter=1.0, vmax=vmax)
     mesh = ax.pcolormesh(
-        rmap.phase_deg, rmap.gain, data.T, shading="nearest", vmin=0.0, vmax=vmax, cmap="viridis"
+        rmap.phase_deg, rmap.gain, data.T, shading="nearest", norm=norm, cmap=RADIUS_CMAP
     )
     label = "radius per revolution" if per_revolution else f"radius per update ({rmap.period} rev)"
-    cbar = fig.colorbar(mesh, ax=ax, label=label)
+    cbar = fig.colorbar(mesh, ax=ax, label=label, extend="max" if np.nanmax(data) > vmax else None)
+    cbar.ax.axhline(1.0, color="k", linewidth=1.2)
     levels = [1.0] if np.nanmin(data) < 1.0 < np.nanmax(data) else []
     boundary = ax.contour(
         rmap.phase_deg, rmap.gain, data.T, levels=levels or [np.nanmax(data) + 1.0], colors="k"
@@ -93,7 +107,9 @@ def radius_map_plot(
     handles: list[Artist] = []
     if levels:
         handles.append(Line2D([], [], color="k", label="stability boundary (radius 1)"))
-    (nominal,) = ax.plot([0.0], [1.0], "w+", markersize=10, mew=2, label="exact model")
+    (nominal,) = ax.plot(
+        [0.0], [1.0], "P", color="w", markeredgecolor="k", markersize=9, label="exact model"
+    )
     handles.append(nominal)
     box = None
     if uncertainty is not None:
@@ -104,7 +120,8 @@ def radius_map_plot(
             2 * ph,
             g2 - g1,
             fill=False,
-            edgecolor="r",
+            edgecolor="k",
+            linestyle="--",
             linewidth=1.5,
             label=f"declared set (+-{ph:g} deg, x{g1:g}-{g2:g})",
         )
@@ -113,8 +130,10 @@ def radius_map_plot(
     ax.set_xlabel("model phase error [deg]")
     ax.set_ylabel("model gain error [x]")
     if title:
-        ax.set_title(title)
-    leg = ax.legend(handles=handles, loc="lower right", fontsize="small")
+        ax.set_title(title, fontsize=10)
+    leg = legend_outside(
+        fig, handles, [str(h.get_label()) for h in handles], anchor=ax, below=True, ncol=2
+    )
     artists = {
         "mesh": mesh,
         "boundary": boundary,

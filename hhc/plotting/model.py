@@ -11,7 +11,14 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MultipleLocator
 
 from hhc.analysis.thrust import G_FRACTION, INPUTS, AuthorityMap, BodeData
-from hhc.plotting._layout import grid_figure, legend_outside, legend_width
+from hhc.plotting._layout import (
+    MIN_FONTSIZE,
+    decade_limits,
+    grid_figure,
+    legend_outside,
+    legend_width,
+    log_axis,
+)
 from hhc.plotting.handle import PlotHandle
 
 __all__ = [
@@ -61,6 +68,8 @@ def bode_plot(data: BodeData, *, title: str | None = None) -> PlotHandle:
         for ax in (ax_mag, ax_ph)
     )
     sym = _SYMBOL[data.input]
+    log_axis(ax_mag)  # decade ticks only: labelled minor ticks crowd a short range
+    decade_limits(ax_mag, np.asarray(mag, dtype=float).ravel())
     ax_mag.set_ylabel(rf"$|(C_T/\sigma)/{sym}|$ [1/deg]")
     ax_ph.set_ylabel("phase [deg]")
     ax_ph.set_xlabel(r"$\omega/\Omega$")
@@ -74,7 +83,7 @@ def bode_plot(data: BodeData, *, title: str | None = None) -> PlotHandle:
         f" {n}/rev",
         transform=ax_mag.get_xaxis_transform(),
         va="top",
-        fontsize="small",
+        fontsize=MIN_FONTSIZE,
         color="0.3",
     )
     ax_mag.set_xlim(w[0], w[-1])
@@ -261,8 +270,8 @@ def authority_map_plot(amap: AuthorityMap, *, title: str | None = None) -> PlotH
         (amap.servoflap_per_deg, amap.root_pitch_per_deg, r"$(C_T/\sigma)$ per deg", "viridis"),
         (flap_deg, root_deg, f"deg for {G_FRACTION:g} g", "magma_r"),
     )
-    w_map, w_strip, gap, cbar_w = 4.6, 0.45, 0.25, 0.15
-    left, right, top, bottom, hgap, h = 0.85, 1.1, 0.55, 0.55, 0.55, 2.5
+    w_map, w_strip, gap, cbar_w = 4.6, 0.55, 0.25, 0.15
+    left, right, top, bottom, hgap, h = 0.85, 1.1, 0.55, 0.75, 0.75, 2.5
     width = left + w_map + gap + w_strip + 0.15 + cbar_w + right
     height = bottom + 2 * h + hgap + top
     fig = Figure(figsize=(width, height))
@@ -289,7 +298,7 @@ def authority_map_plot(amap: AuthorityMap, *, title: str | None = None) -> PlotH
         if i == 1 and c.size > 1 and mu.size > 1:
             levels = [v for v in (3, 3.5, 4, 5, 6, 8, 10) if vmin < v < vmax]
             cs = ax.contour(c, mu, flap, levels=levels, colors="0.25", linewidths=0.6)
-            ax.clabel(cs, fontsize=7, fmt="%g")
+            ax.clabel(cs, fontsize=MIN_FONTSIZE, fmt="%g")
         (b,) = ax.plot(
             amap.best_centres,
             mu,
@@ -300,7 +309,7 @@ def authority_map_plot(amap: AuthorityMap, *, title: str | None = None) -> PlotH
             label="best centre",
         )
         best.append(b)
-        ax.text(amap.best_centres[0], ye[0], " best", color=ink, fontsize=7, va="bottom")
+        ax.text(amap.best_centres[0], ye[0], " best", color=ink, fontsize=MIN_FONTSIZE, va="bottom")
         if amap.node_r is not None and c[0] <= amap.node_r <= c[-1]:
             nodes.append(
                 ax.axvline(amap.node_r, color=ink, linestyle="--", linewidth=1.0, label="node")
@@ -310,19 +319,20 @@ def authority_map_plot(amap: AuthorityMap, *, title: str | None = None) -> PlotH
                 ye[-1],
                 f" node {amap.node_r:.2f}",
                 color=ink,
-                fontsize=7,
+                fontsize=MIN_FONTSIZE,
                 va="top",
                 ha="left",
             )
         ax.set_ylabel(r"advance ratio $\mu$")
-        ax_r.set_xticks([0.5], ["root\npitch"], fontsize=8)
+        unit = "\n[1e-3/deg]" if i == 0 else "\n[deg]"
+        ax_r.set_xticks([0.5], ["root\npitch" + unit], fontsize=MIN_FONTSIZE)
         ax_r.set_yticks([])
         for k, v in enumerate(root):
-            text = f"{v * 1e3:.2f}e-3" if i == 0 else f"{v:.2f}"
-            ax_r.text(0.5, mu[k], text, ha="center", va="center", fontsize=6, color="k")
+            text = f"{v * 1e3:.2f}" if i == 0 else f"{v:.2f}"
+            ax_r.text(0.5, mu[k], text, ha="center", va="center", fontsize=MIN_FONTSIZE, color="k")
         cb = fig.colorbar(m, cax=cax, label=label)
         if i == 1 and np.nanmax(flap) > vmax:
-            cb.ax.set_title(f"max\n{np.nanmax(flap):.0f}", fontsize=7)
+            cb.ax.set_title(f"max\n{np.nanmax(flap):.0f}", fontsize=MIN_FONTSIZE)
         axes += [ax, ax_r]
         meshes += [m, mr]
         cbars.append(cb)

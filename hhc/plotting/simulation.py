@@ -16,11 +16,13 @@ from hhc.plotting._layout import (
     check_scale,
     decade_limits,
     draw_bars,
+    floor_note,
     grid_figure,
     legend_outside,
     log_axis,
     log_bar_keys,
     log_floor,
+    relative_floor,
     revolution_samples,
     revolution_window,
     set_bar_scale,
@@ -57,6 +59,19 @@ def _controller_name(result) -> str | None:
 
 
 _LOAD_COLORS = ("tab:blue", "tab:orange", "tab:green")
+#: and dash patterns: CM and CL often share an envelope (the rotor's symmetry)
+_LOAD_STYLES = ("-", (0, (4, 1.5)), (0, (1, 1)))
+
+
+def _steady_part(y: np.ndarray, steps: int) -> np.ndarray:
+    """Each sample's revolution mean (the 0/rev part: trim and the steady loads), (n, p);
+    samples past the last whole revolution take the last revolution's mean."""
+    n = y.shape[0] // steps
+    if n == 0:
+        return np.broadcast_to(y.mean(axis=0), y.shape)
+    means = y[: n * steps].reshape(n, steps, -1).mean(axis=1)
+    rows = np.minimum(np.arange(y.shape[0]) // steps, n - 1)
+    return means[rows]
 
 
 def time_history_plot(
@@ -69,9 +84,12 @@ def time_history_plot(
     """Vibration index, hub loads and actuator deflection against revolutions.
 
     Top: the vibration index per revolution [g] with the open-loop baseline (log scale when it
-    spans more than a decade), in the controller's colour (:mod:`hhc.plotting.style`).
+    spans more than a decade, clipped at :data:`~hhc.plotting._layout.RELATIVE_FLOOR` = 1e-6
+    of the open-loop level), in the controller's colour (:mod:`hhc.plotting.style`).
     Middle: the measured CT, CM, CL in g units (divided by the plant's 1 g reference, so N/rev
-    vibration and noise read in g).  Below: for each actuator group the blade-frame
+    vibration and noise read in g) less each revolution's mean, the steady part (trim and
+    steady loads, given in the legend for the last revolution), so what is drawn is the
+    vibration.  Below: for each actuator group the blade-frame
     deflection of blade 1 (q = 0, trim included) [deg] with the +-limit.  The whole run is
     shown unless ``revolutions`` zooms in; over more than :data:`ENVELOPE_ABOVE_REVS`
     revolutions the loads and deflections (N/rev oscillations: a solid band at that scale)
@@ -95,8 +113,10 @@ def time_history_plot(
         ``axes``: vibration, hub loads, one deflection axes per actuator group; ``lines``: the
         closed-loop vibration and baseline, CT, CM, CL [g], each group's blade-1 deflection;
         artists ``vibration_lines`` (closed loop, baseline), ``load_lines`` (CT, CM, CL),
-        ``deflection_lines`` (per group), ``limit_lines`` (+limit, -limit per group) and
-        ``envelope`` (whether loads and deflections are per-revolution envelopes).
+        ``deflection_lines`` (per group), ``limit_lines`` (+limit, -limit per group),
+        ``envelope`` (whether loads and deflections are per-revolution envelopes), ``floor``
+        (the bottom of the log vibration axis [g], or None on a linear one) and ``steady``
+        (the hub loads' mean over the last revolution [g], removed from the loads drawn).
 
     Raises
     ------
@@ -128,24 +148,34 @@ def time_history_plot(
 
     revs_int = np.arange(sim.revolutions) + 1.0  # a revolution's index is plotted at its end
     label = f"closed loop ({name})" if name else "closed loop"
-    (lv,) = ax_v.plot(revs_int, sim.vibration, label=label, **style.line())
-    (lb,) = ax_v.plot(revs_int, sim.baseline, label="baseline", **BASELINE_STYLE.line())
+    floor = relative_floor(sim.baseline)
     positive = np.concatenate([sim.vibration, sim.baseline])
     positive = positive[positive > 0]
-    if positive.size and positive.max() > 10 * positive.min():
+    log = bool(positive.size and positive.max() > 10 * positive.min())
+    vib = np.maximum(sim.vibration, floor) if log else sim.vibration
+    (lv,) = ax_v.plot(revs_int, vib, label=label, **style.line())
+    (lb,) = ax_v.plot(revs_int, sim.baseline, label="baseline", **BASELINE_STYLE.line())
+    if log:
         log_axis(ax_v)
-        decade_limits(ax_v, positive)
+        decade_limits(ax_v, np.maximum(positive, floor))
+        ax_v.set_ylim(bottom=floor)
     ax_v.set_ylabel("vibration\nindex [g]")
-    leg = legend_outside(fig, [lv, lb], [label, "open loop (baseline)"], anchor=ax_v)
+    entries = [label, "open loop (baseline)"]
+    if log:
+        entries[0] += "\n" + floor_note()
+    leg = legend_outside(fig, [lv, lb], entries, anchor=ax_v)
 
     t = sim.revs
     y = sim.outputs / pl.g_reference[None, :]
-    load_lines = []
+    steady = _steady_part(y, K)  # each revolution's mean (0/rev): trim, not vibration
+    load_lines, load_labels = [], []
     for i, out in enumerate(pl.output_names):
-        xs, ys = revolution_samples(t, y[:, i], K, first, last, env)
-        load_lines.append(ax_y.plot(xs, ys, linewidth=0.8, color=_LOAD_COLORS[i % 3], label=out)[0])
-    ax_y.set_ylabel("hub loads [g]" + ("\nmax, min per rev" if env else ""))
-    legend_outside(fig, load_lines, list(pl.output_names), anchor=ax_y)
+        xs, ys = revolution_samples(t, y[:, i] - steady[:, i], K, first, last, env)
+        color, dash = _LOAD_COLORS[i % 3], _LOAD_STYLES[i % 3]
+        load_lines.append(ax_y.plot(xs, ys, linewidth=1.0, color=color, ls=dash, label=out)[0])
+        load_labels.append(f"{out} (mean {steady[-1, i]:+.2g} g)")
+    ax_y.set_ylabel("hub loads [g]\n" + ("max, min per rev" if env else "vibratory part"))
+    legend_outside(fig, load_lines, load_labels, anchor=ax_y, title="per-rev mean removed")
 
     defl, limits = [], []
     for ax, g in zip(axes[2:], groups, strict=True):
@@ -175,6 +205,8 @@ def time_history_plot(
             "deflection_lines": tuple(defl),
             "limit_lines": tuple(limits),
             "envelope": env,
+            "floor": floor if log else None,
+            "steady": steady[-1].copy(),
         },
     )
 

@@ -9,6 +9,7 @@ panels, outside the data.
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
@@ -22,19 +23,22 @@ from hhc._validation import check_int
 from hhc.errors import InputError, ScenarioError
 from hhc.plotting._layout import (
     ENVELOPE_ABOVE_REVS,
-    LOG_FLOOR_G,
+    RELATIVE_FLOOR,
     check_scale,
     decade_limits,
     draw_bars,
+    floor_note,
     grid_figure,
     legend_outside,
     legend_width,
     log_axis,
     log_bar_keys,
     log_floor,
+    relative_floor,
     revolution_samples,
     revolution_window,
     set_bar_scale,
+    staggered_markers,
 )
 from hhc.plotting.handle import PlotHandle
 from hhc.plotting.style import BASELINE_STYLE, actuator_style, controller_style
@@ -58,8 +62,8 @@ def _runs_by_actuator(result) -> dict[str, list]:
     return out
 
 
-def _controller_legend(names: list[str], *, baseline: bool = True):
-    handles = [Line2D([], [], **controller_style(n).line()) for n in names]
+def _controller_legend(names: list[str], *, baseline: bool = True, markers: bool = False):
+    handles = [Line2D([], [], **controller_style(n).line(marker=markers)) for n in names]
     labels = [controller_style(n).label for n in names]
     if baseline:
         handles.insert(0, Line2D([], [], **BASELINE_STYLE.line()))
@@ -71,26 +75,34 @@ def vibration_plot(result, *, log: bool = True) -> PlotHandle:
     """N/rev vibration index per revolution [g] of every run, one axes per actuator set, with
     the open-loop baseline (dashed).
 
+    On the (default) log axis the values are clipped at :data:`RELATIVE_FLOOR` (1e-6) of the
+    largest open-loop level, the bottom of the axis: a residual below it is cancelled, and
+    the round-off floor would add ten decades of empty axis.  Each controller's line carries
+    its marker at positions shifted against the others', so lines that coincide (``hhc``,
+    ``hhc-clipped`` and ``allocation`` while no limit binds) all stay visible.
+
     Parameters
     ----------
     result : ComparisonResult
         A comparison (:func:`hhc.compare`).
     log : bool, optional
-        Logarithmic vibration axis (values floored at :data:`LOG_FLOOR_G`).
+        Logarithmic vibration axis, clipped at the floor.
 
     Returns
     -------
     PlotHandle
         One Axes per actuator set; ``lines`` labelled ``'<actuator>/<controller>'``; artists
-        ``titles`` (of the panels) and ``reference_lines`` (the baselines).
+        ``titles`` (of the panels), ``reference_lines`` (the baselines) and ``floor`` (the
+        bottom of the log axis [g], or None on a linear one).
     """
     groups = _runs_by_actuator(result)
     names = list(result.controllers)
-    handles, labels = _controller_legend(names)
+    handles, labels = _controller_legend(names, markers=True)
     fig, grid = grid_figure(
         1, len(groups), panel=(3.6, 2.9), legend=legend_width(labels), sharey=True
     )
     axes = grid[0]
+    floor = relative_floor([r.simulation.baseline for r in result.runs]) if log else None
     lines, refs, titles = [], [], []
     for ax, (act, runs) in zip(axes, groups.items(), strict=True):
         sim0 = runs[0].simulation
@@ -99,11 +111,13 @@ def vibration_plot(result, *, log: bool = True) -> PlotHandle:
         refs.append(b)
         for r in runs:
             v = r.simulation.vibration
+            k = names.index(r.controller) if r.controller in names else 0
             (ln,) = ax.plot(
                 revs,
-                np.maximum(v, LOG_FLOOR_G) if log else v,
+                np.maximum(v, floor) if floor is not None else v,
                 label=f"{act}/{r.controller}",
-                **controller_style(r.controller).line(),
+                **controller_style(r.controller).line(marker=True)
+                | staggered_markers(k, len(names), revs.size),
             )
             lines.append(ln)
         ax.set_xlabel("revolution")
@@ -111,11 +125,15 @@ def vibration_plot(result, *, log: bool = True) -> PlotHandle:
         ax.set_title(act, fontsize=10)
         titles.append(act)
         ax.grid(True, linewidth=0.3, alpha=0.6)
-    if log:
+    ylabel = "N/rev vibration index [g]"
+    if floor is not None:
         log_axis(axes[0])
-    axes[0].set_ylabel("N/rev vibration index [g]")
+        top = max(float(np.max(r.simulation.baseline)) for r in result.runs)
+        axes[0].set_ylim(floor, 10.0 ** math.ceil(math.log10(top) + 0.05))
+        ylabel += "\n" + floor_note()
+    axes[0].set_ylabel(ylabel)
     leg = legend_outside(fig, handles, labels, anchor=axes[0], title="controller")
-    artists = {"titles": tuple(titles), "reference_lines": tuple(refs)}
+    artists = {"titles": tuple(titles), "reference_lines": tuple(refs), "floor": floor}
     return PlotHandle(fig, axes, lines, leg, artists)
 
 
@@ -167,7 +185,7 @@ def deflection_plot(
     total = max(r.simulation.revolutions for r in result.runs)
     first, last = revolution_window(revolutions, total)
     names = list(result.controllers)
-    handles, labels = _controller_legend(names, baseline=False)
+    handles, labels = _controller_legend(names, baseline=False, markers=True)
     handles.append(Line2D([], [], color="k", linestyle=":", linewidth=1.0))
     labels.append("blade limit")
     ncol = min(len(panels), 2)
@@ -195,10 +213,19 @@ def deflection_plot(
         env = (last - first > ENVELOPE_ABOVE_REVS) if envelope is None else bool(envelope)
         for r in runs:
             d = r.simulation.blade_deflection[g][blade]
-            style = controller_style(r.controller).line()
-            style["linewidth"] = min(style["linewidth"], 1.2)
             steps = r.simulation.steps_per_rev
             xs, ys = revolution_samples(revs, d, steps, first, last, env)
+            k = names.index(r.controller) if r.controller in names else 0
+            # markers shifted per controller: lines that coincide stay visible
+            style = controller_style(r.controller).line(marker=True)
+            style |= staggered_markers(k, len(names), xs.size // 2 if env else xs.size)
+            style["linewidth"] = min(style["linewidth"], 1.2)
+            if env:  # the same marks on the maxima and the minima
+                offset, step = style["markevery"]
+                n = xs.size // 2
+                style["markevery"] = [
+                    i for i in range(xs.size) if i != n and (i % (n + 1)) % step == offset % step
+                ]
             (ln,) = ax.plot(xs, ys, label=f"{act}/{r.controller}/{g}", **style)
             lines.append(ln)
         lim = runs[0].limit_deg[g]
@@ -400,6 +427,10 @@ def _series_style(others: list[str], key: tuple, index: int) -> dict:
     return {"color": f"C{index % 10}", "marker": "os^Dv<>Ph*"[index % 10], "markersize": 4}
 
 
+#: the bottom of a residual (100 - reduction) axis [% of the open loop]: 1e-6 of it
+RESIDUAL_FLOOR_PERCENT = 100.0 * RELATIVE_FLOOR
+
+
 def _residual_percent(row: dict, y: str) -> float:
     """100 - reduction [%], from the vibration columns when the row has them (the reduction
     itself rounds a residual below ~1e-13 % to zero)."""
@@ -410,7 +441,7 @@ def _residual_percent(row: dict, y: str) -> float:
         value = 100.0 * float(final) / float(base)
     else:
         value = 100.0 - float(row[y])
-    return max(value, 1e-15)  # round-off of a cancelled vibration
+    return max(value, RESIDUAL_FLOOR_PERCENT)  # a cancelled vibration: at the floor
 
 
 def sweep_plot(result, x: str | None = None, y: str = "vibration_reduction_percent") -> PlotHandle:
@@ -421,7 +452,9 @@ def sweep_plot(result, x: str | None = None, y: str = "vibration_reduction_perce
     Axis labels are readable names with units (:func:`axis_label`).  A positive ``y``
     spanning more than two decades is drawn on a log axis; reductions that all exceed 99 %
     are drawn as the residual 100 - y [% of the open loop] on a log axis, where 99.9 % and
-    99.9999 % differ (a linear axis shows both as 100).  Linear axes never use an offset.
+    99.9999 % differ (a linear axis shows both as 100), clipped at
+    :data:`RESIDUAL_FLOOR_PERCENT` (1e-6 of the open loop: a residual below it is cancelled).
+    Linear axes never use an offset.
 
     Parameters
     ----------
@@ -496,8 +529,9 @@ def sweep_plot(result, x: str | None = None, y: str = "vibration_reduction_perce
     drawn = drawn[np.isfinite(drawn)]
     if transform == "residual":
         log_axis(ax)
-        decade_limits(ax, drawn)
-        ax.set_ylabel("final / open-loop vibration [%]\n(100 - reduction)")
+        decade_limits(ax, np.concatenate([drawn, [RESIDUAL_FLOOR_PERCENT]]))
+        ax.set_ylim(bottom=RESIDUAL_FLOOR_PERCENT)
+        ax.set_ylabel("final / open-loop vibration [%]\n(100 - reduction; " + floor_note() + ")")
     elif drawn.size and drawn.min() > 0 and drawn.max() > 100 * drawn.min():
         log_axis(ax)
         decade_limits(ax, drawn)
