@@ -19,6 +19,7 @@ from hhc.plotting._layout import (
     floor_note,
     grid_figure,
     legend_outside,
+    legend_width,
     log_axis,
     log_bar_keys,
     log_floor,
@@ -133,11 +134,16 @@ def time_history_plot(
     K = sim.steps_per_rev
     name = _controller_name(result)
     style = controller_style(name) if name else controller_style("hhc")
+    t = sim.revs
+    y = sim.outputs / pl.g_reference[None, :]
+    steady = _steady_part(y, K)  # each revolution's mean (0/rev): trim, not vibration
+    load_labels = [f"{out} (mean {steady[-1, i]:+.2g} g)" for i, out in enumerate(pl.output_names)]
+    label = f"closed loop ({name})" if name else "closed loop"
     fig, grid = grid_figure(
         2 + len(groups),
         1,
         panel=(6.4, 1.75),
-        legend=1.75,
+        legend=max(1.75, legend_width([label, *load_labels])),
         sharex=True,
         hspace=0.3,
         top=0.35,
@@ -147,7 +153,6 @@ def time_history_plot(
     ax_v, ax_y = axes[0], axes[1]
 
     revs_int = np.arange(sim.revolutions) + 1.0  # a revolution's index is plotted at its end
-    label = f"closed loop ({name})" if name else "closed loop"
     floor = relative_floor(sim.baseline)
     positive = np.concatenate([sim.vibration, sim.baseline])
     positive = positive[positive > 0]
@@ -165,15 +170,11 @@ def time_history_plot(
         entries[0] += "\n" + floor_note()
     leg = legend_outside(fig, [lv, lb], entries, anchor=ax_v)
 
-    t = sim.revs
-    y = sim.outputs / pl.g_reference[None, :]
-    steady = _steady_part(y, K)  # each revolution's mean (0/rev): trim, not vibration
-    load_lines, load_labels = [], []
+    load_lines = []
     for i, out in enumerate(pl.output_names):
         xs, ys = revolution_samples(t, y[:, i] - steady[:, i], K, first, last, env)
         color, dash = _LOAD_COLORS[i % 3], _LOAD_STYLES[i % 3]
         load_lines.append(ax_y.plot(xs, ys, linewidth=1.0, color=color, ls=dash, label=out)[0])
-        load_labels.append(f"{out} (mean {steady[-1, i]:+.2g} g)")
     ax_y.set_ylabel("hub loads [g]\n" + ("max, min per rev" if env else "vibratory part"))
     legend_outside(fig, load_lines, load_labels, anchor=ax_y, title="per-rev mean removed")
 

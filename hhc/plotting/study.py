@@ -451,8 +451,9 @@ def sweep_plot(result, x: str | None = None, y: str = "vibration_reduction_perce
 
     Axis labels are readable names with units (:func:`axis_label`).  A positive ``y``
     spanning more than two decades is drawn on a log axis; reductions that all exceed 99 %
-    are drawn as the residual 100 - y [% of the open loop] on a log axis, where 99.9 % and
-    99.9999 % differ (a linear axis shows both as 100), clipped at
+    (or whose residuals span more than two decades) are drawn as the residual 100 - y [% of
+    the open loop] on a log axis, where 99.9 % and 99.9999 % differ (a linear axis shows both
+    as 100), clipped at
     :data:`RESIDUAL_FLOOR_PERCENT` (1e-6 of the open loop: a residual below it is cancelled).
     Linear axes never use an offset.
 
@@ -492,8 +493,10 @@ def sweep_plot(result, x: str | None = None, y: str = "vibration_reduction_perce
     ys = np.array([np.nan if r[y] is None else float(r[y]) for r in rows])
     finite = ys[np.isfinite(ys)]
     transform = "value"
-    if y.endswith("reduction_percent") and finite.size and finite.min() > 99.0:
-        transform = "residual"
+    if y.endswith("reduction_percent") and finite.size:
+        residual = np.maximum(100.0 - finite, RESIDUAL_FLOOR_PERCENT)
+        if finite.min() > 99.0 or residual.max() > 100.0 * residual.min():
+            transform = "residual"
     series: dict[tuple, list] = {}
     for r in rows:
         series.setdefault(tuple(r[o] for o in others), []).append(r)
@@ -518,9 +521,11 @@ def sweep_plot(result, x: str | None = None, y: str = "vibration_reduction_perce
             yv = np.array([_residual_percent(r, y) for r in rs])
         else:
             yv = np.array([np.nan if r[y] is None else float(r[y]) for r in rs])
-        (ln,) = ax.plot(
-            [pos[r[x]] for r in rs], yv, label=labels[i], **_series_style(others, key, i)
-        )
+        style = _series_style(others, key, i)
+        # earlier series get larger markers: where series coincide (e.g. at the floor) each
+        # shows as a ring around the next
+        style["markersize"] = 4.0 + 2.0 * (len(series) - 1 - i)
+        (ln,) = ax.plot([pos[r[x]] for r in rs], yv, label=labels[i], **style)
         lines.append(ln)
     if not numeric:
         ax.set_xticks(list(pos.values()), [str(v) for v in pos])
@@ -528,9 +533,9 @@ def sweep_plot(result, x: str | None = None, y: str = "vibration_reduction_perce
     drawn = np.concatenate([ln.get_ydata() for ln in lines]).astype(float)
     drawn = drawn[np.isfinite(drawn)]
     if transform == "residual":
-        log_axis(ax)
         decade_limits(ax, np.concatenate([drawn, [RESIDUAL_FLOOR_PERCENT]]))
         ax.set_ylim(bottom=RESIDUAL_FLOOR_PERCENT)
+        log_axis(ax)
         ax.set_ylabel("final / open-loop vibration [%]\n(100 - reduction; " + floor_note() + ")")
     elif drawn.size and drawn.min() > 0 and drawn.max() > 100 * drawn.min():
         log_axis(ax)
