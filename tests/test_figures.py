@@ -140,10 +140,16 @@ def test_vibration_is_clipped_at_a_floor_relative_to_the_open_loop(comparison, r
         np.testing.assert_array_equal(ln.get_ydata(), np.maximum(r.simulation.vibration, h.floor))
     assert min(float(np.min(r.simulation.vibration)) for r in comparison.runs) < h.floor
     assert floor_note() in h.axes[0].get_ylabel()
-    th = time_history_plot(run)
+    th = time_history_plot(run)  # 16 revolutions: not yet at the floor
     assert th.floor == pytest.approx(RELATIVE_FLOOR * float(np.max(run.simulation.baseline)))
-    assert th.axes[0].get_ylim()[0] == pytest.approx(th.floor, rel=1e-12)
-    assert float(np.min(th.vibration_lines[0].get_ydata())) >= th.floor
+    low = float(np.min(run.simulation.vibration))
+    assert low > th.floor
+    # the axis ends at the decade below the smallest value, never below the floor
+    bottom = th.axes[0].get_ylim()[0]
+    assert bottom >= th.floor and bottom == pytest.approx(10.0 ** np.floor(np.log10(low)))
+    long = time_history_plot(comparison.runs[0])  # 24 revolutions: cancelled
+    assert long.axes[0].get_ylim()[0] == pytest.approx(long.floor, rel=1e-12)
+    assert float(np.min(long.vibration_lines[0].get_ydata())) == pytest.approx(long.floor)
     # bars: the axis reaches down to the smallest value above 1e-6 of the largest (a whole
     # decade); a residual of 1e-9 g next to a 0.05 g baseline is "below the axis", not a
     # reason to draw seven more decades

@@ -26,6 +26,7 @@ from hhc.plotting._layout import (
     legend_outside,
     legend_width,
     log_axis,
+    staggered_markers,
 )
 from hhc.plotting.handle import PlotHandle
 from hhc.plotting.style import BASELINE_STYLE, controller_style
@@ -196,9 +197,17 @@ def convergence_plot(history, *, title: str | None = None) -> PlotHandle:
     ax_e, ax_u = grid[:, 0]
     err, pred, inc = [], [], []
     handles = []
-    for h, label in zip(items, labels, strict=True):
+    for j, (h, label) in enumerate(zip(items, labels, strict=True)):
         st = controller_style(h.controller)
-        (le,) = ax_e.plot(h.revolutions, np.maximum(h.error, 1e-15), label=label, **st.line())
+        # markers shifted per run: runs that converge alike (hhc-clipped and allocation
+        # while no limit binds) stay visible
+        marks = staggered_markers(j, len(items), len(h.revolutions))
+        (le,) = ax_e.plot(
+            h.revolutions,
+            np.maximum(h.error, 1e-15),
+            label=label,
+            **st.line(marker=True) | marks,
+        )
         err.append(le)
         handles.append(le)
         if h.radius is not None:
@@ -214,7 +223,10 @@ def convergence_plot(history, *, title: str | None = None) -> PlotHandle:
         if h.increments.size:
             k = np.arange(1, h.increments.size + 1)
             (li,) = ax_u.plot(
-                k, np.maximum(h.increments, 1e-15), label=f"_{h.controller}", **st.line(marker=True)
+                k,
+                np.maximum(h.increments, 1e-15),
+                label=f"_{h.controller}",
+                **st.line(marker=True) | staggered_markers(j, len(items), k.size, per_line=15),
             )
             inc.append(li)
             if h.radius is not None:

@@ -64,6 +64,11 @@ _LOAD_COLORS = ("tab:blue", "tab:orange", "tab:green")
 _LOAD_STYLES = ("-", (0, (4, 1.5)), (0, (1, 1)))
 
 
+def _mean_text(mean: float, scale: float) -> str:
+    """A signed mean, 0 at round-off of the load's size."""
+    return "0" if abs(mean) <= 1e-9 * scale else f"{mean:+.2g}"
+
+
 def _steady_part(y: np.ndarray, steps: int) -> np.ndarray:
     """Each sample's revolution mean (the 0/rev part: trim and the steady loads), (n, p);
     samples past the last whole revolution take the last revolution's mean."""
@@ -137,7 +142,10 @@ def time_history_plot(
     t = sim.revs
     y = sim.outputs / pl.g_reference[None, :]
     steady = _steady_part(y, K)  # each revolution's mean (0/rev): trim, not vibration
-    load_labels = [f"{out} (mean {steady[-1, i]:+.2g} g)" for i, out in enumerate(pl.output_names)]
+    load_labels = [
+        f"{out} (mean {_mean_text(steady[-1, i], np.abs(y[:, i]).max())} g)"
+        for i, out in enumerate(pl.output_names)
+    ]
     label = f"closed loop ({name})" if name else "closed loop"
     fig, grid = grid_figure(
         2 + len(groups),
@@ -162,8 +170,10 @@ def time_history_plot(
     (lb,) = ax_v.plot(revs_int, sim.baseline, label="baseline", **BASELINE_STYLE.line())
     if log:
         log_axis(ax_v)
-        decade_limits(ax_v, np.maximum(positive, floor))
-        ax_v.set_ylim(bottom=floor)
+        clipped = np.maximum(positive, floor)
+        decade_limits(ax_v, clipped)
+        if clipped.min() <= floor:  # a cancelled vibration: the axis ends at the floor
+            ax_v.set_ylim(bottom=floor)
     ax_v.set_ylabel("vibration\nindex [g]")
     entries = [label, "open loop (baseline)"]
     if log:

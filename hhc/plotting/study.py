@@ -129,7 +129,9 @@ def vibration_plot(result, *, log: bool = True) -> PlotHandle:
     if floor is not None:
         log_axis(axes[0])
         top = max(float(np.max(r.simulation.baseline)) for r in result.runs)
-        axes[0].set_ylim(floor, 10.0 ** math.ceil(math.log10(top) + 0.05))
+        low = min(float(np.min(ln.get_ydata())) for ln in lines)  # the floor, if cancelled
+        bottom = floor if low <= floor else 10.0 ** math.floor(math.log10(low))
+        axes[0].set_ylim(bottom, 10.0 ** math.ceil(math.log10(top) + 0.05))
         ylabel += "\n" + floor_note()
     axes[0].set_ylabel(ylabel)
     leg = legend_outside(fig, handles, labels, anchor=axes[0], title="controller")
