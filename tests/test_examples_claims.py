@@ -249,3 +249,25 @@ def test_sweep_dask_flap_claims():
     assert round(100 - by[0.2, "0.8-1.0"]["vibration_reduction_percent"], 1) == 1.3
     for mu in (0.3, 0.4):
         assert 28 <= round(100 - by[mu, "0.8-1.0"]["vibration_reduction_percent"]) <= 39
+
+
+# -- model_tour.py -----------------------------------------------------------------------------
+
+
+def test_model_tour_authority_map_claims():
+    """model_tour.py: "The best centre sits just inboard of the first elastic flap mode's
+    node and hardly moves with mu; root pitch, beside it, needs more degrees than the best
+    flap for the same 0.1 g" (the example's own call, the default grid)."""
+    from hhc.analysis.thrust import authority_map
+    from hhc.models import rotor_structure
+
+    amap = authority_map(rotor_structure("ch47-model"))
+    best = np.asarray(amap.best_centres, dtype=float)
+    step = float(np.min(np.diff(amap.flap_centres)))
+    assert amap.node_r is not None
+    assert np.all(best < amap.node_r) and np.all(amap.node_r - best <= 0.1)  # just inboard
+    assert best.max() - best.min() <= step + 1e-12  # hardly moves: within one grid cell
+    flap_deg, root_deg = amap.deg_for()
+    cols = [int(np.argmin(np.abs(amap.flap_centres - b))) for b in best]
+    at_best = np.array([flap_deg[i, c] for i, c in enumerate(cols)])
+    assert np.all(np.asarray(root_deg) > at_best)

@@ -190,7 +190,7 @@ class DiscretePlant:
         -------
         control.FrequencyResponseData
             Discrete (``dt`` = one sample in psi), ``frdata`` of shape (p, m, F); signals named
-            as :meth:`state_space`'s.  Before version 0.11 this returned an (F, p, m) array in
+            as :meth:`state_space`'s.  Version 0.1.0 returned an (F, p, m) array in
             coefficients.
 
         Raises

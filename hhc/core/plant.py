@@ -289,7 +289,7 @@ class Plant(RotorPlant):
         control.FrequencyResponseData
             ``frdata`` (and ``complex``) of shape (3, m, F): outputs, inputs, frequencies, as
             :func:`control.frequency_response`; signals named as :meth:`state_space`'s.
-            Before version 0.11 this returned an (F, 3, m) array in coefficients.
+            Version 0.1.0 returned an (F, 3, m) array in coefficients.
 
         Raises
         ------
@@ -373,7 +373,7 @@ class Plant(RotorPlant):
             ``"g"`` (default): divided by :attr:`g_reference` (CT / C_T0, CM and CL /
             (e C_T0)), the units every controller of the toolbox measures, so that a
             python-control loop with them closes without scaling; ``"coefficient"``: the
-            hub-load coefficients (the default before version 0.11).
+            hub-load coefficients (the default of version 0.1.0).
         time : str, optional
             ``"psi"`` (default): nondimensional time psi = Omega t, frequencies per rev;
             ``"s"``: seconds (d/dt = Omega d/dpsi), frequencies in rad/s.
@@ -418,7 +418,7 @@ def output_scale(plant, units: str) -> np.ndarray:
 def resolve_units(units: str, g_units: bool | None, where: str) -> str:
     """The hub-load units of a call that may use the deprecated ``g_units`` flag.
 
-    ``g_units=True`` / ``False`` (the spelling before version 0.11) still works for one
+    ``g_units=True`` / ``False`` (the spelling of version 0.1.0) still works for one
     release, with a :class:`DeprecationWarning`, as ``units="g"`` / ``"coefficient"``.
 
     Parameters

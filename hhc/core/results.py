@@ -663,7 +663,7 @@ class SimulationResult(Archived):
         limit per group [deg], revolutions over a limit (at some instant), the revolution of
         convergence, revolutions, steps per revolution and the event count.
 
-        Calling it, ``summary()`` (a method before version 0.11), still works for one release
+        Calling it, ``summary()`` (a method in version 0.1.0), still works for one release
         with a :class:`DeprecationWarning`."""
         peak = {g: float(np.max(v)) for g, v in self.peak_deflection.items()}
         sampled = {g: float(np.max(v)) for g, v in self.sampled_peak_deflection.items()}

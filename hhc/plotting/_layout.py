@@ -278,7 +278,17 @@ def relative_floor(baseline) -> float:
 
 
 def floor_note(floor_fraction: float = RELATIVE_FLOOR) -> str:
-    """The note of a clipped log axis: ``'floor: 1e-6 x open loop'``."""
+    """The note of a clipped log axis: ``'floor: 1e-6 x open loop'``.
+
+    Parameters
+    ----------
+    floor_fraction : float, optional
+        The floor as a fraction of the open-loop level.
+
+    Returns
+    -------
+    str
+    """
     return f"floor: {floor_fraction:.0e} x open loop".replace("e-0", "e-")
 
 

@@ -44,6 +44,7 @@ from hhc.plotting.handle import PlotHandle
 from hhc.plotting.style import BASELINE_STYLE, actuator_style, controller_style
 
 __all__ = [
+    "RESIDUAL_FLOOR_PERCENT",
     "axis_label",
     "deflection_plot",
     "harmonics_plot",
