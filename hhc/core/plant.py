@@ -288,7 +288,7 @@ class Plant(RotorPlant):
         -------
         control.FrequencyResponseData
             ``frdata`` (and ``complex``) of shape (3, m, F): outputs, inputs, frequencies, as
-            :func:`control.frequency_response`; signals named as :meth:`state_space`'s.
+            ``control.frequency_response``; signals named as :meth:`state_space`'s.
             Version 0.1.0 returned an (F, 3, m) array in coefficients.
 
         Raises
