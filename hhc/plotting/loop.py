@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib.artist import Artist
+from matplotlib.colors import TwoSlopeNorm
 from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
 
@@ -25,15 +26,21 @@ from hhc.plotting._layout import (
     legend_outside,
     legend_width,
     log_axis,
+    staggered_markers,
 )
 from hhc.plotting.handle import PlotHandle
 from hhc.plotting.style import BASELINE_STYLE, controller_style
 
 __all__ = [
+    "RADIUS_CMAP",
     "convergence_plot",
     "identification_plot",
     "radius_map_plot",
 ]
+
+
+#: the diverging colour map of loop radii, centred on the critical radius 1 (blue: converges)
+RADIUS_CMAP = "RdBu_r"
 
 
 def radius_map_plot(
@@ -55,7 +62,9 @@ def radius_map_plot(
     uncertainty : ModelUncertainty, optional
         Declared model-error set, drawn as a rectangle.
     vmax : float
-        Upper end of the colour scale (> 1); larger radii saturate.
+        Upper end of the colour scale (> 1); larger radii saturate.  The map is diverging
+        (:data:`RADIUS_CMAP`) and centred on radius 1, the stability boundary, whatever
+        ``vmax`` is; the legend sits below the axes, outside the data.
     title : str, optional
         Axes title.
 
@@ -79,13 +88,19 @@ def radius_map_plot(
         raise TypeError(f"rmap must be a RadiusMap; got {type(rmap).__name__}")
     vmax = check_real("vmax", vmax, lo=1.0, lo_open=True)
     data = rmap.per_revolution if per_revolution else rmap.radius
-    fig, grid = grid_figure(1, 1, panel=(4.6, 3.4), right=1.3, top=0.4, bottom=0.6)
+    fig, grid = grid_figure(
+        1, 1, panel=(5.2, 3.4), right=0.35, top=0.4, bottom=0.6, legend_below=0.45
+    )
     ax = grid[0, 0]
+    # a diverging map centred on the critical radius 1: blue converges, red diverges, white
+    # is the boundary, whatever vmax is
+    norm = TwoSlopeNorm(vmin=0.0, vcenter=1.0, vmax=vmax)
     mesh = ax.pcolormesh(
-        rmap.phase_deg, rmap.gain, data.T, shading="nearest", vmin=0.0, vmax=vmax, cmap="viridis"
+        rmap.phase_deg, rmap.gain, data.T, shading="nearest", norm=norm, cmap=RADIUS_CMAP
     )
     label = "radius per revolution" if per_revolution else f"radius per update ({rmap.period} rev)"
-    cbar = fig.colorbar(mesh, ax=ax, label=label)
+    cbar = fig.colorbar(mesh, ax=ax, label=label, extend="max" if np.nanmax(data) > vmax else None)
+    cbar.ax.axhline(1.0, color="k", linewidth=1.2)
     levels = [1.0] if np.nanmin(data) < 1.0 < np.nanmax(data) else []
     boundary = ax.contour(
         rmap.phase_deg, rmap.gain, data.T, levels=levels or [np.nanmax(data) + 1.0], colors="k"
@@ -93,7 +108,9 @@ def radius_map_plot(
     handles: list[Artist] = []
     if levels:
         handles.append(Line2D([], [], color="k", label="stability boundary (radius 1)"))
-    (nominal,) = ax.plot([0.0], [1.0], "w+", markersize=10, mew=2, label="exact model")
+    (nominal,) = ax.plot(
+        [0.0], [1.0], "P", color="w", markeredgecolor="k", markersize=9, label="exact model"
+    )
     handles.append(nominal)
     box = None
     if uncertainty is not None:
@@ -104,7 +121,8 @@ def radius_map_plot(
             2 * ph,
             g2 - g1,
             fill=False,
-            edgecolor="r",
+            edgecolor="k",
+            linestyle="--",
             linewidth=1.5,
             label=f"declared set (+-{ph:g} deg, x{g1:g}-{g2:g})",
         )
@@ -113,8 +131,10 @@ def radius_map_plot(
     ax.set_xlabel("model phase error [deg]")
     ax.set_ylabel("model gain error [x]")
     if title:
-        ax.set_title(title)
-    leg = ax.legend(handles=handles, loc="lower right", fontsize="small")
+        ax.set_title(title, fontsize=10)
+    leg = legend_outside(
+        fig, handles, [str(h.get_label()) for h in handles], anchor=ax, below=True, ncol=2
+    )
     artists = {
         "mesh": mesh,
         "boundary": boundary,
@@ -177,9 +197,17 @@ def convergence_plot(history, *, title: str | None = None) -> PlotHandle:
     ax_e, ax_u = grid[:, 0]
     err, pred, inc = [], [], []
     handles = []
-    for h, label in zip(items, labels, strict=True):
+    for j, (h, label) in enumerate(zip(items, labels, strict=True)):
         st = controller_style(h.controller)
-        (le,) = ax_e.plot(h.revolutions, np.maximum(h.error, 1e-15), label=label, **st.line())
+        # markers shifted per run: runs that converge alike (hhc-clipped and allocation
+        # while no limit binds) stay visible
+        marks = staggered_markers(j, len(items), len(h.revolutions))
+        (le,) = ax_e.plot(
+            h.revolutions,
+            np.maximum(h.error, 1e-15),
+            label=label,
+            **st.line(marker=True) | marks,
+        )
         err.append(le)
         handles.append(le)
         if h.radius is not None:
@@ -195,7 +223,10 @@ def convergence_plot(history, *, title: str | None = None) -> PlotHandle:
         if h.increments.size:
             k = np.arange(1, h.increments.size + 1)
             (li,) = ax_u.plot(
-                k, np.maximum(h.increments, 1e-15), label=f"_{h.controller}", **st.line(marker=True)
+                k,
+                np.maximum(h.increments, 1e-15),
+                label=f"_{h.controller}",
+                **st.line(marker=True) | staggered_markers(j, len(items), k.size, per_line=15),
             )
             inc.append(li)
             if h.radius is not None:
