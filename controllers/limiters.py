@@ -758,7 +758,7 @@ class ClippedHHCAllocator(Allocator, PositionFrame):
           the multipliers; the peak per amplitude sum taken from the command), scaled exactly
           to the limits.  It moves the load between the groups, which the held command cannot:
           at 0.9 x capacity on ``both`` with the exact model the held command settles at
-          82.8-91.9 %, the joint one at 96.3-99.1 % (the convex allocation 97-99.9 %); on one
+          82.8-91.9 %, the joint one at 96.4-99.0 % (the convex allocation 97-99.9 %); on one
           ill-conditioned group it turns the command away from the weak direction (the H-34's
           servoflap at mu = 0.3, cond T = 15: 73.0 % -> 92.7 % at 0.9 x capacity).
 
