@@ -119,7 +119,7 @@ def test_reference_resolver_finds_where_a_name_is_documented():
     }
     assert xref._target("hhc.compare", objects) == "hhc.studies.comparison.compare"
     assert xref._target("hhc.studies.run.RunResult.summary", objects) == "hhc.studies.run.RunResult"
-    assert xref._target("hhc.plotting.study.LOG_FLOOR_G", objects) == "hhc.plotting.study"
+    assert xref._target("hhc.plotting.study.RELATIVE_FLOOR", objects) == "hhc.plotting.study"
     assert xref._target("hhc.studies.run.no_such_name", objects) is None
     assert xref._target("hhc.no_such_module", objects) is None
     assert xref._private("hhc._archive.Archived") and not xref._private("hhc.core.plant.Plant")
