@@ -100,7 +100,17 @@ def _as_T(T: ArrayLike, name: str = "T") -> FloatArray:
     if not np.all(np.isfinite(arr)):
         bad = [tuple(int(i) for i in ij) for ij in np.argwhere(~np.isfinite(arr))[:3]]
         raise InputError(f"{name} must be finite; got NaN or inf at entries {bad}")
+    big = float(np.abs(arr).max())
+    if big > _T_MAX:  # T' T would overflow in the design's Hessian and eigenvalues
+        raise InputError(
+            f"{name} entries must be at most {_T_MAX:g} in magnitude (g per degree: a rotor's "
+            f"are of order 1e-3 to 1); got {big:g}"
+        )
     return arr
+
+
+#: the largest T-matrix entry accepted: products T' Wz T stay finite (1e100^2 << 1.8e308)
+_T_MAX = 1e100
 
 
 def _as_vector(name: str, value: ArrayLike, n: int) -> FloatArray:

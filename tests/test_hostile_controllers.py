@@ -196,3 +196,17 @@ def test_compare_runs_a_user_controller(capsys, tmp_path, monkeypatch):
     assert runs[0]["vibration_reduction_percent"] == pytest.approx(100 / 3, abs=0.05)
     code, _, err = run(capsys, "compare", "--scenario", path, "--controllers", "hhc-clipd")
     assert code == 2 and "or a user controller 'package.module:Class'" in err
+
+
+@pytest.mark.parametrize("scale", [1e200, 1e300])
+def test_a_huge_tmatrix_through_the_python_api_is_an_input_error(scale):
+    """A finite but huge T-matrix (T' T overflows) is refused by the controller's own check
+    with the bound named, not passed on to the eigenvalue solver (LinAlgError before)."""
+    import numpy as np
+
+    from hhc.controllers import TMatrixController
+    from hhc.errors import InputError
+
+    T = scale * (np.ones((6, 6)) + np.eye(6))
+    with pytest.raises(InputError, match=r"T entries must be at most 1e\+100 in magnitude"):
+        TMatrixController(T=T)
