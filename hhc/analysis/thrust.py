@@ -35,8 +35,7 @@ from hhc.models import (
     build_model,
     rotor_structure,
 )
-from hhc.models.actuator_loads import G0, SI_SCALE, FlapMass, actuator_authority
-from hhc.models.flap_aero import flap_section_aero
+from hhc.models.actuator_loads import G0, SI_SCALE, actuator_authority, flap_properties
 
 __all__ = [
     "ACTUATOR_KEYS",
@@ -152,26 +151,13 @@ ACTUATOR_KEYS = (
 
 def _flap_section(props: RotorProperties, span: tuple[float, float]):
     """Section aerodynamics and mass properties (SI) of the rotor file's first flap moved to
-    ``span``: its chord fraction, effectiveness and stated lift / moment / hinge moment and
-    mass values (the absent ones from thin-airfoil theory and the stated plate assumption)."""
+    ``span`` (:func:`hhc.models.actuator_loads.flap_properties`: its chord fraction,
+    effectiveness and stated lift / moment / hinge moment and mass values, the absent ones from
+    thin-airfoil theory and the stated plate assumption)."""
     proto = props.servoflaps[0]
-    flap = dataclasses.replace(proto, inner=float(span[0]), outer=float(span[1]))
-    a = props.lift_slope
-    assert flap.lift is not None and flap.moment is not None  # resolved by RotorProperties
-    aero = flap_section_aero(flap.chord_fraction, effectiveness=flap.effectiveness)
-    aero = aero.with_overrides(
-        lift_eta=flap.lift * a,
-        moment_eta=flap.moment * a,
-        hinge_eta=None if flap.hinge_moment is None else flap.hinge_moment * a,
+    return flap_properties(
+        props, dataclasses.replace(proto, inner=float(span[0]), outer=float(span[1]))
     )
-    s = SI_SCALE[props.units]
-    m, sm, i = props.flap_mass(flap)
-    mass = FlapMass(
-        mass=m * s["mass"] / s["length"],
-        static_moment=sm * s["mass"],
-        inertia=i * s["mass"] * s["length"],
-    )
-    return aero, mass
 
 
 def _centrifugal_g(props: RotorProperties, span: tuple[float, float]) -> float:
