@@ -273,6 +273,7 @@ def element_matrices(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
     centrifugal half of Johnson's "beta'' + beta" pitch-flap inertia coupling whose inertial
     half, -m x_cg w'', the mass matrix carries.  With both, a rigid flapping of a blade hinged at
     the shaft (w = r beta) is an exact 1/rev mode whatever x_cg (tests/test_torsion_terms.py).
+
     Parameters
     ----------
     mesh : Mesh
