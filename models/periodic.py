@@ -106,6 +106,8 @@ from hhc.errors import ModelError, RotorInputError
 from .inflow import pitt_peters_matrices, trim_inflow
 from .inflow_forcing import disk_moment_integrals
 from .statespace import INFLOW_OPTIONS, flight_condition, rotor_structure
+from .unsteady import DEFICIENCIES
+from .unsteady_rotor import _flap_integrals_unsteady, noncirculatory_terms, station_modes
 
 __all__ = [
     "HarmonicSolution",
@@ -335,6 +337,10 @@ class PeriodicRotor:
         Fixed-frame input names ``theta_0, theta_c, theta_s, eta_0, ...``.
     inflow_model : str
         ``"dynamic"``, ``"quasi-static"`` or ``"off"``.
+    n_lag : int, optional
+        Aerodynamic lag states per blade (``[aerodynamics] model = "unsteady"`` with the lift
+        deficiency: poles x stations, pole-major; default none).  The state is then
+        x = [a_0 .. a_{N-1}, lambda, x_0 .. x_{N-1}] (:meth:`lag_slice`).
     """
 
     n_blades: int
@@ -348,10 +354,26 @@ class PeriodicRotor:
     Mw: PolyMatrix
     input_names: tuple[str, ...]
     inflow_model: str
+    n_lag: int = 0
 
     @property
     def n_x(self) -> int:
-        return self.n_blades * self.n_modes + 3
+        return self.n_blades * (self.n_modes + self.n_lag) + 3
+
+    def lag_slice(self, q: int) -> slice:
+        """Slice of blade ``q``'s aerodynamic lag states in the state x (empty without them).
+
+        Parameters
+        ----------
+        q : int
+            Blade index 0..N-1.
+
+        Returns
+        -------
+        slice
+        """
+        start = self.n_blades * self.n_modes + 3 + q * self.n_lag
+        return slice(start, start + self.n_lag)
 
     @property
     def n_w(self) -> int:
@@ -411,11 +433,10 @@ def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -
     if inflow not in INFLOW_OPTIONS:
         raise RotorInputError(f"inflow = {inflow!r}; allowed: {', '.join(INFLOW_OPTIONS)}")
     aero = st.aerodynamics
-    if aero.unsteady:
+    if aero.unsteady and inflow == "quasi-static":
         raise RotorInputError(
-            "[aerodynamics] model = 'unsteady' is available in the LTI (MBC) model only: the "
-            "periodic (blade-by-blade) rotor has no aerodynamic lag states yet; use the LTI "
-            "plant ([plant] model = 'lti', design_model = 'lti') or model = 'quasi-steady'"
+            "[aerodynamics] model = 'unsteady' needs inflow 'dynamic' or 'off' (the lag states "
+            "cannot be closed with a quasi-static inflow); got inflow = 'quasi-static'"
         )
     props = st.props
     model_flaps = st.model_flaps(flaps)
@@ -426,7 +447,10 @@ def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -
     mu, e, N = float(flight.mu), props.hinge_offset, props.blades
     nm = st.n_modes
     ai, si, modes = st.aero, st.structural, st.modes
-    nx, nw, nu = N * nm + 3, N * (1 + nf), 3 * (1 + nf)
+    fprops = props if flaps is None else props.with_servoflaps([s for s, _ in model_flaps])
+    lag = _lag_layout(st, fprops)
+    n_lag = 0 if lag is None else lag[0].n_states * lag[1].size  # lag states per blade
+    nx, nw, nu = N * nm + 3 + N * n_lag, N * (1 + nf), 3 * (1 + nf)
     il = slice(N * nm, N * nm + 3)
 
     P = [PolyMatrix(nx, nx) for _ in range(3)]
@@ -439,7 +463,6 @@ def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -
     Dx = [PolyMatrix(N, nx) for _ in range(3)] if disk else Sx
     Dw = [PolyMatrix(N, nw) for _ in range(3)] if disk else Sw
     if disk:
-        fprops = props if flaps is None else props.with_servoflaps([s for s, _ in model_flaps])
         d_ai, d_flaps = disk_moment_integrals(
             modes,
             ai,
@@ -509,6 +532,10 @@ def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -
             Mw.add(wq, slice(3 * f + 1, 3 * f + 2), cq)
             Mw.add(wq, slice(3 * f + 2, 3 * f + 3), sq)
 
+    if aero.unsteady:  # docs/unsteady-aerodynamics.md
+        sets = (P, Q, Sx, Sw, Dx, Dw, Ix, Iw, disk)
+        _unsteady_terms(st, fprops, mu, N, nm, il, lag, sets)
+
     # hub loads, Eqs. 2.69-2.73: C_T = sum S_q, C_M = -e sum S_q cos psi_q, C_L = e sum S_q sin
     def hub(shear: PolyMatrix, moments: PolyMatrix | None = None, arm: float = e) -> PolyMatrix:
         moments = shear if moments is None else moments
@@ -562,7 +589,178 @@ def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -
         Mw=Mw,
         input_names=tuple(names),
         inflow_model=inflow,
+        n_lag=n_lag,
     )
+
+
+# ---------------------------------------------------------------------------------------------
+# the unsteady section aerodynamics, blade by blade (issue 22; docs/unsteady-aerodynamics.md)
+# ---------------------------------------------------------------------------------------------
+def _tp_matmul(p: TrigPoly, q: TrigPoly) -> TrigPoly:
+    """Product of two matrix-valued trig polynomials (coefficients multiplied with @)."""
+    out: TrigPoly = {}
+    for i, a in p.items():
+        for j, b in q.items():
+            out[i + j] = out.get(i + j, 0.0) + np.asarray(a) @ np.asarray(b)
+    return out
+
+
+def _tp_add(*polys: TrigPoly) -> TrigPoly:
+    out: TrigPoly = {}
+    for p in polys:
+        for j, c in p.items():
+            out[j] = out.get(j, 0.0) + np.asarray(c, dtype=complex)
+    return out
+
+
+def _lag_layout(st, fprops):
+    """(deficiency, r, w, W, S, T) of the lift deficiency's lag states (the stations of
+    :func:`hhc.models.unsteady_rotor.station_modes`, as in the LTI model), or None."""
+    aero = st.aerodynamics
+    if not (aero.unsteady and aero.lift_deficiency):
+        return None
+    edges = [x for f in fprops.servoflaps for x in f.span]
+    return (DEFICIENCIES[aero.deficiency], *station_modes(st, edges, 4))
+
+
+def _unsteady_terms(st, fprops, mu: float, N: int, nm: int, il: slice, lag, sets) -> None:
+    """Add the unsteady section's terms of every blade to the periodic system in place.
+
+    The same terms as the LTI model's (:func:`hhc.models.statespace.build_model` and
+    :func:`hhc.models.unsteady_rotor.with_lift_deficiency`), with nothing dropped: the apparent
+    mass (M_LL, M_L0, m_a, m_theta_r of :func:`~hhc.models.unsteady_rotor.noncirculatory_terms`),
+    the pitch-rate lift, the servoflaps' rate and acceleration terms
+    (:func:`~hhc.models.unsteady_rotor.flap_unsteady_terms`' integrals) and, with the lift
+    deficiency, per blade q, pole i and aerodynamic station r_p a lag state
+
+        x_iqp' = (2 b_i / cbar) r_p (Q_q(r_p) - x_iqp),
+        Q_q = u_T (theta_q + theta_e) - lambda_0 - r (lambda_c cos psi_q + lambda_s sin psi_q)
+              - mu w' cos psi_q - w' + (cbar/2) theta_tot' + u_T nbar eta_q + q_f eta_q'
+
+    (u_T = r_p + mu sin psi_q; the pole uses the station's mean speed r_p as the LTI model's
+    does, see its module docstring), whose lift (gamma/2) u_T [A_0 Q + sum_i A_i x_i] replaces
+    the quasi-steady (gamma/2) u_T Q in the blade's modal forces, its root shear and the inflow
+    forcing (the circulatory loads only; the non-circulatory ones load the hub, not the wake).
+
+    ``sets`` holds the PolyMatrix lists of :func:`periodic_rotor` (P, Q, Sx, Sw, Dx, Dw, Ix,
+    Iw, disk); ``lag`` is :func:`_lag_layout`'s (None: no lag states).
+    """
+    P, Q, Sx, Sw, Dx, Dw, Ix, Iw, disk = sets
+    p = st.props
+    nc = noncirculatory_terms(st)
+    half_n = 1.0 / (2 * N)
+    nb = N * nm
+    flap_terms = [_flap_integrals_unsteady(st, f) for f in fprops.servoflaps]
+    deficiency = None
+    if lag is not None:
+        deficiency, r, w, W, S, T = lag
+        Pn = r.size
+        n_lag = deficiency.n_states * Pn
+    for q in range(N):
+        phi = 2 * math.pi * q / N
+        aq = slice(q * nm, (q + 1) * nm)
+        th = slice(q, q + 1)
+        rq = slice(q, q + 1)
+        cq, sq = _cos(phi), _sin(phi)
+        ut = functools.partial(_ut_coefficient, mu=mu, phi=phi)
+        # apparent mass: an added mid-chord section mass and its polar inertia
+        P[2].add(aq, aq, {0: nc.M_LL})
+        Q[2].add(aq, th, {0: -nc.M_L0.reshape(nm, 1)})
+        Ix[2].add(rq, aq, {0: nc.m_a.reshape(1, nm)}, 1.0 / N)
+        Iw[2].add(rq, th, {0: np.array([[nc.m_theta_r]])}, 1.0 / N)
+        # pitch-rate lift u_T theta_dot (elastic twist, root pitch): the rate pattern
+        P[1].add(aq, aq, ut(nc.X_a, 1), -1.0)
+        Q[1].add(aq, th, ut(_col(nc.X_r), 1))
+        # its root shear: circulatory (hub reactions and inflow), non-circulatory (hub only)
+        for J, SX, SW in ((nc.J_circ, Sx, Sw), (nc.J_nc, Ix, Iw)):
+            SX[1].add(rq, aq, ut(_row(J[:, :nm]), 1), half_n)
+            SW[1].add(rq, th, ut(_row(J[:, nm:]), 1), half_n)
+        if disk:  # the disk moment's r-weighted circulatory shear: int r^(k+1)
+            Jd = np.stack([nc.J_circ[1], nc.J_circ[2], np.zeros_like(nc.J_circ[0])])
+            Dx[1].add(rq, aq, ut(_row(Jd[:, :nm]), 1), half_n)
+            Dw[1].add(rq, th, ut(_row(Jd[:, nm:]), 1), half_n)
+        # the servoflaps: rate lift and moment (u_T eta'), acceleration (eta'')
+        for f, (X1, X2, span, cw1_c, cw1_nc, cw2) in enumerate(flap_terms):
+            eq = slice(N * (f + 1) + q, N * (f + 1) + q + 1)
+            Q[1].add(aq, eq, ut(_col(X1), 1))
+            Q[2].add(aq, eq, {0: X2.reshape(nm, 1)})
+            Sw[1].add(rq, eq, ut(_row(st.sigma_a * cw1_c * span), 1), half_n)
+            Iw[1].add(rq, eq, ut(_row(st.sigma_a * cw1_nc * span), 1), half_n)
+            Iw[2].add(rq, eq, {0: np.array([[0.5 * st.sigma_a * cw2 * span[0]]])}, 1.0 / N)
+            if disk:
+                sd = st.sigma_a * cw1_c * np.array([span[1], span[2], 0.0])
+                Dw[1].add(rq, eq, ut(_row(sd), 1), half_n)
+        if deficiency is None:
+            continue
+        # the lag states: Q_q at the stations as trig polynomials of (P, .) blocks
+        ones = np.ones((Pn, 1))
+        musin = _tp_scale(sq, mu)
+        UT = _tp_add({0: np.diag(r)}, {j: c * np.eye(Pn) for j, c in musin.items()})
+        kr = nc.pitch_rate
+        Qs = {  # (state or input columns, derivative order) -> trig poly of (P, width)
+            ("a", 0): _tp_add(_tp_matmul(UT, {0: T}), {j: -mu * c * S for j, c in cq.items()}),
+            ("a", 1): {0: -W + kr * T},
+            ("l0", 0): {0: -ones},
+            ("lc", 0): {j: -c * r[:, None] for j, c in cq.items()},
+            ("ls", 0): {j: -c * r[:, None] for j, c in sq.items()},
+            ("th", 0): _tp_matmul(UT, {0: ones}),
+            ("th", 1): {0: kr * ones},
+        }
+        cols = {
+            "a": aq,
+            "l0": slice(il.start, il.start + 1),
+            "lc": slice(il.start + 1, il.start + 2),
+            "ls": slice(il.start + 2, il.start + 3),
+        }
+        wcols = {"th": th}
+        for f, (fl, ft) in enumerate(zip(fprops.servoflaps, flap_terms, strict=True)):
+            inside = ((r > fl.span[0]) & (r < min(fl.span[1], p.tip_loss))).astype(float)
+            key = f"eta{f}"
+            wcols[key] = slice(N * (f + 1) + q, N * (f + 1) + q + 1)
+            Qs[(key, 0)] = _tp_matmul(UT, {0: fl.lift * inside[:, None]})
+            Qs[(key, 1)] = {0: ft[3] * inside[:, None]}
+        # station sums: modal force (gamma/2) sum_p w_p phi^w_m u_T v_p, root shear
+        # 1/(2N) sigma a sum_p w_p u_T v_p (and r_p-weighted for the disk moments)
+        lift_op = _tp_matmul({0: 0.5 * st.lock * (W * w[:, None]).T}, UT)  # (nm, P)
+        shear_op = _tp_matmul({0: half_n * st.sigma_a * w[None, :]}, UT)  # (1, P)
+        disk_op = _tp_matmul({0: half_n * st.sigma_a * (w * r)[None, :]}, UT)
+        a_sum = 1.0 - deficiency.A0
+        base = nb + 3 + q * n_lag
+        for (name, d), poly in Qs.items():
+            state = name in cols
+            tgt = cols[name] if state else wcols[name]
+            # the deficit -A_sum (gamma/2) u_T Q: on the left for the states (P), on the
+            # right for the inputs (Q); in the circulatory shear and the inflow forcing
+            force, shear = _tp_matmul(lift_op, poly), _tp_matmul(shear_op, poly)
+            if state:
+                P[d].add(aq, tgt, force, a_sum)
+                Sx[d].add(rq, tgt, shear, -a_sum)
+                if disk:
+                    Dx[d].add(rq, tgt, _tp_matmul(disk_op, poly), -a_sum)
+            else:
+                Q[d].add(aq, tgt, force, -a_sum)
+                Sw[d].add(rq, tgt, shear, -a_sum)
+                if disk:
+                    Dw[d].add(rq, tgt, _tp_matmul(disk_op, poly), -a_sum)
+            # the lag rows: x' + beta r x = beta r Q
+            for i, bi in enumerate(deficiency.b):
+                beta = 2.0 * bi / p.chord
+                rows = slice(base + i * Pn, base + (i + 1) * Pn)
+                drive = _tp_matmul({0: beta * np.diag(r)}, poly)
+                if state:
+                    P[d].add(rows, tgt, drive, -1.0)
+                else:
+                    Q[d].add(rows, tgt, drive)
+        for i, (Ai, bi) in enumerate(zip(deficiency.A, deficiency.b, strict=True)):
+            beta = 2.0 * bi / p.chord
+            rows = slice(base + i * Pn, base + (i + 1) * Pn)
+            P[1].add(rows, rows, {0: np.eye(Pn)})
+            P[0].add(rows, rows, {0: beta * np.diag(r)})
+            # the lag states' lift + A_i (gamma/2) u_T x_i
+            P[0].add(aq, rows, lift_op, -Ai)
+            Sx[0].add(rq, rows, shear_op, Ai)
+            if disk:
+                Dx[0].add(rq, rows, disk_op, Ai)
 
 
 # ---------------------------------------------------------------------------------------------
