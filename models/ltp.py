@@ -74,6 +74,7 @@ from .periodic import (
     periodic_rotor,
 )
 from .statespace import RotorStructure, flight_condition, rotor_structure
+from .unsteady import DEFICIENCIES
 
 __all__ = [
     "BladeOutputs",
@@ -194,8 +195,14 @@ class LTPRotor:
         return self.M_lambda_inv is not None
 
     @property
+    def n_lag(self) -> int:
+        """Aerodynamic lag states per blade (unsteady aerodynamics; 0 otherwise)."""
+        return self.system.n_lag
+
+    @property
     def n_states(self) -> int:
-        return 2 * self.n_blades * self.n_modes + (3 if self.has_inflow_states else 0)
+        inflow = 3 if self.has_inflow_states else 0
+        return 2 * self.n_blades * self.n_modes + inflow + self.n_blades * self.n_lag
 
     @property
     def n_inputs(self) -> int:
@@ -212,6 +219,10 @@ class LTPRotor:
         names += [f"a{k + 1}_b{q}_dot" for q in range(N) for k in range(nm)]
         if self.has_inflow_states:
             names += ["lambda_0", "lambda_c", "lambda_s"]
+        nl = self.n_lag
+        if nl:  # pole-major per blade, as the LTI model's x{pole}_{station}
+            n_st = nl // DEFICIENCIES[self.structure.aerodynamics.deficiency].n_states
+            names += [f"x{k // n_st + 1}_{k % n_st + 1}_b{q}" for q in range(N) for k in range(nl)]
         return tuple(names)
 
     def blade_permutation(self) -> np.ndarray:
@@ -230,8 +241,9 @@ class LTPRotor:
         # after a shift by 2 pi / N, blade q stands where blade q + 1 stood: slot q of the
         # shifted system holds blade q + 1
         src = np.roll(blade, -1, axis=0).ravel()
-        perm = np.concatenate([src, nb + src, np.arange(2 * nb, self.n_states)])
-        return perm
+        n_fixed = 3 if self.has_inflow_states else 0
+        lag = 2 * nb + n_fixed + np.roll(np.arange(N * self.n_lag).reshape(N, -1), -1, axis=0)
+        return np.concatenate([src, nb + src, np.arange(2 * nb, 2 * nb + n_fixed), lag.ravel()])
 
     # -- the matrices ------------------------------------------------------------------------
     def matrices(self, psi) -> LTPMatrices:
@@ -254,7 +266,10 @@ class LTPRotor:
         N, nm = self.n_blades, self.n_modes
         nb = N * nm
         nu = s.n_u
+        nx = s.n_x
         il = slice(nb, nb + 3)  # inflow rows/columns of the second-order form
+        ig = slice(nb + 3, nx)  # the aerodynamic lag states (unsteady aerodynamics)
+        ng = nx - nb - 3
         P0, P1 = s.P[0].evaluate(psi), s.P[1].evaluate(psi)
         Q = [s.Q[d].evaluate(psi) for d in range(3)]
         O = [s.O[d].evaluate(psi) for d in range(3)]
@@ -273,8 +288,9 @@ class LTPRotor:
         ia = slice(0, nb)
         # blade accelerations a'' = Ka z + Ku_d u^(d) + Kal alpha (before the inflow is set)
         Ma = self.M_inv
-        if self.M_lambda_inv is not None:  # dynamic inflow: inflow states
-            nz = 2 * nb + 3
+        if self.M_lambda_inv is not None:  # dynamic inflow: inflow states (and lag states)
+            il = slice(nb, nx)  # every first-order state: inflow, then lag states
+            nz = 2 * nb + 3 + ng
             A = np.zeros((T, nz, nz))
             A[:, :nb, nb : 2 * nb] = np.eye(nb)
             A[:, nb : 2 * nb, :nb] = -Ma @ P0[:, ia, ia]
@@ -303,37 +319,52 @@ class LTPRotor:
             D = tuple(G[d] + O[2][:, :, ia] @ B[d][:, nb : 2 * nb] for d in range(3))
             Dal = Ga + O[2][:, :, ia] @ Bal[:, nb : 2 * nb]
             Lz = np.zeros((T, 3, nz))
-            Lz[:, :, 2 * nb :] = np.eye(3)
+            Lz[:, :, 2 * nb : 2 * nb + 3] = np.eye(3)
             Lu = tuple(np.zeros((T, 3, nu)) for _ in range(3))
             Lal = np.zeros((T, 3, 3))
         else:
             # algebraic inflow: P0_ll lambda = F_l(u) + Fa_l alpha - P0_la a - P1_la a'
-            nz = 2 * nb
+            # (- P0_lg g: the lag states g, first-order, follow the blade states)
+            nz = 2 * nb + ng
             Pll = P0[:, il, il]
             lam_a = -np.linalg.solve(Pll, P0[:, il, ia])
             lam_ad = -np.linalg.solve(Pll, P1[:, il, ia])
+            lam_g = -np.linalg.solve(Pll, P0[:, il, ig])
             lam_u = [np.linalg.solve(Pll, F[d][:, il]) for d in range(3)]
             lam_al = np.linalg.solve(Pll, Fa[:, il])
             Pal = P0[:, ia, il]
             A = np.zeros((T, nz, nz))
-            A[:, :nb, nb:] = np.eye(nb)
-            A[:, nb:, :nb] = -Ma @ (P0[:, ia, ia] + Pal @ lam_a)
-            A[:, nb:, nb:] = -Ma @ (P1[:, ia, ia] + Pal @ lam_ad)
+            A[:, :nb, nb : 2 * nb] = np.eye(nb)
+            A[:, nb : 2 * nb, :nb] = -Ma @ (P0[:, ia, ia] + Pal @ lam_a)
+            A[:, nb : 2 * nb, nb : 2 * nb] = -Ma @ (P1[:, ia, ia] + Pal @ lam_ad)
             B = []
             for d in range(3):
                 b = np.zeros((T, nz, nu))
-                b[:, nb:] = Ma @ (F[d][:, ia] - Pal @ lam_u[d])
+                b[:, nb : 2 * nb] = Ma @ (F[d][:, ia] - Pal @ lam_u[d])
                 B.append(b)
             Bal = np.zeros((T, nz, 3))
-            Bal[:, nb:] = Ma @ (Fa[:, ia] - Pal @ lam_al)
+            Bal[:, nb : 2 * nb] = Ma @ (Fa[:, ia] - Pal @ lam_al)
             Ol = O[0][:, :, il]
             C = np.zeros((T, 3, nz))
             C[:, :, :nb] = O[0][:, :, ia] + Ol @ lam_a
-            C[:, :, nb:] = O[1][:, :, ia] + Ol @ lam_ad
-            C += O[2][:, :, ia] @ A[:, nb:]
-            D = tuple(G[d] + Ol @ lam_u[d] + O[2][:, :, ia] @ B[d][:, nb:] for d in range(3))
-            Dal = Ga + Ol @ lam_al + O[2][:, :, ia] @ Bal[:, nb:]
-            Lz = np.concatenate([lam_a, lam_ad], axis=2)
+            C[:, :, nb : 2 * nb] = O[1][:, :, ia] + Ol @ lam_ad
+            if ng:
+                # P1_gg = I: g' = -P0_ga a - P1_ga a' - P0_gl lambda - P0_gg g + F_g
+                Pgl = P0[:, ig, il]
+                A[:, nb : 2 * nb, 2 * nb :] = -Ma @ (P0[:, ia, ig] + Pal @ lam_g)
+                A[:, 2 * nb :, :nb] = -(P0[:, ig, ia] + Pgl @ lam_a)
+                A[:, 2 * nb :, nb : 2 * nb] = -(P1[:, ig, ia] + Pgl @ lam_ad)
+                A[:, 2 * nb :, 2 * nb :] = -(P0[:, ig, ig] + Pgl @ lam_g)
+                for d in range(3):
+                    B[d][:, 2 * nb :] = F[d][:, ig] - Pgl @ lam_u[d]
+                Bal[:, 2 * nb :] = Fa[:, ig] - Pgl @ lam_al
+                C[:, :, 2 * nb :] = O[0][:, :, ig] + Ol @ lam_g
+            C += O[2][:, :, ia] @ A[:, nb : 2 * nb]
+            D = tuple(
+                G[d] + Ol @ lam_u[d] + O[2][:, :, ia] @ B[d][:, nb : 2 * nb] for d in range(3)
+            )
+            Dal = Ga + Ol @ lam_al + O[2][:, :, ia] @ Bal[:, nb : 2 * nb]
+            Lz = np.concatenate([lam_a, lam_ad, lam_g], axis=2)
             Lu, Lal = tuple(lam_u), lam_al
         return LTPMatrices(
             psi, A, (B[0], B[1], B[2]), Bal, C, D, Dal, Lz, (Lu[0], Lu[1], Lu[2]), Lal

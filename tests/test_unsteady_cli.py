@@ -170,14 +170,15 @@ def test_help_names_the_choices(capsys):
 # -- scenarios -----------------------------------------------------------------------------------
 def test_scenario_design_on_the_other_aerodynamic_model():
     """[aerodynamics] model = 'unsteady', design_model = 'quasi-steady': the plant simulated is
-    the unsteady LTI model (auto picks the LTI plant: the periodic rotor has no lag states),
-    the controllers' T-matrix the quasi-steady model's."""
+    the unsteady periodic rotor in forward flight (auto picks it as for the quasi-steady
+    model), the controllers' T-matrix the quasi-steady model's."""
     base = default_study()
     us = base.with_values({"aerodynamics.model": "unsteady"})
     mixed = us.with_values({"aerodynamics.design_model": "quasi-steady"})
-    assert us.simulated_model == "lti" and base.simulated_model == "periodic"
+    assert us.simulated_model == "periodic" and base.simulated_model == "periodic"
     plant_us, _ = plant_of(mixed)
     assert plant_us.model.aerodynamics.unsteady
+    assert plant_us.rotor.n_lag > 0  # the periodic rotor with its lag states
     T_mixed = design_of(mixed)[1].tmatrix()
     T_qs = design_of(base.with_values({"plant.model": "lti"}))[1].tmatrix()
     T_us = design_of(us)[1].tmatrix()
@@ -204,6 +205,13 @@ def test_scenario_errors():
         base.with_values({"aerodynamics.design_model": "lti"})
     with pytest.raises(ScenarioError, match=r"unknown key 'colour'.*aerodynamics"):
         base.with_values({"aerodynamics.colour": 1})
-    periodic = base.with_values({"aerodynamics.model": "unsteady", "plant.model": "periodic"})
-    with pytest.raises(ScenarioError, match="LTI \\(MBC\\) model only"):
+    # the periodic plant takes the unsteady model; a quasi-static inflow cannot close it
+    periodic = base.with_values(
+        {
+            "aerodynamics.model": "unsteady",
+            "plant.model": "periodic",
+            "rotor.inflow": "quasi-static",
+        }
+    )
+    with pytest.raises(ScenarioError, match="inflow 'dynamic' or 'off'"):
         plant_of(periodic)

@@ -352,9 +352,14 @@ def test_periodic_disk_forcing_mbc_ansatz_is_the_lti_model(structure, mu):
         assert np.abs(G[i] - G_lti[i]).max() < 1e-10 * np.abs(G_lti[i]).max()
 
 
-def test_periodic_rotor_refuses_unsteady_aerodynamics(structure):
-    with pytest.raises(RotorInputError, match="LTI \\(MBC\\) model only"):
-        periodic_rotor(structure.with_aerodynamics(model="unsteady"), FlightCondition(0.2))
+def test_periodic_rotor_refuses_unsteady_aerodynamics_with_quasi_static_inflow(structure):
+    """As build_model: the lag states cannot be closed with a quasi-static inflow."""
+    with pytest.raises(RotorInputError, match="inflow 'dynamic' or 'off'"):
+        periodic_rotor(
+            structure.with_aerodynamics(model="unsteady"),
+            FlightCondition(0.2),
+            inflow="quasi-static",
+        )
 
 
 # -- options, files, errors ------------------------------------------------------------------

@@ -282,7 +282,7 @@ def add_aero(p: argparse.ArgumentParser) -> None:
         default=None,
         metavar="quasi-steady|unsteady",
         help="aerodynamics.model: section airloads of the rotor model, quasi-steady (the "
-        "thesis's) or unsteady (finite-state lift deficiency, LTI model only) (default: the "
+        "thesis's) or unsteady (finite-state lift deficiency) (default: the "
         "rotor file's [aerodynamics] model, quasi-steady)",
     )
 

@@ -312,9 +312,7 @@ class Scenario:
         """The plant simulated, ``"lti"`` or ``"periodic"`` (``[plant] model``; ``"auto"`` is
         the periodic rotor in forward flight and the LTI model in hover, where they agree)."""
         if self.plant_model == "auto":
-            # the unsteady aerodynamics exist in the LTI model only
-            unsteady = dict(self.aerodynamics).get("model") == "unsteady"
-            return "periodic" if self.flight.mu > 0 and not unsteady else "lti"
+            return "periodic" if self.flight.mu > 0 else "lti"
         return self.plant_model
 
     # -- writing and varying -------------------------------------------------------------------

@@ -229,9 +229,8 @@ SECTIONS: dict[str, tuple[tuple[Option, ...], dict[str, tuple[Option, ...]], boo
         {},
         False,
         "the rotor model's section aerodynamics and inflow forcing (issue 22, "
-        "docs/unsteady-aerodynamics.md), overriding the rotor file's [aerodynamics]; "
-        "model = 'unsteady' exists in the LTI model only (with [plant] model = 'auto' the LTI "
-        "plant is then simulated)",
+        "docs/unsteady-aerodynamics.md), overriding the rotor file's [aerodynamics] "
+        "(in the LTI model and in the periodic rotor alike)",
     ),
     "actuators": (
         ACTUATOR_OPTIONS,

@@ -72,7 +72,8 @@ def mbc_truncated_response(
     nb = system.n_blades * system.n_modes
     for k in (h - 1, h, h + 1):
         mask[K + k, :nb] = True
-    mask[K + h, nb:] = True
+        mask[K + k, nb + 3 :] = True  # the blades' aerodynamic lag states (unsteady model)
+    mask[K + h, nb : nb + 3] = True
     U = np.zeros((ks.size, system.n_u, system.n_u), dtype=complex)
     U[K + h] = np.eye(system.n_u)
     sol = harmonic_balance(system, U, K, mask=mask)
