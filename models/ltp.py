@@ -7,16 +7,18 @@ balance.  Closed-loop simulation needs the first-order form instead (this module
     z' = A(psi) z + B0(psi) u + B1(psi) u' + B2(psi) u'' + B_alpha(psi) alpha
     y  = C(psi) z + D0(psi) u + D1(psi) u' + D2(psi) u'' + D_alpha(psi) alpha
 
-State z = [a_0 .. a_{N-1}, a_0' .. a_{N-1}', lambda]: modal amplitudes of every blade in its
-own frame (n_m each, blade q at psi_q = psi + 2 pi q / N), their psi-rates, and the fixed-frame
-inflow lambda_0, lambda_c, lambda_s (dynamic inflow only; quasi-static inflow is eliminated
-algebraically, ``inflow = "off"`` sets it to zero).  Inputs: the fixed-frame blade-angle inputs
-u = [theta_0, theta_c, theta_s, eta_0, eta_c, eta_s, ...] [rad] as angle, rate and acceleration
-(so that second-order actuators drive them exactly, as in :mod:`hhc.core.plant`), and the airload
-disturbance alpha = [alpha_0, alpha_c, alpha_s] [rad], a uniform angle-of-attack perturbation
-over the aerodynamic span that loads each blade like a rigid pitch angle without its inertia
-and pitch damping (the same input as the LTI model's ``B_alpha``).  Outputs y = [C_T, C_M, C_L]
-(total hub loads, thesis Eqs. 2.69-2.73).
+State z = [a_0 .. a_{N-1}, a_0' .. a_{N-1}', lambda, g_0 .. g_{N-1}]: modal amplitudes of
+every blade in its own frame (n_m each, blade q at psi_q = psi + 2 pi q / N), their psi-rates,
+the fixed-frame inflow lambda_0, lambda_c, lambda_s (dynamic inflow only; quasi-static inflow
+is eliminated algebraically, ``inflow = "off"`` sets it to zero) and, with ``[aerodynamics]
+model = "unsteady"`` and the lift deficiency, every blade's aerodynamic lag states g_q
+(:attr:`LTPRotor.n_lag` each, first order, :mod:`hhc.models.periodic`).  Inputs: the fixed-
+frame blade-angle inputs u = [theta_0, theta_c, theta_s, eta_0, eta_c, eta_s, ...] [rad] as
+angle, rate and acceleration (so that second-order actuators drive them exactly, as in
+:mod:`hhc.core.plant`), and the airload disturbance alpha = [alpha_0, alpha_c, alpha_s] [rad],
+a uniform angle-of-attack perturbation over the aerodynamic span that loads each blade like a
+rigid pitch angle without its inertia and pitch damping (the same input as the LTI model's
+``B_alpha``). Outputs y = [C_T, C_M, C_L] (total hub loads, thesis Eqs. 2.69-2.73).
 
 Derivation from the second-order form, with w = Mw(psi) u the blade angles::
 
@@ -157,8 +159,9 @@ class LTPRotor:
         Each flap's lift effectiveness n-bar.
     M_inv : numpy.ndarray, shape (N n_m, N n_m)
         Inverse blade mass matrix (block diagonal M_LL^-1).
-    M_lambda_inv : numpy.ndarray, shape (3, 3), or None
-        Inverse apparent inflow mass (dynamic inflow only).
+    M_lambda_inv : numpy.ndarray, shape (3 + N n_lag, 3 + N n_lag), or None
+        Inverse of the first-order states' rate coefficient (dynamic inflow only): the
+        apparent inflow mass and, with aerodynamic lag states, the identity beside it.
     """
 
     system: PeriodicRotor
@@ -167,7 +170,7 @@ class LTPRotor:
     flaps: tuple[tuple[float, float], ...]
     flap_lift: tuple[float, ...]
     M_inv: np.ndarray  # (N n_m, N n_m) inverse blade mass matrix (block diagonal M_LL^-1)
-    M_lambda_inv: np.ndarray | None  # (3, 3) inverse apparent inflow mass, dynamic inflow only
+    M_lambda_inv: np.ndarray | None  # inverse rate coefficient of [lambda, lag], dynamic only
 
     # -- sizes and names -------------------------------------------------------------------
     @property

@@ -51,9 +51,18 @@ and the fixed-frame inflow (Eq. 2.57 / C.2), driven by the same sums of S_q,aero
 With ``[aerodynamics] inflow_forcing = "disk-moments"`` (issue 22) the moment rows of the
 forcing are the disk's aerodynamic moments, -sum_q int r dF_z cos psi_q and
 sum_q int r dF_z sin psi_q: the same brackets with the integrals shifted by one power of r
-(:func:`hhc.models.inflow_forcing.disk_moment_integrals`) and 1 in place of e.  The unsteady
-section model (``model = "unsteady"``) has no periodic form yet: :func:`periodic_rotor`
-refuses it.
+(:func:`hhc.models.inflow_forcing.disk_moment_integrals`) and 1 in place of e.
+
+With the unsteady section model (``model = "unsteady"``, docs/unsteady-aerodynamics.md) every
+blade carries the LTI model's terms in its own frame (:func:`_unsteady_terms`): the apparent
+mass on M_LL, M_L0, m*_a, m*_theta_r, the pitch-rate and flap-rate lift and moments (rate
+patterns u_T (...)'), the flap acceleration, and with the lift deficiency its lag states,
+per pole i and aerodynamic station r_p, x_iqp' = (2 b_i / cbar) r_p (Q_q(r_p) - x_iqp),
+whose lift (gamma/2) u_T (A_0 Q + sum A_i x_i), u_T = r_p + mu sin psi_q, replaces the
+quasi-steady lift in the blade's modal forces, its root shear and the inflow forcing.  The
+state is then x = [a_0 .. a_{N-1}, lambda, x_0 .. x_{N-1}] (:meth:`PeriodicRotor.lag_slice`,
+pole-major per blade).  Only the circulatory loads force the inflow; the non-circulatory ones
+are in the hub loads only.
 
 Inputs: fixed-frame theta_0, theta_c, theta_s (root pitch) and eta_0, eta_c, eta_s per
 servoflap, mapped to each blade by theta_q = theta_0 + theta_c cos psi_q + theta_s sin psi_q
