@@ -115,7 +115,7 @@ from hhc.errors import ModelError, RotorInputError
 from .inflow import pitt_peters_matrices, trim_inflow
 from .inflow_forcing import disk_moment_integrals
 from .statespace import INFLOW_OPTIONS, flight_condition, rotor_structure
-from .unsteady import DEFICIENCIES
+from .unsteady import DEFICIENCIES, FiniteStateDeficiency
 from .unsteady_rotor import _flap_integrals_unsteady, noncirculatory_terms, station_modes
 
 __all__ = [
@@ -412,7 +412,9 @@ class PeriodicRotor:
         return slice(n, n + 3)
 
 
-def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -> PeriodicRotor:
+def periodic_rotor(
+    rotor, flight=None, *, flaps=None, inflow: str = "dynamic", deficiency=None
+) -> PeriodicRotor:
     """Assemble the blade-by-blade periodic equations of a rotor at a flight condition.
 
     The equations of the module docstring (Eqs. 2.20, 2.44-2.53, 2.57, 2.59-2.73).
@@ -427,6 +429,10 @@ def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -
         Servoflap spans r/R overriding the rotor file's, as in :func:`build_model`.
     inflow : str, optional
         ``"dynamic"``, ``"quasi-static"`` or ``"off"``, as in :func:`build_model`.
+    deficiency : FiniteStateDeficiency, optional
+        The finite-state lift deficiency of the unsteady model's lag states (default the
+        rotor's ``[aerodynamics] deficiency``), as in
+        :func:`~hhc.models.unsteady_rotor.with_lift_deficiency`.
 
     Returns
     -------
@@ -457,7 +463,7 @@ def periodic_rotor(rotor, flight=None, *, flaps=None, inflow: str = "dynamic") -
     nm = st.n_modes
     ai, si, modes = st.aero, st.structural, st.modes
     fprops = props if flaps is None else props.with_servoflaps([s for s, _ in model_flaps])
-    lag = _lag_layout(st, fprops)
+    lag = _lag_layout(st, fprops, deficiency)
     n_lag = 0 if lag is None else lag[0].n_states * lag[1].size  # lag states per blade
     nx, nw, nu = N * nm + 3 + N * n_lag, N * (1 + nf), 3 * (1 + nf)
     il = slice(N * nm, N * nm + 3)
@@ -622,14 +628,20 @@ def _tp_add(*polys: TrigPoly) -> TrigPoly:
     return out
 
 
-def _lag_layout(st, fprops):
+def _lag_layout(st, fprops, deficiency=None):
     """(deficiency, r, w, W, S, T) of the lift deficiency's lag states (the stations of
     :func:`hhc.models.unsteady_rotor.station_modes`, as in the LTI model), or None."""
     aero = st.aerodynamics
     if not (aero.unsteady and aero.lift_deficiency):
         return None
+    if deficiency is None:
+        deficiency = DEFICIENCIES[aero.deficiency]
+    elif not isinstance(deficiency, FiniteStateDeficiency):
+        raise RotorInputError(
+            f"deficiency must be a FiniteStateDeficiency; got {type(deficiency).__name__}"
+        )
     edges = [x for f in fprops.servoflaps for x in f.span]
-    return (DEFICIENCIES[aero.deficiency], *station_modes(st, edges, 4))
+    return (deficiency, *station_modes(st, edges, 4))
 
 
 def _unsteady_terms(st, fprops, mu: float, N: int, nm: int, il: slice, lag, sets) -> None:

@@ -32,7 +32,7 @@ from hhc.core.plant import make_plant
 from hhc.models import FlightCondition, build_model, rotor_structure
 from hhc.models.ltp import floquet_multipliers, ltp_rotor
 from hhc.models.periodic import periodic_rotor, periodic_tmatrix
-from hhc.models.unsteady import DEFICIENCIES
+from hhc.models.unsteady import DEFICIENCIES, JONES, FiniteStateDeficiency
 from hhc.models.unsteady_rotor import aero_stations
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -127,6 +127,32 @@ def test_mbc_restriction_equals_the_lti_apparent_mass_model(structures, name, mu
     G_lti = build_model(st, fl).frequency_response([st.props.blades])[0, :3, :]
     for i in range(3):
         assert np.abs(G[i] - G_lti[i]).max() < 1e-10 * np.abs(G_lti[i]).max()
+
+
+@pytest.mark.parametrize("mu", [0.2, 0.4])
+@pytest.mark.parametrize("name", ROTORS)
+def test_fast_lag_limit_in_forward_flight_is_the_model_without_deficiency(structures, name, mu):
+    """Blade by blade nothing is truncated, so lag states far faster than the rotor (Jones'
+    poles times s) follow Q and the periodic rotor tends to the one with C = 1 (apparent mass
+    and rate terms, no lag states) in forward flight, at first order in 1/s: err(1e6) about a
+    tenth of err(1e5) (measured 0.100 and 0.106; 1/5 taken), err(1e6) < 1e-5 (measured 2e-6,
+    3e-7).  With Jones' own poles the two differ by 20-73 % of the largest entry, so the check
+    sees the lag states.  (The LTI model's MBC lag states hold this limit too, by its
+    construction; docs/unsteady-aerodynamics.md.)  Fixed truncation K = N + 20: the automatic
+    one stalls at 1e-9 on the stiff lag states."""
+    st = structures[name].with_aerodynamics(model="unsteady")
+    fl = FlightCondition(mu)
+    K = st.props.blades + 20
+    T0 = periodic_tmatrix(st.with_aerodynamics(**OPTIONS["apparent-mass"]), fl, n_harmonics=K)
+    errs = []
+    for s in (1e5, 1e6):
+        fast = FiniteStateDeficiency(A=JONES.A, b=tuple(s * b for b in JONES.b), name="fast")
+        T = periodic_tmatrix(periodic_rotor(st, fl, deficiency=fast), n_harmonics=K)
+        errs.append(np.abs(T - T0).max() / np.abs(T0).max())
+    assert errs[1] < errs[0] / 5
+    assert errs[1] < 1e-5
+    T_jones = periodic_tmatrix(st, fl, n_harmonics=K)
+    assert np.abs(T_jones - T0).max() > 0.1 * np.abs(T0).max()
 
 
 @pytest.mark.parametrize(("mu", "inflow"), [(0.3, "dynamic"), (0.3, "off")])
