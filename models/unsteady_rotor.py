@@ -177,7 +177,9 @@ def with_lift_deficiency(
     -------
     RotorModel
         Same inputs and outputs; the lag states are inserted before the root-pitch states
-        (named ``x{i}_{p}_{0|c|s}``, pole i, station p).
+        (named ``x{i}_{p}_{0|c|s}``, pole i, station p).  The airload disturbance
+        (``parts["B_alpha"]``, ``parts["D_alpha"]``, a uniform angle of attack) takes the
+        deficiency as the root pitch's lift does, as in the periodic rotor.
 
     Raises
     ------
@@ -335,6 +337,18 @@ def with_lift_deficiency(
         B2[il] += -A_sum * MH @ Pu
         B1e[il] += -A_sum * MH @ Pud
         A2[il, lag] += MH @ U_lag
+    # the airload disturbance alpha (a uniform angle of attack, circulatory: u_T alpha in Q)
+    # takes the deficiency as the root pitch's lift does (the periodic rotor's airload too)
+    Pal = Upat @ Q_theta
+    Bal = np.zeros((N, 3))
+    Dal = np.zeros((C.shape[0], 3))
+    if "B_alpha" in model.parts:
+        Bal[:n0] = model.parts["B_alpha"]
+        Dal = model.parts["D_alpha"].copy()
+        Bal[iad] += -A_sum * DW @ Pal
+        Dal[:3] += -A_sum * (H_hub + PW) @ Pal
+        if dyn:
+            Bal[il] += -A_sum * Minv_aero @ H_force @ Pal
     # lag states: dx/dpsi = beta r (Q - x) + Rot x
     names = list(model.state_names[:pos])
     RQx, RQu, RQd = Rpole @ Qx, Rpole @ Qu, Rpole @ Q_eta_dot
@@ -345,6 +359,8 @@ def with_lift_deficiency(
         A2[cols, cols] += -beta * Rpole + Rot
         B2[cols] += beta * RQu
         B1e[cols] += beta * RQd
+        if "B_alpha" in model.parts:
+            Bal[cols] += beta * Rpole @ Q_theta
         names += [f"x{i + 1}_{k + 1}_{b}" for b in MBC for k in range(P)]
     # the layout of the model: the lag states before the root-pitch states
     perm = np.r_[np.arange(pos), np.arange(n0, N), np.arange(pos, n0)]
@@ -355,8 +371,11 @@ def with_lift_deficiency(
     C2[3] = C2[0] / p.solidity
     D2[3] = D2[0] / p.solidity
     D1e[3] = D1e[0] / p.solidity
+    Dal[3] = Dal[0] / p.solidity
     parts = dict(model.parts)
-    for key in ("B_alpha", "B2_eta"):
+    if "B_alpha" in parts:
+        parts["B_alpha"], parts["D_alpha"] = Bal[perm], Dal
+    for key in ("B2_eta",):
         if key in parts:
             padded = np.zeros((N, parts[key].shape[1]))
             padded[old] = parts[key]

@@ -26,9 +26,12 @@ import numpy as np
 import pytest
 
 from hhc.analysis.lti_error import lti_error
+from hhc.controllers.tmatrix import HHCWeights, TMatrixController
 from hhc.core.discrete import discretize
+from hhc.core.disturbance import AirloadDisturbance, Disturbance, HubDisturbance
 from hhc.core.periodic import PeriodicPlant
 from hhc.core.plant import make_plant
+from hhc.core.simulation import simulate
 from hhc.models import FlightCondition, build_model, rotor_structure
 from hhc.models.ltp import floquet_multipliers, ltp_rotor
 from hhc.models.periodic import periodic_rotor, periodic_tmatrix
@@ -111,6 +114,36 @@ def test_floquet_multipliers_in_hover_are_the_lti_eigenvalues(structures, name, 
         expected += list(np.exp(2 * np.pi * np.linalg.eigvals(A)))
     assert len(expected) == fr.multipliers.size
     assert _match(expected, fr.multipliers) < 1e-10
+
+
+def test_hover_time_histories_equal_the_lti_plant(structures):
+    """Hover, model CH-47 with the lag states: the sampled periodic plant and the LTI plant
+    give the same closed-loop time histories (1e-9 of their size, as the quasi-steady check
+    in tests/test_periodic_plant.py) under a hub and an airload disturbance; the airload (a
+    uniform angle of attack, circulatory) takes the lift deficiency in both."""
+    st = structures["ch47-model"].with_aerodynamics(model="unsteady")
+    pp = PeriodicPlant.of(make_plant(st, FlightCondition(0.0)))
+    dp, dl = discretize(pp, 64), discretize(pp.lti, 64)
+    dist = Disturbance(
+        hub=HubDisturbance(amplitude=(0.05, 0.02, 0.02), phase_deg=(0.0, 20.0, 40.0)),
+        airload=AirloadDisturbance(amplitude=(0.1, 0.05, 0.05), phase_deg=(0.0, 30.0, 60.0)),
+    )
+    weights = HHCWeights(1.0, 1e-3, 0.0)
+    a = simulate(
+        dp,
+        TMatrixController(dl.tmatrix(), weights=weights, alpha=0.5),
+        revolutions=6,
+        disturbance=dist,
+    )
+    b = simulate(
+        dl,
+        TMatrixController(dl.tmatrix(), weights=weights, alpha=0.5),
+        revolutions=6,
+        disturbance=dist,
+    )
+    for key in ("outputs", "positions", "commands"):
+        x, y = getattr(a, key), getattr(b, key)
+        assert np.abs(x - y).max() < 1e-9 * np.abs(y).max(), key
 
 
 # -- forward flight ----------------------------------------------------------------------------
