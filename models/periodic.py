@@ -116,7 +116,7 @@ from .inflow import pitt_peters_matrices, trim_inflow
 from .inflow_forcing import disk_moment_integrals
 from .statespace import INFLOW_OPTIONS, flight_condition, rotor_structure
 from .unsteady import DEFICIENCIES, FiniteStateDeficiency
-from .unsteady_rotor import _flap_integrals_unsteady, noncirculatory_terms, station_modes
+from .unsteady_rotor import flap_unsteady_integrals, noncirculatory_terms, station_modes
 
 __all__ = [
     "HarmonicSolution",
@@ -671,7 +671,7 @@ def _unsteady_terms(st, fprops, mu: float, N: int, nm: int, il: slice, lag, sets
     nc = noncirculatory_terms(st)
     half_n = 1.0 / (2 * N)
     nb = N * nm
-    flap_terms = [_flap_integrals_unsteady(st, f) for f in fprops.servoflaps]
+    flap_terms = [flap_unsteady_integrals(st, f) for f in fprops.servoflaps]
     deficiency = None
     if lag is not None:
         deficiency, r, w, W, S, T = lag

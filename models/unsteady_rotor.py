@@ -56,6 +56,7 @@ __all__ = [
     "INFLOW_FORCINGS",
     "NoncirculatoryTerms",
     "aero_stations",
+    "flap_unsteady_integrals",
     "flap_unsteady_terms",
     "noncirculatory_terms",
     "rate_hub_loads",
@@ -547,7 +548,7 @@ def flap_unsteady_terms(st, flaps, mu: float, e: float, disk: bool) -> dict:
     out: dict[str, list] = {k: [] for k in ("F0", "F1", "F2", "H0", "H1", "H2", "A0", "A1")}
     q_rate = []
     for f in flaps:
-        X1, X2, span, cw1_c, cw1_nc, cw2 = _flap_integrals_unsteady(st, f)
+        X1, X2, span, cw1_c, cw1_nc, cw2 = flap_unsteady_integrals(st, f)
         stiff, damp = mbc.rate_pattern(X1, mu)
         dd, d, a = mbc.psi_matrices(-X2)  # the force X2 eta_ddot as a -M_L0-like coupling
         out["F0"].append(stiff - a)
@@ -570,11 +571,24 @@ def flap_unsteady_terms(st, flaps, mu: float, e: float, disk: bool) -> dict:
     return res
 
 
-def _flap_integrals_unsteady(st, f) -> tuple:
-    """The flight-independent part of :func:`_flap_unsteady` for one flap, computed once per
-    structure and flap (kept on the structure): X1 (3, n_m) and X2 (n_m,) of the modal forces
-    per u_T eta_dot and eta_ddot, int r^k over the span (3,), and the lift coefficients
-    (circulatory and non-circulatory flap-rate lift, flap-acceleration lift)."""
+def flap_unsteady_integrals(st, f) -> tuple:
+    """The flight-independent part of :func:`flap_unsteady_terms` for one flap, computed once
+    per structure and flap (kept on the structure); the periodic rotor uses it blade by blade.
+
+    Parameters
+    ----------
+    st : RotorStructure
+        The rotor.
+    f : Servoflap
+        The servoflap (span, chord fraction).
+
+    Returns
+    -------
+    tuple
+        X1 (3, n_m) and X2 (n_m,) of the modal forces per u_T eta_dot and eta_ddot, int r^k
+        over the span (3,), and the lift coefficients cw1_c, cw1_nc, cw2 (circulatory and
+        non-circulatory flap-rate lift, flap-acceleration lift).
+    """
     cache = st.__dict__.setdefault("_flap_unsteady", {})
     key = (f.span, f.chord_fraction)
     if key in cache:
