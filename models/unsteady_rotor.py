@@ -56,6 +56,7 @@ __all__ = [
     "INFLOW_FORCINGS",
     "NoncirculatoryTerms",
     "aero_stations",
+    "flap_unsteady_integrals",
     "flap_unsteady_terms",
     "noncirculatory_terms",
     "rate_hub_loads",
@@ -177,7 +178,9 @@ def with_lift_deficiency(
     -------
     RotorModel
         Same inputs and outputs; the lag states are inserted before the root-pitch states
-        (named ``x{i}_{p}_{0|c|s}``, pole i, station p).
+        (named ``x{i}_{p}_{0|c|s}``, pole i, station p).  The airload disturbance
+        (``parts["B_alpha"]``, ``parts["D_alpha"]``, a uniform angle of attack) takes the
+        deficiency as the root pitch's lift does, as in the periodic rotor.
 
     Raises
     ------
@@ -335,6 +338,18 @@ def with_lift_deficiency(
         B2[il] += -A_sum * MH @ Pu
         B1e[il] += -A_sum * MH @ Pud
         A2[il, lag] += MH @ U_lag
+    # the airload disturbance alpha (a uniform angle of attack, circulatory: u_T alpha in Q)
+    # takes the deficiency as the root pitch's lift does (the periodic rotor's airload too)
+    Pal = Upat @ Q_theta
+    Bal = np.zeros((N, 3))
+    Dal = np.zeros((C.shape[0], 3))
+    if "B_alpha" in model.parts:
+        Bal[:n0] = model.parts["B_alpha"]
+        Dal = model.parts["D_alpha"].copy()
+        Bal[iad] += -A_sum * DW @ Pal
+        Dal[:3] += -A_sum * (H_hub + PW) @ Pal
+        if dyn:
+            Bal[il] += -A_sum * Minv_aero @ H_force @ Pal
     # lag states: dx/dpsi = beta r (Q - x) + Rot x
     names = list(model.state_names[:pos])
     RQx, RQu, RQd = Rpole @ Qx, Rpole @ Qu, Rpole @ Q_eta_dot
@@ -345,6 +360,8 @@ def with_lift_deficiency(
         A2[cols, cols] += -beta * Rpole + Rot
         B2[cols] += beta * RQu
         B1e[cols] += beta * RQd
+        if "B_alpha" in model.parts:
+            Bal[cols] += beta * Rpole @ Q_theta
         names += [f"x{i + 1}_{k + 1}_{b}" for b in MBC for k in range(P)]
     # the layout of the model: the lag states before the root-pitch states
     perm = np.r_[np.arange(pos), np.arange(n0, N), np.arange(pos, n0)]
@@ -355,8 +372,11 @@ def with_lift_deficiency(
     C2[3] = C2[0] / p.solidity
     D2[3] = D2[0] / p.solidity
     D1e[3] = D1e[0] / p.solidity
+    Dal[3] = Dal[0] / p.solidity
     parts = dict(model.parts)
-    for key in ("B_alpha", "B2_eta"):
+    if "B_alpha" in parts:
+        parts["B_alpha"], parts["D_alpha"] = Bal[perm], Dal
+    for key in ("B2_eta",):
         if key in parts:
             padded = np.zeros((N, parts[key].shape[1]))
             padded[old] = parts[key]
@@ -528,7 +548,7 @@ def flap_unsteady_terms(st, flaps, mu: float, e: float, disk: bool) -> dict:
     out: dict[str, list] = {k: [] for k in ("F0", "F1", "F2", "H0", "H1", "H2", "A0", "A1")}
     q_rate = []
     for f in flaps:
-        X1, X2, span, cw1_c, cw1_nc, cw2 = _flap_integrals_unsteady(st, f)
+        X1, X2, span, cw1_c, cw1_nc, cw2 = flap_unsteady_integrals(st, f)
         stiff, damp = mbc.rate_pattern(X1, mu)
         dd, d, a = mbc.psi_matrices(-X2)  # the force X2 eta_ddot as a -M_L0-like coupling
         out["F0"].append(stiff - a)
@@ -551,11 +571,24 @@ def flap_unsteady_terms(st, flaps, mu: float, e: float, disk: bool) -> dict:
     return res
 
 
-def _flap_integrals_unsteady(st, f) -> tuple:
-    """The flight-independent part of :func:`_flap_unsteady` for one flap, computed once per
-    structure and flap (kept on the structure): X1 (3, n_m) and X2 (n_m,) of the modal forces
-    per u_T eta_dot and eta_ddot, int r^k over the span (3,), and the lift coefficients
-    (circulatory and non-circulatory flap-rate lift, flap-acceleration lift)."""
+def flap_unsteady_integrals(st, f) -> tuple:
+    """The flight-independent part of :func:`flap_unsteady_terms` for one flap, computed once
+    per structure and flap (kept on the structure); the periodic rotor uses it blade by blade.
+
+    Parameters
+    ----------
+    st : RotorStructure
+        The rotor.
+    f : Servoflap
+        The servoflap (span, chord fraction).
+
+    Returns
+    -------
+    tuple
+        X1 (3, n_m) and X2 (n_m,) of the modal forces per u_T eta_dot and eta_ddot, int r^k
+        over the span (3,), and the lift coefficients cw1_c, cw1_nc, cw2 (circulatory and
+        non-circulatory flap-rate lift, flap-acceleration lift).
+    """
     cache = st.__dict__.setdefault("_flap_unsteady", {})
     key = (f.span, f.chord_fraction)
     if key in cache:
