@@ -793,7 +793,9 @@ def pitch_link_moment(motion: BladeMotion) -> dict[str, np.ndarray]:
     # section (the centrifugal half of the cg-offset coupling, hhc.models.fem)
     centrifugal = -(m * x * r * sec["slope"]) @ wq
     complete = st.modes.K_L0 is not None  # torsion_terms = "complete": both are in the model
-    force_sum = inertia - applied + (propeller + centrifugal if complete else 0.0)
+    force_sum = inertia - applied
+    if complete:
+        force_sum = force_sum + propeller + centrifugal
     # modal internal moment: the finite-element reaction at the root
     fe = st.modes.fe
     shapes = st.modes.shapes
@@ -822,7 +824,7 @@ def pitch_link_moment(motion: BladeMotion) -> dict[str, np.ndarray]:
         stretch = math.cos(d3) * el[:, 0] + math.sin(d3) * el[:, 2]
         modal = -blade.k_theta * math.cos(d3) * stretch
     return {
-        "total": (inertia - applied + propeller + centrifugal) * scale,
+        "total": (force_sum if complete else force_sum + propeller + centrifugal) * scale,
         "force_summation": force_sum * scale,
         "propeller": propeller * scale,
         "centrifugal": centrifugal * scale,

@@ -35,6 +35,12 @@ K_STEPS = 32
 W = np.array([0.5, 3.0, 1.0, 6.0])  # per rev, unsorted on purpose (python-control sorts)
 
 
+def _frd(f):
+    """The response array of a FrequencyResponseData: ``frdata`` (python-control >= 0.10.2,
+    where ``fresp`` is deprecated) or ``fresp`` (the declared minimum, 0.10.1)."""
+    return f.frdata if hasattr(f, "frdata") else f.fresp
+
+
 @pytest.fixture(scope="module")
 def plants():
     """The model CH-47 servoflap plant in hover and its ZOH sampling, and the periodic plant
@@ -79,18 +85,18 @@ def test_frequency_response_is_python_controls(plants, which):
         mine = obj.frequency_response(W, units=units)
         ref = control.frequency_response(obj.state_space(units=units), W)
         assert isinstance(mine, control.FrequencyResponseData)
-        assert mine.frdata.shape == ref.frdata.shape == (3, pl.n_inputs, W.size)
+        assert _frd(mine).shape == _frd(ref).shape == (3, pl.n_inputs, W.size)
         np.testing.assert_array_equal(mine.omega, ref.omega)
         np.testing.assert_allclose(
-            mine.frdata, ref.frdata, rtol=1e-9, atol=1e-12 * np.abs(ref.frdata).max()
+            _frd(mine), _frd(ref), rtol=1e-9, atol=1e-12 * np.abs(_frd(ref)).max()
         )
         assert mine.input_labels == list(pl.input_names)
         assert mine.output_labels == ["CT", "CM", "CL"]
         assert mine.isdtime() == (which == "sampled")
     # the default is g: the same numbers as units="g", and coefficient = g x g_reference
-    G, Gg = obj.frequency_response(W).frdata, obj.frequency_response(W, units="g").frdata
+    G, Gg = _frd(obj.frequency_response(W)), _frd(obj.frequency_response(W, units="g"))
     np.testing.assert_array_equal(G, Gg)
-    Gc = obj.frequency_response(W, units="coefficient").frdata
+    Gc = _frd(obj.frequency_response(W, units="coefficient"))
     np.testing.assert_allclose(Gc, G * _gref(pl)[:, None, None], rtol=1e-13, atol=0)
 
 
@@ -114,8 +120,8 @@ def test_g_units_is_a_deprecated_alias(plants):
         (lambda **k: dp.tmatrix(**k), "DiscretePlant.tmatrix"),
         (lambda **k: pp.tmatrix(**k), "PeriodicPlant.tmatrix"),
         (lambda **k: dpp.tmatrix(**k), "PeriodicDiscretePlant.tmatrix"),
-        (lambda **k: pl.frequency_response(W, **k).frdata, "Plant.frequency_response"),
-        (lambda **k: dp.frequency_response(W, **k).frdata, "DiscretePlant.frequency_response"),
+        (lambda **k: _frd(pl.frequency_response(W, **k)), "Plant.frequency_response"),
+        (lambda **k: _frd(dp.frequency_response(W, **k)), "DiscretePlant.frequency_response"),
         (lambda **k: steady_harmonics(dp, **k)["coefficients"], "steady_harmonics"),
     ]
     for call, where in calls:

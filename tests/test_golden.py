@@ -16,6 +16,8 @@ up to 5e-7 relative (measured: the H-34's hover servoflap degrees per 0.1 g, 16.
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import pytest
 
@@ -23,8 +25,18 @@ from tests.reference import golden
 
 
 @pytest.fixture(scope="module")
-def now():
-    return golden.current()
+def now(tmp_path_factory):
+    """Every command run in a fresh interpreter, so that each builds its own plants inside the
+    toolbox's one-thread BLAS limit: in one process the caches hold plants other tests built,
+    which a plain ``pytest`` (no OMP_NUM_THREADS=1, unlike ``make test``) builds with threaded
+    BLAS, whose round-off moved three results by 3e-14, beyond the 1e-14 absolute tolerance."""
+    out = tmp_path_factory.mktemp("golden") / "now.json"
+    code = (
+        "import json, sys; from tests.reference import golden; "
+        "open(sys.argv[1], 'w').write(json.dumps(golden.current()))"
+    )
+    subprocess.run([sys.executable, "-c", code, str(out)], cwd=golden.ROOT, check=True)
+    return json.loads(out.read_text())
 
 
 STORED = json.loads(golden.STORE.read_text())
