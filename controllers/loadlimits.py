@@ -33,12 +33,24 @@ Between samples (``steps_per_rev`` given)
     while ``eps = sup |omega - 1|`` is 0.0028).  The blade rate adds the rotation of the
     cyclic positions, so ``|rate - steady rate| <= Omega (N eps_r + eps) (A_{N-1} + A_N +
     A_{N+1})``, the flap-rate limit's ripple term (exact bound, held like the deflection's).
-    The hinge moment's ripple is **not** bounded: it holds the flap acceleration, whose
-    departure between samples is ``(jN)^2 (alpha(tau) - 1)`` with ``sup |alpha - 1|`` = 2.0
-    at 64 steps per revolution (0.43 at 256; a held staircase makes the servo's acceleration
-    jump at every step), and the flap's own acceleration terms are 28 % (model CH-47) to 41 %
-    (H-34) of the N/rev hinge moment: the hinge-moment limit holds for the steady N/rev motion
-    (the smooth command), not for the servo's response to the staircase.
+    The hinge moment is linear in the flap's own deflection, rate and acceleration and in the
+    blade's motion at the flap: ``H = k0 eta + k1 eta' + k2 eta'' + H_blade`` (' = d/dpsi;
+    :func:`hhc.models.actuator_loads.servoflap_own_hinge_coefficients`).  The servo's
+    acceleration per MBC channel is ``Re{(jN)^2 alpha(tau) X e^{jNt}}``
+    (:func:`hold_acceleration_ripple`: ``eps_a = sup |alpha - 1|`` = 2.0 at 64 steps per
+    revolution, 0.43 at 256: a held staircase makes the acceleration jump at every step), and
+    the blade's acceleration adds the rotation of the cyclic positions twice, so on blade q::
+
+        |H - H_steady| <= (|k0| eps + |k1| (N eps_r + eps) + |k2| (N^2 eps_a + 2 N eps_r + eps))
+                          (A_{N-1} + A_N + A_{N+1})
+
+    per degree of the group's blade amplitudes: the hinge-moment limit's ripple term, held as
+    the rate's.  It bounds the flap's own terms exactly; the blade's motion at the flap
+    (``H_blade``: its elastic flap and torsion, driven by the flap's loads) is filtered by the
+    blade and not in the ripple: the fine-grid check (tests/test_hinge_ripple.py, 128 exact
+    instants per step of the simulated rotor) measures the whole hinge moment within the limit.
+    The root pitch's own servo ripple (``theta_r''`` of a swashplate group in the flap's
+    hinge moment) is not in the ripple either: a ripple multiplies one group's amplitudes.
 
 Transients after an update (the step between commands) are bounded for the deflection only
 (:class:`~hhc.controllers.limiters.TransitionGovernor`).
@@ -52,14 +64,47 @@ import numpy as np
 
 from hhc.core.intersample import hold_envelope, intersample_maps
 from hhc.errors import InputError
-from hhc.models.actuator_loads import hinge_moment_map
+from hhc.models.actuator_loads import hinge_moment_map, servoflap_own_hinge_coefficients
 
 from .allocation import BladeLoadLimit
 
-__all__ = ["actuator_load_limits", "flap_rate_limit", "hinge_moment_limit", "hold_rate_ripple"]
+__all__ = [
+    "actuator_load_limits",
+    "flap_rate_limit",
+    "hinge_moment_limit",
+    "hinge_moment_ripple",
+    "hold_acceleration_ripple",
+    "hold_rate_ripple",
+]
 
 _POINTS = 256  # instants per step for the rate ripple's sup
 _PAD = 1.25  # safety on the slope of the Lipschitz pad (as hhc.core.intersample's)
+
+
+def _hold_servo(w: float, z: float, N: int, K: int):
+    """The unit phasor held at K steps per revolution through the servo ``y'' = w^2 (u - y) -
+    2 zeta w y'``: (tau, position, rate, acceleration at ``_POINTS + 1`` instants of a step,
+    the position gain g(0) at the sample)."""
+    A = np.array([[0.0, 1.0], [-(w**2), -2.0 * z * w]])
+    B = np.array([[0.0], [w**2]])
+    h = 2 * math.pi / K
+    E, G, _ = intersample_maps(A, B, h, _POINTS)
+    X = np.linalg.solve(np.exp(1j * N * h) * np.eye(2) - E[-1], G[-1, :, 0])
+    tau = h * np.arange(_POINTS + 1) / _POINTS
+    state = np.einsum("ikl,l->ik", E, X) + G[:, :, 0]  # (points, 2): position, rate
+    acc = w**2 * (1.0 - state[:, 0]) - 2.0 * z * w * state[:, 1]  # the held command is 1
+    return tau, state[:, 0], state[:, 1], acc, complex(X[0])
+
+
+def _padded_sup(f: np.ndarray, spacing: float) -> float:
+    """sup of a sampled function on each segment: the larger end plus half a spacing x 1.25 x
+    the largest slope of it and its neighbours (a local Lipschitz bound, as
+    :func:`hhc.core.intersample.hold_envelope`'s)."""
+    slope = np.abs(np.diff(f)) / spacing
+    local = np.maximum(
+        slope, np.maximum(np.r_[slope[:1], slope[:-1]], np.r_[slope[1:], slope[-1:]])
+    )
+    return float(np.max(np.maximum(f[:-1], f[1:]) + 0.5 * spacing * _PAD * local))
 
 
 def hold_rate_ripple(
@@ -89,21 +134,45 @@ def hold_rate_ripple(
     float
     """
     hold_envelope(bandwidth_per_rev, damping, harmonic, steps_per_rev)  # validates the args
-    w, z, N, K = float(bandwidth_per_rev), float(damping), int(harmonic), int(steps_per_rev)
-    A = np.array([[0.0, 1.0], [-(w**2), -2.0 * z * w]])
-    B = np.array([[0.0], [w**2]])
-    h = 2 * math.pi / K
-    E, G, _ = intersample_maps(A, B, h, _POINTS)
-    X = np.linalg.solve(np.exp(1j * N * h) * np.eye(2) - E[-1], G[-1, :, 0])
-    g0 = complex(X[0])
-    tau = h * np.arange(_POINTS + 1) / _POINTS
-    rate = np.einsum("ikl,l->ik", E, X)[:, 1] + G[:, 1, 0]
+    N, K = int(harmonic), int(steps_per_rev)
+    tau, _, rate, _, g0 = _hold_servo(float(bandwidth_per_rev), float(damping), N, K)
     f = np.abs(rate * np.exp(-1j * N * tau) / (1j * N * g0) - 1.0)
-    slope = np.abs(np.diff(f)) / (h / _POINTS)
-    local = np.maximum(
-        slope, np.maximum(np.r_[slope[:1], slope[:-1]], np.r_[slope[1:], slope[-1:]])
-    )
-    return float(np.max(np.maximum(f[:-1], f[1:]) + 0.5 * (h / _POINTS) * _PAD * local))
+    return _padded_sup(f, tau[1])
+
+
+def hold_acceleration_ripple(
+    bandwidth_per_rev: float, damping: float, harmonic: int, steps_per_rev: int
+) -> float:
+    """``sup_tau |alpha(tau) - 1|``: a held N/rev command's servo acceleration against the
+    steady one.
+
+    The servo of :func:`hold_rate_ripple` driven by the held unit phasor has the acceleration
+    ``w^2 (u - y) - 2 zeta w y'`` at ``t = t_j + tau``, in steady state
+    ``Re{(jN)^2 g(0) alpha(tau) e^{jNt}}`` (``alpha = 1`` for a smooth command; it jumps at
+    every step, where the held command does).  The sup is over 256 exact instants per step
+    (both one-sided limits at the step: the first and last instants), padded as
+    :func:`hold_rate_ripple`'s.
+
+    Parameters
+    ----------
+    bandwidth_per_rev : float
+        Servo natural frequency (per rev), > 0.
+    damping : float
+        Servo damping ratio, > 0.
+    harmonic : int
+        N (per rev), >= 1.
+    steps_per_rev : int
+        Held steps per revolution, > 2 (N + 1).
+
+    Returns
+    -------
+    float
+    """
+    hold_envelope(bandwidth_per_rev, damping, harmonic, steps_per_rev)  # validates the args
+    N, K = int(harmonic), int(steps_per_rev)
+    tau, _, _, acc, g0 = _hold_servo(float(bandwidth_per_rev), float(damping), N, K)
+    f = np.abs(acc * np.exp(-1j * N * tau) / (-(N**2) * g0) - 1.0)
+    return _padded_sup(f, tau[1])
 
 
 def _trim_vector(plant) -> np.ndarray:
@@ -119,7 +188,39 @@ def _flap_index(plant, group) -> int:
     return flaps.index(group.inputs[0])
 
 
-def hinge_moment_limit(plant, group, limit_Nm: float) -> BladeLoadLimit:
+def hinge_moment_ripple(plant, group, steps_per_rev: int) -> float:
+    """The hinge moment's between-sample departure per degree of the group's blade amplitudes.
+
+    ``(pi / 180) (|k0| eps + |k1| (N eps_r + eps) + |k2| (N^2 eps_a + 2 N eps_r + eps))``
+    (module docstring): the flap's own terms under the held command, an exact bound of them.
+
+    Parameters
+    ----------
+    plant : hhc.core.plant.Plant
+        The design plant.
+    group : hhc.core.plant.ActuatorGroupInfo
+        A servoflap group of the plant.
+    steps_per_rev : int
+        Held command steps per revolution.
+
+    Returns
+    -------
+    float
+        N m per degree of ``A_{N-1} + A_N + A_{N+1}``.
+    """
+    act, N = group.actuator, plant.harmonic
+    args = (act.bandwidth_per_rev, act.damping, N, steps_per_rev)
+    eps = hold_envelope(*args).ripple
+    eps_r = hold_rate_ripple(*args)
+    eps_a = hold_acceleration_ripple(*args)
+    k0, k1, k2 = np.abs(servoflap_own_hinge_coefficients(plant.model, _flap_index(plant, group)))
+    dev = k0 * eps + k1 * (N * eps_r + eps) + k2 * (N**2 * eps_a + 2 * N * eps_r + eps)
+    return float(math.radians(dev))
+
+
+def hinge_moment_limit(
+    plant, group, limit_Nm: float, *, steps_per_rev: int | None = None
+) -> BladeLoadLimit:
     """The hinge-moment limit of one servoflap group on the plant's position harmonics.
 
     Parameters
@@ -130,6 +231,9 @@ def hinge_moment_limit(plant, group, limit_Nm: float) -> BladeLoadLimit:
         A servoflap group of the plant.
     limit_Nm : float
         The bound +-limit on the blade's hinge moment [N m].
+    steps_per_rev : int, optional
+        Held command steps per revolution: the limit then covers the flap's own terms between
+        samples too (:func:`hinge_moment_ripple`); ``None``: the steady N/rev moment only.
 
     Returns
     -------
@@ -158,7 +262,17 @@ def hinge_moment_limit(plant, group, limit_Nm: float) -> BladeLoadLimit:
     coef[:, f0:] = hm.coefficients
     offset = np.zeros((nb, f0 + f), complex)
     offset[:, :f0] = hm.trim_coefficients @ _trim_vector(plant)
-    return BladeLoadLimit(f"{group.name}_hinge_moment", limit_Nm, freqs, coef, offset, unit="N m")
+    ripple = 0.0 if steps_per_rev is None else hinge_moment_ripple(plant, group, steps_per_rev)
+    return BladeLoadLimit(
+        f"{group.name}_hinge_moment",
+        limit_Nm,
+        freqs,
+        coef,
+        offset,
+        unit="N m",
+        ripple=ripple,
+        ripple_indices=tuple(2 * i + k for i in group.index for k in (0, 1)),
+    )
 
 
 def flap_rate_limit(
@@ -229,8 +343,8 @@ def actuator_load_limits(plant, *, steps_per_rev: int | None = None) -> list[Bla
     plant : hhc.core.plant.Plant
         The design plant; its groups' :class:`~hhc.core.plant.Actuator` carry the limits.
     steps_per_rev : int, optional
-        Held command steps per revolution: the flap-rate limit then covers the servo between
-        samples (:func:`flap_rate_limit`).
+        Held command steps per revolution: the flap-rate and hinge-moment limits then cover the
+        servo between samples (:func:`flap_rate_limit`, :func:`hinge_moment_limit`).
 
     Returns
     -------
@@ -255,7 +369,7 @@ def actuator_load_limits(plant, *, steps_per_rev: int | None = None) -> list[Bla
                 )
             continue
         if hm is not None:
-            out.append(hinge_moment_limit(plant, g, hm))
+            out.append(hinge_moment_limit(plant, g, hm, steps_per_rev=steps_per_rev))
         if fr is not None:
             out.append(flap_rate_limit(plant, g, fr, steps_per_rev=steps_per_rev))
     return out

@@ -125,6 +125,7 @@ __all__ = [
     "servoflap_hinge_moment",
     "servoflap_history",
     "servoflap_loads",
+    "servoflap_own_hinge_coefficients",
 ]
 
 #: standard gravity [m/s^2]
@@ -673,6 +674,68 @@ def hinge_moment_map(
         coefficients=C,
         trim_frequencies=freqs0,
         trim_coefficients=C0,
+    )
+
+
+def servoflap_own_hinge_coefficients(
+    model: RotorModel,
+    flap: int = 0,
+    *,
+    aero: FlapSectionAero | None = None,
+    mass: FlapMass | None = None,
+) -> np.ndarray:
+    """The hinge moment's terms in the flap's own motion alone: ``H = k0 eta + k1 eta' + k2
+    eta'' + (the blade's motion at the flap)``, ' = d/dpsi.
+
+    :func:`servoflap_hinge_moment` is linear in the flap angle, its rate and acceleration and
+    in the blade's motion; this evaluates it on three unit flap motions with the blade at rest
+    (no modal motion, root pitch or inflow).  k0 holds the centrifugal and the aerodynamic
+    deflection terms, k1 the aerodynamic rate terms, k2 the flap inertia and apparent mass.
+
+    Parameters
+    ----------
+    model : RotorModel
+        The rotor model.
+    flap : int, optional
+        Index of the servoflap (0-based).
+    aero : FlapSectionAero, optional
+        Section aerodynamics (default the rotor file's, :func:`flap_properties`).
+    mass : FlapMass, optional
+        Flap mass properties (default the rotor file's, :func:`flap_properties`).
+
+    Returns
+    -------
+    numpy.ndarray, shape (3,)
+        ``(k0, k1, k2)`` [N m per rad, per rad/rad of azimuth, per rad/rad^2 of azimuth].
+    """
+    flaps = _flaps_of_model(model)
+    k = _flap_index(flaps, flap)
+    st = model.structure
+    nm = st.n_modes
+    nf = len(flaps)
+    template = blade_harmonics(model, flaps[k], 0.0, blade=0)[0].motion()
+    zeros3 = np.zeros(3)
+    unit = np.zeros((3, 3, nf))  # (which, sample, flap)
+    for j in range(3):
+        unit[j, j, k] = 1.0
+    motion = BladeMotion(
+        structure=st,
+        flaps=template.flaps,
+        modal=np.zeros((3, nm)),
+        modal_rate=np.zeros((3, nm)),
+        modal_acc=np.zeros((3, nm)),
+        theta_r=zeros3,
+        theta_r_rate=zeros3,
+        theta_r_acc=zeros3,
+        eta=unit[0],
+        eta_rate=unit[1],
+        eta_acc=unit[2],
+        inflow=zeros3,
+        inflow_r=zeros3,
+        aerodynamic=template.aerodynamic,
+    )
+    return np.asarray(
+        np.real(servoflap_hinge_moment(motion, k, aero=aero, mass=mass)["total"]), float
     )
 
 

@@ -27,7 +27,12 @@ import pytest
 from hhc.analysis.capacity import disturbance_capacity
 from hhc.controllers.allocation import BladeLoadLimit, FlapLimitedAllocator
 from hhc.controllers.limiters import ActuatorGroup, amplitude_sum
-from hhc.controllers.loadlimits import actuator_load_limits, flap_rate_limit, hold_rate_ripple
+from hhc.controllers.loadlimits import (
+    actuator_load_limits,
+    flap_rate_limit,
+    hinge_moment_ripple,
+    hold_rate_ripple,
+)
 from hhc.core.bladeframe import blade_deflection_histories
 from hhc.core.harmonics import sampling_error_factor
 from hhc.core.plant import Actuator, make_plant
@@ -183,8 +188,9 @@ def unlimited():
 def test_a_tight_hinge_moment_limit_holds_at_every_instant(unlimited):
     """Hinge-moment limit 0.6 x the unconstrained allocation's peak: the final command's hinge
     moment (time histories on 720 azimuths, every blade) is within the limit to the solver's
-    tolerance and above limit / c (c = sec 15 deg, the sampling factor): the limit binds.
-    The reduction is no better than without the limit (and falls: 100 % -> ~63 %)."""
+    tolerance, and with its between-sample ripple bound (hinge_moment_ripple x the blade
+    amplitudes) above limit / c (c = sec 15 deg, the sampling factor): the limit binds.
+    The reduction is no better than without the limit (and falls)."""
     _, run0, plant, dp, v0 = unlimited
     free_peak = np.abs(_hinge_histories(plant, v0)).max()
     limit = 0.6 * free_peak
@@ -194,7 +200,10 @@ def test_a_tight_hinge_moment_limit_holds_at_every_instant(unlimited):
     peak = np.abs(_hinge_histories(plant, v)).max()
     c = sampling_error_factor(plant.harmonic + 1, 12 * (plant.harmonic + 1))
     assert peak <= limit * (1 + SOLVER_RTOL)
-    assert peak >= limit / c * (1 - 1e-6)
+    g = plant.group("servoflap")
+    u6 = v[[2 * i + k for i in g.index for k in (0, 1)]]
+    ripple = hinge_moment_ripple(plant, g, 64) * float(amplitude_sum(u6))
+    assert limit / c * (1 - 1e-6) <= peak + ripple <= limit * (1 + SOLVER_RTOL)
     red0 = run0.summary["vibration_reduction_percent"]
     red = run.summary["vibration_reduction_percent"]
     assert red <= red0 + 1e-9
