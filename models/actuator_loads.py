@@ -103,6 +103,7 @@ from .flap_aero import FlapSectionAero, flap_section_aero
 from .integrals import span_quadrature
 from .properties import RotorProperties, Servoflap
 from .statespace import RotorModel
+from .unsteady import DEFICIENCIES, SectionAirfoil, section_model
 
 __all__ = [
     "G0",
@@ -406,11 +407,19 @@ def servoflap_hinge_moment(
     *,
     aero: FlapSectionAero | None = None,
     mass: FlapMass | None = None,
+    omega=None,
 ) -> dict[str, np.ndarray]:
     """The moment the servoflap actuator applies on its flap at each sample, SI.
 
     H = inertial + centrifugal - H_aero (module docstring), integrated over the flap span; a
     time history for a real motion, complex amplitudes for a harmonic one.
+
+    With ``[aerodynamics] model = "unsteady"`` (and the lift deficiency on) and a harmonic
+    motion (``omega`` given), H_aero is Theodorsen's flap hinge moment, circulatory with the
+    rotor's finite-state C(k) and non-circulatory (:func:`_deficiency_hinge_moment`: the
+    quasi-steady one is Theodorsen's with C = 1); otherwise the quasi-steady one (a time
+    history of an unsteady rotor included: its lift-deficiency states are not in the blade's
+    motion).
 
     Parameters
     ----------
@@ -424,6 +433,9 @@ def servoflap_hinge_moment(
         states values).
     mass : FlapMass, optional
         Flap mass properties; default the rotor file's (:func:`flap_properties`).
+    omega : float or array_like, shape (K,), optional
+        Frequency of each sample's harmonic motion [per rev] (a harmonic motion's complex
+        amplitudes); needed for the unsteady hinge moment, ignored by the quasi-steady one.
 
     Returns
     -------
@@ -476,12 +488,71 @@ def servoflap_hinge_moment(
         )[2]
         q = 0.5 * rho * (uT * Om * R) ** 2
         aero_total = ((q * c**2 * ch) @ wa) * R
+        if props.aerodynamics.unsteady and props.aerodynamics.lift_deficiency:
+            if omega is not None:  # Theodorsen's circulatory part with C(k), not C = 1
+                dh = _deficiency_hinge_moment(props, fl, ma, (eta, eta_rate, eta_acc), omega)
+                aero_total = aero_total + ((rho * (Om * R) ** 2 * R**2 * dh) @ wa) * R
     return {
         "total": inertial_total + centrifugal_total - aero_total,
         "aerodynamic": -aero_total,
         "inertial": inertial_total,
         "centrifugal": centrifugal_total,
     }
+
+
+def _deficiency_hinge_moment(props, fl, ma: dict, flap_motion, omega) -> np.ndarray:
+    """The lift deficiency's share of Theodorsen's flap hinge moment per unit span at the
+    stations of ``ma``, per rho (Omega R)^2 R^2, shape (K, P).
+
+    The quasi-steady hinge moment here is Theodorsen's with C = 1 (thin airfoil, the
+    apparent mass and rate terms included: tests/test_unsteady_hinge.py checks it to
+    round-off), so the unsteady one adds the circulatory term with C(k) - 1:
+    :func:`hhc.models.unsteady.section_model` ``"unsteady"`` less ``"apparent-mass"`` of the
+    thin-airfoil section (quarter-chord pitch axis, the flap's chord fraction) at each
+    station, speed u_T and semichord cbar / 2 (radius units, psi time), at each sample's
+    frequency, with the rotor's finite-state deficiency.  The section inputs are
+    Theodorsen's: plunge h = -w (down), its rate the downwash -u_P (blade motion and inflow,
+    as the quasi-steady angle of attack theta - u_P / u_T), its acceleration -w_ddot; pitch
+    the total pitch theta at the station; the flap eta times its effectiveness (as the
+    quasi-steady flap terms), with their rates and accelerations (d/dpsi).
+    """
+    airfoil = SectionAirfoil(
+        pitch_axis=2.0 * PITCH_AXIS - 1.0, flap_chord_fraction=fl.chord_fraction
+    )
+    eff = float(fl.effectiveness)
+    shape = ma["u_T"].shape
+    eta, eta_rate, eta_acc = (eff * np.broadcast_to(v, shape) for v in flap_motion)
+    x = np.stack(
+        [
+            -ma["w"],
+            -ma["u_P"],
+            -ma["w_acc"],
+            ma["theta"],
+            ma["theta_rate"],
+            ma["theta_acc"],
+            eta,
+            eta_rate,
+            eta_acc,
+        ],
+        axis=-1,
+    )  # (K, P, 9) in the order of hhc.models.unsteady.SECTION_INPUTS
+    K, P = shape
+    w = np.broadcast_to(np.asarray(omega, float), (K,))
+    b = 0.5 * props.chord
+    deficiency = DEFICIENCIES[props.aerodynamics.deficiency]
+    out = np.zeros((K, P), complex)
+    for j in range(P):
+        speeds = np.unique(ma["u_T"][:, j])
+        if speeds.size != 1:
+            raise ModelError("the unsteady hinge moment needs a hover motion (u_T steady)")
+        G = [
+            section_model(
+                airfoil, model=kind, deficiency=deficiency, speed=float(speeds[0]), semichord=b
+            ).transfer(w)[:, 2, :]
+            for kind in ("unsteady", "apparent-mass")
+        ]  # (K, 9) each: H per unit of each input
+        out[:, j] = np.einsum("kn,kn->k", G[0] - G[1], x[:, j, :])
+    return out
 
 
 def servoflap_loads(
@@ -513,7 +584,7 @@ def servoflap_loads(
     props = response.structure.props
     fl = response.flaps[k]
     mass = flap_properties(props, fl)[1] if mass is None else mass
-    h = servoflap_hinge_moment(response.motion(), k, aero=aero, mass=mass)
+    h = servoflap_hinge_moment(response.motion(), k, aero=aero, mass=mass, omega=response.omega)
     Om = props.omega
     R = props.radius * _si(props)["length"]
     eta = response.eta[:, k]
@@ -662,7 +733,9 @@ def hinge_moment_map(
             ):
                 grid = freqs if table is C else freqs0
                 for comp in blade_harmonics(model, name, w, blade=q):
-                    h = servoflap_hinge_moment(comp.motion(), flap, aero=aero, mass=mass)
+                    h = servoflap_hinge_moment(
+                        comp.motion(), flap, aero=aero, mass=mass, omega=float(comp.omega[0])
+                    )
                     f = int(np.flatnonzero(np.isclose(grid, comp.omega[0]))[0])
                     table[q, f, cols[0]] += h["total"][0]
                     if len(cols) == 2:  # the sine harmonic: the input times -i
