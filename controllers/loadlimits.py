@@ -47,10 +47,14 @@ Between samples (``steps_per_rev`` given)
     per degree of the group's blade amplitudes: the hinge-moment limit's ripple term, held as
     the rate's.  It bounds the flap's own terms exactly; the blade's motion at the flap
     (``H_blade``: its elastic flap and torsion, driven by the flap's loads) is filtered by the
-    blade and not in the ripple: the fine-grid check (tests/test_hinge_ripple.py, 128 exact
-    instants per step of the simulated rotor) measures the whole hinge moment within the limit.
-    The root pitch's own servo ripple (``theta_r''`` of a swashplate group in the flap's
-    hinge moment) is not in the ripple either: a ripple multiplies one group's amplitudes.
+    blade and not in the ripple.  Measured on the simulated model CH-47 at 64 steps per
+    revolution (tests/test_hinge_ripple.py: the run's held commands replayed through the exact
+    plant at 128 instants per step, the hinge moment of the full state): the whole departure
+    is 0.93 x the bound, and a limit at 0.6 x the free peak holds over the whole run,
+    transients included, with the peak at 0.80 x the limit (1.19 x over it without the
+    ripple).  The root pitch's own servo ripple (``theta_r''`` of a swashplate group in the
+    flap's hinge moment) is not in the ripple: a ripple multiplies one group's amplitudes.
+    k0, k1, k2 are the quasi-steady hinge moment's (that of the simulated time histories).
 
 Transients after an update (the step between commands) are bounded for the deflection only
 (:class:`~hhc.controllers.limiters.TransitionGovernor`).

@@ -686,7 +686,7 @@ def _build_allocation(ctx: BuildContext, opts: dict):
     P = ctx.position_map() if opts["limit_on"] == "position" else np.eye(ctx.T.shape[1])
     extra = {"n_azimuth": opts["n_azimuth"]} if opts["n_azimuth"] is not None else {}
     try:  # the servoflaps' hinge-moment and flap-rate limits, on the positions
-        K = ctx.discrete.steps_per_rev  # the flap rate between samples too
+        K = ctx.discrete.steps_per_rev  # the flap rate and hinge moment between samples too
         loads = (
             actuator_load_limits(ctx.plant, steps_per_rev=K)
             if opts["limit_on"] == "position"
