@@ -228,6 +228,9 @@ class BladeLoadLimit:
     ripple_indices : tuple of 6 ints, optional
         The inputs ``[x0_Nc, x0_Ns, xc_Nc, xc_Ns, xs_Nc, xs_Ns]`` whose amplitudes the ripple
         multiplies (needed when ``ripple > 0``).
+    extra_ripples : tuple of (float, tuple of 6 ints), optional
+        Further ``(ripple, ripple_indices)`` terms, added to the first: a load that moves with
+        several actuator groups (a flap's hinge moment with the root pitch's servo ripple).
 
     Raises
     ------
@@ -243,6 +246,7 @@ class BladeLoadLimit:
     unit: str = ""
     ripple: float = 0.0
     ripple_indices: tuple[int, ...] | None = None
+    extra_ripples: tuple = ()
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -291,6 +295,24 @@ class BladeLoadLimit:
                     f"indices < {c.shape[2]}; got {self.ripple_indices!r}"
                 )
             object.__setattr__(self, "ripple_indices", tuple(int(i) for i in idx))
+        extras = []
+        for term in tuple(self.extra_ripples or ()):
+            try:
+                eps, idx = term
+            except (TypeError, ValueError) as exc:
+                raise InputError(
+                    f"{self.name}: extra_ripples holds (ripple, ripple_indices) pairs, got {term!r}"
+                ) from exc
+            one = BladeLoadLimit(self.name, 1.0, f, c, ripple=eps, ripple_indices=idx)
+            if one.ripple > 0.0:
+                extras.append((one.ripple, one.ripple_indices))
+        object.__setattr__(self, "extra_ripples", tuple(extras))
+
+    @property
+    def ripple_terms(self) -> tuple:
+        """Every ``(ripple, ripple_indices)`` term with a positive ripple."""
+        first = ((self.ripple, self.ripple_indices),) if self.ripple > 0.0 else ()
+        return first + self.extra_ripples
 
     @property
     def key(self) -> tuple:
@@ -304,6 +326,7 @@ class BladeLoadLimit:
             off.tobytes(),
             self.ripple,
             self.ripple_indices,
+            self.extra_ripples,
         )
 
     def history(self, v, psi) -> np.ndarray:
@@ -1019,9 +1042,9 @@ class FlapLimitedAllocator(Allocator):
             self.load_limits, self._load_rows, self._load_cones, strict=True
         ):
             rip: Any = 0.0
-            if lim.ripple > 0.0:  # the ripple x the inputs' blade amplitudes
-                sel = self._index_selector(lim.ripple_indices)
-                rip = lim.ripple * cp.sum(
+            for eps, idx in lim.ripple_terms:  # the ripple x the inputs' blade amplitudes
+                sel = self._index_selector(idx)
+                rip = rip + eps * cp.sum(
                     cp.hstack([cp.norm(cm @ sel @ v_total, 2) for cm in self._amp_maps])
                 )
             if self.constraint == "sampled":
@@ -1721,7 +1744,7 @@ class FlapLimitedAllocator(Allocator):
         # the load limits (:meth:`_load_constraints`): sampled rows, or amplitude cones whose
         # bounds t are extra columns
         n_cone_t = 0 if sampled else sum(len(m) for c in self._load_cones for m, _ in c)
-        n_cone_t += 3 * sum(lim.ripple > 0.0 for lim in self.load_limits)
+        n_cone_t += 3 * sum(len(lim.ripple_terms) for lim in self.load_limits)
         if n_cone_t:
             nx += n_cone_t
             lin_A = [np.hstack([x, np.zeros((x.shape[0], n_cone_t))]) for x in lin_A]
@@ -1730,14 +1753,14 @@ class FlapLimitedAllocator(Allocator):
             self.load_limits, self._load_rows, self._load_cones, strict=True
         ):
             rip_row = np.zeros(nx)  # + ripple x (t of the three blade amplitudes)
-            if lim.ripple > 0.0:
-                sel = self._index_selector(lim.ripple_indices)
+            for eps, idx in lim.ripple_terms:
+                sel = self._index_selector(idx)
                 for cm in self._amp_maps:
                     rows = np.zeros((3, nx))
                     rows[0, t0] = -1.0
                     rows[1:, :n] = -(cm @ sel)
                     soc.append(rows)
-                    rip_row[t0] = lim.ripple
+                    rip_row[t0] = eps
                     t0 += 1
             if sampled:
                 M = np.zeros((a.shape[0], nx))

@@ -212,12 +212,21 @@ def hinge_moment_ripple(plant, group, steps_per_rev: int) -> float:
     float
         N m per degree of ``A_{N-1} + A_N + A_{N+1}``.
     """
+    return _own_ripple(plant, group, group, steps_per_rev)
+
+
+def _own_ripple(plant, flap_group, group, steps_per_rev: int) -> float:
+    """The ripple of ``group``'s servo in ``flap_group``'s hinge moment, N m per degree of
+    ``group``'s blade amplitudes: the flap's own terms, or the root pitch's (a swashplate)."""
     act, N = group.actuator, plant.harmonic
     args = (act.bandwidth_per_rev, act.damping, N, steps_per_rev)
     eps = hold_envelope(*args).ripple
     eps_r = hold_rate_ripple(*args)
     eps_a = hold_acceleration_ripple(*args)
-    k0, k1, k2 = np.abs(servoflap_own_hinge_coefficients(plant.model, _flap_index(plant, group)))
+    motion = "theta_r" if group.name == "swashplate" else "eta"
+    k0, k1, k2 = np.abs(
+        servoflap_own_hinge_coefficients(plant.model, _flap_index(plant, flap_group), motion=motion)
+    )
     dev = k0 * eps + k1 * (N * eps_r + eps) + k2 * (N**2 * eps_a + 2 * N * eps_r + eps)
     return float(math.radians(dev))
 
@@ -267,6 +276,16 @@ def hinge_moment_limit(
     offset = np.zeros((nb, f0 + f), complex)
     offset[:, :f0] = hm.trim_coefficients @ _trim_vector(plant)
     ripple = 0.0 if steps_per_rev is None else hinge_moment_ripple(plant, group, steps_per_rev)
+    extra = ()
+    if steps_per_rev is not None:  # the root pitch's servo ripple in the flap's hinge moment
+        extra = tuple(
+            (
+                _own_ripple(plant, group, g, steps_per_rev),
+                tuple(2 * i + k for i in g.index for k in (0, 1)),
+            )
+            for g in plant.groups
+            if g.name == "swashplate"
+        )
     return BladeLoadLimit(
         f"{group.name}_hinge_moment",
         limit_Nm,
@@ -276,6 +295,7 @@ def hinge_moment_limit(
         unit="N m",
         ripple=ripple,
         ripple_indices=tuple(2 * i + k for i in group.index for k in (0, 1)),
+        extra_ripples=extra,
     )
 
 

@@ -756,14 +756,17 @@ def servoflap_own_hinge_coefficients(
     *,
     aero: FlapSectionAero | None = None,
     mass: FlapMass | None = None,
+    motion: str = "eta",
 ) -> np.ndarray:
     """The hinge moment's terms in the flap's own motion alone: ``H = k0 eta + k1 eta' + k2
-    eta'' + (the blade's motion at the flap)``, ' = d/dpsi.
+    eta'' + (the blade's motion at the flap)``, ' = d/dpsi (or in the root pitch theta_r).
 
     :func:`servoflap_hinge_moment` is linear in the flap angle, its rate and acceleration and
     in the blade's motion; this evaluates it on three unit flap motions with the blade at rest
     (no modal motion, root pitch or inflow).  k0 holds the centrifugal and the aerodynamic
     deflection terms, k1 the aerodynamic rate terms, k2 the flap inertia and apparent mass.
+    With ``motion="theta_r"`` the three unit motions are the root pitch's (the rigid pitch
+    of the whole blade, the flap at rest): its terms in the flap's hinge moment.
 
     Parameters
     ----------
@@ -775,11 +778,18 @@ def servoflap_own_hinge_coefficients(
         Section aerodynamics (default the rotor file's, :func:`flap_properties`).
     mass : FlapMass, optional
         Flap mass properties (default the rotor file's, :func:`flap_properties`).
+    motion : str, optional
+        ``"eta"`` (the flap's, default) or ``"theta_r"`` (the root pitch's).
 
     Returns
     -------
     numpy.ndarray, shape (3,)
         ``(k0, k1, k2)`` [N m per rad, per rad/rad of azimuth, per rad/rad^2 of azimuth].
+
+    Raises
+    ------
+    RotorInputError
+        A bad flap index or ``motion``.
     """
     flaps = _flaps_of_model(model)
     k = _flap_index(flaps, flap)
@@ -787,28 +797,32 @@ def servoflap_own_hinge_coefficients(
     nm = st.n_modes
     nf = len(flaps)
     template = blade_harmonics(model, flaps[k], 0.0, blade=0)[0].motion()
+    if motion not in ("eta", "theta_r"):
+        raise RotorInputError(f"motion = {motion!r}; allowed: 'eta', 'theta_r'")
     zeros3 = np.zeros(3)
     unit = np.zeros((3, 3, nf))  # (which, sample, flap)
     for j in range(3):
         unit[j, j, k] = 1.0
-    motion = BladeMotion(
+    flap_unit = motion == "eta"
+    pitch = np.eye(3) if not flap_unit else np.zeros((3, 3))
+    blade = BladeMotion(
         structure=st,
         flaps=template.flaps,
         modal=np.zeros((3, nm)),
         modal_rate=np.zeros((3, nm)),
         modal_acc=np.zeros((3, nm)),
-        theta_r=zeros3,
-        theta_r_rate=zeros3,
-        theta_r_acc=zeros3,
-        eta=unit[0],
-        eta_rate=unit[1],
-        eta_acc=unit[2],
+        theta_r=pitch[0],
+        theta_r_rate=pitch[1],
+        theta_r_acc=pitch[2],
+        eta=unit[0] * flap_unit,
+        eta_rate=unit[1] * flap_unit,
+        eta_acc=unit[2] * flap_unit,
         inflow=zeros3,
         inflow_r=zeros3,
         aerodynamic=template.aerodynamic,
     )
     return np.asarray(
-        np.real(servoflap_hinge_moment(motion, k, aero=aero, mass=mass)["total"]), float
+        np.real(servoflap_hinge_moment(blade, k, aero=aero, mass=mass)["total"]), float
     )
 
 

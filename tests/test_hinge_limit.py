@@ -442,6 +442,10 @@ def test_api_errors_name_the_field():
         BladeLoadLimit("h", 1.0, [3.0], np.zeros((3, 1, 6)), ripple=-0.1)
     with pytest.raises(InputError, match="ripple_indices"):
         BladeLoadLimit("h", 1.0, [3.0], np.zeros((3, 1, 6)), ripple=0.1)
+    with pytest.raises(InputError, match="ripple_indices"):
+        BladeLoadLimit("h", 1.0, [3.0], np.zeros((3, 1, 6)), extra_ripples=((0.1, (0, 1)),))
+    with pytest.raises(InputError, match="extra_ripples"):
+        BladeLoadLimit("h", 1.0, [3.0], np.zeros((3, 1, 6)), extra_ripples=(0.1,))
     with pytest.raises(InputError, match="at most N \\+ 1"):
         FlapLimitedAllocator(
             (6, 6), [ActuatorGroup("f", tuple(range(6)), 5.0)], (1.0, 0.0, 0.0), 3, 3,

@@ -26,7 +26,8 @@ import numpy as np
 import pytest
 
 from hhc.controllers import loadlimits
-from hhc.controllers.limiters import amplitude_sum
+from hhc.controllers.allocation import FlapLimitedAllocator
+from hhc.controllers.limiters import ActuatorGroup, amplitude_sum
 from hhc.controllers.loadlimits import (
     hinge_moment_limit,
     hinge_moment_ripple,
@@ -94,13 +95,13 @@ def test_own_coefficients_are_the_flap_part_of_the_map(rotor):
     assert share == pytest.approx({"ch47-model": 0.279, "h34": 0.407}[rotor], abs=2e-3)
 
 
-def _scenario(limit=None):
+def _scenario(limit=None, use="servoflap"):
     flap = {} if limit is None else {"hinge_moment_limit_Nm": limit}
     return scenario_from_dict(
         {
             "rotor": {"name": "ch47-model"},
             "flight": {"mu": 0.0},
-            "actuators": {"use": "servoflap", "servoflap": flap},
+            "actuators": {"use": use, "servoflap": flap},
             "disturbance": {"hub": {"amplitude_g": [0.04, 0.03, 0.03], "phase_deg": [0, 60, -30]}},
             "controller": {"name": "allocation"},
             "simulation": {"revolutions": 40, "steps_per_rev": 64},
@@ -200,3 +201,48 @@ def test_a_hinge_limit_holds_at_every_instant_of_the_simulated_rotor(free_run, m
     monkeypatch.setattr(loadlimits, "hinge_moment_ripple", lambda *args: 0.0)
     steady_only = run_scenario(_scenario(limit), details=False)
     assert np.abs(_fine_hinge_moment(sc, steady_only.simulation)).max() > 1.1 * limit
+
+
+def test_root_pitch_and_flap_hold_the_hinge_limit_at_every_instant():
+    """Root pitch and servoflap together: the allocation moves the work to the swashplate,
+    whose servo ripple (the root pitch's acceleration in the flap's inertial hinge moment)
+    enters as a second ripple term (BladeLoadLimit.extra_ripples).  Limit 0.3 x the free
+    peak: the simulated hinge moment at 128 instants per step of the whole run is within it
+    (measured 0.82 x); with the flap's ripple term alone it was 2.09 x the limit."""
+    sc0 = _scenario(use="both")
+    run0 = run_scenario(sc0, details=False)
+    limit = 0.3 * np.abs(_fine_hinge_moment(sc0, run0.simulation)).max()
+    sc = _scenario(limit, use="both")
+    plant, _ = design_of(sc)
+    lim = hinge_moment_limit(plant, plant.group("servoflap"), limit, steps_per_rev=64)
+    assert len(lim.ripple_terms) == 2 and lim.extra_ripples[0][0] > 0.0
+    run = run_scenario(sc, details=False)
+    peak = np.abs(_fine_hinge_moment(sc, run.simulation)).max()
+    assert 0.5 * limit < peak <= limit
+    red0 = run0.summary["vibration_reduction_percent"]
+    assert run.summary["vibration_reduction_percent"] < red0 - 10.0
+
+
+@pytest.mark.parametrize("constraint", ["sampled", "cone"])
+def test_the_scale_solvers_agree_with_two_ripple_terms(constraint):
+    """max_feasible_scale with the hinge limit of root pitch and flap (two ripple terms):
+    Clarabel's hand-built SOCP and the cvxpy statement agree (1e-6), and the command at that
+    scale holds steady peak + both ripple terms x their amplitudes <= limit on 720 azimuths."""
+    plant = make_plant("ch47-model", actuators="both")
+    rng = np.random.default_rng(11)
+    T, z = rng.normal(size=(6, 12)), rng.normal(size=6)
+    lim = hinge_moment_limit(plant, plant.group("servoflap"), 0.05, steps_per_rev=64)
+    groups = [
+        ActuatorGroup("swashplate", tuple(range(0, 6)), 50.0),
+        ActuatorGroup("servoflap", tuple(range(6, 12)), 50.0),
+    ]
+    a = FlapLimitedAllocator(
+        (6, 12), groups, (1.0, 1e-2, 0.0), 3, 3, constraint=constraint, load_limits=[lim]
+    )
+    s_cl, u = a.max_feasible_scale(z, T, 0.9, return_command=True)
+    s_cv = a.max_feasible_scale(z, T, 0.9, method="cvxpy")
+    assert s_cl == pytest.approx(s_cv, rel=1e-6)
+    psi = 2 * math.pi * np.arange(720) / 720
+    peak = np.abs(lim.history(u, psi)).max()
+    peak += sum(eps * float(amplitude_sum(u[list(idx)])) for eps, idx in lim.ripple_terms)
+    assert peak <= 0.05 * (1 + 1e-6)
