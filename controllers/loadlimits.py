@@ -246,7 +246,8 @@ def hinge_moment_limit(
         The bound +-limit on the blade's hinge moment [N m].
     steps_per_rev : int, optional
         Held command steps per revolution: the limit then covers the flap's own terms between
-        samples too (:func:`hinge_moment_ripple`); ``None``: the steady N/rev moment only.
+        samples too (:func:`hinge_moment_ripple`), and a swashplate group's root-pitch terms
+        (a second ripple term); ``None``: the steady N/rev moment only.
 
     Returns
     -------
@@ -276,7 +277,7 @@ def hinge_moment_limit(
     offset = np.zeros((nb, f0 + f), complex)
     offset[:, :f0] = hm.trim_coefficients @ _trim_vector(plant)
     ripple = 0.0 if steps_per_rev is None else hinge_moment_ripple(plant, group, steps_per_rev)
-    extra = ()
+    extra: tuple = ()
     if steps_per_rev is not None:  # the root pitch's servo ripple in the flap's hinge moment
         extra = tuple(
             (
