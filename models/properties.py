@@ -315,8 +315,8 @@ AERODYNAMICS_OPTIONS = (
         "section airloads: the thesis's quasi-steady ones (Sec. 2.4), or unsteady: "
         "Theodorsen's blade loads, the apparent mass, the three-quarter-chord pitch-rate lift "
         "and the circulatory lift deficiency C(k) in a finite-state form with aerodynamic lag "
-        "states at spanwise stations (LTI model and periodic rotor alike; the flap's own rate "
-        "and apparent-mass terms are not in the rotor yet)",
+        "states at spanwise stations, the servoflap's rate and acceleration terms included "
+        "(LTI model and periodic rotor alike)",
         choices=AERO_MODELS,
     ),
     Option(
