@@ -233,10 +233,29 @@ def shares_maps(tasks: Sequence[tuple]) -> bool:
     return any(len(f) > 1 for f in flaps.values())
 
 
+#: relative cost of a case on the periodic plant against one on the LTI plant, for balancing
+#: the chunks (the marginal serial cost per case of ``benchmarks/bench_sweep.py``: ~0.16 s
+#: against ~0.05 s)
+_PERIODIC_WEIGHT = 3.0
+
+
+def _weight(task: tuple) -> float:
+    return _PERIODIC_WEIGHT if task[0].simulated_model == "periodic" else 1.0
+
+
 def chunks(tasks: Sequence[tuple], parts: int) -> list[list[tuple]]:
-    """The tasks (argument tuples whose first entry is the case's scenario) grouped by the
-    plant their scenarios share, each group split into chunks of at most
-    ``ceil(tasks / parts)`` (so that ``parts`` workers stay busy), longest chunks first.
+    """The tasks (argument tuples whose first entry is the case's scenario) in ``parts``
+    contiguous chunks of about equal cost, cut between the plants their scenarios share.
+
+    The tasks are ordered by family (the flap spans of one rotor and flight condition, which
+    share the flap-independent step maps) and by plant within a family (the cases of one
+    plant, which builds once); a plant's cases are split only into pieces of at most
+    ``ceil(tasks / parts)``, and the cuts fall at the piece boundaries nearest to equal
+    shares of the estimated cost (a case on the periodic plant counts ``_PERIODIC_WEIGHT``
+    of one on the LTI plant).  A family is then cut at most once per chunk boundary, so the
+    workers integrate few shared blocks twice.  The chunks are returned every other one
+    first (0, 2, 4, ..., then 1, 3, ...): the workers start on chunks apart, and a later
+    chunk lies between two started ones, whose families it shares.
 
     Parameters
     ----------
@@ -252,28 +271,29 @@ def chunks(tasks: Sequence[tuple], parts: int) -> list[list[tuple]]:
     groups: dict[tuple, list[tuple]] = {}
     for task in tasks:
         groups.setdefault(_share_key(task[0]), []).append(task)
-    size = max(1, math.ceil(len(tasks) / max(parts, 1)))
-    # the plant groups of one family (flap spans of one rotor and flight condition) fill a
-    # chunk together, so that a worker integrates their shared step maps once
     families: dict[tuple, list[list[tuple]]] = {}
     for g in groups.values():
         families.setdefault(_family_key(g[0][0]), []).append(g)
+    parts = max(parts, 1)
+    size = max(1, math.ceil(len(tasks) / parts))
+    pieces = [
+        g[k : k + size] for fam in families.values() for g in fam for k in range(0, len(g), size)
+    ]
+    total = sum(_weight(t) for t in tasks)
     out: list[list[tuple]] = []
-    for fam in families.values():
-        cur: list[tuple] = []
-        for g in fam:
-            if cur and len(cur) + len(g) > size:
-                out.append(cur)
-                cur = []
-            for k in range(0, len(g), size):
-                piece = g[k : k + size]
-                if len(piece) == size:
-                    out.append(piece)
-                else:
-                    cur = cur + piece
-        if cur:
+    cur: list[tuple] = []
+    done = 0.0
+    for piece in pieces:
+        w = sum(_weight(t) for t in piece)
+        # cut before the piece if its middle lies past the next equal share
+        if cur and len(out) < parts - 1 and done + 0.5 * w > total * (len(out) + 1) / parts:
             out.append(cur)
-    return sorted(out, key=len, reverse=True)
+            cur = []
+        cur = cur + piece
+        done += w
+    if cur:
+        out.append(cur)
+    return out[0::2] + out[1::2]
 
 
 def _run_chunk(run: Callable, chunk: Sequence[tuple], share: bool = False) -> list:
