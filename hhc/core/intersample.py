@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import functools
 import math
+import weakref
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -39,7 +40,6 @@ import numpy as np
 import scipy.linalg
 
 from hhc._validation import check_int, check_real
-from hhc.core.bladeframe import mbc_to_blades
 from hhc.errors import InputError
 
 __all__ = [
@@ -105,12 +105,34 @@ def actuator_block(plant, states) -> ActuatorBlock:
         If the actuator states are driven by other states (then the positions between samples
         would depend on the rotor, which no plant of this toolbox does).
     """
+    act = np.asarray(states, dtype=int)
+    key = (id(plant), act.tobytes())
+    kept = _BLOCKS.get(key)
+    if kept is not None and kept[0]() is plant:
+        return kept[1]
+    block = _actuator_block(plant, act)
+    for a in (block.A, block.B, block.C, block.states):
+        a.flags.writeable = False  # shared by every user of the plant
+    try:
+        ref = weakref.ref(plant, lambda _, key=key: _BLOCKS.pop(key, None))
+    except TypeError:  # not weakly referable: not kept
+        return block
+    _BLOCKS[key] = (ref, block)
+    return block
+
+
+#: actuator blocks by (plant id, states), while the plant lives: a periodic plant's block
+#: costs an evaluation of its matrices, and every IntersampleMaps of a run (1, 16, 256
+#: instants per step) and every run of a shared plant need the same one
+_BLOCKS: dict[tuple, tuple] = {}
+
+
+def _actuator_block(plant, act: np.ndarray) -> ActuatorBlock:
     if hasattr(plant, "A"):
         A, B = np.asarray(plant.A), np.asarray(plant.B)
     else:  # a periodic plant: the actuator block is the same at every azimuth
         M = plant.matrices(np.zeros(1))
         A, B = M.A[0], M.B[0]
-    act = np.asarray(states, dtype=int)
     rest = np.setdiff1d(np.arange(A.shape[0]), act)
     if rest.size and np.any(A[np.ix_(act, rest)]):
         raise InputError("the actuator states are driven by the rotor states; no exact hold map")
@@ -118,7 +140,7 @@ def actuator_block(plant, states) -> ActuatorBlock:
         A=A[np.ix_(act, act)].copy(),
         B=B[act].copy(),
         C=np.asarray(plant.C_pos)[:, act].copy(),
-        states=act,
+        states=act.copy(),
     )
 
 
@@ -533,6 +555,20 @@ def _hold_envelope(w, z, N, K, tail_target, per_step, max_revs) -> HoldEnvelope:
 PEAK_CANDIDATES = 8
 
 
+@functools.lru_cache(maxsize=8)
+def _blade_trig(K: int, P: int, nb: int) -> tuple[np.ndarray, np.ndarray]:
+    """cos psi_q and sin psi_q, (nb, K P), at the K P instants ``t_j + i h / P`` of one
+    revolution (psi_q = psi + 2 pi q / N, psi = 2 pi / K (j + i / P)): the factors of
+    :func:`hhc.core.bladeframe.mbc_to_blades`, evaluated once per grid (read-only)."""
+    jj, ii = np.divmod(np.arange(K * P), P)
+    psi = (2 * math.pi / K) * (jj + ii / P)
+    psi_q = psi[None, :] + (2 * math.pi * np.arange(nb) / nb)[:, None]
+    c, s = np.cos(psi_q), np.sin(psi_q)
+    c.flags.writeable = False
+    s.flags.writeable = False
+    return c, s
+
+
 @dataclass(frozen=True)
 class RunDeflection:
     """The blade deflections of a simulated run at exact instants between its samples.
@@ -673,7 +709,12 @@ class RunDeflection:
     def _refined_peak(self, g, grid: np.ndarray, M: int, refine: int) -> np.ndarray:
         """(R,) peak of group ``g`` at the ``M refine`` instants per step that lie within one
         grid interval (``h / M``) of the run grid instants ``grid`` (indices over the run's
-        ``S M`` instants), each instant counted in its own revolution."""
+        ``S M`` instants), each instant counted in its own revolution.
+
+        The group's positions depend only on its own servo states and commands (the
+        actuators are uncoupled: the other columns of its maps are exact zeros, so they are
+        left out of the sums), and the blade-angle factors cos, sin psi_q of the fine instants
+        come from a table over one revolution (:func:`_blade_trig`)."""
         R, K, nb = self.revolutions, self.steps_per_rev, self.n_blades
         P = M * refine  # fine instants per step
         maps = self.maps(P)
@@ -681,16 +722,26 @@ class RunDeflection:
         fine = (grid[:, None] * refine + np.arange(-refine + 1, refine)).ravel()
         fine = np.clip(fine, 0, total - 1)  # (repeats are harmless: a maximum)
         j, p = np.divmod(fine, P)  # step of the run, instant within the step
-        rows = g.index
-        # positions of the group's three channels at those instants (each its own map)
+        rows = list(g.index)
         CE, CG = maps.CE[:, rows], maps.CG[:, rows]  # (P, 3, na), (P, 3, m)
-        xa, v, w = self.actuator_states[j], self.commands[j], self.quadrature
-        pos = np.einsum("nca,na->nc", CE[p], xa) + np.einsum("ncm,nm->nc", CG[p], v)
+        sa = np.flatnonzero(np.any(CE != 0.0, axis=(0, 1)))  # the group's servo states
+        sv = np.flatnonzero(np.any(CG != 0.0, axis=(0, 1)))  # and its commands
+        w = self.quadrature
+        parts_T = [CE[..., sa], CG[..., sv]]
+        parts_Z = [self.actuator_states[:, sa], self.commands[:, sv]]
         if w is not None and maps.CGq is not None:
-            pos += np.einsum("ncm,nm->nc", maps.CGq[:, rows][p], w[j])
+            CQ = maps.CGq[:, rows]
+            sq = np.flatnonzero(np.any(CQ != 0.0, axis=(0, 1)))
+            parts_T.append(CQ[..., sq])
+            parts_Z.append(w[:, sq])
+        T = np.concatenate(parts_T, axis=2)  # (P, 3, k)
+        Z = np.concatenate(parts_Z, axis=1)  # (S, k)
+        pos = np.einsum("nck,nk->nc", T[p], Z[j])
         pos += np.asarray(g.actuator.trim_deg)[None, :]
-        psi = (2 * math.pi / K) * ((j % K) + p / P)  # in-revolution azimuth of blade 1
-        d = mbc_to_blades(pos[:, 0], pos[:, 1], pos[:, 2], psi, nb)
+        # in-revolution azimuth of blade 1: instant (j mod K) P + p of the revolution's K P
+        cos_q, sin_q = _blade_trig(K, P, nb)
+        at = (j % K) * P + p
+        d = pos[None, :, 0] + pos[None, :, 1] * cos_q[:, at] + pos[None, :, 2] * sin_q[:, at]
         out = np.full(R, -np.inf)
         np.maximum.at(out, j // K, np.abs(d).max(axis=0))
         return out
