@@ -460,7 +460,11 @@ class SharedBlock:
     the shared columns are then those of the S-system alone (computed at the first use and
     kept, per sub-step and sample count), and only the remaining columns are integrated per
     system (:func:`transition_maps` with ``shared=``): the same sixth-order Magnus step, the
-    exponential's remaining columns from its block-triangular structure.  A system whose
+    exponential's remaining columns from its block-triangular structure.  The same holds
+    for the step maps composed from the sub-step maps: their S-S block and its Fourier
+    series over the steps are the S-system's too, kept from the seeding system per step
+    count, sample count and sub-step count, and a system that matches composes and expands
+    only its remaining columns (:attr:`step_hits` counts them).  A system whose
     shared block differs from the seeding one's (relative 1e-13) is integrated in full, and so
     is a system that takes a sub-step the seeding system did not (after :attr:`seeding` is
     cleared), so a system's maps depend only on its own and the seeding system's.
@@ -484,6 +488,8 @@ class SharedBlock:
         self.seeding = True
         self.hits = 0
         self.misses = 0
+        #: systems whose step maps took the kept block's composition and series
+        self.step_hits = 0
 
     def columns(self, n: int, nq: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The shared generator columns, the other columns and the other states.
@@ -528,6 +534,27 @@ class SharedBlock:
             return None
         self.hits += 1
         return memo
+
+    def _keep_steps(self, key, coef_f, fSS, coef_F, h, K, n, perm, Nsym) -> None:
+        """Keep the seeding system's shared block of the step maps for ``key`` (steps per
+        revolution, samples, sub-steps): the S-S block of the sub-step maps at the
+        intermediate sub-step starts, the norms of the shared block's Fourier coefficients
+        (for the tail of a system's whole set) and the shared block's series at the K steps
+        (:func:`_split_steps`); nothing if the permutation moves a remaining column."""
+        nq = coef_F.shape[-1]
+        cS, cF, sF = self.columns(n, nq)
+        if perm is not None and Nsym > 1 and not np.array_equal(np.asarray(perm)[sF], sF):
+            return
+        blockS = coef_F[:, self.states[:, None], cS[None, :]]
+        P = (coef_F.shape[0] - 1) // 2
+        top = max(1, P // 4)
+        self._memo[key] = {
+            "nq": nq,
+            "fSS": fSS,
+            "tail_top": float(np.linalg.norm(blockS[-2 * top :])),
+            "tail_mean": float(np.linalg.norm(blockS[0])),
+            "series": _series(blockS, h * np.arange(K), P, blockS.shape[1:]),
+        }
 
     def squarings(self, key, X: np.ndarray, sq: int) -> list[np.ndarray]:
         """expm(X / 2^k) for k = sq .. 1 (the left factors of the squarings of
@@ -816,8 +843,11 @@ def transition_maps(
         spectral_radius = _mean_spectral_radius(generator, n)
     m = substeps if substeps is not None else max(1, math.ceil(h * spectral_radius / _THETA))
     M = Nsym * math.ceil((n_samples if n_samples is not None else 27) / Nsym)
+    split = None
     for _ in range(10):
-        coef_f, f, tail_f, est = _substep_series(generator, n, h / m, M, permutation, Nsym, shared)
+        coef_f, f, tail_f, est, role = _substep_series(
+            generator, n, h / m, M, permutation, Nsym, shared
+        )
         est *= m
         if tail_f > 0.1 * tol and n_samples is None:
             M *= 2
@@ -830,10 +860,27 @@ def transition_maps(
         hs = h / m
         t0 = 2.0 * math.pi * np.arange(M // Nsym) / M
         P = (coef_f.shape[0] - 1) // 2
-        F = f
-        for i in range(1, m):
-            F = _compose(_series(coef_f, t0 + i * hs, P, f.shape[1:]), F, n)
-        coef_F, tail_F = _symmetric_fourier(F, permutation, Nsym, n)
+        ckey = ("steps", K, M, m)
+        split = None
+        if role == "hit" and shared is not None:
+            split = shared._memo.get(ckey)
+        if split is not None:
+            # the shared block of F and of its series are the seeding system's: compose and
+            # expand only the remaining columns
+            coef_F, tail_F = _split_steps(
+                coef_f, f, t0, hs, m, P, n, shared, split, permutation, Nsym
+            )
+        else:
+            F = f
+            fSS = []
+            for i in range(1, m):
+                fi = _series(coef_f, t0 + i * hs, P, f.shape[1:])
+                F = _compose(fi, F, n)
+                if role == "seed":
+                    fSS.append(fi[:, shared.states[:, None], shared.states[None, :]])
+            coef_F, tail_F = _symmetric_fourier(F, permutation, Nsym, n)
+            if role == "seed" and shared is not None:
+                shared._keep_steps(ckey, coef_f, fSS, coef_F, h, K, n, permutation, Nsym)
         if tail_F > 0.1 * tol and n_samples is None:
             M *= 2
             continue
@@ -843,9 +890,71 @@ def transition_maps(
             f"transition maps did not reach tol = {tol:g} (error estimate {est:.2e}, Fourier "
             f"tail {max(tail_f, tail_F):.2e} with {m} sub-steps and {M} samples); raise tol"
         )
-    P = (coef_F.shape[0] - 1) // 2
-    F = _series(coef_F, h * np.arange(K), P, coef_F.shape[1:])
+    if split is not None:
+        assert shared is not None
+        F = _split_series(coef_F, h, K, n, shared, split)
+        shared.step_hits += 1
+    else:
+        P = (coef_F.shape[0] - 1) // 2
+        F = _series(coef_F, h * np.arange(K), P, coef_F.shape[1:])
     return TransitionMaps(F[:, :, :n], F[:, :, n:], m, M, float(est), float(max(tail_f, tail_F)))
+
+
+def _split_steps(coef_f, f, t0, hs, m, P, n, shared, split, perm, Nsym):
+    """The step maps' Fourier coefficients of the remaining columns cF (the shared block's are
+    ``split``'s) and the relative tail of the whole coefficient set, from the sub-step series.
+
+    With the states ordered [S, F] the maps are block upper triangular, so a composition
+    F_i = f_i F_{i-1} keeps F[S, cS] (the S-system's, kept) and gives the remaining columns
+    F_i[:, cF] = f_i[:, states] F_{i-1}[:, cF] + f_i[:, cF inputs]: with f_i[S, S] kept,
+    only the series of f_i[:, cF] is evaluated here."""
+    sS = shared.states
+    _, cF, sF = shared.columns(n, coef_f.shape[-1])
+    nsF = sF.size
+    fSS = split["fSS"]
+    cols = coef_f[..., cF]  # (2P + 1, n, ncF)
+    Fc = f[..., cF]  # (Mc, n, ncF)
+    for i in range(1, m):
+        fi = _series(cols, t0 + i * hs, P, cols.shape[1:])  # f_i[:, cF]
+        top = fSS[i - 1] @ Fc[:, sS] + fi[:, sS, :nsF] @ Fc[:, sF]
+        low = fi[:, sF, :nsF] @ Fc[:, sF]
+        if cF.size > nsF:  # the remaining inputs' own columns
+            top[:, :, nsF:] += fi[:, sS, nsF:]
+            low[:, :, nsF:] += fi[:, sF, nsF:]
+        Fc = np.empty_like(Fc)
+        Fc[:, sS], Fc[:, sF] = top, low
+    coef = _fourier_coefficients(_extend_rows(Fc, perm, Nsym, n))
+    top_n = max(1, ((coef.shape[0] - 1) // 2) // 4)
+    num = math.hypot(split["tail_top"], float(np.linalg.norm(coef[-2 * top_n :])))
+    den = math.hypot(split["tail_mean"], float(np.linalg.norm(coef[0])))
+    return coef, num / den
+
+
+def _split_series(coef_c, h, K, n, shared, split):
+    """The K step maps (K, n, n + q): the shared block's kept series and the remaining
+    columns' series from their coefficients ``coef_c`` (the rest is exactly zero)."""
+    nq = split["nq"]
+    cS, cF, _ = shared.columns(n, nq)
+    sS = shared.states
+    P = (coef_c.shape[0] - 1) // 2
+    F = np.zeros((K, n, nq))
+    F[:, sS[:, None], cS[None, :]] = split["series"]
+    F[:, :, cF] = _series(coef_c, h * np.arange(K), P, coef_c.shape[1:])
+    return F
+
+
+def _extend_rows(f, perm, Nsym, n):
+    """The samples of the first 1/Nsym of the period extended by the blade symmetry for
+    maps whose columns the permutation leaves in place (the remaining columns: actuator
+    states and inputs), so only their rows are permuted (:func:`_symmetric_fourier`)."""
+    if Nsym <= 1:
+        return f
+    out = [f]
+    idx = np.arange(n)
+    for _ in range(1, Nsym):
+        idx = idx[perm]
+        out.append(f[..., idx, :])
+    return np.concatenate(out, axis=0)
 
 
 def _mean_spectral_radius(generator, n: int) -> float:
@@ -883,7 +992,9 @@ def _substep_series(generator, n, hs, M, perm, Nsym, shared=None):
     """Sub-step maps at the first M / Nsym of M equispaced start azimuths (sixth-order
     Magnus), the Fourier coefficients of the sub-step map, their relative tail, and the
     Richardson estimate of one sub-step's relative error (one Magnus step of 2 hs against two
-    of hs, worst sample; Phi and the input block separately)."""
+    of hs, worst sample; Phi and the input block separately), and how ``shared`` served the
+    maps: ``"seed"`` (this system's own full maps seeded the block), ``"hit"`` (the block's
+    columns are the kept ones) or None (integrated in full, nothing kept)."""
     Mc = M // Nsym
     t0 = 2.0 * math.pi * np.arange(Mc) / M
     nodes = np.concatenate(
@@ -893,10 +1004,14 @@ def _substep_series(generator, n, hs, M, perm, Nsym, shared=None):
     nq = G.shape[-1]
     G = G.reshape(2 * Mc, 3, n, nq)
     f = f2 = None
+    role = None
     if shared is not None:
+        seeded = (M, hs, 1) in shared._memo
         f = _split_magnus6_maps(G[:Mc], hs, n, shared, (M, hs, 1))
         f2 = None if f is None else _split_magnus6_maps(G[Mc:], 2.0 * hs, n, shared, (M, hs, 2))
+        role = "hit" if seeded else "seed"
     if f is None or f2 is None:
+        role = None
         f = _magnus6_maps(G[:Mc], hs, n)
         f2 = _magnus6_maps(G[Mc:], 2.0 * hs, n)
     coef, tail = _symmetric_fourier(f, perm, Nsym, n)
@@ -911,7 +1026,7 @@ def _substep_series(generator, n, hs, M, perm, Nsym, shared=None):
     if nq > n:
         den = np.maximum(np.linalg.norm(two[:, :, n:], axis=(1, 2)), 1e-300)
         est = max(est, float((np.linalg.norm(diff[:, :, n:], axis=(1, 2)) / den).max()))
-    return coef, f, tail, est / _RICHARDSON
+    return coef, f, tail, est / _RICHARDSON, role
 
 
 # ---------------------------------------------------------------------------------------------
@@ -986,7 +1101,7 @@ def period_map(rotor: LTPRotor, *, tol: float = 1e-10) -> tuple[np.ndarray, dict
     m = max(1, math.ceil(Tb * _mean_spectral_radius(gen, n) / _THETA))
     M = N * math.ceil(27 / N)
     for _ in range(10):
-        coef, f0, tail, est = _substep_series(gen, n, Tb / m, M, perm, N)
+        coef, f0, tail, est, _ = _substep_series(gen, n, Tb / m, M, perm, N)
         if tail > 0.1 * tol:
             M *= 2
         elif est * m > tol:
