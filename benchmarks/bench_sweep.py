@@ -7,6 +7,11 @@ hover on the LTI model, the defaults).  Timed in the same run against the baseli
 open-loop ``control.forced_response`` of the default study's LTI plant (model CH-47, mu = 0.2,
 servoflap) over 500 revolutions x 64 steps.
 
+Every serial figure, the kept workers' and the baseline are timed in turn (interleaved, best
+of several), in wall time and in CPU time (``time.process_time``; for the workers, this
+process's plus the busiest worker's, from ``/proc``): on a machine shared with other work the
+CPU time is the figure it disturbs least, and both are reported.
+
 * **marginal serial cost per case** = (T(100 cases) - T(1 case)) / 99 in one process whose
   imports and rotor structure are done (what every further case costs); target <= 0.2 x the
   baseline.  Every timed sweep uses its own blade loading (C_T/sigma = 0.1 + k 1e-6), so no
@@ -32,6 +37,7 @@ Run: ``python benchmarks/bench_sweep.py`` (about 3 minutes).
 from __future__ import annotations
 
 import itertools
+import math
 import os
 import time
 
@@ -73,18 +79,62 @@ def _base(model: str = "auto"):
 
 
 def _sweep_time(n: int, workers: int, model: str = "auto") -> float:
+    return _sweep_times(n, workers, model)[0]
+
+
+def _sweep_times(n: int, workers: int, model: str = "auto") -> tuple[float, float]:
+    """Wall and CPU time [s] of one sweep of ``n`` cases; the CPU time is this process's
+    (serial) or this process's plus the busiest worker's (the critical path, Linux only:
+    ``nan`` elsewhere), the figure a shared machine disturbs least."""
     from hhc.studies.sweeps import sweep
 
     base = _base(model)
-    t = time.perf_counter()
+    pids = _worker_pids() if workers > 1 else []
+    before = [_proc_cpu(p) for p in pids]
+    c, t = time.process_time(), time.perf_counter()
     res = sweep(base, _grid(n), workers=workers, progress=False)
-    dt = time.perf_counter() - t
+    dt, cpu = time.perf_counter() - t, time.process_time() - c
     assert len(res.rows) == n and not res.failures
-    return dt
+    if workers > 1:
+        busy = [_proc_cpu(p) - b for p, b in zip(pids, before, strict=True)]
+        cpu = cpu + max(busy) if busy and pids == _worker_pids() else math.nan
+    return dt, cpu
+
+
+def _worker_pids() -> list[int]:
+    """The kept local pool's worker processes (none before the first sweep with workers)."""
+    from hhc.studies import executors
+
+    if not executors._POOL:
+        return []
+    return sorted(executors._POOL[0][0]._processes or ())
+
+
+def _proc_cpu(pid: int) -> float:
+    """User + system CPU time [s] of a process (``/proc``; nan where there is none)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+    except OSError:
+        return math.nan
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def _best(fn, repeat: int) -> float:
     return min(fn() for _ in range(repeat))
+
+
+def _interleaved(runs: dict, repeats: dict) -> dict:
+    """Best wall and best CPU time of each of ``runs`` (name -> callable giving (wall, cpu)),
+    run in turn ``repeats[name]`` times, interleaved so that a change in the machine's load
+    affects every figure and its baseline alike."""
+    best = {k: [math.inf, math.inf] for k in runs}
+    for r in range(max(repeats.values())):
+        for k, fn in runs.items():
+            if r < repeats[k]:
+                wall, cpu = fn()
+                best[k] = [min(best[k][0], wall), min(best[k][1], cpu)]
+    return best
 
 
 def _dask_times() -> dict:
@@ -115,8 +165,8 @@ def _dask_times() -> dict:
     return out
 
 
-def baseline_forced_response() -> tuple[float, float]:
-    """Best and median [s] of one open-loop forced response, 500 rev x 64 steps."""
+def _baseline():
+    """One open-loop forced response, 500 rev x 64 steps, as a callable giving (wall, cpu)."""
     import control
 
     from hhc.core.plant import make_plant
@@ -128,7 +178,19 @@ def baseline_forced_response() -> tuple[float, float]:
     sys_ = plant.state_space()
     t = np.arange(500 * 64 + 1) * 2 * np.pi / 64
     u = np.sin(3 * t)[None, :].repeat(sys_.ninputs, axis=0)
-    return best_and_median(lambda: control.forced_response(sys_, t, u), 5)
+
+    def once():
+        c, w = time.process_time(), time.perf_counter()
+        control.forced_response(sys_, t, u)
+        return time.perf_counter() - w, time.process_time() - c
+
+    return once
+
+
+def baseline_forced_response() -> tuple[float, float]:
+    """Best and median [s] of one open-loop forced response, 500 rev x 64 steps."""
+    once = _baseline()
+    return best_and_median(once, 5)
 
 
 def run() -> dict:
@@ -136,17 +198,30 @@ def run() -> dict:
     from hhc.studies.executors import shutdown_workers
 
     load_before = os.getloadavg()
-    base_best, base_median = baseline_forced_response()
+    base = _baseline()
+    base()
     _sweep_time(1, 1)  # imports, rotor structure
-    t1 = _best(lambda: _sweep_time(1, 1), 5)
-    serial = {12: _best(lambda: _sweep_time(12, 1), 7), 100: _best(lambda: _sweep_time(100, 1), 3)}
-    marginal = (serial[100] - t1) / 99
-    lti1 = _best(lambda: _sweep_time(1, 1, "lti"), 3)
-    lti100 = _best(lambda: _sweep_time(100, 1, "lti"), 2)
-    marginal_lti = (lti100 - lti1) / 99
     shutdown_workers()
     _sweep_time(12, 2)  # starts the kept workers
-    kept = {n: _best(lambda n=n: _sweep_time(n, 2), 7 if n < 100 else 3) for n in (12, 100)}
+    # every serial figure, the kept workers' and the baseline in turn
+    best = _interleaved(
+        {
+            "base": base,
+            "one": lambda: _sweep_times(1, 1),
+            "s12": lambda: _sweep_times(12, 1),
+            "k12": lambda: _sweep_times(12, 2),
+            "s100": lambda: _sweep_times(100, 1),
+            "k100": lambda: _sweep_times(100, 2),
+            "lti1": lambda: _sweep_times(1, 1, "lti"),
+            "lti100": lambda: _sweep_times(100, 1, "lti"),
+        },
+        {"base": 7, "one": 5, "s12": 7, "k12": 7, "s100": 3, "k100": 3, "lti1": 3, "lti100": 2},
+    )
+    wall = {k: v[0] for k, v in best.items()}
+    cpu = {k: v[1] for k, v in best.items()}
+    t1 = wall["one"]
+    serial = {12: wall["s12"], 100: wall["s100"]}
+    kept = {12: wall["k12"], 100: wall["k100"]}
 
     def fresh(n):
         shutdown_workers()
@@ -163,11 +238,19 @@ def run() -> dict:
     shutdown_workers()
     on_dask = _dask_times()
     return {
-        "baseline_forced_response_s": {"best": base_best, "median": base_median},
+        "baseline_forced_response_s": {"best": wall["base"], "cpu": cpu["base"]},
         "one_case_s": t1,
         "serial_s": serial,
-        "marginal_s": marginal,
-        "marginal_lti_s": marginal_lti,
+        "marginal_s": (wall["s100"] - t1) / 99,
+        "marginal_lti_s": (wall["lti100"] - wall["lti1"]) / 99,
+        "cpu_s": {
+            "baseline": cpu["base"],
+            "one_case": cpu["one"],
+            "serial": {12: cpu["s12"], 100: cpu["s100"]},
+            "two_kept_workers_critical_path": {12: cpu["k12"], 100: cpu["k100"]},
+            "marginal": (cpu["s100"] - cpu["one"]) / 99,
+            "marginal_lti": (cpu["lti100"] - cpu["lti1"]) / 99,
+        },
         "two_kept_workers_s": kept,
         "two_started_workers_s": started,
         "dask_two_workers_s": on_dask,
@@ -202,6 +285,44 @@ def figures(r: dict) -> list[dict]:
             note="plant.model = lti",
         ),
     ]
+    cpu = r.get("cpu_s")
+    if cpu:  # CPU time: what a machine shared with other work disturbs least
+        fr_cpu = f"{fr}, CPU time"
+        out += [
+            figure(
+                "sweep: marginal serial CPU time per case (100 cases, allocation, 60 rev)",
+                cpu["marginal"],
+                "s",
+                baseline=cpu["baseline"],
+                baseline_label=fr_cpu,
+                target=TARGETS["marginal"],
+                note="default plants: periodic for mu > 0; CPU time",
+            ),
+            figure(
+                "sweep: marginal serial CPU time per case, LTI plants",
+                cpu["marginal_lti"],
+                "s",
+                baseline=cpu["baseline"],
+                baseline_label=fr_cpu,
+                target=TARGETS["marginal"],
+                note="plant.model = lti; CPU time",
+            ),
+        ]
+        ser = {int(k): v for k, v in cpu["serial"].items()}
+        crit = {int(k): v for k, v in cpu["two_kept_workers_critical_path"].items()}
+        for n, t in sorted(crit.items()):
+            if t == t:  # nan without /proc
+                out.append(
+                    figure(
+                        f"sweep: {n} cases on 2 kept local workers, CPU critical path",
+                        t,
+                        "s",
+                        baseline=ser[n],
+                        baseline_label="the same sweep serially, CPU time",
+                        target=1.0 / TARGETS[f"speedup_{n}"],
+                        note=f"speed-up {ser[n] / t:.2f} x (this process + busiest worker)",
+                    )
+                )
     pools = (
         ("2 kept local workers", r["two_kept_workers_s"], True),
         ("2 local workers started for the sweep", r["two_started_workers_s"], False),
@@ -227,8 +348,8 @@ def figures(r: dict) -> list[dict]:
 def format_table(results: dict) -> str:
     lines = [
         f"baseline: control.forced_response, 500 rev x 64 steps: "
-        f"{1e3 * results['baseline_forced_response_s']['best']:.1f} ms best, "
-        f"{1e3 * results['baseline_forced_response_s']['median']:.1f} ms median",
+        f"{1e3 * results['baseline_forced_response_s']['best']:.1f} ms best wall, "
+        f"{1e3 * results['baseline_forced_response_s']['cpu']:.1f} ms best CPU",
         f"{'figure':<62} {'value':>9} {'baseline':>9} {'ratio':>6} {'target':>6}",
     ]
     for f in figures(results):

@@ -637,7 +637,10 @@ def _split_magnus6_maps(G: np.ndarray, hs: float, n: int, shared: SharedBlock, k
 
     def state_part(shared_cols, rest_cols):
         out = np.zeros((S, n, n))
-        out[:, sS[:, None], sS[None, :]] = shared_cols
+        if isinstance(rows, slice):
+            out[:, rows, rows] = shared_cols
+        else:
+            out[:, sS[:, None], sS[None, :]] = shared_cols
         out[:, :, sF] = rest_cols[:, :, :nsF]  # cF lists the F states first
         return out
 
@@ -692,9 +695,15 @@ def _split_magnus6_maps(G: np.ndarray, hs: float, n: int, shared: SharedBlock, k
     V *= (d[:, None] / d[None, nS:])[None]
     W, RZ = V[:, :nS], V[:, nS:]
     f = np.zeros((S, n, nq))
-    f[:, sS[:, None], cS[None, :]] = fS
-    f[:, sS[:, None], cF[None, :]] = W
-    f[:, sF[:, None], cF[None, :]] = RZ[:, :nsF]
+    rF = _as_index(sF)
+    if isinstance(rows, slice) and isinstance(rF, slice):  # views, not scattered copies
+        f[:, rows, cS] = fS
+        f[:, rows, cF] = W
+        f[:, rF, cF] = RZ[:, :nsF]
+    else:
+        f[:, sS[:, None], cS[None, :]] = fS
+        f[:, sS[:, None], cF[None, :]] = W
+        f[:, sF[:, None], cF[None, :]] = RZ[:, :nsF]
     return f
 
 
