@@ -881,15 +881,16 @@ def transition_maps(
             )
         else:
             F = f
+            seed = shared if role == "seed" else None
             fSS = []
             for i in range(1, m):
                 fi = _series(coef_f, t0 + i * hs, P, f.shape[1:])
                 F = _compose(fi, F, n)
-                if role == "seed":
-                    fSS.append(fi[:, shared.states[:, None], shared.states[None, :]])
+                if seed is not None:
+                    fSS.append(_block(fi, seed.states))
             coef_F, tail_F = _symmetric_fourier(F, permutation, Nsym, n)
-            if role == "seed" and shared is not None:
-                shared._keep_steps(ckey, coef_f, fSS, coef_F, h, K, n, permutation, Nsym)
+            if seed is not None:
+                seed._keep_steps(ckey, coef_f, fSS, coef_F, h, K, n, permutation, Nsym)
         if tail_F > 0.1 * tol and n_samples is None:
             M *= 2
             continue
@@ -907,6 +908,11 @@ def transition_maps(
         P = (coef_F.shape[0] - 1) // 2
         F = _series(coef_F, h * np.arange(K), P, coef_F.shape[1:])
     return TransitionMaps(F[:, :, :n], F[:, :, n:], m, M, float(est), float(max(tail_f, tail_F)))
+
+
+def _block(f, states):
+    """The S-S block f[:, S, S] of maps (T, n, n + q)."""
+    return f[:, states[:, None], states[None, :]]
 
 
 def _split_steps(coef_f, f, t0, hs, m, P, n, shared, split, perm, Nsym):

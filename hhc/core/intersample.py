@@ -113,8 +113,12 @@ def actuator_block(plant, states) -> ActuatorBlock:
     block = _actuator_block(plant, act)
     for a in (block.A, block.B, block.C, block.states):
         a.flags.writeable = False  # shared by every user of the plant
+
+    def forget(_ref: weakref.ref, key: tuple = key) -> None:
+        _BLOCKS.pop(key, None)
+
     try:
-        ref = weakref.ref(plant, lambda _, key=key: _BLOCKS.pop(key, None))
+        ref = weakref.ref(plant, forget)
     except TypeError:  # not weakly referable: not kept
         return block
     _BLOCKS[key] = (ref, block)
