@@ -234,9 +234,9 @@ def shares_maps(tasks: Sequence[tuple]) -> bool:
 
 
 #: relative cost of a case on the periodic plant against one on the LTI plant, for balancing
-#: the chunks (the marginal serial cost per case of ``benchmarks/bench_sweep.py``: ~0.16 s
-#: against ~0.05 s)
-_PERIODIC_WEIGHT = 3.0
+#: the chunks (the marginal serial cost per case of ``benchmarks/bench_sweep.py``: ~0.066 s
+#: against ~0.044 s of CPU time, the periodic plants sharing their flap-independent maps)
+_PERIODIC_WEIGHT = 1.5
 
 
 def _weight(task: tuple) -> float:
