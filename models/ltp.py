@@ -869,7 +869,7 @@ def transition_maps(
         hs = h / m
         t0 = 2.0 * math.pi * np.arange(M // Nsym) / M
         P = (coef_f.shape[0] - 1) // 2
-        ckey = ("steps", K, M, m)
+        ckey = ("steps", K, M, m, Nsym)
         split = None
         if role == "hit" and shared is not None:
             split = shared._memo.get(ckey)
