@@ -109,7 +109,9 @@ def test_power_plot_handle(result, tmp_path):
         y = ln.get_ydata()[0]
         if h.transform == "residual":
             s = r.summary
-            assert y == pytest.approx(100 * s["final_vibration_g"] / s["baseline_vibration_g"])
+            residual = 100 * s["final_vibration_g"] / s["baseline_vibration_g"]
+            assert y == pytest.approx(max(residual, 1e-4))  # the floor: 1e-6 of the open loop
+            assert h.axes[0].get_ylim()[0] == pytest.approx(1e-4)
         else:
             assert y == r.vibration_reduction_percent
     assert h.axes[0].get_xscale() == "log"

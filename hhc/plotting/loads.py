@@ -15,7 +15,9 @@ from matplotlib.patches import Patch
 
 from hhc.errors import InputError
 from hhc.plotting._layout import (
+    RELATIVE_FLOOR,
     decade_limits,
+    floor_note,
     grid_figure,
     legend_outside,
     legend_width,
@@ -49,8 +51,9 @@ def power_plot(result, *, statistic: str = "mean_abs") -> PlotHandle:
     for ``both``) of the power per blade over the last 10 % of the run, on a log axis (a
     servoflap needs a small fraction of a swashplate's power).  When the residual vibrations
     span more than two decades the reduction is drawn as the residual, final / open-loop
-    vibration [%] = 100 - reduction, on a log axis (where 99.9 % and 99.9999 % differ);
-    otherwise as the reduction [%] itself.  Each controller's markers are a size smaller than
+    vibration [%] = 100 - reduction, on a log axis (where 99.9 % and 99.9999 % differ), clipped
+    at 1e-6 of the open loop (:data:`hhc.plotting.study.RESIDUAL_FLOOR_PERCENT`) as the sweep
+    plot is; otherwise as the reduction [%] itself.  Each controller's markers are a size smaller than
     the previous one's, so runs that coincide show as nested markers.
 
     Parameters
@@ -100,7 +103,10 @@ def power_plot(result, *, statistic: str = "mean_abs") -> PlotHandle:
     lines = []
     for r in runs:
         label = f"{r.actuators}/{r.controller}"
-        y = _residual(r.summary) if transform == "residual" else r.vibration_reduction_percent
+        if transform == "residual":  # a cancelled vibration sits at the floor, not round-off
+            y = max(_residual(r.summary), 100.0 * RELATIVE_FLOOR)
+        else:
+            y = r.vibration_reduction_percent
         # the controllers' markers shrink in turn: runs that coincide show as nested markers
         size = 10.0 - 6.0 * controllers.index(r.controller) / max(len(controllers), 2)
         (ln,) = ax.plot(
@@ -113,6 +119,7 @@ def power_plot(result, *, statistic: str = "mean_abs") -> PlotHandle:
             markeredgecolor="0.15",
             markeredgewidth=0.6,
             label=label,
+            clip_on=False,  # markers at the floor sit on the axis, whole
         )
         lines.append(ln)
     log_axis(ax, "x")
@@ -122,12 +129,11 @@ def power_plot(result, *, statistic: str = "mean_abs") -> PlotHandle:
     ax.set_xlabel(f"actuator power per blade, {words} [W]")
     if transform == "residual":
         drawn = np.array([ln.get_ydata()[0] for ln in lines], dtype=float)
+        floor = 100.0 * RELATIVE_FLOOR
         log_axis(ax)
-        decade_limits(ax, drawn)
-        lo, hi = ax.get_ylim()
-        if drawn.min() < 3.0 * lo:  # a marker on the lowest decade line: one decade more
-            ax.set_ylim(lo / 10.0, hi)
-        ax.set_ylabel("final / open-loop vibration [%]\n(100 - reduction)")
+        decade_limits(ax, np.concatenate([drawn, [floor]]))
+        ax.set_ylim(bottom=floor)  # as the sweep plot: a cancelled vibration on the axis
+        ax.set_ylabel("final / open-loop vibration [%]\n(100 - reduction; " + floor_note() + ")")
     else:
         ax.set_ylabel("vibration reduction [%]")
     ax.set_title("reduction against actuator power (last 10 % of the run)", fontsize=9)
