@@ -431,6 +431,10 @@ class RotorModel:
     ) -> np.ndarray:
         """Complex response of [C_T, C_M, C_L, C_T/sigma] to the angle inputs.
 
+        The thesis's quantities and layout (coefficients per degree, an array indexed
+        frequency, output, input); the plants of :mod:`hhc.core.plant` give the same loads in
+        python-control's conventions (g per degree, ``control.FrequencyResponseData``).
+
         The inputs are :attr:`angle_input_names` (root pitch theta_0, theta_c, theta_s and the
         servoflap angles, fixed-frame MBC); the root-pitch angle response is exact (Eq. 3.1).
 
