@@ -21,7 +21,7 @@ airload disturbance alpha_q = alpha_0 + alpha_c cos psi_q + alpha_s sin psi_q, a
 attack over the span, as the normal-velocity change -alpha_q u_T it is (u_T = r + mu sin psi_q).
 The load operators of :mod:`hhc.models.actuator_loads` then give, per blade, each servoflap's
 hinge moment (aerodynamic + inertial + centrifugal) and the pitch-link moment (force summation
-with the propeller moment), and the actuator powers moment x rate.
+with the propeller and centrifugal cg-offset moments), and the actuator powers moment x rate.
 
 The loads are perturbations about trim, as the plant is (the steady trim pitch, flap angle and
 their steady loads are not in it).  The flap's section aerodynamics and mass are the rotor
