@@ -171,30 +171,9 @@ def with_disk_moment_forcing(model):
             "with_disk_moment_forcing needs a RotorModel built with inflow='dynamic'"
         )
     st = model.structure
-    p = st.props
-    mu, e, nm = model.flight.mu, p.hinge_offset, st.n_modes
-    flaps = (
-        p.servoflaps
-        if tuple(f.span for f in p.servoflaps) == model.flaps
-        else p.with_servoflaps(model.flaps).servoflaps
-    )
-    fis = [st.flap(f.span, f.lift, f.moment) for f in flaps]
-    shifted, sflaps = disk_moment_integrals(
-        st.modes,
-        st.aero,
-        [(f.span, f.lift) for f in flaps],
-        root_cutout=p.root_cutout,
-        tip_loss=p.tip_loss,
-        sigma_a=st.sigma_a,
-    )
-    G = disk_moment_gammas(st.aero, shifted, fis, sflaps, mu, e)
-    n = 3 * nm
     nx = model.A.shape[0]
-    il = slice(2 * n, 2 * n + 3)
-    C_disk = np.zeros((3, nx))
-    C_disk[:, :n], C_disk[:, n : 2 * n] = G["Gamma_a"], G["Gamma_a_dot"]
-    C_disk[:, il], C_disk[:, nx - 6 : nx - 3] = G["Gamma_lambda"], G["Gamma_theta_r"]
-    D_disk = np.hstack([np.zeros((3, 3)), G["Gamma_eta"], G["Gamma_theta_r"]])
+    C_disk, D_disk = disk_forcing_rows(st, model.flaps, model.flight.mu, st.props.hinge_offset, nx)
+    il = slice(6 * st.n_modes, 6 * st.n_modes + 3)  # the inflow rows
     C_hub, D_hub = model.parts["C_aero"], model.parts["D_aero"]
     Minv = np.linalg.inv(pitt_peters_matrices(model.inflow)[0])
     A = model.A.copy()
