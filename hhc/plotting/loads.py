@@ -53,8 +53,8 @@ def power_plot(result, *, statistic: str = "mean_abs") -> PlotHandle:
     span more than two decades the reduction is drawn as the residual, final / open-loop
     vibration [%] = 100 - reduction, on a log axis (where 99.9 % and 99.9999 % differ), clipped
     at 1e-6 of the open loop (:data:`hhc.plotting.study.RESIDUAL_FLOOR_PERCENT`) as the sweep
-    plot is; otherwise as the reduction [%] itself.  Each controller's markers are a size smaller than
-    the previous one's, so runs that coincide show as nested markers.
+    plot is; otherwise as the reduction [%] itself.  Each controller's markers are a size
+    smaller than the previous one's, so runs that coincide show as nested markers.
 
     Parameters
     ----------
