@@ -45,6 +45,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "ACTUATOR_CHOICES",
+    "LOAD_LIMITS",
     "SERVOFLAP_DEFAULT",
     "SWASHPLATE_DEFAULT",
     "Actuator",
@@ -65,6 +66,10 @@ TIMES = ("psi", "s")
 #: the python-control names of the continuous plant and of its zero-order-hold sampling
 PLANT_NAME = "plant"
 SAMPLED_PLANT_NAME = "plant_zoh"
+
+
+#: the servoflap load limits an :class:`Actuator` may carry (held by the allocation only)
+LOAD_LIMITS = ("hinge_moment_limit_Nm", "flap_rate_limit_deg_s")
 
 
 @dataclass(frozen=True)
@@ -95,7 +100,7 @@ class Actuator:
             v = getattr(self, name)
             if not is_number(v) or not math.isfinite(v) or v <= 0.0:
                 raise InputError(f"actuator {name} = {v!r} must be a positive finite number")
-        for name in ("hinge_moment_limit_Nm", "flap_rate_limit_deg_s"):
+        for name in LOAD_LIMITS:
             v = getattr(self, name)
             if v is not None and (not is_number(v) or not math.isfinite(v) or v <= 0.0):
                 raise InputError(

@@ -36,15 +36,12 @@ from hhc._threads import single_threaded
 from hhc.analysis.capacity import Capacity, disturbance_capacity
 from hhc.controllers.registry import CONTROLLERS, is_user_controller
 from hhc.core.disturbance import HubDisturbance
-from hhc.core.plant import ACTUATOR_CHOICES
+from hhc.core.plant import ACTUATOR_CHOICES, LOAD_LIMITS
 from hhc.core.results import rotor_summary
 from hhc.errors import ScenarioError
 
 from .run import RunResult, run_scenario
 from .scenario import Scenario, default_study, plant_of, scenario_from_dict
-
-#: the servoflap load limits (:class:`hhc.core.plant.Actuator`), held by the allocation only
-LOAD_LIMIT_KEYS = ("hinge_moment_limit_Nm", "flap_rate_limit_deg_s")
 
 __all__ = [
     "ACTUATORS",
@@ -353,7 +350,7 @@ def compare(
     # the runs that cannot hold them run without them, and the progress says so
     load_keys = [
         f"actuators.servoflap.{k}"
-        for k in LOAD_LIMIT_KEYS
+        for k in LOAD_LIMITS
         if getattr(base.servoflap, k, None) is not None
     ]
     drop = dict.fromkeys(load_keys)

@@ -31,7 +31,13 @@ from hhc._toml import dumps as toml_dumps
 from hhc.controllers.registry import BuildContext, build_controller, parse_options
 from hhc.controllers.registry import entry as controller_entry
 from hhc.core.disturbance import AirloadDisturbance, Disturbance, HubDisturbance, Noise
-from hhc.core.plant import SERVOFLAP_DEFAULT, SWASHPLATE_DEFAULT, Actuator, make_plant
+from hhc.core.plant import (
+    LOAD_LIMITS,
+    SERVOFLAP_DEFAULT,
+    SWASHPLATE_DEFAULT,
+    Actuator,
+    make_plant,
+)
 from hhc.errors import InputError, RotorInputError, ScenarioError
 from hhc.models import BUILTIN_ROTORS, FlightCondition, build_model, load_rotor, rotor_structure
 from hhc.models.properties import AERO_MODELS, Aerodynamics
@@ -264,7 +270,7 @@ class Scenario:
         for section, item, kind in optional:
             if item is not None and not isinstance(item, kind):
                 bad(section, "value", f"must be a {kind.__name__} or None")
-        for key in ("hinge_moment_limit_Nm", "flap_rate_limit_deg_s"):  # servoflap load limits
+        for key in LOAD_LIMITS:  # the servoflap load limits
             v = getattr(self.servoflap, key)
             if v is not None and self.actuators == "swashplate":
                 bad(
