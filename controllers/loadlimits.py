@@ -66,7 +66,7 @@ import math
 
 import numpy as np
 
-from hhc.core.intersample import hold_envelope, intersample_maps
+from hhc.core.intersample import hold_envelope, intersample_maps, padded_max
 from hhc.errors import InputError
 from hhc.models.actuator_loads import hinge_moment_map, servoflap_own_hinge_coefficients
 
@@ -82,7 +82,6 @@ __all__ = [
 ]
 
 _POINTS = 256  # instants per step for the rate ripple's sup
-_PAD = 1.25  # safety on the slope of the Lipschitz pad (as hhc.core.intersample's)
 
 
 def _hold_servo(w: float, z: float, N: int, K: int):
@@ -98,17 +97,6 @@ def _hold_servo(w: float, z: float, N: int, K: int):
     state = np.einsum("ikl,l->ik", E, X) + G[:, :, 0]  # (points, 2): position, rate
     acc = w**2 * (1.0 - state[:, 0]) - 2.0 * z * w * state[:, 1]  # the held command is 1
     return tau, state[:, 0], state[:, 1], acc, complex(X[0])
-
-
-def _padded_sup(f: np.ndarray, spacing: float) -> float:
-    """sup of a sampled function on each segment: the larger end plus half a spacing x 1.25 x
-    the largest slope of it and its neighbours (a local Lipschitz bound, as
-    :func:`hhc.core.intersample.hold_envelope`'s)."""
-    slope = np.abs(np.diff(f)) / spacing
-    local = np.maximum(
-        slope, np.maximum(np.r_[slope[:1], slope[:-1]], np.r_[slope[1:], slope[-1:]])
-    )
-    return float(np.max(np.maximum(f[:-1], f[1:]) + 0.5 * spacing * _PAD * local))
 
 
 def hold_rate_ripple(
@@ -141,7 +129,7 @@ def hold_rate_ripple(
     N, K = int(harmonic), int(steps_per_rev)
     tau, _, rate, _, g0 = _hold_servo(float(bandwidth_per_rev), float(damping), N, K)
     f = np.abs(rate * np.exp(-1j * N * tau) / (1j * N * g0) - 1.0)
-    return _padded_sup(f, tau[1])
+    return padded_max(f, tau[1])
 
 
 def hold_acceleration_ripple(
@@ -176,7 +164,7 @@ def hold_acceleration_ripple(
     N, K = int(harmonic), int(steps_per_rev)
     tau, _, _, acc, g0 = _hold_servo(float(bandwidth_per_rev), float(damping), N, K)
     f = np.abs(acc * np.exp(-1j * N * tau) / (-(N**2) * g0) - 1.0)
-    return _padded_sup(f, tau[1])
+    return padded_max(f, tau[1])
 
 
 def _trim_vector(plant) -> np.ndarray:

@@ -54,6 +54,7 @@ __all__ = [
     "hold_envelope",
     "intersample_maps",
     "min_steps_per_rev",
+    "padded_max",
 ]
 
 #: exact sub-sample instants per control step of the continuous blade deflection
@@ -411,10 +412,22 @@ _PAD = 1.25  # safety on the slope of the Lipschitz pad
 _ROUND_OFF = 1e-13  # |s - 1| below this is the envelope's round-off floor
 
 
-def _padded_max(values: np.ndarray, spacing: float) -> float:
+def padded_max(values: np.ndarray, spacing: float) -> float:
     """A continuous sup from samples: on each segment between two samples, the larger end value
     plus half a spacing x 1.25 x the largest finite-difference slope of that segment and its
-    neighbours (a local Lipschitz bound)."""
+    neighbours (a local Lipschitz bound).
+
+    Parameters
+    ----------
+    values : numpy.ndarray, shape (n,)
+        Equispaced samples of the function.
+    spacing : float
+        Their spacing.
+
+    Returns
+    -------
+    float
+    """
     f = np.asarray(values, dtype=float)
     if f.size < 2:
         return float(f.max())
@@ -496,7 +509,7 @@ def _hold_envelope(w, z, N, K, tail_target, per_step, max_revs) -> HoldEnvelope:
     CE = np.einsum("k,ikl->il", C, E[:-1])  # (M, 2)
     g_tau = CE @ X + CG  # g(tau)
     omega = g_tau * np.exp(-1j * N * tau) / g0
-    ripple = _padded_max(np.append(np.abs(omega - 1.0), 0.0), dt)
+    ripple = padded_max(np.append(np.abs(omega - 1.0), 0.0), dt)
     # the envelope over the revolutions after a switch-on from rest (commands z^j)
     zj = zN ** np.arange(K)
     x = np.zeros(2, dtype=complex)
@@ -519,24 +532,24 @@ def _hold_envelope(w, z, N, K, tail_target, per_step, max_revs) -> HoldEnvelope:
     first = int(below[0]) if below.size else per_rev
     n_int = min(-(-first // step_len), per_rev // step_len)
     end = n_int * step_len
-    tail = _padded_max(dev[end:], dt)
+    tail = padded_max(dev[end:], dt)
     sigma = np.clip(s_all.real, 0.0, 1.0)
     e = np.abs(s_all - sigma)
     rows = []
     for i in range(n_int):
         a, b = i * step_len, (i + 1) * step_len + 1
-        hi = min(1.0, _padded_max(sigma[a:b], dt))
+        hi = min(1.0, padded_max(sigma[a:b], dt))
         sl = slice(max(a, 1), b)  # e / sigma -> |tan arg s| as t -> 0+ (finite)
         if np.all(sigma[sl] > 1e-9):
-            rows.append((i, hi, hi * _padded_max(e[sl] / sigma[sl], dt)))
+            rows.append((i, hi, hi * padded_max(e[sl] / sigma[sl], dt)))
         else:  # Re s reaches 0: the bounds of sigma and of e separately
-            lo = max(0.0, -_padded_max(-sigma[a:b], dt))
-            eh = _padded_max(e[a:b], dt)
+            lo = max(0.0, -padded_max(-sigma[a:b], dt))
+            eh = padded_max(e[a:b], dt)
             rows += [(i, lo, eh), (i, hi, eh)]
     # what earlier updates leave: sup |s - 1| over each later revolution, summed; beyond the
     # horizon the free response decays per revolution like exp(2 pi alpha) (alpha the servo's
     # spectral abscissa), taken twice over
-    later = [_padded_max(dev[k * per_rev : (k + 1) * per_rev], dt) for k in range(1, len(revs))]
+    later = [padded_max(dev[k * per_rev : (k + 1) * per_rev], dt) for k in range(1, len(revs))]
     remnant = float(np.sum(later)) + _ROUND_OFF
     q = 2.0 * math.exp(2 * math.pi * float(np.max(np.linalg.eigvals(A).real)))
     if later and later[-1] >= _ROUND_OFF:
