@@ -764,6 +764,10 @@ _ALLOCATION_OPTIONS = (
            lo=1, default_doc="12 (N + 1)"),
 )  # fmt: skip
 
+#: what the allocation imports on its first problem structure (cvxpy states the problem,
+#: Clarabel solves it): a sweep's worker imports them once, before its first case
+_ALLOCATION_IMPORTS = ("cvxpy", "clarabel")
+
 #: name -> entry; a new controller is one entry.
 CONTROLLERS: dict[str, ControllerEntry] = {
     e.name: e
@@ -801,6 +805,7 @@ CONTROLLERS: dict[str, ControllerEntry] = {
             hhc_family=True,
             respects_limits=True,
             module="hhc.controllers.tmatrix",
+            imports=_ALLOCATION_IMPORTS,  # a binding limit tries a joint allocation
         ),
         ControllerEntry(
             "hhc-rls",
@@ -828,6 +833,7 @@ CONTROLLERS: dict[str, ControllerEntry] = {
             hhc_family=True,
             respects_limits=True,
             module="hhc.controllers.allocation",
+            imports=_ALLOCATION_IMPORTS,
         ),
         ControllerEntry(
             "lqg",
