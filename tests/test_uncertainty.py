@@ -375,17 +375,15 @@ def test_arc_bound_covers_every_point_of_the_arc(rotor, mu, act):
             hi = lo + width
             mid = 0.5 * (lo + hi)
             z = rho * np.exp(1j * mid)
-            M = (cert.Cm[None] * (1.0 / (z[:, None] - cert.lam[None, :]))[:, None, :]) @ cert.Bm
-            M = M + cert.Dm
-            ld = cert._balance(M, np.zeros((mid.size, cert.n_groups)))
-            sig = cert._sigma(cert._scaled(M, ld))
-            bound = cert._bounds(z, 0.5 * (hi - lo), rho, ld, M, sig)
+            N = cert._core(z)
+            sc = cert._balance(N, cert._unit(mid.size))
+            fr = cert._frame(sc)
+            bound = cert._bounds(z, 0.5 * (hi - lo), rho, fr, N, cert._gain(N, fr))
             for k in range(mid.size):
                 th = np.linspace(lo[k], hi[k], 41)
-                zk = rho * np.exp(1j * th)
-                Mk = cert.Cm[None] * (1.0 / (zk[:, None] - cert.lam[None, :]))[:, None, :]
-                Mk = Mk @ cert.Bm + cert.Dm
-                gains = cert._sigma(cert._scaled(Mk, np.repeat(ld[k : k + 1], th.size, 0)))
+                gains = cert.gain(
+                    rho * np.exp(1j * th), [np.repeat(a[k : k + 1], 41, 0) for a in sc]
+                )
                 assert gains.max() <= bound[k] * (1 + 1e-9)
 
 

@@ -1092,7 +1092,13 @@ class _Block:
 
 @dataclass(frozen=True, eq=False)
 class _LoopLft:
-    """``s+ = A s + B w``, ``q = C s + D w``, ``w = Delta q`` with unit-bounded blocks."""
+    """``s+ = A s + B w``, ``q = C s + D w``, ``w = Delta q`` with unit-bounded blocks.
+
+    ``Lq``, ``Rw`` (optional) factor the error channels through their few independent
+    directions: ``C = Lq Cc``, ``B = Bc Rw``, ``D = Lq Dc Rw`` (module docstring: every
+    element's ``q`` is its input pair of ``du`` or its output pair of ``q2``, every ``w``
+    enters through ``L w1`` or ``R' P w2``), so ``M(z) = Lq N(z) Rw`` with a small ``N``.
+    """
 
     A: FloatArray
     B: FloatArray
@@ -1100,6 +1106,32 @@ class _LoopLft:
     D: FloatArray
     blocks: tuple[_Block, ...]
     order: int  # plant states
+    Lq: FloatArray | None = None  # (nq, rq)
+    Rw: FloatArray | None = None  # (rw, nw)
+    Cc: FloatArray | None = None  # (rq, ns)
+    Bc: FloatArray | None = None  # (ns, rw)
+    Dc: FloatArray | None = None  # (rq, rw)
+
+
+def _factored(
+    C: FloatArray, B: FloatArray, D: FloatArray, Lq: FloatArray, Rw: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray] | None:
+    """``Cc, Bc, Dc`` with ``C = Lq Cc``, ``B = Bc Rw``, ``D = Lq Dc Rw`` (least squares), or
+    ``None`` if the factors do not reproduce ``C``, ``B``, ``D`` to round-off (a factor
+    without full rank, e.g. a zero row pair of T)."""
+    if Lq.shape[1] >= Lq.shape[0] and Rw.shape[0] >= Rw.shape[1]:
+        return None  # nothing to gain
+    Cc = np.linalg.lstsq(Lq, C, rcond=None)[0]
+    Bc = np.linalg.lstsq(Rw.T, B.T, rcond=None)[0].T
+    Dq = np.linalg.lstsq(Lq, D, rcond=None)[0]
+    Dc = np.linalg.lstsq(Rw.T, Dq.T, rcond=None)[0].T
+
+    def close(X: FloatArray, Y: FloatArray) -> bool:
+        return bool(np.linalg.norm(X - Y) <= 1e-11 * (np.linalg.norm(Y) + 1e-300))
+
+    if close(Lq @ Cc, C) and close(Bc @ Rw, B) and close(Lq @ Dc @ Rw, D):
+        return np.asarray(Cc, dtype=float), np.asarray(Bc, dtype=float), np.asarray(Dc, dtype=float)
+    return None
 
 
 def _square(w: ArrayLike, n: int) -> FloatArray:
@@ -1268,10 +1300,43 @@ def _loop_lft(lp: LiftedLoopPlant, design: HHCDesign, lft: _Lft) -> _LoopLft:
         blocks.append(_Block(kind, tuple(range(oq, oq + len(qi))), tuple(range(ow, ow + len(wi)))))
         oq += len(qi)
         ow += len(wi)
+    # the channels' few independent directions: q1 = r R (.), q2 = r P L' (.), q3 = (.);
+    # w enters through L w1, R' P w2 and w3 (the branches above)
+    if lft.kind == "additive":
+        Pb = np.kron(np.eye(N2 // 2), _P2)
+        rL = np.repeat(lft.radii, 2)[:, None]
+        Lq = sla.block_diag(rL * lft.R, *([rL * (Pb @ lft.L.T)] if n2 else []), np.eye(n3))
+        Rw = sla.block_diag(lft.L, *([lft.R.T @ Pb] if n2 else []), np.eye(sizes["w3"]))
+        Lq, Rw = Lq[qperm], Rw[:, wperm]
+        core = _factored(C, B, D, Lq, Rw)
+        if core is not None:
+            return _LoopLft(A, B, C, D, tuple(blocks), nr, Lq, Rw, *core)
     return _LoopLft(A, B, C, D, tuple(blocks), nr)
 
 
 _U2 = np.array([[1.0, 1.0], [1.0j, -1.0j]]) / math.sqrt(2.0)  # D(c) = U diag(c, conj c) U^H
+
+#: D-scales of the points of a batch: the log of one diagonal scale per group (``ld``, (K, g))
+#: then, per class of repeated blocks of the same size k, a full k x k scale of each block
+#: ((K, n_blocks, k, k)); the scale of the error channels is ``D = Y diag(exp(ld))``
+_Scales = list[NDArray]
+
+
+def _take(sc: _Scales, k: NDArray) -> _Scales:
+    return [a[k] for a in sc]
+
+
+def _join(a: _Scales, b: _Scales) -> _Scales:
+    return [np.concatenate([x, y]) for x, y in zip(a, b, strict=True)]
+
+
+def _put(sc: _Scales, k: NDArray, new: _Scales) -> None:
+    for a, b in zip(sc, new, strict=True):
+        a[k] = b
+
+
+def _herm(X: NDArray) -> NDArray:
+    return np.swapaxes(X.conj(), -1, -2)
 
 
 class _Certificate:
@@ -1279,12 +1344,18 @@ class _Certificate:
 
     The loop transfer ``M(z) = C (zI - A)^-1 B + D`` is written in the modal form
     ``sum_i R_i / (z - lambda_i) + D``; each repeated complex block ``D(delta)`` becomes
-    ``diag(delta, conj delta)`` by the fixed unitary ``U`` of every cos/sin pair, every scalar
-    entry gets its own D-scale and a full block one D-scale.  A circle passes when every arc
-    of it is covered: at the arc's midpoint ``z_c`` the scaled gain ``sigma(Dq M Dw^-1)``
-    plus the arc's half-chord ``h`` times ``sum_i ||R_i^D|| / (d_i |z_c - lambda_i|)`` (the
-    variation of ``M`` over the arc, ``d_i`` a lower bound of the distance of ``lambda_i`` to
-    the arc) is below 1; arcs that fail only by the variation term are halved.
+    ``diag(delta, conj delta)`` by the fixed unitary ``U`` of every cos/sin pair.  The
+    D-scales commute with the relaxed structure: ``delta`` and ``conj delta`` independent
+    complex scalars, each repeated as often as its block repeats it (``E du`` and ``E' q2``;
+    the uniform set's every element; the weight factor's real scalar), so a repeated scalar
+    gets a full k x k scale (``full_scales``; Packard and Doyle 1993), else every entry its own
+    diagonal scale; a full block one scalar.  With ``M = Lq N Rw`` (:class:`_LoopLft`) the
+    scaled gain is that of the small ``Lp^H N Lw`` (``Lp Lp^H = Lq^H D^H D Lq``, ``Lw Lw^H =
+    Rw D^-1 D^-H Rw^H``; ``D Lq Lp^-H`` and ``D^-H Rw^H Lw^-H`` are isometries), so no
+    eigenvalue problem is larger than the channels' independent directions.  A circle passes
+    when every arc of it is covered: at the arc's midpoint ``z_c`` the scaled gain plus its
+    variation over the arc (:meth:`_bounds`) is below 1; arcs that fail only by the variation
+    term are halved.
     """
 
     max_samples = 2048
@@ -1292,8 +1363,12 @@ class _Certificate:
     balance_steps = 6
     descent_steps = 8
 
-    def __init__(self, sys: _LoopLft) -> None:
+    #: full D-scales on repeated scalars (else one diagonal scale per entry)
+    full_scales = True
+
+    def __init__(self, sys: _LoopLft, *, full_scales: bool | None = None) -> None:
         self.sys = sys
+        full_scales = self.full_scales if full_scales is None else full_scales
         A, B, C, D = sys.A, sys.B, sys.C, sys.D
         lam, V = np.linalg.eig(A)
         self.lam = lam
@@ -1303,18 +1378,26 @@ class _Certificate:
         Uw = np.eye(nw, dtype=complex)
         gq = np.empty(nq, dtype=int)
         gw = np.empty(nw, dtype=int)
+        classes: dict[
+            int, tuple[list[NDArray], list[NDArray]]
+        ] = {}  # size k -> (q entries, w entries)
         g = 0
         for b in sys.blocks:
             qi, wi = np.array(b.q), np.array(b.w)
-            if b.kind == "complex":
-                k = qi.size // 2
-                Ub = np.kron(np.eye(k), _U2)
-                Uq[np.ix_(qi, qi)] = Ub
-                Uw[np.ix_(wi, wi)] = Ub
-                gq[qi] = g + np.arange(qi.size)
-                gw[wi] = g + np.arange(wi.size)
-                g += qi.size
-            elif b.kind == "real":
+            if b.kind in ("complex", "real"):
+                if b.kind == "complex":
+                    Ub = np.kron(np.eye(qi.size // 2), _U2)
+                    Uq[np.ix_(qi, qi)] = Ub
+                    Uw[np.ix_(wi, wi)] = Ub
+                    # delta then conj delta: the entries 0, 2, ... and 1, 3, ... of the block
+                    parts = [(qi[0::2], wi[0::2]), (qi[1::2], wi[1::2])]
+                else:
+                    parts = [(qi, wi)]
+                for pq, pw in parts:
+                    if full_scales and pq.size > 1:
+                        lq, lw = classes.setdefault(pq.size, ([], []))
+                        lq.append(pq)
+                        lw.append(pw)
                 gq[qi] = g + np.arange(qi.size)
                 gw[wi] = g + np.arange(wi.size)
                 g += qi.size
@@ -1323,73 +1406,235 @@ class _Certificate:
                 gw[wi] = g
                 g += 1
         self.gq, self.gw, self.n_groups = gq, gw, g
+        self.classes = [(np.array(cq), np.array(cw)) for cq, cw in classes.values()]
+        # the groups whose diagonal scale a full block scale replaces (frozen in the descent)
+        free = np.ones(g, dtype=bool)
+        for cq, _ in self.classes:
+            free[gq[cq.ravel()]] = False
+        self._free = free.astype(float)
         # one-hot maps entry -> group: group sums are matrix products (no ufunc.at)
         self._Sq = np.zeros((nq, g))
         self._Sq[np.arange(nq), gq] = 1.0
         self._Sw = np.zeros((nw, g))
         self._Sw[np.arange(nw), gw] = 1.0
-        self.Cm = Uq.conj().T @ (C @ V)  # (nq, ns)
-        self.Bm = np.linalg.solve(V, B) @ Uw  # (ns, nw)
-        self.Dm = Uq.conj().T @ D @ Uw
+        if sys.Lq is not None and sys.Rw is not None:
+            Lq, Rw = sys.Lq, sys.Rw
+            Cc, Bc, Dc = cast(FloatArray, sys.Cc), cast(FloatArray, sys.Bc), sys.Dc
+        else:
+            Lq, Rw, Cc, Bc, Dc = np.eye(nq), np.eye(nw), C, B, D
+        self.Lq = Uq.conj().T @ Lq  # (nq, rq)
+        self.RwH = _herm(Rw @ Uw)  # (nw, rw)
+        self.Cn = Cc @ V  # (rq, ns)
+        self.Bn = np.linalg.solve(V, Bc)  # (ns, rw)
+        self.Dn = np.asarray(Dc, dtype=complex)  # (rq, rw)
+        self._Oq, self._Ow = self._pack(self.Lq), self._pack(self.RwH)
         self.solves = 0
         self.samples = 0
         self.peak_angles = np.zeros(0)  # where the last failing circle was worst
-        ld0 = self._balance(self.Dm[None], np.zeros((1, g)))
-        sig0 = self._sigma(self._scaled(self.Dm[None], ld0))
-        self.infinity_gain = float(self._descend(self.Dm[None], ld0, sig0)[1][0])
+        self._warm: dict[Any, _Scales] = {}  # D-scales reused between circles
+        N0 = self.Dn[None]
+        sc0 = self._balance(N0, self._unit(1))
+        fr = self._frame(sc0)
+        self.infinity_gain = float(self._minimise(N0, sc0, self._gain(N0, fr))[1][0])
 
-    def _scaled(self, M: NDArray, ld: NDArray) -> NDArray:
-        d = np.exp(ld)
-        return d[:, self.gq][:, :, None] * M / d[:, self.gw][:, None, :]
+    # -- scales and the scaled gain --------------------------------------------------------
+    def _unit(self, K: int) -> _Scales:
+        """Unit D-scales for ``K`` points."""
+        sc: _Scales = [np.zeros((K, self.n_groups))]
+        for cq, _ in self.classes:
+            nb, k = cq.shape
+            sc.append(np.broadcast_to(np.eye(k, dtype=complex), (K, nb, k, k)).copy())
+        return sc
+
+    def _frame(self, sc: _Scales) -> tuple[Any, ...]:
+        """``(dq, dw, Ys, Lp, Lw)`` of the scales ``sc`` (class docstring): the diagonal
+        scales of the q and w entries, the full block scales (``None`` where all are the
+        identity) and the Cholesky factors ``Lp Lp^H = Lq^H D^H D Lq``, ``Lw Lw^H = Rw D^-1
+        D^-H Rw^H``.  With diagonal scales the Gram matrices are sums of the entries' fixed
+        outer products (:meth:`_pack`; each channel row has a few nonzeros), else dense."""
+        d = np.exp(sc[0])
+        dq, dw = d[:, self.gq], d[:, self.gw]
+        Ys = sc[1:]
+        if any(not np.array_equal(Y, np.broadcast_to(np.eye(Y.shape[-1]), Y.shape)) for Y in Ys):
+            DL = dq[:, :, None] * self.Lq[None]
+            DR = self.RwH[None] / dw[:, :, None]
+            for (cq, cw), Y in zip(self.classes, Ys, strict=True):
+                DL[:, cq] = Y @ DL[:, cq]
+                DR[:, cw] = _herm(np.linalg.inv(Y)) @ DR[:, cw]
+            Pq, Pw = _herm(DL) @ DL, _herm(DR) @ DR
+            return dq, dw, Ys, self._chol(Pq), self._chol(Pw)
+        Pq = self._gram(self._Oq, dq**2)
+        Pw = self._gram(self._Ow, dw**-2.0)
+        return dq, dw, None, self._chol(Pq), self._chol(Pw)
+
+    @staticmethod
+    def _pack(Lrows: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+        """The outer products ``O_i = l_i^H l_i`` of the rows of ``Lrows`` on the pattern
+        ``(a, b)`` where any is nonzero: ``(a, b, O[:, a, b])``."""
+        O = Lrows.conj()[:, :, None] * Lrows[:, None, :]
+        a, b = np.nonzero(np.any(O != 0, axis=0))
+        return a, b, O[:, a, b]
+
+    @staticmethod
+    def _gram(pack: tuple[NDArray, NDArray, NDArray], weights: NDArray) -> NDArray:
+        """``sum_i weights_i O_i`` per point, (K, r, r)."""
+        a, b, O = pack
+        r = int(max(a.max(initial=-1), b.max(initial=-1))) + 1
+        G = np.zeros((weights.shape[0], r, r), dtype=complex)
+        G[:, a, b] = weights @ O
+        return G
+
+    @staticmethod
+    def _quad(pack: tuple[NDArray, NDArray, NDArray], X: NDArray) -> NDArray:
+        """``l_i X l_i^H`` for every row ``i`` and point, (K, n) (real: ``X`` Hermitian)."""
+        a, b, O = pack
+        return (X[:, a, b] @ O.conj().T).real
+
+    def _uv(self, fr: tuple[Any, ...], ut: NDArray, vt: NDArray) -> tuple[NDArray, NDArray]:
+        """The channels' singular vectors ``u = D Lq Lp^-H ut``, ``v = D^-H Rw^H Lw^-H vt``
+        of the frame's top pair ``(ut, vt)``."""
+        dq, dw, Ys, Lp, Lw = fr
+        yu = np.linalg.solve(_herm(Lp), ut[:, :, None])[..., 0]
+        yv = np.linalg.solve(_herm(Lw), vt[:, :, None])[..., 0]
+        u = dq * (yu @ self.Lq.T)
+        v = (yv @ self.RwH.T) / dw
+        for (cq, cw), Y in zip(self.classes if Ys else [], Ys or [], strict=True):
+            u[:, cq] = (Y @ u[:, cq][..., None])[..., 0]
+            v[:, cw] = (_herm(np.linalg.inv(Y)) @ v[:, cw][..., None])[..., 0]
+        return u, v
+
+    @staticmethod
+    def _chol(G: NDArray) -> NDArray:
+        """Lower triangular ``L`` with ``L L^H = G`` (+ a tiny identity), per point."""
+        r = G.shape[-1]
+        jit = 1e-13 * np.trace(G, axis1=-2, axis2=-1).real / r + 1e-300
+        return np.linalg.cholesky(G + jit[:, None, None] * np.eye(r))
+
+    def _core(self, z: NDArray) -> NDArray:
+        """``N(z)`` at the points ``z``, (K, rq, rw)."""
+        res = 1.0 / (z[:, None] - self.lam[None, :])
+        return (self.Cn[None] * res[:, None, :]) @ self.Bn + self.Dn
 
     @staticmethod
     def _sigma(Ms: NDArray) -> NDArray:
         """Largest singular value of each of a stack (from the Hermitian ``Ms^H Ms``; its
         largest eigenvalue is accurate to round-off relative to itself), rounded up."""
-        G = np.swapaxes(Ms.conj(), 1, 2) @ Ms
+        G = _herm(Ms) @ Ms
         return np.sqrt(np.maximum(np.linalg.eigvalsh(G)[:, -1], 0.0)) * (1.0 + 1e-12)
 
-    def _balance(self, M: NDArray, ld: NDArray, steps: int | None = None) -> NDArray:
-        """Osborne-type balancing of the group row and column norms of ``D M D^-1``."""
+    def _gain(self, N: NDArray, fr: tuple[Any, ...]) -> NDArray:
+        """Scaled gain ``sigma(D Lq N Rw D^-1)`` = ``sigma(Lp^H N Lw)``, rounded up."""
+        Lp, Lw = fr[3], fr[4]
+        return self._sigma(_herm(Lp) @ N @ Lw)
+
+    def gain(self, z: ArrayLike, sc: _Scales) -> NDArray:
+        """Scaled gain at the points ``z`` with the D-scales ``sc`` (one set per point)."""
+        N = self._core(np.asarray(z, dtype=complex).ravel())
+        return self._gain(N, self._frame(sc))
+
+    def _balance(self, N: NDArray, sc: _Scales, steps: int | None = None) -> _Scales:
+        """Osborne-type balancing of the group row and column norms of the scaled ``D M
+        D^-1`` (the diagonal scales; the full ones are left as they are)."""
+        ld = sc[0]
+        Ys = sc[1:]
         for _ in range(self.balance_steps if steps is None else steps):
-            A2 = np.abs(self._scaled(M, ld)) ** 2
-            rows, cols = A2.sum(axis=2) @ self._Sq, A2.sum(axis=1) @ self._Sw
+            dq, dw, Yf, Lp, Lw = self._frame([ld, *Ys])
+            # squared row norms of D Lq N Lw and column norms of Lp^H N Rw D^-1 (the scaled
+            # matrix in the two frames): with X = (N Lw)(N Lw)^H, Xw = (Lp^H N)^H (Lp^H N)
+            NL, LN = N @ Lw, _herm(Lp) @ N
+            if Yf is None:
+                rows = dq**2 * self._quad(self._Oq, NL @ _herm(NL))
+                cols = self._quad(self._Ow, _herm(LN) @ LN) / dw**2
+            else:
+                DL = dq[:, :, None] * self.Lq[None]
+                DR = self.RwH[None] / dw[:, :, None]
+                for (cq, cw), Y in zip(self.classes, Yf, strict=True):
+                    DL[:, cq] = Y @ DL[:, cq]
+                    DR[:, cw] = _herm(np.linalg.inv(Y)) @ DR[:, cw]
+                rows = np.sum(np.abs(DL @ NL) ** 2, axis=2)
+                cols = np.sum(np.abs(LN @ _herm(DR)) ** 2, axis=1)
+            rows, cols = rows @ self._Sq, cols @ self._Sw
             ok = (rows > 1e-300) & (cols > 1e-300)
             ld = ld + np.where(
                 ok, 0.25 * (np.log(np.where(ok, cols, 1)) - np.log(np.where(ok, rows, 1))), 0
             )
             ld = ld - ld.mean(axis=1, keepdims=True)
-        return ld
+        return [ld, *sc[1:]]
 
     def _descend(
-        self, M: NDArray, ld: NDArray, sig: NDArray, iterations: int | None = None
-    ) -> tuple[NDArray, NDArray]:
-        """Descent of ``sigma(D M D^-1)`` over the log D-scales from ``ld`` (value ``sig``);
-        returns the best scales and value (any D gives a valid bound)."""
-        K = M.shape[0]
-        best, best_ld = sig.copy(), ld.copy()
+        self,
+        N: NDArray,
+        sc: _Scales,
+        sig: NDArray,
+        iterations: int | None = None,
+        full: bool = False,
+    ) -> tuple[_Scales, NDArray]:
+        """Descent of the scaled gain over the D-scales from ``sc`` (value ``sig``): the
+        log-diagonal scales by the gradient ``|u|^2 - |v|^2`` of the top singular pair, or
+        (``full``) a full block scale ``Y`` by ``Y <- expm(-t (u u^H - v v^H)) Y`` on its
+        entries, their diagonal scales held (the derivative of ``sigma(e^X F e^-X)`` is
+        ``sigma Re tr X (u u^H - v v^H)``); returns the best scales and value (any D gives a
+        valid bound)."""
+        K = N.shape[0]
+        full = full and bool(self.classes)
+        best, best_sc = sig.copy(), [a.copy() for a in sc]
         step = np.full(K, 0.5)
+        ks = np.arange(K)
         for _ in range(self.descent_steps if iterations is None else iterations):
-            Ms = self._scaled(M, best_ld)
-            G = np.swapaxes(Ms.conj(), 1, 2) @ Ms
-            _, V = np.linalg.eigh(G)
-            v = V[:, :, -1]
-            u = np.einsum("kqw,kw->kq", Ms, v)
+            fr = self._frame(best_sc)
+            F = _herm(fr[3]) @ N @ fr[4]
+            _, V = np.linalg.eigh(_herm(F) @ F)
+            vt = V[:, :, -1]
+            ut = np.einsum("kqw,kw->kq", F, vt)
+            u, v = self._uv(fr, ut, vt)  # back to the channels
             u /= np.maximum(np.linalg.norm(u, axis=1, keepdims=True), 1e-300)
+            v /= np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-300)
             grad = np.abs(u) ** 2 @ self._Sq - np.abs(v) ** 2 @ self._Sw
-            trial = best_ld - step[:, None] * grad
-            s_t = self._sigma(self._scaled(M, trial))
+            if not full:
+                trial = [best_sc[0] - step[:, None] * grad, *best_sc[1:]]
+            else:
+                trial = [best_sc[0] - step[:, None] * grad * self._free]
+            for (cq, cw), Y in zip(self.classes if full else [], best_sc[1:], strict=False):
+                ub, vb = u[:, cq], v[:, cw]  # (K, nb, k)
+                Z = ub[..., :, None] * ub[..., None, :].conj()
+                Z = Z - vb[..., :, None] * vb[..., None, :].conj()
+                w, Q = np.linalg.eigh(Z)
+                E = (Q * np.exp(-step[:, None, None, None] * w[..., None, :])) @ _herm(Q)
+                trial.append(E @ Y)
+            s_t = self._gain(N, self._frame(trial))
             better = s_t < best
             best = np.where(better, s_t, best)
-            best_ld = np.where(better[:, None], trial, best_ld)
+            _put(best_sc, ks[better], _take(trial, ks[better]))
             step = np.where(better, step * 1.5, step * 0.5)
-        return best_ld, best
+        return best_sc, best
+
+    def _minimise(
+        self, N: NDArray, sc: _Scales, sig: NDArray, iterations: int | None = None
+    ) -> tuple[_Scales, NDArray]:
+        """:meth:`_descend` on the diagonal scales, then on the full block scales where the
+        gain is still at or above 1 (never worse: the descent keeps its best)."""
+        sc, sig = self._descend(N, sc, sig, iterations)
+        k = np.nonzero(sig >= 1.0)[0]
+        if self.classes and k.size:
+            sc_k, sig_k = self._descend(N[k], _take(sc, k), sig[k], iterations, full=True)
+            _put(sc, k, sc_k)
+            sig[k] = sig_k
+        return sc, sig
 
     def _bounds(
-        self, z: NDArray, half: NDArray, rho: float, ld: NDArray, M: NDArray, sig: NDArray
+        self,
+        z: NDArray,
+        half: NDArray,
+        rho: float,
+        fr: tuple[Any, ...],
+        N: NDArray,
+        sig: NDArray,
     ) -> NDArray:
-        """Bound of ``sigma(F(t))`` over each arc, ``F(t) = Dq M(z e^{jt}) Dw^-1``, ``|t| <=
-        half`` (``sig = sigma(F(0))``), the smaller of two that both hold.
+        """Bound of ``sigma(F(t))`` over each arc, ``F(t) = D M(z e^{jt}) D^-1``, ``|t| <=
+        half`` (``sig = sigma(F(0))``, ``fr`` the :meth:`_frame` of the D-scales), the smaller
+        of two that both hold.  Every product below is taken in the frame ``Lp^H (.) Lw`` (the
+        isometries of the class docstring preserve the norms and largest eigenvalues):
+        ``Cs = Lp^H Cn``, ``Bs = Bn Lw`` stand for ``D Lq Cn`` and ``Bn Rw D^-1``.
 
         * First order: ``F(t) - F(0) = Cs W Bs`` with ``W = diag((z - z') / ((z' - lambda_i)
           (z - lambda_i)))``, ``|W_ii| <= h / d_i^2`` (``h`` the chord to the arc's end,
@@ -1405,16 +1650,16 @@ class _Certificate:
           <= 2 sum_i ||c_i|| ||b_i|| / d_i^3`` (modal form ``dF/dz = -sum_i c_i b_i' / (z -
           lambda_i)^2``).
         """
-        d = np.exp(ld)
-        dq, dw = d[:, self.gq], d[:, self.gw]
+        Lp, Lw = fr[3], fr[4]
+        LpH = _herm(Lp)
         h = 2.0 * rho * np.sin(0.5 * half)
         dist_c = np.abs(z[:, None] - self.lam[None, :])
         dist = np.maximum(dist_c - h[:, None], rho - np.abs(self.lam)[None, :])
-        Cs = dq[:, :, None] * self.Cm[None]  # (K, nq, ns)
-        Bs = self.Bm[None] / dw[:, None, :]  # (K, ns, nw)
+        Cs = LpH @ self.Cn  # (K, rq, ns)
+        Bs = self.Bn @ Lw  # (K, ns, rw)
         w2 = 1.0 / dist**2
-        Gc = (Cs * w2[:, None, :]) @ np.swapaxes(Cs.conj(), 1, 2)
-        Gb = np.swapaxes(Bs.conj(), 1, 2) @ (Bs * w2[:, :, None])
+        Gc = (Cs * w2[:, None, :]) @ _herm(Cs)
+        Gb = _herm(Bs) @ (Bs * w2[:, :, None])
         fz_sup = np.sqrt(
             np.maximum(np.linalg.eigvalsh(Gc)[:, -1], 0.0)
             * np.maximum(np.linalg.eigvalsh(Gb)[:, -1], 0.0)
@@ -1424,12 +1669,12 @@ class _Certificate:
         out = sig + h * fz_sup
         k = np.nonzero(out >= 1.0)[0]  # the second order only where the first does not cover
         if k.size:
-            F0 = self._scaled(M[k], ld[k])
+            F0 = LpH[k] @ N[k] @ Lw[k]
             res2 = -1.0 / (z[k, None] - self.lam[None, :]) ** 2
             Ft = (1j * z[k])[:, None, None] * ((Cs[k] * res2[:, None, :]) @ Bs[k])
-            G0 = np.swapaxes(F0.conj(), 1, 2) @ F0
-            G1 = np.swapaxes(Ft.conj(), 1, 2) @ F0
-            G1 = G1 + np.swapaxes(G1.conj(), 1, 2)
+            G0 = _herm(F0) @ F0
+            G1 = _herm(Ft) @ F0
+            G1 = G1 + _herm(G1)
             hh = half[k, None, None]
             lin = np.maximum(
                 np.linalg.eigvalsh(G0 + hh * G1)[:, -1], np.linalg.eigvalsh(G0 - hh * G1)[:, -1]
@@ -1442,45 +1687,52 @@ class _Certificate:
         return out * (1.0 + 1e-12)
 
     def _arcs(
-        self, rho: float, lo: NDArray, hi: NDArray, ld: NDArray | None = None
-    ) -> tuple[NDArray, NDArray, NDArray]:
+        self, rho: float, lo: NDArray, hi: NDArray, sc: _Scales | None = None
+    ) -> tuple[NDArray, NDArray, _Scales]:
         """Certified gain over each arc [lo, hi] (angles, :meth:`_bounds`), the gain at its
-        midpoint and the log D-scales used (``ld``: a start, e.g. the parent arc's; then only
+        midpoint and the D-scales used (``sc``: a start, e.g. the parent arc's; then only
         two descent steps).  Midpoints at or above 1 end the circle (``inf``)."""
         mid = 0.5 * (lo + hi)
         z = rho * np.exp(1j * mid)
-        res = 1.0 / (z[:, None] - self.lam[None, :])  # (K, ns)
-        M = (self.Cm[None] * res[:, None, :]) @ self.Bm + self.Dm
-        warm = ld is not None
-        if ld is None:
-            ld = self._balance(M, np.zeros((mid.size, self.n_groups)))
-        sig = self._sigma(self._scaled(M, ld))
+        N = self._core(z)
+        warm = sc is not None
+        if sc is None:
+            sc = self._balance(N, self._unit(mid.size))
+        fr = self._frame(sc)
+        sig = self._gain(N, fr)
         half = 0.5 * (hi - lo)
         iters = 2 if warm else None
         self.samples += mid.size
         over = np.nonzero(sig >= 1.0)[0]
         if over.size:  # the circle fails unless the D-scales bring these below 1
-            ld[over], sig[over] = self._descend(M[over], ld[over], sig[over], iters)
+            sc_o, sig[over] = self._minimise(N[over], _take(sc, over), sig[over], iters)
+            _put(sc, over, sc_o)
             if np.any(sig >= 1.0):
-                return np.full(mid.size, np.inf), sig, ld
-        b = self._bounds(z, half, rho, ld, M, sig)
+                return np.full(mid.size, np.inf), sig, sc
+            fr = self._frame(sc)
+        b = self._bounds(z, half, rho, fr, N, sig)
         k = np.nonzero(b >= 1.0)[0]
         if k.size:  # better D-scales for the arcs not yet covered
-            ld_n, sig_n = self._descend(M[k], ld[k], sig[k], iters)
-            b_n = self._bounds(z[k], half[k], rho, ld_n, M[k], sig_n)
+            sc_n, sig_n = self._descend(N[k], _take(sc, k), sig[k], iters)
+            b_n = self._bounds(z[k], half[k], rho, self._frame(sc_n), N[k], sig_n)
             better = b_n < b[k]
             kk = k[better]
-            ld[kk], sig[kk], b[kk] = ld_n[better], sig_n[better], b_n[better]
-        return b, sig, ld
+            _put(sc, kk, _take(sc_n, np.nonzero(better)[0]))
+            sig[kk], b[kk] = sig_n[better], b_n[better]
+        return b, sig, sc
 
     def pointwise(self, rho: float, angles: NDArray) -> float:
         """Largest D-scaled gain at the points ``rho e^{j angles}`` (no arcs: an estimate of
         where the certificate can pass, used to place its next circle)."""
-        z = rho * np.exp(1j * np.asarray(angles, dtype=float))
-        res = 1.0 / (z[:, None] - self.lam[None, :])
-        M = (self.Cm[None] * res[:, None, :]) @ self.Bm + self.Dm
-        ld = self._balance(M, np.zeros((z.size, self.n_groups)))
-        _, sig = self._descend(M, ld, self._sigma(self._scaled(M, ld)))
+        th = np.asarray(angles, dtype=float)
+        z = rho * np.exp(1j * th)
+        N = self._core(z)
+        key = th.tobytes()
+        sc = self._warm.get(key)
+        if sc is None:  # else the scales of the last call at these angles (another circle)
+            sc = self._balance(N, self._unit(z.size))
+        sc, sig = self._minimise(N, sc, self._gain(N, self._frame(sc)))
+        self._warm[key] = sc
         return float(sig.max())
 
     def passes(self, rho: float, budget: int | None = None) -> bool:
@@ -1493,18 +1745,22 @@ class _Certificate:
             return False
         edges = np.linspace(0.0, math.pi, self.initial_arcs + 1)
         lo, hi = edges[:-1], edges[1:]
-        ld = None
+        # the first arcs of every circle have the same midpoints: start from the scales the
+        # last circle ended its first round with (D-scales vary slowly with the radius)
+        sc = self._warm.get("arcs")
         used = 0
         while lo.size:
-            bound, sig, ld = self._arcs(rho, lo, hi, ld)
+            bound, sig, sc = self._arcs(rho, lo, hi, sc)
+            if used == 0:
+                self._warm["arcs"] = [a.copy() for a in sc]
             used += lo.size
             if np.any(sig >= 1.0) or used > budget:
                 self.peak_angles = 0.5 * (lo + hi)[np.argsort(-sig)[:3]]
                 return False
-            bad = bound >= 1.0
+            bad = np.nonzero(bound >= 1.0)[0]
             mid = 0.5 * (lo[bad] + hi[bad])
             lo, hi = np.concatenate([lo[bad], mid]), np.concatenate([mid, hi[bad]])
-            ld = np.concatenate([ld[bad], ld[bad]])
+            sc = _join(_take(sc, bad), _take(sc, bad))
         return True
 
 
