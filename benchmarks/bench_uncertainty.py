@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import sys
 
+import numpy as np
 from _timing import best_and_median, figure
 
 #: (phase bound [deg], gain interval) of the issue's table columns
@@ -40,21 +41,34 @@ def run() -> dict:
     T = steady_tmatrix(dp)
     design = HHCDesign().for_model(T)
     uset = PerElementUncertainty(20.0, (0.9, 1.1))
-    rho_best, rho_med = best_and_median(lambda: design_update_map(dp, design, T).radius, 20)
     wc = worst_case(dp, design, uset)
-    bound_best, bound_med = best_and_median(
-        lambda: guaranteed_radius(dp, design, uset, lower=wc.radius), 5
-    )
-    # processor time of the same two (one thread): less sensitive to a machine shared by other
-    # jobs, which preempt a 0.1 s computation more often than a 1 ms one
-    rho_cpu = _cpu(lambda: design_update_map(dp, design, T).radius, 20)
-    bound_cpu = _cpu(lambda: guaranteed_radius(dp, design, uset, lower=wc.radius), 5)
+
+    def radius() -> float:
+        return design_update_map(dp, design, T).radius
+
+    def bound():
+        return guaranteed_radius(dp, design, uset, lower=wc.radius)
+
+    # the two timed interleaved (rounds of 4 radii and one bound), processor time (one thread:
+    # less sensitive to a machine shared by other jobs, which preempt a 20 ms computation more
+    # often than a 1 ms one) and wall time; the best of each
+    radius(), bound()
+    rho_cpu = rho_wall = bound_cpu = bound_wall = float("inf")
+    rho_walls, bound_walls = [], []
+    for _ in range(7):
+        for _ in range(4):
+            c, w = _timed(radius)
+            rho_cpu, rho_wall = min(rho_cpu, c), min(rho_wall, w)
+            rho_walls.append(w)
+        c, w = _timed(bound)
+        bound_cpu, bound_wall = min(bound_cpu, c), min(bound_wall, w)
+        bound_walls.append(w)
     wc_best, _ = best_and_median(lambda: worst_case(dp, design, uset), 2)
-    gb = guaranteed_radius(dp, design, uset, lower=wc.radius)
+    gb = bound()
     return {
-        "exact_radius_ms": rho_best * 1e3,
-        "guaranteed_bound_s": bound_best,
-        "ratio_bound_over_radius": bound_best / rho_best,
+        "exact_radius_ms": rho_wall * 1e3,
+        "guaranteed_bound_s": bound_wall,
+        "ratio_bound_over_radius": bound_wall / rho_wall,
         "ratio_bound_target": 50.0,
         "worst_case_s": wc_best,
         "worst_radius_found": wc.radius,
@@ -65,35 +79,38 @@ def run() -> dict:
         "ratio_bound_over_radius_cpu": bound_cpu / rho_cpu,
         "exact_radius_cpu_ms": rho_cpu * 1e3,
         "guaranteed_bound_cpu_s": bound_cpu,
-        "exact_radius_median_ms": rho_med * 1e3,
-        "guaranteed_bound_median_s": bound_med,
+        "exact_radius_median_ms": float(np.median(rho_walls)) * 1e3,
+        "guaranteed_bound_median_s": float(np.median(bound_walls)),
     }
+
+
+def _timed(fn) -> tuple[float, float]:
+    """Processor and wall time of one call [s]."""
+    import time
+
+    c, w = time.process_time(), time.perf_counter()
+    fn()
+    return time.process_time() - c, time.perf_counter() - w
 
 
 def _cpu(fn, repeat: int) -> float:
     """Smallest processor time of ``repeat`` calls [s]."""
-    import time
-
-    best = float("inf")
-    for _ in range(repeat):
-        t = time.process_time()
-        fn()
-        best = min(best, time.process_time() - t)
-    return best
+    return min(_timed(fn)[0] for _ in range(repeat))
 
 
 def figures(r: dict) -> list[dict]:
-    """The headline figure (ratio to one exact radius evaluation in the same run)."""
+    """The headline figure: processor time of the bound over one exact radius evaluation's,
+    timed interleaved in the same run (the wall-time ratio in the note)."""
     return [
         figure(
-            "guaranteed bound over a per-element set (+-20 deg x 0.9-1.1)",
-            r["guaranteed_bound_s"],
+            "guaranteed bound over a per-element set (+-20 deg x 0.9-1.1), processor time",
+            r["guaranteed_bound_cpu_s"],
             "s",
-            baseline=r["exact_radius_ms"] * 1e-3,
-            baseline_label="one exact loop radius evaluation",
+            baseline=r["exact_radius_cpu_ms"] * 1e-3,
+            baseline_label="one exact loop radius evaluation (processor time)",
             target=50.0,
             note=f"bounds {r['worst_radius_found']:.4f} / {r['guaranteed_radius']:.4f}; "
-            f"processor time ratio {r['ratio_bound_over_radius_cpu']:.0f} x",
+            f"wall time ratio {r['ratio_bound_over_radius']:.0f} x",
         )
     ]
 

@@ -60,7 +60,7 @@ def wide_certificate():
     T = steady_tmatrix(dp)
     design = HHCDesign().for_model(T)
     cert, _, _ = U._certificate(dp, design, U.PerElementUncertainty(20.0, (0.9, 1.1)), None)
-    return cert
+    return U._Certificate(cert.sys, full_scales=True)
 
 
 def test_factored_scaled_gain_equals_brute_force(wide_certificate):

@@ -72,6 +72,9 @@ block scaled to norm 1), with the exact lifted plant (no reduction).  Certificat
 ``rho`` (:class:`_Certificate`): in ``M(z) = C (zI - A)^-1 B + D`` every real 2 x 2 block
 ``D(delta)`` is ``U diag(delta, conj delta) U^H`` with a fixed unitary ``U``, so the error is
 a diagonal of complex scalars (relaxed to independent ones; a full block for the norm set).
+The error channels have few independent directions (``q`` is an input pair of ``du`` or an
+output pair of ``q2`` per element, ``w`` enters through ``L w1`` and ``R' P w2``), so ``M =
+Lq N Rw`` with a small ``N`` and every scaled gain is computed on it.
 If ``rho(A) < rho``, ``I - D Delta`` is invertible for every ``Delta`` (the scaled gain of
 ``D`` is below 1) and ``sigma_max(Dq M(z) Dw^-1) < 1`` on the whole circle ``|z| = rho`` for
 some D-scales (which commute with the structure; one per scalar or full block, chosen per
@@ -97,6 +100,10 @@ near its rim), a repeated ``delta`` (the uniform set; ``E`` and ``E'``) and ``co
 relaxed to independent complex scalars with diagonal scalings, and relative weights take
 ``kappa`` independent of ``delta``.  It is smallest for the per-element and norm-bounded
 sets with a square model (one appearance per element) and largest for the uniform set.
+Full scalings on each repeated scalar (``_Certificate(full_scales=True)``: ``delta`` and
+``conj delta`` each repeated, Packard and Doyle 1993) are implemented but not the default: on
+the built-in plants they move no bound (the gain at infinity of model CH-47 hover on both
+actuator sets descends to 1.10 with either) and cost 1.4-2.3 x on the wide sets.
 
 References
 ----------
@@ -1348,7 +1355,8 @@ class _Certificate:
     D-scales commute with the relaxed structure: ``delta`` and ``conj delta`` independent
     complex scalars, each repeated as often as its block repeats it (``E du`` and ``E' q2``;
     the uniform set's every element; the weight factor's real scalar), so a repeated scalar
-    gets a full k x k scale (``full_scales``; Packard and Doyle 1993), else every entry its own
+    can get a full k x k scale where the diagonal ones leave the gain at or above 1
+    (``full_scales``; Packard and Doyle 1993; module docstring), else every entry has its own
     diagonal scale; a full block one scalar.  With ``M = Lq N Rw`` (:class:`_LoopLft`) the
     scaled gain is that of the small ``Lp^H N Lw`` (``Lp Lp^H = Lq^H D^H D Lq``, ``Lw Lw^H =
     Rw D^-1 D^-H Rw^H``; ``D Lq Lp^-H`` and ``D^-H Rw^H Lw^-H`` are isometries), so no
@@ -1362,9 +1370,10 @@ class _Certificate:
     initial_arcs = 12
     balance_steps = 6
     descent_steps = 8
+    warm_steps = 8  # descent steps of pointwise() from the scales of its last call
 
     #: full D-scales on repeated scalars (else one diagonal scale per entry)
-    full_scales = True
+    full_scales = False
 
     def __init__(self, sys: _LoopLft, *, full_scales: bool | None = None) -> None:
         self.sys = sys
@@ -1378,9 +1387,8 @@ class _Certificate:
         Uw = np.eye(nw, dtype=complex)
         gq = np.empty(nq, dtype=int)
         gw = np.empty(nw, dtype=int)
-        classes: dict[
-            int, tuple[list[NDArray], list[NDArray]]
-        ] = {}  # size k -> (q entries, w entries)
+        # repeated scalars of size k -> their (q entries, w entries)
+        classes: dict[int, tuple[list[NDArray], list[NDArray]]] = {}
         g = 0
         for b in sys.blocks:
             qi, wi = np.array(b.q), np.array(b.w)
@@ -1729,9 +1737,10 @@ class _Certificate:
         N = self._core(z)
         key = th.tobytes()
         sc = self._warm.get(key)
+        iters = None if sc is None else self.warm_steps
         if sc is None:  # else the scales of the last call at these angles (another circle)
             sc = self._balance(N, self._unit(z.size))
-        sc, sig = self._minimise(N, sc, self._gain(N, self._frame(sc)))
+        sc, sig = self._minimise(N, sc, self._gain(N, self._frame(sc)), iters)
         self._warm[key] = sc
         return float(sig.max())
 
