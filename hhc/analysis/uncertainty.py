@@ -1602,6 +1602,9 @@ class _Certificate:
                 trial = [best_sc[0] - step[:, None] * grad, *best_sc[1:]]
             else:
                 trial = [best_sc[0] - step[:, None] * grad * self._free]
+            # a common factor of D changes nothing: centred, the scales cannot drift over the
+            # circles that reuse them
+            trial[0] = trial[0] - trial[0].mean(axis=1, keepdims=True)
             for (cq, cw), Y in zip(self.classes if full else [], best_sc[1:], strict=False):
                 ub, vb = u[:, cq], v[:, cw]  # (K, nb, k)
                 Z = ub[..., :, None] * ub[..., None, :].conj()
