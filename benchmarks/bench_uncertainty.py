@@ -1,7 +1,8 @@
 """Uncertainty-set benchmarks (issue 18): the guaranteed bound of one design against one exact
-loop radius evaluation, timed in the same run (model CH-47 hover, servoflap, 64
-steps/rev, the alpha 0.5 robust defaults, per-element error +-20 deg x 0.9-1.1).  Run by
-`make bench`; timings are machine-dependent, not asserted in tests.
+loop radius evaluation, timed interleaved in the same run, processor and wall time (model
+CH-47 hover, servoflap, 64 steps/rev, the alpha 0.5 robust defaults, per-element error +-20
+deg x 0.9-1.1; the raw results add the processor-time ratio on H-34 hover with both actuator
+sets, a wide T).  Run by `make bench`; timings are machine-dependent, not asserted in tests.
 
 ``python benchmarks/bench_uncertainty.py --table`` also prints the share of random
 per-element models whose exact loop radius is >= 1 (the issue's table) for model CH-47 hover
@@ -65,6 +66,7 @@ def run() -> dict:
         bound_walls.append(w)
     wc_best, _ = best_and_median(lambda: worst_case(dp, design, uset), 2)
     gb = bound()
+    wide = _wide_ratio(uset)
     return {
         "exact_radius_ms": rho_wall * 1e3,
         "guaranteed_bound_s": bound_wall,
@@ -81,6 +83,31 @@ def run() -> dict:
         "guaranteed_bound_cpu_s": bound_cpu,
         "exact_radius_median_ms": float(np.median(rho_walls)) * 1e3,
         "guaranteed_bound_median_s": float(np.median(bound_walls)),
+        **wide,
+    }
+
+
+def _wide_ratio(uset, rounds: int = 3) -> dict:
+    """The same processor-time ratio on a wide set (H-34 hover, both actuator sets: the
+    error appears twice per element, and the relative weight's factor once more)."""
+    from hhc.analysis.loop import design_update_map, steady_tmatrix
+    from hhc.analysis.uncertainty import guaranteed_radius, worst_case
+    from hhc.controllers.tmatrix import HHCDesign
+
+    dp = _plant("h34", 0.0, "both")
+    T = steady_tmatrix(dp)
+    design = HHCDesign().for_model(T)
+    wc = worst_case(dp, design, uset)
+    rho = bnd = float("inf")
+    for _ in range(rounds):
+        for _ in range(4):
+            rho = min(rho, _timed(lambda: design_update_map(dp, design, T).radius)[0])
+        bnd = min(bnd, _timed(lambda: guaranteed_radius(dp, design, uset, lower=wc.radius))[0])
+    gb = guaranteed_radius(dp, design, uset, lower=wc.radius)
+    return {
+        "wide_worst_radius_found": wc.radius,
+        "wide_guaranteed_radius": gb.radius,
+        "wide_ratio_bound_over_radius_cpu": bnd / rho,
     }
 
 

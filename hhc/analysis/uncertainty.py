@@ -1744,6 +1744,8 @@ class _Certificate:
         if sc is None:  # else the scales of the last call at these angles (another circle)
             sc = self._balance(N, self._unit(z.size))
         sc, sig = self._minimise(N, sc, self._gain(N, self._frame(sc)), iters)
+        if len(self._warm) > 64:  # a caller walking many angle sets: keep the memory small
+            self._warm.clear()
         self._warm[key] = sc
         return float(sig.max())
 
@@ -1759,12 +1761,12 @@ class _Certificate:
         lo, hi = edges[:-1], edges[1:]
         # the first arcs of every circle have the same midpoints: start from the scales the
         # last circle ended its first round with (D-scales vary slowly with the radius)
-        sc = self._warm.get("arcs")
+        sc = self._warm.get(("arcs", lo.size))
         used = 0
         while lo.size:
             bound, sig, sc = self._arcs(rho, lo, hi, sc)
             if used == 0:
-                self._warm["arcs"] = [a.copy() for a in sc]
+                self._warm[("arcs", lo.size)] = [a.copy() for a in sc]
             used += lo.size
             if np.any(sig >= 1.0) or used > budget:
                 self.peak_angles = 0.5 * (lo + hi)[np.argsort(-sig)[:3]]
