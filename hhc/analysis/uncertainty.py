@@ -102,8 +102,10 @@ relaxed to independent complex scalars with diagonal scalings, and relative weig
 sets with a square model (one appearance per element) and largest for the uniform set.
 Full scalings on each repeated scalar (``_Certificate(full_scales=True)``: ``delta`` and
 ``conj delta`` each repeated, Packard and Doyle 1993) are implemented but not the default: on
-the built-in plants they move no bound (the gain at infinity of model CH-47 hover on both
-actuator sets descends to 1.10 with either) and cost 1.4-2.3 x on the wide sets.
+the built-in plants (per-element +-20 deg x 0.9-1.1) they move no guaranteed radius and
+decide no infinite one (the gain at infinity of model CH-47 hover on both actuator sets
+descends to 1.10 with either), raise the guaranteed phase tolerance of the wide (both) sets
+by 0.3-3 deg only, and cost 1.4-2.3 x there.
 
 References
 ----------
