@@ -349,7 +349,12 @@ def test_compare_says_when_no_fixed_gain_holds():
         base, actuators=("swashplate",), controllers=("hhc",), capacity=False, progress=lines.append
     )
     assert res.runs[0].summary["worst_radius_found"] >= 1.0
+    # a singular member of the set proves that no integral-action gain holds (h18c wording)
     assert any(
-        line.startswith("swashplate / hhc: a model of the set diverges") and "hhc-kalman" in line
+        line.startswith("swashplate / hhc: no fixed gain with integral action") for line in lines
+    )
+    assert any(
+        line.startswith("swashplate / hhc: with this design a model of the set diverges")
+        and "hhc-kalman" in line
         for line in lines
     )

@@ -114,7 +114,7 @@ import abc
 import math
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, cast
 
 import numpy as np
@@ -122,6 +122,7 @@ import scipy.linalg as sla
 from numpy.typing import ArrayLike, NDArray
 
 from hhc._validation import FloatArray, check_int, check_real
+from hhc.analysis.fixed_gain import REMEDY, FixedGainLimit, family_search, singular_member
 from hhc.analysis.loop import LiftedLoopPlant, lift_plant, steady_tmatrix
 from hhc.analysis.robustness import (
     GAIN_ERROR_BOUNDS,
@@ -1741,6 +1742,9 @@ class UncertaintyReport:
     notes : tuple of str
         Where the set diverges (the identified controllers as the remedy) or the bounds are
         more than 10 % apart.
+    fixed_gain : FixedGainLimit or None
+        What holds for every fixed gain (:mod:`hhc.analysis.fixed_gain`): a singular member of
+        the set (no integral-action gain can be guaranteed), or the design family searched.
     """
 
     uncertainty: UncertaintySet
@@ -1748,6 +1752,7 @@ class UncertaintyReport:
     bound: GuaranteedBound
     phase_tolerance_deg: float | None = None
     notes: tuple[str, ...] = field(default=())
+    fixed_gain: FixedGainLimit | None = None
 
     @property
     def gap(self) -> float:
@@ -1767,7 +1772,57 @@ class UncertaintyReport:
             "worst": self.worst.as_dict(),
             "bound": self.bound.as_dict(),
             "notes": list(self.notes),
+            "fixed_gain": None if self.fixed_gain is None else self.fixed_gain.as_dict(),
         }
+
+
+#: the design family :func:`_fixed_gain_limit` searches where a design diverges and no
+#: singular member proves that every integral-action gain must
+FAMILY_ALPHAS = (0.1, 0.2, 0.3, 0.5)
+FAMILY_WUS = (0.0, 0.1)
+FAMILY_SETTLE_REVS = (0, 1)
+
+
+def _integral(design: HHCDesign) -> bool:
+    """True if the design has integral action (no control weight: ``Ku = 0``)."""
+    return bool(np.all(np.asarray(design.wu) == 0.0))
+
+
+def _fixed_gain_limit(
+    plant: Any, design: HHCDesign, uset: UncertaintySet, T: ArrayLike | None, wc: SetWorstCase
+) -> FixedGainLimit:
+    """What can be said of every fixed gain over the set (:mod:`hhc.analysis.fixed_gain`):
+    a singular member (per-element sets, square T), else, where this design diverges, the
+    worst case of each design of the family ``FAMILY_*``."""
+    T0 = steady_tmatrix(plant) if T is None else _tmatrix(T)
+    singular = None
+    if not isinstance(uset, PerElementUncertainty):
+        why = f"a {uset.as_dict()['kind']} set around a nonsingular T has no singular member"
+    elif T0.shape[0] != T0.shape[1]:
+        why = "not attempted for a wide T (its designs carry a control weight)"
+    else:
+        why = ""
+        singular = singular_member(T0, *uset.bounds(T0))
+    family = None
+    if singular is None and wc.radius >= 1.0:
+        designs = [
+            replace(design, alpha=a, wu=w, settle_revs=s).for_model(T0)
+            for s in FAMILY_SETTLE_REVS
+            for w in FAMILY_WUS
+            for a in FAMILY_ALPHAS
+        ]
+
+        def worst(d: HHCDesign) -> dict[str, Any]:
+            r = worst_case(plant, d, uset, T0, n_samples=100)
+            g = guaranteed_radius(plant, d, uset, T0, lower=r.radius) if r.radius < 1 else None
+            return {
+                "worst_radius": r.radius,
+                "nominal_radius": r.nominal_radius ** (1.0 / r.period),
+                "guaranteed_radius": None if g is None or not math.isfinite(g.radius) else g.radius,
+            }
+
+        family = family_search(designs, worst)
+    return FixedGainLimit(singular, family, why)
 
 
 def _bound_notes(
@@ -1777,10 +1832,22 @@ def _bound_notes(
     T: ArrayLike | None,
     wc: SetWorstCase,
     bound: GuaranteedBound,
+    limit: FixedGainLimit | None = None,
 ) -> tuple[str, ...]:
-    """Where the set diverges or convergence is not proven, and where and why the bounds are
-    more than 10 % apart (notes of :class:`UncertaintyReport`)."""
-    remedy = "the identified controllers (hhc-rls, hhc-kalman) are the remedy"
+    """Where the set diverges or convergence is not proven, each claim worded as strong as it
+    was shown (a proof for every integral-action gain, a search over a design family, or this
+    design alone), and where and why the bounds are more than 10 % apart (notes of
+    :class:`UncertaintyReport`)."""
+    notes: list[str] = []
+    if limit is not None and limit.singular is not None:
+        notes.append(
+            limit.notes()[0]
+            + (
+                ""
+                if _integral(design)
+                else " (this design has a control weight, wu > 0: the proof does not cover it)"
+            )
+        )
     if wc.radius >= 1.0:
         # settled (quasi-static) loop u+ = u - alpha (K T + Ku) u: an eigenvalue of K T + Ku
         # with a negative real part diverges for every alpha > 0 and every settle time
@@ -1789,21 +1856,29 @@ def _bound_notes(
         worst_mode = float(np.min(np.linalg.eigvals(K[0] @ T0 + Ku[0]).real))
         any_alpha = (
             f"; with that model an eigenvalue of K T + Ku has real part {worst_mode:.3g} < 0, "
-            "so no relaxation alpha or settle time of this weighting converges"
+            "so no relaxation alpha or settle time of this weighting converges on it"
             if worst_mode < 0
             else ""
         )
-        return (
-            f"a model of the set diverges (radius {wc.radius:.4g}, found by search): no fixed "
-            f"gain of this design holds on the whole set{any_alpha}; {remedy}",
+        notes.append(
+            f"with this design a model of the set diverges (radius {wc.radius:.4g}, found by "
+            f"search){any_alpha}"
         )
-    notes = []
+        remedy = REMEDY
+        if limit is not None and limit.family is not None:
+            notes.extend(limit.notes())
+            if limit.family.guaranteed:
+                remedy = "set that design, or use the identified controllers (hhc-rls, hhc-kalman)"
+        notes[-1] += f"; {remedy}"
+        return tuple(notes)
+    if notes:
+        notes[-1] += f"; {REMEDY}"
     g = bound.radius
     if g >= 1.0:
         notes.append(
             f"convergence is not guaranteed over the set (guaranteed radius "
             f"{'inf' if not math.isfinite(g) else format(g, '.4g')}, worst found "
-            f"{wc.radius:.4g}): a fixed gain may diverge on a model of the set; {remedy}"
+            f"{wc.radius:.4g}): this design may diverge on a model of the set; {REMEDY}"
         )
     if not math.isfinite(g) or g > 1.1 * wc.radius:
         cert, _, _ = _certificate(plant, design, uset, T)
@@ -1858,11 +1933,12 @@ def analyze_uncertainty(
     """
     wc = worst_case(plant, design, uncertainty, T, n_samples=n_samples, seed=seed)
     bound = guaranteed_radius(plant, design, uncertainty, T, lower=wc.radius)
-    notes = list(_bound_notes(plant, design, uncertainty, T, wc, bound))
+    limit = _fixed_gain_limit(plant, design, uncertainty, T, wc)
+    notes = list(_bound_notes(plant, design, uncertainty, T, wc, bound, limit))
     tol = None
     if phase_tolerance and isinstance(uncertainty, PerElementUncertainty | UniformUncertainty):
         tol = guaranteed_phase_tolerance(plant, design, uncertainty, T)
-    return UncertaintyReport(uncertainty, wc, bound, tol, tuple(notes))
+    return UncertaintyReport(uncertainty, wc, bound, tol, tuple(notes), limit)
 
 
 # ----------------------------------------------------------------------------------------------
