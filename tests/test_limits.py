@@ -423,10 +423,10 @@ def test_min_steps_per_rev_is_where_the_hold_ripple_drops_below_one():
 def test_too_few_steps_for_a_limiter_is_an_input_error_naming_the_minimum(name):
     """steps_per_rev = 9 passes the hold's own floor (> 2 (N + 1) = 8) but leaves the
     servoflap's hold ripple above 1: the limit-aware controllers refuse it when the scenario
-    is built (before any run), naming the minimum, instead of an internal range message."""
-    sc = default_study().with_values({"controller.name": name, "simulation.steps_per_rev": 9})
+    is read (before any model is built), naming the minimum, instead of an internal range
+    message."""
     with pytest.raises(InputError, match=r"steps_per_rev = 9 .*use steps_per_rev >= 10"):
-        build(sc)
+        build(default_study().with_values({"controller.name": name, "simulation.steps_per_rev": 9}))
     plain = default_study().with_values({"controller.name": "hhc", "simulation.steps_per_rev": 9})
     build(plain)  # no limiter, no hold-ripple bound needed
 

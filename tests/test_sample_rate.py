@@ -87,10 +87,10 @@ def test_too_few_steps_for_a_limiter_is_an_input_error_naming_the_minimum(name, 
             )
         )
     msg = str(err.value)
+    # the real minimum of a limit-aware controller, also where 2 (N + 1) = 8 is not resolved
+    assert f"use steps_per_rev >= {need}" in msg
     if steps <= 8:
         assert "must be > 2 (N + 1) = 8" in msg
-    else:
-        assert f"use steps_per_rev >= {need}" in msg
     assert "ripple = " not in msg  # never the internal range message of ActuatorGroup
 
 

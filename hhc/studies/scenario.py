@@ -31,6 +31,7 @@ from hhc._toml import dumps as toml_dumps
 from hhc.controllers.registry import BuildContext, build_controller, parse_options
 from hhc.controllers.registry import entry as controller_entry
 from hhc.core.disturbance import AirloadDisturbance, Disturbance, HubDisturbance, Noise
+from hhc.core.intersample import min_steps_per_rev
 from hhc.core.plant import (
     LOAD_LIMITS,
     SERVOFLAP_DEFAULT,
@@ -544,21 +545,58 @@ def _rotor_props(rotor: str, stamp):
     return load_rotor(rotor)
 
 
-def _check_against_rotor(rotor: str, rs: Table, flaps, sim: dict, ss: Table) -> None:
-    """What the rotor decides, checked before any model is built: the rotor file itself, the
-    servoflap spans on it and the steps per revolution against its blade count."""
+def _check_against_rotor(rotor: str, rs: Table, flaps) -> int:
+    """What the rotor decides, checked before any model is built: the rotor file itself and
+    the servoflap spans on it.  Returns the blade count (the steps check needs it)."""
     try:
         props = _rotor_props(*rotor_key(rotor))
         if flaps is not None:
             props.with_servoflaps(flaps)
     except RotorInputError as exc:
         raise rs.error("flaps" if flaps is not None else "name", str(exc)) from exc
-    N = props.blades
-    if sim["steps_per_rev"] <= 2 * (N + 1):
+    return int(props.blades)
+
+
+def _check_steps(
+    N: int,
+    sim: dict,
+    ss: Table,
+    controller: str,
+    limited: bool,
+    use: str,
+    swash: Actuator,
+    flap: Actuator,
+) -> None:
+    """The steps per revolution against what the scenario's controller and actuators need:
+    every run resolves the blade's (N + 1)/rev content (``> 2 (N + 1)``); a limit-aware
+    controller also needs each used servo's hold ripple below 1
+    (:func:`hhc.core.intersample.min_steps_per_rev`).  The message names the real minimum."""
+    steps = sim["steps_per_rev"]
+    base = 2 * (N + 1) + 1
+    why = (
+        f"the {N}-bladed rotor's blade sees up to {N + 1}/rev, so it must be > 2 (N + 1) = "
+        f"{base - 1}"
+    )
+    need = base
+    if limited:
+        servos = {"swashplate": swash, "servoflap": flap}
+        used = tuple(servos) if use == "both" else (use,)
+        per = {
+            k: min_steps_per_rev(servos[k].bandwidth_per_rev, servos[k].damping, N) for k in used
+        }
+        worst = max(per, key=lambda k: per[k])
+        if per[worst] > need:
+            need = per[worst]
+            a = servos[worst]
+            why += (
+                f", and controller {controller!r} bounds the blade between samples, which needs "
+                f"the {worst} servo's hold ripple ({a.bandwidth_per_rev:g}/rev, damping "
+                f"{a.damping:g}) below 1"
+            )
+    if steps < need:
         raise ss.error(
             "steps_per_rev",
-            f"steps_per_rev = {sim['steps_per_rev']} must be > 2 (N + 1) = {2 * (N + 1)} for "
-            f"the {N}-bladed rotor (to resolve the {N + 1}/rev blade-frame content)",
+            f"steps_per_rev = {steps} is too few: {why}; use steps_per_rev >= {need}",
         )
 
 
@@ -690,7 +728,7 @@ def scenario_from_dict(
     sim = ss.read_all(schema.SIMULATION_OPTIONS)
     ss.finish()
 
-    _check_against_rotor(rotor, rs, rotor_v["flaps"], sim, ss)
+    blades = _check_against_rotor(rotor, rs, rotor_v["flaps"])
     for sec, dist in ((hs, hub), (als, airload)):
         if dist is not None and sec is not None:
             _check_growth(dist, sim["revolutions"], sec)
@@ -704,13 +742,16 @@ def scenario_from_dict(
         noise = _wrap("noise", source, lambda: Noise(std_g=nv["std_g"], seed=seed))
 
     spec = ControllerSpec()
+    ctl = None
     cs = sections["controller"]
     if cs is not None:
         name = cs.read(schema.SECTIONS["controller"][0][0])
-        controller_entry(name, source, base_dir=base_dir)  # imports a user controller's module
+        ctl = controller_entry(name, source, base_dir=base_dir)  # imports a user controller
         opts = parse_options(name, cs)
         cs.finish()
         spec = ControllerSpec(name, opts)
+    ctl = controller_entry(spec.name) if ctl is None else ctl
+    _check_steps(blades, sim, ss, spec.name, ctl.respects_limits, use, swash, flap)
 
     return Scenario(
         rotor=rotor,

@@ -209,7 +209,9 @@ SIMULATION_OPTIONS = (
     Option("revolutions", "int", REQUIRED, "simulated revolutions", unit="rev", lo=1),
     Option(
         "steps_per_rev", "int", defaults.STEPS_PER_REV,
-        "samples per revolution (zero-order-held commands); > 2 (N + 1)", lo=1,
+        "samples per revolution (zero-order-held commands); > 2 (N + 1), and for a "
+        "limit-aware controller each used servo's hold ripple < 1 (10 for the default "
+        "10/rev servoflap)", lo=1,
     ),
     Option("seed", "int", 0, "seed of the noise and the probing signal", lo=0),
 )  # fmt: skip
