@@ -28,6 +28,7 @@ from hhc.analysis.robustness import model_gains
 from hhc.analysis.uncertainty import (
     PerElementUncertainty,
     analyze_uncertainty,
+    sampled_radii,
 )
 from hhc.controllers.tmatrix import HHCDesign
 from hhc.errors import InputError
@@ -121,11 +122,22 @@ def test_notes_wording_proof_and_weighted_design(h34_servoflap):
     """The proof's note on a singular set, naming the remedy; a design with a control weight
     is said not to be covered."""
     uset = PerElementUncertainty(20.0, (0.9, 1.1))
-    rep = analyze_uncertainty(h34_servoflap, HHCDesign(), uset, phase_tolerance=False, n_samples=50)
+    rep = analyze_uncertainty(h34_servoflap, HHCDesign(), uset, phase_tolerance=False, n_samples=20)
     assert rep.fixed_gain is not None and rep.fixed_gain.proven
     assert rep.notes[0].startswith("no fixed gain with integral action (wu = 0")
     assert "hhc-rls" in rep.notes[-1] and "hhc-kalman" in rep.notes[-1]
     assert rep.as_dict()["fixed_gain"]["no_integral_gain_proven"] is True
+    # a singular model too: the unweighted gain is unbounded near it; the worst case found is
+    # a model of the set (inside its box) whose exact radius is the one reported
+    T = steady_tmatrix(h34_servoflap)
+    assert rep.fixed_gain.singular_model and "also holds a singular model" in rep.notes[1]
+    x = rep.worst.params[None]
+    assert np.allclose(uset.project(T, x), x, rtol=0, atol=1e-12)
+    r = sampled_radii(h34_servoflap, HHCDesign(), uset.models(T, x))[0]
+    assert r == pytest.approx(rep.worst.radius, rel=1e-9) and r > 100.0
+    # every integral-action design of the family is shown to diverge (the proof's consequence)
+    rows = rep.fixed_gain.family.rows
+    assert all(row["worst_radius"] >= 1.0 for row in rows if row["wu"] == 0.0)
     rep = analyze_uncertainty(
         h34_servoflap, HHCDesign(wu=0.1), uset, phase_tolerance=False, n_samples=50
     )
@@ -162,7 +174,8 @@ def test_family_wording():
     assert text.startswith("no design of the family tried (alpha 0.1, 0.5 x wu 0 x settle 0")
     assert "the least diverging, alpha 0.1" in text and "1.2" in text
     held = FixedGainLimit(family=_rows((0.3, 0.8, 0.72, 0.89), (0.5, 1.3, 0.57, None)))
-    assert "holds 1 design(s) guaranteed" in held.notes()[0]
+    assert "holds a design guaranteed to converge over the set" in held.notes()[0]
+    assert "alpha 0.3, wu 0, settle 0 rev (guaranteed radius 0.89" in held.notes()[0]
     found = FixedGainLimit(family=_rows((0.3, 0.8, 0.72, None), (0.5, 1.3, 0.57, None)))
     assert "not certified" in found.notes()[0]
     assert not diverge.proven and diverge.family.all_diverge and not held.family.all_diverge

@@ -355,6 +355,6 @@ def test_compare_says_when_no_fixed_gain_holds():
     )
     assert any(
         line.startswith("swashplate / hhc: with this design a model of the set diverges")
-        and "hhc-kalman" in line
         for line in lines
     )
+    assert any(line.startswith("swashplate / hhc: ") and "hhc-kalman" in line for line in lines)

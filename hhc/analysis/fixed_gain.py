@@ -424,11 +424,15 @@ class FixedGainLimit:
         The design family searched (``None`` if not searched).
     not_searched : str
         Why no singular member was searched for (``""`` if it was).
+    singular_model : bool
+        The set also holds a singular model ``T_hat = c o T`` (near it the gain of a design
+        without weights, the model's inverse, is unbounded).
     """
 
     singular: SingularMember | None = None
     family: FamilySearch | None = None
     not_searched: str = ""
+    singular_model: bool = False
 
     @property
     def proven(self) -> bool:
@@ -442,6 +446,7 @@ class FixedGainLimit:
             "singular_member": None if self.singular is None else self.singular.as_dict(),
             "family": None if self.family is None else self.family.as_dict(),
             "singular_search": self.not_searched or "done",
+            "singular_model": self.singular_model,
         }
 
     def notes(self) -> tuple[str, ...]:
@@ -472,9 +477,10 @@ class FixedGainLimit:
             elif f.guaranteed:
                 b = min(f.guaranteed, key=lambda r: r["nominal_radius"])
                 out.append(
-                    f"the family tried ({f.describe()}) holds {len(f.guaranteed)} design(s) "
-                    f"guaranteed to converge over the set, the fastest alpha {b['alpha']:g}, wu "
-                    f"{b['wu']:g}, settle {b['settle_revs']} rev (guaranteed radius "
+                    f"the family tried ({f.describe()}) holds a design guaranteed to converge "
+                    "over the set (the fastest certified of those with no diverging model "
+                    f"found): alpha {b['alpha']:g}, wu {b['wu']:g}, settle {b['settle_revs']} "
+                    "rev (guaranteed radius "
                     f"{b['guaranteed_radius']:.4g}, nominal {b['nominal_radius']:.4g}/rev)"
                 )
             else:

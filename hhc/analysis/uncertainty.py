@@ -111,6 +111,7 @@ Packard, A., Doyle, J., "The complex structured singular value", Automatica 29(1
 from __future__ import annotations
 
 import abc
+import contextlib
 import math
 import time
 from collections.abc import Mapping
@@ -122,7 +123,13 @@ import scipy.linalg as sla
 from numpy.typing import ArrayLike, NDArray
 
 from hhc._validation import FloatArray, check_int, check_real
-from hhc.analysis.fixed_gain import REMEDY, FixedGainLimit, family_search, singular_member
+from hhc.analysis.fixed_gain import (
+    REMEDY,
+    FamilySearch,
+    FixedGainLimit,
+    family_search,
+    singular_member,
+)
 from hhc.analysis.loop import LiftedLoopPlant, lift_plant, steady_tmatrix
 from hhc.analysis.robustness import (
     GAIN_ERROR_BOUNDS,
@@ -1776,11 +1783,10 @@ class UncertaintyReport:
         }
 
 
-#: the design family :func:`_fixed_gain_limit` searches where a design diverges and no
-#: singular member proves that every integral-action gain must
-FAMILY_ALPHAS = (0.1, 0.2, 0.3, 0.5)
-FAMILY_WUS = (0.0, 0.1)
-FAMILY_SETTLE_REVS = (0, 1)
+#: the design family :func:`_fixed_gain_limit` searches where a design diverges on the set
+FAMILY_ALPHAS = (0.1, 0.3, 0.5)
+FAMILY_WUS = (0.0, 0.1, 0.3)
+FAMILY_SETTLE_REVS = (0,)
 
 
 def _integral(design: HHCDesign) -> bool:
@@ -1788,23 +1794,87 @@ def _integral(design: HHCDesign) -> bool:
     return bool(np.all(np.asarray(design.wu) == 0.0))
 
 
+def _near_singular(
+    plant: Any,
+    design: HHCDesign,
+    uset: PerElementUncertainty,
+    T0: FloatArray,
+    params: FloatArray,
+    wc: SetWorstCase,
+) -> SetWorstCase:
+    """``wc``, or a model of the set near the singular model ``params`` where its radius is
+    larger.  Without weights (``wu = wdu = 0``) the gain is the model's inverse, which grows
+    without bound towards a singular model: the loop diverges there for every ``alpha``
+    (quasi-statically ``det(alpha T_hat^-1 T) -> inf``), but a random search rarely comes
+    close.  The segment from the singular model to the nominal one (inside the set, which is
+    convex in its parameters) is sampled at geometric distances."""
+    if not (_integral(design) and np.all(np.asarray(design.wdu) == 0.0)):
+        return wc
+    ph, g1, g2 = uset.bounds(T0)
+    g_nom = np.clip(1.0, g1, g2).ravel()
+    x_nom = np.concatenate([np.zeros(ph.size), g_nom])
+    ts = np.geomspace(1e-5, 1e-1, 9)
+    X = uset.project(T0, params[None] + ts[:, None] * (x_nom - params)[None])
+    r = np.zeros(ts.size)
+    for j, model in enumerate(uset.models(T0, X)):
+        with contextlib.suppress(InputError):  # a model too close to singular for its gain
+            r[j] = sampled_radii(plant, design, model[None])[0]
+    i = int(np.argmax(r))
+    if r[i] <= wc.radius:
+        return wc
+    return replace(
+        wc,
+        radius=float(r[i]),
+        model=uset.models(T0, X[i][None])[0],
+        params=X[i],
+        evaluations=wc.evaluations + ts.size,
+    )
+
+
 def _fixed_gain_limit(
-    plant: Any, design: HHCDesign, uset: UncertaintySet, T: ArrayLike | None, wc: SetWorstCase
-) -> FixedGainLimit:
-    """What can be said of every fixed gain over the set (:mod:`hhc.analysis.fixed_gain`):
-    a singular member (per-element sets, square T), else, where this design diverges, the
-    worst case of each design of the family ``FAMILY_*``."""
+    plant: Any,
+    design: HHCDesign,
+    uset: UncertaintySet,
+    T: ArrayLike | None,
+    wc: SetWorstCase,
+    n_samples: int = 100,
+) -> tuple[FixedGainLimit, SetWorstCase]:
+    """What can be said of every fixed gain over the set (:mod:`hhc.analysis.fixed_gain`),
+    and the worst case found, raised to a constructed model near a singular model of the set
+    where that diverges more.
+
+    For a per-element set around a square T: a singular rotor ``T'`` (``T = c o T'``: no
+    integral-action gain can be guaranteed) and a singular model ``T_hat = c o T`` (the
+    unweighted designs' gain is unbounded near it).  Where this design diverges, each design
+    of the family ``FAMILY_*`` is searched too (worst case, and the certificate where none
+    diverges (``n_samples`` samples each, one ascent), and the fastest of those with no
+    diverging model found that the certificate proves to converge."""
     T0 = steady_tmatrix(plant) if T is None else _tmatrix(T)
     singular = None
+    model_params = None
     if not isinstance(uset, PerElementUncertainty):
         why = f"a {uset.as_dict()['kind']} set around a nonsingular T has no singular member"
     elif T0.shape[0] != T0.shape[1]:
         why = "not attempted for a wide T (its designs carry a control weight)"
     else:
         why = ""
-        singular = singular_member(T0, *uset.bounds(T0))
+        ph, g1, g2 = uset.bounds(T0)
+        singular = singular_member(T0, ph, g1, g2)
+        # a singular model c o T = T / d, d = 1 / c in the inverted box
+        inv = singular_member(T0, ph, 1.0 / g2, 1.0 / g1)
+        if inv is not None:
+            k = ph.size
+            model_params = np.concatenate([-inv.params[:k], 1.0 / inv.params[k:]])
+            model_params = uset.project(T0, model_params[None])[0]
+
+    def worst_of(d: HHCDesign, found: SetWorstCase) -> SetWorstCase:
+        if model_params is None:
+            return found
+        return _near_singular(plant, d, cast(PerElementUncertainty, uset), T0, model_params, found)
+
+    wc = worst_of(design, wc)
     family = None
-    if singular is None and wc.radius >= 1.0:
+    if wc.radius >= 1.0:
         designs = [
             replace(design, alpha=a, wu=w, settle_revs=s).for_model(T0)
             for s in FAMILY_SETTLE_REVS
@@ -1813,16 +1883,25 @@ def _fixed_gain_limit(
         ]
 
         def worst(d: HHCDesign) -> dict[str, Any]:
-            r = worst_case(plant, d, uset, T0, n_samples=100)
-            g = guaranteed_radius(plant, d, uset, T0, lower=r.radius) if r.radius < 1 else None
-            return {
-                "worst_radius": r.radius,
-                "nominal_radius": r.nominal_radius ** (1.0 / r.period),
-                "guaranteed_radius": None if g is None or not math.isfinite(g.radius) else g.radius,
-            }
+            found = worst_case(plant, d, uset, T0, n_samples=n_samples, n_starts=1, iterations=10)
+            r = worst_of(d, found)
+            return {"worst_radius": r.radius, "nominal_radius": r.nominal_radius ** (1 / r.period)}
 
         family = family_search(designs, worst)
-    return FixedGainLimit(singular, family, why)
+        # certify the fastest design with no diverging model found, trying them by speed
+        order = sorted(
+            (i for i, row in enumerate(family.rows) if row["worst_radius"] < 1.0),
+            key=lambda i: family.rows[i]["nominal_radius"],
+        )
+        for i in order:
+            row, d = family.rows[i], designs[i]
+            if _certificate(plant, d, uset, T0)[0].passes(1.0):
+                g = guaranteed_radius(plant, d, uset, T0, lower=row["worst_radius"]).radius
+                rows = list(family.rows)
+                rows[i] = row | {"guaranteed_radius": g if math.isfinite(g) else None}
+                family = FamilySearch(tuple(rows))
+                break
+    return FixedGainLimit(singular, family, why, model_params is not None), wc
 
 
 def _bound_notes(
@@ -1848,6 +1927,13 @@ def _bound_notes(
                 else " (this design has a control weight, wu > 0: the proof does not cover it)"
             )
         )
+    unweighted = _integral(design) and bool(np.all(np.asarray(design.wdu) == 0.0))
+    if limit is not None and limit.singular_model and unweighted:
+        notes.append(
+            "the set also holds a singular model: without weights (wu = wdu = 0) the gain is "
+            "the model's inverse, unbounded near it, so for every alpha a model of the set "
+            "diverges on this rotor (settled loop: det(alpha T_hat^-1 T) grows without bound)"
+        )
     if wc.radius >= 1.0:
         # settled (quasi-static) loop u+ = u - alpha (K T + Ku) u: an eigenvalue of K T + Ku
         # with a negative real part diverges for every alpha > 0 and every settle time
@@ -1861,12 +1947,12 @@ def _bound_notes(
             else ""
         )
         notes.append(
-            f"with this design a model of the set diverges (radius {wc.radius:.4g}, found by "
-            f"search){any_alpha}"
+            f"with this design a model of the set diverges (radius {wc.radius:.4g} at that "
+            f"model){any_alpha}"
         )
         remedy = REMEDY
         if limit is not None and limit.family is not None:
-            notes.extend(limit.notes())
+            notes.extend(limit.notes()[1 if limit.singular is not None else 0 :])
             if limit.family.guaranteed:
                 remedy = "set that design, or use the identified controllers (hhc-rls, hhc-kalman)"
         notes[-1] += f"; {remedy}"
@@ -1932,8 +2018,8 @@ def analyze_uncertainty(
     UncertaintyReport
     """
     wc = worst_case(plant, design, uncertainty, T, n_samples=n_samples, seed=seed)
+    limit, wc = _fixed_gain_limit(plant, design, uncertainty, T, wc, min(n_samples, 100))
     bound = guaranteed_radius(plant, design, uncertainty, T, lower=wc.radius)
-    limit = _fixed_gain_limit(plant, design, uncertainty, T, wc)
     notes = list(_bound_notes(plant, design, uncertainty, T, wc, bound, limit))
     tol = None
     if phase_tolerance and isinstance(uncertainty, PerElementUncertainty | UniformUncertainty):
