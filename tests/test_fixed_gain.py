@@ -28,7 +28,9 @@ from hhc.analysis.robustness import model_gains
 from hhc.analysis.uncertainty import (
     PerElementUncertainty,
     analyze_uncertainty,
+    fastest_guaranteed_design,
     sampled_radii,
+    worst_case,
 )
 from hhc.controllers.tmatrix import HHCDesign
 from hhc.errors import InputError
@@ -195,3 +197,23 @@ def test_family_search_rows_and_errors():
         singular_member(np.ones((2, 4)), 20.0, 0.9, 1.1)
     with pytest.raises(InputError, match="gain_lo"):
         singular_member(np.eye(4), 20.0, 1.1, 0.9)
+
+
+def test_fastest_guaranteed_design_on_a_set_the_default_does_not_hold():
+    """Model CH-47 hover, swashplate, +-20 deg x 0.9-1.1: the default alpha 0.5 has a model
+    with radius 1.31 (found by search), so the fastest proven design is slower than it; its
+    guaranteed radius lies above every sampled model's radius and below 1."""
+    from bench_uncertainty import _plant
+
+    dp = _plant("ch47-model", 0.0, "swashplate")
+    T = steady_tmatrix(dp)
+    uset = PerElementUncertainty(20.0, (0.9, 1.1))
+    res = fastest_guaranteed_design(dp, uset)
+    assert res.design is not None and res.design.alpha < 0.5
+    assert res.guaranteed_radius < 1.0 and res.radius_per_rev > 0.57  # slower than the default
+    d = res.design.for_model(T)
+    rng = np.random.default_rng(2)
+    corners = uset.models(T, uset.random_vertex_params(T, 100, rng))
+    r = sampled_radii(dp, d, np.vstack([uset.sample(T, 100, seed=2), corners]))
+    assert r.max() <= res.guaranteed_radius
+    assert worst_case(dp, HHCDesign().for_model(T), uset, n_samples=60).radius >= 1.0

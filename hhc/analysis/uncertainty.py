@@ -143,6 +143,7 @@ from hhc.options import thaw
 
 __all__ = [
     "GuaranteedBound",
+    "GuaranteedDesign",
     "NormBoundedUncertainty",
     "PerElementUncertainty",
     "SetDesign",
@@ -153,6 +154,7 @@ __all__ = [
     "analyze_uncertainty",
     "design_for_set",
     "enclosing_disc",
+    "fastest_guaranteed_design",
     "guaranteed_phase_tolerance",
     "guaranteed_radius",
     "sampled_radii",
@@ -2183,3 +2185,113 @@ def design_for_set(
         default_radius_per_rev=default_rate,
         candidates=tuple(rows),
     )
+
+
+#: the grid :func:`fastest_guaranteed_design` (and ``[controller] design = "robust"``) tries
+ROBUST_ALPHAS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6)
+ROBUST_WUS = (0.0, 0.01, 0.1, 0.3)
+ROBUST_SETTLE_REVS = (0, 1)
+
+
+@dataclass(frozen=True, eq=False)
+class GuaranteedDesign:
+    """The fastest design of a grid proven to converge over a declared set
+    (:func:`fastest_guaranteed_design`).
+
+    Attributes
+    ----------
+    design : HHCDesign or None
+        The winner (relative weights), ``None`` if no design of the grid is proven.
+    radius_per_rev : float or None
+        Its nominal (exact-model) loop radius per revolution, the largest over the plants.
+    guaranteed_radius : float or None
+        Its guaranteed loop radius per update over the set, the largest over the plants.
+    tried : int
+        Designs whose certificate was evaluated (fastest first, up to the winner).
+    """
+
+    design: HHCDesign | None
+    radius_per_rev: float | None
+    guaranteed_radius: float | None
+    tried: int
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-friendly fields."""
+        return {
+            "design": None if self.design is None else self.design.as_dict(),
+            "radius_per_rev": self.radius_per_rev,
+            "guaranteed_radius": self.guaranteed_radius,
+            "tried": self.tried,
+        }
+
+
+def fastest_guaranteed_design(
+    plants: Any,
+    uncertainty: UncertaintySet,
+    *,
+    base: HHCDesign | None = None,
+    alphas: tuple[float, ...] = ROBUST_ALPHAS,
+    wus: tuple[float, ...] = ROBUST_WUS,
+    settle_revs: tuple[int, ...] = ROBUST_SETTLE_REVS,
+) -> GuaranteedDesign:
+    """The fastest design of the grid ``alpha x wu x settle`` (relative ``wu``) whose
+    certificate proves convergence over the declared set itself on every plant.
+
+    Where :func:`design_for_set` maximises the phase tolerance at a stated speed, this answers
+    the question a run with a declared set asks: at the set declared, which design converges
+    fastest and is guaranteed to converge?  Candidates are sorted by their nominal radius per
+    revolution (largest over the plants) and certified in that order; the first that passes
+    and whose bracketed guaranteed radius (:func:`guaranteed_radius`) is below 1 wins.
+
+    Parameters
+    ----------
+    plants : plant or sequence of plants
+        DiscretePlant(s) (or any plant with lifted maps).
+    uncertainty : UncertaintySet
+        The declared set (around each plant's steady T-matrix).
+    base : HHCDesign, optional
+        Design whose other fields (``wz``, ``wdu``, ``update_every``, ``average``) are kept
+        (default :class:`HHCDesign`'s).
+    alphas, wus, settle_revs : tuple
+        The grid (``alpha`` in (0, 1], relative ``wu`` >= 0, settle >= 0 rev).
+
+    Returns
+    -------
+    GuaranteedDesign
+    """
+    plist = list(plants) if isinstance(plants, list | tuple) else [plants]
+    if not plist:
+        raise InputError("plants must hold at least one plant")
+    _check_set(uncertainty)
+    if not (alphas and wus and settle_revs):
+        raise InputError("alphas, wus and settle_revs must each hold at least one value")
+    b = HHCDesign() if base is None else base
+    _check_design(b)
+    b = replace(b, relative=True) if not b.relative else b
+    Ts = [steady_tmatrix(p) for p in plist]
+    cands = []
+    for s in settle_revs:
+        for w in wus:
+            for a in alphas:
+                d = replace(b, alpha=a, wu=w, settle_revs=s)
+                per_rev = 0.0
+                for p, T in zip(plist, Ts, strict=True):
+                    dm = d.for_model(T)
+                    lp = _lift(p, dm)
+                    per_rev = max(per_rev, float(_radii(lp, dm, T[None])[0]) ** (1 / lp.period))
+                cands.append((per_rev, d))
+    cands.sort(key=lambda c: c[0])
+    for k, (per_rev, d) in enumerate(cands):
+        if per_rev >= 1.0:
+            break
+        if all(
+            _certificate(p, d.for_model(T), uncertainty, T)[0].passes(1.0)
+            for p, T in zip(plist, Ts, strict=True)
+        ):
+            g = max(
+                guaranteed_radius(p, d.for_model(T), uncertainty, T).radius
+                for p, T in zip(plist, Ts, strict=True)
+            )
+            if g < 1.0:  # the bracket's upper end, proven below 1 (not only the unit circle)
+                return GuaranteedDesign(d, per_rev, g, k + 1)
+    return GuaranteedDesign(None, None, None, len(cands))
