@@ -1889,17 +1889,18 @@ def _fixed_gain_limit(
             r = worst_of(d, found)
             return {"worst_radius": r.radius, "nominal_radius": r.nominal_radius ** (1 / r.period)}
 
-        family = family_search(designs, worst)
+        found_rows = family_search(designs, worst).rows
+        family = FamilySearch(found_rows)
         # certify the fastest design with no diverging model found, trying them by speed
         order = sorted(
-            (i for i, row in enumerate(family.rows) if row["worst_radius"] < 1.0),
-            key=lambda i: family.rows[i]["nominal_radius"],
+            (i for i, row in enumerate(found_rows) if row["worst_radius"] < 1.0),
+            key=lambda i: found_rows[i]["nominal_radius"],
         )
         for i in order:
-            row, d = family.rows[i], designs[i]
+            row, d = found_rows[i], designs[i]
             if _certificate(plant, d, uset, T0)[0].passes(1.0):
                 g = guaranteed_radius(plant, d, uset, T0, lower=row["worst_radius"]).radius
-                rows = list(family.rows)
+                rows = list(found_rows)
                 rows[i] = row | {"guaranteed_radius": g if math.isfinite(g) else None}
                 family = FamilySearch(tuple(rows))
                 break
