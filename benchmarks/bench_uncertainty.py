@@ -8,8 +8,11 @@ per-element models whose exact loop radius is >= 1 (the issue's table) for model
 swashplate and H-34 mu = 0.3 servoflap.  ``--cases`` prints, for every built-in rotor at mu 0
 and 0.3 and every actuator set (LTI plant, 64 steps/rev, the defaults), the worst radius found,
 the guaranteed radius, their gap, the bound's processor time over one exact radius
-evaluation's, the guaranteed phase tolerance and the notes; ``--design`` the guaranteed
-tolerance of alpha 0.2-0.5 there (:func:`hhc.analysis.uncertainty.design_for_set`).
+evaluation's, the guaranteed phase tolerance and the notes; ``--design`` whether the defaults
+are guaranteed there, the fastest design the certificate proves
+(:func:`hhc.analysis.uncertainty.fastest_guaranteed_design`) and, where none is, whether a
+singular rotor of the set proves that no integral-action gain can be
+(:func:`hhc.analysis.fixed_gain.singular_member`).
 """
 
 from __future__ import annotations
@@ -160,24 +163,51 @@ def cases_table() -> None:
 
 
 def design_table() -> None:
-    """Print the guaranteed per-element tolerance (gain 0.9-1.1) of alpha 0.2-0.5."""
-    from hhc.analysis.uncertainty import PerElementUncertainty, design_for_set
+    """Print, per built-in case, whether the defaults are guaranteed over the per-element set
+    +-20 deg x 0.9-1.1, the fastest design of the robust grid the certificate proves
+    (:func:`hhc.analysis.uncertainty.fastest_guaranteed_design`: alpha 0.1-0.6 x relative wu
+    0-0.3 x settle 0-1 rev), and where none is, whether a singular rotor of the set proves
+    that no integral-action gain can be (:func:`hhc.analysis.fixed_gain.singular_member`)."""
+    import time
 
+    from hhc.analysis.fixed_gain import singular_member
+    from hhc.analysis.loop import steady_tmatrix
+    from hhc.analysis.uncertainty import (
+        PerElementUncertainty,
+        fastest_guaranteed_design,
+        guaranteed_radius,
+        worst_case,
+    )
+    from hhc.controllers.tmatrix import HHCDesign
+
+    uset = PerElementUncertainty(20.0, (0.9, 1.1))
+    print(
+        "case | defaults: nominal/rev, worst found, guaranteed | fastest proven design: alpha, "
+        "wu, settle, nominal/rev, guaranteed | singular rotor (no integral gain) | cpu [s]"
+    )
     for rotor, mu, act in CASES:
-        alphas = (0.2, 0.3, 0.4, 0.5) if act != "both" else (0.3, 0.5)
-        r = design_for_set(
-            _plant(rotor, mu, act),
-            PerElementUncertainty(20.0, (0.9, 1.1)),
-            max_radius_per_rev=0.85,
-            alphas=alphas,
-            wus=(0.0,),
-        )
-        tols = {c["alpha"]: c["phase_tolerance_deg"] for c in r.candidates}
+        dp = _plant(rotor, mu, act)
+        T = steady_tmatrix(dp)
+        t0 = time.process_time()
+        d0 = HHCDesign().for_model(T)
+        wc = worst_case(dp, d0, uset)
+        g0 = guaranteed_radius(dp, d0, uset, lower=wc.radius).radius
+        res = fastest_guaranteed_design(dp, uset)
+        square = T.shape[0] == T.shape[1]
+        sing = singular_member(T, *uset.bounds(T)) if square else None
+        proof = "proven" if sing is not None else "none found" if square else "wide T"
+        if res.design is None:
+            best = "none proven"
+        else:
+            d = res.design
+            best = (
+                f"{d.alpha:g}, {float(d.wu):g}, {d.settle_revs} | {res.radius_per_rev:.3f}/rev, "
+                f"{res.guaranteed_radius:.4f}"
+            )
         print(
-            f"{rotor} mu {mu:g} {act}: best alpha {r.design.alpha:g}, "
-            f"{r.phase_tolerance_deg:.1f} deg at {r.radius_per_rev:.3f}/rev; defaults "
-            f"{r.default_phase_tolerance_deg:.1f} deg at {r.default_radius_per_rev:.3f}/rev; "
-            f"per alpha {tols}",
+            f"{rotor} mu {mu:g} {act} | {wc.nominal_radius:.3f}, {wc.radius:.4g}, {g0:.4g} "
+            f"({'yes' if g0 < 1 else 'no'}) | {best} | "
+            f"{proof} | {time.process_time() - t0:.1f}",
             flush=True,
         )
 

@@ -17,6 +17,12 @@ quasi-static radius and the decay observed in an unlimited run
 (:func:`hhc.analysis.loop.observed_radius`).  Both the current defaults (alpha 1, update
 every revolution) and :data:`hhc.analysis.loop_design.ROBUST_DEFAULTS` are run.
 
+``--per-element`` (issue 18, item 2) runs the fixed-gain limit-aware controllers and, beside
+them, the identified ones from models of the per-element set +-20 deg x 0.9-1.1 (random draws
+and the worst model found), at mu = 0 and 0.3 (``--quick``: model CH-47, mu = 0.2), and says
+where a singular rotor of the set proves that no integral-action fixed gain can be
+guaranteed (:func:`per_element_table`).
+
 Usage::
 
     .venv/bin/python benchmarks/verify_robust_defaults.py            # full grid (~3 min)
@@ -25,6 +31,7 @@ Usage::
     .venv/bin/python benchmarks/verify_robust_defaults.py --maps     # robustness-map figures
     .venv/bin/python benchmarks/verify_robust_defaults.py --capacity # exact model, 0.5-0.9 x cap.
     .venv/bin/python benchmarks/verify_robust_defaults.py --capacity --periodic  # periodic rotor
+    .venv/bin/python benchmarks/verify_robust_defaults.py --per-element  # +-20 deg x 0.9-1.1
     .venv/bin/python benchmarks/verify_robust_defaults.py --json out.json
 
 The exit code is 1 if a robust-default run misses 90 % reduction within 60 revolutions or
@@ -267,6 +274,88 @@ def _print_capacity(rows) -> int:
     return short
 
 
+PER_ELEMENT = (20.0, (0.9, 1.1))  # the issue's default set: per-element phase, gain interval
+FIXED_LIMITED = ("hhc-clipped", "allocation")
+IDENTIFIED = ("hhc-rls", "hhc-kalman")
+
+
+def per_element_table(
+    rotors=ROTORS, mus=(0.0, 0.3), actuators=ACTUATORS, draws: int = 2, progress=print
+) -> list[dict]:
+    """The fixed-gain limit-aware controllers (``hhc-clipped``, ``allocation``, registry
+    defaults) and, beside them, the identified ones (``hhc-rls``, ``hhc-kalman``), each started
+    from the same models of the per-element set +-20 deg x 0.9-1.1 (issue 18, item 2): ``draws``
+    random models and the worst model found for the fixed-gain defaults
+    (:func:`hhc.analysis.uncertainty.worst_case`, with the construction near a singular model
+    of :func:`hhc.analysis.uncertainty.analyze_uncertainty`), 60 revolutions of the default
+    disturbance at a random 0.5-0.9 of capacity with noise on, on the plant the scenario
+    simulates (``verify_identified.run_identified``).  Each row also says whether the set is
+    proven to hold a singular rotor (no integral-action fixed gain can be guaranteed,
+    :func:`hhc.analysis.fixed_gain.singular_member`)."""
+    import verify_identified as vi
+
+    from hhc.analysis.fixed_gain import singular_member
+    from hhc.analysis.uncertainty import PerElementUncertainty, analyze_uncertainty
+    from hhc.controllers.tmatrix import HHCDesign
+
+    uset = PerElementUncertainty(*PER_ELEMENT)
+    rows = []
+    for rotor in rotors:
+        for mu in mus:
+            for act in actuators:
+                cfg = vi.configuration(rotor, mu, act)
+                T = cfg["T"]
+                seed = int(sum(map(ord, f"pe{rotor}{mu:g}{act}")))
+                rep = analyze_uncertainty(
+                    cfg["discrete"], HHCDesign().for_model(T), uset, T, phase_tolerance=False
+                )
+                proven = (
+                    T.shape[0] == T.shape[1] and singular_member(T, *uset.bounds(T)) is not None
+                )
+                models = np.vstack([uset.sample(T, draws, seed=seed), rep.worst.model[None]])
+                radii = vi.fixed_gain_radius(cfg, models)
+                fractions = np.random.default_rng(seed).uniform(*vi.FRACTIONS, len(models))
+                for i, Tm in enumerate(models):
+                    for name in FIXED_LIMITED + IDENTIFIED:
+                        r = vi.run_identified(cfg, name, Tm, fraction=float(fractions[i]),
+                                              seed=seed + i)  # fmt: skip
+                        rows.append({"rotor": rotor, "mu": mu, "actuators": act,
+                                     "controller": name,
+                                     "model": "worst found" if i == draws else f"draw {i}",
+                                     "fraction": float(fractions[i]),
+                                     "fixed_gain_radius": float(radii[i]),
+                                     "no_integral_gain_proven": proven, **r})  # fmt: skip
+                progress(f"per-element {rotor} mu={mu:g} {act}: done")
+    return rows
+
+
+def _print_per_element(rows) -> None:
+    names = FIXED_LIMITED + IDENTIFIED
+    print(
+        f"{'rotor':<10s} {'mu':>4s} {'actuators':<10s} {'model':<11s} {'rho fixed':>9s} "
+        f"{'proof':>5s}  " + "  ".join(f"{n:>15s}" for n in names)
+    )
+    groups: dict[tuple, list[dict]] = {}
+    for r in rows:
+        groups.setdefault((r["rotor"], r["mu"], r["actuators"], r["model"]), []).append(r)
+    for (rotor, mu, act, model), rs in groups.items():
+        proof = "yes" if rs[0]["no_integral_gain_proven"] else "-"
+        cells = []
+        for r in rs:
+            rv = "-" if r["rev_90"] is None else str(r["rev_90"])
+            cells.append(f"{r['reduction_percent']:7.1f} {r['violations']:2d} {rv:>4s}")
+        print(
+            f"{rotor:<10s} {mu:4.1f} {act:<10s} {model:<11s} {rs[0]['fixed_gain_radius']:9.3g} "
+            f"{proof:>5s}  " + "  ".join(cells)
+        )
+    print("\ncells: reduction % (last 10 % of the run), limit violations, revolution from which")
+    print("the reduction stays >= 90 %; proof: a singular rotor of the set (no integral gain)")
+    for name in names:
+        mine = [r for r in rows if r["controller"] == name]
+        ok = sum(r["passed"] for r in mine)
+        print(f"{name}: {ok} of {len(mine)} runs >= 90 % with 0 violations")
+
+
 def search(progress=print) -> dict:
     """The joint robust-design search the defaults come from (one per actuator set)."""
     from hhc.analysis.loop_design import robust_design
@@ -370,6 +459,11 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--periodic", action="store_true", help="with --capacity: simulate the periodic rotor"
     )
+    ap.add_argument(
+        "--per-element",
+        action="store_true",
+        help="fixed-gain and identified controllers on +-20 deg x 0.9-1.1 per-element models",
+    )
     ap.add_argument("--json", metavar="FILE", help="write every row as JSON")
     args = ap.parse_args(argv)
 
@@ -386,6 +480,13 @@ def main(argv=None) -> int:
                 json.dump(result, fh, indent=1, default=float)
         return 0
     kw = {"rotors": ("ch47-model",), "mus": (0.2,)} if args.quick else {}
+    if args.per_element:
+        result["per_element"] = per_element_table(progress=note, **kw)
+        _print_per_element(result["per_element"])
+        if args.json:
+            with open(args.json, "w") as fh:
+                json.dump(result, fh, indent=1, default=float)
+        return 0
     if args.capacity:
         plant = "periodic" if args.periodic else "lti"
         result["capacity"] = capacity_table(progress=note, plant=plant, **kw)
