@@ -36,11 +36,23 @@ than outputs) is singular on the inputs for every member (so its designs carry a
 weight, ``Ku != 0``, and the argument does not apply): there only the design family is
 searched.
 
+The same search finds a singular **model** ``T_hat = c o T`` (the factors inverted, the gain
+interval ``[1 / g2, 1 / g1]``).  This one is about the rotor at hand: a design without weights
+(``wu = wdu = 0``) has the gain ``K = T_hat^-1`` (for any ``Wz``), unbounded near that model,
+and with it ``det(alpha K T) = alpha^p det T / det T_hat`` grows without bound, so for every
+``alpha`` the settled loop has an eigenvalue far outside the unit circle for some model of the
+set.  :mod:`hhc.analysis.uncertainty` evaluates the exact radius on models near it (the
+segment to the nominal model stays in the set), which a random search rarely reaches.
+
 Where no singular member is found, nothing is claimed about every fixed gain;
 :func:`family_search` then tries the designs the toolbox offers (a grid of ``alpha``, the
 relative control weight ``wu`` and the settle time), each through a worst-case search, and
-reports whether every one of them has a diverging model in the set.  That is a claim about
-the designs tried, worded so (:meth:`FixedGainLimit.notes`).
+reports whether every one of them has a diverging model in the set, or names the fastest the
+certificate proves.  That is a claim about the designs tried, worded so
+(:meth:`FixedGainLimit.notes`).  The notes of a report are thus, from strongest to weakest: no
+integral-action gain can be guaranteed (proof); no unweighted design converges on every model
+(singular model); no design of the family tried converges (search); this design diverges on a
+model found.
 """
 
 from __future__ import annotations
