@@ -217,3 +217,16 @@ def test_fastest_guaranteed_design_on_a_set_the_default_does_not_hold():
     r = sampled_radii(dp, d, np.vstack([uset.sample(T, 100, seed=2), corners]))
     assert r.max() <= res.guaranteed_radius
     assert worst_case(dp, HHCDesign().for_model(T), uset, n_samples=60).radius >= 1.0
+
+
+def test_real_blocks_are_bisected_to_a_singular_member():
+    """A T whose 2 x 2 blocks are not complex numbers (the periodic rotor's): the real
+    determinant changes sign inside the set and is bisected (intermediate value theorem); the
+    member is verified the same way."""
+    T = HAND_PHASE.copy()
+    T[0, 1] += 0.05  # element (0, 0) is no longer [[a, b], [-b, a]]
+    T[3, 2] -= 0.03
+    uset = PerElementUncertainty(20.0, (0.9, 1.1))
+    member = singular_member(T, *uset.bounds(T))
+    assert member is not None and member.method == "bisection"
+    _check_member(T, uset, member)
