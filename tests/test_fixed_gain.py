@@ -173,13 +173,17 @@ def test_family_wording():
     """The family claims, as strong as the search showed."""
     diverge = FixedGainLimit(family=_rows((0.1, 1.2, 0.9, None), (0.5, 3.0, 0.5, None)))
     (text,) = diverge.notes()
-    assert text.startswith("no design of the family tried (alpha 0.1, 0.5 x wu 0 x settle 0")
+    assert text.startswith("no design of the family tried (alpha 0.1, 0.5 x relative wu 0 x settle")
     assert "the least diverging, alpha 0.1" in text and "1.2" in text
     held = FixedGainLimit(family=_rows((0.3, 0.8, 0.72, 0.89), (0.5, 1.3, 0.57, None)))
     assert "holds a design guaranteed to converge over the set" in held.notes()[0]
     assert "alpha 0.3, wu 0, settle 0 rev (guaranteed radius 0.89" in held.notes()[0]
     found = FixedGainLimit(family=_rows((0.3, 0.8, 0.72, None), (0.5, 1.3, 0.57, None)))
     assert "not certified" in found.notes()[0]
+    weighted = {"alpha": 0.3, "wu": 0.3, "settle_revs": 0, "worst_radius": 0.8,
+                "nominal_radius": 0.7, "guaranteed_radius": 0.85, "wu_abs": 5.46e-4}  # fmt: skip
+    text = FixedGainLimit(family=FamilySearch((weighted,))).notes()[0]
+    assert "relative wu 0.3 ([controller] wu = 0.000546) (a control weight" in text
     assert not diverge.proven and diverge.family.all_diverge and not held.family.all_diverge
 
 

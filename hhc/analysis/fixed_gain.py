@@ -380,7 +380,7 @@ class FamilySearch:
             return ", ".join(f"{v:g}" for v in vals)
 
         return (
-            f"alpha {span('alpha')} x wu {span('wu')} x settle {span('settle_revs')} rev "
+            f"alpha {span('alpha')} x relative wu {span('wu')} x settle {span('settle_revs')} rev "
             f"({len(self.rows)} designs, worst case by sampling and ascent)"
         )
 
@@ -421,6 +421,16 @@ def family_search(
             }
         )
     return FamilySearch(tuple(rows))
+
+
+def _wu(row: Mapping[str, Any]) -> str:
+    """A row's control weight as a user sets it."""
+    if not row["wu"]:
+        return "wu 0"
+    text = f"relative wu {row['wu']:g}"
+    if row.get("wu_abs") is not None:
+        text += f" ([controller] wu = {row['wu_abs']:.3g})"
+    return text + " (a control weight: it converges to a weighted optimum, above the minimum)"
 
 
 @dataclass(frozen=True, eq=False)
@@ -491,16 +501,16 @@ class FixedGainLimit:
                 out.append(
                     f"the family tried ({f.describe()}) holds a design guaranteed to converge "
                     "over the set (the fastest certified of those with no diverging model "
-                    f"found): alpha {b['alpha']:g}, wu {b['wu']:g}, settle {b['settle_revs']} "
-                    "rev (guaranteed radius "
-                    f"{b['guaranteed_radius']:.4g}, nominal {b['nominal_radius']:.4g}/rev)"
+                    f"found): alpha {b['alpha']:g}, {_wu(b)}, settle {b['settle_revs']} rev "
+                    f"(guaranteed radius {b['guaranteed_radius']:.4g}, nominal "
+                    f"{b['nominal_radius']:.4g}/rev)"
                 )
             else:
                 ok = [r for r in f.rows if r["worst_radius"] < 1.0]
                 b = min(ok, key=lambda r: r["nominal_radius"])
                 out.append(
                     f"of the family tried ({f.describe()}), {len(ok)} design(s) had no "
-                    f"diverging model found, the fastest alpha {b['alpha']:g}, wu {b['wu']:g}, "
+                    f"diverging model found, the fastest alpha {b['alpha']:g}, {_wu(b)}, "
                     f"settle {b['settle_revs']} rev (worst found {b['worst_radius']:.4g}, "
                     f"nominal {b['nominal_radius']:.4g}/rev; found by search, not certified)"
                 )

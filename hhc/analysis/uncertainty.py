@@ -1796,6 +1796,15 @@ def _integral(design: HHCDesign) -> bool:
     return bool(np.all(np.asarray(design.wu) == 0.0))
 
 
+def _relative(design: HHCDesign, T: FloatArray) -> HHCDesign:
+    """``design`` with relative weights (``wdu`` divided by ``kappa = trace(T' Wz T) / 2m``
+    when it was absolute), so that a grid's ``wu`` means the same on every plant."""
+    if design.relative:
+        return design
+    kappa = float(np.trace(T.T @ _square(design.wz, T.shape[0]) @ T)) / T.shape[1]
+    return replace(design, wdu=np.asarray(design.wdu) / kappa, relative=True)
+
+
 def _near_singular(
     plant: Any,
     design: HHCDesign,
@@ -1878,7 +1887,7 @@ def _fixed_gain_limit(
     family = None
     if wc.radius >= 1.0:
         designs = [
-            replace(design, alpha=a, wu=w, settle_revs=s).for_model(T0)
+            replace(_relative(design, T0), alpha=a, wu=w, settle_revs=s).for_model(T0)
             for s in FAMILY_SETTLE_REVS
             for w in FAMILY_WUS
             for a in FAMILY_ALPHAS
@@ -1887,7 +1896,11 @@ def _fixed_gain_limit(
         def worst(d: HHCDesign) -> dict[str, Any]:
             found = worst_case(plant, d, uset, T0, n_samples=n_samples, n_starts=1, iterations=10)
             r = worst_of(d, found)
-            return {"worst_radius": r.radius, "nominal_radius": r.nominal_radius ** (1 / r.period)}
+            return {
+                "worst_radius": r.radius,
+                "nominal_radius": r.nominal_radius ** (1 / r.period),
+                "wu_abs": float(np.max(d.weights(T0).Wu)),  # the [controller] wu [1/deg^2]
+            }
 
         found_rows = family_search(designs, worst).rows
         family = FamilySearch(found_rows)
@@ -2268,8 +2281,8 @@ def fastest_guaranteed_design(
         raise InputError("alphas, wus and settle_revs must each hold at least one value")
     b = HHCDesign() if base is None else base
     _check_design(b)
-    b = replace(b, relative=True) if not b.relative else b
     Ts = [steady_tmatrix(p) for p in plist]
+    b = _relative(b, Ts[0])
     cands = []
     for s in settle_revs:
         for w in wus:
