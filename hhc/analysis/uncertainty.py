@@ -120,10 +120,11 @@ Packard, A., Doyle, J., "The complex structured singular value", Automatica 29(1
 from __future__ import annotations
 
 import abc
+import contextlib
 import math
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, cast
 
 import numpy as np
@@ -131,6 +132,13 @@ import scipy.linalg as sla
 from numpy.typing import ArrayLike, NDArray
 
 from hhc._validation import FloatArray, check_int, check_real
+from hhc.analysis.fixed_gain import (
+    REMEDY,
+    FamilySearch,
+    FixedGainLimit,
+    family_search,
+    singular_member,
+)
 from hhc.analysis.loop import LiftedLoopPlant, lift_plant, steady_tmatrix
 from hhc.analysis.robustness import (
     GAIN_ERROR_BOUNDS,
@@ -144,6 +152,7 @@ from hhc.options import thaw
 
 __all__ = [
     "GuaranteedBound",
+    "GuaranteedDesign",
     "NormBoundedUncertainty",
     "PerElementUncertainty",
     "SetDesign",
@@ -154,6 +163,7 @@ __all__ = [
     "analyze_uncertainty",
     "design_for_set",
     "enclosing_disc",
+    "fastest_guaranteed_design",
     "guaranteed_phase_tolerance",
     "guaranteed_radius",
     "sampled_radii",
@@ -2013,6 +2023,9 @@ class UncertaintyReport:
     notes : tuple of str
         Where the set diverges (the identified controllers as the remedy) or the bounds are
         more than 10 % apart.
+    fixed_gain : FixedGainLimit or None
+        What holds for every fixed gain (:mod:`hhc.analysis.fixed_gain`): a singular member of
+        the set (no integral-action gain can be guaranteed), or the design family searched.
     """
 
     uncertainty: UncertaintySet
@@ -2020,6 +2033,7 @@ class UncertaintyReport:
     bound: GuaranteedBound
     phase_tolerance_deg: float | None = None
     notes: tuple[str, ...] = field(default=())
+    fixed_gain: FixedGainLimit | None = None
 
     @property
     def gap(self) -> float:
@@ -2039,7 +2053,143 @@ class UncertaintyReport:
             "worst": self.worst.as_dict(),
             "bound": self.bound.as_dict(),
             "notes": list(self.notes),
+            "fixed_gain": None if self.fixed_gain is None else self.fixed_gain.as_dict(),
         }
+
+
+#: the design family :func:`_fixed_gain_limit` searches where a design diverges on the set
+FAMILY_ALPHAS = (0.1, 0.3, 0.5)
+FAMILY_WUS = (0.0, 0.1, 0.3)
+FAMILY_SETTLE_REVS = (0,)
+
+
+def _integral(design: HHCDesign) -> bool:
+    """True if the design has integral action (no control weight: ``Ku = 0``)."""
+    return bool(np.all(np.asarray(design.wu) == 0.0))
+
+
+def _relative(design: HHCDesign, T: FloatArray) -> HHCDesign:
+    """``design`` with relative weights (``wdu`` divided by ``kappa = trace(T' Wz T) / 2m``
+    when it was absolute), so that a grid's ``wu`` means the same on every plant."""
+    if design.relative:
+        return design
+    kappa = float(np.trace(T.T @ _square(design.wz, T.shape[0]) @ T)) / T.shape[1]
+    return replace(design, wdu=np.asarray(design.wdu) / kappa, relative=True)
+
+
+def _near_singular(
+    plant: Any,
+    design: HHCDesign,
+    uset: PerElementUncertainty,
+    T0: FloatArray,
+    params: FloatArray,
+    wc: SetWorstCase,
+) -> SetWorstCase:
+    """``wc``, or a model of the set near the singular model ``params`` where its radius is
+    larger.  Without weights (``wu = wdu = 0``) the gain is the model's inverse, which grows
+    without bound towards a singular model: the loop diverges there for every ``alpha``
+    (quasi-statically ``det(alpha T_hat^-1 T) -> inf``), but a random search rarely comes
+    close.  The segment from the singular model to the nominal one (inside the set, which is
+    convex in its parameters) is sampled at geometric distances."""
+    if not (_integral(design) and np.all(np.asarray(design.wdu) == 0.0)):
+        return wc
+    ph, g1, g2 = uset.bounds(T0)
+    g_nom = np.clip(1.0, g1, g2).ravel()
+    x_nom = np.concatenate([np.zeros(ph.size), g_nom])
+    ts = np.geomspace(1e-5, 1e-1, 9)
+    X = uset.project(T0, params[None] + ts[:, None] * (x_nom - params)[None])
+    r = np.zeros(ts.size)
+    for j, model in enumerate(uset.models(T0, X)):
+        with contextlib.suppress(InputError):  # a model too close to singular for its gain
+            r[j] = sampled_radii(plant, design, model[None])[0]
+    i = int(np.argmax(r))
+    if r[i] <= wc.radius:
+        return wc
+    return replace(
+        wc,
+        radius=float(r[i]),
+        model=uset.models(T0, X[i][None])[0],
+        params=X[i],
+        evaluations=wc.evaluations + ts.size,
+    )
+
+
+def _fixed_gain_limit(
+    plant: Any,
+    design: HHCDesign,
+    uset: UncertaintySet,
+    T: ArrayLike | None,
+    wc: SetWorstCase,
+    n_samples: int = 100,
+) -> tuple[FixedGainLimit, SetWorstCase]:
+    """What can be said of every fixed gain over the set (:mod:`hhc.analysis.fixed_gain`),
+    and the worst case found, raised to a constructed model near a singular model of the set
+    where that diverges more.
+
+    For a per-element set around a square T: a singular rotor ``T'`` (``T = c o T'``: no
+    integral-action gain can be guaranteed) and a singular model ``T_hat = c o T`` (the
+    unweighted designs' gain is unbounded near it).  Where this design diverges, each design
+    of the family ``FAMILY_*`` is searched too (worst case, and the certificate where none
+    diverges (``n_samples`` samples each, one ascent), and the fastest of those with no
+    diverging model found that the certificate proves to converge."""
+    T0 = steady_tmatrix(plant) if T is None else _tmatrix(T)
+    singular = None
+    model_params = None
+    if not isinstance(uset, PerElementUncertainty):
+        why = f"a {uset.as_dict()['kind']} set around a nonsingular T has no singular member"
+    elif T0.shape[0] != T0.shape[1]:
+        why = "not attempted for a wide T (its designs carry a control weight)"
+    else:
+        why = ""
+        ph, g1, g2 = uset.bounds(T0)
+        singular = singular_member(T0, ph, g1, g2)
+        # a singular model c o T = T / d, d = 1 / c in the inverted box
+        inv = singular_member(T0, ph, 1.0 / g2, 1.0 / g1)
+        if inv is not None:
+            k = ph.size
+            model_params = np.concatenate([-inv.params[:k], 1.0 / inv.params[k:]])
+            model_params = uset.project(T0, model_params[None])[0]
+
+    def worst_of(d: HHCDesign, found: SetWorstCase) -> SetWorstCase:
+        if model_params is None:
+            return found
+        return _near_singular(plant, d, cast(PerElementUncertainty, uset), T0, model_params, found)
+
+    wc = worst_of(design, wc)
+    family = None
+    if wc.radius >= 1.0:
+        designs = [
+            replace(_relative(design, T0), alpha=a, wu=w, settle_revs=s).for_model(T0)
+            for s in FAMILY_SETTLE_REVS
+            for w in FAMILY_WUS
+            for a in FAMILY_ALPHAS
+        ]
+
+        def worst(d: HHCDesign) -> dict[str, Any]:
+            found = worst_case(plant, d, uset, T0, n_samples=n_samples, n_starts=1, iterations=10)
+            r = worst_of(d, found)
+            return {
+                "worst_radius": r.radius,
+                "nominal_radius": r.nominal_radius ** (1 / r.period),
+                "wu_abs": float(np.max(d.weights(T0).Wu)),  # the [controller] wu [1/deg^2]
+            }
+
+        found_rows = family_search(designs, worst).rows
+        family = FamilySearch(found_rows)
+        # certify the fastest design with no diverging model found, trying them by speed
+        order = sorted(
+            (i for i, row in enumerate(found_rows) if row["worst_radius"] < 1.0),
+            key=lambda i: found_rows[i]["nominal_radius"],
+        )
+        for i in order:
+            row, d = found_rows[i], designs[i]
+            if _certificate(plant, d, uset, T0)[0].passes(1.0):
+                g = guaranteed_radius(plant, d, uset, T0, lower=row["worst_radius"]).radius
+                rows = list(found_rows)
+                rows[i] = row | {"guaranteed_radius": g if math.isfinite(g) else None}
+                family = FamilySearch(tuple(rows))
+                break
+    return FixedGainLimit(singular, family, why, model_params is not None), wc
 
 
 def _bound_notes(
@@ -2049,10 +2199,29 @@ def _bound_notes(
     T: ArrayLike | None,
     wc: SetWorstCase,
     bound: GuaranteedBound,
+    limit: FixedGainLimit | None = None,
 ) -> tuple[str, ...]:
-    """Where the set diverges or convergence is not proven, and where and why the bounds are
-    more than 10 % apart (notes of :class:`UncertaintyReport`)."""
-    remedy = "the identified controllers (hhc-rls, hhc-kalman) are the remedy"
+    """Where the set diverges or convergence is not proven, each claim worded as strong as it
+    was shown (a proof for every integral-action gain, a search over a design family, or this
+    design alone), and where and why the bounds are more than 10 % apart (notes of
+    :class:`UncertaintyReport`)."""
+    notes: list[str] = []
+    if limit is not None and limit.singular is not None:
+        notes.append(
+            limit.notes()[0]
+            + (
+                ""
+                if _integral(design)
+                else " (this design has a control weight, wu > 0: the proof does not cover it)"
+            )
+        )
+    unweighted = _integral(design) and bool(np.all(np.asarray(design.wdu) == 0.0))
+    if limit is not None and limit.singular_model and unweighted:
+        notes.append(
+            "the set also holds a singular model: without weights (wu = wdu = 0) the gain is "
+            "the model's inverse, unbounded near it, so for every alpha a model of the set "
+            "diverges on this rotor (settled loop: det(alpha T_hat^-1 T) grows without bound)"
+        )
     if wc.radius >= 1.0:
         # settled (quasi-static) loop u+ = u - alpha (K T + Ku) u: an eigenvalue of K T + Ku
         # with a negative real part diverges for every alpha > 0 and every settle time
@@ -2061,21 +2230,29 @@ def _bound_notes(
         worst_mode = float(np.min(np.linalg.eigvals(K[0] @ T0 + Ku[0]).real))
         any_alpha = (
             f"; with that model an eigenvalue of K T + Ku has real part {worst_mode:.3g} < 0, "
-            "so no relaxation alpha or settle time of this weighting converges"
+            "so no relaxation alpha or settle time of this weighting converges on it"
             if worst_mode < 0
             else ""
         )
-        return (
-            f"a model of the set diverges (radius {wc.radius:.4g}, found by search): no fixed "
-            f"gain of this design holds on the whole set{any_alpha}; {remedy}",
+        notes.append(
+            f"with this design a model of the set diverges (radius {wc.radius:.4g} at that "
+            f"model){any_alpha}"
         )
-    notes = []
+        remedy = REMEDY
+        if limit is not None and limit.family is not None:
+            notes.extend(limit.notes()[1 if limit.singular is not None else 0 :])
+            if limit.family.guaranteed:
+                remedy = "set that design, or use the identified controllers (hhc-rls, hhc-kalman)"
+        notes[-1] += f"; {remedy}"
+        return tuple(notes)
+    if notes:
+        notes[-1] += f"; {REMEDY}"
     g = bound.radius
     if g >= 1.0:
         notes.append(
             f"convergence is not guaranteed over the set (guaranteed radius "
             f"{'inf' if not math.isfinite(g) else format(g, '.4g')}, worst found "
-            f"{wc.radius:.4g}): a fixed gain may diverge on a model of the set; {remedy}"
+            f"{wc.radius:.4g}): this design may diverge on a model of the set; {REMEDY}"
         )
     if not math.isfinite(g) or g > 1.1 * wc.radius:
         cert, _, _ = _certificate(plant, design, uset, T)
@@ -2129,12 +2306,13 @@ def analyze_uncertainty(
     UncertaintyReport
     """
     wc = worst_case(plant, design, uncertainty, T, n_samples=n_samples, seed=seed)
+    limit, wc = _fixed_gain_limit(plant, design, uncertainty, T, wc, min(n_samples, 100))
     bound = guaranteed_radius(plant, design, uncertainty, T, lower=wc.radius)
-    notes = list(_bound_notes(plant, design, uncertainty, T, wc, bound))
+    notes = list(_bound_notes(plant, design, uncertainty, T, wc, bound, limit))
     tol = None
     if phase_tolerance and isinstance(uncertainty, PerElementUncertainty | UniformUncertainty):
         tol = guaranteed_phase_tolerance(plant, design, uncertainty, T)
-    return UncertaintyReport(uncertainty, wc, bound, tol, tuple(notes))
+    return UncertaintyReport(uncertainty, wc, bound, tol, tuple(notes), limit)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -2293,3 +2471,113 @@ def design_for_set(
         default_radius_per_rev=default_rate,
         candidates=tuple(rows),
     )
+
+
+#: the grid :func:`fastest_guaranteed_design` (and ``[controller] design = "robust"``) tries
+ROBUST_ALPHAS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6)
+ROBUST_WUS = (0.0, 0.01, 0.1, 0.3)
+ROBUST_SETTLE_REVS = (0, 1)
+
+
+@dataclass(frozen=True, eq=False)
+class GuaranteedDesign:
+    """The fastest design of a grid proven to converge over a declared set
+    (:func:`fastest_guaranteed_design`).
+
+    Attributes
+    ----------
+    design : HHCDesign or None
+        The winner (relative weights), ``None`` if no design of the grid is proven.
+    radius_per_rev : float or None
+        Its nominal (exact-model) loop radius per revolution, the largest over the plants.
+    guaranteed_radius : float or None
+        Its guaranteed loop radius per update over the set, the largest over the plants.
+    tried : int
+        Designs whose certificate was evaluated (fastest first, up to the winner).
+    """
+
+    design: HHCDesign | None
+    radius_per_rev: float | None
+    guaranteed_radius: float | None
+    tried: int
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-friendly fields."""
+        return {
+            "design": None if self.design is None else self.design.as_dict(),
+            "radius_per_rev": self.radius_per_rev,
+            "guaranteed_radius": self.guaranteed_radius,
+            "tried": self.tried,
+        }
+
+
+def fastest_guaranteed_design(
+    plants: Any,
+    uncertainty: UncertaintySet,
+    *,
+    base: HHCDesign | None = None,
+    alphas: tuple[float, ...] = ROBUST_ALPHAS,
+    wus: tuple[float, ...] = ROBUST_WUS,
+    settle_revs: tuple[int, ...] = ROBUST_SETTLE_REVS,
+) -> GuaranteedDesign:
+    """The fastest design of the grid ``alpha x wu x settle`` (relative ``wu``) whose
+    certificate proves convergence over the declared set itself on every plant.
+
+    Where :func:`design_for_set` maximises the phase tolerance at a stated speed, this answers
+    the question a run with a declared set asks: at the set declared, which design converges
+    fastest and is guaranteed to converge?  Candidates are sorted by their nominal radius per
+    revolution (largest over the plants) and certified in that order; the first that passes
+    and whose bracketed guaranteed radius (:func:`guaranteed_radius`) is below 1 wins.
+
+    Parameters
+    ----------
+    plants : plant or sequence of plants
+        DiscretePlant(s) (or any plant with lifted maps).
+    uncertainty : UncertaintySet
+        The declared set (around each plant's steady T-matrix).
+    base : HHCDesign, optional
+        Design whose other fields (``wz``, ``wdu``, ``update_every``, ``average``) are kept
+        (default :class:`HHCDesign`'s).
+    alphas, wus, settle_revs : tuple
+        The grid (``alpha`` in (0, 1], relative ``wu`` >= 0, settle >= 0 rev).
+
+    Returns
+    -------
+    GuaranteedDesign
+    """
+    plist = list(plants) if isinstance(plants, list | tuple) else [plants]
+    if not plist:
+        raise InputError("plants must hold at least one plant")
+    _check_set(uncertainty)
+    if not (alphas and wus and settle_revs):
+        raise InputError("alphas, wus and settle_revs must each hold at least one value")
+    b = HHCDesign() if base is None else base
+    _check_design(b)
+    Ts = [steady_tmatrix(p) for p in plist]
+    b = _relative(b, Ts[0])
+    cands = []
+    for s in settle_revs:
+        for w in wus:
+            for a in alphas:
+                d = replace(b, alpha=a, wu=w, settle_revs=s)
+                per_rev = 0.0
+                for p, T in zip(plist, Ts, strict=True):
+                    dm = d.for_model(T)
+                    lp = _lift(p, dm)
+                    per_rev = max(per_rev, float(_radii(lp, dm, T[None])[0]) ** (1 / lp.period))
+                cands.append((per_rev, d))
+    cands.sort(key=lambda c: c[0])
+    for k, (per_rev, d) in enumerate(cands):
+        if per_rev >= 1.0:
+            break
+        if all(
+            _certificate(p, d.for_model(T), uncertainty, T)[0].passes(1.0)
+            for p, T in zip(plist, Ts, strict=True)
+        ):
+            g = max(
+                guaranteed_radius(p, d.for_model(T), uncertainty, T).radius
+                for p, T in zip(plist, Ts, strict=True)
+            )
+            if g < 1.0:  # the bracket's upper end, proven below 1 (not only the unit circle)
+                return GuaranteedDesign(d, per_rev, g, k + 1)
+    return GuaranteedDesign(None, None, None, len(cands))
