@@ -531,9 +531,46 @@ class _CompiledMap:
             r0 += int(k)
         self.shortcut = shortcut
         self.qp = not dims.soc
+        self._prepare_kkt(nu, n_lin)
         self._prepare_fast()
         self._prepare_dynamic()
         self._check(prog, params, nu)
+
+    def _prepare_kkt(self, nu: int, n_lin: int) -> None:
+        """The program over ``du`` alone that the exact KKT solve (:func:`_kkt_point`) uses.
+
+        With every cone ``(t_j, v_j)``, ``v_j = b_j - M_j du``, bounding an amplitude column
+        ``t_j`` that enters the linear rows with coefficients ``C_ij >= 0`` only (and not the
+        cost), ``t_j = |v_j|`` is optimal, so the program is ``min 1/2 du' P du + q' du`` s.t.
+        ``A_i du + sum_j C_ij |v_j(du)| <= b_i``: convex, and equivalent to the conic one.
+        ``self.kkt`` is False when the structure is not of that form (then only Clarabel's
+        answer is used)."""
+        self.A_du = np.ascontiguousarray(self.A_lin[:, :nu])
+        heads = [t for t, _ in self.soc_parts]
+        cols = np.arange(nu, self.nx)
+        ok = self.shortcut and len(set(heads)) == len(heads) and set(heads) == set(cols.tolist())
+        if self.soc_parts:
+            self.C = np.ascontiguousarray(self.A_lin[:, heads])
+            rows = np.concatenate([np.arange(r.start, r.stop) for _, r in self.soc_parts])
+            self.M = np.ascontiguousarray(self.A_soc[rows - n_lin])
+            self.vec_rows = rows  # rows of b holding the cones' vector parts
+            sizes = [r.stop - r.start for _, r in self.soc_parts]
+            self.vec_starts = np.cumsum([0, *sizes])[:-1]
+            self.vec_cone = np.repeat(np.arange(len(sizes)), sizes)  # cone of each vector row
+            self.vec_sizes = np.asarray(sizes, dtype=int)
+            self.vec_slices = [
+                slice(int(a), int(a) + k) for a, k in zip(self.vec_starts, sizes, strict=True)
+            ]
+            ok = ok and bool(np.all(self.C >= 0.0))
+        else:
+            self.C = np.zeros((n_lin, 0))
+            self.M = np.zeros((0, nu))
+            self.vec_rows = np.zeros(0, dtype=int)
+            self.vec_starts = np.zeros(0, dtype=int)
+            self.vec_cone = np.zeros(0, dtype=int)
+            self.vec_sizes = np.zeros(0, dtype=int)
+            self.vec_slices = []
+        self.kkt = bool(ok)
 
     def _prepare_dynamic(self) -> None:
         """The part of the flat map that depends on the per-update parameters (the first
@@ -760,6 +797,177 @@ class _CompiledMap:
             raise RunError("the allocation cost depends on cvxpy's cone variables")
 
 
+#: the exact KKT solve's acceptance: stationarity and dual feasibility relative to the cost's
+#: scale, primal feasibility of every row relative to max(1, |b|)
+_KKT_TOL = 1e-10
+#: interior-point iterates locate a binding row or a cone's apex to about sqrt(tolerance):
+#: the slacks (relative) below which a row or a cone is taken as binding, tried in turn
+_POLISH_THRESHOLDS = (1e-9, 1e-7, 1e-5, 1e-3)
+
+
+@dataclass(frozen=True)
+class _ActiveSet:
+    """Binding structure of a verified optimum: the linear rows held at equality, the cones
+    at their apex (``v_j = 0``), the rows' multipliers and the increment."""
+
+    rows: np.ndarray
+    apex: np.ndarray
+    lam: np.ndarray
+    du: np.ndarray
+
+
+def _amplitudes(cm: _CompiledMap, v: np.ndarray) -> np.ndarray:
+    """``|v_j|`` of every cone's vector part (``v`` stacked)."""
+    if not v.size:
+        return np.zeros(0)
+    return np.sqrt(np.add.reduceat(v * v, cm.vec_starts))
+
+
+def _kkt_point(
+    cm: _CompiledMap,
+    P: np.ndarray,
+    q: np.ndarray,
+    b: np.ndarray,
+    rows: np.ndarray,
+    apex: np.ndarray,
+    du: np.ndarray,
+    lam: np.ndarray | None = None,
+    max_iter: int = 12,
+) -> tuple[np.ndarray, _ActiveSet] | None:
+    """The optimum with ``rows`` binding and the cones ``apex`` at their apex, or None.
+
+    Solves the KKT conditions of the program over ``du`` (:meth:`_CompiledMap._prepare_kkt`)
+    for that structure by Newton's method from ``du``: binding rows ``A_i du + sum_j C_ij
+    |v_j(du)| = b_i`` (multipliers ``lam_i``), apex cones ``M_j du = b_j`` (multipliers
+    ``zeta_j``) and ``P du + q + sum_i lam_i grad_i + sum_j M_j' zeta_j = 0``; exact in one
+    step when no binding row holds a cone's amplitude (the QP).  The point is returned only
+    if it is verified optimal: every row holds (to ``_KKT_TOL`` of the data's scale),
+    ``lam >= 0`` and ``|zeta_j| <= sum_i lam_i C_ij`` (the subdifferential of the amplitude
+    at the apex), stationarity to ``_KKT_TOL``.  Those are the KKT conditions of a convex
+    program, sufficient for optimality, and with ``P`` positive definite the optimum is
+    unique: whatever the structure guessed, an accepted point is *the* optimum.
+    """
+    n = du.size
+    n_lin = cm.A_du.shape[0]
+    b_lin = b[:n_lin]
+    b_vec = b[cm.vec_rows]
+    A_R, C_R, b_R = cm.A_du[rows], cm.C[rows], b_lin[rows]
+    apex_rows = apex[cm.vec_cone]
+    M_Z, b_Z = cm.M[apex_rows], b_vec[apex_rows]
+    n_r = rows.size
+    m = n_r + M_Z.shape[0]
+    if m > n:
+        return None  # more binding conditions than unknowns: degenerate
+    used = np.flatnonzero(~apex & np.any(C_R != 0.0, axis=0))  # amplitudes in binding rows
+    lam = np.zeros(n_r) if lam is None or lam.size != n_r else lam
+    zeta = np.zeros(m - n_r)
+    K = np.zeros((n + m, n + m))
+    K[n + n_r :, :n] = M_Z
+    K[:n, n + n_r :] = M_Z.T
+    rhs = np.empty(n + m)
+
+    def linearise(du):
+        """(grad of the binding rows, their residual, the Hessian of the Lagrangian)."""
+        G, r, H = A_R, A_R @ du - b_R, P
+        if used.size:
+            v = b_vec - cm.M @ du
+            G, H = G.copy(), P.copy()
+            for j in used:
+                sl = cm.vec_slices[j]
+                vj, Mj = v[sl], cm.M[sl]
+                a = math.sqrt(float(vj @ vj))
+                if not a > 0.0:
+                    return None
+                vh = vj / a
+                g = -(vh @ Mj)  # grad |v_j| in du
+                G += np.outer(C_R[:, j], g)
+                r = r + C_R[:, j] * a
+                w = float(C_R[:, j] @ lam)
+                if w != 0.0:
+                    Mp = Mj - np.outer(vh, vh @ Mj)
+                    H += (w / a) * (Mj.T @ Mp)
+        return G, r, H
+
+    for _ in range(max_iter):
+        lin = linearise(du)
+        if lin is None:
+            return None
+        G, r, H = lin
+        K[:n, :n] = H
+        K[n : n + n_r, :n] = G
+        K[:n, n : n + n_r] = G.T
+        rhs[:n] = -(P @ du + q)
+        rhs[n : n + n_r] = -r
+        rhs[n + n_r :] = b_Z - M_Z @ du
+        try:
+            sol = np.linalg.solve(K, rhs)
+        except np.linalg.LinAlgError:
+            return None
+        if not np.all(np.isfinite(sol)):
+            return None
+        step = sol[:n]
+        du = du + step
+        lam, zeta = sol[n : n + n_r], sol[n + n_r :]
+        if not used.size or np.abs(step).max() <= 1e-13 * (1.0 + np.abs(du).max()):
+            break
+    else:
+        return None
+    # verification at the final point
+    lin = linearise(du)
+    if lin is None:
+        return None
+    G = lin[0]
+    grad = P @ du + q
+    res = grad + G.T @ lam + M_Z.T @ zeta
+    scale = max(1.0, float(np.abs(q).max(initial=0.0)), float(np.abs(grad - q).max(initial=0.0)))
+    if np.abs(res).max(initial=0.0) > _KKT_TOL * scale:
+        return None
+    lam_scale = max(1.0, float(np.abs(lam).max(initial=0.0)))
+    if n_r and lam.min() < -_KKT_TOL * lam_scale:
+        return None
+    if zeta.size:
+        zn = _amplitudes_of(cm, zeta, apex)
+        budget = cm.C[rows][:, apex].T @ lam
+        if np.any(zn > budget + _KKT_TOL * lam_scale):
+            return None
+    amp = _amplitudes(cm, b_vec - cm.M @ du)
+    viol = cm.A_du @ du + cm.C @ amp - b_lin
+    if viol.size and viol.max() > _KKT_TOL * max(1.0, float(np.abs(b).max())):
+        return None
+    return du, _ActiveSet(rows, apex, lam, du)
+
+
+def _independent_rows(
+    cm: _CompiledMap, b: np.ndarray, rows: np.ndarray, apex: np.ndarray, du: np.ndarray, slack
+) -> np.ndarray:
+    """A subset of ``rows`` whose gradients at ``du`` are linearly independent of each other
+    and of the apex cones' rows, the least slack first (binding rows that are combinations of
+    others, e.g. two blades' samples that coincide, carry no multiplier of their own)."""
+    v = b[cm.vec_rows] - cm.M @ du
+    grads = cm.A_du[rows].copy()
+    for j in np.flatnonzero(~apex):
+        sl = cm.vec_slices[j]
+        a = float(np.linalg.norm(v[sl]))
+        if a > 0.0:
+            grads += np.outer(cm.C[rows, j], -(v[sl] / a) @ cm.M[sl])
+    basis = [] if not apex.any() else list(np.linalg.qr(cm.M[apex[cm.vec_cone]].T)[0].T)
+    keep = []
+    for k in np.argsort(slack[rows], kind="stable"):
+        g = grads[k]
+        r = g - sum((e @ g) * e for e in basis) if basis else g
+        nr = float(np.linalg.norm(r))
+        if nr > 1e-8 * max(float(np.linalg.norm(g)), np.finfo(float).tiny):
+            basis.append(r / nr)
+            keep.append(rows[k])
+    return np.sort(np.asarray(keep, dtype=int))
+
+
+def _amplitudes_of(cm: _CompiledMap, zeta: np.ndarray, apex: np.ndarray) -> np.ndarray:
+    """``|zeta_j|`` per apex cone (``zeta`` stacked over the apex cones' vector rows)."""
+    starts = np.cumsum([0, *cm.vec_sizes[apex]])[:-1]
+    return np.sqrt(np.add.reduceat(zeta * zeta, starts))
+
+
 class FlapLimitedAllocator(Allocator):
     """Blade-deflection-limited HHC allocation (see module docstring).
 
@@ -798,12 +1006,17 @@ class FlapLimitedAllocator(Allocator):
         Limits on blade loads linear in the inputs (a servoflap's hinge moment, its flap
         rate), held at every instant as the deflection limits are (module docstring); they
         apply to ``max_feasible_scale`` too.
+    polish : bool
+        Replace an interior-point answer (either path) by the exact optimum of its binding
+        structure when that is verified by the KKT conditions (module docstring); default
+        True.  ``False`` returns the solver's iterate.
 
     Attributes
     ----------
     solve_counts : dict
         Compiled-path solves answered by the exact active-set shortcut (``"active_set"``) and
-        by Clarabel (``"clarabel"``); see the module docstring.
+        by Clarabel (``"clarabel"``), and interior-point answers of either path replaced by
+        the verified exact optimum (``"polished"``); see the module docstring.
     """
 
     def __init__(
@@ -821,6 +1034,7 @@ class FlapLimitedAllocator(Allocator):
         solver_options: Mapping | None = None,
         extra_constraints: Callable[[Any, Any], Sequence[Any]] | None = None,
         load_limits: Sequence[BladeLoadLimit] = (),
+        polish: bool = True,
     ):
         # ---- validation -------------------------------------------------------------------
         try:
@@ -920,7 +1134,8 @@ class FlapLimitedAllocator(Allocator):
         self.last_status: str | None = None
         self._last: tuple | None = None  # (du, z, u, T) of the last accepted solution
         #: compiled-path solves by the exact active-set shortcut and by Clarabel
-        self.solve_counts = {"active_set": 0, "clarabel": 0}
+        self.solve_counts = {"active_set": 0, "clarabel": 0, "polished": 0}
+        self.polish = bool(polish)
 
         if extra_constraints is not None and not callable(extra_constraints):
             raise InputError(
@@ -1298,8 +1513,8 @@ class FlapLimitedAllocator(Allocator):
         self._flat_static = cm.bind(self._group_vals)  # this allocator's limits applied
         self._solver = None
         self._solver_P = None
-        self._active: np.ndarray | None = None  # active rows of the last Clarabel solution
-        self._P_factor: tuple | None = None  # (P values, its inverse) for the shortcut
+        self._active: _ActiveSet | None = None  # binding structure of the last exact optimum
+        self._P_factor: tuple | None = None  # (P values, P, its inverse) for the shortcut
         self._compiled_ready = True
 
     def _compiled_data(self, z, u, T):
@@ -1413,7 +1628,13 @@ class FlapLimitedAllocator(Allocator):
             problem.solve(solver=cp.CLARABEL, warm_start=True, **self.solver_options)
         except cp.error.SolverError:
             return self._finish(None, "solver_error", None)
-        return self._finish(self._du.value, str(problem.status), (z, u, t))
+        du, status = self._du.value, str(problem.status)
+        if self.polish and status == "optimal" and du is not None:
+            if not self._compiled_ready:
+                self._compile()
+            Pv, q, b = self._compiled_data(z, u, t)
+            du = self._polish(Pv, q, b, np.asarray(du, dtype=float), remember=False)
+        return self._finish(du, status, (z, u, t))
 
     def solve_compiled(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
         """Solve with Clarabel's data built from the structure and a direct solver call.
@@ -1468,26 +1689,16 @@ class FlapLimitedAllocator(Allocator):
         if status != "optimal":
             self._active = None
             return self._finish(None, status, None)
-        x = np.asarray(res.x, dtype=float)
-        if self._qp:  # strictly complementary: the binding rows have z > s
-            self._active = np.flatnonzero(np.asarray(res.z) > np.asarray(res.s))
-        return self._finish(x[: self.n_inputs], status, (z, u, t))
+        du = np.asarray(res.x, dtype=float)[: self.n_inputs]
+        if self.polish:
+            du = self._polish(Pv, q, b, du, (np.asarray(res.s), np.asarray(res.z)))
+        return self._finish(du, status, (z, u, t))
 
-    def _active_set_solution(self, Pv, q, b) -> np.ndarray | None:
-        """The optimum if the last active rows (or none) satisfy the KKT conditions, else None.
-
-        Minimises ``1/2 x' P x + q' x`` with the rows ``W`` held at ``A_W x = b_W``:
-        ``x = x0 - P^-1 A_W' lam`` with ``x0 = -P^-1 q`` and ``(A_W P^-1 A_W') lam = A_W x0 -
-        b_W``; accepted when ``lam >= 0`` and every row holds (``A x <= b``), which makes it
-        the unique optimum of the strictly convex problem.  With amplitude cones (the cone
-        form, a hold ripple) only the unconstrained optimum is tried: the cost does not depend
-        on the amplitude bounds t, so it is the optimum if every row holds with each t at its
-        least value, the norm it bounds.
-        """
-        n = self.n_inputs
-        if not self._shortcut:
-            return None
+    def _P_dense(self, Pv) -> tuple[np.ndarray, np.ndarray | None]:
+        """The cost's Hessian over du from its values on the pattern, and its inverse (None
+        unless it is safely positive definite: then the optimum is unique)."""
         if self._P_factor is None or not np.array_equal(self._P_factor[0], Pv):
+            n = self.n_inputs
             P = np.zeros((n, n))
             P[self._P_rows, self._P_cols] = Pv[: self._P_rows.size]
             P = P + np.triu(P, 1).T
@@ -1500,46 +1711,101 @@ class FlapLimitedAllocator(Allocator):
                 # else positive definite in name only: leave it to the solver
             except np.linalg.LinAlgError:
                 pass
-            self._P_factor = (Pv.copy(), P_inv)
-        P_inv = self._P_factor[1]
+            self._P_factor = (Pv.copy(), P, P_inv)
+        return self._P_factor[1], self._P_factor[2]
+
+    def _polish(self, Pv, q, b, du, duals=None, remember: bool = True) -> np.ndarray:
+        """The exact optimum near an interior-point solution ``du``, or ``du`` itself.
+
+        The interior point stops at its tolerance: a binding row or a cone at its apex is
+        located only to about sqrt(tolerance) (1e-5 in du for the cone form).  The binding
+        structure is read from the solution (from the solver's duals ``(s, z)`` when given:
+        rows with ``z > s``, cones with ``|s_j| < z_0 - |z_1|``; then from the slacks at the
+        relative thresholds ``_POLISH_THRESHOLDS``) and :func:`_kkt_point` solves the KKT
+        conditions of that structure exactly; the first point verified optimal is returned
+        (and remembered for the next update's shortcut), else ``du`` unchanged.
+        """
+        cm = self._map
+        P, P_inv = self._P_dense(Pv)
+        n = self.n_inputs
+        if P_inv is None or not cm.kkt or np.any(q[n:]):
+            return du
+        n_lin = cm.A_du.shape[0]
+        b_vec = b[cm.vec_rows]
+        amp = _amplitudes(cm, b_vec - cm.M @ du)
+        slack = b[:n_lin] - cm.A_du @ du - cm.C @ amp
+        scale = max(1.0, float(np.abs(b).max(initial=0.0)))
+        tried: list[tuple[bytes, bytes]] = []
+        guesses = []
+        if duals is not None:
+            s, zd = duals
+            rows = np.flatnonzero(zd[:n_lin] > s[:n_lin])
+            apex = np.zeros(len(cm.soc_parts), dtype=bool)
+            for j, (_, sl) in enumerate(cm.soc_parts):
+                head = sl.start - 1
+                z1 = float(np.linalg.norm(zd[sl]))
+                s_norm = math.hypot(float(s[head]), float(np.linalg.norm(s[sl])))
+                apex[j] = s_norm < zd[head] - z1
+            guesses.append((rows, apex, zd[rows]))
+        for theta in _POLISH_THRESHOLDS:
+            rows = np.flatnonzero(slack <= theta * scale)
+            guesses.append((rows, amp <= theta * scale, None))
+        for rows, apex, lam in guesses:
+            key = (rows.tobytes(), apex.tobytes())
+            if key in tried:
+                continue
+            tried.append(key)
+            out = _kkt_point(cm, P, q[:n], b, rows, apex, du, lam)
+            if out is None and rows.size > 1:  # binding rows that depend on others
+                sub = _independent_rows(cm, b, rows, apex, du, slack)
+                if sub.size < rows.size:
+                    sub_lam = None if lam is None else lam[np.searchsorted(rows, sub)]
+                    out = _kkt_point(cm, P, q[:n], b, sub, apex, du, sub_lam)
+            if out is not None:
+                if remember:
+                    self._active = out[1]
+                self.solve_counts["polished"] += 1
+                return out[0]
+        if remember:
+            self._active = None
+        return du
+
+    def _active_set_solution(self, Pv, q, b) -> np.ndarray | None:
+        """The optimum if no limit binds or the last binding structure still holds, else None.
+
+        The unconstrained optimum ``x0 = -P^-1 q`` is accepted if every row holds with each
+        amplitude bound at the norm it bounds (the cost does not depend on the bounds); then
+        the binding rows and apex cones of the last verified optimum are tried with
+        :func:`_kkt_point` (an equality-constrained QP solved directly in the sampled form
+        without cones, a few Newton steps with them), accepted only if verified optimal.
+        Either makes it the unique optimum of the strictly convex problem.
+        """
+        n = self.n_inputs
+        if not self._shortcut:
+            return None
+        P, P_inv = self._P_dense(Pv)
         if P_inv is None:
             return None
+        cm = self._map
         A, n_lin = self._A_dense, self._A_dense.shape[0]
         b_lin = b[:n_lin]
         x0 = -(P_inv @ q[:n])
-        scale_b = 1e-9 * max(1.0, float(np.abs(b).max(initial=0.0)))
-        candidates: list[np.ndarray | None] = []
-        if self._qp and self._active is not None and self._active.size:
-            candidates.append(self._active)
-        candidates.append(None)
-        for W in candidates:
-            if W is None:
-                du = x0
-            else:
-                if W.size > n:
-                    continue  # more active rows than unknowns: degenerate
-                AW = A[W, :n]
-                Y = P_inv @ AW.T
-                S = AW @ Y
-                try:  # S = A_W P^-1 A_W' is positive definite iff the rows are independent
-                    Ls = np.linalg.cholesky(S)
-                except np.linalg.LinAlgError:
-                    continue
-                if np.diag(Ls).min() ** 2 < 1e-10 * np.diag(S).max():
-                    continue
-                lam = np.linalg.solve(S, AW @ x0 - b_lin[W])
-                if lam.min() < -1e-9 * max(1.0, float(np.abs(lam).max())):
-                    continue
-                du = x0 - Y @ lam
-            x = np.zeros(self._nx)
-            x[:n] = du
-            if self._soc_parts:  # each amplitude bound at the norm it bounds
-                vec = b[n_lin:] - self._A_soc @ du
-                for t_col, rows in self._soc_parts:
-                    x[t_col] = np.linalg.norm(vec[rows.start - n_lin : rows.stop - n_lin])
-            if np.all(A @ x - b_lin <= scale_b):
-                return du
-        return None
+        x = np.zeros(self._nx)
+        x[:n] = x0
+        if self._soc_parts:  # each amplitude bound at the norm it bounds
+            vec = b[n_lin:] - self._A_soc @ x0
+            for t_col, rows in self._soc_parts:
+                x[t_col] = np.linalg.norm(vec[rows.start - n_lin : rows.stop - n_lin])
+        if np.all(A @ x - b_lin <= 1e-9 * max(1.0, float(np.abs(b).max(initial=0.0)))):
+            return x0
+        last = self._active
+        if last is None or not cm.kkt or np.any(q[n:]) or not (last.rows.size or last.apex.any()):
+            return None
+        out = _kkt_point(cm, P, q[:n], b, last.rows, last.apex, last.du, last.lam)
+        if out is None:
+            return None
+        self._active = out[1]
+        return out[0]
 
     def objective(self, du, z_meas, u_curr, T) -> float:
         """J(du) for the given data (the cost minimised by ``solve``).

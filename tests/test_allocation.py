@@ -448,7 +448,7 @@ def test_shortcut_needs_curvature_in_every_input(rng_data):
     flat = _alloc(12, weights=(1.0, 0.0, 0.0))  # T' T of rank 6 < 12: P singular
     du, status = flat.solve(z, u, T)
     assert status == "optimal"
-    assert flat.solve_counts == {"active_set": 0, "clarabel": 1}
+    assert flat.solve_counts == {"active_set": 0, "clarabel": 1, "polished": 0}
 
 
 @pytest.mark.parametrize("kind, ripple", [("cone", 0.0), ("sampled", 0.02)], ids=["cone", "ripple"])
@@ -467,13 +467,21 @@ def test_shortcut_with_amplitude_cones(rng_data, kind, ripple):
     u = np.zeros(12)
     z_small = 0.02 * rng.normal(size=6)  # cancelled well within the limits
     du, status = alloc.solve(z_small, u, T)
-    assert status == "optimal" and alloc.solve_counts == {"active_set": 1, "clarabel": 0}
+    assert status == "optimal" and alloc.solve_counts == {
+        "active_set": 1,
+        "clarabel": 0,
+        "polished": 0,
+    }
     np.testing.assert_allclose(du, alloc.unconstrained_optimum(z_small, u, T), atol=1e-12)
     np.testing.assert_allclose(du, reference.solve(z_small, u, T)[0], atol=1e-6)
     z_big = 20.0 * rng.normal(size=6)  # far beyond the limits
     du, status = alloc.solve(z_big, u, T)
     ref, _ = reference.solve(z_big, u, T)
-    assert status == "optimal" and alloc.solve_counts == {"active_set": 1, "clarabel": 1}
+    assert status == "optimal" and alloc.solve_counts == {
+        "active_set": 1,
+        "clarabel": 1,
+        "polished": 1,
+    }
     J, J_ref = alloc.objective(du, z_big, u, T), reference.objective(ref, z_big, u, T)
     assert abs(J - J_ref) <= 1e-6 * abs(J_ref)
 
