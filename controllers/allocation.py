@@ -90,19 +90,29 @@ Two solve paths give the same answer to solver tolerance:
 
 ``solve`` uses the compiled path unless ``compiled=False`` (``self.compiled`` tells which).
 
-Exact shortcut of the compiled path: the cost is strictly convex in ``du``, so a point that
-satisfies the KKT conditions is *the* optimum.  Before calling Clarabel the compiled path tries
-the unconstrained optimum and, for the sampled form without a hold ripple (a QP), the
-equality-constrained optimum on the last solution's binding rows: ``P x + q + A_W' lam = 0,
-A_W x = b_W`` solved directly, accepted only if ``lam >= 0`` and ``A x <= b`` hold on every
-row (to 1e-9 of the data's scale).  With amplitude cones (the cone form, a hold ripple) the
-unconstrained optimum is accepted when every row holds with each amplitude bound at the norm
-it bounds (the cost does not depend on the bounds).  In a closed loop the limits are mostly
-inactive, or the same blade azimuths bind update after update, so most updates cost one small
-linear solve instead of an interior-point solve, with the exact optimum instead of Clarabel's
-1e-8-accurate one.  Any other case (binding cones, a changed active set, degenerate rows, a P
-that is not positive definite) goes to Clarabel.  :attr:`FlapLimitedAllocator.solve_counts`
-counts both.
+Exact answers: the cost is strictly convex in ``du``, so a point that satisfies the KKT
+conditions is *the* optimum.  With every amplitude bound at the norm it bounds, the program
+is one over ``du`` alone, ``min 1/2 du' P du + q' du`` s.t. ``A_i du + sum_j C_ij |v_j(du)| <=
+b_i`` (``C >= 0``, ``v_j`` the cones' vector parts), and for a guessed binding structure
+(rows held at equality, cones at their apex ``v_j = 0``) its KKT conditions are solved
+exactly by Newton's method (one linear solve when no binding row holds an amplitude) and the
+point accepted only if verified: every row holds, multipliers ``>= 0``, each apex cone's
+multiplier within its subdifferential, stationarity to 1e-10 (:func:`_kkt_point`).
+
+* Shortcut (compiled path, before Clarabel): the unconstrained optimum, then the binding
+  structure of the last exact answer.  In a closed loop the limits are mostly inactive or the
+  same samples and cones bind update after update, so most updates cost a small linear
+  solve or a few Newton steps instead of an interior-point solve.
+* Polish (both paths, after the interior point, unless ``polish=False``): the structure read
+  from the solution (from Clarabel's duals, then from the slacks at relative thresholds
+  1e-9..1e-3), so the answer is the exact optimum instead of one accurate to about
+  sqrt(tolerance) where the optimum sits at a cone's apex (the cone form: 1e-5 in du).  When
+  no guess verifies (a degenerate vertex of the sampled form with more near-binding samples
+  than unknowns) the interior point's answer is kept.
+
+Any other case (a P that is not positive definite, a structure of another form) uses
+Clarabel's answer.  :attr:`FlapLimitedAllocator.solve_counts` counts the shortcuts, the
+Clarabel solves and the polished answers.
 
 Status handling: the returned status is cvxpy's status string ('optimal', 'optimal_inaccurate',
 'infeasible', 'infeasible_inaccurate', 'unbounded', 'user_limit', 'solver_error', plus

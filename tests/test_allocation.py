@@ -644,14 +644,13 @@ def test_compiled_equals_cvxpy_solution_on_random_data(kind, seed):
     program (the compiled one with cvxpy's ``sum_squares`` auxiliaries eliminated exactly, and
     answered exactly by the active-set shortcut where it applies) and Clarabel stops at
     tolerances of 1e-11 here: measured differences 1e-12..2e-10.  The cone form (an SOCP)
-    compares at 1e-5: below tolerances of 1e-9 Clarabel reports cvxpy's un-eliminated SOCP
-    'AlmostSolved', and the optimum puts the root-pitch amplitudes at a cone's apex (du_0 ~
-    1e-13), where an interior point locates x only to ~sqrt(tolerance) = 3e-5: measured
-    differences 1e-6..7e-6."""
+    compares at 1e-8 too: its optimum puts amplitudes at a cone's apex, where an interior
+    point locates x only to ~sqrt(tolerance) (raw differences 1e-6..7e-6), and both paths'
+    answers are polished to the exact, KKT-verified optimum (``test_allocation_exact.py``)."""
     rng = np.random.default_rng(100 + seed)
     T = rng.normal(size=(6, 12))
     groups = _groups(12, rates=(0.4, 1.0), trims=((0.0, 0.1, 0.0), (0.3, -0.2, 0.2)))
-    tol, atol = (1e-11, 1e-8) if kind == "sampled" else (1e-9, 1e-5)
+    tol, atol = (1e-11, 1e-8) if kind == "sampled" else (1e-9, 1e-8)
     tight = {"tol_gap_abs": tol, "tol_gap_rel": tol, "tol_feas": tol, "max_iter": 400}
     alloc = _alloc(
         12, groups=groups, weights=(1.0, 0.3, 0.3), constraint=kind, solver_options=tight
@@ -740,9 +739,9 @@ def test_extra_constraint_reaches_the_compiled_solver(kind, rng_data):
         assert s_free == s == "optimal"
         assert abs(h @ (u + d)) <= m_max * (1 + 1e-9)
         assert abs(h @ (u + d)) >= m_max * (1 - 1e-6)  # binding
-        # 1e-8 for the QP; the SOCP's apex limits interior points to ~sqrt(tol) (test above)
-        atol = 1e-8 if kind == "sampled" else 1e-5
-        np.testing.assert_allclose(d, lim.solve_parametric(z, u, T)[0], atol=atol)
+        # both polished to the exact optimum (the SOCP's apex, which interior points locate to
+        # ~sqrt(tol) only, included)
+        np.testing.assert_allclose(d, lim.solve_parametric(z, u, T)[0], atol=1e-8)
         _assert_within_limits(lim, u + d)
         checked += 1
     assert checked >= 3

@@ -1,0 +1,129 @@
+"""The allocation's exact answers: the compiled path and cvxpy's solve of the same statement
+equal to 1e-8 on random data in both constraint forms, each answer verified optimal by an
+independent KKT check (``tests/reference/allocation_kkt.py``, written from the blade-frame
+physics), and the shortcut that re-uses a verified binding structure."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hhc.controllers.allocation import FlapLimitedAllocator
+from hhc.controllers.limiters import ActuatorGroup
+from tests.reference.allocation_kkt import kkt_residuals
+
+#: interior-point tolerances at which the cone form's raw iterates differ by ~1e-5 in du
+#: (an apex located to ~sqrt(tol)), the solver's 'optimal' on both paths
+MODERATE = {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-9, "tol_feas": 1e-9, "max_iter": 400}
+TIGHT = {"tol_gap_abs": 1e-11, "tol_gap_rel": 1e-11, "tol_feas": 1e-11, "max_iter": 400}
+
+
+def _groups(rates=(0.4, 1.0), ripple=0.0):
+    trims = ((0.0, 0.1, 0.0), (0.3, -0.2, 0.2))
+    return [
+        ActuatorGroup.for_actuator(name, k, lim, rate_limit_deg=rate, trim_deg=trim, ripple=ripple)
+        for k, (name, lim, rate, trim) in enumerate(
+            zip(("root_pitch", "servoflap1"), (0.5, 2.0), rates, trims, strict=True)
+        )
+    ]
+
+
+def _alloc(kind, groups, solver_options=MODERATE, **kw):
+    return FlapLimitedAllocator(
+        (6, 12), groups, (1.0, 0.3, 0.3), 3, 3, constraint=kind, solver_options=solver_options, **kw
+    )
+
+
+def _assert_optimal(alloc, du, z, u, T):
+    r = kkt_residuals(alloc, du, z, u, T)
+    assert r["primal"] <= 1e-10, r
+    assert r["stationarity"] <= 1e-10, r
+    assert r["dual"] <= 1e-10, r
+
+
+@pytest.mark.parametrize("kind", ["sampled", "cone"])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_compiled_equals_cvxpy_to_1e8_and_is_kkt_optimal(kind, seed):
+    """Random T, z, u with rate limits and trims: the compiled path's increment and cvxpy's
+    (``solve_parametric``: cvxpy canonicalises the statement and calls Clarabel) agree to 1e-8
+    (absolute, on O(1) degrees), and every answer that is exact (the polish or the shortcut
+    verified it) satisfies the KKT conditions to 1e-10 by the independent check.
+
+    Cone form: without the polish the two interior-point iterates differ by up to ~1e-5 (an
+    apex located to ~sqrt(tol); asserted, so the agreement is the polish's).  Sampled form: a
+    degenerate vertex (more near-binding samples than unknowns, adjacent samples of one peak)
+    may defeat the polish's structure guesses; the iterate is then kept, so this form is
+    solved at tolerances of 1e-11, where the iterates agree to 1e-8 by themselves."""
+    rng = np.random.default_rng(100 + seed)
+    T = rng.normal(size=(6, 12))
+    options = MODERATE if kind == "cone" else TIGHT
+    alloc = _alloc(kind, _groups(), solver_options=options)
+    raw = _alloc(kind, _groups(), solver_options=options, polish=False)
+    n_binding, n_exact, raw_gap = 0, 0, 0.0
+    for _ in range(5):
+        z, u = 4.0 * rng.normal(size=6), 0.05 * rng.normal(size=12)
+        before = alloc.solve_counts["active_set"] + alloc.solve_counts["polished"]
+        d_c, s_c = alloc.solve_compiled(z, u, T)
+        exact = alloc.solve_counts["active_set"] + alloc.solve_counts["polished"] > before
+        d_p, s_p = alloc.solve_parametric(z, u, T)
+        assert s_c == s_p == "optimal"
+        np.testing.assert_allclose(d_c, d_p, rtol=0.0, atol=1e-8)
+        if exact:
+            _assert_optimal(alloc, d_c, z, u, T)
+            n_exact += 1
+        raw_gap = max(raw_gap, float(np.abs(raw.solve_parametric(z, u, T)[0] - d_c).max()))
+        n_binding += bool(np.abs(d_c - alloc.unconstrained_optimum(z, u, T)).max() > 1e-3)
+    assert n_binding >= 3  # the limits bind: not a comparison of unconstrained optima
+    assert n_exact >= (5 if kind == "cone" else 3)
+    if kind == "cone":
+        assert raw_gap > 1e-7
+
+
+def test_kkt_check_rejects_a_perturbed_optimum():
+    """The reference check is not vacuous: the optimum scaled towards zero (feasible: the
+    limits are convex and hold at u) fails stationarity or dual feasibility, the total
+    command scaled outward fails a limit."""
+    rng = np.random.default_rng(101)
+    T = rng.normal(size=(6, 12))
+    alloc = _alloc("cone", _groups())
+    z, u = 4.0 * rng.normal(size=6), 0.05 * rng.normal(size=12)
+    du, _ = alloc.solve(z, u, T)
+    _assert_optimal(alloc, du, z, u, T)
+    r = kkt_residuals(alloc, 0.999 * du, z, u, T)
+    assert r["stationarity"] > 1e-6 or r["dual"] > 1e-6
+    r = kkt_residuals(alloc, 1.001 * (u + du) - u, z, u, T)
+    assert r["primal"] > 1e-6
+
+
+@pytest.mark.parametrize(
+    "kind, ripple", [("sampled", 0.003), ("cone", 0.0)], ids=["ripple", "cone"]
+)
+def test_shortcut_reuses_the_binding_structure(kind, ripple):
+    """A slowly varying closed loop whose limits bind (the sweeps' servoflap with its hold
+    ripple, whose rows hold amplitude cones; the cone form): after the first interior-point
+    solve most updates are answered by the exact KKT solve of the last binding structure,
+    each equal to cvxpy's polished answer to 1e-8 and KKT-optimal by the independent check."""
+    rng = np.random.default_rng(11)
+    T = rng.normal(size=(6, 12))
+    groups = _groups(rates=(None, None), ripple=ripple)
+    alloc = _alloc(kind, groups)
+    rot = np.kron(np.eye(3), [[np.cos(0.02), -np.sin(0.02)], [np.sin(0.02), np.cos(0.02)]])
+    zd, u = 3.0 * rng.normal(size=6), np.zeros(12)
+    binding = 0
+    for k in range(30):
+        zd = rot @ zd
+        z = zd + T @ u
+        before = alloc.solve_counts["active_set"]
+        du, status = alloc.solve(z, u, T)
+        assert status == "optimal"
+        free = np.abs(du - alloc.unconstrained_optimum(z, u, T)).max() > 1e-6
+        if alloc.solve_counts["active_set"] > before and free:
+            binding += 1
+        if k % 5 == 0:  # spot checks (cvxpy's solve costs ~10 ms)
+            np.testing.assert_allclose(du, alloc.solve_parametric(z, u, T)[0], atol=1e-8)
+            _assert_optimal(alloc, du, z, u, T)
+        u = u + du
+    assert binding >= 20
+    # measured: 21 of 30 updates by the shortcut with the ripple, 29 in the cone form (the
+    # rest: new binding samples as the disturbance turns, and the first update)
+    assert alloc.solve_counts["active_set"] >= 2 * alloc.solve_counts["clarabel"]
