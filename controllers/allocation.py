@@ -140,6 +140,7 @@ from typing import Any
 import clarabel
 import numpy as np
 import scipy.sparse as sp
+from scipy.optimize import nnls
 
 from hhc._limits import check_memory
 from hhc._validation import check_int, check_weight
@@ -556,6 +557,8 @@ class _CompiledMap:
         ``self.kkt`` is False when the structure is not of that form (then only Clarabel's
         answer is used)."""
         self.A_du = np.ascontiguousarray(self.A_lin[:, :nu])
+        self.M3: np.ndarray | None = None  # the cones' M_j stacked, when all of one size
+        self.MtM = self.vec_index = np.zeros(0)
         heads = [t for t, _ in self.soc_parts]
         cols = np.arange(nu, self.nx)
         ok = self.shortcut and len(set(heads)) == len(heads) and set(heads) == set(cols.tolist())
@@ -571,6 +574,11 @@ class _CompiledMap:
             self.vec_slices = [
                 slice(int(a), int(a) + k) for a, k in zip(self.vec_starts, sizes, strict=True)
             ]
+            if len(set(sizes)) == 1:  # the usual: every cone (t, 2-vector)
+                k = sizes[0]
+                self.vec_index = np.arange(rows.size).reshape(len(sizes), k)
+                self.M3 = self.M.reshape(len(sizes), k, nu)
+                self.MtM = np.einsum("ckn,ckm->cnm", self.M3, self.M3)
             ok = ok and bool(np.all(self.C >= 0.0))
         else:
             self.C = np.zeros((n_lin, 0))
@@ -842,7 +850,9 @@ def _kkt_point(
     apex: np.ndarray,
     du: np.ndarray,
     lam: np.ndarray | None = None,
-    max_iter: int = 12,
+    max_iter: int = 8,
+    dual_check: bool = True,
+    why: list | None = None,
 ) -> tuple[np.ndarray, _ActiveSet] | None:
     """The optimum with ``rows`` binding and the cones ``apex`` at their apex, or None.
 
@@ -850,54 +860,78 @@ def _kkt_point(
     for that structure by Newton's method from ``du``: binding rows ``A_i du + sum_j C_ij
     |v_j(du)| = b_i`` (multipliers ``lam_i``), apex cones ``M_j du = b_j`` (multipliers
     ``zeta_j``) and ``P du + q + sum_i lam_i grad_i + sum_j M_j' zeta_j = 0``; exact in one
-    step when no binding row holds a cone's amplitude (the QP).  The point is returned only
-    if it is verified optimal: every row holds (to ``_KKT_TOL`` of the data's scale),
-    ``lam >= 0`` and ``|zeta_j| <= sum_i lam_i C_ij`` (the subdifferential of the amplitude
-    at the apex), stationarity to ``_KKT_TOL``.  Those are the KKT conditions of a convex
-    program, sufficient for optimality, and with ``P`` positive definite the optimum is
-    unique: whatever the structure guessed, an accepted point is *the* optimum.
+    step when no binding row holds a cone's amplitude (the QP), else converging
+    quadratically.  The point is returned only if it is verified optimal: every row holds
+    (to ``_KKT_TOL`` of the data's scale), ``lam >= 0`` and ``|zeta_j| <= sum_i lam_i C_ij``
+    (the subdifferential of the amplitude at the apex), stationarity to ``_KKT_TOL``.  Those
+    are the KKT conditions of a convex program, sufficient for optimality, and with ``P``
+    positive definite the optimum is unique: whatever the structure guessed, an accepted
+    point is *the* optimum.
     """
     n = du.size
     n_lin = cm.A_du.shape[0]
-    b_lin = b[:n_lin]
-    b_vec = b[cm.vec_rows]
-    A_R, C_R, b_R = cm.A_du[rows], cm.C[rows], b_lin[rows]
-    apex_rows = apex[cm.vec_cone]
-    M_Z, b_Z = cm.M[apex_rows], b_vec[apex_rows]
     n_r = rows.size
+    has_apex = bool(apex.any()) if apex.size else False
+    if has_apex:
+        apex_rows = apex[cm.vec_cone]
+        M_Z, b_Z = cm.M[apex_rows], b[cm.vec_rows[apex_rows]]
+    else:
+        M_Z, b_Z = cm.M[:0], b[:0]
     m = n_r + M_Z.shape[0]
     if m > n:
+        if why is not None:
+            why.append("degenerate")
         return None  # more binding conditions than unknowns: degenerate
-    used = np.flatnonzero(~apex & np.any(C_R != 0.0, axis=0))  # amplitudes in binding rows
+    A_R, b_R = cm.A_du[rows], b[rows]
+    if cm.C.shape[1]:
+        C_R = cm.C[rows]
+        used = np.flatnonzero(~apex & (np.abs(C_R).sum(axis=0) > 0.0))  # amplitudes that bind
+        b_vec = b[cm.vec_rows]
+    else:
+        used = cm.vec_starts  # empty
+    nonlinear = used.size > 0
+    if nonlinear and cm.M3 is not None:
+        M3u, iu = cm.M3[used], cm.vec_index[used]  # (c, k, n)
+        MtMu = cm.MtM[used].reshape(used.size, n * n)  # the M_j' M_j, flattened
+        C_u = C_R[:, used]
     lam = np.zeros(n_r) if lam is None or lam.size != n_r else lam
-    zeta = np.zeros(m - n_r)
-    K = np.zeros((n + m, n + m))
-    K[n + n_r :, :n] = M_Z
-    K[:n, n + n_r :] = M_Z.T
-    rhs = np.empty(n + m)
 
     def linearise(du):
         """(grad of the binding rows, their residual, the Hessian of the Lagrangian)."""
-        G, r, H = A_R, A_R @ du - b_R, P
-        if used.size:
-            v = b_vec - cm.M @ du
-            G, H = G.copy(), P.copy()
-            for j in used:
-                sl = cm.vec_slices[j]
-                vj, Mj = v[sl], cm.M[sl]
-                a = math.sqrt(float(vj @ vj))
-                if not a > 0.0:
-                    return None
-                vh = vj / a
-                g = -(vh @ Mj)  # grad |v_j| in du
-                G += np.outer(C_R[:, j], g)
-                r = r + C_R[:, j] * a
-                w = float(C_R[:, j] @ lam)
-                if w != 0.0:
-                    Mp = Mj - np.outer(vh, vh @ Mj)
-                    H += (w / a) * (Mj.T @ Mp)
+        if not nonlinear:
+            return A_R, A_R @ du - b_R, P
+        v = b_vec - cm.M @ du
+        if cm.M3 is not None:  # every cone of one size: vectorised over the cones
+            V = v[iu]  # (c, k)
+            a = np.sqrt(np.einsum("ck,ck->c", V, V))
+            if not np.all(a > 0.0):
+                return None
+            g = -np.einsum("ck,ckn->cn", V / a[:, None], M3u)  # grad |v_j| in du
+            w = (C_u.T @ lam) / a  # the Lagrangian's weight of each amplitude's curvature
+            # Hessian of |v_j|: M_j' (I - vh vh') M_j / a_j = (M_j' M_j - g g') / a_j
+            H = P + (w @ MtMu).reshape(n, n) - (g.T * w) @ g
+            return A_R + C_u @ g, A_R @ du - b_R + C_u @ a, H
+        G, H, r = A_R.copy(), P.copy(), A_R @ du - b_R
+        for j in used:
+            sl = cm.vec_slices[j]
+            vj, Mj = v[sl], cm.M[sl]
+            a = math.sqrt(float(vj @ vj))
+            if not a > 0.0:
+                return None
+            vh = vj / a
+            g = -(vh @ Mj)  # grad |v_j| in du
+            G += np.outer(C_R[:, j], g)
+            r = r + C_R[:, j] * a
+            wj = float(C_R[:, j] @ lam)
+            if wj != 0.0:
+                H += (wj / a) * (Mj.T @ Mj - np.outer(g, g))
         return G, r, H
 
+    K = np.zeros((n + m, n + m))
+    if has_apex:
+        K[n + n_r :, :n] = M_Z
+        K[:n, n + n_r :] = M_Z.T
+    rhs = np.empty(n + m)
     for _ in range(max_iter):
         lin = linearise(du)
         if lin is None:
@@ -908,68 +942,127 @@ def _kkt_point(
         K[:n, n : n + n_r] = G.T
         rhs[:n] = -(P @ du + q)
         rhs[n : n + n_r] = -r
-        rhs[n + n_r :] = b_Z - M_Z @ du
+        if has_apex:
+            rhs[n + n_r :] = b_Z - M_Z @ du
         try:
             sol = np.linalg.solve(K, rhs)
         except np.linalg.LinAlgError:
-            return None
-        if not np.all(np.isfinite(sol)):
+            if why is not None:
+                why.append("degenerate")
             return None
         step = sol[:n]
         du = du + step
-        lam, zeta = sol[n : n + n_r], sol[n + n_r :]
-        if not used.size or np.abs(step).max() <= 1e-13 * (1.0 + np.abs(du).max()):
+        lam = sol[n : n + n_r]
+        # quadratic convergence: after a step of 1e-9 the point is exact to round-off (and
+        # verified below)
+        if not nonlinear or not np.abs(step).max() > 1e-9 * (1.0 + np.abs(du).max()):
             break
     else:
         return None
-    # verification at the final point
-    lin = linearise(du)
-    if lin is None:
+    if not np.all(np.isfinite(sol)):
+        if why is not None:
+            why.append("degenerate")
         return None
-    G = lin[0]
+    zeta = sol[n + n_r :]
+    # verification at the final point
+    if nonlinear:
+        lin = linearise(du)
+        if lin is None:
+            return None
+        G = lin[0]
     grad = P @ du + q
-    res = grad + G.T @ lam + M_Z.T @ zeta
-    scale = max(1.0, float(np.abs(q).max(initial=0.0)), float(np.abs(grad - q).max(initial=0.0)))
-    if np.abs(res).max(initial=0.0) > _KKT_TOL * scale:
+    res = grad + G.T @ lam
+    if has_apex:
+        res += M_Z.T @ zeta
+    scale = max(1.0, float(np.abs(q).max()), float(np.abs(grad - q).max()))
+    if not np.abs(res).max() <= _KKT_TOL * scale:  # a singular system: dependent rows
+        if why is not None:
+            why.append("degenerate")
         return None
     lam_scale = max(1.0, float(np.abs(lam).max(initial=0.0)))
-    if n_r and lam.min() < -_KKT_TOL * lam_scale:
+    if dual_check and n_r and lam.min() < -_KKT_TOL * lam_scale:
         return None
-    if zeta.size:
+    if has_apex:
         zn = _amplitudes_of(cm, zeta, apex)
         budget = cm.C[rows][:, apex].T @ lam
         if np.any(zn > budget + _KKT_TOL * lam_scale):
             return None
-    amp = _amplitudes(cm, b_vec - cm.M @ du)
-    viol = cm.A_du @ du + cm.C @ amp - b_lin
-    if viol.size and viol.max() > _KKT_TOL * max(1.0, float(np.abs(b).max())):
+    viol = cm.A_du @ du - b[:n_lin]
+    if cm.C.shape[1]:
+        viol += cm.C @ _amplitudes(cm, b[cm.vec_rows] - cm.M @ du)
+    if viol.max() > _KKT_TOL * max(1.0, float(np.abs(b).max())):
         return None
     return du, _ActiveSet(rows, apex, lam, du)
+
+
+def _row_gradients(cm: _CompiledMap, b: np.ndarray, rows: np.ndarray, apex, du) -> np.ndarray:
+    """Gradients at ``du`` of the rows ``A_i du + sum_j C_ij |v_j(du)|`` (apex cones left
+    out: their subgradients are the apex multipliers')."""
+    grads = cm.A_du[rows]
+    if cm.C.shape[1]:
+        v = b[cm.vec_rows] - cm.M @ du
+        grads = grads.copy()
+        for j in np.flatnonzero(~apex & (np.abs(cm.C[rows]).sum(axis=0) > 0.0)):
+            sl = cm.vec_slices[j]
+            a = float(np.linalg.norm(v[sl]))
+            if a > 0.0:
+                grads += np.outer(cm.C[rows, j], -(v[sl] / a) @ cm.M[sl])
+    return grads
 
 
 def _independent_rows(
     cm: _CompiledMap, b: np.ndarray, rows: np.ndarray, apex: np.ndarray, du: np.ndarray, slack
 ) -> np.ndarray:
     """A subset of ``rows`` whose gradients at ``du`` are linearly independent of each other
-    and of the apex cones' rows, the least slack first (binding rows that are combinations of
-    others, e.g. two blades' samples that coincide, carry no multiplier of their own)."""
-    v = b[cm.vec_rows] - cm.M @ du
-    grads = cm.A_du[rows].copy()
-    for j in np.flatnonzero(~apex):
-        sl = cm.vec_slices[j]
-        a = float(np.linalg.norm(v[sl]))
-        if a > 0.0:
-            grads += np.outer(cm.C[rows, j], -(v[sl] / a) @ cm.M[sl])
-    basis = [] if not apex.any() else list(np.linalg.qr(cm.M[apex[cm.vec_cone]].T)[0].T)
+    and of the apex cones' rows, the least slack first (at a degenerate vertex more rows
+    bind than there are unknowns, e.g. a peak equal at several samples)."""
+    grads = _row_gradients(cm, b, rows, apex, du)
+    n = du.size
+    Q = np.zeros((n, n))  # orthonormal rows spanning the kept gradients
+    k = 0
+    if apex.any():
+        qz = np.linalg.qr(cm.M[apex[cm.vec_cone]].T)[0].T
+        k = qz.shape[0]
+        Q[:k] = qz
     keep = []
-    for k in np.argsort(slack[rows], kind="stable"):
-        g = grads[k]
-        r = g - sum((e @ g) * e for e in basis) if basis else g
+    for i in np.argsort(slack[rows], kind="stable"):
+        if k == n:
+            break
+        g = grads[i]
+        r = g - Q[:k].T @ (Q[:k] @ g)
         nr = float(np.linalg.norm(r))
         if nr > 1e-8 * max(float(np.linalg.norm(g)), np.finfo(float).tiny):
-            basis.append(r / nr)
-            keep.append(rows[k])
+            Q[k] = r / nr
+            k += 1
+            keep.append(rows[i])
     return np.sort(np.asarray(keep, dtype=int))
+
+
+def _degenerate_point(
+    cm: _CompiledMap, P, q, b, rows: np.ndarray, apex: np.ndarray, du: np.ndarray, slack
+) -> tuple[np.ndarray, _ActiveSet] | None:
+    """The optimum at a degenerate vertex (``rows`` binding, their gradients dependent), or
+    None: the point from an independent subset of the rows (:func:`_independent_rows`,
+    multipliers of either sign), then multipliers ``>= 0`` over *all* the rows by
+    nonnegative least squares, accepted when stationarity holds to ``_KKT_TOL`` (and the
+    point satisfies every row, checked by :func:`_kkt_point`).  Structures with apex cones
+    are left to the solver."""
+    if apex.any():
+        return None
+    sub = _independent_rows(cm, b, rows, apex, du, slack)
+    if not sub.size:
+        return None
+    out = _kkt_point(cm, P, q, b, sub, apex, du, None, dual_check=False)
+    if out is None:
+        return None
+    x = out[0]
+    grad = P @ x + q
+    G = _row_gradients(cm, b, rows, apex, x)
+    lam, res = nnls(G.T, -grad)
+    scale = max(1.0, float(np.abs(q).max()), float(np.abs(grad - q).max()))
+    if not res <= _KKT_TOL * scale:
+        return None
+    return x, _ActiveSet(rows, apex, lam, x)
 
 
 def _amplitudes_of(cm: _CompiledMap, zeta: np.ndarray, apex: np.ndarray) -> np.ndarray:
@@ -1741,36 +1834,33 @@ class FlapLimitedAllocator(Allocator):
         if P_inv is None or not cm.kkt or np.any(q[n:]):
             return du
         n_lin = cm.A_du.shape[0]
-        b_vec = b[cm.vec_rows]
-        amp = _amplitudes(cm, b_vec - cm.M @ du)
-        slack = b[:n_lin] - cm.A_du @ du - cm.C @ amp
-        scale = max(1.0, float(np.abs(b).max(initial=0.0)))
-        tried: list[tuple[bytes, bytes]] = []
-        guesses = []
-        if duals is not None:
-            s, zd = duals
-            rows = np.flatnonzero(zd[:n_lin] > s[:n_lin])
-            apex = np.zeros(len(cm.soc_parts), dtype=bool)
-            for j, (_, sl) in enumerate(cm.soc_parts):
-                head = sl.start - 1
-                z1 = float(np.linalg.norm(zd[sl]))
-                s_norm = math.hypot(float(s[head]), float(np.linalg.norm(s[sl])))
-                apex[j] = s_norm < zd[head] - z1
-            guesses.append((rows, apex, zd[rows]))
-        for theta in _POLISH_THRESHOLDS:
-            rows = np.flatnonzero(slack <= theta * scale)
-            guesses.append((rows, amp <= theta * scale, None))
-        for rows, apex, lam in guesses:
+        tried: set[tuple[bytes, bytes]] = set()
+        slack = amp = None
+        for k in range(-1, len(_POLISH_THRESHOLDS)):
+            if k < 0:  # from the duals
+                if duals is None:
+                    continue
+                s, zd = duals
+                rows = np.flatnonzero(zd[:n_lin] > s[:n_lin])
+                apex = np.zeros(len(cm.soc_parts), dtype=bool)
+                for j, (_, sl) in enumerate(cm.soc_parts):
+                    head = sl.start - 1
+                    z1 = float(np.linalg.norm(zd[sl]))
+                    s_norm = math.hypot(float(s[head]), float(np.linalg.norm(s[sl])))
+                    apex[j] = s_norm < zd[head] - z1
+                lam = zd[rows]
+            else:  # from the slacks
+                if slack is None:
+                    amp = _amplitudes(cm, b[cm.vec_rows] - cm.M @ du)
+                    slack = b[:n_lin] - cm.A_du @ du - cm.C @ amp
+                    scale = max(1.0, float(np.abs(b).max()))
+                theta = _POLISH_THRESHOLDS[k] * scale
+                rows, apex, lam = np.flatnonzero(slack <= theta), amp <= theta, None
             key = (rows.tobytes(), apex.tobytes())
             if key in tried:
                 continue
-            tried.append(key)
-            out = _kkt_point(cm, P, q[:n], b, rows, apex, du, lam)
-            if out is None and rows.size > 1:  # binding rows that depend on others
-                sub = _independent_rows(cm, b, rows, apex, du, slack)
-                if sub.size < rows.size:
-                    sub_lam = None if lam is None else lam[np.searchsorted(rows, sub)]
-                    out = _kkt_point(cm, P, q[:n], b, sub, apex, du, sub_lam)
+            tried.add(key)
+            out = self._solve_structure(P, q[:n], b, rows, apex, du, lam)
             if out is not None:
                 if remember:
                     self._active = out[1]
@@ -1779,6 +1869,19 @@ class FlapLimitedAllocator(Allocator):
         if remember:
             self._active = None
         return du
+
+    def _solve_structure(self, P, q, b, rows, apex, du, lam):
+        """:func:`_kkt_point` for the structure, then, with dependent binding rows (a
+        degenerate vertex), :func:`_degenerate_point`."""
+        cm = self._map
+        why: list = []
+        out = _kkt_point(cm, P, q, b, rows, apex, du, lam, why=why)
+        if out is None and why and rows.size > 1 and not apex.any():
+            n_lin = cm.A_du.shape[0]
+            amp = _amplitudes(cm, b[cm.vec_rows] - cm.M @ du)
+            slack = b[:n_lin] - cm.A_du @ du - cm.C @ amp
+            out = _degenerate_point(cm, P, q, b, rows, apex, du, slack)
+        return out
 
     def _active_set_solution(self, Pv, q, b) -> np.ndarray | None:
         """The optimum if no limit binds or the last binding structure still holds, else None.
@@ -1811,7 +1914,10 @@ class FlapLimitedAllocator(Allocator):
         last = self._active
         if last is None or not cm.kkt or np.any(q[n:]) or not (last.rows.size or last.apex.any()):
             return None
-        out = _kkt_point(cm, P, q[:n], b, last.rows, last.apex, last.du, last.lam)
+        if self.constraint == "cone":  # a small SOCP: Clarabel is as fast as Newton's steps
+            return None
+        # from du = 0: u is the last optimum's total command (u + du of the last update)
+        out = self._solve_structure(P, q[:n], b, last.rows, last.apex, np.zeros(n), last.lam)
         if out is None:
             return None
         self._active = out[1]

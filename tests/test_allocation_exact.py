@@ -95,14 +95,14 @@ def test_kkt_check_rejects_a_perturbed_optimum():
     assert r["primal"] > 1e-6
 
 
-@pytest.mark.parametrize(
-    "kind, ripple", [("sampled", 0.003), ("cone", 0.0)], ids=["ripple", "cone"]
-)
-def test_shortcut_reuses_the_binding_structure(kind, ripple):
+def test_shortcut_reuses_the_binding_structure():
     """A slowly varying closed loop whose limits bind (the sweeps' servoflap with its hold
-    ripple, whose rows hold amplitude cones; the cone form): after the first interior-point
-    solve most updates are answered by the exact KKT solve of the last binding structure,
-    each equal to cvxpy's polished answer to 1e-8 and KKT-optimal by the independent check."""
+    ripple, whose sampled rows hold amplitude cones): after the first interior-point solve
+    most updates are answered by the exact KKT solve of the last binding structure (Newton
+    steps on the amplitudes), each equal to cvxpy's polished answer to 1e-8 and KKT-optimal
+    by the independent check.  (The cone form's small SOCP goes to Clarabel, then the
+    polish: as fast as the Newton steps.)"""
+    kind, ripple = "sampled", 0.003
     rng = np.random.default_rng(11)
     T = rng.normal(size=(6, 12))
     groups = _groups(rates=(None, None), ripple=ripple)
@@ -124,6 +124,44 @@ def test_shortcut_reuses_the_binding_structure(kind, ripple):
             _assert_optimal(alloc, du, z, u, T)
         u = u + du
     assert binding >= 20
-    # measured: 21 of 30 updates by the shortcut with the ripple, 29 in the cone form (the
-    # rest: new binding samples as the disturbance turns, and the first update)
+    # measured: 21 of 30 updates by the shortcut (the rest: new binding samples as the
+    # disturbance turns, and the first update)
     assert alloc.solve_counts["active_set"] >= 2 * alloc.solve_counts["clarabel"]
+
+
+def test_degenerate_vertex_is_polished():
+    """More samples bind than there are unknowns (9 of 48 samples x 6 inputs at this seed: a
+    peak held equal at several azimuths), so the binding rows' gradients are dependent: the
+    point is solved on an independent subset and the multipliers over all of them by
+    nonnegative least squares.  The answer is the cvxpy path's to 1e-8 and KKT-optimal by the
+    independent check."""
+    rng = np.random.default_rng(3)
+    T = rng.normal(size=(6, 6))
+    groups = [ActuatorGroup.for_actuator("servoflap", 0, 1.0)]
+    alloc = FlapLimitedAllocator((6, 6), groups, (1.0, 1e-4, 0.0), 3, 3)
+    z, u = 3.0 * rng.normal(size=6), np.zeros(6)
+    du, status = alloc.solve(z, u, T)
+    assert status == "optimal"
+    assert alloc.solve_counts == {"active_set": 0, "clarabel": 1, "polished": 1}
+    a = _sampled_rows_of(alloc)
+    binding = np.abs(a @ du) >= 1.0 / alloc.sampling_factor - 1e-12
+    assert binding.sum() > 6  # degenerate: more binding samples than unknowns
+    _assert_optimal(alloc, du, z, u, T)
+    np.testing.assert_allclose(du, alloc.solve_parametric(z, u, T)[0], rtol=0.0, atol=1e-8)
+    # the next update with the same data: the shortcut takes the degenerate structure
+    du2, _ = alloc.solve(z, u, T)
+    assert alloc.solve_counts["active_set"] == 1
+    np.testing.assert_allclose(du2, du, rtol=0.0, atol=1e-12)
+
+
+def _sampled_rows_of(alloc):
+    """Blade deflection rows at the allocator's samples (every blade), from the public
+    blade-frame matrix: delta = a v (no trim)."""
+    from hhc.core.bladeframe import blade_deflection_matrix
+
+    psi = 2.0 * np.pi * np.arange(alloc.n_azimuth) / alloc.n_azimuth
+    rows = [
+        np.asarray(blade_deflection_matrix(alloc.n_blades, alloc.n_harmonic, psi, blade=q))
+        for q in range(alloc.n_blades)
+    ]
+    return np.vstack(rows)
