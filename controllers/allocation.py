@@ -558,7 +558,8 @@ class _CompiledMap:
         answer is used)."""
         self.A_du = np.ascontiguousarray(self.A_lin[:, :nu])
         self.M3: np.ndarray | None = None  # the cones' M_j stacked, when all of one size
-        self.MtM = self.vec_index = np.zeros(0)
+        self.MtM: np.ndarray = np.zeros(0)
+        self.vec_index: np.ndarray = np.zeros(0, dtype=int)
         heads = [t for t, _ in self.soc_parts]
         cols = np.arange(nu, self.nx)
         ok = self.shortcut and len(set(heads)) == len(heads) and set(heads) == set(cols.tolist())
@@ -1835,7 +1836,8 @@ class FlapLimitedAllocator(Allocator):
             return du
         n_lin = cm.A_du.shape[0]
         tried: set[tuple[bytes, bytes]] = set()
-        slack = amp = None
+        amp = _amplitudes(cm, b[cm.vec_rows] - cm.M @ du)
+        slack: np.ndarray | None = None
         for k in range(-1, len(_POLISH_THRESHOLDS)):
             if k < 0:  # from the duals
                 if duals is None:
@@ -1851,11 +1853,9 @@ class FlapLimitedAllocator(Allocator):
                 lam = zd[rows]
             else:  # from the slacks
                 if slack is None:
-                    amp = _amplitudes(cm, b[cm.vec_rows] - cm.M @ du)
                     slack = b[:n_lin] - cm.A_du @ du - cm.C @ amp
-                    scale = max(1.0, float(np.abs(b).max()))
-                theta = _POLISH_THRESHOLDS[k] * scale
-                rows, apex, lam = np.flatnonzero(slack <= theta), amp <= theta, None
+                theta = _POLISH_THRESHOLDS[k] * max(1.0, float(np.abs(b).max()))
+                rows, apex, lam = np.flatnonzero(slack <= theta), np.asarray(amp <= theta), None
             key = (rows.tobytes(), apex.tobytes())
             if key in tried:
                 continue
