@@ -1900,16 +1900,20 @@ class FlapLimitedAllocator(Allocator):
         if P_inv is None:
             return None
         cm = self._map
-        A, n_lin = self._A_dense, self._A_dense.shape[0]
-        b_lin = b[:n_lin]
+        n_lin = cm.A_du.shape[0]
         x0 = -(P_inv @ q[:n])
-        x = np.zeros(self._nx)
-        x[:n] = x0
-        if self._soc_parts:  # each amplitude bound at the norm it bounds
+        if cm.kkt:  # every t a cone's bound: each at the norm it bounds
+            viol = cm.A_du @ x0 - b[:n_lin]
+            if cm.C.shape[1]:
+                viol += cm.C @ _amplitudes(cm, b[cm.vec_rows] - cm.M @ x0)
+        else:
+            x = np.zeros(self._nx)
+            x[:n] = x0
             vec = b[n_lin:] - self._A_soc @ x0
             for t_col, rows in self._soc_parts:
                 x[t_col] = np.linalg.norm(vec[rows.start - n_lin : rows.stop - n_lin])
-        if np.all(A @ x - b_lin <= 1e-9 * max(1.0, float(np.abs(b).max(initial=0.0)))):
+            viol = self._A_dense @ x - b[:n_lin]
+        if viol.max(initial=-math.inf) <= 1e-9 * max(1.0, float(np.abs(b).max())):
             return x0
         last = self._active
         if last is None or not cm.kkt or np.any(q[n:]) or not (last.rows.size or last.apex.any()):
