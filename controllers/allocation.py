@@ -572,6 +572,7 @@ class _CompiledMap:
             self.vec_starts = np.cumsum([0, *sizes])[:-1]
             self.vec_cone = np.repeat(np.arange(len(sizes)), sizes)  # cone of each vector row
             self.vec_sizes = np.asarray(sizes, dtype=int)
+            self.cone_heads = np.asarray([r.start - 1 for _, r in self.soc_parts], dtype=int)
             self.vec_slices = [
                 slice(int(a), int(a) + k) for a, k in zip(self.vec_starts, sizes, strict=True)
             ]
@@ -588,6 +589,7 @@ class _CompiledMap:
             self.vec_starts = np.zeros(0, dtype=int)
             self.vec_cone = np.zeros(0, dtype=int)
             self.vec_sizes = np.zeros(0, dtype=int)
+            self.cone_heads = np.zeros(0, dtype=int)
             self.vec_slices = []
         self.kkt = bool(ok)
 
@@ -895,7 +897,8 @@ def _kkt_point(
         M3u, iu = cm.M3[used], cm.vec_index[used]  # (c, k, n)
         MtMu = cm.MtM[used].reshape(used.size, n * n)  # the M_j' M_j, flattened
         C_u = C_R[:, used]
-    lam = np.zeros(n_r) if lam is None or lam.size != n_r else lam
+    given = lam is not None and lam.size == n_r
+    lam = lam if given else np.zeros(n_r)
 
     def linearise(du):
         """(grad of the binding rows, their residual, the Hessian of the Lagrangian)."""
@@ -933,7 +936,7 @@ def _kkt_point(
         K[n + n_r :, :n] = M_Z
         K[:n, n + n_r :] = M_Z.T
     rhs = np.empty(n + m)
-    for _ in range(max_iter):
+    for it in range(max_iter):
         lin = linearise(du)
         if lin is None:
             return None
@@ -954,9 +957,11 @@ def _kkt_point(
         step = sol[:n]
         du = du + step
         lam = sol[n : n + n_r]
-        # quadratic convergence: after a step of 1e-9 the point is exact to round-off (and
-        # verified below)
-        if not nonlinear or not np.abs(step).max() > 1e-9 * (1.0 + np.abs(du).max()):
+        # quadratic convergence once the multipliers are known (given, or after one step):
+        # after a step of 1e-7 the point is exact to ~1e-14 (and verified below)
+        if not nonlinear or (
+            (it or given) and not np.abs(step).max() > 1e-7 * (1.0 + np.abs(du).max())
+        ):
             break
     else:
         return None
@@ -1844,12 +1849,10 @@ class FlapLimitedAllocator(Allocator):
                     continue
                 s, zd = duals
                 rows = np.flatnonzero(zd[:n_lin] > s[:n_lin])
-                apex = np.zeros(len(cm.soc_parts), dtype=bool)
-                for j, (_, sl) in enumerate(cm.soc_parts):
-                    head = sl.start - 1
-                    z1 = float(np.linalg.norm(zd[sl]))
-                    s_norm = math.hypot(float(s[head]), float(np.linalg.norm(s[sl])))
-                    apex[j] = s_norm < zd[head] - z1
+                # a cone at its apex: s = 0 and z inside the cone, |s_j| < z_0 - |z_1|
+                z1 = _amplitudes(cm, zd[cm.vec_rows])
+                s_all = np.sqrt(_amplitudes(cm, s[cm.vec_rows]) ** 2 + s[cm.cone_heads] ** 2)
+                apex = s_all < zd[cm.cone_heads] - z1
                 lam = zd[rows]
             else:  # from the slacks
                 if slack is None:
