@@ -4,7 +4,9 @@
 A closed-loop-like sequence of 200 re-solves (z_meas = z_dist(k) + T u_k, u_{k+1} = u_k + du_k,
 slowly rotating disturbance large enough that the blade limits are active) for two actuators
 (root pitch + one servoflap, T of shape (6, 12)), N_b = N = 3.  Reports the median wall time per
-update of each path (ms); targets: <= 2 ms (Parameter path), <= 0.5 ms (compiled path).
+update of each path (ms); targets: <= 2 ms (Parameter path), <= 0.5 ms (compiled path).  Both
+paths' interior-point answers are polished to the exact (KKT-verified) optimum; the compiled
+path's answers by the shortcut, by Clarabel and polished are counted per case.
 
 Run: ``python benchmarks/bench_allocation.py``.
 """
@@ -73,10 +75,15 @@ def run() -> dict:
             ("compiled", alloc.solve_compiled),
         ):
             fn(zs[0], np.zeros(n_inputs), T)  # warm-up (first cvxpy solve canonicalises)
+            counts = dict(alloc.solve_counts)
             ms, n_active, n_fail = _time_path(alloc, T, zs, fn)
             out[f"{key}_{path}_ms"] = ms
             out[f"{key}_{path}_active"] = n_active
             out[f"{key}_{path}_failed"] = n_fail
+        # the compiled path's answers: by the exact shortcut, by Clarabel (then polished to
+        # the exact optimum when its KKT conditions verify)
+        for k, v in alloc.solve_counts.items():
+            out[f"{key}_compiled_{k}"] = v - counts[k]
         out[f"{key}_n_azimuth"] = alloc.n_azimuth
         out[f"{key}_rows"] = (
             int(alloc._A.shape[0]) if getattr(alloc, "_compiled_ready", False) else None

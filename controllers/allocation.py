@@ -1242,6 +1242,7 @@ class FlapLimitedAllocator(Allocator):
             self._R2 = np.sqrt(np.clip(lam, 0.0, None))[:, None] * vec.T
         self.last_status: str | None = None
         self._last: tuple | None = None  # (du, z, u, T) of the last accepted solution
+        self._t_cache: tuple | None = None  # (T, _t_values(T)) of the last T
         #: compiled-path solves by the exact active-set shortcut and by Clarabel
         self.solve_counts = {"active_set": 0, "clarabel": 0, "polished": 0}
         self.polish = bool(polish)
@@ -1585,21 +1586,37 @@ class FlapLimitedAllocator(Allocator):
 
     def _dynamic_values(self, z, u, T) -> list[np.ndarray]:
         """Values of the parameters that change per update (the leading ``_params``)."""
+        kappa, RzT_s, R2_s, s = self._t_values(T)
+        vals = []
+        if RzT_s is not None:
+            vals += [(self._Rz @ z) * s, RzT_s]
+        vals.append(u)
+        if self._Ru is not None:
+            vals.append(self.Wu @ u / kappa)
+        if R2_s is not None:
+            vals.append(R2_s)
+        return vals
+
+    def _t_values(self, T) -> tuple:
+        """``(kappa, Rz T / sqrt(kappa), R2 / sqrt(kappa), 1 / sqrt(kappa))`` of T, kept for
+        the last T (a loop's model T-matrix is the same update after update)."""
+        cached = self._t_cache
+        if cached is not None and np.array_equal(cached[0], T):
+            return cached[1]
         RzT = None if self._Rz is None else self._Rz @ T
         hz = 0.0 if RzT is None else float(np.vdot(RzT, RzT))
         kappa = (hz + self._trace_W2) / self.n_inputs  # as _kappa
         if not (math.isfinite(kappa) and kappa > 0.0):
             kappa = 1.0
         s = 1.0 / math.sqrt(kappa)
-        vals = []
-        if RzT is not None:
-            vals += [(self._Rz @ z) * s, RzT * s]
-        vals.append(u)
-        if self._Ru is not None:
-            vals.append(self.Wu @ u / kappa)
-        if self._has_W2:
-            vals.append(self._R2 * s)
-        return vals
+        out = (
+            kappa,
+            None if RzT is None else RzT * s,
+            self._R2 * s if self._has_W2 else None,
+            s,
+        )
+        self._t_cache = (np.array(T, dtype=float), out)
+        return out
 
     # ------------------------------------------------------------------------------------
     # compiled path: Clarabel's data read from cvxpy's compilation of ``problem``
@@ -2250,6 +2267,7 @@ class PositionLimitedAllocator(Allocator, PositionFrame):
             **options,
         )
         self._frame(P, self.inner.groups, n_blades, n_harmonic)
+        self._T_cache: tuple | None = None  # (T, T P^-1) of the last update
 
     @property
     def last_status(self) -> str | None:
@@ -2275,7 +2293,11 @@ class PositionLimitedAllocator(Allocator, PositionFrame):
             The inner allocator's status.
         """
         u = np.asarray(u_curr, dtype=float)
-        dv, status = self.inner.solve(z_meas, self.P @ u, np.asarray(T, float) @ self.P_inv)
+        T = np.asarray(T, float)
+        cached = self._T_cache
+        if cached is None or not np.array_equal(cached[0], T):  # the model T: mostly unchanged
+            cached = self._T_cache = (T.copy(), T @ self.P_inv)
+        dv, status = self.inner.solve(z_meas, self.P @ u, cached[1])
         return self.P_inv @ dv, status
 
     def max_feasible_scale(
