@@ -99,10 +99,12 @@ exactly by Newton's method (one linear solve when no binding row holds an amplit
 point accepted only if verified: every row holds, multipliers ``>= 0``, each apex cone's
 multiplier within its subdifferential, stationarity to 1e-10 (:func:`_kkt_point`).
 
-* Shortcut (compiled path, before Clarabel): the unconstrained optimum, then the binding
-  structure of the last exact answer.  In a closed loop the limits are mostly inactive or the
-  same samples and cones bind update after update, so most updates cost a small linear
-  solve or a few Newton steps instead of an interior-point solve.
+* Shortcut (compiled path, before Clarabel): the unconstrained optimum, then (sampled form)
+  the binding structure of the last exact answer.  In a closed loop the limits are mostly
+  inactive or the same samples bind update after update, so most updates cost a small linear
+  solve or a few Newton steps instead of an interior-point solve (24-case sweep of the
+  default study: 11 Clarabel solves of 1440 updates, 239 before).  The cone form's SOCP is
+  small enough that Clarabel and then the polish cost no more than the Newton steps.
 * Polish (both paths, after the interior point, unless ``polish=False``): the structure read
   from the solution (from Clarabel's duals, then from the slacks at relative thresholds
   1e-9..1e-3), so the answer is the exact optimum instead of one accurate to about
