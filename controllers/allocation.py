@@ -142,6 +142,7 @@ from typing import Any
 import clarabel
 import numpy as np
 import scipy.sparse as sp
+from scipy.linalg import lapack as _lapack
 from scipy.optimize import nnls
 
 from hhc._limits import check_memory
@@ -561,6 +562,7 @@ class _CompiledMap:
         self.A_du = np.ascontiguousarray(self.A_lin[:, :nu])
         self.M3: np.ndarray | None = None  # the cones' M_j stacked, when all of one size
         self.MtM: np.ndarray = np.zeros(0)
+        self.MtM_flat: np.ndarray = np.zeros(0)
         self.vec_index: np.ndarray = np.zeros(0, dtype=int)
         heads = [t for t, _ in self.soc_parts]
         cols = np.arange(nu, self.nx)
@@ -583,6 +585,7 @@ class _CompiledMap:
                 self.vec_index = np.arange(rows.size).reshape(len(sizes), k)
                 self.M3 = self.M.reshape(len(sizes), k, nu)
                 self.MtM = np.einsum("ckn,ckm->cnm", self.M3, self.M3)
+                self.MtM_flat = self.MtM.reshape(len(sizes), nu * nu)
             ok = ok and bool(np.all(self.C >= 0.0))
         else:
             self.C = np.zeros((n_lin, 0))
@@ -839,6 +842,13 @@ class _ActiveSet:
     du: np.ndarray
 
 
+def _dgesv(K: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, int]:
+    """``K x = rhs`` by LAPACK's dgesv (the small KKT systems: numpy's wrapper costs more
+    than the solve); ``(x, info)``, info > 0 for a singular K."""
+    _, _, x, info = _lapack.dgesv(K, rhs)
+    return x, int(info)
+
+
 def _amplitudes(cm: _CompiledMap, v: np.ndarray) -> np.ndarray:
     """``|v_j|`` of every cone's vector part (``v`` stacked)."""
     if not v.size:
@@ -896,26 +906,31 @@ def _kkt_point(
         used = cm.vec_starts  # empty
     nonlinear = used.size > 0
     if nonlinear and cm.M3 is not None:
-        M3u, iu = cm.M3[used], cm.vec_index[used]  # (c, k, n)
-        MtMu = cm.MtM[used].reshape(used.size, n * n)  # the M_j' M_j, flattened
-        C_u = C_R[:, used]
+        if used.size == cm.M3.shape[0]:  # every cone (the usual): no gathers
+            M3u, iu, MtMu, C_u = cm.M3, None, cm.MtM_flat, C_R
+        else:
+            M3u, iu = cm.M3[used], cm.vec_index[used]  # (c, k, n)
+            MtMu = cm.MtM_flat[used]  # the M_j' M_j, flattened
+            C_u = C_R[:, used]
     given = lam is not None and lam.size == n_r
     lam = lam if given else np.zeros(n_r)
 
-    def linearise(du):
+    def linearise(du, hessian=True):
         """(grad of the binding rows, their residual, the Hessian of the Lagrangian)."""
         if not nonlinear:
             return A_R, A_R @ du - b_R, P
         v = b_vec - cm.M @ du
         if cm.M3 is not None:  # every cone of one size: vectorised over the cones
-            V = v[iu]  # (c, k)
+            V = v.reshape(M3u.shape[:2]) if iu is None else v[iu]  # (c, k)
             a = np.sqrt(np.einsum("ck,ck->c", V, V))
-            if not np.all(a > 0.0):
+            if not a.min() > 0.0:
                 return None
             g = -np.einsum("ck,ckn->cn", V / a[:, None], M3u)  # grad |v_j| in du
-            w = (C_u.T @ lam) / a  # the Lagrangian's weight of each amplitude's curvature
-            # Hessian of |v_j|: M_j' (I - vh vh') M_j / a_j = (M_j' M_j - g g') / a_j
-            H = P + (w @ MtMu).reshape(n, n) - (g.T * w) @ g
+            H = P
+            if hessian:
+                w = (C_u.T @ lam) / a  # the Lagrangian's weight of each amplitude's curvature
+                # Hessian of |v_j|: M_j' (I - vh vh') M_j / a_j = (M_j' M_j - g g') / a_j
+                H = P + (w @ MtMu).reshape(n, n) - (g.T * w) @ g
             return A_R + C_u @ g, A_R @ du - b_R + C_u @ a, H
         G, H, r = A_R.copy(), P.copy(), A_R @ du - b_R
         for j in used:
@@ -950,9 +965,8 @@ def _kkt_point(
         rhs[n : n + n_r] = -r
         if has_apex:
             rhs[n + n_r :] = b_Z - M_Z @ du
-        try:
-            sol = np.linalg.solve(K, rhs)
-        except np.linalg.LinAlgError:
+        sol, info = _dgesv(K, rhs)
+        if info:  # exactly singular
             if why is not None:
                 why.append("degenerate")
             return None
@@ -974,7 +988,7 @@ def _kkt_point(
     zeta = sol[n + n_r :]
     # verification at the final point
     if nonlinear:
-        lin = linearise(du)
+        lin = linearise(du, hessian=False)
         if lin is None:
             return None
         G = lin[0]
