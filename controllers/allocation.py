@@ -90,19 +90,31 @@ Two solve paths give the same answer to solver tolerance:
 
 ``solve`` uses the compiled path unless ``compiled=False`` (``self.compiled`` tells which).
 
-Exact shortcut of the compiled path: the cost is strictly convex in ``du``, so a point that
-satisfies the KKT conditions is *the* optimum.  Before calling Clarabel the compiled path tries
-the unconstrained optimum and, for the sampled form without a hold ripple (a QP), the
-equality-constrained optimum on the last solution's binding rows: ``P x + q + A_W' lam = 0,
-A_W x = b_W`` solved directly, accepted only if ``lam >= 0`` and ``A x <= b`` hold on every
-row (to 1e-9 of the data's scale).  With amplitude cones (the cone form, a hold ripple) the
-unconstrained optimum is accepted when every row holds with each amplitude bound at the norm
-it bounds (the cost does not depend on the bounds).  In a closed loop the limits are mostly
-inactive, or the same blade azimuths bind update after update, so most updates cost one small
-linear solve instead of an interior-point solve, with the exact optimum instead of Clarabel's
-1e-8-accurate one.  Any other case (binding cones, a changed active set, degenerate rows, a P
-that is not positive definite) goes to Clarabel.  :attr:`FlapLimitedAllocator.solve_counts`
-counts both.
+Exact answers: the cost is strictly convex in ``du``, so a point that satisfies the KKT
+conditions is *the* optimum.  With every amplitude bound at the norm it bounds, the program
+is one over ``du`` alone, ``min 1/2 du' P du + q' du`` s.t. ``A_i du + sum_j C_ij |v_j(du)| <=
+b_i`` (``C >= 0``, ``v_j`` the cones' vector parts), and for a guessed binding structure
+(rows held at equality, cones at their apex ``v_j = 0``) its KKT conditions are solved
+exactly by Newton's method (one linear solve when no binding row holds an amplitude) and the
+point accepted only if verified: every row holds, multipliers ``>= 0``, each apex cone's
+multiplier within its subdifferential, stationarity to 1e-10 (:func:`_kkt_point`).
+
+* Shortcut (compiled path, before Clarabel): the unconstrained optimum, then (sampled form)
+  the binding structure of the last exact answer.  In a closed loop the limits are mostly
+  inactive or the same samples bind update after update, so most updates cost a small linear
+  solve or a few Newton steps instead of an interior-point solve (24-case sweep of the
+  default study: 11 Clarabel solves of 1440 updates, 239 before).  The cone form's SOCP is
+  small enough that Clarabel and then the polish cost no more than the Newton steps.
+* Polish (both paths, after the interior point, unless ``polish=False``): the structure read
+  from the solution (from Clarabel's duals, then from the slacks at relative thresholds
+  1e-9..1e-3), so the answer is the exact optimum instead of one accurate to about
+  sqrt(tolerance) where the optimum sits at a cone's apex (the cone form: 1e-5 in du).  When
+  no guess verifies (a degenerate vertex of the sampled form with more near-binding samples
+  than unknowns) the interior point's answer is kept.
+
+Any other case (a P that is not positive definite, a structure of another form) uses
+Clarabel's answer.  :attr:`FlapLimitedAllocator.solve_counts` counts the shortcuts, the
+Clarabel solves and the polished answers.
 
 Status handling: the returned status is cvxpy's status string ('optimal', 'optimal_inaccurate',
 'infeasible', 'infeasible_inaccurate', 'unbounded', 'user_limit', 'solver_error', plus
@@ -130,6 +142,8 @@ from typing import Any
 import clarabel
 import numpy as np
 import scipy.sparse as sp
+from scipy.linalg import lapack as _lapack
+from scipy.optimize import nnls
 
 from hhc._limits import check_memory
 from hhc._validation import check_int, check_weight
@@ -531,9 +545,58 @@ class _CompiledMap:
             r0 += int(k)
         self.shortcut = shortcut
         self.qp = not dims.soc
+        self._prepare_kkt(nu, n_lin)
         self._prepare_fast()
         self._prepare_dynamic()
         self._check(prog, params, nu)
+
+    def _prepare_kkt(self, nu: int, n_lin: int) -> None:
+        """The program over ``du`` alone that the exact KKT solve (:func:`_kkt_point`) uses.
+
+        With every cone ``(t_j, v_j)``, ``v_j = b_j - M_j du``, bounding an amplitude column
+        ``t_j`` that enters the linear rows with coefficients ``C_ij >= 0`` only (and not the
+        cost), ``t_j = |v_j|`` is optimal, so the program is ``min 1/2 du' P du + q' du`` s.t.
+        ``A_i du + sum_j C_ij |v_j(du)| <= b_i``: convex, and equivalent to the conic one.
+        ``self.kkt`` is False when the structure is not of that form (then only Clarabel's
+        answer is used)."""
+        self.A_du = np.ascontiguousarray(self.A_lin[:, :nu])
+        self.M3: np.ndarray | None = None  # the cones' M_j stacked, when all of one size
+        self.MtM: np.ndarray = np.zeros(0)
+        self.MtM_flat: np.ndarray = np.zeros(0)
+        self.vec_index: np.ndarray = np.zeros(0, dtype=int)
+        heads = [t for t, _ in self.soc_parts]
+        cols = np.arange(nu, self.nx)
+        ok = self.shortcut and len(set(heads)) == len(heads) and set(heads) == set(cols.tolist())
+        if self.soc_parts:
+            self.C = np.ascontiguousarray(self.A_lin[:, heads])
+            rows = np.concatenate([np.arange(r.start, r.stop) for _, r in self.soc_parts])
+            self.M = np.ascontiguousarray(self.A_soc[rows - n_lin])
+            self.vec_rows = rows  # rows of b holding the cones' vector parts
+            sizes = [r.stop - r.start for _, r in self.soc_parts]
+            self.vec_starts = np.cumsum([0, *sizes])[:-1]
+            self.vec_cone = np.repeat(np.arange(len(sizes)), sizes)  # cone of each vector row
+            self.vec_sizes = np.asarray(sizes, dtype=int)
+            self.cone_heads = np.asarray([r.start - 1 for _, r in self.soc_parts], dtype=int)
+            self.vec_slices = [
+                slice(int(a), int(a) + k) for a, k in zip(self.vec_starts, sizes, strict=True)
+            ]
+            if len(set(sizes)) == 1:  # the usual: every cone (t, 2-vector)
+                k = sizes[0]
+                self.vec_index = np.arange(rows.size).reshape(len(sizes), k)
+                self.M3 = self.M.reshape(len(sizes), k, nu)
+                self.MtM = np.einsum("ckn,ckm->cnm", self.M3, self.M3)
+                self.MtM_flat = self.MtM.reshape(len(sizes), nu * nu)
+            ok = ok and bool(np.all(self.C >= 0.0))
+        else:
+            self.C = np.zeros((n_lin, 0))
+            self.M = np.zeros((0, nu))
+            self.vec_rows = np.zeros(0, dtype=int)
+            self.vec_starts = np.zeros(0, dtype=int)
+            self.vec_cone = np.zeros(0, dtype=int)
+            self.vec_sizes = np.zeros(0, dtype=int)
+            self.cone_heads = np.zeros(0, dtype=int)
+            self.vec_slices = []
+        self.kkt = bool(ok)
 
     def _prepare_dynamic(self) -> None:
         """The part of the flat map that depends on the per-update parameters (the first
@@ -760,6 +823,276 @@ class _CompiledMap:
             raise RunError("the allocation cost depends on cvxpy's cone variables")
 
 
+#: the exact KKT solve's acceptance: stationarity and dual feasibility relative to the cost's
+#: scale, primal feasibility of every row relative to max(1, |b|)
+_KKT_TOL = 1e-10
+#: interior-point iterates locate a binding row or a cone's apex to about sqrt(tolerance):
+#: the slacks (relative) below which a row or a cone is taken as binding, tried in turn
+_POLISH_THRESHOLDS = (1e-9, 1e-7, 1e-5, 1e-3)
+
+
+@dataclass(frozen=True)
+class _ActiveSet:
+    """Binding structure of a verified optimum: the linear rows held at equality, the cones
+    at their apex (``v_j = 0``), the rows' multipliers and the increment."""
+
+    rows: np.ndarray
+    apex: np.ndarray
+    lam: np.ndarray
+    du: np.ndarray
+
+
+def _dgesv(K: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, int]:
+    """``K x = rhs`` by LAPACK's dgesv (the small KKT systems: numpy's wrapper costs more
+    than the solve); ``(x, info)``, info > 0 for a singular K."""
+    _, _, x, info = _lapack.dgesv(K, rhs)
+    return x, int(info)
+
+
+def _amplitudes(cm: _CompiledMap, v: np.ndarray) -> np.ndarray:
+    """``|v_j|`` of every cone's vector part (``v`` stacked)."""
+    if not v.size:
+        return np.zeros(0)
+    return np.sqrt(np.add.reduceat(v * v, cm.vec_starts))
+
+
+def _kkt_point(
+    cm: _CompiledMap,
+    P: np.ndarray,
+    q: np.ndarray,
+    b: np.ndarray,
+    rows: np.ndarray,
+    apex: np.ndarray,
+    du: np.ndarray,
+    lam: np.ndarray | None = None,
+    max_iter: int = 8,
+    dual_check: bool = True,
+    why: list | None = None,
+) -> tuple[np.ndarray, _ActiveSet] | None:
+    """The optimum with ``rows`` binding and the cones ``apex`` at their apex, or None.
+
+    Solves the KKT conditions of the program over ``du`` (:meth:`_CompiledMap._prepare_kkt`)
+    for that structure by Newton's method from ``du``: binding rows ``A_i du + sum_j C_ij
+    |v_j(du)| = b_i`` (multipliers ``lam_i``), apex cones ``M_j du = b_j`` (multipliers
+    ``zeta_j``) and ``P du + q + sum_i lam_i grad_i + sum_j M_j' zeta_j = 0``; exact in one
+    step when no binding row holds a cone's amplitude (the QP), else converging
+    quadratically.  The point is returned only if it is verified optimal: every row holds
+    (to ``_KKT_TOL`` of the data's scale), ``lam >= 0`` and ``|zeta_j| <= sum_i lam_i C_ij``
+    (the subdifferential of the amplitude at the apex), stationarity to ``_KKT_TOL``.  Those
+    are the KKT conditions of a convex program, sufficient for optimality, and with ``P``
+    positive definite the optimum is unique: whatever the structure guessed, an accepted
+    point is *the* optimum.
+    """
+    n = du.size
+    n_lin = cm.A_du.shape[0]
+    n_r = rows.size
+    has_apex = bool(apex.any()) if apex.size else False
+    if has_apex:
+        apex_rows = apex[cm.vec_cone]
+        M_Z, b_Z = cm.M[apex_rows], b[cm.vec_rows[apex_rows]]
+    else:
+        M_Z, b_Z = cm.M[:0], b[:0]
+    m = n_r + M_Z.shape[0]
+    if m > n:
+        if why is not None:
+            why.append("degenerate")
+        return None  # more binding conditions than unknowns: degenerate
+    A_R, b_R = cm.A_du[rows], b[rows]
+    if cm.C.shape[1]:
+        C_R = cm.C[rows]
+        used = np.flatnonzero(~apex & (np.abs(C_R).sum(axis=0) > 0.0))  # amplitudes that bind
+        b_vec = b[cm.vec_rows]
+    else:
+        used = cm.vec_starts  # empty
+    nonlinear = used.size > 0
+    if nonlinear and cm.M3 is not None:
+        if used.size == cm.M3.shape[0]:  # every cone (the usual): no gathers
+            M3u, iu, MtMu, C_u = cm.M3, None, cm.MtM_flat, C_R
+        else:
+            M3u, iu = cm.M3[used], cm.vec_index[used]  # (c, k, n)
+            MtMu = cm.MtM_flat[used]  # the M_j' M_j, flattened
+            C_u = C_R[:, used]
+    given = lam is not None and lam.size == n_r
+    lam = lam if given else np.zeros(n_r)
+
+    def linearise(du, hessian=True):
+        """(grad of the binding rows, their residual, the Hessian of the Lagrangian)."""
+        if not nonlinear:
+            return A_R, A_R @ du - b_R, P
+        v = b_vec - cm.M @ du
+        if cm.M3 is not None:  # every cone of one size: vectorised over the cones
+            V = v.reshape(M3u.shape[:2]) if iu is None else v[iu]  # (c, k)
+            a = np.sqrt(np.einsum("ck,ck->c", V, V))
+            if not a.min() > 0.0:
+                return None
+            g = -np.einsum("ck,ckn->cn", V / a[:, None], M3u)  # grad |v_j| in du
+            H = P
+            if hessian:
+                w = (C_u.T @ lam) / a  # the Lagrangian's weight of each amplitude's curvature
+                # Hessian of |v_j|: M_j' (I - vh vh') M_j / a_j = (M_j' M_j - g g') / a_j
+                H = P + (w @ MtMu).reshape(n, n) - (g.T * w) @ g
+            return A_R + C_u @ g, A_R @ du - b_R + C_u @ a, H
+        G, H, r = A_R.copy(), P.copy(), A_R @ du - b_R
+        for j in used:
+            sl = cm.vec_slices[j]
+            vj, Mj = v[sl], cm.M[sl]
+            a = math.sqrt(float(vj @ vj))
+            if not a > 0.0:
+                return None
+            vh = vj / a
+            g = -(vh @ Mj)  # grad |v_j| in du
+            G += np.outer(C_R[:, j], g)
+            r = r + C_R[:, j] * a
+            wj = float(C_R[:, j] @ lam)
+            if wj != 0.0:
+                H += (wj / a) * (Mj.T @ Mj - np.outer(g, g))
+        return G, r, H
+
+    K = np.zeros((n + m, n + m))
+    if has_apex:
+        K[n + n_r :, :n] = M_Z
+        K[:n, n + n_r :] = M_Z.T
+    rhs = np.empty(n + m)
+    for it in range(max_iter):
+        lin = linearise(du)
+        if lin is None:
+            return None
+        G, r, H = lin
+        K[:n, :n] = H
+        K[n : n + n_r, :n] = G
+        K[:n, n : n + n_r] = G.T
+        rhs[:n] = -(P @ du + q)
+        rhs[n : n + n_r] = -r
+        if has_apex:
+            rhs[n + n_r :] = b_Z - M_Z @ du
+        sol, info = _dgesv(K, rhs)
+        if info:  # exactly singular
+            if why is not None:
+                why.append("degenerate")
+            return None
+        step = sol[:n]
+        du = du + step
+        lam = sol[n : n + n_r]
+        # quadratic convergence once the multipliers are known (given, or after one step):
+        # after a step of 1e-7 the point is exact to ~1e-14 (and verified below)
+        if not nonlinear or (
+            (it or given) and not np.abs(step).max() > 1e-7 * (1.0 + np.abs(du).max())
+        ):
+            break
+    else:
+        return None
+    if not np.all(np.isfinite(sol)):
+        if why is not None:
+            why.append("degenerate")
+        return None
+    zeta = sol[n + n_r :]
+    # verification at the final point
+    if nonlinear:
+        lin = linearise(du, hessian=False)
+        if lin is None:
+            return None
+        G = lin[0]
+    grad = P @ du + q
+    res = grad + G.T @ lam
+    if has_apex:
+        res += M_Z.T @ zeta
+    scale = max(1.0, float(np.abs(q).max()), float(np.abs(grad - q).max()))
+    if not np.abs(res).max() <= _KKT_TOL * scale:  # a singular system: dependent rows
+        if why is not None:
+            why.append("degenerate")
+        return None
+    lam_scale = max(1.0, float(np.abs(lam).max(initial=0.0)))
+    if dual_check and n_r and lam.min() < -_KKT_TOL * lam_scale:
+        return None
+    if has_apex:
+        zn = _amplitudes_of(cm, zeta, apex)
+        budget = cm.C[rows][:, apex].T @ lam
+        if np.any(zn > budget + _KKT_TOL * lam_scale):
+            return None
+    viol = cm.A_du @ du - b[:n_lin]
+    if cm.C.shape[1]:
+        viol += cm.C @ _amplitudes(cm, b[cm.vec_rows] - cm.M @ du)
+    if viol.max() > _KKT_TOL * max(1.0, float(np.abs(b).max())):
+        return None
+    return du, _ActiveSet(rows, apex, lam, du)
+
+
+def _row_gradients(cm: _CompiledMap, b: np.ndarray, rows: np.ndarray, apex, du) -> np.ndarray:
+    """Gradients at ``du`` of the rows ``A_i du + sum_j C_ij |v_j(du)|`` (apex cones left
+    out: their subgradients are the apex multipliers')."""
+    grads = cm.A_du[rows]
+    if cm.C.shape[1]:
+        v = b[cm.vec_rows] - cm.M @ du
+        grads = grads.copy()
+        for j in np.flatnonzero(~apex & (np.abs(cm.C[rows]).sum(axis=0) > 0.0)):
+            sl = cm.vec_slices[j]
+            a = float(np.linalg.norm(v[sl]))
+            if a > 0.0:
+                grads += np.outer(cm.C[rows, j], -(v[sl] / a) @ cm.M[sl])
+    return grads
+
+
+def _independent_rows(
+    cm: _CompiledMap, b: np.ndarray, rows: np.ndarray, apex: np.ndarray, du: np.ndarray, slack
+) -> np.ndarray:
+    """A subset of ``rows`` whose gradients at ``du`` are linearly independent of each other
+    and of the apex cones' rows, the least slack first (at a degenerate vertex more rows
+    bind than there are unknowns, e.g. a peak equal at several samples)."""
+    grads = _row_gradients(cm, b, rows, apex, du)
+    n = du.size
+    Q = np.zeros((n, n))  # orthonormal rows spanning the kept gradients
+    k = 0
+    if apex.any():
+        qz = np.linalg.qr(cm.M[apex[cm.vec_cone]].T)[0].T
+        k = qz.shape[0]
+        Q[:k] = qz
+    keep = []
+    for i in np.argsort(slack[rows], kind="stable"):
+        if k == n:
+            break
+        g = grads[i]
+        r = g - Q[:k].T @ (Q[:k] @ g)
+        nr = float(np.linalg.norm(r))
+        if nr > 1e-8 * max(float(np.linalg.norm(g)), np.finfo(float).tiny):
+            Q[k] = r / nr
+            k += 1
+            keep.append(rows[i])
+    return np.sort(np.asarray(keep, dtype=int))
+
+
+def _degenerate_point(
+    cm: _CompiledMap, P, q, b, rows: np.ndarray, apex: np.ndarray, du: np.ndarray, slack
+) -> tuple[np.ndarray, _ActiveSet] | None:
+    """The optimum at a degenerate vertex (``rows`` binding, their gradients dependent), or
+    None: the point from an independent subset of the rows (:func:`_independent_rows`,
+    multipliers of either sign), then multipliers ``>= 0`` over *all* the rows by
+    nonnegative least squares, accepted when stationarity holds to ``_KKT_TOL`` (and the
+    point satisfies every row, checked by :func:`_kkt_point`).  Structures with apex cones
+    are left to the solver."""
+    if apex.any():
+        return None
+    sub = _independent_rows(cm, b, rows, apex, du, slack)
+    if not sub.size:
+        return None
+    out = _kkt_point(cm, P, q, b, sub, apex, du, None, dual_check=False)
+    if out is None:
+        return None
+    x = out[0]
+    grad = P @ x + q
+    G = _row_gradients(cm, b, rows, apex, x)
+    lam, res = nnls(G.T, -grad)
+    scale = max(1.0, float(np.abs(q).max()), float(np.abs(grad - q).max()))
+    if not res <= _KKT_TOL * scale:
+        return None
+    return x, _ActiveSet(rows, apex, lam, x)
+
+
+def _amplitudes_of(cm: _CompiledMap, zeta: np.ndarray, apex: np.ndarray) -> np.ndarray:
+    """``|zeta_j|`` per apex cone (``zeta`` stacked over the apex cones' vector rows)."""
+    starts = np.cumsum([0, *cm.vec_sizes[apex]])[:-1]
+    return np.sqrt(np.add.reduceat(zeta * zeta, starts))
+
+
 class FlapLimitedAllocator(Allocator):
     """Blade-deflection-limited HHC allocation (see module docstring).
 
@@ -798,12 +1131,17 @@ class FlapLimitedAllocator(Allocator):
         Limits on blade loads linear in the inputs (a servoflap's hinge moment, its flap
         rate), held at every instant as the deflection limits are (module docstring); they
         apply to ``max_feasible_scale`` too.
+    polish : bool
+        Replace an interior-point answer (either path) by the exact optimum of its binding
+        structure when that is verified by the KKT conditions (module docstring); default
+        True.  ``False`` returns the solver's iterate.
 
     Attributes
     ----------
     solve_counts : dict
         Compiled-path solves answered by the exact active-set shortcut (``"active_set"``) and
-        by Clarabel (``"clarabel"``); see the module docstring.
+        by Clarabel (``"clarabel"``), and interior-point answers of either path replaced by
+        the verified exact optimum (``"polished"``); see the module docstring.
     """
 
     def __init__(
@@ -821,6 +1159,7 @@ class FlapLimitedAllocator(Allocator):
         solver_options: Mapping | None = None,
         extra_constraints: Callable[[Any, Any], Sequence[Any]] | None = None,
         load_limits: Sequence[BladeLoadLimit] = (),
+        polish: bool = True,
     ):
         # ---- validation -------------------------------------------------------------------
         try:
@@ -919,8 +1258,10 @@ class FlapLimitedAllocator(Allocator):
             self._R2 = np.sqrt(np.clip(lam, 0.0, None))[:, None] * vec.T
         self.last_status: str | None = None
         self._last: tuple | None = None  # (du, z, u, T) of the last accepted solution
+        self._t_cache: tuple | None = None  # (T, _t_values(T)) of the last T
         #: compiled-path solves by the exact active-set shortcut and by Clarabel
-        self.solve_counts = {"active_set": 0, "clarabel": 0}
+        self.solve_counts = {"active_set": 0, "clarabel": 0, "polished": 0}
+        self.polish = bool(polish)
 
         if extra_constraints is not None and not callable(extra_constraints):
             raise InputError(
@@ -1261,21 +1602,37 @@ class FlapLimitedAllocator(Allocator):
 
     def _dynamic_values(self, z, u, T) -> list[np.ndarray]:
         """Values of the parameters that change per update (the leading ``_params``)."""
+        kappa, RzT_s, R2_s, s = self._t_values(T)
+        vals = []
+        if RzT_s is not None:
+            vals += [(self._Rz @ z) * s, RzT_s]
+        vals.append(u)
+        if self._Ru is not None:
+            vals.append(self.Wu @ u / kappa)
+        if R2_s is not None:
+            vals.append(R2_s)
+        return vals
+
+    def _t_values(self, T) -> tuple:
+        """``(kappa, Rz T / sqrt(kappa), R2 / sqrt(kappa), 1 / sqrt(kappa))`` of T, kept for
+        the last T (a loop's model T-matrix is the same update after update)."""
+        cached = self._t_cache
+        if cached is not None and np.array_equal(cached[0], T):
+            return cached[1]
         RzT = None if self._Rz is None else self._Rz @ T
         hz = 0.0 if RzT is None else float(np.vdot(RzT, RzT))
         kappa = (hz + self._trace_W2) / self.n_inputs  # as _kappa
         if not (math.isfinite(kappa) and kappa > 0.0):
             kappa = 1.0
         s = 1.0 / math.sqrt(kappa)
-        vals = []
-        if RzT is not None:
-            vals += [(self._Rz @ z) * s, RzT * s]
-        vals.append(u)
-        if self._Ru is not None:
-            vals.append(self.Wu @ u / kappa)
-        if self._has_W2:
-            vals.append(self._R2 * s)
-        return vals
+        out = (
+            kappa,
+            None if RzT is None else RzT * s,
+            self._R2 * s if self._has_W2 else None,
+            s,
+        )
+        self._t_cache = (np.array(T, dtype=float), out)
+        return out
 
     # ------------------------------------------------------------------------------------
     # compiled path: Clarabel's data read from cvxpy's compilation of ``problem``
@@ -1298,8 +1655,8 @@ class FlapLimitedAllocator(Allocator):
         self._flat_static = cm.bind(self._group_vals)  # this allocator's limits applied
         self._solver = None
         self._solver_P = None
-        self._active: np.ndarray | None = None  # active rows of the last Clarabel solution
-        self._P_factor: tuple | None = None  # (P values, its inverse) for the shortcut
+        self._active: _ActiveSet | None = None  # binding structure of the last exact optimum
+        self._P_factor: tuple | None = None  # (P values, P, its inverse) for the shortcut
         self._compiled_ready = True
 
     def _compiled_data(self, z, u, T):
@@ -1413,7 +1770,13 @@ class FlapLimitedAllocator(Allocator):
             problem.solve(solver=cp.CLARABEL, warm_start=True, **self.solver_options)
         except cp.error.SolverError:
             return self._finish(None, "solver_error", None)
-        return self._finish(self._du.value, str(problem.status), (z, u, t))
+        du, status = self._du.value, str(problem.status)
+        if self.polish and status == "optimal" and du is not None:
+            if not self._compiled_ready:
+                self._compile()
+            Pv, q, b = self._compiled_data(z, u, t)
+            du = self._polish(Pv, q, b, np.asarray(du, dtype=float), remember=False)
+        return self._finish(du, status, (z, u, t))
 
     def solve_compiled(self, z_meas, u_curr, T) -> tuple[np.ndarray, str]:
         """Solve with Clarabel's data built from the structure and a direct solver call.
@@ -1468,26 +1831,16 @@ class FlapLimitedAllocator(Allocator):
         if status != "optimal":
             self._active = None
             return self._finish(None, status, None)
-        x = np.asarray(res.x, dtype=float)
-        if self._qp:  # strictly complementary: the binding rows have z > s
-            self._active = np.flatnonzero(np.asarray(res.z) > np.asarray(res.s))
-        return self._finish(x[: self.n_inputs], status, (z, u, t))
+        du = np.asarray(res.x, dtype=float)[: self.n_inputs]
+        if self.polish:
+            du = self._polish(Pv, q, b, du, (np.asarray(res.s), np.asarray(res.z)))
+        return self._finish(du, status, (z, u, t))
 
-    def _active_set_solution(self, Pv, q, b) -> np.ndarray | None:
-        """The optimum if the last active rows (or none) satisfy the KKT conditions, else None.
-
-        Minimises ``1/2 x' P x + q' x`` with the rows ``W`` held at ``A_W x = b_W``:
-        ``x = x0 - P^-1 A_W' lam`` with ``x0 = -P^-1 q`` and ``(A_W P^-1 A_W') lam = A_W x0 -
-        b_W``; accepted when ``lam >= 0`` and every row holds (``A x <= b``), which makes it
-        the unique optimum of the strictly convex problem.  With amplitude cones (the cone
-        form, a hold ripple) only the unconstrained optimum is tried: the cost does not depend
-        on the amplitude bounds t, so it is the optimum if every row holds with each t at its
-        least value, the norm it bounds.
-        """
-        n = self.n_inputs
-        if not self._shortcut:
-            return None
+    def _P_dense(self, Pv) -> tuple[np.ndarray, np.ndarray | None]:
+        """The cost's Hessian over du from its values on the pattern, and its inverse (None
+        unless it is safely positive definite: then the optimum is unique)."""
         if self._P_factor is None or not np.array_equal(self._P_factor[0], Pv):
+            n = self.n_inputs
             P = np.zeros((n, n))
             P[self._P_rows, self._P_cols] = Pv[: self._P_rows.size]
             P = P + np.triu(P, 1).T
@@ -1500,46 +1853,115 @@ class FlapLimitedAllocator(Allocator):
                 # else positive definite in name only: leave it to the solver
             except np.linalg.LinAlgError:
                 pass
-            self._P_factor = (Pv.copy(), P_inv)
-        P_inv = self._P_factor[1]
+            self._P_factor = (Pv.copy(), P, P_inv)
+        return self._P_factor[1], self._P_factor[2]
+
+    def _polish(self, Pv, q, b, du, duals=None, remember: bool = True) -> np.ndarray:
+        """The exact optimum near an interior-point solution ``du``, or ``du`` itself.
+
+        The interior point stops at its tolerance: a binding row or a cone at its apex is
+        located only to about sqrt(tolerance) (1e-5 in du for the cone form).  The binding
+        structure is read from the solution (from the solver's duals ``(s, z)`` when given:
+        rows with ``z > s``, cones with ``|s_j| < z_0 - |z_1|``; then from the slacks at the
+        relative thresholds ``_POLISH_THRESHOLDS``) and :func:`_kkt_point` solves the KKT
+        conditions of that structure exactly; the first point verified optimal is returned
+        (and remembered for the next update's shortcut), else ``du`` unchanged.
+        """
+        cm = self._map
+        P, P_inv = self._P_dense(Pv)
+        n = self.n_inputs
+        if P_inv is None or not cm.kkt or np.any(q[n:]):
+            return du
+        n_lin = cm.A_du.shape[0]
+        tried: set[tuple[bytes, bytes]] = set()
+        amp = _amplitudes(cm, b[cm.vec_rows] - cm.M @ du)
+        slack: np.ndarray | None = None
+        for k in range(-1, len(_POLISH_THRESHOLDS)):
+            if k < 0:  # from the duals
+                if duals is None:
+                    continue
+                s, zd = duals
+                rows = np.flatnonzero(zd[:n_lin] > s[:n_lin])
+                # a cone at its apex: s = 0 and z inside the cone, |s_j| < z_0 - |z_1|
+                z1 = _amplitudes(cm, zd[cm.vec_rows])
+                s_all = np.sqrt(_amplitudes(cm, s[cm.vec_rows]) ** 2 + s[cm.cone_heads] ** 2)
+                apex = s_all < zd[cm.cone_heads] - z1
+                lam = zd[rows]
+            else:  # from the slacks
+                if slack is None:
+                    slack = b[:n_lin] - cm.A_du @ du - cm.C @ amp
+                theta = _POLISH_THRESHOLDS[k] * max(1.0, float(np.abs(b).max()))
+                rows, apex, lam = np.flatnonzero(slack <= theta), np.asarray(amp <= theta), None
+            key = (rows.tobytes(), apex.tobytes())
+            if key in tried:
+                continue
+            tried.add(key)
+            out = self._solve_structure(P, q[:n], b, rows, apex, du, lam)
+            if out is not None:
+                if remember:
+                    self._active = out[1]
+                self.solve_counts["polished"] += 1
+                return out[0]
+        if remember:
+            self._active = None
+        return du
+
+    def _solve_structure(self, P, q, b, rows, apex, du, lam):
+        """:func:`_kkt_point` for the structure, then, with dependent binding rows (a
+        degenerate vertex), :func:`_degenerate_point`."""
+        cm = self._map
+        why: list = []
+        out = _kkt_point(cm, P, q, b, rows, apex, du, lam, why=why)
+        if out is None and why and rows.size > 1 and not apex.any():
+            n_lin = cm.A_du.shape[0]
+            amp = _amplitudes(cm, b[cm.vec_rows] - cm.M @ du)
+            slack = b[:n_lin] - cm.A_du @ du - cm.C @ amp
+            out = _degenerate_point(cm, P, q, b, rows, apex, du, slack)
+        return out
+
+    def _active_set_solution(self, Pv, q, b) -> np.ndarray | None:
+        """The optimum if no limit binds or the last binding structure still holds, else None.
+
+        The unconstrained optimum ``x0 = -P^-1 q`` is accepted if every row holds with each
+        amplitude bound at the norm it bounds (the cost does not depend on the bounds); then
+        the binding rows and apex cones of the last verified optimum are tried with
+        :func:`_kkt_point` (an equality-constrained QP solved directly in the sampled form
+        without cones, a few Newton steps with them), accepted only if verified optimal.
+        Either makes it the unique optimum of the strictly convex problem.
+        """
+        n = self.n_inputs
+        if not self._shortcut:
+            return None
+        P, P_inv = self._P_dense(Pv)
         if P_inv is None:
             return None
-        A, n_lin = self._A_dense, self._A_dense.shape[0]
-        b_lin = b[:n_lin]
+        cm = self._map
+        n_lin = cm.A_du.shape[0]
         x0 = -(P_inv @ q[:n])
-        scale_b = 1e-9 * max(1.0, float(np.abs(b).max(initial=0.0)))
-        candidates: list[np.ndarray | None] = []
-        if self._qp and self._active is not None and self._active.size:
-            candidates.append(self._active)
-        candidates.append(None)
-        for W in candidates:
-            if W is None:
-                du = x0
-            else:
-                if W.size > n:
-                    continue  # more active rows than unknowns: degenerate
-                AW = A[W, :n]
-                Y = P_inv @ AW.T
-                S = AW @ Y
-                try:  # S = A_W P^-1 A_W' is positive definite iff the rows are independent
-                    Ls = np.linalg.cholesky(S)
-                except np.linalg.LinAlgError:
-                    continue
-                if np.diag(Ls).min() ** 2 < 1e-10 * np.diag(S).max():
-                    continue
-                lam = np.linalg.solve(S, AW @ x0 - b_lin[W])
-                if lam.min() < -1e-9 * max(1.0, float(np.abs(lam).max())):
-                    continue
-                du = x0 - Y @ lam
+        if cm.kkt:  # every t a cone's bound: each at the norm it bounds
+            viol = cm.A_du @ x0 - b[:n_lin]
+            if cm.C.shape[1]:
+                viol += cm.C @ _amplitudes(cm, b[cm.vec_rows] - cm.M @ x0)
+        else:
             x = np.zeros(self._nx)
-            x[:n] = du
-            if self._soc_parts:  # each amplitude bound at the norm it bounds
-                vec = b[n_lin:] - self._A_soc @ du
-                for t_col, rows in self._soc_parts:
-                    x[t_col] = np.linalg.norm(vec[rows.start - n_lin : rows.stop - n_lin])
-            if np.all(A @ x - b_lin <= scale_b):
-                return du
-        return None
+            x[:n] = x0
+            vec = b[n_lin:] - self._A_soc @ x0
+            for t_col, rows in self._soc_parts:
+                x[t_col] = np.linalg.norm(vec[rows.start - n_lin : rows.stop - n_lin])
+            viol = self._A_dense @ x - b[:n_lin]
+        if viol.max(initial=-math.inf) <= 1e-9 * max(1.0, float(np.abs(b).max())):
+            return x0
+        last = self._active
+        if last is None or not cm.kkt or np.any(q[n:]) or not (last.rows.size or last.apex.any()):
+            return None
+        if self.constraint == "cone":  # a small SOCP: Clarabel is as fast as Newton's steps
+            return None
+        # from du = 0: u is the last optimum's total command (u + du of the last update)
+        out = self._solve_structure(P, q[:n], b, last.rows, last.apex, np.zeros(n), last.lam)
+        if out is None:
+            return None
+        self._active = out[1]
+        return out[0]
 
     def objective(self, du, z_meas, u_curr, T) -> float:
         """J(du) for the given data (the cost minimised by ``solve``).
@@ -1861,6 +2283,7 @@ class PositionLimitedAllocator(Allocator, PositionFrame):
             **options,
         )
         self._frame(P, self.inner.groups, n_blades, n_harmonic)
+        self._T_cache: tuple | None = None  # (T, T P^-1) of the last update
 
     @property
     def last_status(self) -> str | None:
@@ -1886,7 +2309,11 @@ class PositionLimitedAllocator(Allocator, PositionFrame):
             The inner allocator's status.
         """
         u = np.asarray(u_curr, dtype=float)
-        dv, status = self.inner.solve(z_meas, self.P @ u, np.asarray(T, float) @ self.P_inv)
+        T = np.asarray(T, float)
+        cached = self._T_cache
+        if cached is None or not np.array_equal(cached[0], T):  # the model T: mostly unchanged
+            cached = self._T_cache = (T.copy(), T @ self.P_inv)
+        dv, status = self.inner.solve(z_meas, self.P @ u, cached[1])
         return self.P_inv @ dv, status
 
     def max_feasible_scale(
