@@ -21,18 +21,23 @@ beside: scipy.linalg, which every computing command needs, alone costs about as 
 command itself.
 
 The plotting share of ``hhc demo`` is the wall time of its ``write_plots`` call (measured inside
-the process) over the whole process's wall time; target <= 25 %.
+the process) over the whole process's wall time; target <= 25 %.  Its CPU share (the call's
+CPU time over the process's) is printed beside: it does not depend on what else the machine
+runs.  The import of the plotting modules (matplotlib, before the call) is reported apart.
 
 The load average before and after is printed: whole-process times on a shared machine are only
 meaningful when nothing else runs.
 
-Run: ``python benchmarks/bench_commands.py`` (about 2 minutes).
+Run: ``python benchmarks/bench_commands.py`` (about 2 minutes); ``python
+benchmarks/bench_commands.py --demo`` times only the demo against ``import control, cvxpy``,
+alternately in one run (``REPEAT=N`` runs of each, default 5).
 """
 
 from __future__ import annotations
 
 import os
 import re
+import resource
 import subprocess
 import sys
 import tempfile
@@ -66,17 +71,23 @@ COMMANDS = (
     ("bode (plot)", "bode --rotor ch47-model --input servoflap --mu 0 0.2 -o {tmp}/b.png", False),
 )
 
-#: ``hhc demo`` with its write_plots call timed (printed on stderr as PLOTS_S=...)
+#: ``hhc demo`` with its write_plots call timed, wall and CPU (printed on stderr as
+#: PLOTS_S=... PLOTS_CPU_S=...), and the import of the plotting modules (matplotlib), which the
+#: demo pays too (IMPORT_S=... IMPORT_CPU_S=...)
 _DEMO_PROBE = """
 import sys, time
+t, c = time.perf_counter(), time.process_time()
 import hhc.plotting.study as ps
+print(f"IMPORT_S={time.perf_counter() - t:.6f} IMPORT_CPU_S={time.process_time() - c:.6f}",
+      file=sys.stderr)
 orig = ps.write_plots
 def timed(*a, **k):
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     try:
         return orig(*a, **k)
     finally:
-        print(f"PLOTS_S={time.perf_counter() - t:.6f}", file=sys.stderr)
+        print(f"PLOTS_S={time.perf_counter() - t:.6f} "
+              f"PLOTS_CPU_S={time.process_time() - c:.6f}", file=sys.stderr)
 ps.write_plots = timed
 from hhc.cli import main
 sys.exit(main(["demo", "--out", sys.argv[1]]))
@@ -121,25 +132,81 @@ def _imported(argv) -> set[str]:
     return {m for m in ("control", "cvxpy", "matplotlib") if m in names}
 
 
+def _timed_process(argv, env) -> tuple[float, float, str]:
+    """Wall and CPU time (user + system, of the process and its children) [s] of one fresh
+    process, and its stderr."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t = time.perf_counter()
+    proc = subprocess.run(argv, cwd=ROOT, env=env, capture_output=True, text=True, check=True)
+    wall = time.perf_counter() - t
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return wall, cpu, proc.stderr
+
+
 def _demo_plot_share(tmp: str, repeat: int = REPEAT) -> dict:
+    """The demo (with its plotting timed inside) and ``python -c "import control, cvxpy"``
+    run alternately, ``repeat`` times each after one warm-up of each: the plotting share and
+    the demo's ratio to the baseline, by wall and by CPU time, from the same run."""
     env = _env()
     argv = [sys.executable, "-c", _DEMO_PROBE, f"{tmp}/probe"]
-    runs = []
+    base_argv = [sys.executable, "-c", "import control, cvxpy"]
+    runs, base = [], []
     for i in range(repeat + 1):
-        t = time.perf_counter()
-        proc = subprocess.run(argv, cwd=ROOT, env=env, capture_output=True, text=True, check=True)
-        total = time.perf_counter() - t
-        plots = float(re.search(r"PLOTS_S=([0-9.]+)", proc.stderr).group(1))
-        if i:  # the first run warms up
-            runs.append((total, plots))
-    share = [p / t for t, p in runs]
-    best = min(runs)  # the run least disturbed by the machine
+        b_wall, b_cpu, _ = _timed_process(base_argv, env)
+        wall, cpu, err = _timed_process(argv, env)
+        got = {k: float(v) for k, v in re.findall(r"(\w+_S)=([0-9.]+)", err)}
+        if i:  # the first run of each warms up
+            runs.append((wall, cpu, got))
+            base.append((b_wall, b_cpu))
+    med = lambda xs: float(np.median(xs))  # noqa: E731
+    wall, cpu = [r[0] for r in runs], [r[1] for r in runs]
+    plots = [r[2]["PLOTS_S"] for r in runs]
+    plots_cpu = [r[2]["PLOTS_CPU_S"] for r in runs]
+    imports_cpu = [r[2]["IMPORT_CPU_S"] for r in runs]
+    fastest = int(np.argmin(wall))  # the run least disturbed by the machine
     return {
-        "share_median": float(np.median(share)),
-        "share_of_fastest_run": best[1] / best[0],
-        "plots_s_median": float(np.median([p for _, p in runs])),
-        "total_s_median": float(np.median([t for t, _ in runs])),
+        "share_median": med([p / t for p, t in zip(plots, wall, strict=True)]),
+        "share_of_fastest_run": plots[fastest] / wall[fastest],
+        "cpu_share_median": med([p / t for p, t in zip(plots_cpu, cpu, strict=True)]),
+        "plotting_import_cpu_share_median": med(
+            [p / t for p, t in zip(imports_cpu, cpu, strict=True)]
+        ),
+        "plots_s_median": med(plots),
+        "plots_cpu_s_median": med(plots_cpu),
+        "plotting_import_cpu_s_median": med(imports_cpu),
+        "total_s_median": med(wall),
+        "total_cpu_s_median": med(cpu),
+        "total_s_best": min(wall),
+        "total_cpu_s_best": min(cpu),
+        "baseline_s_best": min(b[0] for b in base),
+        "baseline_cpu_s_best": min(b[1] for b in base),
+        "ratio_best": min(wall) / min(b[0] for b in base),
+        "cpu_ratio_best": min(cpu) / min(b[1] for b in base),
+        "ratio_median": med(wall) / med([b[0] for b in base]),
+        "cpu_ratio_median": med(cpu) / med([b[1] for b in base]),
     }
+
+
+def format_demo(d: dict) -> str:
+    """The demo's plotting share and its ratio to ``import control, cvxpy`` (one run)."""
+    return "\n".join(
+        [
+            f"hhc demo plotting share: median {100 * d['share_median']:.1f} % of the wall time "
+            f"(fastest run {100 * d['share_of_fastest_run']:.1f} %; plots "
+            f"{d['plots_s_median']:.2f} s of {d['total_s_median']:.2f} s), "
+            f"{100 * d['cpu_share_median']:.1f} % of the CPU time ({d['plots_cpu_s_median']:.2f} "
+            f"of {d['total_cpu_s_median']:.2f} s), target <= {100 * TARGET_PLOT_SHARE:.0f} %",
+            "  importing the plotting modules (matplotlib): "
+            f"{d['plotting_import_cpu_s_median']:.2f} s CPU, "
+            f"{100 * d['plotting_import_cpu_share_median']:.1f} % (not in the share)",
+            f"hhc demo / python -c 'import control, cvxpy', same run: wall best "
+            f"{d['total_s_best']:.2f} / {d['baseline_s_best']:.2f} s = {d['ratio_best']:.2f} x "
+            f"(medians {d['ratio_median']:.2f} x); CPU best {d['total_cpu_s_best']:.2f} / "
+            f"{d['baseline_cpu_s_best']:.2f} s = {d['cpu_ratio_best']:.2f} x "
+            f"(medians {d['cpu_ratio_median']:.2f} x), target <= {TARGET_RATIO} x",
+        ]
+    )
 
 
 def run() -> dict:
@@ -245,16 +312,17 @@ def format_table(results: dict) -> str:
             + f"{r['needs']:<15} "
             f"{', '.join(r['imported']) or '-':<20} {verdict}"
         )
-    d = results["demo_plot_share"]
-    lines.append(
-        f"hhc demo plotting share: median {100 * d['share_median']:.1f} % "
-        f"(fastest run {100 * d['share_of_fastest_run']:.1f} %; plots {d['plots_s_median']:.2f} s "
-        f"of {d['total_s_median']:.2f} s), target <= {100 * TARGET_PLOT_SHARE:.0f} %"
-    )
+    lines.append(format_demo(results["demo_plot_share"]))
     la = results["load_average_before_after"]
     lines.append(f"load average before {la[0][0]:.2f}, after {la[1][0]:.2f}")
     return "\n".join(lines)
 
 
 if __name__ == "__main__":
-    print(format_table(run()))
+    if sys.argv[1:] == ["--demo"]:  # only the demo and its baseline, interleaved
+        load = os.getloadavg()
+        with tempfile.TemporaryDirectory() as tmp:
+            print(format_demo(_demo_plot_share(tmp, repeat=int(os.environ.get("REPEAT", 5)))))
+        print(f"load average before {load[0]:.2f}, after {os.getloadavg()[0]:.2f}")
+    else:
+        print(format_table(run()))

@@ -19,11 +19,12 @@ from matplotlib.figure import Figure
 from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
-from matplotlib.ticker import LogLocator, NullLocator
+from matplotlib.ticker import Formatter, LogLocator, NullLocator
 
 from hhc.errors import InputError
 
 __all__ = [
+    "DecadeFormatter",
     "ENVELOPE_ABOVE_REVS",
     "LOG_FLOOR_G",
     "MIN_FONTSIZE",
@@ -38,6 +39,7 @@ __all__ = [
     "log_bar_keys",
     "floor_note",
     "log_floor",
+    "panel_title",
     "relative_floor",
     "revolution_samples",
     "revolution_window",
@@ -203,8 +205,34 @@ def legend_outside(
     )
 
 
+#: the exponent of a power of ten in superscript characters (DejaVu Sans has them all)
+_SUPERSCRIPT = str.maketrans(
+    "-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079"
+)
+
+
+class DecadeFormatter(Formatter):
+    """Tick labels of a log axis as powers of ten in plain text, ``10⁻³``.
+
+    Matplotlib's default (``LogFormatterSciNotation``) writes the same label as mathtext,
+    ``$\\mathdefault{10^{-3}}$``, which the renderer parses (pyparsing) for every label of
+    every figure: about a seventh of the time drawing ``hhc demo``'s figures took.  A value
+    that is not a whole decade is written as ``%g``.
+    """
+
+    def __call__(self, x: float, pos: int | None = None) -> str:
+        if not (x > 0 and math.isfinite(x)):
+            return ""
+        exponent = math.log10(x)
+        n = round(exponent)
+        if abs(exponent - n) > 1e-9:
+            return f"{x:g}"
+        return "10" + str(n).translate(_SUPERSCRIPT)
+
+
 def log_axis(ax: Axes, axis: str = "y") -> None:
-    """Log scale with decade ticks only (readable over 12 decades, cheap to draw).
+    """Log scale with decade ticks only (readable over 12 decades, cheap to draw), labelled
+    ``10⁻³`` (:class:`DecadeFormatter`).
 
     Parameters
     ----------
@@ -216,7 +244,28 @@ def log_axis(ax: Axes, axis: str = "y") -> None:
     getattr(ax, f"set_{axis}scale")("log")
     target = ax.yaxis if axis == "y" else ax.xaxis
     target.set_major_locator(LogLocator(base=10.0, numticks=8))
+    target.set_major_formatter(DecadeFormatter())
     target.set_minor_locator(NullLocator())
+
+
+def panel_title(ax: Axes, text: str, **kwargs) -> None:
+    """The title of a panel, at matplotlib's default place just above the axes.
+
+    Set at a fixed height (``y=1``): left to place it itself, matplotlib measures every tick
+    label of the panel's y axis at each draw to keep the title clear of ticks or an offset
+    text above the axes, which these panels do not have (about 5 % of the time drawing
+    ``hhc demo``'s figures took).  A panel given this title must not have them either.
+
+    Parameters
+    ----------
+    ax : Axes
+        The panel.
+    text : str
+        The title.
+    **kwargs
+        Passed to :meth:`~matplotlib.axes.Axes.set_title` (``fontsize``, ``loc``, ...).
+    """
+    ax.set_title(text, y=1.0, **kwargs)
 
 
 def decade_limits(ax: Axes, values: np.ndarray) -> None:

@@ -22,6 +22,7 @@ from hhc.plotting._layout import (
     legend_outside,
     legend_width,
     log_axis,
+    panel_title,
 )
 from hhc.plotting.handle import PlotHandle
 from hhc.plotting.style import actuator_style, controller_style
@@ -136,7 +137,7 @@ def power_plot(result, *, statistic: str = "mean_abs") -> PlotHandle:
         ax.set_ylabel("final / open-loop vibration [%]\n(100 - reduction; " + floor_note() + ")")
     else:
         ax.set_ylabel("vibration reduction [%]")
-    ax.set_title("reduction against actuator power (last 10 % of the run)", fontsize=9)
+    panel_title(ax, "reduction against actuator power (last 10 % of the run)", fontsize=9)
     ax.grid(True, which="both", linewidth=0.3, alpha=0.6)
     leg = legend_outside(fig, handles, labels, anchor=ax, title="controller / actuators")
     artists = {"power_W": power, "transform": transform, "statistic": statistic}

@@ -9,9 +9,11 @@ panels, outside the data.
 
 from __future__ import annotations
 
+import gc
 import math
 import re
 from collections.abc import Callable
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +37,7 @@ from hhc.plotting._layout import (
     log_axis,
     log_bar_keys,
     log_floor,
+    panel_title,
     relative_floor,
     revolution_samples,
     revolution_window,
@@ -55,7 +58,8 @@ __all__ = [
     "write_plots",
 ]
 
-_GROUP_LABEL = {"swashplate": r"root pitch $\theta$", "servoflap": r"flap $\eta$"}
+#: plain-text symbols: mathtext ($\theta$) is parsed at every draw
+_GROUP_LABEL = {"swashplate": "root pitch θ", "servoflap": "flap η"}
 
 
 def _runs_by_actuator(result) -> dict[str, list]:
@@ -125,7 +129,7 @@ def vibration_plot(result, *, log: bool = True) -> PlotHandle:
             lines.append(ln)
         ax.set_xlabel("revolution")
         ax.set_xlim(0, revs[-1])
-        ax.set_title(act, fontsize=10)
+        panel_title(ax, act, fontsize=10)
         titles.append(act)
         ax.grid(True, linewidth=0.3, alpha=0.6)
     ylabel = "N/rev vibration index [g]"
@@ -239,9 +243,11 @@ def deflection_plot(
                 ax.axhline(sgn * lim, color="k", linestyle=":", linewidth=1.0, label=f"_limit {g}")
             )
         ax.set_ylim(-1.15 * lim, 1.15 * lim)
+        # no offset text above the axes (a tiny limit would get one): the title's place is fixed
+        ax.ticklabel_format(axis="y", style="plain", useOffset=False)
         ax.set_xlim(first, min(last, float(sim0.revolutions)))
-        title = f"{act}: {_GROUP_LABEL.get(g, g)}, blade {blade + 1} (limit $\\pm${lim:g} deg)"
-        ax.set_title(title, fontsize=9)
+        title = f"{act}: {_GROUP_LABEL.get(g, g)}, blade {blade + 1} (limit ±{lim:g} deg)"
+        panel_title(ax, title, fontsize=9)
         titles.append(title)
         ax.set_ylabel("max, min per rev [deg]" if env else "deflection [deg]")
         ax.grid(True, linewidth=0.3, alpha=0.6)
@@ -329,7 +335,7 @@ def harmonics_plot(result, *, scale: str = "log") -> PlotHandle:
             )
             bars.append(bc)
         ax.set_xticks(x, hnames, rotation=30, ha="right", rotation_mode="anchor", fontsize=8)
-        ax.set_title(act, fontsize=10)
+        panel_title(ax, act, fontsize=10)
         titles.append(act)
         ax.grid(True, axis="y", linewidth=0.3, alpha=0.6)
     set_bar_scale(axes[0], scale, floor, top)
@@ -370,12 +376,34 @@ def write_plots(result, outdir, *, dpi: int = 110) -> dict[str, Path]:
     ]
     if any("actuator_power_W" in r.summary for r in result.runs):
         figures.append(("power", power_plot))
-    for name, fn in figures:
-        h = fn(result)
-        path = out / f"compare_{name}.png"
-        h.figure.savefig(path, dpi=dpi)
-        paths[name] = path
+    with _collector_skips_older_objects():
+        for name, fn in figures:
+            h = fn(result)
+            path = out / f"compare_{name}.png"
+            h.figure.savefig(path, dpi=dpi)
+            paths[name] = path
     return paths
+
+
+@contextmanager
+def _collector_skips_older_objects():
+    """Leave the objects that exist now out of the garbage collector's full passes while the
+    figures are drawn (:func:`gc.freeze`), and give them back after (:func:`gc.unfreeze`).
+
+    Drawing creates ~10^5 short-lived objects, enough to start several full collections, and
+    each of those walks every object of the process (the comparison's runs, the imported
+    libraries): about a fifth of the time of :func:`write_plots` in ``hhc demo``.  The
+    figures' own garbage is still collected.  Nothing is done when the caller has frozen
+    objects of its own (a forking server) or disabled the collector.
+    """
+    if not gc.isenabled() or gc.get_freeze_count():
+        yield
+        return
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
 
 
 #: readable axis labels of sweep columns and parameters (units in brackets)
