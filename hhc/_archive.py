@@ -75,6 +75,10 @@ def plain(v):
     if isinstance(v, list | tuple):
         return [plain(x) for x in v]
     if isinstance(v, np.ndarray):
+        # tolist() already gives Python bools, ints, floats and str: only a non-finite float
+        # needs converting (a saved comparison holds ~10^6 numbers: walking each was ~0.7 s)
+        if v.dtype.kind in "biuU" or (v.dtype.kind == "f" and np.isfinite(v).all()):
+            return v.tolist()
         return plain(v.tolist())
     if isinstance(v, bool | np.bool_):
         return bool(v)
