@@ -8,7 +8,10 @@
 * coinciding lines stay distinguishable: the markers of two controllers whose lines are the
   same (hhc-clipped and allocation while no limit binds) sit at different revolutions;
 * the margins map is diverging and centred on radius 1, its legend outside the axes;
-* the time history's hub loads are drawn without their steady (per-revolution mean) part.
+* the time history's hub loads are drawn without their steady (per-revolution mean) part;
+* the demo's figures are drawn without mathtext (log ticks ``10⁻³`` in plain text, the
+  value of their tick) and with their panel titles clear of the panel's other text;
+  ``write_plots`` gives the garbage collector back as it found it (issue 20 item 4).
 
 Plot tests check the handle and the rendered layout, not pixels (docs/conventions).
 """
@@ -64,6 +67,7 @@ def _figures(comparison, run, sweep_result):
     from hhc.analysis.thrust import authority_map, bode_data
     from hhc.controllers.tmatrix import HHCDesign
     from hhc.models import rotor_structure
+    from hhc.plotting.loads import power_plot
     from hhc.plotting.loop import convergence_plot, radius_map_plot
     from hhc.plotting.model import authority_map_plot, bode_plot, mode_shape_plot
     from hhc.plotting.simulation import harmonic_bar_plot, time_history_plot
@@ -77,6 +81,7 @@ def _figures(comparison, run, sweep_result):
     yield "vibration", vibration_plot(comparison)
     yield "deflection", deflection_plot(comparison)
     yield "harmonics", harmonics_plot(comparison)
+    yield "power", power_plot(comparison)
     yield "time_history", time_history_plot(run)
     yield "run_harmonics", harmonic_bar_plot(run)
     yield "sweep", sweep_plot(sweep_result, x="mu")
@@ -249,3 +254,90 @@ def test_time_history_loads_without_their_steady_part(run):
         )
     labels = [t.get_text() for t in h.figure.legends[1].get_texts()]
     assert labels[1].startswith("CM (mean ") and labels[1].endswith(" g)")
+
+
+_SUPERSCRIPT_DIGITS = dict(zip("⁻⁰¹²³⁴⁵⁶⁷⁸⁹", "-0123456789", strict=True))
+
+
+def _decade_value(label: str) -> float:
+    """The value of a plain-text power of ten, ``'10⁻³'`` -> 1e-3 (read independently of the
+    formatter: the superscript characters mapped back one by one)."""
+    assert label.startswith("10") and len(label) > 2, label
+    return 10.0 ** int("".join(_SUPERSCRIPT_DIGITS[c] for c in label[2:]))
+
+
+def test_demo_figures_draw_without_mathtext_and_titles_clear_of_the_ticks(comparison):
+    """No text of the demo's figures is mathtext (parsed at every draw); a log axis labels
+    each tick with its own value as a plain-text power of ten; a panel title, placed at a
+    fixed height, does not overlap any tick label or offset text of its panel."""
+    from matplotlib.ticker import LogLocator
+
+    from hhc.plotting.loads import power_plot
+    from hhc.plotting.study import deflection_plot, harmonics_plot, vibration_plot
+
+    checked_logs = 0
+    for fn in (vibration_plot, deflection_plot, harmonics_plot, power_plot):
+        fig = fn(comparison).figure
+        fig.set_dpi(SAVE_DPI)
+        canvas = FigureCanvasAgg(fig)
+        canvas.draw()
+        renderer = canvas.get_renderer()
+        for t in _texts(fig):
+            assert "$" not in t.get_text(), (fn.__name__, t.get_text())
+        for ax in fig.axes:
+            for axis in (ax.xaxis, ax.yaxis):
+                if not isinstance(axis.get_major_locator(), LogLocator):
+                    continue
+                lo, hi = sorted(axis.get_view_interval())
+                shown = [
+                    (tick.get_loc(), tick.label1.get_text())
+                    for tick in axis.get_major_ticks()
+                    if lo * (1 - 1e-9) <= tick.get_loc() <= hi * (1 + 1e-9)
+                ]
+                assert len(shown) >= 2, fn.__name__
+                for loc, label in shown:
+                    if label:  # the inner panels of a shared axis have none
+                        assert _decade_value(label) == pytest.approx(loc, rel=1e-12)
+                        checked_logs += 1
+            if not ax.get_title():
+                continue
+            title = ax.title.get_window_extent(renderer)
+            others = [ax.yaxis.offsetText, ax.xaxis.offsetText]
+            others += ax.xaxis.get_ticklabels() + ax.yaxis.get_ticklabels()
+            for t in others:
+                if t.get_visible() and t.get_text().strip():
+                    assert not title.overlaps(t.get_window_extent(renderer)), (
+                        fn.__name__,
+                        ax.get_title(),
+                        t.get_text(),
+                    )
+    assert checked_logs > 10
+
+
+def test_write_plots_gives_the_collector_back_as_it_found_it(comparison, tmp_path):
+    """write_plots freezes the older objects only while it draws: afterwards nothing is left
+    frozen and the collector runs; objects a caller froze stay frozen, and a collector the
+    caller disabled stays disabled."""
+    import gc
+
+    from hhc.plotting.study import write_plots
+
+    assert gc.isenabled() and gc.get_freeze_count() == 0
+    paths = write_plots(comparison, tmp_path / "a")
+    assert sorted(paths) == ["deflection", "harmonics", "power", "vibration"]
+    assert all(p.stat().st_size > 0 for p in paths.values())
+    assert gc.isenabled() and gc.get_freeze_count() == 0
+    gc.freeze()  # a caller's own (a forking server)
+    try:
+        frozen = gc.get_freeze_count()
+        write_plots(comparison, tmp_path / "b")
+        # still frozen (unfreezing would leave none; a few frozen objects die meanwhile)
+        assert gc.get_freeze_count() > frozen // 2 and gc.isenabled()
+    finally:
+        gc.unfreeze()
+    gc.disable()
+    try:
+        write_plots(comparison, tmp_path / "c")
+        assert not gc.isenabled() and gc.get_freeze_count() == 0
+    finally:
+        gc.enable()

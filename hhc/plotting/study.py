@@ -380,9 +380,14 @@ def write_plots(result, outdir, *, dpi: int = 110) -> dict[str, Path]:
         for name, fn in figures:
             h = fn(result)
             path = out / f"compare_{name}.png"
-            h.figure.savefig(path, dpi=dpi)
+            h.figure.savefig(path, dpi=dpi, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
             paths[name] = path
     return paths
+
+
+#: zlib level of the PNG files :func:`write_plots` writes: 3 encodes the demo's four figures in
+#: two thirds of the time of PIL's default 6 (61 against 87 ms) for files 10 % larger
+PNG_COMPRESS_LEVEL = 3
 
 
 @contextmanager
