@@ -19,17 +19,17 @@ from matplotlib.figure import Figure
 from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
-from matplotlib.ticker import Formatter, LogLocator, NullLocator
+from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator
 
 from hhc.errors import InputError
 
 __all__ = [
-    "DecadeFormatter",
     "ENVELOPE_ABOVE_REVS",
     "LOG_FLOOR_G",
     "MIN_FONTSIZE",
     "RELATIVE_FLOOR",
     "check_scale",
+    "decade_label",
     "decade_limits",
     "draw_bars",
     "grid_figure",
@@ -206,33 +206,42 @@ def legend_outside(
 
 
 #: the exponent of a power of ten in superscript characters (DejaVu Sans has them all)
-_SUPERSCRIPT = str.maketrans(
-    "-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079"
-)
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
 
 
-class DecadeFormatter(Formatter):
-    """Tick labels of a log axis as powers of ten in plain text, ``10⁻³``.
+def decade_label(x: float, pos: int | None = None) -> str:
+    """The tick label of a log axis as a power of ten in plain text, ``10⁻³``
+    (:func:`log_axis` formats its ticks with it).
 
     Matplotlib's default (``LogFormatterSciNotation``) writes the same label as mathtext,
     ``$\\mathdefault{10^{-3}}$``, which the renderer parses (pyparsing) for every label of
-    every figure: about a seventh of the time drawing ``hhc demo``'s figures took.  A value
-    that is not a whole decade is written as ``%g``.
-    """
+    every figure: about a seventh of the time drawing ``hhc demo``'s figures took.
 
-    def __call__(self, x: float, pos: int | None = None) -> str:
-        if not (x > 0 and math.isfinite(x)):
-            return ""
-        exponent = math.log10(x)
-        n = round(exponent)
-        if abs(exponent - n) > 1e-9:
-            return f"{x:g}"
-        return "10" + str(n).translate(_SUPERSCRIPT)
+    Parameters
+    ----------
+    x : float
+        The tick's value.
+    pos : int, optional
+        The tick's index (matplotlib's formatter signature; unused).
+
+    Returns
+    -------
+    str
+        ``'10'`` and the exponent in superscript characters for a whole decade, ``%g`` for
+        another positive value, ``''`` for a non-positive or non-finite one.
+    """
+    if not (x > 0 and math.isfinite(x)):
+        return ""
+    exponent = math.log10(x)
+    n = round(exponent)
+    if abs(exponent - n) > 1e-9:
+        return f"{x:g}"
+    return "10" + str(n).translate(_SUPERSCRIPT)
 
 
 def log_axis(ax: Axes, axis: str = "y") -> None:
     """Log scale with decade ticks only (readable over 12 decades, cheap to draw), labelled
-    ``10⁻³`` (:class:`DecadeFormatter`).
+    ``10⁻³`` (:func:`decade_label`).
 
     Parameters
     ----------
@@ -244,7 +253,7 @@ def log_axis(ax: Axes, axis: str = "y") -> None:
     getattr(ax, f"set_{axis}scale")("log")
     target = ax.yaxis if axis == "y" else ax.xaxis
     target.set_major_locator(LogLocator(base=10.0, numticks=8))
-    target.set_major_formatter(DecadeFormatter())
+    target.set_major_formatter(FuncFormatter(decade_label))
     target.set_minor_locator(NullLocator())
 
 
