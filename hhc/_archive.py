@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from hhc._collector import older_objects_frozen
 from hhc._files import read_bytes, toolbox_version, write_file
 from hhc._limits import check_memory, memory_budget
 from hhc.errors import HHCError, InputError, MissingFileError
@@ -161,7 +162,8 @@ def write_result(path, kind: str, tree: dict, *, summary: dict | None = None) ->
     if _suffix(p) == ".json":
         # header and summary one key a line (readable); the data compact (a third of the size)
         top = json.dumps({**head, **extra}, indent=1, allow_nan=False)
-        data = json.dumps(plain(tree), separators=(",", ":"), allow_nan=False)
+        with older_objects_frozen():  # the nested lists: no full passes over the rest
+            data = json.dumps(plain(tree), separators=(",", ":"), allow_nan=False)
         return write_file(p, f'{top[:-2]},\n "data": {data}\n}}\n')
     arrays: dict[str, np.ndarray] = {}
     meta = json.dumps({**head, "data": _split(tree, arrays, "")}, allow_nan=False)

@@ -315,7 +315,8 @@ def test_demo_figures_draw_without_mathtext_and_titles_clear_of_the_ticks(compar
 
 
 def test_write_plots_gives_the_collector_back_as_it_found_it(comparison, tmp_path):
-    """write_plots freezes the older objects only while it draws: afterwards nothing is left
+    """write_plots (and a JSON save) freezes the older objects only while it draws: afterwards
+    nothing is left
     frozen and the collector runs; objects a caller froze stay frozen, and a collector the
     caller disabled stays disabled."""
     import gc
@@ -326,6 +327,8 @@ def test_write_plots_gives_the_collector_back_as_it_found_it(comparison, tmp_pat
     paths = write_plots(comparison, tmp_path / "a")
     assert sorted(paths) == ["deflection", "harmonics", "power", "vibration"]
     assert all(p.stat().st_size > 0 for p in paths.values())
+    assert gc.isenabled() and gc.get_freeze_count() == 0
+    comparison.save(tmp_path / "c.json")  # writing JSON freezes them too
     assert gc.isenabled() and gc.get_freeze_count() == 0
     gc.freeze()  # a caller's own (a forking server)
     try:

@@ -9,11 +9,9 @@ panels, outside the data.
 
 from __future__ import annotations
 
-import gc
 import math
 import re
 from collections.abc import Callable
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +20,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.ticker import ScalarFormatter
 
+from hhc._collector import older_objects_frozen
 from hhc._validation import check_int
 from hhc.errors import InputError, ScenarioError
 from hhc.plotting._layout import (
@@ -376,7 +375,7 @@ def write_plots(result, outdir, *, dpi: int = 110) -> dict[str, Path]:
     ]
     if any("actuator_power_W" in r.summary for r in result.runs):
         figures.append(("power", power_plot))
-    with _collector_skips_older_objects():
+    with older_objects_frozen():  # the figures' many objects: no full passes over the rest
         for name, fn in figures:
             h = fn(result)
             path = out / f"compare_{name}.png"
@@ -388,27 +387,6 @@ def write_plots(result, outdir, *, dpi: int = 110) -> dict[str, Path]:
 #: zlib level of the PNG files :func:`write_plots` writes: 3 encodes the demo's four figures in
 #: two thirds of the time of PIL's default 6 (61 against 87 ms) for files 10 % larger
 PNG_COMPRESS_LEVEL = 3
-
-
-@contextmanager
-def _collector_skips_older_objects():
-    """Leave the objects that exist now out of the garbage collector's full passes while the
-    figures are drawn (:func:`gc.freeze`), and give them back after (:func:`gc.unfreeze`).
-
-    Drawing creates ~10^5 short-lived objects, enough to start several full collections, and
-    each of those walks every object of the process (the comparison's runs, the imported
-    libraries): about a fifth of the time of :func:`write_plots` in ``hhc demo``.  The
-    figures' own garbage is still collected.  Nothing is done when the caller has frozen
-    objects of its own (a forking server) or disabled the collector.
-    """
-    if not gc.isenabled() or gc.get_freeze_count():
-        yield
-        return
-    gc.freeze()
-    try:
-        yield
-    finally:
-        gc.unfreeze()
 
 
 #: readable axis labels of sweep columns and parameters (units in brackets)
