@@ -8,12 +8,13 @@ on, as in a normal installation (``PYTHONDONTWRITEBYTECODE`` is dropped: without
 module is compiled again in every process, ~0.1 s).  Baselines, timed in the same run:
 ``python -c "import control, cvxpy"`` for a command that needs python-control or cvxpy (target
 <= 1.5 x) and ``python -c "import numpy, scipy"`` for one that needs neither (target <= 1.5 x).
-What a command needs is what it imports (``-X importtime``; both libraries are imported only
-where used): today no command imports either (the allocation solves with Clarabel directly, the
-LQG's Riccati equations with scipy), so every command's baseline is ``import numpy, scipy``.
-The commands that needed python-control and cvxpy in the first release (the LQG loops,
-``compare``, ``demo``) also get their ratio to ``import control, cvxpy`` (column ``/ctl+cvx``),
-the issue's target for them before the imports went.
+What a command needs is what it imports (``-X importtime``, column ``imported``; both
+libraries are imported only where used): since the allocation is posed in cvxpy and compiled
+from it (issue 20 item 3), the commands that run it (``compare``, ``demo``, the allocation
+scenario) import cvxpy again and are measured against ``import control, cvxpy``.  The commands
+that needed python-control and cvxpy in the first release (the LQG loops, ``compare``,
+``demo``) also get their ratio to ``import control, cvxpy`` (column ``/ctl+cvx``), whatever
+they import today.
 
 The ratio to ``python -c "import numpy, scipy.linalg"`` (column ``/linalg``) is printed
 beside: scipy.linalg, which every computing command needs, alone costs about as much as
