@@ -19,7 +19,7 @@ from matplotlib.figure import Figure
 from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
-from matplotlib.ticker import LogLocator, NullLocator
+from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator
 
 from hhc.errors import InputError
 
@@ -29,6 +29,7 @@ __all__ = [
     "MIN_FONTSIZE",
     "RELATIVE_FLOOR",
     "check_scale",
+    "decade_label",
     "decade_limits",
     "draw_bars",
     "grid_figure",
@@ -38,6 +39,7 @@ __all__ = [
     "log_bar_keys",
     "floor_note",
     "log_floor",
+    "panel_title",
     "relative_floor",
     "revolution_samples",
     "revolution_window",
@@ -203,8 +205,43 @@ def legend_outside(
     )
 
 
+#: the exponent of a power of ten in superscript characters (DejaVu Sans has them all)
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def decade_label(x: float, pos: int | None = None) -> str:
+    """The tick label of a log axis as a power of ten in plain text, ``10⁻³``
+    (:func:`log_axis` formats its ticks with it).
+
+    Matplotlib's default (``LogFormatterSciNotation``) writes the same label as mathtext,
+    ``$\\mathdefault{10^{-3}}$``, which the renderer parses (pyparsing) for every label of
+    every figure: about a seventh of the time drawing ``hhc demo``'s figures took.
+
+    Parameters
+    ----------
+    x : float
+        The tick's value.
+    pos : int, optional
+        The tick's index (matplotlib's formatter signature; unused).
+
+    Returns
+    -------
+    str
+        ``'10'`` and the exponent in superscript characters for a whole decade, ``%g`` for
+        another positive value, ``''`` for a non-positive or non-finite one.
+    """
+    if not (x > 0 and math.isfinite(x)):
+        return ""
+    exponent = math.log10(x)
+    n = round(exponent)
+    if abs(exponent - n) > 1e-9:
+        return f"{x:g}"
+    return "10" + str(n).translate(_SUPERSCRIPT)
+
+
 def log_axis(ax: Axes, axis: str = "y") -> None:
-    """Log scale with decade ticks only (readable over 12 decades, cheap to draw).
+    """Log scale with decade ticks only (readable over 12 decades, cheap to draw), labelled
+    ``10⁻³`` (:func:`decade_label`).
 
     Parameters
     ----------
@@ -216,7 +253,28 @@ def log_axis(ax: Axes, axis: str = "y") -> None:
     getattr(ax, f"set_{axis}scale")("log")
     target = ax.yaxis if axis == "y" else ax.xaxis
     target.set_major_locator(LogLocator(base=10.0, numticks=8))
+    target.set_major_formatter(FuncFormatter(decade_label))
     target.set_minor_locator(NullLocator())
+
+
+def panel_title(ax: Axes, text: str, **kwargs) -> None:
+    """The title of a panel, at matplotlib's default place just above the axes.
+
+    Set at a fixed height (``y=1``): left to place it itself, matplotlib measures every tick
+    label of the panel's y axis at each draw to keep the title clear of ticks or an offset
+    text above the axes, which these panels do not have (about 5 % of the time drawing
+    ``hhc demo``'s figures took).  A panel given this title must not have them either.
+
+    Parameters
+    ----------
+    ax : Axes
+        The panel.
+    text : str
+        The title.
+    **kwargs
+        Passed to :meth:`~matplotlib.axes.Axes.set_title` (``fontsize``, ``loc``, ...).
+    """
+    ax.set_title(text, y=1.0, **kwargs)
 
 
 def decade_limits(ax: Axes, values: np.ndarray) -> None:

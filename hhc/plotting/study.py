@@ -20,6 +20,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.ticker import ScalarFormatter
 
+from hhc._collector import older_objects_frozen
 from hhc._validation import check_int
 from hhc.errors import InputError, ScenarioError
 from hhc.plotting._layout import (
@@ -35,6 +36,7 @@ from hhc.plotting._layout import (
     log_axis,
     log_bar_keys,
     log_floor,
+    panel_title,
     relative_floor,
     revolution_samples,
     revolution_window,
@@ -55,7 +57,8 @@ __all__ = [
     "write_plots",
 ]
 
-_GROUP_LABEL = {"swashplate": r"root pitch $\theta$", "servoflap": r"flap $\eta$"}
+#: plain-text symbols: mathtext ($\theta$) is parsed at every draw
+_GROUP_LABEL = {"swashplate": "root pitch θ", "servoflap": "flap η"}
 
 
 def _runs_by_actuator(result) -> dict[str, list]:
@@ -125,7 +128,7 @@ def vibration_plot(result, *, log: bool = True) -> PlotHandle:
             lines.append(ln)
         ax.set_xlabel("revolution")
         ax.set_xlim(0, revs[-1])
-        ax.set_title(act, fontsize=10)
+        panel_title(ax, act, fontsize=10)
         titles.append(act)
         ax.grid(True, linewidth=0.3, alpha=0.6)
     ylabel = "N/rev vibration index [g]"
@@ -239,9 +242,11 @@ def deflection_plot(
                 ax.axhline(sgn * lim, color="k", linestyle=":", linewidth=1.0, label=f"_limit {g}")
             )
         ax.set_ylim(-1.15 * lim, 1.15 * lim)
+        # no offset text above the axes (a tiny limit would get one): the title's place is fixed
+        ax.ticklabel_format(axis="y", style="plain", useOffset=False)
         ax.set_xlim(first, min(last, float(sim0.revolutions)))
-        title = f"{act}: {_GROUP_LABEL.get(g, g)}, blade {blade + 1} (limit $\\pm${lim:g} deg)"
-        ax.set_title(title, fontsize=9)
+        title = f"{act}: {_GROUP_LABEL.get(g, g)}, blade {blade + 1} (limit ±{lim:g} deg)"
+        panel_title(ax, title, fontsize=9)
         titles.append(title)
         ax.set_ylabel("max, min per rev [deg]" if env else "deflection [deg]")
         ax.grid(True, linewidth=0.3, alpha=0.6)
@@ -329,7 +334,7 @@ def harmonics_plot(result, *, scale: str = "log") -> PlotHandle:
             )
             bars.append(bc)
         ax.set_xticks(x, hnames, rotation=30, ha="right", rotation_mode="anchor", fontsize=8)
-        ax.set_title(act, fontsize=10)
+        panel_title(ax, act, fontsize=10)
         titles.append(act)
         ax.grid(True, axis="y", linewidth=0.3, alpha=0.6)
     set_bar_scale(axes[0], scale, floor, top)
@@ -370,12 +375,18 @@ def write_plots(result, outdir, *, dpi: int = 110) -> dict[str, Path]:
     ]
     if any("actuator_power_W" in r.summary for r in result.runs):
         figures.append(("power", power_plot))
-    for name, fn in figures:
-        h = fn(result)
-        path = out / f"compare_{name}.png"
-        h.figure.savefig(path, dpi=dpi)
-        paths[name] = path
+    with older_objects_frozen():  # the figures' many objects: no full passes over the rest
+        for name, fn in figures:
+            h = fn(result)
+            path = out / f"compare_{name}.png"
+            h.figure.savefig(path, dpi=dpi, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
+            paths[name] = path
     return paths
+
+
+#: zlib level of the PNG files :func:`write_plots` writes: 3 encodes the demo's four figures in
+#: two thirds of the time of PIL's default 6 (61 against 87 ms) for files 10 % larger
+PNG_COMPRESS_LEVEL = 3
 
 
 #: readable axis labels of sweep columns and parameters (units in brackets)
