@@ -7,8 +7,9 @@ steps/rev, the alpha 0.5 robust defaults, per-element error +-20 deg x 0.9-1.1).
 per-element models whose exact loop radius is >= 1 (the issue's table) for model CH-47 hover
 swashplate and H-34 mu = 0.3 servoflap.  ``--cases`` prints, for every built-in rotor at mu 0
 and 0.3 and every actuator set (LTI plant, 64 steps/rev, the defaults), the worst radius found,
-the guaranteed radius, their gap, the bound's processor time over one exact radius
-evaluation's, the guaranteed phase tolerance and the notes; ``--design`` the guaranteed
+the guaranteed radius of one certificate and of the subdivided set (its leaves, outcome and
+time; processor time over one exact radius evaluation's), their gaps and the guaranteed phase
+tolerance without and with subdivision; ``--design`` the guaranteed
 tolerance of alpha 0.2-0.5 there (:func:`hhc.analysis.uncertainty.design_for_set`).
 """
 
@@ -131,30 +132,59 @@ CASES = tuple(
 )
 
 
-def cases_table() -> None:
-    """Print the bounds of the per-element set +-20 deg x 0.9-1.1 on every built-in case."""
+def cases_table(max_leaves: int = 1024, max_seconds: float = 120.0) -> None:
+    """Print the bounds of the per-element set +-20 deg x 0.9-1.1 on every built-in case:
+    the worst radius found, the single certificate's bound and the subdivided one
+    (:mod:`hhc.analysis.subdivision`, budget ``max_leaves`` boxes / ``max_seconds``), its
+    leaves, outcome and time, and the guaranteed phase tolerance without and with
+    subdivision (16 boxes / 10 s per phase bound tried)."""
+    import time
+
     from hhc.analysis.loop import design_update_map, steady_tmatrix
     from hhc.analysis.uncertainty import (
         PerElementUncertainty,
-        analyze_uncertainty,
+        guaranteed_phase_tolerance,
         guaranteed_radius,
+        worst_case,
     )
     from hhc.controllers.tmatrix import HHCDesign
 
     uset = PerElementUncertainty(20.0, (0.9, 1.1))
-    print("case | nominal | worst found | guaranteed | gap | cpu ratio | tolerance [deg] | notes")
+    print(
+        "case | nominal | worst found | bound before | gap | bound after | gap | leaves | "
+        "outcome | seconds (cpu) | cpu ratio | tolerance before / after [deg]"
+    )
     for rotor, mu, act in CASES:
         dp = _plant(rotor, mu, act)
         T = steady_tmatrix(dp)
         design = HHCDesign().for_model(T)
-        rep = analyze_uncertainty(dp, design, uset)
+        wc = worst_case(dp, design, uset)
+        one = guaranteed_radius(dp, design, uset, lower=wc.radius)
+        t, c = time.perf_counter(), time.process_time()
+        sub = guaranteed_radius(
+            dp,
+            design,
+            uset,
+            lower=wc.radius,
+            lower_params=wc.params,
+            subdivide=True,
+            max_leaves=max_leaves,
+            max_seconds=max_seconds,
+        )
+        wall, cpu = time.perf_counter() - t, time.process_time() - c
         r = _cpu(lambda: design_update_map(dp, design, T).radius, 20)  # noqa: B023
-        b = _cpu(lambda: guaranteed_radius(dp, design, uset, lower=rep.worst.radius), 2)  # noqa: B023
-        g = rep.bound.radius
+        tol0 = guaranteed_phase_tolerance(dp, design, uset, T)
+        tol1 = guaranteed_phase_tolerance(dp, design, uset, T, subdivide=True)
+        found = max(wc.radius, sub.lower)
+
+        def gap(g: float, lo: float) -> str:
+            return f"{g / lo - 1:+.1%}" if g < float("inf") else "inf"
+
         print(
-            f"{rotor} mu {mu:g} {act} | {rep.worst.nominal_radius:.4f} | {rep.worst.radius:.4g} "
-            f"| {g:.4f} | {g / rep.worst.radius - 1:+.1%} | {b / r:.0f} x | "
-            f"{rep.phase_tolerance_deg:.1f} | {' / '.join(rep.notes)}",
+            f"{rotor} mu {mu:g} {act} | {wc.nominal_radius:.4f} | {found:.4g} | "
+            f"{one.radius:.4f} | {gap(one.radius, wc.radius)} | {sub.radius:.4f} | "
+            f"{gap(sub.radius, found)} | {sub.leaves} | {sub.outcome} | {wall:.1f} ({cpu:.1f}) "
+            f"| {cpu / r:.0f} x | {tol0:.1f} / {tol1:.1f}",
             flush=True,
         )
 

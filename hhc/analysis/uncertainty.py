@@ -114,7 +114,7 @@ import abc
 import math
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, cast
 
 import numpy as np
@@ -128,6 +128,14 @@ from hhc.analysis.robustness import (
     GAIN_ERROR_REASON,
     box_worst_case,
     model_gains,
+)
+from hhc.analysis.subdivision import (
+    GAIN,
+    PHASE,
+    Box,
+    LeafBound,
+    branch_and_bound,
+    structured_shares,
 )
 from hhc.controllers.tmatrix import HHCDesign
 from hhc.errors import InputError
@@ -1520,11 +1528,23 @@ class GuaranteedBound:
     period : int
         Revolutions per update.
     solves : int
-        Circles tested.
+        Circles tested (over every leaf).
     samples : int
         Arcs evaluated over all circles.
     seconds : float
         Wall time of the bound.
+    leaves : int
+        Boxes of the set certified separately (1: one certificate for the whole set;
+        more: the branch-and-bound subdivision of :mod:`hhc.analysis.subdivision`).
+    outcome : str
+        ``"single"`` (one certificate, no subdivision), ``"tight"`` (subdivided until the
+        bounds were within the gap and decided), ``"diverges"`` (the subdivision found a model
+        with radius >= 1), ``"budget"`` (undecided within the budget of leaves or seconds).
+    lower : float
+        Largest radius attained by a model known to the bound (the ``lower`` given, or a
+        larger one found in a leaf); ``nan`` if none was given.
+    lower_params : numpy.ndarray or None
+        The parameters (in the set) of the model found in a leaf when it beats ``lower``.
     """
 
     radius: float
@@ -1532,11 +1552,21 @@ class GuaranteedBound:
     solves: int
     samples: int
     seconds: float
+    leaves: int = 1
+    outcome: str = "single"
+    lower: float = math.nan
+    lower_params: FloatArray | None = None
 
     @property
     def converges(self) -> bool:
         """True if every model of the set is proven to converge."""
         return self.radius < 1.0
+
+    @property
+    def decided(self) -> bool:
+        """True if convergence is proven (``radius < 1``) or disproven (a model with
+        ``lower >= 1``)."""
+        return self.radius < 1.0 or self.lower >= 1.0
 
     @property
     def per_revolution(self) -> float:
@@ -1551,61 +1581,45 @@ class GuaranteedBound:
             "solves": self.solves,
             "samples": self.samples,
             "seconds": self.seconds,
+            "leaves": self.leaves,
+            "outcome": self.outcome,
+            "decided": self.decided,
         }
+
+
+def _loop_system(
+    plant: Any, design: HHCDesign, uset: UncertaintySet, T: ArrayLike | None
+) -> tuple[_LoopLft, LiftedLoopPlant, FloatArray]:
+    lp = _lift(plant, design)
+    T0 = _nominal(plant, lp, T)
+    Wz = _square(design.wz, T0.shape[0])
+    return _loop_lft(lp, design, uset._lft(T0, Wz)), lp, T0
 
 
 def _certificate(
     plant: Any, design: HHCDesign, uset: UncertaintySet, T: ArrayLike | None
 ) -> tuple[_Certificate, LiftedLoopPlant, FloatArray]:
-    lp = _lift(plant, design)
-    T0 = _nominal(plant, lp, T)
-    Wz = _square(design.wz, T0.shape[0])
-    sys = _loop_lft(lp, design, uset._lft(T0, Wz))
+    sys, lp, T0 = _loop_system(plant, design, uset, T)
     return _Certificate(sys), lp, T0
 
 
-def guaranteed_radius(
-    plant: Any,
-    design: HHCDesign,
-    uncertainty: UncertaintySet,
-    T: ArrayLike | None = None,
-    *,
-    lower: float | None = None,
-    rtol: float = 2e-2,
-    rho_max: float = 2.0,
-) -> GuaranteedBound:
-    """Upper bound of the loop radius valid for every model of the set (module docstring).
+def _search(
+    cert: _Certificate,
+    lo: float,
+    rtol: float,
+    rho_max: float,
+    fails: list[tuple[float, NDArray]] | None = None,
+) -> float:
+    """The smallest radius (to ``rtol``) the certificate passes above ``lo``, ``inf`` if none
+    up to ``rho_max`` (:func:`guaranteed_radius`); each failing circle and its worst angles
+    are appended to ``fails``."""
 
-    Bisection on the radius of the certificate, started just above ``lower`` (a radius
-    known to be attained, e.g. :func:`worst_case`'s; default the nominal radius).
+    def passes(rho: float, budget: int | None = None) -> bool:
+        ok = cert.passes(rho, budget=budget)
+        if not ok and fails is not None:
+            fails.append((rho, np.array(cert.peak_angles, dtype=float)))
+        return ok
 
-    Parameters
-    ----------
-    plant : DiscretePlant (or any plant with lifted maps)
-    design : HHCDesign
-    uncertainty : UncertaintySet
-    T : array_like, shape (2p, 2m), optional
-        Nominal model (default the plant's steady T-matrix), g units per degree.
-    lower : float, optional
-        A radius attained by a model of the set (> 0); the bound is searched above it.
-    rtol : float
-        Relative width of the final bracket, in (0, 0.1].
-    rho_max : float
-        Largest radius tried (> 0); beyond it the bound is ``inf``.
-
-    Returns
-    -------
-    GuaranteedBound
-    """
-    t0 = time.perf_counter()
-    _check_design(design)
-    _check_set(uncertainty)
-    rtol = check_real("rtol", rtol, lo=0.0, hi=0.1, lo_open=True)
-    rho_max = check_real("rho_max", rho_max, lo=0.0, hi=1e3, lo_open=True)
-    cert, lp, T0 = _certificate(plant, design, uncertainty, T)
-    if lower is None:
-        lower = float(_radii(lp, design, T0[None])[0])
-    lo = check_real("lower", lower, lo=0.0, hi=math.inf, lo_open=True)
     hi = math.inf
     # the first trial is the attained radius plus the tolerance: where the bound is tight one
     # certificate suffices.  Else rho_max is tried (a set that not even it certifies costs one
@@ -1613,12 +1627,12 @@ def guaranteed_radius(
     # usually stops at its first arcs, a passing one near its threshold costs the most arcs
     trial = lo * (1.0 + rtol)
     if trial <= rho_max:
-        passed = cert.passes(trial)
+        passed = passes(trial)
         # the failing circle's worst angles and their neighbours
         angles = np.concatenate([cert.peak_angles + d for d in (-math.pi / 48, 0.0, math.pi / 48)])
         if passed:
             hi = trial
-        elif cert.passes(rho_max, budget=256):
+        elif passes(rho_max, budget=256):
             # where the D-scaled gain at those angles falls below 1: the certificate cannot
             # pass below that, and passes just above it where the gain varies slowly; certify
             # there first
@@ -1633,7 +1647,7 @@ def guaranteed_radius(
                 estimate = b * (1.0 + 0.5 * rtol)
                 if estimate < rho_max:
                     lo = max(lo, b * (1.0 - 0.5 * rtol))
-                    if cert.passes(estimate):
+                    if passes(estimate):
                         hi = estimate
                     else:  # walk up from the estimate
                         lo = trial = estimate
@@ -1641,22 +1655,402 @@ def guaranteed_radius(
             while not math.isfinite(hi):
                 step = min(2.0 * step, 0.25)
                 lo, trial = trial, trial * (1.0 + step)
-                if trial >= rho_max or cert.passes(trial):
+                if trial >= rho_max or passes(trial):
                     hi = min(trial, rho_max)
     if math.isfinite(hi):
         while hi - lo > rtol * hi:
             mid = 0.5 * (lo + hi)
-            if cert.passes(mid):
+            if passes(mid):
                 hi = mid
             else:
                 lo = mid
-    return GuaranteedBound(
-        radius=hi,
-        period=lp.period,
-        solves=cert.solves,
-        samples=cert.samples,
-        seconds=time.perf_counter() - t0,
+    return hi
+
+
+def _root_box(uset: PerElementUncertainty | UniformUncertainty, T0: FloatArray) -> Box:
+    """The set as a :class:`~hhc.analysis.subdivision.Box` (one element for a uniform set)."""
+    if isinstance(uset, UniformUncertainty):
+        return Box.symmetric([[uset.phase_deg]], [[uset.gain[0]]], [[uset.gain[1]]])
+    ph, g1, g2 = uset.bounds(T0)
+    return Box.symmetric(ph, g1, g2)
+
+
+class _LeafEvaluator:
+    """Certificate and lower bound of one box of a per-element or uniform set
+    (:mod:`hhc.analysis.subdivision`).
+
+    A box is the symmetric set of its half-widths around the nominal model with each element
+    rotated by the centre of its phase range (``T'_ij = e^{j theta_ij} T_ij``): its
+    certificate is :class:`_Certificate` on the loop of the same lifted true plant with the
+    controller model described by ``T'``.
+
+    Parameters
+    ----------
+    lp, design, uset, T0 :
+        The lifted plant, the design, the whole set and its nominal model.
+    rtol, rho_max, gap :
+        As :func:`guaranteed_radius` (``gap = inf``: only decide whether every radius of a
+        box is below ``target``, one circle per box, as :func:`guaranteed_phase_tolerance`
+        needs).
+    target : float
+        Radius a box's bound must stay below (1: convergence).
+    ascent : int
+        Steps of gradient ascent of the radius inside each box (its lower bound).
+    """
+
+    def __init__(
+        self,
+        lp: LiftedLoopPlant,
+        design: HHCDesign,
+        uset: PerElementUncertainty | UniformUncertainty,
+        T0: FloatArray,
+        *,
+        rtol: float = 2e-2,
+        rho_max: float = 2.0,
+        gap: float = 0.1,
+        target: float = 1.0,
+        ascent: int = 3,
+    ) -> None:
+        self.lp, self.design, self.uset, self.T0 = lp, design, uset, T0
+        self.rtol, self.rho_max, self.gap, self.target = rtol, rho_max, gap, target
+        self.ascent = ascent
+        self.Wz = _square(design.wz, T0.shape[0])
+        self.uniform = isinstance(uset, UniformUncertainty)
+        self.solves = 0
+        self.samples = 0
+
+    # models of a box: parameters of the box's symmetric set around T' <-> of the whole set
+    def leaf(self, box: Box) -> tuple[PerElementUncertainty | UniformUncertainty, FloatArray]:
+        """The box's symmetric set and rotated nominal model ``T'``."""
+        rot = np.exp(1j * np.radians(box.rotation_deg))
+        shape = (self.T0.shape[0] // 2, self.T0.shape[1] // 2)
+        T_rot = _element_blocks(self.T0, np.broadcast_to(rot, shape))
+        half = box.half_width_deg
+        if self.uniform:
+            g = (float(box.gain_lo[0, 0]), float(box.gain_hi[0, 0]))
+            return UniformUncertainty(float(half[0, 0]), g), T_rot
+        return PerElementUncertainty(half, np.stack([box.gain_lo, box.gain_hi], axis=-1)), T_rot
+
+    def set_params(self, point: tuple[FloatArray, FloatArray]) -> FloatArray:
+        """Parameters in the whole set of a model given by element phases [deg] and gains."""
+        ph, g = point
+        return np.concatenate([np.ravel(ph), np.ravel(g)])
+
+    def radius(self, point: tuple[FloatArray, FloatArray]) -> float:
+        model = self.uset.models(self.T0, self.set_params(point)[None])
+        return float(_radii(self.lp, self.design, model)[0])
+
+    def _lower(
+        self, box: Box, leaf: UncertaintySet, T_rot: FloatArray, point: Any
+    ) -> tuple[float, tuple[FloatArray, FloatArray]]:
+        """Exact radius of the box's centre model or of ``point`` (the best so far, inside the
+        box), whichever is larger, raised by a few steps of ascent inside the box."""
+        cands = [box.centre()] + ([point] if point is not None else [])
+        radii = [self.radius(c) for c in cands]
+        i = int(np.argmax(radii))
+        rho, (ph, g) = radii[i], cands[i]
+        if self.ascent:
+            rot = box.rotation_deg
+            x0 = np.concatenate([np.ravel(ph - rot), np.ravel(g)])
+            rho_a, x, _ = _ascend(self.lp, self.design, leaf, T_rot, x0, self.ascent)
+            if rho_a > rho:
+                k = rot.size
+                ph_a = x[:k].reshape(rot.shape) + rot
+                pt = (ph_a, x[k:].reshape(rot.shape))
+                rho_e = self.radius(pt)  # exact, in the whole set's parameters
+                if rho_e > rho:
+                    rho, (ph, g) = rho_e, pt
+        return rho, (np.asarray(ph, dtype=float), np.asarray(g, dtype=float))
+
+    def __call__(self, box: Box, lower: float, point: Any) -> LeafBound:
+        """Certificate and lower bound of ``box``: is every radius in it below the goal
+        ``min((1 + gap) lower, target)`` (``lower`` the best radius attained so far)?  If so
+        the goal is its bound (:meth:`tighten` brings it down when it is the largest); if not
+        the box has no bound (``inf``) and is scored for a split."""
+        leaf, T_rot = self.leaf(box)
+        lo, pt = self._lower(box, leaf, T_rot, point)
+        sys = _loop_lft(self.lp, self.design, leaf._lft(T_rot, self.Wz))
+        cert = _Certificate(sys)
+        fails: list[tuple[float, NDArray]] = []
+        goal = self.goal(max(lo, lower))
+        upper = math.inf
+        if lo < goal:
+            if cert.passes(goal):
+                upper = goal
+            else:
+                fails.append((goal, np.array(cert.peak_angles, dtype=float)))
+        self.solves += cert.solves
+        self.samples += cert.samples
+        return self.bound(box, sys, cert, upper, lo, pt, fails)
+
+    def goal(self, lower: float) -> float:
+        """The radius a box must be certified below: ``(1 + gap) lower``, at most just below
+        the target."""
+        return min((1.0 + self.gap) * lower, self.target * (1.0 - 1e-9))
+
+    def tighten(self, box: Box, lb: LeafBound, lower: float) -> LeafBound:
+        """The box's bound bisected (to ``rtol``) between just above ``lower`` (the best
+        radius attained, a floor of the set's bound anyway) and its certified goal."""
+        leaf, T_rot = self.leaf(box)
+        cert = _Certificate(_loop_lft(self.lp, self.design, leaf._lft(T_rot, self.Wz)))
+        a, hi = max(lb.lower, lower), lb.upper
+        trial = a * (1.0 + self.rtol)
+        if trial < hi and cert.passes(trial):
+            hi = trial
+        else:
+            a = trial
+            while hi - a > self.rtol * hi:
+                mid = 0.5 * (a + hi)
+                if cert.passes(mid):
+                    hi = mid
+                else:
+                    a = mid
+        self.solves += cert.solves
+        self.samples += cert.samples
+        return LeafBound(hi, lb.lower, lb.point, tight=True)
+
+    def bound(
+        self,
+        box: Box,
+        sys: _LoopLft,
+        cert: _Certificate,
+        upper: float,
+        lower: float,
+        point: tuple[FloatArray, FloatArray],
+        fails: list[tuple[float, NDArray]],
+        score: bool = False,
+    ) -> LeafBound:
+        """The box's :class:`~hhc.analysis.subdivision.LeafBound`, with the split scores from
+        where its certificate failed (the direct term if its gain is >= 1, else the highest
+        failing circle at its worst angle): the share of each element's scalars in the
+        D-scaled gain there times the decrease of its relative disc radius by a split.  A box
+        with a bound is scored only when ``score`` is set (the root, whose bound is loose)."""
+        if math.isfinite(upper) and not score:
+            return LeafBound(upper, lower, point, tight=not math.isfinite(self.gap))
+        if cert.infinity_gain >= 1.0 or not fails:
+            M = sys.D.astype(complex)
+        else:
+            rho, angles = max(fails, key=lambda f: f[0])
+            z = rho * np.exp(1j * (float(angles[0]) if angles.size else 0.0))
+            n = sys.A.shape[0]
+            M = sys.C @ np.linalg.solve(z * np.eye(n) - sys.A, sys.B) + sys.D
+        # the certificate's structure: each cos/sin pair of a complex block turned into
+        # (delta, conj delta) by U, one scale per scalar (its q row and w column), one per
+        # full block; element k owns the scalars of block k (all of block 0 when uniform)
+        nq, nw = M.shape
+        Uq, Uw = np.eye(nq, dtype=complex), np.eye(nw, dtype=complex)
+        gq, gw = np.zeros(nq, dtype=int), np.zeros(nw, dtype=int)
+        owner: list[int] = []
+        for i, blk in enumerate(sys.blocks):
+            qi, wi = np.array(blk.q), np.array(blk.w)
+            if blk.kind == "complex":
+                Ub = np.kron(np.eye(qi.size // 2), _U2)
+                Uq[np.ix_(qi, qi)], Uw[np.ix_(wi, wi)] = Ub, Ub
+            if blk.kind == "full":
+                gq[qi], gw[wi] = len(owner), len(owner)
+                owner.append(-1)
+                continue
+            gq[qi] = len(owner) + np.arange(qi.size)
+            gw[wi] = len(owner) + np.arange(wi.size)
+            owner += [(0 if self.uniform else i) if blk.kind == "complex" else -1] * qi.size
+        gain, shares = structured_shares(Uq.conj().T @ M @ Uw, gq, gw)
+        k = box.phase_lo.size
+        owners = np.array(owner)
+        per = np.array([float(shares[owners == e].sum()) for e in range(k)])
+        failing = max(gain, cert.infinity_gain)
+        scores = per[:, None] * _split_gains(box)
+        # a finite bound here is the root's, from the full search: tight already
+        return LeafBound(upper, lower, point, failing, scores, tight=math.isfinite(upper))
+
+
+def _relative_radius(half: float, g1: float, g2: float) -> float:
+    c0, r = enclosing_disc(half, (g1, g2))
+    return r / c0
+
+
+def _split_gains(box: Box) -> FloatArray:
+    """``1 - ratio`` per element and direction: the relative decrease of the enclosing disc's
+    relative radius ``r / c0`` from halving the element's phase range (column 0) or gain
+    interval (column 1); for a gain split the larger of the two children's radii."""
+    half = box.half_width_deg.ravel()
+    g1, g2 = box.gain_lo.ravel(), box.gain_hi.ravel()
+    out = np.zeros((half.size, 2))
+    for k in range(half.size):
+        r0 = _relative_radius(half[k], g1[k], g2[k])
+        if r0 <= 0.0:
+            continue
+        gm = 0.5 * (g1[k] + g2[k])
+        out[k, PHASE] = 1.0 - _relative_radius(0.5 * half[k], g1[k], g2[k]) / r0
+        r_g = max(_relative_radius(half[k], g1[k], gm), _relative_radius(half[k], gm, g2[k]))
+        out[k, GAIN] = 1.0 - r_g / r0
+    return np.maximum(out, 0.0)
+
+
+def _params_point(
+    uset: PerElementUncertainty | UniformUncertainty, T0: FloatArray, params: ArrayLike
+) -> tuple[FloatArray, FloatArray]:
+    """Element phases [deg] and gains of a model given by its parameters in the set."""
+    x = np.ravel(np.asarray(params, dtype=float))
+    if isinstance(uset, UniformUncertainty):
+        return np.array([[x[0]]]), np.array([[x[1]]])
+    shape = (T0.shape[0] // 2, T0.shape[1] // 2)
+    k = shape[0] * shape[1]
+    return x[:k].reshape(shape), x[k:].reshape(shape)
+
+
+def guaranteed_radius(
+    plant: Any,
+    design: HHCDesign,
+    uncertainty: UncertaintySet,
+    T: ArrayLike | None = None,
+    *,
+    lower: float | None = None,
+    lower_params: ArrayLike | None = None,
+    rtol: float = 2e-2,
+    rho_max: float = 2.0,
+    subdivide: bool = False,
+    max_leaves: int = 64,
+    max_seconds: float = 60.0,
+    gap: float = 0.1,
+) -> GuaranteedBound:
+    """Upper bound of the loop radius valid for every model of the set (module docstring).
+
+    Bisection on the radius of the certificate, started just above ``lower`` (a radius
+    known to be attained, e.g. :func:`worst_case`'s; default the nominal radius).  When that
+    single certificate leaves the question open or loose (no bound, or a bound more than
+    ``gap`` above ``lower``, or one at or above 1 with ``lower`` below 1), a per-element or
+    uniform set is cut into boxes by the branch-and-bound of
+    :mod:`hhc.analysis.subdivision` (each box's own certificate, worst box split first,
+    until the bounds are within ``gap`` and decided, a model with radius >= 1 is found, or
+    the budget is spent; see :attr:`GuaranteedBound.outcome`).
+
+    Parameters
+    ----------
+    plant : DiscretePlant (or any plant with lifted maps)
+    design : HHCDesign
+    uncertainty : UncertaintySet
+    T : array_like, shape (2p, 2m), optional
+        Nominal model (default the plant's steady T-matrix), g units per degree.
+    lower : float, optional
+        A radius attained by a model of the set (> 0); the bound is searched above it.
+    lower_params : array_like, optional
+        The parameters in the set of that model (:attr:`SetWorstCase.params`): a start of the
+        subdivision's search for larger radii in the box that holds it.
+    rtol : float
+        Relative width of the final bracket, in (0, 0.1].
+    rho_max : float
+        Largest radius tried (> 0); beyond it the bound is ``inf``.
+    subdivide : bool
+        Subdivide the set when the single certificate leaves the question open or loose
+        (per-element and uniform sets; opt-in: it can take up to ``max_seconds``).
+    max_leaves : int
+        Budget of the subdivision: boxes, >= 1.
+    max_seconds : float
+        Budget of the subdivision: wall time [s], > 0.
+    gap : float
+        Relative gap ``bound / lower - 1`` the subdivision aims at, in (0, 10].
+
+    Returns
+    -------
+    GuaranteedBound
+    """
+    t0 = time.perf_counter()
+    _check_design(design)
+    _check_set(uncertainty)
+    rtol = check_real("rtol", rtol, lo=0.0, hi=0.1, lo_open=True)
+    rho_max = check_real("rho_max", rho_max, lo=0.0, hi=1e3, lo_open=True)
+    max_leaves = check_int("max_leaves", max_leaves, 1)
+    max_seconds = check_real("max_seconds", max_seconds, lo=0.0, hi=math.inf, lo_open=True)
+    gap = check_real("gap", gap, lo=0.0, hi=10.0, lo_open=True)
+    sys, lp, T0 = _loop_system(plant, design, uncertainty, T)
+    cert = _Certificate(sys)
+    given = lower is not None
+    if lower is None:
+        lower = float(_radii(lp, design, T0[None])[0])
+    lo = check_real("lower", lower, lo=0.0, hi=math.inf, lo_open=True)
+    fails: list[tuple[float, NDArray]] = []
+    hi = _search(cert, lo, rtol, rho_max, fails)
+    loose = not math.isfinite(hi) or hi > (1.0 + gap) * lo or (hi >= 1.0 > lo)
+    if not (
+        subdivide and loose and isinstance(uncertainty, PerElementUncertainty | UniformUncertainty)
+    ):
+        return GuaranteedBound(
+            radius=hi,
+            period=lp.period,
+            solves=cert.solves,
+            samples=cert.samples,
+            seconds=time.perf_counter() - t0,
+            lower=lo if given else math.nan,
+        )
+    ev = _LeafEvaluator(lp, design, uncertainty, T0, rtol=rtol, rho_max=rho_max, gap=gap)
+    root = _root_box(uncertainty, T0)
+    point = None if lower_params is None else _params_point(uncertainty, T0, lower_params)
+    if point is None or not root.contains(*point):
+        point = root.centre()
+    root_bound = ev.bound(root, sys, cert, hi, lo, point, fails, score=True)
+    sub = branch_and_bound(
+        root,
+        ev,
+        tighten=ev.tighten,
+        root_bound=root_bound,
+        lower=lo,
+        point=point,
+        target=1.0,
+        gap=gap,
+        max_leaves=max_leaves,
+        max_seconds=max_seconds,
     )
+    found = sub.lower > lo
+    return GuaranteedBound(
+        radius=min(hi, sub.upper),
+        period=lp.period,
+        solves=cert.solves + ev.solves,
+        samples=cert.samples + ev.samples,
+        seconds=time.perf_counter() - t0,
+        leaves=sub.leaves,
+        outcome=sub.outcome,
+        lower=sub.lower if (given or found) else math.nan,
+        lower_params=ev.set_params(sub.point) if found else None,
+    )
+
+
+def _proven_below(
+    plant: Any,
+    design: HHCDesign,
+    uset: PerElementUncertainty | UniformUncertainty,
+    T: ArrayLike | None,
+    rho: float,
+    max_leaves: int,
+    max_seconds: float,
+) -> bool:
+    """True if every radius of the set is proven below ``rho``: one certificate, else the
+    subdivision (``max_leaves`` > 1) deciding box by box."""
+    sys, lp, T0 = _loop_system(plant, design, uset, T)
+    cert = _Certificate(sys)
+    fails: list[tuple[float, NDArray]] = []
+    if cert.passes(rho):
+        return True
+    if max_leaves <= 1:
+        return False
+    fails.append((rho, np.array(cert.peak_angles, dtype=float)))
+    ev = _LeafEvaluator(lp, design, uset, T0, gap=math.inf, target=rho)
+    root = _root_box(uset, T0)
+    point = root.centre()
+    lo = ev.radius(point)
+    if lo >= rho:
+        return False
+    sub = branch_and_bound(
+        root,
+        ev,
+        root_bound=ev.bound(root, sys, cert, math.inf, lo, point, fails),
+        lower=lo,
+        point=point,
+        target=rho,
+        gap=math.inf,
+        max_leaves=max_leaves,
+        max_seconds=max_seconds,
+    )
+    return sub.upper <= rho
 
 
 def guaranteed_phase_tolerance(
@@ -1668,11 +2062,17 @@ def guaranteed_phase_tolerance(
     rho: float = 1.0,
     tol_deg: float = 0.25,
     phase_max: float = 89.0,
+    subdivide: bool = False,
+    max_leaves: int = 16,
+    max_seconds: float = 10.0,
 ) -> float:
     """Largest phase bound for which the certificate proves every loop radius below ``rho``.
 
     The phase bound of ``uncertainty`` (default a :class:`PerElementUncertainty` with gain
-    0.9-1.1; its gain interval is kept) is bisected on the certificate.
+    0.9-1.1; its gain interval is kept) is bisected on the certificate; where the single
+    certificate fails, the set is subdivided (:mod:`hhc.analysis.subdivision`, each box
+    certified at ``rho``) within a budget of ``max_leaves`` boxes and ``max_seconds`` per
+    phase bound tried.
 
     Parameters
     ----------
@@ -1688,6 +2088,13 @@ def guaranteed_phase_tolerance(
         Bisection tolerance [deg], > 0.
     phase_max : float
         Largest phase bound tried [deg], in (0, 180).
+    subdivide : bool
+        Subdivide the set where one certificate does not prove it (opt-in: each phase bound
+        tried can then take up to ``max_seconds``).
+    max_leaves : int
+        Budget of boxes of each subdivision, >= 1.
+    max_seconds : float
+        Budget of wall time of each subdivision [s], > 0.
 
     Returns
     -------
@@ -1704,10 +2111,11 @@ def guaranteed_phase_tolerance(
     rho = check_real("rho", rho, lo=0.0, hi=2.0, lo_open=True)
     tol_deg = check_real("tol_deg", tol_deg, lo=0.0, hi=45.0, lo_open=True)
     phase_max = check_real("phase_max", phase_max, lo=0.0, hi=179.0, lo_open=True)
+    leaves = check_int("max_leaves", max_leaves, 1) if subdivide else 1
+    max_seconds = check_real("max_seconds", max_seconds, lo=0.0, hi=math.inf, lo_open=True)
 
     def ok(ph: float) -> bool:
-        cert, _, _ = _certificate(plant, design, uset.with_phase(ph), T)
-        return cert.passes(rho)
+        return _proven_below(plant, design, uset.with_phase(ph), T, rho, leaves, max_seconds)
 
     if not ok(0.0):
         return 0.0
@@ -1834,9 +2242,14 @@ def analyze_uncertainty(
     phase_tolerance: bool = True,
     n_samples: int = 200,
     seed: int = 0,
+    subdivide: bool = False,
+    max_leaves: int = 64,
 ) -> UncertaintyReport:
     """:func:`worst_case`, :func:`guaranteed_radius` and (for a per-element or uniform set)
     :func:`guaranteed_phase_tolerance` of one design.
+
+    Where the bound's subdivision finds a model with a larger radius than the search of
+    :func:`worst_case`, that model is the report's worst case.
 
     Parameters
     ----------
@@ -1851,17 +2264,36 @@ def analyze_uncertainty(
         Samples of the worst-case search.
     seed : int
         Seed of the samples.
+    subdivide : bool
+        Subdivide the set where one certificate leaves the bound open or loose
+        (:func:`guaranteed_radius`, :func:`guaranteed_phase_tolerance`; opt-in, it costs up
+        to a minute per design).
+    max_leaves : int
+        Budget of boxes of the bound's subdivision, >= 1.
 
     Returns
     -------
     UncertaintyReport
     """
     wc = worst_case(plant, design, uncertainty, T, n_samples=n_samples, seed=seed)
-    bound = guaranteed_radius(plant, design, uncertainty, T, lower=wc.radius)
+    bound = guaranteed_radius(
+        plant,
+        design,
+        uncertainty,
+        T,
+        lower=wc.radius,
+        lower_params=wc.params,
+        subdivide=subdivide,
+        max_leaves=max_leaves,
+    )
+    if bound.lower_params is not None and bound.lower > wc.radius:
+        T0 = steady_tmatrix(plant) if T is None else _tmatrix(T)
+        model = uncertainty.models(T0, bound.lower_params[None])[0]
+        wc = replace(wc, radius=bound.lower, model=model, params=bound.lower_params)
     notes = list(_bound_notes(plant, design, uncertainty, T, wc, bound))
     tol = None
     if phase_tolerance and isinstance(uncertainty, PerElementUncertainty | UniformUncertainty):
-        tol = guaranteed_phase_tolerance(plant, design, uncertainty, T)
+        tol = guaranteed_phase_tolerance(plant, design, uncertainty, T, subdivide=subdivide)
     return UncertaintyReport(uncertainty, wc, bound, tol, tuple(notes))
 
 
