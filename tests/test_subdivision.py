@@ -248,6 +248,8 @@ def test_budget_outcome_and_argument_errors(scalar_case):
         plant, design, uset, lower=0.7143, gap=1e-4, max_leaves=3, subdivide=True
     )
     assert gb.outcome == "budget" and gb.leaves <= 3
+    # the gap is not reached within 3 boxes, but each is certified below 1: decided
+    assert gb.decided and 0.7143 < gb.radius < 1.0
     assert gb.as_dict()["leaves"] == gb.leaves and gb.as_dict()["outcome"] == "budget"
     with pytest.raises(InputError, match="max_leaves"):
         guaranteed_radius(plant, design, uset, max_leaves=0, subdivide=True)

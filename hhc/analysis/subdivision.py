@@ -27,7 +27,9 @@ a few steps of ascent): a lower bound.  The search stops when
 * the bounds are within ``gap`` of each other and the question is decided (the bound below
   ``target``, or a model at or above it) -- ``"tight"``;
 * a leaf holds a model with radius ``>= target``: divergence proven -- ``"diverges"``;
-* the budget of leaves or seconds is spent -- ``"budget"`` (undecided within budget).
+* the budget of leaves or processor seconds is spent -- ``"budget"`` (undecided within
+  budget).  The time budget counts processor time (``time.process_time``), not wall time:
+  on a machine shared with other jobs the same budget decides the same way.
 
 At every stage the largest leaf bound is valid for the whole set: the leaves cover it.
 
@@ -224,7 +226,7 @@ class Subdivision:
         ``"tight"`` (bounds within ``gap`` and decided), ``"diverges"`` (a model with radius
         ``>= target``) or ``"budget"`` (undecided within the budget of leaves or seconds).
     seconds : float
-        Wall time.
+        Processor time [s].
     worst : Box
         The leaf with the largest bound.
     """
@@ -243,6 +245,7 @@ def branch_and_bound(
     evaluate: Callable[[Box, float, tuple[FloatArray, FloatArray] | None], LeafBound],
     *,
     tighten: Callable[[Box, LeafBound, float], LeafBound] | None = None,
+    settle: Callable[[Box, LeafBound], LeafBound] | None = None,
     root_bound: LeafBound | None = None,
     lower: float = 0.0,
     point: tuple[FloatArray, FloatArray] | None = None,
@@ -267,6 +270,10 @@ def branch_and_bound(
         down from the goal it passed (``tight`` set).  When the search ends with every box
         certified, the worst box is tightened (and the next worst, while it is not tight): its
         bound is the set's.
+    settle : callable, optional
+        ``settle(box, leaf_bound) -> LeafBound``: when the budget ends first, each box still
+        without a bound is certified below ``target`` if it can be (the question is then
+        decided although the gap is not reached).
     root_bound : LeafBound, optional
         The root's evaluation if already done.
     lower : float
@@ -281,13 +288,13 @@ def branch_and_bound(
     max_leaves : int
         Budget of leaves (>= 1).
     max_seconds : float
-        Budget of wall time [s].
+        Budget of processor time [s].
 
     Returns
     -------
     Subdivision
     """
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     if max_leaves < 1:
         raise InputError(f"max_leaves must be >= 1; got {max_leaves}")
     best_lower, best_point = float(lower), point
@@ -318,7 +325,7 @@ def branch_and_bound(
         if lb.upper <= (1.0 + gap) * lo and lb.upper <= target:
             outcome = "tight"
             break
-        if len(heap) >= max_leaves or time.perf_counter() - t0 > max_seconds:
+        if len(heap) >= max_leaves or time.process_time() - t0 > max_seconds:
             break
         scores = np.asarray(lb.scores, dtype=float)
         if scores.size == 0 or not np.any(scores > 0):
@@ -330,7 +337,23 @@ def branch_and_bound(
             note(c)
             count += 1
             heapq.heappush(heap, (key(c), count, child, c))
-    while tighten is not None and math.isfinite(heap[0][3].upper) and not heap[0][3].tight:
+    if outcome == "budget" and settle is not None:
+        # undecided within the budget: can each box without a bound at the gap's goal at
+        # least be certified below the target (one circle each)?
+        settled = []
+        for _, n, b, lb in heap:
+            if not math.isfinite(lb.upper):
+                lb = settle(b, lb)
+                note(lb)
+            settled.append((key(lb), n, b, lb))
+        heap = settled
+        heapq.heapify(heap)
+    while (
+        outcome != "budget"
+        and tighten is not None
+        and math.isfinite(heap[0][3].upper)
+        and not heap[0][3].tight
+    ):
         _, n, box, lb = heapq.heappop(heap)
         lb = tighten(box, lb, best_lower)
         heapq.heappush(heap, (key(lb), n, box, lb))
@@ -341,7 +364,7 @@ def branch_and_bound(
         point=best_point if best_point is not None else worst.centre(),
         leaves=len(heap),
         outcome=outcome,
-        seconds=time.perf_counter() - t0,
+        seconds=time.process_time() - t0,
         worst=worst,
     )
 

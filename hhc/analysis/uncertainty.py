@@ -97,6 +97,12 @@ near its rim), a repeated ``delta`` (the uniform set; ``E`` and ``E'``) and ``co
 relaxed to independent complex scalars with diagonal scalings, and relative weights take
 ``kappa`` independent of ``delta``.  It is smallest for the per-element and norm-bounded
 sets with a square model (one appearance per element) and largest for the uniform set.
+The first is removed by subdivision (:mod:`hhc.analysis.subdivision`, opt-in with
+``subdivide=True``): a box of phases ``[a, b]`` is the symmetric set of half-width
+``(b - a) / 2`` around the elements rotated by ``(a + b) / 2``, its disc is much smaller, and
+the bound over the set is the largest over boxes split worst first.  Its cost grows with the
+number of elements that matter: where every element contributes alike (the ``both`` actuator
+sets) each one's range must be cut, ``2^N`` boxes.
 
 References
 ----------
@@ -1788,6 +1794,18 @@ class _LeafEvaluator:
         the target."""
         return min((1.0 + self.gap) * lower, self.target * (1.0 - 1e-9))
 
+    def settle(self, box: Box, lb: LeafBound) -> LeafBound:
+        """The box certified below the target if it can be (one circle), else as it was."""
+        if lb.lower >= self.target:
+            return lb
+        leaf, T_rot = self.leaf(box)
+        cert = _Certificate(_loop_lft(self.lp, self.design, leaf._lft(T_rot, self.Wz)))
+        rho = self.target * (1.0 - 1e-9)
+        ok = cert.passes(rho)
+        self.solves += cert.solves
+        self.samples += cert.samples
+        return replace(lb, upper=rho) if ok else lb
+
     def tighten(self, box: Box, lb: LeafBound, lower: float) -> LeafBound:
         """The box's bound bisected (to ``rtol``) between just above ``lower`` (the best
         radius attained, a floor of the set's bound anyway) and its certified goal."""
@@ -1946,7 +1964,7 @@ def guaranteed_radius(
     max_leaves : int
         Budget of the subdivision: boxes, >= 1.
     max_seconds : float
-        Budget of the subdivision: wall time [s], > 0.
+        Budget of the subdivision: processor time [s], > 0.
     gap : float
         Relative gap ``bound / lower - 1`` the subdivision aims at, in (0, 10].
 
@@ -1992,6 +2010,7 @@ def guaranteed_radius(
         root,
         ev,
         tighten=ev.tighten,
+        settle=ev.settle,
         root_bound=root_bound,
         lower=lo,
         point=point,
@@ -2094,7 +2113,7 @@ def guaranteed_phase_tolerance(
     max_leaves : int
         Budget of boxes of each subdivision, >= 1.
     max_seconds : float
-        Budget of wall time of each subdivision [s], > 0.
+        Budget of processor time of each subdivision [s], > 0.
 
     Returns
     -------
