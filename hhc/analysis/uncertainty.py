@@ -119,6 +119,7 @@ from __future__ import annotations
 import abc
 import math
 import time
+import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any, cast
@@ -1702,6 +1703,8 @@ class _LeafEvaluator:
         Radius a box's bound must stay below (1: convergence).
     ascent : int
         Steps of gradient ascent of the radius inside each box (its lower bound).
+    vertices : int
+        Random vertices of each box whose radius starts that ascent.
     """
 
     def __init__(
@@ -1716,10 +1719,11 @@ class _LeafEvaluator:
         gap: float = 0.1,
         target: float = 1.0,
         ascent: int = 3,
+        vertices: int = 4,
     ) -> None:
         self.lp, self.design, self.uset, self.T0 = lp, design, uset, T0
         self.rtol, self.rho_max, self.gap, self.target = rtol, rho_max, gap, target
-        self.ascent = ascent
+        self.ascent, self.vertices = ascent, vertices
         self.Wz = _square(design.wz, T0.shape[0])
         self.uniform = isinstance(uset, UniformUncertainty)
         self.solves = 0
@@ -1749,12 +1753,25 @@ class _LeafEvaluator:
     def _lower(
         self, box: Box, leaf: UncertaintySet, T_rot: FloatArray, point: Any
     ) -> tuple[float, tuple[FloatArray, FloatArray]]:
-        """Exact radius of the box's centre model or of ``point`` (the best so far, inside the
-        box), whichever is larger, raised by a few steps of ascent inside the box."""
+        """The largest exact radius of the box's centre model, ``point`` (the best so far, if
+        inside the box) and ``vertices`` random vertices of the box (seeded by the box's
+        bounds: the same box draws the same vertices), raised by a few steps of ascent."""
         cands = [box.centre()] + ([point] if point is not None else [])
-        radii = [self.radius(c) for c in cands]
+        if self.vertices:
+            seed = zlib.crc32(np.concatenate([box.phase_lo, box.phase_hi, box.gain_lo]).tobytes())
+            rng = np.random.default_rng(seed)
+            for _ in range(self.vertices):
+                up = rng.random((2, *box.shape)) < 0.5
+                cands.append(
+                    (
+                        np.where(up[0], box.phase_hi, box.phase_lo),
+                        np.where(up[1], box.gain_hi, box.gain_lo),
+                    )
+                )
+        models = self.uset.models(self.T0, np.array([self.set_params(c) for c in cands]))
+        radii = _radii(self.lp, self.design, models)
         i = int(np.argmax(radii))
-        rho, (ph, g) = radii[i], cands[i]
+        rho, (ph, g) = float(radii[i]), cands[i]
         if self.ascent:
             rot = box.rotation_deg
             x0 = np.concatenate([np.ravel(ph - rot), np.ravel(g)])
