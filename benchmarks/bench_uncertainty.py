@@ -9,8 +9,9 @@ swashplate and H-34 mu = 0.3 servoflap.  ``--cases`` prints, for every built-in 
 and 0.3 and every actuator set (LTI plant, 64 steps/rev, the defaults), the worst radius found,
 the guaranteed radius of one certificate and of the subdivided set (its leaves, outcome and
 time; processor time over one exact radius evaluation's), their gaps and the guaranteed phase
-tolerance without and with subdivision; ``--design`` the guaranteed
-tolerance of alpha 0.2-0.5 there (:func:`hhc.analysis.uncertainty.design_for_set`).
+tolerance of one certificate (``--cases --tolerance``: also with subdivision, slow);
+``--design`` the guaranteed tolerance of alpha 0.2-0.5 there
+(:func:`hhc.analysis.uncertainty.design_for_set`).
 """
 
 from __future__ import annotations
@@ -132,12 +133,13 @@ CASES = tuple(
 )
 
 
-def cases_table(max_leaves: int = 1024, max_seconds: float = 120.0) -> None:
+def cases_table(max_leaves: int = 1024, max_seconds: float = 60.0, tolerance: bool = False) -> None:
     """Print the bounds of the per-element set +-20 deg x 0.9-1.1 on every built-in case:
     the worst radius found, the single certificate's bound and the subdivided one
-    (:mod:`hhc.analysis.subdivision`, budget ``max_leaves`` boxes / ``max_seconds``), its
-    leaves, outcome and time, and the guaranteed phase tolerance without and with
-    subdivision (16 boxes / 10 s per phase bound tried)."""
+    (:mod:`hhc.analysis.subdivision`, budget ``max_leaves`` boxes / ``max_seconds`` of
+    processor time), its leaves, outcome and time, and the guaranteed phase tolerance of one
+    certificate and (``tolerance``) with subdivision (16 boxes / 10 s per phase bound tried:
+    up to minutes per case)."""
     import time
 
     from hhc.analysis.loop import design_update_map, steady_tmatrix
@@ -174,7 +176,11 @@ def cases_table(max_leaves: int = 1024, max_seconds: float = 120.0) -> None:
         wall, cpu = time.perf_counter() - t, time.process_time() - c
         r = _cpu(lambda: design_update_map(dp, design, T).radius, 20)  # noqa: B023
         tol0 = guaranteed_phase_tolerance(dp, design, uset, T)
-        tol1 = guaranteed_phase_tolerance(dp, design, uset, T, subdivide=True)
+        tol1 = (
+            guaranteed_phase_tolerance(dp, design, uset, T, subdivide=True)
+            if tolerance
+            else float("nan")
+        )
         found = max(wc.radius, sub.lower)
 
         def gap(g: float, lo: float) -> str:
@@ -214,7 +220,7 @@ def design_table() -> None:
 
 if __name__ == "__main__":
     if "--cases" in sys.argv:
-        cases_table()
+        cases_table(tolerance="--tolerance" in sys.argv)
     elif "--design" in sys.argv:
         design_table()
     elif "--table" in sys.argv:
