@@ -273,7 +273,7 @@ def branch_and_bound(
     settle : callable, optional
         ``settle(box, leaf_bound) -> LeafBound``: when the budget ends first, each box still
         without a bound is certified below ``target`` if it can be (the question is then
-        decided although the gap is not reached).
+        decided although the gap is not reached), worst first, until one cannot.
     root_bound : LeafBound, optional
         The root's evaluation if already done.
     lower : float
@@ -340,11 +340,13 @@ def branch_and_bound(
     if outcome == "budget" and settle is not None:
         # undecided within the budget: can each box without a bound at the gap's goal at
         # least be certified below the target (one circle each)?
+        # worst first; one box that fails leaves the set undecided, so the rest is skipped
         settled = []
-        for _, n, b, lb in heap:
-            if not math.isfinite(lb.upper):
+        failed = False
+        for _, n, b, lb in sorted(heap, key=lambda e: (e[0], e[1])):
+            if not failed and not math.isfinite(lb.upper):
                 lb = settle(b, lb)
-                note(lb)
+                failed = not math.isfinite(lb.upper)
             settled.append((key(lb), n, b, lb))
         heap = settled
         heapq.heapify(heap)
