@@ -8,11 +8,12 @@ sets, a wide T).  Run by `make bench`; timings are machine-dependent, not assert
 per-element models whose exact loop radius is >= 1 (the issue's table) for model CH-47 hover
 swashplate and H-34 mu = 0.3 servoflap.  ``--cases`` prints, for every built-in rotor at mu 0
 and 0.3 and every actuator set (LTI plant, 64 steps/rev, the defaults), the worst radius found,
-the guaranteed radius, their gap, the bound's processor time over one exact radius
-evaluation's, the guaranteed phase tolerance and the notes; ``--design`` whether the defaults
-are guaranteed there, the fastest design the certificate proves
-(:func:`hhc.analysis.uncertainty.fastest_guaranteed_design`) and, where none is, whether a
-singular rotor of the set proves that no integral-action gain can be
+the guaranteed radius of one certificate and of the subdivided set (its leaves, outcome and
+time; processor time over one exact radius evaluation's), their gaps and the guaranteed phase
+tolerance of one certificate (``--cases --tolerance``: also with subdivision, slow);
+``--design`` whether the defaults are guaranteed there, the fastest design the certificate
+proves (:func:`hhc.analysis.uncertainty.fastest_guaranteed_design`) and, where none is,
+whether a singular rotor of the set proves that no integral-action gain can be
 (:func:`hhc.analysis.fixed_gain.singular_member`).
 """
 
@@ -178,30 +179,64 @@ CASES = tuple(
 )
 
 
-def cases_table() -> None:
-    """Print the bounds of the per-element set +-20 deg x 0.9-1.1 on every built-in case."""
+def cases_table(max_leaves: int = 1024, max_seconds: float = 60.0, tolerance: bool = False) -> None:
+    """Print the bounds of the per-element set +-20 deg x 0.9-1.1 on every built-in case:
+    the worst radius found, the single certificate's bound and the subdivided one
+    (:mod:`hhc.analysis.subdivision`, budget ``max_leaves`` boxes / ``max_seconds`` of
+    processor time), its leaves, outcome and time, and the guaranteed phase tolerance of one
+    certificate and (``tolerance``) with subdivision (16 boxes / 10 s per phase bound tried:
+    up to minutes per case)."""
+    import time
+
     from hhc.analysis.loop import design_update_map, steady_tmatrix
     from hhc.analysis.uncertainty import (
         PerElementUncertainty,
-        analyze_uncertainty,
+        guaranteed_phase_tolerance,
         guaranteed_radius,
+        worst_case,
     )
     from hhc.controllers.tmatrix import HHCDesign
 
     uset = PerElementUncertainty(20.0, (0.9, 1.1))
-    print("case | nominal | worst found | guaranteed | gap | cpu ratio | tolerance [deg] | notes")
+    print(
+        "case | nominal | worst found | bound before | gap | bound after | gap | leaves | "
+        "outcome | seconds (cpu) | cpu ratio | tolerance before / after [deg]"
+    )
     for rotor, mu, act in CASES:
         dp = _plant(rotor, mu, act)
         T = steady_tmatrix(dp)
         design = HHCDesign().for_model(T)
-        rep = analyze_uncertainty(dp, design, uset)
+        wc = worst_case(dp, design, uset)
+        one = guaranteed_radius(dp, design, uset, lower=wc.radius)
+        t, c = time.perf_counter(), time.process_time()
+        sub = guaranteed_radius(
+            dp,
+            design,
+            uset,
+            lower=wc.radius,
+            lower_params=wc.params,
+            subdivide=True,
+            max_leaves=max_leaves,
+            max_seconds=max_seconds,
+        )
+        wall, cpu = time.perf_counter() - t, time.process_time() - c
         r = _cpu(lambda: design_update_map(dp, design, T).radius, 20)  # noqa: B023
-        b = _cpu(lambda: guaranteed_radius(dp, design, uset, lower=rep.worst.radius), 2)  # noqa: B023
-        g = rep.bound.radius
+        tol0 = guaranteed_phase_tolerance(dp, design, uset, T)
+        tol1 = (
+            guaranteed_phase_tolerance(dp, design, uset, T, subdivide=True)
+            if tolerance
+            else float("nan")
+        )
+        found = max(wc.radius, sub.lower)
+
+        def gap(g: float, lo: float) -> str:
+            return f"{g / lo - 1:+.1%}" if g < float("inf") else "inf"
+
         print(
-            f"{rotor} mu {mu:g} {act} | {rep.worst.nominal_radius:.4f} | {rep.worst.radius:.4g} "
-            f"| {g:.4f} | {g / rep.worst.radius - 1:+.1%} | {b / r:.0f} x | "
-            f"{rep.phase_tolerance_deg:.1f} | {' / '.join(rep.notes)}",
+            f"{rotor} mu {mu:g} {act} | {wc.nominal_radius:.4f} | {found:.4g} | "
+            f"{one.radius:.4f} | {gap(one.radius, wc.radius)} | {sub.radius:.4f} | "
+            f"{gap(sub.radius, found)} | {sub.leaves} | {sub.outcome} | {wall:.1f} ({cpu:.1f}) "
+            f"| {cpu / r:.0f} x | {tol0:.1f} / {tol1:.1f}",
             flush=True,
         )
 
@@ -258,7 +293,7 @@ def design_table() -> None:
 
 if __name__ == "__main__":
     if "--cases" in sys.argv:
-        cases_table()
+        cases_table(tolerance="--tolerance" in sys.argv)
     elif "--design" in sys.argv:
         design_table()
     elif "--table" in sys.argv:
