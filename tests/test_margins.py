@@ -110,3 +110,26 @@ def test_cli_uncertainty_bounds(capsys):
 def test_cli_uncertainty_norm_needs_delta(capsys):
     assert main(["margins", "--uncertainty", "norm", "--actuators", "servoflap"]) == 2
     assert "--delta DELTA > 0" in capsys.readouterr().err
+
+
+def test_cli_subdivide_reaches_the_bound(monkeypatch, capsys):
+    """``--subdivide --max-leaves N`` reach :func:`analyze_uncertainty` (the subdivision itself
+    is checked against brute force in ``tests/test_subdivision.py``); a budget below one box
+    is refused before any work, naming the option."""
+    import hhc.studies.margins as margins_module
+
+    seen = {}
+    real = margins_module.analyze_uncertainty
+
+    def spy(*args, **kwargs):
+        seen.update(kwargs)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(margins_module, "analyze_uncertainty", spy)
+    argv = ["margins", "--mu", "0", "--actuators", "servoflap", "--uncertainty", "per-element"]
+    assert main([*argv, "--phase", "10", "--subdivide", "--max-leaves", "5", "--json"]) == 0
+    assert seen == {"subdivide": True, "max_leaves": 5}
+    (r,) = json.loads(capsys.readouterr().out)["results"]
+    assert r["bound"]["leaves"] >= 1 and r["bound"]["outcome"] in ("single", "tight")
+    assert main([*argv, "--subdivide", "--max-leaves", "0"]) == 2
+    assert "--max-leaves must be an integer >= 1" in capsys.readouterr().err

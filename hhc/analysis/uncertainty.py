@@ -2714,7 +2714,20 @@ def _bound_notes(
                 "wise D-scales; the worst case found is a lower bound from sampling and ascent"
             )
         gap = "no finite bound" if not math.isfinite(g) else f"bounds {g / wc.radius - 1:.0%} apart"
+        if bound.outcome == "budget":
+            why += (
+                f"; subdivided into {bound.leaves} boxes of phase x gain without deciding (where "
+                "every element's error matters alike, each element's range must be cut: of the "
+                "order of 2^elements boxes)"
+            )
+        elif bound.outcome == "single":
+            why += "; subdividing the set (hhc margins --subdivide) may decide it"
         notes.append(f"{gap} (worst found {wc.radius:.4g}): {why}")
+    elif bound.leaves > 1:
+        notes.append(
+            f"guaranteed radius {g:.4g} from {bound.leaves} boxes of the set (one certificate's "
+            "enclosing discs were too wide to decide it)"
+        )
     return tuple(notes)
 
 

@@ -79,6 +79,21 @@ def _add_margins(sub) -> None:
         "scenario's [controller.uncertainty], if it declares one)",
     )
     p.add_argument(
+        "--subdivide",
+        action="store_true",
+        help="where one certificate leaves the guaranteed radius over the declared set "
+        "undecided (infinite, or more than 10 %% above the worst found), split the set into "
+        "boxes of phase x gain, worst first, until decided or --max-leaves (slower: up to a "
+        "minute per undecided actuator set)",
+    )
+    p.add_argument(
+        "--max-leaves",
+        type=int,
+        default=64,
+        metavar="N",
+        help="--subdivide: largest number of boxes (default 64)",
+    )
+    p.add_argument(
         "--design",
         action="store_true",
         help="also choose alpha, the relative control weight and the settle time that maximise "
@@ -117,6 +132,8 @@ def cmd_margins(args) -> int:
     from hhc.studies.margins import margins, margins_table
     from hhc.studies.scenario import default_study, load_scenario
 
+    if args.max_leaves < 1:
+        raise InputError(f"--max-leaves must be an integer >= 1 (boxes); got {args.max_leaves}")
     unc = ModelUncertainty(args.phase, tuple(args.gain), args.delta)
     bounds: UncertaintySet | None = None
     if args.uncertainty == "uniform":
@@ -142,6 +159,8 @@ def cmd_margins(args) -> int:
         uncertainty=unc,
         with_map=plot_dir is not None,
         bounds=bounds,
+        subdivide=args.subdivide,
+        max_leaves=args.max_leaves,
         progress=note,
     )
     if plot_dir is not None:

@@ -135,6 +135,8 @@ def margins(
     uncertainty=None,
     with_map: bool = False,
     bounds: UncertaintySet | None = None,
+    subdivide: bool = False,
+    max_leaves: int = 64,
     progress: Callable[[str], None] | None = None,
 ) -> MarginsResult:
     """Convergence margins of the scenario's HHC loop for each actuator set (module docstring).
@@ -154,6 +156,12 @@ def margins(
         also holds the worst radius found over it, the guaranteed bound (valid for every model
         of the set) and the largest guaranteed phase error (``worst_radius_found``,
         ``guaranteed_radius``, ``guaranteed_phase_tolerance_deg`` of its JSON).
+    subdivide : bool, optional
+        Where one certificate leaves the bound over ``bounds`` undecided, split the set into
+        boxes, worst first (:mod:`hhc.analysis.subdivision`; slower: up to a minute of
+        processor time per undecided actuator set).
+    max_leaves : int, optional
+        The subdivision's budget of boxes (>= 1).
     with_map : bool, optional
         Also compute the 41 x 41 radius map over phase -90..90 deg x gain 0.5..1.5.
     progress : callable, optional
@@ -192,7 +200,13 @@ def margins(
         cm = convergence_margins(dp, design, T)
         wc = worst_case_radius(dp, design, unc, T)
         rmap = radius_map(dp, design, T) if with_map else None
-        rep = None if bounds is None else analyze_uncertainty(dp, design, bounds, T)
+        rep = (
+            None
+            if bounds is None
+            else analyze_uncertainty(
+                dp, design, bounds, T, subdivide=subdivide, max_leaves=max_leaves
+            )
+        )
         out.append(ActuatorMargins(act, design.as_dict(), rho, cm, wc, rmap, rep))
         if progress is not None:
             progress(
