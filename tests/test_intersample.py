@@ -147,3 +147,28 @@ def test_intersample_maps_of_a_plant(dplant):
     assert maps.quadrature(np.zeros((2, 6)), 64) is None
     with pytest.raises(InputError, match="points_per_step"):
         simulate(dplant, None, revolutions=1).continuous_peaks(0)
+
+
+def test_peak_candidates_are_the_whole_rows_partition():
+    """The refined peak's candidates (the largest local maxima of each revolution) are the
+    same index sets as the partition of the whole rows, also for the rows where that set is
+    not unique (ties at the cut, fewer local maxima than candidates, a constant row: there the
+    whole row is partitioned, as before)."""
+    from hhc.core.intersample import PEAK_CANDIDATES, _top_local_maxima
+
+    rng = np.random.default_rng(3)
+    L, top = 1024, PEAK_CANDIDATES
+    t = np.arange(L) / L * 2 * math.pi
+    a = np.abs(np.sin(3 * t[None, :] + rng.uniform(0, 6, (12, 1))) * rng.uniform(1, 2, (12, 1)))
+    a[:, ::37] += rng.uniform(0, 0.05, a[:, ::37].shape)  # ~30 local maxima, distinct heights
+    a[3] = 1.0  # constant: every instant a local maximum
+    a[4] = np.abs(np.sin(t))  # two local maxima, fewer than the candidates
+    a[5] = np.round(a[5], 2)  # plateaus
+    a[6] = 1e-6 * np.arange(L)  # 26 isolated spikes, three of them tied at the cut
+    a[6, 10::40] = np.r_[np.arange(20.0, 13.0, -1.0), 5.0, 5.0, 5.0, np.linspace(1.0, 2.0, 16)]
+    loc = np.ones_like(a, dtype=bool)
+    loc[:, 1:] &= a[:, 1:] >= a[:, :-1]
+    loc[:, :-1] &= a[:, :-1] >= a[:, 1:]
+    whole = np.argpartition(np.where(loc, a, -np.inf), L - top, axis=1)[:, L - top :]
+    ours = _top_local_maxima(a, loc, top)
+    np.testing.assert_array_equal(np.sort(ours, axis=1), np.sort(whole, axis=1))

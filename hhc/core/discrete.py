@@ -675,30 +675,36 @@ def lifted_maps(plant, Phi, Gamma, C, D, G_air, D_alpha, G_cmd=None) -> dict:
     S[:, idx, 2 * idx + 1] = sinN[:, None]
     cmd = G_cmd is not None
     ncmd = 2 * m if cmd else 0
-    O = np.empty((K, p, n))
-    O_pos = np.empty((K, m, n))
-    H_u = np.empty((K, p, 2 * m))
-    H_air = np.empty((K, p, 6))
-    Hpos_u = np.empty((K, m, 2 * m))
-    Hpos_air = np.empty((K, m, 6))
-    H_cmd = np.empty((K, p, ncmd))
-    Hpos_cmd = np.empty((K, m, ncmd))
-    Px = np.eye(n)  # state at sample j as a map of x_start
-    Pu, Pa, Pc = np.zeros((n, 2 * m)), np.zeros((n, 6)), np.zeros((n, ncmd))
-    Cp = plant.C_pos
+    # the state at sample j as a map of the revolution's start state, commands, airload (and
+    # continuous commands), P_j = [Px | Pu | Pa | Pc]: one recursion, then the sampled maps of
+    # every step at once
+    cu, ca, cc = n, n + 2 * m, n + 2 * m + 6
+    P = np.empty((K + 1, n, cc + ncmd))
+    P[0] = 0.0
+    P[0, :, :n] = np.eye(n)
+    # the input increments of a step; Gamma_j S_j is the interleave of Gamma_j cos, sin (S_j
+    # has one entry per column: exact)
+    inc = np.empty((K, n, cc + ncmd - n))
+    inc[:, :, 0 : 2 * m : 2] = Gamma * cosN[:, None, None]
+    inc[:, :, 1 : 2 * m : 2] = Gamma * sinN[:, None, None]
+    inc[:, :, 2 * m : 2 * m + 6] = G_air
+    if cmd:
+        inc[:, :, 2 * m + 6 :] = G_cmd
     for j in range(K):
-        O[j], O_pos[j] = C[j] @ Px, Cp @ Px
-        H_u[j] = C[j] @ Pu + D[j] @ S[j]
-        if cmd:  # the command's value at a sample is the held one
-            H_cmd[j] = C[j] @ Pc + D[j] @ S[j]
-            Hpos_cmd[j] = Cp @ Pc
-        H_air[j] = C[j] @ Pa + D_air[j]
-        Hpos_u[j], Hpos_air[j] = Cp @ Pu, Cp @ Pa
-        Px = Phi[j] @ Px
-        Pu = Phi[j] @ Pu + Gamma[j] @ S[j]
-        Pa = Phi[j] @ Pa + G_air[j]
-        if cmd:
-            Pc = Phi[j] @ Pc + G_cmd[j]
+        np.matmul(Phi[j], P[j], out=P[j + 1])
+        P[j + 1, :, n:] += inc[j]
+    Y = C @ P[:K]  # (K, p, n + 2m + 6 + ncmd)
+    Ypos = plant.C_pos @ P[:K]
+    DS = np.empty((K, p, 2 * m))
+    DS[:, :, 0::2] = D * cosN[:, None, None]
+    DS[:, :, 1::2] = D * sinN[:, None, None]
+    # (contiguous copies: the maps keep no view of the work arrays)
+    O, O_pos = Y[:, :, :n].copy(), Ypos[:, :, :n].copy()
+    H_u, H_air = Y[:, :, cu:ca] + DS, Y[:, :, ca:cc] + D_air
+    Hpos_u, Hpos_air = Ypos[:, :, cu:ca].copy(), Ypos[:, :, ca:cc].copy()
+    H_cmd, Hpos_cmd = (Y[:, :, cc:] + DS if cmd else Y[:, :, cc:].copy()), Ypos[:, :, cc:].copy()
+    Px, Pu, Pa = (P[K, :, s].copy() for s in (slice(0, n), slice(cu, ca), slice(ca, cc)))
+    Pc = P[K, :, cc:].copy()
     # the actuators are not driven by the rotor: positions depend on the actuator states only,
     # and the rotor columns of the position maps hold only round-off, removed here
     nr = dict(plant.info.get("blocks", [])).get("rotor", 0)

@@ -30,6 +30,7 @@ bounds on them.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import weakref
@@ -130,6 +131,13 @@ def actuator_block(plant, states) -> ActuatorBlock:
 #: costs an evaluation of its matrices, and every IntersampleMaps of a run (1, 16, 256
 #: instants per step) and every run of a shared plant need the same one
 _BLOCKS: dict[tuple, tuple] = {}
+
+
+#: IntersampleMaps by actuator block (matrices and states), step, instants per step, hold and
+#: harmonic, the most recently used last: the plants of a sweep or a comparison share their
+#: actuators, and a run's continuous peaks need the maps at 16 and 256 instants per step
+_MAPS: dict[tuple, IntersampleMaps] = {}
+_MAPS_KEPT = 32
 
 
 def _actuator_block(plant, act: np.ndarray) -> ActuatorBlock:
@@ -261,14 +269,29 @@ class IntersampleMaps:
         block = actuator_block(dp.plant, dp.actuator_states)
         N = dp.plant.harmonic
         continuous = getattr(dp, "commands", "zoh") != "zoh"
+        points = int(points)
+        # the maps depend only on the actuators, the step and the hold: the plants of a sweep
+        # over flap spans (and their actuator subsets) share them
+        key = (
+            tuple(a.tobytes() + bytes(str(a.shape), "ascii") for a in (block.A, block.B, block.C)),
+            block.states.tobytes(),
+            float(dp.dt),
+            points,
+            continuous,
+            int(N),
+        )
+        kept = _MAPS.get(key)
+        if kept is not None:
+            _MAPS[key] = _MAPS.pop(key)  # the most recently used last
+            return kept if kept.block is block else dataclasses.replace(kept, block=block)
         E, G, Gq = intersample_maps(
             block.A, block.B, dp.dt, points, omega=float(N) if continuous else 0.0
         )
         C = block.C
-        return cls(
+        maps = cls(
             block=block,
             step=dp.dt,
-            points=int(points),
+            points=points,
             CE=np.einsum("mn,ink->imk", C, E[:-1]),
             CG=np.einsum("mn,ink->imk", C, G[:-1]),
             CGq=np.einsum("mn,ink->imk", C, Gq[:-1]) if continuous else None,
@@ -277,6 +300,13 @@ class IntersampleMaps:
             Gamma_q=Gq[-1] if continuous else None,
             harmonic=N,
         )
+        for a in (maps.CE, maps.CG, maps.CGq, maps.Phi, maps.Gamma, maps.Gamma_q):
+            if a is not None:
+                a.flags.writeable = False  # shared by every plant with these actuators
+        while len(_MAPS) >= _MAPS_KEPT:
+            _MAPS.pop(next(iter(_MAPS)))
+        _MAPS[key] = maps
+        return maps
 
     def quadrature(self, U, K: int) -> np.ndarray | None:
         """Quadrature commands ``w_j = -x_Nc sin N psi_j + x_Ns cos N psi_j`` (continuous
@@ -586,6 +616,38 @@ def _blade_trig(K: int, P: int, nb: int) -> tuple[np.ndarray, np.ndarray]:
     return c, s
 
 
+def _top_local_maxima(a: np.ndarray, loc: np.ndarray, top: int) -> np.ndarray:
+    """Per row of ``a`` (R, L), the indices of its ``top`` largest entries among the local
+    maxima ``loc`` (R, L): ``np.argpartition(where(loc, a, -inf), L - top)[:, L - top:]``.
+
+    A row has a few tens of local maxima: they are gathered and partitioned on their own, and
+    the set of the ``top`` largest is unique unless the top-th and the next are equal or there
+    are fewer than ``top``; those rows (and only those) take the partition of the whole row, so
+    every row gets the same set of indices as that partition."""
+    R, L = a.shape
+    count = loc.sum(axis=1)
+    W = min(int(count.max()), 64) if R else 0
+    if W <= top:  # no row has more local maxima than are kept: the whole rows
+        score = np.where(loc, a, -np.inf)
+        return np.argpartition(score, L - top, axis=1)[:, L - top :]
+    # the local maxima of each row, packed to the left (at most W: a row with more, e.g. a
+    # constant one, is partitioned whole): values (R, W) and their indices
+    slot = np.cumsum(loc, axis=1) - 1
+    rr, cc = np.nonzero(loc & (slot < W))
+    vals = np.full((R, W), -np.inf)
+    where = np.zeros((R, W), dtype=np.int64)
+    vals[rr, slot[rr, cc]] = a[rr, cc]
+    where[rr, slot[rr, cc]] = cc
+    part = np.partition(vals, (W - top - 1, W - top), axis=1)
+    ambiguous = (count <= top) | (count > W) | (part[:, W - top - 1] == part[:, W - top])
+    pick = np.argpartition(vals, W - top, axis=1)[:, W - top :]
+    idx = np.take_along_axis(where, pick, axis=1)
+    for r in np.flatnonzero(ambiguous):
+        score = np.where(loc[r], a[r], -np.inf)
+        idx[r] = np.argpartition(score, L - top)[L - top :]
+    return idx
+
+
 @dataclass(frozen=True)
 class RunDeflection:
     """The blade deflections of a simulated run at exact instants between its samples.
@@ -713,8 +775,7 @@ class RunDeflection:
                     loc = np.ones_like(a, dtype=bool)
                     loc[:, 1:] &= a[:, 1:] >= a[:, :-1]
                     loc[:, :-1] &= a[:, :-1] >= a[:, 1:]
-                    score = np.where(loc, a, -np.inf)
-                    idx = np.argpartition(score, L - top, axis=1)[:, L - top :]
+                    idx = _top_local_maxima(a, loc, top)
                     cand[g.name][r0:r1] = idx + (np.arange(r0, r1) * L)[:, None]
         if refine > 1:
             for g in self.groups:
@@ -753,7 +814,15 @@ class RunDeflection:
             parts_Z.append(w[:, sq])
         T = np.concatenate(parts_T, axis=2)  # (P, 3, k)
         Z = np.concatenate(parts_Z, axis=1)  # (S, k)
-        pos = np.einsum("nck,nk->nc", T[p], Z[j])
+        # each MBC channel's position depends on its own servo's states and command only: with
+        # as many columns w < k each, the sums run over those (the rest are exact zeros)
+        used = [np.flatnonzero(np.any(T[:, c] != 0.0, axis=0)) for c in range(T.shape[1])]
+        if len({u.size for u in used}) == 1 and used[0].size < T.shape[2]:
+            cols = np.array(used)  # (3, w)
+            Tc = T[:, np.arange(cols.shape[0])[:, None], cols]  # (P, 3, w)
+            pos = np.einsum("ncw,ncw->nc", Tc[p], Z[:, cols][j])
+        else:
+            pos = np.einsum("nck,nk->nc", T[p], Z[j])
         pos += np.asarray(g.actuator.trim_deg)[None, :]
         # in-revolution azimuth of blade 1: instant (j mod K) P + p of the revolution's K P
         cos_q, sin_q = _blade_trig(K, P, nb)
