@@ -29,6 +29,7 @@ limited by :class:`TransitionGovernor`, which shortens the step of
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -170,8 +171,14 @@ def amplitude_sum(v6) -> np.ndarray:
     numpy.ndarray
         Shape ``v6.shape[:-1]`` [deg].
     """
-    cs = np.asarray(v6, dtype=float) @ rotating_frame_matrix().T
+    cs = np.asarray(v6, dtype=float) @ _ROTATING_T
     return np.hypot(cs[..., 0::2], cs[..., 1::2]).sum(axis=-1)
+
+
+#: rotating_frame_matrix().T, kept (read-only): its entries 0, +-1/2, 1 and at most two terms
+#: per sum make ``v6 @ R.T`` the same to the bit whether one command or a stack is mapped
+_ROTATING_T = rotating_frame_matrix().T.copy()
+_ROTATING_T.flags.writeable = False
 
 
 def default_weights(T: np.ndarray) -> HHCWeights:
@@ -909,16 +916,16 @@ class TransitionGovernor(PositionFrame):
         # per group: the old command's deflection at 9 instants of every interval, as a linear
         # map of its harmonics and trim, (nb, I, 9, 6) and (nb, I, 9, 3)
         self._maps = {}
-        k = self._POINTS
+        # per group: what the whole-step test uses of the envelope's rows (max(1 - a, 0), a,
+        # c) and the remnant r
+        self._clear: dict[str, tuple] = {}
         for g in self.groups:
-            edges = self.envelopes[g.name].edges
-            t = edges[:-1, None] + np.diff(edges)[:, None] * np.arange(k)[None] / (k - 1)
-            H = blade_deflection_histories(np.eye(6), self.n_blades, self.n_harmonic, t)
-            Tm = blade_deflection_histories(
-                np.zeros((3, 6)), self.n_blades, self.n_harmonic, t, trim=np.eye(3)
+            env = self.envelopes[g.name]
+            self._maps[g.name] = _interval_maps(
+                env.edges.tobytes(), self.n_blades, self.n_harmonic, self._POINTS
             )
-            spacing = float(np.max(np.diff(edges))) / (k - 1)
-            self._maps[g.name] = (np.moveaxis(H, 0, -1), np.moveaxis(Tm, 0, -1), spacing)
+            a, c = env.rows[:, 1], env.rows[:, 2]
+            self._clear[g.name] = (np.maximum(1 - a, 0), a, c, self.remnant_deg(g))
         self._next: tuple | None = None  # (applied command, {group: bound of its F})
         self._peak = BladePeak.of(self.n_blades, self.n_harmonic)
 
@@ -1005,17 +1012,18 @@ class TransitionGovernor(PositionFrame):
         exact computation would take the whole step (``lam = 1``) as well.
         """
         env, eps = self.envelopes[g.name], g.ripple
-        S_old, S_new, S_d = (float(amplitude_sum(x)) for x in (vo, vo + d, d))
-        F_old = g.trim_peak_deg + (1 + eps) * S_old
-        F_new = g.trim_peak_deg + (1 + eps) * S_new
+        S_old, S_new, S_d = amplitude_sum(np.stack((vo, vo + d, d))).tolist()
+        trim = g.trim_peak_deg
+        F_old = trim + (1 + eps) * S_old
+        F_new = trim + (1 + eps) * S_new
         w = (1 + eps) * S_d
-        a, c = env.rows[:, 1], env.rows[:, 2]
+        keep, a, c, remnant = self._clear[g.name]
         worst = max(
             F_old,
             F_new + env.tail * w,
-            float(np.max(np.maximum(1 - a, 0) * F_old + a * F_new + c * w, initial=0.0)),
+            float(np.max(keep * F_old + a * F_new + c * w, initial=0.0)),
         )
-        return worst <= g.limit_deg - self.remnant_deg(g)
+        return worst <= g.limit_deg - remnant
 
     def fraction(self, u_old, u_new) -> np.ndarray:
         """Step fraction per command entry that keeps every blade within its limit.
@@ -1073,6 +1081,22 @@ class TransitionGovernor(PositionFrame):
         # the command TMatrixController applies (same expression), with the bound of its F
         self._next = (u_old + lam * (u_new - u_old), F_next)
         return lam
+
+
+@functools.lru_cache(maxsize=16)
+def _interval_maps(edges: bytes, n_blades: int, n_harmonic: int, k: int) -> tuple:
+    """The old command's deflection at ``k`` instants of every interval of an envelope's window
+    (``edges``, float64 bytes) as linear maps of its harmonics and trim, (nb, I, k, 6) and
+    (nb, I, k, 3), and the spacing of the instants: the same for every governor of a servo
+    (read-only)."""
+    e = np.frombuffer(edges, dtype=np.float64)
+    t = e[:-1, None] + np.diff(e)[:, None] * np.arange(k)[None] / (k - 1)
+    H = blade_deflection_histories(np.eye(6), n_blades, n_harmonic, t)
+    Tm = blade_deflection_histories(np.zeros((3, 6)), n_blades, n_harmonic, t, trim=np.eye(3))
+    H, Tm = np.moveaxis(H, 0, -1), np.moveaxis(Tm, 0, -1)
+    H.flags.writeable = False
+    Tm.flags.writeable = False
+    return H, Tm, float(np.max(np.diff(e))) / (k - 1)
 
 
 # ----------------------------------------------------------------------------------------------
