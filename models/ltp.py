@@ -64,6 +64,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from hhc._memo import AzimuthMemo, is_sample_grid
 from hhc._validation import check_int, check_real
 from hhc.conventions import DEG
 from hhc.errors import ModelError, RotorInputError
@@ -264,6 +265,12 @@ class LTPRotor:
         psi = np.atleast_1d(np.asarray(psi, dtype=float))
         if psi.ndim != 1 or not np.all(np.isfinite(psi)):
             raise RotorInputError("psi must be a finite scalar or 1-D array of azimuths [rad]")
+        if is_sample_grid(psi):  # kept: the discretization and the loads of its runs ask
+            psi = psi.copy()
+            return _SAMPLES.get(self, psi, lambda: self._matrices(psi))
+        return self._matrices(psi)
+
+    def _matrices(self, psi: np.ndarray) -> LTPMatrices:
         s = self.system
         T = psi.size
         N, nm = self.n_blades, self.n_modes
@@ -372,6 +379,10 @@ class LTPRotor:
         return LTPMatrices(
             psi, A, (B[0], B[1], B[2]), Bal, C, D, Dal, Lz, (Lu[0], Lu[1], Lu[2]), Lal
         )
+
+
+#: LTPRotor.matrices at the sample azimuths of a step count, per rotor (read-only)
+_SAMPLES = AzimuthMemo(6)
 
 
 def _chain(X: list[np.ndarray], Mw: list[np.ndarray]) -> list[np.ndarray]:

@@ -44,6 +44,7 @@ FOUNDATION = {
     "hhc._archive",
     "hhc._lazy",
     "hhc._threads",
+    "hhc._memo",
 }
 
 

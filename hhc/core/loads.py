@@ -45,7 +45,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from hhc.conventions import DEG
-from hhc.core.plant import actuated_matrices
 from hhc.errors import InputError, RunError
 from hhc.models.actuator_loads import (
     G0,
@@ -218,14 +217,11 @@ def _rate_matrices(dp):
     # only the rows of the rates are needed (their derivatives are the accelerations)
     rows = [i for i, s in enumerate(pl.state_names) if s.endswith(("_dot", "_rate"))]
     if hasattr(dp, "Phi_j"):
-        # PeriodicPlant.matrices, with the periodic rotor's part shared by the plants of one
-        # rotor (the actuator sets of a comparison or a sweep)
-        K = dp.steps_per_rev
-        R = _CACHE.get(pl.rotor, ("matrices", K), lambda: pl.rotor.matrices(dp.dt * np.arange(K)))
-        A, B, _, _ = actuated_matrices(R.A, R.B, R.C, R.D, pl.info["channels"])
-        Ba = np.zeros((K, pl.n_states, 3))
-        Ba[:, : pl.n_rotor_states] = R.B_alpha * DEG
-        return rows, A[:, rows], B[:, rows], Ba[:, rows]
+        # PeriodicPlant.matrices at the samples: kept from the discretization, and the periodic
+        # rotor's part shared by the plants of one rotor (the actuator sets of a comparison or
+        # a sweep)
+        M = pl.matrices(dp.dt * np.arange(dp.steps_per_rev))
+        return rows, M.A[:, rows], M.B[:, rows], M.B_alpha[:, rows]
     return rows, pl.A[rows], pl.B[rows], pl.B_alpha[rows]
 
 

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hhc._memo import AzimuthMemo, is_sample_grid
 from hhc.conventions import DEG, tmatrix_from_response
 from hhc.core.plant import (
     ActuatorGroupInfo,
@@ -34,6 +35,9 @@ from hhc.models.ltp import LTPRotor, ltp_rotor
 from hhc.models.periodic import periodic_tmatrix
 
 __all__ = ["PeriodicPlant", "PlantMatrices"]
+
+#: PeriodicPlant.matrices at the sample azimuths of a step count, per plant (read-only)
+_SAMPLES = AzimuthMemo(6)
 
 
 @dataclass(frozen=True)
@@ -163,6 +167,13 @@ class PeriodicPlant(RotorPlant):
         PlantMatrices
             Commands and airload in degrees, hub-load coefficients out.
         """
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        if is_sample_grid(psi):  # kept: the discretization and the loads of its runs ask
+            psi = psi.copy()
+            return _SAMPLES.get(self, psi, lambda: self._matrices(psi))
+        return self._matrices(psi)
+
+    def _matrices(self, psi) -> PlantMatrices:
         R = self.rotor.matrices(psi)
         A, B, C, D = actuated_matrices(R.A, R.B, R.C, R.D, self.info["channels"])
         Ba = np.zeros((R.psi.size, self.n_states, 3))
