@@ -642,9 +642,10 @@ def _top_local_maxima(a: np.ndarray, loc: np.ndarray, top: int) -> np.ndarray:
     ambiguous = (count <= top) | (count > W) | (part[:, W - top - 1] == part[:, W - top])
     pick = np.argpartition(vals, W - top, axis=1)[:, W - top :]
     idx = np.take_along_axis(where, pick, axis=1)
-    for r in np.flatnonzero(ambiguous):
-        score = np.where(loc[r], a[r], -np.inf)
-        idx[r] = np.argpartition(score, L - top)[L - top :]
+    rows = np.flatnonzero(ambiguous)
+    if rows.size:
+        score = np.where(loc[rows], a[rows], -np.inf)
+        idx[rows] = np.argpartition(score, L - top, axis=1)[:, L - top :]
     return idx
 
 
