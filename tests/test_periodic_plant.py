@@ -602,3 +602,23 @@ def test_errors(forward):
         transition_maps(lambda psi: np.zeros((psi.size, 2, 2)), 2, 8, tol=0.0)
     with pytest.raises(RotorInputError, match="psi"):
         pp.rotor.matrices(np.array([np.nan]))
+
+
+def test_matrices_at_the_samples_are_kept_and_equal_pointwise(forward):
+    """The plant's matrices at the sample azimuths (kept: the discretization and the loads of
+    every run ask for them) equal their evaluation one azimuth at a time, are read-only, and
+    a second request returns the kept ones."""
+    pp, dp = forward["ch47-model"]
+    psi = dp.dt * np.arange(dp.steps_per_rev)
+    M = pp.matrices(psi)
+    assert pp.matrices(2 * np.pi / dp.steps_per_rev * np.arange(dp.steps_per_rev)) is M
+    assert not M.A.flags.writeable and not M.B.flags.writeable
+    for j in (0, 7, dp.steps_per_rev - 1):
+        one = pp.matrices(psi[j])  # a single azimuth: evaluated, not kept
+        for name in ("A", "B", "B_alpha", "C", "D", "D_alpha"):
+            np.testing.assert_allclose(
+                getattr(M, name)[j],
+                getattr(one, name)[0],
+                rtol=0,
+                atol=1e-13 * np.abs(getattr(M, name)).max(),
+            )
