@@ -26,7 +26,9 @@ CPU time is the figure it disturbs least, and both are reported.
   and 400 cases add servoflap limits of 4-7 deg: cases that share their plant).
 * the same 100 cases on the LTI plant (``plant.model = "lti"``) for comparison.
 * the speed-ups at 12 and 100 cases on a local dask cluster of 2 worker processes, prepared
-  once by a first sweep (with dask installed).
+  once by a first sweep (with dask installed), started with the workers' statistical profiler
+  off (``distributed.worker.profile.enabled = False``: its stack sample every 10 ms made a
+  case ~25 % slower in a worker than in a plain process, measured in CPU time).
 
 Speed-ups need two idle cores: run with nothing else on the machine (``uptime`` before and
 after is printed).
@@ -141,6 +143,7 @@ def _dask_times() -> dict:
     """Best wall time [s] of the 12- and 100-case sweeps on a local dask cluster of 2 worker
     processes (1 thread each), prepared by a first sweep; {} without dask."""
     try:
+        import dask
         from dask.distributed import LocalCluster
     except ImportError:
         return {}
@@ -155,9 +158,12 @@ def _dask_times() -> dict:
         assert len(res.rows) == n and not res.failures
         return dt
 
-    with LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-    ) as cluster:
+    with (
+        dask.config.set({"distributed.worker.profile.enabled": False}),
+        LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+    ):
         address = cluster.scheduler_address
         timed(1, address)  # connects, prepares the workers
         out = {n: _best(lambda n=n: timed(n, address), 7 if n < 100 else 3) for n in (12, 100)}

@@ -10,6 +10,11 @@ worker lost mid-sweep is not an error: the scheduler reruns its chunks on the ot
 its ``allowed-failures``).  A cluster without a live worker is: after ``timeout`` seconds with
 none the sweep stops with a :class:`~hhc.errors.RunError` instead of waiting forever.
 
+A worker's statistical profiler (on by default: a stack sample every 10 ms, for the
+dashboard) makes a case ~25 % slower in CPU time than in a plain process; a cluster for sweeps
+can be started without it (``distributed.worker.profile.enabled: false`` in the dask
+configuration, as ``benchmarks/bench_sweep.py`` does).  It is the cluster's, and left as is.
+
 The connection lives no longer than the cluster can be relied on: a sweep uses the user's own
 ``Client`` when one is connected to the same scheduler in this process (the default client of
 ``with Client(cluster):``, whose lifetime is the user's: it is never closed here), and
