@@ -45,6 +45,7 @@ FOUNDATION = {
     "hhc._lazy",
     "hhc._threads",
     "hhc._collector",
+    "hhc._memo",
 }
 
 
