@@ -51,7 +51,9 @@ def _real(Tc: np.ndarray) -> np.ndarray:
 def _check_member(T: np.ndarray, uset: PerElementUncertainty, member) -> None:
     """In the set, exactly relating T and T', singular to round-off."""
     params = member.params[None]
-    assert np.array_equal(uset.project(member.tmatrix, params), params)  # inside the box
+    # inside the box: the projection (a clip, with its unit conversions) returns the point to
+    # round-off (bitwise with numpy 2.4, 1 ulp apart at the declared minimum versions)
+    np.testing.assert_allclose(uset.project(member.tmatrix, params), params, rtol=1e-13, atol=0)
     assert member.margin > 0
     assert np.allclose(uset.models(member.tmatrix, params)[0], T, rtol=0, atol=1e-14)
     s = np.linalg.svd(member.tmatrix, compute_uv=False)
