@@ -174,7 +174,7 @@ def test_forward_flight_run_reports_loads_per_group():
     u[2 * plant.input_names.index("eta_0")] = 1.0
     u[2 * plant.input_names.index("theta_c") + 1] = 0.3
     sim = simulate(dp, Fixed(u), revolutions=6)
-    s = sim.summary()
+    s = sim.summary
     assert set(s["peak_hinge_moment_Nm"]) == {"servoflap"}
     assert set(s["peak_pitch_moment_Nm"]) == {"swashplate"}
     assert set(s["actuator_power_W"]) == {"swashplate", "servoflap"}
@@ -202,7 +202,7 @@ def test_saved_result_keeps_the_load_summary(hover_lti):
     sim = simulate(dp, Fixed(u), revolutions=3)
     back = SimulationResult.from_dict(sim.to_dict())
     for key in ("peak_hinge_moment_Nm", "peak_pitch_moment_Nm", "actuator_power_W"):
-        assert back.summary()[key] == sim.summary()[key]
+        assert back.summary[key] == sim.summary[key]
     with pytest.raises(RunError, match="saved result"):
         back.actuator_loads()
     with pytest.raises(InputError, match="first = 2, stop = 1"):
@@ -212,7 +212,7 @@ def test_saved_result_keeps_the_load_summary(hover_lti):
 def test_quasi_static_inflow_has_no_load_summary():
     plant = make_plant(ROTOR, FlightCondition(mu=0.0), actuators="servoflap", inflow="quasi-static")
     sim = simulate(discretize(plant, 32), revolutions=2)
-    assert "peak_hinge_moment_Nm" not in sim.summary()
+    assert "peak_hinge_moment_Nm" not in sim.summary
     with pytest.raises(RunError, match="quasi-static"):
         sim.actuator_loads()
 
