@@ -37,7 +37,7 @@ from hhc.core.plant import make_plant
 from hhc.errors import InputError, ScenarioError
 from hhc.models import FlightCondition
 from hhc.studies.run import run_scenario, summary_text
-from hhc.studies.scenario import build, load_scenario
+from hhc.studies.scenario import build, default_study, load_scenario
 
 TEMPLATE = """
 [rotor]
@@ -149,6 +149,8 @@ def test_run_reports_the_declared_sets_bounds(tmp_path):
     # proven at +-10 deg, so the tolerance (bisection step 0.25 deg) reaches 10 deg
     assert d["guaranteed_phase_tolerance_deg"] >= 10.0 - 0.25
     assert d["uncertainty_notes"] == []
+    # nothing diverges: no singular rotor, no family search reported
+    assert d["fixed_gain"] is None or not d["fixed_gain"]["no_integral_gain_proven"]
     text = summary_text(d)
     assert "model set  per-element: worst radius found" in text and "guaranteed" in text
 
@@ -358,3 +360,28 @@ def test_compare_says_when_no_fixed_gain_holds():
         for line in lines
     )
     assert any(line.startswith("swashplate / hhc: ") and "hhc-kalman" in line for line in lines)
+
+
+def test_run_summary_carries_the_fixed_gain_proof(tmp_path):
+    """H-34 at mu 0.3 on the servoflap, per-element +-20 deg x 0.9-1.1: the set holds a rotor
+    with a singular T-matrix (``tests/test_fixed_gain.py`` checks it), and the run's summary
+    carries that proof beside its note, the singular rotor inside the set to round-off."""
+    s = default_study().with_values(
+        {
+            "rotor.name": "h34",
+            "flight.mu": 0.3,
+            "actuators.use": "servoflap",
+            "simulation.revolutions": 4,
+            "controller.uncertainty": {
+                "kind": "per-element",
+                "phase_deg": 20.0,
+                "gain": [0.9, 1.1],
+            },
+        }
+    )
+    d = run_scenario(s).summary
+    json.dumps(d)
+    fg = d["fixed_gain"]
+    assert fg["no_integral_gain_proven"] is True
+    assert fg["singular_member"]["sigma_ratio"] < 1e-11 and fg["singular_member"]["margin"] > 0
+    assert any("singular" in n for n in d["uncertainty_notes"])

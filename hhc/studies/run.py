@@ -248,6 +248,7 @@ def _uncertainty_fields(report) -> dict:
         "guaranteed_radius": d["guaranteed_radius"],
         "guaranteed_phase_tolerance_deg": d["guaranteed_phase_tolerance_deg"],
         "uncertainty_notes": d["notes"],
+        "fixed_gain": d["fixed_gain"],  # a singular member's proof, the design-family search
     }
 
 
