@@ -910,13 +910,16 @@ def _quadrature_with_breaks(motion: BladeMotion) -> tuple[np.ndarray, np.ndarray
     return span_quadrature(pts, pts[0], pts[-1])
 
 
-def pitch_link_moment(motion: BladeMotion) -> dict[str, np.ndarray]:
+def pitch_link_moment(motion: BladeMotion, *, total_only: bool = False) -> dict[str, np.ndarray]:
     """The pitch link's torque on the blade at each sample, SI (module docstring).
 
     Parameters
     ----------
     motion : BladeMotion
         The blade's motion.
+    total_only : bool, optional
+        Return ``total`` alone (the same numbers), skipping the modal internal moment and the
+        mode acceleration (cross-checks; a load history needs the total only).
 
     Returns
     -------
@@ -946,6 +949,9 @@ def pitch_link_moment(motion: BladeMotion) -> dict[str, np.ndarray]:
     force_sum = inertia - applied
     if complete:
         force_sum = force_sum + propeller + centrifugal
+    total = (force_sum if complete else force_sum + propeller + centrifugal) * scale
+    if total_only:
+        return {"total": total}
     # modal internal moment: the finite-element reaction at the root
     fe = st.modes.fe
     shapes = st.modes.shapes
@@ -974,7 +980,7 @@ def pitch_link_moment(motion: BladeMotion) -> dict[str, np.ndarray]:
         stretch = math.cos(d3) * el[:, 0] + math.sin(d3) * el[:, 2]
         modal = -blade.k_theta * math.cos(d3) * stretch
     return {
-        "total": (force_sum if complete else force_sum + propeller + centrifugal) * scale,
+        "total": total,
         "force_summation": force_sum * scale,
         "propeller": propeller * scale,
         "centrifugal": centrifugal * scale,

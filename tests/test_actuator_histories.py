@@ -289,6 +289,8 @@ def test_forward_flight_loads_are_the_load_functions_on_every_blade():
         for q, m in enumerate(motions):
             h = servoflap_hinge_moment(m, 0, aero=aero, mass=mass)["total"]
             link = pitch_link_moment(m)["total"]
+            # the load histories' shortcut (the total alone) gives the same bits
+            np.testing.assert_array_equal(pitch_link_moment(m, total_only=True)["total"], link)
             hq = loads.hinge_moment["servoflap"][q, :, end]
             np.testing.assert_allclose(hq, h, rtol=0, atol=1e-12 * np.max(np.abs(h)))
             lq = loads.pitch_link_moment[q, :, end]

@@ -513,7 +513,9 @@ def _operators(props, flaps, index: dict, template: BladeMotion):
         aero, mass = flap_properties(props, flaps[k])
         return lambda m: servoflap_hinge_moment(m, k, aero=aero, mass=mass)["total"]
 
-    ops = [hinge(k) for k in index.values()] + [lambda m: pitch_link_moment(m)["total"]]
+    ops = [hinge(k) for k in index.values()] + [
+        lambda m: pitch_link_moment(m, total_only=True)["total"]
+    ]
     return ops, _linear_maps(template, ops)
 
 
