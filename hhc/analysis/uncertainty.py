@@ -2371,6 +2371,17 @@ def _proven_below(
     return sub.upper <= rho
 
 
+def _phase_set(uncertainty: Any, purpose: str) -> PerElementUncertainty | UniformUncertainty:
+    """The set whose phase bound is to ``purpose`` (default per-element +-20 deg x 0.9-1.1)."""
+    uset = PerElementUncertainty(20.0, (0.9, 1.1)) if uncertainty is None else uncertainty
+    if not isinstance(uset, PerElementUncertainty | UniformUncertainty):
+        raise InputError(
+            "uncertainty must be a PerElementUncertainty or UniformUncertainty (a phase bound "
+            f"to {purpose}); got {type(uset).__name__}"
+        )
+    return uset
+
+
 def guaranteed_phase_tolerance(
     plant: Any,
     design: HHCDesign,
@@ -2420,12 +2431,7 @@ def guaranteed_phase_tolerance(
         Degrees; 0 if even the zero-phase set (the gain interval alone) is not proven.
     """
     _check_design(design)
-    uset = PerElementUncertainty(20.0, (0.9, 1.1)) if uncertainty is None else uncertainty
-    if not isinstance(uset, PerElementUncertainty | UniformUncertainty):
-        raise InputError(
-            "uncertainty must be a PerElementUncertainty or UniformUncertainty (a phase bound "
-            f"to vary); got {type(uset).__name__}"
-        )
+    uset = _phase_set(uncertainty, "vary")
     rho = check_real("rho", rho, lo=0.0, hi=2.0, lo_open=True)
     tol_deg = check_real("tol_deg", tol_deg, lo=0.0, hi=45.0, lo_open=True)
     phase_max = check_real("phase_max", phase_max, lo=0.0, hi=179.0, lo_open=True)
@@ -2890,12 +2896,7 @@ def design_for_set(
     plist = list(plants) if isinstance(plants, list | tuple) else [plants]
     if not plist:
         raise InputError("plants must hold at least one plant")
-    uset = PerElementUncertainty(20.0, (0.9, 1.1)) if uncertainty is None else uncertainty
-    if not isinstance(uset, PerElementUncertainty | UniformUncertainty):
-        raise InputError(
-            "uncertainty must be a PerElementUncertainty or UniformUncertainty (a phase bound "
-            f"to guarantee); got {type(uset).__name__}"
-        )
+    uset = _phase_set(uncertainty, "guarantee")
     speed = check_real("max_radius_per_rev", max_radius_per_rev, lo=0.0, hi=1.0, lo_open=True)
     tol_deg = check_real("tol_deg", tol_deg, lo=0.0, hi=45.0, lo_open=True)
     if not (alphas and wus and settle_revs):
