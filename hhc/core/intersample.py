@@ -33,13 +33,13 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-import weakref
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
 
+from hhc._memo import ObjectMemo
 from hhc._validation import check_int, check_real
 from hhc.errors import InputError
 
@@ -108,29 +108,20 @@ def actuator_block(plant, states) -> ActuatorBlock:
         would depend on the rotor, which no plant of this toolbox does).
     """
     act = np.asarray(states, dtype=int)
-    key = (id(plant), act.tobytes())
-    kept = _BLOCKS.get(key)
-    if kept is not None and kept[0]() is plant:
-        return kept[1]
-    block = _actuator_block(plant, act)
-    for a in (block.A, block.B, block.C, block.states):
-        a.flags.writeable = False  # shared by every user of the plant
 
-    def forget(_ref: weakref.ref, key: tuple = key) -> None:
-        _BLOCKS.pop(key, None)
-
-    try:
-        ref = weakref.ref(plant, forget)
-    except TypeError:  # not weakly referable: not kept
+    def make() -> ActuatorBlock:
+        block = _actuator_block(plant, act)
+        for a in (block.A, block.B, block.C, block.states):
+            a.flags.writeable = False  # shared by every user of the plant
         return block
-    _BLOCKS[key] = (ref, block)
-    return block
+
+    return _BLOCKS.get(plant, act.tobytes(), make)
 
 
 #: actuator blocks by (plant id, states), while the plant lives: a periodic plant's block
 #: costs an evaluation of its matrices, and every IntersampleMaps of a run (1, 16, 256
 #: instants per step) and every run of a shared plant need the same one
-_BLOCKS: dict[tuple, tuple] = {}
+_BLOCKS = ObjectMemo(None)
 
 
 #: IntersampleMaps by actuator block (matrices and states), step, instants per step, hold and

@@ -39,11 +39,11 @@ motion as matrix products, which makes a run's loads cost a few milliseconds.
 from __future__ import annotations
 
 import math
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
 
+from hhc._memo import ObjectMemo
 from hhc.conventions import DEG
 from hhc.errors import InputError, RunError
 from hhc.models.actuator_loads import (
@@ -145,31 +145,10 @@ class ActuatorLoadHistories:
         }
 
 
-class _Cache:
-    """Values kept per object, while it lives (looked up by identity; a weak reference, so the
-    cache keeps no plant alive): the plant matrices at the sample azimuths per
-    discretization, the linear load maps per rotor structure, flaps and advance ratio.
-    Computed once, they are shared by the runs of a comparison or a sweep.  At most ``size``
-    entries (the oldest dropped first)."""
-
-    def __init__(self, size: int = 512) -> None:
-        self.size = size
-        self.items: dict = {}
-
-    def get(self, owner, key, make):
-        k = (id(owner), key)
-        hit = self.items.get(k)
-        if hit is not None and hit[0]() is owner:
-            return hit[1]
-        value = make()
-        while len(self.items) >= self.size:
-            self.items.pop(next(iter(self.items)))
-        self.items[k] = (weakref.ref(owner), value)
-        weakref.finalize(owner, self.items.pop, k, None)
-        return value
-
-
-_CACHE = _Cache()
+#: the plant matrices at the sample azimuths per discretization and the linear load maps per
+#: rotor structure, flaps and advance ratio, while their owner lives: computed once, they are
+#: shared by the runs of a comparison or a sweep
+_CACHE = ObjectMemo(512)
 
 
 def _step_maps(dp):
