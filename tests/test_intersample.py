@@ -172,3 +172,89 @@ def test_peak_candidates_are_the_whole_rows_partition():
     whole = np.argpartition(np.where(loc, a, -np.inf), L - top, axis=1)[:, L - top :]
     ours = _top_local_maxima(a, loc, top)
     np.testing.assert_array_equal(np.sort(ours, axis=1), np.sort(whole, axis=1))
+
+
+def _random_run(dp, revolutions, seed, amplitude=5.0):
+    """A RunDeflection of random commands held on the plant's servos, the states by the exact
+    recursion from a random start (revolution after revolution), and its fine maps."""
+    from hhc.core.intersample import RunDeflection
+
+    rng = np.random.default_rng(seed)
+    K, m = dp.steps_per_rev, dp.plant.n_inputs
+    maps = {}
+
+    def of(P):
+        if P not in maps:
+            maps[P] = IntersampleMaps.of(dp, P)
+        return maps[P]
+
+    v = amplitude * rng.standard_normal((revolutions, K, m))
+    x = rng.standard_normal((1, of(1).Phi.shape[0]))
+    xa = []
+    for r in range(revolutions):
+        xs = of(1).sample_states(x, v[r : r + 1])
+        xa.append(xs[0])
+        x = xs[:, -1] @ of(1).Phi.T + v[r : r + 1, -1] @ of(1).Gamma.T
+    run = RunDeflection(
+        of,
+        np.concatenate(xa),
+        v.reshape(-1, m),
+        None,
+        tuple(dp.plant.groups),
+        dp.plant.n_blades,
+        K,
+    )
+    return run
+
+
+def _fine_peak(run, g, P):
+    """(S P,) peak over blades at the P instants of every step, directly from the maps."""
+    R, K = run.revolutions, run.steps_per_rev
+    pos = run.maps(P).positions(run.actuator_states, run.commands)  # (S, P, m)
+    psi = (np.arange(K * P) / P) * (2 * math.pi / K)
+    d = run.deflection(g, pos.reshape(R, K * P, -1), psi)
+    return np.abs(d).max(axis=0).ravel()
+
+
+def test_pruned_peaks_equal_refining_every_candidate(clipped_x2, dplant):
+    """Refining only the windows that may rise above the grid peak gives exactly the peaks of
+    refining all of them (the same maximum of the same values), on a clipped closed-loop run
+    (transients and saturation), on a steady N/rev input (the blade-passage repeats of the
+    peak in every revolution: the bound is tight there, those windows are all refined) and on
+    random held commands."""
+    u = np.array([2.0, 1.0, -1.0, 0.5, 0.8, -0.3])
+    steady = simulate(dplant, OpenLoopInput(u), revolutions=6)
+    for sim in (clipped_x2, steady):
+        direct = sim.continuous_peaks(prune=False)
+        for g, v in sim.continuous_peaks().items():
+            np.testing.assert_array_equal(v, direct[g])
+    for seed in range(3):
+        run = _random_run(dplant, 3, seed)
+        direct = run.peaks(16, 16, prune=False)
+        for g, v in run.peaks(16, 16).items():
+            np.testing.assert_array_equal(v, direct[g])
+
+
+def test_interval_bounds_hold_and_are_tight(dplant):
+    """Every grid interval's bound is at least the largest deflection at its fine instants
+    (evaluated directly at 256 instants per step, random held commands of 5 deg rms: peaks
+    of ~100 deg, the servo's states driven hard), and above it by the parabola fit's
+    third-order remainder only, ~(h / 16)^3 |d3|: below 1e-5 of the peak, where the
+    refinement's own gain over the grid (second order, (h / 16)^2 / 8 |d2|) reaches more
+    than that; at the interval holding the run's peak the bound is as close."""
+    M, refine = 16, 16
+    run = _random_run(dplant, 2, 7)
+    S = run.revolutions * run.steps_per_rev
+    for g in run.groups:
+        fine = _fine_peak(run, g, M * refine).reshape(S * M, refine)
+        # the interval's end (the next interval's first instant; the run's last has none)
+        true = np.maximum(fine[:-1].max(axis=1), fine[1:, 0])
+        bound = run.interval_bounds(g, np.arange(S * M), M, refine)
+        peak = fine.max()
+        assert np.all(bound[:-1] >= true - 1e-12 * peak)
+        assert bound[-1] >= fine[-1].max() - 1e-12 * peak
+        assert np.max(bound[:-1] - true) < 1e-5 * peak
+        gain = fine[:-1].max(axis=1) - np.maximum(fine[:-1, 0], fine[1:, 0])
+        assert np.max(gain) > 1e-5 * peak  # the refinement finds more than the bound's slack
+        k = np.argmax(fine.max(axis=1))
+        assert 0.0 <= bound[k] - fine[k].max() < 1e-5 * peak

@@ -640,6 +640,57 @@ def _top_local_maxima(a: np.ndarray, loc: np.ndarray, top: int) -> np.ndarray:
     return idx
 
 
+#: relative margin below a revolution's grid peak within which a refinement window is kept
+#: (:meth:`RunDeflection._may_exceed`): far above the round-off of the bound and of the
+#: refined values (1e-15 relative), far below what the refinement adds (1e-6 deg)
+_PRUNE_MARGIN = 1e-9
+
+#: the interval tables of :func:`_interval_tables` by the fine maps' (shared) position map
+_TABLES = ObjectMemo(16)
+
+
+def _interval_tables(run: RunDeflection, g, maps: IntersampleMaps, M: int, refine: int):
+    """W0, W1, q, rho, each (K, M, N_blades, k + 3): per in-revolution grid interval (step
+    jr, interval i0 of its M) and blade, the coefficients of the step's terms z (those of
+    :meth:`RunDeflection._terms`, then the three trims) in the deflection at the interval's
+    two ends (W0, W1), in the parabola ``Q = q z`` fitted at its middle fine instant, and the
+    largest magnitude over its fine instants of what is left after chord and parabola (rho):
+    at fine instant o (t = o / refine) the coefficients are exactly
+    ``(1 - t) W0 + t W1 + q t (1 - t) + e(o)`` with ``|e(o)| <= rho``.
+
+    The tables depend on the servos' maps, the group's channels and the grids only: kept per
+    fine position map (shared by the plants of a sweep with the same actuators)."""
+    K, nb = run.steps_per_rev, run.n_blades
+    P = M * refine
+
+    def make():
+        T, _ = run._terms(g, maps, end=True)  # (P + 1, 3, k)
+        k = T.shape[2]
+        Tt = np.zeros((P + 1, 3, k + 3))
+        Tt[:, :, :k] = T
+        Tt[:, [0, 1, 2], [k, k + 1, k + 2]] = 1.0  # the trims, constant positions
+        cos_q, sin_q = _blade_trig(K, P, nb)  # (nb, K P)
+        at = (np.arange(K)[:, None] * P + np.arange(P + 1)[None, :]) % (K * P)  # (K, P + 1)
+        phi = np.stack([np.ones((nb, K, P + 1)), cos_q[:, at], sin_q[:, at]], axis=-1)
+        W = np.einsum("bjpc,pci->jpbi", phi, Tt)  # (K, P + 1, nb, k + 3)
+        ends = W[:, ::refine]  # (K, M + 1, nb, k + 3): the grid instants, step end included
+        W0, W1 = ends[:, :M], ends[:, 1:]
+        inner = W[:, :P].reshape(K, M, refine, nb, k + 3)
+        t = (np.arange(refine) / refine)[None, None, :, None, None]
+        e = inner - (1.0 - t) * W0[:, :, None] - t * W1[:, :, None]  # (o = 0 is exactly 0)
+        mid = refine // 2
+        cm = (mid / refine) * (1.0 - mid / refine)
+        q = e[:, :, mid] / cm if cm > 0 else np.zeros_like(W0)
+        rho = np.abs(e - q[:, :, None] * (t * (1.0 - t))).max(axis=2)
+        out = tuple(np.ascontiguousarray(a) for a in (W0, W1, q, rho))
+        for a in out:
+            a.flags.writeable = False
+        return out
+
+    key = (tuple(g.index), K, M, refine, nb, run.quadrature is not None)
+    return _TABLES.get(maps.CE, key, make)
+
+
 @dataclass(frozen=True)
 class RunDeflection:
     """The blade deflections of a simulated run at exact instants between its samples.
@@ -735,7 +786,7 @@ class RunDeflection:
         d += (pos[None, :, :, is_] + ts) * s
         return d
 
-    def peaks(self, points_per_step: int, refine: int) -> dict:
+    def peaks(self, points_per_step: int, refine: int, *, prune: bool = True) -> dict:
         """Actuator group -> (R,) peak over blades of the deflection at ``points_per_step``
         instants per step, refined ``refine`` times around each revolution's
         ``PEAK_CANDIDATES`` largest local maxima (see
@@ -747,6 +798,9 @@ class RunDeflection:
             Instants per step M (>= 1).
         refine : int
             Refinement factor (>= 1; 1: none).
+        prune : bool, optional
+            Refine only the candidates whose window may exceed the revolution's grid peak
+            (:meth:`_may_exceed`, default; the same peaks exactly); False refines every one.
 
         Returns
         -------
@@ -771,20 +825,117 @@ class RunDeflection:
                     cand[g.name][r0:r1] = idx + (np.arange(r0, r1) * L)[:, None]
         if refine > 1:
             for g in self.groups:
-                peak[g.name] = np.maximum(
-                    peak[g.name], self._refined_peak(g, cand[g.name].ravel(), M, refine)
-                )
+                grid = cand[g.name].ravel()
+                if prune:
+                    grid = grid[self._may_exceed(g, grid, peak[g.name], M, refine)]
+                if grid.size:
+                    peak[g.name] = np.maximum(peak[g.name], self._refined_peak(g, grid, M, refine))
         return peak
+
+    def _terms(self, g, maps: IntersampleMaps, end: bool = False):
+        """The group's positions as ``pos(t_j + tau_p) = T[p] @ Z[j]``: T (P, 3, k) (with
+        ``end``: (P + 1, 3, k), the last row at the end of the step, tau = h) and Z (S, k).
+
+        The group's positions depend only on its own servo states and commands (the
+        actuators are uncoupled: the other columns of its maps are exact zeros, so they are
+        left out)."""
+        rows = list(g.index)
+        CE, CG = maps.CE[:, rows], maps.CG[:, rows]  # (P, 3, na), (P, 3, m)
+        sa = np.flatnonzero(np.any(CE != 0.0, axis=(0, 1)))  # the group's servo states
+        sv = np.flatnonzero(np.any(CG != 0.0, axis=(0, 1)))  # and its commands
+        w = self.quadrature
+        C = maps.block.C[rows]
+        parts_T = [CE[..., sa], CG[..., sv]]
+        ends = [(C @ maps.Phi)[:, sa], (C @ maps.Gamma)[:, sv]]
+        parts_Z = [self.actuator_states[:, sa], self.commands[:, sv]]
+        if w is not None and maps.CGq is not None and maps.Gamma_q is not None:
+            CQ = maps.CGq[:, rows]
+            sq = np.flatnonzero(np.any(CQ != 0.0, axis=(0, 1)))
+            parts_T.append(CQ[..., sq])
+            ends.append((C @ maps.Gamma_q)[:, sq])
+            parts_Z.append(w[:, sq])
+        T = np.concatenate(parts_T, axis=2)  # (P, 3, k)
+        if end:
+            T = np.concatenate([T, np.concatenate(ends, axis=1)[None]], axis=0)
+        return T, np.concatenate(parts_Z, axis=1)
+
+    def interval_bounds(
+        self, g, intervals: np.ndarray, points_per_step: int, refine: int
+    ) -> np.ndarray:
+        """Upper bounds of the group's peak over blades at the fine instants of grid intervals.
+
+        Interval k runs from grid instant k (of the run's ``S M``, M = ``points_per_step``) to
+        k + 1 and holds the fine instants ``k refine + o``, o = 0..refine - 1, of
+        :meth:`_refined_peak` (and its end, tau at the next grid instant, from the step's own
+        terms).  On it blade b's deflection at o (t = o / refine) is exactly
+        ``(1 - t) d0 + t d1 + Q t (1 - t) + r(o)``: the chord between the interval's ends, a
+        parabola and a remainder; with the tables of :func:`_interval_tables` (per
+        in-revolution interval, over its ``refine + 1`` fine instants) ``d0 = W0 z``,
+        ``d1 = W1 z``, ``Q = q z`` and ``|r(o)| <= rho |z|`` for the step's terms z (servo
+        states, commands, trims).  The bound is the parabola's largest magnitude on
+        ``[0, 1]`` (at an end or at its vertex) plus ``rho |z|``: above the interval's true
+        maximum by at most twice the third-order remainder.
+
+        Parameters
+        ----------
+        g : hhc.core.plant.ActuatorGroupInfo
+            The actuator group.
+        intervals : array_like of int
+            Interval indices k, ``0 <= k < S M``.
+        points_per_step : int
+            Grid instants per step M (>= 1).
+        refine : int
+            Fine instants per grid interval (>= 1).
+
+        Returns
+        -------
+        numpy.ndarray
+            One bound per interval [deg].
+        """
+        K, M = self.steps_per_rev, int(points_per_step)
+        maps = self.maps(M * refine)
+        W0, W1, q, rho = _interval_tables(self, g, maps, M, refine)
+        Z = self._terms(g, maps)[1]
+        trim = np.broadcast_to(np.asarray(g.actuator.trim_deg, dtype=float), (Z.shape[0], 3))
+        j, i0 = np.divmod(np.asarray(intervals, dtype=np.int64), M)  # step, interval in it
+        jr = j % K
+        z = np.concatenate([Z, trim], axis=1)[j]  # (n, k + 3)
+        d0 = np.einsum("nbi,ni->nb", W0[jr, i0], z)
+        d1 = np.einsum("nbi,ni->nb", W1[jr, i0], z)
+        Q = np.einsum("nbi,ni->nb", q[jr, i0], z)
+        r = np.einsum("nbi,ni->nb", rho[jr, i0], np.abs(z))
+        curved = Q != 0.0
+        t = np.where(curved, 0.5 + (d1 - d0) / (2.0 * np.where(curved, Q, 1.0)), 0.0)
+        t = np.clip(t, 0.0, 1.0)  # the parabola's vertex, or an end
+        f = d0 + (d1 - d0) * t + Q * t * (1.0 - t)
+        return (np.maximum(np.maximum(np.abs(d0), np.abs(d1)), np.abs(f)) + r).max(axis=1)
+
+    def _may_exceed(self, g, grid: np.ndarray, best: np.ndarray, M: int, refine: int) -> np.ndarray:
+        """Which refinement windows of :meth:`_refined_peak` around the grid instants
+        ``grid`` may hold an instant above ``best`` (R,), the grid peak of its revolution:
+        a boolean mask, False only where every fine instant of the window is provably below
+        it (:meth:`interval_bounds` of the two intervals beside the instant, each against
+        the peak of its own revolution).  Those windows cannot change the peak, which is then
+        exactly the same (the maximum of the same values)."""
+        K = self.steps_per_rev
+        k = np.concatenate([grid - 1, grid])  # the intervals left and right of each instant
+        valid = k >= 0  # the run's first instant has none on its left
+        k = np.where(valid, k, 0)
+        bound = self.interval_bounds(g, k, M, refine)
+        ref = best[k // (M * K)]
+        # the round-off of the bound and of the refined values (1e-15 relative) is far inside
+        over = valid & (bound >= ref - _PRUNE_MARGIN * np.maximum(1.0, np.abs(ref)))
+        n = grid.size
+        return over[:n] | over[n:]
 
     def _refined_peak(self, g, grid: np.ndarray, M: int, refine: int) -> np.ndarray:
         """(R,) peak of group ``g`` at the ``M refine`` instants per step that lie within one
         grid interval (``h / M``) of the run grid instants ``grid`` (indices over the run's
         ``S M`` instants), each instant counted in its own revolution.
 
-        The group's positions depend only on its own servo states and commands (the
-        actuators are uncoupled: the other columns of its maps are exact zeros, so they are
-        left out of the sums), and the blade-angle factors cos, sin psi_q of the fine instants
-        come from a table over one revolution (:func:`_blade_trig`)."""
+        The group's positions are its own servos' (:meth:`_terms`), and the blade-angle
+        factors cos, sin psi_q of the fine instants come from a table over one revolution
+        (:func:`_blade_trig`)."""
         R, K, nb = self.revolutions, self.steps_per_rev, self.n_blades
         P = M * refine  # fine instants per step
         maps = self.maps(P)
@@ -792,20 +943,7 @@ class RunDeflection:
         fine = (grid[:, None] * refine + np.arange(-refine + 1, refine)).ravel()
         fine = np.clip(fine, 0, total - 1)  # (repeats are harmless: a maximum)
         j, p = np.divmod(fine, P)  # step of the run, instant within the step
-        rows = list(g.index)
-        CE, CG = maps.CE[:, rows], maps.CG[:, rows]  # (P, 3, na), (P, 3, m)
-        sa = np.flatnonzero(np.any(CE != 0.0, axis=(0, 1)))  # the group's servo states
-        sv = np.flatnonzero(np.any(CG != 0.0, axis=(0, 1)))  # and its commands
-        w = self.quadrature
-        parts_T = [CE[..., sa], CG[..., sv]]
-        parts_Z = [self.actuator_states[:, sa], self.commands[:, sv]]
-        if w is not None and maps.CGq is not None:
-            CQ = maps.CGq[:, rows]
-            sq = np.flatnonzero(np.any(CQ != 0.0, axis=(0, 1)))
-            parts_T.append(CQ[..., sq])
-            parts_Z.append(w[:, sq])
-        T = np.concatenate(parts_T, axis=2)  # (P, 3, k)
-        Z = np.concatenate(parts_Z, axis=1)  # (S, k)
+        T, Z = self._terms(g, maps)  # (P, 3, k), (S, k)
         # each MBC channel's position depends on its own servo's states and command only: with
         # as many columns w < k each, the sums run over those (the rest are exact zeros)
         used = [np.flatnonzero(np.any(T[:, c] != 0.0, axis=0)) for c in range(T.shape[1])]

@@ -304,7 +304,11 @@ class SimulationResult(Archived):
         return self.continuous_peaks()
 
     def continuous_peaks(
-        self, points_per_step: int = DEFAULT_POINTS_PER_STEP, *, refine: int = REFINE_FACTOR
+        self,
+        points_per_step: int = DEFAULT_POINTS_PER_STEP,
+        *,
+        refine: int = REFINE_FACTOR,
+        prune: bool = True,
     ) -> dict:
         """Peak blade deflection per revolution at every instant, from the exact positions.
 
@@ -319,7 +323,10 @@ class SimulationResult(Archived):
         and by ``(h / (M refine))^2 / 8 max|delta''|`` when the peak lies next to a refined
         maximum (where the true maximum lies unless several maxima of the revolution are
         within the coarse error of each other): below 1e-6 deg at K = 64, M = 16, refine = 16
-        (5 deg N/rev flap commands).
+        (5 deg N/rev flap commands).  Only the maxima whose neighbourhood may rise above the
+        revolution's grid peak are refined (an exact upper bound over each grid interval's
+        fine instants, :meth:`~hhc.core.intersample.RunDeflection.interval_bounds`, prunes the
+        rest): the peaks are exactly those of refining every one (``prune=False``).
 
         Parameters
         ----------
@@ -327,6 +334,9 @@ class SimulationResult(Archived):
             Exact instants per control step (>= 1; 1: the samples only).
         refine : int, optional
             Refinement factor around the maxima (>= 1; 1: none).
+        prune : bool, optional
+            Skip the maxima that provably cannot exceed the grid peak (default); ``False``
+            refines every candidate (the same result, slower).
 
         Returns
         -------
@@ -340,7 +350,7 @@ class SimulationResult(Archived):
         """
         M = check_int("points_per_step", points_per_step, 1)
         refine = check_int("refine", refine, 1)
-        peak = self._continuous.peaks(M, refine)
+        peak = self._continuous.peaks(M, refine, prune=bool(prune))
         sampled = self.sampled_peak_deflection
         return {k: np.maximum(v, sampled[k]) for k, v in peak.items()}
 
