@@ -875,17 +875,18 @@ class PitchLinkLoads:
     centrifugal: np.ndarray | None = None
 
 
-def _aero_torque(motion: BladeMotion, r: np.ndarray) -> np.ndarray:
+def _aero_torque(motion: BladeMotion, r: np.ndarray, sec=None) -> np.ndarray:
     """The model's aerodynamic pitching moment per span at stations r (nondimensional, I_b
     Omega^2 / R units): servoflap p-bar moments (Eq. 2.50's first term) and the quasi-steady
-    pitch damping -gamma cbar^2/16 u_T theta_dot, clipped at B as the model's integrals are."""
+    pitch damping -gamma cbar^2/16 u_T theta_dot, clipped at B as the model's integrals are
+    (``sec``: the motion's section at r, if the caller has it)."""
     st = motion.structure
     props = st.props
     out = np.zeros((motion.n_samples, r.size), dtype=np.result_type(motion.eta, motion.modal))
     if not motion.aerodynamic:
         return out
     lock, cbar, B = st.lock, props.chord, props.tip_loss
-    sec = motion.section(r)
+    sec = motion.section(r) if sec is None else sec
     uT = sec["u_T"]
     on_span = (r >= props.root_cutout) & (r <= B)
     out += np.where(on_span, -lock * cbar**2 / 16.0 * uT * sec["theta_rate"], 0.0)
@@ -940,7 +941,7 @@ def pitch_link_moment(motion: BladeMotion, *, total_only: bool = False) -> dict[
     i_theta = np.interp(r, blade.r, blade.inertia) + m * x**2
     sec = motion.section(r)
     inertia = (i_theta * sec["theta_acc"] - m * x * sec["w_acc"]) @ wq
-    applied = _aero_torque(motion, r) @ wq
+    applied = _aero_torque(motion, r, sec) @ wq
     propeller = (i_theta * sec["theta"]) @ wq  # minus the propeller moment -Omega^2 I theta
     # minus the moment of the radial centrifugal force m Omega^2 r at the cg of a flapped
     # section (the centrifugal half of the cg-offset coupling, hhc.models.fem)

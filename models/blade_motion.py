@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -121,8 +122,12 @@ class BladeMotion:
         """K, the number of instants or frequencies."""
         return int(np.shape(self.theta_r)[0])
 
-    def section(self, r: np.ndarray) -> dict[str, np.ndarray]:
+    def section(self, r: np.ndarray) -> Mapping[str, np.ndarray]:
         """Section motion at stations r/R, each (K, P).
+
+        Each entry is computed when first read (a load operator reads a few of them; on the
+        unit motions of :func:`hhc.core.loads.load_histories`' linear maps, hundreds of
+        samples at a hundred stations, the unread ones were most of the cost).
 
         Parameters
         ----------
@@ -131,32 +136,67 @@ class BladeMotion:
 
         Returns
         -------
-        dict of str to numpy.ndarray
+        Mapping of str to numpy.ndarray
             ``w``, ``w_rate``, ``w_acc`` (units of R, per psi), ``slope`` (w'), ``theta``,
             ``theta_rate``, ``theta_acc`` (total pitch: root pitch + elastic twist, rad),
             ``u_T`` (tangential velocity / Omega R) and ``u_P`` (normal velocity / Omega R).
         """
-        W, S, T = self.structure.modes.evaluate(r)
-        out = {
-            "w": self.modal @ W.T,
-            "w_rate": self.modal_rate @ W.T,
-            "w_acc": self.modal_acc @ W.T,
-            "slope": self.modal @ S.T,
-            "theta": self.modal @ T.T + self.theta_r[:, None],
-            "theta_rate": self.modal_rate @ T.T + self.theta_r_rate[:, None],
-            "theta_acc": self.modal_acc @ T.T + self.theta_r_acc[:, None],
-        }
-        u_T = np.broadcast_to(r[None, :], (self.n_samples, r.size)).astype(float)
-        u_P = self.inflow[:, None] + out["w_rate"]
-        if self.inflow_r is not None:
-            u_P = u_P + self.inflow_r[:, None] * r[None, :]
-        if self.mu > 0:
-            psi = np.asarray(self.azimuth, float)[:, None]
-            u_T = u_T + self.mu * np.sin(psi)
-            u_P = u_P + self.mu * np.cos(psi) * out["slope"]
-        out["u_T"] = u_T
-        out["u_P"] = u_P
-        return out
+        return _Section(self, np.asarray(r))
+
+
+class _Section(Mapping):
+    """The section motion of :meth:`BladeMotion.section`, each entry formed on first read."""
+
+    _KEYS = ("w", "w_rate", "w_acc", "slope", "theta", "theta_rate", "theta_acc", "u_T", "u_P")
+
+    def __init__(self, motion: BladeMotion, r: np.ndarray) -> None:
+        self._motion, self._r = motion, r
+        self._shapes = motion.structure.modes.evaluate(r)  # W, S, T
+        self._values: dict[str, np.ndarray] = {}
+
+    def __iter__(self):
+        return iter(self._KEYS)
+
+    def __len__(self) -> int:
+        return len(self._KEYS)
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        got = self._values.get(key)
+        if got is None:
+            if key not in self._KEYS:
+                raise KeyError(key)
+            got = self._values[key] = self._compute(key)
+        return got
+
+    def _compute(self, key: str) -> np.ndarray:
+        m, r = self._motion, self._r
+        W, S, T = self._shapes
+        if key == "w":
+            return m.modal @ W.T
+        if key == "w_rate":
+            return m.modal_rate @ W.T
+        if key == "w_acc":
+            return m.modal_acc @ W.T
+        if key == "slope":
+            return m.modal @ S.T
+        if key == "theta":
+            return m.modal @ T.T + m.theta_r[:, None]
+        if key == "theta_rate":
+            return m.modal_rate @ T.T + m.theta_r_rate[:, None]
+        if key == "theta_acc":
+            return m.modal_acc @ T.T + m.theta_r_acc[:, None]
+        if key == "u_T":
+            u_T = np.broadcast_to(r[None, :], (m.n_samples, r.size)).astype(float)
+            if m.mu > 0:
+                u_T = u_T + m.mu * np.sin(np.asarray(m.azimuth, float)[:, None])
+            return u_T
+        u_P = m.inflow[:, None] + self["w_rate"]
+        if m.inflow_r is not None:
+            u_P = u_P + m.inflow_r[:, None] * r[None, :]
+        if m.mu > 0:
+            psi = np.asarray(m.azimuth, float)[:, None]
+            u_P = u_P + m.mu * np.cos(psi) * self["slope"]
+        return u_P
 
 
 # -- harmonic blade motion ---------------------------------------------------------------------

@@ -632,3 +632,50 @@ def test_superposed_inputs_give_the_summed_histories(model):
     h_sin = servoflap_history(tuple(c.scaled(-1j) for c in g0), psi)["hinge_moment"]
     h_cos_later = servoflap_history(g0, psi - math.pi / (2 * w))["hinge_moment"]
     np.testing.assert_allclose(h_sin, h_cos_later, atol=1e-12 * np.max(np.abs(h_sin)))
+
+
+@pytest.mark.parametrize("rotor", ROTORS)
+def test_section_motion_is_the_modal_sum_at_the_stations(structures, rotor):
+    """BladeMotion.section forms each entry when first read; every entry, in any reading
+    order, is the direct modal sum at the stations (modes.evaluate: w = a W', theta = a T' +
+    theta_r, u_T = r + mu sin psi, u_P = lambda + r lambda_r + w_dot + mu cos psi w', thesis
+    Eqs. 2.25-2.27), to the bit, on a random forward-flight motion."""
+    st = structures[rotor]
+    rng = np.random.default_rng(5)
+    k, nm, nf = 7, st.n_modes, len(st.props.servoflaps)
+
+    def rnd(*shape):
+        return rng.standard_normal((k, *shape))
+
+    motion = BladeMotion(
+        structure=st,
+        flaps=st.props.servoflaps,
+        modal=rnd(nm), modal_rate=rnd(nm), modal_acc=rnd(nm),
+        theta_r=rnd(), theta_r_rate=rnd(), theta_r_acc=rnd(),
+        eta=rnd(nf), eta_rate=rnd(nf), eta_acc=rnd(nf),
+        inflow=rnd(), inflow_r=rnd(), mu=0.3, azimuth=rng.uniform(0, 2 * math.pi, k),
+    )  # fmt: skip
+    r = np.linspace(st.props.root_cutout, 1.0, 11)
+    W, S, T = st.modes.evaluate(r)
+    psi = motion.azimuth[:, None]
+    w_rate = motion.modal_rate @ W.T
+    slope = motion.modal @ S.T
+    direct = {
+        "w": motion.modal @ W.T,
+        "w_rate": w_rate,
+        "w_acc": motion.modal_acc @ W.T,
+        "slope": slope,
+        "theta": motion.modal @ T.T + motion.theta_r[:, None],
+        "theta_rate": motion.modal_rate @ T.T + motion.theta_r_rate[:, None],
+        "theta_acc": motion.modal_acc @ T.T + motion.theta_r_acc[:, None],
+        "u_T": r[None, :] + 0.3 * np.sin(psi),
+        "u_P": motion.inflow[:, None] + w_rate + motion.inflow_r[:, None] * r[None, :]
+        + 0.3 * np.cos(psi) * slope,
+    }  # fmt: skip
+    for order in (list(direct), list(reversed(direct))):
+        sec = motion.section(r)
+        for name in order:
+            np.testing.assert_array_equal(sec[name], direct[name])
+        assert sorted(sec) == sorted(direct)
+    with pytest.raises(KeyError):
+        motion.section(r)["lift"]
