@@ -258,3 +258,23 @@ def test_interval_bounds_hold_and_are_tight(dplant):
         assert np.max(gain) > 1e-5 * peak  # the refinement finds more than the bound's slack
         k = np.argmax(fine.max(axis=1))
         assert 0.0 <= bound[k] - fine[k].max() < 1e-5 * peak
+
+
+@pytest.mark.parametrize("actuators", ["servoflap", "swashplate", "both"])
+def test_periodic_actuator_block_is_its_matrices_at_an_azimuth(actuators):
+    """A periodic plant's actuator block is read from its LTI plant (constant matrices, no
+    evaluation of the periodic rotor): the same bits as the periodic plant's own matrices at
+    psi = 0 (and at another azimuth: the servos do not depend on it)."""
+    from hhc.core.intersample import actuator_block
+    from hhc.core.periodic import PeriodicPlant
+
+    plant = make_plant("ch47-model", FlightCondition(0.3), actuators=actuators)
+    pp = PeriodicPlant.of(plant)
+    act = np.asarray(discretize(pp, 16).actuator_states)
+    block = actuator_block(pp, act)
+    for psi in (0.0, 1.1):
+        M = pp.matrices(np.array([psi]))
+        np.testing.assert_array_equal(block.A, M.A[0][np.ix_(act, act)])
+        np.testing.assert_array_equal(block.B, M.B[0][act])
+    np.testing.assert_array_equal(block.C, pp.C_pos[:, act])
+    np.testing.assert_array_equal(block.states, act)

@@ -132,20 +132,44 @@ _MAPS_KEPT = 32
 
 
 def _actuator_block(plant, act: np.ndarray) -> ActuatorBlock:
-    if hasattr(plant, "A"):
-        A, B = np.asarray(plant.A), np.asarray(plant.B)
+    source, rows = plant, act
+    lti = _lti_states(plant, act)
+    if lti is not None:  # a periodic plant: its servos are its LTI plant's (the same bits)
+        source, rows = plant.lti, lti
+    if hasattr(source, "A"):
+        A, B = np.asarray(source.A), np.asarray(source.B)
     else:  # a periodic plant: the actuator block is the same at every azimuth
-        M = plant.matrices(np.zeros(1))
+        M = source.matrices(np.zeros(1))
         A, B = M.A[0], M.B[0]
-    rest = np.setdiff1d(np.arange(A.shape[0]), act)
-    if rest.size and np.any(A[np.ix_(act, rest)]):
+    rest = np.setdiff1d(np.arange(A.shape[0]), rows)
+    if rest.size and np.any(A[np.ix_(rows, rest)]):
         raise InputError("the actuator states are driven by the rotor states; no exact hold map")
     return ActuatorBlock(
-        A=A[np.ix_(act, act)].copy(),
-        B=B[act].copy(),
+        A=A[np.ix_(rows, rows)].copy(),
+        B=B[rows].copy(),
         C=np.asarray(plant.C_pos)[:, act].copy(),
         states=act.copy(),
     )
+
+
+def _lti_states(plant, act: np.ndarray) -> np.ndarray | None:
+    """Where a periodic plant's actuator states ``act`` sit in its LTI plant (the same
+    servos, after the LTI rotor's states: :meth:`hhc.core.periodic.PeriodicPlant.of`), or None
+    (an LTI plant, or states that are not the LTI plant's actuators).  Its matrices are
+    constant: no evaluation of the periodic rotor at an azimuth."""
+    lti = getattr(plant, "lti", None)
+    if lti is None or not hasattr(lti, "A") or not act.size:
+        return None
+    nr = dict(lti.info.get("blocks", ())).get("rotor")
+    nz = plant.n_rotor_states
+    if nr is None or np.any(act < nz):
+        return None
+    rows = act - nz + nr
+    if np.any(rows >= len(lti.state_names)):
+        return None
+    if [plant.state_names[i] for i in act] != [lti.state_names[i] for i in rows]:
+        return None
+    return rows
 
 
 def intersample_maps(
@@ -672,7 +696,9 @@ def _interval_tables(run: RunDeflection, g, maps: IntersampleMaps, M: int, refin
         cos_q, sin_q = _blade_trig(K, P, nb)  # (nb, K P)
         at = (np.arange(K)[:, None] * P + np.arange(P + 1)[None, :]) % (K * P)  # (K, P + 1)
         phi = np.stack([np.ones((nb, K, P + 1)), cos_q[:, at], sin_q[:, at]], axis=-1)
-        W = np.einsum("bjpc,pci->jpbi", phi, Tt)  # (K, P + 1, nb, k + 3)
+        # W[j, p, b, i] = sum_c phi[b, j, p, c] Tt[p, c, i]: one product per instant p
+        W = phi.transpose(2, 0, 1, 3).reshape(P + 1, nb * K, 3) @ Tt  # (P + 1, nb K, k + 3)
+        W = W.reshape(P + 1, nb, K, k + 3).transpose(2, 0, 1, 3)  # (K, P + 1, nb, k + 3)
         ends = W[:, ::refine]  # (K, M + 1, nb, k + 3): the grid instants, step end included
         W0, W1 = ends[:, :M], ends[:, 1:]
         inner = W[:, :P].reshape(K, M, refine, nb, k + 3)
