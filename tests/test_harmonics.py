@@ -319,6 +319,23 @@ def test_peak_refinement_accuracy_and_batch():
     assert peak_blade_deflection(np.zeros(6), 4, 4) == 0.0
 
 
+@pytest.mark.parametrize(("n_blades", "n", "with_trim"), PEAK_CASES)
+def test_one_vector_peak_is_the_batch_peak(n_blades, n, with_trim):
+    """The limiters' one-vector call (its own shortcut: one maximum, no scatter) gives the
+    same bits as the batch path for every row, on random inputs and on a steady N/rev input
+    whose blades share their peak (ties between the blades' maxima)."""
+    from hhc.core.bladeframe import BladePeak
+
+    rng = np.random.default_rng(7 + n)
+    u6 = rng.normal(size=(40, 6)) * 3.0
+    trim = rng.normal(size=(40, 3)) if with_trim else np.zeros((40, 3))
+    u6[0], trim[0] = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0.0  # collective only: every blade alike
+    peak = BladePeak.of(n_blades, n)
+    batch = peak(u6, trim)
+    for i in range(u6.shape[0]):
+        np.testing.assert_array_equal(peak(u6[i], trim[i]), batch[i])
+
+
 def test_trig_poly_peak_known_and_brute_force():
     # 3 cos(2 psi - 0.4): peak 3 exactly; cos psi + cos 2 psi peaks at psi=0 with 2.
     a = np.array([[0.0, 0.0, 3 * np.cos(0.4)], [0.0, 1.0, 1.0]])

@@ -450,31 +450,49 @@ class BladePeak:
 
     def __call__(self, u6: ArrayLike, trim: ArrayLike = (0.0, 0.0, 0.0)) -> FloatArray:
         """Peaks of ``u6`` (..., 6) with ``trim`` (..., 3) (unchecked), batch shape
-        ``broadcast(u6, trim)[:-1]``."""
+        ``broadcast(u6, trim)[:-1]``.
+
+        The limiters call it with one vector at a time, tens of times per run: the few
+        operations are written for that (no rolled copies, one maximum per batch entry), the
+        arithmetic of every value unchanged."""
         V = np.asarray(u6, dtype=float)
         t = np.asarray(trim, dtype=float)
-        batch = np.broadcast_shapes(V.shape[:-1], t.shape[:-1])
-        x = np.concatenate(
-            [
-                np.broadcast_to(V, (*batch, 6)).reshape(-1, 6),
-                np.broadcast_to(t, (*batch, 3)).reshape(-1, 3),
-            ],
-            axis=1,
-        )
+        if V.ndim == 1 and t.ndim == 1:
+            batch: tuple[int, ...] = ()
+            x = np.concatenate([V, t])[None, :]
+        else:
+            batch = np.broadcast_shapes(V.shape[:-1], t.shape[:-1])
+            x = np.concatenate(
+                [
+                    np.broadcast_to(V, (*batch, 6)).reshape(-1, 6),
+                    np.broadcast_to(t, (*batch, 3)).reshape(-1, 3),
+                ],
+                axis=1,
+            )
         c = np.einsum("qkj,bj->bqk", self.C, x)  # (B, nb, nk)
         a = np.abs((c @ self.E).real)  # (B, nb, M)
         out = a.max(axis=(1, 2))
-        b, q, i = np.nonzero((a >= np.roll(a, 1, -1)) & (a >= np.roll(a, -1, -1)))
+        # the grid's local maxima along the (periodic) azimuth: a >= both neighbours
+        peak = np.empty(a.shape, dtype=bool)
+        np.greater_equal(a[..., 1:], a[..., :-1], out=peak[..., 1:])
+        np.greater_equal(a[..., :1], a[..., -1:], out=peak[..., :1])
+        peak[..., :-1] &= a[..., :-1] >= a[..., 1:]
+        peak[..., -1:] &= a[..., -1:] >= a[..., :1]
+        b, q, i = np.nonzero(peak)
         cc, psi, k = c[b, q], self.grid[i], self.k
         h = TWO_PI / self.M
+        jk, k2 = 1j * k, -(k**2)
         for _ in range(3):
             e = cc * np.exp(1j * k[None, :] * psi[:, None])
-            d1 = (1j * k * e).real.sum(-1)
-            d2 = (-(k**2) * e).real.sum(-1)
+            d1 = (jk * e).real.sum(-1)
+            d2 = (k2 * e).real.sum(-1)
             step = -d1 / np.where(d2 != 0, d2, np.inf)
-            psi = psi + np.clip(step, -h, h)
+            psi = psi + np.minimum(np.maximum(step, -h), h)
         val = np.abs((cc * np.exp(1j * k[None, :] * psi[:, None])).real.sum(-1))
-        np.maximum.at(out, b, val)
+        if out.size == 1:
+            out[0] = max(out[0], val.max()) if val.size else out[0]
+        else:
+            np.maximum.at(out, b, val)
         return out.reshape(batch)
 
 
