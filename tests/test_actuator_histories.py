@@ -295,3 +295,35 @@ def test_forward_flight_loads_are_the_load_functions_on_every_blade():
             np.testing.assert_allclose(hq, h, rtol=0, atol=1e-12 * np.max(np.abs(h)))
             lq = loads.pitch_link_moment[q, :, end]
             np.testing.assert_allclose(lq, link, rtol=0, atol=1e-12 * np.max(np.abs(link)))
+
+
+def test_state_rates_at_the_step_ends_are_the_plant_equation_there():
+    """The psi-derivatives at the ends of the steps (shift 1: the states at psi_{j+1} under
+    the command of step j) are x' = A(psi_{j+1}) x + B(psi_{j+1}) v_j + B_alpha(psi_{j+1})
+    alpha(psi_{j+1}), evaluated here directly from the periodic plant's matrices at those
+    azimuths (the loads pair the operands with the matrices kept at the samples), 1e-12."""
+    from hhc.core.loads import _state_rates
+
+    pp = PeriodicPlant.of(make_plant("ch47-model", FlightCondition(0.3), actuators="both"))
+    K = 16
+    dp = discretize(pp, K)
+    rng = np.random.default_rng(4)
+    R, n, m = 2, len(pp.state_names), pp.n_inputs
+    x, V, air = (
+        rng.standard_normal((R, K, n)),
+        rng.standard_normal((R, K, m)),
+        rng.standard_normal((R, 6)),
+    )
+    got = _state_rates(dp, x, V, air, 1)
+    psi = dp.dt * (np.arange(K) + 1)
+    M = pp.matrices(psi)
+    N = pp.harmonic
+    alpha = (
+        air[:, None, 0::2] * np.cos(N * psi)[None, :, None]
+        + air[:, None, 1::2] * np.sin(N * psi)[None, :, None]
+    )
+    want = np.einsum("jab,rjb->rja", M.A, x) + np.einsum("jab,rjb->rja", M.B, V)
+    want += np.einsum("jab,rjb->rja", M.B_alpha, alpha)
+    rows = [i for i, s in enumerate(pp.state_names) if s.endswith(("_dot", "_rate"))]
+    scale = np.max(np.abs(want[:, :, rows]))
+    np.testing.assert_allclose(got[:, :, rows], want[:, :, rows], rtol=0, atol=1e-12 * scale)

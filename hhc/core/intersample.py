@@ -664,6 +664,33 @@ def _top_local_maxima(a: np.ndarray, loc: np.ndarray, top: int) -> np.ndarray:
     return idx
 
 
+#: the group terms of :func:`_group_terms` by the maps' (shared) position map
+_TERMS = ObjectMemo(16)
+
+
+def _group_terms(g, maps: IntersampleMaps, quad: bool):
+    """T (P, 3, k), T with the step's end (P + 1, 3, k) and the columns (servo states,
+    commands, quadrature commands) of group ``g`` in ``maps`` (:meth:`RunDeflection._terms`)."""
+    rows = list(g.index)
+    CE, CG = maps.CE[:, rows], maps.CG[:, rows]  # (P, 3, na), (P, 3, m)
+    sa = np.flatnonzero(np.any(CE != 0.0, axis=(0, 1)))  # the group's servo states
+    sv = np.flatnonzero(np.any(CG != 0.0, axis=(0, 1)))  # and its commands
+    C = maps.block.C[rows]
+    parts_T = [CE[..., sa], CG[..., sv]]
+    ends = [(C @ maps.Phi)[:, sa], (C @ maps.Gamma)[:, sv]]
+    sq = np.zeros(0, dtype=np.int64)
+    if quad and maps.CGq is not None and maps.Gamma_q is not None:
+        CQ = maps.CGq[:, rows]
+        sq = np.flatnonzero(np.any(CQ != 0.0, axis=(0, 1)))
+        parts_T.append(CQ[..., sq])
+        ends.append((C @ maps.Gamma_q)[:, sq])
+    T = np.concatenate(parts_T, axis=2)  # (P, 3, k)
+    T_end = np.concatenate([T, np.concatenate(ends, axis=1)[None]], axis=0)
+    for x in (T, T_end, sa, sv, sq):
+        x.flags.writeable = False
+    return T, T_end, (sa, sv, sq)
+
+
 #: relative margin below a revolution's grid peak within which a refinement window is kept
 #: (:meth:`RunDeflection._may_exceed`): far above the round-off of the bound and of the
 #: refined values (1e-15 relative), far below what the refinement adds (1e-6 deg)
@@ -864,26 +891,16 @@ class RunDeflection:
 
         The group's positions depend only on its own servo states and commands (the
         actuators are uncoupled: the other columns of its maps are exact zeros, so they are
-        left out)."""
-        rows = list(g.index)
-        CE, CG = maps.CE[:, rows], maps.CG[:, rows]  # (P, 3, na), (P, 3, m)
-        sa = np.flatnonzero(np.any(CE != 0.0, axis=(0, 1)))  # the group's servo states
-        sv = np.flatnonzero(np.any(CG != 0.0, axis=(0, 1)))  # and its commands
-        w = self.quadrature
-        C = maps.block.C[rows]
-        parts_T = [CE[..., sa], CG[..., sv]]
-        ends = [(C @ maps.Phi)[:, sa], (C @ maps.Gamma)[:, sv]]
+        left out); T and the columns are kept per maps and group (:data:`_TERMS`)."""
+        quad = self.quadrature is not None and maps.CGq is not None
+        T, T_end, (sa, sv, sq) = _TERMS.get(
+            maps.CE, (tuple(g.index), quad), lambda: _group_terms(g, maps, quad)
+        )
         parts_Z = [self.actuator_states[:, sa], self.commands[:, sv]]
-        if w is not None and maps.CGq is not None and maps.Gamma_q is not None:
-            CQ = maps.CGq[:, rows]
-            sq = np.flatnonzero(np.any(CQ != 0.0, axis=(0, 1)))
-            parts_T.append(CQ[..., sq])
-            ends.append((C @ maps.Gamma_q)[:, sq])
-            parts_Z.append(w[:, sq])
-        T = np.concatenate(parts_T, axis=2)  # (P, 3, k)
-        if end:
-            T = np.concatenate([T, np.concatenate(ends, axis=1)[None]], axis=0)
-        return T, np.concatenate(parts_Z, axis=1)
+        if quad:
+            parts_Z.append(self.quadrature[:, sq])
+        Z = np.concatenate(parts_Z, axis=1)
+        return (T_end if end else T), Z
 
     def interval_bounds(
         self, g, intervals: np.ndarray, points_per_step: int, refine: int

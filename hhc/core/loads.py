@@ -218,21 +218,19 @@ def _state_rates(dp, x, V, air, shift: int) -> np.ndarray:
         + air[:, None, 1::2] * np.sin(N * psi)[None, :, None]
     )
     rows, A, B, Ba = _CACHE.get(dp, "rates", lambda: _rate_matrices(dp))
-    if A.ndim == 3 and shift:  # the matrices at psi_{j + 1}, kept too
-
-        def rolled():
-            return tuple(np.roll(M, -shift, axis=0) for M in (A, B, Ba))
-
-        A, B, Ba = _CACHE.get(dp, ("rates", shift), rolled)
     out = np.zeros(x.shape)
     if A.ndim == 3:  # batched over the azimuths, (K, R, n)
+        if shift:  # the operands at psi_{j + 1} beside the matrices there, at (j + 1) mod K
+            x, V, alpha = (np.roll(a, shift, axis=1) for a in (x, V, alpha))
         t = (0, 2, 1)
         dx = (
             x.transpose(1, 0, 2) @ A.transpose(t)
             + V.transpose(1, 0, 2) @ B.transpose(t)
             + alpha.transpose(1, 0, 2) @ Ba.transpose(t)
         )
-        out[:, :, rows] = dx.transpose(1, 0, 2)
+        out[:, :, rows] = (
+            np.roll(dx.transpose(1, 0, 2), -shift, axis=1) if shift else dx.transpose(1, 0, 2)
+        )
     else:
         out[:, :, rows] = x @ A.T + V @ B.T + alpha @ Ba.T
     return out
