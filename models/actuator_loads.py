@@ -90,6 +90,7 @@ modes; the two differ only if the section tables and the finite-element mass dis
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -500,7 +501,7 @@ def servoflap_hinge_moment(
     }
 
 
-def _deficiency_hinge_moment(props, fl, ma: dict, flap_motion, omega) -> np.ndarray:
+def _deficiency_hinge_moment(props, fl, ma: Mapping, flap_motion, omega) -> np.ndarray:
     """The lift deficiency's share of Theodorsen's flap hinge moment per unit span at the
     stations of ``ma``, per rho (Omega R)^2 R^2, shape (K, P).
 

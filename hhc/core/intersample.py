@@ -892,13 +892,14 @@ class RunDeflection:
         The group's positions depend only on its own servo states and commands (the
         actuators are uncoupled: the other columns of its maps are exact zeros, so they are
         left out); T and the columns are kept per maps and group (:data:`_TERMS`)."""
-        quad = self.quadrature is not None and maps.CGq is not None
+        w = self.quadrature
+        quad = w is not None and maps.CGq is not None
         T, T_end, (sa, sv, sq) = _TERMS.get(
             maps.CE, (tuple(g.index), quad), lambda: _group_terms(g, maps, quad)
         )
         parts_Z = [self.actuator_states[:, sa], self.commands[:, sv]]
-        if quad:
-            parts_Z.append(self.quadrature[:, sq])
+        if w is not None and quad:
+            parts_Z.append(w[:, sq])
         Z = np.concatenate(parts_Z, axis=1)
         return (T_end if end else T), Z
 
