@@ -12,7 +12,8 @@ one (``PYTHONPATH``), ``--repeat`` times each, in one run, and the per-case figu
 of each side with their ratio.  The continuous peaks are also timed within this tree alone,
 pruned against refining every candidate (``prune=False``), interleaved in one process.
 
-Run: ``python benchmarks/bench_summary.py [--baseline TREE] [--repeat 3]`` (about 15 s a child).
+Run: ``python benchmarks/bench_summary.py [--baseline TREE] [--repeat 3]`` (about 15 s a child);
+``make bench`` runs :func:`run` (this tree alone, no baseline).
 """
 
 from __future__ import annotations
@@ -115,6 +116,14 @@ def run_child(tree: Path) -> dict:
     cmd = [sys.executable, str(HERE / "bench_summary.py"), "--child"]
     done = subprocess.run(cmd, env=env, cwd=tree, capture_output=True, text=True, check=True)
     return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def run() -> dict:
+    """For ``make bench`` (:mod:`run`): this tree's per-case figures (one child sweep, best
+    of 2) and the pruning's A/B within this process."""
+    sweeps = [run_child(HERE.parent) for _ in range(2)]
+    best = {k: min(r[k] for r in sweeps) for k in sweeps[0] if k.endswith("_ms")}
+    return {"per_case": best, "continuous_peaks": pruning(3)}
 
 
 def main(argv=None) -> None:
