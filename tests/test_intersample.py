@@ -270,7 +270,7 @@ def test_periodic_actuator_block_is_its_matrices_at_an_azimuth(actuators):
 
     plant = make_plant("ch47-model", FlightCondition(0.3), actuators=actuators)
     pp = PeriodicPlant.of(plant)
-    act = np.asarray(discretize(pp, 16).actuator_states)
+    act = np.arange(pp.n_rotor_states, len(pp.state_names))  # the servo states, after the rotor
     block = actuator_block(pp, act)
     for psi in (0.0, 1.1):
         M = pp.matrices(np.array([psi]))
