@@ -3,8 +3,10 @@
 The 40-case grid of the issue's profile (mu 0.1-0.4 x the first 5 flap spans of
 :mod:`bench_sweep` x servoflap / both, allocation, 60 revolutions, periodic rotor) runs serially
 in a child process; the child times, inside that sweep, every ``SimulationResult.summary``
-and its two costly parts, the continuous peaks (``continuous_peaks``) and the actuator loads
-(``actuator_loads``), in CPU time (``time.process_time``) and wall time, and the whole sweep.
+and its two costly parts, the continuous peaks (``continuous_peaks``; it includes the first
+access to the run's sample histories, ``histories``, timed on their own too) and the actuator
+loads (``actuator_loads``), in CPU time (``time.process_time``) and wall time, and the whole
+sweep.
 
 A/B: give ``--baseline TREE``, a checkout of the code to compare with (for example
 ``git archive <commit> | tar -x -C TREE``); the children alternate between that tree and this
@@ -29,7 +31,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 SPANS = [f"{r:.2f}-{r + 0.2:.2f}" for r in [0.35, 0.40, 0.45, 0.50, 0.55]]
 GRID = {"mu": [0.1, 0.2, 0.3, 0.4], "flap_span": SPANS, "actuators": ["servoflap", "both"]}
-PARTS = ("summary", "continuous_peaks", "actuator_loads")
+PARTS = ("summary", "continuous_peaks", "actuator_loads", "histories")
 
 
 def child() -> dict:
@@ -59,8 +61,11 @@ def child() -> dict:
 
     summary = SimulationResult.__dict__["summary"]
     SimulationResult.summary = property(timed("summary", summary.fget))
-    for name in PARTS[1:]:
+    for name in PARTS[1:3]:
         setattr(SimulationResult, name, timed(name, getattr(SimulationResult, name)))
+    # the sample histories, formed on first access (inside the continuous peaks' figure)
+    samples = SimulationResult.__dict__["_samples"]
+    samples.func = timed("histories", samples.func)
 
     def base(k: int):
         return default_study().with_values(
