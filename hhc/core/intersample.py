@@ -697,7 +697,8 @@ def _group_terms(g, maps: IntersampleMaps, quad: bool):
 _PRUNE_MARGIN = 1e-9
 
 #: the interval tables of :func:`_interval_tables` by the fine maps' (shared) position map
-_TABLES = ObjectMemo(16)
+#: (1.7 MB per actuator group at K = 64, M = 16, refine = 16)
+_TABLES = ObjectMemo(8)
 
 
 def _interval_tables(run: RunDeflection, g, maps: IntersampleMaps, M: int, refine: int):
@@ -918,7 +919,9 @@ class RunDeflection:
         ``d1 = W1 z``, ``Q = q z`` and ``|r(o)| <= rho |z|`` for the step's terms z (servo
         states, commands, trims).  The bound is the parabola's largest magnitude on
         ``[0, 1]`` (at an end or at its vertex) plus ``rho |z|``: above the interval's true
-        maximum by at most twice the third-order remainder.
+        maximum by the remainder's bound and the parabola's rise between fine instants only
+        (third order in the grid interval; below 1e-5 of the peak on hard random commands,
+        tests/test_intersample.py).
 
         Parameters
         ----------
