@@ -2957,8 +2957,11 @@ def design_for_set(
 
 #: the grid :func:`fastest_guaranteed_design` (and ``[controller] design = "robust"``) tries
 ROBUST_ALPHAS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6)
-ROBUST_WUS = (0.0, 0.01, 0.1, 0.3)
+ROBUST_WUS = (0.0, 0.01, 0.1, 0.3, 1.0)
 ROBUST_SETTLE_REVS = (0, 1)
+#: the set ``[controller] design = "robust"`` designs against where a run declares none
+#: (``[controller.uncertainty]`` keys): every element's phase within +-20 deg, gain 0.9-1.1
+ROBUST_SET: dict[str, Any] = {"kind": "per-element", "phase_deg": 20.0, "gain": (0.9, 1.1)}
 
 
 @dataclass(frozen=True, eq=False)
@@ -3002,14 +3005,22 @@ def fastest_guaranteed_design(
     wus: tuple[float, ...] = ROBUST_WUS,
     settle_revs: tuple[int, ...] = ROBUST_SETTLE_REVS,
 ) -> GuaranteedDesign:
-    """The fastest design of the grid ``alpha x wu x settle`` (relative ``wu``) whose
-    certificate proves convergence over the declared set itself on every plant.
+    """The fastest design of the grid ``alpha x wu x settle`` (relative ``wu``) at the smallest
+    control weight whose certificate proves convergence over the declared set itself on every
+    plant.
 
     Where :func:`design_for_set` maximises the phase tolerance at a stated speed, this answers
-    the question a run with a declared set asks: at the set declared, which design converges
-    fastest and is guaranteed to converge?  Candidates are sorted by their nominal radius per
-    revolution (largest over the plants) and certified in that order; the first that passes
-    and whose bracketed guaranteed radius (:func:`guaranteed_radius`) is below 1 wins.
+    the question a run with a declared set asks: at the set declared, which design is
+    guaranteed to converge, leaves the least vibration and converges fastest?  A control weight
+    buys robustness (it bounds the gain of every model of the set: where a model near a
+    singular one makes an unweighted gain unbounded, only a weighted one can be certified)
+    with vibration: the loop converges to the weighted optimum, which leaves a part of the
+    disturbance (``T (T' Wz T + Wu)^-1 T' Wz``, larger for larger ``wu``); the nominal speed
+    does not see the weight (quasi-statically ``K T + Ku = I`` for a square T).  So candidates
+    are sorted by their relative ``wu``, then by their nominal radius per revolution (largest
+    over the plants), and certified in that order; the first whose certificate passes on the
+    unit circle and whose guaranteed radius, bisected between the nominal radius and 1, is
+    below 1 wins.
 
     Parameters
     ----------
@@ -3042,24 +3053,38 @@ def fastest_guaranteed_design(
         for w in wus:
             for a in alphas:
                 d = replace(b, alpha=a, wu=w, settle_revs=s)
-                per_rev = 0.0
+                per_rev, nominal = 0.0, []
                 for p, T in zip(plist, Ts, strict=True):
                     dm = d.for_model(T)
                     lp = _lift(p, dm)
-                    per_rev = max(per_rev, float(_radii(lp, dm, T[None])[0]) ** (1 / lp.period))
-                cands.append((per_rev, d))
-    cands.sort(key=lambda c: c[0])
-    for k, (per_rev, d) in enumerate(cands):
+                    nominal.append(float(_radii(lp, dm, T[None])[0]))
+                    per_rev = max(per_rev, nominal[-1] ** (1 / lp.period))
+                cands.append((per_rev, float(np.max(d.wu)), d, nominal))
+    # the smallest control weight first (its optimum leaves the least vibration; the nominal
+    # speed does not see the weight: quasi-statically K T + Ku = I for a square T), then the
+    # fastest
+    cands.sort(key=lambda c: (c[1], c[0]))
+    for k, (per_rev, _, d, nominal) in enumerate(cands):
         if per_rev >= 1.0:
             break
-        if all(
-            _certificate(p, d.for_model(T), uncertainty, T)[0].passes(1.0)
-            for p, T in zip(plist, Ts, strict=True)
-        ):
-            g = max(
-                guaranteed_radius(p, d.for_model(T), uncertainty, T).radius
-                for p, T in zip(plist, Ts, strict=True)
-            )
+        certs = [_certificate(p, d.for_model(T), uncertainty, T)[0] for p, T in zip(plist, Ts)]
+        if all(cert.passes(1.0) for cert in certs):
+            g = max(_bracket(cert, lo, 1.0) for cert, lo in zip(certs, nominal, strict=True))
             if g < 1.0:  # the bracket's upper end, proven below 1 (not only the unit circle)
                 return GuaranteedDesign(d, per_rev, g, k + 1)
     return GuaranteedDesign(None, None, None, len(cands))
+
+
+def _bracket(cert: _Certificate, lo: float, hi: float, rtol: float = 2e-2) -> float:
+    """The smallest radius (to ``rtol``) in ``(lo, hi]`` that ``cert`` passes, bisected from a
+    circle ``hi`` it passes and a radius ``lo`` attained (the nominal model's): every pass
+    proves every model's radius below that circle.  (:func:`guaranteed_radius` brackets from
+    the attained radius upwards, through ``rho_max``; where the certificate needs more arcs
+    there than its budget allows, it gives up with ``inf`` although the unit circle passes.)"""
+    while hi - lo > rtol * hi:
+        mid = 0.5 * (lo + hi)
+        if cert.passes(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi

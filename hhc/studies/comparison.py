@@ -373,7 +373,9 @@ def compare(
             note(f"{act} / {name}: {sc.revolutions} revolutions x {sc.steps_per_rev} steps")
             res = run_scenario(sc)
             for text in res.summary.get("uncertainty_notes", ()):  # [controller.uncertainty]
-                note(f"{act} / {name}: {text}")
+                note(f"{act} / {name}: {text}")  # (naming design = 'robust' where it helps)
+            if res.summary.get("robust_design_note"):  # [controller] design = 'robust'
+                note(f"{act} / {name}: {res.summary['robust_design_note']}")
             timings[f"{act}/{name}"] = res.elapsed_s
             runs.append(res)
     result = ComparisonResult(

@@ -38,6 +38,7 @@ from hhc.analysis.uncertainty import UncertaintySet, analyze_uncertainty
 from hhc.controllers.tmatrix import HHCDesign, TMatrixController
 from hhc.errors import ScenarioError
 
+from .run import robust_choice
 from .scenario import Scenario, build, plant_of
 
 __all__ = ["MarginsResult", "margins", "margins_table"]
@@ -68,6 +69,9 @@ class ActuatorMargins:
         Worst case found, guaranteed bound and guaranteed phase tolerance over the declared
         uncertainty set (:func:`~hhc.analysis.uncertainty.analyze_uncertainty`), if one was
         declared (``hhc margins --uncertainty``).
+    robust : hhc.studies.run.RobustChoice or None
+        Where the design is not guaranteed over that set: what ``[controller] design =
+        "robust"`` would choose there (:func:`hhc.studies.run.robust_choice`).
     """
 
     actuators: str
@@ -77,6 +81,14 @@ class ActuatorMargins:
     worst: Any
     radius_map: Any = None
     bounds: Any = None
+    robust: Any = None
+
+    @property
+    def robust_note(self) -> str | None:
+        """The note naming ``design = "robust"`` (or why it does not help), if computed."""
+        if self.robust is None:
+            return None
+        return self.robust.note(chosen=False) if self.robust.certified else self.robust.note()
 
     def as_dict(self) -> dict:
         """JSON-ready form (non-finite numbers become ``None``)."""
@@ -91,6 +103,14 @@ class ActuatorMargins:
                 "worst_case": w.as_dict() | {"revolutions_per_decade": w.revolutions_to(10.0)},
                 "radius_map": None if self.radius_map is None else self.radius_map.as_dict(),
                 **({} if self.bounds is None else self.bounds.as_dict()),
+                **(
+                    {}
+                    if self.robust is None
+                    else {
+                        "robust_design": self.robust.fields(),
+                        "robust_design_note": self.robust_note,
+                    }
+                ),
             }
         )
 
@@ -207,7 +227,14 @@ def margins(
                 dp, design, bounds, T, subdivide=subdivide, max_leaves=max_leaves
             )
         )
-        out.append(ActuatorMargins(act, design.as_dict(), rho, cm, wc, rmap, rep))
+        # not guaranteed over the declared set: what design = "robust" would choose there
+        robust = (
+            robust_choice(dp, bounds, design)
+            if rep is not None and bounds is not None and not rep.bound.radius < 1.0
+            else None
+        )
+        am = ActuatorMargins(act, design.as_dict(), rho, cm, wc, rmap, rep, robust)
+        out.append(am)
         if progress is not None:
             progress(
                 f"{act}: loop radius {rho:.3f}, phase margin {cm.max_phase_error_deg:.1f} deg, "
@@ -216,6 +243,8 @@ def margins(
             )
             for text in () if rep is None else rep.notes:
                 progress(f"{act}: {text}")
+            if am.robust_note is not None:
+                progress(f"{act}: {am.robust_note}")
     return MarginsResult(scenario, unc, tuple(out))
 
 
@@ -273,6 +302,8 @@ def margins_table(result: MarginsResult) -> str:
                 f"{_num(tol, '.1f') if tol is not None else '-':>9}"
             )
             lines += [f"  {r.actuators}: {n}" for n in b.notes]
+            if r.robust_note is not None:
+                lines.append(f"  {r.actuators}: {r.robust_note}")
     lines.append(
         "rho loop: the controller as built on the simulated plant (predicted_spectral_radius); "
         "rho exact: the design with the plant's own T; margins: largest model errors (phase at "

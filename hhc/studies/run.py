@@ -15,11 +15,29 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import dataclasses
+import json
+
+import numpy as np
+
 from hhc._archive import Archived, plain
 from hhc._limits import check_memory
+from hhc._memo import ObjectMemo
 from hhc._threads import single_threaded
+from hhc.analysis.fixed_gain import REMEDY, SingularMember, singular_member
 from hhc.analysis.loop import loop_spectral_radius, steady_tmatrix
-from hhc.analysis.uncertainty import UncertaintySet, analyze_uncertainty, uncertainty_set
+from hhc.analysis.uncertainty import (
+    ROBUST_ALPHAS,
+    ROBUST_SET,
+    ROBUST_SETTLE_REVS,
+    ROBUST_WUS,
+    GuaranteedDesign,
+    PerElementUncertainty,
+    UncertaintySet,
+    analyze_uncertainty,
+    fastest_guaranteed_design,
+    uncertainty_set,
+)
 from hhc.controllers.limiters import (
     ClippedHHCAllocator,
     actuator_groups,
@@ -36,7 +54,14 @@ from hhc.models import BUILTIN_ROTORS
 
 from .scenario import Scenario, build, scenario_from_dict
 
-__all__ = ["RunResult", "run_scenario", "summary_text"]
+__all__ = [
+    "RobustChoice",
+    "RunResult",
+    "robust_choice",
+    "run_scenario",
+    "summary_text",
+    "weighted_residual",
+]
 
 
 @dataclass(frozen=True)
@@ -252,6 +277,272 @@ def _uncertainty_fields(report) -> dict:
     }
 
 
+# ----------------------------------------------------------------------------------------------
+# [controller] design = "robust": the fastest design of a grid certified over a model set
+# ----------------------------------------------------------------------------------------------
+def _grid_text() -> str:
+    """The grid ``design = "robust"`` searches, e.g. ``alpha 0.1-0.6 x relative wu 0-0.3``."""
+
+    def span(v: tuple) -> str:
+        return f"{min(v):g}-{max(v):g}" if len(v) > 1 else f"{v[0]:g}"
+
+    n = len(ROBUST_ALPHAS) * len(ROBUST_WUS) * len(ROBUST_SETTLE_REVS)
+    return (
+        f"alpha {span(ROBUST_ALPHAS)} x relative wu {span(ROBUST_WUS)} x settle "
+        f"{span(ROBUST_SETTLE_REVS)} rev, {n} designs"
+    )
+
+
+def _set_text(uset: UncertaintySet) -> str:
+    """The set in a note: its kind and bounds."""
+    d = uset.as_dict()
+    parts = [d["kind"]]
+    for key, fmt in (("phase_deg", "phase +-{} deg"), ("gain", "gain {}"), ("delta", "delta {}")):
+        v = d.get(key)
+        if v is None:
+            continue
+        if key == "gain" and isinstance(v, list | tuple) and len(v) == 2 and np.ndim(v) == 1:
+            v = f"{v[0]:g}-{v[1]:g}"
+        elif isinstance(v, int | float):
+            v = f"{v:g}"
+        else:
+            v = "per element"
+        parts.append(fmt.format(v))
+    return ", ".join(parts)
+
+
+@dataclass(frozen=True, eq=False)
+class RobustChoice:
+    """What ``[controller] design = "robust"`` chose for one plant and set (:func:`robust_choice`).
+
+    Attributes
+    ----------
+    uncertainty : UncertaintySet
+        The set designed against (around the simulated plant's steady T-matrix).
+    declared : bool
+        ``True``: the run's ``[controller.uncertainty]``; ``False``: the default set
+        :data:`hhc.analysis.uncertainty.ROBUST_SET`.
+    result : GuaranteedDesign
+        :func:`~hhc.analysis.uncertainty.fastest_guaranteed_design` over the grid
+        ``ROBUST_*`` (``design`` ``None``: none certified).
+    nominal : numpy.ndarray, shape (2p, 2m)
+        The simulated plant's steady T-matrix (the set's centre).
+    singular : SingularMember or None
+        Where none is certified on a per-element set around a square T: a singular rotor of the
+        set (:func:`hhc.analysis.fixed_gain.singular_member`), the proof that no
+        integral-action gain converges over the set; ``None``: none found or not searched.
+    """
+
+    uncertainty: UncertaintySet
+    declared: bool
+    result: GuaranteedDesign
+    nominal: np.ndarray
+    singular: SingularMember | None = None
+
+    @property
+    def certified(self) -> bool:
+        """A design of the grid is proven to converge over the set."""
+        return self.result.design is not None
+
+    @property
+    def residual(self) -> float | None:
+        """The largest fraction of a steady disturbance the winner's fixed point leaves on the
+        nominal model (worst direction, :func:`weighted_residual`; ``None``: none certified)."""
+        d = self.result.design
+        return None if d is None else weighted_residual(d, self.nominal)
+
+    def fields(self, wu_abs: float | None = None) -> dict[str, Any]:
+        """The summary entry ``robust_design`` (JSON types)."""
+        d = self.result.design
+        return {
+            "certified": self.certified,
+            "uncertainty": self.uncertainty.as_dict(),
+            "uncertainty_declared": self.declared,
+            "grid": _grid_text(),
+            "tried": self.result.tried,
+            "alpha": None if d is None else float(d.alpha),
+            "wu_relative": None if d is None else float(np.max(d.wu)),
+            "wu": wu_abs,
+            "settle_revs": None if d is None else int(d.settle_revs),
+            "radius_per_rev": self.result.radius_per_rev,
+            "guaranteed_radius": self.result.guaranteed_radius,
+            "residual_fraction": self.residual,
+            "no_integral_gain_proven": self.singular is not None,
+        }
+
+    def note(self, wu_abs: float | None = None, *, chosen: bool = True) -> str:
+        """Which design was chosen and why, or why none was (worded as strong as shown).
+
+        Parameters
+        ----------
+        wu_abs : float, optional
+            The winner's absolute ``[controller] wu`` [1/deg^2] on the controller's model.
+        chosen : bool
+            ``True``: the run uses the design (``design = "robust"``); ``False``: name the
+            option (a run with ``design = "fixed"`` whose design is not guaranteed).
+        """
+        where = (
+            f"over [controller.uncertainty] ({_set_text(self.uncertainty)})"
+            if self.declared
+            else f"over the default set ({_set_text(self.uncertainty)})"
+        )
+        d, r = self.result.design, self.result
+        if d is not None:
+            wu_rel = float(np.max(d.wu))
+            wu = f"relative wu {wu_rel:g}" + (
+                "" if wu_abs is None else f" ([controller] wu = {wu_abs:.3g} 1/deg^2)"
+            )
+            left = self.residual or 0.0
+            weighted = (
+                f" (a control weight: it converges to a weighted optimum, which leaves up to "
+                f"{left:.0%} of a steady disturbance on the nominal model, worst direction)"
+                if left > 0.005
+                else ""
+            )
+            what = (
+                f"alpha {d.alpha:g}, {wu}, settle {d.settle_revs} rev{weighted}: of the designs "
+                f"of the grid ({_grid_text()}) that the certificate proves to converge {where}, "
+                f"the one with the smallest control weight, then the fastest (guaranteed radius "
+                f"{r.guaranteed_radius:.4g} per update, nominal {r.radius_per_rev:.4g}/rev)"
+            )
+            if not chosen:
+                return (
+                    f"[controller] design = 'robust' would choose {what}; or use the identified "
+                    "controllers (hhc-rls, hhc-kalman)"
+                )
+            text = f"design = 'robust' chose {what}"
+            if left > 0.1:
+                text += (
+                    "; no design of the grid with a smaller weight is certified: for the full "
+                    "reduction, the identified controllers (hhc-rls, hhc-kalman) are the remedy"
+                )
+            return text
+        text = (
+            f"none of the designs of the grid ({_grid_text()}) is certified to converge {where} "
+            "(the certificate is sufficient, not necessary: a design may still converge on "
+            "every model)"
+        )
+        if self.singular is not None:
+            text += (
+                "; no fixed gain with integral action (wu = 0) can be guaranteed there: proof "
+                "by a singular rotor of the set (hhc.analysis.fixed_gain.singular_member)"
+            )
+        if chosen:
+            text = f"design = 'robust': {text}; the run keeps the defaults"
+        return f"{text}; {REMEDY}"
+
+
+def weighted_residual(design: HHCDesign, T: np.ndarray) -> float:
+    """The largest fraction of a steady disturbance ``z0`` that a design's fixed point leaves
+    on the model ``T``: ``sigma_max(I - T (T' Wz T + Wu)^-1 T' Wz)`` (``T' Wz z + Wu u = 0``
+    at convergence; 0 for ``wu = 0`` and a T of full row rank, more for a larger weight).
+
+    Parameters
+    ----------
+    design : HHCDesign
+        The design (relative or absolute weights; a wide T's automatic weight included).
+    T : numpy.ndarray, shape (2p, 2m)
+        The model (g units per degree).
+
+    Returns
+    -------
+    float
+    """
+    d = design.for_model(T)
+    W = d.weights(T)
+    n_out, n_in = T.shape
+    Wz, Wu, _ = W.matrices(n_out, n_in)
+    R = np.eye(n_out) - T @ np.linalg.solve(T.T @ Wz @ T + Wu, T.T @ Wz)
+    return float(np.linalg.norm(R, 2))
+
+
+#: :func:`robust_choice` per plant object, set and base design (a sweep asks again per case)
+_ROBUST = ObjectMemo(64)
+
+
+def robust_choice(
+    dp: Any, uncertainty: UncertaintySet | None = None, base: HHCDesign | None = None
+) -> RobustChoice:
+    """The fastest design of the grid ``ROBUST_*`` certified over a set on the plant ``dp``
+    (:func:`hhc.analysis.uncertainty.fastest_guaranteed_design`), kept per plant object.
+
+    Parameters
+    ----------
+    dp : DiscretePlant
+        The simulated plant.
+    uncertainty : UncertaintySet, optional
+        The set around ``dp``'s steady T-matrix (default :data:`ROBUST_SET`).
+    base : HHCDesign, optional
+        The design whose other fields (``wz``, ``wdu``, ``update_every``, ``average``) are
+        kept.
+
+    Returns
+    -------
+    RobustChoice
+    """
+    declared = uncertainty is not None
+    T = steady_tmatrix(dp)
+    uset = uncertainty if uncertainty is not None else uncertainty_set(ROBUST_SET, T)
+    b = HHCDesign() if base is None else base
+    key = json.dumps(plain({"set": uset.as_dict(), "base": b.as_dict(), "declared": declared}))
+
+    def compute() -> RobustChoice:
+        res = fastest_guaranteed_design(dp, uset, base=b)
+        sing = None
+        if res.design is None and isinstance(uset, PerElementUncertainty):
+            if T.shape[0] == T.shape[1]:
+                sing = singular_member(T, *uset.bounds(T))
+        return RobustChoice(uset, declared, res, T, sing)
+
+    return _ROBUST.get(dp, key, compute)
+
+
+def _absolute(w: np.ndarray) -> float | tuple[float, ...]:
+    """A weight matrix as the registry's ``wu`` / ``wdu`` value (a scalar or a diagonal)."""
+    W = np.asarray(w, dtype=float)
+    if W.ndim == 0:
+        return float(W)
+    d = np.diag(W) if W.ndim == 2 else W
+    if W.ndim == 2 and not np.allclose(W, np.diag(d), rtol=0.0, atol=0.0):
+        raise RunError("design = 'robust' needs diagonal weights")
+    if np.all(d == d[0]):
+        return float(d[0])
+    return tuple(float(x) for x in d)
+
+
+def _robust_controller(scenario: Scenario, dp, controller, uset: UncertaintySet | None):
+    """The controller ``design = "robust"`` builds: the winner of :func:`robust_choice` with
+    its relative weights made absolute on the controller's own model (so that the gain is the
+    certified design's on that model), or ``controller`` itself where none is certified; and
+    the summary entries."""
+    choice = robust_choice(dp, uset, HHCDesign.of(controller))
+    d = choice.result.design
+    wu_abs = None
+    if d is not None:
+        T_hat = controller.T_hat
+        W = d.for_model(T_hat).weights(T_hat)
+        wu_abs = _absolute(W.Wu)
+        values = {"alpha": d.alpha, "settle_revs": d.settle_revs, "wu": wu_abs}
+        values["wdu"] = _absolute(W.Wdu)
+        opts = scenario.controller.as_dict | values
+        spec = dataclasses.replace(
+            scenario.controller, options=tuple(opts.items()), design="fixed"
+        )
+        controller = build(dataclasses.replace(scenario, controller=spec)).controller
+        wu_abs = wu_abs if isinstance(wu_abs, float) else float(max(wu_abs))
+    fields = {"design": "robust", "robust_design": choice.fields(wu_abs)}
+    return controller, fields, choice.note(wu_abs)
+
+
+def _design_hint(dp, uset: UncertaintySet, controller, report) -> str | None:
+    """Where a fixed design is not guaranteed over a declared set: the note naming
+    ``design = "robust"`` if a design of its grid is certified there (``None`` otherwise)."""
+    if report.bound.radius < 1.0:
+        return None
+    choice = robust_choice(dp, uset, HHCDesign.of(controller))
+    return choice.note(chosen=False) if choice.certified else None
+
+
 def _steady_peaks(sim, P) -> dict:
     """Continuous-azimuth peak of the final command's steady position harmonics per group."""
     pl = sim.plant
@@ -339,6 +630,12 @@ def run_scenario(
     plant, dp, controller, disturbance, noise = build(scenario)
     family = entry(scenario.controller.name).hhc_family
     uset = _declared_set(scenario, dp) if family else None
+    robust: dict = {}
+    if scenario.controller.design == "robust":
+        note("choosing the design certified over the model set (design = 'robust')")
+        controller, robust, robust_note = _robust_controller(scenario, dp, controller, uset)
+        robust["robust_design_note"] = robust_note
+        note(f"note: {robust_note}")
     rho0 = _loop_radius(controller, dp) if family and details else None
     note(
         f"simulating {scenario.revolutions} revolutions x {dp.steps_per_rev} steps "
@@ -381,6 +678,7 @@ def run_scenario(
         "closed_loop_spectral_radius": rho_cl,
         "clipped_updates": clipped,
         **(updates or {}),
+        **robust,
     }
     u_final = getattr(controller, "u_cmd", None)
     held, held_note = limiter_headroom(
@@ -392,7 +690,11 @@ def run_scenario(
         note(f"note: {held_note}")
     if uset is not None:
         note("bounding the loop radius over [controller.uncertainty]")
-        summary |= _uncertainty_fields(analyze_uncertainty(dp, HHCDesign.of(controller), uset))
+        report = analyze_uncertainty(dp, HHCDesign.of(controller), uset)
+        summary |= _uncertainty_fields(report)
+        hint = None if robust else _design_hint(dp, uset, controller, report)
+        if hint is not None:
+            summary["uncertainty_notes"] = [*summary["uncertainty_notes"], hint]
         for text in summary["uncertainty_notes"]:
             note(f"note: {text}")
     if scenario.simulated_model == "periodic" and details:
@@ -488,6 +790,8 @@ def summary_text(summary: dict) -> str:
             f"updates    {s['updates']}"
             + (f" ({failed} failed: {s['failed_update_status']}; command held)" if failed else "")
         )
+    if s.get("robust_design_note"):
+        lines.append(f"design     {s['robust_design_note']}")
     lines.append(f"events     {s['events']}")
     if s.get("limiter_note"):
         lines.append(f"note       {s['limiter_note']}")

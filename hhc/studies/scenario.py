@@ -76,10 +76,16 @@ class ControllerSpec:
     options : mapping or (key, value) pairs
         Validated by the registry entry, completed with its defaults and stored frozen (lists as
         tuples, tables as sorted pairs).
+    design : str
+        ``[controller] design``: ``"fixed"`` (the options as given) or ``"robust"`` (the run
+        chooses ``alpha``, ``wu`` and ``settle_revs`` against a model set,
+        :func:`hhc.studies.run.run_scenario`); ``"robust"`` only for the fixed-gain T-matrix
+        HHC controllers (:data:`hhc.studies.schema.ROBUST_DESIGN_CONTROLLERS`).
     """
 
     name: str = "none"
     options: Any = ()
+    design: str = "fixed"
 
     def __post_init__(self) -> None:
         controller_entry(self.name, "<spec>")  # an unknown name raises, naming the allowed
@@ -94,6 +100,7 @@ class ControllerSpec:
         opts = parse_options(self.name, table)
         table.finish()
         object.__setattr__(self, "options", _freeze(opts))
+        _check_design(self.name, self.design, self.given(), "<spec>")
 
     def option(self, key: str, default=None):
         """The value of option ``key``.
@@ -121,6 +128,39 @@ class ControllerSpec:
         """The options that differ from the entry's defaults (TOML-ready values)."""
         defaults_ = controller_entry(self.name).defaults
         return {k: _thaw(v) for k, v in self.options if v is not None and v != defaults_.get(k)}
+
+
+#: the options ``design = "robust"`` chooses (a value given for one would be overridden)
+ROBUST_DESIGN_KEYS = ("alpha", "wu", "settle_revs")
+
+
+def _check_design(name: str, design: Any, given: Mapping[str, Any], source: str) -> None:
+    """``[controller] design`` checked against the controller and the options given."""
+    if design not in schema.CONTROLLER_DESIGNS:
+        raise ScenarioError(
+            f"{source}: [controller] design: {format_value(design)} is not allowed; allowed: "
+            + ", ".join(repr(d) for d in schema.CONTROLLER_DESIGNS)
+        )
+    if design != "robust":
+        return
+    if name not in schema.ROBUST_DESIGN_CONTROLLERS:
+        raise ScenarioError(
+            f"{source}: [controller] design = 'robust' applies to the fixed-gain T-matrix HHC "
+            f"controllers ({', '.join(schema.ROBUST_DESIGN_CONTROLLERS)}), not to {name!r}"
+            + (
+                " (it identifies its model as it runs: its gain is not fixed)"
+                if name in ("hhc-rls", "hhc-kalman")
+                else ""
+            )
+            + "; set design = 'fixed' or choose one of those controllers"
+        )
+    chosen = [k for k in ROBUST_DESIGN_KEYS if k in given]
+    if chosen:
+        raise ScenarioError(
+            f"{source}: [controller] {chosen[0]} = {format_value(given[chosen[0]])} conflicts "
+            "with design = 'robust', which chooses alpha, wu and settle_revs itself; remove "
+            f"{chosen[0]} or set design = 'fixed'"
+        )
 
 
 # ----------------------------------------------------------------------------------------------
@@ -407,9 +447,12 @@ class Scenario:
             out["noise"] = noise
         ctl = dict(self.controller.as_dict) if complete else self.controller.given()
         if self.controller.name != "none" or complete:
-            out["controller"] = {"name": self.controller.name} | {
-                k: _thaw(v) for k, v in ctl.items() if v is not None
-            }
+            design = self.controller.design
+            out["controller"] = (
+                {"name": self.controller.name}
+                | ({"design": design} if complete or design != "fixed" else {})
+                | {k: _thaw(v) for k, v in ctl.items() if v is not None}
+            )
         out["simulation"] = put(
             {"revolutions": self.revolutions},
             schema.SIMULATION_OPTIONS[1:],
@@ -490,8 +533,11 @@ class Scenario:
                 declared = None  # an unknown name: scenario_from_dict reports it
             if declared is not None:
                 explicit = {k.split(".", 1)[1] for k in values if k.startswith("controller.")}
+                keep = declared | {"name"}
+                if name in schema.ROBUST_DESIGN_CONTROLLERS:
+                    keep.add("design")  # the other controllers have only 'fixed'
                 d["controller"] = {
-                    k: v for k, v in ctl.items() if k == "name" or k in declared or k in explicit
+                    k: v for k, v in ctl.items() if k in keep or k in explicit
                 }
         return scenario_from_dict(d, self.source if source is None else source)
 
@@ -745,11 +791,14 @@ def scenario_from_dict(
     ctl = None
     cs = sections["controller"]
     if cs is not None:
-        name = cs.read(schema.SECTIONS["controller"][0][0])
+        name = cs.read(schema.CONTROLLER_OPTIONS[0])
+        design = cs.read(schema.CONTROLLER_OPTIONS[1])
         ctl = controller_entry(name, source, base_dir=base_dir)  # imports a user controller
         opts = parse_options(name, cs)
         cs.finish()
         spec = ControllerSpec(name, opts)
+        _check_design(name, design, spec.given(), source)
+        spec = dataclasses.replace(spec, design=design)
     ctl = controller_entry(spec.name) if ctl is None else ctl
     _check_steps(blades, sim, ss, spec.name, ctl.respects_limits, use, swash, flap)
 

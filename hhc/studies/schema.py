@@ -20,6 +20,7 @@ from hhc.options import reference_markdown as format_reference
 __all__ = [
     "ACTUATOR_OPTIONS",
     "AERODYNAMICS_OPTIONS",
+    "CONTROLLER_OPTIONS",
     "AIRLOAD_OPTIONS",
     "FLIGHT_OPTIONS",
     "PLANT_OPTIONS",
@@ -36,6 +37,11 @@ INFLOW_CHOICES = ("dynamic", "quasi-static", "off")
 PLANT_MODELS = ("auto", "lti", "periodic")
 DESIGN_MODELS = ("lti", "periodic")
 ACTUATOR_CHOICES = ("swashplate", "servoflap", "both")
+#: ``[controller] design``: the options as given, or chosen by the run against a model set
+CONTROLLER_DESIGNS = ("fixed", "robust")
+#: the fixed-gain T-matrix HHC controllers ``design = "robust"`` applies to (the identified
+#: ones, hhc-rls and hhc-kalman, change their model as they run)
+ROBUST_DESIGN_CONTROLLERS = ("hhc", "hhc-clipped", "allocation")
 
 TOP_OPTIONS = (
     Option("title", "str", "", "a one-line title (plots and tables)"),
@@ -216,6 +222,22 @@ SIMULATION_OPTIONS = (
     Option("seed", "int", 0, "seed of the noise and the probing signal", lo=0),
 )  # fmt: skip
 
+CONTROLLER_OPTIONS = (
+    Option("name", "str", "none", "a registered controller (below)"),
+    Option(
+        "design", "str", "fixed",
+        # the grid and set of hhc.analysis.uncertainty.ROBUST_* (a test checks the text)
+        "'fixed': alpha, wu and settle_revs as given; 'robust': the run chooses, of the grid "
+        "alpha 0.1-0.6 x relative wu 0-1 x settle_revs 0-1, the design with the smallest "
+        "control weight, then the fastest, that the certificate proves to converge over "
+        "[controller.uncertainty] (if none is declared, per-element phase +-20 deg x gain "
+        "0.9-1.1) around the simulated plant's T, and keeps the defaults, noting it, where "
+        "none is (the summary's robust_design and robust_design_note); for hhc, hhc-clipped "
+        "and allocation",
+        choices=CONTROLLER_DESIGNS,
+    ),
+)  # fmt: skip
+
 #: section -> (options, sub-tables {name: options}, required, description)
 SECTIONS: dict[str, tuple[tuple[Option, ...], dict[str, tuple[Option, ...]], bool, str]] = {
     "rotor": (ROTOR_OPTIONS, {}, True, "the rotor model"),
@@ -255,7 +277,7 @@ SECTIONS: dict[str, tuple[tuple[Option, ...], dict[str, tuple[Option, ...]], boo
         "measurement noise on the sampled hub loads (default none)",
     ),
     "controller": (
-        (Option("name", "str", "none", "a registered controller (below)"),),
+        CONTROLLER_OPTIONS,
         {},
         False,
         "the controller; its other keys depend on the name",
