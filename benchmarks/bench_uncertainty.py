@@ -11,10 +11,12 @@ and 0.3 and every actuator set (LTI plant, 64 steps/rev, the defaults), the wors
 the guaranteed radius of one certificate and of the subdivided set (its leaves, outcome and
 time; processor time over one exact radius evaluation's), their gaps and the guaranteed phase
 tolerance of one certificate (``--cases --tolerance``: also with subdivision, slow);
-``--design`` whether the defaults are guaranteed there, the fastest design the certificate
-proves (:func:`hhc.analysis.uncertainty.fastest_guaranteed_design`) and, where none is,
-whether a singular rotor of the set proves that no integral-action gain can be
-(:func:`hhc.analysis.fixed_gain.singular_member`).
+``--design`` whether the defaults are guaranteed there, what ``[controller] design =
+"robust"`` picks (:func:`hhc.studies.run.robust_choice`: the design of the grid the
+certificate proves with the smallest control weight, then the fastest), the share of the
+vibration its weighted optimum leaves, whether a singular rotor of the set proves that no
+integral-action gain can be (:func:`hhc.analysis.fixed_gain.singular_member`) and the cost of
+the choice; ``--both`` the wider search on the two model CH-47 ``both`` cases.
 """
 
 from __future__ import annotations
@@ -243,52 +245,112 @@ def cases_table(max_leaves: int = 1024, max_seconds: float = 60.0, tolerance: bo
 
 def design_table() -> None:
     """Print, per built-in case, whether the defaults are guaranteed over the per-element set
-    +-20 deg x 0.9-1.1, the fastest design of the robust grid the certificate proves
-    (:func:`hhc.analysis.uncertainty.fastest_guaranteed_design`: alpha 0.1-0.6 x relative wu
-    0-0.3 x settle 0-1 rev), and where none is, whether a singular rotor of the set proves
-    that no integral-action gain can be (:func:`hhc.analysis.fixed_gain.singular_member`)."""
+    +-20 deg x 0.9-1.1 and what ``[controller] design = "robust"`` picks there
+    (:func:`hhc.studies.run.robust_choice`, which calls
+    :func:`hhc.analysis.uncertainty.fastest_guaranteed_design` over the grid ``ROBUST_*``: the
+    smallest relative wu certified, then the fastest): alpha, relative wu, settle, nominal
+    radius per revolution, guaranteed radius per update, the share of a steady disturbance its
+    weighted optimum leaves (worst direction), the designs certified in turn, whether a
+    singular rotor of the set proves that no integral-action gain can be
+    (:func:`hhc.analysis.fixed_gain.singular_member`) and the processor time of the choice."""
     import time
 
     from hhc.analysis.fixed_gain import singular_member
     from hhc.analysis.loop import steady_tmatrix
-    from hhc.analysis.uncertainty import (
-        PerElementUncertainty,
-        fastest_guaranteed_design,
-        guaranteed_radius,
-        worst_case,
-    )
+    from hhc.analysis.uncertainty import PerElementUncertainty, guaranteed_radius, worst_case
     from hhc.controllers.tmatrix import HHCDesign
+    from hhc.studies.run import robust_choice
 
     uset = PerElementUncertainty(20.0, (0.9, 1.1))
     print(
-        "case | defaults: nominal/rev, worst found, guaranteed | fastest proven design: alpha, "
-        "wu, settle, nominal/rev, guaranteed | singular rotor (no integral gain) | cpu [s]"
+        "case | defaults: nominal/rev, worst found, guaranteed | design = 'robust': alpha, "
+        "wu, settle | nominal/rev, guaranteed, residual | tried | singular rotor (no "
+        "integral gain) | cpu of the choice [s]"
     )
     for rotor, mu, act in CASES:
         dp = _plant(rotor, mu, act)
         T = steady_tmatrix(dp)
-        t0 = time.process_time()
         d0 = HHCDesign().for_model(T)
         wc = worst_case(dp, d0, uset)
         g0 = guaranteed_radius(dp, d0, uset, lower=wc.radius).radius
-        res = fastest_guaranteed_design(dp, uset)
+        t0 = time.process_time()
+        choice = robust_choice(dp, uset)
+        cpu = time.process_time() - t0
+        res = choice.result
         square = T.shape[0] == T.shape[1]
-        sing = singular_member(T, *uset.bounds(T)) if square else None
-        proof = "proven" if sing is not None else "none found" if square else "wide T"
-        if res.design is None:
-            best = "none proven"
-        else:
+        if choice.certified:
             d = res.design
             best = (
                 f"{d.alpha:g}, {float(d.wu):g}, {d.settle_revs} | {res.radius_per_rev:.3f}/rev, "
-                f"{res.guaranteed_radius:.4f}"
+                f"{res.guaranteed_radius:.4f}, {choice.residual:.0%}"
             )
+            sing = singular_member(T, *uset.bounds(T)) if square else None
+        else:
+            best = "none certified | -"
+            sing = choice.singular
+        proof = "proven" if sing is not None else "none found" if square else "wide T"
         print(
             f"{rotor} mu {mu:g} {act} | {wc.nominal_radius:.3f}, {wc.radius:.4g}, {g0:.4g} "
-            f"({'yes' if g0 < 1 else 'no'}) | {best} | "
-            f"{proof} | {time.process_time() - t0:.1f}",
+            f"({'yes' if g0 < 1 else 'no'}) | {best} | {res.tried} | {proof} | {cpu:.2f}",
             flush=True,
         )
+
+
+def both_search() -> None:
+    """The wider search on the two model CH-47 ``both`` cases (issue 18 item 2), which the
+    grid of the defaults left undecided: alpha 0.05-0.5 x relative wu 0-3 x settle 0-2 rev,
+    and relative wdu 0-3 at settle 0 (alpha 0.5, 1).  Per design: the nominal radius per
+    revolution, the worst radius found (60 samples, one ascent), the certificate's scaled
+    direct-term gain (>= 1: no radius can be certified), whether one certificate passes the
+    unit circle, the share of a steady disturbance the weighted optimum leaves (worst
+    direction) and the processor time of the certificate."""
+    import time
+
+    from hhc.analysis.loop import steady_tmatrix
+    from hhc.analysis.uncertainty import (
+        PerElementUncertainty,
+        _certificate,
+        _lift,
+        _radii,
+        enclosing_disc,
+        worst_case,
+    )
+    from hhc.controllers.tmatrix import HHCDesign
+    from hhc.studies.run import weighted_residual
+
+    uset = PerElementUncertainty(20.0, (0.9, 1.1))
+    c0, r0 = enclosing_disc(20.0, (0.9, 1.1))
+    print(
+        f"disc enclosing each element's sector +-20 deg x 0.9-1.1: centre {c0:.4f}, radius {r0:.4f}"
+    )
+    grid = [
+        (a, w, 0.0, s)
+        for s in (0, 1, 2)
+        for w in (0.0, 0.01, 0.1, 0.3, 1.0, 3.0)
+        for a in (0.05, 0.1, 0.2, 0.3, 0.4, 0.5)
+    ] + [(a, w, wdu, 0) for w in (1e-4, 0.3, 1.0) for wdu in (1.0, 3.0) for a in (0.5, 1.0)]
+    print(
+        "case | alpha, wu, wdu, settle | nominal/rev | worst found | direct gain | passes 1 | "
+        "residual | cpu [s]"
+    )
+    for mu in (0.0, 0.3):
+        dp = _plant("ch47-model", mu, "both")
+        T = steady_tmatrix(dp)
+        for a, w, wdu, s in grid:
+            d = HHCDesign(alpha=a, wu=w, wdu=wdu, settle_revs=s).for_model(T)
+            lp = _lift(dp, d)
+            nominal = float(_radii(lp, d, T[None])[0]) ** (1 / lp.period)
+            wc = worst_case(dp, d, uset, T, n_samples=60, n_starts=1, iterations=10)
+            t0 = time.process_time()
+            cert = _certificate(dp, d, uset, T)[0]
+            ok = cert.passes(1.0)
+            cpu = time.process_time() - t0
+            print(
+                f"ch47-model mu {mu:g} both | {a:g}, {w:g}, {wdu:g}, {s} | {nominal:.3f} | "
+                f"{wc.radius:.4f} | {cert.infinity_gain:.3f} | {'yes' if ok else 'no'} | "
+                f"{weighted_residual(d, T):.0%} | {cpu:.2f}",
+                flush=True,
+            )
 
 
 if __name__ == "__main__":
@@ -296,6 +358,8 @@ if __name__ == "__main__":
         cases_table(tolerance="--tolerance" in sys.argv)
     elif "--design" in sys.argv:
         design_table()
+    elif "--both" in sys.argv:
+        both_search()
     elif "--table" in sys.argv:
         for row in share_table():
             print(row)

@@ -71,6 +71,10 @@ def test_scenario_template_reads_back_to_the_default_study(tmp_path):
     assert all(len(line) <= 100 for line in text.splitlines())
 
 
+#: the keys of the [controller] table itself (name, design), beside the controller's options
+CONTROLLER_KEYS = {o.key for o in schema.CONTROLLER_OPTIONS}
+
+
 def _option_lines(text: str) -> set[str]:
     """The keys the template documents inside its [controller] table."""
     table = text.split("\n[controller]\n")[1].split("\n[")[0]
@@ -88,7 +92,7 @@ def test_scenario_template_for_each_controller(tmp_path, name):
     path = tmp_path / "s.toml"
     assert main(["init", "scenario", str(path), "--controller", name]) == 0
     text = path.read_text()
-    assert _option_lines(text) == {"name"} | {o.key for o in CONTROLLERS[name].options}
+    assert _option_lines(text) == CONTROLLER_KEYS | {o.key for o in CONTROLLERS[name].options}
     sc = load_scenario(path)
     given = {}
     if name == "open-loop":  # u_deg has no default: zero on the 2m command harmonics
@@ -121,7 +125,9 @@ def test_scenario_template_from_an_example_with_another_controller(tmp_path, cap
     for d in (got, want):
         d.pop("title", None), d.pop("description", None)
     assert got == want
-    assert _option_lines(path.read_text()) == {"name"} | {o.key for o in CONTROLLERS["lqg"].options}
+    assert _option_lines(path.read_text()) == CONTROLLER_KEYS | {
+        o.key for o in CONTROLLERS["lqg"].options
+    }
     capsys.readouterr()
     assert main(["init", "rotor", str(tmp_path / "r.toml"), "--controller", "lqg"]) == 2
     assert "--controller applies to 'hhc init scenario' only" in capsys.readouterr().err

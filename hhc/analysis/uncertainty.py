@@ -3067,7 +3067,10 @@ def fastest_guaranteed_design(
     for k, (per_rev, _, d, nominal) in enumerate(cands):
         if per_rev >= 1.0:
             break
-        certs = [_certificate(p, d.for_model(T), uncertainty, T)[0] for p, T in zip(plist, Ts)]
+        certs = [
+            _certificate(p, d.for_model(T), uncertainty, T)[0]
+            for p, T in zip(plist, Ts, strict=True)
+        ]
         if all(cert.passes(1.0) for cert in certs):
             g = max(_bracket(cert, lo, 1.0) for cert, lo in zip(certs, nominal, strict=True))
             if g < 1.0:  # the bracket's upper end, proven below 1 (not only the unit circle)

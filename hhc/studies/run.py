@@ -7,6 +7,8 @@ collect it per case.
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import math
 import time
 from collections import Counter
@@ -14,9 +16,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
-
-import dataclasses
-import json
 
 import numpy as np
 
@@ -382,9 +381,8 @@ class RobustChoice:
             option (a run with ``design = "fixed"`` whose design is not guaranteed).
         """
         where = (
-            f"over [controller.uncertainty] ({_set_text(self.uncertainty)})"
-            if self.declared
-            else f"over the default set ({_set_text(self.uncertainty)})"
+            f"over the {'declared' if self.declared else 'default'} set "
+            f"({_set_text(self.uncertainty)})"
         )
         d, r = self.result.design, self.result
         if d is not None:
@@ -413,8 +411,10 @@ class RobustChoice:
             text = f"design = 'robust' chose {what}"
             if left > 0.1:
                 text += (
-                    "; no design of the grid with a smaller weight is certified: for the full "
-                    "reduction, the identified controllers (hhc-rls, hhc-kalman) are the remedy"
+                    "; no design of the grid with a smaller weight is certified by one "
+                    "certificate (subdividing the set, hhc margins --subdivide, may prove one, "
+                    "e.g. the defaults); for the full reduction the identified controllers "
+                    "(hhc-rls, hhc-kalman) are the remedy"
                 )
             return text
         text = (
@@ -517,19 +517,16 @@ def _robust_controller(scenario: Scenario, dp, controller, uset: UncertaintySet 
     the summary entries."""
     choice = robust_choice(dp, uset, HHCDesign.of(controller))
     d = choice.result.design
-    wu_abs = None
+    wu_abs: float | None = None
     if d is not None:
         T_hat = controller.T_hat
         W = d.for_model(T_hat).weights(T_hat)
-        wu_abs = _absolute(W.Wu)
-        values = {"alpha": d.alpha, "settle_revs": d.settle_revs, "wu": wu_abs}
-        values["wdu"] = _absolute(W.Wdu)
+        wu, wdu = _absolute(np.asarray(W.Wu)), _absolute(np.asarray(W.Wdu))
+        values = {"alpha": d.alpha, "settle_revs": d.settle_revs, "wu": wu, "wdu": wdu}
         opts = scenario.controller.as_dict | values
-        spec = dataclasses.replace(
-            scenario.controller, options=tuple(opts.items()), design="fixed"
-        )
+        spec = dataclasses.replace(scenario.controller, options=tuple(opts.items()), design="fixed")
         controller = build(dataclasses.replace(scenario, controller=spec)).controller
-        wu_abs = wu_abs if isinstance(wu_abs, float) else float(max(wu_abs))
+        wu_abs = wu if isinstance(wu, float) else float(max(wu))
     fields = {"design": "robust", "robust_design": choice.fields(wu_abs)}
     return controller, fields, choice.note(wu_abs)
 

@@ -536,9 +536,7 @@ class Scenario:
                 keep = declared | {"name"}
                 if name in schema.ROBUST_DESIGN_CONTROLLERS:
                     keep.add("design")  # the other controllers have only 'fixed'
-                d["controller"] = {
-                    k: v for k, v in ctl.items() if k in keep or k in explicit
-                }
+                d["controller"] = {k: v for k, v in ctl.items() if k in keep or k in explicit}
         return scenario_from_dict(d, self.source if source is None else source)
 
 

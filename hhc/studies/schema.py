@@ -304,8 +304,11 @@ def reference_markdown() -> str:
         "HHC controllers: `hhc`, `hhc-clipped`, `hhc-rls`, `hhc-kalman`, `allocation`). `hhc "
         "run` reports `worst_radius_found` (a model of the set attains it), "
         "`guaranteed_radius` (valid for every model of the set) and "
-        "`guaranteed_phase_tolerance_deg`, with notes where convergence is not guaranteed; "
-        "`hhc margins SCENARIO` bounds it for each actuator set.",
+        "`guaranteed_phase_tolerance_deg`, with notes where convergence is not guaranteed "
+        "(naming `design = \"robust\"` where a design of its grid is certified); `hhc margins "
+        "SCENARIO` bounds it for each actuator set. `[controller] design = \"robust\"` "
+        "chooses the design against this set (per-element phase +-20 deg x gain 0.9-1.1 if "
+        "none is declared).",
         UNCERTAINTY_OPTIONS,
     ))  # fmt: skip
     sections.append((
