@@ -256,7 +256,7 @@ def design_table() -> None:
     import time
 
     from hhc.analysis.fixed_gain import singular_member
-    from hhc.analysis.loop import steady_tmatrix
+    from hhc.analysis.loop import design_update_map, steady_tmatrix
     from hhc.analysis.uncertainty import PerElementUncertainty, guaranteed_radius, worst_case
     from hhc.controllers.tmatrix import HHCDesign
     from hhc.studies.run import robust_choice
@@ -265,7 +265,7 @@ def design_table() -> None:
     print(
         "case | defaults: nominal/rev, worst found, guaranteed | design = 'robust': alpha, "
         "wu, settle | nominal/rev, guaranteed, residual | tried | singular rotor (no "
-        "integral gain) | cpu of the choice [s]"
+        "integral gain) | cpu of the choice [s] (over one exact radius, timed in the same run)"
     )
     for rotor, mu, act in CASES:
         dp = _plant(rotor, mu, act)
@@ -273,6 +273,7 @@ def design_table() -> None:
         d0 = HHCDesign().for_model(T)
         wc = worst_case(dp, d0, uset)
         g0 = guaranteed_radius(dp, d0, uset, lower=wc.radius).radius
+        radius = _cpu(lambda: design_update_map(dp, d0, T).radius, 5)  # noqa: B023
         t0 = time.process_time()
         choice = robust_choice(dp, uset)
         cpu = time.process_time() - t0
@@ -291,7 +292,8 @@ def design_table() -> None:
         proof = "proven" if sing is not None else "none found" if square else "wide T"
         print(
             f"{rotor} mu {mu:g} {act} | {wc.nominal_radius:.3f}, {wc.radius:.4g}, {g0:.4g} "
-            f"({'yes' if g0 < 1 else 'no'}) | {best} | {res.tried} | {proof} | {cpu:.2f}",
+            f"({'yes' if g0 < 1 else 'no'}) | {best} | {res.tried} | {proof} | {cpu:.2f} "
+            f"({cpu / radius:.0f} x one exact radius)",
             flush=True,
         )
 

@@ -351,7 +351,18 @@ class RobustChoice:
         return None if d is None else weighted_residual(d, self.nominal)
 
     def fields(self, wu_abs: float | None = None) -> dict[str, Any]:
-        """The summary entry ``robust_design`` (JSON types)."""
+        """The summary entry ``robust_design`` (JSON types).
+
+        Parameters
+        ----------
+        wu_abs : float, optional
+            The winner's absolute ``[controller] wu`` [1/deg^2] on the controller's model
+            (``None``: not built, e.g. ``hhc margins``).
+
+        Returns
+        -------
+        dict
+        """
         d = self.result.design
         return {
             "certified": self.certified,
