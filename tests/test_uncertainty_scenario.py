@@ -360,6 +360,11 @@ def test_compare_says_when_no_fixed_gain_holds():
         for line in lines
     )
     assert any(line.startswith("swashplate / hhc: ") and "hhc-kalman" in line for line in lines)
+    # a design of the robust grid is certified there (with a weight): the note names the option
+    assert any(
+        line.startswith("swashplate / hhc: [controller] design = 'robust' would choose")
+        for line in lines
+    )
 
 
 def test_run_summary_carries_the_fixed_gain_proof(tmp_path):
