@@ -19,7 +19,7 @@ from hhc.analysis.robustness import model_gains
 from hhc.analysis.uncertainty import PerElementUncertainty, guaranteed_radius, sampled_radii
 from hhc.controllers.tmatrix import HHCDesign
 from hhc.errors import ScenarioError
-from hhc.studies.run import robust_choice, run_scenario, weighted_residual
+from hhc.studies.run import robust_choice, run_scenario, summary_text, weighted_residual
 from hhc.studies.scenario import ControllerSpec, plant_of, scenario_from_dict
 
 SET20 = PerElementUncertainty(20.0, (0.9, 1.1))  # the default set of design = "robust"
@@ -111,6 +111,7 @@ def test_robust_run_where_the_default_is_not_certified():
     assert rd["uncertainty"] == {"kind": "per-element", "phase_deg": 20.0, "gain": [0.9, 1.1]}
     assert rd["alpha"] < 0.5 and rd["wu_relative"] == 0.0  # full cancellation kept
     assert "design = 'robust' chose alpha" in s["robust_design_note"]
+    assert f"design     {s['robust_design_note']}" in summary_text(s)  # hhc run prints it
     _, dp = plant_of(sc)
     T = steady_tmatrix(dp)
     chosen = HHCDesign(
