@@ -233,67 +233,139 @@ def shares_maps(tasks: Sequence[tuple]) -> bool:
     return any(len(f) > 1 for f in flaps.values())
 
 
-#: relative cost of a case on the periodic plant against one on the LTI plant, for balancing
-#: the chunks (the marginal serial cost per case of ``benchmarks/bench_sweep.py``: ~0.066 s
-#: against ~0.044 s of CPU time, the periodic plants sharing their flap-independent maps)
-_PERIODIC_WEIGHT = 1.5
+#: the estimated CPU cost of a sweep's work, in units of one case's simulation (the cost model
+#: of :func:`chunks`), fit from the per-case CPU times of ``benchmarks/sweep_account.py`` on the
+#: 100-case sweep (allocation, 60 revolutions x 64 steps): a case simulated on a plant built
+#: before costs ~0.031 s whatever the plant (LTI or periodic); the first case of a periodic
+#: plant also discretizes it, ~0.054 s more (the flap's part, the family's shared block given);
+#: the first case of a family also seeds the shared block (the rotor's full maps), ~0.075 s
+#: more; an LTI plant's discretization is lost in the noise (< 0.001 s)
+_CASE_COST = 1.0
+_PERIODIC_PLANT_COST = 1.7
+_SHARED_BLOCK_COST = 2.4
 
 
-def _weight(task: tuple) -> float:
-    return _PERIODIC_WEIGHT if task[0].simulated_model == "periodic" else 1.0
+@dataclass
+class _Family:
+    """The cases of one family (:func:`_family_key`) as pieces of at most one plant's cases,
+    and what a chunk that holds any of them pays once: the shared block."""
+
+    pieces: list  # [(share key, [task, ...]), ...] in case order
+    periodic: bool
+    block: float  # the shared block's cost (0: none, or not shared)
+    plant: float  # each plant's cost
+
+    def cost(self, pieces) -> float:
+        """Cost of running ``pieces`` (of this family) on one worker."""
+        if not pieces:
+            return 0.0
+        plants = {key for key, _ in pieces}
+        return self.block + self.plant * len(plants) + _CASE_COST * sum(len(t) for _, t in pieces)
+
+
+def _families(tasks: Sequence[tuple], parts: int) -> list[_Family]:
+    share = shares_maps(tasks)
+    groups: dict[tuple, list[tuple]] = {}
+    for task in tasks:
+        groups.setdefault(_share_key(task[0]), []).append(task)
+    fams: dict[tuple, list] = {}
+    for key, g in groups.items():
+        fams.setdefault(_family_key(g[0][0]), []).append((key, g))
+    size = max(1, math.ceil(len(tasks) / max(parts, 1)))
+    out = []
+    for members in fams.values():
+        periodic = members[0][1][0][0].simulated_model == "periodic"
+        block = _SHARED_BLOCK_COST if periodic and share else 0.0
+        plant = (
+            0.0 if not periodic else _PERIODIC_PLANT_COST + (0.0 if share else _SHARED_BLOCK_COST)
+        )
+        pieces = [(key, g[k : k + size]) for key, g in members for k in range(0, len(g), size)]
+        out.append(_Family(pieces, periodic, block, plant))
+    return out
 
 
 def chunks(tasks: Sequence[tuple], parts: int) -> list[list[tuple]]:
-    """The tasks (argument tuples whose first entry is the case's scenario) in ``parts``
-    contiguous chunks of about equal cost, cut between the plants their scenarios share.
+    """The tasks (argument tuples whose first entry is the case's scenario) in at most
+    ``parts`` chunks of about equal estimated cost, cut where a cut duplicates least work.
 
-    The tasks are ordered by family (the flap spans of one rotor and flight condition, which
-    share the flap-independent step maps) and by plant within a family (the cases of one
-    plant, which builds once); a plant's cases are split only into pieces of at most
-    ``ceil(tasks / parts)``, and the cuts fall at the piece boundaries nearest to equal
-    shares of the estimated cost (a case on the periodic plant counts ``_PERIODIC_WEIGHT``
-    of one on the LTI plant).  A family is then cut at most once per chunk boundary, so the
-    workers integrate few shared blocks twice.  The chunks are returned every other one
-    first (0, 2, 4, ..., then 1, 3, ...): the workers start on chunks apart, and a later
-    chunk lies between two started ones, whose families it shares.
+    Cases of one family (the flap spans of one rotor and flight condition, which share the
+    flap-independent step maps: :func:`shares_maps`) and of one plant within it (its actuator
+    sets) go to one chunk where the balance allows.  The cost of a chunk is estimated from
+    the measured costs of a case, of a periodic plant and of a family's shared block, so a
+    family cut between two chunks counts its shared block twice, and a plant cut counts twice
+    (``_CASE_COST``, ``_PERIODIC_PLANT_COST``, ``_SHARED_BLOCK_COST``).  A chunk takes whole
+    families (those that cost something to cut first, in case order) while they fit in an
+    equal share of the cost left, then fills up with the pieces of the families that cost
+    nothing to cut (the LTI plants' in hover), and cuts one family only where those run out;
+    a plant's cases are split only into pieces of at most ``ceil(tasks / parts)``.  The
+    result depends only on the tasks (the same chunks in every run and on every executor).
 
     Parameters
     ----------
     tasks : sequence of tuple
         ``(scenario, ...)`` per task, in case order.
     parts : int
-        The number of chunks to aim for (at least the number of workers).
+        The number of chunks to aim for (the number of workers).
 
     Returns
     -------
     list of list of tuple
     """
-    groups: dict[tuple, list[tuple]] = {}
-    for task in tasks:
-        groups.setdefault(_share_key(task[0]), []).append(task)
-    families: dict[tuple, list[list[tuple]]] = {}
-    for g in groups.values():
-        families.setdefault(_family_key(g[0][0]), []).append(g)
     parts = max(parts, 1)
-    size = max(1, math.ceil(len(tasks) / parts))
-    pieces = [
-        g[k : k + size] for fam in families.values() for g in fam for k in range(0, len(g), size)
-    ]
-    total = sum(_weight(t) for t in tasks)
+    fams = _families(tasks, parts)
+    if parts == 1:
+        return [[t for f in fams for _, piece in f.pieces for t in piece]]
+    # the families that cost something to cut (a shared block, or periodic plants), in case
+    # order, and those that cost nothing, kept to fill each chunk up to its share
+    queue = [(f, p) for f in fams if f.block or f.plant for p in f.pieces]
+    free = [(f, p) for f in fams if not (f.block or f.plant) for p in f.pieces]
     out: list[list[tuple]] = []
-    cur: list[tuple] = []
-    done = 0.0
-    for piece in pieces:
-        w = sum(_weight(t) for t in piece)
-        # cut before the piece if its middle lies past the next equal share
-        if cur and len(out) < parts - 1 and done + 0.5 * w > total * (len(out) + 1) / parts:
-            out.append(cur)
-            cur = []
-        cur = cur + piece
-        done += w
-    if cur:
-        out.append(cur)
-    return out[0::2] + out[1::2]
+    while (queue or free) and len(out) < parts - 1:
+        share = _Chunk(queue + free).cost / (parts - len(out))
+        chunk = _Chunk()
+        # whole families while they fit, then the free pieces, then the next family's pieces,
+        # each while its middle fits
+        while queue:
+            whole = [item for item in queue if item[0] is queue[0][0]]
+            if chunk.cost + _Chunk(whole).cost > share:
+                break
+            chunk.take(whole)
+            del queue[: len(whole)]
+        while free and (chunk.fits(free[0], share) or not (chunk.items or queue)):
+            chunk.take([free.pop(0)])
+        while queue and (chunk.fits(queue[0], share) or not chunk.items):
+            chunk.take([queue.pop(0)])
+        out.append(chunk.tasks())
+    rest = _Chunk(queue + free).tasks()
+    if rest:
+        out.append(rest)
+    return out
+
+
+class _Chunk:
+    """The pieces of one chunk, by family, and their estimated cost."""
+
+    def __init__(self, items=()) -> None:
+        self.items: dict[int, tuple[_Family, list]] = {}  # id(family) -> (family, pieces)
+        self.cost = 0.0
+        self.take(items)
+
+    def added(self, item) -> float:
+        f, piece = item
+        now = self.items.get(id(f), (f, []))[1]
+        return f.cost([*now, piece]) - f.cost(now)
+
+    def fits(self, item, share: float) -> bool:
+        """Whether the middle of ``item`` lies within ``share``."""
+        return self.cost + 0.5 * self.added(item) <= share
+
+    def take(self, items) -> None:
+        for item in items:
+            self.cost += self.added(item)
+            self.items.setdefault(id(item[0]), (item[0], []))[1].append(item[1])
+
+    def tasks(self) -> list[tuple]:
+        return [t for _, pieces in self.items.values() for _, piece in pieces for t in piece]
 
 
 def _run_chunk(run: Callable, chunk: Sequence[tuple], share: bool = False) -> list:
@@ -474,4 +546,4 @@ def run_tasks(
                         return out, "serial", 1
         return out, "serial", 1
     bar = _Progress(len(tasks), progress, f"{n} processes")
-    return _run_processes(run, chunks(tasks, 2 * n), n, spec, bar), "processes", n
+    return _run_processes(run, chunks(tasks, n), n, spec, bar), "processes", n
