@@ -28,18 +28,18 @@ from __future__ import annotations
 import ctypes
 import hashlib
 import os
+import threading
 import time
 from collections.abc import Callable
 
-from dask.distributed import Client, KilledWorker, WorkerPlugin, as_completed, default_client
+from dask.distributed import Client, KilledWorker, WorkerPlugin, default_client
 from distributed.comm import normalize_address
 
 from hhc.errors import RunError
 
 __all__ = ["WarmUpPlugin", "close_clients", "heap_for_arrays", "run_chunks", "user_client"]
 
-#: seconds between looks for finished chunks, and between checks for live workers
-POLL_S = 0.005
+#: seconds between checks for live workers while no chunk finishes
 CHECK_S = 0.5
 
 #: scheduler address -> the client a running sweep opened (closed when the sweep ends)
@@ -81,8 +81,13 @@ class WarmUpPlugin(WorkerPlugin):
         worker : distributed.Worker
             The worker (unused: the preparation is per process).
         """
+        import gc
+
         heap_for_arrays()
         self.prepare()
+        # what the preparation built lives as long as the worker: later garbage collections
+        # skip it (as a local worker's, forked from a frozen parent) instead of walking it
+        gc.freeze()
 
 
 #: glibc's mallopt parameter of the mmap threshold, and the largest value its dynamic rule uses
@@ -238,7 +243,7 @@ def run_chunks(
     Parameters
     ----------
     make_chunks : callable
-        ``make_chunks(parts)``: the chunks of cases, for ``parts`` chunks (twice the workers).
+        ``make_chunks(parts)``: the chunks of cases, for ``parts`` chunks (one per worker).
     task : callable
         ``task(chunk)``: a chunk's results (a list; picklable).
     prepare : callable
@@ -270,18 +275,25 @@ def run_chunks(
         except TimeoutError as exc:
             raise _no_workers(address, timeout, sum(map(len, make_chunks(1)))) from exc
         client.register_plugin(WarmUpPlugin(prepare, key))
-        chunks = make_chunks(2 * max(_n_workers(client), 1))
+        chunks = make_chunks(max(_n_workers(client), 1))
         futures = client.map(task, chunks, pure=False)
         size = {f.key: len(c) for f, c in zip(futures, chunks, strict=True)}
         rows: list = []
-        left = len(futures)
-        ready = as_completed(futures, loop=client.loop)
+        pending = list(futures)
+        finished = threading.Event()  # set when a chunk finishes
+        for f in futures:
+            f.add_done_callback(lambda _: finished.set())
         alone_since = None  # since when the cluster has been seen without workers
-        checked = time.monotonic()
-        while left:
-            done = ready.next_batch(block=False)
+        while pending:
+            # sleep until a chunk finishes, or CHECK_S passes without one (then look for live
+            # workers): waiting costs this process no CPU time while the chunks run
+            finished.wait(CHECK_S)
+            finished.clear()
+            done, waiting = [], []  # in submission order
+            for f in pending:
+                (done if f.done() else waiting).append(f)
+            pending = waiting
             for f in done:
-                left -= 1
                 try:
                     chunk_rows = f.result()
                 except KilledWorker as exc:
@@ -292,20 +304,13 @@ def run_chunks(
                 for row in chunk_rows:
                     rows.append(row)
                     bar.step()
-            if done:
+            if done or _n_workers(client) > 0:
                 alone_since = None
                 continue
-            time.sleep(POLL_S)
             now = time.monotonic()
-            if now - checked < CHECK_S:
-                continue
-            checked = now
-            if _n_workers(client) > 0:
-                alone_since = None
-                continue
             alone_since = now if alone_since is None else alone_since
             if now - alone_since >= timeout:
-                cases_left = sum(size[f.key] for f in futures if not f.done())
+                cases_left = sum(size[f.key] for f in pending)
                 raise _no_workers(address, timeout, cases_left)
         return rows
     except BaseException:  # a failed sweep leaves no work behind
