@@ -477,3 +477,54 @@ def test_dask_workers_get_the_heap_back_only_under_the_nanny_default(env, expect
         [sys.executable, "-c", code], env=base | env, capture_output=True, text=True, check=True
     )
     assert out.stdout.strip() == expected
+
+
+_HEAP_AFTER_FREE = """
+import ctypes
+from hhc.studies.dask_executor import heap_for_arrays
+class Info(ctypes.Structure):
+    _fields_ = [(n, ctypes.c_size_t) for n in ("arena", "ordblks", "smblks", "hblks", "hblkhd",
+                                               "usmblks", "fsmblks", "uordblks", "fordblks",
+                                               "keepcost")]
+libc = ctypes.CDLL("libc.so.6")
+if not hasattr(libc, "mallinfo2"):  # glibc < 2.33
+    raise SystemExit(print("n/a"))
+libc.mallinfo2.restype = Info
+libc.malloc.restype = ctypes.c_void_p
+heap_for_arrays()
+p = libc.malloc(8 * 2**20)
+ctypes.memset(p, 1, 8 * 2**20)
+grown = libc.mallinfo2().arena
+libc.free(ctypes.c_void_p(p))
+print("kept" if libc.mallinfo2().arena >= grown else "returned")
+"""
+
+
+@pytest.mark.parametrize(
+    "trim, expected",
+    [("65536", "kept"), ("131072", "returned")],
+    ids=["dask-nanny-default", "user-trim-threshold"],
+)
+def test_dask_workers_keep_the_freed_heap_only_under_the_nanny_default(trim, expected):
+    """Under dask's default MALLOC_TRIM_THRESHOLD_ (64 KiB) a worker handed the freed top of
+    its heap back to the system after every case and paged it in again for the next; the
+    plugin raises the trim threshold to glibc's dynamic maximum, so an 8 MiB block (on the
+    heap: below the raised mmap threshold) stays in the heap once freed (glibc's mallinfo2).
+    A trim threshold the user chose is left alone: the freed block goes back."""
+    import os
+    import subprocess
+
+    pytest.importorskip("dask.distributed")
+    if not sys.platform.startswith("linux"):
+        pytest.skip("glibc only")
+    base = {k: v for k, v in os.environ.items() if not k.startswith("MALLOC_")}
+    out = subprocess.run(
+        [sys.executable, "-c", _HEAP_AFTER_FREE],
+        env=base | {"MALLOC_TRIM_THRESHOLD_": trim},
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    if out.stdout.strip() == "n/a":
+        pytest.skip("glibc without mallinfo2")
+    assert out.stdout.strip() == expected

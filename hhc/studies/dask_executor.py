@@ -5,7 +5,8 @@ plant run on one worker), after a worker plugin has prepared every worker once (
 structures; workers that join later, or that a nanny restarts, prepare themselves on start).
 :func:`hhc.studies.executors.run_tasks` hands this module the chunking, the task and the
 preparation as functions, so that it knows nothing of sweeps.
-The plugin also undoes a slowdown of dask's nanny defaults (:func:`heap_for_arrays`).  A
+The plugin also undoes a slowdown of dask's nanny defaults (:func:`heap_for_arrays`), and
+freezes what the preparation built for the garbage collector.  A
 worker lost mid-sweep is not an error: the scheduler reruns its chunks on the others (up to
 its ``allowed-failures``).  A cluster without a live worker is: after ``timeout`` seconds with
 none the sweep stops with a :class:`~hhc.errors.RunError` instead of waiting forever.
@@ -90,31 +91,43 @@ class WarmUpPlugin(WorkerPlugin):
         gc.freeze()
 
 
-#: glibc's mallopt parameter of the mmap threshold, and the largest value its dynamic rule uses
-_M_MMAP_THRESHOLD, _MMAP_THRESHOLD_MAX = -3, 32 * 2**20
+#: glibc's mallopt parameters of the mmap and trim thresholds, the largest mmap threshold its
+#: dynamic rule uses and the trim threshold that rule pairs with it (twice the mmap threshold)
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+_MMAP_THRESHOLD_MAX = 32 * 2**20
+_TRIM_THRESHOLD_MAX = 2 * _MMAP_THRESHOLD_MAX
+#: the trim threshold dask's nanny sets by default (``distributed.nanny.pre-spawn-environ``)
+_DASK_TRIM_THRESHOLD = "65536"
 
 
 def heap_for_arrays() -> bool:
-    """Let glibc serve allocations below 32 MiB from the heap again in a dask worker.
+    """Let glibc keep serving a dask worker's arrays from the heap, as in a plain process.
 
     Dask's nanny starts workers with ``MALLOC_TRIM_THRESHOLD_=65536``; setting any malloc
-    threshold switches off glibc's dynamic mmap threshold, which stays at 128 KiB, so every
-    larger array (the plants' maps are several MiB) is freshly mapped and paged in: a sweep
-    case runs ~35 % slower than in a plain process.  Setting the mmap threshold to the value
-    the dynamic rule reaches (32 MiB) restores the plain process's speed; the trim threshold
-    is left as dask set it.  Nothing changes where the environment chose an mmap threshold,
-    where none was fixed, or off glibc.
+    threshold switches off glibc's dynamic thresholds.  The mmap threshold then stays at
+    128 KiB, so every larger array (the plants' maps are several MiB) is freshly mapped and
+    paged in (a sweep case ran ~35 % slower than in a plain process), and the 64 KiB trim
+    threshold hands the freed top of the heap back to the system after every case, to be
+    paged in again by the next (~17 % more CPU time per case in a worker's thread,
+    ``benchmarks/sweep_account.py``).  Both are set to the values glibc's dynamic rule
+    reaches (32 MiB and 64 MiB): the plain process's speed.  Nothing changes where the
+    environment chose an mmap threshold, where no threshold was fixed, or off glibc; a trim
+    threshold other than dask's default is left as chosen.
 
     Returns
     -------
     bool
-        Whether the threshold was set.
+        Whether the thresholds were set.
     """
-    if "MALLOC_TRIM_THRESHOLD_" not in os.environ or "MALLOC_MMAP_THRESHOLD_" in os.environ:
+    trim = os.environ.get("MALLOC_TRIM_THRESHOLD_")
+    if trim is None or "MALLOC_MMAP_THRESHOLD_" in os.environ:
         return False
     try:
         libc = ctypes.CDLL("libc.so.6")
-        return bool(libc.mallopt(_M_MMAP_THRESHOLD, _MMAP_THRESHOLD_MAX))
+        done = bool(libc.mallopt(_M_MMAP_THRESHOLD, _MMAP_THRESHOLD_MAX))
+        if trim.strip() == _DASK_TRIM_THRESHOLD:
+            done = bool(libc.mallopt(_M_TRIM_THRESHOLD, _TRIM_THRESHOLD_MAX)) and done
+        return done
     except (OSError, AttributeError):
         return False
 
