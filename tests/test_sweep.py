@@ -297,6 +297,57 @@ def test_cases_sharing_a_plant_run_together():
     assert len(chunks(tasks, 4)) == 4  # 4 workers: chunks of at most 3
 
 
+def _family_spread(parts) -> dict:
+    """(mu, plant model) -> the chunks holding that family's cases; and per plant likewise."""
+    fams: dict = {}
+    plants: dict = {}
+    for k, c in enumerate(parts):
+        for sc, *_ in c:
+            fams.setdefault((sc.flight.mu, sc.simulated_model), set()).add(k)
+            plants.setdefault((sc.flight.mu, sc.flaps), set()).add(k)
+    return {"families": fams, "plants": plants}
+
+
+def test_chunks_cut_where_it_costs_nothing():
+    """The 100-case sweep of benchmarks/bench_sweep.py (mu 0-0.4 x 10 flap spans x 2 actuator
+    sets) on 2 workers: the four periodic families (flap spans sharing their flap-independent
+    step maps) each stay on one worker whole, and the cut falls in the LTI family of hover,
+    whose plants cost nothing to build twice; no plant is on both.  The chunks are the same
+    whenever they are made."""
+    from hhc.studies.executors import chunks
+
+    base = BASE.with_values({"controller.name": "allocation"})
+    spans = [f"{r:.2f}-{r + 0.2:.2f}" for r in np.arange(0.35, 0.801, 0.05)]
+    grid = {"mu": [0.0, 0.1, 0.2, 0.3, 0.4], "flap_span": spans, "actuators": ["servoflap", "both"]}
+    case_list, _ = cases(base, grid)
+    tasks = [(sc, cells, i, False) for i, (sc, cells) in enumerate(case_list)]
+    parts = chunks(tasks, 2)
+    assert sorted(t[2] for c in parts for t in c) == list(range(100))
+    spread = _family_spread(parts)
+    on_both = [f for f, k in spread["families"].items() if len(k) > 1]
+    assert on_both == [(0.0, "lti")]
+    assert all(len(k) == 1 for k in spread["plants"].values())
+    assert [len(c) for c in parts] == [50, 50]  # 2 x 38.5 + 10 case units each side
+    assert [[t[2] for t in c] for c in chunks(tasks, 2)] == [[t[2] for t in c] for c in parts]
+
+
+def test_chunks_cut_one_family_between_its_plants():
+    """12 cases (3 periodic families of 2 flap spans x 2 actuator sets) on 2 workers: one
+    family is cut, between its two plants, and its shared block is the only work built twice;
+    on 3 workers each family is a chunk of its own."""
+    from hhc.studies.executors import chunks
+
+    grid = {"mu": [0.1, 0.2, 0.3], "flap_span": ["0.6-0.8", "0.8-1.0"],
+            "actuators": ["servoflap", "both"]}  # fmt: skip
+    case_list, _ = cases(BASE, grid)
+    tasks = [(sc, cells, i, False) for i, (sc, cells) in enumerate(case_list)]
+    spread = _family_spread(chunks(tasks, 2))
+    assert [f for f, k in spread["families"].items() if len(k) > 1] == [(0.2, "periodic")]
+    assert all(len(k) == 1 for k in spread["plants"].values())
+    three = chunks(tasks, 3)
+    assert [{t[0].flight.mu for t in c} for c in three] == [{0.1}, {0.2}, {0.3}]
+
+
 # -- dask ----------------------------------------------------------------------------------------
 @pytest.mark.parametrize(
     "address, match",
