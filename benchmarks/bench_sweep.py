@@ -28,10 +28,17 @@ CPU time is the figure it disturbs least, and both are reported.
 * the speed-ups at 12 and 100 cases on a local dask cluster of 2 worker processes, prepared
   once by a first sweep (with dask installed), started with the workers' statistical profiler
   off (``distributed.worker.profile.enabled = False``: its stack sample every 10 ms made a
-  case ~25 % slower in a worker than in a plain process, measured in CPU time).
+  case ~25 % slower in a worker than in a plain process, measured in CPU time), through a
+  ``Client`` held for all the sweeps; wall time and CPU critical path (this process, which
+  hosts the cluster's scheduler, plus the busiest worker).
 
 Speed-ups need two idle cores: run with nothing else on the machine (``uptime`` before and
 after is printed).
+
+The chunks of cases go one per worker, cut by a cost model fit from measured per-case CPU
+times (:func:`hhc.studies.executors.chunks`); ``python benchmarks/bench_sweep.py --account``
+(``benchmarks/sweep_account.py``) tells where the 2-worker sweeps' CPU time goes: per worker,
+duplicated builds, the parent's share, the bytes sent, the critical path.
 
 Run: ``python benchmarks/bench_sweep.py`` (about 3 minutes).
 """
@@ -140,33 +147,44 @@ def _interleaved(runs: dict, repeats: dict) -> dict:
 
 
 def _dask_times() -> dict:
-    """Best wall time [s] of the 12- and 100-case sweeps on a local dask cluster of 2 worker
-    processes (1 thread each), prepared by a first sweep; {} without dask."""
+    """Best wall time and best CPU critical path [s] of the 12- and 100-case sweeps on a local
+    dask cluster of 2 worker processes (1 thread each), prepared by a first sweep, through a
+    ``Client`` held as a session that runs several sweeps holds one (without one, each sweep
+    connects its own, ~0.1 s); {} without dask.  The critical path is this process's CPU time
+    (the client's, and the scheduler's: a ``LocalCluster``'s lives here) plus the busiest
+    worker's (``/proc``)."""
     try:
         import dask
-        from dask.distributed import LocalCluster
+        from dask.distributed import Client, LocalCluster
     except ImportError:
         return {}
     from hhc.studies.executors import shutdown_workers
     from hhc.studies.sweeps import sweep
 
-    def timed(n, address):
+    def timed(n, address, pids):
         base = _base()
-        t = time.perf_counter()
+        before = [_proc_cpu(p) for p in pids]
+        c, t = time.process_time(), time.perf_counter()
         res = sweep(base, _grid(n), dask_address=address, progress=False)
-        dt = time.perf_counter() - t
+        dt, cpu = time.perf_counter() - t, time.process_time() - c
         assert len(res.rows) == n and not res.failures
-        return dt
+        busy = [_proc_cpu(p) - b for p, b in zip(pids, before, strict=True)]
+        return dt, cpu + max(busy)
 
     with (
         dask.config.set({"distributed.worker.profile.enabled": False}),
         LocalCluster(
             n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
         ) as cluster,
+        Client(cluster) as client,
     ):
         address = cluster.scheduler_address
-        timed(1, address)  # connects, prepares the workers
-        out = {n: _best(lambda n=n: timed(n, address), 7 if n < 100 else 3) for n in (12, 100)}
+        pids = sorted(client.run(os.getpid).values())
+        timed(1, address, pids)  # prepares the workers
+        out = {}
+        for n in (12, 100):
+            runs = [timed(n, address, pids) for _ in range(7 if n < 100 else 3)]
+            out[n] = (min(r[0] for r in runs), min(r[1] for r in runs))
         shutdown_workers()
     return out
 
@@ -259,7 +277,8 @@ def run() -> dict:
         },
         "two_kept_workers_s": kept,
         "two_started_workers_s": started,
-        "dask_two_workers_s": on_dask,
+        "dask_two_workers_s": {n: v[0] for n, v in on_dask.items()},
+        "dask_two_workers_critical_path_cpu_s": {n: v[1] for n, v in on_dask.items()},
         "scaling": curve,
         "load_average_before_after": [list(load_before), list(os.getloadavg())],
         "cpu_count": os.cpu_count(),
@@ -315,20 +334,24 @@ def figures(r: dict) -> list[dict]:
             ),
         ]
         ser = {int(k): v for k, v in cpu["serial"].items()}
-        crit = {int(k): v for k, v in cpu["two_kept_workers_critical_path"].items()}
-        for n, t in sorted(crit.items()):
-            if t == t:  # nan without /proc
-                out.append(
-                    figure(
-                        f"sweep: {n} cases on 2 kept local workers, CPU critical path",
-                        t,
-                        "s",
-                        baseline=ser[n],
-                        baseline_label="the same sweep serially, CPU time",
-                        target=1.0 / TARGETS[f"speedup_{n}"],
-                        note=f"speed-up {ser[n] / t:.2f} x (this process + busiest worker)",
+        paths = (
+            ("2 kept local workers", cpu["two_kept_workers_critical_path"]),
+            ("2 prepared dask workers", r.get("dask_two_workers_critical_path_cpu_s", {})),
+        )
+        for label, crit in paths:
+            for n, t in sorted((int(k), v) for k, v in crit.items()):
+                if t == t:  # nan without /proc
+                    out.append(
+                        figure(
+                            f"sweep: {n} cases on {label}, CPU critical path",
+                            t,
+                            "s",
+                            baseline=ser[n],
+                            baseline_label="the same sweep serially, CPU time",
+                            target=1.0 / TARGETS[f"speedup_{n}"],
+                            note=f"speed-up {ser[n] / t:.2f} x (this process + busiest worker)",
+                        )
                     )
-                )
     pools = (
         ("2 kept local workers", r["two_kept_workers_s"], True),
         ("2 local workers started for the sweep", r["two_started_workers_s"], False),
@@ -380,4 +403,11 @@ def format_table(results: dict) -> str:
 
 
 if __name__ == "__main__":
-    print(format_table(run()))
+    import sys
+
+    if "--account" in sys.argv[1:]:  # where the CPU time of the 2-worker sweeps goes
+        import sweep_account
+
+        sweep_account.main([a for a in sys.argv[1:] if a != "--account"])
+    else:
+        print(format_table(run()))

@@ -19,6 +19,11 @@ From these:
 * **critical path** = the parent's CPU + the busiest worker's CPU, and the speed-up it
   implies: serial CPU / critical path (what two idle cores would give).
 
+The dask sweeps run on a ``LocalCluster`` of 2 worker processes (profiler off, as
+``bench_sweep.py``) through a ``Client`` this process holds, as a session that runs several
+sweeps does (a sweep without one connects its own, ~0.1 s, and closes it); the cluster's
+scheduler lives in this process, so its CPU time counts in the parent's.
+
 CPU time is the figure a machine shared with other work disturbs least, so the account holds
 on a busy machine where the wall-time speed-up does not (the load average is printed).
 
@@ -247,7 +252,7 @@ def measure(ns=(12, 100), dask: bool = True, repeat: int = 2) -> dict:
             LocalCluster(
                 n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
             ) as cluster,
-            Client(cluster, set_as_default=False) as client,
+            Client(cluster) as client,  # the sweeps' client, as a session keeps one
         ):
             pids = sorted(client.run(os.getpid).values())
             addr = cluster.scheduler_address
