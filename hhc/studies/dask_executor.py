@@ -302,7 +302,8 @@ def run_chunks(
             # workers): waiting costs this process no CPU time while the chunks run
             finished.wait(CHECK_S)
             finished.clear()
-            done, waiting = [], []  # in submission order
+            done: list = []  # in submission order
+            waiting: list = []
             for f in pending:
                 (done if f.done() else waiting).append(f)
             pending = waiting
