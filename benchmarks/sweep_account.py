@@ -97,6 +97,72 @@ def _patch() -> None:
         sweeps.run_case = timed_case
 
 
+def chunks_before(tasks, parts: int) -> list:
+    """The chunking this account replaced (kept to compare in the same run): ``2 x workers``
+    chunks cut at equal shares of a case count weighting a periodic case 1.5 LTI cases,
+    returned every other one first, whichever worker takes which."""
+    from hhc.studies.executors import _family_key, _share_key
+
+    parts = 2 * max(parts, 1)
+
+    def weight(task) -> float:
+        return 1.5 if task[0].simulated_model == "periodic" else 1.0
+
+    groups: dict = {}
+    for task in tasks:
+        groups.setdefault(_share_key(task[0]), []).append(task)
+    families: dict = {}
+    for g in groups.values():
+        families.setdefault(_family_key(g[0][0]), []).append(g)
+    size = max(1, math.ceil(len(tasks) / parts))
+    pieces = [g[k : k + size] for f in families.values() for g in f for k in range(0, len(g), size)]
+    total = sum(weight(t) for t in tasks)
+    out: list = []
+    cur: list = []
+    done = 0.0
+    for piece in pieces:
+        w = sum(weight(t) for t in piece)
+        if cur and len(out) < parts - 1 and done + 0.5 * w > total * (len(out) + 1) / parts:
+            out.append(cur)
+            cur = []
+        cur = cur + piece
+        done += w
+    if cur:
+        out.append(cur)
+    return out[0::2] + out[1::2]
+
+
+def _worker_heap(before: bool) -> None:
+    """A dask worker's heap and garbage collector as before this account's changes (the
+    nanny's 64 KiB trim threshold, nothing frozen) or as now (run on each worker)."""
+    import ctypes
+    import gc
+
+    from hhc.studies import dask_executor as de
+
+    libc = ctypes.CDLL("libc.so.6")
+    libc.mallopt(de._M_TRIM_THRESHOLD, 65536 if before else de._TRIM_THRESHOLD_MAX)
+    if before:
+        gc.unfreeze()
+    else:
+        gc.freeze()
+
+
+class _Before:
+    """Within the block, sweeps chunk as before (:func:`chunks_before`)."""
+
+    def __enter__(self):
+        from hhc.studies import executors
+
+        self.saved = executors.chunks
+        executors.chunks = chunks_before
+
+    def __exit__(self, *exc):
+        from hhc.studies import executors
+
+        executors.chunks = self.saved
+
+
 def _tasks_bytes(base, grid, parts: int) -> tuple[int, list[int]]:
     """Pickled bytes of the chunks the parent sends (``(run, chunk, share)`` per chunk)."""
     from hhc.studies import executors
@@ -206,10 +272,12 @@ def _best_of(best: dict, accs: dict) -> None:
             best[k] = a
 
 
-def measure(ns=(12, 100), dask: bool = True, repeat: int = 2) -> dict:
+def measure(ns=(12, 100), dask: bool = True, repeat: int = 2, before: bool = True) -> dict:
     """The account of each sweep size, serial, on 2 local workers and on 2 dask workers; of
     ``repeat`` runs each (serial and workers interleaved), the one with the shortest critical
-    path.  The dask runs come after the local ones: a ``LocalCluster``'s scheduler lives in
+    path; with ``before``, interleaved with the same sweeps chunked as before
+    (:func:`chunks_before`; on dask also with the worker heap as before, :func:`_worker_heap`).
+    The dask runs come after the local ones: a ``LocalCluster``'s scheduler lives in
     this process, and its CPU time would count in the local runs' parent."""
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     import bench_sweep as bs
@@ -234,6 +302,10 @@ def measure(ns=(12, 100), dask: bool = True, repeat: int = 2) -> dict:
                 ser = account(serial(n))
                 _best_of(out[n], {"serial": ser})
                 _best_of(out[n], {"processes": account(_local(n, bs._base(), bs._grid(n)), ser)})
+                if before:
+                    with _Before():
+                        run = _local(n, bs._base(), bs._grid(n))
+                    _best_of(out[n], {"processes, before": account(run, ser)})
             cases_n, sizes = _tasks_bytes(bs._base(), bs._grid(n), 2)
             out[n]["task_bytes_per_case"] = sum(sizes) / cases_n
     finally:
@@ -257,16 +329,23 @@ def measure(ns=(12, 100), dask: bool = True, repeat: int = 2) -> dict:
             pids = sorted(client.run(os.getpid).values())
             addr = cluster.scheduler_address
             sweep(bs._base(), bs._grid(1), dask_address=addr, progress=False)  # prepares
+
+            def on_dask(n):
+                b, g = bs._base(), bs._grid(n)
+                return _one(
+                    n, "dask", lambda: pids, lambda: sweep(b, g, dask_address=addr, progress=False)
+                )
+
             for n in ns:
                 for _ in range(repeat):
-                    b, g = bs._base(), bs._grid(n)
-                    run = _one(
-                        n,
-                        "dask",
-                        lambda: pids,
-                        lambda b=b, g=g: sweep(b, g, dask_address=addr, progress=False),
-                    )
-                    _best_of(out[n], {"dask": account(run, out[n]["serial"])})
+                    client.run(_worker_heap, False)
+                    _best_of(out[n], {"dask": account(on_dask(n), out[n]["serial"])})
+                    if before:
+                        client.run(_worker_heap, True)
+                        with _Before():
+                            run = on_dask(n)
+                        _best_of(out[n], {"dask, before": account(run, out[n]["serial"])})
+            client.run(_worker_heap, False)
     load.append(os.getloadavg())
     out["load_average_before_after"] = load
     return out
@@ -292,7 +371,7 @@ def format_account(acc: dict) -> str:
             f"   IPC: tasks {best['task_bytes_per_case']:.0f} B/case sent, rows "
             f"{s['row_bytes_per_case']:.0f} B/case back"
         )
-        for k in ("processes", "dask"):
+        for k in ("processes", "processes, before", "dask", "dask, before"):
             if k not in best:
                 continue
             a = best[k]
@@ -323,8 +402,10 @@ def main(argv=None) -> None:
     p.add_argument("--cases", type=int, nargs="+", default=[12, 100], choices=(12, 100))
     p.add_argument("--no-dask", action="store_true")
     p.add_argument("--repeat", type=int, default=2)
+    p.add_argument("--no-before", action="store_true", help="skip the runs chunked as before")
     a = p.parse_args(argv)
-    print(format_account(measure(tuple(a.cases), dask=not a.no_dask, repeat=a.repeat)))
+    acc = measure(tuple(a.cases), dask=not a.no_dask, repeat=a.repeat, before=not a.no_before)
+    print(format_account(acc))
 
 
 if __name__ == "__main__":
