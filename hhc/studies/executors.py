@@ -4,8 +4,10 @@
 returns one result per task; :mod:`hhc.studies.sweeps` hands it :func:`~hhc.studies.sweeps.run_case`
 and the cases of a grid.  What the tasks share is built once: tasks whose scenarios agree on
 the rotor, flight condition, flaps, inflow, actuator settings and steps per revolution go to
-one worker as one chunk (:func:`chunks`), so it builds their rotor structure and discretized
-plants once, and a worker is prepared once, before its first task (the modules
+one worker, so it builds their rotor structure and discretized plants once: each worker gets
+one chunk (:func:`chunks`), cut by a cost model measured per case, periodic plant and shared
+block so that the chunks cost alike and the cuts duplicate least work.  A worker is prepared
+once, before its first task (the modules
 the cases' controllers import, e.g. python-control for the LQG, and the rotor structures).
 Local workers are forked from this process after it has prepared itself (Linux), and kept for
 the next sweep with the same number of workers (:func:`shutdown_workers` releases them); on
