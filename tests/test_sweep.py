@@ -297,6 +297,57 @@ def test_cases_sharing_a_plant_run_together():
     assert len(chunks(tasks, 4)) == 4  # 4 workers: chunks of at most 3
 
 
+def _family_spread(parts) -> dict:
+    """(mu, plant model) -> the chunks holding that family's cases; and per plant likewise."""
+    fams: dict = {}
+    plants: dict = {}
+    for k, c in enumerate(parts):
+        for sc, *_ in c:
+            fams.setdefault((sc.flight.mu, sc.simulated_model), set()).add(k)
+            plants.setdefault((sc.flight.mu, sc.flaps), set()).add(k)
+    return {"families": fams, "plants": plants}
+
+
+def test_chunks_cut_where_it_costs_nothing():
+    """The 100-case sweep of benchmarks/bench_sweep.py (mu 0-0.4 x 10 flap spans x 2 actuator
+    sets) on 2 workers: the four periodic families (flap spans sharing their flap-independent
+    step maps) each stay on one worker whole, and the cut falls in the LTI family of hover,
+    whose plants cost nothing to build twice; no plant is on both.  The chunks are the same
+    whenever they are made."""
+    from hhc.studies.executors import chunks
+
+    base = BASE.with_values({"controller.name": "allocation"})
+    spans = [f"{r:.2f}-{r + 0.2:.2f}" for r in np.arange(0.35, 0.801, 0.05)]
+    grid = {"mu": [0.0, 0.1, 0.2, 0.3, 0.4], "flap_span": spans, "actuators": ["servoflap", "both"]}
+    case_list, _ = cases(base, grid)
+    tasks = [(sc, cells, i, False) for i, (sc, cells) in enumerate(case_list)]
+    parts = chunks(tasks, 2)
+    assert sorted(t[2] for c in parts for t in c) == list(range(100))
+    spread = _family_spread(parts)
+    on_both = [f for f, k in spread["families"].items() if len(k) > 1]
+    assert on_both == [(0.0, "lti")]
+    assert all(len(k) == 1 for k in spread["plants"].values())
+    assert [len(c) for c in parts] == [50, 50]  # 2 x 38.5 + 10 case units each side
+    assert [[t[2] for t in c] for c in chunks(tasks, 2)] == [[t[2] for t in c] for c in parts]
+
+
+def test_chunks_cut_one_family_between_its_plants():
+    """12 cases (3 periodic families of 2 flap spans x 2 actuator sets) on 2 workers: one
+    family is cut, between its two plants, and its shared block is the only work built twice;
+    on 3 workers each family is a chunk of its own."""
+    from hhc.studies.executors import chunks
+
+    grid = {"mu": [0.1, 0.2, 0.3], "flap_span": ["0.6-0.8", "0.8-1.0"],
+            "actuators": ["servoflap", "both"]}  # fmt: skip
+    case_list, _ = cases(BASE, grid)
+    tasks = [(sc, cells, i, False) for i, (sc, cells) in enumerate(case_list)]
+    spread = _family_spread(chunks(tasks, 2))
+    assert [f for f, k in spread["families"].items() if len(k) > 1] == [(0.2, "periodic")]
+    assert all(len(k) == 1 for k in spread["plants"].values())
+    three = chunks(tasks, 3)
+    assert [{t[0].flight.mu for t in c} for c in three] == [{0.1}, {0.2}, {0.3}]
+
+
 # -- dask ----------------------------------------------------------------------------------------
 @pytest.mark.parametrize(
     "address, match",
@@ -476,4 +527,55 @@ def test_dask_workers_get_the_heap_back_only_under_the_nanny_default(env, expect
     out = subprocess.run(
         [sys.executable, "-c", code], env=base | env, capture_output=True, text=True, check=True
     )
+    assert out.stdout.strip() == expected
+
+
+_HEAP_AFTER_FREE = """
+import ctypes
+from hhc.studies.dask_executor import heap_for_arrays
+class Info(ctypes.Structure):
+    _fields_ = [(n, ctypes.c_size_t) for n in ("arena", "ordblks", "smblks", "hblks", "hblkhd",
+                                               "usmblks", "fsmblks", "uordblks", "fordblks",
+                                               "keepcost")]
+libc = ctypes.CDLL("libc.so.6")
+if not hasattr(libc, "mallinfo2"):  # glibc < 2.33
+    raise SystemExit(print("n/a"))
+libc.mallinfo2.restype = Info
+libc.malloc.restype = ctypes.c_void_p
+heap_for_arrays()
+p = libc.malloc(8 * 2**20)
+ctypes.memset(p, 1, 8 * 2**20)
+grown = libc.mallinfo2().arena
+libc.free(ctypes.c_void_p(p))
+print("kept" if libc.mallinfo2().arena >= grown else "returned")
+"""
+
+
+@pytest.mark.parametrize(
+    "trim, expected",
+    [("65536", "kept"), ("131072", "returned")],
+    ids=["dask-nanny-default", "user-trim-threshold"],
+)
+def test_dask_workers_keep_the_freed_heap_only_under_the_nanny_default(trim, expected):
+    """Under dask's default MALLOC_TRIM_THRESHOLD_ (64 KiB) a worker handed the freed top of
+    its heap back to the system after every case and paged it in again for the next; the
+    plugin raises the trim threshold to glibc's dynamic maximum, so an 8 MiB block (on the
+    heap: below the raised mmap threshold) stays in the heap once freed (glibc's mallinfo2).
+    A trim threshold the user chose is left alone: the freed block goes back."""
+    import os
+    import subprocess
+
+    pytest.importorskip("dask.distributed")
+    if not sys.platform.startswith("linux"):
+        pytest.skip("glibc only")
+    base = {k: v for k, v in os.environ.items() if not k.startswith("MALLOC_")}
+    out = subprocess.run(
+        [sys.executable, "-c", _HEAP_AFTER_FREE],
+        env=base | {"MALLOC_TRIM_THRESHOLD_": trim},
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    if out.stdout.strip() == "n/a":
+        pytest.skip("glibc without mallinfo2")
     assert out.stdout.strip() == expected

@@ -5,7 +5,8 @@ plant run on one worker), after a worker plugin has prepared every worker once (
 structures; workers that join later, or that a nanny restarts, prepare themselves on start).
 :func:`hhc.studies.executors.run_tasks` hands this module the chunking, the task and the
 preparation as functions, so that it knows nothing of sweeps.
-The plugin also undoes a slowdown of dask's nanny defaults (:func:`heap_for_arrays`).  A
+The plugin also undoes a slowdown of dask's nanny defaults (:func:`heap_for_arrays`), and
+freezes what the preparation built for the garbage collector.  A
 worker lost mid-sweep is not an error: the scheduler reruns its chunks on the others (up to
 its ``allowed-failures``).  A cluster without a live worker is: after ``timeout`` seconds with
 none the sweep stops with a :class:`~hhc.errors.RunError` instead of waiting forever.
@@ -28,18 +29,18 @@ from __future__ import annotations
 import ctypes
 import hashlib
 import os
+import threading
 import time
 from collections.abc import Callable
 
-from dask.distributed import Client, KilledWorker, WorkerPlugin, as_completed, default_client
+from dask.distributed import Client, KilledWorker, WorkerPlugin, default_client
 from distributed.comm import normalize_address
 
 from hhc.errors import RunError
 
 __all__ = ["WarmUpPlugin", "close_clients", "heap_for_arrays", "run_chunks", "user_client"]
 
-#: seconds between looks for finished chunks, and between checks for live workers
-POLL_S = 0.005
+#: seconds between checks for live workers while no chunk finishes
 CHECK_S = 0.5
 
 #: scheduler address -> the client a running sweep opened (closed when the sweep ends)
@@ -81,35 +82,52 @@ class WarmUpPlugin(WorkerPlugin):
         worker : distributed.Worker
             The worker (unused: the preparation is per process).
         """
+        import gc
+
         heap_for_arrays()
         self.prepare()
+        # what the preparation built lives as long as the worker: later garbage collections
+        # skip it (as a local worker's, forked from a frozen parent) instead of walking it
+        gc.freeze()
 
 
-#: glibc's mallopt parameter of the mmap threshold, and the largest value its dynamic rule uses
-_M_MMAP_THRESHOLD, _MMAP_THRESHOLD_MAX = -3, 32 * 2**20
+#: glibc's mallopt parameters of the mmap and trim thresholds, the largest mmap threshold its
+#: dynamic rule uses and the trim threshold that rule pairs with it (twice the mmap threshold)
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+_MMAP_THRESHOLD_MAX = 32 * 2**20
+_TRIM_THRESHOLD_MAX = 2 * _MMAP_THRESHOLD_MAX
+#: the trim threshold dask's nanny sets by default (``distributed.nanny.pre-spawn-environ``)
+_DASK_TRIM_THRESHOLD = "65536"
 
 
 def heap_for_arrays() -> bool:
-    """Let glibc serve allocations below 32 MiB from the heap again in a dask worker.
+    """Let glibc keep serving a dask worker's arrays from the heap, as in a plain process.
 
     Dask's nanny starts workers with ``MALLOC_TRIM_THRESHOLD_=65536``; setting any malloc
-    threshold switches off glibc's dynamic mmap threshold, which stays at 128 KiB, so every
-    larger array (the plants' maps are several MiB) is freshly mapped and paged in: a sweep
-    case runs ~35 % slower than in a plain process.  Setting the mmap threshold to the value
-    the dynamic rule reaches (32 MiB) restores the plain process's speed; the trim threshold
-    is left as dask set it.  Nothing changes where the environment chose an mmap threshold,
-    where none was fixed, or off glibc.
+    threshold switches off glibc's dynamic thresholds.  The mmap threshold then stays at
+    128 KiB, so every larger array (the plants' maps are several MiB) is freshly mapped and
+    paged in (a sweep case ran ~35 % slower than in a plain process), and the 64 KiB trim
+    threshold hands the freed top of the heap back to the system after every case, to be
+    paged in again by the next (~17 % more CPU time per case in a worker's thread,
+    ``benchmarks/sweep_account.py``).  Both are set to the values glibc's dynamic rule
+    reaches (32 MiB and 64 MiB): the plain process's speed.  Nothing changes where the
+    environment chose an mmap threshold, where no threshold was fixed, or off glibc; a trim
+    threshold other than dask's default is left as chosen.
 
     Returns
     -------
     bool
-        Whether the threshold was set.
+        Whether the thresholds were set.
     """
-    if "MALLOC_TRIM_THRESHOLD_" not in os.environ or "MALLOC_MMAP_THRESHOLD_" in os.environ:
+    trim = os.environ.get("MALLOC_TRIM_THRESHOLD_")
+    if trim is None or "MALLOC_MMAP_THRESHOLD_" in os.environ:
         return False
     try:
         libc = ctypes.CDLL("libc.so.6")
-        return bool(libc.mallopt(_M_MMAP_THRESHOLD, _MMAP_THRESHOLD_MAX))
+        done = bool(libc.mallopt(_M_MMAP_THRESHOLD, _MMAP_THRESHOLD_MAX))
+        if trim.strip() == _DASK_TRIM_THRESHOLD:
+            done = bool(libc.mallopt(_M_TRIM_THRESHOLD, _TRIM_THRESHOLD_MAX)) and done
+        return done
     except (OSError, AttributeError):
         return False
 
@@ -238,7 +256,7 @@ def run_chunks(
     Parameters
     ----------
     make_chunks : callable
-        ``make_chunks(parts)``: the chunks of cases, for ``parts`` chunks (twice the workers).
+        ``make_chunks(parts)``: the chunks of cases, for ``parts`` chunks (one per worker).
     task : callable
         ``task(chunk)``: a chunk's results (a list; picklable).
     prepare : callable
@@ -270,18 +288,26 @@ def run_chunks(
         except TimeoutError as exc:
             raise _no_workers(address, timeout, sum(map(len, make_chunks(1)))) from exc
         client.register_plugin(WarmUpPlugin(prepare, key))
-        chunks = make_chunks(2 * max(_n_workers(client), 1))
+        chunks = make_chunks(max(_n_workers(client), 1))
         futures = client.map(task, chunks, pure=False)
         size = {f.key: len(c) for f, c in zip(futures, chunks, strict=True)}
         rows: list = []
-        left = len(futures)
-        ready = as_completed(futures, loop=client.loop)
+        pending = list(futures)
+        finished = threading.Event()  # set when a chunk finishes
+        for f in futures:
+            f.add_done_callback(lambda _: finished.set())
         alone_since = None  # since when the cluster has been seen without workers
-        checked = time.monotonic()
-        while left:
-            done = ready.next_batch(block=False)
+        while pending:
+            # sleep until a chunk finishes, or CHECK_S passes without one (then look for live
+            # workers): waiting costs this process no CPU time while the chunks run
+            finished.wait(CHECK_S)
+            finished.clear()
+            done: list = []  # in submission order
+            waiting: list = []
+            for f in pending:
+                (done if f.done() else waiting).append(f)
+            pending = waiting
             for f in done:
-                left -= 1
                 try:
                     chunk_rows = f.result()
                 except KilledWorker as exc:
@@ -292,20 +318,13 @@ def run_chunks(
                 for row in chunk_rows:
                     rows.append(row)
                     bar.step()
-            if done:
+            if done or _n_workers(client) > 0:
                 alone_since = None
                 continue
-            time.sleep(POLL_S)
             now = time.monotonic()
-            if now - checked < CHECK_S:
-                continue
-            checked = now
-            if _n_workers(client) > 0:
-                alone_since = None
-                continue
             alone_since = now if alone_since is None else alone_since
             if now - alone_since >= timeout:
-                cases_left = sum(size[f.key] for f in futures if not f.done())
+                cases_left = sum(size[f.key] for f in pending)
                 raise _no_workers(address, timeout, cases_left)
         return rows
     except BaseException:  # a failed sweep leaves no work behind
