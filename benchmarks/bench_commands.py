@@ -90,8 +90,8 @@ def timed(*a, **k):
         print(f"PLOTS_S={time.perf_counter() - t:.6f} "
               f"PLOTS_CPU_S={time.process_time() - c:.6f}", file=sys.stderr)
 ps.write_plots = timed
-from hhc.cli import main
-sys.exit(main(["demo", "--out", sys.argv[1]]))
+from hhc.cli import program  # the hhc program itself: its end without teardown too
+sys.exit(program(["demo", "--out", sys.argv[1]]))
 """
 
 

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import sys
 
-from hhc.cli import main
+from hhc.cli import program
 
 __all__: list[str] = []
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(program())

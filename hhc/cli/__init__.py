@@ -15,6 +15,7 @@ standard library is imported here; each command imports what it needs.
 
 from __future__ import annotations
 
+import os
 import sys
 
 from hhc import __version__
@@ -22,7 +23,7 @@ from hhc._threads import blas_threads, limit_process_threads
 from hhc.cli import init, loop, model, plot, run, study
 from hhc.cli._common import EXIT_CODES, PROG, Parser, unrecognized
 
-__all__ = ["EXIT_CODES", "build_parser", "main"]
+__all__ = ["EXIT_CODES", "build_parser", "main", "program"]
 
 #: the command groups, in help order
 GROUPS = (model, run, study, loop, plot, init)
@@ -72,6 +73,43 @@ def main(argv: list[str] | None = None) -> int:
         return _flushed(args.func(args))
 
 
+def program(argv: list[str] | None = None) -> int:
+    """The ``hhc`` program (the console script and ``python -m hhc``): :func:`main`, then the
+    process ends without the interpreter's teardown.
+
+    Once a command has finished, its output flushed and the ``atexit`` handlers run, the
+    process ends with ``os._exit``: tearing down the interpreter (every module of numpy,
+    scipy, matplotlib, python-control and cvxpy, and the objects of the command) takes
+    0.3-0.5 s of a process that needs them, a sixth of ``hhc demo``, and writes nothing.  A
+    process with threads of its own still running (not daemons) ends the normal way, after
+    them.  Call :func:`main` to run a command inside a Python session.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit code, when the process does not end here (threads still running).
+    """
+    code = main(argv)
+    import atexit
+    import threading
+
+    others = [t for t in threading.enumerate() if t is not threading.main_thread()]
+    if any(not t.daemon for t in others):
+        return code  # Python waits for them, then tears down as usual
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # reported by main already (_flushed)
+            pass
+    os._exit(code)
+
+
 def _flushed(code: int) -> int:
     """``code``, or 2 if what was printed cannot be written (``hhc --help > /dev/full``: the
     output is lost, the exit code says so; a closed pipe stays quiet, :func:`._common.command`)."""
@@ -88,8 +126,6 @@ def _lost(exc: OSError) -> int:
     """Report an output that could not be written; exit code 2."""
     if isinstance(exc, BrokenPipeError):
         return 0
-    import os
-
     try:  # a failed flush keeps its buffer: drop it, or the exit would fail on it again
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
     except (OSError, ValueError):
@@ -99,4 +135,4 @@ def _lost(exc: OSError) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(program())

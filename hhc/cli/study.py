@@ -24,6 +24,7 @@ __all__ = [
     "add_plant_options",
     "scenario_values",
     "write_compare_plots",
+    "write_demo_files",
 ]
 
 DEMO_OUT = "out"
@@ -283,8 +284,9 @@ def write_compare_plots(result, out, folder, prefix: str = "compare_") -> None:
             out.move_in(Path(path), folder / name)
 
 
-def _run_compare(args, *, json_out: bool, plot_dir, prefix: str = "compare_"):
-    """The comparison; plots into ``plot_dir`` (their names start with ``prefix``)."""
+def _run_compare(args, *, json_out: bool, plot_dir, prefix: str = "compare_", write=None):
+    """The comparison; plots into ``plot_dir`` (their names start with ``prefix``), by
+    ``write(result, out, folder)`` when given (the demo: plots and its JSON at once)."""
     from pathlib import Path
 
     from hhc.studies.comparison import ACTUATORS, COMPARE_CONTROLLERS, compare, table
@@ -308,7 +310,10 @@ def _run_compare(args, *, json_out: bool, plot_dir, prefix: str = "compare_"):
         progress=note,
     )
     if plot_dir is not None:
-        write_compare_plots(result, out, plot_dir, prefix)
+        if write is None:
+            write_compare_plots(result, out, plot_dir, prefix)
+        else:
+            write(result, out, plot_dir)
     if save:
         paths = result.save_scenarios(save)
         out.add(paths)
@@ -354,16 +359,42 @@ def _add_demo(sub) -> None:
 def cmd_demo(args) -> int:
     """``hhc demo``: the comparison on defaults, table on stdout, plots and JSON in ``--out``."""
     import argparse
-    from pathlib import Path
 
     base = argparse.Namespace(
         scenario=None, plant=args.plant, design_model=args.design_model, _argv=args._argv
     )
-    result, out = _run_compare(base, json_out=False, plot_dir=args.out, prefix="demo_")
-    # the saved comparison (hhc.load_result, hhc plot) with its summary at the top level
-    out.write_with(Path(args.out) / DEMO_JSON, lambda tmp: result.save(tmp, with_summary=True))
+    _, out = _run_compare(base, json_out=False, plot_dir=args.out, write=write_demo_files)
     out.finish()
     return 0
+
+
+def write_demo_files(result, out, folder) -> None:
+    """Write the demo's figures (``demo_vibration.png``, ...) and :data:`DEMO_JSON`, the saved
+    comparison (``hhc.load_result``, ``hhc plot``) with its summary at the top level, into
+    ``folder`` and record them in the command's outputs.
+
+    The JSON is written in a forked child while this process draws the figures
+    (:func:`hhc.cli._overlap.overlapped`; serial with one usable CPU): the same files.
+
+    Parameters
+    ----------
+    result : hhc.studies.comparison.ComparisonResult
+        The comparison.
+    out : hhc.cli._output.Outputs
+        The command's outputs.
+    folder : pathlib.Path
+        A checked output folder (:meth:`~hhc.cli._output.Outputs.folder`).
+    """
+    from hhc.cli._overlap import overlapped
+
+    def both(tmp) -> None:
+        overlapped(
+            lambda: write_compare_plots(result, out, folder, "demo_"),
+            lambda: result.save(tmp, with_summary=True),
+            what=f"writing {DEMO_JSON}",
+        )
+
+    out.write_with(folder / DEMO_JSON, both)
 
 
 # -- sweep ---------------------------------------------------------------------------------
