@@ -16,6 +16,7 @@ from hhc.cli._common import (
     note,
 )
 from hhc.cli._output import Outputs, figure_path
+from hhc.cli._overlap import overlapped
 from hhc.errors import InputError, RunError
 
 __all__ = [
@@ -385,8 +386,6 @@ def write_demo_files(result, out, folder) -> None:
     folder : pathlib.Path
         A checked output folder (:meth:`~hhc.cli._output.Outputs.folder`).
     """
-    from hhc.cli._overlap import overlapped
-
     def both(tmp) -> None:
         overlapped(
             lambda: write_compare_plots(result, out, folder, "demo_"),
