@@ -24,7 +24,12 @@ command itself.
 The plotting share of ``hhc demo`` is the wall time of its ``write_plots`` call (measured inside
 the process) over the whole process's wall time; target <= 25 %.  Its CPU share (the call's
 CPU time over the process's) is printed beside: it does not depend on what else the machine
-runs.  The import of the plotting modules (matplotlib, before the call) is reported apart.
+runs.  The import of the plotting modules (matplotlib, before the call) is reported apart.  The demo
+writes ``demo.json`` in a forked child while it draws the figures (:mod:`hhc.cli._overlap`), so
+the plotting share is the wall time of drawing with the JSON written beside; the split of the
+whole demo (the comparison, the figures with the JSON, start-up and imports) is printed too.
+The demo runs as the ``hhc`` program (:func:`hhc.cli.program`), which ends without the
+interpreter's teardown; the baseline ``python -c`` pays its own.
 
 The load average before and after is printed: whole-process times on a shared machine are only
 meaningful when nothing else runs.
@@ -72,9 +77,11 @@ COMMANDS = (
     ("bode (plot)", "bode --rotor ch47-model --input servoflap --mu 0 0.2 -o {tmp}/b.png", False),
 )
 
-#: ``hhc demo`` with its write_plots call timed, wall and CPU (printed on stderr as
-#: PLOTS_S=... PLOTS_CPU_S=...), and the import of the plotting modules (matplotlib), which the
-#: demo pays too (IMPORT_S=... IMPORT_CPU_S=...)
+#: ``hhc demo`` (the program itself, :func:`hhc.cli.program`) with its write_plots call timed,
+#: wall and CPU (printed on stderr as PLOTS_S=... PLOTS_CPU_S=...), the import of the plotting
+#: modules (matplotlib), which the demo pays too (IMPORT_S=... IMPORT_CPU_S=...), and the
+#: split of the rest: the comparison (COMPARE_S) and the demo's files (WRITE_S: the figures
+#: drawn while a forked child writes demo.json)
 _DEMO_PROBE = """
 import sys, time
 t, c = time.perf_counter(), time.process_time()
@@ -90,6 +97,19 @@ def timed(*a, **k):
         print(f"PLOTS_S={time.perf_counter() - t:.6f} "
               f"PLOTS_CPU_S={time.process_time() - c:.6f}", file=sys.stderr)
 ps.write_plots = timed
+import hhc.cli.study as st, hhc.studies.comparison as sc
+def phase(module, name, label):
+    orig = getattr(module, name)
+    def timed(*a, **k):
+        t, c = time.perf_counter(), time.process_time()
+        try:
+            return orig(*a, **k)
+        finally:
+            print(f"{label}_S={time.perf_counter() - t:.6f} "
+                  f"{label}_CPU_S={time.process_time() - c:.6f}", file=sys.stderr)
+    setattr(module, name, timed)
+phase(sc, "compare", "COMPARE")
+phase(st, "write_demo_files", "WRITE")
 from hhc.cli import program  # the hhc program itself: its end without teardown too
 sys.exit(program(["demo", "--out", sys.argv[1]]))
 """
@@ -165,6 +185,8 @@ def _demo_plot_share(tmp: str, repeat: int = REPEAT) -> dict:
     plots = [r[2]["PLOTS_S"] for r in runs]
     plots_cpu = [r[2]["PLOTS_CPU_S"] for r in runs]
     imports_cpu = [r[2]["IMPORT_CPU_S"] for r in runs]
+    compare_s = [r[2]["COMPARE_S"] for r in runs]
+    write_s = [r[2]["WRITE_S"] for r in runs]
     fastest = int(np.argmin(wall))  # the run least disturbed by the machine
     return {
         "share_median": med([p / t for p, t in zip(plots, wall, strict=True)]),
@@ -176,6 +198,9 @@ def _demo_plot_share(tmp: str, repeat: int = REPEAT) -> dict:
         "plots_s_median": med(plots),
         "plots_cpu_s_median": med(plots_cpu),
         "plotting_import_cpu_s_median": med(imports_cpu),
+        "compare_s_median": med(compare_s),
+        "write_s_median": med(write_s),
+        "rest_s_median": med([t - a - b for t, a, b in zip(wall, compare_s, write_s, strict=True)]),
         "total_s_median": med(wall),
         "total_cpu_s_median": med(cpu),
         "total_s_best": min(wall),
@@ -201,6 +226,9 @@ def format_demo(d: dict) -> str:
             "  importing the plotting modules (matplotlib): "
             f"{d['plotting_import_cpu_s_median']:.2f} s CPU, "
             f"{100 * d['plotting_import_cpu_share_median']:.1f} % (not in the share)",
+            f"  split of the wall time (medians): comparison {d['compare_s_median']:.2f} s, "
+            f"figures with demo.json beside {d['write_s_median']:.2f} s, start-up, imports and "
+            f"the rest {d['rest_s_median']:.2f} s",
             f"hhc demo / python -c 'import control, cvxpy', same run: wall best "
             f"{d['total_s_best']:.2f} / {d['baseline_s_best']:.2f} s = {d['ratio_best']:.2f} x "
             f"(medians {d['ratio_median']:.2f} x); CPU best {d['total_cpu_s_best']:.2f} / "
