@@ -4,8 +4,8 @@
 The overlapped path must write what the serial path writes (the demo's five files, byte for
 byte), a failure in the child must reach the parent as the same error (class and message) or
 as a :class:`~hhc.errors.RunError` naming the work, and the serial path is taken where
-``fork`` is missing, one CPU is usable or the process runs other threads.  The program's early end must keep the exit code,
-the output and the ``atexit`` handlers.
+``fork`` is missing, one CPU is usable or the process runs other threads.  The program's
+early end must keep the exit code, the output and the ``atexit`` handlers.
 """
 
 from __future__ import annotations
@@ -23,15 +23,29 @@ from hhc.cli import _overlap
 from hhc.cli._overlap import can_overlap, overlapped
 from hhc.errors import InputError, RunError
 
-needs_fork = pytest.mark.skipif(not can_overlap(), reason="fork or a second CPU unavailable")
+
+def _machine_can_fork() -> bool:
+    """``fork`` and two usable CPUs (the test process's own threads aside)."""
+    if not hasattr(os, "fork"):
+        return False
+    return len(getattr(os, "sched_getaffinity", lambda pid: range(os.cpu_count() or 1))(0)) >= 2
+
+
+@pytest.fixture
+def forking(monkeypatch):
+    """The overlapped path, in a test process that may run threads of other tests (a command
+    process runs none at that point; these children run a few lines that take no lock)."""
+    if not _machine_can_fork():
+        pytest.skip("fork or a second CPU unavailable")
+    monkeypatch.setattr(_overlap, "_threads", lambda: 1)
+    assert can_overlap()
 
 
 def _write(path: Path, text: str):
     return lambda: path.write_text(text)
 
 
-@needs_fork
-def test_both_pieces_run_and_the_child_is_another_process(tmp_path):
+def test_both_pieces_run_and_the_child_is_another_process(forking, tmp_path):
     """The child writes its file by name; the parent's value is returned; the child is a
     separate process (its pid differs) that has ended when the call returns."""
     got = overlapped(
@@ -62,9 +76,11 @@ def test_serial_where_fork_is_missing_or_one_cpu_is_usable(monkeypatch, tmp_path
     assert not can_overlap()
 
 
-def test_serial_while_another_thread_runs():
+def test_serial_while_another_thread_runs(monkeypatch):
     """A thread of the process (it could hold a lock the child would need): no fork."""
     import threading
+
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
 
     stop = threading.Event()
     t = threading.Thread(target=stop.wait)
@@ -76,8 +92,7 @@ def test_serial_while_another_thread_runs():
         t.join()
 
 
-@needs_fork
-def test_an_error_in_the_child_is_raised_in_the_parent(tmp_path):
+def test_an_error_in_the_child_is_raised_in_the_parent(forking, tmp_path):
     """The same class and message as the serial path raises (so the same exit code)."""
 
     def bad():
@@ -88,8 +103,7 @@ def test_an_error_in_the_child_is_raised_in_the_parent(tmp_path):
     assert (tmp_path / "a.txt").read_text() == "a"  # the parent's work was done
 
 
-@needs_fork
-def test_an_unpicklable_error_and_a_killed_child_name_the_work():
+def test_an_unpicklable_error_and_a_killed_child_name_the_work(forking):
     class Local(Exception):  # defined in a function: pickle cannot find it
         pass
 
@@ -106,8 +120,7 @@ def test_an_unpicklable_error_and_a_killed_child_name_the_work():
         )
 
 
-@needs_fork
-def test_warnings_of_the_child_are_raised_in_the_parent():
+def test_warnings_of_the_child_are_raised_in_the_parent(forking):
     with pytest.warns(RuntimeWarning, match="3 values are not finite"):
         overlapped(
             lambda: None,
@@ -116,8 +129,7 @@ def test_warnings_of_the_child_are_raised_in_the_parent():
         )
 
 
-@needs_fork
-def test_a_failure_here_stops_the_child_and_propagates(tmp_path):
+def test_a_failure_here_stops_the_child_and_propagates(forking, tmp_path):
     """The parent's own error wins; the child (which would write after 5 s) is ended."""
     import time
 
@@ -146,14 +158,16 @@ def comparison():
     return compare(study, actuators=("servoflap",), controllers=("hhc-clipped",), capacity=False)
 
 
-@needs_fork
-def test_demo_files_are_the_same_overlapped_and_serial(monkeypatch, comparison, tmp_path):
+def test_demo_files_are_the_same_overlapped_and_serial(forking, monkeypatch, comparison, tmp_path):
     """``write_demo_files`` forked and serial: the same five files, byte for byte, and the
     same notes on stderr, in the same order."""
     from hhc.cli import _common
     from hhc.cli._output import Outputs
     from hhc.cli.study import write_demo_files
 
+    forks = []
+    real_fork = os.fork
+    monkeypatch.setattr(os, "fork", lambda: forks.append(1) or real_fork())
     written = {}
     for mode in ("fork", "serial"):
         if mode == "serial":
@@ -174,6 +188,7 @@ def test_demo_files_are_the_same_overlapped_and_serial(monkeypatch, comparison, 
         "demo_power.png",
         "demo_vibration.png",
     ]
+    assert len(forks) == 1  # the first pass forked, the second did not
     assert written["fork"] == written["serial"]
 
 
