@@ -386,6 +386,7 @@ def write_demo_files(result, out, folder) -> None:
     folder : pathlib.Path
         A checked output folder (:meth:`~hhc.cli._output.Outputs.folder`).
     """
+
     def both(tmp) -> None:
         overlapped(
             lambda: write_compare_plots(result, out, folder, "demo_"),
