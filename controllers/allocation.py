@@ -597,6 +597,8 @@ class _CompiledMap:
             self.cone_heads = np.zeros(0, dtype=int)
             self.vec_slices = []
         self.kkt = bool(ok)
+        # every cone (t, 2-vector): the prepared Newton of :class:`_PairNewton` applies
+        self.pairs = self.kkt and self.M3 is not None and self.M3.shape[1] == 2
 
     def _prepare_dynamic(self) -> None:
         """The part of the flat map that depends on the per-update parameters (the first
@@ -829,6 +831,8 @@ _KKT_TOL = 1e-10
 #: interior-point iterates locate a binding row or a cone's apex to about sqrt(tolerance):
 #: the slacks (relative) below which a row or a cone is taken as binding, tried in turn
 _POLISH_THRESHOLDS = (1e-9, 1e-7, 1e-5, 1e-3)
+#: binding structures whose prepared Newton (:class:`_PairNewton`) an allocator keeps
+_MAX_NEWTONS = 16
 
 
 @dataclass(frozen=True)
@@ -1091,6 +1095,181 @@ def _amplitudes_of(cm: _CompiledMap, zeta: np.ndarray, apex: np.ndarray) -> np.n
     """``|zeta_j|`` per apex cone (``zeta`` stacked over the apex cones' vector rows)."""
     starts = np.cumsum([0, *cm.vec_sizes[apex]])[:-1]
     return np.sqrt(np.add.reduceat(zeta * zeta, starts))
+
+
+class _PairNewton:
+    """:func:`_kkt_point` for one binding structure when every cone is ``(t, 2-vector)`` (the
+    allocation's amplitude cones), prepared once per structure and lean per iteration (the
+    allocation's update calls it several times, each numpy call costs a microsecond): the
+    gathers of the rows, of the cones that bind and of the apex cones done once, one stacked
+    product per iteration for every linear map of ``du``, the Hessian of ``|v_j|`` for a
+    2-vector as the rank one ``M_j' p_j p_j' M_j / |v_j|`` (``p_j`` the unit normal to
+    ``v_j``), reductions on Python floats.  The same Newton iteration, stopping rule and
+    verification as :func:`_kkt_point` (every row holds, ``lam >= 0``, the apex multipliers
+    within their subdifferentials, stationarity to ``_KKT_TOL``), so an accepted point is *the*
+    optimum; None when the structure is degenerate or the point does not verify."""
+
+    def __init__(self, cm: _CompiledMap, rows: np.ndarray, apex: np.ndarray) -> None:
+        n = cm.A_du.shape[1]
+        self.rows, self.apex = rows, apex
+        self.n, self.n_r = n, rows.size
+        A_R = cm.A_du[rows]
+        C_R = cm.C[rows]
+        used = np.flatnonzero(~apex & (np.abs(C_R).sum(axis=0) > 0.0))
+        self.nonlinear = used.size > 0
+        self.c = c = used.size
+        self.C_u = np.ascontiguousarray(C_R[:, used])
+        self.C_uT = np.ascontiguousarray(self.C_u.T)
+        M3u = cm.M3[used]  # (c, 2, n)
+        # [g_j | h_j] = vh_j' [-M_j | perp M_j]: the gradient of |v_j| and its normal part
+        M4 = np.empty((c, 2, 2 * n))
+        M4[:, :, :n] = -M3u
+        M4[:, 0, n:] = M3u[:, 1]
+        M4[:, 1, n:] = -M3u[:, 0]
+        self.M4 = M4
+        self.has_apex = bool(apex.any())
+        apex_rows = apex[cm.vec_cone]
+        M_Z = cm.M[apex_rows]
+        self.M_Z = M_Z
+        # every linear map of du an iteration needs, stacked: the used cones' vector parts,
+        # the binding rows' linear parts, the apex cones' vector parts
+        self.W = np.vstack([M3u.reshape(-1, n), A_R, M_Z])
+        self.idx = np.concatenate(
+            [cm.vec_rows[cm.vec_index[used].ravel()], rows, cm.vec_rows[apex_rows]]
+        ).astype(int)
+        self.o1, self.o2 = 2 * c, 2 * c + rows.size
+        self.A_R = A_R
+        self.budget_C = C_R[:, apex].T  # (n_apex, n_r): |zeta_j| <= (C' lam)_j
+        self.m = m = rows.size + M_Z.shape[0]
+        self.degenerate = m > n
+        self.K = np.zeros((n + m, n + m))
+        if self.has_apex:
+            self.K[n + rows.size :, :n] = M_Z
+            self.K[:n, n + rows.size :] = M_Z.T
+        self.rhs = np.empty(n + m)
+        self.zstarts = np.arange(0, M_Z.shape[0], 2)
+        n_lin = cm.A_du.shape[0]
+        # the verification's primal rows: A du - b_lin + C |b_vec - M du|
+        self.V_all = np.vstack([cm.M, cm.A_du])
+        self.V_idx = np.concatenate([cm.vec_rows, np.arange(n_lin)]).astype(int)
+        self.n_vec = cm.M.shape[0]
+        self.C_all = cm.C
+        self.lu: tuple | None = None  # the last verified solve's factored KKT matrix and P
+
+    def solve(self, cm: _CompiledMap, P, q, b, du, lam=None, max_iter: int = 8):
+        """The verified optimum ``(du, _ActiveSet)`` from ``du`` (multipliers ``lam`` when
+        known), or None."""
+        if self.degenerate:
+            return None
+        n, n_r, o1, o2 = self.n, self.n_r, self.o1, self.o2
+        K, rhs, W, M4, C_u = self.K, self.rhs, self.W, self.M4, self.C_u
+        d = b[self.idx]  # offsets of the stacked maps
+        bv = d[:o1]
+        rhs_lin = rhs[n : n + n_r]
+        given = lam is not None and lam.size == n_r
+        lam = lam if given else np.zeros(n_r)
+        sol = rhs
+        nonlinear = self.nonlinear
+        zero = not max(map(abs, du.tolist()))  # (a warm start: the maps of du vanish)
+        # a warm start from the last optimum of this structure with the same P: its last KKT
+        # matrix (factored) is the Newton matrix at du = 0 to the last step's size, so the
+        # first step is a chord step with it (the iteration and the verification decide)
+        reuse = zero and given and nonlinear and self.lu is not None and self.lu[2] is P
+        for it in range(max_iter):
+            if zero and not it:
+                y, Pdu = d, 0.0
+                if reuse:
+                    V = y[:o1].reshape(-1, 2)
+                    a = np.hypot(V[:, 0], V[:, 1])
+                    rhs_lin[:] = y[o1:o2] - C_u @ a
+                    rhs[:n] = -q
+                    if self.has_apex:
+                        rhs[n + n_r :] = y[o2:]
+                    sol, info = _lapack.dgetrs(self.lu[0], self.lu[1], rhs)[:2]
+                    step = sol[:n]
+                    du = du + step
+                    lam = sol[n : n + n_r]
+                    continue
+            else:
+                y = d - W @ du  # [vector parts, b_R - A_R du, apex vector parts]
+                Pdu = P @ du
+            if nonlinear:
+                V = y[:o1].reshape(-1, 1, 2)  # b_vec - M du
+                a = np.hypot(V[:, 0, 0], V[:, 0, 1])
+                if not min(a.tolist()) > 0.0:
+                    return None
+                gh = np.matmul(V / a[:, None, None], M4)  # (c, 1, 2n)
+                g, h = gh[:, 0, :n], gh[:, 0, n:]
+                G = self.A_R + C_u @ g
+                w = (lam @ C_u) / a
+                K[:n, :n] = P + (h.T * w) @ h
+                K[n : n + n_r, :n] = G
+                K[:n, n : n + n_r] = G.T
+                rhs_lin[:] = y[o1:o2] - C_u @ a
+            elif it == 0:
+                K[:n, :n] = P
+                K[n : n + n_r, :n] = self.A_R
+                K[:n, n : n + n_r] = self.A_R.T
+                rhs_lin[:] = y[o1:o2]
+            else:
+                rhs_lin[:] = y[o1:o2]
+            rhs[:n] = -(Pdu + q)
+            if self.has_apex:
+                rhs[n + n_r :] = y[o2:]
+            lu, piv, sol, info = _lapack.dgesv(K, rhs)
+            if info:
+                return None
+            step = sol[:n]
+            du = du + step
+            lam = sol[n : n + n_r]
+            if not nonlinear:
+                break
+            if n_r and it and min(lam.tolist()) < 0.0 and max_iter <= 5:
+                return None  # a warm start whose multiplier turns negative: another structure
+            if it or given:
+                s_max = max(map(abs, step.tolist()))
+                if not s_max > 1e-7 * (1.0 + max(map(abs, du.tolist()))):
+                    break
+        else:
+            return None
+        sl = sol.tolist()
+        if not math.isfinite(math.fsum(sl)):
+            return None
+        zeta = sol[n + n_r :]
+        # verification at the final point
+        G = self.A_R
+        if nonlinear:
+            V = (bv - self.W[:o1] @ du).reshape(-1, 2)
+            a = np.hypot(V[:, 0], V[:, 1])
+            if not min(a.tolist()) > 0.0:
+                return None
+            g = np.matmul((V / a[:, None])[:, None, :], M4[:, :, :n])[:, 0]
+            G = self.A_R + C_u @ g
+        grad = P @ du + q
+        res = grad + lam @ G
+        if self.has_apex:
+            res += zeta @ self.M_Z
+        gq = (grad - q).tolist()
+        scale = max(1.0, max(map(abs, q.tolist())), max(map(abs, gq)))
+        if not max(map(abs, res.tolist())) <= _KKT_TOL * scale:
+            return None
+        ll = lam.tolist()
+        lam_scale = max([1.0, *map(abs, ll)])
+        if n_r and min(ll) < -_KKT_TOL * lam_scale:
+            return None
+        if self.has_apex:
+            zn = np.sqrt(np.add.reduceat(zeta * zeta, self.zstarts))
+            if np.any(zn > self.budget_C @ lam + _KKT_TOL * lam_scale):
+                return None
+        r = b[self.V_idx] - self.V_all @ du  # [b_vec - M du, b_lin - A du]
+        nv = self.n_vec
+        Va = r[:nv].reshape(-1, 2)
+        viol = self.C_all @ np.hypot(Va[:, 0], Va[:, 1]) - r[nv:]
+        if max(viol.tolist()) > _KKT_TOL * max(1.0, max(map(abs, b.tolist()))):
+            return None
+        if nonlinear:
+            self.lu = (lu, piv, P)
+        return du, _ActiveSet(self.rows, self.apex, lam, du)
 
 
 class FlapLimitedAllocator(Allocator):
@@ -1657,6 +1836,7 @@ class FlapLimitedAllocator(Allocator):
         self._solver_P = None
         self._active: _ActiveSet | None = None  # binding structure of the last exact optimum
         self._P_factor: tuple | None = None  # (P values, P, its inverse) for the shortcut
+        self._newtons: dict[tuple, _PairNewton] = {}  # prepared per binding structure
         self._compiled_ready = True
 
     def _compiled_data(self, z, u, T):
@@ -1906,12 +2086,27 @@ class FlapLimitedAllocator(Allocator):
             self._active = None
         return du
 
-    def _solve_structure(self, P, q, b, rows, apex, du, lam):
+    def _solve_structure(self, P, q, b, rows, apex, du, lam, warm: bool = False):
         """:func:`_kkt_point` for the structure, then, with dependent binding rows (a
         degenerate vertex), :func:`_degenerate_point`."""
         cm = self._map
         why: list = []
-        out = _kkt_point(cm, P, q, b, rows, apex, du, lam, why=why)
+        if cm.pairs:
+            key = (rows.tobytes(), apex.tobytes())
+            newton = self._newtons.pop(key, None)
+            if newton is None:
+                newton = _PairNewton(cm, rows, apex)
+            self._newtons[key] = newton  # most recently used last
+            if len(self._newtons) > _MAX_NEWTONS:
+                del self._newtons[next(iter(self._newtons))]
+            if newton.degenerate:
+                why.append("degenerate")
+                out = None
+            else:
+                # a warm start that needs more than 5 steps is a structure that changed
+                out = newton.solve(cm, P, q, b, du, lam, max_iter=5 if warm else 8)
+        else:
+            out = _kkt_point(cm, P, q, b, rows, apex, du, lam, why=why)
         if out is None and why and rows.size > 1 and not apex.any():
             n_lin = cm.A_du.shape[0]
             amp = _amplitudes(cm, b[cm.vec_rows] - cm.M @ du)
@@ -1936,6 +2131,11 @@ class FlapLimitedAllocator(Allocator):
         if P_inv is None:
             return None
         cm = self._map
+        warm_first = cm.pairs and self.constraint == "cone"
+        if warm_first:  # the cone form: the last structure first (it mostly holds)
+            out = self._warm_solution(P, q, b)
+            if out is not None:
+                return out
         n_lin = cm.A_du.shape[0]
         x0 = -(P_inv @ q[:n])
         if cm.kkt:  # every t a cone's bound: each at the norm it bounds
@@ -1951,13 +2151,19 @@ class FlapLimitedAllocator(Allocator):
             viol = self._A_dense @ x - b[:n_lin]
         if viol.max(initial=-math.inf) <= 1e-9 * max(1.0, float(np.abs(b).max())):
             return x0
-        last = self._active
+        return None if warm_first else self._warm_solution(P, q, b)
+
+    def _warm_solution(self, P, q, b) -> np.ndarray | None:
+        """The optimum with the last verified binding structure (:meth:`_solve_structure`
+        from ``du = 0`` with the last multipliers), or None when it does not verify."""
+        n = self.n_inputs
+        cm, last = self._map, self._active
         if last is None or not cm.kkt or np.any(q[n:]) or not (last.rows.size or last.apex.any()):
             return None
-        if self.constraint == "cone":  # a small SOCP: Clarabel is as fast as Newton's steps
-            return None
         # from du = 0: u is the last optimum's total command (u + du of the last update)
-        out = self._solve_structure(P, q[:n], b, last.rows, last.apex, np.zeros(n), last.lam)
+        out = self._solve_structure(
+            P, q[:n], b, last.rows, last.apex, np.zeros(n), last.lam, warm=True
+        )
         if out is None:
             return None
         self._active = out[1]
