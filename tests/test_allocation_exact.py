@@ -165,3 +165,88 @@ def _sampled_rows_of(alloc):
         for q in range(alloc.n_blades)
     ]
     return np.vstack(rows)
+
+
+def _rotating_loop(kind, n_updates, seed, groups, step_rad=0.05, noise=0.1):
+    """(T, [z_dist]): a slowly rotating disturbance large enough that the limits bind."""
+    rng = np.random.default_rng(seed)
+    T = rng.normal(size=(6, 12))
+    rot = np.kron(
+        np.eye(3), [[np.cos(step_rad), -np.sin(step_rad)], [np.sin(step_rad), np.cos(step_rad)]]
+    )
+    zs = [4.0 * rng.normal(size=6)]
+    for _ in range(n_updates - 1):
+        zs.append(rot @ zs[-1] + noise * rng.normal(size=6))
+    return T, zs
+
+
+@pytest.mark.parametrize("rates", [(None, None), (0.4, 1.0)], ids=["position", "rate"])
+def test_cone_warm_start_equals_the_cold_path(rates):
+    """Cone form, closed loop: the warm start (the last verified binding structure, Newton
+    from du = 0, before any interior-point solve) answers most updates, and each answer equals
+    the cold path's (a new allocator: Clarabel, then the polish from its duals) to 1e-12 and
+    is KKT-optimal by the independent check when it is exact (one update of the rate case
+    is a structure no polish guess verifies, in the cold path too: the interior point's answer
+    is kept by both); every fourth exact update also cvxpy's to 1e-8 when cvxpy's answer is
+    exact too (its polish verified)."""
+    groups = _groups(rates=rates)
+    T, zs = _rotating_loop("cone", 24, 21, groups)
+    warm = _alloc("cone", groups)
+    u = np.zeros(12)
+    n_exact = n_cvxpy = 0
+    for k, zd in enumerate(zs):
+        z = zd + T @ u
+        before = warm.solve_counts["active_set"] + warm.solve_counts["polished"]
+        du, status = warm.solve(z, u, T)
+        exact = warm.solve_counts["active_set"] + warm.solve_counts["polished"] > before
+        cold = _alloc("cone", groups)
+        du_cold, status_cold = cold.solve(z, u, T)
+        assert status == status_cold == "optimal"
+        assert cold.solve_counts["active_set"] == 0  # the cold path: Clarabel and the polish
+        np.testing.assert_allclose(du, du_cold, rtol=0.0, atol=1e-12)
+        if exact:
+            _assert_optimal(warm, du, z, u, T)
+            n_exact += 1
+            polished = warm.solve_counts["polished"]
+            du_cvxpy = warm.solve_parametric(z, u, T)[0] if k % 4 == 0 else None
+            if du_cvxpy is not None and warm.solve_counts["polished"] > polished:
+                np.testing.assert_allclose(du, du_cvxpy, rtol=0.0, atol=1e-8)
+                n_cvxpy += 1
+        u = u + du
+    # measured: 22 (position) and 21 (rate) of 24 updates by the warm start
+    assert warm.solve_counts["active_set"] >= 18
+    assert n_exact >= 23
+    # measured: 6 of 6 compared (position); with the rate limits the parametric path's polish,
+    # which has no duals to read the structure from, verifies none of them (its interior
+    # point's answer is kept), so there the exactness is the independent check's
+    assert n_cvxpy >= (4 if rates[0] is None else 0)
+
+
+def test_cone_wrong_warm_structure_falls_back():
+    """A jump of the disturbance after a binding update: the last structure no longer holds,
+    the warm start's point does not verify, and the update falls back to Clarabel and the
+    polish.  Where that answer is exact (polished; a new allocator's answer polished too) it
+    is the cold path's to 1e-12 and KKT-optimal by the independent check."""
+    groups = _groups()
+    rng = np.random.default_rng(31)
+    T = rng.normal(size=(6, 12))
+    alloc = _alloc("cone", groups)
+    u = 0.05 * rng.normal(size=12)
+    n_compared = 0
+    for _ in range(6):
+        z1 = 4.0 * rng.normal(size=6)
+        du1, _ = alloc.solve(z1, u, T)
+        assert np.abs(du1 - alloc.unconstrained_optimum(z1, u, T)).max() > 1e-3  # binding
+        z2 = 4.0 * rng.normal(size=6)  # unrelated: another binding structure
+        counts = dict(alloc.solve_counts)
+        du2, status = alloc.solve(z2, u + du1, T)
+        assert status == "optimal"
+        assert alloc.solve_counts["clarabel"] == counts["clarabel"] + 1  # fell back
+        assert alloc.solve_counts["active_set"] == counts["active_set"]
+        cold = _alloc("cone", groups)
+        du_cold, _ = cold.solve(z2, u + du1, T)
+        if alloc.solve_counts["polished"] > counts["polished"] and cold.solve_counts["polished"]:
+            np.testing.assert_allclose(du2, du_cold, rtol=0.0, atol=1e-12)
+            _assert_optimal(alloc, du2, z2, u + du1, T)
+            n_compared += 1
+    assert n_compared >= 4
