@@ -632,6 +632,56 @@ class _CompiledMap:
         Py, qy, b = self._eliminate(flat)
         return Py[self.P_rows, self.P_cols], qy, b
 
+    def affine_update(self, flat_static: np.ndarray, dyn_values: Sequence[np.ndarray], per_update):
+        """Clarabel's data for one T: ``(P values, q0, Jq, b0, Jb)`` with ``q = q0 + Jq th``,
+        ``b = b0 + Jb th`` for the values ``th`` (concatenated) of the parameters
+        ``per_update`` (indices into ``dyn_values``, vectors: ``z_w``, ``u_curr``, ``g``),
+        the others held at their ``dyn_values``; None when one of them enters P or the
+        auxiliaries' coefficients (then the data are not affine in them).
+
+        The map is linear in the parameter vector and the elimination of the auxiliaries
+        ``w = f + F y`` linear in ``f`` for a fixed ``F``: ``q_y = q_y + F' (P_ww f + q_w) +
+        P_wy' f`` (:meth:`_eliminate`), so the columns of ``th`` are carried through it."""
+        sizes = [int(np.size(v)) for v in dyn_values]
+        offs = np.cumsum([0, *sizes])
+        ucols = np.concatenate([np.arange(offs[i], offs[i + 1]) for i in per_update]).astype(int)
+        J = self.dyn_jac[:, ucols]
+        keep = np.any(J != 0.0, axis=1)
+        r, J = self.dyn_idx[keep], J[keep]
+        o, n, ny = self.flat_slices, self.Pf0.shape[0], self.ny
+        if np.any(r < o[1]):
+            return None  # enters P
+        k = ucols.size
+        Jq = np.zeros((n, k))
+        Jb = np.zeros((int(o[3] - o[2]), k))
+        in_q = r < o[2]
+        np.add.at(Jq, r[in_q] - o[1], J[in_q])
+        in_b = (r >= o[2]) & (r < o[3])
+        np.add.at(Jb, r[in_b] - o[2], J[in_b])
+        base = [np.zeros_like(v) if i in per_update else v for i, v in enumerate(dyn_values)]
+        th = np.concatenate([np.ravel(v, order="F") for v in base])
+        flat = flat_static.copy()
+        flat[self.dyn_idx] += self.dyn_jac @ th
+        Py, q0, b0 = self._eliminate(flat)
+        Jqy = Jq[:ny]
+        if self.n_eq:
+            ncol = self.Ef0.shape[1]
+            in_e = r >= o[3]
+            e_row, e_col = np.divmod(r[in_e] - o[3], ncol)
+            if np.any(e_col != ncol - 1):
+                return None  # enters F
+            Jf = np.zeros((self.n_eq, k))
+            np.add.at(Jf, e_row, J[in_e])
+            Ff = flat[o[3] :].reshape(self.Ef0.shape)
+            if self.E_sign is None:
+                Ff = self.nEw_inv @ Ff
+                Jf = self.nEw_inv @ Jf
+            F = Ff[:, :ny]
+            P = flat[: o[1]].reshape(n, n)
+            Pwy = P[ny:, :ny]
+            Jqy = Jqy + F.T @ (P[ny:, ny:] @ Jf + Jq[ny:]) + Pwy.T @ Jf
+        return Py[self.P_rows, self.P_cols], q0, Jqy, b0, Jb
+
     def _prepare_fast(self) -> None:
         """The per-update form of the map: x permuted to ``[y, w]`` (so the blocks of the
         elimination are slices), a stored upper triangle of P mirrored, and only the columns of
@@ -1837,11 +1887,68 @@ class FlapLimitedAllocator(Allocator):
         self._active: _ActiveSet | None = None  # binding structure of the last exact optimum
         self._P_factor: tuple | None = None  # (P values, P, its inverse) for the shortcut
         self._newtons: dict[tuple, _PairNewton] = {}  # prepared per binding structure
+        self._affine: tuple | None = None  # the data's affine form for the last T
         self._compiled_ready = True
 
     def _compiled_data(self, z, u, T):
-        """Clarabel's (P values on the pattern, q, b) for the data (z_meas, u_curr, T)."""
-        return self._map.data_bound(self._flat_static, self._dynamic_values(z, u, T))
+        """Clarabel's (P values on the pattern, q, b) for the data (z_meas, u_curr, T).
+
+        For a T seen on the last update too (a loop's model T-matrix), the data are affine in
+        ``(z, u)``: ``q = q0 + Qz z + Qu u``, ``b = b0 + Bz z + Bu u``, with P fixed
+        (:meth:`_CompiledMap.affine_update`, the normalisation folded in); built on the
+        second update with the same T, checked against the map once."""
+        aff = self._affine
+        if aff is not None and np.array_equal(aff[0], T):
+            return aff[1], aff[2] + aff[3] @ z + aff[4] @ u, aff[5] + aff[6] @ z + aff[7] @ u
+        repeat = self._t_cache is not None and np.array_equal(self._t_cache[0], T)
+        dyn = self._dynamic_values(z, u, T)
+        data = self._map.data_bound(self._flat_static, dyn)
+        if repeat:
+            self._affine = self._affine_data(dyn, T, z, u, data)
+        return data
+
+    def _affine_data(self, dyn, T, z, u, data) -> tuple | None:
+        """``(T, Pv, q0, Qz, Qu, b0, Bz, Bu)`` of :meth:`_compiled_data` for this T, or None."""
+        kappa, _, _, s = self._t_values(T)
+        names = self._dynamic_names()
+        per = [i for i, nm in enumerate(names) if nm in ("z_w", "u_curr", "g")]
+        out = self._map.affine_update(self._flat_static, dyn, per)
+        if out is None:
+            return None
+        Pv, q0, Jq, b0, Jb = out
+        nz, nu = self.n_outputs, self.n_inputs
+        sizes = {"z_w": 0 if self._Rz is None else self._Rz.shape[0], "u_curr": nu, "g": nu}
+        maps_q, maps_b, c0 = {}, {}, 0
+        for nm in [names[i] for i in per]:
+            k = sizes[nm]
+            maps_q[nm], maps_b[nm] = Jq[:, c0 : c0 + k], Jb[:, c0 : c0 + k]
+            c0 += k
+        Qz, Bz = np.zeros((Jq.shape[0], nz)), np.zeros((Jb.shape[0], nz))
+        if "z_w" in maps_q:  # z_w = s Rz z
+            Qz, Bz = maps_q["z_w"] @ (s * self._Rz), maps_b["z_w"] @ (s * self._Rz)
+        Qu, Bu = maps_q["u_curr"].copy(), maps_b["u_curr"].copy()
+        if "g" in maps_q:  # g = Wu u / kappa
+            Qu += maps_q["g"] @ (self.Wu / kappa)
+            Bu += maps_b["g"] @ (self.Wu / kappa)
+        aff = (np.array(T, dtype=float), Pv, q0, Qz, Qu, b0, Bz, Bu)
+        # the affine form against the map at this update's data (once per T)
+        q, b = q0 + Qz @ z + Qu @ u, b0 + Bz @ z + Bu @ u
+        err = max(
+            float(np.abs(Pv - data[0]).max(initial=0.0)),
+            float(np.abs(q - data[1]).max(initial=0.0)) / max(1.0, float(np.abs(data[1]).max())),
+            float(np.abs(b - data[2]).max(initial=0.0)) / max(1.0, float(np.abs(data[2]).max())),
+        )
+        return aff if err <= 1e-12 else None
+
+    def _dynamic_names(self) -> list[str]:
+        """Names of the per-update parameters, in the order of :meth:`_dynamic_values`."""
+        names = ["z_w", "T_w"] if self._Rz is not None else []
+        names.append("u_curr")
+        if self._Ru is not None:
+            names.append("g")
+        if self._has_W2:
+            names.append("R_w")
+        return names
 
     def _make_settings(self):
         st = clarabel.DefaultSettings()
@@ -2019,7 +2126,8 @@ class FlapLimitedAllocator(Allocator):
     def _P_dense(self, Pv) -> tuple[np.ndarray, np.ndarray | None]:
         """The cost's Hessian over du from its values on the pattern, and its inverse (None
         unless it is safely positive definite: then the optimum is unique)."""
-        if self._P_factor is None or not np.array_equal(self._P_factor[0], Pv):
+        fac = self._P_factor
+        if fac is None or not (fac[0] is Pv or np.array_equal(fac[0], Pv)):
             n = self.n_inputs
             P = np.zeros((n, n))
             P[self._P_rows, self._P_cols] = Pv[: self._P_rows.size]
@@ -2033,7 +2141,7 @@ class FlapLimitedAllocator(Allocator):
                 # else positive definite in name only: leave it to the solver
             except np.linalg.LinAlgError:
                 pass
-            self._P_factor = (Pv.copy(), P, P_inv)
+            self._P_factor = (Pv, P, P_inv)  # (Pv: a new array per T, never written)
         return self._P_factor[1], self._P_factor[2]
 
     def _polish(self, Pv, q, b, du, duals=None, remember: bool = True) -> np.ndarray:
