@@ -43,6 +43,7 @@ from hhc.core.bladeframe import (
     peak_blade_deflection,
     rotating_frame_matrix,
 )
+from hhc.core.harmonics import sampling_error_factor
 from hhc.core.intersample import HoldEnvelope, hold_envelope, min_steps_per_rev
 from hhc.errors import InputError
 
@@ -892,6 +893,7 @@ class TransitionGovernor(PositionFrame):
 
     _POINTS = 9  # instants per interval for the old command's deflection
     _GRID = 32  # step fractions tried when the whole step is not admissible
+    _SAMPLES = 256  # azimuths of the peaks' upper bounds: sec(pi (N + 1) / 256), 0.12 % at N = 3
 
     def __init__(self, P, groups, n_blades: int, n_harmonic: int, envelopes) -> None:
         self._frame(P, groups, n_blades, n_harmonic)
@@ -916,8 +918,8 @@ class TransitionGovernor(PositionFrame):
         # per group: the old command's deflection at 9 instants of every interval, as a linear
         # map of its harmonics and trim, (nb, I, 9, 6) and (nb, I, 9, 3)
         self._maps = {}
-        # per group: what the whole-step test uses of the envelope's rows (max(1 - a, 0), a,
-        # c) and the remnant r
+        # per group: what the whole-step tests use of the envelope's rows (max(1 - a, 0), a,
+        # c, the interval of each) and the remnant r
         self._clear: dict[str, tuple] = {}
         for g in self.groups:
             env = self.envelopes[g.name]
@@ -925,8 +927,22 @@ class TransitionGovernor(PositionFrame):
                 env.edges.tobytes(), self.n_blades, self.n_harmonic, self._POINTS
             )
             a, c = env.rows[:, 1], env.rows[:, 2]
-            self._clear[g.name] = (np.maximum(1 - a, 0), a, c, self.remnant_deg(g))
-        self._next: tuple | None = None  # (applied command, {group: bound of its F})
+            i = env.rows[:, 0].astype(int)
+            self._clear[g.name] = (np.maximum(1 - a, 0), a, c, i, self.remnant_deg(g))
+        # (applied command, {group: (bound of its F, whether it is the exact F)})
+        self._next: tuple | None = None
+        # every blade's deflection at _SAMPLES azimuths, as maps of (v, trim): upper bounds of
+        # the peaks by sampling_error_factor
+        psi = 2 * np.pi * np.arange(self._SAMPLES) / self._SAMPLES
+        Hs = blade_deflection_histories(np.eye(6), self.n_blades, self.n_harmonic, psi)
+        Ts = blade_deflection_histories(
+            np.zeros((3, 6)), self.n_blades, self.n_harmonic, psi, trim=np.eye(3)
+        )
+        self._samples = (
+            np.ascontiguousarray(Hs.reshape(6, -1).T),
+            np.ascontiguousarray(Ts.reshape(3, -1).T),
+            float(sampling_error_factor(self.n_harmonic + 1, self._SAMPLES)),
+        )
         self._peak = BladePeak.of(self.n_blades, self.n_harmonic)
 
     def remnant_deg(self, g) -> float:
@@ -1017,11 +1033,29 @@ class TransitionGovernor(PositionFrame):
         F_old = trim + (1 + eps) * S_old
         F_new = trim + (1 + eps) * S_new
         w = (1 + eps) * S_d
-        keep, a, c, remnant = self._clear[g.name]
+        keep, a, c, _, remnant = self._clear[g.name]
+        worst = max(F_old, F_new + env.tail * w, *(keep * F_old + a * F_new + c * w).tolist())
+        return worst <= g.limit_deg - remnant
+
+    def _steady_bound(self, g, v) -> float:
+        """An upper bound of ``F = peak + eps S`` of one command ``v`` (6,) without its exact
+        peak: the deflection of every blade at ``_SAMPLES`` equispaced azimuths times
+        ``sampling_error_factor(N + 1, _SAMPLES)`` (the Bernstein-Szego bound of a
+        trigonometric polynomial of degree ``N + 1`` by its samples), plus ``eps S(v)``."""
+        Hs, Ts, factor = self._samples
+        p = Hs @ v + Ts @ np.asarray(g.trim_deg, dtype=float)
+        return factor * max(map(abs, p.tolist())) + g.ripple * float(amplitude_sum(v))
+
+    def _bounds_clear(self, g, b, F_new, S_d) -> bool:
+        """Whether the bounds of :meth:`_bounds` for the whole step hold with ``b`` and
+        ``F_new`` upper bounds of the exact ones: each row's ``(1 - a) b_i`` taken as
+        ``max(1 - a, 0) b_i`` (``b >= 0``), so every bound is at least the exact one and within
+        the limit the exact computation takes the whole step too."""
+        env = self.envelopes[g.name]
+        keep, a, c, i, remnant = self._clear[g.name]
+        w = (1 + g.ripple) * S_d
         worst = max(
-            F_old,
-            F_new + env.tail * w,
-            float(np.max(keep * F_old + a * F_new + c * w, initial=0.0)),
+            max(b.tolist()), F_new + env.tail * w, *(keep * b[i] + a * F_new + c * w).tolist()
         )
         return worst <= g.limit_deg - remnant
 
@@ -1059,8 +1093,16 @@ class TransitionGovernor(PositionFrame):
             if self._whole_step_clear(g, vo, d):
                 self.last_fraction[g.name] = 1.0  # (F of the new command left to the next call)
                 continue
-            F_old, _, b = self._old_terms(g, vo, known.get(g.name))
+            F_known, exact = known.get(g.name, (None, False))
             S_d = float(amplitude_sum(d))
+            # the bounds with upper bounds of F (sampled peaks), before any exact peak
+            F_ub = self._steady_bound(g, vo + d)
+            F_old_ub = F_known if F_known is not None else self._steady_bound(g, vo)
+            if self._bounds_clear(g, self._old_terms(g, vo, F_old_ub)[2], F_ub, S_d):
+                self.last_fraction[g.name] = 1.0
+                F_next[g.name] = (F_ub, False)
+                continue
+            F_old, _, b = self._old_terms(g, vo, F_known if exact else None)
             L = g.limit_deg - self.remnant_deg(g)
             F_new = float(self._steady(g, vo + d))
             f, F_f = 1.0, F_new
@@ -1076,7 +1118,7 @@ class TransitionGovernor(PositionFrame):
             self.last_fraction[g.name] = f
             lam[idx] = f
             limited |= f < 1.0
-            F_next[g.name] = F_f
+            F_next[g.name] = (F_f, True)
         self.limited_count += limited
         # the command TMatrixController applies (same expression), with the bound of its F
         self._next = (u_old + lam * (u_new - u_old), F_next)
