@@ -8,12 +8,24 @@ update of each path (ms); targets: <= 2 ms (Parameter path), <= 0.5 ms (compiled
 paths' interior-point answers are polished to the exact (KKT-verified) optimum; the compiled
 path's answers by the shortcut, by Clarabel and polished are counted per case.
 
+The exact answers' cost (:func:`_against_prepolish`): along the same sequences, per update
+and interleaved (CPU time, ``time.process_time``), the default allocator against the
+update before the exact KKT polish, measured two ways: the allocation module as it was
+before the polish (read from git, commit ``PREPOLISH_COMMIT``, when the checkout has its
+history: the update the target "<= 1.2 x" refers to) and today's module with
+``polish=False`` (the same path without the exact answers: it also has today's cheaper data,
+so it is the stricter baseline).
+
 Run: ``python benchmarks/bench_allocation.py``.
 """
 
 from __future__ import annotations
 
+import importlib.util
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 from _timing import best_and_median, figure
@@ -22,6 +34,8 @@ from hhc.controllers.allocation import FlapLimitedAllocator
 from hhc.controllers.limiters import ActuatorGroup
 
 N_UPDATES = 200
+#: the last commit before the exact KKT polish of the allocation (its parent's module)
+PREPOLISH_COMMIT = "c5595b6^"
 
 
 def _scenario(constraint: str, n_inputs: int, seed: int = 7, rate: bool = True):
@@ -88,12 +102,75 @@ def run() -> dict:
         out[f"{key}_rows"] = (
             int(alloc._A.shape[0]) if getattr(alloc, "_compiled_ready", False) else None
         )
+    out.update(_against_prepolish())
     # headline figures: the default configuration of the HHC allocation (one servoflap,
     # sampled exact-enough limits, position limits); the others are listed above
     out["parametric_ms"] = out["sampled_6x6_parametric_ms"]
     out["compiled_ms"] = out["sampled_6x6_compiled_ms"]
     out.update(_setup())
     out.update(_new_structure_setup())
+    return out
+
+
+def _prepolish_module():
+    """The allocation module of ``PREPOLISH_COMMIT`` (read with git, loaded as a sibling of
+    today's so that its relative imports resolve), or None without git or that history."""
+    root = Path(__file__).resolve().parent.parent
+    try:
+        src = subprocess.run(
+            ["git", "show", f"{PREPOLISH_COMMIT}:controllers/allocation.py"],
+            cwd=root,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    name = "hhc.controllers._allocation_prepolish"
+    spec = importlib.util.spec_from_loader(name, loader=None)
+    mod = importlib.util.module_from_spec(spec)
+    mod.__package__ = "hhc.controllers"
+    sys.modules[name] = mod
+    exec(compile(src, f"{PREPOLISH_COMMIT}:controllers/allocation.py", "exec"), mod.__dict__)
+    return mod
+
+
+def _against_prepolish(repeats: int = 5) -> dict:
+    """CPU ms per update of the default (exact) compiled path, of today's ``polish=False`` and
+    of the pre-polish module, interleaved update by update along the sequences of
+    :func:`_scenario` (each allocator on its own closed loop): medians over ``repeats`` and
+    their ratios."""
+    old = _prepolish_module()
+    out: dict = {"prepolish_commit": PREPOLISH_COMMIT if old is not None else None}
+    clock = time.process_time
+    for n_inputs in (6, 12):
+        for constraint in ("sampled", "cone"):
+            for rate in (False, True):
+                exact, T, zs = _scenario(constraint, n_inputs, rate=rate)
+                args = ((6, n_inputs), exact.groups, (exact.Wz, exact.Wu, exact.Wdu), 3, 3)
+                allocs = [exact, FlapLimitedAllocator(*args, constraint=constraint, polish=False)]
+                if old is not None:
+                    allocs.append(old.FlapLimitedAllocator(*args, constraint=constraint))
+                cpu = np.zeros((repeats, len(allocs)))
+                for rep in range(repeats + 1):  # the first: warm-up
+                    us = [np.zeros(n_inputs) for _ in allocs]
+                    for zd in zs:
+                        for i, alloc in enumerate(allocs):
+                            z = zd + T @ us[i]
+                            t0 = clock()
+                            du, _ = alloc.solve_compiled(z, us[i], T)
+                            if rep:
+                                cpu[rep - 1, i] += clock() - t0
+                            us[i] = us[i] + du
+                ms = 1e3 * cpu / len(zs)
+                key = f"{constraint}_6x{n_inputs}" + ("_rate" if rate else "")
+                med = np.median(ms, axis=0)
+                out[f"{key}_exact_cpu_ms"] = float(med[0])
+                out[f"{key}_nopolish_cpu_ms"] = float(med[1])
+                out[f"{key}_exact_vs_nopolish"] = float(med[0] / med[1])
+                if old is not None:
+                    out[f"{key}_prepolish_cpu_ms"] = float(med[2])
+                    out[f"{key}_exact_vs_prepolish"] = float(med[0] / med[2])
     return out
 
 
@@ -145,7 +222,42 @@ def _setup() -> dict:
 
 def figures(r: dict) -> list[dict]:
     """The headline figures (ratios to baselines timed in the same run)."""
-    return [
+    out = []
+    for form in ("cone", "sampled"):
+        keys = [
+            f"{form}_6x{n}" + ("_rate" if rate else "") for n in (6, 12) for rate in (False, True)
+        ]
+        worst_np = max(keys, key=lambda k: r[f"{k}_exact_vs_nopolish"])
+        note = (
+            f"CPU per update, interleaved, the worst of 6x6 / 6x12 with and without rate "
+            f"limits ({worst_np}); today's module with polish=False (the same data path "
+            f"without the exact answers): {r[f'{worst_np}_exact_vs_nopolish']:.2f} x"
+        )
+        if r.get("prepolish_commit") is None:
+            out.append(
+                figure(
+                    f"allocation update, {form} form, exact answers",
+                    r[f"{worst_np}_exact_cpu_ms"] * 1e-3,
+                    "s",
+                    baseline=r[f"{worst_np}_nopolish_cpu_ms"] * 1e-3,
+                    baseline_label="the same update with polish=False (no git history)",
+                    note=note,
+                )
+            )
+            continue
+        worst = max(keys, key=lambda k: r[f"{k}_exact_vs_prepolish"])
+        out.append(
+            figure(
+                f"allocation update, {form} form, exact answers",
+                r[f"{worst}_exact_cpu_ms"] * 1e-3,
+                "s",
+                baseline=r[f"{worst}_prepolish_cpu_ms"] * 1e-3,
+                baseline_label=f"the update before the exact polish ({r['prepolish_commit']})",
+                target=1.2 if form == "cone" else None,
+                note=f"{worst}; " + note,
+            )
+        )
+    return out + [
         figure(
             "allocator set-up per actuator group (model CH-47, 48 azimuths)",
             r["setup_ms_per_group"] * 1e-3,
