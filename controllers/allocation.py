@@ -903,6 +903,14 @@ def _dgesv(K: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, int]:
     return x, int(info)
 
 
+def _all_finite(*arrays: np.ndarray) -> bool:
+    """Whether every entry is finite: a finite sum proves it (an inf or nan makes the sum
+    non-finite); an overflowing sum of finite entries is told apart entry by entry."""
+    if math.isfinite(math.fsum(float(a.sum()) for a in arrays)):
+        return True
+    return all(bool(np.isfinite(a).all()) for a in arrays)
+
+
 def _amplitudes(cm: _CompiledMap, v: np.ndarray) -> np.ndarray:
     """``|v_j|`` of every cone's vector part (``v`` stacked)."""
     if not v.size:
@@ -1205,6 +1213,7 @@ class _PairNewton:
         self.n_vec = cm.M.shape[0]
         self.C_all = cm.C
         self.lu: tuple | None = None  # the last verified solve's factored KKT matrix and P
+        self.WP: tuple | None = None  # (P, the stacked maps with P below)
 
     def solve(self, cm: _CompiledMap, P, q, b, du, lam=None, max_iter: int = 8):
         """The verified optimum ``(du, _ActiveSet)`` from ``du`` (multipliers ``lam`` when
@@ -1212,8 +1221,13 @@ class _PairNewton:
         if self.degenerate:
             return None
         n, n_r, o1, o2 = self.n, self.n_r, self.o1, self.o2
-        K, rhs, W, M4, C_u = self.K, self.rhs, self.W, self.M4, self.C_u
-        d = b[self.idx]  # offsets of the stacked maps
+        K, rhs, M4, C_u, A_R = self.K, self.rhs, self.M4, self.C_u, self.A_R
+        if self.WP is None or self.WP[0] is not P:  # the stacked maps and P (fixed per T)
+            self.WP = (P, np.vstack([self.W, P]))
+        W = self.WP[1]
+        o3 = W.shape[0] - n
+        # offsets of the stacked maps; -q for P: y[o3:] = -(P du + q), the stationarity's rhs
+        d = np.concatenate([b[self.idx], -q])
         bv = d[:o1]
         rhs_lin = rhs[n : n + n_r]
         given = lam is not None and lam.size == n_r
@@ -1225,24 +1239,24 @@ class _PairNewton:
         # matrix (factored) is the Newton matrix at du = 0 to the last step's size, so the
         # first step is a chord step with it (the iteration and the verification decide)
         reuse = zero and given and nonlinear and self.lu is not None and self.lu[2] is P
+        s_last = math.inf
         for it in range(max_iter):
             if zero and not it:
-                y, Pdu = d, 0.0
+                y = d
                 if reuse:
                     V = y[:o1].reshape(-1, 2)
                     a = np.hypot(V[:, 0], V[:, 1])
                     rhs_lin[:] = y[o1:o2] - C_u @ a
-                    rhs[:n] = -q
+                    rhs[:n] = y[o3:]
                     if self.has_apex:
-                        rhs[n + n_r :] = y[o2:]
+                        rhs[n + n_r :] = y[o2:o3]
                     sol, info = _lapack.dgetrs(self.lu[0], self.lu[1], rhs)[:2]
                     step = sol[:n]
                     du = du + step
                     lam = sol[n : n + n_r]
                     continue
-            else:
-                y = d - W @ du  # [vector parts, b_R - A_R du, apex vector parts]
-                Pdu = P @ du
+            else:  # [vector parts, b_R - A_R du, apex vector parts, -(P du + q)]
+                y = d - W @ du
             if nonlinear:
                 V = y[:o1].reshape(-1, 1, 2)  # b_vec - M du
                 a = np.hypot(V[:, 0, 0], V[:, 0, 1])
@@ -1250,22 +1264,22 @@ class _PairNewton:
                     return None
                 gh = np.matmul(V / a[:, None, None], M4)  # (c, 1, 2n)
                 g, h = gh[:, 0, :n], gh[:, 0, n:]
-                G = self.A_R + C_u @ g
-                w = (lam @ C_u) / a
-                K[:n, :n] = P + (h.T * w) @ h
+                G = A_R + C_u @ g
+                np.matmul(h.T * ((lam @ C_u) / a), h, out=K[:n, :n])
+                K[:n, :n] += P
                 K[n : n + n_r, :n] = G
                 K[:n, n : n + n_r] = G.T
                 rhs_lin[:] = y[o1:o2] - C_u @ a
             elif it == 0:
                 K[:n, :n] = P
-                K[n : n + n_r, :n] = self.A_R
-                K[:n, n : n + n_r] = self.A_R.T
+                K[n : n + n_r, :n] = A_R
+                K[:n, n : n + n_r] = A_R.T
                 rhs_lin[:] = y[o1:o2]
             else:
                 rhs_lin[:] = y[o1:o2]
-            rhs[:n] = -(Pdu + q)
+            rhs[:n] = y[o3:]
             if self.has_apex:
-                rhs[n + n_r :] = y[o2:]
+                rhs[n + n_r :] = y[o2:o3]
             lu, piv, sol, info = _lapack.dgesv(K, rhs)
             if info:
                 return None
@@ -1274,12 +1288,15 @@ class _PairNewton:
             lam = sol[n : n + n_r]
             if not nonlinear:
                 break
-            if n_r and it and min(lam.tolist()) < 0.0 and max_iter <= 5:
+            if it and max_iter <= 5 and n_r and min(lam.tolist()) < 0.0:
                 return None  # a warm start whose multiplier turns negative: another structure
             if it or given:
                 s_max = max(map(abs, step.tolist()))
                 if not s_max > 1e-7 * (1.0 + max(map(abs, du.tolist()))):
                     break
+                if it > 1 and max_iter <= 5 and s_max > 0.25 * s_last:
+                    return None  # a warm start not converging quadratically: another structure
+                s_last = s_max
         else:
             return None
         sl = sol.tolist()
@@ -1287,14 +1304,14 @@ class _PairNewton:
             return None
         zeta = sol[n + n_r :]
         # verification at the final point
-        G = self.A_R
+        G = A_R
         if nonlinear:
-            V = (bv - self.W[:o1] @ du).reshape(-1, 2)
-            a = np.hypot(V[:, 0], V[:, 1])
+            V = (bv - self.W[:o1] @ du).reshape(-1, 1, 2)
+            a = np.hypot(V[:, 0, 0], V[:, 0, 1])
             if not min(a.tolist()) > 0.0:
                 return None
-            g = np.matmul((V / a[:, None])[:, None, :], M4[:, :, :n])[:, 0]
-            G = self.A_R + C_u @ g
+            g = np.matmul(V / a[:, None, None], M4[:, :, :n])[:, 0]
+            G = A_R + C_u @ g
         grad = P @ du + q
         res = grad + lam @ G
         if self.has_apex:
@@ -1974,23 +1991,22 @@ class FlapLimitedAllocator(Allocator):
             raise InputError(
                 f"T must have shape ({self.n_outputs}, {self.n_inputs}), got {t.shape}"
             )
-        finite = bool(np.all(np.isfinite(z)) and np.all(np.isfinite(u)) and np.all(np.isfinite(t)))
-        return z, u, t, finite
+        return z, u, t, _all_finite(z, u, t)
 
     def _finish(self, du, status, data):
         """Record and return ``(du, status)``; du = 0 unless status is 'optimal'."""
         # 'optimal_inaccurate' is held like any other non-optimal status; with the
         # normalisation of _parameter_values it was not seen in 800 random solves (T scaled
         # over 1e-5..10, trims up to the limit, rate limits).
-        if status == "optimal" and (du is None or not np.all(np.isfinite(du))):
+        if status == "optimal" and (du is None or not _all_finite(du)):
             status = "solver_error"  # pragma: no cover - defensive
         self.last_status = status
         if status != "optimal":
             self._last = None
             return np.zeros(self.n_inputs), status
-        du = np.array(du, dtype=float)
-        self._last = (du.copy(), *data)
-        return du, status
+        du = np.asarray(du, dtype=float)
+        self._last = (du, *data)  # (du: the solve's own array, never written; a copy returned)
+        return du.copy(), status
 
     @property
     def last_objective(self) -> float | None:
