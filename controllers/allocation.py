@@ -99,12 +99,17 @@ exactly by Newton's method (one linear solve when no binding row holds an amplit
 point accepted only if verified: every row holds, multipliers ``>= 0``, each apex cone's
 multiplier within its subdifferential, stationarity to 1e-10 (:func:`_kkt_point`).
 
-* Shortcut (compiled path, before Clarabel): the unconstrained optimum, then (sampled form)
-  the binding structure of the last exact answer.  In a closed loop the limits are mostly
-  inactive or the same samples bind update after update, so most updates cost a small linear
-  solve or a few Newton steps instead of an interior-point solve (24-case sweep of the
-  default study: 11 Clarabel solves of 1440 updates, 239 before).  The cone form's SOCP is
-  small enough that Clarabel and then the polish cost no more than the Newton steps.
+* Shortcut (compiled path, before Clarabel): the unconstrained optimum, then the binding
+  structure of the last exact answer (the cone form, whose limits mostly bind, tries that
+  structure first).  In a closed loop the limits are mostly inactive or the same samples bind
+  update after update, so most updates cost a small linear solve or a few Newton steps
+  instead of an interior-point solve (24-case sweep of the default study: 11 Clarabel solves
+  of 1440 updates, 239 before; the cone form's benchmark loop: 85-90 % of the updates).  With
+  every cone a ``(t, 2-vector)`` the Newton steps are :class:`_PairNewton`'s, prepared once per
+  structure (the first from the structure's last factored KKT matrix), and a warm start that
+  does not converge quadratically within 5 steps falls back to Clarabel and the polish.
+  For a T repeated from the last update (a loop's model T-matrix) the data themselves are an
+  affine function of ``(z, u)`` read once per T (:meth:`_CompiledMap.affine_update`).
 * Polish (both paths, after the interior point, unless ``polish=False``): the structure read
   from the solution (from Clarabel's duals, then from the slacks at relative thresholds
   1e-9..1e-3), so the answer is the exact optimum instead of one accurate to about
@@ -1178,6 +1183,7 @@ class _PairNewton:
         self.c = c = used.size
         self.C_u = np.ascontiguousarray(C_R[:, used])
         self.C_uT = np.ascontiguousarray(self.C_u.T)
+        assert cm.M3 is not None  # (cm.pairs)
         M3u = cm.M3[used]  # (c, 2, n)
         # [g_j | h_j] = vh_j' [-M_j | perp M_j]: the gradient of |v_j| and its normal part
         M4 = np.empty((c, 2, 2 * n))
@@ -1238,19 +1244,20 @@ class _PairNewton:
         # a warm start from the last optimum of this structure with the same P: its last KKT
         # matrix (factored) is the Newton matrix at du = 0 to the last step's size, so the
         # first step is a chord step with it (the iteration and the verification decide)
-        reuse = zero and given and nonlinear and self.lu is not None and self.lu[2] is P
+        last_lu = self.lu
+        reuse = zero and given and nonlinear and last_lu is not None and last_lu[2] is P
         s_last = math.inf
         for it in range(max_iter):
             if zero and not it:
                 y = d
-                if reuse:
-                    V = y[:o1].reshape(-1, 2)
-                    a = np.hypot(V[:, 0], V[:, 1])
+                if reuse and last_lu is not None:
+                    V0 = y[:o1].reshape(-1, 2)
+                    a = np.hypot(V0[:, 0], V0[:, 1])
                     rhs_lin[:] = y[o1:o2] - C_u @ a
                     rhs[:n] = y[o3:]
                     if self.has_apex:
                         rhs[n + n_r :] = y[o2:o3]
-                    sol, info = _lapack.dgetrs(self.lu[0], self.lu[1], rhs)[:2]
+                    sol, info = _lapack.dgetrs(last_lu[0], last_lu[1], rhs)[:2]
                     step = sol[:n]
                     du = du + step
                     lam = sol[n : n + n_r]
@@ -2157,8 +2164,8 @@ class FlapLimitedAllocator(Allocator):
                 # else positive definite in name only: leave it to the solver
             except np.linalg.LinAlgError:
                 pass
-            self._P_factor = (Pv, P, P_inv)  # (Pv: a new array per T, never written)
-        return self._P_factor[1], self._P_factor[2]
+            fac = self._P_factor = (Pv, P, P_inv)  # (Pv: a new array per T, never written)
+        return fac[1], fac[2]
 
     def _polish(self, Pv, q, b, du, duals=None, remember: bool = True) -> np.ndarray:
         """The exact optimum near an interior-point solution ``du``, or ``du`` itself.

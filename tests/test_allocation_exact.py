@@ -100,8 +100,7 @@ def test_shortcut_reuses_the_binding_structure():
     ripple, whose sampled rows hold amplitude cones): after the first interior-point solve
     most updates are answered by the exact KKT solve of the last binding structure (Newton
     steps on the amplitudes), each equal to cvxpy's polished answer to 1e-8 and KKT-optimal
-    by the independent check.  (The cone form's small SOCP goes to Clarabel, then the
-    polish: as fast as the Newton steps.)"""
+    by the independent check.  (The cone form's warm start: the tests below.)"""
     kind, ripple = "sampled", 0.003
     rng = np.random.default_rng(11)
     T = rng.normal(size=(6, 12))
@@ -183,8 +182,9 @@ def _rotating_loop(kind, n_updates, seed, groups, step_rad=0.05, noise=0.1):
 @pytest.mark.parametrize("rates", [(None, None), (0.4, 1.0)], ids=["position", "rate"])
 def test_cone_warm_start_equals_the_cold_path(rates):
     """Cone form, closed loop: the warm start (the last verified binding structure, Newton
-    from du = 0, before any interior-point solve) answers most updates, and each answer equals
-    the cold path's (a new allocator: Clarabel, then the polish from its duals) to 1e-12 and
+    from du = 0, before any interior-point solve) answers most updates, on data in the affine
+    form of the repeated T from the second update on, and each answer equals the cold path's
+    (a new allocator: the map's data, Clarabel, then the polish from its duals) to 1e-12 and
     is KKT-optimal by the independent check when it is exact (one update of the rate case
     is a structure no polish guess verifies, in the cold path too: the interior point's answer
     is kept by both); every fourth exact update also cvxpy's to 1e-8 when cvxpy's answer is
