@@ -1219,7 +1219,7 @@ class _PairNewton:
         self.n_vec = cm.M.shape[0]
         self.C_all = cm.C
         self.lu: tuple | None = None  # the last verified solve's factored KKT matrix and P
-        self.WP: tuple | None = None  # (P, the stacked maps with P below)
+        self.WP: tuple | None = None  # (P, the stacked maps with P, and the verification's)
 
     def solve(self, cm: _CompiledMap, P, q, b, du, lam=None, max_iter: int = 8):
         """The verified optimum ``(du, _ActiveSet)`` from ``du`` (multipliers ``lam`` when
@@ -1229,12 +1229,14 @@ class _PairNewton:
         n, n_r, o1, o2 = self.n, self.n_r, self.o1, self.o2
         K, rhs, M4, C_u, A_R = self.K, self.rhs, self.M4, self.C_u, self.A_R
         if self.WP is None or self.WP[0] is not P:  # the stacked maps and P (fixed per T)
-            self.WP = (P, np.vstack([self.W, P]))
-        W = self.WP[1]
+            W_it = np.vstack([self.W, P])
+            self.WP = (P, W_it, np.vstack([W_it, self.V_all]))
+        W, W_ver = self.WP[1], self.WP[2]
         o3 = W.shape[0] - n
-        # offsets of the stacked maps; -q for P: y[o3:] = -(P du + q), the stationarity's rhs
-        d = np.concatenate([b[self.idx], -q])
-        bv = d[:o1]
+        # offsets of the stacked maps; -q for P: y[o3:] = -(P du + q), the stationarity's rhs;
+        # the verification's rows below (every cone's vector part, every linear row)
+        d_ver = np.concatenate([b[self.idx], -q, b[self.V_idx]])
+        d = d_ver[: o3 + n]
         rhs_lin = rhs[n : n + n_r]
         given = lam is not None and lam.size == n_r
         lam = lam if given else np.zeros(n_r)
@@ -1310,16 +1312,17 @@ class _PairNewton:
         if not math.isfinite(math.fsum(sl)):
             return None
         zeta = sol[n + n_r :]
-        # verification at the final point
+        # verification at the final point: every map of du in one product
+        y = d_ver - W_ver @ du
         G = A_R
         if nonlinear:
-            V = (bv - self.W[:o1] @ du).reshape(-1, 1, 2)
+            V = y[:o1].reshape(-1, 1, 2)
             a = np.hypot(V[:, 0, 0], V[:, 0, 1])
             if not min(a.tolist()) > 0.0:
                 return None
             g = np.matmul(V / a[:, None, None], M4[:, :, :n])[:, 0]
             G = A_R + C_u @ g
-        grad = P @ du + q
+        grad = -y[o3 : o3 + n]  # P du + q
         res = grad + lam @ G
         if self.has_apex:
             res += zeta @ self.M_Z
@@ -1335,7 +1338,7 @@ class _PairNewton:
             zn = np.sqrt(np.add.reduceat(zeta * zeta, self.zstarts))
             if np.any(zn > self.budget_C @ lam + _KKT_TOL * lam_scale):
                 return None
-        r = b[self.V_idx] - self.V_all @ du  # [b_vec - M du, b_lin - A du]
+        r = y[o3 + n :]  # [b_vec - M du, b_lin - A du]
         nv = self.n_vec
         Va = r[:nv].reshape(-1, 2)
         viol = self.C_all @ np.hypot(Va[:, 0], Va[:, 1]) - r[nv:]
