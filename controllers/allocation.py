@@ -99,12 +99,17 @@ exactly by Newton's method (one linear solve when no binding row holds an amplit
 point accepted only if verified: every row holds, multipliers ``>= 0``, each apex cone's
 multiplier within its subdifferential, stationarity to 1e-10 (:func:`_kkt_point`).
 
-* Shortcut (compiled path, before Clarabel): the unconstrained optimum, then (sampled form)
-  the binding structure of the last exact answer.  In a closed loop the limits are mostly
-  inactive or the same samples bind update after update, so most updates cost a small linear
-  solve or a few Newton steps instead of an interior-point solve (24-case sweep of the
-  default study: 11 Clarabel solves of 1440 updates, 239 before).  The cone form's SOCP is
-  small enough that Clarabel and then the polish cost no more than the Newton steps.
+* Shortcut (compiled path, before Clarabel): the unconstrained optimum, then the binding
+  structure of the last exact answer (the cone form, whose limits mostly bind, tries that
+  structure first).  In a closed loop the limits are mostly inactive or the same samples bind
+  update after update, so most updates cost a small linear solve or a few Newton steps
+  instead of an interior-point solve (24-case sweep of the default study: 11 Clarabel solves
+  of 1440 updates, 239 before; the cone form's benchmark loop: 85-90 % of the updates).  With
+  every cone a ``(t, 2-vector)`` the Newton steps are :class:`_PairNewton`'s, prepared once per
+  structure (the first from the structure's last factored KKT matrix), and a warm start that
+  does not converge quadratically within 5 steps falls back to Clarabel and the polish.
+  For a T repeated from the last update (a loop's model T-matrix) the data themselves are an
+  affine function of ``(z, u)`` read once per T (:meth:`_CompiledMap.affine_update`).
 * Polish (both paths, after the interior point, unless ``polish=False``): the structure read
   from the solution (from Clarabel's duals, then from the slacks at relative thresholds
   1e-9..1e-3), so the answer is the exact optimum instead of one accurate to about
@@ -597,6 +602,8 @@ class _CompiledMap:
             self.cone_heads = np.zeros(0, dtype=int)
             self.vec_slices = []
         self.kkt = bool(ok)
+        # every cone (t, 2-vector): the prepared Newton of :class:`_PairNewton` applies
+        self.pairs = self.kkt and self.M3 is not None and self.M3.shape[1] == 2
 
     def _prepare_dynamic(self) -> None:
         """The part of the flat map that depends on the per-update parameters (the first
@@ -629,6 +636,56 @@ class _CompiledMap:
         flat[self.dyn_idx] += self.dyn_jac @ th
         Py, qy, b = self._eliminate(flat)
         return Py[self.P_rows, self.P_cols], qy, b
+
+    def affine_update(self, flat_static: np.ndarray, dyn_values: Sequence[np.ndarray], per_update):
+        """Clarabel's data for one T: ``(P values, q0, Jq, b0, Jb)`` with ``q = q0 + Jq th``,
+        ``b = b0 + Jb th`` for the values ``th`` (concatenated) of the parameters
+        ``per_update`` (indices into ``dyn_values``, vectors: ``z_w``, ``u_curr``, ``g``),
+        the others held at their ``dyn_values``; None when one of them enters P or the
+        auxiliaries' coefficients (then the data are not affine in them).
+
+        The map is linear in the parameter vector and the elimination of the auxiliaries
+        ``w = f + F y`` linear in ``f`` for a fixed ``F``: ``q_y = q_y + F' (P_ww f + q_w) +
+        P_wy' f`` (:meth:`_eliminate`), so the columns of ``th`` are carried through it."""
+        sizes = [int(np.size(v)) for v in dyn_values]
+        offs = np.cumsum([0, *sizes])
+        ucols = np.concatenate([np.arange(offs[i], offs[i + 1]) for i in per_update]).astype(int)
+        J = self.dyn_jac[:, ucols]
+        keep = np.any(J != 0.0, axis=1)
+        r, J = self.dyn_idx[keep], J[keep]
+        o, n, ny = self.flat_slices, self.Pf0.shape[0], self.ny
+        if np.any(r < o[1]):
+            return None  # enters P
+        k = ucols.size
+        Jq = np.zeros((n, k))
+        Jb = np.zeros((int(o[3] - o[2]), k))
+        in_q = r < o[2]
+        np.add.at(Jq, r[in_q] - o[1], J[in_q])
+        in_b = (r >= o[2]) & (r < o[3])
+        np.add.at(Jb, r[in_b] - o[2], J[in_b])
+        base = [np.zeros_like(v) if i in per_update else v for i, v in enumerate(dyn_values)]
+        th = np.concatenate([np.ravel(v, order="F") for v in base])
+        flat = flat_static.copy()
+        flat[self.dyn_idx] += self.dyn_jac @ th
+        Py, q0, b0 = self._eliminate(flat)
+        Jqy = Jq[:ny]
+        if self.n_eq:
+            ncol = self.Ef0.shape[1]
+            in_e = r >= o[3]
+            e_row, e_col = np.divmod(r[in_e] - o[3], ncol)
+            if np.any(e_col != ncol - 1):
+                return None  # enters F
+            Jf = np.zeros((self.n_eq, k))
+            np.add.at(Jf, e_row, J[in_e])
+            Ff = flat[o[3] :].reshape(self.Ef0.shape)
+            if self.E_sign is None:
+                Ff = self.nEw_inv @ Ff
+                Jf = self.nEw_inv @ Jf
+            F = Ff[:, :ny]
+            P = flat[: o[1]].reshape(n, n)
+            Pwy = P[ny:, :ny]
+            Jqy = Jqy + F.T @ (P[ny:, ny:] @ Jf + Jq[ny:]) + Pwy.T @ Jf
+        return Py[self.P_rows, self.P_cols], q0, Jqy, b0, Jb
 
     def _prepare_fast(self) -> None:
         """The per-update form of the map: x permuted to ``[y, w]`` (so the blocks of the
@@ -829,6 +886,8 @@ _KKT_TOL = 1e-10
 #: interior-point iterates locate a binding row or a cone's apex to about sqrt(tolerance):
 #: the slacks (relative) below which a row or a cone is taken as binding, tried in turn
 _POLISH_THRESHOLDS = (1e-9, 1e-7, 1e-5, 1e-3)
+#: binding structures whose prepared Newton (:class:`_PairNewton`) an allocator keeps
+_MAX_NEWTONS = 16
 
 
 @dataclass(frozen=True)
@@ -847,6 +906,14 @@ def _dgesv(K: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, int]:
     than the solve); ``(x, info)``, info > 0 for a singular K."""
     _, _, x, info = _lapack.dgesv(K, rhs)
     return x, int(info)
+
+
+def _all_finite(*arrays: np.ndarray) -> bool:
+    """Whether every entry is finite: a finite sum proves it (an inf or nan makes the sum
+    non-finite); an overflowing sum of finite entries is told apart entry by entry."""
+    if math.isfinite(math.fsum(float(a.sum()) for a in arrays)):
+        return True
+    return all(bool(np.isfinite(a).all()) for a in arrays)
 
 
 def _amplitudes(cm: _CompiledMap, v: np.ndarray) -> np.ndarray:
@@ -1091,6 +1158,195 @@ def _amplitudes_of(cm: _CompiledMap, zeta: np.ndarray, apex: np.ndarray) -> np.n
     """``|zeta_j|`` per apex cone (``zeta`` stacked over the apex cones' vector rows)."""
     starts = np.cumsum([0, *cm.vec_sizes[apex]])[:-1]
     return np.sqrt(np.add.reduceat(zeta * zeta, starts))
+
+
+class _PairNewton:
+    """:func:`_kkt_point` for one binding structure when every cone is ``(t, 2-vector)`` (the
+    allocation's amplitude cones), prepared once per structure and lean per iteration (the
+    allocation's update calls it several times, each numpy call costs a microsecond): the
+    gathers of the rows, of the cones that bind and of the apex cones done once, one stacked
+    product per iteration for every linear map of ``du``, the Hessian of ``|v_j|`` for a
+    2-vector as the rank one ``M_j' p_j p_j' M_j / |v_j|`` (``p_j`` the unit normal to
+    ``v_j``), reductions on Python floats.  The same Newton iteration, stopping rule and
+    verification as :func:`_kkt_point` (every row holds, ``lam >= 0``, the apex multipliers
+    within their subdifferentials, stationarity to ``_KKT_TOL``), so an accepted point is *the*
+    optimum; None when the structure is degenerate or the point does not verify."""
+
+    def __init__(self, cm: _CompiledMap, rows: np.ndarray, apex: np.ndarray) -> None:
+        n = cm.A_du.shape[1]
+        self.rows, self.apex = rows, apex
+        self.n, self.n_r = n, rows.size
+        A_R = cm.A_du[rows]
+        C_R = cm.C[rows]
+        used = np.flatnonzero(~apex & (np.abs(C_R).sum(axis=0) > 0.0))
+        self.nonlinear = used.size > 0
+        self.c = c = used.size
+        self.C_u = np.ascontiguousarray(C_R[:, used])
+        self.C_uT = np.ascontiguousarray(self.C_u.T)
+        assert cm.M3 is not None  # (cm.pairs)
+        M3u = cm.M3[used]  # (c, 2, n)
+        # [g_j | h_j] = vh_j' [-M_j | perp M_j]: the gradient of |v_j| and its normal part
+        M4 = np.empty((c, 2, 2 * n))
+        M4[:, :, :n] = -M3u
+        M4[:, 0, n:] = M3u[:, 1]
+        M4[:, 1, n:] = -M3u[:, 0]
+        self.M4 = M4
+        self.has_apex = bool(apex.any())
+        apex_rows = apex[cm.vec_cone]
+        M_Z = cm.M[apex_rows]
+        self.M_Z = M_Z
+        # every linear map of du an iteration needs, stacked: the used cones' vector parts,
+        # the binding rows' linear parts, the apex cones' vector parts
+        self.W = np.vstack([M3u.reshape(-1, n), A_R, M_Z])
+        self.idx = np.concatenate(
+            [cm.vec_rows[cm.vec_index[used].ravel()], rows, cm.vec_rows[apex_rows]]
+        ).astype(int)
+        self.o1, self.o2 = 2 * c, 2 * c + rows.size
+        self.A_R = A_R
+        self.budget_C = C_R[:, apex].T  # (n_apex, n_r): |zeta_j| <= (C' lam)_j
+        self.m = m = rows.size + M_Z.shape[0]
+        self.degenerate = m > n
+        self.K = np.zeros((n + m, n + m))
+        if self.has_apex:
+            self.K[n + rows.size :, :n] = M_Z
+            self.K[:n, n + rows.size :] = M_Z.T
+        self.rhs = np.empty(n + m)
+        self.zstarts = np.arange(0, M_Z.shape[0], 2)
+        n_lin = cm.A_du.shape[0]
+        # the verification's primal rows: A du - b_lin + C |b_vec - M du|
+        self.V_all = np.vstack([cm.M, cm.A_du])
+        self.V_idx = np.concatenate([cm.vec_rows, np.arange(n_lin)]).astype(int)
+        self.n_vec = cm.M.shape[0]
+        self.C_all = cm.C
+        self.lu: tuple | None = None  # the last verified solve's factored KKT matrix and P
+        self.WP: tuple | None = None  # (P, the stacked maps with P, and the verification's)
+
+    def solve(self, cm: _CompiledMap, P, q, b, du, lam=None, max_iter: int = 8):
+        """The verified optimum ``(du, _ActiveSet)`` from ``du`` (multipliers ``lam`` when
+        known), or None."""
+        if self.degenerate:
+            return None
+        n, n_r, o1, o2 = self.n, self.n_r, self.o1, self.o2
+        K, rhs, M4, C_u, A_R = self.K, self.rhs, self.M4, self.C_u, self.A_R
+        if self.WP is None or self.WP[0] is not P:  # the stacked maps and P (fixed per T)
+            W_it = np.vstack([self.W, P])
+            self.WP = (P, W_it, np.vstack([W_it, self.V_all]))
+        W, W_ver = self.WP[1], self.WP[2]
+        o3 = W.shape[0] - n
+        # offsets of the stacked maps; -q for P: y[o3:] = -(P du + q), the stationarity's rhs;
+        # the verification's rows below (every cone's vector part, every linear row)
+        d_ver = np.concatenate([b[self.idx], -q, b[self.V_idx]])
+        d = d_ver[: o3 + n]
+        rhs_lin = rhs[n : n + n_r]
+        given = lam is not None and lam.size == n_r
+        lam = lam if given else np.zeros(n_r)
+        sol = rhs
+        nonlinear = self.nonlinear
+        zero = not max(map(abs, du.tolist()))  # (a warm start: the maps of du vanish)
+        # a warm start from the last optimum of this structure with the same P: its last KKT
+        # matrix (factored) is the Newton matrix at du = 0 to the last step's size, so the
+        # first step is a chord step with it (the iteration and the verification decide)
+        last_lu = self.lu
+        reuse = zero and given and nonlinear and last_lu is not None and last_lu[2] is P
+        s_last = math.inf
+        for it in range(max_iter):
+            if zero and not it:
+                y = d
+                if reuse and last_lu is not None:
+                    V0 = y[:o1].reshape(-1, 2)
+                    a = np.hypot(V0[:, 0], V0[:, 1])
+                    rhs_lin[:] = y[o1:o2] - C_u @ a
+                    rhs[:n] = y[o3:]
+                    if self.has_apex:
+                        rhs[n + n_r :] = y[o2:o3]
+                    sol, info = _lapack.dgetrs(last_lu[0], last_lu[1], rhs)[:2]
+                    step = sol[:n]
+                    du = du + step
+                    lam = sol[n : n + n_r]
+                    continue
+            else:  # [vector parts, b_R - A_R du, apex vector parts, -(P du + q)]
+                y = d - W @ du
+            if nonlinear:
+                V = y[:o1].reshape(-1, 1, 2)  # b_vec - M du
+                a = np.hypot(V[:, 0, 0], V[:, 0, 1])
+                if not min(a.tolist()) > 0.0:
+                    return None
+                gh = np.matmul(V / a[:, None, None], M4)  # (c, 1, 2n)
+                g, h = gh[:, 0, :n], gh[:, 0, n:]
+                G = A_R + C_u @ g
+                np.matmul(h.T * ((lam @ C_u) / a), h, out=K[:n, :n])
+                K[:n, :n] += P
+                K[n : n + n_r, :n] = G
+                K[:n, n : n + n_r] = G.T
+                rhs_lin[:] = y[o1:o2] - C_u @ a
+            elif it == 0:
+                K[:n, :n] = P
+                K[n : n + n_r, :n] = A_R
+                K[:n, n : n + n_r] = A_R.T
+                rhs_lin[:] = y[o1:o2]
+            else:
+                rhs_lin[:] = y[o1:o2]
+            rhs[:n] = y[o3:]
+            if self.has_apex:
+                rhs[n + n_r :] = y[o2:o3]
+            lu, piv, sol, info = _lapack.dgesv(K, rhs)
+            if info:
+                return None
+            step = sol[:n]
+            du = du + step
+            lam = sol[n : n + n_r]
+            if not nonlinear:
+                break
+            if it and max_iter <= 5 and n_r and min(lam.tolist()) < 0.0:
+                return None  # a warm start whose multiplier turns negative: another structure
+            if it or given:
+                s_max = max(map(abs, step.tolist()))
+                if not s_max > 1e-7 * (1.0 + max(map(abs, du.tolist()))):
+                    break
+                if it > 1 and max_iter <= 5 and s_max > 0.25 * s_last:
+                    return None  # a warm start not converging quadratically: another structure
+                s_last = s_max
+        else:
+            return None
+        sl = sol.tolist()
+        if not math.isfinite(math.fsum(sl)):
+            return None
+        zeta = sol[n + n_r :]
+        # verification at the final point: every map of du in one product
+        y = d_ver - W_ver @ du
+        G = A_R
+        if nonlinear:
+            V = y[:o1].reshape(-1, 1, 2)
+            a = np.hypot(V[:, 0, 0], V[:, 0, 1])
+            if not min(a.tolist()) > 0.0:
+                return None
+            g = np.matmul(V / a[:, None, None], M4[:, :, :n])[:, 0]
+            G = A_R + C_u @ g
+        grad = -y[o3 : o3 + n]  # P du + q
+        res = grad + lam @ G
+        if self.has_apex:
+            res += zeta @ self.M_Z
+        gq = (grad - q).tolist()
+        scale = max(1.0, max(map(abs, q.tolist())), max(map(abs, gq)))
+        if not max(map(abs, res.tolist())) <= _KKT_TOL * scale:
+            return None
+        ll = lam.tolist()
+        lam_scale = max([1.0, *map(abs, ll)])
+        if n_r and min(ll) < -_KKT_TOL * lam_scale:
+            return None
+        if self.has_apex:
+            zn = np.sqrt(np.add.reduceat(zeta * zeta, self.zstarts))
+            if np.any(zn > self.budget_C @ lam + _KKT_TOL * lam_scale):
+                return None
+        r = y[o3 + n :]  # [b_vec - M du, b_lin - A du]
+        nv = self.n_vec
+        Va = r[:nv].reshape(-1, 2)
+        viol = self.C_all @ np.hypot(Va[:, 0], Va[:, 1]) - r[nv:]
+        if max(viol.tolist()) > _KKT_TOL * max(1.0, max(map(abs, b.tolist()))):
+            return None
+        if nonlinear:
+            self.lu = (lu, piv, P)
+        return du, _ActiveSet(self.rows, self.apex, lam, du)
 
 
 class FlapLimitedAllocator(Allocator):
@@ -1657,11 +1913,69 @@ class FlapLimitedAllocator(Allocator):
         self._solver_P = None
         self._active: _ActiveSet | None = None  # binding structure of the last exact optimum
         self._P_factor: tuple | None = None  # (P values, P, its inverse) for the shortcut
+        self._newtons: dict[tuple, _PairNewton] = {}  # prepared per binding structure
+        self._affine: tuple | None = None  # the data's affine form for the last T
         self._compiled_ready = True
 
     def _compiled_data(self, z, u, T):
-        """Clarabel's (P values on the pattern, q, b) for the data (z_meas, u_curr, T)."""
-        return self._map.data_bound(self._flat_static, self._dynamic_values(z, u, T))
+        """Clarabel's (P values on the pattern, q, b) for the data (z_meas, u_curr, T).
+
+        For a T seen on the last update too (a loop's model T-matrix), the data are affine in
+        ``(z, u)``: ``q = q0 + Qz z + Qu u``, ``b = b0 + Bz z + Bu u``, with P fixed
+        (:meth:`_CompiledMap.affine_update`, the normalisation folded in); built on the
+        second update with the same T, checked against the map once."""
+        aff = self._affine
+        if aff is not None and np.array_equal(aff[0], T):
+            return aff[1], aff[2] + aff[3] @ z + aff[4] @ u, aff[5] + aff[6] @ z + aff[7] @ u
+        repeat = self._t_cache is not None and np.array_equal(self._t_cache[0], T)
+        dyn = self._dynamic_values(z, u, T)
+        data = self._map.data_bound(self._flat_static, dyn)
+        if repeat:
+            self._affine = self._affine_data(dyn, T, z, u, data)
+        return data
+
+    def _affine_data(self, dyn, T, z, u, data) -> tuple | None:
+        """``(T, Pv, q0, Qz, Qu, b0, Bz, Bu)`` of :meth:`_compiled_data` for this T, or None."""
+        kappa, _, _, s = self._t_values(T)
+        names = self._dynamic_names()
+        per = [i for i, nm in enumerate(names) if nm in ("z_w", "u_curr", "g")]
+        out = self._map.affine_update(self._flat_static, dyn, per)
+        if out is None:
+            return None
+        Pv, q0, Jq, b0, Jb = out
+        nz, nu = self.n_outputs, self.n_inputs
+        sizes = {"z_w": 0 if self._Rz is None else self._Rz.shape[0], "u_curr": nu, "g": nu}
+        maps_q, maps_b, c0 = {}, {}, 0
+        for nm in [names[i] for i in per]:
+            k = sizes[nm]
+            maps_q[nm], maps_b[nm] = Jq[:, c0 : c0 + k], Jb[:, c0 : c0 + k]
+            c0 += k
+        Qz, Bz = np.zeros((Jq.shape[0], nz)), np.zeros((Jb.shape[0], nz))
+        if "z_w" in maps_q:  # z_w = s Rz z
+            Qz, Bz = maps_q["z_w"] @ (s * self._Rz), maps_b["z_w"] @ (s * self._Rz)
+        Qu, Bu = maps_q["u_curr"].copy(), maps_b["u_curr"].copy()
+        if "g" in maps_q:  # g = Wu u / kappa
+            Qu += maps_q["g"] @ (self.Wu / kappa)
+            Bu += maps_b["g"] @ (self.Wu / kappa)
+        aff = (np.array(T, dtype=float), Pv, q0, Qz, Qu, b0, Bz, Bu)
+        # the affine form against the map at this update's data (once per T)
+        q, b = q0 + Qz @ z + Qu @ u, b0 + Bz @ z + Bu @ u
+        err = max(
+            float(np.abs(Pv - data[0]).max(initial=0.0)),
+            float(np.abs(q - data[1]).max(initial=0.0)) / max(1.0, float(np.abs(data[1]).max())),
+            float(np.abs(b - data[2]).max(initial=0.0)) / max(1.0, float(np.abs(data[2]).max())),
+        )
+        return aff if err <= 1e-12 else None
+
+    def _dynamic_names(self) -> list[str]:
+        """Names of the per-update parameters, in the order of :meth:`_dynamic_values`."""
+        names = ["z_w", "T_w"] if self._Rz is not None else []
+        names.append("u_curr")
+        if self._Ru is not None:
+            names.append("g")
+        if self._has_W2:
+            names.append("R_w")
+        return names
 
     def _make_settings(self):
         st = clarabel.DefaultSettings()
@@ -1687,23 +2001,22 @@ class FlapLimitedAllocator(Allocator):
             raise InputError(
                 f"T must have shape ({self.n_outputs}, {self.n_inputs}), got {t.shape}"
             )
-        finite = bool(np.all(np.isfinite(z)) and np.all(np.isfinite(u)) and np.all(np.isfinite(t)))
-        return z, u, t, finite
+        return z, u, t, _all_finite(z, u, t)
 
     def _finish(self, du, status, data):
         """Record and return ``(du, status)``; du = 0 unless status is 'optimal'."""
         # 'optimal_inaccurate' is held like any other non-optimal status; with the
         # normalisation of _parameter_values it was not seen in 800 random solves (T scaled
         # over 1e-5..10, trims up to the limit, rate limits).
-        if status == "optimal" and (du is None or not np.all(np.isfinite(du))):
+        if status == "optimal" and (du is None or not _all_finite(du)):
             status = "solver_error"  # pragma: no cover - defensive
         self.last_status = status
         if status != "optimal":
             self._last = None
             return np.zeros(self.n_inputs), status
-        du = np.array(du, dtype=float)
-        self._last = (du.copy(), *data)
-        return du, status
+        du = np.asarray(du, dtype=float)
+        self._last = (du, *data)  # (du: the solve's own array, never written; a copy returned)
+        return du.copy(), status
 
     @property
     def last_objective(self) -> float | None:
@@ -1839,7 +2152,8 @@ class FlapLimitedAllocator(Allocator):
     def _P_dense(self, Pv) -> tuple[np.ndarray, np.ndarray | None]:
         """The cost's Hessian over du from its values on the pattern, and its inverse (None
         unless it is safely positive definite: then the optimum is unique)."""
-        if self._P_factor is None or not np.array_equal(self._P_factor[0], Pv):
+        fac = self._P_factor
+        if fac is None or not (fac[0] is Pv or np.array_equal(fac[0], Pv)):
             n = self.n_inputs
             P = np.zeros((n, n))
             P[self._P_rows, self._P_cols] = Pv[: self._P_rows.size]
@@ -1853,8 +2167,8 @@ class FlapLimitedAllocator(Allocator):
                 # else positive definite in name only: leave it to the solver
             except np.linalg.LinAlgError:
                 pass
-            self._P_factor = (Pv.copy(), P, P_inv)
-        return self._P_factor[1], self._P_factor[2]
+            fac = self._P_factor = (Pv, P, P_inv)  # (Pv: a new array per T, never written)
+        return fac[1], fac[2]
 
     def _polish(self, Pv, q, b, du, duals=None, remember: bool = True) -> np.ndarray:
         """The exact optimum near an interior-point solution ``du``, or ``du`` itself.
@@ -1906,12 +2220,27 @@ class FlapLimitedAllocator(Allocator):
             self._active = None
         return du
 
-    def _solve_structure(self, P, q, b, rows, apex, du, lam):
+    def _solve_structure(self, P, q, b, rows, apex, du, lam, warm: bool = False):
         """:func:`_kkt_point` for the structure, then, with dependent binding rows (a
         degenerate vertex), :func:`_degenerate_point`."""
         cm = self._map
         why: list = []
-        out = _kkt_point(cm, P, q, b, rows, apex, du, lam, why=why)
+        if cm.pairs:
+            key = (rows.tobytes(), apex.tobytes())
+            newton = self._newtons.pop(key, None)
+            if newton is None:
+                newton = _PairNewton(cm, rows, apex)
+            self._newtons[key] = newton  # most recently used last
+            if len(self._newtons) > _MAX_NEWTONS:
+                del self._newtons[next(iter(self._newtons))]
+            if newton.degenerate:
+                why.append("degenerate")
+                out = None
+            else:
+                # a warm start that needs more than 5 steps is a structure that changed
+                out = newton.solve(cm, P, q, b, du, lam, max_iter=5 if warm else 8)
+        else:
+            out = _kkt_point(cm, P, q, b, rows, apex, du, lam, why=why)
         if out is None and why and rows.size > 1 and not apex.any():
             n_lin = cm.A_du.shape[0]
             amp = _amplitudes(cm, b[cm.vec_rows] - cm.M @ du)
@@ -1936,6 +2265,11 @@ class FlapLimitedAllocator(Allocator):
         if P_inv is None:
             return None
         cm = self._map
+        warm_first = cm.pairs and self.constraint == "cone"
+        if warm_first:  # the cone form: the last structure first (it mostly holds)
+            out = self._warm_solution(P, q, b)
+            if out is not None:
+                return out
         n_lin = cm.A_du.shape[0]
         x0 = -(P_inv @ q[:n])
         if cm.kkt:  # every t a cone's bound: each at the norm it bounds
@@ -1951,13 +2285,19 @@ class FlapLimitedAllocator(Allocator):
             viol = self._A_dense @ x - b[:n_lin]
         if viol.max(initial=-math.inf) <= 1e-9 * max(1.0, float(np.abs(b).max())):
             return x0
-        last = self._active
+        return None if warm_first else self._warm_solution(P, q, b)
+
+    def _warm_solution(self, P, q, b) -> np.ndarray | None:
+        """The optimum with the last verified binding structure (:meth:`_solve_structure`
+        from ``du = 0`` with the last multipliers), or None when it does not verify."""
+        n = self.n_inputs
+        cm, last = self._map, self._active
         if last is None or not cm.kkt or np.any(q[n:]) or not (last.rows.size or last.apex.any()):
             return None
-        if self.constraint == "cone":  # a small SOCP: Clarabel is as fast as Newton's steps
-            return None
         # from du = 0: u is the last optimum's total command (u + du of the last update)
-        out = self._solve_structure(P, q[:n], b, last.rows, last.apex, np.zeros(n), last.lam)
+        out = self._solve_structure(
+            P, q[:n], b, last.rows, last.apex, np.zeros(n), last.lam, warm=True
+        )
         if out is None:
             return None
         self._active = out[1]
