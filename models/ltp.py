@@ -483,6 +483,10 @@ class TransitionMaps:
     fourier_tail : float
         Relative size of the highest harmonics kept of the sub-step and step maps (both must
         be below the requested tolerance).
+    shared_steps : tuple of (str, tuple), optional
+        With a :class:`SharedBlock`: ``("seed", key)`` if these maps seeded its kept step block
+        ``key``, ``("hit", key)`` if they took it (their shared block is the seeding system's
+        to round-off); None otherwise.
     """
 
     Phi: np.ndarray
@@ -491,6 +495,7 @@ class TransitionMaps:
     n_samples: int
     error_estimate: float
     fourier_tail: float
+    shared_steps: tuple[str, tuple] | None = None
 
 
 class SharedBlock:
@@ -527,6 +532,7 @@ class SharedBlock:
         self.states = np.asarray(states, dtype=int)
         self.inputs = np.asarray(inputs, dtype=int)
         self._memo: dict = {}
+        self._columns: dict = {}
         #: while True, a system that reaches a sub-step not yet kept is integrated in full and
         #: seeds it; afterwards such a system is integrated in full and seeds nothing (so the
         #: kept block is the seeding system's whatever the order of the others)
@@ -535,6 +541,9 @@ class SharedBlock:
         self.misses = 0
         #: systems whose step maps took the kept block's composition and series
         self.step_hits = 0
+        #: plants whose lifted maps took the kept block's columns
+        #: (:func:`hhc.core.discrete.discretize`)
+        self.lifted_hits = 0
 
     def columns(self, n: int, nq: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The shared generator columns, the other columns and the other states.
@@ -550,9 +559,15 @@ class SharedBlock:
         -------
         shared, rest, other_states : numpy.ndarray of int
         """
-        cS = np.concatenate([self.states, n + self.inputs])
-        rest = np.setdiff1d(np.arange(nq), cS)
-        return cS, rest, np.setdiff1d(np.arange(n), self.states)
+        got = self._columns.get((n, nq))
+        if got is None:  # kept: asked for by every sub-step, composition and series
+            cS = np.concatenate([self.states, n + self.inputs])
+            rest = np.setdiff1d(np.arange(nq), cS)
+            got = (cS, rest, np.setdiff1d(np.arange(n), self.states))
+            for a in got:
+                a.flags.writeable = False
+            self._columns[(n, nq)] = got
+        return got
 
     def _shared(self, key, GS: np.ndarray, hs: float, full: np.ndarray | None):
         """The S-system's Magnus terms and the shared columns of the sub-step maps for
@@ -945,14 +960,19 @@ def transition_maps(
             f"transition maps did not reach tol = {tol:g} (error estimate {est:.2e}, Fourier "
             f"tail {max(tail_f, tail_F):.2e} with {m} sub-steps and {M} samples); raise tol"
         )
+    steps = None
     if split is not None:
         assert shared is not None
         F = _split_series(coef_F, h, K, n, shared, split)
         shared.step_hits += 1
+        steps = ("hit", ckey)
     else:
         P = (coef_F.shape[0] - 1) // 2
         F = _series(coef_F, h * np.arange(K), P, coef_F.shape[1:])
-    return TransitionMaps(F[:, :, :n], F[:, :, n:], m, M, float(est), float(max(tail_f, tail_F)))
+        if role == "seed" and shared is not None and ckey in shared._memo:
+            steps = ("seed", ckey)
+    tail = float(max(tail_f, tail_F))
+    return TransitionMaps(F[:, :, :n], F[:, :, n:], m, M, float(est), tail, steps)
 
 
 def _block(f, states):

@@ -661,6 +661,28 @@ def lifted_maps(plant, Phi, Gamma, C, D, G_air, D_alpha, G_cmd=None) -> dict:
         H_air, O_pos, Hpos_u, Hpos_air, analyzer, actuator_states, Z_x, Z_u, Z_air`` (and the
         ``*_cmd`` maps with ``G_cmd``).
     """
+    return _lifted_maps(plant, Phi, Gamma, C, D, G_air, D_alpha, G_cmd)[0]
+
+
+def _lifted_maps(plant, Phi, Gamma, C, D, G_air, D_alpha, G_cmd=None, cols=None, kept=None):
+    """:func:`lifted_maps`, and the columns ``cols`` of the recursion's samples that a plant
+    with the same shared block (:func:`shared_block`) has too.
+
+    The recursion P_{j+1} = Phi_j P_j + [0 | inc_j] runs column by column, so the columns of
+    P that only the shared block reaches (its states, its commands' harmonics, the airload:
+    rows outside the block are zero there, and the block's Phi_j, increments and output rows
+    C_j are the same in every such plant) are those of the plant that seeded the block.
+    With ``kept`` (what a seeding call returned) they are taken from it and only the other
+    columns run here; with ``cols`` alone they are returned for keeping.
+
+    Returns
+    -------
+    maps : dict
+        As :func:`lifted_maps`.
+    keep : tuple or None
+        (cols, Y, Ypos, P_K) of the columns ``cols``: the output and position rows of the
+        samples and the end state map; None without ``cols`` (or with ``kept``).
+    """
     K, n, m = Gamma.shape
     p = C.shape[1]
     N = plant.harmonic
@@ -679,9 +701,6 @@ def lifted_maps(plant, Phi, Gamma, C, D, G_air, D_alpha, G_cmd=None) -> dict:
     # continuous commands), P_j = [Px | Pu | Pa | Pc]: one recursion, then the sampled maps of
     # every step at once
     cu, ca, cc = n, n + 2 * m, n + 2 * m + 6
-    P = np.empty((K + 1, n, cc + ncmd))
-    P[0] = 0.0
-    P[0, :, :n] = np.eye(n)
     # the input increments of a step; Gamma_j S_j is the interleave of Gamma_j cos, sin (S_j
     # has one entry per column: exact)
     inc = np.empty((K, n, cc + ncmd - n))
@@ -690,11 +709,36 @@ def lifted_maps(plant, Phi, Gamma, C, D, G_air, D_alpha, G_cmd=None) -> dict:
     inc[:, :, 2 * m : 2 * m + 6] = G_air
     if cmd:
         inc[:, :, 2 * m + 6 :] = G_cmd
-    for j in range(K):
-        np.matmul(Phi[j], P[j], out=P[j + 1])
-        P[j + 1, :, n:] += inc[j]
-    Y = C @ P[:K]  # (K, p, n + 2m + 6 + ncmd)
-    Ypos = plant.C_pos @ P[:K]
+    keep = None
+    if kept is not None:
+        # the shared columns are the seeding plant's: run the others only
+        cS, Y_S, Ypos_S, PK_S = kept
+        rest = np.setdiff1d(np.arange(cc + ncmd), cS)
+        sr = rest[rest < n]  # the other states' columns, then the inputs' increments
+        Pr = np.zeros((K + 1, n, rest.size))
+        Pr[0, sr, np.arange(sr.size)] = 1.0
+        inc_r = inc[:, :, rest[sr.size :] - n]
+        for j in range(K):
+            np.matmul(Phi[j], Pr[j], out=Pr[j + 1])
+            Pr[j + 1, :, sr.size :] += inc_r[j]
+        Y = np.empty((K, p, cc + ncmd))
+        Ypos = np.empty((K, m, cc + ncmd))
+        Y[:, :, cS], Y[:, :, rest] = Y_S, C @ Pr[:K]
+        Ypos[:, :, cS], Ypos[:, :, rest] = Ypos_S, plant.C_pos @ Pr[:K]
+        PK = np.empty((n, cc + ncmd))
+        PK[:, cS], PK[:, rest] = PK_S, Pr[K]
+    else:
+        P = np.empty((K + 1, n, cc + ncmd))
+        P[0] = 0.0
+        P[0, :, :n] = np.eye(n)
+        for j in range(K):
+            np.matmul(Phi[j], P[j], out=P[j + 1])
+            P[j + 1, :, n:] += inc[j]
+        Y = C @ P[:K]  # (K, p, n + 2m + 6 + ncmd)
+        Ypos = plant.C_pos @ P[:K]
+        PK = P[K]
+        if cols is not None:
+            keep = (cols, Y[:, :, cols], Ypos[:, :, cols], PK[:, cols])
     DS = np.empty((K, p, 2 * m))
     DS[:, :, 0::2] = D * cosN[:, None, None]
     DS[:, :, 1::2] = D * sinN[:, None, None]
@@ -703,8 +747,8 @@ def lifted_maps(plant, Phi, Gamma, C, D, G_air, D_alpha, G_cmd=None) -> dict:
     H_u, H_air = Y[:, :, cu:ca] + DS, Y[:, :, ca:cc] + D_air
     Hpos_u, Hpos_air = Ypos[:, :, cu:ca].copy(), Ypos[:, :, ca:cc].copy()
     H_cmd, Hpos_cmd = (Y[:, :, cc:] + DS if cmd else Y[:, :, cc:].copy()), Ypos[:, :, cc:].copy()
-    Px, Pu, Pa = (P[K, :, s].copy() for s in (slice(0, n), slice(cu, ca), slice(ca, cc)))
-    Pc = P[K, :, cc:].copy()
+    Px, Pu, Pa = (PK[:, s].copy() for s in (slice(0, n), slice(cu, ca), slice(ca, cc)))
+    Pc = PK[:, cc:].copy()
     # the actuators are not driven by the rotor: positions depend on the actuator states only,
     # and the rotor columns of the position maps hold only round-off, removed here
     nr = dict(plant.info.get("blocks", [])).get("rotor", 0)
@@ -736,7 +780,7 @@ def lifted_maps(plant, Phi, Gamma, C, D, G_air, D_alpha, G_cmd=None) -> dict:
             "Hpos_cmd": Hpos_cmd,
             "Z_cmd": analyzer @ H_cmd.reshape(K * p, ncmd),
         }
-    return maps
+    return maps, keep
 
 
 def shared_block(plant: PeriodicPlant) -> SharedBlock | None:
@@ -767,6 +811,19 @@ def shared_block(plant: PeriodicPlant) -> SharedBlock | None:
     states = np.r_[np.arange(nz), nz + 6 * i + np.arange(6)]
     inputs = np.r_[np.asarray(plant.groups[i].index), m + np.arange(6)]
     return SharedBlock(states, inputs)
+
+
+def _shared_columns(shared: SharedBlock, n: int, m: int) -> np.ndarray:
+    """The columns of the lifted maps' recursion (:func:`_lifted_maps`: states, command
+    harmonics, airload coefficients) that only a shared block's states and inputs reach."""
+    idx = [np.asarray(shared.states)]
+    for k in np.asarray(shared.inputs):
+        if k < m:  # a command: its cos and sin harmonics
+            idx.append(np.array([n + 2 * k, n + 2 * k + 1]))
+        else:  # an airload column of the generator, [cos (3), sin (3)] -> interleaved pairs
+            a = int(k) - m
+            idx.append(np.array([n + 2 * m + (2 * a if a < 3 else 2 * (a - 3) + 1)]))
+    return np.sort(np.concatenate(idx))
 
 
 def _discretize_periodic(
@@ -816,8 +873,35 @@ def _discretize_periodic(
     G_air[:, :, 1::2] = tm.Gamma[:, :, m + 3 : m + 6]
     G_cmd = tm.Gamma[:, :, m + 6 :] if exact_commands else None
     Ms = pplant.matrices(2 * math.pi / K * np.arange(K))
-    maps = lifted_maps(pplant, Phi_j, Gamma_j, Ms.C, Ms.D, G_air, Ms.D_alpha, G_cmd)
-    rho = float(np.abs(np.linalg.eigvals(maps["Phi_rev"])).max())
+    # a plant whose step maps seeded or took a shared block's also shares the block's columns
+    # of the lifted maps' recursion and the block's Floquet multipliers
+    lifted = cols = kept = None
+    if shared is not None and tm.shared_steps is not None:
+        role, ckey = tm.shared_steps
+        lifted = ("lifted", *ckey, exact_commands)
+        C_S = Ms.C[:, :, shared.states]
+        got = shared._memo.get(lifted)
+        if role == "seed":
+            cols = _shared_columns(shared, n, m)
+        elif got is not None and np.array_equal(got[1], C_S):  # the block's output rows too
+            kept = got[0]
+            shared.lifted_hits += 1
+    maps, keep = _lifted_maps(
+        pplant, Phi_j, Gamma_j, Ms.C, Ms.D, G_air, Ms.D_alpha, G_cmd, cols, kept
+    )
+    if kept is not None:
+        # block upper triangular: the shared block's multipliers and the flap servos'
+        assert shared is not None and lifted is not None
+        sF = shared.columns(n, n)[2]
+        rho_F = np.abs(np.linalg.eigvals(maps["Phi_rev"][np.ix_(sF, sF)])).max(initial=0.0)
+        rho = max(shared._memo[lifted][2], float(rho_F))
+    else:
+        rho = float(np.abs(np.linalg.eigvals(maps["Phi_rev"])).max())
+    if keep is not None:
+        assert shared is not None and lifted is not None
+        S = shared.states
+        rho_S = float(np.abs(np.linalg.eigvals(maps["Phi_rev"][np.ix_(S, S)])).max())
+        shared._memo[lifted] = (keep, C_S.copy(), rho_S)
     if not rho < 1.0:
         raise ModelError(
             f"the periodic plant is unstable (largest Floquet multiplier modulus {rho:.4g}); "
