@@ -270,6 +270,55 @@ class LTPRotor:
             return _SAMPLES.get(self, psi, lambda: self._matrices(psi))
         return self._matrices(psi)
 
+    def input_columns(self, psi, cols) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Some columns of the input matrices (B0, B1, B2) of :meth:`matrices` at azimuths:
+        a few inputs' forcing alone (a servoflap's), without the state matrix.
+
+        Parameters
+        ----------
+        psi : 1-D array
+            Fixed-frame azimuths [rad].
+        cols : sequence of int
+            Input columns (indices into :attr:`input_names`).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (B0, B1, B2)[..., cols], each (T, n_z, len(cols)).
+        """
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        cols = np.asarray(cols, dtype=int)
+        s = self.system
+        T, k = psi.size, cols.size
+        nb = self.n_blades * self.n_modes
+        nx = s.n_x
+        ia, ig = slice(0, nb), slice(nb + 3, nx)
+        ng = nx - nb - 3
+        Q = [s.Q[d].evaluate(psi) for d in range(3)]
+        Mw = [s.Mw.evaluate(psi, d)[:, :, cols] for d in range(3)]
+        F = _chain(Q, Mw)  # the forcing of these inputs' angles, rates and accelerations
+        Ma = self.M_inv
+        B = []
+        if self.M_lambda_inv is not None:  # as _matrices: every first-order state after a'
+            Ml = self.M_lambda_inv
+            for d in range(3):
+                b = np.zeros((T, 2 * nb + 3 + ng, k))
+                b[:, nb : 2 * nb] = Ma @ F[d][:, ia]
+                b[:, 2 * nb :] = Ml @ F[d][:, nb:nx]
+                B.append(b)
+        else:  # algebraic inflow: only the inflow columns of P0 enter the input maps
+            il = slice(nb, nb + 3)
+            P0l = s.P[0].evaluate(psi, cols=il)
+            Pll, Pal, Pgl = P0l[:, il], P0l[:, ia], P0l[:, ig]
+            for d in range(3):
+                lam_u = np.linalg.solve(Pll, F[d][:, il])
+                b = np.zeros((T, 2 * nb + ng, k))
+                b[:, nb : 2 * nb] = Ma @ (F[d][:, ia] - Pal @ lam_u)
+                if ng:
+                    b[:, 2 * nb :] = F[d][:, ig] - Pgl @ lam_u
+                B.append(b)
+        return B[0], B[1], B[2]
+
     def _matrices(self, psi: np.ndarray) -> LTPMatrices:
         s = self.system
         T = psi.size
@@ -852,6 +901,7 @@ def transition_maps(
     n_samples: int | None = None,
     spectral_radius: float | None = None,
     shared: SharedBlock | None = None,
+    rest_generator=None,
 ) -> TransitionMaps:
     """Step maps of the periodic system x' = A(psi) x + E(psi) v over K = ``steps_per_rev``
     steps of h = 2 pi / K per revolution, v held constant over each step.
@@ -882,6 +932,11 @@ def transition_maps(
         A leading block this system shares with others: its part of the sub-step maps is
         computed once and kept in ``shared`` (the results equal the full integration's to
         round-off, the accuracy checks and refinements are the same).
+    rest_generator : callable, optional
+        With ``shared``, for a system whose shared block the caller knows to be the seeding
+        system's (the same coefficients): ``rest_generator(psi)`` returns the generator's
+        other columns alone (``shared.columns``' rest, (T, n, n_rest)), and a sub-step the
+        block keeps evaluates only these, the block's columns being the kept ones.
 
     Returns
     -------
@@ -908,14 +963,17 @@ def transition_maps(
     n = int(n_states)
     Nsym = int(symmetry) if permutation is not None else 1
     h = 2.0 * math.pi / K
-    if spectral_radius is None:
-        spectral_radius = _mean_spectral_radius(generator, n)
-    m = substeps if substeps is not None else max(1, math.ceil(h * spectral_radius / _THETA))
+    if substeps is not None:
+        m = substeps
+    elif spectral_radius is not None:
+        m = max(1, math.ceil(h * spectral_radius / _THETA))
+    else:
+        m = _first_substeps(generator, n, h, shared, rest_generator)
     M = Nsym * math.ceil((n_samples if n_samples is not None else 27) / Nsym)
     split = None
     for _ in range(10):
         coef_f, f, tail_f, est, role = _substep_series(
-            generator, n, h / m, M, permutation, Nsym, shared
+            generator, n, h / m, M, permutation, Nsym, shared, rest_generator
         )
         est *= m
         if tail_f > 0.1 * tol and n_samples is None:
@@ -1043,6 +1101,34 @@ def _mean_spectral_radius(generator, n: int) -> float:
     return float(np.abs(np.linalg.eigvals(generator(psi)[:, :, :n].mean(0))).max())
 
 
+def _first_substeps(generator, n: int, h: float, shared, rest_generator) -> int:
+    """The first sub-step count per step, h max|eig(mean A)| / 0.16 rounded up.
+
+    The mean of A is block upper triangular with a shared block, so its eigenvalues are the
+    block's and the other states': the seeding system keeps the block's radius, and a system
+    with ``rest_generator`` takes it and adds its other states' (a 6 x 6 eigenproblem instead
+    of the whole one), unless the count is within 1e-9 of a rounding step (then the whole
+    mean decides, as without the block)."""
+    key = ("radius", n)
+    if shared is None or (rest_generator is None and not shared.seeding):
+        return max(1, math.ceil(h * _mean_spectral_radius(generator, n) / _THETA))
+    psi = 2.0 * math.pi * np.arange(16) / 16
+    sF = shared.columns(n, n)[2]
+    if rest_generator is not None and key in shared._memo:
+        A_F = rest_generator(psi)[:, sF, : sF.size].mean(0)
+        rho_F = np.abs(np.linalg.eigvals(A_F)).max(initial=0.0)
+        x = h * max(shared._memo[key], float(rho_F)) / _THETA
+        if math.ceil(x * (1.0 - 1e-9)) == math.ceil(x * (1.0 + 1e-9)):
+            return max(1, math.ceil(x))
+        return max(1, math.ceil(h * _mean_spectral_radius(generator, n) / _THETA))
+    A = generator(psi)[:, :, :n].mean(0)
+    rho = float(np.abs(np.linalg.eigvals(A)).max())
+    if key not in shared._memo:  # the seeding system: the block's own radius, kept
+        S = shared.states
+        shared._memo[key] = float(np.abs(np.linalg.eigvals(A[np.ix_(S, S)])).max())
+    return max(1, math.ceil(h * rho / _THETA))
+
+
 def _series(coef: np.ndarray, t: np.ndarray, P: int, shape) -> np.ndarray:
     """Fourier series with coefficients ``coef`` (2P + 1, *shape) at the azimuths t."""
     return (_trig_basis(t, P) @ coef.reshape(2 * P + 1, -1)).reshape(t.size, *shape)
@@ -1068,7 +1154,7 @@ def _compose(Fa, Fb, n):
     return out
 
 
-def _substep_series(generator, n, hs, M, perm, Nsym, shared=None):
+def _substep_series(generator, n, hs, M, perm, Nsym, shared=None, rest_generator=None):
     """Sub-step maps at the first M / Nsym of M equispaced start azimuths (sixth-order
     Magnus), the Fourier coefficients of the sub-step map, their relative tail, and the
     Richardson estimate of one sub-step's relative error (one Magnus step of 2 hs against two
@@ -1080,9 +1166,25 @@ def _substep_series(generator, n, hs, M, perm, Nsym, shared=None):
     nodes = np.concatenate(
         [(t0[:, None] + hs * _GAUSS3[None, :]).ravel(), (t0[:, None] + 2 * hs * _GAUSS3).ravel()]
     )
-    G = generator(nodes)
-    nq = G.shape[-1]
-    G = G.reshape(2 * Mc, 3, n, nq)
+    kept = None
+    if shared is not None and rest_generator is not None:
+        kept = [shared._memo.get((M, hs, i)) for i in (1, 2)]
+    if kept is not None and all(k is not None for k in kept):
+        # the block's columns are the kept ones (the caller checked the block is the seeding
+        # system's): evaluate the other columns only
+        Gr = rest_generator(nodes)
+        GS1, GS2 = kept[0][0], kept[1][0]
+        nq = GS1.shape[-1] + Gr.shape[-1]
+        cS, cF, _ = shared.columns(n, nq)
+        sS = shared.states
+        G = np.zeros((2 * Mc, 3, n, nq))
+        G[:Mc, :, sS[:, None], cS[None, :]] = GS1
+        G[Mc:, :, sS[:, None], cS[None, :]] = GS2
+        G[..., cF] = Gr.reshape(2 * Mc, 3, n, -1)
+    else:
+        G = generator(nodes)
+        nq = G.shape[-1]
+        G = G.reshape(2 * Mc, 3, n, nq)
     f = f2 = None
     role = None
     if shared is not None:

@@ -282,7 +282,7 @@ class PolyMatrix:
             for jw, w in weight.items():
                 self.add(rows, slice(None), {j + jw: c[src_rows]}, scale * w)
 
-    def evaluate(self, psi, d: int = 0) -> np.ndarray:
+    def evaluate(self, psi, d: int = 0, *, cols: slice | None = None) -> np.ndarray:
         """The d-th psi-derivative of the matrix at the azimuths ``psi``.
 
         Parameters
@@ -291,6 +291,8 @@ class PolyMatrix:
             Azimuths [rad].
         d : int, optional
             Derivative order.
+        cols : slice, optional
+            Only these columns (default all).
 
         Returns
         -------
@@ -298,12 +300,14 @@ class PolyMatrix:
         """
         psi = np.atleast_1d(np.asarray(psi, dtype=float))
         js = np.array(sorted(self.terms), dtype=int)
+        cs = slice(None) if cols is None else cols
+        shape = (self.shape[0], len(range(self.shape[1])[cs]))
         if js.size == 0:
-            return np.zeros((psi.size, *self.shape))
-        coef = np.array([self.terms[j] for j in js])
+            return np.zeros((psi.size, *shape))
+        coef = np.array([self.terms[j][:, cs] for j in js])
         phase = np.exp(1j * np.outer(psi, js)) * (1j * js[None, :]) ** d
         out = phase @ coef.reshape(js.size, -1)
-        return out.real.reshape(psi.size, *self.shape)
+        return out.real.reshape(psi.size, *shape)
 
     def __call__(self, psi: float) -> np.ndarray:
         return self.evaluate(psi)[0]

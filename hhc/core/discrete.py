@@ -813,6 +813,77 @@ def shared_block(plant: PeriodicPlant) -> SharedBlock | None:
     return SharedBlock(states, inputs)
 
 
+def _block_source(pplant: PeriodicPlant) -> list:
+    """What a periodic plant's shared block of the generator (:func:`shared_block`: the
+    rotor's A(psi), its root-pitch and airload inputs, the swashplate servo) is computed from:
+    the periodic rotor's state coefficients P, its blade-pitch columns of Q and of the
+    blade-angle map, the mass inverses, the inflow model and the swashplate channel."""
+    s, R = pplant.rotor.system, pplant.rotor
+    N = s.n_blades
+
+    def poly(pm, rows=slice(None), cols=slice(None)):
+        js = sorted(pm.terms)
+        return (tuple(js), np.array([pm.terms[j][rows, cols] for j in js]))
+
+    i = [g.name for g in pplant.groups].index("swashplate")
+    return [
+        (pplant.n_states, pplant.n_inputs, pplant.harmonic, s.inflow_model, s.n_lag),
+        pplant.info["channels"][i],
+        *(poly(s.P[d]) for d in range(3)),
+        *(poly(s.Q[d], cols=slice(0, N)) for d in range(3)),
+        poly(s.Mw, slice(0, N), slice(0, 3)),
+        R.M_inv,
+        R.M_lambda_inv,
+    ]
+
+
+def _same(a, b) -> bool:
+    """Equality of nested tuples and lists of arrays and plain values, to the bit."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return (
+            isinstance(a, np.ndarray)
+            and isinstance(b, np.ndarray)
+            and a.shape == b.shape
+            and bool(np.array_equal(a, b))
+        )
+    if isinstance(a, tuple | list) and isinstance(b, tuple | list):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    return type(a) is type(b) and bool(a == b)
+
+
+def _rest_generator(pplant: PeriodicPlant, shared: SharedBlock | None):
+    """The generator's columns outside the shared block alone (the servoflap groups' states
+    and commands, :meth:`~hhc.core.periodic.PeriodicPlant.group_columns`) for a plant whose
+    block is computed from the same coefficients as the seeding plant's (:func:`_block_source`,
+    kept by the first plant), so that its sub-steps take the block's columns as kept; None
+    otherwise (the first plant records its source)."""
+    if shared is None:
+        return None
+    src = _block_source(pplant)
+    kept = shared._memo.get("source")
+    if kept is None:
+        if shared.seeding:
+            shared._memo["source"] = src
+        return None
+    if not _same(kept, src):
+        return None
+    n, m, nz = pplant.n_states, pplant.n_inputs, pplant.n_rotor_states
+    flap = [i for i, g in enumerate(pplant.groups) if g.name != "swashplate"]
+    rest = shared.columns(n, n + m + 6)[1]
+    order = np.concatenate(
+        [nz + 6 * i + np.arange(6) for i in flap]
+        + [n + np.asarray(pplant.groups[i].index) for i in flap]
+    )
+    if not np.array_equal(order, rest):
+        return None
+
+    def rest_generator(psi):
+        A_cols, B_cols = pplant.group_columns(psi, flap)
+        return np.concatenate([A_cols, B_cols], axis=2)
+
+    return rest_generator
+
+
 def _shared_columns(shared: SharedBlock, n: int, m: int) -> np.ndarray:
     """The columns of the lifted maps' recursion (:func:`_lifted_maps`: states, command
     harmonics, airload coefficients) that only a shared block's states and inputs reach."""
@@ -865,6 +936,7 @@ def _discretize_periodic(
         symmetry=pplant.n_blades,
         tol=tol,
         shared=shared,
+        rest_generator=None if exact_commands else _rest_generator(pplant, shared),
     )
     Phi_j = tm.Phi
     Gamma_j = tm.Gamma[:, :, :m]

@@ -26,6 +26,7 @@ from hhc.core.plant import (
     ActuatorGroupInfo,
     Plant,
     RotorPlant,
+    actuated_columns,
     actuated_matrices,
     resolve_units,
 )
@@ -179,6 +180,28 @@ class PeriodicPlant(RotorPlant):
         Ba = np.zeros((R.psi.size, self.n_states, 3))
         Ba[:, : self.n_rotor_states] = R.B_alpha * DEG
         return PlantMatrices(R.psi, A, B, Ba, C, D, R.D_alpha * DEG)
+
+    def group_columns(self, psi, groups) -> tuple[np.ndarray, np.ndarray]:
+        """Some actuator groups' columns of the plant matrices at azimuths: their states'
+        columns of A and their commands' columns of B (a servoflap's forcing of the rotor and
+        its actuator), without the rest of :meth:`matrices`.
+
+        Parameters
+        ----------
+        psi : 1-D array
+            Fixed-frame azimuths [rad].
+        groups : sequence of int
+            Indices into :attr:`groups`, ascending.
+
+        Returns
+        -------
+        A_cols, B_cols : numpy.ndarray
+            (T, n, 6 g) and (T, n, 3 g), the columns of :meth:`matrices`' A and B.
+        """
+        chans = self.info["channels"]
+        cols = np.concatenate([np.arange(chans[i][0].start, chans[i][0].stop) for i in groups])
+        B_r = self.rotor.input_columns(psi, cols)
+        return actuated_columns(B_r, [(i, chans[i][1]) for i in groups], self.n_states)
 
     def permutation(self) -> np.ndarray:
         """Blade permutation of the plant state, (n,) indices (the rotor part of

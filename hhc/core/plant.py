@@ -52,6 +52,7 @@ __all__ = [
     "ActuatorGroupInfo",
     "Plant",
     "RotorPlant",
+    "actuated_columns",
     "actuated_matrices",
     "make_plant",
 ]
@@ -573,6 +574,47 @@ def actuated_matrices(A_r, B_r, C_r, D_r, channels) -> tuple[np.ndarray, ...]:
         C[..., vel] += D1[..., cols] - 2 * z * w * D2[..., cols]
         D[..., ui] += w**2 * DEG * D2[..., cols]
     return A, B, C, D
+
+
+def actuated_columns(B_r, channels, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The columns of :func:`actuated_matrices`' A and B that some actuator groups own: their
+    states' columns of A and their commands' columns of B (a servoflap's part of a plant, what
+    differs between the flap spans of one rotor).
+
+    Parameters
+    ----------
+    B_r : tuple of numpy.ndarray
+        The rotor's input matrices of the angle, its rate and its acceleration [rad] in these
+        groups' angle-form columns only (three per group, in order), each (..., nr, 3 g).
+    channels : sequence of (int, Actuator)
+        Per group, its index among the plant's groups and its actuator.
+    n : int
+        The plant's states.
+
+    Returns
+    -------
+    A_cols, B_cols : numpy.ndarray
+        (..., n, 6 g) and (..., n, 3 g): the groups' (positions, rates) columns of A and their
+        commands' columns of B, the same numbers as :func:`actuated_matrices`'.
+    """
+    B0, B1, B2 = B_r
+    lead, nr = B0.shape[:-2], B0.shape[-2]
+    g = len(channels)
+    A, B = np.zeros((*lead, n, 6 * g)), np.zeros((*lead, n, 3 * g))
+    I3 = np.eye(3)
+    for k, (i, act) in enumerate(channels):
+        w, z = act.bandwidth_per_rev, act.damping
+        p0 = nr + 6 * i
+        pos, vel = slice(p0, p0 + 3), slice(p0 + 3, p0 + 6)  # rows
+        cp, cv, c = slice(6 * k, 6 * k + 3), slice(6 * k + 3, 6 * k + 6), slice(3 * k, 3 * k + 3)
+        A[..., pos, cv] = I3
+        A[..., vel, cp] = -(w**2) * I3
+        A[..., vel, cv] = -2 * z * w * I3
+        B[..., vel, c] = w**2 * DEG * I3
+        A[..., :nr, cp] += B0[..., c] - w**2 * B2[..., c]
+        A[..., :nr, cv] += B1[..., c] - 2 * z * w * B2[..., c]
+        B[..., :nr, c] += w**2 * DEG * B2[..., c]
+    return A, B
 
 
 def make_plant(
