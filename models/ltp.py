@@ -73,6 +73,7 @@ from .inflow import FlightCondition
 from .periodic import (
     PeriodicRotor,
     default_harmonic,
+    flap_properties,
     harmonic_balance,
     periodic_rotor,
 )
@@ -483,7 +484,7 @@ def ltp_rotor(
     if flaps is None:
         fdefs = [(f.span, f.lift) for f in props.servoflaps]
     else:
-        fp = props.with_servoflaps([tuple(map(float, f)) for f in flaps])
+        fp = flap_properties(props, flaps)
         fdefs = [(f.span, f.lift) for f in fp.servoflaps]
     nb = sysm.n_blades * sysm.n_modes
     M = sysm.P[2].terms[0][:nb, :nb].real

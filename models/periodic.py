@@ -108,6 +108,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from hhc._memo import ObjectMemo
 from hhc._validation import check_int
 from hhc.conventions import DEG
 from hhc.errors import ModelError, RotorInputError
@@ -123,6 +124,7 @@ __all__ = [
     "PeriodicRotor",
     "PolyMatrix",
     "default_harmonic",
+    "flap_properties",
     "harmonic_balance",
     "periodic_rotor",
     "periodic_tmatrix",
@@ -416,6 +418,29 @@ class PeriodicRotor:
         return slice(n, n + 3)
 
 
+#: RotorProperties.with_servoflaps per rotor and flap spans (periodic_rotor and ltp_rotor of
+#: one plant ask for the same spans)
+_FLAP_PROPS = ObjectMemo(32)
+
+
+def flap_properties(props, flaps):
+    """``props.with_servoflaps(flaps)``, validated once per rotor and spans.
+
+    Parameters
+    ----------
+    props : RotorProperties
+        The rotor.
+    flaps : sequence of (float, float)
+        Servoflap spans r/R.
+
+    Returns
+    -------
+    RotorProperties
+    """
+    spans = tuple(tuple(map(float, f)) for f in flaps)
+    return _FLAP_PROPS.get(props, spans, lambda: props.with_servoflaps(list(spans)))
+
+
 def periodic_rotor(
     rotor, flight=None, *, flaps=None, inflow: str = "dynamic", deficiency=None
 ) -> PeriodicRotor:
@@ -466,7 +491,7 @@ def periodic_rotor(
     mu, e, N = float(flight.mu), props.hinge_offset, props.blades
     nm = st.n_modes
     ai, si, modes = st.aero, st.structural, st.modes
-    fprops = props if flaps is None else props.with_servoflaps([s for s, _ in model_flaps])
+    fprops = props if flaps is None else flap_properties(props, [s for s, _ in model_flaps])
     lag = _lag_layout(st, fprops, deficiency)
     n_lag = 0 if lag is None else lag[0].n_states * lag[1].size  # lag states per blade
     nx, nw, nu = N * nm + 3 + N * n_lag, N * (1 + nf), 3 * (1 + nf)

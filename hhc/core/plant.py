@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from hhc import defaults
+from hhc._memo import ObjectMemo
 from hhc._validation import check_array, check_int, is_number
 from hhc.conventions import DEG, HUB_OUTPUTS, MBC, tmatrix_from_response
 from hhc.errors import InputError, ModelError
@@ -617,6 +618,19 @@ def actuated_columns(B_r, channels, n: int) -> tuple[np.ndarray, np.ndarray]:
     return A, B
 
 
+#: whether a rotor model's state matrix is stable, per model (every actuator set of a rotor
+#: and flight condition is built on the same model)
+_STABLE = ObjectMemo(64)
+
+
+def _rotor_stable(model: RotorModel, A_rr: np.ndarray) -> bool:
+    """Whether a plant of ``model`` is stable: its A is block upper triangular, the rotor's
+    A_rr and the actuators' blocks, whose poles -w (zeta +- sqrt(zeta^2 - 1)) have negative
+    real parts for every valid actuator (w, zeta > 0), so only the rotor's eigenvalues decide
+    (:meth:`Plant.is_stable` of the whole matrix gives the same answer)."""
+    return _STABLE.get(model, "stable", lambda: bool(np.max(np.linalg.eigvals(A_rr).real) < 0))
+
+
 def make_plant(
     rotor_or_model,
     flight: FlightCondition | None = None,
@@ -715,7 +729,7 @@ def make_plant(
         state_names=tuple(state_names),
         info={"actuators": actuators, "blocks": blocks_state, "channels": channels},
     )
-    if not plant.is_stable():
+    if not _rotor_stable(model, A_rr):
         lam = np.linalg.eigvals(A)
         raise ModelError(
             f"the plant is unstable (largest real eigenvalue {lam.real.max():.4g} per rev); "
