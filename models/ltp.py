@@ -591,6 +591,9 @@ class SharedBlock:
         self.misses = 0
         #: systems whose step maps took the kept block's composition and series
         self.step_hits = 0
+        #: sub-step sample sets whose block columns were the kept ones, the system's
+        #: generator evaluated in its other columns only (``rest_generator``)
+        self.rest_hits = 0
         #: plants whose lifted maps took the kept block's columns
         #: (:func:`hhc.core.discrete.discretize`)
         self.lifted_hits = 0
@@ -1182,6 +1185,7 @@ def _substep_series(generator, n, hs, M, perm, Nsym, shared=None, rest_generator
         G[:Mc, :, sS[:, None], cS[None, :]] = GS1
         G[Mc:, :, sS[:, None], cS[None, :]] = GS2
         G[..., cF] = Gr.reshape(2 * Mc, 3, n, -1)
+        shared.rest_hits += 1
     else:
         G = generator(nodes)
         nq = G.shape[-1]
