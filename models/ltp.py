@@ -714,7 +714,23 @@ def _as_index(idx: np.ndarray):
     return idx
 
 
-def _split_magnus6_maps(G: np.ndarray, hs: float, n: int, shared: SharedBlock, key):
+def _split_memo(G, hs, n, shared, key, rows, cS):
+    """The kept block of ``key`` for the generator ``G`` (compared with the kept one); for the
+    seeding system its own full maps (seeding the block); None if nothing matches."""
+    GS = G[:, :, rows][..., cS]
+    if key not in shared._memo:
+        if not shared.seeding:
+            return None  # a sub-step the seeding system did not take: integrate in full
+        # the seeding system: its own full maps, and the shared block kept from them
+        full = _magnus6_maps(G, hs, n)
+        shared._shared(key, GS, hs, full[:, rows][:, :, cS])
+        return full
+    return shared._shared(key, GS, hs, None)
+
+
+def _split_magnus6_maps(
+    G: np.ndarray, hs: float, n: int, shared: SharedBlock, key, trusted: bool = False
+):
     """:func:`_magnus6_maps` of the generator top rows ``G`` (S, 3, n, n + q) with the shared
     block's columns from ``shared`` and the rest integrated here; None if the block does not
     match or the remaining columns' exponential would need scaling (then integrate in full).
@@ -730,17 +746,13 @@ def _split_magnus6_maps(G: np.ndarray, hs: float, n: int, shared: SharedBlock, k
     sS = shared.states
     cS, cF, sF = shared.columns(n, nq)
     rows = _as_index(sS)
-    GS = G[:, :, rows][..., cS]
-    if key not in shared._memo:
-        if not shared.seeding:
-            return None  # a sub-step the seeding system did not take: integrate in full
-        # the seeding system: its own full maps, and the shared block kept from them
-        full = _magnus6_maps(G, hs, n)
-        shared._shared(key, GS, hs, full[:, rows][:, :, cS])
-        return full
-    memo = shared._shared(key, GS, hs, None)
-    if memo is None:
-        return None
+    if trusted:  # G's block columns are the kept ones (_substep_series): nothing to compare
+        shared.hits += 1
+        memo = shared._memo[key]
+    else:
+        memo = _split_memo(G, hs, n, shared, key, rows, cS)
+        if memo is None or isinstance(memo, np.ndarray):
+            return memo  # no kept block (integrate in full), or the seeding system's maps
     _, C1S, C2S, XS, fS = memo
     nS, nF, nsF = sS.size, cF.size, sF.size
     A1, A2, A3 = (hs * G[:, i] for i in range(3))
@@ -1170,7 +1182,7 @@ def _substep_series(generator, n, hs, M, perm, Nsym, shared=None, rest_generator
     nodes = np.concatenate(
         [(t0[:, None] + hs * _GAUSS3[None, :]).ravel(), (t0[:, None] + 2 * hs * _GAUSS3).ravel()]
     )
-    kept = None
+    kept, trusted = None, False
     if shared is not None and rest_generator is not None:
         kept = [shared._memo.get((M, hs, i)) for i in (1, 2)]
     if kept is not None and all(k is not None for k in kept):
@@ -1180,12 +1192,16 @@ def _substep_series(generator, n, hs, M, perm, Nsym, shared=None, rest_generator
         GS1, GS2 = kept[0][0], kept[1][0]
         nq = GS1.shape[-1] + Gr.shape[-1]
         cS, cF, _ = shared.columns(n, nq)
-        sS = shared.states
+        rows = _as_index(shared.states)
         G = np.zeros((2 * Mc, 3, n, nq))
-        G[:Mc, :, sS[:, None], cS[None, :]] = GS1
-        G[Mc:, :, sS[:, None], cS[None, :]] = GS2
+        if isinstance(rows, slice):
+            G[:Mc, :, rows, cS], G[Mc:, :, rows, cS] = GS1, GS2
+        else:
+            G[:Mc, :, rows[:, None], cS[None, :]] = GS1
+            G[Mc:, :, rows[:, None], cS[None, :]] = GS2
         G[..., cF] = Gr.reshape(2 * Mc, 3, n, -1)
         shared.rest_hits += 1
+        trusted = True
     else:
         G = generator(nodes)
         nq = G.shape[-1]
@@ -1194,8 +1210,12 @@ def _substep_series(generator, n, hs, M, perm, Nsym, shared=None, rest_generator
     role = None
     if shared is not None:
         seeded = (M, hs, 1) in shared._memo
-        f = _split_magnus6_maps(G[:Mc], hs, n, shared, (M, hs, 1))
-        f2 = None if f is None else _split_magnus6_maps(G[Mc:], 2.0 * hs, n, shared, (M, hs, 2))
+        f = _split_magnus6_maps(G[:Mc], hs, n, shared, (M, hs, 1), trusted)
+        f2 = (
+            None
+            if f is None
+            else _split_magnus6_maps(G[Mc:], 2.0 * hs, n, shared, (M, hs, 2), trusted)
+        )
         role = "hit" if seeded else "seed"
     if f is None or f2 is None:
         role = None
