@@ -564,7 +564,13 @@ class SharedBlock:
     for the step maps composed from the sub-step maps: their S-S block and its Fourier
     series over the steps are the S-system's too, kept from the seeding system per step
     count, sample count and sub-step count, and a system that matches composes and expands
-    only its remaining columns (:attr:`step_hits` counts them).  A system whose
+    only its remaining columns (:attr:`step_hits` counts them).  A system whose block the
+    caller knows to be computed from the seeding system's coefficients passes
+    ``rest_generator`` to :func:`transition_maps`: its generator is then evaluated in the
+    remaining columns only (:attr:`rest_hits`), and its first sub-step count comes from the
+    block's kept spectral radius and its other states' (the eigenvalues of a block triangular
+    matrix); :func:`hhc.core.discrete.discretize` also keeps the block's columns of the lifted
+    maps (:attr:`lifted_hits`).  A system whose
     shared block differs from the seeding one's (relative 1e-13) is integrated in full, and so
     is a system that takes a sub-step the seeding system did not (after :attr:`seeding` is
     cleared), so a system's maps depend only on its own and the seeding system's.
