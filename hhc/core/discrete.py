@@ -862,7 +862,7 @@ def _rest_generator(pplant: PeriodicPlant, shared: SharedBlock | None):
     src = _block_source(pplant)
     kept = shared._memo.get("source")
     if kept is None:
-        if shared.seeding:
+        if shared.seeding and not shared._memo:  # the first plant: its block seeds the rest
             shared._memo["source"] = src
         return None
     if not _same(kept, src):
@@ -928,6 +928,7 @@ def _discretize_periodic(
             blocks.append(cmd)
         return np.concatenate(blocks, axis=2)
 
+    rest = _rest_generator(pplant, shared)
     tm = transition_maps(
         generator,
         n,
@@ -936,7 +937,7 @@ def _discretize_periodic(
         symmetry=pplant.n_blades,
         tol=tol,
         shared=shared,
-        rest_generator=None if exact_commands else _rest_generator(pplant, shared),
+        rest_generator=None if exact_commands else rest,
     )
     Phi_j = tm.Phi
     Gamma_j = tm.Gamma[:, :, :m]
