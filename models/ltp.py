@@ -73,6 +73,7 @@ from .inflow import FlightCondition
 from .periodic import (
     PeriodicRotor,
     default_harmonic,
+    flap_properties,
     harmonic_balance,
     periodic_rotor,
 )
@@ -270,6 +271,55 @@ class LTPRotor:
             return _SAMPLES.get(self, psi, lambda: self._matrices(psi))
         return self._matrices(psi)
 
+    def input_columns(self, psi, cols) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Some columns of the input matrices (B0, B1, B2) of :meth:`matrices` at azimuths:
+        a few inputs' forcing alone (a servoflap's), without the state matrix.
+
+        Parameters
+        ----------
+        psi : 1-D array
+            Fixed-frame azimuths [rad].
+        cols : sequence of int
+            Input columns (indices into :attr:`input_names`).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (B0, B1, B2)[..., cols], each (T, n_z, len(cols)).
+        """
+        psi = np.atleast_1d(np.asarray(psi, dtype=float))
+        cols = np.asarray(cols, dtype=int)
+        s = self.system
+        T, k = psi.size, cols.size
+        nb = self.n_blades * self.n_modes
+        nx = s.n_x
+        ia, ig = slice(0, nb), slice(nb + 3, nx)
+        ng = nx - nb - 3
+        Q = [s.Q[d].evaluate(psi) for d in range(3)]
+        Mw = [s.Mw.evaluate(psi, d)[:, :, cols] for d in range(3)]
+        F = _chain(Q, Mw)  # the forcing of these inputs' angles, rates and accelerations
+        Ma = self.M_inv
+        B = []
+        if self.M_lambda_inv is not None:  # as _matrices: every first-order state after a'
+            Ml = self.M_lambda_inv
+            for d in range(3):
+                b = np.zeros((T, 2 * nb + 3 + ng, k))
+                b[:, nb : 2 * nb] = Ma @ F[d][:, ia]
+                b[:, 2 * nb :] = Ml @ F[d][:, nb:nx]
+                B.append(b)
+        else:  # algebraic inflow: only the inflow columns of P0 enter the input maps
+            il = slice(nb, nb + 3)
+            P0l = s.P[0].evaluate(psi, cols=il)
+            Pll, Pal, Pgl = P0l[:, il], P0l[:, ia], P0l[:, ig]
+            for d in range(3):
+                lam_u = np.linalg.solve(Pll, F[d][:, il])
+                b = np.zeros((T, 2 * nb + ng, k))
+                b[:, nb : 2 * nb] = Ma @ (F[d][:, ia] - Pal @ lam_u)
+                if ng:
+                    b[:, 2 * nb :] = F[d][:, ig] - Pgl @ lam_u
+                B.append(b)
+        return B[0], B[1], B[2]
+
     def _matrices(self, psi: np.ndarray) -> LTPMatrices:
         s = self.system
         T = psi.size
@@ -434,7 +484,7 @@ def ltp_rotor(
     if flaps is None:
         fdefs = [(f.span, f.lift) for f in props.servoflaps]
     else:
-        fp = props.with_servoflaps([tuple(map(float, f)) for f in flaps])
+        fp = flap_properties(props, flaps)
         fdefs = [(f.span, f.lift) for f in fp.servoflaps]
     nb = sysm.n_blades * sysm.n_modes
     M = sysm.P[2].terms[0][:nb, :nb].real
@@ -483,6 +533,10 @@ class TransitionMaps:
     fourier_tail : float
         Relative size of the highest harmonics kept of the sub-step and step maps (both must
         be below the requested tolerance).
+    shared_steps : tuple of (str, tuple), optional
+        With a :class:`SharedBlock`: ``("seed", key)`` if these maps seeded its kept step block
+        ``key``, ``("hit", key)`` if they took it (their shared block is the seeding system's
+        to round-off); None otherwise.
     """
 
     Phi: np.ndarray
@@ -491,6 +545,7 @@ class TransitionMaps:
     n_samples: int
     error_estimate: float
     fourier_tail: float
+    shared_steps: tuple[str, tuple] | None = None
 
 
 class SharedBlock:
@@ -509,7 +564,13 @@ class SharedBlock:
     for the step maps composed from the sub-step maps: their S-S block and its Fourier
     series over the steps are the S-system's too, kept from the seeding system per step
     count, sample count and sub-step count, and a system that matches composes and expands
-    only its remaining columns (:attr:`step_hits` counts them).  A system whose
+    only its remaining columns (:attr:`step_hits` counts them).  A system whose block the
+    caller knows to be computed from the seeding system's coefficients passes
+    ``rest_generator`` to :func:`transition_maps`: its generator is then evaluated in the
+    remaining columns only (:attr:`rest_hits`), and its first sub-step count comes from the
+    block's kept spectral radius and its other states' (the eigenvalues of a block triangular
+    matrix); :func:`hhc.core.discrete.discretize` also keeps the block's columns of the lifted
+    maps (:attr:`lifted_hits`).  A system whose
     shared block differs from the seeding one's (relative 1e-13) is integrated in full, and so
     is a system that takes a sub-step the seeding system did not (after :attr:`seeding` is
     cleared), so a system's maps depend only on its own and the seeding system's.
@@ -527,6 +588,7 @@ class SharedBlock:
         self.states = np.asarray(states, dtype=int)
         self.inputs = np.asarray(inputs, dtype=int)
         self._memo: dict = {}
+        self._columns: dict = {}
         #: while True, a system that reaches a sub-step not yet kept is integrated in full and
         #: seeds it; afterwards such a system is integrated in full and seeds nothing (so the
         #: kept block is the seeding system's whatever the order of the others)
@@ -535,6 +597,12 @@ class SharedBlock:
         self.misses = 0
         #: systems whose step maps took the kept block's composition and series
         self.step_hits = 0
+        #: sub-step sample sets whose block columns were the kept ones, the system's
+        #: generator evaluated in its other columns only (``rest_generator``)
+        self.rest_hits = 0
+        #: plants whose lifted maps took the kept block's columns
+        #: (:func:`hhc.core.discrete.discretize`)
+        self.lifted_hits = 0
 
     def columns(self, n: int, nq: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The shared generator columns, the other columns and the other states.
@@ -550,9 +618,15 @@ class SharedBlock:
         -------
         shared, rest, other_states : numpy.ndarray of int
         """
-        cS = np.concatenate([self.states, n + self.inputs])
-        rest = np.setdiff1d(np.arange(nq), cS)
-        return cS, rest, np.setdiff1d(np.arange(n), self.states)
+        got = self._columns.get((n, nq))
+        if got is None:  # kept: asked for by every sub-step, composition and series
+            cS = np.concatenate([self.states, n + self.inputs])
+            rest = np.setdiff1d(np.arange(nq), cS)
+            got = (cS, rest, np.setdiff1d(np.arange(n), self.states))
+            for a in got:
+                a.flags.writeable = False
+            self._columns[(n, nq)] = got
+        return got
 
     def _shared(self, key, GS: np.ndarray, hs: float, full: np.ndarray | None):
         """The S-system's Magnus terms and the shared columns of the sub-step maps for
@@ -646,7 +720,23 @@ def _as_index(idx: np.ndarray):
     return idx
 
 
-def _split_magnus6_maps(G: np.ndarray, hs: float, n: int, shared: SharedBlock, key):
+def _split_memo(G, hs, n, shared, key, rows, cS):
+    """The kept block of ``key`` for the generator ``G`` (compared with the kept one); for the
+    seeding system its own full maps (seeding the block); None if nothing matches."""
+    GS = G[:, :, rows][..., cS]
+    if key not in shared._memo:
+        if not shared.seeding:
+            return None  # a sub-step the seeding system did not take: integrate in full
+        # the seeding system: its own full maps, and the shared block kept from them
+        full = _magnus6_maps(G, hs, n)
+        shared._shared(key, GS, hs, full[:, rows][:, :, cS])
+        return full
+    return shared._shared(key, GS, hs, None)
+
+
+def _split_magnus6_maps(
+    G: np.ndarray, hs: float, n: int, shared: SharedBlock, key, trusted: bool = False
+):
     """:func:`_magnus6_maps` of the generator top rows ``G`` (S, 3, n, n + q) with the shared
     block's columns from ``shared`` and the rest integrated here; None if the block does not
     match or the remaining columns' exponential would need scaling (then integrate in full).
@@ -662,17 +752,13 @@ def _split_magnus6_maps(G: np.ndarray, hs: float, n: int, shared: SharedBlock, k
     sS = shared.states
     cS, cF, sF = shared.columns(n, nq)
     rows = _as_index(sS)
-    GS = G[:, :, rows][..., cS]
-    if key not in shared._memo:
-        if not shared.seeding:
-            return None  # a sub-step the seeding system did not take: integrate in full
-        # the seeding system: its own full maps, and the shared block kept from them
-        full = _magnus6_maps(G, hs, n)
-        shared._shared(key, GS, hs, full[:, rows][:, :, cS])
-        return full
-    memo = shared._shared(key, GS, hs, None)
-    if memo is None:
-        return None
+    if trusted:  # G's block columns are the kept ones (_substep_series): nothing to compare
+        shared.hits += 1
+        memo = shared._memo[key]
+    else:
+        memo = _split_memo(G, hs, n, shared, key, rows, cS)
+        if memo is None or isinstance(memo, np.ndarray):
+            return memo  # no kept block (integrate in full), or the seeding system's maps
     _, C1S, C2S, XS, fS = memo
     nS, nF, nsF = sS.size, cF.size, sF.size
     A1, A2, A3 = (hs * G[:, i] for i in range(3))
@@ -837,6 +923,7 @@ def transition_maps(
     n_samples: int | None = None,
     spectral_radius: float | None = None,
     shared: SharedBlock | None = None,
+    rest_generator=None,
 ) -> TransitionMaps:
     """Step maps of the periodic system x' = A(psi) x + E(psi) v over K = ``steps_per_rev``
     steps of h = 2 pi / K per revolution, v held constant over each step.
@@ -867,6 +954,11 @@ def transition_maps(
         A leading block this system shares with others: its part of the sub-step maps is
         computed once and kept in ``shared`` (the results equal the full integration's to
         round-off, the accuracy checks and refinements are the same).
+    rest_generator : callable, optional
+        With ``shared``, for a system whose shared block the caller knows to be the seeding
+        system's (the same coefficients): ``rest_generator(psi)`` returns the generator's
+        other columns alone (``shared.columns``' rest, (T, n, n_rest)), and a sub-step the
+        block keeps evaluates only these, the block's columns being the kept ones.
 
     Returns
     -------
@@ -893,14 +985,17 @@ def transition_maps(
     n = int(n_states)
     Nsym = int(symmetry) if permutation is not None else 1
     h = 2.0 * math.pi / K
-    if spectral_radius is None:
-        spectral_radius = _mean_spectral_radius(generator, n)
-    m = substeps if substeps is not None else max(1, math.ceil(h * spectral_radius / _THETA))
+    if substeps is not None:
+        m = substeps
+    elif spectral_radius is not None:
+        m = max(1, math.ceil(h * spectral_radius / _THETA))
+    else:
+        m = _first_substeps(generator, n, h, shared, rest_generator)
     M = Nsym * math.ceil((n_samples if n_samples is not None else 27) / Nsym)
     split = None
     for _ in range(10):
         coef_f, f, tail_f, est, role = _substep_series(
-            generator, n, h / m, M, permutation, Nsym, shared
+            generator, n, h / m, M, permutation, Nsym, shared, rest_generator
         )
         est *= m
         if tail_f > 0.1 * tol and n_samples is None:
@@ -945,14 +1040,19 @@ def transition_maps(
             f"transition maps did not reach tol = {tol:g} (error estimate {est:.2e}, Fourier "
             f"tail {max(tail_f, tail_F):.2e} with {m} sub-steps and {M} samples); raise tol"
         )
+    steps = None
     if split is not None:
         assert shared is not None
         F = _split_series(coef_F, h, K, n, shared, split)
         shared.step_hits += 1
+        steps = ("hit", ckey)
     else:
         P = (coef_F.shape[0] - 1) // 2
         F = _series(coef_F, h * np.arange(K), P, coef_F.shape[1:])
-    return TransitionMaps(F[:, :, :n], F[:, :, n:], m, M, float(est), float(max(tail_f, tail_F)))
+        if role == "seed" and shared is not None and ckey in shared._memo:
+            steps = ("seed", ckey)
+    tail = float(max(tail_f, tail_F))
+    return TransitionMaps(F[:, :, :n], F[:, :, n:], m, M, float(est), tail, steps)
 
 
 def _block(f, states):
@@ -1023,6 +1123,34 @@ def _mean_spectral_radius(generator, n: int) -> float:
     return float(np.abs(np.linalg.eigvals(generator(psi)[:, :, :n].mean(0))).max())
 
 
+def _first_substeps(generator, n: int, h: float, shared, rest_generator) -> int:
+    """The first sub-step count per step, h max|eig(mean A)| / 0.16 rounded up.
+
+    The mean of A is block upper triangular with a shared block, so its eigenvalues are the
+    block's and the other states': the seeding system keeps the block's radius, and a system
+    with ``rest_generator`` takes it and adds its other states' (a 6 x 6 eigenproblem instead
+    of the whole one), unless the count is within 1e-9 of a rounding step (then the whole
+    mean decides, as without the block)."""
+    key = ("radius", n)
+    if shared is None or (rest_generator is None and not shared.seeding):
+        return max(1, math.ceil(h * _mean_spectral_radius(generator, n) / _THETA))
+    psi = 2.0 * math.pi * np.arange(16) / 16
+    sF = shared.columns(n, n)[2]
+    if rest_generator is not None and key in shared._memo:
+        A_F = rest_generator(psi)[:, sF, : sF.size].mean(0)
+        rho_F = np.abs(np.linalg.eigvals(A_F)).max(initial=0.0)
+        x = h * max(shared._memo[key], float(rho_F)) / _THETA
+        if math.ceil(x * (1.0 - 1e-9)) == math.ceil(x * (1.0 + 1e-9)):
+            return max(1, math.ceil(x))
+        return max(1, math.ceil(h * _mean_spectral_radius(generator, n) / _THETA))
+    A = generator(psi)[:, :, :n].mean(0)
+    rho = float(np.abs(np.linalg.eigvals(A)).max())
+    if key not in shared._memo:  # the seeding system: the block's own radius, kept
+        S = shared.states
+        shared._memo[key] = float(np.abs(np.linalg.eigvals(A[np.ix_(S, S)])).max())
+    return max(1, math.ceil(h * rho / _THETA))
+
+
 def _series(coef: np.ndarray, t: np.ndarray, P: int, shape) -> np.ndarray:
     """Fourier series with coefficients ``coef`` (2P + 1, *shape) at the azimuths t."""
     return (_trig_basis(t, P) @ coef.reshape(2 * P + 1, -1)).reshape(t.size, *shape)
@@ -1048,7 +1176,7 @@ def _compose(Fa, Fb, n):
     return out
 
 
-def _substep_series(generator, n, hs, M, perm, Nsym, shared=None):
+def _substep_series(generator, n, hs, M, perm, Nsym, shared=None, rest_generator=None):
     """Sub-step maps at the first M / Nsym of M equispaced start azimuths (sixth-order
     Magnus), the Fourier coefficients of the sub-step map, their relative tail, and the
     Richardson estimate of one sub-step's relative error (one Magnus step of 2 hs against two
@@ -1060,15 +1188,40 @@ def _substep_series(generator, n, hs, M, perm, Nsym, shared=None):
     nodes = np.concatenate(
         [(t0[:, None] + hs * _GAUSS3[None, :]).ravel(), (t0[:, None] + 2 * hs * _GAUSS3).ravel()]
     )
-    G = generator(nodes)
-    nq = G.shape[-1]
-    G = G.reshape(2 * Mc, 3, n, nq)
+    kept, trusted = None, False
+    if shared is not None and rest_generator is not None:
+        kept = [shared._memo.get((M, hs, i)) for i in (1, 2)]
+    if kept is not None and all(k is not None for k in kept):
+        # the block's columns are the kept ones (the caller checked the block is the seeding
+        # system's): evaluate the other columns only
+        Gr = rest_generator(nodes)
+        GS1, GS2 = kept[0][0], kept[1][0]
+        nq = GS1.shape[-1] + Gr.shape[-1]
+        cS, cF, _ = shared.columns(n, nq)
+        rows = _as_index(shared.states)
+        G = np.zeros((2 * Mc, 3, n, nq))
+        if isinstance(rows, slice):
+            G[:Mc, :, rows, cS], G[Mc:, :, rows, cS] = GS1, GS2
+        else:
+            G[:Mc, :, rows[:, None], cS[None, :]] = GS1
+            G[Mc:, :, rows[:, None], cS[None, :]] = GS2
+        G[..., cF] = Gr.reshape(2 * Mc, 3, n, -1)
+        shared.rest_hits += 1
+        trusted = True
+    else:
+        G = generator(nodes)
+        nq = G.shape[-1]
+        G = G.reshape(2 * Mc, 3, n, nq)
     f = f2 = None
     role = None
     if shared is not None:
         seeded = (M, hs, 1) in shared._memo
-        f = _split_magnus6_maps(G[:Mc], hs, n, shared, (M, hs, 1))
-        f2 = None if f is None else _split_magnus6_maps(G[Mc:], 2.0 * hs, n, shared, (M, hs, 2))
+        f = _split_magnus6_maps(G[:Mc], hs, n, shared, (M, hs, 1), trusted)
+        f2 = (
+            None
+            if f is None
+            else _split_magnus6_maps(G[Mc:], 2.0 * hs, n, shared, (M, hs, 2), trusted)
+        )
         role = "hit" if seeded else "seed"
     if f is None or f2 is None:
         role = None

@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from hhc import defaults
+from hhc._memo import ObjectMemo
 from hhc._validation import check_array, check_int, is_number
 from hhc.conventions import DEG, HUB_OUTPUTS, MBC, tmatrix_from_response
 from hhc.errors import InputError, ModelError
@@ -52,6 +53,7 @@ __all__ = [
     "ActuatorGroupInfo",
     "Plant",
     "RotorPlant",
+    "actuated_columns",
     "actuated_matrices",
     "make_plant",
 ]
@@ -575,6 +577,60 @@ def actuated_matrices(A_r, B_r, C_r, D_r, channels) -> tuple[np.ndarray, ...]:
     return A, B, C, D
 
 
+def actuated_columns(B_r, channels, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The columns of :func:`actuated_matrices`' A and B that some actuator groups own: their
+    states' columns of A and their commands' columns of B (a servoflap's part of a plant, what
+    differs between the flap spans of one rotor).
+
+    Parameters
+    ----------
+    B_r : tuple of numpy.ndarray
+        The rotor's input matrices of the angle, its rate and its acceleration [rad] in these
+        groups' angle-form columns only (three per group, in order), each (..., nr, 3 g).
+    channels : sequence of (int, Actuator)
+        Per group, its index among the plant's groups and its actuator.
+    n : int
+        The plant's states.
+
+    Returns
+    -------
+    A_cols, B_cols : numpy.ndarray
+        (..., n, 6 g) and (..., n, 3 g): the groups' (positions, rates) columns of A and their
+        commands' columns of B, the same numbers as :func:`actuated_matrices`'.
+    """
+    B0, B1, B2 = B_r
+    lead, nr = B0.shape[:-2], B0.shape[-2]
+    g = len(channels)
+    A, B = np.zeros((*lead, n, 6 * g)), np.zeros((*lead, n, 3 * g))
+    I3 = np.eye(3)
+    for k, (i, act) in enumerate(channels):
+        w, z = act.bandwidth_per_rev, act.damping
+        p0 = nr + 6 * i
+        pos, vel = slice(p0, p0 + 3), slice(p0 + 3, p0 + 6)  # rows
+        cp, cv, c = slice(6 * k, 6 * k + 3), slice(6 * k + 3, 6 * k + 6), slice(3 * k, 3 * k + 3)
+        A[..., pos, cv] = I3
+        A[..., vel, cp] = -(w**2) * I3
+        A[..., vel, cv] = -2 * z * w * I3
+        B[..., vel, c] = w**2 * DEG * I3
+        A[..., :nr, cp] += B0[..., c] - w**2 * B2[..., c]
+        A[..., :nr, cv] += B1[..., c] - 2 * z * w * B2[..., c]
+        B[..., :nr, c] += w**2 * DEG * B2[..., c]
+    return A, B
+
+
+#: whether a rotor model's state matrix is stable, per model (every actuator set of a rotor
+#: and flight condition is built on the same model)
+_STABLE = ObjectMemo(64)
+
+
+def _rotor_stable(model: RotorModel, A_rr: np.ndarray) -> bool:
+    """Whether a plant of ``model`` is stable: its A is block upper triangular, the rotor's
+    A_rr and the actuators' blocks, whose poles -w (zeta +- sqrt(zeta^2 - 1)) have negative
+    real parts for every valid actuator (w, zeta > 0), so only the rotor's eigenvalues decide
+    (:meth:`Plant.is_stable` of the whole matrix gives the same answer)."""
+    return _STABLE.get(model, "stable", lambda: bool(np.max(np.linalg.eigvals(A_rr).real) < 0))
+
+
 def make_plant(
     rotor_or_model,
     flight: FlightCondition | None = None,
@@ -673,7 +729,7 @@ def make_plant(
         state_names=tuple(state_names),
         info={"actuators": actuators, "blocks": blocks_state, "channels": channels},
     )
-    if not plant.is_stable():
+    if not _rotor_stable(model, A_rr):
         lam = np.linalg.eigvals(A)
         raise ModelError(
             f"the plant is unstable (largest real eigenvalue {lam.real.max():.4g} per rev); "
