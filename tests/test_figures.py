@@ -286,7 +286,8 @@ def test_demo_figures_draw_without_mathtext_and_titles_clear_of_the_ticks(compar
             assert "$" not in t.get_text(), (fn.__name__, t.get_text())
         for ax in fig.axes:
             for axis in (ax.xaxis, ax.yaxis):
-                if not isinstance(axis.get_major_locator(), LogLocator):
+                locator = axis.get_major_locator()  # InViewLocator: the ticks inside the view
+                if not isinstance(getattr(locator, "locator", locator), LogLocator):
                     continue
                 lo, hi = sorted(axis.get_view_interval())
                 shown = [

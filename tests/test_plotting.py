@@ -196,13 +196,18 @@ def test_plotting_declares_no_other_handle_class():
     import importlib
     import inspect
 
+    from matplotlib.collections import Collection
+    from matplotlib.ticker import Locator
+
     classes = set()
     for m in (*PLOT_MODULES, "_layout", "style", "handle"):
         mod = importlib.import_module(f"hhc.plotting.{m}")
         classes |= {
             name
             for name, obj in vars(mod).items()
-            if inspect.isclass(obj) and obj.__module__ == mod.__name__
+            if inspect.isclass(obj)
+            and obj.__module__ == mod.__name__
+            and not issubclass(obj, Collection | Locator)  # drawing helpers, not handles
         }
     assert classes == {"PlotHandle", "LineStyle"}
     assert len(_figure_functions()) == 13  # the functions the parametrized test above checks

@@ -12,14 +12,16 @@ from __future__ import annotations
 import math
 from typing import Literal
 
+import matplotlib as mpl
 import numpy as np
 from matplotlib.artist import Artist
 from matplotlib.axes import Axes
+from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
-from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator
+from matplotlib.ticker import FixedLocator, FuncFormatter, Locator, LogLocator, NullLocator
 
 from hhc.errors import InputError
 
@@ -33,6 +35,8 @@ __all__ = [
     "decade_limits",
     "draw_bars",
     "grid_figure",
+    "grid_lines",
+    "ticks_in_view",
     "legend_outside",
     "legend_width",
     "log_axis",
@@ -552,6 +556,169 @@ def revolution_samples(t, y, steps: int, first: float, last: float, envelope: bo
     gap = np.array([np.nan])
     xs = np.concatenate([mid[keep], gap, mid[keep]])
     return xs, np.concatenate([per.max(axis=1)[keep], gap, per.min(axis=1)[keep]])
+
+
+class AxisGrid(LineCollection):
+    """The grid lines at an axis's major ticks, drawn as one collection.
+
+    ``Axes.grid`` draws each grid line as the ``gridline`` (a :class:`~matplotlib.lines.Line2D`)
+    of its tick: with the demo's eleven panels about a hundred separate line draws, a fifth of
+    the time drawing ``hhc demo``'s figures took.  This collection draws the same lines (the
+    major ticks inside the view, found at each draw from the axis's own locator, so they
+    follow a zoom or new limits) in one call, with the look of ``Axes.grid``'s lines (colour
+    and style from ``rcParams['grid.*']``, projecting caps, below the data lines and above
+    patches, as an axis with ``axes.axisbelow = 'line'``).
+
+    Parameters
+    ----------
+    axis : matplotlib.axis.Axis
+        The axis whose major ticks carry the lines (``ax.xaxis``: vertical lines).
+    **kwargs
+        Passed to :class:`~matplotlib.collections.LineCollection` (``linewidth``,
+        ``alpha``, ...).
+    """
+
+    def __init__(self, axis, **kwargs):
+        ax = axis.axes
+        vertical = axis is ax.xaxis
+        style = {
+            "colors": mpl.rcParams["grid.color"],
+            "linestyles": mpl.rcParams["grid.linestyle"],
+            "linewidths": mpl.rcParams["grid.linewidth"],
+            "alpha": mpl.rcParams["grid.alpha"],
+            "capstyle": mpl.rcParams["lines.solid_capstyle"],
+            "zorder": 1.5,
+        }
+        style.update(kwargs)
+        transform = ax.get_xaxis_transform("grid") if vertical else ax.get_yaxis_transform("grid")
+        super().__init__([], transform=transform, **style)
+        self._axis = axis
+        self._vertical = vertical
+
+    def locations(self) -> np.ndarray:
+        """The major tick locations inside the view [data], where the lines are drawn.
+
+        Returns
+        -------
+        numpy.ndarray
+        """
+        locs = np.asarray(self._axis.get_majorticklocs(), dtype=float)
+        return locs[in_view(self._axis, locs)] if locs.size else locs
+
+    def draw(self, renderer) -> None:  # noqa: D102 (matplotlib's)
+        v = self.locations()
+        zeros, ones = np.zeros_like(v), np.ones_like(v)
+        if self._vertical:
+            segments = np.stack([np.stack([v, zeros], 1), np.stack([v, ones], 1)], 1)
+        else:
+            segments = np.stack([np.stack([zeros, v], 1), np.stack([ones, v], 1)], 1)
+        self.set_segments(segments)
+        super().draw(renderer)
+
+
+def grid_lines(ax: Axes, axis: str = "both", **kwargs) -> list[AxisGrid]:
+    """Grid lines at the major ticks as :class:`AxisGrid` collections: the lines of
+    ``ax.grid(True, axis=axis, **kwargs)`` drawn in one call per axis.
+
+    Parameters
+    ----------
+    ax : Axes
+        The panel.
+    axis : {'both', 'x', 'y'}
+        Lines at the x ticks (vertical), the y ticks (horizontal) or both.
+    **kwargs
+        Line style (``linewidth``, ``alpha``), as for ``Axes.grid``.
+
+    Returns
+    -------
+    list of AxisGrid
+        The collections added to ``ax``.
+    """
+    if axis not in ("both", "x", "y"):
+        raise InputError(f"axis = {axis!r}; allowed: 'both', 'x', 'y'")
+    style = {
+        {"linewidth": "linewidths", "color": "colors", "linestyle": "linestyles"}.get(k, k): v
+        for k, v in kwargs.items()
+    }
+    axes = {"x": (ax.xaxis,), "y": (ax.yaxis,), "both": (ax.xaxis, ax.yaxis)}[axis]
+    return [ax.add_collection(AxisGrid(a, **style), autolim=False) for a in axes]
+
+
+class InViewLocator(Locator):
+    """The ticks of ``locator`` that lie inside the view, and no others.
+
+    Matplotlib's locators return a tick or a decade beyond each end of the view, and the axis
+    builds a tick (two lines, a grid line and two labels, about 0.6 ms) for each before it
+    drops the ones outside: a sixth of the ticks of ``hhc demo``'s figures were built and never
+    drawn.  The ticks drawn are the same.
+
+    Parameters
+    ----------
+    locator : matplotlib.ticker.Locator
+        The locator whose ticks are kept.
+    """
+
+    def __init__(self, locator: Locator):
+        self.locator = locator
+
+    def set_axis(self, axis) -> None:  # noqa: D102 (matplotlib's)
+        super().set_axis(axis)
+        self.locator.set_axis(axis)
+
+    def __call__(self):
+        locs = np.asarray(self.locator(), dtype=float)
+        if self.axis is None or not locs.size:
+            return locs
+        return locs[in_view(self.axis, locs)]
+
+    def tick_values(self, vmin, vmax):  # noqa: D102 (matplotlib's)
+        return self.locator.tick_values(vmin, vmax)
+
+    def view_limits(self, vmin, vmax):  # noqa: D102 (matplotlib's)
+        return self.locator.view_limits(vmin, vmax)
+
+    def nonsingular(self, v0, v1):  # noqa: D102 (matplotlib's)
+        return self.locator.nonsingular(v0, v1)
+
+
+def in_view(axis, locs: np.ndarray) -> np.ndarray:
+    """Which of ``locs`` [data] lie inside ``axis``'s view, with matplotlib's tolerance for the
+    ticks it draws (1e-10 of the view, on the axis's scale).
+
+    Parameters
+    ----------
+    axis : matplotlib.axis.Axis
+        The axis.
+    locs : numpy.ndarray
+        Positions [data].
+
+    Returns
+    -------
+    numpy.ndarray of bool
+    """
+    scale = axis.get_transform()
+    lo, hi = sorted(scale.transform(np.asarray(axis.get_view_interval(), dtype=float)))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.asarray(scale.transform(locs), dtype=float)
+    tol = 1e-10 * max(hi - lo, abs(hi), abs(lo), 1e-300)
+    return np.isfinite(t) & (t >= lo - tol) & (t <= hi + tol)
+
+
+def ticks_in_view(fig: Figure) -> None:
+    """Give every axis of ``fig`` its major locator's ticks inside the view only
+    (:class:`InViewLocator`: the same ticks drawn, none built for nothing).  Fixed ticks
+    (``set_xticks``) are left as they are: their labels go by position.
+
+    Parameters
+    ----------
+    fig : Figure
+        A finished figure.
+    """
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            locator = axis.get_major_locator()
+            if not isinstance(locator, NullLocator | FixedLocator | InViewLocator):
+                axis.set_major_locator(InViewLocator(locator))
 
 
 #: a time window longer than this [rev] is drawn as per-revolution envelopes (by default)

@@ -9,9 +9,11 @@ panels, outside the data.
 
 from __future__ import annotations
 
+import gc
 import math
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +33,7 @@ from hhc.plotting._layout import (
     draw_bars,
     floor_note,
     grid_figure,
+    grid_lines,
     legend_outside,
     legend_width,
     log_axis,
@@ -42,6 +45,7 @@ from hhc.plotting._layout import (
     revolution_window,
     set_bar_scale,
     staggered_markers,
+    ticks_in_view,
 )
 from hhc.plotting.handle import PlotHandle
 from hhc.plotting.loads import power_plot
@@ -130,7 +134,7 @@ def vibration_plot(result, *, log: bool = True) -> PlotHandle:
         ax.set_xlim(0, revs[-1])
         panel_title(ax, act, fontsize=10)
         titles.append(act)
-        ax.grid(True, linewidth=0.3, alpha=0.6)
+        grid_lines(ax, linewidth=0.3, alpha=0.6)
     ylabel = "N/rev vibration index [g]"
     if floor is not None:
         log_axis(axes[0])
@@ -142,6 +146,7 @@ def vibration_plot(result, *, log: bool = True) -> PlotHandle:
     axes[0].set_ylabel(ylabel)
     leg = legend_outside(fig, handles, labels, anchor=axes[0], title="controller")
     artists = {"titles": tuple(titles), "reference_lines": tuple(refs), "floor": floor}
+    ticks_in_view(fig)
     return PlotHandle(fig, axes, lines, leg, artists)
 
 
@@ -249,7 +254,7 @@ def deflection_plot(
         panel_title(ax, title, fontsize=9)
         titles.append(title)
         ax.set_ylabel("max, min per rev [deg]" if env else "deflection [deg]")
-        ax.grid(True, linewidth=0.3, alpha=0.6)
+        grid_lines(ax, linewidth=0.3, alpha=0.6)
     for ax in grid[-1]:
         ax.set_xlabel("revolution")
     if len(panels) % ncol:  # the last row is short: label the panel above the empty slot
@@ -257,6 +262,7 @@ def deflection_plot(
         axes[len(panels) - ncol].set_xlabel("revolution")
     leg = legend_outside(fig, handles, labels, anchor=axes[0], title="controller")
     artists = {"titles": tuple(titles), "reference_lines": tuple(refs)}
+    ticks_in_view(fig)
     return PlotHandle(fig, axes[: len(panels)], lines, leg, artists)
 
 
@@ -336,13 +342,14 @@ def harmonics_plot(result, *, scale: str = "log") -> PlotHandle:
         ax.set_xticks(x, hnames, rotation=30, ha="right", rotation_mode="anchor", fontsize=8)
         panel_title(ax, act, fontsize=10)
         titles.append(act)
-        ax.grid(True, axis="y", linewidth=0.3, alpha=0.6)
+        grid_lines(ax, "y", linewidth=0.3, alpha=0.6)
     set_bar_scale(axes[0], scale, floor, top)
     axes[0].set_ylabel(
         "|N/rev harmonic| [g], last revolution" if scale == "log" else "N/rev harmonic [g]"
     )
     leg = legend_outside(fig, handles, labels, anchor=axes[0], title="series")
     artists = {"bars": tuple(bars), "titles": tuple(titles), "scale": scale}
+    ticks_in_view(fig)
     return PlotHandle(fig, axes, (), leg, artists)
 
 
@@ -375,13 +382,37 @@ def write_plots(result, outdir, *, dpi: int = 110) -> dict[str, Path]:
     ]
     if any("actuator_power_W" in r.summary for r in result.runs):
         figures.append(("power", power_plot))
-    with older_objects_frozen():  # the figures' many objects: no full passes over the rest
+    with older_objects_frozen(), _one_pass_per_figure() as figure_done:
         for name, fn in figures:
             h = fn(result)
             path = out / f"compare_{name}.png"
             h.figure.savefig(path, dpi=dpi, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
             paths[name] = path
+            del h
+            figure_done()
     return paths
+
+
+@contextmanager
+def _one_pass_per_figure() -> Iterator[Callable[[], None]]:
+    """The collector paused while a figure is built and drawn, and one pass over the young
+    objects after it (the callable yielded), which frees the figure just saved.
+
+    Building and drawing one of the demo's figures makes ~3 x 10^4 container objects; with the
+    collector on, they start several collections of the middle and oldest generations, each
+    walking every object made since the block began (:func:`older_objects_frozen` keeps the
+    older ones out): a tenth to a fifth of the CPU time of :func:`write_plots`.  One young pass
+    per figure walks each object once and keeps at most one figure in memory.  Nothing is
+    changed when the caller has disabled the collector.
+    """
+    if not gc.isenabled():
+        yield lambda: None
+        return
+    gc.disable()
+    try:
+        yield lambda: gc.collect(0)
+    finally:
+        gc.enable()
 
 
 #: zlib level of the PNG files :func:`write_plots` writes: 3 encodes the demo's four figures in
@@ -567,6 +598,6 @@ def sweep_plot(result, x: str | None = None, y: str = "vibration_reduction_perce
         ax.set_ylabel(axis_label(y))
     if numeric:
         ax.xaxis.set_major_formatter(ScalarFormatter(useOffset=False))
-    ax.grid(True, linewidth=0.3, alpha=0.6)
+    grid_lines(ax, linewidth=0.3, alpha=0.6)
     leg = legend_outside(fig, lines, labels, anchor=ax) if show_legend else None
     return PlotHandle(fig, (ax,), lines, leg, {"x": x, "y": y, "transform": transform})
