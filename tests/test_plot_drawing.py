@@ -139,3 +139,29 @@ def test_write_plots_pauses_the_collector_only_while_it_draws(monkeypatch, tmp_p
         assert seen == [False] * 3 and passes == [] and not gc.isenabled()
     finally:
         gc.enable()
+
+
+@pytest.mark.parametrize("transparent", [False, True], ids=["opaque", "transparent"])
+def test_png_has_the_pixels_savefig_writes(tmp_path, transparent):
+    """:func:`save_png` (no row filter, one draw) decodes, with Pillow's PNG decoder, to the
+    pixels matplotlib's own ``savefig`` writes for the same figure: RGB for an opaque figure,
+    RGBA with its alpha for a transparent one; the resolution is stored."""
+    from PIL import Image
+
+    from hhc.plotting._png import save_png
+
+    fig, ax = _axes("linear", (0.0, 60.0), "log", (1e-6, 1.0))
+    ax.plot([0, 30, 60], [1e-5, 0.3, 1e-3], "o-", label="a line")
+    ax.set_title("title")
+    ax.legend()
+    if transparent:
+        fig.patch.set_alpha(0.0)
+        ax.patch.set_alpha(0.3)
+    fig.savefig(tmp_path / "ref.png", dpi=90)
+    save_png(fig, tmp_path / "new.png", dpi=90)
+    assert fig.dpi == Figure().dpi  # restored
+    ref, new = Image.open(tmp_path / "ref.png"), Image.open(tmp_path / "new.png")
+    assert new.mode == ("RGBA" if transparent else "RGB") and new.size == ref.size
+    np.testing.assert_array_equal(np.asarray(new), np.asarray(ref.convert(new.mode)))
+    assert new.info["dpi"] == pytest.approx((90, 90), abs=0.01)
+    assert new.text["Software"].startswith("Matplotlib")

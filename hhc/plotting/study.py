@@ -47,6 +47,7 @@ from hhc.plotting._layout import (
     staggered_markers,
     ticks_in_view,
 )
+from hhc.plotting._png import save_png
 from hhc.plotting.handle import PlotHandle
 from hhc.plotting.loads import power_plot
 from hhc.plotting.style import BASELINE_STYLE, actuator_style, controller_style
@@ -386,7 +387,7 @@ def write_plots(result, outdir, *, dpi: int = 110) -> dict[str, Path]:
         for name, fn in figures:
             h = fn(result)
             path = out / f"compare_{name}.png"
-            h.figure.savefig(path, dpi=dpi, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
+            save_png(h.figure, path, dpi=dpi, level=PNG_COMPRESS_LEVEL)
             paths[name] = path
             del h
             figure_done()
@@ -415,8 +416,9 @@ def _one_pass_per_figure() -> Iterator[Callable[[], None]]:
         gc.enable()
 
 
-#: zlib level of the PNG files :func:`write_plots` writes: 3 encodes the demo's four figures in
-#: two thirds of the time of PIL's default 6 (61 against 87 ms) for files 10 % larger
+#: zlib level of the PNG files :func:`write_plots` writes (:func:`hhc.plotting._png.save_png`,
+#: no row filter): 3 encodes one of the demo's figures in ~9 ms against ~30 ms for Pillow's
+#: (``savefig``'s) at the same level, in files 3 % smaller; 6 takes twice as long
 PNG_COMPRESS_LEVEL = 3
 
 
