@@ -612,7 +612,7 @@ class AxisGrid(LineCollection):
             segments = np.stack([np.stack([v, zeros], 1), np.stack([v, ones], 1)], 1)
         else:
             segments = np.stack([np.stack([zeros, v], 1), np.stack([ones, v], 1)], 1)
-        self.set_segments(segments)
+        self.set_segments(list(segments))
         super().draw(renderer)
 
 
@@ -641,7 +641,10 @@ def grid_lines(ax: Axes, axis: str = "both", **kwargs) -> list[AxisGrid]:
         for k, v in kwargs.items()
     }
     axes = {"x": (ax.xaxis,), "y": (ax.yaxis,), "both": (ax.xaxis, ax.yaxis)}[axis]
-    return [ax.add_collection(AxisGrid(a, **style), autolim=False) for a in axes]
+    grids = [AxisGrid(a, **style) for a in axes]
+    for g in grids:
+        ax.add_collection(g, autolim=False)
+    return grids
 
 
 class InViewLocator(Locator):

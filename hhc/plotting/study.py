@@ -409,9 +409,13 @@ def _one_pass_per_figure() -> Iterator[Callable[[], None]]:
     if not gc.isenabled():
         yield lambda: None
         return
+
+    def young_pass() -> None:
+        gc.collect(0)
+
     gc.disable()
     try:
-        yield lambda: gc.collect(0)
+        yield young_pass
     finally:
         gc.enable()
 
