@@ -1,9 +1,8 @@
 """The cheaper drawing of the demo's figures draws what matplotlib's own way draws (issue 20
-item 4): the grid as one collection per axis (:class:`hhc.plotting._layout.AxisGrid`) has its
-lines where ``Axes.grid`` puts them, the in-view locator (:class:`~hhc.plotting._layout.
-InViewLocator`) keeps exactly the ticks the axis draws, and ``write_plots`` pauses the
-collector only while it draws.  The references are matplotlib's own drawn ticks and grid
-lines of the same axes, on linear and log scales (tick positions, not pixels).
+item 4): the in-view locator (:class:`hhc.plotting._layout.InViewLocator`) keeps exactly the
+ticks the axis draws (the reference: matplotlib's own drawn ticks of the same axes, linear and
+log), the PNG writer writes the pixels ``savefig`` writes (the reference: Pillow's decoding of
+matplotlib's file), and ``write_plots`` pauses the collector only while it draws.
 """
 
 from __future__ import annotations
@@ -16,8 +15,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.ticker import LogLocator
 
-from hhc.errors import InputError
-from hhc.plotting._layout import AxisGrid, InViewLocator, grid_lines, ticks_in_view
+from hhc.plotting._layout import InViewLocator, ticks_in_view
 
 #: (x scale, x limits, y scale, y limits): ends on and off a tick, log decades and between
 CASES = [
@@ -43,45 +41,6 @@ def _axes(xscale, xlim, yscale, ylim):
 def _drawn_ticks(axis) -> np.ndarray:
     """The locations of the ticks matplotlib drew on ``axis`` (after a draw)."""
     return np.array([t.get_loc() for t in axis._update_ticks() if t in axis.majorTicks])
-
-
-@pytest.mark.parametrize("case", CASES, ids=["linear", "log-y", "log-log"])
-def test_grid_collection_lines_are_where_axes_grid_draws_them(case):
-    fig, ax = _axes(*case)
-    ax.grid(True)
-    FigureCanvasAgg(fig).draw()
-    expected = {
-        "x": [ln.get_xdata()[0] for ln in ax.get_xgridlines() if ln.get_visible()],
-        "y": [ln.get_ydata()[0] for ln in ax.get_ygridlines() if ln.get_visible()],
-    }
-    expected = {
-        k: np.array(sorted(set(v) & set(_drawn_ticks(getattr(ax, k + "axis")))))
-        for k, v in expected.items()
-    }
-    ax.grid(False)
-    grids = grid_lines(ax, linewidth=0.3, alpha=0.6)
-    FigureCanvasAgg(fig).draw()
-    assert [type(g) for g in grids] == [AxisGrid, AxisGrid]
-    for g, k in zip(grids, "xy", strict=True):
-        np.testing.assert_allclose(np.sort(g.locations()), expected[k], rtol=1e-12)
-        segs = g.get_segments()
-        assert len(segs) == expected[k].size
-        along = 0 if k == "x" else 1
-        np.testing.assert_allclose(sorted(s[0][along] for s in segs), expected[k], rtol=1e-12)
-        assert g.get_linewidth()[0] == 0.3 and g.get_alpha() == 0.6
-        assert g.get_zorder() == 1.5  # below the data lines (2), above patches (1)
-
-
-def test_grid_lines_follow_new_limits_and_reject_an_unknown_axis():
-    fig, ax = _axes("linear", (0.0, 60.0), "linear", (-1.0, 1.0))
-    (gx,) = grid_lines(ax, "x")
-    FigureCanvasAgg(fig).draw()
-    before = gx.locations()
-    ax.set_xlim(0.0, 6.0)
-    FigureCanvasAgg(fig).draw()
-    assert gx.locations().max() <= 6.0 < before.max()
-    with pytest.raises(InputError, match="axis"):
-        grid_lines(ax, "z")
 
 
 @pytest.mark.parametrize("case", CASES, ids=["linear", "log-y", "log-log"])

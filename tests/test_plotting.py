@@ -196,7 +196,6 @@ def test_plotting_declares_no_other_handle_class():
     import importlib
     import inspect
 
-    from matplotlib.collections import Collection
     from matplotlib.ticker import Locator
 
     classes = set()
@@ -207,7 +206,7 @@ def test_plotting_declares_no_other_handle_class():
             for name, obj in vars(mod).items()
             if inspect.isclass(obj)
             and obj.__module__ == mod.__name__
-            and not issubclass(obj, Collection | Locator)  # drawing helpers, not handles
+            and not issubclass(obj, Locator)  # a tick helper, not a handle
         }
     assert classes == {"PlotHandle", "LineStyle"}
     assert len(_figure_functions()) == 13  # the functions the parametrized test above checks

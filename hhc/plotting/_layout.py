@@ -12,11 +12,9 @@ from __future__ import annotations
 import math
 from typing import Literal
 
-import matplotlib as mpl
 import numpy as np
 from matplotlib.artist import Artist
 from matplotlib.axes import Axes
-from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
@@ -35,7 +33,6 @@ __all__ = [
     "decade_limits",
     "draw_bars",
     "grid_figure",
-    "grid_lines",
     "ticks_in_view",
     "legend_outside",
     "legend_width",
@@ -556,95 +553,6 @@ def revolution_samples(t, y, steps: int, first: float, last: float, envelope: bo
     gap = np.array([np.nan])
     xs = np.concatenate([mid[keep], gap, mid[keep]])
     return xs, np.concatenate([per.max(axis=1)[keep], gap, per.min(axis=1)[keep]])
-
-
-class AxisGrid(LineCollection):
-    """The grid lines at an axis's major ticks, drawn as one collection.
-
-    ``Axes.grid`` draws each grid line as the ``gridline`` (a :class:`~matplotlib.lines.Line2D`)
-    of its tick: with the demo's eleven panels about a hundred separate line draws, a fifth of
-    the time drawing ``hhc demo``'s figures took.  This collection draws the same lines (the
-    major ticks inside the view, found at each draw from the axis's own locator, so they
-    follow a zoom or new limits) in one call, with the look of ``Axes.grid``'s lines (colour
-    and style from ``rcParams['grid.*']``, projecting caps, below the data lines and above
-    patches, as an axis with ``axes.axisbelow = 'line'``).
-
-    Parameters
-    ----------
-    axis : matplotlib.axis.Axis
-        The axis whose major ticks carry the lines (``ax.xaxis``: vertical lines).
-    **kwargs
-        Passed to :class:`~matplotlib.collections.LineCollection` (``linewidth``,
-        ``alpha``, ...).
-    """
-
-    def __init__(self, axis, **kwargs):
-        ax = axis.axes
-        vertical = axis is ax.xaxis
-        style = {
-            "colors": mpl.rcParams["grid.color"],
-            "linestyles": mpl.rcParams["grid.linestyle"],
-            "linewidths": mpl.rcParams["grid.linewidth"],
-            "alpha": mpl.rcParams["grid.alpha"],
-            "capstyle": mpl.rcParams["lines.solid_capstyle"],
-            "zorder": 1.5,
-        }
-        style.update(kwargs)
-        transform = ax.get_xaxis_transform("grid") if vertical else ax.get_yaxis_transform("grid")
-        super().__init__([], transform=transform, **style)
-        self._axis = axis
-        self._vertical = vertical
-
-    def locations(self) -> np.ndarray:
-        """The major tick locations inside the view [data], where the lines are drawn.
-
-        Returns
-        -------
-        numpy.ndarray
-        """
-        locs = np.asarray(self._axis.get_majorticklocs(), dtype=float)
-        return locs[in_view(self._axis, locs)] if locs.size else locs
-
-    def draw(self, renderer) -> None:  # noqa: D102 (matplotlib's)
-        v = self.locations()
-        zeros, ones = np.zeros_like(v), np.ones_like(v)
-        if self._vertical:
-            segments = np.stack([np.stack([v, zeros], 1), np.stack([v, ones], 1)], 1)
-        else:
-            segments = np.stack([np.stack([zeros, v], 1), np.stack([ones, v], 1)], 1)
-        self.set_segments(list(segments))
-        super().draw(renderer)
-
-
-def grid_lines(ax: Axes, axis: str = "both", **kwargs) -> list[AxisGrid]:
-    """Grid lines at the major ticks as :class:`AxisGrid` collections: the lines of
-    ``ax.grid(True, axis=axis, **kwargs)`` drawn in one call per axis.
-
-    Parameters
-    ----------
-    ax : Axes
-        The panel.
-    axis : {'both', 'x', 'y'}
-        Lines at the x ticks (vertical), the y ticks (horizontal) or both.
-    **kwargs
-        Line style (``linewidth``, ``alpha``), as for ``Axes.grid``.
-
-    Returns
-    -------
-    list of AxisGrid
-        The collections added to ``ax``.
-    """
-    if axis not in ("both", "x", "y"):
-        raise InputError(f"axis = {axis!r}; allowed: 'both', 'x', 'y'")
-    style = {
-        {"linewidth": "linewidths", "color": "colors", "linestyle": "linestyles"}.get(k, k): v
-        for k, v in kwargs.items()
-    }
-    axes = {"x": (ax.xaxis,), "y": (ax.yaxis,), "both": (ax.xaxis, ax.yaxis)}[axis]
-    grids = [AxisGrid(a, **style) for a in axes]
-    for g in grids:
-        ax.add_collection(g, autolim=False)
-    return grids
 
 
 class InViewLocator(Locator):

@@ -19,7 +19,6 @@ from hhc.plotting._layout import (
     decade_limits,
     floor_note,
     grid_figure,
-    grid_lines,
     legend_outside,
     legend_width,
     log_axis,
@@ -140,7 +139,7 @@ def power_plot(result, *, statistic: str = "mean_abs") -> PlotHandle:
     else:
         ax.set_ylabel("vibration reduction [%]")
     panel_title(ax, "reduction against actuator power (last 10 % of the run)", fontsize=9)
-    grid_lines(ax, linewidth=0.3, alpha=0.6)
+    ax.grid(True, which="both", linewidth=0.3, alpha=0.6)
     leg = legend_outside(fig, handles, labels, anchor=ax, title="controller / actuators")
     artists = {"power_W": power, "transform": transform, "statistic": statistic}
     ticks_in_view(fig)

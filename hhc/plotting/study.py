@@ -33,7 +33,6 @@ from hhc.plotting._layout import (
     draw_bars,
     floor_note,
     grid_figure,
-    grid_lines,
     legend_outside,
     legend_width,
     log_axis,
@@ -135,7 +134,7 @@ def vibration_plot(result, *, log: bool = True) -> PlotHandle:
         ax.set_xlim(0, revs[-1])
         panel_title(ax, act, fontsize=10)
         titles.append(act)
-        grid_lines(ax, linewidth=0.3, alpha=0.6)
+        ax.grid(True, linewidth=0.3, alpha=0.6)
     ylabel = "N/rev vibration index [g]"
     if floor is not None:
         log_axis(axes[0])
@@ -255,7 +254,7 @@ def deflection_plot(
         panel_title(ax, title, fontsize=9)
         titles.append(title)
         ax.set_ylabel("max, min per rev [deg]" if env else "deflection [deg]")
-        grid_lines(ax, linewidth=0.3, alpha=0.6)
+        ax.grid(True, linewidth=0.3, alpha=0.6)
     for ax in grid[-1]:
         ax.set_xlabel("revolution")
     if len(panels) % ncol:  # the last row is short: label the panel above the empty slot
@@ -343,7 +342,7 @@ def harmonics_plot(result, *, scale: str = "log") -> PlotHandle:
         ax.set_xticks(x, hnames, rotation=30, ha="right", rotation_mode="anchor", fontsize=8)
         panel_title(ax, act, fontsize=10)
         titles.append(act)
-        grid_lines(ax, "y", linewidth=0.3, alpha=0.6)
+        ax.grid(True, axis="y", linewidth=0.3, alpha=0.6)
     set_bar_scale(axes[0], scale, floor, top)
     axes[0].set_ylabel(
         "|N/rev harmonic| [g], last revolution" if scale == "log" else "N/rev harmonic [g]"
@@ -604,6 +603,6 @@ def sweep_plot(result, x: str | None = None, y: str = "vibration_reduction_perce
         ax.set_ylabel(axis_label(y))
     if numeric:
         ax.xaxis.set_major_formatter(ScalarFormatter(useOffset=False))
-    grid_lines(ax, linewidth=0.3, alpha=0.6)
+    ax.grid(True, linewidth=0.3, alpha=0.6)
     leg = legend_outside(fig, lines, labels, anchor=ax) if show_legend else None
     return PlotHandle(fig, (ax,), lines, leg, {"x": x, "y": y, "transform": transform})
