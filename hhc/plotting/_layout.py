@@ -19,7 +19,7 @@ from matplotlib.figure import Figure
 from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
-from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator
+from matplotlib.ticker import FixedLocator, FuncFormatter, Locator, LogLocator, NullLocator
 
 from hhc.errors import InputError
 
@@ -33,6 +33,7 @@ __all__ = [
     "decade_limits",
     "draw_bars",
     "grid_figure",
+    "ticks_in_view",
     "legend_outside",
     "legend_width",
     "log_axis",
@@ -552,6 +553,83 @@ def revolution_samples(t, y, steps: int, first: float, last: float, envelope: bo
     gap = np.array([np.nan])
     xs = np.concatenate([mid[keep], gap, mid[keep]])
     return xs, np.concatenate([per.max(axis=1)[keep], gap, per.min(axis=1)[keep]])
+
+
+class InViewLocator(Locator):
+    """The ticks of ``locator`` that lie inside the view, and no others.
+
+    Matplotlib's locators return a tick or a decade beyond each end of the view, and the axis
+    builds a tick (two lines, a grid line and two labels, about 0.6 ms) for each before it
+    drops the ones outside: a sixth of the ticks of ``hhc demo``'s figures were built and never
+    drawn.  The ticks drawn are the same.
+
+    Parameters
+    ----------
+    locator : matplotlib.ticker.Locator
+        The locator whose ticks are kept.
+    """
+
+    def __init__(self, locator: Locator):
+        self.locator = locator
+
+    def set_axis(self, axis) -> None:  # noqa: D102 (matplotlib's)
+        super().set_axis(axis)
+        self.locator.set_axis(axis)
+
+    def __call__(self):
+        locs = np.asarray(self.locator(), dtype=float)
+        if self.axis is None or not locs.size:
+            return locs
+        return locs[in_view(self.axis, locs)]
+
+    def tick_values(self, vmin, vmax):  # noqa: D102 (matplotlib's)
+        return self.locator.tick_values(vmin, vmax)
+
+    def view_limits(self, vmin, vmax):  # noqa: D102 (matplotlib's)
+        return self.locator.view_limits(vmin, vmax)
+
+    def nonsingular(self, v0, v1):  # noqa: D102 (matplotlib's)
+        return self.locator.nonsingular(v0, v1)
+
+
+def in_view(axis, locs: np.ndarray) -> np.ndarray:
+    """Which of ``locs`` [data] lie inside ``axis``'s view, with matplotlib's tolerance for the
+    ticks it draws (1e-10 of the view, on the axis's scale).
+
+    Parameters
+    ----------
+    axis : matplotlib.axis.Axis
+        The axis.
+    locs : numpy.ndarray
+        Positions [data].
+
+    Returns
+    -------
+    numpy.ndarray of bool
+    """
+    scale = axis.get_transform()
+    lo, hi = sorted(scale.transform(np.asarray(axis.get_view_interval(), dtype=float)))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.asarray(scale.transform(locs), dtype=float)
+    tol = 1e-10 * max(hi - lo, abs(hi), abs(lo), 1e-300)
+    return np.isfinite(t) & (t >= lo - tol) & (t <= hi + tol)
+
+
+def ticks_in_view(fig: Figure) -> None:
+    """Give every axis of ``fig`` its major locator's ticks inside the view only
+    (:class:`InViewLocator`: the same ticks drawn, none built for nothing).  Fixed ticks
+    (``set_xticks``) are left as they are: their labels go by position.
+
+    Parameters
+    ----------
+    fig : Figure
+        A finished figure.
+    """
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            locator = axis.get_major_locator()
+            if not isinstance(locator, NullLocator | FixedLocator | InViewLocator):
+                axis.set_major_locator(InViewLocator(locator))
 
 
 #: a time window longer than this [rev] is drawn as per-revolution envelopes (by default)

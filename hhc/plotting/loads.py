@@ -23,6 +23,7 @@ from hhc.plotting._layout import (
     legend_width,
     log_axis,
     panel_title,
+    ticks_in_view,
 )
 from hhc.plotting.handle import PlotHandle
 from hhc.plotting.style import actuator_style, controller_style
@@ -141,4 +142,5 @@ def power_plot(result, *, statistic: str = "mean_abs") -> PlotHandle:
     ax.grid(True, which="both", linewidth=0.3, alpha=0.6)
     leg = legend_outside(fig, handles, labels, anchor=ax, title="controller / actuators")
     artists = {"power_W": power, "transform": transform, "statistic": statistic}
+    ticks_in_view(fig)
     return PlotHandle(fig, (ax,), lines, leg, artists)

@@ -9,9 +9,11 @@ panels, outside the data.
 
 from __future__ import annotations
 
+import gc
 import math
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -42,7 +44,9 @@ from hhc.plotting._layout import (
     revolution_window,
     set_bar_scale,
     staggered_markers,
+    ticks_in_view,
 )
+from hhc.plotting._png import save_png
 from hhc.plotting.handle import PlotHandle
 from hhc.plotting.loads import power_plot
 from hhc.plotting.style import BASELINE_STYLE, actuator_style, controller_style
@@ -142,6 +146,7 @@ def vibration_plot(result, *, log: bool = True) -> PlotHandle:
     axes[0].set_ylabel(ylabel)
     leg = legend_outside(fig, handles, labels, anchor=axes[0], title="controller")
     artists = {"titles": tuple(titles), "reference_lines": tuple(refs), "floor": floor}
+    ticks_in_view(fig)
     return PlotHandle(fig, axes, lines, leg, artists)
 
 
@@ -257,6 +262,7 @@ def deflection_plot(
         axes[len(panels) - ncol].set_xlabel("revolution")
     leg = legend_outside(fig, handles, labels, anchor=axes[0], title="controller")
     artists = {"titles": tuple(titles), "reference_lines": tuple(refs)}
+    ticks_in_view(fig)
     return PlotHandle(fig, axes[: len(panels)], lines, leg, artists)
 
 
@@ -343,6 +349,7 @@ def harmonics_plot(result, *, scale: str = "log") -> PlotHandle:
     )
     leg = legend_outside(fig, handles, labels, anchor=axes[0], title="series")
     artists = {"bars": tuple(bars), "titles": tuple(titles), "scale": scale}
+    ticks_in_view(fig)
     return PlotHandle(fig, axes, (), leg, artists)
 
 
@@ -375,17 +382,46 @@ def write_plots(result, outdir, *, dpi: int = 110) -> dict[str, Path]:
     ]
     if any("actuator_power_W" in r.summary for r in result.runs):
         figures.append(("power", power_plot))
-    with older_objects_frozen():  # the figures' many objects: no full passes over the rest
+    with older_objects_frozen(), _one_pass_per_figure() as figure_done:
         for name, fn in figures:
             h = fn(result)
             path = out / f"compare_{name}.png"
-            h.figure.savefig(path, dpi=dpi, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
+            save_png(h.figure, path, dpi=dpi, level=PNG_COMPRESS_LEVEL)
             paths[name] = path
+            del h
+            figure_done()
     return paths
 
 
-#: zlib level of the PNG files :func:`write_plots` writes: 3 encodes the demo's four figures in
-#: two thirds of the time of PIL's default 6 (61 against 87 ms) for files 10 % larger
+@contextmanager
+def _one_pass_per_figure() -> Iterator[Callable[[], None]]:
+    """The collector paused while a figure is built and drawn, and one pass over the young
+    objects after it (the callable yielded), which frees the figure just saved.
+
+    Building and drawing one of the demo's figures makes ~3 x 10^4 container objects; with the
+    collector on, they start several collections of the middle and oldest generations, each
+    walking every object made since the block began (:func:`older_objects_frozen` keeps the
+    older ones out): a tenth to a fifth of the CPU time of :func:`write_plots`.  One young pass
+    per figure walks each object once and keeps at most one figure in memory.  Nothing is
+    changed when the caller has disabled the collector.
+    """
+    if not gc.isenabled():
+        yield lambda: None
+        return
+
+    def young_pass() -> None:
+        gc.collect(0)
+
+    gc.disable()
+    try:
+        yield young_pass
+    finally:
+        gc.enable()
+
+
+#: zlib level of the PNG files :func:`write_plots` writes (:func:`hhc.plotting._png.save_png`,
+#: no row filter): 3 encodes one of the demo's figures in ~9 ms against ~30 ms for Pillow's
+#: (``savefig``'s) at the same level, in files 3 % smaller; 6 takes twice as long
 PNG_COMPRESS_LEVEL = 3
 
 
