@@ -769,6 +769,12 @@ class RotorProperties:
             "solidity": (self.solidity, self.solidity),
             "lock_number": (self.lock_number, self.lock_number),
         }
+        values.update(self._flap_ranges())
+        return _out_of_bounds(values)
+
+    def _flap_ranges(self) -> dict[str, tuple[float, float]]:
+        """The servoflaps' plausibility quantities (:meth:`implausibilities`), as (min, max)."""
+        values: dict[str, tuple[float, float]] = {}
         for f in self.servoflaps:
             # __post_init__ resolved absent lift / moment from the geometry
             assert f.lift is not None and f.moment is not None
@@ -779,13 +785,7 @@ class RotorProperties:
             ):
                 lo, hi = values.get(key, (v, v))
                 values[key] = (min(lo, v), max(hi, v))
-        out = []
-        for key, (vmin, vmax) in values.items():
-            lo, hi, what, why = PLAUSIBILITY[key]
-            if vmin < lo or vmax > hi:
-                v = vmin if vmin < lo else vmax
-                out.append(f"{what} = {v:.4g} outside [{lo:g}, {hi:g}] ({why})")
-        return out
+        return values
 
     def _validate_tables(self) -> None:
         e = self.hinge_offset
@@ -955,7 +955,42 @@ class RotorProperties:
             raise RotorInputError(f"{self.name}: has no servoflap to copy coefficients from")
         proto = self.servoflaps[0]
         flaps = tuple(dataclasses.replace(proto, inner=float(a), outer=float(b)) for a, b in spans)
-        return dataclasses.replace(self, servoflaps=flaps)
+        if type(self) is not RotorProperties:  # a subclass may validate more: the full path
+            return dataclasses.replace(self, servoflaps=flaps)
+        return self._with_validated_flaps(flaps)
+
+    def _with_validated_flaps(self, flaps: tuple[Servoflap, ...]) -> RotorProperties:
+        """A copy with ``flaps``, checking only what depends on the flaps.
+
+        The trusted internal path of :meth:`with_servoflaps`: ``self`` passed
+        ``__post_init__`` (a frozen, validated rotor), and every check of ``__post_init__``
+        that does not read the servoflaps (the options, tables and derived quantities, the
+        plausibility of the blade) has the same result on the copy, so the copy runs the
+        others only, in ``__post_init__``'s order: the same first error as a full validation
+        (the flaps themselves are user input and always checked).  Never a path for a rotor
+        built from unvalidated fields.
+        """
+        new = object.__new__(RotorProperties)
+        for name in _ROTOR_FIELDS:
+            object.__setattr__(new, name, getattr(self, name))
+        if not isinstance(flaps, tuple) or not all(isinstance(f, Servoflap) for f in flaps):
+            raise file_error(
+                RotorInputError, self.source, "servoflaps", "must be a tuple of Servoflap objects"
+            )
+        object.__setattr__(new, "servoflaps", tuple(f.resolved(self.lift_slope) for f in flaps))
+        new._validate_flaps()
+        new._validate_flap_mass()
+        if not self.allow_implausible:
+            problem = next(iter(_out_of_bounds(new._flap_ranges())), None)
+            if problem is not None:
+                raise file_error(
+                    RotorInputError,
+                    self.source,
+                    "[rotor]",
+                    f"physically implausible rotor: {problem}; fix the value, or set "
+                    "allow_implausible = true in [rotor] to go past the plausibility bounds",
+                )
+        return new
 
     def replace(self, **changes) -> RotorProperties:
         """A validated copy with some fields changed.
@@ -994,6 +1029,21 @@ class RotorProperties:
                 for f in self.servoflaps
             ],
         }
+
+
+#: the fields of a RotorProperties (what its trusted copy carries over)
+_ROTOR_FIELDS = tuple(f.name for f in dataclasses.fields(RotorProperties))
+
+
+def _out_of_bounds(values: dict[str, tuple[float, float]]) -> list[str]:
+    """The :data:`PLAUSIBILITY` bounds that (min, max) ranges by key violate, in words."""
+    out = []
+    for key, (vmin, vmax) in values.items():
+        lo, hi, what, why = PLAUSIBILITY[key]
+        if vmin < lo or vmax > hi:
+            v = vmin if vmin < lo else vmax
+            out.append(f"{what} = {v:.4g} outside [{lo:g}, {hi:g}] ({why})")
+    return out
 
 
 @dataclass(frozen=True)
