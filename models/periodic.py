@@ -485,13 +485,32 @@ def periodic_rotor(
     props = st.props
     model_flaps = st.model_flaps(flaps)
     flap_int = [fi for _, fi in model_flaps]
+    fprops = props if flaps is None else flap_properties(props, [s for s, _ in model_flaps])
+    if not aero.unsteady and aero.inflow_forcing != "disk-moments":
+        # the blade, inflow and pitch part does not depend on the flaps: assembled once per
+        # rotor, flight condition and inflow model, the flaps' columns added per span
+        rotor_part = _ROTOR_PART.get(
+            st, (flight, inflow), lambda: _assemble(st, flight, [], props, inflow, deficiency)
+        )
+        return _with_flaps(rotor_part, st, flight, flap_int, inflow)
+    return _assemble(st, flight, flap_int, fprops, inflow, deficiency)
+
+
+#: the flap-independent part of periodic_rotor per rotor structure and (flight, inflow)
+_ROTOR_PART = ObjectMemo(16)
+
+
+def _assemble(st, flight, flap_int, fprops, inflow, deficiency) -> PeriodicRotor:
+    """The periodic equations of :func:`periodic_rotor` with the flaps of ``flap_int``
+    (App. A.1 integrals; none: the blade, inflow and pitch part only) on ``fprops``."""
+    aero = st.aerodynamics
+    props = st.props
     nf = len(flap_int)
     ct_sigma = props.ct_sigma if flight.ct_sigma is None else flight.ct_sigma
     state = trim_inflow(flight, props.solidity * ct_sigma)
     mu, e, N = float(flight.mu), props.hinge_offset, props.blades
     nm = st.n_modes
     ai, si, modes = st.aero, st.structural, st.modes
-    fprops = props if flaps is None else flap_properties(props, [s for s, _ in model_flaps])
     lag = _lag_layout(st, fprops, deficiency)
     n_lag = 0 if lag is None else lag[0].n_states * lag[1].size  # lag states per blade
     nx, nw, nu = N * nm + 3 + N * n_lag, N * (1 + nf), 3 * (1 + nf)
@@ -634,6 +653,101 @@ def periodic_rotor(
         input_names=tuple(names),
         inflow_model=inflow,
         n_lag=n_lag,
+    )
+
+
+def _with_flaps(base: PeriodicRotor, st, flight, flap_int, inflow: str) -> PeriodicRotor:
+    """The quasi-steady periodic rotor with the flaps of ``flap_int``: ``base`` (the same rotor,
+    flight condition and inflow model without flaps, :func:`_assemble`) and the flaps' own
+    columns of Q, V and Mw (their rows and columns in Mw), assembled with the same terms in the
+    same order as :func:`_assemble` (every matrix element gets the same sums: equal to the
+    bit).  Only the flap blade angles' columns depend on the flaps (Eqs. 2.49, 2.51, 2.66 and
+    the inflow forcing of their root shear)."""
+    props = st.props
+    nf = len(flap_int)
+    mu, e, N = float(flight.mu), props.hinge_offset, props.blades
+    nm = st.n_modes
+    nx, nwf = N * nm + 3, N * nf
+    il = slice(N * nm, N * nm + 3)
+    Qf = [PolyMatrix(nx, nwf) for _ in range(3)]
+    Swf = [PolyMatrix(N, nwf) for _ in range(3)]
+    Mwf = PolyMatrix(nwf, 3 * nf)
+    half_n = 1.0 / (2 * N)
+    for q in range(N):
+        phi = 2 * math.pi * q / N
+        aq = slice(q * nm, (q + 1) * nm)
+        cq, sq = _cos(phi), _sin(phi)
+        ut = functools.partial(_ut_coefficient, mu=mu, phi=phi)
+        for f, fi in enumerate(flap_int):
+            eq = slice(N * f + q, N * f + q + 1)
+            Qf[0].add(aq, eq, ut(_col(fi.E), 2))  # Eq. 2.49
+            Qf[0].add(aq, eq, ut(_col(fi.L), 2))  # Eq. 2.51
+        r = slice(q, q + 1)
+        for f, fi in enumerate(flap_int):
+            eq = slice(N * f + q, N * f + q + 1)
+            Swf[0].add(r, eq, ut(_row(fi.K), 2), half_n)  # Eq. 2.66
+        for f in range(nf):
+            wq = slice(N * f + q, N * f + q + 1)
+            Mwf.add(wq, slice(3 * f, 3 * f + 1), ONE)
+            Mwf.add(wq, slice(3 * f + 1, 3 * f + 2), cq)
+            Mwf.add(wq, slice(3 * f + 2, 3 * f + 3), sq)
+
+    def hub(shear: PolyMatrix) -> PolyMatrix:  # as periodic_rotor's, the hub-reaction arm e
+        out = PolyMatrix(3, shear.shape[1])
+        for q in range(N):
+            phi = 2 * math.pi * q / N
+            out.add_weighted(slice(0, 1), shear, slice(q, q + 1), ONE)
+            out.add_weighted(slice(1, 2), shear, slice(q, q + 1), _cos(phi), -e)
+            out.add_weighted(slice(2, 3), shear, slice(q, q + 1), _sin(phi), e)
+        return out
+
+    Vf = [hub(s) for s in Swf]  # the inflow forcing of the flaps' columns is the same hub load
+    if inflow != "off":
+        for d in range(3):
+            for j, c in Vf[d].terms.items():
+                Qf[d].add(il, slice(None), {j: c}, 1.0)
+
+    def copy(m: PolyMatrix) -> PolyMatrix:
+        out = PolyMatrix(*m.shape)
+        out.terms = {j: c.copy() for j, c in m.terms.items()}
+        return out
+
+    def hstack(a: PolyMatrix, b: PolyMatrix) -> PolyMatrix:
+        out = PolyMatrix(a.shape[0], a.shape[1] + b.shape[1])
+        for j in {**a.terms, **b.terms}:
+            t = np.zeros(out.shape, dtype=complex)
+            if j in a.terms:
+                t[:, : a.shape[1]] = a.terms[j]
+            if j in b.terms:
+                t[:, a.shape[1] :] = b.terms[j]
+            out.terms[j] = t
+        return out
+
+    Mw = PolyMatrix(N * (1 + nf), 3 * (1 + nf))
+    for j in {**base.Mw.terms, **Mwf.terms}:
+        t = np.zeros(Mw.shape, dtype=complex)
+        if j in base.Mw.terms:
+            t[:N, :3] = base.Mw.terms[j]
+        if j in Mwf.terms:
+            t[N:, 3:] = Mwf.terms[j]
+        Mw.terms[j] = t
+    names = list(base.input_names)
+    for k in range(nf):
+        tag = "eta" if nf == 1 else f"eta{k + 1}"
+        names += [f"{tag}_0", f"{tag}_c", f"{tag}_s"]
+    return PeriodicRotor(
+        n_blades=N,
+        n_modes=nm,
+        n_flaps=nf,
+        mu=base.mu,
+        P=[copy(m) for m in base.P],
+        Q=[hstack(a, b) for a, b in zip(base.Q, Qf, strict=True)],
+        O=[copy(m) for m in base.O],
+        V=[hstack(a, b) for a, b in zip(base.V, Vf, strict=True)],
+        Mw=Mw,
+        input_names=tuple(names),
+        inflow_model=base.inflow_model,
+        n_lag=base.n_lag,
     )
 
 
