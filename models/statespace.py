@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hhc._memo import ObjectMemo
 from hhc._validation import check_array
 from hhc.conventions import DEG, HUB_OUTPUTS, MBC
 from hhc.errors import ModelError, RotorInputError
@@ -627,6 +628,52 @@ def _input_names(n_flaps: int) -> tuple[str, ...]:
     return tuple(names)
 
 
+#: the flap-independent terms of build_model per rotor structure and advance ratio
+_BLADE_TERMS = ObjectMemo(16)
+
+
+def _blade_terms(st: RotorStructure, mu: float, e: float) -> tuple:
+    """The terms of :func:`build_model` that do not depend on the servoflaps (the blade's
+    structural, aerodynamic and hub-load matrices and the second block row of Eq. 2.81): every
+    flap span of one rotor and flight condition shares them, and build_model only reads them."""
+    aero = st.aerodynamics
+    # the unsteady section's blade terms beyond the thesis (docs/unsteady-aerodynamics.md)
+    nc = st.noncirculatory if aero.unsteady else None
+    M_LL, M_L0, si = st.modes.M_LL, st.modes.M_L0, st.structural
+    if nc is not None:  # apparent mass: added section mass at mid-chord (Theodorsen)
+        M_LL, M_L0 = M_LL + nc.M_LL, M_L0 + nc.M_L0
+        si = StructuralIntegrals(si.m_a + nc.m_a, si.m_theta_r + nc.m_theta_r)
+    # Eq. 2.21 structural terms (A.3)
+    D_dd, D_d, D_a = mbc.delta_matrices(M_LL, st.modes.K_LL)
+    P_dd, P_d, P_a = mbc.psi_matrices(M_L0, st.modes.K_L0)
+    # Eq. 2.54 aerodynamic forcing (A.4)
+    Lm = mbc.lift_matrices(st.aero, mu)
+    Mm = mbc.moment_matrices(st.aero, mu)
+    if nc is not None:  # pitch-rate lift u_T theta_dot: the rate pattern of Eqs. 2.48, 2.53
+        a_stiff, a_damp = mbc.rate_pattern(nc.X_a, mu)
+        r_stiff, r_damp = mbc.rate_pattern(nc.X_r, mu)
+        Lm = dict(Lm, L_a=Lm["L_a"] + a_stiff, L_a_dot=Lm["L_a_dot"] + a_damp)
+        Mm = dict(
+            Mm, M_theta_r=Mm["M_theta_r"] + r_stiff, M_theta_r_dot=Mm["M_theta_r_dot"] + r_damp
+        )
+    # Eqs. 2.74-2.75 hub loads (A.5, A.6)
+    G = mbc.gamma_matrices(st.aero, mu, e)
+    Ph = mbc.phi_matrices(si, e)
+
+    # Eq. 2.81: second block row, premultiplied by Delta_a_ddot^-1 (block diagonal M_LL)
+    Dinv = np.linalg.inv(D_dd)
+    a21 = Dinv @ (Lm["L_a"] + Mm["M_a"] - D_a)
+    a22 = Dinv @ (Lm["L_a_dot"] + Mm["M_a_dot"] - D_d)
+    a23 = Dinv @ Lm["L_lambda"]
+    a24 = Dinv @ (Lm["L_theta_r"] + Mm["M_theta_r"] - P_a)
+    a25 = Dinv @ (Mm["M_theta_r_dot"] - P_d)
+    b_th = -Dinv @ P_dd
+    out = (nc, M_LL, si, Lm, G, Ph, Dinv, a21, a22, a23, a24, a25, b_th)
+    for x in (Dinv, a21, a22, a23, a24, a25, b_th):  # its own arrays (not the structure's)
+        x.flags.writeable = False
+    return out
+
+
 def build_model(
     rotor: RotorProperties | RotorStructure | str,
     flight: FlightCondition | float | None = None,
@@ -700,39 +747,13 @@ def build_model(
     mu, e = flight.mu, props.hinge_offset
     nm = st.n_modes
 
-    # the unsteady section's blade terms beyond the thesis (docs/unsteady-aerodynamics.md)
-    nc = st.noncirculatory if aero.unsteady else None
-    M_LL, M_L0, si = st.modes.M_LL, st.modes.M_L0, st.structural
-    if nc is not None:  # apparent mass: added section mass at mid-chord (Theodorsen)
-        M_LL, M_L0 = M_LL + nc.M_LL, M_L0 + nc.M_L0
-        si = StructuralIntegrals(si.m_a + nc.m_a, si.m_theta_r + nc.m_theta_r)
-    # Eq. 2.21 structural terms (A.3)
-    D_dd, D_d, D_a = mbc.delta_matrices(M_LL, st.modes.K_LL)
-    P_dd, P_d, P_a = mbc.psi_matrices(M_L0, st.modes.K_L0)
-    # Eq. 2.54 aerodynamic forcing (A.4)
-    Lm = mbc.lift_matrices(st.aero, mu)
-    Mm = mbc.moment_matrices(st.aero, mu)
-    if nc is not None:  # pitch-rate lift u_T theta_dot: the rate pattern of Eqs. 2.48, 2.53
-        a_stiff, a_damp = mbc.rate_pattern(nc.X_a, mu)
-        r_stiff, r_damp = mbc.rate_pattern(nc.X_r, mu)
-        Lm = dict(Lm, L_a=Lm["L_a"] + a_stiff, L_a_dot=Lm["L_a_dot"] + a_damp)
-        Mm = dict(
-            Mm, M_theta_r=Mm["M_theta_r"] + r_stiff, M_theta_r_dot=Mm["M_theta_r_dot"] + r_damp
-        )
+    # the blade's terms (structural, aerodynamic, hub loads; Eqs. 2.21, 2.54, 2.74-2.75, 2.81),
+    # the same for every flap span: computed once per rotor structure and advance ratio
+    nc, M_LL, si, Lm, G, Ph, Dinv, a21, a22, a23, a24, a25, b_th = _BLADE_TERMS.get(
+        st, float(mu), lambda: _blade_terms(st, mu, e)
+    )
     L_eta = np.hstack([sum(mbc.flap_force_matrices(fi, mu)) for fi in flap_int])
-    # Eqs. 2.74-2.75 hub loads (A.5, A.6)
-    G = mbc.gamma_matrices(st.aero, mu, e)
     G_eta = np.hstack([mbc.gamma_eta(fi, mu, e) for fi in flap_int])
-    Ph = mbc.phi_matrices(si, e)
-
-    # Eq. 2.81: second block row, premultiplied by Delta_a_ddot^-1 (block diagonal M_LL)
-    Dinv = np.linalg.inv(D_dd)
-    a21 = Dinv @ (Lm["L_a"] + Mm["M_a"] - D_a)
-    a22 = Dinv @ (Lm["L_a_dot"] + Mm["M_a_dot"] - D_d)
-    a23 = Dinv @ Lm["L_lambda"]
-    a24 = Dinv @ (Lm["L_theta_r"] + Mm["M_theta_r"] - P_a)
-    a25 = Dinv @ (Mm["M_theta_r_dot"] - P_d)
-    b_th = -Dinv @ P_dd
     # the servoflaps, then a uniform angle-of-attack perturbation alpha (3 MBC components,
     # rad) used as the airload disturbance input: lift like a rigid pitch angle, no inertia
     b_eta = np.hstack([Dinv @ L_eta, Dinv @ Lm["L_theta_r"]])
