@@ -138,8 +138,12 @@ def actuator_subset(dp: DiscretePlant, plant) -> DiscretePlant:
         raise InputError("actuator_subset: the plant's states are not a subset of the plant's")
     J2 = np.column_stack([2 * J, 2 * J + 1]).ravel()  # command harmonics (cos, sin) per input
 
-    def rows_cols(a, rows, cols):  # (..., r, c) -> (..., rows, cols)
-        return None if a is None else a[..., rows, :][..., cols]
+    def rows_cols(a, rows, cols):  # (..., r, c) -> (..., rows, cols), copies of the entries
+        if a is None:
+            return None
+        if not isinstance(rows, slice):  # np.take: some 3 x the fancy index's speed
+            a = np.take(a, rows, axis=-2)
+        return np.take(a, cols, axis=-1)
 
     Phi_rev = rows_cols(dp.Phi_rev, I, I)
     cut = {
