@@ -75,14 +75,15 @@ def _controller(kind, dp, design, T_hat, P):
     pl = dp.plant
     ctx = BuildContext(pl, dp, T_hat)
     w = design.weights(T_hat)
-    groups = _groups(ctx, P=P)
+    governor = _governor(ctx)
+    groups = _groups(ctx, governor, P=P)
     if kind == "hhc":
         lim = ClippedHHCAllocator(P, groups, w, pl.n_blades, pl.harmonic)
     else:
         lim = PositionLimitedAllocator(
             P, groups, w, pl.n_blades, pl.harmonic, n_outputs=T_hat.shape[0]
         )
-    return design.controller(T_hat, allocator=lim, transition=_governor(ctx))
+    return design.controller(T_hat, allocator=lim, transition=governor)
 
 
 def _rev90(res) -> int | None:

@@ -933,16 +933,7 @@ class TransitionGovernor(PositionFrame):
         self._next: tuple | None = None
         # every blade's deflection at _SAMPLES azimuths, as maps of (v, trim): upper bounds of
         # the peaks by sampling_error_factor
-        psi = 2 * np.pi * np.arange(self._SAMPLES) / self._SAMPLES
-        Hs = blade_deflection_histories(np.eye(6), self.n_blades, self.n_harmonic, psi)
-        Ts = blade_deflection_histories(
-            np.zeros((3, 6)), self.n_blades, self.n_harmonic, psi, trim=np.eye(3)
-        )
-        self._samples = (
-            np.ascontiguousarray(Hs.reshape(6, -1).T),
-            np.ascontiguousarray(Ts.reshape(3, -1).T),
-            float(sampling_error_factor(self.n_harmonic + 1, self._SAMPLES)),
-        )
+        self._samples = _sample_maps(self.n_blades, self.n_harmonic, self._SAMPLES)
         self._peak = BladePeak.of(self.n_blades, self.n_harmonic)
 
     def remnant_deg(self, g) -> float:
@@ -1123,6 +1114,21 @@ class TransitionGovernor(PositionFrame):
         # the command TMatrixController applies (same expression), with the bound of its F
         self._next = (u_old + lam * (u_new - u_old), F_next)
         return lam
+
+
+@functools.lru_cache(maxsize=16)
+def _sample_maps(n_blades: int, n_harmonic: int, k: int) -> tuple:
+    """Every blade's deflection at ``k`` equispaced azimuths as maps of the harmonics (k nb, 6)
+    and the trim (k nb, 3), with ``sampling_error_factor(N + 1, k)``: the same for every
+    governor of a rotor's blade count and harmonic (read-only)."""
+    psi = 2 * np.pi * np.arange(k) / k
+    Hs = blade_deflection_histories(np.eye(6), n_blades, n_harmonic, psi)
+    Ts = blade_deflection_histories(np.zeros((3, 6)), n_blades, n_harmonic, psi, trim=np.eye(3))
+    Hs = np.ascontiguousarray(Hs.reshape(6, -1).T)
+    Ts = np.ascontiguousarray(Ts.reshape(3, -1).T)
+    Hs.flags.writeable = False
+    Ts.flags.writeable = False
+    return Hs, Ts, float(sampling_error_factor(n_harmonic + 1, k))
 
 
 @functools.lru_cache(maxsize=16)

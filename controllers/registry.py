@@ -587,14 +587,14 @@ def _governor(ctx: BuildContext):
     )
 
 
-def _groups(ctx: BuildContext, *, rate_limit_deg=None, probe_deg: float = 0.0, P=None):
+def _groups(ctx: BuildContext, governor, *, rate_limit_deg=None, probe_deg: float = 0.0, P=None):
     """The limiters' groups: each limit less what the steady command must leave free -- the
     probe's worst case with its hold ripple, and what earlier transients leave
-    (:meth:`~hhc.controllers.limiters.TransitionGovernor.remnant_deg`)."""
+    (:meth:`~hhc.controllers.limiters.TransitionGovernor.remnant_deg` of ``governor``, the
+    controller's own :func:`_governor`: the remnant does not depend on its state)."""
     groups = actuator_groups(
         ctx.plant, rate_limit_deg=rate_limit_deg, steps_per_rev=ctx.discrete.steps_per_rev
     )
-    governor = _governor(ctx)
     out = []
     for g in groups:
         margin = governor.remnant_deg(g)
@@ -604,9 +604,9 @@ def _groups(ctx: BuildContext, *, rate_limit_deg=None, probe_deg: float = 0.0, P
     return out
 
 
-def _clipper(ctx: BuildContext, weights, probe_deg: float = 0.0):
+def _clipper(ctx: BuildContext, weights, governor, probe_deg: float = 0.0):
     P = ctx.position_map()
-    groups = _groups(ctx, probe_deg=probe_deg, P=P)
+    groups = _groups(ctx, governor, probe_deg=probe_deg, P=P)
     return ClippedHHCAllocator(P, groups, weights, ctx.plant.n_blades, ctx.plant.harmonic)
 
 
@@ -616,10 +616,10 @@ def _build_hhc(ctx: BuildContext, opts: dict):
 
 def _build_hhc_clipped(ctx: BuildContext, opts: dict):
     design = _design(ctx, opts)
+    T_model = _model_T(ctx, opts)
+    governor = _governor(ctx)
     return design.controller(
-        _model_T(ctx, opts),
-        allocator=_clipper(ctx, design.weights(ctx.T)),
-        transition=_governor(ctx),
+        T_model, allocator=_clipper(ctx, design.weights(ctx.T), governor), transition=governor
     )
 
 
@@ -644,13 +644,14 @@ def _probing(ctx: BuildContext, opts: dict):
 def _identified(ctx: BuildContext, opts: dict, identifier):
     design = _design(ctx, opts)
     weights = design.weights(ctx.T)
-    allocator = _clipper(ctx, weights, opts["probing_deg"]) if opts["clip"] else None
+    governor = _governor(ctx)
+    allocator = _clipper(ctx, weights, governor, opts["probing_deg"]) if opts["clip"] else None
     return design.controller(
         _initial_T(ctx, opts),
         identifier=identifier,
         probing=_probing(ctx, opts),
         allocator=allocator,
-        transition=_governor(ctx),
+        transition=governor,
     )
 
 
@@ -700,9 +701,10 @@ def _build_allocation(ctx: BuildContext, opts: dict):
         for k in ("hinge_moment_limit_Nm", "flap_rate_limit_deg_s")
     ):
         raise ctx.error("hinge-moment and flap-rate limits need limit_on = 'position'")
+    governor = _governor(ctx)
     allocator = PositionLimitedAllocator(
         P,
-        _groups(ctx, rate_limit_deg=opts["rate_limit_deg"]),
+        _groups(ctx, governor, rate_limit_deg=opts["rate_limit_deg"]),
         design.weights(ctx.T),
         ctx.plant.n_blades,
         ctx.plant.harmonic,
@@ -711,7 +713,7 @@ def _build_allocation(ctx: BuildContext, opts: dict):
         load_limits=loads,
         **extra,
     )
-    return design.controller(_model_T(ctx, opts), allocator=allocator, transition=_governor(ctx))
+    return design.controller(_model_T(ctx, opts), allocator=allocator, transition=governor)
 
 
 def _build_lqg(ctx: BuildContext, opts: dict):

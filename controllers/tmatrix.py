@@ -1091,6 +1091,13 @@ class TMatrixController(HarmonicController):
         """Command to apply from revolution 0, shape ``(n_inputs,)``."""
         return self._u_applied.copy()
 
+    @property
+    def gain(self) -> tuple[FloatArray, FloatArray]:
+        """``(K, Ku)`` of the current model (:func:`optimal_gain` of :attr:`T_hat` and
+        :attr:`weights`), copies of the ones the updates use (computed once per model)."""
+        K, Ku = self._current_gain()
+        return K.copy(), Ku.copy()
+
     def _current_gain(self) -> tuple[FloatArray, FloatArray]:
         if self._gain is None:
             self._gain = optimal_gain(self._T_hat, self._weights)

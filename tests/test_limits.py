@@ -513,3 +513,50 @@ def test_clipped_hhc_on_both_reaches_ninety_percent_at_0p8_capacity(rotor, mu, f
     out = vrd.run_case(dp, ROBUST_DEFAULTS, 0.0, 1.0, fraction * auth, P, T, controllers=("hhc",))
     assert out["hhc"]["violations"] == 0
     assert out["hhc"]["reduction_percent"] >= 90.0
+
+
+@pytest.mark.parametrize("n_blades, harmonic", [(3, 3), (4, 4)], ids=str)
+def test_governor_sample_maps_shared_equal_the_direct_ones(n_blades, harmonic):
+    """The governor's sampled-peak maps, shared between governors of one blade count and
+    harmonic, are the bits of the direct computation (every blade's deflection at 256
+    equispaced azimuths of the unit harmonics and trims); another blade count is a miss."""
+    from hhc.controllers.limiters import _sample_maps
+    from hhc.core.bladeframe import blade_deflection_histories
+    from hhc.core.harmonics import sampling_error_factor
+
+    env = hold_envelope(W, ZETA, harmonic, K)
+    g = ActuatorGroup("flap", tuple(range(6)), LIMIT, ripple=env.ripple)
+    a = TransitionGovernor(None, [g], n_blades, harmonic, {"flap": env})
+    b = TransitionGovernor(None, [g], n_blades, harmonic, {"flap": env})
+    k = TransitionGovernor._SAMPLES
+    psi = 2 * np.pi * np.arange(k) / k
+    H = blade_deflection_histories(np.eye(6), n_blades, harmonic, psi).reshape(6, -1).T
+    T = blade_deflection_histories(np.zeros((3, 6)), n_blades, harmonic, psi, trim=np.eye(3))
+    Hs, Ts, factor = a._samples
+    assert b._samples is a._samples  # shared
+    assert np.array_equal(Hs, H) and np.array_equal(Ts, T.reshape(3, -1).T)
+    assert factor == float(sampling_error_factor(harmonic + 1, k))
+    assert not Hs.flags.writeable and not Ts.flags.writeable
+    other = _sample_maps(n_blades + 1, harmonic, k)
+    assert other[0] is not Hs and other[0].shape == (k * (n_blades + 1), 6)
+
+
+def test_one_governor_per_controller_build(monkeypatch):
+    """A scenario's allocation controller builds one transition governor, the one its groups'
+    margins come from: each allocator limit is the full limit less that governor's remnant."""
+    import hhc.controllers.registry as registry
+
+    built = []
+    real = registry._governor
+
+    def counting(ctx):
+        built.append(real(ctx))
+        return built[-1]
+
+    monkeypatch.setattr(registry, "_governor", counting)
+    _, _, ctl, _, _ = build(default_study().with_values({"controller.name": "allocation"}))
+    assert len(built) == 1 and ctl.transition is built[0]
+    full = {g.name: g for g in built[0].groups}
+    for g in ctl.allocator.groups:
+        r = built[0].remnant_deg(full[g.name])
+        assert g.limit_deg == full[g.name].limit_deg - r

@@ -35,6 +35,7 @@ from hhc.analysis.loop import (
     loop_update_map,
     observed_radius,
     steady_tmatrix,
+    update_matrix,
 )
 from hhc.analysis.robustness import (
     ModelUncertainty,
@@ -436,3 +437,24 @@ def test_observed_radius_flags_close_leading_modes(model):
     assert (obs.next_radius / float(obs)) ** obs.increments > 1e-3
     assert abs(float(obs) - ev[0]) < 1e-3
     assert abs(float(obs) - ev[0]) > obs.std_error
+
+
+def test_loop_map_takes_the_controllers_gains(plants):
+    """The loop map of a controller uses the gains its updates use, which are the bits of
+    :func:`optimal_gain` of its model and weights."""
+    from hhc.controllers.tmatrix import optimal_gain
+
+    dp = plants["servoflap"]
+    T = rotate_phase(0.9 * dp.tmatrix(), 30.0)
+    ctl = HHCDesign(alpha=0.8, wu=1e-3, relative=False).controller(T)
+    um = loop_update_map(dp, ctl)
+    K, Ku = optimal_gain(T, ctl.weights)
+    assert np.array_equal(um.K, K) and np.array_equal(um.Ku, Ku)
+    um.K[:] = 0.0  # a copy: the controller's own gains are untouched
+    assert np.array_equal(ctl.gain[0], K)
+    direct = np.linalg.eigvals(update_matrix(*_blocks(lift_plant(dp)), K, Ku, 0.8))
+    assert loop_spectral_radius(dp, ctl) == float(np.abs(direct).max())
+
+
+def _blocks(lp):
+    return lp.A, lp.B, lp.Cx, lp.Cu

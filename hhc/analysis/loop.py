@@ -482,8 +482,8 @@ def loop_update_map(plant: Any, controller: TMatrixController) -> UpdateMap:
     if not isinstance(controller, TMatrixController):
         raise InputError(f"controller must be a TMatrixController; got {type(controller).__name__}")
     lp = lift_plant(plant, **controller.design.timing)
-    T = check_array(controller.T_hat, "controller.T_hat", (lp.n_outputs, lp.n_inputs))
-    K, Ku = optimal_gain(T, controller.weights)
+    check_array(controller.T_hat, "controller.T_hat", (lp.n_outputs, lp.n_inputs))
+    K, Ku = controller.gain  # optimal_gain(T_hat, weights), as the controller computed it
     return UpdateMap(lp, K, Ku, controller.alpha)
 
 
