@@ -139,6 +139,7 @@ rate``).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -209,6 +210,28 @@ def _weight_factor(w, n: int, what: str) -> np.ndarray | None:
 
 def _azimuths(n: int) -> np.ndarray:
     return 2.0 * np.pi * np.arange(n) / n
+
+
+@functools.lru_cache(maxsize=16)
+def _blade_sample_rows(n_blades: int, n_harmonic: int, n_azimuth: int) -> tuple:
+    """:meth:`PositionLimitedAllocator._sample_rows`: the same for every allocator of a blade
+    count, harmonic and azimuth count (read-only arrays)."""
+    psi = _azimuths(n_azimuth)
+    c = np.column_stack(
+        [blade_trim_deflection(e[0], e[1], e[2], psi) for e in np.eye(3)]
+    )  # trim(psi) = c @ (trim_0, trim_c, trim_s), the same for every blade
+    rows = [
+        np.asarray(blade_deflection_matrix(n_blades, n_harmonic, psi, blade=q), dtype=float)
+        for q in range(n_blades)
+    ]
+    a = np.vstack(rows)
+    c = np.vstack([c] * n_blades)
+    _, first = np.unique(np.hstack([a, c]), axis=0, return_index=True)
+    first = np.sort(first)
+    a, c = a[first], c[first]
+    a.flags.writeable = False
+    c.flags.writeable = False
+    return a, c
 
 
 def _cone_bound(g: ActuatorGroup) -> float:
@@ -1545,21 +1568,7 @@ class FlapLimitedAllocator(Allocator):
         see the same history (all of them when ``N % N_b == 0``) give identical rows, which are
         dropped.
         """
-        psi = _azimuths(self.n_azimuth)
-        c = np.column_stack(
-            [blade_trim_deflection(e[0], e[1], e[2], psi) for e in np.eye(3)]
-        )  # trim(psi) = c @ (trim_0, trim_c, trim_s), the same for every blade
-        rows = [
-            np.asarray(
-                blade_deflection_matrix(self.n_blades, self.n_harmonic, psi, blade=q), dtype=float
-            )
-            for q in range(self.n_blades)
-        ]
-        a = np.vstack(rows)
-        c = np.vstack([c] * self.n_blades)
-        _, first = np.unique(np.hstack([a, c]), axis=0, return_index=True)
-        first = np.sort(first)
-        return a[first], c[first]
+        return _blade_sample_rows(self.n_blades, self.n_harmonic, self.n_azimuth)
 
     @staticmethod
     def _amplitude_maps() -> list[np.ndarray]:

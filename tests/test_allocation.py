@@ -776,3 +776,32 @@ def test_structure_is_shared_between_allocators(rng_data):
             assert limit * 0.9 <= peak <= limit * (1 + 1e-9)  # binding, within its own limit
     d = _alloc(12, groups=_groups(12, rates=(None, 0.5)))
     assert d.problem is not a.problem
+
+
+@pytest.mark.parametrize("n_blades, n_harmonic", [(3, 3), (4, 3), (4, 4)], ids=str)
+def test_sample_rows_shared_equal_the_direct_rows(n_blades, n_harmonic):
+    """The sampled constraint rows, shared by allocators of one blade count, harmonic and
+    azimuth count, hold exactly the distinct rows of every blade's deflection map and trim at
+    the equispaced azimuths (computed here directly); another azimuth count is a miss."""
+    from hhc.core.bladeframe import blade_trim_deflection
+
+    a1 = _alloc(n_blades=n_blades, n_harmonic=n_harmonic)
+    a2 = _alloc(n_blades=n_blades, n_harmonic=n_harmonic)
+    a, c = a1._rows
+    assert a2._rows is a1._rows and not a.flags.writeable and not c.flags.writeable
+    n = a1.n_azimuth
+    psi = 2.0 * np.pi * np.arange(n) / n
+    trim = np.column_stack([blade_trim_deflection(*e, psi) for e in np.eye(3)])
+    direct = np.vstack(
+        [
+            np.hstack(
+                [np.asarray(blade_deflection_matrix(n_blades, n_harmonic, psi, blade=q)), trim]
+            )
+            for q in range(n_blades)
+        ]
+    )
+    got = np.hstack([a, c])
+    assert {r.tobytes() for r in got} == {r.tobytes() for r in direct}
+    assert len(got) == len({r.tobytes() for r in direct})  # each distinct row once
+    other = _alloc(n_blades=n_blades, n_harmonic=n_harmonic, n_azimuth=n + 1)
+    assert other._rows is not a1._rows
