@@ -208,6 +208,13 @@ def _weight_factor(w, n: int, what: str) -> np.ndarray | None:
     return np.sqrt(lam[keep])[:, None] * vec[:, keep].T
 
 
+def _equal(a: np.ndarray, b: np.ndarray) -> bool:
+    """``np.array_equal(a, b)`` of two arrays (the same shape and every entry equal; NaN
+    unequal), without its conversions: the hot path compares a kept T or P with the new one
+    on every update."""
+    return a.shape == b.shape and bool((a == b).all())
+
+
 def _azimuths(n: int) -> np.ndarray:
     return 2.0 * np.pi * np.arange(n) / n
 
@@ -1882,7 +1889,7 @@ class FlapLimitedAllocator(Allocator):
         """``(kappa, Rz T / sqrt(kappa), R2 / sqrt(kappa), 1 / sqrt(kappa))`` of T, kept for
         the last T (a loop's model T-matrix is the same update after update)."""
         cached = self._t_cache
-        if cached is not None and np.array_equal(cached[0], T):
+        if cached is not None and _equal(cached[0], T):
             return cached[1]
         RzT = None if self._Rz is None else self._Rz @ T
         hz = 0.0 if RzT is None else float(np.vdot(RzT, RzT))
@@ -1934,9 +1941,9 @@ class FlapLimitedAllocator(Allocator):
         (:meth:`_CompiledMap.affine_update`, the normalisation folded in); built on the
         second update with the same T, checked against the map once."""
         aff = self._affine
-        if aff is not None and np.array_equal(aff[0], T):
+        if aff is not None and _equal(aff[0], T):
             return aff[1], aff[2] + aff[3] @ z + aff[4] @ u, aff[5] + aff[6] @ z + aff[7] @ u
-        repeat = self._t_cache is not None and np.array_equal(self._t_cache[0], T)
+        repeat = self._t_cache is not None and _equal(self._t_cache[0], T)
         dyn = self._dynamic_values(z, u, T)
         data = self._map.data_bound(self._flat_static, dyn)
         if repeat:
@@ -2136,7 +2143,7 @@ class FlapLimitedAllocator(Allocator):
         solver = self._solver
         if solver is not None and _CAN_UPDATE:
             # the sparsity is fixed: update in place (P only when it changed)
-            if self._solver_P is not None and np.array_equal(Pv, self._solver_P):
+            if self._solver_P is not None and _equal(Pv, self._solver_P):
                 solver.update(q=q, b=b)
             else:
                 solver.update(P=Pv, q=q, b=b)
@@ -2162,7 +2169,7 @@ class FlapLimitedAllocator(Allocator):
         """The cost's Hessian over du from its values on the pattern, and its inverse (None
         unless it is safely positive definite: then the optimum is unique)."""
         fac = self._P_factor
-        if fac is None or not (fac[0] is Pv or np.array_equal(fac[0], Pv)):
+        if fac is None or not (fac[0] is Pv or _equal(fac[0], Pv)):
             n = self.n_inputs
             P = np.zeros((n, n))
             P[self._P_rows, self._P_cols] = Pv[: self._P_rows.size]
@@ -2660,7 +2667,7 @@ class PositionLimitedAllocator(Allocator, PositionFrame):
         u = np.asarray(u_curr, dtype=float)
         T = np.asarray(T, float)
         cached = self._T_cache
-        if cached is None or not np.array_equal(cached[0], T):  # the model T: mostly unchanged
+        if cached is None or not _equal(cached[0], T):  # the model T: mostly unchanged
             cached = self._T_cache = (T.copy(), T @ self.P_inv)
         dv, status = self.inner.solve(z_meas, self.P @ u, cached[1])
         return self.P_inv @ dv, status

@@ -915,6 +915,9 @@ class TransitionGovernor(PositionFrame):
                 )
         self.limited_count = 0
         self.last_fraction: dict[str, float] = {}
+        #: each group's entries of the command, as an index array (the same entries as
+        #: ``list(g.indices)``, without the list's conversion on every call)
+        self._index = {g.name: np.array(g.indices, dtype=np.intp) for g in self.groups}
         # per group: the old command's deflection at 9 instants of every interval, as a linear
         # map of its harmonics and trim, (nb, I, 9, 6) and (nb, I, 9, 3)
         self._maps = {}
@@ -1019,7 +1022,7 @@ class TransitionGovernor(PositionFrame):
         exact computation would take the whole step (``lam = 1``) as well.
         """
         env, eps = self.envelopes[g.name], g.ripple
-        S_old, S_new, S_d = amplitude_sum(np.stack((vo, vo + d, d))).tolist()
+        S_old, S_new, S_d = amplitude_sum(np.array((vo, vo + d, d))).tolist()
         trim = g.trim_peak_deg
         F_old = trim + (1 + eps) * S_old
         F_new = trim + (1 + eps) * S_new
@@ -1070,13 +1073,17 @@ class TransitionGovernor(PositionFrame):
         u_new = np.asarray(u_new, dtype=float)
         lam = np.ones(u_old.shape)
         v_old, v_new = self.positions(u_old), self.positions(u_new)
-        known = self._next[1] if self._next and np.array_equal(self._next[0], u_old) else {}
+        nxt = self._next  # (array_equal without its wrappers: the same shape and every entry)
+        known = {}
+        if nxt is not None and nxt[0].shape == u_old.shape and bool((nxt[0] == u_old).all()):
+            known = nxt[1]
         F_next = {}
         limited = False
         for g in self.groups:
-            idx = list(g.indices)
-            vo, d = v_old[idx], v_new[idx] - v_old[idx]
-            if not np.any(d):
+            idx = self._index[g.name]
+            vo = v_old[idx]
+            d = v_new[idx] - vo
+            if not d.any():
                 self.last_fraction[g.name] = 1.0
                 if g.name in known:
                     F_next[g.name] = known[g.name]

@@ -1224,7 +1224,7 @@ class TMatrixController(HarmonicController):
         if self._identifier is not None:
             self._identifier.update(u_prev.copy(), z.copy())
             T_new = np.array(self._identifier.T, dtype=float)
-            if T_new.shape != self._T_hat.shape or not np.all(np.isfinite(T_new)):
+            if T_new.shape != self._T_hat.shape or not np.isfinite(T_new).all():
                 return self._hold(
                     rev,
                     u_prev,
@@ -1249,7 +1249,7 @@ class TMatrixController(HarmonicController):
                     status,
                 )
             du = np.array(du_raw, dtype=float)
-            if du.shape != (self.n_inputs,) or not np.all(np.isfinite(du)):
+            if du.shape != (self.n_inputs,) or not np.isfinite(du).all():
                 return self._hold(
                     rev,
                     u_prev,
@@ -1273,7 +1273,7 @@ class TMatrixController(HarmonicController):
         u_new = u_cmd + self._probe_sample(self._k_probe)
         if self._transition is not None:
             lam = np.asarray(self._transition.fraction(u_prev.copy(), u_new.copy()), float)
-            if lam.shape != u_new.shape or not np.all((lam >= 0) & (lam <= 1)):
+            if lam.shape != u_new.shape or not ((lam >= 0) & (lam <= 1)).all():
                 raise InputError(f"transition fraction must be {u_new.shape} in [0, 1]")
             u_new = u_prev + lam * (u_new - u_prev)
             u_cmd = self._u_cmd + lam * (u_cmd - self._u_cmd)
