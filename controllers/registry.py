@@ -138,8 +138,12 @@ class BuildContext:
         return ScenarioError(f"{self.source}: [controller] name = {self.name!r}: {message}")
 
     def position_map(self) -> np.ndarray:
-        """The design plant's steady N/rev actuator-position map (2m, 2m)."""
-        return self.discrete.position_map()
+        """The design plant's steady N/rev actuator-position map (2m, 2m): computed once per
+        context (a builder asks for it for the governor and for the limiters), a copy each."""
+        kept = self.__dict__.get("_position_map")
+        if kept is None:
+            kept = self.__dict__["_position_map"] = self.discrete.position_map()
+        return kept.copy()
 
 
 @dataclass(frozen=True)

@@ -136,3 +136,19 @@ def test_each_hhc_default_has_one_value():
         assert entry("hhc").option(key).default == want
         assert getattr(ctl, key) == getattr(design, key) == getattr(ROBUST_DEFAULTS, key) == want
     assert defaults.HHC_DESIGN["alpha"] == 0.5
+
+
+def test_context_position_map_kept_once_per_context():
+    """A build context's position map is the discrete plant's, computed once and handed out
+    as a copy (a builder writing into its copy changes no other's); another context computes
+    its own."""
+    sc = default_study()
+    plant, dp = plant_of(sc)
+    ctx = BuildContext(plant, dp, dp.tmatrix(), 0, "test")
+    first = ctx.position_map()
+    assert np.array_equal(first, dp.position_map())
+    first[:] = 0.0
+    assert np.array_equal(ctx.position_map(), dp.position_map())
+    other = BuildContext(plant, dp, dp.tmatrix(), 0, "other")  # kept per context, not shared
+    assert "_position_map" not in other.__dict__
+    assert np.array_equal(other.position_map(), dp.position_map())
