@@ -962,13 +962,13 @@ class TransitionGovernor(PositionFrame):
         if F_old is None:
             F_old = float(self._peak(v_old, g.trim_deg)) + eps * S_old
         H, Tm, spacing = self._maps[g.name]
-        d = H @ v_old + Tm @ np.asarray(g.trim_deg)  # (nb, I, 9)
-        p_max = float(np.abs(d).max())
+        d = np.abs(H @ v_old + Tm @ np.asarray(g.trim_deg))  # (nb, I, 9)
+        p_max = float(d.max())
         # interpolation error between instants (Bernstein: |p''| <= D^2 max|p|), with
         # max|p| <= grid max / (1 - spacing^2 D^2 / 8)
         kappa = spacing**2 / 8 * (N + 1) ** 2
         pad = kappa * min(F_old, p_max / (1.0 - kappa)) if kappa < 1 else math.inf
-        b = np.minimum(F_old, np.abs(d).max(axis=(0, 2)) + pad + eps * S_old)
+        b = np.minimum(F_old, d.max(axis=(0, 2)) + pad + eps * S_old)
         return F_old, S_old, b
 
     def _steady(self, g, v) -> np.ndarray:
@@ -1038,7 +1038,7 @@ class TransitionGovernor(PositionFrame):
         trigonometric polynomial of degree ``N + 1`` by its samples), plus ``eps S(v)``."""
         Hs, Ts, factor = self._samples
         p = Hs @ v + Ts @ np.asarray(g.trim_deg, dtype=float)
-        return factor * max(map(abs, p.tolist())) + g.ripple * float(amplitude_sum(v))
+        return factor * float(np.abs(p).max()) + g.ripple * float(amplitude_sum(v))
 
     def _bounds_clear(self, g, b, F_new, S_d) -> bool:
         """Whether the bounds of :meth:`_bounds` for the whole step hold with ``b`` and
