@@ -773,8 +773,11 @@ class HHCDesign:
         HHCWeights
             Absolute weights (``Wu = wu kappa`` etc. when ``relative``).
         """
-        if not self.relative:
-            return HHCWeights(self.wz, self.wu, self.wdu)
+        if not self.relative:  # the same (immutable) weights for every model: built once
+            kept = self.__dict__.get("_absolute_weights")
+            if kept is None:
+                kept = self.__dict__["_absolute_weights"] = HHCWeights(self.wz, self.wu, self.wdu)
+            return kept
         T = _as_T(T_hat)
         kappa = float(np.trace(T.T @ _full_wz(self.wz, T) @ T)) / T.shape[1]
         return HHCWeights(self.wz, kappa * self.wu, kappa * self.wdu)

@@ -579,3 +579,21 @@ def test_bad_identifier_data():
         ident.update(np.zeros(4), np.full(6, np.nan))
     assert issubclass(InputError, ValueError)
     assert issubclass(InputError, ValueError)
+
+
+def test_absolute_design_weights_built_once():
+    """An absolute design's weights do not depend on the model: one validated HHCWeights,
+    equal to the direct construction, serves every T; a relative design scales them by each
+    T's own kappa (not kept)."""
+    from hhc.controllers.tmatrix import HHCDesign, HHCWeights
+
+    rng = np.random.default_rng(5)
+    T1, T2 = rng.normal(size=(6, 6)), 3.0 * rng.normal(size=(6, 6))
+    d = HHCDesign(wz=1.0, wu=(1e-3, 2e-3, 1e-3, 2e-3, 1e-3, 2e-3), wdu=0.01, relative=False)
+    w = d.weights(T1)
+    assert d.weights(T2) is w
+    direct = HHCWeights(d.wz, d.wu, d.wdu)
+    for a, b in zip(w.matrices(6, 6), direct.matrices(6, 6), strict=True):
+        assert np.array_equal(a, b)
+    r = d.replace(relative=True)
+    assert not np.array_equal(r.weights(T1).matrices(6, 6)[1], r.weights(T2).matrices(6, 6)[1])
