@@ -57,6 +57,13 @@ def test_builds_from_defaults_and_runs(name):
     s = res.summary
     assert s["controller"] == name and s["revolutions"] == 12
     assert (s["predicted_spectral_radius"] is not None) == entry_.hhc_family
+    if entry_.hhc_family:  # the final model's exact loop radius; the initial one when kept
+        from hhc.analysis.loop import loop_spectral_radius
+
+        direct = loop_spectral_radius(plant_of(sc)[1], ctl)
+        assert s["predicted_spectral_radius"] == direct
+        if ctl.identifier is None:
+            assert s["initial_spectral_radius"] == direct
     assert np.isfinite(s["final_vibration_g"])
     if name not in ("none", "open-loop"):
         assert s["vibration_reduction_percent"] > 50.0, name

@@ -222,6 +222,17 @@ def _loop_radius(controller, dp) -> float | None:
     return _radius(loop_spectral_radius, dp, controller)
 
 
+def _final_loop_radius(controller, dp, rho0: float | None, T0) -> float | None:
+    """:func:`_loop_radius` after the run: ``rho0`` again when the controller's model is still
+    ``T0``, the one ``rho0`` was computed with (a fixed model: the same gains, weights,
+    relaxation and timing give the same map, so the same radius), else computed anew."""
+    if rho0 is not None and isinstance(controller, TMatrixController):
+        T = controller.T_hat
+        if T.shape == T0.shape and bool((T == T0).all()):
+            return rho0
+    return _loop_radius(controller, dp)
+
+
 def _update_record(scenario: Scenario, controller, note) -> dict:
     """The T-matrix HHC's updates: how many, how many failed and why; a run in which the
     controller never produced a command fails (a RunError, or a ScenarioError when no update
@@ -645,6 +656,7 @@ def run_scenario(
         robust["robust_design_note"] = robust_note
         note(f"note: {robust_note}")
     rho0 = _loop_radius(controller, dp) if family and details else None
+    T0 = controller.T_hat if rho0 is not None else None  # the model rho0 was computed with
     note(
         f"simulating {scenario.revolutions} revolutions x {dp.steps_per_rev} steps "
         f"(controller {scenario.controller.name})"
@@ -661,7 +673,7 @@ def run_scenario(
         raise ScenarioError(f"{scenario.source}: simulation failed: {exc}") from exc
     counted = family or getattr(controller, "counts_updates", False)  # user controllers too
     updates = _update_record(scenario, controller, note) if counted else None
-    rho = _loop_radius(controller, dp) if family else None
+    rho = _final_loop_radius(controller, dp, rho0, T0) if family else None
     qs = getattr(controller, "quasi_static_spectral_radius", None)
     rho_qs = _radius(qs, dp.tmatrix()) if qs is not None and family and details else None
     checks = getattr(controller, "discrete_checks", None) or {}
