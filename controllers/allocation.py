@@ -139,6 +139,7 @@ rate``).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -207,8 +208,37 @@ def _weight_factor(w, n: int, what: str) -> np.ndarray | None:
     return np.sqrt(lam[keep])[:, None] * vec[:, keep].T
 
 
+def _equal(a: np.ndarray, b: np.ndarray) -> bool:
+    """``np.array_equal(a, b)`` of two arrays (the same shape and every entry equal; NaN
+    unequal), without its conversions: the hot path compares a kept T or P with the new one
+    on every update."""
+    return a.shape == b.shape and bool((a == b).all())
+
+
 def _azimuths(n: int) -> np.ndarray:
     return 2.0 * np.pi * np.arange(n) / n
+
+
+@functools.lru_cache(maxsize=16)
+def _blade_sample_rows(n_blades: int, n_harmonic: int, n_azimuth: int) -> tuple:
+    """:meth:`PositionLimitedAllocator._sample_rows`: the same for every allocator of a blade
+    count, harmonic and azimuth count (read-only arrays)."""
+    psi = _azimuths(n_azimuth)
+    c = np.column_stack(
+        [blade_trim_deflection(e[0], e[1], e[2], psi) for e in np.eye(3)]
+    )  # trim(psi) = c @ (trim_0, trim_c, trim_s), the same for every blade
+    rows = [
+        np.asarray(blade_deflection_matrix(n_blades, n_harmonic, psi, blade=q), dtype=float)
+        for q in range(n_blades)
+    ]
+    a = np.vstack(rows)
+    c = np.vstack([c] * n_blades)
+    _, first = np.unique(np.hstack([a, c]), axis=0, return_index=True)
+    first = np.sort(first)
+    a, c = a[first], c[first]
+    a.flags.writeable = False
+    c.flags.writeable = False
+    return a, c
 
 
 def _cone_bound(g: ActuatorGroup) -> float:
@@ -1545,21 +1575,7 @@ class FlapLimitedAllocator(Allocator):
         see the same history (all of them when ``N % N_b == 0``) give identical rows, which are
         dropped.
         """
-        psi = _azimuths(self.n_azimuth)
-        c = np.column_stack(
-            [blade_trim_deflection(e[0], e[1], e[2], psi) for e in np.eye(3)]
-        )  # trim(psi) = c @ (trim_0, trim_c, trim_s), the same for every blade
-        rows = [
-            np.asarray(
-                blade_deflection_matrix(self.n_blades, self.n_harmonic, psi, blade=q), dtype=float
-            )
-            for q in range(self.n_blades)
-        ]
-        a = np.vstack(rows)
-        c = np.vstack([c] * self.n_blades)
-        _, first = np.unique(np.hstack([a, c]), axis=0, return_index=True)
-        first = np.sort(first)
-        return a[first], c[first]
+        return _blade_sample_rows(self.n_blades, self.n_harmonic, self.n_azimuth)
 
     @staticmethod
     def _amplitude_maps() -> list[np.ndarray]:
@@ -1873,7 +1889,7 @@ class FlapLimitedAllocator(Allocator):
         """``(kappa, Rz T / sqrt(kappa), R2 / sqrt(kappa), 1 / sqrt(kappa))`` of T, kept for
         the last T (a loop's model T-matrix is the same update after update)."""
         cached = self._t_cache
-        if cached is not None and np.array_equal(cached[0], T):
+        if cached is not None and _equal(cached[0], T):
             return cached[1]
         RzT = None if self._Rz is None else self._Rz @ T
         hz = 0.0 if RzT is None else float(np.vdot(RzT, RzT))
@@ -1925,9 +1941,9 @@ class FlapLimitedAllocator(Allocator):
         (:meth:`_CompiledMap.affine_update`, the normalisation folded in); built on the
         second update with the same T, checked against the map once."""
         aff = self._affine
-        if aff is not None and np.array_equal(aff[0], T):
+        if aff is not None and _equal(aff[0], T):
             return aff[1], aff[2] + aff[3] @ z + aff[4] @ u, aff[5] + aff[6] @ z + aff[7] @ u
-        repeat = self._t_cache is not None and np.array_equal(self._t_cache[0], T)
+        repeat = self._t_cache is not None and _equal(self._t_cache[0], T)
         dyn = self._dynamic_values(z, u, T)
         data = self._map.data_bound(self._flat_static, dyn)
         if repeat:
@@ -2127,7 +2143,7 @@ class FlapLimitedAllocator(Allocator):
         solver = self._solver
         if solver is not None and _CAN_UPDATE:
             # the sparsity is fixed: update in place (P only when it changed)
-            if self._solver_P is not None and np.array_equal(Pv, self._solver_P):
+            if self._solver_P is not None and _equal(Pv, self._solver_P):
                 solver.update(q=q, b=b)
             else:
                 solver.update(P=Pv, q=q, b=b)
@@ -2153,7 +2169,7 @@ class FlapLimitedAllocator(Allocator):
         """The cost's Hessian over du from its values on the pattern, and its inverse (None
         unless it is safely positive definite: then the optimum is unique)."""
         fac = self._P_factor
-        if fac is None or not (fac[0] is Pv or np.array_equal(fac[0], Pv)):
+        if fac is None or not (fac[0] is Pv or _equal(fac[0], Pv)):
             n = self.n_inputs
             P = np.zeros((n, n))
             P[self._P_rows, self._P_cols] = Pv[: self._P_rows.size]
@@ -2651,7 +2667,7 @@ class PositionLimitedAllocator(Allocator, PositionFrame):
         u = np.asarray(u_curr, dtype=float)
         T = np.asarray(T, float)
         cached = self._T_cache
-        if cached is None or not np.array_equal(cached[0], T):  # the model T: mostly unchanged
+        if cached is None or not _equal(cached[0], T):  # the model T: mostly unchanged
             cached = self._T_cache = (T.copy(), T @ self.P_inv)
         dv, status = self.inner.solve(z_meas, self.P @ u, cached[1])
         return self.P_inv @ dv, status

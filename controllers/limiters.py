@@ -915,6 +915,9 @@ class TransitionGovernor(PositionFrame):
                 )
         self.limited_count = 0
         self.last_fraction: dict[str, float] = {}
+        #: each group's entries of the command, as an index array (the same entries as
+        #: ``list(g.indices)``, without the list's conversion on every call)
+        self._index = {g.name: np.array(g.indices, dtype=np.intp) for g in self.groups}
         # per group: the old command's deflection at 9 instants of every interval, as a linear
         # map of its harmonics and trim, (nb, I, 9, 6) and (nb, I, 9, 3)
         self._maps = {}
@@ -933,16 +936,7 @@ class TransitionGovernor(PositionFrame):
         self._next: tuple | None = None
         # every blade's deflection at _SAMPLES azimuths, as maps of (v, trim): upper bounds of
         # the peaks by sampling_error_factor
-        psi = 2 * np.pi * np.arange(self._SAMPLES) / self._SAMPLES
-        Hs = blade_deflection_histories(np.eye(6), self.n_blades, self.n_harmonic, psi)
-        Ts = blade_deflection_histories(
-            np.zeros((3, 6)), self.n_blades, self.n_harmonic, psi, trim=np.eye(3)
-        )
-        self._samples = (
-            np.ascontiguousarray(Hs.reshape(6, -1).T),
-            np.ascontiguousarray(Ts.reshape(3, -1).T),
-            float(sampling_error_factor(self.n_harmonic + 1, self._SAMPLES)),
-        )
+        self._samples = _sample_maps(self.n_blades, self.n_harmonic, self._SAMPLES)
         self._peak = BladePeak.of(self.n_blades, self.n_harmonic)
 
     def remnant_deg(self, g) -> float:
@@ -968,13 +962,13 @@ class TransitionGovernor(PositionFrame):
         if F_old is None:
             F_old = float(self._peak(v_old, g.trim_deg)) + eps * S_old
         H, Tm, spacing = self._maps[g.name]
-        d = H @ v_old + Tm @ np.asarray(g.trim_deg)  # (nb, I, 9)
-        p_max = float(np.abs(d).max())
+        d = np.abs(H @ v_old + Tm @ np.asarray(g.trim_deg))  # (nb, I, 9)
+        p_max = float(d.max())
         # interpolation error between instants (Bernstein: |p''| <= D^2 max|p|), with
         # max|p| <= grid max / (1 - spacing^2 D^2 / 8)
         kappa = spacing**2 / 8 * (N + 1) ** 2
         pad = kappa * min(F_old, p_max / (1.0 - kappa)) if kappa < 1 else math.inf
-        b = np.minimum(F_old, np.abs(d).max(axis=(0, 2)) + pad + eps * S_old)
+        b = np.minimum(F_old, d.max(axis=(0, 2)) + pad + eps * S_old)
         return F_old, S_old, b
 
     def _steady(self, g, v) -> np.ndarray:
@@ -1028,7 +1022,7 @@ class TransitionGovernor(PositionFrame):
         exact computation would take the whole step (``lam = 1``) as well.
         """
         env, eps = self.envelopes[g.name], g.ripple
-        S_old, S_new, S_d = amplitude_sum(np.stack((vo, vo + d, d))).tolist()
+        S_old, S_new, S_d = amplitude_sum(np.array((vo, vo + d, d))).tolist()
         trim = g.trim_peak_deg
         F_old = trim + (1 + eps) * S_old
         F_new = trim + (1 + eps) * S_new
@@ -1044,7 +1038,7 @@ class TransitionGovernor(PositionFrame):
         trigonometric polynomial of degree ``N + 1`` by its samples), plus ``eps S(v)``."""
         Hs, Ts, factor = self._samples
         p = Hs @ v + Ts @ np.asarray(g.trim_deg, dtype=float)
-        return factor * max(map(abs, p.tolist())) + g.ripple * float(amplitude_sum(v))
+        return factor * float(np.abs(p).max()) + g.ripple * float(amplitude_sum(v))
 
     def _bounds_clear(self, g, b, F_new, S_d) -> bool:
         """Whether the bounds of :meth:`_bounds` for the whole step hold with ``b`` and
@@ -1079,13 +1073,17 @@ class TransitionGovernor(PositionFrame):
         u_new = np.asarray(u_new, dtype=float)
         lam = np.ones(u_old.shape)
         v_old, v_new = self.positions(u_old), self.positions(u_new)
-        known = self._next[1] if self._next and np.array_equal(self._next[0], u_old) else {}
+        nxt = self._next  # (array_equal without its wrappers: the same shape and every entry)
+        known = {}
+        if nxt is not None and nxt[0].shape == u_old.shape and bool((nxt[0] == u_old).all()):
+            known = nxt[1]
         F_next = {}
         limited = False
         for g in self.groups:
-            idx = list(g.indices)
-            vo, d = v_old[idx], v_new[idx] - v_old[idx]
-            if not np.any(d):
+            idx = self._index[g.name]
+            vo = v_old[idx]
+            d = v_new[idx] - vo
+            if not d.any():
                 self.last_fraction[g.name] = 1.0
                 if g.name in known:
                     F_next[g.name] = known[g.name]
@@ -1123,6 +1121,21 @@ class TransitionGovernor(PositionFrame):
         # the command TMatrixController applies (same expression), with the bound of its F
         self._next = (u_old + lam * (u_new - u_old), F_next)
         return lam
+
+
+@functools.lru_cache(maxsize=16)
+def _sample_maps(n_blades: int, n_harmonic: int, k: int) -> tuple:
+    """Every blade's deflection at ``k`` equispaced azimuths as maps of the harmonics (k nb, 6)
+    and the trim (k nb, 3), with ``sampling_error_factor(N + 1, k)``: the same for every
+    governor of a rotor's blade count and harmonic (read-only)."""
+    psi = 2 * np.pi * np.arange(k) / k
+    Hs = blade_deflection_histories(np.eye(6), n_blades, n_harmonic, psi)
+    Ts = blade_deflection_histories(np.zeros((3, 6)), n_blades, n_harmonic, psi, trim=np.eye(3))
+    Hs = np.ascontiguousarray(Hs.reshape(6, -1).T)
+    Ts = np.ascontiguousarray(Ts.reshape(3, -1).T)
+    Hs.flags.writeable = False
+    Ts.flags.writeable = False
+    return Hs, Ts, float(sampling_error_factor(n_harmonic + 1, k))
 
 
 @functools.lru_cache(maxsize=16)

@@ -773,8 +773,11 @@ class HHCDesign:
         HHCWeights
             Absolute weights (``Wu = wu kappa`` etc. when ``relative``).
         """
-        if not self.relative:
-            return HHCWeights(self.wz, self.wu, self.wdu)
+        if not self.relative:  # the same (immutable) weights for every model: built once
+            kept = self.__dict__.get("_absolute_weights")
+            if kept is None:
+                kept = self.__dict__["_absolute_weights"] = HHCWeights(self.wz, self.wu, self.wdu)
+            return kept
         T = _as_T(T_hat)
         kappa = float(np.trace(T.T @ _full_wz(self.wz, T) @ T)) / T.shape[1]
         return HHCWeights(self.wz, kappa * self.wu, kappa * self.wdu)
@@ -1091,6 +1094,13 @@ class TMatrixController(HarmonicController):
         """Command to apply from revolution 0, shape ``(n_inputs,)``."""
         return self._u_applied.copy()
 
+    @property
+    def gain(self) -> tuple[FloatArray, FloatArray]:
+        """``(K, Ku)`` of the current model (:func:`optimal_gain` of :attr:`T_hat` and
+        :attr:`weights`), copies of the ones the updates use (computed once per model)."""
+        K, Ku = self._current_gain()
+        return K.copy(), Ku.copy()
+
     def _current_gain(self) -> tuple[FloatArray, FloatArray]:
         if self._gain is None:
             self._gain = optimal_gain(self._T_hat, self._weights)
@@ -1217,7 +1227,7 @@ class TMatrixController(HarmonicController):
         if self._identifier is not None:
             self._identifier.update(u_prev.copy(), z.copy())
             T_new = np.array(self._identifier.T, dtype=float)
-            if T_new.shape != self._T_hat.shape or not np.all(np.isfinite(T_new)):
+            if T_new.shape != self._T_hat.shape or not np.isfinite(T_new).all():
                 return self._hold(
                     rev,
                     u_prev,
@@ -1242,7 +1252,7 @@ class TMatrixController(HarmonicController):
                     status,
                 )
             du = np.array(du_raw, dtype=float)
-            if du.shape != (self.n_inputs,) or not np.all(np.isfinite(du)):
+            if du.shape != (self.n_inputs,) or not np.isfinite(du).all():
                 return self._hold(
                     rev,
                     u_prev,
@@ -1266,7 +1276,7 @@ class TMatrixController(HarmonicController):
         u_new = u_cmd + self._probe_sample(self._k_probe)
         if self._transition is not None:
             lam = np.asarray(self._transition.fraction(u_prev.copy(), u_new.copy()), float)
-            if lam.shape != u_new.shape or not np.all((lam >= 0) & (lam <= 1)):
+            if lam.shape != u_new.shape or not ((lam >= 0) & (lam <= 1)).all():
                 raise InputError(f"transition fraction must be {u_new.shape} in [0, 1]")
             u_new = u_prev + lam * (u_new - u_prev)
             u_cmd = self._u_cmd + lam * (u_cmd - self._u_cmd)

@@ -57,6 +57,13 @@ def test_builds_from_defaults_and_runs(name):
     s = res.summary
     assert s["controller"] == name and s["revolutions"] == 12
     assert (s["predicted_spectral_radius"] is not None) == entry_.hhc_family
+    if entry_.hhc_family:  # the final model's exact loop radius; the initial one when kept
+        from hhc.analysis.loop import loop_spectral_radius
+
+        direct = loop_spectral_radius(plant_of(sc)[1], ctl)
+        assert s["predicted_spectral_radius"] == direct
+        if ctl.identifier is None:
+            assert s["initial_spectral_radius"] == direct
     assert np.isfinite(s["final_vibration_g"])
     if name not in ("none", "open-loop"):
         assert s["vibration_reduction_percent"] > 50.0, name
@@ -136,3 +143,19 @@ def test_each_hhc_default_has_one_value():
         assert entry("hhc").option(key).default == want
         assert getattr(ctl, key) == getattr(design, key) == getattr(ROBUST_DEFAULTS, key) == want
     assert defaults.HHC_DESIGN["alpha"] == 0.5
+
+
+def test_context_position_map_kept_once_per_context():
+    """A build context's position map is the discrete plant's, computed once and handed out
+    as a copy (a builder writing into its copy changes no other's); another context computes
+    its own."""
+    sc = default_study()
+    plant, dp = plant_of(sc)
+    ctx = BuildContext(plant, dp, dp.tmatrix(), 0, "test")
+    first = ctx.position_map()
+    assert np.array_equal(first, dp.position_map())
+    first[:] = 0.0
+    assert np.array_equal(ctx.position_map(), dp.position_map())
+    other = BuildContext(plant, dp, dp.tmatrix(), 0, "other")  # kept per context, not shared
+    assert "_position_map" not in other.__dict__
+    assert np.array_equal(other.position_map(), dp.position_map())
