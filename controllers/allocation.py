@@ -127,7 +127,11 @@ Status handling: the returned status is cvxpy's status string ('optimal', 'optim
 status returns ``du = 0`` so that the caller holds the last command and flags an event.
 'optimal_inaccurate' (Clarabel 'AlmostSolved') is deliberately *rejected*: it signals
 near-infeasibility or ill-conditioning, where an inaccurate iterate may violate the limit that
-the allocator exists to guarantee, while holding for one update costs little.  Caveat for the
+the allocator exists to guarantee, while holding for one update costs little.  The one
+exception is an iterate from which the exact polish (below) finds a point it verifies optimal:
+that point satisfies the KKT conditions, feasibility included, checked independently of the
+interior point, so it is the optimum and is returned as 'optimal' (seen at the declared minimum
+Clarabel, 0.9.0, on the closed loop of ``tests/test_allocation_exact.py``).  Caveat for the
 caller: a command that is already outside a limit (e.g. the limit was lowered) together with a
 rate limit too small to return in one step is infeasible at every update, so holding would
 repeat forever; the events flag it.
@@ -2157,6 +2161,16 @@ class FlapLimitedAllocator(Allocator):
         self._solver_P = Pv
         res = solver.solve()
         status = _CLARABEL_STATUS.get(str(res.status), "solver_error")
+        if status == "optimal_inaccurate" and self.polish:
+            # Clarabel stopped short of its tolerance; if the exact polish verifies a point
+            # (the KKT conditions of its structure, feasibility included, checked
+            # independently of the interior point) that point is the optimum
+            before = self.solve_counts["polished"]
+            x = np.asarray(res.x, dtype=float)[: self.n_inputs]
+            if np.all(np.isfinite(x)):
+                du = self._polish(Pv, q, b, x, (np.asarray(res.s), np.asarray(res.z)))
+                if self.solve_counts["polished"] > before:
+                    return self._finish(du, "optimal", (z, u, t))
         if status != "optimal":
             self._active = None
             return self._finish(None, status, None)

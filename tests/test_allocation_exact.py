@@ -250,3 +250,41 @@ def test_cone_wrong_warm_structure_falls_back():
             _assert_optimal(alloc, du2, z2, u + du1, T)
             n_compared += 1
     assert n_compared >= 4
+
+
+@pytest.mark.parametrize("kind", ["cone", "sampled"])
+def test_an_inaccurate_solve_is_returned_only_when_the_polish_verifies_it(kind, monkeypatch):
+    """Clarabel's 'AlmostSolved' ('optimal_inaccurate') is held (du = 0) unless the exact polish
+    verifies a point from its iterate: then that point, KKT-optimal by the independent check
+    and the answer of an accurate solve to 1e-12, is returned as 'optimal' (the declared
+    minimum Clarabel, 0.9.0, stops short on one update of the closed loop above).  Every
+    Clarabel status is read as 'AlmostSolved' here, so the rule is exercised on any version;
+    an iterate the polish cannot verify (the rate-limited cone case: polished 0 times in an
+    accurate solve too) and an allocator without the polish are held."""
+    import hhc.controllers.allocation as allocation
+
+    groups = _groups(rates=(None, None))
+    T, zs = _rotating_loop(kind, 1, 5, groups)
+    z, u = zs[0], np.zeros(12)
+    ref = _alloc(kind, groups)
+    du_ref, status_ref = ref.solve(z, u, T)
+    assert status_ref == "optimal" and ref.solve_counts["polished"] == 1
+    cone_rates = _groups()
+    T_r, zs_r = _rotating_loop("cone", 1, 5, cone_rates)
+    unverified = _alloc("cone", cone_rates)
+    assert unverified.solve(zs_r[0], u, T_r)[1] == "optimal"
+    assert unverified.solve_counts["polished"] == 0
+    inaccurate = "optimal_inaccurate"
+    monkeypatch.setattr(
+        allocation, "_CLARABEL_STATUS", {"Solved": inaccurate, "AlmostSolved": inaccurate}
+    )
+    alloc = _alloc(kind, groups)
+    du, status = alloc.solve(z, u, T)
+    assert alloc.solve_counts["clarabel"] == 1 and alloc.solve_counts["polished"] == 1
+    assert status == "optimal"
+    np.testing.assert_allclose(du, du_ref, rtol=0.0, atol=1e-12)
+    _assert_optimal(alloc, du, z, u, T)
+    du0, status0 = _alloc(kind, groups, polish=False).solve(z, u, T)
+    assert status0 == inaccurate and not np.any(du0)
+    du1, status1 = _alloc("cone", cone_rates).solve(zs_r[0], u, T_r)
+    assert status1 == inaccurate and not np.any(du1)
