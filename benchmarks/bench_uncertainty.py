@@ -11,7 +11,8 @@ and 0.3 and every actuator set (LTI plant, 64 steps/rev, the defaults), the wors
 the guaranteed radius of one certificate and of the subdivided set (its leaves, outcome and
 time; processor time over one exact radius evaluation's), their gaps and the guaranteed phase
 tolerance of one certificate (``--cases --tolerance``: also with subdivision, slow);
-``--design`` whether the defaults are guaranteed there, what ``[controller] design =
+``--design`` whether the defaults are guaranteed there (``--design --mu 0.1 0.2``: at those
+advance ratios instead), what ``[controller] design =
 "robust"`` picks (:func:`hhc.studies.run.robust_choice`: the design of the grid the
 certificate proves with the smallest control weight, then the fastest), the share of the
 vibration its weighted optimum leaves, whether a singular rotor of the set proves that no
@@ -173,11 +174,12 @@ def share_table(n: int = 2000, seed: int = 0) -> list[dict]:
     return rows
 
 
+ACTUATOR_SETS = ("swashplate", "servoflap", "both")
 CASES = tuple(
     (rotor, mu, act)
     for rotor in ("ch47-model", "h34")
     for mu in (0.0, 0.3)
-    for act in ("swashplate", "servoflap", "both")
+    for act in ACTUATOR_SETS
 )
 
 
@@ -243,7 +245,7 @@ def cases_table(max_leaves: int = 1024, max_seconds: float = 60.0, tolerance: bo
         )
 
 
-def design_table() -> None:
+def design_table(mus: tuple[float, ...] = (0.0, 0.3)) -> None:
     """Print, per built-in case, whether the defaults are guaranteed over the per-element set
     +-20 deg x 0.9-1.1 and what ``[controller] design = "robust"`` picks there
     (:func:`hhc.studies.run.robust_choice`, which calls
@@ -267,7 +269,8 @@ def design_table() -> None:
         "wu, settle | nominal/rev, guaranteed, residual | tried | singular rotor (no "
         "integral gain) | cpu of the choice [s] (over one exact radius, timed in the same run)"
     )
-    for rotor, mu, act in CASES:
+    cases = [(r, m, a) for r in ("ch47-model", "h34") for m in mus for a in ACTUATOR_SETS]
+    for rotor, mu, act in cases:
         dp = _plant(rotor, mu, act)
         T = steady_tmatrix(dp)
         d0 = HHCDesign().for_model(T)
@@ -358,8 +361,11 @@ def both_search() -> None:
 if __name__ == "__main__":
     if "--cases" in sys.argv:
         cases_table(tolerance="--tolerance" in sys.argv)
-    elif "--design" in sys.argv:
-        design_table()
+    elif "--design" in sys.argv:  # --design [--mu 0.1 0.2]: other advance ratios
+        mus = (
+            [float(a) for a in sys.argv[sys.argv.index("--mu") + 1 :]] if "--mu" in sys.argv else []
+        )
+        design_table(tuple(mus) or (0.0, 0.3))
     elif "--both" in sys.argv:
         both_search()
     elif "--table" in sys.argv:
