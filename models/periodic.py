@@ -423,6 +423,21 @@ class PeriodicRotor:
 _FLAP_PROPS = ObjectMemo(32)
 
 
+def _hub_loads(
+    shear: PolyMatrix, N: int, arm: float, moments: PolyMatrix | None = None
+) -> PolyMatrix:
+    """Hub loads of per-blade rows, Eqs. 2.69-2.73: C_T = sum S_q, C_M = -arm sum M_q cos psi_q,
+    C_L = arm sum M_q sin psi_q (``moments`` default ``shear``; arm e for the hub reactions)."""
+    moments = shear if moments is None else moments
+    out = PolyMatrix(3, shear.shape[1])
+    for q in range(N):
+        phi = 2 * math.pi * q / N
+        out.add_weighted(slice(0, 1), shear, slice(q, q + 1), ONE)
+        out.add_weighted(slice(1, 2), moments, slice(q, q + 1), _cos(phi), -arm)
+        out.add_weighted(slice(2, 3), moments, slice(q, q + 1), _sin(phi), arm)
+    return out
+
+
 def flap_properties(props, flaps):
     """``props.with_servoflaps(flaps)``, validated once per rotor and spans.
 
@@ -599,16 +614,8 @@ def _assemble(st, flight, flap_int, fprops, inflow, deficiency) -> PeriodicRotor
         sets = (P, Q, Sx, Sw, Dx, Dw, Ix, Iw, disk)
         _unsteady_terms(st, fprops, mu, N, nm, il, lag, sets)
 
-    # hub loads, Eqs. 2.69-2.73: C_T = sum S_q, C_M = -e sum S_q cos psi_q, C_L = e sum S_q sin
     def hub(shear: PolyMatrix, moments: PolyMatrix | None = None, arm: float = e) -> PolyMatrix:
-        moments = shear if moments is None else moments
-        out = PolyMatrix(3, shear.shape[1])
-        for q in range(N):
-            phi = 2 * math.pi * q / N
-            out.add_weighted(slice(0, 1), shear, slice(q, q + 1), ONE)
-            out.add_weighted(slice(1, 2), moments, slice(q, q + 1), _cos(phi), -arm)
-            out.add_weighted(slice(2, 3), moments, slice(q, q + 1), _sin(phi), arm)
-        return out
+        return _hub_loads(shear, N, arm, moments)
 
     # the inflow forcing: [C_T, C_M, C_L]_aero of the hub reactions, or the disk moments
     arm = 1.0 if disk else e
@@ -692,16 +699,8 @@ def _with_flaps(base: PeriodicRotor, st, flight, flap_int, inflow: str) -> Perio
             Mwf.add(wq, slice(3 * f + 1, 3 * f + 2), cq)
             Mwf.add(wq, slice(3 * f + 2, 3 * f + 3), sq)
 
-    def hub(shear: PolyMatrix) -> PolyMatrix:  # as periodic_rotor's, the hub-reaction arm e
-        out = PolyMatrix(3, shear.shape[1])
-        for q in range(N):
-            phi = 2 * math.pi * q / N
-            out.add_weighted(slice(0, 1), shear, slice(q, q + 1), ONE)
-            out.add_weighted(slice(1, 2), shear, slice(q, q + 1), _cos(phi), -e)
-            out.add_weighted(slice(2, 3), shear, slice(q, q + 1), _sin(phi), e)
-        return out
-
-    Vf = [hub(s) for s in Swf]  # the inflow forcing of the flaps' columns is the same hub load
+    # the inflow forcing of the flaps' columns is the same hub load (the hub-reaction arm e)
+    Vf = [_hub_loads(s, N, e) for s in Swf]
     if inflow != "off":
         for d in range(3):
             for j, c in Vf[d].terms.items():
