@@ -88,16 +88,6 @@ t, c = time.perf_counter(), time.process_time()
 import hhc.plotting.study as ps
 print(f"IMPORT_S={time.perf_counter() - t:.6f} IMPORT_CPU_S={time.process_time() - c:.6f}",
       file=sys.stderr)
-orig = ps.write_plots
-def timed(*a, **k):
-    t, c = time.perf_counter(), time.process_time()
-    try:
-        return orig(*a, **k)
-    finally:
-        print(f"PLOTS_S={time.perf_counter() - t:.6f} "
-              f"PLOTS_CPU_S={time.process_time() - c:.6f}", file=sys.stderr)
-ps.write_plots = timed
-import hhc.cli.study as st, hhc.studies.comparison as sc
 def phase(module, name, label):
     orig = getattr(module, name)
     def timed(*a, **k):
@@ -108,6 +98,8 @@ def phase(module, name, label):
             print(f"{label}_S={time.perf_counter() - t:.6f} "
                   f"{label}_CPU_S={time.process_time() - c:.6f}", file=sys.stderr)
     setattr(module, name, timed)
+phase(ps, "write_plots", "PLOTS")
+import hhc.cli.study as st, hhc.studies.comparison as sc
 phase(sc, "compare", "COMPARE")
 phase(st, "write_demo_files", "WRITE")
 from hhc.cli import program  # the hhc program itself: its end without teardown too
